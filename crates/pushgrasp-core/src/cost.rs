@@ -1,0 +1,98 @@
+//! The sorting cost J (paper Eq. cost, notes 1-4): per category, an optimal
+//! capacity-respecting assignment of objects to regions, summing point-to-region distances.
+
+use crate::math::Real;
+use crate::scene::Scene;
+use crate::transport::Transport;
+
+/// J of a state with its optimal assignment, one transportation problem per category.
+#[derive(Clone, Debug)]
+pub struct Cost {
+    /// J.
+    pub total: Real,
+    /// The region each object is assigned to.
+    pub region: Vec<usize>,
+    /// Row-major N x T point-to-region distances.
+    pub dist: Vec<Real>,
+    /// Per category: its objects (scene indices) and its solved problem.
+    pub categories: Vec<(Vec<usize>, Transport)>,
+}
+
+impl Cost {
+    /// Evaluates J for the scene's current poses. `None` only when a category has more
+    /// objects than the capacities hold (which a validated scene never has).
+    pub fn of(scene: &Scene) -> Option<Cost> {
+        let t = scene.regions.len();
+        let n = scene.objects.len();
+        let mut dist = Vec::with_capacity(n * t);
+        for o in &scene.objects {
+            let p = o.pose.point();
+            dist.extend(scene.regions.iter().map(|r| r.polygon.distance(&p)));
+        }
+        let mut members: Vec<Vec<usize>> = vec![Vec::new(); scene.categories];
+        for (i, o) in scene.objects.iter().enumerate() {
+            members[o.category].push(i);
+        }
+        let mut region = vec![0; n];
+        let mut categories = Vec::new();
+        let mut total = 0.0;
+        for (k, idx) in members.into_iter().enumerate() {
+            if idx.is_empty() {
+                continue;
+            }
+            let d: Vec<Real> = idx.iter().flat_map(|&i| dist[i * t..(i + 1) * t].iter().copied()).collect();
+            let cap: Vec<usize> = scene.regions.iter().map(|r| r.capacity[k]).collect();
+            let tr = Transport::solve(d, &cap)?;
+            for (q, &i) in idx.iter().enumerate() {
+                region[i] = tr.assign[q];
+            }
+            total += tr.cost;
+            categories.push((idx, tr));
+        }
+        Some(Cost { total, region, dist, categories })
+    }
+
+    /// The distance of object `i` to its assigned region (its share of J).
+    pub fn share(&self, i: usize) -> Real {
+        let t = self.dist.len() / self.region.len().max(1);
+        self.dist[i * t + self.region[i]]
+    }
+
+    /// For every object i and region j, the exact change of J when i's distances become 0
+    /// to j (it is set down there) and +inf elsewhere: row-major N x T.
+    pub fn move_deltas(&self) -> Vec<Real> {
+        let n = self.region.len();
+        let t = if n == 0 { 0 } else { self.dist.len() / n };
+        let mut out = vec![Real::INFINITY; n * t];
+        for (idx, tr) in &self.categories {
+            let d = tr.move_deltas();
+            for (q, &i) in idx.iter().enumerate() {
+                out[i * t..(i + 1) * t].copy_from_slice(&d[q * t..(q + 1) * t]);
+            }
+        }
+        out
+    }
+}
+
+/// J of the scene's current state.
+pub fn cost(scene: &Scene) -> Real {
+    Cost::of(scene).map_or(Real::INFINITY, |c| c.total)
+}
+
+/// Whether the state is sorted: every reference point in exactly one region, capacities kept.
+pub fn is_sorted(scene: &Scene) -> bool {
+    let mut count = vec![vec![0usize; scene.categories]; scene.regions.len()];
+    for o in &scene.objects {
+        let p = o.pose.point();
+        let mut inside = scene.regions.iter().enumerate().filter(|(_, r)| r.polygon.contains(&p, 1e-9));
+        match (inside.next(), inside.next()) {
+            (Some((j, _)), None) => count[j][o.category] += 1,
+            _ => return false,
+        }
+    }
+    scene
+        .regions
+        .iter()
+        .zip(&count)
+        .all(|(r, c)| c.iter().zip(&r.capacity).all(|(n, cap)| n <= cap))
+}

@@ -1,0 +1,12 @@
+//! pushgrasp-core: the planner of "Decision Making in Joint Push-Grasp Action Space for
+//! Large-Scale Object Sorting" (Pan and Hauser). Geometry, the scene, the cost J, the exact
+//! greedy grasp planner and the planning loop. No file I/O, no command line.
+
+pub mod cost;
+pub mod math;
+pub mod polygon;
+pub mod reach;
+pub mod scene;
+pub mod transport;
+pub mod plan;
+pub mod planner;

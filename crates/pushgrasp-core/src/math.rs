@@ -1,0 +1,59 @@
+//! Scalars and planar math types, from one place (the parry/rapier habit).
+
+pub use nalgebra::{Isometry2, Point2, Rotation2, Vector2};
+
+/// The scalar used everywhere: metres and radians, double precision.
+pub type Real = f64;
+/// A point on the table, seen from above.
+pub type Point = Point2<Real>;
+/// A displacement on the table.
+pub type Vector = Vector2<Real>;
+/// A rigid planar transform.
+pub type Isometry = Isometry2<Real>;
+
+/// A planar pose `[x, y, theta]`: the object frame's origin (the reference point) and angle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    pub x: Real,
+    pub y: Real,
+    pub theta: Real,
+}
+
+impl Pose {
+    pub const fn new(x: Real, y: Real, theta: Real) -> Self {
+        Self { x, y, theta }
+    }
+
+    /// The reference point `o_i` whose membership in a region counts.
+    pub fn point(&self) -> Point {
+        Point::new(self.x, self.y)
+    }
+
+    pub fn isometry(&self) -> Isometry {
+        Isometry::new(Vector::new(self.x, self.y), self.theta)
+    }
+
+    /// Maps a point given in the object's own frame to the table frame.
+    pub fn apply(&self, local: &Point) -> Point {
+        let (s, c) = self.theta.sin_cos();
+        Point::new(
+            self.x + c * local.x - s * local.y,
+            self.y + s * local.x + c * local.y,
+        )
+    }
+}
+
+/// 2D cross product `a x b` (z component).
+pub fn cross(a: &Vector, b: &Vector) -> Real {
+    a.x * b.y - a.y * b.x
+}
+
+/// The unit vector at angle `angle`.
+pub fn unit(angle: Real) -> Vector {
+    Vector::new(angle.cos(), angle.sin())
+}
+
+/// `a` rotated by +90 degrees.
+pub fn perp(a: &Vector) -> Vector {
+    Vector::new(-a.y, a.x)
+}

@@ -1,0 +1,103 @@
+//! Actions, steps and plans: the planner's output vocabulary (FORMATS.md, pushgrasp-plan/1).
+
+use crate::math::{Point, Pose, Real, Vector};
+
+/// One manipulation action.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Action {
+    /// Lift object `object` (scene index) at pose `from`, set it down at pose `to`.
+    Grasp { object: usize, from: Pose, to: Pose },
+    /// Place the bar's centre at `start`, orthogonal to unit `direction`; move it `distance`.
+    Push { start: Point, direction: Vector, distance: Real },
+}
+
+impl Action {
+    /// Where the end effector must be to begin.
+    pub fn start(&self) -> Point {
+        match self {
+            Action::Grasp { from, .. } => from.point(),
+            Action::Push { start, .. } => *start,
+        }
+    }
+
+    /// Where the end effector is when it is done.
+    pub fn end(&self) -> Point {
+        match self {
+            Action::Grasp { to, .. } => to.point(),
+            Action::Push { start, direction, distance } => start + direction * *distance,
+        }
+    }
+
+    /// Length of the action's own motion.
+    pub fn motion(&self) -> Real {
+        match self {
+            Action::Grasp { from, to, .. } => (to.point() - from.point()).norm(),
+            Action::Push { distance, .. } => *distance,
+        }
+    }
+
+    /// Transit from end-effector position `ee`: to the start, plus the motion (note 13).
+    pub fn transit_from(&self, ee: &Point) -> Real {
+        (self.start() - ee).norm() + self.motion()
+    }
+}
+
+/// One executed step.
+#[derive(Clone, Debug)]
+pub struct Step {
+    pub action: Action,
+    /// J of `state`.
+    pub cost_after: Real,
+    /// The planner's prediction of J after the action, before it was executed.
+    pub predicted_cost: Real,
+    pub transit: Real,
+    pub planning_seconds: Real,
+    /// Every object's pose after the step, in scene order.
+    pub state: Vec<Pose>,
+}
+
+/// How a planning run ended.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Status {
+    /// The last state is sorted.
+    Solved,
+    /// The action limit was reached first.
+    OutOfActions { limit: usize },
+    /// No action lowers J; `reason` says why (e.g. every region is full).
+    Stuck { reason: String },
+}
+
+/// A plan: the steps in execution order and how it ended.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub initial_cost: Real,
+    pub steps: Vec<Step>,
+    pub status: Status,
+}
+
+impl Plan {
+    pub fn solved(&self) -> bool {
+        self.status == Status::Solved
+    }
+
+    pub fn grasps(&self) -> usize {
+        self.steps.iter().filter(|s| matches!(s.action, Action::Grasp { .. })).count()
+    }
+
+    pub fn pushes(&self) -> usize {
+        self.steps.len() - self.grasps()
+    }
+
+    pub fn transit(&self) -> Real {
+        self.steps.iter().map(|s| s.transit).sum()
+    }
+
+    pub fn planning_seconds(&self) -> Real {
+        self.steps.iter().map(|s| s.planning_seconds).sum()
+    }
+
+    pub fn final_cost(&self) -> Real {
+        self.steps.last().map_or(self.initial_cost, |s| s.cost_after)
+    }
+}

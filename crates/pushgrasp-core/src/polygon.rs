@@ -1,0 +1,300 @@
+//! Convex polygons: validation, point distance with the nearest Voronoi feature, overlap.
+//!
+//! Vertices are stored counter-clockwise whatever the input winding. Point distance is
+//! written here because the push planner needs the feature (edge or vertex Voronoi region,
+//! paper §5.2) and J calls it N·T times per evaluation; polygon-polygon queries go to parry.
+
+use crate::math::{cross, Isometry, Point, Real, Vector};
+use parry2d_f64::query;
+use parry2d_f64::shape::ConvexPolygon as ParryPolygon;
+
+/// Vertices closer than this are the same vertex; turns smaller than this are straight.
+const EPS: Real = 1e-9;
+
+/// A convex polygon, counter-clockwise, without repeated or collinear vertices.
+#[derive(Clone, Debug)]
+pub struct ConvexPolygon {
+    vertices: Vec<Point>,
+    parry: ParryPolygon,
+}
+
+/// Why a vertex list is not a convex polygon.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PolygonError {
+    #[error("has {distinct} distinct vertices, needs at least 3")]
+    TooFewVertices { distinct: usize },
+    #[error("vertex {index} is not finite")]
+    NotFinite { index: usize },
+    #[error("vertices are collinear (zero area)")]
+    Collinear,
+    #[error("is not convex (turns both ways at vertex {index})")]
+    NotConvex { index: usize },
+    #[error("is self-intersecting (winds {turns:.2} times)")]
+    SelfIntersecting { turns: Real },
+}
+
+/// The feature of a convex polygon nearest to a query point outside it (paper §5.2: the
+/// Voronoi regions of the target region).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Feature {
+    /// The point is inside (or on) the polygon.
+    Inside,
+    /// Nearest to the interior of edge `k` (from vertex `k` to vertex `k + 1`).
+    Edge(usize),
+    /// Nearest to vertex `k`.
+    Vertex(usize),
+}
+
+impl ConvexPolygon {
+    /// Validates and normalises a vertex list of either winding.
+    pub fn new(points: &[Point]) -> Result<Self, PolygonError> {
+        if let Some(index) = points.iter().position(|p| !p.x.is_finite() || !p.y.is_finite()) {
+            return Err(PolygonError::NotFinite { index });
+        }
+        let mut v: Vec<Point> = Vec::with_capacity(points.len());
+        for p in points {
+            if v.last().is_none_or(|q| (p - q).norm() > EPS) {
+                v.push(*p);
+            }
+        }
+        while v.len() > 1 && (v[0] - v[v.len() - 1]).norm() <= EPS {
+            v.pop();
+        }
+        if v.len() < 3 {
+            return Err(PolygonError::TooFewVertices { distinct: v.len() });
+        }
+        let area2: Real = (0..v.len()).map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords)).sum();
+        let scale = v.iter().map(|p| p.coords.norm()).fold(1.0, Real::max);
+        if area2.abs() <= EPS * scale * scale {
+            return Err(PolygonError::Collinear);
+        }
+        if area2 < 0.0 {
+            v.reverse();
+        }
+        // Drop straight-through vertices, then every remaining turn must be a left turn.
+        let n = v.len();
+        let turn = |v: &[Point], i: usize| {
+            let m = v.len();
+            let a = v[(i + m - 1) % m];
+            let b = v[i];
+            let c = v[(i + 1) % m];
+            let (e1, e2) = (b - a, c - b);
+            cross(&e1, &e2) / (e1.norm() * e2.norm())
+        };
+        let mut kept: Vec<Point> = Vec::with_capacity(n);
+        for i in 0..n {
+            let t = turn(&v, i);
+            if t < -1e-7 {
+                return Err(PolygonError::NotConvex { index: i });
+            }
+            if t > 1e-7 {
+                kept.push(v[i]);
+            }
+        }
+        if kept.len() < 3 {
+            return Err(PolygonError::Collinear);
+        }
+        // All left turns can still wind twice (a pentagram): the exterior angles must sum to 2π.
+        let m = kept.len();
+        let total: Real = (0..m)
+            .map(|i| {
+                let a = kept[(i + m - 1) % m];
+                let b = kept[i];
+                let c = kept[(i + 1) % m];
+                let (e1, e2) = (b - a, c - b);
+                cross(&e1, &e2).atan2(e1.dot(&e2))
+            })
+            .sum();
+        let turns = total / std::f64::consts::TAU;
+        if (turns - 1.0).abs() > 1e-6 {
+            return Err(PolygonError::SelfIntersecting { turns });
+        }
+        let parry = ParryPolygon::from_convex_polyline(kept.clone()).ok_or(PolygonError::Collinear)?;
+        Ok(Self { vertices: kept, parry })
+    }
+
+    /// An axis-aligned `w x h` rectangle centred on the origin.
+    pub fn rectangle(w: Real, h: Real) -> Result<Self, PolygonError> {
+        let (a, b) = (w / 2.0, h / 2.0);
+        Self::new(&[Point::new(-a, -b), Point::new(a, -b), Point::new(a, b), Point::new(-a, b)])
+    }
+
+    /// Counter-clockwise vertices.
+    pub fn vertices(&self) -> &[Point] {
+        &self.vertices
+    }
+
+    /// The shape as parry sees it, for polygon-polygon queries.
+    pub fn parry(&self) -> &ParryPolygon {
+        &self.parry
+    }
+
+    pub fn area(&self) -> Real {
+        let v = &self.vertices;
+        0.5 * (0..v.len()).map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords)).sum::<Real>()
+    }
+
+    /// The radius of the smallest disc about the frame origin holding the polygon (paper §4: r_i).
+    pub fn bounding_radius(&self) -> Real {
+        self.vertices.iter().map(|p| p.coords.norm()).fold(0.0, Real::max)
+    }
+
+    /// The polygon mapped by `iso`.
+    pub fn transformed(&self, iso: &Isometry) -> ConvexPolygon {
+        let vertices: Vec<Point> = self.vertices.iter().map(|p| iso * p).collect();
+        let parry = ParryPolygon::from_convex_polyline(vertices.clone())
+            .expect("a rigid transform keeps a valid polygon valid");
+        ConvexPolygon { vertices, parry }
+    }
+
+    /// `(min, max)` of `<dir, v>` over the vertices (the paper's supports, §5.1).
+    pub fn support(&self, dir: &Vector) -> (Real, Real) {
+        self.vertices.iter().fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), p| {
+            let s = dir.dot(&p.coords);
+            (lo.min(s), hi.max(s))
+        })
+    }
+
+    /// Axis-aligned bounds `(min, max)`.
+    pub fn aabb(&self) -> (Point, Point) {
+        let (x0, x1) = self.support(&Vector::x());
+        let (y0, y1) = self.support(&Vector::y());
+        (Point::new(x0, y0), Point::new(x1, y1))
+    }
+
+    /// Whether `p` lies inside or on the boundary (within `tol`).
+    pub fn contains(&self, p: &Point, tol: Real) -> bool {
+        self.signed_edge_distances(p).all(|s| s >= -tol)
+    }
+
+    /// For each edge, the signed distance of `p` to its supporting line (positive inside).
+    fn signed_edge_distances<'a>(&'a self, p: &'a Point) -> impl Iterator<Item = Real> + 'a {
+        let v = &self.vertices;
+        (0..v.len()).map(move |k| {
+            let a = v[k];
+            let e = v[(k + 1) % v.len()] - a;
+            cross(&e, &(p - a)) / e.norm()
+        })
+    }
+
+    /// Euclidean distance from `p` to the closed polygon (0 inside) and the nearest feature.
+    pub fn distance_with_feature(&self, p: &Point) -> (Real, Feature) {
+        let v = &self.vertices;
+        let n = v.len();
+        let mut best = (Real::INFINITY, Feature::Inside);
+        let mut outside = false;
+        for k in 0..n {
+            let a = v[k];
+            let e = v[(k + 1) % n] - a;
+            let w = p - a;
+            if cross(&e, &w) >= 0.0 {
+                continue; // p is on the inner side of this edge's line
+            }
+            outside = true;
+            let t = w.dot(&e) / e.norm_squared();
+            let (d, f) = if t <= 0.0 {
+                (w.norm(), Feature::Vertex(k))
+            } else if t >= 1.0 {
+                ((p - v[(k + 1) % n]).norm(), Feature::Vertex((k + 1) % n))
+            } else {
+                ((w - e * t).norm(), Feature::Edge(k))
+            };
+            if d < best.0 {
+                best = (d, f);
+            }
+        }
+        if outside {
+            best
+        } else {
+            (0.0, Feature::Inside)
+        }
+    }
+
+    /// Euclidean distance from `p` to the closed polygon, 0 inside (paper §4: dist).
+    pub fn distance(&self, p: &Point) -> Real {
+        self.distance_with_feature(p).0
+    }
+
+    /// Whether two placed polygons come closer than `gap` (touching counts when `gap > 0`).
+    pub fn closer_than(&self, other: &ConvexPolygon, gap: Real) -> bool {
+        let id = Isometry::identity();
+        if gap <= 0.0 {
+            return query::intersection_test(&id, &self.parry, &id, &other.parry).unwrap_or(true);
+        }
+        query::distance(&id, &self.parry, &id, &other.parry).map_or(true, |d| d < gap)
+    }
+
+    /// How deep two placed polygons interpenetrate (0 when apart or touching).
+    pub fn penetration_depth(&self, other: &ConvexPolygon) -> Real {
+        let id = Isometry::identity();
+        match query::contact(&id, &self.parry, &id, &other.parry, 0.0) {
+            Ok(Some(c)) if c.dist < 0.0 => -c.dist,
+            _ => 0.0,
+        }
+    }
+
+    /// Whether `other` lies wholly inside `self` (within `tol`).
+    pub fn contains_polygon(&self, other: &ConvexPolygon, tol: Real) -> bool {
+        other.vertices.iter().all(|p| self.contains(p, tol))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use parry2d_f64::query::PointQuery;
+
+    fn square() -> ConvexPolygon {
+        ConvexPolygon::rectangle(2.0, 2.0).unwrap()
+    }
+
+    #[test]
+    fn either_winding_gives_the_same_polygon() {
+        let cw = [Point::new(0.0, 0.0), Point::new(0.0, 1.0), Point::new(1.0, 1.0), Point::new(1.0, 0.0)];
+        let p = ConvexPolygon::new(&cw).unwrap();
+        assert!(p.area() > 0.99 && p.area() < 1.01);
+    }
+
+    #[test]
+    fn rejects_bad_vertex_lists() {
+        let p = |v: &[(f64, f64)]| ConvexPolygon::new(&v.iter().map(|&(x, y)| Point::new(x, y)).collect::<Vec<_>>());
+        assert!(matches!(p(&[(0.0, 0.0), (1.0, 0.0), (1.0, 0.0)]), Err(PolygonError::TooFewVertices { distinct: 2 })));
+        assert!(matches!(p(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)]), Err(PolygonError::Collinear)));
+        assert!(matches!(p(&[(0.0, 0.0), (2.0, 0.0), (1.0, 0.5), (1.0, 2.0)]), Err(PolygonError::NotConvex { .. })));
+        let star: Vec<(f64, f64)> = (0..5).map(|k| {
+            let a = (k as f64) * 4.0 * std::f64::consts::PI / 5.0;
+            (a.cos(), a.sin())
+        }).collect();
+        assert!(matches!(p(&star), Err(PolygonError::SelfIntersecting { .. })));
+        assert!(matches!(p(&[(0.0, 0.0), (f64::NAN, 0.0), (1.0, 1.0)]), Err(PolygonError::NotFinite { index: 1 })));
+    }
+
+    #[test]
+    fn distance_and_feature() {
+        let s = square();
+        assert_eq!(s.distance_with_feature(&Point::new(0.2, 0.3)), (0.0, Feature::Inside));
+        let (d, f) = s.distance_with_feature(&Point::new(3.0, 0.5));
+        assert!((d - 2.0).abs() < 1e-12);
+        assert!(matches!(f, Feature::Edge(_)));
+        let (d, f) = s.distance_with_feature(&Point::new(4.0, 5.0));
+        assert!((d - 5.0).abs() < 1e-12);
+        assert!(matches!(f, Feature::Vertex(_)));
+    }
+
+    proptest::proptest! {
+        /// Twin: parry's point projection agrees with ours everywhere.
+        #[test]
+        fn distance_matches_parry(x in -5.0..5.0f64, y in -5.0..5.0f64, n in 3usize..9, r in 0.2..2.0f64, a0 in 0.0..6.3f64) {
+            let pts: Vec<Point> = (0..n).map(|k| {
+                let a = a0 + std::f64::consts::TAU * k as f64 / n as f64;
+                Point::new(r * a.cos(), 0.7 * r * a.sin())
+            }).collect();
+            let poly = ConvexPolygon::new(&pts).unwrap();
+            let p = Point::new(x, y);
+            let ours = poly.distance(&p);
+            let theirs = poly.parry().distance_to_local_point(&p, true);
+            proptest::prop_assert!((ours - theirs).abs() < 1e-9, "{ours} vs {theirs}");
+        }
+    }
+}

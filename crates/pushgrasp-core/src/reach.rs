@@ -1,0 +1,94 @@
+//! Where the end effector can act on the table (paper §3.1: reach, traj, range).
+//!
+//! The contract's model is an annulus about the robot base; an arm's inverse-kinematics map
+//! can replace it by implementing [`Reachability`].
+
+use crate::math::{Point, Real, Vector};
+
+/// The paper's three reachability queries.
+pub trait Reachability {
+    /// `reach(x)`: whether the end effector can act at `x`.
+    fn reach(&self, x: &Point) -> bool;
+
+    /// `traj(x, y)`: a planar path from `x` to `y` (waypoints, both ends included), if any.
+    fn traj(&self, x: &Point, y: &Point) -> Option<Vec<Point>> {
+        (self.reach(x) && self.reach(y)).then(|| vec![*x, *y])
+    }
+
+    /// `range(x, d)`: the interval `(a, b)`, `a <= 0 <= b`, of the longest straight motion
+    /// through `x` along unit `d` that stays reachable all along; `None` if `x` is unreachable.
+    fn range(&self, x: &Point, d: &Vector) -> Option<(Real, Real)>;
+}
+
+/// Reachable set `r_min <= |x - base| <= r_max`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Annulus {
+    pub base: Point,
+    pub r_min: Real,
+    pub r_max: Real,
+}
+
+/// Slack for points computed on the annulus boundary itself.
+const TOL: Real = 1e-9;
+
+impl Annulus {
+    /// Where the line `x + s d` is at distance `r` from the base: `s` roots, if it gets there.
+    fn crossings(&self, x: &Point, d: &Vector, r: Real) -> Option<(Real, Real)> {
+        let w = x - self.base;
+        let b = w.dot(d);
+        let c = w.norm_squared() - r * r;
+        let disc = b * b - c;
+        (disc >= 0.0).then(|| (-b - disc.sqrt(), -b + disc.sqrt()))
+    }
+}
+
+impl Reachability for Annulus {
+    fn reach(&self, x: &Point) -> bool {
+        let r = (x - self.base).norm();
+        r >= self.r_min - TOL && r <= self.r_max + TOL
+    }
+
+    fn traj(&self, x: &Point, y: &Point) -> Option<Vec<Point>> {
+        // Transfers happen lifted above the table, so the straight segment is the path.
+        (self.reach(x) && self.reach(y)).then(|| vec![*x, *y])
+    }
+
+    fn range(&self, x: &Point, d: &Vector) -> Option<(Real, Real)> {
+        if !self.reach(x) {
+            return None;
+        }
+        let (mut a, mut b) = self.crossings(x, d, self.r_max)?;
+        a = a.min(0.0);
+        b = b.max(0.0);
+        if let Some((s0, s1)) = self.crossings(x, d, self.r_min) {
+            // The inner disc is forbidden on (s0, s1); keep the side that holds 0.
+            if s1 <= TOL {
+                a = a.max(s1);
+            } else if s0 >= -TOL {
+                b = b.min(s0);
+            }
+        }
+        Some((a.min(0.0), b.max(0.0)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn range_stays_in_the_annulus() {
+        let a = Annulus { base: Point::origin(), r_min: 0.5, r_max: 2.0 };
+        let (lo, hi) = a.range(&Point::new(1.0, 0.0), &Vector::x()).unwrap();
+        assert!((hi - 1.0).abs() < 1e-12 && (lo + 0.5).abs() < 1e-12, "{lo} {hi}");
+        let (lo, hi) = a.range(&Point::new(0.0, 1.0), &Vector::x()).unwrap();
+        let h = (4.0f64 - 1.0).sqrt();
+        assert!((hi - h).abs() < 1e-12 && (lo + h).abs() < 1e-12);
+        assert!(a.range(&Point::new(0.1, 0.0), &Vector::x()).is_none());
+        // Dense twin: every sampled point of the range is reachable.
+        for k in 0..=100 {
+            let s = lo + (hi - lo) * k as f64 / 100.0;
+            assert!(a.reach(&(Point::new(0.0, 1.0) + Vector::x() * s)));
+        }
+    }
+}

@@ -1,0 +1,394 @@
+//! The sorting problem (paper §3): objects, target regions with capacities, robot, pusher.
+//!
+//! A [`Scene`] is only built from a [`SceneDesc`] through [`Scene::new`], which enforces every
+//! rule of the contract (FORMATS.md); errors name the field the way the JSON spells it.
+
+use crate::math::{Point, Pose, Real};
+use crate::polygon::{ConvexPolygon, PolygonError};
+use crate::reach::{Annulus, Reachability};
+
+/// Objects may interpenetrate this much (a state observed by physics or a camera).
+pub const MAX_PENETRATION: Real = 0.003;
+/// Coordinates beyond this many metres are not a tabletop.
+pub const MAX_COORD: Real = 1.0e4;
+/// Default Coulomb friction between an object and the table.
+pub const DEFAULT_FRICTION: Real = 0.5;
+
+/// An object's shape as described: a centred box or a convex polygon in the object frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ShapeDesc {
+    Box { w: Real, h: Real },
+    Polygon(Vec<[Real; 2]>),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectDesc {
+    pub id: String,
+    pub category: i64,
+    pub shape: ShapeDesc,
+    pub pose: [Real; 3],
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct RegionDesc {
+    pub id: String,
+    pub polygon: Vec<[Real; 2]>,
+    pub capacity: Vec<i64>,
+}
+
+/// A scene as written (FORMATS.md), before validation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneDesc {
+    pub categories: i64,
+    pub objects: Vec<ObjectDesc>,
+    pub regions: Vec<RegionDesc>,
+    pub base: [Real; 2],
+    pub annulus: [Real; 2],
+    pub home: Option<[Real; 2]>,
+    pub pusher_width: Real,
+    pub pusher_thickness: Real,
+    /// Object-table friction coefficient (an addition to the contract; default 0.5).
+    pub friction: Option<Real>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Object {
+    pub id: String,
+    pub category: usize,
+    /// Index into [`Scene::shapes`]; objects of one shape share it.
+    pub shape: usize,
+    pub pose: Pose,
+}
+
+#[derive(Clone, Debug)]
+pub struct Region {
+    pub id: String,
+    pub polygon: ConvexPolygon,
+    /// `capacity[k]` = c_k(t_j), the most objects of category k the region may hold.
+    pub capacity: Vec<usize>,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct Pusher {
+    /// Across the push direction.
+    pub width: Real,
+    /// Along the push direction.
+    pub thickness: Real,
+}
+
+/// A validated sorting problem; the objects' poses are the state that planning changes.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub categories: usize,
+    pub shapes: Vec<ConvexPolygon>,
+    pub objects: Vec<Object>,
+    pub regions: Vec<Region>,
+    pub reach: Annulus,
+    pub home: Point,
+    pub pusher: Pusher,
+    pub friction: Real,
+}
+
+/// Why a scene is rejected. `field` is the JSON path, e.g. `objects[3].shape.polygon`.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SceneError {
+    #[error("{field}: {problem}")]
+    Invalid { field: String, problem: String },
+    #[error("{field}: infeasible: {problem}")]
+    Infeasible { field: String, problem: String },
+}
+
+fn invalid(field: impl Into<String>, problem: impl Into<String>) -> SceneError {
+    SceneError::Invalid { field: field.into(), problem: problem.into() }
+}
+
+fn infeasible(field: impl Into<String>, problem: impl Into<String>) -> SceneError {
+    SceneError::Infeasible { field: field.into(), problem: problem.into() }
+}
+
+fn finite(field: &str, v: Real, max_abs: Real) -> Result<Real, SceneError> {
+    if !v.is_finite() {
+        return Err(invalid(field, format!("{v} is not a finite number")));
+    }
+    if v.abs() > max_abs {
+        return Err(invalid(field, format!("{v} is absurd (more than {max_abs:e} in magnitude)")));
+    }
+    Ok(v)
+}
+
+fn point(field: &str, p: [Real; 2]) -> Result<Point, SceneError> {
+    Ok(Point::new(finite(&format!("{field}[0]"), p[0], MAX_COORD)?, finite(&format!("{field}[1]"), p[1], MAX_COORD)?))
+}
+
+fn polygon(field: &str, pts: &[[Real; 2]]) -> Result<ConvexPolygon, SceneError> {
+    let pts = pts.iter().enumerate().map(|(k, p)| point(&format!("{field}[{k}]"), *p)).collect::<Result<Vec<_>, _>>()?;
+    ConvexPolygon::new(&pts).map_err(|e: PolygonError| invalid(field, format!("polygon {e}")))
+}
+
+fn positive_length(field: &str, v: Real) -> Result<Real, SceneError> {
+    let v = finite(field, v, 100.0)?;
+    if v <= 0.0 {
+        return Err(invalid(field, format!("{v} must be positive")));
+    }
+    Ok(v)
+}
+
+impl Scene {
+    /// Validates a description against the contract; the first problem found is returned.
+    pub fn new(d: &SceneDesc) -> Result<Scene, SceneError> {
+        if d.categories < 1 || d.categories > 1_000_000 {
+            return Err(invalid("categories", format!("{} must be between 1 and 1000000", d.categories)));
+        }
+        let categories = d.categories as usize;
+        let base = point("robot.base", d.base)?;
+        let r_min = finite("robot.reach.annulus[0]", d.annulus[0], MAX_COORD)?;
+        let r_max = finite("robot.reach.annulus[1]", d.annulus[1], MAX_COORD)?;
+        if r_min < 0.0 {
+            return Err(invalid("robot.reach.annulus[0]", format!("inner radius {r_min} is negative")));
+        }
+        if r_max <= r_min {
+            return Err(invalid("robot.reach.annulus", format!("inverted or empty annulus [{r_min}, {r_max}]")));
+        }
+        let reach = Annulus { base, r_min, r_max };
+        let home = match d.home {
+            Some(h) => point("robot.home", h)?,
+            None => base,
+        };
+        let pusher = Pusher {
+            width: positive_length("pusher.width", d.pusher_width)?,
+            thickness: positive_length("pusher.thickness", d.pusher_thickness)?,
+        };
+        let friction = match d.friction {
+            Some(f) => {
+                let f = finite("friction", f, 100.0)?;
+                if f < 0.0 {
+                    return Err(invalid("friction", format!("{f} is negative")));
+                }
+                f
+            }
+            None => DEFAULT_FRICTION,
+        };
+
+        let mut regions = Vec::with_capacity(d.regions.len());
+        for (j, r) in d.regions.iter().enumerate() {
+            let f = format!("regions[{j}]");
+            if r.id.is_empty() {
+                return Err(invalid(format!("{f}.id"), "is empty"));
+            }
+            if let Some(k) = d.regions[..j].iter().position(|q| q.id == r.id) {
+                return Err(invalid(format!("{f}.id"), format!("duplicate id {:?} (also regions[{k}])", r.id)));
+            }
+            let polygon = polygon(&format!("{f}.polygon"), &r.polygon)?;
+            if r.capacity.len() != categories {
+                return Err(invalid(
+                    format!("{f}.capacity"),
+                    format!("has {} entries, needs one per category ({categories})", r.capacity.len()),
+                ));
+            }
+            let mut capacity = Vec::with_capacity(categories);
+            for (k, &c) in r.capacity.iter().enumerate() {
+                if c < 0 {
+                    return Err(invalid(format!("{f}.capacity[{k}]"), format!("{c} is negative")));
+                }
+                capacity.push(usize::try_from(c).unwrap_or(usize::MAX));
+            }
+            regions.push(Region { id: r.id.clone(), polygon, capacity });
+        }
+        for a in 0..regions.len() {
+            for b in a + 1..regions.len() {
+                if regions[a].polygon.closer_than(&regions[b].polygon, 0.0) {
+                    return Err(invalid(
+                        format!("regions[{b}].polygon"),
+                        format!("regions {} and {} overlap (regions must be disjoint)", regions[a].id, regions[b].id),
+                    ));
+                }
+            }
+        }
+
+        let mut shapes: Vec<ConvexPolygon> = Vec::new();
+        let mut shape_keys: Vec<Vec<u64>> = Vec::new();
+        let mut objects = Vec::with_capacity(d.objects.len());
+        let mut ids = std::collections::BTreeMap::new();
+        for (i, o) in d.objects.iter().enumerate() {
+            let f = format!("objects[{i}]");
+            if o.id.is_empty() {
+                return Err(invalid(format!("{f}.id"), "is empty"));
+            }
+            if let Some(k) = ids.insert(o.id.as_str(), i) {
+                return Err(invalid(format!("{f}.id"), format!("duplicate id {:?} (also objects[{k}])", o.id)));
+            }
+            if o.category < 0 || o.category >= d.categories {
+                return Err(invalid(
+                    format!("{f}.category"),
+                    format!("{} is out of range 0..{}", o.category, categories - 1),
+                ));
+            }
+            let shape = match &o.shape {
+                ShapeDesc::Box { w, h } => {
+                    let w = positive_length(&format!("{f}.shape.box[0]"), *w)?;
+                    let h = positive_length(&format!("{f}.shape.box[1]"), *h)?;
+                    ConvexPolygon::rectangle(w, h).map_err(|e| invalid(format!("{f}.shape.box"), e.to_string()))?
+                }
+                ShapeDesc::Polygon(pts) => {
+                    let p = polygon(&format!("{f}.shape.polygon"), pts)?;
+                    if p.bounding_radius() > 100.0 {
+                        return Err(invalid(format!("{f}.shape.polygon"), "is absurdly large (over 100 m)"));
+                    }
+                    p
+                }
+            };
+            let pose = Pose::new(
+                finite(&format!("{f}.pose[0]"), o.pose[0], MAX_COORD)?,
+                finite(&format!("{f}.pose[1]"), o.pose[1], MAX_COORD)?,
+                finite(&format!("{f}.pose[2]"), o.pose[2], 1.0e6)?,
+            );
+            if !reach.reach(&pose.point()) {
+                return Err(infeasible(
+                    format!("{f}.pose"),
+                    format!(
+                        "object {} at ({}, {}) is out of reach ({:.3} m from robot.base, reach annulus [{r_min}, {r_max}])",
+                        o.id,
+                        pose.x,
+                        pose.y,
+                        (pose.point() - base).norm()
+                    ),
+                ));
+            }
+            let key: Vec<u64> = shape.vertices().iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits()]).collect();
+            let s = match shape_keys.iter().position(|k| *k == key) {
+                Some(s) => s,
+                None => {
+                    shape_keys.push(key);
+                    shapes.push(shape);
+                    shapes.len() - 1
+                }
+            };
+            objects.push(Object { id: o.id.clone(), category: o.category as usize, shape: s, pose });
+        }
+        if !objects.is_empty() && regions.is_empty() {
+            return Err(infeasible("regions", "there are objects but no target region"));
+        }
+        let scene = Scene { categories, shapes, objects, regions, reach, home, pusher, friction };
+        scene.check_overlaps()?;
+        scene.check_capacities()?;
+        Ok(scene)
+    }
+
+    /// The object's polygon placed at its pose.
+    pub fn placed(&self, i: usize) -> ConvexPolygon {
+        let o = &self.objects[i];
+        self.shapes[o.shape].transformed(&o.pose.isometry())
+    }
+
+    /// The paper's R: the largest bounding radius of any object (§4).
+    pub fn bounding_radius(&self) -> Real {
+        self.shapes.iter().map(ConvexPolygon::bounding_radius).fold(0.0, Real::max)
+    }
+
+    /// The poses, in object order: the state.
+    pub fn poses(&self) -> Vec<Pose> {
+        self.objects.iter().map(|o| o.pose).collect()
+    }
+
+    /// Pairs of objects whose bounding discs meet, found by a sweep along x.
+    pub fn near_pairs(&self, margin: Real) -> Vec<(usize, usize)> {
+        let mut order: Vec<(Real, Real, usize)> = self
+            .objects
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                let r = self.shapes[o.shape].bounding_radius() + margin;
+                (o.pose.x - r, o.pose.x + r, i)
+            })
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+        let mut pairs = Vec::new();
+        for (k, &(_, hi, i)) in order.iter().enumerate() {
+            for &(lo2, _, j) in &order[k + 1..] {
+                if lo2 > hi {
+                    break;
+                }
+                let (a, b) = (&self.objects[i], &self.objects[j]);
+                let r = self.shapes[a.shape].bounding_radius() + self.shapes[b.shape].bounding_radius() + margin;
+                if (a.pose.point() - b.pose.point()).norm() <= r {
+                    pairs.push((i.min(j), i.max(j)));
+                }
+            }
+        }
+        pairs.sort_unstable();
+        pairs
+    }
+
+    fn check_overlaps(&self) -> Result<(), SceneError> {
+        for (a, b) in self.near_pairs(0.0) {
+            let depth = self.placed(a).penetration_depth(&self.placed(b));
+            if depth > MAX_PENETRATION {
+                return Err(invalid(
+                    format!("objects[{b}].pose"),
+                    format!(
+                        "objects {} and {} overlap by {:.1} mm (more than {:.0} mm)",
+                        self.objects[a].id,
+                        self.objects[b].id,
+                        depth * 1e3,
+                        MAX_PENETRATION * 1e3
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Area of the part of region `j` the end effector can reach, by a 64 x 64 sample grid.
+    pub fn reachable_area(&self, j: usize) -> Real {
+        let poly = &self.regions[j].polygon;
+        let (lo, hi) = poly.aabb();
+        let n = 64;
+        let (dx, dy) = ((hi.x - lo.x) / n as Real, (hi.y - lo.y) / n as Real);
+        let mut hits = 0usize;
+        for a in 0..n {
+            for b in 0..n {
+                let p = Point::new(lo.x + (a as Real + 0.5) * dx, lo.y + (b as Real + 0.5) * dy);
+                if poly.contains(&p, 0.0) && self.reach.reach(&p) {
+                    hits += 1;
+                }
+            }
+        }
+        hits as Real * dx * dy
+    }
+
+    fn check_capacities(&self) -> Result<(), SceneError> {
+        if self.objects.is_empty() {
+            return Ok(());
+        }
+        let areas: Vec<Real> = (0..self.regions.len()).map(|j| self.reachable_area(j)).collect();
+        let mut count = vec![0usize; self.categories];
+        for o in &self.objects {
+            count[o.category] += 1;
+        }
+        for (k, &n) in count.iter().enumerate() {
+            let held: usize = self
+                .regions
+                .iter()
+                .zip(&areas)
+                .filter(|(_, &a)| a > 0.0)
+                .map(|(r, _)| r.capacity[k])
+                .fold(0usize, usize::saturating_add);
+            if n > held {
+                return Err(infeasible(
+                    "regions[].capacity",
+                    format!("category {k} has {n} objects but the reachable regions hold at most {held} of it"),
+                ));
+            }
+        }
+        let need: Real = self.objects.iter().map(|o| self.shapes[o.shape].area()).sum();
+        let have: Real = areas.iter().sum();
+        if need > have {
+            return Err(infeasible(
+                "regions",
+                format!("the objects cover {need:.4} m² but the reachable parts of the regions only {have:.4} m²"),
+            ));
+        }
+        Ok(())
+    }
+}

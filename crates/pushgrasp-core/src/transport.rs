@@ -1,0 +1,319 @@
+//! The transportation problem behind J (paper Eq. cost; notes 1-4, 6): assign n objects to
+//! T regions of capacities `cap`, minimising summed distances, exactly.
+//!
+//! Successive shortest augmenting paths. Because T is small, the residual graph is kept
+//! compressed to the regions: the edge x -> y costs the cheapest reassignment of an object
+//! now in x to y, `min_o d(o,y) - d(o,x)`, kept in lazily-cleaned heaps. Inserting an object
+//! is a Bellman-Ford over T nodes, so a category of n objects costs O(n (T^3 + T^2 log n)).
+//!
+//! [`Transport::move_deltas`] gives the exact change of the optimum when one object's row of
+//! distances is replaced by "0 to region j'": the grasp planner's exact J after a move
+//! (note 6), from shortest paths in the optimal solution's residual graph.
+
+use crate::math::Real;
+use std::cmp::{Ordering, Reverse};
+use std::collections::BinaryHeap;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Key(Real);
+impl Eq for Key {}
+impl PartialOrd for Key {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Key {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
+/// An optimal solution of one transportation problem.
+#[derive(Clone, Debug)]
+pub struct Transport {
+    t: usize,
+    /// Row-major n x t distances.
+    d: Vec<Real>,
+    cap: Vec<usize>,
+    load: Vec<usize>,
+    /// The region each object is assigned to.
+    pub assign: Vec<usize>,
+    /// The optimal value.
+    pub cost: Real,
+}
+
+/// Improvements smaller than this (relative) are rounding, not progress; it keeps
+/// Bellman-Ford from chasing zero-cost cycles made by rounding.
+const SLACK: Real = 1e-12;
+
+/// Whether `c` improves on `old` by more than rounding (an unreached `old` is always improved).
+fn improves(c: Real, old: Real) -> bool {
+    c < old && (old == Real::INFINITY || c < old - SLACK * (1.0 + old.abs()))
+}
+
+impl Transport {
+    /// Solves the problem with row-major distances `d` (n x t) and capacities `cap`.
+    /// `None` when the capacities cannot hold the n objects.
+    pub fn solve(d: Vec<Real>, cap: &[usize]) -> Option<Transport> {
+        let t = cap.len();
+        let n = if t == 0 { 0 } else { d.len() / t };
+        if cap.iter().fold(0usize, |a, &c| a.saturating_add(c)) < n {
+            return None;
+        }
+        let cap: Vec<usize> = cap.iter().map(|&c| c.min(n)).collect();
+        let mut s = Transport { t, d, cap, load: vec![0; t], assign: vec![usize::MAX; n], cost: 0.0 };
+        let mut heaps: Vec<BinaryHeap<Reverse<(Key, u32)>>> = vec![BinaryHeap::new(); t * t];
+        let mut dist = vec![0.0; t];
+        let mut pred = vec![usize::MAX; t];
+        for i in 0..n {
+            s.insert(i, &mut heaps, &mut dist, &mut pred);
+        }
+        s.cost = (0..n).map(|i| s.d[i * t + s.assign[i]]).sum();
+        Some(s)
+    }
+
+    pub fn len(&self) -> usize {
+        self.assign.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.assign.is_empty()
+    }
+
+    fn dist(&self, o: usize, x: usize) -> Real {
+        self.d[o * self.t + x]
+    }
+
+    /// The cheapest object in region x to move to y, cleaning stale heap entries.
+    fn top(&self, heaps: &mut [BinaryHeap<Reverse<(Key, u32)>>], x: usize, y: usize) -> Option<(Real, usize)> {
+        let h = &mut heaps[x * self.t + y];
+        while let Some(&Reverse((Key(k), o))) = h.peek() {
+            if self.assign[o as usize] == x {
+                return Some((k, o as usize));
+            }
+            h.pop();
+        }
+        None
+    }
+
+    fn push_entries(&self, heaps: &mut [BinaryHeap<Reverse<(Key, u32)>>], o: usize) {
+        let x = self.assign[o];
+        for y in (0..self.t).filter(|&y| y != x) {
+            heaps[x * self.t + y].push(Reverse((Key(self.dist(o, y) - self.dist(o, x)), o as u32)));
+        }
+    }
+
+    fn insert(&mut self, i: usize, heaps: &mut [BinaryHeap<Reverse<(Key, u32)>>], dist: &mut [Real], pred: &mut [usize]) {
+        let t = self.t;
+        for x in 0..t {
+            dist[x] = self.dist(i, x);
+            pred[x] = usize::MAX;
+        }
+        let mut tops = vec![None; t * t];
+        for x in 0..t {
+            for y in (0..t).filter(|&y| y != x) {
+                tops[x * t + y] = self.top(heaps, x, y);
+            }
+        }
+        for _ in 0..t {
+            let mut changed = false;
+            for x in 0..t {
+                for y in 0..t {
+                    if let Some((w, _)) = tops[x * t + y] {
+                        let c = dist[x] + w;
+                        if improves(c, dist[y]) {
+                            dist[y] = c;
+                            pred[y] = x;
+                            changed = true;
+                        }
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let b = (0..t)
+            .filter(|&b| self.load[b] < self.cap[b])
+            .min_by(|&a, &b| dist[a].total_cmp(&dist[b]).then(a.cmp(&b)))
+            .expect("capacity was checked");
+        // Walk back from b; each region appears once on a shortest path.
+        let mut moves = Vec::new();
+        let mut y = b;
+        while pred[y] != usize::MAX && moves.len() < t {
+            let x = pred[y];
+            let (_, o) = tops[x * t + y].expect("a relaxed edge has an object");
+            moves.push((o, y));
+            y = x;
+        }
+        self.assign[i] = y;
+        for &(o, to) in &moves {
+            self.assign[o] = to;
+        }
+        self.load[b] += 1;
+        self.push_entries(heaps, i);
+        for &(o, _) in &moves {
+            self.push_entries(heaps, o);
+        }
+    }
+
+    /// For every object i and region j', the exact change of the optimum when object i's
+    /// distances become 0 to j' and +inf elsewhere: `delta[i * t + j']`.
+    ///
+    /// That is the cycle i -> j' ~> a -> i in the residual graph, a = i's region: an object
+    /// set down in j' takes one of j''s slots, which pushes a chain of reassignments that
+    /// ends in the slot i frees. Shortest paths exclude i itself (its edges are replaced).
+    pub fn move_deltas(&self) -> Vec<Real> {
+        let (t, n) = (self.t, self.len());
+        let s = t; // the sink node
+        // Best and second-best reassignment cost per region pair, with the best's object.
+        let mut best = vec![(Real::INFINITY, usize::MAX, Real::INFINITY); t * t];
+        for o in 0..n {
+            let x = self.assign[o];
+            for y in (0..t).filter(|&y| y != x) {
+                let k = self.dist(o, y) - self.dist(o, x);
+                let e = &mut best[x * t + y];
+                if k < e.0 {
+                    *e = (k, o, e.0);
+                } else if k < e.2 {
+                    e.2 = k;
+                }
+            }
+        }
+        // Shortest path lengths into `a` from every node, excluding object `excl`.
+        let to_region = |a: usize, excl: usize| -> Vec<Real> {
+            let w = |x: usize, y: usize| -> Real {
+                let (k1, o, k2) = best[x * t + y];
+                if o == excl {
+                    k2
+                } else {
+                    k1
+                }
+            };
+            let mut d = vec![Real::INFINITY; t + 1];
+            d[a] = 0.0;
+            for _ in 0..=t {
+                let mut changed = false;
+                for x in 0..t {
+                    let mut c = Real::INFINITY;
+                    for y in (0..t).filter(|&y| y != x) {
+                        c = c.min(w(x, y) + d[y]);
+                    }
+                    if self.load[x] < self.cap[x] {
+                        c = c.min(d[s]);
+                    }
+                    if improves(c, d[x]) {
+                        d[x] = c;
+                        changed = true;
+                    }
+                }
+                let c = (0..t).filter(|&y| self.load[y] > 0).map(|y| d[y]).fold(Real::INFINITY, Real::min);
+                if improves(c, d[s]) {
+                    d[s] = c;
+                    changed = true;
+                }
+                if !changed {
+                    break;
+                }
+            }
+            d
+        };
+        let mut delta = vec![Real::INFINITY; n * t];
+        for a in 0..t {
+            let shared = to_region(a, usize::MAX);
+            let mut special: Vec<(usize, Vec<Real>)> = Vec::new();
+            for y in (0..t).filter(|&y| y != a) {
+                let o = best[a * t + y].1;
+                if o != usize::MAX && !special.iter().any(|(q, _)| *q == o) {
+                    special.push((o, to_region(a, o)));
+                }
+            }
+            for o in (0..n).filter(|&o| self.assign[o] == a) {
+                let sp = special.iter().find(|(q, _)| *q == o).map_or(&shared, |(_, d)| d);
+                for j in 0..t {
+                    delta[o * t + j] = sp[j] - self.dist(o, a);
+                }
+            }
+        }
+        delta
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pathfinding::kuhn_munkres::kuhn_munkres_min;
+    use pathfinding::matrix::Matrix;
+    use proptest::prelude::*;
+
+    /// Hungarian method on capacity-expanded slots, in integer nanometres.
+    pub(crate) fn hungarian(d: &[Real], cap: &[usize]) -> Real {
+        let t = cap.len();
+        let n = d.len() / t;
+        if n == 0 {
+            return 0.0;
+        }
+        let slots: Vec<usize> = (0..t).flat_map(|j| std::iter::repeat_n(j, cap[j].min(n))).collect();
+        let m = Matrix::from_fn(n, slots.len(), |(i, s)| (d[i * t + slots[s]] * 1e9).round() as i64);
+        let (total, _) = kuhn_munkres_min(&m);
+        total as Real * 1e-9
+    }
+
+    fn problem() -> impl Strategy<Value = (Vec<Real>, Vec<usize>)> {
+        (1usize..5, 0usize..14).prop_flat_map(|(t, n)| {
+            (
+                proptest::collection::vec(prop_oneof![Just(0.0), 0.0..3.0f64], n * t),
+                proptest::collection::vec(0usize..6, t),
+            )
+                .prop_map(move |(d, mut cap)| {
+                    let short = n.saturating_sub(cap.iter().sum());
+                    cap[0] += short;
+                    (d, cap)
+                })
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(400))]
+        /// Twin: the Hungarian method on expanded slots finds the same optimum.
+        #[test]
+        fn matches_hungarian((d, cap) in problem()) {
+            let s = Transport::solve(d.clone(), &cap).unwrap();
+            let h = hungarian(&d, &cap);
+            prop_assert!((s.cost - h).abs() < 1e-6, "ssp {} hungarian {}", s.cost, h);
+            let t = cap.len();
+            let mut load = vec![0; t];
+            for &a in &s.assign { load[a] += 1; }
+            for j in 0..t { prop_assert!(load[j] <= cap[j]); }
+        }
+
+        /// Twin: each move delta equals re-solving with the object's row replaced.
+        #[test]
+        fn move_deltas_match_resolving((d, cap) in problem()) {
+            let t = cap.len();
+            let s = Transport::solve(d.clone(), &cap).unwrap();
+            let delta = s.move_deltas();
+            for i in 0..s.len() {
+                for j in 0..t {
+                    let mut d2 = d.clone();
+                    for x in 0..t { d2[i * t + x] = if x == j { 0.0 } else { 1e6 }; }
+                    let want = Transport::solve(d2, &cap).unwrap().cost;
+                    // A slot of j' may be unavailable (capacity 0): then the move is impossible.
+                    if want >= 1e5 {
+                        prop_assert!(s.cost + delta[i * t + j] >= 1e5 || delta[i*t+j].is_infinite());
+                    } else {
+                        prop_assert!((s.cost + delta[i * t + j] - want).abs() < 1e-9,
+                            "i {i} j {j}: {} + {} vs {}", s.cost, delta[i*t+j], want);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn capacity_shortfall_is_none() {
+        assert!(Transport::solve(vec![0.0], &[1]).is_some());
+        assert!(Transport::solve(vec![0.0, 1.0], &[1]).is_none());
+        assert!(Transport::solve(vec![0.0, 1.0, 2.0, 3.0], &[1, 1]).is_some());
+    }
+}
