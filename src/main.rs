@@ -1,1 +1,3 @@
+//! The `pushgrasp` command (FORMATS.md). (Being written.)
+mod render;
 fn main() {}

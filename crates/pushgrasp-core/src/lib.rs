@@ -10,3 +10,4 @@ pub mod scene;
 pub mod transport;
 pub mod plan;
 pub mod planner;
+pub mod generate;
