@@ -11,3 +11,6 @@ pub mod transport;
 pub mod plan;
 pub mod planner;
 pub mod generate;
+pub mod grasp;
+pub mod obstacles;
+pub mod placement;

@@ -1,0 +1,146 @@
+//! The exact one-step greedy grasp planner (paper §4, Eq. MILP; notes 5-8).
+//!
+//! The MILP picks one object and one placement minimising J after the move. Its structure
+//! gives an exact combinatorial solution: for object i set down at p,
+//! `J_post = J + min_j' (dist(p, t_j') + delta_i(j'))`, where `delta_i(j')` is the exact
+//! change of the transportation optimum when i takes a slot of region j' at no cost
+//! ([`Cost::move_deltas`]). Because the two minima commute, each region's candidates only
+//! enter through `min_p dist(p, t_j')`, so the whole decision is O(N T^2) after the
+//! placements are known, instead of a solve per (object, placement).
+//!
+//! G_j, the region-focused grasp: the best grasp that sets an object down inside t_j,
+//! provided J strictly drops. (The MILP's literal "region j's share of J" is not well
+//! defined when optimal assignments tie, and its relaxed form lets an assignment shed j's
+//! share onto other regions; ARCHITECTURE.md argues the choice.)
+
+use crate::cost::Cost;
+use crate::math::{Pose, Real};
+use crate::obstacles::Obstacles;
+use crate::placement::{candidates, Candidates, PlacementOptions};
+use crate::scene::Scene;
+
+/// One grasp action with the J it leaves (exact, not an estimate).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grasp {
+    pub object: usize,
+    pub from: Pose,
+    pub to: Pose,
+    /// The region it is set down in, `None` for a buffer location.
+    pub region: Option<usize>,
+    pub cost_after: Real,
+}
+
+/// G and every G_j.
+#[derive(Clone, Debug, Default)]
+pub struct GraspChoice {
+    /// G: the grasp leaving the lowest J, if any lowers it.
+    pub overall: Option<Grasp>,
+    /// G_j for each region j.
+    pub per_region: Vec<Option<Grasp>>,
+}
+
+/// Grasp planner settings.
+#[derive(Clone, Debug, Default)]
+pub struct GraspOptions {
+    pub placement: PlacementOptions,
+}
+
+/// J must drop by more than this (relative) for a grasp to count as progress.
+const PROGRESS: Real = 1e-9;
+
+/// Per shape: its candidates and, per region (and buffers, index T), the minimum over the
+/// candidates free for everyone of `dist(p, t_j')` for each j'.
+struct ShapeTable {
+    cands: Candidates,
+    /// (T + 1) x T: row j = region j's candidates, row T = buffers.
+    min_dist: Vec<Real>,
+}
+
+fn min_value(dist: &[Real], delta: &[Real]) -> Real {
+    dist.iter().zip(delta).map(|(a, b)| a + b).fold(Real::INFINITY, Real::min)
+}
+
+/// Computes G and every G_j for the scene's state, whose cost is `cost`.
+pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoice {
+    let t = scene.regions.len();
+    let n = scene.objects.len();
+    let mut choice = GraspChoice { overall: None, per_region: vec![None; t] };
+    if n == 0 || t == 0 || cost.total <= 0.0 {
+        return choice;
+    }
+    let delta = cost.move_deltas();
+    let obstacles = Obstacles::new(scene);
+    let mut tables: Vec<Option<ShapeTable>> = (0..scene.shapes.len()).map(|_| None).collect();
+    for o in &scene.objects {
+        if tables[o.shape].is_some() {
+            continue;
+        }
+        let shape = &scene.shapes[o.shape];
+        let cands = candidates(scene, &obstacles, shape, &opts.placement);
+        let mut min_dist = vec![Real::INFINITY; (t + 1) * t];
+        for c in (0..cands.len()).filter(|&c| cands.blocker[c].is_none()) {
+            let row = cands.region[c].unwrap_or(t);
+            for jj in 0..t {
+                let m = &mut min_dist[row * t + jj];
+                *m = m.min(cands.dist[c * t + jj]);
+            }
+        }
+        tables[o.shape] = Some(ShapeTable { cands, min_dist });
+    }
+    // Candidates free for one object only, grouped by that object.
+    let mut own: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
+    for (s, tab) in tables.iter().enumerate() {
+        if let Some(tab) = tab {
+            for c in 0..tab.cands.len() {
+                if let Some(b) = tab.cands.blocker[c] {
+                    if scene.objects[b].shape == s {
+                        own[b].push((s, c));
+                    }
+                }
+            }
+        }
+    }
+    let eps = PROGRESS * cost.total.max(1.0);
+    // best[row] = (value, object); row T is buffers.
+    let mut best: Vec<Option<(Real, usize)>> = vec![None; t + 1];
+    for i in 0..n {
+        let tab = tables[scene.objects[i].shape].as_ref().expect("every shape has a table");
+        let di = &delta[i * t..(i + 1) * t];
+        let mut v = vec![Real::INFINITY; t + 1];
+        for (row, vr) in v.iter_mut().enumerate() {
+            *vr = min_value(&tab.min_dist[row * t..(row + 1) * t], di);
+        }
+        for &(_, c) in &own[i] {
+            let row = tab.cands.region[c].unwrap_or(t);
+            v[row] = v[row].min(min_value(&tab.cands.dist[c * t..(c + 1) * t], di));
+        }
+        for (row, &vr) in v.iter().enumerate() {
+            if vr < -eps && best[row].is_none_or(|(b, _)| vr < b) {
+                best[row] = Some((vr, i));
+            }
+        }
+    }
+    let realise = |row: usize, value: Real, i: usize| -> Grasp {
+        let tab = tables[scene.objects[i].shape].as_ref().expect("table");
+        let di = &delta[i * t..(i + 1) * t];
+        let from = scene.objects[i].pose;
+        let tol = 1e-12 * (1.0 + value.abs());
+        // Among the placements achieving the value, the nearest to the object: least transit.
+        let c = (0..tab.cands.len())
+            .filter(|&c| tab.cands.region[c].unwrap_or(t) == row && tab.cands.free_for(c, i))
+            .filter(|&c| min_value(&tab.cands.dist[c * t..(c + 1) * t], di) <= value + tol)
+            .min_by(|&a, &b| {
+                let da = (tab.cands.poses[a].point() - from.point()).norm();
+                let db = (tab.cands.poses[b].point() - from.point()).norm();
+                da.total_cmp(&db).then(a.cmp(&b))
+            })
+            .expect("the value came from a candidate");
+        Grasp { object: i, from, to: tab.cands.poses[c], region: tab.cands.region[c], cost_after: cost.total + value }
+    };
+    for j in 0..t {
+        choice.per_region[j] = best[j].map(|(v, i)| realise(j, v, i));
+    }
+    let overall = (0..=t).filter_map(|row| best[row].map(|(v, i)| (v, i, row))).min_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+    choice.overall = overall.map(|(v, i, row)| realise(row, v, i));
+    choice
+}

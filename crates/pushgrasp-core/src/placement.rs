@@ -1,0 +1,240 @@
+//! Where a lifted object may be set down (paper §4 sample set S_j, notes 7-8; appendix
+//! buffer locations).
+//!
+//! The paper's sqrt(2)R grid of discs cannot hold its own capacities (note 7), so the
+//! candidates here are a grid aligned with the region's longest edge, spaced by the
+//! object's own extents, the object turned about z to align its tightest bounding box with
+//! the grid; a second grid offset by half a cell and both grids turned by 90 degrees give
+//! alternatives where physics has left objects askew. A candidate is kept when the footprint
+//! lies wholly inside the region, its reference point is reachable, and it clears every
+//! other object by a real polygon test; a candidate blocked by exactly one object is kept
+//! for that object only (it may be set down where it already partly stands).
+
+use crate::math::{perp, unit, Pose, Real, Vector};
+use crate::obstacles::Obstacles;
+use crate::polygon::ConvexPolygon;
+use crate::reach::Reachability;
+use crate::scene::Scene;
+
+/// Placement settings.
+#[derive(Clone, Debug)]
+pub struct PlacementOptions {
+    /// Free space kept between a set-down object and its neighbours and the region border.
+    pub clearance: Real,
+    /// Buffer locations kept per shape (the best by distance to the regions).
+    pub max_buffers: usize,
+    /// Buffer sample points tried at most, per shape.
+    pub buffer_samples: usize,
+}
+
+impl Default for PlacementOptions {
+    fn default() -> Self {
+        Self { clearance: 0.002, max_buffers: 8, buffer_samples: 4096 }
+    }
+}
+
+/// Candidate placements for one shape, struct-of-arrays.
+#[derive(Clone, Debug, Default)]
+pub struct Candidates {
+    pub poses: Vec<Pose>,
+    /// The region the placement is in, `None` for a buffer location.
+    pub region: Vec<Option<usize>>,
+    /// The one object in the way (free for it alone), or `None` when free for all.
+    pub blocker: Vec<Option<usize>>,
+    /// Row-major len x T distances from the placed reference point to every region.
+    pub dist: Vec<Real>,
+}
+
+impl Candidates {
+    pub fn len(&self) -> usize {
+        self.poses.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.poses.is_empty()
+    }
+
+    /// Whether candidate `c` may take object `i`.
+    pub fn free_for(&self, c: usize, i: usize) -> bool {
+        self.blocker[c].is_none_or(|b| b == i)
+    }
+
+    fn push(&mut self, scene: &Scene, pose: Pose, region: Option<usize>, blocker: Option<usize>) {
+        let p = pose.point();
+        self.poses.push(pose);
+        self.region.push(region);
+        self.blocker.push(blocker);
+        self.dist.extend(scene.regions.iter().enumerate().map(|(j, r)| if Some(j) == region { 0.0 } else { r.polygon.distance(&p) }));
+    }
+}
+
+/// The rotation (radians) turning `shape` so that its smallest-area bounding box is
+/// axis-aligned; optimal boxes of convex polygons have a side on an edge.
+fn tight_box_rotation(shape: &ConvexPolygon) -> Real {
+    let v = shape.vertices();
+    let mut best = (Real::INFINITY, 0.0);
+    for k in 0..v.len() {
+        let e = v[(k + 1) % v.len()] - v[k];
+        let a = e.y.atan2(e.x);
+        let (u, w) = (unit(a), perp(&unit(a)));
+        let (u0, u1) = shape.support(&u);
+        let (w0, w1) = shape.support(&w);
+        let area = (u1 - u0) * (w1 - w0);
+        if area < best.0 - 1e-12 {
+            best = (area, -a);
+        }
+    }
+    best.1
+}
+
+/// Tests one footprint (`placed` = `shape` at `pose`); returns the blocker state if usable.
+fn fits(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, placed: &ConvexPolygon, pose: &Pose, gap: Real) -> Option<Option<usize>> {
+    if !scene.reach.reach(&pose.point()) {
+        return None;
+    }
+    let hits = obstacles.touching(placed, &pose.point(), shape.bounding_radius(), gap, 2);
+    match hits.as_slice() {
+        [] => Some(None),
+        [b] => Some(Some(*b)),
+        _ => None,
+    }
+}
+
+/// Free placements of `shape` inside region `j`.
+pub fn region_candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, j: usize, opts: &PlacementOptions, out: &mut Candidates) {
+    let region = &scene.regions[j].polygon;
+    let rv = region.vertices();
+    let longest = (0..rv.len())
+        .max_by(|&a, &b| {
+            let la = (rv[(a + 1) % rv.len()] - rv[a]).norm();
+            let lb = (rv[(b + 1) % rv.len()] - rv[b]).norm();
+            la.total_cmp(&lb).then(b.cmp(&a))
+        })
+        .unwrap_or(0);
+    let e = rv[(longest + 1) % rv.len()] - rv[longest];
+    let axis = e.y.atan2(e.x);
+    let gap = opts.clearance;
+    let base_turn = tight_box_rotation(shape);
+    for quarter in 0..2 {
+        let grid_angle = axis + quarter as Real * std::f64::consts::FRAC_PI_2;
+        let (u, v) = (unit(grid_angle), perp(&unit(grid_angle)));
+        let theta = grid_angle + base_turn;
+        let at_origin = shape.transformed(&Pose::new(0.0, 0.0, theta).isometry());
+        let (su0, su1) = at_origin.support(&u);
+        let (sv0, sv1) = at_origin.support(&v);
+        let (ru0, ru1) = region.support(&u);
+        let (rv0, rv1) = region.support(&v);
+        let (step_u, step_v) = (su1 - su0 + gap, sv1 - sv0 + gap);
+        let (span_u, span_v) = (ru1 - ru0 - gap, rv1 - rv0 - gap);
+        if span_u < step_u - gap || span_v < step_v - gap {
+            continue;
+        }
+        let nu = ((span_u - (su1 - su0)) / step_u).floor() as i64 + 1;
+        let nv = ((span_v - (sv1 - sv0)) / step_v).floor() as i64 + 1;
+        if nu < 1 || nv < 1 {
+            continue;
+        }
+        // Centre the grid in the region's extent so the leftover border is even.
+        let off_u = ru0 + (ru1 - ru0 - ((nu - 1) as Real * step_u + (su1 - su0))) / 2.0 - su0;
+        let off_v = rv0 + (rv1 - rv0 - ((nv - 1) as Real * step_v + (sv1 - sv0))) / 2.0 - sv0;
+        // The second grid sits midway between the first one's cells.
+        for (shift, less) in [(0.0, 0), (0.5, 1)] {
+            for a in 0..nu - less {
+                for b in 0..nv - less {
+                    let c = u * (off_u + (a as Real + shift) * step_u) + v * (off_v + (b as Real + shift) * step_v);
+                    let pose = Pose::new(c.x, c.y, theta);
+                    let placed = shape.transformed(&pose.isometry());
+                    if !region.contains_polygon(&placed, -gap / 2.0) || !region.contains(&pose.point(), 0.0) {
+                        continue;
+                    }
+                    if let Some(blocker) = fits(scene, obstacles, shape, &placed, &pose, gap) {
+                        out.push(scene, pose, Some(j), blocker);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Buffer locations for `shape` (appendix): outside every region, reachable and free,
+/// nearer to each region than any other region is (the strict condition) when such places
+/// exist, else simply the free places nearest to all regions. At most `max_buffers`.
+pub fn buffer_candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, opts: &PlacementOptions, out: &mut Candidates) {
+    let t = scene.regions.len();
+    if t == 0 {
+        return;
+    }
+    let sep: Vec<Real> = (0..t)
+        .map(|j| {
+            (0..t)
+                .filter(|&i| i != j)
+                .map(|i| region_distance(&scene.regions[i].polygon, &scene.regions[j].polygon))
+                .fold(Real::INFINITY, Real::min)
+        })
+        .collect();
+    let r = shape.bounding_radius();
+    let margin = sep.iter().copied().filter(|s| s.is_finite()).fold(8.0 * r, Real::max);
+    let (mut lo, mut hi) = scene.regions[0].polygon.aabb();
+    for reg in &scene.regions {
+        let (a, b) = reg.polygon.aabb();
+        lo = lo.inf(&a);
+        hi = hi.sup(&b);
+    }
+    lo -= Vector::new(margin, margin);
+    hi += Vector::new(margin, margin);
+    let area = (hi.x - lo.x) * (hi.y - lo.y);
+    let step = (2.0 * r + opts.clearance).max((area / opts.buffer_samples as Real).sqrt());
+    let theta = tight_box_rotation(shape);
+    let mut strict = Vec::new();
+    let mut loose = Vec::new();
+    let (nx, ny) = (((hi.x - lo.x) / step) as i64 + 1, ((hi.y - lo.y) / step) as i64 + 1);
+    for a in 0..nx {
+        for b in 0..ny {
+            let pose = Pose::new(lo.x + a as Real * step, lo.y + b as Real * step, theta);
+            let p = pose.point();
+            let d: Vec<Real> = scene.regions.iter().map(|reg| reg.polygon.distance(&p)).collect();
+            if d.iter().any(|&x| x <= 0.0) || !scene.reach.reach(&p) {
+                continue;
+            }
+            let worst = d.iter().copied().fold(0.0, Real::max);
+            if d.iter().zip(&sep).all(|(x, s)| x < s) {
+                strict.push((worst, pose));
+            } else {
+                loose.push((worst, pose));
+            }
+        }
+    }
+    let mut pool = if strict.is_empty() { loose } else { strict };
+    pool.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut kept = 0;
+    for (_, pose) in pool {
+        if kept >= opts.max_buffers {
+            break;
+        }
+        let placed = shape.transformed(&pose.isometry());
+        if let Some(blocker) = fits(scene, obstacles, shape, &placed, &pose, opts.clearance) {
+            out.push(scene, pose, None, blocker);
+            kept += 1;
+        }
+    }
+}
+
+/// Distance between two disjoint convex polygons.
+fn region_distance(a: &ConvexPolygon, b: &ConvexPolygon) -> Real {
+    let id = crate::math::Isometry::identity();
+    parry2d_f64::query::distance(&id, a.parry(), &id, b.parry()).unwrap_or(0.0)
+}
+
+/// Every candidate for `shape`: each region's, then buffer locations, which only matter
+/// when some region has no room that is free for every object (appendix, case III-B).
+pub fn candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, opts: &PlacementOptions) -> Candidates {
+    let mut out = Candidates::default();
+    for j in 0..scene.regions.len() {
+        region_candidates(scene, obstacles, shape, j, opts, &mut out);
+    }
+    let full = (0..scene.regions.len()).any(|j| !(0..out.len()).any(|c| out.region[c] == Some(j) && out.blocker[c].is_none()));
+    if full {
+        buffer_candidates(scene, obstacles, shape, opts, &mut out);
+    }
+    out
+}

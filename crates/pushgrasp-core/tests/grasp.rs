@@ -1,0 +1,145 @@
+//! The exact greedy grasp planner against its brute-force twin, and grasp-only planning.
+
+mod common;
+
+use pushgrasp_core::cost::{cost, is_sorted, Cost};
+use pushgrasp_core::grasp::{plan_grasps, GraspOptions};
+use pushgrasp_core::obstacles::Obstacles;
+use pushgrasp_core::placement::candidates;
+use pushgrasp_core::plan::Status;
+use pushgrasp_core::planner::{plan, PlanOptions};
+use proptest::prelude::*;
+
+/// Brute force: every object at every candidate placement free for it, J re-solved from
+/// scratch. Returns the best J overall and per region (`None` where nothing lowers J).
+fn brute_force(scene: &pushgrasp_core::scene::Scene, opts: &GraspOptions) -> (Option<f64>, Vec<Option<f64>>) {
+    let j0 = cost(scene);
+    let eps = 1e-9 * j0.max(1.0);
+    let obstacles = Obstacles::new(scene);
+    let t = scene.regions.len();
+    let mut overall: Option<f64> = None;
+    let mut per = vec![None::<f64>; t];
+    for i in 0..scene.objects.len() {
+        let cands = candidates(scene, &obstacles, &scene.shapes[scene.objects[i].shape], &opts.placement);
+        for c in 0..cands.len() {
+            if !cands.free_for(c, i) {
+                continue;
+            }
+            let mut s = scene.clone();
+            s.objects[i].pose = cands.poses[c];
+            let j = cost(&s);
+            if j < j0 - eps {
+                overall = Some(overall.map_or(j, |b| b.min(j)));
+                if let Some(r) = cands.region[c] {
+                    per[r] = Some(per[r].map_or(j, |b: f64| b.min(j)));
+                }
+            }
+        }
+    }
+    (overall, per)
+}
+
+fn same(a: Option<f64>, b: Option<f64>) -> bool {
+    match (a, b) {
+        (None, None) => true,
+        (Some(x), Some(y)) => (x - y).abs() <= 1e-9 * (1.0 + x.abs()),
+        _ => false,
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(150))]
+
+    /// The exact planner never loses to exhaustive enumeration, overall and per region,
+    /// and the J it predicts is the J the move leaves.
+    #[test]
+    fn grasp_matches_brute_force(seed in 0u64..1_000_000) {
+        let scene = common::random_scene(seed, 8);
+        let opts = GraspOptions::default();
+        let c = Cost::of(&scene).unwrap();
+        let g = plan_grasps(&scene, &c, &opts);
+        let (bo, bp) = brute_force(&scene, &opts);
+        prop_assert!(same(g.overall.as_ref().map(|g| g.cost_after), bo), "overall {:?} vs brute {:?}", g.overall, bo);
+        for j in 0..scene.regions.len() {
+            prop_assert!(same(g.per_region[j].as_ref().map(|g| g.cost_after), bp[j]), "G_{j} {:?} vs brute {:?}", g.per_region[j], bp[j]);
+        }
+        if let Some(g) = &g.overall {
+            let mut s = scene.clone();
+            s.objects[g.object].pose = g.to;
+            prop_assert!((cost(&s) - g.cost_after).abs() <= 1e-9 * (1.0 + g.cost_after));
+            let placed = s.placed(g.object);
+            for k in (0..s.objects.len()).filter(|&k| k != g.object) {
+                prop_assert!(!placed.closer_than(&s.placed(k), 1e-4), "placed onto object {k}");
+            }
+            if let Some(r) = g.region {
+                prop_assert!(s.regions[r].polygon.contains_polygon(&placed, 1e-9));
+            }
+        }
+    }
+
+    /// Grasp-only planning always ends sorted, J strictly drops at every step, and it takes
+    /// no more grasps than objects not in place plus buffer moves.
+    #[test]
+    fn grasp_only_planning_sorts(seed in 0u64..1_000_000) {
+        let scene = common::random_scene(seed, 12);
+        let p = plan(&scene, &PlanOptions { record_time: false, ..PlanOptions::default() });
+        prop_assert_eq!(&p.status, &Status::Solved, "{:?}", p.status);
+        let mut last = p.initial_cost;
+        let mut state = scene.clone();
+        let mut buffer_moves = 0;
+        for s in &p.steps {
+            prop_assert!(s.cost_after < last, "J rose: {} -> {}", last, s.cost_after);
+            prop_assert!((s.cost_after - s.predicted_cost).abs() <= 1e-9 * (1.0 + last));
+            last = s.cost_after;
+            for (o, pose) in state.objects.iter_mut().zip(&s.state) { o.pose = *pose; }
+            if let pushgrasp_core::plan::Action::Grasp { to, .. } = &s.action {
+                if !state.regions.iter().any(|r| r.polygon.contains(&to.point(), 0.0)) { buffer_moves += 1; }
+            }
+        }
+        prop_assert!(is_sorted(&state));
+        prop_assert!(cost(&state) == 0.0);
+        let c0 = Cost::of(&scene).unwrap();
+        let misplaced = (0..scene.objects.len()).filter(|&i| c0.share(i) > 0.0).count();
+        prop_assert!(p.steps.len() <= misplaced + buffer_moves, "{} grasps for {} misplaced", p.steps.len(), misplaced);
+    }
+
+    /// The same scene gives the same plan, bit for bit.
+    #[test]
+    fn planning_is_deterministic(seed in 0u64..1_000_000) {
+        let scene = common::random_scene(seed, 10);
+        let o = PlanOptions { record_time: false, ..PlanOptions::default() };
+        let (a, b) = (plan(&scene, &o), plan(&scene, &o));
+        prop_assert_eq!(a.steps.len(), b.steps.len());
+        for (x, y) in a.steps.iter().zip(&b.steps) {
+            prop_assert_eq!(x.cost_after.to_bits(), y.cost_after.to_bits());
+            for (p, q) in x.state.iter().zip(&y.state) {
+                prop_assert_eq!((p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()), (q.x.to_bits(), q.y.to_bits(), q.theta.to_bits()));
+            }
+        }
+    }
+}
+
+/// Regression: a region whose only slot is covered by the very object that must go in
+/// (it straddles the border, reference point outside). Lifting it frees the slot.
+#[test]
+fn object_may_take_the_slot_it_blocks() {
+    use pushgrasp_core::scene::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+    let scene = Scene::new(&SceneDesc {
+        categories: 1,
+        objects: vec![ObjectDesc { id: "o0".into(), category: 0, shape: ShapeDesc::Box { w: 0.05, h: 0.05 }, pose: [0.03, 0.995, 0.0] }],
+        regions: vec![RegionDesc { id: "r0".into(), polygon: vec![[0.0, 1.0], [0.06, 1.0], [0.06, 1.06], [0.0, 1.06]], capacity: vec![1] }],
+        base: [0.0, 0.0],
+        annulus: [0.1, 2.0],
+        home: None,
+        pusher_width: 0.08,
+        pusher_thickness: 0.02,
+        friction: None,
+    })
+    .unwrap();
+    let c = Cost::of(&scene).unwrap();
+    assert!(c.total > 0.004);
+    let g = plan_grasps(&scene, &c, &GraspOptions::default());
+    let g = g.overall.expect("the object's own slot is free once it is lifted");
+    assert_eq!(g.region, Some(0));
+    assert_eq!(g.cost_after, 0.0);
+}
