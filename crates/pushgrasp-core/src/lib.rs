@@ -14,3 +14,6 @@ pub mod generate;
 pub mod grasp;
 pub mod obstacles;
 pub mod placement;
+pub mod push_model;
+pub mod push;
+pub mod push_dense;

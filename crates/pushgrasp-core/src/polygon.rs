@@ -178,6 +178,23 @@ impl ConvexPolygon {
         })
     }
 
+    /// The nearest point of the closed polygon to `p` (`p` itself inside), its distance and
+    /// the feature it lies on.
+    pub fn closest_point(&self, p: &Point) -> (Point, Real, Feature) {
+        let v = &self.vertices;
+        let (d, f) = self.distance_with_feature(p);
+        let q = match f {
+            Feature::Inside => *p,
+            Feature::Vertex(k) => v[k],
+            Feature::Edge(k) => {
+                let (a, b) = (v[k], v[(k + 1) % v.len()]);
+                let e = b - a;
+                a + e * ((p - a).dot(&e) / e.norm_squared())
+            }
+        };
+        (q, d, f)
+    }
+
     /// Euclidean distance from `p` to the closed polygon (0 inside) and the nearest feature.
     pub fn distance_with_feature(&self, p: &Point) -> (Real, Feature) {
         let v = &self.vertices;

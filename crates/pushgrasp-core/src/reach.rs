@@ -15,9 +15,19 @@ pub trait Reachability {
         (self.reach(x) && self.reach(y)).then(|| vec![*x, *y])
     }
 
+    /// The parameter intervals `[a, b]`, ascending and disjoint, where `x + s d` is
+    /// reachable (unit `d`).
+    fn intervals(&self, x: &Point, d: &Vector) -> Vec<(Real, Real)>;
+
     /// `range(x, d)`: the interval `(a, b)`, `a <= 0 <= b`, of the longest straight motion
     /// through `x` along unit `d` that stays reachable all along; `None` if `x` is unreachable.
-    fn range(&self, x: &Point, d: &Vector) -> Option<(Real, Real)>;
+    fn range(&self, x: &Point, d: &Vector) -> Option<(Real, Real)> {
+        if !self.reach(x) {
+            return None;
+        }
+        let (a, b) = self.intervals(x, d).into_iter().find(|&(a, b)| a <= TOL && b >= -TOL)?;
+        Some((a.min(0.0), b.max(0.0)))
+    }
 }
 
 /// Reachable set `r_min <= |x - base| <= r_max`.
@@ -53,22 +63,15 @@ impl Reachability for Annulus {
         (self.reach(x) && self.reach(y)).then(|| vec![*x, *y])
     }
 
-    fn range(&self, x: &Point, d: &Vector) -> Option<(Real, Real)> {
-        if !self.reach(x) {
-            return None;
+    fn intervals(&self, x: &Point, d: &Vector) -> Vec<(Real, Real)> {
+        let Some((a, b)) = self.crossings(x, d, self.r_max) else {
+            return Vec::new();
+        };
+        match self.crossings(x, d, self.r_min) {
+            // The inner disc is forbidden on (s0, s1).
+            Some((s0, s1)) if self.r_min > 0.0 => vec![(a, s0), (s1, b)],
+            _ => vec![(a, b)],
         }
-        let (mut a, mut b) = self.crossings(x, d, self.r_max)?;
-        a = a.min(0.0);
-        b = b.max(0.0);
-        if let Some((s0, s1)) = self.crossings(x, d, self.r_min) {
-            // The inner disc is forbidden on (s0, s1); keep the side that holds 0.
-            if s1 <= TOL {
-                a = a.max(s1);
-            } else if s0 >= -TOL {
-                b = b.min(s0);
-            }
-        }
-        Some((a.min(0.0), b.max(0.0)))
     }
 }
 

@@ -1,0 +1,392 @@
+//! The exact one-step greedy push planner (paper §5, Alg. 2-3; notes 9-12).
+//!
+//! For each of D directions the bar's lateral position beta only matters through which
+//! objects are wholly in its strip and which are beside it; those sets change at the 4N
+//! key values `beta = n_min/max(i) -+ W/2`, so one beta per open cell between keys covers
+//! every case. Within a cell the objective only shifts with the bar's start alpha, while
+//! the reachable end of the line is fixed, so the best alpha of every free gap (between
+//! objects the bar may not start on) is its forward end, clipped to reach: one candidate
+//! per gap, its affected set the in-strip objects ahead. Compression distances are
+//! shortest paths through contact gaps (Alg. 2). Between consecutive compression
+//! distances the objective is a sum of convex functions of the push distance (distance
+//! to a convex region along a line), so each piece is minimised exactly by bisection on
+//! its derivative, and the pieces are compared. Candidates are evaluated in order of an
+//! upper bound on their reduction (no object gets closer than it moves), and pruned by it.
+
+use crate::cost::Cost;
+use crate::math::{unit, Point, Real, Vector};
+use crate::polygon::ConvexPolygon;
+use crate::push_model::{compression, directional_gap, Frame, Term};
+use crate::reach::Reachability;
+use crate::scene::Scene;
+use std::collections::HashMap;
+
+/// The bar starts this far behind the object it would first touch.
+const START_BACKOFF: Real = 1e-10;
+
+/// How pushes are searched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PushSearch {
+    /// The exact semi-discrete enumeration (the paper's method).
+    Exact,
+    /// Dense sampling of bar position and distance under the same model (an ablation).
+    Dense,
+}
+
+/// Push planner settings.
+#[derive(Clone, Debug)]
+pub struct PushOptions {
+    /// D, the number of evenly spaced push directions.
+    pub directions: usize,
+    pub search: PushSearch,
+    /// Sample spacing of the dense search, metres.
+    pub dense_step: Real,
+}
+
+impl Default for PushOptions {
+    fn default() -> Self {
+        Self { directions: 16, search: PushSearch::Exact, dense_step: 0.01 }
+    }
+}
+
+/// One push as the model predicts it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Push {
+    pub start: Point,
+    pub direction: Vector,
+    pub distance: Real,
+    /// Model reduction of J, assignment fixed: sum over affected objects.
+    pub reduction: Real,
+    /// Model reduction of the focused region's share (equals `reduction` for P).
+    pub focused_reduction: Real,
+    /// Objects the model moves (ascending index) and how far along `direction`.
+    pub moved: Vec<(usize, Real)>,
+}
+
+/// P and every P_j.
+#[derive(Clone, Debug, Default)]
+pub struct PushChoice {
+    pub overall: Option<Push>,
+    pub per_region: Vec<Option<Push>>,
+}
+
+/// A bar placement with its affected objects and their compression distances.
+pub(crate) struct Candidate {
+    pub dir: usize,
+    pub alpha: Real,
+    pub beta: Real,
+    /// Longest bar travel: reach along the line, and no moved object leaves reach.
+    pub max_travel: Real,
+    pub affected: Vec<usize>,
+    pub dbar: Vec<Real>,
+}
+
+/// The model's evaluation of one candidate: the terms of its objective.
+pub(crate) struct Evaluation<'a> {
+    pub terms: Vec<Term<'a>>,
+    pub d: Vector,
+    pub max_travel: Real,
+}
+
+impl Evaluation<'_> {
+    fn total(&self, s: Real, focus: Option<bool>) -> Real {
+        self.terms.iter().filter(|t| focus.is_none_or(|f| t.focused == f)).map(|t| t.after(&self.d, s)).sum()
+    }
+
+    fn slope(&self, s: Real, focused_only: bool) -> Real {
+        self.terms.iter().filter(|t| !focused_only || t.focused).map(|t| t.slope(&self.d, s)).sum()
+    }
+
+    /// Breakpoints: 0, every compression distance inside the travel, the travel's end.
+    fn pieces(&self) -> Vec<(Real, Real)> {
+        let mut b: Vec<Real> = std::iter::once(0.0)
+            .chain(self.terms.iter().map(|t| t.dbar).filter(|&x| x > 0.0 && x < self.max_travel))
+            .chain(std::iter::once(self.max_travel))
+            .collect();
+        b.sort_by(Real::total_cmp);
+        b.dedup();
+        b.windows(2).map(|w| (w[0], w[1])).collect()
+    }
+}
+
+/// The minimiser on `[l, r]` of a convex function with right derivative `slope`.
+fn argmin_convex(l: Real, r: Real, slope: impl Fn(Real) -> Real, value: impl Fn(Real) -> Real) -> Real {
+    let (mut lo, mut hi) = (l, r);
+    for _ in 0..80 {
+        let m = 0.5 * (lo + hi);
+        if m <= lo || m >= hi {
+            break;
+        }
+        if slope(m) < 0.0 {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    [l, lo, hi, r].into_iter().min_by(|a, b| value(*a).total_cmp(&value(*b))).expect("four points")
+}
+
+/// Largest (`upper`) or smallest s in `[l, r]` with `pred(s)`, `pred` monotone there.
+fn boundary(l: Real, r: Real, upper: bool, pred: impl Fn(Real) -> bool) -> Real {
+    let (mut lo, mut hi) = (l, r);
+    for _ in 0..80 {
+        let m = 0.5 * (lo + hi);
+        if m <= lo || m >= hi {
+            break;
+        }
+        if pred(m) == upper {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    if upper {
+        lo
+    } else {
+        hi
+    }
+}
+
+/// Best bar travel for the overall objective: `(s, reduction)`.
+pub(crate) fn best_overall(ev: &Evaluation) -> (Real, Real) {
+    let f0 = ev.total(0.0, None);
+    let mut best = (0.0, 0.0);
+    for (l, r) in ev.pieces() {
+        let s = argmin_convex(l, r, |s| ev.slope(s, false), |s| ev.total(s, None));
+        let red = f0 - ev.total(s, None);
+        if red > best.1 {
+            best = (s, red);
+        }
+    }
+    best
+}
+
+/// Best bar travel for the focused objective with the affected objects' summed cost not
+/// rising (Eq. pushOpt): `(s, focused reduction, total reduction)`.
+pub(crate) fn best_focused(ev: &Evaluation) -> (Real, Real, Real) {
+    let f0 = ev.total(0.0, None);
+    let g0 = ev.total(0.0, Some(true));
+    let tol = 1e-12 * (1.0 + f0);
+    let mut best = (0.0, 0.0, 0.0);
+    for (l, r) in ev.pieces() {
+        let f = |s: Real| ev.total(s, None);
+        let sf = argmin_convex(l, r, |s| ev.slope(s, false), f);
+        if f(sf) > f0 + tol {
+            continue;
+        }
+        let ok = |s: Real| f(s) <= f0 + tol;
+        let p = if ok(l) { l } else { boundary(l, sf, false, ok) };
+        let q = if ok(r) { r } else { boundary(sf, r, true, ok) };
+        let g = |s: Real| ev.total(s, Some(true));
+        let sg = argmin_convex(p, q, |s| ev.slope(s, true), g);
+        for s in [p, q, sg] {
+            if ok(s) && g0 - g(s) > best.1 {
+                best = (s, g0 - g(s), f0 - f(s));
+            }
+        }
+    }
+    best
+}
+
+/// The push planner's shared setup: placed polygons, the assignment, reach limits.
+pub(crate) struct Setup<'a> {
+    pub scene: &'a Scene,
+    pub cost: &'a Cost,
+    pub polygons: Vec<ConvexPolygon>,
+    pub frames: Vec<Frame>,
+}
+
+impl<'a> Setup<'a> {
+    pub fn new(scene: &'a Scene, cost: &'a Cost, directions: usize) -> Setup<'a> {
+        let polygons: Vec<ConvexPolygon> = (0..scene.objects.len()).map(|i| scene.placed(i)).collect();
+        let frames = (0..directions)
+            .map(|k| Frame::new(&polygons, unit(std::f64::consts::TAU * k as Real / directions as Real)))
+            .collect();
+        Setup { scene, cost, polygons, frames }
+    }
+
+    /// The largest bar travel from `start` along the frame's d: reach along the line, and
+    /// no affected object pushed out of reach (the paper's third limitation).
+    pub fn max_travel(&self, dir: usize, start: &Point, affected: &[usize], dbar: &[Real]) -> Option<Real> {
+        let d = self.frames[dir].d;
+        let (_, mut b) = self.scene.reach.range(start, &d)?;
+        for (&i, &db) in affected.iter().zip(dbar) {
+            let (_, ext) = self.scene.reach.range(&self.scene.objects[i].pose.point(), &d)?;
+            b = b.min(db + ext);
+        }
+        Some(b.max(0.0))
+    }
+
+    pub fn evaluation(&self, c: &Candidate, focus: Option<usize>) -> Evaluation<'_> {
+        let terms = c
+            .affected
+            .iter()
+            .zip(&c.dbar)
+            .map(|(&i, &dbar)| {
+                let j = self.cost.region[i];
+                Term {
+                    point: self.scene.objects[i].pose.point(),
+                    region: &self.scene.regions[j].polygon,
+                    dbar,
+                    before: self.cost.share(i),
+                    focused: focus == Some(j),
+                }
+            })
+            .collect();
+        Evaluation { terms, d: self.frames[c.dir].d, max_travel: c.max_travel }
+    }
+
+    pub fn push(&self, c: &Candidate, s: Real, reduction: Real, focused_reduction: Real) -> Push {
+        let f = &self.frames[c.dir];
+        let mut moved: Vec<(usize, Real)> = c.affected.iter().zip(&c.dbar).filter(|(_, &db)| s > db).map(|(&i, &db)| (i, s - db)).collect();
+        moved.sort_by_key(|m| m.0);
+        Push { start: f.point(c.alpha, c.beta), direction: f.d, distance: s, reduction, focused_reduction, moved }
+    }
+}
+
+/// Upper bound of a candidate's reduction: nothing gets closer than it moves.
+fn bound(setup: &Setup, c: &Candidate, region: Option<usize>) -> Real {
+    c.affected
+        .iter()
+        .zip(&c.dbar)
+        .filter(|(&i, _)| region.is_none_or(|j| setup.cost.region[i] == j))
+        .map(|(&i, &db)| setup.cost.share(i).min((c.max_travel - db).max(0.0)))
+        .sum()
+}
+
+/// Every candidate of the exact enumeration, in a deterministic order.
+fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    let (w, h) = (bar.width, bar.thickness);
+    for (dir, frame) in setup.frames.iter().enumerate() {
+        let sup = &frame.sup;
+        let mut keys: Vec<Real> = sup.iter().flat_map(|s| [s.nmin - w / 2.0, s.nmin + w / 2.0, s.nmax - w / 2.0, s.nmax + w / 2.0]).collect();
+        keys.sort_by(Real::total_cmp);
+        keys.dedup();
+        // Objects sorted by their lateral extent, to find those beside a bar quickly.
+        let mut by_nmin: Vec<usize> = (0..sup.len()).collect();
+        by_nmin.sort_by(|&a, &b| sup[a].nmin.total_cmp(&sup[b].nmin).then(a.cmp(&b)));
+        let max_width = sup.iter().map(|s| s.nmax - s.nmin).fold(0.0, Real::max);
+        let mut gaps: HashMap<(usize, usize), Real> = HashMap::new();
+        for win in keys.windows(2) {
+            if win[1] - win[0] < 1e-9 {
+                continue;
+            }
+            let beta = 0.5 * (win[0] + win[1]);
+            let lo = by_nmin.partition_point(|&i| sup[i].nmin < beta - w / 2.0 - max_width);
+            let beside: Vec<usize> = by_nmin[lo..]
+                .iter()
+                .copied()
+                .take_while(|&i| sup[i].nmin < beta + w / 2.0)
+                .filter(|&i| frame.beside(i, beta, bar))
+                .collect();
+            let mut strip: Vec<usize> = beside.iter().copied().filter(|&i| frame.in_strip(i, beta, bar)).collect();
+            if strip.is_empty() {
+                continue;
+            }
+            strip.sort_by(|&a, &b| sup[a].dmin.total_cmp(&sup[b].dmin).then(a.cmp(&b)));
+            // Bar centres that would start on an object: open intervals, merged.
+            let mut blocked: Vec<(Real, Real)> = beside.iter().map(|&i| (sup[i].dmin - h / 2.0, sup[i].dmax + h / 2.0)).collect();
+            blocked.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut merged: Vec<(Real, Real)> = Vec::new();
+            for (a, b) in blocked {
+                match merged.last_mut() {
+                    Some(m) if a < m.1 => m.1 = m.1.max(b),
+                    _ => merged.push((a, b)),
+                }
+            }
+            // Free gap k lies below merged[k].0 (and above merged[k-1].1).
+            for k in 0..merged.len() {
+                // Touching the first object would make the affected set a matter of rounding.
+                let hi = merged[k].0 - START_BACKOFF;
+                let lo = if k == 0 { Real::NEG_INFINITY } else { merged[k - 1].1 };
+                let affected: Vec<usize> = strip.iter().copied().filter(|&i| sup[i].dmin >= hi + h / 2.0).collect();
+                if affected.is_empty() {
+                    continue;
+                }
+                // The forward-most reachable start in the gap.
+                let origin = frame.point(0.0, beta);
+                let Some(alpha) = setup
+                    .scene
+                    .reach
+                    .intervals(&origin, &frame.d)
+                    .into_iter()
+                    .rev()
+                    .filter(|&(a, b)| a <= hi && b >= lo && b >= a)
+                    .map(|(_, b)| b.min(hi))
+                    .next()
+                else {
+                    continue;
+                };
+                let start = frame.point(alpha, beta);
+                if !setup.scene.reach.reach(&start) {
+                    continue;
+                }
+                let dbar = compression(frame, &affected, alpha + h / 2.0, |a, b| {
+                    *gaps.entry((a, b)).or_insert_with(|| directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d))
+                });
+                let Some(max_travel) = setup.max_travel(dir, &start, &affected, &dbar) else {
+                    continue;
+                };
+                if max_travel <= 0.0 {
+                    continue;
+                }
+                out.push(Candidate { dir, alpha, beta, max_travel, affected, dbar });
+            }
+        }
+    }
+    out
+}
+
+/// Picks the best of `cands` for P and every P_j, evaluating in order of their bounds.
+pub(crate) fn choose(setup: &Setup, cands: &[Candidate], prune: bool) -> PushChoice {
+    let t = setup.scene.regions.len();
+    let eps = 1e-9 * setup.cost.total.max(1.0);
+    let mut order: Vec<(Real, usize)> = cands.iter().enumerate().map(|(k, c)| (bound(setup, c, None), k)).collect();
+    order.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut overall: Option<(Real, usize, Real)> = None;
+    let mut per: Vec<Option<(Real, usize, Real, Real)>> = vec![None; t];
+    for &(bnd, k) in &order {
+        let c = &cands[k];
+        let best_all = overall.map_or(eps, |b| b.0);
+        if !prune || bnd > best_all {
+            let (s, red) = best_overall(&setup.evaluation(c, None));
+            if red > best_all {
+                overall = Some((red, k, s));
+            }
+        }
+        let mut regions: Vec<usize> = c.affected.iter().map(|&i| setup.cost.region[i]).collect();
+        regions.sort_unstable();
+        regions.dedup();
+        for j in regions {
+            let best_j = per[j].map_or(eps, |b| b.0);
+            if prune && bound(setup, c, Some(j)) <= best_j {
+                continue;
+            }
+            let (s, red, total) = best_focused(&setup.evaluation(c, Some(j)));
+            if red > best_j {
+                per[j] = Some((red, k, s, total));
+            }
+        }
+        if prune && bnd <= overall.map_or(eps, |b| b.0) && per.iter().all(|p| p.is_some_and(|p| bnd <= p.0)) {
+            break;
+        }
+    }
+    PushChoice {
+        overall: overall.map(|(red, k, s)| setup.push(&cands[k], s, red, red)),
+        per_region: per.into_iter().map(|p| p.map(|(red, k, s, total)| setup.push(&cands[k], s, total, red))).collect(),
+    }
+}
+
+/// Computes P and every P_j for the scene's state, whose cost is `cost`.
+pub fn plan_pushes(scene: &Scene, cost: &Cost, opts: &PushOptions) -> PushChoice {
+    let t = scene.regions.len();
+    if scene.objects.is_empty() || cost.total <= 0.0 || opts.directions == 0 {
+        return PushChoice { overall: None, per_region: vec![None; t] };
+    }
+    let setup = Setup::new(scene, cost, opts.directions);
+    match opts.search {
+        PushSearch::Exact => choose(&setup, &enumerate(&setup, &scene.pusher), true),
+        PushSearch::Dense => crate::push_dense::plan(&setup, opts.dense_step),
+    }
+}

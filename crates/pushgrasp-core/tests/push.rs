@@ -1,0 +1,54 @@
+//! The exact push planner against dense sampling under the same model (its twin).
+
+mod common;
+
+use proptest::prelude::*;
+use pushgrasp_core::cost::Cost;
+use pushgrasp_core::push::{plan_pushes, PushOptions, PushSearch};
+use pushgrasp_core::push_dense::predict;
+use pushgrasp_core::reach::Reachability;
+
+fn opts(search: PushSearch) -> PushOptions {
+    PushOptions { directions: 8, search, dense_step: 0.01 }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// Dense sampling of bar position and distance never finds a larger model reduction,
+    /// overall or for any region, and what the exact planner claims is what the model
+    /// (recomputed independently) predicts.
+    #[test]
+    fn exact_push_never_loses_to_dense_sampling(seed in 0u64..1_000_000) {
+        let scene = common::random_scene(seed, 7);
+        let cost = Cost::of(&scene).unwrap();
+        let exact = plan_pushes(&scene, &cost, &opts(PushSearch::Exact));
+        let dense = plan_pushes(&scene, &cost, &opts(PushSearch::Dense));
+        let red = |p: &Option<pushgrasp_core::push::Push>| p.as_ref().map_or(0.0, |p| p.focused_reduction);
+        let tol = |x: f64| 1e-9 * (1.0 + x.abs());
+        prop_assert!(red(&exact.overall) >= red(&dense.overall) - tol(red(&dense.overall)),
+            "exact {:?} loses to dense {:?}", exact.overall, dense.overall);
+        for j in 0..scene.regions.len() {
+            prop_assert!(red(&exact.per_region[j]) >= red(&dense.per_region[j]) - tol(red(&dense.per_region[j])),
+                "P_{j}: exact {:?} loses to dense {:?}", exact.per_region[j], dense.per_region[j]);
+        }
+        for p in exact.overall.iter().chain(exact.per_region.iter().flatten()) {
+            let (moved, reduction) = predict(&scene, &cost, p.direction, p.start, p.distance);
+            prop_assert!((reduction - p.reduction).abs() <= 1e-7 * (1.0 + reduction.abs()), "claimed {} model {}", p.reduction, reduction);
+            // A push may stop exactly where another object would start to move.
+            let moved: Vec<_> = moved.into_iter().filter(|m| m.1 > 1e-9).collect();
+            let claimed: Vec<_> = p.moved.iter().copied().filter(|m| m.1 > 1e-9).collect();
+            prop_assert_eq!(moved.len(), claimed.len());
+            for ((a, u), (b, v)) in moved.iter().zip(&claimed) {
+                prop_assert_eq!(a, b);
+                prop_assert!((u - v).abs() < 1e-7);
+            }
+            prop_assert!(p.reduction >= -1e-9);
+            let end = p.start + p.direction * p.distance;
+            prop_assert!(scene.reach.reach(&p.start) && scene.reach.reach(&end));
+            for &(i, u) in &p.moved {
+                prop_assert!(scene.reach.reach(&(scene.objects[i].pose.point() + p.direction * u)), "object {i} pushed out of reach");
+            }
+        }
+    }
+}
