@@ -1,3 +1,13 @@
-//! The `pushgrasp` command (FORMATS.md). (Being written.)
+//! The `pushgrasp` command (FORMATS.md "Commands"): reads scenes, plans, writes plans.
+//! A thin layer: the planning is pushgrasp-core's, the formats are pushgrasp-json's.
+
+mod bench;
+mod cli;
+mod demo;
 mod render;
-fn main() {}
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    cli::run(cli::parse())
+}

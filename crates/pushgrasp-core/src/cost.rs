@@ -40,7 +40,10 @@ impl Cost {
             if idx.is_empty() {
                 continue;
             }
-            let d: Vec<Real> = idx.iter().flat_map(|&i| dist[i * t..(i + 1) * t].iter().copied()).collect();
+            let d: Vec<Real> = idx
+                .iter()
+                .flat_map(|&i| dist[i * t..(i + 1) * t].iter().copied())
+                .collect();
             let cap: Vec<usize> = scene.regions.iter().map(|r| r.capacity[k]).collect();
             let tr = Transport::solve(d, &cap)?;
             for (q, &i) in idx.iter().enumerate() {
@@ -49,7 +52,12 @@ impl Cost {
             total += tr.cost;
             categories.push((idx, tr));
         }
-        Some(Cost { total, region, dist, categories })
+        Some(Cost {
+            total,
+            region,
+            dist,
+            categories,
+        })
     }
 
     /// The distance of object `i` to its assigned region (its share of J).
@@ -62,7 +70,7 @@ impl Cost {
     /// to j (it is set down there) and +inf elsewhere: row-major N x T.
     pub fn move_deltas(&self) -> Vec<Real> {
         let n = self.region.len();
-        let t = if n == 0 { 0 } else { self.dist.len() / n };
+        let t = self.dist.len().checked_div(n).unwrap_or(0);
         let mut out = vec![Real::INFINITY; n * t];
         for (idx, tr) in &self.categories {
             let d = tr.move_deltas();
@@ -84,7 +92,11 @@ pub fn is_sorted(scene: &Scene) -> bool {
     let mut count = vec![vec![0usize; scene.categories]; scene.regions.len()];
     for o in &scene.objects {
         let p = o.pose.point();
-        let mut inside = scene.regions.iter().enumerate().filter(|(_, r)| r.polygon.contains(&p, 1e-9));
+        let mut inside = scene
+            .regions
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.polygon.contains(&p, 1e-9));
         match (inside.next(), inside.next()) {
             (Some((j, _)), None) => count[j][o.category] += 1,
             _ => return false,

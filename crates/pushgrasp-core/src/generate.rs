@@ -1,7 +1,46 @@
-//! Seeded scenes like the paper's experiments (§7). (Being written.)
+//! Seeded scenes like the paper's experiments (§7): N objects clustered on a table in front
+//! of T target regions of 100 x 50 cm, for unlabelled, labelled and mixed sorting.
+//!
+//! # Layout
+//!
+//! Metres, the table seen from above, x to the right and y away from the robot. The robot
+//! base is at (0, -0.1) with reach annulus [0.2, 2.0] about it, the end effector starts at
+//! home (0, 0.5), and the pusher bar is 0.08 m wide and 0.02 m thick. The target regions are
+//! 1.0 x 0.5 m rectangles: with T = 1 one region [-0.5, 0.5] x [1.15, 1.65] on the far side
+//! of the table; with T = 2 the two far regions [-1.05, -0.05] x [1.15, 1.65] (`r0`) and
+//! [0.05, 1.05] x [1.15, 1.65] (`r1`); T = 3 adds `r2` = [-1.25, -0.75] x [0.05, 1.05] on
+//! the left, and T = 4 adds its mirror `r3` = [0.75, 1.25] x [0.05, 1.05] on the right. The
+//! objects start in the work area [-0.7, 0.7] x [0.3, 1.05] in front of the regions (their
+//! whole bodies inside it, so no object starts in a region). `cluster` = 0 scatters them
+//! uniformly over the whole work area; `cluster` = 1 packs them into a tight patch around
+//! a seeded centre, with the work area's aspect ratio and just big enough to hold the
+//! objects at 45% of its area, grown in 4% steps while random placement cannot fit them
+//! (in practice they end up covering 35-45% of it); values in between interpolate the
+//! patch's sides linearly. Poses are rejection-sampled (uniform positions in the patch,
+//! uniform angles), keeping at least 5 mm between any two objects; a generator that runs
+//! out of tries fails rather than overlap objects. When N is large the whole layout
+//! (regions, work area, home and the reach radii) is scaled up uniformly about the base by
+//! sqrt(needed / available), so that each region's share of the objects (the sum of its
+//! capacities, at most N) covers at most 35% of the region's area and all the objects cover
+//! at most 25% of the work area. The coordinates above are the unscaled layout, used
+//! whenever it suffices: up to 70 five-centimetre cubes with T = 1 and 105 with T >= 2.
+//!
+//! Labels: `Unlabelled` has C = 1 and capacity ceil(N / T) in every region; `Labelled` has
+//! C = N, object `oi` in category i with capacity 1 in one seeded region (the regions get
+//! N / T objects each, give or take one) and 0 elsewhere; `Mixed` has C = 2, each object in
+//! category 0 with probability 0.8, and per region capacities ceil(0.8 N / T) and
+//! ceil(0.2 N / T), raised when needed so the regions always hold every category's count.
+//! Shapes: `Cubes` are `size` x `size` boxes; `Mixed` draws per object a box (aspect 0.6 to
+//! 1, long side `size`), a triangle, a pentagon or a hexagon (regular or slightly irregular,
+//! about `size` across, the reference point at the centroid). Ids are `o0`.. and `r0`...
 
-use crate::math::Real;
-use crate::scene::SceneDesc;
+use crate::math::{Isometry, Point, Real, Vector};
+use crate::polygon::ConvexPolygon;
+use crate::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::f64::consts::{PI, TAU};
 
 /// How objects are labelled (paper §7).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -40,7 +79,15 @@ pub struct GenParams {
 
 impl Default for GenParams {
     fn default() -> Self {
-        Self { n: 50, regions: 2, labels: Labels::Unlabelled, shapes: Shapes::Cubes, size: 0.05, cluster: 0.5, seed: 0 }
+        Self {
+            n: 50,
+            regions: 2,
+            labels: Labels::Unlabelled,
+            shapes: Shapes::Cubes,
+            size: 0.05,
+            cluster: 0.5,
+            seed: 0,
+        }
     }
 }
 
@@ -49,10 +96,435 @@ impl Default for GenParams {
 #[non_exhaustive]
 pub enum GenError {
     #[error("{param}: {problem}")]
-    BadParam { param: &'static str, problem: String },
+    BadParam {
+        param: &'static str,
+        problem: String,
+    },
+    /// Random placement ran out of tries (the objects do not fit the work area).
+    #[error("could not place object {object} of {n} without overlap after {tries} tries")]
+    NoFit {
+        object: usize,
+        n: usize,
+        tries: usize,
+    },
+}
+
+/// The most objects [`generate`] accepts.
+pub const MAX_OBJECTS: usize = 100_000;
+/// Least clearance between two generated objects.
+pub const GAP: Real = 0.005;
+
+/// The robot base; the layout scales about it.
+const BASE: [Real; 2] = [0.0, -0.1];
+const ANNULUS: [Real; 2] = [0.2, 2.0];
+const HOME: [Real; 2] = [0.0, 0.5];
+const PUSHER: [Real; 2] = [0.08, 0.02];
+/// The work area `[x0, x1] x [y0, y1]` at scale 1.
+const WORK: [Real; 4] = [-0.7, 0.7, 0.3, 1.05];
+/// Region rectangles `[x0, x1, y0, y1]` at scale 1, by T.
+const REGIONS_T1: [[Real; 4]; 1] = [[-0.5, 0.5, 1.15, 1.65]];
+const REGIONS: [[Real; 4]; 4] = [
+    [-1.05, -0.05, 1.15, 1.65],
+    [0.05, 1.05, 1.15, 1.65],
+    [-1.25, -0.75, 0.05, 1.05],
+    [0.75, 1.25, 0.05, 1.05],
+];
+/// Most of a region's area its share of the objects may cover.
+const REGION_LOAD: Real = 0.35;
+/// Most of the work area the objects may cover.
+const WORK_LOAD: Real = 0.25;
+/// Packing of the tight patch (`cluster` = 1).
+const PATCH_LOAD: Real = 0.45;
+/// Tries per object before the patch grows.
+const TRIES: usize = 2000;
+/// Tries per object once the patch cannot grow any more.
+const FULL_TRIES: usize = 20_000;
+/// Linear growth of the patch when an object does not fit.
+const GROWTH: Real = 1.04;
+/// Growth steps at most (1.04^100 is about 50).
+const MAX_GROWTHS: usize = 100;
+
+fn bad(param: &'static str, problem: impl Into<String>) -> GenError {
+    GenError::BadParam {
+        param,
+        problem: problem.into(),
+    }
+}
+
+fn round6(v: Real) -> Real {
+    let r = (v * 1e6).round() / 1e6;
+    if r == 0.0 {
+        0.0 // no "-0.0" in files
+    } else {
+        r
+    }
+}
+
+fn check(p: &GenParams) -> Result<(), GenError> {
+    if p.n < 1 || p.n > MAX_OBJECTS {
+        return Err(bad(
+            "n",
+            format!("{} must be between 1 and {MAX_OBJECTS}", p.n),
+        ));
+    }
+    if !(1..=4).contains(&p.regions) {
+        return Err(bad(
+            "regions",
+            format!("{} must be between 1 and 4", p.regions),
+        ));
+    }
+    if !(p.size.is_finite() && p.size > 0.0 && p.size <= 0.5) {
+        return Err(bad(
+            "size",
+            format!("{} must be in (0, 0.5] metres", p.size),
+        ));
+    }
+    if !(p.cluster.is_finite() && (0.0..=1.0).contains(&p.cluster)) {
+        return Err(bad("cluster", format!("{} must be in [0, 1]", p.cluster)));
+    }
+    Ok(())
+}
+
+/// A seeded object shape in its own frame, as written and as a polygon.
+fn make_shape(shapes: Shapes, size: Real, rng: &mut ChaCha8Rng) -> (ShapeDesc, ConvexPolygon) {
+    let boxed = |w: Real, h: Real| {
+        let (w, h) = (round6(w), round6(h));
+        (
+            ShapeDesc::Box { w, h },
+            ConvexPolygon::rectangle(w, h).expect("positive box"),
+        )
+    };
+    if shapes == Shapes::Cubes {
+        return boxed(size, size);
+    }
+    let kind = rng.gen_range(0..4);
+    if kind == 0 {
+        let aspect = rng.gen_range(0.6..=1.0);
+        return boxed(size, size * aspect);
+    }
+    let (sides, radius) = match kind {
+        1 => (3, 0.6 * size),
+        2 => (5, 0.55 * size),
+        _ => (6, 0.55 * size),
+    };
+    let irregular = rng.gen_bool(0.5);
+    let phase = rng.gen_range(0.0..TAU);
+    let step = TAU / sides as Real;
+    let mut pts: Vec<Point> = (0..sides)
+        .map(|k| {
+            let (da, fr) = if irregular {
+                (
+                    rng.gen_range(-0.25..=0.25) * step,
+                    rng.gen_range(0.85..=1.0),
+                )
+            } else {
+                (0.0, 1.0)
+            };
+            let a = phase + k as Real * step + da;
+            Point::new(radius * fr * a.cos(), radius * fr * a.sin())
+        })
+        .collect();
+    // The reference point is the centre of mass: move the centroid to the origin.
+    if let Ok(poly) = ConvexPolygon::new(&pts) {
+        let v = poly.vertices();
+        let (mut cx, mut cy, mut a2) = (0.0, 0.0, 0.0);
+        for i in 0..v.len() {
+            let (p, q) = (v[i], v[(i + 1) % v.len()]);
+            let c = p.x * q.y - q.x * p.y;
+            a2 += c;
+            cx += (p.x + q.x) * c;
+            cy += (p.y + q.y) * c;
+        }
+        let centroid = Vector::new(cx / (3.0 * a2), cy / (3.0 * a2));
+        pts = v.iter().map(|p| p - centroid).collect();
+    }
+    let raw: Vec<[Real; 2]> = pts.iter().map(|p| [round6(p.x), round6(p.y)]).collect();
+    let rounded: Vec<Point> = raw.iter().map(|p| Point::new(p[0], p[1])).collect();
+    match ConvexPolygon::new(&rounded) {
+        Ok(poly) => (ShapeDesc::Polygon(raw), poly),
+        // Cannot happen for these perturbations; a regular polygon is always valid.
+        Err(_) => {
+            let raw: Vec<[Real; 2]> = (0..sides)
+                .map(|k| {
+                    let a = k as Real * step;
+                    [round6(radius * a.cos()), round6(radius * a.sin())]
+                })
+                .collect();
+            let pts: Vec<Point> = raw.iter().map(|p| Point::new(p[0], p[1])).collect();
+            (
+                ShapeDesc::Polygon(raw),
+                ConvexPolygon::new(&pts).expect("regular polygon"),
+            )
+        }
+    }
+}
+
+/// Categories and per-region capacities for the labelling scheme.
+fn labelling(p: &GenParams, rng: &mut ChaCha8Rng) -> (i64, Vec<i64>, Vec<Vec<i64>>) {
+    let (n, t) = (p.n, p.regions);
+    match p.labels {
+        Labels::Unlabelled => (1, vec![0; n], vec![vec![n.div_ceil(t) as i64]; t]),
+        Labels::Labelled => {
+            let offset = rng.gen_range(0..t);
+            let mut home: Vec<usize> = (0..n).map(|i| (i + offset) % t).collect();
+            home.shuffle(rng);
+            let mut caps = vec![vec![0i64; n]; t];
+            for (k, &j) in home.iter().enumerate() {
+                caps[j][k] = 1;
+            }
+            (n as i64, (0..n as i64).collect(), caps)
+        }
+        Labels::Mixed => {
+            let cats: Vec<i64> = (0..n).map(|_| i64::from(!rng.gen_bool(0.8))).collect();
+            let ones = cats.iter().filter(|&&c| c == 1).count();
+            let count = [n - ones, ones];
+            let nominal = [
+                (0.8 * n as Real / t as Real).ceil() as usize,
+                (0.2 * n as Real / t as Real).ceil() as usize,
+            ];
+            let cap: Vec<i64> = (0..2)
+                .map(|k| nominal[k].max(count[k].div_ceil(t)) as i64)
+                .collect();
+            (2, cats, vec![cap; t])
+        }
+    }
+}
+
+/// An axis-aligned rectangle `[x0, x1] x [y0, y1]` of reference points.
+#[derive(Clone, Copy, Debug)]
+struct Rect {
+    x0: Real,
+    x1: Real,
+    y0: Real,
+    y1: Real,
+}
+
+impl Rect {
+    fn w(&self) -> Real {
+        self.x1 - self.x0
+    }
+    fn h(&self) -> Real {
+        self.y1 - self.y0
+    }
+    /// The `w x h` rectangle centred as near `c` as fits inside `self`.
+    fn sub(&self, w: Real, h: Real, c: Point) -> Rect {
+        let (w, h) = (w.min(self.w()), h.min(self.h()));
+        let within = |v: Real, lo: Real, hi: Real| {
+            if lo < hi {
+                v.clamp(lo, hi)
+            } else {
+                (lo + hi) / 2.0
+            }
+        };
+        let cx = within(c.x, self.x0 + w / 2.0, self.x1 - w / 2.0);
+        let cy = within(c.y, self.y0 + h / 2.0, self.y1 - h / 2.0);
+        Rect {
+            x0: cx - w / 2.0,
+            x1: cx + w / 2.0,
+            y0: cy - h / 2.0,
+            y1: cy + h / 2.0,
+        }
+    }
+    fn centre(&self) -> Point {
+        Point::new((self.x0 + self.x1) / 2.0, (self.y0 + self.y1) / 2.0)
+    }
+}
+
+/// Placed objects bucketed by a uniform grid, for clearance checks.
+struct Grid {
+    origin: Point,
+    cell: Real,
+    nx: usize,
+    ny: usize,
+    cells: Vec<Vec<usize>>,
+}
+
+impl Grid {
+    fn new(area: &Rect, cell: Real) -> Grid {
+        let nx = ((area.w() / cell).ceil() as usize).clamp(1, 4096);
+        let ny = ((area.h() / cell).ceil() as usize).clamp(1, 4096);
+        let cell = cell.max(area.w() / nx as Real).max(area.h() / ny as Real);
+        Grid {
+            origin: Point::new(area.x0, area.y0),
+            cell,
+            nx,
+            ny,
+            cells: vec![Vec::new(); nx * ny],
+        }
+    }
+    fn index(&self, p: &Point) -> (usize, usize) {
+        let fx = ((p.x - self.origin.x) / self.cell).floor().max(0.0) as usize;
+        let fy = ((p.y - self.origin.y) / self.cell).floor().max(0.0) as usize;
+        (fx.min(self.nx - 1), fy.min(self.ny - 1))
+    }
+    fn insert(&mut self, p: &Point, i: usize) {
+        let (x, y) = self.index(p);
+        self.cells[y * self.nx + x].push(i);
+    }
+    /// Objects in the 3 x 3 cells around `p`.
+    fn near(&self, p: &Point) -> impl Iterator<Item = usize> + '_ {
+        let (x, y) = self.index(p);
+        let xs = x.saturating_sub(1)..=(x + 1).min(self.nx - 1);
+        let ys = y.saturating_sub(1)..=(y + 1).min(self.ny - 1);
+        ys.flat_map(move |b| xs.clone().map(move |a| b * self.nx + a))
+            .flat_map(move |c| self.cells[c].iter().copied())
+    }
 }
 
 /// A seeded scene; the same parameters always give the same scene.
 pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
-    Err(GenError::BadParam { param: "n", problem: format!("generator not written yet ({})", p.n) })
+    check(p)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
+    let (n, t) = (p.n, p.regions);
+
+    let shapes: Vec<(ShapeDesc, ConvexPolygon)> = (0..n)
+        .map(|_| make_shape(p.shapes, p.size, &mut rng))
+        .collect();
+    let (categories, cats, caps) = labelling(p, &mut rng);
+
+    // Scale: regions hold their share, the work area holds the objects, the bodies fit in.
+    let area: Real = shapes.iter().map(|s| s.1.area()).sum();
+    let mean_area = area / n as Real;
+    let radius = shapes
+        .iter()
+        .map(|s| s.1.bounding_radius())
+        .fold(0.0, Real::max);
+    let rects: &[[Real; 4]] = if t == 1 { &REGIONS_T1 } else { &REGIONS[..t] };
+    let mut s2: Real = 1.0;
+    for (r, cap) in rects.iter().zip(&caps) {
+        let held = (cap.iter().sum::<i64>() as usize).min(n);
+        let have = REGION_LOAD * (r[1] - r[0]) * (r[3] - r[2]);
+        s2 = s2.max(held as Real * mean_area / have);
+    }
+    let (ww, wh) = (WORK[1] - WORK[0], WORK[3] - WORK[2]);
+    s2 = s2.max(area / (WORK_LOAD * ww * wh));
+    let s = s2.sqrt().max((4.0 * radius + 0.05) / wh);
+    let at = |x: Real, y: Real| {
+        [
+            round6(BASE[0] + s * (x - BASE[0])),
+            round6(BASE[1] + s * (y - BASE[1])),
+        ]
+    };
+
+    let regions: Vec<RegionDesc> = rects
+        .iter()
+        .zip(caps)
+        .enumerate()
+        .map(|(j, (r, capacity))| RegionDesc {
+            id: format!("r{j}"),
+            polygon: vec![
+                at(r[0], r[2]),
+                at(r[1], r[2]),
+                at(r[1], r[3]),
+                at(r[0], r[3]),
+            ],
+            capacity,
+        })
+        .collect();
+
+    // Reference points stay far enough inside the work area for whole bodies to stay in it.
+    let (lo, hi) = (at(WORK[0], WORK[2]), at(WORK[1], WORK[3]));
+    let work = Rect {
+        x0: lo[0] + radius,
+        x1: hi[0] - radius,
+        y0: lo[1] + radius,
+        y1: hi[1] - radius,
+    };
+    // The tight patch: bodies at PATCH_LOAD, the work area's aspect, less one object width.
+    let aspect = ww / wh;
+    let body_h = (area / PATCH_LOAD / aspect).sqrt();
+    let (tight_w, tight_h) = (
+        (body_h * aspect - p.size).max(0.0),
+        (body_h - p.size).max(0.0),
+    );
+    let c = p.cluster;
+    let (mut pw, mut ph) = (
+        (1.0 - c) * work.w() + c * tight_w,
+        (1.0 - c) * work.h() + c * tight_h,
+    );
+    let patch_c = Point::new(
+        rng.gen_range(work.x0..=work.x1),
+        rng.gen_range(work.y0..=work.y1),
+    );
+    let mut patch = work.sub(pw, ph, patch_c);
+
+    let mut grid = Grid::new(&work, 2.0 * radius + GAP);
+    let mut placed: Vec<ConvexPolygon> = Vec::with_capacity(n);
+    let mut poses: Vec<[Real; 3]> = Vec::with_capacity(n);
+    let mut centres: Vec<Point> = Vec::with_capacity(n);
+    let mut radii: Vec<Real> = Vec::with_capacity(n);
+    let mut growths = 0;
+    for (i, (_, shape)) in shapes.iter().enumerate() {
+        let r_i = shape.bounding_radius();
+        let mut tries = 0;
+        loop {
+            let full = growths == MAX_GROWTHS || (patch.w() >= work.w() && patch.h() >= work.h());
+            if full && tries >= FULL_TRIES {
+                return Err(GenError::NoFit {
+                    object: i,
+                    n,
+                    tries,
+                });
+            }
+            if !full && tries == TRIES {
+                growths += 1;
+                tries = 0;
+                pw = (pw.max(p.size) * GROWTH).min(work.w());
+                ph = (ph.max(p.size) * GROWTH).min(work.h());
+                patch = work.sub(pw, ph, patch.centre());
+            }
+            tries += 1;
+            let x = round6(patch.x0 + rng.gen::<Real>() * patch.w());
+            let y = round6(patch.y0 + rng.gen::<Real>() * patch.h());
+            let theta = round6(rng.gen_range(-PI..PI));
+            let q = Point::new(x, y);
+            let mut mine: Option<ConvexPolygon> = None;
+            let mut clear = true;
+            for k in grid.near(&q) {
+                if (q - centres[k]).norm() >= r_i + radii[k] + GAP {
+                    continue;
+                }
+                let m =
+                    mine.get_or_insert_with(|| shape.transformed(&Isometry::new(q.coords, theta)));
+                if m.closer_than(&placed[k], GAP) {
+                    clear = false;
+                    break;
+                }
+            }
+            if clear {
+                placed.push(
+                    mine.unwrap_or_else(|| shape.transformed(&Isometry::new(q.coords, theta))),
+                );
+                poses.push([x, y, theta]);
+                centres.push(q);
+                radii.push(r_i);
+                grid.insert(&q, i);
+                break;
+            }
+        }
+    }
+
+    let objects = shapes
+        .into_iter()
+        .zip(cats)
+        .zip(poses)
+        .enumerate()
+        .map(|(i, (((shape, _), category), pose))| ObjectDesc {
+            id: format!("o{i}"),
+            category,
+            shape,
+            pose,
+        })
+        .collect();
+    Ok(SceneDesc {
+        categories,
+        objects,
+        regions,
+        base: BASE,
+        annulus: [round6(ANNULUS[0] * s), round6(ANNULUS[1] * s)],
+        home: Some(at(HOME[0], HOME[1])),
+        pusher_width: PUSHER[0],
+        pusher_thickness: PUSHER[1],
+        friction: None,
+    })
 }

@@ -57,14 +57,20 @@ struct ShapeTable {
 }
 
 fn min_value(dist: &[Real], delta: &[Real]) -> Real {
-    dist.iter().zip(delta).map(|(a, b)| a + b).fold(Real::INFINITY, Real::min)
+    dist.iter()
+        .zip(delta)
+        .map(|(a, b)| a + b)
+        .fold(Real::INFINITY, Real::min)
 }
 
 /// Computes G and every G_j for the scene's state, whose cost is `cost`.
 pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoice {
     let t = scene.regions.len();
     let n = scene.objects.len();
-    let mut choice = GraspChoice { overall: None, per_region: vec![None; t] };
+    let mut choice = GraspChoice {
+        overall: None,
+        per_region: vec![None; t],
+    };
     if n == 0 || t == 0 || cost.total <= 0.0 {
         return choice;
     }
@@ -104,7 +110,9 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
     // best[row] = (value, object); row T is buffers.
     let mut best: Vec<Option<(Real, usize)>> = vec![None; t + 1];
     for i in 0..n {
-        let tab = tables[scene.objects[i].shape].as_ref().expect("every shape has a table");
+        let tab = tables[scene.objects[i].shape]
+            .as_ref()
+            .expect("every shape has a table");
         let di = &delta[i * t..(i + 1) * t];
         let mut v = vec![Real::INFINITY; t + 1];
         for (row, vr) in v.iter_mut().enumerate() {
@@ -135,12 +143,20 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
                 da.total_cmp(&db).then(a.cmp(&b))
             })
             .expect("the value came from a candidate");
-        Grasp { object: i, from, to: tab.cands.poses[c], region: tab.cands.region[c], cost_after: cost.total + value }
+        Grasp {
+            object: i,
+            from,
+            to: tab.cands.poses[c],
+            region: tab.cands.region[c],
+            cost_after: cost.total + value,
+        }
     };
-    for j in 0..t {
-        choice.per_region[j] = best[j].map(|(v, i)| realise(j, v, i));
+    for (j, slot) in choice.per_region.iter_mut().enumerate() {
+        *slot = best[j].map(|(v, i)| realise(j, v, i));
     }
-    let overall = (0..=t).filter_map(|row| best[row].map(|(v, i)| (v, i, row))).min_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+    let overall = (0..=t)
+        .filter_map(|row| best[row].map(|(v, i)| (v, i, row)))
+        .min_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
     choice.overall = overall.map(|(v, i, row)| realise(row, v, i));
     choice
 }

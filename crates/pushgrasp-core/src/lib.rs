@@ -3,17 +3,18 @@
 //! greedy grasp planner and the planning loop. No file I/O, no command line.
 
 pub mod cost;
-pub mod math;
-pub mod polygon;
-pub mod reach;
-pub mod scene;
-pub mod transport;
-pub mod plan;
-pub mod planner;
 pub mod generate;
 pub mod grasp;
+pub mod math;
 pub mod obstacles;
 pub mod placement;
-pub mod push_model;
+pub mod plan;
+pub mod planner;
+pub mod polygon;
 pub mod push;
 pub mod push_dense;
+pub mod push_model;
+pub mod reach;
+pub mod scene;
+pub mod simulate;
+pub mod transport;

@@ -17,15 +17,26 @@ pub struct Obstacles {
 
 impl Obstacles {
     pub fn new(scene: &Scene) -> Obstacles {
-        let polygons: Vec<ConvexPolygon> = (0..scene.objects.len()).map(|i| scene.placed(i)).collect();
+        let polygons: Vec<ConvexPolygon> =
+            (0..scene.objects.len()).map(|i| scene.placed(i)).collect();
         let centres: Vec<Point> = scene.objects.iter().map(|o| o.pose.point()).collect();
-        let radii: Vec<Real> = scene.objects.iter().map(|o| scene.shapes[o.shape].bounding_radius()).collect();
+        let radii: Vec<Real> = scene
+            .objects
+            .iter()
+            .map(|o| scene.shapes[o.shape].bounding_radius())
+            .collect();
         let cell = 2.0 * radii.iter().copied().fold(1e-3, Real::max);
         let mut grid: HashMap<(i64, i64), Vec<u32>> = HashMap::new();
         for (i, c) in centres.iter().enumerate() {
             grid.entry(Self::key(cell, c)).or_default().push(i as u32);
         }
-        Obstacles { polygons, centres, radii, cell, grid }
+        Obstacles {
+            polygons,
+            centres,
+            radii,
+            cell,
+            grid,
+        }
     }
 
     fn key(cell: Real, p: &Point) -> (i64, i64) {
@@ -34,7 +45,14 @@ impl Obstacles {
 
     /// Objects (ascending index) whose polygon comes closer than `gap` to `poly`, a
     /// polygon with bounding disc (`centre`, `radius`); stops after `limit` of them.
-    pub fn touching(&self, poly: &ConvexPolygon, centre: &Point, radius: Real, gap: Real, limit: usize) -> Vec<usize> {
+    pub fn touching(
+        &self,
+        poly: &ConvexPolygon,
+        centre: &Point,
+        radius: Real,
+        gap: Real,
+        limit: usize,
+    ) -> Vec<usize> {
         let reach = radius + self.cell / 2.0 + gap;
         let (x0, y0) = Self::key(self.cell, &Point::new(centre.x - reach, centre.y - reach));
         let (x1, y1) = Self::key(self.cell, &Point::new(centre.x + reach, centre.y + reach));

@@ -29,7 +29,11 @@ pub struct PlacementOptions {
 
 impl Default for PlacementOptions {
     fn default() -> Self {
-        Self { clearance: 0.002, max_buffers: 8, buffer_samples: 4096 }
+        Self {
+            clearance: 0.002,
+            max_buffers: 8,
+            buffer_samples: 4096,
+        }
     }
 }
 
@@ -64,7 +68,14 @@ impl Candidates {
         self.poses.push(pose);
         self.region.push(region);
         self.blocker.push(blocker);
-        self.dist.extend(scene.regions.iter().enumerate().map(|(j, r)| if Some(j) == region { 0.0 } else { r.polygon.distance(&p) }));
+        self.dist
+            .extend(scene.regions.iter().enumerate().map(|(j, r)| {
+                if Some(j) == region {
+                    0.0
+                } else {
+                    r.polygon.distance(&p)
+                }
+            }));
     }
 }
 
@@ -88,7 +99,14 @@ fn tight_box_rotation(shape: &ConvexPolygon) -> Real {
 }
 
 /// Tests one footprint (`placed` = `shape` at `pose`); returns the blocker state if usable.
-fn fits(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, placed: &ConvexPolygon, pose: &Pose, gap: Real) -> Option<Option<usize>> {
+fn fits(
+    scene: &Scene,
+    obstacles: &Obstacles,
+    shape: &ConvexPolygon,
+    placed: &ConvexPolygon,
+    pose: &Pose,
+    gap: Real,
+) -> Option<Option<usize>> {
     if !scene.reach.reach(&pose.point()) {
         return None;
     }
@@ -101,7 +119,14 @@ fn fits(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, placed: &Co
 }
 
 /// Free placements of `shape` inside region `j`.
-pub fn region_candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, j: usize, opts: &PlacementOptions, out: &mut Candidates) {
+pub fn region_candidates(
+    scene: &Scene,
+    obstacles: &Obstacles,
+    shape: &ConvexPolygon,
+    j: usize,
+    opts: &PlacementOptions,
+    out: &mut Candidates,
+) {
     let region = &scene.regions[j].polygon;
     let rv = region.vertices();
     let longest = (0..rv.len())
@@ -141,10 +166,13 @@ pub fn region_candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPol
         for (shift, less) in [(0.0, 0), (0.5, 1)] {
             for a in 0..nu - less {
                 for b in 0..nv - less {
-                    let c = u * (off_u + (a as Real + shift) * step_u) + v * (off_v + (b as Real + shift) * step_v);
+                    let c = u * (off_u + (a as Real + shift) * step_u)
+                        + v * (off_v + (b as Real + shift) * step_v);
                     let pose = Pose::new(c.x, c.y, theta);
                     let placed = shape.transformed(&pose.isometry());
-                    if !region.contains_polygon(&placed, -gap / 2.0) || !region.contains(&pose.point(), 0.0) {
+                    if !region.contains_polygon(&placed, -gap / 2.0)
+                        || !region.contains(&pose.point(), 0.0)
+                    {
                         continue;
                     }
                     if let Some(blocker) = fits(scene, obstacles, shape, &placed, &pose, gap) {
@@ -159,7 +187,13 @@ pub fn region_candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPol
 /// Buffer locations for `shape` (appendix): outside every region, reachable and free,
 /// nearer to each region than any other region is (the strict condition) when such places
 /// exist, else simply the free places nearest to all regions. At most `max_buffers`.
-pub fn buffer_candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, opts: &PlacementOptions, out: &mut Candidates) {
+pub fn buffer_candidates(
+    scene: &Scene,
+    obstacles: &Obstacles,
+    shape: &ConvexPolygon,
+    opts: &PlacementOptions,
+    out: &mut Candidates,
+) {
     let t = scene.regions.len();
     if t == 0 {
         return;
@@ -173,7 +207,11 @@ pub fn buffer_candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPol
         })
         .collect();
     let r = shape.bounding_radius();
-    let margin = sep.iter().copied().filter(|s| s.is_finite()).fold(8.0 * r, Real::max);
+    let margin = sep
+        .iter()
+        .copied()
+        .filter(|s| s.is_finite())
+        .fold(8.0 * r, Real::max);
     let (mut lo, mut hi) = scene.regions[0].polygon.aabb();
     for reg in &scene.regions {
         let (a, b) = reg.polygon.aabb();
@@ -187,12 +225,19 @@ pub fn buffer_candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPol
     let theta = tight_box_rotation(shape);
     let mut strict = Vec::new();
     let mut loose = Vec::new();
-    let (nx, ny) = (((hi.x - lo.x) / step) as i64 + 1, ((hi.y - lo.y) / step) as i64 + 1);
+    let (nx, ny) = (
+        ((hi.x - lo.x) / step) as i64 + 1,
+        ((hi.y - lo.y) / step) as i64 + 1,
+    );
     for a in 0..nx {
         for b in 0..ny {
             let pose = Pose::new(lo.x + a as Real * step, lo.y + b as Real * step, theta);
             let p = pose.point();
-            let d: Vec<Real> = scene.regions.iter().map(|reg| reg.polygon.distance(&p)).collect();
+            let d: Vec<Real> = scene
+                .regions
+                .iter()
+                .map(|reg| reg.polygon.distance(&p))
+                .collect();
             if d.iter().any(|&x| x <= 0.0) || !scene.reach.reach(&p) {
                 continue;
             }
@@ -227,12 +272,18 @@ fn region_distance(a: &ConvexPolygon, b: &ConvexPolygon) -> Real {
 
 /// Every candidate for `shape`: each region's, then buffer locations, which only matter
 /// when some region has no room that is free for every object (appendix, case III-B).
-pub fn candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, opts: &PlacementOptions) -> Candidates {
+pub fn candidates(
+    scene: &Scene,
+    obstacles: &Obstacles,
+    shape: &ConvexPolygon,
+    opts: &PlacementOptions,
+) -> Candidates {
     let mut out = Candidates::default();
     for j in 0..scene.regions.len() {
         region_candidates(scene, obstacles, shape, j, opts, &mut out);
     }
-    let full = (0..scene.regions.len()).any(|j| !(0..out.len()).any(|c| out.region[c] == Some(j) && out.blocker[c].is_none()));
+    let full = (0..scene.regions.len())
+        .any(|j| !(0..out.len()).any(|c| out.region[c] == Some(j) && out.blocker[c].is_none()));
     if full {
         buffer_candidates(scene, obstacles, shape, opts, &mut out);
     }

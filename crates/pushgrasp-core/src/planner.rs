@@ -1,11 +1,19 @@
-//! The planning loop: choose an action, execute it, repeat until sorted (paper Alg. 1 with
-//! H = 1 and grasps only, until the push planner lands).
+//! The planning loop (paper Alg. 1 with H = 1): at each step the exact G and every G_j, the
+//! exact P and every P_j, each push played by the simulator, and the action with the best
+//! true cost reduction per unit of end-effector transit (J_rate, §6) is executed.
+//!
+//! Grasps keep completeness: whenever J > 0 and no push helps, a grasp lowers J (appendix).
+//! A push whose simulated outcome leaves any object out of reach is never taken (the
+//! paper's third limitation).
 
 use crate::cost::{is_sorted, Cost};
 use crate::grasp::{plan_grasps, GraspOptions};
-use crate::math::{Point, Real};
+use crate::math::{Point, Pose, Real};
 use crate::plan::{Action, Plan, Status, Step};
+use crate::push::{plan_pushes, PushOptions};
+use crate::reach::Reachability;
 use crate::scene::Scene;
+use crate::simulate::Simulator;
 use std::time::Instant;
 
 /// Options of a planning run.
@@ -13,7 +21,7 @@ use std::time::Instant;
 pub struct PlanOptions {
     /// Stop after this many actions.
     pub max_actions: usize,
-    /// Use grasps only (the only mode until the push planner lands).
+    /// Use grasps only (the paper's baseline).
     pub grasp_only: bool,
     /// High-level horizon H (1 = greedy).
     pub horizon: usize,
@@ -22,52 +30,158 @@ pub struct PlanOptions {
     /// Record planning time (off for bit-for-bit reproducible plans).
     pub record_time: bool,
     pub grasp: GraspOptions,
+    pub push: PushOptions,
 }
 
 impl Default for PlanOptions {
     fn default() -> Self {
-        Self { max_actions: 1000, grasp_only: true, horizon: 1, seed: 0, record_time: true, grasp: GraspOptions::default() }
+        Self {
+            max_actions: 1000,
+            grasp_only: false,
+            horizon: 1,
+            seed: 0,
+            record_time: true,
+            grasp: GraspOptions::default(),
+            push: PushOptions::default(),
+        }
     }
 }
 
-/// The next action for the scene's state and the J it is predicted to leave, or `None`
-/// when no action lowers J (sorted, or stuck).
-pub fn next_action(scene: &Scene, opts: &PlanOptions) -> Option<(Action, Real)> {
-    decide(scene, opts).ok()
+/// A candidate action with its outcome.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    pub action: Action,
+    /// Poses after the action (for a push, as the simulator played it).
+    pub state: Vec<Pose>,
+    /// True J of `state`.
+    pub cost_after: Real,
+    /// Transit from the end effector's position.
+    pub transit: Real,
 }
 
-/// Why no action was found.
+impl Outcome {
+    /// J_rate: cost reduction per unit transit (§6, Eq. transit).
+    pub fn rate(&self, cost_before: Real) -> Real {
+        (cost_before - self.cost_after) / self.transit.max(1e-12)
+    }
+}
+
+/// The region-focused and overall actions of a state, each with its true outcome.
+pub fn candidate_outcomes(
+    scene: &Scene,
+    cost: &Cost,
+    ee: &Point,
+    opts: &PlanOptions,
+    sim: &dyn Simulator,
+) -> Vec<Outcome> {
+    let mut out: Vec<Outcome> = Vec::new();
+    let g = plan_grasps(scene, cost, &opts.grasp);
+    for grasp in g.overall.iter().chain(g.per_region.iter().flatten()) {
+        let action = Action::Grasp {
+            object: grasp.object,
+            from: grasp.from,
+            to: grasp.to,
+        };
+        if out.iter().any(|o| o.action == action) {
+            continue;
+        }
+        let mut state = scene.poses();
+        state[grasp.object] = grasp.to;
+        out.push(Outcome {
+            transit: action.transit_from(ee),
+            action,
+            state,
+            cost_after: grasp.cost_after,
+        });
+    }
+    if opts.grasp_only {
+        return out;
+    }
+    let p = plan_pushes(scene, cost, &opts.push);
+    for push in p.overall.iter().chain(p.per_region.iter().flatten()) {
+        let action = Action::Push {
+            start: push.start,
+            direction: push.direction,
+            distance: push.distance,
+        };
+        if out.iter().any(|o| o.action == action) {
+            continue;
+        }
+        let state = sim.push(scene, push.start, push.direction, push.distance);
+        if state
+            .iter()
+            .any(|q| !q.x.is_finite() || !q.y.is_finite() || !scene.reach.reach(&q.point()))
+        {
+            continue; // never lose an object
+        }
+        let mut after = scene.clone();
+        for (o, q) in after.objects.iter_mut().zip(&state) {
+            o.pose = *q;
+        }
+        let cost_after = Cost::of(&after).map_or(Real::INFINITY, |c| c.total);
+        out.push(Outcome {
+            transit: action.transit_from(ee),
+            action,
+            state,
+            cost_after,
+        });
+    }
+    out
+}
+
+/// The best outcome by J_rate among those that lower J, ties to the earlier candidate.
+fn best(outcomes: Vec<Outcome>, cost_before: Real) -> Option<Outcome> {
+    let eps = 1e-9 * cost_before.max(1.0);
+    outcomes
+        .into_iter()
+        .filter(|o| o.cost_after < cost_before - eps)
+        .fold(None, |acc: Option<Outcome>, o| match acc {
+            Some(a) if a.rate(cost_before) >= o.rate(cost_before) => Some(a),
+            _ => Some(o),
+        })
+}
+
 fn stuck_reason(scene: &Scene, cost: &Cost) -> String {
-    let misplaced = (0..scene.objects.len()).filter(|&i| cost.share(i) > 0.0).count();
+    let misplaced = (0..scene.objects.len())
+        .filter(|&i| cost.share(i) > 0.0)
+        .count();
     format!(
-        "no grasp lowers J = {:.6}: {misplaced} objects are not in place, and no free, reachable \
+        "no action lowers J = {:.6}: {misplaced} objects are not in place, and no free, reachable \
          placement in a region (or buffer location) takes any of them",
         cost.total
     )
 }
 
-fn decide(scene: &Scene, opts: &PlanOptions) -> Result<(Action, Real), String> {
+/// Chooses the next action from end-effector position `ee`.
+pub fn decide(
+    scene: &Scene,
+    ee: &Point,
+    opts: &PlanOptions,
+    sim: &dyn Simulator,
+) -> Result<Outcome, String> {
     let cost = Cost::of(scene).ok_or_else(|| "capacities cannot hold the objects".to_string())?;
     if cost.total <= 0.0 {
         return Err("already sorted".into());
     }
-    let g = plan_grasps(scene, &cost, &opts.grasp);
-    match g.overall {
-        Some(g) => Ok((Action::Grasp { object: g.object, from: g.from, to: g.to }, g.cost_after)),
-        None => Err(stuck_reason(scene, &cost)),
-    }
+    best(candidate_outcomes(scene, &cost, ee, opts, sim), cost.total)
+        .ok_or_else(|| stuck_reason(scene, &cost))
 }
 
-/// Applies an action to the scene's state (a grasp teleports the object: lift, set down).
-pub fn execute(scene: &mut Scene, action: &Action) {
-    match action {
-        Action::Grasp { object, to, .. } => scene.objects[*object].pose = *to,
-        Action::Push { .. } => unreachable!("pushes are not planned yet"),
-    }
+/// The next action for the scene's state (the end effector at `robot.home`) and the J it
+/// is predicted to leave, or `None` when no action lowers J (sorted, or stuck).
+pub fn next_action(
+    scene: &Scene,
+    opts: &PlanOptions,
+    sim: &dyn Simulator,
+) -> Option<(Action, Real)> {
+    decide(scene, &scene.home, opts, sim)
+        .ok()
+        .map(|o| (o.action, o.cost_after))
 }
 
-/// Plans and executes from the scene's state until sorted, stuck or out of actions.
-pub fn plan(scene: &Scene, opts: &PlanOptions) -> Plan {
+/// Plans and executes from the scene's state until sorted, stuck or out of actions. The
+/// executed state is the simulator's: the plan's states are what physics did.
+pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
     let mut state = scene.clone();
     let initial_cost = crate::cost::cost(&state);
     let mut steps = Vec::new();
@@ -77,18 +191,37 @@ pub fn plan(scene: &Scene, opts: &PlanOptions) -> Plan {
             break Status::Solved;
         }
         if steps.len() >= opts.max_actions {
-            break Status::OutOfActions { limit: opts.max_actions };
+            break Status::OutOfActions {
+                limit: opts.max_actions,
+            };
         }
         let t0 = Instant::now();
-        let (action, predicted_cost) = match decide(&state, opts) {
+        let chosen = match decide(&state, &ee, opts, sim) {
             Ok(x) => x,
             Err(reason) => break Status::Stuck { reason },
         };
-        let planning_seconds = if opts.record_time { t0.elapsed().as_secs_f64() } else { 0.0 };
-        execute(&mut state, &action);
-        let transit = action.transit_from(&ee);
-        ee = action.end();
-        steps.push(Step { cost_after: crate::cost::cost(&state), predicted_cost, transit, planning_seconds, state: state.poses(), action });
+        let planning_seconds = if opts.record_time {
+            t0.elapsed().as_secs_f64()
+        } else {
+            0.0
+        };
+        for (o, q) in state.objects.iter_mut().zip(&chosen.state) {
+            o.pose = *q;
+        }
+        ee = chosen.action.end();
+        let cost_after = crate::cost::cost(&state);
+        steps.push(Step {
+            cost_after,
+            predicted_cost: chosen.cost_after,
+            transit: chosen.transit,
+            planning_seconds,
+            state: chosen.state,
+            action: chosen.action,
+        });
     };
-    Plan { initial_cost, steps, status }
+    Plan {
+        initial_cost,
+        steps,
+        status,
+    }
 }

@@ -49,7 +49,10 @@ pub enum Feature {
 impl ConvexPolygon {
     /// Validates and normalises a vertex list of either winding.
     pub fn new(points: &[Point]) -> Result<Self, PolygonError> {
-        if let Some(index) = points.iter().position(|p| !p.x.is_finite() || !p.y.is_finite()) {
+        if let Some(index) = points
+            .iter()
+            .position(|p| !p.x.is_finite() || !p.y.is_finite())
+        {
             return Err(PolygonError::NotFinite { index });
         }
         let mut v: Vec<Point> = Vec::with_capacity(points.len());
@@ -64,7 +67,9 @@ impl ConvexPolygon {
         if v.len() < 3 {
             return Err(PolygonError::TooFewVertices { distinct: v.len() });
         }
-        let area2: Real = (0..v.len()).map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords)).sum();
+        let area2: Real = (0..v.len())
+            .map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords))
+            .sum();
         let scale = v.iter().map(|p| p.coords.norm()).fold(1.0, Real::max);
         if area2.abs() <= EPS * scale * scale {
             return Err(PolygonError::Collinear);
@@ -110,14 +115,23 @@ impl ConvexPolygon {
         if (turns - 1.0).abs() > 1e-6 {
             return Err(PolygonError::SelfIntersecting { turns });
         }
-        let parry = ParryPolygon::from_convex_polyline(kept.clone()).ok_or(PolygonError::Collinear)?;
-        Ok(Self { vertices: kept, parry })
+        let parry =
+            ParryPolygon::from_convex_polyline(kept.clone()).ok_or(PolygonError::Collinear)?;
+        Ok(Self {
+            vertices: kept,
+            parry,
+        })
     }
 
     /// An axis-aligned `w x h` rectangle centred on the origin.
     pub fn rectangle(w: Real, h: Real) -> Result<Self, PolygonError> {
         let (a, b) = (w / 2.0, h / 2.0);
-        Self::new(&[Point::new(-a, -b), Point::new(a, -b), Point::new(a, b), Point::new(-a, b)])
+        Self::new(&[
+            Point::new(-a, -b),
+            Point::new(a, -b),
+            Point::new(a, b),
+            Point::new(-a, b),
+        ])
     }
 
     /// Counter-clockwise vertices.
@@ -132,12 +146,17 @@ impl ConvexPolygon {
 
     pub fn area(&self) -> Real {
         let v = &self.vertices;
-        0.5 * (0..v.len()).map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords)).sum::<Real>()
+        0.5 * (0..v.len())
+            .map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords))
+            .sum::<Real>()
     }
 
     /// The radius of the smallest disc about the frame origin holding the polygon (paper §4: r_i).
     pub fn bounding_radius(&self) -> Real {
-        self.vertices.iter().map(|p| p.coords.norm()).fold(0.0, Real::max)
+        self.vertices
+            .iter()
+            .map(|p| p.coords.norm())
+            .fold(0.0, Real::max)
     }
 
     /// The polygon mapped by `iso`.
@@ -150,10 +169,12 @@ impl ConvexPolygon {
 
     /// `(min, max)` of `<dir, v>` over the vertices (the paper's supports, §5.1).
     pub fn support(&self, dir: &Vector) -> (Real, Real) {
-        self.vertices.iter().fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), p| {
-            let s = dir.dot(&p.coords);
-            (lo.min(s), hi.max(s))
-        })
+        self.vertices
+            .iter()
+            .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), p| {
+                let s = dir.dot(&p.coords);
+                (lo.min(s), hi.max(s))
+            })
     }
 
     /// Axis-aligned bounds `(min, max)`.
@@ -268,29 +289,56 @@ mod tests {
 
     #[test]
     fn either_winding_gives_the_same_polygon() {
-        let cw = [Point::new(0.0, 0.0), Point::new(0.0, 1.0), Point::new(1.0, 1.0), Point::new(1.0, 0.0)];
+        let cw = [
+            Point::new(0.0, 0.0),
+            Point::new(0.0, 1.0),
+            Point::new(1.0, 1.0),
+            Point::new(1.0, 0.0),
+        ];
         let p = ConvexPolygon::new(&cw).unwrap();
         assert!(p.area() > 0.99 && p.area() < 1.01);
     }
 
     #[test]
     fn rejects_bad_vertex_lists() {
-        let p = |v: &[(f64, f64)]| ConvexPolygon::new(&v.iter().map(|&(x, y)| Point::new(x, y)).collect::<Vec<_>>());
-        assert!(matches!(p(&[(0.0, 0.0), (1.0, 0.0), (1.0, 0.0)]), Err(PolygonError::TooFewVertices { distinct: 2 })));
-        assert!(matches!(p(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)]), Err(PolygonError::Collinear)));
-        assert!(matches!(p(&[(0.0, 0.0), (2.0, 0.0), (1.0, 0.5), (1.0, 2.0)]), Err(PolygonError::NotConvex { .. })));
-        let star: Vec<(f64, f64)> = (0..5).map(|k| {
-            let a = (k as f64) * 4.0 * std::f64::consts::PI / 5.0;
-            (a.cos(), a.sin())
-        }).collect();
-        assert!(matches!(p(&star), Err(PolygonError::SelfIntersecting { .. })));
-        assert!(matches!(p(&[(0.0, 0.0), (f64::NAN, 0.0), (1.0, 1.0)]), Err(PolygonError::NotFinite { index: 1 })));
+        let p = |v: &[(f64, f64)]| {
+            ConvexPolygon::new(&v.iter().map(|&(x, y)| Point::new(x, y)).collect::<Vec<_>>())
+        };
+        assert!(matches!(
+            p(&[(0.0, 0.0), (1.0, 0.0), (1.0, 0.0)]),
+            Err(PolygonError::TooFewVertices { distinct: 2 })
+        ));
+        assert!(matches!(
+            p(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)]),
+            Err(PolygonError::Collinear)
+        ));
+        assert!(matches!(
+            p(&[(0.0, 0.0), (2.0, 0.0), (1.0, 0.5), (1.0, 2.0)]),
+            Err(PolygonError::NotConvex { .. })
+        ));
+        let star: Vec<(f64, f64)> = (0..5)
+            .map(|k| {
+                let a = (k as f64) * 4.0 * std::f64::consts::PI / 5.0;
+                (a.cos(), a.sin())
+            })
+            .collect();
+        assert!(matches!(
+            p(&star),
+            Err(PolygonError::SelfIntersecting { .. })
+        ));
+        assert!(matches!(
+            p(&[(0.0, 0.0), (f64::NAN, 0.0), (1.0, 1.0)]),
+            Err(PolygonError::NotFinite { index: 1 })
+        ));
     }
 
     #[test]
     fn distance_and_feature() {
         let s = square();
-        assert_eq!(s.distance_with_feature(&Point::new(0.2, 0.3)), (0.0, Feature::Inside));
+        assert_eq!(
+            s.distance_with_feature(&Point::new(0.2, 0.3)),
+            (0.0, Feature::Inside)
+        );
         let (d, f) = s.distance_with_feature(&Point::new(3.0, 0.5));
         assert!((d - 2.0).abs() < 1e-12);
         assert!(matches!(f, Feature::Edge(_)));

@@ -45,7 +45,11 @@ pub struct PushOptions {
 
 impl Default for PushOptions {
     fn default() -> Self {
-        Self { directions: 16, search: PushSearch::Exact, dense_step: 0.01 }
+        Self {
+            directions: 16,
+            search: PushSearch::Exact,
+            dense_step: 0.01,
+        }
     }
 }
 
@@ -90,17 +94,30 @@ pub(crate) struct Evaluation<'a> {
 
 impl Evaluation<'_> {
     fn total(&self, s: Real, focus: Option<bool>) -> Real {
-        self.terms.iter().filter(|t| focus.is_none_or(|f| t.focused == f)).map(|t| t.after(&self.d, s)).sum()
+        self.terms
+            .iter()
+            .filter(|t| focus.is_none_or(|f| t.focused == f))
+            .map(|t| t.after(&self.d, s))
+            .sum()
     }
 
     fn slope(&self, s: Real, focused_only: bool) -> Real {
-        self.terms.iter().filter(|t| !focused_only || t.focused).map(|t| t.slope(&self.d, s)).sum()
+        self.terms
+            .iter()
+            .filter(|t| !focused_only || t.focused)
+            .map(|t| t.slope(&self.d, s))
+            .sum()
     }
 
     /// Breakpoints: 0, every compression distance inside the travel, the travel's end.
     fn pieces(&self) -> Vec<(Real, Real)> {
         let mut b: Vec<Real> = std::iter::once(0.0)
-            .chain(self.terms.iter().map(|t| t.dbar).filter(|&x| x > 0.0 && x < self.max_travel))
+            .chain(
+                self.terms
+                    .iter()
+                    .map(|t| t.dbar)
+                    .filter(|&x| x > 0.0 && x < self.max_travel),
+            )
             .chain(std::iter::once(self.max_travel))
             .collect();
         b.sort_by(Real::total_cmp);
@@ -110,7 +127,12 @@ impl Evaluation<'_> {
 }
 
 /// The minimiser on `[l, r]` of a convex function with right derivative `slope`.
-fn argmin_convex(l: Real, r: Real, slope: impl Fn(Real) -> Real, value: impl Fn(Real) -> Real) -> Real {
+fn argmin_convex(
+    l: Real,
+    r: Real,
+    slope: impl Fn(Real) -> Real,
+    value: impl Fn(Real) -> Real,
+) -> Real {
     let (mut lo, mut hi) = (l, r);
     for _ in 0..80 {
         let m = 0.5 * (lo + hi);
@@ -123,7 +145,10 @@ fn argmin_convex(l: Real, r: Real, slope: impl Fn(Real) -> Real, value: impl Fn(
             hi = m;
         }
     }
-    [l, lo, hi, r].into_iter().min_by(|a, b| value(*a).total_cmp(&value(*b))).expect("four points")
+    [l, lo, hi, r]
+        .into_iter()
+        .min_by(|a, b| value(*a).total_cmp(&value(*b)))
+        .expect("four points")
 }
 
 /// Largest (`upper`) or smallest s in `[l, r]` with `pred(s)`, `pred` monotone there.
@@ -198,20 +223,40 @@ pub(crate) struct Setup<'a> {
 
 impl<'a> Setup<'a> {
     pub fn new(scene: &'a Scene, cost: &'a Cost, directions: usize) -> Setup<'a> {
-        let polygons: Vec<ConvexPolygon> = (0..scene.objects.len()).map(|i| scene.placed(i)).collect();
+        let polygons: Vec<ConvexPolygon> =
+            (0..scene.objects.len()).map(|i| scene.placed(i)).collect();
         let frames = (0..directions)
-            .map(|k| Frame::new(&polygons, unit(std::f64::consts::TAU * k as Real / directions as Real)))
+            .map(|k| {
+                Frame::new(
+                    &polygons,
+                    unit(std::f64::consts::TAU * k as Real / directions as Real),
+                )
+            })
             .collect();
-        Setup { scene, cost, polygons, frames }
+        Setup {
+            scene,
+            cost,
+            polygons,
+            frames,
+        }
     }
 
     /// The largest bar travel from `start` along the frame's d: reach along the line, and
     /// no affected object pushed out of reach (the paper's third limitation).
-    pub fn max_travel(&self, dir: usize, start: &Point, affected: &[usize], dbar: &[Real]) -> Option<Real> {
+    pub fn max_travel(
+        &self,
+        dir: usize,
+        start: &Point,
+        affected: &[usize],
+        dbar: &[Real],
+    ) -> Option<Real> {
         let d = self.frames[dir].d;
         let (_, mut b) = self.scene.reach.range(start, &d)?;
         for (&i, &db) in affected.iter().zip(dbar) {
-            let (_, ext) = self.scene.reach.range(&self.scene.objects[i].pose.point(), &d)?;
+            let (_, ext) = self
+                .scene
+                .reach
+                .range(&self.scene.objects[i].pose.point(), &d)?;
             b = b.min(db + ext);
         }
         Some(b.max(0.0))
@@ -233,14 +278,31 @@ impl<'a> Setup<'a> {
                 }
             })
             .collect();
-        Evaluation { terms, d: self.frames[c.dir].d, max_travel: c.max_travel }
+        Evaluation {
+            terms,
+            d: self.frames[c.dir].d,
+            max_travel: c.max_travel,
+        }
     }
 
     pub fn push(&self, c: &Candidate, s: Real, reduction: Real, focused_reduction: Real) -> Push {
         let f = &self.frames[c.dir];
-        let mut moved: Vec<(usize, Real)> = c.affected.iter().zip(&c.dbar).filter(|(_, &db)| s > db).map(|(&i, &db)| (i, s - db)).collect();
+        let mut moved: Vec<(usize, Real)> = c
+            .affected
+            .iter()
+            .zip(&c.dbar)
+            .filter(|(_, &db)| s > db)
+            .map(|(&i, &db)| (i, s - db))
+            .collect();
         moved.sort_by_key(|m| m.0);
-        Push { start: f.point(c.alpha, c.beta), direction: f.d, distance: s, reduction, focused_reduction, moved }
+        Push {
+            start: f.point(c.alpha, c.beta),
+            direction: f.d,
+            distance: s,
+            reduction,
+            focused_reduction,
+            moved,
+        }
     }
 }
 
@@ -260,7 +322,17 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
     let (w, h) = (bar.width, bar.thickness);
     for (dir, frame) in setup.frames.iter().enumerate() {
         let sup = &frame.sup;
-        let mut keys: Vec<Real> = sup.iter().flat_map(|s| [s.nmin - w / 2.0, s.nmin + w / 2.0, s.nmax - w / 2.0, s.nmax + w / 2.0]).collect();
+        let mut keys: Vec<Real> = sup
+            .iter()
+            .flat_map(|s| {
+                [
+                    s.nmin - w / 2.0,
+                    s.nmin + w / 2.0,
+                    s.nmax - w / 2.0,
+                    s.nmax + w / 2.0,
+                ]
+            })
+            .collect();
         keys.sort_by(Real::total_cmp);
         keys.dedup();
         // Objects sorted by their lateral extent, to find those beside a bar quickly.
@@ -280,13 +352,20 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
                 .take_while(|&i| sup[i].nmin < beta + w / 2.0)
                 .filter(|&i| frame.beside(i, beta, bar))
                 .collect();
-            let mut strip: Vec<usize> = beside.iter().copied().filter(|&i| frame.in_strip(i, beta, bar)).collect();
+            let mut strip: Vec<usize> = beside
+                .iter()
+                .copied()
+                .filter(|&i| frame.in_strip(i, beta, bar))
+                .collect();
             if strip.is_empty() {
                 continue;
             }
             strip.sort_by(|&a, &b| sup[a].dmin.total_cmp(&sup[b].dmin).then(a.cmp(&b)));
             // Bar centres that would start on an object: open intervals, merged.
-            let mut blocked: Vec<(Real, Real)> = beside.iter().map(|&i| (sup[i].dmin - h / 2.0, sup[i].dmax + h / 2.0)).collect();
+            let mut blocked: Vec<(Real, Real)> = beside
+                .iter()
+                .map(|&i| (sup[i].dmin - h / 2.0, sup[i].dmax + h / 2.0))
+                .collect();
             blocked.sort_by(|a, b| a.0.total_cmp(&b.0));
             let mut merged: Vec<(Real, Real)> = Vec::new();
             for (a, b) in blocked {
@@ -299,8 +378,16 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
             for k in 0..merged.len() {
                 // Touching the first object would make the affected set a matter of rounding.
                 let hi = merged[k].0 - START_BACKOFF;
-                let lo = if k == 0 { Real::NEG_INFINITY } else { merged[k - 1].1 };
-                let affected: Vec<usize> = strip.iter().copied().filter(|&i| sup[i].dmin >= hi + h / 2.0).collect();
+                let lo = if k == 0 {
+                    Real::NEG_INFINITY
+                } else {
+                    merged[k - 1].1
+                };
+                let affected: Vec<usize> = strip
+                    .iter()
+                    .copied()
+                    .filter(|&i| sup[i].dmin >= hi + h / 2.0)
+                    .collect();
                 if affected.is_empty() {
                     continue;
                 }
@@ -323,7 +410,9 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
                     continue;
                 }
                 let dbar = compression(frame, &affected, alpha + h / 2.0, |a, b| {
-                    *gaps.entry((a, b)).or_insert_with(|| directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d))
+                    *gaps.entry((a, b)).or_insert_with(|| {
+                        directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d)
+                    })
                 });
                 let Some(max_travel) = setup.max_travel(dir, &start, &affected, &dbar) else {
                     continue;
@@ -331,7 +420,14 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
                 if max_travel <= 0.0 {
                     continue;
                 }
-                out.push(Candidate { dir, alpha, beta, max_travel, affected, dbar });
+                out.push(Candidate {
+                    dir,
+                    alpha,
+                    beta,
+                    max_travel,
+                    affected,
+                    dbar,
+                });
             }
         }
     }
@@ -342,7 +438,11 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
 pub(crate) fn choose(setup: &Setup, cands: &[Candidate], prune: bool) -> PushChoice {
     let t = setup.scene.regions.len();
     let eps = 1e-9 * setup.cost.total.max(1.0);
-    let mut order: Vec<(Real, usize)> = cands.iter().enumerate().map(|(k, c)| (bound(setup, c, None), k)).collect();
+    let mut order: Vec<(Real, usize)> = cands
+        .iter()
+        .enumerate()
+        .map(|(k, c)| (bound(setup, c, None), k))
+        .collect();
     order.sort_by(|a, b| b.0.total_cmp(&a.0));
     let mut overall: Option<(Real, usize, Real)> = None;
     let mut per: Vec<Option<(Real, usize, Real, Real)>> = vec![None; t];
@@ -368,13 +468,19 @@ pub(crate) fn choose(setup: &Setup, cands: &[Candidate], prune: bool) -> PushCho
                 per[j] = Some((red, k, s, total));
             }
         }
-        if prune && bnd <= overall.map_or(eps, |b| b.0) && per.iter().all(|p| p.is_some_and(|p| bnd <= p.0)) {
+        if prune
+            && bnd <= overall.map_or(eps, |b| b.0)
+            && per.iter().all(|p| p.is_some_and(|p| bnd <= p.0))
+        {
             break;
         }
     }
     PushChoice {
         overall: overall.map(|(red, k, s)| setup.push(&cands[k], s, red, red)),
-        per_region: per.into_iter().map(|p| p.map(|(red, k, s, total)| setup.push(&cands[k], s, total, red))).collect(),
+        per_region: per
+            .into_iter()
+            .map(|p| p.map(|(red, k, s, total)| setup.push(&cands[k], s, total, red)))
+            .collect(),
     }
 }
 
@@ -382,7 +488,10 @@ pub(crate) fn choose(setup: &Setup, cands: &[Candidate], prune: bool) -> PushCho
 pub fn plan_pushes(scene: &Scene, cost: &Cost, opts: &PushOptions) -> PushChoice {
     let t = scene.regions.len();
     if scene.objects.is_empty() || cost.total <= 0.0 || opts.directions == 0 {
-        return PushChoice { overall: None, per_region: vec![None; t] };
+        return PushChoice {
+            overall: None,
+            per_region: vec![None; t],
+        };
     }
     let setup = Setup::new(scene, cost, opts.directions);
     match opts.search {

@@ -37,7 +37,12 @@ impl Frame {
             .map(|p| {
                 let (dmin, dmax) = p.support(&d);
                 let (nmin, nmax) = p.support(&n);
-                Supports { dmin, dmax, nmin, nmax }
+                Supports {
+                    dmin,
+                    dmax,
+                    nmin,
+                    nmax,
+                }
             })
             .collect();
         Frame { d, n, sup }
@@ -63,13 +68,17 @@ impl Frame {
     /// Whether a bar at `(alpha, beta)` overlaps object `i`'s bounding box.
     pub fn blocks(&self, i: usize, alpha: Real, beta: Real, bar: &Pusher) -> bool {
         let s = &self.sup[i];
-        self.beside(i, beta, bar) && s.dmin < alpha + bar.thickness / 2.0 && s.dmax > alpha - bar.thickness / 2.0
+        self.beside(i, beta, bar)
+            && s.dmin < alpha + bar.thickness / 2.0
+            && s.dmax > alpha - bar.thickness / 2.0
     }
 
     /// The affected objects of a bar at `(alpha, beta)`, ascending.
     pub fn affected(&self, alpha: Real, beta: Real, bar: &Pusher) -> Vec<usize> {
         (0..self.sup.len())
-            .filter(|&i| self.in_strip(i, beta, bar) && self.sup[i].dmin >= alpha + bar.thickness / 2.0)
+            .filter(|&i| {
+                self.in_strip(i, beta, bar) && self.sup[i].dmin >= alpha + bar.thickness / 2.0
+            })
             .collect()
     }
 }
@@ -81,7 +90,10 @@ pub fn directional_gap(a: &ConvexPolygon, b: &ConvexPolygon, d: &Vector) -> Real
     let cast = |from: &ConvexPolygon, onto: &ConvexPolygon, dir: Vector| {
         from.vertices()
             .iter()
-            .filter_map(|v| onto.parry().cast_local_ray(&Ray::new(*v, dir), Real::MAX, true))
+            .filter_map(|v| {
+                onto.parry()
+                    .cast_local_ray(&Ray::new(*v, dir), Real::MAX, true)
+            })
             .fold(Real::INFINITY, Real::min)
     };
     cast(a, b, *d).min(cast(b, a, -*d))
@@ -91,12 +103,23 @@ pub fn directional_gap(a: &ConvexPolygon, b: &ConvexPolygon, d: &Vector) -> Real
 /// face is at `front` along d: shortest paths from the bar through contact gaps, since an
 /// object starts to move when the bar or any moving affected object reaches it (Alg. 2).
 /// `gap(j, i)` is how far j travels along d before it touches i.
-pub fn compression(frame: &Frame, affected: &[usize], front: Real, mut gap: impl FnMut(usize, usize) -> Real) -> Vec<Real> {
+pub fn compression(
+    frame: &Frame,
+    affected: &[usize],
+    front: Real,
+    mut gap: impl FnMut(usize, usize) -> Real,
+) -> Vec<Real> {
     let k = affected.len();
-    let mut dbar: Vec<Real> = affected.iter().map(|&i| (frame.sup[i].dmin - front).max(0.0)).collect();
+    let mut dbar: Vec<Real> = affected
+        .iter()
+        .map(|&i| (frame.sup[i].dmin - front).max(0.0))
+        .collect();
     let mut done = vec![false; k];
     for _ in 0..k {
-        let Some(u) = (0..k).filter(|&u| !done[u]).min_by(|&a, &b| dbar[a].total_cmp(&dbar[b]).then(a.cmp(&b))) else {
+        let Some(u) = (0..k)
+            .filter(|&u| !done[u])
+            .min_by(|&a, &b| dbar[a].total_cmp(&dbar[b]).then(a.cmp(&b)))
+        else {
             break;
         };
         done[u] = true;

@@ -56,12 +56,19 @@ impl Transport {
     /// `None` when the capacities cannot hold the n objects.
     pub fn solve(d: Vec<Real>, cap: &[usize]) -> Option<Transport> {
         let t = cap.len();
-        let n = if t == 0 { 0 } else { d.len() / t };
+        let n = d.len().checked_div(t).unwrap_or(0);
         if cap.iter().fold(0usize, |a, &c| a.saturating_add(c)) < n {
             return None;
         }
         let cap: Vec<usize> = cap.iter().map(|&c| c.min(n)).collect();
-        let mut s = Transport { t, d, cap, load: vec![0; t], assign: vec![usize::MAX; n], cost: 0.0 };
+        let mut s = Transport {
+            t,
+            d,
+            cap,
+            load: vec![0; t],
+            assign: vec![usize::MAX; n],
+            cost: 0.0,
+        };
         let mut heaps: Vec<BinaryHeap<Reverse<(Key, u32)>>> = vec![BinaryHeap::new(); t * t];
         let mut dist = vec![0.0; t];
         let mut pred = vec![usize::MAX; t];
@@ -85,7 +92,12 @@ impl Transport {
     }
 
     /// The cheapest object in region x to move to y, cleaning stale heap entries.
-    fn top(&self, heaps: &mut [BinaryHeap<Reverse<(Key, u32)>>], x: usize, y: usize) -> Option<(Real, usize)> {
+    fn top(
+        &self,
+        heaps: &mut [BinaryHeap<Reverse<(Key, u32)>>],
+        x: usize,
+        y: usize,
+    ) -> Option<(Real, usize)> {
         let h = &mut heaps[x * self.t + y];
         while let Some(&Reverse((Key(k), o))) = h.peek() {
             if self.assign[o as usize] == x {
@@ -103,7 +115,13 @@ impl Transport {
         }
     }
 
-    fn insert(&mut self, i: usize, heaps: &mut [BinaryHeap<Reverse<(Key, u32)>>], dist: &mut [Real], pred: &mut [usize]) {
+    fn insert(
+        &mut self,
+        i: usize,
+        heaps: &mut [BinaryHeap<Reverse<(Key, u32)>>],
+        dist: &mut [Real],
+        pred: &mut [usize],
+    ) {
         let t = self.t;
         for x in 0..t {
             dist[x] = self.dist(i, x);
@@ -166,7 +184,7 @@ impl Transport {
     pub fn move_deltas(&self) -> Vec<Real> {
         let (t, n) = (self.t, self.len());
         let s = t; // the sink node
-        // Best and second-best reassignment cost per region pair, with the best's object.
+                   // Best and second-best reassignment cost per region pair, with the best's object.
         let mut best = vec![(Real::INFINITY, usize::MAX, Real::INFINITY); t * t];
         for o in 0..n {
             let x = self.assign[o];
@@ -207,7 +225,10 @@ impl Transport {
                         changed = true;
                     }
                 }
-                let c = (0..t).filter(|&y| self.load[y] > 0).map(|y| d[y]).fold(Real::INFINITY, Real::min);
+                let c = (0..t)
+                    .filter(|&y| self.load[y] > 0)
+                    .map(|y| d[y])
+                    .fold(Real::INFINITY, Real::min);
                 if improves(c, d[s]) {
                     d[s] = c;
                     changed = true;
@@ -229,7 +250,10 @@ impl Transport {
                 }
             }
             for o in (0..n).filter(|&o| self.assign[o] == a) {
-                let sp = special.iter().find(|(q, _)| *q == o).map_or(&shared, |(_, d)| d);
+                let sp = special
+                    .iter()
+                    .find(|(q, _)| *q == o)
+                    .map_or(&shared, |(_, d)| d);
                 for j in 0..t {
                     delta[o * t + j] = sp[j] - self.dist(o, a);
                 }
@@ -253,8 +277,12 @@ mod tests {
         if n == 0 {
             return 0.0;
         }
-        let slots: Vec<usize> = (0..t).flat_map(|j| std::iter::repeat_n(j, cap[j].min(n))).collect();
-        let m = Matrix::from_fn(n, slots.len(), |(i, s)| (d[i * t + slots[s]] * 1e9).round() as i64);
+        let slots: Vec<usize> = (0..t)
+            .flat_map(|j| std::iter::repeat_n(j, cap[j].min(n)))
+            .collect();
+        let m = Matrix::from_fn(n, slots.len(), |(i, s)| {
+            (d[i * t + slots[s]] * 1e9).round() as i64
+        });
         let (total, _) = kuhn_munkres_min(&m);
         total as Real * 1e-9
     }

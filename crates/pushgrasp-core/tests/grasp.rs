@@ -2,17 +2,21 @@
 
 mod common;
 
+use proptest::prelude::*;
 use pushgrasp_core::cost::{cost, is_sorted, Cost};
 use pushgrasp_core::grasp::{plan_grasps, GraspOptions};
 use pushgrasp_core::obstacles::Obstacles;
 use pushgrasp_core::placement::candidates;
 use pushgrasp_core::plan::Status;
 use pushgrasp_core::planner::{plan, PlanOptions};
-use proptest::prelude::*;
+use pushgrasp_core::simulate::KinematicModel;
 
 /// Brute force: every object at every candidate placement free for it, J re-solved from
 /// scratch. Returns the best J overall and per region (`None` where nothing lowers J).
-fn brute_force(scene: &pushgrasp_core::scene::Scene, opts: &GraspOptions) -> (Option<f64>, Vec<Option<f64>>) {
+fn brute_force(
+    scene: &pushgrasp_core::scene::Scene,
+    opts: &GraspOptions,
+) -> (Option<f64>, Vec<Option<f64>>) {
     let j0 = cost(scene);
     let eps = 1e-9 * j0.max(1.0);
     let obstacles = Obstacles::new(scene);
@@ -20,7 +24,12 @@ fn brute_force(scene: &pushgrasp_core::scene::Scene, opts: &GraspOptions) -> (Op
     let mut overall: Option<f64> = None;
     let mut per = vec![None::<f64>; t];
     for i in 0..scene.objects.len() {
-        let cands = candidates(scene, &obstacles, &scene.shapes[scene.objects[i].shape], &opts.placement);
+        let cands = candidates(
+            scene,
+            &obstacles,
+            &scene.shapes[scene.objects[i].shape],
+            &opts.placement,
+        );
         for c in 0..cands.len() {
             if !cands.free_for(c, i) {
                 continue;
@@ -82,7 +91,7 @@ proptest! {
     #[test]
     fn grasp_only_planning_sorts(seed in 0u64..1_000_000) {
         let scene = common::random_scene(seed, 12);
-        let p = plan(&scene, &PlanOptions { record_time: false, ..PlanOptions::default() });
+        let p = plan(&scene, &PlanOptions { record_time: false, grasp_only: true, ..PlanOptions::default() }, &KinematicModel);
         prop_assert_eq!(&p.status, &Status::Solved, "{:?}", p.status);
         let mut last = p.initial_cost;
         let mut state = scene.clone();
@@ -107,8 +116,8 @@ proptest! {
     #[test]
     fn planning_is_deterministic(seed in 0u64..1_000_000) {
         let scene = common::random_scene(seed, 10);
-        let o = PlanOptions { record_time: false, ..PlanOptions::default() };
-        let (a, b) = (plan(&scene, &o), plan(&scene, &o));
+        let o = PlanOptions { record_time: false, grasp_only: true, ..PlanOptions::default() };
+        let (a, b) = (plan(&scene, &o, &KinematicModel), plan(&scene, &o, &KinematicModel));
         prop_assert_eq!(a.steps.len(), b.steps.len());
         for (x, y) in a.steps.iter().zip(&b.steps) {
             prop_assert_eq!(x.cost_after.to_bits(), y.cost_after.to_bits());
@@ -126,8 +135,17 @@ fn object_may_take_the_slot_it_blocks() {
     use pushgrasp_core::scene::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
     let scene = Scene::new(&SceneDesc {
         categories: 1,
-        objects: vec![ObjectDesc { id: "o0".into(), category: 0, shape: ShapeDesc::Box { w: 0.05, h: 0.05 }, pose: [0.03, 0.995, 0.0] }],
-        regions: vec![RegionDesc { id: "r0".into(), polygon: vec![[0.0, 1.0], [0.06, 1.0], [0.06, 1.06], [0.0, 1.06]], capacity: vec![1] }],
+        objects: vec![ObjectDesc {
+            id: "o0".into(),
+            category: 0,
+            shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
+            pose: [0.03, 0.995, 0.0],
+        }],
+        regions: vec![RegionDesc {
+            id: "r0".into(),
+            polygon: vec![[0.0, 1.0], [0.06, 1.0], [0.06, 1.06], [0.0, 1.06]],
+            capacity: vec![1],
+        }],
         base: [0.0, 0.0],
         annulus: [0.1, 2.0],
         home: None,
@@ -139,7 +157,9 @@ fn object_may_take_the_slot_it_blocks() {
     let c = Cost::of(&scene).unwrap();
     assert!(c.total > 0.004);
     let g = plan_grasps(&scene, &c, &GraspOptions::default());
-    let g = g.overall.expect("the object's own slot is free once it is lifted");
+    let g = g
+        .overall
+        .expect("the object's own slot is free once it is lifted");
     assert_eq!(g.region, Some(0));
     assert_eq!(g.cost_after, 0.0);
 }

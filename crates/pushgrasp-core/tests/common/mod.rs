@@ -27,7 +27,11 @@ fn try_scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
         let w = rng.gen_range(0.2..0.5);
         let h = rng.gen_range(0.15..0.35);
         let y = rng.gen_range(1.0..1.3);
-        regions.push(RegionDesc { id: format!("r{j}"), polygon: vec![[x, y], [x + w, y], [x + w, y + h], [x, y + h]], capacity: vec![0; c] });
+        regions.push(RegionDesc {
+            id: format!("r{j}"),
+            polygon: vec![[x, y], [x + w, y], [x + w, y + h], [x, y + h]],
+            capacity: vec![0; c],
+        });
         x += w + rng.gen_range(0.05..0.3);
     }
     let mut objects: Vec<ObjectDesc> = Vec::new();
@@ -37,18 +41,33 @@ fn try_scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
         tries += 1;
         let s = rng.gen_range(0.03..0.06);
         let shape = if rng.gen_bool(0.7) {
-            ShapeDesc::Box { w: s, h: rng.gen_range(0.6..1.0) * s }
+            ShapeDesc::Box {
+                w: s,
+                h: rng.gen_range(0.6..1.0) * s,
+            }
         } else {
-            ShapeDesc::Polygon(vec![[s / 2.0, 0.0], [-s / 4.0, s * 0.43], [-s / 4.0, -s * 0.43]])
+            ShapeDesc::Polygon(vec![
+                [s / 2.0, 0.0],
+                [-s / 4.0, s * 0.43],
+                [-s / 4.0, -s * 0.43],
+            ])
         };
         let (px, py) = if rng.gen_bool(0.3) {
             let r = &regions[rng.gen_range(0..t)].polygon;
-            (rng.gen_range(r[0][0]..r[1][0]), rng.gen_range(r[0][1]..r[2][1]))
+            (
+                rng.gen_range(r[0][0]..r[1][0]),
+                rng.gen_range(r[0][1]..r[2][1]),
+            )
         } else {
             (rng.gen_range(-0.9..0.9), rng.gen_range(0.3..0.95))
         };
         let k = rng.gen_range(0..c);
-        let cand = ObjectDesc { id: format!("o{}", objects.len()), category: k as i64, shape, pose: [px, py, rng.gen_range(-3.1..3.1)] };
+        let cand = ObjectDesc {
+            id: format!("o{}", objects.len()),
+            category: k as i64,
+            shape,
+            pose: [px, py, rng.gen_range(-3.1..3.1)],
+        };
         let mut trial = objects.clone();
         trial.push(cand.clone());
         if Scene::new(&desc(regions.clone(), trial, c, true)).is_ok() {
@@ -66,7 +85,12 @@ fn try_scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
     Scene::new(&desc(regions, objects, c, false)).ok()
 }
 
-fn desc(mut regions: Vec<RegionDesc>, objects: Vec<ObjectDesc>, c: usize, loose: bool) -> SceneDesc {
+fn desc(
+    mut regions: Vec<RegionDesc>,
+    objects: Vec<ObjectDesc>,
+    c: usize,
+    loose: bool,
+) -> SceneDesc {
     if loose {
         for r in &mut regions {
             r.capacity = vec![1000; c];

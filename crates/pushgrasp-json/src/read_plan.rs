@@ -1,0 +1,188 @@
+//! Reading a `pushgrasp-plan/1` document back into a [`Plan`] for its scene (for drawing
+//! and checking): object ids become scene indices, the state's length is checked.
+
+use crate::error::JsonError;
+use crate::values::{document, point2, pose3, required, text, Described, Num, Obj};
+use crate::write_plan::PLAN_FORMAT;
+use pushgrasp_core::math::{Point, Pose, Vector};
+use pushgrasp_core::plan::{Action, Plan, Status, Step};
+use pushgrasp_core::scene::Scene;
+use serde::Deserialize;
+
+#[derive(Deserialize)]
+struct PlanJson {
+    solved: Option<bool>,
+    status: Option<String>,
+    reason: Option<String>,
+    action_limit: Option<usize>,
+    initial_cost: Option<Num>,
+    steps: Option<Vec<Obj<StepJson>>>,
+}
+
+#[derive(Deserialize)]
+struct StepJson {
+    action: Option<Obj<ActionJson>>,
+    cost_after: Option<Num>,
+    predicted_cost: Option<Num>,
+    transit: Option<Num>,
+    planning_seconds: Option<Num>,
+    state: Option<Vec<Vec<Num>>>,
+}
+
+#[derive(Deserialize)]
+struct ActionJson {
+    #[serde(rename = "type")]
+    kind: Option<String>,
+    object: Option<String>,
+    from: Option<Vec<Num>>,
+    to: Option<Vec<Num>>,
+    start: Option<Vec<Num>>,
+    direction: Option<Vec<Num>>,
+    distance: Option<Num>,
+}
+
+fn to_pose(p: [f64; 3]) -> Pose {
+    Pose::new(p[0], p[1], p[2])
+}
+
+impl Described for PlanJson {
+    const WHAT: &'static str = "a pushgrasp-plan/1 object";
+}
+
+impl Described for StepJson {
+    const WHAT: &'static str =
+        "a step {\"action\", \"cost_after\", \"transit\", \"planning_seconds\", \"state\"}";
+}
+
+impl Described for ActionJson {
+    const WHAT: &'static str = "an action {\"type\": \"grasp\" | \"push\", ...}";
+}
+
+/// Parses a plan written for `scene` (by [`crate::plan_to_json`] or anything following the
+/// contract). Without a `status` field the status is taken from `solved`.
+pub fn parse_plan(scene: &Scene, text: &str) -> Result<Plan, JsonError> {
+    let p: PlanJson = document(text, PLAN_FORMAT)?;
+    let solved = required(p.solved, || "solved".into())?;
+    let initial_cost = required(p.initial_cost, || "initial_cost".into())?.0;
+    let steps = required(p.steps, || "steps".into())?
+        .into_iter()
+        .enumerate()
+        .map(|(s, st)| step(scene, &format!("steps[{s}]"), st.0))
+        .collect::<Result<Vec<_>, _>>()?;
+    let status = match p.status.as_deref() {
+        Some("solved") => Status::Solved,
+        Some("out_of_actions") => Status::OutOfActions {
+            limit: p.action_limit.unwrap_or(steps.len()),
+        },
+        Some("stuck") => Status::Stuck {
+            reason: p.reason.unwrap_or_default(),
+        },
+        Some(other) => {
+            return Err(JsonError::invalid(
+                "status",
+                format!("unknown status {other:?} (expected solved, out_of_actions or stuck)"),
+            ))
+        }
+        None if solved => Status::Solved,
+        None => Status::Stuck {
+            reason: p.reason.unwrap_or_else(|| "not solved".into()),
+        },
+    };
+    if (status == Status::Solved) != solved {
+        return Err(JsonError::invalid(
+            "solved",
+            format!(
+                "is {solved} but status is {:?}",
+                p.status.unwrap_or_default()
+            ),
+        ));
+    }
+    Ok(Plan {
+        initial_cost,
+        steps,
+        status,
+    })
+}
+
+/// [`parse_plan`] from bytes, which must be UTF-8.
+pub fn parse_plan_bytes(scene: &Scene, bytes: &[u8]) -> Result<Plan, JsonError> {
+    parse_plan(scene, text(bytes)?)
+}
+
+fn step(scene: &Scene, f: &str, s: StepJson) -> Result<Step, JsonError> {
+    let a = required(s.action, || format!("{f}.action"))?.0;
+    let af = format!("{f}.action");
+    let kind = required(a.kind, || format!("{af}.type"))?;
+    let action = match kind.as_str() {
+        "grasp" => {
+            let id = required(a.object, || format!("{af}.object"))?;
+            let object = scene
+                .objects
+                .iter()
+                .position(|o| o.id == id)
+                .ok_or_else(|| {
+                    JsonError::invalid(
+                        format!("{af}.object"),
+                        format!("unknown object id {id:?} (not in the scene)"),
+                    )
+                })?;
+            let from = pose3(
+                &format!("{af}.from"),
+                &required(a.from, || format!("{af}.from"))?,
+            )?;
+            let to = pose3(&format!("{af}.to"), &required(a.to, || format!("{af}.to"))?)?;
+            Action::Grasp {
+                object,
+                from: to_pose(from),
+                to: to_pose(to),
+            }
+        }
+        "push" => {
+            let start = point2(
+                &format!("{af}.start"),
+                &required(a.start, || format!("{af}.start"))?,
+            )?;
+            let d = point2(
+                &format!("{af}.direction"),
+                &required(a.direction, || format!("{af}.direction"))?,
+            )?;
+            let distance = required(a.distance, || format!("{af}.distance"))?.0;
+            Action::Push {
+                start: Point::new(start[0], start[1]),
+                direction: Vector::new(d[0], d[1]),
+                distance,
+            }
+        }
+        other => {
+            return Err(JsonError::invalid(
+                format!("{af}.type"),
+                format!("unknown action type {other:?} (expected grasp or push)"),
+            ))
+        }
+    };
+    let state = required(s.state, || format!("{f}.state"))?;
+    if state.len() != scene.objects.len() {
+        return Err(JsonError::invalid(
+            format!("{f}.state"),
+            format!(
+                "has {} poses but the scene has {} objects",
+                state.len(),
+                scene.objects.len()
+            ),
+        ));
+    }
+    let state = state
+        .iter()
+        .enumerate()
+        .map(|(i, p)| pose3(&format!("{f}.state[{i}]"), p).map(to_pose))
+        .collect::<Result<Vec<_>, _>>()?;
+    let cost_after = required(s.cost_after, || format!("{f}.cost_after"))?.0;
+    Ok(Step {
+        action,
+        cost_after,
+        predicted_cost: s.predicted_cost.map_or(cost_after, |c| c.0),
+        transit: required(s.transit, || format!("{f}.transit"))?.0,
+        planning_seconds: required(s.planning_seconds, || format!("{f}.planning_seconds"))?.0,
+        state,
+    })
+}

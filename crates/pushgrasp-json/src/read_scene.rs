@@ -1,0 +1,195 @@
+//! Reading `pushgrasp-scene/1` (FORMATS.md "Scene") into a [`SceneDesc`] or a [`Scene`].
+//!
+//! Every field is deserialized as optional so that absence is reported here with its path;
+//! unknown fields are ignored (the contract may grow). Only JSON-level structure is checked
+//! here; the rules of the contract are [`Scene::new`]'s.
+
+use crate::error::JsonError;
+use crate::values::{document, point2, points, pose3, required, text, Described, Int, Num, Obj};
+use pushgrasp_core::scene::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+use serde::Deserialize;
+
+/// The value of the `format` field of a scene.
+pub const SCENE_FORMAT: &str = "pushgrasp-scene/1";
+
+#[derive(Deserialize)]
+struct SceneJson {
+    categories: Option<Int>,
+    objects: Option<Vec<Obj<ObjectJson>>>,
+    regions: Option<Vec<Obj<RegionJson>>>,
+    robot: Option<Obj<RobotJson>>,
+    pusher: Option<Obj<PusherJson>>,
+    friction: Option<Num>,
+}
+
+#[derive(Deserialize)]
+struct ObjectJson {
+    id: Option<String>,
+    category: Option<Int>,
+    shape: Option<Obj<ShapeJson>>,
+    pose: Option<Vec<Num>>,
+}
+
+#[derive(Deserialize)]
+struct ShapeJson {
+    #[serde(rename = "box")]
+    rect: Option<Vec<Num>>,
+    polygon: Option<Vec<Vec<Num>>>,
+}
+
+#[derive(Deserialize)]
+struct RegionJson {
+    id: Option<String>,
+    polygon: Option<Vec<Vec<Num>>>,
+    capacity: Option<Vec<Int>>,
+}
+
+#[derive(Deserialize)]
+struct RobotJson {
+    base: Option<Vec<Num>>,
+    reach: Option<Obj<ReachJson>>,
+    home: Option<Vec<Num>>,
+}
+
+#[derive(Deserialize)]
+struct ReachJson {
+    annulus: Option<Vec<Num>>,
+}
+
+#[derive(Deserialize)]
+struct PusherJson {
+    width: Option<Num>,
+    thickness: Option<Num>,
+}
+
+impl Described for SceneJson {
+    const WHAT: &'static str = "a pushgrasp-scene/1 object";
+}
+
+impl Described for ObjectJson {
+    const WHAT: &'static str = "an object {\"id\", \"category\", \"shape\", \"pose\"}";
+}
+
+impl Described for ShapeJson {
+    const WHAT: &'static str = "an object {\"box\": [w, h]} or {\"polygon\": [[x, y], ...]}";
+}
+
+impl Described for RegionJson {
+    const WHAT: &'static str = "an object {\"id\", \"polygon\", \"capacity\"}";
+}
+
+impl Described for RobotJson {
+    const WHAT: &'static str = "an object {\"base\", \"reach\", \"home\"}";
+}
+
+impl Described for ReachJson {
+    const WHAT: &'static str = "an object {\"annulus\": [r_min, r_max]}";
+}
+
+impl Described for PusherJson {
+    const WHAT: &'static str = "an object {\"width\", \"thickness\"}";
+}
+
+/// Parses a `pushgrasp-scene/1` document into its description, checking only the JSON
+/// (syntax, format, types, required fields); see [`read_scene`] for the contract's rules.
+pub fn parse_scene(text: &str) -> Result<SceneDesc, JsonError> {
+    let s: SceneJson = document(text, SCENE_FORMAT)?;
+    let categories = required(s.categories, || "categories".into())?.0;
+    let objects = required(s.objects, || "objects".into())?
+        .into_iter()
+        .enumerate()
+        .map(|(i, o)| object(&format!("objects[{i}]"), o.0))
+        .collect::<Result<Vec<_>, _>>()?;
+    let regions = required(s.regions, || "regions".into())?
+        .into_iter()
+        .enumerate()
+        .map(|(j, r)| region(&format!("regions[{j}]"), r.0))
+        .collect::<Result<Vec<_>, _>>()?;
+    let robot = required(s.robot, || "robot".into())?.0;
+    let base = point2("robot.base", &required(robot.base, || "robot.base".into())?)?;
+    let reach = required(robot.reach, || "robot.reach".into())?.0;
+    let annulus = reach.annulus.ok_or_else(|| {
+        JsonError::invalid(
+            "robot.reach.annulus",
+            "is missing (the annulus [r_min, r_max] is the reach model understood)",
+        )
+    })?;
+    let annulus = point2("robot.reach.annulus", &annulus)?;
+    let home = robot.home.map(|h| point2("robot.home", &h)).transpose()?;
+    let pusher = required(s.pusher, || "pusher".into())?.0;
+    Ok(SceneDesc {
+        categories,
+        objects,
+        regions,
+        base,
+        annulus,
+        home,
+        pusher_width: required(pusher.width, || "pusher.width".into())?.0,
+        pusher_thickness: required(pusher.thickness, || "pusher.thickness".into())?.0,
+        friction: s.friction.map(|f| f.0),
+    })
+}
+
+/// Parses and validates a scene: [`parse_scene`], then [`Scene::new`].
+pub fn read_scene(text: &str) -> Result<Scene, JsonError> {
+    Ok(Scene::new(&parse_scene(text)?)?)
+}
+
+/// [`read_scene`] from bytes, which must be UTF-8.
+pub fn read_scene_bytes(bytes: &[u8]) -> Result<Scene, JsonError> {
+    read_scene(text(bytes)?)
+}
+
+fn object(f: &str, o: ObjectJson) -> Result<ObjectDesc, JsonError> {
+    let id = required(o.id, || format!("{f}.id"))?;
+    let category = required(o.category, || format!("{f}.category"))?.0;
+    let shape = required(o.shape, || format!("{f}.shape"))?.0;
+    let shape = match (shape.rect, shape.polygon) {
+        (Some(b), None) => {
+            let [w, h] = point2(&format!("{f}.shape.box"), &b).map_err(|_| {
+                JsonError::invalid(
+                    format!("{f}.shape.box"),
+                    format!("needs 2 numbers [w, h], found {}", b.len()),
+                )
+            })?;
+            ShapeDesc::Box { w, h }
+        }
+        (None, Some(p)) => ShapeDesc::Polygon(points(&format!("{f}.shape.polygon"), &p)?),
+        (Some(_), Some(_)) => {
+            return Err(JsonError::invalid(
+                format!("{f}.shape"),
+                "has both \"box\" and \"polygon\" (needs exactly one)",
+            ));
+        }
+        (None, None) => {
+            return Err(JsonError::invalid(
+                format!("{f}.shape"),
+                "needs exactly one of \"box\" or \"polygon\"",
+            ));
+        }
+    };
+    let pose = pose3(
+        &format!("{f}.pose"),
+        &required(o.pose, || format!("{f}.pose"))?,
+    )?;
+    Ok(ObjectDesc {
+        id,
+        category,
+        shape,
+        pose,
+    })
+}
+
+fn region(f: &str, r: RegionJson) -> Result<RegionDesc, JsonError> {
+    Ok(RegionDesc {
+        id: required(r.id, || format!("{f}.id"))?,
+        polygon: points(
+            &format!("{f}.polygon"),
+            &required(r.polygon, || format!("{f}.polygon"))?,
+        )?,
+        capacity: required(r.capacity, || format!("{f}.capacity"))?
+            .into_iter()
+            .map(|c| c.0)
+            .collect(),
+    })
+}

@@ -1,0 +1,146 @@
+//! Writing plans (`pushgrasp-plan/1`, FORMATS.md "Plan") and `next` answers.
+//!
+//! Beyond the contract's fields a plan carries `status` (`solved`, `out_of_actions`,
+//! `stuck`), `reason` (why it stopped, unless solved), `action_limit` (when out of
+//! actions), `final_cost`, and per step `predicted_cost`. One step per line.
+
+use crate::values::{line, Layout};
+use pushgrasp_core::math::Pose;
+use pushgrasp_core::plan::{Action, Plan, Status};
+use pushgrasp_core::scene::Scene;
+use serde::Serialize;
+
+/// The value of the `format` field of a plan.
+pub const PLAN_FORMAT: &str = "pushgrasp-plan/1";
+
+#[derive(Serialize)]
+#[serde(tag = "type", rename_all = "lowercase")]
+enum ActionOut<'a> {
+    Grasp {
+        object: &'a str,
+        from: [f64; 3],
+        to: [f64; 3],
+    },
+    Push {
+        start: [f64; 2],
+        direction: [f64; 2],
+        distance: f64,
+    },
+}
+
+#[derive(Serialize)]
+struct StepOut<'a> {
+    action: ActionOut<'a>,
+    cost_after: f64,
+    predicted_cost: f64,
+    transit: f64,
+    planning_seconds: f64,
+    state: Vec<[f64; 3]>,
+}
+
+#[derive(Serialize)]
+struct Totals {
+    actions: usize,
+    grasps: usize,
+    pushes: usize,
+    transit: f64,
+    planning_seconds: f64,
+}
+
+#[derive(Serialize)]
+struct NextOut<'a> {
+    action: Option<ActionOut<'a>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    predicted_cost: Option<f64>,
+}
+
+fn pose(p: &Pose) -> [f64; 3] {
+    [p.x, p.y, p.theta]
+}
+
+fn action<'a>(scene: &'a Scene, a: &Action) -> ActionOut<'a> {
+    match a {
+        Action::Grasp { object, from, to } => ActionOut::Grasp {
+            object: scene.objects.get(*object).map_or("?", |o| o.id.as_str()),
+            from: pose(from),
+            to: pose(to),
+        },
+        Action::Push {
+            start,
+            direction,
+            distance,
+        } => ActionOut::Push {
+            start: [start.x, start.y],
+            direction: [direction.x, direction.y],
+            distance: *distance,
+        },
+    }
+}
+
+/// The plan as a `pushgrasp-plan/1` document (ends with a newline). Non-finite numbers,
+/// which JSON cannot hold, are written as `null`.
+pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
+    let steps: Vec<StepOut> = plan
+        .steps
+        .iter()
+        .map(|s| StepOut {
+            action: action(scene, &s.action),
+            cost_after: s.cost_after,
+            predicted_cost: s.predicted_cost,
+            transit: s.transit,
+            planning_seconds: s.planning_seconds,
+            state: s.state.iter().map(pose).collect(),
+        })
+        .collect();
+    let (status, reason) = match &plan.status {
+        Status::Solved => ("solved", None),
+        Status::OutOfActions { limit } => (
+            "out_of_actions",
+            Some(format!("stopped at the limit of {limit} actions")),
+        ),
+        Status::Stuck { reason } => ("stuck", Some(reason.clone())),
+        other => ("stuck", Some(format!("{other:?}"))),
+    };
+    let mut out = Layout::default();
+    out.field("format", PLAN_FORMAT);
+    out.field("solved", &plan.solved());
+    out.field("status", status);
+    if let Some(r) = &reason {
+        out.field("reason", r);
+    }
+    if let Status::OutOfActions { limit } = plan.status {
+        out.field("action_limit", &limit);
+    }
+    out.field("initial_cost", &plan.initial_cost);
+    out.field("final_cost", &plan.final_cost());
+    out.list("steps", &steps);
+    out.field(
+        "totals",
+        &Totals {
+            actions: plan.steps.len(),
+            grasps: plan.grasps(),
+            pushes: plan.pushes(),
+            transit: plan.transit(),
+            planning_seconds: plan.planning_seconds(),
+        },
+    );
+    out.finish()
+}
+
+/// The answer of `next`: `{"action": ..., "predicted_cost": ...}`, or `{"action": null}`
+/// when there is no action to take (one line, with a newline).
+pub fn next_to_json(scene: &Scene, next: Option<&(Action, f64)>) -> String {
+    let out = match next {
+        Some((a, cost)) => NextOut {
+            action: Some(action(scene, a)),
+            predicted_cost: Some(*cost),
+        },
+        None => NextOut {
+            action: None,
+            predicted_cost: None,
+        },
+    };
+    let mut s = line(&out);
+    s.push('\n');
+    s
+}

@@ -1,0 +1,267 @@
+//! pushgrasp-physics: pushes played in rapier2d, seen from above (paper §6, note 14).
+//!
+//! Objects are dynamic bodies with no gravity; the table's Coulomb friction is applied
+//! each step as a deceleration of mu g on the linear velocity and the matching angular
+//! deceleration mu g r / k^2 (r the mean distance of the footprint from its centre of
+//! mass, ~0.94 k for compact shapes; k the radius of gyration), capped so friction never
+//! reverses motion. The bar is a kinematic body moving at a steady speed; when it stops,
+//! the objects settle. Only objects the push can reach are simulated: those near the swept
+//! strip, grown by every object a simulated one ends up touching, until nothing new joins.
+//! The result is deterministic: same scene, same push, same poses, bit for bit.
+
+use nalgebra::{Isometry2, Point2, Vector2};
+use pushgrasp_core::math::{Point, Pose, Real, Vector};
+use pushgrasp_core::scene::Scene;
+use pushgrasp_core::simulate::Simulator;
+use rapier2d_f64::prelude::*;
+
+/// Physical settings of the simulation.
+#[derive(Clone, Debug)]
+pub struct PhysicsOptions {
+    /// Bar speed, m/s (slow: the push is quasi-static).
+    pub speed: Real,
+    /// Time step, s.
+    pub dt: Real,
+    /// Gravity, m/s^2 (only friction feels it).
+    pub gravity: Real,
+    /// Friction coefficient between objects, and between objects and the bar.
+    pub contact_friction: Real,
+    /// Settling stops when every speed is below this (m/s), or after `settle_time` s.
+    pub rest_speed: Real,
+    pub settle_time: Real,
+    /// Objects within this distance of the swept strip start out simulated.
+    pub margin: Real,
+}
+
+impl Default for PhysicsOptions {
+    fn default() -> Self {
+        Self {
+            speed: 0.2,
+            dt: 1.0 / 120.0,
+            gravity: 9.81,
+            contact_friction: 0.3,
+            rest_speed: 1e-3,
+            settle_time: 1.0,
+            margin: 0.02,
+        }
+    }
+}
+
+/// The rapier2d simulator.
+#[derive(Clone, Debug, Default)]
+pub struct Rapier {
+    pub options: PhysicsOptions,
+}
+
+struct World {
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    pipeline: PhysicsPipeline,
+    islands: IslandManager,
+    broad: DefaultBroadPhase,
+    narrow: NarrowPhase,
+    impulse: ImpulseJointSet,
+    multibody: MultibodyJointSet,
+    ccd: CCDSolver,
+    params: IntegrationParameters,
+}
+
+impl World {
+    fn new(dt: Real) -> World {
+        let params = IntegrationParameters {
+            dt,
+            ..IntegrationParameters::default()
+        };
+        World {
+            bodies: RigidBodySet::new(),
+            colliders: ColliderSet::new(),
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad: DefaultBroadPhase::new(),
+            narrow: NarrowPhase::new(),
+            impulse: ImpulseJointSet::new(),
+            multibody: MultibodyJointSet::new(),
+            ccd: CCDSolver::new(),
+            params,
+        }
+    }
+
+    fn step(&mut self) {
+        self.pipeline.step(
+            &Vector2::zeros(),
+            &self.params,
+            &mut self.islands,
+            &mut self.broad,
+            &mut self.narrow,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse,
+            &mut self.multibody,
+            &mut self.ccd,
+            None,
+            &(),
+            &(),
+        );
+    }
+}
+
+/// Distance from point `p` to the segment swept by the bar's centre, minus half its width.
+fn strip_distance(p: &Point, start: &Point, d: &Vector, distance: Real) -> Real {
+    let w = p - start;
+    let s = w.dot(d).clamp(0.0, distance);
+    (w - d * s).norm()
+}
+
+impl Rapier {
+    /// Simulates with `members` dynamic; returns final poses of the members.
+    fn run(
+        &self,
+        scene: &Scene,
+        members: &[usize],
+        start: Point,
+        d: Vector,
+        distance: Real,
+    ) -> Vec<Pose> {
+        let o = &self.options;
+        let mut world = World::new(o.dt);
+        let mu_g = scene.friction * o.gravity;
+        let mut handles = Vec::with_capacity(members.len());
+        let mut spin_decel = Vec::with_capacity(members.len());
+        for &i in members {
+            let obj = &scene.objects[i];
+            let shape = &scene.shapes[obj.shape];
+            let body = RigidBodyBuilder::dynamic()
+                .position(Isometry2::new(
+                    Vector2::new(obj.pose.x, obj.pose.y),
+                    obj.pose.theta,
+                ))
+                .can_sleep(false)
+                .build();
+            let h = world.bodies.insert(body);
+            let pts: Vec<Point2<Real>> = shape.vertices().to_vec();
+            let collider = ColliderBuilder::convex_polyline(pts)
+                .unwrap_or_else(|| ColliderBuilder::ball(shape.bounding_radius()))
+                .density(1.0)
+                .friction(o.contact_friction)
+                .restitution(0.0)
+                .build();
+            world
+                .colliders
+                .insert_with_parent(collider, h, &mut world.bodies);
+            let b = &world.bodies[h];
+            let k2 = b.mass_properties().local_mprops.principal_inertia() / b.mass().max(1e-12);
+            spin_decel.push(mu_g * 0.94 / k2.sqrt().max(1e-6));
+            handles.push(h);
+        }
+        let angle = d.y.atan2(d.x);
+        let bar = world.bodies.insert(
+            RigidBodyBuilder::kinematic_velocity_based()
+                .position(Isometry2::new(start.coords, angle))
+                .linvel(d * o.speed)
+                .build(),
+        );
+        let bar_shape =
+            ColliderBuilder::cuboid(scene.pusher.thickness / 2.0, scene.pusher.width / 2.0)
+                .friction(o.contact_friction)
+                .build();
+        world
+            .colliders
+            .insert_with_parent(bar_shape, bar, &mut world.bodies);
+
+        let push_steps = (distance / (o.speed * o.dt)).floor() as usize;
+        let settle_steps = (o.settle_time / o.dt).ceil() as usize;
+        let mut travelled = 0.0;
+        for step in 0..push_steps + 1 + settle_steps {
+            if step <= push_steps {
+                // The last push step covers the remainder exactly.
+                let left = distance - travelled;
+                let v = if step < push_steps {
+                    o.speed
+                } else {
+                    left / o.dt
+                };
+                world.bodies[bar].set_linvel(d * v, true);
+                travelled += v * o.dt;
+            } else {
+                world.bodies[bar].set_linvel(Vector2::zeros(), true);
+                let moving = handles.iter().any(|&h| {
+                    let b = &world.bodies[h];
+                    b.linvel().norm() > o.rest_speed || b.angvel().abs() > o.rest_speed * 20.0
+                });
+                if !moving {
+                    break;
+                }
+            }
+            world.step();
+            // Table friction: Coulomb, decelerating, never reversing.
+            for (k, &h) in handles.iter().enumerate() {
+                let b = &mut world.bodies[h];
+                let v = *b.linvel();
+                let speed = v.norm();
+                let dv = mu_g * o.dt;
+                let nv = if speed <= dv {
+                    Vector2::zeros()
+                } else {
+                    v * (1.0 - dv / speed)
+                };
+                let w = b.angvel();
+                let dw = spin_decel[k] * o.dt;
+                let nw = if w.abs() <= dw {
+                    0.0
+                } else {
+                    w - dw * w.signum()
+                };
+                b.set_linvel(nv, true);
+                b.set_angvel(nw, true);
+            }
+        }
+        handles
+            .iter()
+            .map(|&h| {
+                let p = world.bodies[h].position();
+                Pose::new(p.translation.x, p.translation.y, p.rotation.angle())
+            })
+            .collect()
+    }
+}
+
+impl Simulator for Rapier {
+    fn push(&self, scene: &Scene, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
+        let reach = |i: usize| scene.shapes[scene.objects[i].shape].bounding_radius();
+        let half = scene.pusher.width.hypot(scene.pusher.thickness) / 2.0;
+        let mut members: Vec<usize> = (0..scene.objects.len())
+            .filter(|&i| {
+                strip_distance(&scene.objects[i].pose.point(), &start, &direction, distance)
+                    <= half + reach(i) + self.options.margin
+            })
+            .collect();
+        let mut poses = scene.poses();
+        if members.is_empty() {
+            return poses;
+        }
+        loop {
+            let result = self.run(scene, &members, start, direction, distance);
+            // Any outsider that a member now comes near must be simulated too.
+            let mut grown = members.clone();
+            for (k, &i) in members.iter().enumerate() {
+                let p = result[k].point();
+                for j in 0..scene.objects.len() {
+                    if grown.binary_search(&j).is_err()
+                        && (scene.objects[j].pose.point() - p).norm()
+                            <= reach(i) + reach(j) + self.options.margin
+                    {
+                        let at = grown.binary_search(&j).unwrap_err();
+                        grown.insert(at, j);
+                    }
+                }
+            }
+            if grown.len() == members.len() {
+                for (k, &i) in members.iter().enumerate() {
+                    poses[i] = result[k];
+                }
+                return poses;
+            }
+            members = grown;
+        }
+    }
+}
