@@ -8,10 +8,11 @@
 //! enter through `min_p dist(p, t_j')`, so the whole decision is O(N T^2) after the
 //! placements are known, instead of a solve per (object, placement).
 //!
-//! G_j, the region-focused grasp: the best grasp that sets an object down inside t_j,
-//! provided J strictly drops. (The MILP's literal "region j's share of J" is not well
-//! defined when optimal assignments tie, and its relaxed form lets an assignment shed j's
-//! share onto other regions; ARCHITECTURE.md argues the choice.)
+//! G_j, the region-focused grasp (the MILP with `p_mnj`: the object set down is assigned to
+//! t_j): the grasp that sets an object down inside t_j, to stay there, leaving the lowest
+//! J, provided J strictly drops; its value is exactly `delta_i(j)`. (The MILP's literal
+//! objective, "region j's share of J", is not well defined when optimal assignments tie;
+//! ARCHITECTURE.md argues the choice.)
 
 use crate::cost::Cost;
 use crate::math::{Pose, Real};
@@ -107,8 +108,10 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
         }
     }
     let eps = PROGRESS * cost.total.max(1.0);
-    // best[row] = (value, object); row T is buffers.
+    // best[row] = (value, object) over placements in region `row` (row T: buffers), any
+    // assignment; focused[j] = the same with the object assigned to j.
     let mut best: Vec<Option<(Real, usize)>> = vec![None; t + 1];
+    let mut focused: Vec<Option<(Real, usize)>> = vec![None; t];
     for i in 0..n {
         let tab = tables[scene.objects[i].shape]
             .as_ref()
@@ -127,16 +130,32 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
                 best[row] = Some((vr, i));
             }
         }
+        for (j, slot) in focused.iter_mut().enumerate() {
+            let room = tab.min_dist[j * t + j] == 0.0
+                || own[i].iter().any(|&(_, c)| tab.cands.region[c] == Some(j));
+            if room && di[j] < -eps && slot.is_none_or(|(b, _)| di[j] < b) {
+                *slot = Some((di[j], i));
+            }
+        }
     }
-    let realise = |row: usize, value: Real, i: usize| -> Grasp {
+    // The placement realising `value` in `row`; `stay` restricts the value to the object
+    // staying assigned to that region.
+    let realise = |row: usize, value: Real, i: usize, stay: bool| -> Grasp {
         let tab = tables[scene.objects[i].shape].as_ref().expect("table");
         let di = &delta[i * t..(i + 1) * t];
+        let worth = |c: usize| {
+            if stay {
+                di[row]
+            } else {
+                min_value(&tab.cands.dist[c * t..(c + 1) * t], di)
+            }
+        };
         let from = scene.objects[i].pose;
         let tol = 1e-12 * (1.0 + value.abs());
         // Among the placements achieving the value, the nearest to the object: least transit.
         let c = (0..tab.cands.len())
             .filter(|&c| tab.cands.region[c].unwrap_or(t) == row && tab.cands.free_for(c, i))
-            .filter(|&c| min_value(&tab.cands.dist[c * t..(c + 1) * t], di) <= value + tol)
+            .filter(|&c| worth(c) <= value + tol)
             .min_by(|&a, &b| {
                 let da = (tab.cands.poses[a].point() - from.point()).norm();
                 let db = (tab.cands.poses[b].point() - from.point()).norm();
@@ -152,11 +171,11 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
         }
     };
     for (j, slot) in choice.per_region.iter_mut().enumerate() {
-        *slot = best[j].map(|(v, i)| realise(j, v, i));
+        *slot = focused[j].map(|(v, i)| realise(j, v, i, true));
     }
     let overall = (0..=t)
         .filter_map(|row| best[row].map(|(v, i)| (v, i, row)))
         .min_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
-    choice.overall = overall.map(|(v, i, row)| realise(row, v, i));
+    choice.overall = overall.map(|(v, i, row)| realise(row, v, i, false));
     choice
 }

@@ -1,7 +1,7 @@
 //! The objects of a state as obstacles: placed polygons in a uniform grid, for fast
 //! "what does this footprint touch" queries.
 
-use crate::math::{Point, Real};
+use crate::math::{Point, Pose, Real};
 use crate::polygon::ConvexPolygon;
 use crate::scene::Scene;
 use std::collections::HashMap;
@@ -43,16 +43,18 @@ impl Obstacles {
         ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64)
     }
 
-    /// Objects (ascending index) whose polygon comes closer than `gap` to `poly`, a
-    /// polygon with bounding disc (`centre`, `radius`); stops after `limit` of them.
+    /// Objects (ascending index) whose polygon comes closer than `gap` to `shape` placed
+    /// at `pose`; stops after `limit` of them. The placed polygon is only built when some
+    /// object is near enough to matter.
     pub fn touching(
         &self,
-        poly: &ConvexPolygon,
-        centre: &Point,
-        radius: Real,
+        shape: &ConvexPolygon,
+        pose: &Pose,
         gap: Real,
         limit: usize,
     ) -> Vec<usize> {
+        let centre = pose.point();
+        let radius = shape.bounding_radius();
         let reach = radius + self.cell / 2.0 + gap;
         let (x0, y0) = Self::key(self.cell, &Point::new(centre.x - reach, centre.y - reach));
         let (x1, y1) = Self::key(self.cell, &Point::new(centre.x + reach, centre.y + reach));
@@ -69,6 +71,10 @@ impl Obstacles {
                 }
             }
         }
+        if near.is_empty() {
+            return near;
+        }
+        let poly = shape.transformed(&pose.isometry());
         near.sort_unstable();
         let mut hits = Vec::new();
         for i in near {

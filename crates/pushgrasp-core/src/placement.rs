@@ -25,6 +25,10 @@ pub struct PlacementOptions {
     pub max_buffers: usize,
     /// Buffer sample points tried at most, per shape.
     pub buffer_samples: usize,
+    /// Fine search step, as a fraction of the object's smallest width.
+    pub fine_step: Real,
+    /// The fine search stops after this many placements free for everyone.
+    pub max_fine: usize,
 }
 
 impl Default for PlacementOptions {
@@ -33,6 +37,8 @@ impl Default for PlacementOptions {
             clearance: 0.002,
             max_buffers: 8,
             buffer_samples: 4096,
+            fine_step: 0.25,
+            max_fine: 16,
         }
     }
 }
@@ -98,19 +104,18 @@ fn tight_box_rotation(shape: &ConvexPolygon) -> Real {
     best.1
 }
 
-/// Tests one footprint (`placed` = `shape` at `pose`); returns the blocker state if usable.
+/// Tests one footprint of `shape` at `pose`; returns the blocker state if usable.
 fn fits(
     scene: &Scene,
     obstacles: &Obstacles,
     shape: &ConvexPolygon,
-    placed: &ConvexPolygon,
     pose: &Pose,
     gap: Real,
 ) -> Option<Option<usize>> {
     if !scene.reach.reach(&pose.point()) {
         return None;
     }
-    let hits = obstacles.touching(placed, &pose.point(), shape.bounding_radius(), gap, 2);
+    let hits = obstacles.touching(shape, pose, gap, 2);
     match hits.as_slice() {
         [] => Some(None),
         [b] => Some(Some(*b)),
@@ -140,6 +145,7 @@ pub fn region_candidates(
     let axis = e.y.atan2(e.x);
     let gap = opts.clearance;
     let base_turn = tight_box_rotation(shape);
+    let first = out.len();
     for quarter in 0..2 {
         let grid_angle = axis + quarter as Real * std::f64::consts::FRAC_PI_2;
         let (u, v) = (unit(grid_angle), perp(&unit(grid_angle)));
@@ -169,15 +175,71 @@ pub fn region_candidates(
                     let c = u * (off_u + (a as Real + shift) * step_u)
                         + v * (off_v + (b as Real + shift) * step_v);
                     let pose = Pose::new(c.x, c.y, theta);
-                    let placed = shape.transformed(&pose.isometry());
-                    if !region.contains_polygon(&placed, -gap / 2.0)
-                        || !region.contains(&pose.point(), 0.0)
-                    {
+                    let inside = shape
+                        .vertices()
+                        .iter()
+                        .all(|v| region.contains(&pose.apply(v), -gap / 2.0));
+                    if !inside || !region.contains(&pose.point(), 0.0) {
                         continue;
                     }
-                    if let Some(blocker) = fits(scene, obstacles, shape, &placed, &pose, gap) {
+                    if let Some(blocker) = fits(scene, obstacles, shape, &pose, gap) {
                         out.push(scene, pose, Some(j), blocker);
                     }
+                }
+            }
+        }
+    }
+    if !(first..out.len()).any(|c| out.blocker[c].is_none()) {
+        fine_search(scene, obstacles, shape, j, axis + base_turn, opts, out);
+    }
+}
+
+/// When a region's grids have no room free for everyone (objects left askew by physics or
+/// a cluttered start), a finer search: positions a quarter of the object's smallest width
+/// apart, eight orientations, until `max_fine` free placements are found.
+fn fine_search(
+    scene: &Scene,
+    obstacles: &Obstacles,
+    shape: &ConvexPolygon,
+    j: usize,
+    theta0: Real,
+    opts: &PlacementOptions,
+    out: &mut Candidates,
+) {
+    let region = &scene.regions[j].polygon;
+    let gap = opts.clearance;
+    let v = shape.vertices();
+    let width = (0..v.len())
+        .map(|k| {
+            let e = v[(k + 1) % v.len()] - v[k];
+            let (lo, hi) = shape.support(&perp(&e.normalize()));
+            hi - lo
+        })
+        .fold(Real::INFINITY, Real::min);
+    let step = (width * opts.fine_step).max(1e-3);
+    let (lo, hi) = region.aabb();
+    let (nx, ny) = (((hi.x - lo.x) / step) as i64, ((hi.y - lo.y) / step) as i64);
+    let mut found = 0;
+    for a in 0..=nx {
+        for b in 0..=ny {
+            for k in 0..8 {
+                let theta = theta0 + k as Real * std::f64::consts::PI / 8.0;
+                let pose = Pose::new(lo.x + a as Real * step, lo.y + b as Real * step, theta);
+                let inside = v
+                    .iter()
+                    .all(|q| region.contains(&pose.apply(q), -gap / 2.0));
+                if !inside || !region.contains(&pose.point(), 0.0) {
+                    continue;
+                }
+                if let Some(blocker) = fits(scene, obstacles, shape, &pose, gap) {
+                    out.push(scene, pose, Some(j), blocker);
+                    if blocker.is_none() {
+                        found += 1;
+                        if found >= opts.max_fine {
+                            return;
+                        }
+                    }
+                    break; // one orientation per position is enough
                 }
             }
         }
@@ -256,8 +318,7 @@ pub fn buffer_candidates(
         if kept >= opts.max_buffers {
             break;
         }
-        let placed = shape.transformed(&pose.isometry());
-        if let Some(blocker) = fits(scene, obstacles, shape, &placed, &pose, opts.clearance) {
+        if let Some(blocker) = fits(scene, obstacles, shape, &pose, opts.clearance) {
             out.push(scene, pose, None, blocker);
             kept += 1;
         }

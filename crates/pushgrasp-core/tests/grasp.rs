@@ -11,8 +11,47 @@ use pushgrasp_core::plan::Status;
 use pushgrasp_core::planner::{plan, PlanOptions};
 use pushgrasp_core::simulate::KinematicModel;
 
+/// J with object `i` forced into region `j` at no cost, by the Hungarian method on
+/// capacity-expanded slots (independent of the transportation solver).
+fn forced_cost(scene: &pushgrasp_core::scene::Scene, i: usize, j: usize) -> f64 {
+    use pathfinding::kuhn_munkres::kuhn_munkres_min;
+    use pathfinding::matrix::Matrix;
+    let t = scene.regions.len();
+    let mut total = 0i64;
+    for k in 0..scene.categories {
+        let idx: Vec<usize> = (0..scene.objects.len())
+            .filter(|&q| scene.objects[q].category == k)
+            .collect();
+        if idx.is_empty() {
+            continue;
+        }
+        let slots: Vec<usize> = (0..t)
+            .flat_map(|r| std::iter::repeat_n(r, scene.regions[r].capacity[k].min(idx.len())))
+            .collect();
+        let m = Matrix::from_fn(idx.len(), slots.len(), |(a, s)| {
+            let q = idx[a];
+            let r = slots[s];
+            let d = if q == i {
+                if r == j {
+                    0.0
+                } else {
+                    1e6
+                }
+            } else {
+                scene.regions[r]
+                    .polygon
+                    .distance(&scene.objects[q].pose.point())
+            };
+            (d * 1e9).round() as i64
+        });
+        total += kuhn_munkres_min(&m).0;
+    }
+    total as f64 * 1e-9
+}
+
 /// Brute force: every object at every candidate placement free for it, J re-solved from
-/// scratch. Returns the best J overall and per region (`None` where nothing lowers J).
+/// scratch (overall), or J with the object forced to stay in the placement's region (per
+/// region). Returns the best J overall and per region (`None` where nothing lowers J).
 fn brute_force(
     scene: &pushgrasp_core::scene::Scene,
     opts: &GraspOptions,
@@ -39,8 +78,11 @@ fn brute_force(
             let j = cost(&s);
             if j < j0 - eps {
                 overall = Some(overall.map_or(j, |b| b.min(j)));
-                if let Some(r) = cands.region[c] {
-                    per[r] = Some(per[r].map_or(j, |b: f64| b.min(j)));
+            }
+            if let Some(r) = cands.region[c] {
+                let jf = forced_cost(scene, i, r);
+                if jf < j0 - eps {
+                    per[r] = Some(per[r].map_or(jf, |b: f64| b.min(jf)));
                 }
             }
         }
@@ -51,7 +93,7 @@ fn brute_force(
 fn same(a: Option<f64>, b: Option<f64>) -> bool {
     match (a, b) {
         (None, None) => true,
-        (Some(x), Some(y)) => (x - y).abs() <= 1e-9 * (1.0 + x.abs()),
+        (Some(x), Some(y)) => (x - y).abs() <= 1e-6 * (1.0 + x.abs()),
         _ => false,
     }
 }
@@ -69,8 +111,8 @@ proptest! {
         let g = plan_grasps(&scene, &c, &opts);
         let (bo, bp) = brute_force(&scene, &opts);
         prop_assert!(same(g.overall.as_ref().map(|g| g.cost_after), bo), "overall {:?} vs brute {:?}", g.overall, bo);
-        for j in 0..scene.regions.len() {
-            prop_assert!(same(g.per_region[j].as_ref().map(|g| g.cost_after), bp[j]), "G_{j} {:?} vs brute {:?}", g.per_region[j], bp[j]);
+        for (j, (ours, brute)) in g.per_region.iter().zip(&bp).enumerate() {
+            prop_assert!(same(ours.as_ref().map(|g| g.cost_after), *brute), "G_{j} {:?} vs brute {:?}", ours, brute);
         }
         if let Some(g) = &g.overall {
             let mut s = scene.clone();
@@ -101,8 +143,9 @@ proptest! {
             prop_assert!((s.cost_after - s.predicted_cost).abs() <= 1e-9 * (1.0 + last));
             last = s.cost_after;
             for (o, pose) in state.objects.iter_mut().zip(&s.state) { o.pose = *pose; }
-            if let pushgrasp_core::plan::Action::Grasp { to, .. } = &s.action {
-                if !state.regions.iter().any(|r| r.polygon.contains(&to.point(), 0.0)) { buffer_moves += 1; }
+            // A grasp that leaves its object out of place is an intermediate (buffer) move.
+            if let pushgrasp_core::plan::Action::Grasp { object, .. } = &s.action {
+                if Cost::of(&state).unwrap().share(*object) > 0.0 { buffer_moves += 1; }
             }
         }
         prop_assert!(is_sorted(&state));
