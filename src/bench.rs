@@ -33,15 +33,12 @@ pub fn hungarian_cost(scene: &Scene) -> f64 {
     let t = scene.regions.len();
     let mut total = 0i64;
     for k in 0..scene.categories {
-        let idx: Vec<usize> = (0..scene.objects.len())
-            .filter(|&i| scene.objects[i].category == k)
-            .collect();
+        let idx: Vec<usize> = (0..scene.objects.len()).filter(|&i| scene.objects[i].category == k).collect();
         if idx.is_empty() {
             continue;
         }
-        let slots: Vec<usize> = (0..t)
-            .flat_map(|j| std::iter::repeat_n(j, scene.regions[j].capacity[k].min(idx.len())))
-            .collect();
+        let slots: Vec<usize> =
+            (0..t).flat_map(|j| std::iter::repeat_n(j, scene.regions[j].capacity[k].min(idx.len()))).collect();
         let m = Matrix::from_fn(idx.len(), slots.len(), |(a, s)| {
             let p = scene.objects[idx[a]].pose.point();
             (scene.regions[slots[s]].polygon.distance(&p) * 1e9).round() as i64
@@ -63,11 +60,7 @@ struct Row {
 /// The core benchmark: J and the exact grasp decision (G and every G_j) on generated
 /// unlabelled scenes, N = 50..1000, T = 2 and 4.
 pub fn core(out: &Path, quick: bool) -> Result<String> {
-    let sizes: &[usize] = if quick {
-        &[50, 200]
-    } else {
-        &[50, 100, 200, 1000]
-    };
+    let sizes: &[usize] = if quick { &[50, 200] } else { &[50, 100, 200, 1000] };
     let regions: &[usize] = &[2, 4];
     let bar = ProgressBar::new((sizes.len() * regions.len()) as u64);
     bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("template"));
@@ -86,34 +79,18 @@ pub fn core(out: &Path, quick: bool) -> Result<String> {
             let scene = Scene::new(&desc)?;
             let cost = Cost::of(&scene).expect("feasible");
             let h = hungarian_cost(&scene);
-            ensure!(
-                (cost.total - h).abs() < 1e-6 * (1.0 + h),
-                "J {} disagrees with Hungarian {h}",
-                cost.total
-            );
+            ensure!((cost.total - h).abs() < 1e-6 * (1.0 + h), "J {} disagrees with Hungarian {h}", cost.total);
             let reps = if quick { 5 } else { 31 };
             let j_s = median_seconds(reps, || Cost::of(&scene));
-            let hungarian_s = median_seconds(if n >= 1000 { 3 } else { reps.min(11) }, || {
-                hungarian_cost(&scene)
-            });
+            let hungarian_s = median_seconds(if n >= 1000 { 3 } else { reps.min(11) }, || hungarian_cost(&scene));
             let opts = GraspOptions::default();
             let grasp_s = median_seconds(if quick { 3 } else { 15 }, || {
                 let c = Cost::of(&scene).expect("feasible");
                 plan_grasps(&scene, &c, &opts)
             });
             let g = plan_grasps(&scene, &cost, &opts);
-            ensure!(
-                g.overall.is_some_and(|g| g.cost_after < cost.total),
-                "no grasp lowers J on N = {n}, T = {t}"
-            );
-            rows.push(Row {
-                n,
-                t,
-                j: cost.total,
-                j_s,
-                hungarian_s,
-                grasp_s,
-            });
+            ensure!(g.overall.is_some_and(|g| g.cost_after < cost.total), "no grasp lowers J on N = {n}, T = {t}");
+            rows.push(Row { n, t, j: cost.total, j_s, hungarian_s, grasp_s });
             bar.inc(1);
         }
     }
@@ -149,5 +126,112 @@ pub fn core(out: &Path, quick: bool) -> Result<String> {
     }
     std::fs::write(out.join("core.csv"), &csv)?;
     std::fs::write(out.join("core.md"), &md)?;
+    Ok(md)
+}
+
+fn scene_for(n: usize, t: usize, labels: Labels, seed: u64) -> Result<Scene> {
+    let desc = generate(&GenParams { n, regions: t, labels, shapes: Shapes::Cubes, seed, ..GenParams::default() })?;
+    Ok(Scene::new(&desc)?)
+}
+
+/// The push benchmark: the exact push decision (P and every P_j) against dense sampling
+/// under the same model, and one push played in physics, N = 200, T = 4, D = 16.
+pub fn push(out: &Path, quick: bool) -> Result<String> {
+    use pushgrasp_core::push::{plan_pushes, PushOptions, PushSearch};
+    use pushgrasp_core::simulate::Simulator;
+    let n = if quick { 100 } else { 200 };
+    let mut md = String::from("| N | T | D | exact P + all P_j (ms) | dense (ms) | speed-up | exact reduction | dense reduction | physics, one push (ms) | simulated bodies |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    let mut csv = String::from("n,t,d,exact_ms,dense_ms,speedup,exact_reduction,dense_reduction,physics_ms\n");
+    for seed in [1u64, 2, 3] {
+        let scene = scene_for(n, 4, Labels::Unlabelled, seed)?;
+        let cost = Cost::of(&scene).expect("feasible");
+        let exact = PushOptions::default();
+        let dense = PushOptions { search: PushSearch::Dense, ..PushOptions::default() };
+        let e = plan_pushes(&scene, &cost, &exact);
+        let exact_s = median_seconds(if quick { 3 } else { 11 }, || plan_pushes(&scene, &cost, &exact));
+        let t0 = Instant::now();
+        let d = plan_pushes(&scene, &cost, &dense);
+        let dense_s = t0.elapsed().as_secs_f64();
+        let er = e.overall.as_ref().map_or(0.0, |p| p.reduction);
+        let dr = d.overall.as_ref().map_or(0.0, |p| p.reduction);
+        ensure!(er >= dr - 1e-9 * (1.0 + dr), "exact push {er} loses to dense {dr}");
+        let p = e.overall.as_ref().expect("a push lowers J");
+        let sim = pushgrasp_physics::Rapier::default();
+        let physics_s =
+            median_seconds(if quick { 3 } else { 11 }, || sim.push(&scene, p.start, p.direction, p.distance));
+        let moved = sim
+            .push(&scene, p.start, p.direction, p.distance)
+            .iter()
+            .zip(scene.poses())
+            .filter(|(a, b)| **a != *b)
+            .count();
+        let _ = writeln!(
+            md,
+            "| {n} | 4 | 16 | {:.2} | {:.0} | {:.0}x | {er:.4} | {dr:.4} | {:.2} | {moved} moved |",
+            exact_s * 1e3,
+            dense_s * 1e3,
+            dense_s / exact_s,
+            physics_s * 1e3
+        );
+        let _ = writeln!(
+            csv,
+            "{n},4,16,{:.3},{:.1},{:.1},{er:.6},{dr:.6},{:.3}",
+            exact_s * 1e3,
+            dense_s * 1e3,
+            dense_s / exact_s,
+            physics_s * 1e3
+        );
+    }
+    std::fs::create_dir_all(out)?;
+    std::fs::write(out.join("push.csv"), &csv)?;
+    std::fs::write(out.join("push.md"), &md)?;
+    Ok(md)
+}
+
+/// Quality: the full planner against grasps alone on the paper's first experiment (T = 2,
+/// 5 cm cubes clustered in front of the regions), unlabelled and labelled.
+pub fn speedup(out: &Path, quick: bool) -> Result<String> {
+    use pushgrasp_core::planner::{plan, PlanOptions};
+    let sizes: &[usize] = if quick { &[20, 40] } else { &[50, 100, 150, 200] };
+    let seeds: &[u64] = if quick { &[1] } else { &[1, 2, 3] };
+    let sim = pushgrasp_physics::Rapier::default();
+    let bar = ProgressBar::new((sizes.len() * seeds.len() * 2) as u64);
+    bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("template"));
+    let mut md = String::from("| labels | N | seed | actions (full) | actions (grasps) | ratio | transit (full, m) | transit (grasps, m) | ratio | solved | s/decision |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n");
+    let mut csv = String::from("labels,n,seed,actions_full,actions_grasp,transit_full,transit_grasp,solved_full,solved_grasp,seconds_per_decision\n");
+    for (name, labels) in [("unlabelled", Labels::Unlabelled), ("labelled", Labels::Labelled)] {
+        for &n in sizes {
+            for &seed in seeds {
+                bar.set_message(format!("{name} N = {n} seed {seed}"));
+                let scene = scene_for(n, 2, labels, seed)?;
+                let full = plan(&scene, &PlanOptions::default(), &sim);
+                let grasp = plan(&scene, &PlanOptions { grasp_only: true, ..PlanOptions::default() }, &sim);
+                let (af, ag) = (full.steps.len() as f64, grasp.steps.len() as f64);
+                let spd = full.planning_seconds() / af.max(1.0);
+                let _ = writeln!(
+                    md,
+                    "| {name} | {n} | {seed} | {af} | {ag} | {:.2}x | {:.2} | {:.2} | {:.2}x | {} | {spd:.3} |",
+                    ag / af.max(1.0),
+                    full.transit(),
+                    grasp.transit(),
+                    grasp.transit() / full.transit().max(1e-9),
+                    if full.solved() && grasp.solved() { "both" } else { "NO" }
+                );
+                let _ = writeln!(
+                    csv,
+                    "{name},{n},{seed},{af},{ag},{:.4},{:.4},{},{},{spd:.4}",
+                    full.transit(),
+                    grasp.transit(),
+                    full.solved(),
+                    grasp.solved()
+                );
+                bar.inc(1);
+            }
+        }
+    }
+    bar.finish_and_clear();
+    std::fs::create_dir_all(out)?;
+    std::fs::write(out.join("speedup.csv"), &csv)?;
+    std::fs::write(out.join("speedup.md"), &md)?;
     Ok(md)
 }

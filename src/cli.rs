@@ -54,7 +54,9 @@ struct DemoArgs {
 /// Seeded, rerunnable benchmarks: medians, with baselines measured in the same run.
 #[derive(Debug, clap::Args)]
 struct BenchArgs {
-    /// Which suite: `core` (J against Hungarian, grasp decision).
+    /// Which suite: `core` (J against Hungarian, grasp decision), `push` (exact push
+    /// decision against dense sampling, physics), `push-speedup` (full planner against
+    /// grasps alone).
     #[arg(value_name = "SUITE", default_value = "core")]
     suite: String,
     /// A small version (for CI).
@@ -285,12 +287,9 @@ fn read_input(path: &Path) -> Result<Vec<u8>> {
     let read = if is_stdin(path) {
         std::io::stdin().lock().read_to_end(&mut bytes).map(|_| ())
     } else {
-        std::fs::File::open(path)
-            .and_then(|mut f| f.read_to_end(&mut bytes))
-            .map(|_| ())
+        std::fs::File::open(path).and_then(|mut f| f.read_to_end(&mut bytes)).map(|_| ())
     };
-    read.map_err(|e| anyhow!("cannot read: {e}"))
-        .with_context(|| label(path))?;
+    read.map_err(|e| anyhow!("cannot read: {e}")).with_context(|| label(path))?;
     Ok(bytes)
 }
 
@@ -303,15 +302,10 @@ fn read_scene(path: &Path) -> Result<Scene> {
 /// Writes `text` to `out`, or to standard output (also for `-`). A closed pipe is not an error.
 fn write_output(out: Option<&Path>, text: &str) -> Result<()> {
     match out.filter(|p| !is_stdin(p)) {
-        Some(path) => std::fs::write(path, text)
-            .map_err(|e| anyhow!("cannot write: {e}"))
-            .with_context(|| label(path)),
+        Some(path) => std::fs::write(path, text).map_err(|e| anyhow!("cannot write: {e}")).with_context(|| label(path)),
         None => {
             let mut stdout = std::io::stdout().lock();
-            match stdout
-                .write_all(text.as_bytes())
-                .and_then(|()| stdout.flush())
-            {
+            match stdout.write_all(text.as_bytes()).and_then(|()| stdout.flush()) {
                 Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
                     Err(anyhow!("cannot write: {e}")).context("<stdout>")
                 }
@@ -341,7 +335,9 @@ fn options(p: &PlannerArgs) -> PlanOptions {
 fn bench(a: BenchArgs) -> Result<u8> {
     let md = match a.suite.as_str() {
         "core" => crate::bench::core(&a.out, a.quick)?,
-        other => return Err(anyhow!("unknown suite {other:?} (known: core)")).context("bench"),
+        "push" => crate::bench::push(&a.out, a.quick)?,
+        "push-speedup" => crate::bench::speedup(&a.out, a.quick)?,
+        other => return Err(anyhow!("unknown suite {other:?} (known: core, push, push-speedup)")).context("bench"),
     };
     print!("{md}");
     Ok(EXIT_SOLVED)
@@ -349,21 +345,10 @@ fn bench(a: BenchArgs) -> Result<u8> {
 
 fn plan(a: PlanArgs) -> Result<u8> {
     let scene = read_scene(&a.scene)?;
-    let opts = PlanOptions {
-        max_actions: a.max_actions,
-        record_time: !a.no_timings,
-        ..options(&a.planner)
-    };
+    let opts = PlanOptions { max_actions: a.max_actions, record_time: !a.no_timings, ..options(&a.planner) };
     let plan = planner::plan(&scene, &opts, &Rapier::default());
-    write_output(
-        a.out.as_deref(),
-        &pushgrasp_json::plan_to_json(&scene, &plan),
-    )?;
-    Ok(if plan.solved() {
-        EXIT_SOLVED
-    } else {
-        EXIT_NOT_SOLVED
-    })
+    write_output(a.out.as_deref(), &pushgrasp_json::plan_to_json(&scene, &plan))?;
+    Ok(if plan.solved() { EXIT_SOLVED } else { EXIT_NOT_SOLVED })
 }
 
 fn next(a: NextArgs) -> Result<u8> {
@@ -394,19 +379,13 @@ fn gen(a: GenArgs) -> Result<u8> {
     });
     let desc = desc.context("gen")?;
     // What gen writes, plan and next must accept.
-    Scene::new(&desc)
-        .map_err(|e| anyhow!("the generated scene is invalid (a generator bug): {e}"))
-        .context("gen")?;
+    Scene::new(&desc).map_err(|e| anyhow!("the generated scene is invalid (a generator bug): {e}")).context("gen")?;
     write_output(a.out.as_deref(), &pushgrasp_json::scene_desc_to_json(&desc))?;
     Ok(EXIT_SOLVED)
 }
 
 fn render_cmd(a: RenderArgs) -> Result<u8> {
-    let ext = a
-        .out
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
+    let ext = a.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let ext = match ext.as_deref() {
         Some(e @ ("svg" | "png")) => e.to_string(),
         _ => return Err(anyhow!("--out must end in .svg or .png")).with_context(|| label(&a.out)),

@@ -12,45 +12,20 @@ use std::path::Path;
 
 /// The embedded default scene: 60 cubes of two categories (80/20), three regions.
 pub fn default_scene() -> GenParams {
-    GenParams {
-        n: 60,
-        regions: 3,
-        labels: Labels::Mixed,
-        shapes: Shapes::Cubes,
-        size: 0.05,
-        cluster: 0.6,
-        seed: 7,
-    }
+    GenParams { n: 60, regions: 3, labels: Labels::Mixed, shapes: Shapes::Cubes, size: 0.05, cluster: 0.6, seed: 7 }
 }
 
 /// Runs the demo into `out`; returns the summary to print.
 pub fn run(out: &Path) -> Result<String> {
     let desc = generate(&default_scene())?;
     let scene = Scene::new(&desc)?;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("{}: cannot create the directory", out.display()))?;
-    std::fs::write(
-        out.join("scene.json"),
-        pushgrasp_json::scene_desc_to_json(&desc),
-    )?;
+    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the directory", out.display()))?;
+    std::fs::write(out.join("scene.json"), pushgrasp_json::scene_desc_to_json(&desc))?;
     let sim = Rapier::default();
     let full = plan(&scene, &PlanOptions::default(), &sim);
-    let grasps = plan(
-        &scene,
-        &PlanOptions {
-            grasp_only: true,
-            ..PlanOptions::default()
-        },
-        &sim,
-    );
-    std::fs::write(
-        out.join("plan.json"),
-        pushgrasp_json::plan_to_json(&scene, &full),
-    )?;
-    std::fs::write(
-        out.join("plan-grasp-only.json"),
-        pushgrasp_json::plan_to_json(&scene, &grasps),
-    )?;
+    let grasps = plan(&scene, &PlanOptions { grasp_only: true, ..PlanOptions::default() }, &sim);
+    std::fs::write(out.join("plan.json"), pushgrasp_json::plan_to_json(&scene, &full))?;
+    std::fs::write(out.join("plan-grasp-only.json"), pushgrasp_json::plan_to_json(&scene, &grasps))?;
     render::render(&scene, None, &out.join("initial.png"))?;
     render::render(&scene, Some(&full), &out.join("plan.png"))?;
     render::render(&scene, Some(&full), &out.join("plan.svg"))?;

@@ -54,11 +54,7 @@ fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The bytes are a valid TrueType font; a failure would only lose the text.
-        let _ = plotters::style::register_font(
-            FONT,
-            FontStyle::Normal,
-            include_bytes!("../assets/DejaVuSans.ttf"),
-        );
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, include_bytes!("../assets/DejaVuSans.ttf"));
     });
 }
 
@@ -147,22 +143,12 @@ impl View {
         let scale = (inner_w / w).min(max_inner_h / h);
         let height = TITLE_BAND + 2 * MARGIN + (h * scale).ceil() as u32;
         let left = Real::from(MARGIN) + (inner_w - w * scale) / 2.0;
-        View {
-            bounds: b,
-            scale,
-            left,
-            top: Real::from(TITLE_BAND + MARGIN),
-            width: WIDTH,
-            height,
-        }
+        View { bounds: b, scale, left, top: Real::from(TITLE_BAND + MARGIN), width: WIDTH, height }
     }
     fn px(&self, p: &Point) -> (i32, i32) {
         let x = self.left + (p.x - self.bounds.lo.x) * self.scale;
         let y = self.top + (self.bounds.hi.y - p.y) * self.scale;
-        (
-            x.round().clamp(-1e6, 1e6) as i32,
-            y.round().clamp(-1e6, 1e6) as i32,
-        )
+        (x.round().clamp(-1e6, 1e6) as i32, y.round().clamp(-1e6, 1e6) as i32)
     }
     fn inside(&self, p: &Point) -> bool {
         let b = &self.bounds;
@@ -197,27 +183,14 @@ fn placed(scene: &Scene, i: usize, pose: &Pose) -> Vec<Point> {
 
 /// The bar of a push at its start: `width` across the direction, `thickness` along it.
 fn bar(scene: &Scene, start: &Point, direction: &Vector) -> [Point; 4] {
-    let d = if direction.norm() > 1e-12 {
-        direction.normalize()
-    } else {
-        Vector::new(0.0, 1.0)
-    };
+    let d = if direction.norm() > 1e-12 { direction.normalize() } else { Vector::new(0.0, 1.0) };
     let across = Vector::new(-d.y, d.x) * (scene.pusher.width / 2.0);
     let along = d * (scene.pusher.thickness / 2.0);
-    [
-        start - across - along,
-        start + across - along,
-        start + across + along,
-        start - across + along,
-    ]
+    [start - across - along, start + across - along, start + across + along, start - across + along]
 }
 
 /// Bounds of everything a picture of the scene with these states and actions shows.
-fn bounds<'a>(
-    scene: &Scene,
-    states: impl IntoIterator<Item = &'a [Pose]>,
-    actions: &[&Action],
-) -> Bounds {
+fn bounds<'a>(scene: &Scene, states: impl IntoIterator<Item = &'a [Pose]>, actions: &[&Action]) -> Bounds {
     let mut b = Bounds::empty();
     for r in &scene.regions {
         r.polygon.vertices().iter().for_each(|p| b.add(p));
@@ -232,10 +205,7 @@ fn bounds<'a>(
     for a in actions {
         b.add(&a.start());
         b.add(&a.end());
-        if let Action::Push {
-            start, direction, ..
-        } = a
-        {
+        if let Action::Push { start, direction, .. } = a {
             bar(scene, start, direction).iter().for_each(|p| b.add(p));
         }
     }
@@ -250,10 +220,7 @@ fn capacity_label(cap: &[usize]) -> (String, Option<String>) {
     } else {
         let total: usize = cap.iter().fold(0, |a, &c| a.saturating_add(c));
         let used = cap.iter().filter(|&&c| c > 0).count();
-        (
-            total.to_string(),
-            Some(format!("in {used} of {} categories", cap.len())),
-        )
+        (total.to_string(), Some(format!("in {used} of {} categories", cap.len())))
     }
 }
 
@@ -261,9 +228,7 @@ type Area<DB> = DrawingArea<DB, Shift>;
 
 /// Text of `size` pixels, anchored at its top left.
 fn text(size: u32, color: &RGBColor) -> TextStyle<'_> {
-    TextStyle::from((FONT, size).into_font())
-        .color(color)
-        .pos(Pos::new(HPos::Left, VPos::Top))
+    TextStyle::from((FONT, size).into_font()).color(color).pos(Pos::new(HPos::Left, VPos::Top))
 }
 
 /// Draws the frame on any backend.
@@ -287,14 +252,7 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, view: &View, f: &Frame, raster: boo
             if view.inside(&p) {
                 run.push(view.px(&p));
             } else if !run.is_empty() {
-                dashed(
-                    root,
-                    &std::mem::take(&mut run),
-                    REACH.mix(0.8).stroke_width(1),
-                    8,
-                    5,
-                )
-                .map_err(e)?;
+                dashed(root, &std::mem::take(&mut run), REACH.mix(0.8).stroke_width(1), 8, 5).map_err(e)?;
             }
         }
         if !run.is_empty() {
@@ -306,49 +264,26 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, view: &View, f: &Frame, raster: boo
     let label_size = 13;
     for r in &scene.regions {
         let pts: Vec<(i32, i32)> = r.polygon.vertices().iter().map(|p| view.px(p)).collect();
-        root.draw(&Polygon::new(pts.clone(), REGION_FILL.mix(0.55).filled()))
-            .map_err(e)?;
+        root.draw(&Polygon::new(pts.clone(), REGION_FILL.mix(0.55).filled())).map_err(e)?;
         let mut ring = pts.clone();
         ring.push(pts[0]);
-        root.draw(&PathElement::new(ring, REGION_EDGE.stroke_width(2)))
-            .map_err(e)?;
+        root.draw(&PathElement::new(ring, REGION_EDGE.stroke_width(2))).map_err(e)?;
         let (lo, hi) = r.polygon.aabb();
         let corner = view.px(&Point::new(lo.x, hi.y));
         let (first, second) = capacity_label(&r.capacity);
         let (x, y) = (corner.0 + 5, corner.1 + 4);
-        label(
-            root,
-            raster,
-            &format!("{}: cap {first}", r.id),
-            (x, y),
-            label_size,
-            &REGION_EDGE,
-        )
-        .map_err(e)?;
+        label(root, raster, &format!("{}: cap {first}", r.id), (x, y), label_size, &REGION_EDGE).map_err(e)?;
         if let Some(second) = second {
-            label(
-                root,
-                raster,
-                &second,
-                (x, y + label_size as i32 + 3),
-                label_size - 2,
-                &REGION_EDGE,
-            )
-            .map_err(e)?;
+            label(root, raster, &second, (x, y + label_size as i32 + 3), label_size - 2, &REGION_EDGE).map_err(e)?;
         }
     }
 
     // Robot base and home.
     let base = view.px(&reach.base);
-    root.draw(&Rectangle::new(
-        [(base.0 - 6, base.1 - 6), (base.0 + 6, base.1 + 6)],
-        ink.filled(),
-    ))
-    .map_err(e)?;
+    root.draw(&Rectangle::new([(base.0 - 6, base.1 - 6), (base.0 + 6, base.1 + 6)], ink.filled())).map_err(e)?;
     label(root, raster, "base", (base.0 + 9, base.1 - 7), 12, &ink).map_err(e)?;
     let home = view.px(&scene.home);
-    root.draw(&Cross::new(home, 5, ink.stroke_width(2)))
-        .map_err(e)?;
+    root.draw(&Cross::new(home, 5, ink.stroke_width(2))).map_err(e)?;
     label(root, raster, "home", (home.0 + 8, home.1 + 2), 12, &ink).map_err(e)?;
 
     // Objects: the faint earlier state, then the current one.
@@ -356,12 +291,10 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, view: &View, f: &Frame, raster: boo
     let object = |pose: &Pose, i: usize, fill: f64, edge: f64| -> Result<()> {
         let pts: Vec<(i32, i32)> = placed(scene, i, pose).iter().map(|p| view.px(p)).collect();
         let color = category_color(scene.objects[i].category, c);
-        root.draw(&Polygon::new(pts.clone(), color.mix(fill).filled()))
-            .map_err(e)?;
+        root.draw(&Polygon::new(pts.clone(), color.mix(fill).filled())).map_err(e)?;
         let mut ring = pts.clone();
         ring.push(pts[0]);
-        root.draw(&PathElement::new(ring, INK.mix(edge).stroke_width(1)))
-            .map_err(e)?;
+        root.draw(&PathElement::new(ring, INK.mix(edge).stroke_width(1))).map_err(e)?;
         Ok(())
     };
     if let Some(faint) = f.faint {
@@ -383,52 +316,22 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, view: &View, f: &Frame, raster: boo
         };
         let (from, to) = (view.px(&ee), view.px(&a.start()));
         let transit_style = TRANSIT.mix(alpha * 0.55).stroke_width(1 + boost);
-        root.draw(&PathElement::new(vec![from, to], transit_style))
-            .map_err(e)?;
+        root.draw(&PathElement::new(vec![from, to], transit_style)).map_err(e)?;
         match a {
             Action::Grasp { from, to, .. } => {
-                let color = if emphasis == Emphasis::Highlight {
-                    HIGHLIGHT
-                } else {
-                    GRASP
-                };
+                let color = if emphasis == Emphasis::Highlight { HIGHLIGHT } else { GRASP };
                 let (p, q) = (view.px(&from.point()), view.px(&to.point()));
-                dashed(
-                    root,
-                    &[p, q],
-                    color.mix(alpha * 0.8).stroke_width(1 + 2 * boost),
-                    6,
-                    4,
-                )
-                .map_err(e)?;
-                root.draw(&Circle::new(p, 2 + boost, color.mix(alpha).stroke_width(1)))
-                    .map_err(e)?;
-                root.draw(&Circle::new(q, 2 + boost, color.mix(alpha).filled()))
-                    .map_err(e)?;
+                dashed(root, &[p, q], color.mix(alpha * 0.8).stroke_width(1 + 2 * boost), 6, 4).map_err(e)?;
+                root.draw(&Circle::new(p, 2 + boost, color.mix(alpha).stroke_width(1))).map_err(e)?;
+                root.draw(&Circle::new(q, 2 + boost, color.mix(alpha).filled())).map_err(e)?;
             }
-            Action::Push {
-                start, direction, ..
-            } => {
-                let color = if emphasis == Emphasis::Highlight {
-                    HIGHLIGHT
-                } else {
-                    PUSH
-                };
-                let corners: Vec<(i32, i32)> = bar(scene, start, direction)
-                    .iter()
-                    .map(|p| view.px(p))
-                    .collect();
-                root.draw(&Polygon::new(corners, color.mix(alpha * 0.9).filled()))
-                    .map_err(e)?;
+            Action::Push { start, direction, .. } => {
+                let color = if emphasis == Emphasis::Highlight { HIGHLIGHT } else { PUSH };
+                let corners: Vec<(i32, i32)> = bar(scene, start, direction).iter().map(|p| view.px(p)).collect();
+                root.draw(&Polygon::new(corners, color.mix(alpha * 0.9).filled())).map_err(e)?;
                 let (p, q) = (view.px(start), view.px(&a.end()));
-                arrow(
-                    root,
-                    p,
-                    q,
-                    color.mix(alpha).stroke_width(3 + 2 * boost),
-                    8.0 + 4.0 * boost as Real,
-                )
-                .map_err(e)?;
+                arrow(root, p, q, color.mix(alpha).stroke_width(3 + 2 * boost), 8.0 + 4.0 * boost as Real)
+                    .map_err(e)?;
             }
         }
         ee = a.end();
@@ -444,16 +347,8 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, view: &View, f: &Frame, raster: boo
     let y = (view.height - MARGIN / 2 - 6) as i32;
     let x0 = MARGIN as i32;
     let x1 = x0 + (metres * view.scale).round() as i32;
-    root.draw(&PathElement::new(
-        vec![(x0, y - 4), (x0, y), (x1, y), (x1, y - 4)],
-        ink.stroke_width(2),
-    ))
-    .map_err(e)?;
-    let words = if metres < 1.0 {
-        format!("{:.0} cm", metres * 100.0)
-    } else {
-        format!("{metres:.0} m")
-    };
+    root.draw(&PathElement::new(vec![(x0, y - 4), (x0, y), (x1, y), (x1, y - 4)], ink.stroke_width(2))).map_err(e)?;
+    let words = if metres < 1.0 { format!("{:.0} cm", metres * 100.0) } else { format!("{metres:.0} m") };
     label(root, raster, &words, (x1 + 6, y - 9), 12, &ink).map_err(e)?;
 
     // Titles.
@@ -593,11 +488,7 @@ fn label<DB: DrawingBackend>(
         };
         if !ch.is_whitespace() {
             let c: &str = ch.encode_utf8(&mut buf);
-            root.draw(&Text::new(
-                c,
-                ((pen + bearing).round() as i32, pos.1),
-                style.clone(),
-            ))?;
+            root.draw(&Text::new(c, ((pen + bearing).round() as i32, pos.1), style.clone()))?;
         }
         pen += advance;
     }
@@ -665,15 +556,9 @@ fn arrow<DB: DrawingBackend>(
     let wing = |side: Real| {
         let (c, s) = (0.5f64.cos(), side * 0.5f64.sin());
         let (rx, ry) = (ux * c - uy * s, ux * s + uy * c);
-        (
-            (Real::from(q.0) - rx * head).round() as i32,
-            (Real::from(q.1) - ry * head).round() as i32,
-        )
+        ((Real::from(q.0) - rx * head).round() as i32, (Real::from(q.1) - ry * head).round() as i32)
     };
-    root.draw(&Polygon::new(
-        vec![q, wing(1.0), wing(-1.0)],
-        style.color.filled(),
-    ))?;
+    root.draw(&Polygon::new(vec![q, wing(1.0), wing(-1.0)], style.color.filled()))?;
     Ok(())
 }
 
@@ -682,10 +567,7 @@ fn write(view: &View, frame: &Frame, out: &Path) -> Result<()> {
     register_font();
     let ext = out.extension().and_then(|s| s.to_str()).unwrap_or("");
     let Some(format) = format_of(ext) else {
-        bail!(
-            "{}: unknown picture format {ext:?} (use .svg or .png)",
-            out.display()
-        );
+        bail!("{}: unknown picture format {ext:?} (use .svg or .png)", out.display());
     };
     let size = (view.width, view.height);
     match format {
@@ -793,10 +675,7 @@ pub fn render(scene: &Scene, plan: Option<&Plan>, out: &Path) -> Result<()> {
 pub fn render_steps(scene: &Scene, plan: &Plan, dir: &Path, ext: &str) -> Result<()> {
     let ext = ext.trim_start_matches('.');
     if format_of(ext).is_none() {
-        bail!(
-            "{}: unknown picture format {ext:?} (use svg or png)",
-            dir.display()
-        );
+        bail!("{}: unknown picture format {ext:?} (use svg or png)", dir.display());
     }
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let initial = scene.poses();
@@ -809,41 +688,22 @@ pub fn render_steps(scene: &Scene, plan: &Plan, dir: &Path, ext: &str) -> Result
         let (state, faint) = match k {
             0 => (&initial[..], None),
             1 => (&plan.steps[0].state[..], Some(&initial[..])),
-            _ => (
-                &plan.steps[k - 1].state[..],
-                Some(&plan.steps[k - 2].state[..]),
-            ),
+            _ => (&plan.steps[k - 1].state[..], Some(&plan.steps[k - 2].state[..])),
         };
         let shown: Vec<(&Action, Emphasis)> = plan.steps[..k]
             .iter()
             .enumerate()
-            .map(|(q, s)| {
-                (
-                    &s.action,
-                    if q + 1 == k {
-                        Emphasis::Highlight
-                    } else {
-                        Emphasis::Faint
-                    },
-                )
-            })
+            .map(|(q, s)| (&s.action, if q + 1 == k { Emphasis::Highlight } else { Emphasis::Faint }))
             .collect();
         let (title, subtitle) = if k == 0 {
             let j = cost_of(scene).map_or(plan.initial_cost, |j| j);
             (
                 format!("{}, J = {j:.3}", scene_words(scene)),
-                format!(
-                    "initial state; the plan has {}",
-                    plural(total, "action", "actions")
-                ),
+                format!("initial state; the plan has {}", plural(total, "action", "actions")),
             )
         } else {
             let step = &plan.steps[k - 1];
-            let before = if k == 1 {
-                plan.initial_cost
-            } else {
-                plan.steps[k - 2].cost_after
-            };
+            let before = if k == 1 { plan.initial_cost } else { plan.steps[k - 2].cost_after };
             let transit: Real = plan.steps[..k].iter().map(|s| s.transit).sum();
             (
                 format!(
@@ -855,23 +715,11 @@ pub fn render_steps(scene: &Scene, plan: &Plan, dir: &Path, ext: &str) -> Result
                     "{}; transit {:.2} m this step, {transit:.2} m so far{}",
                     scene_words(scene),
                     step.transit,
-                    if k == total {
-                        format!("; {}", status_words(plan))
-                    } else {
-                        String::new()
-                    }
+                    if k == total { format!("; {}", status_words(plan)) } else { String::new() }
                 ),
             )
         };
-        let frame = Frame {
-            scene,
-            state,
-            faint,
-            home: scene.home,
-            actions: shown,
-            title,
-            subtitle,
-        };
+        let frame = Frame { scene, state, faint, home: scene.home, actions: shown, title, subtitle };
         let out = dir.join(format!("step-{k:0digits$}.{}", ext.to_ascii_lowercase()));
         write(&view, &frame, &out)?;
     }
@@ -896,25 +744,12 @@ mod tests {
             categories: 2,
             objects: vec![
                 object(0, 0, ShapeDesc::Box { w: 0.05, h: 0.05 }, [0.1, 0.7, 0.0]),
-                object(
-                    1,
-                    1,
-                    ShapeDesc::Polygon(vec![[-0.03, -0.02], [0.03, -0.02], [0.0, 0.03]]),
-                    [0.2, 0.65, 0.4],
-                ),
+                object(1, 1, ShapeDesc::Polygon(vec![[-0.03, -0.02], [0.03, -0.02], [0.0, 0.03]]), [0.2, 0.65, 0.4]),
                 object(2, 0, ShapeDesc::Box { w: 0.05, h: 0.03 }, [-0.3, 0.9, 1.0]),
             ],
             regions: vec![
-                RegionDesc {
-                    id: "r0".into(),
-                    polygon: rect(-1.05, -0.05),
-                    capacity: vec![2, 0],
-                },
-                RegionDesc {
-                    id: "r1".into(),
-                    polygon: rect(0.05, 1.05),
-                    capacity: vec![0, 1],
-                },
+                RegionDesc { id: "r0".into(), polygon: rect(-1.05, -0.05), capacity: vec![2, 0] },
+                RegionDesc { id: "r1".into(), polygon: rect(0.05, 1.05), capacity: vec![0, 1] },
             ],
             base: [0.0, -0.1],
             annulus: [0.2, 2.0],
@@ -928,18 +763,10 @@ mod tests {
 
     fn plan(scene: &Scene) -> Plan {
         let mut state = scene.poses();
-        let grasp = Action::Grasp {
-            object: 1,
-            from: state[1],
-            to: Pose::new(0.5, 1.3, 0.4),
-        };
+        let grasp = Action::Grasp { object: 1, from: state[1], to: Pose::new(0.5, 1.3, 0.4) };
         state[1] = Pose::new(0.5, 1.3, 0.4);
         let s1 = state.clone();
-        let push = Action::Push {
-            start: Point::new(-0.3, 0.6),
-            direction: Vector::new(0.0, 1.0),
-            distance: 0.6,
-        };
+        let push = Action::Push { start: Point::new(-0.3, 0.6), direction: Vector::new(0.0, 1.0), distance: 0.6 };
         state[0] = Pose::new(0.1, 0.7, 0.0);
         state[2] = Pose::new(-0.3, 1.4, 1.0);
         let step = |action: Action, state: Vec<Pose>, cost: f64| Step {
@@ -968,19 +795,13 @@ mod tests {
             render(&scene, plan, &svg).unwrap();
             render(&scene, plan, &png).unwrap();
             let text = std::fs::read_to_string(&svg).unwrap();
-            assert!(
-                text.contains("<svg") && text.contains("r0") && text.contains("r1: cap [0, 1]"),
-                "{text}"
-            );
+            assert!(text.contains("<svg") && text.contains("r0") && text.contains("r1: cap [0, 1]"), "{text}");
             assert!(text.contains("3 objects, 2 regions"));
             let bytes = std::fs::read(&png).unwrap();
             assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "not a PNG");
         }
         let text = std::fs::read_to_string(dir.path().join("plan.svg")).unwrap();
-        assert!(
-            text.contains("2 actions (1 grasp, 1 push), transit"),
-            "{text}"
-        );
+        assert!(text.contains("2 actions (1 grasp, 1 push), transit"), "{text}");
         assert!(render(&scene, None, &dir.path().join("x.jpg")).is_err());
         assert!(render(&scene, None, &dir.path().join("noext")).is_err());
     }
@@ -995,10 +816,7 @@ mod tests {
         render_steps(&scene, &plan, &steps, ".png").unwrap();
         for k in 0..=2 {
             for ext in ["svg", "png"] {
-                assert!(
-                    steps.join(format!("step-{k:03}.{ext}")).is_file(),
-                    "step {k} {ext}"
-                );
+                assert!(steps.join(format!("step-{k:03}.{ext}")).is_file(), "step {k} {ext}");
             }
         }
         assert!(!steps.join("step-003.svg").exists());
@@ -1026,22 +844,14 @@ mod tests {
             friction: None,
         };
         let scene = Scene::new(&one_region).unwrap();
-        let empty = Plan {
-            initial_cost: 0.0,
-            steps: Vec::new(),
-            status: Status::Solved,
-        };
+        let empty = Plan { initial_cost: 0.0, steps: Vec::new(), status: Status::Solved };
         for ext in ["svg", "png"] {
             render(&scene, None, &dir.path().join(format!("a.{ext}"))).unwrap();
             render(&scene, Some(&empty), &dir.path().join(format!("b.{ext}"))).unwrap();
             render_steps(&scene, &empty, &dir.path().join("s"), ext).unwrap();
             assert!(dir.path().join(format!("s/step-000.{ext}")).is_file());
         }
-        let none = Scene::new(&SceneDesc {
-            regions: Vec::new(),
-            ..one_region
-        })
-        .unwrap();
+        let none = Scene::new(&SceneDesc { regions: Vec::new(), ..one_region }).unwrap();
         render(&none, None, &dir.path().join("c.png")).unwrap();
     }
 }

@@ -15,13 +15,8 @@ fn run(args: &[&str]) -> Output {
 }
 
 fn run_with_stdin(args: &[&str], input: &[u8]) -> Output {
-    let mut child = bin()
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn");
+    let mut child =
+        bin().args(args).stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
     child.stdin.take().unwrap().write_all(input).unwrap();
     child.wait_with_output().unwrap()
 }
@@ -43,9 +38,7 @@ fn scenes() -> Vec<PathBuf> {
 }
 
 fn scene(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/scenes")
-        .join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/scenes").join(name)
 }
 
 fn s(p: &Path) -> &str {
@@ -53,19 +46,15 @@ fn s(p: &Path) -> &str {
 }
 
 fn json(bytes: &[u8]) -> Value {
-    serde_json::from_slice(bytes)
-        .unwrap_or_else(|e| panic!("not JSON ({e}): {}", String::from_utf8_lossy(bytes)))
+    serde_json::from_slice(bytes).unwrap_or_else(|e| panic!("not JSON ({e}): {}", String::from_utf8_lossy(bytes)))
 }
 
 fn number(v: &Value, what: &str) -> f64 {
-    v.as_f64()
-        .unwrap_or_else(|| panic!("{what} is not a number: {v}"))
+    v.as_f64().unwrap_or_else(|| panic!("{what} is not a number: {v}"))
 }
 
 fn numbers(v: &Value, n: usize, what: &str) {
-    let a = v
-        .as_array()
-        .unwrap_or_else(|| panic!("{what} is not an array: {v}"));
+    let a = v.as_array().unwrap_or_else(|| panic!("{what} is not an array: {v}"));
     assert_eq!(a.len(), n, "{what}: {v}");
     for (k, x) in a.iter().enumerate() {
         number(x, &format!("{what}[{k}]"));
@@ -76,9 +65,7 @@ fn numbers(v: &Value, n: usize, what: &str) {
 fn check_action(a: &Value, ids: &[String], what: &str) {
     match a["type"].as_str() {
         Some("grasp") => {
-            let id = a["object"]
-                .as_str()
-                .unwrap_or_else(|| panic!("{what}.object: {a}"));
+            let id = a["object"].as_str().unwrap_or_else(|| panic!("{what}.object: {a}"));
             assert!(ids.iter().any(|i| i == id), "{what}: unknown object {id}");
             numbers(&a["from"], 3, &format!("{what}.from"));
             numbers(&a["to"], 3, &format!("{what}.to"));
@@ -94,12 +81,7 @@ fn check_action(a: &Value, ids: &[String], what: &str) {
 
 fn object_ids(scene: &Path) -> Vec<String> {
     let v = json(&std::fs::read(scene).unwrap());
-    v["objects"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|o| o["id"].as_str().unwrap().to_string())
-        .collect()
+    v["objects"].as_array().unwrap().iter().map(|o| o["id"].as_str().unwrap().to_string()).collect()
 }
 
 /// A `pushgrasp-plan/1` document with every field of the contract, of the right type.
@@ -114,20 +96,14 @@ fn check_plan(plan: &Value, ids: &[String]) {
         for key in ["cost_after", "transit", "planning_seconds"] {
             number(&st[key], &format!("{what}.{key}"));
         }
-        let state = st["state"]
-            .as_array()
-            .unwrap_or_else(|| panic!("{what}.state"));
+        let state = st["state"].as_array().unwrap_or_else(|| panic!("{what}.state"));
         assert_eq!(state.len(), ids.len(), "{what}.state");
         for (i, p) in state.iter().enumerate() {
             numbers(p, 3, &format!("{what}.state[{i}]"));
         }
     }
     let t = &plan["totals"];
-    assert_eq!(
-        t["actions"].as_u64(),
-        Some(steps.len() as u64),
-        "totals.actions"
-    );
+    assert_eq!(t["actions"].as_u64(), Some(steps.len() as u64), "totals.actions");
     let grasps = t["grasps"].as_u64().expect("totals.grasps");
     let pushes = t["pushes"].as_u64().expect("totals.pushes");
     assert_eq!(grasps + pushes, steps.len() as u64);
@@ -135,10 +111,7 @@ fn check_plan(plan: &Value, ids: &[String]) {
     number(&t["planning_seconds"], "totals.planning_seconds");
     // Additions of this project.
     let status = plan["status"].as_str().expect("status");
-    assert!(
-        ["solved", "out_of_actions", "stuck"].contains(&status),
-        "{status}"
-    );
+    assert!(["solved", "out_of_actions", "stuck"].contains(&status), "{status}");
     assert_eq!(status == "solved", plan["solved"] == true);
     number(&plan["final_cost"], "final_cost");
 }
@@ -153,13 +126,7 @@ fn check_exit(out: &Output, plan: &Value) {
 fn next_prints_one_action_object() {
     for file in scenes() {
         let out = run(&["next", s(&file)]);
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "{}: {}",
-            file.display(),
-            stderr(&out)
-        );
+        assert_eq!(out.status.code(), Some(0), "{}: {}", file.display(), stderr(&out));
         let v = json(&out.stdout);
         let obj = v.as_object().expect("an object");
         assert!(obj.contains_key("action"), "{v}");
@@ -167,11 +134,7 @@ fn next_prints_one_action_object() {
             check_action(&v["action"], &object_ids(&file), "action");
             number(&v["predicted_cost"], "predicted_cost");
         }
-        assert_eq!(
-            String::from_utf8_lossy(&out.stdout).lines().count(),
-            1,
-            "one line"
-        );
+        assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 1, "one line");
     }
 }
 
@@ -179,12 +142,7 @@ fn next_prints_one_action_object() {
 fn plan_writes_the_contract_fields() {
     for file in scenes() {
         let out = run(&["plan", s(&file)]);
-        assert!(
-            out.stderr.is_empty() || out.status.code() != Some(2),
-            "{}: {}",
-            file.display(),
-            stderr(&out)
-        );
+        assert!(out.stderr.is_empty() || out.status.code() != Some(2), "{}: {}", file.display(), stderr(&out));
         let plan = json(&out.stdout);
         check_plan(&plan, &object_ids(&file));
         check_exit(&out, &plan);
@@ -196,17 +154,7 @@ fn plan_out_writes_the_file_not_stdout() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("plan.json");
     let file = scene("odd_n24.json");
-    let out = run(&[
-        "plan",
-        s(&file),
-        "--out",
-        s(&path),
-        "--grasp-only",
-        "--horizon",
-        "1",
-        "--seed",
-        "3",
-    ]);
+    let out = run(&["plan", s(&file), "--out", s(&path), "--grasp-only", "--horizon", "1", "--seed", "3"]);
     assert!(out.stdout.is_empty());
     let plan = json(&std::fs::read(&path).unwrap());
     check_plan(&plan, &object_ids(&file));
@@ -234,10 +182,7 @@ fn standard_input() {
     check_plan(&plan, &object_ids(&file));
     check_exit(&out, &plan);
     let from_file = run(&["plan", s(&file), "--no-timings"]);
-    assert_eq!(
-        out.stdout, from_file.stdout,
-        "stdin and file give the same plan"
-    );
+    assert_eq!(out.stdout, from_file.stdout, "stdin and file give the same plan");
 
     let out = run_with_stdin(&["next", "-"], &text);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
@@ -246,11 +191,7 @@ fn standard_input() {
     let out = run_with_stdin(&["plan", "-"], b"{\"format\": 3}");
     assert_eq!(out.status.code(), Some(2));
     assert!(out.stdout.is_empty());
-    assert!(
-        stderr(&out).starts_with("pushgrasp: <stdin>: format: "),
-        "{}",
-        stderr(&out)
-    );
+    assert!(stderr(&out).starts_with("pushgrasp: <stdin>: format: "), "{}", stderr(&out));
 }
 
 #[test]
@@ -270,58 +211,10 @@ fn plans_without_timings_are_deterministic() {
 }
 
 const GEN_PARAMS: &[&[&str]] = &[
-    &[
-        "--n",
-        "10",
-        "--regions",
-        "2",
-        "--labels",
-        "unlabelled",
-        "--shapes",
-        "cubes",
-        "--seed",
-        "1",
-    ],
-    &[
-        "--n",
-        "12",
-        "--regions",
-        "3",
-        "--labels",
-        "labelled",
-        "--shapes",
-        "mixed",
-        "--seed",
-        "2",
-        "--cluster",
-        "0.2",
-    ],
-    &[
-        "--n",
-        "20",
-        "--regions",
-        "4",
-        "--labels",
-        "mixed",
-        "--shapes",
-        "mixed",
-        "--size",
-        "0.04",
-        "--cluster",
-        "0.8",
-    ],
-    &[
-        "--n",
-        "8",
-        "--regions",
-        "1",
-        "--labels",
-        "unlabelled",
-        "--shapes",
-        "cubes",
-        "--cluster",
-        "1",
-    ],
+    &["--n", "10", "--regions", "2", "--labels", "unlabelled", "--shapes", "cubes", "--seed", "1"],
+    &["--n", "12", "--regions", "3", "--labels", "labelled", "--shapes", "mixed", "--seed", "2", "--cluster", "0.2"],
+    &["--n", "20", "--regions", "4", "--labels", "mixed", "--shapes", "mixed", "--size", "0.04", "--cluster", "0.8"],
+    &["--n", "8", "--regions", "1", "--labels", "unlabelled", "--shapes", "cubes", "--cluster", "1"],
 ];
 
 #[test]
@@ -331,38 +224,20 @@ fn gen_scenes_are_accepted_by_plan_and_next() {
         let mut args = vec!["gen"];
         args.extend_from_slice(params);
         let out = run(&args);
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "gen {params:?}: {}",
-            stderr(&out)
-        );
+        assert_eq!(out.status.code(), Some(0), "gen {params:?}: {}", stderr(&out));
         let scene = json(&out.stdout);
         assert_eq!(scene["format"], "pushgrasp-scene/1");
         let path = dir.path().join(format!("gen{k}.json"));
         std::fs::write(&path, &out.stdout).unwrap();
 
         let again = run(&args);
-        assert_eq!(
-            again.stdout, out.stdout,
-            "gen {params:?} is not deterministic"
-        );
+        assert_eq!(again.stdout, out.stdout, "gen {params:?} is not deterministic");
 
         let plan = run(&["plan", s(&path), "--max-actions", "5"]);
-        assert_ne!(
-            plan.status.code(),
-            Some(2),
-            "plan of gen {params:?}: {}",
-            stderr(&plan)
-        );
+        assert_ne!(plan.status.code(), Some(2), "plan of gen {params:?}: {}", stderr(&plan));
         check_plan(&json(&plan.stdout), &object_ids(&path));
         let next = run(&["next", s(&path)]);
-        assert_eq!(
-            next.status.code(),
-            Some(0),
-            "next of gen {params:?}: {}",
-            stderr(&next)
-        );
+        assert_eq!(next.status.code(), Some(0), "next of gen {params:?}: {}", stderr(&next));
     }
 }
 
@@ -373,13 +248,7 @@ fn gen_out_writes_the_file() {
     let out = run(&["gen", "--n", "6", "--out", s(&path)]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert!(out.stdout.is_empty());
-    assert_eq!(
-        json(&std::fs::read(&path).unwrap())["objects"]
-            .as_array()
-            .unwrap()
-            .len(),
-        6
-    );
+    assert_eq!(json(&std::fs::read(&path).unwrap())["objects"].as_array().unwrap().len(), 6);
 }
 
 #[test]
@@ -395,11 +264,7 @@ fn gen_rejects_bad_parameters() {
         let out = run(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
         assert!(out.stdout.is_empty(), "{args:?}");
-        assert!(
-            !stderr(&out).is_empty() && !stderr(&out).contains("panicked"),
-            "{args:?}: {}",
-            stderr(&out)
-        );
+        assert!(!stderr(&out).is_empty() && !stderr(&out).contains("panicked"), "{args:?}: {}", stderr(&out));
     }
 }
 
@@ -434,44 +299,23 @@ fn help_describes_the_planning_modes() {
 fn unreadable_files_name_the_file() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("no-such-scene.json");
-    for args in [
-        &["plan", s(&missing)][..],
-        &["next", s(&missing)],
-        &["plan", s(dir.path())],
-    ] {
+    for args in [&["plan", s(&missing)][..], &["next", s(&missing)], &["plan", s(dir.path())]] {
         let out = run(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         assert!(out.stdout.is_empty());
-        assert!(
-            stderr(&out).starts_with(&format!("pushgrasp: {}: cannot read: ", args[1])),
-            "{}",
-            stderr(&out)
-        );
+        assert!(stderr(&out).starts_with(&format!("pushgrasp: {}: cannot read: ", args[1])), "{}", stderr(&out));
     }
     let bad_out = dir.path().join("no-such-dir").join("plan.json");
     let out = run(&["plan", s(&scene("small_valid.json")), "--out", s(&bad_out)]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out).starts_with(&format!("pushgrasp: {}: cannot write: ", bad_out.display())),
-        "{}",
-        stderr(&out)
-    );
+    assert!(stderr(&out).starts_with(&format!("pushgrasp: {}: cannot write: ", bad_out.display())), "{}", stderr(&out));
 }
 
 #[test]
 fn render_rejects_other_extensions() {
-    let out = run(&[
-        "render",
-        s(&scene("small_valid.json")),
-        "--out",
-        "picture.txt",
-    ]);
+    let out = run(&["render", s(&scene("small_valid.json")), "--out", "picture.txt"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out).starts_with("pushgrasp: picture.txt: --out must end in .svg or .png"),
-        "{}",
-        stderr(&out)
-    );
+    assert!(stderr(&out).starts_with("pushgrasp: picture.txt: --out must end in .svg or .png"), "{}", stderr(&out));
 }
 
 #[test]
@@ -482,16 +326,7 @@ fn render_reads_a_plan_back() {
     run(&["plan", s(&file), "--out", s(&plan), "--max-actions", "3"]);
     let svg = dir.path().join("plan.svg");
     let steps = dir.path().join("steps");
-    let out = run(&[
-        "render",
-        s(&file),
-        "--plan",
-        s(&plan),
-        "--out",
-        s(&svg),
-        "--steps",
-        s(&steps),
-    ]);
+    let out = run(&["render", s(&file), "--plan", s(&plan), "--out", s(&svg), "--steps", s(&steps)]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert!(std::fs::metadata(&svg).unwrap().len() > 0);
     assert!(std::fs::read_dir(&steps).unwrap().count() >= 1);
@@ -500,9 +335,5 @@ fn render_reads_a_plan_back() {
     let other = scene("small_valid.json");
     let out = run(&["render", s(&other), "--plan", s(&plan), "--out", s(&svg)]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out).starts_with(&format!("pushgrasp: {}: steps[0]", plan.display())),
-        "{}",
-        stderr(&out)
-    );
+    assert!(stderr(&out).starts_with(&format!("pushgrasp: {}: steps[0]", plan.display())), "{}", stderr(&out));
 }

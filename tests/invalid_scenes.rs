@@ -8,24 +8,16 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn data(dir: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(dir)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(dir)
 }
 
 fn plan(scene: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pushgrasp"))
-        .arg("plan")
-        .arg(scene)
-        .output()
-        .expect("run pushgrasp")
+    Command::new(env!("CARGO_BIN_EXE_pushgrasp")).arg("plan").arg(scene).output().expect("run pushgrasp")
 }
 
 fn invalid_files() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(data("invalid"))
-        .expect("tests/data/invalid")
-        .map(|e| e.expect("entry").path())
-        .collect();
+    let mut files: Vec<PathBuf> =
+        std::fs::read_dir(data("invalid")).expect("tests/data/invalid").map(|e| e.expect("entry").path()).collect();
     files.sort();
     files
 }
@@ -35,22 +27,11 @@ fn rejected(file: &Path) -> String {
     let out = plan(file);
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     let name = file.file_name().unwrap().to_string_lossy();
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{name}: exit code; stderr: {stderr}"
-    );
-    assert!(
-        out.stdout.is_empty(),
-        "{name}: stdout not empty: {}",
-        String::from_utf8_lossy(&out.stdout)
-    );
+    assert_eq!(out.status.code(), Some(2), "{name}: exit code; stderr: {stderr}");
+    assert!(out.stdout.is_empty(), "{name}: stdout not empty: {}", String::from_utf8_lossy(&out.stdout));
     assert!(!stderr.trim().is_empty(), "{name}: no message");
     assert!(!stderr.contains("panicked"), "{name}: panicked: {stderr}");
-    assert!(
-        stderr.starts_with(&format!("pushgrasp: {}: ", file.display())),
-        "{name}: file not named: {stderr}"
-    );
+    assert!(stderr.starts_with(&format!("pushgrasp: {}: ", file.display())), "{name}: file not named: {stderr}");
     assert_eq!(stderr.lines().count(), 1, "{name}: one line: {stderr}");
     stderr
 }
@@ -69,126 +50,50 @@ const EXPECTED: &[(&str, &str, &str)] = &[
     // Scene::new's rules
     ("missing_pusher.json", "pusher", "missing"),
     ("missing_object_pose.json", "objects[1].pose", "missing"),
-    (
-        "mistyped_pose_string.json",
-        "objects[2].pose[0]",
-        "expected a number",
-    ),
-    (
-        "collinear_polygon.json",
-        "objects[2].shape.polygon",
-        "collinear",
-    ),
-    (
-        "nonconvex_object.json",
-        "objects[3].shape.polygon",
-        "not convex",
-    ),
-    (
-        "pentagram_region.json",
-        "regions[1].polygon",
-        "self-intersecting",
-    ),
+    ("mistyped_pose_string.json", "objects[2].pose[0]", "expected a number"),
+    ("collinear_polygon.json", "objects[2].shape.polygon", "collinear"),
+    ("nonconvex_object.json", "objects[3].shape.polygon", "not convex"),
+    ("pentagram_region.json", "regions[1].polygon", "self-intersecting"),
     ("absurd_coordinate.json", "objects[0].pose[0]", "absurd"),
     ("absurd_home.json", "robot.home[0]", "absurd"),
     ("zero_width_box.json", "objects[1].shape.box[0]", "positive"),
-    (
-        "negative_capacity.json",
-        "regions[0].capacity[1]",
-        "negative",
-    ),
-    (
-        "fractional_capacity.json",
-        "regions[1].capacity[0]",
-        "expected an integer",
-    ),
+    ("negative_capacity.json", "regions[0].capacity[1]", "negative"),
+    ("fractional_capacity.json", "regions[1].capacity[0]", "expected an integer"),
     ("inverted_annulus.json", "robot.reach.annulus", "inverted"),
     ("zero_pusher_width.json", "pusher.width", "positive"),
     ("overlap_1cm.json", "objects[4].pose", "overlap by 10.0 mm"),
     ("out_of_reach.json", "objects[3].pose", "out of reach"),
-    (
-        "capacity_too_short.json",
-        "regions[1].capacity",
-        "needs one per category",
-    ),
+    ("capacity_too_short.json", "regions[1].capacity", "needs one per category"),
     ("duplicate_region_id.json", "regions[1].id", "duplicate"),
-    (
-        "category_minus_one.json",
-        "objects[2].category",
-        "out of range",
-    ),
+    ("category_minus_one.json", "objects[2].category", "out of range"),
     ("empty_regions.json", "regions", "no target region"),
-    (
-        "infeasible_capacity.json",
-        "regions[].capacity",
-        "category 0 has 3 objects",
-    ),
+    ("infeasible_capacity.json", "regions[].capacity", "category 0 has 3 objects"),
     ("zero_categories.json", "categories", "between 1"),
     ("empty_object_id.json", "objects[0].id", "empty"),
     ("negative_friction.json", "friction", "negative"),
     // The reader's rules
     ("whitespace_only.json", "", "the file is empty"),
-    (
-        "string_category.json",
-        "objects[1].category",
-        "expected an integer",
-    ),
+    ("string_category.json", "objects[1].category", "expected an integer"),
     ("box_and_polygon.json", "objects[0].shape", "both"),
     ("unknown_shape.json", "objects[0].shape", "exactly one of"),
-    (
-        "pose_two_numbers.json",
-        "objects[4].pose",
-        "needs 3 numbers",
-    ),
-    (
-        "vertex_three_coordinates.json",
-        "regions[0].polygon[2]",
-        "needs 2 numbers",
-    ),
+    ("pose_two_numbers.json", "objects[4].pose", "needs 3 numbers"),
+    ("vertex_three_coordinates.json", "regions[0].polygon[2]", "needs 2 numbers"),
     ("missing_annulus.json", "robot.reach.annulus", "missing"),
     ("missing_format.json", "format", "missing"),
-    (
-        "plan_not_scene.json",
-        "format",
-        "found \"pushgrasp-plan/1\"",
-    ),
+    ("plan_not_scene.json", "format", "found \"pushgrasp-plan/1\""),
     ("pusher_as_array.json", "pusher", "expected an object"),
-    (
-        "top_level_array.json",
-        "(top level)",
-        "expected a JSON object",
-    ),
-    (
-        "trailing_garbage.json",
-        "",
-        "not valid JSON at line 18 column 1: trailing characters",
-    ),
+    ("top_level_array.json", "(top level)", "expected a JSON object"),
+    ("trailing_garbage.json", "", "not valid JSON at line 18 column 1: trailing characters"),
     ("truncated.json", "", "not valid JSON at line"),
-    (
-        "number_out_of_range.json",
-        "objects[0].pose[0]",
-        "out of range",
-    ),
+    ("number_out_of_range.json", "objects[0].pose[0]", "out of range"),
     ("infinity_pose.json", "", "NaN and Infinity are not numbers"),
     ("not_utf8.json", "", "not UTF-8"),
-    (
-        "deep_nesting.json",
-        "objects[0].pose[0]",
-        "expected a number",
-    ),
+    ("deep_nesting.json", "objects[0].pose[0]", "expected a number"),
     // The shared ones
     ("nan_pose.json", "", "NaN and Infinity are not numbers"),
     ("empty_file.json", "", "the file is empty"),
-    (
-        "wrong_format.json",
-        "format",
-        "expected \"pushgrasp-scene/1\"",
-    ),
-    (
-        "two_vertex_polygon.json",
-        "objects[5].shape.polygon",
-        "needs at least 3",
-    ),
+    ("wrong_format.json", "format", "expected \"pushgrasp-scene/1\""),
+    ("two_vertex_polygon.json", "objects[5].shape.polygon", "needs at least 3"),
     ("overlapping_regions.json", "regions[1].polygon", "overlap"),
 ];
 
@@ -197,20 +102,11 @@ fn each_rule_names_its_field_and_problem() {
     for &(name, field, word) in EXPECTED {
         let file = data("invalid").join(name);
         let stderr = rejected(&file);
-        let message = stderr
-            .trim_end()
-            .strip_prefix(&format!("pushgrasp: {}: ", file.display()))
-            .unwrap();
+        let message = stderr.trim_end().strip_prefix(&format!("pushgrasp: {}: ", file.display())).unwrap();
         if !field.is_empty() {
-            assert!(
-                message.starts_with(&format!("{field}: ")),
-                "{name}: field {field:?} not first in {message:?}"
-            );
+            assert!(message.starts_with(&format!("{field}: ")), "{name}: field {field:?} not first in {message:?}");
         }
-        assert!(
-            message.contains(word),
-            "{name}: {word:?} not in {message:?}"
-        );
+        assert!(message.contains(word), "{name}: {word:?} not in {message:?}");
     }
 }
 
@@ -229,10 +125,7 @@ fn the_table_covers_every_file_written_for_it() {
     ];
     for file in invalid_files() {
         let name = file.file_name().unwrap().to_string_lossy().into_owned();
-        assert!(
-            listed.contains(&name.as_str()) || shared.contains(&name.as_str()),
-            "{name} has no row in EXPECTED"
-        );
+        assert!(listed.contains(&name.as_str()) || shared.contains(&name.as_str()), "{name} has no row in EXPECTED");
     }
 }
 
@@ -240,10 +133,5 @@ fn the_table_covers_every_file_written_for_it() {
 fn the_base_of_the_invalid_files_is_valid() {
     // Every file above is `small_valid.json` with one thing broken.
     let out = plan(&data("scenes").join("small_valid.json"));
-    assert_ne!(
-        out.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ne!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
 }

@@ -40,10 +40,7 @@ impl Cost {
             if idx.is_empty() {
                 continue;
             }
-            let d: Vec<Real> = idx
-                .iter()
-                .flat_map(|&i| dist[i * t..(i + 1) * t].iter().copied())
-                .collect();
+            let d: Vec<Real> = idx.iter().flat_map(|&i| dist[i * t..(i + 1) * t].iter().copied()).collect();
             let cap: Vec<usize> = scene.regions.iter().map(|r| r.capacity[k]).collect();
             let tr = Transport::solve(d, &cap)?;
             for (q, &i) in idx.iter().enumerate() {
@@ -52,12 +49,7 @@ impl Cost {
             total += tr.cost;
             categories.push((idx, tr));
         }
-        Some(Cost {
-            total,
-            region,
-            dist,
-            categories,
-        })
+        Some(Cost { total, region, dist, categories })
     }
 
     /// The distance of object `i` to its assigned region (its share of J).
@@ -92,19 +84,11 @@ pub fn is_sorted(scene: &Scene) -> bool {
     let mut count = vec![vec![0usize; scene.categories]; scene.regions.len()];
     for o in &scene.objects {
         let p = o.pose.point();
-        let mut inside = scene
-            .regions
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| r.polygon.contains(&p, 1e-9));
+        let mut inside = scene.regions.iter().enumerate().filter(|(_, r)| r.polygon.contains(&p, 1e-9));
         match (inside.next(), inside.next()) {
             (Some((j, _)), None) => count[j][o.category] += 1,
             _ => return false,
         }
     }
-    scene
-        .regions
-        .iter()
-        .zip(&count)
-        .all(|(r, c)| c.iter().zip(&r.capacity).all(|(n, cap)| n <= cap))
+    scene.regions.iter().zip(&count).all(|(r, c)| c.iter().zip(&r.capacity).all(|(n, cap)| n <= cap))
 }

@@ -79,15 +79,7 @@ pub struct GenParams {
 
 impl Default for GenParams {
     fn default() -> Self {
-        Self {
-            n: 50,
-            regions: 2,
-            labels: Labels::Unlabelled,
-            shapes: Shapes::Cubes,
-            size: 0.05,
-            cluster: 0.5,
-            seed: 0,
-        }
+        Self { n: 50, regions: 2, labels: Labels::Unlabelled, shapes: Shapes::Cubes, size: 0.05, cluster: 0.5, seed: 0 }
     }
 }
 
@@ -96,17 +88,10 @@ impl Default for GenParams {
 #[non_exhaustive]
 pub enum GenError {
     #[error("{param}: {problem}")]
-    BadParam {
-        param: &'static str,
-        problem: String,
-    },
+    BadParam { param: &'static str, problem: String },
     /// Random placement ran out of tries (the objects do not fit the work area).
     #[error("could not place object {object} of {n} without overlap after {tries} tries")]
-    NoFit {
-        object: usize,
-        n: usize,
-        tries: usize,
-    },
+    NoFit { object: usize, n: usize, tries: usize },
 }
 
 /// The most objects [`generate`] accepts.
@@ -123,12 +108,8 @@ const PUSHER: [Real; 2] = [0.08, 0.02];
 const WORK: [Real; 4] = [-0.7, 0.7, 0.3, 1.05];
 /// Region rectangles `[x0, x1, y0, y1]` at scale 1, by T.
 const REGIONS_T1: [[Real; 4]; 1] = [[-0.5, 0.5, 1.15, 1.65]];
-const REGIONS: [[Real; 4]; 4] = [
-    [-1.05, -0.05, 1.15, 1.65],
-    [0.05, 1.05, 1.15, 1.65],
-    [-1.25, -0.75, 0.05, 1.05],
-    [0.75, 1.25, 0.05, 1.05],
-];
+const REGIONS: [[Real; 4]; 4] =
+    [[-1.05, -0.05, 1.15, 1.65], [0.05, 1.05, 1.15, 1.65], [-1.25, -0.75, 0.05, 1.05], [0.75, 1.25, 0.05, 1.05]];
 /// Most of a region's area its share of the objects may cover.
 const REGION_LOAD: Real = 0.35;
 /// Most of the work area the objects may cover.
@@ -145,10 +126,7 @@ const GROWTH: Real = 1.04;
 const MAX_GROWTHS: usize = 100;
 
 fn bad(param: &'static str, problem: impl Into<String>) -> GenError {
-    GenError::BadParam {
-        param,
-        problem: problem.into(),
-    }
+    GenError::BadParam { param, problem: problem.into() }
 }
 
 fn round6(v: Real) -> Real {
@@ -162,22 +140,13 @@ fn round6(v: Real) -> Real {
 
 fn check(p: &GenParams) -> Result<(), GenError> {
     if p.n < 1 || p.n > MAX_OBJECTS {
-        return Err(bad(
-            "n",
-            format!("{} must be between 1 and {MAX_OBJECTS}", p.n),
-        ));
+        return Err(bad("n", format!("{} must be between 1 and {MAX_OBJECTS}", p.n)));
     }
     if !(1..=4).contains(&p.regions) {
-        return Err(bad(
-            "regions",
-            format!("{} must be between 1 and 4", p.regions),
-        ));
+        return Err(bad("regions", format!("{} must be between 1 and 4", p.regions)));
     }
     if !(p.size.is_finite() && p.size > 0.0 && p.size <= 0.5) {
-        return Err(bad(
-            "size",
-            format!("{} must be in (0, 0.5] metres", p.size),
-        ));
+        return Err(bad("size", format!("{} must be in (0, 0.5] metres", p.size)));
     }
     if !(p.cluster.is_finite() && (0.0..=1.0).contains(&p.cluster)) {
         return Err(bad("cluster", format!("{} must be in [0, 1]", p.cluster)));
@@ -189,10 +158,7 @@ fn check(p: &GenParams) -> Result<(), GenError> {
 fn make_shape(shapes: Shapes, size: Real, rng: &mut ChaCha8Rng) -> (ShapeDesc, ConvexPolygon) {
     let boxed = |w: Real, h: Real| {
         let (w, h) = (round6(w), round6(h));
-        (
-            ShapeDesc::Box { w, h },
-            ConvexPolygon::rectangle(w, h).expect("positive box"),
-        )
+        (ShapeDesc::Box { w, h }, ConvexPolygon::rectangle(w, h).expect("positive box"))
     };
     if shapes == Shapes::Cubes {
         return boxed(size, size);
@@ -212,14 +178,8 @@ fn make_shape(shapes: Shapes, size: Real, rng: &mut ChaCha8Rng) -> (ShapeDesc, C
     let step = TAU / sides as Real;
     let mut pts: Vec<Point> = (0..sides)
         .map(|k| {
-            let (da, fr) = if irregular {
-                (
-                    rng.gen_range(-0.25..=0.25) * step,
-                    rng.gen_range(0.85..=1.0),
-                )
-            } else {
-                (0.0, 1.0)
-            };
+            let (da, fr) =
+                if irregular { (rng.gen_range(-0.25..=0.25) * step, rng.gen_range(0.85..=1.0)) } else { (0.0, 1.0) };
             let a = phase + k as Real * step + da;
             Point::new(radius * fr * a.cos(), radius * fr * a.sin())
         })
@@ -251,10 +211,7 @@ fn make_shape(shapes: Shapes, size: Real, rng: &mut ChaCha8Rng) -> (ShapeDesc, C
                 })
                 .collect();
             let pts: Vec<Point> = raw.iter().map(|p| Point::new(p[0], p[1])).collect();
-            (
-                ShapeDesc::Polygon(raw),
-                ConvexPolygon::new(&pts).expect("regular polygon"),
-            )
+            (ShapeDesc::Polygon(raw), ConvexPolygon::new(&pts).expect("regular polygon"))
         }
     }
 }
@@ -278,13 +235,9 @@ fn labelling(p: &GenParams, rng: &mut ChaCha8Rng) -> (i64, Vec<i64>, Vec<Vec<i64
             let cats: Vec<i64> = (0..n).map(|_| i64::from(!rng.gen_bool(0.8))).collect();
             let ones = cats.iter().filter(|&&c| c == 1).count();
             let count = [n - ones, ones];
-            let nominal = [
-                (0.8 * n as Real / t as Real).ceil() as usize,
-                (0.2 * n as Real / t as Real).ceil() as usize,
-            ];
-            let cap: Vec<i64> = (0..2)
-                .map(|k| nominal[k].max(count[k].div_ceil(t)) as i64)
-                .collect();
+            let nominal =
+                [(0.8 * n as Real / t as Real).ceil() as usize, (0.2 * n as Real / t as Real).ceil() as usize];
+            let cap: Vec<i64> = (0..2).map(|k| nominal[k].max(count[k].div_ceil(t)) as i64).collect();
             (2, cats, vec![cap; t])
         }
     }
@@ -318,12 +271,7 @@ impl Rect {
         };
         let cx = within(c.x, self.x0 + w / 2.0, self.x1 - w / 2.0);
         let cy = within(c.y, self.y0 + h / 2.0, self.y1 - h / 2.0);
-        Rect {
-            x0: cx - w / 2.0,
-            x1: cx + w / 2.0,
-            y0: cy - h / 2.0,
-            y1: cy + h / 2.0,
-        }
+        Rect { x0: cx - w / 2.0, x1: cx + w / 2.0, y0: cy - h / 2.0, y1: cy + h / 2.0 }
     }
     fn centre(&self) -> Point {
         Point::new((self.x0 + self.x1) / 2.0, (self.y0 + self.y1) / 2.0)
@@ -344,13 +292,7 @@ impl Grid {
         let nx = ((area.w() / cell).ceil() as usize).clamp(1, 4096);
         let ny = ((area.h() / cell).ceil() as usize).clamp(1, 4096);
         let cell = cell.max(area.w() / nx as Real).max(area.h() / ny as Real);
-        Grid {
-            origin: Point::new(area.x0, area.y0),
-            cell,
-            nx,
-            ny,
-            cells: vec![Vec::new(); nx * ny],
-        }
+        Grid { origin: Point::new(area.x0, area.y0), cell, nx, ny, cells: vec![Vec::new(); nx * ny] }
     }
     fn index(&self, p: &Point) -> (usize, usize) {
         let fx = ((p.x - self.origin.x) / self.cell).floor().max(0.0) as usize;
@@ -366,8 +308,7 @@ impl Grid {
         let (x, y) = self.index(p);
         let xs = x.saturating_sub(1)..=(x + 1).min(self.nx - 1);
         let ys = y.saturating_sub(1)..=(y + 1).min(self.ny - 1);
-        ys.flat_map(move |b| xs.clone().map(move |a| b * self.nx + a))
-            .flat_map(move |c| self.cells[c].iter().copied())
+        ys.flat_map(move |b| xs.clone().map(move |a| b * self.nx + a)).flat_map(move |c| self.cells[c].iter().copied())
     }
 }
 
@@ -377,18 +318,13 @@ pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
     let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
     let (n, t) = (p.n, p.regions);
 
-    let shapes: Vec<(ShapeDesc, ConvexPolygon)> = (0..n)
-        .map(|_| make_shape(p.shapes, p.size, &mut rng))
-        .collect();
+    let shapes: Vec<(ShapeDesc, ConvexPolygon)> = (0..n).map(|_| make_shape(p.shapes, p.size, &mut rng)).collect();
     let (categories, cats, caps) = labelling(p, &mut rng);
 
     // Scale: regions hold their share, the work area holds the objects, the bodies fit in.
     let area: Real = shapes.iter().map(|s| s.1.area()).sum();
     let mean_area = area / n as Real;
-    let radius = shapes
-        .iter()
-        .map(|s| s.1.bounding_radius())
-        .fold(0.0, Real::max);
+    let radius = shapes.iter().map(|s| s.1.bounding_radius()).fold(0.0, Real::max);
     let rects: &[[Real; 4]] = if t == 1 { &REGIONS_T1 } else { &REGIONS[..t] };
     let mut s2: Real = 1.0;
     for (r, cap) in rects.iter().zip(&caps) {
@@ -399,12 +335,7 @@ pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
     let (ww, wh) = (WORK[1] - WORK[0], WORK[3] - WORK[2]);
     s2 = s2.max(area / (WORK_LOAD * ww * wh));
     let s = s2.sqrt().max((4.0 * radius + 0.05) / wh);
-    let at = |x: Real, y: Real| {
-        [
-            round6(BASE[0] + s * (x - BASE[0])),
-            round6(BASE[1] + s * (y - BASE[1])),
-        ]
-    };
+    let at = |x: Real, y: Real| [round6(BASE[0] + s * (x - BASE[0])), round6(BASE[1] + s * (y - BASE[1]))];
 
     let regions: Vec<RegionDesc> = rects
         .iter()
@@ -412,40 +343,21 @@ pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
         .enumerate()
         .map(|(j, (r, capacity))| RegionDesc {
             id: format!("r{j}"),
-            polygon: vec![
-                at(r[0], r[2]),
-                at(r[1], r[2]),
-                at(r[1], r[3]),
-                at(r[0], r[3]),
-            ],
+            polygon: vec![at(r[0], r[2]), at(r[1], r[2]), at(r[1], r[3]), at(r[0], r[3])],
             capacity,
         })
         .collect();
 
     // Reference points stay far enough inside the work area for whole bodies to stay in it.
     let (lo, hi) = (at(WORK[0], WORK[2]), at(WORK[1], WORK[3]));
-    let work = Rect {
-        x0: lo[0] + radius,
-        x1: hi[0] - radius,
-        y0: lo[1] + radius,
-        y1: hi[1] - radius,
-    };
+    let work = Rect { x0: lo[0] + radius, x1: hi[0] - radius, y0: lo[1] + radius, y1: hi[1] - radius };
     // The tight patch: bodies at PATCH_LOAD, the work area's aspect, less one object width.
     let aspect = ww / wh;
     let body_h = (area / PATCH_LOAD / aspect).sqrt();
-    let (tight_w, tight_h) = (
-        (body_h * aspect - p.size).max(0.0),
-        (body_h - p.size).max(0.0),
-    );
+    let (tight_w, tight_h) = ((body_h * aspect - p.size).max(0.0), (body_h - p.size).max(0.0));
     let c = p.cluster;
-    let (mut pw, mut ph) = (
-        (1.0 - c) * work.w() + c * tight_w,
-        (1.0 - c) * work.h() + c * tight_h,
-    );
-    let patch_c = Point::new(
-        rng.gen_range(work.x0..=work.x1),
-        rng.gen_range(work.y0..=work.y1),
-    );
+    let (mut pw, mut ph) = ((1.0 - c) * work.w() + c * tight_w, (1.0 - c) * work.h() + c * tight_h);
+    let patch_c = Point::new(rng.gen_range(work.x0..=work.x1), rng.gen_range(work.y0..=work.y1));
     let mut patch = work.sub(pw, ph, patch_c);
 
     let mut grid = Grid::new(&work, 2.0 * radius + GAP);
@@ -460,11 +372,7 @@ pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
         loop {
             let full = growths == MAX_GROWTHS || (patch.w() >= work.w() && patch.h() >= work.h());
             if full && tries >= FULL_TRIES {
-                return Err(GenError::NoFit {
-                    object: i,
-                    n,
-                    tries,
-                });
+                return Err(GenError::NoFit { object: i, n, tries });
             }
             if !full && tries == TRIES {
                 growths += 1;
@@ -484,17 +392,14 @@ pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
                 if (q - centres[k]).norm() >= r_i + radii[k] + GAP {
                     continue;
                 }
-                let m =
-                    mine.get_or_insert_with(|| shape.transformed(&Isometry::new(q.coords, theta)));
+                let m = mine.get_or_insert_with(|| shape.transformed(&Isometry::new(q.coords, theta)));
                 if m.closer_than(&placed[k], GAP) {
                     clear = false;
                     break;
                 }
             }
             if clear {
-                placed.push(
-                    mine.unwrap_or_else(|| shape.transformed(&Isometry::new(q.coords, theta))),
-                );
+                placed.push(mine.unwrap_or_else(|| shape.transformed(&Isometry::new(q.coords, theta))));
                 poses.push([x, y, theta]);
                 centres.push(q);
                 radii.push(r_i);
@@ -509,12 +414,7 @@ pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
         .zip(cats)
         .zip(poses)
         .enumerate()
-        .map(|(i, (((shape, _), category), pose))| ObjectDesc {
-            id: format!("o{i}"),
-            category,
-            shape,
-            pose,
-        })
+        .map(|(i, (((shape, _), category), pose))| ObjectDesc { id: format!("o{i}"), category, shape, pose })
         .collect();
     Ok(SceneDesc {
         categories,

@@ -58,20 +58,14 @@ struct ShapeTable {
 }
 
 fn min_value(dist: &[Real], delta: &[Real]) -> Real {
-    dist.iter()
-        .zip(delta)
-        .map(|(a, b)| a + b)
-        .fold(Real::INFINITY, Real::min)
+    dist.iter().zip(delta).map(|(a, b)| a + b).fold(Real::INFINITY, Real::min)
 }
 
 /// Computes G and every G_j for the scene's state, whose cost is `cost`.
 pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoice {
     let t = scene.regions.len();
     let n = scene.objects.len();
-    let mut choice = GraspChoice {
-        overall: None,
-        per_region: vec![None; t],
-    };
+    let mut choice = GraspChoice { overall: None, per_region: vec![None; t] };
     if n == 0 || t == 0 || cost.total <= 0.0 {
         return choice;
     }
@@ -113,9 +107,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
     let mut best: Vec<Option<(Real, usize)>> = vec![None; t + 1];
     let mut focused: Vec<Option<(Real, usize)>> = vec![None; t];
     for i in 0..n {
-        let tab = tables[scene.objects[i].shape]
-            .as_ref()
-            .expect("every shape has a table");
+        let tab = tables[scene.objects[i].shape].as_ref().expect("every shape has a table");
         let di = &delta[i * t..(i + 1) * t];
         let mut v = vec![Real::INFINITY; t + 1];
         for (row, vr) in v.iter_mut().enumerate() {
@@ -131,8 +123,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
             }
         }
         for (j, slot) in focused.iter_mut().enumerate() {
-            let room = tab.min_dist[j * t + j] == 0.0
-                || own[i].iter().any(|&(_, c)| tab.cands.region[c] == Some(j));
+            let room = tab.min_dist[j * t + j] == 0.0 || own[i].iter().any(|&(_, c)| tab.cands.region[c] == Some(j));
             if room && di[j] < -eps && slot.is_none_or(|(b, _)| di[j] < b) {
                 *slot = Some((di[j], i));
             }
@@ -162,13 +153,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
                 da.total_cmp(&db).then(a.cmp(&b))
             })
             .expect("the value came from a candidate");
-        Grasp {
-            object: i,
-            from,
-            to: tab.cands.poses[c],
-            region: tab.cands.region[c],
-            cost_after: cost.total + value,
-        }
+        Grasp { object: i, from, to: tab.cands.poses[c], region: tab.cands.region[c], cost_after: cost.total + value }
     };
     for (j, slot) in choice.per_region.iter_mut().enumerate() {
         *slot = focused[j].map(|(v, i)| realise(j, v, i, true));

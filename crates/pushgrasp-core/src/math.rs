@@ -36,10 +36,7 @@ impl Pose {
     /// Maps a point given in the object's own frame to the table frame.
     pub fn apply(&self, local: &Point) -> Point {
         let (s, c) = self.theta.sin_cos();
-        Point::new(
-            self.x + c * local.x - s * local.y,
-            self.y + s * local.x + c * local.y,
-        )
+        Point::new(self.x + c * local.x - s * local.y, self.y + s * local.x + c * local.y)
     }
 }
 

@@ -17,26 +17,15 @@ pub struct Obstacles {
 
 impl Obstacles {
     pub fn new(scene: &Scene) -> Obstacles {
-        let polygons: Vec<ConvexPolygon> =
-            (0..scene.objects.len()).map(|i| scene.placed(i)).collect();
+        let polygons: Vec<ConvexPolygon> = (0..scene.objects.len()).map(|i| scene.placed(i)).collect();
         let centres: Vec<Point> = scene.objects.iter().map(|o| o.pose.point()).collect();
-        let radii: Vec<Real> = scene
-            .objects
-            .iter()
-            .map(|o| scene.shapes[o.shape].bounding_radius())
-            .collect();
+        let radii: Vec<Real> = scene.objects.iter().map(|o| scene.shapes[o.shape].bounding_radius()).collect();
         let cell = 2.0 * radii.iter().copied().fold(1e-3, Real::max);
         let mut grid: HashMap<(i64, i64), Vec<u32>> = HashMap::new();
         for (i, c) in centres.iter().enumerate() {
             grid.entry(Self::key(cell, c)).or_default().push(i as u32);
         }
-        Obstacles {
-            polygons,
-            centres,
-            radii,
-            cell,
-            grid,
-        }
+        Obstacles { polygons, centres, radii, cell, grid }
     }
 
     fn key(cell: Real, p: &Point) -> (i64, i64) {
@@ -46,13 +35,7 @@ impl Obstacles {
     /// Objects (ascending index) whose polygon comes closer than `gap` to `shape` placed
     /// at `pose`; stops after `limit` of them. The placed polygon is only built when some
     /// object is near enough to matter.
-    pub fn touching(
-        &self,
-        shape: &ConvexPolygon,
-        pose: &Pose,
-        gap: Real,
-        limit: usize,
-    ) -> Vec<usize> {
+    pub fn touching(&self, shape: &ConvexPolygon, pose: &Pose, gap: Real, limit: usize) -> Vec<usize> {
         let centre = pose.point();
         let radius = shape.bounding_radius();
         let reach = radius + self.cell / 2.0 + gap;

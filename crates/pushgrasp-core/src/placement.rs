@@ -33,13 +33,7 @@ pub struct PlacementOptions {
 
 impl Default for PlacementOptions {
     fn default() -> Self {
-        Self {
-            clearance: 0.002,
-            max_buffers: 8,
-            buffer_samples: 4096,
-            fine_step: 0.25,
-            max_fine: 16,
-        }
+        Self { clearance: 0.002, max_buffers: 8, buffer_samples: 4096, fine_step: 0.25, max_fine: 16 }
     }
 }
 
@@ -74,14 +68,13 @@ impl Candidates {
         self.poses.push(pose);
         self.region.push(region);
         self.blocker.push(blocker);
-        self.dist
-            .extend(scene.regions.iter().enumerate().map(|(j, r)| {
-                if Some(j) == region {
-                    0.0
-                } else {
-                    r.polygon.distance(&p)
-                }
-            }));
+        self.dist.extend(scene.regions.iter().enumerate().map(|(j, r)| {
+            if Some(j) == region {
+                0.0
+            } else {
+                r.polygon.distance(&p)
+            }
+        }));
     }
 }
 
@@ -105,13 +98,7 @@ fn tight_box_rotation(shape: &ConvexPolygon) -> Real {
 }
 
 /// Tests one footprint of `shape` at `pose`; returns the blocker state if usable.
-fn fits(
-    scene: &Scene,
-    obstacles: &Obstacles,
-    shape: &ConvexPolygon,
-    pose: &Pose,
-    gap: Real,
-) -> Option<Option<usize>> {
+fn fits(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, pose: &Pose, gap: Real) -> Option<Option<usize>> {
     if !scene.reach.reach(&pose.point()) {
         return None;
     }
@@ -172,13 +159,9 @@ pub fn region_candidates(
         for (shift, less) in [(0.0, 0), (0.5, 1)] {
             for a in 0..nu - less {
                 for b in 0..nv - less {
-                    let c = u * (off_u + (a as Real + shift) * step_u)
-                        + v * (off_v + (b as Real + shift) * step_v);
+                    let c = u * (off_u + (a as Real + shift) * step_u) + v * (off_v + (b as Real + shift) * step_v);
                     let pose = Pose::new(c.x, c.y, theta);
-                    let inside = shape
-                        .vertices()
-                        .iter()
-                        .all(|v| region.contains(&pose.apply(v), -gap / 2.0));
+                    let inside = shape.vertices().iter().all(|v| region.contains(&pose.apply(v), -gap / 2.0));
                     if !inside || !region.contains(&pose.point(), 0.0) {
                         continue;
                     }
@@ -225,9 +208,7 @@ fn fine_search(
             for k in 0..8 {
                 let theta = theta0 + k as Real * std::f64::consts::PI / 8.0;
                 let pose = Pose::new(lo.x + a as Real * step, lo.y + b as Real * step, theta);
-                let inside = v
-                    .iter()
-                    .all(|q| region.contains(&pose.apply(q), -gap / 2.0));
+                let inside = v.iter().all(|q| region.contains(&pose.apply(q), -gap / 2.0));
                 if !inside || !region.contains(&pose.point(), 0.0) {
                     continue;
                 }
@@ -269,11 +250,7 @@ pub fn buffer_candidates(
         })
         .collect();
     let r = shape.bounding_radius();
-    let margin = sep
-        .iter()
-        .copied()
-        .filter(|s| s.is_finite())
-        .fold(8.0 * r, Real::max);
+    let margin = sep.iter().copied().filter(|s| s.is_finite()).fold(8.0 * r, Real::max);
     let (mut lo, mut hi) = scene.regions[0].polygon.aabb();
     for reg in &scene.regions {
         let (a, b) = reg.polygon.aabb();
@@ -287,19 +264,12 @@ pub fn buffer_candidates(
     let theta = tight_box_rotation(shape);
     let mut strict = Vec::new();
     let mut loose = Vec::new();
-    let (nx, ny) = (
-        ((hi.x - lo.x) / step) as i64 + 1,
-        ((hi.y - lo.y) / step) as i64 + 1,
-    );
+    let (nx, ny) = (((hi.x - lo.x) / step) as i64 + 1, ((hi.y - lo.y) / step) as i64 + 1);
     for a in 0..nx {
         for b in 0..ny {
             let pose = Pose::new(lo.x + a as Real * step, lo.y + b as Real * step, theta);
             let p = pose.point();
-            let d: Vec<Real> = scene
-                .regions
-                .iter()
-                .map(|reg| reg.polygon.distance(&p))
-                .collect();
+            let d: Vec<Real> = scene.regions.iter().map(|reg| reg.polygon.distance(&p)).collect();
             if d.iter().any(|&x| x <= 0.0) || !scene.reach.reach(&p) {
                 continue;
             }
@@ -333,18 +303,13 @@ fn region_distance(a: &ConvexPolygon, b: &ConvexPolygon) -> Real {
 
 /// Every candidate for `shape`: each region's, then buffer locations, which only matter
 /// when some region has no room that is free for every object (appendix, case III-B).
-pub fn candidates(
-    scene: &Scene,
-    obstacles: &Obstacles,
-    shape: &ConvexPolygon,
-    opts: &PlacementOptions,
-) -> Candidates {
+pub fn candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, opts: &PlacementOptions) -> Candidates {
     let mut out = Candidates::default();
     for j in 0..scene.regions.len() {
         region_candidates(scene, obstacles, shape, j, opts, &mut out);
     }
-    let full = (0..scene.regions.len())
-        .any(|j| !(0..out.len()).any(|c| out.region[c] == Some(j) && out.blocker[c].is_none()));
+    let full =
+        (0..scene.regions.len()).any(|j| !(0..out.len()).any(|c| out.region[c] == Some(j) && out.blocker[c].is_none()));
     if full {
         buffer_candidates(scene, obstacles, shape, opts, &mut out);
     }

@@ -8,11 +8,7 @@ pub enum Action {
     /// Lift object `object` (scene index) at pose `from`, set it down at pose `to`.
     Grasp { object: usize, from: Pose, to: Pose },
     /// Place the bar's centre at `start`, orthogonal to unit `direction`; move it `distance`.
-    Push {
-        start: Point,
-        direction: Vector,
-        distance: Real,
-    },
+    Push { start: Point, direction: Vector, distance: Real },
 }
 
 impl Action {
@@ -28,11 +24,7 @@ impl Action {
     pub fn end(&self) -> Point {
         match self {
             Action::Grasp { to, .. } => to.point(),
-            Action::Push {
-                start,
-                direction,
-                distance,
-            } => start + direction * *distance,
+            Action::Push { start, direction, distance } => start + direction * *distance,
         }
     }
 
@@ -90,10 +82,7 @@ impl Plan {
     }
 
     pub fn grasps(&self) -> usize {
-        self.steps
-            .iter()
-            .filter(|s| matches!(s.action, Action::Grasp { .. }))
-            .count()
+        self.steps.iter().filter(|s| matches!(s.action, Action::Grasp { .. })).count()
     }
 
     pub fn pushes(&self) -> usize {
@@ -109,8 +98,6 @@ impl Plan {
     }
 
     pub fn final_cost(&self) -> Real {
-        self.steps
-            .last()
-            .map_or(self.initial_cost, |s| s.cost_after)
+        self.steps.last().map_or(self.initial_cost, |s| s.cost_after)
     }
 }

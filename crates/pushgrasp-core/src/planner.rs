@@ -77,41 +77,25 @@ pub fn candidate_outcomes(
     let mut out: Vec<Outcome> = Vec::new();
     let g = plan_grasps(scene, cost, &opts.grasp);
     for grasp in g.overall.iter().chain(g.per_region.iter().flatten()) {
-        let action = Action::Grasp {
-            object: grasp.object,
-            from: grasp.from,
-            to: grasp.to,
-        };
+        let action = Action::Grasp { object: grasp.object, from: grasp.from, to: grasp.to };
         if out.iter().any(|o| o.action == action) {
             continue;
         }
         let mut state = scene.poses();
         state[grasp.object] = grasp.to;
-        out.push(Outcome {
-            transit: action.transit_from(ee),
-            action,
-            state,
-            cost_after: grasp.cost_after,
-        });
+        out.push(Outcome { transit: action.transit_from(ee), action, state, cost_after: grasp.cost_after });
     }
     if opts.grasp_only {
         return out;
     }
     let p = plan_pushes(scene, cost, &opts.push);
     for push in p.overall.iter().chain(p.per_region.iter().flatten()) {
-        let action = Action::Push {
-            start: push.start,
-            direction: push.direction,
-            distance: push.distance,
-        };
+        let action = Action::Push { start: push.start, direction: push.direction, distance: push.distance };
         if out.iter().any(|o| o.action == action) {
             continue;
         }
         let state = sim.push(scene, push.start, push.direction, push.distance);
-        if state
-            .iter()
-            .any(|q| !q.x.is_finite() || !q.y.is_finite() || !scene.reach.reach(&q.point()))
-        {
+        if state.iter().any(|q| !q.x.is_finite() || !q.y.is_finite() || !scene.reach.reach(&q.point())) {
             continue; // never lose an object
         }
         let mut after = scene.clone();
@@ -119,12 +103,7 @@ pub fn candidate_outcomes(
             o.pose = *q;
         }
         let cost_after = Cost::of(&after).map_or(Real::INFINITY, |c| c.total);
-        out.push(Outcome {
-            transit: action.transit_from(ee),
-            action,
-            state,
-            cost_after,
-        });
+        out.push(Outcome { transit: action.transit_from(ee), action, state, cost_after });
     }
     out
 }
@@ -132,19 +111,14 @@ pub fn candidate_outcomes(
 /// The best outcome by J_rate among those that lower J, ties to the earlier candidate.
 fn best(outcomes: Vec<Outcome>, cost_before: Real) -> Option<Outcome> {
     let eps = 1e-9 * cost_before.max(1.0);
-    outcomes
-        .into_iter()
-        .filter(|o| o.cost_after < cost_before - eps)
-        .fold(None, |acc: Option<Outcome>, o| match acc {
-            Some(a) if a.rate(cost_before) >= o.rate(cost_before) => Some(a),
-            _ => Some(o),
-        })
+    outcomes.into_iter().filter(|o| o.cost_after < cost_before - eps).fold(None, |acc: Option<Outcome>, o| match acc {
+        Some(a) if a.rate(cost_before) >= o.rate(cost_before) => Some(a),
+        _ => Some(o),
+    })
 }
 
 fn stuck_reason(scene: &Scene, cost: &Cost) -> String {
-    let misplaced = (0..scene.objects.len())
-        .filter(|&i| cost.share(i) > 0.0)
-        .count();
+    let misplaced = (0..scene.objects.len()).filter(|&i| cost.share(i) > 0.0).count();
     format!(
         "no action lowers J = {:.6}: {misplaced} objects are not in place, and no free, reachable \
          placement in a region (or buffer location) takes any of them",
@@ -153,30 +127,18 @@ fn stuck_reason(scene: &Scene, cost: &Cost) -> String {
 }
 
 /// Chooses the next action from end-effector position `ee`.
-pub fn decide(
-    scene: &Scene,
-    ee: &Point,
-    opts: &PlanOptions,
-    sim: &dyn Simulator,
-) -> Result<Outcome, String> {
+pub fn decide(scene: &Scene, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Result<Outcome, String> {
     let cost = Cost::of(scene).ok_or_else(|| "capacities cannot hold the objects".to_string())?;
     if cost.total <= 0.0 {
         return Err("already sorted".into());
     }
-    best(candidate_outcomes(scene, &cost, ee, opts, sim), cost.total)
-        .ok_or_else(|| stuck_reason(scene, &cost))
+    best(candidate_outcomes(scene, &cost, ee, opts, sim), cost.total).ok_or_else(|| stuck_reason(scene, &cost))
 }
 
 /// The next action for the scene's state (the end effector at `robot.home`) and the J it
 /// is predicted to leave, or `None` when no action lowers J (sorted, or stuck).
-pub fn next_action(
-    scene: &Scene,
-    opts: &PlanOptions,
-    sim: &dyn Simulator,
-) -> Option<(Action, Real)> {
-    decide(scene, &scene.home, opts, sim)
-        .ok()
-        .map(|o| (o.action, o.cost_after))
+pub fn next_action(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Option<(Action, Real)> {
+    decide(scene, &scene.home, opts, sim).ok().map(|o| (o.action, o.cost_after))
 }
 
 /// Plans and executes from the scene's state until sorted, stuck or out of actions. The
@@ -191,20 +153,14 @@ pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
             break Status::Solved;
         }
         if steps.len() >= opts.max_actions {
-            break Status::OutOfActions {
-                limit: opts.max_actions,
-            };
+            break Status::OutOfActions { limit: opts.max_actions };
         }
         let t0 = Instant::now();
         let chosen = match decide(&state, &ee, opts, sim) {
             Ok(x) => x,
             Err(reason) => break Status::Stuck { reason },
         };
-        let planning_seconds = if opts.record_time {
-            t0.elapsed().as_secs_f64()
-        } else {
-            0.0
-        };
+        let planning_seconds = if opts.record_time { t0.elapsed().as_secs_f64() } else { 0.0 };
         for (o, q) in state.objects.iter_mut().zip(&chosen.state) {
             o.pose = *q;
         }
@@ -219,9 +175,5 @@ pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
             action: chosen.action,
         });
     };
-    Plan {
-        initial_cost,
-        steps,
-        status,
-    }
+    Plan { initial_cost, steps, status }
 }

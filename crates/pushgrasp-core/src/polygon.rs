@@ -49,10 +49,7 @@ pub enum Feature {
 impl ConvexPolygon {
     /// Validates and normalises a vertex list of either winding.
     pub fn new(points: &[Point]) -> Result<Self, PolygonError> {
-        if let Some(index) = points
-            .iter()
-            .position(|p| !p.x.is_finite() || !p.y.is_finite())
-        {
+        if let Some(index) = points.iter().position(|p| !p.x.is_finite() || !p.y.is_finite()) {
             return Err(PolygonError::NotFinite { index });
         }
         let mut v: Vec<Point> = Vec::with_capacity(points.len());
@@ -67,9 +64,7 @@ impl ConvexPolygon {
         if v.len() < 3 {
             return Err(PolygonError::TooFewVertices { distinct: v.len() });
         }
-        let area2: Real = (0..v.len())
-            .map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords))
-            .sum();
+        let area2: Real = (0..v.len()).map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords)).sum();
         let scale = v.iter().map(|p| p.coords.norm()).fold(1.0, Real::max);
         if area2.abs() <= EPS * scale * scale {
             return Err(PolygonError::Collinear);
@@ -115,23 +110,14 @@ impl ConvexPolygon {
         if (turns - 1.0).abs() > 1e-6 {
             return Err(PolygonError::SelfIntersecting { turns });
         }
-        let parry =
-            ParryPolygon::from_convex_polyline(kept.clone()).ok_or(PolygonError::Collinear)?;
-        Ok(Self {
-            vertices: kept,
-            parry,
-        })
+        let parry = ParryPolygon::from_convex_polyline(kept.clone()).ok_or(PolygonError::Collinear)?;
+        Ok(Self { vertices: kept, parry })
     }
 
     /// An axis-aligned `w x h` rectangle centred on the origin.
     pub fn rectangle(w: Real, h: Real) -> Result<Self, PolygonError> {
         let (a, b) = (w / 2.0, h / 2.0);
-        Self::new(&[
-            Point::new(-a, -b),
-            Point::new(a, -b),
-            Point::new(a, b),
-            Point::new(-a, b),
-        ])
+        Self::new(&[Point::new(-a, -b), Point::new(a, -b), Point::new(a, b), Point::new(-a, b)])
     }
 
     /// Counter-clockwise vertices.
@@ -146,17 +132,12 @@ impl ConvexPolygon {
 
     pub fn area(&self) -> Real {
         let v = &self.vertices;
-        0.5 * (0..v.len())
-            .map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords))
-            .sum::<Real>()
+        0.5 * (0..v.len()).map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords)).sum::<Real>()
     }
 
     /// The radius of the smallest disc about the frame origin holding the polygon (paper §4: r_i).
     pub fn bounding_radius(&self) -> Real {
-        self.vertices
-            .iter()
-            .map(|p| p.coords.norm())
-            .fold(0.0, Real::max)
+        self.vertices.iter().map(|p| p.coords.norm()).fold(0.0, Real::max)
     }
 
     /// The polygon mapped by `iso`.
@@ -169,12 +150,10 @@ impl ConvexPolygon {
 
     /// `(min, max)` of `<dir, v>` over the vertices (the paper's supports, §5.1).
     pub fn support(&self, dir: &Vector) -> (Real, Real) {
-        self.vertices
-            .iter()
-            .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), p| {
-                let s = dir.dot(&p.coords);
-                (lo.min(s), hi.max(s))
-            })
+        self.vertices.iter().fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), p| {
+            let s = dir.dot(&p.coords);
+            (lo.min(s), hi.max(s))
+        })
     }
 
     /// Axis-aligned bounds `(min, max)`.
@@ -272,6 +251,36 @@ impl ConvexPolygon {
         }
     }
 
+    /// Where the ray `o + s d` (s >= 0) first meets the closed polygon: 0 if `o` is inside,
+    /// `None` if never (Cyrus-Beck clipping against each edge's half-plane).
+    pub fn ray_hit(&self, o: &Point, d: &Vector) -> Option<Real> {
+        let v = &self.vertices;
+        let (mut enter, mut exit) = (0.0, Real::INFINITY);
+        for k in 0..v.len() {
+            let a = v[k];
+            let e = v[(k + 1) % v.len()] - a;
+            // Inside the edge's half-plane when cross(e, p - a) >= 0.
+            let num = cross(&e, &(o - a));
+            let den = cross(&e, d);
+            if den == 0.0 {
+                if num < 0.0 {
+                    return None;
+                }
+            } else {
+                let s = -num / den;
+                if den > 0.0 {
+                    enter = Real::max(enter, s);
+                } else {
+                    exit = Real::min(exit, s);
+                }
+                if enter > exit {
+                    return None;
+                }
+            }
+        }
+        Some(enter)
+    }
+
     /// Whether `other` lies wholly inside `self` (within `tol`).
     pub fn contains_polygon(&self, other: &ConvexPolygon, tol: Real) -> bool {
         other.vertices.iter().all(|p| self.contains(p, tol))
@@ -289,56 +298,31 @@ mod tests {
 
     #[test]
     fn either_winding_gives_the_same_polygon() {
-        let cw = [
-            Point::new(0.0, 0.0),
-            Point::new(0.0, 1.0),
-            Point::new(1.0, 1.0),
-            Point::new(1.0, 0.0),
-        ];
+        let cw = [Point::new(0.0, 0.0), Point::new(0.0, 1.0), Point::new(1.0, 1.0), Point::new(1.0, 0.0)];
         let p = ConvexPolygon::new(&cw).unwrap();
         assert!(p.area() > 0.99 && p.area() < 1.01);
     }
 
     #[test]
     fn rejects_bad_vertex_lists() {
-        let p = |v: &[(f64, f64)]| {
-            ConvexPolygon::new(&v.iter().map(|&(x, y)| Point::new(x, y)).collect::<Vec<_>>())
-        };
-        assert!(matches!(
-            p(&[(0.0, 0.0), (1.0, 0.0), (1.0, 0.0)]),
-            Err(PolygonError::TooFewVertices { distinct: 2 })
-        ));
-        assert!(matches!(
-            p(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)]),
-            Err(PolygonError::Collinear)
-        ));
-        assert!(matches!(
-            p(&[(0.0, 0.0), (2.0, 0.0), (1.0, 0.5), (1.0, 2.0)]),
-            Err(PolygonError::NotConvex { .. })
-        ));
+        let p = |v: &[(f64, f64)]| ConvexPolygon::new(&v.iter().map(|&(x, y)| Point::new(x, y)).collect::<Vec<_>>());
+        assert!(matches!(p(&[(0.0, 0.0), (1.0, 0.0), (1.0, 0.0)]), Err(PolygonError::TooFewVertices { distinct: 2 })));
+        assert!(matches!(p(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)]), Err(PolygonError::Collinear)));
+        assert!(matches!(p(&[(0.0, 0.0), (2.0, 0.0), (1.0, 0.5), (1.0, 2.0)]), Err(PolygonError::NotConvex { .. })));
         let star: Vec<(f64, f64)> = (0..5)
             .map(|k| {
                 let a = (k as f64) * 4.0 * std::f64::consts::PI / 5.0;
                 (a.cos(), a.sin())
             })
             .collect();
-        assert!(matches!(
-            p(&star),
-            Err(PolygonError::SelfIntersecting { .. })
-        ));
-        assert!(matches!(
-            p(&[(0.0, 0.0), (f64::NAN, 0.0), (1.0, 1.0)]),
-            Err(PolygonError::NotFinite { index: 1 })
-        ));
+        assert!(matches!(p(&star), Err(PolygonError::SelfIntersecting { .. })));
+        assert!(matches!(p(&[(0.0, 0.0), (f64::NAN, 0.0), (1.0, 1.0)]), Err(PolygonError::NotFinite { index: 1 })));
     }
 
     #[test]
     fn distance_and_feature() {
         let s = square();
-        assert_eq!(
-            s.distance_with_feature(&Point::new(0.2, 0.3)),
-            (0.0, Feature::Inside)
-        );
+        assert_eq!(s.distance_with_feature(&Point::new(0.2, 0.3)), (0.0, Feature::Inside));
         let (d, f) = s.distance_with_feature(&Point::new(3.0, 0.5));
         assert!((d - 2.0).abs() < 1e-12);
         assert!(matches!(f, Feature::Edge(_)));
@@ -348,6 +332,26 @@ mod tests {
     }
 
     proptest::proptest! {
+        /// Twin: parry's ray cast agrees with ours.
+        #[test]
+        fn ray_hit_matches_parry(x in -3.0..3.0f64, y in -3.0..3.0f64, a in 0.0..6.3f64, n in 3usize..9, r in 0.2..2.0f64) {
+            use parry2d_f64::query::{Ray, RayCast};
+            let pts: Vec<Point> = (0..n).map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / n as f64;
+                Point::new(r * t.cos(), 0.6 * r * t.sin())
+            }).collect();
+            let poly = ConvexPolygon::new(&pts).unwrap();
+            let (o, d) = (Point::new(x, y), Vector::new(a.cos(), a.sin()));
+            let ours = poly.ray_hit(&o, &d);
+            let theirs = poly.parry().cast_local_ray(&Ray::new(o, d), Real::MAX, true);
+            match (ours, theirs) {
+                (Some(p), Some(q)) => proptest::prop_assert!((p - q).abs() < 1e-7, "{p} vs {q}"),
+                (None, None) => {}
+                // Grazing a vertex: either answer is right to rounding.
+                (p, q) => proptest::prop_assert!(p.or(q).is_some_and(|s| poly.distance(&(o + d * s)) < 1e-7), "{p:?} vs {q:?}"),
+            }
+        }
+
         /// Twin: parry's point projection agrees with ours everywhere.
         #[test]
         fn distance_matches_parry(x in -5.0..5.0f64, y in -5.0..5.0f64, n in 3usize..9, r in 0.2..2.0f64, a0 in 0.0..6.3f64) {

@@ -21,6 +21,9 @@ use crate::reach::Reachability;
 use crate::scene::Scene;
 use std::collections::HashMap;
 
+/// Bisection on push distances stops at this width (m): far below any physical meaning.
+const BISECTION_TOL: Real = 1e-11;
+
 /// The bar starts this far behind the object it would first touch.
 const START_BACKOFF: Real = 1e-10;
 
@@ -45,11 +48,7 @@ pub struct PushOptions {
 
 impl Default for PushOptions {
     fn default() -> Self {
-        Self {
-            directions: 16,
-            search: PushSearch::Exact,
-            dense_step: 0.01,
-        }
+        Self { directions: 16, search: PushSearch::Exact, dense_step: 0.01 }
     }
 }
 
@@ -94,30 +93,17 @@ pub(crate) struct Evaluation<'a> {
 
 impl Evaluation<'_> {
     fn total(&self, s: Real, focus: Option<bool>) -> Real {
-        self.terms
-            .iter()
-            .filter(|t| focus.is_none_or(|f| t.focused == f))
-            .map(|t| t.after(&self.d, s))
-            .sum()
+        self.terms.iter().filter(|t| focus.is_none_or(|f| t.focused == f)).map(|t| t.after(&self.d, s)).sum()
     }
 
     fn slope(&self, s: Real, focused_only: bool) -> Real {
-        self.terms
-            .iter()
-            .filter(|t| !focused_only || t.focused)
-            .map(|t| t.slope(&self.d, s))
-            .sum()
+        self.terms.iter().filter(|t| !focused_only || t.focused).map(|t| t.slope(&self.d, s)).sum()
     }
 
     /// Breakpoints: 0, every compression distance inside the travel, the travel's end.
     fn pieces(&self) -> Vec<(Real, Real)> {
         let mut b: Vec<Real> = std::iter::once(0.0)
-            .chain(
-                self.terms
-                    .iter()
-                    .map(|t| t.dbar)
-                    .filter(|&x| x > 0.0 && x < self.max_travel),
-            )
+            .chain(self.terms.iter().map(|t| t.dbar).filter(|&x| x > 0.0 && x < self.max_travel))
             .chain(std::iter::once(self.max_travel))
             .collect();
         b.sort_by(Real::total_cmp);
@@ -127,16 +113,11 @@ impl Evaluation<'_> {
 }
 
 /// The minimiser on `[l, r]` of a convex function with right derivative `slope`.
-fn argmin_convex(
-    l: Real,
-    r: Real,
-    slope: impl Fn(Real) -> Real,
-    value: impl Fn(Real) -> Real,
-) -> Real {
+fn argmin_convex(l: Real, r: Real, slope: impl Fn(Real) -> Real, value: impl Fn(Real) -> Real) -> Real {
     let (mut lo, mut hi) = (l, r);
     for _ in 0..80 {
         let m = 0.5 * (lo + hi);
-        if m <= lo || m >= hi {
+        if hi - lo < BISECTION_TOL || m <= lo || m >= hi {
             break;
         }
         if slope(m) < 0.0 {
@@ -145,10 +126,7 @@ fn argmin_convex(
             hi = m;
         }
     }
-    [l, lo, hi, r]
-        .into_iter()
-        .min_by(|a, b| value(*a).total_cmp(&value(*b)))
-        .expect("four points")
+    [l, lo, hi, r].into_iter().min_by(|a, b| value(*a).total_cmp(&value(*b))).expect("four points")
 }
 
 /// Largest (`upper`) or smallest s in `[l, r]` with `pred(s)`, `pred` monotone there.
@@ -156,7 +134,7 @@ fn boundary(l: Real, r: Real, upper: bool, pred: impl Fn(Real) -> bool) -> Real 
     let (mut lo, mut hi) = (l, r);
     for _ in 0..80 {
         let m = 0.5 * (lo + hi);
-        if m <= lo || m >= hi {
+        if hi - lo < BISECTION_TOL || m <= lo || m >= hi {
             break;
         }
         if pred(m) == upper {
@@ -219,44 +197,58 @@ pub(crate) struct Setup<'a> {
     pub cost: &'a Cost,
     pub polygons: Vec<ConvexPolygon>,
     pub frames: Vec<Frame>,
+    /// Per direction and object: the most the object's cost can drop when pushed along d
+    /// (its share minus the distance from the ray to its region).
+    pub gain: Vec<Vec<Real>>,
+}
+
+/// Distance from the ray `o + u d` (u >= 0) to a convex polygon: 0 if it meets it, else
+/// attained at the ray's origin or at one of the polygon's vertices.
+fn ray_distance(poly: &ConvexPolygon, o: &Point, d: &Vector) -> Real {
+    use parry2d_f64::query::{Ray, RayCast};
+    if poly.parry().intersects_local_ray(&Ray::new(*o, *d), Real::MAX) {
+        return 0.0;
+    }
+    poly.vertices()
+        .iter()
+        .map(|v| {
+            let u = (v - o).dot(d).max(0.0);
+            (v - (o + d * u)).norm()
+        })
+        .fold(poly.distance(o), Real::min)
 }
 
 impl<'a> Setup<'a> {
     pub fn new(scene: &'a Scene, cost: &'a Cost, directions: usize) -> Setup<'a> {
-        let polygons: Vec<ConvexPolygon> =
-            (0..scene.objects.len()).map(|i| scene.placed(i)).collect();
-        let frames = (0..directions)
-            .map(|k| {
-                Frame::new(
-                    &polygons,
-                    unit(std::f64::consts::TAU * k as Real / directions as Real),
-                )
+        let polygons: Vec<ConvexPolygon> = (0..scene.objects.len()).map(|i| scene.placed(i)).collect();
+        let frames: Vec<Frame> = (0..directions)
+            .map(|k| Frame::new(&polygons, unit(std::f64::consts::TAU * k as Real / directions as Real)))
+            .collect();
+        let gain = frames
+            .iter()
+            .map(|f| {
+                (0..scene.objects.len())
+                    .map(|i| {
+                        let share = cost.share(i);
+                        if share <= 0.0 {
+                            return 0.0;
+                        }
+                        let region = &scene.regions[cost.region[i]].polygon;
+                        (share - ray_distance(region, &scene.objects[i].pose.point(), &f.d)).max(0.0)
+                    })
+                    .collect()
             })
             .collect();
-        Setup {
-            scene,
-            cost,
-            polygons,
-            frames,
-        }
+        Setup { scene, cost, polygons, frames, gain }
     }
 
     /// The largest bar travel from `start` along the frame's d: reach along the line, and
     /// no affected object pushed out of reach (the paper's third limitation).
-    pub fn max_travel(
-        &self,
-        dir: usize,
-        start: &Point,
-        affected: &[usize],
-        dbar: &[Real],
-    ) -> Option<Real> {
+    pub fn max_travel(&self, dir: usize, start: &Point, affected: &[usize], dbar: &[Real]) -> Option<Real> {
         let d = self.frames[dir].d;
         let (_, mut b) = self.scene.reach.range(start, &d)?;
         for (&i, &db) in affected.iter().zip(dbar) {
-            let (_, ext) = self
-                .scene
-                .reach
-                .range(&self.scene.objects[i].pose.point(), &d)?;
+            let (_, ext) = self.scene.reach.range(&self.scene.objects[i].pose.point(), &d)?;
             b = b.min(db + ext);
         }
         Some(b.max(0.0))
@@ -278,61 +270,38 @@ impl<'a> Setup<'a> {
                 }
             })
             .collect();
-        Evaluation {
-            terms,
-            d: self.frames[c.dir].d,
-            max_travel: c.max_travel,
-        }
+        Evaluation { terms, d: self.frames[c.dir].d, max_travel: c.max_travel }
     }
 
     pub fn push(&self, c: &Candidate, s: Real, reduction: Real, focused_reduction: Real) -> Push {
         let f = &self.frames[c.dir];
-        let mut moved: Vec<(usize, Real)> = c
-            .affected
-            .iter()
-            .zip(&c.dbar)
-            .filter(|(_, &db)| s > db)
-            .map(|(&i, &db)| (i, s - db))
-            .collect();
+        let mut moved: Vec<(usize, Real)> =
+            c.affected.iter().zip(&c.dbar).filter(|(_, &db)| s > db).map(|(&i, &db)| (i, s - db)).collect();
         moved.sort_by_key(|m| m.0);
-        Push {
-            start: f.point(c.alpha, c.beta),
-            direction: f.d,
-            distance: s,
-            reduction,
-            focused_reduction,
-            moved,
-        }
+        Push { start: f.point(c.alpha, c.beta), direction: f.d, distance: s, reduction, focused_reduction, moved }
     }
 }
 
-/// Upper bound of a candidate's reduction: nothing gets closer than it moves.
+/// Upper bound of a candidate's reduction: nothing gets closer than it moves, nor closer
+/// than its ray comes to its region.
 fn bound(setup: &Setup, c: &Candidate, region: Option<usize>) -> Real {
+    let gain = &setup.gain[c.dir];
     c.affected
         .iter()
         .zip(&c.dbar)
         .filter(|(&i, _)| region.is_none_or(|j| setup.cost.region[i] == j))
-        .map(|(&i, &db)| setup.cost.share(i).min((c.max_travel - db).max(0.0)))
+        .map(|(&i, &db)| gain[i].min((c.max_travel - db).max(0.0)))
         .sum()
 }
 
 /// Every candidate of the exact enumeration, in a deterministic order.
 fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
-    let mut out = Vec::new();
+    let mut out: Vec<Candidate> = Vec::new();
     let (w, h) = (bar.width, bar.thickness);
     for (dir, frame) in setup.frames.iter().enumerate() {
         let sup = &frame.sup;
-        let mut keys: Vec<Real> = sup
-            .iter()
-            .flat_map(|s| {
-                [
-                    s.nmin - w / 2.0,
-                    s.nmin + w / 2.0,
-                    s.nmax - w / 2.0,
-                    s.nmax + w / 2.0,
-                ]
-            })
-            .collect();
+        let mut keys: Vec<Real> =
+            sup.iter().flat_map(|s| [s.nmin - w / 2.0, s.nmin + w / 2.0, s.nmax - w / 2.0, s.nmax + w / 2.0]).collect();
         keys.sort_by(Real::total_cmp);
         keys.dedup();
         // Objects sorted by their lateral extent, to find those beside a bar quickly.
@@ -340,6 +309,11 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
         by_nmin.sort_by(|&a, &b| sup[a].nmin.total_cmp(&sup[b].nmin).then(a.cmp(&b)));
         let max_width = sup.iter().map(|s| s.nmax - s.nmin).fold(0.0, Real::max);
         let mut gaps: HashMap<(usize, usize), Real> = HashMap::new();
+        // Each object's forward reach along d (no push may carry it beyond), computed once.
+        let mut ext: Vec<Option<Real>> = vec![None; sup.len()];
+        // Candidates with the same affected set and start share their compression; of
+        // those, the one with the longest travel is kept.
+        let mut seen: HashMap<(u64, Vec<usize>), usize> = HashMap::new();
         for win in keys.windows(2) {
             if win[1] - win[0] < 1e-9 {
                 continue;
@@ -352,20 +326,14 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
                 .take_while(|&i| sup[i].nmin < beta + w / 2.0)
                 .filter(|&i| frame.beside(i, beta, bar))
                 .collect();
-            let mut strip: Vec<usize> = beside
-                .iter()
-                .copied()
-                .filter(|&i| frame.in_strip(i, beta, bar))
-                .collect();
+            let mut strip: Vec<usize> = beside.iter().copied().filter(|&i| frame.in_strip(i, beta, bar)).collect();
             if strip.is_empty() {
                 continue;
             }
             strip.sort_by(|&a, &b| sup[a].dmin.total_cmp(&sup[b].dmin).then(a.cmp(&b)));
             // Bar centres that would start on an object: open intervals, merged.
-            let mut blocked: Vec<(Real, Real)> = beside
-                .iter()
-                .map(|&i| (sup[i].dmin - h / 2.0, sup[i].dmax + h / 2.0))
-                .collect();
+            let mut blocked: Vec<(Real, Real)> =
+                beside.iter().map(|&i| (sup[i].dmin - h / 2.0, sup[i].dmax + h / 2.0)).collect();
             blocked.sort_by(|a, b| a.0.total_cmp(&b.0));
             let mut merged: Vec<(Real, Real)> = Vec::new();
             for (a, b) in blocked {
@@ -374,33 +342,24 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
                     _ => merged.push((a, b)),
                 }
             }
+            let origin = frame.point(0.0, beta);
+            let line = setup.scene.reach.intervals(&origin, &frame.d);
             // Free gap k lies below merged[k].0 (and above merged[k-1].1).
             for k in 0..merged.len() {
                 // Touching the first object would make the affected set a matter of rounding.
                 let hi = merged[k].0 - START_BACKOFF;
-                let lo = if k == 0 {
-                    Real::NEG_INFINITY
-                } else {
-                    merged[k - 1].1
-                };
-                let affected: Vec<usize> = strip
-                    .iter()
-                    .copied()
-                    .filter(|&i| sup[i].dmin >= hi + h / 2.0)
-                    .collect();
-                if affected.is_empty() {
+                let lo = if k == 0 { Real::NEG_INFINITY } else { merged[k - 1].1 };
+                let affected: Vec<usize> = strip.iter().copied().filter(|&i| sup[i].dmin >= hi + h / 2.0).collect();
+                // Nothing to gain whatever the distance: skip.
+                if affected.iter().all(|&i| setup.gain[dir][i] <= 0.0) {
                     continue;
                 }
-                // The forward-most reachable start in the gap.
-                let origin = frame.point(0.0, beta);
-                let Some(alpha) = setup
-                    .scene
-                    .reach
-                    .intervals(&origin, &frame.d)
-                    .into_iter()
+                // The forward-most reachable start in the gap; the travel the line allows.
+                let Some((alpha, line_end)) = line
+                    .iter()
                     .rev()
-                    .filter(|&(a, b)| a <= hi && b >= lo && b >= a)
-                    .map(|(_, b)| b.min(hi))
+                    .filter(|&&(a, b)| a <= hi && b >= lo && b >= a)
+                    .map(|&(_, b)| (b.min(hi), b))
                     .next()
                 else {
                     continue;
@@ -409,25 +368,36 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
                 if !setup.scene.reach.reach(&start) {
                     continue;
                 }
-                let dbar = compression(frame, &affected, alpha + h / 2.0, |a, b| {
-                    *gaps.entry((a, b)).or_insert_with(|| {
-                        directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d)
-                    })
-                });
-                let Some(max_travel) = setup.max_travel(dir, &start, &affected, &dbar) else {
-                    continue;
+                let key = (alpha.to_bits(), affected);
+                let known = seen.get(&key).copied();
+                let dbar = match known {
+                    Some(c) => out[c].dbar.clone(),
+                    None => compression(frame, &key.1, alpha + h / 2.0, |a, b| {
+                        *gaps
+                            .entry((a, b))
+                            .or_insert_with(|| directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d))
+                    }),
                 };
+                let mut max_travel = line_end - alpha;
+                for (&i, &db) in key.1.iter().zip(&dbar) {
+                    let e = *ext[i].get_or_insert_with(|| {
+                        setup.scene.reach.range(&setup.scene.objects[i].pose.point(), &frame.d).map_or(0.0, |r| r.1)
+                    });
+                    max_travel = max_travel.min(db + e);
+                }
                 if max_travel <= 0.0 {
                     continue;
                 }
-                out.push(Candidate {
-                    dir,
-                    alpha,
-                    beta,
-                    max_travel,
-                    affected,
-                    dbar,
-                });
+                match known {
+                    Some(c) if out[c].max_travel >= max_travel => {}
+                    Some(c) => {
+                        out[c] = Candidate { dir, alpha, beta, max_travel, affected: key.1, dbar };
+                    }
+                    None => {
+                        seen.insert((key.0, key.1.clone()), out.len());
+                        out.push(Candidate { dir, alpha, beta, max_travel, affected: key.1, dbar });
+                    }
+                }
             }
         }
     }
@@ -438,11 +408,7 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
 pub(crate) fn choose(setup: &Setup, cands: &[Candidate], prune: bool) -> PushChoice {
     let t = setup.scene.regions.len();
     let eps = 1e-9 * setup.cost.total.max(1.0);
-    let mut order: Vec<(Real, usize)> = cands
-        .iter()
-        .enumerate()
-        .map(|(k, c)| (bound(setup, c, None), k))
-        .collect();
+    let mut order: Vec<(Real, usize)> = cands.iter().enumerate().map(|(k, c)| (bound(setup, c, None), k)).collect();
     order.sort_by(|a, b| b.0.total_cmp(&a.0));
     let mut overall: Option<(Real, usize, Real)> = None;
     let mut per: Vec<Option<(Real, usize, Real, Real)>> = vec![None; t];
@@ -468,19 +434,13 @@ pub(crate) fn choose(setup: &Setup, cands: &[Candidate], prune: bool) -> PushCho
                 per[j] = Some((red, k, s, total));
             }
         }
-        if prune
-            && bnd <= overall.map_or(eps, |b| b.0)
-            && per.iter().all(|p| p.is_some_and(|p| bnd <= p.0))
-        {
+        if prune && bnd <= overall.map_or(eps, |b| b.0) && per.iter().all(|p| p.is_some_and(|p| bnd <= p.0)) {
             break;
         }
     }
     PushChoice {
         overall: overall.map(|(red, k, s)| setup.push(&cands[k], s, red, red)),
-        per_region: per
-            .into_iter()
-            .map(|p| p.map(|(red, k, s, total)| setup.push(&cands[k], s, total, red)))
-            .collect(),
+        per_region: per.into_iter().map(|p| p.map(|(red, k, s, total)| setup.push(&cands[k], s, total, red))).collect(),
     }
 }
 
@@ -488,10 +448,7 @@ pub(crate) fn choose(setup: &Setup, cands: &[Candidate], prune: bool) -> PushCho
 pub fn plan_pushes(scene: &Scene, cost: &Cost, opts: &PushOptions) -> PushChoice {
     let t = scene.regions.len();
     if scene.objects.is_empty() || cost.total <= 0.0 || opts.directions == 0 {
-        return PushChoice {
-            overall: None,
-            per_region: vec![None; t],
-        };
+        return PushChoice { overall: None, per_region: vec![None; t] };
     }
     let setup = Setup::new(scene, cost, opts.directions);
     match opts.search {

@@ -14,20 +14,8 @@ use parry2d_f64::query::{cast_shapes, ShapeCastOptions};
 /// How far polygon `a` translates along `d` before touching `b`, by shape casting.
 fn cast_gap(setup: &Setup, a: usize, b: usize, d: &Vector) -> Real {
     let id = Isometry::identity();
-    let opts = ShapeCastOptions {
-        max_time_of_impact: 100.0,
-        stop_at_penetration: true,
-        ..ShapeCastOptions::default()
-    };
-    match cast_shapes(
-        &id,
-        d,
-        setup.polygons[a].parry(),
-        &id,
-        &Vector::zeros(),
-        setup.polygons[b].parry(),
-        opts,
-    ) {
+    let opts = ShapeCastOptions { max_time_of_impact: 100.0, stop_at_penetration: true, ..ShapeCastOptions::default() };
+    match cast_shapes(&id, d, setup.polygons[a].parry(), &id, &Vector::zeros(), setup.polygons[b].parry(), opts) {
         Ok(Some(hit)) => hit.time_of_impact,
         _ => Real::INFINITY,
     }
@@ -36,9 +24,7 @@ fn cast_gap(setup: &Setup, a: usize, b: usize, d: &Vector) -> Real {
 /// Samples `0, step, 2 step, ..` up to and including `end`.
 fn samples(lo: Real, hi: Real, step: Real) -> impl Iterator<Item = Real> {
     let n = ((hi - lo) / step).floor().max(0.0) as usize;
-    (0..=n)
-        .map(move |k| lo + k as Real * step)
-        .chain((hi > lo).then_some(hi))
+    (0..=n).map(move |k| lo + k as Real * step).chain((hi > lo).then_some(hi))
 }
 
 pub(crate) fn plan(setup: &Setup, step: Real) -> PushChoice {
@@ -51,23 +37,14 @@ pub(crate) fn plan(setup: &Setup, step: Real) -> PushChoice {
     for (dir, frame) in setup.frames.iter().enumerate() {
         let sup = &frame.sup;
         let nlo = sup.iter().map(|s| s.nmin).fold(Real::INFINITY, Real::min) - bar.width;
-        let nhi = sup
-            .iter()
-            .map(|s| s.nmax)
-            .fold(Real::NEG_INFINITY, Real::max)
-            + bar.width;
+        let nhi = sup.iter().map(|s| s.nmax).fold(Real::NEG_INFINITY, Real::max) + bar.width;
         let dlo = sup.iter().map(|s| s.dmin).fold(Real::INFINITY, Real::min) - bar.thickness - step;
-        let dhi = sup
-            .iter()
-            .map(|s| s.dmax)
-            .fold(Real::NEG_INFINITY, Real::max);
+        let dhi = sup.iter().map(|s| s.dmax).fold(Real::NEG_INFINITY, Real::max);
         let mut gaps = std::collections::HashMap::new();
         for beta in samples(nlo, nhi, step) {
             for alpha in samples(dlo, dhi, step) {
                 let start = frame.point(alpha, beta);
-                if !scene.reach.reach(&start)
-                    || (0..sup.len()).any(|i| frame.blocks(i, alpha, beta, bar))
-                {
+                if !scene.reach.reach(&start) || (0..sup.len()).any(|i| frame.blocks(i, alpha, beta, bar)) {
                     continue;
                 }
                 let affected = frame.affected(alpha, beta, bar);
@@ -75,41 +52,23 @@ pub(crate) fn plan(setup: &Setup, step: Real) -> PushChoice {
                     continue;
                 }
                 let dbar = compression(frame, &affected, alpha + bar.thickness / 2.0, |a, b| {
-                    *gaps
-                        .entry((a, b))
-                        .or_insert_with(|| cast_gap(setup, a, b, &frame.d))
+                    *gaps.entry((a, b)).or_insert_with(|| cast_gap(setup, a, b, &frame.d))
                 });
                 let Some(max_travel) = setup.max_travel(dir, &start, &affected, &dbar) else {
                     continue;
                 };
-                let cand = Candidate {
-                    dir,
-                    alpha,
-                    beta,
-                    max_travel,
-                    affected,
-                    dbar,
-                };
+                let cand = Candidate { dir, alpha, beta, max_travel, affected, dbar };
                 let ev = setup.evaluation(&cand, None);
-                let terms: Vec<(usize, &crate::push_model::Term)> = cand
-                    .affected
-                    .iter()
-                    .map(|&i| setup.cost.region[i])
-                    .zip(&ev.terms)
-                    .collect();
+                let terms: Vec<(usize, &crate::push_model::Term)> =
+                    cand.affected.iter().map(|&i| setup.cost.region[i]).zip(&ev.terms).collect();
                 let f0: Real = ev.terms.iter().map(|x| x.before).sum();
                 for s in samples(0.0, max_travel, step) {
-                    let after: Vec<Real> =
-                        terms.iter().map(|(_, x)| x.after(&frame.d, s)).collect();
+                    let after: Vec<Real> = terms.iter().map(|(_, x)| x.after(&frame.d, s)).collect();
                     let f = f0 - after.iter().sum::<Real>();
                     if f > overall.as_ref().map_or(eps, |b| b.0) {
                         overall = Some((
                             f,
-                            Candidate {
-                                affected: cand.affected.clone(),
-                                dbar: cand.dbar.clone(),
-                                ..cand
-                            },
+                            Candidate { affected: cand.affected.clone(), dbar: cand.dbar.clone(), ..cand },
                             s,
                         ));
                     }
@@ -126,11 +85,7 @@ pub(crate) fn plan(setup: &Setup, step: Real) -> PushChoice {
                         if g > slot.as_ref().map_or(eps, |b| b.0) {
                             *slot = Some((
                                 g,
-                                Candidate {
-                                    affected: cand.affected.clone(),
-                                    dbar: cand.dbar.clone(),
-                                    ..cand
-                                },
+                                Candidate { affected: cand.affected.clone(), dbar: cand.dbar.clone(), ..cand },
                                 s,
                                 f,
                             ));
@@ -142,10 +97,7 @@ pub(crate) fn plan(setup: &Setup, step: Real) -> PushChoice {
     }
     PushChoice {
         overall: overall.map(|(red, c, s)| setup.push(&c, s, red, red)),
-        per_region: per
-            .into_iter()
-            .map(|p| p.map(|(red, c, s, total)| setup.push(&c, s, total, red)))
-            .collect(),
+        per_region: per.into_iter().map(|p| p.map(|(red, c, s, total)| setup.push(&c, s, total, red))).collect(),
     }
 }
 
@@ -163,18 +115,9 @@ pub fn predict(
     let frame = crate::push_model::Frame::new(&polygons, direction);
     let (alpha, beta) = (start.coords.dot(&frame.d), start.coords.dot(&frame.n));
     let affected = frame.affected(alpha, beta, &scene.pusher);
-    let setup = Setup {
-        scene,
-        cost,
-        polygons,
-        frames: Vec::new(),
-    };
-    let dbar = compression(
-        &frame,
-        &affected,
-        alpha + scene.pusher.thickness / 2.0,
-        |a, b| cast_gap(&setup, a, b, &frame.d),
-    );
+    let setup = Setup { scene, cost, polygons, frames: Vec::new(), gain: Vec::new() };
+    let dbar =
+        compression(&frame, &affected, alpha + scene.pusher.thickness / 2.0, |a, b| cast_gap(&setup, a, b, &frame.d));
     let mut moved = Vec::new();
     let mut reduction = 0.0;
     for (&i, &db) in affected.iter().zip(&dbar) {

@@ -11,7 +11,6 @@
 use crate::math::{perp, Point, Real, Vector};
 use crate::polygon::ConvexPolygon;
 use crate::scene::Pusher;
-use parry2d_f64::query::{Ray, RayCast};
 
 /// An object's supports along d and n (paper §5.1).
 #[derive(Clone, Copy, Debug)]
@@ -37,12 +36,7 @@ impl Frame {
             .map(|p| {
                 let (dmin, dmax) = p.support(&d);
                 let (nmin, nmax) = p.support(&n);
-                Supports {
-                    dmin,
-                    dmax,
-                    nmin,
-                    nmax,
-                }
+                Supports { dmin, dmax, nmin, nmax }
             })
             .collect();
         Frame { d, n, sup }
@@ -68,17 +62,13 @@ impl Frame {
     /// Whether a bar at `(alpha, beta)` overlaps object `i`'s bounding box.
     pub fn blocks(&self, i: usize, alpha: Real, beta: Real, bar: &Pusher) -> bool {
         let s = &self.sup[i];
-        self.beside(i, beta, bar)
-            && s.dmin < alpha + bar.thickness / 2.0
-            && s.dmax > alpha - bar.thickness / 2.0
+        self.beside(i, beta, bar) && s.dmin < alpha + bar.thickness / 2.0 && s.dmax > alpha - bar.thickness / 2.0
     }
 
     /// The affected objects of a bar at `(alpha, beta)`, ascending.
     pub fn affected(&self, alpha: Real, beta: Real, bar: &Pusher) -> Vec<usize> {
         (0..self.sup.len())
-            .filter(|&i| {
-                self.in_strip(i, beta, bar) && self.sup[i].dmin >= alpha + bar.thickness / 2.0
-            })
+            .filter(|&i| self.in_strip(i, beta, bar) && self.sup[i].dmin >= alpha + bar.thickness / 2.0)
             .collect()
     }
 }
@@ -88,13 +78,7 @@ impl Frame {
 /// vertices along -d onto a (Alg. 2's raycasts, both ways so any convex pair is exact).
 pub fn directional_gap(a: &ConvexPolygon, b: &ConvexPolygon, d: &Vector) -> Real {
     let cast = |from: &ConvexPolygon, onto: &ConvexPolygon, dir: Vector| {
-        from.vertices()
-            .iter()
-            .filter_map(|v| {
-                onto.parry()
-                    .cast_local_ray(&Ray::new(*v, dir), Real::MAX, true)
-            })
-            .fold(Real::INFINITY, Real::min)
+        from.vertices().iter().filter_map(|v| onto.ray_hit(v, &dir)).fold(Real::INFINITY, Real::min)
     };
     cast(a, b, *d).min(cast(b, a, -*d))
 }
@@ -110,16 +94,10 @@ pub fn compression(
     mut gap: impl FnMut(usize, usize) -> Real,
 ) -> Vec<Real> {
     let k = affected.len();
-    let mut dbar: Vec<Real> = affected
-        .iter()
-        .map(|&i| (frame.sup[i].dmin - front).max(0.0))
-        .collect();
+    let mut dbar: Vec<Real> = affected.iter().map(|&i| (frame.sup[i].dmin - front).max(0.0)).collect();
     let mut done = vec![false; k];
     for _ in 0..k {
-        let Some(u) = (0..k)
-            .filter(|&u| !done[u])
-            .min_by(|&a, &b| dbar[a].total_cmp(&dbar[b]).then(a.cmp(&b)))
-        else {
+        let Some(u) = (0..k).filter(|&u| !done[u]).min_by(|&a, &b| dbar[a].total_cmp(&dbar[b]).then(a.cmp(&b))) else {
             break;
         };
         done[u] = true;

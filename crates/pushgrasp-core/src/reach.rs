@@ -25,10 +25,7 @@ pub trait Reachability {
         if !self.reach(x) {
             return None;
         }
-        let (a, b) = self
-            .intervals(x, d)
-            .into_iter()
-            .find(|&(a, b)| a <= TOL && b >= -TOL)?;
+        let (a, b) = self.intervals(x, d).into_iter().find(|&(a, b)| a <= TOL && b >= -TOL)?;
         Some((a.min(0.0), b.max(0.0)))
     }
 }
@@ -84,16 +81,9 @@ mod tests {
 
     #[test]
     fn range_stays_in_the_annulus() {
-        let a = Annulus {
-            base: Point::origin(),
-            r_min: 0.5,
-            r_max: 2.0,
-        };
+        let a = Annulus { base: Point::origin(), r_min: 0.5, r_max: 2.0 };
         let (lo, hi) = a.range(&Point::new(1.0, 0.0), &Vector::x()).unwrap();
-        assert!(
-            (hi - 1.0).abs() < 1e-12 && (lo + 0.5).abs() < 1e-12,
-            "{lo} {hi}"
-        );
+        assert!((hi - 1.0).abs() < 1e-12 && (lo + 0.5).abs() < 1e-12, "{lo} {hi}");
         let (lo, hi) = a.range(&Point::new(0.0, 1.0), &Vector::x()).unwrap();
         let h = (4.0f64 - 1.0).sqrt();
         assert!((hi - h).abs() < 1e-12 && (lo + h).abs() < 1e-12);

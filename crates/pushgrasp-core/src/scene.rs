@@ -100,17 +100,11 @@ pub enum SceneError {
 }
 
 fn invalid(field: impl Into<String>, problem: impl Into<String>) -> SceneError {
-    SceneError::Invalid {
-        field: field.into(),
-        problem: problem.into(),
-    }
+    SceneError::Invalid { field: field.into(), problem: problem.into() }
 }
 
 fn infeasible(field: impl Into<String>, problem: impl Into<String>) -> SceneError {
-    SceneError::Infeasible {
-        field: field.into(),
-        problem: problem.into(),
-    }
+    SceneError::Infeasible { field: field.into(), problem: problem.into() }
 }
 
 fn finite(field: &str, v: Real, max_abs: Real) -> Result<Real, SceneError> {
@@ -118,27 +112,18 @@ fn finite(field: &str, v: Real, max_abs: Real) -> Result<Real, SceneError> {
         return Err(invalid(field, format!("{v} is not a finite number")));
     }
     if v.abs() > max_abs {
-        return Err(invalid(
-            field,
-            format!("{v} is absurd (more than {max_abs:e} in magnitude)"),
-        ));
+        return Err(invalid(field, format!("{v} is absurd (more than {max_abs:e} in magnitude)")));
     }
     Ok(v)
 }
 
 fn point(field: &str, p: [Real; 2]) -> Result<Point, SceneError> {
-    Ok(Point::new(
-        finite(&format!("{field}[0]"), p[0], MAX_COORD)?,
-        finite(&format!("{field}[1]"), p[1], MAX_COORD)?,
-    ))
+    Ok(Point::new(finite(&format!("{field}[0]"), p[0], MAX_COORD)?, finite(&format!("{field}[1]"), p[1], MAX_COORD)?))
 }
 
 fn polygon(field: &str, pts: &[[Real; 2]]) -> Result<ConvexPolygon, SceneError> {
-    let pts = pts
-        .iter()
-        .enumerate()
-        .map(|(k, p)| point(&format!("{field}[{k}]"), *p))
-        .collect::<Result<Vec<_>, _>>()?;
+    let pts =
+        pts.iter().enumerate().map(|(k, p)| point(&format!("{field}[{k}]"), *p)).collect::<Result<Vec<_>, _>>()?;
     ConvexPolygon::new(&pts).map_err(|e: PolygonError| invalid(field, format!("polygon {e}")))
 }
 
@@ -154,26 +139,17 @@ impl Scene {
     /// Validates a description against the contract; the first problem found is returned.
     pub fn new(d: &SceneDesc) -> Result<Scene, SceneError> {
         if d.categories < 1 || d.categories > 1_000_000 {
-            return Err(invalid(
-                "categories",
-                format!("{} must be between 1 and 1000000", d.categories),
-            ));
+            return Err(invalid("categories", format!("{} must be between 1 and 1000000", d.categories)));
         }
         let categories = d.categories as usize;
         let base = point("robot.base", d.base)?;
         let r_min = finite("robot.reach.annulus[0]", d.annulus[0], MAX_COORD)?;
         let r_max = finite("robot.reach.annulus[1]", d.annulus[1], MAX_COORD)?;
         if r_min < 0.0 {
-            return Err(invalid(
-                "robot.reach.annulus[0]",
-                format!("inner radius {r_min} is negative"),
-            ));
+            return Err(invalid("robot.reach.annulus[0]", format!("inner radius {r_min} is negative")));
         }
         if r_max <= r_min {
-            return Err(invalid(
-                "robot.reach.annulus",
-                format!("inverted or empty annulus [{r_min}, {r_max}]"),
-            ));
+            return Err(invalid("robot.reach.annulus", format!("inverted or empty annulus [{r_min}, {r_max}]")));
         }
         let reach = Annulus { base, r_min, r_max };
         let home = match d.home {
@@ -202,46 +178,30 @@ impl Scene {
                 return Err(invalid(format!("{f}.id"), "is empty"));
             }
             if let Some(k) = d.regions[..j].iter().position(|q| q.id == r.id) {
-                return Err(invalid(
-                    format!("{f}.id"),
-                    format!("duplicate id {:?} (also regions[{k}])", r.id),
-                ));
+                return Err(invalid(format!("{f}.id"), format!("duplicate id {:?} (also regions[{k}])", r.id)));
             }
             let polygon = polygon(&format!("{f}.polygon"), &r.polygon)?;
             if r.capacity.len() != categories {
                 return Err(invalid(
                     format!("{f}.capacity"),
-                    format!(
-                        "has {} entries, needs one per category ({categories})",
-                        r.capacity.len()
-                    ),
+                    format!("has {} entries, needs one per category ({categories})", r.capacity.len()),
                 ));
             }
             let mut capacity = Vec::with_capacity(categories);
             for (k, &c) in r.capacity.iter().enumerate() {
                 if c < 0 {
-                    return Err(invalid(
-                        format!("{f}.capacity[{k}]"),
-                        format!("{c} is negative"),
-                    ));
+                    return Err(invalid(format!("{f}.capacity[{k}]"), format!("{c} is negative")));
                 }
                 capacity.push(usize::try_from(c).unwrap_or(usize::MAX));
             }
-            regions.push(Region {
-                id: r.id.clone(),
-                polygon,
-                capacity,
-            });
+            regions.push(Region { id: r.id.clone(), polygon, capacity });
         }
         for a in 0..regions.len() {
             for b in a + 1..regions.len() {
                 if regions[a].polygon.closer_than(&regions[b].polygon, 0.0) {
                     return Err(invalid(
                         format!("regions[{b}].polygon"),
-                        format!(
-                            "regions {} and {} overlap (regions must be disjoint)",
-                            regions[a].id, regions[b].id
-                        ),
+                        format!("regions {} and {} overlap (regions must be disjoint)", regions[a].id, regions[b].id),
                     ));
                 }
             }
@@ -257,10 +217,7 @@ impl Scene {
                 return Err(invalid(format!("{f}.id"), "is empty"));
             }
             if let Some(k) = ids.insert(o.id.as_str(), i) {
-                return Err(invalid(
-                    format!("{f}.id"),
-                    format!("duplicate id {:?} (also objects[{k}])", o.id),
-                ));
+                return Err(invalid(format!("{f}.id"), format!("duplicate id {:?} (also objects[{k}])", o.id)));
             }
             if o.category < 0 || o.category >= d.categories {
                 return Err(invalid(
@@ -272,16 +229,12 @@ impl Scene {
                 ShapeDesc::Box { w, h } => {
                     let w = positive_length(&format!("{f}.shape.box[0]"), *w)?;
                     let h = positive_length(&format!("{f}.shape.box[1]"), *h)?;
-                    ConvexPolygon::rectangle(w, h)
-                        .map_err(|e| invalid(format!("{f}.shape.box"), e.to_string()))?
+                    ConvexPolygon::rectangle(w, h).map_err(|e| invalid(format!("{f}.shape.box"), e.to_string()))?
                 }
                 ShapeDesc::Polygon(pts) => {
                     let p = polygon(&format!("{f}.shape.polygon"), pts)?;
                     if p.bounding_radius() > 100.0 {
-                        return Err(invalid(
-                            format!("{f}.shape.polygon"),
-                            "is absurdly large (over 100 m)",
-                        ));
+                        return Err(invalid(format!("{f}.shape.polygon"), "is absurdly large (over 100 m)"));
                     }
                     p
                 }
@@ -303,11 +256,7 @@ impl Scene {
                     ),
                 ));
             }
-            let key: Vec<u64> = shape
-                .vertices()
-                .iter()
-                .flat_map(|p| [p.x.to_bits(), p.y.to_bits()])
-                .collect();
+            let key: Vec<u64> = shape.vertices().iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits()]).collect();
             let s = match shape_keys.iter().position(|k| *k == key) {
                 Some(s) => s,
                 None => {
@@ -316,29 +265,12 @@ impl Scene {
                     shapes.len() - 1
                 }
             };
-            objects.push(Object {
-                id: o.id.clone(),
-                category: o.category as usize,
-                shape: s,
-                pose,
-            });
+            objects.push(Object { id: o.id.clone(), category: o.category as usize, shape: s, pose });
         }
         if !objects.is_empty() && regions.is_empty() {
-            return Err(infeasible(
-                "regions",
-                "there are objects but no target region",
-            ));
+            return Err(infeasible("regions", "there are objects but no target region"));
         }
-        let scene = Scene {
-            categories,
-            shapes,
-            objects,
-            regions,
-            reach,
-            home,
-            pusher,
-            friction,
-        };
+        let scene = Scene { categories, shapes, objects, regions, reach, home, pusher, friction };
         scene.check_overlaps()?;
         scene.check_capacities()?;
         Ok(scene)
@@ -352,10 +284,7 @@ impl Scene {
 
     /// The paper's R: the largest bounding radius of any object (§4).
     pub fn bounding_radius(&self) -> Real {
-        self.shapes
-            .iter()
-            .map(ConvexPolygon::bounding_radius)
-            .fold(0.0, Real::max)
+        self.shapes.iter().map(ConvexPolygon::bounding_radius).fold(0.0, Real::max)
     }
 
     /// The poses, in object order: the state.
@@ -382,9 +311,7 @@ impl Scene {
                     break;
                 }
                 let (a, b) = (&self.objects[i], &self.objects[j]);
-                let r = self.shapes[a.shape].bounding_radius()
-                    + self.shapes[b.shape].bounding_radius()
-                    + margin;
+                let r = self.shapes[a.shape].bounding_radius() + self.shapes[b.shape].bounding_radius() + margin;
                 if (a.pose.point() - b.pose.point()).norm() <= r {
                     pairs.push((i.min(j), i.max(j)));
                 }
@@ -435,9 +362,7 @@ impl Scene {
         if self.objects.is_empty() {
             return Ok(());
         }
-        let areas: Vec<Real> = (0..self.regions.len())
-            .map(|j| self.reachable_area(j))
-            .collect();
+        let areas: Vec<Real> = (0..self.regions.len()).map(|j| self.reachable_area(j)).collect();
         let mut count = vec![0usize; self.categories];
         for o in &self.objects {
             count[o.category] += 1;
@@ -457,11 +382,7 @@ impl Scene {
                 ));
             }
         }
-        let need: Real = self
-            .objects
-            .iter()
-            .map(|o| self.shapes[o.shape].area())
-            .sum();
+        let need: Real = self.objects.iter().map(|o| self.shapes[o.shape].area()).sum();
         let have: Real = areas.iter().sum();
         if need > have {
             return Err(infeasible(

@@ -61,14 +61,7 @@ impl Transport {
             return None;
         }
         let cap: Vec<usize> = cap.iter().map(|&c| c.min(n)).collect();
-        let mut s = Transport {
-            t,
-            d,
-            cap,
-            load: vec![0; t],
-            assign: vec![usize::MAX; n],
-            cost: 0.0,
-        };
+        let mut s = Transport { t, d, cap, load: vec![0; t], assign: vec![usize::MAX; n], cost: 0.0 };
         let mut heaps: Vec<BinaryHeap<Reverse<(Key, u32)>>> = vec![BinaryHeap::new(); t * t];
         let mut dist = vec![0.0; t];
         let mut pred = vec![usize::MAX; t];
@@ -92,12 +85,7 @@ impl Transport {
     }
 
     /// The cheapest object in region x to move to y, cleaning stale heap entries.
-    fn top(
-        &self,
-        heaps: &mut [BinaryHeap<Reverse<(Key, u32)>>],
-        x: usize,
-        y: usize,
-    ) -> Option<(Real, usize)> {
+    fn top(&self, heaps: &mut [BinaryHeap<Reverse<(Key, u32)>>], x: usize, y: usize) -> Option<(Real, usize)> {
         let h = &mut heaps[x * self.t + y];
         while let Some(&Reverse((Key(k), o))) = h.peek() {
             if self.assign[o as usize] == x {
@@ -225,10 +213,7 @@ impl Transport {
                         changed = true;
                     }
                 }
-                let c = (0..t)
-                    .filter(|&y| self.load[y] > 0)
-                    .map(|y| d[y])
-                    .fold(Real::INFINITY, Real::min);
+                let c = (0..t).filter(|&y| self.load[y] > 0).map(|y| d[y]).fold(Real::INFINITY, Real::min);
                 if improves(c, d[s]) {
                     d[s] = c;
                     changed = true;
@@ -250,10 +235,7 @@ impl Transport {
                 }
             }
             for o in (0..n).filter(|&o| self.assign[o] == a) {
-                let sp = special
-                    .iter()
-                    .find(|(q, _)| *q == o)
-                    .map_or(&shared, |(_, d)| d);
+                let sp = special.iter().find(|(q, _)| *q == o).map_or(&shared, |(_, d)| d);
                 for j in 0..t {
                     delta[o * t + j] = sp[j] - self.dist(o, a);
                 }
@@ -277,12 +259,8 @@ mod tests {
         if n == 0 {
             return 0.0;
         }
-        let slots: Vec<usize> = (0..t)
-            .flat_map(|j| std::iter::repeat_n(j, cap[j].min(n)))
-            .collect();
-        let m = Matrix::from_fn(n, slots.len(), |(i, s)| {
-            (d[i * t + slots[s]] * 1e9).round() as i64
-        });
+        let slots: Vec<usize> = (0..t).flat_map(|j| std::iter::repeat_n(j, cap[j].min(n))).collect();
+        let m = Matrix::from_fn(n, slots.len(), |(i, s)| (d[i * t + slots[s]] * 1e9).round() as i64);
         let (total, _) = kuhn_munkres_min(&m);
         total as Real * 1e-9
     }

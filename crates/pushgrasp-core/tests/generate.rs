@@ -15,11 +15,7 @@ fn check(p: &GenParams) -> SceneDesc {
 
     // Determinism: the same parameters give the same scene, another seed another one.
     assert_eq!(generate(p).unwrap(), d, "{p:?}: not deterministic");
-    let other = generate(&GenParams {
-        seed: p.seed ^ 0x9e37_79b9,
-        ..p.clone()
-    })
-    .unwrap();
+    let other = generate(&GenParams { seed: p.seed ^ 0x9e37_79b9, ..p.clone() }).unwrap();
     assert_ne!(other.objects, d.objects, "{p:?}: the seed changes nothing");
 
     // Ids, counts, robot.
@@ -35,11 +31,7 @@ fn check(p: &GenParams) -> SceneDesc {
     assert_eq!(d.base, [0.0, -0.1]);
     assert_eq!((d.pusher_width, d.pusher_thickness), (0.08, 0.02));
     let s = d.annulus[1] / 2.0;
-    assert!(
-        s >= 1.0 && (d.annulus[0] - 0.2 * s).abs() < 1e-5,
-        "{p:?}: annulus {:?}",
-        d.annulus
-    );
+    assert!(s >= 1.0 && (d.annulus[0] - 0.2 * s).abs() < 1e-5, "{p:?}: annulus {:?}", d.annulus);
     let home = d.home.expect("home is set");
     assert!((home[0]).abs() < 1e-9 && (home[1] - (-0.1 + 0.6 * s)).abs() < 1e-5);
 
@@ -62,11 +54,7 @@ fn check(p: &GenParams) -> SceneDesc {
             }
             for k in 0..n {
                 let caps: Vec<i64> = d.regions.iter().map(|r| r.capacity[k]).collect();
-                assert_eq!(
-                    caps.iter().sum::<i64>(),
-                    1,
-                    "{p:?}: category {k} capacities {caps:?}"
-                );
+                assert_eq!(caps.iter().sum::<i64>(), 1, "{p:?}: category {k} capacities {caps:?}");
                 assert!(caps.iter().all(|&c| c == 0 || c == 1));
             }
             let loads: Vec<i64> = d.regions.iter().map(|r| r.capacity.iter().sum()).collect();
@@ -75,26 +63,16 @@ fn check(p: &GenParams) -> SceneDesc {
         }
         Labels::Mixed => {
             assert_eq!(d.categories, 2);
-            let nominal = [
-                (0.8 * n as f64 / t as f64).ceil() as i64,
-                (0.2 * n as f64 / t as f64).ceil() as i64,
-            ];
+            let nominal = [(0.8 * n as f64 / t as f64).ceil() as i64, (0.2 * n as f64 / t as f64).ceil() as i64];
             for r in &d.regions {
                 assert_eq!(r.capacity, d.regions[0].capacity);
-                assert!(
-                    r.capacity[0] >= nominal[0] && r.capacity[1] >= nominal[1],
-                    "{p:?}: {:?}",
-                    r.capacity
-                );
+                assert!(r.capacity[0] >= nominal[0] && r.capacity[1] >= nominal[1], "{p:?}: {:?}", r.capacity);
             }
         }
     }
     for (k, &c) in count.iter().enumerate() {
         let held: i64 = d.regions.iter().map(|r| r.capacity[k]).sum();
-        assert!(
-            c as i64 <= held,
-            "{p:?}: category {k} has {c} objects, regions hold {held}"
-        );
+        assert!(c as i64 <= held, "{p:?}: category {k} has {c} objects, regions hold {held}");
     }
 
     // Shapes.
@@ -112,33 +90,20 @@ fn check(p: &GenParams) -> SceneDesc {
     }
     for shape in &scene.shapes {
         let r = shape.bounding_radius();
-        assert!(
-            r > 0.3 * p.size && r < 0.75 * p.size,
-            "{p:?}: bounding radius {r}"
-        );
+        assert!(r > 0.3 * p.size && r < 0.75 * p.size, "{p:?}: bounding radius {r}");
     }
 
     // Clearance: 5 mm between any two objects (less the 1e-6 rounding of the poses).
     for (a, b) in scene.near_pairs(GAP) {
-        assert!(
-            !scene.placed(a).closer_than(&scene.placed(b), GAP - 1e-5),
-            "{p:?}: o{a} and o{b} too close"
-        );
+        assert!(!scene.placed(a).closer_than(&scene.placed(b), GAP - 1e-5), "{p:?}: o{a} and o{b} too close");
     }
     // The objects start in the work area, clear of every region.
     let (x0, x1, y0, y1) = (-0.7 * s, 0.7 * s, -0.1 + 0.4 * s, -0.1 + 1.15 * s);
     for i in 0..n {
         let (lo, hi) = scene.placed(i).aabb();
-        assert!(
-            lo.x >= x0 - 1e-5 && hi.x <= x1 + 1e-5 && lo.y >= y0 - 1e-5 && hi.y <= y1 + 1e-5,
-            "{p:?}: o{i}"
-        );
+        assert!(lo.x >= x0 - 1e-5 && hi.x <= x1 + 1e-5 && lo.y >= y0 - 1e-5 && hi.y <= y1 + 1e-5, "{p:?}: o{i}");
         for r in &scene.regions {
-            assert!(
-                !r.polygon.closer_than(&scene.placed(i), 0.0),
-                "{p:?}: o{i} starts in {}",
-                r.id
-            );
+            assert!(!r.polygon.closer_than(&scene.placed(i), 0.0), "{p:?}: o{i} starts in {}", r.id);
         }
     }
     d
@@ -157,15 +122,7 @@ fn grid_of_small_and_medium_scenes_is_valid_and_as_specified() {
                 for shapes in SHAPES {
                     for cluster in CLUSTERS {
                         seed += 1;
-                        check(&GenParams {
-                            n,
-                            regions,
-                            labels,
-                            shapes,
-                            size: 0.05,
-                            cluster,
-                            seed,
-                        });
+                        check(&GenParams { n, regions, labels, shapes, size: 0.05, cluster, seed });
                     }
                 }
             }
@@ -181,15 +138,7 @@ fn a_thousand_objects_fit_for_every_region_count() {
             for shapes in SHAPES {
                 k += 1;
                 let cluster = CLUSTERS[k % 3];
-                check(&GenParams {
-                    n: 1000,
-                    regions,
-                    labels,
-                    shapes,
-                    size: 0.05,
-                    cluster,
-                    seed: k as u64,
-                });
+                check(&GenParams { n: 1000, regions, labels, shapes, size: 0.05, cluster, seed: k as u64 });
             }
         }
     }
@@ -201,34 +150,16 @@ fn other_sizes_and_seeds() {
         for n in [1, 7, 40] {
             let seed = 77 + k as u64 * 10 + n as u64;
             let regions = 1 + (n + k) % 4;
-            check(&GenParams {
-                n,
-                regions,
-                labels: Labels::Mixed,
-                shapes: Shapes::Mixed,
-                size,
-                cluster: 0.7,
-                seed,
-            });
+            check(&GenParams { n, regions, labels: Labels::Mixed, shapes: Shapes::Mixed, size, cluster: 0.7, seed });
         }
     }
-    let p = GenParams {
-        n: 2500,
-        regions: 3,
-        labels: Labels::Unlabelled,
-        cluster: 1.0,
-        ..GenParams::default()
-    };
+    let p = GenParams { n: 2500, regions: 3, labels: Labels::Unlabelled, cluster: 1.0, ..GenParams::default() };
     check(&p);
 }
 
 #[test]
 fn the_unscaled_layout_is_the_example_scenes() {
-    let p = |regions| GenParams {
-        n: 30,
-        regions,
-        ..GenParams::default()
-    };
+    let p = |regions| GenParams { n: 30, regions, ..GenParams::default() };
     let d1 = generate(&p(1)).unwrap();
     assert_eq!(d1.regions[0].polygon, rect(-0.5, 0.5, 1.15, 1.65));
     let d = generate(&p(4)).unwrap();
@@ -244,41 +175,24 @@ fn the_unscaled_layout_is_the_example_scenes() {
         assert_eq!(d2.regions[j].polygon, d.regions[j].polygon);
         assert_eq!(d2.regions[j].capacity, vec![15]);
     }
-    assert_eq!(
-        (d2.base, d2.annulus, d2.home),
-        ([0.0, -0.1], [0.2, 2.0], Some([0.0, 0.5]))
-    );
+    assert_eq!((d2.base, d2.annulus, d2.home), ([0.0, -0.1], [0.2, 2.0], Some([0.0, 0.5])));
 }
 
 #[test]
 fn large_scenes_scale_the_layout_uniformly() {
-    let d = generate(&GenParams {
-        n: 1000,
-        regions: 1,
-        ..GenParams::default()
-    })
-    .unwrap();
+    let d = generate(&GenParams { n: 1000, regions: 1, ..GenParams::default() }).unwrap();
     let s = d.annulus[1] / 2.0;
     // One region must hold 1000 cubes (2.5 m²) at 35%: s² = 2.5 / (0.35 * 0.5).
     assert!((s - (2.5f64 / 0.175).sqrt()).abs() < 1e-4, "scale {s}");
     let r = &d.regions[0].polygon;
-    assert!(
-        ((r[1][0] - r[0][0]) - 1.0 * s).abs() < 1e-5
-            && ((r[2][1] - r[1][1]) - 0.5 * s).abs() < 1e-5
-    );
+    assert!(((r[1][0] - r[0][0]) - 1.0 * s).abs() < 1e-5 && ((r[2][1] - r[1][1]) - 0.5 * s).abs() < 1e-5);
     assert!((r[0][1] - (-0.1 + 1.25 * s)).abs() < 1e-5);
 }
 
 #[test]
 fn clustering_shrinks_the_spread() {
     let spread = |cluster| {
-        let d = generate(&GenParams {
-            n: 40,
-            cluster,
-            seed: 5,
-            ..GenParams::default()
-        })
-        .unwrap();
+        let d = generate(&GenParams { n: 40, cluster, seed: 5, ..GenParams::default() }).unwrap();
         let xs = d.objects.iter().map(|o| o.pose[0]);
         let ys = d.objects.iter().map(|o| o.pose[1]);
         let w = xs.clone().fold(f64::MIN, f64::max) - xs.fold(f64::MAX, f64::min);
@@ -293,25 +207,14 @@ fn clustering_shrinks_the_spread() {
 
 #[test]
 fn mixed_labels_are_about_four_fifths_category_zero() {
-    let d = generate(&GenParams {
-        n: 1000,
-        regions: 2,
-        labels: Labels::Mixed,
-        ..GenParams::default()
-    })
-    .unwrap();
+    let d = generate(&GenParams { n: 1000, regions: 2, labels: Labels::Mixed, ..GenParams::default() }).unwrap();
     let zeros = d.objects.iter().filter(|o| o.category == 0).count();
     assert!((740..=860).contains(&zeros), "{zeros}");
 }
 
 #[test]
 fn mixed_shapes_use_every_kind() {
-    let d = generate(&GenParams {
-        n: 200,
-        shapes: Shapes::Mixed,
-        ..GenParams::default()
-    })
-    .unwrap();
+    let d = generate(&GenParams { n: 200, shapes: Shapes::Mixed, ..GenParams::default() }).unwrap();
     let kinds = |k: usize| {
         d.objects
             .iter()
@@ -330,90 +233,18 @@ fn mixed_shapes_use_every_kind() {
 fn bad_parameters_are_refused() {
     let base = GenParams::default();
     let cases: Vec<(GenParams, &str)> = vec![
-        (
-            GenParams {
-                n: 0,
-                ..base.clone()
-            },
-            "n",
-        ),
-        (
-            GenParams {
-                n: 100_001,
-                ..base.clone()
-            },
-            "n",
-        ),
-        (
-            GenParams {
-                regions: 0,
-                ..base.clone()
-            },
-            "regions",
-        ),
-        (
-            GenParams {
-                regions: 5,
-                ..base.clone()
-            },
-            "regions",
-        ),
-        (
-            GenParams {
-                size: 0.0,
-                ..base.clone()
-            },
-            "size",
-        ),
-        (
-            GenParams {
-                size: -0.05,
-                ..base.clone()
-            },
-            "size",
-        ),
-        (
-            GenParams {
-                size: 0.51,
-                ..base.clone()
-            },
-            "size",
-        ),
-        (
-            GenParams {
-                size: f64::NAN,
-                ..base.clone()
-            },
-            "size",
-        ),
-        (
-            GenParams {
-                size: f64::INFINITY,
-                ..base.clone()
-            },
-            "size",
-        ),
-        (
-            GenParams {
-                cluster: -0.1,
-                ..base.clone()
-            },
-            "cluster",
-        ),
-        (
-            GenParams {
-                cluster: 1.5,
-                ..base.clone()
-            },
-            "cluster",
-        ),
-        (
-            GenParams {
-                cluster: f64::NAN,
-                ..base.clone()
-            },
-            "cluster",
-        ),
+        (GenParams { n: 0, ..base.clone() }, "n"),
+        (GenParams { n: 100_001, ..base.clone() }, "n"),
+        (GenParams { regions: 0, ..base.clone() }, "regions"),
+        (GenParams { regions: 5, ..base.clone() }, "regions"),
+        (GenParams { size: 0.0, ..base.clone() }, "size"),
+        (GenParams { size: -0.05, ..base.clone() }, "size"),
+        (GenParams { size: 0.51, ..base.clone() }, "size"),
+        (GenParams { size: f64::NAN, ..base.clone() }, "size"),
+        (GenParams { size: f64::INFINITY, ..base.clone() }, "size"),
+        (GenParams { cluster: -0.1, ..base.clone() }, "cluster"),
+        (GenParams { cluster: 1.5, ..base.clone() }, "cluster"),
+        (GenParams { cluster: f64::NAN, ..base.clone() }, "cluster"),
     ];
     for (p, param) in cases {
         match generate(&p) {

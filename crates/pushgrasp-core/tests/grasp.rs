@@ -19,15 +19,12 @@ fn forced_cost(scene: &pushgrasp_core::scene::Scene, i: usize, j: usize) -> f64 
     let t = scene.regions.len();
     let mut total = 0i64;
     for k in 0..scene.categories {
-        let idx: Vec<usize> = (0..scene.objects.len())
-            .filter(|&q| scene.objects[q].category == k)
-            .collect();
+        let idx: Vec<usize> = (0..scene.objects.len()).filter(|&q| scene.objects[q].category == k).collect();
         if idx.is_empty() {
             continue;
         }
-        let slots: Vec<usize> = (0..t)
-            .flat_map(|r| std::iter::repeat_n(r, scene.regions[r].capacity[k].min(idx.len())))
-            .collect();
+        let slots: Vec<usize> =
+            (0..t).flat_map(|r| std::iter::repeat_n(r, scene.regions[r].capacity[k].min(idx.len()))).collect();
         let m = Matrix::from_fn(idx.len(), slots.len(), |(a, s)| {
             let q = idx[a];
             let r = slots[s];
@@ -38,9 +35,7 @@ fn forced_cost(scene: &pushgrasp_core::scene::Scene, i: usize, j: usize) -> f64 
                     1e6
                 }
             } else {
-                scene.regions[r]
-                    .polygon
-                    .distance(&scene.objects[q].pose.point())
+                scene.regions[r].polygon.distance(&scene.objects[q].pose.point())
             };
             (d * 1e9).round() as i64
         });
@@ -52,10 +47,7 @@ fn forced_cost(scene: &pushgrasp_core::scene::Scene, i: usize, j: usize) -> f64 
 /// Brute force: every object at every candidate placement free for it, J re-solved from
 /// scratch (overall), or J with the object forced to stay in the placement's region (per
 /// region). Returns the best J overall and per region (`None` where nothing lowers J).
-fn brute_force(
-    scene: &pushgrasp_core::scene::Scene,
-    opts: &GraspOptions,
-) -> (Option<f64>, Vec<Option<f64>>) {
+fn brute_force(scene: &pushgrasp_core::scene::Scene, opts: &GraspOptions) -> (Option<f64>, Vec<Option<f64>>) {
     let j0 = cost(scene);
     let eps = 1e-9 * j0.max(1.0);
     let obstacles = Obstacles::new(scene);
@@ -63,12 +55,7 @@ fn brute_force(
     let mut overall: Option<f64> = None;
     let mut per = vec![None::<f64>; t];
     for i in 0..scene.objects.len() {
-        let cands = candidates(
-            scene,
-            &obstacles,
-            &scene.shapes[scene.objects[i].shape],
-            &opts.placement,
-        );
+        let cands = candidates(scene, &obstacles, &scene.shapes[scene.objects[i].shape], &opts.placement);
         for c in 0..cands.len() {
             if !cands.free_for(c, i) {
                 continue;
@@ -200,9 +187,7 @@ fn object_may_take_the_slot_it_blocks() {
     let c = Cost::of(&scene).unwrap();
     assert!(c.total > 0.004);
     let g = plan_grasps(&scene, &c, &GraspOptions::default());
-    let g = g
-        .overall
-        .expect("the object's own slot is free once it is lifted");
+    let g = g.overall.expect("the object's own slot is free once it is lifted");
     assert_eq!(g.region, Some(0));
     assert_eq!(g.cost_after, 0.0);
 }

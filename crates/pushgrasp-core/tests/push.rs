@@ -9,11 +9,7 @@ use pushgrasp_core::push_dense::predict;
 use pushgrasp_core::reach::Reachability;
 
 fn opts(search: PushSearch) -> PushOptions {
-    PushOptions {
-        directions: 8,
-        search,
-        dense_step: 0.01,
-    }
+    PushOptions { directions: 8, search, dense_step: 0.01 }
 }
 
 proptest! {

@@ -19,28 +19,16 @@ pub enum JsonError {
     NotUtf8 { offset: usize },
     /// Not JSON at all (also `NaN`, which JSON does not have).
     #[error("not valid JSON at line {line} column {column}: {problem}")]
-    Syntax {
-        line: usize,
-        column: usize,
-        problem: String,
-    },
+    Syntax { line: usize, column: usize, problem: String },
     /// JSON, but a value of the wrong type (a string where a number belongs, ...).
     #[error("{field}: {problem} (line {line} column {column})")]
-    Type {
-        field: String,
-        problem: String,
-        line: usize,
-        column: usize,
-    },
+    Type { field: String, problem: String, line: usize, column: usize },
     /// A required field is absent (or `null`).
     #[error("{field}: is missing (required)")]
     Missing { field: String },
     /// The `format` field names another format.
     #[error("format: found {found:?}, expected {expected:?}")]
-    Format {
-        found: String,
-        expected: &'static str,
-    },
+    Format { found: String, expected: &'static str },
     /// Well-typed but structurally wrong (a shape with both `box` and `polygon`, a point
     /// with three coordinates, a plan naming an object the scene does not have, ...).
     #[error("{field}: {problem}")]
@@ -58,14 +46,12 @@ impl JsonError {
     /// The field path the error is about, if it is about one field.
     pub fn field(&self) -> Option<&str> {
         match self {
-            JsonError::Type { field, .. }
-            | JsonError::Missing { field }
-            | JsonError::Invalid { field, .. } => Some(field),
+            JsonError::Type { field, .. } | JsonError::Missing { field } | JsonError::Invalid { field, .. } => {
+                Some(field)
+            }
             JsonError::Format { .. } => Some("format"),
             JsonError::Scene { source } => match source {
-                SceneError::Invalid { field, .. } | SceneError::Infeasible { field, .. } => {
-                    Some(field)
-                }
+                SceneError::Invalid { field, .. } | SceneError::Infeasible { field, .. } => Some(field),
                 _ => None,
             },
             JsonError::Empty | JsonError::NotUtf8 { .. } | JsonError::Syntax { .. } => None,
@@ -74,25 +60,15 @@ impl JsonError {
 
     /// Whether the document is valid but describes an infeasible problem.
     pub fn is_infeasible(&self) -> bool {
-        matches!(
-            self,
-            JsonError::Scene {
-                source: SceneError::Infeasible { .. }
-            }
-        )
+        matches!(self, JsonError::Scene { source: SceneError::Infeasible { .. } })
     }
 
     pub(crate) fn invalid(field: impl Into<String>, problem: impl Into<String>) -> Self {
-        JsonError::Invalid {
-            field: field.into(),
-            problem: problem.into(),
-        }
+        JsonError::Invalid { field: field.into(), problem: problem.into() }
     }
 
     pub(crate) fn missing(field: impl Into<String>) -> Self {
-        JsonError::Missing {
-            field: field.into(),
-        }
+        JsonError::Missing { field: field.into() }
     }
 
     /// From a serde error and the path where it happened (`.` for the document).
@@ -100,38 +76,17 @@ impl JsonError {
         // serde_json's column is 0 before the first character of a line.
         let (line, column) = (inner.line(), inner.column());
         let text = inner.to_string();
-        let problem = text
-            .strip_suffix(&format!(" at line {line} column {column}"))
-            .unwrap_or(&text)
-            .to_string();
+        let problem = text.strip_suffix(&format!(" at line {line} column {column}")).unwrap_or(&text).to_string();
         match inner.classify() {
             // A number beyond f64 (1e400) is reported while deserializing a field: name it.
             Category::Syntax if path != "." && problem.contains("out of range") => {
-                JsonError::Type {
-                    field: path,
-                    problem,
-                    line,
-                    column: column.max(1),
-                }
+                JsonError::Type { field: path, problem, line, column: column.max(1) }
             }
             Category::Data => {
-                let field = if path == "." {
-                    "(top level)".to_string()
-                } else {
-                    path
-                };
-                JsonError::Type {
-                    field,
-                    problem,
-                    line,
-                    column: column.max(1),
-                }
+                let field = if path == "." { "(top level)".to_string() } else { path };
+                JsonError::Type { field, problem, line, column: column.max(1) }
             }
-            Category::Syntax | Category::Eof | Category::Io => JsonError::Syntax {
-                line,
-                column,
-                problem,
-            },
+            Category::Syntax | Category::Eof | Category::Io => JsonError::Syntax { line, column, problem },
         }
     }
 }

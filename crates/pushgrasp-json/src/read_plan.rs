@@ -50,8 +50,7 @@ impl Described for PlanJson {
 }
 
 impl Described for StepJson {
-    const WHAT: &'static str =
-        "a step {\"action\", \"cost_after\", \"transit\", \"planning_seconds\", \"state\"}";
+    const WHAT: &'static str = "a step {\"action\", \"cost_after\", \"transit\", \"planning_seconds\", \"state\"}";
 }
 
 impl Described for ActionJson {
@@ -71,12 +70,8 @@ pub fn parse_plan(scene: &Scene, text: &str) -> Result<Plan, JsonError> {
         .collect::<Result<Vec<_>, _>>()?;
     let status = match p.status.as_deref() {
         Some("solved") => Status::Solved,
-        Some("out_of_actions") => Status::OutOfActions {
-            limit: p.action_limit.unwrap_or(steps.len()),
-        },
-        Some("stuck") => Status::Stuck {
-            reason: p.reason.unwrap_or_default(),
-        },
+        Some("out_of_actions") => Status::OutOfActions { limit: p.action_limit.unwrap_or(steps.len()) },
+        Some("stuck") => Status::Stuck { reason: p.reason.unwrap_or_default() },
         Some(other) => {
             return Err(JsonError::invalid(
                 "status",
@@ -84,24 +79,15 @@ pub fn parse_plan(scene: &Scene, text: &str) -> Result<Plan, JsonError> {
             ))
         }
         None if solved => Status::Solved,
-        None => Status::Stuck {
-            reason: p.reason.unwrap_or_else(|| "not solved".into()),
-        },
+        None => Status::Stuck { reason: p.reason.unwrap_or_else(|| "not solved".into()) },
     };
     if (status == Status::Solved) != solved {
         return Err(JsonError::invalid(
             "solved",
-            format!(
-                "is {solved} but status is {:?}",
-                p.status.unwrap_or_default()
-            ),
+            format!("is {solved} but status is {:?}", p.status.unwrap_or_default()),
         ));
     }
-    Ok(Plan {
-        initial_cost,
-        steps,
-        status,
-    })
+    Ok(Plan { initial_cost, steps, status })
 }
 
 /// [`parse_plan`] from bytes, which must be UTF-8.
@@ -116,42 +102,18 @@ fn step(scene: &Scene, f: &str, s: StepJson) -> Result<Step, JsonError> {
     let action = match kind.as_str() {
         "grasp" => {
             let id = required(a.object, || format!("{af}.object"))?;
-            let object = scene
-                .objects
-                .iter()
-                .position(|o| o.id == id)
-                .ok_or_else(|| {
-                    JsonError::invalid(
-                        format!("{af}.object"),
-                        format!("unknown object id {id:?} (not in the scene)"),
-                    )
-                })?;
-            let from = pose3(
-                &format!("{af}.from"),
-                &required(a.from, || format!("{af}.from"))?,
-            )?;
+            let object = scene.objects.iter().position(|o| o.id == id).ok_or_else(|| {
+                JsonError::invalid(format!("{af}.object"), format!("unknown object id {id:?} (not in the scene)"))
+            })?;
+            let from = pose3(&format!("{af}.from"), &required(a.from, || format!("{af}.from"))?)?;
             let to = pose3(&format!("{af}.to"), &required(a.to, || format!("{af}.to"))?)?;
-            Action::Grasp {
-                object,
-                from: to_pose(from),
-                to: to_pose(to),
-            }
+            Action::Grasp { object, from: to_pose(from), to: to_pose(to) }
         }
         "push" => {
-            let start = point2(
-                &format!("{af}.start"),
-                &required(a.start, || format!("{af}.start"))?,
-            )?;
-            let d = point2(
-                &format!("{af}.direction"),
-                &required(a.direction, || format!("{af}.direction"))?,
-            )?;
+            let start = point2(&format!("{af}.start"), &required(a.start, || format!("{af}.start"))?)?;
+            let d = point2(&format!("{af}.direction"), &required(a.direction, || format!("{af}.direction"))?)?;
             let distance = required(a.distance, || format!("{af}.distance"))?.0;
-            Action::Push {
-                start: Point::new(start[0], start[1]),
-                direction: Vector::new(d[0], d[1]),
-                distance,
-            }
+            Action::Push { start: Point::new(start[0], start[1]), direction: Vector::new(d[0], d[1]), distance }
         }
         other => {
             return Err(JsonError::invalid(
@@ -164,11 +126,7 @@ fn step(scene: &Scene, f: &str, s: StepJson) -> Result<Step, JsonError> {
     if state.len() != scene.objects.len() {
         return Err(JsonError::invalid(
             format!("{f}.state"),
-            format!(
-                "has {} poses but the scene has {} objects",
-                state.len(),
-                scene.objects.len()
-            ),
+            format!("has {} poses but the scene has {} objects", state.len(), scene.objects.len()),
         ));
     }
     let state = state

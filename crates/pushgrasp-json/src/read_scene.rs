@@ -147,10 +147,7 @@ fn object(f: &str, o: ObjectJson) -> Result<ObjectDesc, JsonError> {
     let shape = match (shape.rect, shape.polygon) {
         (Some(b), None) => {
             let [w, h] = point2(&format!("{f}.shape.box"), &b).map_err(|_| {
-                JsonError::invalid(
-                    format!("{f}.shape.box"),
-                    format!("needs 2 numbers [w, h], found {}", b.len()),
-                )
+                JsonError::invalid(format!("{f}.shape.box"), format!("needs 2 numbers [w, h], found {}", b.len()))
             })?;
             ShapeDesc::Box { w, h }
         }
@@ -162,34 +159,17 @@ fn object(f: &str, o: ObjectJson) -> Result<ObjectDesc, JsonError> {
             ));
         }
         (None, None) => {
-            return Err(JsonError::invalid(
-                format!("{f}.shape"),
-                "needs exactly one of \"box\" or \"polygon\"",
-            ));
+            return Err(JsonError::invalid(format!("{f}.shape"), "needs exactly one of \"box\" or \"polygon\""));
         }
     };
-    let pose = pose3(
-        &format!("{f}.pose"),
-        &required(o.pose, || format!("{f}.pose"))?,
-    )?;
-    Ok(ObjectDesc {
-        id,
-        category,
-        shape,
-        pose,
-    })
+    let pose = pose3(&format!("{f}.pose"), &required(o.pose, || format!("{f}.pose"))?)?;
+    Ok(ObjectDesc { id, category, shape, pose })
 }
 
 fn region(f: &str, r: RegionJson) -> Result<RegionDesc, JsonError> {
     Ok(RegionDesc {
         id: required(r.id, || format!("{f}.id"))?,
-        polygon: points(
-            &format!("{f}.polygon"),
-            &required(r.polygon, || format!("{f}.polygon"))?,
-        )?,
-        capacity: required(r.capacity, || format!("{f}.capacity"))?
-            .into_iter()
-            .map(|c| c.0)
-            .collect(),
+        polygon: points(&format!("{f}.polygon"), &required(r.polygon, || format!("{f}.polygon"))?)?,
+        capacity: required(r.capacity, || format!("{f}.capacity"))?.into_iter().map(|c| c.0).collect(),
     })
 }

@@ -82,10 +82,7 @@ fn optional_fields_default() {
     }))
     .unwrap();
     assert_eq!((d.home, d.friction), (None, None));
-    assert!(
-        read_scene(&format!("\u{feff}{SCENE}")).is_ok(),
-        "a byte-order mark is tolerated"
-    );
+    assert!(read_scene(&format!("\u{feff}{SCENE}")).is_ok(), "a byte-order mark is tolerated");
 }
 
 #[test]
@@ -97,225 +94,81 @@ fn empty() {
 
 #[test]
 fn not_utf8() {
-    assert!(matches!(
-        read_scene_bytes(b"{\"format\": \"\xff\"}"),
-        Err(JsonError::NotUtf8 { offset: 12 })
-    ));
+    assert!(matches!(read_scene_bytes(b"{\"format\": \"\xff\"}"), Err(JsonError::NotUtf8 { offset: 12 })));
 }
 
 #[test]
 fn syntax() {
     let e = err("{ this is not json");
-    assert!(
-        matches!(
-            e,
-            JsonError::Syntax {
-                line: 1,
-                column: 3,
-                ..
-            }
-        ),
-        "{e:?}"
-    );
-    assert!(
-        e.to_string()
-            .starts_with("not valid JSON at line 1 column 3: "),
-        "{e}"
-    );
+    assert!(matches!(e, JsonError::Syntax { line: 1, column: 3, .. }), "{e:?}");
+    assert!(e.to_string().starts_with("not valid JSON at line 1 column 3: "), "{e}");
     // JSON has no NaN: a clean syntax error.
     let nan = SCENE.replace("[0.5, 0.6, 1.457104]", "[NaN, 0.6, 1.457104]");
-    assert!(
-        matches!(
-            err(&nan),
-            JsonError::Syntax {
-                line: 5,
-                column: 74,
-                ..
-            }
-        ),
-        "{:?}",
-        err(&nan)
-    );
-    assert!(
-        err(&nan)
-            .to_string()
-            .contains("NaN and Infinity are not numbers in JSON"),
-        "{}",
-        err(&nan)
-    );
-    assert!(
-        matches!(err(&format!("{SCENE} x")), JsonError::Syntax { .. }),
-        "trailing garbage"
-    );
-    assert!(
-        matches!(err(&SCENE[..SCENE.len() / 2]), JsonError::Syntax { .. }),
-        "truncated"
-    );
+    assert!(matches!(err(&nan), JsonError::Syntax { line: 5, column: 74, .. }), "{:?}", err(&nan));
+    assert!(err(&nan).to_string().contains("NaN and Infinity are not numbers in JSON"), "{}", err(&nan));
+    assert!(matches!(err(&format!("{SCENE} x")), JsonError::Syntax { .. }), "trailing garbage");
+    assert!(matches!(err(&SCENE[..SCENE.len() / 2]), JsonError::Syntax { .. }), "truncated");
 }
 
 #[test]
 fn deep_nesting_is_an_error_not_a_stack_overflow() {
-    assert_err(
-        &"[".repeat(100_000),
-        "(top level)",
-        "expected a JSON object",
-    );
-    assert!(matches!(
-        err(&"{\"a\":".repeat(100_000)),
-        JsonError::Syntax { .. }
-    ));
+    assert_err(&"[".repeat(100_000), "(top level)", "expected a JSON object");
+    assert!(matches!(err(&"{\"a\":".repeat(100_000)), JsonError::Syntax { .. }));
     // Deep nesting in an unknown field is skipped without recursion: accepted.
-    let hidden = SCENE.replacen(
-        '{',
-        &format!("{{\"x\": {}1{},", "[".repeat(200_000), "]".repeat(200_000)),
-        1,
-    );
+    let hidden = SCENE.replacen('{', &format!("{{\"x\": {}1{},", "[".repeat(200_000), "]".repeat(200_000)), 1);
     assert!(read_scene(&hidden).is_ok());
-    let known = SCENE.replacen(
-        "\"pose\": [0.5, 0.6, 1.457104]",
-        &format!("\"pose\": {}", "[".repeat(200_000)),
-        1,
-    );
-    assert!(
-        matches!(err(&known), JsonError::Syntax { .. }),
-        "{:?}",
-        err(&known)
-    );
+    let known = SCENE.replacen("\"pose\": [0.5, 0.6, 1.457104]", &format!("\"pose\": {}", "[".repeat(200_000)), 1);
+    assert!(matches!(err(&known), JsonError::Syntax { .. }), "{:?}", err(&known));
 }
 
 #[test]
 fn format() {
     let e = err(&with(|v| v["format"] = json!("pushgrasp-scene/9")));
-    assert_eq!(
-        e,
-        JsonError::Format {
-            found: "pushgrasp-scene/9".into(),
-            expected: "pushgrasp-scene/1"
-        }
-    );
-    assert_eq!(
-        e.to_string(),
-        r#"format: found "pushgrasp-scene/9", expected "pushgrasp-scene/1""#
-    );
-    assert_err(
-        &with(|v| v["format"] = json!(1)),
-        "format",
-        "must be the string",
-    );
-    assert_err(
-        &with(|v| drop(v.as_object_mut().unwrap().remove("format"))),
-        "format",
-        "missing",
-    );
+    assert_eq!(e, JsonError::Format { found: "pushgrasp-scene/9".into(), expected: "pushgrasp-scene/1" });
+    assert_eq!(e.to_string(), r#"format: found "pushgrasp-scene/9", expected "pushgrasp-scene/1""#);
+    assert_err(&with(|v| v["format"] = json!(1)), "format", "must be the string");
+    assert_err(&with(|v| drop(v.as_object_mut().unwrap().remove("format"))), "format", "missing");
     // The format is checked before the fields, wherever it is in the file.
-    let late = SCENE.replacen(
-        "\"format\": \"pushgrasp-scene/1\",",
-        "\"categories\": \"x\",",
-        1,
-    );
+    let late = SCENE.replacen("\"format\": \"pushgrasp-scene/1\",", "\"categories\": \"x\",", 1);
     let late = late.replacen("\"comment\"", "\"format\": \"other\", \"comment\"", 1);
-    assert!(
-        matches!(err(&late), JsonError::Format { .. }),
-        "{:?}",
-        err(&late)
-    );
+    assert!(matches!(err(&late), JsonError::Format { .. }), "{:?}", err(&late));
 }
 
 #[test]
 fn top_level_not_an_object() {
     assert_err("[1, 2]", "(top level)", "object");
     assert_err("3", "(top level)", "object");
-    assert_err(
-        &with(|v| v["pusher"] = json!([0.08, 0.02])),
-        "pusher",
-        "expected an object",
-    );
+    assert_err(&with(|v| v["pusher"] = json!([0.08, 0.02])), "pusher", "expected an object");
 }
 
 #[test]
 fn missing_fields() {
     for key in ["categories", "objects", "regions", "robot", "pusher"] {
-        assert_err(
-            &with(|v| drop(v.as_object_mut().unwrap().remove(key))),
-            key,
-            "missing",
-        );
+        assert_err(&with(|v| drop(v.as_object_mut().unwrap().remove(key))), key, "missing");
     }
-    assert_err(
-        &with(|v| drop(v["objects"][1].as_object_mut().unwrap().remove("pose"))),
-        "objects[1].pose",
-        "missing",
-    );
-    assert_err(
-        &with(|v| v["objects"][1]["pose"] = Value::Null),
-        "objects[1].pose",
-        "missing",
-    );
+    assert_err(&with(|v| drop(v["objects"][1].as_object_mut().unwrap().remove("pose"))), "objects[1].pose", "missing");
+    assert_err(&with(|v| v["objects"][1]["pose"] = Value::Null), "objects[1].pose", "missing");
     assert_err(
         &with(|v| drop(v["regions"][1].as_object_mut().unwrap().remove("capacity"))),
         "regions[1].capacity",
         "missing",
     );
-    assert_err(
-        &with(|v| drop(v["pusher"].as_object_mut().unwrap().remove("width"))),
-        "pusher.width",
-        "missing",
-    );
-    assert_err(
-        &with(|v| drop(v["robot"].as_object_mut().unwrap().remove("base"))),
-        "robot.base",
-        "missing",
-    );
-    assert_err(
-        &with(|v| v["robot"]["reach"] = json!({"ik": "ur5"})),
-        "robot.reach.annulus",
-        "missing",
-    );
+    assert_err(&with(|v| drop(v["pusher"].as_object_mut().unwrap().remove("width"))), "pusher.width", "missing");
+    assert_err(&with(|v| drop(v["robot"].as_object_mut().unwrap().remove("base"))), "robot.base", "missing");
+    assert_err(&with(|v| v["robot"]["reach"] = json!({"ik": "ur5"})), "robot.reach.annulus", "missing");
 }
 
 #[test]
 fn mistyped_fields() {
-    assert_err(
-        &with(|v| v["objects"][2]["pose"][0] = json!("0.5")),
-        "objects[2].pose[0]",
-        "expected a number",
-    );
-    assert_err(
-        &with(|v| v["regions"][0]["capacity"][1] = json!(2.5)),
-        "regions[0].capacity[1]",
-        "expected an integer",
-    );
-    assert_err(
-        &with(|v| v["regions"][0]["capacity"][1] = json!("2")),
-        "regions[0].capacity[1]",
-        "expected an integer",
-    );
-    assert_err(
-        &with(|v| v["objects"][1]["category"] = json!(0.5)),
-        "objects[1].category",
-        "expected an integer",
-    );
-    assert_err(
-        &with(|v| v["categories"] = json!("3")),
-        "categories",
-        "expected an integer",
-    );
-    assert_err(
-        &with(|v| v["objects"][0]["id"] = json!(7)),
-        "objects[0].id",
-        "expected a string",
-    );
+    assert_err(&with(|v| v["objects"][2]["pose"][0] = json!("0.5")), "objects[2].pose[0]", "expected a number");
+    assert_err(&with(|v| v["regions"][0]["capacity"][1] = json!(2.5)), "regions[0].capacity[1]", "expected an integer");
+    assert_err(&with(|v| v["regions"][0]["capacity"][1] = json!("2")), "regions[0].capacity[1]", "expected an integer");
+    assert_err(&with(|v| v["objects"][1]["category"] = json!(0.5)), "objects[1].category", "expected an integer");
+    assert_err(&with(|v| v["categories"] = json!("3")), "categories", "expected an integer");
+    assert_err(&with(|v| v["objects"][0]["id"] = json!(7)), "objects[0].id", "expected a string");
     assert_err(&with(|v| v["objects"] = json!({})), "objects", "sequence");
-    assert_err(
-        &with(|v| v["objects"][3]["shape"]["polygon"] = json!(3)),
-        "objects[3].shape.polygon",
-        "sequence",
-    );
-    assert_err(
-        &with(|v| v["regions"][0]["capacity"][1] = json!(u64::MAX)),
-        "regions[0].capacity[1]",
-        "2^63",
-    );
+    assert_err(&with(|v| v["objects"][3]["shape"]["polygon"] = json!(3)), "objects[3].shape.polygon", "sequence");
+    assert_err(&with(|v| v["regions"][0]["capacity"][1] = json!(u64::MAX)), "regions[0].capacity[1]", "2^63");
     let e = err(&with(|v| v["pusher"]["width"] = json!(true)));
     assert!(matches!(e, JsonError::Type { line: 1, .. }), "{e:?}");
 }
@@ -339,40 +192,16 @@ fn shapes_and_points() {
         "objects[0].shape",
         "both",
     );
-    assert_err(
-        &with(|v| v["objects"][0]["shape"] = json!({"circle": 0.1})),
-        "objects[0].shape",
-        "exactly one",
-    );
-    assert_err(
-        &with(|v| v["objects"][0]["shape"]["box"] = json!([0.1])),
-        "objects[0].shape.box",
-        "[w, h]",
-    );
-    assert_err(
-        &with(|v| v["objects"][0]["pose"] = json!([0.5, 0.6])),
-        "objects[0].pose",
-        "needs 3",
-    );
-    assert_err(
-        &with(|v| v["regions"][1]["polygon"][2] = json!([1, 2, 3])),
-        "regions[1].polygon[2]",
-        "needs 2",
-    );
-    assert_err(
-        &with(|v| v["robot"]["reach"]["annulus"] = json!([1])),
-        "robot.reach.annulus",
-        "needs 2",
-    );
+    assert_err(&with(|v| v["objects"][0]["shape"] = json!({"circle": 0.1})), "objects[0].shape", "exactly one");
+    assert_err(&with(|v| v["objects"][0]["shape"]["box"] = json!([0.1])), "objects[0].shape.box", "[w, h]");
+    assert_err(&with(|v| v["objects"][0]["pose"] = json!([0.5, 0.6])), "objects[0].pose", "needs 3");
+    assert_err(&with(|v| v["regions"][1]["polygon"][2] = json!([1, 2, 3])), "regions[1].polygon[2]", "needs 2");
+    assert_err(&with(|v| v["robot"]["reach"]["annulus"] = json!([1])), "robot.reach.annulus", "needs 2");
 }
 
 #[test]
 fn duplicate_keys() {
-    let dup = SCENE.replacen(
-        "\"categories\": 3,",
-        "\"categories\": 3, \"categories\": 3,",
-        1,
-    );
+    let dup = SCENE.replacen("\"categories\": 3,", "\"categories\": 3, \"categories\": 3,", 1);
     assert_err(&dup, "(top level)", "duplicate field");
 }
 
@@ -383,60 +212,25 @@ fn scene_errors_keep_their_path() {
         "objects[1].shape.polygon",
         "collinear",
     );
-    assert_err(
-        &with(|v| v["objects"][2]["category"] = json!(-1)),
-        "objects[2].category",
-        "out of range",
-    );
-    assert_err(
-        &with(|v| v["regions"][0]["capacity"][2] = json!(-3)),
-        "regions[0].capacity[2]",
-        "negative",
-    );
-    assert_err(
-        &with(|v| v["robot"]["reach"]["annulus"] = json!([2.0, 0.2])),
-        "robot.reach.annulus",
-        "inverted",
-    );
+    assert_err(&with(|v| v["objects"][2]["category"] = json!(-1)), "objects[2].category", "out of range");
+    assert_err(&with(|v| v["regions"][0]["capacity"][2] = json!(-3)), "regions[0].capacity[2]", "negative");
+    assert_err(&with(|v| v["robot"]["reach"]["annulus"] = json!([2.0, 0.2])), "robot.reach.annulus", "inverted");
     let e = err(&with(|v| v["objects"][3]["pose"] = json!([5.0, 5.0, 0.0])));
     assert!(e.is_infeasible(), "{e}");
     assert_eq!(e.field(), Some("objects[3].pose"));
 }
 
 fn desc_strategy() -> impl Strategy<Value = SceneDesc> {
-    let num = || {
-        prop_oneof![
-            any::<f64>().prop_filter("finite", |v| v.is_finite()),
-            -10.0..10.0f64
-        ]
-    };
+    let num = || prop_oneof![any::<f64>().prop_filter("finite", |v| v.is_finite()), -10.0..10.0f64];
     let pt = move || [num(), num()];
     let shape = prop_oneof![
         (num(), num()).prop_map(|(w, h)| ShapeDesc::Box { w, h }),
         prop::collection::vec(pt(), 0..6).prop_map(ShapeDesc::Polygon),
     ];
-    let object = (
-        "[a-z0-9\"\\\\é ]{0,6}",
-        any::<i64>(),
-        shape,
-        [num(), num(), num()],
-    )
-        .prop_map(|(id, category, shape, pose)| ObjectDesc {
-            id,
-            category,
-            shape,
-            pose,
-        });
-    let region = (
-        "\\PC{0,4}",
-        prop::collection::vec(pt(), 0..6),
-        prop::collection::vec(any::<i64>(), 0..4),
-    )
-        .prop_map(|(id, polygon, capacity)| RegionDesc {
-            id,
-            polygon,
-            capacity,
-        });
+    let object = ("[a-z0-9\"\\\\é ]{0,6}", any::<i64>(), shape, [num(), num(), num()])
+        .prop_map(|(id, category, shape, pose)| ObjectDesc { id, category, shape, pose });
+    let region = ("\\PC{0,4}", prop::collection::vec(pt(), 0..6), prop::collection::vec(any::<i64>(), 0..4))
+        .prop_map(|(id, polygon, capacity)| RegionDesc { id, polygon, capacity });
     (
         any::<i64>(),
         prop::collection::vec(object, 0..5),
@@ -445,13 +239,7 @@ fn desc_strategy() -> impl Strategy<Value = SceneDesc> {
         (num(), num(), prop::option::of(num())),
     )
         .prop_map(
-            |(
-                categories,
-                objects,
-                regions,
-                (base, annulus, home),
-                (pusher_width, pusher_thickness, friction),
-            )| {
+            |(categories, objects, regions, (base, annulus, home), (pusher_width, pusher_thickness, friction))| {
                 SceneDesc {
                     categories,
                     objects,
@@ -489,7 +277,10 @@ fn the_base_scene_round_trips() {
     let d = parse_scene(SCENE).unwrap();
     let text = scene_desc_to_json(&d);
     assert_eq!(parse_scene(&text).unwrap(), d);
-    assert!(text.contains(r#"{"id": "o0", "category": 0, "shape": {"box": [0.04, 0.07]}, "pose": [0.5, 0.6, 1.457104]}"#), "{text}");
+    assert!(
+        text.contains(r#"{"id": "o0", "category": 0, "shape": {"box": [0.04, 0.07]}, "pose": [0.5, 0.6, 1.457104]}"#),
+        "{text}"
+    );
     assert!(text.ends_with("}\n"));
 }
 
@@ -499,11 +290,7 @@ fn sample_plan(scene: &pushgrasp_core::scene::Scene, status: Status) -> Plan {
         initial_cost: 1.5,
         steps: vec![
             Step {
-                action: Action::Grasp {
-                    object: 2,
-                    from: state[2],
-                    to: Pose::new(0.6, 1.2, 0.25),
-                },
+                action: Action::Grasp { object: 2, from: state[2], to: Pose::new(0.6, 1.2, 0.25) },
                 cost_after: 1.0,
                 predicted_cost: 0.9,
                 transit: 1.25,
@@ -511,11 +298,7 @@ fn sample_plan(scene: &pushgrasp_core::scene::Scene, status: Status) -> Plan {
                 state: state.clone(),
             },
             Step {
-                action: Action::Push {
-                    start: Point::new(0.2, 0.1),
-                    direction: Vector::new(0.0, 1.0),
-                    distance: 0.42,
-                },
+                action: Action::Push { start: Point::new(0.2, 0.1), direction: Vector::new(0.0, 1.0), distance: 0.42 },
                 cost_after: 0.5,
                 predicted_cost: 0.5,
                 transit: 0.75,
@@ -530,12 +313,7 @@ fn sample_plan(scene: &pushgrasp_core::scene::Scene, status: Status) -> Plan {
 #[test]
 fn plan_json_has_the_contract_fields() {
     let scene = read_scene(SCENE).unwrap();
-    let plan = sample_plan(
-        &scene,
-        Status::Stuck {
-            reason: "every region is \"full\"".into(),
-        },
-    );
+    let plan = sample_plan(&scene, Status::Stuck { reason: "every region is \"full\"".into() });
     let text = plan_to_json(&scene, &plan);
     let v: Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["format"], "pushgrasp-plan/1");
@@ -549,12 +327,7 @@ fn plan_json_has_the_contract_fields() {
         s0["action"],
         json!({"type": "grasp", "object": "o2", "from": [0.772908, 0.067092, -2.094225], "to": [0.6, 1.2, 0.25]})
     );
-    for key in [
-        "cost_after",
-        "predicted_cost",
-        "transit",
-        "planning_seconds",
-    ] {
+    for key in ["cost_after", "predicted_cost", "transit", "planning_seconds"] {
         assert!(s0[key].is_f64(), "{key}");
     }
     assert_eq!(s0["state"].as_array().unwrap().len(), 4);
@@ -562,28 +335,15 @@ fn plan_json_has_the_contract_fields() {
         v["steps"][1]["action"],
         json!({"type": "push", "start": [0.2, 0.1], "direction": [0.0, 1.0], "distance": 0.42})
     );
-    assert_eq!(
-        v["totals"],
-        json!({"actions": 2, "grasps": 1, "pushes": 1, "transit": 2.0, "planning_seconds": 0.03})
-    );
-    assert_eq!(
-        text.lines().filter(|l| l.contains("\"action\"")).count(),
-        2,
-        "one step per line:\n{text}"
-    );
+    assert_eq!(v["totals"], json!({"actions": 2, "grasps": 1, "pushes": 1, "transit": 2.0, "planning_seconds": 0.03}));
+    assert_eq!(text.lines().filter(|l| l.contains("\"action\"")).count(), 2, "one step per line:\n{text}");
     assert_eq!(plan_to_json(&scene, &plan), text, "deterministic");
 }
 
 #[test]
 fn plans_parse_back() {
     let scene = read_scene(SCENE).unwrap();
-    for status in [
-        Status::Solved,
-        Status::OutOfActions { limit: 2 },
-        Status::Stuck {
-            reason: "why".into(),
-        },
-    ] {
+    for status in [Status::Solved, Status::OutOfActions { limit: 2 }, Status::Stuck { reason: "why".into() }] {
         let plan = sample_plan(&scene, status.clone());
         let text = plan_to_json(&scene, &plan);
         let back = parse_plan(&scene, &text).unwrap();
@@ -608,14 +368,7 @@ fn plans_parse_back() {
 fn next_json() {
     let scene = read_scene(SCENE).unwrap();
     assert_eq!(next_to_json(&scene, None), "{\"action\": null}\n");
-    let a = (
-        Action::Grasp {
-            object: 0,
-            from: scene.objects[0].pose,
-            to: Pose::new(0.6, 1.2, 0.0),
-        },
-        0.25,
-    );
+    let a = (Action::Grasp { object: 0, from: scene.objects[0].pose, to: Pose::new(0.6, 1.2, 0.0) }, 0.25);
     let v: Value = serde_json::from_str(&next_to_json(&scene, Some(&a))).unwrap();
     assert_eq!(v["action"]["type"], "grasp");
     assert_eq!(v["action"]["object"], "o0");
@@ -688,9 +441,7 @@ fn mutate_values(edits: &[(usize, u8, f64)]) -> String {
             0 => {
                 match (parent, last) {
                     (Value::Object(m), Value::String(k)) => drop(m.remove(k)),
-                    (Value::Array(a), Value::Number(i)) => {
-                        drop(a.remove(i.as_u64().unwrap() as usize))
-                    }
+                    (Value::Array(a), Value::Number(i)) => drop(a.remove(i.as_u64().unwrap() as usize)),
                     _ => {}
                 }
                 continue;

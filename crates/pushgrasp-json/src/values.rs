@@ -53,9 +53,9 @@ impl<'de> Deserialize<'de> for Int {
                 Ok(Int(v))
             }
             fn visit_u64<E: de::Error>(self, v: u64) -> Result<Int, E> {
-                i64::try_from(v).map(Int).map_err(|_| {
-                    E::invalid_value(Unexpected::Unsigned(v), &"an integer below 2^63")
-                })
+                i64::try_from(v)
+                    .map(Int)
+                    .map_err(|_| E::invalid_value(Unexpected::Unsigned(v), &"an integer below 2^63"))
             }
             fn visit_f64<E: de::Error>(self, v: f64) -> Result<Int, E> {
                 if v.fract() == 0.0 && v.abs() <= MAX_EXACT {
@@ -73,10 +73,7 @@ impl<'de> Deserialize<'de> for Int {
 pub(crate) fn point2(field: &str, v: &[Num]) -> Result<[f64; 2], JsonError> {
     match v {
         [x, y] => Ok([x.0, y.0]),
-        _ => Err(JsonError::invalid(
-            field,
-            format!("needs 2 numbers [x, y], found {}", v.len()),
-        )),
+        _ => Err(JsonError::invalid(field, format!("needs 2 numbers [x, y], found {}", v.len()))),
     }
 }
 
@@ -84,19 +81,13 @@ pub(crate) fn point2(field: &str, v: &[Num]) -> Result<[f64; 2], JsonError> {
 pub(crate) fn pose3(field: &str, v: &[Num]) -> Result<[f64; 3], JsonError> {
     match v {
         [x, y, t] => Ok([x.0, y.0, t.0]),
-        _ => Err(JsonError::invalid(
-            field,
-            format!("needs 3 numbers [x, y, theta], found {}", v.len()),
-        )),
+        _ => Err(JsonError::invalid(field, format!("needs 3 numbers [x, y, theta], found {}", v.len()))),
     }
 }
 
 /// A list of `[x, y]` vertices.
 pub(crate) fn points(field: &str, v: &[Vec<Num>]) -> Result<Vec<[f64; 2]>, JsonError> {
-    v.iter()
-        .enumerate()
-        .map(|(k, p)| point2(&format!("{field}[{k}]"), p))
-        .collect()
+    v.iter().enumerate().map(|(k, p)| point2(&format!("{field}[{k}]"), p)).collect()
 }
 
 /// The value or a [`JsonError::Missing`] naming `field`.
@@ -106,9 +97,7 @@ pub(crate) fn required<T>(v: Option<T>, field: impl FnOnce() -> String) -> Resul
 
 /// Text from bytes: UTF-8, an optional byte-order mark dropped.
 pub(crate) fn text(bytes: &[u8]) -> Result<&str, JsonError> {
-    std::str::from_utf8(bytes).map_err(|e| JsonError::NotUtf8 {
-        offset: e.valid_up_to(),
-    })
+    std::str::from_utf8(bytes).map_err(|e| JsonError::NotUtf8 { offset: e.valid_up_to() })
 }
 
 /// What a JSON object deserialized through [`Obj`] is called in "expected ..." messages.
@@ -148,10 +137,7 @@ impl Described for Head {
 /// Reads a document of format `expected` into `T`. The first pass checks the syntax and
 /// the `format` field (so a wrong format is reported before any field of it); the second
 /// deserializes, tracking the path of any error.
-pub(crate) fn document<T: DeserializeOwned + Described>(
-    text: &str,
-    expected: &'static str,
-) -> Result<T, JsonError> {
+pub(crate) fn document<T: DeserializeOwned + Described>(text: &str, expected: &'static str) -> Result<T, JsonError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     if text.trim().is_empty() {
         return Err(JsonError::Empty);
@@ -160,14 +146,9 @@ pub(crate) fn document<T: DeserializeOwned + Described>(
     match head.format {
         None | Some(serde_json::Value::Null) => return Err(JsonError::missing("format")),
         Some(serde_json::Value::String(s)) if s == expected => {}
-        Some(serde_json::Value::String(found)) => {
-            return Err(JsonError::Format { found, expected })
-        }
+        Some(serde_json::Value::String(found)) => return Err(JsonError::Format { found, expected }),
         Some(other) => {
-            return Err(JsonError::invalid(
-                "format",
-                format!("must be the string {expected:?}, found {other}"),
-            ));
+            return Err(JsonError::invalid("format", format!("must be the string {expected:?}, found {other}")));
         }
     }
     deserialize::<Obj<T>>(text).map(|o| o.0)
@@ -176,30 +157,13 @@ pub(crate) fn document<T: DeserializeOwned + Described>(
 /// Says why `NaN` or `Infinity` is not a value: JSON has only finite numbers.
 fn hint(text: &str, e: JsonError) -> JsonError {
     match e {
-        JsonError::Syntax {
-            line,
-            column,
-            problem,
-        } => {
-            let at = text
-                .lines()
-                .nth(line.saturating_sub(1))
-                .and_then(|l| l.get(column.saturating_sub(1)..));
+        JsonError::Syntax { line, column, problem } => {
+            let at = text.lines().nth(line.saturating_sub(1)).and_then(|l| l.get(column.saturating_sub(1)..));
             let bad = at.is_some_and(|a| {
-                ["NaN", "nan", "Infinity", "inf", "-Infinity", "-inf"]
-                    .iter()
-                    .any(|w| a.starts_with(w))
+                ["NaN", "nan", "Infinity", "inf", "-Infinity", "-inf"].iter().any(|w| a.starts_with(w))
             });
-            let problem = if bad {
-                format!("{problem} (NaN and Infinity are not numbers in JSON)")
-            } else {
-                problem
-            };
-            JsonError::Syntax {
-                line,
-                column,
-                problem,
-            }
+            let problem = if bad { format!("{problem} (NaN and Infinity are not numbers in JSON)") } else { problem };
+            JsonError::Syntax { line, column, problem }
         }
         other => other,
     }
@@ -210,8 +174,7 @@ fn deserialize<T: DeserializeOwned>(text: &str) -> Result<T, JsonError> {
     let value: T = serde_path_to_error::deserialize(&mut de)
         .map_err(|e| JsonError::from_serde(e.path().to_string(), e.into_inner()))?;
     // Trailing garbage after the document.
-    de.end()
-        .map_err(|e| JsonError::from_serde(".".to_string(), e))?;
+    de.end().map_err(|e| JsonError::from_serde(".".to_string(), e))?;
     Ok(value)
 }
 
@@ -219,11 +182,7 @@ fn deserialize<T: DeserializeOwned>(text: &str) -> Result<T, JsonError> {
 struct Spaced;
 
 impl serde_json::ser::Formatter for Spaced {
-    fn begin_array_value<W: ?Sized + std::io::Write>(
-        &mut self,
-        w: &mut W,
-        first: bool,
-    ) -> std::io::Result<()> {
+    fn begin_array_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W, first: bool) -> std::io::Result<()> {
         if first {
             Ok(())
         } else {
@@ -231,11 +190,7 @@ impl serde_json::ser::Formatter for Spaced {
         }
     }
 
-    fn begin_object_key<W: ?Sized + std::io::Write>(
-        &mut self,
-        w: &mut W,
-        first: bool,
-    ) -> std::io::Result<()> {
+    fn begin_object_key<W: ?Sized + std::io::Write>(&mut self, w: &mut W, first: bool) -> std::io::Result<()> {
         if first {
             Ok(())
         } else {
@@ -288,11 +243,7 @@ impl Layout {
     }
 
     fn key(&mut self, key: &str) {
-        self.out.push_str(if self.out.is_empty() {
-            "{\n  "
-        } else {
-            ",\n  "
-        });
+        self.out.push_str(if self.out.is_empty() { "{\n  " } else { ",\n  " });
         self.out.push_str(&line(key));
         self.out.push_str(": ");
     }

@@ -16,16 +16,8 @@ pub const PLAN_FORMAT: &str = "pushgrasp-plan/1";
 #[derive(Serialize)]
 #[serde(tag = "type", rename_all = "lowercase")]
 enum ActionOut<'a> {
-    Grasp {
-        object: &'a str,
-        from: [f64; 3],
-        to: [f64; 3],
-    },
-    Push {
-        start: [f64; 2],
-        direction: [f64; 2],
-        distance: f64,
-    },
+    Grasp { object: &'a str, from: [f64; 3], to: [f64; 3] },
+    Push { start: [f64; 2], direction: [f64; 2], distance: f64 },
 }
 
 #[derive(Serialize)]
@@ -65,15 +57,9 @@ fn action<'a>(scene: &'a Scene, a: &Action) -> ActionOut<'a> {
             from: pose(from),
             to: pose(to),
         },
-        Action::Push {
-            start,
-            direction,
-            distance,
-        } => ActionOut::Push {
-            start: [start.x, start.y],
-            direction: [direction.x, direction.y],
-            distance: *distance,
-        },
+        Action::Push { start, direction, distance } => {
+            ActionOut::Push { start: [start.x, start.y], direction: [direction.x, direction.y], distance: *distance }
+        }
     }
 }
 
@@ -94,10 +80,7 @@ pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
         .collect();
     let (status, reason) = match &plan.status {
         Status::Solved => ("solved", None),
-        Status::OutOfActions { limit } => (
-            "out_of_actions",
-            Some(format!("stopped at the limit of {limit} actions")),
-        ),
+        Status::OutOfActions { limit } => ("out_of_actions", Some(format!("stopped at the limit of {limit} actions"))),
         Status::Stuck { reason } => ("stuck", Some(reason.clone())),
         other => ("stuck", Some(format!("{other:?}"))),
     };
@@ -131,14 +114,8 @@ pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
 /// when there is no action to take (one line, with a newline).
 pub fn next_to_json(scene: &Scene, next: Option<&(Action, f64)>) -> String {
     let out = match next {
-        Some((a, cost)) => NextOut {
-            action: Some(action(scene, a)),
-            predicted_cost: Some(*cost),
-        },
-        None => NextOut {
-            action: None,
-            predicted_cost: None,
-        },
+        Some((a, cost)) => NextOut { action: Some(action(scene, a)), predicted_cost: Some(*cost) },
+        None => NextOut { action: None, predicted_cost: None },
     };
     let mut s = line(&out);
     s.push('\n');

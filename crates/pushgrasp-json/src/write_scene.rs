@@ -63,37 +63,15 @@ pub fn scene_desc_to_json(desc: &SceneDesc) -> String {
             pose: o.pose,
         })
         .collect();
-    let regions: Vec<RegionOut> = desc
-        .regions
-        .iter()
-        .map(|r| RegionOut {
-            id: &r.id,
-            polygon: &r.polygon,
-            capacity: &r.capacity,
-        })
-        .collect();
+    let regions: Vec<RegionOut> =
+        desc.regions.iter().map(|r| RegionOut { id: &r.id, polygon: &r.polygon, capacity: &r.capacity }).collect();
     let mut out = Layout::default();
     out.field("format", SCENE_FORMAT);
     out.field("categories", &desc.categories);
     out.list("objects", &objects);
     out.list("regions", &regions);
-    out.field(
-        "robot",
-        &RobotOut {
-            base: desc.base,
-            reach: ReachOut {
-                annulus: desc.annulus,
-            },
-            home: desc.home,
-        },
-    );
-    out.field(
-        "pusher",
-        &PusherOut {
-            width: desc.pusher_width,
-            thickness: desc.pusher_thickness,
-        },
-    );
+    out.field("robot", &RobotOut { base: desc.base, reach: ReachOut { annulus: desc.annulus }, home: desc.home });
+    out.field("pusher", &PusherOut { width: desc.pusher_width, thickness: desc.pusher_thickness });
     if let Some(f) = desc.friction {
         out.field("friction", &f);
     }

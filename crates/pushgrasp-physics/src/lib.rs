@@ -5,8 +5,8 @@
 //! deceleration mu g r / k^2 (r the mean distance of the footprint from its centre of
 //! mass, ~0.94 k for compact shapes; k the radius of gyration), capped so friction never
 //! reverses motion. The bar is a kinematic body moving at a steady speed; when it stops,
-//! the objects settle. Only objects the push can reach are simulated: those near the swept
-//! strip, grown by every object a simulated one ends up touching, until nothing new joins.
+//! the objects settle. Only what the push reaches costs time: objects near the swept strip
+//! start awake, every other object starts asleep and is woken by rapier when touched.
 //! The result is deterministic: same scene, same push, same poses, bit for bit.
 
 use nalgebra::{Isometry2, Point2, Vector2};
@@ -68,10 +68,7 @@ struct World {
 
 impl World {
     fn new(dt: Real) -> World {
-        let params = IntegrationParameters {
-            dt,
-            ..IntegrationParameters::default()
-        };
+        let params = IntegrationParameters { dt, ..IntegrationParameters::default() };
         World {
             bodies: RigidBodySet::new(),
             colliders: ColliderSet::new(),
@@ -113,29 +110,20 @@ fn strip_distance(p: &Point, start: &Point, d: &Vector, distance: Real) -> Real 
 }
 
 impl Rapier {
-    /// Simulates with `members` dynamic; returns final poses of the members.
-    fn run(
-        &self,
-        scene: &Scene,
-        members: &[usize],
-        start: Point,
-        d: Vector,
-        distance: Real,
-    ) -> Vec<Pose> {
+    /// Simulates every object, those not `near` the push starting asleep (rapier wakes a
+    /// body when an awake one touches it); returns every object's final pose.
+    fn run(&self, scene: &Scene, near: &[bool], start: Point, d: Vector, distance: Real) -> Vec<Pose> {
         let o = &self.options;
         let mut world = World::new(o.dt);
         let mu_g = scene.friction * o.gravity;
-        let mut handles = Vec::with_capacity(members.len());
-        let mut spin_decel = Vec::with_capacity(members.len());
-        for &i in members {
+        let mut handles = Vec::with_capacity(near.len());
+        let mut spin_decel = Vec::with_capacity(near.len());
+        for (i, &awake) in near.iter().enumerate() {
             let obj = &scene.objects[i];
             let shape = &scene.shapes[obj.shape];
             let body = RigidBodyBuilder::dynamic()
-                .position(Isometry2::new(
-                    Vector2::new(obj.pose.x, obj.pose.y),
-                    obj.pose.theta,
-                ))
-                .can_sleep(false)
+                .position(Isometry2::new(Vector2::new(obj.pose.x, obj.pose.y), obj.pose.theta))
+                .sleeping(!awake)
                 .build();
             let h = world.bodies.insert(body);
             let pts: Vec<Point2<Real>> = shape.vertices().to_vec();
@@ -145,9 +133,7 @@ impl Rapier {
                 .friction(o.contact_friction)
                 .restitution(0.0)
                 .build();
-            world
-                .colliders
-                .insert_with_parent(collider, h, &mut world.bodies);
+            world.colliders.insert_with_parent(collider, h, &mut world.bodies);
             let b = &world.bodies[h];
             let k2 = b.mass_properties().local_mprops.principal_inertia() / b.mass().max(1e-12);
             spin_decel.push(mu_g * 0.94 / k2.sqrt().max(1e-6));
@@ -160,13 +146,10 @@ impl Rapier {
                 .linvel(d * o.speed)
                 .build(),
         );
-        let bar_shape =
-            ColliderBuilder::cuboid(scene.pusher.thickness / 2.0, scene.pusher.width / 2.0)
-                .friction(o.contact_friction)
-                .build();
-        world
-            .colliders
-            .insert_with_parent(bar_shape, bar, &mut world.bodies);
+        let bar_shape = ColliderBuilder::cuboid(scene.pusher.thickness / 2.0, scene.pusher.width / 2.0)
+            .friction(o.contact_friction)
+            .build();
+        world.colliders.insert_with_parent(bar_shape, bar, &mut world.bodies);
 
         let push_steps = (distance / (o.speed * o.dt)).floor() as usize;
         let settle_steps = (o.settle_time / o.dt).ceil() as usize;
@@ -175,18 +158,14 @@ impl Rapier {
             if step <= push_steps {
                 // The last push step covers the remainder exactly.
                 let left = distance - travelled;
-                let v = if step < push_steps {
-                    o.speed
-                } else {
-                    left / o.dt
-                };
+                let v = if step < push_steps { o.speed } else { left / o.dt };
                 world.bodies[bar].set_linvel(d * v, true);
                 travelled += v * o.dt;
             } else {
                 world.bodies[bar].set_linvel(Vector2::zeros(), true);
                 let moving = handles.iter().any(|&h| {
                     let b = &world.bodies[h];
-                    b.linvel().norm() > o.rest_speed || b.angvel().abs() > o.rest_speed * 20.0
+                    !b.is_sleeping() && (b.linvel().norm() > o.rest_speed || b.angvel().abs() > o.rest_speed * 20.0)
                 });
                 if !moving {
                     break;
@@ -195,22 +174,17 @@ impl Rapier {
             world.step();
             // Table friction: Coulomb, decelerating, never reversing.
             for (k, &h) in handles.iter().enumerate() {
+                if world.bodies[h].is_sleeping() {
+                    continue;
+                }
                 let b = &mut world.bodies[h];
                 let v = *b.linvel();
                 let speed = v.norm();
                 let dv = mu_g * o.dt;
-                let nv = if speed <= dv {
-                    Vector2::zeros()
-                } else {
-                    v * (1.0 - dv / speed)
-                };
+                let nv = if speed <= dv { Vector2::zeros() } else { v * (1.0 - dv / speed) };
                 let w = b.angvel();
                 let dw = spin_decel[k] * o.dt;
-                let nw = if w.abs() <= dw {
-                    0.0
-                } else {
-                    w - dw * w.signum()
-                };
+                let nw = if w.abs() <= dw { 0.0 } else { w - dw * w.signum() };
                 b.set_linvel(nv, true);
                 b.set_angvel(nw, true);
             }
@@ -227,41 +201,18 @@ impl Rapier {
 
 impl Simulator for Rapier {
     fn push(&self, scene: &Scene, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
-        let reach = |i: usize| scene.shapes[scene.objects[i].shape].bounding_radius();
         let half = scene.pusher.width.hypot(scene.pusher.thickness) / 2.0;
-        let mut members: Vec<usize> = (0..scene.objects.len())
-            .filter(|&i| {
-                strip_distance(&scene.objects[i].pose.point(), &start, &direction, distance)
-                    <= half + reach(i) + self.options.margin
+        let near: Vec<bool> = scene
+            .objects
+            .iter()
+            .map(|o| {
+                let r = scene.shapes[o.shape].bounding_radius();
+                strip_distance(&o.pose.point(), &start, &direction, distance) <= half + r + self.options.margin
             })
             .collect();
-        let mut poses = scene.poses();
-        if members.is_empty() {
-            return poses;
+        if !near.iter().any(|&x| x) {
+            return scene.poses();
         }
-        loop {
-            let result = self.run(scene, &members, start, direction, distance);
-            // Any outsider that a member now comes near must be simulated too.
-            let mut grown = members.clone();
-            for (k, &i) in members.iter().enumerate() {
-                let p = result[k].point();
-                for j in 0..scene.objects.len() {
-                    if grown.binary_search(&j).is_err()
-                        && (scene.objects[j].pose.point() - p).norm()
-                            <= reach(i) + reach(j) + self.options.margin
-                    {
-                        let at = grown.binary_search(&j).unwrap_err();
-                        grown.insert(at, j);
-                    }
-                }
-            }
-            if grown.len() == members.len() {
-                for (k, &i) in members.iter().enumerate() {
-                    poses[i] = result[k];
-                }
-                return poses;
-            }
-            members = grown;
-        }
+        self.run(scene, &near, start, direction, distance)
     }
 }

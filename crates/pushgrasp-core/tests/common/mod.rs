@@ -41,23 +41,13 @@ fn try_scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
         tries += 1;
         let s = rng.gen_range(0.03..0.06);
         let shape = if rng.gen_bool(0.7) {
-            ShapeDesc::Box {
-                w: s,
-                h: rng.gen_range(0.6..1.0) * s,
-            }
+            ShapeDesc::Box { w: s, h: rng.gen_range(0.6..1.0) * s }
         } else {
-            ShapeDesc::Polygon(vec![
-                [s / 2.0, 0.0],
-                [-s / 4.0, s * 0.43],
-                [-s / 4.0, -s * 0.43],
-            ])
+            ShapeDesc::Polygon(vec![[s / 2.0, 0.0], [-s / 4.0, s * 0.43], [-s / 4.0, -s * 0.43]])
         };
         let (px, py) = if rng.gen_bool(0.3) {
             let r = &regions[rng.gen_range(0..t)].polygon;
-            (
-                rng.gen_range(r[0][0]..r[1][0]),
-                rng.gen_range(r[0][1]..r[2][1]),
-            )
+            (rng.gen_range(r[0][0]..r[1][0]), rng.gen_range(r[0][1]..r[2][1]))
         } else {
             (rng.gen_range(-0.9..0.9), rng.gen_range(0.3..0.95))
         };
@@ -85,12 +75,7 @@ fn try_scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
     Scene::new(&desc(regions, objects, c, false)).ok()
 }
 
-fn desc(
-    mut regions: Vec<RegionDesc>,
-    objects: Vec<ObjectDesc>,
-    c: usize,
-    loose: bool,
-) -> SceneDesc {
+fn desc(mut regions: Vec<RegionDesc>, objects: Vec<ObjectDesc>, c: usize, loose: bool) -> SceneDesc {
     if loose {
         for r in &mut regions {
             r.capacity = vec![1000; c];
