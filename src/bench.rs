@@ -182,9 +182,68 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
             physics_s * 1e3
         );
     }
+    md.push_str(&model_against_physics(quick)?);
     std::fs::create_dir_all(out)?;
     std::fs::write(out.join("push.csv"), &csv)?;
     std::fs::write(out.join("push.md"), &md)?;
+    Ok(md)
+}
+
+/// For every push a full plan takes: the kinematic model's predicted J against the J of
+/// what physics did, and how far physics left each moved object from the model's place.
+fn model_against_physics(quick: bool) -> Result<String> {
+    use pushgrasp_core::plan::Action;
+    use pushgrasp_core::planner::{plan, PlanOptions};
+    use pushgrasp_core::push_dense::predict;
+    let mut md = String::from("\n| scene | pushes | mean J reduction, model | mean J reduction, physics | median |J model - J physics| | median position error of moved objects (mm) | 90th percentile (mm) |\n|---|---:|---:|---:|---:|---:|---:|\n");
+    let sim = pushgrasp_physics::Rapier::default();
+    let cases: &[(usize, Labels, &str)] =
+        if quick { &[(40, Labels::Unlabelled, "unlabelled")] } else { &[(100, Labels::Unlabelled, "unlabelled"), (100, Labels::Labelled, "labelled")] };
+    for &(n, labels, name) in cases {
+        let scene = scene_for(n, 2, labels, 1)?;
+        let p = plan(&scene, &PlanOptions { record_time: false, ..PlanOptions::default() }, &sim);
+        let mut state = scene.clone();
+        let (mut red_model, mut red_phys, mut dj, mut err) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for step in &p.steps {
+            if let Action::Push { start, direction, distance } = &step.action {
+                let cost = Cost::of(&state).expect("feasible");
+                let (moved, _) = predict(&state, &cost, *direction, *start, *distance);
+                let mut model = state.clone();
+                for &(i, u) in &moved {
+                    model.objects[i].pose.x += direction.x * u;
+                    model.objects[i].pose.y += direction.y * u;
+                }
+                let j_model = Cost::of(&model).expect("feasible").total;
+                red_model.push(cost.total - j_model);
+                red_phys.push(cost.total - step.cost_after);
+                dj.push((j_model - step.cost_after).abs());
+                for (i, q) in step.state.iter().enumerate() {
+                    let (m, b) = (model.objects[i].pose.point(), state.objects[i].pose.point());
+                    if (m - b).norm() > 1e-9 || (q.point() - b).norm() > 1e-4 {
+                        err.push((q.point() - m).norm() * 1e3);
+                    }
+                }
+            }
+            for (o, q) in state.objects.iter_mut().zip(&step.state) {
+                o.pose = *q;
+            }
+        }
+        let med = |v: &mut Vec<f64>, q: f64| {
+            v.sort_by(f64::total_cmp);
+            v.get(((v.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(f64::NAN)
+        };
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let _ = writeln!(
+            md,
+            "| {name} N = {n}, T = 2 | {} | {:.3} | {:.3} | {:.3} | {:.1} | {:.1} |",
+            red_model.len(),
+            mean(&red_model),
+            mean(&red_phys),
+            med(&mut dj, 0.5),
+            med(&mut err, 0.5),
+            med(&mut err, 0.9)
+        );
+    }
     Ok(md)
 }
 

@@ -19,7 +19,6 @@ use crate::polygon::ConvexPolygon;
 use crate::push_model::{compression, directional_gap, Frame, Term};
 use crate::reach::Reachability;
 use crate::scene::Scene;
-use std::collections::HashMap;
 
 /// Bisection on push distances stops at this width (m): far below any physical meaning.
 const BISECTION_TOL: Real = 1e-11;
@@ -44,11 +43,16 @@ pub struct PushOptions {
     pub search: PushSearch,
     /// Sample spacing of the dense search, metres.
     pub dense_step: Real,
+    /// How much further (m) a push goes while its objective stays optimal: once every
+    /// moved object is inside its region the objective is flat, and stopping at the
+    /// first optimal distance leaves objects on the border, where physics' small
+    /// deviations put them back outside.
+    pub overshoot: Real,
 }
 
 impl Default for PushOptions {
     fn default() -> Self {
-        Self { directions: 16, search: PushSearch::Exact, dense_step: 0.01 }
+        Self { directions: 16, search: PushSearch::Exact, dense_step: 0.01, overshoot: 0.05 }
     }
 }
 
@@ -295,72 +299,108 @@ fn bound(setup: &Setup, c: &Candidate, region: Option<usize>) -> Real {
 }
 
 /// Every candidate of the exact enumeration, in a deterministic order.
+///
+/// Per direction, a sweep over the lateral key values: an object is beside the bar for
+/// beta in (n_min - W/2, n_max + W/2) and wholly in its strip for beta in
+/// [n_max - W/2, n_min + W/2]; each open cell between keys is evaluated at its midpoint,
+/// with the objects beside the bar kept sorted along d, so a gap's affected set is a
+/// suffix of the in-strip objects.
 fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
+    use rustc_hash::FxHashMap;
     let mut out: Vec<Candidate> = Vec::new();
     let (w, h) = (bar.width, bar.thickness);
+    let mut beside: Vec<usize> = Vec::new();
+    let mut strip: Vec<usize> = Vec::new();
+    let mut merged: Vec<(Real, Real)> = Vec::new();
     for (dir, frame) in setup.frames.iter().enumerate() {
         let sup = &frame.sup;
-        let mut keys: Vec<Real> =
-            sup.iter().flat_map(|s| [s.nmin - w / 2.0, s.nmin + w / 2.0, s.nmax - w / 2.0, s.nmax + w / 2.0]).collect();
-        keys.sort_by(Real::total_cmp);
-        keys.dedup();
-        // Objects sorted by their lateral extent, to find those beside a bar quickly.
-        let mut by_nmin: Vec<usize> = (0..sup.len()).collect();
-        by_nmin.sort_by(|&a, &b| sup[a].nmin.total_cmp(&sup[b].nmin).then(a.cmp(&b)));
-        let max_width = sup.iter().map(|s| s.nmax - s.nmin).fold(0.0, Real::max);
-        let mut gaps: HashMap<(usize, usize), Real> = HashMap::new();
+        let gain = &setup.gain[dir];
+        // (beta, object, +1 enter / -1 leave, beside or strip)
+        let mut events: Vec<(Real, usize, bool, bool)> = Vec::with_capacity(4 * sup.len());
+        for (i, s) in sup.iter().enumerate() {
+            events.push((s.nmin - w / 2.0, i, true, true));
+            events.push((s.nmax + w / 2.0, i, false, true));
+            if s.nmax - w / 2.0 <= s.nmin + w / 2.0 {
+                events.push((s.nmax - w / 2.0, i, true, false));
+                events.push((s.nmin + w / 2.0, i, false, false));
+            }
+        }
+        events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut in_strip = vec![false; sup.len()];
+        let mut hopeful = 0usize; // in-strip objects that could gain
+        beside.clear();
+        let by_d = |a: &usize, b: &usize| sup[*a].dmin.total_cmp(&sup[*b].dmin).then(a.cmp(b));
+        let mut gaps: FxHashMap<(usize, usize), Real> = FxHashMap::default();
         // Each object's forward reach along d (no push may carry it beyond), computed once.
         let mut ext: Vec<Option<Real>> = vec![None; sup.len()];
         // Candidates with the same affected set and start share their compression; of
         // those, the one with the longest travel is kept.
-        let mut seen: HashMap<(u64, Vec<usize>), usize> = HashMap::new();
-        for win in keys.windows(2) {
-            if win[1] - win[0] < 1e-9 {
+        let mut seen: FxHashMap<(u64, u64), Vec<usize>> = FxHashMap::default();
+        let mut e = 0;
+        while e < events.len() {
+            let key = events[e].0;
+            while e < events.len() && events[e].0 <= key {
+                let (_, i, enter, side) = events[e];
+                if side {
+                    match (enter, beside.binary_search_by(|x| by_d(x, &i))) {
+                        (true, Err(at)) => beside.insert(at, i),
+                        (false, Ok(at)) => {
+                            beside.remove(at);
+                        }
+                        _ => {}
+                    }
+                } else if in_strip[i] != enter {
+                    in_strip[i] = enter;
+                    if gain[i] > 0.0 {
+                        if enter {
+                            hopeful += 1;
+                        } else {
+                            hopeful -= 1;
+                        }
+                    }
+                }
+                e += 1;
+            }
+            let Some(&(next, ..)) = events.get(e) else { break };
+            if hopeful == 0 || next - key < 1e-9 {
                 continue;
             }
-            let beta = 0.5 * (win[0] + win[1]);
-            let lo = by_nmin.partition_point(|&i| sup[i].nmin < beta - w / 2.0 - max_width);
-            let beside: Vec<usize> = by_nmin[lo..]
-                .iter()
-                .copied()
-                .take_while(|&i| sup[i].nmin < beta + w / 2.0)
-                .filter(|&i| frame.beside(i, beta, bar))
-                .collect();
-            let mut strip: Vec<usize> = beside.iter().copied().filter(|&i| frame.in_strip(i, beta, bar)).collect();
-            if strip.is_empty() {
-                continue;
-            }
-            strip.sort_by(|&a, &b| sup[a].dmin.total_cmp(&sup[b].dmin).then(a.cmp(&b)));
-            // Bar centres that would start on an object: open intervals, merged.
-            let mut blocked: Vec<(Real, Real)> =
-                beside.iter().map(|&i| (sup[i].dmin - h / 2.0, sup[i].dmax + h / 2.0)).collect();
-            blocked.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut merged: Vec<(Real, Real)> = Vec::new();
-            for (a, b) in blocked {
+            let beta = 0.5 * (key + next);
+            strip.clear();
+            strip.extend(beside.iter().copied().filter(|&i| in_strip[i]));
+            // Bar centres that would start on an object: open intervals, merged (beside is
+            // sorted by d_min, so by interval start).
+            merged.clear();
+            for &i in &beside {
+                let (a, b) = (sup[i].dmin - h / 2.0, sup[i].dmax + h / 2.0);
                 match merged.last_mut() {
                     Some(m) if a < m.1 => m.1 = m.1.max(b),
                     _ => merged.push((a, b)),
                 }
             }
-            let origin = frame.point(0.0, beta);
-            let line = setup.scene.reach.intervals(&origin, &frame.d);
-            // Free gap k lies below merged[k].0 (and above merged[k-1].1).
-            for k in 0..merged.len() {
+            let line = setup.scene.reach.intervals(&frame.point(0.0, beta), &frame.d);
+            // Free gap k lies below merged[k].0 (and above merged[k-1].1). Going from the
+            // front gap backwards, the affected suffix of the strip only grows.
+            let mut from = strip.len();
+            let mut can_gain = false;
+            let mut suffix_hash = 0u64;
+            for k in (0..merged.len()).rev() {
                 // Touching the first object would make the affected set a matter of rounding.
                 let hi = merged[k].0 - START_BACKOFF;
                 let lo = if k == 0 { Real::NEG_INFINITY } else { merged[k - 1].1 };
-                let affected: Vec<usize> = strip.iter().copied().filter(|&i| sup[i].dmin >= hi + h / 2.0).collect();
+                while from > 0 && sup[strip[from - 1]].dmin >= hi + h / 2.0 {
+                    from -= 1;
+                    can_gain |= gain[strip[from]] > 0.0;
+                    suffix_hash = (suffix_hash.rotate_left(5) ^ strip[from] as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+                }
+                let affected = &strip[from..];
                 // Nothing to gain whatever the distance: skip.
-                if affected.iter().all(|&i| setup.gain[dir][i] <= 0.0) {
+                if !can_gain {
                     continue;
                 }
                 // The forward-most reachable start in the gap; the travel the line allows.
-                let Some((alpha, line_end)) = line
-                    .iter()
-                    .rev()
-                    .filter(|&&(a, b)| a <= hi && b >= lo && b >= a)
-                    .map(|&(_, b)| (b.min(hi), b))
-                    .next()
+                let Some((alpha, line_end)) =
+                    line.iter().rev().filter(|&&(a, b)| a <= hi && b >= lo && b >= a).map(|&(_, b)| (b.min(hi), b)).next()
                 else {
                     continue;
                 };
@@ -368,18 +408,18 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
                 if !setup.scene.reach.reach(&start) {
                     continue;
                 }
-                let key = (alpha.to_bits(), affected);
-                let known = seen.get(&key).copied();
+                let key = (alpha.to_bits(), suffix_hash);
+                let known = seen.get(&key).and_then(|v| v.iter().copied().find(|&c| out[c].affected == affected));
                 let dbar = match known {
                     Some(c) => out[c].dbar.clone(),
-                    None => compression(frame, &key.1, alpha + h / 2.0, |a, b| {
+                    None => compression(frame, affected, alpha + h / 2.0, |a, b| {
                         *gaps
                             .entry((a, b))
                             .or_insert_with(|| directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d))
                     }),
                 };
                 let mut max_travel = line_end - alpha;
-                for (&i, &db) in key.1.iter().zip(&dbar) {
+                for (&i, &db) in affected.iter().zip(&dbar) {
                     let e = *ext[i].get_or_insert_with(|| {
                         setup.scene.reach.range(&setup.scene.objects[i].pose.point(), &frame.d).map_or(0.0, |r| r.1)
                     });
@@ -390,12 +430,10 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
                 }
                 match known {
                     Some(c) if out[c].max_travel >= max_travel => {}
-                    Some(c) => {
-                        out[c] = Candidate { dir, alpha, beta, max_travel, affected: key.1, dbar };
-                    }
+                    Some(c) => out[c] = Candidate { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar },
                     None => {
-                        seen.insert((key.0, key.1.clone()), out.len());
-                        out.push(Candidate { dir, alpha, beta, max_travel, affected: key.1, dbar });
+                        seen.entry(key).or_default().push(out.len());
+                        out.push(Candidate { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar });
                     }
                 }
             }
@@ -405,7 +443,26 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
 }
 
 /// Picks the best of `cands` for P and every P_j, evaluating in order of their bounds.
-pub(crate) fn choose(setup: &Setup, cands: &[Candidate], prune: bool) -> PushChoice {
+/// The furthest bar travel in `[s, s + margin]` that keeps the optimum (the objective
+/// within rounding of its value at `s`, and for a focused push the affected objects'
+/// total cost not above its start).
+fn extend(ev: &Evaluation, s: Real, focused: bool, margin: Real) -> Real {
+    let hi = (s + margin).min(ev.max_travel);
+    if hi <= s {
+        return s;
+    }
+    let focus = focused.then_some(true);
+    let (g_best, f0) = (ev.total(s, focus), ev.total(0.0, None));
+    let tol = 1e-12 * (1.0 + f0);
+    let ok = |x: Real| ev.total(x, focus) <= g_best + tol && (!focused || ev.total(x, None) <= f0 + tol);
+    if ok(hi) {
+        hi
+    } else {
+        boundary(s, hi, true, ok)
+    }
+}
+
+pub(crate) fn choose(setup: &Setup, cands: &[Candidate], prune: bool, overshoot: Real) -> PushChoice {
     let t = setup.scene.regions.len();
     let eps = 1e-9 * setup.cost.total.max(1.0);
     let mut order: Vec<(Real, usize)> = cands.iter().enumerate().map(|(k, c)| (bound(setup, c, None), k)).collect();
@@ -438,9 +495,17 @@ pub(crate) fn choose(setup: &Setup, cands: &[Candidate], prune: bool) -> PushCho
             break;
         }
     }
+    // Push deeper while it stays optimal; report the reductions where the push ends.
+    let finish = |k: usize, s: Real, focus: Option<usize>| {
+        let ev = setup.evaluation(&cands[k], focus);
+        let s = extend(&ev, s, focus.is_some(), overshoot);
+        let total = ev.total(0.0, None) - ev.total(s, None);
+        let focused = if focus.is_some() { ev.total(0.0, Some(true)) - ev.total(s, Some(true)) } else { total };
+        setup.push(&cands[k], s, total, focused)
+    };
     PushChoice {
-        overall: overall.map(|(red, k, s)| setup.push(&cands[k], s, red, red)),
-        per_region: per.into_iter().map(|p| p.map(|(red, k, s, total)| setup.push(&cands[k], s, total, red))).collect(),
+        overall: overall.map(|(_, k, s)| finish(k, s, None)),
+        per_region: per.into_iter().enumerate().map(|(j, p)| p.map(|(_, k, s, _)| finish(k, s, Some(j)))).collect(),
     }
 }
 
@@ -452,7 +517,7 @@ pub fn plan_pushes(scene: &Scene, cost: &Cost, opts: &PushOptions) -> PushChoice
     }
     let setup = Setup::new(scene, cost, opts.directions);
     match opts.search {
-        PushSearch::Exact => choose(&setup, &enumerate(&setup, &scene.pusher), true),
+        PushSearch::Exact => choose(&setup, &enumerate(&setup, &scene.pusher), true, opts.overshoot),
         PushSearch::Dense => crate::push_dense::plan(&setup, opts.dense_step),
     }
 }

@@ -9,7 +9,7 @@ use pushgrasp_core::push_dense::predict;
 use pushgrasp_core::reach::Reachability;
 
 fn opts(search: PushSearch) -> PushOptions {
-    PushOptions { directions: 8, search, dense_step: 0.01 }
+    PushOptions { directions: 8, search, ..PushOptions::default() }
 }
 
 proptest! {
@@ -34,14 +34,16 @@ proptest! {
         }
         for p in exact.overall.iter().chain(exact.per_region.iter().flatten()) {
             let (moved, reduction) = predict(&scene, &cost, p.direction, p.start, p.distance);
-            prop_assert!((reduction - p.reduction).abs() <= 1e-7 * (1.0 + reduction.abs()), "claimed {} model {}", p.reduction, reduction);
+            // The independent prediction's gaps come from parry's iterative shape casting,
+            // which is exact to about 1e-7 m per contact.
+            prop_assert!((reduction - p.reduction).abs() <= 1e-6 * (1.0 + reduction.abs()), "claimed {} model {}", p.reduction, reduction);
             // A push may stop exactly where another object would start to move.
             let moved: Vec<_> = moved.into_iter().filter(|m| m.1 > 1e-9).collect();
             let claimed: Vec<_> = p.moved.iter().copied().filter(|m| m.1 > 1e-9).collect();
             prop_assert_eq!(moved.len(), claimed.len());
             for ((a, u), (b, v)) in moved.iter().zip(&claimed) {
                 prop_assert_eq!(a, b);
-                prop_assert!((u - v).abs() < 1e-7);
+                prop_assert!((u - v).abs() < 1e-6);
             }
             prop_assert!(p.reduction >= -1e-9);
             let end = p.start + p.direction * p.distance;
