@@ -197,8 +197,11 @@ fn model_against_physics(quick: bool) -> Result<String> {
     use pushgrasp_core::push_dense::predict;
     let mut md = String::from("\n| scene | pushes | mean J reduction, model | mean J reduction, physics | median |J model - J physics| | median position error of moved objects (mm) | 90th percentile (mm) |\n|---|---:|---:|---:|---:|---:|---:|\n");
     let sim = pushgrasp_physics::Rapier::default();
-    let cases: &[(usize, Labels, &str)] =
-        if quick { &[(40, Labels::Unlabelled, "unlabelled")] } else { &[(100, Labels::Unlabelled, "unlabelled"), (100, Labels::Labelled, "labelled")] };
+    let cases: &[(usize, Labels, &str)] = if quick {
+        &[(40, Labels::Unlabelled, "unlabelled")]
+    } else {
+        &[(100, Labels::Unlabelled, "unlabelled"), (100, Labels::Labelled, "labelled")]
+    };
     for &(n, labels, name) in cases {
         let scene = scene_for(n, 2, labels, 1)?;
         let p = plan(&scene, &PlanOptions { record_time: false, ..PlanOptions::default() }, &sim);

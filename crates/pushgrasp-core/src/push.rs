@@ -391,7 +391,8 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
                 while from > 0 && sup[strip[from - 1]].dmin >= hi + h / 2.0 {
                     from -= 1;
                     can_gain |= gain[strip[from]] > 0.0;
-                    suffix_hash = (suffix_hash.rotate_left(5) ^ strip[from] as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+                    suffix_hash =
+                        (suffix_hash.rotate_left(5) ^ strip[from] as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
                 }
                 let affected = &strip[from..];
                 // Nothing to gain whatever the distance: skip.
@@ -399,8 +400,12 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
                     continue;
                 }
                 // The forward-most reachable start in the gap; the travel the line allows.
-                let Some((alpha, line_end)) =
-                    line.iter().rev().filter(|&&(a, b)| a <= hi && b >= lo && b >= a).map(|&(_, b)| (b.min(hi), b)).next()
+                let Some((alpha, line_end)) = line
+                    .iter()
+                    .rev()
+                    .filter(|&&(a, b)| a <= hi && b >= lo && b >= a)
+                    .map(|&(_, b)| (b.min(hi), b))
+                    .next()
                 else {
                     continue;
                 };

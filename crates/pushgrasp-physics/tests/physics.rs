@@ -1,0 +1,139 @@
+//! Pushes played in rapier2d: determinism, what moves and what does not, no interpenetration.
+
+use pushgrasp_core::generate::{generate, GenParams};
+use pushgrasp_core::math::{Point, Vector};
+use pushgrasp_core::scene::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc, MAX_PENETRATION};
+use pushgrasp_core::simulate::Simulator;
+use pushgrasp_physics::Rapier;
+
+fn boxes(at: &[[f64; 2]]) -> Scene {
+    Scene::new(&SceneDesc {
+        categories: 1,
+        objects: at
+            .iter()
+            .enumerate()
+            .map(|(i, p)| ObjectDesc {
+                id: format!("o{i}"),
+                category: 0,
+                shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
+                pose: [p[0], p[1], 0.0],
+            })
+            .collect(),
+        regions: vec![RegionDesc {
+            id: "r0".into(),
+            polygon: vec![[-1.0, 1.2], [1.0, 1.2], [1.0, 1.7], [-1.0, 1.7]],
+            capacity: vec![100],
+        }],
+        base: [0.0, -0.1],
+        annulus: [0.2, 2.0],
+        home: None,
+        pusher_width: 0.08,
+        pusher_thickness: 0.02,
+        friction: None,
+    })
+    .unwrap()
+}
+
+#[test]
+fn a_lone_box_is_carried_by_the_push() {
+    let scene = boxes(&[[0.0, 0.6]]);
+    // Bar front face at y = 0.51: 6 cm behind the box's back face at 0.575.
+    let after = Rapier::default().push(&scene, Point::new(0.0, 0.5), Vector::y(), 0.3);
+    let moved = after[0].y - 0.6;
+    assert!((moved - (0.3 - 0.065)).abs() < 0.01, "moved {moved}");
+    assert!(after[0].x.abs() < 0.005, "drifted sideways to {}", after[0].x);
+}
+
+#[test]
+fn objects_away_from_the_push_do_not_move() {
+    let scene = boxes(&[[0.0, 0.6], [0.5, 0.6], [-0.4, 0.9]]);
+    let after = Rapier::default().push(&scene, Point::new(0.0, 0.5), Vector::y(), 0.3);
+    for i in [1, 2] {
+        let p = scene.objects[i].pose;
+        assert_eq!(
+            (after[i].x.to_bits(), after[i].y.to_bits(), after[i].theta.to_bits()),
+            (p.x.to_bits(), p.y.to_bits(), p.theta.to_bits())
+        );
+    }
+}
+
+#[test]
+fn a_chain_wakes_objects_beyond_the_swept_strip() {
+    // The second box sits beyond the bar's end of travel, so it starts asleep; the first
+    // box is pushed into it.
+    let scene = boxes(&[[0.0, 0.6], [0.0, 0.68]]);
+    let after = Rapier::default().push(&scene, Point::new(0.0, 0.5), Vector::y(), 0.12);
+    assert!(after[1].y > 0.68 + 0.02, "the chain did not reach it: {}", after[1].y);
+}
+
+#[test]
+fn pushes_are_deterministic_and_do_not_interpenetrate() {
+    let scene =
+        Scene::new(&generate(&GenParams { n: 80, regions: 2, cluster: 0.9, seed: 4, ..GenParams::default() }).unwrap())
+            .unwrap();
+    let sim = Rapier::default();
+    let (start, d) = (Point::new(0.0, 0.2), Vector::new(0.1, 1.0).normalize());
+    let a = sim.push(&scene, start, d, 0.9);
+    let b = sim.push(&scene, start, d, 0.9);
+    assert!(a
+        .iter()
+        .zip(&b)
+        .all(|(p, q)| (p.x.to_bits(), p.y.to_bits(), p.theta.to_bits())
+            == (q.x.to_bits(), q.y.to_bits(), q.theta.to_bits())));
+    let moved = a.iter().zip(scene.poses()).filter(|(p, q)| (p.point() - q.point()).norm() > 1e-3).count();
+    assert!(moved >= 3, "only {moved} objects moved");
+    let mut after = scene.clone();
+    for (o, q) in after.objects.iter_mut().zip(&a) {
+        o.pose = *q;
+    }
+    for (i, j) in after.near_pairs(0.0) {
+        let depth = after.placed(i).penetration_depth(&after.placed(j));
+        assert!(depth <= MAX_PENETRATION, "objects {i} and {j} interpenetrate by {depth}");
+    }
+}
+
+#[test]
+fn joint_planning_sorts_and_never_loses_an_object() {
+    use pushgrasp_core::cost::{cost, is_sorted};
+    use pushgrasp_core::generate::{Labels, Shapes};
+    use pushgrasp_core::planner::{plan, PlanOptions};
+    use pushgrasp_core::reach::Reachability;
+    let sim = Rapier::default();
+    for (seed, labels, shapes, t) in [
+        (1, Labels::Unlabelled, Shapes::Cubes, 2),
+        (2, Labels::Labelled, Shapes::Cubes, 2),
+        (3, Labels::Mixed, Shapes::Mixed, 3),
+        (4, Labels::Mixed, Shapes::Cubes, 4),
+    ] {
+        let scene = Scene::new(
+            &generate(&GenParams { n: 20, regions: t, labels, shapes, seed, ..GenParams::default() }).unwrap(),
+        )
+        .unwrap();
+        let p = plan(&scene, &PlanOptions { record_time: false, ..PlanOptions::default() }, &sim);
+        assert!(p.solved(), "seed {seed}: {:?}", p.status);
+        let mut last = p.initial_cost;
+        let mut state = scene.clone();
+        for s in &p.steps {
+            for (o, q) in state.objects.iter_mut().zip(&s.state) {
+                o.pose = *q;
+            }
+            assert!(s.cost_after < last, "seed {seed}: J rose {last} -> {}", s.cost_after);
+            assert_eq!(s.cost_after.to_bits(), cost(&state).to_bits());
+            match s.action {
+                // The executed state is the simulated one.
+                pushgrasp_core::plan::Action::Push { .. } => {
+                    assert_eq!(s.predicted_cost.to_bits(), s.cost_after.to_bits())
+                }
+                // A grasp's J comes from the exact move deltas: equal to rounding.
+                _ => assert!((s.predicted_cost - s.cost_after).abs() <= 1e-9 * (1.0 + last)),
+            }
+            assert!(
+                state.objects.iter().all(|o| state.reach.reach(&o.pose.point())),
+                "seed {seed}: an object left reach"
+            );
+            last = s.cost_after;
+        }
+        assert!(is_sorted(&state));
+        assert!(p.pushes() > 0, "seed {seed}: no push was used");
+    }
+}
