@@ -101,28 +101,11 @@ pub fn core(out: &Path, quick: bool) -> Result<String> {
         "| N | T | J | J (ms) | Hungarian (ms) | speed-up | grasp decision G + all G_j (ms) |\n|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in &rows {
-        let _ = writeln!(
-            csv,
-            "{},{},{:.6},{:.5},{:.5},{:.1},{:.4}",
-            r.n,
-            r.t,
-            r.j,
-            r.j_s * 1e3,
-            r.hungarian_s * 1e3,
-            r.hungarian_s / r.j_s,
-            r.grasp_s * 1e3
-        );
-        let _ = writeln!(
-            md,
-            "| {} | {} | {:.3} | {:.4} | {:.3} | {:.0}x | {:.3} |",
-            r.n,
-            r.t,
-            r.j,
-            r.j_s * 1e3,
-            r.hungarian_s * 1e3,
-            r.hungarian_s / r.j_s,
-            r.grasp_s * 1e3
-        );
+        let (j_ms, h_ms, grasp_ms) = (r.j_s * 1e3, r.hungarian_s * 1e3, r.grasp_s * 1e3);
+        let speedup = r.hungarian_s / r.j_s;
+        let _ = writeln!(csv, "{},{},{:.6},{j_ms:.5},{h_ms:.5},{speedup:.1},{grasp_ms:.4}", r.n, r.t, r.j);
+        let _ =
+            writeln!(md, "| {} | {} | {:.3} | {j_ms:.4} | {h_ms:.3} | {speedup:.0}x | {grasp_ms:.3} |", r.n, r.t, r.j);
     }
     std::fs::write(out.join("core.csv"), &csv)?;
     std::fs::write(out.join("core.md"), &md)?;
