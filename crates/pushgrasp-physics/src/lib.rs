@@ -7,7 +7,9 @@
 //! reverses motion. The bar is a kinematic body moving at a steady speed; when it stops,
 //! the objects settle. Only what the push reaches costs time: objects near the swept strip
 //! start awake, every other object starts asleep and is woken by rapier when touched.
-//! The result is deterministic: same scene, same push, same poses, bit for bit.
+//! Soft contacts leave a pressed chain slightly interpenetrating; a final projection
+//! separates overlapping pairs. The result is deterministic: same scene, same push, same
+//! poses, bit for bit.
 
 use nalgebra::{Isometry2, Point2, Vector2};
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
@@ -221,6 +223,56 @@ impl Simulator for Rapier {
         if !near.iter().any(|&x| x) {
             return scene.poses();
         }
-        self.run(scene, &near, start, direction, distance)
+        let mut poses = self.run(scene, &near, start, direction, distance);
+        separate(scene, &mut poses);
+        poses
+    }
+}
+
+/// Rigid bodies do not interpenetrate, but rapier's soft contacts leave a chain pressed by
+/// an unyielding bar a millimetre or two into each other. Rounds of projection push
+/// overlapping pairs apart along their contact normal, the moved object (or both, if both
+/// moved) taking the displacement.
+fn separate(scene: &Scene, poses: &mut [Pose]) {
+    use rapier2d_f64::parry::query;
+    let moved: Vec<bool> = poses.iter().zip(&scene.objects).map(|(p, o)| *p != o.pose).collect();
+    if !moved.iter().any(|&m| m) {
+        return;
+    }
+    let mut state = scene.clone();
+    // Converges in a few rounds, more in a dense pile; stops once nothing overlaps.
+    for _ in 0..50 {
+        for (o, p) in state.objects.iter_mut().zip(poses.iter()) {
+            o.pose = *p;
+        }
+        let mut worst: Real = 0.0;
+        for (i, j) in state.near_pairs(0.0) {
+            if !moved[i] && !moved[j] {
+                continue;
+            }
+            let (a, b) = (&state.objects[i], &state.objects[j]);
+            let (sa, sb) = (state.shapes[a.shape].parry(), state.shapes[b.shape].parry());
+            let Ok(Some(c)) = query::contact(&a.pose.isometry(), sa, &b.pose.isometry(), sb, 0.0) else {
+                continue;
+            };
+            if c.dist >= 0.0 {
+                continue;
+            }
+            let depth = -c.dist + 1e-5;
+            worst = worst.max(depth);
+            let n = c.normal1.into_inner();
+            let (wi, wj) = match (moved[i], moved[j]) {
+                (true, true) => (0.5, 0.5),
+                (true, false) => (1.0, 0.0),
+                _ => (0.0, 1.0),
+            };
+            poses[i].x -= n.x * depth * wi;
+            poses[i].y -= n.y * depth * wi;
+            poses[j].x += n.x * depth * wj;
+            poses[j].y += n.y * depth * wj;
+        }
+        if worst <= 1e-4 {
+            break;
+        }
     }
 }

@@ -88,7 +88,8 @@ fn pushes_are_deterministic_and_do_not_interpenetrate() {
     }
     for (i, j) in after.near_pairs(0.0) {
         let depth = after.placed(i).penetration_depth(&after.placed(j));
-        assert!(depth <= MAX_PENETRATION, "objects {i} and {j} interpenetrate by {depth}");
+        // Far below the contract's 3 mm: the final projection separates pressed chains.
+        assert!(depth <= MAX_PENETRATION / 6.0, "objects {i} and {j} interpenetrate by {depth}");
     }
 }
 
