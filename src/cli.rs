@@ -6,7 +6,7 @@ use crate::render;
 use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use pushgrasp_core::generate::{self, GenError, GenParams, Labels, Shapes};
-use pushgrasp_core::planner::{self, PlanOptions};
+use pushgrasp_core::planner::{self, Branching, PlanOptions};
 use pushgrasp_core::push::{PushOptions, PushSearch};
 use pushgrasp_core::scene::Scene;
 use pushgrasp_physics::Rapier;
@@ -96,7 +96,7 @@ struct PlanArgs {
 /// Options shared by `plan` and `next`.
 #[derive(Debug, clap::Args)]
 struct PlannerArgs {
-    /// High-level horizon H (1 = greedy).
+    /// High-level horizon H (1 = greedy by J_rate; H > 1 searches H actions ahead).
     #[arg(long, value_name = "H", default_value_t = PlanOptions::default().horizon, value_parser = at_least_one)]
     horizon: usize,
     /// Use grasps only (the paper's baseline).
@@ -105,6 +105,17 @@ struct PlannerArgs {
     /// How pushes are searched: the exact planner, or dense sampling (an ablation).
     #[arg(long, value_enum, default_value_t = SearchArg::Exact)]
     push_search: SearchArg,
+    /// The high-level search's branching (H > 1): G, P and every G_j, P_j; or per region
+    /// only the better of G_j and P_j (the paper's cheaper variant).
+    #[arg(long, value_enum, default_value_t = BranchingArg::All)]
+    branching: BranchingArg,
+    /// Seconds the high-level search may take per decision; when it runs out the best
+    /// action found so far is taken and the plan's step records `out_of_time`.
+    #[arg(long, value_name = "SECONDS")]
+    time_budget: Option<f64>,
+    /// Search the high-level tree on one thread (the result is the same).
+    #[arg(long)]
+    serial: bool,
     /// Number of push directions D.
     #[arg(long, value_name = "D", default_value_t = PushOptions::default().directions, value_parser = at_least_one)]
     directions: usize,
@@ -156,6 +167,12 @@ struct GenArgs {
     /// Write the scene here instead of standard output.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum BranchingArg {
+    All,
+    BestPerRegion,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -320,6 +337,12 @@ fn options(p: &PlannerArgs) -> PlanOptions {
         grasp_only: p.grasp_only,
         horizon: p.horizon,
         seed: p.seed,
+        branching: match p.branching {
+            BranchingArg::All => Branching::All,
+            BranchingArg::BestPerRegion => Branching::BestPerRegion,
+        },
+        time_budget: p.time_budget.filter(|t| t.is_finite() && *t >= 0.0),
+        parallel: !p.serial,
         push: PushOptions {
             directions: p.directions,
             search: match p.push_search {

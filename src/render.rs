@@ -776,6 +776,7 @@ mod tests {
             predicted_cost: cost,
             planning_seconds: 0.01,
             state,
+            out_of_time: false,
         };
         Plan {
             initial_cost: 1.2,

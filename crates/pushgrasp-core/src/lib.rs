@@ -5,6 +5,7 @@
 pub mod cost;
 pub mod generate;
 pub mod grasp;
+pub mod horizon;
 pub mod math;
 pub mod obstacles;
 pub mod placement;

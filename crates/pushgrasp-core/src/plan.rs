@@ -54,6 +54,8 @@ pub struct Step {
     pub planning_seconds: Real,
     /// Every object's pose after the step, in scene order.
     pub state: Vec<Pose>,
+    /// The search's time budget ran out and the best action found so far was taken.
+    pub out_of_time: bool,
 }
 
 /// How a planning run ended.

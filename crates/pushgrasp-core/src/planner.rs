@@ -31,6 +31,22 @@ pub struct PlanOptions {
     pub record_time: bool,
     pub grasp: GraspOptions,
     pub push: PushOptions,
+    /// Which actions the high-level search branches on (H > 1).
+    pub branching: Branching,
+    /// Seconds the search may take per decision; when it runs out, the best action found
+    /// so far is taken (and the step says so).
+    pub time_budget: Option<Real>,
+    /// Evaluate the search's first-level branches in parallel (same result as serial).
+    pub parallel: bool,
+}
+
+/// The high-level search's branching (paper §6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Branching {
+    /// G and P, and G_j and P_j for every region j.
+    All,
+    /// The paper's cheaper variant: per region only the better (by J_rate) of G_j and P_j.
+    BestPerRegion,
 }
 
 impl Default for PlanOptions {
@@ -43,6 +59,9 @@ impl Default for PlanOptions {
             record_time: true,
             grasp: GraspOptions::default(),
             push: PushOptions::default(),
+            branching: Branching::All,
+            time_budget: None,
+            parallel: true,
         }
     }
 }
@@ -57,6 +76,8 @@ pub struct Outcome {
     pub cost_after: Real,
     /// Transit from the end effector's position.
     pub transit: Real,
+    /// The region a region-focused action (G_j, P_j) is for; `None` for G and P.
+    pub region: Option<usize>,
 }
 
 impl Outcome {
@@ -64,6 +85,13 @@ impl Outcome {
     pub fn rate(&self, cost_before: Real) -> Real {
         (cost_before - self.cost_after) / self.transit.max(1e-12)
     }
+}
+
+/// The overall action then each region's, tagged with the region.
+fn tagged<'a, T>(overall: &'a Option<T>, per: &'a [Option<T>]) -> Vec<(Option<usize>, &'a T)> {
+    let mut v: Vec<(Option<usize>, &T)> = overall.iter().map(|x| (None, x)).collect();
+    v.extend(per.iter().enumerate().filter_map(|(j, x)| x.as_ref().map(|x| (Some(j), x))));
+    v
 }
 
 /// The region-focused and overall actions of a state, each with its true outcome.
@@ -76,20 +104,20 @@ pub fn candidate_outcomes(
 ) -> Vec<Outcome> {
     let mut out: Vec<Outcome> = Vec::new();
     let g = plan_grasps(scene, cost, &opts.grasp);
-    for grasp in g.overall.iter().chain(g.per_region.iter().flatten()) {
+    for (region, grasp) in tagged(&g.overall, &g.per_region) {
         let action = Action::Grasp { object: grasp.object, from: grasp.from, to: grasp.to };
         if out.iter().any(|o| o.action == action) {
             continue;
         }
         let mut state = scene.poses();
         state[grasp.object] = grasp.to;
-        out.push(Outcome { transit: action.transit_from(ee), action, state, cost_after: grasp.cost_after });
+        out.push(Outcome { transit: action.transit_from(ee), action, state, cost_after: grasp.cost_after, region });
     }
     if opts.grasp_only {
         return out;
     }
     let p = plan_pushes(scene, cost, &opts.push);
-    for push in p.overall.iter().chain(p.per_region.iter().flatten()) {
+    for (region, push) in tagged(&p.overall, &p.per_region) {
         let action = Action::Push { start: push.start, direction: push.direction, distance: push.distance };
         if out.iter().any(|o| o.action == action) {
             continue;
@@ -103,13 +131,13 @@ pub fn candidate_outcomes(
             o.pose = *q;
         }
         let cost_after = Cost::of(&after).map_or(Real::INFINITY, |c| c.total);
-        out.push(Outcome { transit: action.transit_from(ee), action, state, cost_after });
+        out.push(Outcome { transit: action.transit_from(ee), action, state, cost_after, region });
     }
     out
 }
 
 /// The best outcome by J_rate among those that lower J, ties to the earlier candidate.
-fn best(outcomes: Vec<Outcome>, cost_before: Real) -> Option<Outcome> {
+pub(crate) fn best(outcomes: Vec<Outcome>, cost_before: Real) -> Option<Outcome> {
     let eps = 1e-9 * cost_before.max(1.0);
     outcomes.into_iter().filter(|o| o.cost_after < cost_before - eps).fold(None, |acc: Option<Outcome>, o| match acc {
         Some(a) if a.rate(cost_before) >= o.rate(cost_before) => Some(a),
@@ -126,19 +154,26 @@ fn stuck_reason(scene: &Scene, cost: &Cost) -> String {
     )
 }
 
-/// Chooses the next action from end-effector position `ee`.
-pub fn decide(scene: &Scene, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Result<Outcome, String> {
+/// Chooses the next action from end-effector position `ee`: greedy by J_rate for H = 1,
+/// else the first action of the best branch of the horizon search. The flag says whether
+/// the time budget ran out.
+pub fn decide(scene: &Scene, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Result<(Outcome, bool), String> {
     let cost = Cost::of(scene).ok_or_else(|| "capacities cannot hold the objects".to_string())?;
     if cost.total <= 0.0 {
         return Err("already sorted".into());
     }
-    best(candidate_outcomes(scene, &cost, ee, opts, sim), cost.total).ok_or_else(|| stuck_reason(scene, &cost))
+    if opts.horizon > 1 {
+        return crate::horizon::search(scene, &cost, ee, opts, sim).ok_or_else(|| stuck_reason(scene, &cost));
+    }
+    best(candidate_outcomes(scene, &cost, ee, opts, sim), cost.total)
+        .map(|o| (o, false))
+        .ok_or_else(|| stuck_reason(scene, &cost))
 }
 
 /// The next action for the scene's state (the end effector at `robot.home`) and the J it
 /// is predicted to leave, or `None` when no action lowers J (sorted, or stuck).
 pub fn next_action(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Option<(Action, Real)> {
-    decide(scene, &scene.home, opts, sim).ok().map(|o| (o.action, o.cost_after))
+    decide(scene, &scene.home, opts, sim).ok().map(|(o, _)| (o.action, o.cost_after))
 }
 
 /// Plans and executes from the scene's state until sorted, stuck or out of actions. The
@@ -156,7 +191,7 @@ pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
             break Status::OutOfActions { limit: opts.max_actions };
         }
         let t0 = Instant::now();
-        let chosen = match decide(&state, &ee, opts, sim) {
+        let (chosen, out_of_time) = match decide(&state, &ee, opts, sim) {
             Ok(x) => x,
             Err(reason) => break Status::Stuck { reason },
         };
@@ -173,6 +208,7 @@ pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
             planning_seconds,
             state: chosen.state,
             action: chosen.action,
+            out_of_time,
         });
     };
     Plan { initial_cost, steps, status }

@@ -4,8 +4,8 @@
 use crate::math::{Point, Pose, Real, Vector};
 use crate::scene::Scene;
 
-/// A physics engine that can play a push.
-pub trait Simulator {
+/// A physics engine that can play a push. `Sync` so that search branches can share it.
+pub trait Simulator: Sync {
     /// The poses of every object (scene order) after the bar, centred at `start` and
     /// orthogonal to unit `direction`, moves `distance` along it and the objects settle.
     fn push(&self, scene: &Scene, start: Point, direction: Vector, distance: Real) -> Vec<Pose>;

@@ -27,6 +27,7 @@ struct StepJson {
     transit: Option<Num>,
     planning_seconds: Option<Num>,
     state: Option<Vec<Vec<Num>>>,
+    out_of_time: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -142,5 +143,6 @@ fn step(scene: &Scene, f: &str, s: StepJson) -> Result<Step, JsonError> {
         transit: required(s.transit, || format!("{f}.transit"))?.0,
         planning_seconds: required(s.planning_seconds, || format!("{f}.planning_seconds"))?.0,
         state,
+        out_of_time: s.out_of_time.unwrap_or(false),
     })
 }

@@ -296,6 +296,7 @@ fn sample_plan(scene: &pushgrasp_core::scene::Scene, status: Status) -> Plan {
                 transit: 1.25,
                 planning_seconds: 0.01,
                 state: state.clone(),
+                out_of_time: false,
             },
             Step {
                 action: Action::Push { start: Point::new(0.2, 0.1), direction: Vector::new(0.0, 1.0), distance: 0.42 },
@@ -304,6 +305,7 @@ fn sample_plan(scene: &pushgrasp_core::scene::Scene, status: Status) -> Plan {
                 transit: 0.75,
                 planning_seconds: 0.02,
                 state,
+                out_of_time: true,
             },
         ],
         status,

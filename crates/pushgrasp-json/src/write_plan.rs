@@ -2,7 +2,8 @@
 //!
 //! Beyond the contract's fields a plan carries `status` (`solved`, `out_of_actions`,
 //! `stuck`), `reason` (why it stopped, unless solved), `action_limit` (when out of
-//! actions), `final_cost`, and per step `predicted_cost`. One step per line.
+//! actions), `final_cost`, and per step `predicted_cost` and, when the high-level search's
+//! time budget ran out for that step, `out_of_time: true`. One step per line.
 
 use crate::values::{line, Layout};
 use pushgrasp_core::math::Pose;
@@ -28,6 +29,9 @@ struct StepOut<'a> {
     transit: f64,
     planning_seconds: f64,
     state: Vec<[f64; 3]>,
+    /// Only written when the search's time budget ran out for this step.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    out_of_time: bool,
 }
 
 #[derive(Serialize)]
@@ -76,6 +80,7 @@ pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
             transit: s.transit,
             planning_seconds: s.planning_seconds,
             state: s.state.iter().map(pose).collect(),
+            out_of_time: s.out_of_time,
         })
         .collect();
     let (status, reason) = match &plan.status {

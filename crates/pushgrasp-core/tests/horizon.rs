@@ -1,0 +1,58 @@
+//! The high-level receding-horizon search (Alg. 1).
+
+mod common;
+
+use proptest::prelude::*;
+use pushgrasp_core::cost::Cost;
+use pushgrasp_core::horizon::search;
+use pushgrasp_core::planner::{plan, Branching, PlanOptions};
+use pushgrasp_core::simulate::KinematicModel;
+
+fn opts(h: usize, parallel: bool, branching: Branching) -> PlanOptions {
+    PlanOptions { horizon: h, parallel, branching, record_time: false, ..PlanOptions::default() }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(25))]
+
+    /// Parallel and serial search choose the same action, bit for bit.
+    #[test]
+    fn parallel_search_is_serial_search(seed in 0u64..1_000_000, h in 2usize..4, best in any::<bool>()) {
+        let scene = common::random_scene(seed, 6);
+        let cost = Cost::of(&scene).unwrap();
+        let b = if best { Branching::BestPerRegion } else { Branching::All };
+        let a = search(&scene, &cost, &scene.home, &opts(h, true, b), &KinematicModel);
+        let s = search(&scene, &cost, &scene.home, &opts(h, false, b), &KinematicModel);
+        prop_assert_eq!(a.is_some(), s.is_some());
+        if let (Some((a, _)), Some((s, _))) = (a, s) {
+            prop_assert_eq!(&a.action, &s.action);
+            prop_assert_eq!(a.cost_after.to_bits(), s.cost_after.to_bits());
+        }
+    }
+
+    /// Searching deeper still sorts every scene, and J drops at every step.
+    #[test]
+    fn horizon_planning_sorts(seed in 0u64..1_000_000) {
+        let scene = common::random_scene(seed, 6);
+        let p = plan(&scene, &opts(2, true, Branching::BestPerRegion), &KinematicModel);
+        prop_assert!(p.solved(), "{:?}", p.status);
+        let mut last = p.initial_cost;
+        for s in &p.steps {
+            prop_assert!(s.cost_after < last);
+            last = s.cost_after;
+        }
+    }
+}
+
+/// With H = 1 the search is the greedy choice; a zero time budget still decides, and says
+/// the budget ran out.
+#[test]
+fn search_edges() {
+    let scene = (0..).map(|s| common::random_scene(s, 6)).find(|s| Cost::of(s).unwrap().total > 0.1).unwrap();
+    let cost = Cost::of(&scene).unwrap();
+    let o = PlanOptions { time_budget: Some(0.0), ..opts(3, true, Branching::All) };
+    let (_, out) = search(&scene, &cost, &scene.home, &o, &KinematicModel).expect("an action lowers J");
+    assert!(out);
+    let (_, out) = search(&scene, &cost, &scene.home, &opts(2, false, Branching::All), &KinematicModel).unwrap();
+    assert!(!out);
+}
