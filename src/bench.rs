@@ -280,3 +280,37 @@ pub fn speedup(out: &Path, quick: bool) -> Result<String> {
     std::fs::write(out.join("speedup.md"), &md)?;
     Ok(md)
 }
+
+/// Decision time against N (H = 1, T = 2, unlabelled cubes): one full decision (G, G_j,
+/// P, P_j, each push in physics), medians, and the growth exponent fitted on log-log.
+pub fn scale(out: &Path, quick: bool) -> Result<String> {
+    use pushgrasp_core::planner::{decide, PlanOptions};
+    let sizes: &[usize] = if quick { &[25, 50, 100] } else { &[50, 100, 200, 400, 700, 1000] };
+    let sim = pushgrasp_physics::Rapier::default();
+    let opts = PlanOptions::default();
+    let bar = ProgressBar::new(sizes.len() as u64);
+    bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("template"));
+    let mut md = String::from("| N | decision (ms) |\n|---:|---:|\n");
+    let mut csv = String::from("n,decision_ms\n");
+    let mut pts = Vec::new();
+    for &n in sizes {
+        bar.set_message(format!("N = {n}"));
+        let scene = scene_for(n, 2, Labels::Unlabelled, 1)?;
+        ensure!(decide(&scene, &scene.home, &opts, &sim).is_ok(), "no decision at N = {n}");
+        let s = median_seconds(if quick { 1 } else { 3 }, || decide(&scene, &scene.home, &opts, &sim));
+        let _ = writeln!(md, "| {n} | {:.1} |", s * 1e3);
+        let _ = writeln!(csv, "{n},{:.3}", s * 1e3);
+        pts.push(((n as f64).ln(), s.ln()));
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let k = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / k, pts.iter().map(|p| p.1).sum::<f64>() / k);
+    let slope =
+        pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    let _ = writeln!(md, "\nFitted growth: decision time ~ N^{slope:.2} (least squares on log time against log N).");
+    std::fs::create_dir_all(out)?;
+    std::fs::write(out.join("scale.csv"), &csv)?;
+    std::fs::write(out.join("scale.md"), &md)?;
+    Ok(md)
+}

@@ -56,7 +56,7 @@ struct DemoArgs {
 struct BenchArgs {
     /// Which suite: `core` (J against Hungarian, grasp decision), `push` (exact push
     /// decision against dense sampling, physics), `push-speedup` (full planner against
-    /// grasps alone).
+    /// grasps alone), `scale` (decision time against N, fitted growth exponent).
     #[arg(value_name = "SUITE", default_value = "core")]
     suite: String,
     /// A small version (for CI).
@@ -360,7 +360,10 @@ fn bench(a: BenchArgs) -> Result<u8> {
         "core" => crate::bench::core(&a.out, a.quick)?,
         "push" => crate::bench::push(&a.out, a.quick)?,
         "push-speedup" => crate::bench::speedup(&a.out, a.quick)?,
-        other => return Err(anyhow!("unknown suite {other:?} (known: core, push, push-speedup)")).context("bench"),
+        "scale" => crate::bench::scale(&a.out, a.quick)?,
+        other => {
+            return Err(anyhow!("unknown suite {other:?} (known: core, push, push-speedup, scale)")).context("bench")
+        }
     };
     print!("{md}");
     Ok(EXIT_SOLVED)
