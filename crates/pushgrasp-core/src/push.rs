@@ -250,12 +250,10 @@ impl<'a> Setup<'a> {
     /// no affected object pushed out of reach (the paper's third limitation).
     pub fn max_travel(&self, dir: usize, start: &Point, affected: &[usize], dbar: &[Real]) -> Option<Real> {
         let d = self.frames[dir].d;
-        let (_, mut b) = self.scene.reach.range(start, &d)?;
-        for (&i, &db) in affected.iter().zip(dbar) {
-            let (_, ext) = self.scene.reach.range(&self.scene.objects[i].pose.point(), &d)?;
-            b = b.min(db + ext);
-        }
-        Some(b.max(0.0))
+        let (_, line) = self.scene.reach.range(start, &d)?;
+        travel_limit(line, affected, dbar, |i| {
+            self.scene.reach.range(&self.scene.objects[i].pose.point(), &d).map(|r| r.1)
+        })
     }
 
     pub fn evaluation(&self, c: &Candidate, focus: Option<usize>) -> Evaluation<'_> {
@@ -284,6 +282,22 @@ impl<'a> Setup<'a> {
         moved.sort_by_key(|m| m.0);
         Push { start: f.point(c.alpha, c.beta), direction: f.d, distance: s, reduction, focused_reduction, moved }
     }
+}
+
+/// The longest bar travel: `line`, the reach along the line beyond the start, cut so that
+/// no affected object (compression distances `dbar`) is carried beyond its own forward
+/// reach `ext(i)`; `None` if some object has none.
+fn travel_limit(
+    line: Real,
+    affected: &[usize],
+    dbar: &[Real],
+    mut ext: impl FnMut(usize) -> Option<Real>,
+) -> Option<Real> {
+    let mut b = line;
+    for (&i, &db) in affected.iter().zip(dbar) {
+        b = b.min(db + ext(i)?);
+    }
+    Some(b.max(0.0))
 }
 
 /// Upper bound of a candidate's reduction: nothing gets closer than it moves, nor closer
@@ -332,7 +346,7 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
         let by_d = |a: &usize, b: &usize| sup[*a].dmin.total_cmp(&sup[*b].dmin).then(a.cmp(b));
         let mut gaps: FxHashMap<(usize, usize), Real> = FxHashMap::default();
         // Each object's forward reach along d (no push may carry it beyond), computed once.
-        let mut ext: Vec<Option<Real>> = vec![None; sup.len()];
+        let mut ext: Vec<Option<Option<Real>>> = vec![None; sup.len()];
         // Candidates with the same affected set and start share their compression; of
         // those, the one with the longest travel is kept.
         let mut seen: FxHashMap<(u64, u64), Vec<usize>> = FxHashMap::default();
@@ -423,13 +437,13 @@ fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
                             .or_insert_with(|| directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d))
                     }),
                 };
-                let mut max_travel = line_end - alpha;
-                for (&i, &db) in affected.iter().zip(&dbar) {
-                    let e = *ext[i].get_or_insert_with(|| {
-                        setup.scene.reach.range(&setup.scene.objects[i].pose.point(), &frame.d).map_or(0.0, |r| r.1)
-                    });
-                    max_travel = max_travel.min(db + e);
-                }
+                let Some(max_travel) = travel_limit(line_end - alpha, affected, &dbar, |i| {
+                    *ext[i].get_or_insert_with(|| {
+                        setup.scene.reach.range(&setup.scene.objects[i].pose.point(), &frame.d).map(|r| r.1)
+                    })
+                }) else {
+                    continue;
+                };
                 if max_travel <= 0.0 {
                     continue;
                 }
