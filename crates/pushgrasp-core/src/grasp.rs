@@ -28,7 +28,11 @@ pub struct Grasp {
     pub to: Pose,
     /// The region it is set down in, `None` for a buffer location.
     pub region: Option<usize>,
+    /// The true J after the move.
     pub cost_after: Real,
+    /// The value the planner minimised: J after the move for G; for G_j, J with the
+    /// object kept assigned to region j (at least `cost_after`).
+    pub objective: Real,
 }
 
 /// G and every G_j.
@@ -153,7 +157,16 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
                 da.total_cmp(&db).then(a.cmp(&b))
             })
             .expect("the value came from a candidate");
-        Grasp { object: i, from, to: tab.cands.poses[c], region: tab.cands.region[c], cost_after: cost.total + value }
+        // The true J may assign the object elsewhere than the region it was kept in.
+        let true_value = min_value(&tab.cands.dist[c * t..(c + 1) * t], di);
+        Grasp {
+            object: i,
+            from,
+            to: tab.cands.poses[c],
+            region: tab.cands.region[c],
+            cost_after: cost.total + true_value,
+            objective: cost.total + value,
+        }
     };
     for (j, slot) in choice.per_region.iter_mut().enumerate() {
         *slot = focused[j].map(|(v, i)| realise(j, v, i, true));

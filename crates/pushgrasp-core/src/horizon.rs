@@ -43,7 +43,16 @@ fn children(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, sim: &dy
         .into_iter()
         .filter(|o| o.cost_after < cost.total - eps)
         .collect();
-    match opts.branching {
+    let distinct = |v: Vec<Outcome>| {
+        let mut seen: Vec<Outcome> = Vec::with_capacity(v.len());
+        for o in v {
+            if !seen.iter().any(|s| s.action == o.action) {
+                seen.push(o);
+            }
+        }
+        seen
+    };
+    distinct(match opts.branching {
         Branching::All => all,
         Branching::BestPerRegion => {
             let per: Vec<Outcome> = (0..scene.regions.len())
@@ -57,7 +66,7 @@ fn children(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, sim: &dy
                 per
             }
         }
-    }
+    })
 }
 
 /// The state after an outcome.

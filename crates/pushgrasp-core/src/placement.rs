@@ -219,8 +219,8 @@ fn fine_search(
                         if found >= opts.max_fine {
                             return;
                         }
+                        break; // one orientation free for everyone per position is enough
                     }
-                    break; // one orientation per position is enough
                 }
             }
         }

@@ -94,7 +94,8 @@ fn tagged<'a, T>(overall: &'a Option<T>, per: &'a [Option<T>]) -> Vec<(Option<us
     v
 }
 
-/// The region-focused and overall actions of a state, each with its true outcome.
+/// The region-focused and overall actions of a state, each with its true outcome; an
+/// action that is both G and G_j (or P and P_j) appears once per tag, simulated once.
 pub fn candidate_outcomes(
     scene: &Scene,
     cost: &Cost,
@@ -106,7 +107,10 @@ pub fn candidate_outcomes(
     let g = plan_grasps(scene, cost, &opts.grasp);
     for (region, grasp) in tagged(&g.overall, &g.per_region) {
         let action = Action::Grasp { object: grasp.object, from: grasp.from, to: grasp.to };
-        if out.iter().any(|o| o.action == action) {
+        // The same action under another region's tag: keep the tag, reuse the outcome.
+        if let Some(o) = out.iter().find(|o| o.action == action) {
+            let again = Outcome { region, ..o.clone() };
+            out.push(again);
             continue;
         }
         let mut state = scene.poses();
@@ -119,7 +123,9 @@ pub fn candidate_outcomes(
     let p = plan_pushes(scene, cost, &opts.push);
     for (region, push) in tagged(&p.overall, &p.per_region) {
         let action = Action::Push { start: push.start, direction: push.direction, distance: push.distance };
-        if out.iter().any(|o| o.action == action) {
+        if let Some(o) = out.iter().find(|o| o.action == action) {
+            let again = Outcome { region, ..o.clone() };
+            out.push(again);
             continue;
         }
         let state = sim.push(scene, push.start, push.direction, push.distance);

@@ -99,7 +99,14 @@ proptest! {
         let (bo, bp) = brute_force(&scene, &opts);
         prop_assert!(same(g.overall.as_ref().map(|g| g.cost_after), bo), "overall {:?} vs brute {:?}", g.overall, bo);
         for (j, (ours, brute)) in g.per_region.iter().zip(&bp).enumerate() {
-            prop_assert!(same(ours.as_ref().map(|g| g.cost_after), *brute), "G_{j} {:?} vs brute {:?}", ours, brute);
+            prop_assert!(same(ours.as_ref().map(|g| g.objective), *brute), "G_{j} {:?} vs brute {:?}", ours, brute);
+            if let Some(g) = ours {
+                // What it reports is the true J after the move, no higher than its objective.
+                let mut s = scene.clone();
+                s.objects[g.object].pose = g.to;
+                prop_assert!((cost(&s) - g.cost_after).abs() <= 1e-9 * (1.0 + g.cost_after));
+                prop_assert!(g.cost_after <= g.objective + 1e-9);
+            }
         }
         if let Some(g) = &g.overall {
             let mut s = scene.clone();

@@ -201,9 +201,18 @@ impl Rapier {
         }
         handles
             .iter()
-            .map(|&h| {
+            .zip(&scene.objects)
+            .map(|(&h, o)| {
                 let p = world.bodies[h].position();
-                Pose::new(p.translation.x, p.translation.y, p.rotation.angle())
+                let (dx, dy) = (p.translation.x - o.pose.x, p.translation.y - o.pose.y);
+                let turn = (p.rotation * nalgebra::UnitComplex::new(-o.pose.theta)).angle();
+                // A body the push never moved keeps the scene's own pose: reading the angle
+                // back from rapier would wrap it and change it in the last bit.
+                if dx.abs() < 1e-12 && dy.abs() < 1e-12 && turn.abs() < 1e-12 {
+                    o.pose
+                } else {
+                    Pose::new(p.translation.x, p.translation.y, o.pose.theta + turn)
+                }
             })
             .collect()
     }
