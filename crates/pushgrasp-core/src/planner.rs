@@ -94,6 +94,19 @@ fn tagged<'a, T>(overall: &'a Option<T>, per: &'a [Option<T>]) -> Vec<(Option<us
     v
 }
 
+/// If `action` was already evaluated, records it again under `region` (reusing its
+/// outcome) and says so.
+fn seen_before(out: &mut Vec<Outcome>, action: &Action, region: Option<usize>) -> bool {
+    match out.iter().find(|o| o.action == *action) {
+        Some(o) => {
+            let again = Outcome { region, ..o.clone() };
+            out.push(again);
+            true
+        }
+        None => false,
+    }
+}
+
 /// The region-focused and overall actions of a state, each with its true outcome; an
 /// action that is both G and G_j (or P and P_j) appears once per tag, simulated once.
 pub fn candidate_outcomes(
@@ -107,10 +120,7 @@ pub fn candidate_outcomes(
     let g = plan_grasps(scene, cost, &opts.grasp);
     for (region, grasp) in tagged(&g.overall, &g.per_region) {
         let action = Action::Grasp { object: grasp.object, from: grasp.from, to: grasp.to };
-        // The same action under another region's tag: keep the tag, reuse the outcome.
-        if let Some(o) = out.iter().find(|o| o.action == action) {
-            let again = Outcome { region, ..o.clone() };
-            out.push(again);
+        if seen_before(&mut out, &action, region) {
             continue;
         }
         let mut state = scene.poses();
@@ -121,16 +131,16 @@ pub fn candidate_outcomes(
         return out;
     }
     let p = plan_pushes(scene, cost, &opts.push);
+    let mut rejected: Vec<Action> = Vec::new();
     for (region, push) in tagged(&p.overall, &p.per_region) {
         let action = Action::Push { start: push.start, direction: push.direction, distance: push.distance };
-        if let Some(o) = out.iter().find(|o| o.action == action) {
-            let again = Outcome { region, ..o.clone() };
-            out.push(again);
+        if rejected.contains(&action) || seen_before(&mut out, &action, region) {
             continue;
         }
         let state = sim.push(scene, push.start, push.direction, push.distance);
         if state.iter().any(|q| !q.x.is_finite() || !q.y.is_finite() || !scene.reach.reach(&q.point())) {
-            continue; // never lose an object
+            rejected.push(action); // never lose an object
+            continue;
         }
         let mut after = scene.clone();
         for (o, q) in after.objects.iter_mut().zip(&state) {
