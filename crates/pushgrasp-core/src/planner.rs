@@ -10,10 +10,11 @@ use crate::cost::{is_sorted, Cost};
 use crate::grasp::{plan_grasps, GraspOptions};
 use crate::math::{Point, Pose, Real};
 use crate::plan::{Action, Plan, Status, Step};
-use crate::push::{plan_pushes, PushOptions};
+use crate::push::{plan_pushes, PushChoice, PushOptions};
 use crate::reach::Reachability;
 use crate::scene::Scene;
 use crate::simulate::Simulator;
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// Options of a planning run.
@@ -94,21 +95,10 @@ fn tagged<'a, T>(overall: &'a Option<T>, per: &'a [Option<T>]) -> Vec<(Option<us
     v
 }
 
-/// If `action` was already evaluated, records it again under `region` (reusing its
-/// outcome) and says so.
-fn seen_before(out: &mut Vec<Outcome>, action: &Action, region: Option<usize>) -> bool {
-    match out.iter().find(|o| o.action == *action) {
-        Some(o) => {
-            let again = Outcome { region, ..o.clone() };
-            out.push(again);
-            true
-        }
-        None => false,
-    }
-}
-
 /// The region-focused and overall actions of a state, each with its true outcome; an
 /// action that is both G and G_j (or P and P_j) appears once per tag, simulated once.
+/// With `opts.parallel`, the grasp and push planners run concurrently and the distinct
+/// pushes are simulated in parallel; the order of the result is the serial one.
 pub fn candidate_outcomes(
     scene: &Scene,
     cost: &Cost,
@@ -116,40 +106,61 @@ pub fn candidate_outcomes(
     opts: &PlanOptions,
     sim: &dyn Simulator,
 ) -> Vec<Outcome> {
-    let mut out: Vec<Outcome> = Vec::new();
-    let g = plan_grasps(scene, cost, &opts.grasp);
+    let grasps = || plan_grasps(scene, cost, &opts.grasp);
+    let pushes = || if opts.grasp_only { PushChoice::default() } else { plan_pushes(scene, cost, &opts.push) };
+    let (g, p) = if opts.parallel { rayon::join(grasps, pushes) } else { (grasps(), pushes()) };
+
+    // Distinct actions (a grasp with its exact J after), and each tag's action.
+    let mut tags: Vec<(Option<usize>, usize)> = Vec::new();
+    let mut actions: Vec<(Action, Option<Real>)> = Vec::new();
+    let mut tag =
+        |region: Option<usize>, action: Action, known: Option<Real>| match actions.iter().position(|a| a.0 == action) {
+            Some(k) => tags.push((region, k)),
+            None => {
+                tags.push((region, actions.len()));
+                actions.push((action, known));
+            }
+        };
     for (region, grasp) in tagged(&g.overall, &g.per_region) {
         let action = Action::Grasp { object: grasp.object, from: grasp.from, to: grasp.to };
-        if seen_before(&mut out, &action, region) {
-            continue;
-        }
-        let mut state = scene.poses();
-        state[grasp.object] = grasp.to;
-        out.push(Outcome { transit: action.transit_from(ee), action, state, cost_after: grasp.cost_after, region });
+        tag(region, action, Some(grasp.cost_after));
     }
-    if opts.grasp_only {
-        return out;
-    }
-    let p = plan_pushes(scene, cost, &opts.push);
-    let mut rejected: Vec<Action> = Vec::new();
     for (region, push) in tagged(&p.overall, &p.per_region) {
-        let action = Action::Push { start: push.start, direction: push.direction, distance: push.distance };
-        if rejected.contains(&action) || seen_before(&mut out, &action, region) {
-            continue;
-        }
-        let state = sim.push(scene, push.start, push.direction, push.distance);
-        if state.iter().any(|q| !q.x.is_finite() || !q.y.is_finite() || !scene.reach.reach(&q.point())) {
-            rejected.push(action); // never lose an object
-            continue;
-        }
-        let mut after = scene.clone();
-        for (o, q) in after.objects.iter_mut().zip(&state) {
-            o.pose = *q;
-        }
-        let cost_after = Cost::of(&after).map_or(Real::INFINITY, |c| c.total);
-        out.push(Outcome { transit: action.transit_from(ee), action, state, cost_after, region });
+        tag(region, Action::Push { start: push.start, direction: push.direction, distance: push.distance }, None);
     }
-    out
+
+    // Each distinct action's outcome: a grasp's is exact; a push's is what physics did, and
+    // `None` when it would lose an object.
+    let evaluate = |(action, known): &(Action, Option<Real>)| -> Option<(Vec<Pose>, Real)> {
+        match *action {
+            Action::Grasp { object, to, .. } => {
+                let mut state = scene.poses();
+                state[object] = to;
+                Some((state, known.expect("a grasp's J is known")))
+            }
+            Action::Push { start, direction, distance } => {
+                let state = sim.push(scene, start, direction, distance);
+                if state.iter().any(|q| !q.x.is_finite() || !q.y.is_finite() || !scene.reach.reach(&q.point())) {
+                    return None; // never lose an object
+                }
+                let mut after = scene.clone();
+                for (o, q) in after.objects.iter_mut().zip(&state) {
+                    o.pose = *q;
+                }
+                Some((state, Cost::of(&after).map_or(Real::INFINITY, |c| c.total)))
+            }
+        }
+    };
+    let results: Vec<Option<(Vec<Pose>, Real)>> =
+        if opts.parallel { actions.par_iter().map(evaluate).collect() } else { actions.iter().map(evaluate).collect() };
+
+    tags.into_iter()
+        .filter_map(|(region, k)| {
+            let (state, cost_after) = results[k].clone()?;
+            let action = actions[k].0.clone();
+            Some(Outcome { transit: action.transit_from(ee), action, state, cost_after, region })
+        })
+        .collect()
 }
 
 /// The best outcome by J_rate among those that lower J, ties to the earlier candidate.
