@@ -4,8 +4,9 @@
 //! each step as a deceleration of mu g on the linear velocity and the matching angular
 //! deceleration mu g r / k^2 (r the mean distance of the footprint from its centre of
 //! mass, ~0.94 k for compact shapes; k the radius of gyration), capped so friction never
-//! reverses motion. The bar is a kinematic body moving at a steady speed; when it stops,
-//! the objects settle. Only what the push reaches costs time: objects near the swept strip
+//! reverses motion. The bar is a kinematic body moving at a steady speed, braking at the
+//! end gently enough that what it carries stops with it (quasi-static); then the objects
+//! settle. Only what the push reaches costs time: objects near the swept strip
 //! start awake, every other object starts asleep and is woken by rapier when touched.
 //! Soft contacts leave a pressed chain slightly interpenetrating; a final projection
 //! separates overlapping pairs. The result is deterministic: same scene, same push, same
@@ -35,13 +36,18 @@ pub struct PhysicsOptions {
     pub margin: Real,
     /// rapier's solver iterations per step (its default is 4).
     pub solver_iterations: usize,
+    /// The slowest the braking bar moves before it stops, m/s.
+    pub min_speed: Real,
 }
 
 impl Default for PhysicsOptions {
     fn default() -> Self {
         Self {
-            // 60 Hz at 0.25 m/s leaves J within ~1% of 120 Hz at 0.2 m/s, at half the cost.
-            speed: 0.25,
+            // Against a slow, fine reference (0.1 m/s, 240 Hz, 8 iterations) on the first
+            // pushes of N = 200 scenes, 0.5 m/s at 60 Hz leaves J as close as 0.25 m/s at
+            // 60 or 120 Hz do (a long push through a pile is chaotic at the 0.5 level, on
+            // reductions of ~6) at 0.6 of the cost of 0.25 m/s.
+            speed: 0.5,
             dt: 1.0 / 60.0,
             gravity: 9.81,
             contact_friction: 0.3,
@@ -49,6 +55,7 @@ impl Default for PhysicsOptions {
             settle_time: 1.0,
             margin: 0.02,
             solver_iterations: 4,
+            min_speed: 0.02,
         }
     }
 }
@@ -161,17 +168,26 @@ impl Rapier {
             .build();
         world.colliders.insert_with_parent(bar_shape, bar, &mut world.bodies);
 
-        let push_steps = (distance / (o.speed * o.dt)).floor() as usize;
+        // The bar brakes at half the table's deceleration, so that what it carries stays
+        // against it and stops with it (quasi-static) instead of sliding on.
+        let brake = 0.5 * mu_g;
         let settle_steps = (o.settle_time / o.dt).ceil() as usize;
         let mut travelled = 0.0;
-        for step in 0..push_steps + 1 + settle_steps {
-            if step <= push_steps {
-                // The last push step covers the remainder exactly.
+        let mut pushing = distance > 0.0;
+        let mut settled = 0;
+        while settled < settle_steps {
+            if pushing {
                 let left = distance - travelled;
-                let v = if step < push_steps { o.speed } else { left / o.dt };
+                let mut v = o.speed.min((2.0 * brake * left).sqrt()).max(o.min_speed);
+                if v * o.dt >= left {
+                    // The last push step covers the remainder exactly.
+                    v = left / o.dt;
+                    pushing = false;
+                }
                 world.bodies[bar].set_linvel(d * v, true);
                 travelled += v * o.dt;
             } else {
+                settled += 1;
                 world.bodies[bar].set_linvel(Vector2::zeros(), true);
                 let moving = handles.iter().any(|&h| {
                     let b = &world.bodies[h];
