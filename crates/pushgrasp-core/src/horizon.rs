@@ -17,7 +17,9 @@ use crate::planner::{best, candidate_outcomes, Branching, Outcome, PlanOptions};
 use crate::scene::Scene;
 use crate::simulate::Simulator;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 struct Clock {
@@ -36,37 +38,100 @@ impl Clock {
     }
 }
 
-/// The actions a node branches on, each with its true outcome.
-fn children(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Vec<Outcome> {
-    let eps = 1e-9 * cost.total.max(1.0);
-    let all: Vec<Outcome> = candidate_outcomes(scene, cost, ee, opts, sim)
-        .into_iter()
-        .filter(|o| o.cost_after < cost.total - eps)
-        .collect();
-    let distinct = |v: Vec<Outcome>| {
-        let mut seen: Vec<Outcome> = Vec::with_capacity(v.len());
-        for o in v {
-            if !seen.iter().any(|s| s.action == o.action) {
-                seen.push(o);
-            }
+/// A state's poses, bit for bit, and whether the overall G and P were included.
+type MemoKey = (Vec<u64>, bool);
+
+/// A state's outcomes, and the last search that used them.
+struct Entry {
+    outcomes: Arc<Vec<Outcome>>,
+    generation: usize,
+}
+
+/// The candidate outcomes of states already expanded, by state: a search meets the same
+/// state again through transpositions (two grasps in either order), and the next
+/// decision's tree starts inside this one's (the executed state is the predicted one).
+/// Entries are pure functions of the state, so a hit changes no result, only the time.
+#[derive(Default)]
+pub struct Memo {
+    entries: Mutex<HashMap<MemoKey, Entry>>,
+    generation: AtomicUsize,
+}
+
+impl Memo {
+    fn key(scene: &Scene) -> Vec<u64> {
+        scene.objects.iter().flat_map(|o| [o.pose.x.to_bits(), o.pose.y.to_bits(), o.pose.theta.to_bits()]).collect()
+    }
+
+    /// The outcomes that lower J from `scene` (with or without the `overall` G and P),
+    /// their transit from wherever they were first computed.
+    fn outcomes(
+        &self,
+        scene: &Scene,
+        cost: &Cost,
+        opts: &PlanOptions,
+        sim: &dyn Simulator,
+        overall: bool,
+    ) -> Arc<Vec<Outcome>> {
+        let key = (Memo::key(scene), overall);
+        let generation = self.generation.load(Ordering::Relaxed);
+        if let Some(e) = self.entries.lock().expect("memo").get_mut(&key) {
+            e.generation = generation;
+            return e.outcomes.clone();
         }
-        seen
+        let eps = 1e-9 * cost.total.max(1.0);
+        let all: Vec<Outcome> = candidate_outcomes(scene, cost, &scene.home, opts, sim, overall)
+            .into_iter()
+            .filter(|o| o.cost_after < cost.total - eps)
+            .collect();
+        let all = Arc::new(all);
+        self.entries.lock().expect("memo").insert(key, Entry { outcomes: all.clone(), generation });
+        all
+    }
+
+    /// Starts a new search: forgets what the previous search did not touch.
+    fn next_generation(&self) {
+        let g = self.generation.fetch_add(1, Ordering::Relaxed);
+        self.entries.lock().expect("memo").retain(|_, e| e.generation >= g);
+    }
+}
+
+/// The actions a node branches on, each with its true outcome and its transit from `ee`;
+/// an action chosen under two tags (P_1 = P_2) is one branch.
+fn children(
+    scene: &Scene,
+    cost: &Cost,
+    ee: &Point,
+    opts: &PlanOptions,
+    sim: &dyn Simulator,
+    memo: &Memo,
+) -> Vec<Outcome> {
+    let outcomes = |overall: bool| -> Vec<Outcome> {
+        let all = memo.outcomes(scene, cost, opts, sim, overall);
+        all.iter().map(|o| Outcome { transit: o.action.transit_from(ee), ..o.clone() }).collect()
     };
-    distinct(match opts.branching {
-        Branching::All => all,
+    let chosen = match opts.branching {
+        Branching::All => outcomes(true),
         Branching::BestPerRegion => {
+            let focused = outcomes(false);
             let per: Vec<Outcome> = (0..scene.regions.len())
-                .filter_map(|j| best(all.iter().filter(|o| o.region == Some(j)).cloned().collect(), cost.total))
+                .filter_map(|j| best(focused.iter().filter(|o| o.region == Some(j)).cloned().collect(), cost.total))
                 .collect();
             // Completeness: when no region-focused action helps (a buffer move is due),
             // the overall ones still do.
             if per.is_empty() {
-                all
+                outcomes(true)
             } else {
                 per
             }
         }
-    })
+    };
+    let mut distinct: Vec<Outcome> = Vec::with_capacity(chosen.len());
+    for o in chosen {
+        if !distinct.iter().any(|s| s.action == o.action) {
+            distinct.push(o);
+        }
+    }
+    distinct
 }
 
 /// The state after an outcome.
@@ -82,6 +147,7 @@ fn after(scene: &Scene, o: &Outcome) -> Scene {
 struct Search<'a> {
     opts: &'a PlanOptions,
     sim: &'a dyn Simulator,
+    memo: &'a Memo,
     clock: Clock,
 }
 
@@ -97,7 +163,7 @@ impl Search<'_> {
         if cost.total <= 0.0 {
             return here;
         }
-        let kids = children(scene, &cost, ee, self.opts, self.sim);
+        let kids = children(scene, &cost, ee, self.opts, self.sim, self.memo);
         if kids.is_empty() {
             return here;
         }
@@ -111,20 +177,24 @@ impl Search<'_> {
 }
 
 /// The first action of the best branch of depth `opts.horizon`, and whether the time
-/// budget ran out; `None` when no action lowers J.
+/// budget ran out; `None` when no action lowers J. `memo` may carry over from the
+/// previous decision of the same run.
 pub fn search(
     scene: &Scene,
     cost: &Cost,
     ee: &Point,
     opts: &PlanOptions,
     sim: &dyn Simulator,
+    memo: &Memo,
 ) -> Option<(Outcome, bool)> {
+    memo.next_generation();
     let s = Search {
         opts,
         sim,
+        memo,
         clock: Clock { start: Instant::now(), budget: opts.time_budget, ran_out: AtomicBool::new(false) },
     };
-    let kids = children(scene, cost, ee, opts, sim);
+    let kids = children(scene, cost, ee, opts, sim, memo);
     let score = |o: &Outcome| {
         s.subtree(&after(scene, o), cost.total - o.cost_after, o.transit, &o.action.end(), opts.horizon - 1)
     };

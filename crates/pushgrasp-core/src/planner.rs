@@ -8,6 +8,7 @@
 
 use crate::cost::{is_sorted, Cost};
 use crate::grasp::{plan_grasps, GraspOptions};
+use crate::horizon::Memo;
 use crate::math::{Point, Pose, Real};
 use crate::plan::{Action, Plan, Status, Step};
 use crate::push::{plan_pushes, PushChoice, PushOptions};
@@ -97,14 +98,17 @@ fn tagged<'a, T>(overall: &'a Option<T>, per: &'a [Option<T>]) -> Vec<(Option<us
 
 /// The region-focused and overall actions of a state, each with its true outcome; an
 /// action that is both G and G_j (or P and P_j) appears once per tag, simulated once.
-/// With `opts.parallel`, the grasp and push planners run concurrently and the distinct
-/// pushes are simulated in parallel; the order of the result is the serial one.
+/// Without `overall`, only the region-focused ones (G and P are neither simulated nor
+/// returned unless they are also some G_j or P_j). With `opts.parallel`, the grasp and
+/// push planners run concurrently and the distinct pushes are simulated in parallel; the
+/// order of the result is the serial one.
 pub fn candidate_outcomes(
     scene: &Scene,
     cost: &Cost,
     ee: &Point,
     opts: &PlanOptions,
     sim: &dyn Simulator,
+    overall: bool,
 ) -> Vec<Outcome> {
     let grasps = || plan_grasps(scene, cost, &opts.grasp);
     let pushes = || if opts.grasp_only { PushChoice::default() } else { plan_pushes(scene, cost, &opts.push) };
@@ -113,14 +117,18 @@ pub fn candidate_outcomes(
     // Distinct actions (a grasp with its exact J after), and each tag's action.
     let mut tags: Vec<(Option<usize>, usize)> = Vec::new();
     let mut actions: Vec<(Action, Option<Real>)> = Vec::new();
-    let mut tag =
-        |region: Option<usize>, action: Action, known: Option<Real>| match actions.iter().position(|a| a.0 == action) {
+    let mut tag = |region: Option<usize>, action: Action, known: Option<Real>| {
+        if region.is_none() && !overall {
+            return;
+        }
+        match actions.iter().position(|a| a.0 == action) {
             Some(k) => tags.push((region, k)),
             None => {
                 tags.push((region, actions.len()));
                 actions.push((action, known));
             }
-        };
+        }
+    };
     for (region, grasp) in tagged(&g.overall, &g.per_region) {
         let action = Action::Grasp { object: grasp.object, from: grasp.from, to: grasp.to };
         tag(region, action, Some(grasp.cost_after));
@@ -185,14 +193,26 @@ fn stuck_reason(scene: &Scene, cost: &Cost) -> String {
 /// else the first action of the best branch of the horizon search. The flag says whether
 /// the time budget ran out.
 pub fn decide(scene: &Scene, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Result<(Outcome, bool), String> {
+    decide_with(scene, ee, opts, sim, &Memo::default())
+}
+
+/// [`decide`], with the search's memo of expanded states kept by the caller across the
+/// decisions of one run (a hit saves time and changes nothing).
+pub fn decide_with(
+    scene: &Scene,
+    ee: &Point,
+    opts: &PlanOptions,
+    sim: &dyn Simulator,
+    memo: &Memo,
+) -> Result<(Outcome, bool), String> {
     let cost = Cost::of(scene).ok_or_else(|| "capacities cannot hold the objects".to_string())?;
     if cost.total <= 0.0 {
         return Err("already sorted".into());
     }
     if opts.horizon > 1 {
-        return crate::horizon::search(scene, &cost, ee, opts, sim).ok_or_else(|| stuck_reason(scene, &cost));
+        return crate::horizon::search(scene, &cost, ee, opts, sim, memo).ok_or_else(|| stuck_reason(scene, &cost));
     }
-    best(candidate_outcomes(scene, &cost, ee, opts, sim), cost.total)
+    best(candidate_outcomes(scene, &cost, ee, opts, sim, true), cost.total)
         .map(|o| (o, false))
         .ok_or_else(|| stuck_reason(scene, &cost))
 }
@@ -210,6 +230,7 @@ pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
     let initial_cost = crate::cost::cost(&state);
     let mut steps = Vec::new();
     let mut ee: Point = state.home;
+    let memo = Memo::default();
     let status = loop {
         if is_sorted(&state) {
             break Status::Solved;
@@ -218,7 +239,7 @@ pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
             break Status::OutOfActions { limit: opts.max_actions };
         }
         let t0 = Instant::now();
-        let (chosen, out_of_time) = match decide(&state, &ee, opts, sim) {
+        let (chosen, out_of_time) = match decide_with(&state, &ee, opts, sim, &memo) {
             Ok(x) => x,
             Err(reason) => break Status::Stuck { reason },
         };

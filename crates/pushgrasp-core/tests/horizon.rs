@@ -4,8 +4,8 @@ mod common;
 
 use proptest::prelude::*;
 use pushgrasp_core::cost::Cost;
-use pushgrasp_core::horizon::search;
-use pushgrasp_core::planner::{plan, Branching, PlanOptions};
+use pushgrasp_core::horizon::{search, Memo};
+use pushgrasp_core::planner::{decide, plan, Branching, PlanOptions};
 use pushgrasp_core::simulate::KinematicModel;
 
 fn opts(h: usize, parallel: bool, branching: Branching) -> PlanOptions {
@@ -21,8 +21,8 @@ proptest! {
         let scene = common::random_scene(seed, 6);
         let cost = Cost::of(&scene).unwrap();
         let b = if best { Branching::BestPerRegion } else { Branching::All };
-        let a = search(&scene, &cost, &scene.home, &opts(h, true, b), &KinematicModel);
-        let s = search(&scene, &cost, &scene.home, &opts(h, false, b), &KinematicModel);
+        let a = search(&scene, &cost, &scene.home, &opts(h, true, b), &KinematicModel, &Memo::default());
+        let s = search(&scene, &cost, &scene.home, &opts(h, false, b), &KinematicModel, &Memo::default());
         prop_assert_eq!(a.is_some(), s.is_some());
         if let (Some((a, _)), Some((s, _))) = (a, s) {
             prop_assert_eq!(&a.action, &s.action);
@@ -42,6 +42,26 @@ proptest! {
             last = s.cost_after;
         }
     }
+
+    /// The memo of expanded states changes no decision: a plan (one memo for the whole
+    /// run) takes the same actions as deciding afresh at every step.
+    #[test]
+    fn memo_changes_nothing(seed in 0u64..1_000_000, best in any::<bool>()) {
+        let scene = common::random_scene(seed, 6);
+        let b = if best { Branching::BestPerRegion } else { Branching::All };
+        let o = opts(3, false, b);
+        let p = plan(&scene, &o, &KinematicModel);
+        let (mut state, mut ee) = (scene.clone(), scene.home);
+        for step in &p.steps {
+            let (c, _) = decide(&state, &ee, &o, &KinematicModel).unwrap();
+            prop_assert_eq!(&c.action, &step.action);
+            prop_assert_eq!(c.cost_after.to_bits(), step.predicted_cost.to_bits());
+            for (obj, q) in state.objects.iter_mut().zip(&c.state) {
+                obj.pose = *q;
+            }
+            ee = c.action.end();
+        }
+    }
 }
 
 /// With H = 1 the search is the greedy choice; a zero time budget still decides, and says
@@ -51,8 +71,10 @@ fn search_edges() {
     let scene = (0..).map(|s| common::random_scene(s, 6)).find(|s| Cost::of(s).unwrap().total > 0.1).unwrap();
     let cost = Cost::of(&scene).unwrap();
     let o = PlanOptions { time_budget: Some(0.0), ..opts(3, true, Branching::All) };
-    let (_, out) = search(&scene, &cost, &scene.home, &o, &KinematicModel).expect("an action lowers J");
+    let (_, out) =
+        search(&scene, &cost, &scene.home, &o, &KinematicModel, &Memo::default()).expect("an action lowers J");
     assert!(out);
-    let (_, out) = search(&scene, &cost, &scene.home, &opts(2, false, Branching::All), &KinematicModel).unwrap();
+    let (_, out) =
+        search(&scene, &cost, &scene.home, &opts(2, false, Branching::All), &KinematicModel, &Memo::default()).unwrap();
     assert!(!out);
 }
