@@ -1,6 +1,7 @@
 //! `pushgrasp bench`: seeded, rerunnable timing of the planner's parts, as medians, with
 //! baselines measured in the same run. Results are checked as well as timed.
 
+use crate::charts::{Chart, Series};
 use anyhow::{ensure, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use pathfinding::kuhn_munkres::kuhn_munkres_min;
@@ -178,7 +179,7 @@ fn model_against_physics(quick: bool) -> Result<String> {
     use pushgrasp_core::plan::Action;
     use pushgrasp_core::planner::{plan, PlanOptions};
     use pushgrasp_core::push_dense::predict;
-    let mut md = String::from("\n| scene | pushes | mean J reduction, model | mean J reduction, physics | median |J model - J physics| | median position error of moved objects (mm) | 90th percentile (mm) |\n|---|---:|---:|---:|---:|---:|---:|\n");
+    let mut md = String::from("\n| scene | pushes | mean J reduction, model | mean J reduction, physics | median J error, model against physics | median position error of moved objects (mm) | 90th percentile (mm) |\n|---|---:|---:|---:|---:|---:|---:|\n");
     let sim = pushgrasp_physics::Rapier::default();
     let cases: &[(usize, Labels, &str)] = if quick {
         &[(40, Labels::Unlabelled, "unlabelled")]
@@ -233,6 +234,15 @@ fn model_against_physics(quick: bool) -> Result<String> {
     Ok(md)
 }
 
+/// One plan of the push-speedup suite.
+struct SpeedRow {
+    labels: &'static str,
+    n: usize,
+    full: bool,
+    actions: f64,
+    transit: f64,
+}
+
 /// Quality: the full planner against grasps alone on the paper's first experiment (T = 2,
 /// 5 cm cubes clustered in front of the regions), unlabelled and labelled.
 pub fn speedup(out: &Path, quick: bool) -> Result<String> {
@@ -243,6 +253,7 @@ pub fn speedup(out: &Path, quick: bool) -> Result<String> {
     let bar = ProgressBar::new((sizes.len() * seeds.len() * 2) as u64);
     bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("template"));
     let mut md = String::from("| labels | N | seed | actions (full) | actions (grasps) | ratio | transit (full, m) | transit (grasps, m) | ratio | solved | s/decision |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n");
+    let mut rows: Vec<SpeedRow> = Vec::new();
     let mut csv = String::from("labels,n,seed,actions_full,actions_grasp,transit_full,transit_grasp,solved_full,solved_grasp,seconds_per_decision\n");
     for (name, labels) in [("unlabelled", Labels::Unlabelled), ("labelled", Labels::Labelled)] {
         for &n in sizes {
@@ -252,6 +263,15 @@ pub fn speedup(out: &Path, quick: bool) -> Result<String> {
                 let full = plan(&scene, &PlanOptions::default(), &sim);
                 let grasp = plan(&scene, &PlanOptions { grasp_only: true, ..PlanOptions::default() }, &sim);
                 let (af, ag) = (full.steps.len() as f64, grasp.steps.len() as f64);
+                for (p, is_full) in [(&full, true), (&grasp, false)] {
+                    rows.push(SpeedRow {
+                        labels: name,
+                        n,
+                        full: is_full,
+                        actions: p.steps.len() as f64,
+                        transit: p.transit(),
+                    });
+                }
                 let spd = full.planning_seconds() / af.max(1.0);
                 let _ = writeln!(
                     md,
@@ -278,6 +298,34 @@ pub fn speedup(out: &Path, quick: bool) -> Result<String> {
     std::fs::create_dir_all(out)?;
     std::fs::write(out.join("speedup.csv"), &csv)?;
     std::fs::write(out.join("speedup.md"), &md)?;
+    // Per labelling and planner, the mean over seeds against N.
+    let series = |pick: fn(&SpeedRow) -> f64| -> Vec<Series> {
+        let mut v = Vec::new();
+        for name in ["unlabelled", "labelled"] {
+            for (planner, full) in [("grasps and pushes", true), ("grasps only", false)] {
+                let points = sizes
+                    .iter()
+                    .map(|&n| {
+                        let rows: Vec<&SpeedRow> =
+                            rows.iter().filter(|r| r.labels == name && r.n == n && r.full == full).collect();
+                        (n as f64, rows.iter().map(|r| pick(r)).sum::<f64>() / rows.len().max(1) as f64)
+                    })
+                    .collect();
+                v.push(Series { name: format!("{name}, {planner}"), points });
+            }
+        }
+        v
+    };
+    let chart = |title: &str, y: &str, s: Vec<Series>| Chart {
+        title: title.into(),
+        x_label: "objects N".into(),
+        y_label: y.into(),
+        series: s,
+        log_log: false,
+    };
+    chart("Actions to sort (mean over seeds)", "actions", series(|r| r.actions)).write(out, "speedup-actions")?;
+    chart("End-effector transit to sort (mean over seeds)", "transit (m)", series(|r| r.transit))
+        .write(out, "speedup-transit")?;
     Ok(md)
 }
 
@@ -312,5 +360,158 @@ pub fn scale(out: &Path, quick: bool) -> Result<String> {
     std::fs::create_dir_all(out)?;
     std::fs::write(out.join("scale.csv"), &csv)?;
     std::fs::write(out.join("scale.md"), &md)?;
+    let fit = pts.iter().map(|p| (p.0.exp(), (my + slope * (p.0 - mx)).exp() * 1e3)).collect();
+    Chart {
+        title: format!("One H = 1 decision against N (fitted N^{slope:.2})"),
+        x_label: "objects N".into(),
+        y_label: "decision (ms)".into(),
+        series: vec![
+            Series {
+                name: "measured (median)".into(),
+                points: pts.iter().map(|p| (p.0.exp(), p.1.exp() * 1e3)).collect(),
+            },
+            Series { name: format!("fit ~ N^{slope:.2}"), points: fit },
+        ],
+        log_log: true,
+    }
+    .write(out, "scale")?;
+    Ok(md)
+}
+
+/// The paper's second experiment: a random task (`50 <= N <= 200`, `2 <= T <= 4`, C = 2,
+/// about 80% of objects in category 0) with per-region capacities c0 = 0.8N/2 and
+/// c1 = 0.2N/2 (raised where a category would not fit).
+fn horizon_task(n: usize, t: usize, seed: u64) -> Result<Scene> {
+    let mut desc = generate(&GenParams {
+        n,
+        regions: t,
+        labels: Labels::Mixed,
+        shapes: Shapes::Cubes,
+        seed,
+        ..GenParams::default()
+    })?;
+    let count = |k: i64| desc.objects.iter().filter(|o| o.category == k).count();
+    let cap: Vec<i64> = [(0, 0.8), (1, 0.2)]
+        .iter()
+        .map(|&(k, share)| ((share * n as f64 / 2.0).ceil() as usize).max(count(k).div_ceil(t)) as i64)
+        .collect();
+    for r in &mut desc.regions {
+        r.capacity = cap.clone();
+    }
+    Ok(Scene::new(&desc)?)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        f64::NAN
+    } else if v.len() % 2 == 1 {
+        v[v.len() / 2]
+    } else {
+        (v[v.len() / 2 - 1] + v[v.len() / 2]) / 2.0
+    }
+}
+
+/// The high-level planner (the paper's second figure): H = 1, 2, 3 on random tasks, with
+/// the paper's cheaper branching (the better of G_j and P_j per region); then the decision
+/// time at N = 200, T = 4 for both branchings.
+pub fn horizon(out: &Path, quick: bool) -> Result<String> {
+    use pushgrasp_core::planner::{decide, plan, Branching, PlanOptions};
+    use rand::{Rng, SeedableRng};
+    let tasks = if quick { 2 } else { 10 };
+    let (n_lo, n_hi) = if quick { (20, 30) } else { (50, 200) };
+    let horizons = [1usize, 2, 3];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let params: Vec<(usize, usize, u64)> =
+        (0..tasks).map(|k| (rng.gen_range(n_lo..=n_hi), rng.gen_range(2..=4usize), 100 + k as u64)).collect();
+    let sim = pushgrasp_physics::Rapier::default();
+    let bar = ProgressBar::new((tasks * horizons.len()) as u64);
+    bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]").expect("template"));
+
+    let mut md = String::from("| task | N | T |");
+    let mut csv = String::from("task,n,t,h,actions,transit,solved,median_decision_ms\n");
+    for h in horizons {
+        let _ = write!(md, " actions H={h} | transit H={h} (m) | ms/decision H={h} |");
+    }
+    md.push_str("\n|---:|---:|---:|");
+    md.push_str(&"---:|".repeat(3 * horizons.len()));
+    md.push('\n');
+    // Per horizon: (actions, transit, decision ms) of every task.
+    let mut per_h: Vec<Vec<(f64, f64, f64)>> = vec![Vec::new(); horizons.len()];
+    for (k, &(n, t, seed)) in params.iter().enumerate() {
+        let scene = horizon_task(n, t, seed)?;
+        let _ = write!(md, "| {} | {n} | {t} |", k + 1);
+        for (hi, &h) in horizons.iter().enumerate() {
+            bar.set_message(format!("task {} (N = {n}, T = {t}), H = {h}", k + 1));
+            let opts = PlanOptions { horizon: h, branching: Branching::BestPerRegion, ..PlanOptions::default() };
+            let p = plan(&scene, &opts, &sim);
+            ensure!(p.solved(), "task {} (N = {n}, T = {t}) not solved at H = {h}: {:?}", k + 1, p.status);
+            let ms = median(p.steps.iter().map(|s| s.planning_seconds * 1e3).collect());
+            let (a, tr) = (p.steps.len() as f64, p.transit());
+            per_h[hi].push((a, tr, ms));
+            let _ = write!(md, " {a} | {tr:.2} | {ms:.0} |");
+            let _ = writeln!(csv, "{},{n},{t},{h},{a},{tr:.4},{},{ms:.2}", k + 1, p.solved());
+            bar.inc(1);
+        }
+        md.push('\n');
+    }
+    bar.finish_and_clear();
+
+    let col = |hi: usize, f: fn(&(f64, f64, f64)) -> f64| per_h[hi].iter().map(f).collect::<Vec<f64>>();
+    md.push_str("\n| H | median actions | median transit (m) | median transit ratio H=1 / H | tasks with fewer or equal actions than H=1 | median ms/decision |\n|---:|---:|---:|---:|---:|---:|\n");
+    for (hi, &h) in horizons.iter().enumerate() {
+        let ratio = median(per_h[0].iter().zip(&per_h[hi]).map(|(a, b)| a.1 / b.1).collect());
+        let no_more = per_h[0].iter().zip(&per_h[hi]).filter(|(a, b)| b.0 <= a.0).count();
+        let _ = writeln!(
+            md,
+            "| {h} | {:.1} | {:.2} | {ratio:.2}x | {no_more} of {tasks} | {:.0} |",
+            median(col(hi, |r| r.0)),
+            median(col(hi, |r| r.1)),
+            median(col(hi, |r| r.2)),
+        );
+    }
+
+    // The decision alone, at the target's size: the first decision of one task.
+    let (n, t) = if quick { (40, 3) } else { (200, 4) };
+    let scene = horizon_task(n, t, 1)?;
+    let reps = if quick { 1 } else { 3 };
+    let _ = write!(
+        md,
+        "\nOne decision at N = {n}, T = {t} (the first state of a task), median of {reps}:\n\n| H | branching | decision (ms) |\n|---:|---|---:|\n"
+    );
+    let mut dcsv = String::from("n,t,h,branching,decision_ms\n");
+    for (name, branching) in [("best per region (T)", Branching::BestPerRegion), ("all (2T + 2)", Branching::All)] {
+        for h in horizons {
+            let opts = PlanOptions { horizon: h, branching, ..PlanOptions::default() };
+            let s = median_seconds(reps, || decide(&scene, &scene.home, &opts, &sim));
+            let _ = writeln!(md, "| {h} | {name} | {:.0} |", s * 1e3);
+            let _ = writeln!(dcsv, "{n},{t},{h},{name},{:.2}", s * 1e3);
+        }
+    }
+
+    std::fs::create_dir_all(out)?;
+    std::fs::write(out.join("horizon.csv"), &csv)?;
+    std::fs::write(out.join("horizon-decision.csv"), &dcsv)?;
+    std::fs::write(out.join("horizon.md"), &md)?;
+    let series = |f: fn(&(f64, f64, f64)) -> f64| -> Vec<Series> {
+        horizons
+            .iter()
+            .enumerate()
+            .map(|(hi, h)| Series {
+                name: format!("H = {h}"),
+                points: per_h[hi].iter().enumerate().map(|(k, r)| ((k + 1) as f64, f(r))).collect(),
+            })
+            .collect()
+    };
+    let chart = |title: &str, y: &str, s: Vec<Series>| Chart {
+        title: title.into(),
+        x_label: "task".into(),
+        y_label: y.into(),
+        series: s,
+        log_log: false,
+    };
+    chart("End-effector transit by horizon", "transit (m)", series(|r| r.1)).write(out, "horizon-transit")?;
+    chart("Actions by horizon", "actions", series(|r| r.0)).write(out, "horizon-actions")?;
+    chart("Decision time by horizon", "median decision (ms)", series(|r| r.2)).write(out, "horizon-decision")?;
     Ok(md)
 }

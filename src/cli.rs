@@ -56,13 +56,15 @@ struct DemoArgs {
 struct BenchArgs {
     /// Which suite: `core` (J against Hungarian, grasp decision), `push` (exact push
     /// decision against dense sampling, physics), `push-speedup` (full planner against
-    /// grasps alone), `scale` (decision time against N, fitted growth exponent).
+    /// grasps alone), `horizon` (H = 1, 2, 3 on random two-category tasks, and the
+    /// decision time at N = 200, T = 4), `scale` (decision time against N, fitted growth
+    /// exponent). `all` runs every suite.
     #[arg(value_name = "SUITE", default_value = "core")]
     suite: String,
     /// A small version (for CI).
     #[arg(long)]
     quick: bool,
-    /// Output folder for CSV and Markdown.
+    /// Output folder for CSV, Markdown, and PNG and SVG plots.
     #[arg(long, value_name = "DIR", default_value = "bench-out")]
     out: PathBuf,
 }
@@ -360,9 +362,26 @@ fn bench(a: BenchArgs) -> Result<u8> {
         "core" => crate::bench::core(&a.out, a.quick)?,
         "push" => crate::bench::push(&a.out, a.quick)?,
         "push-speedup" => crate::bench::speedup(&a.out, a.quick)?,
+        "horizon" => crate::bench::horizon(&a.out, a.quick)?,
         "scale" => crate::bench::scale(&a.out, a.quick)?,
+        "all" => {
+            let mut md = String::new();
+            type Suite = fn(&std::path::Path, bool) -> Result<String>;
+            let suites: [(&str, Suite); 5] = [
+                ("core", crate::bench::core),
+                ("push", crate::bench::push),
+                ("push-speedup", crate::bench::speedup),
+                ("horizon", crate::bench::horizon),
+                ("scale", crate::bench::scale),
+            ];
+            for (name, suite) in suites {
+                md.push_str(&format!("## {name}\n\n{}\n", suite(&a.out, a.quick)?));
+            }
+            md
+        }
         other => {
-            return Err(anyhow!("unknown suite {other:?} (known: core, push, push-speedup, scale)")).context("bench")
+            return Err(anyhow!("unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, all)"))
+                .context("bench")
         }
     };
     print!("{md}");

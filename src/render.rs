@@ -18,7 +18,7 @@ use std::path::Path;
 use std::sync::Once;
 
 /// The font family every text uses (the embedded DejaVu Sans, no system fonts needed).
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 /// Picture width in pixels.
 const WIDTH: u32 = 1000;
 /// Tallest picture in pixels (very tall scenes are drawn smaller).
@@ -50,7 +50,7 @@ const GRASP: RGBColor = RGBColor(20, 90, 200);
 const PUSH: RGBColor = RGBColor(210, 50, 30);
 const HIGHLIGHT: RGBColor = RGBColor(230, 0, 120);
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The bytes are a valid TrueType font; a failure would only lose the text.
