@@ -124,15 +124,20 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
     use pushgrasp_core::push::{plan_pushes, PushOptions, PushSearch};
     use pushgrasp_core::simulate::Simulator;
     let n = if quick { 100 } else { 200 };
-    let mut md = String::from("| N | T | D | exact P + all P_j (ms) | dense (ms) | speed-up | exact reduction | dense reduction | physics, one push (ms) | simulated bodies |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-    let mut csv = String::from("n,t,d,exact_ms,dense_ms,speedup,exact_reduction,dense_reduction,physics_ms\n");
+    let mut md = String::from("| N | T | D | exact P + all P_j (ms) | dense (ms) | speed-up | exact reduction | dense reduction | with 8 runners-up (ms) | physics, P (ms) | objects P moved |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    let mut csv = String::from(
+        "n,t,d,exact_ms,dense_ms,speedup,exact_reduction,dense_reduction,with_runners_up_ms,physics_ms,moved\n",
+    );
     for seed in [1u64, 2, 3] {
         let scene = scene_for(n, 4, Labels::Unlabelled, seed)?;
         let cost = Cost::of(&scene).expect("feasible");
-        let exact = PushOptions::default();
+        // The paper's decision (P and every P_j), then the planner's default with runners-up.
+        let exact = PushOptions { alternatives: 0, ..PushOptions::default() };
         let dense = PushOptions { search: PushSearch::Dense, ..PushOptions::default() };
         let e = plan_pushes(&scene, &cost, &exact);
         let exact_s = median_seconds(if quick { 3 } else { 11 }, || plan_pushes(&scene, &cost, &exact));
+        let with = PushOptions::default();
+        let with_s = median_seconds(if quick { 3 } else { 11 }, || plan_pushes(&scene, &cost, &with));
         let t0 = Instant::now();
         let d = plan_pushes(&scene, &cost, &dense);
         let dense_s = t0.elapsed().as_secs_f64();
@@ -151,18 +156,20 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
             .count();
         let _ = writeln!(
             md,
-            "| {n} | 4 | 16 | {:.2} | {:.0} | {:.0}x | {er:.4} | {dr:.4} | {:.2} | {moved} moved |",
+            "| {n} | 4 | 16 | {:.2} | {:.0} | {:.0}x | {er:.4} | {dr:.4} | {:.2} | {:.2} | {moved} |",
             exact_s * 1e3,
             dense_s * 1e3,
             dense_s / exact_s,
+            with_s * 1e3,
             physics_s * 1e3
         );
         let _ = writeln!(
             csv,
-            "{n},4,16,{:.3},{:.1},{:.1},{er:.6},{dr:.6},{:.3}",
+            "{n},4,16,{:.3},{:.1},{:.1},{er:.6},{dr:.6},{:.3},{:.3},{moved}",
             exact_s * 1e3,
             dense_s * 1e3,
             dense_s / exact_s,
+            with_s * 1e3,
             physics_s * 1e3
         );
     }
@@ -179,22 +186,31 @@ fn model_against_physics(quick: bool) -> Result<String> {
     use pushgrasp_core::plan::Action;
     use pushgrasp_core::planner::{plan, PlanOptions};
     use pushgrasp_core::push_dense::predict;
-    let mut md = String::from("\n| scene | pushes | mean J reduction, model | mean J reduction, physics | median J error, model against physics | median position error of moved objects (mm) | 90th percentile (mm) |\n|---|---:|---:|---:|---:|---:|---:|\n");
+    use pushgrasp_core::simulate::Simulator;
+    let mut md = String::from("\n| scene | pushes | mean J reduction, model | mean J reduction, physics | median J error, model against physics | median position error of moved objects (mm) | 90th percentile (mm) | physics per push, median (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
     let sim = pushgrasp_physics::Rapier::default();
     let cases: &[(usize, Labels, &str)] = if quick {
         &[(40, Labels::Unlabelled, "unlabelled")]
     } else {
-        &[(100, Labels::Unlabelled, "unlabelled"), (100, Labels::Labelled, "labelled")]
+        &[
+            (100, Labels::Unlabelled, "unlabelled"),
+            (100, Labels::Labelled, "labelled"),
+            (200, Labels::Unlabelled, "unlabelled"),
+        ]
     };
     for &(n, labels, name) in cases {
         let scene = scene_for(n, 2, labels, 1)?;
         let p = plan(&scene, &PlanOptions { record_time: false, ..PlanOptions::default() }, &sim);
         let mut state = scene.clone();
         let (mut red_model, mut red_phys, mut dj, mut err) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut sim_ms = Vec::new();
         for step in &p.steps {
             if let Action::Push { start, direction, distance } = &step.action {
                 let cost = Cost::of(&state).expect("feasible");
                 let (moved, _) = predict(&state, &cost, *direction, *start, *distance);
+                let t0 = Instant::now();
+                std::hint::black_box(sim.push(&state, *start, *direction, *distance));
+                sim_ms.push(t0.elapsed().as_secs_f64() * 1e3);
                 let mut model = state.clone();
                 for &(i, u) in &moved {
                     model.objects[i].pose.x += direction.x * u;
@@ -222,13 +238,14 @@ fn model_against_physics(quick: bool) -> Result<String> {
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
         let _ = writeln!(
             md,
-            "| {name} N = {n}, T = 2 | {} | {:.3} | {:.3} | {:.3} | {:.1} | {:.1} |",
+            "| {name} N = {n}, T = 2 | {} | {:.3} | {:.3} | {:.3} | {:.1} | {:.1} | {:.2} |",
             red_model.len(),
             mean(&red_model),
             mean(&red_phys),
             med(&mut dj, 0.5),
             med(&mut err, 0.5),
-            med(&mut err, 0.9)
+            med(&mut err, 0.9),
+            med(&mut sim_ms, 0.5)
         );
     }
     Ok(md)

@@ -118,6 +118,10 @@ struct PlannerArgs {
     /// Search the high-level tree on one thread (the result is the same).
     #[arg(long)]
     serial: bool,
+    /// Runner-up pushes (after P, by model reduction) that the greedy step (H = 1) also
+    /// plays in physics and judges by J_rate; 0 keeps to G, G_j, P and P_j.
+    #[arg(long, value_name = "K", default_value_t = PushOptions::default().alternatives)]
+    runners_up: usize,
     /// Number of push directions D.
     #[arg(long, value_name = "D", default_value_t = PushOptions::default().directions, value_parser = at_least_one)]
     directions: usize,
@@ -347,6 +351,7 @@ fn options(p: &PlannerArgs) -> PlanOptions {
         parallel: !p.serial,
         push: PushOptions {
             directions: p.directions,
+            alternatives: p.runners_up,
             search: match p.push_search {
                 SearchArg::Exact => PushSearch::Exact,
                 SearchArg::Dense => PushSearch::Dense,

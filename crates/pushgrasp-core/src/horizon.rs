@@ -13,7 +13,7 @@
 
 use crate::cost::Cost;
 use crate::math::{Point, Real};
-use crate::planner::{best, candidate_outcomes, Branching, Outcome, PlanOptions};
+use crate::planner::{best, candidate_outcomes, Branching, Candidates, Outcome, PlanOptions};
 use crate::scene::Scene;
 use crate::simulate::Simulator;
 use rayon::prelude::*;
@@ -38,8 +38,8 @@ impl Clock {
     }
 }
 
-/// A state's poses, bit for bit, and whether the overall G and P were included.
-type MemoKey = (Vec<u64>, bool);
+/// A state's poses, bit for bit, and which candidates were evaluated.
+type MemoKey = (Vec<u64>, Candidates);
 
 /// A state's outcomes, and the last search that used them.
 struct Entry {
@@ -62,24 +62,24 @@ impl Memo {
         scene.objects.iter().flat_map(|o| [o.pose.x.to_bits(), o.pose.y.to_bits(), o.pose.theta.to_bits()]).collect()
     }
 
-    /// The outcomes that lower J from `scene` (with or without the `overall` G and P),
-    /// their transit from wherever they were first computed.
+    /// The outcomes of `which` candidates that lower J from `scene`, their transit from
+    /// wherever they were first computed.
     fn outcomes(
         &self,
         scene: &Scene,
         cost: &Cost,
         opts: &PlanOptions,
         sim: &dyn Simulator,
-        overall: bool,
+        which: Candidates,
     ) -> Arc<Vec<Outcome>> {
-        let key = (Memo::key(scene), overall);
+        let key = (Memo::key(scene), which);
         let generation = self.generation.load(Ordering::Relaxed);
         if let Some(e) = self.entries.lock().expect("memo").get_mut(&key) {
             e.generation = generation;
             return e.outcomes.clone();
         }
         let eps = 1e-9 * cost.total.max(1.0);
-        let all: Vec<Outcome> = candidate_outcomes(scene, cost, &scene.home, opts, sim, overall)
+        let all: Vec<Outcome> = candidate_outcomes(scene, cost, &scene.home, opts, sim, which)
             .into_iter()
             .filter(|o| o.cost_after < cost.total - eps)
             .collect();
@@ -105,21 +105,21 @@ fn children(
     sim: &dyn Simulator,
     memo: &Memo,
 ) -> Vec<Outcome> {
-    let outcomes = |overall: bool| -> Vec<Outcome> {
-        let all = memo.outcomes(scene, cost, opts, sim, overall);
+    let outcomes = |which: Candidates| -> Vec<Outcome> {
+        let all = memo.outcomes(scene, cost, opts, sim, which);
         all.iter().map(|o| Outcome { transit: o.action.transit_from(ee), ..o.clone() }).collect()
     };
     let chosen = match opts.branching {
-        Branching::All => outcomes(true),
+        Branching::All => outcomes(Candidates::WithOverall),
         Branching::BestPerRegion => {
-            let focused = outcomes(false);
+            let focused = outcomes(Candidates::RegionFocused);
             let per: Vec<Outcome> = (0..scene.regions.len())
                 .filter_map(|j| best(focused.iter().filter(|o| o.region == Some(j)).cloned().collect(), cost.total))
                 .collect();
             // Completeness: when no region-focused action helps (a buffer move is due),
             // the overall ones still do.
             if per.is_empty() {
-                outcomes(true)
+                outcomes(Candidates::WithOverall)
             } else {
                 per
             }

@@ -98,17 +98,17 @@ fn tagged<'a, T>(overall: &'a Option<T>, per: &'a [Option<T>]) -> Vec<(Option<us
 
 /// The region-focused and overall actions of a state, each with its true outcome; an
 /// action that is both G and G_j (or P and P_j) appears once per tag, simulated once.
-/// Without `overall`, only the region-focused ones (G and P are neither simulated nor
-/// returned unless they are also some G_j or P_j). With `opts.parallel`, the grasp and
-/// push planners run concurrently and the distinct pushes are simulated in parallel; the
-/// order of the result is the serial one.
+/// `which` says which (actions left out are neither simulated nor returned unless they
+/// are also an action asked for). With `opts.parallel`, the grasp and push planners run
+/// concurrently and the distinct pushes are simulated in parallel; the order of the
+/// result is the serial one.
 pub fn candidate_outcomes(
     scene: &Scene,
     cost: &Cost,
     ee: &Point,
     opts: &PlanOptions,
     sim: &dyn Simulator,
-    overall: bool,
+    which: Candidates,
 ) -> Vec<Outcome> {
     let grasps = || plan_grasps(scene, cost, &opts.grasp);
     let pushes = || if opts.grasp_only { PushChoice::default() } else { plan_pushes(scene, cost, &opts.push) };
@@ -118,7 +118,7 @@ pub fn candidate_outcomes(
     let mut tags: Vec<(Option<usize>, usize)> = Vec::new();
     let mut actions: Vec<(Action, Option<Real>)> = Vec::new();
     let mut tag = |region: Option<usize>, action: Action, known: Option<Real>| {
-        if region.is_none() && !overall {
+        if region.is_none() && which == Candidates::RegionFocused {
             return;
         }
         match actions.iter().position(|a| a.0 == action) {
@@ -133,7 +133,8 @@ pub fn candidate_outcomes(
         let action = Action::Grasp { object: grasp.object, from: grasp.from, to: grasp.to };
         tag(region, action, Some(grasp.cost_after));
     }
-    for (region, push) in tagged(&p.overall, &p.per_region) {
+    let runners_up = if which == Candidates::WithRunnersUp { &p.runners_up[..] } else { &[] };
+    for (region, push) in tagged(&p.overall, &p.per_region).into_iter().chain(runners_up.iter().map(|q| (None, q))) {
         tag(region, Action::Push { start: push.start, direction: push.direction, distance: push.distance }, None);
     }
 
@@ -169,6 +170,19 @@ pub fn candidate_outcomes(
             Some(Outcome { transit: action.transit_from(ee), action, state, cost_after, region })
         })
         .collect()
+}
+
+/// Which candidate actions of a state to evaluate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Candidates {
+    /// Every G_j and P_j.
+    RegionFocused,
+    /// G and P too.
+    WithOverall,
+    /// And the push planner's runners-up to P, judged by physics and transit (the greedy
+    /// H = 1 step: a push the model ranks lower may do better in physics, or cost less
+    /// transit).
+    WithRunnersUp,
 }
 
 /// The best outcome by J_rate among those that lower J, ties to the earlier candidate.
@@ -212,7 +226,7 @@ pub fn decide_with(
     if opts.horizon > 1 {
         return crate::horizon::search(scene, &cost, ee, opts, sim, memo).ok_or_else(|| stuck_reason(scene, &cost));
     }
-    best(candidate_outcomes(scene, &cost, ee, opts, sim, true), cost.total)
+    best(candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp), cost.total)
         .map(|o| (o, false))
         .ok_or_else(|| stuck_reason(scene, &cost))
 }

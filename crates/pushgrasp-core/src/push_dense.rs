@@ -98,6 +98,7 @@ pub(crate) fn plan(setup: &Setup, step: Real) -> PushChoice {
     PushChoice {
         overall: overall.map(|(red, c, s)| setup.push(&c, s, red, red)),
         per_region: per.into_iter().map(|p| p.map(|(red, c, s, total)| setup.push(&c, s, total, red))).collect(),
+        runners_up: Vec::new(),
     }
 }
 

@@ -9,7 +9,7 @@ use pushgrasp_core::push_dense::predict;
 use pushgrasp_core::reach::Reachability;
 
 fn opts(search: PushSearch) -> PushOptions {
-    PushOptions { directions: 8, search, ..PushOptions::default() }
+    PushOptions { directions: 8, search, alternatives: 4, ..PushOptions::default() }
 }
 
 proptest! {
@@ -32,7 +32,7 @@ proptest! {
             prop_assert!(red(&exact.per_region[j]) >= red(&dense.per_region[j]) - tol(red(&dense.per_region[j])),
                 "P_{j}: exact {:?} loses to dense {:?}", exact.per_region[j], dense.per_region[j]);
         }
-        for p in exact.overall.iter().chain(exact.per_region.iter().flatten()) {
+        for p in exact.overall.iter().chain(exact.per_region.iter().flatten()).chain(&exact.runners_up) {
             let (moved, reduction) = predict(&scene, &cost, p.direction, p.start, p.distance);
             // The independent prediction's gaps come from parry's iterative shape casting,
             // which is exact to about 1e-7 m per contact.
@@ -52,5 +52,35 @@ proptest! {
                 prop_assert!(scene.reach.reach(&(scene.objects[i].pose.point() + p.direction * u)), "object {i} pushed out of reach");
             }
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// Runners-up change nothing about P and P_j; they are distinct, in order of model
+    /// reduction, none better than P, and they are the next best: a search with fewer
+    /// keeps a prefix of them.
+    #[test]
+    fn runners_up_are_the_next_best(seed in 0u64..1_000_000) {
+        let scene = common::random_scene(seed, 7);
+        let cost = Cost::of(&scene).unwrap();
+        let with = plan_pushes(&scene, &cost, &opts(PushSearch::Exact));
+        let fewer = plan_pushes(&scene, &cost, &PushOptions { alternatives: 2, ..opts(PushSearch::Exact) });
+        let none = plan_pushes(&scene, &cost, &PushOptions { alternatives: 0, ..opts(PushSearch::Exact) });
+        prop_assert_eq!(&with.overall, &none.overall);
+        prop_assert_eq!(&with.per_region, &none.per_region);
+        prop_assert!(none.runners_up.is_empty());
+        prop_assert!(with.runners_up.len() <= 4);
+        let best = with.overall.as_ref().map_or(0.0, |p| p.reduction);
+        let mut last = best;
+        for (k, p) in with.runners_up.iter().enumerate() {
+            prop_assert!(p.reduction <= last + 1e-12, "runner-up {k} reduces {} after {last}", p.reduction);
+            prop_assert!(p.reduction > 0.0);
+            prop_assert!(Some(p) != with.overall.as_ref());
+            last = p.reduction;
+        }
+        prop_assert_eq!(&fewer.runners_up[..], &with.runners_up[..fewer.runners_up.len()]);
+        prop_assert_eq!(fewer.runners_up.len(), with.runners_up.len().min(2));
     }
 }
