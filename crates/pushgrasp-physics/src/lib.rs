@@ -46,7 +46,7 @@ impl Default for PhysicsOptions {
             // Against a slow, fine reference (0.1 m/s, 240 Hz, 8 iterations) on the first
             // pushes of N = 200 scenes, 0.5 m/s at 60 Hz leaves J as close as 0.25 m/s at
             // 60 or 120 Hz do (a long push through a pile is chaotic at the 0.5 level, on
-            // reductions of ~6) at 0.6 of the cost of 0.25 m/s.
+            // reductions of ~6) at 0.6 of the cost of 0.25 m/s (`--example fidelity`).
             speed: 0.5,
             dt: 1.0 / 60.0,
             gravity: 9.81,
