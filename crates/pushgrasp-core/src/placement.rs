@@ -16,6 +16,9 @@ use crate::polygon::ConvexPolygon;
 use crate::reach::Reachability;
 use crate::scene::Scene;
 
+/// The most grid cells per region and orientation, at least (8 per object above this).
+const MIN_GRID_CELLS: usize = 4096;
+
 /// Placement settings.
 #[derive(Clone, Debug)]
 pub struct PlacementOptions {
@@ -142,13 +145,23 @@ pub fn region_candidates(
         let (sv0, sv1) = at_origin.support(&v);
         let (ru0, ru1) = region.support(&u);
         let (rv0, rv1) = region.support(&v);
-        let (step_u, step_v) = (su1 - su0 + gap, sv1 - sv0 + gap);
+        let (mut step_u, mut step_v) = (su1 - su0 + gap, sv1 - sv0 + gap);
         let (span_u, span_v) = (ru1 - ru0 - gap, rv1 - rv0 - gap);
         if span_u < step_u - gap || span_v < step_v - gap {
             continue;
         }
-        let nu = ((span_u - (su1 - su0)) / step_u).floor() as i64 + 1;
-        let nv = ((span_v - (sv1 - sv0)) / step_v).floor() as i64 + 1;
+        let count = |step_u: Real, step_v: Real| {
+            (((span_u - (su1 - su0)) / step_u).floor() as i64 + 1, ((span_v - (sv1 - sv0)) / step_v).floor() as i64 + 1)
+        };
+        let (mut nu, mut nv) = count(step_u, step_v);
+        // A huge region and a tiny object would make a huge grid: beyond what any capacity
+        // can use, spread the cells out instead.
+        let max_cells = (8 * scene.objects.len()).max(MIN_GRID_CELLS) as Real;
+        if (nu as Real) * (nv as Real) > max_cells {
+            let stretch = ((nu as Real) * (nv as Real) / max_cells).sqrt();
+            (step_u, step_v) = (step_u * stretch, step_v * stretch);
+            (nu, nv) = count(step_u, step_v);
+        }
         if nu < 1 || nv < 1 {
             continue;
         }
@@ -314,4 +327,44 @@ pub fn candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, o
         buffer_candidates(scene, obstacles, shape, opts, &mut out);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
+
+    /// A region far larger than its objects gets a bounded grid, still with room.
+    #[test]
+    fn huge_regions_get_bounded_grids() {
+        let scene = Scene::new(&SceneDesc {
+            categories: 1,
+            objects: vec![ObjectDesc {
+                id: "o".into(),
+                category: 0,
+                shape: ShapeDesc::Box { w: 0.005, h: 0.005 },
+                pose: [0.0, 0.5, 0.0],
+            }],
+            regions: vec![RegionDesc {
+                id: "r".into(),
+                polygon: vec![[-20.0, 1.0], [20.0, 1.0], [20.0, 40.0], [-20.0, 40.0]],
+                capacity: vec![1],
+            }],
+            base: [0.0, 0.0],
+            annulus: [0.1, 2.0],
+            home: None,
+            pusher_width: 0.1,
+            pusher_thickness: 0.02,
+            friction: None,
+        })
+        .unwrap();
+        let obstacles = Obstacles::new(&scene);
+        let shape = &scene.shapes[0];
+        let mut out = Candidates::default();
+        region_candidates(&scene, &obstacles, shape, 0, &PlacementOptions::default(), &mut out);
+        assert!(!out.is_empty(), "the reachable part of the region has room");
+        // Two orientations, two offset grids each, every kept cell reachable.
+        assert!(out.len() <= 4 * MIN_GRID_CELLS, "{} candidates", out.len());
+        assert!(out.poses.iter().all(|p| scene.reach.reach(&p.point())));
+    }
 }

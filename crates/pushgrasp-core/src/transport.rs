@@ -152,6 +152,9 @@ impl Transport {
             moves.push((o, y));
             y = x;
         }
+        // Relaxation only accepts strict improvements, so predecessors form a tree rooted
+        // where i enters; a cycle would mean the walk above desynchronised the loads.
+        debug_assert!(pred[y] == usize::MAX, "predecessor walk from region {b} did not reach the root");
         self.assign[i] = y;
         for &(o, to) in &moves {
             self.assign[o] = to;
