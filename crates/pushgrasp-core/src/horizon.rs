@@ -194,7 +194,16 @@ pub fn search(
         memo,
         clock: Clock { start: Instant::now(), budget: opts.time_budget, ran_out: AtomicBool::new(false) },
     };
-    let kids = children(scene, cost, ee, opts, sim, memo);
+    let mut kids = children(scene, cost, ee, opts, sim, memo);
+    // The greedy step's choice (runners-up included) is always a first action to weigh,
+    // so that looking ahead never means not considering what H = 1 would do.
+    let greedy = memo.outcomes(scene, cost, opts, sim, Candidates::WithRunnersUp);
+    let greedy = greedy.iter().map(|o| Outcome { transit: o.action.transit_from(ee), ..o.clone() }).collect();
+    if let Some(g) = best(greedy, cost.total) {
+        if !kids.iter().any(|k| k.action == g.action) {
+            kids.push(g);
+        }
+    }
     let score = |o: &Outcome| {
         s.subtree(&after(scene, o), cost.total - o.cost_after, o.transit, &o.action.end(), opts.horizon - 1)
     };

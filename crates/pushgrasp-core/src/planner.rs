@@ -111,7 +111,12 @@ pub fn candidate_outcomes(
     which: Candidates,
 ) -> Vec<Outcome> {
     let grasps = || plan_grasps(scene, cost, &opts.grasp);
-    let pushes = || if opts.grasp_only { PushChoice::default() } else { plan_pushes(scene, cost, &opts.push) };
+    // Runners-up cost search time (less pruning); only compute them when they are used.
+    let push_opts = PushOptions {
+        alternatives: if which == Candidates::WithRunnersUp { opts.push.alternatives } else { 0 },
+        ..opts.push.clone()
+    };
+    let pushes = || if opts.grasp_only { PushChoice::default() } else { plan_pushes(scene, cost, &push_opts) };
     let (g, p) = if opts.parallel { rayon::join(grasps, pushes) } else { (grasps(), pushes()) };
 
     // Distinct actions (a grasp with its exact J after), and each tag's action.
