@@ -429,62 +429,72 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// The high-level planner (the paper's second figure): H = 1, 2, 3 on random tasks, with
-/// the paper's cheaper branching (the better of G_j and P_j per region); then the decision
-/// time at N = 200, T = 4 for both branchings.
+/// The high-level planner (the paper's second figure) on random tasks: the paper's "no
+/// high level" baseline (the larger of G and P by the low-level planners' reduction),
+/// then H = 1, 2, 3 with the paper's cheaper branching (the better of G_j and P_j per
+/// region); then the decision time at N = 200, T = 4 for both branchings.
 pub fn horizon(out: &Path, quick: bool) -> Result<String> {
     use pushgrasp_core::planner::{decide, plan, Branching, PlanOptions};
     use rand::{Rng, SeedableRng};
     let tasks = if quick { 2 } else { 10 };
     let (n_lo, n_hi) = if quick { (20, 30) } else { (50, 200) };
     let horizons = [1usize, 2, 3];
+    let tree = |h: usize| PlanOptions { horizon: h, branching: Branching::BestPerRegion, ..PlanOptions::default() };
+    let configs: Vec<(String, PlanOptions)> =
+        std::iter::once(("low level only".to_string(), PlanOptions { low_level_only: true, ..PlanOptions::default() }))
+            .chain(horizons.iter().map(|&h| (format!("H = {h}"), tree(h))))
+            .collect();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let params: Vec<(usize, usize, u64)> =
         (0..tasks).map(|k| (rng.gen_range(n_lo..=n_hi), rng.gen_range(2..=4usize), 100 + k as u64)).collect();
     let sim = pushgrasp_physics::Rapier::default();
-    let bar = ProgressBar::new((tasks * horizons.len()) as u64);
+    let bar = ProgressBar::new((tasks * configs.len()) as u64);
     bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]").expect("template"));
 
     let mut md = String::from("| task | N | T |");
-    let mut csv = String::from("task,n,t,h,actions,transit,solved,median_decision_ms\n");
-    for h in horizons {
-        let _ = write!(md, " actions H={h} | transit H={h} (m) | ms/decision H={h} |");
+    let mut csv = String::from("task,n,t,planner,actions,transit,solved,median_decision_ms\n");
+    for (name, _) in &configs {
+        let _ = write!(md, " actions, {name} | transit (m), {name} | ms/decision, {name} |");
     }
     md.push_str("\n|---:|---:|---:|");
-    md.push_str(&"---:|".repeat(3 * horizons.len()));
+    md.push_str(&"---:|".repeat(3 * configs.len()));
     md.push('\n');
-    // Per horizon: (actions, transit, decision ms) of every task.
-    let mut per_h: Vec<Vec<(f64, f64, f64)>> = vec![Vec::new(); horizons.len()];
+    // Per planner: (actions, transit, decision ms) of every task.
+    let mut per: Vec<Vec<(f64, f64, f64)>> = vec![Vec::new(); configs.len()];
     for (k, &(n, t, seed)) in params.iter().enumerate() {
         let scene = horizon_task(n, t, seed)?;
         let _ = write!(md, "| {} | {n} | {t} |", k + 1);
-        for (hi, &h) in horizons.iter().enumerate() {
-            bar.set_message(format!("task {} (N = {n}, T = {t}), H = {h}", k + 1));
-            let opts = PlanOptions { horizon: h, branching: Branching::BestPerRegion, ..PlanOptions::default() };
-            let p = plan(&scene, &opts, &sim);
-            ensure!(p.solved(), "task {} (N = {n}, T = {t}) not solved at H = {h}: {:?}", k + 1, p.status);
+        for (ci, (name, opts)) in configs.iter().enumerate() {
+            bar.set_message(format!("task {} (N = {n}, T = {t}), {name}", k + 1));
+            let p = plan(&scene, opts, &sim);
+            ensure!(p.solved(), "task {} (N = {n}, T = {t}) not solved by {name}: {:?}", k + 1, p.status);
             let ms = median(p.steps.iter().map(|s| s.planning_seconds * 1e3).collect());
             let (a, tr) = (p.steps.len() as f64, p.transit());
-            per_h[hi].push((a, tr, ms));
+            per[ci].push((a, tr, ms));
             let _ = write!(md, " {a} | {tr:.2} | {ms:.0} |");
-            let _ = writeln!(csv, "{},{n},{t},{h},{a},{tr:.4},{},{ms:.2}", k + 1, p.solved());
+            let _ = writeln!(csv, "{},{n},{t},{name},{a},{tr:.4},{},{ms:.2}", k + 1, p.solved());
             bar.inc(1);
         }
         md.push('\n');
     }
     bar.finish_and_clear();
 
-    let col = |hi: usize, f: fn(&(f64, f64, f64)) -> f64| per_h[hi].iter().map(f).collect::<Vec<f64>>();
-    md.push_str("\n| H | median actions | median transit (m) | median transit ratio H=1 / H | tasks with fewer or equal actions than H=1 | median ms/decision |\n|---:|---:|---:|---:|---:|---:|\n");
-    for (hi, &h) in horizons.iter().enumerate() {
-        let ratio = median(per_h[0].iter().zip(&per_h[hi]).map(|(a, b)| a.1 / b.1).collect());
-        let no_more = per_h[0].iter().zip(&per_h[hi]).filter(|(a, b)| b.0 <= a.0).count();
+    let col = |ci: usize, f: fn(&(f64, f64, f64)) -> f64| per[ci].iter().map(f).collect::<Vec<f64>>();
+    // Ratios per task, then their median, against the two baselines.
+    let ratio = |base: usize, ci: usize| median(per[base].iter().zip(&per[ci]).map(|(a, b)| a.1 / b.1).collect());
+    let no_more = |base: usize, ci: usize| per[base].iter().zip(&per[ci]).filter(|(a, b)| b.0 <= a.0).count();
+    md.push_str("\n| planner | median actions | median transit (m) | median transit ratio, low level only / this | median transit ratio, H = 1 / this | tasks with no more actions than low level only | than H = 1 | median ms/decision |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (ci, (name, _)) in configs.iter().enumerate() {
         let _ = writeln!(
             md,
-            "| {h} | {:.1} | {:.2} | {ratio:.2}x | {no_more} of {tasks} | {:.0} |",
-            median(col(hi, |r| r.0)),
-            median(col(hi, |r| r.1)),
-            median(col(hi, |r| r.2)),
+            "| {name} | {:.1} | {:.2} | {:.2}x | {:.2}x | {} of {tasks} | {} of {tasks} | {:.0} |",
+            median(col(ci, |r| r.0)),
+            median(col(ci, |r| r.1)),
+            ratio(0, ci),
+            ratio(1, ci),
+            no_more(0, ci),
+            no_more(1, ci),
+            median(col(ci, |r| r.2)),
         );
     }
 
@@ -511,12 +521,12 @@ pub fn horizon(out: &Path, quick: bool) -> Result<String> {
     std::fs::write(out.join("horizon-decision.csv"), &dcsv)?;
     std::fs::write(out.join("horizon.md"), &md)?;
     let series = |f: fn(&(f64, f64, f64)) -> f64| -> Vec<Series> {
-        horizons
+        configs
             .iter()
             .enumerate()
-            .map(|(hi, h)| Series {
-                name: format!("H = {h}"),
-                points: per_h[hi].iter().enumerate().map(|(k, r)| ((k + 1) as f64, f(r))).collect(),
+            .map(|(ci, (name, _))| Series {
+                name: name.clone(),
+                points: per[ci].iter().enumerate().map(|(k, r)| ((k + 1) as f64, f(r))).collect(),
             })
             .collect()
     };
@@ -527,8 +537,8 @@ pub fn horizon(out: &Path, quick: bool) -> Result<String> {
         series: s,
         log_log: false,
     };
-    chart("End-effector transit by horizon", "transit (m)", series(|r| r.1)).write(out, "horizon-transit")?;
-    chart("Actions by horizon", "actions", series(|r| r.0)).write(out, "horizon-actions")?;
-    chart("Decision time by horizon", "median decision (ms)", series(|r| r.2)).write(out, "horizon-decision")?;
+    chart("End-effector transit by planner", "transit (m)", series(|r| r.1)).write(out, "horizon-transit")?;
+    chart("Actions by planner", "actions", series(|r| r.0)).write(out, "horizon-actions")?;
+    chart("Decision time by planner", "median decision (ms)", series(|r| r.2)).write(out, "horizon-decision")?;
     Ok(md)
 }

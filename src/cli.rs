@@ -104,6 +104,10 @@ struct PlannerArgs {
     /// Use grasps only (the paper's baseline).
     #[arg(long)]
     grasp_only: bool,
+    /// No high level (the baseline of the paper's second experiment): G or P by the low-level
+    /// planners' larger reduction of J, without transit, region focus or physics in the choice.
+    #[arg(long)]
+    low_level_only: bool,
     /// How pushes are searched: the exact planner, or dense sampling (an ablation).
     #[arg(long, value_enum, default_value_t = SearchArg::Exact)]
     push_search: SearchArg,
@@ -341,6 +345,7 @@ fn write_output(out: Option<&Path>, text: &str) -> Result<()> {
 fn options(p: &PlannerArgs) -> PlanOptions {
     PlanOptions {
         grasp_only: p.grasp_only,
+        low_level_only: p.low_level_only,
         horizon: p.horizon,
         seed: p.seed,
         branching: match p.branching {

@@ -25,6 +25,10 @@ pub struct PlanOptions {
     pub max_actions: usize,
     /// Use grasps only (the paper's baseline).
     pub grasp_only: bool,
+    /// No high level (the paper's "H = 1" of its second experiment): G or P, whichever
+    /// the low-level planners say reduces J more (a push by its kinematic model), with no
+    /// region-focused actions, no transit and no physics in the choice.
+    pub low_level_only: bool,
     /// High-level horizon H (1 = greedy).
     pub horizon: usize,
     /// Seed for anything random (ties are broken deterministically, not randomly).
@@ -56,6 +60,7 @@ impl Default for PlanOptions {
         Self {
             max_actions: 1000,
             grasp_only: false,
+            low_level_only: false,
             horizon: 1,
             seed: 0,
             record_time: true,
@@ -228,12 +233,58 @@ pub fn decide_with(
     if cost.total <= 0.0 {
         return Err("already sorted".into());
     }
+    if opts.low_level_only {
+        return low_level_choice(scene, &cost, ee, opts, sim)
+            .map(|o| (o, false))
+            .ok_or_else(|| stuck_reason(scene, &cost));
+    }
     if opts.horizon > 1 {
         return crate::horizon::search(scene, &cost, ee, opts, sim, memo).ok_or_else(|| stuck_reason(scene, &cost));
     }
     best(candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp), cost.total)
         .map(|o| (o, false))
         .ok_or_else(|| stuck_reason(scene, &cost))
+}
+
+/// The paper's planning by the low-level planners alone: the larger of G's exact and P's
+/// model reduction of J. The push is then played in physics; if that loses an object or
+/// does not lower J, G is taken instead (grasps keep completeness).
+fn low_level_choice(
+    scene: &Scene,
+    cost: &Cost,
+    ee: &Point,
+    opts: &PlanOptions,
+    sim: &dyn Simulator,
+) -> Option<Outcome> {
+    let g = plan_grasps(scene, cost, &opts.grasp).overall;
+    let grasp = g.map(|g| {
+        let action = Action::Grasp { object: g.object, from: g.from, to: g.to };
+        let mut state = scene.poses();
+        state[g.object] = g.to;
+        Outcome { transit: action.transit_from(ee), action, state, cost_after: g.cost_after, region: None }
+    });
+    let eps = 1e-9 * cost.total.max(1.0);
+    let grasp_reduction = grasp.as_ref().map_or(0.0, |g| cost.total - g.cost_after);
+    let push = if opts.grasp_only {
+        None
+    } else {
+        plan_pushes(scene, cost, &PushOptions { alternatives: 0, ..opts.push.clone() }).overall
+    };
+    if let Some(p) = push.filter(|p| p.reduction > grasp_reduction) {
+        let action = Action::Push { start: p.start, direction: p.direction, distance: p.distance };
+        let state = sim.push(scene, p.start, p.direction, p.distance);
+        if state.iter().all(|q| q.x.is_finite() && q.y.is_finite() && scene.reach.reach(&q.point())) {
+            let mut after = scene.clone();
+            for (o, q) in after.objects.iter_mut().zip(&state) {
+                o.pose = *q;
+            }
+            let cost_after = Cost::of(&after).map_or(Real::INFINITY, |c| c.total);
+            if cost_after < cost.total - eps {
+                return Some(Outcome { transit: action.transit_from(ee), action, state, cost_after, region: None });
+            }
+        }
+    }
+    grasp.filter(|g| g.cost_after < cost.total - eps)
 }
 
 /// The next action for the scene's state (the end effector at `robot.home`) and the J it

@@ -43,6 +43,32 @@ proptest! {
         }
     }
 
+    /// The paper's "no high level" baseline still sorts (grasps keep completeness), and
+    /// takes a push only where the model says it beats G.
+    #[test]
+    fn low_level_only_planning_sorts(seed in 0u64..1_000_000) {
+        use pushgrasp_core::grasp::plan_grasps;
+        use pushgrasp_core::plan::Action;
+        use pushgrasp_core::push::{plan_pushes, PushOptions};
+        let scene = common::random_scene(seed, 6);
+        let o = PlanOptions { low_level_only: true, ..opts(1, false, Branching::All) };
+        let p = plan(&scene, &o, &KinematicModel);
+        prop_assert!(p.solved(), "{:?}", p.status);
+        let mut state = scene.clone();
+        for step in &p.steps {
+            let cost = Cost::of(&state).unwrap();
+            if let Action::Push { .. } = step.action {
+                let g = plan_grasps(&state, &cost, &o.grasp).overall.map_or(0.0, |g| cost.total - g.cost_after);
+                let push = plan_pushes(&state, &cost, &PushOptions { alternatives: 0, ..o.push.clone() }).overall.unwrap();
+                prop_assert!(push.reduction > g);
+            }
+            prop_assert!(step.cost_after < cost.total);
+            for (obj, q) in state.objects.iter_mut().zip(&step.state) {
+                obj.pose = *q;
+            }
+        }
+    }
+
     /// The memo of expanded states changes no decision: a plan (one memo for the whole
     /// run) takes the same actions as deciding afresh at every step.
     #[test]
