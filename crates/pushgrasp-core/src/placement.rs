@@ -113,6 +113,26 @@ fn fits(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, pose: &Pose
     }
 }
 
+/// The region's extent along `u` and `v`, clipped to the reach's bounding square when the
+/// grid of `cell_area` cells over it would exceed the cap (only then, so that ordinary
+/// grids stay centred on their region).
+fn bounded_extent(
+    scene: &Scene,
+    (u0, u1): (Real, Real),
+    (v0, v1): (Real, Real),
+    u: &Vector,
+    v: &Vector,
+    cell_area: Real,
+) -> (Real, Real, Real, Real) {
+    let max_cells = (8 * scene.objects.len()).max(MIN_GRID_CELLS) as Real;
+    if (u1 - u0) * (v1 - v0) / cell_area.max(1e-18) <= max_cells {
+        return (u0, u1, v0, v1);
+    }
+    let (b, r) = (scene.reach.base.coords, scene.reach.r_max);
+    let (cu, cv) = (b.dot(u), b.dot(v));
+    (u0.max(cu - r), u1.min(cu + r), v0.max(cv - r), v1.min(cv + r))
+}
+
 /// Free placements of `shape` inside region `j`.
 pub fn region_candidates(
     scene: &Scene,
@@ -146,21 +166,30 @@ pub fn region_candidates(
         let (ru0, ru1) = region.support(&u);
         let (rv0, rv1) = region.support(&v);
         let (mut step_u, mut step_v) = (su1 - su0 + gap, sv1 - sv0 + gap);
+        let (ru0, ru1, rv0, rv1) = bounded_extent(scene, (ru0, ru1), (rv0, rv1), &u, &v, step_u * step_v);
         let (span_u, span_v) = (ru1 - ru0 - gap, rv1 - rv0 - gap);
         if span_u < step_u - gap || span_v < step_v - gap {
             continue;
         }
-        let count = |step_u: Real, step_v: Real| {
-            (((span_u - (su1 - su0)) / step_u).floor() as i64 + 1, ((span_v - (sv1 - sv0)) / step_v).floor() as i64 + 1)
-        };
-        let (mut nu, mut nv) = count(step_u, step_v);
-        // A huge region and a tiny object would make a huge grid: beyond what any capacity
-        // can use, spread the cells out instead.
+        let count = |step: Real, span: Real, size: Real| ((span - size) / step).floor() as i64 + 1;
+        let (mut nu, mut nv) = (count(step_u, span_u, su1 - su0), count(step_v, span_v, sv1 - sv0));
+        // A huge region and a tiny object would still make a huge grid: beyond what any
+        // capacity can use, spread the cells out, each axis by what it has too many of.
         let max_cells = (8 * scene.objects.len()).max(MIN_GRID_CELLS) as Real;
-        if (nu as Real) * (nv as Real) > max_cells {
-            let stretch = ((nu as Real) * (nv as Real) / max_cells).sqrt();
-            (step_u, step_v) = (step_u * stretch, step_v * stretch);
-            (nu, nv) = count(step_u, step_v);
+        let side = max_cells.sqrt();
+        for _ in 0..2 {
+            if (nu as Real) * (nv as Real) <= max_cells {
+                break;
+            }
+            let (over_u, over_v) = (nu as Real / side, nv as Real / side);
+            // A thin axis (fewer cells than `side`) keeps its cells; the other takes it all.
+            let (fu, fv) = match (over_u > 1.0, over_v > 1.0) {
+                (true, true) => (over_u, over_v),
+                (true, false) => ((nu * nv) as Real / max_cells, 1.0),
+                _ => (1.0, (nu * nv) as Real / max_cells),
+            };
+            (step_u, step_v) = (step_u * fu.max(1.0), step_v * fv.max(1.0));
+            (nu, nv) = (count(step_u, span_u, su1 - su0), count(step_v, span_v, sv1 - sv0));
         }
         if nu < 1 || nv < 1 {
             continue;
@@ -334,10 +363,9 @@ mod tests {
     use super::*;
     use crate::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
 
-    /// A region far larger than its objects gets a bounded grid, still with room.
-    #[test]
-    fn huge_regions_get_bounded_grids() {
-        let scene = Scene::new(&SceneDesc {
+    /// One 5 mm object and one region; the reach is an annulus of radius 2 m about (0, 0).
+    fn scene(polygon: Vec<[Real; 2]>) -> Scene {
+        Scene::new(&SceneDesc {
             categories: 1,
             objects: vec![ObjectDesc {
                 id: "o".into(),
@@ -345,11 +373,7 @@ mod tests {
                 shape: ShapeDesc::Box { w: 0.005, h: 0.005 },
                 pose: [0.0, 0.5, 0.0],
             }],
-            regions: vec![RegionDesc {
-                id: "r".into(),
-                polygon: vec![[-20.0, 1.0], [20.0, 1.0], [20.0, 40.0], [-20.0, 40.0]],
-                capacity: vec![1],
-            }],
+            regions: vec![RegionDesc { id: "r".into(), polygon, capacity: vec![1] }],
             base: [0.0, 0.0],
             annulus: [0.1, 2.0],
             home: None,
@@ -357,14 +381,30 @@ mod tests {
             pusher_thickness: 0.02,
             friction: None,
         })
-        .unwrap();
-        let obstacles = Obstacles::new(&scene);
-        let shape = &scene.shapes[0];
+        .unwrap()
+    }
+
+    fn grid(scene: &Scene) -> Candidates {
         let mut out = Candidates::default();
-        region_candidates(&scene, &obstacles, shape, 0, &PlacementOptions::default(), &mut out);
-        assert!(!out.is_empty(), "the reachable part of the region has room");
+        region_candidates(scene, &Obstacles::new(scene), &scene.shapes[0], 0, &PlacementOptions::default(), &mut out);
+        out
+    }
+
+    /// A region far larger than its objects gets a bounded grid, clipped to the reach
+    /// first so that the reachable part keeps a fine one.
+    #[test]
+    fn huge_regions_get_bounded_grids() {
+        let out = grid(&scene(vec![[-20.0, 1.0], [20.0, 1.0], [20.0, 40.0], [-20.0, 40.0]]));
         // Two orientations, two offset grids each, every kept cell reachable.
         assert!(out.len() <= 4 * MIN_GRID_CELLS, "{} candidates", out.len());
-        assert!(out.poses.iter().all(|p| scene.reach.reach(&p.point())));
+        assert!(out.poses.iter().all(|p| scene(vec![[-1.0, 1.0], [1.0, 1.0], [1.0, 2.0]]).reach.reach(&p.point())));
+        assert!(out.len() > 1000, "only {} candidates in the reachable part", out.len());
+    }
+
+    /// A long thin region: the thin axis keeps its cells, the long one is clipped.
+    #[test]
+    fn long_thin_regions_get_bounded_grids() {
+        let out = grid(&scene(vec![[-30.0, 1.0], [30.0, 1.0], [30.0, 1.012], [-30.0, 1.012]]));
+        assert!(!out.is_empty() && out.len() <= 4 * MIN_GRID_CELLS, "{} candidates", out.len());
     }
 }
