@@ -178,7 +178,9 @@ impl Rapier {
         while settled < settle_steps {
             if pushing {
                 let left = distance - travelled;
-                let mut v = o.speed.min((2.0 * brake * left).sqrt()).max(o.min_speed);
+                // Without table friction nothing stops with the bar: no braking then.
+                let braked = if brake > 0.0 { (2.0 * brake * left).sqrt() } else { o.speed };
+                let mut v = o.speed.min(braked).max(o.min_speed.max(1e-3));
                 if v * o.dt >= left {
                     // The last push step covers the remainder exactly.
                     v = left / o.dt;
