@@ -560,3 +560,40 @@ pub fn plan_pushes(scene: &Scene, cost: &Cost, opts: &PushOptions) -> PushChoice
         PushSearch::Dense => crate::push_dense::plan(&setup, opts.dense_step),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generate::{generate, GenParams};
+
+    /// Pruning by bounds keeps exactly the pushes an exhaustive evaluation of every
+    /// candidate ranks first: P, every P_j, and the runners-up (by model reduction).
+    #[test]
+    fn pruning_keeps_the_exhaustive_top_pushes() {
+        for seed in 0..12 {
+            let desc = generate(&GenParams { n: 30, regions: 2 + (seed as usize % 3), seed, ..GenParams::default() })
+                .expect("scene");
+            let scene = Scene::new(&desc).expect("valid");
+            let cost = Cost::of(&scene).expect("feasible");
+            let setup = Setup::new(&scene, &cost, 8);
+            let cands = enumerate(&setup, &scene.pusher);
+            let pruned = choose(&setup, &cands, true, 0.05, 6);
+            let all = choose(&setup, &cands, false, 0.05, 6);
+            let a: Vec<Real> = pruned.overall.iter().chain(&pruned.runners_up).map(|p| p.reduction).collect();
+            // The twin: every candidate's best reduction, sorted, the first seven.
+            let eps = 1e-9 * cost.total.max(1.0);
+            let mut b: Vec<Real> =
+                cands.iter().map(|c| best_overall(&setup.evaluation(c, None)).1).filter(|&r| r > eps).collect();
+            b.sort_by(|x, y| y.total_cmp(x));
+            b.truncate(7);
+            assert_eq!(a.len(), b.len(), "seed {seed}");
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() <= 1e-9 * (1.0 + y.abs()), "seed {seed}: pruned {a:?} exhaustive {b:?}");
+            }
+            for (p, q) in pruned.per_region.iter().zip(&all.per_region) {
+                let f = |p: &Option<Push>| p.as_ref().map_or(0.0, |p| p.focused_reduction);
+                assert!((f(p) - f(q)).abs() <= 1e-9 * (1.0 + f(q).abs()), "seed {seed}: P_j {p:?} against {q:?}");
+            }
+        }
+    }
+}
