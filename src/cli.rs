@@ -106,7 +106,7 @@ struct PlannerArgs {
     grasp_only: bool,
     /// No high level (the baseline of the paper's second experiment): G or P by the low-level
     /// planners' larger reduction of J, without transit, region focus or physics in the choice.
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["horizon", "branching", "time_budget"])]
     low_level_only: bool,
     /// How pushes are searched: the exact planner, or dense sampling (an ablation).
     #[arg(long, value_enum, default_value_t = SearchArg::Exact)]
@@ -123,7 +123,8 @@ struct PlannerArgs {
     #[arg(long)]
     serial: bool,
     /// Runner-up pushes (after P, by model reduction) that the greedy step (H = 1) also
-    /// plays in physics and judges by J_rate; 0 keeps to G, G_j, P and P_j.
+    /// plays in physics and judges by J_rate; 0 keeps to G, G_j, P and P_j. The dense
+    /// push search (`--push-search dense`) has none.
     #[arg(long, value_name = "K", default_value_t = PushOptions::default().alternatives)]
     runners_up: usize,
     /// Number of push directions D.

@@ -50,7 +50,9 @@ struct Entry {
 /// The candidate outcomes of states already expanded, by state: a search meets the same
 /// state again through transpositions (two grasps in either order), and the next
 /// decision's tree starts inside this one's (the executed state is the predicted one).
-/// Entries are pure functions of the state, so a hit changes no result, only the time.
+/// Entries are pure functions of the state, so a hit changes no result, only the time
+/// (except under a time budget, where saved time lets the search go further). One memo
+/// belongs to one run: the key is the poses, not the scene's other data or the options.
 #[derive(Default)]
 pub struct Memo {
     entries: Mutex<HashMap<MemoKey, Entry>>,
