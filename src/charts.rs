@@ -1,5 +1,6 @@
 //! Line charts of benchmark results, written as PNG and SVG (plotters, the embedded font).
 
+use crate::render::PALETTE;
 use anyhow::{anyhow, Context, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -21,15 +22,6 @@ pub struct Chart {
 }
 
 const SIZE: (u32, u32) = (900, 560);
-/// Colours of successive series (tab10).
-const COLORS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
 
 impl Chart {
     /// Writes `stem.png` and `stem.svg` into `dir`.
@@ -104,7 +96,7 @@ impl Chart {
         Y: Ranged<ValueType = f64>,
     {
         for (k, s) in self.series.iter().enumerate() {
-            let color = COLORS[k % COLORS.len()];
+            let color = PALETTE[k % PALETTE.len()];
             chart
                 .draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2)))?
                 .label(s.name.as_str())

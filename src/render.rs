@@ -29,7 +29,7 @@ const TITLE_BAND: u32 = 50;
 const MARGIN: u32 = 16;
 
 /// The tab10 palette, for up to ten categories.
-const PALETTE: [RGBColor; 10] = [
+pub(crate) const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),

@@ -9,7 +9,7 @@
 use crate::cost::{is_sorted, Cost};
 use crate::grasp::{plan_grasps, GraspOptions};
 use crate::horizon::Memo;
-use crate::math::{Point, Pose, Real};
+use crate::math::{Point, Pose, Real, Vector};
 use crate::plan::{Action, Plan, Status, Step};
 use crate::push::{plan_pushes, PushChoice, PushOptions};
 use crate::reach::Reachability;
@@ -157,17 +157,7 @@ pub fn candidate_outcomes(
                 state[object] = to;
                 Some((state, known.expect("a grasp's J is known")))
             }
-            Action::Push { start, direction, distance } => {
-                let state = sim.push(scene, start, direction, distance);
-                if state.iter().any(|q| !q.x.is_finite() || !q.y.is_finite() || !scene.reach.reach(&q.point())) {
-                    return None; // never lose an object
-                }
-                let mut after = scene.clone();
-                for (o, q) in after.objects.iter_mut().zip(&state) {
-                    o.pose = *q;
-                }
-                Some((state, Cost::of(&after).map_or(Real::INFINITY, |c| c.total)))
-            }
+            Action::Push { start, direction, distance } => played(scene, sim, start, direction, distance),
         }
     };
     let results: Vec<Option<(Vec<Pose>, Real)>> =
@@ -180,6 +170,26 @@ pub fn candidate_outcomes(
             Some(Outcome { transit: action.transit_from(ee), action, state, cost_after, region })
         })
         .collect()
+}
+
+/// A push played by the simulator: the poses after it and their true J, or `None` when
+/// it would leave an object out of reach (never lose an object).
+fn played(
+    scene: &Scene,
+    sim: &dyn Simulator,
+    start: Point,
+    direction: Vector,
+    distance: Real,
+) -> Option<(Vec<Pose>, Real)> {
+    let state = sim.push(scene, start, direction, distance);
+    if state.iter().any(|q| !q.x.is_finite() || !q.y.is_finite() || !scene.reach.reach(&q.point())) {
+        return None;
+    }
+    let mut after = scene.clone();
+    for (o, q) in after.objects.iter_mut().zip(&state) {
+        o.pose = *q;
+    }
+    Some((state, Cost::of(&after).map_or(Real::INFINITY, |c| c.total)))
 }
 
 /// Which candidate actions of a state to evaluate.
@@ -272,13 +282,7 @@ fn low_level_choice(
     };
     if let Some(p) = push.filter(|p| p.reduction > grasp_reduction) {
         let action = Action::Push { start: p.start, direction: p.direction, distance: p.distance };
-        let state = sim.push(scene, p.start, p.direction, p.distance);
-        if state.iter().all(|q| q.x.is_finite() && q.y.is_finite() && scene.reach.reach(&q.point())) {
-            let mut after = scene.clone();
-            for (o, q) in after.objects.iter_mut().zip(&state) {
-                o.pose = *q;
-            }
-            let cost_after = Cost::of(&after).map_or(Real::INFINITY, |c| c.total);
+        if let Some((state, cost_after)) = played(scene, sim, p.start, p.direction, p.distance) {
             if cost_after < cost.total - eps {
                 return Some(Outcome { transit: action.transit_from(ee), action, state, cost_after, region: None });
             }
