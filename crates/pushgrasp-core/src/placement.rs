@@ -404,7 +404,7 @@ mod tests {
     /// A long thin region: the thin axis keeps its cells, the long one is clipped.
     #[test]
     fn long_thin_regions_get_bounded_grids() {
-        let out = grid(&scene(vec![[-30.0, 1.0], [30.0, 1.0], [30.0, 1.012], [-30.0, 1.012]]));
+        let out = grid(&scene(vec![[-1e4, 1.0], [1e4, 1.0], [1e4, 1.012], [-1e4, 1.012]]));
         assert!(!out.is_empty() && out.len() <= 4 * MIN_GRID_CELLS, "{} candidates", out.len());
     }
 }

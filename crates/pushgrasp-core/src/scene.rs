@@ -340,10 +340,19 @@ impl Scene {
         Ok(())
     }
 
-    /// Area of the part of region `j` the end effector can reach, by a 64 x 64 sample grid.
+    /// Area of the part of region `j` the end effector can reach, by a 64 x 64 sample grid
+    /// over the region's bounding box clipped to the reach's.
     pub fn reachable_area(&self, j: usize) -> Real {
         let poly = &self.regions[j].polygon;
         let (lo, hi) = poly.aabb();
+        // Sample only where the reach can be: a long region mostly out of reach would
+        // otherwise put its few reachable square metres between samples.
+        let (b, r) = (self.reach.base, self.reach.r_max);
+        let lo = Point::new(lo.x.max(b.x - r), lo.y.max(b.y - r));
+        let hi = Point::new(hi.x.min(b.x + r), hi.y.min(b.y + r));
+        if hi.x <= lo.x || hi.y <= lo.y {
+            return 0.0;
+        }
         let n = 64;
         let (dx, dy) = ((hi.x - lo.x) / n as Real, (hi.y - lo.y) / n as Real);
         let mut hits = 0usize;
