@@ -113,6 +113,11 @@ fn fits(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, pose: &Pose
     }
 }
 
+/// The most cells a region's grid may have, per orientation.
+fn max_cells(scene: &Scene) -> Real {
+    (8 * scene.objects.len()).max(MIN_GRID_CELLS) as Real
+}
+
 /// The region's extent along `u` and `v`, clipped to the reach's bounding square when the
 /// grid of `cell_area` cells over it would exceed the cap (only then, so that ordinary
 /// grids stay centred on their region).
@@ -124,8 +129,7 @@ fn bounded_extent(
     v: &Vector,
     cell_area: Real,
 ) -> (Real, Real, Real, Real) {
-    let max_cells = (8 * scene.objects.len()).max(MIN_GRID_CELLS) as Real;
-    if (u1 - u0) * (v1 - v0) / cell_area.max(1e-18) <= max_cells {
+    if (u1 - u0) * (v1 - v0) / cell_area.max(1e-18) <= max_cells(scene) {
         return (u0, u1, v0, v1);
     }
     let (b, r) = (scene.reach.base.coords, scene.reach.r_max);
@@ -175,7 +179,7 @@ pub fn region_candidates(
         let (mut nu, mut nv) = (count(step_u, span_u, su1 - su0), count(step_v, span_v, sv1 - sv0));
         // A huge region and a tiny object would still make a huge grid: beyond what any
         // capacity can use, spread the cells out, each axis by what it has too many of.
-        let max_cells = (8 * scene.objects.len()).max(MIN_GRID_CELLS) as Real;
+        let max_cells = max_cells(scene);
         let side = max_cells.sqrt();
         for _ in 0..2 {
             if (nu as Real) * (nv as Real) <= max_cells {
