@@ -97,6 +97,11 @@ impl Memo {
     }
 }
 
+/// Memoised outcomes with their transit from `ee`, where the arm is at this node.
+fn from(ee: &Point, outcomes: &[Outcome]) -> Vec<Outcome> {
+    outcomes.iter().map(|o| Outcome { transit: o.action.transit_from(ee), ..o.clone() }).collect()
+}
+
 /// The actions a node branches on, each with its true outcome and its transit from `ee`;
 /// an action chosen under two tags (P_1 = P_2) is one branch.
 fn children(
@@ -107,10 +112,7 @@ fn children(
     sim: &dyn Simulator,
     memo: &Memo,
 ) -> Vec<Outcome> {
-    let outcomes = |which: Candidates| -> Vec<Outcome> {
-        let all = memo.outcomes(scene, cost, opts, sim, which);
-        all.iter().map(|o| Outcome { transit: o.action.transit_from(ee), ..o.clone() }).collect()
-    };
+    let outcomes = |which: Candidates| from(ee, &memo.outcomes(scene, cost, opts, sim, which));
     let chosen = match opts.branching {
         Branching::All => outcomes(Candidates::WithOverall),
         Branching::BestPerRegion => {
@@ -199,8 +201,7 @@ pub fn search(
     let mut kids = children(scene, cost, ee, opts, sim, memo);
     // The greedy step's choice (runners-up included) is always a first action to weigh,
     // so that looking ahead never means not considering what H = 1 would do.
-    let greedy = memo.outcomes(scene, cost, opts, sim, Candidates::WithRunnersUp);
-    let greedy = greedy.iter().map(|o| Outcome { transit: o.action.transit_from(ee), ..o.clone() }).collect();
+    let greedy = from(ee, &memo.outcomes(scene, cost, opts, sim, Candidates::WithRunnersUp));
     if let Some(g) = best(greedy, cost.total) {
         if !kids.iter().any(|k| k.action == g.action) {
             kids.push(g);
