@@ -8,11 +8,12 @@
 //! end gently enough that what it carries stops with it (quasi-static); then the objects
 //! settle. Only what the push reaches costs time: objects near the swept strip
 //! start awake, every other object starts asleep and is woken by rapier when touched.
+//! Rectangles are rapier cuboids (its box-box contacts cost less than polygon ones).
 //! Soft contacts leave a pressed chain slightly interpenetrating; a final projection
 //! separates overlapping pairs. The result is deterministic: same scene, same push, same
 //! poses, bit for bit.
 
-use nalgebra::{Isometry2, Point2, Vector2};
+use nalgebra::{Isometry2, Vector2};
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
 use pushgrasp_core::scene::Scene;
 use pushgrasp_core::simulate::Simulator;
@@ -119,6 +120,31 @@ impl World {
     }
 }
 
+/// A rectangle becomes a cuboid (rapier's box-box contacts are cheaper and exact), any
+/// other convex polygon a convex polyline.
+fn collider_for(vertices: &[Point]) -> Option<ColliderBuilder> {
+    if let Some((centre, angle, hw, hh)) = rectangle(vertices) {
+        return Some(ColliderBuilder::cuboid(hw, hh).position(Isometry2::new(centre.coords, angle)));
+    }
+    ColliderBuilder::convex_polyline(vertices.to_vec())
+}
+
+/// A four-sided polygon with right angles: its centre, the angle of its first edge and
+/// its half extents along and across that edge.
+fn rectangle(v: &[Point]) -> Option<(Point, Real, Real, Real)> {
+    let [a, b, c, d] = v else { return None };
+    let (e0, e1, e2, e3) = (b - a, c - b, d - c, a - d);
+    let (l0, l1) = (e0.norm(), e1.norm());
+    let tol = 1e-9 * (l0 + l1);
+    let square = |p: Vector, q: Vector| p.dot(&q).abs() <= tol * (p.norm() + q.norm());
+    let opposite = (e0 + e2).norm() <= tol && (e1 + e3).norm() <= tol;
+    if !(opposite && square(e0, e1) && l0 > 0.0 && l1 > 0.0) {
+        return None;
+    }
+    let centre = Point::from((a.coords + c.coords) / 2.0);
+    Some((centre, e0.y.atan2(e0.x), l0 / 2.0, l1 / 2.0))
+}
+
 /// Distance from point `p` to the segment swept by the bar's centre, minus half its width.
 fn strip_distance(p: &Point, start: &Point, d: &Vector, distance: Real) -> Real {
     let w = p - start;
@@ -143,8 +169,7 @@ impl Rapier {
                 .sleeping(!awake)
                 .build();
             let h = world.bodies.insert(body);
-            let pts: Vec<Point2<Real>> = shape.vertices().to_vec();
-            let collider = ColliderBuilder::convex_polyline(pts)
+            let collider = collider_for(shape.vertices())
                 .unwrap_or_else(|| ColliderBuilder::ball(shape.bounding_radius()))
                 .density(1.0)
                 .friction(o.contact_friction)
@@ -267,16 +292,25 @@ fn separate(scene: &Scene, poses: &mut [Pose]) {
         return;
     }
     let mut state = scene.clone();
+    // Pairs whose discs come within MARGIN, found again only once something has moved
+    // MARGIN / 2 since: every pair that can overlap is in the list (as if found anew
+    // each round, at a fraction of the cost).
+    const MARGIN: Real = 0.005;
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    let mut since: Vec<Pose> = Vec::new();
     // Converges in a few rounds, more in a dense pile; stops once nothing overlaps.
     for _ in 0..50 {
         for (o, p) in state.objects.iter_mut().zip(poses.iter()) {
             o.pose = *p;
         }
+        let stale =
+            since.is_empty() || poses.iter().zip(&since).any(|(p, q)| (p.x - q.x).hypot(p.y - q.y) > MARGIN / 2.0);
+        if stale {
+            pairs = state.near_pairs(MARGIN).into_iter().filter(|&(i, j)| moved[i] || moved[j]).collect();
+            since = poses.to_vec();
+        }
         let mut worst: Real = 0.0;
-        for (i, j) in state.near_pairs(0.0) {
-            if !moved[i] && !moved[j] {
-                continue;
-            }
+        for &(i, j) in &pairs {
             let (a, b) = (&state.objects[i], &state.objects[j]);
             let (sa, sb) = (state.shapes[a.shape].parry(), state.shapes[b.shape].parry());
             let Ok(Some(c)) = query::contact(&a.pose.isometry(), sa, &b.pose.isometry(), sb, 0.0) else {
@@ -301,5 +335,31 @@ fn separate(scene: &Scene, poses: &mut [Pose]) {
         if worst <= 1e-4 {
             break;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pushgrasp_core::polygon::ConvexPolygon;
+
+    #[test]
+    fn rectangles_are_recognised_and_other_polygons_are_not() {
+        let r = ConvexPolygon::rectangle(0.06, 0.04).unwrap();
+        let (c, angle, hw, hh) = rectangle(r.vertices()).expect("a rectangle");
+        assert!(c.coords.norm() < 1e-12);
+        let (w, h) = if angle.sin().abs() < 1e-9 { (hw, hh) } else { (hh, hw) };
+        assert!((w - 0.03).abs() < 1e-12 && (h - 0.02).abs() < 1e-12, "{hw} {hh} {angle}");
+        // A rotated, offset rectangle keeps its centre and extents.
+        let pts = [Point::new(1.0, 1.0), Point::new(1.3, 1.4), Point::new(1.22, 1.46), Point::new(0.92, 1.06)];
+        let (c, _, hw, hh) = rectangle(&pts).expect("a rotated rectangle");
+        assert!((c - Point::new(1.11, 1.23)).norm() < 1e-12);
+        assert!((hw - 0.25).abs() < 1e-12 && (hh - 0.05).abs() < 1e-12);
+        // A parallelogram, a kite and a triangle are not rectangles.
+        let para = [Point::new(0.0, 0.0), Point::new(1.0, 0.0), Point::new(1.5, 1.0), Point::new(0.5, 1.0)];
+        assert!(rectangle(&para).is_none());
+        let kite = [Point::new(0.0, -1.0), Point::new(1.0, 0.0), Point::new(0.0, 2.0), Point::new(-1.0, 0.0)];
+        assert!(rectangle(&kite).is_none());
+        assert!(rectangle(&[Point::new(0.0, 0.0), Point::new(1.0, 0.0), Point::new(0.0, 1.0)]).is_none());
     }
 }

@@ -138,3 +138,49 @@ fn joint_planning_sorts_and_never_loses_an_object() {
         assert!(p.pushes() > 0, "seed {seed}: no push was used");
     }
 }
+
+/// The loop a user runs against another engine: the planner predicts with the default
+/// physics, a world with other settings and another table friction executes, and the
+/// planner replans from what the world did. Completeness must survive the mismatch.
+#[test]
+fn closed_loop_against_a_mismatched_world_sorts() {
+    use pushgrasp_core::cost::Cost;
+    use pushgrasp_core::generate::{Labels, Shapes};
+    use pushgrasp_core::plan::Action;
+    use pushgrasp_core::planner::{decide, PlanOptions};
+    use pushgrasp_physics::PhysicsOptions;
+    let world =
+        Rapier { options: PhysicsOptions { speed: 0.2, dt: 1.0 / 120.0, solver_iterations: 6, ..Default::default() } };
+    let planner = Rapier::default();
+    let opts = PlanOptions::default();
+    for (labels, shapes, n, t, friction) in
+        [(Labels::Unlabelled, Shapes::Cubes, 30, 2, 0.3), (Labels::Mixed, Shapes::Mixed, 24, 3, 0.8)]
+    {
+        let desc = generate(&GenParams { n, regions: t, labels, shapes, seed: 7, ..GenParams::default() }).unwrap();
+        let mut scene = Scene::new(&desc).unwrap();
+        let mut ee = scene.home;
+        let mut actions = 0;
+        while Cost::of(&scene).unwrap().total > 0.0 {
+            assert!(actions < 3 * n, "{labels:?} N = {n}: not sorted after {actions} actions");
+            let (o, _) = decide(&scene, &ee, &opts, &planner).expect("an action lowers J");
+            let state = match o.action {
+                Action::Grasp { object, to, .. } => {
+                    let mut s = scene.poses();
+                    s[object] = to;
+                    s
+                }
+                Action::Push { start, direction, distance } => {
+                    let mut w = scene.clone();
+                    w.friction = friction;
+                    world.push(&w, start, direction, distance)
+                }
+            };
+            for (ob, q) in scene.objects.iter_mut().zip(&state) {
+                ob.pose = *q;
+            }
+            ee = o.action.end();
+            actions += 1;
+        }
+        assert!(actions >= 2, "a scene that needed no work proves nothing");
+    }
+}
