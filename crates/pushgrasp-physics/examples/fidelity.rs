@@ -33,8 +33,8 @@ fn main() {
         solver_iterations: iterations,
         ..PhysicsOptions::default()
     };
-    let sim = Rapier { options: options(speed, hz, iterations as usize) };
-    let reference = Rapier { options: options(0.1, 240.0, 8) };
+    let sim = Rapier::new(options(speed, hz, iterations as usize));
+    let reference = Rapier::new(options(0.1, 240.0, 8));
     let (mut ms, mut err, mut red, mut k) = (0.0, 0.0, 0.0, 0.0);
     for seed in [1u64, 2, 3] {
         let desc = generate(&GenParams { n: 200, regions: 4, seed, ..GenParams::default() }).expect("scene");

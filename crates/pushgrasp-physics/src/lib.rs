@@ -18,6 +18,8 @@ use pushgrasp_core::math::{Point, Pose, Real, Vector};
 use pushgrasp_core::scene::Scene;
 use pushgrasp_core::simulate::Simulator;
 use rapier2d_f64::prelude::*;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 
 /// Physical settings of the simulation.
 #[derive(Clone, Debug)]
@@ -62,9 +64,36 @@ impl Default for PhysicsOptions {
 }
 
 /// The rapier2d simulator.
+///
+/// A push is played among the objects within a reach of its swept strip, the rest left
+/// out of the world; if anything near the reach's edge moved, or a moved object came
+/// near one left out, the reach doubles and the push is played again. The outcome is
+/// then a pure function of the push and of the poses of the objects it was played
+/// among, so it is cached by them: the same push from a state that differs only
+/// elsewhere (a sibling in the tree search, the next decision) is not played twice, and
+/// a hit returns what playing would.
 #[derive(Clone, Debug, Default)]
 pub struct Rapier {
     pub options: PhysicsOptions,
+    cache: Arc<Mutex<Cache>>,
+}
+
+/// Outcomes by push and the poses of the objects it was played among.
+type Cache = HashMap<Vec<u64>, Arc<Vec<Pose>>>;
+
+/// Cached outcomes kept before the cache is emptied (a few kB each).
+const CACHE_LIMIT: usize = 20_000;
+
+/// The first reach, in bounding radii of the largest object. A small reach must often be
+/// doubled (a pushed pile spreads), a large one holds objects whose moves elsewhere spoil
+/// cache hits: on an N = 200, T = 4 scene, an H = 3 decision took 1.46 s at 10 radii,
+/// 1.58 s at 16, 3.0 s at 6 and 1.96 s without the cache (`next --horizon 3`, 2 runs).
+const REACH: Real = 10.0;
+
+impl Rapier {
+    pub fn new(options: PhysicsOptions) -> Rapier {
+        Rapier { options, cache: Arc::default() }
+    }
 }
 
 struct World {
@@ -153,15 +182,16 @@ fn strip_distance(p: &Point, start: &Point, d: &Vector, distance: Real) -> Real 
 }
 
 impl Rapier {
-    /// Simulates every object, those not `near` the push starting asleep (rapier wakes a
-    /// body when an awake one touches it); returns every object's final pose.
-    fn run(&self, scene: &Scene, near: &[bool], start: Point, d: Vector, distance: Real) -> Vec<Pose> {
+    /// Simulates the `members` (scene indices, ascending), those not `awake` starting
+    /// asleep (rapier wakes a body when an awake one touches it); returns their final
+    /// poses, in the same order.
+    fn run(&self, scene: &Scene, members: &[(usize, bool)], start: Point, d: Vector, distance: Real) -> Vec<Pose> {
         let o = &self.options;
         let mut world = World::new(o.dt, o.solver_iterations);
         let mu_g = scene.friction * o.gravity;
-        let mut handles = Vec::with_capacity(near.len());
-        let mut spin_decel = Vec::with_capacity(near.len());
-        for (i, &awake) in near.iter().enumerate() {
+        let mut handles = Vec::with_capacity(members.len());
+        let mut spin_decel = Vec::with_capacity(members.len());
+        for &(i, awake) in members {
             let obj = &scene.objects[i];
             let shape = &scene.shapes[obj.shape];
             let body = RigidBodyBuilder::dynamic()
@@ -244,7 +274,7 @@ impl Rapier {
         }
         handles
             .iter()
-            .zip(&scene.objects)
+            .zip(members.iter().map(|&(i, _)| &scene.objects[i]))
             .map(|(&h, o)| {
                 let p = world.bodies[h].position();
                 let (dx, dy) = (p.translation.x - o.pose.x, p.translation.y - o.pose.y);
@@ -261,23 +291,110 @@ impl Rapier {
     }
 }
 
+impl Rapier {
+    /// The members' outcome, from the cache or played (and then cached).
+    fn outcome(
+        &self,
+        scene: &Scene,
+        members: &[(usize, bool)],
+        start: Point,
+        d: Vector,
+        distance: Real,
+    ) -> Arc<Vec<Pose>> {
+        let mut key: Vec<u64> = [start.x, start.y, d.x, d.y, distance].iter().map(|v| v.to_bits()).collect();
+        for &(i, awake) in members {
+            let p = scene.objects[i].pose;
+            key.extend([i as u64 * 2 + awake as u64, p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()]);
+        }
+        if let Some(hit) = self.cache.lock().expect("cache").get(&key) {
+            return hit.clone();
+        }
+        let poses = Arc::new(self.run(scene, members, start, d, distance));
+        let mut cache = self.cache.lock().expect("cache");
+        if cache.len() >= CACHE_LIMIT {
+            cache.clear();
+        }
+        cache.insert(key, poses.clone());
+        poses
+    }
+}
+
+/// Where a push's bar sweeps: each object's disc-to-strip distance is measured from it.
+struct Strip {
+    start: Point,
+    d: Vector,
+    distance: Real,
+    half: Real,
+}
+
+impl Strip {
+    fn gap(&self, scene: &Scene, i: usize, at: &Point) -> Real {
+        let r = scene.shapes[scene.objects[i].shape].bounding_radius();
+        (strip_distance(at, &self.start, &self.d, self.distance) - self.half - r).max(0.0)
+    }
+}
+
+/// Whether an outcome among `members` (the objects within `reach` of the strip) stands
+/// for the whole scene: every moved object ends too far inside the reach to touch one
+/// left out, and its path (start to end) passes no object left out.
+fn self_contained(scene: &Scene, strip: &Strip, members: &[(usize, bool)], poses: &[Pose], reach: Real) -> bool {
+    const GAP: Real = 0.005;
+    let rmax = scene.bounding_radius();
+    let mut inside = vec![false; scene.objects.len()];
+    for &(i, _) in members {
+        inside[i] = true;
+    }
+    for (&(i, _), p) in members.iter().zip(poses) {
+        let o = &scene.objects[i];
+        if *p == o.pose {
+            continue;
+        }
+        if strip.gap(scene, i, &p.point()) > reach - 2.0 * rmax - GAP {
+            return false;
+        }
+        let (a, b) = (o.pose.point(), p.point());
+        let ri = scene.shapes[o.shape].bounding_radius();
+        let from_path = |c: &Point| {
+            let (ab, ac) = (b - a, c - a);
+            let t = if ab.norm_squared() > 0.0 { (ac.dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+            (ac - ab * t).norm()
+        };
+        for (j, q) in scene.objects.iter().enumerate() {
+            if !inside[j] && from_path(&q.pose.point()) <= ri + scene.shapes[q.shape].bounding_radius() + GAP {
+                return false;
+            }
+        }
+    }
+    true
+}
+
 impl Simulator for Rapier {
     fn push(&self, scene: &Scene, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
-        let half = scene.pusher.width.hypot(scene.pusher.thickness) / 2.0;
-        let near: Vec<bool> = scene
-            .objects
-            .iter()
-            .map(|o| {
-                let r = scene.shapes[o.shape].bounding_radius();
-                strip_distance(&o.pose.point(), &start, &direction, distance) <= half + r + self.options.margin
-            })
-            .collect();
-        if !near.iter().any(|&x| x) {
+        let strip =
+            Strip { start, d: direction, distance, half: scene.pusher.width.hypot(scene.pusher.thickness) / 2.0 };
+        let dist: Vec<Real> =
+            (0..scene.objects.len()).map(|i| strip.gap(scene, i, &scene.objects[i].pose.point())).collect();
+        if !dist.iter().any(|&x| x <= self.options.margin) {
             return scene.poses();
         }
-        let mut poses = self.run(scene, &near, start, direction, distance);
-        separate(scene, &mut poses);
-        poses
+        let mut reach = REACH * scene.bounding_radius();
+        loop {
+            let all = dist.iter().all(|&x| x <= reach);
+            let members: Vec<(usize, bool)> = (0..dist.len())
+                .filter(|&i| all || dist[i] <= reach)
+                .map(|i| (i, dist[i] <= self.options.margin))
+                .collect();
+            let played = self.outcome(scene, &members, start, direction, distance);
+            if all || self_contained(scene, &strip, &members, &played, reach) {
+                let mut poses = scene.poses();
+                for (&(i, _), p) in members.iter().zip(played.iter()) {
+                    poses[i] = *p;
+                }
+                separate(scene, &mut poses);
+                return poses;
+            }
+            reach *= 2.0;
+        }
     }
 }
 

@@ -149,8 +149,7 @@ fn closed_loop_against_a_mismatched_world_sorts() {
     use pushgrasp_core::plan::Action;
     use pushgrasp_core::planner::{decide, PlanOptions};
     use pushgrasp_physics::PhysicsOptions;
-    let world =
-        Rapier { options: PhysicsOptions { speed: 0.2, dt: 1.0 / 120.0, solver_iterations: 6, ..Default::default() } };
+    let world = Rapier::new(PhysicsOptions { speed: 0.2, dt: 1.0 / 120.0, solver_iterations: 6, ..Default::default() });
     let planner = Rapier::default();
     let opts = PlanOptions::default();
     for (labels, shapes, n, t, friction) in
@@ -183,4 +182,30 @@ fn closed_loop_against_a_mismatched_world_sorts() {
         }
         assert!(actions >= 2, "a scene that needed no work proves nothing");
     }
+}
+
+/// A push is played among the objects near it, widening the reach when what moved came
+/// near its edge; its outcome is cached by those objects' poses. A hit must be what
+/// playing afresh gives, and an object far away must not change the outcome.
+#[test]
+fn cached_outcomes_are_what_playing_afresh_gives() {
+    let bits = |v: &[pushgrasp_core::math::Pose]| -> Vec<[u64; 3]> {
+        v.iter().map(|p| [p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()]).collect()
+    };
+    // A line of boxes the push drives 0.3 m, and one box 1.5 m away.
+    let a = boxes(&[[0.0, 0.6], [0.0, 0.66], [0.01, 0.72], [1.5, 0.3]]);
+    let mut b = a.clone();
+    b.objects[3].pose.y = 0.2;
+    let shared = Rapier::default();
+    let first = shared.push(&a, Point::new(0.0, 0.5), Vector::y(), 0.3);
+    let cached = shared.push(&b, Point::new(0.0, 0.5), Vector::y(), 0.3);
+    let fresh = Rapier::default().push(&b, Point::new(0.0, 0.5), Vector::y(), 0.3);
+    assert_eq!(bits(&cached), bits(&fresh));
+    assert_eq!(bits(&first[..3]), bits(&cached[..3]), "a far box changed the push");
+    assert!(first[0].y > 0.8, "the push did not carry the line: {:?}", first[0]);
+    // A long chain beyond the first reach (10 bounding radii, 0.35 m) moves end to end.
+    let chain: Vec<[f64; 2]> = (0..14).map(|k| [0.0, 0.6 + 0.051 * k as f64]).collect();
+    let scene = boxes(&chain);
+    let after = Rapier::default().push(&scene, Point::new(0.0, 0.5), Vector::y(), 0.2);
+    assert!(after[13].y > chain[13][1] + 0.1, "the far end of the chain did not move: {:?}", after[13]);
 }
