@@ -145,10 +145,11 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
         let dr = d.overall.as_ref().map_or(0.0, |p| p.reduction);
         ensure!(er >= dr - 1e-9 * (1.0 + dr), "exact push {er} loses to dense {dr}");
         let p = e.overall.as_ref().expect("a push lowers J");
-        let sim = pushgrasp_physics::Rapier::default();
+        // A fresh simulator each time: a simulator's cache would answer the repeats.
+        let fresh = pushgrasp_physics::Rapier::default;
         let physics_s =
-            median_seconds(if quick { 3 } else { 11 }, || sim.push(&scene, p.start, p.direction, p.distance));
-        let moved = sim
+            median_seconds(if quick { 3 } else { 11 }, || fresh().push(&scene, p.start, p.direction, p.distance));
+        let moved = fresh()
             .push(&scene, p.start, p.direction, p.distance)
             .iter()
             .zip(scene.poses())
@@ -209,7 +210,8 @@ fn model_against_physics(quick: bool) -> Result<String> {
                 let cost = Cost::of(&state).expect("feasible");
                 let (moved, _) = predict(&state, &cost, *direction, *start, *distance);
                 let t0 = Instant::now();
-                std::hint::black_box(sim.push(&state, *start, *direction, *distance));
+                // A fresh simulator: the plan's own would answer from its cache.
+                std::hint::black_box(pushgrasp_physics::Rapier::default().push(&state, *start, *direction, *distance));
                 sim_ms.push(t0.elapsed().as_secs_f64() * 1e3);
                 let mut model = state.clone();
                 for &(i, u) in &moved {
@@ -266,7 +268,6 @@ pub fn speedup(out: &Path, quick: bool) -> Result<String> {
     use pushgrasp_core::planner::{plan, PlanOptions};
     let sizes: &[usize] = if quick { &[20, 40] } else { &[50, 100, 150, 200] };
     let seeds: &[u64] = if quick { &[1] } else { &[1, 2, 3] };
-    let sim = pushgrasp_physics::Rapier::default();
     let bar = ProgressBar::new((sizes.len() * seeds.len() * 2) as u64);
     bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("template"));
     let mut md = String::from("| labels | N | seed | actions (full) | actions (grasps) | ratio | transit (full, m) | transit (grasps, m) | ratio | solved | s/decision |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n");
@@ -277,6 +278,7 @@ pub fn speedup(out: &Path, quick: bool) -> Result<String> {
             for &seed in seeds {
                 bar.set_message(format!("{name} N = {n} seed {seed}"));
                 let scene = scene_for(n, 2, labels, seed)?;
+                let sim = pushgrasp_physics::Rapier::default();
                 let full = plan(&scene, &PlanOptions::default(), &sim);
                 let grasp = plan(&scene, &PlanOptions { grasp_only: true, ..PlanOptions::default() }, &sim);
                 let (af, ag) = (full.steps.len() as f64, grasp.steps.len() as f64);
@@ -362,7 +364,10 @@ pub fn scale(out: &Path, quick: bool) -> Result<String> {
         bar.set_message(format!("N = {n}"));
         let scene = scene_for(n, 2, Labels::Unlabelled, 1)?;
         ensure!(decide(&scene, &scene.home, &opts, &sim).is_ok(), "no decision at N = {n}");
-        let s = median_seconds(if quick { 1 } else { 3 }, || decide(&scene, &scene.home, &opts, &sim));
+        // Cold: a fresh simulator each time, so its cache does not answer the repeats.
+        let s = median_seconds(if quick { 1 } else { 3 }, || {
+            decide(&scene, &scene.home, &opts, &pushgrasp_physics::Rapier::default())
+        });
         let _ = writeln!(md, "| {n} | {:.1} |", s * 1e3);
         let _ = writeln!(csv, "{n},{:.3}", s * 1e3);
         pts.push(((n as f64).ln(), s.ln()));
@@ -447,7 +452,6 @@ pub fn horizon(out: &Path, quick: bool) -> Result<String> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let params: Vec<(usize, usize, u64)> =
         (0..tasks).map(|k| (rng.gen_range(n_lo..=n_hi), rng.gen_range(2..=4usize), 100 + k as u64)).collect();
-    let sim = pushgrasp_physics::Rapier::default();
     let bar = ProgressBar::new((tasks * configs.len()) as u64);
     bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]").expect("template"));
 
@@ -466,7 +470,8 @@ pub fn horizon(out: &Path, quick: bool) -> Result<String> {
         let _ = write!(md, "| {} | {n} | {t} |", k + 1);
         for (ci, (name, opts)) in configs.iter().enumerate() {
             bar.set_message(format!("task {} (N = {n}, T = {t}), {name}", k + 1));
-            let p = plan(&scene, opts, &sim);
+            // Each plan its own simulator, so that no planner's timing uses another's cache.
+            let p = plan(&scene, opts, &pushgrasp_physics::Rapier::default());
             ensure!(p.solved(), "task {} (N = {n}, T = {t}) not solved by {name}: {:?}", k + 1, p.status);
             let ms = median(p.steps.iter().map(|s| s.planning_seconds * 1e3).collect());
             let (a, tr) = (p.steps.len() as f64, p.transit());
@@ -510,7 +515,7 @@ pub fn horizon(out: &Path, quick: bool) -> Result<String> {
     for (name, branching) in [("best per region (T)", Branching::BestPerRegion), ("all (2T + 2)", Branching::All)] {
         for h in horizons {
             let opts = PlanOptions { horizon: h, branching, ..PlanOptions::default() };
-            let s = median_seconds(reps, || decide(&scene, &scene.home, &opts, &sim));
+            let s = median_seconds(reps, || decide(&scene, &scene.home, &opts, &pushgrasp_physics::Rapier::default()));
             let _ = writeln!(md, "| {h} | {name} | {:.0} |", s * 1e3);
             let _ = writeln!(dcsv, "{n},{t},{h},{name},{:.2}", s * 1e3);
         }

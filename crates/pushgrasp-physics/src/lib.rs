@@ -79,10 +79,16 @@ pub struct Rapier {
 }
 
 /// Outcomes by push and the poses of the objects it was played among.
-type Cache = HashMap<Vec<u64>, Arc<Vec<Pose>>>;
+#[derive(Debug, Default)]
+struct Cache {
+    outcomes: HashMap<Vec<u64>, Arc<Vec<Pose>>>,
+    /// 8-byte words held by keys and outcomes.
+    words: usize,
+}
 
-/// Cached outcomes kept before the cache is emptied (a few kB each).
-const CACHE_LIMIT: usize = 20_000;
+/// The cache is emptied when it reaches this many 8-byte words (64 MB); an entry is a few
+/// kB at N = 200.
+const CACHE_LIMIT: usize = 8 << 20;
 
 /// The first reach, in bounding radii of the largest object. A small reach must often be
 /// doubled (a pushed pile spreads), a large one holds objects whose moves elsewhere spoil
@@ -306,15 +312,17 @@ impl Rapier {
             let p = scene.objects[i].pose;
             key.extend([i as u64 * 2 + awake as u64, p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()]);
         }
-        if let Some(hit) = self.cache.lock().expect("cache").get(&key) {
+        if let Some(hit) = self.cache.lock().expect("cache").outcomes.get(&key) {
             return hit.clone();
         }
         let poses = Arc::new(self.run(scene, members, start, d, distance));
         let mut cache = self.cache.lock().expect("cache");
-        if cache.len() >= CACHE_LIMIT {
-            cache.clear();
+        if cache.words >= CACHE_LIMIT {
+            cache.outcomes.clear();
+            cache.words = 0;
         }
-        cache.insert(key, poses.clone());
+        cache.words += key.len() + 3 * poses.len();
+        cache.outcomes.insert(key, poses.clone());
         poses
     }
 }
