@@ -4,7 +4,7 @@
 use crate::math::{Point, Pose, Real};
 use crate::polygon::ConvexPolygon;
 use crate::scene::Scene;
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 /// Placed polygons of every object, indexed by a uniform grid of their bounding discs.
 pub struct Obstacles {
@@ -12,7 +12,8 @@ pub struct Obstacles {
     centres: Vec<Point>,
     radii: Vec<Real>,
     cell: Real,
-    grid: HashMap<(i64, i64), Vec<u32>>,
+    // Fx: SipHash cost 15% of a decision among mixed shapes, and keys are not hostile.
+    grid: FxHashMap<(i64, i64), Vec<u32>>,
 }
 
 impl Obstacles {
@@ -21,7 +22,7 @@ impl Obstacles {
         let centres: Vec<Point> = scene.objects.iter().map(|o| o.pose.point()).collect();
         let radii: Vec<Real> = scene.objects.iter().map(|o| scene.shapes[o.shape].bounding_radius()).collect();
         let cell = 2.0 * radii.iter().copied().fold(1e-3, Real::max);
-        let mut grid: HashMap<(i64, i64), Vec<u32>> = HashMap::new();
+        let mut grid: FxHashMap<(i64, i64), Vec<u32>> = FxHashMap::default();
         for (i, c) in centres.iter().enumerate() {
             grid.entry(Self::key(cell, c)).or_default().push(i as u32);
         }

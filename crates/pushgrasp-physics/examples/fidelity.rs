@@ -3,7 +3,8 @@
 //! |J - J_reference| after it, where the reference plays the same push at 0.1 m/s, 240 Hz
 //! and 8 solver iterations. This is how the defaults were chosen.
 //!
-//! `cargo run --release -p pushgrasp-physics --example fidelity -- SPEED HZ ITERATIONS`
+//! `cargo run --release -p pushgrasp-physics --example fidelity -- SPEED HZ ITERATIONS [SCENES]`
+//! (SCENES: how many seeded scenes, 3 by default)
 
 use pushgrasp_core::cost::Cost;
 use pushgrasp_core::generate::{generate, GenParams};
@@ -23,9 +24,13 @@ fn j_after(scene: &Scene, poses: &[pushgrasp_core::math::Pose]) -> f64 {
 
 fn main() {
     let args: Vec<f64> = std::env::args().skip(1).filter_map(|s| s.parse().ok()).collect();
-    let [speed, hz, iterations] = args[..] else {
-        eprintln!("usage: fidelity SPEED HZ ITERATIONS");
-        std::process::exit(2);
+    let (speed, hz, iterations, seeds) = match args[..] {
+        [s, h, i] => (s, h, i, 3.0),
+        [s, h, i, n] => (s, h, i, n),
+        _ => {
+            eprintln!("usage: fidelity SPEED HZ ITERATIONS [SCENES]");
+            std::process::exit(2);
+        }
     };
     let options = |speed: f64, hz: f64, iterations: usize| PhysicsOptions {
         speed,
@@ -36,7 +41,7 @@ fn main() {
     let sim = Rapier::new(options(speed, hz, iterations as usize));
     let reference = Rapier::new(options(0.1, 240.0, 8));
     let (mut ms, mut err, mut red, mut k) = (0.0, 0.0, 0.0, 0.0);
-    for seed in [1u64, 2, 3] {
+    for seed in 1..=seeds as u64 {
         let desc = generate(&GenParams { n: 200, regions: 4, seed, ..GenParams::default() }).expect("scene");
         let scene = Scene::new(&desc).expect("valid");
         let cost = Cost::of(&scene).expect("feasible");
