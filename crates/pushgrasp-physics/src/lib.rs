@@ -46,18 +46,20 @@ pub struct PhysicsOptions {
 impl Default for PhysicsOptions {
     fn default() -> Self {
         Self {
-            // Against a slow, fine reference (0.1 m/s, 240 Hz, 8 iterations) on the first
-            // pushes of N = 200 scenes, 0.5 m/s at 60 Hz leaves J as close as 0.25 m/s at
-            // 60 or 120 Hz do (a long push through a pile is chaotic at the 0.5 level, on
-            // reductions of ~6) at 0.6 of the cost of 0.25 m/s (`--example fidelity`).
+            // Against a slow, fine reference (0.1 m/s, 240 Hz, 8 iterations), on P and
+            // every P_j of eight N = 200 scenes (`--example fidelity -- S HZ IT 8`), the
+            // mean |J - J_reference| after a push is 0.69 here at 4.4 ms a push, 0.88 at
+            // 60 Hz and 4 iterations (7.8 ms), 0.58 at 0.25 m/s, 120 Hz (24.7 ms), and 0.22
+            // for the reference against itself at 0.1001 m/s: a long push through a pile
+            // is chaotic at that level, on reductions of ~6.
             speed: 0.5,
-            dt: 1.0 / 60.0,
+            dt: 1.0 / 45.0,
             gravity: 9.81,
             contact_friction: 0.3,
             rest_speed: 1e-3,
             settle_time: 1.0,
             margin: 0.02,
-            solver_iterations: 4,
+            solver_iterations: 3,
             min_speed: 0.02,
         }
     }
@@ -155,6 +157,19 @@ impl World {
     }
 }
 
+/// The polygon's smallest width (over its edge normals).
+fn width(shape: &pushgrasp_core::polygon::ConvexPolygon) -> Real {
+    let v = shape.vertices();
+    (0..v.len())
+        .map(|k| {
+            let e = v[(k + 1) % v.len()] - v[k];
+            let n = Vector::new(-e.y, e.x) / e.norm().max(1e-300);
+            let (lo, hi) = shape.support(&n);
+            hi - lo
+        })
+        .fold(Real::INFINITY, Real::min)
+}
+
 /// A rectangle becomes a cuboid (rapier's box-box contacts are cheaper and exact), any
 /// other convex polygon a convex polyline.
 fn collider_for(vertices: &[Point]) -> Option<ColliderBuilder> {
@@ -193,7 +208,12 @@ impl Rapier {
     /// poses, in the same order.
     fn run(&self, scene: &Scene, members: &[(usize, bool)], start: Point, d: Vector, distance: Real) -> Vec<Pose> {
         let o = &self.options;
-        let mut world = World::new(o.dt, o.solver_iterations);
+        // The bar moves at most a quarter of the thinnest member's width per step, so that
+        // no contact starts deeper than that (a deeper one can resolve the wrong way).
+        let thinnest =
+            members.iter().map(|&(i, _)| width(&scene.shapes[scene.objects[i].shape])).fold(Real::INFINITY, Real::min);
+        let dt = o.dt.min(thinnest / 4.0 / o.speed);
+        let mut world = World::new(dt, o.solver_iterations);
         let mu_g = scene.friction * o.gravity;
         let mut handles = Vec::with_capacity(members.len());
         let mut spin_decel = Vec::with_capacity(members.len());
@@ -232,7 +252,7 @@ impl Rapier {
         // The bar brakes at half the table's deceleration, so that what it carries stays
         // against it and stops with it (quasi-static) instead of sliding on.
         let brake = 0.5 * mu_g;
-        let settle_steps = (o.settle_time / o.dt).ceil() as usize;
+        let settle_steps = (o.settle_time / dt).ceil() as usize;
         let mut travelled = 0.0;
         let mut pushing = distance > 0.0;
         let mut settled = 0;
@@ -242,13 +262,13 @@ impl Rapier {
                 // Without table friction nothing stops with the bar: no braking then.
                 let braked = if brake > 0.0 { (2.0 * brake * left).sqrt() } else { o.speed };
                 let mut v = o.speed.min(braked).max(o.min_speed.max(1e-3));
-                if v * o.dt >= left {
+                if v * dt >= left {
                     // The last push step covers the remainder exactly.
-                    v = left / o.dt;
+                    v = left / dt;
                     pushing = false;
                 }
                 world.bodies[bar].set_linvel(d * v, true);
-                travelled += v * o.dt;
+                travelled += v * dt;
             } else {
                 settled += 1;
                 world.bodies[bar].set_linvel(Vector2::zeros(), true);
@@ -269,10 +289,10 @@ impl Rapier {
                 let b = &mut world.bodies[h];
                 let v = *b.linvel();
                 let speed = v.norm();
-                let dv = mu_g * o.dt;
+                let dv = mu_g * dt;
                 let nv = if speed <= dv { Vector2::zeros() } else { v * (1.0 - dv / speed) };
                 let w = b.angvel();
-                let dw = spin_decel[k] * o.dt;
+                let dw = spin_decel[k] * dt;
                 let nw = if w.abs() <= dw { 0.0 } else { w - dw * w.signum() };
                 b.set_linvel(nv, true);
                 b.set_angvel(nw, true);
