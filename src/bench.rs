@@ -124,9 +124,9 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
     use pushgrasp_core::push::{plan_pushes, PushOptions, PushSearch};
     use pushgrasp_core::simulate::Simulator;
     let n = if quick { 100 } else { 200 };
-    let mut md = String::from("| N | T | D | exact P + all P_j (ms) | dense (ms) | speed-up | exact reduction | dense reduction | with 8 runners-up (ms) | physics, P (ms) | objects P moved |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    let mut md = String::from("| N | T | D | exact P + all P_j (ms) | the same on one thread (ms) | dense, one thread (ms) | speed-up, one thread each | exact reduction | dense reduction | with 8 runners-up (ms) | physics, P (ms) | objects P moved |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     let mut csv = String::from(
-        "n,t,d,exact_ms,dense_ms,speedup,exact_reduction,dense_reduction,with_runners_up_ms,physics_ms,moved\n",
+        "n,t,d,exact_ms,exact_serial_ms,dense_ms,speedup,exact_reduction,dense_reduction,with_runners_up_ms,physics_ms,moved\n",
     );
     for seed in [1u64, 2, 3] {
         let scene = scene_for(n, 4, Labels::Unlabelled, seed)?;
@@ -136,6 +136,10 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
         let dense = PushOptions { search: PushSearch::Dense, ..PushOptions::default() };
         let e = plan_pushes(&scene, &cost, &exact);
         let exact_s = median_seconds(if quick { 3 } else { 11 }, || plan_pushes(&scene, &cost, &exact));
+        // Dense sampling runs on one thread: the speed-up compares it with the exact
+        // planner on one thread too.
+        let serial = PushOptions { parallel: false, ..exact.clone() };
+        let serial_s = median_seconds(if quick { 3 } else { 11 }, || plan_pushes(&scene, &cost, &serial));
         let with = PushOptions::default();
         let with_s = median_seconds(if quick { 3 } else { 11 }, || plan_pushes(&scene, &cost, &with));
         let t0 = Instant::now();
@@ -157,19 +161,21 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
             .count();
         let _ = writeln!(
             md,
-            "| {n} | 4 | 16 | {:.2} | {:.0} | {:.0}x | {er:.4} | {dr:.4} | {:.2} | {:.2} | {moved} |",
+            "| {n} | 4 | 16 | {:.2} | {:.2} | {:.0} | {:.0}x | {er:.4} | {dr:.4} | {:.2} | {:.2} | {moved} |",
             exact_s * 1e3,
+            serial_s * 1e3,
             dense_s * 1e3,
-            dense_s / exact_s,
+            dense_s / serial_s,
             with_s * 1e3,
             physics_s * 1e3
         );
         let _ = writeln!(
             csv,
-            "{n},4,16,{:.3},{:.1},{:.1},{er:.6},{dr:.6},{:.3},{:.3},{moved}",
+            "{n},4,16,{:.3},{:.3},{:.1},{:.1},{er:.6},{dr:.6},{:.3},{:.3},{moved}",
             exact_s * 1e3,
+            serial_s * 1e3,
             dense_s * 1e3,
-            dense_s / exact_s,
+            dense_s / serial_s,
             with_s * 1e3,
             physics_s * 1e3
         );

@@ -119,7 +119,8 @@ struct PlannerArgs {
     /// action found so far is taken and the plan's step records `out_of_time`.
     #[arg(long, value_name = "SECONDS")]
     time_budget: Option<f64>,
-    /// Search the high-level tree on one thread (the result is the same).
+    /// Plan on one thread: the tree search, the push planner and the physics of the
+    /// candidate pushes (the result is the same).
     #[arg(long)]
     serial: bool,
     /// Runner-up pushes (after P, by model reduction) that the greedy step (H = 1) also
@@ -358,6 +359,7 @@ fn options(p: &PlannerArgs) -> PlanOptions {
         push: PushOptions {
             directions: p.directions,
             alternatives: p.runners_up,
+            parallel: !p.serial,
             search: match p.push_search {
                 SearchArg::Exact => PushSearch::Exact,
                 SearchArg::Dense => PushSearch::Dense,

@@ -53,11 +53,21 @@ pub struct PushOptions {
     /// actions than grasps alone unlabelled (2.7x with none), 2.0x less transit labelled
     /// (1.9x), at about twice the decision time; 16 gained little more at 2.5x that.
     pub alternatives: usize,
+    /// Enumerate the directions in parallel (rayon); the candidates, and so the choice,
+    /// are the serial ones.
+    pub parallel: bool,
 }
 
 impl Default for PushOptions {
     fn default() -> Self {
-        Self { directions: 16, search: PushSearch::Exact, dense_step: 0.01, overshoot: 0.05, alternatives: 8 }
+        Self {
+            directions: 16,
+            search: PushSearch::Exact,
+            dense_step: 0.01,
+            overshoot: 0.05,
+            alternatives: 8,
+            parallel: true,
+        }
     }
 }
 
@@ -76,7 +86,7 @@ pub struct Push {
 }
 
 /// P and every P_j.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct PushChoice {
     pub overall: Option<Push>,
     pub per_region: Vec<Option<Push>>,
@@ -327,14 +337,27 @@ fn bound(setup: &Setup, c: &Candidate, region: Option<usize>) -> Real {
 /// [n_max - W/2, n_min + W/2]; each open cell between keys is evaluated at its midpoint,
 /// with the objects beside the bar kept sorted along d, so a gap's affected set is a
 /// suffix of the in-strip objects.
-fn enumerate(setup: &Setup, bar: &crate::scene::Pusher) -> Vec<Candidate> {
+fn enumerate(setup: &Setup, bar: &crate::scene::Pusher, parallel: bool) -> Vec<Candidate> {
+    use rayon::prelude::*;
+    let one = |dir: usize| enumerate_direction(setup, bar, dir);
+    let per: Vec<Vec<Candidate>> = if parallel {
+        (0..setup.frames.len()).into_par_iter().map(one).collect()
+    } else {
+        (0..setup.frames.len()).map(one).collect()
+    };
+    per.into_iter().flatten().collect()
+}
+
+/// The candidates of direction `dir`, in sweep order.
+fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) -> Vec<Candidate> {
     use rustc_hash::FxHashMap;
     let mut out: Vec<Candidate> = Vec::new();
     let (w, h) = (bar.width, bar.thickness);
     let mut beside: Vec<usize> = Vec::new();
     let mut strip: Vec<usize> = Vec::new();
     let mut merged: Vec<(Real, Real)> = Vec::new();
-    for (dir, frame) in setup.frames.iter().enumerate() {
+    {
+        let frame = &setup.frames[dir];
         let sup = &frame.sup;
         let gain = &setup.gain[dir];
         // (beta, object, +1 enter / -1 leave, beside or strip)
@@ -556,7 +579,10 @@ pub fn plan_pushes(scene: &Scene, cost: &Cost, opts: &PushOptions) -> PushChoice
     }
     let setup = Setup::new(scene, cost, opts.directions);
     match opts.search {
-        PushSearch::Exact => choose(&setup, &enumerate(&setup, &scene.pusher), true, opts.overshoot, opts.alternatives),
+        PushSearch::Exact => {
+            let cands = enumerate(&setup, &scene.pusher, opts.parallel);
+            choose(&setup, &cands, true, opts.overshoot, opts.alternatives)
+        }
         PushSearch::Dense => crate::push_dense::plan(&setup, opts.dense_step),
     }
 }
@@ -576,7 +602,7 @@ mod tests {
             let scene = Scene::new(&desc).expect("valid");
             let cost = Cost::of(&scene).expect("feasible");
             let setup = Setup::new(&scene, &cost, 8);
-            let cands = enumerate(&setup, &scene.pusher);
+            let cands = enumerate(&setup, &scene.pusher, false);
             let pruned = choose(&setup, &cands, true, 0.05, 6);
             let all = choose(&setup, &cands, false, 0.05, 6);
             let a: Vec<Real> = pruned.overall.iter().chain(&pruned.runners_up).map(|p| p.reduction).collect();

@@ -15,6 +15,17 @@ fn opts(search: PushSearch) -> PushOptions {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(40))]
 
+    /// The directions enumerated in parallel give the serial choice, exactly.
+    #[test]
+    fn parallel_push_planning_is_the_serial_one(seed in 0u64..1_000_000) {
+        let scene = common::random_scene(seed, 9);
+        let cost = Cost::of(&scene).unwrap();
+        let o = opts(PushSearch::Exact);
+        let parallel = plan_pushes(&scene, &cost, &PushOptions { parallel: true, ..o.clone() });
+        let serial = plan_pushes(&scene, &cost, &PushOptions { parallel: false, ..o });
+        prop_assert_eq!(parallel, serial);
+    }
+
     /// Dense sampling of bar position and distance never finds a larger model reduction,
     /// overall or for any region, and what the exact planner claims is what the model
     /// (recomputed independently) predicts.
