@@ -327,10 +327,36 @@ impl Rapier {
         d: Vector,
         distance: Real,
     ) -> Arc<Vec<Pose>> {
-        let mut key: Vec<u64> = [start.x, start.y, d.x, d.y, distance].iter().map(|v| v.to_bits()).collect();
+        // Everything `run` reads: the push, the settings, the table and bar, and each
+        // member's index, wakefulness, pose and shape (one simulator may serve many scenes).
+        let o = &self.options;
+        let settings = [o.speed, o.dt, o.gravity, o.contact_friction, o.rest_speed, o.settle_time, o.min_speed];
+        let mut key: Vec<u64> = [start.x, start.y, d.x, d.y, distance, scene.friction]
+            .iter()
+            .chain(&settings)
+            .chain(&[scene.pusher.width, scene.pusher.thickness])
+            .map(|v| v.to_bits())
+            .collect();
+        key.push(o.solver_iterations as u64);
+        let mut shapes: Vec<usize> = Vec::new();
         for &(i, awake) in members {
-            let p = scene.objects[i].pose;
-            key.extend([i as u64 * 2 + awake as u64, p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()]);
+            let obj = &scene.objects[i];
+            let p = obj.pose;
+            key.extend([
+                i as u64 * 2 + awake as u64,
+                obj.shape as u64,
+                p.x.to_bits(),
+                p.y.to_bits(),
+                p.theta.to_bits(),
+            ]);
+            shapes.push(obj.shape);
+        }
+        shapes.sort_unstable();
+        shapes.dedup();
+        for k in shapes {
+            let v = scene.shapes[k].vertices();
+            key.push(v.len() as u64);
+            key.extend(v.iter().flat_map(|q| [q.x.to_bits(), q.y.to_bits()]));
         }
         if let Some(hit) = self.cache.lock().expect("cache").outcomes.get(&key) {
             return hit.clone();

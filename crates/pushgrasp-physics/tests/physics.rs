@@ -203,6 +203,18 @@ fn cached_outcomes_are_what_playing_afresh_gives() {
     assert_eq!(bits(&cached), bits(&fresh));
     assert_eq!(bits(&first[..3]), bits(&cached[..3]), "a far box changed the push");
     assert!(first[0].y > 0.8, "the push did not carry the line: {:?}", first[0]);
+    // The same push and poses on a table of other friction, or with a wider bar, is
+    // another outcome: the cache must not answer it with this one.
+    let mut slick = a.clone();
+    slick.friction = 0.05;
+    let mut wide = a.clone();
+    wide.pusher.width = 0.3;
+    for other in [&slick, &wide] {
+        let cached = shared.push(other, Point::new(0.0, 0.5), Vector::y(), 0.3);
+        let fresh = Rapier::default().push(other, Point::new(0.0, 0.5), Vector::y(), 0.3);
+        assert_eq!(bits(&cached), bits(&fresh));
+    }
+    assert_ne!(bits(&shared.push(&slick, Point::new(0.0, 0.5), Vector::y(), 0.3)), bits(&first));
     // A long chain beyond the first reach (10 bounding radii, 0.35 m) moves end to end.
     let chain: Vec<[f64; 2]> = (0..14).map(|k| [0.0, 0.6 + 0.051 * k as f64]).collect();
     let scene = boxes(&chain);
