@@ -42,7 +42,9 @@ pub struct PlanOptions {
     /// Seconds the search may take per decision; when it runs out, the best action found
     /// so far is taken (and the step says so).
     pub time_budget: Option<Real>,
-    /// Evaluate the search's first-level branches in parallel (same result as serial).
+    /// Use both cores: the search's first-level branches, the grasp and push planners side
+    /// by side, the push planner's directions (with `push.parallel`) and the candidate pushes'
+    /// physics (same result as serial).
     pub parallel: bool,
 }
 
@@ -119,6 +121,7 @@ pub fn candidate_outcomes(
     // Runners-up cost search time (less pruning); only compute them when they are used.
     let push_opts = PushOptions {
         alternatives: if which == Candidates::WithRunnersUp { opts.push.alternatives } else { 0 },
+        parallel: opts.parallel && opts.push.parallel,
         ..opts.push.clone()
     };
     let pushes = || if opts.grasp_only { PushChoice::default() } else { plan_pushes(scene, cost, &push_opts) };
@@ -278,7 +281,9 @@ fn low_level_choice(
     let push = if opts.grasp_only {
         None
     } else {
-        plan_pushes(scene, cost, &PushOptions { alternatives: 0, ..opts.push.clone() }).overall
+        let push_opts =
+            PushOptions { alternatives: 0, parallel: opts.parallel && opts.push.parallel, ..opts.push.clone() };
+        plan_pushes(scene, cost, &push_opts).overall
     };
     if let Some(p) = push.filter(|p| p.reduction > grasp_reduction) {
         let action = Action::Push { start: p.start, direction: p.direction, distance: p.distance };

@@ -26,7 +26,7 @@ use std::sync::{Arc, Mutex};
 pub struct PhysicsOptions {
     /// Bar speed, m/s (slow: the push is quasi-static).
     pub speed: Real,
-    /// Time step, s.
+    /// Time step, s; finer where thin bodies need it (see `Rapier::push`).
     pub dt: Real,
     /// Gravity, m/s^2 (only friction feels it).
     pub gravity: Real,
@@ -49,9 +49,10 @@ impl Default for PhysicsOptions {
             // Against a slow, fine reference (0.1 m/s, 240 Hz, 8 iterations), on P and
             // every P_j of eight N = 200 scenes (`--example fidelity -- S HZ IT 8`), the
             // mean |J - J_reference| after a push is 0.69 here at 4.4 ms a push, 0.88 at
-            // 60 Hz and 4 iterations (7.8 ms), 0.58 at 0.25 m/s, 120 Hz (24.7 ms), and 0.22
-            // for the reference against itself at 0.1001 m/s: a long push through a pile
-            // is chaotic at that level, on reductions of ~6.
+            // 60 Hz and 4 iterations (7.8 ms, same run), 0.58 at 0.25 m/s, 120 Hz, and
+            // 0.22 for the reference against itself at 0.1001 m/s: a long push through a
+            // pile is chaotic at that level, on reductions of ~6. Thin objects or a thin
+            // bar may need finer steps than this (see `Rapier::push`).
             speed: 0.5,
             dt: 1.0 / 45.0,
             gravity: 9.81,
@@ -73,7 +74,7 @@ impl Default for PhysicsOptions {
 /// then a pure function of the push and of the poses of the objects it was played
 /// among, so it is cached by them: the same push from a state that differs only
 /// elsewhere (a sibling in the tree search, the next decision) is not played twice, and
-/// a hit returns what playing would.
+/// a hit returns what playing would. Clones share the cache.
 #[derive(Clone, Debug, Default)]
 pub struct Rapier {
     pub options: PhysicsOptions,
@@ -206,13 +207,9 @@ impl Rapier {
     /// Simulates the `members` (scene indices, ascending), those not `awake` starting
     /// asleep (rapier wakes a body when an awake one touches it); returns their final
     /// poses, in the same order.
-    fn run(&self, scene: &Scene, members: &[(usize, bool)], start: Point, d: Vector, distance: Real) -> Vec<Pose> {
+    fn run(&self, scene: &Scene, members: &[(usize, bool)], push: &Strip, dt: Real) -> Vec<Pose> {
+        let (start, d, distance) = (push.start, push.d, push.distance);
         let o = &self.options;
-        // The bar moves at most a quarter of the thinnest member's width per step, so that
-        // no contact starts deeper than that (a deeper one can resolve the wrong way).
-        let thinnest =
-            members.iter().map(|&(i, _)| width(&scene.shapes[scene.objects[i].shape])).fold(Real::INFINITY, Real::min);
-        let dt = o.dt.min(thinnest / 4.0 / o.speed);
         let mut world = World::new(dt, o.solver_iterations);
         let mu_g = scene.friction * o.gravity;
         let mut handles = Vec::with_capacity(members.len());
@@ -319,25 +316,19 @@ impl Rapier {
 
 impl Rapier {
     /// The members' outcome, from the cache or played (and then cached).
-    fn outcome(
-        &self,
-        scene: &Scene,
-        members: &[(usize, bool)],
-        start: Point,
-        d: Vector,
-        distance: Real,
-    ) -> Arc<Vec<Pose>> {
+    fn outcome(&self, scene: &Scene, members: &[(usize, bool)], push: &Strip, dt: Real) -> Arc<Vec<Pose>> {
+        let (start, d, distance) = (push.start, push.d, push.distance);
         // Everything `run` reads: the push, the settings, the table and bar, and each
         // member's index, wakefulness, pose and shape (one simulator may serve many scenes).
         let o = &self.options;
-        let settings = [o.speed, o.dt, o.gravity, o.contact_friction, o.rest_speed, o.settle_time, o.min_speed];
+        let settings = [o.speed, dt, o.gravity, o.contact_friction, o.rest_speed, o.settle_time, o.min_speed];
         let mut key: Vec<u64> = [start.x, start.y, d.x, d.y, distance, scene.friction]
             .iter()
             .chain(&settings)
             .chain(&[scene.pusher.width, scene.pusher.thickness])
             .map(|v| v.to_bits())
             .collect();
-        key.push(o.solver_iterations as u64);
+        key.extend([o.solver_iterations as u64, members.len() as u64]);
         let mut shapes: Vec<usize> = Vec::new();
         for &(i, awake) in members {
             let obj = &scene.objects[i];
@@ -361,14 +352,17 @@ impl Rapier {
         if let Some(hit) = self.cache.lock().expect("cache").outcomes.get(&key) {
             return hit.clone();
         }
-        let poses = Arc::new(self.run(scene, members, start, d, distance));
+        let poses = Arc::new(self.run(scene, members, push, dt));
         let mut cache = self.cache.lock().expect("cache");
         if cache.words >= CACHE_LIMIT {
             cache.outcomes.clear();
             cache.words = 0;
         }
-        cache.words += key.len() + 3 * poses.len();
-        cache.outcomes.insert(key, poses.clone());
+        let words = key.len() + 3 * poses.len();
+        // Another thread may have played the same push meanwhile: count it once.
+        if cache.outcomes.insert(key, poses.clone()).is_none() {
+            cache.words += words;
+        }
         poses
     }
 }
@@ -431,14 +425,20 @@ impl Simulator for Rapier {
         if !dist.iter().any(|&x| x <= self.options.margin) {
             return scene.poses();
         }
-        let mut reach = REACH * scene.bounding_radius();
+        // The time step, for the whole scene: two bodies that meet must not pass each
+        // other's middle in one step, or their contact resolves the wrong way, through
+        // each other. From apart, that takes a step of half their summed thicknesses.
+        let thinnest = scene.shapes.iter().map(width).fold(Real::INFINITY, Real::min);
+        let meeting = (thinnest.min(scene.pusher.thickness) + thinnest) / 2.0;
+        let dt = self.options.dt.min(meeting / self.options.speed);
+        let mut reach = (REACH * scene.bounding_radius()).max(self.options.margin);
         loop {
             let all = dist.iter().all(|&x| x <= reach);
             let members: Vec<(usize, bool)> = (0..dist.len())
                 .filter(|&i| all || dist[i] <= reach)
                 .map(|i| (i, dist[i] <= self.options.margin))
                 .collect();
-            let played = self.outcome(scene, &members, start, direction, distance);
+            let played = self.outcome(scene, &members, &strip, dt);
             if all || self_contained(scene, &strip, &members, &played, reach) {
                 let mut poses = scene.poses();
                 for (&(i, _), p) in members.iter().zip(played.iter()) {

@@ -221,3 +221,22 @@ fn cached_outcomes_are_what_playing_afresh_gives() {
     let after = Rapier::default().push(&scene, Point::new(0.0, 0.5), Vector::y(), 0.2);
     assert!(after[13].y > chain[13][1] + 0.1, "the far end of the chain did not move: {:?}", after[13]);
 }
+
+/// Thin bodies are not passed through: a 2 mm and a 0.5 mm bar carry a box, and a bar at
+/// 2 m/s (44 mm a step at 45 Hz, past the whole plate) carries a 3 mm plate.
+#[test]
+fn thin_bars_and_plates_are_not_passed_through() {
+    let mut scene = boxes(&[[0.0, 0.6], [0.3, 0.6]]);
+    scene.pusher.thickness = 0.002;
+    let after = Rapier::default().push(&scene, Point::new(0.0, 0.55), Vector::y(), 0.3);
+    assert!(after[0].y > 0.8, "the box was left behind at {:?}", after[0]);
+    scene.pusher.thickness = 0.0005;
+    let after = Rapier::default().push(&scene, Point::new(0.0, 0.55), Vector::y(), 0.3);
+    assert!(after[0].y > 0.8, "the box was left behind by a 0.5 mm bar at {:?}", after[0]);
+    // A 3 mm thin plate, met edge on by a fast bar.
+    let mut plate = boxes(&[[0.0, 0.6]]);
+    plate.shapes[0] = pushgrasp_core::polygon::ConvexPolygon::rectangle(0.05, 0.003).unwrap();
+    let fast = Rapier::new(pushgrasp_physics::PhysicsOptions { speed: 2.0, ..Default::default() });
+    let after = fast.push(&plate, Point::new(0.0, 0.55), Vector::y(), 0.3);
+    assert!(after[0].y > 0.8, "the plate was left behind at {:?}", after[0]);
+}
