@@ -469,22 +469,23 @@ fn separate(scene: &Scene, poses: &mut [Pose]) {
     const MARGIN: Real = 0.005;
     let mut pairs: Vec<(usize, usize)> = Vec::new();
     let mut since: Vec<Pose> = Vec::new();
-    // Converges in a few rounds, more in a dense pile; stops once nothing overlaps.
-    for _ in 0..50 {
-        for (o, p) in state.objects.iter_mut().zip(poses.iter()) {
-            o.pose = *p;
-        }
+    // Each pair is separated from the poses as already corrected (Gauss-Seidel): a few
+    // rounds for a loose pile, hundreds for a chain of a hundred objects pressed by the
+    // bar; stops once nothing overlaps.
+    for _ in 0..ROUNDS {
         let stale =
             since.is_empty() || poses.iter().zip(&since).any(|(p, q)| (p.x - q.x).hypot(p.y - q.y) > MARGIN / 2.0);
         if stale {
+            for (o, p) in state.objects.iter_mut().zip(poses.iter()) {
+                o.pose = *p;
+            }
             pairs = state.near_pairs(MARGIN).into_iter().filter(|&(i, j)| moved[i] || moved[j]).collect();
             since = poses.to_vec();
         }
         let mut worst: Real = 0.0;
         for &(i, j) in &pairs {
-            let (a, b) = (&state.objects[i], &state.objects[j]);
-            let (sa, sb) = (state.shapes[a.shape].parry(), state.shapes[b.shape].parry());
-            let Ok(Some(c)) = query::contact(&a.pose.isometry(), sa, &b.pose.isometry(), sb, 0.0) else {
+            let (sa, sb) = (scene.shapes[scene.objects[i].shape].parry(), scene.shapes[scene.objects[j].shape].parry());
+            let Ok(Some(c)) = query::contact(&poses[i].isometry(), sa, &poses[j].isometry(), sb, 0.0) else {
                 continue;
             };
             if c.dist >= 0.0 {
@@ -508,6 +509,9 @@ fn separate(scene: &Scene, poses: &mut [Pose]) {
         }
     }
 }
+
+/// Most rounds of the final separation.
+const ROUNDS: usize = 500;
 
 #[cfg(test)]
 mod tests {

@@ -74,7 +74,8 @@ fn pushes_are_deterministic_and_do_not_interpenetrate() {
     let sim = Rapier::default();
     let (start, d) = (Point::new(0.0, 0.2), Vector::new(0.1, 1.0).normalize());
     let a = sim.push(&scene, start, d, 0.9);
-    let b = sim.push(&scene, start, d, 0.9);
+    // A fresh simulator: this one's cache would answer the repeat.
+    let b = Rapier::default().push(&scene, start, d, 0.9);
     assert!(a
         .iter()
         .zip(&b)
@@ -239,4 +240,25 @@ fn thin_bars_and_plates_are_not_passed_through() {
     let fast = Rapier::new(pushgrasp_physics::PhysicsOptions { speed: 2.0, ..Default::default() });
     let after = fast.push(&plate, Point::new(0.0, 0.55), Vector::y(), 0.3);
     assert!(after[0].y > 0.8, "the plate was left behind at {:?}", after[0]);
+}
+
+/// A bar driven through a packed block presses a long chain together; the final
+/// separation must still leave no overlap to speak of (it once stopped after 50 rounds
+/// with millimetres left, which the plan checker rejects).
+#[test]
+fn a_pressed_pile_is_separated() {
+    let grid: Vec<[f64; 2]> =
+        (0..10).flat_map(|r| (0..10).map(move |c| [-0.3 + 0.0505 * c as f64, 0.45 + 0.0505 * r as f64])).collect();
+    let scene = boxes(&grid);
+    let after = Rapier::default().push(&scene, Point::new(-0.02, 0.4), Vector::y(), 0.5);
+    let moved = after.iter().zip(scene.poses()).filter(|(p, q)| (p.point() - q.point()).norm() > 1e-3).count();
+    assert!(moved >= 20, "only {moved} objects moved");
+    let mut state = scene.clone();
+    for (o, q) in state.objects.iter_mut().zip(&after) {
+        o.pose = *q;
+    }
+    for (i, j) in state.near_pairs(0.0) {
+        let depth = state.placed(i).penetration_depth(&state.placed(j));
+        assert!(depth <= 2e-4, "objects {i} and {j} interpenetrate by {depth}");
+    }
 }
