@@ -455,7 +455,7 @@ impl Simulator for Rapier {
 /// Rigid bodies do not interpenetrate, but rapier's soft contacts leave a chain pressed by
 /// an unyielding bar a millimetre or two into each other. Rounds of projection push
 /// overlapping pairs apart along their contact normal, the moved object (or both, if both
-/// moved) taking the displacement.
+/// moved) taking the displacement, each pair from the poses already corrected.
 fn separate(scene: &Scene, poses: &mut [Pose]) {
     use rapier2d_f64::parry::query;
     let moved: Vec<bool> = poses.iter().zip(&scene.objects).map(|(p, o)| *p != o.pose).collect();
