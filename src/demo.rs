@@ -41,10 +41,10 @@ pub fn run(out: &Path) -> Result<String> {
     for (name, p) in [("grasps and pushes", &full), ("grasps only", &grasps)] {
         let _ = writeln!(
             s,
-            "  {name:<18} {:>3} actions ({} grasps, {} pushes), transit {:.2} m, J {:.3} -> {:.3}, {}, planning {:.2} s",
+            "  {name:<18} {:>3} actions ({}, {}), transit {:.2} m, J {:.3} -> {:.3}, {}, planning {:.2} s",
             p.steps.len(),
-            p.grasps(),
-            p.pushes(),
+            count(p.grasps(), "grasp"),
+            count(p.pushes(), "push"),
             p.transit(),
             p.initial_cost,
             p.final_cost(),
@@ -54,4 +54,13 @@ pub fn run(out: &Path) -> Result<String> {
     }
     let _ = writeln!(s, "  wrote {}/{{scene.json, plan.json, plan-grasp-only.json, initial.png, plan.png, plan.svg, plan-grasp-only.png}}", out.display());
     Ok(s)
+}
+
+/// "1 grasp", "2 grasps", "0 pushes".
+fn count(n: usize, noun: &str) -> String {
+    match (n, noun.ends_with('h') || noun.ends_with('s')) {
+        (1, _) => format!("1 {noun}"),
+        (_, true) => format!("{n} {noun}es"),
+        _ => format!("{n} {noun}s"),
+    }
 }
