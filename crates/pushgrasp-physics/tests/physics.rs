@@ -81,16 +81,21 @@ fn pushes_are_deterministic_and_do_not_interpenetrate() {
         .zip(&b)
         .all(|(p, q)| (p.x.to_bits(), p.y.to_bits(), p.theta.to_bits())
             == (q.x.to_bits(), q.y.to_bits(), q.theta.to_bits())));
-    let moved = a.iter().zip(scene.poses()).filter(|(p, q)| (p.point() - q.point()).norm() > 1e-3).count();
-    assert!(moved >= 3, "only {moved} objects moved");
+    // Far below the contract's 3 mm: the final projection separates pressed chains.
+    assert_moved_and_apart(&scene, &a, 3, MAX_PENETRATION / 6.0);
+}
+
+/// At least `moved` objects moved more than 1 mm, and no two overlap deeper than `depth`.
+fn assert_moved_and_apart(scene: &Scene, poses: &[pushgrasp_core::math::Pose], moved: usize, depth: f64) {
+    let n = poses.iter().zip(scene.poses()).filter(|(p, q)| (p.point() - q.point()).norm() > 1e-3).count();
+    assert!(n >= moved, "only {n} objects moved");
     let mut after = scene.clone();
-    for (o, q) in after.objects.iter_mut().zip(&a) {
+    for (o, q) in after.objects.iter_mut().zip(poses) {
         o.pose = *q;
     }
     for (i, j) in after.near_pairs(0.0) {
-        let depth = after.placed(i).penetration_depth(&after.placed(j));
-        // Far below the contract's 3 mm: the final projection separates pressed chains.
-        assert!(depth <= MAX_PENETRATION / 6.0, "objects {i} and {j} interpenetrate by {depth}");
+        let d = after.placed(i).penetration_depth(&after.placed(j));
+        assert!(d <= depth, "objects {i} and {j} interpenetrate by {d}");
     }
 }
 
@@ -251,14 +256,5 @@ fn a_pressed_pile_is_separated() {
         (0..10).flat_map(|r| (0..10).map(move |c| [-0.3 + 0.0505 * c as f64, 0.45 + 0.0505 * r as f64])).collect();
     let scene = boxes(&grid);
     let after = Rapier::default().push(&scene, Point::new(-0.02, 0.4), Vector::y(), 0.5);
-    let moved = after.iter().zip(scene.poses()).filter(|(p, q)| (p.point() - q.point()).norm() > 1e-3).count();
-    assert!(moved >= 20, "only {moved} objects moved");
-    let mut state = scene.clone();
-    for (o, q) in state.objects.iter_mut().zip(&after) {
-        o.pose = *q;
-    }
-    for (i, j) in state.near_pairs(0.0) {
-        let depth = state.placed(i).penetration_depth(&state.placed(j));
-        assert!(depth <= 2e-4, "objects {i} and {j} interpenetrate by {depth}");
-    }
+    assert_moved_and_apart(&scene, &after, 20, 2e-4);
 }
