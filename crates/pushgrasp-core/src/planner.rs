@@ -119,11 +119,7 @@ pub fn candidate_outcomes(
 ) -> Vec<Outcome> {
     let grasps = || plan_grasps(scene, cost, &opts.grasp);
     // Runners-up cost search time (less pruning); only compute them when they are used.
-    let push_opts = PushOptions {
-        alternatives: if which == Candidates::WithRunnersUp { opts.push.alternatives } else { 0 },
-        parallel: opts.parallel && opts.push.parallel,
-        ..opts.push.clone()
-    };
+    let push_opts = opts.push_options(if which == Candidates::WithRunnersUp { opts.push.alternatives } else { 0 });
     let pushes = || if opts.grasp_only { PushChoice::default() } else { plan_pushes(scene, cost, &push_opts) };
     let (g, p) = if opts.parallel { rayon::join(grasps, pushes) } else { (grasps(), pushes()) };
 
@@ -193,6 +189,14 @@ fn played(
         o.pose = *q;
     }
     Some((state, Cost::of(&after).map_or(Real::INFINITY, |c| c.total)))
+}
+
+impl PlanOptions {
+    /// The push planner's options for a decision: `alternatives` runners-up, and
+    /// parallel only where the plan is.
+    fn push_options(&self, alternatives: usize) -> PushOptions {
+        PushOptions { alternatives, parallel: self.parallel && self.push.parallel, ..self.push.clone() }
+    }
 }
 
 /// Which candidate actions of a state to evaluate.
@@ -278,13 +282,7 @@ fn low_level_choice(
     });
     let eps = 1e-9 * cost.total.max(1.0);
     let grasp_reduction = grasp.as_ref().map_or(0.0, |g| cost.total - g.cost_after);
-    let push = if opts.grasp_only {
-        None
-    } else {
-        let push_opts =
-            PushOptions { alternatives: 0, parallel: opts.parallel && opts.push.parallel, ..opts.push.clone() };
-        plan_pushes(scene, cost, &push_opts).overall
-    };
+    let push = if opts.grasp_only { None } else { plan_pushes(scene, cost, &opts.push_options(0)).overall };
     if let Some(p) = push.filter(|p| p.reduction > grasp_reduction) {
         let action = Action::Push { start: p.start, direction: p.direction, distance: p.distance };
         if let Some((state, cost_after)) = played(scene, sim, p.start, p.direction, p.distance) {

@@ -356,135 +356,128 @@ fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) ->
     let mut beside: Vec<usize> = Vec::new();
     let mut strip: Vec<usize> = Vec::new();
     let mut merged: Vec<(Real, Real)> = Vec::new();
-    {
-        let frame = &setup.frames[dir];
-        let sup = &frame.sup;
-        let gain = &setup.gain[dir];
-        // (beta, object, +1 enter / -1 leave, beside or strip)
-        let mut events: Vec<(Real, usize, bool, bool)> = Vec::with_capacity(4 * sup.len());
-        for (i, s) in sup.iter().enumerate() {
-            events.push((s.nmin - w / 2.0, i, true, true));
-            events.push((s.nmax + w / 2.0, i, false, true));
-            if s.nmax - w / 2.0 <= s.nmin + w / 2.0 {
-                events.push((s.nmax - w / 2.0, i, true, false));
-                events.push((s.nmin + w / 2.0, i, false, false));
+    let frame = &setup.frames[dir];
+    let sup = &frame.sup;
+    let gain = &setup.gain[dir];
+    // (beta, object, +1 enter / -1 leave, beside or strip)
+    let mut events: Vec<(Real, usize, bool, bool)> = Vec::with_capacity(4 * sup.len());
+    for (i, s) in sup.iter().enumerate() {
+        events.push((s.nmin - w / 2.0, i, true, true));
+        events.push((s.nmax + w / 2.0, i, false, true));
+        if s.nmax - w / 2.0 <= s.nmin + w / 2.0 {
+            events.push((s.nmax - w / 2.0, i, true, false));
+            events.push((s.nmin + w / 2.0, i, false, false));
+        }
+    }
+    events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut in_strip = vec![false; sup.len()];
+    let mut hopeful = 0usize; // in-strip objects that could gain
+    beside.clear();
+    let by_d = |a: &usize, b: &usize| sup[*a].dmin.total_cmp(&sup[*b].dmin).then(a.cmp(b));
+    let mut gaps: FxHashMap<(usize, usize), Real> = FxHashMap::default();
+    // Each object's forward reach along d (no push may carry it beyond), computed once.
+    let mut ext: Vec<Option<Option<Real>>> = vec![None; sup.len()];
+    // Candidates with the same affected set and start share their compression; of
+    // those, the one with the longest travel is kept.
+    let mut seen: FxHashMap<(u64, u64), Vec<usize>> = FxHashMap::default();
+    let mut e = 0;
+    while e < events.len() {
+        let key = events[e].0;
+        while e < events.len() && events[e].0 <= key {
+            let (_, i, enter, side) = events[e];
+            if side {
+                match (enter, beside.binary_search_by(|x| by_d(x, &i))) {
+                    (true, Err(at)) => beside.insert(at, i),
+                    (false, Ok(at)) => {
+                        beside.remove(at);
+                    }
+                    _ => {}
+                }
+            } else if in_strip[i] != enter {
+                in_strip[i] = enter;
+                if gain[i] > 0.0 {
+                    if enter {
+                        hopeful += 1;
+                    } else {
+                        hopeful -= 1;
+                    }
+                }
+            }
+            e += 1;
+        }
+        let Some(&(next, ..)) = events.get(e) else { break };
+        if hopeful == 0 || next - key < 1e-9 {
+            continue;
+        }
+        let beta = 0.5 * (key + next);
+        strip.clear();
+        strip.extend(beside.iter().copied().filter(|&i| in_strip[i]));
+        // Bar centres that would start on an object: open intervals, merged (beside is
+        // sorted by d_min, so by interval start).
+        merged.clear();
+        for &i in &beside {
+            let (a, b) = (sup[i].dmin - h / 2.0, sup[i].dmax + h / 2.0);
+            match merged.last_mut() {
+                Some(m) if a < m.1 => m.1 = m.1.max(b),
+                _ => merged.push((a, b)),
             }
         }
-        events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let mut in_strip = vec![false; sup.len()];
-        let mut hopeful = 0usize; // in-strip objects that could gain
-        beside.clear();
-        let by_d = |a: &usize, b: &usize| sup[*a].dmin.total_cmp(&sup[*b].dmin).then(a.cmp(b));
-        let mut gaps: FxHashMap<(usize, usize), Real> = FxHashMap::default();
-        // Each object's forward reach along d (no push may carry it beyond), computed once.
-        let mut ext: Vec<Option<Option<Real>>> = vec![None; sup.len()];
-        // Candidates with the same affected set and start share their compression; of
-        // those, the one with the longest travel is kept.
-        let mut seen: FxHashMap<(u64, u64), Vec<usize>> = FxHashMap::default();
-        let mut e = 0;
-        while e < events.len() {
-            let key = events[e].0;
-            while e < events.len() && events[e].0 <= key {
-                let (_, i, enter, side) = events[e];
-                if side {
-                    match (enter, beside.binary_search_by(|x| by_d(x, &i))) {
-                        (true, Err(at)) => beside.insert(at, i),
-                        (false, Ok(at)) => {
-                            beside.remove(at);
-                        }
-                        _ => {}
-                    }
-                } else if in_strip[i] != enter {
-                    in_strip[i] = enter;
-                    if gain[i] > 0.0 {
-                        if enter {
-                            hopeful += 1;
-                        } else {
-                            hopeful -= 1;
-                        }
-                    }
-                }
-                e += 1;
+        let line = setup.scene.reach.intervals(&frame.point(0.0, beta), &frame.d);
+        // Free gap k lies below merged[k].0 (and above merged[k-1].1). Going from the
+        // front gap backwards, the affected suffix of the strip only grows.
+        let mut from = strip.len();
+        let mut can_gain = false;
+        let mut suffix_hash = 0u64;
+        for k in (0..merged.len()).rev() {
+            // Touching the first object would make the affected set a matter of rounding.
+            let hi = merged[k].0 - START_BACKOFF;
+            let lo = if k == 0 { Real::NEG_INFINITY } else { merged[k - 1].1 };
+            while from > 0 && sup[strip[from - 1]].dmin >= hi + h / 2.0 {
+                from -= 1;
+                can_gain |= gain[strip[from]] > 0.0;
+                suffix_hash = (suffix_hash.rotate_left(5) ^ strip[from] as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
             }
-            let Some(&(next, ..)) = events.get(e) else { break };
-            if hopeful == 0 || next - key < 1e-9 {
+            let affected = &strip[from..];
+            // Nothing to gain whatever the distance: skip.
+            if !can_gain {
                 continue;
             }
-            let beta = 0.5 * (key + next);
-            strip.clear();
-            strip.extend(beside.iter().copied().filter(|&i| in_strip[i]));
-            // Bar centres that would start on an object: open intervals, merged (beside is
-            // sorted by d_min, so by interval start).
-            merged.clear();
-            for &i in &beside {
-                let (a, b) = (sup[i].dmin - h / 2.0, sup[i].dmax + h / 2.0);
-                match merged.last_mut() {
-                    Some(m) if a < m.1 => m.1 = m.1.max(b),
-                    _ => merged.push((a, b)),
-                }
+            // The forward-most reachable start in the gap; the travel the line allows.
+            let Some((alpha, line_end)) =
+                line.iter().rev().filter(|&&(a, b)| a <= hi && b >= lo && b >= a).map(|&(_, b)| (b.min(hi), b)).next()
+            else {
+                continue;
+            };
+            let start = frame.point(alpha, beta);
+            if !setup.scene.reach.reach(&start) {
+                continue;
             }
-            let line = setup.scene.reach.intervals(&frame.point(0.0, beta), &frame.d);
-            // Free gap k lies below merged[k].0 (and above merged[k-1].1). Going from the
-            // front gap backwards, the affected suffix of the strip only grows.
-            let mut from = strip.len();
-            let mut can_gain = false;
-            let mut suffix_hash = 0u64;
-            for k in (0..merged.len()).rev() {
-                // Touching the first object would make the affected set a matter of rounding.
-                let hi = merged[k].0 - START_BACKOFF;
-                let lo = if k == 0 { Real::NEG_INFINITY } else { merged[k - 1].1 };
-                while from > 0 && sup[strip[from - 1]].dmin >= hi + h / 2.0 {
-                    from -= 1;
-                    can_gain |= gain[strip[from]] > 0.0;
-                    suffix_hash =
-                        (suffix_hash.rotate_left(5) ^ strip[from] as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-                }
-                let affected = &strip[from..];
-                // Nothing to gain whatever the distance: skip.
-                if !can_gain {
-                    continue;
-                }
-                // The forward-most reachable start in the gap; the travel the line allows.
-                let Some((alpha, line_end)) = line
-                    .iter()
-                    .rev()
-                    .filter(|&&(a, b)| a <= hi && b >= lo && b >= a)
-                    .map(|&(_, b)| (b.min(hi), b))
-                    .next()
-                else {
-                    continue;
-                };
-                let start = frame.point(alpha, beta);
-                if !setup.scene.reach.reach(&start) {
-                    continue;
-                }
-                let key = (alpha.to_bits(), suffix_hash);
-                let known = seen.get(&key).and_then(|v| v.iter().copied().find(|&c| out[c].affected == affected));
-                let dbar = match known {
-                    Some(c) => out[c].dbar.clone(),
-                    None => compression(frame, affected, alpha + h / 2.0, |a, b| {
-                        *gaps
-                            .entry((a, b))
-                            .or_insert_with(|| directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d))
-                    }),
-                };
-                let Some(max_travel) = travel_limit(line_end - alpha, affected, &dbar, |i| {
-                    *ext[i].get_or_insert_with(|| {
-                        setup.scene.reach.range(&setup.scene.objects[i].pose.point(), &frame.d).map(|r| r.1)
-                    })
-                }) else {
-                    continue;
-                };
-                if max_travel <= 0.0 {
-                    continue;
-                }
-                match known {
-                    Some(c) if out[c].max_travel >= max_travel => {}
-                    Some(c) => out[c] = Candidate { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar },
-                    None => {
-                        seen.entry(key).or_default().push(out.len());
-                        out.push(Candidate { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar });
-                    }
+            let key = (alpha.to_bits(), suffix_hash);
+            let known = seen.get(&key).and_then(|v| v.iter().copied().find(|&c| out[c].affected == affected));
+            let dbar = match known {
+                Some(c) => out[c].dbar.clone(),
+                None => compression(frame, affected, alpha + h / 2.0, |a, b| {
+                    *gaps
+                        .entry((a, b))
+                        .or_insert_with(|| directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d))
+                }),
+            };
+            let Some(max_travel) = travel_limit(line_end - alpha, affected, &dbar, |i| {
+                *ext[i].get_or_insert_with(|| {
+                    setup.scene.reach.range(&setup.scene.objects[i].pose.point(), &frame.d).map(|r| r.1)
+                })
+            }) else {
+                continue;
+            };
+            if max_travel <= 0.0 {
+                continue;
+            }
+            match known {
+                Some(c) if out[c].max_travel >= max_travel => {}
+                Some(c) => out[c] = Candidate { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar },
+                None => {
+                    seen.entry(key).or_default().push(out.len());
+                    out.push(Candidate { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar });
                 }
             }
         }

@@ -196,7 +196,8 @@ fn rectangle(v: &[Point]) -> Option<(Point, Real, Real, Real)> {
     Some((centre, e0.y.atan2(e0.x), l0 / 2.0, l1 / 2.0))
 }
 
-/// Distance from point `p` to the segment swept by the bar's centre, minus half its width.
+/// Distance from point `p` to the segment swept by the bar's centre (unit `d`, length
+/// `distance`).
 fn strip_distance(p: &Point, start: &Point, d: &Vector, distance: Real) -> Real {
     let w = p - start;
     let s = w.dot(d).clamp(0.0, distance);
