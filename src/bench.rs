@@ -124,7 +124,9 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
     use pushgrasp_core::push::{plan_pushes, PushOptions, PushSearch};
     use pushgrasp_core::simulate::Simulator;
     let n = if quick { 100 } else { 200 };
-    let mut md = String::from("| N | T | D | exact P + all P_j (ms) | the same on one thread (ms) | dense, one thread (ms) | speed-up, one thread each | exact reduction | dense reduction | with 8 runners-up (ms) | physics, P (ms) | objects P moved |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    // The planner's greedy step asks for a pool of runners-up (it plays some of them).
+    let k = pushgrasp_core::planner::RUNNER_UP_POOL * pushgrasp_core::planner::PlanOptions::default().runners_up;
+    let mut md = format!("| N | T | D | exact P + all P_j (ms) | the same on one thread (ms) | dense, one thread (ms) | speed-up, one thread each | exact reduction | dense reduction | with {k} runners-up, both cores (ms) | physics, P (ms) | objects P moved |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     let mut csv = String::from(
         "n,t,d,exact_ms,exact_serial_ms,dense_ms,speedup,exact_reduction,dense_reduction,with_runners_up_ms,physics_ms,moved\n",
     );
@@ -140,11 +142,11 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
         // planner on one thread too.
         let serial = PushOptions { parallel: false, ..exact.clone() };
         let serial_s = median_seconds(if quick { 3 } else { 11 }, || plan_pushes(&scene, &cost, &serial));
-        let with = PushOptions::default();
+        let with = PushOptions { alternatives: k, ..PushOptions::default() };
         let with_s = median_seconds(if quick { 3 } else { 11 }, || plan_pushes(&scene, &cost, &with));
-        let t0 = Instant::now();
         let d = plan_pushes(&scene, &cost, &dense);
-        let dense_s = t0.elapsed().as_secs_f64();
+        // Seconds a run: fewer repeats than the exact planner's, but warmed up alike.
+        let dense_s = median_seconds(if quick { 1 } else { 3 }, || plan_pushes(&scene, &cost, &dense));
         let er = e.overall.as_ref().map_or(0.0, |p| p.reduction);
         let dr = d.overall.as_ref().map_or(0.0, |p| p.reduction);
         ensure!(er >= dr - 1e-9 * (1.0 + dr), "exact push {er} loses to dense {dr}");

@@ -123,10 +123,11 @@ struct PlannerArgs {
     /// candidate pushes (the result is the same).
     #[arg(long)]
     serial: bool,
-    /// Runner-up pushes (after P, by model reduction) that the greedy step (H = 1) also
-    /// plays in physics and judges by J_rate; 0 keeps to G, G_j, P and P_j. The dense
-    /// push search (`--push-search dense`) has none.
-    #[arg(long, value_name = "K", default_value_t = PushOptions::default().alternatives)]
+    /// Runner-up pushes that the greedy step (H = 1, and the root of a search) also plays
+    /// in physics and judges by J_rate: of the 4K next best after P by model reduction,
+    /// the K with the best model reduction per transit; 0 keeps to G, G_j, P and P_j. The
+    /// dense push search (`--push-search dense`) has none.
+    #[arg(long, value_name = "K", default_value_t = PlanOptions::default().runners_up)]
     runners_up: usize,
     /// Number of push directions D.
     #[arg(long, value_name = "D", default_value_t = PushOptions::default().directions, value_parser = at_least_one)]
@@ -356,9 +357,9 @@ fn options(p: &PlannerArgs) -> PlanOptions {
         },
         time_budget: p.time_budget.filter(|t| t.is_finite() && *t >= 0.0),
         parallel: !p.serial,
+        runners_up: p.runners_up,
         push: PushOptions {
             directions: p.directions,
-            alternatives: p.runners_up,
             parallel: !p.serial,
             search: match p.push_search {
                 SearchArg::Exact => PushSearch::Exact,

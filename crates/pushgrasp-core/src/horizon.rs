@@ -38,8 +38,9 @@ impl Clock {
     }
 }
 
-/// A state's poses, bit for bit, and which candidates were evaluated.
-type MemoKey = (Vec<u64>, Candidates);
+/// A state's poses, bit for bit, which candidates were evaluated, and for runners-up
+/// (chosen by their transit) the end effector's position.
+type MemoKey = (Vec<u64>, Candidates, Option<[u64; 2]>);
 
 /// A state's outcomes, and the last search that used them.
 struct Entry {
@@ -64,24 +65,27 @@ impl Memo {
         scene.objects.iter().flat_map(|o| [o.pose.x.to_bits(), o.pose.y.to_bits(), o.pose.theta.to_bits()]).collect()
     }
 
-    /// The outcomes of `which` candidates that lower J from `scene`, their transit from
-    /// wherever they were first computed.
+    /// The outcomes of `which` candidates that lower J from `scene` with the end
+    /// effector at `ee`, their transit from wherever they were first computed.
     fn outcomes(
         &self,
         scene: &Scene,
         cost: &Cost,
+        ee: &Point,
         opts: &PlanOptions,
         sim: &dyn Simulator,
         which: Candidates,
     ) -> Arc<Vec<Outcome>> {
-        let key = (Memo::key(scene), which);
+        // Only the runners-up depend on where the arm is.
+        let at = (which == Candidates::WithRunnersUp).then_some(*ee);
+        let key = (Memo::key(scene), which, at.map(|p| [p.x.to_bits(), p.y.to_bits()]));
         let generation = self.generation.load(Ordering::Relaxed);
         if let Some(e) = self.entries.lock().expect("memo").get_mut(&key) {
             e.generation = generation;
             return e.outcomes.clone();
         }
         let eps = 1e-9 * cost.total.max(1.0);
-        let all: Vec<Outcome> = candidate_outcomes(scene, cost, &scene.home, opts, sim, which)
+        let all: Vec<Outcome> = candidate_outcomes(scene, cost, &at.unwrap_or(scene.home), opts, sim, which)
             .into_iter()
             .filter(|o| o.cost_after < cost.total - eps)
             .collect();
@@ -112,7 +116,7 @@ fn children(
     sim: &dyn Simulator,
     memo: &Memo,
 ) -> Vec<Outcome> {
-    let outcomes = |which: Candidates| from(ee, &memo.outcomes(scene, cost, opts, sim, which));
+    let outcomes = |which: Candidates| from(ee, &memo.outcomes(scene, cost, ee, opts, sim, which));
     let chosen = match opts.branching {
         Branching::All => outcomes(Candidates::WithOverall),
         Branching::BestPerRegion => {
@@ -201,7 +205,7 @@ pub fn search(
     let mut kids = children(scene, cost, ee, opts, sim, memo);
     // The greedy step's choice (runners-up included) is always a first action to weigh,
     // so that looking ahead never means not considering what H = 1 would do.
-    let greedy = from(ee, &memo.outcomes(scene, cost, opts, sim, Candidates::WithRunnersUp));
+    let greedy = from(ee, &memo.outcomes(scene, cost, ee, opts, sim, Candidates::WithRunnersUp));
     if let Some(g) = best(greedy, cost.total) {
         if !kids.iter().any(|k| k.action == g.action) {
             kids.push(g);

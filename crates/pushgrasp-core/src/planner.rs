@@ -11,7 +11,7 @@ use crate::grasp::{plan_grasps, GraspOptions};
 use crate::horizon::Memo;
 use crate::math::{Point, Pose, Real, Vector};
 use crate::plan::{Action, Plan, Status, Step};
-use crate::push::{plan_pushes, PushChoice, PushOptions};
+use crate::push::{plan_pushes, Push, PushChoice, PushOptions};
 use crate::reach::Reachability;
 use crate::scene::Scene;
 use crate::simulate::Simulator;
@@ -42,6 +42,12 @@ pub struct PlanOptions {
     /// Seconds the search may take per decision; when it runs out, the best action found
     /// so far is taken (and the step says so).
     pub time_budget: Option<Real>,
+    /// Runner-up pushes the greedy step (H = 1, and the root of a search) plays in
+    /// physics besides P and every P_j: of the `RUNNER_UP_POOL` x this many next best
+    /// overall pushes by model reduction, those with the best model J_rate (reduction per
+    /// transit from the end effector). The model ranks pushes but physics decides: a push
+    /// the model puts lower often does better in physics, or costs less transit.
+    pub runners_up: usize,
     /// Use both cores: the search's first-level branches, the grasp and push planners side
     /// by side, the push planner's directions (with `push.parallel`) and the candidate pushes'
     /// physics (same result as serial).
@@ -70,6 +76,7 @@ impl Default for PlanOptions {
             push: PushOptions::default(),
             branching: Branching::All,
             time_budget: None,
+            runners_up: 16,
             parallel: true,
         }
     }
@@ -119,7 +126,8 @@ pub fn candidate_outcomes(
 ) -> Vec<Outcome> {
     let grasps = || plan_grasps(scene, cost, &opts.grasp);
     // Runners-up cost search time (less pruning); only compute them when they are used.
-    let push_opts = opts.push_options(if which == Candidates::WithRunnersUp { opts.push.alternatives } else { 0 });
+    let k = if which == Candidates::WithRunnersUp { opts.runners_up } else { 0 };
+    let push_opts = opts.push_options(RUNNER_UP_POOL * k);
     let pushes = || if opts.grasp_only { PushChoice::default() } else { plan_pushes(scene, cost, &push_opts) };
     let (g, p) = if opts.parallel { rayon::join(grasps, pushes) } else { (grasps(), pushes()) };
 
@@ -142,8 +150,9 @@ pub fn candidate_outcomes(
         let action = Action::Grasp { object: grasp.object, from: grasp.from, to: grasp.to };
         tag(region, action, Some(grasp.cost_after));
     }
-    let runners_up = if which == Candidates::WithRunnersUp { &p.runners_up[..] } else { &[] };
-    for (region, push) in tagged(&p.overall, &p.per_region).into_iter().chain(runners_up.iter().map(|q| (None, q))) {
+    let runners_up = by_model_rate(&p.runners_up, ee, k);
+    for (region, push) in tagged(&p.overall, &p.per_region).into_iter().chain(runners_up.into_iter().map(|q| (None, q)))
+    {
         tag(region, Action::Push { start: push.start, direction: push.direction, distance: push.distance }, None);
     }
 
@@ -171,6 +180,24 @@ pub fn candidate_outcomes(
         .collect()
 }
 
+/// Of the runner-up pushes, how many times `PlanOptions::runners_up` the push planner
+/// ranks by model reduction. On the push-speedup suite (24 plans), 16 played from a pool
+/// of 64 gave a median of 3.7x fewer actions than grasps alone unlabelled and 4.6x less
+/// transit (1.5x and 2.3x labelled), against 3.4x and 4.0x (1.6x, 2.2x) for the 16 best
+/// by reduction alone and 3.7x and 4.3x (1.5x, 2.1x) for the 32 best, which play twice
+/// as many pushes.
+pub const RUNNER_UP_POOL: usize = 4;
+
+/// The `k` pushes with the best model J_rate (model reduction per transit from `ee`),
+/// ties to the one the model ranks higher.
+fn by_model_rate<'a>(pushes: &'a [Push], ee: &Point, k: usize) -> Vec<&'a Push> {
+    let rate = |q: &Push| q.reduction / ((q.start - ee).norm() + q.distance).max(1e-12);
+    let mut ranked: Vec<&Push> = pushes.iter().collect();
+    ranked.sort_by(|a, b| rate(b).total_cmp(&rate(a)));
+    ranked.truncate(k);
+    ranked
+}
+
 /// A push played by the simulator: the poses after it and their true J, or `None` when
 /// it would leave an object out of reach (never lose an object).
 fn played(
@@ -192,7 +219,8 @@ fn played(
 }
 
 impl PlanOptions {
-    /// The push planner's options for a decision: `alternatives` runners-up, and
+    /// The push planner's options for a decision: `alternatives` runners-up by model
+    /// reduction, and
     /// parallel only where the plan is.
     fn push_options(&self, alternatives: usize) -> PushOptions {
         PushOptions { alternatives, parallel: self.parallel && self.push.parallel, ..self.push.clone() }
@@ -206,9 +234,9 @@ pub enum Candidates {
     RegionFocused,
     /// G and P too.
     WithOverall,
-    /// And the push planner's runners-up to P, judged by physics and transit (the greedy
-    /// H = 1 step: a push the model ranks lower may do better in physics, or cost less
-    /// transit).
+    /// And runner-up pushes to P, judged by physics and transit (the greedy H = 1 step:
+    /// a push the model ranks lower may do better in physics, or cost less transit); which
+    /// ones depends on the end effector's position (`PlanOptions::runners_up`).
     WithRunnersUp,
 }
 
@@ -337,4 +365,35 @@ pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
         });
     };
     Plan { initial_cost, steps, status }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn push(x: Real, distance: Real, reduction: Real) -> Push {
+        Push {
+            start: Point::new(x, 0.0),
+            direction: Vector::new(0.0, 1.0),
+            distance,
+            reduction,
+            focused_reduction: reduction,
+            moved: Vec::new(),
+        }
+    }
+
+    /// Runners-up are ranked by model reduction per transit from the end effector, not by
+    /// reduction, and ties keep the model's order.
+    #[test]
+    fn runners_up_are_picked_by_model_rate() {
+        let ee = Point::new(0.0, 0.0);
+        // Rates 1.0 / 2 = 0.5, 0.9 / 1 = 0.9, 0.8 / 1 = 0.8, 0.5 / 1 = 0.5.
+        let pool = [push(1.0, 1.0, 1.0), push(0.5, 0.5, 0.9), push(0.0, 1.0, 0.8), push(0.0, 1.0, 0.5)];
+        let picked = by_model_rate(&pool, &ee, 3);
+        assert_eq!(picked, vec![&pool[1], &pool[2], &pool[0]]);
+        // From elsewhere, the far push is the cheap one.
+        let picked = by_model_rate(&pool, &Point::new(1.0, 0.0), 1);
+        assert_eq!(picked, vec![&pool[0]]);
+        assert!(by_model_rate(&pool, &ee, 0).is_empty());
+    }
 }

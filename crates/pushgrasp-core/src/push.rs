@@ -48,10 +48,9 @@ pub struct PushOptions {
     /// first optimal distance leaves objects on the border, where physics' small
     /// deviations put them back outside.
     pub overshoot: Real,
-    /// How many runner-up overall pushes to return besides P. The greedy step plays
-    /// them in physics too: on the push-speedup suite, 8 gave a median 3.3x fewer
-    /// actions than grasps alone unlabelled (2.7x with none), 2.0x less transit labelled
-    /// (1.9x), at about twice the decision time; 16 gained little more at 2.5x that.
+    /// How many runner-up overall pushes to return besides P, the next best by model
+    /// reduction (the planner's greedy step plays some of them in physics too, see
+    /// `PlanOptions::runners_up`); 0 for the paper's decision, P and every P_j.
     pub alternatives: usize,
     /// Enumerate the directions in parallel (rayon); the candidates, and so the choice,
     /// are the serial ones.
@@ -65,7 +64,7 @@ impl Default for PushOptions {
             search: PushSearch::Exact,
             dense_step: 0.01,
             overshoot: 0.05,
-            alternatives: 8,
+            alternatives: 0,
             parallel: true,
         }
     }
