@@ -357,7 +357,7 @@ pub fn speedup(out: &Path, quick: bool) -> Result<String> {
 }
 
 /// Decision time against N (H = 1, T = 2, unlabelled cubes): one full decision (G, G_j,
-/// P, P_j, each push in physics), medians, and the growth exponent fitted on log-log.
+/// P, P_j and the runner-up pushes, each push in physics), medians, and the growth exponent fitted on log-log.
 pub fn scale(out: &Path, quick: bool) -> Result<String> {
     use pushgrasp_core::planner::{decide, PlanOptions};
     let sizes: &[usize] = if quick { &[25, 50, 100] } else { &[50, 100, 200, 400, 700, 1000] };

@@ -39,7 +39,7 @@ impl Clock {
 }
 
 /// A state's poses, bit for bit, which candidates were evaluated, and for runners-up
-/// (chosen by their transit) the end effector's position.
+/// (chosen by model J_rate from where the arm is) the end effector's position.
 type MemoKey = (Vec<u64>, Candidates, Option<[u64; 2]>);
 
 /// A state's outcomes, and the last search that used them.
@@ -51,9 +51,10 @@ struct Entry {
 /// The candidate outcomes of states already expanded, by state: a search meets the same
 /// state again through transpositions (two grasps in either order), and the next
 /// decision's tree starts inside this one's (the executed state is the predicted one).
-/// Entries are pure functions of the state, so a hit changes no result, only the time
-/// (except under a time budget, where saved time lets the search go further). One memo
-/// belongs to one run: the key is the poses, not the scene's other data or the options.
+/// Entries are pure functions of their key (the state, and for the root's runner-up pushes
+/// the end effector's position), so a hit changes no result, only the time (except under
+/// a time budget, where saved time lets the search go further). One memo belongs to one
+/// run: the key is the poses, not the scene's other data or the options.
 #[derive(Default)]
 pub struct Memo {
     entries: Mutex<HashMap<MemoKey, Entry>>,
@@ -65,8 +66,9 @@ impl Memo {
         scene.objects.iter().flat_map(|o| [o.pose.x.to_bits(), o.pose.y.to_bits(), o.pose.theta.to_bits()]).collect()
     }
 
-    /// The outcomes of `which` candidates that lower J from `scene` with the end
-    /// effector at `ee`, their transit from wherever they were first computed.
+    /// The outcomes of `which` candidates that lower J from `scene`. Only which runner-up
+    /// pushes are played depends on the end effector's position `ee`; every other kind is
+    /// computed as from home, and callers recompute transit from where the arm is.
     fn outcomes(
         &self,
         scene: &Scene,

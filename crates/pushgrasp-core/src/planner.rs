@@ -1,6 +1,7 @@
 //! The planning loop (paper Alg. 1 with H = 1): at each step the exact G and every G_j, the
-//! exact P and every P_j, each push played by the simulator, and the action with the best
-//! true cost reduction per unit of end-effector transit (J_rate, §6) is executed.
+//! exact P and every P_j, and runner-up pushes (`PlanOptions::runners_up`), each push played
+//! by the simulator, and the action with the best true cost reduction per unit of
+//! end-effector transit (J_rate, §6) is executed.
 //!
 //! Grasps keep completeness: whenever J > 0 and no push helps, a grasp lowers J (appendix).
 //! A push whose simulated outcome leaves any object out of reach is never taken (the
@@ -36,6 +37,8 @@ pub struct PlanOptions {
     /// Record planning time (off for bit-for-bit reproducible plans).
     pub record_time: bool,
     pub grasp: GraspOptions,
+    /// The push planner's options; its `alternatives` are set per decision from
+    /// `runners_up`.
     pub push: PushOptions,
     /// Which actions the high-level search branches on (H > 1).
     pub branching: Branching,
@@ -127,7 +130,7 @@ pub fn candidate_outcomes(
     let grasps = || plan_grasps(scene, cost, &opts.grasp);
     // Runners-up cost search time (less pruning); only compute them when they are used.
     let k = if which == Candidates::WithRunnersUp { opts.runners_up } else { 0 };
-    let push_opts = opts.push_options(RUNNER_UP_POOL * k);
+    let push_opts = opts.push_options(RUNNER_UP_POOL.saturating_mul(k));
     let pushes = || if opts.grasp_only { PushChoice::default() } else { plan_pushes(scene, cost, &push_opts) };
     let (g, p) = if opts.parallel { rayon::join(grasps, pushes) } else { (grasps(), pushes()) };
 
@@ -220,8 +223,7 @@ fn played(
 
 impl PlanOptions {
     /// The push planner's options for a decision: `alternatives` runners-up by model
-    /// reduction, and
-    /// parallel only where the plan is.
+    /// reduction, and parallel only where the plan is.
     fn push_options(&self, alternatives: usize) -> PushOptions {
         PushOptions { alternatives, parallel: self.parallel && self.push.parallel, ..self.push.clone() }
     }
@@ -391,7 +393,7 @@ mod tests {
         let pool = [push(1.0, 1.0, 1.0), push(0.5, 0.5, 0.9), push(0.0, 1.0, 0.8), push(0.0, 1.0, 0.5)];
         let picked = by_model_rate(&pool, &ee, 3);
         assert_eq!(picked, vec![&pool[1], &pool[2], &pool[0]]);
-        // From elsewhere, the far push is the cheap one.
+        // From (1, 0), the push that starts there is the cheapest to reach.
         let picked = by_model_rate(&pool, &Point::new(1.0, 0.0), 1);
         assert_eq!(picked, vec![&pool[0]]);
         assert!(by_model_rate(&pool, &ee, 0).is_empty());

@@ -90,6 +90,38 @@ proptest! {
     }
 }
 
+/// Runner-up pushes are chosen by their transit from where the arm is, so a memo asked
+/// from two end-effector positions must answer each as a fresh search would; and the
+/// greedy step from a position other than home is the best J_rate among the candidates
+/// from there.
+#[test]
+fn decisions_depend_on_the_end_effector_and_the_memo_keeps_them_apart() {
+    use pushgrasp_core::planner::{candidate_outcomes, Candidates};
+    for seed in 0..40 {
+        let scene = common::random_scene(seed, 6);
+        let cost = Cost::of(&scene).unwrap();
+        if cost.total <= 0.1 {
+            continue;
+        }
+        let away = scene.objects[0].pose.point();
+        // One runner-up of a pool of four: which one depends on where the arm is.
+        for b in [Branching::All, Branching::BestPerRegion] {
+            let o = PlanOptions { runners_up: 1, ..opts(2, false, b) };
+            let memo = Memo::default();
+            let _ = search(&scene, &cost, &scene.home, &o, &KinematicModel, &memo);
+            let warm = search(&scene, &cost, &away, &o, &KinematicModel, &memo).map(|(c, _)| c.action);
+            let fresh = search(&scene, &cost, &away, &o, &KinematicModel, &Memo::default()).map(|(c, _)| c.action);
+            assert_eq!(warm, fresh, "seed {seed}");
+        }
+        let o = PlanOptions { runners_up: 1, ..opts(1, false, Branching::All) };
+        let (c, _) = decide(&scene, &away, &o, &KinematicModel).expect("an action lowers J");
+        let all = candidate_outcomes(&scene, &cost, &away, &o, &KinematicModel, Candidates::WithRunnersUp);
+        let top = all.iter().map(|x| x.rate(cost.total)).fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(c.rate(cost.total).to_bits(), top.to_bits(), "seed {seed}");
+        assert!(all.iter().any(|x| x.action == c.action));
+    }
+}
+
 /// With H = 1 the search is the greedy choice; a zero time budget still decides, and says
 /// the budget ran out.
 #[test]
