@@ -194,7 +194,10 @@ pub const RUNNER_UP_POOL: usize = 4;
 /// The `k` pushes with the best model J_rate (model reduction per transit from `ee`),
 /// ties to the one the model ranks higher.
 fn by_model_rate<'a>(pushes: &'a [Push], ee: &Point, k: usize) -> Vec<&'a Push> {
-    let rate = |q: &Push| q.reduction / ((q.start - ee).norm() + q.distance).max(1e-12);
+    let rate = |q: &Push| {
+        let transit = Action::Push { start: q.start, direction: q.direction, distance: q.distance }.transit_from(ee);
+        q.reduction / transit.max(1e-12)
+    };
     let mut ranked: Vec<&Push> = pushes.iter().collect();
     ranked.sort_by(|a, b| rate(b).total_cmp(&rate(a)));
     ranked.truncate(k);
