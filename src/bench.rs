@@ -15,8 +15,13 @@ use std::path::Path;
 use std::time::Instant;
 
 /// Median wall time in seconds of `f` over `reps` runs (after one warm-up run).
-fn median_seconds<T>(reps: usize, mut f: impl FnMut() -> T) -> f64 {
-    std::hint::black_box(f());
+fn median_seconds<T>(reps: usize, f: impl FnMut() -> T) -> f64 {
+    timed(reps, f).0
+}
+
+/// [`median_seconds`], and the warm-up run's result.
+fn timed<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let first = std::hint::black_box(f());
     let mut t: Vec<f64> = (0..reps)
         .map(|_| {
             let t0 = Instant::now();
@@ -25,7 +30,7 @@ fn median_seconds<T>(reps: usize, mut f: impl FnMut() -> T) -> f64 {
         })
         .collect();
     t.sort_by(f64::total_cmp);
-    t[t.len() / 2]
+    (t[t.len() / 2], first)
 }
 
 /// J by the Hungarian method on capacity-expanded slots (the paper's suggestion), in
@@ -136,17 +141,15 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
         // The paper's decision (P and every P_j), then the planner's default with runners-up.
         let exact = PushOptions { alternatives: 0, ..PushOptions::default() };
         let dense = PushOptions { search: PushSearch::Dense, ..PushOptions::default() };
-        let e = plan_pushes(&scene, &cost, &exact);
-        let exact_s = median_seconds(if quick { 3 } else { 11 }, || plan_pushes(&scene, &cost, &exact));
+        let (exact_s, e) = timed(if quick { 3 } else { 11 }, || plan_pushes(&scene, &cost, &exact));
         // Dense sampling runs on one thread: the speed-up compares it with the exact
         // planner on one thread too.
         let serial = PushOptions { parallel: false, ..exact.clone() };
         let serial_s = median_seconds(if quick { 3 } else { 11 }, || plan_pushes(&scene, &cost, &serial));
         let with = PushOptions { alternatives: k, ..PushOptions::default() };
         let with_s = median_seconds(if quick { 3 } else { 11 }, || plan_pushes(&scene, &cost, &with));
-        let d = plan_pushes(&scene, &cost, &dense);
         // Seconds a run: fewer repeats than the exact planner's, but warmed up alike.
-        let dense_s = median_seconds(if quick { 1 } else { 3 }, || plan_pushes(&scene, &cost, &dense));
+        let (dense_s, d) = timed(if quick { 1 } else { 3 }, || plan_pushes(&scene, &cost, &dense));
         let er = e.overall.as_ref().map_or(0.0, |p| p.reduction);
         let dr = d.overall.as_ref().map_or(0.0, |p| p.reduction);
         ensure!(er >= dr - 1e-9 * (1.0 + dr), "exact push {er} loses to dense {dr}");
