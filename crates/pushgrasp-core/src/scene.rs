@@ -292,33 +292,11 @@ impl Scene {
         self.objects.iter().map(|o| o.pose).collect()
     }
 
-    /// Pairs of objects whose bounding discs meet, found by a sweep along x.
+    /// Pairs of objects whose bounding discs come within `margin`, ascending.
     pub fn near_pairs(&self, margin: Real) -> Vec<(usize, usize)> {
-        let mut order: Vec<(Real, Real, usize)> = self
-            .objects
-            .iter()
-            .enumerate()
-            .map(|(i, o)| {
-                let r = self.shapes[o.shape].bounding_radius() + margin;
-                (o.pose.x - r, o.pose.x + r, i)
-            })
-            .collect();
-        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
-        let mut pairs = Vec::new();
-        for (k, &(_, hi, i)) in order.iter().enumerate() {
-            for &(lo2, _, j) in &order[k + 1..] {
-                if lo2 > hi {
-                    break;
-                }
-                let (a, b) = (&self.objects[i], &self.objects[j]);
-                let r = self.shapes[a.shape].bounding_radius() + self.shapes[b.shape].bounding_radius() + margin;
-                if (a.pose.point() - b.pose.point()).norm() <= r {
-                    pairs.push((i.min(j), i.max(j)));
-                }
-            }
-        }
-        pairs.sort_unstable();
-        pairs
+        let discs: Vec<(Point, Real)> =
+            self.objects.iter().map(|o| (o.pose.point(), self.shapes[o.shape].bounding_radius())).collect();
+        disc_pairs(&discs, margin)
     }
 
     fn check_overlaps(&self) -> Result<(), SceneError> {
@@ -401,4 +379,32 @@ impl Scene {
         }
         Ok(())
     }
+}
+
+/// Pairs of discs (centre, radius) that come within `margin` of each other, ascending,
+/// found by a sweep along x.
+pub fn disc_pairs(discs: &[(Point, Real)], margin: Real) -> Vec<(usize, usize)> {
+    let mut order: Vec<(Real, Real, usize)> = discs
+        .iter()
+        .enumerate()
+        .map(|(i, (c, r))| {
+            let r = r + margin;
+            (c.x - r, c.x + r, i)
+        })
+        .collect();
+    order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+    let mut pairs = Vec::new();
+    for (k, &(_, hi, i)) in order.iter().enumerate() {
+        for &(lo2, _, j) in &order[k + 1..] {
+            if lo2 > hi {
+                break;
+            }
+            let ((a, ra), (b, rb)) = (discs[i], discs[j]);
+            if (a - b).norm() <= ra + rb + margin {
+                pairs.push((i.min(j), i.max(j)));
+            }
+        }
+    }
+    pairs.sort_unstable();
+    pairs
 }

@@ -41,6 +41,12 @@ pub struct PhysicsOptions {
     pub solver_iterations: usize,
     /// The slowest the braking bar moves before it stops, m/s.
     pub min_speed: Real,
+    /// A body below `rest_speed` this long, s, falls asleep until touched.
+    pub sleep_after: Real,
+    /// The first reach, in bounding radii of the largest object (see `Rapier`). A small
+    /// reach must often be doubled and played again (a pushed pile spreads), a large one
+    /// holds more objects (asleep, they cost little) whose moves elsewhere spoil cache hits.
+    pub reach: Real,
 }
 
 impl Default for PhysicsOptions {
@@ -62,6 +68,13 @@ impl Default for PhysicsOptions {
             margin: 0.02,
             solver_iterations: 3,
             min_speed: 0.02,
+            // Plans of three scenes (N = 100, 200; unlabelled and labelled) came out bit
+            // for bit the same at 0.07, 0.1 and 0.2 s as with rapier's 2 s.
+            sleep_after: 0.1,
+            // On the 145 pushes of three plans (N = 200 unlabelled and labelled, N = 100),
+            // 10 radii replayed half of them at twice the reach; 24 radii replay 3%, and a
+            // push took 2.9 ms (median) against 4.3 ms at 10 and 3.2 ms at 16.
+            reach: 24.0,
         }
     }
 }
@@ -92,12 +105,6 @@ struct Cache {
 /// The cache is emptied when it reaches this many 8-byte words (64 MB); an entry is a few
 /// kB at N = 200.
 const CACHE_LIMIT: usize = 8 << 20;
-
-/// The first reach, in bounding radii of the largest object. A small reach must often be
-/// doubled (a pushed pile spreads), a large one holds objects whose moves elsewhere spoil
-/// cache hits: on an N = 200, T = 4 scene, an H = 3 decision took 1.46 s at 10 radii,
-/// 1.58 s at 16, 3.0 s at 6 and 1.96 s without the cache (`next --horizon 3`, 2 runs).
-const REACH: Real = 10.0;
 
 impl Rapier {
     pub fn new(options: PhysicsOptions) -> Rapier {
@@ -223,6 +230,13 @@ impl Rapier {
                 .sleeping(!awake)
                 .build();
             let h = world.bodies.insert(body);
+            // At rest means asleep, and out of the solver: a pushed pile's neighbours and
+            // what it left behind no longer cost a step each (rapier's default is 2 s under
+            // 0.4 m/s, longer than most pushes). A sleeping body wakes when touched.
+            let a = world.bodies[h].activation_mut();
+            a.normalized_linear_threshold = o.rest_speed;
+            a.angular_threshold = o.rest_speed * 20.0;
+            a.time_until_sleep = o.sleep_after;
             let collider = collider_for(shape.vertices())
                 .unwrap_or_else(|| ColliderBuilder::ball(shape.bounding_radius()))
                 .density(1.0)
@@ -322,7 +336,8 @@ impl Rapier {
         // Everything `run` reads: the push, the settings, the table and bar, and each
         // member's index, wakefulness, pose and shape (one simulator may serve many scenes).
         let o = &self.options;
-        let settings = [o.speed, dt, o.gravity, o.contact_friction, o.rest_speed, o.settle_time, o.min_speed];
+        let settings =
+            [o.speed, dt, o.gravity, o.contact_friction, o.rest_speed, o.settle_time, o.min_speed, o.sleep_after];
         let mut key: Vec<u64> = [start.x, start.y, d.x, d.y, distance, scene.friction]
             .iter()
             .chain(&settings)
@@ -432,7 +447,7 @@ impl Simulator for Rapier {
         let thinnest = scene.shapes.iter().map(width).fold(Real::INFINITY, Real::min);
         let meeting = (thinnest.min(scene.pusher.thickness) + thinnest) / 2.0;
         let dt = self.options.dt.min(meeting / self.options.speed);
-        let mut reach = (REACH * scene.bounding_radius()).max(self.options.margin);
+        let mut reach = (self.options.reach * scene.bounding_radius()).max(self.options.margin);
         loop {
             let all = dist.iter().all(|&x| x <= reach);
             let members: Vec<(usize, bool)> = (0..dist.len())
@@ -458,18 +473,25 @@ impl Simulator for Rapier {
 /// overlapping pairs apart along their contact normal, the moved object (or both, if both
 /// moved) taking the displacement, each pair from the poses already corrected.
 fn separate(scene: &Scene, poses: &mut [Pose]) {
+    use pushgrasp_core::scene::disc_pairs;
     use rapier2d_f64::parry::query;
     let moved: Vec<bool> = poses.iter().zip(&scene.objects).map(|(p, o)| *p != o.pose).collect();
     if !moved.iter().any(|&m| m) {
         return;
     }
-    let mut state = scene.clone();
+    let shapes: Vec<_> = scene.objects.iter().map(|o| &scene.shapes[o.shape]).collect();
     // Pairs whose discs come within MARGIN, found again only once something has moved
     // MARGIN / 2 since: every pair that can overlap is in the list (as if found anew
     // each round, at a fraction of the cost).
     const MARGIN: Real = 0.005;
     let mut pairs: Vec<(usize, usize)> = Vec::new();
     let mut since: Vec<Pose> = Vec::new();
+    // A pair is looked at again only if one of its objects was displaced after the pair
+    // was last looked at: otherwise the answer is the same (apart), so skipping it
+    // changes nothing, and a pile's far side costs nothing once it is apart.
+    let mut clock: u64 = 0;
+    let mut displaced_at: Vec<u64> = vec![0; poses.len()];
+    let mut checked_at: Vec<Option<u64>> = Vec::new();
     // Each pair is separated from the poses as already corrected (Gauss-Seidel): a few
     // rounds for a loose pile, hundreds for a chain of a hundred objects pressed by the
     // bar; stops once nothing overlaps.
@@ -477,15 +499,36 @@ fn separate(scene: &Scene, poses: &mut [Pose]) {
         let stale =
             since.is_empty() || poses.iter().zip(&since).any(|(p, q)| (p.x - q.x).hypot(p.y - q.y) > MARGIN / 2.0);
         if stale {
-            for (o, p) in state.objects.iter_mut().zip(poses.iter()) {
-                o.pose = *p;
-            }
-            pairs = state.near_pairs(MARGIN).into_iter().filter(|&(i, j)| moved[i] || moved[j]).collect();
+            let discs: Vec<(Point, Real)> =
+                poses.iter().zip(&shapes).map(|(p, s)| (p.point(), s.bounding_radius())).collect();
+            let fresh: Vec<(usize, usize)> =
+                disc_pairs(&discs, MARGIN).into_iter().filter(|&(i, j)| moved[i] || moved[j]).collect();
+            // A pair in both lists (both sorted) keeps when it was last looked at.
+            let mut k = 0;
+            checked_at = fresh
+                .iter()
+                .map(|pair| {
+                    while k < pairs.len() && pairs[k] < *pair {
+                        k += 1;
+                    }
+                    if pairs.get(k) == Some(pair) {
+                        checked_at[k]
+                    } else {
+                        None
+                    }
+                })
+                .collect();
+            pairs = fresh;
             since = poses.to_vec();
         }
         let mut worst: Real = 0.0;
-        for &(i, j) in &pairs {
-            let (sa, sb) = (scene.shapes[scene.objects[i].shape].parry(), scene.shapes[scene.objects[j].shape].parry());
+        for (&(i, j), checked) in pairs.iter().zip(checked_at.iter_mut()) {
+            if checked.is_some_and(|t| t >= displaced_at[i].max(displaced_at[j])) {
+                continue;
+            }
+            clock += 1;
+            *checked = Some(clock);
+            let (sa, sb) = (shapes[i].parry(), shapes[j].parry());
             let Ok(Some(c)) = query::contact(&poses[i].isometry(), sa, &poses[j].isometry(), sb, 0.0) else {
                 continue;
             };
@@ -500,10 +543,14 @@ fn separate(scene: &Scene, poses: &mut [Pose]) {
                 (true, false) => (1.0, 0.0),
                 _ => (0.0, 1.0),
             };
-            poses[i].x -= n.x * depth * wi;
-            poses[i].y -= n.y * depth * wi;
-            poses[j].x += n.x * depth * wj;
-            poses[j].y += n.y * depth * wj;
+            clock += 1;
+            for (k, w, sign) in [(i, wi, -1.0), (j, wj, 1.0)] {
+                if w > 0.0 {
+                    poses[k].x += sign * n.x * depth * w;
+                    poses[k].y += sign * n.y * depth * w;
+                    displaced_at[k] = clock;
+                }
+            }
         }
         if worst <= 1e-4 {
             break;
@@ -518,6 +565,100 @@ const ROUNDS: usize = 500;
 mod tests {
     use super::*;
     use pushgrasp_core::polygon::ConvexPolygon;
+
+    /// The separation as first written: every pair found anew and looked at every round.
+    fn separate_every_pair(scene: &Scene, poses: &mut [Pose]) {
+        use rapier2d_f64::parry::query;
+        let moved: Vec<bool> = poses.iter().zip(&scene.objects).map(|(p, o)| *p != o.pose).collect();
+        let mut state = scene.clone();
+        for _ in 0..ROUNDS {
+            for (o, p) in state.objects.iter_mut().zip(poses.iter()) {
+                o.pose = *p;
+            }
+            let pairs: Vec<_> = state.near_pairs(0.005).into_iter().filter(|&(i, j)| moved[i] || moved[j]).collect();
+            let mut worst: Real = 0.0;
+            for (i, j) in pairs {
+                let (sa, sb) =
+                    (scene.shapes[scene.objects[i].shape].parry(), scene.shapes[scene.objects[j].shape].parry());
+                let Ok(Some(c)) = query::contact(&poses[i].isometry(), sa, &poses[j].isometry(), sb, 0.0) else {
+                    continue;
+                };
+                if c.dist >= 0.0 {
+                    continue;
+                }
+                let depth = -c.dist + 1e-5;
+                worst = worst.max(depth);
+                let n = c.normal1.into_inner();
+                let (wi, wj) = match (moved[i], moved[j]) {
+                    (true, true) => (0.5, 0.5),
+                    (true, false) => (1.0, 0.0),
+                    _ => (0.0, 1.0),
+                };
+                poses[i].x -= n.x * depth * wi;
+                poses[i].y -= n.y * depth * wi;
+                poses[j].x += n.x * depth * wj;
+                poses[j].y += n.y * depth * wj;
+            }
+            if worst <= 1e-4 {
+                break;
+            }
+        }
+    }
+
+    #[test]
+    fn separation_skipping_pairs_left_apart_is_the_separation_of_every_pair() {
+        use pushgrasp_core::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
+        use rand::{Rng, SeedableRng};
+        let mut separated = 0;
+        for seed in 0..40 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            // Rows of boxes 1 mm apart; some are shoved a few millimetres, as a pressed chain is.
+            let (cols, rows) = (rng.gen_range(3..12), rng.gen_range(1..4));
+            let objects = (0..cols * rows)
+                .map(|k| ObjectDesc {
+                    id: format!("o{k}"),
+                    category: 0,
+                    shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
+                    pose: [-0.4 + 0.051 * (k % cols) as Real, 0.6 + 0.051 * (k / cols) as Real, 0.0],
+                })
+                .collect();
+            let scene = Scene::new(&SceneDesc {
+                categories: 1,
+                objects,
+                regions: vec![RegionDesc {
+                    id: "r0".into(),
+                    polygon: vec![[-1.0, 1.3], [1.0, 1.3], [1.0, 1.7], [-1.0, 1.7]],
+                    capacity: vec![100],
+                }],
+                base: [0.0, -0.1],
+                annulus: [0.2, 2.0],
+                home: None,
+                pusher_width: 0.08,
+                pusher_thickness: 0.02,
+                friction: None,
+            })
+            .expect("valid");
+            let mut poses = scene.poses();
+            // Shoves past MARGIN / 2 make the pair list be found again mid-way.
+            let shove = if seed % 2 == 0 { 0.004 } else { 0.012 };
+            for p in poses.iter_mut() {
+                if rng.gen_bool(0.6) {
+                    p.x += rng.gen_range(-shove..shove);
+                    p.y += rng.gen_range(-shove..shove);
+                    p.theta += rng.gen_range(-0.1..0.1);
+                }
+            }
+            let (mut fast, mut every) = (poses.clone(), poses.clone());
+            separate(&scene, &mut fast);
+            separate_every_pair(&scene, &mut every);
+            separated += usize::from(fast != poses);
+            let bits = |v: &[Pose]| {
+                v.iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()]).collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&fast), bits(&every), "seed {seed}");
+        }
+        assert!(separated >= 30, "only {separated} of 40 cases had overlaps to separate");
+    }
 
     #[test]
     fn rectangles_are_recognised_and_other_polygons_are_not() {
