@@ -41,7 +41,10 @@ pub struct PhysicsOptions {
     pub solver_iterations: usize,
     /// The slowest the braking bar moves before it stops, m/s.
     pub min_speed: Real,
-    /// A body below `rest_speed` this long, s, falls asleep until touched.
+    /// A body left still this long, s, falls asleep until touched. Table friction sets a
+    /// slow body's velocity to zero, and setting a velocity restarts rapier's count, so
+    /// in practice this is time at exactly zero velocity (below `rest_speed` on a table
+    /// without friction).
     pub sleep_after: Real,
     /// The first reach, in bounding radii of the largest object (see `Rapier`). A small
     /// reach must often be doubled and played again (a pushed pile spreads), a large one
@@ -233,6 +236,8 @@ impl Rapier {
             // At rest means asleep, and out of the solver: a pushed pile's neighbours and
             // what it left behind no longer cost a step each (rapier's default is 2 s under
             // 0.4 m/s, longer than most pushes). A sleeping body wakes when touched.
+            // Friction's velocity writes below restart the count, so what sleeps is what
+            // the solver left still for `sleep_after`.
             let a = world.bodies[h].activation_mut();
             a.normalized_linear_threshold = o.rest_speed;
             a.angular_threshold = o.rest_speed * 20.0;
@@ -486,9 +491,9 @@ fn separate(scene: &Scene, poses: &mut [Pose]) {
     const MARGIN: Real = 0.005;
     let mut pairs: Vec<(usize, usize)> = Vec::new();
     let mut since: Vec<Pose> = Vec::new();
-    // A pair is looked at again only if one of its objects was displaced after the pair
-    // was last looked at: otherwise the answer is the same (apart), so skipping it
-    // changes nothing, and a pile's far side costs nothing once it is apart.
+    // A pair of the list is looked at again only if one of its objects was displaced
+    // after the pair was last looked at: otherwise the answer is the same (apart), so
+    // skipping it changes nothing, and a pile's far side costs nothing once it is apart.
     let mut clock: u64 = 0;
     let mut displaced_at: Vec<u64> = vec![0; poses.len()];
     let mut checked_at: Vec<Option<u64>> = Vec::new();
@@ -566,18 +571,30 @@ mod tests {
     use super::*;
     use pushgrasp_core::polygon::ConvexPolygon;
 
-    /// The separation as first written: every pair found anew and looked at every round.
+    /// The separation before pairs were skipped: every pair of the list looked at every
+    /// round, the list found again once something moved MARGIN / 2.
     fn separate_every_pair(scene: &Scene, poses: &mut [Pose]) {
         use rapier2d_f64::parry::query;
         let moved: Vec<bool> = poses.iter().zip(&scene.objects).map(|(p, o)| *p != o.pose).collect();
+        if !moved.iter().any(|&m| m) {
+            return;
+        }
         let mut state = scene.clone();
+        const MARGIN: Real = 0.005;
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        let mut since: Vec<Pose> = Vec::new();
         for _ in 0..ROUNDS {
-            for (o, p) in state.objects.iter_mut().zip(poses.iter()) {
-                o.pose = *p;
+            let stale =
+                since.is_empty() || poses.iter().zip(&since).any(|(p, q)| (p.x - q.x).hypot(p.y - q.y) > MARGIN / 2.0);
+            if stale {
+                for (o, p) in state.objects.iter_mut().zip(poses.iter()) {
+                    o.pose = *p;
+                }
+                pairs = state.near_pairs(MARGIN).into_iter().filter(|&(i, j)| moved[i] || moved[j]).collect();
+                since = poses.to_vec();
             }
-            let pairs: Vec<_> = state.near_pairs(0.005).into_iter().filter(|&(i, j)| moved[i] || moved[j]).collect();
             let mut worst: Real = 0.0;
-            for (i, j) in pairs {
+            for &(i, j) in &pairs {
                 let (sa, sb) =
                     (scene.shapes[scene.objects[i].shape].parry(), scene.shapes[scene.objects[j].shape].parry());
                 let Ok(Some(c)) = query::contact(&poses[i].isometry(), sa, &poses[j].isometry(), sb, 0.0) else {
@@ -609,6 +626,12 @@ mod tests {
     fn separation_skipping_pairs_left_apart_is_the_separation_of_every_pair() {
         use pushgrasp_core::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
         use rand::{Rng, SeedableRng};
+        let hexagon = ShapeDesc::Polygon(
+            (0..6)
+                .map(|k| (k as Real * std::f64::consts::FRAC_PI_3).sin_cos())
+                .map(|(s, c)| [0.025 * c, 0.025 * s])
+                .collect(),
+        );
         let mut separated = 0;
         for seed in 0..40 {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
@@ -618,7 +641,8 @@ mod tests {
                 .map(|k| ObjectDesc {
                     id: format!("o{k}"),
                     category: 0,
-                    shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
+                    // Boxes, and on every third seed hexagons, whose contacts are not SAT's.
+                    shape: if seed % 3 == 2 { hexagon.clone() } else { ShapeDesc::Box { w: 0.05, h: 0.05 } },
                     pose: [-0.4 + 0.051 * (k % cols) as Real, 0.6 + 0.051 * (k / cols) as Real, 0.0],
                 })
                 .collect();
