@@ -82,6 +82,14 @@ impl Default for PhysicsOptions {
     }
 }
 
+impl PhysicsOptions {
+    /// The spin, rad/s, below which a body counts as at rest: `rest_speed` at 5 cm from
+    /// its centre. The settling check and rapier's sleep threshold both use it.
+    fn rest_spin(&self) -> Real {
+        self.rest_speed * 20.0
+    }
+}
+
 /// The rapier2d simulator.
 ///
 /// A push is played among the objects within a reach of its swept strip, the rest left
@@ -240,7 +248,7 @@ impl Rapier {
             // the solver left still for `sleep_after`.
             let a = world.bodies[h].activation_mut();
             a.normalized_linear_threshold = o.rest_speed;
-            a.angular_threshold = o.rest_speed * 20.0;
+            a.angular_threshold = o.rest_spin();
             a.time_until_sleep = o.sleep_after;
             let collider = collider_for(shape.vertices())
                 .unwrap_or_else(|| ColliderBuilder::ball(shape.bounding_radius()))
@@ -291,7 +299,7 @@ impl Rapier {
                 world.bodies[bar].set_linvel(Vector2::zeros(), true);
                 let moving = handles.iter().any(|&h| {
                     let b = &world.bodies[h];
-                    !b.is_sleeping() && (b.linvel().norm() > o.rest_speed || b.angvel().abs() > o.rest_speed * 20.0)
+                    !b.is_sleeping() && (b.linvel().norm() > o.rest_speed || b.angvel().abs() > o.rest_spin())
                 });
                 if !moving {
                     break;
