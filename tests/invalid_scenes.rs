@@ -95,6 +95,8 @@ const EXPECTED: &[(&str, &str, &str)] = &[
     ("wrong_format.json", "format", "expected \"pushgrasp-scene/1\""),
     ("two_vertex_polygon.json", "objects[5].shape.polygon", "needs at least 3"),
     ("overlapping_regions.json", "regions[1].polygon", "overlap"),
+    ("touching_regions.json", "regions[1].polygon", "regions r0 and r1 overlap or touch"),
+    ("regions_1nm_apart.json", "regions[1].polygon", "less than 2e-9 m apart"),
 ];
 
 #[test]

@@ -84,7 +84,8 @@ pub fn is_sorted(scene: &Scene) -> bool {
     let mut count = vec![vec![0usize; scene.categories]; scene.regions.len()];
     for o in &scene.objects {
         let p = o.pose.point();
-        let mut inside = scene.regions.iter().enumerate().filter(|(_, r)| r.polygon.contains(&p, 1e-9));
+        let mut inside =
+            scene.regions.iter().enumerate().filter(|(_, r)| r.polygon.distance(&p) <= crate::scene::MEMBERSHIP_TOL);
         match (inside.next(), inside.next()) {
             (Some((j, _)), None) => count[j][o.category] += 1,
             _ => return false,

@@ -9,6 +9,9 @@ use crate::reach::{Annulus, Reachability};
 
 /// Objects may interpenetrate this much (a state observed by physics or a camera).
 pub const MAX_PENETRATION: Real = 0.003;
+/// A point this close to a region (metres) counts as inside it (FORMATS.md: the boundary
+/// counts as inside; the tolerance absorbs rounding).
+pub const MEMBERSHIP_TOL: Real = 1e-9;
 /// Coordinates beyond this many metres are not a tabletop.
 pub const MAX_COORD: Real = 1.0e4;
 /// Default Coulomb friction between an object and the table.
@@ -198,10 +201,22 @@ impl Scene {
         }
         for a in 0..regions.len() {
             for b in a + 1..regions.len() {
-                if regions[a].polygon.closer_than(&regions[b].polygon, 0.0) {
+                let (pa, pb) = (&regions[a].polygon, &regions[b].polygon);
+                let (ia, ib) = (&regions[a].id, &regions[b].id);
+                if pa.closer_than(pb, 0.0) {
                     return Err(invalid(
                         format!("regions[{b}].polygon"),
-                        format!("regions {} and {} overlap (regions must be disjoint)", regions[a].id, regions[b].id),
+                        format!("regions {ia} and {ib} overlap or touch (regions must be disjoint)"),
+                    ));
+                }
+                // Otherwise a point could count as inside both, and J = 0 would not mean sorted.
+                if pa.closer_than(pb, 2.0 * MEMBERSHIP_TOL) {
+                    return Err(invalid(
+                        format!("regions[{b}].polygon"),
+                        format!(
+                            "regions {ia} and {ib} are less than {:e} m apart (a point within {MEMBERSHIP_TOL:e} m of a region counts as inside it, so regions must be farther apart than twice that)",
+                            2.0 * MEMBERSHIP_TOL
+                        ),
                     ));
                 }
             }
