@@ -4,33 +4,81 @@
 use crate::math::{Point, Pose, Real};
 use crate::polygon::ConvexPolygon;
 use crate::scene::Scene;
-use rustc_hash::FxHashMap;
 
-/// Placed polygons of every object, indexed by a uniform grid of their bounding discs.
+/// Grid cells per object at most: objects spread over a large table get coarser cells
+/// rather than a grid mostly empty.
+const CELLS_PER_OBJECT: usize = 16;
+
+/// Placed polygons of every object, indexed by a uniform grid of their centres. The grid
+/// is dense (compressed rows: the objects of cell k are `members[start[k]..start[k + 1]]`,
+/// ascending), since a hash map's lookups were most of a query among mixed shapes.
 pub struct Obstacles {
     pub polygons: Vec<ConvexPolygon>,
     centres: Vec<Point>,
     radii: Vec<Real>,
+    max_radius: Real,
+    origin: Point,
     cell: Real,
-    // Fx: SipHash cost 15% of a decision among mixed shapes, and keys are not hostile.
-    grid: FxHashMap<(i64, i64), Vec<u32>>,
+    nx: i64,
+    ny: i64,
+    start: Vec<u32>,
+    members: Vec<u32>,
 }
 
 impl Obstacles {
     pub fn new(scene: &Scene) -> Obstacles {
-        let polygons: Vec<ConvexPolygon> = (0..scene.objects.len()).map(|i| scene.placed(i)).collect();
+        let n = scene.objects.len();
+        let polygons: Vec<ConvexPolygon> = (0..n).map(|i| scene.placed(i)).collect();
         let centres: Vec<Point> = scene.objects.iter().map(|o| o.pose.point()).collect();
         let radii: Vec<Real> = scene.objects.iter().map(|o| scene.shapes[o.shape].bounding_radius()).collect();
-        let cell = 2.0 * radii.iter().copied().fold(1e-3, Real::max);
-        let mut grid: FxHashMap<(i64, i64), Vec<u32>> = FxHashMap::default();
-        for (i, c) in centres.iter().enumerate() {
-            grid.entry(Self::key(cell, c)).or_default().push(i as u32);
+        let max_radius = radii.iter().copied().fold(5e-4, Real::max);
+        let (mut lo, mut hi) = (Point::new(0.0, 0.0), Point::new(0.0, 0.0));
+        if let Some(c0) = centres.first() {
+            (lo, hi) = (*c0, *c0);
         }
-        Obstacles { polygons, centres, radii, cell, grid }
+        for c in &centres {
+            (lo, hi) = (lo.inf(c), hi.sup(c));
+        }
+        let (w, h) = (hi.x - lo.x, hi.y - lo.y);
+        let most = (CELLS_PER_OBJECT * n).max(1) as Real;
+        let cell = (2.0 * max_radius).max(((w + 1e-9) * (h + 1e-9) / most).sqrt());
+        let (nx, ny) = ((w / cell).floor() as i64 + 1, (h / cell).floor() as i64 + 1);
+        let mut grid = Obstacles {
+            polygons,
+            centres,
+            radii,
+            max_radius,
+            origin: lo,
+            cell,
+            nx,
+            ny,
+            start: vec![0; (nx * ny + 1) as usize],
+            members: vec![0; n],
+        };
+        let keys: Vec<usize> = grid.centres.iter().map(|c| grid.index(grid.cell_of(c))).collect();
+        for &k in &keys {
+            grid.start[k + 1] += 1;
+        }
+        for k in 0..grid.start.len() - 1 {
+            grid.start[k + 1] += grid.start[k];
+        }
+        let mut fill = grid.start.clone();
+        for (i, &k) in keys.iter().enumerate() {
+            grid.members[fill[k] as usize] = i as u32;
+            fill[k] += 1;
+        }
+        grid
     }
 
-    fn key(cell: Real, p: &Point) -> (i64, i64) {
-        ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64)
+    /// The cell holding `p`, clamped to the grid (every centre lies inside it).
+    fn cell_of(&self, p: &Point) -> (i64, i64) {
+        let x = ((p.x - self.origin.x) / self.cell).floor() as i64;
+        let y = ((p.y - self.origin.y) / self.cell).floor() as i64;
+        (x.clamp(0, self.nx - 1), y.clamp(0, self.ny - 1))
+    }
+
+    fn index(&self, (x, y): (i64, i64)) -> usize {
+        (y * self.nx + x) as usize
     }
 
     /// Objects (ascending index) whose polygon comes closer than `gap` to `shape` placed
@@ -39,19 +87,17 @@ impl Obstacles {
     pub fn touching(&self, shape: &ConvexPolygon, pose: &Pose, gap: Real, limit: usize) -> Vec<usize> {
         let centre = pose.point();
         let radius = shape.bounding_radius();
-        let reach = radius + self.cell / 2.0 + gap;
-        let (x0, y0) = Self::key(self.cell, &Point::new(centre.x - reach, centre.y - reach));
-        let (x1, y1) = Self::key(self.cell, &Point::new(centre.x + reach, centre.y + reach));
+        let reach = radius + self.max_radius + gap;
+        let (x0, y0) = self.cell_of(&Point::new(centre.x - reach, centre.y - reach));
+        let (x1, y1) = self.cell_of(&Point::new(centre.x + reach, centre.y + reach));
         let mut near: Vec<usize> = Vec::new();
-        for cx in x0..=x1 {
-            for cy in y0..=y1 {
-                if let Some(v) = self.grid.get(&(cx, cy)) {
-                    for &i in v {
-                        let i = i as usize;
-                        if (self.centres[i] - centre).norm() < self.radii[i] + radius + gap {
-                            near.push(i);
-                        }
-                    }
+        for cy in y0..=y1 {
+            let row = self.index((x0, cy));
+            let (a, b) = (self.start[row] as usize, self.start[row + (x1 - x0) as usize + 1] as usize);
+            for &i in &self.members[a..b] {
+                let i = i as usize;
+                if (self.centres[i] - centre).norm() < self.radii[i] + radius + gap {
+                    near.push(i);
                 }
             }
         }
@@ -70,5 +116,37 @@ impl Obstacles {
             }
         }
         hits
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generate::{generate, GenParams, Labels, Shapes};
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        /// Twin: the grid finds exactly the objects that a test against every object finds,
+        /// in ascending order, for footprints anywhere (on the pile, beside it, far off).
+        #[test]
+        fn touching_matches_every_object(
+            seed in 0u64..1000, n in 1usize..120, cluster in 0.0..1.0f64,
+            x in -1.5..1.5f64, y in -0.5..2.0f64, theta in 0.0..6.3f64,
+            gap in 0.0..0.05f64, limit in 1usize..4, shape in 0usize..1000,
+            at_object in 0usize..1000, dx in -0.1..0.1f64, dy in -0.1..0.1f64, near in proptest::bool::ANY,
+        ) {
+            let p = GenParams { n, shapes: Shapes::Mixed, labels: Labels::Unlabelled, cluster, seed, ..GenParams::default() };
+            let scene = Scene::new(&generate(&p).unwrap()).unwrap();
+            let obstacles = Obstacles::new(&scene);
+            let shape = &scene.shapes[shape % scene.shapes.len()];
+            // Half the footprints right beside an object, where every neighbouring cell counts.
+            let c = scene.objects[at_object % n].pose.point();
+            let pose = if near { Pose::new(c.x + dx, c.y + dy, theta) } else { Pose::new(x, y, theta) };
+            let placed = shape.transformed(&pose.isometry());
+            let want: Vec<usize> =
+                (0..n).filter(|&i| placed.closer_than(&scene.placed(i), gap)).take(limit).collect();
+            prop_assert_eq!(obstacles.touching(shape, &pose, gap, limit), want);
+        }
     }
 }

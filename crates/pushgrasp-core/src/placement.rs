@@ -100,6 +100,39 @@ fn tight_box_rotation(shape: &ConvexPolygon) -> Real {
     best.1
 }
 
+/// Where a turned footprint may be centred in a region: wholly inside it by `margin`, its
+/// centre inside too. For every edge, the centre's distance to the edge's line must cover
+/// the footprint's extent behind the centre (convex in convex), O(edges) per position
+/// instead of testing every vertex against every edge.
+struct Inset {
+    /// Per edge: inward unit normal, the line's offset along it, the footprint's extent.
+    edges: Vec<(Vector, Real, Real)>,
+    margin: Real,
+}
+
+impl Inset {
+    /// `footprint` is the shape turned as it will be placed, centred at the origin.
+    fn new(region: &ConvexPolygon, footprint: &ConvexPolygon, margin: Real) -> Inset {
+        let rv = region.vertices();
+        let edges = (0..rv.len())
+            .map(|k| {
+                let e = rv[(k + 1) % rv.len()] - rv[k];
+                let n = Vector::new(-e.y, e.x) / e.norm();
+                let behind = footprint.vertices().iter().map(|w| n.dot(&w.coords)).fold(Real::INFINITY, Real::min);
+                (n, n.dot(&rv[k].coords), behind)
+            })
+            .collect();
+        Inset { edges, margin }
+    }
+
+    fn holds(&self, centre: &Vector) -> bool {
+        self.edges.iter().all(|(n, at, behind)| {
+            let d = n.dot(centre) - at;
+            d >= 0.0 && d + behind >= self.margin
+        })
+    }
+}
+
 /// Tests one footprint of `shape` at `pose`; returns the blocker state if usable.
 fn fits(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, pose: &Pose, gap: Real) -> Option<Option<usize>> {
     if !scene.reach.reach(&pose.point()) {
@@ -201,16 +234,16 @@ pub fn region_candidates(
         // Centre the grid in the region's extent so the leftover border is even.
         let off_u = ru0 + (ru1 - ru0 - ((nu - 1) as Real * step_u + (su1 - su0))) / 2.0 - su0;
         let off_v = rv0 + (rv1 - rv0 - ((nv - 1) as Real * step_v + (sv1 - sv0))) / 2.0 - sv0;
+        let inset = Inset::new(region, &at_origin, gap / 2.0);
         // The second grid sits midway between the first one's cells.
         for (shift, less) in [(0.0, 0), (0.5, 1)] {
             for a in 0..nu - less {
                 for b in 0..nv - less {
                     let c = u * (off_u + (a as Real + shift) * step_u) + v * (off_v + (b as Real + shift) * step_v);
-                    let pose = Pose::new(c.x, c.y, theta);
-                    let inside = shape.vertices().iter().all(|v| region.contains(&pose.apply(v), -gap / 2.0));
-                    if !inside || !region.contains(&pose.point(), 0.0) {
+                    if !inset.holds(&c) {
                         continue;
                     }
+                    let pose = Pose::new(c.x, c.y, theta);
                     if let Some(blocker) = fits(scene, obstacles, shape, &pose, gap) {
                         out.push(scene, pose, Some(j), blocker);
                     }
@@ -392,6 +425,48 @@ mod tests {
         let mut out = Candidates::default();
         region_candidates(scene, &Obstacles::new(scene), &scene.shapes[0], 0, &PlacementOptions::default(), &mut out);
         out
+    }
+
+    proptest::proptest! {
+        /// Twin: the inset test agrees with testing every turned vertex against every edge
+        /// (away from rounding: positions within 1e-9 m of the limit are skipped).
+        #[test]
+        fn inset_matches_every_vertex(
+            n in 3usize..8, m in 3usize..7, r in 0.2..1.0f64, s in 0.01..0.2f64, a0 in 0.0..6.3f64,
+            theta in 0.0..6.3f64, edge in 0usize..8, along in 0.0..1.0f64, inward in -0.15..0.4f64,
+            margin in 0.0..0.05f64, ox in -2.0..2.0f64, oy in -2.0..2.0f64,
+        ) {
+            let ring = |k: usize, count: usize, radius: Real, squash: Real| {
+                let a = a0 + std::f64::consts::TAU * k as Real / count as Real;
+                crate::math::Point::new(radius * a.cos(), squash * radius * a.sin())
+            };
+            let region = ConvexPolygon::new(&(0..n).map(|k| ring(k, n, r, 0.6)).collect::<Vec<_>>()).unwrap();
+            // Reference points may lie off the shape (an offset polygon).
+            let off = Vector::new(ox * s, oy * s);
+            let shape = ConvexPolygon::new(&(0..m).map(|k| ring(k, m, s, 0.8) + off).collect::<Vec<_>>()).unwrap();
+            let footprint = shape.transformed(&Pose::new(0.0, 0.0, theta).isometry());
+            // Centres near the border, where the answer turns: a point of an edge moved inwards.
+            let (p0, p1) = (ring(edge % n, n, r, 0.6), ring((edge + 1) % n, n, r, 0.6));
+            let c = (p0 + (p1 - p0) * along).coords * (1.0 - inward);
+            let (x, y) = (c.x, c.y);
+            let pose = Pose::new(x, y, theta);
+            // The least signed distance to the edges' lines (positive inside).
+            let rv = region.vertices();
+            let depth = |p: &crate::math::Point| {
+                (0..n)
+                    .map(|k| {
+                        let e = rv[(k + 1) % n] - rv[k];
+                        crate::math::cross(&e, &(p - rv[k])) / e.norm()
+                    })
+                    .fold(Real::INFINITY, Real::min)
+            };
+            let close = shape.vertices().iter().any(|v| (depth(&pose.apply(v)) - margin).abs() < 1e-9);
+            proptest::prop_assume!(!close && depth(&pose.point()).abs() > 1e-9);
+            let vertices = shape.vertices().iter().all(|v| region.contains(&pose.apply(v), -margin))
+                && region.contains(&pose.point(), 0.0);
+            let inset = Inset::new(&region, &footprint, margin);
+            proptest::prop_assert_eq!(inset.holds(&Vector::new(x, y)), vertices);
+        }
     }
 
     /// A region far larger than its objects gets a bounded grid, clipped to the reach
