@@ -72,9 +72,10 @@ impl Obstacles {
 
     /// The cell holding `p`, clamped to the grid (every centre lies inside it).
     fn cell_of(&self, p: &Point) -> (i64, i64) {
-        let x = ((p.x - self.origin.x) / self.cell).floor() as i64;
-        let y = ((p.y - self.origin.y) / self.cell).floor() as i64;
-        (x.clamp(0, self.nx - 1), y.clamp(0, self.ny - 1))
+        // Truncating a non-negative value is its floor, without a libm call (no SSE4.1).
+        let x = ((p.x - self.origin.x) / self.cell).max(0.0) as i64;
+        let y = ((p.y - self.origin.y) / self.cell).max(0.0) as i64;
+        (x.min(self.nx - 1), y.min(self.ny - 1))
     }
 
     fn index(&self, (x, y): (i64, i64)) -> usize {
