@@ -15,9 +15,10 @@
 //! ARCHITECTURE.md argues the choice.)
 
 use crate::cost::Cost;
-use crate::math::{Pose, Real};
+use crate::math::{Point, Pose, Real};
 use crate::obstacles::Obstacles;
 use crate::placement::{candidates, Candidates, PlacementOptions};
+use crate::polygon::ConvexPolygon;
 use crate::scene::Scene;
 
 /// One grasp action with the J it leaves (exact, not an estimate).
@@ -61,6 +62,16 @@ struct ShapeTable {
     min_dist: Vec<Real>,
 }
 
+/// Rounding allowance of the bounding-disc test, metres.
+const DISC_SLACK: Real = 1e-9;
+
+/// A disc holding the polygon: its bounding box's centre and farthest vertex.
+fn bounding_disc(poly: &ConvexPolygon) -> (Point, Real) {
+    let (lo, hi) = poly.aabb();
+    let centre = nalgebra::center(&lo, &hi);
+    (centre, poly.vertices().iter().map(|v| (v - centre).norm()).fold(0.0, Real::max))
+}
+
 fn min_value(dist: &[Real], delta: &[Real]) -> Real {
     dist.iter().zip(delta).map(|(a, b)| a + b).fold(Real::INFINITY, Real::min)
 }
@@ -75,6 +86,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
     }
     let delta = cost.move_deltas();
     let obstacles = Obstacles::new(scene);
+    let discs: Vec<(Point, Real)> = scene.regions.iter().map(|r| bounding_disc(&r.polygon)).collect();
     let mut tables: Vec<Option<ShapeTable>> = (0..scene.shapes.len()).map(|_| None).collect();
     for o in &scene.objects {
         if tables[o.shape].is_some() {
@@ -85,9 +97,14 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
         let mut min_dist = vec![Real::INFINITY; (t + 1) * t];
         for c in (0..cands.len()).filter(|&c| cands.blocker[c].is_none()) {
             let row = cands.region[c].unwrap_or(t);
-            for jj in 0..t {
+            let p = cands.poses[c].point();
+            for (jj, (centre, radius)) in discs.iter().enumerate() {
                 let m = &mut min_dist[row * t + jj];
-                *m = m.min(cands.dist[c * t + jj]);
+                // The region lies in its disc, so a candidate that far cannot lower the minimum.
+                if (p - centre).norm() - radius - DISC_SLACK >= *m {
+                    continue;
+                }
+                *m = m.min(cands.dist(scene, c, jj));
             }
         }
         tables[o.shape] = Some(ShapeTable { cands, min_dist });
@@ -119,7 +136,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
         }
         for &(_, c) in &own[i] {
             let row = tab.cands.region[c].unwrap_or(t);
-            v[row] = v[row].min(min_value(&tab.cands.dist[c * t..(c + 1) * t], di));
+            v[row] = v[row].min(min_value(&tab.cands.dists(scene, c), di));
         }
         for (row, &vr) in v.iter().enumerate() {
             if vr < -eps && best[row].is_none_or(|(b, _)| vr < b) {
@@ -142,7 +159,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
             if stay {
                 di[row]
             } else {
-                min_value(&tab.cands.dist[c * t..(c + 1) * t], di)
+                min_value(&tab.cands.dists(scene, c), di)
             }
         };
         let from = scene.objects[i].pose;
@@ -158,7 +175,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
             })
             .expect("the value came from a candidate");
         // The true J may assign the object elsewhere than the region it was kept in.
-        let true_value = min_value(&tab.cands.dist[c * t..(c + 1) * t], di);
+        let true_value = min_value(&tab.cands.dists(scene, c), di);
         Grasp {
             object: i,
             from,

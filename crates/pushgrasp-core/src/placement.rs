@@ -48,8 +48,6 @@ pub struct Candidates {
     pub region: Vec<Option<usize>>,
     /// The one object in the way (free for it alone), or `None` when free for all.
     pub blocker: Vec<Option<usize>>,
-    /// Row-major len x T distances from the placed reference point to every region.
-    pub dist: Vec<Real>,
 }
 
 impl Candidates {
@@ -66,18 +64,25 @@ impl Candidates {
         self.blocker[c].is_none_or(|b| b == i)
     }
 
-    fn push(&mut self, scene: &Scene, pose: Pose, region: Option<usize>, blocker: Option<usize>) {
-        let p = pose.point();
+    /// The distance from candidate `c`'s reference point to region `j` (computed when
+    /// asked: most candidates' distances to other regions never matter).
+    pub fn dist(&self, scene: &Scene, c: usize, j: usize) -> Real {
+        if self.region[c] == Some(j) {
+            0.0
+        } else {
+            scene.regions[j].polygon.distance(&self.poses[c].point())
+        }
+    }
+
+    /// Candidate `c`'s distances to every region.
+    pub fn dists(&self, scene: &Scene, c: usize) -> Vec<Real> {
+        (0..scene.regions.len()).map(|j| self.dist(scene, c, j)).collect()
+    }
+
+    fn push(&mut self, pose: Pose, region: Option<usize>, blocker: Option<usize>) {
         self.poses.push(pose);
         self.region.push(region);
         self.blocker.push(blocker);
-        self.dist.extend(scene.regions.iter().enumerate().map(|(j, r)| {
-            if Some(j) == region {
-                0.0
-            } else {
-                r.polygon.distance(&p)
-            }
-        }));
     }
 }
 
@@ -245,7 +250,7 @@ pub fn region_candidates(
                     }
                     let pose = Pose::new(c.x, c.y, theta);
                     if let Some(blocker) = fits(scene, obstacles, shape, &pose, gap) {
-                        out.push(scene, pose, Some(j), blocker);
+                        out.push(pose, Some(j), blocker);
                     }
                 }
             }
@@ -292,7 +297,7 @@ fn fine_search(
                     continue;
                 }
                 if let Some(blocker) = fits(scene, obstacles, shape, &pose, gap) {
-                    out.push(scene, pose, Some(j), blocker);
+                    out.push(pose, Some(j), blocker);
                     if blocker.is_none() {
                         found += 1;
                         if found >= opts.max_fine {
@@ -368,7 +373,7 @@ pub fn buffer_candidates(
             break;
         }
         if let Some(blocker) = fits(scene, obstacles, shape, &pose, opts.clearance) {
-            out.push(scene, pose, None, blocker);
+            out.push(pose, None, blocker);
             kept += 1;
         }
     }
