@@ -80,7 +80,18 @@ pub fn directional_gap(a: &ConvexPolygon, b: &ConvexPolygon, d: &Vector) -> Real
     let cast = |from: &ConvexPolygon, onto: &ConvexPolygon, dir: Vector| {
         from.vertices().iter().filter_map(|v| onto.ray_hit(v, &dir)).fold(Real::INFINITY, Real::min)
     };
-    cast(a, b, *d).min(cast(b, a, -*d))
+    let gap = cast(a, b, *d).min(cast(b, a, -*d));
+    // Polygons that cross with no vertex inside the other (thin ones, within the 3 mm a
+    // scene allows) already touch, though no ray from a vertex says so.
+    if gap > 0.0 && boxes_overlap(a, b) && a.closer_than(b, 0.0) {
+        return 0.0;
+    }
+    gap
+}
+
+fn boxes_overlap(a: &ConvexPolygon, b: &ConvexPolygon) -> bool {
+    let ((a0, a1), (b0, b1)) = (a.aabb(), b.aabb());
+    a0.x <= b1.x && b0.x <= a1.x && a0.y <= b1.y && b0.y <= a1.y
 }
 
 /// Compression distances of the `affected` objects (same order) for a bar whose front
@@ -146,5 +157,51 @@ impl Term<'_> {
             return 0.0;
         }
         (q - c).dot(d) / dist
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{Isometry, Point, Pose};
+    use parry2d_f64::query::{cast_shapes, ShapeCastOptions};
+
+    /// A convex polygon: an ellipse's n-gon, turned by `theta`, centred at `(x, y)`.
+    fn ngon(n: usize, rx: Real, ry: Real, theta: Real, x: Real, y: Real) -> ConvexPolygon {
+        let pts: Vec<Point> = (0..n)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as Real / n as Real;
+                Point::new(rx * a.cos(), ry * a.sin())
+            })
+            .collect();
+        ConvexPolygon::new(&pts).unwrap().transformed(&Pose::new(x, y, theta).isometry())
+    }
+
+    proptest::proptest! {
+        /// Twin: parry's shape cast of `a` moving along d against `b` (0 when they already
+        /// touch or overlap, +inf when never), on thin and round shapes, crossings included.
+        #[test]
+        fn gap_matches_parry_shape_cast(
+            n in 3usize..9, m in 3usize..9, ra in 0.001..0.05f64, sa in 0.05..1.0f64, rb in 0.001..0.05f64,
+            sb in 0.05..1.0f64, ta in 0.0..6.3f64, tb in 0.0..6.3f64, x in -0.1..0.1f64, y in -0.1..0.1f64,
+            angle in 0.0..6.3f64,
+        ) {
+            let a = ngon(n, ra, ra * sa, ta, 0.0, 0.0);
+            let b = ngon(m, rb, rb * sb, tb, x, y);
+            let d = Vector::new(angle.cos(), angle.sin());
+            let ours = directional_gap(&a, &b, &d);
+            let id = Isometry::identity();
+            let hit = cast_shapes(&id, &d, a.parry(), &id, &Vector::zeros(), b.parry(), ShapeCastOptions::default())
+                .unwrap();
+            match hit {
+                Some(h) => {
+                    // Grazing contacts: either answer is right to rounding.
+                    let moved = a.transformed(&Isometry::translation(d.x * ours, d.y * ours));
+                    let touching = ours.is_finite() && !moved.closer_than(&b, 0.0) && moved.closer_than(&b, 1e-7);
+                    proptest::prop_assert!((ours - h.time_of_impact).abs() < 1e-7 || touching, "{ours} vs {}", h.time_of_impact);
+                }
+                None => proptest::prop_assert!(ours.is_infinite() || b.closer_than(&a.transformed(&Isometry::translation(d.x * ours, d.y * ours)), 1e-7), "{ours} vs never"),
+            }
+        }
     }
 }
