@@ -129,6 +129,11 @@ struct PlannerArgs {
     /// dense push search (`--push-search dense`) has none.
     #[arg(long, value_name = "K", default_value_t = PlanOptions::default().runners_up)]
     runners_up: usize,
+    /// Metres inside the reachable set where every object a push moves must end, as
+    /// predicted, unless it started nearer the edge: a margin for the real push's
+    /// difference from the prediction, so that no object leaves reach (0: reachable is enough).
+    #[arg(long, value_name = "M", default_value_t = PlanOptions::default().reach_margin, value_parser = non_negative)]
+    reach_margin: f64,
     /// Number of push directions D.
     #[arg(long, value_name = "D", default_value_t = PushOptions::default().directions, value_parser = at_least_one)]
     directions: usize,
@@ -270,6 +275,14 @@ fn at_least_one(s: &str) -> Result<usize, String> {
     }
 }
 
+fn non_negative(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(m) if m.is_finite() && m >= 0.0 => Ok(m),
+        Ok(_) => Err("must be a finite number at least 0".into()),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
 /// The command line (clap exits with code 2 on a usage error).
 pub fn parse() -> Args {
     Args::parse()
@@ -358,6 +371,7 @@ fn options(p: &PlannerArgs) -> PlanOptions {
         time_budget: p.time_budget.filter(|t| t.is_finite() && *t >= 0.0),
         parallel: !p.serial,
         runners_up: p.runners_up,
+        reach_margin: p.reach_margin,
         push: PushOptions {
             directions: p.directions,
             parallel: !p.serial,

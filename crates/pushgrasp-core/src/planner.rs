@@ -51,6 +51,11 @@ pub struct PlanOptions {
     /// transit from the end effector). The model ranks pushes but physics decides: a push
     /// the model puts lower often does better in physics, or costs less transit.
     pub runners_up: usize,
+    /// A push is only taken if every object it moves ends, as predicted, this far (m)
+    /// inside the reachable set (or, if it started nearer the edge, reachable): a real push,
+    /// or another engine's, differs from the prediction, and an object it leaves out of
+    /// reach is lost (and makes the observed state invalid for `next`).
+    pub reach_margin: Real,
     /// Use both cores: the search's first-level branches, the grasp and push planners side
     /// by side, the push planner's directions (with `push.parallel`) and the candidate pushes'
     /// physics (same result as serial).
@@ -80,6 +85,10 @@ impl Default for PlanOptions {
             branching: Branching::All,
             time_budget: None,
             runners_up: 16,
+            // A long push's outcome differs by millimetres between engines: in closed loop
+            // against a differently set rapier (examples/closed_loop.rs), an object ended
+            // 2.9 mm out of reach with no margin.
+            reach_margin: 0.02,
             parallel: true,
         }
     }
@@ -168,7 +177,9 @@ pub fn candidate_outcomes(
                 state[object] = to;
                 Some((state, known.expect("a grasp's J is known")))
             }
-            Action::Push { start, direction, distance } => played(scene, sim, start, direction, distance),
+            Action::Push { start, direction, distance } => {
+                played(scene, sim, start, direction, distance, opts.reach_margin)
+            }
         }
     };
     let results: Vec<Option<(Vec<Pose>, Real)>> =
@@ -205,16 +216,26 @@ fn by_model_rate<'a>(pushes: &'a [Push], ee: &Point, k: usize) -> Vec<&'a Push> 
 }
 
 /// A push played by the simulator: the poses after it and their true J, or `None` when
-/// it would leave an object out of reach (never lose an object).
+/// it would leave an object out of reach, or move one into the `margin` band along the
+/// reach's edge (never lose an object, even where the real push differs a little).
 fn played(
     scene: &Scene,
     sim: &dyn Simulator,
     start: Point,
     direction: Vector,
     distance: Real,
+    margin: Real,
 ) -> Option<(Vec<Pose>, Real)> {
     let state = sim.push(scene, start, direction, distance);
-    if state.iter().any(|q| !q.x.is_finite() || !q.y.is_finite() || !scene.reach.reach(&q.point())) {
+    let reach = &scene.reach;
+    let lost = |(o, q): (&crate::scene::Object, &Pose)| {
+        let (before, after) = (o.pose.point(), q.point());
+        !after.x.is_finite()
+            || !after.y.is_finite()
+            || !reach.reach(&after)
+            || (after != before && !reach.reach_within(&after, margin) && reach.reach_within(&before, margin))
+    };
+    if scene.objects.iter().zip(&state).any(lost) {
         return None;
     }
     let mut after = scene.clone();
@@ -318,7 +339,7 @@ fn low_level_choice(
     let push = if opts.grasp_only { None } else { plan_pushes(scene, cost, &opts.push_options(0)).overall };
     if let Some(p) = push.filter(|p| p.reduction > grasp_reduction) {
         let action = Action::Push { start: p.start, direction: p.direction, distance: p.distance };
-        if let Some((state, cost_after)) = played(scene, sim, p.start, p.direction, p.distance) {
+        if let Some((state, cost_after)) = played(scene, sim, p.start, p.direction, p.distance, opts.reach_margin) {
             if cost_after < cost.total - eps {
                 return Some(Outcome { transit: action.transit_from(ee), action, state, cost_after, region: None });
             }
@@ -400,5 +421,57 @@ mod tests {
         let picked = by_model_rate(&pool, &Point::new(1.0, 0.0), 1);
         assert_eq!(picked, vec![&pool[0]]);
         assert!(by_model_rate(&pool, &ee, 0).is_empty());
+    }
+
+    /// A "simulator" that moves object 0 to a fixed point, whatever the push.
+    struct MovesTo(Point);
+    impl Simulator for MovesTo {
+        fn push(&self, scene: &Scene, _: Point, _: Vector, _: Real) -> Vec<Pose> {
+            let mut poses = scene.poses();
+            (poses[0].x, poses[0].y) = (self.0.x, self.0.y);
+            poses
+        }
+    }
+
+    /// One 5 cm box at `x` on the axis, reach 0.2-2 m about the origin.
+    fn one_box(x: Real) -> Scene {
+        use crate::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
+        Scene::new(&SceneDesc {
+            categories: 1,
+            objects: vec![ObjectDesc {
+                id: "o".into(),
+                category: 0,
+                shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
+                pose: [x, 0.0, 0.0],
+            }],
+            regions: vec![RegionDesc {
+                id: "r".into(),
+                polygon: vec![[0.5, 0.5], [1.0, 0.5], [1.0, 1.0], [0.5, 1.0]],
+                capacity: vec![1],
+            }],
+            base: [0.0, 0.0],
+            annulus: [0.2, 2.0],
+            home: None,
+            pusher_width: 0.08,
+            pusher_thickness: 0.02,
+            friction: None,
+        })
+        .unwrap()
+    }
+
+    /// A push may not move an object into the margin along the reach's edge, nor out of
+    /// reach; one that starts in the margin may stay there.
+    #[test]
+    fn pushes_keep_objects_inside_the_reach_margin() {
+        let play = |from: Real, to: Real, margin: Real| {
+            played(&one_box(from), &MovesTo(Point::new(to, 0.0)), Point::origin(), Vector::x(), 0.1, margin).is_some()
+        };
+        assert!(play(1.0, 1.95, 0.02));
+        assert!(!play(1.0, 1.99, 0.02), "into the margin");
+        assert!(play(1.0, 1.99, 0.0), "no margin");
+        assert!(!play(1.0, 2.01, 0.0), "out of reach");
+        assert!(!play(1.0, 0.21, 0.02), "into the inner margin");
+        assert!(play(1.99, 1.995, 0.02), "started in the margin, still reachable");
+        assert!(!play(1.99, 2.001, 0.02), "started in the margin, out of reach");
     }
 }

@@ -10,6 +10,17 @@ pub trait Reachability {
     /// `reach(x)`: whether the end effector can act at `x`.
     fn reach(&self, x: &Point) -> bool;
 
+    /// Whether the end effector can act everywhere within `margin` of `x`. The default
+    /// tests `x` and eight points around it at that distance (an approximation of the
+    /// exact test, which implementations can give).
+    fn reach_within(&self, x: &Point, margin: Real) -> bool {
+        self.reach(x)
+            && (0..8).all(|k| {
+                let a = std::f64::consts::FRAC_PI_4 * k as Real;
+                self.reach(&(x + Vector::new(a.cos(), a.sin()) * margin))
+            })
+    }
+
     /// `traj(x, y)`: a planar path from `x` to `y` (waypoints, both ends included), if any.
     fn traj(&self, x: &Point, y: &Point) -> Option<Vec<Point>> {
         (self.reach(x) && self.reach(y)).then(|| vec![*x, *y])
@@ -58,6 +69,11 @@ impl Reachability for Annulus {
         r >= self.r_min - TOL && r <= self.r_max + TOL
     }
 
+    fn reach_within(&self, x: &Point, margin: Real) -> bool {
+        let r = (x - self.base).norm();
+        r >= self.r_min + margin - TOL && r <= self.r_max - margin + TOL
+    }
+
     fn traj(&self, x: &Point, y: &Point) -> Option<Vec<Point>> {
         // Transfers happen lifted above the table, so the straight segment is the path.
         (self.reach(x) && self.reach(y)).then(|| vec![*x, *y])
@@ -78,6 +94,33 @@ impl Reachability for Annulus {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The annulus's exact test against the trait's default (eight points around).
+    #[test]
+    fn reach_within_keeps_the_margin() {
+        struct Sampled(Annulus);
+        impl Reachability for Sampled {
+            fn reach(&self, x: &Point) -> bool {
+                self.0.reach(x)
+            }
+            fn intervals(&self, x: &Point, d: &Vector) -> Vec<(Real, Real)> {
+                self.0.intervals(x, d)
+            }
+        }
+        let a = Annulus { base: Point::origin(), r_min: 0.5, r_max: 2.0 };
+        for k in 0..=400 {
+            let x = Point::new(0.3 + 1.9 * k as Real / 400.0, 0.01 * k as Real);
+            let r = x.coords.norm();
+            let want = (0.52..=1.98).contains(&r);
+            assert_eq!(a.reach_within(&x, 0.02), want, "exact at r = {r}");
+            // On a ray from the base the eight points include the nearest ones to the rims.
+            // The default: never a point out of reach, or one nearer a rim than the margin
+            // by more than the eight points' spacing allows; always one well inside.
+            let sampled = Sampled(a).reach_within(&x, 0.02);
+            assert!(!sampled || (0.5 + 0.02 * 0.92..=2.0 - 0.02 * 0.92).contains(&r), "sampled at r = {r}");
+            assert!(sampled || !(0.53..=1.97).contains(&r), "the default misses r = {r}");
+        }
+    }
 
     #[test]
     fn range_stays_in_the_annulus() {

@@ -154,6 +154,8 @@ fn closed_loop_against_a_mismatched_world_sorts() {
     use pushgrasp_core::generate::{Labels, Shapes};
     use pushgrasp_core::plan::Action;
     use pushgrasp_core::planner::{decide, PlanOptions};
+    use pushgrasp_core::reach::Reachability;
+    use pushgrasp_core::scene::MAX_PENETRATION;
     use pushgrasp_physics::PhysicsOptions;
     let world = Rapier::new(PhysicsOptions { speed: 0.2, dt: 1.0 / 120.0, solver_iterations: 6, ..Default::default() });
     let planner = Rapier::default();
@@ -185,6 +187,14 @@ fn closed_loop_against_a_mismatched_world_sorts() {
             }
             ee = o.action.end();
             actions += 1;
+            // What the world did must stay a valid scene, for `next` to plan from.
+            for i in 0..n {
+                assert!(scene.reach.reach(&scene.objects[i].pose.point()), "{labels:?}: action {actions} lost o{i}");
+                for j in 0..i {
+                    let depth = scene.placed(i).penetration_depth(&scene.placed(j));
+                    assert!(depth <= MAX_PENETRATION, "{labels:?}: action {actions} left o{i}, o{j} {depth} deep");
+                }
+            }
         }
         assert!(actions >= 2, "a scene that needed no work proves nothing");
     }
