@@ -96,7 +96,8 @@ const EXPECTED: &[(&str, &str, &str)] = &[
     ("two_vertex_polygon.json", "objects[5].shape.polygon", "needs at least 3"),
     ("overlapping_regions.json", "regions[1].polygon", "overlap"),
     ("touching_regions.json", "regions[1].polygon", "regions r0 and r1 overlap or touch"),
-    ("regions_1nm_apart.json", "regions[1].polygon", "less than 2e-9 m apart"),
+    ("regions_1nm_apart.json", "regions[1].polygon", "must be more than 2e-9 m apart"),
+    ("regions_2nm_apart.json", "regions[1].polygon", "must be more than 2e-9 m apart"),
 ];
 
 #[test]

@@ -76,6 +76,25 @@ fn min_value(dist: &[Real], delta: &[Real]) -> Real {
     dist.iter().zip(delta).map(|(a, b)| a + b).fold(Real::INFINITY, Real::min)
 }
 
+/// `ShapeTable::min_dist` of these candidates; `discs` hold the regions.
+fn min_dists(scene: &Scene, cands: &Candidates, discs: &[(Point, Real)]) -> Vec<Real> {
+    let t = scene.regions.len();
+    let mut min_dist = vec![Real::INFINITY; (t + 1) * t];
+    for c in (0..cands.len()).filter(|&c| cands.blocker[c].is_none()) {
+        let row = cands.region[c].unwrap_or(t);
+        let p = cands.poses[c].point();
+        for (jj, (centre, radius)) in discs.iter().enumerate() {
+            let m = &mut min_dist[row * t + jj];
+            // The region lies in its disc, so a candidate that far cannot lower the minimum.
+            if (p - centre).norm() - radius - DISC_SLACK >= *m {
+                continue;
+            }
+            *m = m.min(cands.dist(scene, c, jj));
+        }
+    }
+    min_dist
+}
+
 /// Computes G and every G_j for the scene's state, whose cost is `cost`.
 pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoice {
     let t = scene.regions.len();
@@ -94,19 +113,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
         }
         let shape = &scene.shapes[o.shape];
         let cands = candidates(scene, &obstacles, shape, &opts.placement);
-        let mut min_dist = vec![Real::INFINITY; (t + 1) * t];
-        for c in (0..cands.len()).filter(|&c| cands.blocker[c].is_none()) {
-            let row = cands.region[c].unwrap_or(t);
-            let p = cands.poses[c].point();
-            for (jj, (centre, radius)) in discs.iter().enumerate() {
-                let m = &mut min_dist[row * t + jj];
-                // The region lies in its disc, so a candidate that far cannot lower the minimum.
-                if (p - centre).norm() - radius - DISC_SLACK >= *m {
-                    continue;
-                }
-                *m = m.min(cands.dist(scene, c, jj));
-            }
-        }
+        let min_dist = min_dists(scene, &cands, &discs);
         tables[o.shape] = Some(ShapeTable { cands, min_dist });
     }
     // Candidates free for one object only, grouped by that object.
@@ -193,4 +200,42 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
         .min_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
     choice.overall = overall.map(|(v, i, row)| realise(row, v, i, false));
     choice
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generate::{generate, GenParams, Labels, Shapes};
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        /// Twin: the minima with the bounding-disc skip are those of every candidate's
+        /// distance, bit for bit, on mixed shapes with buffers (crowded regions) and without.
+        #[test]
+        fn skipping_far_candidates_keeps_the_minima(seed in 0u64..1000, n in 4usize..60, t in 2usize..5, cluster in 0.0..1.0f64) {
+            let p = GenParams { n, regions: t, shapes: Shapes::Mixed, labels: Labels::Mixed, cluster, seed, ..GenParams::default() };
+            let mut scene = Scene::new(&generate(&p).unwrap()).unwrap();
+            // Half the objects moved into the regions, so that some regions crowd.
+            for (i, o) in scene.objects.iter_mut().enumerate().filter(|(i, _)| i % 2 == 0) {
+                let (lo, hi) = scene.regions[i % t].polygon.aabb();
+                let f = (i as Real * 0.618).fract();
+                (o.pose.x, o.pose.y) = (lo.x + (hi.x - lo.x) * f, lo.y + (hi.y - lo.y) * (1.0 - f));
+            }
+            let obstacles = Obstacles::new(&scene);
+            let discs: Vec<(Point, Real)> = scene.regions.iter().map(|r| bounding_disc(&r.polygon)).collect();
+            for shape in scene.shapes.iter().take(4) {
+                let cands = candidates(&scene, &obstacles, shape, &PlacementOptions::default());
+                let mut full = vec![Real::INFINITY; (t + 1) * t];
+                for c in (0..cands.len()).filter(|&c| cands.blocker[c].is_none()) {
+                    let row = cands.region[c].unwrap_or(t);
+                    for jj in 0..t {
+                        full[row * t + jj] = full[row * t + jj].min(cands.dist(&scene, c, jj));
+                    }
+                }
+                let fast = min_dists(&scene, &cands, &discs);
+                prop_assert_eq!(fast.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), full.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+            }
+        }
+    }
 }

@@ -41,7 +41,11 @@ impl Obstacles {
         }
         let (w, h) = (hi.x - lo.x, hi.y - lo.y);
         let most = (CELLS_PER_OBJECT * n).max(1) as Real;
-        let cell = (2.0 * max_radius).max(((w + 1e-9) * (h + 1e-9) / most).sqrt());
+        let mut cell = (2.0 * max_radius).max((w * h / most).sqrt());
+        // Objects along a line have no area: widen the cells until the count is bounded.
+        while (w / cell + 1.0) * (h / cell + 1.0) > 4.0 * most {
+            cell *= 2.0;
+        }
         let (nx, ny) = ((w / cell).floor() as i64 + 1, (h / cell).floor() as i64 + 1);
         let mut grid = Obstacles {
             polygons,
@@ -88,7 +92,7 @@ impl Obstacles {
     pub fn touching(&self, shape: &ConvexPolygon, pose: &Pose, gap: Real, limit: usize) -> Vec<usize> {
         let centre = pose.point();
         let radius = shape.bounding_radius();
-        let reach = radius + self.max_radius + gap;
+        let reach = (radius + self.max_radius + gap).max(0.0);
         let (x0, y0) = self.cell_of(&Point::new(centre.x - reach, centre.y - reach));
         let (x1, y1) = self.cell_of(&Point::new(centre.x + reach, centre.y + reach));
         let mut near: Vec<usize> = Vec::new();
@@ -127,7 +131,7 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(48))]
+        #![proptest_config(ProptestConfig::with_cases(256))]
         /// Twin: the grid finds exactly the objects that a test against every object finds,
         /// in ascending order, for footprints anywhere (on the pile, beside it, far off).
         #[test]
@@ -135,7 +139,7 @@ mod tests {
             seed in 0u64..1000, n in 1usize..120, cluster in 0.0..1.0f64,
             x in -1.5..1.5f64, y in -0.5..2.0f64, theta in 0.0..6.3f64,
             gap in 0.0..0.05f64, limit in 1usize..4, shape in 0usize..1000,
-            at_object in 0usize..1000, dx in -0.1..0.1f64, dy in -0.1..0.1f64, near in proptest::bool::ANY,
+            at_object in 0usize..1000, dx in -0.08..0.08f64, dy in -0.08..0.08f64, near in proptest::bool::ANY,
         ) {
             let p = GenParams { n, shapes: Shapes::Mixed, labels: Labels::Unlabelled, cluster, seed, ..GenParams::default() };
             let scene = Scene::new(&generate(&p).unwrap()).unwrap();
@@ -149,5 +153,51 @@ mod tests {
                 (0..n).filter(|&i| placed.closer_than(&scene.placed(i), gap)).take(limit).collect();
             prop_assert_eq!(obstacles.touching(shape, &pose, gap, limit), want);
         }
+    }
+
+    /// Objects on one line, far apart on a huge table: the grid stays small, and queries
+    /// anywhere (far off the objects too) find what a test of every object finds.
+    #[test]
+    fn collinear_objects_far_apart() {
+        use crate::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
+        let objects = [-9999.0, 0.0, 9999.0]
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| ObjectDesc {
+                id: format!("o{k}"),
+                category: 0,
+                shape: ShapeDesc::Box { w: 0.001, h: 0.001 },
+                pose: [x, 1.0, 0.0],
+            })
+            .collect();
+        let scene = Scene::new(&SceneDesc {
+            categories: 1,
+            objects,
+            regions: vec![RegionDesc {
+                id: "r".into(),
+                polygon: vec![[0.5, 0.5], [1.0, 0.5], [1.0, 1.0]],
+                capacity: vec![3],
+            }],
+            base: [0.0, 0.0],
+            annulus: [0.0, 1.0e4],
+            home: None,
+            pusher_width: 0.08,
+            pusher_thickness: 0.02,
+            friction: None,
+        })
+        .unwrap();
+        let obstacles = Obstacles::new(&scene);
+        assert!(obstacles.start.len() <= 4 * CELLS_PER_OBJECT * 3 + 1, "{} cells", obstacles.start.len() - 1);
+        let shape = &scene.shapes[0];
+        for x in [-1.0e5, -9999.0005, -5000.0, 0.0, 0.0004, 9999.0, 1.0e5] {
+            for gap in [0.0, 0.002, 1.0] {
+                let pose = Pose::new(x, 1.0, 0.3);
+                let placed = shape.transformed(&pose.isometry());
+                let want: Vec<usize> = (0..3).filter(|&i| placed.closer_than(&scene.placed(i), gap)).collect();
+                assert_eq!(obstacles.touching(shape, &pose, gap, 3), want, "x = {x}, gap = {gap}");
+            }
+        }
+        // A negative gap is not a query callers make, but it must not panic.
+        assert!(obstacles.touching(shape, &Pose::new(0.0, 1.0, 0.0), -1.0, 3).is_empty());
     }
 }

@@ -329,7 +329,7 @@ pub fn buffer_candidates(
         .map(|j| {
             (0..t)
                 .filter(|&i| i != j)
-                .map(|i| region_distance(&scene.regions[i].polygon, &scene.regions[j].polygon))
+                .map(|i| scene.regions[i].polygon.distance_to(&scene.regions[j].polygon))
                 .fold(Real::INFINITY, Real::min)
         })
         .collect();
@@ -377,12 +377,6 @@ pub fn buffer_candidates(
             kept += 1;
         }
     }
-}
-
-/// Distance between two disjoint convex polygons.
-fn region_distance(a: &ConvexPolygon, b: &ConvexPolygon) -> Real {
-    let id = crate::math::Isometry::identity();
-    parry2d_f64::query::distance(&id, a.parry(), &id, b.parry()).unwrap_or(0.0)
 }
 
 /// Every candidate for `shape`: each region's, then buffer locations, which only matter

@@ -233,6 +233,12 @@ impl ConvexPolygon {
         self.distance_with_feature(p).0
     }
 
+    /// Distance between two placed polygons (0 when they touch or overlap).
+    pub fn distance_to(&self, other: &ConvexPolygon) -> Real {
+        let id = Isometry::identity();
+        query::distance(&id, &self.parry, &id, &other.parry).unwrap_or(0.0)
+    }
+
     /// Whether two placed polygons come closer than `gap` (touching counts when `gap > 0`).
     pub fn closer_than(&self, other: &ConvexPolygon, gap: Real) -> bool {
         let id = Isometry::identity();

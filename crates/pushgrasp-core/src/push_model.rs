@@ -75,7 +75,8 @@ impl Frame {
 
 /// How far `a` can translate along unit `d` before it touches `b` (+inf if never; 0 if
 /// they already touch or overlap): rays from a's vertices along d onto b, and from b's
-/// vertices along -d onto a (Alg. 2's raycasts, both ways so any convex pair is exact).
+/// vertices along -d onto a (Alg. 2's raycasts, both ways so that any convex pair apart
+/// is exact), and an overlap test for pairs that cross with no vertex inside the other.
 pub fn directional_gap(a: &ConvexPolygon, b: &ConvexPolygon, d: &Vector) -> Real {
     let cast = |from: &ConvexPolygon, onto: &ConvexPolygon, dir: Vector| {
         from.vertices().iter().filter_map(|v| onto.ray_hit(v, &dir)).fold(Real::INFINITY, Real::min)

@@ -210,11 +210,12 @@ impl Scene {
                     ));
                 }
                 // Otherwise a point could count as inside both, and J = 0 would not mean sorted.
-                if pa.closer_than(pb, 2.0 * MEMBERSHIP_TOL) {
+                let gap = pa.distance_to(pb);
+                if gap <= 2.0 * MEMBERSHIP_TOL {
                     return Err(invalid(
                         format!("regions[{b}].polygon"),
                         format!(
-                            "regions {ia} and {ib} are less than {:e} m apart (a point within {MEMBERSHIP_TOL:e} m of a region counts as inside it, so regions must be farther apart than twice that)",
+                            "regions {ia} and {ib} are {gap:e} m apart (a point within {MEMBERSHIP_TOL:e} m of a region counts as inside it, so regions must be more than {:e} m apart)",
                             2.0 * MEMBERSHIP_TOL
                         ),
                     ));
