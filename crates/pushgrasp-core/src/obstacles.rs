@@ -86,6 +86,37 @@ impl Obstacles {
         (y * self.nx + x) as usize
     }
 
+    /// The largest bounding radius of an object.
+    pub fn max_radius(&self) -> Real {
+        self.max_radius
+    }
+
+    /// Object `i`'s reference point and bounding radius.
+    pub fn disc(&self, i: usize) -> (Point, Real) {
+        (self.centres[i], self.radii[i])
+    }
+
+    /// Whether object `i`'s bounding disc comes closer than `gap` to a disc of `radius`
+    /// about `centre`: only such objects can touch a footprint there.
+    pub fn is_near(&self, i: usize, centre: &Point, radius: Real, gap: Real) -> bool {
+        (self.centres[i] - centre).norm() < self.radii[i] + radius + gap
+    }
+
+    /// Every object whose centre lies in the axis-aligned box `[lo, hi]`, and some
+    /// nearby ones, ascending.
+    pub fn around_box(&self, lo: &Point, hi: &Point) -> Vec<usize> {
+        let (x0, y0) = self.cell_of(lo);
+        let (x1, y1) = self.cell_of(&Point::new(hi.x.max(lo.x), hi.y.max(lo.y)));
+        let mut out = Vec::new();
+        for cy in y0..=y1 {
+            let row = self.index((x0, cy));
+            let (a, b) = (self.start[row] as usize, self.start[row + (x1 - x0) as usize + 1] as usize);
+            out.extend(self.members[a..b].iter().map(|&i| i as usize));
+        }
+        out.sort_unstable();
+        out
+    }
+
     /// Objects (ascending index) whose polygon comes closer than `gap` to `shape` placed
     /// at `pose`; stops after `limit` of them. The placed polygon is only built when some
     /// object is near enough to matter.
@@ -93,26 +124,28 @@ impl Obstacles {
         let centre = pose.point();
         let radius = shape.bounding_radius();
         let reach = (radius + self.max_radius + gap).max(0.0);
-        let (x0, y0) = self.cell_of(&Point::new(centre.x - reach, centre.y - reach));
-        let (x1, y1) = self.cell_of(&Point::new(centre.x + reach, centre.y + reach));
-        let mut near: Vec<usize> = Vec::new();
-        for cy in y0..=y1 {
-            let row = self.index((x0, cy));
-            let (a, b) = (self.start[row] as usize, self.start[row + (x1 - x0) as usize + 1] as usize);
-            for &i in &self.members[a..b] {
-                let i = i as usize;
-                if (self.centres[i] - centre).norm() < self.radii[i] + radius + gap {
-                    near.push(i);
-                }
-            }
-        }
+        let lo = Point::new(centre.x - reach, centre.y - reach);
+        let hi = Point::new(centre.x + reach, centre.y + reach);
+        let near: Vec<usize> =
+            self.around_box(&lo, &hi).into_iter().filter(|&i| self.is_near(i, &centre, radius, gap)).collect();
+        self.touching_among(shape, pose, gap, limit, &near)
+    }
+
+    /// `touching`, given the objects (ascending) that `is_near` the footprint's disc.
+    pub fn touching_among(
+        &self,
+        shape: &ConvexPolygon,
+        pose: &Pose,
+        gap: Real,
+        limit: usize,
+        near: &[usize],
+    ) -> Vec<usize> {
         if near.is_empty() {
-            return near;
+            return Vec::new();
         }
         let poly = shape.transformed(&pose.isometry());
-        near.sort_unstable();
         let mut hits = Vec::new();
-        for i in near {
+        for &i in near {
             if poly.closer_than(&self.polygons[i], gap) {
                 hits.push(i);
                 if hits.len() >= limit {

@@ -10,7 +10,7 @@
 //! other object by a real polygon test; a candidate blocked by exactly one object is kept
 //! for that object only (it may be set down where it already partly stands).
 
-use crate::math::{perp, unit, Pose, Real, Vector};
+use crate::math::{perp, unit, Point, Pose, Real, Vector};
 use crate::obstacles::Obstacles;
 use crate::polygon::ConvexPolygon;
 use crate::reach::Reachability;
@@ -138,6 +138,74 @@ impl Inset {
     }
 }
 
+/// A grid of footprint centres: cell (a, b) is `centre(a, b)`, `origin + (a step_u, b
+/// step_v)` in the (u, v) frame.
+struct Lattice<'a> {
+    centre: &'a dyn Fn(usize, usize) -> Vector,
+    na: usize,
+    nb: usize,
+    u: Vector,
+    v: Vector,
+    origin: (Real, Real),
+    step: (Real, Real),
+}
+
+impl Lattice<'_> {
+    /// For every cell, the objects (ascending) that `Obstacles::is_near` a footprint of
+    /// bounding radius `radius` centred there, as compressed rows (`starts`, `objects`):
+    /// each object marks the few cells around it, instead of every cell asking the
+    /// obstacle grid, and most cells of a region have none.
+    fn near_objects(&self, obstacles: &Obstacles, radius: Real, gap: Real) -> (Vec<usize>, Vec<usize>) {
+        let cells = self.na * self.nb;
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        if cells > 0 {
+            let reach = (radius + obstacles.max_radius() + gap).max(0.0);
+            let corners = [(0, 0), (self.na - 1, 0), (0, self.nb - 1), (self.na - 1, self.nb - 1)]
+                .map(|(a, b)| (self.centre)(a, b));
+            let lo = corners
+                .iter()
+                .fold(Point::new(Real::INFINITY, Real::INFINITY), |m, c| Point::new(m.x.min(c.x), m.y.min(c.y)));
+            let hi = corners.iter().fold(Point::new(Real::NEG_INFINITY, Real::NEG_INFINITY), |m, c| {
+                Point::new(m.x.max(c.x), m.y.max(c.y))
+            });
+            let (lo, hi) = (lo - Vector::new(reach, reach), hi + Vector::new(reach, reach));
+            // The cells whose centre can be within `r` of `p` along one axis, with a cell of
+            // slack on each side for rounding; the exact test decides.
+            let span = |p: Real, origin: Real, step: Real, r: Real, n: usize| {
+                let (f0, f1) = ((p - r - origin) / step, (p + r - origin) / step);
+                let first = if f0.is_finite() { (f0.floor() - 1.0).max(0.0) as usize } else { 0 };
+                let last =
+                    if f1.is_finite() { (f1.ceil() + 1.0).max(0.0).min((n - 1) as Real) as usize } else { n - 1 };
+                (first, last)
+            };
+            for i in obstacles.around_box(&lo, &hi) {
+                let (p, r) = obstacles.disc(i);
+                let r = r + radius + gap;
+                let (a0, a1) = span(p.coords.dot(&self.u), self.origin.0, self.step.0, r, self.na);
+                let (b0, b1) = span(p.coords.dot(&self.v), self.origin.1, self.step.1, r, self.nb);
+                for a in a0..=a1 {
+                    for b in b0..=b1 {
+                        let c = (self.centre)(a, b);
+                        if obstacles.is_near(i, &Point::new(c.x, c.y), radius, gap) {
+                            pairs.push((a * self.nb + b, i));
+                        }
+                    }
+                }
+            }
+        }
+        // Objects were visited in ascending order; a stable sort by cell keeps it per cell.
+        pairs.sort_by_key(|&(k, _)| k);
+        let mut starts = vec![0; cells + 1];
+        for &(k, _) in &pairs {
+            starts[k + 1] += 1;
+        }
+        for k in 0..cells {
+            starts[k + 1] += starts[k];
+        }
+        (starts, pairs.into_iter().map(|(_, i)| i).collect())
+    }
+}
+
 /// Tests one footprint of `shape` at `pose`; returns the blocker state if usable.
 fn fits(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, pose: &Pose, gap: Real) -> Option<Option<usize>> {
     if !scene.reach.reach(&pose.point()) {
@@ -242,15 +310,36 @@ pub fn region_candidates(
         let inset = Inset::new(region, &at_origin, gap / 2.0);
         // The second grid sits midway between the first one's cells.
         for (shift, less) in [(0.0, 0), (0.5, 1)] {
-            for a in 0..nu - less {
-                for b in 0..nv - less {
-                    let c = u * (off_u + (a as Real + shift) * step_u) + v * (off_v + (b as Real + shift) * step_v);
+            let (na, nb) = ((nu - less) as usize, (nv - less) as usize);
+            let centre = |a: usize, b: usize| {
+                u * (off_u + (a as Real + shift) * step_u) + v * (off_v + (b as Real + shift) * step_v)
+            };
+            let lattice = Lattice {
+                centre: &centre,
+                na,
+                nb,
+                u,
+                v,
+                origin: (off_u + shift * step_u, off_v + shift * step_v),
+                step: (step_u, step_v),
+            };
+            let near = lattice.near_objects(obstacles, shape.bounding_radius(), gap);
+            for a in 0..na {
+                for b in 0..nb {
+                    let c = centre(a, b);
                     if !inset.holds(&c) {
                         continue;
                     }
                     let pose = Pose::new(c.x, c.y, theta);
-                    if let Some(blocker) = fits(scene, obstacles, shape, &pose, gap) {
-                        out.push(pose, Some(j), blocker);
+                    if !scene.reach.reach(&pose.point()) {
+                        continue;
+                    }
+                    let k = a * nb + b;
+                    let hits = obstacles.touching_among(shape, &pose, gap, 2, &near.1[near.0[k]..near.0[k + 1]]);
+                    match hits.as_slice() {
+                        [] => out.push(pose, Some(j), None),
+                        [blocker] => out.push(pose, Some(j), Some(*blocker)),
+                        _ => {}
                     }
                 }
             }
@@ -465,6 +554,35 @@ mod tests {
                 && region.contains(&pose.point(), 0.0);
             let inset = Inset::new(&region, &footprint, margin);
             proptest::prop_assert_eq!(inset.holds(&Vector::new(x, y)), vertices);
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// Twin: each cell's near objects are exactly those of a test of every object
+        /// (ascending), for lattices at any angle, spacing and offset over a pile.
+        #[test]
+        fn lattice_cells_list_every_near_object(
+            seed in 0u64..1000, n in 1usize..80, angle in 0.0..6.3f64, su in 0.01..0.2f64, sv in 0.01..0.2f64,
+            ou in -1.5..0.5f64, ov in -1.5..1.5f64, na in 1usize..40, nb in 1usize..40, gap in 0.0..0.03f64,
+            radius in 0.001..0.08f64,
+        ) {
+            use crate::generate::{generate, GenParams, Shapes};
+            let p = GenParams { n, shapes: Shapes::Mixed, seed, ..GenParams::default() };
+            let scene = Scene::new(&generate(&p).unwrap()).unwrap();
+            let obstacles = Obstacles::new(&scene);
+            let (u, v) = (unit(angle), perp(&unit(angle)));
+            let centre = |a: usize, b: usize| u * (ou + a as Real * su) + v * (ov + b as Real * sv);
+            let lattice = Lattice { centre: &centre, na, nb, u, v, origin: (ou, ov), step: (su, sv) };
+            let (starts, objects) = lattice.near_objects(&obstacles, radius, gap);
+            for a in 0..na {
+                for b in 0..nb {
+                    let c = centre(a, b);
+                    let want: Vec<usize> = (0..n).filter(|&i| obstacles.is_near(i, &Point::new(c.x, c.y), radius, gap)).collect();
+                    let k = a * nb + b;
+                    proptest::prop_assert_eq!(&objects[starts[k]..starts[k + 1]], &want[..], "cell ({}, {})", a, b);
+                }
+            }
         }
     }
 
