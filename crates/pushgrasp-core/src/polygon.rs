@@ -168,6 +168,12 @@ impl ConvexPolygon {
         self.signed_edge_distances(p).all(|s| s >= -tol)
     }
 
+    /// Whether `p` lies strictly inside (every edge's cross product positive; no division).
+    fn strictly_contains(&self, p: &Point) -> bool {
+        let v = &self.vertices;
+        (0..v.len()).all(|k| cross(&(v[(k + 1) % v.len()] - v[k]), &(p - v[k])) > 0.0)
+    }
+
     /// For each edge, the signed distance of `p` to its supporting line (positive inside).
     fn signed_edge_distances<'a>(&'a self, p: &'a Point) -> impl Iterator<Item = Real> + 'a {
         let v = &self.vertices;
@@ -233,6 +239,21 @@ impl ConvexPolygon {
         self.distance_with_feature(p).0
     }
 
+    /// The largest distance by which one of `self`'s edge lines has `other` wholly on its
+    /// outer side (negative when none does).
+    fn edge_separation(&self, other: &ConvexPolygon) -> Real {
+        let v = &self.vertices;
+        let mut best = Real::NEG_INFINITY;
+        for k in 0..v.len() {
+            let e = v[(k + 1) % v.len()] - v[k];
+            // Outward normal of a CCW edge.
+            let n = Vector::new(e.y, -e.x) / e.norm();
+            let s = other.vertices.iter().map(|w| n.dot(&(w - v[k]))).fold(Real::INFINITY, Real::min);
+            best = best.max(s);
+        }
+        best
+    }
+
     /// Distance between two placed polygons (0 when they touch or overlap).
     pub fn distance_to(&self, other: &ConvexPolygon) -> Real {
         let id = Isometry::identity();
@@ -241,6 +262,17 @@ impl ConvexPolygon {
 
     /// Whether two placed polygons come closer than `gap` (touching counts when `gap > 0`).
     pub fn closer_than(&self, other: &ConvexPolygon, gap: Real) -> bool {
+        // Cheap certain answers first (most pairs among crowded placements): a vertex well
+        // inside the other polygon, or an edge's line that separates them by clearly more
+        // than `gap` (a lower bound on their distance). Only the rest go to parry.
+        let inside = |a: &ConvexPolygon, b: &ConvexPolygon| a.vertices.iter().any(|p| b.strictly_contains(p));
+        if inside(self, other) || inside(other, self) {
+            return true;
+        }
+        let clear = gap.max(0.0) * (1.0 + 1e-9) + 1e-9;
+        if self.edge_separation(other) > clear || other.edge_separation(self) > clear {
+            return false;
+        }
         let id = Isometry::identity();
         if gap <= 0.0 {
             return query::intersection_test(&id, &self.parry, &id, &other.parry).unwrap_or(true);
@@ -356,6 +388,30 @@ mod tests {
                 // Grazing a vertex: either answer is right to rounding.
                 (p, q) => proptest::prop_assert!(p.or(q).is_some_and(|s| poly.distance(&(o + d * s)) < 1e-7), "{p:?} vs {q:?}"),
             }
+        }
+
+        /// Twin: the quick answers of `closer_than` (a vertex inside, an edge line that
+        /// separates) agree with parry's distance and intersection test, away from rounding.
+        #[test]
+        fn closer_than_matches_parry(
+            n in 3usize..8, m in 3usize..8, ra in 0.005..0.05f64, rb in 0.005..0.05f64, sa in 0.1..1.0f64,
+            sb in 0.1..1.0f64, ta in 0.0..6.3f64, tb in 0.0..6.3f64, x in -0.12..0.12f64, y in -0.12..0.12f64,
+            gap in -0.01..0.03f64,
+        ) {
+            let ngon = |k: usize, r: Real, s: Real, t: Real, cx: Real, cy: Real| {
+                let pts: Vec<Point> = (0..k).map(|i| {
+                    let a = std::f64::consts::TAU * i as Real / k as Real;
+                    Point::new(r * a.cos(), s * r * a.sin())
+                }).collect();
+                ConvexPolygon::new(&pts).unwrap().transformed(&Isometry::new(Vector::new(cx, cy), t))
+            };
+            let (a, b) = (ngon(n, ra, sa, ta, 0.0, 0.0), ngon(m, rb, sb, tb, x, y));
+            let id = Isometry::identity();
+            let d = query::distance(&id, a.parry(), &id, b.parry()).unwrap();
+            let want = if gap <= 0.0 { query::intersection_test(&id, a.parry(), &id, b.parry()).unwrap() } else { d < gap };
+            proptest::prop_assume!((d - gap.max(0.0)).abs() > 1e-8);
+            proptest::prop_assert_eq!(a.closer_than(&b, gap), want, "distance {}, gap {}", d, gap);
+            proptest::prop_assert_eq!(b.closer_than(&a, gap), want);
         }
 
         /// Twin: parry's point projection agrees with ours everywhere.
