@@ -193,8 +193,7 @@ impl Lattice<'_> {
                 }
             }
         }
-        // Objects were visited in ascending order; a stable sort by cell keeps it per cell.
-        pairs.sort_by_key(|&(k, _)| k);
+        // Objects were visited in ascending order; a counting sort by cell keeps it per cell.
         let mut starts = vec![0; cells + 1];
         for &(k, _) in &pairs {
             starts[k + 1] += 1;
@@ -202,7 +201,12 @@ impl Lattice<'_> {
         for k in 0..cells {
             starts[k + 1] += starts[k];
         }
-        (starts, pairs.into_iter().map(|(_, i)| i).collect())
+        let (mut fill, mut objects) = (starts.clone(), vec![0; pairs.len()]);
+        for (k, i) in pairs {
+            objects[fill[k]] = i;
+            fill[k] += 1;
+        }
+        (starts, objects)
     }
 }
 

@@ -7,6 +7,7 @@
 use crate::math::{cross, Isometry, Point, Real, Vector};
 use parry2d_f64::query;
 use parry2d_f64::shape::ConvexPolygon as ParryPolygon;
+use std::sync::OnceLock;
 
 /// Vertices closer than this are the same vertex; turns smaller than this are straight.
 const EPS: Real = 1e-9;
@@ -15,7 +16,8 @@ const EPS: Real = 1e-9;
 #[derive(Clone, Debug)]
 pub struct ConvexPolygon {
     vertices: Vec<Point>,
-    parry: ParryPolygon,
+    /// Built on first use: most placed copies are answered without parry.
+    parry: OnceLock<ParryPolygon>,
 }
 
 /// Why a vertex list is not a convex polygon.
@@ -111,7 +113,7 @@ impl ConvexPolygon {
             return Err(PolygonError::SelfIntersecting { turns });
         }
         let parry = ParryPolygon::from_convex_polyline(kept.clone()).ok_or(PolygonError::Collinear)?;
-        Ok(Self { vertices: kept, parry })
+        Ok(Self { vertices: kept, parry: OnceLock::from(parry) })
     }
 
     /// An axis-aligned `w x h` rectangle centred on the origin.
@@ -127,7 +129,10 @@ impl ConvexPolygon {
 
     /// The shape as parry sees it, for polygon-polygon queries.
     pub fn parry(&self) -> &ParryPolygon {
-        &self.parry
+        self.parry.get_or_init(|| {
+            ParryPolygon::from_convex_polyline(self.vertices.clone())
+                .expect("a rigid transform keeps a valid polygon valid")
+        })
     }
 
     pub fn area(&self) -> Real {
@@ -142,10 +147,7 @@ impl ConvexPolygon {
 
     /// The polygon mapped by `iso`.
     pub fn transformed(&self, iso: &Isometry) -> ConvexPolygon {
-        let vertices: Vec<Point> = self.vertices.iter().map(|p| iso * p).collect();
-        let parry = ParryPolygon::from_convex_polyline(vertices.clone())
-            .expect("a rigid transform keeps a valid polygon valid");
-        ConvexPolygon { vertices, parry }
+        ConvexPolygon { vertices: self.vertices.iter().map(|p| iso * p).collect(), parry: OnceLock::new() }
     }
 
     /// `(min, max)` of `<dir, v>` over the vertices (the paper's supports, §5.1).
@@ -257,7 +259,7 @@ impl ConvexPolygon {
     /// Distance between two placed polygons (0 when they touch or overlap).
     pub fn distance_to(&self, other: &ConvexPolygon) -> Real {
         let id = Isometry::identity();
-        query::distance(&id, &self.parry, &id, &other.parry).unwrap_or(0.0)
+        query::distance(&id, self.parry(), &id, other.parry()).unwrap_or(0.0)
     }
 
     /// Whether two placed polygons come closer than `gap` (touching counts when `gap > 0`).
@@ -275,15 +277,15 @@ impl ConvexPolygon {
         }
         let id = Isometry::identity();
         if gap <= 0.0 {
-            return query::intersection_test(&id, &self.parry, &id, &other.parry).unwrap_or(true);
+            return query::intersection_test(&id, self.parry(), &id, other.parry()).unwrap_or(true);
         }
-        query::distance(&id, &self.parry, &id, &other.parry).map_or(true, |d| d < gap)
+        query::distance(&id, self.parry(), &id, other.parry()).map_or(true, |d| d < gap)
     }
 
     /// How deep two placed polygons interpenetrate (0 when apart or touching).
     pub fn penetration_depth(&self, other: &ConvexPolygon) -> Real {
         let id = Isometry::identity();
-        match query::contact(&id, &self.parry, &id, &other.parry, 0.0) {
+        match query::contact(&id, self.parry(), &id, other.parry(), 0.0) {
             Ok(Some(c)) if c.dist < 0.0 => -c.dist,
             _ => 0.0,
         }
