@@ -192,33 +192,8 @@ mod tests {
     /// anywhere (far off the objects too) find what a test of every object finds.
     #[test]
     fn collinear_objects_far_apart() {
-        use crate::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
-        let objects = [-9999.0, 0.0, 9999.0]
-            .iter()
-            .enumerate()
-            .map(|(k, &x)| ObjectDesc {
-                id: format!("o{k}"),
-                category: 0,
-                shape: ShapeDesc::Box { w: 0.001, h: 0.001 },
-                pose: [x, 1.0, 0.0],
-            })
-            .collect();
-        let scene = Scene::new(&SceneDesc {
-            categories: 1,
-            objects,
-            regions: vec![RegionDesc {
-                id: "r".into(),
-                polygon: vec![[0.5, 0.5], [1.0, 0.5], [1.0, 1.0]],
-                capacity: vec![3],
-            }],
-            base: [0.0, 0.0],
-            annulus: [0.0, 1.0e4],
-            home: None,
-            pusher_width: 0.08,
-            pusher_thickness: 0.02,
-            friction: None,
-        })
-        .unwrap();
+        let poses = [[-9999.0, 1.0, 0.0], [0.0, 1.0, 0.0], [9999.0, 1.0, 0.0]];
+        let scene = crate::scene::boxes_scene(0.001, &poses, vec![[0.5, 0.5], [1.0, 0.5], [1.0, 1.0]], [0.0, 1.0e4]);
         let obstacles = Obstacles::new(&scene);
         assert!(obstacles.start.len() <= 4 * CELLS_PER_OBJECT * 3 + 1, "{} cells", obstacles.start.len() - 1);
         let shape = &scene.shapes[0];

@@ -490,27 +490,10 @@ pub fn candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, o
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
 
     /// One 5 mm object and one region; the reach is an annulus of radius 2 m about (0, 0).
     fn scene(polygon: Vec<[Real; 2]>) -> Scene {
-        Scene::new(&SceneDesc {
-            categories: 1,
-            objects: vec![ObjectDesc {
-                id: "o".into(),
-                category: 0,
-                shape: ShapeDesc::Box { w: 0.005, h: 0.005 },
-                pose: [0.0, 0.5, 0.0],
-            }],
-            regions: vec![RegionDesc { id: "r".into(), polygon, capacity: vec![1] }],
-            base: [0.0, 0.0],
-            annulus: [0.1, 2.0],
-            home: None,
-            pusher_width: 0.1,
-            pusher_thickness: 0.02,
-            friction: None,
-        })
-        .unwrap()
+        crate::scene::boxes_scene(0.005, &[[0.0, 0.5, 0.0]], polygon, [0.1, 2.0])
     }
 
     fn grid(scene: &Scene) -> Candidates {

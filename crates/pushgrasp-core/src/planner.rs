@@ -435,28 +435,12 @@ mod tests {
 
     /// One 5 cm box at `x` on the axis, reach 0.2-2 m about the origin.
     fn one_box(x: Real) -> Scene {
-        use crate::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
-        Scene::new(&SceneDesc {
-            categories: 1,
-            objects: vec![ObjectDesc {
-                id: "o".into(),
-                category: 0,
-                shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
-                pose: [x, 0.0, 0.0],
-            }],
-            regions: vec![RegionDesc {
-                id: "r".into(),
-                polygon: vec![[0.5, 0.5], [1.0, 0.5], [1.0, 1.0], [0.5, 1.0]],
-                capacity: vec![1],
-            }],
-            base: [0.0, 0.0],
-            annulus: [0.2, 2.0],
-            home: None,
-            pusher_width: 0.08,
-            pusher_thickness: 0.02,
-            friction: None,
-        })
-        .unwrap()
+        crate::scene::boxes_scene(
+            0.05,
+            &[[x, 0.0, 0.0]],
+            vec![[0.5, 0.5], [1.0, 0.5], [1.0, 1.0], [0.5, 1.0]],
+            [0.2, 2.0],
+        )
     }
 
     /// A push may not move an object into the margin along the reach's edge, nor out of

@@ -397,6 +397,34 @@ impl Scene {
     }
 }
 
+/// For unit tests: square boxes of side `side` at `poses` (category 0), one region
+/// `polygon` that holds them all, reach `annulus` about the origin.
+#[cfg(test)]
+pub(crate) fn boxes_scene(side: Real, poses: &[[Real; 3]], polygon: Vec<[Real; 2]>, annulus: [Real; 2]) -> Scene {
+    let objects = poses
+        .iter()
+        .enumerate()
+        .map(|(k, &pose)| ObjectDesc {
+            id: format!("o{k}"),
+            category: 0,
+            shape: ShapeDesc::Box { w: side, h: side },
+            pose,
+        })
+        .collect();
+    Scene::new(&SceneDesc {
+        categories: 1,
+        objects,
+        regions: vec![RegionDesc { id: "r".into(), polygon, capacity: vec![poses.len() as i64] }],
+        base: [0.0, 0.0],
+        annulus,
+        home: None,
+        pusher_width: 0.08,
+        pusher_thickness: 0.02,
+        friction: None,
+    })
+    .expect("a valid test scene")
+}
+
 /// Pairs of discs (centre, radius) that come within `margin` of each other, ascending,
 /// found by a sweep along x.
 pub fn disc_pairs(discs: &[(Point, Real)], margin: Real) -> Vec<(usize, usize)> {
