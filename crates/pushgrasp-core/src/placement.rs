@@ -550,15 +550,18 @@ mod tests {
         /// (ascending), for lattices at any angle, spacing and offset over a pile.
         #[test]
         fn lattice_cells_list_every_near_object(
-            seed in 0u64..1000, n in 1usize..80, angle in 0.0..6.3f64, su in 0.01..0.2f64, sv in 0.01..0.2f64,
-            ou in -1.5..0.5f64, ov in -1.5..1.5f64, na in 1usize..40, nb in 1usize..40, gap in 0.0..0.03f64,
-            radius in 0.001..0.08f64,
+            seed in 0u64..1000, n in 1usize..80, angle in 0.0..6.3f64, su in 0.005..0.2f64, sv in 0.005..0.2f64,
+            du in 0.0..1.0f64, dv in 0.0..1.0f64, at in 0usize..1000, na in 1usize..40, nb in 1usize..40,
+            gap in 0.0..0.03f64, radius in 0.001..0.08f64,
         ) {
             use crate::generate::{generate, GenParams, Shapes};
             let p = GenParams { n, shapes: Shapes::Mixed, seed, ..GenParams::default() };
             let scene = Scene::new(&generate(&p).unwrap()).unwrap();
             let obstacles = Obstacles::new(&scene);
             let (u, v) = (unit(angle), perp(&unit(angle)));
+            // The lattice over one object, so that cells near objects are the common case.
+            let p = scene.objects[at % n].pose.point().coords;
+            let (ou, ov) = (p.dot(&u) - du * na as Real * su, p.dot(&v) - dv * nb as Real * sv);
             let centre = |a: usize, b: usize| u * (ou + a as Real * su) + v * (ov + b as Real * sv);
             let lattice = Lattice { centre: &centre, na, nb, u, v, origin: (ou, ov), step: (su, sv) };
             let (starts, objects) = lattice.near_objects(&obstacles, radius, gap);
@@ -568,6 +571,38 @@ mod tests {
                     let want: Vec<usize> = (0..n).filter(|&i| obstacles.is_near(i, &Point::new(c.x, c.y), radius, gap)).collect();
                     let k = a * nb + b;
                     proptest::prop_assert_eq!(&objects[starts[k]..starts[k + 1]], &want[..], "cell ({}, {})", a, b);
+                }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(32))]
+        /// Twin of the candidates' meaning: a candidate free for everyone clears every
+        /// object by the clearance, one free for object b alone touches b and nothing else
+        /// (tested against every object), and each lies inside its region.
+        #[test]
+        fn candidates_clear_every_other_object(seed in 0u64..1000, n in 2usize..60, t in 1usize..4, cluster in 0.0..1.0f64) {
+            use crate::generate::{generate, GenParams, Labels, Shapes};
+            let p = GenParams { n, regions: t, shapes: Shapes::Mixed, labels: Labels::Mixed, cluster, seed, ..GenParams::default() };
+            let mut scene = Scene::new(&generate(&p).unwrap()).unwrap();
+            // Every other object moved into a region, so that placements get blocked.
+            for (i, o) in scene.objects.iter_mut().enumerate().filter(|(i, _)| i % 2 == 0) {
+                let (lo, hi) = scene.regions[i % t].polygon.aabb();
+                let f = (i as Real * 0.618).fract();
+                (o.pose.x, o.pose.y) = (lo.x + (hi.x - lo.x) * f, lo.y + (hi.y - lo.y) * (1.0 - f));
+            }
+            let obstacles = Obstacles::new(&scene);
+            let opts = PlacementOptions::default();
+            for shape in scene.shapes.iter().take(3) {
+                let cands = candidates(&scene, &obstacles, shape, &opts);
+                for c in 0..cands.len() {
+                    let placed = shape.transformed(&cands.poses[c].isometry());
+                    let touched: Vec<usize> = (0..n).filter(|&i| placed.closer_than(&scene.placed(i), opts.clearance)).collect();
+                    proptest::prop_assert_eq!(touched, cands.blocker[c].into_iter().collect::<Vec<_>>(), "candidate {}", c);
+                    if let Some(j) = cands.region[c] {
+                        proptest::prop_assert!(scene.regions[j].polygon.contains_polygon(&placed, 1e-9));
+                    }
                 }
             }
         }

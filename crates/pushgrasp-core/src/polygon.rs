@@ -9,6 +9,10 @@ use parry2d_f64::query;
 use parry2d_f64::shape::ConvexPolygon as ParryPolygon;
 use std::sync::OnceLock;
 
+/// Vertices that turn by less than this (radians) are dropped: twice the turn below which
+/// parry drops a vertex (`1 - cos` under the square root of machine epsilon).
+const FLAT_TURN: Real = 3.5e-4;
+
 /// Vertices closer than this are the same vertex; turns smaller than this are straight.
 const EPS: Real = 1e-9;
 
@@ -112,7 +116,30 @@ impl ConvexPolygon {
         if (turns - 1.0).abs() > 1e-6 {
             return Err(PolygonError::SelfIntersecting { turns });
         }
+        // parry drops vertices that turn by less than ~1.7e-4 rad; dropping those under
+        // twice that here keeps our polygon and parry's the same one, for this shape and
+        // for every rigidly moved copy (rounding cannot cross a factor of two).
+        while kept.len() >= 3 {
+            let m = kept.len();
+            let angle = |i: usize| {
+                let (a, b, c) = (kept[(i + m - 1) % m], kept[i], kept[(i + 1) % m]);
+                let (e1, e2) = (b - a, c - b);
+                cross(&e1, &e2).atan2(e1.dot(&e2))
+            };
+            match (0..m).map(|i| (angle(i), i)).filter(|&(t, _)| t < FLAT_TURN).min_by(|a, b| a.0.total_cmp(&b.0)) {
+                Some((_, i)) => {
+                    kept.remove(i);
+                }
+                None => break,
+            }
+        }
+        if kept.len() < 3 {
+            return Err(PolygonError::Collinear);
+        }
         let parry = ParryPolygon::from_convex_polyline(kept.clone()).ok_or(PolygonError::Collinear)?;
+        if parry.points().len() != kept.len() {
+            return Err(PolygonError::Collinear);
+        }
         Ok(Self { vertices: kept, parry: OnceLock::from(parry) })
     }
 
@@ -411,9 +438,47 @@ mod tests {
             let id = Isometry::identity();
             let d = query::distance(&id, a.parry(), &id, b.parry()).unwrap();
             let want = if gap <= 0.0 { query::intersection_test(&id, a.parry(), &id, b.parry()).unwrap() } else { d < gap };
-            proptest::prop_assume!((d - gap.max(0.0)).abs() > 1e-8);
+            // Away from rounding: not within 1e-8 of the gap, nor barely touching.
+            if gap > 0.0 {
+                proptest::prop_assume!((d - gap).abs() > 1e-8);
+            } else {
+                proptest::prop_assume!(d > 1e-8 || a.penetration_depth(&b) > 1e-8);
+            }
             proptest::prop_assert_eq!(a.closer_than(&b, gap), want, "distance {}, gap {}", d, gap);
             proptest::prop_assert_eq!(b.closer_than(&a, gap), want);
+        }
+
+        /// Nearly flat vertices (an arc of tiny turns, a low apex): parry's polygon is ours,
+        /// for the shape and for any rigidly moved copy, so quick answers and parry agree.
+        #[test]
+        fn nearly_flat_vertices_are_the_same_for_parry(
+            k in 3usize..120, bulge in 1e-7..2e-3f64, t in 0.0..6.3f64, x in -3.0..3.0f64, y in -3.0..3.0f64,
+        ) {
+            // A 2 m slab whose top is an arc of k vertices, each turning by a few 1e-4 rad.
+            let mut pts = vec![Point::new(1.0, -0.1)];
+            pts.extend((0..=k).map(|i| {
+                let u = 1.0 - 2.0 * i as Real / k as Real;
+                Point::new(u, bulge * (1.0 - u * u))
+            }));
+            pts.push(Point::new(-1.0, -0.1));
+            let Ok(slab) = ConvexPolygon::new(&pts) else { return Ok(()) };
+            proptest::prop_assert_eq!(slab.parry().points().len(), slab.vertices().len());
+            let moved = slab.transformed(&Isometry::new(Vector::new(x, y), t));
+            proptest::prop_assert_eq!(moved.parry().points().len(), moved.vertices().len());
+            // A small box poking into the crown, or just clear of it.
+            let top = moved.vertices().iter().map(|p| (p - Point::new(x, y)).dot(&Vector::new(-t.sin(), t.cos()))).fold(Real::NEG_INFINITY, Real::max);
+            for dip in [-2e-3, -1e-6, 1e-6, 2e-3] {
+                let c = Point::new(x, y) + Vector::new(-t.sin(), t.cos()) * (top + 0.025 + dip);
+                let square = ConvexPolygon::rectangle(0.05, 0.05).unwrap().transformed(&Isometry::new(c.coords, t));
+                let id = Isometry::identity();
+                let d = query::distance(&id, square.parry(), &id, moved.parry()).unwrap();
+                for gap in [0.0, 0.002] {
+                    let want = if gap <= 0.0 { query::intersection_test(&id, square.parry(), &id, moved.parry()).unwrap() } else { d < gap };
+                    if (d - gap).abs() > 1e-8 && (d > 1e-8 || square.penetration_depth(&moved) > 1e-8) {
+                        proptest::prop_assert_eq!(square.closer_than(&moved, gap), want, "dip {}, gap {}, distance {}", dip, gap, d);
+                    }
+                }
+            }
         }
 
         /// Twin: parry's point projection agrees with ours everywhere.
