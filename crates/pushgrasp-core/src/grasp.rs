@@ -205,7 +205,6 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::generate::{generate, GenParams, Labels, Shapes};
     use proptest::prelude::*;
 
     proptest! {
@@ -214,14 +213,7 @@ mod tests {
         /// distance, bit for bit, on mixed shapes with buffers (crowded regions) and without.
         #[test]
         fn skipping_far_candidates_keeps_the_minima(seed in 0u64..1000, n in 4usize..60, t in 2usize..5, cluster in 0.0..1.0f64) {
-            let p = GenParams { n, regions: t, shapes: Shapes::Mixed, labels: Labels::Mixed, cluster, seed, ..GenParams::default() };
-            let mut scene = Scene::new(&generate(&p).unwrap()).unwrap();
-            // Half the objects moved into the regions, so that some regions crowd.
-            for (i, o) in scene.objects.iter_mut().enumerate().filter(|(i, _)| i % 2 == 0) {
-                let (lo, hi) = scene.regions[i % t].polygon.aabb();
-                let f = (i as Real * 0.618).fract();
-                (o.pose.x, o.pose.y) = (lo.x + (hi.x - lo.x) * f, lo.y + (hi.y - lo.y) * (1.0 - f));
-            }
+            let scene = crate::scene::crowded_scene(seed, n, t, cluster);
             let obstacles = Obstacles::new(&scene);
             let discs: Vec<(Point, Real)> = scene.regions.iter().map(|r| bounding_disc(&r.polygon)).collect();
             for shape in scene.shapes.iter().take(4) {

@@ -583,15 +583,7 @@ mod tests {
         /// (tested against every object), and each lies inside its region.
         #[test]
         fn candidates_clear_every_other_object(seed in 0u64..1000, n in 2usize..60, t in 1usize..4, cluster in 0.0..1.0f64) {
-            use crate::generate::{generate, GenParams, Labels, Shapes};
-            let p = GenParams { n, regions: t, shapes: Shapes::Mixed, labels: Labels::Mixed, cluster, seed, ..GenParams::default() };
-            let mut scene = Scene::new(&generate(&p).unwrap()).unwrap();
-            // Every other object moved into a region, so that placements get blocked.
-            for (i, o) in scene.objects.iter_mut().enumerate().filter(|(i, _)| i % 2 == 0) {
-                let (lo, hi) = scene.regions[i % t].polygon.aabb();
-                let f = (i as Real * 0.618).fract();
-                (o.pose.x, o.pose.y) = (lo.x + (hi.x - lo.x) * f, lo.y + (hi.y - lo.y) * (1.0 - f));
-            }
+            let scene = crate::scene::crowded_scene(seed, n, t, cluster);
             let obstacles = Obstacles::new(&scene);
             let opts = PlacementOptions::default();
             for shape in scene.shapes.iter().take(3) {

@@ -397,6 +397,22 @@ impl Scene {
     }
 }
 
+/// For unit tests: a seeded mixed-shape, mixed-label scene (`generate`) with every other
+/// object moved into a region, so that placements get blocked and some regions crowd.
+#[cfg(test)]
+pub(crate) fn crowded_scene(seed: u64, n: usize, regions: usize, cluster: Real) -> Scene {
+    use crate::generate::{generate, GenParams, Labels, Shapes};
+    let p =
+        GenParams { n, regions, shapes: Shapes::Mixed, labels: Labels::Mixed, cluster, seed, ..GenParams::default() };
+    let mut scene = Scene::new(&generate(&p).expect("a generated scene")).expect("valid");
+    for (i, o) in scene.objects.iter_mut().enumerate().filter(|(i, _)| i % 2 == 0) {
+        let (lo, hi) = scene.regions[i % regions].polygon.aabb();
+        let f = (i as Real * 0.618).fract();
+        (o.pose.x, o.pose.y) = (lo.x + (hi.x - lo.x) * f, lo.y + (hi.y - lo.y) * (1.0 - f));
+    }
+    scene
+}
+
 /// For unit tests: square boxes of side `side` at `poses` (category 0), one region
 /// `polygon` that holds them all, reach `annulus` about the origin.
 #[cfg(test)]
