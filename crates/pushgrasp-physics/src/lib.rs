@@ -487,7 +487,6 @@ impl Simulator for Rapier {
 /// moved) taking the displacement, each pair from the poses already corrected.
 fn separate(scene: &Scene, poses: &mut [Pose]) {
     use pushgrasp_core::scene::disc_pairs;
-    use rapier2d_f64::parry::query;
     let moved: Vec<bool> = poses.iter().zip(&scene.objects).map(|(p, o)| *p != o.pose).collect();
     if !moved.iter().any(|&m| m) {
         return;
@@ -541,21 +540,11 @@ fn separate(scene: &Scene, poses: &mut [Pose]) {
             }
             clock += 1;
             *checked = Some(clock);
-            let (sa, sb) = (shapes[i].parry(), shapes[j].parry());
-            let Ok(Some(c)) = query::contact(&poses[i].isometry(), sa, &poses[j].isometry(), sb, 0.0) else {
+            let Some((n, depth, wi, wj)) = overlap(shapes[i], shapes[j], &poses[i], &poses[j], moved[i], moved[j])
+            else {
                 continue;
             };
-            if c.dist >= 0.0 {
-                continue;
-            }
-            let depth = -c.dist + 1e-5;
             worst = worst.max(depth);
-            let n = c.normal1.into_inner();
-            let (wi, wj) = match (moved[i], moved[j]) {
-                (true, true) => (0.5, 0.5),
-                (true, false) => (1.0, 0.0),
-                _ => (0.0, 1.0),
-            };
             clock += 1;
             for (k, w, sign) in [(i, wi, -1.0), (j, wj, 1.0)] {
                 if w > 0.0 {
@@ -571,6 +560,30 @@ fn separate(scene: &Scene, poses: &mut [Pose]) {
     }
 }
 
+/// How to push apart two objects at these poses if they overlap: the contact normal (from
+/// the first to the second), the depth to remove (with 0.01 mm to spare) and each one's
+/// share of it (only moved objects give way, equally if both moved).
+fn overlap(
+    a: &pushgrasp_core::polygon::ConvexPolygon,
+    b: &pushgrasp_core::polygon::ConvexPolygon,
+    pa: &Pose,
+    pb: &Pose,
+    moved_a: bool,
+    moved_b: bool,
+) -> Option<(Vector, Real, Real, Real)> {
+    use rapier2d_f64::parry::query;
+    let c = query::contact(&pa.isometry(), a.parry(), &pb.isometry(), b.parry(), 0.0).ok()??;
+    if c.dist >= 0.0 {
+        return None;
+    }
+    let (wa, wb) = match (moved_a, moved_b) {
+        (true, true) => (0.5, 0.5),
+        (true, false) => (1.0, 0.0),
+        _ => (0.0, 1.0),
+    };
+    Some((c.normal1.into_inner(), -c.dist + 1e-5, wa, wb))
+}
+
 /// Most rounds of the final separation.
 const ROUNDS: usize = 500;
 
@@ -582,7 +595,6 @@ mod tests {
     /// The separation before pairs were skipped: every pair of the list looked at every
     /// round, the list found again once something moved MARGIN / 2.
     fn separate_every_pair(scene: &Scene, poses: &mut [Pose]) {
-        use rapier2d_f64::parry::query;
         let moved: Vec<bool> = poses.iter().zip(&scene.objects).map(|(p, o)| *p != o.pose).collect();
         if !moved.iter().any(|&m| m) {
             return;
@@ -603,22 +615,11 @@ mod tests {
             }
             let mut worst: Real = 0.0;
             for &(i, j) in &pairs {
-                let (sa, sb) =
-                    (scene.shapes[scene.objects[i].shape].parry(), scene.shapes[scene.objects[j].shape].parry());
-                let Ok(Some(c)) = query::contact(&poses[i].isometry(), sa, &poses[j].isometry(), sb, 0.0) else {
+                let (sa, sb) = (&scene.shapes[scene.objects[i].shape], &scene.shapes[scene.objects[j].shape]);
+                let Some((n, depth, wi, wj)) = overlap(sa, sb, &poses[i], &poses[j], moved[i], moved[j]) else {
                     continue;
                 };
-                if c.dist >= 0.0 {
-                    continue;
-                }
-                let depth = -c.dist + 1e-5;
                 worst = worst.max(depth);
-                let n = c.normal1.into_inner();
-                let (wi, wj) = match (moved[i], moved[j]) {
-                    (true, true) => (0.5, 0.5),
-                    (true, false) => (1.0, 0.0),
-                    _ => (0.0, 1.0),
-                };
                 poses[i].x -= n.x * depth * wi;
                 poses[i].y -= n.y * depth * wi;
                 poses[j].x += n.x * depth * wj;
