@@ -21,8 +21,26 @@ pub struct Obstacles {
     cell: Real,
     nx: i64,
     ny: i64,
-    start: Vec<u32>,
-    members: Vec<u32>,
+    start: Vec<usize>,
+    members: Vec<usize>,
+}
+
+/// `(row, item)` pairs as compressed rows: the items of row k are
+/// `items[starts[k]..starts[k + 1]]`, in the order the pairs came (a counting sort).
+pub(crate) fn compressed_rows(rows: usize, pairs: &[(usize, usize)]) -> (Vec<usize>, Vec<usize>) {
+    let mut starts = vec![0; rows + 1];
+    for &(k, _) in pairs {
+        starts[k + 1] += 1;
+    }
+    for k in 0..rows {
+        starts[k + 1] += starts[k];
+    }
+    let (mut fill, mut items) = (starts.clone(), vec![0; pairs.len()]);
+    for &(k, i) in pairs {
+        items[fill[k]] = i;
+        fill[k] += 1;
+    }
+    (starts, items)
 }
 
 impl Obstacles {
@@ -56,21 +74,12 @@ impl Obstacles {
             cell,
             nx,
             ny,
-            start: vec![0; (nx * ny + 1) as usize],
-            members: vec![0; n],
+            start: Vec::new(),
+            members: Vec::new(),
         };
-        let keys: Vec<usize> = grid.centres.iter().map(|c| grid.index(grid.cell_of(c))).collect();
-        for &k in &keys {
-            grid.start[k + 1] += 1;
-        }
-        for k in 0..grid.start.len() - 1 {
-            grid.start[k + 1] += grid.start[k];
-        }
-        let mut fill = grid.start.clone();
-        for (i, &k) in keys.iter().enumerate() {
-            grid.members[fill[k] as usize] = i as u32;
-            fill[k] += 1;
-        }
+        let pairs: Vec<(usize, usize)> =
+            grid.centres.iter().enumerate().map(|(i, c)| (grid.index(grid.cell_of(c)), i)).collect();
+        (grid.start, grid.members) = compressed_rows((nx * ny) as usize, &pairs);
         grid
     }
 
@@ -110,8 +119,7 @@ impl Obstacles {
         let mut out = Vec::new();
         for cy in y0..=y1 {
             let row = self.index((x0, cy));
-            let (a, b) = (self.start[row] as usize, self.start[row + (x1 - x0) as usize + 1] as usize);
-            out.extend(self.members[a..b].iter().map(|&i| i as usize));
+            out.extend_from_slice(&self.members[self.start[row]..self.start[row + (x1 - x0) as usize + 1]]);
         }
         out.sort_unstable();
         out

@@ -11,7 +11,7 @@
 //! for that object only (it may be set down where it already partly stands).
 
 use crate::math::{perp, unit, Point, Pose, Real, Vector};
-use crate::obstacles::Obstacles;
+use crate::obstacles::{compressed_rows, Obstacles};
 use crate::polygon::ConvexPolygon;
 use crate::reach::Reachability;
 use crate::scene::Scene;
@@ -193,20 +193,8 @@ impl Lattice<'_> {
                 }
             }
         }
-        // Objects were visited in ascending order; a counting sort by cell keeps it per cell.
-        let mut starts = vec![0; cells + 1];
-        for &(k, _) in &pairs {
-            starts[k + 1] += 1;
-        }
-        for k in 0..cells {
-            starts[k + 1] += starts[k];
-        }
-        let (mut fill, mut objects) = (starts.clone(), vec![0; pairs.len()]);
-        for (k, i) in pairs {
-            objects[fill[k]] = i;
-            fill[k] += 1;
-        }
-        (starts, objects)
+        // Objects were visited in ascending order, and the rows keep it per cell.
+        compressed_rows(cells, &pairs)
     }
 }
 
