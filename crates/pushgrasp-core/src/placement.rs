@@ -203,8 +203,16 @@ fn fits(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, pose: &Pose
     if !scene.reach.reach(&pose.point()) {
         return None;
     }
-    let hits = obstacles.touching(shape, pose, gap, 2);
-    match hits.as_slice() {
+    usable(&obstacles.touching(shape, pose, gap, BLOCKERS_SEEN))
+}
+
+/// How many touching objects a footprint test looks for: `usable` tells none, one and more.
+const BLOCKERS_SEEN: usize = 2;
+
+/// A footprint touching nothing is free for everyone, one touching a single object is
+/// free for that object alone, and one touching more is not a candidate.
+fn usable(hits: &[usize]) -> Option<Option<usize>> {
+    match hits {
         [] => Some(None),
         [b] => Some(Some(*b)),
         _ => None,
@@ -327,11 +335,10 @@ pub fn region_candidates(
                         continue;
                     }
                     let k = a * nb + b;
-                    let hits = obstacles.touching_among(shape, &pose, gap, 2, &near.1[near.0[k]..near.0[k + 1]]);
-                    match hits.as_slice() {
-                        [] => out.push(pose, Some(j), None),
-                        [blocker] => out.push(pose, Some(j), Some(*blocker)),
-                        _ => {}
+                    let hits =
+                        obstacles.touching_among(shape, &pose, gap, BLOCKERS_SEEN, &near.1[near.0[k]..near.0[k + 1]]);
+                    if let Some(blocker) = usable(&hits) {
+                        out.push(pose, Some(j), blocker);
                     }
                 }
             }
