@@ -336,10 +336,20 @@ fn read_input(path: &Path) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// Reads and validates a scene; errors name the file and the field.
+/// Reads and validates a scene; errors name the file and the field. An arm given as a URDF
+/// is read from its path relative to the scene file (to the working directory for stdin).
 fn read_scene(path: &Path) -> Result<Scene> {
     let bytes = read_input(path)?;
-    pushgrasp_json::read_scene_bytes(&bytes).with_context(|| label(path))
+    let text =
+        std::str::from_utf8(&bytes).map_err(|e| anyhow!("not UTF-8 text (invalid byte at offset {})", e.valid_up_to()));
+    let text = text.with_context(|| label(path))?;
+    let mut desc = pushgrasp_json::parse_scene(text).with_context(|| label(path))?;
+    let dir = if is_stdin(path) { Path::new(".") } else { path.parent().unwrap_or(Path::new(".")) };
+    pushgrasp_json::resolve_urdf(&mut desc, |urdf| {
+        std::fs::read_to_string(dir.join(urdf)).map_err(|e| format!("cannot read {}: {e}", dir.join(urdf).display()))
+    })
+    .with_context(|| label(path))?;
+    Scene::new(&desc).map_err(pushgrasp_json::JsonError::from).with_context(|| label(path))
 }
 
 /// Writes `text` to `out`, or to standard output (also for `-`). A closed pipe is not an error.

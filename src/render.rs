@@ -13,6 +13,7 @@ use plotters::style::FontStyle;
 use pushgrasp_core::cost::Cost;
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
 use pushgrasp_core::plan::{Action, Plan, Status};
+use pushgrasp_core::reach::Reach;
 use pushgrasp_core::scene::Scene;
 use std::path::Path;
 use std::sync::Once;
@@ -195,7 +196,7 @@ fn bounds<'a>(scene: &Scene, states: impl IntoIterator<Item = &'a [Pose]>, actio
     for r in &scene.regions {
         r.polygon.vertices().iter().for_each(|p| b.add(p));
     }
-    b.add(&scene.reach.base);
+    b.add(&scene.reach.base());
     b.add(&scene.home);
     for state in states {
         for (i, pose) in state.iter().enumerate().take(scene.objects.len()) {
@@ -231,6 +232,67 @@ fn text(size: u32, color: &RGBColor) -> TextStyle<'_> {
     TextStyle::from((FONT, size).into_font()).color(color).pos(Pos::new(HPos::Left, VPos::Top))
 }
 
+/// The reach: the annulus's two circles, or the outline of an arm's reachable set (and of
+/// its resolved set, where pushes may go), dashed and clipped to the view.
+fn draw_reach<DB: DrawingBackend>(
+    root: &Area<DB>,
+    view: &View,
+    scene: &Scene,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let style = REACH.mix(0.8).stroke_width(1);
+    match &scene.reach {
+        Reach::Annulus(reach) => {
+            for r in [reach.r_min, reach.r_max] {
+                if r <= 0.0 {
+                    continue;
+                }
+                let steps = ((r * view.scale * 0.5) as usize).clamp(64, 4096);
+                let mut run: Vec<(i32, i32)> = Vec::new();
+                for k in 0..=steps {
+                    let a = std::f64::consts::TAU * k as Real / steps as Real;
+                    let p = reach.base + Vector::new(a.cos(), a.sin()) * r;
+                    if view.inside(&p) {
+                        run.push(view.px(&p));
+                    } else if !run.is_empty() {
+                        dashed(root, &std::mem::take(&mut run), style, 8, 5)?;
+                    }
+                }
+                if !run.is_empty() {
+                    dashed(root, &run, style, 8, 5)?;
+                }
+            }
+        }
+        Reach::Arm(arm) => {
+            // Cell edges between a reached cell and one that is not: the set's outline.
+            for (resolved_only, s) in [(false, style), (true, REACH.mix(0.45).stroke_width(1))] {
+                let inside = |p: &Point| if resolved_only { arm.push.resolved(p) } else { arm.grasp.reach(p) };
+                let cells: Box<dyn Iterator<Item = (Point, Real, bool)>> = if resolved_only {
+                    Box::new(arm.push.cells_reached())
+                } else {
+                    Box::new(arm.grasp.cells_reached())
+                };
+                for (lo, h, resolved) in cells {
+                    if resolved_only && !resolved {
+                        continue;
+                    }
+                    let c = lo + Vector::new(h / 2.0, h / 2.0);
+                    let corners = [lo, lo + Vector::new(h, 0.0), lo + Vector::new(h, h), lo + Vector::new(0.0, h)];
+                    for (k, n) in [Vector::new(0.0, -h), Vector::new(h, 0.0), Vector::new(0.0, h), Vector::new(-h, 0.0)]
+                        .iter()
+                        .enumerate()
+                    {
+                        let (a, b) = (corners[k], corners[(k + 1) % 4]);
+                        if !inside(&(c + n)) && view.inside(&a) && view.inside(&b) {
+                            root.draw(&PathElement::new(vec![view.px(&a), view.px(&b)], s))?;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Draws the frame on any backend.
 fn draw<DB: DrawingBackend>(root: &Area<DB>, view: &View, f: &Frame, raster: bool) -> Result<()> {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("drawing failed: {e}");
@@ -238,27 +300,7 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, view: &View, f: &Frame, raster: boo
     root.fill(&WHITE).map_err(e)?;
     let ink = INK;
 
-    // Reach annulus, clipped to the view.
-    let reach = scene.reach;
-    for r in [reach.r_min, reach.r_max] {
-        if r <= 0.0 {
-            continue;
-        }
-        let steps = ((r * view.scale * 0.5) as usize).clamp(64, 4096);
-        let mut run: Vec<(i32, i32)> = Vec::new();
-        for k in 0..=steps {
-            let a = std::f64::consts::TAU * k as Real / steps as Real;
-            let p = reach.base + Vector::new(a.cos(), a.sin()) * r;
-            if view.inside(&p) {
-                run.push(view.px(&p));
-            } else if !run.is_empty() {
-                dashed(root, &std::mem::take(&mut run), REACH.mix(0.8).stroke_width(1), 8, 5).map_err(e)?;
-            }
-        }
-        if !run.is_empty() {
-            dashed(root, &run, REACH.mix(0.8).stroke_width(1), 8, 5).map_err(e)?;
-        }
-    }
+    draw_reach(root, view, scene).map_err(e)?;
 
     // Regions and their capacities.
     let label_size = 13;
@@ -279,7 +321,7 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, view: &View, f: &Frame, raster: boo
     }
 
     // Robot base and home.
-    let base = view.px(&reach.base);
+    let base = view.px(&scene.reach.base());
     root.draw(&Rectangle::new([(base.0 - 6, base.1 - 6), (base.0 + 6, base.1 + 6)], ink.filled())).map_err(e)?;
     label(root, raster, "base", (base.0 + 9, base.1 - 7), 12, &ink).map_err(e)?;
     let home = view.px(&scene.home);
@@ -730,7 +772,7 @@ pub fn render_steps(scene: &Scene, plan: &Plan, dir: &Path, ext: &str) -> Result
 mod tests {
     use super::*;
     use pushgrasp_core::plan::Step;
-    use pushgrasp_core::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
+    use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
 
     fn scene() -> Scene {
         let rect = |x0: f64, x1: f64| vec![[x0, 1.15], [x1, 1.15], [x1, 1.65], [x0, 1.65]];
@@ -752,7 +794,7 @@ mod tests {
                 RegionDesc { id: "r1".into(), polygon: rect(0.05, 1.05), capacity: vec![0, 1] },
             ],
             base: [0.0, -0.1],
-            annulus: [0.2, 2.0],
+            reach: ReachDesc::Annulus([0.2, 2.0]),
             home: Some([0.0, 0.5]),
             pusher_width: 0.08,
             pusher_thickness: 0.02,
@@ -777,6 +819,7 @@ mod tests {
             planning_seconds: 0.01,
             state,
             out_of_time: false,
+            motion: None,
         };
         Plan {
             initial_cost: 1.2,
@@ -838,7 +881,7 @@ mod tests {
                 capacity: vec![3],
             }],
             base: [0.0, 0.0],
-            annulus: [0.2, 2.0],
+            reach: ReachDesc::Annulus([0.2, 2.0]),
             home: None,
             pusher_width: 0.08,
             pusher_thickness: 0.02,

@@ -36,7 +36,7 @@
 
 use crate::math::{Isometry, Point, Real, Vector};
 use crate::polygon::ConvexPolygon;
-use crate::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
+use crate::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -421,7 +421,7 @@ pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
         objects,
         regions,
         base: BASE,
-        annulus: [round6(ANNULUS[0] * s), round6(ANNULUS[1] * s)],
+        reach: ReachDesc::Annulus([round6(ANNULUS[0] * s), round6(ANNULUS[1] * s)]),
         home: Some(at(HOME[0], HOME[1])),
         pusher_width: PUSHER[0],
         pusher_thickness: PUSHER[1],

@@ -2,6 +2,7 @@
 //! Large-Scale Object Sorting" (Pan and Hauser). Geometry, the scene, the cost J, the exact
 //! greedy grasp planner and the planning loop. No file I/O, no command line.
 
+pub mod arm;
 pub mod cost;
 pub mod generate;
 pub mod grasp;

@@ -1,6 +1,7 @@
-//! Scalars and planar math types, from one place (the parry/rapier habit).
+//! Scalars and math types, from one place (the parry/rapier habit): planar ones for the
+//! table, and 3D ones for the arm above it.
 
-pub use nalgebra::{Isometry2, Point2, Rotation2, Vector2};
+pub use nalgebra::{Isometry2, Isometry3, Point2, Point3, Rotation2, Rotation3, Unit, Vector2, Vector3};
 
 /// The scalar used everywhere: metres and radians, double precision.
 pub type Real = f64;
@@ -10,6 +11,12 @@ pub type Point = Point2<Real>;
 pub type Vector = Vector2<Real>;
 /// A rigid planar transform.
 pub type Isometry = Isometry2<Real>;
+/// A point in the table's 3D frame (z up from the table surface).
+pub type Point3r = Point3<Real>;
+/// A 3D displacement.
+pub type Vector3r = Vector3<Real>;
+/// A rigid 3D transform.
+pub type Isometry3r = Isometry3<Real>;
 
 /// A planar pose `[x, y, theta]`: the object frame's origin (the reference point) and angle.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -238,8 +238,8 @@ fn bounded_extent(
     if (u1 - u0) * (v1 - v0) / cell_area.max(1e-18) <= max_cells(scene) {
         return (u0, u1, v0, v1);
     }
-    let (b, r) = (scene.reach.base.coords, scene.reach.r_max);
-    let (cu, cv) = (b.dot(u), b.dot(v));
+    let (b, r) = scene.reach.bounding_disc();
+    let (cu, cv) = (b.coords.dot(u), b.coords.dot(v));
     (u0.max(cu - r), u1.min(cu + r), v0.max(cv - r), v1.min(cv + r))
 }
 

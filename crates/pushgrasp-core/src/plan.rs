@@ -1,5 +1,6 @@
 //! Actions, steps and plans: the planner's output vocabulary (FORMATS.md, pushgrasp-plan/1).
 
+use crate::arm::Motion;
 use crate::math::{Point, Pose, Real, Vector};
 
 /// One manipulation action.
@@ -56,6 +57,8 @@ pub struct Step {
     pub state: Vec<Pose>,
     /// The search's time budget ran out and the best action found so far was taken.
     pub out_of_time: bool,
+    /// The arm's joint path through the step (arm scenes only).
+    pub motion: Option<Motion>,
 }
 
 /// How a planning run ended.
@@ -97,6 +100,11 @@ impl Plan {
 
     pub fn planning_seconds(&self) -> Real {
         self.steps.iter().map(|s| s.planning_seconds).sum()
+    }
+
+    /// Seconds of arm motion over all steps (0 for an annulus scene, which has no arm).
+    pub fn duration(&self) -> Real {
+        self.steps.iter().filter_map(|s| s.motion.as_ref()).map(Motion::duration).sum()
     }
 
     pub fn final_cost(&self) -> Real {

@@ -7,6 +7,8 @@
 //! A push whose simulated outcome leaves any object out of reach is never taken (the
 //! paper's third limitation).
 
+use crate::arm::motion::{home_joints, step_motion};
+use crate::arm::MotionOptions;
 use crate::cost::{is_sorted, Cost};
 use crate::grasp::{plan_grasps, GraspOptions};
 use crate::horizon::Memo;
@@ -60,6 +62,8 @@ pub struct PlanOptions {
     /// by side, the push planner's directions (with `push.parallel`) and the candidate pushes'
     /// physics (same result as serial).
     pub parallel: bool,
+    /// Speed limits of an arm's joint paths (arm scenes).
+    pub motion: MotionOptions,
 }
 
 /// The high-level search's branching (paper §6).
@@ -90,6 +94,7 @@ impl Default for PlanOptions {
             // 2.9 mm out of reach with no margin.
             reach_margin: 0.02,
             parallel: true,
+            motion: MotionOptions::default(),
         }
     }
 }
@@ -362,6 +367,8 @@ pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
     let mut steps = Vec::new();
     let mut ee: Point = state.home;
     let memo = Memo::default();
+    // The arm's joints where the last step ended (a valid arm scene reaches home).
+    let mut joints = state.reach.arm().and_then(|a| home_joints(a, &state.home).ok());
     let status = loop {
         if is_sorted(&state) {
             break Status::Solved;
@@ -374,6 +381,16 @@ pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
             Ok(x) => x,
             Err(reason) => break Status::Stuck { reason },
         };
+        let motion = match (state.reach.arm(), &joints) {
+            (Some(arm), Some(q)) => match step_motion(arm, q, &chosen.action, &opts.motion) {
+                Ok(m) => Some(m),
+                Err(e) => break Status::Stuck { reason: format!("the arm cannot execute the chosen action: {e}") },
+            },
+            _ => None,
+        };
+        if let Some(m) = &motion {
+            joints = Some(m.end().to_vec());
+        }
         let planning_seconds = if opts.record_time { t0.elapsed().as_secs_f64() } else { 0.0 };
         for (o, q) in state.objects.iter_mut().zip(&chosen.state) {
             o.pose = *q;
@@ -388,6 +405,7 @@ pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
             state: chosen.state,
             action: chosen.action,
             out_of_time,
+            motion,
         });
     };
     Plan { initial_cost, steps, status }

@@ -1,9 +1,11 @@
 //! Where the end effector can act on the table (paper §3.1: reach, traj, range).
 //!
-//! The contract's model is an annulus about the robot base; an arm's inverse-kinematics map
-//! can replace it by implementing [`Reachability`].
+//! The contract's two models: an annulus about the robot base, and an arm's
+//! inverse-kinematics map ([`crate::arm::ArmReach`]); [`Reach`] is the one a scene has.
 
+use crate::arm::ArmReach;
 use crate::math::{Point, Real, Vector};
+use std::sync::Arc;
 
 /// The paper's three reachability queries.
 pub trait Reachability {
@@ -38,6 +40,92 @@ pub trait Reachability {
         }
         let (a, b) = self.intervals(x, d).into_iter().find(|&(a, b)| a <= TOL && b >= -TOL)?;
         Some((a.min(0.0), b.max(0.0)))
+    }
+
+    /// A box `(lo, hi)` that holds every reachable point.
+    fn bounds(&self) -> (Point, Point);
+}
+
+/// A scene's reach: the annulus, or an arm (shared: its maps are built once per scene).
+#[derive(Clone, Debug)]
+pub enum Reach {
+    Annulus(Annulus),
+    Arm(Arc<ArmReach>),
+}
+
+impl Reach {
+    /// The arm, for an arm scene.
+    pub fn arm(&self) -> Option<&ArmReach> {
+        match self {
+            Reach::Arm(a) => Some(a),
+            Reach::Annulus(_) => None,
+        }
+    }
+
+    /// The robot's base on the table (`robot.base`).
+    pub fn base(&self) -> Point {
+        match self {
+            Reach::Annulus(a) => a.base,
+            Reach::Arm(a) => {
+                let t = a.arm.base.translation.vector;
+                Point::new(t.x, t.y)
+            }
+        }
+    }
+
+    /// A disc `(centre, radius)` that holds every reachable point.
+    pub fn bounding_disc(&self) -> (Point, Real) {
+        match self {
+            Reach::Annulus(a) => (a.base, a.r_max),
+            Reach::Arm(a) => {
+                let (lo, hi) = a.bounds();
+                (nalgebra::center(&lo, &hi), (hi - lo).norm() / 2.0)
+            }
+        }
+    }
+}
+
+impl Reachability for Reach {
+    fn reach(&self, x: &Point) -> bool {
+        match self {
+            Reach::Annulus(a) => a.reach(x),
+            Reach::Arm(a) => a.reach(x),
+        }
+    }
+
+    fn reach_within(&self, x: &Point, margin: Real) -> bool {
+        match self {
+            Reach::Annulus(a) => a.reach_within(x, margin),
+            Reach::Arm(a) => a.reach_within(x, margin),
+        }
+    }
+
+    fn traj(&self, x: &Point, y: &Point) -> Option<Vec<Point>> {
+        match self {
+            Reach::Annulus(a) => a.traj(x, y),
+            Reach::Arm(a) => a.traj(x, y),
+        }
+    }
+
+    fn intervals(&self, x: &Point, d: &Vector) -> Vec<(Real, Real)> {
+        match self {
+            Reach::Annulus(a) => a.intervals(x, d),
+            Reach::Arm(a) => a.intervals(x, d),
+        }
+    }
+
+    fn range(&self, x: &Point, d: &Vector) -> Option<(Real, Real)> {
+        match self {
+            Reach::Annulus(a) => a.range(x, d),
+            Reach::Arm(a) => a.range(x, d),
+        }
+    }
+
+    fn bounds(&self) -> (Point, Point) {
+        match self {
+            Reach::Annulus(a) => a.bounds(),
+            Reach::Arm(a) => a.bounds(),
+        }
     }
 }
 
@@ -89,6 +177,11 @@ impl Reachability for Annulus {
             _ => vec![(a, b)],
         }
     }
+
+    fn bounds(&self) -> (Point, Point) {
+        let (b, r) = (self.base, self.r_max);
+        (Point::new(b.x - r, b.y - r), Point::new(b.x + r, b.y + r))
+    }
 }
 
 #[cfg(test)]
@@ -105,6 +198,9 @@ mod tests {
             }
             fn intervals(&self, x: &Point, d: &Vector) -> Vec<(Real, Real)> {
                 self.0.intervals(x, d)
+            }
+            fn bounds(&self) -> (Point, Point) {
+                self.0.bounds()
             }
         }
         let a = Annulus { base: Point::origin(), r_min: 0.5, r_max: 2.0 };

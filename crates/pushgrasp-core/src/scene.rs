@@ -3,9 +3,11 @@
 //! A [`Scene`] is only built from a [`SceneDesc`] through [`Scene::new`], which enforces every
 //! rule of the contract (FORMATS.md); errors name the field the way the JSON spells it.
 
+use crate::arm::{Arm, ArmReach, Chain, Heights, MapOptions};
 use crate::math::{Point, Pose, Real};
 use crate::polygon::{ConvexPolygon, PolygonError};
-use crate::reach::{Annulus, Reachability};
+use crate::reach::{Annulus, Reach, Reachability};
+use std::sync::Arc;
 
 /// Objects may interpenetrate this much (a state observed by physics or a camera).
 pub const MAX_PENETRATION: Real = 0.003;
@@ -39,6 +41,48 @@ pub struct RegionDesc {
     pub capacity: Vec<i64>,
 }
 
+/// Which arm: FORMATS.md's `robot.reach.arm.model`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ArmModel {
+    /// A built-in model by name (`"tx90"`; any other name is rejected).
+    Builtin(String),
+    /// `{"urdf": path, "tip": link}` as written, before the file is read.
+    Urdf { path: String, tip: String },
+    /// A chain read from the URDF at `source` (as written) up to link `tip`.
+    Chain { chain: Chain, source: String, tip: String },
+}
+
+/// `robot.reach.arm` as written.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmDesc {
+    pub model: ArmModel,
+    pub mount_z: Option<Real>,
+    pub yaw: Option<Real>,
+    pub tool: Option<Real>,
+    pub grasp_z: Option<Real>,
+    pub push_z: Option<Real>,
+    pub transit_z: Option<Real>,
+}
+
+impl ArmDesc {
+    /// The arm of `model` with every optional field at its default.
+    pub fn new(model: ArmModel) -> ArmDesc {
+        ArmDesc { model, mount_z: None, yaw: None, tool: None, grasp_z: None, push_z: None, transit_z: None }
+    }
+}
+
+/// The tool length when a scene gives none (FORMATS.md's example; verify_plan.py's default).
+pub const DEFAULT_TOOL: Real = 0.15;
+
+/// `robot.reach` as written.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReachDesc {
+    /// `{"annulus": [r_min, r_max]}` about `robot.base`.
+    Annulus([Real; 2]),
+    /// `{"arm": ...}` at `robot.base` (boxed: a chain is large).
+    Arm(Box<ArmDesc>),
+}
+
 /// A scene as written (FORMATS.md), before validation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SceneDesc {
@@ -46,7 +90,7 @@ pub struct SceneDesc {
     pub objects: Vec<ObjectDesc>,
     pub regions: Vec<RegionDesc>,
     pub base: [Real; 2],
-    pub annulus: [Real; 2],
+    pub reach: ReachDesc,
     pub home: Option<[Real; 2]>,
     pub pusher_width: Real,
     pub pusher_thickness: Real,
@@ -86,7 +130,7 @@ pub struct Scene {
     pub shapes: Vec<ConvexPolygon>,
     pub objects: Vec<Object>,
     pub regions: Vec<Region>,
-    pub reach: Annulus,
+    pub reach: Reach,
     pub home: Point,
     pub pusher: Pusher,
     pub friction: Real,
@@ -146,18 +190,26 @@ impl Scene {
         }
         let categories = d.categories as usize;
         let base = point("robot.base", d.base)?;
-        let r_min = finite("robot.reach.annulus[0]", d.annulus[0], MAX_COORD)?;
-        let r_max = finite("robot.reach.annulus[1]", d.annulus[1], MAX_COORD)?;
-        if r_min < 0.0 {
-            return Err(invalid("robot.reach.annulus[0]", format!("inner radius {r_min} is negative")));
-        }
-        if r_max <= r_min {
-            return Err(invalid("robot.reach.annulus", format!("inverted or empty annulus [{r_min}, {r_max}]")));
-        }
-        let reach = Annulus { base, r_min, r_max };
         let home = match d.home {
             Some(h) => point("robot.home", h)?,
             None => base,
+        };
+        let reach = match &d.reach {
+            ReachDesc::Annulus(annulus) => {
+                let r_min = finite("robot.reach.annulus[0]", annulus[0], MAX_COORD)?;
+                let r_max = finite("robot.reach.annulus[1]", annulus[1], MAX_COORD)?;
+                if r_min < 0.0 {
+                    return Err(invalid("robot.reach.annulus[0]", format!("inner radius {r_min} is negative")));
+                }
+                if r_max <= r_min {
+                    return Err(invalid(
+                        "robot.reach.annulus",
+                        format!("inverted or empty annulus [{r_min}, {r_max}]"),
+                    ));
+                }
+                Reach::Annulus(Annulus { base, r_min, r_max })
+            }
+            ReachDesc::Arm(a) => Reach::Arm(Arc::new(arm_reach(a, d.base, home)?)),
         };
         let pusher = Pusher {
             width: positive_length("pusher.width", d.pusher_width)?,
@@ -261,10 +313,16 @@ impl Scene {
                 finite(&format!("{f}.pose[2]"), o.pose[2], 1.0e6)?,
             );
             if !reach.reach(&pose.point()) {
+                let why = match &reach {
+                    Reach::Annulus(a) => format!("reach annulus [{}, {}]", a.r_min, a.r_max),
+                    Reach::Arm(_) => {
+                        "no IK solution of the arm puts the tool tip there at grasp_z, pointing down".into()
+                    }
+                };
                 return Err(infeasible(
                     format!("{f}.pose"),
                     format!(
-                        "object {} at ({}, {}) is out of reach ({:.3} m from robot.base, reach annulus [{r_min}, {r_max}])",
+                        "object {} at ({}, {}) is out of reach ({:.3} m from robot.base, {why})",
                         o.id,
                         pose.x,
                         pose.y,
@@ -341,9 +399,9 @@ impl Scene {
         let (lo, hi) = poly.aabb();
         // Sample only where the reach can be: a long region mostly out of reach would
         // otherwise put its few reachable square metres between samples.
-        let (b, r) = (self.reach.base, self.reach.r_max);
-        let lo = Point::new(lo.x.max(b.x - r), lo.y.max(b.y - r));
-        let hi = Point::new(hi.x.min(b.x + r), hi.y.min(b.y + r));
+        let (rlo, rhi) = self.reach.bounds();
+        let lo = Point::new(lo.x.max(rlo.x), lo.y.max(rlo.y));
+        let hi = Point::new(hi.x.min(rhi.x), hi.y.min(rhi.y));
         if hi.x <= lo.x || hi.y <= lo.y {
             return 0.0;
         }
@@ -432,13 +490,73 @@ pub(crate) fn boxes_scene(side: Real, poses: &[[Real; 3]], polygon: Vec<[Real; 2
         objects,
         regions: vec![RegionDesc { id: "r".into(), polygon, capacity: vec![poses.len() as i64] }],
         base: [0.0, 0.0],
-        annulus,
+        reach: ReachDesc::Annulus(annulus),
         home: None,
         pusher_width: 0.08,
         pusher_thickness: 0.02,
         friction: None,
     })
     .expect("a valid test scene")
+}
+
+/// The arm of `robot.reach.arm`, checked, with its maps built.
+fn arm_reach(a: &ArmDesc, base: [Real; 2], home: Point) -> Result<ArmReach, SceneError> {
+    let f = "robot.reach.arm";
+    let chain = match &a.model {
+        ArmModel::Builtin(name) if name == "tx90" => Chain::tx90(),
+        ArmModel::Builtin(name) => {
+            return Err(invalid(
+                format!("{f}.model"),
+                format!("unknown arm model {name:?} (built in: \"tx90\"; or {{\"urdf\": PATH, \"tip\": LINK}})"),
+            ));
+        }
+        ArmModel::Urdf { path, .. } => {
+            return Err(invalid(
+                format!("{f}.model.urdf"),
+                format!("the URDF {path:?} was not read (the caller loads it)"),
+            ));
+        }
+        ArmModel::Chain { chain, .. } => chain.clone(),
+    };
+    let num = |name: &str, v: Option<Real>, default: Real, max: Real| {
+        finite(&format!("{f}.{name}"), v.unwrap_or(default), max)
+    };
+    let mount_z = num("mount_z", a.mount_z, 0.0, 10.0)?;
+    let yaw = num("yaw", a.yaw, 0.0, 1.0e3)?;
+    let tool = num("tool", a.tool, DEFAULT_TOOL, 10.0)?;
+    if tool <= 0.0 {
+        return Err(invalid(format!("{f}.tool"), format!("{tool} must be a positive length (flange to tool tip)")));
+    }
+    let def = Heights::default();
+    let heights = Heights {
+        grasp: num("grasp_z", a.grasp_z, def.grasp, 10.0)?,
+        push: num("push_z", a.push_z, def.push, 10.0)?,
+        transit: num("transit_z", a.transit_z, def.transit, 10.0)?,
+    };
+    for (name, v) in [("grasp_z", heights.grasp), ("push_z", heights.push)] {
+        if v <= 0.0 {
+            return Err(invalid(format!("{f}.{name}"), format!("{v} must be above the table (positive)")));
+        }
+        if heights.transit <= v {
+            return Err(invalid(
+                format!("{f}.transit_z"),
+                format!("{} must be above {name} ({v}): the tool travels above where it acts", heights.transit),
+            ));
+        }
+    }
+    let arm = Arm::new(chain, base, mount_z, yaw, tool);
+    let reach = ArmReach::new(arm, heights, home, &MapOptions::default());
+    // Every plan's arm starts there (FORMATS.md: "the arm at home, at transit_z").
+    if crate::arm::motion::home_joints(&reach, &home).is_err() {
+        return Err(infeasible(
+            "robot.home",
+            format!(
+                "the arm cannot put its tool tip at home ({}, {}) at transit_z {} pointing down",
+                home.x, home.y, heights.transit
+            ),
+        ));
+    }
+    Ok(reach)
 }
 
 /// Pairs of discs (centre, radius) that come within `margin` of each other, ascending,

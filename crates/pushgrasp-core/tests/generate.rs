@@ -30,8 +30,8 @@ fn check(p: &GenParams) -> SceneDesc {
     }
     assert_eq!(d.base, [0.0, -0.1]);
     assert_eq!((d.pusher_width, d.pusher_thickness), (0.08, 0.02));
-    let s = d.annulus[1] / 2.0;
-    assert!(s >= 1.0 && (d.annulus[0] - 0.2 * s).abs() < 1e-5, "{p:?}: annulus {:?}", d.annulus);
+    let s = annulus(&d)[1] / 2.0;
+    assert!(s >= 1.0 && (annulus(&d)[0] - 0.2 * s).abs() < 1e-5, "{p:?}: annulus {:?}", annulus(&d));
     let home = d.home.expect("home is set");
     assert!((home[0]).abs() < 1e-9 && (home[1] - (-0.1 + 0.6 * s)).abs() < 1e-5);
 
@@ -163,7 +163,7 @@ fn the_unscaled_layout_is_the_example_scenes() {
     let d1 = generate(&p(1)).unwrap();
     assert_eq!(d1.regions[0].polygon, rect(-0.5, 0.5, 1.15, 1.65));
     let d = generate(&p(4)).unwrap();
-    assert_eq!(d.annulus, [0.2, 2.0]);
+    assert_eq!(annulus(&d), [0.2, 2.0]);
     assert_eq!(d.home, Some([0.0, 0.5]));
     assert_eq!(d.regions[0].polygon, rect(-1.05, -0.05, 1.15, 1.65));
     assert_eq!(d.regions[1].polygon, rect(0.05, 1.05, 1.15, 1.65));
@@ -175,13 +175,13 @@ fn the_unscaled_layout_is_the_example_scenes() {
         assert_eq!(d2.regions[j].polygon, d.regions[j].polygon);
         assert_eq!(d2.regions[j].capacity, vec![15]);
     }
-    assert_eq!((d2.base, d2.annulus, d2.home), ([0.0, -0.1], [0.2, 2.0], Some([0.0, 0.5])));
+    assert_eq!((d2.base, annulus(&d2), d2.home), ([0.0, -0.1], [0.2, 2.0], Some([0.0, 0.5])));
 }
 
 #[test]
 fn large_scenes_scale_the_layout_uniformly() {
     let d = generate(&GenParams { n: 1000, regions: 1, ..GenParams::default() }).unwrap();
-    let s = d.annulus[1] / 2.0;
+    let s = annulus(&d)[1] / 2.0;
     // One region must hold 1000 cubes (2.5 m²) at 35%: s² = 2.5 / (0.35 * 0.5).
     assert!((s - (2.5f64 / 0.175).sqrt()).abs() < 1e-4, "scale {s}");
     let r = &d.regions[0].polygon;
@@ -251,5 +251,13 @@ fn bad_parameters_are_refused() {
             Err(GenError::BadParam { param: got, .. }) => assert_eq!(got, param, "{p:?}"),
             other => panic!("{p:?}: expected BadParam({param}), got {other:?}"),
         }
+    }
+}
+
+/// The annulus of a generated (annulus) scene.
+fn annulus(d: &pushgrasp_core::scene::SceneDesc) -> [f64; 2] {
+    match d.reach {
+        pushgrasp_core::scene::ReachDesc::Annulus(a) => a,
+        _ => panic!("an annulus scene"),
     }
 }

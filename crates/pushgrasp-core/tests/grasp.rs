@@ -169,7 +169,7 @@ proptest! {
 /// (it straddles the border, reference point outside). Lifting it frees the slot.
 #[test]
 fn object_may_take_the_slot_it_blocks() {
-    use pushgrasp_core::scene::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+    use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
     let scene = Scene::new(&SceneDesc {
         categories: 1,
         objects: vec![ObjectDesc {
@@ -184,7 +184,7 @@ fn object_may_take_the_slot_it_blocks() {
             capacity: vec![1],
         }],
         base: [0.0, 0.0],
-        annulus: [0.1, 2.0],
+        reach: ReachDesc::Annulus([0.1, 2.0]),
         home: None,
         pusher_width: 0.08,
         pusher_thickness: 0.02,

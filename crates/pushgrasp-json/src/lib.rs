@@ -12,6 +12,7 @@
 mod error;
 mod read_plan;
 mod read_scene;
+mod read_urdf;
 mod values;
 mod write_plan;
 mod write_scene;
@@ -19,6 +20,7 @@ mod write_scene;
 pub use error::JsonError;
 pub use read_plan::{parse_plan, parse_plan_bytes};
 pub use read_scene::{parse_scene, read_scene, read_scene_bytes, SCENE_FORMAT};
+pub use read_urdf::{chain_from_urdf, resolve_urdf, URDF_FIELD};
 pub use write_plan::{next_to_json, plan_to_json, PLAN_FORMAT};
 pub use write_scene::scene_desc_to_json;
 

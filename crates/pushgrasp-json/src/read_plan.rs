@@ -4,6 +4,7 @@
 use crate::error::JsonError;
 use crate::values::{document, point2, pose3, required, text, Described, Num, Obj};
 use crate::write_plan::PLAN_FORMAT;
+use pushgrasp_core::arm::{Chain, Motion};
 use pushgrasp_core::math::{Point, Pose, Vector};
 use pushgrasp_core::plan::{Action, Plan, Status, Step};
 use pushgrasp_core::scene::Scene;
@@ -28,6 +29,7 @@ struct StepJson {
     planning_seconds: Option<Num>,
     state: Option<Vec<Vec<Num>>>,
     out_of_time: Option<bool>,
+    joints: Option<Vec<Vec<Num>>>,
 }
 
 #[derive(Deserialize)]
@@ -136,6 +138,11 @@ fn step(scene: &Scene, f: &str, s: StepJson) -> Result<Step, JsonError> {
         .map(|(i, p)| pose3(&format!("{f}.state[{i}]"), p).map(to_pose))
         .collect::<Result<Vec<_>, _>>()?;
     let cost_after = required(s.cost_after, || format!("{f}.cost_after"))?.0;
+    let motion = match (scene.reach.arm(), s.joints) {
+        (Some(arm), Some(w)) => Some(motion(&format!("{f}.joints"), &arm.arm.chain, &w)?),
+        (Some(_), None) => return Err(JsonError::missing(format!("{f}.joints"))),
+        (None, _) => None,
+    };
     Ok(Step {
         action,
         cost_after,
@@ -144,5 +151,37 @@ fn step(scene: &Scene, f: &str, s: StepJson) -> Result<Step, JsonError> {
         planning_seconds: required(s.planning_seconds, || format!("{f}.planning_seconds"))?.0,
         state,
         out_of_time: s.out_of_time.unwrap_or(false),
+        motion,
     })
+}
+
+/// A step's joint path `[[t, q1, ..], ..]`: one joint per chain joint, finite, within the
+/// limits, times strictly increasing from where they start.
+fn motion(f: &str, chain: &Chain, w: &[Vec<Num>]) -> Result<Motion, JsonError> {
+    let n = chain.dof();
+    if w.is_empty() {
+        return Err(JsonError::invalid(f, "has no waypoint"));
+    }
+    let mut waypoints: Vec<(f64, Vec<f64>)> = Vec::with_capacity(w.len());
+    for (k, p) in w.iter().enumerate() {
+        let wf = format!("{f}[{k}]");
+        if p.len() != n + 1 {
+            return Err(JsonError::invalid(wf, format!("needs [t, q1..q{n}] ({} numbers), found {}", n + 1, p.len())));
+        }
+        let t = p[0].0;
+        if !t.is_finite() || waypoints.last().is_some_and(|l| t <= l.0) {
+            return Err(JsonError::invalid(wf, format!("time {t} does not come after the waypoint before")));
+        }
+        let q: Vec<f64> = p[1..].iter().map(|v| v.0).collect();
+        for (j, (v, joint)) in q.iter().zip(&chain.joints).enumerate() {
+            if !(v.is_finite() && *v >= joint.lower - 1e-6 && *v <= joint.upper + 1e-6) {
+                return Err(JsonError::invalid(
+                    format!("{wf}[{}]", j + 1),
+                    format!("{v} is outside joint {}'s limits [{}, {}]", joint.name, joint.lower, joint.upper),
+                ));
+            }
+        }
+        waypoints.push((t, q));
+    }
+    Ok(Motion { waypoints })
 }

@@ -6,7 +6,7 @@
 
 use crate::error::JsonError;
 use crate::values::{document, point2, points, pose3, required, text, Described, Int, Num, Obj};
-use pushgrasp_core::scene::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::scene::{ArmDesc, ArmModel, ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
 use serde::Deserialize;
 
 /// The value of the `format` field of a scene.
@@ -54,6 +54,24 @@ struct RobotJson {
 #[derive(Deserialize)]
 struct ReachJson {
     annulus: Option<Vec<Num>>,
+    arm: Option<Obj<ArmJson>>,
+}
+
+#[derive(Deserialize)]
+struct ArmJson {
+    /// `"tx90"` or `{"urdf": PATH, "tip": LINK}`: read as a value and told apart below.
+    model: Option<serde_json::Value>,
+    mount_z: Option<Num>,
+    yaw: Option<Num>,
+    tool: Option<Num>,
+    grasp_z: Option<Num>,
+    push_z: Option<Num>,
+    transit_z: Option<Num>,
+}
+
+impl Described for ArmJson {
+    const WHAT: &'static str =
+        "an object {\"model\", \"mount_z\", \"yaw\", \"tool\", \"grasp_z\", \"push_z\", \"transit_z\"}";
 }
 
 #[derive(Deserialize)]
@@ -83,7 +101,7 @@ impl Described for RobotJson {
 }
 
 impl Described for ReachJson {
-    const WHAT: &'static str = "an object {\"annulus\": [r_min, r_max]}";
+    const WHAT: &'static str = "an object {\"annulus\": [r_min, r_max]} or {\"arm\": {...}}";
 }
 
 impl Described for PusherJson {
@@ -108,13 +126,19 @@ pub fn parse_scene(text: &str) -> Result<SceneDesc, JsonError> {
     let robot = required(s.robot, || "robot".into())?.0;
     let base = point2("robot.base", &required(robot.base, || "robot.base".into())?)?;
     let reach = required(robot.reach, || "robot.reach".into())?.0;
-    let annulus = reach.annulus.ok_or_else(|| {
-        JsonError::invalid(
-            "robot.reach.annulus",
-            "is missing (the annulus [r_min, r_max] is the reach model understood)",
-        )
-    })?;
-    let annulus = point2("robot.reach.annulus", &annulus)?;
+    let reach = match (reach.annulus, reach.arm) {
+        (Some(a), None) => ReachDesc::Annulus(point2("robot.reach.annulus", &a)?),
+        (None, Some(arm)) => ReachDesc::Arm(Box::new(arm_desc(arm.0)?)),
+        (Some(_), Some(_)) => {
+            return Err(JsonError::invalid("robot.reach", "has both \"annulus\" and \"arm\" (needs exactly one)"));
+        }
+        (None, None) => {
+            return Err(JsonError::invalid(
+                "robot.reach.annulus",
+                "is missing (the reach is {\"annulus\": [r_min, r_max]} or {\"arm\": {...}})",
+            ));
+        }
+    };
     let home = robot.home.map(|h| point2("robot.home", &h)).transpose()?;
     let pusher = required(s.pusher, || "pusher".into())?.0;
     Ok(SceneDesc {
@@ -122,7 +146,7 @@ pub fn parse_scene(text: &str) -> Result<SceneDesc, JsonError> {
         objects,
         regions,
         base,
-        annulus,
+        reach,
         home,
         pusher_width: required(pusher.width, || "pusher.width".into())?.0,
         pusher_thickness: required(pusher.thickness, || "pusher.thickness".into())?.0,
@@ -164,6 +188,37 @@ fn object(f: &str, o: ObjectJson) -> Result<ObjectDesc, JsonError> {
     };
     let pose = pose3(&format!("{f}.pose"), &required(o.pose, || format!("{f}.pose"))?)?;
     Ok(ObjectDesc { id, category, shape, pose })
+}
+
+fn arm_desc(a: ArmJson) -> Result<ArmDesc, JsonError> {
+    let f = "robot.reach.arm.model";
+    let model = match required(a.model, || f.into())? {
+        serde_json::Value::String(name) => ArmModel::Builtin(name),
+        serde_json::Value::Object(m) => {
+            let part = |key: &str| match m.get(key) {
+                Some(serde_json::Value::String(v)) if !v.is_empty() => Ok(v.clone()),
+                Some(_) => Err(JsonError::invalid(format!("{f}.{key}"), "needs a non-empty string")),
+                None => Err(JsonError::missing(format!("{f}.{key}"))),
+            };
+            ArmModel::Urdf { path: part("urdf")?, tip: part("tip")? }
+        }
+        other => {
+            return Err(JsonError::invalid(
+                f,
+                format!("needs \"tx90\" or {{\"urdf\": PATH, \"tip\": LINK}}, found {other}"),
+            ));
+        }
+    };
+    let v = |n: Option<Num>| n.map(|x| x.0);
+    Ok(ArmDesc {
+        model,
+        mount_z: v(a.mount_z),
+        yaw: v(a.yaw),
+        tool: v(a.tool),
+        grasp_z: v(a.grasp_z),
+        push_z: v(a.push_z),
+        transit_z: v(a.transit_z),
+    })
 }
 
 fn region(f: &str, r: RegionJson) -> Result<RegionDesc, JsonError> {

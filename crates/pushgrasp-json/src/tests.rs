@@ -4,7 +4,7 @@ use crate::*;
 use proptest::prelude::*;
 use pushgrasp_core::math::{Point, Pose, Vector};
 use pushgrasp_core::plan::{Action, Plan, Status, Step};
-use pushgrasp_core::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
+use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
 use serde_json::{json, Value};
 
 /// A small valid scene in the style of the shared `odd_n24.json`: three categories, boxes,
@@ -25,7 +25,7 @@ const SCENE: &str = r#"{
     {"id": "r0", "polygon": [[-0.9, 0.9], [-0.3, 0.9], [-0.3, 1.4], [-0.9, 1.4]], "capacity": [10, 0, 3]},
     {"id": "r1", "polygon": [[0.6, 1.5], [0.12, 0.92], [1.07, 0.92]], "capacity": [0, 5, 3]}
   ],
-  "robot": {"base": [0.0, -0.1], "reach": {"annulus": [0.2, 2.0], "arm": "ur5"}, "home": [0.0, 0.5]},
+  "robot": {"base": [0.0, -0.1], "reach": {"annulus": [0.2, 2.0], "ik": "ur5"}, "home": [0.0, 0.5]},
   "pusher": {"width": 0.08, "thickness": 0.02},
   "friction": 0.4,
   "comment": "unknown fields are allowed"
@@ -66,7 +66,7 @@ fn the_base_scene_is_valid() {
     assert_eq!(d.objects[0].shape, ShapeDesc::Box { w: 0.04, h: 0.07 });
     assert!(matches!(d.objects[1].shape, ShapeDesc::Polygon(ref p) if p.len() == 3));
     assert_eq!(d.regions[1].capacity, vec![0, 5, 3]);
-    assert_eq!(d.annulus, [0.2, 2.0]);
+    assert_eq!(d.reach, ReachDesc::Annulus([0.2, 2.0]));
     assert_eq!(d.home, Some([0.0, 0.5]));
     assert_eq!(d.friction, Some(0.4));
     let s = read_scene(SCENE).unwrap();
@@ -245,7 +245,7 @@ fn desc_strategy() -> impl Strategy<Value = SceneDesc> {
                     objects,
                     regions,
                     base,
-                    annulus,
+                    reach: ReachDesc::Annulus(annulus),
                     home,
                     pusher_width,
                     pusher_thickness,
@@ -297,6 +297,7 @@ fn sample_plan(scene: &pushgrasp_core::scene::Scene, status: Status) -> Plan {
                 planning_seconds: 0.01,
                 state: state.clone(),
                 out_of_time: false,
+                motion: None,
             },
             Step {
                 action: Action::Push { start: Point::new(0.2, 0.1), direction: Vector::new(0.0, 1.0), distance: 0.42 },
@@ -306,6 +307,7 @@ fn sample_plan(scene: &pushgrasp_core::scene::Scene, status: Status) -> Plan {
                 planning_seconds: 0.02,
                 state,
                 out_of_time: true,
+                motion: None,
             },
         ],
         status,

@@ -32,6 +32,11 @@ struct StepOut<'a> {
     /// Only written when the search's time budget ran out for this step.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     out_of_time: bool,
+    /// Arm scenes: the joint path `[t, q1, ..]` and its duration.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    duration: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    joints: Option<Vec<Vec<f64>>>,
 }
 
 #[derive(Serialize)]
@@ -41,6 +46,8 @@ struct Totals {
     pushes: usize,
     transit: f64,
     planning_seconds: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    duration: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -81,6 +88,10 @@ pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
             planning_seconds: s.planning_seconds,
             state: s.state.iter().map(pose).collect(),
             out_of_time: s.out_of_time,
+            duration: s.motion.as_ref().map(|m| m.duration()),
+            joints: s.motion.as_ref().map(|m| {
+                m.waypoints.iter().map(|(t, q)| std::iter::once(*t).chain(q.iter().copied()).collect()).collect()
+            }),
         })
         .collect();
     let (status, reason) = match &plan.status {
@@ -110,6 +121,7 @@ pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
             pushes: plan.pushes(),
             transit: plan.transit(),
             planning_seconds: plan.planning_seconds(),
+            duration: scene.reach.arm().map(|_| plan.duration()),
         },
     );
     out.finish()

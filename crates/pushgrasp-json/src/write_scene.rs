@@ -3,7 +3,7 @@
 
 use crate::read_scene::SCENE_FORMAT;
 use crate::values::Layout;
-use pushgrasp_core::scene::{SceneDesc, ShapeDesc};
+use pushgrasp_core::scene::{ArmModel, ReachDesc, SceneDesc, ShapeDesc};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -30,16 +30,62 @@ struct RegionOut<'a> {
 }
 
 #[derive(Serialize)]
-struct RobotOut {
+struct RobotOut<'a> {
     base: [f64; 2],
-    reach: ReachOut,
+    reach: ReachOut<'a>,
     #[serde(skip_serializing_if = "Option::is_none")]
     home: Option<[f64; 2]>,
 }
 
 #[derive(Serialize)]
-struct ReachOut {
-    annulus: [f64; 2],
+#[serde(rename_all = "lowercase")]
+enum ReachOut<'a> {
+    Annulus([f64; 2]),
+    Arm(ArmOut<'a>),
+}
+
+#[derive(Serialize)]
+#[serde(untagged)]
+enum ModelOut<'a> {
+    Name(&'a str),
+    Urdf { urdf: &'a str, tip: &'a str },
+}
+
+#[derive(Serialize)]
+struct ArmOut<'a> {
+    model: ModelOut<'a>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mount_z: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    yaw: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tool: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    grasp_z: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    push_z: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    transit_z: Option<f64>,
+}
+
+fn reach(r: &ReachDesc) -> ReachOut<'_> {
+    match r {
+        ReachDesc::Annulus(a) => ReachOut::Annulus(*a),
+        ReachDesc::Arm(a) => ReachOut::Arm(ArmOut {
+            model: match &a.model {
+                ArmModel::Builtin(name) => ModelOut::Name(name),
+                ArmModel::Urdf { path, tip } | ArmModel::Chain { source: path, tip, .. } => {
+                    ModelOut::Urdf { urdf: path, tip }
+                }
+            },
+            mount_z: a.mount_z,
+            yaw: a.yaw,
+            tool: a.tool,
+            grasp_z: a.grasp_z,
+            push_z: a.push_z,
+            transit_z: a.transit_z,
+        }),
+    }
 }
 
 #[derive(Serialize)]
@@ -70,7 +116,7 @@ pub fn scene_desc_to_json(desc: &SceneDesc) -> String {
     out.field("categories", &desc.categories);
     out.list("objects", &objects);
     out.list("regions", &regions);
-    out.field("robot", &RobotOut { base: desc.base, reach: ReachOut { annulus: desc.annulus }, home: desc.home });
+    out.field("robot", &RobotOut { base: desc.base, reach: reach(&desc.reach), home: desc.home });
     out.field("pusher", &PusherOut { width: desc.pusher_width, thickness: desc.pusher_thickness });
     if let Some(f) = desc.friction {
         out.field("friction", &f);

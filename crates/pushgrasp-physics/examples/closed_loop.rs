@@ -22,9 +22,8 @@ use pushgrasp_physics::{PhysicsOptions, Rapier};
 fn rejected(scene: &Scene) -> Option<String> {
     for (i, o) in scene.objects.iter().enumerate() {
         if !scene.reach.reach(&o.pose.point()) {
-            let r = (o.pose.point() - scene.reach.base).norm();
-            let by = (r - scene.reach.r_max).max(scene.reach.r_min - r);
-            return Some(format!("{} out of reach by {:.1} mm", o.id, by * 1e3));
+            let r = (o.pose.point() - scene.reach.base()).norm();
+            return Some(format!("{} out of reach ({:.1} mm from the base)", o.id, r * 1e3));
         }
         for j in 0..i {
             let depth = scene.placed(i).penetration_depth(&scene.placed(j));

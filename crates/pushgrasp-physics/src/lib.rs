@@ -633,7 +633,7 @@ mod tests {
 
     #[test]
     fn separation_skipping_pairs_left_apart_is_the_separation_of_every_pair() {
-        use pushgrasp_core::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
+        use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
         use rand::{Rng, SeedableRng};
         let hexagon = ShapeDesc::Polygon(
             (0..6)
@@ -664,7 +664,7 @@ mod tests {
                     capacity: vec![100],
                 }],
                 base: [0.0, -0.1],
-                annulus: [0.2, 2.0],
+                reach: ReachDesc::Annulus([0.2, 2.0]),
                 home: None,
                 pusher_width: 0.08,
                 pusher_thickness: 0.02,

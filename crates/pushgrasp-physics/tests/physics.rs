@@ -2,7 +2,7 @@
 
 use pushgrasp_core::generate::{generate, GenParams};
 use pushgrasp_core::math::{Point, Vector};
-use pushgrasp_core::scene::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc, MAX_PENETRATION};
+use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc, MAX_PENETRATION};
 use pushgrasp_core::simulate::Simulator;
 use pushgrasp_physics::Rapier;
 
@@ -25,7 +25,7 @@ fn boxes(at: &[[f64; 2]]) -> Scene {
             capacity: vec![100],
         }],
         base: [0.0, -0.1],
-        annulus: [0.2, 2.0],
+        reach: ReachDesc::Annulus([0.2, 2.0]),
         home: None,
         pusher_width: 0.08,
         pusher_thickness: 0.02,

@@ -1,7 +1,7 @@
 //! Random feasible scenes for property tests, from a seed.
 #![allow(dead_code)]
 
-use pushgrasp_core::scene::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -86,7 +86,7 @@ fn desc(mut regions: Vec<RegionDesc>, objects: Vec<ObjectDesc>, c: usize, loose:
         objects,
         regions,
         base: [0.0, 0.0],
-        annulus: [0.1, 2.5],
+        reach: ReachDesc::Annulus([0.1, 2.5]),
         home: Some([0.0, 0.5]),
         pusher_width: 0.08,
         pusher_thickness: 0.02,
