@@ -3,10 +3,12 @@
 //! (FORMATS.md "Exit codes"); usage errors are clap's (also exit code 2).
 
 use crate::render;
+use crate::talk::{summary, Progress};
 use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use pushgrasp_core::generate::{self, GenError, GenParams, Labels, Shapes};
-use pushgrasp_core::planner::{self, Branching, PlanOptions};
+use pushgrasp_core::plan::Step;
+use pushgrasp_core::planner::{self, Branching, Control, PlanOptions};
 use pushgrasp_core::push::{PushOptions, PushSearch};
 use pushgrasp_core::scene::Scene;
 use pushgrasp_physics::Rapier;
@@ -93,6 +95,9 @@ struct PlanArgs {
     /// Write 0 for every planning time, so that the same input gives the same bytes.
     #[arg(long)]
     no_timings: bool,
+    /// Say nothing on stderr but errors: no progress bar, no summary line.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 /// Options shared by `plan` and `next`.
@@ -419,8 +424,17 @@ fn bench(a: BenchArgs) -> Result<u8> {
 fn plan(a: PlanArgs) -> Result<u8> {
     let scene = read_scene(&a.scene)?;
     let opts = PlanOptions { max_actions: a.max_actions, record_time: !a.no_timings, ..options(&a.planner) };
-    let plan = planner::plan(&scene, &opts, &Rapier::default());
+    let t0 = std::time::Instant::now();
+    let progress = Progress::new(pushgrasp_core::cost::cost(&scene), a.quiet);
+    let on_step = |step: &Step| progress.step(step);
+    let plan = planner::plan_with(&scene, &opts, &Rapier::default(), Control { on_step: Some(&on_step) });
+    progress.finish();
+    let seconds = t0.elapsed().as_secs_f64();
     write_output(a.out.as_deref(), &pushgrasp_json::plan_to_json(&scene, &plan))?;
+    if !a.quiet {
+        // If stderr is gone there is nobody to tell.
+        let _ = writeln!(std::io::stderr().lock(), "pushgrasp plan {}: {}", label(&a.scene), summary(&plan, seconds));
+    }
     Ok(if plan.solved() { EXIT_SOLVED } else { EXIT_NOT_SOLVED })
 }
 

@@ -2,6 +2,7 @@
 //! written to a folder and a short summary printed.
 
 use crate::render;
+use crate::talk::count;
 use anyhow::{Context, Result};
 use pushgrasp_core::generate::{generate, GenParams, Labels, Shapes};
 use pushgrasp_core::planner::{plan, PlanOptions};
@@ -54,13 +55,4 @@ pub fn run(out: &Path) -> Result<String> {
     }
     let _ = writeln!(s, "  wrote {}/{{scene.json, plan.json, plan-grasp-only.json, initial.png, plan.png, plan.svg, plan-grasp-only.png}}", out.display());
     Ok(s)
-}
-
-/// "1 grasp", "2 grasps", "0 pushes".
-fn count(n: usize, noun: &str) -> String {
-    match (n, noun.ends_with('h') || noun.ends_with('s')) {
-        (1, _) => format!("1 {noun}"),
-        (_, true) => format!("{n} {noun}es"),
-        _ => format!("{n} {noun}s"),
-    }
 }

@@ -354,9 +354,22 @@ pub fn next_action(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Op
     decide(scene, &scene.home, opts, sim).ok().map(|(o, _)| (o.action, o.cost_after))
 }
 
+/// How the caller of [`plan_with`] watches a run. The core does no I/O: a progress display
+/// lives outside and is told of each step here.
+#[derive(Clone, Copy, Default)]
+pub struct Control<'a> {
+    /// Called on the planning thread after each executed step.
+    pub on_step: Option<&'a dyn Fn(&Step)>,
+}
+
 /// Plans and executes from the scene's state until sorted, stuck or out of actions. The
 /// executed state is the simulator's: the plan's states are what physics did.
 pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
+    plan_with(scene, opts, sim, Control::default())
+}
+
+/// [`plan`], watched through `control` (the plan is the same).
+pub fn plan_with(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator, control: Control) -> Plan {
     let mut state = scene.clone();
     let initial_cost = crate::cost::cost(&state);
     let mut steps = Vec::new();
@@ -389,6 +402,9 @@ pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
             action: chosen.action,
             out_of_time,
         });
+        if let (Some(on_step), Some(step)) = (control.on_step, steps.last()) {
+            on_step(step);
+        }
     };
     Plan { initial_cost, steps, status }
 }
