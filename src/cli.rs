@@ -3,7 +3,7 @@
 //! (FORMATS.md "Exit codes"); usage errors are clap's (also exit code 2).
 
 use crate::render;
-use crate::talk::{summary, Progress};
+use crate::talk::{stop_on_ctrl_c, summary, Progress};
 use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use pushgrasp_core::generate::{self, GenError, GenParams, Labels, Shapes};
@@ -78,7 +78,8 @@ struct BenchArgs {
 /// rapier2d physics, and the plan's states are what physics did.
 ///
 /// Exit code 0 when the plan solves the scene, 1 when it does not (the plan is still
-/// written), 2 when the scene is invalid or infeasible.
+/// written), 2 when the scene is invalid or infeasible. On Ctrl-C the plan stops after the
+/// step under way and the partial plan is written (status `interrupted`, exit code 1).
 #[derive(Debug, clap::Args)]
 struct PlanArgs {
     /// The scene (pushgrasp-scene/1); `-` reads standard input.
@@ -363,6 +364,43 @@ fn write_output(out: Option<&Path>, text: &str) -> Result<()> {
     }
 }
 
+/// Where a plan goes: standard output, or a file opened (and so checked) before planning.
+enum Sink {
+    Stdout,
+    File(PathBuf, std::fs::File),
+}
+
+impl Sink {
+    /// Opens `out` for writing without truncating it yet (`None` or `-`: standard output).
+    fn open(out: Option<&Path>) -> Result<Sink> {
+        match out.filter(|p| !is_stdin(p)) {
+            None => Ok(Sink::Stdout),
+            Some(path) => std::fs::OpenOptions::new()
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(path)
+                .map(|f| Sink::File(path.to_path_buf(), f))
+                .map_err(|e| anyhow!("cannot write: {e}"))
+                .with_context(|| label(path)),
+        }
+    }
+
+    fn write(self, text: &str) -> Result<()> {
+        match self {
+            Sink::Stdout => write_output(None, text),
+            Sink::File(path, mut file) => {
+                // A regular file is emptied first; a device or pipe (/dev/null) cannot be.
+                let regular = file.metadata().is_ok_and(|m| m.is_file());
+                let written = if regular { file.set_len(0) } else { Ok(()) }
+                    .and_then(|()| file.write_all(text.as_bytes()))
+                    .and_then(|()| file.flush());
+                written.map_err(|e| anyhow!("cannot write: {e}")).with_context(|| label(&path))
+            }
+        }
+    }
+}
+
 fn options(p: &PlannerArgs) -> PlanOptions {
     PlanOptions {
         grasp_only: p.grasp_only,
@@ -426,11 +464,15 @@ fn plan(a: PlanArgs) -> Result<u8> {
     let opts = PlanOptions { max_actions: a.max_actions, record_time: !a.no_timings, ..options(&a.planner) };
     let t0 = std::time::Instant::now();
     let progress = Progress::new(pushgrasp_core::cost::cost(&scene), a.quiet);
+    let stop = stop_on_ctrl_c(&progress);
+    // An unwritable --out is found before the work, not after it.
+    let sink = Sink::open(a.out.as_deref())?;
     let on_step = |step: &Step| progress.step(step);
-    let plan = planner::plan_with(&scene, &opts, &Rapier::default(), Control { on_step: Some(&on_step) });
+    let control = Control { on_step: Some(&on_step), stop };
+    let plan = planner::plan_with(&scene, &opts, &Rapier::default(), control);
     progress.finish();
     let seconds = t0.elapsed().as_secs_f64();
-    write_output(a.out.as_deref(), &pushgrasp_json::plan_to_json(&scene, &plan))?;
+    sink.write(&pushgrasp_json::plan_to_json(&scene, &plan))?;
     if !a.quiet {
         // If stderr is gone there is nobody to tell.
         let _ = writeln!(std::io::stderr().lock(), "pushgrasp plan {}: {}", label(&a.scene), summary(&plan, seconds));

@@ -5,7 +5,7 @@
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pushgrasp_core::math::Real;
 use pushgrasp_core::plan::{Plan, Status, Step};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::thread::JoinHandle;
 use std::time::Duration;
@@ -69,6 +69,25 @@ impl Progress {
     }
 }
 
+/// Set by the first Ctrl-C of a `plan`: the planner stops at the next step boundary.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Installs the Ctrl-C handler of `plan`: the first Ctrl-C asks the planner to stop after
+/// the step under way (the partial plan is then written); a second one quits at once.
+/// Returns the flag for `planner::Control::stop`, or `None` if no handler could be set.
+pub fn stop_on_ctrl_c(progress: &Progress) -> Option<&'static AtomicBool> {
+    let bar = progress.bar.clone();
+    let handler = move || {
+        if STOP.swap(true, Ordering::SeqCst) {
+            bar.abandon();
+            eprintln!("pushgrasp: interrupted twice: quit without writing the plan");
+            std::process::exit(130);
+        }
+        bar.set_message("Ctrl-C: stopping after this step (Ctrl-C again quits without a plan)");
+    };
+    ctrlc::set_handler(handler).ok().map(|()| &STOP)
+}
+
 /// The one line that ends a plan: "24 actions (2 grasps, 22 pushes), transit 22.33 m,
 /// J 19.680 -> 0.000, solved, planning 0.28 s", as the demo says it.
 pub fn summary(plan: &Plan, seconds: Real) -> String {
@@ -76,11 +95,12 @@ pub fn summary(plan: &Plan, seconds: Real) -> String {
         Status::Solved => "solved".to_string(),
         Status::OutOfActions { limit } => format!("NOT solved (stopped at the limit of {limit} actions)"),
         Status::Stuck { reason } => format!("NOT solved (stuck: {reason})"),
+        Status::Interrupted => "NOT solved (interrupted)".to_string(),
         other => format!("NOT solved ({other:?})"),
     };
     format!(
-        "{} actions ({}, {}), transit {:.2} m, J {:.3} -> {:.3}, {outcome}, planning {seconds:.2} s",
-        plan.steps.len(),
+        "{} ({}, {}), transit {:.2} m, J {:.3} -> {:.3}, {outcome}, planning {seconds:.2} s",
+        count(plan.steps.len(), "action"),
         count(plan.grasps(), "grasp"),
         count(plan.pushes(), "push"),
         plan.transit(),

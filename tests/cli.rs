@@ -111,7 +111,7 @@ fn check_plan(plan: &Value, ids: &[String]) {
     number(&t["planning_seconds"], "totals.planning_seconds");
     // Additions of this project.
     let status = plan["status"].as_str().expect("status");
-    assert!(["solved", "out_of_actions", "stuck"].contains(&status), "{status}");
+    assert!(["solved", "out_of_actions", "stuck", "interrupted"].contains(&status), "{status}");
     assert_eq!(status == "solved", plan["solved"] == true);
     number(&plan["final_cost"], "final_cost");
 }
@@ -336,4 +336,77 @@ fn render_reads_a_plan_back() {
     let out = run(&["render", s(&other), "--plan", s(&plan), "--out", s(&svg)]);
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).starts_with(&format!("pushgrasp: {}: steps[0]", plan.display())), "{}", stderr(&out));
+}
+
+/// Issue 14: `plan --out` said nothing at all; now one summary line on stderr (stdout stays
+/// empty), and nothing with `--quiet`.
+#[test]
+fn plan_says_a_summary_on_stderr_unless_quiet() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_file = dir.path().join("plan.json");
+    let out = run(&["plan", s(&scene("small_valid.json")), "--out", s(&out_file), "--no-timings"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(out.stdout.is_empty());
+    let said = stderr(&out);
+    let plan = json(&std::fs::read(&out_file).unwrap());
+    let t = &plan["totals"];
+    let words = format!("{} actions ({} grasps, {} pushes)", t["actions"], t["grasps"], t["pushes"]);
+    assert!(said.contains(&words) && said.contains(", solved, planning "), "{said}\n{words}");
+    assert!(said.contains(&format!("J {:.3} -> 0.000", number(&plan["initial_cost"], "initial_cost"))), "{said}");
+    assert_eq!(said.lines().count(), 1, "{said}");
+
+    let quiet = run(&["plan", s(&scene("small_valid.json")), "--out", s(&out_file), "--quiet"]);
+    assert_eq!(quiet.status.code(), Some(0));
+    assert!(quiet.stderr.is_empty(), "{}", stderr(&quiet));
+    // The summary goes to stderr, so the plan on stdout is still the plan alone.
+    let piped = run(&["plan", s(&scene("small_valid.json")), "--no-timings"]);
+    assert_eq!(json(&piped.stdout), plan);
+}
+
+/// Issue 14: an unwritable `--out` was found only after planning; now before (exit 2, no
+/// summary, nothing on stdout). A directory is not writable as a file either.
+#[test]
+fn plan_refuses_an_unwritable_out_before_planning() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing_dir = dir.path().join("no-such-dir").join("plan.json");
+    for bad in [&missing_dir, &dir.path().to_path_buf()] {
+        let out = run(&["plan", s(&scene("small_valid.json")), "--out", s(bad)]);
+        assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+        assert!(out.stdout.is_empty());
+        let said = stderr(&out);
+        assert!(said.starts_with(&format!("pushgrasp: {}: cannot write: ", bad.display())), "{said}");
+        assert!(!said.contains("actions"), "{said}");
+    }
+}
+
+/// Issue 14: Ctrl-C lost the work; now the plan stops after the step under way and the
+/// partial plan is written with status `interrupted` (exit 1). The `--out` file exists
+/// before planning starts (it is opened up front), which is when the signal is sent.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_writes_the_partial_plan() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_file = dir.path().join("plan.json");
+    let child = bin()
+        .args(["plan", s(&scene("dense_unlabeled_n60.json")), "--out", s(&out_file), "--serial"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    while !out_file.exists() {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(out.stdout.is_empty());
+    assert!(stderr(&out).contains("NOT solved (interrupted)"), "{}", stderr(&out));
+    let plan = json(&std::fs::read(&out_file).unwrap());
+    check_plan(&plan, &object_ids(&scene("dense_unlabeled_n60.json")));
+    assert_eq!(plan["status"], "interrupted");
+    assert_eq!(plan["solved"], false);
+    let steps = plan["steps"].as_array().unwrap().len();
+    assert!(steps < 19, "the whole plan (19 steps) ran: {steps}");
+    assert_eq!(plan["reason"], format!("interrupted after {steps} action{}", if steps == 1 { "" } else { "s" }));
 }

@@ -68,6 +68,9 @@ pub enum Status {
     OutOfActions { limit: usize },
     /// No action lowers J; `reason` says why (e.g. every region is full).
     Stuck { reason: String },
+    /// The caller asked the run to stop (`planner::Control::stop`, e.g. on Ctrl-C); the
+    /// steps so far were executed.
+    Interrupted,
 }
 
 /// A plan: the steps in execution order and how it ended.

@@ -17,6 +17,7 @@ use crate::reach::Reachability;
 use crate::scene::Scene;
 use crate::simulate::Simulator;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Options of a planning run.
@@ -360,6 +361,9 @@ pub fn next_action(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Op
 pub struct Control<'a> {
     /// Called on the planning thread after each executed step.
     pub on_step: Option<&'a dyn Fn(&Step)>,
+    /// Read before each decision: once it is true, the run stops there with
+    /// `Status::Interrupted` (a decision under way is finished first).
+    pub stop: Option<&'a AtomicBool>,
 }
 
 /// Plans and executes from the scene's state until sorted, stuck or out of actions. The
@@ -378,6 +382,9 @@ pub fn plan_with(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator, control
     let status = loop {
         if is_sorted(&state) {
             break Status::Solved;
+        }
+        if control.stop.is_some_and(|stop| stop.load(Ordering::SeqCst)) {
+            break Status::Interrupted;
         }
         if steps.len() >= opts.max_actions {
             break Status::OutOfActions { limit: opts.max_actions };
@@ -457,6 +464,35 @@ mod tests {
             vec![[0.5, 0.5], [1.0, 0.5], [1.0, 1.0], [0.5, 1.0]],
             [0.2, 2.0],
         )
+    }
+
+    /// The observer sees every executed step in order and does not change the plan; a stop
+    /// flag ends the run at the next step boundary, with the steps so far kept.
+    #[test]
+    fn control_observes_steps_and_stops_at_a_step_boundary() {
+        let region = vec![[0.5, 0.5], [1.0, 0.5], [1.0, 1.0], [0.5, 1.0]];
+        let poses = [[1.2, 0.0, 0.0], [-1.0, 0.3, 0.0], [0.0, -1.2, 0.0]];
+        let scene = crate::scene::boxes_scene(0.05, &poses, region, [0.2, 2.0]);
+        let sim = crate::simulate::KinematicModel;
+        let opts = PlanOptions { record_time: false, ..PlanOptions::default() };
+        let full = plan(&scene, &opts, &sim);
+        assert!(full.solved() && full.steps.len() >= 2, "{:?}", full.status);
+
+        let seen = std::cell::RefCell::new(Vec::new());
+        let on_step = |s: &Step| seen.borrow_mut().push(s.action.clone());
+        let watched = plan_with(&scene, &opts, &sim, Control { on_step: Some(&on_step), stop: None });
+        let actions: Vec<Action> = full.steps.iter().map(|s| s.action.clone()).collect();
+        assert_eq!(seen.into_inner(), actions);
+        assert_eq!(watched.steps.iter().map(|s| s.action.clone()).collect::<Vec<_>>(), actions);
+
+        let stop = AtomicBool::new(false);
+        let stop_after_one = |_: &Step| stop.store(true, Ordering::SeqCst);
+        let cut = plan_with(&scene, &opts, &sim, Control { on_step: Some(&stop_after_one), stop: Some(&stop) });
+        assert_eq!(cut.status, Status::Interrupted);
+        assert_eq!(cut.steps.len(), 1);
+        assert_eq!(cut.steps[0].action, actions[0]);
+        let none = plan_with(&scene, &opts, &sim, Control { on_step: None, stop: Some(&stop) });
+        assert_eq!((none.status, none.steps.len()), (Status::Interrupted, 0));
     }
 
     /// A push may not move an object into the margin along the reach's edge, nor out of

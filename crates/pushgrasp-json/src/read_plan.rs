@@ -73,10 +73,11 @@ pub fn parse_plan(scene: &Scene, text: &str) -> Result<Plan, JsonError> {
         Some("solved") => Status::Solved,
         Some("out_of_actions") => Status::OutOfActions { limit: p.action_limit.unwrap_or(steps.len()) },
         Some("stuck") => Status::Stuck { reason: p.reason.unwrap_or_default() },
+        Some("interrupted") => Status::Interrupted,
         Some(other) => {
             return Err(JsonError::invalid(
                 "status",
-                format!("unknown status {other:?} (expected solved, out_of_actions or stuck)"),
+                format!("unknown status {other:?} (expected solved, out_of_actions, stuck or interrupted)"),
             ))
         }
         None if solved => Status::Solved,

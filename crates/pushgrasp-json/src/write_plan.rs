@@ -1,7 +1,7 @@
 //! Writing plans (`pushgrasp-plan/1`, FORMATS.md "Plan") and `next` answers.
 //!
 //! Beyond the contract's fields a plan carries `status` (`solved`, `out_of_actions`,
-//! `stuck`), `reason` (why it stopped, unless solved), `action_limit` (when out of
+//! `stuck`, `interrupted`), `reason` (why it stopped, unless solved), `action_limit` (when out of
 //! actions), `final_cost`, and per step `predicted_cost` and, when the high-level search's
 //! time budget ran out for that step, `out_of_time: true`. One step per line.
 
@@ -87,6 +87,10 @@ pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
         Status::Solved => ("solved", None),
         Status::OutOfActions { limit } => ("out_of_actions", Some(format!("stopped at the limit of {limit} actions"))),
         Status::Stuck { reason } => ("stuck", Some(reason.clone())),
+        Status::Interrupted => {
+            let n = plan.steps.len();
+            ("interrupted", Some(format!("interrupted after {n} action{}", if n == 1 { "" } else { "s" })))
+        }
         other => ("stuck", Some(format!("{other:?}"))),
     };
     let mut out = Layout::default();
