@@ -91,7 +91,7 @@ struct PlanArgs {
     #[command(flatten)]
     planner: PlannerArgs,
     /// Stop after this many actions.
-    #[arg(long, value_name = "K", default_value_t = PlanOptions::default().max_actions)]
+    #[arg(long, value_name = "K", default_value_t = PlanOptions::default().max_actions, value_parser = whole::<usize>)]
     max_actions: usize,
     /// Write 0 for every planning time, so that the same input gives the same bytes.
     #[arg(long)]
@@ -123,7 +123,7 @@ struct PlannerArgs {
     branching: BranchingArg,
     /// Seconds the high-level search may take per decision; when it runs out the best
     /// action found so far is taken and the plan's step records `out_of_time`.
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", value_parser = non_negative)]
     time_budget: Option<f64>,
     /// Plan on one thread: the tree search, the push planner and the physics of the
     /// candidate pushes (the result is the same).
@@ -133,7 +133,7 @@ struct PlannerArgs {
     /// in physics and judges by J_rate: of the 4K next best after P by model reduction,
     /// the K with the best model reduction per transit; 0 keeps to G, G_j, P and P_j. The
     /// dense push search (`--push-search dense`) has none.
-    #[arg(long, value_name = "K", default_value_t = PlanOptions::default().runners_up)]
+    #[arg(long, value_name = "K", default_value_t = PlanOptions::default().runners_up, value_parser = whole::<usize>)]
     runners_up: usize,
     /// Metres inside the reachable set where every object a push moves must end, as
     /// predicted, unless it started nearer the edge: a margin for the real push's
@@ -143,9 +143,11 @@ struct PlannerArgs {
     /// Number of push directions D.
     #[arg(long, value_name = "D", default_value_t = PushOptions::default().directions, value_parser = at_least_one)]
     directions: usize,
-    /// Seed for anything random.
-    #[arg(long, value_name = "S", default_value_t = PlanOptions::default().seed)]
-    seed: u64,
+    /// Accepted for the contract (FORMATS.md), but it seeds nothing: the planner makes no
+    /// random choice (ties go to the earlier candidate, buffer locations are a fixed
+    /// lattice), so every seed gives the same plan; giving one prints a note saying so.
+    #[arg(long, value_name = "S", value_parser = whole::<u64>)]
+    seed: Option<u64>,
 }
 
 /// Prints the single next action for the scene's state as given, as one JSON object:
@@ -168,10 +170,10 @@ struct NextArgs {
 #[derive(Debug, clap::Args)]
 struct GenArgs {
     /// Number of objects N.
-    #[arg(long, value_name = "N", default_value_t = GenParams::default().n)]
+    #[arg(long, value_name = "N", default_value_t = GenParams::default().n, value_parser = whole::<usize>)]
     n: usize,
     /// Number of target regions T (1 to 4).
-    #[arg(long, value_name = "T", default_value_t = GenParams::default().regions)]
+    #[arg(long, value_name = "T", default_value_t = GenParams::default().regions, value_parser = whole::<usize>)]
     regions: usize,
     /// Labelling: one category, one per object, or two (80/20 capacities).
     #[arg(long, value_enum, default_value_t = LabelsArg::from(GenParams::default().labels))]
@@ -180,13 +182,13 @@ struct GenArgs {
     #[arg(long, value_enum, default_value_t = ShapesArg::from(GenParams::default().shapes))]
     shapes: ShapesArg,
     /// Object size in metres.
-    #[arg(long, value_name = "S", default_value_t = GenParams::default().size)]
+    #[arg(long, value_name = "S", default_value_t = GenParams::default().size, value_parser = finite)]
     size: f64,
     /// Clustering: 0 spread over the work area, 1 packed tightly.
-    #[arg(long, value_name = "X", default_value_t = GenParams::default().cluster)]
+    #[arg(long, value_name = "X", default_value_t = GenParams::default().cluster, value_parser = finite)]
     cluster: f64,
     /// Seed.
-    #[arg(long, value_name = "S", default_value_t = GenParams::default().seed)]
+    #[arg(long, value_name = "S", default_value_t = GenParams::default().seed, value_parser = whole::<u64>)]
     seed: u64,
     /// Write the scene here instead of standard output.
     #[arg(long, value_name = "FILE")]
@@ -273,19 +275,34 @@ struct RenderArgs {
     steps: Option<PathBuf>,
 }
 
+// Every numeric option is checked here, before anything is built: clap then names the
+// flag and exits with code 2 (a negative or NaN budget once silently meant "no budget").
+
+/// A whole number at least 0.
+fn whole<T: std::str::FromStr>(s: &str) -> Result<T, String> {
+    s.trim().parse::<T>().map_err(|_| "must be a whole number at least 0".into())
+}
+
 fn at_least_one(s: &str) -> Result<usize, String> {
-    match s.parse::<usize>() {
-        Ok(0) => Err("must be at least 1".into()),
+    match whole::<usize>(s) {
+        Ok(0) | Err(_) => Err("must be a whole number at least 1".into()),
         Ok(h) => Ok(h),
-        Err(e) => Err(e.to_string()),
+    }
+}
+
+/// A finite number (not NaN, not infinite).
+fn finite(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        Ok(_) => Err("must be a finite number".into()),
+        Err(_) => Err("must be a number".into()),
     }
 }
 
 fn non_negative(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(m) if m.is_finite() && m >= 0.0 => Ok(m),
-        Ok(_) => Err("must be a finite number at least 0".into()),
-        Err(e) => Err(e.to_string()),
+    match finite(s) {
+        Ok(m) if m >= 0.0 => Ok(m),
+        _ => Err("must be a finite number at least 0".into()),
     }
 }
 
@@ -406,12 +423,12 @@ fn options(p: &PlannerArgs) -> PlanOptions {
         grasp_only: p.grasp_only,
         low_level_only: p.low_level_only,
         horizon: p.horizon,
-        seed: p.seed,
+        seed: p.seed.unwrap_or(PlanOptions::default().seed),
         branching: match p.branching {
             BranchingArg::All => Branching::All,
             BranchingArg::BestPerRegion => Branching::BestPerRegion,
         },
-        time_budget: p.time_budget.filter(|t| t.is_finite() && *t >= 0.0),
+        time_budget: p.time_budget,
         parallel: !p.serial,
         runners_up: p.runners_up,
         reach_margin: p.reach_margin,
@@ -459,8 +476,20 @@ fn bench(a: BenchArgs) -> Result<u8> {
     Ok(EXIT_SOLVED)
 }
 
+/// A seed is accepted (FORMATS.md names `--seed`) but seeds nothing: say so, not silently.
+fn seed_note(p: &PlannerArgs) {
+    if let Some(seed) = p.seed {
+        eprintln!(
+            "pushgrasp: note: --seed {seed} changes nothing: the planner makes no random choice, every seed gives the same plan"
+        );
+    }
+}
+
 fn plan(a: PlanArgs) -> Result<u8> {
     let scene = read_scene(&a.scene)?;
+    if !a.quiet {
+        seed_note(&a.planner);
+    }
     let opts = PlanOptions { max_actions: a.max_actions, record_time: !a.no_timings, ..options(&a.planner) };
     let t0 = std::time::Instant::now();
     let progress = Progress::new(pushgrasp_core::cost::cost(&scene), a.quiet);
@@ -482,17 +511,13 @@ fn plan(a: PlanArgs) -> Result<u8> {
 
 fn next(a: NextArgs) -> Result<u8> {
     let scene = read_scene(&a.scene)?;
+    seed_note(&a.planner);
     let next = planner::next_action(&scene, &options(&a.planner), &Rapier::default());
     write_output(None, &pushgrasp_json::next_to_json(&scene, next.as_ref()))?;
     Ok(EXIT_SOLVED)
 }
 
 fn gen(a: GenArgs) -> Result<u8> {
-    for (flag, v) in [("--size", a.size), ("--cluster", a.cluster)] {
-        if !v.is_finite() {
-            return Err(anyhow!("{flag}: {v} is not a finite number")).context("gen");
-        }
-    }
     let params = GenParams {
         n: a.n,
         regions: a.regions,

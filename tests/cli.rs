@@ -410,3 +410,64 @@ fn ctrl_c_writes_the_partial_plan() {
     assert!(steps < 19, "the whole plan (19 steps) ran: {steps}");
     assert_eq!(plan["reason"], format!("interrupted after {steps} action{}", if steps == 1 { "" } else { "s" }));
 }
+
+/// Issue 14: `--time-budget=-1` (and NaN) silently meant "no budget". Every numeric option
+/// of `plan`, `next` and `gen` now refuses negative, NaN and infinite values: exit 2,
+/// nothing on stdout, stderr naming the flag.
+#[test]
+fn numeric_options_refuse_negative_nan_and_infinite_values() {
+    let small = scene("small_valid.json");
+    let bad = [
+        ("--time-budget", &["-1", "NaN", "nan", "inf", "-inf", "1e999", "x"][..]),
+        ("--reach-margin", &["-0.1", "NaN", "Infinity"]),
+        ("--horizon", &["0", "-1", "1.5", "NaN"]),
+        ("--max-actions", &["-1", "2.5", "inf"]),
+        ("--directions", &["0", "-2"]),
+        ("--runners-up", &["-1", "1.5"]),
+        ("--seed", &["-1", "NaN"]),
+    ];
+    for (flag, values) in bad {
+        for v in values {
+            for cmd in ["plan", "next"] {
+                if cmd == "next" && flag == "--max-actions" {
+                    continue;
+                }
+                let arg = format!("{flag}={v}");
+                let out = run(&[cmd, s(&small), &arg]);
+                assert_eq!(out.status.code(), Some(2), "{cmd} {arg}: {}", stderr(&out));
+                assert!(out.stdout.is_empty(), "{cmd} {arg}");
+                assert!(stderr(&out).contains(flag), "{cmd} {arg}: {}", stderr(&out));
+            }
+        }
+    }
+    for (flag, v) in [("--size", "NaN"), ("--size", "-0.05"), ("--cluster", "inf"), ("--cluster", "-1"), ("--n", "-3")]
+    {
+        let arg = format!("{flag}={v}");
+        let out = run(&["gen", &arg]);
+        assert_eq!(out.status.code(), Some(2), "gen {arg}: {}", stderr(&out));
+        assert!(out.stdout.is_empty(), "gen {arg}");
+        assert!(stderr(&out).contains(flag), "gen {arg}: {}", stderr(&out));
+    }
+    // Zero is a value, not an error.
+    let out = run(&["plan", s(&small), "--time-budget=0", "--reach-margin=0", "--max-actions=0", "--quiet"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+}
+
+/// Issue 14: `--seed` changed nothing and said nothing. It is in the contract, so it stays:
+/// it seeds nothing (the planner makes no random choice), every seed gives the same plan,
+/// and giving one says so on stderr.
+#[test]
+fn seed_is_accepted_changes_nothing_and_says_so() {
+    let small = scene("small_valid.json");
+    let plain = run(&["plan", s(&small), "--no-timings", "--quiet"]);
+    for seed in ["0", "1", "12345"] {
+        let seeded = run(&["plan", s(&small), "--no-timings", "--seed", seed]);
+        assert_eq!(seeded.status.code(), plain.status.code());
+        assert_eq!(seeded.stdout, plain.stdout, "--seed {seed}");
+        let said = stderr(&seeded);
+        assert!(said.contains(&format!("--seed {seed} changes nothing")), "{said}");
+    }
+    let next = run(&["next", s(&small), "--seed", "7"]);
+    assert_eq!(next.stdout, run(&["next", s(&small)]).stdout);
+    assert!(stderr(&next).contains("--seed 7 changes nothing"), "{}", stderr(&next));
+}

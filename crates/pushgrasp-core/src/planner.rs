@@ -33,7 +33,8 @@ pub struct PlanOptions {
     pub low_level_only: bool,
     /// High-level horizon H (1 = greedy).
     pub horizon: usize,
-    /// Seed for anything random (ties are broken deterministically, not randomly).
+    /// Not read by the planner, which makes no random choice: ties go to the earlier
+    /// candidate and buffer locations are a fixed lattice, so every seed gives the same plan.
     pub seed: u64,
     /// Record planning time (off for bit-for-bit reproducible plans).
     pub record_time: bool,
