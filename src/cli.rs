@@ -148,6 +148,10 @@ struct PlannerArgs {
     /// lattice), so every seed gives the same plan; giving one prints a note saying so.
     #[arg(long, value_name = "S", value_parser = whole::<u64>)]
     seed: Option<u64>,
+    /// Refuse a scene with a field this version does not know (exit 2) instead of warning
+    /// about each one and ignoring it.
+    #[arg(long)]
+    strict: bool,
 }
 
 /// Prints the single next action for the scene's state as given, as one JSON object:
@@ -359,10 +363,25 @@ fn read_input(path: &Path) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// Reads and validates a scene; errors name the file and the field.
-fn read_scene(path: &Path) -> Result<Scene> {
+/// Reads and validates a scene; errors name the file and the field. Each unknown field is
+/// a warning on stderr, or with `strict` the error.
+fn read_scene(path: &Path, strict: bool) -> Result<Scene> {
     let bytes = read_input(path)?;
-    pushgrasp_json::read_scene_bytes(&bytes).with_context(|| label(path))
+    let (scene, warnings) = pushgrasp_json::read_scene_bytes_with_warnings(&bytes).with_context(|| label(path))?;
+    if strict {
+        if let Some(first) = warnings.first() {
+            let more: Vec<&str> = warnings[1..].iter().map(|w| w.field()).collect();
+            let more = if more.is_empty() { String::new() } else { format!("; also {}", more.join(", ")) };
+            return Err(anyhow!("{}: unknown field (refused by --strict{more})", first.field()))
+                .with_context(|| label(path));
+        }
+    }
+    let mut stderr = std::io::stderr().lock();
+    for w in &warnings {
+        // If stderr is gone there is nobody to warn.
+        let _ = writeln!(stderr, "pushgrasp: {}: warning: {w}", label(path));
+    }
+    Ok(scene)
 }
 
 /// Writes `text` to `out`, or to standard output (also for `-`). A closed pipe is not an error.
@@ -486,7 +505,7 @@ fn seed_note(p: &PlannerArgs) {
 }
 
 fn plan(a: PlanArgs) -> Result<u8> {
-    let scene = read_scene(&a.scene)?;
+    let scene = read_scene(&a.scene, a.planner.strict)?;
     if !a.quiet {
         seed_note(&a.planner);
     }
@@ -510,7 +529,7 @@ fn plan(a: PlanArgs) -> Result<u8> {
 }
 
 fn next(a: NextArgs) -> Result<u8> {
-    let scene = read_scene(&a.scene)?;
+    let scene = read_scene(&a.scene, a.planner.strict)?;
     seed_note(&a.planner);
     let next = planner::next_action(&scene, &options(&a.planner), &Rapier::default());
     write_output(None, &pushgrasp_json::next_to_json(&scene, next.as_ref()))?;
@@ -544,7 +563,7 @@ fn render_cmd(a: RenderArgs) -> Result<u8> {
         Some(e @ ("svg" | "png")) => e.to_string(),
         _ => return Err(anyhow!("--out must end in .svg or .png")).with_context(|| label(&a.out)),
     };
-    let scene = read_scene(&a.scene)?;
+    let scene = read_scene(&a.scene, false)?;
     let plan = match &a.plan {
         Some(p) => {
             let bytes = read_input(p)?;

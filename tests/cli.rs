@@ -471,3 +471,41 @@ fn seed_is_accepted_changes_nothing_and_says_so() {
     assert_eq!(next.stdout, run(&["next", s(&small)]).stdout);
     assert!(stderr(&next).contains("--seed 7 changes nothing"), "{}", stderr(&next));
 }
+
+/// Issue 14: a typo in an optional field (`robot.hom`) was ignored in silence. Now each
+/// unknown field is a warning naming its full path; under `--strict` it is an error (exit 2,
+/// nothing on stdout). The scene's own fields and the arm's raise none.
+#[test]
+fn unknown_scene_fields_warn_or_fail_under_strict() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut v = json(&std::fs::read(scene("small_valid.json")).unwrap());
+    let home = v["robot"].as_object_mut().unwrap().remove("home").unwrap_or(serde_json::json!([0.0, 0.5]));
+    v["robot"]["hom"] = home;
+    v["objects"][3]["colour"] = serde_json::json!("red");
+    let typo = dir.path().join("typo.json");
+    std::fs::write(&typo, serde_json::to_string(&v).unwrap()).unwrap();
+
+    for cmd in ["plan", "next"] {
+        let out = run(&[cmd, s(&typo)]);
+        assert_ne!(out.status.code(), Some(2), "{cmd}: {}", stderr(&out));
+        json(&out.stdout);
+        let said = stderr(&out);
+        let prefix = format!("pushgrasp: {}: warning: ", typo.display());
+        assert!(said.contains(&format!("{prefix}robot.hom: unknown field")), "{cmd}: {said}");
+        assert!(said.contains("did you mean \"home\"?"), "{cmd}: {said}");
+        assert!(said.contains(&format!("{prefix}objects[3].colour: unknown field")), "{cmd}: {said}");
+
+        let strict = run(&[cmd, s(&typo), "--strict"]);
+        assert_eq!(strict.status.code(), Some(2), "{cmd} --strict");
+        assert!(strict.stdout.is_empty());
+        let said = stderr(&strict);
+        assert!(said.starts_with(&format!("pushgrasp: {}: ", typo.display())), "{said}");
+        assert!(said.contains("objects[3].colour") && said.contains("robot.hom"), "{said}");
+        assert!(!said.contains("panicked"));
+    }
+    for file in scenes() {
+        let out = run(&["next", s(&file), "--strict"]);
+        assert_eq!(out.status.code(), Some(0), "{}: {}", file.display(), stderr(&out));
+        assert!(out.stderr.is_empty(), "{}: {}", file.display(), stderr(&out));
+    }
+}

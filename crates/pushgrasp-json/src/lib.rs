@@ -4,12 +4,14 @@
 //! the document (syntax, `format`, types, required fields) and reports the path of the
 //! offending field (`objects[3].shape.polygon`); the contract's rules are
 //! [`pushgrasp_core::scene::Scene::new`]'s, whose errors are passed through. Unknown fields
-//! are ignored, so documents may carry additions. Writing is deterministic: the same value
+//! are ignored, so documents may carry additions; the `_with_warnings` scene readers return
+//! each one's path beside the scene (a typo is otherwise silent). Writing is deterministic: the same value
 //! gives the same bytes, and numbers read back bit for bit.
 //!
 //! Files are named by operation and operand (`read_scene.rs`, `write_plan.rs`).
 
 mod error;
+mod known_fields;
 mod read_plan;
 mod read_scene;
 mod values;
@@ -17,8 +19,12 @@ mod write_plan;
 mod write_scene;
 
 pub use error::JsonError;
+pub use known_fields::Warning;
 pub use read_plan::{parse_plan, parse_plan_bytes};
-pub use read_scene::{parse_scene, read_scene, read_scene_bytes, SCENE_FORMAT};
+pub use read_scene::{
+    parse_scene, parse_scene_with_warnings, read_scene, read_scene_bytes, read_scene_bytes_with_warnings,
+    read_scene_with_warnings, SCENE_FORMAT,
+};
 pub use write_plan::{next_to_json, plan_to_json, PLAN_FORMAT};
 pub use write_scene::scene_desc_to_json;
 

@@ -1,10 +1,12 @@
 //! Reading `pushgrasp-scene/1` (FORMATS.md "Scene") into a [`SceneDesc`] or a [`Scene`].
 //!
 //! Every field is deserialized as optional so that absence is reported here with its path;
-//! unknown fields are ignored (the contract may grow). Only JSON-level structure is checked
-//! here; the rules of the contract are [`Scene::new`]'s.
+//! unknown fields are ignored (the contract may grow), and the `_with_warnings` readers
+//! name each of them (`known_fields.rs` lists the known ones). Only JSON-level structure
+//! is checked here; the rules of the contract are [`Scene::new`]'s.
 
 use crate::error::JsonError;
+use crate::known_fields::{scene_warnings, Warning};
 use crate::values::{document, point2, points, pose3, required, text, Described, Int, Num, Obj};
 use pushgrasp_core::scene::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
 use serde::Deserialize;
@@ -138,6 +140,27 @@ pub fn read_scene(text: &str) -> Result<Scene, JsonError> {
 /// [`read_scene`] from bytes, which must be UTF-8.
 pub fn read_scene_bytes(bytes: &[u8]) -> Result<Scene, JsonError> {
     read_scene(text(bytes)?)
+}
+
+/// [`parse_scene`], and beside the description the fields it ignored as unknown (each
+/// named by its full path, `robot.hom`).
+pub fn parse_scene_with_warnings(text: &str) -> Result<(SceneDesc, Vec<Warning>), JsonError> {
+    let desc = parse_scene(text)?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    // The document has just been read, so it is JSON.
+    let warnings = serde_json::from_str(text).map(|v| scene_warnings(&v)).unwrap_or_default();
+    Ok((desc, warnings))
+}
+
+/// [`read_scene`] with the warnings of [`parse_scene_with_warnings`].
+pub fn read_scene_with_warnings(text: &str) -> Result<(Scene, Vec<Warning>), JsonError> {
+    let (desc, warnings) = parse_scene_with_warnings(text)?;
+    Ok((Scene::new(&desc)?, warnings))
+}
+
+/// [`read_scene_with_warnings`] from bytes, which must be UTF-8.
+pub fn read_scene_bytes_with_warnings(bytes: &[u8]) -> Result<(Scene, Vec<Warning>), JsonError> {
+    read_scene_with_warnings(text(bytes)?)
 }
 
 fn object(f: &str, o: ObjectJson) -> Result<ObjectDesc, JsonError> {

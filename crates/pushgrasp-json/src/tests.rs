@@ -512,3 +512,59 @@ fn fuzz_every_single_deletion() {
         let _ = read_scene(&mutate_values(&[(which, 0, 0.0)]));
     }
 }
+
+fn warned(text: &str) -> Vec<String> {
+    let (_, warnings) = read_scene_with_warnings(text).unwrap_or_else(|e| panic!("{e}: {text}"));
+    warnings.iter().map(|w| w.field().to_string()).collect()
+}
+
+/// Issue 14: a typo in an optional field (`robot.hom`) was ignored in silence and changed
+/// the plan. Each unknown field is now named by its full path, with a close known spelling.
+#[test]
+fn unknown_fields_are_named_by_their_path() {
+    assert_eq!(warned(SCENE), ["comment"]);
+    let text = with(|v| {
+        let home = v["robot"].as_object_mut().unwrap().remove("home").unwrap();
+        v["robot"]["hom"] = home;
+        v["objects"][3]["colour"] = json!("red");
+        v["objects"][1]["shape"]["radius"] = json!(0.1);
+        v["regions"][1]["capasity"] = json!([1, 2, 3]);
+        v["pusher"]["widht"] = json!(0.1);
+        v.as_object_mut().unwrap().remove("comment");
+    });
+    let mut fields = warned(&text);
+    fields.sort();
+    assert_eq!(
+        fields,
+        ["objects[1].shape.radius", "objects[3].colour", "pusher.widht", "regions[1].capasity", "robot.hom"]
+    );
+    let (scene, warnings) = read_scene_with_warnings(&text).unwrap();
+    let said: Vec<String> = warnings.iter().map(|w| w.to_string()).collect();
+    assert!(said.contains(&"robot.hom: unknown field, ignored (did you mean \"home\"?)".to_string()), "{said:?}");
+    assert!(said.contains(&"objects[3].colour: unknown field, ignored".to_string()), "{said:?}");
+    assert!(said.contains(&"regions[1].capasity: unknown field, ignored (did you mean \"capacity\"?)".to_string()));
+    // The typo is still ignored: home defaults to the base.
+    assert_eq!(scene.home, Point::new(0.0, -0.1));
+    // The plain readers are unchanged.
+    assert!(read_scene(&text).is_ok());
+}
+
+/// The arm extension's fields (FORMATS "Arms") and `friction` are known, however `model`
+/// is given; a field the arm does not have is not.
+#[test]
+fn arm_fields_and_friction_are_known() {
+    let arm = json!({"model": "tx90", "mount_z": 0.0, "yaw": 0.0, "tool": 0.15, "grasp_z": 0.05,
+                     "push_z": 0.02, "transit_z": 0.12});
+    let text = with(|v| {
+        v["robot"]["reach"]["arm"] = arm.clone();
+        v.as_object_mut().unwrap().remove("comment");
+    });
+    assert!(warned(&text).is_empty(), "{:?}", warned(&text));
+    let text = with(|v| {
+        v["robot"]["reach"]["arm"] = arm.clone();
+        v["robot"]["reach"]["arm"]["model"] = json!({"urdf": "arm.urdf", "tip": "tool0", "scale": 1});
+        v["robot"]["reach"]["arm"]["speed"] = json!(1);
+        v.as_object_mut().unwrap().remove("comment");
+    });
+    assert_eq!(warned(&text), ["robot.reach.arm.model.scale", "robot.reach.arm.speed"]);
+}
