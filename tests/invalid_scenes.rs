@@ -86,11 +86,11 @@ const EXPECTED: &[(&str, &str, &str)] = &[
     ("trailing_garbage.json", "", "not valid JSON at line 18 column 1: trailing characters"),
     ("truncated.json", "", "not valid JSON at line"),
     ("number_out_of_range.json", "objects[0].pose[0]", "out of range"),
-    ("infinity_pose.json", "", "NaN and Infinity are not numbers"),
+    ("infinity_pose.json", "objects[0].pose[0]", "Infinity is not a number in JSON"),
     ("not_utf8.json", "", "not UTF-8"),
     ("deep_nesting.json", "objects[0].pose[0]", "expected a number"),
     // The shared ones
-    ("nan_pose.json", "", "NaN and Infinity are not numbers"),
+    ("nan_pose.json", "objects[3].pose[0]", "NaN is not a number in JSON"),
     ("empty_file.json", "", "the file is empty"),
     ("wrong_format.json", "format", "expected \"pushgrasp-scene/1\""),
     ("two_vertex_polygon.json", "objects[5].shape.polygon", "needs at least 3"),

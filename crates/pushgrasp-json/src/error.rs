@@ -17,9 +17,13 @@ pub enum JsonError {
     /// The bytes are not UTF-8 text.
     #[error("not UTF-8 text (invalid byte at offset {offset})")]
     NotUtf8 { offset: usize },
-    /// Not JSON at all (also `NaN`, which JSON does not have).
+    /// Not JSON at all.
     #[error("not valid JSON at line {line} column {column}: {problem}")]
     Syntax { line: usize, column: usize, problem: String },
+    /// A `NaN`, `Infinity` or `-Infinity` literal (Python's `json.dump` writes them): not
+    /// JSON, which has only finite numbers, but named by the field where it stands.
+    #[error("{field}: {literal} is not a number in JSON, which has only finite numbers (line {line} column {column})")]
+    NotANumber { field: String, literal: String, line: usize, column: usize },
     /// JSON, but a value of the wrong type (a string where a number belongs, ...).
     #[error("{field}: {problem} (line {line} column {column})")]
     Type { field: String, problem: String, line: usize, column: usize },
@@ -46,9 +50,10 @@ impl JsonError {
     /// The field path the error is about, if it is about one field.
     pub fn field(&self) -> Option<&str> {
         match self {
-            JsonError::Type { field, .. } | JsonError::Missing { field } | JsonError::Invalid { field, .. } => {
-                Some(field)
-            }
+            JsonError::Type { field, .. }
+            | JsonError::Missing { field }
+            | JsonError::Invalid { field, .. }
+            | JsonError::NotANumber { field, .. } => Some(field),
             JsonError::Format { .. } => Some("format"),
             JsonError::Scene { source } => match source {
                 SceneError::Invalid { field, .. } | SceneError::Infeasible { field, .. } => Some(field),

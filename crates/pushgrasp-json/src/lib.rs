@@ -12,6 +12,7 @@
 
 mod error;
 mod known_fields;
+mod locate;
 mod read_plan;
 mod read_scene;
 mod values;

@@ -102,10 +102,9 @@ fn syntax() {
     let e = err("{ this is not json");
     assert!(matches!(e, JsonError::Syntax { line: 1, column: 3, .. }), "{e:?}");
     assert!(e.to_string().starts_with("not valid JSON at line 1 column 3: "), "{e}");
-    // JSON has no NaN: a clean syntax error.
+    // JSON has no NaN: refused, named by its field (below).
     let nan = SCENE.replace("[0.5, 0.6, 1.457104]", "[NaN, 0.6, 1.457104]");
-    assert!(matches!(err(&nan), JsonError::Syntax { line: 5, column: 74, .. }), "{:?}", err(&nan));
-    assert!(err(&nan).to_string().contains("NaN and Infinity are not numbers in JSON"), "{}", err(&nan));
+    assert!(matches!(err(&nan), JsonError::NotANumber { line: 5, column: 74, .. }), "{:?}", err(&nan));
     assert!(matches!(err(&format!("{SCENE} x")), JsonError::Syntax { .. }), "trailing garbage");
     assert!(matches!(err(&SCENE[..SCENE.len() / 2]), JsonError::Syntax { .. }), "truncated");
 }
@@ -567,4 +566,34 @@ fn arm_fields_and_friction_are_known() {
         v.as_object_mut().unwrap().remove("comment");
     });
     assert_eq!(warned(&text), ["robot.reach.arm.model.scale", "robot.reach.arm.speed"]);
+}
+
+/// Issue 14: Python's `json.dump` writes `NaN` and `Infinity`; such a scene was refused as
+/// "not valid JSON at line 1 column 435" where the user needs `objects[3].pose`. Still
+/// refused (it is not JSON), now named by the field, wherever the literal stands.
+#[test]
+fn non_finite_literals_name_their_field() {
+    let cases = [
+        ("[0.5, 0.6, 1.457104]", "[0.5, NaN, 1.457104]", "objects[0].pose[1]", "NaN"),
+        ("[0.205431, 0.673651, -1.116371]", "[0.205431, 0.673651, -Infinity]", "objects[3].pose[2]", "-Infinity"),
+        ("[0.04, 0.07]", "[Infinity, 0.07]", "objects[0].shape.box[0]", "Infinity"),
+        ("[-0.9, 1.4]]", "[-0.9, nan]]", "regions[0].polygon[3][1]", "nan"),
+        ("\"width\": 0.08", "\"width\": inf", "pusher.width", "inf"),
+        ("\"friction\": 0.4", "\"friction\": -inf", "friction", "-inf"),
+        ("[10, 0, 3]", "[10, NaN, 3]", "regions[0].capacity[1]", "NaN"),
+    ];
+    for (from, to, field, literal) in cases {
+        assert!(SCENE.contains(from), "{from}");
+        let text = SCENE.replacen(from, to, 1);
+        let e = err(&text);
+        assert_eq!(e.field(), Some(field), "{e}");
+        let want = format!("{field}: {literal} is not a number in JSON");
+        assert!(e.to_string().starts_with(&want), "{e}");
+    }
+    // After a string holding brackets and commas, and in a one-line document.
+    let text = with(|v| v["objects"][2]["id"] = json!("a, [b]: {c}")).replacen("0.772908", "NaN", 1);
+    assert_eq!(err(&text).field(), Some("objects[2].pose[0]"), "{}", err(&text));
+    // Not a literal of that kind: still a plain syntax error.
+    let text = SCENE.replacen("0.772908", "NaNa", 1);
+    assert!(matches!(err(&text), JsonError::Syntax { .. }), "{:?}", err(&text));
 }

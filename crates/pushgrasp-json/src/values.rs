@@ -2,6 +2,7 @@
 //! with their arity checked, the two-pass document read, and the one-line layout.
 
 use crate::error::JsonError;
+use crate::locate::{offset_of, path_at};
 use serde::de::{self, DeserializeOwned, Unexpected, Visitor};
 use serde::{Deserialize, Deserializer, Serialize};
 use std::fmt;
@@ -154,18 +155,30 @@ pub(crate) fn document<T: DeserializeOwned + Described>(text: &str, expected: &'
     deserialize::<Obj<T>>(text).map(|o| o.0)
 }
 
-/// Says why `NaN` or `Infinity` is not a value: JSON has only finite numbers.
+/// A syntax error at a `NaN` or `Infinity` literal becomes [`JsonError::NotANumber`], named
+/// by its field; where the field cannot be told, the syntax error says why it is one.
 fn hint(text: &str, e: JsonError) -> JsonError {
-    match e {
-        JsonError::Syntax { line, column, problem } => {
-            let at = text.lines().nth(line.saturating_sub(1)).and_then(|l| l.get(column.saturating_sub(1)..));
-            let bad = at.is_some_and(|a| {
-                ["NaN", "nan", "Infinity", "inf", "-Infinity", "-inf"].iter().any(|w| a.starts_with(w))
-            });
-            let problem = if bad { format!("{problem} (NaN and Infinity are not numbers in JSON)") } else { problem };
-            JsonError::Syntax { line, column, problem }
-        }
-        other => other,
+    let JsonError::Syntax { line, column, problem } = e else { return e };
+    let literal = offset_of(text, line, column).and_then(|at| {
+        // serde stops at the literal or inside it (after a sign): take the whole word.
+        let b = text.as_bytes();
+        let start = (0..=at).rev().take_while(|&k| b[k].is_ascii_alphabetic() || b"+-".contains(&b[k])).last()?;
+        let end = (at..b.len()).find(|&k| !b[k].is_ascii_alphabetic() && !b"+-".contains(&b[k])).unwrap_or(b.len());
+        let word = &text[start..end];
+        ["NaN", "nan", "Infinity", "-Infinity", "inf", "-inf", "+Infinity", "+inf"]
+            .contains(&word)
+            .then(|| (start, word.to_string()))
+    });
+    match literal {
+        Some((at, literal)) => match path_at(text, at) {
+            Some(field) => JsonError::NotANumber { field, literal, line, column },
+            None => JsonError::Syntax {
+                line,
+                column,
+                problem: format!("{problem} (NaN and Infinity are not numbers in JSON)"),
+            },
+        },
+        None => JsonError::Syntax { line, column, problem },
     }
 }
 
