@@ -68,6 +68,8 @@ const EXPECTED: &[(&str, &str, &str)] = &[
     ("category_minus_one.json", "objects[2].category", "out of range"),
     ("empty_regions.json", "regions", "no target region"),
     ("infeasible_capacity.json", "regions[].capacity", "category 0 has 3 objects"),
+    // Issue 14: was "category 1 has 2 objects but the reachable regions hold at most 0 of it".
+    ("region_out_of_reach.json", "regions[1]", "region far (regions[1]) is wholly out of reach"),
     ("zero_categories.json", "categories", "between 1"),
     ("empty_object_id.json", "objects[0].id", "empty"),
     ("negative_friction.json", "friction", "negative"),

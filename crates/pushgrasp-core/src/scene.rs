@@ -366,6 +366,16 @@ impl Scene {
             return Ok(());
         }
         let areas: Vec<Real> = (0..self.regions.len()).map(|j| self.reachable_area(j)).collect();
+        // A region wholly out of reach is named: its capacity is what the others lack.
+        let unreachable: Vec<usize> = (0..areas.len()).filter(|&j| areas[j] <= 0.0).collect();
+        let named = |js: &[usize]| {
+            let ids: Vec<String> = js.iter().map(|&j| format!("{} (regions[{j}])", self.regions[j].id)).collect();
+            match ids.len() {
+                0 => String::new(),
+                1 => format!(": region {} is wholly out of reach", ids[0]),
+                _ => format!(": regions {} are wholly out of reach", ids.join(", ")),
+            }
+        };
         let mut count = vec![0usize; self.categories];
         for o in &self.objects {
             count[o.category] += 1;
@@ -379,18 +389,28 @@ impl Scene {
                 .map(|(r, _)| r.capacity[k])
                 .fold(0usize, usize::saturating_add);
             if n > held {
+                let lost: Vec<usize> =
+                    unreachable.iter().copied().filter(|&j| self.regions[j].capacity[k] > 0).collect();
+                let field = lost.first().map_or("regions[].capacity".to_string(), |j| format!("regions[{j}]"));
                 return Err(infeasible(
-                    "regions[].capacity",
-                    format!("category {k} has {n} objects but the reachable regions hold at most {held} of it"),
+                    field,
+                    format!(
+                        "category {k} has {n} objects but the reachable regions hold at most {held} of it{}",
+                        named(&lost)
+                    ),
                 ));
             }
         }
         let need: Real = self.objects.iter().map(|o| self.shapes[o.shape].area()).sum();
         let have: Real = areas.iter().sum();
         if need > have {
+            let field = unreachable.first().map_or("regions".to_string(), |j| format!("regions[{j}]"));
             return Err(infeasible(
-                "regions",
-                format!("the objects cover {need:.4} m² but the reachable parts of the regions only {have:.4} m²"),
+                field,
+                format!(
+                    "the objects cover {need:.4} m² but the reachable parts of the regions only {have:.4} m²{}",
+                    named(&unreachable)
+                ),
             ));
         }
         Ok(())
