@@ -509,3 +509,45 @@ fn unknown_scene_fields_warn_or_fail_under_strict() {
         assert!(out.stderr.is_empty(), "{}: {}", file.display(), stderr(&out));
     }
 }
+
+/// Issue 14: the plan's angles came out unwrapped (5.13 rad) and an already sorted scene
+/// reported `-0.0`. Every angle of a plan is in (-pi, pi], and no number is `-0.0`.
+#[test]
+fn plan_angles_are_in_range_and_no_zero_is_negative() {
+    use std::f64::consts::PI;
+    let dir = tempfile::tempdir().unwrap();
+    let mut sorted = json(&std::fs::read(scene("small_valid.json")).unwrap());
+    for (k, o) in sorted["objects"].as_array_mut().unwrap().iter_mut().enumerate() {
+        let x = if o["category"] == 0 { -0.8 } else { 0.2 } + 0.15 * k as f64;
+        o["pose"] = serde_json::json!([x, 1.0, -0.0]);
+    }
+    let sorted_file = dir.path().join("sorted.json");
+    std::fs::write(&sorted_file, serde_json::to_string(&sorted).unwrap()).unwrap();
+    let mut files = scenes();
+    files.push(sorted_file.clone());
+    let mut checked = 0;
+    for file in &files {
+        let out = run(&["plan", s(file), "--quiet"]);
+        let text = String::from_utf8(out.stdout).unwrap();
+        for bad in ["-0.0,", "-0.0]", "-0.0}", "-0.0\n"] {
+            assert!(!text.contains(bad), "{}: {bad:?} in the plan", file.display());
+        }
+        let plan = json(text.as_bytes());
+        for (k, st) in plan["steps"].as_array().unwrap().iter().enumerate() {
+            let mut poses: Vec<&Value> = st["state"].as_array().unwrap().iter().collect();
+            if st["action"]["type"] == "grasp" {
+                poses.extend([&st["action"]["from"], &st["action"]["to"]]);
+            }
+            for p in poses {
+                let t = number(&p[2], "theta");
+                assert!(t > -PI && t <= PI, "{}: steps[{k}]: angle {t}", file.display());
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 0);
+    let out = run(&["plan", s(&sorted_file), "--quiet"]);
+    let plan = json(&out.stdout);
+    assert_eq!(plan["status"], "solved");
+    assert_eq!(plan["totals"]["transit"].to_string(), "0.0");
+}

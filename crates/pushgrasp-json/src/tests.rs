@@ -597,3 +597,38 @@ fn non_finite_literals_name_their_field() {
     let text = SCENE.replacen("0.772908", "NaNa", 1);
     assert!(matches!(err(&text), JsonError::Syntax { .. }), "{:?}", err(&text));
 }
+
+/// Issue 14: grasp angles came out unwrapped (5.13 rad) and a sorted scene's totals as
+/// `-0.0`. A plan's angles are written in (-pi, pi] (the same direction), one already in
+/// range bit for bit, and no number is written as `-0.0`.
+#[test]
+fn plan_angles_are_in_range_and_zeros_unsigned() {
+    use std::f64::consts::PI;
+    let scene = read_scene(SCENE).unwrap();
+    let thetas = [5.13, -4.0, PI, -PI, 3.0 * PI, -7.0 * PI, 1e6, -0.0, 0.25, -PI + 1e-15, 1.457104];
+    let mut state = scene.poses();
+    let mut plan = sample_plan(&scene, Status::Solved);
+    let n = state.len();
+    for (k, &t) in thetas.iter().enumerate() {
+        state[k % n].theta = t;
+        plan.steps[0].action = Action::Grasp { object: 0, from: Pose::new(-0.0, 0.5, t), to: Pose::new(0.6, -0.0, t) };
+        plan.steps[1].state = state.clone();
+        plan.steps[1].transit = -0.0;
+        let v: Value = serde_json::from_str(&plan_to_json(&scene, &plan)).unwrap();
+        let a = &v["steps"][0]["action"];
+        for (written, pose) in [(&a["from"], 0), (&a["to"], 1), (&v["steps"][1]["state"][k % n], 2)] {
+            let w = written[2].as_f64().unwrap();
+            assert!(w > -PI && w <= PI, "{t} written as {w} ({pose})");
+            assert!((w.cos() - t.cos()).abs() < 1e-9 && (w.sin() - t.sin()).abs() < 1e-9, "{t} -> {w}");
+            if t > -PI && t <= PI {
+                assert_eq!(w.to_bits(), if t == 0.0 { 0.0f64.to_bits() } else { t.to_bits() }, "{t} changed");
+            }
+        }
+    }
+    let text = plan_to_json(&scene, &plan);
+    assert!(!text.contains("-0.0,") && !text.contains("-0.0]") && !text.contains("-0.0}"), "{text}");
+    // An empty plan's sums are -0.0 in Rust.
+    let empty = Plan { initial_cost: 0.0, steps: Vec::new(), status: Status::Solved };
+    let text = plan_to_json(&scene, &empty);
+    assert!(!text.contains("-0"), "{text}");
+}

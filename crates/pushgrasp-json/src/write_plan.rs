@@ -51,7 +51,30 @@ struct NextOut<'a> {
 }
 
 fn pose(p: &Pose) -> [f64; 3] {
-    [p.x, p.y, p.theta]
+    [num(p.x), num(p.y), angle(p.theta)]
+}
+
+/// A number as a plan holds it: never `-0.0`, which is 0 (Rust sums an empty list to -0.0,
+/// and a sorted scene's totals came out so).
+fn num(x: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else {
+        x
+    }
+}
+
+/// An angle in (-pi, pi]: physics leaves a turned object's angle unwrapped (5.13 rad). An
+/// angle already in range is written bit for bit as it is.
+fn angle(t: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if (t > -PI && t <= PI) || !t.is_finite() {
+        return num(t);
+    }
+    let r = t.rem_euclid(TAU);
+    let r = if r > PI { r - TAU } else { r };
+    // Rounding may land on -pi, which belongs to the other end.
+    num(if r <= -PI { PI } else { r })
 }
 
 fn action<'a>(scene: &'a Scene, a: &Action) -> ActionOut<'a> {
@@ -61,24 +84,26 @@ fn action<'a>(scene: &'a Scene, a: &Action) -> ActionOut<'a> {
             from: pose(from),
             to: pose(to),
         },
-        Action::Push { start, direction, distance } => {
-            ActionOut::Push { start: [start.x, start.y], direction: [direction.x, direction.y], distance: *distance }
-        }
+        Action::Push { start, direction, distance } => ActionOut::Push {
+            start: [num(start.x), num(start.y)],
+            direction: [num(direction.x), num(direction.y)],
+            distance: num(*distance),
+        },
     }
 }
 
-/// The plan as a `pushgrasp-plan/1` document (ends with a newline). Non-finite numbers,
-/// which JSON cannot hold, are written as `null`.
+/// The plan as a `pushgrasp-plan/1` document (ends with a newline). Angles are written in
+/// (-pi, pi] and zeros without a sign; non-finite numbers, which JSON cannot hold, as `null`.
 pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
     let steps: Vec<StepOut> = plan
         .steps
         .iter()
         .map(|s| StepOut {
             action: action(scene, &s.action),
-            cost_after: s.cost_after,
-            predicted_cost: s.predicted_cost,
-            transit: s.transit,
-            planning_seconds: s.planning_seconds,
+            cost_after: num(s.cost_after),
+            predicted_cost: num(s.predicted_cost),
+            transit: num(s.transit),
+            planning_seconds: num(s.planning_seconds),
             state: s.state.iter().map(pose).collect(),
             out_of_time: s.out_of_time,
         })
@@ -103,8 +128,8 @@ pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
     if let Status::OutOfActions { limit } = plan.status {
         out.field("action_limit", &limit);
     }
-    out.field("initial_cost", &plan.initial_cost);
-    out.field("final_cost", &plan.final_cost());
+    out.field("initial_cost", &num(plan.initial_cost));
+    out.field("final_cost", &num(plan.final_cost()));
     out.list("steps", &steps);
     out.field(
         "totals",
@@ -112,8 +137,8 @@ pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
             actions: plan.steps.len(),
             grasps: plan.grasps(),
             pushes: plan.pushes(),
-            transit: plan.transit(),
-            planning_seconds: plan.planning_seconds(),
+            transit: num(plan.transit()),
+            planning_seconds: num(plan.planning_seconds()),
         },
     );
     out.finish()
@@ -123,7 +148,7 @@ pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
 /// when there is no action to take (one line, with a newline).
 pub fn next_to_json(scene: &Scene, next: Option<&(Action, f64)>) -> String {
     let out = match next {
-        Some((a, cost)) => NextOut { action: Some(action(scene, a)), predicted_cost: Some(*cost) },
+        Some((a, cost)) => NextOut { action: Some(action(scene, a)), predicted_cost: Some(num(*cost)) },
         None => NextOut { action: None, predicted_cost: None },
     };
     let mut s = line(&out);
