@@ -144,7 +144,7 @@ struct PlannerArgs {
     #[arg(long, value_name = "D", default_value_t = PushOptions::default().directions, value_parser = at_least_one)]
     directions: usize,
     /// Accepted for the contract (FORMATS.md), but it seeds nothing: the planner makes no
-    /// random choice (ties go to the earlier candidate, buffer locations are a fixed
+    /// random choice (ties are broken in a fixed order, buffer locations are a fixed
     /// lattice), so every seed gives the same plan; giving one prints a note saying so.
     #[arg(long, value_name = "S", value_parser = whole::<u64>)]
     seed: Option<u64>,

@@ -33,8 +33,8 @@ pub struct PlanOptions {
     pub low_level_only: bool,
     /// High-level horizon H (1 = greedy).
     pub horizon: usize,
-    /// Not read by the planner, which makes no random choice: ties go to the earlier
-    /// candidate and buffer locations are a fixed lattice, so every seed gives the same plan.
+    /// Not read by the planner, which makes no random choice: ties are broken in a
+    /// fixed order and buffer locations are a fixed lattice, so every seed gives the same plan.
     pub seed: u64,
     /// Record planning time (off for bit-for-bit reproducible plans).
     pub record_time: bool,
