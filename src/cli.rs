@@ -3,10 +3,12 @@
 //! (FORMATS.md "Exit codes"); usage errors are clap's (also exit code 2).
 
 use crate::render;
+use crate::talk::{stop_on_ctrl_c, summary, Progress};
 use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use pushgrasp_core::generate::{self, GenError, GenParams, Labels, Shapes};
-use pushgrasp_core::planner::{self, Branching, PlanOptions};
+use pushgrasp_core::plan::Step;
+use pushgrasp_core::planner::{self, Branching, Control, PlanOptions};
 use pushgrasp_core::push::{PushOptions, PushSearch};
 use pushgrasp_core::scene::Scene;
 use pushgrasp_physics::Rapier;
@@ -76,7 +78,8 @@ struct BenchArgs {
 /// rapier2d physics, and the plan's states are what physics did.
 ///
 /// Exit code 0 when the plan solves the scene, 1 when it does not (the plan is still
-/// written), 2 when the scene is invalid or infeasible.
+/// written), 2 when the scene is invalid or infeasible. On Ctrl-C the plan stops after the
+/// step under way and the partial plan is written (status `interrupted`, exit code 1).
 #[derive(Debug, clap::Args)]
 struct PlanArgs {
     /// The scene (pushgrasp-scene/1); `-` reads standard input.
@@ -88,11 +91,14 @@ struct PlanArgs {
     #[command(flatten)]
     planner: PlannerArgs,
     /// Stop after this many actions.
-    #[arg(long, value_name = "K", default_value_t = PlanOptions::default().max_actions)]
+    #[arg(long, value_name = "K", default_value_t = PlanOptions::default().max_actions, value_parser = whole::<usize>)]
     max_actions: usize,
     /// Write 0 for every planning time, so that the same input gives the same bytes.
     #[arg(long)]
     no_timings: bool,
+    /// Say nothing on stderr but errors: no progress bar, no summary line.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 /// Options shared by `plan` and `next`.
@@ -117,7 +123,7 @@ struct PlannerArgs {
     branching: BranchingArg,
     /// Seconds the high-level search may take per decision; when it runs out the best
     /// action found so far is taken and the plan's step records `out_of_time`.
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", value_parser = non_negative)]
     time_budget: Option<f64>,
     /// Plan on one thread: the tree search, the push planner and the physics of the
     /// candidate pushes (the result is the same).
@@ -127,7 +133,7 @@ struct PlannerArgs {
     /// in physics and judges by J_rate: of the 4K next best after P by model reduction,
     /// the K with the best model reduction per transit; 0 keeps to G, G_j, P and P_j. The
     /// dense push search (`--push-search dense`) has none.
-    #[arg(long, value_name = "K", default_value_t = PlanOptions::default().runners_up)]
+    #[arg(long, value_name = "K", default_value_t = PlanOptions::default().runners_up, value_parser = whole::<usize>)]
     runners_up: usize,
     /// Metres inside the reachable set where every object a push moves must end, as
     /// predicted, unless it started nearer the edge: a margin for the real push's
@@ -137,9 +143,15 @@ struct PlannerArgs {
     /// Number of push directions D.
     #[arg(long, value_name = "D", default_value_t = PushOptions::default().directions, value_parser = at_least_one)]
     directions: usize,
-    /// Seed for anything random.
-    #[arg(long, value_name = "S", default_value_t = PlanOptions::default().seed)]
-    seed: u64,
+    /// Accepted for the contract (FORMATS.md), but it seeds nothing: the planner makes no
+    /// random choice (ties are broken in a fixed order, buffer locations are a fixed
+    /// lattice), so every seed gives the same plan; giving one prints a note saying so.
+    #[arg(long, value_name = "S", value_parser = whole::<u64>)]
+    seed: Option<u64>,
+    /// Refuse a scene with a field this version does not know (exit 2) instead of warning
+    /// about each one and ignoring it.
+    #[arg(long)]
+    strict: bool,
 }
 
 /// Prints the single next action for the scene's state as given, as one JSON object:
@@ -162,10 +174,10 @@ struct NextArgs {
 #[derive(Debug, clap::Args)]
 struct GenArgs {
     /// Number of objects N.
-    #[arg(long, value_name = "N", default_value_t = GenParams::default().n)]
+    #[arg(long, value_name = "N", default_value_t = GenParams::default().n, value_parser = whole::<usize>)]
     n: usize,
     /// Number of target regions T (1 to 4).
-    #[arg(long, value_name = "T", default_value_t = GenParams::default().regions)]
+    #[arg(long, value_name = "T", default_value_t = GenParams::default().regions, value_parser = whole::<usize>)]
     regions: usize,
     /// Labelling: one category, one per object, or two (80/20 capacities).
     #[arg(long, value_enum, default_value_t = LabelsArg::from(GenParams::default().labels))]
@@ -174,13 +186,13 @@ struct GenArgs {
     #[arg(long, value_enum, default_value_t = ShapesArg::from(GenParams::default().shapes))]
     shapes: ShapesArg,
     /// Object size in metres.
-    #[arg(long, value_name = "S", default_value_t = GenParams::default().size)]
+    #[arg(long, value_name = "S", default_value_t = GenParams::default().size, value_parser = finite)]
     size: f64,
     /// Clustering: 0 spread over the work area, 1 packed tightly.
-    #[arg(long, value_name = "X", default_value_t = GenParams::default().cluster)]
+    #[arg(long, value_name = "X", default_value_t = GenParams::default().cluster, value_parser = finite)]
     cluster: f64,
     /// Seed.
-    #[arg(long, value_name = "S", default_value_t = GenParams::default().seed)]
+    #[arg(long, value_name = "S", default_value_t = GenParams::default().seed, value_parser = whole::<u64>)]
     seed: u64,
     /// Write the scene here instead of standard output.
     #[arg(long, value_name = "FILE")]
@@ -267,19 +279,34 @@ struct RenderArgs {
     steps: Option<PathBuf>,
 }
 
+// Every numeric option is checked here, before anything is built: clap then names the
+// flag and exits with code 2 (a negative or NaN budget once silently meant "no budget").
+
+/// A whole number at least 0.
+fn whole<T: std::str::FromStr>(s: &str) -> Result<T, String> {
+    s.trim().parse::<T>().map_err(|_| "must be a whole number at least 0".into())
+}
+
 fn at_least_one(s: &str) -> Result<usize, String> {
-    match s.parse::<usize>() {
-        Ok(0) => Err("must be at least 1".into()),
+    match whole::<usize>(s) {
+        Ok(0) | Err(_) => Err("must be a whole number at least 1".into()),
         Ok(h) => Ok(h),
-        Err(e) => Err(e.to_string()),
+    }
+}
+
+/// A finite number (not NaN, not infinite).
+fn finite(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        Ok(_) => Err("must be a finite number".into()),
+        Err(_) => Err("must be a number".into()),
     }
 }
 
 fn non_negative(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(m) if m.is_finite() && m >= 0.0 => Ok(m),
-        Ok(_) => Err("must be a finite number at least 0".into()),
-        Err(e) => Err(e.to_string()),
+    match finite(s) {
+        Ok(m) if m >= 0.0 => Ok(m),
+        _ => Err("must be a finite number at least 0".into()),
     }
 }
 
@@ -336,20 +363,35 @@ fn read_input(path: &Path) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// Reads and validates a scene; errors name the file and the field. An arm given as a URDF
-/// is read from its path relative to the scene file (to the working directory for stdin).
-fn read_scene(path: &Path) -> Result<Scene> {
+/// Reads and validates a scene; errors name the file and the field. Each unknown field is
+/// a warning on stderr, or with `strict` the error. An arm given as a URDF is read from its
+/// path relative to the scene file (to the working directory for stdin).
+fn read_scene(path: &Path, strict: bool) -> Result<Scene> {
     let bytes = read_input(path)?;
     let text =
         std::str::from_utf8(&bytes).map_err(|e| anyhow!("not UTF-8 text (invalid byte at offset {})", e.valid_up_to()));
     let text = text.with_context(|| label(path))?;
-    let mut desc = pushgrasp_json::parse_scene(text).with_context(|| label(path))?;
+    let (mut desc, warnings) = pushgrasp_json::parse_scene_with_warnings(text).with_context(|| label(path))?;
+    if strict {
+        if let Some(first) = warnings.first() {
+            let more: Vec<&str> = warnings[1..].iter().map(|w| w.field()).collect();
+            let more = if more.is_empty() { String::new() } else { format!("; also {}", more.join(", ")) };
+            return Err(anyhow!("{}: unknown field (refused by --strict{more})", first.field()))
+                .with_context(|| label(path));
+        }
+    }
     let dir = if is_stdin(path) { Path::new(".") } else { path.parent().unwrap_or(Path::new(".")) };
     pushgrasp_json::resolve_urdf(&mut desc, |urdf| {
         std::fs::read_to_string(dir.join(urdf)).map_err(|e| format!("cannot read {}: {e}", dir.join(urdf).display()))
     })
     .with_context(|| label(path))?;
-    Scene::new(&desc).map_err(pushgrasp_json::JsonError::from).with_context(|| label(path))
+    let scene = Scene::new(&desc).map_err(pushgrasp_json::JsonError::from).with_context(|| label(path))?;
+    let mut stderr = std::io::stderr().lock();
+    for w in &warnings {
+        // If stderr is gone there is nobody to warn.
+        let _ = writeln!(stderr, "pushgrasp: {}: warning: {w}", label(path));
+    }
+    Ok(scene)
 }
 
 /// Writes `text` to `out`, or to standard output (also for `-`). A closed pipe is not an error.
@@ -368,17 +410,54 @@ fn write_output(out: Option<&Path>, text: &str) -> Result<()> {
     }
 }
 
+/// Where a plan goes: standard output, or a file opened (and so checked) before planning.
+enum Sink {
+    Stdout,
+    File(PathBuf, std::fs::File),
+}
+
+impl Sink {
+    /// Opens `out` for writing without truncating it yet (`None` or `-`: standard output).
+    fn open(out: Option<&Path>) -> Result<Sink> {
+        match out.filter(|p| !is_stdin(p)) {
+            None => Ok(Sink::Stdout),
+            Some(path) => std::fs::OpenOptions::new()
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(path)
+                .map(|f| Sink::File(path.to_path_buf(), f))
+                .map_err(|e| anyhow!("cannot write: {e}"))
+                .with_context(|| label(path)),
+        }
+    }
+
+    fn write(self, text: &str) -> Result<()> {
+        match self {
+            Sink::Stdout => write_output(None, text),
+            Sink::File(path, mut file) => {
+                // A regular file is emptied first; a device or pipe (/dev/null) cannot be.
+                let regular = file.metadata().is_ok_and(|m| m.is_file());
+                let written = if regular { file.set_len(0) } else { Ok(()) }
+                    .and_then(|()| file.write_all(text.as_bytes()))
+                    .and_then(|()| file.flush());
+                written.map_err(|e| anyhow!("cannot write: {e}")).with_context(|| label(&path))
+            }
+        }
+    }
+}
+
 fn options(p: &PlannerArgs) -> PlanOptions {
     PlanOptions {
         grasp_only: p.grasp_only,
         low_level_only: p.low_level_only,
         horizon: p.horizon,
-        seed: p.seed,
+        seed: p.seed.unwrap_or(PlanOptions::default().seed),
         branching: match p.branching {
             BranchingArg::All => Branching::All,
             BranchingArg::BestPerRegion => Branching::BestPerRegion,
         },
-        time_budget: p.time_budget.filter(|t| t.is_finite() && *t >= 0.0),
+        time_budget: p.time_budget,
         parallel: !p.serial,
         runners_up: p.runners_up,
         reach_margin: p.reach_margin,
@@ -426,27 +505,48 @@ fn bench(a: BenchArgs) -> Result<u8> {
     Ok(EXIT_SOLVED)
 }
 
+/// A seed is accepted (FORMATS.md names `--seed`) but seeds nothing: say so, not silently.
+fn seed_note(p: &PlannerArgs) {
+    if let Some(seed) = p.seed {
+        eprintln!(
+            "pushgrasp: note: --seed {seed} changes nothing: the planner makes no random choice, every seed gives the same plan"
+        );
+    }
+}
+
 fn plan(a: PlanArgs) -> Result<u8> {
-    let scene = read_scene(&a.scene)?;
+    let scene = read_scene(&a.scene, a.planner.strict)?;
+    if !a.quiet {
+        seed_note(&a.planner);
+    }
     let opts = PlanOptions { max_actions: a.max_actions, record_time: !a.no_timings, ..options(&a.planner) };
-    let plan = planner::plan(&scene, &opts, &Rapier::default());
-    write_output(a.out.as_deref(), &pushgrasp_json::plan_to_json(&scene, &plan))?;
+    let t0 = std::time::Instant::now();
+    let progress = Progress::new(pushgrasp_core::cost::cost(&scene), a.quiet);
+    let stop = stop_on_ctrl_c(&progress);
+    // An unwritable --out is found before the work, not after it.
+    let sink = Sink::open(a.out.as_deref())?;
+    let on_step = |step: &Step| progress.step(step);
+    let control = Control { on_step: Some(&on_step), stop };
+    let plan = planner::plan_with(&scene, &opts, &Rapier::default(), control);
+    progress.finish();
+    let seconds = t0.elapsed().as_secs_f64();
+    sink.write(&pushgrasp_json::plan_to_json(&scene, &plan))?;
+    if !a.quiet {
+        // If stderr is gone there is nobody to tell.
+        let _ = writeln!(std::io::stderr().lock(), "pushgrasp plan {}: {}", label(&a.scene), summary(&plan, seconds));
+    }
     Ok(if plan.solved() { EXIT_SOLVED } else { EXIT_NOT_SOLVED })
 }
 
 fn next(a: NextArgs) -> Result<u8> {
-    let scene = read_scene(&a.scene)?;
+    let scene = read_scene(&a.scene, a.planner.strict)?;
+    seed_note(&a.planner);
     let next = planner::next_action(&scene, &options(&a.planner), &Rapier::default());
     write_output(None, &pushgrasp_json::next_to_json(&scene, next.as_ref()))?;
     Ok(EXIT_SOLVED)
 }
 
 fn gen(a: GenArgs) -> Result<u8> {
-    for (flag, v) in [("--size", a.size), ("--cluster", a.cluster)] {
-        if !v.is_finite() {
-            return Err(anyhow!("{flag}: {v} is not a finite number")).context("gen");
-        }
-    }
     let params = GenParams {
         n: a.n,
         regions: a.regions,
@@ -473,7 +573,7 @@ fn render_cmd(a: RenderArgs) -> Result<u8> {
         Some(e @ ("svg" | "png")) => e.to_string(),
         _ => return Err(anyhow!("--out must end in .svg or .png")).with_context(|| label(&a.out)),
     };
-    let scene = read_scene(&a.scene)?;
+    let scene = read_scene(&a.scene, false)?;
     let plan = match &a.plan {
         Some(p) => {
             let bytes = read_input(p)?;

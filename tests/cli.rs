@@ -111,7 +111,7 @@ fn check_plan(plan: &Value, ids: &[String]) {
     number(&t["planning_seconds"], "totals.planning_seconds");
     // Additions of this project.
     let status = plan["status"].as_str().expect("status");
-    assert!(["solved", "out_of_actions", "stuck"].contains(&status), "{status}");
+    assert!(["solved", "out_of_actions", "stuck", "interrupted"].contains(&status), "{status}");
     assert_eq!(status == "solved", plan["solved"] == true);
     number(&plan["final_cost"], "final_cost");
 }
@@ -336,4 +336,218 @@ fn render_reads_a_plan_back() {
     let out = run(&["render", s(&other), "--plan", s(&plan), "--out", s(&svg)]);
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).starts_with(&format!("pushgrasp: {}: steps[0]", plan.display())), "{}", stderr(&out));
+}
+
+/// Issue 14: `plan --out` said nothing at all; now one summary line on stderr (stdout stays
+/// empty), and nothing with `--quiet`.
+#[test]
+fn plan_says_a_summary_on_stderr_unless_quiet() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_file = dir.path().join("plan.json");
+    let out = run(&["plan", s(&scene("small_valid.json")), "--out", s(&out_file), "--no-timings"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(out.stdout.is_empty());
+    let said = stderr(&out);
+    let plan = json(&std::fs::read(&out_file).unwrap());
+    let t = &plan["totals"];
+    let words = format!("{} actions ({} grasps, {} pushes)", t["actions"], t["grasps"], t["pushes"]);
+    assert!(said.contains(&words) && said.contains(", solved, planning "), "{said}\n{words}");
+    assert!(said.contains(&format!("J {:.3} -> 0.000", number(&plan["initial_cost"], "initial_cost"))), "{said}");
+    assert_eq!(said.lines().count(), 1, "{said}");
+
+    let quiet = run(&["plan", s(&scene("small_valid.json")), "--out", s(&out_file), "--quiet"]);
+    assert_eq!(quiet.status.code(), Some(0));
+    assert!(quiet.stderr.is_empty(), "{}", stderr(&quiet));
+    // The summary goes to stderr, so the plan on stdout is still the plan alone.
+    let piped = run(&["plan", s(&scene("small_valid.json")), "--no-timings"]);
+    assert_eq!(json(&piped.stdout), plan);
+}
+
+/// Issue 14: an unwritable `--out` was found only after planning; now before (exit 2, no
+/// summary, nothing on stdout). A directory is not writable as a file either.
+#[test]
+fn plan_refuses_an_unwritable_out_before_planning() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing_dir = dir.path().join("no-such-dir").join("plan.json");
+    for bad in [&missing_dir, &dir.path().to_path_buf()] {
+        let out = run(&["plan", s(&scene("small_valid.json")), "--out", s(bad)]);
+        assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+        assert!(out.stdout.is_empty());
+        let said = stderr(&out);
+        assert!(said.starts_with(&format!("pushgrasp: {}: cannot write: ", bad.display())), "{said}");
+        assert!(!said.contains("actions"), "{said}");
+    }
+}
+
+/// Issue 14: Ctrl-C lost the work; now the plan stops after the step under way and the
+/// partial plan is written with status `interrupted` (exit 1). The `--out` file exists
+/// before planning starts (it is opened up front), which is when the signal is sent.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_writes_the_partial_plan() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_file = dir.path().join("plan.json");
+    let child = bin()
+        .args(["plan", s(&scene("dense_unlabeled_n60.json")), "--out", s(&out_file), "--serial"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    while !out_file.exists() {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(out.stdout.is_empty());
+    assert!(stderr(&out).contains("NOT solved (interrupted)"), "{}", stderr(&out));
+    let plan = json(&std::fs::read(&out_file).unwrap());
+    check_plan(&plan, &object_ids(&scene("dense_unlabeled_n60.json")));
+    assert_eq!(plan["status"], "interrupted");
+    assert_eq!(plan["solved"], false);
+    let steps = plan["steps"].as_array().unwrap().len();
+    assert!(steps < 19, "the whole plan (19 steps) ran: {steps}");
+    assert_eq!(plan["reason"], format!("interrupted after {steps} action{}", if steps == 1 { "" } else { "s" }));
+}
+
+/// Issue 14: `--time-budget=-1` (and NaN) silently meant "no budget". Every numeric option
+/// of `plan`, `next` and `gen` now refuses negative, NaN and infinite values: exit 2,
+/// nothing on stdout, stderr naming the flag.
+#[test]
+fn numeric_options_refuse_negative_nan_and_infinite_values() {
+    let small = scene("small_valid.json");
+    let bad = [
+        ("--time-budget", &["-1", "NaN", "nan", "inf", "-inf", "1e999", "x"][..]),
+        ("--reach-margin", &["-0.1", "NaN", "Infinity"]),
+        ("--horizon", &["0", "-1", "1.5", "NaN"]),
+        ("--max-actions", &["-1", "2.5", "inf"]),
+        ("--directions", &["0", "-2"]),
+        ("--runners-up", &["-1", "1.5"]),
+        ("--seed", &["-1", "NaN"]),
+    ];
+    for (flag, values) in bad {
+        for v in values {
+            for cmd in ["plan", "next"] {
+                if cmd == "next" && flag == "--max-actions" {
+                    continue;
+                }
+                let arg = format!("{flag}={v}");
+                let out = run(&[cmd, s(&small), &arg]);
+                assert_eq!(out.status.code(), Some(2), "{cmd} {arg}: {}", stderr(&out));
+                assert!(out.stdout.is_empty(), "{cmd} {arg}");
+                assert!(stderr(&out).contains(flag), "{cmd} {arg}: {}", stderr(&out));
+            }
+        }
+    }
+    for (flag, v) in [("--size", "NaN"), ("--size", "-0.05"), ("--cluster", "inf"), ("--cluster", "-1"), ("--n", "-3")]
+    {
+        let arg = format!("{flag}={v}");
+        let out = run(&["gen", &arg]);
+        assert_eq!(out.status.code(), Some(2), "gen {arg}: {}", stderr(&out));
+        assert!(out.stdout.is_empty(), "gen {arg}");
+        assert!(stderr(&out).contains(flag), "gen {arg}: {}", stderr(&out));
+    }
+    // Zero is a value, not an error.
+    let out = run(&["plan", s(&small), "--time-budget=0", "--reach-margin=0", "--max-actions=0", "--quiet"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+}
+
+/// Issue 14: `--seed` changed nothing and said nothing. It is in the contract, so it stays:
+/// it seeds nothing (the planner makes no random choice), every seed gives the same plan,
+/// and giving one says so on stderr.
+#[test]
+fn seed_is_accepted_changes_nothing_and_says_so() {
+    let small = scene("small_valid.json");
+    let plain = run(&["plan", s(&small), "--no-timings", "--quiet"]);
+    for seed in ["0", "1", "12345"] {
+        let seeded = run(&["plan", s(&small), "--no-timings", "--seed", seed]);
+        assert_eq!(seeded.status.code(), plain.status.code());
+        assert_eq!(seeded.stdout, plain.stdout, "--seed {seed}");
+        let said = stderr(&seeded);
+        assert!(said.contains(&format!("--seed {seed} changes nothing")), "{said}");
+    }
+    let next = run(&["next", s(&small), "--seed", "7"]);
+    assert_eq!(next.stdout, run(&["next", s(&small)]).stdout);
+    assert!(stderr(&next).contains("--seed 7 changes nothing"), "{}", stderr(&next));
+}
+
+/// Issue 14: a typo in an optional field (`robot.hom`) was ignored in silence. Now each
+/// unknown field is a warning naming its full path; under `--strict` it is an error (exit 2,
+/// nothing on stdout). The scene's own fields and the arm's raise none.
+#[test]
+fn unknown_scene_fields_warn_or_fail_under_strict() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut v = json(&std::fs::read(scene("small_valid.json")).unwrap());
+    let home = v["robot"].as_object_mut().unwrap().remove("home").unwrap_or(serde_json::json!([0.0, 0.5]));
+    v["robot"]["hom"] = home;
+    v["objects"][3]["colour"] = serde_json::json!("red");
+    let typo = dir.path().join("typo.json");
+    std::fs::write(&typo, serde_json::to_string(&v).unwrap()).unwrap();
+
+    for cmd in ["plan", "next"] {
+        let out = run(&[cmd, s(&typo)]);
+        assert_ne!(out.status.code(), Some(2), "{cmd}: {}", stderr(&out));
+        json(&out.stdout);
+        let said = stderr(&out);
+        let prefix = format!("pushgrasp: {}: warning: ", typo.display());
+        assert!(said.contains(&format!("{prefix}robot.hom: unknown field")), "{cmd}: {said}");
+        assert!(said.contains("did you mean \"home\"?"), "{cmd}: {said}");
+        assert!(said.contains(&format!("{prefix}objects[3].colour: unknown field")), "{cmd}: {said}");
+
+        let strict = run(&[cmd, s(&typo), "--strict"]);
+        assert_eq!(strict.status.code(), Some(2), "{cmd} --strict");
+        assert!(strict.stdout.is_empty());
+        let said = stderr(&strict);
+        assert!(said.starts_with(&format!("pushgrasp: {}: ", typo.display())), "{said}");
+        assert!(said.contains("objects[3].colour") && said.contains("robot.hom"), "{said}");
+        assert!(!said.contains("panicked"));
+    }
+    for file in scenes() {
+        let out = run(&["next", s(&file), "--strict"]);
+        assert_eq!(out.status.code(), Some(0), "{}: {}", file.display(), stderr(&out));
+        assert!(out.stderr.is_empty(), "{}: {}", file.display(), stderr(&out));
+    }
+}
+
+/// Issue 14: the plan's angles came out unwrapped (5.13 rad) and an already sorted scene
+/// reported `-0.0`. Every angle of a plan is in (-pi, pi], and no number is `-0.0`.
+#[test]
+fn plan_angles_are_in_range_and_no_zero_is_negative() {
+    use std::f64::consts::PI;
+    let dir = tempfile::tempdir().unwrap();
+    let mut sorted = json(&std::fs::read(scene("small_valid.json")).unwrap());
+    for (k, o) in sorted["objects"].as_array_mut().unwrap().iter_mut().enumerate() {
+        let x = if o["category"] == 0 { -0.8 } else { 0.2 } + 0.15 * k as f64;
+        o["pose"] = serde_json::json!([x, 1.0, -0.0]);
+    }
+    let sorted_file = dir.path().join("sorted.json");
+    std::fs::write(&sorted_file, serde_json::to_string(&sorted).unwrap()).unwrap();
+    let mut files = scenes();
+    files.push(sorted_file.clone());
+    let mut checked = 0;
+    for file in &files {
+        let out = run(&["plan", s(file), "--quiet"]);
+        let text = String::from_utf8(out.stdout).unwrap();
+        for bad in ["-0.0,", "-0.0]", "-0.0}", "-0.0\n"] {
+            assert!(!text.contains(bad), "{}: {bad:?} in the plan", file.display());
+        }
+        let plan = json(text.as_bytes());
+        for (k, st) in plan["steps"].as_array().unwrap().iter().enumerate() {
+            let mut poses: Vec<&Value> = st["state"].as_array().unwrap().iter().collect();
+            if st["action"]["type"] == "grasp" {
+                poses.extend([&st["action"]["from"], &st["action"]["to"]]);
+            }
+            for p in poses {
+                let t = number(&p[2], "theta");
+                assert!(t > -PI && t <= PI, "{}: steps[{k}]: angle {t}", file.display());
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 0);
+    let out = run(&["plan", s(&sorted_file), "--quiet"]);
+    let plan = json(&out.stdout);
+    assert_eq!(plan["status"], "solved");
+    assert_eq!(plan["totals"]["transit"].to_string(), "0.0");
 }

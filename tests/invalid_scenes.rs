@@ -68,6 +68,8 @@ const EXPECTED: &[(&str, &str, &str)] = &[
     ("category_minus_one.json", "objects[2].category", "out of range"),
     ("empty_regions.json", "regions", "no target region"),
     ("infeasible_capacity.json", "regions[].capacity", "category 0 has 3 objects"),
+    // Issue 14: was "category 1 has 2 objects but the reachable regions hold at most 0 of it".
+    ("region_out_of_reach.json", "regions[1]", "region far (regions[1]) is wholly out of reach"),
     ("zero_categories.json", "categories", "between 1"),
     ("empty_object_id.json", "objects[0].id", "empty"),
     ("negative_friction.json", "friction", "negative"),
@@ -86,11 +88,11 @@ const EXPECTED: &[(&str, &str, &str)] = &[
     ("trailing_garbage.json", "", "not valid JSON at line 18 column 1: trailing characters"),
     ("truncated.json", "", "not valid JSON at line"),
     ("number_out_of_range.json", "objects[0].pose[0]", "out of range"),
-    ("infinity_pose.json", "", "NaN and Infinity are not numbers"),
+    ("infinity_pose.json", "objects[0].pose[0]", "Infinity is not a number in JSON"),
     ("not_utf8.json", "", "not UTF-8"),
     ("deep_nesting.json", "objects[0].pose[0]", "expected a number"),
     // The shared ones
-    ("nan_pose.json", "", "NaN and Infinity are not numbers"),
+    ("nan_pose.json", "objects[3].pose[0]", "NaN is not a number in JSON"),
     ("empty_file.json", "", "the file is empty"),
     ("wrong_format.json", "format", "expected \"pushgrasp-scene/1\""),
     ("two_vertex_polygon.json", "objects[5].shape.polygon", "needs at least 3"),

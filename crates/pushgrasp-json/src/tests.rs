@@ -25,7 +25,7 @@ const SCENE: &str = r#"{
     {"id": "r0", "polygon": [[-0.9, 0.9], [-0.3, 0.9], [-0.3, 1.4], [-0.9, 1.4]], "capacity": [10, 0, 3]},
     {"id": "r1", "polygon": [[0.6, 1.5], [0.12, 0.92], [1.07, 0.92]], "capacity": [0, 5, 3]}
   ],
-  "robot": {"base": [0.0, -0.1], "reach": {"annulus": [0.2, 2.0], "ik": "ur5"}, "home": [0.0, 0.5]},
+  "robot": {"base": [0.0, -0.1], "reach": {"annulus": [0.2, 2.0]}, "home": [0.0, 0.5]},
   "pusher": {"width": 0.08, "thickness": 0.02},
   "friction": 0.4,
   "comment": "unknown fields are allowed"
@@ -102,10 +102,9 @@ fn syntax() {
     let e = err("{ this is not json");
     assert!(matches!(e, JsonError::Syntax { line: 1, column: 3, .. }), "{e:?}");
     assert!(e.to_string().starts_with("not valid JSON at line 1 column 3: "), "{e}");
-    // JSON has no NaN: a clean syntax error.
+    // JSON has no NaN: refused, named by its field (below).
     let nan = SCENE.replace("[0.5, 0.6, 1.457104]", "[NaN, 0.6, 1.457104]");
-    assert!(matches!(err(&nan), JsonError::Syntax { line: 5, column: 74, .. }), "{:?}", err(&nan));
-    assert!(err(&nan).to_string().contains("NaN and Infinity are not numbers in JSON"), "{}", err(&nan));
+    assert!(matches!(err(&nan), JsonError::NotANumber { line: 5, column: 74, .. }), "{:?}", err(&nan));
     assert!(matches!(err(&format!("{SCENE} x")), JsonError::Syntax { .. }), "trailing garbage");
     assert!(matches!(err(&SCENE[..SCENE.len() / 2]), JsonError::Syntax { .. }), "truncated");
 }
@@ -513,4 +512,125 @@ fn fuzz_every_single_deletion() {
     for which in 0..all.len() {
         let _ = read_scene(&mutate_values(&[(which, 0, 0.0)]));
     }
+}
+
+fn warned(text: &str) -> Vec<String> {
+    let (_, warnings) = parse_scene_with_warnings(text).unwrap_or_else(|e| panic!("{e}: {text}"));
+    warnings.iter().map(|w| w.field().to_string()).collect()
+}
+
+/// Issue 14: a typo in an optional field (`robot.hom`) was ignored in silence and changed
+/// the plan. Each unknown field is now named by its full path, with a close known spelling.
+#[test]
+fn unknown_fields_are_named_by_their_path() {
+    assert_eq!(warned(SCENE), ["comment"]);
+    let text = with(|v| {
+        let home = v["robot"].as_object_mut().unwrap().remove("home").unwrap();
+        v["robot"]["hom"] = home;
+        v["objects"][3]["colour"] = json!("red");
+        v["objects"][1]["shape"]["radius"] = json!(0.1);
+        v["regions"][1]["capasity"] = json!([1, 2, 3]);
+        v["pusher"]["widht"] = json!(0.1);
+        v.as_object_mut().unwrap().remove("comment");
+    });
+    let mut fields = warned(&text);
+    fields.sort();
+    assert_eq!(
+        fields,
+        ["objects[1].shape.radius", "objects[3].colour", "pusher.widht", "regions[1].capasity", "robot.hom"]
+    );
+    let (scene, warnings) = read_scene_with_warnings(&text).unwrap();
+    let said: Vec<String> = warnings.iter().map(|w| w.to_string()).collect();
+    assert!(said.contains(&"robot.hom: unknown field, ignored (did you mean \"home\"?)".to_string()), "{said:?}");
+    assert!(said.contains(&"objects[3].colour: unknown field, ignored".to_string()), "{said:?}");
+    assert!(said.contains(&"regions[1].capasity: unknown field, ignored (did you mean \"capacity\"?)".to_string()));
+    // The typo is still ignored: home defaults to the base.
+    assert_eq!(scene.home, Point::new(0.0, -0.1));
+    // The plain readers are unchanged.
+    assert!(read_scene(&text).is_ok());
+}
+
+/// The arm extension's fields (FORMATS "Arms") and `friction` are known, however `model`
+/// is given; a field the arm does not have is not.
+#[test]
+fn arm_fields_and_friction_are_known() {
+    let arm = json!({"model": "tx90", "mount_z": 0.0, "yaw": 0.0, "tool": 0.15, "grasp_z": 0.05,
+                     "push_z": 0.02, "transit_z": 0.12});
+    let text = with(|v| {
+        v["robot"]["reach"] = json!({"arm": arm.clone()});
+        v.as_object_mut().unwrap().remove("comment");
+    });
+    assert!(warned(&text).is_empty(), "{:?}", warned(&text));
+    let text = with(|v| {
+        v["robot"]["reach"] = json!({"arm": arm.clone()});
+        v["robot"]["reach"]["arm"]["model"] = json!({"urdf": "arm.urdf", "tip": "tool0", "scale": 1});
+        v["robot"]["reach"]["arm"]["speed"] = json!(1);
+        v.as_object_mut().unwrap().remove("comment");
+    });
+    assert_eq!(warned(&text), ["robot.reach.arm.model.scale", "robot.reach.arm.speed"]);
+}
+
+/// Issue 14: Python's `json.dump` writes `NaN` and `Infinity`; such a scene was refused as
+/// "not valid JSON at line 1 column 435" where the user needs `objects[3].pose`. Still
+/// refused (it is not JSON), now named by the field, wherever the literal stands.
+#[test]
+fn non_finite_literals_name_their_field() {
+    let cases = [
+        ("[0.5, 0.6, 1.457104]", "[0.5, NaN, 1.457104]", "objects[0].pose[1]", "NaN"),
+        ("[0.205431, 0.673651, -1.116371]", "[0.205431, 0.673651, -Infinity]", "objects[3].pose[2]", "-Infinity"),
+        ("[0.04, 0.07]", "[Infinity, 0.07]", "objects[0].shape.box[0]", "Infinity"),
+        ("[-0.9, 1.4]]", "[-0.9, nan]]", "regions[0].polygon[3][1]", "nan"),
+        ("\"width\": 0.08", "\"width\": inf", "pusher.width", "inf"),
+        ("\"friction\": 0.4", "\"friction\": -inf", "friction", "-inf"),
+        ("[10, 0, 3]", "[10, NaN, 3]", "regions[0].capacity[1]", "NaN"),
+    ];
+    for (from, to, field, literal) in cases {
+        assert!(SCENE.contains(from), "{from}");
+        let text = SCENE.replacen(from, to, 1);
+        let e = err(&text);
+        assert_eq!(e.field(), Some(field), "{e}");
+        let want = format!("{field}: {literal} is not a number in JSON");
+        assert!(e.to_string().starts_with(&want), "{e}");
+    }
+    // After a string holding brackets and commas, and in a one-line document.
+    let text = with(|v| v["objects"][2]["id"] = json!("a, [b]: {c}")).replacen("0.772908", "NaN", 1);
+    assert_eq!(err(&text).field(), Some("objects[2].pose[0]"), "{}", err(&text));
+    // Not a literal of that kind: still a plain syntax error.
+    let text = SCENE.replacen("0.772908", "NaNa", 1);
+    assert!(matches!(err(&text), JsonError::Syntax { .. }), "{:?}", err(&text));
+}
+
+/// Issue 14: grasp angles came out unwrapped (5.13 rad) and a sorted scene's totals as
+/// `-0.0`. A plan's angles are written in (-pi, pi] (the same direction), one already in
+/// range bit for bit, and no number is written as `-0.0`.
+#[test]
+fn plan_angles_are_in_range_and_zeros_unsigned() {
+    use std::f64::consts::PI;
+    let scene = read_scene(SCENE).unwrap();
+    let thetas = [5.13, -4.0, PI, -PI, 3.0 * PI, -7.0 * PI, 1e6, -0.0, 0.25, -PI + 1e-15, 1.457104];
+    let mut state = scene.poses();
+    let mut plan = sample_plan(&scene, Status::Solved);
+    let n = state.len();
+    for (k, &t) in thetas.iter().enumerate() {
+        state[k % n].theta = t;
+        plan.steps[0].action = Action::Grasp { object: 0, from: Pose::new(-0.0, 0.5, t), to: Pose::new(0.6, -0.0, t) };
+        plan.steps[1].state = state.clone();
+        plan.steps[1].transit = -0.0;
+        let v: Value = serde_json::from_str(&plan_to_json(&scene, &plan)).unwrap();
+        let a = &v["steps"][0]["action"];
+        for (written, pose) in [(&a["from"], 0), (&a["to"], 1), (&v["steps"][1]["state"][k % n], 2)] {
+            let w = written[2].as_f64().unwrap();
+            assert!(w > -PI && w <= PI, "{t} written as {w} ({pose})");
+            assert!((w.cos() - t.cos()).abs() < 1e-9 && (w.sin() - t.sin()).abs() < 1e-9, "{t} -> {w}");
+            if t > -PI && t <= PI {
+                assert_eq!(w.to_bits(), if t == 0.0 { 0.0f64.to_bits() } else { t.to_bits() }, "{t} changed");
+            }
+        }
+    }
+    let text = plan_to_json(&scene, &plan);
+    assert!(!text.contains("-0.0,") && !text.contains("-0.0]") && !text.contains("-0.0}"), "{text}");
+    // An empty plan's sums are -0.0 in Rust.
+    let empty = Plan { initial_cost: 0.0, steps: Vec::new(), status: Status::Solved };
+    let text = plan_to_json(&scene, &empty);
+    assert!(!text.contains("-0"), "{text}");
 }
