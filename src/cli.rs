@@ -260,11 +260,15 @@ struct RenderArgs {
     #[arg(long, value_name = "PLAN")]
     plan: Option<PathBuf>,
     /// The picture: FILE.svg or FILE.png.
-    #[arg(long, value_name = "FILE")]
-    out: PathBuf,
-    /// Also draw one picture per step into this directory (needs --plan).
+    #[arg(long, value_name = "FILE", required_unless_present = "gif")]
+    out: Option<PathBuf>,
+    /// Also draw one picture per step into this directory (needs --plan), as --out's
+    /// format (PNG without --out).
     #[arg(long, value_name = "DIR", requires = "plan")]
     steps: Option<PathBuf>,
+    /// Also write an animated GIF of the plan, a frame per step (needs --plan).
+    #[arg(long, value_name = "FILE.gif", requires = "plan")]
+    gif: Option<PathBuf>,
 }
 
 fn at_least_one(s: &str) -> Result<usize, String> {
@@ -458,11 +462,15 @@ fn gen(a: GenArgs) -> Result<u8> {
 }
 
 fn render_cmd(a: RenderArgs) -> Result<u8> {
-    let ext = a.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    let ext = match ext.as_deref() {
-        Some(e @ ("svg" | "png")) => e.to_string(),
-        _ => return Err(anyhow!("--out must end in .svg or .png")).with_context(|| label(&a.out)),
+    let ext_of = |p: &Path| p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let ext = match a.out.as_deref().map(|p| (p, ext_of(p))) {
+        None => "png".to_string(),
+        Some((_, Some(e))) if e == "svg" || e == "png" => e,
+        Some((out, _)) => return Err(anyhow!("--out must end in .svg or .png")).with_context(|| label(out)),
     };
+    if let Some(gif) = a.gif.as_deref().filter(|p| ext_of(p).as_deref() != Some("gif")) {
+        return Err(anyhow!("--gif must end in .gif")).with_context(|| label(gif));
+    }
     let scene = read_scene(&a.scene)?;
     let plan = match &a.plan {
         Some(p) => {
@@ -478,7 +486,12 @@ fn render_cmd(a: RenderArgs) -> Result<u8> {
             e.context(label(path))
         }
     };
-    render::render(&scene, plan.as_ref(), &a.out).map_err(|e| named(e, &a.out))?;
+    if let Some(out) = &a.out {
+        render::render(&scene, plan.as_ref(), out).map_err(|e| named(e, out))?;
+    }
+    if let (Some(gif), Some(plan)) = (&a.gif, &plan) {
+        render::render_gif(&scene, plan, gif).map_err(|e| named(e, gif))?;
+    }
     if let (Some(dir), Some(plan)) = (&a.steps, &plan) {
         std::fs::create_dir_all(dir)
             .map_err(|e| anyhow!("cannot create the directory: {e}"))
