@@ -82,8 +82,9 @@ impl Colours {
         let c = scene.categories.max(1);
         let t = scene.regions.len();
         let by_region = c > PALETTE.len();
-        let takers: Vec<Vec<usize>> =
-            (0..c).map(|k| (0..t).filter(|&j| scene.regions[j].capacity.get(k).is_some_and(|&n| n > 0)).collect()).collect();
+        let takers: Vec<Vec<usize>> = (0..c)
+            .map(|k| (0..t).filter(|&j| scene.regions[j].capacity.get(k).is_some_and(|&n| n > 0)).collect())
+            .collect();
         let region: Vec<RGBColor> = if by_region {
             (0..t).map(|j| distinct(j, t)).collect()
         } else {
@@ -124,4 +125,60 @@ fn mix(weights: &[usize], colour: impl Fn(usize) -> RGBColor) -> RGBColor {
         }
     }
     RGBColor(rgb[0].round() as u8, rgb[1].round() as u8, rgb[2].round() as u8)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pushgrasp_core::generate::{generate, GenParams, Labels, Shapes};
+
+    fn scene(labels: Labels, regions: usize) -> Scene {
+        let params = GenParams { n: 30, regions, labels, shapes: Shapes::Cubes, ..GenParams::default() };
+        Scene::new(&generate(&params).unwrap()).unwrap()
+    }
+
+    /// With C = N no palette tells categories apart: each object has the colour of the one
+    /// region that accepts it, and regions have distinct colours.
+    #[test]
+    fn fully_labelled_scenes_are_coloured_by_region() {
+        let s = scene(Labels::Labelled, 3);
+        let c = Colours::of(&s);
+        assert!(c.by_region);
+        for (i, o) in s.objects.iter().enumerate() {
+            let takers: Vec<usize> = (0..s.regions.len()).filter(|&j| s.regions[j].capacity[o.category] > 0).collect();
+            assert_eq!(takers.len(), 1, "object {i}");
+            assert_eq!(c.object(&s, i), c.region[takers[0]], "object {i}");
+        }
+        assert!(c.region[0] != c.region[1] && c.region[1] != c.region[2] && c.region[0] != c.region[2]);
+        assert!(c.region_fill.iter().zip(&c.region).all(|(f, r)| *f == lighten(*r, 0.8)));
+    }
+
+    /// With few categories each has its own colour, and a region's tint mixes the colours of
+    /// what it accepts by capacity.
+    #[test]
+    fn few_categories_have_their_own_colours_and_regions_their_mix() {
+        let s = scene(Labels::Mixed, 2);
+        let c = Colours::of(&s);
+        assert!(!c.by_region);
+        assert_eq!(c.category, [PALETTE[0], PALETTE[1]]);
+        for (i, o) in s.objects.iter().enumerate() {
+            assert_eq!(c.object(&s, i), PALETTE[o.category]);
+        }
+        // 80/20 capacities: the tint is nearer category 0's colour than category 1's.
+        let d = |a: RGBColor, b: RGBColor| {
+            (0..3).map(|k| (f64::from([a.0, a.1, a.2][k]) - f64::from([b.0, b.1, b.2][k])).abs()).sum::<f64>()
+        };
+        assert!(d(c.region[0], PALETTE[0]) < d(c.region[0], PALETTE[1]), "{:?}", c.region[0]);
+        assert_eq!(mix(&[0, 0], |_| PALETTE[3]), NEUTRAL);
+        assert_eq!(mix(&[5], |_| PALETTE[3]), PALETTE[3]);
+    }
+
+    #[test]
+    fn lighten_and_darken_reach_white_and_black() {
+        let c = RGBColor(31, 119, 180);
+        assert_eq!(lighten(c, 0.0), c);
+        assert_eq!(lighten(c, 1.0), RGBColor(255, 255, 255));
+        assert_eq!(darken(c, 1.0), RGBColor(0, 0, 0));
+        assert_eq!(hex(c), "#1f77b4");
+    }
 }

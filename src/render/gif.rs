@@ -85,7 +85,8 @@ fn changed_rect(a: &[u8], b: &[u8], w: usize, h: usize) -> Option<(usize, usize,
     let row_differs = |y: usize| a[y * w * 3..(y + 1) * w * 3] != b[y * w * 3..(y + 1) * w * 3];
     let y0 = (0..h).find(|&y| row_differs(y))?;
     let y1 = (y0..h).rev().find(|&y| row_differs(y))? + 1;
-    let column_differs = |x: usize| (y0..y1).any(|y| a[(y * w + x) * 3..(y * w + x) * 3 + 3] != b[(y * w + x) * 3..(y * w + x) * 3 + 3]);
+    let column_differs =
+        |x: usize| (y0..y1).any(|y| a[(y * w + x) * 3..(y * w + x) * 3 + 3] != b[(y * w + x) * 3..(y * w + x) * 3 + 3]);
     let x0 = (0..w).find(|&x| column_differs(x))?;
     let x1 = (x0..w).rev().find(|&x| column_differs(x))? + 1;
     Some((x0, y0, x1, y1))
@@ -101,7 +102,7 @@ mod tests {
         let a = vec![0u8; w * h * 3];
         assert_eq!(changed_rect(&a, &a, w, h), None);
         let mut b = a.clone();
-        b[(1 * w + 2) * 3 + 1] = 9; // (2, 1), green
+        b[(w + 2) * 3 + 1] = 9; // (2, 1), green
         b[(3 * w + 5) * 3] = 9; // (5, 3), red
         assert_eq!(changed_rect(&a, &b, w, h), Some((2, 1, 6, 4)));
         let mut c = a.clone();

@@ -47,7 +47,10 @@ impl Numbering {
             "1, 2, 3, ...: the actions in order, at where each begins".to_string()
         } else {
             let nth = if self.every % 10 == 2 && self.every % 100 != 12 { "nd" } else { "th" };
-            format!("numbers: the actions in order, at where each begins; the first, every {}{nth} and the last", self.every)
+            format!(
+                "numbers: the actions in order, at where each begins; the first, every {}{nth} and the last",
+                self.every
+            )
         }
     }
 }
@@ -61,6 +64,8 @@ pub(super) enum Kind {
     Plan(Numbering),
     /// One step of a plan.
     Steps(Numbering),
+    /// The replay page: a plan played, its actions drawn as they come.
+    Replay,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -77,11 +82,12 @@ enum Glyph {
     Reach,
     Base,
     Home,
+    EndEffector,
 }
 
-/// A legend, its words already broken into lines.
+/// A legend: glyphs and what they mean.
 pub(super) struct Legend {
-    items: Vec<(Glyph, Vec<String>)>,
+    items: Vec<(Glyph, String)>,
 }
 
 /// What region `j` accepts, in words: "41 of category 0, 10 of category 1", or with many
@@ -114,15 +120,15 @@ impl Legend {
         if colours.by_region {
             items.push((
                 Glyph::Heading,
-                format!(
-                    "Objects: {} categories, each coloured as the region that accepts it",
-                    scene.categories
-                ),
+                format!("Objects: {} categories, each coloured as the region that accepts it", scene.categories),
             ));
             for (j, r) in scene.regions.iter().enumerate().take(MAX_REGIONS) {
                 let n: usize = (0..count.len()).filter(|&k| colours.takers[k] == [j]).map(|k| count[k]).sum();
                 let fill = colours.region[j];
-                items.push((Glyph::Swatch { fill, edge: INK }, format!("for {}: {}", r.id, plural(n, "object", "objects"))));
+                items.push((
+                    Glyph::Swatch { fill, edge: INK },
+                    format!("for {}: {}", r.id, plural(n, "object", "objects")),
+                ));
             }
             let shared: usize = (0..count.len()).filter(|&k| colours.takers[k].len() != 1).map(|k| count[k]).sum();
             if shared > 0 {
@@ -137,7 +143,10 @@ impl Legend {
             items.push((Glyph::Heading, "Objects, coloured by category".to_string()));
             for (k, &n) in count.iter().enumerate() {
                 let fill = colours.category[k];
-                items.push((Glyph::Swatch { fill, edge: INK }, format!("category {k}: {}", plural(n, "object", "objects"))));
+                items.push((
+                    Glyph::Swatch { fill, edge: INK },
+                    format!("category {k}: {}", plural(n, "object", "objects")),
+                ));
             }
         }
         items.push((
@@ -146,12 +155,13 @@ impl Legend {
                 .to_string(),
         ));
         match kind {
-            Kind::Scene => {}
+            Kind::Scene | Kind::Replay => {}
             Kind::Plan(_) => items.push((Glyph::Faint(colours.category[0]), "faint: where the objects started".into())),
             Kind::Steps(_) => items.push((Glyph::Faint(colours.category[0]), "faint: before this step".into())),
         }
 
-        let strips = !colours.by_region && scene.regions.iter().any(|r| r.capacity.iter().filter(|&&n| n > 0).count() > 1);
+        let strips =
+            !colours.by_region && scene.regions.iter().any(|r| r.capacity.iter().filter(|&&n| n > 0).count() > 1);
         items.push((
             Glyph::Heading,
             if strips {
@@ -169,12 +179,19 @@ impl Legend {
             items.push((Glyph::Heading, format!("and {} more regions", scene.regions.len() - MAX_REGIONS)));
         }
 
-        if let Kind::Plan(numbering) | Kind::Steps(numbering) = kind {
+        if kind != Kind::Scene {
             items.push((Glyph::Heading, "Actions".to_string()));
-            if let Kind::Steps(_) = kind {
-                items.push((Glyph::Highlight, "this step's action; earlier ones faint".to_string()));
+            match kind {
+                Kind::Steps(_) => items.push((Glyph::Highlight, "this step's action; earlier ones faint".to_string())),
+                Kind::Replay => {
+                    items.push((Glyph::Highlight, "the current step's action; earlier ones faint".to_string()));
+                    items.push((Glyph::EndEffector, "the end effector".to_string()));
+                }
+                _ => {}
             }
-            items.push((Glyph::Number, numbering.words()));
+            if let Kind::Plan(numbering) | Kind::Steps(numbering) = kind {
+                items.push((Glyph::Number, numbering.words()));
+            }
             items.push((Glyph::Transit, "transit: the end effector moving between actions".to_string()));
             items.push((Glyph::Grasp, "grasp: lifted at the ring, set down at the dot".to_string()));
             items.push((
@@ -192,22 +209,49 @@ impl Legend {
         items.push((Glyph::Base, "the robot's base".to_string()));
         items.push((Glyph::Home, "home: where the end effector starts".to_string()));
 
-        let width = f64::from(LEGEND_WIDTH) - f64::from(GLYPH);
-        let items = items
-            .into_iter()
-            .map(|(g, words)| match g {
-                Glyph::Heading => (g, wrap(&words, HEADING, f64::from(LEGEND_WIDTH))),
-                _ => (g, wrap(&words, SIZE, width)),
-            })
-            .collect();
         Legend { items }
+    }
+
+    /// The items with their words broken into the legend's lines.
+    fn lines(&self) -> impl Iterator<Item = (Glyph, Vec<String>)> + '_ {
+        self.items.iter().map(|(g, words)| match g {
+            Glyph::Heading => (*g, wrap(words, HEADING, f64::from(LEGEND_WIDTH))),
+            _ => (*g, wrap(words, SIZE, f64::from(LEGEND_WIDTH) - f64::from(GLYPH))),
+        })
+    }
+
+    /// The items for another medium (the replay page): the glyph's name, its colours
+    /// (fill and edge, where it has them) and the words.
+    pub fn entries(&self) -> Vec<super::LegendEntry> {
+        let entry = |g: &Glyph| match *g {
+            Glyph::Heading => ("heading", None),
+            Glyph::Swatch { fill, edge } => ("swatch", Some((fill, edge))),
+            Glyph::Faint(c) => ("faint", Some((c, INK))),
+            Glyph::Dot => ("dot", None),
+            Glyph::Transit => ("transit", None),
+            Glyph::Grasp => ("grasp", None),
+            Glyph::Push => ("push", None),
+            Glyph::Highlight => ("highlight", None),
+            Glyph::Number => ("number", None),
+            Glyph::Reach => ("reach", None),
+            Glyph::Base => ("base", None),
+            Glyph::Home => ("home", None),
+            Glyph::EndEffector => ("ee", None),
+        };
+        self.items
+            .iter()
+            .map(|(g, words)| {
+                let (name, colours) = entry(g);
+                (name, colours, words.clone())
+            })
+            .collect()
     }
 
     /// Its height in pixels.
     pub fn height(&self) -> u32 {
         let mut y = 0;
-        for (k, (g, lines)) in self.items.iter().enumerate() {
-            y += gap_before(k, g) + LINE * lines.len() as i32 + 3;
+        for (k, (g, lines)) in self.lines().enumerate() {
+            y += gap_before(k, &g) + LINE * lines.len() as i32 + 3;
         }
         y.max(0) as u32
     }
@@ -220,13 +264,13 @@ impl Legend {
         at: (i32, i32),
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let mut y = at.1;
-        for (k, (g, lines)) in self.items.iter().enumerate() {
-            y += gap_before(k, g);
+        for (k, (g, lines)) in self.lines().enumerate() {
+            y += gap_before(k, &g);
             let (x, size, colour) = match g {
                 Glyph::Heading => (at.0, HEADING, INK),
                 _ => (at.0 + GLYPH, SIZE, MUTED),
             };
-            draw_glyph(root, raster, *g, (at.0, y + LINE / 2))?;
+            draw_glyph(root, raster, g, (at.0, y + LINE / 2))?;
             for (i, line) in lines.iter().enumerate() {
                 label(root, raster, line, (x, y + LINE * i as i32), size, &colour)?;
             }
@@ -262,7 +306,9 @@ fn draw_glyph<DB: DrawingBackend>(
             square(RGBColor(200, 200, 200).filled(), INK.mix(0.85).stroke_width(1))?;
             root.draw(&Circle::new((x + 16, cy), 2, INK.filled()))
         }
-        Glyph::Transit => root.draw(&PathElement::new(vec![(x + 2, cy), (x + 30, cy)], TRANSIT.mix(0.7).stroke_width(1))),
+        Glyph::Transit => {
+            root.draw(&PathElement::new(vec![(x + 2, cy), (x + 30, cy)], TRANSIT.mix(0.7).stroke_width(1)))
+        }
         Glyph::Grasp => {
             dashed(root, &[(x + 4, cy), (x + 28, cy)], GRASP.mix(0.8).stroke_width(1), 6, 4)?;
             root.draw(&Circle::new((x + 4, cy), 3, GRASP.stroke_width(1)))?;
@@ -281,6 +327,7 @@ fn draw_glyph<DB: DrawingBackend>(
         Glyph::Reach => dashed(root, &[(x + 1, cy), (x + 31, cy)], REACH.stroke_width(1), 8, 5),
         Glyph::Base => root.draw(&Rectangle::new([(x + 11, cy - 5), (x + 21, cy + 5)], INK.filled())),
         Glyph::Home => root.draw(&Cross::new((x + 16, cy), 5, INK.stroke_width(2))),
+        Glyph::EndEffector => root.draw(&Circle::new((x + 16, cy), 5, INK.stroke_width(2))),
     }
 }
 

@@ -20,15 +20,16 @@ pub(crate) use colours::{hex, Colours, PALETTE};
 use colours::{GRASP, HIGHLIGHT, INK, PUSH, TRANSIT};
 use legend::{capacity_words, plural, Kind, Legend, Numbering};
 use plotters::prelude::*;
+use plotters::style::RGBColor;
 use pushgrasp_core::cost::Cost;
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
 use pushgrasp_core::plan::{Action, Plan, Status};
-use pushgrasp_core::scene::Scene;
-use reach::draw_reach;
+use pushgrasp_core::scene::{Region, Scene};
+use reach::{draw_reach, reach_outline};
 use std::path::Path;
 use strokes::{arrow, dashed};
-pub(crate) use text::{register_font, FONT};
 use text::{boxed_label, label, text_width, wrap, Area};
+pub(crate) use text::{register_font, FONT};
 use view::{Bounds, Size, View, ANIMATION, MARGIN, PICTURE};
 
 /// The picture format of a path, by its extension.
@@ -86,7 +87,7 @@ impl<'a> Layout<'a> {
         let colours = Colours::of(scene);
         let legend = Legend::new(scene, &colours, kind);
         let numbering = match kind {
-            Kind::Scene => None,
+            Kind::Scene | Kind::Replay => None,
             Kind::Plan(n) | Kind::Steps(n) => Some(n),
         };
         let view = View::new(bounds(scene, states, actions), size, legend.height());
@@ -174,6 +175,34 @@ fn draw_axes<DB: DrawingBackend>(root: &Area<DB>, view: &View, raster: bool) -> 
     label(root, raster, "y (m)", (MARGIN as i32, y0 - 16), 12, &INK)
 }
 
+/// Where a region's words go: inside its top left corner when that is in the region (a
+/// rectangle), else centred on its vertices' mean (inside, for it is convex).
+fn label_anchor(region: &Region) -> (Point, bool) {
+    let polygon = &region.polygon;
+    let (lo, hi) = polygon.aabb();
+    let corner = Point::new(lo.x, hi.y);
+    let nudged = Point::new(lo.x + 0.02 * (hi.x - lo.x), hi.y - 0.02 * (hi.y - lo.y));
+    if polygon.contains(&nudged, 0.0) {
+        return (corner, false);
+    }
+    let v = polygon.vertices();
+    let n = v.len().max(1) as Real;
+    let mean = v.iter().fold(Vector::zeros(), |a, p| a + p.coords) / n;
+    (Point::from(mean), true)
+}
+
+/// The strip under a region's words, when it accepts several categories that have their
+/// own colours: each accepted category's colour and its share of the capacity.
+fn strip(colours: &Colours, capacity: &[usize]) -> Option<Vec<(RGBColor, Real)>> {
+    let taken = capacity.iter().filter(|&&n| n > 0).count();
+    if colours.by_region || taken < 2 {
+        return None;
+    }
+    let total: Real = capacity.iter().map(|&n| n as Real).sum();
+    let shares = capacity.iter().enumerate().filter(|&(_, &n)| n > 0);
+    Some(shares.map(|(k, &n)| (colours.category[k], n as Real / total)).collect())
+}
+
 /// Draws the frame on any backend.
 fn draw<DB: DrawingBackend>(root: &Area<DB>, layout: &Layout, f: &Frame, raster: bool) -> Result<()> {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("drawing failed: {e}");
@@ -226,24 +255,30 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, layout: &Layout, f: &Frame, raster:
     // Region labels over the objects: the id and the capacities in words.
     for (j, r) in scene.regions.iter().enumerate() {
         let (lo, hi) = r.polygon.aabb();
-        let (x, y) = view.px(&Point::new(lo.x, hi.y));
         let room = ((hi.x - lo.x) * view.scale - 10.0).max(110.0);
         let words = format!("{}: {}", r.id, capacity_words(scene, j));
         let lines = wrap(&words, 12, room);
+        let width = lines.iter().map(|l| text_width(l, 12)).fold(0.0, Real::max);
+        let (anchor, centred) = label_anchor(r);
+        let (ax, ay) = view.px(&anchor);
+        let (x, y) = if centred {
+            (ax - (width / 2.0).round() as i32 - 5, ay - 5 - 15 * lines.len() as i32 / 2)
+        } else {
+            (ax, ay)
+        };
         for (k, line) in lines.iter().enumerate() {
-            boxed_label(root, raster, line, (x + 5, y + 5 + 15 * k as i32), 12, &colours.region_edge[j]).map_err(e)?;
+            let dx = if centred { ((width - text_width(line, 12)) / 2.0).round() as i32 } else { 0 };
+            boxed_label(root, raster, line, (x + 5 + dx, y + 5 + 15 * k as i32), 12, &colours.region_edge[j])
+                .map_err(e)?;
         }
         // Under the words, the accepted categories' colours in proportion to the capacities
         // (the tint alone mixes them).
-        let taken = r.capacity.iter().filter(|&&n| n > 0).count();
-        if !colours.by_region && taken > 1 {
-            let width = lines.iter().map(|l| text_width(l, 12)).fold(0.0, Real::max);
-            let total: Real = r.capacity.iter().map(|&n| n as Real).sum();
+        if let Some(shares) = strip(colours, &r.capacity) {
             let (top, mut pen) = (y + 5 + 15 * lines.len() as i32 + 1, Real::from(x + 5));
-            for (k, &n) in r.capacity.iter().enumerate().filter(|&(_, &n)| n > 0) {
-                let next = pen + width * n as Real / total;
+            for (colour, share) in shares {
+                let next = pen + width * share;
                 let rect = [(pen.round() as i32, top), (next.round() as i32, top + 5)];
-                root.draw(&Rectangle::new(rect, colours.category[k].filled())).map_err(e)?;
+                root.draw(&Rectangle::new(rect, colour.filled())).map_err(e)?;
                 pen = next;
             }
         }
@@ -443,7 +478,11 @@ fn step_frame<'a>(scene: &Scene, plan: &'a Plan, initial: &'a [Pose], k: usize) 
         let before = if k == 1 { plan.initial_cost } else { plan.steps[k - 2].cost_after };
         let transit: Real = plan.steps[..k].iter().map(|s| s.transit).sum();
         (
-            format!("step {k} of {total}: {}, J = {before:.3} -> {:.3}", action_words(scene, &step.action), step.cost_after),
+            format!(
+                "step {k} of {total}: {}, J = {before:.3} -> {:.3}",
+                action_words(scene, &step.action),
+                step.cost_after
+            ),
             format!(
                 "{}; transit {:.2} m this step, {transit:.2} m so far{}",
                 scene_words(scene),
@@ -473,6 +512,79 @@ pub fn render_steps(scene: &Scene, plan: &Plan, dir: &Path, ext: &str) -> Result
     Ok(())
 }
 
+/// A legend item for another medium: its glyph's name, the glyph's fill and edge colours if
+/// it has them, and the words.
+pub(crate) type LegendEntry = (&'static str, Option<(RGBColor, RGBColor)>, String);
+
+/// What the replay page shows as the pictures do: the same colours, words and legend.
+pub(crate) struct Look {
+    /// The table's part to show (every state and action, padded), metres.
+    pub lo: Point,
+    pub hi: Point,
+    /// Per object.
+    pub object: Vec<RGBColor>,
+    /// Per region: fill, edge, and "r0: 41 of category 0, 10 of category 1" in lines that
+    /// fit the region at 15 px on a page 1000 px wide.
+    pub region_fill: Vec<RGBColor>,
+    pub region_edge: Vec<RGBColor>,
+    pub region_words: Vec<Vec<String>>,
+    /// Where the words go: the top left corner of the first line, or the centre of them all.
+    pub region_anchor: Vec<(Point, bool)>,
+    /// Per region, the strip under its words: its width in metres (as the words' at 15 px
+    /// on a page 1000 px wide) and the accepted categories' colours with their shares;
+    /// empty where the pictures draw none.
+    pub region_strip: Vec<(Real, Vec<(RGBColor, Real)>)>,
+    /// The reach's edge, polylines in metres.
+    pub reach: Vec<Vec<Point>>,
+    /// Legend items: glyph name, its fill and edge colours if any, words.
+    pub legend: Vec<LegendEntry>,
+}
+
+/// The look of `plan` over `scene` for the replay page.
+pub(crate) fn look(scene: &Scene, plan: &Plan) -> Look {
+    let initial = scene.poses();
+    let actions: Vec<&Action> = plan.steps.iter().map(|s| &s.action).collect();
+    let states = std::iter::once(&initial[..]).chain(plan.steps.iter().map(|s| &s.state[..]));
+    let b = bounds(scene, states, &actions).padded();
+    let colours = Colours::of(scene);
+    let inside = |p: &Point| p.x >= b.lo.x && p.x <= b.hi.x && p.y >= b.lo.y && p.y <= b.hi.y;
+    // Pixels per metre on a page 1000 px wide.
+    let density = 1000.0 / (b.hi.x - b.lo.x).max(1e-9);
+    Look {
+        lo: b.lo,
+        hi: b.hi,
+        object: (0..scene.objects.len()).map(|i| colours.object(scene, i)).collect(),
+        region_words: (0..scene.regions.len())
+            .map(|j| {
+                let r = &scene.regions[j];
+                let (lo, hi) = r.polygon.aabb();
+                let room = ((hi.x - lo.x) * density - 10.0).max(110.0);
+                wrap(&format!("{}: {}", r.id, capacity_words(scene, j)), 15, room)
+            })
+            .collect(),
+        region_anchor: scene.regions.iter().map(label_anchor).collect(),
+        region_strip: scene
+            .regions
+            .iter()
+            .enumerate()
+            .map(|(j, r)| match strip(&colours, &r.capacity) {
+                None => (0.0, Vec::new()),
+                Some(shares) => {
+                    let (lo, hi) = r.polygon.aabb();
+                    let room = ((hi.x - lo.x) * density - 10.0).max(110.0);
+                    let words = format!("{}: {}", r.id, capacity_words(scene, j));
+                    let width = wrap(&words, 15, room).iter().map(|l| text_width(l, 15)).fold(0.0, Real::max);
+                    (width / density, shares)
+                }
+            })
+            .collect(),
+        reach: reach_outline(scene, inside, density),
+        legend: Legend::new(scene, &colours, Kind::Replay).entries(),
+        region_fill: colours.region_fill,
+        region_edge: colours.region_edge,
+    }
+}
+
 /// An animated GIF of `plan` to `out`: the initial state, then one frame per step, looping.
 pub fn render_gif(scene: &Scene, plan: &Plan, out: &Path) -> Result<()> {
     register_font();
@@ -491,7 +603,13 @@ pub fn render_gif(scene: &Scene, plan: &Plan, out: &Path) -> Result<()> {
             draw(&root, &layout, &frame, true)?;
             root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
         }
-        let delay = if k == total { 300 } else if k == 0 { 120 } else { per_step };
+        let delay = if k == total {
+            300
+        } else if k == 0 {
+            120
+        } else {
+            per_step
+        };
         gif.add(&buf, delay).with_context(|| format!("writing {}", out.display()))?;
     }
     gif.finish().with_context(|| format!("writing {}", out.display()))
@@ -566,8 +684,27 @@ mod tests {
             render(&scene, plan, &svg).unwrap();
             render(&scene, plan, &png).unwrap();
             let text = std::fs::read_to_string(&svg).unwrap();
-            assert!(text.contains("<svg") && text.contains("r0") && text.contains("r1: 1 of category 1") && text.contains("r0 accepts 2 of category 0"), "{text}");
+            assert!(
+                text.contains("<svg")
+                    && text.contains("r0")
+                    && text.contains("r1: 1 of category 1")
+                    && text.contains("r0 accepts 2 of category 0"),
+                "{text}"
+            );
             assert!(text.contains("3 objects, 2 regions"));
+            // The legend, the axes and the membership note.
+            for words in [
+                "x (m)",
+                "y (m)",
+                "category 1: 1 object",
+                "the reference point",
+                "reach: the end effector acts from 0.20 to 2.00 m",
+            ] {
+                assert!(text.contains(words), "{name}: no {words:?}");
+            }
+            let plan_only =
+                ["grasp: lifted at the ring", "push: the bar (8 x 2 cm", "faint: where the objects started"];
+            assert!(plan_only.iter().all(|w| text.contains(w) == plan.is_some()), "{name}");
             let bytes = std::fs::read(&png).unwrap();
             assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "not a PNG");
         }

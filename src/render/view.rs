@@ -55,7 +55,7 @@ impl Bounds {
     }
 
     /// Padded, and at least half a metre across either way.
-    fn padded(&self) -> Bounds {
+    pub fn padded(&self) -> Bounds {
         let (mut lo, mut hi) = (self.lo, self.hi);
         if !(lo.x <= hi.x && lo.y <= hi.y) {
             lo = Point::new(-0.5, -0.5);
@@ -182,7 +182,10 @@ mod tests {
             assert!(step * v.scale < 60.0 * 2.5 + 1e-9, "{w}: {step} m is {} px, too sparse", step * v.scale);
             let ticks = v.ticks(v.bounds.lo.x, v.bounds.hi.x);
             assert!(ticks.len() >= 2, "{w}: {ticks:?}");
-            assert!(ticks.iter().any(|(m, t)| *m == 0.0 && t.parse::<f64>() == Ok(0.0) && !t.starts_with('-')), "{ticks:?}");
+            assert!(
+                ticks.iter().any(|(m, t)| *m == 0.0 && t.parse::<f64>() == Ok(0.0) && !t.starts_with('-')),
+                "{ticks:?}"
+            );
             assert!(ticks.windows(2).all(|p| (p[1].0 - p[0].0 - step).abs() < 1e-9 * step.max(1.0)), "{ticks:?}");
         }
         // 2.5 m padded to 2.76 m across 900 pixels: 326 px/m, so 0.2 m is the first step of 60 pixels.
