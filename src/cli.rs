@@ -40,6 +40,7 @@ enum Command {
     Render(RenderArgs),
     Demo(DemoArgs),
     Bench(BenchArgs),
+    Replay(crate::replay::ReplayArgs),
 }
 
 /// Plans and simulates the embedded default scene (60 cubes, 2 categories, 3 regions) with
@@ -304,6 +305,7 @@ pub fn run(args: Args) -> ExitCode {
             EXIT_SOLVED
         }),
         Command::Bench(a) => bench(a),
+        Command::Replay(a) => crate::replay::run(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -316,7 +318,7 @@ pub fn run(args: Args) -> ExitCode {
 }
 
 /// How a file is named in messages.
-fn label(path: &Path) -> String {
+pub(crate) fn label(path: &Path) -> String {
     if is_stdin(path) {
         "<stdin>".into()
     } else {
@@ -329,7 +331,7 @@ fn is_stdin(path: &Path) -> bool {
 }
 
 /// The bytes of `path` (`-`: standard input).
-fn read_input(path: &Path) -> Result<Vec<u8>> {
+pub(crate) fn read_input(path: &Path) -> Result<Vec<u8>> {
     let mut bytes = Vec::new();
     let read = if is_stdin(path) {
         std::io::stdin().lock().read_to_end(&mut bytes).map(|_| ())
@@ -341,7 +343,7 @@ fn read_input(path: &Path) -> Result<Vec<u8>> {
 }
 
 /// Reads and validates a scene; errors name the file and the field.
-fn read_scene(path: &Path) -> Result<Scene> {
+pub(crate) fn read_scene(path: &Path) -> Result<Scene> {
     let bytes = read_input(path)?;
     pushgrasp_json::read_scene_bytes(&bytes).with_context(|| label(path))
 }

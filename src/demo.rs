@@ -30,6 +30,7 @@ pub fn run(out: &Path) -> Result<String> {
     render::render(&scene, Some(&full), &out.join("plan.png"))?;
     render::render(&scene, Some(&full), &out.join("plan.svg"))?;
     render::render(&scene, Some(&grasps), &out.join("plan-grasp-only.png"))?;
+    std::fs::write(out.join("replay.html"), crate::replay::page(&scene, &full, "pushgrasp demo: grasps and pushes"))?;
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -52,7 +53,7 @@ pub fn run(out: &Path) -> Result<String> {
             p.planning_seconds()
         );
     }
-    let _ = writeln!(s, "  wrote {}/{{scene.json, plan.json, plan-grasp-only.json, initial.png, plan.png, plan.svg, plan-grasp-only.png}}", out.display());
+    let _ = writeln!(s, "  wrote {}/{{scene.json, plan.json, plan-grasp-only.json, initial.png, plan.png, plan.svg, plan-grasp-only.png, replay.html}}", out.display());
     Ok(s)
 }
 

@@ -6,6 +6,7 @@ mod charts;
 mod cli;
 mod demo;
 mod render;
+mod replay;
 
 use std::process::ExitCode;
 

@@ -337,3 +337,55 @@ fn render_reads_a_plan_back() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).starts_with(&format!("pushgrasp: {}: steps[0]", plan.display())), "{}", stderr(&out));
 }
+
+#[test]
+fn render_writes_an_animated_gif_with_a_frame_per_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = scene("odd_n24.json");
+    let plan = dir.path().join("plan.json");
+    run(&["plan", s(&file), "--out", s(&plan), "--max-actions", "3", "--no-timings"]);
+    let steps = json(&std::fs::read(&plan).unwrap())["steps"].as_array().unwrap().len();
+    let gif = dir.path().join("plan.gif");
+    let out = run(&["render", s(&file), "--plan", s(&plan), "--gif", s(&gif)]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let mut decoder = gif::DecodeOptions::new().read_info(std::fs::File::open(&gif).unwrap()).unwrap();
+    let (w, h) = (decoder.width(), decoder.height());
+    assert!(w >= 600 && h >= 300, "{w} x {h}");
+    let mut frames = 0;
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        assert!(frame.delay > 0);
+        frames += 1;
+    }
+    // Every step's frame differs from the one before (its title does at least).
+    assert_eq!(frames, steps + 1);
+
+    let out = run(&["render", s(&file), "--plan", s(&plan), "--gif", s(&dir.path().join("plan.png"))]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--gif must end in .gif"), "{}", stderr(&out));
+    let out = run(&["render", s(&file), "--gif", s(&gif)]);
+    assert_eq!(out.status.code(), Some(2), "--gif needs --plan");
+    let out = run(&["render", s(&file)]);
+    assert_eq!(out.status.code(), Some(2), "--out or --gif is needed");
+}
+
+#[test]
+fn replay_writes_one_page_and_names_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = scene("odd_n24.json");
+    let plan = dir.path().join("plan.json");
+    run(&["plan", s(&file), "--out", s(&plan), "--max-actions", "2", "--no-timings"]);
+    let page = dir.path().join("replay.html");
+    let out = run(&["replay", s(&file), s(&plan), "--out", s(&page)]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(out.stdout.is_empty());
+    let text = std::fs::read_to_string(&page).unwrap();
+    assert!(text.starts_with("<!doctype html>") && text.contains("\"format\":\"pushgrasp-replay/1\""));
+
+    let out = run(&["replay", s(&scene("small_valid.json")), s(&plan), "--out", s(&page)]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).starts_with(&format!("pushgrasp: {}: steps[0]", plan.display())), "{}", stderr(&out));
+    let nowhere = dir.path().join("no/such/dir/replay.html");
+    let out = run(&["replay", s(&file), s(&plan), "--out", s(&nowhere)]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).starts_with(&format!("pushgrasp: {}: cannot write", nowhere.display())), "{}", stderr(&out));
+}
