@@ -42,6 +42,7 @@ enum Command {
     Render(RenderArgs),
     Demo(DemoArgs),
     Bench(BenchArgs),
+    Replay(crate::replay::ReplayArgs),
 }
 
 /// Plans and simulates the embedded default scene (60 cubes, 2 categories, 3 regions) with
@@ -272,11 +273,15 @@ struct RenderArgs {
     #[arg(long, value_name = "PLAN")]
     plan: Option<PathBuf>,
     /// The picture: FILE.svg or FILE.png.
-    #[arg(long, value_name = "FILE")]
-    out: PathBuf,
-    /// Also draw one picture per step into this directory (needs --plan).
+    #[arg(long, value_name = "FILE", required_unless_present = "gif")]
+    out: Option<PathBuf>,
+    /// Also draw one picture per step into this directory (needs --plan), as --out's
+    /// format (PNG without --out).
     #[arg(long, value_name = "DIR", requires = "plan")]
     steps: Option<PathBuf>,
+    /// Also write an animated GIF of the plan, a frame per step (needs --plan).
+    #[arg(long, value_name = "FILE.gif", requires = "plan")]
+    gif: Option<PathBuf>,
 }
 
 // Every numeric option is checked here, before anything is built: clap then names the
@@ -327,6 +332,7 @@ pub fn run(args: Args) -> ExitCode {
             EXIT_SOLVED
         }),
         Command::Bench(a) => bench(a),
+        Command::Replay(a) => crate::replay::run(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -339,7 +345,7 @@ pub fn run(args: Args) -> ExitCode {
 }
 
 /// How a file is named in messages.
-fn label(path: &Path) -> String {
+pub(crate) fn label(path: &Path) -> String {
     if is_stdin(path) {
         "<stdin>".into()
     } else {
@@ -352,7 +358,7 @@ fn is_stdin(path: &Path) -> bool {
 }
 
 /// The bytes of `path` (`-`: standard input).
-fn read_input(path: &Path) -> Result<Vec<u8>> {
+pub(crate) fn read_input(path: &Path) -> Result<Vec<u8>> {
     let mut bytes = Vec::new();
     let read = if is_stdin(path) {
         std::io::stdin().lock().read_to_end(&mut bytes).map(|_| ())
@@ -366,7 +372,7 @@ fn read_input(path: &Path) -> Result<Vec<u8>> {
 /// Reads and validates a scene; errors name the file and the field. Each unknown field is
 /// a warning on stderr, or with `strict` the error. An arm given as a URDF is read from its
 /// path relative to the scene file (to the working directory for stdin).
-fn read_scene(path: &Path, strict: bool) -> Result<Scene> {
+pub(crate) fn read_scene(path: &Path, strict: bool) -> Result<Scene> {
     let bytes = read_input(path)?;
     let text =
         std::str::from_utf8(&bytes).map_err(|e| anyhow!("not UTF-8 text (invalid byte at offset {})", e.valid_up_to()));
@@ -568,11 +574,15 @@ fn gen(a: GenArgs) -> Result<u8> {
 }
 
 fn render_cmd(a: RenderArgs) -> Result<u8> {
-    let ext = a.out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    let ext = match ext.as_deref() {
-        Some(e @ ("svg" | "png")) => e.to_string(),
-        _ => return Err(anyhow!("--out must end in .svg or .png")).with_context(|| label(&a.out)),
+    let ext_of = |p: &Path| p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let ext = match a.out.as_deref().map(|p| (p, ext_of(p))) {
+        None => "png".to_string(),
+        Some((_, Some(e))) if e == "svg" || e == "png" => e,
+        Some((out, _)) => return Err(anyhow!("--out must end in .svg or .png")).with_context(|| label(out)),
     };
+    if let Some(gif) = a.gif.as_deref().filter(|p| ext_of(p).as_deref() != Some("gif")) {
+        return Err(anyhow!("--gif must end in .gif")).with_context(|| label(gif));
+    }
     let scene = read_scene(&a.scene, false)?;
     let plan = match &a.plan {
         Some(p) => {
@@ -588,7 +598,12 @@ fn render_cmd(a: RenderArgs) -> Result<u8> {
             e.context(label(path))
         }
     };
-    render::render(&scene, plan.as_ref(), &a.out).map_err(|e| named(e, &a.out))?;
+    if let Some(out) = &a.out {
+        render::render(&scene, plan.as_ref(), out).map_err(|e| named(e, out))?;
+    }
+    if let (Some(gif), Some(plan)) = (&a.gif, &plan) {
+        render::render_gif(&scene, plan, gif).map_err(|e| named(e, gif))?;
+    }
     if let (Some(dir), Some(plan)) = (&a.steps, &plan) {
         std::fs::create_dir_all(dir)
             .map_err(|e| anyhow!("cannot create the directory: {e}"))
