@@ -195,9 +195,19 @@ struct GenArgs {
     /// Seed.
     #[arg(long, value_name = "S", default_value_t = GenParams::default().seed, value_parser = whole::<u64>)]
     seed: u64,
+    /// Lay the scene out for a real arm instead of the 2 m annulus (its reach, regions and
+    /// work area shrunk to fit: see ARCHITECTURE.md, "Arm layout").
+    #[arg(long, value_enum)]
+    arm: Option<ArmArg>,
     /// Write the scene here instead of standard output.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum ArmArg {
+    /// The built-in Staubli TX90.
+    Tx90,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -562,7 +572,11 @@ fn gen(a: GenArgs) -> Result<u8> {
         cluster: a.cluster,
         seed: a.seed,
     };
-    let desc = generate::generate(&params).map_err(|e| match e {
+    let desc = match a.arm {
+        None => generate::generate(&params),
+        Some(ArmArg::Tx90) => generate::generate_tx90(&params),
+    };
+    let desc = desc.map_err(|e| match e {
         GenError::BadParam { param, problem } => anyhow!("--{param}: {problem}"),
         other => anyhow!("{other}"),
     });

@@ -25,6 +25,18 @@
 //! at most 25% of the work area. The coordinates above are the unscaled layout, used
 //! whenever it suffices: up to 70 five-centimetre cubes with T = 1 and 105 with T >= 2.
 //!
+//! # Arm layout
+//!
+//! [`generate_tx90`] lays the same experiments out for the built-in TX90 at the same base,
+//! whose tool reaches the table from about 0.25 to 0.88 m from it: home (0, 0.35), work area
+//! [-0.42, 0.42] x [0.14, 0.41], regions [-0.3, 0.3] x [0.45, 0.68] (T = 1), or
+//! [-0.42, -0.04] x [0.45, 0.65] and its mirror (T = 2), plus [-0.78, -0.55] x [-0.15, 0.25]
+//! and its mirror (T = 3, 4). The paper's 1.0 x 0.5 m regions do not fit an arm of this
+//! class, so they shrink to these, and the loads rise to 55% of a region and 45% of the
+//! work area (from 35% and 25%); the layout never scales (the arm's reach does not), so
+//! larger N is an error: with 5 cm cubes the work area holds about 30 objects (32 for
+//! T >= 2).
+//!
 //! Labels: `Unlabelled` has C = 1 and capacity ceil(N / T) in every region; `Labelled` has
 //! C = N, object `oi` in category i with capacity 1 in one seeded region (the regions get
 //! N / T objects each, give or take one) and 0 elsewhere; `Mixed` has C = 2, each object in
@@ -36,7 +48,7 @@
 
 use crate::math::{Isometry, Point, Real, Vector};
 use crate::polygon::ConvexPolygon;
-use crate::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
+use crate::scene::{ArmDesc, ArmModel, ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -314,6 +326,59 @@ impl Grid {
 
 /// A seeded scene; the same parameters always give the same scene.
 pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
+    generate_in(p, &ANNULUS_LAYOUT)
+}
+
+/// A table layout: where the robot, the regions and the work area are, at scale 1.
+struct Layout {
+    base: [Real; 2],
+    home: [Real; 2],
+    work: [Real; 4],
+    regions_t1: [[Real; 4]; 1],
+    regions: [[Real; 4]; 4],
+    region_load: Real,
+    work_load: Real,
+    /// The annulus scales with the layout; an arm's reach does not, so neither may its layout.
+    arm: bool,
+}
+
+const ANNULUS_LAYOUT: Layout = Layout {
+    base: BASE,
+    home: HOME,
+    work: WORK,
+    regions_t1: REGIONS_T1,
+    regions: REGIONS,
+    region_load: REGION_LOAD,
+    work_load: WORK_LOAD,
+    arm: false,
+};
+
+/// The TX90's layout (module doc, "Arm layout"): everything inside its reach at table
+/// height (about 0.25 to 0.88 m from the base), so the regions are 0.38 x 0.2 m in front and
+/// 0.23 x 0.4 m at the sides instead of the paper's 1.0 x 0.5 m, and loaded more densely.
+const TX90_LAYOUT: Layout = Layout {
+    base: BASE,
+    home: [0.0, 0.35],
+    work: [-0.42, 0.42, 0.14, 0.41],
+    regions_t1: [[-0.3, 0.3, 0.45, 0.68]],
+    regions: [
+        [-0.42, -0.04, 0.45, 0.65],
+        [0.04, 0.42, 0.45, 0.65],
+        [-0.78, -0.55, -0.15, 0.25],
+        [0.55, 0.78, -0.15, 0.25],
+    ],
+    region_load: 0.55,
+    work_load: 0.45,
+    arm: true,
+};
+
+/// A seeded scene like [`generate`]'s for the built-in TX90 arm (FORMATS.md, "Arms"), laid
+/// out inside its reach; an error when the objects do not fit it.
+pub fn generate_tx90(p: &GenParams) -> Result<SceneDesc, GenError> {
+    generate_in(p, &TX90_LAYOUT)
+}
+
+fn generate_in(p: &GenParams, l: &Layout) -> Result<SceneDesc, GenError> {
     check(p)?;
     let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
     let (n, t) = (p.n, p.regions);
@@ -325,17 +390,24 @@ pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
     let area: Real = shapes.iter().map(|s| s.1.area()).sum();
     let mean_area = area / n as Real;
     let radius = shapes.iter().map(|s| s.1.bounding_radius()).fold(0.0, Real::max);
-    let rects: &[[Real; 4]] = if t == 1 { &REGIONS_T1 } else { &REGIONS[..t] };
+    let rects: &[[Real; 4]] = if t == 1 { &l.regions_t1 } else { &l.regions[..t] };
     let mut s2: Real = 1.0;
     for (r, cap) in rects.iter().zip(&caps) {
         let held = (cap.iter().sum::<i64>() as usize).min(n);
-        let have = REGION_LOAD * (r[1] - r[0]) * (r[3] - r[2]);
+        let have = l.region_load * (r[1] - r[0]) * (r[3] - r[2]);
         s2 = s2.max(held as Real * mean_area / have);
     }
-    let (ww, wh) = (WORK[1] - WORK[0], WORK[3] - WORK[2]);
-    s2 = s2.max(area / (WORK_LOAD * ww * wh));
+    let (work_box, base) = (l.work, l.base);
+    let (ww, wh) = (work_box[1] - work_box[0], work_box[3] - work_box[2]);
+    s2 = s2.max(area / (l.work_load * ww * wh));
     let s = s2.sqrt().max((4.0 * radius + 0.05) / wh);
-    let at = |x: Real, y: Real| [round6(BASE[0] + s * (x - BASE[0])), round6(BASE[1] + s * (y - BASE[1]))];
+    if l.arm && s > 1.0 {
+        return Err(bad(
+            "n",
+            format!("{n} objects of this size do not fit the arm's layout (it would need {s:.2}x the room)"),
+        ));
+    }
+    let at = |x: Real, y: Real| [round6(base[0] + s * (x - base[0])), round6(base[1] + s * (y - base[1]))];
 
     let regions: Vec<RegionDesc> = rects
         .iter()
@@ -349,7 +421,7 @@ pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
         .collect();
 
     // Reference points stay far enough inside the work area for whole bodies to stay in it.
-    let (lo, hi) = (at(WORK[0], WORK[2]), at(WORK[1], WORK[3]));
+    let (lo, hi) = (at(work_box[0], work_box[2]), at(work_box[1], work_box[3]));
     let work = Rect { x0: lo[0] + radius, x1: hi[0] - radius, y0: lo[1] + radius, y1: hi[1] - radius };
     // The tight patch: bodies at PATCH_LOAD, the work area's aspect, less one object width.
     let aspect = ww / wh;
@@ -420,9 +492,13 @@ pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
         categories,
         objects,
         regions,
-        base: BASE,
-        reach: ReachDesc::Annulus([round6(ANNULUS[0] * s), round6(ANNULUS[1] * s)]),
-        home: Some(at(HOME[0], HOME[1])),
+        base: l.base,
+        reach: if l.arm {
+            ReachDesc::Arm(Box::new(ArmDesc::new(ArmModel::Builtin("tx90".into()))))
+        } else {
+            ReachDesc::Annulus([round6(ANNULUS[0] * s), round6(ANNULUS[1] * s)])
+        },
+        home: Some(at(l.home[0], l.home[1])),
         pusher_width: PUSHER[0],
         pusher_thickness: PUSHER[1],
         friction: None,
