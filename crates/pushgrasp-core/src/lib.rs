@@ -17,5 +17,6 @@ pub mod push_dense;
 pub mod push_model;
 pub mod reach;
 pub mod scene;
+pub mod session;
 pub mod simulate;
 pub mod transport;

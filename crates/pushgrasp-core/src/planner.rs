@@ -351,7 +351,12 @@ fn low_level_choice(
 /// The next action for the scene's state (the end effector at `robot.home`) and the J it
 /// is predicted to leave, or `None` when no action lowers J (sorted, or stuck).
 pub fn next_action(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Option<(Action, Real)> {
-    decide(scene, &scene.home, opts, sim).ok().map(|(o, _)| (o.action, o.cost_after))
+    next_action_from(scene, &scene.home, opts, sim)
+}
+
+/// [`next_action`] with the end effector at `ee`.
+pub fn next_action_from(scene: &Scene, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Option<(Action, Real)> {
+    decide(scene, ee, opts, sim).ok().map(|(o, _)| (o.action, o.cost_after))
 }
 
 /// Plans and executes from the scene's state until sorted, stuck or out of actions. The

@@ -138,6 +138,29 @@ fn positive_length(field: &str, v: Real) -> Result<Real, SceneError> {
     Ok(v)
 }
 
+/// An object's pose `p` (field `f`, object `id`): finite and reachable.
+fn object_pose(f: &str, id: &str, p: [Real; 3], reach: &Annulus) -> Result<Pose, SceneError> {
+    let pose = Pose::new(
+        finite(&format!("{f}[0]"), p[0], MAX_COORD)?,
+        finite(&format!("{f}[1]"), p[1], MAX_COORD)?,
+        finite(&format!("{f}[2]"), p[2], 1.0e6)?,
+    );
+    if !reach.reach(&pose.point()) {
+        return Err(infeasible(
+            f,
+            format!(
+                "object {id} at ({}, {}) is out of reach ({:.3} m from robot.base, reach annulus [{}, {}])",
+                pose.x,
+                pose.y,
+                (pose.point() - reach.base).norm(),
+                reach.r_min,
+                reach.r_max
+            ),
+        ));
+    }
+    Ok(pose)
+}
+
 impl Scene {
     /// Validates a description against the contract; the first problem found is returned.
     pub fn new(d: &SceneDesc) -> Result<Scene, SceneError> {
@@ -255,23 +278,7 @@ impl Scene {
                     p
                 }
             };
-            let pose = Pose::new(
-                finite(&format!("{f}.pose[0]"), o.pose[0], MAX_COORD)?,
-                finite(&format!("{f}.pose[1]"), o.pose[1], MAX_COORD)?,
-                finite(&format!("{f}.pose[2]"), o.pose[2], 1.0e6)?,
-            );
-            if !reach.reach(&pose.point()) {
-                return Err(infeasible(
-                    format!("{f}.pose"),
-                    format!(
-                        "object {} at ({}, {}) is out of reach ({:.3} m from robot.base, reach annulus [{r_min}, {r_max}])",
-                        o.id,
-                        pose.x,
-                        pose.y,
-                        (pose.point() - base).norm()
-                    ),
-                ));
-            }
+            let pose = object_pose(&format!("{f}.pose"), &o.id, o.pose, &reach)?;
             let key: Vec<u64> = shape.vertices().iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits()]).collect();
             let s = match shape_keys.iter().position(|k| *k == key) {
                 Some(s) => s,
@@ -287,8 +294,28 @@ impl Scene {
             return Err(infeasible("regions", "there are objects but no target region"));
         }
         let scene = Scene { categories, shapes, objects, regions, reach, home, pusher, friction };
-        scene.check_overlaps()?;
+        scene.check_overlaps(|i| format!("objects[{i}].pose"))?;
         scene.check_capacities()?;
+        Ok(scene)
+    }
+
+    /// The same problem with the objects at `poses` (scene order): a new state, checked by
+    /// the rules `Scene::new` applies to poses (finite, reachable, no overlap beyond
+    /// [`MAX_PENETRATION`]). Errors name the field `poses[i]` (`poses[i][k]` for one number).
+    /// The other rules do not depend on poses, so a scene built by `Scene::new` from the
+    /// same description with these poses is accepted exactly when this is, and is equal.
+    pub fn with_poses(&self, poses: &[Pose]) -> Result<Scene, SceneError> {
+        if poses.len() != self.objects.len() {
+            return Err(invalid(
+                "poses",
+                format!("has {} poses, the scene has {} objects", poses.len(), self.objects.len()),
+            ));
+        }
+        let mut scene = self.clone();
+        for (i, (o, p)) in scene.objects.iter_mut().zip(poses).enumerate() {
+            o.pose = object_pose(&format!("poses[{i}]"), &o.id, [p.x, p.y, p.theta], &self.reach)?;
+        }
+        scene.check_overlaps(|i| format!("poses[{i}]"))?;
         Ok(scene)
     }
 
@@ -315,12 +342,13 @@ impl Scene {
         disc_pairs(&discs, margin)
     }
 
-    fn check_overlaps(&self) -> Result<(), SceneError> {
+    /// `field(i)` names object i's pose in errors.
+    fn check_overlaps(&self, field: impl Fn(usize) -> String) -> Result<(), SceneError> {
         for (a, b) in self.near_pairs(0.0) {
             let depth = self.placed(a).penetration_depth(&self.placed(b));
             if depth > MAX_PENETRATION {
                 return Err(invalid(
-                    format!("objects[{b}].pose"),
+                    field(b),
                     format!(
                         "objects {} and {} overlap by {:.1} mm (more than {:.0} mm)",
                         self.objects[a].id,

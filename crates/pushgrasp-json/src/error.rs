@@ -63,6 +63,34 @@ impl JsonError {
         matches!(self, JsonError::Scene { source: SceneError::Infeasible { .. } })
     }
 
+    /// The same error about a document found at `prefix` of a larger one (`scene` of a
+    /// `serve` line): its field becomes `prefix.field`, or `prefix` for the document itself.
+    pub fn within(self, prefix: &str) -> JsonError {
+        let at = |field: String| match field.as_str() {
+            "(top level)" | "" => prefix.to_string(),
+            f if f.starts_with('[') => format!("{prefix}{f}"),
+            f => format!("{prefix}.{f}"),
+        };
+        match self {
+            JsonError::Type { field, problem, line, column } => {
+                JsonError::Type { field: at(field), problem, line, column }
+            }
+            JsonError::Missing { field } => JsonError::Missing { field: at(field) },
+            JsonError::Invalid { field, problem } => JsonError::Invalid { field: at(field), problem },
+            JsonError::Format { found, expected } => JsonError::Invalid {
+                field: at("format".into()),
+                problem: format!("found {found:?}, expected {expected:?}"),
+            },
+            JsonError::Scene { source: SceneError::Invalid { field, problem } } => {
+                JsonError::Scene { source: SceneError::Invalid { field: at(field), problem } }
+            }
+            JsonError::Scene { source: SceneError::Infeasible { field, problem } } => {
+                JsonError::Scene { source: SceneError::Infeasible { field: at(field), problem } }
+            }
+            other => other,
+        }
+    }
+
     pub(crate) fn invalid(field: impl Into<String>, problem: impl Into<String>) -> Self {
         JsonError::Invalid { field: field.into(), problem: problem.into() }
     }

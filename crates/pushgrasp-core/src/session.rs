@@ -1,0 +1,123 @@
+//! A warm planning session for closed loops (FORMATS.md "Commands": `serve`, the Python
+//! `Planner`): the fixed problem, planner options and simulator, and what is worth keeping
+//! between decisions.
+//!
+//! A robot program executes an action, observes, and asks again. A fresh `next` pays the
+//! cold start every time; a session keeps the horizon search's memo of expanded states
+//! (the next decision's tree starts inside this one's when the observed state is the
+//! predicted one) and the simulator, whose own cache (`pushgrasp_physics::Rapier`'s) keeps
+//! outcomes of pushes that recur among objects that have not moved. Both are pure functions
+//! of their keys, so a session's answer is the answer of a fresh [`next_action_from`](crate::planner::next_action_from) on
+//! the same state and end-effector position, bit for bit (tested), only sooner; the one
+//! exception is a time budget (`PlanOptions::time_budget`), under which saved time lets the
+//! search get further.
+
+use crate::math::{Point, Pose, Real};
+use crate::plan::Action;
+use crate::planner::{decide_with, Outcome, PlanOptions};
+use crate::scene::{Scene, SceneError, MAX_COORD};
+use crate::simulate::Simulator;
+use std::time::Instant;
+
+/// One closed loop's planner: [`Session::update`] with what was observed, then
+/// [`Session::next`].
+pub struct Session<S: Simulator> {
+    /// The fixed problem with the last observed state.
+    scene: Scene,
+    options: PlanOptions,
+    simulator: S,
+    memo: crate::horizon::Memo,
+    /// Where the end effector is for the next decision.
+    ee: Point,
+    /// Where the last answered action ends: the end effector's position after it, which
+    /// an update without `ee` assumes.
+    last_end: Option<Point>,
+    last_seconds: Real,
+}
+
+impl<S: Simulator> Session<S> {
+    /// A session on `scene`'s problem, its state the scene's poses, the end effector at
+    /// `robot.home`.
+    pub fn new(scene: Scene, options: PlanOptions, simulator: S) -> Session<S> {
+        let ee = scene.home;
+        Session {
+            scene,
+            options,
+            simulator,
+            memo: crate::horizon::Memo::default(),
+            ee,
+            last_end: None,
+            last_seconds: 0.0,
+        }
+    }
+
+    /// The problem and its current state.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    pub fn options(&self) -> &PlanOptions {
+        &self.options
+    }
+
+    pub fn simulator(&self) -> &S {
+        &self.simulator
+    }
+
+    /// Where the end effector is taken to be for the next decision.
+    pub fn ee(&self) -> Point {
+        self.ee
+    }
+
+    /// The observed state: every object's pose (scene order), and where the end effector is
+    /// (`None`: where the last action [`Session::next`] answered ends, or, before any,
+    /// where it was). The state is checked as a scene's poses are (finite, reachable, no
+    /// overlap beyond 3 mm); on an error, which names the field (`poses[3][1]`, `ee[0]`),
+    /// the session keeps its previous state.
+    pub fn update(&mut self, poses: &[Pose], ee: Option<Point>) -> Result<(), SceneError> {
+        let ee = match ee {
+            Some(p) => checked_point("ee", p)?,
+            None => self.last_end.unwrap_or(self.ee),
+        };
+        self.scene = self.scene.with_poses(poses)?;
+        self.ee = ee;
+        Ok(())
+    }
+
+    /// The next action for the current state from the end effector's position, and the J
+    /// it is predicted to leave; `None` when no action lowers J (sorted, or stuck). The
+    /// same as a fresh `next` on this state and position.
+    // Named for the command it answers as; not an iterator: it does not advance the state.
+    #[allow(clippy::should_implement_trait)]
+    pub fn next(&mut self) -> Option<(Action, Real)> {
+        self.decide().ok().map(|(o, _)| (o.action, o.cost_after))
+    }
+
+    /// [`Session::next`] with the whole outcome (predicted state, transit) and whether the
+    /// time budget ran out; `Err` says why there is no action (sorted, or stuck).
+    pub fn decide(&mut self) -> Result<(Outcome, bool), String> {
+        let t0 = Instant::now();
+        let decision = decide_with(&self.scene, &self.ee, &self.options, &self.simulator, &self.memo);
+        self.last_seconds = t0.elapsed().as_secs_f64();
+        self.last_end = decision.as_ref().ok().map(|(o, _)| o.action.end());
+        decision
+    }
+
+    /// Seconds the last decision took, measured inside the session (`update` not counted).
+    pub fn last_seconds(&self) -> Real {
+        self.last_seconds
+    }
+}
+
+/// An end-effector position: finite, and on a tabletop.
+fn checked_point(field: &str, p: Point) -> Result<Point, SceneError> {
+    for (k, v) in [p.x, p.y].into_iter().enumerate() {
+        if !v.is_finite() || v.abs() > MAX_COORD {
+            return Err(SceneError::Invalid {
+                field: format!("{field}[{k}]"),
+                problem: format!("{v} is not a finite number within {MAX_COORD:e} m"),
+            });
+        }
+    }
+    Ok(p)
+}
