@@ -58,7 +58,8 @@ struct BenchArgs {
     /// decision against dense sampling, physics), `push-speedup` (full planner against
     /// grasps alone), `horizon` (H = 1, 2, 3 on random two-category tasks, and the
     /// decision time at N = 200, T = 4), `scale` (decision time against N, fitted growth
-    /// exponent). `all` runs every suite.
+    /// exponent), `session` (a closed loop through a warm session against a fresh `next`
+    /// per decision; the Python package's overhead). `all` runs every suite.
     #[arg(value_name = "SUITE", default_value = "core")]
     suite: String,
     /// A small version (for CI).
@@ -392,15 +393,17 @@ fn bench(a: BenchArgs) -> Result<u8> {
         "push-speedup" => crate::bench::speedup(&a.out, a.quick)?,
         "horizon" => crate::bench::horizon(&a.out, a.quick)?,
         "scale" => crate::bench::scale(&a.out, a.quick)?,
+        "session" => crate::bench_session::session(&a.out, a.quick)?,
         "all" => {
             let mut md = String::new();
             type Suite = fn(&std::path::Path, bool) -> Result<String>;
-            let suites: [(&str, Suite); 5] = [
+            let suites: [(&str, Suite); 6] = [
                 ("core", crate::bench::core),
                 ("push", crate::bench::push),
                 ("push-speedup", crate::bench::speedup),
                 ("horizon", crate::bench::horizon),
                 ("scale", crate::bench::scale),
+                ("session", crate::bench_session::session),
             ];
             for (name, suite) in suites {
                 md.push_str(&format!("## {name}\n\n{}\n", suite(&a.out, a.quick)?));
@@ -408,8 +411,10 @@ fn bench(a: BenchArgs) -> Result<u8> {
             md
         }
         other => {
-            return Err(anyhow!("unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, all)"))
-                .context("bench")
+            return Err(anyhow!(
+                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, all)"
+            ))
+            .context("bench")
         }
     };
     print!("{md}");

@@ -1,0 +1,136 @@
+//! `pushgrasp bench session`: a closed loop through a warm planning session (FORMATS.md
+//! "Commands": `serve`, the Python `Planner`) against a fresh `next` per decision on the
+//! same states, and the Python call's overhead over the Rust session.
+//!
+//! The scene is `gen --n 200 --regions 4` at H = 3, for both branchings. Each decision is
+//! timed warm (the session, which has kept its memo and simulator) and fresh (a new
+//! simulator and memo, as each `pushgrasp next` has; process start and JSON not counted),
+//! one after the other on the same state and end-effector position, and the two answers
+//! must be equal. Two worlds execute the actions: the planner's own physics (the observed
+//! state is the predicted one, as when the plan's model is right) and a differently set
+//! rapier (`physics/examples/closed_loop.rs`'s: other bar speed, step, iterations and
+//! friction), where pushes end elsewhere than predicted.
+
+use anyhow::{ensure, Context, Result};
+use pushgrasp_core::generate::{generate, GenParams};
+use pushgrasp_core::plan::Action;
+use pushgrasp_core::planner::{next_action_from, Branching, PlanOptions};
+use pushgrasp_core::scene::Scene;
+use pushgrasp_core::session::Session;
+use pushgrasp_core::simulate::Simulator;
+use pushgrasp_physics::{PhysicsOptions, Rapier};
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+/// One loop's decision times, seconds.
+struct Loop {
+    warm: Vec<f64>,
+    fresh: Vec<f64>,
+    pushes: usize,
+}
+
+/// `decisions` decisions of a closed loop in `world` (`None`: the planner's own physics).
+fn closed_loop(scene: &Scene, opts: &PlanOptions, world: Option<&Rapier>, decisions: usize) -> Result<Loop> {
+    let mut session = Session::new(scene.clone(), opts.clone(), Rapier::default());
+    let mut out = Loop { warm: Vec::new(), fresh: Vec::new(), pushes: 0 };
+    for k in 0..decisions {
+        let t0 = Instant::now();
+        let decided = session.decide();
+        out.warm.push(t0.elapsed().as_secs_f64());
+        let (state, ee) = (session.scene().clone(), session.ee());
+        let t0 = Instant::now();
+        let fresh = next_action_from(&state, &ee, opts, &Rapier::default());
+        out.fresh.push(t0.elapsed().as_secs_f64());
+        let Ok((outcome, _)) = decided else {
+            ensure!(fresh.is_none(), "decision {k}: the session found no action, a fresh next did");
+            break;
+        };
+        ensure!(
+            fresh.as_ref().is_some_and(|(a, c)| *a == outcome.action && c.to_bits() == outcome.cost_after.to_bits()),
+            "decision {k}: the session and a fresh next disagree"
+        );
+        let poses = match (&outcome.action, world) {
+            (Action::Push { start, direction, distance }, Some(w)) => {
+                out.pushes += 1;
+                w.push(&state, *start, *direction, *distance)
+            }
+            (Action::Push { .. }, None) => {
+                out.pushes += 1;
+                outcome.state
+            }
+            (Action::Grasp { .. }, _) => outcome.state,
+        };
+        session.update(&poses, None).with_context(|| format!("decision {k}: the world left an invalid state"))?;
+    }
+    Ok(out)
+}
+
+/// The Python package's overhead, from `crates/pushgrasp-py/bench/overhead.py` run by
+/// `$PUSHGRASP_PYTHON` (default `python3`), which must import `pushgrasp`: its output
+/// line, or why there is none.
+fn python_overhead(scene_json: &str, out: &Path) -> String {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/pushgrasp-py/bench/overhead.py");
+    let scene_path = out.join("session-scene.json");
+    if let Err(e) = std::fs::write(&scene_path, scene_json) {
+        return format!("not measured (cannot write {}: {e})", scene_path.display());
+    }
+    let python = std::env::var("PUSHGRASP_PYTHON").unwrap_or_else(|_| "python3".into());
+    match std::process::Command::new(&python).arg(&script).arg(&scene_path).output() {
+        Ok(o) if o.status.success() => String::from_utf8_lossy(&o.stdout).trim().to_string(),
+        Ok(o) => format!(
+            "not measured ({python} {}: {})",
+            script.display(),
+            String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("failed")
+        ),
+        Err(e) => format!("not measured (cannot run {python}: {e})"),
+    }
+}
+
+fn median_ms(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    match v.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => v[n / 2] * 1e3,
+        n => (v[n / 2 - 1] + v[n / 2]) / 2.0 * 1e3,
+    }
+}
+
+pub fn session(out: &Path, quick: bool) -> Result<String> {
+    let (n, decisions) = if quick { (40, 4) } else { (200, 12) };
+    let desc = generate(&GenParams { n, regions: 4, ..GenParams::default() })?;
+    let scene = Scene::new(&desc)?;
+    let other = Rapier::new(PhysicsOptions {
+        speed: 0.25,
+        dt: 1.0 / 120.0,
+        solver_iterations: 4,
+        contact_friction: 0.5,
+        ..PhysicsOptions::default()
+    });
+    let mut md = format!(
+        "Closed loop on `gen --n {n} --regions 4`, H = 3, {decisions} decisions: each decision warm (the session) \
+         and fresh (new simulator and memo) on the same state, answers equal.\n\n\
+         | branching | world | pushes | median decision, warm (ms) | median decision, fresh (ms) | fresh / warm |\n\
+         |---|---|---:|---:|---:|---:|\n"
+    );
+    let mut csv = String::from("branching,world,decision,warm_ms,fresh_ms\n");
+    for (bname, branching) in [("best per region", Branching::BestPerRegion), ("all", Branching::All)] {
+        let opts = PlanOptions { horizon: 3, branching, ..PlanOptions::default() };
+        for (wname, world) in [("the planner's physics", None), ("another rapier", Some(&other))] {
+            eprintln!("bench session: {bname}, {wname}");
+            let l = closed_loop(&scene, &opts, world, decisions)?;
+            let (w, f) = (median_ms(&l.warm), median_ms(&l.fresh));
+            let _ = writeln!(md, "| {bname} | {wname} | {} | {w:.0} | {f:.0} | {:.2}x |", l.pushes, f / w);
+            for (k, (w, f)) in l.warm.iter().zip(&l.fresh).enumerate() {
+                let _ = writeln!(csv, "{bname},{wname},{k},{:.3},{:.3}", w * 1e3, f * 1e3);
+            }
+        }
+    }
+    std::fs::create_dir_all(out)?;
+    let py = python_overhead(&pushgrasp_json::scene_desc_to_json(&desc), out);
+    let _ = writeln!(md, "\nPython `Planner.next` at N = {n} (perf_counter against the session's own time): {py}");
+    std::fs::write(out.join("session.csv"), &csv)?;
+    std::fs::write(out.join("session.md"), &md)?;
+    Ok(md)
+}
