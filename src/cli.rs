@@ -40,6 +40,7 @@ enum Command {
     Render(RenderArgs),
     Demo(DemoArgs),
     Bench(BenchArgs),
+    Serve(crate::serve::ServeArgs),
 }
 
 /// Plans and simulates the embedded default scene (60 cubes, 2 categories, 3 regions) with
@@ -96,9 +97,9 @@ struct PlanArgs {
     no_timings: bool,
 }
 
-/// Options shared by `plan` and `next`.
+/// Options shared by `plan`, `next` and `serve`.
 #[derive(Debug, clap::Args)]
-struct PlannerArgs {
+pub(crate) struct PlannerArgs {
     /// High-level horizon H (1 = greedy by J_rate; H > 1 searches H actions ahead).
     #[arg(long, value_name = "H", default_value_t = PlanOptions::default().horizon, value_parser = at_least_one)]
     horizon: usize,
@@ -156,6 +157,10 @@ struct NextArgs {
     scene: PathBuf,
     #[command(flatten)]
     planner: PlannerArgs,
+    /// Where the end effector is (default: the scene's `robot.home`), as `serve` and the
+    /// Python `Planner` take it.
+    #[arg(long, value_name = "X,Y", value_parser = point, allow_hyphen_values = true)]
+    ee: Option<pushgrasp_core::math::Point>,
 }
 
 /// Writes a seeded scene like the paper's experiments (the same parameters always give the
@@ -276,6 +281,18 @@ fn at_least_one(s: &str) -> Result<usize, String> {
     }
 }
 
+/// `X,Y`: two finite numbers.
+fn point(s: &str) -> Result<pushgrasp_core::math::Point, String> {
+    let xy: Vec<&str> = s.split(',').collect();
+    let [x, y] = xy[..] else { return Err("needs two numbers X,Y".into()) };
+    let num = |v: &str| match v.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v.abs() <= pushgrasp_core::scene::MAX_COORD => Ok(v),
+        Ok(v) => Err(format!("{v} is not a finite number within 1e4 m")),
+        Err(e) => Err(format!("{v:?}: {e}")),
+    };
+    Ok(pushgrasp_core::math::Point::new(num(x)?, num(y)?))
+}
+
 fn non_negative(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
         Ok(m) if m.is_finite() && m >= 0.0 => Ok(m),
@@ -301,6 +318,7 @@ pub fn run(args: Args) -> ExitCode {
             EXIT_SOLVED
         }),
         Command::Bench(a) => bench(a),
+        Command::Serve(a) => crate::serve::serve(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -359,7 +377,7 @@ fn write_output(out: Option<&Path>, text: &str) -> Result<()> {
     }
 }
 
-fn options(p: &PlannerArgs) -> PlanOptions {
+pub(crate) fn options(p: &PlannerArgs) -> PlanOptions {
     PlanOptions {
         grasp_only: p.grasp_only,
         low_level_only: p.low_level_only,
@@ -431,7 +449,8 @@ fn plan(a: PlanArgs) -> Result<u8> {
 
 fn next(a: NextArgs) -> Result<u8> {
     let scene = read_scene(&a.scene)?;
-    let next = planner::next_action(&scene, &options(&a.planner), &Rapier::default());
+    let ee = a.ee.unwrap_or(scene.home);
+    let next = planner::next_action_from(&scene, &ee, &options(&a.planner), &Rapier::default());
     write_output(None, &pushgrasp_json::next_to_json(&scene, next.as_ref()))?;
     Ok(EXIT_SOLVED)
 }

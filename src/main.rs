@@ -7,6 +7,7 @@ mod charts;
 mod cli;
 mod demo;
 mod render;
+mod serve;
 
 use std::process::ExitCode;
 

@@ -22,8 +22,8 @@ pub use error::JsonError;
 pub use read_options::{options_from_value, OptionsFor, NEXT_OPTIONS, PLAN_ONLY_OPTIONS};
 pub use read_plan::{parse_plan, parse_plan_bytes};
 pub use read_scene::{parse_scene, read_scene, read_scene_bytes, SCENE_FORMAT};
-pub use read_value::{point_from_value, poses_from_value, scene_from_value};
-pub use write_plan::{next_to_json, plan_to_json, PLAN_FORMAT};
+pub use read_value::{parse_value, point_from_value, poses_from_value, scene_from_value};
+pub use write_plan::{error_to_json, next_to_json, plan_to_json, PLAN_FORMAT};
 pub use write_scene::scene_desc_to_json;
 
 #[cfg(test)]

@@ -8,6 +8,12 @@ use pushgrasp_core::math::{Point, Pose};
 use pushgrasp_core::scene::Scene;
 use serde_json::Value;
 
+/// One JSON value from text (a line of `serve`): syntax errors with their position, and
+/// a word on `NaN` and `Infinity`, which JSON does not have.
+pub fn parse_value(text: &str) -> Result<Value, JsonError> {
+    serde_json::from_str(text).map_err(|e| crate::values::hint(text, JsonError::from_serde(".".into(), e)))
+}
+
 /// A scene from a `pushgrasp-scene/1` document given as a value: the same checks and
 /// fields as [`read_scene`] on its text.
 pub fn scene_from_value(v: &Value) -> Result<Scene, JsonError> {

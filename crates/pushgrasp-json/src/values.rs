@@ -155,7 +155,7 @@ pub(crate) fn document<T: DeserializeOwned + Described>(text: &str, expected: &'
 }
 
 /// Says why `NaN` or `Infinity` is not a value: JSON has only finite numbers.
-fn hint(text: &str, e: JsonError) -> JsonError {
+pub(crate) fn hint(text: &str, e: JsonError) -> JsonError {
     match e {
         JsonError::Syntax { line, column, problem } => {
             let at = text.lines().nth(line.saturating_sub(1)).and_then(|l| l.get(column.saturating_sub(1)..));

@@ -126,3 +126,16 @@ pub fn next_to_json(scene: &Scene, next: Option<&(Action, f64)>) -> String {
     s.push('\n');
     s
 }
+
+/// The answer to a bad request (a `serve` line): `{"error": "...", "field": "..."}`, the
+/// field `null` when the problem is not one field's (one line, with a newline).
+pub fn error_to_json(error: &str, field: Option<&str>) -> String {
+    #[derive(Serialize)]
+    struct ErrorOut<'a> {
+        error: &'a str,
+        field: Option<&'a str>,
+    }
+    let mut s = line(&ErrorOut { error, field });
+    s.push('\n');
+    s
+}

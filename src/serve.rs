@@ -1,0 +1,174 @@
+//! `pushgrasp serve` (FORMATS.md "Commands"): one warm planning session for a closed loop,
+//! JSON lines on stdin, one answer line on stdout for each.
+//!
+//! A line `{"scene": SCENE}` (the scene document, or a path to one) starts the session
+//! (again, if one runs) and is answered like `next` on the scene as given; a line
+//! `{"poses": [[x, y, theta], ...], "ee": [x, y]}` (`ee` optional: where the last answered
+//! action ends) is the observed state, answered like `next` on it. A bad line is answered
+//! `{"error": "...", "field": "..."}` and changes nothing; blank lines are skipped; end of
+//! input ends the session (exit 0).
+
+use crate::cli::{options, PlannerArgs};
+use anyhow::{anyhow, Context, Result};
+use pushgrasp_core::session::Session;
+use pushgrasp_json::JsonError;
+use pushgrasp_physics::Rapier;
+use serde_json::{Map, Value};
+use std::io::{BufRead, Write};
+
+/// Keeps one planning session warm for a closed loop: reads JSON lines on stdin and
+/// answers each with one JSON line on stdout.
+///
+/// The first line is `{"scene": SCENE}` (the scene document itself, or a path to its
+/// file); each later line is `{"poses": [[x, y, theta], ...]}`, the observed state in the
+/// scene's object order, with an optional `"ee": [x, y]`, where the end effector is (by
+/// default where the last answered action ends). Each is answered like `next`:
+/// `{"action": ..., "predicted_cost": ...}` or `{"action": null}`. A bad line is answered
+/// `{"error": "...", "field": "..."}` and the session goes on. End of input: exit 0.
+#[derive(Debug, clap::Args)]
+pub struct ServeArgs {
+    #[command(flatten)]
+    planner: PlannerArgs,
+}
+
+pub fn serve(a: ServeArgs) -> Result<u8> {
+    let mut server = Server { options: options(&a.planner), session: None };
+    let stdin = std::io::stdin();
+    let mut input = stdin.lock();
+    let mut stdout = std::io::stdout().lock();
+    let mut line = Vec::new();
+    loop {
+        line.clear();
+        if input.read_until(b'\n', &mut line).map_err(|e| anyhow!("cannot read: {e}")).context("<stdin>")? == 0 {
+            return Ok(0);
+        }
+        let answer = match std::str::from_utf8(&line) {
+            Ok(text) if text.trim().is_empty() => continue,
+            Ok(text) => server.answer(text.trim_end()),
+            Err(e) => error_line(&format!("not UTF-8 text (invalid byte at offset {})", e.valid_up_to()), None),
+        };
+        let written = stdout.write_all(answer.as_bytes()).and_then(|()| stdout.flush());
+        match written {
+            // Nobody is listening any more: the session is over.
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(0),
+            Err(e) => return Err(anyhow!("cannot write: {e}")).context("<stdout>"),
+            Ok(()) => {}
+        }
+    }
+}
+
+struct Server {
+    options: pushgrasp_core::planner::PlanOptions,
+    session: Option<Session<Rapier>>,
+}
+
+/// A bad line's answer (with its newline).
+fn error_line(message: &str, field: Option<&str>) -> String {
+    pushgrasp_json::error_to_json(message, field)
+}
+
+fn json_error(e: &JsonError) -> String {
+    error_line(&e.to_string(), e.field())
+}
+
+impl Server {
+    /// The answer to one line (with its newline).
+    fn answer(&mut self, text: &str) -> String {
+        let line: Map<String, Value> = match pushgrasp_json::parse_value(text) {
+            Ok(Value::Object(m)) => m,
+            Ok(other) => {
+                return error_line(
+                    &format!("a line must be a JSON object {{\"scene\": ...}} or {{\"poses\": ...}}, found {other}"),
+                    None,
+                )
+            }
+            Err(e) => return json_error(&e),
+        };
+        if let Some(k) = line.keys().find(|k| !["scene", "poses", "ee"].contains(&k.as_str())) {
+            return error_line(&format!("{k}: unknown field (a line has \"scene\", \"poses\" and \"ee\")"), Some(k));
+        }
+        // A whole line is checked before it changes anything.
+        let scene = match line.get("scene").map(read_scene).transpose() {
+            Ok(s) => s,
+            Err(e) => return json_error(&e),
+        };
+        let poses = match line.get("poses").map(|v| pushgrasp_json::poses_from_value("poses", v)).transpose() {
+            Ok(p) => p,
+            Err(e) => return json_error(&e),
+        };
+        let ee = match line.get("ee").filter(|v| !v.is_null()).map(|v| pushgrasp_json::point_from_value("ee", v)) {
+            Some(Err(e)) => return json_error(&e),
+            Some(Ok(p)) => Some(p),
+            None => None,
+        };
+        let mut started = scene.map(|s| Session::new(s, self.options.clone(), Rapier::default()));
+        let Some(session) = started.as_mut().or(self.session.as_mut()) else {
+            return error_line("no scene yet: the first line must be {\"scene\": SCENE}", Some("scene"));
+        };
+        if poses.is_some() || ee.is_some() {
+            let poses = poses.unwrap_or_else(|| session.scene().poses());
+            // On an error the session is as it was (and a new one is not started).
+            if let Err(e) = session.update(&poses, ee) {
+                return json_error(&JsonError::from(e));
+            }
+        }
+        let next = session.next();
+        let answer = pushgrasp_json::next_to_json(session.scene(), next.as_ref());
+        if started.is_some() {
+            self.session = started;
+        }
+        answer
+    }
+}
+
+/// The scene of a line: the document, or a path to its file.
+fn read_scene(v: &Value) -> Result<pushgrasp_core::scene::Scene, JsonError> {
+    match v {
+        Value::String(path) => {
+            let bytes = std::fs::read(path).map_err(|e| JsonError::Invalid {
+                field: "scene".into(),
+                problem: format!("cannot read {path}: {e}"),
+            })?;
+            pushgrasp_json::read_scene_bytes(&bytes).map_err(|e| e.within("scene"))
+        }
+        v => pushgrasp_json::scene_from_value(v).map_err(|e| e.within("scene")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::cli::{options, PlannerArgs};
+    use clap::Parser;
+    use pushgrasp_json::{options_from_value, OptionsFor};
+    use serde_json::json;
+
+    #[derive(Parser)]
+    struct Flags {
+        #[command(flatten)]
+        planner: PlannerArgs,
+    }
+
+    /// The Python package's options by name set what the command line's flags set.
+    #[test]
+    fn options_by_name_are_the_flags() {
+        let cases = [
+            (vec![], json!({})),
+            (
+                vec!["--horizon", "3", "--branching", "best-per-region"],
+                json!({"horizon": 3, "branching": "best-per-region"}),
+            ),
+            (vec!["--grasp-only", "--serial", "--seed", "4"], json!({"grasp_only": true, "serial": true, "seed": 4})),
+            (vec!["--low-level-only", "--runners-up", "0"], json!({"low_level_only": true, "runners_up": 0})),
+            (
+                vec!["--push-search", "dense", "--directions", "8", "--reach-margin", "0.01", "--time-budget", "1.5"],
+                json!({"push_search": "dense", "directions": 8, "reach_margin": 0.01, "time_budget": 1.5}),
+            ),
+        ];
+        for (flags, named) in cases {
+            let cli =
+                options(&Flags::try_parse_from(std::iter::once("x").chain(flags.iter().copied())).unwrap().planner);
+            let by_name = options_from_value(named.as_object().unwrap(), OptionsFor::Next).unwrap();
+            assert_eq!(format!("{cli:?}"), format!("{by_name:?}"), "{flags:?}");
+        }
+    }
+}

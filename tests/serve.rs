@@ -1,0 +1,158 @@
+//! `pushgrasp serve` against FORMATS.md "Commands": each line answered exactly as `next`
+//! answers on the same state and end effector; bad lines answered with the field, the
+//! session going on; end of input ends it with exit 0.
+
+use serde_json::{json, Value};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_pushgrasp"))
+}
+
+fn run_with_stdin(args: &[&str], input: &str) -> Output {
+    let mut child =
+        bin().args(args).stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
+    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    child.wait_with_output().unwrap()
+}
+
+fn scene_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/scenes").join(name)
+}
+
+fn read(p: &Path) -> Value {
+    serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap()
+}
+
+/// `next` on `scene` with `poses`, from `ee`: its stdout.
+fn next(scene: &Value, poses: &[Value], ee: Option<[f64; 2]>, flags: &[&str]) -> String {
+    let mut s = scene.clone();
+    for (o, p) in s["objects"].as_array_mut().unwrap().iter_mut().zip(poses) {
+        o["pose"] = p.clone();
+    }
+    let ee = ee.map(|[x, y]| format!("{x:?},{y:?}"));
+    let mut args = vec!["next", "-"];
+    if let Some(e) = &ee {
+        args.extend(["--ee", e]);
+    }
+    args.extend(flags);
+    let out = run_with_stdin(&args, &s.to_string());
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The end of an answered action.
+fn end(answer: &str) -> [f64; 2] {
+    let a: Value = serde_json::from_str(answer).unwrap();
+    let a = &a["action"];
+    let f = |v: &Value| v.as_f64().unwrap();
+    match a["type"].as_str().unwrap() {
+        "grasp" => [f(&a["to"][0]), f(&a["to"][1])],
+        _ => {
+            let d = f(&a["distance"]);
+            [f(&a["start"][0]) + d * f(&a["direction"][0]), f(&a["start"][1]) + d * f(&a["direction"][1])]
+        }
+    }
+}
+
+#[test]
+fn serve_answers_as_next_does() {
+    let file = scene_path("unlabeled_n30.json");
+    let scene = read(&file);
+    let flags = ["--horizon", "2"];
+    // States of a plan: what a robot would observe after each action.
+    let plan = bin().args(["plan", file.to_str().unwrap(), "--max-actions", "3", "--no-timings"]).args(flags).output();
+    let plan: Value = serde_json::from_slice(&plan.unwrap().stdout).unwrap();
+    let states: Vec<Vec<Value>> =
+        plan["steps"].as_array().unwrap().iter().map(|s| s["state"].as_array().unwrap().clone()).collect();
+    assert_eq!(states.len(), 3);
+    let initial: Vec<Value> = scene["objects"].as_array().unwrap().iter().map(|o| o["pose"].clone()).collect();
+
+    let told = [0.3, 0.45];
+    let lines = [
+        json!({"scene": scene}),
+        json!({"poses": states[0]}),
+        json!({"poses": states[1], "ee": told}),
+        json!({"poses": states[2]}),
+        json!({"scene": file.to_str().unwrap()}),
+    ];
+    let input: String = lines.iter().map(|l| format!("{l}\n")).collect();
+    let out = run_with_stdin(&[&["serve"], &flags[..]].concat(), &input);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let answers: Vec<String> = String::from_utf8(out.stdout).unwrap().lines().map(|l| format!("{l}\n")).collect();
+    assert_eq!(answers.len(), lines.len());
+
+    assert_eq!(answers[0], next(&scene, &initial, None, &flags), "the scene line");
+    // Without ee: where the last answered action ends.
+    assert_eq!(answers[1], next(&scene, &states[0], Some(end(&answers[0])), &flags));
+    assert_eq!(answers[2], next(&scene, &states[1], Some(told), &flags));
+    assert_eq!(answers[3], next(&scene, &states[2], Some(end(&answers[2])), &flags));
+    // A scene line starts again, the end effector at home.
+    assert_eq!(answers[4], answers[0]);
+}
+
+#[test]
+fn bad_lines_are_answered_with_the_field_and_the_session_goes_on() {
+    let file = scene_path("small_valid.json");
+    let scene = read(&file);
+    let poses: Vec<Value> = scene["objects"].as_array().unwrap().iter().map(|o| o["pose"].clone()).collect();
+    let mut far = poses.clone();
+    far[1] = json!([50.0, 0.0, 0.0]);
+    let mut bad_scene = scene.clone();
+    bad_scene["objects"][0]["shape"] = json!({"box": [0.05]});
+    // Each line, and the field its error names (`Some(null)`: none), or `None`: answered.
+    let cases: Vec<(String, Option<Value>)> = vec![
+        (json!({"poses": poses}).to_string(), Some(json!("scene"))),
+        (json!({"scene": bad_scene}).to_string(), Some(json!("scene.objects[0].shape.box"))),
+        (json!({"scene": {"format": "pushgrasp-plan/1"}}).to_string(), Some(json!("scene.format"))),
+        (json!({"scene": "no/such/file.json"}).to_string(), Some(json!("scene"))),
+        (json!({"scene": scene}).to_string(), None),
+        ("{\"poses\": [[NaN, 0, 0]]}".to_string(), Some(Value::Null)),
+        ("[1, 2]".to_string(), Some(Value::Null)),
+        (json!({"poses": poses, "pose": 1}).to_string(), Some(json!("pose"))),
+        (json!({"poses": poses[..2]}).to_string(), Some(json!("poses"))),
+        (json!({"poses": [[0.1, 0.5]]}).to_string(), Some(json!("poses[0]"))),
+        (json!({"poses": far}).to_string(), Some(json!("poses[1]"))),
+        (json!({"poses": poses, "ee": [0.0, "up"]}).to_string(), Some(json!("ee[1]"))),
+        (json!({"poses": poses, "ee": [0.0]}).to_string(), Some(json!("ee"))),
+        (json!({"poses": 3}).to_string(), Some(json!("poses"))),
+        (String::new(), None),
+        // After all that, the state is the scene's and the end effector where the scene
+        // line's answer ends.
+        (json!({"poses": poses}).to_string(), None),
+    ];
+    let input: String = cases.iter().map(|(l, _)| format!("{l}\n")).collect();
+    let out = run_with_stdin(&["serve"], &input);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    let answers: Vec<Value> =
+        String::from_utf8(out.stdout).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    // The blank line is skipped.
+    let cases: Vec<&(String, Option<Value>)> = cases.iter().filter(|(l, _)| !l.is_empty()).collect();
+    assert_eq!(answers.len(), cases.len());
+    let first = next(&scene, &poses, None, &[]);
+    let then = next(&scene, &poses, Some(end(&first)), &[]);
+    let mut good = [first, then].map(|a| serde_json::from_str::<Value>(&a).unwrap()).into_iter();
+    for ((line, field), answer) in cases.iter().zip(&answers) {
+        match field {
+            Some(field) => {
+                assert!(answer["error"].as_str().is_some_and(|e| !e.is_empty()), "{line}: {answer}");
+                assert_eq!(&answer["field"], field, "{line}: {answer}");
+            }
+            None => assert_eq!(Some(answer), good.next().as_ref(), "{line}"),
+        }
+    }
+    assert!(good.next().is_none());
+}
+
+#[test]
+fn serve_rejects_bad_options_and_ends_at_eof() {
+    let out = run_with_stdin(&["serve", "--horizon", "0"], "");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let out = run_with_stdin(&["serve"], "");
+    assert_eq!(out.status.code(), Some(0));
+    assert!(out.stdout.is_empty() && out.stderr.is_empty());
+}
