@@ -1,0 +1,43 @@
+"""Type stubs of pushgrasp (the native module pushgrasp._native)."""
+
+from os import PathLike
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
+
+__version__: str
+
+#: A scene: the pushgrasp-scene/1 JSON as a dict, or a path to a scene file.
+Scene = Union[Mapping[str, Any], str, "PathLike[str]"]
+#: Every object's [x, y, theta] in scene order: a list, or a numpy array of shape (N, 3).
+Poses = Union[Sequence[Sequence[float]], Any]
+
+class InvalidInput(ValueError):
+    """Invalid input: a scene, poses, an end-effector position or an option."""
+
+    #: The field, as the JSON spells it (``objects[3].pose``, ``poses[2][1]``, ``horizon``).
+    field: Optional[str]
+
+def plan(scene: Scene, **options: Any) -> Dict[str, Any]:
+    """Plans and simulates until sorted, stuck or out of actions; the plan as a dict.
+
+    Options are ``pushgrasp plan``'s flags with ``_`` for ``-``: horizon, grasp_only,
+    low_level_only, branching ("all" or "best-per-region"), push_search ("exact" or
+    "dense"), time_budget, serial, runners_up, reach_margin, directions, seed,
+    max_actions, no_timings.
+    """
+
+class Planner:
+    """A warm planning session for a closed loop (``pushgrasp serve``)."""
+
+    def __init__(self, scene: Scene, **options: Any) -> None:
+        """Options are ``pushgrasp next``'s (see ``plan``, without max_actions and no_timings)."""
+    def next(self, poses: Optional[Poses] = None, ee: Optional[Sequence[float]] = None) -> Dict[str, Any]:
+        """The next action for the observed state: ``{"action": {...}, "predicted_cost": J}``,
+        or ``{"action": None}``. ``ee`` defaults to where the last answered action ends."""
+    @property
+    def ee(self) -> Tuple[float, float]:
+        """Where the end effector is taken to be for the next decision."""
+    @property
+    def last_seconds(self) -> float:
+        """Seconds the last ``next`` took inside Rust (update and decision)."""
+    def __len__(self) -> int:
+        """The number of objects."""

@@ -1,0 +1,327 @@
+//! Python bindings of pushgrasp (FORMATS.md "Commands": the Python package): `plan` and a
+//! warm `Planner` session. Scenes are read and plans and answers written by
+//! pushgrasp-json, through `serde_json::Value`, so that the dicts are the JSON documents.
+//! Planning runs with the GIL released; a panic is caught here and raised as
+//! `RuntimeError`, never unwound into Python.
+
+use pushgrasp_core::math::Point;
+use pushgrasp_core::planner::{self, PlanOptions};
+use pushgrasp_core::scene::Scene;
+use pushgrasp_core::session::Session;
+use pushgrasp_json::{JsonError, OptionsFor};
+use pushgrasp_physics::Rapier;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use serde_json::{Map, Number, Value};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
+use std::time::Instant;
+
+pyo3::create_exception!(
+    _native,
+    InvalidInput,
+    PyValueError,
+    "Invalid input (a scene, poses, an end-effector position or an option). A ValueError; \
+     `field` names what is wrong the way the JSON spells it (`objects[3].pose`, `poses[2][1]`, \
+     `horizon`), or is None."
+);
+
+/// A `ValueError` (our `InvalidInput`) with the message and the field.
+fn invalid(py: Python<'_>, message: String, field: Option<String>) -> PyErr {
+    let err = InvalidInput::new_err(message);
+    // Setting an attribute on a fresh exception object cannot fail in practice; if it
+    // did, the message still names the field.
+    let _ = err.value(py).setattr("field", field);
+    err
+}
+
+fn json_error(py: Python<'_>, e: &JsonError, context: Option<&str>) -> PyErr {
+    let message = match context {
+        Some(c) => format!("{c}: {e}"),
+        None => e.to_string(),
+    };
+    invalid(py, message, e.field().map(str::to_string))
+}
+
+/// A `field` path joined with a key or an index, as the JSON reader spells paths.
+fn join(path: &str, key: &str) -> String {
+    if path.is_empty() {
+        key.to_string()
+    } else {
+        format!("{path}.{key}")
+    }
+}
+
+/// A Python object as JSON: None, bools, ints, finite floats, str, dicts with str keys,
+/// lists and tuples, and anything with `tolist()` (numpy arrays and scalars). `path` names
+/// the object in errors.
+fn to_value(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<Value> {
+    let py = obj.py();
+    let at = || if path.is_empty() { "(top level)".to_string() } else { path.to_string() };
+    if obj.is_none() {
+        return Ok(Value::Null);
+    }
+    if let Ok(b) = obj.cast::<PyBool>() {
+        return Ok(Value::Bool(b.is_true()));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        if let Ok(i) = obj.extract::<i64>() {
+            return Ok(Value::from(i));
+        }
+        if let Ok(u) = obj.extract::<u64>() {
+            return Ok(Value::from(u));
+        }
+        return Err(invalid(py, format!("{}: the integer {obj} is too large", at()), Some(at())));
+    }
+    if let Ok(f) = obj.cast::<PyFloat>() {
+        let v = f.value();
+        return Number::from_f64(v)
+            .map(Value::Number)
+            .ok_or_else(|| invalid(py, format!("{}: {v} is not a finite number", at()), Some(at())));
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(Value::String(s.extract::<String>()?));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut m = Map::new();
+        for (k, v) in d.iter() {
+            let Ok(k) = k.cast::<PyString>() else {
+                return Err(invalid(py, format!("{}: a key is not a string ({k:?})", at()), Some(at())));
+            };
+            let k: String = k.extract()?;
+            let v = to_value(&v, &join(path, &k))?;
+            m.insert(k, v);
+        }
+        return Ok(Value::Object(m));
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        let mut out = Vec::new();
+        for (i, x) in obj.try_iter()?.enumerate() {
+            out.push(to_value(&x?, &format!("{path}[{i}]"))?);
+        }
+        return Ok(Value::Array(out));
+    }
+    if obj.hasattr("tolist")? {
+        let plain = obj.call_method0("tolist")?;
+        if !plain.is(obj) {
+            return to_value(&plain, path);
+        }
+    }
+    let kind = obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
+    Err(invalid(py, format!("{}: a {kind} is not a JSON value", at()), Some(at())))
+}
+
+/// JSON as Python objects: dicts, lists, str, int, float, bool, None.
+fn to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => PyBool::new(py, *b).to_owned().into_any(),
+        Value::Number(n) => match (n.as_i64(), n.as_u64()) {
+            (Some(i), _) => i.into_pyobject(py)?.into_any(),
+            (None, Some(u)) => u.into_pyobject(py)?.into_any(),
+            _ => PyFloat::new(py, n.as_f64().unwrap_or(f64::NAN)).into_any(),
+        },
+        Value::String(s) => PyString::new(py, s).into_any(),
+        Value::Array(a) => {
+            let items = a.iter().map(|x| to_py(py, x)).collect::<PyResult<Vec<_>>>()?;
+            PyList::new(py, items)?.into_any()
+        }
+        Value::Object(m) => {
+            let d = PyDict::new(py);
+            for (k, x) in m {
+                d.set_item(k, to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+/// One of our own JSON documents as Python objects.
+fn document<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    let v: Value = serde_json::from_str(text).map_err(|e| PyRuntimeError::new_err(format!("internal error: {e}")))?;
+    to_py(py, &v)
+}
+
+/// A scene from a dict (the scene JSON) or a path to a scene file.
+fn read_scene(scene: &Bound<'_, PyAny>) -> PyResult<Scene> {
+    let py = scene.py();
+    if scene.is_instance_of::<PyDict>() {
+        let v = to_value(scene, "")?;
+        return pushgrasp_json::scene_from_value(&v).map_err(|e| json_error(py, &e, None));
+    }
+    let Ok(path) = scene.extract::<PathBuf>() else {
+        let kind = scene.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
+        return Err(invalid(py, format!("scene: expected a dict or a path, found a {kind}"), Some("scene".into())));
+    };
+    let bytes = std::fs::read(&path)?;
+    pushgrasp_json::read_scene_bytes(&bytes).map_err(|e| json_error(py, &e, Some(&path.display().to_string())))
+}
+
+fn read_options(py: Python<'_>, options: Option<&Bound<'_, PyDict>>, command: OptionsFor) -> PyResult<PlanOptions> {
+    let mut m = Map::new();
+    if let Some(d) = options {
+        for (k, v) in d.iter() {
+            let k: String = k.extract()?;
+            let v = to_value(&v, &k)?;
+            m.insert(k, v);
+        }
+    }
+    pushgrasp_json::options_from_value(&m, command).map_err(|e| json_error(py, &e, None))
+}
+
+/// Runs `f` without the GIL; a panic becomes `RuntimeError`.
+fn run_detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
+    py.detach(|| catch_unwind(AssertUnwindSafe(f))).map_err(|panic| {
+        let why = panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown".into());
+        PyRuntimeError::new_err(format!("pushgrasp internal error (a bug, please report it): {why}"))
+    })
+}
+
+/// plan(scene, **options) -> dict
+///
+/// Plans and simulates from the scene's state until it is sorted, stuck or out of actions
+/// (`pushgrasp plan`), and returns the plan: the pushgrasp-plan/1 JSON as a dict.
+///
+/// `scene` is a dict (the pushgrasp-scene/1 JSON) or a path to a scene file. Options are
+/// `plan`'s flags with `_` for `-`: horizon=3, grasp_only=True, low_level_only=True,
+/// branching="best-per-region", push_search="dense", time_budget=2.0, serial=True,
+/// runners_up=16, reach_margin=0.02, directions=16, seed=0, max_actions=1000,
+/// no_timings=True. Invalid input raises InvalidInput (a ValueError) naming the field.
+/// The GIL is released while planning.
+#[pyfunction]
+#[pyo3(signature = (scene, **options))]
+fn plan<'py>(
+    py: Python<'py>,
+    scene: &Bound<'py, PyAny>,
+    options: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let opts = read_options(py, options, OptionsFor::Plan)?;
+    let scene = read_scene(scene)?;
+    let text = run_detached(py, || {
+        let plan = planner::plan(&scene, &opts, &Rapier::default());
+        pushgrasp_json::plan_to_json(&scene, &plan)
+    })?;
+    document(py, &text)
+}
+
+/// Planner(scene, **options)
+///
+/// A warm planning session for a closed loop (`pushgrasp serve`): it keeps the search's
+/// memo of expanded states and the physics cache between decisions, and answers exactly
+/// as a fresh `pushgrasp next --ee X,Y` on the same state would. `scene` is a dict or a
+/// path; options are `next`'s (see `plan`, without max_actions and no_timings). The end
+/// effector starts at the scene's robot.home.
+#[pyclass(module = "pushgrasp._native")]
+struct Planner {
+    session: Session<Rapier>,
+    last_seconds: f64,
+}
+
+#[pymethods]
+impl Planner {
+    #[new]
+    #[pyo3(signature = (scene, **options))]
+    fn new(scene: &Bound<'_, PyAny>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Planner> {
+        let opts = read_options(scene.py(), options, OptionsFor::Next)?;
+        let scene = read_scene(scene)?;
+        Ok(Planner { session: Session::new(scene, opts, Rapier::default()), last_seconds: 0.0 })
+    }
+
+    /// next(poses=None, ee=None) -> dict
+    ///
+    /// The next action for the observed state, as `pushgrasp next` answers:
+    /// {"action": {...}, "predicted_cost": J} or {"action": None} when there is none
+    /// (sorted, or stuck). `poses` are every object's [x, y, theta] in the scene's order, a
+    /// list or a numpy array of shape (N, 3) (None: the state as it was). `ee` is where the
+    /// end effector is, [x, y] (None: where the last answered action ends, at first
+    /// robot.home). Invalid input raises InvalidInput (a ValueError) naming the field
+    /// (`poses[3][1]`, `ee[0]`) and leaves the planner as it was. The GIL is released
+    /// while planning.
+    #[pyo3(signature = (poses=None, ee=None))]
+    fn next<'py>(
+        &mut self,
+        py: Python<'py>,
+        poses: Option<&Bound<'py, PyAny>>,
+        ee: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let poses = match poses {
+            Some(p) if !p.is_none() => {
+                check_shape(p)?;
+                let v = to_value(p, "poses")?;
+                Some(pushgrasp_json::poses_from_value("poses", &v).map_err(|e| json_error(py, &e, None))?)
+            }
+            _ => None,
+        };
+        let ee: Option<Point> = match ee {
+            Some(e) if !e.is_none() => {
+                let v = to_value(e, "ee")?;
+                Some(pushgrasp_json::point_from_value("ee", &v).map_err(|e| json_error(py, &e, None))?)
+            }
+            _ => None,
+        };
+        let session = &mut self.session;
+        let (answer, seconds) = run_detached(py, move || {
+            let t0 = Instant::now();
+            if poses.is_some() || ee.is_some() {
+                let poses = poses.unwrap_or_else(|| session.scene().poses());
+                session.update(&poses, ee)?;
+            }
+            let next = session.next();
+            let text = pushgrasp_json::next_to_json(session.scene(), next.as_ref());
+            Ok::<_, pushgrasp_core::scene::SceneError>((text, t0.elapsed().as_secs_f64()))
+        })?
+        .map_err(|e| json_error(py, &JsonError::from(e), None))?;
+        self.last_seconds = seconds;
+        document(py, &answer)
+    }
+
+    /// Where the end effector is taken to be for the next decision, (x, y).
+    #[getter]
+    fn ee(&self) -> (f64, f64) {
+        let p = self.session.ee();
+        (p.x, p.y)
+    }
+
+    /// Seconds the last `next` took inside Rust (update and decision, GIL released),
+    /// to tell the Python call's own overhead.
+    #[getter]
+    fn last_seconds(&self) -> f64 {
+        self.last_seconds
+    }
+
+    /// The number of objects (the length `poses` must have).
+    fn __len__(&self) -> usize {
+        self.session.scene().objects.len()
+    }
+}
+
+/// A numpy array (anything with `ndim` and `shape`) must be N x 3.
+fn check_shape(p: &Bound<'_, PyAny>) -> PyResult<()> {
+    if !(p.hasattr("ndim")? && p.hasattr("shape")?) {
+        return Ok(());
+    }
+    let shape: Vec<usize> = p.getattr("shape")?.extract().unwrap_or_default();
+    if shape.len() != 2 || shape[1] != 3 {
+        let found = shape.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ");
+        return Err(invalid(
+            p.py(),
+            format!("poses: expected an array of shape (N, 3), found shape ({found})"),
+            Some("poses".into()),
+        ));
+    }
+    Ok(())
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_class::<Planner>()?;
+    m.add("InvalidInput", m.py().get_type::<InvalidInput>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
