@@ -9,7 +9,9 @@
 //! must be equal. Two worlds execute the actions: the planner's own physics (the observed
 //! state is the predicted one, as when the plan's model is right) and a differently set
 //! rapier (`physics/examples/closed_loop.rs`'s: other bar speed, step, iterations and
-//! friction), where pushes end elsewhere than predicted.
+//! friction), where pushes end elsewhere than predicted. A third session also plans ahead
+//! (`Session::prepare`) for the predicted state while the world executes the action (not
+//! timed as a decision: a robot's action takes seconds); its decisions are timed too.
 
 use anyhow::{ensure, Context, Result};
 use pushgrasp_core::generate::{generate, GenParams};
@@ -27,17 +29,24 @@ use std::time::Instant;
 struct Loop {
     warm: Vec<f64>,
     fresh: Vec<f64>,
+    /// Decisions of the session that planned ahead, and its planning ahead.
+    prepared: Vec<f64>,
+    preparing: Vec<f64>,
     pushes: usize,
 }
 
 /// `decisions` decisions of a closed loop in `world` (`None`: the planner's own physics).
 fn closed_loop(scene: &Scene, opts: &PlanOptions, world: Option<&Rapier>, decisions: usize) -> Result<Loop> {
     let mut session = Session::new(scene.clone(), opts.clone(), Rapier::default());
-    let mut out = Loop { warm: Vec::new(), fresh: Vec::new(), pushes: 0 };
+    let mut ahead = Session::new(scene.clone(), opts.clone(), Rapier::default());
+    let mut out = Loop { warm: Vec::new(), fresh: Vec::new(), prepared: Vec::new(), preparing: Vec::new(), pushes: 0 };
     for k in 0..decisions {
         let t0 = Instant::now();
         let decided = session.decide();
         out.warm.push(t0.elapsed().as_secs_f64());
+        let t0 = Instant::now();
+        let decided_ahead = ahead.next();
+        out.prepared.push(t0.elapsed().as_secs_f64());
         let (state, ee) = (session.scene().clone(), session.ee());
         let t0 = Instant::now();
         let fresh = next_action_from(&state, &ee, opts, &Rapier::default());
@@ -46,10 +55,14 @@ fn closed_loop(scene: &Scene, opts: &PlanOptions, world: Option<&Rapier>, decisi
             ensure!(fresh.is_none(), "decision {k}: the session found no action, a fresh next did");
             break;
         };
-        ensure!(
-            fresh.as_ref().is_some_and(|(a, c)| *a == outcome.action && c.to_bits() == outcome.cost_after.to_bits()),
-            "decision {k}: the session and a fresh next disagree"
-        );
+        let same = |x: &Option<(Action, f64)>| {
+            x.as_ref().is_some_and(|(a, c)| *a == outcome.action && c.to_bits() == outcome.cost_after.to_bits())
+        };
+        ensure!(same(&fresh), "decision {k}: the session and a fresh next disagree");
+        ensure!(same(&decided_ahead), "decision {k}: the session that planned ahead and a fresh next disagree");
+        let t0 = Instant::now();
+        ahead.prepare();
+        out.preparing.push(t0.elapsed().as_secs_f64());
         let poses = match (&outcome.action, world) {
             (Action::Push { start, direction, distance }, Some(w)) => {
                 out.pushes += 1;
@@ -62,6 +75,7 @@ fn closed_loop(scene: &Scene, opts: &PlanOptions, world: Option<&Rapier>, decisi
             (Action::Grasp { .. }, _) => outcome.state,
         };
         session.update(&poses, None).with_context(|| format!("decision {k}: the world left an invalid state"))?;
+        ahead.update(&poses, None)?;
     }
     Ok(out)
 }
@@ -111,19 +125,34 @@ pub fn session(out: &Path, quick: bool) -> Result<String> {
     let mut md = format!(
         "Closed loop on `gen --n {n} --regions 4`, H = 3, {decisions} decisions: each decision warm (the session) \
          and fresh (new simulator and memo) on the same state, answers equal.\n\n\
-         | branching | world | pushes | median decision, warm (ms) | median decision, fresh (ms) | fresh / warm |\n\
-         |---|---|---:|---:|---:|---:|\n"
+         | branching | world | pushes | median decision, warm (ms) | median decision, fresh (ms) | fresh / warm | median decision, warm and planned ahead (ms) | fresh / that | median planning ahead (ms) |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|---:|\n"
     );
-    let mut csv = String::from("branching,world,decision,warm_ms,fresh_ms\n");
+    let mut csv = String::from("branching,world,decision,warm_ms,fresh_ms,planned_ahead_ms,planning_ahead_ms\n");
     for (bname, branching) in [("best per region", Branching::BestPerRegion), ("all", Branching::All)] {
         let opts = PlanOptions { horizon: 3, branching, ..PlanOptions::default() };
         for (wname, world) in [("the planner's physics", None), ("another rapier", Some(&other))] {
             eprintln!("bench session: {bname}, {wname}");
             let l = closed_loop(&scene, &opts, world, decisions)?;
-            let (w, f) = (median_ms(&l.warm), median_ms(&l.fresh));
-            let _ = writeln!(md, "| {bname} | {wname} | {} | {w:.0} | {f:.0} | {:.2}x |", l.pushes, f / w);
-            for (k, (w, f)) in l.warm.iter().zip(&l.fresh).enumerate() {
-                let _ = writeln!(csv, "{bname},{wname},{k},{:.3},{:.3}", w * 1e3, f * 1e3);
+            let (w, f, p) = (median_ms(&l.warm), median_ms(&l.fresh), median_ms(&l.prepared));
+            let _ = writeln!(
+                md,
+                "| {bname} | {wname} | {} | {w:.0} | {f:.0} | {:.2}x | {p:.1} | {:.1}x | {:.0} |",
+                l.pushes,
+                f / w,
+                f / p,
+                median_ms(&l.preparing)
+            );
+            for k in 0..l.warm.len() {
+                let ms = |v: &[f64]| v.get(k).map_or(f64::NAN, |x| x * 1e3);
+                let _ = writeln!(
+                    csv,
+                    "{bname},{wname},{k},{:.3},{:.3},{:.3},{:.3}",
+                    ms(&l.warm),
+                    ms(&l.fresh),
+                    ms(&l.prepared),
+                    ms(&l.preparing)
+                );
             }
         }
     }

@@ -6,7 +6,9 @@
 //! `{"poses": [[x, y, theta], ...], "ee": [x, y]}` (`ee` optional: where the last answered
 //! action ends) is the observed state, answered like `next` on it. A bad line is answered
 //! `{"error": "...", "field": "..."}` and changes nothing; blank lines are skipped; end of
-//! input ends the session (exit 0).
+//! input ends the session (exit 0). A line `{"prepare": true}`, sent while the robot
+//! executes the answered action, plans ahead for the state it is predicted to leave
+//! (`Session::prepare`), answered `{"prepared": true}` when done.
 
 use crate::cli::{options, PlannerArgs};
 use anyhow::{anyhow, Context, Result};
@@ -84,8 +86,14 @@ impl Server {
             }
             Err(e) => return json_error(&e),
         };
-        if let Some(k) = line.keys().find(|k| !["scene", "poses", "ee"].contains(&k.as_str())) {
-            return error_line(&format!("{k}: unknown field (a line has \"scene\", \"poses\" and \"ee\")"), Some(k));
+        if let Some(k) = line.keys().find(|k| !["scene", "poses", "ee", "prepare"].contains(&k.as_str())) {
+            return error_line(
+                &format!("{k}: unknown field (a line has \"scene\", \"poses\" and \"ee\", or \"prepare\")"),
+                Some(k),
+            );
+        }
+        if let Some(v) = line.get("prepare") {
+            return self.prepare(&line, v);
         }
         // A whole line is checked before it changes anything.
         let scene = match line.get("scene").map(read_scene).transpose() {
@@ -118,6 +126,23 @@ impl Server {
             self.session = started;
         }
         answer
+    }
+}
+
+impl Server {
+    /// `{"prepare": true}`: plan ahead for the last answer's predicted state (answered
+    /// `{"prepared": true}`, or false when there was nothing to prepare).
+    fn prepare(&mut self, line: &Map<String, Value>, v: &Value) -> String {
+        if line.len() > 1 {
+            return error_line("prepare: a prepare line has nothing else", Some("prepare"));
+        }
+        if v != &Value::Bool(true) {
+            return error_line(&format!("prepare: must be true, found {v}"), Some("prepare"));
+        }
+        let Some(session) = self.session.as_mut() else {
+            return error_line("no scene yet: the first line must be {\"scene\": SCENE}", Some("scene"));
+        };
+        format!("{{\"prepared\": {}}}\n", session.prepare())
     }
 }
 

@@ -73,16 +73,23 @@ fn serve_answers_as_next_does() {
     let told = [0.3, 0.45];
     let lines = [
         json!({"scene": scene}),
+        json!({"prepare": true}),
         json!({"poses": states[0]}),
         json!({"poses": states[1], "ee": told}),
+        json!({"prepare": true}),
+        json!({"prepare": true}),
         json!({"poses": states[2]}),
         json!({"scene": file.to_str().unwrap()}),
     ];
     let input: String = lines.iter().map(|l| format!("{l}\n")).collect();
     let out = run_with_stdin(&[&["serve"], &flags[..]].concat(), &input);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    let answers: Vec<String> = String::from_utf8(out.stdout).unwrap().lines().map(|l| format!("{l}\n")).collect();
+    let mut answers: Vec<String> = String::from_utf8(out.stdout).unwrap().lines().map(|l| format!("{l}\n")).collect();
     assert_eq!(answers.len(), lines.len());
+    // Planning ahead is answered when done, once per answered action, and changes no answer.
+    assert_eq!(answers.remove(1), "{\"prepared\": true}\n");
+    assert_eq!(answers.remove(3), "{\"prepared\": true}\n");
+    assert_eq!(answers.remove(3), "{\"prepared\": false}\n");
 
     assert_eq!(answers[0], next(&scene, &initial, None, &flags), "the scene line");
     // Without ee: where the last answered action ends.
@@ -118,6 +125,8 @@ fn bad_lines_are_answered_with_the_field_and_the_session_goes_on() {
         (json!({"poses": poses, "ee": [0.0, "up"]}).to_string(), Some(json!("ee[1]"))),
         (json!({"poses": poses, "ee": [0.0]}).to_string(), Some(json!("ee"))),
         (json!({"poses": 3}).to_string(), Some(json!("poses"))),
+        (json!({"prepare": 1}).to_string(), Some(json!("prepare"))),
+        (json!({"prepare": true, "poses": poses}).to_string(), Some(json!("prepare"))),
         (String::new(), None),
         // After all that, the state is the scene's and the end effector where the scene
         // line's answer ends.

@@ -32,6 +32,8 @@ pub struct Session<S: Simulator> {
     /// Where the last answered action ends: the end effector's position after it, which
     /// an update without `ee` assumes.
     last_end: Option<Point>,
+    /// The state the last answered action is predicted to leave.
+    last_predicted: Option<Vec<Pose>>,
     last_seconds: Real,
 }
 
@@ -47,6 +49,7 @@ impl<S: Simulator> Session<S> {
             memo: crate::horizon::Memo::default(),
             ee,
             last_end: None,
+            last_predicted: None,
             last_seconds: 0.0,
         }
     }
@@ -100,7 +103,22 @@ impl<S: Simulator> Session<S> {
         let decision = decide_with(&self.scene, &self.ee, &self.options, &self.simulator, &self.memo);
         self.last_seconds = t0.elapsed().as_secs_f64();
         self.last_end = decision.as_ref().ok().map(|(o, _)| o.action.end());
+        self.last_predicted = decision.as_ref().ok().map(|(o, _)| o.state.clone());
         decision
+    }
+
+    /// Plans ahead while the last answered action is being executed: expands the state it
+    /// is predicted to leave, from where it ends, as the next decision will if the world
+    /// does what was predicted (a grasp set down as planned, a push played as the planner's
+    /// physics plays it), and keeps that work. The next decision on that state is then
+    /// mostly found, not computed; on any other state it is as without. Takes about one
+    /// decision's time and changes no answer; the session's state is untouched. Returns
+    /// whether there was anything to prepare.
+    pub fn prepare(&mut self) -> bool {
+        let (Some(poses), Some(end)) = (self.last_predicted.take(), self.last_end) else { return false };
+        let Ok(predicted) = self.scene.with_poses(&poses) else { return false };
+        let _ = decide_with(&predicted, &end, &self.options, &self.simulator, &self.memo);
+        true
     }
 
     /// Seconds the last decision took, measured inside the session (`update` not counted).

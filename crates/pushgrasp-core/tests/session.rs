@@ -56,7 +56,14 @@ fn execute(scene: &Scene, action: &Action, slip: Real, step: usize) -> Vec<Pose>
 /// position must give the same answer, bit for bit. Every third update says where the
 /// end effector is (elsewhere than where the action ended); the others let the session
 /// assume the last action's end.
-fn closed_loop(scene: &Scene, o: &PlanOptions, slip: Real, decisions: usize) -> Result<usize, TestCaseError> {
+/// With `prepare`, the session plans ahead for the predicted state before each update.
+fn closed_loop(
+    scene: &Scene,
+    o: &PlanOptions,
+    slip: Real,
+    decisions: usize,
+    prepare: bool,
+) -> Result<usize, TestCaseError> {
     let mut session = Session::new(scene.clone(), o.clone(), KinematicModel);
     let (mut state, mut ee) = (scene.clone(), scene.home);
     for step in 0..decisions {
@@ -65,6 +72,11 @@ fn closed_loop(scene: &Scene, o: &PlanOptions, slip: Real, decisions: usize) -> 
         let fresh = next_action_from(&state, &ee, o, &KinematicModel);
         prop_assert_eq!(bits(&warm), bits(&fresh), "decision {}", step);
         let Some((action, _)) = warm else { return Ok(step) };
+        if prepare {
+            // False when the model's predicted state is not a valid one (the kinematic model
+            // lets objects overlap).
+            let _ = session.prepare();
+        }
         let poses = execute(&state, &action, slip, step);
         let told = (step % 3 == 2).then(|| action.end() + Vector::new(0.05, -0.02));
         if session.update(&poses, told).is_err() {
@@ -83,10 +95,10 @@ proptest! {
     /// On random scenes, closed loops whose observed states are the predicted ones or
     /// slightly off them, at H = 1, 2, 3 and either branching.
     #[test]
-    fn session_answers_as_a_fresh_next(seed in 0u64..1_000_000, h in 1usize..4, best in any::<bool>(), slip in prop_oneof![Just(0.0), Just(0.002)]) {
+    fn session_answers_as_a_fresh_next(seed in 0u64..1_000_000, h in 1usize..4, best in any::<bool>(), slip in prop_oneof![Just(0.0), Just(0.002)], prepare in any::<bool>()) {
         let scene = common::random_scene(seed, 14);
         let b = if best { Branching::BestPerRegion } else { Branching::All };
-        closed_loop(&scene, &opts(h, b), slip, 8)?;
+        closed_loop(&scene, &opts(h, b), slip, 8, prepare)?;
     }
 }
 

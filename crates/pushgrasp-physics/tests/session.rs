@@ -40,7 +40,8 @@ fn opts() -> PlanOptions {
 /// Runs `decisions` decisions of a closed loop in `world` (pushes; grasps go as planned),
 /// comparing the session with a fresh `next` and a fresh `Rapier` at each; every third
 /// update tells the session where the end effector is. Returns the decisions taken.
-fn closed_loop(scene: &Scene, world: &Rapier, decisions: usize) -> usize {
+/// With `prepare`, the session plans ahead for the predicted state before each update.
+fn closed_loop(scene: &Scene, world: &Rapier, decisions: usize, prepare: bool) -> usize {
     let o = opts();
     let mut session = Session::new(scene.clone(), o.clone(), Rapier::default());
     let (mut state, mut ee) = (scene.clone(), scene.home);
@@ -49,6 +50,9 @@ fn closed_loop(scene: &Scene, world: &Rapier, decisions: usize) -> usize {
         let fresh = next_action_from(&state, &ee, &o, &Rapier::default());
         assert_eq!(bits(&warm), bits(&fresh), "decision {step}");
         let Some((action, _)) = warm else { return step };
+        if prepare {
+            assert!(session.prepare());
+        }
         let poses = match action {
             Action::Push { start, direction, distance } => world.push(&state, start, direction, distance),
             Action::Grasp { object, to, .. } => {
@@ -68,7 +72,8 @@ fn closed_loop(scene: &Scene, world: &Rapier, decisions: usize) -> usize {
 
 #[test]
 fn a_warm_session_answers_as_a_fresh_next_in_its_own_world() {
-    assert_eq!(closed_loop(&scene(14, 1), &Rapier::default(), 5), 5);
+    assert_eq!(closed_loop(&scene(14, 1), &Rapier::default(), 5, false), 5);
+    assert_eq!(closed_loop(&scene(14, 1), &Rapier::default(), 5, true), 5);
 }
 
 #[test]
@@ -81,7 +86,8 @@ fn a_warm_session_answers_as_a_fresh_next_in_another_world() {
         contact_friction: 0.5,
         ..PhysicsOptions::default()
     });
-    assert_eq!(closed_loop(&scene(14, 2), &world, 5), 5);
+    assert_eq!(closed_loop(&scene(14, 2), &world, 5, false), 5);
+    assert_eq!(closed_loop(&scene(14, 2), &world, 5, true), 5);
 }
 
 /// Rapier, counting the pushes asked of it (cache hits included).
@@ -114,4 +120,24 @@ fn a_warm_session_asks_for_fewer_pushes() {
         session.update(&outcome.state, None).unwrap();
     }
     assert!(warm < fresh, "warm {warm} pushes against fresh {fresh}");
+}
+
+/// Planning ahead for the predicted state does the next decision's work: when the world
+/// does what was predicted, that decision asks the simulator for no push at all.
+#[test]
+fn a_prepared_decision_asks_for_no_push() {
+    let o = PlanOptions { parallel: false, ..opts() };
+    let mut session = Session::new(scene(12, 4), o.clone(), Counting::default());
+    for k in 0..3 {
+        // (From the second round on, this decision is the last one's again, from the memo.)
+        let (outcome, _) = session.decide().expect("an action");
+        assert!(session.prepare());
+        assert!(!session.prepare(), "once per answer");
+        session.update(&outcome.state, None).unwrap();
+        let before = session.simulator().1.load(Ordering::Relaxed);
+        let fresh = next_action_from(session.scene(), &session.ee(), &o, &Rapier::default());
+        let warm = session.next();
+        assert_eq!(bits(&warm), bits(&fresh), "decision {k}");
+        assert_eq!(session.simulator().1.load(Ordering::Relaxed), before, "decision {k}");
+    }
 }

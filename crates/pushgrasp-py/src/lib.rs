@@ -280,6 +280,19 @@ impl Planner {
         document(py, &answer)
     }
 
+    /// prepare() -> bool
+    ///
+    /// Plans ahead while the last answered action is executed: expands the state it is
+    /// predicted to leave, as the next decision will if the world does what was predicted,
+    /// so that `next` on that state is then mostly found, not computed (on any other state
+    /// it is as without). Takes about one decision's time with the GIL released, so call it
+    /// from a thread beside the execution; changes no answer. False when there was nothing
+    /// to prepare (no answered action since the last prepare).
+    fn prepare(&mut self, py: Python<'_>) -> PyResult<bool> {
+        let session = &mut self.session;
+        run_detached(py, move || session.prepare())
+    }
+
     /// Where the end effector is taken to be for the next decision, (x, y).
     #[getter]
     fn ee(&self) -> (f64, f64) {

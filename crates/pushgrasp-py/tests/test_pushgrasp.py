@@ -121,6 +121,24 @@ def test_planner_answers_as_next_in_a_closed_loop():
     assert planner.last_seconds > 0
 
 
+def test_planning_ahead_changes_no_answer():
+    """prepare() in a thread beside the 'execution' of each action; the same answers as a
+    planner that does not plan ahead, on states as predicted and on others."""
+    scene = load(SCENES / "unlabeled_n30.json")
+    steps = pushgrasp.plan(scene, horizon=2, max_actions=4, no_timings=True)["steps"]
+    ahead, plain = pushgrasp.Planner(scene, horizon=2), pushgrasp.Planner(scene, horizon=2)
+    assert ahead.prepare() is False, "nothing answered yet"
+    assert ahead.next() == plain.next()
+    for k, step in enumerate(steps):
+        t = threading.Thread(target=ahead.prepare)
+        t.start()
+        t.join()
+        state = np.array(step["state"])
+        if k % 2:
+            state[:, 0] += 1e-4  # not quite what was predicted
+        assert ahead.next(state) == plain.next(state), f"step {k}"
+
+
 def test_sorted_scene_has_no_action():
     scene = load(SCENES / "small_valid.json")
     final = pushgrasp.plan(scene, no_timings=True)

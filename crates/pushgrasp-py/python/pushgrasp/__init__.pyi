@@ -33,6 +33,9 @@ class Planner:
     def next(self, poses: Optional[Poses] = None, ee: Optional[Sequence[float]] = None) -> Dict[str, Any]:
         """The next action for the observed state: ``{"action": {...}, "predicted_cost": J}``,
         or ``{"action": None}``. ``ee`` defaults to where the last answered action ends."""
+    def prepare(self) -> bool:
+        """Plans ahead for the state the last answered action is predicted to leave (call it
+        from a thread while the action is executed; the GIL is released)."""
     @property
     def ee(self) -> Tuple[float, float]:
         """Where the end effector is taken to be for the next decision."""
