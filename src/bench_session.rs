@@ -83,14 +83,16 @@ fn closed_loop(scene: &Scene, opts: &PlanOptions, world: Option<&Rapier>, decisi
 /// The Python package's overhead, from `crates/pushgrasp-py/bench/overhead.py` run by
 /// `$PUSHGRASP_PYTHON` (default `python3`), which must import `pushgrasp`: its output
 /// line, or why there is none.
-fn python_overhead(scene_json: &str, out: &Path) -> String {
+fn python_overhead(scene_json: &str) -> String {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/pushgrasp-py/bench/overhead.py");
-    let scene_path = out.join("session-scene.json");
+    let scene_path = std::env::temp_dir().join(format!("pushgrasp-bench-session-{}.json", std::process::id()));
     if let Err(e) = std::fs::write(&scene_path, scene_json) {
         return format!("not measured (cannot write {}: {e})", scene_path.display());
     }
     let python = std::env::var("PUSHGRASP_PYTHON").unwrap_or_else(|_| "python3".into());
-    match std::process::Command::new(&python).arg(&script).arg(&scene_path).output() {
+    let ran = std::process::Command::new(&python).arg(&script).arg(&scene_path).output();
+    let _ = std::fs::remove_file(&scene_path);
+    match ran {
         Ok(o) if o.status.success() => String::from_utf8_lossy(&o.stdout).trim().to_string(),
         Ok(o) => format!(
             "not measured ({python} {}: {})",
@@ -157,7 +159,7 @@ pub fn session(out: &Path, quick: bool) -> Result<String> {
         }
     }
     std::fs::create_dir_all(out)?;
-    let py = python_overhead(&pushgrasp_json::scene_desc_to_json(&desc), out);
+    let py = python_overhead(&pushgrasp_json::scene_desc_to_json(&desc));
     let _ = writeln!(md, "\nPython `Planner.next` at N = {n} (perf_counter against the session's own time): {py}");
     std::fs::write(out.join("session.csv"), &csv)?;
     std::fs::write(out.join("session.md"), &md)?;
