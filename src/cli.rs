@@ -43,6 +43,7 @@ enum Command {
     Demo(DemoArgs),
     Bench(BenchArgs),
     Replay(crate::replay::ReplayArgs),
+    Serve(crate::serve::ServeArgs),
 }
 
 /// Plans and simulates the embedded default scene (60 cubes, 2 categories, 3 regions) with
@@ -61,7 +62,8 @@ struct BenchArgs {
     /// decision against dense sampling, physics), `push-speedup` (full planner against
     /// grasps alone), `horizon` (H = 1, 2, 3 on random two-category tasks, and the
     /// decision time at N = 200, T = 4), `scale` (decision time against N, fitted growth
-    /// exponent). `all` runs every suite.
+    /// exponent), `session` (a closed loop through a warm session against a fresh `next`
+    /// per decision; the Python package's overhead). `all` runs every suite.
     #[arg(value_name = "SUITE", default_value = "core")]
     suite: String,
     /// A small version (for CI).
@@ -102,9 +104,9 @@ struct PlanArgs {
     quiet: bool,
 }
 
-/// Options shared by `plan` and `next`.
+/// Options shared by `plan`, `next` and `serve`.
 #[derive(Debug, clap::Args)]
-struct PlannerArgs {
+pub(crate) struct PlannerArgs {
     /// High-level horizon H (1 = greedy by J_rate; H > 1 searches H actions ahead).
     #[arg(long, value_name = "H", default_value_t = PlanOptions::default().horizon, value_parser = at_least_one)]
     horizon: usize,
@@ -168,6 +170,10 @@ struct NextArgs {
     scene: PathBuf,
     #[command(flatten)]
     planner: PlannerArgs,
+    /// Where the end effector is (default: the scene's `robot.home`), as `serve` and the
+    /// Python `Planner` take it.
+    #[arg(long, value_name = "X,Y", value_parser = point, allow_hyphen_values = true)]
+    ee: Option<pushgrasp_core::math::Point>,
 }
 
 /// Writes a seeded scene like the paper's experiments (the same parameters always give the
@@ -318,6 +324,18 @@ fn finite(s: &str) -> Result<f64, String> {
     }
 }
 
+/// `X,Y`: two finite numbers.
+fn point(s: &str) -> Result<pushgrasp_core::math::Point, String> {
+    let xy: Vec<&str> = s.split(',').collect();
+    let [x, y] = xy[..] else { return Err("needs two numbers X,Y".into()) };
+    let num = |v: &str| match v.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v.abs() <= pushgrasp_core::scene::MAX_COORD => Ok(v),
+        Ok(v) => Err(format!("{v} is not a finite number within 1e4 m")),
+        Err(e) => Err(format!("{v:?}: {e}")),
+    };
+    Ok(pushgrasp_core::math::Point::new(num(x)?, num(y)?))
+}
+
 fn non_negative(s: &str) -> Result<f64, String> {
     match finite(s) {
         Ok(m) if m >= 0.0 => Ok(m),
@@ -343,6 +361,7 @@ pub fn run(args: Args) -> ExitCode {
         }),
         Command::Bench(a) => bench(a),
         Command::Replay(a) => crate::replay::run(a),
+        Command::Serve(a) => crate::serve::serve(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -463,7 +482,7 @@ impl Sink {
     }
 }
 
-fn options(p: &PlannerArgs) -> PlanOptions {
+pub(crate) fn options(p: &PlannerArgs) -> PlanOptions {
     PlanOptions {
         grasp_only: p.grasp_only,
         low_level_only: p.low_level_only,
@@ -497,15 +516,17 @@ fn bench(a: BenchArgs) -> Result<u8> {
         "push-speedup" => crate::bench::speedup(&a.out, a.quick)?,
         "horizon" => crate::bench::horizon(&a.out, a.quick)?,
         "scale" => crate::bench::scale(&a.out, a.quick)?,
+        "session" => crate::bench_session::session(&a.out, a.quick)?,
         "all" => {
             let mut md = String::new();
             type Suite = fn(&std::path::Path, bool) -> Result<String>;
-            let suites: [(&str, Suite); 5] = [
+            let suites: [(&str, Suite); 6] = [
                 ("core", crate::bench::core),
                 ("push", crate::bench::push),
                 ("push-speedup", crate::bench::speedup),
                 ("horizon", crate::bench::horizon),
                 ("scale", crate::bench::scale),
+                ("session", crate::bench_session::session),
             ];
             for (name, suite) in suites {
                 md.push_str(&format!("## {name}\n\n{}\n", suite(&a.out, a.quick)?));
@@ -513,8 +534,10 @@ fn bench(a: BenchArgs) -> Result<u8> {
             md
         }
         other => {
-            return Err(anyhow!("unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, all)"))
-                .context("bench")
+            return Err(anyhow!(
+                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, all)"
+            ))
+            .context("bench")
         }
     };
     print!("{md}");
@@ -557,7 +580,8 @@ fn plan(a: PlanArgs) -> Result<u8> {
 fn next(a: NextArgs) -> Result<u8> {
     let scene = read_scene(&a.scene, a.planner.strict)?;
     seed_note(&a.planner);
-    let next = planner::next_action(&scene, &options(&a.planner), &Rapier::default());
+    let ee = a.ee.unwrap_or(scene.home);
+    let next = planner::next_action_from(&scene, &ee, &options(&a.planner), &Rapier::default());
     write_output(None, &pushgrasp_json::next_to_json(&scene, next.as_ref()))?;
     Ok(EXIT_SOLVED)
 }

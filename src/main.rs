@@ -2,11 +2,13 @@
 //! A thin layer: the planning is pushgrasp-core's, the formats are pushgrasp-json's.
 
 mod bench;
+mod bench_session;
 mod charts;
 mod cli;
 mod demo;
 mod render;
 mod replay;
+mod serve;
 mod talk;
 
 use std::process::ExitCode;

@@ -157,7 +157,7 @@ pub(crate) fn document<T: DeserializeOwned + Described>(text: &str, expected: &'
 
 /// A syntax error at a `NaN` or `Infinity` literal becomes [`JsonError::NotANumber`], named
 /// by its field; where the field cannot be told, the syntax error says why it is one.
-fn hint(text: &str, e: JsonError) -> JsonError {
+pub(crate) fn hint(text: &str, e: JsonError) -> JsonError {
     let JsonError::Syntax { line, column, problem } = e else { return e };
     let literal = offset_of(text, line, column).and_then(|at| {
         // serde stops at the literal or inside it (after a sign): take the whole word.
