@@ -155,7 +155,7 @@ fn check(p: &GenParams) -> Result<(), GenError> {
 }
 
 /// A seeded object shape in its own frame, as written and as a polygon.
-fn make_shape(shapes: Shapes, size: Real, rng: &mut ChaCha8Rng) -> (ShapeDesc, ConvexPolygon) {
+pub(crate) fn make_shape(shapes: Shapes, size: Real, rng: &mut ChaCha8Rng) -> (ShapeDesc, ConvexPolygon) {
     let boxed = |w: Real, h: Real| {
         let (w, h) = (round6(w), round6(h));
         (ShapeDesc::Box { w, h }, ConvexPolygon::rectangle(w, h).expect("positive box"))

@@ -3,9 +3,11 @@
 //! greedy grasp planner and the planning loop. No file I/O, no command line.
 
 pub mod cost;
+pub mod crowded;
 pub mod generate;
 pub mod grasp;
 pub mod horizon;
+pub mod make_room;
 pub mod math;
 pub mod obstacles;
 pub mod placement;

@@ -88,7 +88,7 @@ impl Candidates {
 
 /// The rotation (radians) turning `shape` so that its smallest-area bounding box is
 /// axis-aligned; optimal boxes of convex polygons have a side on an edge.
-fn tight_box_rotation(shape: &ConvexPolygon) -> Real {
+pub(crate) fn tight_box_rotation(shape: &ConvexPolygon) -> Real {
     let v = shape.vertices();
     let mut best = (Real::INFINITY, 0.0);
     for k in 0..v.len() {
@@ -199,7 +199,13 @@ impl Lattice<'_> {
 }
 
 /// Tests one footprint of `shape` at `pose`; returns the blocker state if usable.
-fn fits(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, pose: &Pose, gap: Real) -> Option<Option<usize>> {
+pub(crate) fn fits(
+    scene: &Scene,
+    obstacles: &Obstacles,
+    shape: &ConvexPolygon,
+    pose: &Pose,
+    gap: Real,
+) -> Option<Option<usize>> {
     if !scene.reach.reach(&pose.point()) {
         return None;
     }
@@ -243,6 +249,20 @@ fn bounded_extent(
     (u0.max(cu - r), u1.min(cu + r), v0.max(cv - r), v1.min(cv + r))
 }
 
+/// The angle of the region's longest edge (the first of equal ones): its grids align with it.
+pub(crate) fn longest_edge_angle(region: &ConvexPolygon) -> Real {
+    let rv = region.vertices();
+    let longest = (0..rv.len())
+        .max_by(|&a, &b| {
+            let la = (rv[(a + 1) % rv.len()] - rv[a]).norm();
+            let lb = (rv[(b + 1) % rv.len()] - rv[b]).norm();
+            la.total_cmp(&lb).then(b.cmp(&a))
+        })
+        .unwrap_or(0);
+    let e = rv[(longest + 1) % rv.len()] - rv[longest];
+    e.y.atan2(e.x)
+}
+
 /// Free placements of `shape` inside region `j`.
 pub fn region_candidates(
     scene: &Scene,
@@ -253,16 +273,7 @@ pub fn region_candidates(
     out: &mut Candidates,
 ) {
     let region = &scene.regions[j].polygon;
-    let rv = region.vertices();
-    let longest = (0..rv.len())
-        .max_by(|&a, &b| {
-            let la = (rv[(a + 1) % rv.len()] - rv[a]).norm();
-            let lb = (rv[(b + 1) % rv.len()] - rv[b]).norm();
-            la.total_cmp(&lb).then(b.cmp(&a))
-        })
-        .unwrap_or(0);
-    let e = rv[(longest + 1) % rv.len()] - rv[longest];
-    let axis = e.y.atan2(e.x);
+    let axis = longest_edge_angle(region);
     let gap = opts.clearance;
     let base_turn = tight_box_rotation(shape);
     let first = out.len();
@@ -399,6 +410,82 @@ fn fine_search(
     }
 }
 
+/// Per region, the distance to its nearest other region (+inf alone).
+pub(crate) fn region_separations(scene: &Scene) -> Vec<Real> {
+    let t = scene.regions.len();
+    (0..t)
+        .map(|j| {
+            (0..t)
+                .filter(|&i| i != j)
+                .map(|i| scene.regions[i].polygon.distance_to(&scene.regions[j].polygon))
+                .fold(Real::INFINITY, Real::min)
+        })
+        .collect()
+}
+
+/// The sample points of buffer locations for one shape: a fixed grid over the regions'
+/// bounding box widened by a margin, the shape turned to its tightest box. It depends on
+/// the scene's regions and the shape only, never on the objects, so that a pose on it can
+/// be recognised later (`make_room` parks objects there).
+pub(crate) struct BufferGrid {
+    lo: Point,
+    step: Real,
+    nx: i64,
+    ny: i64,
+    theta: Real,
+    /// Per region, the distance to its nearest other region.
+    pub sep: Vec<Real>,
+}
+
+impl BufferGrid {
+    pub(crate) fn new(scene: &Scene, shape: &ConvexPolygon, opts: &PlacementOptions) -> Option<BufferGrid> {
+        BufferGrid::with_sep(scene, shape, opts, region_separations(scene))
+    }
+
+    /// [`BufferGrid::new`], given [`region_separations`].
+    pub(crate) fn with_sep(
+        scene: &Scene,
+        shape: &ConvexPolygon,
+        opts: &PlacementOptions,
+        sep: Vec<Real>,
+    ) -> Option<BufferGrid> {
+        if scene.regions.is_empty() {
+            return None;
+        }
+        let r = shape.bounding_radius();
+        let margin = sep.iter().copied().filter(|s| s.is_finite()).fold(8.0 * r, Real::max);
+        let (mut lo, mut hi) = scene.regions[0].polygon.aabb();
+        for reg in &scene.regions {
+            let (a, b) = reg.polygon.aabb();
+            lo = lo.inf(&a);
+            hi = hi.sup(&b);
+        }
+        lo -= Vector::new(margin, margin);
+        hi += Vector::new(margin, margin);
+        let area = (hi.x - lo.x) * (hi.y - lo.y);
+        let step = (2.0 * r + opts.clearance).max((area / opts.buffer_samples as Real).sqrt());
+        let theta = tight_box_rotation(shape);
+        let (nx, ny) = (((hi.x - lo.x) / step) as i64 + 1, ((hi.y - lo.y) / step) as i64 + 1);
+        Some(BufferGrid { lo, step, nx, ny, theta, sep })
+    }
+
+    /// Every sample pose, in scan order.
+    pub(crate) fn poses(&self) -> impl Iterator<Item = Pose> + '_ {
+        (0..self.nx).flat_map(move |a| (0..self.ny).map(move |b| self.pose(a, b)))
+    }
+
+    fn pose(&self, a: i64, b: i64) -> Pose {
+        Pose::new(self.lo.x + a as Real * self.step, self.lo.y + b as Real * self.step, self.theta)
+    }
+
+    /// Whether `pose` is one of the sample poses, bit for bit.
+    pub(crate) fn holds(&self, pose: &Pose) -> bool {
+        let a = ((pose.x - self.lo.x) / self.step).round() as i64;
+        let b = ((pose.y - self.lo.y) / self.step).round() as i64;
+        (0..self.nx).contains(&a) && (0..self.ny).contains(&b) && self.pose(a, b) == *pose
+    }
+}
+
 /// Buffer locations for `shape` (appendix): outside every region, reachable and free,
 /// nearer to each region than any other region is (the strict condition) when such places
 /// exist, else simply the free places nearest to all regions. At most `max_buffers`.
@@ -409,48 +496,22 @@ pub fn buffer_candidates(
     opts: &PlacementOptions,
     out: &mut Candidates,
 ) {
-    let t = scene.regions.len();
-    if t == 0 {
+    let Some(grid) = BufferGrid::new(scene, shape, opts) else {
         return;
-    }
-    let sep: Vec<Real> = (0..t)
-        .map(|j| {
-            (0..t)
-                .filter(|&i| i != j)
-                .map(|i| scene.regions[i].polygon.distance_to(&scene.regions[j].polygon))
-                .fold(Real::INFINITY, Real::min)
-        })
-        .collect();
-    let r = shape.bounding_radius();
-    let margin = sep.iter().copied().filter(|s| s.is_finite()).fold(8.0 * r, Real::max);
-    let (mut lo, mut hi) = scene.regions[0].polygon.aabb();
-    for reg in &scene.regions {
-        let (a, b) = reg.polygon.aabb();
-        lo = lo.inf(&a);
-        hi = hi.sup(&b);
-    }
-    lo -= Vector::new(margin, margin);
-    hi += Vector::new(margin, margin);
-    let area = (hi.x - lo.x) * (hi.y - lo.y);
-    let step = (2.0 * r + opts.clearance).max((area / opts.buffer_samples as Real).sqrt());
-    let theta = tight_box_rotation(shape);
+    };
     let mut strict = Vec::new();
     let mut loose = Vec::new();
-    let (nx, ny) = (((hi.x - lo.x) / step) as i64 + 1, ((hi.y - lo.y) / step) as i64 + 1);
-    for a in 0..nx {
-        for b in 0..ny {
-            let pose = Pose::new(lo.x + a as Real * step, lo.y + b as Real * step, theta);
-            let p = pose.point();
-            let d: Vec<Real> = scene.regions.iter().map(|reg| reg.polygon.distance(&p)).collect();
-            if d.iter().any(|&x| x <= 0.0) || !scene.reach.reach(&p) {
-                continue;
-            }
-            let worst = d.iter().copied().fold(0.0, Real::max);
-            if d.iter().zip(&sep).all(|(x, s)| x < s) {
-                strict.push((worst, pose));
-            } else {
-                loose.push((worst, pose));
-            }
+    for pose in grid.poses() {
+        let p = pose.point();
+        let d: Vec<Real> = scene.regions.iter().map(|reg| reg.polygon.distance(&p)).collect();
+        if d.iter().any(|&x| x <= 0.0) || !scene.reach.reach(&p) {
+            continue;
+        }
+        let worst = d.iter().copied().fold(0.0, Real::max);
+        if d.iter().zip(&grid.sep).all(|(x, s)| x < s) {
+            strict.push((worst, pose));
+        } else {
+            loose.push((worst, pose));
         }
     }
     let mut pool = if strict.is_empty() { loose } else { strict };

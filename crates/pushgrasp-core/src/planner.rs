@@ -3,9 +3,16 @@
 //! by the simulator, and the action with the best true cost reduction per unit of
 //! end-effector transit (J_rate, §6) is executed.
 //!
-//! Grasps keep completeness: whenever J > 0 and no push helps, a grasp lowers J (appendix).
-//! A push whose simulated outcome leaves any object out of reach is never taken (the
-//! paper's third limitation).
+//! When no push helps, a grasp usually still lowers J (the appendix's argument, which
+//! assumes regions with 9 times more sample points than capacity). When no action lowers
+//! J at all (crowded regions whose free space is fragmented, or full regions holding each
+//! other's objects), the fallback makes room ([`crate::make_room`]): an object set down
+//! on a region's cell lattice, where J does not rise, or parked on a buffer location when
+//! the planner's own next decisions then bring J below where it was. Every plan ends
+//! (solved, out of actions, or stuck with a reason); on the crowded scenes of the property
+//! test (`tests/complete.rs`) grasp-only planning always sorts, but that is a tested
+//! claim, not a proof for every scene. A push whose simulated outcome leaves any object
+//! out of reach is never taken (the paper's third limitation).
 
 use crate::cost::{is_sorted, Cost};
 use crate::grasp::{plan_grasps, GraspOptions};
@@ -185,13 +192,29 @@ pub fn candidate_outcomes(
     let results: Vec<Option<(Vec<Pose>, Real)>> =
         if opts.parallel { actions.par_iter().map(evaluate).collect() } else { actions.iter().map(evaluate).collect() };
 
+    let parked = crate::make_room::parked(scene, &opts.grasp.placement);
+    let strands = |k: usize| strands_parked(scene, cost, &parked, &actions[k].0);
     tags.into_iter()
+        .filter(|&(_, k)| !strands(k))
         .filter_map(|(region, k)| {
             let (state, cost_after) = results[k].clone()?;
             let action = actions[k].0.clone();
             Some(Outcome { transit: action.transit_from(ee), action, state, cost_after, region })
         })
         .collect()
+}
+
+/// Whether `action` lifts a parked object (see `make_room::parked`) and sets it down
+/// anywhere but in its assigned region: the buffer fallback parked it so that a cyclic
+/// dependency could move on, and taking it back would undo that.
+fn strands_parked(scene: &Scene, cost: &Cost, parked: &[bool], action: &Action) -> bool {
+    match action {
+        Action::Grasp { object, to, .. } => {
+            parked[*object]
+                && scene.regions[cost.region[*object]].polygon.distance(&to.point()) > crate::scene::MEMBERSHIP_TOL
+        }
+        Action::Push { .. } => false,
+    }
 }
 
 /// Of the runner-up pushes, how many times `PlanOptions::runners_up` the push planner
@@ -300,26 +323,94 @@ pub fn decide_with(
     sim: &dyn Simulator,
     memo: &Memo,
 ) -> Result<(Outcome, bool), String> {
+    decide_inner(scene, ee, opts, sim, memo, true)
+}
+
+/// [`decide_with`]; `park` allows the buffer fallback (not while it plays itself out).
+fn decide_inner(
+    scene: &Scene,
+    ee: &Point,
+    opts: &PlanOptions,
+    sim: &dyn Simulator,
+    memo: &Memo,
+    park: bool,
+) -> Result<(Outcome, bool), String> {
     let cost = Cost::of(scene).ok_or_else(|| "capacities cannot hold the objects".to_string())?;
     if cost.total <= 0.0 {
         return Err("already sorted".into());
     }
-    if opts.low_level_only {
-        return low_level_choice(scene, &cost, ee, opts, sim)
-            .map(|o| (o, false))
-            .ok_or_else(|| stuck_reason(scene, &cost));
-    }
-    if opts.horizon > 1 {
-        return crate::horizon::search(scene, &cost, ee, opts, sim, memo).ok_or_else(|| stuck_reason(scene, &cost));
-    }
-    best(candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp), cost.total)
-        .map(|o| (o, false))
+    let chosen = if opts.low_level_only {
+        low_level_choice(scene, &cost, ee, opts, sim).map(|o| (o, false))
+    } else if opts.horizon > 1 {
+        crate::horizon::search(scene, &cost, ee, opts, sim, memo)
+    } else {
+        best(candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp), cost.total).map(|o| (o, false))
+    };
+    // No action lowers J: make room in the regions (crate::make_room), or say why not.
+    chosen
+        .or_else(|| fallback(scene, &cost, ee, opts, sim, memo, park).map(|o| (o, false)))
         .ok_or_else(|| stuck_reason(scene, &cost))
+}
+
+/// A fallback move as an outcome.
+fn room_outcome(scene: &Scene, ee: &Point, m: &crate::make_room::RoomMove) -> Outcome {
+    let action = Action::Grasp { object: m.object, from: scene.objects[m.object].pose, to: m.to };
+    let mut state = scene.poses();
+    state[m.object] = m.to;
+    Outcome { transit: action.transit_from(ee), action, state, cost_after: m.cost_after, region: m.region }
+}
+
+/// When no action lowers J: a progress or tidy move (`make_room`), else, with `park`, the
+/// appendix's buffer fallback: an object parked on a buffer location, raising J, taken only
+/// if the planner's own next decisions (at most 2T + 4, played out here with the same
+/// options, parking not allowed) reach a state below this one in (J, V) (see
+/// `make_room`). Decisions are deterministic, so the plan then follows exactly that
+/// continuation: over the states outside such continuations (J, V) falls at every step,
+/// which is why the plan ends.
+fn fallback(
+    scene: &Scene,
+    cost: &Cost,
+    ee: &Point,
+    opts: &PlanOptions,
+    sim: &dyn Simulator,
+    memo: &Memo,
+    park: bool,
+) -> Option<Outcome> {
+    use crate::make_room::{make_room, park_candidates, parked, potential, RoomMove};
+    let gap = opts.grasp.placement.clearance;
+    let parked_now = parked(scene, &opts.grasp.placement);
+    if let Some(m) = make_room(scene, cost, ee, gap, &parked_now) {
+        return Some(room_outcome(scene, ee, &m));
+    }
+    if !park {
+        return None;
+    }
+    let (j0, v0) = (cost.total, potential(scene, gap));
+    let eps = 1e-9 * j0.max(1.0);
+    let steps = 2 * scene.regions.len() + 4;
+    for (object, to) in park_candidates(scene, cost, &opts.grasp.placement) {
+        let mut state = scene.clone();
+        state.objects[object].pose = to;
+        let first = RoomMove { object, to, region: None, cost_after: crate::cost::cost(&state) };
+        let mut here = to.point();
+        for _ in 0..steps {
+            let j = crate::cost::cost(&state);
+            if j < j0 - eps || (j <= j0 && potential(&state, gap) < v0) {
+                return Some(room_outcome(scene, ee, &first));
+            }
+            let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, false) else { break };
+            for (obj, q) in state.objects.iter_mut().zip(&o.state) {
+                obj.pose = *q;
+            }
+            here = o.action.end();
+        }
+    }
+    None
 }
 
 /// The paper's planning by the low-level planners alone: the larger of G's exact and P's
 /// model reduction of J. The push is then played in physics; if that loses an object or
-/// does not lower J, G is taken instead (grasps keep completeness).
+/// does not lower J, G is taken instead.
 fn low_level_choice(
     scene: &Scene,
     cost: &Cost,
@@ -327,7 +418,12 @@ fn low_level_choice(
     opts: &PlanOptions,
     sim: &dyn Simulator,
 ) -> Option<Outcome> {
+    let parked = crate::make_room::parked(scene, &opts.grasp.placement);
     let g = plan_grasps(scene, cost, &opts.grasp).overall;
+    let g = g.filter(|g| {
+        let action = Action::Grasp { object: g.object, from: g.from, to: g.to };
+        !strands_parked(scene, cost, &parked, &action)
+    });
     let grasp = g.map(|g| {
         let action = Action::Grasp { object: g.object, from: g.from, to: g.to };
         let mut state = scene.poses();

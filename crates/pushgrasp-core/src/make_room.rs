@@ -1,0 +1,409 @@
+//! Making room when no free placement takes a misplaced object (issue 15; the paper's
+//! appendix, whose lemma assumes 9 times more sample points per region than its capacity).
+//!
+//! In a crowded region the free space is there but fragmented by objects lying askew, so
+//! no footprint of the candidate grids is free. Every region is then tiled by one lattice
+//! of cells, each a box that holds every shape of the scene turned to its tightest
+//! bounding box, spaced by the clearance (and a micrometre, so that objects on
+//! neighbouring cells never count as touching by rounding). A cell is free for object k
+//! when its box comes within the clearance of no object but k; whatever shape is set down
+//! there is then clear of every other object.
+//!
+//! When the planner finds no action that lowers J, [`make_room`] returns, in this order:
+//! 1. **progress**: an object set down at a free cell of a region, if J drops (the cells
+//!    are not all among the grasp planner's candidates: mixed shapes, and cells between
+//!    its grids);
+//! 2. **tidy**: an object that lies in a region but not on a cell of it, set down at a cell
+//!    free for it (of its region or another one) where J does not rise (checked by
+//!    re-solving J): J does not penalise it, and it frees the cells its old footprint
+//!    blocked. Tidy moves that free a cell that a misplaced object can take go first.
+//!
+//! Termination: let V be the sum, over objects whose reference point lies in a region but
+//! not on one of its cells, of 1 + the number of that region's cells they block. A tidy
+//! move lowers V by at least 1 and does not raise J; a progress move lowers J and does
+//! not raise V (the object moved ends on a cell, and what other objects block depends
+//! only on their own poses). Every other move of the planner lowers J by more than
+//! 1e-9 max(1, J). So (J, V) falls lexicographically at every step; V is a natural number
+//! at most N (1 + cells per region), and J can only fall by that much finitely often, so
+//! the plan ends.
+
+use crate::cost::Cost;
+use crate::math::{perp, unit, Point, Pose, Real, Vector};
+use crate::obstacles::Obstacles;
+use crate::placement::{longest_edge_angle, region_separations, tight_box_rotation, BufferGrid, PlacementOptions};
+use crate::plan::Action;
+use crate::polygon::ConvexPolygon;
+use crate::reach::Reachability;
+use crate::scene::{Scene, MEMBERSHIP_TOL};
+
+/// Extra spacing of the cells beyond the clearance (m): neighbouring footprints are then
+/// clear by more than rounding.
+const SLACK: Real = 1e-6;
+/// The most objects a cell's box can touch that are looked for.
+const MOST_BLOCKERS: usize = 32;
+/// Candidate tidy moves re-solved at most before giving up.
+const MOST_TRIES: usize = 64;
+
+/// A lattice of cells over one region.
+struct Cells {
+    /// The grid's angle: cell boxes are `w x h` along (unit(angle), its perpendicular).
+    angle: Real,
+    centres: Vec<Point>,
+    /// Per cell, the objects (ascending) whose polygon comes within the clearance of its box.
+    blockers: Vec<Vec<usize>>,
+}
+
+/// Per shape: its turn onto the grid's axes and the offset of its tight box's centre from
+/// its reference point in the turned frame (u, v coordinates).
+struct Fit {
+    turn: Real,
+    box_centre: (Real, Real),
+}
+
+/// The cell lattices of every region and where every shape sits in a cell.
+pub(crate) struct Lattices {
+    fits: Vec<Fit>,
+    regions: Vec<Cells>,
+}
+
+impl Lattices {
+    pub(crate) fn new(scene: &Scene, obstacles: &Obstacles, gap: Real) -> Lattices {
+        let fits: Vec<Fit> = scene
+            .shapes
+            .iter()
+            .map(|s| {
+                let turn = tight_box_rotation(s);
+                let at = s.transformed(&Pose::new(0.0, 0.0, turn).isometry());
+                let ((u0, u1), (v0, v1)) = (at.support(&Vector::x()), at.support(&Vector::y()));
+                Fit { turn, box_centre: ((u0 + u1) / 2.0, (v0 + v1) / 2.0) }
+            })
+            .collect();
+        let extent = |k: usize| {
+            scene
+                .shapes
+                .iter()
+                .zip(&fits)
+                .map(|(s, f)| {
+                    let at = s.transformed(&Pose::new(0.0, 0.0, f.turn).isometry());
+                    let (lo, hi) = at.support(&if k == 0 { Vector::x() } else { Vector::y() });
+                    hi - lo
+                })
+                .fold(0.0, Real::max)
+        };
+        let (w, h) = (extent(0), extent(1));
+        let regions = (0..scene.regions.len())
+            .map(|j| {
+                let axis = longest_edge_angle(&scene.regions[j].polygon);
+                // Both orientations; the one with more cells (the first of equal ones).
+                let a = cells(scene, j, axis, w, h, gap);
+                let b = cells(scene, j, axis + std::f64::consts::FRAC_PI_2, w, h, gap);
+                let mut c = if b.centres.len() > a.centres.len() { b } else { a };
+                let boxed = ConvexPolygon::rectangle(w, h).expect("positive extents");
+                c.blockers = c
+                    .centres
+                    .iter()
+                    .map(|p| obstacles.touching(&boxed, &Pose::new(p.x, p.y, c.angle), gap, MOST_BLOCKERS))
+                    .collect();
+                c
+            })
+            .collect();
+        Lattices { fits, regions }
+    }
+
+    /// Object shape `s` set down in cell `c` of region `j`.
+    fn pose(&self, s: usize, j: usize, c: usize) -> Pose {
+        let cells = &self.regions[j];
+        let (u, v) = (unit(cells.angle), perp(&unit(cells.angle)));
+        let f = &self.fits[s];
+        let p = cells.centres[c] - u * f.box_centre.0 - v * f.box_centre.1;
+        Pose::new(p.x, p.y, cells.angle + f.turn)
+    }
+
+    /// Whether cell `c` of region `j` is free for object `i` (its box touches no other).
+    fn free_for(&self, j: usize, c: usize, i: usize) -> bool {
+        self.regions[j].blockers[c].iter().all(|&b| b == i)
+    }
+}
+
+/// The cells of region `j` for a grid at `angle`, centred in the region's extent: boxes
+/// wholly inside the region by half the clearance, with reachable centres.
+fn cells(scene: &Scene, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> Cells {
+    let region = &scene.regions[j].polygon;
+    let (u, v) = (unit(angle), perp(&unit(angle)));
+    let ((u0, u1), (v0, v1)) = (region.support(&u), region.support(&v));
+    let (su, sv) = (w + gap + SLACK, h + gap + SLACK);
+    let count = |lo: Real, hi: Real, size: Real, step: Real| {
+        let span = hi - lo - gap - size;
+        if span < 0.0 {
+            0
+        } else {
+            // Bounded like the placement grids: a cell per 8 objects' worth at most.
+            ((span / step).floor() as usize + 1).min(1 << 12)
+        }
+    };
+    let (nu, nv) = (count(u0, u1, w, su), count(v0, v1, h, sv));
+    let (ou, ov) = ((u0 + u1 - (nu.max(1) - 1) as Real * su) / 2.0, (v0 + v1 - (nv.max(1) - 1) as Real * sv) / 2.0);
+    let corners = [(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)];
+    let mut centres = Vec::new();
+    for a in 0..nu {
+        for b in 0..nv {
+            let c = Point::from(u * (ou + a as Real * su) + v * (ov + b as Real * sv));
+            let inside = corners.iter().all(|(x, y)| region.contains(&(c + u * (x * w) + v * (y * h)), -gap / 2.0));
+            if inside && scene.reach.reach(&c) {
+                centres.push(c);
+            }
+        }
+    }
+    Cells { angle, centres, blockers: Vec::new() }
+}
+
+/// The region whose closed set holds `p` (to the membership tolerance), if any.
+fn region_of(scene: &Scene, p: &Point) -> Option<usize> {
+    scene.regions.iter().position(|r| r.polygon.distance(p) <= MEMBERSHIP_TOL)
+}
+
+/// Whether `pose` is one of the lattice's poses for shape `s` in region `j`.
+fn on_cell(lat: &Lattices, s: usize, j: usize, pose: &Pose) -> bool {
+    let close = |a: &Pose, b: &Pose| (a.x - b.x).abs() <= 1e-9 && (a.y - b.y).abs() <= 1e-9;
+    (0..lat.regions[j].centres.len()).any(|c| close(&lat.pose(s, j, c), pose))
+}
+
+/// A move of the fallback: object `object` set down at `to`, leaving J = `cost_after`.
+#[derive(Clone, Debug)]
+pub(crate) struct RoomMove {
+    pub object: usize,
+    pub to: Pose,
+    /// The region of `to`, `None` for a buffer location.
+    pub region: Option<usize>,
+    pub cost_after: Real,
+}
+
+/// A move of the fallback, before its outcome is known.
+struct Move {
+    object: usize,
+    region: usize,
+}
+
+/// The fallback's move when no action lowers J (see the module's header): a progress
+/// move if one exists, else a tidy move; `None` when neither exists.
+pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parked: &[bool]) -> Option<RoomMove> {
+    let t = scene.regions.len();
+    let n = scene.objects.len();
+    if t == 0 || n == 0 || cost.total <= 0.0 {
+        return None;
+    }
+    let obstacles = Obstacles::new(scene);
+    let lat = Lattices::new(scene, &obstacles, gap);
+    let delta = cost.move_deltas();
+    let eps = 1e-9 * cost.total.max(1.0);
+    // The exact J after object i is set down at pose p: J + min_j' (dist(p, t_j') + delta).
+    let after = |i: usize, p: &Pose| -> Real {
+        let q = p.point();
+        let v =
+            (0..t).map(|jj| scene.regions[jj].polygon.distance(&q) + delta[i * t + jj]).fold(Real::INFINITY, Real::min);
+        cost.total + v
+    };
+    let valid = |j: usize, p: &Pose| {
+        let q = p.point();
+        scene.reach.reach(&q) && scene.regions[j].polygon.distance(&q) <= 0.0
+    };
+    let outcome =
+        |m: &Move, to: Pose, cost_after: Real| RoomMove { object: m.object, to, region: Some(m.region), cost_after };
+
+    // 1. Progress: the best J_rate of an object set down at a free cell, J dropping.
+    let mut progress: Option<(Real, Move, Pose, Real)> = None;
+    for j in 0..t {
+        for c in 0..lat.regions[j].centres.len() {
+            let blockers = &lat.regions[j].blockers[c];
+            let candidates: Vec<usize> = if blockers.is_empty() { (0..n).collect() } else { blockers.clone() };
+            if blockers.len() > 1 {
+                continue;
+            }
+            for i in candidates {
+                // A parked object only leaves its buffer for its own region.
+                if parked[i] && cost.region[i] != j {
+                    continue;
+                }
+                let pose = lat.pose(scene.objects[i].shape, j, c);
+                if !valid(j, &pose) {
+                    continue;
+                }
+                let j_post = after(i, &pose);
+                if j_post >= cost.total - eps {
+                    continue;
+                }
+                let transit = Action::Grasp { object: i, from: scene.objects[i].pose, to: pose }.transit_from(ee);
+                let rate = (cost.total - j_post) / transit.max(1e-12);
+                if progress.as_ref().is_none_or(|b| rate > b.0) {
+                    progress = Some((rate, Move { object: i, region: j }, pose, j_post));
+                }
+            }
+        }
+    }
+    if let Some((_, m, pose, _)) = progress {
+        let mut s = scene.clone();
+        s.objects[m.object].pose = pose;
+        let j_post = crate::cost::cost(&s);
+        if j_post < cost.total - eps {
+            return Some(outcome(&m, pose, j_post));
+        }
+    }
+
+    // 2. Tidy: objects in a region, not on its cells, to a cell free for them.
+    let misplaced: Vec<usize> = (0..n).filter(|&i| cost.share(i) > 0.0).collect();
+    // Whether a cell freed in region j can take some misplaced object with J dropping.
+    let wanted = |j: usize, c: usize| {
+        misplaced.iter().any(|&i| {
+            let pose = lat.pose(scene.objects[i].shape, j, c);
+            valid(j, &pose) && after(i, &pose) < cost.total - eps
+        })
+    };
+    let mut wanted_cache: std::collections::HashMap<(usize, usize), bool> = std::collections::HashMap::new();
+    let mut wanted = |j: usize, c: usize| *wanted_cache.entry((j, c)).or_insert_with(|| wanted(j, c));
+    // (enables a progress move, cells freed, cells blocked), transit, the move.
+    type Tidy = ((bool, usize, usize), Real, Move, Pose);
+    let mut tidy: Vec<Tidy> = Vec::new();
+    for k in 0..n {
+        let o = &scene.objects[k];
+        let Some(home) = region_of(scene, &o.pose.point()) else { continue };
+        if on_cell(&lat, o.shape, home, &o.pose) {
+            continue;
+        }
+        let blocked: Vec<usize> =
+            (0..lat.regions[home].centres.len()).filter(|&c| lat.regions[home].blockers[c].contains(&k)).collect();
+        // Cells k alone blocks, which its move frees.
+        let freed: Vec<usize> = blocked.iter().copied().filter(|&c| lat.regions[home].blockers[c] == [k]).collect();
+        for j in 0..t {
+            for c in (0..lat.regions[j].centres.len()).filter(|&c| lat.free_for(j, c, k)) {
+                let pose = lat.pose(o.shape, j, c);
+                if !valid(j, &pose) || after(k, &pose) > cost.total {
+                    continue;
+                }
+                let frees = freed.iter().filter(|&&f| !(j == home && f == c)).count();
+                let enables = freed.iter().any(|&f| !(j == home && f == c) && wanted(home, f));
+                let transit = Action::Grasp { object: k, from: o.pose, to: pose }.transit_from(ee);
+                tidy.push(((enables, frees, blocked.len()), transit, Move { object: k, region: j }, pose));
+            }
+        }
+    }
+    // Enabling first, then the most cells freed, the most blocked, the least transit.
+    tidy.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.total_cmp(&b.1)));
+    for (_, _, m, pose) in tidy.into_iter().take(MOST_TRIES) {
+        let mut s = scene.clone();
+        s.objects[m.object].pose = pose;
+        // Re-solved, so that J not rising is exact, not a prediction.
+        let j_post = crate::cost::cost(&s);
+        if j_post <= cost.total {
+            return Some(outcome(&m, pose, j_post));
+        }
+    }
+    None
+}
+
+/// V of the module's header: over objects whose reference point lies in a region but not
+/// on one of its cells, 1 + the number of that region's cells they block.
+pub(crate) fn potential(scene: &Scene, gap: Real) -> usize {
+    let obstacles = Obstacles::new(scene);
+    let lat = Lattices::new(scene, &obstacles, gap);
+    (0..scene.objects.len())
+        .filter_map(|k| {
+            let o = &scene.objects[k];
+            let j = region_of(scene, &o.pose.point())?;
+            if on_cell(&lat, o.shape, j, &o.pose) {
+                return None;
+            }
+            Some(1 + lat.regions[j].blockers.iter().filter(|b| b.contains(&k)).count())
+        })
+        .sum()
+}
+
+/// Which objects are parked: set down by the buffer fallback at a buffer sample pose
+/// ([`BufferGrid`], which depends on the regions and the shape only, so the answer needs
+/// no memory of the plan).
+pub(crate) fn parked(scene: &Scene, opts: &PlacementOptions) -> Vec<bool> {
+    let sep = region_separations(scene);
+    let mut grids: Vec<Option<Option<BufferGrid>>> = (0..scene.shapes.len()).map(|_| None).collect();
+    scene
+        .objects
+        .iter()
+        .map(|o| {
+            // Buffer poses lie outside every region: most objects are answered here.
+            if region_of(scene, &o.pose.point()).is_some() {
+                return false;
+            }
+            let grid = grids[o.shape]
+                .get_or_insert_with(|| BufferGrid::with_sep(scene, &scene.shapes[o.shape], opts, sep.clone()));
+            grid.as_ref().is_some_and(|g| g.holds(&o.pose))
+        })
+        .collect()
+}
+
+/// Buffers kept per object to park, nearest to its assigned region and nearest to itself.
+const PARK_SPOTS: usize = 2;
+/// Objects tried for parking at most.
+const PARK_OBJECTS: usize = 6;
+
+/// The buffer fallback (appendix): objects to lift out of a region onto a free buffer
+/// location, best first. Every buffer sample point counts as a buffer whether or not it
+/// meets the strict condition, with its distances treated as 0 (the appendix's
+/// "pretend"): the MILP's value of parking object i is then `min_j delta_i(j)`, so the
+/// misplaced objects lying in a region (a cyclic dependency, case III-B) come first, by
+/// that value; then objects lying askew in a region, most cells blocked first (a region
+/// jammed so that no cell is free for any of them). The caller plays each out before it
+/// takes one, because parking raises the true J.
+pub(crate) fn park_candidates(scene: &Scene, cost: &Cost, opts: &PlacementOptions) -> Vec<(usize, Pose)> {
+    let t = scene.regions.len();
+    let n = scene.objects.len();
+    if t == 0 || n == 0 {
+        return Vec::new();
+    }
+    let gap = opts.clearance;
+    let obstacles = Obstacles::new(scene);
+    let lat = Lattices::new(scene, &obstacles, gap);
+    let delta = cost.move_deltas();
+    let value = |i: usize| delta[i * t..(i + 1) * t].iter().copied().fold(Real::INFINITY, Real::min);
+    let inside: Vec<(usize, usize)> =
+        (0..n).filter_map(|i| region_of(scene, &scene.objects[i].pose.point()).map(|j| (i, j))).collect();
+    let mut cycle: Vec<usize> = inside.iter().filter(|(i, _)| cost.share(*i) > 0.0).map(|&(i, _)| i).collect();
+    cycle.sort_by(|&a, &b| value(a).total_cmp(&value(b)).then(a.cmp(&b)));
+    let mut askew: Vec<(usize, usize)> = inside
+        .iter()
+        .filter(|&&(i, j)| cost.share(i) <= 0.0 && !on_cell(&lat, scene.objects[i].shape, j, &scene.objects[i].pose))
+        .map(|&(i, j)| (lat.regions[j].blockers.iter().filter(|b| b.contains(&i)).count(), i))
+        .collect();
+    askew.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+    let objects = cycle.into_iter().chain(askew.into_iter().map(|(_, i)| i)).take(PARK_OBJECTS);
+    let sep = region_separations(scene);
+    let mut out = Vec::new();
+    for i in objects {
+        let o = &scene.objects[i];
+        let shape = &scene.shapes[o.shape];
+        let Some(grid) = BufferGrid::with_sep(scene, shape, opts, sep.clone()) else { continue };
+        let target = &scene.regions[cost.region[i]].polygon;
+        let spots: Vec<Pose> =
+            grid.poses().filter(|p| region_of(scene, &p.point()).is_none() && scene.reach.reach(&p.point())).collect();
+        let mut kept: Vec<Pose> = Vec::new();
+        let key_region = |p: &Pose| target.distance(&p.point());
+        let key_self = |p: &Pose| (p.point() - o.pose.point()).norm();
+        for key in [&key_region as &dyn Fn(&Pose) -> Real, &key_self] {
+            let mut order: Vec<&Pose> = spots.iter().collect();
+            order.sort_by(|a, b| key(a).total_cmp(&key(b)));
+            let mut found = 0;
+            for p in order {
+                if found >= PARK_SPOTS {
+                    break;
+                }
+                let free =
+                    crate::placement::fits(scene, &obstacles, shape, p, gap).is_some_and(|b| b.is_none_or(|b| b == i));
+                if free {
+                    found += 1;
+                    if !kept.contains(p) {
+                        kept.push(*p);
+                    }
+                }
+            }
+        }
+        out.extend(kept.into_iter().map(|p| (i, p)));
+    }
+    out
+}

@@ -1,0 +1,125 @@
+//! Grasp-only planning is complete on crowded scenes (issue 15): when no free placement
+//! takes a misplaced object it makes room, and a cyclic dependency between full regions
+//! is resolved through a buffer location even where none meets the appendix's strict
+//! condition.
+
+use proptest::prelude::*;
+use pushgrasp_core::cost::{is_sorted, Cost};
+use pushgrasp_core::crowded::{crowded, CrowdedParams};
+use pushgrasp_core::generate::Labels;
+use pushgrasp_core::plan::{Plan, Status};
+use pushgrasp_core::planner::{plan, PlanOptions};
+use pushgrasp_core::scene::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::simulate::KinematicModel;
+
+fn grasp_only(scene: &Scene) -> Plan {
+    plan(scene, &PlanOptions { grasp_only: true, record_time: false, ..PlanOptions::default() }, &KinematicModel)
+}
+
+/// Replays the plan: every step's state is valid (objects within 3 mm of each other at most,
+/// reachable), its J is the true J, and the last state is sorted.
+fn check_plan(scene: &Scene, p: &Plan) -> Result<(), String> {
+    let mut state = scene.clone();
+    for (k, s) in p.steps.iter().enumerate() {
+        for (o, q) in state.objects.iter_mut().zip(&s.state) {
+            o.pose = *q;
+        }
+        let j = Cost::of(&state).ok_or("infeasible")?.total;
+        if j.to_bits() != s.cost_after.to_bits() {
+            return Err(format!("step {k}: J {j} but the plan says {}", s.cost_after));
+        }
+        for (a, b) in state.near_pairs(0.0) {
+            let depth = state.placed(a).penetration_depth(&state.placed(b));
+            if depth > 0.003 {
+                return Err(format!("step {k}: objects {a} and {b} overlap by {depth}"));
+            }
+        }
+    }
+    if p.solved() != is_sorted(&state) {
+        return Err(format!("status {:?} but is_sorted {}", p.status, is_sorted(&state)));
+    }
+    Ok(())
+}
+
+/// Regression (issue 15): 400 cubes, four 1.0 x 0.5 m regions holding 110 each, 40% of
+/// the objects starting in the regions at random angles. Grasp-only planning ended
+/// `stuck` after 205 grasps ("31 objects are not in place, and no free, reachable
+/// placement ... takes any of them"); now it sorts the scene.
+#[test]
+fn crowded_400_cubes_sort_by_grasps_alone() {
+    let scene = Scene::new(&crowded(&CrowdedParams::default()).unwrap()).unwrap();
+    assert_eq!(scene.regions[0].capacity, vec![110]);
+    let p = grasp_only(&scene);
+    assert_eq!(p.status, Status::Solved, "after {} grasps", p.steps.len());
+    check_plan(&scene, &p).unwrap();
+    assert!(p.steps.len() <= 2 * scene.objects.len(), "{} grasps", p.steps.len());
+}
+
+/// Regression: four full one-slot regions in a row, 1 cm apart, on a reach ring as wide
+/// as they are; the middle two each hold the other's object. The only free places outside
+/// the regions are beyond the row, farther from either middle region than its object is,
+/// so no grasp lowers J, and no buffer location meets the appendix's strict condition.
+/// The appendix's fallback: park one object there (J rises), move the other in, bring the
+/// parked one back. It ended `stuck` with no action before.
+#[test]
+fn a_cycle_between_full_regions_goes_through_a_buffer() {
+    let one = |k: usize| (0..4).map(|c| i64::from(c == k)).collect::<Vec<_>>();
+    let regions = [("c", -0.14, 2), ("a", -0.07, 0), ("b", 0.0, 1), ("d", 0.07, 3)]
+        .map(|(id, x, k)| RegionDesc {
+            id: id.into(),
+            polygon: vec![[x, -0.03], [x + 0.06, -0.03], [x + 0.06, 0.03], [x, 0.03]],
+            capacity: one(k),
+        })
+        .to_vec();
+    let objects = [("x", 1, -0.04), ("y", 0, 0.03), ("oc", 2, -0.11), ("od", 3, 0.10)]
+        .map(|(id, category, x)| ObjectDesc {
+            id: id.into(),
+            category,
+            shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
+            pose: [x, 0.0, 0.0],
+        })
+        .to_vec();
+    let scene = Scene::new(&SceneDesc {
+        categories: 4,
+        objects,
+        regions,
+        base: [0.0, -10.0],
+        annulus: [9.964, 10.036],
+        home: Some([0.0, 0.0]),
+        pusher_width: 0.08,
+        pusher_thickness: 0.02,
+        friction: None,
+    })
+    .unwrap();
+    let p = grasp_only(&scene);
+    assert_eq!(p.status, Status::Solved);
+    check_plan(&scene, &p).unwrap();
+    assert_eq!(p.steps.len(), 3);
+    assert!(p.steps[0].cost_after > p.initial_cost, "the first move parks an object: J rises");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Crowded feasible scenes (cubes of 7-12 cm, regions filled to 50-70% by area when
+    /// sorted, up to 60% of the objects starting in them at random angles, one or two
+    /// categories, 1-4 regions): grasp-only planning always sorts them, every state valid,
+    /// in at most 2N grasps.
+    #[test]
+    fn grasp_only_sorts_crowded_scenes(
+        seed in 0u64..1_000_000, t in 1usize..=4, fill in 0.5..0.7f64, inside in 0.0..0.6f64,
+        load in 0.8..1.0f64, size in 0.07..0.12f64, mixed in any::<bool>(),
+    ) {
+        let labels = if mixed { Labels::Mixed } else { Labels::Unlabelled };
+        let cap = (fill * 0.5 / (size * size)).round();
+        let n = ((t as f64 * cap * load) as usize).max(1);
+        let desc = crowded(&CrowdedParams { n, regions: t, fill, inside, labels, size, seed, ..CrowdedParams::default() });
+        // Mixed labels may draw more objects of a category than its share holds.
+        let Ok(desc) = desc else { return Ok(()) };
+        let scene = Scene::new(&desc).unwrap();
+        let p = grasp_only(&scene);
+        prop_assert_eq!(&p.status, &Status::Solved, "after {} grasps", p.steps.len());
+        prop_assert!(check_plan(&scene, &p).is_ok(), "{:?}", check_plan(&scene, &p));
+        prop_assert!(p.steps.len() <= 2 * n, "{} grasps for {} objects", p.steps.len(), n);
+    }
+}
