@@ -33,32 +33,69 @@ fn timed<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     (t[t.len() / 2], first)
 }
 
-/// J by the Hungarian method on capacity-expanded slots (the paper's suggestion), in
-/// integer nanometres: the baseline for the transportation solver.
-pub fn hungarian_cost(scene: &Scene) -> f64 {
-    let t = scene.regions.len();
-    let mut total = 0i64;
-    for k in 0..scene.categories {
-        let idx: Vec<usize> = (0..scene.objects.len()).filter(|&i| scene.objects[i].category == k).collect();
-        if idx.is_empty() {
-            continue;
-        }
-        let slots: Vec<usize> =
-            (0..t).flat_map(|j| std::iter::repeat_n(j, scene.regions[j].capacity[k].min(idx.len()))).collect();
-        let m = Matrix::from_fn(idx.len(), slots.len(), |(a, s)| {
-            let p = scene.objects[idx[a]].pose.point();
-            (scene.regions[slots[s]].polygon.distance(&p) * 1e9).round() as i64
-        });
-        total += kuhn_munkres_min(&m).0;
+/// The inputs both J solvers share, computed once outside the timed closures: every
+/// object's distance to every region (row-major N x T), and per category its objects and
+/// the regions' capacities.
+struct Distances {
+    t: usize,
+    dist: Vec<f64>,
+    categories: Vec<(Vec<usize>, Vec<usize>)>,
+}
+
+impl Distances {
+    fn of(scene: &Scene) -> Distances {
+        let t = scene.regions.len();
+        let dist = scene
+            .objects
+            .iter()
+            .flat_map(|o| scene.regions.iter().map(move |r| r.polygon.distance(&o.pose.point())))
+            .collect();
+        let categories = (0..scene.categories)
+            .map(|k| {
+                let idx: Vec<usize> = (0..scene.objects.len()).filter(|&i| scene.objects[i].category == k).collect();
+                (idx, scene.regions.iter().map(|r| r.capacity[k]).collect())
+            })
+            .filter(|(idx, _)| !idx.is_empty())
+            .collect();
+        Distances { t, dist, categories }
     }
-    total as f64 * 1e-9
+
+    /// J by the transportation solver from these distances.
+    fn transport(&self) -> f64 {
+        let t = self.t;
+        self.categories
+            .iter()
+            .map(|(idx, cap)| {
+                let d: Vec<f64> = idx.iter().flat_map(|&i| self.dist[i * t..(i + 1) * t].iter().copied()).collect();
+                pushgrasp_core::transport::Transport::solve(d, cap).expect("feasible").cost
+            })
+            .sum()
+    }
+
+    /// J by the Hungarian method on capacity-expanded slots (the paper's suggestion), in
+    /// integer nanometres, from these distances: the baseline for the transportation solver.
+    fn hungarian(&self) -> f64 {
+        let t = self.t;
+        let mut total = 0i64;
+        for (idx, cap) in &self.categories {
+            let slots: Vec<usize> = (0..t).flat_map(|j| std::iter::repeat_n(j, cap[j].min(idx.len()))).collect();
+            let m = Matrix::from_fn(idx.len(), slots.len(), |(a, s)| {
+                (self.dist[idx[a] * t + slots[s]] * 1e9).round() as i64
+            });
+            total += kuhn_munkres_min(&m).0;
+        }
+        total as f64 * 1e-9
+    }
 }
 
 struct Row {
     n: usize,
     t: usize,
     j: f64,
+    /// J from the scene (distances included), as the planner pays it.
     j_s: f64,
+    /// J and the Hungarian method from the same precomputed distances.
+    transport_s: f64,
     hungarian_s: f64,
     grasp_s: f64,
 }
@@ -84,11 +121,15 @@ pub fn core(out: &Path, quick: bool) -> Result<String> {
             })?;
             let scene = Scene::new(&desc)?;
             let cost = Cost::of(&scene).expect("feasible");
-            let h = hungarian_cost(&scene);
+            // Both solvers get the distances computed beforehand, outside the timing.
+            let d = Distances::of(&scene);
+            let h = d.hungarian();
             ensure!((cost.total - h).abs() < 1e-6 * (1.0 + h), "J {} disagrees with Hungarian {h}", cost.total);
+            ensure!((cost.total - d.transport()).abs() < 1e-9 * (1.0 + h), "J from distances disagrees");
             let reps = if quick { 5 } else { 31 };
             let j_s = median_seconds(reps, || Cost::of(&scene));
-            let hungarian_s = median_seconds(if n >= 1000 { 3 } else { reps.min(11) }, || hungarian_cost(&scene));
+            let transport_s = median_seconds(reps, || d.transport());
+            let hungarian_s = median_seconds(if n >= 1000 { 3 } else { reps.min(11) }, || d.hungarian());
             let opts = GraspOptions::default();
             let grasp_s = median_seconds(if quick { 3 } else { 15 }, || {
                 let c = Cost::of(&scene).expect("feasible");
@@ -96,22 +137,27 @@ pub fn core(out: &Path, quick: bool) -> Result<String> {
             });
             let g = plan_grasps(&scene, &cost, &opts);
             ensure!(g.overall.is_some_and(|g| g.cost_after < cost.total), "no grasp lowers J on N = {n}, T = {t}");
-            rows.push(Row { n, t, j: cost.total, j_s, hungarian_s, grasp_s });
+            rows.push(Row { n, t, j: cost.total, j_s, transport_s, hungarian_s, grasp_s });
             bar.inc(1);
         }
     }
     bar.finish_and_clear();
     std::fs::create_dir_all(out)?;
-    let mut csv = String::from("n,t,j,j_ms,hungarian_ms,speedup,grasp_decision_ms\n");
+    // `hungarian_ms` and `speedup` compare the two solvers on the same precomputed
+    // distances; `j_ms` is J from the scene, its distances included.
+    let mut csv = String::from("n,t,j,j_ms,hungarian_ms,speedup,grasp_decision_ms,j_from_distances_ms\n");
     let mut md = String::from(
-        "| N | T | J | J (ms) | Hungarian (ms) | speed-up | grasp decision G + all G_j (ms) |\n|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| N | T | J | J from the scene (ms) | J from distances (ms) | Hungarian from distances (ms) | speed-up, same distances | grasp decision G + all G_j (ms) |\n|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in &rows {
-        let (j_ms, h_ms, grasp_ms) = (r.j_s * 1e3, r.hungarian_s * 1e3, r.grasp_s * 1e3);
-        let speedup = r.hungarian_s / r.j_s;
-        let _ = writeln!(csv, "{},{},{:.6},{j_ms:.5},{h_ms:.5},{speedup:.1},{grasp_ms:.4}", r.n, r.t, r.j);
-        let _ =
-            writeln!(md, "| {} | {} | {:.3} | {j_ms:.4} | {h_ms:.3} | {speedup:.0}x | {grasp_ms:.3} |", r.n, r.t, r.j);
+        let (j_ms, tr_ms, h_ms, grasp_ms) = (r.j_s * 1e3, r.transport_s * 1e3, r.hungarian_s * 1e3, r.grasp_s * 1e3);
+        let speedup = r.hungarian_s / r.transport_s;
+        let _ = writeln!(csv, "{},{},{:.6},{j_ms:.5},{h_ms:.5},{speedup:.1},{grasp_ms:.4},{tr_ms:.5}", r.n, r.t, r.j);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.3} | {j_ms:.4} | {tr_ms:.4} | {h_ms:.3} | {speedup:.0}x | {grasp_ms:.3} |",
+            r.n, r.t, r.j
+        );
     }
     std::fs::write(out.join("core.csv"), &csv)?;
     std::fs::write(out.join("core.md"), &md)?;

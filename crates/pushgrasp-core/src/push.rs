@@ -265,6 +265,7 @@ impl<'a> Setup<'a> {
 
     /// The largest bar travel from `start` along the frame's d: reach along the line, and
     /// no affected object pushed out of reach (the paper's third limitation).
+    #[cfg(test)]
     pub fn max_travel(&self, dir: usize, start: &Point, affected: &[usize], dbar: &[Real]) -> Option<Real> {
         let d = self.frames[dir].d;
         let (_, line) = self.scene.reach.range(start, &d)?;
@@ -304,7 +305,7 @@ impl<'a> Setup<'a> {
 /// The longest bar travel: `line`, the reach along the line beyond the start, cut so that
 /// no affected object (compression distances `dbar`) is carried beyond its own forward
 /// reach `ext(i)`; `None` if some object has none.
-fn travel_limit(
+pub(crate) fn travel_limit(
     line: Real,
     affected: &[usize],
     dbar: &[Real],

@@ -99,15 +99,27 @@ fn boxes_overlap(a: &ConvexPolygon, b: &ConvexPolygon) -> bool {
 /// face is at `front` along d: shortest paths from the bar through contact gaps, since an
 /// object starts to move when the bar or any moving affected object reaches it (Alg. 2).
 /// `gap(j, i)` is how far j travels along d before it touches i.
-pub fn compression(
+pub fn compression(frame: &Frame, affected: &[usize], front: Real, gap: impl FnMut(usize, usize) -> Real) -> Vec<Real> {
+    let (mut dbar, mut done) = (Vec::new(), Vec::new());
+    compression_into(frame, affected, front, gap, &mut dbar, &mut done);
+    dbar
+}
+
+/// [`compression`] into `dbar`, reusing its and `done`'s storage (the dense sampler calls
+/// it at every sample).
+pub fn compression_into(
     frame: &Frame,
     affected: &[usize],
     front: Real,
     mut gap: impl FnMut(usize, usize) -> Real,
-) -> Vec<Real> {
+    dbar: &mut Vec<Real>,
+    done: &mut Vec<bool>,
+) {
     let k = affected.len();
-    let mut dbar: Vec<Real> = affected.iter().map(|&i| (frame.sup[i].dmin - front).max(0.0)).collect();
-    let mut done = vec![false; k];
+    dbar.clear();
+    dbar.extend(affected.iter().map(|&i| (frame.sup[i].dmin - front).max(0.0)));
+    done.clear();
+    done.resize(k, false);
     for _ in 0..k {
         let Some(u) = (0..k).filter(|&u| !done[u]).min_by(|&a, &b| dbar[a].total_cmp(&dbar[b]).then(a.cmp(&b))) else {
             break;
@@ -122,7 +134,6 @@ pub fn compression(
             }
         }
     }
-    dbar
 }
 
 /// One affected object's term of the objective: its reference point, its assigned region,
