@@ -502,9 +502,12 @@ pub fn horizon(out: &Path, quick: bool) -> Result<String> {
     let (n_lo, n_hi) = if quick { (20, 30) } else { (50, 200) };
     let horizons = [1usize, 2, 3];
     let tree = |h: usize| PlanOptions { horizon: h, branching: Branching::BestPerRegion, ..PlanOptions::default() };
+    // And the paper's own tree (2T: every G_j and P_j, no G, P or runners-up) at H = 3.
+    let paper = PlanOptions { horizon: 3, branching: Branching::Paper, ..PlanOptions::default() };
     let configs: Vec<(String, PlanOptions)> =
         std::iter::once(("low level only".to_string(), PlanOptions { low_level_only: true, ..PlanOptions::default() }))
             .chain(horizons.iter().map(|&h| (format!("H = {h}"), tree(h))))
+            .chain(std::iter::once(("H = 3, paper's tree".to_string(), paper)))
             .collect();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let params: Vec<(usize, usize, u64)> =
@@ -569,7 +572,11 @@ pub fn horizon(out: &Path, quick: bool) -> Result<String> {
         "\nOne decision at N = {n}, T = {t} (the first state of a task), median of {reps}:\n\n| H | branching | decision (ms) |\n|---:|---|---:|\n"
     );
     let mut dcsv = String::from("n,t,h,branching,decision_ms\n");
-    for (name, branching) in [("best per region (T)", Branching::BestPerRegion), ("all (2T + 2)", Branching::All)] {
+    for (name, branching) in [
+        ("best per region (T)", Branching::BestPerRegion),
+        ("all (2T + 2)", Branching::All),
+        ("paper (2T)", Branching::Paper),
+    ] {
         for h in horizons {
             let opts = PlanOptions { horizon: h, branching, ..PlanOptions::default() };
             let s = median_seconds(reps, || decide(&scene, &scene.home, &opts, &pushgrasp_physics::Rapier::default()));

@@ -111,8 +111,10 @@ struct PlannerArgs {
     /// How pushes are searched: the exact planner, or dense sampling (an ablation).
     #[arg(long, value_enum, default_value_t = SearchArg::Exact)]
     push_search: SearchArg,
-    /// The high-level search's branching (H > 1): G, P and every G_j, P_j; or per region
-    /// only the better of G_j and P_j (the paper's cheaper variant).
+    /// The high-level search's branching (H > 1): G, P and every G_j, P_j (`all`); per
+    /// region only the better of G_j and P_j (the paper's cheaper variant); both with the
+    /// greedy step's choice weighed at the root. `paper`: the paper's tree exactly, every
+    /// G_j and P_j (2T), no G, P or runners-up.
     #[arg(long, value_enum, default_value_t = BranchingArg::All)]
     branching: BranchingArg,
     /// Seconds the high-level search may take per decision; when it runs out the best
@@ -191,6 +193,7 @@ struct GenArgs {
 enum BranchingArg {
     All,
     BestPerRegion,
+    Paper,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -367,6 +370,7 @@ fn options(p: &PlannerArgs) -> PlanOptions {
         branching: match p.branching {
             BranchingArg::All => Branching::All,
             BranchingArg::BestPerRegion => Branching::BestPerRegion,
+            BranchingArg::Paper => Branching::Paper,
         },
         time_budget: p.time_budget.filter(|t| t.is_finite() && *t >= 0.0),
         parallel: !p.serial,

@@ -163,6 +163,17 @@ fn plan_out_writes_the_file_not_stdout() {
     check_plan(&json(&dash.stdout), &object_ids(&file));
 }
 
+/// `--branching paper`, the paper's own tree, plans and sorts a scene.
+#[test]
+fn plan_with_the_papers_tree() {
+    let file = scene("odd_n24.json");
+    let out = run(&["plan", s(&file), "--horizon", "2", "--branching", "paper", "--no-timings"]);
+    let plan = json(&out.stdout);
+    check_plan(&plan, &object_ids(&file));
+    check_exit(&out, &plan);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+}
+
 #[test]
 fn plan_stops_at_max_actions() {
     let file = scene("unlabeled_n30.json");

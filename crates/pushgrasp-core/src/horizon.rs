@@ -1,7 +1,8 @@
 //! The high-level receding-horizon planner (paper §6, Alg. 1).
 //!
 //! A tree search over the low-level planners' actions (G, P and the region-focused G_j,
-//! P_j; or the paper's cheaper variant, the better of G_j and P_j per region), every push
+//! P_j; or the paper's cheaper variant, the better of G_j and P_j per region; or the
+//! paper's tree exactly, every G_j and P_j and nothing else), every push
 //! inside the tree played by the simulator, to depth H. A branch is scored by its J_rate,
 //! `(J_root - J_leaf) / (transit summed along the branch)`; the first action of the best
 //! branch is executed, then the planner replans (receding horizon). A branch ends early
@@ -121,6 +122,7 @@ fn children(
     let outcomes = |which: Candidates| from(ee, &memo.outcomes(scene, cost, ee, opts, sim, which));
     let chosen = match opts.branching {
         Branching::All => outcomes(Candidates::WithOverall),
+        Branching::Paper => outcomes(Candidates::RegionFocused),
         Branching::BestPerRegion => {
             let focused = outcomes(Candidates::RegionFocused);
             let per: Vec<Outcome> = (0..scene.regions.len())
@@ -207,10 +209,13 @@ pub fn search(
     let mut kids = children(scene, cost, ee, opts, sim, memo);
     // The greedy step's choice (runners-up included) is always a first action to weigh,
     // so that looking ahead never means not considering what H = 1 would do.
-    let greedy = from(ee, &memo.outcomes(scene, cost, ee, opts, sim, Candidates::WithRunnersUp));
-    if let Some(g) = best(greedy, cost.total) {
-        if !kids.iter().any(|k| k.action == g.action) {
-            kids.push(g);
+    // (Not in the paper's own tree.)
+    if opts.branching != Branching::Paper {
+        let greedy = from(ee, &memo.outcomes(scene, cost, ee, opts, sim, Candidates::WithRunnersUp));
+        if let Some(g) = best(greedy, cost.total) {
+            if !kids.iter().any(|k| k.action == g.action) {
+                kids.push(g);
+            }
         }
     }
     let score = |o: &Outcome| {

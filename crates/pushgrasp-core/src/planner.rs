@@ -76,6 +76,11 @@ pub enum Branching {
     All,
     /// The paper's cheaper variant: per region only the better (by J_rate) of G_j and P_j.
     BestPerRegion,
+    /// The paper's tree exactly (Alg. 1, branching 2T): G_j and P_j for every region j, no
+    /// G or P, and the root does not weigh the greedy step's choice (no runners-up). Only
+    /// when no region-focused action lowers J at the root does the step fall back to the
+    /// greedy choice, outside the tree.
+    Paper,
 }
 
 impl Default for PlanOptions {
@@ -342,7 +347,11 @@ fn decide_inner(
     let chosen = if opts.low_level_only {
         low_level_choice(scene, &cost, ee, opts, sim).map(|o| (o, false))
     } else if opts.horizon > 1 {
-        crate::horizon::search(scene, &cost, ee, opts, sim, memo)
+        crate::horizon::search(scene, &cost, ee, opts, sim, memo).or_else(|| {
+            // The paper's tree has no G or P: when no G_j or P_j helps, the greedy step.
+            let greedy = || candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp);
+            (opts.branching == Branching::Paper).then(|| best(greedy(), cost.total).map(|o| (o, false))).flatten()
+        })
     } else {
         best(candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp), cost.total).map(|o| (o, false))
     };

@@ -5,7 +5,9 @@ mod common;
 use proptest::prelude::*;
 use pushgrasp_core::cost::Cost;
 use pushgrasp_core::horizon::{search, Memo};
-use pushgrasp_core::planner::{decide, plan, Branching, PlanOptions};
+use pushgrasp_core::math::Point;
+use pushgrasp_core::planner::{candidate_outcomes, decide, plan, Branching, Candidates, Outcome, PlanOptions};
+use pushgrasp_core::scene::Scene;
 use pushgrasp_core::simulate::KinematicModel;
 
 fn opts(h: usize, parallel: bool, branching: Branching) -> PlanOptions {
@@ -96,7 +98,6 @@ proptest! {
 /// from there.
 #[test]
 fn decisions_depend_on_the_end_effector_and_the_memo_keeps_them_apart() {
-    use pushgrasp_core::planner::{candidate_outcomes, Candidates};
     for seed in 0..40 {
         let scene = common::random_scene(seed, 6);
         let cost = Cost::of(&scene).unwrap();
@@ -135,4 +136,82 @@ fn search_edges() {
     let (_, out) =
         search(&scene, &cost, &scene.home, &opts(2, false, Branching::All), &KinematicModel, &Memo::default()).unwrap();
     assert!(!out);
+}
+
+/// Brute force over the tree: the best J_rate, `(J_root - J_leaf) / transit`, of any
+/// sequence of at most `depth` more actions from `scene` (a branch ends early where no
+/// action lowers J), the actions of every node being the candidates the branching names:
+/// every G_j and P_j for the paper's tree; G, P, every G_j and P_j for `All`, at the
+/// root also the greedy step's choice. No memo, no parallelism, no merging of actions.
+fn brute_force(scene: &Scene, j_root: f64, transit: f64, ee: &Point, depth: usize, o: &PlanOptions) -> f64 {
+    let cost = Cost::of(scene).unwrap();
+    let here = (j_root - cost.total) / transit.max(1e-12);
+    if depth == 0 || cost.total <= 0.0 {
+        return here;
+    }
+    let kids = node_actions(scene, &cost, ee, o, false);
+    if kids.is_empty() {
+        return here;
+    }
+    kids.iter()
+        .map(|k| brute_force(&after(scene, k), j_root, transit + k.transit, &k.action.end(), depth - 1, o))
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The actions a node of the tree branches on (those that lower J).
+fn node_actions(scene: &Scene, cost: &Cost, ee: &Point, o: &PlanOptions, root: bool) -> Vec<Outcome> {
+    let eps = 1e-9 * cost.total.max(1.0);
+    let which = if o.branching == Branching::Paper { Candidates::RegionFocused } else { Candidates::WithOverall };
+    let mut kids: Vec<Outcome> = candidate_outcomes(scene, cost, ee, o, &KinematicModel, which)
+        .into_iter()
+        .filter(|k| k.cost_after < cost.total - eps)
+        .collect();
+    if root && o.branching == Branching::All {
+        let greedy = candidate_outcomes(scene, cost, ee, o, &KinematicModel, Candidates::WithRunnersUp);
+        let best = greedy.into_iter().filter(|k| k.cost_after < cost.total - eps).fold(
+            None,
+            |b: Option<Outcome>, k| match b {
+                Some(b) if b.rate(cost.total) >= k.rate(cost.total) => Some(b),
+                _ => Some(k),
+            },
+        );
+        kids.extend(best);
+    }
+    kids
+}
+
+fn after(scene: &Scene, o: &Outcome) -> Scene {
+    let mut s = scene.clone();
+    for (obj, q) in s.objects.iter_mut().zip(&o.state) {
+        obj.pose = *q;
+    }
+    s
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(20))]
+
+    /// Twin of the tree search: at small N and T, with the same simulator and candidates,
+    /// the branch the search picks has the best J_rate of every action sequence of depth H
+    /// (brute force), for the paper's tree (whose first action is then always a G_j or P_j)
+    /// and for `All`.
+    #[test]
+    fn search_never_loses_to_enumerating_every_sequence(seed in 0u64..1_000_000, h in 2usize..4, paper in any::<bool>()) {
+        let scene = common::random_scene(seed, 5);
+        let cost = Cost::of(&scene).unwrap();
+        let b = if paper { Branching::Paper } else { Branching::All };
+        let o = opts(h, false, b);
+        let found = search(&scene, &cost, &scene.home, &o, &KinematicModel, &Memo::default());
+        let roots = node_actions(&scene, &cost, &scene.home, &o, true);
+        prop_assert_eq!(found.is_some(), !roots.is_empty());
+        let Some((chosen, _)) = found else { return Ok(()) };
+        let value = |k: &Outcome| brute_force(&after(&scene, k), cost.total, k.transit, &k.action.end(), h - 1, &o);
+        let best = roots.iter().map(value).fold(f64::NEG_INFINITY, f64::max);
+        let got = value(&chosen);
+        prop_assert!(got >= best - 1e-12 * (1.0 + best.abs()), "search {got} < brute force {best}");
+        prop_assert!(roots.iter().any(|k| k.action == chosen.action));
+        if paper {
+            prop_assert!(chosen.region.is_some(), "the paper's tree has no G or P: {:?}", chosen.action);
+        }
+    }
 }
