@@ -30,7 +30,9 @@
 use crate::cost::Cost;
 use crate::math::{perp, unit, Point, Pose, Real, Vector};
 use crate::obstacles::Obstacles;
-use crate::placement::{longest_edge_angle, region_separations, tight_box_rotation, BufferGrid, PlacementOptions};
+use crate::placement::{
+    bounded_extent, longest_edge_angle, max_cells, region_separations, tight_box_rotation, BufferGrid, PlacementOptions,
+};
 use crate::plan::Action;
 use crate::polygon::ConvexPolygon;
 use crate::reach::Reachability;
@@ -125,29 +127,51 @@ impl Lattices {
     }
 }
 
-/// The cells of region `j` for a grid at `angle`, centred in the region's extent: boxes
-/// wholly inside the region by half the clearance, with reachable centres.
-fn cells(scene: &Scene, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> Cells {
+/// A region's lattice before its cells are tested: the first cell's centre in (u, v)
+/// coordinates, the spacing and the counts along u and v.
+struct Grid {
+    origin: (Real, Real),
+    step: (Real, Real),
+    count: (usize, usize),
+}
+
+/// The lattice of region `j` at `angle` for `w x h` boxes, centred in the region's extent.
+fn grid(scene: &Scene, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> Grid {
     let region = &scene.regions[j].polygon;
     let (u, v) = (unit(angle), perp(&unit(angle)));
-    let ((u0, u1), (v0, v1)) = (region.support(&u), region.support(&v));
-    let (su, sv) = (w + gap + SLACK, h + gap + SLACK);
+    let (mut su, mut sv) = (w + gap + SLACK, h + gap + SLACK);
+    // Huge regions and tiny objects: clipped to the reach's square, then spread out, as the
+    // placement grids are (spread cells are only further apart).
+    let (u0, u1, v0, v1) = bounded_extent(scene, region.support(&u), region.support(&v), &u, &v, su * sv);
     let count = |lo: Real, hi: Real, size: Real, step: Real| {
         let span = hi - lo - gap - size;
         if span < 0.0 {
             0
         } else {
-            // Bounded like the placement grids: a cell per 8 objects' worth at most.
-            ((span / step).floor() as usize + 1).min(1 << 12)
+            (span / step).floor() as usize + 1
         }
     };
-    let (nu, nv) = (count(u0, u1, w, su), count(v0, v1, h, sv));
+    let (mut nu, mut nv) = (count(u0, u1, w, su), count(v0, v1, h, sv));
+    while (nu * nv) as Real > max_cells(scene) {
+        let f = ((nu * nv) as Real / max_cells(scene)).sqrt().max(1.01);
+        (su, sv) = (su * f, sv * f);
+        (nu, nv) = (count(u0, u1, w, su), count(v0, v1, h, sv));
+    }
     let (ou, ov) = ((u0 + u1 - (nu.max(1) - 1) as Real * su) / 2.0, (v0 + v1 - (nv.max(1) - 1) as Real * sv) / 2.0);
+    Grid { origin: (ou, ov), step: (su, sv), count: (nu, nv) }
+}
+
+/// The cells of region `j` for a grid at `angle`: boxes wholly inside the region by half
+/// the clearance, with reachable centres.
+fn cells(scene: &Scene, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> Cells {
+    let region = &scene.regions[j].polygon;
+    let (u, v) = (unit(angle), perp(&unit(angle)));
+    let g = grid(scene, j, angle, w, h, gap);
     let corners = [(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)];
     let mut centres = Vec::new();
-    for a in 0..nu {
-        for b in 0..nv {
-            let c = Point::from(u * (ou + a as Real * su) + v * (ov + b as Real * sv));
+    for a in 0..g.count.0 {
+        for b in 0..g.count.1 {
+            let c = Point::from(u * (g.origin.0 + a as Real * g.step.0) + v * (g.origin.1 + b as Real * g.step.1));
             let inside = corners.iter().all(|(x, y)| region.contains(&(c + u * (x * w) + v * (y * h)), -gap / 2.0));
             if inside && scene.reach.reach(&c) {
                 centres.push(c);
@@ -406,4 +430,34 @@ pub(crate) fn park_candidates(scene: &Scene, cost: &Cost, opts: &PlacementOption
         out.extend(kept.into_iter().map(|p| (i, p)));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression (issue 15): a region far larger than its objects gets a bounded lattice
+    /// (it was capped at 4096 cells per axis, 16.7 million in all), clipped to the reach so
+    /// that the reachable part keeps cells.
+    #[test]
+    fn huge_regions_get_bounded_lattices() {
+        let s = crate::scene::boxes_scene(
+            0.005,
+            &[[0.0, 1.5, 0.0]],
+            vec![[-20.0, 1.0], [20.0, 1.0], [20.0, 40.0], [-20.0, 40.0]],
+            [0.1, 2.0],
+        );
+        let g = grid(&s, 0, 0.0, 0.005, 0.005, 0.002);
+        assert!((g.count.0 * g.count.1) as Real <= max_cells(&s), "{:?} cells", g.count);
+        let c = cells(&s, 0, 0.0, 0.005, 0.005, 0.002);
+        assert!(c.centres.len() > 1000, "only {} reachable cells", c.centres.len());
+        // An ordinary region keeps its lattice: 19 x 9 cells of 5 cm cubes.
+        let s = crate::scene::boxes_scene(
+            0.05,
+            &[[0.0, 1.5, 0.0]],
+            vec![[-0.5, 1.0], [0.5, 1.0], [0.5, 1.5], [-0.5, 1.5]],
+            [0.1, 2.0],
+        );
+        assert_eq!(grid(&s, 0, 0.0, 0.05, 0.05, 0.002).count, (19, 9));
+    }
 }

@@ -226,14 +226,14 @@ fn usable(hits: &[usize]) -> Option<Option<usize>> {
 }
 
 /// The most cells a region's grid may have, per orientation.
-fn max_cells(scene: &Scene) -> Real {
+pub(crate) fn max_cells(scene: &Scene) -> Real {
     (8 * scene.objects.len()).max(MIN_GRID_CELLS) as Real
 }
 
 /// The region's extent along `u` and `v`, clipped to the reach's bounding square when the
 /// grid of `cell_area` cells over it would exceed the cap (only then, so that ordinary
 /// grids stay centred on their region).
-fn bounded_extent(
+pub(crate) fn bounded_extent(
     scene: &Scene,
     (u0, u1): (Real, Real),
     (v0, v1): (Real, Real),
@@ -382,9 +382,7 @@ fn fine_search(
             hi - lo
         })
         .fold(Real::INFINITY, Real::min);
-    let step = (width * opts.fine_step).max(1e-3);
-    let (lo, hi) = region.aabb();
-    let (nx, ny) = (((hi.x - lo.x) / step) as i64, ((hi.y - lo.y) / step) as i64);
+    let (lo, step, nx, ny) = fine_grid(scene, region, (width * opts.fine_step).max(1e-3));
     let mut found = 0;
     for a in 0..=nx {
         for b in 0..=ny {
@@ -484,6 +482,35 @@ impl BufferGrid {
         let b = ((pose.y - self.lo.y) / self.step).round() as i64;
         (0..self.nx).contains(&a) && (0..self.ny).contains(&b) && self.pose(a, b) == *pose
     }
+}
+
+/// Positions of the fine search at most, as a multiple of `max_cells`: more than a grid's,
+/// since it only runs where the grids found no room.
+const FINE_CELLS: Real = 16.0;
+
+/// The fine search's positions `lo + (a, b) step`, `0 <= a <= nx`, `0 <= b <= ny`, over the
+/// region's bounding box; beyond `FINE_CELLS` grids' worth (a huge region, a tiny object)
+/// the box is first clipped to the reach's bounding square, then the step widened to fit.
+fn fine_grid(scene: &Scene, region: &ConvexPolygon, step: Real) -> (Point, Real, i64, i64) {
+    let most = FINE_CELLS * max_cells(scene);
+    let (mut lo, mut hi) = region.aabb();
+    let count = |lo: &Point, hi: &Point, step: Real| ((hi.x - lo.x) / step + 1.0) * ((hi.y - lo.y) / step + 1.0);
+    let mut step = step;
+    if count(&lo, &hi, step) > most {
+        let (b, r) = (scene.reach.base, scene.reach.r_max);
+        lo = Point::new(lo.x.max(b.x - r), lo.y.max(b.y - r));
+        hi = Point::new(hi.x.min(b.x + r).max(lo.x), hi.y.min(b.y + r).max(lo.y));
+        let over = count(&lo, &hi, step) / most;
+        if over > 1.0 {
+            // Both axes spread by the root, and a little more for the `+ 1` of each count.
+            step *= over.sqrt() * 1.01;
+            while count(&lo, &hi, step) > most {
+                step *= 1.01;
+            }
+        }
+    }
+    let (nx, ny) = (((hi.x - lo.x) / step) as i64, ((hi.y - lo.y) / step) as i64);
+    (lo, step, nx, ny)
 }
 
 /// Buffer locations for `shape` (appendix): outside every region, reachable and free,
@@ -665,6 +692,25 @@ mod tests {
         assert!(out.len() <= 4 * MIN_GRID_CELLS, "{} candidates", out.len());
         assert!(out.poses.iter().all(|p| scene(vec![[-1.0, 1.0], [1.0, 1.0], [1.0, 2.0]]).reach.reach(&p.point())));
         assert!(out.len() > 1000, "only {} candidates in the reachable part", out.len());
+    }
+
+    /// Regression (issue 15): the fine search's positions were a grid over the region's
+    /// bounding box at a quarter of the object's width, unbounded: 40 x 40 m and a 5 mm
+    /// object made 32000 x 32000 positions (eight orientations each). Now at most
+    /// `FINE_CELLS` grids' worth, inside the reach's bounding square when clipped.
+    #[test]
+    fn huge_regions_get_a_bounded_fine_search() {
+        let s = scene(vec![[-20.0, 1.0], [20.0, 1.0], [20.0, 40.0], [-20.0, 40.0]]);
+        let (lo, step, nx, ny) = fine_grid(&s, &s.regions[0].polygon, 0.00125);
+        assert!(((nx + 1) * (ny + 1)) as Real <= FINE_CELLS * max_cells(&s), "{} x {} positions", nx + 1, ny + 1);
+        let (hi_x, hi_y) = (lo.x + nx as Real * step, lo.y + ny as Real * step);
+        assert!(
+            lo.x >= -2.0 - step && lo.y >= 1.0 && hi_x <= 2.0 + step && hi_y <= 2.0 + step,
+            "{lo} to {hi_x}, {hi_y}"
+        );
+        // An ordinary region keeps its fine grid.
+        let s = scene(vec![[-0.5, 1.0], [0.5, 1.0], [0.5, 1.5], [-0.5, 1.5]]);
+        assert_eq!(fine_grid(&s, &s.regions[0].polygon, 0.005), (Point::new(-0.5, 1.0), 0.005, 200, 100));
     }
 
     /// A long thin region: the thin axis keeps its cells, the long one is clipped.
