@@ -48,7 +48,52 @@ const SLACK: Real = 1e-12;
 
 /// Whether `c` improves on `old` by more than rounding (an unreached `old` is always improved).
 fn improves(c: Real, old: Real) -> bool {
-    c < old && (old == Real::INFINITY || c < old - SLACK * (1.0 + old.abs()))
+    improves_by(c, old, SLACK)
+}
+
+/// [`improves`] with the relative rounding allowance `slack`.
+fn improves_by(c: Real, old: Real, slack: Real) -> bool {
+    c < old && (old == Real::INFINITY || c < old - slack * (1.0 + old.abs()))
+}
+
+/// Bellman-Ford over the T regions from the entry distances in `dist`, along the edges
+/// `tops[x * t + y]` (the cheapest reassignment from x to y), recording predecessors.
+fn relax(t: usize, tops: &[Option<(Real, usize)>], dist: &mut [Real], pred: &mut [usize], slack: Real) {
+    for _ in 0..t {
+        let mut changed = false;
+        for x in 0..t {
+            for y in 0..t {
+                if let Some((w, _)) = tops[x * t + y] {
+                    let c = dist[x] + w;
+                    if improves_by(c, dist[y], slack) {
+                        dist[y] = c;
+                        pred[y] = x;
+                        changed = true;
+                    }
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+}
+
+/// The shortest path's edges `(x, y)` from the root (where the new object enters) to
+/// `b`, walking `pred` back from `b`, and the root.
+/// `None` when the walk would come back to a region (the predecessors hold a cycle): a
+/// path through T regions has at most T - 1 edges.
+fn walk(pred: &[usize], b: usize) -> Option<(usize, Vec<(usize, usize)>)> {
+    let mut path = Vec::new();
+    let mut y = b;
+    while pred[y] != usize::MAX {
+        if path.len() + 1 >= pred.len() {
+            return None;
+        }
+        path.push((pred[y], y));
+        y = pred[y];
+    }
+    Some((y, path))
 }
 
 impl Transport {
@@ -70,6 +115,14 @@ impl Transport {
         }
         s.cost = (0..n).map(|i| s.d[i * t + s.assign[i]]).sum();
         Some(s)
+    }
+
+    /// The region with spare capacity at the least `dist` (the first of equal ones).
+    fn open_nearest(&self, dist: &[Real]) -> usize {
+        (0..self.t)
+            .filter(|&b| self.load[b] < self.cap[b])
+            .min_by(|&a, &b| dist[a].total_cmp(&dist[b]).then(a.cmp(&b)))
+            .expect("capacity was checked")
     }
 
     pub fn len(&self) -> usize {
@@ -111,50 +164,37 @@ impl Transport {
         pred: &mut [usize],
     ) {
         let t = self.t;
-        for x in 0..t {
-            dist[x] = self.dist(i, x);
-            pred[x] = usize::MAX;
-        }
         let mut tops = vec![None; t * t];
         for x in 0..t {
             for y in (0..t).filter(|&y| y != x) {
                 tops[x * t + y] = self.top(heaps, x, y);
             }
         }
-        for _ in 0..t {
-            let mut changed = false;
+        // Relaxation only accepts improvements beyond rounding, so the predecessors form a
+        // tree rooted where i enters, and the walk reaches the root. Should rounding still
+        // make a cycle, relax again with a coarser slack; failing that (never seen), i
+        // enters the open region nearest to it, which keeps the loads right.
+        let mut walked = None;
+        for slack in [SLACK, 1e3 * SLACK, 1e6 * SLACK] {
             for x in 0..t {
-                for y in 0..t {
-                    if let Some((w, _)) = tops[x * t + y] {
-                        let c = dist[x] + w;
-                        if improves(c, dist[y]) {
-                            dist[y] = c;
-                            pred[y] = x;
-                            changed = true;
-                        }
-                    }
-                }
+                dist[x] = self.dist(i, x);
+                pred[x] = usize::MAX;
             }
-            if !changed {
+            relax(t, &tops, dist, pred, slack);
+            let b = self.open_nearest(dist);
+            if let Some((root, path)) = walk(pred, b) {
+                walked = Some((b, root, path));
                 break;
             }
         }
-        let b = (0..t)
-            .filter(|&b| self.load[b] < self.cap[b])
-            .min_by(|&a, &b| dist[a].total_cmp(&dist[b]).then(a.cmp(&b)))
-            .expect("capacity was checked");
-        // Walk back from b; each region appears once on a shortest path.
-        let mut moves = Vec::new();
-        let mut y = b;
-        while pred[y] != usize::MAX && moves.len() < t {
-            let x = pred[y];
-            let (_, o) = tops[x * t + y].expect("a relaxed edge has an object");
-            moves.push((o, y));
-            y = x;
-        }
-        // Relaxation only accepts strict improvements, so predecessors form a tree rooted
-        // where i enters; a cycle would mean the walk above desynchronised the loads.
-        debug_assert!(pred[y] == usize::MAX, "predecessor walk from region {b} did not reach the root");
+        let (b, y, path) = walked.unwrap_or_else(|| {
+            debug_assert!(false, "predecessor cycles at every slack");
+            let here: Vec<Real> = (0..t).map(|x| self.dist(i, x)).collect();
+            let b = self.open_nearest(&here);
+            (b, b, Vec::new())
+        });
+        let moves: Vec<(usize, usize)> =
+            path.iter().map(|&(x, y)| (tops[x * t + y].expect("a relaxed edge has an object").1, y)).collect();
         self.assign[i] = y;
         for &(o, to) in &moves {
             self.assign[o] = to;
@@ -294,6 +334,8 @@ mod tests {
             let mut load = vec![0; t];
             for &a in &s.assign { load[a] += 1; }
             for j in 0..t { prop_assert!(load[j] <= cap[j]); }
+            // The loads the solver keeps are those of its assignment.
+            prop_assert_eq!(&load, &s.load);
         }
 
         /// Twin: each move delta equals re-solving with the object's row replaced.
@@ -317,6 +359,18 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Regression (issue 15): predecessors that form a cycle (only rounding could make
+    /// one) must not yield a path: the old walk stopped after T steps and put the new
+    /// object into whatever region it had reached, desynchronising the loads.
+    #[test]
+    fn a_predecessor_cycle_is_no_path() {
+        let none = usize::MAX;
+        assert_eq!(walk(&[none, 0, 1], 2), Some((0, vec![(1, 2), (0, 1)])));
+        assert_eq!(walk(&[none, none, none], 1), Some((1, vec![])));
+        assert_eq!(walk(&[1, 0, 1], 2), None, "0 and 1 are each other's predecessor");
+        assert_eq!(walk(&[none, 2, 1], 1), None);
     }
 
     #[test]
