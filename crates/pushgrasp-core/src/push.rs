@@ -452,6 +452,11 @@ fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) ->
             if !setup.scene.reach.reach(&start) {
                 continue;
             }
+            // An empty gap (blocked intervals that touch, or closer than the backoff) puts
+            // alpha inside the interval behind it: the bar would start on an object.
+            if alpha < lo || beside.iter().any(|&i| frame.blocks(i, alpha, beta, bar)) {
+                continue;
+            }
             let key = (alpha.to_bits(), suffix_hash);
             let known = seen.get(&key).and_then(|v| v.iter().copied().find(|&c| out[c].affected == affected));
             let dbar = match known {
@@ -584,6 +589,32 @@ pub fn plan_pushes(scene: &Scene, cost: &Cost, opts: &PushOptions) -> PushChoice
 mod tests {
     use super::*;
     use crate::generate::{generate, GenParams};
+
+    /// Regression (issue 15): where two objects' blocked intervals touch (their gap along
+    /// d is exactly the bar's thickness), the free gap between them is empty, and its
+    /// candidate started the bar 1e-10 m short of the second object, inside the first's
+    /// interval: on it. No candidate may start the bar on an object.
+    #[test]
+    fn no_bar_starts_on_an_object_where_blocked_intervals_touch() {
+        // 6.25 cm boxes 2 cm apart along x (the thickness): 0.03125 + 0.01 == 0.05125 - 0.01.
+        let region = vec![[0.5, 0.8], [0.8, 0.8], [0.8, 1.2], [0.5, 1.2]];
+        let scene = crate::scene::boxes_scene(0.0625, &[[0.0, 1.0, 0.0], [0.0825, 1.0, 0.0]], region, [0.1, 2.0]);
+        let cost = Cost::of(&scene).unwrap();
+        let setup = Setup::new(&scene, &cost, 4);
+        let cands = enumerate(&setup, &scene.pusher, false);
+        assert!(cands.iter().any(|c| c.dir == 0), "pushes along +x exist");
+        for c in &cands {
+            let frame = &setup.frames[c.dir];
+            for i in 0..scene.objects.len() {
+                assert!(
+                    !frame.blocks(i, c.alpha, c.beta, &scene.pusher),
+                    "direction {} alpha {} on object {i}",
+                    c.dir,
+                    c.alpha
+                );
+            }
+        }
+    }
 
     /// Pruning by bounds keeps exactly the pushes an exhaustive evaluation of every
     /// candidate ranks first: P, every P_j, and the runners-up (by model reduction).
