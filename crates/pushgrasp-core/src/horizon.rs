@@ -172,7 +172,7 @@ impl Search<'_> {
             return here;
         }
         let Some(cost) = Cost::of(scene) else { return here };
-        if cost.total <= 0.0 {
+        if cost.total <= 0.0 || crate::cost::is_sorted(scene) {
             return here;
         }
         let kids = children(scene, &cost, ee, self.opts, self.sim, self.memo);

@@ -341,7 +341,8 @@ fn decide_inner(
     park: bool,
 ) -> Result<(Outcome, bool), String> {
     let cost = Cost::of(scene).ok_or_else(|| "capacities cannot hold the objects".to_string())?;
-    if cost.total <= 0.0 {
+    // Sorted as `plan` and FORMATS.md say (within 1e-9 m), though J may be a hair above 0.
+    if cost.total <= 0.0 || is_sorted(scene) {
         return Err("already sorted".into());
     }
     let chosen = if opts.low_level_only {

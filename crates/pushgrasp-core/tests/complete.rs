@@ -123,3 +123,42 @@ proptest! {
         prop_assert!(p.steps.len() <= 2 * n, "{} grasps for {} objects", p.steps.len(), n);
     }
 }
+
+/// Regression (issue 15): `is_sorted` counts a point within 1e-9 m of a region as inside
+/// it, while J takes exact distances. A scene whose one object lies 5e-10 m outside its
+/// region is sorted (`plan` stops at once) but has J > 0, and `next` still answered with
+/// an action (a tidy move, which J "allowed"). Sorted now means sorted for every caller.
+#[test]
+fn a_sorted_scene_with_a_tiny_j_gets_no_action() {
+    let scene = Scene::new(&SceneDesc {
+        categories: 1,
+        objects: vec![ObjectDesc {
+            id: "o".into(),
+            category: 0,
+            shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
+            pose: [0.5 + 5e-10, 1.2, 0.3],
+        }],
+        regions: vec![RegionDesc {
+            id: "r".into(),
+            polygon: vec![[-0.5, 1.0], [0.5, 1.0], [0.5, 1.5], [-0.5, 1.5]],
+            capacity: vec![1],
+        }],
+        base: [0.0, 0.0],
+        annulus: [0.1, 2.0],
+        home: Some([0.0, 0.5]),
+        pusher_width: 0.08,
+        pusher_thickness: 0.02,
+        friction: None,
+    })
+    .unwrap();
+    assert!(is_sorted(&scene) && Cost::of(&scene).unwrap().total > 0.0);
+    for o in [
+        PlanOptions::default(),
+        PlanOptions { grasp_only: true, ..PlanOptions::default() },
+        PlanOptions { horizon: 2, ..PlanOptions::default() },
+    ] {
+        assert_eq!(pushgrasp_core::planner::next_action(&scene, &o, &KinematicModel), None);
+        let p = plan(&scene, &o, &KinematicModel);
+        assert!(p.solved() && p.steps.is_empty());
+    }
+}
