@@ -74,6 +74,15 @@ impl Cost {
     }
 }
 
+/// How much J must drop for a move to count as progress: a billionth of J, and 1e-15 m
+/// so that rounding never does. Relative, so that a scene's scale does not decide what
+/// counts (it was 1e-9 max(1, J), an absolute 1e-9 m below J = 1). The number of moves
+/// stays finite: each leaves J below (1 - 1e-9) of what it was, and J <= 1e-9 means sorted
+/// (every object within the 1e-9 m membership tolerance of its region).
+pub fn progress_eps(j: Real) -> Real {
+    1e-9 * j + 1e-15
+}
+
 /// J of the scene's current state.
 pub fn cost(scene: &Scene) -> Real {
     Cost::of(scene).map_or(Real::INFINITY, |c| c.total)

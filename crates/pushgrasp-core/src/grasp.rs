@@ -51,9 +51,6 @@ pub struct GraspOptions {
     pub placement: PlacementOptions,
 }
 
-/// J must drop by more than this (relative) for a grasp to count as progress.
-const PROGRESS: Real = 1e-9;
-
 /// Per shape: its candidates and, per region (and buffers, index T), the minimum over the
 /// candidates free for everyone of `dist(p, t_j')` for each j'.
 struct ShapeTable {
@@ -129,7 +126,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
             }
         }
     }
-    let eps = PROGRESS * cost.total.max(1.0);
+    let eps = crate::cost::progress_eps(cost.total);
     // best[row] = (value, object) over placements in region `row` (row T: buffers), any
     // assignment; focused[j] = the same with the object assigned to j.
     let mut best: Vec<Option<(Real, usize)>> = vec![None; t + 1];

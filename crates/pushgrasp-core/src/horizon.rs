@@ -87,7 +87,7 @@ impl Memo {
             e.generation = generation;
             return e.outcomes.clone();
         }
-        let eps = 1e-9 * cost.total.max(1.0);
+        let eps = crate::cost::progress_eps(cost.total);
         let all: Vec<Outcome> = candidate_outcomes(scene, cost, &at.unwrap_or(scene.home), opts, sim, which)
             .into_iter()
             .filter(|o| o.cost_after < cost.total - eps)

@@ -23,9 +23,10 @@
 //! move lowers V by at least 1 and does not raise J; a progress move lowers J and does
 //! not raise V (the object moved ends on a cell, and what other objects block depends
 //! only on their own poses). Every other move of the planner lowers J by more than
-//! 1e-9 max(1, J). So (J, V) falls lexicographically at every step; V is a natural number
-//! at most N (1 + cells per region), and J can only fall by that much finitely often, so
-//! the plan ends.
+//! `progress_eps(J)`. So (J, V) falls lexicographically at every step; V is a natural
+//! number at most N (1 + cells per region), and J can only fall by that much finitely
+//! often before it is at most 1e-9 (sorted), so the plan ends. (The buffer fallback, which
+//! raises J, is argued in `planner::fallback`.)
 
 use crate::cost::Cost;
 use crate::math::{perp, unit, Point, Pose, Real, Vector};
@@ -219,7 +220,7 @@ pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parke
     let obstacles = Obstacles::new(scene);
     let lat = Lattices::new(scene, &obstacles, gap);
     let delta = cost.move_deltas();
-    let eps = 1e-9 * cost.total.max(1.0);
+    let eps = crate::cost::progress_eps(cost.total);
     // The exact J after object i is set down at pose p: J + min_j' (dist(p, t_j') + delta).
     let after = |i: usize, p: &Pose| -> Real {
         let q = p.point();

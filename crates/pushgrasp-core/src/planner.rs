@@ -296,7 +296,7 @@ pub enum Candidates {
 
 /// The best outcome by J_rate among those that lower J, ties to the earlier candidate.
 pub(crate) fn best(outcomes: Vec<Outcome>, cost_before: Real) -> Option<Outcome> {
-    let eps = 1e-9 * cost_before.max(1.0);
+    let eps = crate::cost::progress_eps(cost_before);
     outcomes.into_iter().filter(|o| o.cost_after < cost_before - eps).fold(None, |acc: Option<Outcome>, o| match acc {
         Some(a) if a.rate(cost_before) >= o.rate(cost_before) => Some(a),
         _ => Some(o),
@@ -396,7 +396,7 @@ fn fallback(
         return None;
     }
     let (j0, v0) = (cost.total, potential(scene, gap));
-    let eps = 1e-9 * j0.max(1.0);
+    let eps = crate::cost::progress_eps(j0);
     let steps = 2 * scene.regions.len() + 4;
     for (object, to) in park_candidates(scene, cost, &opts.grasp.placement) {
         let mut state = scene.clone();
@@ -440,7 +440,7 @@ fn low_level_choice(
         state[g.object] = g.to;
         Outcome { transit: action.transit_from(ee), action, state, cost_after: g.cost_after, region: None }
     });
-    let eps = 1e-9 * cost.total.max(1.0);
+    let eps = crate::cost::progress_eps(cost.total);
     let grasp_reduction = grasp.as_ref().map_or(0.0, |g| cost.total - g.cost_after);
     let push = if opts.grasp_only { None } else { plan_pushes(scene, cost, &opts.push_options(0)).overall };
     if let Some(p) = push.filter(|p| p.reduction > grasp_reduction) {
@@ -527,6 +527,26 @@ mod tests {
         let picked = by_model_rate(&pool, &Point::new(1.0, 0.0), 1);
         assert_eq!(picked, vec![&pool[0]]);
         assert!(by_model_rate(&pool, &ee, 0).is_empty());
+    }
+
+    /// Regression (issue 15): progress was J dropping by 1e-9 max(1, J), an absolute 1e-9 m
+    /// below J = 1, so on a small scene (or the end of any plan) a real 0.1% drop of
+    /// J = 5e-7 did not count while the same drop of J = 5 did. Progress is relative to J
+    /// (with a 1e-15 m floor against rounding).
+    #[test]
+    fn progress_is_relative_to_j() {
+        let outcome = |cost_after: Real| Outcome {
+            action: Action::Grasp { object: 0, from: Pose::new(0.0, 0.0, 0.0), to: Pose::new(0.1, 0.0, 0.0) },
+            state: Vec::new(),
+            cost_after,
+            transit: 0.1,
+            region: None,
+        };
+        for j in [5e-7, 5e-3, 5.0, 5e3] {
+            assert!(best(vec![outcome(j * 0.999)], j).is_some(), "a 0.1% drop of J = {j}");
+            assert!(best(vec![outcome(j * (1.0 - 1e-10))], j).is_none(), "a 1e-10 drop of J = {j}");
+        }
+        assert!(best(vec![outcome(5e-7 - 1e-16)], 5e-7).is_none(), "rounding");
     }
 
     /// A "simulator" that moves object 0 to a fixed point, whatever the push.

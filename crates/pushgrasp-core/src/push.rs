@@ -518,7 +518,7 @@ pub(crate) fn choose(
     alternatives: usize,
 ) -> PushChoice {
     let t = setup.scene.regions.len();
-    let eps = 1e-9 * setup.cost.total.max(1.0);
+    let eps = crate::cost::progress_eps(setup.cost.total);
     let mut order: Vec<(Real, usize)> = cands.iter().enumerate().map(|(k, c)| (bound(setup, c, None), k)).collect();
     order.sort_by(|a, b| b.0.total_cmp(&a.0));
     // The best overall pushes so far, best first: P and its runners-up.
@@ -631,7 +631,7 @@ mod tests {
             let all = choose(&setup, &cands, false, 0.05, 6);
             let a: Vec<Real> = pruned.overall.iter().chain(&pruned.runners_up).map(|p| p.reduction).collect();
             // The twin: every candidate's best reduction, sorted, the first seven.
-            let eps = 1e-9 * cost.total.max(1.0);
+            let eps = crate::cost::progress_eps(cost.total);
             let mut b: Vec<Real> =
                 cands.iter().map(|c| best_overall(&setup.evaluation(c, None)).1).filter(|&r| r > eps).collect();
             b.sort_by(|x, y| y.total_cmp(x));

@@ -111,7 +111,7 @@ fn sweep<'a>(setup: &Setup<'a>, step: Real, mut visit: impl FnMut(&Sample<'_, 'a
 /// that [`sweep`] visits.
 pub(crate) fn plan(setup: &Setup, step: Real) -> PushChoice {
     let t = setup.scene.regions.len();
-    let eps = 1e-9 * setup.cost.total.max(1.0);
+    let eps = crate::cost::progress_eps(setup.cost.total);
     let mut overall: Option<(Real, Candidate, Real)> = None;
     let mut per: Vec<Option<(Real, Candidate, Real, Real)>> = (0..t).map(|_| None).collect();
     let mut after = Vec::new();

@@ -49,7 +49,7 @@ fn forced_cost(scene: &pushgrasp_core::scene::Scene, i: usize, j: usize) -> f64 
 /// region). Returns the best J overall and per region (`None` where nothing lowers J).
 fn brute_force(scene: &pushgrasp_core::scene::Scene, opts: &GraspOptions) -> (Option<f64>, Vec<Option<f64>>) {
     let j0 = cost(scene);
-    let eps = 1e-9 * j0.max(1.0);
+    let eps = pushgrasp_core::cost::progress_eps(j0);
     let obstacles = Obstacles::new(scene);
     let t = scene.regions.len();
     let mut overall: Option<f64> = None;

@@ -160,7 +160,7 @@ fn brute_force(scene: &Scene, j_root: f64, transit: f64, ee: &Point, depth: usiz
 
 /// The actions a node of the tree branches on (those that lower J).
 fn node_actions(scene: &Scene, cost: &Cost, ee: &Point, o: &PlanOptions, root: bool) -> Vec<Outcome> {
-    let eps = 1e-9 * cost.total.max(1.0);
+    let eps = pushgrasp_core::cost::progress_eps(cost.total);
     let which = if o.branching == Branching::Paper { Candidates::RegionFocused } else { Candidates::WithOverall };
     let mut kids: Vec<Outcome> = candidate_outcomes(scene, cost, ee, o, &KinematicModel, which)
         .into_iter()
