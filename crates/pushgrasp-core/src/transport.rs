@@ -211,34 +211,28 @@ impl Transport {
     ///
     /// That is the cycle i -> j' ~> a -> i in the residual graph, a = i's region: an object
     /// set down in j' takes one of j''s slots, which pushes a chain of reassignments that
-    /// ends in the slot i frees. Shortest paths exclude i itself (its edges are replaced).
+    /// ends in the slot i frees. (i's own edges, which the move replaces, leave its region,
+    /// so no such path uses them.)
     pub fn move_deltas(&self) -> Vec<Real> {
         let (t, n) = (self.t, self.len());
         let s = t; // the sink node
-                   // Best and second-best reassignment cost per region pair, with the best's object.
-        let mut best = vec![(Real::INFINITY, usize::MAX, Real::INFINITY); t * t];
+                   // The cheapest reassignment cost per region pair.
+        let mut best = vec![Real::INFINITY; t * t];
         for o in 0..n {
             let x = self.assign[o];
             for y in (0..t).filter(|&y| y != x) {
-                let k = self.dist(o, y) - self.dist(o, x);
                 let e = &mut best[x * t + y];
-                if k < e.0 {
-                    *e = (k, o, e.0);
-                } else if k < e.2 {
-                    e.2 = k;
-                }
+                *e = e.min(self.dist(o, y) - self.dist(o, x));
             }
         }
-        // Shortest path lengths into `a` from every node, excluding object `excl`.
-        let to_region = |a: usize, excl: usize| -> Vec<Real> {
-            let w = |x: usize, y: usize| -> Real {
-                let (k1, o, k2) = best[x * t + y];
-                if o == excl {
-                    k2
-                } else {
-                    k1
-                }
-            };
+        // Shortest path lengths into `a` from every node. Object i's own edges, which its
+        // move replaces, all leave `a`, and no shortest path into `a` leaves it (there are
+        // no negative cycles in an optimal solution's residual graph), so one solve per
+        // region serves every object in it.
+        let to_region = |a: usize| -> Vec<Real> {
+            #[cfg(test)]
+            SOLVES.with(|c| c.set(c.get() + 1));
+            let w = |x: usize, y: usize| -> Real { best[x * t + y] };
             let mut d = vec![Real::INFINITY; t + 1];
             d[a] = 0.0;
             for _ in 0..=t {
@@ -269,16 +263,8 @@ impl Transport {
         };
         let mut delta = vec![Real::INFINITY; n * t];
         for a in 0..t {
-            let shared = to_region(a, usize::MAX);
-            let mut special: Vec<(usize, Vec<Real>)> = Vec::new();
-            for y in (0..t).filter(|&y| y != a) {
-                let o = best[a * t + y].1;
-                if o != usize::MAX && !special.iter().any(|(q, _)| *q == o) {
-                    special.push((o, to_region(a, o)));
-                }
-            }
+            let sp = to_region(a);
             for o in (0..n).filter(|&o| self.assign[o] == a) {
-                let sp = special.iter().find(|(q, _)| *q == o).map_or(&shared, |(_, d)| d);
                 for j in 0..t {
                     delta[o * t + j] = sp[j] - self.dist(o, a);
                 }
@@ -286,6 +272,12 @@ impl Transport {
         }
         delta
     }
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Shortest-path solves `move_deltas` made on this thread.
+    static SOLVES: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
 #[cfg(test)]
@@ -371,6 +363,20 @@ mod tests {
         assert_eq!(walk(&[none, none, none], 1), Some((1, vec![])));
         assert_eq!(walk(&[1, 0, 1], 2), None, "0 and 1 are each other's predecessor");
         assert_eq!(walk(&[none, 2, 1], 1), None);
+    }
+
+    /// Regression (issue 15): `move_deltas` solved shortest paths into each region once
+    /// for all objects and again for every object that is some edge's cheapest, excluding
+    /// its own edges; but those are edges out of the region, which no shortest path into
+    /// it uses (no negative cycles), so the second solves gave the first's answers. One
+    /// solve per region (the re-solving twin above checks the deltas).
+    #[test]
+    fn move_deltas_solve_once_per_region() {
+        let d = vec![0.0, 1.0, 2.0, 1.5, 0.0, 0.5, 2.0, 0.3, 0.0, 0.7, 0.2, 0.0, 1.0, 1.0, 1.0];
+        let s = Transport::solve(d, &[2, 2, 1]).unwrap();
+        SOLVES.with(|c| c.set(0));
+        let _ = s.move_deltas();
+        assert_eq!(SOLVES.with(|c| c.get()), 3);
     }
 
     #[test]
