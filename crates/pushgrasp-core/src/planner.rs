@@ -44,8 +44,9 @@ pub struct PlanOptions {
     /// Record planning time (off for bit-for-bit reproducible plans).
     pub record_time: bool,
     pub grasp: GraspOptions,
-    /// The push planner's options; its `alternatives` are set per decision from
-    /// `runners_up`.
+    /// The push planner's options. Its `alternatives` is the pool of runner-up pushes the
+    /// greedy step picks `runners_up` from (0, the default: `RUNNER_UP_POOL` x
+    /// `runners_up`); decisions that play no runner-up ask for none.
     pub push: PushOptions,
     /// Which actions the high-level search branches on (H > 1).
     pub branching: Branching,
@@ -151,7 +152,12 @@ pub fn candidate_outcomes(
     let grasps = || plan_grasps(scene, cost, &opts.grasp);
     // Runners-up cost search time (less pruning); only compute them when they are used.
     let k = if which == Candidates::WithRunnersUp { opts.runners_up } else { 0 };
-    let push_opts = opts.push_options(RUNNER_UP_POOL.saturating_mul(k));
+    let pool = match opts.push.alternatives {
+        0 => RUNNER_UP_POOL.saturating_mul(k),
+        _ if k == 0 => 0,
+        chosen => chosen,
+    };
+    let push_opts = opts.push_options(pool);
     let pushes = || if opts.grasp_only { PushChoice::default() } else { plan_pushes(scene, cost, &push_opts) };
     let (g, p) = if opts.parallel { rayon::join(grasps, pushes) } else { (grasps(), pushes()) };
 
@@ -516,6 +522,31 @@ mod tests {
 
     /// Runners-up are ranked by model reduction per transit from the end effector, not by
     /// reduction, and ties keep the model's order.
+    /// Regression (issue 15): a caller's `PushOptions::alternatives` (the pool the greedy
+    /// step draws its runner-up pushes from) was overwritten by 4 x `runners_up` at every
+    /// decision. A pool of 1 now gives at most one runner-up besides P.
+    #[test]
+    fn a_callers_runner_up_pool_is_kept() {
+        use crate::generate::{generate, GenParams};
+        let scene = Scene::new(&generate(&GenParams { n: 40, seed: 2, ..GenParams::default() }).unwrap()).unwrap();
+        let cost = Cost::of(&scene).unwrap();
+        let count = |opts: &PlanOptions| {
+            let all = candidate_outcomes(
+                &scene,
+                &cost,
+                &scene.home,
+                opts,
+                &crate::simulate::KinematicModel,
+                Candidates::WithRunnersUp,
+            );
+            all.iter().filter(|o| o.region.is_none() && matches!(o.action, Action::Push { .. })).count()
+        };
+        let default = PlanOptions { parallel: false, ..PlanOptions::default() };
+        assert!(count(&default) > 2, "the default plays several runners-up");
+        let pool = PlanOptions { push: PushOptions { alternatives: 1, ..PushOptions::default() }, ..default };
+        assert!(count(&pool) <= 2, "P and at most one runner-up");
+    }
+
     #[test]
     fn runners_up_are_picked_by_model_rate() {
         let ee = Point::new(0.0, 0.0);

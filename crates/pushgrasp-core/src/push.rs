@@ -50,7 +50,8 @@ pub struct PushOptions {
     pub overshoot: Real,
     /// How many runner-up overall pushes to return besides P, the next best by model
     /// reduction (the planner's greedy step plays some of them in physics too, see
-    /// `PlanOptions::runners_up`); 0 for the paper's decision, P and every P_j.
+    /// `PlanOptions::runners_up`; there 0 means its default pool); 0 for the paper's
+    /// decision, P and every P_j.
     pub alternatives: usize,
     /// Enumerate the directions in parallel (rayon); the candidates, and so the choice,
     /// are the serial ones.
