@@ -40,6 +40,8 @@ enum Command {
     Render(RenderArgs),
     Demo(DemoArgs),
     Bench(BenchArgs),
+    /// Runs the planner fuzzer: random valid scenes through `plan`, every plan checked.
+    Fuzz(crate::fuzz::FuzzArgs),
 }
 
 /// Plans and simulates the embedded default scene (60 cubes, 2 categories, 3 regions) with
@@ -303,6 +305,7 @@ pub fn run(args: Args) -> ExitCode {
             EXIT_SOLVED
         }),
         Command::Bench(a) => bench(a),
+        Command::Fuzz(a) => crate::fuzz::fuzz(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),

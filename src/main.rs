@@ -5,6 +5,7 @@ mod bench;
 mod charts;
 mod cli;
 mod demo;
+mod fuzz;
 mod render;
 
 use std::process::ExitCode;

@@ -174,6 +174,15 @@ fn plan_with_the_papers_tree() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
 }
 
+/// `pushgrasp fuzz` runs cases, checks them, and says so.
+#[test]
+fn fuzz_runs_and_checks_cases() {
+    let out = run(&["fuzz", "--cases", "20", "--max-objects", "5"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.starts_with("20 cases") && text.contains("0 failed checks, 0 panics"), "{text}");
+}
+
 #[test]
 fn plan_stops_at_max_actions() {
     let file = scene("unlabeled_n30.json");

@@ -4,6 +4,7 @@
 
 pub mod cost;
 pub mod crowded;
+pub mod fuzz;
 pub mod generate;
 pub mod grasp;
 pub mod horizon;

@@ -273,3 +273,15 @@ fn a_pressed_pile_is_separated() {
     let after = Rapier::default().push(&scene, Point::new(-0.02, 0.4), Vector::y(), 0.5);
     assert_moved_and_apart(&scene, &after, 20, 2e-4);
 }
+
+/// The planner fuzzer (pushgrasp-core's `fuzz`) with pushes played in rapier2d: every plan
+/// passes the in-process checks, and no two objects ever overlap by more than a scene
+/// allows. `PUSHGRASP_FUZZ_PHYSICS_CASES` sets the number of cases (default 100).
+#[test]
+fn fuzzed_plans_in_physics_pass_every_check() {
+    let cases = std::env::var("PUSHGRASP_FUZZ_PHYSICS_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(100u64);
+    let sim = Rapier::default();
+    let failures: Vec<String> =
+        (0..cases).filter_map(|seed| pushgrasp_core::fuzz::run(3_000_000 + seed, 8, &sim, true).err()).collect();
+    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+}
