@@ -44,6 +44,8 @@ enum Command {
     Bench(BenchArgs),
     Replay(crate::replay::ReplayArgs),
     Serve(crate::serve::ServeArgs),
+    /// Runs the planner fuzzer: random valid scenes through `plan`, every plan checked.
+    Fuzz(crate::fuzz::FuzzArgs),
 }
 
 /// Plans and simulates the embedded default scene (60 cubes, 2 categories, 3 regions) with
@@ -120,8 +122,10 @@ pub(crate) struct PlannerArgs {
     /// How pushes are searched: the exact planner, or dense sampling (an ablation).
     #[arg(long, value_enum, default_value_t = SearchArg::Exact)]
     push_search: SearchArg,
-    /// The high-level search's branching (H > 1): G, P and every G_j, P_j; or per region
-    /// only the better of G_j and P_j (the paper's cheaper variant).
+    /// The high-level search's branching (H > 1): G, P and every G_j, P_j (`all`); per
+    /// region only the better of G_j and P_j (the paper's cheaper variant); both with the
+    /// greedy step's choice weighed at the root. `paper`: the paper's tree exactly, every
+    /// G_j and P_j (2T), no G, P or runners-up.
     #[arg(long, value_enum, default_value_t = BranchingArg::All)]
     branching: BranchingArg,
     /// Seconds the high-level search may take per decision; when it runs out the best
@@ -220,6 +224,7 @@ enum ArmArg {
 enum BranchingArg {
     All,
     BestPerRegion,
+    Paper,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -362,6 +367,7 @@ pub fn run(args: Args) -> ExitCode {
         Command::Bench(a) => bench(a),
         Command::Replay(a) => crate::replay::run(a),
         Command::Serve(a) => crate::serve::serve(a),
+        Command::Fuzz(a) => crate::fuzz::fuzz(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -491,6 +497,7 @@ pub(crate) fn options(p: &PlannerArgs) -> PlanOptions {
         branching: match p.branching {
             BranchingArg::All => Branching::All,
             BranchingArg::BestPerRegion => Branching::BestPerRegion,
+            BranchingArg::Paper => Branching::Paper,
         },
         time_budget: p.time_budget,
         parallel: !p.serial,

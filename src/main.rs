@@ -6,6 +6,7 @@ mod bench_session;
 mod charts;
 mod cli;
 mod demo;
+mod fuzz;
 mod render;
 mod replay;
 mod serve;

@@ -163,6 +163,26 @@ fn plan_out_writes_the_file_not_stdout() {
     check_plan(&json(&dash.stdout), &object_ids(&file));
 }
 
+/// `--branching paper`, the paper's own tree, plans and sorts a scene.
+#[test]
+fn plan_with_the_papers_tree() {
+    let file = scene("odd_n24.json");
+    let out = run(&["plan", s(&file), "--horizon", "2", "--branching", "paper", "--no-timings"]);
+    let plan = json(&out.stdout);
+    check_plan(&plan, &object_ids(&file));
+    check_exit(&out, &plan);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+}
+
+/// `pushgrasp fuzz` runs cases, checks them, and says so.
+#[test]
+fn fuzz_runs_and_checks_cases() {
+    let out = run(&["fuzz", "--cases", "20", "--max-objects", "5"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.starts_with("20 cases") && text.contains("0 failed checks, 0 panics"), "{text}");
+}
+
 #[test]
 fn plan_stops_at_max_actions() {
     let file = scene("unlabeled_n30.json");

@@ -4,9 +4,12 @@
 
 pub mod arm;
 pub mod cost;
+pub mod crowded;
+pub mod fuzz;
 pub mod generate;
 pub mod grasp;
 pub mod horizon;
+pub mod make_room;
 pub mod math;
 pub mod obstacles;
 pub mod placement;

@@ -88,7 +88,7 @@ impl Candidates {
 
 /// The rotation (radians) turning `shape` so that its smallest-area bounding box is
 /// axis-aligned; optimal boxes of convex polygons have a side on an edge.
-fn tight_box_rotation(shape: &ConvexPolygon) -> Real {
+pub(crate) fn tight_box_rotation(shape: &ConvexPolygon) -> Real {
     let v = shape.vertices();
     let mut best = (Real::INFINITY, 0.0);
     for k in 0..v.len() {
@@ -199,7 +199,13 @@ impl Lattice<'_> {
 }
 
 /// Tests one footprint of `shape` at `pose`; returns the blocker state if usable.
-fn fits(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, pose: &Pose, gap: Real) -> Option<Option<usize>> {
+pub(crate) fn fits(
+    scene: &Scene,
+    obstacles: &Obstacles,
+    shape: &ConvexPolygon,
+    pose: &Pose,
+    gap: Real,
+) -> Option<Option<usize>> {
     if !scene.reach.reach(&pose.point()) {
         return None;
     }
@@ -220,14 +226,14 @@ fn usable(hits: &[usize]) -> Option<Option<usize>> {
 }
 
 /// The most cells a region's grid may have, per orientation.
-fn max_cells(scene: &Scene) -> Real {
+pub(crate) fn max_cells(scene: &Scene) -> Real {
     (8 * scene.objects.len()).max(MIN_GRID_CELLS) as Real
 }
 
 /// The region's extent along `u` and `v`, clipped to the reach's bounding square when the
 /// grid of `cell_area` cells over it would exceed the cap (only then, so that ordinary
 /// grids stay centred on their region).
-fn bounded_extent(
+pub(crate) fn bounded_extent(
     scene: &Scene,
     (u0, u1): (Real, Real),
     (v0, v1): (Real, Real),
@@ -243,6 +249,20 @@ fn bounded_extent(
     (u0.max(cu - r), u1.min(cu + r), v0.max(cv - r), v1.min(cv + r))
 }
 
+/// The angle of the region's longest edge (the first of equal ones): its grids align with it.
+pub(crate) fn longest_edge_angle(region: &ConvexPolygon) -> Real {
+    let rv = region.vertices();
+    let longest = (0..rv.len())
+        .max_by(|&a, &b| {
+            let la = (rv[(a + 1) % rv.len()] - rv[a]).norm();
+            let lb = (rv[(b + 1) % rv.len()] - rv[b]).norm();
+            la.total_cmp(&lb).then(b.cmp(&a))
+        })
+        .unwrap_or(0);
+    let e = rv[(longest + 1) % rv.len()] - rv[longest];
+    e.y.atan2(e.x)
+}
+
 /// Free placements of `shape` inside region `j`.
 pub fn region_candidates(
     scene: &Scene,
@@ -253,16 +273,7 @@ pub fn region_candidates(
     out: &mut Candidates,
 ) {
     let region = &scene.regions[j].polygon;
-    let rv = region.vertices();
-    let longest = (0..rv.len())
-        .max_by(|&a, &b| {
-            let la = (rv[(a + 1) % rv.len()] - rv[a]).norm();
-            let lb = (rv[(b + 1) % rv.len()] - rv[b]).norm();
-            la.total_cmp(&lb).then(b.cmp(&a))
-        })
-        .unwrap_or(0);
-    let e = rv[(longest + 1) % rv.len()] - rv[longest];
-    let axis = e.y.atan2(e.x);
+    let axis = longest_edge_angle(region);
     let gap = opts.clearance;
     let base_turn = tight_box_rotation(shape);
     let first = out.len();
@@ -371,9 +382,7 @@ fn fine_search(
             hi - lo
         })
         .fold(Real::INFINITY, Real::min);
-    let step = (width * opts.fine_step).max(1e-3);
-    let (lo, hi) = region.aabb();
-    let (nx, ny) = (((hi.x - lo.x) / step) as i64, ((hi.y - lo.y) / step) as i64);
+    let (lo, step, nx, ny) = fine_grid(scene, region, (width * opts.fine_step).max(1e-3));
     let mut found = 0;
     for a in 0..=nx {
         for b in 0..=ny {
@@ -399,6 +408,111 @@ fn fine_search(
     }
 }
 
+/// Per region, the distance to its nearest other region (+inf alone).
+pub(crate) fn region_separations(scene: &Scene) -> Vec<Real> {
+    let t = scene.regions.len();
+    (0..t)
+        .map(|j| {
+            (0..t)
+                .filter(|&i| i != j)
+                .map(|i| scene.regions[i].polygon.distance_to(&scene.regions[j].polygon))
+                .fold(Real::INFINITY, Real::min)
+        })
+        .collect()
+}
+
+/// The sample points of buffer locations for one shape: a fixed grid over the regions'
+/// bounding box widened by a margin, the shape turned to its tightest box. It depends on
+/// the scene's regions and the shape only, never on the objects, so that a pose on it can
+/// be recognised later (`make_room` parks objects there).
+pub(crate) struct BufferGrid {
+    lo: Point,
+    step: Real,
+    nx: i64,
+    ny: i64,
+    theta: Real,
+    /// Per region, the distance to its nearest other region.
+    pub sep: Vec<Real>,
+}
+
+impl BufferGrid {
+    pub(crate) fn new(scene: &Scene, shape: &ConvexPolygon, opts: &PlacementOptions) -> Option<BufferGrid> {
+        BufferGrid::with_sep(scene, shape, opts, region_separations(scene))
+    }
+
+    /// [`BufferGrid::new`], given [`region_separations`].
+    pub(crate) fn with_sep(
+        scene: &Scene,
+        shape: &ConvexPolygon,
+        opts: &PlacementOptions,
+        sep: Vec<Real>,
+    ) -> Option<BufferGrid> {
+        if scene.regions.is_empty() {
+            return None;
+        }
+        let r = shape.bounding_radius();
+        let margin = sep.iter().copied().filter(|s| s.is_finite()).fold(8.0 * r, Real::max);
+        let (mut lo, mut hi) = scene.regions[0].polygon.aabb();
+        for reg in &scene.regions {
+            let (a, b) = reg.polygon.aabb();
+            lo = lo.inf(&a);
+            hi = hi.sup(&b);
+        }
+        lo -= Vector::new(margin, margin);
+        hi += Vector::new(margin, margin);
+        let area = (hi.x - lo.x) * (hi.y - lo.y);
+        let step = (2.0 * r + opts.clearance).max((area / opts.buffer_samples as Real).sqrt());
+        let theta = tight_box_rotation(shape);
+        let (nx, ny) = (((hi.x - lo.x) / step) as i64 + 1, ((hi.y - lo.y) / step) as i64 + 1);
+        Some(BufferGrid { lo, step, nx, ny, theta, sep })
+    }
+
+    /// Every sample pose, in scan order.
+    pub(crate) fn poses(&self) -> impl Iterator<Item = Pose> + '_ {
+        (0..self.nx).flat_map(move |a| (0..self.ny).map(move |b| self.pose(a, b)))
+    }
+
+    fn pose(&self, a: i64, b: i64) -> Pose {
+        Pose::new(self.lo.x + a as Real * self.step, self.lo.y + b as Real * self.step, self.theta)
+    }
+
+    /// Whether `pose` is one of the sample poses, bit for bit.
+    pub(crate) fn holds(&self, pose: &Pose) -> bool {
+        let a = ((pose.x - self.lo.x) / self.step).round() as i64;
+        let b = ((pose.y - self.lo.y) / self.step).round() as i64;
+        (0..self.nx).contains(&a) && (0..self.ny).contains(&b) && self.pose(a, b) == *pose
+    }
+}
+
+/// Positions of the fine search at most, as a multiple of `max_cells`: more than a grid's,
+/// since it only runs where the grids found no room.
+const FINE_CELLS: Real = 16.0;
+
+/// The fine search's positions `lo + (a, b) step`, `0 <= a <= nx`, `0 <= b <= ny`, over the
+/// region's bounding box; beyond `FINE_CELLS` grids' worth (a huge region, a tiny object)
+/// the box is first clipped to the reach's bounding square, then the step widened to fit.
+fn fine_grid(scene: &Scene, region: &ConvexPolygon, step: Real) -> (Point, Real, i64, i64) {
+    let most = FINE_CELLS * max_cells(scene);
+    let (mut lo, mut hi) = region.aabb();
+    let count = |lo: &Point, hi: &Point, step: Real| ((hi.x - lo.x) / step + 1.0) * ((hi.y - lo.y) / step + 1.0);
+    let mut step = step;
+    if count(&lo, &hi, step) > most {
+        let (rlo, rhi) = scene.reach.bounds();
+        lo = Point::new(lo.x.max(rlo.x), lo.y.max(rlo.y));
+        hi = Point::new(hi.x.min(rhi.x).max(lo.x), hi.y.min(rhi.y).max(lo.y));
+        let over = count(&lo, &hi, step) / most;
+        if over > 1.0 {
+            // Both axes spread by the root, and a little more for the `+ 1` of each count.
+            step *= over.sqrt() * 1.01;
+            while count(&lo, &hi, step) > most {
+                step *= 1.01;
+            }
+        }
+    }
+    let (nx, ny) = (((hi.x - lo.x) / step) as i64, ((hi.y - lo.y) / step) as i64);
+    (lo, step, nx, ny)
+}
+
 /// Buffer locations for `shape` (appendix): outside every region, reachable and free,
 /// nearer to each region than any other region is (the strict condition) when such places
 /// exist, else simply the free places nearest to all regions. At most `max_buffers`.
@@ -409,48 +523,22 @@ pub fn buffer_candidates(
     opts: &PlacementOptions,
     out: &mut Candidates,
 ) {
-    let t = scene.regions.len();
-    if t == 0 {
+    let Some(grid) = BufferGrid::new(scene, shape, opts) else {
         return;
-    }
-    let sep: Vec<Real> = (0..t)
-        .map(|j| {
-            (0..t)
-                .filter(|&i| i != j)
-                .map(|i| scene.regions[i].polygon.distance_to(&scene.regions[j].polygon))
-                .fold(Real::INFINITY, Real::min)
-        })
-        .collect();
-    let r = shape.bounding_radius();
-    let margin = sep.iter().copied().filter(|s| s.is_finite()).fold(8.0 * r, Real::max);
-    let (mut lo, mut hi) = scene.regions[0].polygon.aabb();
-    for reg in &scene.regions {
-        let (a, b) = reg.polygon.aabb();
-        lo = lo.inf(&a);
-        hi = hi.sup(&b);
-    }
-    lo -= Vector::new(margin, margin);
-    hi += Vector::new(margin, margin);
-    let area = (hi.x - lo.x) * (hi.y - lo.y);
-    let step = (2.0 * r + opts.clearance).max((area / opts.buffer_samples as Real).sqrt());
-    let theta = tight_box_rotation(shape);
+    };
     let mut strict = Vec::new();
     let mut loose = Vec::new();
-    let (nx, ny) = (((hi.x - lo.x) / step) as i64 + 1, ((hi.y - lo.y) / step) as i64 + 1);
-    for a in 0..nx {
-        for b in 0..ny {
-            let pose = Pose::new(lo.x + a as Real * step, lo.y + b as Real * step, theta);
-            let p = pose.point();
-            let d: Vec<Real> = scene.regions.iter().map(|reg| reg.polygon.distance(&p)).collect();
-            if d.iter().any(|&x| x <= 0.0) || !scene.reach.reach(&p) {
-                continue;
-            }
-            let worst = d.iter().copied().fold(0.0, Real::max);
-            if d.iter().zip(&sep).all(|(x, s)| x < s) {
-                strict.push((worst, pose));
-            } else {
-                loose.push((worst, pose));
-            }
+    for pose in grid.poses() {
+        let p = pose.point();
+        let d: Vec<Real> = scene.regions.iter().map(|reg| reg.polygon.distance(&p)).collect();
+        if d.iter().any(|&x| x <= 0.0) || !scene.reach.reach(&p) {
+            continue;
+        }
+        let worst = d.iter().copied().fold(0.0, Real::max);
+        if d.iter().zip(&grid.sep).all(|(x, s)| x < s) {
+            strict.push((worst, pose));
+        } else {
+            loose.push((worst, pose));
         }
     }
     let mut pool = if strict.is_empty() { loose } else { strict };
@@ -604,6 +692,25 @@ mod tests {
         assert!(out.len() <= 4 * MIN_GRID_CELLS, "{} candidates", out.len());
         assert!(out.poses.iter().all(|p| scene(vec![[-1.0, 1.0], [1.0, 1.0], [1.0, 2.0]]).reach.reach(&p.point())));
         assert!(out.len() > 1000, "only {} candidates in the reachable part", out.len());
+    }
+
+    /// Regression (issue 15): the fine search's positions were a grid over the region's
+    /// bounding box at a quarter of the object's width, unbounded: 40 x 40 m and a 5 mm
+    /// object made 32000 x 32000 positions (eight orientations each). Now at most
+    /// `FINE_CELLS` grids' worth, inside the reach's bounding square when clipped.
+    #[test]
+    fn huge_regions_get_a_bounded_fine_search() {
+        let s = scene(vec![[-20.0, 1.0], [20.0, 1.0], [20.0, 40.0], [-20.0, 40.0]]);
+        let (lo, step, nx, ny) = fine_grid(&s, &s.regions[0].polygon, 0.00125);
+        assert!(((nx + 1) * (ny + 1)) as Real <= FINE_CELLS * max_cells(&s), "{} x {} positions", nx + 1, ny + 1);
+        let (hi_x, hi_y) = (lo.x + nx as Real * step, lo.y + ny as Real * step);
+        assert!(
+            lo.x >= -2.0 - step && lo.y >= 1.0 && hi_x <= 2.0 + step && hi_y <= 2.0 + step,
+            "{lo} to {hi_x}, {hi_y}"
+        );
+        // An ordinary region keeps its fine grid.
+        let s = scene(vec![[-0.5, 1.0], [0.5, 1.0], [0.5, 1.5], [-0.5, 1.5]]);
+        assert_eq!(fine_grid(&s, &s.regions[0].polygon, 0.005), (Point::new(-0.5, 1.0), 0.005, 200, 100));
     }
 
     /// A long thin region: the thin axis keeps its cells, the long one is clipped.

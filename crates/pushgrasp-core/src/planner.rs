@@ -3,9 +3,16 @@
 //! by the simulator, and the action with the best true cost reduction per unit of
 //! end-effector transit (J_rate, §6) is executed.
 //!
-//! Grasps keep completeness: whenever J > 0 and no push helps, a grasp lowers J (appendix).
-//! A push whose simulated outcome leaves any object out of reach is never taken (the
-//! paper's third limitation).
+//! When no push helps, a grasp usually still lowers J (the appendix's argument, which
+//! assumes regions with 9 times more sample points than capacity). When no action lowers
+//! J at all (crowded regions whose free space is fragmented, or full regions holding each
+//! other's objects), the fallback makes room ([`crate::make_room`]): an object set down
+//! on a region's cell lattice, where J does not rise, or parked on a buffer location when
+//! the planner's own next decisions then bring J below where it was. Every plan ends
+//! (solved, out of actions, or stuck with a reason); on the crowded scenes of the property
+//! test (`tests/complete.rs`) grasp-only planning always sorts, but that is a tested
+//! claim, not a proof for every scene. A push whose simulated outcome leaves any object
+//! out of reach is never taken (the paper's third limitation).
 
 use crate::arm::motion::{home_joints, step_motion};
 use crate::arm::MotionOptions;
@@ -41,8 +48,9 @@ pub struct PlanOptions {
     /// Record planning time (off for bit-for-bit reproducible plans).
     pub record_time: bool,
     pub grasp: GraspOptions,
-    /// The push planner's options; its `alternatives` are set per decision from
-    /// `runners_up`.
+    /// The push planner's options. Its `alternatives` is the pool of runner-up pushes the
+    /// greedy step picks `runners_up` from (0, the default: `RUNNER_UP_POOL` x
+    /// `runners_up`); decisions that play no runner-up ask for none.
     pub push: PushOptions,
     /// Which actions the high-level search branches on (H > 1).
     pub branching: Branching,
@@ -75,6 +83,11 @@ pub enum Branching {
     All,
     /// The paper's cheaper variant: per region only the better (by J_rate) of G_j and P_j.
     BestPerRegion,
+    /// The paper's tree exactly (Alg. 1, branching 2T): G_j and P_j for every region j, no
+    /// G or P, and the root does not weigh the greedy step's choice (no runners-up). Only
+    /// when no region-focused action lowers J at the root does the step fall back to the
+    /// greedy choice, outside the tree.
+    Paper,
 }
 
 impl Default for PlanOptions {
@@ -146,7 +159,12 @@ pub fn candidate_outcomes(
     let grasps = || plan_grasps(scene, cost, &opts.grasp);
     // Runners-up cost search time (less pruning); only compute them when they are used.
     let k = if which == Candidates::WithRunnersUp { opts.runners_up } else { 0 };
-    let push_opts = opts.push_options(RUNNER_UP_POOL.saturating_mul(k));
+    let pool = match opts.push.alternatives {
+        0 => RUNNER_UP_POOL.saturating_mul(k),
+        _ if k == 0 => 0,
+        chosen => chosen,
+    };
+    let push_opts = opts.push_options(pool);
     let pushes = || if opts.grasp_only { PushChoice::default() } else { plan_pushes(scene, cost, &push_opts) };
     let (g, p) = if opts.parallel { rayon::join(grasps, pushes) } else { (grasps(), pushes()) };
 
@@ -192,13 +210,29 @@ pub fn candidate_outcomes(
     let results: Vec<Option<(Vec<Pose>, Real)>> =
         if opts.parallel { actions.par_iter().map(evaluate).collect() } else { actions.iter().map(evaluate).collect() };
 
+    let parked = crate::make_room::parked(scene, &opts.grasp.placement);
+    let strands = |k: usize| strands_parked(scene, cost, &parked, &actions[k].0);
     tags.into_iter()
+        .filter(|&(_, k)| !strands(k))
         .filter_map(|(region, k)| {
             let (state, cost_after) = results[k].clone()?;
             let action = actions[k].0.clone();
             Some(Outcome { transit: action.transit_from(ee), action, state, cost_after, region })
         })
         .collect()
+}
+
+/// Whether `action` lifts a parked object (see `make_room::parked`) and sets it down
+/// anywhere but in its assigned region: the buffer fallback parked it so that a cyclic
+/// dependency could move on, and taking it back would undo that.
+fn strands_parked(scene: &Scene, cost: &Cost, parked: &[bool], action: &Action) -> bool {
+    match action {
+        Action::Grasp { object, to, .. } => {
+            parked[*object]
+                && scene.regions[cost.region[*object]].polygon.distance(&to.point()) > crate::scene::MEMBERSHIP_TOL
+        }
+        Action::Push { .. } => false,
+    }
 }
 
 /// Of the runner-up pushes, how many times `PlanOptions::runners_up` the push planner
@@ -275,7 +309,7 @@ pub enum Candidates {
 
 /// The best outcome by J_rate among those that lower J, ties to the earlier candidate.
 pub(crate) fn best(outcomes: Vec<Outcome>, cost_before: Real) -> Option<Outcome> {
-    let eps = 1e-9 * cost_before.max(1.0);
+    let eps = crate::cost::progress_eps(cost_before);
     outcomes.into_iter().filter(|o| o.cost_after < cost_before - eps).fold(None, |acc: Option<Outcome>, o| match acc {
         Some(a) if a.rate(cost_before) >= o.rate(cost_before) => Some(a),
         _ => Some(o),
@@ -307,26 +341,99 @@ pub fn decide_with(
     sim: &dyn Simulator,
     memo: &Memo,
 ) -> Result<(Outcome, bool), String> {
+    decide_inner(scene, ee, opts, sim, memo, true)
+}
+
+/// [`decide_with`]; `park` allows the buffer fallback (not while it plays itself out).
+fn decide_inner(
+    scene: &Scene,
+    ee: &Point,
+    opts: &PlanOptions,
+    sim: &dyn Simulator,
+    memo: &Memo,
+    park: bool,
+) -> Result<(Outcome, bool), String> {
     let cost = Cost::of(scene).ok_or_else(|| "capacities cannot hold the objects".to_string())?;
-    if cost.total <= 0.0 {
+    // Sorted as `plan` and FORMATS.md say (within 1e-9 m), though J may be a hair above 0.
+    if cost.total <= 0.0 || is_sorted(scene) {
         return Err("already sorted".into());
     }
-    if opts.low_level_only {
-        return low_level_choice(scene, &cost, ee, opts, sim)
-            .map(|o| (o, false))
-            .ok_or_else(|| stuck_reason(scene, &cost));
-    }
-    if opts.horizon > 1 {
-        return crate::horizon::search(scene, &cost, ee, opts, sim, memo).ok_or_else(|| stuck_reason(scene, &cost));
-    }
-    best(candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp), cost.total)
-        .map(|o| (o, false))
+    let chosen = if opts.low_level_only {
+        low_level_choice(scene, &cost, ee, opts, sim).map(|o| (o, false))
+    } else if opts.horizon > 1 {
+        crate::horizon::search(scene, &cost, ee, opts, sim, memo).or_else(|| {
+            // The paper's tree has no G or P: when no G_j or P_j helps, the greedy step.
+            let greedy = || candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp);
+            (opts.branching == Branching::Paper).then(|| best(greedy(), cost.total).map(|o| (o, false))).flatten()
+        })
+    } else {
+        best(candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp), cost.total).map(|o| (o, false))
+    };
+    // No action lowers J: make room in the regions (crate::make_room), or say why not.
+    chosen
+        .or_else(|| fallback(scene, &cost, ee, opts, sim, memo, park).map(|o| (o, false)))
         .ok_or_else(|| stuck_reason(scene, &cost))
+}
+
+/// A fallback move as an outcome.
+fn room_outcome(scene: &Scene, ee: &Point, m: &crate::make_room::RoomMove) -> Outcome {
+    let action = Action::Grasp { object: m.object, from: scene.objects[m.object].pose, to: m.to };
+    let mut state = scene.poses();
+    state[m.object] = m.to;
+    Outcome { transit: action.transit_from(ee), action, state, cost_after: m.cost_after, region: m.region }
+}
+
+/// When no action lowers J: a progress or tidy move (`make_room`), else, with `park`, the
+/// appendix's buffer fallback: an object parked on a buffer location, raising J, taken only
+/// if the planner's own next decisions (at most 2T + 4, played out here with the same
+/// options, parking not allowed) reach a state below this one in (J, V) (see
+/// `make_room`). Decisions are deterministic, so the plan then follows exactly that
+/// continuation: over the states outside such continuations (J, V) falls at every step,
+/// which is why the plan ends.
+fn fallback(
+    scene: &Scene,
+    cost: &Cost,
+    ee: &Point,
+    opts: &PlanOptions,
+    sim: &dyn Simulator,
+    memo: &Memo,
+    park: bool,
+) -> Option<Outcome> {
+    use crate::make_room::{make_room, park_candidates, parked, potential, RoomMove};
+    let gap = opts.grasp.placement.clearance;
+    let parked_now = parked(scene, &opts.grasp.placement);
+    if let Some(m) = make_room(scene, cost, ee, gap, &parked_now) {
+        return Some(room_outcome(scene, ee, &m));
+    }
+    if !park {
+        return None;
+    }
+    let (j0, v0) = (cost.total, potential(scene, gap));
+    let eps = crate::cost::progress_eps(j0);
+    let steps = 2 * scene.regions.len() + 4;
+    for (object, to) in park_candidates(scene, cost, &opts.grasp.placement) {
+        let mut state = scene.clone();
+        state.objects[object].pose = to;
+        let first = RoomMove { object, to, region: None, cost_after: crate::cost::cost(&state) };
+        let mut here = to.point();
+        for _ in 0..steps {
+            let j = crate::cost::cost(&state);
+            if j < j0 - eps || (j <= j0 && potential(&state, gap) < v0) {
+                return Some(room_outcome(scene, ee, &first));
+            }
+            let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, false) else { break };
+            for (obj, q) in state.objects.iter_mut().zip(&o.state) {
+                obj.pose = *q;
+            }
+            here = o.action.end();
+        }
+    }
+    None
 }
 
 /// The paper's planning by the low-level planners alone: the larger of G's exact and P's
 /// model reduction of J. The push is then played in physics; if that loses an object or
-/// does not lower J, G is taken instead (grasps keep completeness).
+/// does not lower J, G is taken instead.
 fn low_level_choice(
     scene: &Scene,
     cost: &Cost,
@@ -334,14 +441,19 @@ fn low_level_choice(
     opts: &PlanOptions,
     sim: &dyn Simulator,
 ) -> Option<Outcome> {
+    let parked = crate::make_room::parked(scene, &opts.grasp.placement);
     let g = plan_grasps(scene, cost, &opts.grasp).overall;
+    let g = g.filter(|g| {
+        let action = Action::Grasp { object: g.object, from: g.from, to: g.to };
+        !strands_parked(scene, cost, &parked, &action)
+    });
     let grasp = g.map(|g| {
         let action = Action::Grasp { object: g.object, from: g.from, to: g.to };
         let mut state = scene.poses();
         state[g.object] = g.to;
         Outcome { transit: action.transit_from(ee), action, state, cost_after: g.cost_after, region: None }
     });
-    let eps = 1e-9 * cost.total.max(1.0);
+    let eps = crate::cost::progress_eps(cost.total);
     let grasp_reduction = grasp.as_ref().map_or(0.0, |g| cost.total - g.cost_after);
     let push = if opts.grasp_only { None } else { plan_pushes(scene, cost, &opts.push_options(0)).overall };
     if let Some(p) = push.filter(|p| p.reduction > grasp_reduction) {
@@ -457,6 +569,31 @@ mod tests {
 
     /// Runners-up are ranked by model reduction per transit from the end effector, not by
     /// reduction, and ties keep the model's order.
+    /// Regression (issue 15): a caller's `PushOptions::alternatives` (the pool the greedy
+    /// step draws its runner-up pushes from) was overwritten by 4 x `runners_up` at every
+    /// decision. A pool of 1 now gives at most one runner-up besides P.
+    #[test]
+    fn a_callers_runner_up_pool_is_kept() {
+        use crate::generate::{generate, GenParams};
+        let scene = Scene::new(&generate(&GenParams { n: 40, seed: 2, ..GenParams::default() }).unwrap()).unwrap();
+        let cost = Cost::of(&scene).unwrap();
+        let count = |opts: &PlanOptions| {
+            let all = candidate_outcomes(
+                &scene,
+                &cost,
+                &scene.home,
+                opts,
+                &crate::simulate::KinematicModel,
+                Candidates::WithRunnersUp,
+            );
+            all.iter().filter(|o| o.region.is_none() && matches!(o.action, Action::Push { .. })).count()
+        };
+        let default = PlanOptions { parallel: false, ..PlanOptions::default() };
+        assert!(count(&default) > 2, "the default plays several runners-up");
+        let pool = PlanOptions { push: PushOptions { alternatives: 1, ..PushOptions::default() }, ..default };
+        assert!(count(&pool) <= 2, "P and at most one runner-up");
+    }
+
     #[test]
     fn runners_up_are_picked_by_model_rate() {
         let ee = Point::new(0.0, 0.0);
@@ -468,6 +605,26 @@ mod tests {
         let picked = by_model_rate(&pool, &Point::new(1.0, 0.0), 1);
         assert_eq!(picked, vec![&pool[0]]);
         assert!(by_model_rate(&pool, &ee, 0).is_empty());
+    }
+
+    /// Regression (issue 15): progress was J dropping by 1e-9 max(1, J), an absolute 1e-9 m
+    /// below J = 1, so on a small scene (or the end of any plan) a real 0.1% drop of
+    /// J = 5e-7 did not count while the same drop of J = 5 did. Progress is relative to J
+    /// (with a 1e-15 m floor against rounding).
+    #[test]
+    fn progress_is_relative_to_j() {
+        let outcome = |cost_after: Real| Outcome {
+            action: Action::Grasp { object: 0, from: Pose::new(0.0, 0.0, 0.0), to: Pose::new(0.1, 0.0, 0.0) },
+            state: Vec::new(),
+            cost_after,
+            transit: 0.1,
+            region: None,
+        };
+        for j in [5e-7, 5e-3, 5.0, 5e3] {
+            assert!(best(vec![outcome(j * 0.999)], j).is_some(), "a 0.1% drop of J = {j}");
+            assert!(best(vec![outcome(j * (1.0 - 1e-10))], j).is_none(), "a 1e-10 drop of J = {j}");
+        }
+        assert!(best(vec![outcome(5e-7 - 1e-16)], 5e-7).is_none(), "rounding");
     }
 
     /// A "simulator" that moves object 0 to a fixed point, whatever the push.

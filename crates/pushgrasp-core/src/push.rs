@@ -50,7 +50,8 @@ pub struct PushOptions {
     pub overshoot: Real,
     /// How many runner-up overall pushes to return besides P, the next best by model
     /// reduction (the planner's greedy step plays some of them in physics too, see
-    /// `PlanOptions::runners_up`); 0 for the paper's decision, P and every P_j.
+    /// `PlanOptions::runners_up`; there 0 means its default pool); 0 for the paper's
+    /// decision, P and every P_j.
     pub alternatives: usize,
     /// Enumerate the directions in parallel (rayon); the candidates, and so the choice,
     /// are the serial ones.
@@ -265,6 +266,7 @@ impl<'a> Setup<'a> {
 
     /// The largest bar travel from `start` along the frame's d: reach along the line, and
     /// no affected object pushed out of reach (the paper's third limitation).
+    #[cfg(test)]
     pub fn max_travel(&self, dir: usize, start: &Point, affected: &[usize], dbar: &[Real]) -> Option<Real> {
         let d = self.frames[dir].d;
         let (_, line) = self.scene.reach.range(start, &d)?;
@@ -304,7 +306,7 @@ impl<'a> Setup<'a> {
 /// The longest bar travel: `line`, the reach along the line beyond the start, cut so that
 /// no affected object (compression distances `dbar`) is carried beyond its own forward
 /// reach `ext(i)`; `None` if some object has none.
-fn travel_limit(
+pub(crate) fn travel_limit(
     line: Real,
     affected: &[usize],
     dbar: &[Real],
@@ -451,6 +453,11 @@ fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) ->
             if !setup.scene.reach.reach(&start) {
                 continue;
             }
+            // An empty gap (blocked intervals that touch, or closer than the backoff) puts
+            // alpha inside the interval behind it: the bar would start on an object.
+            if alpha < lo || beside.iter().any(|&i| frame.blocks(i, alpha, beta, bar)) {
+                continue;
+            }
             let key = (alpha.to_bits(), suffix_hash);
             let known = seen.get(&key).and_then(|v| v.iter().copied().find(|&c| out[c].affected == affected));
             let dbar = match known {
@@ -512,7 +519,7 @@ pub(crate) fn choose(
     alternatives: usize,
 ) -> PushChoice {
     let t = setup.scene.regions.len();
-    let eps = 1e-9 * setup.cost.total.max(1.0);
+    let eps = crate::cost::progress_eps(setup.cost.total);
     let mut order: Vec<(Real, usize)> = cands.iter().enumerate().map(|(k, c)| (bound(setup, c, None), k)).collect();
     order.sort_by(|a, b| b.0.total_cmp(&a.0));
     // The best overall pushes so far, best first: P and its runners-up.
@@ -584,6 +591,32 @@ mod tests {
     use super::*;
     use crate::generate::{generate, GenParams};
 
+    /// Regression (issue 15): where two objects' blocked intervals touch (their gap along
+    /// d is exactly the bar's thickness), the free gap between them is empty, and its
+    /// candidate started the bar 1e-10 m short of the second object, inside the first's
+    /// interval: on it. No candidate may start the bar on an object.
+    #[test]
+    fn no_bar_starts_on_an_object_where_blocked_intervals_touch() {
+        // 6.25 cm boxes 2 cm apart along x (the thickness): 0.03125 + 0.01 == 0.05125 - 0.01.
+        let region = vec![[0.5, 0.8], [0.8, 0.8], [0.8, 1.2], [0.5, 1.2]];
+        let scene = crate::scene::boxes_scene(0.0625, &[[0.0, 1.0, 0.0], [0.0825, 1.0, 0.0]], region, [0.1, 2.0]);
+        let cost = Cost::of(&scene).unwrap();
+        let setup = Setup::new(&scene, &cost, 4);
+        let cands = enumerate(&setup, &scene.pusher, false);
+        assert!(cands.iter().any(|c| c.dir == 0), "pushes along +x exist");
+        for c in &cands {
+            let frame = &setup.frames[c.dir];
+            for i in 0..scene.objects.len() {
+                assert!(
+                    !frame.blocks(i, c.alpha, c.beta, &scene.pusher),
+                    "direction {} alpha {} on object {i}",
+                    c.dir,
+                    c.alpha
+                );
+            }
+        }
+    }
+
     /// Pruning by bounds keeps exactly the pushes an exhaustive evaluation of every
     /// candidate ranks first: P, every P_j, and the runners-up (by model reduction).
     #[test]
@@ -599,7 +632,7 @@ mod tests {
             let all = choose(&setup, &cands, false, 0.05, 6);
             let a: Vec<Real> = pruned.overall.iter().chain(&pruned.runners_up).map(|p| p.reduction).collect();
             // The twin: every candidate's best reduction, sorted, the first seven.
-            let eps = 1e-9 * cost.total.max(1.0);
+            let eps = crate::cost::progress_eps(cost.total);
             let mut b: Vec<Real> =
                 cands.iter().map(|c| best_overall(&setup.evaluation(c, None)).1).filter(|&r| r > eps).collect();
             b.sort_by(|x, y| y.total_cmp(x));

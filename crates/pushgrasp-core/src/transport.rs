@@ -48,7 +48,52 @@ const SLACK: Real = 1e-12;
 
 /// Whether `c` improves on `old` by more than rounding (an unreached `old` is always improved).
 fn improves(c: Real, old: Real) -> bool {
-    c < old && (old == Real::INFINITY || c < old - SLACK * (1.0 + old.abs()))
+    improves_by(c, old, SLACK)
+}
+
+/// [`improves`] with the relative rounding allowance `slack`.
+fn improves_by(c: Real, old: Real, slack: Real) -> bool {
+    c < old && (old == Real::INFINITY || c < old - slack * (1.0 + old.abs()))
+}
+
+/// Bellman-Ford over the T regions from the entry distances in `dist`, along the edges
+/// `tops[x * t + y]` (the cheapest reassignment from x to y), recording predecessors.
+fn relax(t: usize, tops: &[Option<(Real, usize)>], dist: &mut [Real], pred: &mut [usize], slack: Real) {
+    for _ in 0..t {
+        let mut changed = false;
+        for x in 0..t {
+            for y in 0..t {
+                if let Some((w, _)) = tops[x * t + y] {
+                    let c = dist[x] + w;
+                    if improves_by(c, dist[y], slack) {
+                        dist[y] = c;
+                        pred[y] = x;
+                        changed = true;
+                    }
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+}
+
+/// The shortest path's edges `(x, y)` from the root (where the new object enters) to
+/// `b`, walking `pred` back from `b`, and the root.
+/// `None` when the walk would come back to a region (the predecessors hold a cycle): a
+/// path through T regions has at most T - 1 edges.
+fn walk(pred: &[usize], b: usize) -> Option<(usize, Vec<(usize, usize)>)> {
+    let mut path = Vec::new();
+    let mut y = b;
+    while pred[y] != usize::MAX {
+        if path.len() + 1 >= pred.len() {
+            return None;
+        }
+        path.push((pred[y], y));
+        y = pred[y];
+    }
+    Some((y, path))
 }
 
 impl Transport {
@@ -70,6 +115,14 @@ impl Transport {
         }
         s.cost = (0..n).map(|i| s.d[i * t + s.assign[i]]).sum();
         Some(s)
+    }
+
+    /// The region with spare capacity at the least `dist` (the first of equal ones).
+    fn open_nearest(&self, dist: &[Real]) -> usize {
+        (0..self.t)
+            .filter(|&b| self.load[b] < self.cap[b])
+            .min_by(|&a, &b| dist[a].total_cmp(&dist[b]).then(a.cmp(&b)))
+            .expect("capacity was checked")
     }
 
     pub fn len(&self) -> usize {
@@ -111,50 +164,37 @@ impl Transport {
         pred: &mut [usize],
     ) {
         let t = self.t;
-        for x in 0..t {
-            dist[x] = self.dist(i, x);
-            pred[x] = usize::MAX;
-        }
         let mut tops = vec![None; t * t];
         for x in 0..t {
             for y in (0..t).filter(|&y| y != x) {
                 tops[x * t + y] = self.top(heaps, x, y);
             }
         }
-        for _ in 0..t {
-            let mut changed = false;
+        // Relaxation only accepts improvements beyond rounding, so the predecessors form a
+        // tree rooted where i enters, and the walk reaches the root. Should rounding still
+        // make a cycle, relax again with a coarser slack; failing that (never seen), i
+        // enters the open region nearest to it, which keeps the loads right.
+        let mut walked = None;
+        for slack in [SLACK, 1e3 * SLACK, 1e6 * SLACK] {
             for x in 0..t {
-                for y in 0..t {
-                    if let Some((w, _)) = tops[x * t + y] {
-                        let c = dist[x] + w;
-                        if improves(c, dist[y]) {
-                            dist[y] = c;
-                            pred[y] = x;
-                            changed = true;
-                        }
-                    }
-                }
+                dist[x] = self.dist(i, x);
+                pred[x] = usize::MAX;
             }
-            if !changed {
+            relax(t, &tops, dist, pred, slack);
+            let b = self.open_nearest(dist);
+            if let Some((root, path)) = walk(pred, b) {
+                walked = Some((b, root, path));
                 break;
             }
         }
-        let b = (0..t)
-            .filter(|&b| self.load[b] < self.cap[b])
-            .min_by(|&a, &b| dist[a].total_cmp(&dist[b]).then(a.cmp(&b)))
-            .expect("capacity was checked");
-        // Walk back from b; each region appears once on a shortest path.
-        let mut moves = Vec::new();
-        let mut y = b;
-        while pred[y] != usize::MAX && moves.len() < t {
-            let x = pred[y];
-            let (_, o) = tops[x * t + y].expect("a relaxed edge has an object");
-            moves.push((o, y));
-            y = x;
-        }
-        // Relaxation only accepts strict improvements, so predecessors form a tree rooted
-        // where i enters; a cycle would mean the walk above desynchronised the loads.
-        debug_assert!(pred[y] == usize::MAX, "predecessor walk from region {b} did not reach the root");
+        let (b, y, path) = walked.unwrap_or_else(|| {
+            debug_assert!(false, "predecessor cycles at every slack");
+            let here: Vec<Real> = (0..t).map(|x| self.dist(i, x)).collect();
+            let b = self.open_nearest(&here);
+            (b, b, Vec::new())
+        });
+        let moves: Vec<(usize, usize)> =
+            path.iter().map(|&(x, y)| (tops[x * t + y].expect("a relaxed edge has an object").1, y)).collect();
         self.assign[i] = y;
         for &(o, to) in &moves {
             self.assign[o] = to;
@@ -171,34 +211,28 @@ impl Transport {
     ///
     /// That is the cycle i -> j' ~> a -> i in the residual graph, a = i's region: an object
     /// set down in j' takes one of j''s slots, which pushes a chain of reassignments that
-    /// ends in the slot i frees. Shortest paths exclude i itself (its edges are replaced).
+    /// ends in the slot i frees. (i's own edges, which the move replaces, leave its region,
+    /// so no such path uses them.)
     pub fn move_deltas(&self) -> Vec<Real> {
         let (t, n) = (self.t, self.len());
         let s = t; // the sink node
-                   // Best and second-best reassignment cost per region pair, with the best's object.
-        let mut best = vec![(Real::INFINITY, usize::MAX, Real::INFINITY); t * t];
+                   // The cheapest reassignment cost per region pair.
+        let mut best = vec![Real::INFINITY; t * t];
         for o in 0..n {
             let x = self.assign[o];
             for y in (0..t).filter(|&y| y != x) {
-                let k = self.dist(o, y) - self.dist(o, x);
                 let e = &mut best[x * t + y];
-                if k < e.0 {
-                    *e = (k, o, e.0);
-                } else if k < e.2 {
-                    e.2 = k;
-                }
+                *e = e.min(self.dist(o, y) - self.dist(o, x));
             }
         }
-        // Shortest path lengths into `a` from every node, excluding object `excl`.
-        let to_region = |a: usize, excl: usize| -> Vec<Real> {
-            let w = |x: usize, y: usize| -> Real {
-                let (k1, o, k2) = best[x * t + y];
-                if o == excl {
-                    k2
-                } else {
-                    k1
-                }
-            };
+        // Shortest path lengths into `a` from every node. Object i's own edges, which its
+        // move replaces, all leave `a`, and no shortest path into `a` leaves it (there are
+        // no negative cycles in an optimal solution's residual graph), so one solve per
+        // region serves every object in it.
+        let to_region = |a: usize| -> Vec<Real> {
+            #[cfg(test)]
+            SOLVES.with(|c| c.set(c.get() + 1));
+            let w = |x: usize, y: usize| -> Real { best[x * t + y] };
             let mut d = vec![Real::INFINITY; t + 1];
             d[a] = 0.0;
             for _ in 0..=t {
@@ -229,16 +263,8 @@ impl Transport {
         };
         let mut delta = vec![Real::INFINITY; n * t];
         for a in 0..t {
-            let shared = to_region(a, usize::MAX);
-            let mut special: Vec<(usize, Vec<Real>)> = Vec::new();
-            for y in (0..t).filter(|&y| y != a) {
-                let o = best[a * t + y].1;
-                if o != usize::MAX && !special.iter().any(|(q, _)| *q == o) {
-                    special.push((o, to_region(a, o)));
-                }
-            }
+            let sp = to_region(a);
             for o in (0..n).filter(|&o| self.assign[o] == a) {
-                let sp = special.iter().find(|(q, _)| *q == o).map_or(&shared, |(_, d)| d);
                 for j in 0..t {
                     delta[o * t + j] = sp[j] - self.dist(o, a);
                 }
@@ -246,6 +272,12 @@ impl Transport {
         }
         delta
     }
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Shortest-path solves `move_deltas` made on this thread.
+    static SOLVES: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
 #[cfg(test)]
@@ -294,6 +326,8 @@ mod tests {
             let mut load = vec![0; t];
             for &a in &s.assign { load[a] += 1; }
             for j in 0..t { prop_assert!(load[j] <= cap[j]); }
+            // The loads the solver keeps are those of its assignment.
+            prop_assert_eq!(&load, &s.load);
         }
 
         /// Twin: each move delta equals re-solving with the object's row replaced.
@@ -317,6 +351,32 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Regression (issue 15): predecessors that form a cycle (only rounding could make
+    /// one) must not yield a path: the old walk stopped after T steps and put the new
+    /// object into whatever region it had reached, desynchronising the loads.
+    #[test]
+    fn a_predecessor_cycle_is_no_path() {
+        let none = usize::MAX;
+        assert_eq!(walk(&[none, 0, 1], 2), Some((0, vec![(1, 2), (0, 1)])));
+        assert_eq!(walk(&[none, none, none], 1), Some((1, vec![])));
+        assert_eq!(walk(&[1, 0, 1], 2), None, "0 and 1 are each other's predecessor");
+        assert_eq!(walk(&[none, 2, 1], 1), None);
+    }
+
+    /// Regression (issue 15): `move_deltas` solved shortest paths into each region once
+    /// for all objects and again for every object that is some edge's cheapest, excluding
+    /// its own edges; but those are edges out of the region, which no shortest path into
+    /// it uses (no negative cycles), so the second solves gave the first's answers. One
+    /// solve per region (the re-solving twin above checks the deltas).
+    #[test]
+    fn move_deltas_solve_once_per_region() {
+        let d = vec![0.0, 1.0, 2.0, 1.5, 0.0, 0.5, 2.0, 0.3, 0.0, 0.7, 0.2, 0.0, 1.0, 1.0, 1.0];
+        let s = Transport::solve(d, &[2, 2, 1]).unwrap();
+        SOLVES.with(|c| c.set(0));
+        let _ = s.move_deltas();
+        assert_eq!(SOLVES.with(|c| c.get()), 3);
     }
 
     #[test]
