@@ -343,28 +343,9 @@ impl Layer {
             if s >= s1 {
                 break;
             }
-            if tx <= ty {
-                if d.x > 0.0 {
-                    a += 1;
-                    if a >= ncx {
-                        break;
-                    }
-                } else {
-                    if a == 0 {
-                        break;
-                    }
-                    a -= 1;
-                }
-            } else if d.y > 0.0 {
-                b += 1;
-                if b >= ncy {
-                    break;
-                }
-            } else {
-                if b == 0 {
-                    break;
-                }
-                b -= 1;
+            let moved = if tx <= ty { step(&mut a, d.x > 0.0, ncx) } else { step(&mut b, d.y > 0.0, ncy) };
+            if !moved {
+                break;
             }
         }
         out
@@ -402,6 +383,16 @@ impl Layer {
         }
         out
     }
+}
+
+/// Moves cell index `i` one cell up (or down) within `0..n`; false at the grid's edge.
+fn step(i: &mut usize, up: bool, n: usize) -> bool {
+    match up {
+        true if *i + 1 < n => *i += 1,
+        false if *i > 0 => *i -= 1,
+        _ => return false,
+    }
+    true
 }
 
 /// Whether two joint vectors are neighbours of one branch.
