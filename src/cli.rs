@@ -65,7 +65,9 @@ struct BenchArgs {
     /// grasps alone), `horizon` (H = 1, 2, 3 on random two-category tasks, and the
     /// decision time at N = 200, T = 4), `scale` (decision time against N, fitted growth
     /// exponent), `session` (a closed loop through a warm session against a fresh `next`
-    /// per decision; the Python package's overhead). `all` runs every suite.
+    /// per decision; the Python package's overhead), `arm` (the TX90's map and queries, the
+    /// arm's decision against an annulus's, both experiments on the TX90's layouts, in
+    /// seconds of arm motion). `all` runs every suite.
     #[arg(value_name = "SUITE", default_value = "core")]
     suite: String,
     /// A small version (for CI).
@@ -524,16 +526,18 @@ fn bench(a: BenchArgs) -> Result<u8> {
         "horizon" => crate::bench::horizon(&a.out, a.quick)?,
         "scale" => crate::bench::scale(&a.out, a.quick)?,
         "session" => crate::bench_session::session(&a.out, a.quick)?,
+        "arm" => crate::bench_arm::arm(&a.out, a.quick)?,
         "all" => {
             let mut md = String::new();
             type Suite = fn(&std::path::Path, bool) -> Result<String>;
-            let suites: [(&str, Suite); 6] = [
+            let suites: [(&str, Suite); 7] = [
                 ("core", crate::bench::core),
                 ("push", crate::bench::push),
                 ("push-speedup", crate::bench::speedup),
                 ("horizon", crate::bench::horizon),
                 ("scale", crate::bench::scale),
                 ("session", crate::bench_session::session),
+                ("arm", crate::bench_arm::arm),
             ];
             for (name, suite) in suites {
                 md.push_str(&format!("## {name}\n\n{}\n", suite(&a.out, a.quick)?));
@@ -542,7 +546,7 @@ fn bench(a: BenchArgs) -> Result<u8> {
         }
         other => {
             return Err(anyhow!(
-                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, all)"
+                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, arm, all)"
             ))
             .context("bench")
         }
