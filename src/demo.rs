@@ -2,23 +2,24 @@
 //! written to a folder and a short summary printed.
 
 use crate::render;
-use crate::talk::count;
+use crate::talk::{arm_motion, count};
 use anyhow::{Context, Result};
-use pushgrasp_core::generate::{generate, GenParams, Labels, Shapes};
+use pushgrasp_core::generate::{generate_tx90, GenParams, Labels, Shapes};
 use pushgrasp_core::planner::{plan, PlanOptions};
 use pushgrasp_core::scene::Scene;
 use pushgrasp_physics::Rapier;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The embedded default scene: 60 cubes of two categories (80/20), three regions.
+/// The embedded default scene: 30 cubes of two categories (80/20) and two regions in
+/// front of the built-in TX90 arm (`gen --arm tx90`).
 pub fn default_scene() -> GenParams {
-    GenParams { n: 60, regions: 3, labels: Labels::Mixed, shapes: Shapes::Cubes, size: 0.05, cluster: 0.6, seed: 7 }
+    GenParams { n: 30, regions: 2, labels: Labels::Mixed, shapes: Shapes::Cubes, size: 0.05, cluster: 0.5, seed: 7 }
 }
 
 /// Runs the demo into `out`; returns the summary to print.
 pub fn run(out: &Path) -> Result<String> {
-    let desc = generate(&default_scene())?;
+    let desc = generate_tx90(&default_scene())?;
     let scene = Scene::new(&desc)?;
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the directory", out.display()))?;
     std::fs::write(out.join("scene.json"), pushgrasp_json::scene_desc_to_json(&desc))?;
@@ -35,7 +36,7 @@ pub fn run(out: &Path) -> Result<String> {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "pushgrasp demo: {} objects, {} categories, {} regions",
+        "pushgrasp demo: {} objects, {} categories, {} regions, a Staubli TX90 arm",
         scene.objects.len(),
         scene.categories,
         scene.regions.len()
@@ -43,10 +44,11 @@ pub fn run(out: &Path) -> Result<String> {
     for (name, p) in [("grasps and pushes", &full), ("grasps only", &grasps)] {
         let _ = writeln!(
             s,
-            "  {name:<18} {:>3} actions ({}, {}), transit {:.2} m, J {:.3} -> {:.3}, {}, planning {:.2} s",
+            "  {name:<18} {:>3} actions ({}, {}),{} transit {:.2} m, J {:.3} -> {:.3}, {}, planning {:.2} s",
             p.steps.len(),
             count(p.grasps(), "grasp"),
             count(p.pushes(), "push"),
+            arm_motion(p),
             p.transit(),
             p.initial_cost,
             p.final_cost(),

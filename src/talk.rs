@@ -99,14 +99,24 @@ pub fn summary(plan: &Plan, seconds: Real) -> String {
         other => format!("NOT solved ({other:?})"),
     };
     format!(
-        "{} ({}, {}), transit {:.2} m, J {:.3} -> {:.3}, {outcome}, planning {seconds:.2} s",
+        "{} ({}, {}),{} transit {:.2} m, J {:.3} -> {:.3}, {outcome}, planning {seconds:.2} s",
         count(plan.steps.len(), "action"),
         count(plan.grasps(), "grasp"),
         count(plan.pushes(), "push"),
+        arm_motion(plan),
         plan.transit(),
         plan.initial_cost,
         plan.final_cost(),
     )
+}
+
+/// " arm motion 30.7 s," for a plan of an arm scene (its steps carry joint paths), else "".
+pub fn arm_motion(plan: &Plan) -> String {
+    if plan.steps.iter().any(|s| s.motion.is_some()) {
+        format!(" arm motion {:.1} s,", plan.duration())
+    } else {
+        String::new()
+    }
 }
 
 /// "1 grasp", "2 grasps", "0 pushes".

@@ -623,3 +623,42 @@ fn replay_writes_one_page_and_names_bad_input() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).starts_with(&format!("pushgrasp: {}: cannot write", nowhere.display())), "{}", stderr(&out));
 }
+
+/// The README's first command: the demo plans the embedded TX90 scene both ways, says so,
+/// and writes every file it names, the plans with joint paths.
+#[test]
+fn demo_plans_for_the_tx90_and_writes_what_it_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run(&["demo", "--out", s(dir.path())]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.starts_with("pushgrasp demo: 30 objects, 2 categories, 2 regions, a Staubli TX90 arm"), "{text}");
+    for planner in ["grasps and pushes", "grasps only"] {
+        let line = text.lines().find(|l| l.trim_start().starts_with(planner)).unwrap_or_else(|| panic!("{text}"));
+        assert!(line.contains(", solved,") && line.contains("arm motion"), "{line}");
+    }
+    let files = [
+        "scene.json",
+        "plan.json",
+        "plan-grasp-only.json",
+        "initial.png",
+        "plan.png",
+        "plan.svg",
+        "plan-grasp-only.png",
+        "replay.html",
+    ];
+    for f in files {
+        assert!(text.contains(f), "{f} not named in {text}");
+        assert!(std::fs::metadata(dir.path().join(f)).unwrap().len() > 0, "{f} is empty");
+    }
+    let ids = object_ids(&dir.path().join("scene.json"));
+    for p in ["plan.json", "plan-grasp-only.json"] {
+        let plan = json(&std::fs::read(dir.path().join(p)).unwrap());
+        check_plan(&plan, &ids);
+        let steps = plan["steps"].as_array().unwrap();
+        assert!(
+            steps.iter().all(|s| s["joints"].as_array().is_some_and(|j| !j.is_empty())),
+            "{p}: a step without joints"
+        );
+    }
+}

@@ -428,14 +428,15 @@ pub fn render(scene: &Scene, plan: Option<&Plan>, out: &Path) -> Result<()> {
                 faint: (!plan.steps.is_empty()).then_some(&initial[..]),
                 actions: plan.steps.iter().map(|s| (&s.action, Emphasis::Normal)).collect(),
                 title: format!(
-                    "{}, J = {:.3} -> {:.3}, {} ({}, {}), transit {:.2} m",
+                    "{}, J = {:.3} -> {:.3}, {} ({}, {}), transit {:.2} m{}",
                     scene_words(scene),
                     plan.initial_cost,
                     plan.final_cost(),
                     plural(plan.steps.len(), "action", "actions"),
                     plural(plan.grasps(), "grasp", "grasps"),
                     plural(plan.pushes(), "push", "pushes"),
-                    plan.transit()
+                    plan.transit(),
+                    crate::talk::arm_motion(plan).trim_end_matches(',').replace(" arm", ", arm")
                 ),
                 subtitle: format!("{}; the final state, where the objects started faint", status_words(plan)),
             };
