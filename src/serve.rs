@@ -17,6 +17,7 @@ use pushgrasp_json::JsonError;
 use pushgrasp_physics::Rapier;
 use serde_json::{Map, Value};
 use std::io::{BufRead, Write};
+use std::path::Path;
 
 /// Keeps one planning session warm for a closed loop: reads JSON lines on stdin and
 /// answers each with one JSON line on stdout.
@@ -146,7 +147,8 @@ impl Server {
     }
 }
 
-/// The scene of a line: the document, or a path to its file.
+/// The scene of a line: the document, or a path to its file. An arm's URDF is read relative
+/// to the scene file, or to the working directory for a document given inline.
 fn read_scene(v: &Value) -> Result<pushgrasp_core::scene::Scene, JsonError> {
     match v {
         Value::String(path) => {
@@ -154,10 +156,18 @@ fn read_scene(v: &Value) -> Result<pushgrasp_core::scene::Scene, JsonError> {
                 field: "scene".into(),
                 problem: format!("cannot read {path}: {e}"),
             })?;
-            pushgrasp_json::read_scene_bytes(&bytes).map_err(|e| e.within("scene"))
+            let dir = Path::new(path).parent().unwrap_or(Path::new("."));
+            pushgrasp_json::read_scene_bytes_with_urdf(&bytes, |urdf| load_urdf(dir, urdf))
+                .map_err(|e| e.within("scene"))
         }
-        v => pushgrasp_json::scene_from_value(v).map_err(|e| e.within("scene")),
+        v => pushgrasp_json::scene_from_value_with_urdf(v, |urdf| load_urdf(Path::new("."), urdf))
+            .map_err(|e| e.within("scene")),
     }
+}
+
+fn load_urdf(dir: &Path, urdf: &str) -> Result<String, String> {
+    let path = dir.join(urdf);
+    std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))
 }
 
 #[cfg(test)]

@@ -662,3 +662,36 @@ fn demo_plans_for_the_tx90_and_writes_what_it_names() {
         );
     }
 }
+
+/// A TX90 arm scene (`gen --arm tx90`) in `dir`, as written and with its arm given instead
+/// as `tests/data/tx90.urdf` copied to `dir/arms/` (the built-in chain written as a URDF).
+fn tx90_scene_and_urdf_twin(dir: &Path, n: &str) -> (PathBuf, PathBuf) {
+    let out = run(&["gen", "--arm", "tx90", "--n", n, "--regions", "2", "--seed", "3"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let builtin = dir.join("builtin.json");
+    std::fs::write(&builtin, &out.stdout).unwrap();
+    std::fs::create_dir_all(dir.join("arms")).unwrap();
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tx90.urdf");
+    std::fs::copy(urdf, dir.join("arms/tx90.urdf")).unwrap();
+    let mut v = json(&out.stdout);
+    v["robot"]["reach"]["arm"]["model"] = serde_json::json!({"urdf": "arms/tx90.urdf", "tip": "flange"});
+    let twin = dir.join("urdf.json");
+    std::fs::write(&twin, v.to_string()).unwrap();
+    (builtin, twin)
+}
+
+/// A URDF is read relative to the scene file, and a URDF of the built-in chain plans
+/// exactly as the built-in does (joint paths included), from another working directory.
+#[test]
+fn a_urdf_of_the_tx90_plans_exactly_as_the_built_in() {
+    let dir = tempfile::tempdir().unwrap();
+    let (builtin, twin) = tx90_scene_and_urdf_twin(dir.path(), "10");
+    let plan = |scene: &Path| {
+        let out = bin().args(["plan", s(scene), "--no-timings", "--quiet"]).current_dir("/").output().unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+        out.stdout
+    };
+    let (a, b) = (plan(&builtin), plan(&twin));
+    assert!(json(&a)["steps"][0]["joints"].as_array().is_some_and(|j| !j.is_empty()));
+    assert!(a == b, "the URDF twin's plan differs from the built-in's");
+}

@@ -166,3 +166,58 @@ fn serve_rejects_bad_options_and_ends_at_eof() {
     assert_eq!(out.status.code(), Some(0));
     assert!(out.stdout.is_empty() && out.stderr.is_empty());
 }
+
+/// `serve` reads an arm's URDF relative to the scene file when the first line names the
+/// file, and relative to its working directory when the scene is inline; either way it
+/// answers as `next` does on the built-in arm the URDF describes.
+#[test]
+fn serve_reads_a_urdf_arm_relative_to_the_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin().args(["gen", "--arm", "tx90", "--n", "8", "--regions", "2", "--seed", "5"]).output().unwrap();
+    assert!(out.status.success());
+    let builtin: Value = serde_json::from_slice(&out.stdout).unwrap();
+    std::fs::create_dir_all(dir.path().join("arms")).unwrap();
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tx90.urdf"),
+        dir.path().join("arms/tx90.urdf"),
+    )
+    .unwrap();
+    let mut twin = builtin.clone();
+    twin["robot"]["reach"]["arm"]["model"] = json!({"urdf": "arms/tx90.urdf", "tip": "flange"});
+    let path = dir.path().join("scene.json");
+    std::fs::write(&path, twin.to_string()).unwrap();
+    let poses: Vec<Value> = builtin["objects"].as_array().unwrap().iter().map(|o| o["pose"].clone()).collect();
+    let expected = next(&builtin, &poses, None, &[]);
+    let state = json!({"poses": poses}).to_string();
+    // By path, from another working directory.
+    let input = format!("{}\n{state}\n", json!({"scene": path.to_str().unwrap()}));
+    let mut child = bin()
+        .arg("serve")
+        .current_dir("/")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let lines: Vec<&str> = std::str::from_utf8(&out.stdout).unwrap().lines().collect();
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert_eq!(lines[1].trim(), expected.trim());
+    // Inline, relative to the working directory.
+    let input = format!("{}\n{state}\n", json!({"scene": twin}));
+    let mut child = bin()
+        .arg("serve")
+        .current_dir(dir.path())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    let lines: Vec<&str> = std::str::from_utf8(&out.stdout).unwrap().lines().collect();
+    assert_eq!(lines.len(), 2, "{lines:?} {}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(lines[1].trim(), expected.trim());
+}

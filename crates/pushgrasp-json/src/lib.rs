@@ -27,11 +27,11 @@ pub use known_fields::Warning;
 pub use read_options::{options_from_value, OptionsFor, NEXT_OPTIONS, PLAN_ONLY_OPTIONS};
 pub use read_plan::{parse_plan, parse_plan_bytes};
 pub use read_scene::{
-    parse_scene, parse_scene_with_warnings, read_scene, read_scene_bytes, read_scene_bytes_with_warnings,
-    read_scene_with_warnings, SCENE_FORMAT,
+    parse_scene, parse_scene_with_warnings, read_scene, read_scene_bytes, read_scene_bytes_with_urdf,
+    read_scene_bytes_with_warnings, read_scene_with_warnings, SCENE_FORMAT,
 };
 pub use read_urdf::{chain_from_urdf, resolve_urdf, URDF_FIELD};
-pub use read_value::{parse_value, point_from_value, poses_from_value, scene_from_value};
+pub use read_value::{parse_value, point_from_value, poses_from_value, scene_from_value, scene_from_value_with_urdf};
 pub use write_plan::{error_to_json, next_to_json, plan_to_json, PLAN_FORMAT};
 pub use write_scene::scene_desc_to_json;
 

@@ -166,6 +166,18 @@ pub fn read_scene_bytes(bytes: &[u8]) -> Result<Scene, JsonError> {
     read_scene(text(bytes)?)
 }
 
+/// [`read_scene_bytes`] for a scene whose arm may be a URDF: `load` returns the text of the
+/// file at PATH as the scene writes it (the caller knows what it is relative to), or an
+/// error message.
+pub fn read_scene_bytes_with_urdf(
+    bytes: &[u8],
+    load: impl FnOnce(&str) -> Result<String, String>,
+) -> Result<Scene, JsonError> {
+    let mut desc = parse_scene(text(bytes)?)?;
+    crate::resolve_urdf(&mut desc, load)?;
+    Ok(Scene::new(&desc)?)
+}
+
 /// [`parse_scene`], and beside the description the fields it ignored as unknown (each
 /// named by its full path, `robot.hom`).
 pub fn parse_scene_with_warnings(text: &str) -> Result<(SceneDesc, Vec<Warning>), JsonError> {

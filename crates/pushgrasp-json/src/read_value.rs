@@ -3,7 +3,6 @@
 //! without line and column (a value has none).
 
 use crate::error::JsonError;
-use crate::read_scene::read_scene;
 use pushgrasp_core::math::{Point, Pose};
 use pushgrasp_core::scene::Scene;
 use serde_json::Value;
@@ -17,7 +16,16 @@ pub fn parse_value(text: &str) -> Result<Value, JsonError> {
 /// A scene from a `pushgrasp-scene/1` document given as a value: the same checks and
 /// fields as [`read_scene`] on its text.
 pub fn scene_from_value(v: &Value) -> Result<Scene, JsonError> {
-    read_scene(&v.to_string()).map_err(|e| match e {
+    scene_from_value_with_urdf(v, |path| Err(format!("the URDF {path:?} was not read (the caller loads it)")))
+}
+
+/// [`scene_from_value`] for a scene whose arm may be a URDF, read by `load` (see
+/// [`read_scene_bytes_with_urdf`](crate::read_scene_bytes_with_urdf)).
+pub fn scene_from_value_with_urdf(
+    v: &Value,
+    load: impl FnOnce(&str) -> Result<String, String>,
+) -> Result<Scene, JsonError> {
+    crate::read_scene_bytes_with_urdf(v.to_string().as_bytes(), load).map_err(|e| match e {
         // The position is in our re-serialized text, which the caller never saw.
         JsonError::Type { field, problem, .. } => JsonError::Invalid { field, problem },
         other => other,

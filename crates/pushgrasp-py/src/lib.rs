@@ -15,7 +15,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use serde_json::{Map, Number, Value};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 pyo3::create_exception!(
@@ -143,19 +143,28 @@ fn document<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
     to_py(py, &v)
 }
 
-/// A scene from a dict (the scene JSON) or a path to a scene file.
+/// A scene from a dict (the scene JSON) or a path to a scene file. An arm's URDF is read
+/// relative to the scene file, or to the working directory for a dict.
 fn read_scene(scene: &Bound<'_, PyAny>) -> PyResult<Scene> {
     let py = scene.py();
     if scene.is_instance_of::<PyDict>() {
         let v = to_value(scene, "")?;
-        return pushgrasp_json::scene_from_value(&v).map_err(|e| json_error(py, &e, None));
+        return pushgrasp_json::scene_from_value_with_urdf(&v, |urdf| load_urdf(Path::new("."), urdf))
+            .map_err(|e| json_error(py, &e, None));
     }
     let Ok(path) = scene.extract::<PathBuf>() else {
         let kind = scene.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
         return Err(invalid(py, format!("scene: expected a dict or a path, found a {kind}"), Some("scene".into())));
     };
     let bytes = std::fs::read(&path)?;
-    pushgrasp_json::read_scene_bytes(&bytes).map_err(|e| json_error(py, &e, Some(&path.display().to_string())))
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    pushgrasp_json::read_scene_bytes_with_urdf(&bytes, |urdf| load_urdf(&dir, urdf))
+        .map_err(|e| json_error(py, &e, Some(&path.display().to_string())))
+}
+
+fn load_urdf(dir: &Path, urdf: &str) -> Result<String, String> {
+    let path = dir.join(urdf);
+    std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))
 }
 
 fn read_options(py: Python<'_>, options: Option<&Bound<'_, PyDict>>, command: OptionsFor) -> PyResult<PlanOptions> {

@@ -296,3 +296,36 @@ def test_mujoco_closed_loop_sorts_20_cubes(capsys):
     assert summary["final_cost"] == 0
     assert summary["pushes"] > 0 and summary["actions"] <= 3 * 20
     assert "solved" in capsys.readouterr().out
+
+
+# --- arms ---------------------------------------------------------------------------
+
+
+def tx90_scene(tmp_path, n=8):
+    """A `gen --arm tx90` scene, and its twin whose arm is tests/data/tx90.urdf (the
+    built-in chain written as a URDF), copied beside it under arms/."""
+    r = subprocess.run([binary(), "gen", "--arm", "tx90", "--n", str(n), "--regions", "2", "--seed", "5"],
+                       capture_output=True, text=True, check=True)
+    builtin = json.loads(r.stdout)
+    (tmp_path / "arms").mkdir()
+    (tmp_path / "arms" / "tx90.urdf").write_text((ROOT / "tests" / "data" / "tx90.urdf").read_text())
+    twin = copy.deepcopy(builtin)
+    twin["robot"]["reach"]["arm"]["model"] = {"urdf": "arms/tx90.urdf", "tip": "flange"}
+    return builtin, twin
+
+
+def test_a_urdf_arm_is_read_relative_to_the_scene_file(tmp_path, monkeypatch):
+    builtin, twin = tx90_scene(tmp_path)
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps(twin))
+    expected = pushgrasp.plan(builtin, max_actions=2, no_timings=True)
+    assert expected["steps"][0]["joints"], "an arm plan carries joint paths"
+    monkeypatch.chdir("/")
+    assert pushgrasp.plan(path, max_actions=2, no_timings=True) == expected
+    # A dict's URDF path is relative to the working directory.
+    with pytest.raises(ValueError, match="robot.reach.arm.model.urdf"):
+        pushgrasp.plan(twin, max_actions=2)
+    monkeypatch.chdir(tmp_path)
+    assert pushgrasp.plan(twin, max_actions=2, no_timings=True) == expected
+    poses = poses_of(builtin)
+    assert pushgrasp.Planner(twin).next(poses) == pushgrasp.Planner(builtin).next(poses)
