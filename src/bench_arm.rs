@@ -153,7 +153,7 @@ fn annulus_twin(desc: &SceneDesc, scene: &Scene) -> Result<SceneDesc> {
 fn decision_speed(quick: bool) -> Result<String> {
     let (n, t, size) = if quick { (40, 2, 0.03) } else { (200, 4, 0.018) };
     let reps = if quick { 1 } else { 5 };
-    let mut s = format!("## One H = 1 decision, N = {n}, T = {t}, {} cm cubes: the arm against an annulus of its extent\n\n| seed | arm (ms) | annulus (ms) | ratio |\n|---:|---:|---:|---:|\n", size * 100.0);
+    let mut s = format!("## One H = 1 decision, N = {n}, T = {t}, {:.1} cm cubes: the arm against an annulus of its extent\n\n| seed | arm (ms) | annulus (ms) | ratio |\n|---:|---:|---:|---:|\n", size * 100.0);
     let mut ratios = Vec::new();
     for seed in if quick { 1..=1 } else { 1..=3 } {
         let desc = generate_tx90(&GenParams {

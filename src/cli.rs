@@ -48,8 +48,9 @@ enum Command {
     Fuzz(crate::fuzz::FuzzArgs),
 }
 
-/// Plans and simulates the embedded default scene (60 cubes, 2 categories, 3 regions) with
-/// and without pushes, writes the plans and pictures to a folder and prints a summary.
+/// Plans and simulates the embedded default scene (30 cubes, 2 categories, 2 regions, a
+/// TX90 arm) with and without pushes, writes the plans and pictures to a folder and prints
+/// a summary.
 #[derive(Debug, clap::Args)]
 struct DemoArgs {
     /// Output folder.
