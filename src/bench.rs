@@ -243,7 +243,7 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
 fn model_against_physics(quick: bool) -> Result<String> {
     use pushgrasp_core::plan::Action;
     use pushgrasp_core::planner::{plan, PlanOptions};
-    use pushgrasp_core::push_dense::predict;
+    use pushgrasp_core::push::predict;
     use pushgrasp_core::simulate::Simulator;
     let mut md = String::from("\n| scene | pushes | mean J reduction, model | mean J reduction, physics | median J error, model against physics | median position error of moved objects (mm) | 90th percentile (mm) | physics per push, median (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
     let sim = pushgrasp_physics::Rapier::default();

@@ -17,10 +17,13 @@ pub mod plan;
 pub mod planner;
 pub mod polygon;
 pub mod push;
-pub mod push_dense;
-pub mod push_model;
 pub mod reach;
 pub mod scene;
 pub mod session;
 pub mod simulate;
 pub mod transport;
+
+// The push planners' paths before they became the `push` family (kept so that code
+// written against them builds).
+pub use push::dense as push_dense;
+pub use push::model as push_model;

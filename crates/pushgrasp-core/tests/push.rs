@@ -4,8 +4,8 @@ mod common;
 
 use proptest::prelude::*;
 use pushgrasp_core::cost::Cost;
+use pushgrasp_core::push::predict;
 use pushgrasp_core::push::{plan_pushes, PushOptions, PushSearch};
-use pushgrasp_core::push_dense::predict;
 use pushgrasp_core::reach::Reachability;
 
 fn opts(search: PushSearch) -> PushOptions {

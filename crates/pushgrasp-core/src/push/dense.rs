@@ -6,8 +6,8 @@
 //! exact planner's raycasts, so the two share only the model's definition.
 
 use crate::math::{Isometry, Real, Vector};
-use crate::push::{travel_limit, Candidate, PushChoice, Setup};
-use crate::push_model::{compression, compression_into, Term};
+use crate::push::model::{compression, compression_into, Term};
+use crate::push::setup::{travel_limit, Candidate, PushChoice, Setup};
 use crate::reach::Reachability;
 use parry2d_f64::query::{cast_shapes, ShapeCastOptions};
 
@@ -163,7 +163,7 @@ pub fn predict(
     distance: Real,
 ) -> (Vec<(usize, Real)>, Real) {
     let polygons: Vec<_> = (0..scene.objects.len()).map(|i| scene.placed(i)).collect();
-    let frame = crate::push_model::Frame::new(&polygons, direction);
+    let frame = crate::push::model::Frame::new(&polygons, direction);
     let (alpha, beta) = (start.coords.dot(&frame.d), start.coords.dot(&frame.n));
     let affected = frame.affected(alpha, beta, &scene.pusher);
     let setup = Setup { scene, cost, polygons, frames: Vec::new(), gain: Vec::new() };
