@@ -6,8 +6,8 @@
 
 use crate::cost::{is_sorted, progress_eps, Cost};
 use crate::math::{Isometry, Point, Real, Vector};
+use crate::options::{Branching, PlanOptions};
 use crate::plan::{Action, Plan, Status};
-use crate::planner::{Branching, PlanOptions};
 use crate::polygon::ConvexPolygon;
 use crate::push::PushOptions;
 use crate::reach::Reachability;

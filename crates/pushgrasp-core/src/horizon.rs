@@ -14,7 +14,8 @@
 
 use crate::cost::Cost;
 use crate::math::{Point, Real};
-use crate::planner::{best, candidate_outcomes, Branching, Candidates, Outcome, PlanOptions};
+use crate::options::{Branching, PlanOptions};
+use crate::outcome::{best, candidate_outcomes, Candidates, Outcome};
 use crate::scene::Scene;
 use crate::simulate::Simulator;
 use rayon::prelude::*;

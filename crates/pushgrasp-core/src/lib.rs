@@ -12,6 +12,8 @@ pub mod horizon;
 pub mod make_room;
 pub mod math;
 pub mod obstacles;
+pub mod options;
+pub mod outcome;
 pub mod placement;
 pub mod plan;
 pub mod planner;

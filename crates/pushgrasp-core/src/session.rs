@@ -13,8 +13,10 @@
 //! search get further.
 
 use crate::math::{Point, Pose, Real};
+use crate::options::PlanOptions;
+use crate::outcome::Outcome;
 use crate::plan::Action;
-use crate::planner::{decide_with, Outcome, PlanOptions};
+use crate::planner::decide_with;
 use crate::scene::{Scene, SceneError, MAX_COORD};
 use crate::simulate::Simulator;
 use std::time::Instant;

@@ -1,0 +1,100 @@
+//! The options of a planning run (the decision's, the low-level planners', the search's)
+//! and the high-level search's branching.
+
+use crate::arm::MotionOptions;
+use crate::grasp::GraspOptions;
+use crate::math::Real;
+use crate::push::PushOptions;
+
+/// Options of a planning run.
+#[derive(Clone, Debug)]
+pub struct PlanOptions {
+    /// Stop after this many actions.
+    pub max_actions: usize,
+    /// Use grasps only (the paper's baseline).
+    pub grasp_only: bool,
+    /// No high level (the paper's "H = 1" of its second experiment): G or P, whichever
+    /// the low-level planners say reduces J more (a push by its kinematic model), with no
+    /// region-focused actions, no transit and no physics in the choice.
+    pub low_level_only: bool,
+    /// High-level horizon H (1 = greedy).
+    pub horizon: usize,
+    /// Not read by the planner, which makes no random choice: ties are broken in a
+    /// fixed order and buffer locations are a fixed lattice, so every seed gives the same plan.
+    pub seed: u64,
+    /// Record planning time (off for bit-for-bit reproducible plans).
+    pub record_time: bool,
+    pub grasp: GraspOptions,
+    /// The push planner's options. Its `alternatives` is the pool of runner-up pushes the
+    /// greedy step picks `runners_up` from (0, the default: `RUNNER_UP_POOL` x
+    /// `runners_up`); decisions that play no runner-up ask for none.
+    pub push: PushOptions,
+    /// Which actions the high-level search branches on (H > 1).
+    pub branching: Branching,
+    /// Seconds the search may take per decision; when it runs out, the best action found
+    /// so far is taken (and the step says so).
+    pub time_budget: Option<Real>,
+    /// Runner-up pushes the greedy step (H = 1, and the root of a search) plays in
+    /// physics besides P and every P_j: of the `RUNNER_UP_POOL` x this many next best
+    /// overall pushes by model reduction, those with the best model J_rate (reduction per
+    /// transit from the end effector). The model ranks pushes but physics decides: a push
+    /// the model puts lower often does better in physics, or costs less transit.
+    pub runners_up: usize,
+    /// A push is only taken if every object it moves ends, as predicted, this far (m)
+    /// inside the reachable set (or, if it started nearer the edge, reachable): a real push,
+    /// or another engine's, differs from the prediction, and an object it leaves out of
+    /// reach is lost (and makes the observed state invalid for `next`).
+    pub reach_margin: Real,
+    /// Use both cores: the search's first-level branches, the grasp and push planners side
+    /// by side, the push planner's directions (with `push.parallel`) and the candidate pushes'
+    /// physics (same result as serial).
+    pub parallel: bool,
+    /// Speed limits of an arm's joint paths (arm scenes).
+    pub motion: MotionOptions,
+}
+
+/// The high-level search's branching (paper §6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Branching {
+    /// G and P, and G_j and P_j for every region j.
+    All,
+    /// The paper's cheaper variant: per region only the better (by J_rate) of G_j and P_j.
+    BestPerRegion,
+    /// The paper's tree exactly (Alg. 1, branching 2T): G_j and P_j for every region j, no
+    /// G or P, and the root does not weigh the greedy step's choice (no runners-up). Only
+    /// when no region-focused action lowers J at the root does the step fall back to the
+    /// greedy choice, outside the tree.
+    Paper,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        Self {
+            max_actions: 1000,
+            grasp_only: false,
+            low_level_only: false,
+            horizon: 1,
+            seed: 0,
+            record_time: true,
+            grasp: GraspOptions::default(),
+            push: PushOptions::default(),
+            branching: Branching::All,
+            time_budget: None,
+            runners_up: 16,
+            // A long push's outcome differs by millimetres between engines: in closed loop
+            // against a differently set rapier (examples/closed_loop.rs), an object ended
+            // 2.9 mm out of reach with no margin.
+            reach_margin: 0.02,
+            parallel: true,
+            motion: MotionOptions::default(),
+        }
+    }
+}
+
+impl PlanOptions {
+    /// The push planner's options for a decision: `alternatives` runners-up by model
+    /// reduction, and parallel only where the plan is.
+    pub(crate) fn push_options(&self, alternatives: usize) -> PushOptions {
+        PushOptions { alternatives, parallel: self.parallel && self.push.parallel, ..self.push.clone() }
+    }
+}

@@ -1,0 +1,319 @@
+//! A decision's candidates and their outcomes (paper §6): the low-level planners' actions
+//! (G, P, every G_j and P_j, runner-up pushes) of a state, each with its true outcome (a
+//! push as the simulator played it, never one that loses an object), and the best of them
+//! by J_rate.
+
+use crate::cost::Cost;
+use crate::grasp::plan_grasps;
+use crate::math::{Point, Pose, Real, Vector};
+use crate::options::PlanOptions;
+use crate::plan::Action;
+use crate::push::{plan_pushes, Push, PushChoice};
+use crate::reach::Reachability;
+use crate::scene::Scene;
+use crate::simulate::Simulator;
+use rayon::prelude::*;
+
+/// A candidate action with its outcome.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    pub action: Action,
+    /// Poses after the action (for a push, as the simulator played it).
+    pub state: Vec<Pose>,
+    /// True J of `state`.
+    pub cost_after: Real,
+    /// Transit from the end effector's position.
+    pub transit: Real,
+    /// The region a region-focused action (G_j, P_j) is for; `None` for G and P.
+    pub region: Option<usize>,
+}
+
+impl Outcome {
+    /// J_rate: cost reduction per unit transit (§6, Eq. transit).
+    pub fn rate(&self, cost_before: Real) -> Real {
+        (cost_before - self.cost_after) / self.transit.max(1e-12)
+    }
+}
+
+/// The overall action then each region's, tagged with the region.
+fn tagged<'a, T>(overall: &'a Option<T>, per: &'a [Option<T>]) -> Vec<(Option<usize>, &'a T)> {
+    let mut v: Vec<(Option<usize>, &T)> = overall.iter().map(|x| (None, x)).collect();
+    v.extend(per.iter().enumerate().filter_map(|(j, x)| x.as_ref().map(|x| (Some(j), x))));
+    v
+}
+
+/// The region-focused and overall actions of a state, each with its true outcome; an
+/// action that is both G and G_j (or P and P_j) appears once per tag, simulated once.
+/// `which` says which (actions left out are neither simulated nor returned unless they
+/// are also an action asked for). With `opts.parallel`, the grasp and push planners run
+/// concurrently and the distinct pushes are simulated in parallel; the order of the
+/// result is the serial one.
+pub fn candidate_outcomes(
+    scene: &Scene,
+    cost: &Cost,
+    ee: &Point,
+    opts: &PlanOptions,
+    sim: &dyn Simulator,
+    which: Candidates,
+) -> Vec<Outcome> {
+    let grasps = || plan_grasps(scene, cost, &opts.grasp);
+    // Runners-up cost search time (less pruning); only compute them when they are used.
+    let k = if which == Candidates::WithRunnersUp { opts.runners_up } else { 0 };
+    let pool = match opts.push.alternatives {
+        0 => RUNNER_UP_POOL.saturating_mul(k),
+        _ if k == 0 => 0,
+        chosen => chosen,
+    };
+    let push_opts = opts.push_options(pool);
+    let pushes = || if opts.grasp_only { PushChoice::default() } else { plan_pushes(scene, cost, &push_opts) };
+    let (g, p) = if opts.parallel { rayon::join(grasps, pushes) } else { (grasps(), pushes()) };
+
+    // Distinct actions (a grasp with its exact J after), and each tag's action.
+    let mut tags: Vec<(Option<usize>, usize)> = Vec::new();
+    let mut actions: Vec<(Action, Option<Real>)> = Vec::new();
+    let mut tag = |region: Option<usize>, action: Action, known: Option<Real>| {
+        if region.is_none() && which == Candidates::RegionFocused {
+            return;
+        }
+        match actions.iter().position(|a| a.0 == action) {
+            Some(k) => tags.push((region, k)),
+            None => {
+                tags.push((region, actions.len()));
+                actions.push((action, known));
+            }
+        }
+    };
+    for (region, grasp) in tagged(&g.overall, &g.per_region) {
+        let action = Action::Grasp { object: grasp.object, from: grasp.from, to: grasp.to };
+        tag(region, action, Some(grasp.cost_after));
+    }
+    let runners_up = by_model_rate(&p.runners_up, ee, k);
+    for (region, push) in tagged(&p.overall, &p.per_region).into_iter().chain(runners_up.into_iter().map(|q| (None, q)))
+    {
+        tag(region, Action::Push { start: push.start, direction: push.direction, distance: push.distance }, None);
+    }
+
+    // Each distinct action's outcome: a grasp's is exact; a push's is what physics did, and
+    // `None` when it would lose an object.
+    let evaluate = |(action, known): &(Action, Option<Real>)| -> Option<(Vec<Pose>, Real)> {
+        match *action {
+            Action::Grasp { object, to, .. } => {
+                let mut state = scene.poses();
+                state[object] = to;
+                Some((state, known.expect("a grasp's J is known")))
+            }
+            Action::Push { start, direction, distance } => {
+                played(scene, sim, start, direction, distance, opts.reach_margin)
+            }
+        }
+    };
+    let results: Vec<Option<(Vec<Pose>, Real)>> =
+        if opts.parallel { actions.par_iter().map(evaluate).collect() } else { actions.iter().map(evaluate).collect() };
+
+    let parked = crate::make_room::parked(scene, &opts.grasp.placement);
+    let strands = |k: usize| strands_parked(scene, cost, &parked, &actions[k].0);
+    tags.into_iter()
+        .filter(|&(_, k)| !strands(k))
+        .filter_map(|(region, k)| {
+            let (state, cost_after) = results[k].clone()?;
+            let action = actions[k].0.clone();
+            Some(Outcome { transit: action.transit_from(ee), action, state, cost_after, region })
+        })
+        .collect()
+}
+
+/// Whether `action` lifts a parked object (see `make_room::parked`) and sets it down
+/// anywhere but in its assigned region: the buffer fallback parked it so that a cyclic
+/// dependency could move on, and taking it back would undo that.
+pub(crate) fn strands_parked(scene: &Scene, cost: &Cost, parked: &[bool], action: &Action) -> bool {
+    match action {
+        Action::Grasp { object, to, .. } => {
+            parked[*object]
+                && scene.regions[cost.region[*object]].polygon.distance(&to.point()) > crate::scene::MEMBERSHIP_TOL
+        }
+        Action::Push { .. } => false,
+    }
+}
+
+/// Of the runner-up pushes, how many times `PlanOptions::runners_up` the push planner
+/// ranks by model reduction. On the push-speedup suite (24 plans), 16 played from a pool
+/// of 64 gave a median of 3.7x fewer actions than grasps alone unlabelled and 4.6x less
+/// transit (1.5x and 2.3x labelled), against 3.4x and 4.0x (1.6x, 2.2x) for the 16 best
+/// by reduction alone and 3.7x and 4.3x (1.5x, 2.1x) for the 32 best, which play twice
+/// as many pushes.
+pub const RUNNER_UP_POOL: usize = 4;
+
+/// The `k` pushes with the best model J_rate (model reduction per transit from `ee`),
+/// ties to the one the model ranks higher.
+fn by_model_rate<'a>(pushes: &'a [Push], ee: &Point, k: usize) -> Vec<&'a Push> {
+    let rate = |q: &Push| {
+        let transit = Action::Push { start: q.start, direction: q.direction, distance: q.distance }.transit_from(ee);
+        q.reduction / transit.max(1e-12)
+    };
+    let mut ranked: Vec<&Push> = pushes.iter().collect();
+    ranked.sort_by(|a, b| rate(b).total_cmp(&rate(a)));
+    ranked.truncate(k);
+    ranked
+}
+
+/// A push played by the simulator: the poses after it and their true J, or `None` when
+/// it would leave an object out of reach, or move one into the `margin` band along the
+/// reach's edge (never lose an object, even where the real push differs a little).
+pub(crate) fn played(
+    scene: &Scene,
+    sim: &dyn Simulator,
+    start: Point,
+    direction: Vector,
+    distance: Real,
+    margin: Real,
+) -> Option<(Vec<Pose>, Real)> {
+    let state = sim.push(scene, start, direction, distance);
+    let reach = &scene.reach;
+    let lost = |(o, q): (&crate::scene::Object, &Pose)| {
+        let (before, after) = (o.pose.point(), q.point());
+        !after.x.is_finite()
+            || !after.y.is_finite()
+            || !reach.reach(&after)
+            || (after != before && !reach.reach_within(&after, margin) && reach.reach_within(&before, margin))
+    };
+    if scene.objects.iter().zip(&state).any(lost) {
+        return None;
+    }
+    let mut after = scene.clone();
+    for (o, q) in after.objects.iter_mut().zip(&state) {
+        o.pose = *q;
+    }
+    Some((state, Cost::of(&after).map_or(Real::INFINITY, |c| c.total)))
+}
+
+/// Which candidate actions of a state to evaluate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Candidates {
+    /// Every G_j and P_j.
+    RegionFocused,
+    /// G and P too.
+    WithOverall,
+    /// And runner-up pushes to P, judged by physics and transit (the greedy H = 1 step:
+    /// a push the model ranks lower may do better in physics, or cost less transit); which
+    /// ones depends on the end effector's position (`PlanOptions::runners_up`).
+    WithRunnersUp,
+}
+
+/// The best outcome by J_rate among those that lower J, ties to the earlier candidate.
+pub(crate) fn best(outcomes: Vec<Outcome>, cost_before: Real) -> Option<Outcome> {
+    let eps = crate::cost::progress_eps(cost_before);
+    outcomes.into_iter().filter(|o| o.cost_after < cost_before - eps).fold(None, |acc: Option<Outcome>, o| match acc {
+        Some(a) if a.rate(cost_before) >= o.rate(cost_before) => Some(a),
+        _ => Some(o),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::push::PushOptions;
+
+    fn push(x: Real, distance: Real, reduction: Real) -> Push {
+        Push {
+            start: Point::new(x, 0.0),
+            direction: Vector::new(0.0, 1.0),
+            distance,
+            reduction,
+            focused_reduction: reduction,
+            moved: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_callers_runner_up_pool_is_kept() {
+        use crate::generate::{generate, GenParams};
+        let scene = Scene::new(&generate(&GenParams { n: 40, seed: 2, ..GenParams::default() }).unwrap()).unwrap();
+        let cost = Cost::of(&scene).unwrap();
+        let count = |opts: &PlanOptions| {
+            let all = candidate_outcomes(
+                &scene,
+                &cost,
+                &scene.home,
+                opts,
+                &crate::simulate::KinematicModel,
+                Candidates::WithRunnersUp,
+            );
+            all.iter().filter(|o| o.region.is_none() && matches!(o.action, Action::Push { .. })).count()
+        };
+        let default = PlanOptions { parallel: false, ..PlanOptions::default() };
+        assert!(count(&default) > 2, "the default plays several runners-up");
+        let pool = PlanOptions { push: PushOptions { alternatives: 1, ..PushOptions::default() }, ..default };
+        assert!(count(&pool) <= 2, "P and at most one runner-up");
+    }
+
+    /// Runners-up are ranked by model reduction per transit from the end effector, not by
+    /// reduction, and ties keep the model's order.
+    #[test]
+    fn runners_up_are_picked_by_model_rate() {
+        let ee = Point::new(0.0, 0.0);
+        // Rates 1.0 / 2 = 0.5, 0.9 / 1 = 0.9, 0.8 / 1 = 0.8, 0.5 / 1 = 0.5.
+        let pool = [push(1.0, 1.0, 1.0), push(0.5, 0.5, 0.9), push(0.0, 1.0, 0.8), push(0.0, 1.0, 0.5)];
+        let picked = by_model_rate(&pool, &ee, 3);
+        assert_eq!(picked, vec![&pool[1], &pool[2], &pool[0]]);
+        // From (1, 0), the push that starts there is the cheapest to reach.
+        let picked = by_model_rate(&pool, &Point::new(1.0, 0.0), 1);
+        assert_eq!(picked, vec![&pool[0]]);
+        assert!(by_model_rate(&pool, &ee, 0).is_empty());
+    }
+
+    /// Regression (issue 15): progress was J dropping by 1e-9 max(1, J), an absolute 1e-9 m
+    /// below J = 1, so on a small scene (or the end of any plan) a real 0.1% drop of
+    /// J = 5e-7 did not count while the same drop of J = 5 did. Progress is relative to J
+    /// (with a 1e-15 m floor against rounding).
+    #[test]
+    fn progress_is_relative_to_j() {
+        let outcome = |cost_after: Real| Outcome {
+            action: Action::Grasp { object: 0, from: Pose::new(0.0, 0.0, 0.0), to: Pose::new(0.1, 0.0, 0.0) },
+            state: Vec::new(),
+            cost_after,
+            transit: 0.1,
+            region: None,
+        };
+        for j in [5e-7, 5e-3, 5.0, 5e3] {
+            assert!(best(vec![outcome(j * 0.999)], j).is_some(), "a 0.1% drop of J = {j}");
+            assert!(best(vec![outcome(j * (1.0 - 1e-10))], j).is_none(), "a 1e-10 drop of J = {j}");
+        }
+        assert!(best(vec![outcome(5e-7 - 1e-16)], 5e-7).is_none(), "rounding");
+    }
+
+    /// A "simulator" that moves object 0 to a fixed point, whatever the push.
+    struct MovesTo(Point);
+    impl Simulator for MovesTo {
+        fn push(&self, scene: &Scene, _: Point, _: Vector, _: Real) -> Vec<Pose> {
+            let mut poses = scene.poses();
+            (poses[0].x, poses[0].y) = (self.0.x, self.0.y);
+            poses
+        }
+    }
+
+    /// One 5 cm box at `x` on the axis, reach 0.2-2 m about the origin.
+    fn one_box(x: Real) -> Scene {
+        crate::scene::boxes_scene(
+            0.05,
+            &[[x, 0.0, 0.0]],
+            vec![[0.5, 0.5], [1.0, 0.5], [1.0, 1.0], [0.5, 1.0]],
+            [0.2, 2.0],
+        )
+    }
+
+    /// A push may not move an object into the margin along the reach's edge, nor out of
+    /// reach; one that starts in the margin may stay there.
+    #[test]
+    fn pushes_keep_objects_inside_the_reach_margin() {
+        let play = |from: Real, to: Real, margin: Real| {
+            played(&one_box(from), &MovesTo(Point::new(to, 0.0)), Point::origin(), Vector::x(), 0.1, margin).is_some()
+        };
+        assert!(play(1.0, 1.95, 0.02));
+        assert!(!play(1.0, 1.99, 0.02), "into the margin");
+        assert!(play(1.0, 1.99, 0.0), "no margin");
+        assert!(!play(1.0, 2.01, 0.0), "out of reach");
+        assert!(!play(1.0, 0.21, 0.02), "into the inner margin");
+        assert!(play(1.99, 1.995, 0.02), "started in the margin, still reachable");
+        assert!(!play(1.99, 2.001, 0.02), "started in the margin, out of reach");
+    }
+}
