@@ -44,16 +44,17 @@ struct Distances {
 
 impl Distances {
     fn of(scene: &Scene) -> Distances {
-        let t = scene.regions.len();
+        let t = scene.regions().len();
         let dist = scene
-            .objects
+            .poses()
             .iter()
-            .flat_map(|o| scene.regions.iter().map(move |r| r.polygon.distance(&o.pose.point())))
+            .flat_map(|o| scene.regions().iter().map(move |r| r.polygon.distance(&o.point())))
             .collect();
-        let categories = (0..scene.categories)
+        let categories = (0..scene.categories())
             .map(|k| {
-                let idx: Vec<usize> = (0..scene.objects.len()).filter(|&i| scene.objects[i].category == k).collect();
-                (idx, scene.regions.iter().map(|r| r.capacity[k]).collect())
+                let idx: Vec<usize> =
+                    (0..scene.objects().len()).filter(|&i| scene.objects()[i].category == k).collect();
+                (idx, scene.regions().iter().map(|r| r.capacity[k]).collect())
             })
             .filter(|(idx, _)| !idx.is_empty())
             .collect();
@@ -208,7 +209,7 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
             .push(&scene, p.start, p.direction, p.distance)
             .iter()
             .zip(scene.poses())
-            .filter(|(a, b)| **a != *b)
+            .filter(|(a, b)| *a != *b)
             .count();
         let _ = writeln!(
             md,
@@ -272,23 +273,24 @@ fn model_against_physics(quick: bool) -> Result<String> {
                 sim_ms.push(t0.elapsed().as_secs_f64() * 1e3);
                 let mut model = state.clone();
                 for &(i, u) in &moved {
-                    model.objects[i].pose.x += direction.x * u;
-                    model.objects[i].pose.y += direction.y * u;
+                    let p = model.pose(i);
+                    model.set_pose(
+                        i,
+                        pushgrasp_core::math::Pose { x: p.x + direction.x * u, y: p.y + direction.y * u, ..p },
+                    );
                 }
                 let j_model = Cost::of(&model).expect("feasible").total;
                 red_model.push(cost.total - j_model);
                 red_phys.push(cost.total - step.cost_after);
                 dj.push((j_model - step.cost_after).abs());
                 for (i, q) in step.state.iter().enumerate() {
-                    let (m, b) = (model.objects[i].pose.point(), state.objects[i].pose.point());
+                    let (m, b) = (model.pose(i).point(), state.pose(i).point());
                     if (m - b).norm() > 1e-9 || (q.point() - b).norm() > 1e-4 {
                         err.push((q.point() - m).norm() * 1e3);
                     }
                 }
             }
-            for (o, q) in state.objects.iter_mut().zip(&step.state) {
-                o.pose = *q;
-            }
+            state.set_poses(&step.state);
         }
         let med = |v: &mut Vec<f64>, q: f64| {
             v.sort_by(f64::total_cmp);
@@ -420,10 +422,10 @@ pub fn scale(out: &Path, quick: bool) -> Result<String> {
     for &n in sizes {
         bar.set_message(format!("N = {n}"));
         let scene = scene_for(n, 2, Labels::Unlabelled, 1)?;
-        ensure!(decide(&scene, &scene.home, &opts, &sim).is_ok(), "no decision at N = {n}");
+        ensure!(decide(&scene, &scene.home(), &opts, &sim).is_ok(), "no decision at N = {n}");
         // Cold: a fresh simulator each time, so its cache does not answer the repeats.
         let s = median_seconds(if quick { 1 } else { 3 }, || {
-            decide(&scene, &scene.home, &opts, &pushgrasp_physics::Rapier::default())
+            decide(&scene, &scene.home(), &opts, &pushgrasp_physics::Rapier::default())
         });
         let _ = writeln!(md, "| {n} | {:.1} |", s * 1e3);
         let _ = writeln!(csv, "{n},{:.3}", s * 1e3);
@@ -579,7 +581,8 @@ pub fn horizon(out: &Path, quick: bool) -> Result<String> {
     ] {
         for h in horizons {
             let opts = PlanOptions { horizon: h, branching, ..PlanOptions::default() };
-            let s = median_seconds(reps, || decide(&scene, &scene.home, &opts, &pushgrasp_physics::Rapier::default()));
+            let s =
+                median_seconds(reps, || decide(&scene, &scene.home(), &opts, &pushgrasp_physics::Rapier::default()));
             let _ = writeln!(md, "| {h} | {name} | {:.0} |", s * 1e3);
             let _ = writeln!(dcsv, "{n},{t},{h},{name},{:.2}", s * 1e3);
         }

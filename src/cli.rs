@@ -587,7 +587,7 @@ fn plan(a: PlanArgs) -> Result<u8> {
 fn next(a: NextArgs) -> Result<u8> {
     let scene = read_scene(&a.scene, a.planner.strict)?;
     seed_note(&a.planner);
-    let ee = a.ee.unwrap_or(scene.home);
+    let ee = a.ee.unwrap_or(scene.home());
     let next = planner::next_action_from(&scene, &ee, &options(&a.planner), &Rapier::default());
     write_output(None, &pushgrasp_json::next_to_json(&scene, next.as_ref()))?;
     Ok(EXIT_SOLVED)

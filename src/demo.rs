@@ -36,9 +36,9 @@ pub fn run(out: &Path) -> Result<String> {
     let _ = writeln!(
         s,
         "pushgrasp demo: {} objects, {} categories, {} regions",
-        scene.objects.len(),
-        scene.categories,
-        scene.regions.len()
+        scene.objects().len(),
+        scene.categories(),
+        scene.regions().len()
     );
     for (name, p) in [("grasps and pushes", &full), ("grasps only", &grasps)] {
         let _ = writeln!(

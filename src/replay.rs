@@ -106,9 +106,9 @@ fn data(scene: &Scene, plan: &Plan, title: &str) -> Value {
     }
 
     // Frames and steps: transit to the action's start, the action, a pause.
-    let mut frames = vec![json!({"t": 0.0, "s": 0, "ee": point(&scene.home)})];
+    let mut frames = vec![json!({"t": 0.0, "s": 0, "ee": point(&scene.home())})];
     let mut steps = Vec::with_capacity(plan.steps.len());
-    let (mut t, mut ee) = (0.0, scene.home);
+    let (mut t, mut ee) = (0.0, scene.home());
     let mut transit_so_far = 0.0;
     for (k, step) in plan.steps.iter().enumerate() {
         let a = &step.action;
@@ -135,7 +135,7 @@ fn data(scene: &Scene, plan: &Plan, title: &str) -> Value {
                 s["object"] = json!(object);
                 s["words"] = json!(format!(
                     "grasp {} {:.2} m",
-                    scene.objects.get(*object).map_or("?", |o| o.id.as_str()),
+                    scene.objects().get(*object).map_or("?", |o| o.id.as_str()),
                     (to.point() - from.point()).norm()
                 ));
             }
@@ -150,16 +150,16 @@ fn data(scene: &Scene, plan: &Plan, title: &str) -> Value {
     }
 
     let shapes: Vec<Value> =
-        scene.shapes.iter().map(|s| json!(s.vertices().iter().map(point).collect::<Vec<_>>())).collect();
-    let radii: Vec<Real> = scene.shapes.iter().map(|s| round(s.bounding_radius())).collect();
+        scene.shapes().iter().map(|s| json!(s.vertices().iter().map(point).collect::<Vec<_>>())).collect();
+    let radii: Vec<Real> = scene.shapes().iter().map(|s| round(s.bounding_radius())).collect();
     let objects: Vec<Value> = scene
-        .objects
+        .objects()
         .iter()
         .enumerate()
         .map(|(i, o)| json!({"id": o.id, "category": o.category, "shape": o.shape, "colour": hex(look.object[i])}))
         .collect();
     let regions: Vec<Value> = scene
-        .regions
+        .regions()
         .iter()
         .enumerate()
         .map(|(j, r)| {
@@ -191,8 +191,8 @@ fn data(scene: &Scene, plan: &Plan, title: &str) -> Value {
         "title": title,
         "subtitle": format!(
             "{} objects, {} regions; {} actions ({} grasps, {} pushes), J {:.3} -> {:.3}, transit {:.2} m; {}",
-            scene.objects.len(),
-            scene.regions.len(),
+            scene.objects().len(),
+            scene.regions().len(),
             plan.steps.len(),
             plan.grasps(),
             plan.pushes(),
@@ -208,9 +208,9 @@ fn data(scene: &Scene, plan: &Plan, title: &str) -> Value {
             "objects": objects,
             "regions": regions,
             "reach": look.reach.iter().map(|run| run.iter().map(point).collect::<Vec<_>>()).collect::<Vec<_>>(),
-            "base": point(&scene.reach.base()),
-            "home": point(&scene.home),
-            "pusher": [scene.pusher.width, scene.pusher.thickness],
+            "base": point(&scene.reach().base()),
+            "home": point(&scene.home()),
+            "pusher": [scene.pusher().width, scene.pusher().thickness],
         },
         "legend": legend,
         "initial_cost": plan.initial_cost,
@@ -259,7 +259,7 @@ mod tests {
 
     /// A grasp of o1, then a push that moves o0 a little and o2 across the angle ±pi.
     fn plan(scene: &Scene) -> Plan {
-        let mut state = scene.poses();
+        let mut state = scene.poses().to_vec();
         let grasp = Action::Grasp { object: 1, from: state[1], to: Pose::new(0.5, 1.3, 0.4) };
         state[1] = Pose::new(0.5, 1.3, 0.4);
         let after_grasp = state.clone();
@@ -267,7 +267,7 @@ mod tests {
         state[0] = Pose::new(0.1, 0.72, 0.01);
         state[2] = Pose::new(-0.3, 1.4, -3.0);
         let step = |action: Action, state: Vec<Pose>, cost: f64| Step {
-            transit: action.transit_from(&scene.home),
+            transit: action.transit_from(&scene.home()),
             action,
             cost_after: cost,
             predicted_cost: cost,
@@ -327,8 +327,8 @@ mod tests {
         let f = |v: &Value| v.as_f64().unwrap();
         let states = data["states"].as_array().unwrap();
         assert_eq!(states.len(), plan.steps.len() + 1);
-        let mut poses = vec![[f64::NAN; 3]; scene.objects.len()];
-        let expected = std::iter::once(scene.poses()).chain(plan.steps.iter().map(|s| s.state.clone()));
+        let mut poses = vec![[f64::NAN; 3]; scene.objects().len()];
+        let expected = std::iter::once(scene.poses().to_vec()).chain(plan.steps.iter().map(|s| s.state.clone()));
         for (k, (changes, want)) in states.iter().zip(expected).enumerate() {
             for c in changes.as_array().unwrap() {
                 let i = c[0].as_u64().unwrap() as usize;
@@ -348,7 +348,7 @@ mod tests {
         assert_eq!(frames.len(), 1 + 3 * plan.steps.len());
         assert!(frames.windows(2).all(|w| f(&w[0]["t"]) <= f(&w[1]["t"])), "{frames:?}");
         let steps = data["steps"].as_array().unwrap();
-        let mut ee = scene.home;
+        let mut ee = scene.home();
         for (k, (s, step)) in steps.iter().zip(&plan.steps).enumerate() {
             let t: Vec<f64> = s["t"].as_array().unwrap().iter().map(f).collect();
             assert!(t[0] < t[1] && t[1] < t[2] && t[2] < t[3], "step {k}: {t:?}");

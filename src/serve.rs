@@ -114,7 +114,7 @@ impl Server {
             return error_line("no scene yet: the first line must be {\"scene\": SCENE}", Some("scene"));
         };
         if poses.is_some() || ee.is_some() {
-            let poses = poses.unwrap_or_else(|| session.scene().poses());
+            let poses = poses.unwrap_or_else(|| session.scene().poses().to_vec());
             // On an error the session is as it was (and a new one is not started).
             if let Err(e) = session.update(&poses, ee) {
                 return json_error(&JsonError::from(e));

@@ -79,16 +79,16 @@ pub(crate) struct Colours {
 
 impl Colours {
     pub fn of(scene: &Scene) -> Colours {
-        let c = scene.categories.max(1);
-        let t = scene.regions.len();
+        let c = scene.categories().max(1);
+        let t = scene.regions().len();
         let by_region = c > PALETTE.len();
         let takers: Vec<Vec<usize>> = (0..c)
-            .map(|k| (0..t).filter(|&j| scene.regions[j].capacity.get(k).is_some_and(|&n| n > 0)).collect())
+            .map(|k| (0..t).filter(|&j| scene.regions()[j].capacity.get(k).is_some_and(|&n| n > 0)).collect())
             .collect();
         let region: Vec<RGBColor> = if by_region {
             (0..t).map(|j| distinct(j, t)).collect()
         } else {
-            scene.regions.iter().map(|r| mix(&r.capacity, |k| distinct(k, c))).collect()
+            scene.regions().iter().map(|r| mix(&r.capacity, |k| distinct(k, c))).collect()
         };
         let category = if by_region {
             takers.iter().map(|ts| if ts.len() == 1 { region[ts[0]] } else { SHARED }).collect()
@@ -107,7 +107,7 @@ impl Colours {
 
     /// The colour of object `i`.
     pub fn object(&self, scene: &Scene, i: usize) -> RGBColor {
-        self.category.get(scene.objects[i].category).copied().unwrap_or(SHARED)
+        self.category.get(scene.objects()[i].category).copied().unwrap_or(SHARED)
     }
 }
 
@@ -144,8 +144,9 @@ mod tests {
         let s = scene(Labels::Labelled, 3);
         let c = Colours::of(&s);
         assert!(c.by_region);
-        for (i, o) in s.objects.iter().enumerate() {
-            let takers: Vec<usize> = (0..s.regions.len()).filter(|&j| s.regions[j].capacity[o.category] > 0).collect();
+        for (i, o) in s.objects().iter().enumerate() {
+            let takers: Vec<usize> =
+                (0..s.regions().len()).filter(|&j| s.regions()[j].capacity[o.category] > 0).collect();
             assert_eq!(takers.len(), 1, "object {i}");
             assert_eq!(c.object(&s, i), c.region[takers[0]], "object {i}");
         }
@@ -161,7 +162,7 @@ mod tests {
         let c = Colours::of(&s);
         assert!(!c.by_region);
         assert_eq!(c.category, [PALETTE[0], PALETTE[1]]);
-        for (i, o) in s.objects.iter().enumerate() {
+        for (i, o) in s.objects().iter().enumerate() {
             assert_eq!(c.object(&s, i), PALETTE[o.category]);
         }
         // 80/20 capacities: the tint is nearer category 0's colour than category 1's.

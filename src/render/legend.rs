@@ -93,12 +93,12 @@ pub(super) struct Legend {
 /// What region `j` accepts, in words: "41 of category 0, 10 of category 1", or with many
 /// categories "30 objects of 30 categories".
 pub(super) fn capacity_words(scene: &Scene, j: usize) -> String {
-    let cap = &scene.regions[j].capacity;
+    let cap = &scene.regions()[j].capacity;
     let taken: Vec<(usize, usize)> = cap.iter().copied().enumerate().filter(|&(_, n)| n > 0).collect();
     let total = taken.iter().fold(0usize, |a, &(_, n)| a.saturating_add(n));
     match taken.len() {
         0 => "nothing".to_string(),
-        _ if scene.categories == 1 => plural(total, "object", "objects"),
+        _ if scene.categories() == 1 => plural(total, "object", "objects"),
         1..=3 => taken.iter().map(|(k, n)| format!("{n} of category {k}")).collect::<Vec<_>>().join(", "),
         m => format!("{} of {m} categories", plural(total, "object", "objects")),
     }
@@ -111,8 +111,8 @@ pub(super) fn plural(n: usize, one: &str, many: &str) -> String {
 impl Legend {
     pub fn new(scene: &Scene, colours: &Colours, kind: Kind) -> Legend {
         let mut items: Vec<(Glyph, String)> = Vec::new();
-        let mut count = vec![0usize; scene.categories.max(1)];
-        for o in &scene.objects {
+        let mut count = vec![0usize; scene.categories().max(1)];
+        for o in scene.objects() {
             if let Some(c) = count.get_mut(o.category) {
                 *c += 1;
             }
@@ -120,9 +120,9 @@ impl Legend {
         if colours.by_region {
             items.push((
                 Glyph::Heading,
-                format!("Objects: {} categories, each coloured as the region that accepts it", scene.categories),
+                format!("Objects: {} categories, each coloured as the region that accepts it", scene.categories()),
             ));
-            for (j, r) in scene.regions.iter().enumerate().take(MAX_REGIONS) {
+            for (j, r) in scene.regions().iter().enumerate().take(MAX_REGIONS) {
                 let n: usize = (0..count.len()).filter(|&k| colours.takers[k] == [j]).map(|k| count[k]).sum();
                 let fill = colours.region[j];
                 items.push((
@@ -135,10 +135,10 @@ impl Legend {
                 let words = format!("accepted by several regions: {}", plural(shared, "object", "objects"));
                 items.push((Glyph::Swatch { fill: SHARED, edge: INK }, words));
             }
-        } else if scene.categories <= 1 {
+        } else if scene.categories() <= 1 {
             items.push((Glyph::Heading, "Objects, all of one category".to_string()));
             let fill = colours.category[0];
-            items.push((Glyph::Swatch { fill, edge: INK }, plural(scene.objects.len(), "object", "objects")));
+            items.push((Glyph::Swatch { fill, edge: INK }, plural(scene.objects().len(), "object", "objects")));
         } else {
             items.push((Glyph::Heading, "Objects, coloured by category".to_string()));
             for (k, &n) in count.iter().enumerate() {
@@ -161,7 +161,7 @@ impl Legend {
         }
 
         let strips =
-            !colours.by_region && scene.regions.iter().any(|r| r.capacity.iter().filter(|&&n| n > 0).count() > 1);
+            !colours.by_region && scene.regions().iter().any(|r| r.capacity.iter().filter(|&&n| n > 0).count() > 1);
         items.push((
             Glyph::Heading,
             if strips {
@@ -171,12 +171,12 @@ impl Legend {
             }
             .to_string(),
         ));
-        for (j, r) in scene.regions.iter().enumerate().take(MAX_REGIONS) {
+        for (j, r) in scene.regions().iter().enumerate().take(MAX_REGIONS) {
             let glyph = Glyph::Swatch { fill: colours.region_fill[j], edge: colours.region_edge[j] };
             items.push((glyph, format!("{} accepts {}", r.id, capacity_words(scene, j))));
         }
-        if scene.regions.len() > MAX_REGIONS {
-            items.push((Glyph::Heading, format!("and {} more regions", scene.regions.len() - MAX_REGIONS)));
+        if scene.regions().len() > MAX_REGIONS {
+            items.push((Glyph::Heading, format!("and {} more regions", scene.regions().len() - MAX_REGIONS)));
         }
 
         if kind != Kind::Scene {
@@ -198,8 +198,8 @@ impl Legend {
                 Glyph::Push,
                 format!(
                     "push: the bar ({:.0} x {:.0} cm, to scale) at its start, moved along the arrow",
-                    scene.pusher.width * 100.0,
-                    scene.pusher.thickness * 100.0
+                    scene.pusher().width * 100.0,
+                    scene.pusher().thickness * 100.0
                 ),
             ));
         }

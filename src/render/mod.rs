@@ -96,28 +96,28 @@ impl<'a> Layout<'a> {
 }
 
 fn placed(scene: &Scene, i: usize, pose: &Pose) -> Vec<Point> {
-    let shape = &scene.shapes[scene.objects[i].shape];
+    let shape = &scene.shapes()[scene.objects()[i].shape];
     shape.vertices().iter().map(|v| pose.apply(v)).collect()
 }
 
 /// The bar of a push at its start: `width` across the direction, `thickness` along it.
 fn bar(scene: &Scene, start: &Point, direction: &Vector) -> [Point; 4] {
     let d = if direction.norm() > 1e-12 { direction.normalize() } else { Vector::new(0.0, 1.0) };
-    let across = Vector::new(-d.y, d.x) * (scene.pusher.width / 2.0);
-    let along = d * (scene.pusher.thickness / 2.0);
+    let across = Vector::new(-d.y, d.x) * (scene.pusher().width / 2.0);
+    let along = d * (scene.pusher().thickness / 2.0);
     [start - across - along, start + across - along, start + across + along, start - across + along]
 }
 
 /// Bounds of everything a picture of the scene with these states and actions shows.
 fn bounds<'a>(scene: &Scene, states: impl IntoIterator<Item = &'a [Pose]>, actions: &[&Action]) -> Bounds {
     let mut b = Bounds::empty();
-    for r in &scene.regions {
+    for r in scene.regions() {
         r.polygon.vertices().iter().for_each(|p| b.add(p));
     }
-    b.add(&scene.reach.base());
-    b.add(&scene.home);
+    b.add(&scene.reach().base());
+    b.add(&scene.home());
     for state in states {
-        for (i, pose) in state.iter().enumerate().take(scene.objects.len()) {
+        for (i, pose) in state.iter().enumerate().take(scene.objects().len()) {
             placed(scene, i, pose).iter().for_each(|p| b.add(p));
         }
     }
@@ -212,7 +212,7 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, layout: &Layout, f: &Frame, raster:
     draw_reach(root, view, scene).map_err(e)?;
 
     // Regions, tinted by what they accept.
-    for (j, r) in scene.regions.iter().enumerate() {
+    for (j, r) in scene.regions().iter().enumerate() {
         let pts: Vec<(i32, i32)> = r.polygon.vertices().iter().map(|p| view.px(p)).collect();
         root.draw(&Polygon::new(pts.clone(), colours.region_fill[j].filled())).map_err(e)?;
         let mut ring = pts.clone();
@@ -221,10 +221,10 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, layout: &Layout, f: &Frame, raster:
     }
 
     // Robot base and home.
-    let base = view.px(&scene.reach.base());
+    let base = view.px(&scene.reach().base());
     root.draw(&Rectangle::new([(base.0 - 6, base.1 - 6), (base.0 + 6, base.1 + 6)], INK.filled())).map_err(e)?;
     label(root, raster, "base", (base.0 + 9, base.1 - 7), 12, &INK).map_err(e)?;
-    let home = view.px(&scene.home);
+    let home = view.px(&scene.home());
     root.draw(&Cross::new(home, 5, INK.stroke_width(2))).map_err(e)?;
     label(root, raster, "home", (home.0 + 8, home.1 + 2), 12, &INK).map_err(e)?;
 
@@ -238,22 +238,22 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, layout: &Layout, f: &Frame, raster:
         Ok(())
     };
     if let Some(faint) = f.faint {
-        for (i, pose) in faint.iter().enumerate().take(scene.objects.len()) {
+        for (i, pose) in faint.iter().enumerate().take(scene.objects().len()) {
             object(pose, i, 0.18, 0.25)?;
         }
     }
-    let objects = f.state.iter().enumerate().take(scene.objects.len());
+    let objects = f.state.iter().enumerate().take(scene.objects().len());
     for (i, pose) in objects.clone() {
         object(pose, i, 0.9, 0.85)?;
     }
     for (i, pose) in objects {
-        let size = scene.shapes[scene.objects[i].shape].bounding_radius() * view.scale;
+        let size = scene.shapes()[scene.objects()[i].shape].bounding_radius() * view.scale;
         let r = (size * 0.12).clamp(1.0, 2.5).round() as i32;
         root.draw(&Circle::new(view.px(&pose.point()), r, INK.filled())).map_err(e)?;
     }
 
     // Region labels over the objects: the id and the capacities in words.
-    for (j, r) in scene.regions.iter().enumerate() {
+    for (j, r) in scene.regions().iter().enumerate() {
         let (lo, hi) = r.polygon.aabb();
         let room = ((hi.x - lo.x) * view.scale - 10.0).max(110.0);
         let words = format!("{}: {}", r.id, capacity_words(scene, j));
@@ -285,7 +285,7 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, layout: &Layout, f: &Frame, raster:
     }
 
     // The end effector's path: transit to each action's start, then the action.
-    let mut ee = scene.home;
+    let mut ee = scene.home();
     for &(a, emphasis) in &f.actions {
         let (alpha, boost) = match emphasis {
             Emphasis::Faint => (0.3, 0),
@@ -375,8 +375,8 @@ fn cost_of(scene: &Scene) -> Option<Real> {
 fn scene_words(scene: &Scene) -> String {
     format!(
         "{}, {}",
-        plural(scene.objects.len(), "object", "objects"),
-        plural(scene.regions.len(), "region", "regions")
+        plural(scene.objects().len(), "object", "objects"),
+        plural(scene.regions().len(), "region", "regions")
     )
 }
 
@@ -394,7 +394,7 @@ fn status_words(plan: &Plan) -> String {
 fn action_words(scene: &Scene, a: &Action) -> String {
     match a {
         Action::Grasp { object, from, to } => {
-            let id = scene.objects.get(*object).map_or("?", |o| o.id.as_str());
+            let id = scene.objects().get(*object).map_or("?", |o| o.id.as_str());
             format!("grasp {id} {:.2} m", (to.point() - from.point()).norm())
         }
         Action::Push { distance, .. } => format!("push {distance:.2} m"),
@@ -408,13 +408,13 @@ pub fn render(scene: &Scene, plan: Option<&Plan>, out: &Path) -> Result<()> {
     let (frame, kind) = match plan {
         None => (
             Frame {
-                state: &initial,
+                state: initial,
                 faint: None,
                 actions: Vec::new(),
                 title: format!(
                     "{}, {}, J = {}",
                     scene_words(scene),
-                    plural(scene.categories, "category", "categories"),
+                    plural(scene.categories(), "category", "categories"),
                     cost_of(scene).map_or("?".to_string(), |j| format!("{j:.3}"))
                 ),
                 subtitle: "initial state".to_string(),
@@ -422,10 +422,10 @@ pub fn render(scene: &Scene, plan: Option<&Plan>, out: &Path) -> Result<()> {
             Kind::Scene,
         ),
         Some(plan) => {
-            let last = plan.steps.last().map_or(&initial[..], |s| &s.state[..]);
+            let last = plan.steps.last().map_or(initial, |s| &s.state[..]);
             let frame = Frame {
                 state: last,
-                faint: (!plan.steps.is_empty()).then_some(&initial[..]),
+                faint: (!plan.steps.is_empty()).then_some(initial),
                 actions: plan.steps.iter().map(|s| (&s.action, Emphasis::Normal)).collect(),
                 title: format!(
                     "{}, J = {:.3} -> {:.3}, {} ({}, {}), transit {:.2} m",
@@ -443,7 +443,7 @@ pub fn render(scene: &Scene, plan: Option<&Plan>, out: &Path) -> Result<()> {
         }
     };
     let actions: Vec<&Action> = frame.actions.iter().map(|(a, _)| *a).collect();
-    let layout = Layout::new(scene, kind, [&initial[..], frame.state], &actions, PICTURE);
+    let layout = Layout::new(scene, kind, [initial, frame.state], &actions, PICTURE);
     write(&layout, &frame, out)
 }
 
@@ -502,10 +502,10 @@ pub fn render_steps(scene: &Scene, plan: &Plan, dir: &Path, ext: &str) -> Result
     }
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let initial = scene.poses();
-    let layout = steps_layout(scene, plan, &initial, PICTURE);
+    let layout = steps_layout(scene, plan, initial, PICTURE);
     let digits = plan.steps.len().to_string().len().max(3);
     for k in 0..=plan.steps.len() {
-        let frame = step_frame(scene, plan, &initial, k);
+        let frame = step_frame(scene, plan, initial, k);
         let out = dir.join(format!("step-{k:0digits$}.{}", ext.to_ascii_lowercase()));
         write(&layout, &frame, &out)?;
     }
@@ -544,7 +544,7 @@ pub(crate) struct Look {
 pub(crate) fn look(scene: &Scene, plan: &Plan) -> Look {
     let initial = scene.poses();
     let actions: Vec<&Action> = plan.steps.iter().map(|s| &s.action).collect();
-    let states = std::iter::once(&initial[..]).chain(plan.steps.iter().map(|s| &s.state[..]));
+    let states = std::iter::once(initial).chain(plan.steps.iter().map(|s| &s.state[..]));
     let b = bounds(scene, states, &actions).padded();
     let colours = Colours::of(scene);
     let inside = |p: &Point| p.x >= b.lo.x && p.x <= b.hi.x && p.y >= b.lo.y && p.y <= b.hi.y;
@@ -553,18 +553,18 @@ pub(crate) fn look(scene: &Scene, plan: &Plan) -> Look {
     Look {
         lo: b.lo,
         hi: b.hi,
-        object: (0..scene.objects.len()).map(|i| colours.object(scene, i)).collect(),
-        region_words: (0..scene.regions.len())
+        object: (0..scene.objects().len()).map(|i| colours.object(scene, i)).collect(),
+        region_words: (0..scene.regions().len())
             .map(|j| {
-                let r = &scene.regions[j];
+                let r = &scene.regions()[j];
                 let (lo, hi) = r.polygon.aabb();
                 let room = ((hi.x - lo.x) * density - 10.0).max(110.0);
                 wrap(&format!("{}: {}", r.id, capacity_words(scene, j)), 15, room)
             })
             .collect(),
-        region_anchor: scene.regions.iter().map(label_anchor).collect(),
+        region_anchor: scene.regions().iter().map(label_anchor).collect(),
         region_strip: scene
-            .regions
+            .regions()
             .iter()
             .enumerate()
             .map(|(j, r)| match strip(&colours, &r.capacity) {
@@ -589,7 +589,7 @@ pub(crate) fn look(scene: &Scene, plan: &Plan) -> Look {
 pub fn render_gif(scene: &Scene, plan: &Plan, out: &Path) -> Result<()> {
     register_font();
     let initial = scene.poses();
-    let layout = steps_layout(scene, plan, &initial, ANIMATION);
+    let layout = steps_layout(scene, plan, initial, ANIMATION);
     let (w, h) = (layout.view.width, layout.view.height);
     let mut gif = gif::Animation::create(out, w, h).with_context(|| format!("writing {}", out.display()))?;
     let total = plan.steps.len();
@@ -597,7 +597,7 @@ pub fn render_gif(scene: &Scene, plan: &Plan, out: &Path) -> Result<()> {
     let per_step = (4000 / total.max(1)).clamp(20, 80) as u16;
     let mut buf = vec![0u8; w as usize * h as usize * 3];
     for k in 0..=total {
-        let frame = step_frame(scene, plan, &initial, k);
+        let frame = step_frame(scene, plan, initial, k);
         {
             let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
             draw(&root, &layout, &frame, true)?;
@@ -650,7 +650,7 @@ mod tests {
     }
 
     fn plan(scene: &Scene) -> Plan {
-        let mut state = scene.poses();
+        let mut state = scene.poses().to_vec();
         let grasp = Action::Grasp { object: 1, from: state[1], to: Pose::new(0.5, 1.3, 0.4) };
         state[1] = Pose::new(0.5, 1.3, 0.4);
         let s1 = state.clone();
@@ -658,7 +658,7 @@ mod tests {
         state[0] = Pose::new(0.1, 0.7, 0.0);
         state[2] = Pose::new(-0.3, 1.4, 1.0);
         let step = |action: Action, state: Vec<Pose>, cost: f64| Step {
-            transit: action.transit_from(&scene.home),
+            transit: action.transit_from(&scene.home()),
             action,
             cost_after: cost,
             predicted_cost: cost,

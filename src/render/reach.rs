@@ -1,6 +1,6 @@
 //! The reach: where the end effector can act, drawn on the table and named in the legend.
 //!
-//! The one place that knows what `scene.reach` is (the annulus about the base, or an arm's
+//! The one place that knows what `scene.reach()` is (the annulus about the base, or an arm's
 //! map): `reach_outline` (which the replay page draws too), `draw_reach` and `reach_words`.
 
 use super::colours::REACH;
@@ -16,7 +16,7 @@ use pushgrasp_core::scene::Scene;
 /// `inside` (the picture): the annulus's two circles, or for an arm the edges between the
 /// map's reachable cells and the others.
 pub(crate) fn reach_outline(scene: &Scene, inside: impl Fn(&Point) -> bool, pixels_per_metre: Real) -> Vec<Vec<Point>> {
-    match &scene.reach {
+    match scene.reach() {
         Reach::Annulus(reach) => annulus_outline(reach, inside, pixels_per_metre),
         Reach::Arm(arm) => {
             cell_outline(arm.grasp.cells_reached().map(|(lo, h, _)| (lo, h)), |p| arm.grasp.reach(p), inside)
@@ -77,7 +77,7 @@ pub(super) fn draw_reach<DB: DrawingBackend>(
     scene: &Scene,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let style = REACH.mix(0.9).stroke_width(1);
-    match &scene.reach {
+    match scene.reach() {
         Reach::Annulus(_) => {
             for run in reach_outline(scene, |p| view.inside(p), view.scale) {
                 let px: Vec<(i32, i32)> = run.iter().map(|p| view.px(p)).collect();
@@ -101,7 +101,7 @@ pub(super) fn draw_reach<DB: DrawingBackend>(
 
 /// The legend's words for the reach's edge.
 pub(super) fn reach_words(scene: &Scene) -> String {
-    match &scene.reach {
+    match scene.reach() {
         Reach::Annulus(reach) => format!(
             "reach: the end effector acts from {:.2} to {:.2} m from the base (dashed arcs)",
             reach.r_min, reach.r_max

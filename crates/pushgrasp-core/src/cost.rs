@@ -22,15 +22,15 @@ impl Cost {
     /// Evaluates J for the scene's current poses. `None` only when a category has more
     /// objects than the capacities hold (which a validated scene never has).
     pub fn of(scene: &Scene) -> Option<Cost> {
-        let t = scene.regions.len();
-        let n = scene.objects.len();
+        let t = scene.regions().len();
+        let n = scene.objects().len();
         let mut dist = Vec::with_capacity(n * t);
-        for o in &scene.objects {
-            let p = o.pose.point();
-            dist.extend(scene.regions.iter().map(|r| r.polygon.distance(&p)));
+        for pose in scene.poses() {
+            let p = pose.point();
+            dist.extend(scene.regions().iter().map(|r| r.polygon.distance(&p)));
         }
-        let mut members: Vec<Vec<usize>> = vec![Vec::new(); scene.categories];
-        for (i, o) in scene.objects.iter().enumerate() {
+        let mut members: Vec<Vec<usize>> = vec![Vec::new(); scene.categories()];
+        for (i, o) in scene.objects().iter().enumerate() {
             members[o.category].push(i);
         }
         let mut region = vec![0; n];
@@ -41,7 +41,7 @@ impl Cost {
                 continue;
             }
             let d: Vec<Real> = idx.iter().flat_map(|&i| dist[i * t..(i + 1) * t].iter().copied()).collect();
-            let cap: Vec<usize> = scene.regions.iter().map(|r| r.capacity[k]).collect();
+            let cap: Vec<usize> = scene.regions().iter().map(|r| r.capacity[k]).collect();
             let tr = Transport::solve(d, &cap)?;
             for (q, &i) in idx.iter().enumerate() {
                 region[i] = tr.assign[q];
@@ -90,15 +90,15 @@ pub fn cost(scene: &Scene) -> Real {
 
 /// Whether the state is sorted: every reference point in exactly one region, capacities kept.
 pub fn is_sorted(scene: &Scene) -> bool {
-    let mut count = vec![vec![0usize; scene.categories]; scene.regions.len()];
-    for o in &scene.objects {
-        let p = o.pose.point();
+    let mut count = vec![vec![0usize; scene.categories()]; scene.regions().len()];
+    for (o, pose) in scene.objects().iter().zip(scene.poses()) {
+        let p = pose.point();
         let mut inside =
-            scene.regions.iter().enumerate().filter(|(_, r)| r.polygon.distance(&p) <= crate::scene::MEMBERSHIP_TOL);
+            scene.regions().iter().enumerate().filter(|(_, r)| r.polygon.distance(&p) <= crate::scene::MEMBERSHIP_TOL);
         match (inside.next(), inside.next()) {
             (Some((j, _)), None) => count[j][o.category] += 1,
             _ => return false,
         }
     }
-    scene.regions.iter().zip(&count).all(|(r, c)| c.iter().zip(&r.capacity).all(|(n, cap)| n <= cap))
+    scene.regions().iter().zip(&count).all(|(r, c)| c.iter().zip(&r.capacity).all(|(n, cap)| n <= cap))
 }

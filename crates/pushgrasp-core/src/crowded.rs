@@ -201,15 +201,15 @@ mod tests {
             let desc = crowded(&p).unwrap();
             assert_eq!(desc, crowded(&p).unwrap());
             let scene = Scene::new(&desc).unwrap();
-            let area = scene.objects.iter().map(|o| scene.shapes[o.shape].area()).sum::<Real>() / 150.0;
-            for r in &scene.regions {
+            let area = scene.objects().iter().map(|o| scene.shapes()[o.shape].area()).sum::<Real>() / 150.0;
+            for r in scene.regions() {
                 let held: usize = r.capacity.iter().sum();
                 assert_eq!(held as Real, (0.6 * r.polygon.area() / area).round(), "seed {seed}");
             }
             let inside = scene
-                .objects
+                .poses()
                 .iter()
-                .filter(|o| scene.regions.iter().any(|r| r.polygon.contains(&o.pose.point(), 0.0)))
+                .filter(|p| scene.regions().iter().any(|r| r.polygon.contains(&p.point(), 0.0)))
                 .count();
             assert!((50..=100).contains(&inside), "{inside} of 150 inside");
         }

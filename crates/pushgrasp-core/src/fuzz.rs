@@ -31,7 +31,7 @@ pub fn case(seed: u64, max_n: usize) -> Case {
             break s;
         }
     };
-    let opts = options(&mut rng, scene.objects.len());
+    let opts = options(&mut rng, scene.objects().len());
     Case { scene, opts }
 }
 
@@ -231,32 +231,32 @@ fn scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
 /// state is.
 pub fn check(scene: &Scene, opts: &PlanOptions, plan: &Plan, physical: bool) -> Result<(), String> {
     let mut state = scene.clone();
-    let mut ee = scene.home;
+    let mut ee = scene.home();
     let mut j = Cost::of(scene).ok_or("no cost")?.total;
     if j.to_bits() != plan.initial_cost.to_bits() {
         return Err(format!("initial J {} but the plan says {}", j, plan.initial_cost));
     }
-    let t = scene.regions.len();
+    let t = scene.regions().len();
     let mut parked: Option<(usize, Real)> = None;
     for (k, s) in plan.steps.iter().enumerate() {
         let at = |m: String| format!("step {k}: {m}");
         match &s.action {
             Action::Grasp { object, from, to } => {
-                let o = state.objects.get(*object).ok_or_else(|| at(format!("no object {object}")))?;
-                if o.pose != *from {
-                    return Err(at(format!("grasps object {object} at {from:?}, it is at {:?}", o.pose)));
+                let o = *state.poses().get(*object).ok_or_else(|| at(format!("no object {object}")))?;
+                if o != *from {
+                    return Err(at(format!("grasps object {object} at {from:?}, it is at {o:?}")));
                 }
-                if !scene.reach.reach(&to.point()) {
+                if !scene.reach().reach(&to.point()) {
                     return Err(at(format!("sets object {object} down out of reach")));
                 }
                 for (i, q) in s.state.iter().enumerate() {
-                    if i != *object && *q != state.objects[i].pose {
+                    if i != *object && *q != state.pose(i) {
                         return Err(at(format!("a grasp of {object} moved object {i}")));
                     }
                 }
             }
             Action::Push { start, direction, distance } => {
-                if !scene.reach.reach(start)
+                if !scene.reach().reach(start)
                     || (direction.norm() - 1.0).abs() > 1e-9
                     || !distance.is_finite()
                     || *distance < 0.0
@@ -265,22 +265,20 @@ pub fn check(scene: &Scene, opts: &PlanOptions, plan: &Plan, physical: bool) -> 
                 }
             }
         }
-        if s.state.len() != state.objects.len() {
+        if s.state.len() != state.objects().len() {
             return Err(at("state has the wrong length".into()));
         }
         let before = state.clone();
-        for (o, q) in state.objects.iter_mut().zip(&s.state) {
-            o.pose = *q;
-        }
-        for (i, o) in state.objects.iter().enumerate() {
-            let p = o.pose.point();
-            if !(p.x.is_finite() && p.y.is_finite() && o.pose.theta.is_finite() && scene.reach.reach(&p)) {
-                return Err(at(format!("object {i} lost: {:?}", o.pose)));
+        state.set_poses(&s.state);
+        for (i, o) in state.poses().iter().enumerate() {
+            let p = o.point();
+            if !(p.x.is_finite() && p.y.is_finite() && o.theta.is_finite() && scene.reach().reach(&p)) {
+                return Err(at(format!("object {i} lost: {o:?}")));
             }
         }
         if let Action::Grasp { object, .. } = &s.action {
             let placed = state.placed(*object);
-            for i in (0..state.objects.len()).filter(|i| i != object) {
+            for i in (0..state.objects().len()).filter(|i| i != object) {
                 let (now, was) = (
                     placed.penetration_depth(&state.placed(i)),
                     before.placed(*object).penetration_depth(&before.placed(i)),
@@ -352,7 +350,7 @@ pub fn run(seed: u64, max_n: usize, sim: &dyn crate::simulate::Simulator, physic
 /// The scene's poses with object `i` at `pose` (for tests of the checks).
 #[cfg(test)]
 fn moved(scene: &Scene, i: usize, pose: crate::math::Pose) -> Vec<crate::math::Pose> {
-    let mut s = scene.poses();
+    let mut s = scene.poses().to_vec();
     s[i] = pose;
     s
 }
@@ -371,12 +369,12 @@ mod tests {
             let c = case(seed, 10);
             assert_eq!(format!("{:?}", c.scene.poses()), format!("{:?}", case(seed, 10).scene.poses()));
             let s = &c.scene;
-            categories[s.categories - 1] = true;
+            categories[s.categories() - 1] = true;
             touching +=
                 s.near_pairs(0.0).iter().filter(|&&(a, b)| s.placed(a).distance_to(&s.placed(b)) < 1e-5).count();
-            straddling += (0..s.objects.len())
+            straddling += (0..s.objects().len())
                 .filter(|&i| {
-                    s.regions.iter().any(|r| {
+                    s.regions().iter().any(|r| {
                         r.polygon.closer_than(&s.placed(i), 0.0) && !r.polygon.contains_polygon(&s.placed(i), 0.0)
                     })
                 })
@@ -394,7 +392,7 @@ mod tests {
     fn checks_catch_broken_plans() {
         let c = (0..)
             .map(|s| case(s, 6))
-            .find(|c| c.scene.objects.len() >= 2 && Cost::of(&c.scene).unwrap().total > 0.1)
+            .find(|c| c.scene.objects().len() >= 2 && Cost::of(&c.scene).unwrap().total > 0.1)
             .unwrap();
         let opts = PlanOptions { grasp_only: true, ..c.opts.clone() };
         let plan = crate::planner::plan(&c.scene, &opts, &KinematicModel);
@@ -410,16 +408,16 @@ mod tests {
         assert!(broken(&|p| p.status = Status::Solved) || plan.solved());
         assert!(broken(&|p| p.steps.truncate(0)) || Cost::of(&c.scene).unwrap().total == 0.0);
         let Action::Grasp { object, .. } = first.action else { panic!("grasps only") };
-        let other = (object + 1) % c.scene.objects.len();
-        let onto = c.scene.objects[other].pose;
+        let other = (object + 1) % c.scene.objects().len();
+        let onto = c.scene.pose(other);
         let state = moved(&c.scene, object, onto);
         let mut s = c.scene.clone();
-        s.objects[object].pose = onto;
+        s.set_pose(object, onto);
         let step = Step {
-            action: Action::Grasp { object, from: c.scene.objects[object].pose, to: onto },
+            action: Action::Grasp { object, from: c.scene.pose(object), to: onto },
             cost_after: Cost::of(&s).unwrap().total,
             predicted_cost: Cost::of(&s).unwrap().total,
-            transit: Action::Grasp { object, from: c.scene.objects[object].pose, to: onto }.transit_from(&c.scene.home),
+            transit: Action::Grasp { object, from: c.scene.pose(object), to: onto }.transit_from(&c.scene.home()),
             planning_seconds: 0.0,
             state,
             out_of_time: false,

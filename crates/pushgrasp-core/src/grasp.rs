@@ -75,7 +75,7 @@ fn min_value(dist: &[Real], delta: &[Real]) -> Real {
 
 /// `ShapeTable::min_dist` of these candidates; `discs` hold the regions.
 fn min_dists(scene: &Scene, cands: &Candidates, discs: &[(Point, Real)]) -> Vec<Real> {
-    let t = scene.regions.len();
+    let t = scene.regions().len();
     let mut min_dist = vec![Real::INFINITY; (t + 1) * t];
     for c in (0..cands.len()).filter(|&c| cands.blocker[c].is_none()) {
         let row = cands.region[c].unwrap_or(t);
@@ -94,21 +94,21 @@ fn min_dists(scene: &Scene, cands: &Candidates, discs: &[(Point, Real)]) -> Vec<
 
 /// Computes G and every G_j for the scene's state, whose cost is `cost`.
 pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoice {
-    let t = scene.regions.len();
-    let n = scene.objects.len();
+    let t = scene.regions().len();
+    let n = scene.objects().len();
     let mut choice = GraspChoice { overall: None, per_region: vec![None; t] };
     if n == 0 || t == 0 || cost.total <= 0.0 {
         return choice;
     }
     let delta = cost.move_deltas();
     let obstacles = Obstacles::new(scene);
-    let discs: Vec<(Point, Real)> = scene.regions.iter().map(|r| bounding_disc(&r.polygon)).collect();
-    let mut tables: Vec<Option<ShapeTable>> = (0..scene.shapes.len()).map(|_| None).collect();
-    for o in &scene.objects {
+    let discs: Vec<(Point, Real)> = scene.regions().iter().map(|r| bounding_disc(&r.polygon)).collect();
+    let mut tables: Vec<Option<ShapeTable>> = (0..scene.shapes().len()).map(|_| None).collect();
+    for o in scene.objects() {
         if tables[o.shape].is_some() {
             continue;
         }
-        let shape = &scene.shapes[o.shape];
+        let shape = &scene.shapes()[o.shape];
         let cands = candidates(scene, &obstacles, shape, &opts.placement);
         let min_dist = min_dists(scene, &cands, &discs);
         tables[o.shape] = Some(ShapeTable { cands, min_dist });
@@ -119,7 +119,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
         if let Some(tab) = tab {
             for c in 0..tab.cands.len() {
                 if let Some(b) = tab.cands.blocker[c] {
-                    if scene.objects[b].shape == s {
+                    if scene.objects()[b].shape == s {
                         own[b].push((s, c));
                     }
                 }
@@ -132,7 +132,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
     let mut best: Vec<Option<(Real, usize)>> = vec![None; t + 1];
     let mut focused: Vec<Option<(Real, usize)>> = vec![None; t];
     for i in 0..n {
-        let tab = tables[scene.objects[i].shape].as_ref().expect("every shape has a table");
+        let tab = tables[scene.objects()[i].shape].as_ref().expect("every shape has a table");
         let di = &delta[i * t..(i + 1) * t];
         let mut v = vec![Real::INFINITY; t + 1];
         for (row, vr) in v.iter_mut().enumerate() {
@@ -157,7 +157,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
     // The placement realising `value` in `row`; `stay` restricts the value to the object
     // staying assigned to that region.
     let realise = |row: usize, value: Real, i: usize, stay: bool| -> Grasp {
-        let tab = tables[scene.objects[i].shape].as_ref().expect("table");
+        let tab = tables[scene.objects()[i].shape].as_ref().expect("table");
         let di = &delta[i * t..(i + 1) * t];
         let worth = |c: usize| {
             if stay {
@@ -166,7 +166,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
                 min_value(&tab.cands.dists(scene, c), di)
             }
         };
-        let from = scene.objects[i].pose;
+        let from = scene.pose(i);
         let tol = 1e-12 * (1.0 + value.abs());
         // Among the placements achieving the value, the nearest to the object: least transit.
         let c = (0..tab.cands.len())
@@ -212,8 +212,8 @@ mod tests {
         fn skipping_far_candidates_keeps_the_minima(seed in 0u64..1000, n in 4usize..60, t in 2usize..5, cluster in 0.0..1.0f64) {
             let scene = crate::scene::crowded_scene(seed, n, t, cluster);
             let obstacles = Obstacles::new(&scene);
-            let discs: Vec<(Point, Real)> = scene.regions.iter().map(|r| bounding_disc(&r.polygon)).collect();
-            for shape in scene.shapes.iter().take(4) {
+            let discs: Vec<(Point, Real)> = scene.regions().iter().map(|r| bounding_disc(&r.polygon)).collect();
+            for shape in scene.shapes().iter().take(4) {
                 let cands = candidates(&scene, &obstacles, shape, &PlacementOptions::default());
                 let mut full = vec![Real::INFINITY; (t + 1) * t];
                 for c in (0..cands.len()).filter(|&c| cands.blocker[c].is_none()) {

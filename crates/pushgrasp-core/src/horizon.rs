@@ -65,7 +65,7 @@ pub struct Memo {
 
 impl Memo {
     fn key(scene: &Scene) -> Vec<u64> {
-        scene.objects.iter().flat_map(|o| [o.pose.x.to_bits(), o.pose.y.to_bits(), o.pose.theta.to_bits()]).collect()
+        scene.poses().iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()]).collect()
     }
 
     /// The outcomes of `which` candidates that lower J from `scene`. Only which runner-up
@@ -89,7 +89,7 @@ impl Memo {
             return e.outcomes.clone();
         }
         let eps = crate::cost::progress_eps(cost.total);
-        let all: Vec<Outcome> = candidate_outcomes(scene, cost, &at.unwrap_or(scene.home), opts, sim, which)
+        let all: Vec<Outcome> = candidate_outcomes(scene, cost, &at.unwrap_or(scene.home()), opts, sim, which)
             .into_iter()
             .filter(|o| o.cost_after < cost.total - eps)
             .collect();
@@ -126,7 +126,7 @@ fn children(
         Branching::Paper => outcomes(Candidates::RegionFocused),
         Branching::BestPerRegion => {
             let focused = outcomes(Candidates::RegionFocused);
-            let per: Vec<Outcome> = (0..scene.regions.len())
+            let per: Vec<Outcome> = (0..scene.regions().len())
                 .filter_map(|j| best(focused.iter().filter(|o| o.region == Some(j)).cloned().collect(), cost.total))
                 .collect();
             // Completeness: when no region-focused action helps (a buffer move is due),
@@ -150,9 +150,7 @@ fn children(
 /// The state after an outcome.
 fn after(scene: &Scene, o: &Outcome) -> Scene {
     let mut s = scene.clone();
-    for (obj, q) in s.objects.iter_mut().zip(&o.state) {
-        obj.pose = *q;
-    }
+    s.set_poses(&o.state);
     s
 }
 

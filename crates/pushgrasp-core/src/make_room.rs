@@ -72,7 +72,7 @@ pub(crate) struct Lattices {
 impl Lattices {
     pub(crate) fn new(scene: &Scene, obstacles: &Obstacles, gap: Real) -> Lattices {
         let fits: Vec<Fit> = scene
-            .shapes
+            .shapes()
             .iter()
             .map(|s| {
                 let turn = tight_box_rotation(s);
@@ -83,7 +83,7 @@ impl Lattices {
             .collect();
         let extent = |k: usize| {
             scene
-                .shapes
+                .shapes()
                 .iter()
                 .zip(&fits)
                 .map(|(s, f)| {
@@ -94,9 +94,9 @@ impl Lattices {
                 .fold(0.0, Real::max)
         };
         let (w, h) = (extent(0), extent(1));
-        let regions = (0..scene.regions.len())
+        let regions = (0..scene.regions().len())
             .map(|j| {
-                let axis = longest_edge_angle(&scene.regions[j].polygon);
+                let axis = longest_edge_angle(&scene.regions()[j].polygon);
                 // Both orientations; the one with more cells (the first of equal ones).
                 let a = cells(scene, j, axis, w, h, gap);
                 let b = cells(scene, j, axis + std::f64::consts::FRAC_PI_2, w, h, gap);
@@ -138,7 +138,7 @@ struct Grid {
 
 /// The lattice of region `j` at `angle` for `w x h` boxes, centred in the region's extent.
 fn grid(scene: &Scene, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> Grid {
-    let region = &scene.regions[j].polygon;
+    let region = &scene.regions()[j].polygon;
     let (u, v) = (unit(angle), perp(&unit(angle)));
     let (mut su, mut sv) = (w + gap + SLACK, h + gap + SLACK);
     // Huge regions and tiny objects: clipped to the reach's square, then spread out, as the
@@ -165,7 +165,7 @@ fn grid(scene: &Scene, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> Gr
 /// The cells of region `j` for a grid at `angle`: boxes wholly inside the region by half
 /// the clearance, with reachable centres.
 fn cells(scene: &Scene, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> Cells {
-    let region = &scene.regions[j].polygon;
+    let region = &scene.regions()[j].polygon;
     let (u, v) = (unit(angle), perp(&unit(angle)));
     let g = grid(scene, j, angle, w, h, gap);
     let corners = [(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)];
@@ -174,7 +174,7 @@ fn cells(scene: &Scene, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> C
         for b in 0..g.count.1 {
             let c = Point::from(u * (g.origin.0 + a as Real * g.step.0) + v * (g.origin.1 + b as Real * g.step.1));
             let inside = corners.iter().all(|(x, y)| region.contains(&(c + u * (x * w) + v * (y * h)), -gap / 2.0));
-            if inside && scene.reach.reach(&c) {
+            if inside && scene.reach().reach(&c) {
                 centres.push(c);
             }
         }
@@ -184,7 +184,7 @@ fn cells(scene: &Scene, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> C
 
 /// The region whose closed set holds `p` (to the membership tolerance), if any.
 fn region_of(scene: &Scene, p: &Point) -> Option<usize> {
-    scene.regions.iter().position(|r| r.polygon.distance(p) <= MEMBERSHIP_TOL)
+    scene.regions().iter().position(|r| r.polygon.distance(p) <= MEMBERSHIP_TOL)
 }
 
 /// Whether `pose` is one of the lattice's poses for shape `s` in region `j`.
@@ -212,8 +212,8 @@ struct Move {
 /// The fallback's move when no action lowers J (see the module's header): a progress
 /// move if one exists, else a tidy move; `None` when neither exists.
 pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parked: &[bool]) -> Option<RoomMove> {
-    let t = scene.regions.len();
-    let n = scene.objects.len();
+    let t = scene.regions().len();
+    let n = scene.objects().len();
     if t == 0 || n == 0 || cost.total <= 0.0 {
         return None;
     }
@@ -224,13 +224,14 @@ pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parke
     // The exact J after object i is set down at pose p: J + min_j' (dist(p, t_j') + delta).
     let after = |i: usize, p: &Pose| -> Real {
         let q = p.point();
-        let v =
-            (0..t).map(|jj| scene.regions[jj].polygon.distance(&q) + delta[i * t + jj]).fold(Real::INFINITY, Real::min);
+        let v = (0..t)
+            .map(|jj| scene.regions()[jj].polygon.distance(&q) + delta[i * t + jj])
+            .fold(Real::INFINITY, Real::min);
         cost.total + v
     };
     let valid = |j: usize, p: &Pose| {
         let q = p.point();
-        scene.reach.reach(&q) && scene.regions[j].polygon.distance(&q) <= 0.0
+        scene.reach().reach(&q) && scene.regions()[j].polygon.distance(&q) <= 0.0
     };
     let outcome =
         |m: &Move, to: Pose, cost_after: Real| RoomMove { object: m.object, to, region: Some(m.region), cost_after };
@@ -249,7 +250,7 @@ pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parke
                 if parked[i] && cost.region[i] != j {
                     continue;
                 }
-                let pose = lat.pose(scene.objects[i].shape, j, c);
+                let pose = lat.pose(scene.objects()[i].shape, j, c);
                 if !valid(j, &pose) {
                     continue;
                 }
@@ -257,7 +258,7 @@ pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parke
                 if j_post >= cost.total - eps {
                     continue;
                 }
-                let transit = Action::Grasp { object: i, from: scene.objects[i].pose, to: pose }.transit_from(ee);
+                let transit = Action::Grasp { object: i, from: scene.pose(i), to: pose }.transit_from(ee);
                 let rate = (cost.total - j_post) / transit.max(1e-12);
                 if progress.as_ref().is_none_or(|b| rate > b.0) {
                     progress = Some((rate, Move { object: i, region: j }, pose, j_post));
@@ -267,7 +268,7 @@ pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parke
     }
     if let Some((_, m, pose, _)) = progress {
         let mut s = scene.clone();
-        s.objects[m.object].pose = pose;
+        s.set_pose(m.object, pose);
         let j_post = crate::cost::cost(&s);
         if j_post < cost.total - eps {
             return Some(outcome(&m, pose, j_post));
@@ -279,7 +280,7 @@ pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parke
     // Whether a cell freed in region j can take some misplaced object with J dropping.
     let wanted = |j: usize, c: usize| {
         misplaced.iter().any(|&i| {
-            let pose = lat.pose(scene.objects[i].shape, j, c);
+            let pose = lat.pose(scene.objects()[i].shape, j, c);
             valid(j, &pose) && after(i, &pose) < cost.total - eps
         })
     };
@@ -289,9 +290,9 @@ pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parke
     type Tidy = ((bool, usize, usize), Real, Move, Pose);
     let mut tidy: Vec<Tidy> = Vec::new();
     for k in 0..n {
-        let o = &scene.objects[k];
-        let Some(home) = region_of(scene, &o.pose.point()) else { continue };
-        if on_cell(&lat, o.shape, home, &o.pose) {
+        let (o, o_pose) = (&scene.objects()[k], scene.pose(k));
+        let Some(home) = region_of(scene, &o_pose.point()) else { continue };
+        if on_cell(&lat, o.shape, home, &o_pose) {
             continue;
         }
         let blocked: Vec<usize> =
@@ -306,7 +307,7 @@ pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parke
                 }
                 let frees = freed.iter().filter(|&&f| !(j == home && f == c)).count();
                 let enables = freed.iter().any(|&f| !(j == home && f == c) && wanted(home, f));
-                let transit = Action::Grasp { object: k, from: o.pose, to: pose }.transit_from(ee);
+                let transit = Action::Grasp { object: k, from: o_pose, to: pose }.transit_from(ee);
                 tidy.push(((enables, frees, blocked.len()), transit, Move { object: k, region: j }, pose));
             }
         }
@@ -315,7 +316,7 @@ pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parke
     tidy.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.total_cmp(&b.1)));
     for (_, _, m, pose) in tidy.into_iter().take(MOST_TRIES) {
         let mut s = scene.clone();
-        s.objects[m.object].pose = pose;
+        s.set_pose(m.object, pose);
         // Re-solved, so that J not rising is exact, not a prediction.
         let j_post = crate::cost::cost(&s);
         if j_post <= cost.total {
@@ -330,11 +331,11 @@ pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parke
 pub(crate) fn potential(scene: &Scene, gap: Real) -> usize {
     let obstacles = Obstacles::new(scene);
     let lat = Lattices::new(scene, &obstacles, gap);
-    (0..scene.objects.len())
+    (0..scene.objects().len())
         .filter_map(|k| {
-            let o = &scene.objects[k];
-            let j = region_of(scene, &o.pose.point())?;
-            if on_cell(&lat, o.shape, j, &o.pose) {
+            let (o, o_pose) = (&scene.objects()[k], scene.pose(k));
+            let j = region_of(scene, &o_pose.point())?;
+            if on_cell(&lat, o.shape, j, &o_pose) {
                 return None;
             }
             Some(1 + lat.regions[j].blockers.iter().filter(|b| b.contains(&k)).count())
@@ -347,18 +348,19 @@ pub(crate) fn potential(scene: &Scene, gap: Real) -> usize {
 /// no memory of the plan).
 pub(crate) fn parked(scene: &Scene, opts: &PlacementOptions) -> Vec<bool> {
     let sep = region_separations(scene);
-    let mut grids: Vec<Option<Option<BufferGrid>>> = (0..scene.shapes.len()).map(|_| None).collect();
+    let mut grids: Vec<Option<Option<BufferGrid>>> = (0..scene.shapes().len()).map(|_| None).collect();
     scene
-        .objects
+        .objects()
         .iter()
-        .map(|o| {
+        .zip(scene.poses())
+        .map(|(o, o_pose)| {
             // Buffer poses lie outside every region: most objects are answered here.
-            if region_of(scene, &o.pose.point()).is_some() {
+            if region_of(scene, &o_pose.point()).is_some() {
                 return false;
             }
             let grid = grids[o.shape]
-                .get_or_insert_with(|| BufferGrid::with_sep(scene, &scene.shapes[o.shape], opts, sep.clone()));
-            grid.as_ref().is_some_and(|g| g.holds(&o.pose))
+                .get_or_insert_with(|| BufferGrid::with_sep(scene, &scene.shapes()[o.shape], opts, sep.clone()));
+            grid.as_ref().is_some_and(|g| g.holds(o_pose))
         })
         .collect()
 }
@@ -377,8 +379,8 @@ const PARK_OBJECTS: usize = 6;
 /// jammed so that no cell is free for any of them). The caller plays each out before it
 /// takes one, because parking raises the true J.
 pub(crate) fn park_candidates(scene: &Scene, cost: &Cost, opts: &PlacementOptions) -> Vec<(usize, Pose)> {
-    let t = scene.regions.len();
-    let n = scene.objects.len();
+    let t = scene.regions().len();
+    let n = scene.objects().len();
     if t == 0 || n == 0 {
         return Vec::new();
     }
@@ -388,12 +390,12 @@ pub(crate) fn park_candidates(scene: &Scene, cost: &Cost, opts: &PlacementOption
     let delta = cost.move_deltas();
     let value = |i: usize| delta[i * t..(i + 1) * t].iter().copied().fold(Real::INFINITY, Real::min);
     let inside: Vec<(usize, usize)> =
-        (0..n).filter_map(|i| region_of(scene, &scene.objects[i].pose.point()).map(|j| (i, j))).collect();
+        (0..n).filter_map(|i| region_of(scene, &scene.pose(i).point()).map(|j| (i, j))).collect();
     let mut cycle: Vec<usize> = inside.iter().filter(|(i, _)| cost.share(*i) > 0.0).map(|&(i, _)| i).collect();
     cycle.sort_by(|&a, &b| value(a).total_cmp(&value(b)).then(a.cmp(&b)));
     let mut askew: Vec<(usize, usize)> = inside
         .iter()
-        .filter(|&&(i, j)| cost.share(i) <= 0.0 && !on_cell(&lat, scene.objects[i].shape, j, &scene.objects[i].pose))
+        .filter(|&&(i, j)| cost.share(i) <= 0.0 && !on_cell(&lat, scene.objects()[i].shape, j, &scene.pose(i)))
         .map(|&(i, j)| (lat.regions[j].blockers.iter().filter(|b| b.contains(&i)).count(), i))
         .collect();
     askew.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
@@ -401,15 +403,17 @@ pub(crate) fn park_candidates(scene: &Scene, cost: &Cost, opts: &PlacementOption
     let sep = region_separations(scene);
     let mut out = Vec::new();
     for i in objects {
-        let o = &scene.objects[i];
-        let shape = &scene.shapes[o.shape];
+        let o = &scene.objects()[i];
+        let shape = &scene.shapes()[o.shape];
         let Some(grid) = BufferGrid::with_sep(scene, shape, opts, sep.clone()) else { continue };
-        let target = &scene.regions[cost.region[i]].polygon;
-        let spots: Vec<Pose> =
-            grid.poses().filter(|p| region_of(scene, &p.point()).is_none() && scene.reach.reach(&p.point())).collect();
+        let target = &scene.regions()[cost.region[i]].polygon;
+        let spots: Vec<Pose> = grid
+            .poses()
+            .filter(|p| region_of(scene, &p.point()).is_none() && scene.reach().reach(&p.point()))
+            .collect();
         let mut kept: Vec<Pose> = Vec::new();
         let key_region = |p: &Pose| target.distance(&p.point());
-        let key_self = |p: &Pose| (p.point() - o.pose.point()).norm();
+        let key_self = |p: &Pose| (p.point() - scene.pose(i).point()).norm();
         for key in [&key_region as &dyn Fn(&Pose) -> Real, &key_self] {
             let mut order: Vec<&Pose> = spots.iter().collect();
             order.sort_by(|a, b| key(a).total_cmp(&key(b)));

@@ -45,10 +45,10 @@ pub(crate) fn compressed_rows(rows: usize, pairs: &[(usize, usize)]) -> (Vec<usi
 
 impl Obstacles {
     pub fn new(scene: &Scene) -> Obstacles {
-        let n = scene.objects.len();
+        let n = scene.objects().len();
         let polygons: Vec<ConvexPolygon> = (0..n).map(|i| scene.placed(i)).collect();
-        let centres: Vec<Point> = scene.objects.iter().map(|o| o.pose.point()).collect();
-        let radii: Vec<Real> = scene.objects.iter().map(|o| scene.shapes[o.shape].bounding_radius()).collect();
+        let centres: Vec<Point> = scene.poses().iter().map(|p| p.point()).collect();
+        let radii: Vec<Real> = scene.objects().iter().map(|o| scene.shapes()[o.shape].bounding_radius()).collect();
         let max_radius = radii.iter().copied().fold(5e-4, Real::max);
         let (mut lo, mut hi) = (Point::new(0.0, 0.0), Point::new(0.0, 0.0));
         if let Some(c0) = centres.first() {
@@ -185,9 +185,9 @@ mod tests {
             let p = GenParams { n, shapes: Shapes::Mixed, labels: Labels::Unlabelled, cluster, seed, ..GenParams::default() };
             let scene = Scene::new(&generate(&p).unwrap()).unwrap();
             let obstacles = Obstacles::new(&scene);
-            let shape = &scene.shapes[shape % scene.shapes.len()];
+            let shape = &scene.shapes()[shape % scene.shapes().len()];
             // Half the footprints right beside an object, where every neighbouring cell counts.
-            let c = scene.objects[at_object % n].pose.point();
+            let c = scene.pose(at_object % n).point();
             let pose = if near { Pose::new(c.x + dx, c.y + dy, theta) } else { Pose::new(x, y, theta) };
             let placed = shape.transformed(&pose.isometry());
             let want: Vec<usize> =
@@ -204,7 +204,7 @@ mod tests {
         let scene = crate::scene::boxes_scene(0.001, &poses, vec![[0.5, 0.5], [1.0, 0.5], [1.0, 1.0]], [0.0, 1.0e4]);
         let obstacles = Obstacles::new(&scene);
         assert!(obstacles.start.len() <= 4 * CELLS_PER_OBJECT * 3 + 1, "{} cells", obstacles.start.len() - 1);
-        let shape = &scene.shapes[0];
+        let shape = &scene.shapes()[0];
         for x in [-1.0e5, -9999.0005, -5000.0, 0.0, 0.0004, 9999.0, 1.0e5] {
             for gap in [0.0, 0.002, 1.0] {
                 let pose = Pose::new(x, 1.0, 0.3);

@@ -98,7 +98,7 @@ pub fn candidate_outcomes(
     let evaluate = |(action, known): &(Action, Option<Real>)| -> Option<(Vec<Pose>, Real)> {
         match *action {
             Action::Grasp { object, to, .. } => {
-                let mut state = scene.poses();
+                let mut state = scene.poses().to_vec();
                 state[object] = to;
                 Some((state, known.expect("a grasp's J is known")))
             }
@@ -129,7 +129,7 @@ pub(crate) fn strands_parked(scene: &Scene, cost: &Cost, parked: &[bool], action
     match action {
         Action::Grasp { object, to, .. } => {
             parked[*object]
-                && scene.regions[cost.region[*object]].polygon.distance(&to.point()) > crate::scene::MEMBERSHIP_TOL
+                && scene.regions()[cost.region[*object]].polygon.distance(&to.point()) > crate::scene::MEMBERSHIP_TOL
         }
         Action::Push { .. } => false,
     }
@@ -168,21 +168,19 @@ pub(crate) fn played(
     margin: Real,
 ) -> Option<(Vec<Pose>, Real)> {
     let state = sim.push(scene, start, direction, distance);
-    let reach = &scene.reach;
-    let lost = |(o, q): (&crate::scene::Object, &Pose)| {
-        let (before, after) = (o.pose.point(), q.point());
+    let reach = scene.reach();
+    let lost = |(p, q): (&Pose, &Pose)| {
+        let (before, after) = (p.point(), q.point());
         !after.x.is_finite()
             || !after.y.is_finite()
             || !reach.reach(&after)
             || (after != before && !reach.reach_within(&after, margin) && reach.reach_within(&before, margin))
     };
-    if scene.objects.iter().zip(&state).any(lost) {
+    if scene.poses().iter().zip(&state).any(lost) {
         return None;
     }
     let mut after = scene.clone();
-    for (o, q) in after.objects.iter_mut().zip(&state) {
-        o.pose = *q;
-    }
+    after.set_poses(&state);
     Some((state, Cost::of(&after).map_or(Real::INFINITY, |c| c.total)))
 }
 
@@ -233,7 +231,7 @@ mod tests {
             let all = candidate_outcomes(
                 &scene,
                 &cost,
-                &scene.home,
+                &scene.home(),
                 opts,
                 &crate::simulate::KinematicModel,
                 Candidates::WithRunnersUp,
@@ -285,7 +283,7 @@ mod tests {
     struct MovesTo(Point);
     impl Simulator for MovesTo {
         fn push(&self, scene: &Scene, _: Point, _: Vector, _: Real) -> Vec<Pose> {
-            let mut poses = scene.poses();
+            let mut poses = scene.poses().to_vec();
             (poses[0].x, poses[0].y) = (self.0.x, self.0.y);
             poses
         }

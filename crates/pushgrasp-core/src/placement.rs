@@ -70,13 +70,13 @@ impl Candidates {
         if self.region[c] == Some(j) {
             0.0
         } else {
-            scene.regions[j].polygon.distance(&self.poses[c].point())
+            scene.regions()[j].polygon.distance(&self.poses[c].point())
         }
     }
 
     /// Candidate `c`'s distances to every region.
     pub fn dists(&self, scene: &Scene, c: usize) -> Vec<Real> {
-        (0..scene.regions.len()).map(|j| self.dist(scene, c, j)).collect()
+        (0..scene.regions().len()).map(|j| self.dist(scene, c, j)).collect()
     }
 
     fn push(&mut self, pose: Pose, region: Option<usize>, blocker: Option<usize>) {
@@ -206,7 +206,7 @@ pub(crate) fn fits(
     pose: &Pose,
     gap: Real,
 ) -> Option<Option<usize>> {
-    if !scene.reach.reach(&pose.point()) {
+    if !scene.reach().reach(&pose.point()) {
         return None;
     }
     usable(&obstacles.touching(shape, pose, gap, BLOCKERS_SEEN))
@@ -227,7 +227,7 @@ fn usable(hits: &[usize]) -> Option<Option<usize>> {
 
 /// The most cells a region's grid may have, per orientation.
 pub(crate) fn max_cells(scene: &Scene) -> Real {
-    (8 * scene.objects.len()).max(MIN_GRID_CELLS) as Real
+    (8 * scene.objects().len()).max(MIN_GRID_CELLS) as Real
 }
 
 /// The region's extent along `u` and `v`, clipped to the reach's bounding square when the
@@ -244,7 +244,7 @@ pub(crate) fn bounded_extent(
     if (u1 - u0) * (v1 - v0) / cell_area.max(1e-18) <= max_cells(scene) {
         return (u0, u1, v0, v1);
     }
-    let (b, r) = scene.reach.bounding_disc();
+    let (b, r) = scene.reach().bounding_disc();
     let (cu, cv) = (b.coords.dot(u), b.coords.dot(v));
     (u0.max(cu - r), u1.min(cu + r), v0.max(cv - r), v1.min(cv + r))
 }
@@ -272,7 +272,7 @@ pub fn region_candidates(
     opts: &PlacementOptions,
     out: &mut Candidates,
 ) {
-    let region = &scene.regions[j].polygon;
+    let region = &scene.regions()[j].polygon;
     let axis = longest_edge_angle(region);
     let gap = opts.clearance;
     let base_turn = tight_box_rotation(shape);
@@ -342,7 +342,7 @@ pub fn region_candidates(
                         continue;
                     }
                     let pose = Pose::new(c.x, c.y, theta);
-                    if !scene.reach.reach(&pose.point()) {
+                    if !scene.reach().reach(&pose.point()) {
                         continue;
                     }
                     let k = a * nb + b;
@@ -372,7 +372,7 @@ fn fine_search(
     opts: &PlacementOptions,
     out: &mut Candidates,
 ) {
-    let region = &scene.regions[j].polygon;
+    let region = &scene.regions()[j].polygon;
     let gap = opts.clearance;
     let v = shape.vertices();
     let width = (0..v.len())
@@ -410,12 +410,12 @@ fn fine_search(
 
 /// Per region, the distance to its nearest other region (+inf alone).
 pub(crate) fn region_separations(scene: &Scene) -> Vec<Real> {
-    let t = scene.regions.len();
+    let t = scene.regions().len();
     (0..t)
         .map(|j| {
             (0..t)
                 .filter(|&i| i != j)
-                .map(|i| scene.regions[i].polygon.distance_to(&scene.regions[j].polygon))
+                .map(|i| scene.regions()[i].polygon.distance_to(&scene.regions()[j].polygon))
                 .fold(Real::INFINITY, Real::min)
         })
         .collect()
@@ -447,13 +447,13 @@ impl BufferGrid {
         opts: &PlacementOptions,
         sep: Vec<Real>,
     ) -> Option<BufferGrid> {
-        if scene.regions.is_empty() {
+        if scene.regions().is_empty() {
             return None;
         }
         let r = shape.bounding_radius();
         let margin = sep.iter().copied().filter(|s| s.is_finite()).fold(8.0 * r, Real::max);
-        let (mut lo, mut hi) = scene.regions[0].polygon.aabb();
-        for reg in &scene.regions {
+        let (mut lo, mut hi) = scene.regions()[0].polygon.aabb();
+        for reg in scene.regions() {
             let (a, b) = reg.polygon.aabb();
             lo = lo.inf(&a);
             hi = hi.sup(&b);
@@ -497,7 +497,7 @@ fn fine_grid(scene: &Scene, region: &ConvexPolygon, step: Real) -> (Point, Real,
     let count = |lo: &Point, hi: &Point, step: Real| ((hi.x - lo.x) / step + 1.0) * ((hi.y - lo.y) / step + 1.0);
     let mut step = step;
     if count(&lo, &hi, step) > most {
-        let (rlo, rhi) = scene.reach.bounds();
+        let (rlo, rhi) = scene.reach().bounds();
         lo = Point::new(lo.x.max(rlo.x), lo.y.max(rlo.y));
         hi = Point::new(hi.x.min(rhi.x).max(lo.x), hi.y.min(rhi.y).max(lo.y));
         let over = count(&lo, &hi, step) / most;
@@ -530,8 +530,8 @@ pub fn buffer_candidates(
     let mut loose = Vec::new();
     for pose in grid.poses() {
         let p = pose.point();
-        let d: Vec<Real> = scene.regions.iter().map(|reg| reg.polygon.distance(&p)).collect();
-        if d.iter().any(|&x| x <= 0.0) || !scene.reach.reach(&p) {
+        let d: Vec<Real> = scene.regions().iter().map(|reg| reg.polygon.distance(&p)).collect();
+        if d.iter().any(|&x| x <= 0.0) || !scene.reach().reach(&p) {
             continue;
         }
         let worst = d.iter().copied().fold(0.0, Real::max);
@@ -559,11 +559,11 @@ pub fn buffer_candidates(
 /// when some region has no room that is free for every object (appendix, case III-B).
 pub fn candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, opts: &PlacementOptions) -> Candidates {
     let mut out = Candidates::default();
-    for j in 0..scene.regions.len() {
+    for j in 0..scene.regions().len() {
         region_candidates(scene, obstacles, shape, j, opts, &mut out);
     }
-    let full =
-        (0..scene.regions.len()).any(|j| !(0..out.len()).any(|c| out.region[c] == Some(j) && out.blocker[c].is_none()));
+    let full = (0..scene.regions().len())
+        .any(|j| !(0..out.len()).any(|c| out.region[c] == Some(j) && out.blocker[c].is_none()));
     if full {
         buffer_candidates(scene, obstacles, shape, opts, &mut out);
     }
@@ -581,7 +581,7 @@ mod tests {
 
     fn grid(scene: &Scene) -> Candidates {
         let mut out = Candidates::default();
-        region_candidates(scene, &Obstacles::new(scene), &scene.shapes[0], 0, &PlacementOptions::default(), &mut out);
+        region_candidates(scene, &Obstacles::new(scene), &scene.shapes()[0], 0, &PlacementOptions::default(), &mut out);
         out
     }
 
@@ -643,7 +643,7 @@ mod tests {
             let obstacles = Obstacles::new(&scene);
             let (u, v) = (unit(angle), perp(&unit(angle)));
             // The lattice over one object, so that cells near objects are the common case.
-            let p = scene.objects[at % n].pose.point().coords;
+            let p = scene.pose(at % n).point().coords;
             let (ou, ov) = (p.dot(&u) - du * na as Real * su, p.dot(&v) - dv * nb as Real * sv);
             let centre = |a: usize, b: usize| u * (ou + a as Real * su) + v * (ov + b as Real * sv);
             let lattice = Lattice { centre: &centre, na, nb, u, v, origin: (ou, ov), step: (su, sv) };
@@ -669,14 +669,14 @@ mod tests {
             let scene = crate::scene::crowded_scene(seed, n, t, cluster);
             let obstacles = Obstacles::new(&scene);
             let opts = PlacementOptions::default();
-            for shape in scene.shapes.iter().take(3) {
+            for shape in scene.shapes().iter().take(3) {
                 let cands = candidates(&scene, &obstacles, shape, &opts);
                 for c in 0..cands.len() {
                     let placed = shape.transformed(&cands.poses[c].isometry());
                     let touched: Vec<usize> = (0..n).filter(|&i| placed.closer_than(&scene.placed(i), opts.clearance)).collect();
                     proptest::prop_assert_eq!(touched, cands.blocker[c].into_iter().collect::<Vec<_>>(), "candidate {}", c);
                     if let Some(j) = cands.region[c] {
-                        proptest::prop_assert!(scene.regions[j].polygon.contains_polygon(&placed, 1e-9));
+                        proptest::prop_assert!(scene.regions()[j].polygon.contains_polygon(&placed, 1e-9));
                     }
                 }
             }
@@ -690,7 +690,7 @@ mod tests {
         let out = grid(&scene(vec![[-20.0, 1.0], [20.0, 1.0], [20.0, 40.0], [-20.0, 40.0]]));
         // Two orientations, two offset grids each, every kept cell reachable.
         assert!(out.len() <= 4 * MIN_GRID_CELLS, "{} candidates", out.len());
-        assert!(out.poses.iter().all(|p| scene(vec![[-1.0, 1.0], [1.0, 1.0], [1.0, 2.0]]).reach.reach(&p.point())));
+        assert!(out.poses.iter().all(|p| scene(vec![[-1.0, 1.0], [1.0, 1.0], [1.0, 2.0]]).reach().reach(&p.point())));
         assert!(out.len() > 1000, "only {} candidates in the reachable part", out.len());
     }
 
@@ -701,7 +701,7 @@ mod tests {
     #[test]
     fn huge_regions_get_a_bounded_fine_search() {
         let s = scene(vec![[-20.0, 1.0], [20.0, 1.0], [20.0, 40.0], [-20.0, 40.0]]);
-        let (lo, step, nx, ny) = fine_grid(&s, &s.regions[0].polygon, 0.00125);
+        let (lo, step, nx, ny) = fine_grid(&s, &s.regions()[0].polygon, 0.00125);
         assert!(((nx + 1) * (ny + 1)) as Real <= FINE_CELLS * max_cells(&s), "{} x {} positions", nx + 1, ny + 1);
         let (hi_x, hi_y) = (lo.x + nx as Real * step, lo.y + ny as Real * step);
         assert!(
@@ -710,7 +710,7 @@ mod tests {
         );
         // An ordinary region keeps its fine grid.
         let s = scene(vec![[-0.5, 1.0], [0.5, 1.0], [0.5, 1.5], [-0.5, 1.5]]);
-        assert_eq!(fine_grid(&s, &s.regions[0].polygon, 0.005), (Point::new(-0.5, 1.0), 0.005, 200, 100));
+        assert_eq!(fine_grid(&s, &s.regions()[0].polygon, 0.005), (Point::new(-0.5, 1.0), 0.005, 200, 100));
     }
 
     /// A long thin region: the thin axis keeps its cells, the long one is clipped.

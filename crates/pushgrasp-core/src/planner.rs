@@ -33,7 +33,7 @@ pub use crate::options::{Branching, PlanOptions};
 pub use crate::outcome::{candidate_outcomes, Candidates, Outcome, RUNNER_UP_POOL};
 
 fn stuck_reason(scene: &Scene, cost: &Cost) -> String {
-    let misplaced = (0..scene.objects.len()).filter(|&i| cost.share(i) > 0.0).count();
+    let misplaced = (0..scene.objects().len()).filter(|&i| cost.share(i) > 0.0).count();
     format!(
         "no action lowers J = {:.6}: {misplaced} objects are not in place, and no free, reachable \
          placement in a region (or buffer location) takes any of them",
@@ -93,8 +93,8 @@ fn decide_inner(
 
 /// A fallback move as an outcome.
 fn room_outcome(scene: &Scene, ee: &Point, m: &crate::make_room::RoomMove) -> Outcome {
-    let action = Action::Grasp { object: m.object, from: scene.objects[m.object].pose, to: m.to };
-    let mut state = scene.poses();
+    let action = Action::Grasp { object: m.object, from: scene.pose(m.object), to: m.to };
+    let mut state = scene.poses().to_vec();
     state[m.object] = m.to;
     Outcome { transit: action.transit_from(ee), action, state, cost_after: m.cost_after, region: m.region }
 }
@@ -126,10 +126,10 @@ fn fallback(
     }
     let (j0, v0) = (cost.total, potential(scene, gap));
     let eps = crate::cost::progress_eps(j0);
-    let steps = 2 * scene.regions.len() + 4;
+    let steps = 2 * scene.regions().len() + 4;
     for (object, to) in park_candidates(scene, cost, &opts.grasp.placement) {
         let mut state = scene.clone();
-        state.objects[object].pose = to;
+        state.set_pose(object, to);
         let first = RoomMove { object, to, region: None, cost_after: crate::cost::cost(&state) };
         let mut here = to.point();
         for _ in 0..steps {
@@ -138,9 +138,7 @@ fn fallback(
                 return Some(room_outcome(scene, ee, &first));
             }
             let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, false) else { break };
-            for (obj, q) in state.objects.iter_mut().zip(&o.state) {
-                obj.pose = *q;
-            }
+            state.set_poses(&o.state);
             here = o.action.end();
         }
     }
@@ -165,7 +163,7 @@ fn low_level_choice(
     });
     let grasp = g.map(|g| {
         let action = Action::Grasp { object: g.object, from: g.from, to: g.to };
-        let mut state = scene.poses();
+        let mut state = scene.poses().to_vec();
         state[g.object] = g.to;
         Outcome { transit: action.transit_from(ee), action, state, cost_after: g.cost_after, region: None }
     });
@@ -186,7 +184,7 @@ fn low_level_choice(
 /// The next action for the scene's state (the end effector at `robot.home`) and the J it
 /// is predicted to leave, or `None` when no action lowers J (sorted, or stuck).
 pub fn next_action(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Option<(Action, Real)> {
-    next_action_from(scene, &scene.home, opts, sim)
+    next_action_from(scene, &scene.home(), opts, sim)
 }
 
 /// [`next_action`] with the end effector at `ee`.
@@ -216,10 +214,10 @@ pub fn plan_with(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator, control
     let mut state = scene.clone();
     let initial_cost = crate::cost::cost(&state);
     let mut steps = Vec::new();
-    let mut ee: Point = state.home;
+    let mut ee: Point = state.home();
     let memo = Memo::default();
     // The arm's joints where the last step ended (a valid arm scene reaches home).
-    let mut joints = state.reach.arm().and_then(|a| home_joints(a, &state.home).ok());
+    let mut joints = state.reach().arm().and_then(|a| home_joints(a, &state.home()).ok());
     let status = loop {
         if is_sorted(&state) {
             break Status::Solved;
@@ -235,7 +233,7 @@ pub fn plan_with(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator, control
             Ok(x) => x,
             Err(reason) => break Status::Stuck { reason },
         };
-        let motion = match (state.reach.arm(), &joints) {
+        let motion = match (state.reach().arm(), &joints) {
             (Some(arm), Some(q)) => match step_motion(arm, q, &chosen.action, &opts.motion) {
                 Ok(m) => Some(m),
                 Err(e) => break Status::Stuck { reason: format!("the arm cannot execute the chosen action: {e}") },
@@ -246,9 +244,7 @@ pub fn plan_with(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator, control
             joints = Some(m.end().to_vec());
         }
         let planning_seconds = if opts.record_time { t0.elapsed().as_secs_f64() } else { 0.0 };
-        for (o, q) in state.objects.iter_mut().zip(&chosen.state) {
-            o.pose = *q;
-        }
+        state.set_poses(&chosen.state);
         ee = chosen.action.end();
         let cost_after = crate::cost::cost(&state);
         steps.push(Step {

@@ -44,6 +44,13 @@ pub trait Reachability {
 
     /// A box `(lo, hi)` that holds every reachable point.
     fn bounds(&self) -> (Point, Point);
+
+    /// A disc `(centre, radius)` that holds every reachable point: by default the one
+    /// around [`Reachability::bounds`].
+    fn bounding_disc(&self) -> (Point, Real) {
+        let (lo, hi) = self.bounds();
+        (nalgebra::center(&lo, &hi), (hi - lo).norm() / 2.0)
+    }
 }
 
 /// A scene's reach: the annulus, or an arm (shared: its maps are built once per scene).
@@ -73,14 +80,11 @@ impl Reach {
         }
     }
 
-    /// A disc `(centre, radius)` that holds every reachable point.
-    pub fn bounding_disc(&self) -> (Point, Real) {
+    /// What the reachable set is, for a message saying a point is out of it.
+    pub fn describe(&self) -> String {
         match self {
-            Reach::Annulus(a) => (a.base, a.r_max),
-            Reach::Arm(a) => {
-                let (lo, hi) = a.bounds();
-                (nalgebra::center(&lo, &hi), (hi - lo).norm() / 2.0)
-            }
+            Reach::Annulus(a) => format!("reach annulus [{}, {}]", a.r_min, a.r_max),
+            Reach::Arm(_) => "no IK solution of the arm puts the tool tip there at grasp_z, pointing down".into(),
         }
     }
 }
@@ -125,6 +129,13 @@ impl Reachability for Reach {
         match self {
             Reach::Annulus(a) => a.bounds(),
             Reach::Arm(a) => a.bounds(),
+        }
+    }
+
+    fn bounding_disc(&self) -> (Point, Real) {
+        match self {
+            Reach::Annulus(a) => a.bounding_disc(),
+            Reach::Arm(a) => a.bounding_disc(),
         }
     }
 }
@@ -181,6 +192,9 @@ impl Reachability for Annulus {
     fn bounds(&self) -> (Point, Point) {
         let (b, r) = (self.base, self.r_max);
         (Point::new(b.x - r, b.y - r), Point::new(b.x + r, b.y + r))
+    }
+    fn bounding_disc(&self) -> (Point, Real) {
+        (self.base, self.r_max)
     }
 }
 

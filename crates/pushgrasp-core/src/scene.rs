@@ -98,13 +98,14 @@ pub struct SceneDesc {
     pub friction: Option<Real>,
 }
 
+/// An object of the problem: what does not change while it is sorted (its pose is the
+/// state's, [`Scene::pose`]).
 #[derive(Clone, Debug)]
 pub struct Object {
     pub id: String,
     pub category: usize,
-    /// Index into [`Scene::shapes`]; objects of one shape share it.
+    /// Index into [`Problem::shapes`]; objects of one shape share it.
     pub shape: usize,
-    pub pose: Pose,
 }
 
 #[derive(Clone, Debug)]
@@ -123,17 +124,27 @@ pub struct Pusher {
     pub thickness: Real,
 }
 
-/// A validated sorting problem; the objects' poses are the state that planning changes.
+/// A validated sorting problem: everything but the objects' poses. Its fields are private
+/// and it is only built by [`Problem::new`] (or [`Scene::new`]), so a problem is always
+/// valid (every rule of FORMATS.md that does not depend on poses).
+#[derive(Clone, Debug)]
+pub struct Problem {
+    categories: usize,
+    shapes: Vec<ConvexPolygon>,
+    objects: Vec<Object>,
+    regions: Vec<Region>,
+    reach: Reach,
+    home: Point,
+    pusher: Pusher,
+    friction: Real,
+}
+
+/// A state of a problem: the problem, shared, and the objects' poses. Cloning one (as
+/// every node of the horizon search does) copies the poses only.
 #[derive(Clone, Debug)]
 pub struct Scene {
-    pub categories: usize,
-    pub shapes: Vec<ConvexPolygon>,
-    pub objects: Vec<Object>,
-    pub regions: Vec<Region>,
-    pub reach: Reach,
-    pub home: Point,
-    pub pusher: Pusher,
-    pub friction: Real,
+    problem: Arc<Problem>,
+    poses: Vec<Pose>,
 }
 
 /// Why a scene is rejected. `field` is the JSON path, e.g. `objects[3].shape.polygon`.
@@ -190,10 +201,7 @@ fn object_pose(f: &str, id: &str, p: [Real; 3], reach: &Reach) -> Result<Pose, S
         finite(&format!("{f}[2]"), p[2], 1.0e6)?,
     );
     if !reach.reach(&pose.point()) {
-        let why = match reach {
-            Reach::Annulus(a) => format!("reach annulus [{}, {}]", a.r_min, a.r_max),
-            Reach::Arm(_) => "no IK solution of the arm puts the tool tip there at grasp_z, pointing down".into(),
-        };
+        let why = reach.describe();
         return Err(infeasible(
             f,
             format!(
@@ -205,6 +213,145 @@ fn object_pose(f: &str, id: &str, p: [Real; 3], reach: &Reach) -> Result<Pose, S
         ));
     }
     Ok(pose)
+}
+
+impl Problem {
+    /// Validates a description against the contract (its poses included, as
+    /// [`Scene::new`]); the first problem found is returned.
+    pub fn new(d: &SceneDesc) -> Result<Problem, SceneError> {
+        Scene::new(d).map(|s| Arc::unwrap_or_clone(s.problem))
+    }
+
+    /// The number of categories K.
+    pub fn categories(&self) -> usize {
+        self.categories
+    }
+
+    /// The distinct object shapes, in the object frame ([`Object::shape`] indexes them).
+    pub fn shapes(&self) -> &[ConvexPolygon] {
+        &self.shapes
+    }
+
+    /// The objects, in scene order.
+    pub fn objects(&self) -> &[Object] {
+        &self.objects
+    }
+
+    /// The target regions, in scene order.
+    pub fn regions(&self) -> &[Region] {
+        &self.regions
+    }
+
+    /// Where the end effector can act: every reach question goes through it.
+    pub fn reach(&self) -> &Reach {
+        &self.reach
+    }
+
+    /// Where the end effector starts (`robot.home`, else `robot.base`).
+    pub fn home(&self) -> Point {
+        self.home
+    }
+
+    pub fn pusher(&self) -> &Pusher {
+        &self.pusher
+    }
+
+    /// Object-table friction coefficient.
+    pub fn friction(&self) -> Real {
+        self.friction
+    }
+
+    /// The paper's R: the largest bounding radius of any object (§4).
+    pub fn bounding_radius(&self) -> Real {
+        self.shapes.iter().map(ConvexPolygon::bounding_radius).fold(0.0, Real::max)
+    }
+
+    /// Object i's polygon placed at `pose`.
+    pub fn placed_at(&self, i: usize, pose: &Pose) -> ConvexPolygon {
+        self.shapes[self.objects[i].shape].transformed(&pose.isometry())
+    }
+
+    /// Area of the part of region `j` the end effector can reach, by a 64 x 64 sample grid
+    /// over the region's bounding box clipped to the reach's.
+    pub fn reachable_area(&self, j: usize) -> Real {
+        let poly = &self.regions[j].polygon;
+        let (lo, hi) = poly.aabb();
+        // Sample only where the reach can be: a long region mostly out of reach would
+        // otherwise put its few reachable square metres between samples.
+        let (rlo, rhi) = self.reach.bounds();
+        let lo = Point::new(lo.x.max(rlo.x), lo.y.max(rlo.y));
+        let hi = Point::new(hi.x.min(rhi.x), hi.y.min(rhi.y));
+        if hi.x <= lo.x || hi.y <= lo.y {
+            return 0.0;
+        }
+        let n = 64;
+        let (dx, dy) = ((hi.x - lo.x) / n as Real, (hi.y - lo.y) / n as Real);
+        let mut hits = 0usize;
+        for a in 0..n {
+            for b in 0..n {
+                let p = Point::new(lo.x + (a as Real + 0.5) * dx, lo.y + (b as Real + 0.5) * dy);
+                if poly.contains(&p, 0.0) && self.reach.reach(&p) {
+                    hits += 1;
+                }
+            }
+        }
+        hits as Real * dx * dy
+    }
+
+    fn check_capacities(&self) -> Result<(), SceneError> {
+        if self.objects.is_empty() {
+            return Ok(());
+        }
+        let areas: Vec<Real> = (0..self.regions.len()).map(|j| self.reachable_area(j)).collect();
+        // A region wholly out of reach is named: its capacity is what the others lack.
+        let unreachable: Vec<usize> = (0..areas.len()).filter(|&j| areas[j] <= 0.0).collect();
+        let named = |js: &[usize]| {
+            let ids: Vec<String> = js.iter().map(|&j| format!("{} (regions[{j}])", self.regions[j].id)).collect();
+            match ids.len() {
+                0 => String::new(),
+                1 => format!(": region {} is wholly out of reach", ids[0]),
+                _ => format!(": regions {} are wholly out of reach", ids.join(", ")),
+            }
+        };
+        let mut count = vec![0usize; self.categories];
+        for o in &self.objects {
+            count[o.category] += 1;
+        }
+        for (k, &n) in count.iter().enumerate() {
+            let held: usize = self
+                .regions
+                .iter()
+                .zip(&areas)
+                .filter(|(_, &a)| a > 0.0)
+                .map(|(r, _)| r.capacity[k])
+                .fold(0usize, usize::saturating_add);
+            if n > held {
+                let lost: Vec<usize> =
+                    unreachable.iter().copied().filter(|&j| self.regions[j].capacity[k] > 0).collect();
+                let field = lost.first().map_or("regions[].capacity".to_string(), |j| format!("regions[{j}]"));
+                return Err(infeasible(
+                    field,
+                    format!(
+                        "category {k} has {n} objects but the reachable regions hold at most {held} of it{}",
+                        named(&lost)
+                    ),
+                ));
+            }
+        }
+        let need: Real = self.objects.iter().map(|o| self.shapes[o.shape].area()).sum();
+        let have: Real = areas.iter().sum();
+        if need > have {
+            let field = unreachable.first().map_or("regions".to_string(), |j| format!("regions[{j}]"));
+            return Err(infeasible(
+                field,
+                format!(
+                    "the objects cover {need:.4} m² but the reachable parts of the regions only {have:.4} m²{}",
+                    named(&unreachable)
+                ),
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl Scene {
@@ -303,6 +450,7 @@ impl Scene {
         let mut shapes: Vec<ConvexPolygon> = Vec::new();
         let mut shape_keys: Vec<Vec<u64>> = Vec::new();
         let mut objects = Vec::with_capacity(d.objects.len());
+        let mut poses = Vec::with_capacity(d.objects.len());
         let mut ids = std::collections::BTreeMap::new();
         for (i, o) in d.objects.iter().enumerate() {
             let f = format!("objects[{i}]");
@@ -332,7 +480,7 @@ impl Scene {
                     p
                 }
             };
-            let pose = object_pose(&format!("{f}.pose"), &o.id, o.pose, &reach)?;
+            poses.push(object_pose(&format!("{f}.pose"), &o.id, o.pose, &reach)?);
             let key: Vec<u64> = shape.vertices().iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits()]).collect();
             let s = match shape_keys.iter().position(|k| *k == key) {
                 Some(s) => s,
@@ -342,14 +490,15 @@ impl Scene {
                     shapes.len() - 1
                 }
             };
-            objects.push(Object { id: o.id.clone(), category: o.category as usize, shape: s, pose });
+            objects.push(Object { id: o.id.clone(), category: o.category as usize, shape: s });
         }
         if !objects.is_empty() && regions.is_empty() {
             return Err(infeasible("regions", "there are objects but no target region"));
         }
-        let scene = Scene { categories, shapes, objects, regions, reach, home, pusher, friction };
+        let problem = Problem { categories, shapes, objects, regions, reach, home, pusher, friction };
+        let scene = Scene { problem: Arc::new(problem), poses };
         scene.check_overlaps(|i| format!("objects[{i}].pose"))?;
-        scene.check_capacities()?;
+        scene.problem.check_capacities()?;
         Ok(scene)
     }
 
@@ -359,40 +508,109 @@ impl Scene {
     /// The other rules do not depend on poses, so a scene built by `Scene::new` from the
     /// same description with these poses is accepted exactly when this is, and is equal.
     pub fn with_poses(&self, poses: &[Pose]) -> Result<Scene, SceneError> {
-        if poses.len() != self.objects.len() {
+        if poses.len() != self.poses.len() {
             return Err(invalid(
                 "poses",
-                format!("has {} poses, the scene has {} objects", poses.len(), self.objects.len()),
+                format!("has {} poses, the scene has {} objects", poses.len(), self.poses.len()),
             ));
         }
-        let mut scene = self.clone();
-        for (i, (o, p)) in scene.objects.iter_mut().zip(poses).enumerate() {
-            o.pose = object_pose(&format!("poses[{i}]"), &o.id, [p.x, p.y, p.theta], &self.reach)?;
-        }
+        let objects = self.problem.objects.iter().zip(poses).enumerate();
+        let poses = objects
+            .map(|(i, (o, p))| object_pose(&format!("poses[{i}]"), &o.id, [p.x, p.y, p.theta], &self.problem.reach))
+            .collect::<Result<Vec<Pose>, SceneError>>()?;
+        let scene = Scene { problem: self.problem.clone(), poses };
         scene.check_overlaps(|i| format!("poses[{i}]"))?;
         Ok(scene)
     }
 
-    /// The object's polygon placed at its pose.
-    pub fn placed(&self, i: usize) -> ConvexPolygon {
-        let o = &self.objects[i];
-        self.shapes[o.shape].transformed(&o.pose.isometry())
-    }
-
-    /// The paper's R: the largest bounding radius of any object (§4).
-    pub fn bounding_radius(&self) -> Real {
-        self.shapes.iter().map(ConvexPolygon::bounding_radius).fold(0.0, Real::max)
+    /// The problem, shared by every state of it.
+    pub fn problem(&self) -> &Arc<Problem> {
+        &self.problem
     }
 
     /// The poses, in object order: the state.
-    pub fn poses(&self) -> Vec<Pose> {
-        self.objects.iter().map(|o| o.pose).collect()
+    pub fn poses(&self) -> &[Pose] {
+        &self.poses
+    }
+
+    /// Object i's pose.
+    pub fn pose(&self, i: usize) -> Pose {
+        self.poses[i]
+    }
+
+    /// Moves object i to `pose`, unchecked: a state the planner predicts or a simulator
+    /// reports ([`Scene::with_poses`] checks an observed one).
+    pub fn set_pose(&mut self, i: usize, pose: Pose) {
+        self.poses[i] = pose;
+    }
+
+    /// Moves every object (scene order), unchecked as [`Scene::set_pose`]; `poses` has one
+    /// pose per object.
+    pub fn set_poses(&mut self, poses: &[Pose]) {
+        self.poses.copy_from_slice(poses);
+    }
+
+    /// [`Problem::categories`].
+    pub fn categories(&self) -> usize {
+        self.problem.categories
+    }
+
+    /// [`Problem::shapes`].
+    pub fn shapes(&self) -> &[ConvexPolygon] {
+        &self.problem.shapes
+    }
+
+    /// [`Problem::objects`] (their poses are [`Scene::poses`]).
+    pub fn objects(&self) -> &[Object] {
+        &self.problem.objects
+    }
+
+    /// [`Problem::regions`].
+    pub fn regions(&self) -> &[Region] {
+        &self.problem.regions
+    }
+
+    /// [`Problem::reach`].
+    pub fn reach(&self) -> &Reach {
+        &self.problem.reach
+    }
+
+    /// [`Problem::home`].
+    pub fn home(&self) -> Point {
+        self.problem.home
+    }
+
+    /// [`Problem::pusher`].
+    pub fn pusher(&self) -> &Pusher {
+        &self.problem.pusher
+    }
+
+    /// [`Problem::friction`].
+    pub fn friction(&self) -> Real {
+        self.problem.friction
+    }
+
+    /// [`Problem::bounding_radius`].
+    pub fn bounding_radius(&self) -> Real {
+        self.problem.bounding_radius()
+    }
+
+    /// [`Problem::reachable_area`].
+    pub fn reachable_area(&self, j: usize) -> Real {
+        self.problem.reachable_area(j)
+    }
+
+    /// The object's polygon placed at its pose.
+    pub fn placed(&self, i: usize) -> ConvexPolygon {
+        self.problem.placed_at(i, &self.poses[i])
     }
 
     /// Pairs of objects whose bounding discs come within `margin`, ascending.
     pub fn near_pairs(&self, margin: Real) -> Vec<(usize, usize)> {
-        let discs: Vec<(Point, Real)> =
-            self.objects.iter().map(|o| (o.pose.point(), self.shapes[o.shape].bounding_radius())).collect();
+        let shapes = &self.problem.shapes;
+        let discs: Vec<(Point, Real)> = (self.problem.objects.iter().zip(&self.poses))
+            .map(|(o, p)| (p.point(), shapes[o.shape].bounding_radius()))
+            .collect();
         disc_pairs(&discs, margin)
     }
 
@@ -405,95 +623,13 @@ impl Scene {
                     field(b),
                     format!(
                         "objects {} and {} overlap by {:.1} mm (more than {:.0} mm)",
-                        self.objects[a].id,
-                        self.objects[b].id,
+                        self.problem.objects[a].id,
+                        self.problem.objects[b].id,
                         depth * 1e3,
                         MAX_PENETRATION * 1e3
                     ),
                 ));
             }
-        }
-        Ok(())
-    }
-
-    /// Area of the part of region `j` the end effector can reach, by a 64 x 64 sample grid
-    /// over the region's bounding box clipped to the reach's.
-    pub fn reachable_area(&self, j: usize) -> Real {
-        let poly = &self.regions[j].polygon;
-        let (lo, hi) = poly.aabb();
-        // Sample only where the reach can be: a long region mostly out of reach would
-        // otherwise put its few reachable square metres between samples.
-        let (rlo, rhi) = self.reach.bounds();
-        let lo = Point::new(lo.x.max(rlo.x), lo.y.max(rlo.y));
-        let hi = Point::new(hi.x.min(rhi.x), hi.y.min(rhi.y));
-        if hi.x <= lo.x || hi.y <= lo.y {
-            return 0.0;
-        }
-        let n = 64;
-        let (dx, dy) = ((hi.x - lo.x) / n as Real, (hi.y - lo.y) / n as Real);
-        let mut hits = 0usize;
-        for a in 0..n {
-            for b in 0..n {
-                let p = Point::new(lo.x + (a as Real + 0.5) * dx, lo.y + (b as Real + 0.5) * dy);
-                if poly.contains(&p, 0.0) && self.reach.reach(&p) {
-                    hits += 1;
-                }
-            }
-        }
-        hits as Real * dx * dy
-    }
-
-    fn check_capacities(&self) -> Result<(), SceneError> {
-        if self.objects.is_empty() {
-            return Ok(());
-        }
-        let areas: Vec<Real> = (0..self.regions.len()).map(|j| self.reachable_area(j)).collect();
-        // A region wholly out of reach is named: its capacity is what the others lack.
-        let unreachable: Vec<usize> = (0..areas.len()).filter(|&j| areas[j] <= 0.0).collect();
-        let named = |js: &[usize]| {
-            let ids: Vec<String> = js.iter().map(|&j| format!("{} (regions[{j}])", self.regions[j].id)).collect();
-            match ids.len() {
-                0 => String::new(),
-                1 => format!(": region {} is wholly out of reach", ids[0]),
-                _ => format!(": regions {} are wholly out of reach", ids.join(", ")),
-            }
-        };
-        let mut count = vec![0usize; self.categories];
-        for o in &self.objects {
-            count[o.category] += 1;
-        }
-        for (k, &n) in count.iter().enumerate() {
-            let held: usize = self
-                .regions
-                .iter()
-                .zip(&areas)
-                .filter(|(_, &a)| a > 0.0)
-                .map(|(r, _)| r.capacity[k])
-                .fold(0usize, usize::saturating_add);
-            if n > held {
-                let lost: Vec<usize> =
-                    unreachable.iter().copied().filter(|&j| self.regions[j].capacity[k] > 0).collect();
-                let field = lost.first().map_or("regions[].capacity".to_string(), |j| format!("regions[{j}]"));
-                return Err(infeasible(
-                    field,
-                    format!(
-                        "category {k} has {n} objects but the reachable regions hold at most {held} of it{}",
-                        named(&lost)
-                    ),
-                ));
-            }
-        }
-        let need: Real = self.objects.iter().map(|o| self.shapes[o.shape].area()).sum();
-        let have: Real = areas.iter().sum();
-        if need > have {
-            let field = unreachable.first().map_or("regions".to_string(), |j| format!("regions[{j}]"));
-            return Err(infeasible(
-                field,
-                format!(
-                    "the objects cover {need:.4} m² but the reachable parts of the regions only {have:.4} m²{}",
-                    named(&unreachable)
-                ),
-            ));
         }
         Ok(())
     }
@@ -507,10 +643,12 @@ pub(crate) fn crowded_scene(seed: u64, n: usize, regions: usize, cluster: Real) 
     let p =
         GenParams { n, regions, shapes: Shapes::Mixed, labels: Labels::Mixed, cluster, seed, ..GenParams::default() };
     let mut scene = Scene::new(&generate(&p).expect("a generated scene")).expect("valid");
-    for (i, o) in scene.objects.iter_mut().enumerate().filter(|(i, _)| i % 2 == 0) {
-        let (lo, hi) = scene.regions[i % regions].polygon.aabb();
+    for i in (0..scene.objects().len()).step_by(2) {
+        let (lo, hi) = scene.regions()[i % regions].polygon.aabb();
         let f = (i as Real * 0.618).fract();
-        (o.pose.x, o.pose.y) = (lo.x + (hi.x - lo.x) * f, lo.y + (hi.y - lo.y) * (1.0 - f));
+        let mut pose = scene.pose(i);
+        (pose.x, pose.y) = (lo.x + (hi.x - lo.x) * f, lo.y + (hi.y - lo.y) * (1.0 - f));
+        scene.set_pose(i, pose);
     }
     scene
 }

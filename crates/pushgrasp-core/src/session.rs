@@ -43,7 +43,7 @@ impl<S: Simulator> Session<S> {
     /// A session on `scene`'s problem, its state the scene's poses, the end effector at
     /// `robot.home`.
     pub fn new(scene: Scene, options: PlanOptions, simulator: S) -> Session<S> {
-        let ee = scene.home;
+        let ee = scene.home();
         Session {
             scene,
             options,

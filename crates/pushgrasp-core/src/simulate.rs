@@ -19,7 +19,7 @@ impl Simulator for KinematicModel {
     fn push(&self, scene: &Scene, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
         let cost = crate::cost::Cost::of(scene).expect("a valid scene has a cost");
         let (moved, _) = crate::push::predict(scene, &cost, direction, start, distance);
-        let mut poses = scene.poses();
+        let mut poses = scene.poses().to_vec();
         for (i, u) in moved {
             poses[i].x += direction.x * u;
             poses[i].y += direction.y * u;

@@ -21,9 +21,7 @@ fn grasp_only(scene: &Scene) -> Plan {
 fn check_plan(scene: &Scene, p: &Plan) -> Result<(), String> {
     let mut state = scene.clone();
     for (k, s) in p.steps.iter().enumerate() {
-        for (o, q) in state.objects.iter_mut().zip(&s.state) {
-            o.pose = *q;
-        }
+        state.set_poses(&s.state);
         let j = Cost::of(&state).ok_or("infeasible")?.total;
         if j.to_bits() != s.cost_after.to_bits() {
             return Err(format!("step {k}: J {j} but the plan says {}", s.cost_after));
@@ -48,11 +46,11 @@ fn check_plan(scene: &Scene, p: &Plan) -> Result<(), String> {
 #[test]
 fn crowded_400_cubes_sort_by_grasps_alone() {
     let scene = Scene::new(&crowded(&CrowdedParams::default()).unwrap()).unwrap();
-    assert_eq!(scene.regions[0].capacity, vec![110]);
+    assert_eq!(scene.regions()[0].capacity, vec![110]);
     let p = grasp_only(&scene);
     assert_eq!(p.status, Status::Solved, "after {} grasps", p.steps.len());
     check_plan(&scene, &p).unwrap();
-    assert!(p.steps.len() <= 2 * scene.objects.len(), "{} grasps", p.steps.len());
+    assert!(p.steps.len() <= 2 * scene.objects().len(), "{} grasps", p.steps.len());
 }
 
 /// Regression: four full one-slot regions in a row, 1 cm apart, on a reach ring as wide

@@ -88,7 +88,7 @@ fn check(p: &GenParams) -> SceneDesc {
             (shape, _) => panic!("{p:?}: unexpected {shape:?}"),
         }
     }
-    for shape in &scene.shapes {
+    for shape in scene.shapes() {
         let r = shape.bounding_radius();
         assert!(r > 0.3 * p.size && r < 0.75 * p.size, "{p:?}: bounding radius {r}");
     }
@@ -102,7 +102,7 @@ fn check(p: &GenParams) -> SceneDesc {
     for i in 0..n {
         let (lo, hi) = scene.placed(i).aabb();
         assert!(lo.x >= x0 - 1e-5 && hi.x <= x1 + 1e-5 && lo.y >= y0 - 1e-5 && hi.y <= y1 + 1e-5, "{p:?}: o{i}");
-        for r in &scene.regions {
+        for r in scene.regions() {
             assert!(!r.polygon.closer_than(&scene.placed(i), 0.0), "{p:?}: o{i} starts in {}", r.id);
         }
     }

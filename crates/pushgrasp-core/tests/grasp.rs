@@ -16,15 +16,15 @@ use pushgrasp_core::simulate::KinematicModel;
 fn forced_cost(scene: &pushgrasp_core::scene::Scene, i: usize, j: usize) -> f64 {
     use pathfinding::kuhn_munkres::kuhn_munkres_min;
     use pathfinding::matrix::Matrix;
-    let t = scene.regions.len();
+    let t = scene.regions().len();
     let mut total = 0i64;
-    for k in 0..scene.categories {
-        let idx: Vec<usize> = (0..scene.objects.len()).filter(|&q| scene.objects[q].category == k).collect();
+    for k in 0..scene.categories() {
+        let idx: Vec<usize> = (0..scene.objects().len()).filter(|&q| scene.objects()[q].category == k).collect();
         if idx.is_empty() {
             continue;
         }
         let slots: Vec<usize> =
-            (0..t).flat_map(|r| std::iter::repeat_n(r, scene.regions[r].capacity[k].min(idx.len()))).collect();
+            (0..t).flat_map(|r| std::iter::repeat_n(r, scene.regions()[r].capacity[k].min(idx.len()))).collect();
         let m = Matrix::from_fn(idx.len(), slots.len(), |(a, s)| {
             let q = idx[a];
             let r = slots[s];
@@ -35,7 +35,7 @@ fn forced_cost(scene: &pushgrasp_core::scene::Scene, i: usize, j: usize) -> f64 
                     1e6
                 }
             } else {
-                scene.regions[r].polygon.distance(&scene.objects[q].pose.point())
+                scene.regions()[r].polygon.distance(&scene.pose(q).point())
             };
             (d * 1e9).round() as i64
         });
@@ -51,17 +51,17 @@ fn brute_force(scene: &pushgrasp_core::scene::Scene, opts: &GraspOptions) -> (Op
     let j0 = cost(scene);
     let eps = pushgrasp_core::cost::progress_eps(j0);
     let obstacles = Obstacles::new(scene);
-    let t = scene.regions.len();
+    let t = scene.regions().len();
     let mut overall: Option<f64> = None;
     let mut per = vec![None::<f64>; t];
-    for i in 0..scene.objects.len() {
-        let cands = candidates(scene, &obstacles, &scene.shapes[scene.objects[i].shape], &opts.placement);
+    for i in 0..scene.objects().len() {
+        let cands = candidates(scene, &obstacles, &scene.shapes()[scene.objects()[i].shape], &opts.placement);
         for c in 0..cands.len() {
             if !cands.free_for(c, i) {
                 continue;
             }
             let mut s = scene.clone();
-            s.objects[i].pose = cands.poses[c];
+            s.set_pose(i, cands.poses[c]);
             let j = cost(&s);
             if j < j0 - eps {
                 overall = Some(overall.map_or(j, |b| b.min(j)));
@@ -103,21 +103,21 @@ proptest! {
             if let Some(g) = ours {
                 // What it reports is the true J after the move, no higher than its objective.
                 let mut s = scene.clone();
-                s.objects[g.object].pose = g.to;
+                s.set_pose(g.object, g.to);
                 prop_assert!((cost(&s) - g.cost_after).abs() <= 1e-9 * (1.0 + g.cost_after));
                 prop_assert!(g.cost_after <= g.objective + 1e-9);
             }
         }
         if let Some(g) = &g.overall {
             let mut s = scene.clone();
-            s.objects[g.object].pose = g.to;
+            s.set_pose(g.object, g.to);
             prop_assert!((cost(&s) - g.cost_after).abs() <= 1e-9 * (1.0 + g.cost_after));
             let placed = s.placed(g.object);
-            for k in (0..s.objects.len()).filter(|&k| k != g.object) {
+            for k in (0..s.objects().len()).filter(|&k| k != g.object) {
                 prop_assert!(!placed.closer_than(&s.placed(k), 1e-4), "placed onto object {k}");
             }
             if let Some(r) = g.region {
-                prop_assert!(s.regions[r].polygon.contains_polygon(&placed, 1e-9));
+                prop_assert!(s.regions()[r].polygon.contains_polygon(&placed, 1e-9));
             }
         }
     }
@@ -136,7 +136,7 @@ proptest! {
             prop_assert!(s.cost_after < last, "J rose: {} -> {}", last, s.cost_after);
             prop_assert!((s.cost_after - s.predicted_cost).abs() <= 1e-9 * (1.0 + last));
             last = s.cost_after;
-            for (o, pose) in state.objects.iter_mut().zip(&s.state) { o.pose = *pose; }
+            state.set_poses(&s.state);
             // A grasp that leaves its object out of place is an intermediate (buffer) move.
             if let pushgrasp_core::plan::Action::Grasp { object, .. } = &s.action {
                 if Cost::of(&state).unwrap().share(*object) > 0.0 { buffer_moves += 1; }
@@ -145,7 +145,7 @@ proptest! {
         prop_assert!(is_sorted(&state));
         prop_assert!(cost(&state) == 0.0);
         let c0 = Cost::of(&scene).unwrap();
-        let misplaced = (0..scene.objects.len()).filter(|&i| c0.share(i) > 0.0).count();
+        let misplaced = (0..scene.objects().len()).filter(|&i| c0.share(i) > 0.0).count();
         prop_assert!(p.steps.len() <= misplaced + buffer_moves, "{} grasps for {} misplaced", p.steps.len(), misplaced);
     }
 

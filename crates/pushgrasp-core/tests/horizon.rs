@@ -23,8 +23,8 @@ proptest! {
         let scene = common::random_scene(seed, 6);
         let cost = Cost::of(&scene).unwrap();
         let b = if best { Branching::BestPerRegion } else { Branching::All };
-        let a = search(&scene, &cost, &scene.home, &opts(h, true, b), &KinematicModel, &Memo::default());
-        let s = search(&scene, &cost, &scene.home, &opts(h, false, b), &KinematicModel, &Memo::default());
+        let a = search(&scene, &cost, &scene.home(), &opts(h, true, b), &KinematicModel, &Memo::default());
+        let s = search(&scene, &cost, &scene.home(), &opts(h, false, b), &KinematicModel, &Memo::default());
         prop_assert_eq!(a.is_some(), s.is_some());
         if let (Some((a, _)), Some((s, _))) = (a, s) {
             prop_assert_eq!(&a.action, &s.action);
@@ -65,9 +65,7 @@ proptest! {
                 prop_assert!(push.reduction > g);
             }
             prop_assert!(step.cost_after < cost.total);
-            for (obj, q) in state.objects.iter_mut().zip(&step.state) {
-                obj.pose = *q;
-            }
+            state.set_poses(&step.state);
         }
     }
 
@@ -79,14 +77,12 @@ proptest! {
         let b = if best { Branching::BestPerRegion } else { Branching::All };
         let o = opts(3, false, b);
         let p = plan(&scene, &o, &KinematicModel);
-        let (mut state, mut ee) = (scene.clone(), scene.home);
+        let (mut state, mut ee) = (scene.clone(), scene.home());
         for step in &p.steps {
             let (c, _) = decide(&state, &ee, &o, &KinematicModel).unwrap();
             prop_assert_eq!(&c.action, &step.action);
             prop_assert_eq!(c.cost_after.to_bits(), step.predicted_cost.to_bits());
-            for (obj, q) in state.objects.iter_mut().zip(&c.state) {
-                obj.pose = *q;
-            }
+            state.set_poses(&c.state);
             ee = c.action.end();
         }
     }
@@ -104,12 +100,12 @@ fn decisions_depend_on_the_end_effector_and_the_memo_keeps_them_apart() {
         if cost.total <= 0.1 {
             continue;
         }
-        let away = scene.objects[0].pose.point();
+        let away = scene.pose(0).point();
         // One runner-up of a pool of four: which one depends on where the arm is.
         for b in [Branching::All, Branching::BestPerRegion] {
             let o = PlanOptions { runners_up: 1, ..opts(2, false, b) };
             let memo = Memo::default();
-            let _ = search(&scene, &cost, &scene.home, &o, &KinematicModel, &memo);
+            let _ = search(&scene, &cost, &scene.home(), &o, &KinematicModel, &memo);
             let warm = search(&scene, &cost, &away, &o, &KinematicModel, &memo).map(|(c, _)| c.action);
             let fresh = search(&scene, &cost, &away, &o, &KinematicModel, &Memo::default()).map(|(c, _)| c.action);
             assert_eq!(warm, fresh, "seed {seed}");
@@ -131,10 +127,11 @@ fn search_edges() {
     let cost = Cost::of(&scene).unwrap();
     let o = PlanOptions { time_budget: Some(0.0), ..opts(3, true, Branching::All) };
     let (_, out) =
-        search(&scene, &cost, &scene.home, &o, &KinematicModel, &Memo::default()).expect("an action lowers J");
+        search(&scene, &cost, &scene.home(), &o, &KinematicModel, &Memo::default()).expect("an action lowers J");
     assert!(out);
     let (_, out) =
-        search(&scene, &cost, &scene.home, &opts(2, false, Branching::All), &KinematicModel, &Memo::default()).unwrap();
+        search(&scene, &cost, &scene.home(), &opts(2, false, Branching::All), &KinematicModel, &Memo::default())
+            .unwrap();
     assert!(!out);
 }
 
@@ -182,9 +179,7 @@ fn node_actions(scene: &Scene, cost: &Cost, ee: &Point, o: &PlanOptions, root: b
 
 fn after(scene: &Scene, o: &Outcome) -> Scene {
     let mut s = scene.clone();
-    for (obj, q) in s.objects.iter_mut().zip(&o.state) {
-        obj.pose = *q;
-    }
+    s.set_poses(&o.state);
     s
 }
 
@@ -201,8 +196,8 @@ proptest! {
         let cost = Cost::of(&scene).unwrap();
         let b = if paper { Branching::Paper } else { Branching::All };
         let o = opts(h, false, b);
-        let found = search(&scene, &cost, &scene.home, &o, &KinematicModel, &Memo::default());
-        let roots = node_actions(&scene, &cost, &scene.home, &o, true);
+        let found = search(&scene, &cost, &scene.home(), &o, &KinematicModel, &Memo::default());
+        let roots = node_actions(&scene, &cost, &scene.home(), &o, true);
         prop_assert_eq!(found.is_some(), !roots.is_empty());
         let Some((chosen, _)) = found else { return Ok(()) };
         let value = |k: &Outcome| brute_force(&after(&scene, k), cost.total, k.transit, &k.action.end(), h - 1, &o);

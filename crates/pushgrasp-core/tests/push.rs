@@ -39,7 +39,7 @@ proptest! {
         let tol = |x: f64| 1e-9 * (1.0 + x.abs());
         prop_assert!(red(&exact.overall) >= red(&dense.overall) - tol(red(&dense.overall)),
             "exact {:?} loses to dense {:?}", exact.overall, dense.overall);
-        for j in 0..scene.regions.len() {
+        for j in 0..scene.regions().len() {
             prop_assert!(red(&exact.per_region[j]) >= red(&dense.per_region[j]) - tol(red(&dense.per_region[j])),
                 "P_{j}: exact {:?} loses to dense {:?}", exact.per_region[j], dense.per_region[j]);
         }
@@ -58,9 +58,9 @@ proptest! {
             }
             prop_assert!(p.reduction >= -1e-9);
             let end = p.start + p.direction * p.distance;
-            prop_assert!(scene.reach.reach(&p.start) && scene.reach.reach(&end));
+            prop_assert!(scene.reach().reach(&p.start) && scene.reach().reach(&end));
             for &(i, u) in &p.moved {
-                prop_assert!(scene.reach.reach(&(scene.objects[i].pose.point() + p.direction * u)), "object {i} pushed out of reach");
+                prop_assert!(scene.reach().reach(&(scene.pose(i).point() + p.direction * u)), "object {i} pushed out of reach");
             }
         }
     }

@@ -36,13 +36,13 @@ fn bits(next: &Option<(Action, Real)>) -> Option<(Vec<u64>, Option<usize>)> {
 /// up to `slip` metres off the prediction (as another engine would put them), a grasp
 /// goes exactly as predicted.
 fn execute(scene: &Scene, action: &Action, slip: Real, step: usize) -> Vec<Pose> {
-    let mut poses = scene.poses();
+    let mut poses = scene.poses().to_vec();
     match action {
         Action::Grasp { object, to, .. } => poses[*object] = *to,
         Action::Push { start, direction, distance } => {
             poses = KinematicModel.push(scene, *start, *direction, *distance);
-            for (k, (p, o)) in poses.iter_mut().zip(&scene.objects).enumerate() {
-                if p.point() != o.pose.point() {
+            for (k, (p, o)) in poses.iter_mut().zip(scene.poses()).enumerate() {
+                if p.point() != o.point() {
                     p.x += slip * (((k + step) % 3) as Real - 1.0);
                 }
             }
@@ -65,7 +65,7 @@ fn closed_loop(
     prepare: bool,
 ) -> Result<usize, TestCaseError> {
     let mut session = Session::new(scene.clone(), o.clone(), KinematicModel);
-    let (mut state, mut ee) = (scene.clone(), scene.home);
+    let (mut state, mut ee) = (scene.clone(), scene.home());
     for step in 0..decisions {
         prop_assert_eq!(session.ee(), ee);
         let warm = session.next();
@@ -112,11 +112,11 @@ fn field(e: SceneError) -> String {
 /// Bad updates name the field and leave the session as it was.
 #[test]
 fn bad_updates_name_the_field_and_change_nothing() {
-    let scene = (0..).map(|s| common::random_scene(s, 6)).find(|s| s.objects.len() >= 3).unwrap();
+    let scene = (0..).map(|s| common::random_scene(s, 6)).find(|s| s.objects().len() >= 3).unwrap();
     let o = opts(2, Branching::All);
     let mut session = Session::new(scene.clone(), o.clone(), KinematicModel);
     let first = bits(&session.next());
-    let poses = scene.poses();
+    let poses = scene.poses().to_vec();
     let with = |i: usize, p: Pose| {
         let mut v = poses.clone();
         v[i] = p;
@@ -134,7 +134,7 @@ fn bad_updates_name_the_field_and_change_nothing() {
     for (p, ee, want) in cases {
         assert_eq!(field(session.update(&p, ee).unwrap_err()), want);
         assert_eq!(session.scene().poses(), poses);
-        assert_eq!(session.ee(), scene.home);
+        assert_eq!(session.ee(), scene.home());
         assert_eq!(bits(&session.next()), first);
     }
 }
@@ -158,7 +158,7 @@ fn with_poses_is_scene_new_with_those_poses() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let (mut accepted, mut rejected) = (0, 0);
     for _ in 0..300 {
-        let mut poses = scene.poses();
+        let mut poses = scene.poses().to_vec();
         for _ in 0..rng.gen_range(1..4) {
             let i = rng.gen_range(0..poses.len());
             let p = &mut poses[i];

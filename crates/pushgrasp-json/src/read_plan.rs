@@ -106,7 +106,7 @@ fn step(scene: &Scene, f: &str, s: StepJson) -> Result<Step, JsonError> {
     let action = match kind.as_str() {
         "grasp" => {
             let id = required(a.object, || format!("{af}.object"))?;
-            let object = scene.objects.iter().position(|o| o.id == id).ok_or_else(|| {
+            let object = scene.objects().iter().position(|o| o.id == id).ok_or_else(|| {
                 JsonError::invalid(format!("{af}.object"), format!("unknown object id {id:?} (not in the scene)"))
             })?;
             let from = pose3(&format!("{af}.from"), &required(a.from, || format!("{af}.from"))?)?;
@@ -127,10 +127,10 @@ fn step(scene: &Scene, f: &str, s: StepJson) -> Result<Step, JsonError> {
         }
     };
     let state = required(s.state, || format!("{f}.state"))?;
-    if state.len() != scene.objects.len() {
+    if state.len() != scene.objects().len() {
         return Err(JsonError::invalid(
             format!("{f}.state"),
-            format!("has {} poses but the scene has {} objects", state.len(), scene.objects.len()),
+            format!("has {} poses but the scene has {} objects", state.len(), scene.objects().len()),
         ));
     }
     let state = state
@@ -139,7 +139,7 @@ fn step(scene: &Scene, f: &str, s: StepJson) -> Result<Step, JsonError> {
         .map(|(i, p)| pose3(&format!("{f}.state[{i}]"), p).map(to_pose))
         .collect::<Result<Vec<_>, _>>()?;
     let cost_after = required(s.cost_after, || format!("{f}.cost_after"))?.0;
-    let motion = match (scene.reach.arm(), s.joints) {
+    let motion = match (scene.reach().arm(), s.joints) {
         (Some(arm), Some(w)) => Some(motion(&format!("{f}.joints"), &arm.arm.chain, &w)?),
         (Some(_), None) => return Err(JsonError::missing(format!("{f}.joints"))),
         (None, _) => None,

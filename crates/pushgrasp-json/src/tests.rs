@@ -70,7 +70,7 @@ fn the_base_scene_is_valid() {
     assert_eq!(d.home, Some([0.0, 0.5]));
     assert_eq!(d.friction, Some(0.4));
     let s = read_scene(SCENE).unwrap();
-    assert_eq!(s.objects.len(), 4);
+    assert_eq!(s.objects().len(), 4);
     assert!(read_scene_bytes(SCENE.as_bytes()).is_ok());
 }
 
@@ -284,7 +284,7 @@ fn the_base_scene_round_trips() {
 }
 
 fn sample_plan(scene: &pushgrasp_core::scene::Scene, status: Status) -> Plan {
-    let state: Vec<Pose> = scene.poses();
+    let state: Vec<Pose> = scene.poses().to_vec();
     Plan {
         initial_cost: 1.5,
         steps: vec![
@@ -371,7 +371,7 @@ fn plans_parse_back() {
 fn next_json() {
     let scene = read_scene(SCENE).unwrap();
     assert_eq!(next_to_json(&scene, None), "{\"action\": null}\n");
-    let a = (Action::Grasp { object: 0, from: scene.objects[0].pose, to: Pose::new(0.6, 1.2, 0.0) }, 0.25);
+    let a = (Action::Grasp { object: 0, from: scene.pose(0), to: Pose::new(0.6, 1.2, 0.0) }, 0.25);
     let v: Value = serde_json::from_str(&next_to_json(&scene, Some(&a))).unwrap();
     assert_eq!(v["action"]["type"], "grasp");
     assert_eq!(v["action"]["object"], "o0");
@@ -545,7 +545,7 @@ fn unknown_fields_are_named_by_their_path() {
     assert!(said.contains(&"objects[3].colour: unknown field, ignored".to_string()), "{said:?}");
     assert!(said.contains(&"regions[1].capasity: unknown field, ignored (did you mean \"capacity\"?)".to_string()));
     // The typo is still ignored: home defaults to the base.
-    assert_eq!(scene.home, Point::new(0.0, -0.1));
+    assert_eq!(scene.home(), Point::new(0.0, -0.1));
     // The plain readers are unchanged.
     assert!(read_scene(&text).is_ok());
 }
@@ -608,7 +608,7 @@ fn plan_angles_are_in_range_and_zeros_unsigned() {
     use std::f64::consts::PI;
     let scene = read_scene(SCENE).unwrap();
     let thetas = [5.13, -4.0, PI, -PI, 3.0 * PI, -7.0 * PI, 1e6, -0.0, 0.25, -PI + 1e-15, 1.457104];
-    let mut state = scene.poses();
+    let mut state = scene.poses().to_vec();
     let mut plan = sample_plan(&scene, Status::Solved);
     let n = state.len();
     for (k, &t) in thetas.iter().enumerate() {

@@ -87,7 +87,7 @@ fn angle(t: f64) -> f64 {
 fn action<'a>(scene: &'a Scene, a: &Action) -> ActionOut<'a> {
     match a {
         Action::Grasp { object, from, to } => ActionOut::Grasp {
-            object: scene.objects.get(*object).map_or("?", |o| o.id.as_str()),
+            object: scene.objects().get(*object).map_or("?", |o| o.id.as_str()),
             from: pose(from),
             to: pose(to),
         },
@@ -150,7 +150,7 @@ pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
             pushes: plan.pushes(),
             transit: num(plan.transit()),
             planning_seconds: num(plan.planning_seconds()),
-            duration: scene.reach.arm().map(|_| num(plan.duration())),
+            duration: scene.reach().arm().map(|_| num(plan.duration())),
         },
     );
     out.finish()

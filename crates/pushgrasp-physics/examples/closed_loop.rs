@@ -20,15 +20,15 @@ use pushgrasp_physics::{PhysicsOptions, Rapier};
 
 /// Why a user's `next` would refuse the observed state, if it would.
 fn rejected(scene: &Scene) -> Option<String> {
-    for (i, o) in scene.objects.iter().enumerate() {
-        if !scene.reach.reach(&o.pose.point()) {
-            let r = (o.pose.point() - scene.reach.base()).norm();
+    for (i, o) in scene.objects().iter().enumerate() {
+        if !scene.reach().reach(&scene.pose(i).point()) {
+            let r = (scene.pose(i).point() - scene.reach().base()).norm();
             return Some(format!("{} out of reach ({:.1} mm from the base)", o.id, r * 1e3));
         }
         for j in 0..i {
             let depth = scene.placed(i).penetration_depth(&scene.placed(j));
             if depth > MAX_PENETRATION {
-                return Some(format!("{} and {} overlap {:.1} mm", o.id, scene.objects[j].id, depth * 1e3));
+                return Some(format!("{} and {} overlap {:.1} mm", o.id, scene.objects()[j].id, depth * 1e3));
             }
         }
     }
@@ -55,28 +55,25 @@ fn main() {
             let desc = generate(&GenParams { n, labels, seed, ..GenParams::default() }).expect("scene");
             let mut scene = Scene::new(&desc).expect("valid");
             let open = plan(&scene, &opts, &model).steps.len();
-            let mut real = scene.clone();
-            real.friction *= scale;
-            let (mut ee, mut actions, mut raised, mut refused) = (scene.home, 0, 0, Vec::new());
+            let friction = desc.friction.unwrap_or(pushgrasp_core::scene::DEFAULT_FRICTION) * scale;
+            let mut real = Scene::new(&pushgrasp_core::scene::SceneDesc { friction: Some(friction), ..desc.clone() })
+                .expect("valid");
+            let (mut ee, mut actions, mut raised, mut refused) = (scene.home(), 0, 0, Vec::new());
             while !is_sorted(&scene) && actions < 3 * n {
                 let Ok((chosen, _)) = decide(&scene, &ee, &opts, &model) else { break };
                 let before = cost(&scene);
                 let poses = match chosen.action {
                     Action::Push { start, direction, distance } => {
-                        for (o, q) in real.objects.iter_mut().zip(&scene.objects) {
-                            o.pose = q.pose;
-                        }
+                        real.set_poses(scene.poses());
                         world.push(&real, start, direction, distance)
                     }
                     Action::Grasp { object, to, .. } => {
-                        let mut p = scene.poses();
+                        let mut p = scene.poses().to_vec();
                         p[object] = to;
                         p
                     }
                 };
-                for (o, q) in scene.objects.iter_mut().zip(&poses) {
-                    o.pose = *q;
-                }
+                scene.set_poses(&poses);
                 ee = chosen.action.end();
                 actions += 1;
                 raised += usize::from(cost(&scene) > before);

@@ -16,9 +16,7 @@ use std::time::Instant;
 
 fn j_after(scene: &Scene, poses: &[pushgrasp_core::math::Pose]) -> f64 {
     let mut s = scene.clone();
-    for (o, q) in s.objects.iter_mut().zip(poses) {
-        o.pose = *q;
-    }
+    s.set_poses(poses);
     Cost::of(&s).expect("feasible").total
 }
 

@@ -230,14 +230,14 @@ impl Rapier {
         let (start, d, distance) = (push.start, push.d, push.distance);
         let o = &self.options;
         let mut world = World::new(dt, o.solver_iterations);
-        let mu_g = scene.friction * o.gravity;
+        let mu_g = scene.friction() * o.gravity;
         let mut handles = Vec::with_capacity(members.len());
         let mut spin_decel = Vec::with_capacity(members.len());
         for &(i, awake) in members {
-            let obj = &scene.objects[i];
-            let shape = &scene.shapes[obj.shape];
+            let (obj, pose) = (&scene.objects()[i], scene.pose(i));
+            let shape = &scene.shapes()[obj.shape];
             let body = RigidBodyBuilder::dynamic()
-                .position(Isometry2::new(Vector2::new(obj.pose.x, obj.pose.y), obj.pose.theta))
+                .position(Isometry2::new(Vector2::new(pose.x, pose.y), pose.theta))
                 .sleeping(!awake)
                 .build();
             let h = world.bodies.insert(body);
@@ -269,7 +269,7 @@ impl Rapier {
                 .linvel(d * o.speed)
                 .build(),
         );
-        let bar_shape = ColliderBuilder::cuboid(scene.pusher.thickness / 2.0, scene.pusher.width / 2.0)
+        let bar_shape = ColliderBuilder::cuboid(scene.pusher().thickness / 2.0, scene.pusher().width / 2.0)
             .friction(o.contact_friction)
             .build();
         world.colliders.insert_with_parent(bar_shape, bar, &mut world.bodies);
@@ -325,17 +325,17 @@ impl Rapier {
         }
         handles
             .iter()
-            .zip(members.iter().map(|&(i, _)| &scene.objects[i]))
+            .zip(members.iter().map(|&(i, _)| scene.pose(i)))
             .map(|(&h, o)| {
                 let p = world.bodies[h].position();
-                let (dx, dy) = (p.translation.x - o.pose.x, p.translation.y - o.pose.y);
-                let turn = (p.rotation * nalgebra::UnitComplex::new(-o.pose.theta)).angle();
+                let (dx, dy) = (p.translation.x - o.x, p.translation.y - o.y);
+                let turn = (p.rotation * nalgebra::UnitComplex::new(-o.theta)).angle();
                 // A body the push never moved keeps the scene's own pose: reading the angle
                 // back from rapier would wrap it and change it in the last bit.
                 if dx.abs() < 1e-12 && dy.abs() < 1e-12 && turn.abs() < 1e-12 {
-                    o.pose
+                    o
                 } else {
-                    Pose::new(p.translation.x, p.translation.y, o.pose.theta + turn)
+                    Pose::new(p.translation.x, p.translation.y, o.theta + turn)
                 }
             })
             .collect()
@@ -351,17 +351,16 @@ impl Rapier {
         let o = &self.options;
         let settings =
             [o.speed, dt, o.gravity, o.contact_friction, o.rest_speed, o.settle_time, o.min_speed, o.sleep_after];
-        let mut key: Vec<u64> = [start.x, start.y, d.x, d.y, distance, scene.friction]
+        let mut key: Vec<u64> = [start.x, start.y, d.x, d.y, distance, scene.friction()]
             .iter()
             .chain(&settings)
-            .chain(&[scene.pusher.width, scene.pusher.thickness])
+            .chain(&[scene.pusher().width, scene.pusher().thickness])
             .map(|v| v.to_bits())
             .collect();
         key.extend([o.solver_iterations as u64, members.len() as u64]);
         let mut shapes: Vec<usize> = Vec::new();
         for &(i, awake) in members {
-            let obj = &scene.objects[i];
-            let p = obj.pose;
+            let (obj, p) = (&scene.objects()[i], scene.pose(i));
             key.extend([
                 i as u64 * 2 + awake as u64,
                 obj.shape as u64,
@@ -374,7 +373,7 @@ impl Rapier {
         shapes.sort_unstable();
         shapes.dedup();
         for k in shapes {
-            let v = scene.shapes[k].vertices();
+            let v = scene.shapes()[k].vertices();
             key.push(v.len() as u64);
             key.extend(v.iter().flat_map(|q| [q.x.to_bits(), q.y.to_bits()]));
         }
@@ -406,7 +405,7 @@ struct Strip {
 
 impl Strip {
     fn gap(&self, scene: &Scene, i: usize, at: &Point) -> Real {
-        let r = scene.shapes[scene.objects[i].shape].bounding_radius();
+        let r = scene.shapes()[scene.objects()[i].shape].bounding_radius();
         (strip_distance(at, &self.start, &self.d, self.distance) - self.half - r).max(0.0)
     }
 }
@@ -417,27 +416,27 @@ impl Strip {
 fn self_contained(scene: &Scene, strip: &Strip, members: &[(usize, bool)], poses: &[Pose], reach: Real) -> bool {
     const GAP: Real = 0.005;
     let rmax = scene.bounding_radius();
-    let mut inside = vec![false; scene.objects.len()];
+    let mut inside = vec![false; scene.objects().len()];
     for &(i, _) in members {
         inside[i] = true;
     }
     for (&(i, _), p) in members.iter().zip(poses) {
-        let o = &scene.objects[i];
-        if *p == o.pose {
+        let (o, o_pose) = (&scene.objects()[i], scene.pose(i));
+        if *p == o_pose {
             continue;
         }
         if strip.gap(scene, i, &p.point()) > reach - 2.0 * rmax - GAP {
             return false;
         }
-        let (a, b) = (o.pose.point(), p.point());
-        let ri = scene.shapes[o.shape].bounding_radius();
+        let (a, b) = (o_pose.point(), p.point());
+        let ri = scene.shapes()[o.shape].bounding_radius();
         let from_path = |c: &Point| {
             let (ab, ac) = (b - a, c - a);
             let t = if ab.norm_squared() > 0.0 { (ac.dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
             (ac - ab * t).norm()
         };
-        for (j, q) in scene.objects.iter().enumerate() {
-            if !inside[j] && from_path(&q.pose.point()) <= ri + scene.shapes[q.shape].bounding_radius() + GAP {
+        for (j, (q, q_pose)) in scene.objects().iter().zip(scene.poses()).enumerate() {
+            if !inside[j] && from_path(&q_pose.point()) <= ri + scene.shapes()[q.shape].bounding_radius() + GAP {
                 return false;
             }
         }
@@ -448,17 +447,16 @@ fn self_contained(scene: &Scene, strip: &Strip, members: &[(usize, bool)], poses
 impl Simulator for Rapier {
     fn push(&self, scene: &Scene, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
         let strip =
-            Strip { start, d: direction, distance, half: scene.pusher.width.hypot(scene.pusher.thickness) / 2.0 };
-        let dist: Vec<Real> =
-            (0..scene.objects.len()).map(|i| strip.gap(scene, i, &scene.objects[i].pose.point())).collect();
+            Strip { start, d: direction, distance, half: scene.pusher().width.hypot(scene.pusher().thickness) / 2.0 };
+        let dist: Vec<Real> = (0..scene.objects().len()).map(|i| strip.gap(scene, i, &scene.pose(i).point())).collect();
         if !dist.iter().any(|&x| x <= self.options.margin) {
-            return scene.poses();
+            return scene.poses().to_vec();
         }
         // The time step, for the whole scene: two bodies that meet must not pass each
         // other's middle in one step, or their contact resolves the wrong way, through
         // each other. From apart, that takes a step of half their summed thicknesses.
-        let thinnest = scene.shapes.iter().map(width).fold(Real::INFINITY, Real::min);
-        let meeting = (thinnest.min(scene.pusher.thickness) + thinnest) / 2.0;
+        let thinnest = scene.shapes().iter().map(width).fold(Real::INFINITY, Real::min);
+        let meeting = (thinnest.min(scene.pusher().thickness) + thinnest) / 2.0;
         let dt = self.options.dt.min(meeting / self.options.speed);
         let mut reach = (self.options.reach * scene.bounding_radius()).max(self.options.margin);
         loop {
@@ -469,7 +467,7 @@ impl Simulator for Rapier {
                 .collect();
             let played = self.outcome(scene, &members, &strip, dt);
             if all || self_contained(scene, &strip, &members, &played, reach) {
-                let mut poses = scene.poses();
+                let mut poses = scene.poses().to_vec();
                 for (&(i, _), p) in members.iter().zip(played.iter()) {
                     poses[i] = *p;
                 }
@@ -487,11 +485,11 @@ impl Simulator for Rapier {
 /// moved) taking the displacement, each pair from the poses already corrected.
 fn separate(scene: &Scene, poses: &mut [Pose]) {
     use pushgrasp_core::scene::disc_pairs;
-    let moved: Vec<bool> = poses.iter().zip(&scene.objects).map(|(p, o)| *p != o.pose).collect();
+    let moved: Vec<bool> = poses.iter().zip(scene.poses()).map(|(p, o)| p != o).collect();
     if !moved.iter().any(|&m| m) {
         return;
     }
-    let shapes: Vec<_> = scene.objects.iter().map(|o| &scene.shapes[o.shape]).collect();
+    let shapes: Vec<_> = scene.objects().iter().map(|o| &scene.shapes()[o.shape]).collect();
     // Pairs whose discs come within MARGIN, found again only once something has moved
     // MARGIN / 2 since: every pair that can overlap is in the list (as if found anew
     // each round, at a fraction of the cost).
@@ -595,7 +593,7 @@ mod tests {
     /// The separation before pairs were skipped: every pair of the list looked at every
     /// round, the list found again once something moved MARGIN / 2.
     fn separate_every_pair(scene: &Scene, poses: &mut [Pose]) {
-        let moved: Vec<bool> = poses.iter().zip(&scene.objects).map(|(p, o)| *p != o.pose).collect();
+        let moved: Vec<bool> = poses.iter().zip(scene.poses()).map(|(p, o)| p != o).collect();
         if !moved.iter().any(|&m| m) {
             return;
         }
@@ -607,15 +605,13 @@ mod tests {
             let stale =
                 since.is_empty() || poses.iter().zip(&since).any(|(p, q)| (p.x - q.x).hypot(p.y - q.y) > MARGIN / 2.0);
             if stale {
-                for (o, p) in state.objects.iter_mut().zip(poses.iter()) {
-                    o.pose = *p;
-                }
+                state.set_poses(poses);
                 pairs = state.near_pairs(MARGIN).into_iter().filter(|&(i, j)| moved[i] || moved[j]).collect();
                 since = poses.to_vec();
             }
             let mut worst: Real = 0.0;
             for &(i, j) in &pairs {
-                let (sa, sb) = (&scene.shapes[scene.objects[i].shape], &scene.shapes[scene.objects[j].shape]);
+                let (sa, sb) = (&scene.shapes()[scene.objects()[i].shape], &scene.shapes()[scene.objects()[j].shape]);
                 let Some((n, depth, wi, wj)) = overlap(sa, sb, &poses[i], &poses[j], moved[i], moved[j]) else {
                     continue;
                 };
@@ -671,7 +667,7 @@ mod tests {
                 friction: None,
             })
             .expect("valid");
-            let mut poses = scene.poses();
+            let mut poses = scene.poses().to_vec();
             // Shoves past MARGIN / 2 make the pair list be found again mid-way.
             let shove = if seed % 2 == 0 { 0.004 } else { 0.012 };
             for p in poses.iter_mut() {

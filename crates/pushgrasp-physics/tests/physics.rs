@@ -7,7 +7,12 @@ use pushgrasp_core::simulate::Simulator;
 use pushgrasp_physics::Rapier;
 
 fn boxes(at: &[[f64; 2]]) -> Scene {
-    Scene::new(&SceneDesc {
+    Scene::new(&boxes_desc(at)).unwrap()
+}
+
+/// The description of [`boxes`], for variants of its problem (a problem is fixed once built).
+fn boxes_desc(at: &[[f64; 2]]) -> SceneDesc {
+    SceneDesc {
         categories: 1,
         objects: at
             .iter()
@@ -30,8 +35,7 @@ fn boxes(at: &[[f64; 2]]) -> Scene {
         pusher_width: 0.08,
         pusher_thickness: 0.02,
         friction: None,
-    })
-    .unwrap()
+    }
 }
 
 #[test]
@@ -49,7 +53,7 @@ fn objects_away_from_the_push_do_not_move() {
     let scene = boxes(&[[0.0, 0.6], [0.5, 0.6], [-0.4, 0.9]]);
     let after = Rapier::default().push(&scene, Point::new(0.0, 0.5), Vector::y(), 0.3);
     for i in [1, 2] {
-        let p = scene.objects[i].pose;
+        let p = scene.pose(i);
         assert_eq!(
             (after[i].x.to_bits(), after[i].y.to_bits(), after[i].theta.to_bits()),
             (p.x.to_bits(), p.y.to_bits(), p.theta.to_bits())
@@ -90,9 +94,7 @@ fn assert_moved_and_apart(scene: &Scene, poses: &[pushgrasp_core::math::Pose], m
     let n = poses.iter().zip(scene.poses()).filter(|(p, q)| (p.point() - q.point()).norm() > 1e-3).count();
     assert!(n >= moved, "only {n} objects moved");
     let mut after = scene.clone();
-    for (o, q) in after.objects.iter_mut().zip(poses) {
-        o.pose = *q;
-    }
+    after.set_poses(poses);
     for (i, j) in after.near_pairs(0.0) {
         let d = after.placed(i).penetration_depth(&after.placed(j));
         assert!(d <= depth, "objects {i} and {j} interpenetrate by {d}");
@@ -121,9 +123,7 @@ fn joint_planning_sorts_and_never_loses_an_object() {
         let mut last = p.initial_cost;
         let mut state = scene.clone();
         for s in &p.steps {
-            for (o, q) in state.objects.iter_mut().zip(&s.state) {
-                o.pose = *q;
-            }
+            state.set_poses(&s.state);
             assert!(s.cost_after < last, "seed {seed}: J rose {last} -> {}", s.cost_after);
             assert_eq!(s.cost_after.to_bits(), cost(&state).to_bits());
             match s.action {
@@ -134,10 +134,7 @@ fn joint_planning_sorts_and_never_loses_an_object() {
                 // A grasp's J comes from the exact move deltas: equal to rounding.
                 _ => assert!((s.predicted_cost - s.cost_after).abs() <= 1e-9 * (1.0 + last)),
             }
-            assert!(
-                state.objects.iter().all(|o| state.reach.reach(&o.pose.point())),
-                "seed {seed}: an object left reach"
-            );
+            assert!(state.poses().iter().all(|p| state.reach().reach(&p.point())), "seed {seed}: an object left reach");
             last = s.cost_after;
         }
         assert!(is_sorted(&state));
@@ -165,31 +162,30 @@ fn closed_loop_against_a_mismatched_world_sorts() {
     {
         let desc = generate(&GenParams { n, regions: t, labels, shapes, seed: 7, ..GenParams::default() }).unwrap();
         let mut scene = Scene::new(&desc).unwrap();
-        let mut ee = scene.home;
+        let world_scene = Scene::new(&SceneDesc { friction: Some(friction), ..desc.clone() }).unwrap();
+        let mut ee = scene.home();
         let mut actions = 0;
         while Cost::of(&scene).unwrap().total > 0.0 {
             assert!(actions < 3 * n, "{labels:?} N = {n}: not sorted after {actions} actions");
             let (o, _) = decide(&scene, &ee, &opts, &planner).expect("an action lowers J");
             let state = match o.action {
                 Action::Grasp { object, to, .. } => {
-                    let mut s = scene.poses();
+                    let mut s = scene.poses().to_vec();
                     s[object] = to;
                     s
                 }
                 Action::Push { start, direction, distance } => {
-                    let mut w = scene.clone();
-                    w.friction = friction;
+                    let mut w = world_scene.clone();
+                    w.set_poses(scene.poses());
                     world.push(&w, start, direction, distance)
                 }
             };
-            for (ob, q) in scene.objects.iter_mut().zip(&state) {
-                ob.pose = *q;
-            }
+            scene.set_poses(&state);
             ee = o.action.end();
             actions += 1;
             // What the world did must stay a valid scene, for `next` to plan from.
             for i in 0..n {
-                assert!(scene.reach.reach(&scene.objects[i].pose.point()), "{labels:?}: action {actions} lost o{i}");
+                assert!(scene.reach().reach(&scene.pose(i).point()), "{labels:?}: action {actions} lost o{i}");
                 for j in 0..i {
                     let depth = scene.placed(i).penetration_depth(&scene.placed(j));
                     assert!(depth <= MAX_PENETRATION, "{labels:?}: action {actions} left o{i}, o{j} {depth} deep");
@@ -211,7 +207,7 @@ fn cached_outcomes_are_what_playing_afresh_gives() {
     // A line of boxes the push drives 0.3 m, and one box 1.5 m away.
     let a = boxes(&[[0.0, 0.6], [0.0, 0.66], [0.01, 0.72], [1.5, 0.3]]);
     let mut b = a.clone();
-    b.objects[3].pose.y = 0.2;
+    b.set_pose(3, pushgrasp_core::math::Pose { y: 0.2, ..b.pose(3) });
     let shared = Rapier::default();
     let first = shared.push(&a, Point::new(0.0, 0.5), Vector::y(), 0.3);
     let cached = shared.push(&b, Point::new(0.0, 0.5), Vector::y(), 0.3);
@@ -221,10 +217,9 @@ fn cached_outcomes_are_what_playing_afresh_gives() {
     assert!(first[0].y > 0.8, "the push did not carry the line: {:?}", first[0]);
     // The same push and poses on a table of other friction, or with a wider bar, is
     // another outcome: the cache must not answer it with this one.
-    let mut slick = a.clone();
-    slick.friction = 0.05;
-    let mut wide = a.clone();
-    wide.pusher.width = 0.3;
+    let line = [[0.0, 0.6], [0.0, 0.66], [0.01, 0.72], [1.5, 0.3]];
+    let slick = Scene::new(&SceneDesc { friction: Some(0.05), ..boxes_desc(&line) }).unwrap();
+    let wide = Scene::new(&SceneDesc { pusher_width: 0.3, ..boxes_desc(&line) }).unwrap();
     for other in [&slick, &wide] {
         let cached = shared.push(other, Point::new(0.0, 0.5), Vector::y(), 0.3);
         let fresh = Rapier::default().push(other, Point::new(0.0, 0.5), Vector::y(), 0.3);
@@ -247,16 +242,17 @@ fn cached_outcomes_are_what_playing_afresh_gives() {
 /// 2 m/s (44 mm a step at 45 Hz, past the whole plate) carries a 3 mm plate.
 #[test]
 fn thin_bars_and_plates_are_not_passed_through() {
-    let mut scene = boxes(&[[0.0, 0.6], [0.3, 0.6]]);
-    scene.pusher.thickness = 0.002;
+    let at = [[0.0, 0.6], [0.3, 0.6]];
+    let scene = Scene::new(&SceneDesc { pusher_thickness: 0.002, ..boxes_desc(&at) }).unwrap();
     let after = Rapier::default().push(&scene, Point::new(0.0, 0.55), Vector::y(), 0.3);
     assert!(after[0].y > 0.8, "the box was left behind at {:?}", after[0]);
-    scene.pusher.thickness = 0.0005;
+    let scene = Scene::new(&SceneDesc { pusher_thickness: 0.0005, ..boxes_desc(&at) }).unwrap();
     let after = Rapier::default().push(&scene, Point::new(0.0, 0.55), Vector::y(), 0.3);
     assert!(after[0].y > 0.8, "the box was left behind by a 0.5 mm bar at {:?}", after[0]);
     // A 3 mm thin plate, met edge on by a fast bar.
-    let mut plate = boxes(&[[0.0, 0.6]]);
-    plate.shapes[0] = pushgrasp_core::polygon::ConvexPolygon::rectangle(0.05, 0.003).unwrap();
+    let mut plate = boxes_desc(&[[0.0, 0.6]]);
+    plate.objects[0].shape = ShapeDesc::Box { w: 0.05, h: 0.003 };
+    let plate = Scene::new(&plate).unwrap();
     let fast = Rapier::new(pushgrasp_physics::PhysicsOptions { speed: 2.0, ..Default::default() });
     let after = fast.push(&plate, Point::new(0.0, 0.55), Vector::y(), 0.3);
     assert!(after[0].y > 0.8, "the plate was left behind at {:?}", after[0]);

@@ -44,7 +44,7 @@ fn opts() -> PlanOptions {
 fn closed_loop(scene: &Scene, world: &Rapier, decisions: usize, prepare: bool) -> usize {
     let o = opts();
     let mut session = Session::new(scene.clone(), o.clone(), Rapier::default());
-    let (mut state, mut ee) = (scene.clone(), scene.home);
+    let (mut state, mut ee) = (scene.clone(), scene.home());
     for step in 0..decisions {
         let warm = session.next();
         let fresh = next_action_from(&state, &ee, &o, &Rapier::default());
@@ -56,7 +56,7 @@ fn closed_loop(scene: &Scene, world: &Rapier, decisions: usize, prepare: bool) -
         let poses = match action {
             Action::Push { start, direction, distance } => world.push(&state, start, direction, distance),
             Action::Grasp { object, to, .. } => {
-                let mut p = state.poses();
+                let mut p = state.poses().to_vec();
                 p[object] = to;
                 p
             }

@@ -268,7 +268,7 @@ impl Planner {
         let (answer, seconds) = run_detached(py, move || {
             let t0 = Instant::now();
             if poses.is_some() || ee.is_some() {
-                let poses = poses.unwrap_or_else(|| session.scene().poses());
+                let poses = poses.unwrap_or_else(|| session.scene().poses().to_vec());
                 session.update(&poses, ee)?;
             }
             let next = session.next();
@@ -309,7 +309,7 @@ impl Planner {
 
     /// The number of objects (the length `poses` must have).
     fn __len__(&self) -> usize {
-        self.session.scene().objects.len()
+        self.session.scene().objects().len()
     }
 }
 

@@ -47,8 +47,8 @@ struct Sample<'s, 'a> {
 /// at every sample (the twin `samples_by_every_object` in the tests).
 fn sweep<'a>(setup: &Setup<'a>, step: Real, mut visit: impl FnMut(&Sample<'_, 'a>)) {
     let scene = setup.scene;
-    let n = scene.objects.len();
-    let bar = &scene.pusher;
+    let n = scene.objects().len();
+    let bar = scene.pusher();
     let h = bar.thickness;
     let (mut beside, mut strip, mut affected) = (Vec::new(), Vec::new(), Vec::new());
     let (mut dbar, mut done) = (Vec::new(), Vec::new());
@@ -73,7 +73,7 @@ fn sweep<'a>(setup: &Setup<'a>, step: Real, mut visit: impl FnMut(&Sample<'_, 'a
             for alpha in samples(dlo, dhi, step) {
                 let start = frame.point(alpha, beta);
                 // Only objects beside the bar can be under it.
-                if !scene.reach.reach(&start) || beside.iter().any(|&i| frame.blocks(i, alpha, beta, bar)) {
+                if !scene.reach().reach(&start) || beside.iter().any(|&i| frame.blocks(i, alpha, beta, bar)) {
                     continue;
                 }
                 affected.clear();
@@ -83,18 +83,17 @@ fn sweep<'a>(setup: &Setup<'a>, step: Real, mut visit: impl FnMut(&Sample<'_, 'a
                 }
                 let gap = |a: usize, b: usize| *gaps.entry((a, b)).or_insert_with(|| cast_gap(setup, a, b, &frame.d));
                 compression_into(frame, &affected, alpha + h / 2.0, gap, &mut dbar, &mut done);
-                let Some((_, line)) = scene.reach.range(&start, &frame.d) else { continue };
+                let Some((_, line)) = scene.reach().range(&start, &frame.d) else { continue };
                 let range = |i: usize| {
-                    *ext[i]
-                        .get_or_insert_with(|| scene.reach.range(&scene.objects[i].pose.point(), &frame.d).map(|r| r.1))
+                    *ext[i].get_or_insert_with(|| scene.reach().range(&scene.pose(i).point(), &frame.d).map(|r| r.1))
                 };
                 let Some(max_travel) = travel_limit(line, &affected, &dbar, range) else { continue };
                 terms.clear();
                 terms.extend(affected.iter().zip(&dbar).map(|(&i, &db)| {
                     let j = setup.cost.region[i];
                     let term = Term {
-                        point: scene.objects[i].pose.point(),
-                        region: &scene.regions[j].polygon,
+                        point: scene.pose(i).point(),
+                        region: &scene.regions()[j].polygon,
                         dbar: db,
                         before: setup.cost.share(i),
                         focused: false,
@@ -110,7 +109,7 @@ fn sweep<'a>(setup: &Setup<'a>, step: Real, mut visit: impl FnMut(&Sample<'_, 'a
 /// The best sampled push for P and every P_j: every distance sample of every placement
 /// that [`sweep`] visits.
 pub(crate) fn plan(setup: &Setup, step: Real) -> PushChoice {
-    let t = setup.scene.regions.len();
+    let t = setup.scene.regions().len();
     let eps = crate::cost::progress_eps(setup.cost.total);
     let mut overall: Option<(Real, Candidate, Real)> = None;
     let mut per: Vec<Option<(Real, Candidate, Real, Real)>> = (0..t).map(|_| None).collect();
@@ -162,13 +161,13 @@ pub fn predict(
     start: crate::math::Point,
     distance: Real,
 ) -> (Vec<(usize, Real)>, Real) {
-    let polygons: Vec<_> = (0..scene.objects.len()).map(|i| scene.placed(i)).collect();
+    let polygons: Vec<_> = (0..scene.objects().len()).map(|i| scene.placed(i)).collect();
     let frame = crate::push::model::Frame::new(&polygons, direction);
     let (alpha, beta) = (start.coords.dot(&frame.d), start.coords.dot(&frame.n));
-    let affected = frame.affected(alpha, beta, &scene.pusher);
+    let affected = frame.affected(alpha, beta, scene.pusher());
     let setup = Setup { scene, cost, polygons, frames: Vec::new(), gain: Vec::new() };
     let dbar =
-        compression(&frame, &affected, alpha + scene.pusher.thickness / 2.0, |a, b| cast_gap(&setup, a, b, &frame.d));
+        compression(&frame, &affected, alpha + scene.pusher().thickness / 2.0, |a, b| cast_gap(&setup, a, b, &frame.d));
     let mut moved = Vec::new();
     let mut reduction = 0.0;
     for (&i, &db) in affected.iter().zip(&dbar) {
@@ -176,8 +175,8 @@ pub fn predict(
         if u > 0.0 {
             moved.push((i, u));
         }
-        let p = scene.objects[i].pose.point() + direction * u;
-        reduction += cost.share(i) - scene.regions[cost.region[i]].polygon.distance(&p);
+        let p = scene.pose(i).point() + direction * u;
+        reduction += cost.share(i) - scene.regions()[cost.region[i]].polygon.distance(&p);
     }
     (moved, reduction)
 }
@@ -195,7 +194,7 @@ mod tests {
     /// The placements of the sampler as first written: every object tested at every sample.
     fn samples_by_every_object(setup: &Setup, step: Real) -> Vec<Key> {
         let scene = setup.scene;
-        let bar = &scene.pusher;
+        let bar = scene.pusher();
         let mut out = Vec::new();
         for (dir, frame) in setup.frames.iter().enumerate() {
             let sup = &frame.sup;
@@ -206,7 +205,7 @@ mod tests {
             for beta in samples(nlo, nhi, step) {
                 for alpha in samples(dlo, dhi, step) {
                     let start = frame.point(alpha, beta);
-                    if !scene.reach.reach(&start) || (0..sup.len()).any(|i| frame.blocks(i, alpha, beta, bar)) {
+                    if !scene.reach().reach(&start) || (0..sup.len()).any(|i| frame.blocks(i, alpha, beta, bar)) {
                         continue;
                     }
                     let affected = frame.affected(alpha, beta, bar);

@@ -140,8 +140,8 @@ impl Setup<'_> {
             .map(|(&i, &dbar)| {
                 let j = self.cost.region[i];
                 Term {
-                    point: self.scene.objects[i].pose.point(),
-                    region: &self.scene.regions[j].polygon,
+                    point: self.scene.pose(i).point(),
+                    region: &self.scene.regions()[j].polygon,
                     dbar,
                     before: self.cost.share(i),
                     focused: focus == Some(j),
@@ -256,7 +256,7 @@ fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) ->
                 _ => merged.push((a, b)),
             }
         }
-        let line = setup.scene.reach.intervals(&frame.point(0.0, beta), &frame.d);
+        let line = setup.scene.reach().intervals(&frame.point(0.0, beta), &frame.d);
         // Free gap k lies below merged[k].0 (and above merged[k-1].1). Going from the
         // front gap backwards, the affected suffix of the strip only grows.
         let mut from = strip.len();
@@ -283,7 +283,7 @@ fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) ->
                 continue;
             };
             let start = frame.point(alpha, beta);
-            if !setup.scene.reach.reach(&start) {
+            if !setup.scene.reach().reach(&start) {
                 continue;
             }
             // An empty gap (blocked intervals that touch, or closer than the backoff) puts
@@ -303,7 +303,7 @@ fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) ->
             };
             let Some(max_travel) = travel_limit(line_end - alpha, affected, &dbar, |i| {
                 *ext[i].get_or_insert_with(|| {
-                    setup.scene.reach.range(&setup.scene.objects[i].pose.point(), &frame.d).map(|r| r.1)
+                    setup.scene.reach().range(&setup.scene.pose(i).point(), &frame.d).map(|r| r.1)
                 })
             }) else {
                 continue;
@@ -350,7 +350,7 @@ pub(crate) fn choose(
     overshoot: Real,
     alternatives: usize,
 ) -> PushChoice {
-    let t = setup.scene.regions.len();
+    let t = setup.scene.regions().len();
     let eps = crate::cost::progress_eps(setup.cost.total);
     let mut order: Vec<(Real, usize)> = cands.iter().enumerate().map(|(k, c)| (bound(setup, c, None), k)).collect();
     order.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -421,13 +421,13 @@ mod tests {
         let scene = crate::scene::boxes_scene(0.0625, &[[0.0, 1.0, 0.0], [0.0825, 1.0, 0.0]], region, [0.1, 2.0]);
         let cost = Cost::of(&scene).unwrap();
         let setup = Setup::new(&scene, &cost, 4);
-        let cands = enumerate(&setup, &scene.pusher, false);
+        let cands = enumerate(&setup, scene.pusher(), false);
         assert!(cands.iter().any(|c| c.dir == 0), "pushes along +x exist");
         for c in &cands {
             let frame = &setup.frames[c.dir];
-            for i in 0..scene.objects.len() {
+            for i in 0..scene.objects().len() {
                 assert!(
-                    !frame.blocks(i, c.alpha, c.beta, &scene.pusher),
+                    !frame.blocks(i, c.alpha, c.beta, scene.pusher()),
                     "direction {} alpha {} on object {i}",
                     c.dir,
                     c.alpha
@@ -446,7 +446,7 @@ mod tests {
             let scene = Scene::new(&desc).expect("valid");
             let cost = Cost::of(&scene).expect("feasible");
             let setup = Setup::new(&scene, &cost, 8);
-            let cands = enumerate(&setup, &scene.pusher, false);
+            let cands = enumerate(&setup, scene.pusher(), false);
             let pruned = choose(&setup, &cands, true, 0.05, 6);
             let all = choose(&setup, &cands, false, 0.05, 6);
             let a: Vec<Real> = pruned.overall.iter().chain(&pruned.runners_up).map(|p| p.reduction).collect();

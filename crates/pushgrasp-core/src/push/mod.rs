@@ -21,14 +21,14 @@ pub use setup::{Push, PushChoice, PushOptions, PushSearch};
 
 /// Computes P and every P_j for the scene's state, whose cost is `cost`.
 pub fn plan_pushes(scene: &Scene, cost: &Cost, opts: &PushOptions) -> PushChoice {
-    let t = scene.regions.len();
-    if scene.objects.is_empty() || cost.total <= 0.0 || opts.directions == 0 {
+    let t = scene.regions().len();
+    if scene.objects().is_empty() || cost.total <= 0.0 || opts.directions == 0 {
         return PushChoice { overall: None, per_region: vec![None; t], runners_up: Vec::new() };
     }
     let setup = setup::Setup::new(scene, cost, opts.directions);
     match opts.search {
         PushSearch::Exact => {
-            let cands = exact::enumerate(&setup, &scene.pusher, opts.parallel);
+            let cands = exact::enumerate(&setup, scene.pusher(), opts.parallel);
             exact::choose(&setup, &cands, true, opts.overshoot, opts.alternatives)
         }
         PushSearch::Dense => dense::plan(&setup, opts.dense_step),

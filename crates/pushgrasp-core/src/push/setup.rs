@@ -119,21 +119,21 @@ fn ray_distance(poly: &ConvexPolygon, o: &Point, d: &Vector) -> Real {
 
 impl<'a> Setup<'a> {
     pub fn new(scene: &'a Scene, cost: &'a Cost, directions: usize) -> Setup<'a> {
-        let polygons: Vec<ConvexPolygon> = (0..scene.objects.len()).map(|i| scene.placed(i)).collect();
+        let polygons: Vec<ConvexPolygon> = (0..scene.objects().len()).map(|i| scene.placed(i)).collect();
         let frames: Vec<Frame> = (0..directions)
             .map(|k| Frame::new(&polygons, unit(std::f64::consts::TAU * k as Real / directions as Real)))
             .collect();
         let gain = frames
             .iter()
             .map(|f| {
-                (0..scene.objects.len())
+                (0..scene.objects().len())
                     .map(|i| {
                         let share = cost.share(i);
                         if share <= 0.0 {
                             return 0.0;
                         }
-                        let region = &scene.regions[cost.region[i]].polygon;
-                        (share - ray_distance(region, &scene.objects[i].pose.point(), &f.d)).max(0.0)
+                        let region = &scene.regions()[cost.region[i]].polygon;
+                        (share - ray_distance(region, &scene.pose(i).point(), &f.d)).max(0.0)
                     })
                     .collect()
             })
@@ -146,10 +146,8 @@ impl<'a> Setup<'a> {
     #[cfg(test)]
     pub fn max_travel(&self, dir: usize, start: &Point, affected: &[usize], dbar: &[Real]) -> Option<Real> {
         let d = self.frames[dir].d;
-        let (_, line) = self.scene.reach.range(start, &d)?;
-        travel_limit(line, affected, dbar, |i| {
-            self.scene.reach.range(&self.scene.objects[i].pose.point(), &d).map(|r| r.1)
-        })
+        let (_, line) = self.scene.reach().range(start, &d)?;
+        travel_limit(line, affected, dbar, |i| self.scene.reach().range(&self.scene.pose(i).point(), &d).map(|r| r.1))
     }
 
     pub fn push(&self, c: &Candidate, s: Real, reduction: Real, focused_reduction: Real) -> Push {
