@@ -112,7 +112,7 @@ fn bad_lines_are_answered_with_the_field_and_the_session_goes_on() {
     // Each line, and the field its error names (`Some(null)`: none), or `None`: answered.
     let cases: Vec<(String, Option<Value>)> = vec![
         (json!({"poses": poses}).to_string(), Some(json!("scene"))),
-        (json!({"scene": bad_scene}).to_string(), Some(json!("scene.objects()[0].shape.box"))),
+        (json!({"scene": bad_scene}).to_string(), Some(json!("scene.objects[0].shape.box"))),
         (json!({"scene": {"format": "pushgrasp-plan/1"}}).to_string(), Some(json!("scene.format"))),
         (json!({"scene": "no/such/file.json"}).to_string(), Some(json!("scene"))),
         (json!({"scene": scene}).to_string(), None),
