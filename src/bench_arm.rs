@@ -134,8 +134,8 @@ fn map_speed(quick: bool) -> Result<String> {
 
 /// The same scene with an annulus as wide as the arm's reach at `grasp_z`, from the base.
 fn annulus_twin(desc: &SceneDesc, scene: &Scene) -> Result<SceneDesc> {
-    let arm = scene.reach.arm().context("not an arm scene")?;
-    let base = scene.reach.base();
+    let arm = scene.reach().arm().context("not an arm scene")?;
+    let base = scene.reach().base();
     let (mut r_lo, mut r_hi) = (f64::INFINITY, 0.0f64);
     for (corner, h, _) in arm.grasp.cells_reached() {
         for (dx, dy) in [(0.0, 0.0), (h, 0.0), (0.0, h), (h, h)] {
@@ -168,12 +168,12 @@ fn decision_speed(quick: bool) -> Result<String> {
         let arm = Scene::new(&desc)?;
         let annulus = Scene::new(&annulus_twin(&desc, &arm)?)?;
         let opts = PlanOptions::default();
-        ensure!(decide(&arm, &arm.home, &opts, &Rapier::default()).is_ok(), "no decision (arm, seed {seed})");
+        ensure!(decide(&arm, &arm.home(), &opts, &Rapier::default()).is_ok(), "no decision (arm, seed {seed})");
         // Alternating, each a fresh simulator (no cache across repeats).
         let (mut ta, mut tn) = (Vec::new(), Vec::new());
         for _ in 0..reps {
-            ta.push(median_seconds(1, || decide(&arm, &arm.home, &opts, &Rapier::default())));
-            tn.push(median_seconds(1, || decide(&annulus, &annulus.home, &opts, &Rapier::default())));
+            ta.push(median_seconds(1, || decide(&arm, &arm.home(), &opts, &Rapier::default())));
+            tn.push(median_seconds(1, || decide(&annulus, &annulus.home(), &opts, &Rapier::default())));
         }
         let (a, b) = (median(ta), median(tn));
         ratios.push(a / b);

@@ -12,15 +12,20 @@ pub mod horizon;
 pub mod make_room;
 pub mod math;
 pub mod obstacles;
+pub mod options;
+pub mod outcome;
 pub mod placement;
 pub mod plan;
 pub mod planner;
 pub mod polygon;
 pub mod push;
-pub mod push_dense;
-pub mod push_model;
 pub mod reach;
 pub mod scene;
 pub mod session;
 pub mod simulate;
 pub mod transport;
+
+// The push planners' paths before they became the `push` family (kept so that code
+// written against them builds).
+pub use push::dense as push_dense;
+pub use push::model as push_model;

@@ -13,8 +13,10 @@
 //! search get further.
 
 use crate::math::{Point, Pose, Real};
+use crate::options::PlanOptions;
+use crate::outcome::Outcome;
 use crate::plan::Action;
-use crate::planner::{decide_with, Outcome, PlanOptions};
+use crate::planner::decide_with;
 use crate::scene::{Scene, SceneError, MAX_COORD};
 use crate::simulate::Simulator;
 use std::time::Instant;
@@ -41,7 +43,7 @@ impl<S: Simulator> Session<S> {
     /// A session on `scene`'s problem, its state the scene's poses, the end effector at
     /// `robot.home`.
     pub fn new(scene: Scene, options: PlanOptions, simulator: S) -> Session<S> {
-        let ee = scene.home;
+        let ee = scene.home();
         Session {
             scene,
             options,
