@@ -49,6 +49,13 @@ fn median_seconds<T>(reps: usize, mut f: impl FnMut() -> T) -> f64 {
     )
 }
 
+/// This thread's CPU time in seconds (Linux's schedstat, nanoseconds), if /proc tells.
+fn thread_cpu() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = stat.split_whitespace().next()?.parse().ok()?;
+    Some(ns as f64 * 1e-9)
+}
+
 fn bar(len: usize) -> ProgressBar {
     let bar = ProgressBar::new(len as u64);
     bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]").expect("template"));
@@ -77,10 +84,21 @@ fn map_speed(quick: bool) -> Result<String> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     let reps = if quick { 1 } else { 5 };
     let mut built = None;
+    // CPU seconds of the building thread (the build is serial): other processes' load on
+    // this shared machine does not count, as it would in wall time.
     let build = pool.install(|| {
-        median_seconds(reps, || {
-            built = Some(ArmReach::new(arm.clone(), Heights::default(), home, &MapOptions::default()));
-        })
+        median(
+            (0..reps)
+                .map(|_| {
+                    let (c0, t0) = (thread_cpu(), Instant::now());
+                    built = Some(ArmReach::new(arm.clone(), Heights::default(), home, &MapOptions::default()));
+                    match (c0, thread_cpu()) {
+                        (Some(a), Some(b)) if b > a => b - a,
+                        _ => t0.elapsed().as_secs_f64(),
+                    }
+                })
+                .collect(),
+        )
     });
     let reach = built.context("the map was not built")?;
     let (lo, hi) = reach.grasp.bounds();
@@ -116,7 +134,7 @@ fn map_speed(quick: bool) -> Result<String> {
     let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
     let mut s = String::from("## The TX90's map (2 cm grid, both layers, one thread)\n\n");
     let _ = writeln!(s, "| what | median |\n|---|---:|");
-    let _ = writeln!(s, "| build (grasp_z and push_z layers), s | {build:.2} |");
+    let _ = writeln!(s, "| build (grasp_z and push_z layers), CPU s | {build:.2} |");
     let _ = writeln!(s, "| `reach` query (uniform points over the map's bounds), µs | {:.3} |", t_reach * 1e6);
     let _ = writeln!(s, "| bilinear interpolation (points in the resolved set), µs | {:.3} |", t_interp * 1e6);
     let _ = writeln!(s, "| interpolation refined by IK to 1e-6 m (`joints_at`), µs | {:.1} |", t_refined * 1e6);

@@ -209,7 +209,7 @@ struct GenArgs {
     #[arg(long, value_name = "S", default_value_t = GenParams::default().seed, value_parser = whole::<u64>)]
     seed: u64,
     /// Lay the scene out for a real arm instead of the 2 m annulus (its reach, regions and
-    /// work area shrunk to fit: see ARCHITECTURE.md, "Arm layout").
+    /// work area shrunk to fit: see the README, "Generated scenes").
     #[arg(long, value_enum)]
     arm: Option<ArmArg>,
     /// Write the scene here instead of standard output.

@@ -8,7 +8,8 @@
 //! `{"error": "...", "field": "..."}` and changes nothing; blank lines are skipped; end of
 //! input ends the session (exit 0). A line `{"prepare": true}`, sent while the robot
 //! executes the answered action, plans ahead for the state it is predicted to leave
-//! (`Session::prepare`), answered `{"prepared": true}` when done.
+//! (`Session::prepare`), answered `{"prepared": true}` when done; unless `--no-plan-ahead`,
+//! the server also does that by itself while it waits for each next line.
 
 use crate::cli::{options, PlannerArgs};
 use anyhow::{anyhow, Context, Result};
@@ -18,6 +19,7 @@ use pushgrasp_physics::Rapier;
 use serde_json::{Map, Value};
 use std::io::{BufRead, Write};
 use std::path::Path;
+use std::sync::atomic::Ordering;
 
 /// Keeps one planning session warm for a closed loop: reads JSON lines on stdin and
 /// answers each with one JSON line on stdout.
@@ -32,17 +34,22 @@ use std::path::Path;
 pub struct ServeArgs {
     #[command(flatten)]
     planner: PlannerArgs,
+    /// Do not plan ahead while waiting for the next line (by default the session expands
+    /// the state its last answer predicts, on another thread, and stops when a line comes).
+    #[arg(long)]
+    no_plan_ahead: bool,
 }
 
 pub fn serve(a: ServeArgs) -> Result<u8> {
-    let mut server = Server { options: options(&a.planner), session: None };
+    let mut server = Server { options: options(&a.planner), session: None, plan_ahead: !a.no_plan_ahead };
     let stdin = std::io::stdin();
     let mut input = stdin.lock();
     let mut stdout = std::io::stdout().lock();
     let mut line = Vec::new();
     loop {
         line.clear();
-        if input.read_until(b'\n', &mut line).map_err(|e| anyhow!("cannot read: {e}")).context("<stdin>")? == 0 {
+        let read = server.while_preparing(|| input.read_until(b'\n', &mut line));
+        if read.map_err(|e| anyhow!("cannot read: {e}")).context("<stdin>")? == 0 {
             return Ok(0);
         }
         let answer = match std::str::from_utf8(&line) {
@@ -63,6 +70,28 @@ pub fn serve(a: ServeArgs) -> Result<u8> {
 struct Server {
     options: pushgrasp_core::planner::PlanOptions,
     session: Option<Session<Rapier>>,
+    plan_ahead: bool,
+}
+
+impl Server {
+    /// Runs `read` (waiting for the next line) while the session plans ahead on another
+    /// thread for the state its last answer predicts (`Session::prepare`: the robot is
+    /// executing that action meanwhile); the planning ahead stops when `read` returns, at
+    /// its next node, so the next answer waits at most for one node's expansion. It changes
+    /// no answer.
+    fn while_preparing<T>(&mut self, read: impl FnOnce() -> T) -> T {
+        let Some(session) = self.session.as_ref().filter(|_| self.plan_ahead) else { return read() };
+        let stop = session.stopper();
+        stop.store(false, Ordering::Relaxed);
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(|| session.prepare());
+            let got = read();
+            stop.store(true, Ordering::Relaxed);
+            // A panic while planning ahead loses only the time it saved.
+            let _ = worker.join();
+            got
+        })
+    }
 }
 
 /// A bad line's answer (with its newline).
@@ -143,6 +172,8 @@ impl Server {
         let Some(session) = self.session.as_mut() else {
             return error_line("no scene yet: the first line must be {\"scene\": SCENE}", Some("scene"));
         };
+        // Cleared: a planning ahead stopped by this very line must not stop this one.
+        session.stopper().store(false, Ordering::Relaxed);
         format!("{{\"prepared\": {}}}\n", session.prepare())
     }
 }

@@ -61,6 +61,8 @@ struct Entry {
 pub struct Memo {
     entries: Mutex<HashMap<MemoKey, Entry>>,
     generation: AtomicUsize,
+    /// Set from another thread to stop a search under way (see [`Memo::stop_flag`]).
+    stop: Arc<AtomicBool>,
 }
 
 impl Memo {
@@ -71,7 +73,7 @@ impl Memo {
     /// The outcomes of `which` candidates that lower J from `scene`. Only which runner-up
     /// pushes are played depends on the end effector's position `ee`; every other kind is
     /// computed as from home, and callers recompute transit from where the arm is.
-    fn outcomes(
+    pub(crate) fn outcomes(
         &self,
         scene: &Scene,
         cost: &Cost,
@@ -98,15 +100,26 @@ impl Memo {
         all
     }
 
+    /// A flag that, set (from any thread), ends a search under way at its next node, as a
+    /// time budget does: for planning ahead, whose answer nobody waits for. What the search
+    /// expanded stays in the memo (entries are whole). Whoever decides next clears it.
+    pub fn stop_flag(&self) -> Arc<AtomicBool> {
+        self.stop.clone()
+    }
+
+    fn stopped(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+
     /// Starts a new search: forgets what the previous search did not touch.
-    fn next_generation(&self) {
+    pub(crate) fn next_generation(&self) {
         let g = self.generation.fetch_add(1, Ordering::Relaxed);
         self.entries.lock().expect("memo").retain(|_, e| e.generation >= g);
     }
 }
 
 /// Memoised outcomes with their transit from `ee`, where the arm is at this node.
-fn from(ee: &Point, outcomes: &[Outcome]) -> Vec<Outcome> {
+pub(crate) fn from(ee: &Point, outcomes: &[Outcome]) -> Vec<Outcome> {
     outcomes.iter().map(|o| Outcome { transit: o.action.transit_from(ee), ..o.clone() }).collect()
 }
 
@@ -167,7 +180,7 @@ impl Search<'_> {
     /// reduction from the root and its transit) and `depth` more actions.
     fn subtree(&self, scene: &Scene, reduced: Real, transit: Real, ee: &Point, depth: usize) -> Real {
         let here = reduced / transit.max(1e-12);
-        if depth == 0 || self.clock.out() {
+        if depth == 0 || self.clock.out() || self.memo.stopped() {
             return here;
         }
         let Some(cost) = Cost::of(scene) else { return here };

@@ -83,7 +83,11 @@ fn decide_inner(
             (opts.branching == Branching::Paper).then(|| best(greedy(), cost.total).map(|o| (o, false))).flatten()
         })
     } else {
-        best(candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp), cost.total).map(|o| (o, false))
+        // Through the memo, as the search does, so that planning ahead
+        // (`Session::prepare`) serves H = 1 too; a hit changes nothing.
+        memo.next_generation();
+        let outcomes = memo.outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp);
+        best(crate::horizon::from(ee, &outcomes), cost.total).map(|o| (o, false))
     };
     // No action lowers J: make room in the regions (crate::make_room), or say why not.
     chosen

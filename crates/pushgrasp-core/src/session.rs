@@ -19,6 +19,8 @@ use crate::plan::Action;
 use crate::planner::decide_with;
 use crate::scene::{Scene, SceneError, MAX_COORD};
 use crate::simulate::Simulator;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// One closed loop's planner: [`Session::update`] with what was observed, then
@@ -101,6 +103,8 @@ impl<S: Simulator> Session<S> {
     /// [`Session::next`] with the whole outcome (predicted state, transit) and whether the
     /// time budget ran out; `Err` says why there is no action (sorted, or stuck).
     pub fn decide(&mut self) -> Result<(Outcome, bool), String> {
+        // A planning ahead that was stopped is over; this decision runs to its end.
+        self.memo.stop_flag().store(false, Ordering::Relaxed);
         let t0 = Instant::now();
         let decision = decide_with(&self.scene, &self.ee, &self.options, &self.simulator, &self.memo);
         self.last_seconds = t0.elapsed().as_secs_f64();
@@ -114,13 +118,20 @@ impl<S: Simulator> Session<S> {
     /// does what was predicted (a grasp set down as planned, a push played as the planner's
     /// physics plays it), and keeps that work. The next decision on that state is then
     /// mostly found, not computed; on any other state it is as without. Takes about one
-    /// decision's time and changes no answer; the session's state is untouched. Returns
-    /// whether there was anything to prepare.
-    pub fn prepare(&mut self) -> bool {
-        let (Some(poses), Some(end)) = (self.last_predicted.take(), self.last_end) else { return false };
-        let Ok(predicted) = self.scene.with_poses(&poses) else { return false };
+    /// decision's time and changes no answer; the session's state is untouched. Set, the
+    /// [`Session::stopper`] ends it early (what it found so far is kept); preparing again
+    /// goes on from there. Returns whether there was anything to prepare.
+    pub fn prepare(&self) -> bool {
+        let (Some(poses), Some(end)) = (self.last_predicted.as_ref(), self.last_end) else { return false };
+        let Ok(predicted) = self.scene.with_poses(poses) else { return false };
         let _ = decide_with(&predicted, &end, &self.options, &self.simulator, &self.memo);
         true
+    }
+
+    /// The flag that stops a [`Session::prepare`] under way on another thread (`serve`
+    /// prepares while it waits for the next line). The next decision clears it.
+    pub fn stopper(&self) -> Arc<AtomicBool> {
+        self.memo.stop_flag()
     }
 
     /// Seconds the last decision took, measured inside the session (`update` not counted).
