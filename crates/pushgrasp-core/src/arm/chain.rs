@@ -78,8 +78,14 @@ impl Chain {
                 return Err(bad(j, format!("maximum speed {} must be positive", j.max_speed)));
             }
         }
-        if flange.translation.vector.iter().any(|v| !v.is_finite()) {
-            return Err(ChainError::Joint { joint: "flange".into(), problem: "its offset is not finite".into() });
+        // What follows the last joint: checked as a joint's origin is (a NaN rotation
+        // there would make every tip NaN and every point silently unreachable).
+        let t = flange.translation.vector;
+        if t.iter().chain(flange.rotation.coords.iter()).any(|v| !v.is_finite()) || t.norm() > 100.0 {
+            return Err(ChainError::Joint {
+                joint: "flange".into(),
+                problem: "its offset is not finite (or absurdly far)".into(),
+            });
         }
         Ok(Chain { joints, flange })
     }
@@ -200,5 +206,17 @@ mod tests {
         let mut c = Chain::tx90();
         c.joints[0].max_speed = 0.0;
         assert!(Chain::new(c.joints, c.flange).is_err());
+    }
+
+    /// The flange's rotation and distance are checked too (a NaN rotation was accepted).
+    #[test]
+    fn a_bad_flange_is_named() {
+        let c = Chain::tx90();
+        let nan = origin([0.0; 3], [Real::NAN, 0.0, 0.0]);
+        let e = Chain::new(c.joints.clone(), nan).unwrap_err();
+        assert!(e.to_string().contains("flange"), "{e}");
+        let far = origin([1e9, 0.0, 0.0], [0.0; 3]);
+        assert!(Chain::new(c.joints.clone(), far).is_err());
+        assert!(Chain::new(c.joints, origin([0.0, 0.0, 0.1], [0.0, 1.0, 0.0])).is_ok());
     }
 }
