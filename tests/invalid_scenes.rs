@@ -2,7 +2,8 @@
 //! that names the file, the field and the problem, and never panics (FORMATS.md "Exit codes").
 //!
 //! `tests/data/invalid/` holds copies of the shared invalid scenes and one file per rule of
-//! `Scene::new` and of the JSON reader (the table below).
+//! `Scene::new` and of the JSON reader (the table below); `tests/data/invalid/urdf/` the
+//! broken URDFs the arm scenes name.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -16,8 +17,12 @@ fn plan(scene: &Path) -> Output {
 }
 
 fn invalid_files() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> =
-        std::fs::read_dir(data("invalid")).expect("tests/data/invalid").map(|e| e.expect("entry").path()).collect();
+    // Scenes only: tests/data/invalid/urdf/ holds the broken URDFs some of them name.
+    let mut files: Vec<PathBuf> = std::fs::read_dir(data("invalid"))
+        .expect("tests/data/invalid")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
     files.sort();
     files
 }
@@ -100,6 +105,26 @@ const EXPECTED: &[(&str, &str, &str)] = &[
     ("touching_regions.json", "regions[1].polygon", "regions r0 and r1 overlap or touch"),
     ("regions_1nm_apart.json", "regions[1].polygon", "must be more than 2e-9 m apart"),
     ("regions_2nm_apart.json", "regions[1].polygon", "must be more than 2e-9 m apart"),
+    // Arms (issue 11's bad input): arm_tx90_n20.json with one thing broken.
+    ("arm_unknown_model.json", "robot.reach.arm.model", "unknown arm model \"tx91\""),
+    ("arm_negative_tool.json", "robot.reach.arm.tool", "must be a positive length"),
+    ("arm_zero_tool.json", "robot.reach.arm.tool", "0 must be a positive length"),
+    ("arm_grasp_on_table.json", "robot.reach.arm.grasp_z", "above the table"),
+    ("arm_push_above_grasp.json", "robot.reach.arm.push_z", "0.06 must be below grasp_z (0.05)"),
+    ("arm_push_at_grasp.json", "robot.reach.arm.push_z", "0.05 must be below grasp_z (0.05)"),
+    ("arm_transit_below_grasp.json", "robot.reach.arm.transit_z", "0.04 must be above grasp_z"),
+    ("arm_urdf_missing.json", "robot.reach.arm.model.urdf", "urdf/no_such_arm.urdf: cannot read"),
+    ("arm_urdf_missing_tip_field.json", "robot.reach.arm.model.tip", "missing"),
+    ("arm_urdf_malformed.json", "robot.reach.arm.model.urdf", "urdf/malformed.urdf: is not valid URDF"),
+    ("arm_urdf_no_tip.json", "robot.reach.arm.model.urdf", "../ur5.urdf: has no link \"gripper\""),
+    ("arm_urdf_tip_is_root.json", "robot.reach.arm.model.urdf", "link \"base_link\" (the tip) is a root"),
+    ("arm_urdf_prismatic.json", "robot.reach.arm.model.urdf", "joint \"elbow_joint\" is prismatic, not revolute"),
+    ("arm_urdf_loop.json", "robot.reach.arm.model.urdf", "loop through link \"tool0\""),
+    ("arm_urdf_no_limit.json", "robot.reach.arm.model.urdf", "joint \"wrist_2_joint\" (revolute) has no <limit>"),
+    ("arm_object_out_of_reach.json", "objects[7].pose", "object o7 at (1.2, 0.3) is out of reach"),
+    ("arm_object_under_the_shoulder.json", "objects[7].pose", "no IK solution of the arm"),
+    ("arm_region_out_of_reach.json", "regions[1]", "region far (regions[1]) is wholly out of reach"),
+    ("arm_home_out_of_reach.json", "robot.home", "the arm cannot put its tool tip at home (1.5, 0.3)"),
 ];
 
 #[test]
@@ -139,4 +164,12 @@ fn the_base_of_the_invalid_files_is_valid() {
     // Every file above is `small_valid.json` with one thing broken.
     let out = plan(&data("scenes").join("small_valid.json"));
     assert_ne!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn the_base_of_the_arm_files_is_valid() {
+    // Every arm_*.json above is arm_tx90_n20.json with one thing broken; the URDF ones name
+    // tests/data/ur5.urdf, which is valid with its tip tool0.
+    let out = plan(&data("").join("arm_tx90_n20.json"));
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
 }

@@ -588,6 +588,16 @@ fn arm_reach(a: &ArmDesc, base: [Real; 2], home: Point) -> Result<ArmReach, Scen
             ));
         }
     }
+    // The bar's lower edge (at push_z) must be below an object's top (grasp_z) to touch it.
+    if heights.push >= heights.grasp {
+        return Err(invalid(
+            format!("{f}.push_z"),
+            format!(
+                "{} must be below grasp_z ({}): the bar's lower edge must be below an object's top to push it",
+                heights.push, heights.grasp
+            ),
+        ));
+    }
     let arm = Arm::new(chain, base, mount_z, yaw, tool);
     let reach = ArmReach::new(arm, heights, home, &MapOptions::default());
     // Every plan's arm starts there (FORMATS.md: "the arm at home, at transit_z").

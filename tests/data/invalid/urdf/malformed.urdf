@@ -1,0 +1,8 @@
+<?xml version="1.0"?>
+<robot name="broken">
+  <link name="base_link"/>
+  <joint name="j1" type="revolute">
+    <parent link="base_link"/>
+    <child link="tool0"
+  </joint>
+</robot>
