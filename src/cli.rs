@@ -10,7 +10,7 @@ use pushgrasp_core::generate::{self, GenError, GenParams, Labels, Shapes};
 use pushgrasp_core::plan::Step;
 use pushgrasp_core::planner::{self, Branching, Control, PlanOptions};
 use pushgrasp_core::push::{PushOptions, PushSearch};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::scene::{ArmModel, Scene};
 use pushgrasp_physics::Rapier;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -207,8 +207,16 @@ struct GenArgs {
     seed: u64,
     /// Lay the scene out for a real arm instead of the 2 m annulus (its reach, regions and
     /// work area shrunk to fit: see ARCHITECTURE.md, "Arm layout").
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, conflicts_with = "arm_urdf")]
     arm: Option<ArmArg>,
+    /// Lay the scene out for the arm of this URDF (with --tip): the TX90's layout fitted to
+    /// its reach by its reachability map. The scene names the URDF relative to --out's
+    /// directory (to the working directory without --out), so that it reloads.
+    #[arg(long, value_name = "URDF", requires = "tip")]
+    arm_urdf: Option<PathBuf>,
+    /// The URDF's link at the end of the arm (the flange; the tool extends along its z axis).
+    #[arg(long, value_name = "LINK", requires = "arm_urdf")]
+    tip: Option<String>,
     /// Write the scene here instead of standard output.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
@@ -603,9 +611,24 @@ fn gen(a: GenArgs) -> Result<u8> {
         cluster: a.cluster,
         seed: a.seed,
     };
-    let desc = match a.arm {
-        None => generate::generate(&params),
-        Some(ArmArg::Tx90) => generate::generate_tx90(&params),
+    let desc = match (a.arm, &a.arm_urdf) {
+        (Some(ArmArg::Tx90), _) => generate::generate_tx90(&params),
+        (None, Some(urdf)) => {
+            let tip = a.tip.clone().unwrap_or_default();
+            let source = urdf_from(a.out.as_deref(), urdf);
+            let text = std::fs::read_to_string(urdf)
+                .map_err(|e| anyhow!("cannot read: {e}"))
+                .with_context(|| format!("gen: --arm-urdf {}", urdf.display()))?;
+            let chain = pushgrasp_json::chain_from_urdf(&text, &tip, &urdf.display().to_string())
+                .map_err(|e| {
+                    let e = e.to_string();
+                    let what = e.strip_prefix(&format!("{}: ", pushgrasp_json::URDF_FIELD)).unwrap_or(&e);
+                    anyhow!("--arm-urdf: {what}")
+                })
+                .context("gen")?;
+            generate::generate_arm(&params, ArmModel::Chain { chain, source, tip })
+        }
+        (None, None) => generate::generate(&params),
     };
     let desc = desc.map_err(|e| match e {
         GenError::BadParam { param, problem } => anyhow!("--{param}: {problem}"),
@@ -616,6 +639,45 @@ fn gen(a: GenArgs) -> Result<u8> {
     Scene::new(&desc).map_err(|e| anyhow!("the generated scene is invalid (a generator bug): {e}")).context("gen")?;
     write_output(a.out.as_deref(), &pushgrasp_json::scene_desc_to_json(&desc))?;
     Ok(EXIT_SOLVED)
+}
+
+/// The URDF's path as a scene written to `out` names it: relative to `out`'s directory
+/// (scenes name their URDF relative to themselves), to the working directory for standard
+/// output; absolute where no relative path leads there (another drive, say).
+fn urdf_from(out: Option<&Path>, urdf: &Path) -> String {
+    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let dir = match out.filter(|p| !is_stdin(p)) {
+        Some(o) => abs(o).parent().map(Path::to_path_buf).unwrap_or_default(),
+        None => abs(Path::new(".")),
+    };
+    let target = abs(urdf);
+    // Lexically: drop `.` and resolve `..` against what precedes it.
+    fn clean(p: &Path) -> Vec<std::path::Component<'_>> {
+        let mut v: Vec<std::path::Component> = Vec::new();
+        for c in p.components() {
+            match c {
+                std::path::Component::CurDir => {}
+                std::path::Component::ParentDir if matches!(v.last(), Some(std::path::Component::Normal(_))) => {
+                    v.pop();
+                }
+                c => v.push(c),
+            }
+        }
+        v
+    }
+    let (d, t) = (clean(&dir), clean(&target));
+    let common = d.iter().zip(&t).take_while(|(a, b)| a == b).count();
+    if common == 0 {
+        return target.display().to_string();
+    }
+    let mut rel = PathBuf::new();
+    for _ in common..d.len() {
+        rel.push("..");
+    }
+    for c in &t[common..] {
+        rel.push(c.as_os_str());
+    }
+    rel.display().to_string()
 }
 
 fn render_cmd(a: RenderArgs) -> Result<u8> {

@@ -382,3 +382,47 @@ fn every_corruption_is_caught() {
         }
     }
 }
+
+/// `gen --arm-urdf` lays the experiment out inside the UR5's reach (fitted to its maps):
+/// the scene names the URDF relative to itself, reloads, plans, and the plan passes every
+/// rule; a URDF that cannot be read or has no such tip is exit 2 naming the flag.
+#[test]
+fn a_generated_ur5_scene_plans_and_passes_every_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sub").join("ur5_gen.json");
+    std::fs::create_dir_all(out.parent().unwrap()).unwrap();
+    let urdf = data("ur5.urdf");
+    let gen = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_pushgrasp"))
+            .args(["gen", "--n", "12", "--regions", "2", "--tip", "tool0", "--arm-urdf"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = gen(&[urdf.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let scene: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let named = scene["robot"]["reach"]["arm"]["model"]["urdf"].as_str().unwrap();
+    assert!(Path::new(named).is_relative(), "{named}");
+    assert_eq!(
+        std::fs::canonicalize(out.parent().unwrap().join(named)).unwrap(),
+        std::fs::canonicalize(&urdf).unwrap()
+    );
+    let plan = plan_of(&out, &[]);
+    assert!(plan["solved"].as_bool().unwrap());
+    let v = check(&arm_scene(&out), &plan);
+    assert!(v.is_empty(), "{v:#?}");
+    // To standard output: the URDF named relative to the working directory.
+    let o = gen(&[urdf.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    let s: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let named = s["robot"]["reach"]["arm"]["model"]["urdf"].as_str().unwrap();
+    assert_eq!(std::fs::canonicalize(named).unwrap(), std::fs::canonicalize(&urdf).unwrap());
+    for (bad, word) in [("no_such.urdf", "cannot read"), ("tests/data/invalid/urdf/prismatic.urdf", "prismatic")] {
+        let o = gen(&[data("").join("..").join("..").join(bad).to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(o.stdout.is_empty());
+        assert!(err.contains("--arm-urdf") && err.contains(word), "{err}");
+    }
+}

@@ -37,6 +37,14 @@
 //! larger N is an error: with 5 cm cubes the work area holds about 30 objects (32 for
 //! T >= 2).
 //!
+//! [`generate_arm`] does the same for any other arm (a chain read from a URDF) from its
+//! reachability maps, not from numbers written here ([`fit_layout`]): the TX90's layout for
+//! the T asked, scaled about the base and shifted along y to the largest scale at which the
+//! work area lies in the push height's resolved set (and the grasp height's reachable set),
+//! every region in the grasp height's reachable set, and home is reachable at `transit_z`.
+//! Only T's regions must fit, so fewer regions may allow a larger layout. The loads are the
+//! TX90's, and again the layout never scales with N.
+//!
 //! Labels: `Unlabelled` has C = 1 and capacity ceil(N / T) in every region; `Labelled` has
 //! C = N, object `oi` in category i with capacity 1 in one seeded region (the regions get
 //! N / T objects each, give or take one) and 0 elsewhere; `Mixed` has C = 2, each object in
@@ -46,9 +54,10 @@
 //! 1, long side `size`), a triangle, a pentagon or a hexagon (regular or slightly irregular,
 //! about `size` across, the reference point at the centroid). Ids are `o0`.. and `r0`...
 
+use crate::arm::{Arm, ArmReach, Heights, MapOptions};
 use crate::math::{Isometry, Point, Real, Vector};
 use crate::polygon::ConvexPolygon;
-use crate::scene::{ArmDesc, ArmModel, ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
+use crate::scene::{ArmDesc, ArmModel, ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc, DEFAULT_TOOL};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -330,16 +339,20 @@ pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
 }
 
 /// A table layout: where the robot, the regions and the work area are, at scale 1.
-struct Layout {
-    base: [Real; 2],
-    home: [Real; 2],
-    work: [Real; 4],
-    regions_t1: [[Real; 4]; 1],
-    regions: [[Real; 4]; 4],
-    region_load: Real,
-    work_load: Real,
+/// Rectangles are `[x0, x1, y0, y1]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    pub base: [Real; 2],
+    pub home: [Real; 2],
+    pub work: [Real; 4],
+    /// The region with T = 1.
+    pub regions_t1: [[Real; 4]; 1],
+    /// The regions with T = 2 to 4 (the first T).
+    pub regions: [[Real; 4]; 4],
+    pub region_load: Real,
+    pub work_load: Real,
     /// The annulus scales with the layout; an arm's reach does not, so neither may its layout.
-    arm: bool,
+    pub arm: bool,
 }
 
 const ANNULUS_LAYOUT: Layout = Layout {
@@ -376,6 +389,105 @@ const TX90_LAYOUT: Layout = Layout {
 /// out inside its reach; an error when the objects do not fit it.
 pub fn generate_tx90(p: &GenParams) -> Result<SceneDesc, GenError> {
     generate_in(p, &TX90_LAYOUT)
+}
+
+/// A seeded scene like [`generate_tx90`]'s for any arm (`model`, a chain read from a URDF),
+/// laid out by [`fit_layout`] inside its reach as the scene will build it (base (0, -0.1),
+/// the default tool and heights); an error when no layout fits or the objects do not.
+pub fn generate_arm(p: &GenParams, model: ArmModel) -> Result<SceneDesc, GenError> {
+    check(p)?;
+    let ArmModel::Chain { chain, .. } = &model else {
+        return Err(bad("arm-urdf", "needs the arm's chain read from its URDF"));
+    };
+    let arm = Arm::new(chain.clone(), BASE, 0.0, 0.0, DEFAULT_TOOL);
+    let l = fit_layout(&arm, p.regions)?;
+    let mut desc = generate_in(p, &l)?;
+    desc.reach = ReachDesc::Arm(Box::new(ArmDesc::new(model)));
+    Ok(desc)
+}
+
+/// Least and most scale of the TX90's layout tried for another arm, and the steps of the
+/// search (scale, and shift away from the base).
+const FIT_SCALE: [Real; 2] = [0.3, 1.5];
+const FIT_STEP: Real = 0.01;
+const FIT_SHIFT: Real = 0.3;
+/// Spacing of the points a rectangle is checked at (the map's cells are 2 cm).
+const FIT_PROBE: Real = 0.01;
+
+/// The TX90's layout (T regions of it) scaled about the base and shifted along y to the
+/// largest scale at which, in the arm's maps, the work area lies in the push height's
+/// resolved set and the grasp height's reachable set, every region in the grasp height's
+/// reachable set, and home is reachable at transit_z; of the shifts that fit at that scale,
+/// the one nearest 0 (then the nearer the base). The maps are built from the fitted home, as
+/// the scene's will be; a fit that does not hold in them is passed over.
+pub fn fit_layout(arm: &Arm, t: usize) -> Result<Layout, GenError> {
+    let l = &TX90_LAYOUT;
+    let t = t.clamp(1, 4);
+    let rects: Vec<[Real; 4]> = if t == 1 { l.regions_t1.to_vec() } else { l.regions[..t].to_vec() };
+    let heights = Heights::default();
+    let opts = MapOptions::default();
+    let place = |s: Real, dy: Real, x: Real, y: Real| [BASE[0] + s * (x - BASE[0]), BASE[1] + s * (y - BASE[1]) + dy];
+    let rect = |s: Real, dy: Real, r: &[Real; 4]| {
+        let (a, b) = (place(s, dy, r[0], r[2]), place(s, dy, r[1], r[3]));
+        [a[0], b[0], a[1], b[1]]
+    };
+    let inside = |r: &[Real; 4], ok: &dyn Fn(&Point) -> bool| {
+        let (nx, ny) = (((r[1] - r[0]) / FIT_PROBE).ceil() as usize, ((r[3] - r[2]) / FIT_PROBE).ceil() as usize);
+        (0..=ny).all(|b| {
+            (0..=nx).all(|a| {
+                let x = r[0] + (r[1] - r[0]) * a as Real / nx.max(1) as Real;
+                let y = r[2] + (r[3] - r[2]) * b as Real / ny.max(1) as Real;
+                ok(&Point::new(x, y))
+            })
+        })
+    };
+    let fits = |reach: &ArmReach, s: Real, dy: Real| {
+        let work = rect(s, dy, &l.work);
+        inside(&work, &|x: &Point| reach.push.resolved(x) && reach.grasp.reach(x))
+            && rects.iter().all(|r| inside(&rect(s, dy, r), &|x: &Point| reach.grasp.reach(x)))
+    };
+    let first = ArmReach::new(arm.clone(), heights, Point::new(l.home[0], l.home[1]), &opts);
+    let steps = ((FIT_SCALE[1] - FIT_SCALE[0]) / FIT_STEP).round() as usize;
+    let shifts = (FIT_SHIFT / FIT_STEP).round() as i64;
+    // Shifts nearest 0 first, the nearer the base first on ties.
+    let mut order: Vec<i64> = (-shifts..=shifts).collect();
+    order.sort_by_key(|&k| (k.abs(), k));
+    for i in (0..=steps).rev() {
+        let s = FIT_SCALE[0] + FIT_STEP * i as Real;
+        for &k in &order {
+            let dy = FIT_STEP * k as Real;
+            if !fits(&first, s, dy) {
+                continue;
+            }
+            let h = place(s, dy, l.home[0], l.home[1]);
+            let home = Point::new(round6(h[0]), round6(h[1]));
+            let reach = ArmReach::new(arm.clone(), heights, home, &opts);
+            if fits(&reach, s, dy) && crate::arm::motion::home_joints(&reach, &home).is_ok() {
+                let fit = |r: &[Real; 4]| rect(s, dy, r).map(round6);
+                let mut regions = l.regions;
+                for (r, m) in regions.iter_mut().zip(&l.regions) {
+                    *r = fit(m);
+                }
+                return Ok(Layout {
+                    base: BASE,
+                    home: [home.x, home.y],
+                    work: fit(&l.work),
+                    regions_t1: [fit(&l.regions_t1[0])],
+                    regions,
+                    region_load: l.region_load,
+                    work_load: l.work_load,
+                    arm: true,
+                });
+            }
+        }
+    }
+    Err(bad(
+        "arm-urdf",
+        format!(
+            "no layout fits the arm's reach: the TX90's, scaled {}x to {}x and shifted up to {} m, always leaves the reach",
+            FIT_SCALE[0], FIT_SCALE[1], FIT_SHIFT
+        ),
+    ))
 }
 
 fn generate_in(p: &GenParams, l: &Layout) -> Result<SceneDesc, GenError> {
