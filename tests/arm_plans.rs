@@ -190,7 +190,7 @@ fn check(s: &ArmScene, plan: &Value) -> Vec<String> {
         poses = now;
     }
     let sum = f(&plan["totals"]["duration"]);
-    if !((sum - total).abs() <= 1e-9 * total.max(1.0)) {
+    if sum.is_nan() || (sum - total).abs() > 1e-9 * total.max(1.0) {
         v.push(format!("rule 7: totals.duration {sum} is not the sum {total}"));
     }
     v
