@@ -405,57 +405,8 @@ pub fn speedup(out: &Path, quick: bool) -> Result<String> {
     Ok(md)
 }
 
-/// Decision time against N (H = 1, T = 2, unlabelled cubes): one full decision (G, G_j,
-/// P, P_j and the runner-up pushes, each push in physics), medians, and the growth exponent fitted on log-log.
-pub fn scale(out: &Path, quick: bool) -> Result<String> {
-    use pushgrasp_core::planner::{decide, PlanOptions};
-    let sizes: &[usize] = if quick { &[25, 50, 100] } else { &[50, 100, 200, 400, 700, 1000] };
-    let sim = pushgrasp_physics::Rapier::default();
-    let opts = PlanOptions::default();
-    let bar = ProgressBar::new(sizes.len() as u64);
-    bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("template"));
-    let mut md = String::from("| N | decision (ms) |\n|---:|---:|\n");
-    let mut csv = String::from("n,decision_ms\n");
-    let mut pts = Vec::new();
-    for &n in sizes {
-        bar.set_message(format!("N = {n}"));
-        let scene = scene_for(n, 2, Labels::Unlabelled, 1)?;
-        ensure!(decide(&scene, &scene.home, &opts, &sim).is_ok(), "no decision at N = {n}");
-        // Cold: a fresh simulator each time, so its cache does not answer the repeats.
-        let s = median_seconds(if quick { 1 } else { 3 }, || {
-            decide(&scene, &scene.home, &opts, &pushgrasp_physics::Rapier::default())
-        });
-        let _ = writeln!(md, "| {n} | {:.1} |", s * 1e3);
-        let _ = writeln!(csv, "{n},{:.3}", s * 1e3);
-        pts.push(((n as f64).ln(), s.ln()));
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
-    let k = pts.len() as f64;
-    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / k, pts.iter().map(|p| p.1).sum::<f64>() / k);
-    let slope =
-        pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
-    let _ = writeln!(md, "\nFitted growth: decision time ~ N^{slope:.2} (least squares on log time against log N).");
-    std::fs::create_dir_all(out)?;
-    std::fs::write(out.join("scale.csv"), &csv)?;
-    std::fs::write(out.join("scale.md"), &md)?;
-    let fit = pts.iter().map(|p| (p.0.exp(), (my + slope * (p.0 - mx)).exp() * 1e3)).collect();
-    Chart {
-        title: format!("One H = 1 decision against N (fitted N^{slope:.2})"),
-        x_label: "objects N".into(),
-        y_label: "decision (ms)".into(),
-        series: vec![
-            Series {
-                name: "measured (median)".into(),
-                points: pts.iter().map(|p| (p.0.exp(), p.1.exp() * 1e3)).collect(),
-            },
-            Series { name: format!("fit ~ N^{slope:.2}"), points: fit },
-        ],
-        log_log: true,
-    }
-    .write(out, "scale")?;
-    Ok(md)
-}
+/// The scale suite lives in its own file.
+pub use crate::bench_scale::scale;
 
 /// The paper's second experiment: a random task (`50 <= N <= 200`, `2 <= T <= 4`, C = 2,
 /// about 80% of objects in category 0) with per-region capacities c0 = 0.8N/2 and
