@@ -9,7 +9,8 @@
 //!
 //! Part 2, N = 500..5000 (scattered, unlabelled): one cold decision per N, its time and the
 //! process's peak resident memory during it (the kernel's high-water mark, reset before
-//! each decision), and the growth exponent fitted on log time against log N, next to that
+//! each decision, so it includes what the process held then: code, scenes, and what the
+//! allocator kept of earlier decisions, shown beside it), and the growth exponent fitted on log time against log N, next to that
 //! of N log N over the same sizes.
 //!
 //! Every decision runs on one thread (`parallel: false`) and is timed by that thread's CPU
@@ -80,17 +81,30 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// The process's peak resident memory in bytes since the last [`reset_peak`] (Linux's
-/// VmHWM), or `None` where /proc does not tell.
-fn peak_rss() -> Option<u64> {
+/// A memory figure of this process from /proc/self/status in MB: `VmHWM` (the peak resident
+/// memory since the last [`reset_peak`]) or `VmRSS` (resident now); `None` where /proc
+/// does not tell.
+fn status_mb(field: &str) -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
+    let line = status.lines().find(|l| l.starts_with(field))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0 / 1e6)
 }
 
-/// Resets the kernel's high-water mark of resident memory to the current resident size.
+/// Resets the kernel's high-water mark of resident memory to the current resident size,
+/// after handing the allocator's free pages back (glibc keeps what earlier decisions
+/// freed, which would count towards this one's peak).
 fn reset_peak() -> bool {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        extern "C" {
+            fn malloc_trim(pad: usize) -> std::ffi::c_int;
+        }
+        // SAFETY: glibc's malloc_trim only returns free memory of the heap to the system.
+        unsafe {
+            malloc_trim(0);
+        }
+    }
     std::fs::write("/proc/self/clear_refs", "5").is_ok()
 }
 
@@ -142,14 +156,17 @@ pub fn scale(out: &Path, quick: bool) -> Result<String> {
 
     // Part 2: growth with N.
     let mut pts = Vec::new();
-    md.push_str("\n| N | decision (ms) | peak resident memory (MB) |\n|---:|---:|---:|\n");
+    md.push_str(
+        "\n| N | decision (ms) | peak resident memory (MB) | resident at its start (MB) |\n|---:|---:|---:|---:|\n",
+    );
+    let mb = |v: Option<f64>| v.map_or("n/a".to_string(), |p| format!("{p:.0}"));
     for &n in sizes {
         let s = scene(n, Labels::Unlabelled, 0.5, 1)?;
         let reset = reset_peak();
+        let start = status_mb("VmRSS:");
         let t = cold_decision(&s)?;
-        let peak = if reset { peak_rss().map(|b| b as f64 / 1e6) } else { None };
-        let peak_text = peak.map_or("n/a".into(), |p| format!("{p:.0}"));
-        let _ = writeln!(md, "| {n} | {:.1} | {peak_text} |", t * 1e3);
+        let peak = if reset { status_mb("VmHWM:") } else { None };
+        let _ = writeln!(md, "| {n} | {:.1} | {} | {} |", t * 1e3, mb(peak), mb(start));
         let _ = writeln!(
             csv,
             "growth,scattered unlabelled,{n},{:.3},,{}",
