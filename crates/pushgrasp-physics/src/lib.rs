@@ -421,6 +421,17 @@ fn self_contained(scene: &Scene, strip: &Strip, members: &[(usize, bool)], poses
     for &(i, _) in members {
         inside[i] = true;
     }
+    // The objects left out, centre and bounding radius, found once (not once per moved
+    // object: that made this check O(moved x N)).
+    let radius: Vec<Real> = scene.shapes.iter().map(|s| s.bounding_radius()).collect();
+    let outside: Vec<(Point, Real)> = scene
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|&(j, _)| !inside[j])
+        .map(|(_, q)| (q.pose.point(), radius[q.shape]))
+        .collect();
+    let rout = outside.iter().map(|o| o.1).fold(0.0, Real::max);
     for (&(i, _), p) in members.iter().zip(poses) {
         let o = &scene.objects[i];
         if *p == o.pose {
@@ -430,14 +441,21 @@ fn self_contained(scene: &Scene, strip: &Strip, members: &[(usize, bool)], poses
             return false;
         }
         let (a, b) = (o.pose.point(), p.point());
-        let ri = scene.shapes[o.shape].bounding_radius();
+        let ri = radius[o.shape];
         let from_path = |c: &Point| {
             let (ab, ac) = (b - a, c - a);
             let t = if ab.norm_squared() > 0.0 { (ac.dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
             (ac - ab * t).norm()
         };
-        for (j, q) in scene.objects.iter().enumerate() {
-            if !inside[j] && from_path(&q.pose.point()) <= ri + scene.shapes[q.shape].bounding_radius() + GAP {
+        // A centre within ri + r + GAP of the path lies in the path's box grown by that
+        // much (and a hair, against rounding): the box skips the others unmeasured.
+        let grow = ri + rout + GAP + 1e-9;
+        let (lo, hi) = (
+            Point::new(a.x.min(b.x) - grow, a.y.min(b.y) - grow),
+            Point::new(a.x.max(b.x) + grow, a.y.max(b.y) + grow),
+        );
+        for (c, r) in &outside {
+            if c.x >= lo.x && c.x <= hi.x && c.y >= lo.y && c.y <= hi.y && from_path(c) <= ri + r + GAP {
                 return false;
             }
         }
@@ -492,6 +510,11 @@ fn separate(scene: &Scene, poses: &mut [Pose]) {
         return;
     }
     let shapes: Vec<_> = scene.objects.iter().map(|o| &scene.shapes[o.shape]).collect();
+    let radius: Vec<Real> = shapes.iter().map(|s| s.bounding_radius()).collect();
+    let rmax = radius.iter().copied().fold(0.0, Real::max);
+    // Only moved objects are ever displaced here, so only they can make the list stale,
+    // and every pair of the list has one (looking at them alone changes nothing).
+    let moved_idx: Vec<usize> = (0..poses.len()).filter(|&i| moved[i]).collect();
     // Pairs whose discs come within MARGIN, found again only once something has moved
     // MARGIN / 2 since: every pair that can overlap is in the list (as if found anew
     // each round, at a fraction of the cost).
@@ -508,13 +531,32 @@ fn separate(scene: &Scene, poses: &mut [Pose]) {
     // rounds for a loose pile, hundreds for a chain of a hundred objects pressed by the
     // bar; stops once nothing overlaps.
     for _ in 0..ROUNDS {
-        let stale =
-            since.is_empty() || poses.iter().zip(&since).any(|(p, q)| (p.x - q.x).hypot(p.y - q.y) > MARGIN / 2.0);
+        let stale = since.is_empty()
+            || moved_idx.iter().any(|&i| (poses[i].x - since[i].x).hypot(poses[i].y - since[i].y) > MARGIN / 2.0);
         if stale {
-            let discs: Vec<(Point, Real)> =
-                poses.iter().zip(&shapes).map(|(p, s)| (p.point(), s.bounding_radius())).collect();
-            let fresh: Vec<(usize, usize)> =
-                disc_pairs(&discs, MARGIN).into_iter().filter(|&(i, j)| moved[i] || moved[j]).collect();
+            // A pair within MARGIN has its centres at most 2 rmax + MARGIN apart, so both
+            // lie in the moved centres' box grown by that much (and a hair, against
+            // rounding): the pairs are found among those objects alone, in ascending
+            // order of scene index as if among all.
+            let grow = 2.0 * rmax + MARGIN + 1e-9;
+            let (mut lo, mut hi) =
+                (Point::new(Real::INFINITY, Real::INFINITY), Point::new(Real::NEG_INFINITY, Real::NEG_INFINITY));
+            for &i in &moved_idx {
+                lo = Point::new(lo.x.min(poses[i].x), lo.y.min(poses[i].y));
+                hi = Point::new(hi.x.max(poses[i].x), hi.y.max(poses[i].y));
+            }
+            let near: Vec<usize> = (0..poses.len())
+                .filter(|&k| {
+                    let p = &poses[k];
+                    p.x >= lo.x - grow && p.x <= hi.x + grow && p.y >= lo.y - grow && p.y <= hi.y + grow
+                })
+                .collect();
+            let discs: Vec<(Point, Real)> = near.iter().map(|&k| (poses[k].point(), radius[k])).collect();
+            let fresh: Vec<(usize, usize)> = disc_pairs(&discs, MARGIN)
+                .into_iter()
+                .map(|(a, b)| (near[a], near[b]))
+                .filter(|&(i, j)| moved[i] || moved[j])
+                .collect();
             // A pair in both lists (both sorted) keeps when it was last looked at.
             let mut k = 0;
             checked_at = fresh
@@ -691,6 +733,128 @@ mod tests {
             assert_eq!(bits(&fast), bits(&every), "seed {seed}");
         }
         assert!(separated >= 30, "only {separated} of 40 cases had overlaps to separate");
+    }
+
+    /// `self_contained` before the box filter: every object left out measured against
+    /// every moved object's path.
+    fn self_contained_every_object(
+        scene: &Scene,
+        strip: &Strip,
+        members: &[(usize, bool)],
+        poses: &[Pose],
+        reach: Real,
+    ) -> bool {
+        const GAP: Real = 0.005;
+        let rmax = scene.bounding_radius();
+        let mut inside = vec![false; scene.objects.len()];
+        for &(i, _) in members {
+            inside[i] = true;
+        }
+        for (&(i, _), p) in members.iter().zip(poses) {
+            let o = &scene.objects[i];
+            if *p == o.pose {
+                continue;
+            }
+            if strip.gap(scene, i, &p.point()) > reach - 2.0 * rmax - GAP {
+                return false;
+            }
+            let (a, b) = (o.pose.point(), p.point());
+            let ri = scene.shapes[o.shape].bounding_radius();
+            let from_path = |c: &Point| {
+                let (ab, ac) = (b - a, c - a);
+                let t = if ab.norm_squared() > 0.0 { (ac.dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+                (ac - ab * t).norm()
+            };
+            for (j, q) in scene.objects.iter().enumerate() {
+                if !inside[j] && from_path(&q.pose.point()) <= ri + scene.shapes[q.shape].bounding_radius() + GAP {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    #[test]
+    fn self_containment_with_the_box_filter_is_the_check_of_every_object() {
+        use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
+        use rand::{Rng, SeedableRng};
+        let (mut contained, mut not) = (0, 0);
+        // Many seeds make overlapping objects, which Scene::new refuses: those are skipped.
+        for seed in 0..800 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let n = rng.gen_range(2..40);
+            // Small and large boxes, so that radii differ between the moved and the left out.
+            let objects = (0..n)
+                .map(|k| {
+                    let w = if rng.gen_bool(0.3) { 0.12 } else { 0.04 };
+                    ObjectDesc {
+                        id: format!("o{k}"),
+                        category: 0,
+                        shape: ShapeDesc::Box { w, h: 0.04 },
+                        pose: [rng.gen_range(-0.6..0.6), rng.gen_range(0.4..1.2), rng.gen_range(-3.0..3.0)],
+                    }
+                })
+                .collect();
+            let Ok(scene) = Scene::new(&SceneDesc {
+                categories: 1,
+                objects,
+                regions: vec![RegionDesc {
+                    id: "r0".into(),
+                    polygon: vec![[-1.0, 1.5], [1.0, 1.5], [1.0, 1.8], [-1.0, 1.8]],
+                    capacity: vec![100],
+                }],
+                base: [0.0, -0.1],
+                reach: ReachDesc::Annulus([0.2, 2.0]),
+                home: None,
+                pusher_width: 0.08,
+                pusher_thickness: 0.02,
+                friction: None,
+            }) else {
+                continue;
+            };
+            let angle: Real = rng.gen_range(-3.0..3.0);
+            let strip = Strip {
+                start: Point::new(rng.gen_range(-0.3..0.3), rng.gen_range(0.5..0.9)),
+                d: Vector::new(angle.cos(), angle.sin()),
+                distance: rng.gen_range(0.0..0.5),
+                half: 0.05,
+            };
+            // Members within the reach, as a push takes them; or, on odd seeds, any subset
+            // with a reach too wide for the first test to answer, so that the paths decide.
+            let reach = if seed % 2 == 0 { rng.gen_range(0.1..0.8) } else { 5.0 };
+            let members: Vec<(usize, bool)> = (0..n)
+                .filter(|&i| {
+                    if seed % 2 == 0 {
+                        strip.gap(&scene, i, &scene.objects[i].pose.point()) <= reach
+                    } else {
+                        rng.gen_bool(0.5)
+                    }
+                })
+                .map(|i| (i, true))
+                .collect();
+            // Some members moved, by up to 30 cm (or 5 cm on odd seeds, where a wide move
+            // would nearly always pass an object left out).
+            let far = if seed % 2 == 0 { 0.3 } else { 0.05 };
+            let poses: Vec<Pose> = members
+                .iter()
+                .map(|&(i, _)| {
+                    let mut p = scene.objects[i].pose;
+                    if rng.gen_bool(if seed % 2 == 0 { 0.5 } else { 0.15 }) {
+                        p.x += rng.gen_range(-far..far);
+                        p.y += rng.gen_range(-far..far);
+                    }
+                    p
+                })
+                .collect();
+            let fast = self_contained(&scene, &strip, &members, &poses, reach);
+            assert_eq!(fast, self_contained_every_object(&scene, &strip, &members, &poses, reach), "seed {seed}");
+            if fast {
+                contained += 1;
+            } else {
+                not += 1;
+            }
+        }
+        assert!(contained >= 40 && not >= 40, "{contained} contained, {not} not: the cases do not test both answers");
     }
 
     #[test]
