@@ -9,6 +9,7 @@
 //!    high-level planner (low level only, H = 1, 2, 3 on C = 2 tasks, T = 2 to 4): actions,
 //!    transit and the seconds of arm motion of the plans' joint paths.
 
+use crate::bench_scale::thread_cpu;
 use crate::charts::{Chart, Series};
 use anyhow::{ensure, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -47,13 +48,6 @@ fn median_seconds<T>(reps: usize, mut f: impl FnMut() -> T) -> f64 {
             })
             .collect(),
     )
-}
-
-/// This thread's CPU time in seconds (Linux's schedstat, nanoseconds), if /proc tells.
-fn thread_cpu() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: u64 = stat.split_whitespace().next()?.parse().ok()?;
-    Some(ns as f64 * 1e-9)
 }
 
 fn bar(len: usize) -> ProgressBar {

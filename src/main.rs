@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_arm;
+mod bench_scale;
 mod bench_session;
 mod charts;
 mod cli;
