@@ -8,7 +8,7 @@ use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use pushgrasp_core::generate::{self, GenError, GenParams, Labels, Shapes};
 use pushgrasp_core::plan::Step;
-use pushgrasp_core::planner::{self, Branching, Control, PlanOptions};
+use pushgrasp_core::planner::{self, Branching, Control, PlanOptions, RateBy};
 use pushgrasp_core::push::{PushOptions, PushSearch};
 use pushgrasp_core::scene::Scene;
 use pushgrasp_physics::Rapier;
@@ -120,7 +120,7 @@ pub(crate) struct PlannerArgs {
     grasp_only: bool,
     /// No high level (the baseline of the paper's second experiment): G or P by the low-level
     /// planners' larger reduction of J, without transit, region focus or physics in the choice.
-    #[arg(long, conflicts_with_all = ["horizon", "branching", "time_budget"])]
+    #[arg(long, conflicts_with_all = ["horizon", "branching", "time_budget", "rate_by"])]
     low_level_only: bool,
     /// How pushes are searched: the exact planner, or dense sampling (an ablation).
     #[arg(long, value_enum, default_value_t = SearchArg::Exact)]
@@ -131,6 +131,11 @@ pub(crate) struct PlannerArgs {
     /// G_j and P_j (2T), no G, P or runners-up.
     #[arg(long, value_enum, default_value_t = BranchingArg::All)]
     branching: BranchingArg,
+    /// What J_rate divides a cost reduction by: metres of end-effector transit (the
+    /// paper's metric) or seconds of motion (the arm's timing applied to the end
+    /// effector's path).
+    #[arg(long, value_enum, default_value_t = RateByArg::Transit)]
+    rate_by: RateByArg,
     /// Seconds the high-level search may take per decision; when it runs out the best
     /// action found so far is taken and the plan's step records `out_of_time`.
     #[arg(long, value_name = "SECONDS", value_parser = non_negative)]
@@ -221,6 +226,12 @@ struct GenArgs {
 enum ArmArg {
     /// The built-in Staubli TX90.
     Tx90,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum RateByArg {
+    Transit,
+    Time,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -503,6 +514,10 @@ pub(crate) fn options(p: &PlannerArgs) -> PlanOptions {
             BranchingArg::Paper => Branching::Paper,
         },
         time_budget: p.time_budget,
+        rate_by: match p.rate_by {
+            RateByArg::Transit => RateBy::Transit,
+            RateByArg::Time => RateBy::Time,
+        },
         parallel: !p.serial,
         runners_up: p.runners_up,
         reach_margin: p.reach_margin,

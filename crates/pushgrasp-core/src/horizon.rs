@@ -4,7 +4,8 @@
 //! P_j; or the paper's cheaper variant, the better of G_j and P_j per region; or the
 //! paper's tree exactly, every G_j and P_j and nothing else), every push
 //! inside the tree played by the simulator, to depth H. A branch is scored by its J_rate,
-//! `(J_root - J_leaf) / (transit summed along the branch)`; the first action of the best
+//! `(J_root - J_leaf) / (transit summed along the branch)` (or estimated seconds summed,
+//! with `RateBy::Time`); the first action of the best
 //! branch is executed, then the planner replans (receding horizon). A branch ends early
 //! where the state is sorted or no action lowers J.
 //!
@@ -105,9 +106,10 @@ impl Memo {
     }
 }
 
-/// Memoised outcomes with their transit from `ee`, where the arm is at this node.
-fn from(ee: &Point, outcomes: &[Outcome]) -> Vec<Outcome> {
-    outcomes.iter().map(|o| Outcome { transit: o.action.transit_from(ee), ..o.clone() }).collect()
+/// Memoised outcomes with their transit and seconds from `ee`, where the arm is at this node.
+fn from(scene: &Scene, ee: &Point, opts: &PlanOptions, outcomes: &[Outcome]) -> Vec<Outcome> {
+    let seconds = |o: &Outcome| crate::duration::seconds_in(scene, &o.action, ee, &opts.motion);
+    outcomes.iter().map(|o| Outcome { transit: o.action.transit_from(ee), seconds: seconds(o), ..o.clone() }).collect()
 }
 
 /// The actions a node branches on, each with its true outcome and its transit from `ee`;
@@ -120,14 +122,16 @@ fn children(
     sim: &dyn Simulator,
     memo: &Memo,
 ) -> Vec<Outcome> {
-    let outcomes = |which: Candidates| from(ee, &memo.outcomes(scene, cost, ee, opts, sim, which));
+    let outcomes = |which: Candidates| from(scene, ee, opts, &memo.outcomes(scene, cost, ee, opts, sim, which));
     let chosen = match opts.branching {
         Branching::All => outcomes(Candidates::WithOverall),
         Branching::Paper => outcomes(Candidates::RegionFocused),
         Branching::BestPerRegion => {
             let focused = outcomes(Candidates::RegionFocused);
             let per: Vec<Outcome> = (0..scene.regions().len())
-                .filter_map(|j| best(focused.iter().filter(|o| o.region == Some(j)).cloned().collect(), cost.total))
+                .filter_map(|j| {
+                    best(focused.iter().filter(|o| o.region == Some(j)).cloned().collect(), cost.total, opts.rate_by)
+                })
                 .collect();
             // Completeness: when no region-focused action helps (a buffer move is due),
             // the overall ones still do.
@@ -164,9 +168,9 @@ struct Search<'a> {
 
 impl Search<'_> {
     /// The best J_rate of any branch below this node, given the branch so far (its
-    /// reduction from the root and its transit) and `depth` more actions.
-    fn subtree(&self, scene: &Scene, reduced: Real, transit: Real, ee: &Point, depth: usize) -> Real {
-        let here = reduced / transit.max(1e-12);
+    /// reduction from the root and what it spent, transit or seconds) and `depth` more actions.
+    fn subtree(&self, scene: &Scene, reduced: Real, spent: Real, ee: &Point, depth: usize) -> Real {
+        let here = reduced / spent.max(1e-12);
         if depth == 0 || self.clock.out() {
             return here;
         }
@@ -181,7 +185,7 @@ impl Search<'_> {
         kids.iter()
             .map(|o| {
                 let red = reduced + (cost.total - o.cost_after);
-                self.subtree(&after(scene, o), red, transit + o.transit, &o.action.end(), depth - 1)
+                self.subtree(&after(scene, o), red, spent + o.spent(self.opts.rate_by), &o.action.end(), depth - 1)
             })
             .fold(Real::NEG_INFINITY, Real::max)
     }
@@ -210,15 +214,15 @@ pub fn search(
     // so that looking ahead never means not considering what H = 1 would do.
     // (Not in the paper's own tree.)
     if opts.branching != Branching::Paper {
-        let greedy = from(ee, &memo.outcomes(scene, cost, ee, opts, sim, Candidates::WithRunnersUp));
-        if let Some(g) = best(greedy, cost.total) {
+        let greedy = from(scene, ee, opts, &memo.outcomes(scene, cost, ee, opts, sim, Candidates::WithRunnersUp));
+        if let Some(g) = best(greedy, cost.total, opts.rate_by) {
             if !kids.iter().any(|k| k.action == g.action) {
                 kids.push(g);
             }
         }
     }
     let score = |o: &Outcome| {
-        s.subtree(&after(scene, o), cost.total - o.cost_after, o.transit, &o.action.end(), opts.horizon - 1)
+        s.subtree(&after(scene, o), cost.total - o.cost_after, o.spent(opts.rate_by), &o.action.end(), opts.horizon - 1)
     };
     let scores: Vec<Real> =
         if opts.parallel { kids.par_iter().map(score).collect() } else { kids.iter().map(score).collect() };

@@ -5,6 +5,7 @@
 pub mod arm;
 pub mod cost;
 pub mod crowded;
+pub mod duration;
 pub mod fuzz;
 pub mod generate;
 pub mod grasp;

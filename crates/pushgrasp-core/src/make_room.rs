@@ -210,8 +210,15 @@ struct Move {
 }
 
 /// The fallback's move when no action lowers J (see the module's header): a progress
-/// move if one exists, else a tidy move; `None` when neither exists.
-pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parked: &[bool]) -> Option<RoomMove> {
+/// move if one exists, else a tidy move; `None` when neither exists. `spent` is what a move
+/// costs from where the arm is (J_rate's denominator: transit or seconds).
+pub(crate) fn make_room(
+    scene: &Scene,
+    cost: &Cost,
+    spent: &dyn Fn(&Action) -> Real,
+    gap: Real,
+    parked: &[bool],
+) -> Option<RoomMove> {
     let t = scene.regions().len();
     let n = scene.objects().len();
     if t == 0 || n == 0 || cost.total <= 0.0 {
@@ -258,8 +265,8 @@ pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parke
                 if j_post >= cost.total - eps {
                     continue;
                 }
-                let transit = Action::Grasp { object: i, from: scene.pose(i), to: pose }.transit_from(ee);
-                let rate = (cost.total - j_post) / transit.max(1e-12);
+                let spent = spent(&Action::Grasp { object: i, from: scene.pose(i), to: pose });
+                let rate = (cost.total - j_post) / spent.max(1e-12);
                 if progress.as_ref().is_none_or(|b| rate > b.0) {
                     progress = Some((rate, Move { object: i, region: j }, pose, j_post));
                 }
@@ -286,7 +293,7 @@ pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parke
     };
     let mut wanted_cache: std::collections::HashMap<(usize, usize), bool> = std::collections::HashMap::new();
     let mut wanted = |j: usize, c: usize| *wanted_cache.entry((j, c)).or_insert_with(|| wanted(j, c));
-    // (enables a progress move, cells freed, cells blocked), transit, the move.
+    // (enables a progress move, cells freed, cells blocked), what it spends, the move.
     type Tidy = ((bool, usize, usize), Real, Move, Pose);
     let mut tidy: Vec<Tidy> = Vec::new();
     for k in 0..n {
@@ -307,12 +314,12 @@ pub(crate) fn make_room(scene: &Scene, cost: &Cost, ee: &Point, gap: Real, parke
                 }
                 let frees = freed.iter().filter(|&&f| !(j == home && f == c)).count();
                 let enables = freed.iter().any(|&f| !(j == home && f == c) && wanted(home, f));
-                let transit = Action::Grasp { object: k, from: o_pose, to: pose }.transit_from(ee);
-                tidy.push(((enables, frees, blocked.len()), transit, Move { object: k, region: j }, pose));
+                let spent = spent(&Action::Grasp { object: k, from: o_pose, to: pose });
+                tidy.push(((enables, frees, blocked.len()), spent, Move { object: k, region: j }, pose));
             }
         }
     }
-    // Enabling first, then the most cells freed, the most blocked, the least transit.
+    // Enabling first, then the most cells freed, the most blocked, the least spent.
     tidy.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.total_cmp(&b.1)));
     for (_, _, m, pose) in tidy.into_iter().take(MOST_TRIES) {
         let mut s = scene.clone();

@@ -49,8 +49,22 @@ pub struct PlanOptions {
     /// by side, the push planner's directions (with `push.parallel`) and the candidate pushes'
     /// physics (same result as serial).
     pub parallel: bool,
-    /// Speed limits of an arm's joint paths (arm scenes).
+    /// Speed limits of an arm's joint paths (arm scenes), and of the end effector's
+    /// Cartesian path when J_rate is by time.
     pub motion: MotionOptions,
+    /// What J_rate divides a cost reduction by: metres of transit (the paper's metric, the
+    /// default) or seconds of motion.
+    pub rate_by: RateBy,
+}
+
+/// J_rate's denominator (§6 uses transit).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RateBy {
+    /// Metres of end-effector transit from where the arm is (Eq. transit).
+    #[default]
+    Transit,
+    /// Seconds of motion from where the arm is, estimated ([`crate::duration`]).
+    Time,
 }
 
 /// The high-level search's branching (paper §6).
@@ -87,6 +101,7 @@ impl Default for PlanOptions {
             reach_margin: 0.02,
             parallel: true,
             motion: MotionOptions::default(),
+            rate_by: RateBy::Transit,
         }
     }
 }

@@ -1,12 +1,12 @@
 //! A decision's candidates and their outcomes (paper §6): the low-level planners' actions
 //! (G, P, every G_j and P_j, runner-up pushes) of a state, each with its true outcome (a
 //! push as the simulator played it, never one that loses an object), and the best of them
-//! by J_rate.
+//! by J_rate (per metre of transit, the paper's, or per estimated second of motion).
 
 use crate::cost::Cost;
 use crate::grasp::plan_grasps;
 use crate::math::{Point, Pose, Real, Vector};
-use crate::options::PlanOptions;
+use crate::options::{PlanOptions, RateBy};
 use crate::plan::Action;
 use crate::push::{plan_pushes, Push, PushChoice};
 use crate::reach::Reachability;
@@ -24,6 +24,8 @@ pub struct Outcome {
     pub cost_after: Real,
     /// Transit from the end effector's position.
     pub transit: Real,
+    /// Estimated seconds of motion from the end effector's position ([`crate::duration`]).
+    pub seconds: Real,
     /// The region a region-focused action (G_j, P_j) is for; `None` for G and P.
     pub region: Option<usize>,
 }
@@ -31,7 +33,20 @@ pub struct Outcome {
 impl Outcome {
     /// J_rate: cost reduction per unit transit (§6, Eq. transit).
     pub fn rate(&self, cost_before: Real) -> Real {
-        (cost_before - self.cost_after) / self.transit.max(1e-12)
+        self.rate_by(cost_before, RateBy::Transit)
+    }
+
+    /// What the action spends: its transit or its seconds.
+    pub fn spent(&self, by: RateBy) -> Real {
+        match by {
+            RateBy::Transit => self.transit,
+            RateBy::Time => self.seconds,
+        }
+    }
+
+    /// J_rate: cost reduction per metre of transit or per second of motion.
+    pub fn rate_by(&self, cost_before: Real, by: RateBy) -> Real {
+        (cost_before - self.cost_after) / self.spent(by).max(1e-12)
     }
 }
 
@@ -87,7 +102,8 @@ pub fn candidate_outcomes(
         let action = Action::Grasp { object: grasp.object, from: grasp.from, to: grasp.to };
         tag(region, action, Some(grasp.cost_after));
     }
-    let runners_up = by_model_rate(&p.runners_up, ee, k);
+    let spent = |a: &Action| spent_by(scene, a, ee, opts);
+    let runners_up = by_model_rate(&p.runners_up, &spent, k);
     for (region, push) in tagged(&p.overall, &p.per_region).into_iter().chain(runners_up.into_iter().map(|q| (None, q)))
     {
         tag(region, Action::Push { start: push.start, direction: push.direction, distance: push.distance }, None);
@@ -117,7 +133,8 @@ pub fn candidate_outcomes(
         .filter_map(|(region, k)| {
             let (state, cost_after) = results[k].clone()?;
             let action = actions[k].0.clone();
-            Some(Outcome { transit: action.transit_from(ee), action, state, cost_after, region })
+            let seconds = crate::duration::seconds_in(scene, &action, ee, &opts.motion);
+            Some(Outcome { transit: action.transit_from(ee), seconds, action, state, cost_after, region })
         })
         .collect()
 }
@@ -143,12 +160,20 @@ pub(crate) fn strands_parked(scene: &Scene, cost: &Cost, parked: &[bool], action
 /// as many pushes.
 pub const RUNNER_UP_POOL: usize = 4;
 
-/// The `k` pushes with the best model J_rate (model reduction per transit from `ee`),
-/// ties to the one the model ranks higher.
-fn by_model_rate<'a>(pushes: &'a [Push], ee: &Point, k: usize) -> Vec<&'a Push> {
+/// What `action` spends from `ee` by `opts.rate_by`: its transit or its seconds.
+pub(crate) fn spent_by(scene: &Scene, action: &Action, ee: &Point, opts: &PlanOptions) -> Real {
+    match opts.rate_by {
+        RateBy::Transit => action.transit_from(ee),
+        RateBy::Time => crate::duration::seconds_in(scene, action, ee, &opts.motion),
+    }
+}
+
+/// The `k` pushes with the best model J_rate (model reduction per what the push spends,
+/// `spent`), ties to the one the model ranks higher.
+fn by_model_rate<'a>(pushes: &'a [Push], spent: &dyn Fn(&Action) -> Real, k: usize) -> Vec<&'a Push> {
     let rate = |q: &Push| {
-        let transit = Action::Push { start: q.start, direction: q.direction, distance: q.distance }.transit_from(ee);
-        q.reduction / transit.max(1e-12)
+        let spent = spent(&Action::Push { start: q.start, direction: q.direction, distance: q.distance });
+        q.reduction / spent.max(1e-12)
     };
     let mut ranked: Vec<&Push> = pushes.iter().collect();
     ranked.sort_by(|a, b| rate(b).total_cmp(&rate(a)));
@@ -197,11 +222,11 @@ pub enum Candidates {
     WithRunnersUp,
 }
 
-/// The best outcome by J_rate among those that lower J, ties to the earlier candidate.
-pub(crate) fn best(outcomes: Vec<Outcome>, cost_before: Real) -> Option<Outcome> {
+/// The best outcome by J_rate (`by`) among those that lower J, ties to the earlier candidate.
+pub(crate) fn best(outcomes: Vec<Outcome>, cost_before: Real, by: RateBy) -> Option<Outcome> {
     let eps = crate::cost::progress_eps(cost_before);
     outcomes.into_iter().filter(|o| o.cost_after < cost_before - eps).fold(None, |acc: Option<Outcome>, o| match acc {
-        Some(a) if a.rate(cost_before) >= o.rate(cost_before) => Some(a),
+        Some(a) if a.rate_by(cost_before, by) >= o.rate_by(cost_before, by) => Some(a),
         _ => Some(o),
     })
 }
@@ -246,17 +271,23 @@ mod tests {
 
     /// Runners-up are ranked by model reduction per transit from the end effector, not by
     /// reduction, and ties keep the model's order.
+    /// Transit from `ee`, as the greedy step measures it by default.
+    fn transit_from(ee: impl Into<Point>) -> impl Fn(&Action) -> Real {
+        let ee = ee.into();
+        move |a: &Action| a.transit_from(&ee)
+    }
+
     #[test]
     fn runners_up_are_picked_by_model_rate() {
         let ee = Point::new(0.0, 0.0);
         // Rates 1.0 / 2 = 0.5, 0.9 / 1 = 0.9, 0.8 / 1 = 0.8, 0.5 / 1 = 0.5.
         let pool = [push(1.0, 1.0, 1.0), push(0.5, 0.5, 0.9), push(0.0, 1.0, 0.8), push(0.0, 1.0, 0.5)];
-        let picked = by_model_rate(&pool, &ee, 3);
+        let picked = by_model_rate(&pool, &transit_from(ee), 3);
         assert_eq!(picked, vec![&pool[1], &pool[2], &pool[0]]);
         // From (1, 0), the push that starts there is the cheapest to reach.
-        let picked = by_model_rate(&pool, &Point::new(1.0, 0.0), 1);
+        let picked = by_model_rate(&pool, &transit_from(Point::new(1.0, 0.0)), 1);
         assert_eq!(picked, vec![&pool[0]]);
-        assert!(by_model_rate(&pool, &ee, 0).is_empty());
+        assert!(by_model_rate(&pool, &transit_from(ee), 0).is_empty());
     }
 
     /// Regression (issue 15): progress was J dropping by 1e-9 max(1, J), an absolute 1e-9 m
@@ -270,13 +301,14 @@ mod tests {
             state: Vec::new(),
             cost_after,
             transit: 0.1,
+            seconds: 0.2,
             region: None,
         };
         for j in [5e-7, 5e-3, 5.0, 5e3] {
-            assert!(best(vec![outcome(j * 0.999)], j).is_some(), "a 0.1% drop of J = {j}");
-            assert!(best(vec![outcome(j * (1.0 - 1e-10))], j).is_none(), "a 1e-10 drop of J = {j}");
+            assert!(best(vec![outcome(j * 0.999)], j, RateBy::Transit).is_some(), "a 0.1% drop of J = {j}");
+            assert!(best(vec![outcome(j * (1.0 - 1e-10))], j, RateBy::Transit).is_none(), "a 1e-10 drop of J = {j}");
         }
-        assert!(best(vec![outcome(5e-7 - 1e-16)], 5e-7).is_none(), "rounding");
+        assert!(best(vec![outcome(5e-7 - 1e-16)], 5e-7, RateBy::Transit).is_none(), "rounding");
     }
 
     /// A "simulator" that moves object 0 to a fixed point, whatever the push.

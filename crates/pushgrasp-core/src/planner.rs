@@ -1,7 +1,8 @@
 //! The planning loop (paper Alg. 1 with H = 1): at each step the exact G and every G_j, the
 //! exact P and every P_j, and runner-up pushes (`PlanOptions::runners_up`), each push played
 //! by the simulator, and the action with the best true cost reduction per unit of
-//! end-effector transit (J_rate, §6) is executed.
+//! end-effector transit (J_rate, §6) is executed; per estimated second of motion with
+//! `PlanOptions::rate_by` = `RateBy::Time` (not in the paper; [`crate::duration`]).
 //!
 //! When no push helps, a grasp usually still lowers J (the appendix's argument, which
 //! assumes regions with 9 times more sample points than capacity). When no action lowers
@@ -29,7 +30,7 @@ use std::time::Instant;
 
 // Their paths before they had modules of their own (kept so that code written against
 // them builds).
-pub use crate::options::{Branching, PlanOptions};
+pub use crate::options::{Branching, PlanOptions, RateBy};
 pub use crate::outcome::{candidate_outcomes, Candidates, Outcome, RUNNER_UP_POOL};
 
 fn stuck_reason(scene: &Scene, cost: &Cost) -> String {
@@ -80,10 +81,13 @@ fn decide_inner(
         crate::horizon::search(scene, &cost, ee, opts, sim, memo).or_else(|| {
             // The paper's tree has no G or P: when no G_j or P_j helps, the greedy step.
             let greedy = || candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp);
-            (opts.branching == Branching::Paper).then(|| best(greedy(), cost.total).map(|o| (o, false))).flatten()
+            (opts.branching == Branching::Paper)
+                .then(|| best(greedy(), cost.total, opts.rate_by).map(|o| (o, false)))
+                .flatten()
         })
     } else {
-        best(candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp), cost.total).map(|o| (o, false))
+        best(candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp), cost.total, opts.rate_by)
+            .map(|o| (o, false))
     };
     // No action lowers J: make room in the regions (crate::make_room), or say why not.
     chosen
@@ -92,11 +96,12 @@ fn decide_inner(
 }
 
 /// A fallback move as an outcome.
-fn room_outcome(scene: &Scene, ee: &Point, m: &crate::make_room::RoomMove) -> Outcome {
+fn room_outcome(scene: &Scene, ee: &Point, opts: &PlanOptions, m: &crate::make_room::RoomMove) -> Outcome {
     let action = Action::Grasp { object: m.object, from: scene.pose(m.object), to: m.to };
     let mut state = scene.poses().to_vec();
     state[m.object] = m.to;
-    Outcome { transit: action.transit_from(ee), action, state, cost_after: m.cost_after, region: m.region }
+    let seconds = crate::duration::seconds_in(scene, &action, ee, &opts.motion);
+    Outcome { transit: action.transit_from(ee), seconds, action, state, cost_after: m.cost_after, region: m.region }
 }
 
 /// When no action lowers J: a progress or tidy move (`make_room`), else, with `park`, the
@@ -118,8 +123,9 @@ fn fallback(
     use crate::make_room::{make_room, park_candidates, parked, potential, RoomMove};
     let gap = opts.grasp.placement.clearance;
     let parked_now = parked(scene, &opts.grasp.placement);
-    if let Some(m) = make_room(scene, cost, ee, gap, &parked_now) {
-        return Some(room_outcome(scene, ee, &m));
+    let spent = |a: &Action| crate::outcome::spent_by(scene, a, ee, opts);
+    if let Some(m) = make_room(scene, cost, &spent, gap, &parked_now) {
+        return Some(room_outcome(scene, ee, opts, &m));
     }
     if !park {
         return None;
@@ -135,7 +141,7 @@ fn fallback(
         for _ in 0..steps {
             let j = crate::cost::cost(&state);
             if j < j0 - eps || (j <= j0 && potential(&state, gap) < v0) {
-                return Some(room_outcome(scene, ee, &first));
+                return Some(room_outcome(scene, ee, opts, &first));
             }
             let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, false) else { break };
             state.set_poses(&o.state);
@@ -165,7 +171,8 @@ fn low_level_choice(
         let action = Action::Grasp { object: g.object, from: g.from, to: g.to };
         let mut state = scene.poses().to_vec();
         state[g.object] = g.to;
-        Outcome { transit: action.transit_from(ee), action, state, cost_after: g.cost_after, region: None }
+        let seconds = crate::duration::seconds_in(scene, &action, ee, &opts.motion);
+        Outcome { transit: action.transit_from(ee), seconds, action, state, cost_after: g.cost_after, region: None }
     });
     let eps = crate::cost::progress_eps(cost.total);
     let grasp_reduction = grasp.as_ref().map_or(0.0, |g| cost.total - g.cost_after);
@@ -174,7 +181,9 @@ fn low_level_choice(
         let action = Action::Push { start: p.start, direction: p.direction, distance: p.distance };
         if let Some((state, cost_after)) = played(scene, sim, p.start, p.direction, p.distance, opts.reach_margin) {
             if cost_after < cost.total - eps {
-                return Some(Outcome { transit: action.transit_from(ee), action, state, cost_after, region: None });
+                let (transit, seconds) =
+                    (action.transit_from(ee), crate::duration::seconds_in(scene, &action, ee, &opts.motion));
+                return Some(Outcome { transit, seconds, action, state, cost_after, region: None });
             }
         }
     }

@@ -4,7 +4,7 @@
 
 use crate::error::JsonError;
 use crate::read_value::kind;
-use pushgrasp_core::planner::{Branching, PlanOptions};
+use pushgrasp_core::planner::{Branching, PlanOptions, RateBy};
 use pushgrasp_core::push::PushSearch;
 use serde_json::{Map, Value};
 
@@ -16,12 +16,13 @@ pub enum OptionsFor {
 }
 
 /// The options of `next` (and of a session).
-pub const NEXT_OPTIONS: [&str; 11] = [
+pub const NEXT_OPTIONS: [&str; 12] = [
     "horizon",
     "grasp_only",
     "low_level_only",
     "push_search",
     "branching",
+    "rate_by",
     "time_budget",
     "serial",
     "runners_up",
@@ -35,7 +36,7 @@ pub const PLAN_ONLY_OPTIONS: [&str; 2] = ["max_actions", "no_timings"];
 
 /// Planner options from `{name: value}`; absent names keep the command line's defaults.
 /// Unknown names, wrong types, values out of range and `low_level_only` with an option
-/// it excludes (`horizon`, `branching`, `time_budget`) are errors naming the option.
+/// it excludes (`horizon`, `branching`, `time_budget`, `rate_by`) are errors naming the option.
 pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Result<PlanOptions, JsonError> {
     for name in given.keys() {
         let known = NEXT_OPTIONS.contains(&name.as_str())
@@ -63,7 +64,9 @@ pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Re
     if let Some(v) = get("low_level_only") {
         o.low_level_only = boolean("low_level_only", v)?;
         if o.low_level_only {
-            if let Some(other) = ["horizon", "branching", "time_budget"].into_iter().find(|n| get(n).is_some()) {
+            if let Some(other) =
+                ["horizon", "branching", "time_budget", "rate_by"].into_iter().find(|n| get(n).is_some())
+            {
                 return Err(JsonError::invalid(
                     "low_level_only",
                     format!("cannot be used with {other} (there is no high level to configure)"),
@@ -81,6 +84,12 @@ pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Re
         o.branching = match choice("branching", v, &["all", "best-per-region"])? {
             "all" => Branching::All,
             _ => Branching::BestPerRegion,
+        };
+    }
+    if let Some(v) = get("rate_by") {
+        o.rate_by = match choice("rate_by", v, &["transit", "time"])? {
+            "transit" => RateBy::Transit,
+            _ => RateBy::Time,
         };
     }
     if let Some(v) = get("time_budget") {
@@ -166,6 +175,8 @@ mod tests {
         assert_eq!((o.horizon, o.branching, o.parallel, o.push.parallel), (3, Branching::BestPerRegion, false, false));
         assert_eq!((o.runners_up, o.reach_margin, o.push.directions, o.seed), (0, 0.01, 8, 7));
         assert_eq!((o.time_budget, o.push.search), (Some(2.5), PushSearch::Dense));
+        assert_eq!(o.rate_by, RateBy::Transit, "the default");
+        assert_eq!(opts(json!({"rate_by": "time"}), OptionsFor::Next).unwrap().rate_by, RateBy::Time);
         let o = opts(json!({"max_actions": 5, "no_timings": true, "grasp_only": true}), OptionsFor::Plan).unwrap();
         assert_eq!((o.max_actions, o.record_time, o.grasp_only), (5, false, true));
         let d = opts(json!({"time_budget": null}), OptionsFor::Next).unwrap();
@@ -185,6 +196,9 @@ mod tests {
         assert_eq!(field(json!({"reach_margin": -0.1}), OptionsFor::Next), "reach_margin");
         assert_eq!(field(json!({"time_budget": "soon"}), OptionsFor::Next), "time_budget");
         assert_eq!(field(json!({"branching": "some"}), OptionsFor::Next), "branching");
+        assert_eq!(field(json!({"rate_by": "seconds"}), OptionsFor::Next), "rate_by");
+        assert_eq!(field(json!({"rate_by": 1}), OptionsFor::Next), "rate_by");
+        assert_eq!(field(json!({"low_level_only": true, "rate_by": "time"}), OptionsFor::Next), "low_level_only");
         assert_eq!(field(json!({"low_level_only": true, "horizon": 2}), OptionsFor::Next), "low_level_only");
         assert!(opts(json!({"low_level_only": true, "seed": 2}), OptionsFor::Next).is_ok());
     }

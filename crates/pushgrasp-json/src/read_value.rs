@@ -108,7 +108,7 @@ mod tests {
                 .unwrap(),
         );
         let v: Value = serde_json::from_str(&text).unwrap();
-        let (a, b) = (scene_from_value(&v).unwrap(), read_scene(&text).unwrap());
+        let (a, b) = (scene_from_value(&v).unwrap(), crate::read_scene(&text).unwrap());
         assert_eq!(format!("{:?}", a.poses()), format!("{:?}", b.poses()));
         let mut bad = v.clone();
         bad["objects"][2]["pose"] = json!([0.1, "x", 0]);

@@ -20,8 +20,8 @@ def plan(scene: Scene, **options: Any) -> Dict[str, Any]:
     """Plans and simulates until sorted, stuck or out of actions; the plan as a dict.
 
     Options are ``pushgrasp plan``'s flags with ``_`` for ``-``: horizon, grasp_only,
-    low_level_only, branching ("all" or "best-per-region"), push_search ("exact" or
-    "dense"), time_budget, serial, runners_up, reach_margin, directions, seed,
+    low_level_only, branching ("all" or "best-per-region"), rate_by ("transit" or
+    "time"), push_search ("exact" or "dense"), time_budget, serial, runners_up, reach_margin, directions, seed,
     max_actions, no_timings.
     """
 

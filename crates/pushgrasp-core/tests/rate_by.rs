@@ -1,0 +1,100 @@
+//! J_rate by time (`RateBy::Time`): the greedy step picks the best cost reduction per
+//! estimated second of motion among the same kind of candidates, which differs from the
+//! choice per metre of transit on some scenes; plans by time are deterministic; and for an
+//! arm the estimate never exceeds the duration of the step's joint path.
+
+use pushgrasp_core::cost::Cost;
+use pushgrasp_core::duration::seconds_in;
+use pushgrasp_core::generate::{generate, generate_tx90, GenParams};
+use pushgrasp_core::math::Point;
+use pushgrasp_core::outcome::{candidate_outcomes, Candidates, Outcome};
+use pushgrasp_core::planner::{decide, plan, PlanOptions, RateBy};
+use pushgrasp_core::scene::Scene;
+use pushgrasp_core::simulate::KinematicModel;
+
+/// The first outcome with the highest J_rate by `by` among those that lower J (the twin of
+/// the planner's choice, written from the definition: what an action spends is recomputed
+/// here from its transit or its estimated seconds, not read from the outcome).
+fn first_best<'a>(scene: &Scene, all: &'a [Outcome], j: f64, ee: &Point, opts: &PlanOptions) -> Option<&'a Outcome> {
+    let eps = pushgrasp_core::cost::progress_eps(j);
+    let spent = |o: &Outcome| match opts.rate_by {
+        RateBy::Transit => o.action.transit_from(ee),
+        RateBy::Time => seconds_in(scene, &o.action, ee, &opts.motion),
+    };
+    let rate = |o: &Outcome| (j - o.cost_after) / spent(o).max(1e-12);
+    let mut pick: Option<&Outcome> = None;
+    for o in all.iter().filter(|o| o.cost_after < j - eps) {
+        if pick.is_none_or(|p| rate(o) > rate(p)) {
+            pick = Some(o);
+        }
+    }
+    pick
+}
+
+#[test]
+fn time_and_transit_choices_are_each_the_best_by_their_rate_and_sometimes_differ() {
+    let mut differ = 0;
+    // Annulus scenes (no heights: seconds of planar travel) and TX90 scenes (descents too).
+    let annulus = (0..8u64).map(|seed| generate(&GenParams { n: 30, regions: 2, seed, ..GenParams::default() }));
+    let arm = (1..3u64).map(|seed| generate_tx90(&GenParams { n: 20, regions: 2, seed, ..GenParams::default() }));
+    for (seed, desc) in annulus.chain(arm).enumerate() {
+        let scene = Scene::new(&desc.unwrap()).unwrap();
+        let cost = Cost::of(&scene).unwrap();
+        let ee = scene.home();
+        let mut chosen = Vec::new();
+        for by in [RateBy::Transit, RateBy::Time] {
+            let opts = PlanOptions { rate_by: by, parallel: false, record_time: false, ..PlanOptions::default() };
+            let (o, _) = decide(&scene, &ee, &opts, &KinematicModel).expect("an action");
+            let all = candidate_outcomes(&scene, &cost, &ee, &opts, &KinematicModel, Candidates::WithRunnersUp);
+            let want = first_best(&scene, &all, cost.total, &ee, &opts).expect("some candidate lowers J");
+            assert_eq!(o.action, want.action, "seed {seed}, {by:?}");
+            // The same decision again: bit for bit.
+            let (again, _) = decide(&scene, &ee, &opts, &KinematicModel).unwrap();
+            assert_eq!((again.action, again.cost_after.to_bits()), (o.action.clone(), o.cost_after.to_bits()));
+            chosen.push(o);
+        }
+        if chosen[0].action != chosen[1].action {
+            differ += 1;
+            // Each choice is no worse than the other by its own rate.
+            let j = cost.total;
+            assert!(chosen[1].rate_by(j, RateBy::Time) >= chosen[0].rate_by(j, RateBy::Time), "seed {seed}");
+            assert!(chosen[0].rate_by(j, RateBy::Transit) >= chosen[1].rate_by(j, RateBy::Transit), "seed {seed}");
+        }
+    }
+    assert!(differ > 0, "the two rates never disagreed: the test shows nothing");
+}
+
+#[test]
+fn plans_by_time_are_deterministic_and_sort() {
+    let scene =
+        Scene::new(&generate(&GenParams { n: 20, regions: 2, seed: 3, ..GenParams::default() }).unwrap()).unwrap();
+    let opts = PlanOptions { rate_by: RateBy::Time, record_time: false, ..PlanOptions::default() };
+    let a = plan(&scene, &opts, &KinematicModel);
+    let b = plan(&scene, &PlanOptions { parallel: false, ..opts.clone() }, &KinematicModel);
+    assert!(a.solved(), "{:?}", a.status);
+    let bits = |p: &pushgrasp_core::plan::Plan| -> Vec<u64> {
+        p.steps
+            .iter()
+            .flat_map(|s| s.state.iter().flat_map(|q| [q.x.to_bits(), q.y.to_bits(), q.theta.to_bits()]))
+            .collect()
+    };
+    assert_eq!(bits(&a), bits(&b));
+}
+
+/// For an arm the estimate is a lower bound of the joint path's duration (joint speed
+/// limits and travel off the chord only add time), step by step of a real plan.
+#[test]
+fn the_estimate_never_exceeds_the_arm_steps_duration() {
+    let scene =
+        Scene::new(&generate_tx90(&GenParams { n: 8, regions: 2, seed: 1, ..GenParams::default() }).unwrap()).unwrap();
+    let opts = PlanOptions { rate_by: RateBy::Time, record_time: false, max_actions: 12, ..PlanOptions::default() };
+    let p = plan(&scene, &opts, &KinematicModel);
+    assert!(p.steps.len() >= 2, "{:?}", p.status);
+    let mut ee = scene.home();
+    for (k, s) in p.steps.iter().enumerate() {
+        let est = seconds_in(&scene, &s.action, &ee, &opts.motion);
+        let real = s.motion.as_ref().expect("an arm step has a joint path").duration();
+        assert!(est > 0.0 && est <= real + 1e-3, "step {k}: estimate {est} s, joint path {real} s");
+        ee = s.action.end();
+    }
+}
