@@ -1,16 +1,19 @@
 //! Seconds of an action's motion, for J_rate by time (`RateBy::Time`): the trapezoidal
 //! timing of the arm's joint paths (`arm/motion.rs`) applied to the end effector's
 //! Cartesian path, so that every candidate of every search node is timed without building
-//! its joint path.
+//! its joint path (which would cost several times the decision itself; see
+//! docs/results/rate-by.md).
 //!
 //! The path is the one `motion.rs` follows: travel from above where the arm is to above
 //! the action's start, and the action (a push at the push speed; a grasp's travel from pick
 //! to place); for an arm, each descent to and rise from the table at the approach speed,
 //! between `transit_z` and `push_z` or `grasp_z`. An annulus has no heights, so its path is
 //! the planar one. Each segment takes its length at the tip's speed limit, ramped up and
-//! down as `motion.rs` ramps it. Joint speed limits are not modelled and travel is the
-//! straight chord, so for an arm this is at most the duration of the step's joint path
-//! (tested against it).
+//! down as `motion.rs` ramps it. Where the arm's joint path is that path at those limits
+//! the estimate is its duration exactly. It is not always: joint speed limits (a wrist
+//! turning, travel interpolated in joint space) make the real step longer, and where the
+//! arm cannot rise straight up to `transit_z` (near its base) `motion.rs` rises less and
+//! travel covers the rest of the height at the faster travel speed, which makes it shorter.
 
 use crate::arm::{Heights, MotionOptions};
 use crate::math::{Point, Real};

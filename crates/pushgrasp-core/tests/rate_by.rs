@@ -1,7 +1,8 @@
 //! J_rate by time (`RateBy::Time`): the greedy step picks the best cost reduction per
 //! estimated second of motion among the same kind of candidates, which differs from the
 //! choice per metre of transit on some scenes; plans by time are deterministic; and for an
-//! arm the estimate never exceeds the duration of the step's joint path.
+//! arm the estimate is near the duration of the step's joint path, and exact where the
+//! arm follows the Cartesian path at the tip's limits.
 
 use pushgrasp_core::cost::Cost;
 use pushgrasp_core::duration::seconds_in;
@@ -81,20 +82,28 @@ fn plans_by_time_are_deterministic_and_sort() {
     assert_eq!(bits(&a), bits(&b));
 }
 
-/// For an arm the estimate is a lower bound of the joint path's duration (joint speed
-/// limits and travel off the chord only add time), step by step of a real plan.
+/// For an arm the estimate is the step's real duration where the joint path follows the
+/// Cartesian path at the tip's limits (to 0.1%: the timing is motion.rs's), and near it where
+/// joint speed limits or a lower rise change it (`duration`'s module doc), step by step of
+/// a real plan.
 #[test]
-fn the_estimate_never_exceeds_the_arm_steps_duration() {
+fn the_estimate_is_near_the_arm_steps_duration_and_exact_where_the_arm_follows_the_path() {
     let scene =
         Scene::new(&generate_tx90(&GenParams { n: 8, regions: 2, seed: 1, ..GenParams::default() }).unwrap()).unwrap();
     let opts = PlanOptions { rate_by: RateBy::Time, record_time: false, max_actions: 12, ..PlanOptions::default() };
     let p = plan(&scene, &opts, &KinematicModel);
     assert!(p.steps.len() >= 2, "{:?}", p.status);
     let mut ee = scene.home();
+    let mut exact = 0;
     for (k, s) in p.steps.iter().enumerate() {
         let est = seconds_in(&scene, &s.action, &ee, &opts.motion);
         let real = s.motion.as_ref().expect("an arm step has a joint path").duration();
-        assert!(est > 0.0 && est <= real + 1e-3, "step {k}: estimate {est} s, joint path {real} s");
+        assert!(est > 0.0 && real / est > 0.5 && real / est < 2.0, "step {k}: estimate {est} s, joint path {real} s");
+        // IK points a few millimetres apart are a hair off the straight line.
+        if (real - est).abs() <= 1e-3 * real {
+            exact += 1;
+        }
         ee = s.action.end();
     }
+    assert!(exact > 0, "no step's duration is the estimate: the timing is not motion.rs's");
 }
