@@ -46,6 +46,7 @@ enum Command {
     Serve(crate::serve::ServeArgs),
     /// Runs the planner fuzzer: random valid scenes through `plan`, every plan checked.
     Fuzz(crate::fuzz::FuzzArgs),
+    Run(crate::run::RunArgs),
 }
 
 /// Plans and simulates the embedded default scene (60 cubes, 2 categories, 3 regions) with
@@ -158,7 +159,7 @@ pub(crate) struct PlannerArgs {
     /// Refuse a scene with a field this version does not know (exit 2) instead of warning
     /// about each one and ignoring it.
     #[arg(long)]
-    strict: bool,
+    pub(crate) strict: bool,
 }
 
 /// Prints the single next action for the scene's state as given, as one JSON object:
@@ -368,6 +369,7 @@ pub fn run(args: Args) -> ExitCode {
         Command::Replay(a) => crate::replay::run(a),
         Command::Serve(a) => crate::serve::serve(a),
         Command::Fuzz(a) => crate::fuzz::fuzz(a),
+        Command::Run(a) => crate::run::run(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -9,6 +9,7 @@ mod demo;
 mod fuzz;
 mod render;
 mod replay;
+mod run;
 mod serve;
 mod talk;
 

@@ -1,0 +1,232 @@
+//! Running a plan in the world: open loop (a plan's steps as written) and closed loop (a
+//! warm planning session asked for each next action from the poses the world shows).
+
+use crate::track::Track;
+use crate::world::{Loss, World};
+use pushgrasp_core::arm::motion::step_motion;
+use pushgrasp_core::arm::MotionOptions;
+use pushgrasp_core::cost::{is_sorted, Cost};
+use pushgrasp_core::math::{Pose, Real};
+use pushgrasp_core::plan::{Action, Plan};
+use pushgrasp_core::scene::Scene;
+use pushgrasp_core::session::Session;
+use pushgrasp_core::simulate::Simulator;
+use std::time::Instant;
+
+/// A push's 2D prediction against its 3D outcome.
+#[derive(Clone, Debug)]
+pub struct PushRecord {
+    /// Poses before the push, as the planner predicted them after it, as the world left them.
+    pub before: Vec<Pose>,
+    pub predicted: Vec<Pose>,
+    pub after: Vec<Pose>,
+    /// J predicted, and J of the world's outcome.
+    pub predicted_cost: Real,
+    pub cost: Real,
+}
+
+/// Why a run stopped.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ending {
+    /// The observed state is sorted (closed loop), or the plan's steps are done (open loop).
+    Done,
+    /// The planner has no action that lowers J.
+    Stuck(String),
+    /// The action limit came first.
+    OutOfActions,
+    /// Objects were lost (closed loop stops: the state is no valid scene state).
+    Lost,
+    /// The observed state is no valid scene state (`Session::update`'s error).
+    InvalidState(String),
+    /// The arm has no joint path for the chosen action.
+    NoMotion(String),
+}
+
+/// What a run did (FORMATS.md, `pushgrasp run`'s summary line, and more).
+#[derive(Clone, Debug)]
+pub struct Summary {
+    pub solved: bool,
+    pub actions: usize,
+    pub grasps: usize,
+    pub pushes: usize,
+    /// Simulated seconds of arm motion.
+    pub duration: Real,
+    /// The end effector's planar path length (FORMATS.md's transit, summed).
+    pub transit: Real,
+    /// J of the final observed state.
+    pub final_cost: Real,
+    /// Objects lost at the end (scene order), and how.
+    pub lost: Vec<(usize, Loss)>,
+    /// Objects the arm touched outside an action.
+    pub knocked: Vec<usize>,
+    pub ending: Ending,
+    /// Every push's prediction and outcome.
+    pub push_records: Vec<PushRecord>,
+    /// Wall seconds inside the world (stepping physics), and in the planner's decisions.
+    pub world_seconds: Real,
+    pub planning_seconds: Real,
+    /// Grasps whose cup took nothing at the pick.
+    pub missed_grasps: usize,
+}
+
+impl Summary {
+    fn new() -> Summary {
+        Summary {
+            solved: false,
+            actions: 0,
+            grasps: 0,
+            pushes: 0,
+            duration: 0.0,
+            transit: 0.0,
+            final_cost: 0.0,
+            lost: Vec::new(),
+            knocked: Vec::new(),
+            ending: Ending::Done,
+            push_records: Vec::new(),
+            world_seconds: 0.0,
+            planning_seconds: 0.0,
+            missed_grasps: 0,
+        }
+    }
+
+    /// J and sortedness of the world's state, and what was lost and knocked.
+    fn finish(&mut self, world: &World, scene: &Scene) {
+        let state = state_of(scene, &world.poses());
+        self.final_cost = Cost::of(&state).map_or(Real::INFINITY, |c| c.total);
+        self.lost = world.losses();
+        self.knocked = world.knocked().iter().copied().collect();
+        self.solved = self.lost.is_empty() && is_sorted(&state);
+    }
+}
+
+/// The scene's problem with `poses` as its state, unchecked (J is defined for any poses,
+/// also where objects were lost).
+fn state_of(scene: &Scene, poses: &[Pose]) -> Scene {
+    let mut s = scene.clone();
+    for (o, p) in s.objects.iter_mut().zip(poses) {
+        o.pose = *p;
+    }
+    s
+}
+
+/// J of `poses` in `scene`'s problem.
+pub fn cost_of(scene: &Scene, poses: &[Pose]) -> Real {
+    Cost::of(&state_of(scene, poses)).map_or(Real::INFINITY, |c| c.total)
+}
+
+/// Executes one action in the world along `track`, counting it into `s`.
+fn act(world: &mut World, s: &mut Summary, action: &Action, track: &Track) {
+    let t0 = Instant::now();
+    let r = world.execute(track);
+    s.world_seconds += t0.elapsed().as_secs_f64();
+    s.actions += 1;
+    s.duration += r.duration;
+    match action {
+        Action::Grasp { .. } => {
+            s.grasps += 1;
+            s.missed_grasps += usize::from(r.attached.is_none());
+        }
+        Action::Push { .. } => s.pushes += 1,
+    }
+}
+
+/// The world's track for `action` from where the tool is now: the arm's joint path
+/// (`step_motion` from its current joints), or the floating end effector's.
+pub fn track_for(world: &World, scene: &Scene, action: &Action, opts: &MotionOptions) -> Result<Track, String> {
+    match (scene.reach.arm(), world.arm(), world.joints()) {
+        (Some(reach), Some(arm), Some(q)) => {
+            let m = step_motion(reach, q, action, opts).map_err(|e| e.to_string())?;
+            Ok(Track::joints(arm, &world.heights(), action, m))
+        }
+        _ => Ok(Track::floating(&world.tool_pose(), &world.heights(), action, opts)),
+    }
+}
+
+/// Open loop: the plan's steps as written, each along its `joints` (arm scenes) or the
+/// floating end effector's path. A plan from a file must have been read against `scene`.
+pub fn open_loop(world: &mut World, scene: &Scene, plan: &Plan, opts: &MotionOptions) -> Summary {
+    let mut s = Summary::new();
+    for (k, step) in plan.steps.iter().enumerate() {
+        if let (0, Some(m)) = (k, &step.motion) {
+            world.set_joints(&m.waypoints[0].1);
+        }
+        let track = match (&step.motion, world.arm()) {
+            (Some(m), Some(arm)) => Track::joints(arm, &world.heights(), &step.action, m.clone()),
+            _ => Track::floating(&world.tool_pose(), &world.heights(), &step.action, opts),
+        };
+        s.transit += step.action.transit_from(&world.ee());
+        let before = world.poses();
+        act(world, &mut s, &step.action, &track);
+        if matches!(step.action, Action::Push { .. }) {
+            let after = world.poses();
+            s.push_records.push(PushRecord {
+                before,
+                predicted: step.state.clone(),
+                cost: cost_of(scene, &after),
+                after,
+                predicted_cost: step.cost_after,
+            });
+        }
+    }
+    s.finish(world, scene);
+    s
+}
+
+/// Closed loop: observe the world's poses (and where the tool is), update the session,
+/// ask for the next action, build its joint path from the arm's joints now, execute,
+/// repeat, until sorted, stuck, out of `max_actions`, or the observed state is no valid
+/// scene state (an object lost: off the table, tipped over, out of reach), which stops
+/// the loop. Objects knocked but upright and in reach are simply planned on.
+pub fn closed_loop<S: Simulator>(world: &mut World, session: &mut Session<S>, max_actions: usize) -> Summary {
+    let scene = session.scene().clone();
+    let motion = session.options().motion;
+    let mut s = Summary::new();
+    loop {
+        let poses = world.poses();
+        if !world.losses().is_empty() {
+            s.ending = Ending::Lost;
+            break;
+        }
+        if let Err(e) = session.update(&poses, Some(world.ee())) {
+            s.ending = Ending::InvalidState(e.to_string());
+            break;
+        }
+        if s.actions >= max_actions {
+            s.ending = Ending::OutOfActions;
+            break;
+        }
+        let t0 = Instant::now();
+        let decided = session.decide();
+        s.planning_seconds += t0.elapsed().as_secs_f64();
+        let outcome = match decided {
+            Ok((o, _)) => o,
+            Err(reason) => {
+                if !is_sorted(session.scene()) {
+                    s.ending = Ending::Stuck(reason);
+                }
+                break;
+            }
+        };
+        let track = match track_for(world, &scene, &outcome.action, &motion) {
+            Ok(t) => t,
+            Err(e) => {
+                s.ending = Ending::NoMotion(e);
+                break;
+            }
+        };
+        s.transit += outcome.transit;
+        act(world, &mut s, &outcome.action, &track);
+        if matches!(outcome.action, Action::Push { .. }) {
+            let after = world.poses();
+            s.push_records.push(PushRecord {
+                before: poses,
+                predicted: outcome.state,
+                cost: cost_of(&scene, &after),
+                after,
+                predicted_cost: outcome.cost_after,
+            });
+        }
+    }
+    s.finish(world, &scene);
+    s
+}

@@ -1,0 +1,179 @@
+//! The 3D world against what it must do: carry a cube with the cup, push a column with the
+//! bar, keep the links above the table, agree with the 2D prediction open loop, sort small
+//! scenes closed loop, and do the same twice.
+
+use pushgrasp_core::arm::motion::{home_joints, step_motion};
+use pushgrasp_core::arm::MotionOptions;
+use pushgrasp_core::generate::{generate, generate_tx90, GenParams};
+use pushgrasp_core::math::{Point, Pose, Real, Vector};
+use pushgrasp_core::plan::Action;
+use pushgrasp_core::planner::{plan, PlanOptions};
+use pushgrasp_core::scene::Scene;
+use pushgrasp_core::session::Session;
+use pushgrasp_physics::Rapier;
+use pushgrasp_world3d::execution::track_for;
+use pushgrasp_world3d::{closed_loop, open_loop, Track, World, WorldOptions};
+
+const ARM_ONE_CUBE: &str = r#"{"format": "pushgrasp-scene/1", "categories": 1,
+  "objects": [{"id": "o0", "category": 0, "shape": {"box": [0.05, 0.05]}, "pose": [0.25, 0.25, 0.3]}],
+  "regions": [{"id": "r0", "polygon": [[-0.4, 0.45], [-0.05, 0.45], [-0.05, 0.65], [-0.4, 0.65]], "capacity": [1]}],
+  "robot": {"base": [0.0, -0.1], "home": [0.0, 0.3], "reach": {"arm": {"model": "tx90"}}},
+  "pusher": {"width": 0.08, "thickness": 0.02}}"#;
+
+/// Three cubes in a column along y, touching, before an annulus robot.
+const COLUMN: &str = r#"{"format": "pushgrasp-scene/1", "categories": 1,
+  "objects": [{"id": "a", "category": 0, "shape": {"box": [0.05, 0.05]}, "pose": [0.0, 0.60, 0.0]},
+              {"id": "b", "category": 0, "shape": {"box": [0.05, 0.05]}, "pose": [0.0, 0.65, 0.0]},
+              {"id": "c", "category": 0, "shape": {"box": [0.05, 0.05]}, "pose": [0.0, 0.70, 0.0]}],
+  "regions": [{"id": "r0", "polygon": [[-0.2, 0.8], [0.2, 0.8], [0.2, 1.0], [-0.2, 1.0]], "capacity": [3]}],
+  "robot": {"base": [0.0, 0.0], "reach": {"annulus": [0.2, 1.2]}, "home": [0.0, 0.4]},
+  "pusher": {"width": 0.08, "thickness": 0.02}}"#;
+
+fn scene(text: &str) -> Scene {
+    Scene::new(&pushgrasp_json::parse_scene(text).expect("parses")).expect("valid")
+}
+
+fn dist(a: &Pose, b: &Pose) -> Real {
+    (a.point() - b.point()).norm()
+}
+
+#[test]
+fn a_grasp_carries_one_cube_to_its_target() {
+    let s = scene(ARM_ONE_CUBE);
+    let mut world = World::new(&s, &WorldOptions::default()).expect("world");
+    let to = Pose::new(-0.2, 0.55, -0.4);
+    let action = Action::Grasp { object: 0, from: s.objects[0].pose, to };
+    let track = track_for(&world, &s, &action, &MotionOptions::default()).expect("a joint path");
+    assert!(track.pick.is_some() && track.place.is_some(), "the path's pick and place are found");
+    let r = world.execute(&track);
+    assert_eq!(r.attached, Some(0), "the cup takes the cube");
+    let got = world.poses()[0];
+    assert!(dist(&got, &to) < 0.002, "set down {:.4} m from its target", dist(&got, &to));
+    let turn = pushgrasp_core::arm::reachability::wrap_angle(got.theta - to.theta);
+    assert!(turn.abs() < 0.01, "turned as planned (off by {turn} rad)");
+    assert!(world.losses().is_empty() && world.knocked().is_empty());
+    assert!(world.tilt(0) < 0.01, "upright");
+}
+
+#[test]
+fn a_bar_push_moves_a_column_of_three_cubes() {
+    let s = scene(COLUMN);
+    let mut world = World::new(&s, &WorldOptions::default()).expect("world");
+    // The bar starts 5 mm short of the first cube and pushes 15 cm along +y.
+    let action = Action::Push { start: Point::new(0.0, 0.56), direction: Vector::new(0.0, 1.0), distance: 0.15 };
+    let track = track_for(&world, &s, &action, &MotionOptions::default()).expect("a path");
+    let before = world.poses();
+    world.execute(&track);
+    let after = world.poses();
+    for (i, (a, b)) in after.iter().zip(&before).enumerate() {
+        let dy = a.y - b.y;
+        assert!((0.12..=0.16).contains(&dy), "cube {i} moved {dy:.4} m along the push");
+        assert!((a.x - b.x).abs() < 0.01, "cube {i} stayed on the line ({:.4})", a.x - b.x);
+        assert!(world.tilt(i) < 0.05, "cube {i} upright");
+    }
+    // The column stays a column: each cube still ahead of the one behind it.
+    assert!(after[0].y < after[1].y && after[1].y < after[2].y);
+    assert!(world.losses().is_empty() && world.knocked().is_empty());
+}
+
+/// The lowest point of every link but the pedestal (which stands on the table) along
+/// every step of a closed loop on an arm scene, at every waypoint and halfway between.
+#[test]
+fn no_link_passes_through_the_table() {
+    let desc = generate_tx90(&GenParams { n: 12, seed: 3, ..GenParams::default() }).expect("fits");
+    let s = Scene::new(&desc).expect("valid");
+    let p = plan(&s, &PlanOptions { record_time: false, ..PlanOptions::default() }, &Rapier::default());
+    let world = World::new(&s, &WorldOptions::default()).expect("world");
+    let mut lowest = Real::INFINITY;
+    let mut checked = 0;
+    for step in &p.steps {
+        let m = step.motion.as_ref().expect("arm plans have joints");
+        let w = &m.waypoints;
+        for k in 0..w.len() {
+            let mut qs = vec![w[k].1.clone()];
+            if k + 1 < w.len() {
+                qs.push(w[k].1.iter().zip(&w[k + 1].1).map(|(a, b)| (a + b) / 2.0).collect());
+            }
+            for q in qs {
+                for (a, b, r, pedestal) in world.link_capsules(&q) {
+                    if !pedestal {
+                        lowest = lowest.min(a.z.min(b.z) - r);
+                        checked += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 1000, "checked {checked} link poses");
+    assert!(lowest > 0.0, "a link reaches {lowest:.4} m below the table top");
+}
+
+/// Open loop of a small arm plan against its own 2D prediction: grasps land within 2 mm
+/// of where the plan put them, every object within 2 cm of the plan's final state (pushes
+/// differ between the 2D and 3D physics), and J within 0.05 of the plan's.
+#[test]
+fn open_loop_matches_the_2d_prediction() {
+    let desc = generate_tx90(&GenParams { n: 8, seed: 1, ..GenParams::default() }).expect("fits");
+    let s = Scene::new(&desc).expect("valid");
+    let p = plan(&s, &PlanOptions { record_time: false, ..PlanOptions::default() }, &Rapier::default());
+    assert!(p.solved());
+    let mut world = World::new(&s, &WorldOptions::default()).expect("world");
+    let sum = open_loop(&mut world, &s, &p, &MotionOptions::default());
+    let last = &p.steps.last().expect("steps").state;
+    let got = world.poses();
+    let worst = got.iter().zip(last).map(|(a, b)| dist(a, b)).fold(0.0, Real::max);
+    assert!(worst < 0.02, "an object ended {worst:.4} m from the plan's final state");
+    assert!((sum.final_cost - p.final_cost()).abs() < 0.05, "J {} against the plan's {}", sum.final_cost, p.final_cost());
+    assert_eq!(sum.actions, p.steps.len());
+    assert_eq!(sum.missed_grasps, 0);
+    assert!(sum.lost.is_empty() && sum.knocked.is_empty(), "{:?} {:?}", sum.lost, sum.knocked);
+}
+
+fn closed(s: &Scene, grasp_only: bool) -> (pushgrasp_world3d::Summary, Vec<pushgrasp_world3d::Frame>) {
+    let mut world = World::new(s, &WorldOptions::default()).expect("world");
+    world.record_frames(true);
+    let opts = PlanOptions { grasp_only, record_time: false, ..PlanOptions::default() };
+    let mut session = Session::new(s.clone(), opts, Rapier::default());
+    let sum = closed_loop(&mut world, &mut session, 60);
+    (sum, world.take_frames())
+}
+
+#[test]
+fn closed_loop_sorts_a_small_arm_scene() {
+    let desc = generate_tx90(&GenParams { n: 10, seed: 2, ..GenParams::default() }).expect("fits");
+    let s = Scene::new(&desc).expect("valid");
+    let (sum, frames) = closed(&s, false);
+    assert!(sum.solved, "not sorted: {:?}, J = {}", sum.ending, sum.final_cost);
+    assert!(sum.lost.is_empty(), "lost {:?}", sum.lost);
+    assert!(sum.duration > 0.0 && sum.transit > 0.0);
+    // One frame per 0.05 s of simulated time (arm motion and settling), the first at 0.
+    let t_end = frames.last().expect("frames").t;
+    assert!(t_end >= sum.duration - 0.05 && frames[0].t == 0.0);
+    assert!(frames.iter().all(|f| f.joints.as_ref().is_some_and(|q| q.len() == 6)));
+}
+
+#[test]
+fn closed_loop_sorts_a_small_annulus_scene_deterministically() {
+    let desc = generate(&GenParams { n: 10, seed: 4, ..GenParams::default() }).expect("generates");
+    let s = Scene::new(&desc).expect("valid");
+    let (a, fa) = closed(&s, false);
+    assert!(a.solved, "not sorted: {:?}, J = {}", a.ending, a.final_cost);
+    assert!(a.lost.is_empty());
+    let (b, fb) = closed(&s, false);
+    assert_eq!(fa, fb, "the same run twice gives the same frames");
+    assert_eq!((a.actions, a.duration.to_bits()), (b.actions, b.duration.to_bits()));
+}
+
+#[test]
+fn a_floating_track_starts_at_the_tool_and_ends_above_the_action() {
+    let s = scene(COLUMN);
+    let world = World::new(&s, &WorldOptions::default()).expect("world");
+    let action = Action::Push { start: Point::new(0.0, 0.56), direction: Vector::new(0.0, 1.0), distance: 0.15 };
+    let t = Track::floating(&world.tool_pose(), &world.heights(), &action, &MotionOptions::default());
+    let a = t.tool_at(0.0).translation.vector;
+    let b = t.tool_at(t.duration()).translation.vector;
+    assert!((a.x, a.y, a.z) == (0.0, 0.4, 0.12));
+    assert!((b.x.abs() < 1e-12) && (b.y - 0.71).abs() < 1e-12 && (b.z - 0.12).abs() < 1e-12);
+    let _ = home_joints;
+    let _ = step_motion;
+}

@@ -1,0 +1,205 @@
+//! `pushgrasp run SCENE --world 3d [--plan PLAN] [planner options] [--out LOG]` (FORMATS.md
+//! "Commands"): executes in the 3D world (crates/pushgrasp-world3d), open loop with a plan,
+//! closed loop without, prints one JSON summary line and writes the trajectory LOG
+//! (docs/FORMATS.md, "Run log").
+
+use crate::cli::{label, options, read_input, read_scene, PlannerArgs};
+use anyhow::{anyhow, Context, Result};
+use clap::ValueEnum;
+use pushgrasp_core::planner::PlanOptions;
+use pushgrasp_core::scene::Scene;
+use pushgrasp_core::session::Session;
+use pushgrasp_physics::Rapier;
+use pushgrasp_world3d::{closed_loop, open_loop, Ending, Frame, Summary, World, WorldOptions};
+use serde_json::{json, Value};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Executes a scene in the project's 3D world (rapier3d: the table, 5 cm prisms, the
+/// arm's links, the suction cup and the bar) and prints one JSON summary line:
+/// `{"solved", "actions", "grasps", "pushes", "duration", "transit", "final_cost", "lost",
+/// "knocked"}`.
+///
+/// With --plan, the plan's actions open loop (along its joint paths on an arm). Without,
+/// closed loop: the planner is asked for the next action from the poses the 3D world shows
+/// after each one. Lost objects (off the table, tipped over, out of reach) and knocked ones
+/// (touched by the arm outside an action) are counted, and named on stderr.
+///
+/// Exit code 0 when the final state is sorted with nothing lost, 1 when not, 2 when the
+/// scene or plan is invalid (nothing written).
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The scene (pushgrasp-scene/1); `-` reads standard input.
+    #[arg(value_name = "SCENE")]
+    scene: PathBuf,
+    /// The world to execute in (only `3d`).
+    #[arg(long, value_enum, default_value_t = WorldArg::ThreeD)]
+    world: WorldArg,
+    /// A plan for the scene (pushgrasp-plan/1) to execute open loop.
+    #[arg(long, value_name = "PLAN")]
+    plan: Option<PathBuf>,
+    #[command(flatten)]
+    planner: PlannerArgs,
+    /// Closed loop: stop after this many actions.
+    #[arg(long, value_name = "K", default_value_t = PlanOptions::default().max_actions)]
+    max_actions: usize,
+    /// Write the trajectory here: one JSON line per 0.05 s of simulated time.
+    #[arg(long, value_name = "LOG")]
+    out: Option<PathBuf>,
+    /// Say nothing on stderr but errors.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum WorldArg {
+    #[value(name = "3d")]
+    ThreeD,
+}
+
+/// A plan's arm steps must join up: each starts where the last ended (FORMATS.md), else
+/// the arm would jump.
+fn check_joins(plan: &pushgrasp_core::plan::Plan) -> Result<()> {
+    let mut last: Option<&[f64]> = None;
+    for (k, s) in plan.steps.iter().enumerate() {
+        let Some(m) = &s.motion else { continue };
+        let first = &m.waypoints[0].1;
+        if let Some(l) = last {
+            if let Some((j, (a, b))) = l.iter().zip(first).enumerate().find(|(_, (a, b))| (*a - *b).abs() > 1e-6) {
+                return Err(anyhow!(
+                    "steps[{k}].joints[0][{}]: {b} does not continue from the last step's end ({a})",
+                    j + 1
+                ));
+            }
+        }
+        last = Some(m.end());
+    }
+    Ok(())
+}
+
+pub fn run(a: RunArgs) -> Result<u8> {
+    let WorldArg::ThreeD = a.world;
+    let scene = read_scene(&a.scene, a.planner.strict)?;
+    let plan = match &a.plan {
+        Some(p) => {
+            let bytes = read_input(p)?;
+            let plan = pushgrasp_json::parse_plan_bytes(&scene, &bytes).with_context(|| label(p))?;
+            check_joins(&plan).with_context(|| label(p))?;
+            Some(plan)
+        }
+        None => None,
+    };
+    let log = match a.out.as_deref() {
+        Some(p) if p.as_os_str() == "-" => {
+            return Err(anyhow!("--out: standard output holds the summary line; the log needs a file"))
+        }
+        Some(p) => Some(open_log(p)?),
+        None => None,
+    };
+    let mut world =
+        World::new(&scene, &WorldOptions::default()).map_err(|e| anyhow!("{e}")).with_context(|| label(&a.scene))?;
+    world.record_frames(log.is_some());
+    let opts = PlanOptions { max_actions: a.max_actions, ..options(&a.planner) };
+    let summary = match &plan {
+        Some(plan) => open_loop(&mut world, &scene, plan, &opts.motion),
+        None => {
+            let mut session = Session::new(scene.clone(), opts, Rapier::default());
+            closed_loop(&mut world, &mut session, a.max_actions)
+        }
+    };
+    if let Some((path, file)) = log {
+        write_log(&path, file, &scene, &world.take_frames())?;
+    }
+    if !a.quiet {
+        tell(&scene, &summary);
+    }
+    let line = summary_line(&summary);
+    let mut stdout = std::io::stdout().lock();
+    match writeln!(stdout, "{line}").and_then(|()| stdout.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => return Err(anyhow!("cannot write: {e}")).context("<stdout>"),
+        _ => {}
+    }
+    Ok(if summary.solved { 0 } else { 1 })
+}
+
+/// FORMATS.md's summary line.
+pub(crate) fn summary_line(s: &Summary) -> Value {
+    json!({
+        "solved": s.solved,
+        "actions": s.actions,
+        "grasps": s.grasps,
+        "pushes": s.pushes,
+        "duration": s.duration,
+        "transit": s.transit,
+        "final_cost": s.final_cost,
+        "lost": s.lost.len(),
+        "knocked": s.knocked.len(),
+    })
+}
+
+/// Says on stderr why the run stopped and names every lost and knocked object.
+fn tell(scene: &Scene, s: &Summary) {
+    let mut err = std::io::stderr().lock();
+    let id = |i: usize| scene.objects[i].id.as_str();
+    let why = match &s.ending {
+        Ending::Done if s.solved => "sorted".to_string(),
+        Ending::Done => "done, not sorted".to_string(),
+        Ending::Stuck(r) => format!("stuck: {r}"),
+        Ending::OutOfActions => "out of actions".to_string(),
+        Ending::Lost => "stopped: objects lost".to_string(),
+        Ending::InvalidState(e) => format!("stopped: the observed state is no valid scene state: {e}"),
+        Ending::NoMotion(e) => format!("stopped: no joint path for the next action: {e}"),
+    };
+    // If stderr is gone there is nobody to tell.
+    let _ = writeln!(
+        err,
+        "pushgrasp run: {why}; {} actions, {:.1} s of arm motion, J = {:.4}",
+        s.actions, s.duration, s.final_cost
+    );
+    for (i, loss) in &s.lost {
+        let _ = writeln!(err, "pushgrasp run: lost: object {} ({})", id(*i), loss.name());
+    }
+    for i in &s.knocked {
+        let _ = writeln!(err, "pushgrasp run: knocked: object {} (touched by the arm outside an action)", id(*i));
+    }
+    if s.missed_grasps > 0 {
+        let _ = writeln!(err, "pushgrasp run: {} grasps found no object under the cup", s.missed_grasps);
+    }
+}
+
+/// Opens LOG for writing, without emptying it yet: an unwritable path is found before the run.
+fn open_log(path: &Path) -> Result<(PathBuf, std::fs::File)> {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(path)
+        .map(|f| (path.to_path_buf(), f))
+        .map_err(|e| anyhow!("cannot write: {e}"))
+        .with_context(|| label(path))
+}
+
+/// One frame as a JSON line.
+fn frame_line(scene: &Scene, f: &Frame) -> String {
+    let v = json!({
+        "t": f.t,
+        "objects": f.objects,
+        "joints": f.joints,
+        "tool": f.tool,
+        "held": f.held.map(|i| scene.objects[i].id.clone()),
+    });
+    v.to_string()
+}
+
+fn write_log(path: &Path, mut file: std::fs::File, scene: &Scene, frames: &[Frame]) -> Result<()> {
+    let mut text = String::with_capacity(frames.len() * 64 * (scene.objects.len() + 2));
+    for f in frames {
+        text.push_str(&frame_line(scene, f));
+        text.push('\n');
+    }
+    let regular = file.metadata().is_ok_and(|m| m.is_file());
+    let written = if regular { file.set_len(0) } else { Ok(()) }
+        .and_then(|()| file.write_all(text.as_bytes()))
+        .and_then(|()| file.flush());
+    written.map_err(|e| anyhow!("cannot write: {e}")).with_context(|| label(path))
+}
