@@ -66,7 +66,9 @@ struct BenchArgs {
     /// grasps alone), `horizon` (H = 1, 2, 3 on random two-category tasks, and the
     /// decision time at N = 200, T = 4), `scale` (decision time against N, fitted growth
     /// exponent), `session` (a closed loop through a warm session against a fresh `next`
-    /// per decision; the Python package's overhead). `all` runs every suite.
+    /// per decision; the Python package's overhead), `execute` (closed loop in the 3D world on
+    /// the TX90 layouts: execution time, lost and knocked objects, 2D prediction against 3D
+    /// outcome, the world's speed). `all` runs every suite.
     #[arg(value_name = "SUITE", default_value = "core")]
     suite: String,
     /// A small version (for CI).
@@ -526,16 +528,18 @@ fn bench(a: BenchArgs) -> Result<u8> {
         "horizon" => crate::bench::horizon(&a.out, a.quick)?,
         "scale" => crate::bench::scale(&a.out, a.quick)?,
         "session" => crate::bench_session::session(&a.out, a.quick)?,
+        "execute" => crate::bench_execute::execute(&a.out, a.quick)?,
         "all" => {
             let mut md = String::new();
             type Suite = fn(&std::path::Path, bool) -> Result<String>;
-            let suites: [(&str, Suite); 6] = [
+            let suites: [(&str, Suite); 7] = [
                 ("core", crate::bench::core),
                 ("push", crate::bench::push),
                 ("push-speedup", crate::bench::speedup),
                 ("horizon", crate::bench::horizon),
                 ("scale", crate::bench::scale),
                 ("session", crate::bench_session::session),
+                ("execute", crate::bench_execute::execute),
             ];
             for (name, suite) in suites {
                 md.push_str(&format!("## {name}\n\n{}\n", suite(&a.out, a.quick)?));
@@ -544,7 +548,7 @@ fn bench(a: BenchArgs) -> Result<u8> {
         }
         other => {
             return Err(anyhow!(
-                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, all)"
+                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, execute, all)"
             ))
             .context("bench")
         }

@@ -2,6 +2,7 @@
 //! A thin layer: the planning is pushgrasp-core's, the formats are pushgrasp-json's.
 
 mod bench;
+mod bench_execute;
 mod bench_session;
 mod charts;
 mod cli;

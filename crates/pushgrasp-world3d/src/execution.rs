@@ -67,6 +67,8 @@ pub struct Summary {
     pub planning_seconds: Real,
     /// Grasps whose cup took nothing at the pick.
     pub missed_grasps: usize,
+    /// Simulated seconds the world ran: arm motion and the settling after each step.
+    pub simulated: Real,
 }
 
 impl Summary {
@@ -86,6 +88,7 @@ impl Summary {
             world_seconds: 0.0,
             planning_seconds: 0.0,
             missed_grasps: 0,
+            simulated: 0.0,
         }
     }
 
@@ -96,6 +99,7 @@ impl Summary {
         self.lost = world.losses();
         self.knocked = world.knocked().iter().copied().collect();
         self.solved = self.lost.is_empty() && is_sorted(&state);
+        self.simulated = world.time();
     }
 }
 

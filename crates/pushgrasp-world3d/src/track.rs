@@ -76,17 +76,23 @@ impl Track {
     /// The floating end effector's path for `action` from tool pose `now` (at
     /// `transit_z`): straight lines at the speeds of `opts` (travel at `transit_z`,
     /// vertical moves at the approach speed, the push at the push speed), each segment
-    /// taking at least `opts.ramp` seconds; the tool's yaw turns evenly over a travel.
+    /// ramping up and down in `opts.ramp` like the arm's; the tool's yaw turns evenly over
+    /// a travel, at most at [`TURN_SPEED`].
     pub fn floating(now: &ToolPose, heights: &Heights, action: &Action, opts: &MotionOptions) -> Track {
         let p0 = Point3r::from(now.translation.vector);
         let yaw0 = yaw_of(now);
         let mut w: Vec<(Real, Point3r, Real)> = vec![(0.0, p0, yaw0)];
         let mut go = |p: Point3r, yaw: Real, speed: Real| -> Real {
-            let (t, q, _) = *w.last().expect("non-empty");
-            let len = (p - q).norm();
-            let dt = (len / speed).max(opts.ramp).max(1e-3);
-            w.push((t + dt, p, yaw));
-            t + dt
+            let (t0, q, yaw_q) = *w.last().expect("non-empty");
+            // At top speed the segment takes `total`; the trapezoid ramps up and down in
+            // `ramp` (as the arm's paths do), sampled so that linear interpolation follows it.
+            let total = ((p - q).norm() / speed).max((yaw - yaw_q).abs() / TURN_SPEED).max(1e-3);
+            for k in 1..=SAMPLES {
+                let f = k as Real / SAMPLES as Real;
+                let t = t0 + trapezoid(total * f, total, opts.ramp);
+                w.push((t, q + (p - q) * f, yaw_q + (yaw - yaw_q) * f));
+            }
+            w.last().expect("non-empty").0
         };
         let at = |x: Point, z: Real| Point3r::new(x.x, x.y, z);
         let (mut pick, mut place) = (None, None);
@@ -149,6 +155,36 @@ impl Track {
                 let (a, b) = (&w[k], &w[(k + 1).min(w.len() - 1)]);
                 tool_down(a.1 + (b.1 - a.1) * f, a.2 + (b.2 - a.2) * f)
             }
+        }
+    }
+}
+
+/// The floating tool's fastest turn about its axis (rad/s).
+pub const TURN_SPEED: Real = 3.0;
+/// Waypoints per straight segment of a floating path (its trapezoidal timing, sampled).
+const SAMPLES: usize = 16;
+
+/// The time at which a trapezoidal profile (unit top speed, reached in `ramp`) has covered
+/// `s` of `total` (both in seconds at top speed): the arm's timing (core arm/motion.rs).
+fn trapezoid(s: Real, total: Real, ramp: Real) -> Real {
+    if ramp <= 0.0 {
+        return s;
+    }
+    if total >= ramp {
+        let a = ramp / 2.0;
+        if s <= a {
+            (2.0 * s * ramp).sqrt()
+        } else if s <= total - a {
+            ramp + (s - a)
+        } else {
+            total + ramp - (2.0 * (total - s) * ramp).sqrt()
+        }
+    } else {
+        let tp = (total * ramp).sqrt();
+        if s <= total / 2.0 {
+            (2.0 * s * ramp).sqrt()
+        } else {
+            2.0 * tp - (2.0 * (total - s) * ramp).sqrt()
         }
     }
 }

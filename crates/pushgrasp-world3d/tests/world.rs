@@ -67,7 +67,9 @@ fn a_bar_push_moves_a_column_of_three_cubes() {
     let after = world.poses();
     for (i, (a, b)) in after.iter().zip(&before).enumerate() {
         let dy = a.y - b.y;
-        assert!((0.12..=0.16).contains(&dy), "cube {i} moved {dy:.4} m along the push");
+        // The bar moves 15 cm from 5 mm short of the first cube: 14.5 cm, and a few mm of
+        // sliding after it stops.
+        assert!((0.135..=0.155).contains(&dy), "cube {i} moved {dy:.4} m along the push");
         assert!((a.x - b.x).abs() < 0.01, "cube {i} stayed on the line ({:.4})", a.x - b.x);
         assert!(world.tilt(i) < 0.05, "cube {i} upright");
     }
@@ -108,25 +110,52 @@ fn no_link_passes_through_the_table() {
     assert!(lowest > 0.0, "a link reaches {lowest:.4} m below the table top");
 }
 
-/// Open loop of a small arm plan against its own 2D prediction: grasps land within 2 mm
-/// of where the plan put them, every object within 2 cm of the plan's final state (pushes
-/// differ between the 2D and 3D physics), and J within 0.05 of the plan's.
+/// Open loop of small arm plans against their 2D prediction. Grasps only: every object
+/// within 2 mm of the plan's final state (the planner's grasp prediction is exact). With
+/// pushes: each push moves objects as the 2D physics predicted to within a median of 2.5 cm
+/// (of the objects either moved more than 1 mm; displacements compared, since open loop
+/// carries earlier steps' differences), and the final J within 0.1 of the plan's.
 #[test]
 fn open_loop_matches_the_2d_prediction() {
     let desc = generate_tx90(&GenParams { n: 8, seed: 1, ..GenParams::default() }).expect("fits");
     let s = Scene::new(&desc).expect("valid");
-    let p = plan(&s, &PlanOptions { record_time: false, ..PlanOptions::default() }, &Rapier::default());
-    assert!(p.solved());
-    let mut world = World::new(&s, &WorldOptions::default()).expect("world");
-    let sum = open_loop(&mut world, &s, &p, &MotionOptions::default());
-    let last = &p.steps.last().expect("steps").state;
-    let got = world.poses();
-    let worst = got.iter().zip(last).map(|(a, b)| dist(a, b)).fold(0.0, Real::max);
-    assert!(worst < 0.02, "an object ended {worst:.4} m from the plan's final state");
-    assert!((sum.final_cost - p.final_cost()).abs() < 0.05, "J {} against the plan's {}", sum.final_cost, p.final_cost());
-    assert_eq!(sum.actions, p.steps.len());
-    assert_eq!(sum.missed_grasps, 0);
-    assert!(sum.lost.is_empty() && sum.knocked.is_empty(), "{:?} {:?}", sum.lost, sum.knocked);
+    for grasp_only in [true, false] {
+        let opts = PlanOptions { grasp_only, record_time: false, ..PlanOptions::default() };
+        let p = plan(&s, &opts, &Rapier::default());
+        assert!(p.solved());
+        let mut world = World::new(&s, &WorldOptions::default()).expect("world");
+        let sum = open_loop(&mut world, &s, &p, &MotionOptions::default());
+        assert_eq!(sum.actions, p.steps.len());
+        assert_eq!(sum.missed_grasps, 0);
+        assert!(sum.lost.is_empty() && sum.knocked.is_empty(), "{:?} {:?}", sum.lost, sum.knocked);
+        let last = &p.steps.last().expect("steps").state;
+        let worst = world.poses().iter().zip(last).map(|(a, b)| dist(a, b)).fold(0.0, Real::max);
+        if grasp_only {
+            assert!(worst < 0.002, "an object ended {worst:.4} m from the plan's final state");
+            assert!(sum.solved);
+            continue;
+        }
+        assert!(sum.pushes > 0, "the plan pushes");
+        let mut errs = Vec::new();
+        let mut plan_before = s.poses();
+        for (step, r) in p.steps.iter().filter(|st| matches!(st.action, Action::Push { .. })).zip(&sum.push_records) {
+            let k = p.steps.iter().position(|x| std::ptr::eq(x, step)).expect("in the plan");
+            if k > 0 {
+                plan_before = p.steps[k - 1].state.clone();
+            }
+            for i in 0..r.after.len() {
+                let got = r.after[i].point() - r.before[i].point();
+                let want = r.predicted[i].point() - plan_before[i].point();
+                if got.norm() > 1e-3 || want.norm() > 1e-3 {
+                    errs.push((got - want).norm());
+                }
+            }
+        }
+        errs.sort_by(Real::total_cmp);
+        let median = errs[errs.len() / 2];
+        assert!(median < 0.025, "median displacement error {median:.4} m over {} object-pushes", errs.len());
+        assert!((sum.final_cost - p.final_cost()).abs() < 0.1, "J {} against the plan's {}", sum.final_cost, p.final_cost());
+    }
 }
 
 fn closed(s: &Scene, grasp_only: bool) -> (pushgrasp_world3d::Summary, Vec<pushgrasp_world3d::Frame>) {

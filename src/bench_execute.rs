@@ -1,0 +1,273 @@
+//! `pushgrasp bench execute`: the paper's first experiment executed in the 3D world
+//! (crates/pushgrasp-world3d), closed loop: pushes and grasps against grasps alone on the
+//! TX90 layouts (`gen --arm tx90`), C = 1 and C = N, N from 25 to the most the layout holds,
+//! three seeds. Reports actions, execution time (simulated seconds of arm motion), transit,
+//! lost and knocked objects; per push the 2D prediction (the planner's predicted state)
+//! against the 3D outcome; and the world's speed: simulated over wall seconds on an
+//! N = 100 arm scene (2.5 cm cubes: the layout holds about 30 of 5 cm), and a closed loop's
+//! wall time in 3D against the same loop in the planner's own 2D physics.
+
+use crate::charts::{Chart, Series};
+use anyhow::{anyhow, Result};
+use pushgrasp_core::generate::{generate_tx90, GenParams, Labels};
+use pushgrasp_core::plan::Action;
+use pushgrasp_core::planner::PlanOptions;
+use pushgrasp_core::scene::{ReachDesc, Scene, SceneDesc};
+use pushgrasp_core::session::Session;
+use pushgrasp_core::simulate::Simulator;
+use pushgrasp_physics::Rapier;
+use pushgrasp_world3d::{closed_loop, Summary, World, WorldOptions};
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+/// An object counts as moved by a push when the prediction or the world moved it this far (m).
+const MOVED: f64 = 1e-3;
+
+struct Run {
+    labels: &'static str,
+    n: usize,
+    seed: u64,
+    grasp_only: bool,
+    s: Summary,
+}
+
+fn quantile(v: &[f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let v: Vec<f64> = v.collect();
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+/// The position errors of the objects each push moved, and each push's |J error|.
+fn push_errors<'a>(runs: impl Iterator<Item = &'a Run>) -> (Vec<f64>, Vec<f64>) {
+    let (mut pos, mut j) = (Vec::new(), Vec::new());
+    for r in runs {
+        for p in &r.s.push_records {
+            for ((a, q), b) in p.after.iter().zip(&p.predicted).zip(&p.before) {
+                if (a.point() - b.point()).norm() > MOVED || (q.point() - b.point()).norm() > MOVED {
+                    pos.push((a.point() - q.point()).norm());
+                }
+            }
+            j.push((p.cost - p.predicted_cost).abs());
+        }
+    }
+    (pos, j)
+}
+
+fn scene_of(desc: &SceneDesc) -> Result<Scene> {
+    Scene::new(desc).map_err(|e| anyhow!("generated scene invalid: {e}"))
+}
+
+/// The closed loop in 3D.
+fn run3d(scene: &Scene, grasp_only: bool) -> Result<Summary> {
+    let mut world = World::new(scene, &WorldOptions::default()).map_err(|e| anyhow!("{e}"))?;
+    let opts = PlanOptions { grasp_only, record_time: false, ..PlanOptions::default() };
+    let max = opts.max_actions;
+    let mut session = Session::new(scene.clone(), opts, Rapier::default());
+    Ok(closed_loop(&mut world, &mut session, max))
+}
+
+/// The same closed loop in the planner's own 2D world (a grasp sets its object down as
+/// planned, a push is played by rapier2d as the planner plays it): (actions, wall seconds).
+fn run2d(scene: &Scene, grasp_only: bool) -> Result<(usize, f64)> {
+    let t0 = Instant::now();
+    let opts = PlanOptions { grasp_only, record_time: false, ..PlanOptions::default() };
+    let world = Rapier::default();
+    let mut session = Session::new(scene.clone(), opts, Rapier::default());
+    let mut actions = 0;
+    while let Ok((o, _)) = session.decide() {
+        let state = session.scene().clone();
+        let poses = match o.action {
+            Action::Push { start, direction, distance } => world.push(&state, start, direction, distance),
+            Action::Grasp { .. } => o.state,
+        };
+        actions += 1;
+        if session.update(&poses, None).is_err() || actions >= 1000 {
+            break;
+        }
+    }
+    Ok((actions, t0.elapsed().as_secs_f64()))
+}
+
+/// The largest N that `gen --arm tx90` lays out for these labels (from 25 up).
+fn largest(labels: Labels) -> usize {
+    let mut n = 25;
+    while generate_tx90(&GenParams { n: n + 1, labels, seed: 1, ..GenParams::default() }).is_ok() && n < 60 {
+        n += 1;
+    }
+    n
+}
+
+pub fn execute(out: &Path, quick: bool) -> Result<String> {
+    let labellings: &[(&str, Labels)] =
+        if quick { &[("C = 1", Labels::Unlabelled)] } else { &[("C = 1", Labels::Unlabelled), ("C = N", Labels::Labelled)] };
+    let seeds: &[u64] = if quick { &[1] } else { &[1, 2, 3] };
+    let mut runs: Vec<Run> = Vec::new();
+    let mut csv = String::from(
+        "labels,n,seed,planner,solved,actions,grasps,pushes,duration_s,transit_m,final_cost,lost,knocked,missed_grasps,world_wall_s,planning_wall_s\n",
+    );
+    for &(lname, labels) in labellings {
+        let sizes = if quick { vec![10] } else { vec![25, largest(labels)] };
+        for &n in &sizes {
+            for &seed in seeds {
+                let desc = generate_tx90(&GenParams { n, labels, seed, ..GenParams::default() })?;
+                let scene = scene_of(&desc)?;
+                for grasp_only in [false, true] {
+                    eprintln!("bench execute: {lname} N = {n} seed {seed} {}", if grasp_only { "grasps" } else { "full" });
+                    let s = run3d(&scene, grasp_only)?;
+                    let _ = writeln!(
+                        csv,
+                        "{lname},{n},{seed},{},{},{},{},{},{:.3},{:.4},{:.5},{},{},{},{:.3},{:.3}",
+                        if grasp_only { "grasps" } else { "full" },
+                        s.solved,
+                        s.actions,
+                        s.grasps,
+                        s.pushes,
+                        s.duration,
+                        s.transit,
+                        s.final_cost,
+                        s.lost.len(),
+                        s.knocked.len(),
+                        s.missed_grasps,
+                        s.world_seconds,
+                        s.planning_seconds
+                    );
+                    runs.push(Run { labels: lname, n, seed, grasp_only, s });
+                }
+            }
+        }
+    }
+    let mut md = String::from(
+        "Closed loop in the 3D world (rapier3d, TX90 links, suction and bar), `gen --arm tx90 --regions 2`, \
+         means over seeds. Execution time: simulated seconds of arm motion.\n\n\
+         | labels | N | seeds | actions (full) | actions (grasps) | time (full, s) | time (grasps, s) | time ratio | transit (full, m) | transit (grasps, m) | solved | lost | knocked |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|\n",
+    );
+    for &(lname, _) in labellings {
+        let mut ns: Vec<usize> = runs.iter().filter(|r| r.labels == lname).map(|r| r.n).collect();
+        ns.dedup();
+        for n in ns {
+            let pick = |g: bool| runs.iter().filter(move |r| r.labels == lname && r.n == n && r.grasp_only == g);
+            let f = |g: bool, v: fn(&Summary) -> f64| mean(pick(g).map(|r| v(&r.s)));
+            let solved = pick(false).chain(pick(true)).filter(|r| r.s.solved).count();
+            let total = pick(false).chain(pick(true)).count();
+            let lost: usize = pick(false).chain(pick(true)).map(|r| r.s.lost.len()).sum();
+            let knocked: usize = pick(false).chain(pick(true)).map(|r| r.s.knocked.len()).sum();
+            let (tf, tg) = (f(false, |s| s.duration), f(true, |s| s.duration));
+            let _ = writeln!(
+                md,
+                "| {lname} | {n} | {} | {:.1} | {:.1} | {tf:.1} | {tg:.1} | {:.2}x | {:.2} | {:.2} | {solved}/{total} | {lost} | {knocked} |",
+                pick(false).count(),
+                f(false, |s| s.actions as f64),
+                f(true, |s| s.actions as f64),
+                tg / tf.max(1e-9),
+                f(false, |s| s.transit),
+                f(true, |s| s.transit),
+            );
+        }
+    }
+    let (pos, jerr) = push_errors(runs.iter());
+    let pushes: usize = runs.iter().map(|r| r.s.pushes).sum();
+    let _ = writeln!(
+        md,
+        "\nPushes: {pushes} (all runs). The 2D prediction against the 3D outcome, over the objects each push moved \
+         ({} object-pushes): position error median {:.1} mm, 90th percentile {:.1} mm; |J error| per push median {:.4}, \
+         90th percentile {:.4}. The closed loop plans every next action from the observed 3D poses, so a push's error \
+         is corrected by the actions after it.",
+        pos.len(),
+        quantile(&pos, 0.5) * 1e3,
+        quantile(&pos, 0.9) * 1e3,
+        quantile(&jerr, 0.5),
+        quantile(&jerr, 0.9)
+    );
+    let mut pcsv = String::from("labels,n,seed,push,moved_objects,median_error_m,max_error_m,predicted_cost,cost\n");
+    for r in &runs {
+        for (k, p) in r.s.push_records.iter().enumerate() {
+            let (e, _) = push_errors(std::iter::once(&Run {
+                labels: r.labels,
+                n: r.n,
+                seed: r.seed,
+                grasp_only: r.grasp_only,
+                s: Summary { push_records: vec![p.clone()], ..r.s.clone() },
+            }));
+            let _ = writeln!(
+                pcsv,
+                "{},{},{},{k},{},{:.5},{:.5},{:.5},{:.5}",
+                r.labels,
+                r.n,
+                r.seed,
+                e.len(),
+                quantile(&e, 0.5),
+                e.iter().copied().fold(0.0, f64::max),
+                p.predicted_cost,
+                p.cost
+            );
+        }
+    }
+
+    // Speed: N = 100 (2.5 cm cubes, grasp_z at their top), or the quick scene.
+    let (sn, size) = if quick { (10, 0.05) } else { (100, 0.025) };
+    let mut desc = generate_tx90(&GenParams { n: sn, size, seed: 1, ..GenParams::default() })?;
+    if let ReachDesc::Arm(a) = &mut desc.reach {
+        a.grasp_z = Some(size);
+    }
+    let scene = scene_of(&desc)?;
+    eprintln!("bench execute: speed, N = {sn}");
+    let t0 = Instant::now();
+    let s3 = run3d(&scene, false)?;
+    let wall3 = t0.elapsed().as_secs_f64();
+    let (a2, wall2) = run2d(&scene, false)?;
+    let _ = writeln!(
+        md,
+        "\nSpeed, closed loop of `gen --arm tx90 --n {sn} --size {size}` (grasp_z {size}), grasps and pushes: \
+         {} actions, {:.1} s simulated (arm motion and settling) in {:.2} s of world wall time: {:.1}x real time \
+         (planning excluded, {:.2} s). The whole loop took {wall3:.2} s in 3D against {wall2:.2} s ({a2} actions) \
+         in the planner's own 2D physics: {:.2}x. Solved: {}, lost {}, knocked {}.",
+        s3.actions,
+        s3.simulated,
+        s3.world_seconds,
+        s3.simulated / s3.world_seconds.max(1e-9),
+        s3.planning_seconds,
+        wall3 / wall2.max(1e-9),
+        s3.solved,
+        s3.lost.len(),
+        s3.knocked.len()
+    );
+
+    std::fs::create_dir_all(out)?;
+    std::fs::write(out.join("execute.csv"), &csv)?;
+    std::fs::write(out.join("execute-pushes.csv"), &pcsv)?;
+    std::fs::write(out.join("execute.md"), &md)?;
+    let mut series = Vec::new();
+    for &(lname, _) in labellings {
+        for (pname, g) in [("grasps and pushes", false), ("grasps only", true)] {
+            let mut ns: Vec<usize> = runs.iter().filter(|r| r.labels == lname).map(|r| r.n).collect();
+            ns.dedup();
+            let points = ns
+                .iter()
+                .map(|&n| {
+                    let v = runs.iter().filter(|r| r.labels == lname && r.n == n && r.grasp_only == g);
+                    (n as f64, mean(v.map(|r| r.s.duration)))
+                })
+                .collect();
+            series.push(Series { name: format!("{lname}, {pname}"), points });
+        }
+    }
+    Chart {
+        title: "Execution time in 3D, closed loop (mean over seeds)".into(),
+        x_label: "objects N".into(),
+        y_label: "arm motion (simulated s)".into(),
+        series,
+        log_log: false,
+    }
+    .write(out, "execute-duration")?;
+    Ok(md)
+}
