@@ -66,10 +66,32 @@ fn scene_of(desc: &SceneDesc) -> Result<Scene> {
     Scene::new(desc).map_err(|e| anyhow!("generated scene invalid: {e}"))
 }
 
-/// The closed loop in 3D.
+/// This thread's CPU seconds (user and system, from /proc; 0 where there is none): on a
+/// machine shared with other work, what one free core would take.
+fn thread_cpu() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/thread-self/stat") else { return 0.0 };
+    // Fields after the command's closing parenthesis; utime and stime are the 14th and 15th.
+    let rest = stat.rsplit_once(')').map_or("", |x| x.1);
+    let f: Vec<f64> = rest.split_whitespace().filter_map(|v| v.parse().ok()).collect();
+    // rest starts at field 3 (state, not a number, skipped by the parse): utime is f[10].
+    match (f.get(10), f.get(11)) {
+        (Some(u), Some(s)) => (u + s) / 100.0,
+        _ => 0.0,
+    }
+}
+
+/// The closed loop in 3D (`serial`: planning on this thread too, the world timed by this
+/// thread's CPU time).
 fn run3d(scene: &Scene, grasp_only: bool) -> Result<Summary> {
+    run3d_with(scene, grasp_only, false)
+}
+
+fn run3d_with(scene: &Scene, grasp_only: bool, serial: bool) -> Result<Summary> {
     let mut world = World::new(scene, &WorldOptions::default()).map_err(|e| anyhow!("{e}"))?;
-    let opts = PlanOptions { grasp_only, record_time: false, ..PlanOptions::default() };
+    if serial {
+        world.set_clock(thread_cpu);
+    }
+    let opts = PlanOptions { grasp_only, record_time: false, parallel: !serial, ..PlanOptions::default() };
     let max = opts.max_actions;
     let mut session = Session::new(scene.clone(), opts, Rapier::default());
     Ok(closed_loop(&mut world, &mut session, max))
@@ -78,8 +100,8 @@ fn run3d(scene: &Scene, grasp_only: bool) -> Result<Summary> {
 /// The same closed loop in the planner's own 2D world (a grasp sets its object down as
 /// planned, a push is played by rapier2d as the planner plays it): (actions, wall seconds).
 fn run2d(scene: &Scene, grasp_only: bool) -> Result<(usize, f64)> {
-    let t0 = Instant::now();
-    let opts = PlanOptions { grasp_only, record_time: false, ..PlanOptions::default() };
+    let t0 = thread_cpu();
+    let opts = PlanOptions { grasp_only, record_time: false, parallel: false, ..PlanOptions::default() };
     let world = Rapier::default();
     let mut session = Session::new(scene.clone(), opts, Rapier::default());
     let mut actions = 0;
@@ -94,7 +116,7 @@ fn run2d(scene: &Scene, grasp_only: bool) -> Result<(usize, f64)> {
             break;
         }
     }
-    Ok((actions, t0.elapsed().as_secs_f64()))
+    Ok((actions, thread_cpu() - t0))
 }
 
 /// The largest N that `gen --arm tx90` lays out for these labels (from 25 up).
@@ -222,21 +244,22 @@ pub fn execute(out: &Path, quick: bool) -> Result<String> {
     let scene = scene_of(&desc)?;
     eprintln!("bench execute: speed, N = {sn}");
     let t0 = Instant::now();
-    let s3 = run3d(&scene, false)?;
-    let wall3 = t0.elapsed().as_secs_f64();
-    let (a2, wall2) = run2d(&scene, false)?;
+    let c0 = thread_cpu();
+    let s3 = run3d_with(&scene, false, true)?;
+    let (wall3, cpu3) = (t0.elapsed().as_secs_f64(), thread_cpu() - c0);
+    let (a2, cpu2) = run2d(&scene, false)?;
     let _ = writeln!(
         md,
-        "\nSpeed, closed loop of `gen --arm tx90 --n {sn} --size {size}` (grasp_z {size}), grasps and pushes: \
-         {} actions, {:.1} s simulated (arm motion and settling) in {:.2} s of world wall time: {:.1}x real time \
-         (planning excluded, {:.2} s). The whole loop took {wall3:.2} s in 3D against {wall2:.2} s ({a2} actions) \
-         in the planner's own 2D physics: {:.2}x. Solved: {}, lost {}, knocked {}.",
+        "\nSpeed, closed loop of `gen --arm tx90 --n {sn} --size {size}` (grasp_z {size}), grasps and pushes, \
+         everything on one thread and timed by that thread's CPU time (the machine is shared): {} actions, \
+         {:.1} s simulated (arm motion and settling) in {:.2} s of the world's CPU time: {:.1}x real time \
+         (planning excluded). The whole loop took {cpu3:.2} s of CPU ({wall3:.2} s wall) in 3D against \
+         {cpu2:.2} s ({a2} actions) in the planner's own 2D physics: {:.2}x. Solved: {}, lost {}, knocked {}.",
         s3.actions,
         s3.simulated,
         s3.world_seconds,
         s3.simulated / s3.world_seconds.max(1e-9),
-        s3.planning_seconds,
-        wall3 / wall2.max(1e-9),
+        cpu3 / cpu2.max(1e-9),
         s3.solved,
         s3.lost.len(),
         s3.knocked.len()

@@ -179,13 +179,15 @@ fn open_log(path: &Path) -> Result<(PathBuf, std::fs::File)> {
         .with_context(|| label(path))
 }
 
-/// One frame as a JSON line.
+/// One frame as a JSON line (no number written `-0.0`, as in plans).
 fn frame_line(scene: &Scene, f: &Frame) -> String {
+    let z = |v: f64| v + 0.0;
+    let objects: Vec<Vec<f64>> = f.objects.iter().map(|o| o.iter().map(|&v| z(v)).collect()).collect();
     let v = json!({
         "t": f.t,
-        "objects": f.objects,
-        "joints": f.joints,
-        "tool": f.tool,
+        "objects": objects,
+        "joints": f.joints.as_ref().map(|q| q.iter().map(|&v| z(v)).collect::<Vec<f64>>()),
+        "tool": f.tool.map(z),
         "held": f.held.map(|i| scene.objects[i].id.clone()),
     });
     v.to_string()

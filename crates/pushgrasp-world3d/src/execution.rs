@@ -62,7 +62,8 @@ pub struct Summary {
     pub ending: Ending,
     /// Every push's prediction and outcome.
     pub push_records: Vec<PushRecord>,
-    /// Wall seconds inside the world (stepping physics), and in the planner's decisions.
+    /// Seconds inside the world (stepping physics) by its clock (`World::set_clock`, wall
+    /// by default), and wall seconds in the planner's decisions.
     pub world_seconds: Real,
     pub planning_seconds: Real,
     /// Grasps whose cup took nothing at the pick.
@@ -120,9 +121,9 @@ pub fn cost_of(scene: &Scene, poses: &[Pose]) -> Real {
 
 /// Executes one action in the world along `track`, counting it into `s`.
 fn act(world: &mut World, s: &mut Summary, action: &Action, track: &Track) {
-    let t0 = Instant::now();
+    let t0 = world.clock();
     let r = world.execute(track);
-    s.world_seconds += t0.elapsed().as_secs_f64();
+    s.world_seconds += world.clock() - t0;
     s.actions += 1;
     s.duration += r.duration;
     match action {

@@ -42,6 +42,42 @@ pub struct Track {
     pub place: Option<Real>,
     /// The step pushes: the bar is in the world.
     pub pushes: bool,
+    /// When the tool acts (time windows): over a grasp's pick or place, or along a push's
+    /// line, within [`ACTING_TOL`] seen from above. Everything else is travel.
+    pub acting: Vec<(Real, Real)>,
+}
+
+/// Horizontal distance (m) from an action's pick, place or push line within which the
+/// tool counts as acting.
+pub const ACTING_TOL: Real = 0.003;
+
+/// The acting windows of a path whose tip is at `tips` (time, point), for `action`.
+fn acting_windows(tips: &[(Real, Point3r)], action: &Action) -> Vec<(Real, Real)> {
+    let near = |p: &Point3r| {
+        let x = Point::new(p.x, p.y);
+        match action {
+            Action::Grasp { from, to, .. } => {
+                (x - from.point()).norm() <= ACTING_TOL || (x - to.point()).norm() <= ACTING_TOL
+            }
+            Action::Push { start, direction, distance } => {
+                let s = (x - start).dot(direction).clamp(0.0, *distance);
+                (x - (start + direction * s)).norm() <= ACTING_TOL
+            }
+        }
+    };
+    let mut out: Vec<(Real, Real)> = Vec::new();
+    let mut open: Option<Real> = None;
+    for (k, (t, p)) in tips.iter().enumerate() {
+        if near(p) {
+            open.get_or_insert(*t);
+        } else if let Some(a) = open.take() {
+            out.push((a, tips[k - 1].0));
+        }
+    }
+    if let (Some(a), Some(last)) = (open, tips.last()) {
+        out.push((a, last.0));
+    }
+    out
 }
 
 /// A joint path's waypoint counts as the pick (place) when its tip is this close (m) to
@@ -70,7 +106,9 @@ impl Track {
             }
         }
         let pushes = matches!(action, Action::Push { .. });
-        Track { path: Path::Joints { arm: Box::new(arm.clone()), motion }, pick, place, pushes }
+        let tips: Vec<(Real, Point3r)> = motion.waypoints.iter().map(|(t, q)| (*t, arm.tip(q).point)).collect();
+        let acting = acting_windows(&tips, action);
+        Track { path: Path::Joints { arm: Box::new(arm.clone()), motion }, pick, place, pushes, acting }
     }
 
     /// The floating end effector's path for `action` from tool pose `now` (at
@@ -119,7 +157,14 @@ impl Track {
             }
         }
         let pushes = matches!(action, Action::Push { .. });
-        Track { path: Path::Cartesian(w), pick, place, pushes }
+        let tips: Vec<(Real, Point3r)> = w.iter().map(|x| (x.0, x.1)).collect();
+        let acting = acting_windows(&tips, action);
+        Track { path: Path::Cartesian(w), pick, place, pushes, acting }
+    }
+
+    /// Whether the tool acts at time `t`.
+    pub fn acting_at(&self, t: Real) -> bool {
+        self.acting.iter().any(|&(a, b)| t >= a && t <= b)
     }
 
     /// Seconds from the step's start to its end.

@@ -71,7 +71,8 @@ pub struct Frame {
 pub struct StepReport {
     /// The object the cup took at the pick, if any.
     pub attached: Option<usize>,
-    /// Objects a link touched, or the tool outside its acting (below `transit_z`), this step.
+    /// Objects a link touched, or the tool or the object on the cup while not acting
+    /// (travelling), this step.
     pub knocked: Vec<usize>,
     /// Simulated seconds of arm motion.
     pub duration: Real,
@@ -132,6 +133,13 @@ pub struct World {
     frame_stride: u64,
     knocked: BTreeSet<usize>,
     frames: Option<Vec<Frame>>,
+    clock: fn() -> Real,
+}
+
+/// Wall seconds since the first call (the default clock of [`World::set_clock`]).
+fn wall_clock() -> Real {
+    static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    START.get_or_init(std::time::Instant::now).elapsed().as_secs_f64()
 }
 
 /// A rectangle's centre, angle and half sides, if the polygon is one.
@@ -218,6 +226,7 @@ impl World {
             frame_stride: ((options.frame_every / options.dt).round() as u64).max(1),
             knocked: BTreeSet::new(),
             frames: None,
+            clock: wall_clock,
         };
         w.add_table(scene);
         w.add_objects(scene);
@@ -283,6 +292,9 @@ impl World {
                     ))
                     .can_sleep(true),
             );
+            // A body still for 0.3 s sleeps until touched (rapier's default waits 2 s):
+            // objects at rest cost nothing between actions.
+            self.bodies[body].activation_mut().time_until_sleep = 0.3;
             let c = self.colliders.insert_with_parent(col, body, &mut self.bodies);
             self.owner.insert(c, Owner::Object(i));
             self.objects.push(Body { handle: body, polygon });
@@ -365,6 +377,17 @@ impl World {
     /// The frames kept so far.
     pub fn take_frames(&mut self) -> Vec<Frame> {
         self.frames.as_mut().map(std::mem::take).unwrap_or_default()
+    }
+
+    /// The clock that times the world's work (`Summary::world_seconds`): wall time unless
+    /// set (a benchmark on a shared machine may pass the thread's CPU time).
+    pub fn set_clock(&mut self, clock: fn() -> Real) {
+        self.clock = clock;
+    }
+
+    /// Seconds by the world's clock.
+    pub fn clock(&self) -> Real {
+        (self.clock)()
     }
 
     /// Simulated seconds since the world was built.
@@ -504,8 +527,8 @@ impl World {
         self.tool_pose = *tool;
     }
 
-    /// One physics step, the knock check and the log.
-    fn step(&mut self) {
+    /// One physics step, the knock check (`acting`: the tool acts now) and the log.
+    fn step(&mut self, acting: bool) {
         self.pipeline.step(
             &vector![0.0, 0.0, -self.options.gravity],
             &self.params,
@@ -523,17 +546,17 @@ impl World {
         );
         self.steps += 1;
         self.time = self.steps as Real * self.options.dt;
-        self.check_contacts();
+        self.check_contacts(acting);
         if self.frames.is_some() && self.steps % self.frame_stride == 0 {
             let f = self.frame();
             self.frames.as_mut().expect("recording").push(f);
         }
     }
 
-    /// Objects touching a link are knocked; so are objects touching the tool while it is
-    /// not acting (at `transit_z`, travelling). Touched sleepers are woken.
-    fn check_contacts(&mut self) {
-        let acting = self.tool_pose.translation.vector.z < self.heights.transit - 0.005;
+    /// Objects touching a link are knocked; so are objects touching the tool, or the
+    /// object on the cup, while the tool is not acting (travelling).
+    fn check_contacts(&mut self, acting: bool) {
+        let held = self.held.map(|h| h.0);
         let mut touched: Vec<(usize, Owner)> = Vec::new();
         for pair in self.narrow.contact_pairs() {
             if !pair.has_any_active_contact {
@@ -543,6 +566,9 @@ impl World {
             match (a, b) {
                 (Some(Owner::Object(i)), Some(o @ (Owner::Link | Owner::Tool)))
                 | (Some(o @ (Owner::Link | Owner::Tool)), Some(Owner::Object(i))) => touched.push((*i, *o)),
+                // What the cup carries sweeps like the tool.
+                (Some(Owner::Object(i)), Some(Owner::Object(j))) if held == Some(*i) => touched.push((*j, Owner::Tool)),
+                (Some(Owner::Object(j)), Some(Owner::Object(i))) if held == Some(*i) => touched.push((*j, Owner::Tool)),
                 _ => {}
             }
         }
@@ -602,7 +628,7 @@ impl World {
             let (t0, t) = ((k - 1) as Real * dt, (k as Real * dt).min(d));
             let q = track.joints_at(t);
             self.place_robot(q.as_deref(), &track.tool_at(t), false);
-            self.step();
+            self.step(track.acting_at(t));
             if track.pick.is_some_and(|p| p > t0 && p <= t) && self.held.is_none() {
                 attached = self.attach();
             }
@@ -642,7 +668,7 @@ impl World {
         let n = (self.options.settle_time / self.options.dt).ceil() as usize;
         for k in 0..n {
             self.place_robot(q.as_deref(), &tool, false);
-            self.step();
+            self.step(true);
             let still = self.objects.iter().all(|o| {
                 let b = &self.bodies[o.handle];
                 b.is_sleeping() || (b.linvel().norm() < 1e-3 && b.angvel().norm() < 2e-2)
