@@ -129,21 +129,27 @@ fn largest(labels: Labels) -> usize {
 }
 
 pub fn execute(out: &Path, quick: bool) -> Result<String> {
-    let labellings: &[(&str, Labels)] =
-        if quick { &[("C = 1", Labels::Unlabelled)] } else { &[("C = 1", Labels::Unlabelled), ("C = N", Labels::Labelled)] };
+    let labellings: &[(&str, Labels)] = if quick {
+        &[("C = 1", Labels::Unlabelled)]
+    } else {
+        &[("C = 1", Labels::Unlabelled), ("C = N", Labels::Labelled)]
+    };
     let seeds: &[u64] = if quick { &[1] } else { &[1, 2, 3] };
     let mut runs: Vec<Run> = Vec::new();
     let mut csv = String::from(
         "labels,n,seed,planner,solved,actions,grasps,pushes,duration_s,transit_m,final_cost,lost,knocked,missed_grasps,world_wall_s,planning_wall_s\n",
     );
     for &(lname, labels) in labellings {
-        let sizes = if quick { vec![10] } else { vec![25, largest(labels)] };
+        let sizes = if quick { vec![6] } else { vec![25, largest(labels)] };
         for &n in &sizes {
             for &seed in seeds {
                 let desc = generate_tx90(&GenParams { n, labels, seed, ..GenParams::default() })?;
                 let scene = scene_of(&desc)?;
                 for grasp_only in [false, true] {
-                    eprintln!("bench execute: {lname} N = {n} seed {seed} {}", if grasp_only { "grasps" } else { "full" });
+                    eprintln!(
+                        "bench execute: {lname} N = {n} seed {seed} {}",
+                        if grasp_only { "grasps" } else { "full" }
+                    );
                     let s = run3d(&scene, grasp_only)?;
                     let _ = writeln!(
                         csv,
@@ -236,7 +242,7 @@ pub fn execute(out: &Path, quick: bool) -> Result<String> {
     }
 
     // Speed: N = 100 (2.5 cm cubes, grasp_z at their top), or the quick scene.
-    let (sn, size) = if quick { (10, 0.05) } else { (100, 0.025) };
+    let (sn, size) = if quick { (6, 0.05) } else { (100, 0.025) };
     let mut desc = generate_tx90(&GenParams { n: sn, size, seed: 1, ..GenParams::default() })?;
     if let ReachDesc::Arm(a) = &mut desc.reach {
         a.grasp_z = Some(size);

@@ -116,7 +116,9 @@ pub fn run(a: RunArgs) -> Result<u8> {
     let line = summary_line(&summary);
     let mut stdout = std::io::stdout().lock();
     match writeln!(stdout, "{line}").and_then(|()| stdout.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => return Err(anyhow!("cannot write: {e}")).context("<stdout>"),
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            return Err(anyhow!("cannot write: {e}")).context("<stdout>")
+        }
         _ => {}
     }
     Ok(if summary.solved { 0 } else { 1 })
@@ -159,8 +161,9 @@ fn tell(scene: &Scene, s: &Summary) {
     for (i, loss) in &s.lost {
         let _ = writeln!(err, "pushgrasp run: lost: object {} ({})", id(*i), loss.name());
     }
-    for i in &s.knocked {
-        let _ = writeln!(err, "pushgrasp run: knocked: object {} (touched by the arm outside an action)", id(*i));
+    for (i, link) in s.knocked.iter().zip(&s.knocked_by_link) {
+        let by = if *link { "an arm link" } else { "the travelling tool or the object it carried" };
+        let _ = writeln!(err, "pushgrasp run: knocked: object {} (touched by {by} outside an action)", id(*i));
     }
     if s.missed_grasps > 0 {
         let _ = writeln!(err, "pushgrasp run: {} grasps found no object under the cup", s.missed_grasps);

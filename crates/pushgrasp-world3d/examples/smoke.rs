@@ -13,10 +13,23 @@ fn main() {
     let mut session = Session::new(scene.clone(), opts, pushgrasp_physics::Rapier::default());
     let t0 = std::time::Instant::now();
     let s = closed_loop(&mut world, &mut session, 100);
-    println!("{:?} {:?}", (s.solved, s.actions, s.grasps, s.pushes, s.duration, s.transit, s.final_cost), (&s.lost, &s.knocked, &s.ending, s.world_seconds, s.planning_seconds, s.missed_grasps, world.time()));
-    if std::env::var("QUIET").is_ok() { return; }
+    println!(
+        "{:?} {:?}",
+        (s.solved, s.actions, s.grasps, s.pushes, s.duration, s.transit, s.final_cost),
+        (&s.lost, &s.knocked, &s.ending, s.world_seconds, s.planning_seconds, s.missed_grasps, world.time())
+    );
+    if std::env::var("QUIET").is_ok() {
+        return;
+    }
     for r in &s.push_records {
-        let errs: Vec<f64> = r.after.iter().zip(&r.predicted).zip(&r.before).filter(|((a,p),b)| (a.point()-b.point()).norm() > 1e-3 || (p.point()-b.point()).norm() > 1e-3).map(|((a,p),_)| (a.point()-p.point()).norm()).collect();
+        let errs: Vec<f64> = r
+            .after
+            .iter()
+            .zip(&r.predicted)
+            .zip(&r.before)
+            .filter(|((a, p), b)| (a.point() - b.point()).norm() > 1e-3 || (p.point() - b.point()).norm() > 1e-3)
+            .map(|((a, p), _)| (a.point() - p.point()).norm())
+            .collect();
         println!("push: J pred {:.4} got {:.4}, moved errs {:?}", r.predicted_cost, r.cost, errs);
     }
     eprintln!("wall {:?}", t0.elapsed());

@@ -57,8 +57,10 @@ pub struct Summary {
     pub final_cost: Real,
     /// Objects lost at the end (scene order), and how.
     pub lost: Vec<(usize, Loss)>,
-    /// Objects the arm touched outside an action.
+    /// Objects the arm touched outside an action, and whether a link did (else the tool or
+    /// the object on the cup, travelling).
     pub knocked: Vec<usize>,
+    pub knocked_by_link: Vec<bool>,
     pub ending: Ending,
     /// Every push's prediction and outcome.
     pub push_records: Vec<PushRecord>,
@@ -84,6 +86,7 @@ impl Summary {
             final_cost: 0.0,
             lost: Vec::new(),
             knocked: Vec::new(),
+            knocked_by_link: Vec::new(),
             ending: Ending::Done,
             push_records: Vec::new(),
             world_seconds: 0.0,
@@ -99,6 +102,7 @@ impl Summary {
         self.final_cost = Cost::of(&state).map_or(Real::INFINITY, |c| c.total);
         self.lost = world.losses();
         self.knocked = world.knocked().iter().copied().collect();
+        self.knocked_by_link = self.knocked.iter().map(|&i| world.knocked_by_link(i)).collect();
         self.solved = self.lost.is_empty() && is_sorted(&state);
         self.simulated = world.time();
     }

@@ -2,10 +2,10 @@
 //! or, for an annulus scene's floating end effector, Cartesian waypoints. Both are
 //! interpolated linearly in time between waypoints; both know when a grasp picks and places.
 
+use nalgebra::{Translation3, UnitQuaternion};
 use pushgrasp_core::arm::{Arm, Heights, Motion, MotionOptions};
 use pushgrasp_core::math::{Isometry3r, Point, Point3r, Real, Vector3r};
 use pushgrasp_core::plan::Action;
-use nalgebra::{Translation3, UnitQuaternion};
 use std::f64::consts::PI;
 
 /// The tool's pose: the tip's position and the flange's orientation (its z axis along the
@@ -14,7 +14,8 @@ pub type ToolPose = Isometry3r;
 
 /// The tool pointing straight down with the bar's length at `yaw` (the IK's convention).
 pub fn tool_down(p: Point3r, yaw: Real) -> ToolPose {
-    let r = UnitQuaternion::from_axis_angle(&Vector3r::z_axis(), yaw) * UnitQuaternion::from_axis_angle(&Vector3r::x_axis(), PI);
+    let r = UnitQuaternion::from_axis_angle(&Vector3r::z_axis(), yaw)
+        * UnitQuaternion::from_axis_angle(&Vector3r::x_axis(), PI);
     Isometry3r::from_parts(Translation3::from(p.coords), r)
 }
 

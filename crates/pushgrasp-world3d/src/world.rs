@@ -132,6 +132,8 @@ pub struct World {
     steps: u64,
     frame_stride: u64,
     knocked: BTreeSet<usize>,
+    /// What first knocked each knocked object: a link (true) or the travelling tool or load.
+    knocked_by_link: BTreeMap<usize, bool>,
     frames: Option<Vec<Frame>>,
     clock: fn() -> Real,
 }
@@ -225,6 +227,7 @@ impl World {
             steps: 0,
             frame_stride: ((options.frame_every / options.dt).round() as u64).max(1),
             knocked: BTreeSet::new(),
+            knocked_by_link: BTreeMap::new(),
             frames: None,
             clock: wall_clock,
         };
@@ -479,6 +482,12 @@ impl World {
         &self.knocked
     }
 
+    /// Whether a link (rather than the travelling tool or what it carried) first knocked
+    /// object `i`.
+    pub fn knocked_by_link(&self, i: usize) -> bool {
+        self.knocked_by_link.get(&i).copied().unwrap_or(false)
+    }
+
     /// The arm's link capsules for joints `q` in the table frame: ends, radius, and
     /// whether it is the pedestal (which stands on the table).
     pub fn link_capsules(&self, q: &[Real]) -> Vec<(Point3r, Point3r, Real, bool)> {
@@ -575,6 +584,7 @@ impl World {
         for (i, o) in touched {
             if o == Owner::Link || !acting {
                 self.knocked.insert(i);
+                self.knocked_by_link.entry(i).or_insert(o == Owner::Link);
             }
         }
     }

@@ -154,7 +154,12 @@ fn open_loop_matches_the_2d_prediction() {
         errs.sort_by(Real::total_cmp);
         let median = errs[errs.len() / 2];
         assert!(median < 0.025, "median displacement error {median:.4} m over {} object-pushes", errs.len());
-        assert!((sum.final_cost - p.final_cost()).abs() < 0.1, "J {} against the plan's {}", sum.final_cost, p.final_cost());
+        assert!(
+            (sum.final_cost - p.final_cost()).abs() < 0.1,
+            "J {} against the plan's {}",
+            sum.final_cost,
+            p.final_cost()
+        );
     }
 }
 
