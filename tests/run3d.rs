@@ -26,10 +26,7 @@ fn summary(out: &Output) -> Value {
     let v: Value = serde_json::from_str(&text).expect("JSON");
     let mut keys: Vec<&str> = v.as_object().expect("object").keys().map(String::as_str).collect();
     keys.sort();
-    assert_eq!(
-        keys,
-        ["actions", "duration", "final_cost", "grasps", "knocked", "lost", "pushes", "solved", "transit"]
-    );
+    assert_eq!(keys, ["actions", "duration", "final_cost", "grasps", "knocked", "lost", "pushes", "solved", "transit"]);
     v
 }
 
@@ -62,6 +59,9 @@ fn closed_loop_writes_the_same_log_twice() {
     }
 }
 
+/// A way to break a plan.
+type Breaks = Box<dyn Fn(&mut Value)>;
+
 /// A grasp-only arm plan, read back and executed open loop; then broken in each way the
 /// issue names, every one refused with exit 2, its field named, nothing written.
 #[test]
@@ -81,7 +81,7 @@ fn open_loop_runs_a_plan_and_refuses_plans_of_another_scene() {
     let first: Value = serde_json::from_str(std::fs::read_to_string(&log).unwrap().lines().next().unwrap()).unwrap();
     assert_eq!(first["joints"].as_array().unwrap().len(), 6);
 
-    let broken: Vec<(&str, Box<dyn Fn(&mut Value)>)> = vec![
+    let broken: Vec<(&str, Breaks)> = vec![
         ("steps[0].action.object", Box::new(|p: &mut Value| p["steps"][0]["action"]["object"] = "nobody".into())),
         (
             "steps[0].state",

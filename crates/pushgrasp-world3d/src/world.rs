@@ -373,7 +373,9 @@ impl World {
         self.frames = if on { Some(self.frames.take().unwrap_or_default()) } else { None };
         if on && self.steps == 0 {
             let f = self.frame();
-            self.frames.as_mut().expect("on").push(f);
+            if let Some(frames) = self.frames.as_mut() {
+                frames.push(f);
+            }
         }
     }
 
@@ -556,9 +558,11 @@ impl World {
         self.steps += 1;
         self.time = self.steps as Real * self.options.dt;
         self.check_contacts(acting);
-        if self.frames.is_some() && self.steps % self.frame_stride == 0 {
+        if self.steps % self.frame_stride == 0 && self.frames.is_some() {
             let f = self.frame();
-            self.frames.as_mut().expect("recording").push(f);
+            if let Some(frames) = self.frames.as_mut() {
+                frames.push(f);
+            }
         }
     }
 

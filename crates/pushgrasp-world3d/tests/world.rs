@@ -143,9 +143,9 @@ fn open_loop_matches_the_2d_prediction() {
             if k > 0 {
                 plan_before = p.steps[k - 1].state.clone();
             }
-            for i in 0..r.after.len() {
+            for (i, before) in plan_before.iter().enumerate() {
                 let got = r.after[i].point() - r.before[i].point();
-                let want = r.predicted[i].point() - plan_before[i].point();
+                let want = r.predicted[i].point() - before.point();
                 if got.norm() > 1e-3 || want.norm() > 1e-3 {
                     errs.push((got - want).norm());
                 }
