@@ -39,7 +39,8 @@
 //!   (each segment at least its `ramp`), heights 5, 2 and 12 cm.
 //! - **Lost and knocked**: an object off the table, tipped over (up axis beyond 0.2 rad),
 //!   or out of reach (`Reachability::reach`) is lost; one touched by a link (any time), or
-//!   by the tool while it is not acting (at `transit_z`, travelling), is knocked.
+//!   by the tool or the object on the cup while the tool is not acting (acting: within
+//!   3 mm, seen from above, of the grasp's pick or place or of the push's line), is knocked.
 //! - After every step the arm rests until the objects are still (at most 0.5 s); frames of
 //!   every object's pose and the joints are kept every 0.05 s when asked.
 //! - Deterministic: the same scene and actions give the same frames, bit for bit (rapier is

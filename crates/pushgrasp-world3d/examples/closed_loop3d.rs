@@ -1,3 +1,7 @@
+//! A closed loop in the 3D world from a scene file, for looking at one run:
+//! `cargo run --release -p pushgrasp-world3d --example closed_loop3d -- SCENE [grasps]`
+//! prints the summary and, per push, J predicted and got and the moved objects' position
+//! errors. `DT=60` sets the physics rate (Hz), `QUIET=1` leaves out the pushes.
 use pushgrasp_core::planner::PlanOptions;
 use pushgrasp_core::scene::Scene;
 use pushgrasp_core::session::Session;
