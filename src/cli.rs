@@ -46,6 +46,7 @@ enum Command {
     Serve(crate::serve::ServeArgs),
     /// Runs the planner fuzzer: random valid scenes through `plan`, every plan checked.
     Fuzz(crate::fuzz::FuzzArgs),
+    Run(crate::run::RunArgs),
 }
 
 /// Plans and simulates the embedded default scene (30 cubes, 2 categories, 2 regions, a
@@ -68,7 +69,9 @@ struct BenchArgs {
     /// exponent), `session` (a closed loop through a warm session against a fresh `next`
     /// per decision; the Python package's overhead), `arm` (the TX90's map and queries, the
     /// arm's decision against an annulus's, both experiments on the TX90's layouts, in
-    /// seconds of arm motion). `all` runs every suite.
+    /// seconds of arm motion), `execute` (closed loop in the 3D world on the TX90 layouts:
+    /// execution time, lost and knocked objects, 2D prediction against 3D outcome, the
+    /// world's speed). `all` runs every suite.
     #[arg(value_name = "SUITE", default_value = "core")]
     suite: String,
     /// A small version (for CI).
@@ -166,7 +169,7 @@ pub(crate) struct PlannerArgs {
     /// Refuse a scene with a field this version does not know (exit 2) instead of warning
     /// about each one and ignoring it.
     #[arg(long)]
-    strict: bool,
+    pub(crate) strict: bool,
 }
 
 /// Prints the single next action for the scene's state as given, as one JSON object:
@@ -390,6 +393,7 @@ pub fn run(args: Args) -> ExitCode {
         Command::Replay(a) => crate::replay::run(a),
         Command::Serve(a) => crate::serve::serve(a),
         Command::Fuzz(a) => crate::fuzz::fuzz(a),
+        Command::Run(a) => crate::run::run(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),
@@ -551,10 +555,11 @@ fn bench(a: BenchArgs) -> Result<u8> {
         "scale" => crate::bench::scale(&a.out, a.quick)?,
         "session" => crate::bench_session::session(&a.out, a.quick)?,
         "arm" => crate::bench_arm::arm(&a.out, a.quick)?,
+        "execute" => crate::bench_execute::execute(&a.out, a.quick)?,
         "all" => {
             let mut md = String::new();
             type Suite = fn(&std::path::Path, bool) -> Result<String>;
-            let suites: [(&str, Suite); 7] = [
+            let suites: [(&str, Suite); 8] = [
                 ("core", crate::bench::core),
                 ("push", crate::bench::push),
                 ("push-speedup", crate::bench::speedup),
@@ -562,6 +567,7 @@ fn bench(a: BenchArgs) -> Result<u8> {
                 ("scale", crate::bench::scale),
                 ("session", crate::bench_session::session),
                 ("arm", crate::bench_arm::arm),
+                ("execute", crate::bench_execute::execute),
             ];
             for (name, suite) in suites {
                 md.push_str(&format!("## {name}\n\n{}\n", suite(&a.out, a.quick)?));
@@ -570,7 +576,7 @@ fn bench(a: BenchArgs) -> Result<u8> {
         }
         other => {
             return Err(anyhow!(
-                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, arm, all)"
+                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, arm, execute, all)"
             ))
             .context("bench")
         }

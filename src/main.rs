@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_arm;
+mod bench_execute;
 mod bench_scale;
 mod bench_session;
 mod charts;
@@ -11,6 +12,7 @@ mod demo;
 mod fuzz;
 mod render;
 mod replay;
+mod run;
 mod serve;
 mod talk;
 
