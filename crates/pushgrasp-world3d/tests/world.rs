@@ -137,7 +137,7 @@ fn open_loop_matches_the_2d_prediction() {
         }
         assert!(sum.pushes > 0, "the plan pushes");
         let mut errs = Vec::new();
-        let mut plan_before = s.poses();
+        let mut plan_before = s.poses().to_vec();
         for (step, r) in p.steps.iter().filter(|st| matches!(st.action, Action::Push { .. })).zip(&sum.push_records) {
             let k = p.steps.iter().position(|x| std::ptr::eq(x, step)).expect("in the plan");
             if k > 0 {
