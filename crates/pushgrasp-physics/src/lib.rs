@@ -743,27 +743,27 @@ mod tests {
     ) -> bool {
         const GAP: Real = 0.005;
         let rmax = scene.bounding_radius();
-        let mut inside = vec![false; scene.objects.len()];
+        let mut inside = vec![false; scene.objects().len()];
         for &(i, _) in members {
             inside[i] = true;
         }
         for (&(i, _), p) in members.iter().zip(poses) {
-            let o = &scene.objects[i];
-            if *p == o.pose {
+            let (o, o_pose) = (&scene.objects()[i], scene.pose(i));
+            if *p == o_pose {
                 continue;
             }
             if strip.gap(scene, i, &p.point()) > reach - 2.0 * rmax - GAP {
                 return false;
             }
-            let (a, b) = (o.pose.point(), p.point());
-            let ri = scene.shapes[o.shape].bounding_radius();
+            let (a, b) = (o_pose.point(), p.point());
+            let ri = scene.shapes()[o.shape].bounding_radius();
             let from_path = |c: &Point| {
                 let (ab, ac) = (b - a, c - a);
                 let t = if ab.norm_squared() > 0.0 { (ac.dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
                 (ac - ab * t).norm()
             };
-            for (j, q) in scene.objects.iter().enumerate() {
-                if !inside[j] && from_path(&q.pose.point()) <= ri + scene.shapes[q.shape].bounding_radius() + GAP {
+            for (j, (q, q_pose)) in scene.objects().iter().zip(scene.poses()).enumerate() {
+                if !inside[j] && from_path(&q_pose.point()) <= ri + scene.shapes()[q.shape].bounding_radius() + GAP {
                     return false;
                 }
             }
@@ -822,7 +822,7 @@ mod tests {
             let members: Vec<(usize, bool)> = (0..n)
                 .filter(|&i| {
                     if seed % 2 == 0 {
-                        strip.gap(&scene, i, &scene.objects[i].pose.point()) <= reach
+                        strip.gap(&scene, i, &scene.pose(i).point()) <= reach
                     } else {
                         rng.gen_bool(0.5)
                     }
@@ -835,7 +835,7 @@ mod tests {
             let poses: Vec<Pose> = members
                 .iter()
                 .map(|&(i, _)| {
-                    let mut p = scene.objects[i].pose;
+                    let mut p = scene.pose(i);
                     if rng.gen_bool(if seed % 2 == 0 { 0.5 } else { 0.15 }) {
                         p.x += rng.gen_range(-far..far);
                         p.y += rng.gen_range(-far..far);
