@@ -86,10 +86,11 @@ fn serve_answers_as_next_does() {
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     let mut answers: Vec<String> = String::from_utf8(out.stdout).unwrap().lines().map(|l| format!("{l}\n")).collect();
     assert_eq!(answers.len(), lines.len());
-    // Planning ahead is answered when done, once per answered action, and changes no answer.
+    // Planning ahead is answered when done, may repeat (it goes on from what it found, as
+    // after serve's own planning ahead between lines), and changes no answer.
     assert_eq!(answers.remove(1), "{\"prepared\": true}\n");
     assert_eq!(answers.remove(3), "{\"prepared\": true}\n");
-    assert_eq!(answers.remove(3), "{\"prepared\": false}\n");
+    assert_eq!(answers.remove(3), "{\"prepared\": true}\n");
 
     assert_eq!(answers[0], next(&scene, &initial, None, &flags), "the scene line");
     // Without ee: where the last answered action ends.
