@@ -132,7 +132,10 @@ fn a_prepared_decision_asks_for_no_push() {
         // (From the second round on, this decision is the last one's again, from the memo.)
         let (outcome, _) = session.decide().expect("an action");
         assert!(session.prepare());
-        assert!(!session.prepare(), "once per answer");
+        // Preparing again goes on from what it found: here all of it, no push played.
+        let played = session.simulator().1.load(Ordering::Relaxed);
+        assert!(session.prepare(), "prepare may repeat");
+        assert_eq!(session.simulator().1.load(Ordering::Relaxed), played, "a repeated prepare replays nothing");
         session.update(&outcome.state, None).unwrap();
         let before = session.simulator().1.load(Ordering::Relaxed);
         let fresh = next_action_from(session.scene(), &session.ee(), &o, &Rapier::default());
