@@ -15,7 +15,7 @@ use std::path::Path;
 use std::time::Instant;
 
 /// Median wall time in seconds of `f` over `reps` runs (after one warm-up run).
-fn median_seconds<T>(reps: usize, f: impl FnMut() -> T) -> f64 {
+pub(crate) fn median_seconds<T>(reps: usize, f: impl FnMut() -> T) -> f64 {
     timed(reps, f).0
 }
 
@@ -433,7 +433,8 @@ fn horizon_task(n: usize, t: usize, seed: u64) -> Result<Scene> {
     Ok(Scene::new(&desc)?)
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+/// Median of `v` (NaN when empty); the suites' one median.
+pub(crate) fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     if v.is_empty() {
         f64::NAN

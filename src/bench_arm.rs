@@ -9,6 +9,7 @@
 //!    high-level planner (low level only, H = 1, 2, 3 on C = 2 tasks, T = 2 to 4): actions,
 //!    transit and the seconds of arm motion of the plans' joint paths.
 
+use crate::bench::{median, median_seconds};
 use crate::bench_scale::thread_cpu;
 use crate::charts::{Chart, Series};
 use anyhow::{ensure, Context, Result};
@@ -25,30 +26,6 @@ use rand::{Rng, SeedableRng};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
-
-/// Median of `v` (NaN when empty).
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => f64::NAN,
-        n if n % 2 == 1 => v[n / 2],
-        n => (v[n / 2 - 1] + v[n / 2]) / 2.0,
-    }
-}
-
-/// Median wall seconds of `f` over `reps` runs, after one warm-up run.
-fn median_seconds<T>(reps: usize, mut f: impl FnMut() -> T) -> f64 {
-    std::hint::black_box(f());
-    median(
-        (0..reps)
-            .map(|_| {
-                let t0 = Instant::now();
-                std::hint::black_box(f());
-                t0.elapsed().as_secs_f64()
-            })
-            .collect(),
-    )
-}
 
 fn bar(len: usize) -> ProgressBar {
     let bar = ProgressBar::new(len as u64);

@@ -18,6 +18,7 @@
 //! other load then changes the figures little, and the ratios compare work, not how well
 //! it spreads over cores. Cold means a fresh simulator, so rapier's cache answers nothing.
 
+use crate::bench::median;
 use crate::charts::{Chart, Series};
 use anyhow::{ensure, Result};
 use pushgrasp_core::generate::{generate, GenParams, Labels, Shapes};
@@ -70,15 +71,6 @@ fn cold_decision(scene: &Scene) -> Result<f64> {
     };
     ensure!(d.is_ok(), "no decision at N = {}", scene.objects().len());
     Ok(s)
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => f64::NAN,
-        k if k % 2 == 1 => v[k / 2],
-        k => (v[k / 2 - 1] + v[k / 2]) / 2.0,
-    }
 }
 
 /// A memory figure of this process from /proc/self/status in MB: `VmHWM` (the peak resident
