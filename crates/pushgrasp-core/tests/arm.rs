@@ -206,3 +206,63 @@ fn arm_plans_are_bit_for_bit_the_same() {
         assert_eq!(bits(&a), bits(&b), "grasp_only {grasp_only}");
     }
 }
+
+/// Travel keeps the tool tip above the objects' tops, and a carried object's bottom above
+/// them too (`motion::floor`): over chains of random grasps between reachable points on
+/// both arms (each from where the last ended, as in a plan), every waypoint away from
+/// the vertical moves over the start, the pick and the place is at or above the floor, or
+/// at or above the rise over a pick or place the arm cannot rise from that high.
+#[test]
+fn travel_keeps_the_tool_above_the_objects() {
+    use pushgrasp_core::arm::motion::{floor, home_joints, step_motion};
+    use pushgrasp_core::math::Pose;
+    use pushgrasp_core::plan::Action;
+    for (name, arm) in [("tx90", tx90()), ("ur5", ur5())] {
+        let home = Point::new(0.0, 0.35);
+        let reach = ArmReach::new(arm, Heights::default(), home, &MapOptions::default());
+        let (empty, loaded) = (floor(&reach, false), floor(&reach, true));
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut from = home_joints(&reach, &home).expect("home is reachable");
+        let mut grasps = 0;
+        let mut tries = 0;
+        while grasps < 60 {
+            tries += 1;
+            assert!(tries < 5000, "{name}: too few reachable pairs");
+            let mut point = || Point::new(rng.gen_range(-0.9..0.9), rng.gen_range(-1.0..0.8));
+            let (p, q) = (point(), point());
+            if !reach.reach(&p) || !reach.reach(&q) {
+                continue;
+            }
+            let (tp, tq) = (rng.gen_range(-PI..PI), rng.gen_range(-PI..PI));
+            let action = Action::Grasp { object: 0, from: Pose::new(p.x, p.y, tp), to: Pose::new(q.x, q.y, tq) };
+            let Ok(m) = step_motion(&reach, &from, &action, &Default::default()) else { continue };
+            grasps += 1;
+            let start = reach.arm.tip(&from).point;
+            let tips: Vec<Point3r> = m.waypoints.iter().map(|(_, x)| reach.arm.tip(x).point).collect();
+            let at = |k: usize, c: &Point| (tips[k].xy() - c).norm() <= 1e-3 && (tips[k].z - 0.05).abs() <= 1e-3;
+            let k1 = (0..tips.len()).find(|&k| at(k, &p)).expect("picks");
+            let k2 = (k1..tips.len()).rev().find(|&k| at(k, &q)).expect("places");
+            let away = |k: usize| {
+                let t = tips[k].xy();
+                [start.xy(), p, q].iter().all(|c| (t - c).norm() > 3e-3)
+            };
+            // Where the arm could not rise to the floor over a pick or a place (a joint at its
+            // limit close to the base), travel may go no lower than the rise got.
+            let risen = |c: &Point| {
+                tips.iter().filter(|t| (t.xy() - c).norm() <= 3e-3).map(|t| t.z).fold(Real::NEG_INFINITY, Real::max)
+            };
+            let (at_pick, at_place) = (risen(&p) - 1e-4, risen(&q) - 1e-4);
+            for k in (0..tips.len()).filter(|&k| away(k)) {
+                let need =
+                    if k > k1 && k < k2 { loaded.min(at_pick).min(at_place) } else { empty.min(at_pick).min(at_place) };
+                assert!(
+                    tips[k].z >= need - 1e-9,
+                    "{name}: grasp {grasps} from {p:?} to {q:?}: waypoint {k} at t = {:.3} s has the tip at {:.4} m, below {need:.4}",
+                    m.waypoints[k].0,
+                    tips[k].z
+                );
+            }
+            from = m.end().to_vec();
+        }
+    }
+}

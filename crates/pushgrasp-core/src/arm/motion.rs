@@ -119,24 +119,15 @@ pub fn step_motion(
             // with it (a wrist near its singularity can follow a line with one of them).
             let across = direction.y.atan2(direction.x) + PI / 2.0;
             let first = nearest_turn(across, yaw_now, PI);
-            let mut lost = None;
-            let mut found = None;
-            for yaw in [first, first + PI] {
-                match follow(arm, start, direction, *distance, yaw) {
-                    Ok(line) => {
-                        found = Some(line);
-                        break;
-                    }
-                    Err(e) => lost = lost.or(Some(e)),
-                }
-            }
-            let line = match found {
-                Some(line) => line,
-                None => return Err(lost.expect("two tries")),
-            };
-            let down = rise(arm, &line[0], &arm.push);
-            let up = rise(arm, line.last().expect("non-empty"), &arm.push);
-            segments.push(travel(arm, from, down.last().expect("non-empty"), opts.travel_speed));
+            let (line, down, up) = push_line(arm, start, direction, *distance, first)?;
+            segments.extend(travel(
+                arm,
+                from,
+                down.last().expect("non-empty"),
+                opts.travel_speed,
+                opts.approach_speed,
+                false,
+            ));
             segments.push(Segment { q: reversed(&down), speed: opts.approach_speed });
             segments.push(Segment { q: line, speed: opts.push_speed });
             segments.push(Segment { q: up, speed: opts.approach_speed });
@@ -144,21 +135,30 @@ pub fn step_motion(
         Action::Grasp { from: pick, to: place, .. } => {
             let (p, q) = (pick.point(), place.point());
             let q_pick = arm.joints_at(&arm.grasp, &p, None, None).ok_or_else(|| unreachable(&p, arm.grasp.z))?;
+            let up_pick = grasp_rise(arm, &q_pick, &p);
             // The cup turns the object with the tool: the tool turns by the object's turn.
             let turn = wrap(place.theta - pick.theta);
-            let yaw_place = arm.arm.tip(&q_pick).yaw() + turn;
+            let yaw_place = arm.arm.tip(&up_pick[0]).yaw() + turn;
             let q_place =
                 arm.joints_at(&arm.grasp, &q, Some(yaw_place), None).ok_or_else(|| unreachable(&q, arm.grasp.z))?;
-            let up_pick = rise(arm, &q_pick, &arm.grasp);
-            let up_place = rise(arm, &q_place, &arm.grasp);
-            segments.push(travel(arm, from, up_pick.last().expect("non-empty"), opts.travel_speed));
+            let up_place = grasp_rise(arm, &q_place, &q);
+            segments.extend(travel(
+                arm,
+                from,
+                up_pick.last().expect("non-empty"),
+                opts.travel_speed,
+                opts.approach_speed,
+                false,
+            ));
             segments.push(Segment { q: reversed(&up_pick), speed: opts.approach_speed });
             segments.push(Segment { q: up_pick.clone(), speed: opts.approach_speed });
-            segments.push(travel(
+            segments.extend(travel(
                 arm,
                 up_pick.last().expect("non-empty"),
                 up_place.last().expect("non-empty"),
                 opts.travel_speed,
+                opts.approach_speed,
+                true,
             ));
             segments.push(Segment { q: reversed(&up_place), speed: opts.approach_speed });
             segments.push(Segment { q: up_place, speed: opts.approach_speed });
@@ -167,15 +167,80 @@ pub fn step_motion(
     Ok(timed(arm, from, &segments, opts))
 }
 
-/// Joints along the push line at `push_z` with the bar at `yaw`, a few millimetres apart.
+/// The push's joints along its line, and the rises from its start and its end (the
+/// first reversed is the descent). The bar's yaw is `first` or, if the arm cannot follow
+/// the line with it, `first + pi`; where the arm cannot rise from the line's ends to
+/// `transit_z` (a joint at its limit, close to the base), the first of these that rises
+/// higher: the other yaw, then other IK branches at the start found from spread seeds.
+#[allow(clippy::type_complexity)]
+fn push_line(
+    arm: &ArmReach,
+    start: &Point,
+    direction: &crate::math::Vector,
+    distance: Real,
+    first: Real,
+) -> Result<(Vec<Vec<Real>>, Vec<Vec<Real>>, Vec<Vec<Real>>), MotionError> {
+    type Found = (Vec<Vec<Real>>, Vec<Vec<Real>>, Vec<Vec<Real>>);
+    let high = arm.heights.transit - 1e-6;
+    let mut lost = None;
+    let mut best: Option<(Real, Found)> = None;
+    // Keeps `line` (with its rises) if it rises higher than the best so far; true once one
+    // rises to `transit_z` at both ends.
+    let mut consider = |line: Result<Vec<Vec<Real>>, MotionError>, best: &mut Option<(Real, Found)>| -> bool {
+        match line {
+            Ok(line) => {
+                let top = |r: &[Vec<Real>]| arm.arm.tip(r.last().expect("non-empty")).point.z;
+                let down = rise(arm, &line[0], &arm.push);
+                let up = rise(arm, line.last().expect("non-empty"), &arm.push);
+                let h = top(&down).min(top(&up));
+                if best.as_ref().is_none_or(|(b, _)| h > *b + 1e-6) {
+                    *best = Some((h, (line, down, up)));
+                }
+                h >= high
+            }
+            Err(e) => {
+                lost = lost.take().or(Some(e));
+                false
+            }
+        }
+    };
+    let yaws = [first, first + PI];
+    let mut found = false;
+    for &yaw in &yaws {
+        let q0 = arm.joints_at(&arm.push, start, Some(yaw), None).ok_or_else(|| unreachable(start, arm.push.z));
+        if consider(q0.and_then(|q0| follow(arm, start, direction, distance, yaw, q0)), &mut best) {
+            found = true;
+            break;
+        }
+    }
+    if !found && best.is_some() {
+        'branches: for &yaw in &yaws {
+            let t = Target { point: Point3r::new(start.x, start.y, arm.push.z), yaw: Some(yaw) };
+            for seed in arm.arm.seeds(BRANCH_SEEDS) {
+                let Some(q0) = arm.arm.solve(&t, &seed, 200) else { continue };
+                if consider(follow(arm, start, direction, distance, yaw, q0), &mut best) {
+                    break 'branches;
+                }
+            }
+        }
+    }
+    drop(consider);
+    match best {
+        Some((_, found)) => Ok(found),
+        None => Err(lost.expect("two tries")),
+    }
+}
+
+/// Joints along the push line at `push_z` with the bar at `yaw`, a few millimetres apart,
+/// from joints `q0` at its start.
 fn follow(
     arm: &ArmReach,
     start: &Point,
     direction: &crate::math::Vector,
     distance: Real,
     yaw: Real,
+    q0: Vec<Real>,
 ) -> Result<Vec<Vec<Real>>, MotionError> {
-    let q0 = arm.joints_at(&arm.push, start, Some(yaw), None).ok_or_else(|| unreachable(start, arm.push.z))?;
     let mut line = vec![q0];
     let n = (distance / ACT_STEP).ceil().max(1.0) as usize;
     for k in 1..=n {
@@ -211,7 +276,8 @@ fn reversed(q: &[Vec<Real>]) -> Vec<Vec<Real>> {
 }
 
 /// From joints `q` acting at `layer`'s height, straight up to `transit_z` (or as high as
-/// the arm follows), keeping the yaw: the rise, its first element `q`.
+/// the arm follows), keeping the yaw up to the floor (see [`floor`]): the rise, its first
+/// element `q`.
 fn rise(arm: &ArmReach, q: &[Real], layer: &Layer) -> Vec<Vec<Real>> {
     let tip = arm.arm.tip(q);
     let yaw = tip.yaw();
@@ -221,7 +287,13 @@ fn rise(arm: &ArmReach, q: &[Real], layer: &Layer) -> Vec<Vec<Real>> {
     for k in 1..=n {
         let z = z0 + (z1 - z0) * k as Real / n as Real;
         let t = Target { point: Point3r::new(tip.point.x, tip.point.y, z), yaw: Some(yaw) };
-        match arm.arm.solve(&t, out.last().expect("non-empty"), NEAR) {
+        let seed = out.last().expect("non-empty");
+        // Above the objects' tops the tool's yaw is free: where the arm cannot hold it
+        // higher (a wrist turning against its limit), it may turn.
+        let q = arm.arm.solve(&t, seed, NEAR).or_else(|| {
+            (z > floor(arm, false)).then(|| arm.arm.solve(&Target { yaw: None, ..t }, seed, NEAR)).flatten()
+        });
+        match q {
             Some(q) => out.push(q),
             None => break,
         }
@@ -229,33 +301,167 @@ fn rise(arm: &ArmReach, q: &[Real], layer: &Layer) -> Vec<Vec<Real>> {
     out
 }
 
-/// Travel from joints `a` to joints `b` (both lifted): Cartesian at `transit_z` with the
-/// yaw turning evenly, then a joint-space blend onto `b`; joint space throughout if the
-/// Cartesian continuation fails.
-fn travel(arm: &ArmReach, a: &[Real], b: &[Real], speed: Real) -> Segment {
-    let (ta, tb) = (arm.arm.tip(a), arm.arm.tip(b));
-    let len = (tb.point - ta.point).norm();
-    let n = (len / TRAVEL_STEP).ceil() as usize;
+/// Travel from joints `a` to joints `b` (both lifted), keeping the tool tip at or above
+/// [`floor`] where the arm can: the first of these whose lowest tip clears it, else the
+/// one whose lowest tip is highest:
+/// - Cartesian along the straight line at the ends' height, the yaw turning evenly;
+/// - a joint-space blend (the tip's height varies between the ends);
+/// - Cartesian along the arc about the base (the straight line may pass where the arm
+///   cannot follow, close to its base);
+/// - each again after lifting both ends straight up by 0.1, 0.2 and 0.3 m.
+///
+/// The first two are what travel was before the floor was checked, so paths that cleared
+/// it are unchanged.
+fn travel(arm: &ArmReach, a: &[Real], b: &[Real], speed: Real, approach: Real, loaded: bool) -> Vec<Segment> {
+    let (za, zb) = (arm.arm.tip(a).point.z, arm.arm.tip(b).point.z);
+    // Ends that could not rise to the floor: travel no lower than they are.
+    let floor = floor(arm, loaded).min(za - 1e-4).min(zb - 1e-4);
+    let mut best: Option<(Real, Vec<Segment>)> = None;
+    for lift in [0.0, 0.1, 0.2, 0.3] {
+        let (up_a, up_b) = if lift == 0.0 {
+            (vec![a.to_vec()], vec![b.to_vec()])
+        } else {
+            let (ua, ub) = (raise(arm, a, za + lift), raise(arm, b, zb + lift));
+            // Neither end rose: the same paths as before.
+            if ua.len() == 1 && ub.len() == 1 {
+                continue;
+            }
+            (ua, ub)
+        };
+        let (ea, eb) = (up_a.last().expect("non-empty"), up_b.last().expect("non-empty"));
+        let ways: [&dyn Fn() -> Option<Vec<Vec<Real>>>; 3] =
+            [&|| line(arm, ea, eb), &|| Some(vec![ea.clone(), eb.clone()]), &|| arc(arm, ea, eb)];
+        for way in ways {
+            let Some(q) = way() else { continue };
+            let low = lowest(arm, &q);
+            let mut segments = Vec::new();
+            if up_a.len() > 1 {
+                segments.push(Segment { q: up_a[1..].to_vec(), speed: approach });
+            }
+            segments.push(Segment { q, speed });
+            if up_b.len() > 1 {
+                // Down to `b`, the last of the reversed lift.
+                segments.push(Segment { q: reversed(&up_b[..up_b.len() - 1]), speed: approach });
+            }
+            if low >= floor {
+                return segments;
+            }
+            if best.as_ref().is_none_or(|(l, _)| low > *l) {
+                best = Some((low, segments));
+            }
+        }
+    }
+    best.expect("the joint-space blend is always a way").1
+}
+
+/// Clearance of the travelling tool tip (or of its load's bottom) over the objects' tops.
+pub const CLEARANCE: Real = 0.01;
+
+/// The lowest a travelling tool tip may pass: [`CLEARANCE`] above the objects' tops
+/// (`grasp_z`), and carrying an object (as tall as `grasp_z`) that much higher again, but
+/// never above just under `transit_z`, where travel is meant to be.
+pub fn floor(arm: &ArmReach, loaded: bool) -> Real {
+    let h = &arm.heights;
+    let tops = if loaded { 2.0 * h.grasp } else { h.grasp };
+    (tops + CLEARANCE).min(h.transit - 1e-3)
+}
+
+/// The lowest tool tip along `q` once subdivided as it will be executed.
+fn lowest(arm: &ArmReach, q: &[Vec<Real>]) -> Real {
+    subdivide(q).iter().map(|x| arm.arm.tip(x).point.z).fold(Real::INFINITY, Real::min)
+}
+
+/// Cartesian continuation from `a` through the tip positions `at(f)`, `f` in (0, 1), in
+/// `n` steps, the yaw turning evenly from `a`'s to `b`'s; then `b`.
+fn continuation(
+    arm: &ArmReach,
+    a: &[Real],
+    b: &[Real],
+    n: usize,
+    at: impl Fn(Real) -> Point3r,
+) -> Option<Vec<Vec<Real>>> {
+    let (ya, yb) = (arm.arm.tip(a).yaw(), arm.arm.tip(b).yaw());
+    let turn = wrap(yb - ya);
     let mut q = vec![a.to_vec()];
-    let turn = wrap(tb.yaw() - ta.yaw());
-    let mut ok = true;
     for k in 1..n {
         let f = k as Real / n as Real;
-        let p = ta.point + (tb.point - ta.point) * f;
-        let t = Target { point: p, yaw: Some(ta.yaw() + turn * f) };
-        match arm.arm.solve(&t, q.last().expect("non-empty"), NEAR) {
-            Some(x) => q.push(x),
-            None => {
-                ok = false;
+        let t = Target { point: at(f), yaw: Some(ya + turn * f) };
+        q.push(arm.arm.solve(&t, q.last().expect("non-empty"), NEAR)?);
+    }
+    q.push(b.to_vec());
+    Some(q)
+}
+
+/// The straight line from `a`'s tip to `b`'s.
+fn line(arm: &ArmReach, a: &[Real], b: &[Real]) -> Option<Vec<Vec<Real>>> {
+    let (pa, pb) = (arm.arm.tip(a).point, arm.arm.tip(b).point);
+    let n = ((pb - pa).norm() / TRAVEL_STEP).ceil() as usize;
+    continuation(arm, a, b, n, |f| pa + (pb - pa) * f)
+}
+
+/// The arc about the base's vertical axis from `a`'s tip to `b`'s: radius, bearing and
+/// height each change evenly (the bearing the shorter way round).
+fn arc(arm: &ArmReach, a: &[Real], b: &[Real]) -> Option<Vec<Vec<Real>>> {
+    let c = arm.arm.base.translation.vector;
+    let (pa, pb) = (arm.arm.tip(a).point, arm.arm.tip(b).point);
+    let polar = |p: &Point3r| ((p.x - c.x).hypot(p.y - c.y), (p.y - c.y).atan2(p.x - c.x));
+    let ((ra, ba), (rb, bb)) = (polar(&pa), polar(&pb));
+    let sweep = wrap(bb - ba);
+    let length = (rb - ra).abs().max(ra.max(rb) * sweep.abs()).max((pb.z - pa.z).abs());
+    let n = (length / TRAVEL_STEP).ceil().max(2.0) as usize;
+    continuation(arm, a, b, n, |f| {
+        let (r, bearing) = (ra + (rb - ra) * f, ba + sweep * f);
+        Point3r::new(c.x + r * bearing.cos(), c.y + r * bearing.sin(), pa.z + (pb.z - pa.z) * f)
+    })
+}
+
+/// The rise from joints `q` grasping at `x`, or, where the arm cannot rise from them to
+/// `transit_z` (a joint at its limit, close to the base), from the first IK branch with the
+/// tip at `x` and the same yaw, found from spread seeds, that rises higher: the descent
+/// is this rise reversed, so the tool reaches the object on that branch.
+fn grasp_rise(arm: &ArmReach, q: &[Real], x: &Point) -> Vec<Vec<Real>> {
+    let top = |r: &[Vec<Real>]| arm.arm.tip(r.last().expect("non-empty")).point.z;
+    let high = arm.heights.transit - 1e-6;
+    let mut best = rise(arm, q, &arm.grasp);
+    if top(&best) >= high {
+        return best;
+    }
+    let t = Target { point: Point3r::new(x.x, x.y, arm.grasp.z), yaw: Some(arm.arm.tip(q).yaw()) };
+    for seed in arm.arm.seeds(BRANCH_SEEDS) {
+        let Some(b) = arm.arm.solve(&t, &seed, 200) else { continue };
+        let r = rise(arm, &b, &arm.grasp);
+        if top(&r) > top(&best) + 1e-6 {
+            best = r;
+            if top(&best) >= high {
                 break;
             }
         }
     }
-    if !ok {
-        q.truncate(1);
+    best
+}
+
+/// Spread seeds tried for another IK branch at a grasp the arm cannot rise from.
+const BRANCH_SEEDS: usize = 32;
+
+/// From joints `q`, straight up to height `z` (or as high as the arm follows), keeping the
+/// yaw; the first element `q`.
+fn raise(arm: &ArmReach, q: &[Real], z: Real) -> Vec<Vec<Real>> {
+    let tip = arm.arm.tip(q);
+    let yaw = tip.yaw();
+    let z0 = tip.point.z;
+    let n = ((z - z0) / ACT_STEP).ceil().max(1.0) as usize;
+    let mut out = vec![q.to_vec()];
+    for k in 1..=n {
+        let t = Target {
+            point: Point3r::new(tip.point.x, tip.point.y, z0 + (z - z0) * k as Real / n as Real),
+            yaw: Some(yaw),
+        };
+        match arm.arm.solve(&t, out.last().expect("non-empty"), NEAR) {
+            Some(q) => out.push(q),
+            None => break,
+        }
     }
-    q.push(b.to_vec());
-    Segment { q, speed }
+    out
 }
 
 /// Joint-space subdivision so that no joint moves more than [`MAX_JOINT_STEP`] between
