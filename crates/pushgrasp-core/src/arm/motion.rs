@@ -135,13 +135,13 @@ pub fn step_motion(
         Action::Grasp { from: pick, to: place, .. } => {
             let (p, q) = (pick.point(), place.point());
             let q_pick = arm.joints_at(&arm.grasp, &p, None, None).ok_or_else(|| unreachable(&p, arm.grasp.z))?;
-            let up_pick = grasp_rise(arm, &q_pick, &p);
+            let up_pick = grasp_rise(arm, &q_pick, &p, from);
             // The cup turns the object with the tool: the tool turns by the object's turn.
             let turn = wrap(place.theta - pick.theta);
             let yaw_place = arm.arm.tip(&up_pick[0]).yaw() + turn;
             let q_place =
                 arm.joints_at(&arm.grasp, &q, Some(yaw_place), None).ok_or_else(|| unreachable(&q, arm.grasp.z))?;
-            let up_place = grasp_rise(arm, &q_place, &q);
+            let up_place = grasp_rise(arm, &q_place, &q, up_pick.last().expect("non-empty"));
             segments.extend(travel(
                 arm,
                 from,
@@ -308,7 +308,7 @@ fn rise(arm: &ArmReach, q: &[Real], layer: &Layer) -> Vec<Vec<Real>> {
 /// - a joint-space blend (the tip's height varies between the ends);
 /// - Cartesian along the arc about the base (the straight line may pass where the arm
 ///   cannot follow, close to its base);
-/// - each again after lifting both ends straight up by 0.1, 0.2 and 0.3 m.
+/// - each again after lifting both ends straight up ([`LIFTS`]).
 ///
 /// The first two are what travel was before the floor was checked, so paths that cleared
 /// it are unchanged.
@@ -317,7 +317,7 @@ fn travel(arm: &ArmReach, a: &[Real], b: &[Real], speed: Real, approach: Real, l
     // Ends that could not rise to the floor: travel no lower than they are.
     let floor = floor(arm, loaded).min(za - 1e-4).min(zb - 1e-4);
     let mut best: Option<(Real, Vec<Segment>)> = None;
-    for lift in [0.0, 0.1, 0.2, 0.3] {
+    for lift in LIFTS {
         let (up_a, up_b) = if lift == 0.0 {
             (vec![a.to_vec()], vec![b.to_vec()])
         } else {
@@ -353,6 +353,10 @@ fn travel(arm: &ArmReach, a: &[Real], b: &[Real], speed: Real, approach: Real, l
     }
     best.expect("the joint-space blend is always a way").1
 }
+
+/// How far travel lifts both ends, in turn, when the paths at their height dip below the
+/// floor (m): small lifts first, since most dips are millimetres.
+const LIFTS: [Real; 6] = [0.0, 0.01, 0.03, 0.1, 0.2, 0.3];
 
 /// Clearance of the travelling tool tip (or of its load's bottom) over the objects' tops.
 pub const CLEARANCE: Real = 0.01;
@@ -416,28 +420,37 @@ fn arc(arm: &ArmReach, a: &[Real], b: &[Real]) -> Option<Vec<Vec<Real>>> {
 }
 
 /// The rise from joints `q` grasping at `x`, or, where the arm cannot rise from them to
-/// `transit_z` (a joint at its limit, close to the base), from the first IK branch with the
-/// tip at `x` and the same yaw, found from spread seeds, that rises higher: the descent
-/// is this rise reversed, so the tool reaches the object on that branch.
-fn grasp_rise(arm: &ArmReach, q: &[Real], x: &Point) -> Vec<Vec<Real>> {
+/// `transit_z` (a joint at its limit, close to the base), from another IK branch with the
+/// tip at `x` and the same yaw, found from spread seeds: of those that rise to `transit_z`
+/// the one whose top is nearest `near` in joint space (the least reconfiguration), else the
+/// one that rises highest. The descent is this rise reversed, so the tool reaches the
+/// object on that branch.
+fn grasp_rise(arm: &ArmReach, q: &[Real], x: &Point, near: &[Real]) -> Vec<Vec<Real>> {
     let top = |r: &[Vec<Real>]| arm.arm.tip(r.last().expect("non-empty")).point.z;
     let high = arm.heights.transit - 1e-6;
-    let mut best = rise(arm, q, &arm.grasp);
-    if top(&best) >= high {
-        return best;
+    let first = rise(arm, q, &arm.grasp);
+    if top(&first) >= high {
+        return first;
     }
+    let apart = |r: &[Vec<Real>]| {
+        r.last().expect("non-empty").iter().zip(near).map(|(a, b)| (a - b).abs()).fold(0.0, Real::max)
+    };
     let t = Target { point: Point3r::new(x.x, x.y, arm.grasp.z), yaw: Some(arm.arm.tip(q).yaw()) };
+    let mut highest = first;
+    let mut nearest: Option<(Real, Vec<Vec<Real>>)> = None;
     for seed in arm.arm.seeds(BRANCH_SEEDS) {
         let Some(b) = arm.arm.solve(&t, &seed, 200) else { continue };
         let r = rise(arm, &b, &arm.grasp);
-        if top(&r) > top(&best) + 1e-6 {
-            best = r;
-            if top(&best) >= high {
-                break;
+        if top(&r) >= high {
+            let d = apart(&r);
+            if nearest.as_ref().is_none_or(|(n, _)| d < *n) {
+                nearest = Some((d, r));
             }
+        } else if top(&r) > top(&highest) + 1e-6 {
+            highest = r;
         }
     }
-    best
+    nearest.map_or(highest, |(_, r)| r)
 }
 
 /// Spread seeds tried for another IK branch at a grasp the arm cannot rise from.
