@@ -19,7 +19,7 @@
 //!    blocked. Tidy moves that free a cell that a misplaced object can take go first.
 //!
 //! Termination: let V be the sum, over objects whose reference point lies in a region but
-//! not on one of its cells, of 1 + the number of that region's cells they block. A tidy
+//! not on one of its cells (to [`SETTLE`]), of 1 + the number of that region's cells they block. A tidy
 //! move lowers V by at least 1 and does not raise J; a progress move lowers J and does
 //! not raise V (the object moved ends on a cell, and what other objects block depends
 //! only on their own poses). Every other move of the planner lowers J by more than
@@ -44,6 +44,13 @@ use crate::scene::{Scene, MEMBERSHIP_TOL};
 const SLACK: Real = 1e-6;
 /// The most objects a cell's box can touch that are looked for.
 const MOST_BLOCKERS: usize = 32;
+/// How far an object's footprint may lie from a cell's pose (every vertex within this of
+/// the cell pose's vertices, m) and still count as on that cell. An arm sets objects down
+/// to about a millimetre: a tidied object that settled a fraction of one off its cell
+/// would otherwise count as askew again and be tidied back and forth for ever. Blockers
+/// are found with such objects at their cells' poses, so placements keep at least the
+/// clearance less this from them.
+pub(crate) const SETTLE: Real = 1e-3;
 /// Candidate tidy moves re-solved at most before giving up.
 const MOST_TRIES: usize = 64;
 
@@ -67,6 +74,8 @@ struct Fit {
 pub(crate) struct Lattices {
     fits: Vec<Fit>,
     regions: Vec<Cells>,
+    /// Per object, the (region, cell) it is on, to [`SETTLE`].
+    on: Vec<Option<(usize, usize)>>,
 }
 
 impl Lattices {
@@ -94,23 +103,70 @@ impl Lattices {
                 .fold(0.0, Real::max)
         };
         let (w, h) = (extent(0), extent(1));
-        let regions = (0..scene.regions().len())
+        let regions: Vec<Cells> = (0..scene.regions().len())
             .map(|j| {
                 let axis = longest_edge_angle(&scene.regions()[j].polygon);
                 // Both orientations; the one with more cells (the first of equal ones).
                 let a = cells(scene, j, axis, w, h, gap);
                 let b = cells(scene, j, axis + std::f64::consts::FRAC_PI_2, w, h, gap);
-                let mut c = if b.centres.len() > a.centres.len() { b } else { a };
-                let boxed = ConvexPolygon::rectangle(w, h).expect("positive extents");
-                c.blockers = c
-                    .centres
-                    .iter()
-                    .map(|p| obstacles.touching(&boxed, &Pose::new(p.x, p.y, c.angle), gap, MOST_BLOCKERS))
-                    .collect();
-                c
+                if b.centres.len() > a.centres.len() {
+                    b
+                } else {
+                    a
+                }
             })
             .collect();
-        Lattices { fits, regions }
+        let mut lat = Lattices { fits, regions, on: Vec::new() };
+        lat.on = (0..scene.objects().len()).map(|k| lat.settled_on(scene, k)).collect();
+        // Objects a fraction of a millimetre off their cells block as if on them.
+        let snapped;
+        let obstacles =
+            if lat.on.iter().enumerate().any(|(k, c)| c.is_some_and(|c| lat.pose_of(scene, k, c) != scene.pose(k))) {
+                let mut at = scene.clone();
+                for k in 0..scene.objects().len() {
+                    if let Some(c) = lat.on[k] {
+                        at.set_pose(k, lat.pose_of(scene, k, c));
+                    }
+                }
+                snapped = Obstacles::new(&at);
+                &snapped
+            } else {
+                obstacles
+            };
+        let boxed = ConvexPolygon::rectangle(w, h).expect("positive extents");
+        for c in &mut lat.regions {
+            c.blockers = c
+                .centres
+                .iter()
+                .map(|p| obstacles.touching(&boxed, &Pose::new(p.x, p.y, c.angle), gap, MOST_BLOCKERS))
+                .collect();
+        }
+        lat
+    }
+
+    /// Object `k` set down at `(region, cell)`.
+    fn pose_of(&self, scene: &Scene, k: usize, (j, c): (usize, usize)) -> Pose {
+        self.pose(scene.objects()[k].shape, j, c)
+    }
+
+    /// The cell of the region holding object `k`'s reference point whose pose its footprint
+    /// lies within [`SETTLE`] of, if any.
+    fn settled_on(&self, scene: &Scene, k: usize) -> Option<(usize, usize)> {
+        let (o, at) = (&scene.objects()[k], scene.pose(k));
+        let j = region_of(scene, &at.point())?;
+        let shape = &scene.shapes()[o.shape];
+        let here = shape.transformed(&at.isometry());
+        let cells = &self.regions[j];
+        (0..cells.centres.len())
+            .find(|&c| {
+                let cell = self.pose(o.shape, j, c);
+                // Cheap test first: the reference points.
+                (cell.point() - at.point()).norm() <= SETTLE && {
+                    let there = shape.transformed(&cell.isometry());
+                    here.vertices().iter().all(|v| there.vertices().iter().any(|w| (v - w).norm() <= SETTLE))
+                }
+            })
+            .map(|c| (j, c))
     }
 
     /// Object shape `s` set down in cell `c` of region `j`.
@@ -187,10 +243,9 @@ fn region_of(scene: &Scene, p: &Point) -> Option<usize> {
     scene.regions().iter().position(|r| r.polygon.distance(p) <= MEMBERSHIP_TOL)
 }
 
-/// Whether `pose` is one of the lattice's poses for shape `s` in region `j`.
-fn on_cell(lat: &Lattices, s: usize, j: usize, pose: &Pose) -> bool {
-    let close = |a: &Pose, b: &Pose| (a.x - b.x).abs() <= 1e-9 && (a.y - b.y).abs() <= 1e-9;
-    (0..lat.regions[j].centres.len()).any(|c| close(&lat.pose(s, j, c), pose))
+/// Whether object `k` is on a cell (to [`SETTLE`]).
+fn on_cell(lat: &Lattices, k: usize) -> bool {
+    lat.on[k].is_some()
 }
 
 /// A move of the fallback: object `object` set down at `to`, leaving J = `cost_after`.
@@ -299,7 +354,7 @@ pub(crate) fn make_room(
     for k in 0..n {
         let (o, o_pose) = (&scene.objects()[k], scene.pose(k));
         let Some(home) = region_of(scene, &o_pose.point()) else { continue };
-        if on_cell(&lat, o.shape, home, &o_pose) {
+        if on_cell(&lat, k) {
             continue;
         }
         let blocked: Vec<usize> =
@@ -340,9 +395,8 @@ pub(crate) fn potential(scene: &Scene, gap: Real) -> usize {
     let lat = Lattices::new(scene, &obstacles, gap);
     (0..scene.objects().len())
         .filter_map(|k| {
-            let (o, o_pose) = (&scene.objects()[k], scene.pose(k));
-            let j = region_of(scene, &o_pose.point())?;
-            if on_cell(&lat, o.shape, j, &o_pose) {
+            let j = region_of(scene, &scene.pose(k).point())?;
+            if on_cell(&lat, k) {
                 return None;
             }
             Some(1 + lat.regions[j].blockers.iter().filter(|b| b.contains(&k)).count())
@@ -402,7 +456,7 @@ pub(crate) fn park_candidates(scene: &Scene, cost: &Cost, opts: &PlacementOption
     cycle.sort_by(|&a, &b| value(a).total_cmp(&value(b)).then(a.cmp(&b)));
     let mut askew: Vec<(usize, usize)> = inside
         .iter()
-        .filter(|&&(i, j)| cost.share(i) <= 0.0 && !on_cell(&lat, scene.objects()[i].shape, j, &scene.pose(i)))
+        .filter(|&&(i, _)| cost.share(i) <= 0.0 && !on_cell(&lat, i))
         .map(|&(i, j)| (lat.regions[j].blockers.iter().filter(|b| b.contains(&i)).count(), i))
         .collect();
     askew.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
@@ -471,5 +525,26 @@ mod tests {
             [0.1, 2.0],
         );
         assert_eq!(grid(&s, 0, 0.0, 0.05, 0.05, 0.002).count, (19, 9));
+    }
+
+    /// Regression (issue 12): an object set down on a cell that settled a fraction of a
+    /// millimetre off it (an arm in a 3D world) is on that cell: it adds nothing to V and is
+    /// not tidied (it was, back and forth between two cells, for 1000 grasps); one that lies
+    /// further off, or turned, still counts.
+    #[test]
+    fn an_object_settled_near_its_cell_is_on_it() {
+        let region = vec![[-0.5, 1.0], [0.5, 1.0], [0.5, 1.5], [-0.5, 1.5]];
+        let mut s = crate::scene::boxes_scene(0.05, &[[0.0, 1.2, 0.0]], region, [0.1, 2.0]);
+        let lat = Lattices::new(&s, &Obstacles::new(&s), 0.002);
+        let exact = lat.pose(0, 0, 3);
+        let at = |s: &mut Scene, dx: Real, turn: Real| {
+            s.set_pose(0, Pose::new(exact.x + dx, exact.y, exact.theta + turn));
+            potential(s, 0.002)
+        };
+        assert_eq!(at(&mut s, 0.0, 0.0), 0);
+        assert_eq!(at(&mut s, 0.4e-3, 0.0), 0, "0.4 mm off its cell");
+        assert_eq!(at(&mut s, 0.0, std::f64::consts::FRAC_PI_2), 0, "a quarter turn of a square");
+        assert!(at(&mut s, 3e-3, 0.0) > 0, "3 mm off its cell");
+        assert!(at(&mut s, 0.0, 0.1) > 0, "turned by 0.1 rad");
     }
 }
