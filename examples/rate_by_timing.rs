@@ -11,7 +11,7 @@
 use pushgrasp_core::arm::motion::{home_joints, step_motion};
 use pushgrasp_core::cost::Cost;
 use pushgrasp_core::duration::seconds_in;
-use pushgrasp_core::planner::{candidate_outcomes, decide, plan, Candidates, PlanOptions, RateBy};
+use pushgrasp_core::planner::{candidate_outcomes, decide, plan, ActionSet, PlanOptions, RateBy};
 use pushgrasp_physics::Rapier;
 use std::time::Instant;
 
@@ -46,7 +46,7 @@ fn main() {
             decide(&scene, &home, &opts, &Rapier::default()).expect("an action");
             decision.push(t.elapsed().as_secs_f64());
             // The candidates a real-duration J_rate would time: those that lower J.
-            let all = candidate_outcomes(&scene, &cost, &home, &opts, &Rapier::default(), Candidates::WithRunnersUp);
+            let all = candidate_outcomes(&scene, &cost, &home, &opts, &Rapier::default(), ActionSet::WithRunnersUp);
             let eps = pushgrasp_core::cost::progress_eps(cost.total);
             let lowering: Vec<_> = all.iter().filter(|o| o.cost_after < cost.total - eps).collect();
             count = lowering.len();

@@ -17,7 +17,7 @@
 use crate::cost::Cost;
 use crate::math::{Point, Pose, Real};
 use crate::obstacles::Obstacles;
-use crate::placement::{candidates, Candidates, PlacementOptions};
+use crate::placement::{placements, PlacementOptions, Placements};
 use crate::polygon::ConvexPolygon;
 use crate::scene::Scene;
 
@@ -54,7 +54,7 @@ pub struct GraspOptions {
 /// Per shape: its candidates and, per region (and buffers, index T), the minimum over the
 /// candidates free for everyone of `dist(p, t_j')` for each j'.
 struct ShapeTable {
-    cands: Candidates,
+    cands: Placements,
     /// (T + 1) x T: row j = region j's candidates, row T = buffers.
     min_dist: Vec<Real>,
 }
@@ -74,7 +74,7 @@ fn min_value(dist: &[Real], delta: &[Real]) -> Real {
 }
 
 /// `ShapeTable::min_dist` of these candidates; `discs` hold the regions.
-fn min_dists(scene: &Scene, cands: &Candidates, discs: &[(Point, Real)]) -> Vec<Real> {
+fn min_dists(scene: &Scene, cands: &Placements, discs: &[(Point, Real)]) -> Vec<Real> {
     let t = scene.regions().len();
     let mut min_dist = vec![Real::INFINITY; (t + 1) * t];
     for c in (0..cands.len()).filter(|&c| cands.blocker[c].is_none()) {
@@ -109,11 +109,11 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
             continue;
         }
         let shape = &scene.shapes()[o.shape];
-        let cands = candidates(scene, &obstacles, shape, &opts.placement);
+        let cands = placements(scene, &obstacles, shape, &opts.placement);
         let min_dist = min_dists(scene, &cands, &discs);
         tables[o.shape] = Some(ShapeTable { cands, min_dist });
     }
-    // Candidates free for one object only, grouped by that object.
+    // Placements free for one object only, grouped by that object.
     let mut own: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n];
     for (s, tab) in tables.iter().enumerate() {
         if let Some(tab) = tab {
@@ -214,7 +214,7 @@ mod tests {
             let obstacles = Obstacles::new(&scene);
             let discs: Vec<(Point, Real)> = scene.regions().iter().map(|r| bounding_disc(&r.polygon)).collect();
             for shape in scene.shapes().iter().take(4) {
-                let cands = candidates(&scene, &obstacles, shape, &PlacementOptions::default());
+                let cands = placements(&scene, &obstacles, shape, &PlacementOptions::default());
                 let mut full = vec![Real::INFINITY; (t + 1) * t];
                 for c in (0..cands.len()).filter(|&c| cands.blocker[c].is_none()) {
                     let row = cands.region[c].unwrap_or(t);

@@ -16,7 +16,7 @@
 use crate::cost::Cost;
 use crate::math::{Point, Real};
 use crate::options::{Branching, PlanOptions};
-use crate::outcome::{best, candidate_outcomes, Candidates, Outcome};
+use crate::outcome::{best, candidate_outcomes, ActionSet, Outcome};
 use crate::scene::Scene;
 use crate::simulate::Simulator;
 use rayon::prelude::*;
@@ -43,7 +43,7 @@ impl Clock {
 
 /// A state's poses, bit for bit, which candidates were evaluated, and for runners-up
 /// (chosen by model J_rate from where the arm is) the end effector's position.
-type MemoKey = (Vec<u64>, Candidates, Option<[u64; 2]>);
+type MemoKey = (Vec<u64>, ActionSet, Option<[u64; 2]>);
 
 /// A state's outcomes, and the last search that used them.
 struct Entry {
@@ -81,10 +81,10 @@ impl Memo {
         ee: &Point,
         opts: &PlanOptions,
         sim: &dyn Simulator,
-        which: Candidates,
+        which: ActionSet,
     ) -> Arc<Vec<Outcome>> {
         // Only the runners-up depend on where the arm is.
-        let at = (which == Candidates::WithRunnersUp).then_some(*ee);
+        let at = (which == ActionSet::WithRunnersUp).then_some(*ee);
         let key = (Memo::key(scene), which, at.map(|p| [p.x.to_bits(), p.y.to_bits()]));
         let generation = self.generation.load(Ordering::Relaxed);
         if let Some(e) = self.entries.lock().expect("memo").get_mut(&key) {
@@ -135,12 +135,12 @@ fn children(
     sim: &dyn Simulator,
     memo: &Memo,
 ) -> Vec<Outcome> {
-    let outcomes = |which: Candidates| from(scene, ee, opts, &memo.outcomes(scene, cost, ee, opts, sim, which));
+    let outcomes = |which: ActionSet| from(scene, ee, opts, &memo.outcomes(scene, cost, ee, opts, sim, which));
     let chosen = match opts.branching {
-        Branching::All => outcomes(Candidates::WithOverall),
-        Branching::Paper => outcomes(Candidates::RegionFocused),
+        Branching::All => outcomes(ActionSet::WithOverall),
+        Branching::Paper => outcomes(ActionSet::RegionFocused),
         Branching::BestPerRegion => {
-            let focused = outcomes(Candidates::RegionFocused);
+            let focused = outcomes(ActionSet::RegionFocused);
             let per: Vec<Outcome> = (0..scene.regions().len())
                 .filter_map(|j| {
                     best(focused.iter().filter(|o| o.region == Some(j)).cloned().collect(), cost.total, opts.rate_by)
@@ -149,7 +149,7 @@ fn children(
             // Completeness: when no region-focused action helps (a buffer move is due),
             // the overall ones still do.
             if per.is_empty() {
-                outcomes(Candidates::WithOverall)
+                outcomes(ActionSet::WithOverall)
             } else {
                 per
             }
@@ -227,7 +227,7 @@ pub fn search(
     // so that looking ahead never means not considering what H = 1 would do.
     // (Not in the paper's own tree.)
     if opts.branching != Branching::Paper {
-        let greedy = from(scene, ee, opts, &memo.outcomes(scene, cost, ee, opts, sim, Candidates::WithRunnersUp));
+        let greedy = from(scene, ee, opts, &memo.outcomes(scene, cost, ee, opts, sim, ActionSet::WithRunnersUp));
         if let Some(g) = best(greedy, cost.total, opts.rate_by) {
             if !kids.iter().any(|k| k.action == g.action) {
                 kids.push(g);

@@ -69,11 +69,11 @@ pub fn candidate_outcomes(
     ee: &Point,
     opts: &PlanOptions,
     sim: &dyn Simulator,
-    which: Candidates,
+    which: ActionSet,
 ) -> Vec<Outcome> {
     let grasps = || plan_grasps(scene, cost, &opts.grasp);
     // Runners-up cost search time (less pruning); only compute them when they are used.
-    let k = if which == Candidates::WithRunnersUp { opts.runners_up } else { 0 };
+    let k = if which == ActionSet::WithRunnersUp { opts.runners_up } else { 0 };
     let pool = match opts.push.alternatives {
         0 => RUNNER_UP_POOL.saturating_mul(k),
         _ if k == 0 => 0,
@@ -87,7 +87,7 @@ pub fn candidate_outcomes(
     let mut tags: Vec<(Option<usize>, usize)> = Vec::new();
     let mut actions: Vec<(Action, Option<Real>)> = Vec::new();
     let mut tag = |region: Option<usize>, action: Action, known: Option<Real>| {
-        if region.is_none() && which == Candidates::RegionFocused {
+        if region.is_none() && which == ActionSet::RegionFocused {
             return;
         }
         match actions.iter().position(|a| a.0 == action) {
@@ -211,7 +211,7 @@ pub(crate) fn played(
 
 /// Which candidate actions of a state to evaluate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Candidates {
+pub enum ActionSet {
     /// Every G_j and P_j.
     RegionFocused,
     /// G and P too.
@@ -259,7 +259,7 @@ mod tests {
                 &scene.home(),
                 opts,
                 &crate::simulate::KinematicModel,
-                Candidates::WithRunnersUp,
+                ActionSet::WithRunnersUp,
             );
             all.iter().filter(|o| o.region.is_none() && matches!(o.action, Action::Push { .. })).count()
         };

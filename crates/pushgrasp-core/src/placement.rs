@@ -42,7 +42,7 @@ impl Default for PlacementOptions {
 
 /// Candidate placements for one shape, struct-of-arrays.
 #[derive(Clone, Debug, Default)]
-pub struct Candidates {
+pub struct Placements {
     pub poses: Vec<Pose>,
     /// The region the placement is in, `None` for a buffer location.
     pub region: Vec<Option<usize>>,
@@ -50,7 +50,7 @@ pub struct Candidates {
     pub blocker: Vec<Option<usize>>,
 }
 
-impl Candidates {
+impl Placements {
     pub fn len(&self) -> usize {
         self.poses.len()
     }
@@ -270,7 +270,7 @@ pub fn region_candidates(
     shape: &ConvexPolygon,
     j: usize,
     opts: &PlacementOptions,
-    out: &mut Candidates,
+    out: &mut Placements,
 ) {
     let region = &scene.regions()[j].polygon;
     let axis = longest_edge_angle(region);
@@ -370,7 +370,7 @@ fn fine_search(
     j: usize,
     theta0: Real,
     opts: &PlacementOptions,
-    out: &mut Candidates,
+    out: &mut Placements,
 ) {
     let region = &scene.regions()[j].polygon;
     let gap = opts.clearance;
@@ -521,7 +521,7 @@ pub fn buffer_candidates(
     obstacles: &Obstacles,
     shape: &ConvexPolygon,
     opts: &PlacementOptions,
-    out: &mut Candidates,
+    out: &mut Placements,
 ) {
     let Some(grid) = BufferGrid::new(scene, shape, opts) else {
         return;
@@ -557,8 +557,8 @@ pub fn buffer_candidates(
 
 /// Every candidate for `shape`: each region's, then buffer locations, which only matter
 /// when some region has no room that is free for every object (appendix, case III-B).
-pub fn candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, opts: &PlacementOptions) -> Candidates {
-    let mut out = Candidates::default();
+pub fn placements(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, opts: &PlacementOptions) -> Placements {
+    let mut out = Placements::default();
     for j in 0..scene.regions().len() {
         region_candidates(scene, obstacles, shape, j, opts, &mut out);
     }
@@ -579,8 +579,8 @@ mod tests {
         crate::scene::boxes_scene(0.005, &[[0.0, 0.5, 0.0]], polygon, [0.1, 2.0])
     }
 
-    fn grid(scene: &Scene) -> Candidates {
-        let mut out = Candidates::default();
+    fn grid(scene: &Scene) -> Placements {
+        let mut out = Placements::default();
         region_candidates(scene, &Obstacles::new(scene), &scene.shapes()[0], 0, &PlacementOptions::default(), &mut out);
         out
     }
@@ -670,7 +670,7 @@ mod tests {
             let obstacles = Obstacles::new(&scene);
             let opts = PlacementOptions::default();
             for shape in scene.shapes().iter().take(3) {
-                let cands = candidates(&scene, &obstacles, shape, &opts);
+                let cands = placements(&scene, &obstacles, shape, &opts);
                 for c in 0..cands.len() {
                     let placed = shape.transformed(&cands.poses[c].isometry());
                     let touched: Vec<usize> = (0..n).filter(|&i| placed.closer_than(&scene.placed(i), opts.clearance)).collect();

@@ -31,7 +31,7 @@ use std::time::Instant;
 // Their paths before they had modules of their own (kept so that code written against
 // them builds).
 pub use crate::options::{Branching, PlanOptions, RateBy};
-pub use crate::outcome::{candidate_outcomes, Candidates, Outcome, RUNNER_UP_POOL};
+pub use crate::outcome::{candidate_outcomes, ActionSet, Outcome, RUNNER_UP_POOL};
 
 fn stuck_reason(scene: &Scene, cost: &Cost) -> String {
     let misplaced = (0..scene.objects().len()).filter(|&i| cost.share(i) > 0.0).count();
@@ -80,7 +80,7 @@ fn decide_inner(
     } else if opts.horizon > 1 {
         crate::horizon::search(scene, &cost, ee, opts, sim, memo).or_else(|| {
             // The paper's tree has no G or P: when no G_j or P_j helps, the greedy step.
-            let greedy = || candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp);
+            let greedy = || candidate_outcomes(scene, &cost, ee, opts, sim, ActionSet::WithRunnersUp);
             (opts.branching == Branching::Paper)
                 .then(|| best(greedy(), cost.total, opts.rate_by).map(|o| (o, false)))
                 .flatten()
@@ -89,7 +89,7 @@ fn decide_inner(
         // Through the memo, as the search does, so that planning ahead
         // (`Session::prepare`) serves H = 1 too; a hit changes nothing.
         memo.next_generation();
-        let outcomes = memo.outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp);
+        let outcomes = memo.outcomes(scene, &cost, ee, opts, sim, ActionSet::WithRunnersUp);
         best(crate::horizon::from(scene, ee, opts, &outcomes), cost.total, opts.rate_by).map(|o| (o, false))
     };
     // No action lowers J: make room in the regions (crate::make_room), or say why not.

@@ -6,7 +6,7 @@ use proptest::prelude::*;
 use pushgrasp_core::cost::{cost, is_sorted, Cost};
 use pushgrasp_core::grasp::{plan_grasps, GraspOptions};
 use pushgrasp_core::obstacles::Obstacles;
-use pushgrasp_core::placement::candidates;
+use pushgrasp_core::placement::placements;
 use pushgrasp_core::plan::Status;
 use pushgrasp_core::planner::{plan, PlanOptions};
 use pushgrasp_core::simulate::KinematicModel;
@@ -55,7 +55,7 @@ fn brute_force(scene: &pushgrasp_core::scene::Scene, opts: &GraspOptions) -> (Op
     let mut overall: Option<f64> = None;
     let mut per = vec![None::<f64>; t];
     for i in 0..scene.objects().len() {
-        let cands = candidates(scene, &obstacles, &scene.shapes()[scene.objects()[i].shape], &opts.placement);
+        let cands = placements(scene, &obstacles, &scene.shapes()[scene.objects()[i].shape], &opts.placement);
         for c in 0..cands.len() {
             if !cands.free_for(c, i) {
                 continue;

@@ -6,7 +6,7 @@ use proptest::prelude::*;
 use pushgrasp_core::cost::Cost;
 use pushgrasp_core::horizon::{search, Memo};
 use pushgrasp_core::math::Point;
-use pushgrasp_core::planner::{candidate_outcomes, decide, plan, Branching, Candidates, Outcome, PlanOptions};
+use pushgrasp_core::planner::{candidate_outcomes, decide, plan, ActionSet, Branching, Outcome, PlanOptions};
 use pushgrasp_core::scene::Scene;
 use pushgrasp_core::simulate::KinematicModel;
 
@@ -112,7 +112,7 @@ fn decisions_depend_on_the_end_effector_and_the_memo_keeps_them_apart() {
         }
         let o = PlanOptions { runners_up: 1, ..opts(1, false, Branching::All) };
         let (c, _) = decide(&scene, &away, &o, &KinematicModel).expect("an action lowers J");
-        let all = candidate_outcomes(&scene, &cost, &away, &o, &KinematicModel, Candidates::WithRunnersUp);
+        let all = candidate_outcomes(&scene, &cost, &away, &o, &KinematicModel, ActionSet::WithRunnersUp);
         let top = all.iter().map(|x| x.rate(cost.total)).fold(f64::NEG_INFINITY, f64::max);
         assert_eq!(c.rate(cost.total).to_bits(), top.to_bits(), "seed {seed}");
         assert!(all.iter().any(|x| x.action == c.action));
@@ -158,13 +158,13 @@ fn brute_force(scene: &Scene, j_root: f64, transit: f64, ee: &Point, depth: usiz
 /// The actions a node of the tree branches on (those that lower J).
 fn node_actions(scene: &Scene, cost: &Cost, ee: &Point, o: &PlanOptions, root: bool) -> Vec<Outcome> {
     let eps = pushgrasp_core::cost::progress_eps(cost.total);
-    let which = if o.branching == Branching::Paper { Candidates::RegionFocused } else { Candidates::WithOverall };
+    let which = if o.branching == Branching::Paper { ActionSet::RegionFocused } else { ActionSet::WithOverall };
     let mut kids: Vec<Outcome> = candidate_outcomes(scene, cost, ee, o, &KinematicModel, which)
         .into_iter()
         .filter(|k| k.cost_after < cost.total - eps)
         .collect();
     if root && o.branching == Branching::All {
-        let greedy = candidate_outcomes(scene, cost, ee, o, &KinematicModel, Candidates::WithRunnersUp);
+        let greedy = candidate_outcomes(scene, cost, ee, o, &KinematicModel, ActionSet::WithRunnersUp);
         let best = greedy.into_iter().filter(|k| k.cost_after < cost.total - eps).fold(
             None,
             |b: Option<Outcome>, k| match b {

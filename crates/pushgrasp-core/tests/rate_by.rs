@@ -8,7 +8,7 @@ use pushgrasp_core::cost::Cost;
 use pushgrasp_core::duration::seconds_in;
 use pushgrasp_core::generate::{generate, generate_tx90, GenParams};
 use pushgrasp_core::math::Point;
-use pushgrasp_core::outcome::{candidate_outcomes, Candidates, Outcome};
+use pushgrasp_core::outcome::{candidate_outcomes, ActionSet, Outcome};
 use pushgrasp_core::planner::{decide, plan, PlanOptions, RateBy};
 use pushgrasp_core::scene::Scene;
 use pushgrasp_core::simulate::KinematicModel;
@@ -46,7 +46,7 @@ fn time_and_transit_choices_are_each_the_best_by_their_rate_and_sometimes_differ
         for by in [RateBy::Transit, RateBy::Time] {
             let opts = PlanOptions { rate_by: by, parallel: false, record_time: false, ..PlanOptions::default() };
             let (o, _) = decide(&scene, &ee, &opts, &KinematicModel).expect("an action");
-            let all = candidate_outcomes(&scene, &cost, &ee, &opts, &KinematicModel, Candidates::WithRunnersUp);
+            let all = candidate_outcomes(&scene, &cost, &ee, &opts, &KinematicModel, ActionSet::WithRunnersUp);
             let want = first_best(&scene, &all, cost.total, &ee, &opts).expect("some candidate lowers J");
             assert_eq!(o.action, want.action, "seed {seed}, {by:?}");
             // The same decision again: bit for bit.
