@@ -2,7 +2,7 @@
 //! plan checked in process; a panic is caught, counted and reported with its seed.
 
 use anyhow::Result;
-use pushgrasp_core::fuzz::run;
+use pushgrasp_core::fuzz::{run, FuzzFailure};
 use pushgrasp_core::plan::Status;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
@@ -36,7 +36,7 @@ pub fn fuzz(a: FuzzArgs) -> Result<u8> {
         Box::new(pushgrasp_core::simulate::KinematicModel)
     };
     // Each case on one thread (its options say so); cases side by side.
-    let results: Vec<(u64, std::thread::Result<Result<Status, String>>)> = (a.seed..a.seed + a.cases)
+    let results: Vec<(u64, std::thread::Result<Result<Status, FuzzFailure>>)> = (a.seed..a.seed + a.cases)
         .into_par_iter()
         .map(|seed| (seed, catch_unwind(AssertUnwindSafe(|| run(seed, a.max_objects, sim.as_ref(), a.physics)))))
         .collect();

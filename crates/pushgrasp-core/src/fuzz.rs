@@ -219,6 +219,43 @@ fn scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
     Scene::new(&desc(regions, objects, c, annulus)).ok()
 }
 
+/// A plan that failed one of [`check`]'s checks.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CheckError {
+    /// A step is wrong.
+    #[error("step {step}: {problem}")]
+    Step {
+        /// The step's index in the plan.
+        step: usize,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// The plan as a whole is wrong: its initial J, or its status.
+    #[error("{problem}")]
+    Plan {
+        /// What is wrong with it.
+        problem: String,
+    },
+}
+
+/// A plan-level [`CheckError`].
+fn wrong(problem: impl Into<String>) -> CheckError {
+    CheckError::Plan { problem: problem.into() }
+}
+
+/// A fuzz case whose plan failed a check.
+#[derive(Clone, Debug, thiserror::Error)]
+#[error("seed {seed} ({options:?}): {failure}")]
+pub struct FuzzFailure {
+    /// The case's seed ([`case`]).
+    pub seed: u64,
+    /// The options the case was planned with.
+    pub options: PlanOptions,
+    /// The check that failed.
+    pub failure: CheckError,
+}
+
 /// The in-process checks of a plan of `scene` made with `opts`: every action acts on the
 /// state before it (a grasp lifts the object from where it is, sets it down reachable; a
 /// push starts reachable, along a unit direction), every state keeps every object
@@ -229,17 +266,17 @@ fn scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
 /// fallback's moves (a tidy grasp leaves it no higher; a parking grasp raises it, and
 /// within 2T + 4 steps it is back at most where it was); the status says what the last
 /// state is.
-pub fn check(scene: &Scene, opts: &PlanOptions, plan: &Plan, physical: bool) -> Result<(), String> {
+pub fn check(scene: &Scene, opts: &PlanOptions, plan: &Plan, physical: bool) -> Result<(), CheckError> {
     let mut state = scene.clone();
     let mut ee = scene.home();
-    let mut j = Cost::of(scene).ok_or("no cost")?.total;
+    let mut j = Cost::of(scene).ok_or_else(|| wrong("no cost"))?.total;
     if j.to_bits() != plan.initial_cost.to_bits() {
-        return Err(format!("initial J {} but the plan says {}", j, plan.initial_cost));
+        return Err(wrong(format!("initial J {} but the plan says {}", j, plan.initial_cost)));
     }
     let t = scene.regions().len();
     let mut parked: Option<(usize, Real)> = None;
     for (k, s) in plan.steps.iter().enumerate() {
-        let at = |m: String| format!("step {k}: {m}");
+        let at = |problem: String| CheckError::Step { step: k, problem };
         match &s.action {
             Action::Grasp { object, from, to } => {
                 let o = *state.poses().get(*object).ok_or_else(|| at(format!("no object {object}")))?;
@@ -328,22 +365,27 @@ pub fn check(scene: &Scene, opts: &PlanOptions, plan: &Plan, physical: bool) -> 
     }
     let sorted = is_sorted(&state);
     match &plan.status {
-        Status::Solved if !sorted => Err("solved, but the last state is not sorted".into()),
+        Status::Solved if !sorted => Err(wrong("solved, but the last state is not sorted")),
         Status::OutOfActions { limit } if *limit != opts.max_actions || plan.steps.len() != *limit => {
-            Err(format!("out of actions at {} steps, limit {limit}", plan.steps.len()))
+            Err(wrong(format!("out of actions at {} steps, limit {limit}", plan.steps.len())))
         }
-        Status::Stuck { reason } if reason.is_empty() => Err("stuck without a reason".into()),
-        s if sorted && *s != Status::Solved => Err(format!("{s:?} but the last state is sorted")),
+        Status::Stuck { reason } if reason.is_empty() => Err(wrong("stuck without a reason")),
+        s if sorted && *s != Status::Solved => Err(wrong(format!("{s:?} but the last state is sorted"))),
         _ => Ok(()),
     }
 }
 
 /// Plans case `seed` (at most `max_n` objects) with `sim` and checks the plan; the plan's
 /// status when it passes. A panic inside the planner propagates.
-pub fn run(seed: u64, max_n: usize, sim: &dyn crate::simulate::Simulator, physical: bool) -> Result<Status, String> {
+pub fn run(
+    seed: u64,
+    max_n: usize,
+    sim: &dyn crate::simulate::Simulator,
+    physical: bool,
+) -> Result<Status, FuzzFailure> {
     let c = case(seed, max_n);
     let plan = crate::planner::plan(&c.scene, &c.opts, sim);
-    check(&c.scene, &c.opts, &plan, physical).map_err(|e| format!("seed {seed} ({:?}): {e}", c.opts))?;
+    check(&c.scene, &c.opts, &plan, physical).map_err(|failure| FuzzFailure { seed, options: c.opts, failure })?;
     Ok(plan.status)
 }
 
@@ -425,6 +467,6 @@ mod tests {
         };
         let p = Plan { initial_cost: plan.initial_cost, steps: vec![step], status: Status::OutOfActions { limit: 1 } };
         let o = PlanOptions { max_actions: 1, ..opts };
-        assert!(check(&c.scene, &o, &p, false).unwrap_err().contains("set down"));
+        assert!(check(&c.scene, &o, &p, false).unwrap_err().to_string().contains("set down"));
     }
 }

@@ -33,19 +33,38 @@ use std::time::Instant;
 pub use crate::options::{Branching, PlanOptions, RateBy};
 pub use crate::outcome::{candidate_outcomes, ActionSet, Outcome, RUNNER_UP_POOL};
 
-fn stuck_reason(scene: &Scene, cost: &Cost) -> String {
+/// Why a decision found no action.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum NoAction {
+    /// The regions' capacities cannot hold the objects (J is undefined).
+    #[error("capacities cannot hold the objects")]
+    OverCapacity,
+    /// Every object is in place (within 1e-9 m), so there is nothing to do.
+    #[error("already sorted")]
+    Sorted,
+    /// No action lowers J and no fallback move makes room.
+    #[error(
+        "no action lowers J = {cost:.6}: {misplaced} objects are not in place, and no free, reachable \
+         placement in a region (or buffer location) takes any of them"
+    )]
+    Stuck {
+        /// J of the state.
+        cost: Real,
+        /// Objects with a positive share of J.
+        misplaced: usize,
+    },
+}
+
+fn stuck_reason(scene: &Scene, cost: &Cost) -> NoAction {
     let misplaced = (0..scene.objects().len()).filter(|&i| cost.share(i) > 0.0).count();
-    format!(
-        "no action lowers J = {:.6}: {misplaced} objects are not in place, and no free, reachable \
-         placement in a region (or buffer location) takes any of them",
-        cost.total
-    )
+    NoAction::Stuck { cost: cost.total, misplaced }
 }
 
 /// Chooses the next action from end-effector position `ee`: greedy by J_rate for H = 1,
 /// else the first action of the best branch of the horizon search. The flag says whether
 /// the time budget ran out.
-pub fn decide(scene: &Scene, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Result<(Outcome, bool), String> {
+pub fn decide(scene: &Scene, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Result<(Outcome, bool), NoAction> {
     decide_with(scene, ee, opts, sim, &Memo::default())
 }
 
@@ -57,7 +76,7 @@ pub fn decide_with(
     opts: &PlanOptions,
     sim: &dyn Simulator,
     memo: &Memo,
-) -> Result<(Outcome, bool), String> {
+) -> Result<(Outcome, bool), NoAction> {
     decide_inner(scene, ee, opts, sim, memo, true)
 }
 
@@ -69,11 +88,11 @@ fn decide_inner(
     sim: &dyn Simulator,
     memo: &Memo,
     park: bool,
-) -> Result<(Outcome, bool), String> {
-    let cost = Cost::of(scene).ok_or_else(|| "capacities cannot hold the objects".to_string())?;
+) -> Result<(Outcome, bool), NoAction> {
+    let cost = Cost::of(scene).ok_or(NoAction::OverCapacity)?;
     // Sorted as `plan` and FORMATS.md say (within 1e-9 m), though J may be a hair above 0.
     if cost.total <= 0.0 || is_sorted(scene) {
-        return Err("already sorted".into());
+        return Err(NoAction::Sorted);
     }
     let chosen = if opts.low_level_only {
         low_level_choice(scene, &cost, ee, opts, sim).map(|o| (o, false))
@@ -243,7 +262,7 @@ pub fn plan_with(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator, control
         let t0 = Instant::now();
         let (chosen, out_of_time) = match decide_with(&state, &ee, opts, sim, &memo) {
             Ok(x) => x,
-            Err(reason) => break Status::Stuck { reason },
+            Err(reason) => break Status::Stuck { reason: reason.to_string() },
         };
         let motion = match (state.reach().arm(), &joints) {
             (Some(arm), Some(q)) => match step_motion(arm, q, &chosen.action, &opts.motion) {

@@ -16,7 +16,7 @@ use crate::math::{Point, Pose, Real};
 use crate::options::PlanOptions;
 use crate::outcome::Outcome;
 use crate::plan::Action;
-use crate::planner::decide_with;
+use crate::planner::{decide_with, NoAction};
 use crate::scene::{Scene, SceneError, MAX_COORD};
 use crate::simulate::Simulator;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -102,7 +102,7 @@ impl<S: Simulator> Session<S> {
 
     /// [`Session::next`] with the whole outcome (predicted state, transit) and whether the
     /// time budget ran out; `Err` says why there is no action (sorted, or stuck).
-    pub fn decide(&mut self) -> Result<(Outcome, bool), String> {
+    pub fn decide(&mut self) -> Result<(Outcome, bool), NoAction> {
         // A planning ahead that was stopped is over; this decision runs to its end.
         self.memo.stop_flag().store(false, Ordering::Relaxed);
         let t0 = Instant::now();

@@ -16,7 +16,7 @@ fn fuzz(half: u64) {
     let failures: Vec<String> = (0..cases)
         .map(|k| first + k)
         .filter(|s| s % 2 == half)
-        .filter_map(|seed| run(seed, 10, &KinematicModel, false).err())
+        .filter_map(|seed| run(seed, 10, &KinematicModel, false).err().map(|e| e.to_string()))
         .collect();
     assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
 }

@@ -169,9 +169,9 @@ pub fn read_scene_bytes(bytes: &[u8]) -> Result<Scene, JsonError> {
 /// [`read_scene_bytes`] for a scene whose arm may be a URDF: `load` returns the text of the
 /// file at PATH as the scene writes it (the caller knows what it is relative to), or an
 /// error message.
-pub fn read_scene_bytes_with_urdf(
+pub fn read_scene_bytes_with_urdf<E: std::fmt::Display>(
     bytes: &[u8],
-    load: impl FnOnce(&str) -> Result<String, String>,
+    load: impl FnOnce(&str) -> Result<String, E>,
 ) -> Result<Scene, JsonError> {
     let mut desc = parse_scene(text(bytes)?)?;
     crate::resolve_urdf(&mut desc, load)?;

@@ -142,8 +142,11 @@ pub fn chain_from_urdf(text: &str, tip: &str, path: &str) -> Result<Chain, JsonE
 }
 
 /// Replaces a scene's `{"urdf": PATH, "tip": LINK}` model by the chain read from the file,
-/// which `load` returns as text (or an error message) given PATH as written.
-pub fn resolve_urdf(desc: &mut SceneDesc, load: impl FnOnce(&str) -> Result<String, String>) -> Result<(), JsonError> {
+/// which `load` returns as text (or an error, reported by its message) given PATH as written.
+pub fn resolve_urdf<E: std::fmt::Display>(
+    desc: &mut SceneDesc,
+    load: impl FnOnce(&str) -> Result<String, E>,
+) -> Result<(), JsonError> {
     let ReachDesc::Arm(arm) = &mut desc.reach else { return Ok(()) };
     let ArmModel::Urdf { path, tip } = &arm.model else { return Ok(()) };
     let text = load(path).map_err(|e| bad(path, e))?;

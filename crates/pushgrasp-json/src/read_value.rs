@@ -21,9 +21,9 @@ pub fn scene_from_value(v: &Value) -> Result<Scene, JsonError> {
 
 /// [`scene_from_value`] for a scene whose arm may be a URDF, read by `load` (see
 /// [`read_scene_bytes_with_urdf`](crate::read_scene_bytes_with_urdf)).
-pub fn scene_from_value_with_urdf(
+pub fn scene_from_value_with_urdf<E: std::fmt::Display>(
     v: &Value,
-    load: impl FnOnce(&str) -> Result<String, String>,
+    load: impl FnOnce(&str) -> Result<String, E>,
 ) -> Result<Scene, JsonError> {
     crate::read_scene_bytes_with_urdf(v.to_string().as_bytes(), load).map_err(|e| match e {
         // The position is in our re-serialized text, which the caller never saw.

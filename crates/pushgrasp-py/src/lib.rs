@@ -162,9 +162,11 @@ fn read_scene(scene: &Bound<'_, PyAny>) -> PyResult<Scene> {
         .map_err(|e| json_error(py, &e, Some(&path.display().to_string())))
 }
 
-fn load_urdf(dir: &Path, urdf: &str) -> Result<String, String> {
+fn load_urdf(dir: &Path, urdf: &str) -> std::io::Result<String> {
     let path = dir.join(urdf);
-    std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))
+    // The error's message names the file, as the CLI's does.
+    std::fs::read_to_string(&path)
+        .map_err(|e| std::io::Error::new(e.kind(), format!("cannot read {}: {e}", path.display())))
 }
 
 fn read_options(py: Python<'_>, options: Option<&Bound<'_, PyDict>>, command: OptionsFor) -> PyResult<PlanOptions> {

@@ -4,7 +4,7 @@
 use crate::track::Track;
 use crate::world::{Loss, World};
 use pushgrasp_core::arm::motion::step_motion;
-use pushgrasp_core::arm::MotionOptions;
+use pushgrasp_core::arm::{MotionError, MotionOptions};
 use pushgrasp_core::cost::{is_sorted, Cost};
 use pushgrasp_core::math::{Pose, Real};
 use pushgrasp_core::plan::{Action, Plan};
@@ -139,10 +139,10 @@ fn act(world: &mut World, s: &mut Summary, action: &Action, track: &Track) {
 
 /// The world's track for `action` from where the tool is now: the arm's joint path
 /// (`step_motion` from its current joints), or the floating end effector's.
-pub fn track_for(world: &World, scene: &Scene, action: &Action, opts: &MotionOptions) -> Result<Track, String> {
+pub fn track_for(world: &World, scene: &Scene, action: &Action, opts: &MotionOptions) -> Result<Track, MotionError> {
     match (scene.reach().arm(), world.arm(), world.joints()) {
         (Some(reach), Some(arm), Some(q)) => {
-            let m = step_motion(reach, q, action, opts).map_err(|e| e.to_string())?;
+            let m = step_motion(reach, q, action, opts)?;
             Ok(Track::joints(arm, &world.heights(), action, m))
         }
         _ => Ok(Track::floating(&world.tool_pose(), &world.heights(), action, opts)),
@@ -209,7 +209,7 @@ pub fn closed_loop<S: Simulator>(world: &mut World, session: &mut Session<S>, ma
             Ok((o, _)) => o,
             Err(reason) => {
                 if !is_sorted(session.scene()) {
-                    s.ending = Ending::Stuck(reason);
+                    s.ending = Ending::Stuck(reason.to_string());
                 }
                 break;
             }
@@ -217,7 +217,7 @@ pub fn closed_loop<S: Simulator>(world: &mut World, session: &mut Session<S>, ma
         let track = match track_for(world, &scene, &outcome.action, &motion) {
             Ok(t) => t,
             Err(e) => {
-                s.ending = Ending::NoMotion(e);
+                s.ending = Ending::NoMotion(e.to_string());
                 break;
             }
         };
