@@ -23,7 +23,7 @@ use crate::scene::Scene;
 /// Seconds of a segment of `length` at top speed `speed` under `motion.rs`'s trapezoidal
 /// profile (up to speed and back down in `ramp` seconds each way): `length / speed + ramp`
 /// once the top speed is reached, else the triangle's `2 sqrt(length / speed * ramp)`.
-pub fn segment_seconds(length: Real, speed: Real, ramp: Real) -> Real {
+pub(crate) fn segment_seconds(length: Real, speed: Real, ramp: Real) -> Real {
     let total = length / speed;
     if total <= 0.0 {
         0.0
@@ -38,7 +38,7 @@ pub fn segment_seconds(length: Real, speed: Real, ramp: Real) -> Real {
 
 /// The estimated seconds of `action` with the end effector at `ee` (module doc); `heights`
 /// for an arm.
-pub fn action_seconds(action: &Action, ee: &Point, heights: Option<&Heights>, opts: &MotionOptions) -> Real {
+pub(crate) fn action_seconds(action: &Action, ee: &Point, heights: Option<&Heights>, opts: &MotionOptions) -> Real {
     let seg = |length: Real, speed: Real| segment_seconds(length, speed, opts.ramp);
     let travel = seg((action.start() - ee).norm(), opts.travel_speed);
     match action {

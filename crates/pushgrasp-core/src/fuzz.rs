@@ -18,13 +18,13 @@ use std::f64::consts::{PI, TAU};
 
 /// One fuzz case: a valid scene and the options to plan it with.
 #[derive(Clone, Debug)]
-pub struct Case {
+pub(crate) struct Case {
     pub scene: Scene,
     pub opts: PlanOptions,
 }
 
 /// The case of `seed`, with at most `max_n` objects.
-pub fn case(seed: u64, max_n: usize) -> Case {
+pub(crate) fn case(seed: u64, max_n: usize) -> Case {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let scene = loop {
         if let Some(s) = scene(&mut rng, max_n.max(1)) {

@@ -341,7 +341,7 @@ pub fn generate(p: &GenParams) -> Result<SceneDesc, GenError> {
 /// A table layout: where the robot, the regions and the work area are, at scale 1.
 /// Rectangles are `[x0, x1, y0, y1]`.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Layout {
+pub(crate) struct Layout {
     pub base: [Real; 2],
     pub home: [Real; 2],
     pub work: [Real; 4],
@@ -420,7 +420,7 @@ const FIT_PROBE: Real = 0.01;
 /// reachable set, and home is reachable at transit_z; of the shifts that fit at that scale,
 /// the one nearest 0 (then the nearer the base). The maps are built from the fitted home, as
 /// the scene's will be; a fit that does not hold in them is passed over.
-pub fn fit_layout(arm: &Arm, t: usize) -> Result<Layout, GenError> {
+pub(crate) fn fit_layout(arm: &Arm, t: usize) -> Result<Layout, GenError> {
     let l = &TX90_LAYOUT;
     let t = t.clamp(1, 4);
     let rects: Vec<[Real; 4]> = if t == 1 { l.regions_t1.to_vec() } else { l.regions[..t].to_vec() };

@@ -104,7 +104,7 @@ impl Memo {
     /// A flag that, set (from any thread), ends a search under way at its next node, as a
     /// time budget does: for planning ahead, whose answer nobody waits for. What the search
     /// expanded stays in the memo (entries are whole). Whoever decides next clears it.
-    pub fn stop_flag(&self) -> Arc<AtomicBool> {
+    pub(crate) fn stop_flag(&self) -> Arc<AtomicBool> {
         self.stop.clone()
     }
 

@@ -1,6 +1,70 @@
 //! pushgrasp-core: the planner of "Decision Making in Joint Push-Grasp Action Space for
-//! Large-Scale Object Sorting" (Pan and Hauser). Geometry, the scene, the cost J, the exact
-//! greedy grasp planner and the planning loop. No file I/O, no command line.
+//! Large-Scale Object Sorting" (Pan and Hauser). Geometry, the scene, the cost J, the
+//! low-level grasp and push planners and the planning loop. No file I/O, no command line,
+//! no JSON (`pushgrasp-json` reads and writes the formats; `pushgrasp-physics` is a
+//! [`Simulator`]).
+//!
+//! # The front door
+//!
+//! Everything a caller needs is re-exported here; units are metres and radians throughout,
+//! the table seen from above.
+//!
+//! - **A scene.** [`SceneDesc`] is a scene as written (objects with a category, a
+//!   [`ShapeDesc`] and a pose `[x, y, theta]`; target regions with a convex polygon and a
+//!   capacity per category; the robot's [`ReachDesc`], an annulus or an [`ArmDesc`]);
+//!   [`Scene::new`] validates it (a [`SceneError`] names the field) into a [`Scene`]: the
+//!   fixed [`Problem`] (shared) and the objects' [`Pose`]s. [`generate()`] makes seeded
+//!   scenes like the paper's experiments from [`GenParams`].
+//! - **Planning.** [`plan()`] plans and executes from the scene's state until sorted, stuck
+//!   or out of actions, and returns a [`Plan`] (its [`Step`]s, each an [`Action`] and the
+//!   state it left, and a [`Status`]). [`next_action`] answers one decision (the `next`
+//!   command); a [`Session`] answers a closed loop's decisions warm. [`PlanOptions`] holds
+//!   every setting with the paper's defaults: the horizon H, [`Branching`], J_rate by
+//!   transit or time ([`RateBy`]), the grasp and push planners' [`GraspOptions`] and
+//!   [`PushOptions`].
+//! - **Physics.** Pushes are played by a [`Simulator`]; [`KinematicModel`] plays them by the
+//!   paper's kinematic push model (for tests and running without an engine).
+//! - **The paper's low-level planners**, for research use: the cost J ([`Cost::of`],
+//!   [`cost()`]), the exact greedy grasp planner G and G_j ([`plan_grasps`]) and the push
+//!   planner P and P_j ([`plan_pushes`]).
+//!
+//! The modules below hold the rest; those marked "internal" are public only so that the
+//! workspace's other crates, benchmarks and brute-force twins in `tests/` can reach them.
+//!
+//! # Example
+//!
+//! One box to put into one region, reached by an annulus about the origin:
+//!
+//! ```
+//! use pushgrasp_core::{plan, KinematicModel, ObjectDesc, PlanOptions, ReachDesc, RegionDesc};
+//! use pushgrasp_core::{Scene, SceneDesc, ShapeDesc};
+//!
+//! let scene = Scene::new(&SceneDesc {
+//!     categories: 1,
+//!     objects: vec![ObjectDesc {
+//!         id: "box".into(),
+//!         category: 0,
+//!         shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
+//!         pose: [0.3, 0.5, 0.0],
+//!     }],
+//!     regions: vec![RegionDesc {
+//!         id: "bin".into(),
+//!         polygon: vec![[0.5, 0.5], [0.8, 0.5], [0.8, 0.8], [0.5, 0.8]],
+//!         capacity: vec![1],
+//!     }],
+//!     base: [0.0, 0.0],
+//!     reach: ReachDesc::Annulus([0.2, 1.5]),
+//!     home: None,
+//!     pusher_width: 0.08,
+//!     pusher_thickness: 0.02,
+//!     friction: None,
+//! })?;
+//! let plan = plan(&scene, &PlanOptions::default(), &KinematicModel);
+//! assert!(plan.solved());
+//! assert_eq!(plan.final_cost(), 0.0);
+//! # Ok::<(), pushgrasp_core::SceneError>(())
+//! ```
+#![warn(missing_docs)]
 
 pub mod arm;
 pub mod cost;
@@ -10,11 +74,11 @@ pub mod fuzz;
 pub mod generate;
 pub mod grasp;
 pub mod horizon;
-pub mod make_room;
+pub(crate) mod make_room;
 pub mod math;
 pub mod obstacles;
-pub mod options;
-pub mod outcome;
+pub(crate) mod options;
+pub(crate) mod outcome;
 pub mod placement;
 pub mod plan;
 pub mod planner;
@@ -26,7 +90,24 @@ pub mod session;
 pub mod simulate;
 pub mod transport;
 
-// The push planners' paths before they became the `push` family (kept so that code
-// written against them builds).
-pub use push::dense as push_dense;
-pub use push::model as push_model;
+pub use cost::{cost, is_sorted, Cost};
+pub use generate::{generate, GenError, GenParams, Labels, Shapes};
+pub use grasp::{plan_grasps, Grasp, GraspChoice, GraspOptions};
+pub use math::{Point, Pose, Real, Vector};
+pub use options::{Branching, PlanOptions, RateBy};
+pub use outcome::{ActionSet, Outcome};
+pub use plan::{Action, Plan, Status, Step};
+pub use planner::{decide, next_action, next_action_from, plan, plan_with, Control, NoAction};
+pub use push::{plan_pushes, Push, PushChoice, PushOptions, PushSearch};
+pub use reach::{Reach, Reachability};
+pub use scene::{
+    ArmDesc, ArmModel, Object, ObjectDesc, Problem, ReachDesc, Region, RegionDesc, Scene, SceneDesc, SceneError,
+    ShapeDesc,
+};
+pub use session::Session;
+pub use simulate::{KinematicModel, Simulator};
+
+/// The README's examples, compiled and run by `cargo test --doc`.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;

@@ -48,7 +48,7 @@ impl Pose {
 }
 
 /// 2D cross product `a x b` (z component).
-pub fn cross(a: &Vector, b: &Vector) -> Real {
+pub(crate) fn cross(a: &Vector, b: &Vector) -> Real {
     a.x * b.y - a.y * b.x
 }
 
@@ -58,6 +58,6 @@ pub fn unit(angle: Real) -> Vector {
 }
 
 /// `a` rotated by +90 degrees.
-pub fn perp(a: &Vector) -> Vector {
+pub(crate) fn perp(a: &Vector) -> Vector {
     Vector::new(-a.y, a.x)
 }

@@ -96,7 +96,7 @@ impl Obstacles {
     }
 
     /// The largest bounding radius of an object.
-    pub fn max_radius(&self) -> Real {
+    pub(crate) fn max_radius(&self) -> Real {
         self.max_radius
     }
 
@@ -107,13 +107,13 @@ impl Obstacles {
 
     /// Whether object `i`'s bounding disc comes closer than `gap` to a disc of `radius`
     /// about `centre`: only such objects can touch a footprint there.
-    pub fn is_near(&self, i: usize, centre: &Point, radius: Real, gap: Real) -> bool {
+    pub(crate) fn is_near(&self, i: usize, centre: &Point, radius: Real, gap: Real) -> bool {
         (self.centres[i] - centre).norm() < self.radii[i] + radius + gap
     }
 
     /// Every object whose centre lies in the axis-aligned box `[lo, hi]`, and some
     /// nearby ones, ascending.
-    pub fn around_box(&self, lo: &Point, hi: &Point) -> Vec<usize> {
+    pub(crate) fn around_box(&self, lo: &Point, hi: &Point) -> Vec<usize> {
         let (x0, y0) = self.cell_of(lo);
         let (x1, y1) = self.cell_of(&Point::new(hi.x.max(lo.x), hi.y.max(lo.y)));
         let mut out = Vec::new();
@@ -140,7 +140,7 @@ impl Obstacles {
     }
 
     /// `touching`, given the objects (ascending) that `is_near` the footprint's disc.
-    pub fn touching_among(
+    pub(crate) fn touching_among(
         &self,
         shape: &ConvexPolygon,
         pose: &Pose,

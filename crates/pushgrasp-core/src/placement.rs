@@ -75,7 +75,7 @@ impl Placements {
     }
 
     /// Candidate `c`'s distances to every region.
-    pub fn dists(&self, scene: &Scene, c: usize) -> Vec<Real> {
+    pub(crate) fn dists(&self, scene: &Scene, c: usize) -> Vec<Real> {
         (0..scene.regions().len()).map(|j| self.dist(scene, c, j)).collect()
     }
 
@@ -264,7 +264,7 @@ pub(crate) fn longest_edge_angle(region: &ConvexPolygon) -> Real {
 }
 
 /// Free placements of `shape` inside region `j`.
-pub fn region_candidates(
+pub(crate) fn region_candidates(
     scene: &Scene,
     obstacles: &Obstacles,
     shape: &ConvexPolygon,
@@ -516,7 +516,7 @@ fn fine_grid(scene: &Scene, region: &ConvexPolygon, step: Real) -> (Point, Real,
 /// Buffer locations for `shape` (appendix): outside every region, reachable and free,
 /// nearer to each region than any other region is (the strict condition) when such places
 /// exist, else simply the free places nearest to all regions. At most `max_buffers`.
-pub fn buffer_candidates(
+pub(crate) fn buffer_candidates(
     scene: &Scene,
     obstacles: &Obstacles,
     shape: &ConvexPolygon,

@@ -70,7 +70,7 @@ pub fn decide(scene: &Scene, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator
 
 /// [`decide`], with the search's memo of expanded states kept by the caller across the
 /// decisions of one run (a hit saves time and changes nothing).
-pub fn decide_with(
+pub(crate) fn decide_with(
     scene: &Scene,
     ee: &Point,
     opts: &PlanOptions,

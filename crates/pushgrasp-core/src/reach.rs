@@ -81,7 +81,7 @@ impl Reach {
     }
 
     /// What the reachable set is, for a message saying a point is out of it.
-    pub fn describe(&self) -> String {
+    pub(crate) fn describe(&self) -> String {
         match self {
             Reach::Annulus(a) => format!("reach annulus [{}, {}]", a.r_min, a.r_max),
             Reach::Arm(_) => "no IK solution of the arm puts the tool tip there at grasp_z, pointing down".into(),

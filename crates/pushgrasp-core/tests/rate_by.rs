@@ -8,7 +8,7 @@ use pushgrasp_core::cost::Cost;
 use pushgrasp_core::duration::seconds_in;
 use pushgrasp_core::generate::{generate, generate_tx90, GenParams};
 use pushgrasp_core::math::Point;
-use pushgrasp_core::outcome::{candidate_outcomes, ActionSet, Outcome};
+use pushgrasp_core::planner::{candidate_outcomes, ActionSet, Outcome};
 use pushgrasp_core::planner::{decide, plan, PlanOptions, RateBy};
 use pushgrasp_core::scene::Scene;
 use pushgrasp_core::simulate::KinematicModel;

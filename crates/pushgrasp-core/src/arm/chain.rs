@@ -164,7 +164,7 @@ impl Chain {
 }
 
 /// A rotation about the table's z axis by `yaw`.
-pub fn yaw_rotation(yaw: Real) -> Rotation3<Real> {
+pub(crate) fn yaw_rotation(yaw: Real) -> Rotation3<Real> {
     Rotation3::from_axis_angle(&Vector3r::z_axis(), yaw)
 }
 

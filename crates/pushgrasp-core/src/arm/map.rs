@@ -281,7 +281,7 @@ impl Layer {
     }
 
     /// A solution at `x` seeded from its cell's samples (any branch), for grasps.
-    pub fn nearby(&self, x: &Point) -> Vec<Vec<Real>> {
+    pub(crate) fn nearby(&self, x: &Point) -> Vec<Vec<Real>> {
         let Some((c, _, _)) = self.locate(x) else { return Vec::new() };
         let (a, b) = (c % (self.nx - 1), c / (self.nx - 1));
         let k = b * self.nx + a;
@@ -294,7 +294,7 @@ impl Layer {
 
     /// The parameter intervals of `x + s d` inside resolved cells, ascending and disjoint
     /// (a walk through the grid's cells, Amanatides and Woo 1987).
-    pub fn resolved_intervals(&self, x: &Point, d: &Vector) -> Vec<(Real, Real)> {
+    pub(crate) fn resolved_intervals(&self, x: &Point, d: &Vector) -> Vec<(Real, Real)> {
         let lo = self.origin;
         let hi = Point::new(lo.x + (self.nx - 1) as Real * self.h, lo.y + (self.ny - 1) as Real * self.h);
         // Clip the line to the grid's box.

@@ -7,7 +7,7 @@
 //! resolution, bilinear interpolation), `reachability.rs` (the paper's queries from the maps), `motion.rs` (joint waypoints and their timing).
 
 pub mod chain;
-pub mod ik;
+pub(crate) mod ik;
 pub mod map;
 pub mod motion;
 pub mod reachability;

@@ -9,9 +9,9 @@
 //! same model: an ablation, and the exact planner's brute-force twin). Dependencies point
 //! down: this file dispatches to `exact` and `dense`, which use `setup` and `model`.
 
-pub mod dense;
+pub(crate) mod dense;
 mod exact;
-pub mod model;
+pub(crate) mod model;
 mod setup;
 
 use crate::cost::Cost;
