@@ -26,6 +26,7 @@ use std::f64::consts::PI;
 /// Parameters of [`crowded`].
 #[derive(Clone, Debug)]
 pub struct CrowdedParams {
+    /// The number of objects N.
     pub n: usize,
     /// T, 1 to 4 (the layout of [`generate`]).
     pub regions: usize,
@@ -35,9 +36,11 @@ pub struct CrowdedParams {
     pub inside: Real,
     /// `Unlabelled` or `Mixed` (`Labelled` is refused: one slot per object is not crowding).
     pub labels: Labels,
+    /// Object shapes.
     pub shapes: Shapes,
     /// Object size in metres (default 0.05).
     pub size: Real,
+    /// The random generator's seed: the same seed, the same scene.
     pub seed: u64,
 }
 

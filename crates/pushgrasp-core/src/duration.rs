@@ -53,7 +53,7 @@ pub(crate) fn action_seconds(action: &Action, ee: &Point, heights: Option<&Heigh
     }
 }
 
-/// [`action_seconds`] in `scene` (its arm's heights, if it has an arm).
+/// `action_seconds` in `scene` (its arm's heights, if it has an arm).
 pub fn seconds_in(scene: &Scene, action: &Action, ee: &Point, opts: &MotionOptions) -> Real {
     action_seconds(action, ee, scene.reach().arm().map(|a| &a.heights), opts)
 }

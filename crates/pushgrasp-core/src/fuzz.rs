@@ -248,10 +248,10 @@ fn wrong(problem: impl Into<String>) -> CheckError {
 #[derive(Clone, Debug, thiserror::Error)]
 #[error("seed {seed} ({options:?}): {failure}")]
 pub struct FuzzFailure {
-    /// The case's seed ([`case`]).
+    /// The case's seed ([`run`]'s first argument).
     pub seed: u64,
     /// The options the case was planned with.
-    pub options: PlanOptions,
+    pub options: Box<PlanOptions>,
     /// The check that failed.
     pub failure: CheckError,
 }
@@ -385,7 +385,7 @@ pub fn run(
 ) -> Result<Status, FuzzFailure> {
     let c = case(seed, max_n);
     let plan = crate::planner::plan(&c.scene, &c.opts, sim);
-    check(&c.scene, &c.opts, &plan, physical).map_err(|failure| FuzzFailure { seed, options: c.opts, failure })?;
+    check(&c.scene, &c.opts, &plan, physical).map_err(|failure| FuzzFailure { seed, options: Box::new(c.opts), failure })?;
     Ok(plan.status)
 }
 

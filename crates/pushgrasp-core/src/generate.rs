@@ -38,7 +38,7 @@
 //! T >= 2).
 //!
 //! [`generate_arm`] does the same for any other arm (a chain read from a URDF) from its
-//! reachability maps, not from numbers written here ([`fit_layout`]): the TX90's layout for
+//! reachability maps, not from numbers written here (`fit_layout`): the TX90's layout for
 //! the T asked, scaled about the base and shifted along y to the largest scale at which the
 //! work area lies in the push height's resolved set (and the grasp height's reachable set),
 //! every region in the grasp height's reachable set, and home is reachable at `transit_z`.
@@ -86,15 +86,19 @@ pub enum Shapes {
 /// Parameters of [`generate`].
 #[derive(Clone, Debug)]
 pub struct GenParams {
+    /// The number of objects N.
     pub n: usize,
     /// T, 1 to 4.
     pub regions: usize,
+    /// How objects are labelled.
     pub labels: Labels,
+    /// Object shapes.
     pub shapes: Shapes,
     /// Object size in metres (default 0.05).
     pub size: Real,
     /// How tightly objects are clustered: 0 spread over the work area, 1 packed tightly.
     pub cluster: Real,
+    /// The random generator's seed: the same seed, the same scene.
     pub seed: u64,
 }
 
@@ -108,11 +112,24 @@ impl Default for GenParams {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum GenError {
+    /// A parameter out of its range.
     #[error("{param}: {problem}")]
-    BadParam { param: &'static str, problem: String },
+    BadParam {
+        /// The parameter's name (`n`, `regions`, ...).
+        param: &'static str,
+        /// What is wrong with its value.
+        problem: String,
+    },
     /// Random placement ran out of tries (the objects do not fit the work area).
     #[error("could not place object {object} of {n} without overlap after {tries} tries")]
-    NoFit { object: usize, n: usize, tries: usize },
+    NoFit {
+        /// The object that found no place.
+        object: usize,
+        /// The number of objects asked for.
+        n: usize,
+        /// The tries made for it.
+        tries: usize,
+    },
 }
 
 /// The most objects [`generate`] accepts.
@@ -392,7 +409,7 @@ pub fn generate_tx90(p: &GenParams) -> Result<SceneDesc, GenError> {
 }
 
 /// A seeded scene like [`generate_tx90`]'s for any arm (`model`, a chain read from a URDF),
-/// laid out by [`fit_layout`] inside its reach as the scene will build it (base (0, -0.1),
+/// laid out by `fit_layout` inside its reach as the scene will build it (base (0, -0.1),
 /// the default tool and heights); an error when no layout fits or the objects do not.
 pub fn generate_arm(p: &GenParams, model: ArmModel) -> Result<SceneDesc, GenError> {
     check(p)?;

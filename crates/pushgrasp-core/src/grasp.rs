@@ -24,8 +24,11 @@ use crate::scene::Scene;
 /// One grasp action with the J it leaves (exact, not an estimate).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grasp {
+    /// The object's index in the scene.
     pub object: usize,
+    /// Where it is picked (its pose now).
     pub from: Pose,
+    /// Where it is set down.
     pub to: Pose,
     /// The region it is set down in, `None` for a buffer location.
     pub region: Option<usize>,
@@ -48,6 +51,7 @@ pub struct GraspChoice {
 /// Grasp planner settings.
 #[derive(Clone, Debug, Default)]
 pub struct GraspOptions {
+    /// Where an object may be set down.
     pub placement: PlacementOptions,
 }
 

@@ -64,7 +64,7 @@
 //! assert_eq!(plan.final_cost(), 0.0);
 //! # Ok::<(), pushgrasp_core::SceneError>(())
 //! ```
-#![warn(missing_docs)]
+#![deny(missing_docs)]
 
 pub mod arm;
 pub mod cost;

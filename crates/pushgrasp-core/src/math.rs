@@ -21,12 +21,16 @@ pub type Isometry3r = Isometry3<Real>;
 /// A planar pose `[x, y, theta]`: the object frame's origin (the reference point) and angle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pose {
+    /// The reference point's x (metres).
     pub x: Real,
+    /// The reference point's y (metres).
     pub y: Real,
+    /// The angle of the object's x axis from the table's (radians, counter-clockwise).
     pub theta: Real,
 }
 
 impl Pose {
+    /// The pose `[x, y, theta]` (metres, radians).
     pub const fn new(x: Real, y: Real, theta: Real) -> Self {
         Self { x, y, theta }
     }
@@ -36,6 +40,7 @@ impl Pose {
         Point::new(self.x, self.y)
     }
 
+    /// The pose as a rigid transform from the object frame to the table frame.
     pub fn isometry(&self) -> Isometry {
         Isometry::new(Vector::new(self.x, self.y), self.theta)
     }

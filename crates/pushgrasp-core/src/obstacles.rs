@@ -13,6 +13,7 @@ const CELLS_PER_OBJECT: usize = 16;
 /// is dense (compressed rows: the objects of cell k are `members[start[k]..start[k + 1]]`,
 /// ascending), since a hash map's lookups were most of a query among mixed shapes.
 pub struct Obstacles {
+    /// Every object's placed polygon, in scene order.
     pub polygons: Vec<ConvexPolygon>,
     centres: Vec<Point>,
     radii: Vec<Real>,
@@ -44,6 +45,7 @@ pub(crate) fn compressed_rows(rows: usize, pairs: &[(usize, usize)]) -> (Vec<usi
 }
 
 impl Obstacles {
+    /// The objects of the scene's state, indexed.
     pub fn new(scene: &Scene) -> Obstacles {
         let n = scene.objects().len();
         let polygons: Vec<ConvexPolygon> = (0..n).map(|i| scene.placed(i)).collect();

@@ -24,6 +24,7 @@ pub struct PlanOptions {
     pub seed: u64,
     /// Record planning time (off for bit-for-bit reproducible plans).
     pub record_time: bool,
+    /// The grasp planner's options.
     pub grasp: GraspOptions,
     /// The push planner's options. Its `alternatives` is the pool of runner-up pushes the
     /// greedy step picks `runners_up` from (0, the default: `RUNNER_UP_POOL` x

@@ -17,6 +17,7 @@ use rayon::prelude::*;
 /// A candidate action with its outcome.
 #[derive(Clone, Debug)]
 pub struct Outcome {
+    /// The action.
     pub action: Action,
     /// Poses after the action (for a push, as the simulator played it).
     pub state: Vec<Pose>,

@@ -43,6 +43,7 @@ impl Default for PlacementOptions {
 /// Candidate placements for one shape, struct-of-arrays.
 #[derive(Clone, Debug, Default)]
 pub struct Placements {
+    /// Where the object would be set down.
     pub poses: Vec<Pose>,
     /// The region the placement is in, `None` for a buffer location.
     pub region: Vec<Option<usize>>,
@@ -51,10 +52,12 @@ pub struct Placements {
 }
 
 impl Placements {
+    /// The number of placements.
     pub fn len(&self) -> usize {
         self.poses.len()
     }
 
+    /// Whether there are none.
     pub fn is_empty(&self) -> bool {
         self.poses.is_empty()
     }

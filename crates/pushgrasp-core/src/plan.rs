@@ -7,9 +7,23 @@ use crate::math::{Point, Pose, Real, Vector};
 #[derive(Clone, Debug, PartialEq)]
 pub enum Action {
     /// Lift object `object` (scene index) at pose `from`, set it down at pose `to`.
-    Grasp { object: usize, from: Pose, to: Pose },
+    Grasp {
+        /// The object's index in the scene.
+        object: usize,
+        /// Where it is picked (metres, radians).
+        from: Pose,
+        /// Where it is set down (metres, radians).
+        to: Pose,
+    },
     /// Place the bar's centre at `start`, orthogonal to unit `direction`; move it `distance`.
-    Push { start: Point, direction: Vector, distance: Real },
+    Push {
+        /// The bar's centre where the push begins (metres).
+        start: Point,
+        /// The push direction, a unit vector.
+        direction: Vector,
+        /// How far the bar moves (metres).
+        distance: Real,
+    },
 }
 
 impl Action {
@@ -46,12 +60,16 @@ impl Action {
 /// One executed step.
 #[derive(Clone, Debug)]
 pub struct Step {
+    /// The action executed.
     pub action: Action,
     /// J of `state`.
     pub cost_after: Real,
     /// The planner's prediction of J after the action, before it was executed.
     pub predicted_cost: Real,
+    /// End-effector transit of the step: from where the last step ended to the action's
+    /// start, plus the action's own motion (metres, note 13).
     pub transit: Real,
+    /// Wall-clock seconds the decision took (0 with `PlanOptions::record_time` off).
     pub planning_seconds: Real,
     /// Every object's pose after the step, in scene order.
     pub state: Vec<Pose>,
@@ -68,9 +86,15 @@ pub enum Status {
     /// The last state is sorted.
     Solved,
     /// The action limit was reached first.
-    OutOfActions { limit: usize },
+    OutOfActions {
+        /// `PlanOptions::max_actions`.
+        limit: usize,
+    },
     /// No action lowers J; `reason` says why (e.g. every region is full).
-    Stuck { reason: String },
+    Stuck {
+        /// Why, in words.
+        reason: String,
+    },
     /// The caller asked the run to stop (`planner::Control::stop`, e.g. on Ctrl-C); the
     /// steps so far were executed.
     Interrupted,
@@ -79,28 +103,36 @@ pub enum Status {
 /// A plan: the steps in execution order and how it ended.
 #[derive(Clone, Debug)]
 pub struct Plan {
+    /// J of the scene's state before the first step.
     pub initial_cost: Real,
+    /// The executed steps, in order.
     pub steps: Vec<Step>,
+    /// How the run ended.
     pub status: Status,
 }
 
 impl Plan {
+    /// Whether the run ended sorted.
     pub fn solved(&self) -> bool {
         self.status == Status::Solved
     }
 
+    /// The number of grasps.
     pub fn grasps(&self) -> usize {
         self.steps.iter().filter(|s| matches!(s.action, Action::Grasp { .. })).count()
     }
 
+    /// The number of pushes.
     pub fn pushes(&self) -> usize {
         self.steps.len() - self.grasps()
     }
 
+    /// End-effector transit summed over the steps (metres).
     pub fn transit(&self) -> Real {
         self.steps.iter().map(|s| s.transit).sum()
     }
 
+    /// Planning time summed over the steps (seconds).
     pub fn planning_seconds(&self) -> Real {
         self.steps.iter().map(|s| s.planning_seconds).sum()
     }
@@ -110,6 +142,7 @@ impl Plan {
         self.steps.iter().filter_map(|s| s.motion.as_ref()).map(Motion::duration).sum()
     }
 
+    /// J of the last state (the initial J for a plan without steps).
     pub fn final_cost(&self) -> Real {
         self.steps.last().map_or(self.initial_cost, |s| s.cost_after)
     }

@@ -7,7 +7,7 @@
 //! When no push helps, a grasp usually still lowers J (the appendix's argument, which
 //! assumes regions with 9 times more sample points than capacity). When no action lowers
 //! J at all (crowded regions whose free space is fragmented, or full regions holding each
-//! other's objects), the fallback makes room ([`crate::make_room`]): an object set down
+//! other's objects), the fallback makes room (`make_room.rs`): an object set down
 //! on a region's cell lattice, where J does not rise, or parked on a buffer location when
 //! the planner's own next decisions then bring J below where it was. Every plan ends
 //! (solved, out of actions, or stuck with a reason); on the crowded scenes of the property

@@ -28,16 +28,33 @@ pub struct ConvexPolygon {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum PolygonError {
+    /// Fewer than 3 distinct vertices.
     #[error("has {distinct} distinct vertices, needs at least 3")]
-    TooFewVertices { distinct: usize },
+    TooFewVertices {
+        /// The distinct vertices given.
+        distinct: usize,
+    },
+    /// A coordinate is NaN or infinite.
     #[error("vertex {index} is not finite")]
-    NotFinite { index: usize },
+    NotFinite {
+        /// The vertex's index as given.
+        index: usize,
+    },
+    /// Every vertex on one line.
     #[error("vertices are collinear (zero area)")]
     Collinear,
+    /// The boundary turns left at some vertices and right at others.
     #[error("is not convex (turns both ways at vertex {index})")]
-    NotConvex { index: usize },
+    NotConvex {
+        /// The first vertex that turns the other way.
+        index: usize,
+    },
+    /// The boundary winds around more than once.
     #[error("is self-intersecting (winds {turns:.2} times)")]
-    SelfIntersecting { turns: Real },
+    SelfIntersecting {
+        /// Its total turning, in full turns.
+        turns: Real,
+    },
 }
 
 /// The feature of a convex polygon nearest to a query point outside it (paper §5.2: the
@@ -162,6 +179,7 @@ impl ConvexPolygon {
         })
     }
 
+    /// The enclosed area (square metres).
     pub fn area(&self) -> Real {
         let v = &self.vertices;
         0.5 * (0..v.len()).map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords)).sum::<Real>()

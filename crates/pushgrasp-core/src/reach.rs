@@ -56,7 +56,9 @@ pub trait Reachability {
 /// A scene's reach: the annulus, or an arm (shared: its maps are built once per scene).
 #[derive(Clone, Debug)]
 pub enum Reach {
+    /// `robot.reach.annulus`: an annulus about the base.
     Annulus(Annulus),
+    /// `robot.reach.arm`: an arm and its maps.
     Arm(Arc<ArmReach>),
 }
 
@@ -143,8 +145,11 @@ impl Reachability for Reach {
 /// Reachable set `r_min <= |x - base| <= r_max`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Annulus {
+    /// The centre: the robot base (metres).
     pub base: Point,
+    /// The inner radius (metres).
     pub r_min: Real,
+    /// The outer radius (metres).
     pub r_max: Real,
 }
 

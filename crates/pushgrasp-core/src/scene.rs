@@ -22,22 +22,38 @@ pub const DEFAULT_FRICTION: Real = 0.5;
 /// An object's shape as described: a centred box or a convex polygon in the object frame.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ShapeDesc {
-    Box { w: Real, h: Real },
+    /// A box of width `w` (along the object's x) and height `h` (along its y), metres.
+    Box {
+        /// Width (metres).
+        w: Real,
+        /// Height (metres).
+        h: Real,
+    },
+    /// A convex polygon's vertices `[x, y]` in metres, either winding.
     Polygon(Vec<[Real; 2]>),
 }
 
+/// `objects[i]` as written.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObjectDesc {
+    /// The object's name, unique in the scene.
     pub id: String,
+    /// Its category k, in `0..categories`.
     pub category: i64,
+    /// Its footprint in its own frame.
     pub shape: ShapeDesc,
+    /// Its pose `[x, y, theta]` on the table (metres, radians).
     pub pose: [Real; 3],
 }
 
+/// `regions[j]` as written: a target region t_j.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RegionDesc {
+    /// The region's name, unique in the scene.
     pub id: String,
+    /// Its convex polygon on the table, vertices `[x, y]` in metres.
     pub polygon: Vec<[Real; 2]>,
+    /// `capacity[k]`: the most objects of category k it may hold.
     pub capacity: Vec<i64>,
 }
 
@@ -47,20 +63,41 @@ pub enum ArmModel {
     /// A built-in model by name (`"tx90"`; any other name is rejected).
     Builtin(String),
     /// `{"urdf": path, "tip": link}` as written, before the file is read.
-    Urdf { path: String, tip: String },
+    /// `{"urdf": path, "tip": link}` as written, before the file is read.
+    Urdf {
+        /// The URDF file as the scene writes it (the caller resolves it).
+        path: String,
+        /// The link the chain ends at.
+        tip: String,
+    },
     /// A chain read from the URDF at `source` (as written) up to link `tip`.
-    Chain { chain: Chain, source: String, tip: String },
+    /// A chain read from the URDF at `source` (as written) up to link `tip`.
+    Chain {
+        /// The joints read from the file.
+        chain: Chain,
+        /// The URDF's path as written.
+        source: String,
+        /// The link the chain ends at.
+        tip: String,
+    },
 }
 
 /// `robot.reach.arm` as written.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArmDesc {
+    /// The kinematic chain.
     pub model: ArmModel,
+    /// Height of the arm's base above the table (metres).
     pub mount_z: Option<Real>,
+    /// The base's rotation about z (radians).
     pub yaw: Option<Real>,
+    /// Tool length from the flange to the tip (metres; [`DEFAULT_TOOL`] when absent).
     pub tool: Option<Real>,
+    /// Tip height when grasping (metres above the table).
     pub grasp_z: Option<Real>,
+    /// Tip height when pushing (metres above the table).
     pub push_z: Option<Real>,
+    /// Tip height when travelling between actions (metres above the table).
     pub transit_z: Option<Real>,
 }
 
@@ -86,13 +123,21 @@ pub enum ReachDesc {
 /// A scene as written (FORMATS.md), before validation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SceneDesc {
+    /// The number of categories C.
     pub categories: i64,
+    /// The objects to sort.
     pub objects: Vec<ObjectDesc>,
+    /// The target regions.
     pub regions: Vec<RegionDesc>,
+    /// `robot.base`: the robot's base on the table (metres).
     pub base: [Real; 2],
+    /// `robot.reach`: where the end effector can act.
     pub reach: ReachDesc,
+    /// `robot.home`: where the end effector starts (metres; the base when absent).
     pub home: Option<[Real; 2]>,
+    /// The pusher bar's width across the push direction (metres).
     pub pusher_width: Real,
+    /// The pusher bar's thickness along the push direction (metres).
     pub pusher_thickness: Real,
     /// Object-table friction coefficient (an addition to the contract; default 0.5).
     pub friction: Option<Real>,
@@ -102,20 +147,26 @@ pub struct SceneDesc {
 /// state's, [`Scene::pose`]).
 #[derive(Clone, Debug)]
 pub struct Object {
+    /// The object's name, as written.
     pub id: String,
+    /// Its category k.
     pub category: usize,
     /// Index into [`Problem::shapes`]; objects of one shape share it.
     pub shape: usize,
 }
 
+/// A target region t_j, validated.
 #[derive(Clone, Debug)]
 pub struct Region {
+    /// The region's name, as written.
     pub id: String,
+    /// Its polygon on the table (metres).
     pub polygon: ConvexPolygon,
     /// `capacity[k]` = c_k(t_j), the most objects of category k the region may hold.
     pub capacity: Vec<usize>,
 }
 
+/// The pusher bar: a rectangle orthogonal to the push direction.
 #[derive(Clone, Copy, Debug)]
 pub struct Pusher {
     /// Across the push direction.
@@ -151,10 +202,22 @@ pub struct Scene {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SceneError {
+    /// Malformed input: a value that breaks a rule of FORMATS.md.
     #[error("{field}: {problem}")]
-    Invalid { field: String, problem: String },
+    Invalid {
+        /// The JSON path of the value.
+        field: String,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// Well-formed input that cannot be sorted (capacities too small, a region out of reach).
     #[error("{field}: infeasible: {problem}")]
-    Infeasible { field: String, problem: String },
+    Infeasible {
+        /// The JSON path of the part that cannot be met.
+        field: String,
+        /// Why not.
+        problem: String,
+    },
 }
 
 fn invalid(field: impl Into<String>, problem: impl Into<String>) -> SceneError {
@@ -252,6 +315,7 @@ impl Problem {
         self.home
     }
 
+    /// The pusher bar.
     pub fn pusher(&self) -> &Pusher {
         &self.pusher
     }

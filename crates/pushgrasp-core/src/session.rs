@@ -63,10 +63,12 @@ impl<S: Simulator> Session<S> {
         &self.scene
     }
 
+    /// The planner options every decision uses.
     pub fn options(&self) -> &PlanOptions {
         &self.options
     }
 
+    /// The simulator that plays pushes.
     pub fn simulator(&self) -> &S {
         &self.simulator
     }

@@ -125,10 +125,12 @@ impl Transport {
             .expect("capacity was checked")
     }
 
+    /// The number of objects assigned.
     pub fn len(&self) -> usize {
         self.assign.len()
     }
 
+    /// Whether no object is assigned.
     pub fn is_empty(&self) -> bool {
         self.assign.is_empty()
     }

@@ -16,8 +16,9 @@ pub struct Joint {
     pub origin: Isometry3r,
     /// The rotation axis in this joint's frame.
     pub axis: Unit<Vector3r>,
-    /// Joint limits, radians.
+    /// Lower joint limit (radians).
     pub lower: Real,
+    /// Upper joint limit (radians).
     pub upper: Real,
     /// Maximum speed, rad/s.
     pub max_speed: Real,
@@ -26,6 +27,7 @@ pub struct Joint {
 /// A serial revolute chain from the arm's base frame to its flange.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Chain {
+    /// The revolute joints, base first.
     pub joints: Vec<Joint>,
     /// From the last joint's frame (after its rotation) to the flange.
     pub flange: Isometry3r,
@@ -35,12 +37,25 @@ pub struct Chain {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ChainError {
+    /// No revolute joint.
     #[error("the chain has no revolute joint")]
     Empty,
+    /// More joints than [`MAX_JOINTS`].
     #[error("the chain has {count} revolute joints (at most {max})")]
-    TooLong { count: usize, max: usize },
+    TooLong {
+        /// The chain's revolute joints.
+        count: usize,
+        /// [`MAX_JOINTS`].
+        max: usize,
+    },
+    /// A joint's values are wrong.
     #[error("joint {joint}: {problem}")]
-    Joint { joint: String, problem: String },
+    Joint {
+        /// The joint's name.
+        joint: String,
+        /// What is wrong with it.
+        problem: String,
+    },
 }
 
 /// More joints than this is no arm this planner is for (and bounds the map's memory).
@@ -119,6 +134,7 @@ impl Chain {
         Chain::new(joints, Isometry3r::identity()).expect("the built-in chain is valid")
     }
 
+    /// The number of joints (degrees of freedom).
     pub fn dof(&self) -> usize {
         self.joints.len()
     }

@@ -13,6 +13,7 @@ use nalgebra::{Matrix6, Translation3, UnitQuaternion, Vector6};
 /// A chain mounted on the table with a tool on its flange (FORMATS.md, "Arms").
 #[derive(Clone, Debug, PartialEq)]
 pub struct Arm {
+    /// The joints from base to flange.
     pub chain: Chain,
     /// The chain's base frame in the table frame: (`base`, `mount_z`), turned by `yaw`.
     pub base: Isometry3r,
@@ -23,8 +24,11 @@ pub struct Arm {
 /// The tool's state: the tip, the tool axis (flange z) and the flange's x axis.
 #[derive(Clone, Copy, Debug)]
 pub struct Tip {
+    /// The tool tip in the table frame (metres).
     pub point: Point3r,
+    /// The tool axis (the flange's z), a unit vector.
     pub axis: Vector3r,
+    /// The flange's x axis, a unit vector.
     pub x: Vector3r,
     /// The flange's orientation.
     pub rotation: UnitQuaternion<Real>,
@@ -45,6 +49,7 @@ impl Tip {
 /// What an IK solve must reach.
 #[derive(Clone, Copy, Debug)]
 pub struct Target {
+    /// Where the tool tip must be, in the table frame (metres).
     pub point: Point3r,
     /// The flange x axis's angle in the table plane, or `None` for a free yaw.
     pub yaw: Option<Real>,
@@ -69,6 +74,7 @@ impl Arm {
         Arm { chain, base, tool }
     }
 
+    /// The number of joints.
     pub fn dof(&self) -> usize {
         self.chain.dof()
     }

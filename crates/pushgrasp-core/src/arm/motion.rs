@@ -59,6 +59,7 @@ impl Default for MotionOptions {
 /// A joint path: waypoints `(t, q)`, `t` strictly increasing from 0.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Motion {
+    /// `(t, q)`: seconds from the step's start and the joint angles (radians) then.
     pub waypoints: Vec<(Real, Vec<Real>)>,
 }
 
@@ -78,10 +79,30 @@ impl Motion {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum MotionError {
+    /// No IK solution reaches a waypoint with the tool pointing down.
     #[error("no IK solution puts the tool tip at ({x:.4}, {y:.4}, {z:.4}) pointing down")]
-    Unreachable { x: Real, y: Real, z: Real },
+    Unreachable {
+        /// The waypoint's x (metres).
+        x: Real,
+        /// Its y (metres).
+        y: Real,
+        /// Its height above the table (metres).
+        z: Real,
+    },
+    /// The arm cannot keep the tool on a push's line.
     #[error("the push from ({x:.4}, {y:.4}) along ({dx:.4}, {dy:.4}) cannot be followed by the arm (lost the line after {done:.4} m)")]
-    PushLost { x: Real, y: Real, dx: Real, dy: Real, done: Real },
+    PushLost {
+        /// The push's start, x (metres).
+        x: Real,
+        /// Its start, y (metres).
+        y: Real,
+        /// Its direction, x.
+        dx: Real,
+        /// Its direction, y.
+        dy: Real,
+        /// How far along it the arm got (metres).
+        done: Real,
+    },
 }
 
 /// A run of joint vectors with the Cartesian speed limit that holds along it.

@@ -10,8 +10,11 @@ use crate::reach::Reachability;
 /// The tool tip's heights above the table (FORMATS.md: `grasp_z`, `push_z`, `transit_z`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Heights {
+    /// Tip height when grasping (metres).
     pub grasp: Real,
+    /// Tip height when pushing (metres).
     pub push: Real,
+    /// Tip height when travelling between actions (metres).
     pub transit: Real,
 }
 
@@ -24,7 +27,9 @@ impl Default for Heights {
 /// An arm on the table with its maps.
 #[derive(Clone, Debug)]
 pub struct ArmReach {
+    /// The mounted arm.
     pub arm: Arm,
+    /// The tip's working heights.
     pub heights: Heights,
     /// The map at `grasp_z`: where objects may be picked and placed.
     pub grasp: Layer,

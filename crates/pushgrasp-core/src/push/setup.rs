@@ -24,6 +24,7 @@ pub enum PushSearch {
 pub struct PushOptions {
     /// D, the number of evenly spaced push directions.
     pub directions: usize,
+    /// Exact enumeration (the paper's) or dense sampling.
     pub search: PushSearch,
     /// Sample spacing of the dense search, metres.
     pub dense_step: Real,
@@ -58,8 +59,11 @@ impl Default for PushOptions {
 /// One push as the model predicts it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Push {
+    /// The bar's centre where the push begins (metres).
     pub start: Point,
+    /// The push direction, a unit vector.
     pub direction: Vector,
+    /// How far the bar moves (metres).
     pub distance: Real,
     /// Model reduction of J, assignment fixed: sum over affected objects.
     pub reduction: Real,
@@ -72,7 +76,9 @@ pub struct Push {
 /// P and every P_j.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PushChoice {
+    /// P: the push that lowers J the most under the model, if any does.
     pub overall: Option<Push>,
+    /// P_j for each region j.
     pub per_region: Vec<Option<Push>>,
     /// The next best overall pushes by model reduction (best first), for the caller to
     /// judge by physics and transit; at most `PushOptions::alternatives`.
