@@ -14,6 +14,8 @@
 //! turning, travel interpolated in joint space) make the real step longer, and where the
 //! arm cannot rise straight up to `transit_z` (near its base) `motion.rs` rises less and
 //! travel covers the rest of the height at the faster travel speed, which makes it shorter.
+//!
+//! Internal: public for the `RateBy::Time` tests and `examples/rate_by_timing.rs`.
 
 use crate::arm::{Heights, MotionOptions};
 use crate::math::{Point, Real};

@@ -3,6 +3,8 @@
 //! touching or nearly touching each other, straddling region borders, inside regions;
 //! regions 3 nm to 30 cm apart), random planner options, and in-process checks of the plan
 //! ([`check`]). `tests/fuzz_planner.rs` runs it in CI; `pushgrasp fuzz` runs it long.
+//!
+//! Internal: public for `pushgrasp fuzz` and the fuzz tests.
 
 use crate::cost::{is_sorted, progress_eps, Cost};
 use crate::math::{Isometry, Point, Real, Vector};
@@ -385,7 +387,11 @@ pub fn run(
 ) -> Result<Status, FuzzFailure> {
     let c = case(seed, max_n);
     let plan = crate::planner::plan(&c.scene, &c.opts, sim);
-    check(&c.scene, &c.opts, &plan, physical).map_err(|failure| FuzzFailure { seed, options: Box::new(c.opts), failure })?;
+    check(&c.scene, &c.opts, &plan, physical).map_err(|failure| FuzzFailure {
+        seed,
+        options: Box::new(c.opts),
+        failure,
+    })?;
     Ok(plan.status)
 }
 

@@ -1,5 +1,7 @@
 //! The objects of a state as obstacles: placed polygons in a uniform grid, for fast
 //! "what does this footprint touch" queries.
+//!
+//! Internal: public for the grasp planner's brute-force twin (`tests/grasp.rs`).
 
 use crate::math::{Point, Pose, Real};
 use crate::polygon::ConvexPolygon;

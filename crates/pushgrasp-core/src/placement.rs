@@ -9,6 +9,9 @@
 //! lies wholly inside the region, its reference point is reachable, and it clears every
 //! other object by a real polygon test; a candidate blocked by exactly one object is kept
 //! for that object only (it may be set down where it already partly stands).
+//!
+//! Public for [`PlacementOptions`] (part of `GraspOptions`) and the grasp planner's
+//! brute-force twin (`tests/grasp.rs`).
 
 use crate::math::{perp, unit, Point, Pose, Real, Vector};
 use crate::obstacles::{compressed_rows, Obstacles};

@@ -9,6 +9,9 @@
 //! [`Transport::move_deltas`] gives the exact change of the optimum when one object's row of
 //! distances is replaced by "0 to region j'": the grasp planner's exact J after a move
 //! (note 6), from shortest paths in the optimal solution's residual graph.
+//!
+//! Public as the type of [`crate::Cost::categories`]'s solutions and for the J benchmark's
+//! baseline (`pushgrasp bench core`).
 
 use crate::math::Real;
 use std::cmp::{Ordering, Reverse};
