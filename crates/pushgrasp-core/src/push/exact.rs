@@ -15,7 +15,7 @@
 
 use crate::math::{Real, Vector};
 use crate::push::model::{compression, directional_gap, Term};
-use crate::push::setup::{travel_limit, Candidate, PushChoice, Setup};
+use crate::push::setup::{travel_limit, BarPlacement, PushChoice, Setup};
 use crate::reach::Reachability;
 
 /// Bisection on push distances stops at this width (m): far below any physical meaning.
@@ -132,7 +132,7 @@ pub(crate) fn best_focused(ev: &Evaluation) -> (Real, Real, Real) {
 }
 
 impl Setup<'_> {
-    pub fn evaluation(&self, c: &Candidate, focus: Option<usize>) -> Evaluation<'_> {
+    pub fn evaluation(&self, c: &BarPlacement, focus: Option<usize>) -> Evaluation<'_> {
         let terms = c
             .affected
             .iter()
@@ -154,7 +154,7 @@ impl Setup<'_> {
 
 /// Upper bound of a candidate's reduction: nothing gets closer than it moves, nor closer
 /// than its ray comes to its region.
-fn bound(setup: &Setup, c: &Candidate, region: Option<usize>) -> Real {
+fn bound(setup: &Setup, c: &BarPlacement, region: Option<usize>) -> Real {
     let gain = &setup.gain[c.dir];
     c.affected
         .iter()
@@ -171,10 +171,10 @@ fn bound(setup: &Setup, c: &Candidate, region: Option<usize>) -> Real {
 /// [n_max - W/2, n_min + W/2]; each open cell between keys is evaluated at its midpoint,
 /// with the objects beside the bar kept sorted along d, so a gap's affected set is a
 /// suffix of the in-strip objects.
-pub(crate) fn enumerate(setup: &Setup, bar: &crate::scene::Pusher, parallel: bool) -> Vec<Candidate> {
+pub(crate) fn enumerate(setup: &Setup, bar: &crate::scene::Pusher, parallel: bool) -> Vec<BarPlacement> {
     use rayon::prelude::*;
     let one = |dir: usize| enumerate_direction(setup, bar, dir);
-    let per: Vec<Vec<Candidate>> = if parallel {
+    let per: Vec<Vec<BarPlacement>> = if parallel {
         (0..setup.frames.len()).into_par_iter().map(one).collect()
     } else {
         (0..setup.frames.len()).map(one).collect()
@@ -183,9 +183,9 @@ pub(crate) fn enumerate(setup: &Setup, bar: &crate::scene::Pusher, parallel: boo
 }
 
 /// The candidates of direction `dir`, in sweep order.
-fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) -> Vec<Candidate> {
+fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) -> Vec<BarPlacement> {
     use rustc_hash::FxHashMap;
-    let mut out: Vec<Candidate> = Vec::new();
+    let mut out: Vec<BarPlacement> = Vec::new();
     let (w, h) = (bar.width, bar.thickness);
     let mut beside: Vec<usize> = Vec::new();
     let mut strip: Vec<usize> = Vec::new();
@@ -313,10 +313,10 @@ fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) ->
             }
             match known {
                 Some(c) if out[c].max_travel >= max_travel => {}
-                Some(c) => out[c] = Candidate { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar },
+                Some(c) => out[c] = BarPlacement { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar },
                 None => {
                     seen.entry(key).or_default().push(out.len());
-                    out.push(Candidate { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar });
+                    out.push(BarPlacement { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar });
                 }
             }
         }
@@ -345,7 +345,7 @@ fn extend(ev: &Evaluation, s: Real, focused: bool, margin: Real) -> Real {
 /// Picks the best of `cands` for P and every P_j, evaluating in order of their bounds.
 pub(crate) fn choose(
     setup: &Setup,
-    cands: &[Candidate],
+    cands: &[BarPlacement],
     prune: bool,
     overshoot: Real,
     alternatives: usize,

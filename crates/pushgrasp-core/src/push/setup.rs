@@ -86,7 +86,7 @@ pub struct PushChoice {
 }
 
 /// A bar placement with its affected objects and their compression distances.
-pub(crate) struct Candidate {
+pub(crate) struct BarPlacement {
     pub dir: usize,
     pub alpha: Real,
     pub beta: Real,
@@ -156,7 +156,7 @@ impl<'a> Setup<'a> {
         travel_limit(line, affected, dbar, |i| self.scene.reach().range(&self.scene.pose(i).point(), &d).map(|r| r.1))
     }
 
-    pub fn push(&self, c: &Candidate, s: Real, reduction: Real, focused_reduction: Real) -> Push {
+    pub fn push(&self, c: &BarPlacement, s: Real, reduction: Real, focused_reduction: Real) -> Push {
         let f = &self.frames[c.dir];
         let mut moved: Vec<(usize, Real)> =
             c.affected.iter().zip(&c.dbar).filter(|(_, &db)| s > db).map(|(&i, &db)| (i, s - db)).collect();
