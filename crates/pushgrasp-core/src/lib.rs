@@ -17,11 +17,11 @@
 //!   scenes like the paper's experiments from [`GenParams`].
 //! - **Planning.** [`plan()`] plans and executes from the scene's state until sorted, stuck
 //!   or out of actions, and returns a [`Plan`] (its [`Step`]s, each an [`Action`] and the
-//!   state it left, and a [`Status`]). [`next_action`] answers one decision (the `next`
-//!   command); a [`Session`] answers a closed loop's decisions warm. [`PlanOptions`] holds
-//!   every setting with the paper's defaults: the horizon H, [`Branching`], J_rate by
-//!   transit or time ([`RateBy`]), the grasp and push planners' [`GraspOptions`] and
-//!   [`PushOptions`].
+//!   state it left, and a [`Status`]). [`next_action`] answers one decision, as the `next`
+//!   command does; a [`Session`] answers a closed loop's decisions warm. [`PlanOptions`]
+//!   holds every setting, its `Default` the command line's: the horizon H (1, the greedy
+//!   step), [`Branching`], J_rate by transit or time ([`RateBy`]), the grasp and push
+//!   planners' [`GraspOptions`] and [`PushOptions`].
 //! - **Physics.** Pushes are played by a [`Simulator`]; [`KinematicModel`] plays them by the
 //!   paper's kinematic push model (for tests and running without an engine).
 //! - **The paper's low-level planners**, for research use: the cost J ([`Cost::of`],
