@@ -299,6 +299,19 @@ pub fn plan_with(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator, control
 mod tests {
     use super::*;
 
+    /// `Status::Stuck`'s reason, `next`'s and `serve`'s messages are these words (they
+    /// were strings before `NoAction`).
+    #[test]
+    fn no_action_says_what_the_strings_said() {
+        assert_eq!(NoAction::OverCapacity.to_string(), "capacities cannot hold the objects");
+        assert_eq!(NoAction::Sorted.to_string(), "already sorted");
+        assert_eq!(
+            NoAction::Stuck { cost: 1.25, misplaced: 3 }.to_string(),
+            "no action lowers J = 1.250000: 3 objects are not in place, and no free, reachable placement in a \
+             region (or buffer location) takes any of them"
+        );
+    }
+
     /// The observer sees every executed step in order and does not change the plan; a stop
     /// flag ends the run at the next step boundary, with the steps so far kept.
     #[test]
