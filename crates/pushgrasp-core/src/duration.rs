@@ -14,6 +14,8 @@
 //! turning, travel interpolated in joint space) make the real step longer, and where the
 //! arm cannot rise straight up to `transit_z` (near its base) `motion.rs` rises less and
 //! travel covers the rest of the height at the faster travel speed, which makes it shorter.
+//!
+//! Internal: public for the `RateBy::Time` tests and `examples/rate_by_timing.rs`.
 
 use crate::arm::{Heights, MotionOptions};
 use crate::math::{Point, Real};
@@ -23,7 +25,7 @@ use crate::scene::Scene;
 /// Seconds of a segment of `length` at top speed `speed` under `motion.rs`'s trapezoidal
 /// profile (up to speed and back down in `ramp` seconds each way): `length / speed + ramp`
 /// once the top speed is reached, else the triangle's `2 sqrt(length / speed * ramp)`.
-pub fn segment_seconds(length: Real, speed: Real, ramp: Real) -> Real {
+pub(crate) fn segment_seconds(length: Real, speed: Real, ramp: Real) -> Real {
     let total = length / speed;
     if total <= 0.0 {
         0.0
@@ -38,7 +40,7 @@ pub fn segment_seconds(length: Real, speed: Real, ramp: Real) -> Real {
 
 /// The estimated seconds of `action` with the end effector at `ee` (module doc); `heights`
 /// for an arm.
-pub fn action_seconds(action: &Action, ee: &Point, heights: Option<&Heights>, opts: &MotionOptions) -> Real {
+pub(crate) fn action_seconds(action: &Action, ee: &Point, heights: Option<&Heights>, opts: &MotionOptions) -> Real {
     let seg = |length: Real, speed: Real| segment_seconds(length, speed, opts.ramp);
     let travel = seg((action.start() - ee).norm(), opts.travel_speed);
     match action {
@@ -53,7 +55,7 @@ pub fn action_seconds(action: &Action, ee: &Point, heights: Option<&Heights>, op
     }
 }
 
-/// [`action_seconds`] in `scene` (its arm's heights, if it has an arm).
+/// `action_seconds` in `scene` (its arm's heights, if it has an arm).
 pub fn seconds_in(scene: &Scene, action: &Action, ee: &Point, opts: &MotionOptions) -> Real {
     action_seconds(action, ee, scene.reach().arm().map(|a| &a.heights), opts)
 }

@@ -1,5 +1,7 @@
 //! The objects of a state as obstacles: placed polygons in a uniform grid, for fast
 //! "what does this footprint touch" queries.
+//!
+//! Internal: public for the grasp planner's brute-force twin (`tests/grasp.rs`).
 
 use crate::math::{Point, Pose, Real};
 use crate::polygon::ConvexPolygon;
@@ -13,6 +15,7 @@ const CELLS_PER_OBJECT: usize = 16;
 /// is dense (compressed rows: the objects of cell k are `members[start[k]..start[k + 1]]`,
 /// ascending), since a hash map's lookups were most of a query among mixed shapes.
 pub struct Obstacles {
+    /// Every object's placed polygon, in scene order.
     pub polygons: Vec<ConvexPolygon>,
     centres: Vec<Point>,
     radii: Vec<Real>,
@@ -44,6 +47,7 @@ pub(crate) fn compressed_rows(rows: usize, pairs: &[(usize, usize)]) -> (Vec<usi
 }
 
 impl Obstacles {
+    /// The objects of the scene's state, indexed.
     pub fn new(scene: &Scene) -> Obstacles {
         let n = scene.objects().len();
         let polygons: Vec<ConvexPolygon> = (0..n).map(|i| scene.placed(i)).collect();
@@ -96,7 +100,7 @@ impl Obstacles {
     }
 
     /// The largest bounding radius of an object.
-    pub fn max_radius(&self) -> Real {
+    pub(crate) fn max_radius(&self) -> Real {
         self.max_radius
     }
 
@@ -107,13 +111,13 @@ impl Obstacles {
 
     /// Whether object `i`'s bounding disc comes closer than `gap` to a disc of `radius`
     /// about `centre`: only such objects can touch a footprint there.
-    pub fn is_near(&self, i: usize, centre: &Point, radius: Real, gap: Real) -> bool {
+    pub(crate) fn is_near(&self, i: usize, centre: &Point, radius: Real, gap: Real) -> bool {
         (self.centres[i] - centre).norm() < self.radii[i] + radius + gap
     }
 
     /// Every object whose centre lies in the axis-aligned box `[lo, hi]`, and some
     /// nearby ones, ascending.
-    pub fn around_box(&self, lo: &Point, hi: &Point) -> Vec<usize> {
+    pub(crate) fn around_box(&self, lo: &Point, hi: &Point) -> Vec<usize> {
         let (x0, y0) = self.cell_of(lo);
         let (x1, y1) = self.cell_of(&Point::new(hi.x.max(lo.x), hi.y.max(lo.y)));
         let mut out = Vec::new();
@@ -140,7 +144,7 @@ impl Obstacles {
     }
 
     /// `touching`, given the objects (ascending) that `is_near` the footprint's disc.
-    pub fn touching_among(
+    pub(crate) fn touching_among(
         &self,
         shape: &ConvexPolygon,
         pose: &Pose,

@@ -9,6 +9,9 @@
 //! lies wholly inside the region, its reference point is reachable, and it clears every
 //! other object by a real polygon test; a candidate blocked by exactly one object is kept
 //! for that object only (it may be set down where it already partly stands).
+//!
+//! Public for [`PlacementOptions`] (part of `GraspOptions`) and the grasp planner's
+//! brute-force twin (`tests/grasp.rs`).
 
 use crate::math::{perp, unit, Point, Pose, Real, Vector};
 use crate::obstacles::{compressed_rows, Obstacles};
@@ -42,7 +45,8 @@ impl Default for PlacementOptions {
 
 /// Candidate placements for one shape, struct-of-arrays.
 #[derive(Clone, Debug, Default)]
-pub struct Candidates {
+pub struct Placements {
+    /// Where the object would be set down.
     pub poses: Vec<Pose>,
     /// The region the placement is in, `None` for a buffer location.
     pub region: Vec<Option<usize>>,
@@ -50,11 +54,13 @@ pub struct Candidates {
     pub blocker: Vec<Option<usize>>,
 }
 
-impl Candidates {
+impl Placements {
+    /// The number of placements.
     pub fn len(&self) -> usize {
         self.poses.len()
     }
 
+    /// Whether there are none.
     pub fn is_empty(&self) -> bool {
         self.poses.is_empty()
     }
@@ -75,7 +81,7 @@ impl Candidates {
     }
 
     /// Candidate `c`'s distances to every region.
-    pub fn dists(&self, scene: &Scene, c: usize) -> Vec<Real> {
+    pub(crate) fn dists(&self, scene: &Scene, c: usize) -> Vec<Real> {
         (0..scene.regions().len()).map(|j| self.dist(scene, c, j)).collect()
     }
 
@@ -264,13 +270,13 @@ pub(crate) fn longest_edge_angle(region: &ConvexPolygon) -> Real {
 }
 
 /// Free placements of `shape` inside region `j`.
-pub fn region_candidates(
+pub(crate) fn region_candidates(
     scene: &Scene,
     obstacles: &Obstacles,
     shape: &ConvexPolygon,
     j: usize,
     opts: &PlacementOptions,
-    out: &mut Candidates,
+    out: &mut Placements,
 ) {
     let region = &scene.regions()[j].polygon;
     let axis = longest_edge_angle(region);
@@ -370,7 +376,7 @@ fn fine_search(
     j: usize,
     theta0: Real,
     opts: &PlacementOptions,
-    out: &mut Candidates,
+    out: &mut Placements,
 ) {
     let region = &scene.regions()[j].polygon;
     let gap = opts.clearance;
@@ -516,12 +522,12 @@ fn fine_grid(scene: &Scene, region: &ConvexPolygon, step: Real) -> (Point, Real,
 /// Buffer locations for `shape` (appendix): outside every region, reachable and free,
 /// nearer to each region than any other region is (the strict condition) when such places
 /// exist, else simply the free places nearest to all regions. At most `max_buffers`.
-pub fn buffer_candidates(
+pub(crate) fn buffer_candidates(
     scene: &Scene,
     obstacles: &Obstacles,
     shape: &ConvexPolygon,
     opts: &PlacementOptions,
-    out: &mut Candidates,
+    out: &mut Placements,
 ) {
     let Some(grid) = BufferGrid::new(scene, shape, opts) else {
         return;
@@ -557,8 +563,8 @@ pub fn buffer_candidates(
 
 /// Every candidate for `shape`: each region's, then buffer locations, which only matter
 /// when some region has no room that is free for every object (appendix, case III-B).
-pub fn candidates(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, opts: &PlacementOptions) -> Candidates {
-    let mut out = Candidates::default();
+pub fn placements(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, opts: &PlacementOptions) -> Placements {
+    let mut out = Placements::default();
     for j in 0..scene.regions().len() {
         region_candidates(scene, obstacles, shape, j, opts, &mut out);
     }
@@ -579,8 +585,8 @@ mod tests {
         crate::scene::boxes_scene(0.005, &[[0.0, 0.5, 0.0]], polygon, [0.1, 2.0])
     }
 
-    fn grid(scene: &Scene) -> Candidates {
-        let mut out = Candidates::default();
+    fn grid(scene: &Scene) -> Placements {
+        let mut out = Placements::default();
         region_candidates(scene, &Obstacles::new(scene), &scene.shapes()[0], 0, &PlacementOptions::default(), &mut out);
         out
     }
@@ -670,7 +676,7 @@ mod tests {
             let obstacles = Obstacles::new(&scene);
             let opts = PlacementOptions::default();
             for shape in scene.shapes().iter().take(3) {
-                let cands = candidates(&scene, &obstacles, shape, &opts);
+                let cands = placements(&scene, &obstacles, shape, &opts);
                 for c in 0..cands.len() {
                     let placed = shape.transformed(&cands.poses[c].isometry());
                     let touched: Vec<usize> = (0..n).filter(|&i| placed.closer_than(&scene.placed(i), opts.clearance)).collect();

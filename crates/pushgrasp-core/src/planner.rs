@@ -7,7 +7,7 @@
 //! When no push helps, a grasp usually still lowers J (the appendix's argument, which
 //! assumes regions with 9 times more sample points than capacity). When no action lowers
 //! J at all (crowded regions whose free space is fragmented, or full regions holding each
-//! other's objects), the fallback makes room ([`crate::make_room`]): an object set down
+//! other's objects), the fallback makes room (`make_room.rs`): an object set down
 //! on a region's cell lattice, where J does not rise, or parked on a buffer location when
 //! the planner's own next decisions then bring J below where it was. Every plan ends
 //! (solved, out of actions, or stuck with a reason); on the crowded scenes of the property
@@ -31,33 +31,52 @@ use std::time::Instant;
 // Their paths before they had modules of their own (kept so that code written against
 // them builds).
 pub use crate::options::{Branching, PlanOptions, RateBy};
-pub use crate::outcome::{candidate_outcomes, Candidates, Outcome, RUNNER_UP_POOL};
+pub use crate::outcome::{candidate_outcomes, ActionSet, Outcome, RUNNER_UP_POOL};
 
-fn stuck_reason(scene: &Scene, cost: &Cost) -> String {
+/// Why a decision found no action.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum NoAction {
+    /// The regions' capacities cannot hold the objects (J is undefined).
+    #[error("capacities cannot hold the objects")]
+    OverCapacity,
+    /// Every object is in place (within 1e-9 m), so there is nothing to do.
+    #[error("already sorted")]
+    Sorted,
+    /// No action lowers J and no fallback move makes room.
+    #[error(
+        "no action lowers J = {cost:.6}: {misplaced} objects are not in place, and no free, reachable \
+         placement in a region (or buffer location) takes any of them"
+    )]
+    Stuck {
+        /// J of the state.
+        cost: Real,
+        /// Objects with a positive share of J.
+        misplaced: usize,
+    },
+}
+
+fn stuck_reason(scene: &Scene, cost: &Cost) -> NoAction {
     let misplaced = (0..scene.objects().len()).filter(|&i| cost.share(i) > 0.0).count();
-    format!(
-        "no action lowers J = {:.6}: {misplaced} objects are not in place, and no free, reachable \
-         placement in a region (or buffer location) takes any of them",
-        cost.total
-    )
+    NoAction::Stuck { cost: cost.total, misplaced }
 }
 
 /// Chooses the next action from end-effector position `ee`: greedy by J_rate for H = 1,
 /// else the first action of the best branch of the horizon search. The flag says whether
 /// the time budget ran out.
-pub fn decide(scene: &Scene, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Result<(Outcome, bool), String> {
+pub fn decide(scene: &Scene, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Result<(Outcome, bool), NoAction> {
     decide_with(scene, ee, opts, sim, &Memo::default())
 }
 
 /// [`decide`], with the search's memo of expanded states kept by the caller across the
 /// decisions of one run (a hit saves time and changes nothing).
-pub fn decide_with(
+pub(crate) fn decide_with(
     scene: &Scene,
     ee: &Point,
     opts: &PlanOptions,
     sim: &dyn Simulator,
     memo: &Memo,
-) -> Result<(Outcome, bool), String> {
+) -> Result<(Outcome, bool), NoAction> {
     decide_inner(scene, ee, opts, sim, memo, true)
 }
 
@@ -69,18 +88,18 @@ fn decide_inner(
     sim: &dyn Simulator,
     memo: &Memo,
     park: bool,
-) -> Result<(Outcome, bool), String> {
-    let cost = Cost::of(scene).ok_or_else(|| "capacities cannot hold the objects".to_string())?;
+) -> Result<(Outcome, bool), NoAction> {
+    let cost = Cost::of(scene).ok_or(NoAction::OverCapacity)?;
     // Sorted as `plan` and FORMATS.md say (within 1e-9 m), though J may be a hair above 0.
     if cost.total <= 0.0 || is_sorted(scene) {
-        return Err("already sorted".into());
+        return Err(NoAction::Sorted);
     }
     let chosen = if opts.low_level_only {
         low_level_choice(scene, &cost, ee, opts, sim).map(|o| (o, false))
     } else if opts.horizon > 1 {
         crate::horizon::search(scene, &cost, ee, opts, sim, memo).or_else(|| {
             // The paper's tree has no G or P: when no G_j or P_j helps, the greedy step.
-            let greedy = || candidate_outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp);
+            let greedy = || candidate_outcomes(scene, &cost, ee, opts, sim, ActionSet::WithRunnersUp);
             (opts.branching == Branching::Paper)
                 .then(|| best(greedy(), cost.total, opts.rate_by).map(|o| (o, false)))
                 .flatten()
@@ -89,7 +108,7 @@ fn decide_inner(
         // Through the memo, as the search does, so that planning ahead
         // (`Session::prepare`) serves H = 1 too; a hit changes nothing.
         memo.next_generation();
-        let outcomes = memo.outcomes(scene, &cost, ee, opts, sim, Candidates::WithRunnersUp);
+        let outcomes = memo.outcomes(scene, &cost, ee, opts, sim, ActionSet::WithRunnersUp);
         best(crate::horizon::from(scene, ee, opts, &outcomes), cost.total, opts.rate_by).map(|o| (o, false))
     };
     // No action lowers J: make room in the regions (crate::make_room), or say why not.
@@ -243,7 +262,7 @@ pub fn plan_with(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator, control
         let t0 = Instant::now();
         let (chosen, out_of_time) = match decide_with(&state, &ee, opts, sim, &memo) {
             Ok(x) => x,
-            Err(reason) => break Status::Stuck { reason },
+            Err(reason) => break Status::Stuck { reason: reason.to_string() },
         };
         let motion = match (state.reach().arm(), &joints) {
             (Some(arm), Some(q)) => match step_motion(arm, q, &chosen.action, &opts.motion) {
@@ -279,6 +298,19 @@ pub fn plan_with(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator, control
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `Status::Stuck`'s reason, `next`'s and `serve`'s messages are these words (they
+    /// were strings before `NoAction`).
+    #[test]
+    fn no_action_says_what_the_strings_said() {
+        assert_eq!(NoAction::OverCapacity.to_string(), "capacities cannot hold the objects");
+        assert_eq!(NoAction::Sorted.to_string(), "already sorted");
+        assert_eq!(
+            NoAction::Stuck { cost: 1.25, misplaced: 3 }.to_string(),
+            "no action lowers J = 1.250000: 3 objects are not in place, and no free, reachable placement in a \
+             region (or buffer location) takes any of them"
+        );
+    }
 
     /// The observer sees every executed step in order and does not change the plan; a stop
     /// flag ends the run at the next step boundary, with the steps so far kept.
