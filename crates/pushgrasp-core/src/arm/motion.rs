@@ -245,7 +245,6 @@ fn push_line(
             }
         }
     }
-    drop(consider);
     match best {
         Some((_, found)) => Ok(found),
         None => Err(lost.expect("two tries")),
