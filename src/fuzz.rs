@@ -41,14 +41,22 @@ pub fn fuzz(a: FuzzArgs) -> Result<u8> {
         .map(|seed| (seed, catch_unwind(AssertUnwindSafe(|| run(seed, a.max_objects, sim.as_ref(), a.physics)))))
         .collect();
     let (mut solved, mut stuck, mut limit, mut failed, mut panicked) = (0, 0, 0, Vec::new(), Vec::new());
+    let mut stuck_at: Vec<(u64, String)> = Vec::new();
     for (seed, r) in results {
         match r {
             Ok(Ok(Status::Solved)) => solved += 1,
-            Ok(Ok(Status::Stuck { .. })) => stuck += 1,
+            Ok(Ok(Status::Stuck { reason })) => {
+                stuck += 1;
+                stuck_at.push((seed, reason));
+            }
             Ok(Ok(_)) => limit += 1,
             Ok(Err(e)) => failed.push(e),
             Err(_) => panicked.push(seed),
         }
+    }
+    // Stuck is allowed (a reason is checked), but worth seeing: each is a case to look at.
+    for (seed, reason) in &stuck_at {
+        eprintln!("pushgrasp fuzz: stuck at seed {seed}: {reason}");
     }
     for e in &failed {
         eprintln!("pushgrasp fuzz: {e}");
