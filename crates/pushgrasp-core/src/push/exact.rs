@@ -14,15 +14,13 @@
 //! upper bound on their reduction (no object gets closer than it moves), and pruned by it.
 
 use crate::math::{Real, Vector};
-use crate::push::model::{compression, directional_gap, Term};
-use crate::push::setup::{travel_limit, Candidate, PushChoice, Setup};
-use crate::reach::Reachability;
+use crate::push::model::Term;
+use crate::push::pending::{self, Pending, Stream};
+use crate::push::setup::{Candidate, Ordered, PushChoice, Setup};
+use crate::scene::Pusher;
 
 /// Bisection on push distances stops at this width (m): far below any physical meaning.
 const BISECTION_TOL: Real = 1e-11;
-
-/// The bar starts this far behind the object it would first touch.
-const START_BACKOFF: Real = 1e-10;
 
 /// The model's evaluation of one candidate: the terms of its objective.
 pub(crate) struct Evaluation<'a> {
@@ -32,7 +30,7 @@ pub(crate) struct Evaluation<'a> {
 }
 
 impl Evaluation<'_> {
-    fn total(&self, s: Real, focus: Option<bool>) -> Real {
+    pub(crate) fn total(&self, s: Real, focus: Option<bool>) -> Real {
         self.terms.iter().filter(|t| focus.is_none_or(|f| t.focused == f)).map(|t| t.after(&self.d, s)).sum()
     }
 
@@ -152,181 +150,28 @@ impl Setup<'_> {
     }
 }
 
-/// Upper bound of a candidate's reduction: nothing gets closer than it moves, nor closer
-/// than its ray comes to its region.
-fn bound(setup: &Setup, c: &Candidate, region: Option<usize>) -> Real {
-    let gain = &setup.gain[c.dir];
-    c.affected
-        .iter()
-        .zip(&c.dbar)
-        .filter(|(&i, _)| region.is_none_or(|j| setup.cost.region[i] == j))
-        .map(|(&i, &db)| gain[i].min((c.max_travel - db).max(0.0)))
-        .sum()
-}
-
-/// Every candidate of the exact enumeration, in a deterministic order.
-///
-/// Per direction, a sweep over the lateral key values: an object is beside the bar for
-/// beta in (n_min - W/2, n_max + W/2) and wholly in its strip for beta in
-/// [n_max - W/2, n_min + W/2]; each open cell between keys is evaluated at its midpoint,
-/// with the objects beside the bar kept sorted along d, so a gap's affected set is a
-/// suffix of the in-strip objects.
-pub(crate) fn enumerate(setup: &Setup, bar: &crate::scene::Pusher, parallel: bool) -> Vec<Candidate> {
+/// The exact enumeration's candidates, in the choice's order (see `pending.rs`).
+pub(crate) fn enumerate<'s, 'a>(setup: &'s Setup<'a>, bar: &'s Pusher, parallel: bool) -> Stream<'s, 'a> {
     use rayon::prelude::*;
-    let one = |dir: usize| enumerate_direction(setup, bar, dir);
-    let per: Vec<Vec<Candidate>> = if parallel {
+    // No choice evaluates a candidate whose bound is at most the progress threshold.
+    let floor = crate::cost::progress_eps(setup.cost.total);
+    let one = |dir: usize| pending::enumerate_direction(setup, bar, dir, floor);
+    let per: Vec<Vec<Pending>> = if parallel {
         (0..setup.frames.len()).into_par_iter().map(one).collect()
     } else {
         (0..setup.frames.len()).map(one).collect()
     };
-    per.into_iter().flatten().collect()
+    let mut all = Vec::with_capacity(per.iter().map(Vec::len).sum());
+    for p in per {
+        all.extend(p);
+    }
+    Stream::new(setup, bar, all)
 }
 
-/// The candidates of direction `dir`, in sweep order.
-fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) -> Vec<Candidate> {
-    use rustc_hash::FxHashMap;
-    let mut out: Vec<Candidate> = Vec::new();
-    let (w, h) = (bar.width, bar.thickness);
-    let mut beside: Vec<usize> = Vec::new();
-    let mut strip: Vec<usize> = Vec::new();
-    let mut merged: Vec<(Real, Real)> = Vec::new();
-    let frame = &setup.frames[dir];
-    let sup = &frame.sup;
-    let gain = &setup.gain[dir];
-    // (beta, object, +1 enter / -1 leave, beside or strip)
-    let mut events: Vec<(Real, usize, bool, bool)> = Vec::with_capacity(4 * sup.len());
-    for (i, s) in sup.iter().enumerate() {
-        events.push((s.nmin - w / 2.0, i, true, true));
-        events.push((s.nmax + w / 2.0, i, false, true));
-        if s.nmax - w / 2.0 <= s.nmin + w / 2.0 {
-            events.push((s.nmax - w / 2.0, i, true, false));
-            events.push((s.nmin + w / 2.0, i, false, false));
-        }
-    }
-    events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut in_strip = vec![false; sup.len()];
-    let mut hopeful = 0usize; // in-strip objects that could gain
-    beside.clear();
-    let by_d = |a: &usize, b: &usize| sup[*a].dmin.total_cmp(&sup[*b].dmin).then(a.cmp(b));
-    let mut gaps: FxHashMap<(usize, usize), Real> = FxHashMap::default();
-    // Each object's forward reach along d (no push may carry it beyond), computed once.
-    let mut ext: Vec<Option<Option<Real>>> = vec![None; sup.len()];
-    // Candidates with the same affected set and start share their compression; of
-    // those, the one with the longest travel is kept.
-    let mut seen: FxHashMap<(u64, u64), Vec<usize>> = FxHashMap::default();
-    let mut e = 0;
-    while e < events.len() {
-        let key = events[e].0;
-        while e < events.len() && events[e].0 <= key {
-            let (_, i, enter, side) = events[e];
-            if side {
-                match (enter, beside.binary_search_by(|x| by_d(x, &i))) {
-                    (true, Err(at)) => beside.insert(at, i),
-                    (false, Ok(at)) => {
-                        beside.remove(at);
-                    }
-                    _ => {}
-                }
-            } else if in_strip[i] != enter {
-                in_strip[i] = enter;
-                if gain[i] > 0.0 {
-                    if enter {
-                        hopeful += 1;
-                    } else {
-                        hopeful -= 1;
-                    }
-                }
-            }
-            e += 1;
-        }
-        let Some(&(next, ..)) = events.get(e) else { break };
-        if hopeful == 0 || next - key < 1e-9 {
-            continue;
-        }
-        let beta = 0.5 * (key + next);
-        strip.clear();
-        strip.extend(beside.iter().copied().filter(|&i| in_strip[i]));
-        // Bar centres that would start on an object: open intervals, merged (beside is
-        // sorted by d_min, so by interval start).
-        merged.clear();
-        for &i in &beside {
-            let (a, b) = (sup[i].dmin - h / 2.0, sup[i].dmax + h / 2.0);
-            match merged.last_mut() {
-                Some(m) if a < m.1 => m.1 = m.1.max(b),
-                _ => merged.push((a, b)),
-            }
-        }
-        let line = setup.scene.reach().intervals(&frame.point(0.0, beta), &frame.d);
-        // Free gap k lies below merged[k].0 (and above merged[k-1].1). Going from the
-        // front gap backwards, the affected suffix of the strip only grows.
-        let mut from = strip.len();
-        let mut can_gain = false;
-        let mut suffix_hash = 0u64;
-        for k in (0..merged.len()).rev() {
-            // Touching the first object would make the affected set a matter of rounding.
-            let hi = merged[k].0 - START_BACKOFF;
-            let lo = if k == 0 { Real::NEG_INFINITY } else { merged[k - 1].1 };
-            while from > 0 && sup[strip[from - 1]].dmin >= hi + h / 2.0 {
-                from -= 1;
-                can_gain |= gain[strip[from]] > 0.0;
-                suffix_hash = (suffix_hash.rotate_left(5) ^ strip[from] as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-            }
-            let affected = &strip[from..];
-            // Nothing to gain whatever the distance: skip.
-            if !can_gain {
-                continue;
-            }
-            // The forward-most reachable start in the gap; the travel the line allows.
-            let Some((alpha, line_end)) =
-                line.iter().rev().filter(|&&(a, b)| a <= hi && b >= lo && b >= a).map(|&(_, b)| (b.min(hi), b)).next()
-            else {
-                continue;
-            };
-            let start = frame.point(alpha, beta);
-            if !setup.scene.reach().reach(&start) {
-                continue;
-            }
-            // An empty gap (blocked intervals that touch, or closer than the backoff) puts
-            // alpha inside the interval behind it: the bar would start on an object.
-            if alpha < lo || beside.iter().any(|&i| frame.blocks(i, alpha, beta, bar)) {
-                continue;
-            }
-            let key = (alpha.to_bits(), suffix_hash);
-            let known = seen.get(&key).and_then(|v| v.iter().copied().find(|&c| out[c].affected == affected));
-            let dbar = match known {
-                Some(c) => out[c].dbar.clone(),
-                None => compression(frame, affected, alpha + h / 2.0, |a, b| {
-                    *gaps
-                        .entry((a, b))
-                        .or_insert_with(|| directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d))
-                }),
-            };
-            let Some(max_travel) = travel_limit(line_end - alpha, affected, &dbar, |i| {
-                *ext[i].get_or_insert_with(|| {
-                    setup.scene.reach().range(&setup.scene.pose(i).point(), &frame.d).map(|r| r.1)
-                })
-            }) else {
-                continue;
-            };
-            if max_travel <= 0.0 {
-                continue;
-            }
-            match known {
-                Some(c) if out[c].max_travel >= max_travel => {}
-                Some(c) => out[c] = Candidate { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar },
-                None => {
-                    seen.entry(key).or_default().push(out.len());
-                    out.push(Candidate { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar });
-                }
-            }
-        }
-    }
-    out
-}
 /// The furthest bar travel in `[s, s + margin]` that keeps the optimum (the objective
 /// within rounding of its value at `s`, and for a focused push the affected objects'
 /// total cost not above its start).
-fn extend(ev: &Evaluation, s: Real, focused: bool, margin: Real) -> Real {
+pub(crate) fn extend(ev: &Evaluation, s: Real, focused: bool, margin: Real) -> Real {
     let hi = (s + margin).min(ev.max_travel);
     if hi <= s {
         return s;
@@ -342,24 +187,33 @@ fn extend(ev: &Evaluation, s: Real, focused: bool, margin: Real) -> Real {
     }
 }
 
-/// Picks the best of `cands` for P and every P_j, evaluating in order of their bounds.
+/// Picks the best of the candidates for P and every P_j, evaluating them in order of
+/// their bounds; with `prune`, only while a bound can still beat what it would have to.
 pub(crate) fn choose(
     setup: &Setup,
-    cands: &[Candidate],
+    cands: &mut impl Ordered,
     prune: bool,
     overshoot: Real,
     alternatives: usize,
 ) -> PushChoice {
     let t = setup.scene.regions().len();
     let eps = crate::cost::progress_eps(setup.cost.total);
-    let mut order: Vec<(Real, usize)> = cands.iter().enumerate().map(|(k, c)| (bound(setup, c, None), k)).collect();
-    order.sort_by(|a, b| b.0.total_cmp(&a.0));
     // The best overall pushes so far, best first: P and its runners-up.
     let mut top: Vec<(Real, usize, Real)> = Vec::with_capacity(alternatives + 1);
     let kth = |top: &Vec<(Real, usize, Real)>| if top.len() > alternatives { top[alternatives].0 } else { eps };
     let mut per: Vec<Option<(Real, usize, Real, Real)>> = vec![None; t];
-    for &(bnd, k) in &order {
-        let c = &cands[k];
+    // A candidate whose bound is at most both the worst kept overall push and every
+    // region's best can change nothing (a region's bound is a part of the overall one),
+    // nor can any after it: the candidates come with bounds descending.
+    let floor = |top: &Vec<(Real, usize, Real)>, per: &[Option<(Real, usize, Real, Real)>]| {
+        if prune {
+            per.iter().map(|p| p.map_or(eps, |p| p.0)).fold(kth(top), Real::min)
+        } else {
+            Real::NEG_INFINITY
+        }
+    };
+    while let Some((bnd, k)) = cands.next_above(floor(&top, &per)) {
+        let c = cands.get(k);
         let worst_kept = kth(&top);
         if !prune || bnd > worst_kept {
             let (s, red) = best_overall(&setup.evaluation(c, None));
@@ -375,7 +229,7 @@ pub(crate) fn choose(
         regions.dedup();
         for j in regions {
             let best_j = per[j].map_or(eps, |b| b.0);
-            if prune && bound(setup, c, Some(j)) <= best_j {
+            if prune && setup.bound(c, Some(j)) <= best_j {
                 continue;
             }
             let (s, red, total) = best_focused(&setup.evaluation(c, Some(j)));
@@ -383,87 +237,19 @@ pub(crate) fn choose(
                 per[j] = Some((red, k, s, total));
             }
         }
-        if prune && bnd <= kth(&top) && per.iter().all(|p| p.is_some_and(|p| bnd <= p.0)) {
-            break;
-        }
     }
     // Push deeper while it stays optimal; report the reductions where the push ends.
     let finish = |k: usize, s: Real, focus: Option<usize>| {
-        let ev = setup.evaluation(&cands[k], focus);
+        let c = cands.get(k);
+        let ev = setup.evaluation(c, focus);
         let s = extend(&ev, s, focus.is_some(), overshoot);
         let total = ev.total(0.0, None) - ev.total(s, None);
         let focused = if focus.is_some() { ev.total(0.0, Some(true)) - ev.total(s, Some(true)) } else { total };
-        setup.push(&cands[k], s, total, focused)
+        setup.push(c, s, total, focused)
     };
     PushChoice {
         overall: top.first().map(|&(_, k, s)| finish(k, s, None)),
         per_region: per.into_iter().enumerate().map(|(j, p)| p.map(|(_, k, s, _)| finish(k, s, Some(j)))).collect(),
         runners_up: top.iter().skip(1).map(|&(_, k, s)| finish(k, s, None)).collect(),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::cost::Cost;
-    use crate::generate::{generate, GenParams};
-    use crate::push::Push;
-    use crate::scene::Scene;
-
-    /// Regression (issue 15): where two objects' blocked intervals touch (their gap along
-    /// d is exactly the bar's thickness), the free gap between them is empty, and its
-    /// candidate started the bar 1e-10 m short of the second object, inside the first's
-    /// interval: on it. No candidate may start the bar on an object.
-    #[test]
-    fn no_bar_starts_on_an_object_where_blocked_intervals_touch() {
-        // 6.25 cm boxes 2 cm apart along x (the thickness): 0.03125 + 0.01 == 0.05125 - 0.01.
-        let region = vec![[0.5, 0.8], [0.8, 0.8], [0.8, 1.2], [0.5, 1.2]];
-        let scene = crate::scene::boxes_scene(0.0625, &[[0.0, 1.0, 0.0], [0.0825, 1.0, 0.0]], region, [0.1, 2.0]);
-        let cost = Cost::of(&scene).unwrap();
-        let setup = Setup::new(&scene, &cost, 4);
-        let cands = enumerate(&setup, scene.pusher(), false);
-        assert!(cands.iter().any(|c| c.dir == 0), "pushes along +x exist");
-        for c in &cands {
-            let frame = &setup.frames[c.dir];
-            for i in 0..scene.objects().len() {
-                assert!(
-                    !frame.blocks(i, c.alpha, c.beta, scene.pusher()),
-                    "direction {} alpha {} on object {i}",
-                    c.dir,
-                    c.alpha
-                );
-            }
-        }
-    }
-
-    /// Pruning by bounds keeps exactly the pushes an exhaustive evaluation of every
-    /// candidate ranks first: P, every P_j, and the runners-up (by model reduction).
-    #[test]
-    fn pruning_keeps_the_exhaustive_top_pushes() {
-        for seed in 0..12 {
-            let desc = generate(&GenParams { n: 30, regions: 2 + (seed as usize % 3), seed, ..GenParams::default() })
-                .expect("scene");
-            let scene = Scene::new(&desc).expect("valid");
-            let cost = Cost::of(&scene).expect("feasible");
-            let setup = Setup::new(&scene, &cost, 8);
-            let cands = enumerate(&setup, scene.pusher(), false);
-            let pruned = choose(&setup, &cands, true, 0.05, 6);
-            let all = choose(&setup, &cands, false, 0.05, 6);
-            let a: Vec<Real> = pruned.overall.iter().chain(&pruned.runners_up).map(|p| p.reduction).collect();
-            // The twin: every candidate's best reduction, sorted, the first seven.
-            let eps = crate::cost::progress_eps(cost.total);
-            let mut b: Vec<Real> =
-                cands.iter().map(|c| best_overall(&setup.evaluation(c, None)).1).filter(|&r| r > eps).collect();
-            b.sort_by(|x, y| y.total_cmp(x));
-            b.truncate(7);
-            assert_eq!(a.len(), b.len(), "seed {seed}");
-            for (x, y) in a.iter().zip(&b) {
-                assert!((x - y).abs() <= 1e-9 * (1.0 + y.abs()), "seed {seed}: pruned {a:?} exhaustive {b:?}");
-            }
-            for (p, q) in pruned.per_region.iter().zip(&all.per_region) {
-                let f = |p: &Option<Push>| p.as_ref().map_or(0.0, |p| p.focused_reduction);
-                assert!((f(p) - f(q)).abs() <= 1e-9 * (1.0 + f(q).abs()), "seed {seed}: P_j {p:?} against {q:?}");
-            }
-        }
     }
 }

@@ -10,9 +10,13 @@
 //! down: this file dispatches to `exact` and `dense`, which use `setup` and `model`.
 
 pub mod dense;
+#[cfg(test)]
+mod eager;
 mod exact;
 pub mod model;
+mod pending;
 mod setup;
+mod sweep;
 
 use crate::cost::Cost;
 use crate::scene::Scene;
@@ -28,8 +32,8 @@ pub fn plan_pushes(scene: &Scene, cost: &Cost, opts: &PushOptions) -> PushChoice
     let setup = setup::Setup::new(scene, cost, opts.directions);
     match opts.search {
         PushSearch::Exact => {
-            let cands = exact::enumerate(&setup, scene.pusher(), opts.parallel);
-            exact::choose(&setup, &cands, true, opts.overshoot, opts.alternatives)
+            let mut cands = exact::enumerate(&setup, scene.pusher(), opts.parallel);
+            exact::choose(&setup, &mut cands, true, opts.overshoot, opts.alternatives)
         }
         PushSearch::Dense => dense::plan(&setup, opts.dense_step),
     }

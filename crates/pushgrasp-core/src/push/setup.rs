@@ -90,6 +90,15 @@ pub(crate) struct Candidate {
     pub dbar: Vec<Real>,
 }
 
+/// Candidates in the order the exact choice evaluates them: bound descending, ties in
+/// enumeration order.
+pub(crate) trait Ordered {
+    /// The next candidate's bound and index (for [`Ordered::get`]), if its bound is above
+    /// `floor`; `None` when no candidate left is (the choice's thresholds only rise).
+    fn next_above(&mut self, floor: Real) -> Option<(Real, usize)>;
+    fn get(&self, k: usize) -> &Candidate;
+}
+
 /// The push planner's shared setup: placed polygons, the assignment, reach limits.
 pub(crate) struct Setup<'a> {
     pub scene: &'a Scene,
@@ -148,6 +157,18 @@ impl<'a> Setup<'a> {
         let d = self.frames[dir].d;
         let (_, line) = self.scene.reach().range(start, &d)?;
         travel_limit(line, affected, dbar, |i| self.scene.reach().range(&self.scene.pose(i).point(), &d).map(|r| r.1))
+    }
+
+    /// Upper bound of a candidate's reduction (of the objects assigned to `region`, or of
+    /// all): nothing gets closer than it moves, nor closer than its ray comes to its region.
+    pub fn bound(&self, c: &Candidate, region: Option<usize>) -> Real {
+        let gain = &self.gain[c.dir];
+        c.affected
+            .iter()
+            .zip(&c.dbar)
+            .filter(|(&i, _)| region.is_none_or(|j| self.cost.region[i] == j))
+            .map(|(&i, &db)| gain[i].min((c.max_travel - db).max(0.0)))
+            .sum()
     }
 
     pub fn push(&self, c: &Candidate, s: Real, reduction: Real, focused_reduction: Real) -> Push {

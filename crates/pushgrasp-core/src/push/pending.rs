@@ -1,0 +1,238 @@
+//! The exact planner's candidates, compressed only when the choice reaches them.
+//!
+//! The choice evaluates candidates in order of their bound (descending, ties in
+//! enumeration order) and stops early; at large N it reaches a few dozen of hundreds of
+//! thousands. A candidate's bound needs its compression distances (Alg. 2), but an upper
+//! bound of it does not: the same sum with every compression distance taken as 0. So the
+//! sweep keeps each bar placement as a small [`Pending`] record with that upper bound,
+//! and [`Stream`] hands the candidates out in exactly the choice's order, compressing a
+//! pending one (and so learning its bound) only when its upper bound could put it ahead
+//! of the best compressed one. Memory is O(candidates) small records instead of
+//! O(candidates x affected set), and compression runs on the candidates reached.
+//!
+//! The candidates are the eager enumeration's (kept in the tests as the twin): there,
+//! placements with the same start and affected set share one compression and the one with
+//! the longest travel is kept, at the position of the first with a positive travel. The
+//! travel depends on the compression, so a record keeps every placement of its group that
+//! could be that one (those whose reachable line is longer than every earlier one's) and
+//! the choice among them is made when it is compressed.
+
+use crate::math::Real;
+use crate::push::model::{compression, directional_gap};
+use crate::push::setup::{travel_limit, Candidate, Ordered, Setup};
+use crate::push::sweep::{affected, sweep};
+use crate::reach::Reachability;
+use crate::scene::Pusher;
+use rustc_hash::FxHashMap;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// A candidate not yet compressed: what rebuilds it, and an upper bound of its bound.
+pub(crate) struct Pending {
+    /// Direction (high 32 bits) and position in the direction's enumeration: the order of
+    /// candidates with equal bounds.
+    seq: u64,
+    /// An upper bound of the candidate's bound.
+    upper: Real,
+    alpha: Real,
+    /// The cell key and gap end its affected set is rebuilt from (`sweep::affected`).
+    key: Real,
+    hi: Real,
+    /// `(beta, line_end)` of the group's first placement, and of each later one whose
+    /// travel along the line (`line_end - alpha`) is longer than every earlier one's.
+    first: (Real, Real),
+    more: Vec<(Real, Real)>,
+}
+
+/// The order of the choice: larger bound first, then earlier in the enumeration.
+fn ahead(a: (Real, u64), b: (Real, u64)) -> Ordering {
+    a.0.total_cmp(&b.0).then(b.1.cmp(&a.1))
+}
+
+impl PartialEq for Pending {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Pending {}
+impl PartialOrd for Pending {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Pending {
+    fn cmp(&self, other: &Self) -> Ordering {
+        ahead((self.upper, self.seq), (other.upper, other.seq))
+    }
+}
+
+/// A compressed candidate in the stream: its bound, position and index in the store.
+#[derive(PartialEq)]
+struct Ready {
+    bound: Real,
+    seq: u64,
+    at: usize,
+}
+impl Eq for Ready {}
+impl PartialOrd for Ready {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Ready {
+    fn cmp(&self, other: &Self) -> Ordering {
+        ahead((self.bound, self.seq), (other.bound, other.seq))
+    }
+}
+
+/// The sum of `gain[i].min(line)` over `affected`, in its order: every term of a
+/// candidate's bound, `gain[i].min((travel - dbar).max(0))`, is at most this one's
+/// (travel <= line, dbar >= 0), and a floating-point sum of non-negative terms in one
+/// order does not decrease when a term does, so this is an upper bound bit for bit.
+fn upper(gain: &[Real], affected: &[usize], line: Real) -> Real {
+    affected.iter().map(|&i| gain[i].min(line)).sum()
+}
+
+/// The pending candidates of direction `dir`, in enumeration order; those whose upper
+/// bound is at most `floor` (no choice ever reaches them) left out.
+pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor: Real) -> Vec<Pending> {
+    let frame = &setup.frames[dir];
+    let gain = &setup.gain[dir];
+    let mut out: Vec<Pending> = Vec::new();
+    // Per record, its affected set (in `sets`) and the next record with the same key.
+    let mut sets: Vec<u32> = Vec::new();
+    let mut span: Vec<(u32, u32, u32)> = Vec::new();
+    let mut seen: FxHashMap<(u64, u64), u32> = FxHashMap::default();
+    // Each object's forward reach along d (no push may carry it beyond), computed once.
+    let mut ext: Vec<Option<Option<Real>>> = vec![None; frame.sup.len()];
+    sweep(setup, bar, dir, |p| {
+        // No travel whatever the compression: an object with no reach ahead, or none left
+        // on the line (the eager enumeration skips these after compressing).
+        let mut reach = |i: usize| {
+            *ext[i]
+                .get_or_insert_with(|| setup.scene.reach().range(&setup.scene.pose(i).point(), &frame.d).map(|r| r.1))
+        };
+        if p.affected.iter().any(|&i| reach(i).is_none()) {
+            return;
+        }
+        let line = p.line_end - p.alpha;
+        if !(line > 0.0) {
+            return;
+        }
+        let key = (p.alpha.to_bits(), p.hash);
+        let same = |r: usize| {
+            let (at, len, _) = span[r];
+            let set = &sets[at as usize..(at + len) as usize];
+            set.len() == p.affected.len() && set.iter().zip(p.affected).all(|(&a, &b)| a as usize == b)
+        };
+        let mut known = seen.get(&key).map(|&r| r as usize);
+        while let Some(r) = known.filter(|&r| !same(r)) {
+            known = (span[r].2 != u32::MAX).then_some(span[r].2 as usize);
+        }
+        match known {
+            Some(r) => {
+                let rec = &mut out[r];
+                let longest = rec.more.last().unwrap_or(&rec.first).1 - rec.alpha;
+                if line > longest {
+                    rec.more.push((p.beta, p.line_end));
+                    rec.upper = upper(gain, p.affected, line);
+                }
+            }
+            None => {
+                let r = out.len() as u32;
+                if let Some(head) = seen.get_mut(&key) {
+                    // Another set under the same hash: chain it behind the first.
+                    let mut last = *head as usize;
+                    while span[last].2 != u32::MAX {
+                        last = span[last].2 as usize;
+                    }
+                    span[last].2 = r;
+                } else {
+                    seen.insert(key, r);
+                }
+                span.push((sets.len() as u32, p.affected.len() as u32, u32::MAX));
+                sets.extend(p.affected.iter().map(|&i| i as u32));
+                out.push(Pending {
+                    seq: ((dir as u64) << 32) | r as u64,
+                    upper: upper(gain, p.affected, line),
+                    alpha: p.alpha,
+                    key: p.key,
+                    hi: p.hi,
+                    first: (p.beta, p.line_end),
+                    more: Vec::new(),
+                });
+            }
+        }
+    });
+    out.retain(|p| p.upper > floor);
+    out
+}
+
+/// Compresses a pending candidate: `None` if no placement of its group has a positive
+/// travel (the eager enumeration keeps none of them then).
+fn compress(setup: &Setup, bar: &Pusher, p: &Pending) -> Option<Candidate> {
+    let dir = (p.seq >> 32) as usize;
+    let frame = &setup.frames[dir];
+    let affected = affected(frame, bar, p.key, p.hi);
+    let dbar = compression(frame, &affected, p.alpha + bar.thickness / 2.0, |a, b| {
+        directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d)
+    });
+    let ext = |i: usize| setup.scene.reach().range(&setup.scene.pose(i).point(), &frame.d).map(|r| r.1);
+    // The eager enumeration's choice within the group: the first with a positive travel,
+    // replaced by each later one whose travel is longer.
+    let mut best: Option<(Real, Real)> = None;
+    for &(beta, line_end) in std::iter::once(&p.first).chain(&p.more) {
+        let travel = travel_limit(line_end - p.alpha, &affected, &dbar, ext)?;
+        if travel > 0.0 && best.is_none_or(|b| travel > b.1) {
+            best = Some((beta, travel));
+        }
+    }
+    let (beta, max_travel) = best?;
+    Some(Candidate { dir, alpha: p.alpha, beta, max_travel, affected, dbar })
+}
+
+/// The exact planner's candidates in the choice's order, compressed as they are reached.
+pub(crate) struct Stream<'s, 'a> {
+    setup: &'s Setup<'a>,
+    bar: &'s Pusher,
+    pending: BinaryHeap<Pending>,
+    ready: BinaryHeap<Ready>,
+    store: Vec<Candidate>,
+}
+
+impl<'s, 'a> Stream<'s, 'a> {
+    pub fn new(setup: &'s Setup<'a>, bar: &'s Pusher, pending: Vec<Pending>) -> Self {
+        Stream { setup, bar, pending: BinaryHeap::from(pending), ready: BinaryHeap::new(), store: Vec::new() }
+    }
+}
+
+impl Ordered for Stream<'_, '_> {
+    fn next_above(&mut self, floor: Real) -> Option<(Real, usize)> {
+        loop {
+            // A pending candidate whose upper bound puts it ahead of the best compressed
+            // one could come first: compress it before handing anything out.
+            let compress_next = match (self.pending.peek(), self.ready.peek()) {
+                (Some(p), _) if !(p.upper > floor) => false,
+                (Some(p), Some(r)) => ahead((p.upper, p.seq), (r.bound, r.seq)) == Ordering::Greater,
+                (Some(_), None) => true,
+                (None, _) => false,
+            };
+            if !compress_next {
+                let r = self.ready.peek().filter(|r| r.bound > floor)?;
+                let out = (r.bound, r.at);
+                self.ready.pop();
+                return Some(out);
+            }
+            let p = self.pending.pop().expect("peeked");
+            if let Some(c) = compress(self.setup, self.bar, &p) {
+                let bound = self.setup.bound(&c, None);
+                self.ready.push(Ready { bound, seq: p.seq, at: self.store.len() });
+                self.store.push(c);
+            }
+        }
+    }
+
+    fn get(&self, k: usize) -> &Candidate {
+        &self.store[k]
+    }
+}
