@@ -15,7 +15,7 @@
 
 use crate::math::{Real, Vector};
 use crate::push::model::Term;
-use crate::push::pending::{self, Pending, Stream};
+use crate::push::pending::{self, Direction, Stream};
 use crate::push::setup::{Candidate, Ordered, PushChoice, Setup};
 use crate::scene::Pusher;
 
@@ -156,16 +156,12 @@ pub(crate) fn enumerate<'s, 'a>(setup: &'s Setup<'a>, bar: &'s Pusher, parallel:
     // No choice evaluates a candidate whose bound is at most the progress threshold.
     let floor = crate::cost::progress_eps(setup.cost.total);
     let one = |dir: usize| pending::enumerate_direction(setup, bar, dir, floor);
-    let per: Vec<Vec<Pending>> = if parallel {
+    let per: Vec<Direction> = if parallel {
         (0..setup.frames.len()).into_par_iter().map(one).collect()
     } else {
         (0..setup.frames.len()).map(one).collect()
     };
-    let mut all = Vec::with_capacity(per.iter().map(Vec::len).sum());
-    for p in per {
-        all.extend(p);
-    }
-    Stream::new(setup, bar, all)
+    Stream::new(setup, bar, per)
 }
 
 /// The furthest bar travel in `[s, s + margin]` that keeps the optimum (the objective

@@ -38,10 +38,33 @@ pub(crate) struct Pending {
     /// The cell key and gap end its affected set is rebuilt from (`sweep::affected`).
     key: Real,
     hi: Real,
-    /// `(beta, line_end)` of the group's first placement, and of each later one whose
-    /// travel along the line (`line_end - alpha`) is longer than every earlier one's.
+    /// `(beta, line_end)` of the group's first placement; each later one whose travel
+    /// along the line (`line_end - alpha`) is longer than every earlier one's is in the
+    /// direction's [`Later`] list from `more` (`u32::MAX`: none), `last` the list's end.
     first: (Real, Real),
-    more: Vec<(Real, Real)>,
+    more: u32,
+    last: u32,
+}
+
+/// A direction's later placements of groups: `(beta, line_end, next in the group)`.
+type Later = Vec<(Real, Real, u32)>;
+
+/// The pending candidates of one direction.
+pub(crate) struct Direction {
+    heap: BinaryHeap<Pending>,
+    later: Later,
+}
+
+impl Pending {
+    /// The group's placements that may be its candidate, in enumeration order.
+    fn placements<'l>(&'l self, later: &'l Later) -> impl Iterator<Item = (Real, Real)> + 'l {
+        let mut at = self.more;
+        std::iter::once(self.first).chain(std::iter::from_fn(move || {
+            let &(beta, line_end, next) = later.get(at as usize)?;
+            at = next;
+            Some((beta, line_end))
+        }))
+    }
 }
 
 /// The order of the choice: larger bound first, then earlier in the enumeration.
@@ -95,10 +118,11 @@ fn upper(gain: &[Real], affected: &[usize], line: Real) -> Real {
 
 /// The pending candidates of direction `dir`, in enumeration order; those whose upper
 /// bound is at most `floor` (no choice ever reaches them) left out.
-pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor: Real) -> Vec<Pending> {
+pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor: Real) -> Direction {
     let frame = &setup.frames[dir];
     let gain = &setup.gain[dir];
     let mut out: Vec<Pending> = Vec::new();
+    let mut later: Later = Vec::new();
     // Per record, its affected set (in `sets`) and the next record with the same key.
     let mut sets: Vec<u32> = Vec::new();
     let mut span: Vec<(u32, u32, u32)> = Vec::new();
@@ -132,9 +156,15 @@ pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor
         match known {
             Some(r) => {
                 let rec = &mut out[r];
-                let longest = rec.more.last().unwrap_or(&rec.first).1 - rec.alpha;
+                let longest = later.get(rec.last as usize).map_or(rec.first.1, |l| l.1) - rec.alpha;
                 if line > longest {
-                    rec.more.push((p.beta, p.line_end));
+                    let at = later.len() as u32;
+                    match later.get_mut(rec.last as usize) {
+                        Some(l) => l.2 = at,
+                        None => rec.more = at,
+                    }
+                    rec.last = at;
+                    later.push((p.beta, p.line_end, u32::MAX));
                     rec.upper = upper(gain, p.affected, line);
                 }
             }
@@ -159,18 +189,21 @@ pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor
                     key: p.key,
                     hi: p.hi,
                     first: (p.beta, p.line_end),
-                    more: Vec::new(),
+                    more: u32::MAX,
+                    last: u32::MAX,
                 });
             }
         }
     });
     out.retain(|p| p.upper > floor);
-    out
+    out.shrink_to_fit();
+    later.shrink_to_fit();
+    Direction { heap: BinaryHeap::from(out), later }
 }
 
 /// Compresses a pending candidate: `None` if no placement of its group has a positive
 /// travel (the eager enumeration keeps none of them then).
-fn compress(setup: &Setup, bar: &Pusher, p: &Pending) -> Option<Candidate> {
+fn compress(setup: &Setup, bar: &Pusher, p: &Pending, later: &Later) -> Option<Candidate> {
     let dir = (p.seq >> 32) as usize;
     let frame = &setup.frames[dir];
     let affected = affected(frame, bar, p.key, p.hi);
@@ -181,7 +214,7 @@ fn compress(setup: &Setup, bar: &Pusher, p: &Pending) -> Option<Candidate> {
     // The eager enumeration's choice within the group: the first with a positive travel,
     // replaced by each later one whose travel is longer.
     let mut best: Option<(Real, Real)> = None;
-    for &(beta, line_end) in std::iter::once(&p.first).chain(&p.more) {
+    for (beta, line_end) in p.placements(later) {
         let travel = travel_limit(line_end - p.alpha, &affected, &dbar, ext)?;
         if travel > 0.0 && best.is_none_or(|b| travel > b.1) {
             best = Some((beta, travel));
@@ -195,14 +228,23 @@ fn compress(setup: &Setup, bar: &Pusher, p: &Pending) -> Option<Candidate> {
 pub(crate) struct Stream<'s, 'a> {
     setup: &'s Setup<'a>,
     bar: &'s Pusher,
-    pending: BinaryHeap<Pending>,
+    /// Per direction (kept apart, so that no copy of them all is ever made).
+    pending: Vec<Direction>,
     ready: BinaryHeap<Ready>,
     store: Vec<Candidate>,
 }
 
 impl<'s, 'a> Stream<'s, 'a> {
-    pub fn new(setup: &'s Setup<'a>, bar: &'s Pusher, pending: Vec<Pending>) -> Self {
-        Stream { setup, bar, pending: BinaryHeap::from(pending), ready: BinaryHeap::new(), store: Vec::new() }
+    pub fn new(setup: &'s Setup<'a>, bar: &'s Pusher, pending: Vec<Direction>) -> Self {
+        Stream { setup, bar, pending, ready: BinaryHeap::new(), store: Vec::new() }
+    }
+
+    /// The direction whose next pending candidate comes first.
+    fn first_pending(&self) -> Option<usize> {
+        (0..self.pending.len()).filter(|&d| !self.pending[d].heap.is_empty()).max_by(|&a, &b| {
+            let (p, q) = (&self.pending[a].heap.peek(), &self.pending[b].heap.peek());
+            p.cmp(q)
+        })
     }
 }
 
@@ -211,7 +253,8 @@ impl Ordered for Stream<'_, '_> {
         loop {
             // A pending candidate whose upper bound puts it ahead of the best compressed
             // one could come first: compress it before handing anything out.
-            let compress_next = match (self.pending.peek(), self.ready.peek()) {
+            let first = self.first_pending();
+            let compress_next = match (first.and_then(|d| self.pending[d].heap.peek()), self.ready.peek()) {
                 (Some(p), _) if !(p.upper > floor) => false,
                 (Some(p), Some(r)) => ahead((p.upper, p.seq), (r.bound, r.seq)) == Ordering::Greater,
                 (Some(_), None) => true,
@@ -223,8 +266,9 @@ impl Ordered for Stream<'_, '_> {
                 self.ready.pop();
                 return Some(out);
             }
-            let p = self.pending.pop().expect("peeked");
-            if let Some(c) = compress(self.setup, self.bar, &p) {
+            let d = &mut self.pending[first.expect("peeked")];
+            let p = d.heap.pop().expect("peeked");
+            if let Some(c) = compress(self.setup, self.bar, &p, &d.later) {
                 let bound = self.setup.bound(&c, None);
                 self.ready.push(Ready { bound, seq: p.seq, at: self.store.len() });
                 self.store.push(c);

@@ -86,6 +86,9 @@ pub(crate) fn sweep(setup: &Setup, bar: &Pusher, dir: usize, mut visit: impl FnM
         }
     }
     events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    // The longest extent along d: only objects starting less than this behind the bar
+    // can reach it.
+    let extent = sup.iter().map(|s| s.dmax - s.dmin).fold(0.0, Real::max);
     let mut in_strip = vec![false; sup.len()];
     let mut hopeful = 0usize; // in-strip objects that could gain
     let mut e = 0;
@@ -161,7 +164,16 @@ pub(crate) fn sweep(setup: &Setup, bar: &Pusher, dir: usize, mut visit: impl FnM
             }
             // An empty gap (blocked intervals that touch, or closer than the backoff) puts
             // alpha inside the interval behind it: the bar would start on an object.
-            if alpha < lo || beside.iter().any(|&i| frame.blocks(i, alpha, beta, bar)) {
+            if alpha < lo {
+                continue;
+            }
+            // Only the objects beside the bar whose d_min lies within an extent (and a
+            // margin far above rounding) behind the bar's back and below its front can
+            // overlap it: beside is sorted by d_min.
+            let back = alpha - h / 2.0 - extent - 1e-6 * (1.0 + alpha.abs());
+            let first = beside.partition_point(|&i| sup[i].dmin < back);
+            let last = beside.partition_point(|&i| sup[i].dmin < alpha + h / 2.0);
+            if beside[first..last.max(first)].iter().any(|&i| frame.blocks(i, alpha, beta, bar)) {
                 continue;
             }
             visit(&Placement { key, beta, alpha, hi, line_end, affected: &strip[from..], hash });
