@@ -1,17 +1,14 @@
 //! The exact one-step greedy push planner (paper §5, Alg. 2-3; notes 9-12).
 //!
-//! For each of D directions the bar's lateral position beta only matters through which
-//! objects are wholly in its strip and which are beside it; those sets change at the 4N
-//! key values `beta = n_min/max(i) -+ W/2`, so one beta per open cell between keys covers
-//! every case. Within a cell the objective only shifts with the bar's start alpha, while
-//! the reachable end of the line is fixed, so the best alpha of every free gap (between
-//! objects the bar may not start on) is its forward end, clipped to reach: one candidate
-//! per gap, its affected set the in-strip objects ahead. Compression distances are
+//! The candidates are the bar placements of `sweep.rs` (one per free gap of every lateral
+//! cell of every direction), compressed lazily by `pending.rs`. Compression distances are
 //! shortest paths through contact gaps (Alg. 2). Between consecutive compression
 //! distances the objective is a sum of convex functions of the push distance (distance
 //! to a convex region along a line), so each piece is minimised exactly by bisection on
 //! its derivative, and the pieces are compared. Candidates are evaluated in order of an
-//! upper bound on their reduction (no object gets closer than it moves), and pruned by it.
+//! upper bound on their reduction (no object gets closer than it moves), and pruned by it:
+//! the choice stops at the first whose bound beats neither the worst kept push nor any
+//! region's best.
 
 use crate::math::{Real, Vector};
 use crate::push::model::Term;

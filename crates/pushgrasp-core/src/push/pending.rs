@@ -140,7 +140,7 @@ pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor
             return;
         }
         let line = p.line_end - p.alpha;
-        if !(line > 0.0) {
+        if line <= 0.0 {
             return;
         }
         let key = (p.alpha.to_bits(), p.hash);
@@ -255,7 +255,7 @@ impl Ordered for Stream<'_, '_> {
             // one could come first: compress it before handing anything out.
             let first = self.first_pending();
             let compress_next = match (first.and_then(|d| self.pending[d].heap.peek()), self.ready.peek()) {
-                (Some(p), _) if !(p.upper > floor) => false,
+                (Some(p), _) if p.upper <= floor => false,
                 (Some(p), Some(r)) => ahead((p.upper, p.seq), (r.bound, r.seq)) == Ordering::Greater,
                 (Some(_), None) => true,
                 (None, _) => false,
