@@ -7,7 +7,7 @@
 
 use crate::math::{Isometry, Real, Vector};
 use crate::push::model::{compression, compression_into, Term};
-use crate::push::setup::{travel_limit, Candidate, PushChoice, Setup};
+use crate::push::setup::{travel_limit, BarPlacement, PushChoice, Setup};
 use crate::reach::Reachability;
 use parry2d_f64::query::{cast_shapes, ShapeCastOptions};
 
@@ -111,13 +111,13 @@ fn sweep<'a>(setup: &Setup<'a>, step: Real, mut visit: impl FnMut(&Sample<'_, 'a
 pub(crate) fn plan(setup: &Setup, step: Real) -> PushChoice {
     let t = setup.scene.regions().len();
     let eps = crate::cost::progress_eps(setup.cost.total);
-    let mut overall: Option<(Real, Candidate, Real)> = None;
-    let mut per: Vec<Option<(Real, Candidate, Real, Real)>> = (0..t).map(|_| None).collect();
+    let mut overall: Option<(Real, BarPlacement, Real)> = None;
+    let mut per: Vec<Option<(Real, BarPlacement, Real, Real)>> = (0..t).map(|_| None).collect();
     let mut after = Vec::new();
     sweep(setup, step, |c| {
         let d = setup.frames[c.dir].d;
         let f0: Real = c.terms.iter().map(|(_, x)| x.before).sum();
-        let cand = || Candidate {
+        let cand = || BarPlacement {
             dir: c.dir,
             alpha: c.alpha,
             beta: c.beta,

@@ -5,7 +5,7 @@
 use crate::math::Real;
 use crate::push::exact::{best_focused, best_overall, extend};
 use crate::push::model::{compression, directional_gap};
-use crate::push::setup::{travel_limit, Candidate, Ordered, PushChoice, Setup};
+use crate::push::setup::{travel_limit, BarPlacement, Ordered, PushChoice, Setup};
 use crate::reach::Reachability;
 
 /// The bar starts this far behind the object it would first touch.
@@ -13,7 +13,7 @@ const START_BACKOFF: Real = 1e-10;
 
 /// Upper bound of a candidate's reduction: nothing gets closer than it moves, nor closer
 /// than its ray comes to its region.
-fn bound(setup: &Setup, c: &Candidate, region: Option<usize>) -> Real {
+fn bound(setup: &Setup, c: &BarPlacement, region: Option<usize>) -> Real {
     let gain = &setup.gain[c.dir];
     c.affected
         .iter()
@@ -30,10 +30,10 @@ fn bound(setup: &Setup, c: &Candidate, region: Option<usize>) -> Real {
 /// [n_max - W/2, n_min + W/2]; each open cell between keys is evaluated at its midpoint,
 /// with the objects beside the bar kept sorted along d, so a gap's affected set is a
 /// suffix of the in-strip objects.
-pub(crate) fn enumerate(setup: &Setup, bar: &crate::scene::Pusher, parallel: bool) -> Vec<Candidate> {
+pub(crate) fn enumerate(setup: &Setup, bar: &crate::scene::Pusher, parallel: bool) -> Vec<BarPlacement> {
     use rayon::prelude::*;
     let one = |dir: usize| enumerate_direction(setup, bar, dir);
-    let per: Vec<Vec<Candidate>> = if parallel {
+    let per: Vec<Vec<BarPlacement>> = if parallel {
         (0..setup.frames.len()).into_par_iter().map(one).collect()
     } else {
         (0..setup.frames.len()).map(one).collect()
@@ -42,9 +42,9 @@ pub(crate) fn enumerate(setup: &Setup, bar: &crate::scene::Pusher, parallel: boo
 }
 
 /// The candidates of direction `dir`, in sweep order.
-fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) -> Vec<Candidate> {
+fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) -> Vec<BarPlacement> {
     use rustc_hash::FxHashMap;
-    let mut out: Vec<Candidate> = Vec::new();
+    let mut out: Vec<BarPlacement> = Vec::new();
     let (w, h) = (bar.width, bar.thickness);
     let mut beside: Vec<usize> = Vec::new();
     let mut strip: Vec<usize> = Vec::new();
@@ -172,10 +172,10 @@ fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) ->
             }
             match known {
                 Some(c) if out[c].max_travel >= max_travel => {}
-                Some(c) => out[c] = Candidate { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar },
+                Some(c) => out[c] = BarPlacement { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar },
                 None => {
                     seen.entry(key).or_default().push(out.len());
-                    out.push(Candidate { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar });
+                    out.push(BarPlacement { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar });
                 }
             }
         }
@@ -186,13 +186,13 @@ fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) ->
 /// Every candidate in the choice's order: bound descending, ties by index (the eager
 /// choice's sort), for the new choice.
 pub(crate) struct Eager {
-    pub cands: Vec<Candidate>,
+    pub cands: Vec<BarPlacement>,
     order: Vec<(Real, usize)>,
     at: usize,
 }
 
 impl Eager {
-    pub fn new(setup: &Setup, cands: Vec<Candidate>) -> Eager {
+    pub fn new(setup: &Setup, cands: Vec<BarPlacement>) -> Eager {
         let mut order: Vec<(Real, usize)> = cands.iter().enumerate().map(|(k, c)| (bound(setup, c, None), k)).collect();
         order.sort_by(|a, b| b.0.total_cmp(&a.0));
         Eager { cands, order, at: 0 }
@@ -206,7 +206,7 @@ impl Ordered for Eager {
         Some(o)
     }
 
-    fn get(&self, k: usize) -> &Candidate {
+    fn get(&self, k: usize) -> &BarPlacement {
         &self.cands[k]
     }
 }
@@ -214,7 +214,7 @@ impl Ordered for Eager {
 /// Picks the best of `cands` for P and every P_j, evaluating in order of their bounds.
 pub(crate) fn choose_eager(
     setup: &Setup,
-    cands: &[Candidate],
+    cands: &[BarPlacement],
     prune: bool,
     overshoot: Real,
     alternatives: usize,

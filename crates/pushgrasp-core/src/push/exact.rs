@@ -13,7 +13,7 @@
 use crate::math::{Real, Vector};
 use crate::push::model::Term;
 use crate::push::pending::{self, Direction, Stream};
-use crate::push::setup::{Candidate, Ordered, PushChoice, Setup};
+use crate::push::setup::{BarPlacement, Ordered, PushChoice, Setup};
 use crate::scene::Pusher;
 
 /// Bisection on push distances stops at this width (m): far below any physical meaning.
@@ -127,7 +127,7 @@ pub(crate) fn best_focused(ev: &Evaluation) -> (Real, Real, Real) {
 }
 
 impl Setup<'_> {
-    pub fn evaluation(&self, c: &Candidate, focus: Option<usize>) -> Evaluation<'_> {
+    pub fn evaluation(&self, c: &BarPlacement, focus: Option<usize>) -> Evaluation<'_> {
         let terms = c
             .affected
             .iter()

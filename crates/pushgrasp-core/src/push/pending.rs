@@ -19,7 +19,7 @@
 
 use crate::math::Real;
 use crate::push::model::{compression, directional_gap};
-use crate::push::setup::{travel_limit, Candidate, Ordered, Setup};
+use crate::push::setup::{travel_limit, BarPlacement, Ordered, Setup};
 use crate::push::sweep::{affected, sweep};
 use crate::reach::Reachability;
 use crate::scene::Pusher;
@@ -203,7 +203,7 @@ pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor
 
 /// Compresses a pending candidate: `None` if no placement of its group has a positive
 /// travel (the eager enumeration keeps none of them then).
-fn compress(setup: &Setup, bar: &Pusher, p: &Pending, later: &Later) -> Option<Candidate> {
+fn compress(setup: &Setup, bar: &Pusher, p: &Pending, later: &Later) -> Option<BarPlacement> {
     let dir = (p.seq >> 32) as usize;
     let frame = &setup.frames[dir];
     let affected = affected(frame, bar, p.key, p.hi);
@@ -221,7 +221,7 @@ fn compress(setup: &Setup, bar: &Pusher, p: &Pending, later: &Later) -> Option<C
         }
     }
     let (beta, max_travel) = best?;
-    Some(Candidate { dir, alpha: p.alpha, beta, max_travel, affected, dbar })
+    Some(BarPlacement { dir, alpha: p.alpha, beta, max_travel, affected, dbar })
 }
 
 /// The exact planner's candidates in the choice's order, compressed as they are reached.
@@ -231,7 +231,7 @@ pub(crate) struct Stream<'s, 'a> {
     /// Per direction (kept apart, so that no copy of them all is ever made).
     pending: Vec<Direction>,
     ready: BinaryHeap<Ready>,
-    store: Vec<Candidate>,
+    store: Vec<BarPlacement>,
 }
 
 impl<'s, 'a> Stream<'s, 'a> {
@@ -276,7 +276,7 @@ impl Ordered for Stream<'_, '_> {
         }
     }
 
-    fn get(&self, k: usize) -> &Candidate {
+    fn get(&self, k: usize) -> &BarPlacement {
         &self.store[k]
     }
 }

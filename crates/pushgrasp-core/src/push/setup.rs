@@ -80,7 +80,7 @@ pub struct PushChoice {
 }
 
 /// A bar placement with its affected objects and their compression distances.
-pub(crate) struct Candidate {
+pub(crate) struct BarPlacement {
     pub dir: usize,
     pub alpha: Real,
     pub beta: Real,
@@ -96,7 +96,7 @@ pub(crate) trait Ordered {
     /// The next candidate's bound and index (for [`Ordered::get`]), if its bound is above
     /// `floor`; `None` when no candidate left is (the choice's thresholds only rise).
     fn next_above(&mut self, floor: Real) -> Option<(Real, usize)>;
-    fn get(&self, k: usize) -> &Candidate;
+    fn get(&self, k: usize) -> &BarPlacement;
 }
 
 /// The push planner's shared setup: placed polygons, the assignment, reach limits.
@@ -161,7 +161,7 @@ impl<'a> Setup<'a> {
 
     /// Upper bound of a candidate's reduction (of the objects assigned to `region`, or of
     /// all): nothing gets closer than it moves, nor closer than its ray comes to its region.
-    pub fn bound(&self, c: &Candidate, region: Option<usize>) -> Real {
+    pub fn bound(&self, c: &BarPlacement, region: Option<usize>) -> Real {
         let gain = &self.gain[c.dir];
         c.affected
             .iter()
@@ -171,7 +171,7 @@ impl<'a> Setup<'a> {
             .sum()
     }
 
-    pub fn push(&self, c: &Candidate, s: Real, reduction: Real, focused_reduction: Real) -> Push {
+    pub fn push(&self, c: &BarPlacement, s: Real, reduction: Real, focused_reduction: Real) -> Push {
         let f = &self.frames[c.dir];
         let mut moved: Vec<(usize, Real)> =
             c.affected.iter().zip(&c.dbar).filter(|(_, &db)| s > db).map(|(&i, &db)| (i, s - db)).collect();
