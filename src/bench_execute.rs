@@ -91,7 +91,13 @@ fn run3d_with(scene: &Scene, grasp_only: bool, serial: bool) -> Result<Summary> 
     if serial {
         world.set_clock(thread_cpu);
     }
-    let opts = PlanOptions { grasp_only, record_time: false, parallel: !serial, ..PlanOptions::default() };
+    let opts = PlanOptions {
+        grasp_only,
+        record_time: false,
+        parallel: !serial,
+        reach_margin: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN,
+        ..PlanOptions::default()
+    };
     let max = opts.max_actions;
     let mut session = Session::new(scene.clone(), opts, Rapier::default());
     Ok(closed_loop(&mut world, &mut session, max))
@@ -101,7 +107,13 @@ fn run3d_with(scene: &Scene, grasp_only: bool, serial: bool) -> Result<Summary> 
 /// planned, a push is played by rapier2d as the planner plays it): (actions, wall seconds).
 fn run2d(scene: &Scene, grasp_only: bool) -> Result<(usize, f64)> {
     let t0 = thread_cpu();
-    let opts = PlanOptions { grasp_only, record_time: false, parallel: false, ..PlanOptions::default() };
+    let opts = PlanOptions {
+        grasp_only,
+        record_time: false,
+        parallel: false,
+        reach_margin: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN,
+        ..PlanOptions::default()
+    };
     let world = Rapier::default();
     let mut session = Session::new(scene.clone(), opts, Rapier::default());
     let mut actions = 0;

@@ -156,8 +156,9 @@ pub(crate) struct PlannerArgs {
     /// Metres inside the reachable set where every object a push moves must end, as
     /// predicted, unless it started nearer the edge: a margin for the real push's
     /// difference from the prediction, so that no object leaves reach (0: reachable is enough).
-    #[arg(long, value_name = "M", default_value_t = PlanOptions::default().reach_margin, value_parser = non_negative)]
-    reach_margin: f64,
+    /// Default 0.02; 0.06 in `run --world 3d`'s closed loop, whose pushes differ more.
+    #[arg(long, value_name = "M", value_parser = non_negative)]
+    pub(crate) reach_margin: Option<f64>,
     /// Number of push directions D.
     #[arg(long, value_name = "D", default_value_t = PushOptions::default().directions, value_parser = at_least_one)]
     directions: usize,
@@ -532,7 +533,7 @@ pub(crate) fn options(p: &PlannerArgs) -> PlanOptions {
         },
         parallel: !p.serial,
         runners_up: p.runners_up,
-        reach_margin: p.reach_margin,
+        reach_margin: p.reach_margin.unwrap_or(PlanOptions::default().reach_margin),
         push: PushOptions {
             directions: p.directions,
             parallel: !p.serial,

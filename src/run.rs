@@ -103,7 +103,8 @@ pub fn run(a: RunArgs) -> Result<u8> {
     let summary = match &plan {
         Some(plan) => open_loop(&mut world, &scene, plan, &opts.motion),
         None => {
-            let mut session = Session::new(scene.clone(), opts, Rapier::default());
+            let reach_margin = a.planner.reach_margin.unwrap_or(pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN);
+            let mut session = Session::new(scene.clone(), PlanOptions { reach_margin, ..opts }, Rapier::default());
             closed_loop(&mut world, &mut session, a.max_actions)
         }
     };

@@ -51,6 +51,13 @@ pub mod track;
 pub mod world;
 
 pub use execution::{closed_loop, open_loop, Ending, PushRecord, Summary};
+
+/// The planner's reach margin (`PlanOptions::reach_margin`, m) for a closed loop in this
+/// world, unless the caller sets one: a push's 3D outcome differs from its 2D prediction
+/// by more than in the planner's own physics (26 mm at the 90th percentile of moved
+/// objects, docs/results/execute.md), and with the planner's 2 cm one push of the 24 loops
+/// of `bench execute` moved a cube out of reach; with 6 cm every loop sorted.
+pub const CLOSED_LOOP_REACH_MARGIN: f64 = 0.06;
 pub use options::WorldOptions;
 pub use track::Track;
 pub use world::{Frame, Loss, StepReport, World, WorldError};
