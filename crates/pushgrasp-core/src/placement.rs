@@ -497,7 +497,7 @@ const FINE_CELLS: Real = 16.0;
 /// The fine search's positions `lo + (a, b) step`, `0 <= a <= nx`, `0 <= b <= ny`, over the
 /// region's bounding box; beyond `FINE_CELLS` grids' worth (a huge region, a tiny object)
 /// the box is first clipped to the reach's bounding square, then the step widened to fit.
-fn fine_grid(scene: &Scene, region: &ConvexPolygon, step: Real) -> (Point, Real, i64, i64) {
+pub(crate) fn fine_grid(scene: &Scene, region: &ConvexPolygon, step: Real) -> (Point, Real, i64, i64) {
     let most = FINE_CELLS * max_cells(scene);
     let (mut lo, mut hi) = region.aabb();
     let count = |lo: &Point, hi: &Point, step: Real| ((hi.x - lo.x) / step + 1.0) * ((hi.y - lo.y) / step + 1.0);

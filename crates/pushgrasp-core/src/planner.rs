@@ -132,7 +132,9 @@ fn room_outcome(scene: &Scene, ee: &Point, opts: &PlanOptions, m: &crate::make_r
 /// options, parking not allowed) reach a state below this one in (J, V) (see
 /// `make_room`). Decisions are deterministic, so the plan then follows exactly that
 /// continuation: over the states outside such continuations (J, V) falls at every step,
-/// which is why the plan ends.
+/// which is why the plan ends. Last, with `park`, a misplaced object set down overhanging
+/// its region (`make_room::overhang`, lowering J); last so that plans which the other moves
+/// already solve are unchanged.
 fn fallback(
     scene: &Scene,
     cost: &Cost,
@@ -170,7 +172,7 @@ fn fallback(
             here = o.action.end();
         }
     }
-    None
+    crate::make_room::overhang(scene, cost, &spent, gap).map(|m| room_outcome(scene, ee, opts, &m))
 }
 
 /// The paper's planning by the low-level planners alone: the larger of G's exact and P's

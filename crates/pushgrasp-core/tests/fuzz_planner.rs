@@ -30,3 +30,14 @@ fn fuzz_even_seeds() {
 fn fuzz_odd_seeds() {
     fuzz(1);
 }
+
+/// Regression (issue 15): cases where grasp-only planning was stuck with one object a
+/// little outside a region too small or too full for the grasp grids and the lattice
+/// (its footprint fits nowhere wholly inside) now solve, the object set down overhanging.
+#[test]
+fn grasp_only_cases_once_stuck_solve() {
+    for seed in [12, 22, 142, 253, 400, 490, 492, 578, 591, 768, 981] {
+        let status = run(seed, 10, &KinematicModel, false).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(status, pushgrasp_core::plan::Status::Solved, "seed {seed}");
+    }
+}
