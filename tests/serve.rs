@@ -12,8 +12,12 @@ fn bin() -> Command {
 }
 
 fn run_with_stdin(args: &[&str], input: &str) -> Output {
-    let mut child =
-        bin().args(args).stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
+    output_with_stdin(bin().args(args), input)
+}
+
+/// `cmd`'s output with `input` on its standard input.
+fn output_with_stdin(cmd: &mut Command, input: &str) -> Output {
+    let mut child = cmd.stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
     child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
     child.wait_with_output().unwrap()
 }
@@ -192,32 +196,14 @@ fn serve_reads_a_urdf_arm_relative_to_the_scene() {
     let state = json!({"poses": poses}).to_string();
     // By path, from another working directory.
     let input = format!("{}\n{state}\n", json!({"scene": path.to_str().unwrap()}));
-    let mut child = bin()
-        .arg("serve")
-        .current_dir("/")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = output_with_stdin(bin().arg("serve").current_dir("/"), &input);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     let lines: Vec<&str> = std::str::from_utf8(&out.stdout).unwrap().lines().collect();
     assert_eq!(lines.len(), 2, "{lines:?}");
     assert_eq!(lines[1].trim(), expected.trim());
     // Inline, relative to the working directory.
     let input = format!("{}\n{state}\n", json!({"scene": twin}));
-    let mut child = bin()
-        .arg("serve")
-        .current_dir(dir.path())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = output_with_stdin(bin().arg("serve").current_dir(dir.path()), &input);
     let lines: Vec<&str> = std::str::from_utf8(&out.stdout).unwrap().lines().collect();
     assert_eq!(lines.len(), 2, "{lines:?} {}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(lines[1].trim(), expected.trim());
