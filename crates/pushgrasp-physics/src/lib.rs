@@ -632,6 +632,27 @@ const ROUNDS: usize = 500;
 mod tests {
     use super::*;
     use pushgrasp_core::polygon::ConvexPolygon;
+    use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, SceneError};
+
+    /// `objects` (one category) with one region, the band `y` of x in [-1, 1], in an
+    /// annulus of 0.2-2 m about (0, -0.1).
+    fn one_region_scene(objects: Vec<ObjectDesc>, y: [Real; 2]) -> Result<Scene, SceneError> {
+        Scene::new(&SceneDesc {
+            categories: 1,
+            objects,
+            regions: vec![RegionDesc {
+                id: "r0".into(),
+                polygon: vec![[-1.0, y[0]], [1.0, y[0]], [1.0, y[1]], [-1.0, y[1]]],
+                capacity: vec![100],
+            }],
+            base: [0.0, -0.1],
+            reach: ReachDesc::Annulus([0.2, 2.0]),
+            home: None,
+            pusher_width: 0.08,
+            pusher_thickness: 0.02,
+            friction: None,
+        })
+    }
 
     /// The separation before pairs were skipped: every pair of the list looked at every
     /// round, the list found again once something moved MARGIN / 2.
@@ -672,7 +693,7 @@ mod tests {
 
     #[test]
     fn separation_skipping_pairs_left_apart_is_the_separation_of_every_pair() {
-        use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
+        use pushgrasp_core::scene::ShapeDesc;
         use rand::{Rng, SeedableRng};
         let hexagon = ShapeDesc::Polygon(
             (0..6)
@@ -694,22 +715,7 @@ mod tests {
                     pose: [-0.4 + 0.051 * (k % cols) as Real, 0.6 + 0.051 * (k / cols) as Real, 0.0],
                 })
                 .collect();
-            let scene = Scene::new(&SceneDesc {
-                categories: 1,
-                objects,
-                regions: vec![RegionDesc {
-                    id: "r0".into(),
-                    polygon: vec![[-1.0, 1.3], [1.0, 1.3], [1.0, 1.7], [-1.0, 1.7]],
-                    capacity: vec![100],
-                }],
-                base: [0.0, -0.1],
-                reach: ReachDesc::Annulus([0.2, 2.0]),
-                home: None,
-                pusher_width: 0.08,
-                pusher_thickness: 0.02,
-                friction: None,
-            })
-            .expect("valid");
+            let scene = one_region_scene(objects, [1.3, 1.7]).expect("valid");
             let mut poses = scene.poses().to_vec();
             // Shoves past MARGIN / 2 make the pair list be found again mid-way.
             let shove = if seed % 2 == 0 { 0.004 } else { 0.012 };
@@ -773,7 +779,7 @@ mod tests {
 
     #[test]
     fn self_containment_with_the_box_filter_is_the_check_of_every_object() {
-        use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
+        use pushgrasp_core::scene::ShapeDesc;
         use rand::{Rng, SeedableRng};
         let (mut contained, mut not) = (0, 0);
         // Many seeds make overlapping objects, which Scene::new refuses: those are skipped.
@@ -792,21 +798,7 @@ mod tests {
                     }
                 })
                 .collect();
-            let Ok(scene) = Scene::new(&SceneDesc {
-                categories: 1,
-                objects,
-                regions: vec![RegionDesc {
-                    id: "r0".into(),
-                    polygon: vec![[-1.0, 1.5], [1.0, 1.5], [1.0, 1.8], [-1.0, 1.8]],
-                    capacity: vec![100],
-                }],
-                base: [0.0, -0.1],
-                reach: ReachDesc::Annulus([0.2, 2.0]),
-                home: None,
-                pusher_width: 0.08,
-                pusher_thickness: 0.02,
-                friction: None,
-            }) else {
+            let Ok(scene) = one_region_scene(objects, [1.5, 1.8]) else {
                 continue;
             };
             let angle: Real = rng.gen_range(-3.0..3.0);
