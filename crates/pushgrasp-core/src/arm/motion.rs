@@ -299,20 +299,27 @@ fn reversed(q: &[Vec<Real>]) -> Vec<Vec<Real>> {
 /// the arm follows), keeping the yaw up to the floor (see [`floor`]): the rise, its first
 /// element `q`.
 fn rise(arm: &ArmReach, q: &[Real], layer: &Layer) -> Vec<Vec<Real>> {
+    // Above the objects' tops the tool's yaw is free: where the arm cannot hold it higher
+    // (a wrist turning against its limit), it may turn.
+    lift(arm, q, layer.z, arm.heights.transit, floor(arm, false))
+}
+
+/// From joints `q` with the tip at height `z0`, straight up to `z1` (or as high as the arm
+/// follows) in steps of [`ACT_STEP`], keeping the yaw, which may turn above `free_above`;
+/// the first element `q`.
+fn lift(arm: &ArmReach, q: &[Real], z0: Real, z1: Real, free_above: Real) -> Vec<Vec<Real>> {
     let tip = arm.arm.tip(q);
     let yaw = tip.yaw();
-    let (z0, z1) = (layer.z, arm.heights.transit);
     let n = ((z1 - z0) / ACT_STEP).ceil().max(1.0) as usize;
     let mut out = vec![q.to_vec()];
     for k in 1..=n {
         let z = z0 + (z1 - z0) * k as Real / n as Real;
         let t = Target { point: Point3r::new(tip.point.x, tip.point.y, z), yaw: Some(yaw) };
         let seed = out.last().expect("non-empty");
-        // Above the objects' tops the tool's yaw is free: where the arm cannot hold it
-        // higher (a wrist turning against its limit), it may turn.
-        let q = arm.arm.solve(&t, seed, NEAR).or_else(|| {
-            (z > floor(arm, false)).then(|| arm.arm.solve(&Target { yaw: None, ..t }, seed, NEAR)).flatten()
-        });
+        let q = arm
+            .arm
+            .solve(&t, seed, NEAR)
+            .or_else(|| (z > free_above).then(|| arm.arm.solve(&Target { yaw: None, ..t }, seed, NEAR)).flatten());
         match q {
             Some(q) => out.push(q),
             None => break,
@@ -479,22 +486,7 @@ const BRANCH_SEEDS: usize = 32;
 /// From joints `q`, straight up to height `z` (or as high as the arm follows), keeping the
 /// yaw; the first element `q`.
 fn raise(arm: &ArmReach, q: &[Real], z: Real) -> Vec<Vec<Real>> {
-    let tip = arm.arm.tip(q);
-    let yaw = tip.yaw();
-    let z0 = tip.point.z;
-    let n = ((z - z0) / ACT_STEP).ceil().max(1.0) as usize;
-    let mut out = vec![q.to_vec()];
-    for k in 1..=n {
-        let t = Target {
-            point: Point3r::new(tip.point.x, tip.point.y, z0 + (z - z0) * k as Real / n as Real),
-            yaw: Some(yaw),
-        };
-        match arm.arm.solve(&t, out.last().expect("non-empty"), NEAR) {
-            Some(q) => out.push(q),
-            None => break,
-        }
-    }
-    out
+    lift(arm, q, arm.arm.tip(q).point.z, z, Real::INFINITY)
 }
 
 /// Joint-space subdivision so that no joint moves more than [`MAX_JOINT_STEP`] between
