@@ -10,7 +10,8 @@
 //! of their keys, so a session's answer is the answer of a fresh [`next_action_from`](crate::planner::next_action_from) on
 //! the same state and end-effector position, bit for bit (tested), only sooner; the one
 //! exception is a time budget (`PlanOptions::time_budget`), under which saved time lets the
-//! search get further.
+//! search get further. A world that reports poses up to noise never gives the predicted
+//! state bit for bit; [`Session::snapping`] is the opt-in deadband that does.
 
 use crate::math::{Point, Pose, Real};
 use crate::options::PlanOptions;
@@ -39,6 +40,11 @@ pub struct Session<S: Simulator> {
     /// The state the last answered action is predicted to leave.
     last_predicted: Option<Vec<Pose>>,
     last_seconds: Real,
+    /// Observed objects within this many metres of their predicted pose are taken at it
+    /// (see [`Session::snapping`]); 0: never.
+    snap: Real,
+    /// How many objects the last update took at their predicted pose.
+    snapped: usize,
 }
 
 impl<S: Simulator> Session<S> {
@@ -55,7 +61,31 @@ impl<S: Simulator> Session<S> {
             last_end: None,
             last_predicted: None,
             last_seconds: 0.0,
+            snap: 0.0,
+            snapped: 0,
         }
+    }
+
+    /// The session with an observation deadband: from now on, an update takes each object
+    /// whose observed footprint lies within `tolerance` metres of where the last answered
+    /// action predicted it (every vertex) at the predicted pose, so that the state is
+    /// the predicted one, and its prepared or memoised work is found, when the world did
+    /// what the planner predicted up to sensor noise or a settling drop. An object whose
+    /// observed and predicted reference points lie in different regions (or one in a
+    /// region, the other not) is never snapped, so that the state is sorted exactly when the
+    /// observed one is. Answers are then those of a fresh `next` on the snapped state
+    /// ([`Session::scene`]), which differs from the observed one by at most `tolerance` per
+    /// object; 0 (the default), a negative or a NaN tolerance never snaps. A departure from
+    /// "answers as `next` on the observed state", asked for: the paper has no closed loop.
+    pub fn snapping(mut self, tolerance: Real) -> Session<S> {
+        self.snap = if tolerance > 0.0 { tolerance } else { 0.0 };
+        self
+    }
+
+    /// How many objects the last [`Session::update`] took at their predicted pose (see
+    /// [`Session::snapping`]).
+    pub fn snapped(&self) -> usize {
+        self.snapped
     }
 
     /// The problem and its current state.
@@ -82,15 +112,45 @@ impl<S: Simulator> Session<S> {
     /// (`None`: where the last action [`Session::next`] answered ends, or, before any,
     /// where it was). The state is checked as a scene's poses are (finite, reachable, no
     /// overlap beyond 3 mm); on an error, which names the field (`poses[3][1]`, `ee[0]`),
-    /// the session keeps its previous state.
+    /// the session keeps its previous state. With [`Session::snapping`], objects observed
+    /// near their predicted pose are then taken at it.
     pub fn update(&mut self, poses: &[Pose], ee: Option<Point>) -> Result<(), SceneError> {
         let ee = match ee {
             Some(p) => checked_point("ee", p)?,
             None => self.last_end.unwrap_or(self.ee),
         };
-        self.scene = self.scene.with_poses(poses)?;
+        let observed = self.scene.with_poses(poses)?;
+        (self.scene, self.snapped) = match self.snap_to_prediction(&observed) {
+            Some((snapped, k)) => (snapped, k),
+            None => (observed, 0),
+        };
         self.ee = ee;
         Ok(())
+    }
+
+    /// The observed state with every object within the snap tolerance of its predicted
+    /// pose at that pose, and how many; `None` when none is, or when the result is not a
+    /// valid state (two objects snapped into each other).
+    fn snap_to_prediction(&self, observed: &Scene) -> Option<(Scene, usize)> {
+        let predicted = self.last_predicted.as_ref().filter(|_| self.snap > 0.0)?;
+        let mut poses = observed.poses().to_vec();
+        let mut k = 0;
+        for (i, (pose, target)) in poses.iter_mut().zip(predicted).enumerate() {
+            let problem = observed.problem();
+            let (seen, expected) = (problem.placed_at(i, pose), problem.placed_at(i, target));
+            let near = seen.vertices().iter().zip(expected.vertices()).all(|(a, b)| (a - b).norm() <= self.snap);
+            // Never across a region's border: the snapped state is sorted exactly when the
+            // observed one is.
+            let same_regions = holding(observed, &pose.point()).eq(holding(observed, &target.point()));
+            if near && same_regions && pose != target {
+                *pose = *target;
+                k += 1;
+            }
+        }
+        if k == 0 {
+            return None;
+        }
+        observed.with_poses(&poses).ok().map(|s| (s, k))
     }
 
     /// The next action for the current state from the end effector's position, and the J
@@ -140,6 +200,12 @@ impl<S: Simulator> Session<S> {
     pub fn last_seconds(&self) -> Real {
         self.last_seconds
     }
+}
+
+/// The regions whose members include an object with its reference point at `p`.
+fn holding<'a>(scene: &'a Scene, p: &'a Point) -> impl Iterator<Item = usize> + 'a {
+    let regions = scene.regions().iter().enumerate();
+    regions.filter(|(_, r)| r.polygon.distance(p) <= crate::scene::MEMBERSHIP_TOL).map(|(j, _)| j)
 }
 
 /// An end-effector position: finite, and on a tabletop.

@@ -184,3 +184,118 @@ fn with_poses_is_scene_new_with_those_poses() {
     }
     assert!(accepted > 50 && rejected > 50, "{accepted} accepted, {rejected} rejected");
 }
+
+/// With an observation deadband, objects observed within the tolerance of their predicted
+/// pose (every vertex) are taken at it and the others as observed, the answer is a fresh
+/// `next`'s on that state, and without a prediction, or at tolerance 0, nothing snaps.
+#[test]
+fn snapping_takes_near_objects_at_their_predicted_pose() {
+    let o = opts(2, Branching::All);
+    let mut checked = 0;
+    for seed in 0..40 {
+        let scene = common::random_scene(seed, 10);
+        let tol = 0.001;
+        let mut session = Session::new(scene.clone(), o.clone(), KinematicModel).snapping(tol);
+        // Before any answer there is no prediction to snap to.
+        let mut nudged = scene.poses().to_vec();
+        nudged[0].x += tol / 4.0;
+        if session.update(&nudged, None).is_err() {
+            continue;
+        }
+        assert_eq!((session.snapped(), session.scene().poses()[0]), (0, nudged[0]));
+        let Ok((outcome, _)) = session.decide() else { continue };
+        let predicted = outcome.state.clone();
+        // The kinematic model lets pushed objects overlap: no state to snap to.
+        if scene.with_poses(&predicted).is_err() {
+            continue;
+        }
+        let regions = |p: &Pose| -> Vec<usize> {
+            (0..scene.regions().len()).filter(|&j| scene.regions()[j].polygon.distance(&p.point()) <= 1e-9).collect()
+        };
+        let r = |i: usize| scene.shapes()[scene.objects()[i].shape].bounding_radius();
+        // Every object off its prediction: inside the tolerance (a shift and a turn whose
+        // vertices move at most 0.7 tol), except object `far`, moved 2 tol.
+        let far = seed as usize % predicted.len();
+        let observed: Vec<Pose> = predicted
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let shift = if i == far { 2.0 * tol } else { 0.4 * tol };
+                Pose::new(p.x + shift, p.y - 0.2 * tol, p.theta + 0.1 * tol / r(i))
+            })
+            .collect();
+        if session.update(&observed, None).is_err() {
+            continue;
+        }
+        let got = session.scene().poses();
+        let mut snapped = 0;
+        for (i, (g, (p, ob))) in got.iter().zip(predicted.iter().zip(&observed)).enumerate() {
+            // Near a region's border the observation may lie in other regions: not snapped.
+            let snaps = i != far && regions(p) == regions(ob);
+            snapped += usize::from(snaps);
+            let want = if snaps { p } else { ob };
+            assert_eq!(
+                [g.x, g.y, g.theta].map(f64::to_bits),
+                [want.x, want.y, want.theta].map(f64::to_bits),
+                "seed {seed} object {i}"
+            );
+        }
+        assert_eq!(session.snapped(), snapped);
+        assert!(snapped + 3 >= predicted.len(), "seed {seed}: {snapped} snapped");
+        let state = session.scene().clone();
+        assert_eq!(bits(&session.next()), bits(&next_action_from(&state, &session.ee(), &o, &KinematicModel)));
+        // At tolerance 0 the observed state is the state.
+        let mut plain = Session::new(scene.clone(), o.clone(), KinematicModel).snapping(0.0);
+        let _ = plain.decide();
+        plain.update(&observed, None).expect("accepted above");
+        assert_eq!((plain.snapped(), plain.scene().poses()), (0, &observed[..]));
+        checked += 1;
+    }
+    assert!(checked >= 20, "only {checked} scenes checked");
+}
+
+/// However large the deadband, an object is not snapped across a region's border: the
+/// snapped state is sorted exactly when the observed one is.
+#[test]
+fn snapping_never_crosses_a_region_border() {
+    let o = opts(1, Branching::All);
+    let mut checked = 0;
+    for seed in 0..60 {
+        let scene = common::random_scene(seed, 10);
+        let mut probe = Session::new(scene.clone(), o.clone(), KinematicModel);
+        let Ok((outcome, _)) = probe.decide() else { continue };
+        let predicted = outcome.state.clone();
+        // A grasp's prediction is a valid state (a kinematic push's may overlap).
+        if !matches!(outcome.action, Action::Grasp { .. }) {
+            continue;
+        }
+        let inside = |p: &Pose| scene.regions().iter().any(|r| r.polygon.distance(&p.point()) <= 1e-9);
+        // The object in a region that the least shift along x takes out of every region.
+        let shift_out = |p: &Pose| (1..400).map(|k| k as Real * 5e-4).find(|&s| !inside(&Pose { x: p.x + s, ..*p }));
+        let Some((i, s)) = (0..predicted.len())
+            .filter(|&i| inside(&predicted[i]))
+            .filter_map(|i| shift_out(&predicted[i]).map(|s| (i, s)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+        else {
+            continue;
+        };
+        let mut observed = predicted.clone();
+        observed[i].x += s;
+        let tol = 2.0 * s;
+        let mut session = Session::new(scene.clone(), o.clone(), KinematicModel).snapping(tol);
+        let _ = session.decide();
+        if session.update(&observed, None).is_err() {
+            continue;
+        }
+        assert_eq!(session.scene().pose(i), observed[i], "seed {seed}: object {i} snapped back into its region");
+        // Moved back inside the region, within the deadband, it snaps.
+        let mut back = predicted.clone();
+        back[i].x += s / 2.0;
+        if !inside(&back[i]) || session.update(&back, None).is_err() {
+            continue;
+        }
+        assert_eq!((session.scene().pose(i), session.snapped()), (predicted[i], 1), "seed {seed}");
+        checked += 1;
+    }
+    assert!(checked >= 20, "only {checked} scenes checked");
+}
