@@ -367,7 +367,7 @@ fn point(s: &str) -> Result<pushgrasp_core::math::Point, String> {
     Ok(pushgrasp_core::math::Point::new(num(x)?, num(y)?))
 }
 
-fn non_negative(s: &str) -> Result<f64, String> {
+pub(crate) fn non_negative(s: &str) -> Result<f64, String> {
     match finite(s) {
         Ok(m) if m >= 0.0 => Ok(m),
         _ => Err("must be a finite number at least 0".into()),

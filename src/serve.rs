@@ -38,10 +38,22 @@ pub struct ServeArgs {
     /// the state its last answer predicts, on another thread, and stops when a line comes).
     #[arg(long)]
     no_plan_ahead: bool,
+    /// An observation deadband: an object observed within M metres (every vertex) of where
+    /// the last answer predicted it is taken at the predicted pose, so that a world that did
+    /// what was predicted up to noise finds the work planned ahead; each answer then also
+    /// says `"snapped": K`, how many objects were. Default 0: never (answers as `next` on
+    /// the observed state).
+    #[arg(long, value_name = "M", value_parser = crate::cli::non_negative)]
+    snap: Option<f64>,
 }
 
 pub fn serve(a: ServeArgs) -> Result<u8> {
-    let mut server = Server { options: options(&a.planner), session: None, plan_ahead: !a.no_plan_ahead };
+    let mut server = Server {
+        options: options(&a.planner),
+        session: None,
+        plan_ahead: !a.no_plan_ahead,
+        snap: a.snap.unwrap_or(0.0),
+    };
     let stdin = std::io::stdin();
     let mut input = stdin.lock();
     let mut stdout = std::io::stdout().lock();
@@ -71,6 +83,8 @@ struct Server {
     options: pushgrasp_core::planner::PlanOptions,
     session: Option<Session<Rapier>>,
     plan_ahead: bool,
+    /// The observation deadband, metres (0: none).
+    snap: f64,
 }
 
 impl Server {
@@ -139,7 +153,7 @@ impl Server {
             Some(Ok(p)) => Some(p),
             None => None,
         };
-        let mut started = scene.map(|s| Session::new(s, self.options.clone(), Rapier::default()));
+        let mut started = scene.map(|s| Session::new(s, self.options.clone(), Rapier::default()).snapping(self.snap));
         let Some(session) = started.as_mut().or(self.session.as_mut()) else {
             return error_line("no scene yet: the first line must be {\"scene\": SCENE}", Some("scene"));
         };
@@ -151,7 +165,8 @@ impl Server {
             }
         }
         let next = session.next();
-        let answer = pushgrasp_json::next_to_json(session.scene(), next.as_ref());
+        let snapped = (self.snap > 0.0).then(|| session.snapped());
+        let answer = pushgrasp_json::next_snapped_to_json(session.scene(), next.as_ref(), snapped);
         if started.is_some() {
             self.session = started;
         }

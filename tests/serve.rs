@@ -162,6 +162,42 @@ fn bad_lines_are_answered_with_the_field_and_the_session_goes_on() {
     assert!(good.next().is_none());
 }
 
+/// `serve --snap M`: a state observed within M of the last answer's prediction is answered
+/// as `next` answers on the predicted state, saying how many objects it snapped; one
+/// observed farther off, as `next` on the observed state.
+#[test]
+fn serve_snaps_observations_near_the_prediction() {
+    let file = scene_path("unlabeled_n30.json");
+    let scene = read(&file);
+    let plan = bin().args(["plan", file.to_str().unwrap(), "--max-actions", "2", "--no-timings"]).output();
+    let plan: Value = serde_json::from_slice(&plan.unwrap().stdout).unwrap();
+    let states: Vec<Vec<Value>> =
+        plan["steps"].as_array().unwrap().iter().map(|s| s["state"].as_array().unwrap().clone()).collect();
+    let shifted = |state: &[Value], dx: f64| -> Vec<Value> {
+        state.iter().map(|p| json!([p[0].as_f64().unwrap() + dx, p[1], p[2]])).collect()
+    };
+    let (near, far) = (shifted(&states[0], 0.0003), shifted(&states[0], 0.003));
+    let lines = [json!({"scene": scene}), json!({"poses": near}), json!({"scene": scene}), json!({"poses": far})];
+    let input: String = lines.iter().map(|l| format!("{l}\n")).collect();
+    let out = run_with_stdin(&["serve", "--snap", "0.001"], &input);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let answers: Vec<Value> =
+        String::from_utf8(out.stdout).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let without_snapped = |a: &Value| {
+        let mut a = a.clone();
+        a.as_object_mut().unwrap().remove("snapped");
+        a
+    };
+    let next_on = |poses: &[Value], ee| serde_json::from_str::<Value>(&next(&scene, poses, ee, &[])).unwrap();
+    let from = end(&answers[0].to_string());
+    assert_eq!(answers[1]["snapped"], json!(near.len()));
+    assert_eq!(without_snapped(&answers[1]), next_on(&states[0], Some(from)));
+    assert_eq!(answers[3]["snapped"], json!(0));
+    assert_eq!(without_snapped(&answers[3]), next_on(&far, Some(from)));
+    let out = run_with_stdin(&["serve", "--snap=-0.1"], "");
+    assert_eq!(out.status.code(), Some(2));
+}
+
 #[test]
 fn serve_rejects_bad_options_and_ends_at_eof() {
     let out = run_with_stdin(&["serve", "--horizon", "0"], "");

@@ -32,7 +32,7 @@ pub use read_scene::{
 };
 pub use read_urdf::{chain_from_urdf, resolve_urdf, URDF_FIELD};
 pub use read_value::{parse_value, point_from_value, poses_from_value, scene_from_value, scene_from_value_with_urdf};
-pub use write_plan::{error_to_json, next_to_json, plan_to_json, PLAN_FORMAT};
+pub use write_plan::{error_to_json, next_snapped_to_json, next_to_json, plan_to_json, PLAN_FORMAT};
 pub use write_scene::scene_desc_to_json;
 
 #[cfg(test)]

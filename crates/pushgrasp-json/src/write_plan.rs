@@ -55,6 +55,8 @@ struct NextOut<'a> {
     action: Option<ActionOut<'a>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     predicted_cost: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    snapped: Option<usize>,
 }
 
 fn pose(p: &Pose) -> [f64; 3] {
@@ -159,9 +161,16 @@ pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
 /// The answer of `next`: `{"action": ..., "predicted_cost": ...}`, or `{"action": null}`
 /// when there is no action to take (one line, with a newline).
 pub fn next_to_json(scene: &Scene, next: Option<&(Action, f64)>) -> String {
+    next_snapped_to_json(scene, next, None)
+}
+
+/// The answer of a session that snaps observations to its predictions (`serve --snap`):
+/// `next`'s, with `"snapped": K`, the number of objects taken at their predicted pose,
+/// when `snapped` is given (one line, with a newline).
+pub fn next_snapped_to_json(scene: &Scene, next: Option<&(Action, f64)>, snapped: Option<usize>) -> String {
     let out = match next {
-        Some((a, cost)) => NextOut { action: Some(action(scene, a)), predicted_cost: Some(num(*cost)) },
-        None => NextOut { action: None, predicted_cost: None },
+        Some((a, cost)) => NextOut { action: Some(action(scene, a)), predicted_cost: Some(num(*cost)), snapped },
+        None => NextOut { action: None, predicted_cost: None, snapped },
     };
     let mut s = line(&out);
     s.push('\n');
