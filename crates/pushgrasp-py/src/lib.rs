@@ -226,21 +226,43 @@ fn plan<'py>(
 /// memo of expanded states and the physics cache between decisions, and answers exactly
 /// as a fresh `pushgrasp next --ee X,Y` on the same state would. `scene` is a dict or a
 /// path; options are `next`'s (see `plan`, without max_actions and no_timings). The end
-/// effector starts at the scene's robot.home.
+/// effector starts at the scene's robot.home. `snap` (metres, default 0: off) is
+/// `serve --snap`'s observation deadband: an object observed within it of where the last
+/// answer predicted it (every vertex) is taken at the predicted pose, and answers then say
+/// how many were (`"snapped"`).
 #[pyclass(module = "pushgrasp._native")]
 struct Planner {
     session: Session<Rapier>,
     last_seconds: f64,
+    snap: f64,
 }
 
 #[pymethods]
 impl Planner {
     #[new]
-    #[pyo3(signature = (scene, **options))]
-    fn new(scene: &Bound<'_, PyAny>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Planner> {
-        let opts = read_options(scene.py(), options, OptionsFor::Next)?;
+    #[pyo3(signature = (scene, snap=None, **options))]
+    fn new(
+        scene: &Bound<'_, PyAny>,
+        snap: Option<&Bound<'_, PyAny>>,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Planner> {
+        let py = scene.py();
+        let snap = match snap.filter(|v| !v.is_none()) {
+            None => 0.0,
+            Some(v) => match to_value(v, "snap")? {
+                serde_json::Value::Number(n) if n.as_f64().is_some_and(|m| m >= 0.0) => n.as_f64().unwrap_or(0.0),
+                other => {
+                    return Err(invalid(
+                        py,
+                        format!("snap: must be a finite number of metres >= 0, found {other}"),
+                        Some("snap".into()),
+                    ))
+                }
+            },
+        };
+        let opts = read_options(py, options, OptionsFor::Next)?;
         let scene = read_scene(scene)?;
-        Ok(Planner { session: Session::new(scene, opts, Rapier::default()), last_seconds: 0.0 })
+        Ok(Planner { session: Session::new(scene, opts, Rapier::default()).snapping(snap), last_seconds: 0.0, snap })
     }
 
     /// next(poses=None, ee=None) -> dict
@@ -276,6 +298,7 @@ impl Planner {
             _ => None,
         };
         let session = &mut self.session;
+        let snapping = self.snap > 0.0;
         let (answer, seconds) = run_detached(py, move || {
             let t0 = Instant::now();
             if poses.is_some() || ee.is_some() {
@@ -283,7 +306,8 @@ impl Planner {
                 session.update(&poses, ee)?;
             }
             let next = session.next();
-            let text = pushgrasp_json::next_to_json(session.scene(), next.as_ref());
+            let snapped = snapping.then(|| session.snapped());
+            let text = pushgrasp_json::next_snapped_to_json(session.scene(), next.as_ref(), snapped);
             Ok::<_, pushgrasp_core::scene::SceneError>((text, t0.elapsed().as_secs_f64()))
         })?
         .map_err(|e| json_error(py, &JsonError::from(e), None))?;
@@ -316,6 +340,19 @@ impl Planner {
     #[getter]
     fn last_seconds(&self) -> f64 {
         self.last_seconds
+    }
+
+    /// How many objects the last `next` took at their predicted pose (see `snap`).
+    #[getter]
+    fn snapped(&self) -> usize {
+        self.session.snapped()
+    }
+
+    /// The state the last `next` planned on: every object's [x, y, theta] as observed, or
+    /// as predicted where `snap` took it so.
+    #[getter]
+    fn poses(&self) -> Vec<[f64; 3]> {
+        self.session.scene().poses().iter().map(|p| [p.x, p.y, p.theta]).collect()
     }
 
     /// The number of objects (the length `poses` must have).

@@ -139,6 +139,27 @@ def test_planning_ahead_changes_no_answer():
         assert ahead.next(state) == plain.next(state), f"step {k}"
 
 
+def test_snap_takes_near_observations_at_the_prediction():
+    """With snap, a state observed within the deadband of the last answer's prediction is
+    planned on as predicted (the answer `next`'s on the predicted state); farther off, as
+    observed. Without snap, answers carry no "snapped"."""
+    path = SCENES / "unlabeled_n30.json"
+    scene = load(path)
+    predicted = pushgrasp.plan(scene, max_actions=1, no_timings=True)["steps"][0]["state"]
+    snapping, plain = pushgrasp.Planner(scene, snap=0.001), pushgrasp.Planner(scene)
+    first = snapping.next()
+    assert first == {**plain.next(), "snapped": 0}
+    near = np.array(predicted)
+    near[:, 1] -= 3e-4
+    answer = snapping.next(near)
+    assert answer.pop("snapped") == len(predicted) == snapping.snapped
+    assert snapping.poses == predicted
+    assert answer == plain.next(predicted)
+    assert "snapped" not in plain.next(near)
+    raises("snap", pushgrasp.Planner, scene, snap=-0.001)
+    raises("snap", pushgrasp.Planner, scene, snap="1mm")
+
+
 def test_sorted_scene_has_no_action():
     scene = load(SCENES / "small_valid.json")
     final = pushgrasp.plan(scene, no_timings=True)

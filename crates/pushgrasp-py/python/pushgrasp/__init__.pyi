@@ -1,7 +1,7 @@
 """Type stubs of pushgrasp (the native module pushgrasp._native)."""
 
 from os import PathLike
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 __version__: str
 
@@ -28,8 +28,11 @@ def plan(scene: Scene, **options: Any) -> Dict[str, Any]:
 class Planner:
     """A warm planning session for a closed loop (``pushgrasp serve``)."""
 
-    def __init__(self, scene: Scene, **options: Any) -> None:
-        """Options are ``pushgrasp next``'s (see ``plan``, without max_actions and no_timings)."""
+    def __init__(self, scene: Scene, snap: Optional[float] = None, **options: Any) -> None:
+        """Options are ``pushgrasp next``'s (see ``plan``, without max_actions and no_timings).
+        ``snap`` (metres, default off) is ``serve --snap``'s observation deadband: an object
+        observed within it of its predicted pose (every vertex) is taken at that pose, and
+        answers carry ``"snapped"``, how many were."""
     def next(self, poses: Optional[Poses] = None, ee: Optional[Sequence[float]] = None) -> Dict[str, Any]:
         """The next action for the observed state: ``{"action": {...}, "predicted_cost": J}``,
         or ``{"action": None}``. ``ee`` defaults to where the last answered action ends."""
@@ -39,6 +42,12 @@ class Planner:
     @property
     def ee(self) -> Tuple[float, float]:
         """Where the end effector is taken to be for the next decision."""
+    @property
+    def snapped(self) -> int:
+        """How many objects the last ``next`` took at their predicted pose."""
+    @property
+    def poses(self) -> List[List[float]]:
+        """The state the last ``next`` planned on (observed, or predicted where snapped)."""
     @property
     def last_seconds(self) -> float:
         """Seconds the last ``next`` took inside Rust (update and decision)."""
