@@ -8,8 +8,14 @@ and the planner is asked again from what MuJoCo did, with the end effector where
 action ended. Pushes in MuJoCo do not go exactly as the planner's own physics predicts,
 which is what a closed loop is for.
 
+With ``--plan-ahead`` the planner plans, on a thread beside MuJoCo, for the state each
+action is predicted to leave (``Planner.prepare``); with ``--snap M`` (metres) an object
+MuJoCo leaves within M of its predicted pose is taken at it (``Planner(snap=M)``), so that
+a grasp, which MuJoCo executes as predicted up to the box settling, finds that work done.
+
     pip install . mujoco
     python examples/mujoco_closed_loop.py SCENE.json [--horizon H] [--max-actions K]
+        [--plan-ahead] [--snap M]
 
 Prints one line per action and a summary; exit status 0 when the scene ends sorted.
 """
@@ -20,6 +26,7 @@ import argparse
 import json
 import math
 import sys
+import threading
 from typing import Any, Dict, List, Optional
 
 import mujoco
@@ -132,23 +139,38 @@ def with_poses(scene: Dict[str, Any], poses: np.ndarray) -> Dict[str, Any]:
     return out
 
 
-def run(scene: Dict[str, Any], horizon: int = 1, max_actions: Optional[int] = None, out=sys.stdout) -> Dict[str, Any]:
+def run(
+    scene: Dict[str, Any],
+    horizon: int = 1,
+    max_actions: Optional[int] = None,
+    out=sys.stdout,
+    plan_ahead: bool = False,
+    snap: float = 0.0,
+) -> Dict[str, Any]:
     """The closed loop; returns a summary: solved, actions, grasps, pushes, final_cost,
-    and the planner's own time per decision."""
+    the planner's own time per decision (median, and the median over grasps and pushes
+    apart: the action before the decision) and the objects snapped to their prediction."""
     world = World(scene)
-    planner = pushgrasp.Planner(scene, horizon=horizon)
+    planner = pushgrasp.Planner(scene, horizon=horizon, snap=snap)
     limit = max_actions if max_actions is not None else 3 * len(scene["objects"])
     index = {o["id"]: k for k, o in enumerate(scene["objects"])}
     counts = {"grasp": 0, "push": 0}
-    seconds = []
+    seconds: List[float] = []
+    after = {"grasp": [], "push": []}  # decision times by the action executed before
+    snapped = 0
     answer = planner.next()
     while answer["action"] is not None and sum(counts.values()) < limit:
         seconds.append(planner.last_seconds)
         a = answer["action"]
+        ahead = threading.Thread(target=planner.prepare) if plan_ahead else None
+        if ahead:
+            ahead.start()
         if a["type"] == "grasp":
             world.grasp(index[a["object"]], a["to"])
         else:
             world.push(a["start"], a["direction"], a["distance"])
+        if ahead:
+            ahead.join()
         counts[a["type"]] += 1
         observed = world.poses()
         print(
@@ -161,6 +183,9 @@ def run(scene: Dict[str, Any], horizon: int = 1, max_actions: Optional[int] = No
         except pushgrasp.InvalidInput as e:
             print(f"MuJoCo left a state the planner refuses: {e}", file=out)
             break
+        if answer["action"] is not None:
+            after[a["type"]].append(planner.last_seconds)
+        snapped += planner.snapped
     # J and sortedness of the final state, by the planner's own rules (a plan of no action).
     final = pushgrasp.plan(with_poses(scene, world.poses()), max_actions=0)
     summary = {
@@ -169,10 +194,17 @@ def run(scene: Dict[str, Any], horizon: int = 1, max_actions: Optional[int] = No
         "grasps": counts["grasp"],
         "pushes": counts["push"],
         "final_cost": final["final_cost"],
-        "median_planning_ms": float(np.median(seconds) * 1e3) if seconds else 0.0,
+        "median_planning_ms": median_ms(seconds),
+        "median_planning_ms_after_grasps": median_ms(after["grasp"]),
+        "median_planning_ms_after_pushes": median_ms(after["push"]),
+        "snapped": snapped,
     }
     print(json.dumps(summary), file=out)
     return summary
+
+
+def median_ms(seconds: List[float]) -> float:
+    return float(np.median(seconds) * 1e3) if seconds else 0.0
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -180,10 +212,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument("scene", help="a pushgrasp-scene/1 file of box-shaped objects")
     ap.add_argument("--horizon", type=int, default=1)
     ap.add_argument("--max-actions", type=int, default=None)
+    ap.add_argument("--plan-ahead", action="store_true", help="Planner.prepare beside each action")
+    ap.add_argument("--snap", type=float, default=0.0, help="observation deadband, metres (Planner(snap=M))")
     args = ap.parse_args(argv)
     with open(args.scene) as f:
         scene = json.load(f)
-    return 0 if run(scene, args.horizon, args.max_actions)["solved"] else 1
+    summary = run(scene, args.horizon, args.max_actions, plan_ahead=args.plan_ahead, snap=args.snap)
+    return 0 if summary["solved"] else 1
 
 
 if __name__ == "__main__":

@@ -12,6 +12,9 @@
 //! friction), where pushes end elsewhere than predicted. A third session also plans ahead
 //! (`Session::prepare`) for the predicted state while the world executes the action (not
 //! timed as a decision: a robot's action takes seconds); its decisions are timed too.
+//! Without `--quick`, closed loops in MuJoCo through the Python `Planner` (when
+//! `$PUSHGRASP_PYTHON` has `pushgrasp` and `mujoco`): warm, planning ahead, and planning
+//! ahead with the 1 mm observation deadband (`snap`).
 
 use anyhow::{ensure, Context, Result};
 use pushgrasp_core::generate::{generate, GenParams};
@@ -103,6 +106,70 @@ fn python_overhead(scene_json: &str) -> String {
     }
 }
 
+/// Closed loops in MuJoCo (`examples/mujoco_closed_loop.py`, run by `$PUSHGRASP_PYTHON`
+/// with `mujoco` installed) on `gen --n 50 --regions 3 --seed 4` at H = 3: without planning
+/// ahead, planning ahead, and planning ahead with a 1 mm snap; a Markdown table of the
+/// decision times, or why there is none.
+fn mujoco_rows() -> String {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/mujoco_closed_loop.py");
+    let desc = match generate(&GenParams { n: 50, regions: 3, seed: 4, ..GenParams::default() }) {
+        Ok(d) => d,
+        Err(e) => return format!("not measured ({e})"),
+    };
+    let scene_path = std::env::temp_dir().join(format!("pushgrasp-bench-mujoco-{}.json", std::process::id()));
+    if let Err(e) = std::fs::write(&scene_path, pushgrasp_json::scene_desc_to_json(&desc)) {
+        return format!("not measured (cannot write {}: {e})", scene_path.display());
+    }
+    let python = std::env::var("PUSHGRASP_PYTHON").unwrap_or_else(|_| "python3".into());
+    let mut md = String::from(
+        "| session | actions (grasps, pushes) | solved | median decision (ms) | after a grasp | after a push | objects snapped |\n\
+         |---|---|---|---:|---:|---:|---:|\n",
+    );
+    let variants: [(&str, &[&str]); 3] = [
+        ("warm", &[]),
+        ("warm, planning ahead", &["--plan-ahead"]),
+        ("warm, planning ahead, snap 1 mm", &["--plan-ahead", "--snap", "0.001"]),
+    ];
+    for (name, flags) in variants {
+        eprintln!("bench session: MuJoCo, {name}");
+        let ran = std::process::Command::new(&python)
+            .arg(&script)
+            .arg(&scene_path)
+            .args(["--horizon", "3"])
+            .args(flags)
+            .output();
+        let summary = match ran {
+            Ok(o) if o.status.code().is_some_and(|c| c <= 1) => {
+                let text = String::from_utf8_lossy(&o.stdout).to_string();
+                text.lines().last().and_then(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+            }
+            _ => None,
+        };
+        let Some(v) = summary else {
+            let _ = std::fs::remove_file(&scene_path);
+            return format!(
+                "not measured ({python} {} did not run; it needs `pip install . mujoco`)",
+                script.display()
+            );
+        };
+        let f = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+        let _ = writeln!(
+            md,
+            "| {name} | {} ({}, {}) | {} | {:.0} | {:.1} | {:.0} | {} |",
+            v["actions"],
+            v["grasps"],
+            v["pushes"],
+            v["solved"],
+            f("median_planning_ms"),
+            f("median_planning_ms_after_grasps"),
+            f("median_planning_ms_after_pushes"),
+            v["snapped"]
+        );
+    }
+    let _ = std::fs::remove_file(&scene_path);
+    md
+}
+
 fn median_ms(v: &[f64]) -> f64 {
     let mut v = v.to_vec();
     v.sort_by(f64::total_cmp);
@@ -161,6 +228,15 @@ pub fn session(out: &Path, quick: bool) -> Result<String> {
     std::fs::create_dir_all(out)?;
     let py = python_overhead(&pushgrasp_json::scene_desc_to_json(&desc));
     let _ = writeln!(md, "\nPython `Planner.next` at N = {n} (perf_counter against the session's own time): {py}");
+    if !quick {
+        let _ = writeln!(
+            md,
+            "\nClosed loops in MuJoCo (`examples/mujoco_closed_loop.py`, 5 cm boxes, a mocap bar, suction as a \
+             teleport) on `gen --n 50 --regions 3 --seed 4`, H = 3, through the Python `Planner`; each loop \
+             its own states (snapping changes what is planned on):\n\n{}",
+            mujoco_rows()
+        );
+    }
     std::fs::write(out.join("session.csv"), &csv)?;
     std::fs::write(out.join("session.md"), &md)?;
     Ok(md)
