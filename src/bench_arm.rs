@@ -55,8 +55,9 @@ fn map_speed(quick: bool) -> Result<String> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     let reps = if quick { 1 } else { 5 };
     let mut built = None;
-    // CPU seconds of the building thread (the build is serial): other processes' load on
-    // this shared machine does not count, as it would in wall time.
+    // CPU seconds of the building thread (on a one-thread pool the layers and branches,
+    // built side by side elsewhere, are built one after the other): other processes' load
+    // on this shared machine does not count, as it would in wall time.
     let build = pool.install(|| {
         median(
             (0..reps)

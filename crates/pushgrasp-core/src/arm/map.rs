@@ -16,6 +16,7 @@
 
 use crate::arm::ik::{Arm, Target};
 use crate::math::{Point, Point3r, Real, Vector};
+use rayon::prelude::*;
 use std::collections::VecDeque;
 
 /// Neighbouring samples of the resolved set differ by at most this in every joint (rad).
@@ -123,8 +124,10 @@ impl Layer {
                     }
                 }
             }
-            for q0 in branches {
-                let (q, state) = layer.grow(arm, k, &q0, &candidate);
+            // The branches grow side by side; the first largest is kept, as one by one.
+            let grown: Vec<(Vec<Real>, Vec<u8>)> =
+                branches.par_iter().map(|q0| layer.grow(arm, k, q0, &candidate)).collect();
+            for (q, state) in grown {
                 let size = state.iter().filter(|&&x| x == RESOLVED).count();
                 if best.as_ref().is_none_or(|(_, b)| b.iter().filter(|&&x| x == RESOLVED).count() < size) {
                     best = Some((q, state));
@@ -428,6 +431,21 @@ mod tests {
         }
         assert!(!layer.reach(&Point::new(1.2, -0.1)));
         println!("{layer:?}, worst neighbour step {worst:.3} rad");
+    }
+
+    /// Branches grown side by side give the map grown one after the other, bit for bit.
+    #[test]
+    fn a_map_built_on_threads_is_the_one_built_in_order() {
+        let arm = tx90();
+        let build = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+            pool.install(|| Layer::build(&arm, 0.03, Point::new(0.1, 0.45), &MapOptions::default()))
+        };
+        let (serial, parallel) = (build(1), build(4));
+        assert_eq!(serial.state, parallel.state);
+        assert!(serial.state.iter().filter(|&&x| x == RESOLVED).count() > 1000);
+        let bits = |l: &Layer| l.q.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
+        assert_eq!(bits(&serial), bits(&parallel));
     }
 
     /// Interpolated joints put the tip within a few mm of the target, before refinement.

@@ -38,10 +38,13 @@ pub struct ArmReach {
 }
 
 impl ArmReach {
-    /// Builds both maps, resolved from the samples nearest `home`.
+    /// Builds both maps, resolved from the samples nearest `home` (side by side: each is
+    /// a pure function of its height, so the maps are those built one after the other).
     pub fn new(arm: Arm, heights: Heights, home: Point, opts: &MapOptions) -> ArmReach {
-        let grasp = Layer::build(&arm, heights.grasp, home, opts);
-        let push = Layer::build(&arm, heights.push, home, opts);
+        let (grasp, push) = rayon::join(
+            || Layer::build(&arm, heights.grasp, home, opts),
+            || Layer::build(&arm, heights.push, home, opts),
+        );
         ArmReach { arm, heights, grasp, push }
     }
 
