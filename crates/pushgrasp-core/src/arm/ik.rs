@@ -81,7 +81,11 @@ impl Arm {
 
     /// Forward kinematics of the tool.
     pub fn tip(&self, q: &[Real]) -> Tip {
-        let f = self.chain.flange(&self.base, q);
+        self.tip_at(&self.chain.flange(&self.base, q))
+    }
+
+    /// The tool tip of the flange at `f`.
+    fn tip_at(&self, f: &Isometry3r) -> Tip {
         let axis = f.rotation * Vector3r::z();
         Tip {
             point: Point3r::from(f.translation.vector + axis * self.tool),
@@ -130,9 +134,13 @@ impl Arm {
 
     /// The Jacobian of the residual's quantities (tip velocity; angular velocity times the
     /// lever, its vertical part dropped for a free yaw).
-    fn jacobian(&self, q: &[Real], tip: &Tip, free_yaw: bool) -> nalgebra::OMatrix<Real, nalgebra::U6, nalgebra::Dyn> {
-        let (frames, _) = self.chain.frames(&self.base, q);
-        let n = q.len();
+    fn jacobian(
+        &self,
+        frames: &[Isometry3r],
+        tip: &Tip,
+        free_yaw: bool,
+    ) -> nalgebra::OMatrix<Real, nalgebra::U6, nalgebra::Dyn> {
+        let n = frames.len();
         let mut j = nalgebra::OMatrix::<Real, nalgebra::U6, nalgebra::Dyn>::zeros(n);
         for (k, (f, joint)) in frames.iter().zip(&self.chain.joints).enumerate() {
             let a = f.rotation * joint.axis.into_inner();
@@ -167,12 +175,14 @@ impl Arm {
         self.clamp(&mut q);
         let free_yaw = target.yaw.is_none();
         for _ in 0..iterations {
-            let tip = self.tip(&q);
+            // One forward kinematics for the tip and the Jacobian's joint frames.
+            let (frames, flange) = self.chain.frames(&self.base, &q);
+            let tip = self.tip_at(&flange);
             let e = self.residual(&tip, target);
             if e.norm() <= IK_TOL {
                 return Some(q);
             }
-            let j = self.jacobian(&q, &tip, free_yaw);
+            let j = self.jacobian(&frames, &tip, free_yaw);
             let jjt: Matrix6<Real> = &j * j.transpose() + Matrix6::identity() * (DAMPING * DAMPING);
             let y = jjt.cholesky()?.solve(&e);
             let mut dq = j.transpose() * y;
