@@ -66,24 +66,22 @@ impl<S: Simulator> Session<S> {
         }
     }
 
-    /// The session with an observation deadband: from now on, an update takes each object
-    /// whose observed footprint lies within `tolerance` metres of where the last answered
-    /// action predicted it (every vertex) at the predicted pose, so that the state is
-    /// the predicted one, and its prepared or memoised work is found, when the world did
-    /// what the planner predicted up to sensor noise or a settling drop. An object whose
-    /// observed and predicted reference points lie in different regions (or one in a
-    /// region, the other not) is never snapped, so that the state is sorted exactly when the
-    /// observed one is. Answers are then those of a fresh `next` on the snapped state
-    /// ([`Session::scene`]), which differs from the observed one by at most `tolerance` per
-    /// object; 0 (the default), a negative or a NaN tolerance never snaps. A departure from
-    /// "answers as `next` on the observed state", asked for: the paper has no closed loop.
+    /// The session with an observation deadband, so that a world that reports poses up to
+    /// noise still meets the work planned ahead: an update takes each object whose reference
+    /// point and footprint vertices all lie within `tolerance` metres of where the last
+    /// answered action predicted them at the predicted pose, unless that would move its
+    /// reference point into or out of a region (the state stays sorted exactly when the
+    /// observed one is), and an `ee` within `tolerance` of where that action ends at its end.
+    /// If the snapped state is not valid, the observed one is taken whole. Answers are a
+    /// fresh `next`'s on the snapped state ([`Session::scene`]). 0 (the default), negative
+    /// or NaN: never.
     pub fn snapping(mut self, tolerance: Real) -> Session<S> {
         self.snap = if tolerance > 0.0 { tolerance } else { 0.0 };
         self
     }
 
-    /// How many objects the last [`Session::update`] took at their predicted pose (see
-    /// [`Session::snapping`]).
+    /// How many objects the last [`Session::update`] moved to their predicted pose (see
+    /// [`Session::snapping`]); 0 after an update with the session's own poses.
     pub fn snapped(&self) -> usize {
         self.snapped
     }
@@ -116,11 +114,14 @@ impl<S: Simulator> Session<S> {
     /// near their predicted pose are then taken at it.
     pub fn update(&mut self, poses: &[Pose], ee: Option<Point>) -> Result<(), SceneError> {
         let ee = match ee {
-            Some(p) => checked_point("ee", p)?,
+            Some(p) => self.snap_ee(checked_point("ee", p)?),
             None => self.last_end.unwrap_or(self.ee),
         };
         let observed = self.scene.with_poses(poses)?;
-        (self.scene, self.snapped) = match self.snap_to_prediction(&observed) {
+        // The session's own poses sent back (a line that moves only the end effector) are no
+        // observation of the last action: nothing to snap.
+        let resent = bits(poses).eq(bits(self.scene.poses()));
+        (self.scene, self.snapped) = match self.snap_to_prediction(&observed).filter(|_| !resent) {
             Some((snapped, k)) => (snapped, k),
             None => (observed, 0),
         };
@@ -128,23 +129,33 @@ impl<S: Simulator> Session<S> {
         Ok(())
     }
 
+    /// `ee`, or where the last answered action ends if `ee` is within the snap tolerance of
+    /// it (the root's runner-up pushes are memoised by the end effector's position).
+    fn snap_ee(&self, ee: Point) -> Point {
+        match self.last_end {
+            Some(end) if self.snap > 0.0 && (ee - end).norm() <= self.snap => end,
+            _ => ee,
+        }
+    }
+
     /// The observed state with every object within the snap tolerance of its predicted
-    /// pose at that pose, and how many; `None` when none is, or when the result is not a
-    /// valid state (two objects snapped into each other).
+    /// pose at that pose, and how many moved; `None` when none did, or when the result is
+    /// not a valid state (two objects snapped into each other).
     fn snap_to_prediction(&self, observed: &Scene) -> Option<(Scene, usize)> {
         let predicted = self.last_predicted.as_ref().filter(|_| self.snap > 0.0)?;
+        let problem = observed.problem();
         let mut poses = observed.poses().to_vec();
         let mut k = 0;
         for (i, (pose, target)) in poses.iter_mut().zip(predicted).enumerate() {
-            let problem = observed.problem();
             let (seen, expected) = (problem.placed_at(i, pose), problem.placed_at(i, target));
-            let near = seen.vertices().iter().zip(expected.vertices()).all(|(a, b)| (a - b).norm() <= self.snap);
-            // Never across a region's border: the snapped state is sorted exactly when the
-            // observed one is.
-            let same_regions = holding(observed, &pose.point()).eq(holding(observed, &target.point()));
-            if near && same_regions && pose != target {
+            // The reference point too: it may lie outside the footprint.
+            let near = (pose.point() - target.point()).norm() <= self.snap
+                && seen.vertices().iter().zip(expected.vertices()).all(|(a, b)| (a - b).norm() <= self.snap);
+            let same_regions = regions_holding(observed, &pose.point()).eq(regions_holding(observed, &target.point()));
+            if near && same_regions {
+                // Counted by bits: -0.0 and 0.0 are equal poses but different memo keys.
+                k += usize::from(bits(&[*pose]).ne(bits(&[*target])));
                 *pose = *target;
-                k += 1;
             }
         }
         if k == 0 {
@@ -202,8 +213,13 @@ impl<S: Simulator> Session<S> {
     }
 }
 
+/// Poses' numbers, bit for bit.
+fn bits(poses: &[Pose]) -> impl Iterator<Item = u64> + '_ {
+    poses.iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()])
+}
+
 /// The regions whose members include an object with its reference point at `p`.
-fn holding<'a>(scene: &'a Scene, p: &'a Point) -> impl Iterator<Item = usize> + 'a {
+fn regions_holding<'a>(scene: &'a Scene, p: &'a Point) -> impl Iterator<Item = usize> + 'a {
     let regions = scene.regions().iter().enumerate();
     regions.filter(|(_, r)| r.polygon.distance(p) <= crate::scene::MEMBERSHIP_TOL).map(|(j, _)| j)
 }

@@ -299,3 +299,82 @@ fn snapping_never_crosses_a_region_border() {
     }
     assert!(checked >= 20, "only {checked} scenes checked");
 }
+
+/// A kinematic model that counts the pushes it plays.
+#[derive(Default)]
+struct Counting(std::sync::atomic::AtomicUsize);
+
+impl Simulator for Counting {
+    fn push(&self, scene: &Scene, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
+        self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        KinematicModel.push(scene, start, direction, distance)
+    }
+}
+
+/// What the deadband is for: planned ahead, a state observed within it of the prediction
+/// (and an end effector near where the action ended) is decided without playing a push,
+/// as the predicted state itself is; and its edges: the session's own poses sent back,
+/// a NaN or negative tolerance, and a snapped state that would not be valid.
+#[test]
+fn snapping_finds_the_work_planned_ahead() {
+    let o = opts(2, Branching::All);
+    let pushes = |s: &Session<Counting>| s.simulator().0.load(std::sync::atomic::Ordering::Relaxed);
+    let (mut found, mut fallbacks) = (0, 0);
+    for seed in 0..40 {
+        let scene = common::random_scene(seed, 10);
+        let mut session = Session::new(scene.clone(), o.clone(), Counting::default()).snapping(0.001);
+        let Ok((outcome, _)) = session.decide() else { continue };
+        if !session.prepare() {
+            continue; // the kinematic model's prediction overlaps: nothing to plan ahead for
+        }
+        let predicted = outcome.state.clone();
+        // The session's own poses, sent back with a new end effector: no snap.
+        let before = session.scene().poses().to_vec();
+        session.update(&before, Some(Point::new(0.3, 0.2))).expect("its own state");
+        assert_eq!((session.snapped(), session.scene().poses()), (0, &before[..]));
+        let near: Vec<Pose> = predicted.iter().map(|p| Pose::new(p.x + 3e-4, p.y, p.theta)).collect();
+        let end = outcome.action.end() + Vector::new(0.0, 4e-4);
+        if session.update(&near, Some(end)).is_err() {
+            continue;
+        }
+        if session.scene().poses() != &predicted[..] {
+            continue; // an object near a region's border stays as observed
+        }
+        assert_eq!(session.ee(), outcome.action.end());
+        let played = pushes(&session);
+        let _ = session.decide();
+        assert_eq!(pushes(&session), played, "seed {seed}: the prepared decision played pushes");
+        found += 1;
+        // A snapped state that is not valid: the object the action moved is seen 15 cm off
+        // (in the same regions, within a 16 cm deadband) and the object farthest from it
+        // (more than the deadband: it stays) where it was predicted.
+        if let Action::Grasp { object, to, .. } = outcome.action {
+            let mut wide = Session::new(scene.clone(), o.clone(), Counting::default()).snapping(0.16);
+            let _ = wide.decide();
+            let far = |i: &usize| (predicted[*i].point() - to.point()).norm();
+            let other = (0..predicted.len()).max_by(|a, b| far(a).total_cmp(&far(b))).expect("objects");
+            let mut seen = predicted.clone();
+            seen[object] = Pose::new(to.x + 0.15, to.y, to.theta);
+            seen[other] = to;
+            let regions = |p: &Pose| -> Vec<bool> {
+                scene.regions().iter().map(|r| r.polygon.distance(&p.point()) <= 1e-9).collect()
+            };
+            let snaps = regions(&seen[object]) == regions(&to);
+            if snaps && far(&other) > 0.3 && scene.with_poses(&seen).is_ok() && wide.update(&seen, None).is_ok() {
+                assert_eq!((wide.snapped(), wide.scene().poses()), (0, &seen[..]), "seed {seed}");
+                fallbacks += 1;
+            }
+        }
+    }
+    assert!(found >= 10, "only {found} prepared states found");
+    assert!(fallbacks >= 1, "no invalid snapped state tried");
+    for off in [Real::NAN, -0.001] {
+        let scene = common::random_scene(1, 10);
+        let mut session = Session::new(scene.clone(), o.clone(), KinematicModel).snapping(off);
+        let Ok((outcome, _)) = session.decide() else { continue };
+        let near: Vec<Pose> = outcome.state.iter().map(|p| Pose::new(p.x + 1e-6, p.y, p.theta)).collect();
+        if session.update(&near, None).is_ok() {
+            assert_eq!((session.snapped(), session.scene().poses()), (0, &near[..]));
+        }
+    }
+}
