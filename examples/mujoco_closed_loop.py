@@ -12,6 +12,9 @@ With ``--plan-ahead`` the planner plans, on a thread beside MuJoCo, for the stat
 action is predicted to leave (``Planner.prepare``); with ``--snap M`` (metres) an object
 MuJoCo leaves within M of its predicted pose is taken at it (``Planner(snap=M)``), so that
 a grasp, which MuJoCo executes as predicted up to the box settling, finds that work done.
+Here each action waits for the planning ahead to finish (a robot's action lasts longer
+than a decision; MuJoCo's teleported grasp does not), so the decision after it is timed
+as if the action had taken that long.
 
     pip install . mujoco
     python examples/mujoco_closed_loop.py SCENE.json [--horizon H] [--max-actions K]

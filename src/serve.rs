@@ -9,7 +9,9 @@
 //! input ends the session (exit 0). A line `{"prepare": true}`, sent while the robot
 //! executes the answered action, plans ahead for the state it is predicted to leave
 //! (`Session::prepare`), answered `{"prepared": true}` when done; unless `--no-plan-ahead`,
-//! the server also does that by itself while it waits for each next line.
+//! the server also does that by itself while it waits for each next line. With `--snap M`
+//! (`Session::snapping`) objects observed within M of their predicted pose are taken at it
+//! and each answer says how many (`"snapped": K`).
 
 use crate::cli::{options, PlannerArgs};
 use anyhow::{anyhow, Context, Result};
@@ -30,6 +32,8 @@ use std::sync::atomic::Ordering;
 /// default where the last answered action ends). Each is answered like `next`:
 /// `{"action": ..., "predicted_cost": ...}` or `{"action": null}`. A bad line is answered
 /// `{"error": "...", "field": "..."}` and the session goes on. End of input: exit 0.
+/// With `--snap M`, objects observed within M of where the last answer predicted them are
+/// taken at that pose, and answers add `"snapped": K`.
 #[derive(Debug, clap::Args)]
 pub struct ServeArgs {
     #[command(flatten)]
@@ -157,7 +161,8 @@ impl Server {
         let Some(session) = started.as_mut().or(self.session.as_mut()) else {
             return error_line("no scene yet: the first line must be {\"scene\": SCENE}", Some("scene"));
         };
-        if poses.is_some() || ee.is_some() {
+        let updated = poses.is_some() || ee.is_some();
+        if updated {
             let poses = poses.unwrap_or_else(|| session.scene().poses().to_vec());
             // On an error the session is as it was (and a new one is not started).
             if let Err(e) = session.update(&poses, ee) {
@@ -165,7 +170,7 @@ impl Server {
             }
         }
         let next = session.next();
-        let snapped = (self.snap > 0.0).then(|| session.snapped());
+        let snapped = (self.snap > 0.0).then(|| if updated { session.snapped() } else { 0 });
         let answer = pushgrasp_json::next_snapped_to_json(session.scene(), next.as_ref(), snapped);
         if started.is_some() {
             self.session = started;

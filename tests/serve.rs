@@ -194,8 +194,11 @@ fn serve_snaps_observations_near_the_prediction() {
     assert_eq!(without_snapped(&answers[1]), next_on(&states[0], Some(from)));
     assert_eq!(answers[3]["snapped"], json!(0));
     assert_eq!(without_snapped(&answers[3]), next_on(&far, Some(from)));
-    let out = run_with_stdin(&["serve", "--snap=-0.1"], "");
-    assert_eq!(out.status.code(), Some(2));
+    for bad in ["--snap=-0.1", "--snap=NaN", "--snap=inf"] {
+        let out = run_with_stdin(&["serve", bad], "");
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains("--snap"), "{bad}");
+    }
 }
 
 #[test]

@@ -240,7 +240,7 @@ struct Planner {
 #[pymethods]
 impl Planner {
     #[new]
-    #[pyo3(signature = (scene, snap=None, **options))]
+    #[pyo3(signature = (scene, *, snap=None, **options))]
     fn new(
         scene: &Bound<'_, PyAny>,
         snap: Option<&Bound<'_, PyAny>>,
@@ -299,14 +299,15 @@ impl Planner {
         };
         let session = &mut self.session;
         let snapping = self.snap > 0.0;
+        let updated = poses.is_some() || ee.is_some();
         let (answer, seconds) = run_detached(py, move || {
             let t0 = Instant::now();
-            if poses.is_some() || ee.is_some() {
+            if updated {
                 let poses = poses.unwrap_or_else(|| session.scene().poses().to_vec());
                 session.update(&poses, ee)?;
             }
             let next = session.next();
-            let snapped = snapping.then(|| session.snapped());
+            let snapped = snapping.then(|| if updated { session.snapped() } else { 0 });
             let text = pushgrasp_json::next_snapped_to_json(session.scene(), next.as_ref(), snapped);
             Ok::<_, pushgrasp_core::scene::SceneError>((text, t0.elapsed().as_secs_f64()))
         })?
@@ -323,8 +324,8 @@ impl Planner {
     /// it is as without). Takes about one decision's time with the GIL released, so call it
     /// from a thread beside the execution; changes no answer. False when there was nothing
     /// to prepare (no answered action since the last prepare).
-    fn prepare(&mut self, py: Python<'_>) -> PyResult<bool> {
-        let session = &mut self.session;
+    fn prepare(&self, py: Python<'_>) -> PyResult<bool> {
+        let session = &self.session;
         run_detached(py, move || session.prepare())
     }
 
@@ -349,7 +350,8 @@ impl Planner {
     }
 
     /// The state the last `next` planned on: every object's [x, y, theta] as observed, or
-    /// as predicted where `snap` took it so.
+    /// as predicted where `snap` took it so, bit for bit (angles as the planner holds them,
+    /// not turned into (-pi, pi] as the JSON answers are).
     #[getter]
     fn poses(&self) -> Vec<[f64; 3]> {
         self.session.scene().poses().iter().map(|p| [p.x, p.y, p.theta]).collect()

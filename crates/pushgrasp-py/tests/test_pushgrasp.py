@@ -132,6 +132,7 @@ def test_planning_ahead_changes_no_answer():
     for k, step in enumerate(steps):
         t = threading.Thread(target=ahead.prepare)
         t.start()
+        assert len(ahead.ee) == 2 and len(ahead.poses) == len(scene["objects"]), "readable while it plans ahead"
         t.join()
         state = np.array(step["state"])
         if k % 2:
@@ -156,6 +157,9 @@ def test_snap_takes_near_observations_at_the_prediction():
     assert snapping.poses == predicted
     assert answer == plain.next(predicted)
     assert "snapped" not in plain.next(near)
+    assert snapping.next()["snapped"] == 0, "no observation, nothing snapped"
+    with pytest.raises(TypeError):
+        pushgrasp.Planner(scene, 0.001)  # snap is a keyword
     raises("snap", pushgrasp.Planner, scene, snap=-0.001)
     raises("snap", pushgrasp.Planner, scene, snap="1mm")
 

@@ -28,14 +28,15 @@ def plan(scene: Scene, **options: Any) -> Dict[str, Any]:
 class Planner:
     """A warm planning session for a closed loop (``pushgrasp serve``)."""
 
-    def __init__(self, scene: Scene, snap: Optional[float] = None, **options: Any) -> None:
+    def __init__(self, scene: Scene, *, snap: Optional[float] = None, **options: Any) -> None:
         """Options are ``pushgrasp next``'s (see ``plan``, without max_actions and no_timings).
         ``snap`` (metres, default off) is ``serve --snap``'s observation deadband: an object
         observed within it of its predicted pose (every vertex) is taken at that pose, and
         answers carry ``"snapped"``, how many were."""
     def next(self, poses: Optional[Poses] = None, ee: Optional[Sequence[float]] = None) -> Dict[str, Any]:
         """The next action for the observed state: ``{"action": {...}, "predicted_cost": J}``,
-        or ``{"action": None}``. ``ee`` defaults to where the last answered action ends."""
+        or ``{"action": None}`` (with ``"snapped": K`` when the planner snaps). ``ee``
+        defaults to where the last answered action ends."""
     def prepare(self) -> bool:
         """Plans ahead for the state the last answered action is predicted to leave (call it
         from a thread while the action is executed; the GIL is released)."""
@@ -47,7 +48,8 @@ class Planner:
         """How many objects the last ``next`` took at their predicted pose."""
     @property
     def poses(self) -> List[List[float]]:
-        """The state the last ``next`` planned on (observed, or predicted where snapped)."""
+        """The state the last ``next`` planned on (observed, or predicted where snapped), bit
+        for bit: angles as the planner holds them, not turned into (-pi, pi]."""
     @property
     def last_seconds(self) -> float:
         """Seconds the last ``next`` took inside Rust (update and decision)."""
