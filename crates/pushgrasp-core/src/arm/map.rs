@@ -45,6 +45,8 @@ pub struct Layer {
     state: Vec<u8>,
     /// Per cell (`(nx - 1) x (ny - 1)`): the least state of its four samples.
     cell: Vec<u8>,
+    /// How many IK branches were grown from the start sample.
+    branches: usize,
 }
 
 impl std::fmt::Debug for Layer {
@@ -56,6 +58,7 @@ impl std::fmt::Debug for Layer {
             .field("samples", &(self.nx * self.ny))
             .field("reachable", &count(REACHABLE))
             .field("resolved", &count(RESOLVED))
+            .field("branches grown", &self.branches)
             .finish()
     }
 }
@@ -98,6 +101,7 @@ impl Layer {
             q: vec![0.0; n * n * dof],
             state: vec![UNREACHABLE; n * n],
             cell: Vec::new(),
+            branches: 0,
         };
         // Candidate samples: those within the extent of the first joint's axis.
         let candidate: Vec<bool> = (0..n * n).map(|k| (layer.sample(k) - Point::new(s.x, s.y)).norm() <= r).collect();
@@ -127,6 +131,7 @@ impl Layer {
             // The branches grow side by side; the first largest is kept, as one by one.
             let grown: Vec<(Vec<Real>, Vec<u8>)> =
                 branches.par_iter().map(|q0| layer.grow(arm, k, q0, &candidate)).collect();
+            layer.branches = grown.len();
             for (q, state) in grown {
                 let size = state.iter().filter(|&&x| x == RESOLVED).count();
                 if best.as_ref().is_none_or(|(_, b)| b.iter().filter(|&&x| x == RESOLVED).count() < size) {
@@ -442,6 +447,7 @@ mod tests {
             pool.install(|| Layer::build(&arm, 0.03, Point::new(0.1, 0.45), &MapOptions::default()))
         };
         let (serial, parallel) = (build(1), build(4));
+        assert!(serial.branches >= 2, "one branch grown: nothing to order ({serial:?})");
         assert_eq!(serial.state, parallel.state);
         assert!(serial.state.iter().filter(|&&x| x == RESOLVED).count() > 1000);
         let bits = |l: &Layer| l.q.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
