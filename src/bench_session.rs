@@ -184,13 +184,7 @@ pub fn session(out: &Path, quick: bool) -> Result<String> {
     let (n, decisions) = if quick { (40, 4) } else { (200, 12) };
     let desc = generate(&GenParams { n, regions: 4, ..GenParams::default() })?;
     let scene = Scene::new(&desc)?;
-    let other = Rapier::new(PhysicsOptions {
-        speed: 0.25,
-        dt: 1.0 / 120.0,
-        solver_iterations: 4,
-        contact_friction: 0.5,
-        ..PhysicsOptions::default()
-    });
+    let other = Rapier::new(PhysicsOptions::another_engine());
     let mut md = format!(
         "Closed loop on `gen --n {n} --regions 4`, H = 3, {decisions} decisions: each decision warm (the session) \
          and fresh (new simulator and memo) on the same state, answers equal.\n\n\

@@ -38,13 +38,7 @@ fn rejected(scene: &Scene) -> Option<String> {
 fn main() {
     let scale: f64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(0.7);
     let model = Rapier::default();
-    let world = Rapier::new(PhysicsOptions {
-        speed: 0.25,
-        dt: 1.0 / 120.0,
-        solver_iterations: 4,
-        contact_friction: 0.5,
-        ..PhysicsOptions::default()
-    });
+    let world = Rapier::new(PhysicsOptions::another_engine());
     let opts = PlanOptions::default();
     println!(
         "table friction in the world: {scale} x the scene's; bar 0.25 m/s, 120 Hz, 4 iterations, contact friction 0.5"

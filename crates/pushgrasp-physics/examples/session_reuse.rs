@@ -93,13 +93,7 @@ fn main() {
     let decisions: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(6);
     let desc = generate(&GenParams { n: 200, regions: 4, ..GenParams::default() }).expect("scene");
     let scene = Scene::new(&desc).expect("valid");
-    let world = Rapier::new(PhysicsOptions {
-        speed: 0.25,
-        dt: 1.0 / 120.0,
-        solver_iterations: 4,
-        contact_friction: 0.5,
-        ..PhysicsOptions::default()
-    });
+    let world = Rapier::new(PhysicsOptions::another_engine());
     let opts =
         PlanOptions { horizon: 3, branching: Branching::BestPerRegion, parallel: false, ..PlanOptions::default() };
     let mut session = Session::new(scene, opts, Recording::default());

@@ -83,6 +83,19 @@ impl Default for PhysicsOptions {
 }
 
 impl PhysicsOptions {
+    /// Settings that play pushes otherwise than the default's, as another engine would:
+    /// a slower bar (0.25 m/s), finer steps (120 Hz), 4 solver iterations and contact
+    /// friction 0.5. The world of the closed-loop tests, examples and `bench session`.
+    pub fn another_engine() -> PhysicsOptions {
+        PhysicsOptions {
+            speed: 0.25,
+            dt: 1.0 / 120.0,
+            solver_iterations: 4,
+            contact_friction: 0.5,
+            ..PhysicsOptions::default()
+        }
+    }
+
     /// The spin, rad/s, below which a body counts as at rest: `rest_speed` at 5 cm from
     /// its centre. The settling check and rapier's sleep threshold both use it.
     fn rest_spin(&self) -> Real {

@@ -79,13 +79,7 @@ fn a_warm_session_answers_as_a_fresh_next_in_its_own_world() {
 #[test]
 fn a_warm_session_answers_as_a_fresh_next_in_another_world() {
     // The closed_loop example's other engine: slower bar, finer steps, more friction.
-    let world = Rapier::new(PhysicsOptions {
-        speed: 0.25,
-        dt: 1.0 / 120.0,
-        solver_iterations: 4,
-        contact_friction: 0.5,
-        ..PhysicsOptions::default()
-    });
+    let world = Rapier::new(PhysicsOptions::another_engine());
     assert_eq!(closed_loop(&scene(14, 2), &world, 5, false), 5);
     assert_eq!(closed_loop(&scene(14, 2), &world, 5, true), 5);
 }
