@@ -16,6 +16,8 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use serde_json::{Map, Number, Value};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
 
 pyo3::create_exception!(
@@ -229,12 +231,38 @@ fn plan<'py>(
 /// effector starts at the scene's robot.home. `snap` (metres, default 0: off) is
 /// `serve --snap`'s observation deadband: an object observed within it of where the last
 /// answer predicted it (every vertex) is taken at the predicted pose, and answers then say
-/// how many were (`"snapped"`).
+/// how many were (`"snapped"`). `next` may be called while `prepare` runs on another
+/// thread: it stops the planning ahead at its next node, as `serve` does when a line comes.
 #[pyclass(module = "pushgrasp._native")]
 struct Planner {
-    session: Session<Rapier>,
-    last_seconds: f64,
+    /// Locked by `next` and `prepare`, with the GIL released.
+    session: Mutex<Session<Rapier>>,
+    /// Stops a `prepare` under way (the session's stopper).
+    stop: Arc<AtomicBool>,
+    /// What the getters read, so that they never wait for a planning ahead.
+    view: Mutex<View>,
     snap: f64,
+}
+
+/// The planner's state after the last `next`.
+#[derive(Clone)]
+struct View {
+    ee: Point,
+    poses: Vec<[f64; 3]>,
+    snapped: usize,
+    last_seconds: f64,
+}
+
+impl View {
+    fn of(session: &Session<Rapier>, snapped: usize, last_seconds: f64) -> View {
+        let poses = session.scene().poses().iter().map(|p| [p.x, p.y, p.theta]).collect();
+        View { ee: session.ee(), poses, snapped, last_seconds }
+    }
+}
+
+/// A lock that a caught panic poisoned is still the session (a panic loses only that call).
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 #[pymethods]
@@ -262,7 +290,9 @@ impl Planner {
         };
         let opts = read_options(py, options, OptionsFor::Next)?;
         let scene = read_scene(scene)?;
-        Ok(Planner { session: Session::new(scene, opts, Rapier::default()).snapping(snap), last_seconds: 0.0, snap })
+        let session = Session::new(scene, opts, Rapier::default()).snapping(snap);
+        let view = Mutex::new(View::of(&session, 0, 0.0));
+        Ok(Planner { stop: session.stopper(), session: Mutex::new(session), view, snap })
     }
 
     /// next(poses=None, ee=None) -> dict
@@ -277,7 +307,7 @@ impl Planner {
     /// while planning.
     #[pyo3(signature = (poses=None, ee=None))]
     fn next<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         poses: Option<&Bound<'py, PyAny>>,
         ee: Option<&Bound<'py, PyAny>>,
@@ -297,22 +327,27 @@ impl Planner {
             }
             _ => None,
         };
-        let session = &mut self.session;
         let snapping = self.snap > 0.0;
         let updated = poses.is_some() || ee.is_some();
-        let (answer, seconds) = run_detached(py, move || {
+        // A planning ahead under way ends at its next node and lets go of the session.
+        self.stop.store(true, Ordering::Relaxed);
+        let answer = run_detached(py, || {
+            let mut session = lock(&self.session);
             let t0 = Instant::now();
             if updated {
                 let poses = poses.unwrap_or_else(|| session.scene().poses().to_vec());
                 session.update(&poses, ee)?;
             }
             let next = session.next();
-            let snapped = snapping.then(|| if updated { session.snapped() } else { 0 });
-            let text = pushgrasp_json::next_snapped_to_json(session.scene(), next.as_ref(), snapped);
-            Ok::<_, pushgrasp_core::scene::SceneError>((text, t0.elapsed().as_secs_f64()))
-        })?
-        .map_err(|e| json_error(py, &JsonError::from(e), None))?;
-        self.last_seconds = seconds;
+            let snapped = if updated { session.snapped() } else { 0 };
+            let text =
+                pushgrasp_json::next_snapped_to_json(session.scene(), next.as_ref(), snapping.then_some(snapped));
+            *lock(&self.view) = View::of(&session, snapped, t0.elapsed().as_secs_f64());
+            Ok::<_, pushgrasp_core::scene::SceneError>(text)
+        });
+        // Set again in case the session was busy with nothing to stop.
+        self.stop.store(false, Ordering::Relaxed);
+        let answer = answer?.map_err(|e| json_error(py, &JsonError::from(e), None))?;
         document(py, &answer)
     }
 
@@ -323,30 +358,30 @@ impl Planner {
     /// so that `next` on that state is then mostly found, not computed (on any other state
     /// it is as without). Takes about one decision's time with the GIL released, so call it
     /// from a thread beside the execution; changes no answer. False when there was nothing
-    /// to prepare (no answered action since the last prepare).
+    /// to prepare (no answered action since the last prepare). A `next` called meanwhile
+    /// stops it at its next node (what it found is kept) and answers.
     fn prepare(&self, py: Python<'_>) -> PyResult<bool> {
-        let session = &self.session;
-        run_detached(py, move || session.prepare())
+        run_detached(py, || lock(&self.session).prepare())
     }
 
     /// Where the end effector is taken to be for the next decision, (x, y).
     #[getter]
     fn ee(&self) -> (f64, f64) {
-        let p = self.session.ee();
+        let p = lock(&self.view).ee;
         (p.x, p.y)
     }
 
-    /// Seconds the last `next` took inside Rust (update and decision, GIL released),
-    /// to tell the Python call's own overhead.
+    /// Seconds the last `next` took inside Rust (update and decision, GIL released,
+    /// after any planning ahead it stopped), to tell the Python call's own overhead.
     #[getter]
     fn last_seconds(&self) -> f64 {
-        self.last_seconds
+        lock(&self.view).last_seconds
     }
 
     /// How many objects the last `next` took at their predicted pose (see `snap`).
     #[getter]
     fn snapped(&self) -> usize {
-        self.session.snapped()
+        lock(&self.view).snapped
     }
 
     /// The state the last `next` planned on: every object's [x, y, theta] as observed, or
@@ -354,12 +389,12 @@ impl Planner {
     /// not turned into (-pi, pi] as the JSON answers are).
     #[getter]
     fn poses(&self) -> Vec<[f64; 3]> {
-        self.session.scene().poses().iter().map(|p| [p.x, p.y, p.theta]).collect()
+        lock(&self.view).poses.clone()
     }
 
     /// The number of objects (the length `poses` must have).
     fn __len__(&self) -> usize {
-        self.session.scene().objects().len()
+        lock(&self.view).poses.len()
     }
 }
 

@@ -122,8 +122,9 @@ def test_planner_answers_as_next_in_a_closed_loop():
 
 
 def test_planning_ahead_changes_no_answer():
-    """prepare() in a thread beside the 'execution' of each action; the same answers as a
-    planner that does not plan ahead, on states as predicted and on others."""
+    """prepare() in a thread beside the 'execution' of each action, finished or stopped by
+    next; the same answers as a planner that does not plan ahead, on states as predicted
+    and on others."""
     scene = load(SCENES / "unlabeled_n30.json")
     steps = pushgrasp.plan(scene, horizon=2, max_actions=4, no_timings=True)["steps"]
     ahead, plain = pushgrasp.Planner(scene, horizon=2), pushgrasp.Planner(scene, horizon=2)
@@ -133,11 +134,13 @@ def test_planning_ahead_changes_no_answer():
         t = threading.Thread(target=ahead.prepare)
         t.start()
         assert len(ahead.ee) == 2 and len(ahead.poses) == len(scene["objects"]), "readable while it plans ahead"
-        t.join()
+        if k < 2:
+            t.join()  # later, next stops the planning ahead under way, as serve does
         state = np.array(step["state"])
         if k % 2:
             state[:, 0] += 1e-4  # not quite what was predicted
         assert ahead.next(state) == plain.next(state), f"step {k}"
+        t.join()
 
 
 def test_snap_takes_near_observations_at_the_prediction():

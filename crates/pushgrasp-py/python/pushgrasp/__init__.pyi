@@ -39,7 +39,8 @@ class Planner:
         defaults to where the last answered action ends."""
     def prepare(self) -> bool:
         """Plans ahead for the state the last answered action is predicted to leave (call it
-        from a thread while the action is executed; the GIL is released)."""
+        from a thread while the action is executed; the GIL is released). A ``next``
+        called meanwhile stops it at its next node and answers."""
     @property
     def ee(self) -> Tuple[float, float]:
         """Where the end effector is taken to be for the next decision."""
