@@ -42,8 +42,8 @@ pub struct ServeArgs {
     /// the state its last answer predicts, on another thread, and stops when a line comes).
     #[arg(long)]
     no_plan_ahead: bool,
-    /// An observation deadband: an object observed within M metres (every vertex) of where
-    /// the last answer predicted it is taken at the predicted pose, so that a world that did
+    /// An observation deadband: an object observed within M metres (its reference point and
+    /// every vertex) of where the last answer predicted it is taken at the predicted pose, so that a world that did
     /// what was predicted up to noise finds the work planned ahead; each answer then also
     /// says `"snapped": K`, how many objects were. Default 0: never (answers as `next` on
     /// the observed state).
@@ -161,16 +161,12 @@ impl Server {
         let Some(session) = started.as_mut().or(self.session.as_mut()) else {
             return error_line("no scene yet: the first line must be {\"scene\": SCENE}", Some("scene"));
         };
-        let updated = poses.is_some() || ee.is_some();
-        if updated {
-            let poses = poses.unwrap_or_else(|| session.scene().poses().to_vec());
-            // On an error the session is as it was (and a new one is not started).
-            if let Err(e) = session.update(&poses, ee) {
-                return json_error(&JsonError::from(e));
-            }
+        // On an error the session is as it was (and a new one is not started).
+        if let Err(e) = session.observe(poses.as_deref(), ee) {
+            return json_error(&JsonError::from(e));
         }
         let next = session.next();
-        let snapped = (self.snap > 0.0).then(|| if updated { session.snapped() } else { 0 });
+        let snapped = (self.snap > 0.0).then(|| session.snapped());
         let answer = pushgrasp_json::next_snapped_to_json(session.scene(), next.as_ref(), snapped);
         if started.is_some() {
             self.session = started;

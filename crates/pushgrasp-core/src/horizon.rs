@@ -17,7 +17,7 @@
 //! [`crate::plan()`] and [`crate::decide`] with `PlanOptions::horizon`.
 
 use crate::cost::Cost;
-use crate::math::{Point, Real};
+use crate::math::{Point, Pose, Real};
 use crate::options::{Branching, PlanOptions};
 use crate::outcome::{best, candidate_outcomes, ActionSet, Outcome};
 use crate::scene::Scene;
@@ -71,7 +71,7 @@ pub struct Memo {
 
 impl Memo {
     fn key(scene: &Scene) -> Vec<u64> {
-        scene.poses().iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()]).collect()
+        scene.poses().iter().flat_map(Pose::bits).collect()
     }
 
     /// The outcomes of `which` candidates that lower J from `scene`. Only which runner-up

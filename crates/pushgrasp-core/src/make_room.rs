@@ -40,7 +40,7 @@ use crate::placement::{
 use crate::plan::Action;
 use crate::polygon::ConvexPolygon;
 use crate::reach::Reachability;
-use crate::scene::{Scene, MEMBERSHIP_TOL};
+use crate::scene::Scene;
 
 /// Extra spacing of the cells beyond the clearance (m): neighbouring footprints are then
 /// clear by more than rounding.
@@ -156,7 +156,7 @@ impl Lattices {
     /// lies within [`SETTLE`] of, if any.
     fn settled_on(&self, scene: &Scene, k: usize) -> Option<(usize, usize)> {
         let (o, at) = (&scene.objects()[k], scene.pose(k));
-        let j = region_of(scene, &at.point())?;
+        let j = scene.region_of(&at.point())?;
         let shape = &scene.shapes()[o.shape];
         let here = shape.transformed(&at.isometry());
         let cells = &self.regions[j];
@@ -239,11 +239,6 @@ fn cells(scene: &Scene, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> C
         }
     }
     Cells { angle, centres, blockers: Vec::new() }
-}
-
-/// The region whose closed set holds `p` (to the membership tolerance), if any.
-fn region_of(scene: &Scene, p: &Point) -> Option<usize> {
-    scene.regions().iter().position(|r| r.polygon.distance(p) <= MEMBERSHIP_TOL)
 }
 
 /// Whether object `k` is on a cell (to [`SETTLE`]).
@@ -356,7 +351,7 @@ pub(crate) fn make_room(
     let mut tidy: Vec<Tidy> = Vec::new();
     for k in 0..n {
         let (o, o_pose) = (&scene.objects()[k], scene.pose(k));
-        let Some(home) = region_of(scene, &o_pose.point()) else { continue };
+        let Some(home) = scene.region_of(&o_pose.point()) else { continue };
         if on_cell(&lat, k) {
             continue;
         }
@@ -473,7 +468,7 @@ pub(crate) fn potential(scene: &Scene, gap: Real) -> usize {
     let lat = Lattices::new(scene, &obstacles, gap);
     (0..scene.objects().len())
         .filter_map(|k| {
-            let j = region_of(scene, &scene.pose(k).point())?;
+            let j = scene.region_of(&scene.pose(k).point())?;
             if on_cell(&lat, k) {
                 return None;
             }
@@ -494,7 +489,7 @@ pub(crate) fn parked(scene: &Scene, opts: &PlacementOptions) -> Vec<bool> {
         .zip(scene.poses())
         .map(|(o, o_pose)| {
             // Buffer poses lie outside every region: most objects are answered here.
-            if region_of(scene, &o_pose.point()).is_some() {
+            if scene.region_of(&o_pose.point()).is_some() {
                 return false;
             }
             let grid = grids[o.shape]
@@ -529,7 +524,7 @@ pub(crate) fn park_candidates(scene: &Scene, cost: &Cost, opts: &PlacementOption
     let delta = cost.move_deltas();
     let value = |i: usize| delta[i * t..(i + 1) * t].iter().copied().fold(Real::INFINITY, Real::min);
     let inside: Vec<(usize, usize)> =
-        (0..n).filter_map(|i| region_of(scene, &scene.pose(i).point()).map(|j| (i, j))).collect();
+        (0..n).filter_map(|i| scene.region_of(&scene.pose(i).point()).map(|j| (i, j))).collect();
     let mut cycle: Vec<usize> = inside.iter().filter(|(i, _)| cost.share(*i) > 0.0).map(|&(i, _)| i).collect();
     cycle.sort_by(|&a, &b| value(a).total_cmp(&value(b)).then(a.cmp(&b)));
     let mut askew: Vec<(usize, usize)> = inside
@@ -546,10 +541,8 @@ pub(crate) fn park_candidates(scene: &Scene, cost: &Cost, opts: &PlacementOption
         let shape = &scene.shapes()[o.shape];
         let Some(grid) = BufferGrid::with_sep(scene, shape, opts, sep.clone()) else { continue };
         let target = &scene.regions()[cost.region[i]].polygon;
-        let spots: Vec<Pose> = grid
-            .poses()
-            .filter(|p| region_of(scene, &p.point()).is_none() && scene.reach().reach(&p.point()))
-            .collect();
+        let spots: Vec<Pose> =
+            grid.poses().filter(|p| scene.region_of(&p.point()).is_none() && scene.reach().reach(&p.point())).collect();
         let mut kept: Vec<Pose> = Vec::new();
         let key_region = |p: &Pose| target.distance(&p.point());
         let key_self = |p: &Pose| (p.point() - scene.pose(i).point()).norm();

@@ -35,6 +35,12 @@ impl Pose {
         Self { x, y, theta }
     }
 
+    /// `[x, y, theta]` bit for bit: equal exactly when the poses are the same numbers
+    /// (`-0.0` is not `0.0`), as memo and cache keys need.
+    pub fn bits(&self) -> [u64; 3] {
+        [self.x.to_bits(), self.y.to_bits(), self.theta.to_bits()]
+    }
+
     /// The reference point `o_i` whose membership in a region counts.
     pub fn point(&self) -> Point {
         Point::new(self.x, self.y)

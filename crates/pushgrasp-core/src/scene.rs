@@ -305,6 +305,12 @@ impl Problem {
         &self.regions
     }
 
+    /// The region whose closed set holds `p` (to [`MEMBERSHIP_TOL`]), if any: regions are
+    /// more than twice that apart, so there is at most one.
+    pub fn region_of(&self, p: &Point) -> Option<usize> {
+        self.regions.iter().position(|r| r.polygon.distance(p) <= MEMBERSHIP_TOL)
+    }
+
     /// Where the end effector can act: every reach question goes through it.
     pub fn reach(&self) -> &Reach {
         &self.reach
@@ -632,6 +638,11 @@ impl Scene {
     /// [`Problem::regions`].
     pub fn regions(&self) -> &[Region] {
         &self.problem.regions
+    }
+
+    /// [`Problem::region_of`].
+    pub fn region_of(&self, p: &Point) -> Option<usize> {
+        self.problem.region_of(p)
     }
 
     /// [`Problem::reach`].

@@ -120,13 +120,31 @@ impl<S: Simulator> Session<S> {
         let observed = self.scene.with_poses(poses)?;
         // The session's own poses sent back (a line that moves only the end effector) are no
         // observation of the last action: nothing to snap.
-        let resent = bits(poses).eq(bits(self.scene.poses()));
+        let resent = poses.iter().map(Pose::bits).eq(self.scene.poses().iter().map(Pose::bits));
         (self.scene, self.snapped) = match self.snap_to_prediction(&observed).filter(|_| !resent) {
             Some((snapped, k)) => (snapped, k),
             None => (observed, 0),
         };
         self.ee = ee;
         Ok(())
+    }
+
+    /// What a `serve` line or a Python `Planner.next` call observes: [`Session::update`]
+    /// with `poses` (`None`: the state as it is) and `ee`; with neither, the session as it
+    /// is and nothing snapped.
+    pub fn observe(&mut self, poses: Option<&[Pose]>, ee: Option<Point>) -> Result<(), SceneError> {
+        match (poses, ee) {
+            (None, None) => {
+                self.snapped = 0;
+                Ok(())
+            }
+            (Some(poses), ee) => self.update(poses, ee),
+            (None, ee) => {
+                // A copy: `update` replaces the state the poses would be borrowed from.
+                let current = self.scene.poses().to_vec();
+                self.update(&current, ee)
+            }
+        }
     }
 
     /// `ee`, or where the last answered action ends if `ee` is within the snap tolerance of
@@ -151,10 +169,10 @@ impl<S: Simulator> Session<S> {
             // The reference point too: it may lie outside the footprint.
             let near = (pose.point() - target.point()).norm() <= self.snap
                 && seen.vertices().iter().zip(expected.vertices()).all(|(a, b)| (a - b).norm() <= self.snap);
-            let same_regions = regions_holding(observed, &pose.point()).eq(regions_holding(observed, &target.point()));
-            if near && same_regions {
+            let same_region = observed.region_of(&pose.point()) == observed.region_of(&target.point());
+            if near && same_region {
                 // Counted by bits: -0.0 and 0.0 are equal poses but different memo keys.
-                k += usize::from(bits(&[*pose]).ne(bits(&[*target])));
+                k += usize::from(pose.bits() != target.bits());
                 *pose = *target;
             }
         }
@@ -211,17 +229,6 @@ impl<S: Simulator> Session<S> {
     pub fn last_seconds(&self) -> Real {
         self.last_seconds
     }
-}
-
-/// Poses' numbers, bit for bit.
-fn bits(poses: &[Pose]) -> impl Iterator<Item = u64> + '_ {
-    poses.iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()])
-}
-
-/// The regions whose members include an object with its reference point at `p`.
-fn regions_holding<'a>(scene: &'a Scene, p: &'a Point) -> impl Iterator<Item = usize> + 'a {
-    let regions = scene.regions().iter().enumerate();
-    regions.filter(|(_, r)| r.polygon.distance(p) <= crate::scene::MEMBERSHIP_TOL).map(|(j, _)| j)
 }
 
 /// An end-effector position: finite, and on a tabletop.

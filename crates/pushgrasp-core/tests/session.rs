@@ -185,12 +185,6 @@ fn with_poses_is_scene_new_with_those_poses() {
     assert!(accepted > 50 && rejected > 50, "{accepted} accepted, {rejected} rejected");
 }
 
-/// The regions whose members include an object with its reference point at `p`'s.
-fn regions_holding(scene: &Scene, p: &Pose) -> Vec<usize> {
-    let inside = |j: &usize| scene.regions()[*j].polygon.distance(&p.point()) <= 1e-9;
-    (0..scene.regions().len()).filter(inside).collect()
-}
-
 /// With an observation deadband, objects observed within the tolerance of their predicted
 /// pose (every vertex) are taken at it and the others as observed, the answer is a fresh
 /// `next`'s on that state, and without a prediction, or at tolerance 0, nothing snaps.
@@ -215,7 +209,7 @@ fn snapping_takes_near_objects_at_their_predicted_pose() {
         if scene.with_poses(&predicted).is_err() {
             continue;
         }
-        let regions = |p: &Pose| regions_holding(&scene, p);
+        let regions = |p: &Pose| scene.region_of(&p.point());
         let r = |i: usize| scene.shapes()[scene.objects()[i].shape].bounding_radius();
         // Every object off its prediction: inside the tolerance (a shift and a turn whose
         // vertices move at most 0.7 tol), except object `far`, moved 2 tol.
@@ -273,7 +267,7 @@ fn snapping_never_crosses_a_region_border() {
         if !matches!(outcome.action, Action::Grasp { .. }) {
             continue;
         }
-        let inside = |p: &Pose| !regions_holding(&scene, p).is_empty();
+        let inside = |p: &Pose| scene.region_of(&p.point()).is_some();
         // The object in a region that the least shift along x takes out of every region.
         let shift_out = |p: &Pose| (1..400).map(|k| k as Real * 5e-4).find(|&s| !inside(&Pose { x: p.x + s, ..*p }));
         let Some((i, s)) = (0..predicted.len())
@@ -360,7 +354,7 @@ fn snapping_finds_the_work_planned_ahead() {
             let mut seen = predicted.clone();
             seen[object] = Pose::new(to.x + 0.15, to.y, to.theta);
             seen[other] = to;
-            let snaps = regions_holding(&scene, &seen[object]) == regions_holding(&scene, &to);
+            let snaps = scene.region_of(&seen[object].point()) == scene.region_of(&to.point());
             if snaps && far(&other) > 0.3 && scene.with_poses(&seen).is_ok() && wide.update(&seen, None).is_ok() {
                 assert_eq!((wide.snapped(), wide.scene().poses()), (0, &seen[..]), "seed {seed}");
                 fallbacks += 1;

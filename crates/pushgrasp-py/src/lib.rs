@@ -230,7 +230,8 @@ fn plan<'py>(
 /// path; options are `next`'s (see `plan`, without max_actions and no_timings). The end
 /// effector starts at the scene's robot.home. `snap` (metres, default 0: off) is
 /// `serve --snap`'s observation deadband: an object observed within it of where the last
-/// answer predicted it (every vertex) is taken at the predicted pose, and answers then say
+/// answer predicted it (its reference point and every vertex) is taken at the predicted
+/// pose, and answers then say
 /// how many were (`"snapped"`). `next` may be called while `prepare` runs on another
 /// thread: it stops the planning ahead at its next node, as `serve` does when a line comes.
 #[pyclass(module = "pushgrasp._native")]
@@ -245,7 +246,6 @@ struct Planner {
 }
 
 /// The planner's state after the last `next`.
-#[derive(Clone)]
 struct View {
     ee: Point,
     poses: Vec<[f64; 3]>,
@@ -328,18 +328,14 @@ impl Planner {
             _ => None,
         };
         let snapping = self.snap > 0.0;
-        let updated = poses.is_some() || ee.is_some();
         // A planning ahead under way ends at its next node and lets go of the session.
         self.stop.store(true, Ordering::Relaxed);
         let answer = run_detached(py, || {
             let mut session = lock(&self.session);
             let t0 = Instant::now();
-            if updated {
-                let poses = poses.unwrap_or_else(|| session.scene().poses().to_vec());
-                session.update(&poses, ee)?;
-            }
+            session.observe(poses.as_deref(), ee)?;
             let next = session.next();
-            let snapped = if updated { session.snapped() } else { 0 };
+            let snapped = session.snapped();
             let text =
                 pushgrasp_json::next_snapped_to_json(session.scene(), next.as_ref(), snapping.then_some(snapped));
             *lock(&self.view) = View::of(&session, snapped, t0.elapsed().as_secs_f64());
