@@ -47,6 +47,7 @@ enum Command {
     /// Runs the planner fuzzer: random valid scenes through `plan`, every plan checked.
     Fuzz(crate::fuzz::FuzzArgs),
     Run(crate::run::RunArgs),
+    Export(crate::export::ExportArgs),
 }
 
 /// Plans and simulates the embedded default scene (30 cubes, 2 categories, 2 regions, a
@@ -395,6 +396,7 @@ pub fn run(args: Args) -> ExitCode {
         Command::Serve(a) => crate::serve::serve(a),
         Command::Fuzz(a) => crate::fuzz::fuzz(a),
         Command::Run(a) => crate::run::run(a),
+        Command::Export(a) => crate::export::run(a),
     };
     match result {
         Ok(code) => ExitCode::from(code),
