@@ -2,17 +2,18 @@
 //! `pushgrasp: <file>: <message>` on stderr with exit code 2 and nothing on stdout
 //! (FORMATS.md "Exit codes"); usage errors are clap's (also exit code 2).
 
+use crate::args::{finite, options, whole, PlannerArgs};
+use crate::input::{is_stdin, label, read_input, read_scene};
 use crate::render;
 use crate::talk::{stop_on_ctrl_c, summary, Progress};
 use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use pushgrasp_core::generate::{self, GenError, GenParams, Labels, Shapes};
 use pushgrasp_core::plan::Step;
-use pushgrasp_core::planner::{self, Branching, Control, PlanOptions, RateBy};
-use pushgrasp_core::push::{PushOptions, PushSearch};
+use pushgrasp_core::planner::{self, Control, PlanOptions};
 use pushgrasp_core::scene::{ArmModel, Scene};
 use pushgrasp_physics::Rapier;
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -112,67 +113,6 @@ struct PlanArgs {
     quiet: bool,
 }
 
-/// Options shared by `plan`, `next` and `serve`.
-#[derive(Debug, clap::Args)]
-pub(crate) struct PlannerArgs {
-    /// High-level horizon H (1 = greedy by J_rate; H > 1 searches H actions ahead).
-    #[arg(long, value_name = "H", default_value_t = PlanOptions::default().horizon, value_parser = at_least_one)]
-    horizon: usize,
-    /// Use grasps only (the paper's baseline).
-    #[arg(long)]
-    grasp_only: bool,
-    /// No high level (the baseline of the paper's second experiment): G or P by the low-level
-    /// planners' larger reduction of J, without transit, region focus or physics in the choice.
-    #[arg(long, conflicts_with_all = ["horizon", "branching", "time_budget", "rate_by"])]
-    low_level_only: bool,
-    /// How pushes are searched: the exact planner, or dense sampling (an ablation).
-    #[arg(long, value_enum, default_value_t = SearchArg::Exact)]
-    push_search: SearchArg,
-    /// The high-level search's branching (H > 1): G, P and every G_j, P_j (`all`); per
-    /// region only the better of G_j and P_j (the paper's cheaper variant); both with the
-    /// greedy step's choice weighed at the root. `paper`: the paper's tree exactly, every
-    /// G_j and P_j (2T), no G, P or runners-up.
-    #[arg(long, value_enum, default_value_t = BranchingArg::All)]
-    branching: BranchingArg,
-    /// What J_rate divides a cost reduction by: metres of end-effector transit (the
-    /// paper's metric) or seconds of motion (the arm's timing applied to the end
-    /// effector's path).
-    #[arg(long, value_enum, default_value_t = RateByArg::Transit)]
-    rate_by: RateByArg,
-    /// Seconds the high-level search may take per decision; when it runs out the best
-    /// action found so far is taken and the plan's step records `out_of_time`.
-    #[arg(long, value_name = "SECONDS", value_parser = non_negative)]
-    time_budget: Option<f64>,
-    /// Plan on one thread: the tree search, the push planner and the physics of the
-    /// candidate pushes (the result is the same).
-    #[arg(long)]
-    serial: bool,
-    /// Runner-up pushes that the greedy step (H = 1, and the root of a search) also plays
-    /// in physics and judges by J_rate: of the 4K next best after P by model reduction,
-    /// the K with the best model reduction per transit; 0 keeps to G, G_j, P and P_j. The
-    /// dense push search (`--push-search dense`) has none.
-    #[arg(long, value_name = "K", default_value_t = PlanOptions::default().runners_up, value_parser = whole::<usize>)]
-    runners_up: usize,
-    /// Metres inside the reachable set where every object a push moves must end, as
-    /// predicted, unless it started nearer the edge: a margin for the real push's
-    /// difference from the prediction, so that no object leaves reach (0: reachable is enough).
-    /// Default 0.02; 0.06 in `run --world 3d`'s closed loop, whose pushes differ more.
-    #[arg(long, value_name = "M", value_parser = non_negative)]
-    pub(crate) reach_margin: Option<f64>,
-    /// Number of push directions D.
-    #[arg(long, value_name = "D", default_value_t = PushOptions::default().directions, value_parser = at_least_one)]
-    directions: usize,
-    /// Accepted for the contract (FORMATS.md), but it seeds nothing: the planner makes no
-    /// random choice (ties are broken in a fixed order, buffer locations are a fixed
-    /// lattice), so every seed gives the same plan; giving one prints a note saying so.
-    #[arg(long, value_name = "S", value_parser = whole::<u64>)]
-    seed: Option<u64>,
-    /// Refuse a scene with a field this version does not know (exit 2) instead of warning
-    /// about each one and ignoring it.
-    #[arg(long)]
-    pub(crate) strict: bool,
-}
-
 /// Prints the single next action for the scene's state as given, as one JSON object:
 /// `{"action": ..., "predicted_cost": ...}`, or `{"action": null}` when there is none.
 ///
@@ -238,25 +178,6 @@ struct GenArgs {
 enum ArmArg {
     /// The built-in Staubli TX90.
     Tx90,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum RateByArg {
-    Transit,
-    Time,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum BranchingArg {
-    All,
-    BestPerRegion,
-    Paper,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-enum SearchArg {
-    Exact,
-    Dense,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -334,27 +255,6 @@ struct RenderArgs {
 // Every numeric option is checked here, before anything is built: clap then names the
 // flag and exits with code 2 (a negative or NaN budget once silently meant "no budget").
 
-/// A whole number at least 0.
-fn whole<T: std::str::FromStr>(s: &str) -> Result<T, String> {
-    s.trim().parse::<T>().map_err(|_| "must be a whole number at least 0".into())
-}
-
-fn at_least_one(s: &str) -> Result<usize, String> {
-    match whole::<usize>(s) {
-        Ok(0) | Err(_) => Err("must be a whole number at least 1".into()),
-        Ok(h) => Ok(h),
-    }
-}
-
-/// A finite number (not NaN, not infinite).
-fn finite(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(x) if x.is_finite() => Ok(x),
-        Ok(_) => Err("must be a finite number".into()),
-        Err(_) => Err("must be a number".into()),
-    }
-}
-
 /// `X,Y`: two finite numbers.
 fn point(s: &str) -> Result<pushgrasp_core::math::Point, String> {
     let xy: Vec<&str> = s.split(',').collect();
@@ -365,13 +265,6 @@ fn point(s: &str) -> Result<pushgrasp_core::math::Point, String> {
         Err(e) => Err(format!("{v:?}: {e}")),
     };
     Ok(pushgrasp_core::math::Point::new(num(x)?, num(y)?))
-}
-
-pub(crate) fn non_negative(s: &str) -> Result<f64, String> {
-    match finite(s) {
-        Ok(m) if m >= 0.0 => Ok(m),
-        _ => Err("must be a finite number at least 0".into()),
-    }
 }
 
 /// The command line (clap exits with code 2 on a usage error).
@@ -404,62 +297,6 @@ pub fn run(args: Args) -> ExitCode {
             ExitCode::from(EXIT_INVALID)
         }
     }
-}
-
-/// How a file is named in messages.
-pub(crate) fn label(path: &Path) -> String {
-    if is_stdin(path) {
-        "<stdin>".into()
-    } else {
-        path.display().to_string()
-    }
-}
-
-fn is_stdin(path: &Path) -> bool {
-    path.as_os_str() == "-"
-}
-
-/// The bytes of `path` (`-`: standard input).
-pub(crate) fn read_input(path: &Path) -> Result<Vec<u8>> {
-    let mut bytes = Vec::new();
-    let read = if is_stdin(path) {
-        std::io::stdin().lock().read_to_end(&mut bytes).map(|_| ())
-    } else {
-        std::fs::File::open(path).and_then(|mut f| f.read_to_end(&mut bytes)).map(|_| ())
-    };
-    read.map_err(|e| anyhow!("cannot read: {e}")).with_context(|| label(path))?;
-    Ok(bytes)
-}
-
-/// Reads and validates a scene; errors name the file and the field. Each unknown field is
-/// a warning on stderr, or with `strict` the error. An arm given as a URDF is read from its
-/// path relative to the scene file (to the working directory for stdin).
-pub(crate) fn read_scene(path: &Path, strict: bool) -> Result<Scene> {
-    let bytes = read_input(path)?;
-    let text =
-        std::str::from_utf8(&bytes).map_err(|e| anyhow!("not UTF-8 text (invalid byte at offset {})", e.valid_up_to()));
-    let text = text.with_context(|| label(path))?;
-    let (mut desc, warnings) = pushgrasp_json::parse_scene_with_warnings(text).with_context(|| label(path))?;
-    if strict {
-        if let Some(first) = warnings.first() {
-            let more: Vec<&str> = warnings[1..].iter().map(|w| w.field()).collect();
-            let more = if more.is_empty() { String::new() } else { format!("; also {}", more.join(", ")) };
-            return Err(anyhow!("{}: unknown field (refused by --strict{more})", first.field()))
-                .with_context(|| label(path));
-        }
-    }
-    let dir = if is_stdin(path) { Path::new(".") } else { path.parent().unwrap_or(Path::new(".")) };
-    pushgrasp_json::resolve_urdf(&mut desc, |urdf| {
-        std::fs::read_to_string(dir.join(urdf)).map_err(|e| format!("cannot read {}: {e}", dir.join(urdf).display()))
-    })
-    .with_context(|| label(path))?;
-    let scene = Scene::new(&desc).map_err(pushgrasp_json::JsonError::from).with_context(|| label(path))?;
-    let mut stderr = std::io::stderr().lock();
-    for w in &warnings {
-        // If stderr is gone there is nobody to warn.
-        let _ = writeln!(stderr, "pushgrasp: {}: warning: {w}", label(path));
-    }
-    Ok(scene)
 }
 
 /// Writes `text` to `out`, or to standard output (also for `-`). A closed pipe is not an error.
@@ -512,38 +349,6 @@ impl Sink {
                 written.map_err(|e| anyhow!("cannot write: {e}")).with_context(|| label(&path))
             }
         }
-    }
-}
-
-pub(crate) fn options(p: &PlannerArgs) -> PlanOptions {
-    PlanOptions {
-        grasp_only: p.grasp_only,
-        low_level_only: p.low_level_only,
-        horizon: p.horizon,
-        seed: p.seed.unwrap_or(PlanOptions::default().seed),
-        branching: match p.branching {
-            BranchingArg::All => Branching::All,
-            BranchingArg::BestPerRegion => Branching::BestPerRegion,
-            BranchingArg::Paper => Branching::Paper,
-        },
-        time_budget: p.time_budget,
-        rate_by: match p.rate_by {
-            RateByArg::Transit => RateBy::Transit,
-            RateByArg::Time => RateBy::Time,
-        },
-        parallel: !p.serial,
-        runners_up: p.runners_up,
-        reach_margin: p.reach_margin.unwrap_or(PlanOptions::default().reach_margin),
-        push: PushOptions {
-            directions: p.directions,
-            parallel: !p.serial,
-            search: match p.push_search {
-                SearchArg::Exact => PushSearch::Exact,
-                SearchArg::Dense => PushSearch::Dense,
-            },
-            ..PushOptions::default()
-        },
-        ..PlanOptions::default()
     }
 }
 

@@ -1,6 +1,7 @@
 //! The `pushgrasp` command (FORMATS.md "Commands"): reads scenes, plans, writes plans.
 //! A thin layer: the planning is pushgrasp-core's, the formats are pushgrasp-json's.
 
+mod args;
 mod bench;
 mod bench_arm;
 mod bench_execute;
@@ -10,6 +11,7 @@ mod charts;
 mod cli;
 mod demo;
 mod fuzz;
+mod input;
 mod render;
 mod replay;
 mod run;

@@ -53,13 +53,13 @@ pub struct ReplayArgs {
 
 /// Runs `pushgrasp replay`.
 pub fn run(a: ReplayArgs) -> Result<u8> {
-    let scene = crate::cli::read_scene(&a.scene, false)?;
-    let bytes = crate::cli::read_input(&a.plan)?;
-    let plan = pushgrasp_json::parse_plan_bytes(&scene, &bytes).with_context(|| crate::cli::label(&a.plan))?;
-    let title = format!("pushgrasp replay: {}", crate::cli::label(&a.plan));
+    let scene = crate::input::read_scene(&a.scene, false)?;
+    let bytes = crate::input::read_input(&a.plan)?;
+    let plan = pushgrasp_json::parse_plan_bytes(&scene, &bytes).with_context(|| crate::input::label(&a.plan))?;
+    let title = format!("pushgrasp replay: {}", crate::input::label(&a.plan));
     std::fs::write(&a.out, page(&scene, &plan, &title))
         .map_err(|e| anyhow!("cannot write: {e}"))
-        .with_context(|| crate::cli::label(&a.out))?;
+        .with_context(|| crate::input::label(&a.out))?;
     Ok(0)
 }
 

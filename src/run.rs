@@ -3,7 +3,8 @@
 //! closed loop without, prints one JSON summary line and writes the trajectory LOG
 //! (docs/FORMATS.md, "Run log").
 
-use crate::cli::{label, options, read_input, read_scene, PlannerArgs};
+use crate::args::{options, PlannerArgs};
+use crate::input::{label, read_input, read_scene};
 use anyhow::{anyhow, Context, Result};
 use clap::ValueEnum;
 use pushgrasp_core::planner::PlanOptions;

@@ -13,7 +13,7 @@
 //! (`Session::snapping`) objects observed within M of their predicted pose are taken at it
 //! and each answer says how many (`"snapped": K`).
 
-use crate::cli::{options, PlannerArgs};
+use crate::args::{options, PlannerArgs};
 use anyhow::{anyhow, Context, Result};
 use pushgrasp_core::session::Session;
 use pushgrasp_json::JsonError;
@@ -47,7 +47,7 @@ pub struct ServeArgs {
     /// what was predicted up to noise finds the work planned ahead; each answer then also
     /// says `"snapped": K`, how many objects were. Default 0: never (answers as `next` on
     /// the observed state).
-    #[arg(long, value_name = "M", value_parser = crate::cli::non_negative)]
+    #[arg(long, value_name = "M", value_parser = crate::args::non_negative)]
     snap: Option<f64>,
 }
 
@@ -219,7 +219,7 @@ fn load_urdf(dir: &Path, urdf: &str) -> Result<String, String> {
 
 #[cfg(test)]
 mod tests {
-    use crate::cli::{options, PlannerArgs};
+    use crate::args::{options, PlannerArgs};
     use clap::Parser;
     use pushgrasp_json::{options_from_value, OptionsFor};
     use serde_json::json;

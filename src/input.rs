@@ -1,0 +1,63 @@
+//! Reading the commands' input files (`-`: standard input) and naming them in messages: a leaf
+//! that subcommands import (never cli.rs).
+
+use anyhow::{anyhow, Context, Result};
+use pushgrasp_core::scene::Scene;
+use std::io::{Read, Write};
+use std::path::Path;
+
+/// How a file is named in messages.
+pub(crate) fn label(path: &Path) -> String {
+    if is_stdin(path) {
+        "<stdin>".into()
+    } else {
+        path.display().to_string()
+    }
+}
+
+pub(crate) fn is_stdin(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// The bytes of `path` (`-`: standard input).
+pub(crate) fn read_input(path: &Path) -> Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    let read = if is_stdin(path) {
+        std::io::stdin().lock().read_to_end(&mut bytes).map(|_| ())
+    } else {
+        std::fs::File::open(path).and_then(|mut f| f.read_to_end(&mut bytes)).map(|_| ())
+    };
+    read.map_err(|e| anyhow!("cannot read: {e}")).with_context(|| label(path))?;
+    Ok(bytes)
+}
+
+/// Reads and validates a scene; errors name the file and the field. Each unknown field is
+/// a warning on stderr, or with `strict` the error. An arm given as a URDF is read from its
+/// path relative to the scene file (to the working directory for stdin).
+pub(crate) fn read_scene(path: &Path, strict: bool) -> Result<Scene> {
+    let bytes = read_input(path)?;
+    let text =
+        std::str::from_utf8(&bytes).map_err(|e| anyhow!("not UTF-8 text (invalid byte at offset {})", e.valid_up_to()));
+    let text = text.with_context(|| label(path))?;
+    let (mut desc, warnings) = pushgrasp_json::parse_scene_with_warnings(text).with_context(|| label(path))?;
+    if strict {
+        if let Some(first) = warnings.first() {
+            let more: Vec<&str> = warnings[1..].iter().map(|w| w.field()).collect();
+            let more = if more.is_empty() { String::new() } else { format!("; also {}", more.join(", ")) };
+            return Err(anyhow!("{}: unknown field (refused by --strict{more})", first.field()))
+                .with_context(|| label(path));
+        }
+    }
+    let dir = if is_stdin(path) { Path::new(".") } else { path.parent().unwrap_or(Path::new(".")) };
+    pushgrasp_json::resolve_urdf(&mut desc, |urdf| {
+        std::fs::read_to_string(dir.join(urdf)).map_err(|e| format!("cannot read {}: {e}", dir.join(urdf).display()))
+    })
+    .with_context(|| label(path))?;
+    let scene = Scene::new(&desc).map_err(pushgrasp_json::JsonError::from).with_context(|| label(path))?;
+    let mut stderr = std::io::stderr().lock();
+    for w in &warnings {
+        // If stderr is gone there is nobody to warn.
+        let _ = writeln!(stderr, "pushgrasp: {}: warning: {w}", label(path));
+    }
+    Ok(scene)
+}
