@@ -1,6 +1,6 @@
 //! `pushgrasp export mjcf SCENE --out FILE`: the scene as a model for another simulator.
 
-use crate::cli::{label, read_scene};
+use crate::input::{label, read_scene};
 use anyhow::{Context, Result};
 use pushgrasp_core::scene::Scene;
 use std::path::PathBuf;

@@ -1,6 +1,7 @@
 //! The `pushgrasp` command (FORMATS.md "Commands"): reads scenes, plans, writes plans.
 //! A thin layer: the planning is pushgrasp-core's, the formats are pushgrasp-json's.
 
+mod args;
 mod bench;
 mod bench_arm;
 mod bench_execute;
@@ -11,6 +12,7 @@ mod cli;
 mod demo;
 mod export;
 mod fuzz;
+mod input;
 mod mjcf;
 mod render;
 mod replay;
