@@ -357,3 +357,33 @@ def test_a_urdf_arm_is_read_relative_to_the_scene_file(tmp_path, monkeypatch):
     assert pushgrasp.plan(twin, max_actions=2, no_timings=True) == expected
     poses = poses_of(builtin)
     assert pushgrasp.Planner(twin).next(poses) == pushgrasp.Planner(builtin).next(poses)
+
+
+# --- MuJoCo with the arm -----------------------------------------------------------
+
+
+def mujoco_arm(args):
+    """examples/mujoco_arm.py's summary line for ARGS, run as a user would."""
+    if REQUIRE_ALL:
+        import mujoco  # noqa: F401  (a missing mujoco is a failure in CI)
+    else:
+        pytest.importorskip("mujoco")
+    env = dict(os.environ, PUSHGRASP_BIN=binary())
+    r = subprocess.run([sys.executable, str(ROOT / "examples" / "mujoco_arm.py")] + args + ["--json"],
+                       capture_output=True, text=True, env=env, timeout=900)
+    assert r.returncode in (0, 1), r.stderr
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def test_mujoco_arm_executes_a_grasp_plan_with_the_arms_actuators(tmp_path):
+    scene = tmp_path / "scene.json"
+    plan = tmp_path / "plan.json"
+    subprocess.run([binary(), "gen", "--arm", "tx90", "--n", "6", "--regions", "2", "--seed", "5", "--out", str(scene)],
+                   check=True, capture_output=True)
+    subprocess.run([binary(), "plan", str(scene), "--grasp-only", "--out", str(plan), "--quiet"], check=True)
+    s = mujoco_arm([str(scene), "--plan", str(plan)])
+    assert s["actions"] == len(load(plan)["steps"]) and s["grasps"] == s["actions"]
+    # Every pick found its object under the cup, nothing was lost or knocked, and the
+    # scene ended sorted in MuJoCo's physics.
+    assert (s["missed_grasps"], s["lost"], s["knocked"]) == (0, 0, 0), s
+    assert s["solved"], s
