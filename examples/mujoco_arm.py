@@ -236,10 +236,13 @@ def open_renderer(arm: Arm, path: str) -> None:
             file=sys.stderr,
         )
         return
+    # From behind and above the arm, looking at the middle of the objects and regions.
+    pts = [o["pose"][:2] for o in arm.scene["objects"]] + [v for r in arm.scene["regions"] for v in r["polygon"]]
+    lo, hi = np.min(pts, axis=0), np.max(pts, axis=0)
     cam = mujoco.MjvCamera()
-    base = arm.scene["robot"]["base"]
-    cam.lookat[:] = [base[0], base[1] + 0.35, 0.1]
-    cam.distance, cam.azimuth, cam.elevation = 1.9, 90.0, -45.0
+    cam.lookat[:] = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.05]
+    cam.distance = 0.8 + 1.0 * float(np.max(hi - lo))
+    cam.azimuth, cam.elevation = -90.0, -50.0
     arm.camera = cam
 
 

@@ -13,6 +13,15 @@ use std::fmt::Write;
 
 /// The arm's link radii, base first, as the 3D world has them (crates/pushgrasp-world3d).
 const LINK_RADII: [Real; 6] = [0.08, 0.07, 0.06, 0.05, 0.04, 0.035];
+/// Colours of categories and regions (as the pictures' first ones).
+const PALETTE: [[f32; 3]; 6] = [
+    [0.12, 0.47, 0.71],
+    [0.84, 0.15, 0.16],
+    [0.17, 0.63, 0.17],
+    [0.58, 0.4, 0.74],
+    [1.0, 0.5, 0.05],
+    [0.55, 0.34, 0.29],
+];
 /// The bar's height and the shaft's radius (as the 3D world's).
 const BAR_HEIGHT: Real = 0.03;
 const SHAFT_RADIUS: Real = 0.01;
@@ -36,13 +45,33 @@ pub fn mjcf(scene: &Scene, height: impl Fn(usize) -> Real) -> String {
     let friction = scene.friction();
     let mut assets = String::new();
     let mut objects = String::new();
+    // The regions as flat, colourless-to-physics marks on the table (no contacts).
+    let mut regions = String::new();
+    for (j, r) in scene.regions().iter().enumerate() {
+        let mut pts = String::new();
+        for z in [0.0, 0.0005] {
+            for v in r.polygon.vertices() {
+                write!(pts, "{} {} {z} ", v.x, v.y).unwrap();
+            }
+        }
+        writeln!(assets, r#"    <mesh name="region{j}" vertex="{}"/>"#, pts.trim_end()).unwrap();
+        let [cr, cg, cb] = PALETTE[j % PALETTE.len()];
+        writeln!(
+            regions,
+            r#"    <geom name="region_{}" type="mesh" mesh="region{j}" contype="0" conaffinity="0" rgba="{cr} {cg} {cb} 0.35"/>"#,
+            xml(&r.id)
+        )
+        .unwrap();
+    }
     for (i, o) in scene.objects().iter().enumerate() {
         let p = scene.pose(i);
         let h = height(i);
         let poly = &scene.shapes()[o.shape];
         let verts: Vec<[Real; 2]> = poly.vertices().iter().map(|v| [v.x, v.y]).collect();
+        let [cr, cg, cb] = PALETTE[o.category % PALETTE.len()];
+        let rgba = format!(r#"rgba="{cr} {cg} {cb} 1""#);
         let geom = if let Some([w, d]) = as_box(&verts) {
-            format!(r#"<geom type="box" size="{} {} {}" pos="0 0 {}"/>"#, w / 2.0, d / 2.0, h / 2.0, h / 2.0)
+            format!(r#"<geom type="box" size="{} {} {}" pos="0 0 {}" {rgba}/>"#, w / 2.0, d / 2.0, h / 2.0, h / 2.0)
         } else {
             let mut pts = String::new();
             for z in [0.0, h] {
@@ -51,7 +80,7 @@ pub fn mjcf(scene: &Scene, height: impl Fn(usize) -> Real) -> String {
                 }
             }
             writeln!(assets, r#"    <mesh name="shape{i}" vertex="{}"/>"#, pts.trim_end()).unwrap();
-            format!(r#"<geom type="mesh" mesh="shape{i}"/>"#)
+            format!(r#"<geom type="mesh" mesh="shape{i}" {rgba}/>"#)
         };
         writeln!(
             objects,
@@ -99,7 +128,7 @@ pub fn mjcf(scene: &Scene, height: impl Fn(usize) -> Real) -> String {
   <worldbody>
     <light pos="0 0 3" dir="0 0 -1" directional="true"/>
     <geom name="table" type="plane" size="5 5 0.1" rgba="0.82 0.8 0.76 1"/>
-{robot}{objects}  </worldbody>
+{regions}{robot}{objects}  </worldbody>
   <equality>
 {welds}  </equality>
   <actuator>
