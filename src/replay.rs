@@ -235,6 +235,7 @@ mod tests {
             category,
             shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
             pose,
+            height: None,
         };
         Scene::new(&SceneDesc {
             categories: 2,

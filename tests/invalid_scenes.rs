@@ -125,6 +125,16 @@ const EXPECTED: &[(&str, &str, &str)] = &[
     ("arm_object_under_the_shoulder.json", "objects[7].pose", "no IK solution of the arm"),
     ("arm_region_out_of_reach.json", "regions[1]", "region far (regions[1]) is wholly out of reach"),
     ("arm_home_out_of_reach.json", "robot.home", "the arm cannot put its tool tip at home (1.5, 0.3)"),
+    // Heights (issue 21): the shared one, and arm_tx90_n20.json or small_valid.json with one
+    // object's height broken.
+    ("height_below_push.json", "objects[3].height", "0.01 must be above robot.reach.arm.push_z (0.02)"),
+    ("arm_height_at_push.json", "objects[5].height", "0.02 must be above robot.reach.arm.push_z (0.02)"),
+    ("arm_height_at_transit.json", "objects[2].height", "0.12 must be below robot.reach.arm.transit_z (0.12)"),
+    ("arm_height_above_transit.json", "objects[7].height", "0.3 must be below robot.reach.arm.transit_z"),
+    ("height_zero.json", "objects[1].height", "0 must be positive"),
+    ("height_negative.json", "objects[2].height", "-0.05 must be positive"),
+    ("height_nan.json", "objects[3].height", "NaN is not a number in JSON"),
+    ("height_string.json", "objects[0].height", "expected a number"),
 ];
 
 #[test]

@@ -628,6 +628,7 @@ mod tests {
             category,
             shape,
             pose,
+            height: None,
         };
         let d = SceneDesc {
             categories: 2,

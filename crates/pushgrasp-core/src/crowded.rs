@@ -171,7 +171,7 @@ pub fn crowded(p: &CrowdedParams) -> Result<SceneDesc, GenError> {
             radii.push(radius);
             break [x, y, theta];
         };
-        objects.push(ObjectDesc { id: format!("o{i}"), category, shape: shape_desc, pose });
+        objects.push(ObjectDesc { id: format!("o{i}"), category, shape: shape_desc, pose, height: None });
     }
     desc.objects = objects;
     Ok(desc)

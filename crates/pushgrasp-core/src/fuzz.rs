@@ -197,6 +197,7 @@ fn scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
             category: rng.gen_range(0..c) as i64,
             shape: shape_desc,
             pose: [q.x, q.y, theta],
+            height: None,
         };
         let mut trial = objects.clone();
         trial.push(o.clone());

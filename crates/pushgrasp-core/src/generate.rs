@@ -615,7 +615,13 @@ fn generate_in(p: &GenParams, l: &Layout) -> Result<SceneDesc, GenError> {
         .zip(cats)
         .zip(poses)
         .enumerate()
-        .map(|(i, (((shape, _), category), pose))| ObjectDesc { id: format!("o{i}"), category, shape, pose })
+        .map(|(i, (((shape, _), category), pose))| ObjectDesc {
+            id: format!("o{i}"),
+            category,
+            shape,
+            pose,
+            height: None,
+        })
         .collect();
     Ok(SceneDesc {
         categories,

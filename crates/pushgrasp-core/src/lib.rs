@@ -46,6 +46,7 @@
 //!         category: 0,
 //!         shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
 //!         pose: [0.3, 0.5, 0.0],
+//!         height: None,
 //!     }],
 //!     regions: vec![RegionDesc {
 //!         id: "bin".into(),

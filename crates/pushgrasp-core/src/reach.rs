@@ -86,7 +86,13 @@ impl Reach {
     pub(crate) fn describe(&self) -> String {
         match self {
             Reach::Annulus(a) => format!("reach annulus [{}, {}]", a.r_min, a.r_max),
-            Reach::Arm(_) => "no IK solution of the arm puts the tool tip there at grasp_z, pointing down".into(),
+            Reach::Arm(a) if a.tops.is_empty() => {
+                "no IK solution of the arm puts the tool tip there at grasp_z, pointing down".into()
+            }
+            Reach::Arm(_) => {
+                "no IK solution of the arm puts the tool tip there at grasp_z and at every object's height, pointing down"
+                    .into()
+            }
         }
     }
 }

@@ -18,6 +18,9 @@ pub const MEMBERSHIP_TOL: Real = 1e-9;
 pub const MAX_COORD: Real = 1.0e4;
 /// Default Coulomb friction between an object and the table.
 pub const DEFAULT_FRICTION: Real = 0.5;
+/// An object's height when it gives none in a scene without an arm (FORMATS.md; an arm's
+/// default is its `grasp_z`).
+pub const DEFAULT_HEIGHT: Real = 0.05;
 
 /// An object's shape as described: a centred box or a convex polygon in the object frame.
 #[derive(Clone, Debug, PartialEq)]
@@ -44,6 +47,9 @@ pub struct ObjectDesc {
     pub shape: ShapeDesc,
     /// Its pose `[x, y, theta]` on the table (metres, radians).
     pub pose: [Real; 3],
+    /// Its height (metres): a prism of `shape` that tall; [`DEFAULT_HEIGHT`] or the arm's
+    /// `grasp_z` when absent ([`Problem::height`] resolves it).
+    pub height: Option<Real>,
 }
 
 /// `regions[j]` as written: a target region t_j.
@@ -153,6 +159,9 @@ pub struct Object {
     pub category: usize,
     /// Index into [`Problem::shapes`]; objects of one shape share it.
     pub shape: usize,
+    /// Its height (metres), resolved: `objects[i].height`, else the arm's `grasp_z`, else
+    /// [`DEFAULT_HEIGHT`]. An arm grasps it with the tool tip at this height.
+    pub height: Real,
 }
 
 /// A target region t_j, validated.
@@ -305,6 +314,11 @@ impl Problem {
         &self.regions
     }
 
+    /// Object i's height (metres): [`Object::height`].
+    pub fn height(&self, i: usize) -> Real {
+        self.objects[i].height
+    }
+
     /// The region whose closed set holds `p` (to [`MEMBERSHIP_TOL`]), if any: regions are
     /// more than twice that apart, so there is at most one.
     pub fn region_of(&self, p: &Point) -> Option<usize> {
@@ -451,7 +465,11 @@ impl Scene {
                 }
                 Reach::Annulus(Annulus { base, r_min, r_max })
             }
-            ReachDesc::Arm(a) => Reach::Arm(Arc::new(arm_reach(a, d.base, home)?)),
+            ReachDesc::Arm(a) => Reach::Arm(Arc::new(arm_reach(a, d.base, home, &d.objects)?)),
+        };
+        let heights = match &reach {
+            Reach::Arm(a) => a.object_heights.clone(),
+            Reach::Annulus(_) => object_heights(&d.objects, None)?,
         };
         let pusher = Pusher {
             width: positive_length("pusher.width", d.pusher_width)?,
@@ -560,7 +578,7 @@ impl Scene {
                     shapes.len() - 1
                 }
             };
-            objects.push(Object { id: o.id.clone(), category: o.category as usize, shape: s });
+            objects.push(Object { id: o.id.clone(), category: o.category as usize, shape: s, height: heights[i] });
         }
         if !objects.is_empty() && regions.is_empty() {
             return Err(infeasible("regions", "there are objects but no target region"));
@@ -638,6 +656,11 @@ impl Scene {
     /// [`Problem::regions`].
     pub fn regions(&self) -> &[Region] {
         &self.problem.regions
+    }
+
+    /// [`Problem::height`].
+    pub fn height(&self, i: usize) -> Real {
+        self.problem.height(i)
     }
 
     /// [`Problem::region_of`].
@@ -740,6 +763,7 @@ pub(crate) fn boxes_scene(side: Real, poses: &[[Real; 3]], polygon: Vec<[Real; 2
             category: 0,
             shape: ShapeDesc::Box { w: side, h: side },
             pose,
+            height: None,
         })
         .collect();
     Scene::new(&SceneDesc {
@@ -756,8 +780,47 @@ pub(crate) fn boxes_scene(side: Real, poses: &[[Real; 3]], polygon: Vec<[Real; 2
     .expect("a valid test scene")
 }
 
-/// The arm of `robot.reach.arm`, checked, with its maps built.
-fn arm_reach(a: &ArmDesc, base: [Real; 2], home: Point) -> Result<ArmReach, SceneError> {
+/// Each object's height (`objects[i].height`), checked: positive and finite, and in an arm
+/// scene (`arm`) above `push_z`, where the bar's lower edge is, and below `transit_z`,
+/// where the tool travels; absent, the arm's `grasp_z` or [`DEFAULT_HEIGHT`].
+fn object_heights(objects: &[ObjectDesc], arm: Option<&Heights>) -> Result<Vec<Real>, SceneError> {
+    let default = arm.map_or(DEFAULT_HEIGHT, |h| h.grasp);
+    let mut out = Vec::with_capacity(objects.len());
+    for (i, o) in objects.iter().enumerate() {
+        let Some(v) = o.height else {
+            out.push(default);
+            continue;
+        };
+        let f = format!("objects[{i}].height");
+        let v = positive_length(&f, v)?;
+        if let Some(h) = arm {
+            if v <= h.push {
+                return Err(invalid(
+                    f,
+                    format!(
+                        "{v} must be above robot.reach.arm.push_z ({}): the bar's lower edge must be below the object's top to push it",
+                        h.push
+                    ),
+                ));
+            }
+            if v >= h.transit {
+                return Err(invalid(
+                    f,
+                    format!(
+                        "{v} must be below robot.reach.arm.transit_z ({}): the tool travels above the objects",
+                        h.transit
+                    ),
+                ));
+            }
+        }
+        out.push(v);
+    }
+    Ok(out)
+}
+
+/// The arm of `robot.reach.arm`, checked, with its maps built at `grasp_z`, `push_z` and
+/// every height of `objects`.
+fn arm_reach(a: &ArmDesc, base: [Real; 2], home: Point, objects: &[ObjectDesc]) -> Result<ArmReach, SceneError> {
     let f = "robot.reach.arm";
     let chain = match &a.model {
         ArmModel::Builtin(name) if name == "tx90" => Chain::tx90(),
@@ -811,8 +874,9 @@ fn arm_reach(a: &ArmDesc, base: [Real; 2], home: Point) -> Result<ArmReach, Scen
             ),
         ));
     }
+    let tops = object_heights(objects, Some(&heights))?;
     let arm = Arm::new(chain, base, mount_z, yaw, tool);
-    let reach = ArmReach::new(arm, heights, home, &MapOptions::default());
+    let reach = ArmReach::with_objects(arm, heights, tops, home, &MapOptions::default());
     // Every plan's arm starts there (FORMATS.md: "the arm at home, at transit_z").
     if crate::arm::motion::home_joints(&reach, &home).is_err() {
         return Err(infeasible(
@@ -852,4 +916,78 @@ pub fn disc_pairs(discs: &[(Point, Real)], margin: Real) -> Vec<(usize, usize)> 
     }
     pairs.sort_unstable();
     pairs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn boxes(heights: &[Option<Real>]) -> Vec<ObjectDesc> {
+        (heights.iter().enumerate())
+            .map(|(k, &height)| ObjectDesc {
+                id: format!("o{k}"),
+                category: 0,
+                shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
+                pose: [0.1 * k as Real, 0.5, 0.0],
+                height,
+            })
+            .collect()
+    }
+
+    fn rejected(heights: &[Option<Real>], arm: Option<&Heights>) -> String {
+        match object_heights(&boxes(heights), arm) {
+            Err(SceneError::Invalid { field, problem }) => format!("{field}: {problem}"),
+            other => panic!("accepted: {other:?}"),
+        }
+    }
+
+    /// Issue 21: absent heights take the arm's `grasp_z` (0.05 without an arm); each bad
+    /// height is named, the first one found.
+    #[test]
+    fn object_heights_default_and_reject() {
+        let arm = Heights { grasp: 0.07, push: 0.02, transit: 0.12 };
+        assert_eq!(object_heights(&boxes(&[None, Some(0.03)]), None).unwrap(), [DEFAULT_HEIGHT, 0.03]);
+        assert_eq!(object_heights(&boxes(&[None, Some(0.03)]), Some(&arm)).unwrap(), [0.07, 0.03]);
+        // Without an arm nothing bounds a height but sense: 0.5 m is fine, 0.01 m too.
+        assert_eq!(object_heights(&boxes(&[Some(0.5), Some(0.01)]), None).unwrap(), [0.5, 0.01]);
+        let bad = |h: Real| [None, Some(0.04), Some(h)];
+        assert!(rejected(&bad(0.0), None).starts_with("objects[2].height: 0 must be positive"));
+        assert!(rejected(&bad(-0.02), None).starts_with("objects[2].height: -0.02 must be positive"));
+        assert!(rejected(&bad(Real::NAN), None).starts_with("objects[2].height: NaN is not a finite number"));
+        assert!(rejected(&bad(Real::INFINITY), None).starts_with("objects[2].height: inf is not a finite"));
+        assert!(rejected(&bad(0.02), Some(&arm)).starts_with("objects[2].height: 0.02 must be above"));
+        assert!(rejected(&bad(0.019), Some(&arm)).contains("push_z (0.02)"));
+        assert!(rejected(&bad(0.12), Some(&arm)).starts_with("objects[2].height: 0.12 must be below"));
+        assert!(rejected(&bad(0.2), Some(&arm)).contains("transit_z (0.12)"));
+        // Just inside either bound is fine.
+        let ok = object_heights(&boxes(&[Some(0.0201), Some(0.1199)]), Some(&arm)).unwrap();
+        assert_eq!(ok, [0.0201, 0.1199]);
+    }
+
+    /// The resolved heights reach the problem in scene order.
+    #[test]
+    fn a_scene_keeps_each_objects_height() {
+        let d = SceneDesc {
+            categories: 1,
+            objects: boxes(&[None, Some(0.03), Some(0.2)]),
+            regions: vec![RegionDesc {
+                id: "r".into(),
+                polygon: vec![[-0.5, 1.0], [0.5, 1.0], [0.5, 1.5], [-0.5, 1.5]],
+                capacity: vec![3],
+            }],
+            base: [0.0, 0.0],
+            reach: ReachDesc::Annulus([0.1, 2.0]),
+            home: None,
+            pusher_width: 0.08,
+            pusher_thickness: 0.02,
+            friction: None,
+        };
+        let s = Scene::new(&d).unwrap();
+        assert_eq!((0..3).map(|i| s.height(i)).collect::<Vec<_>>(), [DEFAULT_HEIGHT, 0.03, 0.2]);
+        assert_eq!(s.objects()[2].height, 0.2);
+        let mut bad = d.clone();
+        bad.objects[1].height = Some(Real::NAN);
+        let e = Scene::new(&bad).unwrap_err();
+        assert!(matches!(e, SceneError::Invalid { ref field, .. } if field == "objects[1].height"), "{e}");
+    }
 }

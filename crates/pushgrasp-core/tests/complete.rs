@@ -75,6 +75,7 @@ fn a_cycle_between_full_regions_goes_through_a_buffer() {
             category,
             shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
             pose: [x, 0.0, 0.0],
+            height: None,
         })
         .to_vec();
     let scene = Scene::new(&SceneDesc {
@@ -135,6 +136,7 @@ fn a_sorted_scene_with_a_tiny_j_gets_no_action() {
             category: 0,
             shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
             pose: [0.5 + 5e-10, 1.2, 0.3],
+            height: None,
         }],
         regions: vec![RegionDesc {
             id: "r".into(),

@@ -177,6 +177,7 @@ fn object_may_take_the_slot_it_blocks() {
             category: 0,
             shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
             pose: [0.03, 0.995, 0.0],
+            height: None,
         }],
         regions: vec![RegionDesc {
             id: "r0".into(),

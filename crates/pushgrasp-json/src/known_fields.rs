@@ -59,8 +59,13 @@ const SCENE: Known = Object(&[
     ("pusher", Object(&[("width", Leaf), ("thickness", Leaf)])),
     ("friction", Leaf),
 ]);
-const OBJECT: Known =
-    Object(&[("id", Leaf), ("category", Leaf), ("shape", Object(&[("box", Leaf), ("polygon", Leaf)])), ("pose", Leaf)]);
+const OBJECT: Known = Object(&[
+    ("id", Leaf),
+    ("category", Leaf),
+    ("shape", Object(&[("box", Leaf), ("polygon", Leaf)])),
+    ("pose", Leaf),
+    ("height", Leaf),
+]);
 const REGION: Known = Object(&[("id", Leaf), ("polygon", Leaf), ("capacity", Leaf)]);
 const ROBOT: Known = Object(&[("base", Leaf), ("home", Leaf), ("reach", Object(&[("annulus", Leaf), ("arm", ARM)]))]);
 const ARM: Known = Object(&[

@@ -30,6 +30,7 @@ struct ObjectJson {
     category: Option<Int>,
     shape: Option<Obj<ShapeJson>>,
     pose: Option<Vec<Num>>,
+    height: Option<Num>,
 }
 
 #[derive(Deserialize)]
@@ -87,7 +88,7 @@ impl Described for SceneJson {
 }
 
 impl Described for ObjectJson {
-    const WHAT: &'static str = "an object {\"id\", \"category\", \"shape\", \"pose\"}";
+    const WHAT: &'static str = "an object {\"id\", \"category\", \"shape\", \"pose\", \"height\"}";
 }
 
 impl Described for ShapeJson {
@@ -222,7 +223,7 @@ fn object(f: &str, o: ObjectJson) -> Result<ObjectDesc, JsonError> {
         }
     };
     let pose = pose3(&format!("{f}.pose"), &required(o.pose, || format!("{f}.pose"))?)?;
-    Ok(ObjectDesc { id, category, shape, pose })
+    Ok(ObjectDesc { id, category, shape, pose, height: o.height.map(|h| h.0) })
 }
 
 fn arm_desc(a: ArmJson) -> Result<ArmDesc, JsonError> {

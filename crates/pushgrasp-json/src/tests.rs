@@ -227,7 +227,9 @@ fn desc_strategy() -> impl Strategy<Value = SceneDesc> {
         prop::collection::vec(pt(), 0..6).prop_map(ShapeDesc::Polygon),
     ];
     let object = ("[a-z0-9\"\\\\é ]{0,6}", any::<i64>(), shape, [num(), num(), num()])
-        .prop_map(|(id, category, shape, pose)| ObjectDesc { id, category, shape, pose });
+        .prop_map(|(id, category, shape, pose)| ObjectDesc { id, category, shape, pose, height: None });
+    // Heights too, absent or any finite number: each round-trips (absent stays absent).
+    let object = (object, prop::option::of(num())).prop_map(|(o, height)| ObjectDesc { height, ..o });
     let region = ("\\PC{0,4}", prop::collection::vec(pt(), 0..6), prop::collection::vec(any::<i64>(), 0..4))
         .prop_map(|(id, polygon, capacity)| RegionDesc { id, polygon, capacity });
     (
@@ -281,6 +283,32 @@ fn the_base_scene_round_trips() {
         "{text}"
     );
     assert!(text.ends_with("}\n"));
+}
+
+/// Issue 21: `objects[].height` is read, resolved to its default when absent (0.05 without
+/// an arm), written back only when given, and known (no unknown-field warning).
+#[test]
+fn heights_are_read_defaulted_and_round_trip() {
+    let text = with(|v| v["objects"][1]["height"] = json!(0.08));
+    let (d, warnings) = parse_scene_with_warnings(&text).unwrap();
+    assert!(!format!("{warnings:?}").contains("height"), "{warnings:?}");
+    assert_eq!(d.objects.iter().map(|o| o.height).collect::<Vec<_>>(), [None, Some(0.08), None, None]);
+    let s = read_scene(&text).unwrap();
+    assert_eq!((0..4).map(|i| s.height(i)).collect::<Vec<_>>(), [0.05, 0.08, 0.05, 0.05]);
+    let out = scene_desc_to_json(&d);
+    assert_eq!(out.matches("\"height\"").count(), 1, "{out}");
+    assert!(out.contains(r#""pose": [-0.686392, 0.575641, 1.343412], "height": 0.08}"#), "{out}");
+    assert_eq!(parse_scene(&out).unwrap(), d);
+}
+
+#[test]
+fn bad_heights_name_their_field() {
+    let h = |v: Value| with(move |s| s["objects"][2]["height"] = v);
+    assert_err(&h(json!(0)), "objects[2].height", "0 must be positive");
+    assert_err(&h(json!(-0.01)), "objects[2].height", "must be positive");
+    assert_err(&h(json!(1e300)), "objects[2].height", "absurd");
+    assert_err(&h(json!("high")), "objects[2].height", "expected a number");
+    assert_err(&h(json!([0.05])), "objects[2].height", "expected a number");
 }
 
 fn sample_plan(scene: &pushgrasp_core::scene::Scene, status: Status) -> Plan {

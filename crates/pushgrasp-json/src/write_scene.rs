@@ -12,6 +12,8 @@ struct ObjectOut<'a> {
     category: i64,
     shape: ShapeOut<'a>,
     pose: [f64; 3],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    height: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -107,6 +109,7 @@ pub fn scene_desc_to_json(desc: &SceneDesc) -> String {
                 ShapeDesc::Polygon(p) => ShapeOut::Polygon(p),
             },
             pose: o.pose,
+            height: o.height,
         })
         .collect();
     let regions: Vec<RegionOut> =

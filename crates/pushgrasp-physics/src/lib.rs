@@ -726,6 +726,7 @@ mod tests {
                     // Boxes, and on every third seed hexagons, whose contacts are not SAT's.
                     shape: if seed % 3 == 2 { hexagon.clone() } else { ShapeDesc::Box { w: 0.05, h: 0.05 } },
                     pose: [-0.4 + 0.051 * (k % cols) as Real, 0.6 + 0.051 * (k / cols) as Real, 0.0],
+                    height: None,
                 })
                 .collect();
             let scene = one_region_scene(objects, [1.3, 1.7]).expect("valid");
@@ -808,6 +809,7 @@ mod tests {
                         category: 0,
                         shape: ShapeDesc::Box { w, h: 0.04 },
                         pose: [rng.gen_range(-0.6..0.6), rng.gen_range(0.4..1.2), rng.gen_range(-3.0..3.0)],
+                        height: None,
                     }
                 })
                 .collect();

@@ -22,6 +22,7 @@ fn boxes_desc(at: &[[f64; 2]]) -> SceneDesc {
                 category: 0,
                 shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
                 pose: [p[0], p[1], 0.0],
+                height: None,
             })
             .collect(),
         regions: vec![RegionDesc {

@@ -1,11 +1,13 @@
 //! The arm's answers to the paper's reachability queries (`Reachability`), from its maps
 //! at the grasp and push heights (note 17): `reach` is "some IK branch reaches it at
-//! `grasp_z`" (FORMATS.md), `range` the interval of a line in the push height's resolved set.
+//! `grasp_z`" (FORMATS.md) and at every other height an object of the scene has (its top,
+//! where the tip grasps it), `range` the interval of a line in the push height's resolved set.
 
 use crate::arm::ik::{Arm, Target};
 use crate::arm::map::{Layer, MapOptions};
 use crate::math::{Point, Point3r, Real, Vector};
 use crate::reach::Reachability;
+use rayon::prelude::*;
 
 /// The tool tip's heights above the table (FORMATS.md: `grasp_z`, `push_z`, `transit_z`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,17 +37,64 @@ pub struct ArmReach {
     pub grasp: Layer,
     /// The map at `push_z`: its resolved set is where the bar may go.
     pub push: Layer,
+    /// The maps at the objects' heights other than `grasp_z`, ascending: `reach` holds at
+    /// each of them too, so that any object may be picked or set down at any reachable
+    /// point. Empty when every object is `grasp_z` tall (the default).
+    pub tops: Vec<Layer>,
+    /// Each object's height in scene order (where the tip grasps it); empty for an arm
+    /// built without a scene ([`ArmReach::new`]), whose objects are `grasp_z` tall.
+    pub object_heights: Vec<Real>,
 }
 
 impl ArmReach {
     /// Builds both maps, resolved from the samples nearest `home` (side by side: each is
     /// a pure function of its height, so the maps are those built one after the other).
     pub fn new(arm: Arm, heights: Heights, home: Point, opts: &MapOptions) -> ArmReach {
-        let (grasp, push) = rayon::join(
-            || Layer::build(&arm, heights.grasp, home, opts),
-            || Layer::build(&arm, heights.push, home, opts),
+        ArmReach::with_objects(arm, heights, Vec::new(), home, opts)
+    }
+
+    /// [`ArmReach::new`] for objects of heights `object_heights` (scene order): a map is
+    /// built at each distinct height other than `grasp_z` too ([`ArmReach::tops`]), all
+    /// side by side.
+    pub fn with_objects(
+        arm: Arm,
+        heights: Heights,
+        object_heights: Vec<Real>,
+        home: Point,
+        opts: &MapOptions,
+    ) -> ArmReach {
+        let mut zs: Vec<Real> =
+            object_heights.iter().copied().filter(|z| z.to_bits() != heights.grasp.to_bits()).collect();
+        zs.sort_by(Real::total_cmp);
+        zs.dedup_by(|a, b| a.to_bits() == b.to_bits());
+        let ((grasp, push), tops) = rayon::join(
+            || {
+                rayon::join(
+                    || Layer::build(&arm, heights.grasp, home, opts),
+                    || Layer::build(&arm, heights.push, home, opts),
+                )
+            },
+            || zs.par_iter().map(|&z| Layer::build(&arm, z, home, opts)).collect(),
         );
-        ArmReach { arm, heights, grasp, push }
+        ArmReach { arm, heights, grasp, push, tops, object_heights }
+    }
+
+    /// Object `i`'s height, where the tip grasps it (`grasp_z` for an object this arm was
+    /// not built with).
+    pub fn object_height(&self, i: usize) -> Real {
+        self.object_heights.get(i).copied().unwrap_or(self.heights.grasp)
+    }
+
+    /// The map at object `i`'s height: where the tip picks and places it.
+    pub fn grasp_layer(&self, i: usize) -> &Layer {
+        let z = self.object_height(i);
+        self.tops.iter().find(|l| l.z.to_bits() == z.to_bits()).unwrap_or(&self.grasp)
+    }
+
+    /// The tallest object's height (`grasp_z` when the arm has no objects): what travel
+    /// must clear.
+    pub fn tallest(&self) -> Real {
+        self.object_heights.iter().copied().reduce(Real::max).unwrap_or(self.heights.grasp)
     }
 
     /// Joints with the tool tip at `x` on `layer`'s height (yaw free unless given): the
@@ -104,7 +153,7 @@ pub fn wrap_angle(a: Real) -> Real {
 
 impl Reachability for ArmReach {
     fn reach(&self, x: &Point) -> bool {
-        self.grasp.reach(x)
+        self.grasp.reach(x) && self.tops.iter().all(|l| l.reach(x))
     }
 
     fn intervals(&self, x: &Point, d: &Vector) -> Vec<(Real, Real)> {

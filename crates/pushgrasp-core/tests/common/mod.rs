@@ -57,6 +57,7 @@ fn try_scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
             category: k as i64,
             shape,
             pose: [px, py, rng.gen_range(-3.1..3.1)],
+            height: None,
         };
         let mut trial = objects.clone();
         trial.push(cand.clone());
