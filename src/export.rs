@@ -2,7 +2,6 @@
 
 use crate::input::{label, read_scene};
 use anyhow::{Context, Result};
-use pushgrasp_core::scene::Scene;
 use std::path::PathBuf;
 
 /// What to export to.
@@ -27,16 +26,11 @@ pub struct ExportArgs {
     out: PathBuf,
 }
 
-/// An object's height: the scene's own, else the arm's grasp height, else 5 cm (FORMATS.md).
-fn height(scene: &Scene, _i: usize) -> f64 {
-    scene.reach().arm().map_or(0.05, |a| a.heights.grasp)
-}
-
 /// Runs `export`.
 pub fn run(a: ExportArgs) -> Result<u8> {
     let scene = read_scene(&a.scene, false)?;
     let text = match a.format {
-        Format::Mjcf => crate::mjcf::mjcf(&scene, |i| height(&scene, i)),
+        Format::Mjcf => crate::mjcf::mjcf(&scene),
     };
     std::fs::write(&a.out, text).with_context(|| label(&a.out))?;
     Ok(0)

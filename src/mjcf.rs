@@ -40,8 +40,8 @@ fn frame(f: &Isometry3r) -> String {
     format!(r#"pos="{}" quat="{} {} {} {}""#, v3(&f.translation.vector), q.w, q.i, q.j, q.k)
 }
 
-/// The MJCF document for `scene` in its current state; `height(i)` is object i's height.
-pub fn mjcf(scene: &Scene, height: impl Fn(usize) -> Real) -> String {
+/// The MJCF document for `scene` in its current state.
+pub fn mjcf(scene: &Scene) -> String {
     let friction = scene.friction();
     let mut assets = String::new();
     let mut objects = String::new();
@@ -65,7 +65,7 @@ pub fn mjcf(scene: &Scene, height: impl Fn(usize) -> Real) -> String {
     }
     for (i, o) in scene.objects().iter().enumerate() {
         let p = scene.pose(i);
-        let h = height(i);
+        let h = scene.height(i);
         let poly = &scene.shapes()[o.shape];
         let verts: Vec<[Real; 2]> = poly.vertices().iter().map(|v| [v.x, v.y]).collect();
         let [cr, cg, cb] = PALETTE[o.category % PALETTE.len()];
