@@ -190,6 +190,11 @@ struct NextArgs {
     /// Python `Planner` take it.
     #[arg(long, value_name = "X,Y", value_parser = point, allow_hyphen_values = true)]
     ee: Option<pushgrasp_core::math::Point>,
+    /// In an arm scene, where the arm is, in radians (default: the arm at `robot.home`, at
+    /// `transit_z`): the answer's `joints` path starts there, and without `--ee` the end
+    /// effector is the tool tip's position (with it, the two must agree within 1 cm).
+    #[arg(long, value_name = "Q1,...,Q6", value_parser = angles, allow_hyphen_values = true)]
+    joints: Option<Vec<f64>>,
 }
 
 /// Writes a seeded scene like the paper's experiments (the same parameters always give the
@@ -319,7 +324,7 @@ struct RenderArgs {
     /// A plan for the scene (pushgrasp-plan/1).
     #[arg(long, value_name = "PLAN")]
     plan: Option<PathBuf>,
-    /// The picture: FILE.svg or FILE.png.
+    /// The picture: FILE.svg or FILE.png. Required, unless --gif is given.
     #[arg(long, value_name = "FILE", required_unless_present = "gif")]
     out: Option<PathBuf>,
     /// Also draw one picture per step into this directory (needs --plan), as --out's
@@ -365,6 +370,18 @@ fn point(s: &str) -> Result<pushgrasp_core::math::Point, String> {
         Err(e) => Err(format!("{v:?}: {e}")),
     };
     Ok(pushgrasp_core::math::Point::new(num(x)?, num(y)?))
+}
+
+/// `Q1,...,Qn`: finite numbers (their count and limits are the scene's arm's).
+fn angles(s: &str) -> Result<Vec<f64>, String> {
+    s.split(',')
+        .enumerate()
+        .map(|(k, v)| match v.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            Ok(v) => Err(format!("joints[{k}]: {v} is not a finite number")),
+            Err(e) => Err(format!("joints[{k}]: {v:?}: {e}")),
+        })
+        .collect()
 }
 
 pub(crate) fn non_negative(s: &str) -> Result<f64, String> {
@@ -448,18 +465,19 @@ pub(crate) fn read_scene(path: &Path, strict: bool) -> Result<Scene> {
                 .with_context(|| label(path));
         }
     }
-    let dir = if is_stdin(path) { Path::new(".") } else { path.parent().unwrap_or(Path::new(".")) };
-    pushgrasp_json::resolve_urdf(&mut desc, |urdf| {
-        std::fs::read_to_string(dir.join(urdf)).map_err(|e| format!("cannot read {}: {e}", dir.join(urdf).display()))
-    })
-    .with_context(|| label(path))?;
-    let scene = Scene::new(&desc).map_err(pushgrasp_json::JsonError::from).with_context(|| label(path))?;
+    // Before validation: a typo (`robot.hom`) is most often why a scene is invalid.
     let mut stderr = std::io::stderr().lock();
     for w in &warnings {
         // If stderr is gone there is nobody to warn.
         let _ = writeln!(stderr, "pushgrasp: {}: warning: {w}", label(path));
     }
-    Ok(scene)
+    drop(stderr);
+    let dir = if is_stdin(path) { Path::new(".") } else { path.parent().unwrap_or(Path::new(".")) };
+    pushgrasp_json::resolve_urdf(&mut desc, |urdf| {
+        std::fs::read_to_string(dir.join(urdf)).map_err(|e| format!("cannot read {}: {e}", dir.join(urdf).display()))
+    })
+    .with_context(|| label(path))?;
+    Scene::new(&desc).map_err(pushgrasp_json::JsonError::from).with_context(|| label(path))
 }
 
 /// Writes `text` to `out`, or to standard output (also for `-`). A closed pipe is not an error.
@@ -622,9 +640,14 @@ fn plan(a: PlanArgs) -> Result<u8> {
 fn next(a: NextArgs) -> Result<u8> {
     let scene = read_scene(&a.scene, a.planner.strict)?;
     seed_note(&a.planner);
-    let ee = a.ee.unwrap_or(scene.home());
-    let next = planner::next_action_from(&scene, &ee, &options(&a.planner), &Rapier::default());
-    write_output(None, &pushgrasp_json::next_to_json(&scene, next.as_ref()))?;
+    // A fresh session's first answer: `serve`'s and the Python `Planner`'s, byte for byte.
+    let mut session = pushgrasp_core::Session::new(scene, options(&a.planner), Rapier::default());
+    if let Err(e) = session.observe(None, a.ee, a.joints.as_deref()) {
+        // The flags' names: `--joints[2]: ...`, `--ee: ...`.
+        return Err(anyhow!("--{e}"));
+    }
+    let answer = session.answer().ok();
+    write_output(None, &pushgrasp_json::answer_to_json(session.scene(), answer.as_ref(), None))?;
     Ok(EXIT_SOLVED)
 }
 

@@ -3,8 +3,9 @@
 //!
 //! A line `{"scene": SCENE}` (the scene document, or a path to one) starts the session
 //! (again, if one runs) and is answered like `next` on the scene as given; a line
-//! `{"poses": [[x, y, theta], ...], "ee": [x, y]}` (`ee` optional: where the last answered
-//! action ends) is the observed state, answered like `next` on it. A bad line is answered
+//! `{"poses": [[x, y, theta], ...], "ee": [x, y], "joints": [q1, ...]}` (`ee` and `joints`
+//! optional: where the last answered action ends) is the observed state, answered like
+//! `next` on it (in an arm scene with the action's joint path from `joints`). A bad line is answered
 //! `{"error": "...", "field": "..."}` and changes nothing; blank lines are skipped; end of
 //! input ends the session (exit 0). A line `{"prepare": true}`, sent while the robot
 //! executes the answered action, plans ahead for the state it is predicted to leave
@@ -28,8 +29,9 @@ use std::sync::atomic::Ordering;
 ///
 /// The first line is `{"scene": SCENE}` (the scene document itself, or a path to its
 /// file); each later line is `{"poses": [[x, y, theta], ...]}`, the observed state in the
-/// scene's object order, with an optional `"ee": [x, y]`, where the end effector is (by
-/// default where the last answered action ends). Each is answered like `next`:
+/// scene's object order, with an optional `"ee": [x, y]`, where the end effector is, and in
+/// an arm scene an optional `"joints": [q1, ...]`, where the arm is (by default where the
+/// last answered action ends; an arm scene's answers carry the action's joint path). Each is answered like `next`:
 /// `{"action": ..., "predicted_cost": ...}` or `{"action": null}`. A bad line is answered
 /// `{"error": "...", "field": "..."}` and the session goes on. End of input: exit 0.
 /// With `--snap M`, objects observed within M of where the last answer predicted them are
@@ -134,9 +136,9 @@ impl Server {
             }
             Err(e) => return json_error(&e),
         };
-        if let Some(k) = line.keys().find(|k| !["scene", "poses", "ee", "prepare"].contains(&k.as_str())) {
+        if let Some(k) = line.keys().find(|k| !["scene", "poses", "ee", "joints", "prepare"].contains(&k.as_str())) {
             return error_line(
-                &format!("{k}: unknown field (a line has \"scene\", \"poses\" and \"ee\", or \"prepare\")"),
+                &format!("{k}: unknown field (a line has \"scene\", \"poses\", \"ee\" and \"joints\", or \"prepare\")"),
                 Some(k),
             );
         }
@@ -157,17 +159,23 @@ impl Server {
             Some(Ok(p)) => Some(p),
             None => None,
         };
+        let joints =
+            match line.get("joints").filter(|v| !v.is_null()).map(|v| pushgrasp_json::joints_from_value("joints", v)) {
+                Some(Err(e)) => return json_error(&e),
+                Some(Ok(q)) => Some(q),
+                None => None,
+            };
         let mut started = scene.map(|s| Session::new(s, self.options.clone(), Rapier::default()).snapping(self.snap));
         let Some(session) = started.as_mut().or(self.session.as_mut()) else {
             return error_line("no scene yet: the first line must be {\"scene\": SCENE}", Some("scene"));
         };
         // On an error the session is as it was (and a new one is not started).
-        if let Err(e) = session.observe(poses.as_deref(), ee) {
+        if let Err(e) = session.observe(poses.as_deref(), ee, joints.as_deref()) {
             return json_error(&JsonError::from(e));
         }
-        let next = session.next();
+        let next = session.answer().ok();
         let snapped = (self.snap > 0.0).then(|| session.snapped());
-        let answer = pushgrasp_json::next_snapped_to_json(session.scene(), next.as_ref(), snapped);
+        let answer = pushgrasp_json::answer_to_json(session.scene(), next.as_ref(), snapped);
         if started.is_some() {
             self.session = started;
         }

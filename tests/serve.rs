@@ -247,3 +247,67 @@ fn serve_reads_a_urdf_arm_relative_to_the_scene() {
     assert_eq!(lines.len(), 2, "{lines:?} {}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(lines[1].trim(), expected.trim());
 }
+
+/// In an arm scene `next` and `serve` answer with the action's joint path, as the plan's
+/// step for the same state and joints has it, value for value: from home; from `--joints`
+/// (the plan's last waypoint before the step, with and without `--ee`); a `serve` line
+/// without joints from where the last answer's path ended, one with them from there. Bad
+/// joints are refused naming the flag or the field.
+#[test]
+fn arm_answers_carry_the_plans_joint_paths() {
+    let out = bin().args(["gen", "--arm", "tx90", "--n", "8", "--regions", "2", "--seed", "5"]).output().unwrap();
+    assert!(out.status.success());
+    let scene: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let flags = ["--grasp-only"];
+    let plan = run_with_stdin(&["plan", "-", "--max-actions", "3", "--no-timings", "--grasp-only"], &scene.to_string());
+    let plan: Value = serde_json::from_slice(&plan.stdout).unwrap();
+    let steps = plan["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 3);
+    let initial: Vec<Value> = scene["objects"].as_array().unwrap().iter().map(|o| o["pose"].clone()).collect();
+    let state = |k: usize| steps[k]["state"].as_array().unwrap().clone();
+    let last_q = |k: usize| -> Vec<f64> {
+        let w = steps[k]["joints"].as_array().unwrap().last().unwrap().as_array().unwrap();
+        w[1..].iter().map(|v| v.as_f64().unwrap()).collect()
+    };
+    let csv = |q: &[f64]| q.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(",");
+    let is_step = |answer: &str, k: usize, what: &str| {
+        let a: Value = serde_json::from_str(answer).unwrap();
+        assert_eq!(a["action"], steps[k]["action"], "{what}");
+        assert_eq!(a["joints"], steps[k]["joints"], "{what}");
+        assert_eq!(a["duration"], steps[k]["duration"], "{what}");
+        assert_eq!(a["joint_names"], json!(["joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6"]));
+    };
+    let from_home = next(&scene, &initial, None, &flags);
+    is_step(&from_home, 0, "from home");
+    let q1 = csv(&last_q(1));
+    let at_joints = next(&scene, &state(1), None, &["--grasp-only", "--joints", &q1]);
+    is_step(&at_joints, 2, "--joints");
+    let ee = end(&serde_json::to_string(&json!({"action": steps[1]["action"]})).unwrap());
+    let both = next(&scene, &state(1), Some(ee), &["--grasp-only", "--joints", &q1]);
+    assert_eq!(both, at_joints, "--ee at the joints' tip changes nothing here");
+
+    let lines = [
+        json!({"scene": scene}),
+        json!({"poses": state(0)}),
+        json!({"poses": state(1), "joints": last_q(1)}),
+        json!({"poses": state(1), "joints": [0.0, 0.0, 0.0, 0.0, 0.0]}),
+        json!({"poses": state(1), "joints": [0.0, 0.0, 0.0, 0.0, 9.0, 0.0]}),
+    ];
+    let input: String = lines.iter().map(|l| format!("{l}\n")).collect();
+    let out = run_with_stdin(&["serve", "--grasp-only"], &input);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let answers: Vec<String> = String::from_utf8(out.stdout).unwrap().lines().map(|l| format!("{l}\n")).collect();
+    assert_eq!(answers[0], from_home);
+    is_step(&answers[1], 1, "serve, from the last answer's end");
+    assert_eq!(answers[2], at_joints, "serve with joints is next --joints");
+    let field = |a: &str| serde_json::from_str::<Value>(a).unwrap()["field"].clone();
+    assert_eq!(field(&answers[3]), json!("joints"));
+    assert_eq!(field(&answers[4]), json!("joints[4]"));
+
+    for (bad, want) in [("0,0,0,0,0", "--joints:"), ("0,0,0,0,9,0", "--joints[4]:"), ("0,0,NaN,0,0,0", "--joints")] {
+        let out = run_with_stdin(&["next", "-", "--joints", bad], &scene.to_string());
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {err}");
+        assert!(err.contains(want) && out.stdout.is_empty(), "{bad}: {err}");
+    }
+}

@@ -104,7 +104,7 @@ pub use scene::{
     ArmDesc, ArmModel, Object, ObjectDesc, Problem, ReachDesc, Region, RegionDesc, Scene, SceneDesc, SceneError,
     ShapeDesc,
 };
-pub use session::Session;
+pub use session::{Answer, Session};
 pub use simulate::{KinematicModel, Simulator};
 
 /// The README's examples, compiled and run by `cargo test --doc`.

@@ -54,6 +54,12 @@ pub enum NoAction {
         /// Objects with a positive share of J.
         misplaced: usize,
     },
+    /// The chosen action's joint path cannot be built (a plan ends stuck there).
+    #[error("the arm cannot execute the chosen action: {reason}")]
+    Unexecutable {
+        /// Why not (`arm::MotionError`'s words).
+        reason: String,
+    },
 }
 
 fn stuck_reason(scene: &Scene, cost: &Cost) -> NoAction {
@@ -269,7 +275,7 @@ pub fn plan_with(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator, control
         let motion = match (state.reach().arm(), &joints) {
             (Some(arm), Some(q)) => match step_motion(arm, q, &chosen.action, &opts.motion) {
                 Ok(m) => Some(m),
-                Err(e) => break Status::Stuck { reason: format!("the arm cannot execute the chosen action: {e}") },
+                Err(e) => break Status::Stuck { reason: NoAction::Unexecutable { reason: e.to_string() }.to_string() },
             },
             _ => None,
         };

@@ -12,7 +12,14 @@
 //! exception is a time budget (`PlanOptions::time_budget`), under which saved time lets the
 //! search get further. A world that reports poses up to noise never gives the predicted
 //! state bit for bit; [`Session::snapping`] is the opt-in deadband that does.
+//!
+//! In an arm scene the session also keeps where the arm is, and [`Session::answer`] gives
+//! the action's joint path from there, built by the code `plan` builds its steps with
+//! (`arm::motion::step_motion`): the answer's path is the plan's step for the same state,
+//! end effector and joints, bit for bit (tested). How reported joints and `ee` relate:
+//! `arm::start`.
 
+use crate::arm::motion::{home_joints, step_motion, Motion};
 use crate::math::{Point, Pose, Real};
 use crate::options::PlanOptions;
 use crate::outcome::Outcome;
@@ -23,6 +30,19 @@ use crate::simulate::Simulator;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
+
+/// An answer of a closed loop: the action, the J it is predicted to leave, and in an arm
+/// scene its joint path from where the arm was.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Answer {
+    /// The action to execute.
+    pub action: Action,
+    /// J of the state the action is predicted to leave.
+    pub predicted_cost: Real,
+    /// The arm's joint path through the action (`None` in an annulus scene), from the
+    /// session's joints ([`Session::joints`]) to where the next one starts.
+    pub motion: Option<Motion>,
+}
 
 /// One closed loop's planner: [`Session::update`] with what was observed, then
 /// [`Session::next`].
@@ -40,6 +60,12 @@ pub struct Session<S: Simulator> {
     /// The state the last answered action is predicted to leave.
     last_predicted: Option<Vec<Pose>>,
     last_seconds: Real,
+    /// An arm scene's joints for the next answer's path (where the arm is); `None`: above
+    /// `ee` at `transit_z`, solved when an answer needs it (`update` without joints, as the
+    /// 3D world's loop calls it, pays no IK).
+    joints: Option<Vec<Real>>,
+    /// Where the last answer's joint path ends (what an update without joints assumes).
+    last_joints: Option<Vec<Real>>,
     /// Observed objects within this many metres of their predicted pose are taken at it
     /// (see [`Session::snapping`]); 0: never.
     snap: Real,
@@ -52,7 +78,11 @@ impl<S: Simulator> Session<S> {
     /// `robot.home`.
     pub fn new(scene: Scene, options: PlanOptions, simulator: S) -> Session<S> {
         let ee = scene.home();
+        // A valid arm scene reaches home (Scene::new checks it): where a plan starts.
+        let joints = scene.reach().arm().and_then(|a| home_joints(a, &ee).ok());
         Session {
+            joints,
+            last_joints: None,
             scene,
             options,
             simulator,
@@ -106,6 +136,13 @@ impl<S: Simulator> Session<S> {
         self.ee
     }
 
+    /// In an arm scene, the joints the next answer's path starts from (`None` after an
+    /// [`Session::update`] with an `ee` elsewhere than where the last answer ended: then
+    /// IK above it at `transit_z`, when answering).
+    pub fn joints(&self) -> Option<&[Real]> {
+        self.joints.as_deref()
+    }
+
     /// The observed state: every object's pose (scene order), and where the end effector is
     /// (`None`: where the last action [`Session::next`] answered ends, or, before any,
     /// where it was). The state is checked as a scene's poses are (finite, reachable, no
@@ -113,10 +150,32 @@ impl<S: Simulator> Session<S> {
     /// the session keeps its previous state. With [`Session::snapping`], objects observed
     /// near their predicted pose are then taken at it.
     pub fn update(&mut self, poses: &[Pose], ee: Option<Point>) -> Result<(), SceneError> {
-        let ee = match ee {
-            Some(p) => self.snap_ee(checked_point("ee", p)?),
-            None => self.last_end.unwrap_or(self.ee),
-        };
+        self.update_inner(poses, ee, None, false)
+    }
+
+    /// [`Session::update`] with, in an arm scene, where the arm is: `joints` (checked: one
+    /// per joint, finite, within the limits; errors name `joints` or `joints[k]`) determine
+    /// the tool tip, an `ee` given with them must agree within `arm::start::EE_TOLERANCE`
+    /// (else an error naming `ee`), and without `ee` their tip is the end effector. An `ee`
+    /// without joints puts the arm above it at `transit_z` (IK; unless it is where the last
+    /// answer ended, up to the snap tolerance: then at that answer's last joints); neither:
+    /// where the last [`Session::answer`] left it (or, without one, above the end effector).
+    /// Joints in an annulus scene are an error naming `joints`, and so is an `ee` the arm
+    /// cannot be above (naming `ee`).
+    pub fn update_arm(&mut self, poses: &[Pose], ee: Option<Point>, joints: Option<&[Real]>) -> Result<(), SceneError> {
+        self.update_inner(poses, ee, joints, true)
+    }
+
+    /// [`Session::update_arm`]; without `eager`, the IK above an `ee` waits for an answer.
+    fn update_inner(
+        &mut self,
+        poses: &[Pose],
+        ee: Option<Point>,
+        joints: Option<&[Real]>,
+        eager: bool,
+    ) -> Result<(), SceneError> {
+        let ee = ee.map(|p| checked_point("ee", p)).transpose()?;
+        let (ee, joints) = self.arm_at(ee, joints, eager)?;
         let observed = self.scene.with_poses(poses)?;
         // The session's own poses sent back (a line that moves only the end effector) are no
         // observation of the last action: nothing to snap.
@@ -126,23 +185,77 @@ impl<S: Simulator> Session<S> {
             None => (observed, 0),
         };
         self.ee = ee;
+        self.joints = joints;
         Ok(())
     }
 
-    /// What a `serve` line or a Python `Planner.next` call observes: [`Session::update`]
-    /// with `poses` (`None`: the state as it is) and `ee`; with neither, the session as it
-    /// is and nothing snapped.
-    pub fn observe(&mut self, poses: Option<&[Pose]>, ee: Option<Point>) -> Result<(), SceneError> {
-        match (poses, ee) {
-            (None, None) => {
+    /// The end effector and the arm's joints for the next answer, from what was reported
+    /// (see [`Session::update_arm`]).
+    fn arm_at(
+        &self,
+        ee: Option<Point>,
+        joints: Option<&[Real]>,
+        eager: bool,
+    ) -> Result<(Point, Option<Vec<Real>>), SceneError> {
+        use crate::arm::start::{agreeing_ee, checked_joints, joints_above, tip_xy};
+        let Some(arm) = self.scene.reach().arm() else {
+            if joints.is_some() {
+                return Err(SceneError::Invalid {
+                    field: "joints".into(),
+                    problem: "the scene has no arm (its reach is an annulus)".into(),
+                });
+            }
+            return Ok((ee.map_or_else(|| self.last_end.unwrap_or(self.ee), |p| self.snap_ee(p)), None));
+        };
+        let last = || self.last_end.unwrap_or(self.ee);
+        let above = |p: &Point| if eager { joints_above(arm, p).map(Some) } else { Ok(None) };
+        Ok(match (ee, joints) {
+            (_, Some(q)) => {
+                let q = checked_joints(arm, q)?;
+                let ee = match ee {
+                    Some(p) => agreeing_ee(arm, p, &q)?,
+                    None => tip_xy(arm, &q),
+                };
+                (self.snap_ee(ee), Some(q))
+            }
+            (Some(p), None) => {
+                let ee = self.snap_ee(p);
+                match (&self.last_joints, self.last_end) {
+                    // At the end of the last answer: its path's end, not a fresh IK branch.
+                    (Some(q), Some(end)) if ee.x.to_bits() == end.x.to_bits() && ee.y.to_bits() == end.y.to_bits() => {
+                        (ee, Some(q.clone()))
+                    }
+                    _ => (ee, above(&ee)?),
+                }
+            }
+            (None, None) => match (&self.last_joints, self.last_end) {
+                (Some(q), _) => (last(), Some(q.clone())),
+                // A decision without a path (`decide`): above where its action ends.
+                (None, Some(end)) => (end, None),
+                (None, None) => (self.ee, self.joints.clone()),
+            },
+        })
+    }
+
+    /// What a `serve` line or a Python `Planner.next` call observes: [`Session::update_arm`]
+    /// with `poses` (`None`: the state as it is), `ee` and `joints`; with none of them, the
+    /// session as it is and nothing snapped.
+    pub fn observe(
+        &mut self,
+        poses: Option<&[Pose]>,
+        ee: Option<Point>,
+        joints: Option<&[Real]>,
+    ) -> Result<(), SceneError> {
+        match (poses, ee, joints) {
+            (None, None, None) => {
                 self.snapped = 0;
                 Ok(())
             }
-            (Some(poses), ee) => self.update(poses, ee),
-            (None, ee) => {
+            (Some(poses), ee, joints) => self.update_arm(poses, ee, joints),
+            (None, ee, joints) => {
                 // A copy: `update` replaces the state the poses would be borrowed from.
                 let current = self.scene.poses().to_vec();
-                self.update(&current, ee)
+                self.update_arm(&current, ee, joints)
             }
         }
     }
@@ -191,6 +304,28 @@ impl<S: Simulator> Session<S> {
         self.decide().ok().map(|(o, _)| (o.action, o.cost_after))
     }
 
+    /// [`Session::next`] with, in an arm scene, the action's joint path from
+    /// [`Session::joints`] (`arm::motion::step_motion`, as `plan` builds a step's), whose
+    /// end the next update without joints starts from. `Err` says why there is no action:
+    /// sorted, stuck, or (`NoAction::Unexecutable`) the arm cannot follow the chosen one,
+    /// where a plan would end stuck.
+    pub fn answer(&mut self) -> Result<Answer, NoAction> {
+        let (o, _) = self.decide()?;
+        let unexecutable = |e: &dyn std::fmt::Display| NoAction::Unexecutable { reason: e.to_string() };
+        let motion = match self.scene.reach().arm() {
+            Some(arm) => {
+                let from = match &self.joints {
+                    Some(q) => q.clone(),
+                    None => crate::arm::start::joints_above(arm, &self.ee).map_err(|e| unexecutable(&e))?,
+                };
+                Some(step_motion(arm, &from, &o.action, &self.options.motion).map_err(|e| unexecutable(&e))?)
+            }
+            None => None,
+        };
+        self.last_joints = motion.as_ref().map(|m| m.end().to_vec());
+        Ok(Answer { action: o.action, predicted_cost: o.cost_after, motion })
+    }
+
     /// [`Session::next`] with the whole outcome (predicted state, transit) and whether the
     /// time budget ran out; `Err` says why there is no action (sorted, or stuck).
     pub fn decide(&mut self) -> Result<(Outcome, bool), NoAction> {
@@ -201,6 +336,8 @@ impl<S: Simulator> Session<S> {
         self.last_seconds = t0.elapsed().as_secs_f64();
         self.last_end = decision.as_ref().ok().map(|(o, _)| o.action.end());
         self.last_predicted = decision.as_ref().ok().map(|(o, _)| o.state.clone());
+        // No path was built: the next update without joints puts the arm above the end.
+        self.last_joints = None;
         decision
     }
 

@@ -31,8 +31,10 @@ pub use read_scene::{
     read_scene_bytes_with_warnings, read_scene_with_warnings, SCENE_FORMAT,
 };
 pub use read_urdf::{chain_from_urdf, resolve_urdf, URDF_FIELD};
-pub use read_value::{parse_value, point_from_value, poses_from_value, scene_from_value, scene_from_value_with_urdf};
-pub use write_plan::{error_to_json, next_snapped_to_json, next_to_json, plan_to_json, PLAN_FORMAT};
+pub use read_value::{
+    joints_from_value, parse_value, point_from_value, poses_from_value, scene_from_value, scene_from_value_with_urdf,
+};
+pub use write_plan::{answer_to_json, error_to_json, next_snapped_to_json, next_to_json, plan_to_json, PLAN_FORMAT};
 pub use write_scene::scene_desc_to_json;
 
 #[cfg(test)]

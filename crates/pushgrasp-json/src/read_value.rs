@@ -54,6 +54,22 @@ pub fn point_from_value(field: &str, v: &Value) -> Result<Point, JsonError> {
     Ok(Point::new(x, y))
 }
 
+/// A list of joint angles at `field` (radians). Numbers are checked to be numbers here;
+/// count, finiteness and limits are the arm's (`Session::update_arm`).
+pub fn joints_from_value(field: &str, v: &Value) -> Result<Vec<f64>, JsonError> {
+    let list = v
+        .as_array()
+        .ok_or_else(|| JsonError::invalid(field, format!("expected a list of joint angles, found {}", kind(v))))?;
+    list.iter()
+        .enumerate()
+        .map(|(k, x)| {
+            x.as_f64().ok_or_else(|| {
+                JsonError::invalid(format!("{field}[{k}]"), format!("expected a number, found {}", kind(x)))
+            })
+        })
+        .collect()
+}
+
 /// Exactly `N` numbers.
 fn numbers<const N: usize>(field: &str, v: &Value, what: &str) -> Result<[f64; N], JsonError> {
     let list = v
@@ -99,6 +115,9 @@ mod tests {
         assert_eq!(point_from_value("ee", &json!([0.25, -1])).unwrap(), Point::new(0.25, -1.0));
         assert_eq!(field(point_from_value("ee", &json!([0.25, null])).unwrap_err()), "ee[1]");
         assert_eq!(field(point_from_value("ee", &json!([0.25, 1, 2])).unwrap_err()), "ee");
+        assert_eq!(joints_from_value("joints", &json!([0.5, -1, 0])).unwrap(), vec![0.5, -1.0, 0.0]);
+        assert_eq!(field(joints_from_value("joints", &json!(0.5)).unwrap_err()), "joints");
+        assert_eq!(field(joints_from_value("joints", &json!([0.5, "1"])).unwrap_err()), "joints[1]");
     }
 
     #[test]

@@ -6,9 +6,11 @@
 //! time budget ran out for that step, `out_of_time: true`. One step per line.
 
 use crate::values::{line, Layout};
+use pushgrasp_core::arm::Motion;
 use pushgrasp_core::math::Pose;
 use pushgrasp_core::plan::{Action, Plan, Status};
 use pushgrasp_core::scene::Scene;
+use pushgrasp_core::session::Answer;
 use serde::Serialize;
 
 /// The value of the `format` field of a plan.
@@ -57,6 +59,18 @@ struct NextOut<'a> {
     predicted_cost: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     snapped: Option<usize>,
+    /// Arm scenes: the path's duration, the chain's joint names and the path, as a step's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    duration: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    joint_names: Option<Vec<&'a str>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    joints: Option<Vec<Vec<f64>>>,
+}
+
+/// A joint path as a step holds it: `[t, q1, ..., qn]` per waypoint, bit for bit.
+fn waypoints(m: &Motion) -> Vec<Vec<f64>> {
+    m.waypoints.iter().map(|(t, q)| std::iter::once(*t).chain(q.iter().copied()).collect()).collect()
 }
 
 fn pose(p: &Pose) -> [f64; 3] {
@@ -116,9 +130,7 @@ pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
             state: s.state.iter().map(pose).collect(),
             out_of_time: s.out_of_time,
             duration: s.motion.as_ref().map(|m| num(m.duration())),
-            joints: s.motion.as_ref().map(|m| {
-                m.waypoints.iter().map(|(t, q)| std::iter::once(*t).chain(q.iter().copied()).collect()).collect()
-            }),
+            joints: s.motion.as_ref().map(waypoints),
         })
         .collect();
     let (status, reason) = match &plan.status {
@@ -169,8 +181,17 @@ pub fn next_to_json(scene: &Scene, next: Option<&(Action, f64)>) -> String {
 /// when `snapped` is given (one line, with a newline).
 pub fn next_snapped_to_json(scene: &Scene, next: Option<&(Action, f64)>, snapped: Option<usize>) -> String {
     let out = match next {
-        Some((a, cost)) => NextOut { action: Some(action(scene, a)), predicted_cost: Some(num(*cost)), snapped },
-        None => NextOut { action: None, predicted_cost: None, snapped },
+        Some((a, cost)) => NextOut {
+            action: Some(action(scene, a)),
+            predicted_cost: Some(num(*cost)),
+            snapped,
+            duration: None,
+            joint_names: None,
+            joints: None,
+        },
+        None => {
+            NextOut { action: None, predicted_cost: None, snapped, duration: None, joint_names: None, joints: None }
+        }
     };
     let mut s = line(&out);
     s.push('\n');
@@ -186,6 +207,34 @@ pub fn error_to_json(error: &str, field: Option<&str>) -> String {
         field: Option<&'a str>,
     }
     let mut s = line(&ErrorOut { error, field });
+    s.push('\n');
+    s
+}
+
+/// A closed loop's answer (`next`, a `serve` line, `Planner.next`): `next`'s fields, then
+/// `"snapped": K` when `snapped` is given, and for an arm scene's action its path as a
+/// plan step has it (`"duration"`, `"joints"`) with the chain's `"joint_names"` (the URDF's,
+/// or the TX90's `joint_1`..`joint_6`) in between, so that it maps one to one onto a ROS
+/// `JointTrajectory` (one line, with a newline).
+pub fn answer_to_json(scene: &Scene, answer: Option<&Answer>, snapped: Option<usize>) -> String {
+    let out = match answer {
+        Some(a) => NextOut {
+            action: Some(action(scene, &a.action)),
+            predicted_cost: Some(num(a.predicted_cost)),
+            snapped,
+            duration: a.motion.as_ref().map(|m| num(m.duration())),
+            joint_names: a
+                .motion
+                .as_ref()
+                .and(scene.reach().arm())
+                .map(|arm| arm.arm.chain.joints.iter().map(|j| j.name.as_str()).collect()),
+            joints: a.motion.as_ref().map(waypoints),
+        },
+        None => {
+            NextOut { action: None, predicted_cost: None, snapped, duration: None, joint_names: None, joints: None }
+        }
+    };
+    let mut s = line(&out);
     s.push('\n');
     s
 }

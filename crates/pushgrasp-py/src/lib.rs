@@ -146,22 +146,46 @@ fn document<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
 }
 
 /// A scene from a dict (the scene JSON) or a path to a scene file. An arm's URDF is read
-/// relative to the scene file, or to the working directory for a dict.
+/// relative to the scene file, or to the working directory for a dict. Each unknown field
+/// is a `UserWarning` (`warnings.warn`), raised before the scene is validated, as the
+/// command line warns first: a typo is most often why a scene is invalid.
 fn read_scene(scene: &Bound<'_, PyAny>) -> PyResult<Scene> {
     let py = scene.py();
-    if scene.is_instance_of::<PyDict>() {
-        let v = to_value(scene, "")?;
-        return pushgrasp_json::scene_from_value_with_urdf(&v, |urdf| load_urdf(Path::new("."), urdf))
-            .map_err(|e| json_error(py, &e, None));
-    }
-    let Ok(path) = scene.extract::<PathBuf>() else {
-        let kind = scene.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
-        return Err(invalid(py, format!("scene: expected a dict or a path, found a {kind}"), Some("scene".into())));
+    let (text, dir, context) = if scene.is_instance_of::<PyDict>() {
+        (to_value(scene, "")?.to_string(), PathBuf::from("."), None)
+    } else {
+        let Ok(path) = scene.extract::<PathBuf>() else {
+            let kind = scene.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
+            return Err(invalid(py, format!("scene: expected a dict or a path, found a {kind}"), Some("scene".into())));
+        };
+        let bytes = std::fs::read(&path)?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            let offset = e.utf8_error().valid_up_to();
+            invalid(py, format!("{}: not UTF-8 text (invalid byte at offset {offset})", path.display()), None)
+        })?;
+        (text, path.parent().unwrap_or(Path::new(".")).to_path_buf(), Some(path.display().to_string()))
     };
-    let bytes = std::fs::read(&path)?;
-    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
-    pushgrasp_json::read_scene_bytes_with_urdf(&bytes, |urdf| load_urdf(&dir, urdf))
-        .map_err(|e| json_error(py, &e, Some(&path.display().to_string())))
+    let bad = |e: JsonError| {
+        let e = match (e, &context) {
+            // A dict's positions are in our re-serialized text, which the caller never saw.
+            (JsonError::Type { field, problem, .. }, None) => JsonError::Invalid { field, problem },
+            (other, _) => other,
+        };
+        json_error(py, &e, context.as_deref())
+    };
+    let (mut desc, warnings) = pushgrasp_json::parse_scene_with_warnings(&text).map_err(bad)?;
+    let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+    for w in &warnings {
+        let message = match &context {
+            Some(c) => format!("{c}: {w}"),
+            None => w.to_string(),
+        };
+        // A message with a NUL byte (from a field name) is shortened there.
+        let message = std::ffi::CString::new(message.split('\0').next().unwrap_or_default()).unwrap_or_default();
+        PyErr::warn(py, &category, &message, 1)?;
+    }
+    pushgrasp_json::resolve_urdf(&mut desc, |urdf| load_urdf(&dir, urdf)).map_err(bad)?;
+    Scene::new(&desc).map_err(|e| bad(JsonError::from(e)))
 }
 
 fn load_urdf(dir: &Path, urdf: &str) -> std::io::Result<String> {
@@ -295,22 +319,27 @@ impl Planner {
         Ok(Planner { stop: session.stopper(), session: Mutex::new(session), view, snap })
     }
 
-    /// next(poses=None, ee=None) -> dict
+    /// next(poses=None, ee=None, joints=None) -> dict
     ///
     /// The next action for the observed state, as `pushgrasp next` answers:
     /// {"action": {...}, "predicted_cost": J} or {"action": None} when there is none
-    /// (sorted, or stuck). `poses` are every object's [x, y, theta] in the scene's order, a
-    /// list or a numpy array of shape (N, 3) (None: the state as it was). `ee` is where the
-    /// end effector is, [x, y] (None: where the last answered action ends, at first
-    /// robot.home). Invalid input raises InvalidInput (a ValueError) naming the field
-    /// (`poses[3][1]`, `ee[0]`) and leaves the planner as it was. The GIL is released
-    /// while planning.
-    #[pyo3(signature = (poses=None, ee=None))]
+    /// (sorted, or stuck); in an arm scene also the action's "duration", "joint_names" and
+    /// "joints" (its path, [[t, q1, ..., q6], ...], as a plan step's). `poses` are every
+    /// object's [x, y, theta] in the scene's order, a list or a numpy array of shape (N, 3)
+    /// (None: the state as it was). `ee` is where the end effector is, [x, y]; `joints`
+    /// (arm scenes) where the arm is, one angle per joint, which the path starts from
+    /// (None for both: where the last answered action ends, at first the arm at
+    /// robot.home at transit_z; an `ee` given with `joints` must agree with their tool tip
+    /// within 1 cm). Invalid input raises InvalidInput (a ValueError) naming the field
+    /// (`poses[3][1]`, `ee[0]`, `joints[2]`) and leaves the planner as it was. The GIL is
+    /// released while planning.
+    #[pyo3(signature = (poses=None, ee=None, joints=None))]
     fn next<'py>(
         &self,
         py: Python<'py>,
         poses: Option<&Bound<'py, PyAny>>,
         ee: Option<&Bound<'py, PyAny>>,
+        joints: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let poses = match poses {
             Some(p) if !p.is_none() => {
@@ -327,17 +356,23 @@ impl Planner {
             }
             _ => None,
         };
+        let joints: Option<Vec<f64>> = match joints {
+            Some(q) if !q.is_none() => {
+                let v = to_value(q, "joints")?;
+                Some(pushgrasp_json::joints_from_value("joints", &v).map_err(|e| json_error(py, &e, None))?)
+            }
+            _ => None,
+        };
         let snapping = self.snap > 0.0;
         // A planning ahead under way ends at its next node and lets go of the session.
         self.stop.store(true, Ordering::Relaxed);
         let answer = run_detached(py, || {
             let mut session = lock(&self.session);
             let t0 = Instant::now();
-            session.observe(poses.as_deref(), ee)?;
-            let next = session.next();
+            session.observe(poses.as_deref(), ee, joints.as_deref())?;
+            let next = session.answer().ok();
             let snapped = session.snapped();
-            let text =
-                pushgrasp_json::next_snapped_to_json(session.scene(), next.as_ref(), snapping.then_some(snapped));
+            let text = pushgrasp_json::answer_to_json(session.scene(), next.as_ref(), snapping.then_some(snapped));
             *lock(&self.view) = View::of(&session, snapped, t0.elapsed().as_secs_f64());
             Ok::<_, pushgrasp_core::scene::SceneError>(text)
         });

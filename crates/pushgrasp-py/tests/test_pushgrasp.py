@@ -357,3 +357,55 @@ def test_a_urdf_arm_is_read_relative_to_the_scene_file(tmp_path, monkeypatch):
     assert pushgrasp.plan(twin, max_actions=2, no_timings=True) == expected
     poses = poses_of(builtin)
     assert pushgrasp.Planner(twin).next(poses) == pushgrasp.Planner(builtin).next(poses)
+
+
+# --- arm answers: joint paths (issue 23) ---------------------------------------------
+
+def arm_scene():
+    return cli(["gen", "--arm", "tx90", "--n", "8", "--regions", "2", "--seed", "5"])
+
+
+def test_arm_answers_carry_the_plans_joint_paths():
+    """Planner.next in an arm scene answers as `next` does, with the action's joint path:
+    from home the plan's first step, from the plan's joints after step 0 its second; bad
+    joints name the field and change nothing."""
+    scene = arm_scene()
+    plan = pushgrasp.plan(scene, grasp_only=True, max_actions=2, no_timings=True)
+    planner = pushgrasp.Planner(scene, grasp_only=True)
+    first = planner.next()
+    assert first == cli(["next", "-", "--grasp-only"], stdin=json.dumps(scene))
+    assert first["joint_names"] == ["joint_1", "joint_2", "joint_3", "joint_4", "joint_5", "joint_6"]
+    assert first["joints"] == plan["steps"][0]["joints"] and first["duration"] == plan["steps"][0]["duration"]
+    state = plan["steps"][0]["state"]
+    q = plan["steps"][0]["joints"][-1][1:]
+    raises("joints", planner.next, state, joints=q[:5])
+    raises("joints[4]", planner.next, state, joints=q[:4] + [9.0, q[5]])
+    raises("joints[2]", planner.next, state, joints=q[:2] + [float("nan")] + q[3:])
+    raises("ee", planner.next, state, ee=[q[0] + 1.0, 0.0], joints=q)
+    second = planner.next(state, joints=np.array(q))
+    assert second["joints"] == plan["steps"][1]["joints"]
+    csv = ",".join(repr(v) for v in q)
+    assert second == cli(["next", "-", "--grasp-only", "--joints", csv], stdin=json.dumps(with_poses(scene, state)))
+
+
+def test_unknown_fields_are_python_warnings_even_when_the_scene_is_invalid():
+    scene = load(SCENES / "unlabeled_n30.json")
+    scene["robot"]["hom"] = scene["robot"].pop("home", [0.0, 0.5])
+    with pytest.warns(UserWarning, match=r"robot\.hom: unknown field"):
+        pushgrasp.Planner(scene)
+    scene["objects"][1]["pose"] = scene["objects"][0]["pose"]
+    with pytest.warns(UserWarning, match=r"robot\.hom"):
+        with pytest.raises(ValueError):
+            pushgrasp.Planner(scene)
+
+
+def test_the_readmes_python_snippet_runs(tmp_path, monkeypatch):
+    """README.md's Python block, as written, on the Quick start's scene."""
+    text = (ROOT / "README.md").read_text()
+    blocks = text.split("```python\n")[1:]
+    assert blocks, "the README has a Python snippet"
+    cli_scene = cli(["gen", "--arm", "tx90", "--n", "24", "--regions", "2", "--labels", "mixed", "--seed", "1"])
+    (tmp_path / "scene.json").write_text(json.dumps(cli_scene))
+    monkeypatch.chdir(tmp_path)
+    for block in blocks:
+        exec(compile(block.split("```")[0], "README.md", "exec"), {})

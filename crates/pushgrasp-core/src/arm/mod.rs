@@ -4,13 +4,14 @@
 //!
 //! Files: `chain.rs` (joints, forward kinematics, the built-in TX90), `ik.rs` (the mounted
 //! arm and its damped-least-squares IK), `map.rs` (IK on a planar grid, global redundancy
-//! resolution, bilinear interpolation), `reachability.rs` (the paper's queries from the maps), `motion.rs` (joint waypoints and their timing).
+//! resolution, bilinear interpolation), `reachability.rs` (the paper's queries from the maps), `motion.rs` (joint waypoints and their timing), `start.rs` (where a closed-loop answer's path starts: reported joints checked, and their tip against `ee`).
 
 pub mod chain;
 pub(crate) mod ik;
 pub mod map;
 pub mod motion;
 pub mod reachability;
+pub mod start;
 
 pub use chain::{Chain, ChainError, Joint};
 pub use ik::{Arm, Target, Tip};
