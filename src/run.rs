@@ -10,10 +10,29 @@ use pushgrasp_core::planner::PlanOptions;
 use pushgrasp_core::scene::Scene;
 use pushgrasp_core::session::Session;
 use pushgrasp_physics::Rapier;
-use pushgrasp_world3d::{closed_loop, open_loop, Ending, Frame, Summary, World, WorldOptions};
+use pushgrasp_world3d::{closed_loop_until, open_loop_until, Ending, Frame, Summary, World, WorldOptions};
 use serde_json::{json, Value};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set by the first Ctrl-C: the run ends after the step under way and still writes its
+/// summary and LOG; a second Ctrl-C quits at once.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+fn stop_on_ctrl_c(quiet: bool) {
+    let handler = move || {
+        if STOP.swap(true, Ordering::SeqCst) {
+            eprintln!("pushgrasp run: interrupted twice: quit without a summary or LOG");
+            std::process::exit(130);
+        }
+        if !quiet {
+            eprintln!("pushgrasp run: Ctrl-C: stopping after this step (Ctrl-C again quits at once)");
+        }
+    };
+    // Without a handler (one already set) Ctrl-C kills the run as before.
+    let _ = ctrlc::set_handler(handler);
+}
 
 /// Executes a scene in the project's 3D world (rapier3d: the table, 5 cm prisms, the
 /// arm's links, the suction cup and the bar) and prints one JSON summary line:
@@ -32,7 +51,8 @@ pub struct RunArgs {
     /// The scene (pushgrasp-scene/1); `-` reads standard input.
     #[arg(value_name = "SCENE")]
     scene: PathBuf,
-    /// The world to execute in (only `3d`).
+    /// The world to execute in: `3d`, the project's rapier3d world (table, object prisms,
+    /// the arm's links, cup and bar; crates/pushgrasp-world3d), the only one and the default.
     #[arg(long, value_enum, default_value_t = WorldArg::ThreeD)]
     world: WorldArg,
     /// A plan for the scene (pushgrasp-plan/1) to execute open loop.
@@ -79,6 +99,8 @@ fn check_joins(plan: &pushgrasp_core::plan::Plan) -> Result<()> {
 
 pub fn run(a: RunArgs) -> Result<u8> {
     let WorldArg::ThreeD = a.world;
+    // First: a Ctrl-C at any time ends the run at its next step boundary, 0 steps if early.
+    stop_on_ctrl_c(a.quiet);
     let scene = read_scene(&a.scene, a.planner.strict)?;
     let plan = match &a.plan {
         Some(p) => {
@@ -101,11 +123,11 @@ pub fn run(a: RunArgs) -> Result<u8> {
     world.record_frames(log.is_some());
     let opts = PlanOptions { max_actions: a.max_actions, ..options(&a.planner) };
     let summary = match &plan {
-        Some(plan) => open_loop(&mut world, &scene, plan, &opts.motion),
+        Some(plan) => open_loop_until(&mut world, &scene, plan, &opts.motion, &STOP),
         None => {
             let reach_margin = a.planner.reach_margin.unwrap_or(pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN);
             let mut session = Session::new(scene.clone(), PlanOptions { reach_margin, ..opts }, Rapier::default());
-            closed_loop(&mut world, &mut session, a.max_actions)
+            closed_loop_until(&mut world, &mut session, a.max_actions, &STOP)
         }
     };
     if let Some((path, file)) = log {
@@ -152,6 +174,7 @@ fn tell(scene: &Scene, s: &Summary) {
         Ending::Lost => "stopped: objects lost".to_string(),
         Ending::InvalidState(e) => format!("stopped: the observed state is no valid scene state: {e}"),
         Ending::NoMotion(e) => format!("stopped: no joint path for the next action: {e}"),
+        Ending::Interrupted => "interrupted (Ctrl-C)".to_string(),
     };
     // If stderr is gone there is nobody to tell.
     let _ = writeln!(

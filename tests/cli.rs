@@ -528,6 +528,15 @@ fn unknown_scene_fields_warn_or_fail_under_strict() {
         assert_eq!(out.status.code(), Some(0), "{}: {}", file.display(), stderr(&out));
         assert!(out.stderr.is_empty(), "{}: {}", file.display(), stderr(&out));
     }
+    // Issue 23: the warning comes first even when the scene is also invalid (the typo is
+    // likely why): here an object is moved onto another.
+    v["objects"][1]["pose"] = v["objects"][0]["pose"].clone();
+    std::fs::write(&typo, serde_json::to_string(&v).unwrap()).unwrap();
+    let out = run(&["next", s(&typo)]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let said = stderr(&out);
+    let (warning, error) = (said.find("robot.hom: unknown field"), said.find("overlap"));
+    assert!(warning.is_some() && error.is_some() && warning < error, "{said}");
 }
 
 /// Issue 14: the plan's angles came out unwrapped (5.13 rad) and an already sorted scene
@@ -694,4 +703,26 @@ fn a_urdf_of_the_tx90_plans_exactly_as_the_built_in() {
     let (a, b) = (plan(&builtin), plan(&twin));
     assert!(json(&a)["steps"][0]["joints"].as_array().is_some_and(|j| !j.is_empty()));
     assert!(a == b, "the URDF twin's plan differs from the built-in's");
+}
+
+/// Issue 23: the README's snippets all run. Every `pushgrasp ...` line of its shell blocks
+/// (the Quick start's, in order, in one directory; `cargo ...` lines are the build and the
+/// test suite itself, not run here) exits 0 with the binary under test; its Python block is
+/// run by the Python suite (crates/pushgrasp-py/tests), its Rust block as a doctest.
+#[test]
+fn the_readmes_shell_snippets_run() {
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut ran = 0;
+    for block in readme.split("```sh\n").skip(1) {
+        let block = block.split("```").next().unwrap();
+        for line in block.lines().map(|l| l.split(" #").next().unwrap().trim()) {
+            let Some(args) = line.strip_prefix("pushgrasp ") else { continue };
+            let args: Vec<&str> = args.split_whitespace().collect();
+            let out = bin().args(&args).current_dir(dir.path()).output().unwrap();
+            assert_eq!(out.status.code(), Some(0), "{line}: {}", stderr(&out));
+            ran += 1;
+        }
+    }
+    assert!(ran >= 5, "the Quick start's commands ran: {ran}");
 }

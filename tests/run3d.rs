@@ -112,3 +112,33 @@ fn open_loop_runs_a_plan_and_refuses_plans_of_another_scene() {
         assert!(!log.exists(), "no LOG for invalid input");
     }
 }
+
+/// Issue 23: `run` interrupted by Ctrl-C exited 130 with no summary and a 0-byte LOG. Now
+/// the first SIGINT ends it at the next step boundary: the summary line, a LOG of the
+/// frames so far, "interrupted" on stderr, exit 1. (A 40-object closed loop in 3D runs far
+/// longer than the 2 s before the signal; had it ended first, it would have exited 0 with
+/// no "interrupted".)
+#[test]
+fn ctrl_c_writes_the_summary_and_the_log_so_far() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = gen(dir.path(), "s.json", &["--n", "40", "--seed", "2"]);
+    let log = dir.path().join("run.log");
+    let child = Command::new(env!("CARGO_BIN_EXE_pushgrasp"))
+        .args(["run", &scene, "--world", "3d", "--out", log.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{said}");
+    assert!(said.contains("interrupted"), "{said}");
+    let s = summary(&out);
+    assert_eq!(s["solved"], false);
+    let frames = std::fs::read_to_string(&log).unwrap();
+    assert!(frames.lines().count() >= 1, "the LOG holds the frames so far");
+    assert!(frames.lines().all(|l| serde_json::from_str::<Value>(l).is_ok()));
+}

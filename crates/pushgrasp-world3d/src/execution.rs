@@ -11,6 +11,7 @@ use pushgrasp_core::plan::{Action, Plan};
 use pushgrasp_core::scene::Scene;
 use pushgrasp_core::session::Session;
 use pushgrasp_core::simulate::Simulator;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// A push's 2D prediction against its 3D outcome.
@@ -40,6 +41,8 @@ pub enum Ending {
     InvalidState(String),
     /// The arm has no joint path for the chosen action.
     NoMotion(String),
+    /// The stop flag was set (`pushgrasp run` on Ctrl-C): the run ended at a step boundary.
+    Interrupted,
 }
 
 /// What a run did (FORMATS.md, `pushgrasp run`'s summary line, and more).
@@ -152,8 +155,23 @@ pub fn track_for(world: &World, scene: &Scene, action: &Action, opts: &MotionOpt
 /// Open loop: the plan's steps as written, each along its `joints` (arm scenes) or the
 /// floating end effector's path. A plan from a file must have been read against `scene`.
 pub fn open_loop(world: &mut World, scene: &Scene, plan: &Plan, opts: &MotionOptions) -> Summary {
+    open_loop_until(world, scene, plan, opts, &AtomicBool::new(false))
+}
+
+/// [`open_loop`], ending before the next step once `stop` is set.
+pub fn open_loop_until(
+    world: &mut World,
+    scene: &Scene,
+    plan: &Plan,
+    opts: &MotionOptions,
+    stop: &AtomicBool,
+) -> Summary {
     let mut s = Summary::new();
     for (k, step) in plan.steps.iter().enumerate() {
+        if stop.load(Ordering::SeqCst) {
+            s.ending = Ending::Interrupted;
+            break;
+        }
         if let (0, Some(m)) = (k, &step.motion) {
             world.set_joints(&m.waypoints[0].1);
         }
@@ -185,10 +203,24 @@ pub fn open_loop(world: &mut World, scene: &Scene, plan: &Plan, opts: &MotionOpt
 /// scene state (an object lost: off the table, tipped over, out of reach), which stops
 /// the loop. Objects knocked but upright and in reach are simply planned on.
 pub fn closed_loop<S: Simulator>(world: &mut World, session: &mut Session<S>, max_actions: usize) -> Summary {
+    closed_loop_until(world, session, max_actions, &AtomicBool::new(false))
+}
+
+/// [`closed_loop`], ending before the next decision once `stop` is set.
+pub fn closed_loop_until<S: Simulator>(
+    world: &mut World,
+    session: &mut Session<S>,
+    max_actions: usize,
+    stop: &AtomicBool,
+) -> Summary {
     let scene = session.scene().clone();
     let motion = session.options().motion;
     let mut s = Summary::new();
     loop {
+        if stop.load(Ordering::SeqCst) {
+            s.ending = Ending::Interrupted;
+            break;
+        }
         let poses = world.poses();
         if !world.losses().is_empty() {
             s.ending = Ending::Lost;

@@ -50,7 +50,7 @@ pub mod options;
 pub mod track;
 pub mod world;
 
-pub use execution::{closed_loop, open_loop, Ending, PushRecord, Summary};
+pub use execution::{closed_loop, closed_loop_until, open_loop, open_loop_until, Ending, PushRecord, Summary};
 
 /// The planner's reach margin (`PlanOptions::reach_margin`, m) for a closed loop in this
 /// world, unless the caller sets one: a push's 3D outcome differs from its 2D prediction
