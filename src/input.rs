@@ -48,16 +48,17 @@ pub(crate) fn read_scene(path: &Path, strict: bool) -> Result<Scene> {
                 .with_context(|| label(path));
         }
     }
-    let dir = if is_stdin(path) { Path::new(".") } else { path.parent().unwrap_or(Path::new(".")) };
-    pushgrasp_json::resolve_urdf(&mut desc, |urdf| {
-        std::fs::read_to_string(dir.join(urdf)).map_err(|e| format!("cannot read {}: {e}", dir.join(urdf).display()))
-    })
-    .with_context(|| label(path))?;
-    let scene = Scene::new(&desc).map_err(pushgrasp_json::JsonError::from).with_context(|| label(path))?;
+    // Before validation: a typo (`robot.hom`) is most often why a scene is invalid.
     let mut stderr = std::io::stderr().lock();
     for w in &warnings {
         // If stderr is gone there is nobody to warn.
         let _ = writeln!(stderr, "pushgrasp: {}: warning: {w}", label(path));
     }
-    Ok(scene)
+    drop(stderr);
+    let dir = if is_stdin(path) { Path::new(".") } else { path.parent().unwrap_or(Path::new(".")) };
+    pushgrasp_json::resolve_urdf(&mut desc, |urdf| {
+        std::fs::read_to_string(dir.join(urdf)).map_err(|e| format!("cannot read {}: {e}", dir.join(urdf).display()))
+    })
+    .with_context(|| label(path))?;
+    Scene::new(&desc).map_err(pushgrasp_json::JsonError::from).with_context(|| label(path))
 }
