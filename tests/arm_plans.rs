@@ -15,8 +15,9 @@
 //! 8. a push: the tool at `start` and later at `start + distance * direction` (1 mm, at
 //!    `push_z`, pointing down within 0.01 rad), and in between within 2 mm of the segment,
 //!    at `push_z` (2 mm), pointing down;
-//! 9. a grasp: the tool at `from` and later at `to` (1 mm, at `grasp_z`, pointing down);
-//! 10. no object a step moves ends where no IK solution puts the tool tip at `grasp_z`.
+//! 9. a grasp: the tool at `from` and later at `to` (1 mm, at the object's height, its
+//!    `height` or `grasp_z`, pointing down);
+//! 10. no object a step moves ends where no IK solution puts the tool tip at its height.
 //!
 //! Forward kinematics and the reach check use the core's chain and IK (from spread seeds,
 //! not the map); the chain's kinematics are tested by hand elsewhere (arm/chain.rs,
@@ -42,6 +43,8 @@ struct ArmScene {
     seeds: Vec<Vec<Real>>,
     /// The objects' positions in the scene.
     start: Vec<Point>,
+    /// The objects' heights (`height`, else `grasp_z`), where the tip grasps them.
+    tops: Vec<Real>,
 }
 
 fn arm_scene(path: &Path) -> ArmScene {
@@ -67,7 +70,8 @@ fn arm_scene(path: &Path) -> ArmScene {
     let home = desc.home.unwrap_or(desc.base);
     let seeds = arm.seeds(32);
     let start = desc.objects.iter().map(|o| Point::new(o.pose[0], o.pose[1])).collect();
-    ArmScene { arm, heights, home: Point::new(home[0], home[1]), seeds, start }
+    let tops = desc.objects.iter().map(|o| o.height.unwrap_or(heights.grasp)).collect();
+    ArmScene { arm, heights, home: Point::new(home[0], home[1]), seeds, start, tops }
 }
 
 fn f(v: &Value) -> Real {
@@ -169,7 +173,8 @@ fn check(s: &ArmScene, plan: &Value) -> Vec<String> {
                 }
             }
             Some("grasp") => {
-                let z = s.heights.grasp;
+                let object = a["object"].as_str().and_then(|o| o.trim_start_matches('o').parse::<usize>().ok());
+                let z = object.and_then(|i| s.tops.get(i)).copied().unwrap_or(Real::NAN);
                 let k1 = (0..q.len()).find(|&i| at(i, &xy(&a["from"]), z));
                 let k2 = (0..q.len()).rev().find(|&i| at(i, &xy(&a["to"]), z));
                 if !matches!((k1, k2), (Some(k1), Some(k2)) if k1 <= k2) {
@@ -181,7 +186,7 @@ fn check(s: &ArmScene, plan: &Value) -> Vec<String> {
         let now: Vec<Point> = step["state"].as_array().map_or(vec![], |a| a.iter().map(xy).collect());
         for (i, p) in now.iter().enumerate() {
             if poses.get(i).is_none_or(|o| (o - p).norm() > 1e-9) {
-                let t = Target { point: Point3r::new(p.x, p.y, s.heights.grasp), yaw: None };
+                let t = Target { point: Point3r::new(p.x, p.y, s.tops[i]), yaw: None };
                 if s.arm.solve_any(&t, &s.seeds).is_none() {
                     v.push(format!("step {k}: rule 10: object {i} left out of reach at ({:.3}, {:.3})", p.x, p.y));
                 }
@@ -214,7 +219,7 @@ fn plans() -> &'static Vec<(String, PathBuf, Value)> {
     static PLANS: OnceLock<Vec<(String, PathBuf, Value)>> = OnceLock::new();
     PLANS.get_or_init(|| {
         let mut v = Vec::new();
-        for name in ["arm_tx90_n20.json", "arm_ur5_n20.json"] {
+        for name in ["arm_tx90_n20.json", "arm_ur5_n20.json", "arm_tx90_mixed_heights_n20.json"] {
             for extra in [&[][..], &["--grasp-only"][..]] {
                 let p = data(name);
                 v.push((format!("{name} {extra:?}"), p.clone(), plan_of(&p, extra)));
@@ -222,6 +227,28 @@ fn plans() -> &'static Vec<(String, PathBuf, Value)> {
         }
         v
     })
+}
+
+/// Issue 21: arm_tx90_mixed_heights_n20.json is arm_tx90_n20.json with objects 3, 4, 5 and 8 cm
+/// tall (in turn, o0 at 3 cm): its plans pass rule 9 at each object's own top, and the
+/// same plans checked as if every object were `grasp_z` tall fail it, so the rule sees
+/// the heights (and the plans grasp at them, not at `grasp_z`).
+#[test]
+fn grasps_are_at_each_objects_own_top() {
+    for (what, path, plan) in plans().iter().filter(|p| p.0.contains("mixed_heights")) {
+        let s = arm_scene(path);
+        let mut heights: Vec<Real> = s.tops.clone();
+        heights.sort_by(Real::total_cmp);
+        heights.dedup();
+        assert_eq!(heights, [0.03, 0.04, 0.05, 0.08], "{what}");
+        let v = check(&s, plan);
+        assert!(v.is_empty(), "{what}: {v:#?}");
+        let grasps = plan["steps"].as_array().unwrap().iter().filter(|s| s["action"]["type"] == "grasp").count();
+        let flat = ArmScene { tops: vec![s.heights.grasp; s.tops.len()], ..arm_scene(path) };
+        let v = check(&flat, plan);
+        let missed = v.iter().filter(|m| m.contains("rule 9")).count();
+        assert!(grasps > 0 && missed > 0, "{what}: {grasps} grasps, {missed} missed at grasp_z: {v:?}");
+    }
 }
 
 #[test]

@@ -7,7 +7,7 @@
 //! The path is the one `motion.rs` follows: travel from above where the arm is to above
 //! the action's start, and the action (a push at the push speed; a grasp's travel from pick
 //! to place); for an arm, each descent to and rise from the table at the approach speed,
-//! between `transit_z` and `push_z` or `grasp_z`. An annulus has no heights, so its path is
+//! between `transit_z` and `push_z` or the grasped object's height. An annulus has no heights, so its path is
 //! the planar one. Each segment takes its length at the tip's speed limit, ramped up and
 //! down as `motion.rs` ramps it. Where the arm's joint path is that path at those limits
 //! the estimate is its duration exactly. It is not always: joint speed limits (a wrist
@@ -49,15 +49,21 @@ pub(crate) fn action_seconds(action: &Action, ee: &Point, heights: Option<&Heigh
             travel + 2.0 * seg(z, opts.approach_speed) + seg(*distance, opts.push_speed)
         }
         Action::Grasp { from, to, .. } => {
+            // `heights.grasp` is the grasped object's height (`seconds_in`).
             let z = heights.map_or(0.0, |h| h.transit - h.grasp);
             travel + 4.0 * seg(z, opts.approach_speed) + seg((to.point() - from.point()).norm(), opts.travel_speed)
         }
     }
 }
 
-/// `action_seconds` in `scene` (its arm's heights, if it has an arm).
+/// `action_seconds` in `scene` (its arm's heights, if it has an arm, a grasp's at the
+/// object's own height).
 pub fn seconds_in(scene: &Scene, action: &Action, ee: &Point, opts: &MotionOptions) -> Real {
-    action_seconds(action, ee, scene.reach().arm().map(|a| &a.heights), opts)
+    let heights = scene.reach().arm().map(|a| match action {
+        Action::Grasp { object, .. } => Heights { grasp: scene.height(*object), ..a.heights },
+        Action::Push { .. } => a.heights,
+    });
+    action_seconds(action, ee, heights.as_ref(), opts)
 }
 
 #[cfg(test)]

@@ -211,16 +211,23 @@ fn arm_plans_are_bit_for_bit_the_same() {
 /// them too (`motion::floor`): over chains of random grasps between reachable points on
 /// both arms (each from where the last ended, as in a plan), every waypoint away from
 /// the vertical moves over the start, the pick and the place is at or above the floor, or
-/// at or above the rise over a pick or place the arm cannot rise from that high.
+/// at or above the rise over a pick or place the arm cannot rise from that high. Issue 21:
+/// on the TX90 again with objects 3, 5 and 8 cm tall, each grasp picking and placing at
+/// its object's own top, the floor over the tallest (8 cm) and, carrying, that plus the
+/// carried object's height.
 #[test]
 fn travel_keeps_the_tool_above_the_objects() {
     use pushgrasp_core::arm::motion::{floor, home_joints, step_motion};
     use pushgrasp_core::math::Pose;
     use pushgrasp_core::plan::Action;
-    for (name, arm) in [("tx90", tx90()), ("ur5", ur5())] {
+    let mixed = vec![0.05, 0.03, 0.08];
+    for (name, arm, tops) in [("tx90", tx90(), vec![]), ("ur5", ur5(), vec![]), ("tx90 mixed", tx90(), mixed)] {
         let home = Point::new(0.0, 0.35);
-        let reach = ArmReach::new(arm, Heights::default(), home, &MapOptions::default());
-        let (empty, loaded) = (floor(&reach, false), floor(&reach, true));
+        let reach = ArmReach::with_objects(arm, Heights::default(), tops.clone(), home, &MapOptions::default());
+        let empty = floor(&reach, None);
+        let tallest = tops.iter().copied().fold(0.05, Real::max);
+        assert_eq!(empty, tallest + 0.01, "{name}");
+        assert_eq!(reach.tops.len(), tops.len().saturating_sub(1), "{name}: a map per height but grasp_z's");
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let mut from = home_joints(&reach, &home).expect("home is reachable");
         let mut grasps = 0;
@@ -234,12 +241,17 @@ fn travel_keeps_the_tool_above_the_objects() {
                 continue;
             }
             let (tp, tq) = (rng.gen_range(-PI..PI), rng.gen_range(-PI..PI));
-            let action = Action::Grasp { object: 0, from: Pose::new(p.x, p.y, tp), to: Pose::new(q.x, q.y, tq) };
+            let object = grasps % tops.len().max(1);
+            let z = tops.get(object).copied().unwrap_or(0.05);
+            let loaded = floor(&reach, Some(z));
+            assert_eq!(loaded, (tallest + z + 0.01).min(0.12 - 1e-3), "{name}");
+            let action = Action::Grasp { object, from: Pose::new(p.x, p.y, tp), to: Pose::new(q.x, q.y, tq) };
             let Ok(m) = step_motion(&reach, &from, &action, &Default::default()) else { continue };
             grasps += 1;
             let start = reach.arm.tip(&from).point;
             let tips: Vec<Point3r> = m.waypoints.iter().map(|(_, x)| reach.arm.tip(x).point).collect();
-            let at = |k: usize, c: &Point| (tips[k].xy() - c).norm() <= 1e-3 && (tips[k].z - 0.05).abs() <= 1e-3;
+            // The tip picks and places at the object's own top.
+            let at = |k: usize, c: &Point| (tips[k].xy() - c).norm() <= 1e-3 && (tips[k].z - z).abs() <= 1e-3;
             let k1 = (0..tips.len()).find(|&k| at(k, &p)).expect("picks");
             let k2 = (k1..tips.len()).rev().find(|&k| at(k, &q)).expect("places");
             let away = |k: usize| {

@@ -5,8 +5,9 @@
 //! action's start, descends, acts, and rises again:
 //! - a push descends to `push_z` at `start`, with the bar (the flange's x axis) across the
 //!   push direction, and follows the segment to its end;
-//! - a grasp descends to `grasp_z` at the object (pick), rises, travels, turns the tool by
-//!   the object's turn, descends at `to` (place) and rises.
+//! - a grasp descends to the object's top (its height, `grasp_z` by default) at the object
+//!   (pick), rises, travels, turns the tool by the object's turn, descends at `to` (place)
+//!   and rises.
 //!
 //! Acting and vertical motions are Cartesian: IK at points a few millimetres apart, each
 //! seeded by the one before, so the tip follows the line. Travel at `transit_z` is
@@ -147,29 +148,30 @@ pub fn step_motion(
                 down.last().expect("non-empty"),
                 opts.travel_speed,
                 opts.approach_speed,
-                false,
+                None,
             ));
             segments.push(Segment { q: reversed(&down), speed: opts.approach_speed });
             segments.push(Segment { q: line, speed: opts.push_speed });
             segments.push(Segment { q: up, speed: opts.approach_speed });
         }
-        Action::Grasp { from: pick, to: place, .. } => {
+        Action::Grasp { object, from: pick, to: place } => {
             let (p, q) = (pick.point(), place.point());
-            let q_pick = arm.joints_at(&arm.grasp, &p, None, None).ok_or_else(|| unreachable(&p, arm.grasp.z))?;
-            let up_pick = grasp_rise(arm, &q_pick, &p, from);
+            // The tip picks and places at the object's top.
+            let layer = arm.grasp_layer(*object);
+            let q_pick = arm.joints_at(layer, &p, None, None).ok_or_else(|| unreachable(&p, layer.z))?;
+            let up_pick = grasp_rise(arm, &q_pick, &p, from, layer);
             // The cup turns the object with the tool: the tool turns by the object's turn.
             let turn = wrap(place.theta - pick.theta);
             let yaw_place = arm.arm.tip(&up_pick[0]).yaw() + turn;
-            let q_place =
-                arm.joints_at(&arm.grasp, &q, Some(yaw_place), None).ok_or_else(|| unreachable(&q, arm.grasp.z))?;
-            let up_place = grasp_rise(arm, &q_place, &q, up_pick.last().expect("non-empty"));
+            let q_place = arm.joints_at(layer, &q, Some(yaw_place), None).ok_or_else(|| unreachable(&q, layer.z))?;
+            let up_place = grasp_rise(arm, &q_place, &q, up_pick.last().expect("non-empty"), layer);
             segments.extend(travel(
                 arm,
                 from,
                 up_pick.last().expect("non-empty"),
                 opts.travel_speed,
                 opts.approach_speed,
-                false,
+                None,
             ));
             segments.push(Segment { q: reversed(&up_pick), speed: opts.approach_speed });
             segments.push(Segment { q: up_pick.clone(), speed: opts.approach_speed });
@@ -179,7 +181,7 @@ pub fn step_motion(
                 up_place.last().expect("non-empty"),
                 opts.travel_speed,
                 opts.approach_speed,
-                true,
+                Some(layer.z),
             ));
             segments.push(Segment { q: reversed(&up_place), speed: opts.approach_speed });
             segments.push(Segment { q: up_place, speed: opts.approach_speed });
@@ -301,7 +303,7 @@ fn reversed(q: &[Vec<Real>]) -> Vec<Vec<Real>> {
 fn rise(arm: &ArmReach, q: &[Real], layer: &Layer) -> Vec<Vec<Real>> {
     // Above the objects' tops the tool's yaw is free: where the arm cannot hold it higher
     // (a wrist turning against its limit), it may turn.
-    lift(arm, q, layer.z, arm.heights.transit, floor(arm, false))
+    lift(arm, q, layer.z, arm.heights.transit, floor(arm, None))
 }
 
 /// From joints `q` with the tip at height `z0`, straight up to `z1` (or as high as the arm
@@ -339,10 +341,11 @@ fn lift(arm: &ArmReach, q: &[Real], z0: Real, z1: Real, free_above: Real) -> Vec
 ///
 /// The first two are what travel was before the floor was checked, so paths that cleared
 /// it are unchanged.
-fn travel(arm: &ArmReach, a: &[Real], b: &[Real], speed: Real, approach: Real, loaded: bool) -> Vec<Segment> {
+/// `carrying`: the height of the object the tool carries, if any.
+fn travel(arm: &ArmReach, a: &[Real], b: &[Real], speed: Real, approach: Real, carrying: Option<Real>) -> Vec<Segment> {
     let (za, zb) = (arm.arm.tip(a).point.z, arm.arm.tip(b).point.z);
     // Ends that could not rise to the floor: travel no lower than they are.
-    let floor = floor(arm, loaded).min(za - 1e-4).min(zb - 1e-4);
+    let floor = floor(arm, carrying).min(za - 1e-4).min(zb - 1e-4);
     let mut best: Option<(Real, Vec<Segment>)> = None;
     for lift in LIFTS {
         let (up_a, up_b) = if lift == 0.0 {
@@ -388,13 +391,13 @@ const LIFTS: [Real; 6] = [0.0, 0.01, 0.03, 0.1, 0.2, 0.3];
 /// Clearance of the travelling tool tip (or of its load's bottom) over the objects' tops.
 pub const CLEARANCE: Real = 0.01;
 
-/// The lowest a travelling tool tip may pass: [`CLEARANCE`] above the objects' tops
-/// (`grasp_z`), and carrying an object (as tall as `grasp_z`) that much higher again, but
-/// never above just under `transit_z`, where travel is meant to be.
-pub fn floor(arm: &ArmReach, loaded: bool) -> Real {
-    let h = &arm.heights;
-    let tops = if loaded { 2.0 * h.grasp } else { h.grasp };
-    (tops + CLEARANCE).min(h.transit - 1e-3)
+/// The lowest a travelling tool tip may pass: [`CLEARANCE`] above the tallest object's top
+/// ([`ArmReach::tallest`]: the arm has no poses, so every object counts as near the path),
+/// and carrying an object of height `carrying`, that much higher again (its bottom clears
+/// the tops), but never above just under `transit_z`, where travel is meant to be.
+pub fn floor(arm: &ArmReach, carrying: Option<Real>) -> Real {
+    let tops = arm.tallest() + carrying.unwrap_or(0.0);
+    (tops + CLEARANCE).min(arm.heights.transit - 1e-3)
 }
 
 /// The lowest tool tip along `q` once subdivided as it will be executed.
@@ -452,22 +455,22 @@ fn arc(arm: &ArmReach, a: &[Real], b: &[Real]) -> Option<Vec<Vec<Real>>> {
 /// the one whose top is nearest `near` in joint space (the least reconfiguration), else the
 /// one that rises highest. The descent is this rise reversed, so the tool reaches the
 /// object on that branch.
-fn grasp_rise(arm: &ArmReach, q: &[Real], x: &Point, near: &[Real]) -> Vec<Vec<Real>> {
+fn grasp_rise(arm: &ArmReach, q: &[Real], x: &Point, near: &[Real], layer: &Layer) -> Vec<Vec<Real>> {
     let top = |r: &[Vec<Real>]| arm.arm.tip(r.last().expect("non-empty")).point.z;
     let high = arm.heights.transit - 1e-6;
-    let first = rise(arm, q, &arm.grasp);
+    let first = rise(arm, q, layer);
     if top(&first) >= high {
         return first;
     }
     let apart = |r: &[Vec<Real>]| {
         r.last().expect("non-empty").iter().zip(near).map(|(a, b)| (a - b).abs()).fold(0.0, Real::max)
     };
-    let t = Target { point: Point3r::new(x.x, x.y, arm.grasp.z), yaw: Some(arm.arm.tip(q).yaw()) };
+    let t = Target { point: Point3r::new(x.x, x.y, layer.z), yaw: Some(arm.arm.tip(q).yaw()) };
     let mut highest = first;
     let mut nearest: Option<(Real, Vec<Vec<Real>>)> = None;
     for seed in arm.arm.seeds(BRANCH_SEEDS) {
         let Some(b) = arm.arm.solve(&t, &seed, 200) else { continue };
-        let r = rise(arm, &b, &arm.grasp);
+        let r = rise(arm, &b, layer);
         if top(&r) >= high {
             let d = apart(&r);
             if nearest.as_ref().is_none_or(|(n, _)| d < *n) {
