@@ -152,6 +152,7 @@ fn decision_speed(quick: bool) -> Result<String> {
             labels: Labels::Unlabelled,
             shapes: Shapes::Cubes,
             size,
+            height: None,
             cluster: 0.0,
             seed,
         })?;

@@ -211,6 +211,9 @@ struct GenArgs {
     /// Object size in metres.
     #[arg(long, value_name = "S", default_value_t = GenParams::default().size, value_parser = finite)]
     size: f64,
+    /// Object height in metres (default: the size, so cubes are cubes).
+    #[arg(long, value_name = "H", value_parser = finite)]
+    height: Option<f64>,
     /// Clustering: 0 spread over the work area, 1 packed tightly.
     #[arg(long, value_name = "X", default_value_t = GenParams::default().cluster, value_parser = finite)]
     cluster: f64,
@@ -635,6 +638,7 @@ fn gen(a: GenArgs) -> Result<u8> {
         labels: a.labels.into(),
         shapes: a.shapes.into(),
         size: a.size,
+        height: a.height,
         cluster: a.cluster,
         seed: a.seed,
     };

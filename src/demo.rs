@@ -14,7 +14,16 @@ use std::path::Path;
 /// The embedded default scene: 30 cubes of two categories (80/20) and two regions in
 /// front of the built-in TX90 arm (`gen --arm tx90`).
 pub fn default_scene() -> GenParams {
-    GenParams { n: 30, regions: 2, labels: Labels::Mixed, shapes: Shapes::Cubes, size: 0.05, cluster: 0.5, seed: 7 }
+    GenParams {
+        n: 30,
+        regions: 2,
+        labels: Labels::Mixed,
+        shapes: Shapes::Cubes,
+        size: 0.05,
+        height: None,
+        cluster: 0.5,
+        seed: 7,
+    }
 }
 
 /// Runs the demo into `out`; returns the summary to print.

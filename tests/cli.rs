@@ -271,6 +271,28 @@ fn gen_out_writes_the_file() {
     assert_eq!(json(&std::fs::read(&path).unwrap())["objects"].as_array().unwrap().len(), 6);
 }
 
+/// Issue 21: `--height` goes into every object, and an arm's heights follow it.
+#[test]
+fn gen_height_is_written() {
+    let out = run(&["gen", "--n", "4", "--size", "0.03", "--height", "0.07"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let scene = json(&out.stdout);
+    assert!(scene["objects"].as_array().unwrap().iter().all(|o| o["height"] == 0.07 && o["shape"]["box"][0] == 0.03));
+    let out = run(&["gen", "--arm", "tx90", "--n", "4", "--size", "0.025"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let scene = json(&out.stdout);
+    assert!(scene["objects"].as_array().unwrap().iter().all(|o| o["height"] == 0.025));
+    let arm = &scene["robot"]["reach"]["arm"];
+    assert_eq!((arm["grasp_z"].as_f64(), arm["push_z"].as_f64()), (Some(0.025), Some(0.0125)));
+    let out = run(&["gen", "--arm", "tx90", "--n", "4", "--height", "0.13"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("--height: 0.13 m tall objects must be below the arm's transit_z"),
+        "{}",
+        stderr(&out)
+    );
+}
+
 #[test]
 fn gen_rejects_bad_parameters() {
     for args in [
@@ -280,6 +302,9 @@ fn gen_rejects_bad_parameters() {
         &["gen", "--regions", "9"],
         &["gen", "--labels", "sorted"],
         &["gen", "--n", "-3"],
+        &["gen", "--height", "0"],
+        &["gen", "--height", "nan"],
+        &["gen", "--arm", "tx90", "--n", "4", "--height", "0.12"],
     ] {
         let out = run(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));

@@ -53,6 +53,13 @@
 //! Shapes: `Cubes` are `size` x `size` boxes; `Mixed` draws per object a box (aspect 0.6 to
 //! 1, long side `size`), a triangle, a pentagon or a hexagon (regular or slightly irregular,
 //! about `size` across, the reference point at the centroid). Ids are `o0`.. and `r0`...
+//!
+//! Heights: every object is a prism `height` tall (`size` unless given: `Cubes` are cubes),
+//! written into each object. An arm scene grasps at that height (`grasp_z`, written when
+//! it is not the default 0.05, so that the arm's maps are built at two heights only) and
+//! pushes at `push_z` = min(0.02, height / 2), at or below the objects' mid-height so that
+//! the bar does not topple small ones (written when below 0.02); a height not below the
+//! arm's `transit_z` (0.12) is an error.
 
 use crate::arm::{Arm, ArmReach, Heights, MapOptions};
 use crate::math::{Isometry, Point, Real, Vector};
@@ -96,6 +103,8 @@ pub struct GenParams {
     pub shapes: Shapes,
     /// Object size in metres (default 0.05).
     pub size: Real,
+    /// Object height in metres; `size` when `None` (cubes).
+    pub height: Option<Real>,
     /// How tightly objects are clustered: 0 spread over the work area, 1 packed tightly.
     pub cluster: Real,
     /// The random generator's seed: the same seed, the same scene.
@@ -104,7 +113,16 @@ pub struct GenParams {
 
 impl Default for GenParams {
     fn default() -> Self {
-        Self { n: 50, regions: 2, labels: Labels::Unlabelled, shapes: Shapes::Cubes, size: 0.05, cluster: 0.5, seed: 0 }
+        Self {
+            n: 50,
+            regions: 2,
+            labels: Labels::Unlabelled,
+            shapes: Shapes::Cubes,
+            size: 0.05,
+            height: None,
+            cluster: 0.5,
+            seed: 0,
+        }
     }
 }
 
@@ -189,7 +207,40 @@ fn check(p: &GenParams) -> Result<(), GenError> {
     if !(p.cluster.is_finite() && (0.0..=1.0).contains(&p.cluster)) {
         return Err(bad("cluster", format!("{} must be in [0, 1]", p.cluster)));
     }
+    if let Some(h) = p.height {
+        if !(h.is_finite() && h > 0.0 && h <= 0.5) {
+            return Err(bad("height", format!("{h} must be in (0, 0.5] metres")));
+        }
+    }
     Ok(())
+}
+
+/// The objects' height: `height`, else `size`.
+fn object_height(p: &GenParams) -> Real {
+    p.height.unwrap_or(p.size)
+}
+
+/// The arm's `grasp_z` and `push_z` for objects of `p`'s height (module doc, "Heights"),
+/// each `None` where it is the default; an error if the objects reach `transit_z`.
+fn arm_heights(p: &GenParams) -> Result<(Option<Real>, Option<Real>), GenError> {
+    let (h, d) = (object_height(p), Heights::default());
+    if h >= d.transit {
+        return Err(bad(
+            if p.height.is_some() { "height" } else { "size" },
+            format!("{h} m tall objects must be below the arm's transit_z ({} m), where the tool travels", d.transit),
+        ));
+    }
+    let push = d.push.min(h / 2.0);
+    Ok(((h != d.grasp).then_some(h), (push != d.push).then_some(push)))
+}
+
+/// `desc`, an arm scene of `p`, with the arm's heights for `p`'s objects.
+fn with_arm_heights(mut desc: SceneDesc, p: &GenParams) -> Result<SceneDesc, GenError> {
+    let (grasp_z, push_z) = arm_heights(p)?;
+    if let ReachDesc::Arm(a) = &mut desc.reach {
+        (a.grasp_z, a.push_z) = (grasp_z, push_z);
+    }
+    Ok(desc)
 }
 
 /// A seeded object shape in its own frame, as written and as a polygon.
@@ -405,7 +456,9 @@ const TX90_LAYOUT: Layout = Layout {
 /// A seeded scene like [`generate`]'s for the built-in TX90 arm (FORMATS.md, "Arms"), laid
 /// out inside its reach; an error when the objects do not fit it.
 pub fn generate_tx90(p: &GenParams) -> Result<SceneDesc, GenError> {
-    generate_in(p, &TX90_LAYOUT)
+    check(p)?;
+    arm_heights(p)?;
+    with_arm_heights(generate_in(p, &TX90_LAYOUT)?, p)
 }
 
 /// A seeded scene like [`generate_tx90`]'s for any arm (`model`, a chain read from a URDF),
@@ -418,9 +471,10 @@ pub fn generate_arm(p: &GenParams, model: ArmModel) -> Result<SceneDesc, GenErro
     };
     let arm = Arm::new(chain.clone(), BASE, 0.0, 0.0, DEFAULT_TOOL);
     let l = fit_layout(&arm, p.regions)?;
+    arm_heights(p)?;
     let mut desc = generate_in(p, &l)?;
     desc.reach = ReachDesc::Arm(Box::new(ArmDesc::new(model)));
-    Ok(desc)
+    with_arm_heights(desc, p)
 }
 
 /// Least and most scale of the TX90's layout tried for another arm, and the steps of the
@@ -620,7 +674,7 @@ fn generate_in(p: &GenParams, l: &Layout) -> Result<SceneDesc, GenError> {
             category,
             shape,
             pose,
-            height: None,
+            height: Some(object_height(p)),
         })
         .collect();
     Ok(SceneDesc {

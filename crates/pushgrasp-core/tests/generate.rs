@@ -122,7 +122,7 @@ fn grid_of_small_and_medium_scenes_is_valid_and_as_specified() {
                 for shapes in SHAPES {
                     for cluster in CLUSTERS {
                         seed += 1;
-                        check(&GenParams { n, regions, labels, shapes, size: 0.05, cluster, seed });
+                        check(&GenParams { n, regions, labels, shapes, size: 0.05, height: None, cluster, seed });
                     }
                 }
             }
@@ -138,7 +138,16 @@ fn a_thousand_objects_fit_for_every_region_count() {
             for shapes in SHAPES {
                 k += 1;
                 let cluster = CLUSTERS[k % 3];
-                check(&GenParams { n: 1000, regions, labels, shapes, size: 0.05, cluster, seed: k as u64 });
+                check(&GenParams {
+                    n: 1000,
+                    regions,
+                    labels,
+                    shapes,
+                    size: 0.05,
+                    height: None,
+                    cluster,
+                    seed: k as u64,
+                });
             }
         }
     }
@@ -150,7 +159,16 @@ fn other_sizes_and_seeds() {
         for n in [1, 7, 40] {
             let seed = 77 + k as u64 * 10 + n as u64;
             let regions = 1 + (n + k) % 4;
-            check(&GenParams { n, regions, labels: Labels::Mixed, shapes: Shapes::Mixed, size, cluster: 0.7, seed });
+            check(&GenParams {
+                n,
+                regions,
+                labels: Labels::Mixed,
+                shapes: Shapes::Mixed,
+                size,
+                height: None,
+                cluster: 0.7,
+                seed,
+            });
         }
     }
     let p = GenParams { n: 2500, regions: 3, labels: Labels::Unlabelled, cluster: 1.0, ..GenParams::default() };
@@ -245,6 +263,10 @@ fn bad_parameters_are_refused() {
         (GenParams { cluster: -0.1, ..base.clone() }, "cluster"),
         (GenParams { cluster: 1.5, ..base.clone() }, "cluster"),
         (GenParams { cluster: f64::NAN, ..base.clone() }, "cluster"),
+        (GenParams { height: Some(0.0), ..base.clone() }, "height"),
+        (GenParams { height: Some(-0.01), ..base.clone() }, "height"),
+        (GenParams { height: Some(0.6), ..base.clone() }, "height"),
+        (GenParams { height: Some(f64::NAN), ..base.clone() }, "height"),
     ];
     for (p, param) in cases {
         match generate(&p) {
@@ -259,5 +281,55 @@ fn annulus(d: &pushgrasp_core::scene::SceneDesc) -> [f64; 2] {
     match d.reach {
         pushgrasp_core::scene::ReachDesc::Annulus(a) => a,
         _ => panic!("an annulus scene"),
+    }
+}
+
+/// Issue 21: objects are `size` tall unless `height` is given, and a height changes no pose
+/// (the seed gives the same layout); an arm scene grasps at the objects' height and pushes
+/// at or below their mid-height, writing only what is not the default, and refuses objects
+/// that reach `transit_z`.
+#[test]
+fn heights_are_written_and_change_no_pose() {
+    use pushgrasp_core::generate::generate_tx90;
+    use pushgrasp_core::scene::ReachDesc;
+    let base = GenParams { n: 12, regions: 2, seed: 4, ..GenParams::default() };
+    let cubes = generate(&base).unwrap();
+    assert!(cubes.objects.iter().all(|o| o.height == Some(0.05)));
+    let small = generate(&GenParams { size: 0.03, ..base.clone() }).unwrap();
+    assert!(small.objects.iter().all(|o| o.height == Some(0.03)));
+    let tall = generate(&GenParams { height: Some(0.2), ..base.clone() }).unwrap();
+    assert!(tall.objects.iter().all(|o| o.height == Some(0.2)));
+    let poses = |d: &SceneDesc| d.objects.iter().map(|o| o.pose).collect::<Vec<_>>();
+    assert_eq!(poses(&tall), poses(&cubes));
+    assert!(Scene::new(&tall).is_ok());
+
+    let arm = |p: &GenParams| {
+        let d = generate_tx90(p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
+        let ReachDesc::Arm(a) = &d.reach else { panic!("an arm scene") };
+        (a.grasp_z, a.push_z, d)
+    };
+    let (g, q, d) = arm(&base);
+    assert_eq!((g, q), (None, None), "5 cm cubes: the arm's defaults");
+    assert!(d.objects.iter().all(|o| o.height == Some(0.05)));
+    let (g, q, d) = arm(&GenParams { size: 0.02, ..base.clone() });
+    assert_eq!((g, q), (Some(0.02), Some(0.01)), "2 cm cubes: grasped at 2 cm, pushed at 1 cm");
+    let s = Scene::new(&d).unwrap();
+    assert!(s.reach().arm().unwrap().tops.is_empty(), "one height: no map beyond grasp_z's");
+    assert_eq!(s.height(3), 0.02);
+    let (g, q, d) = arm(&GenParams { height: Some(0.08), ..base.clone() });
+    assert_eq!((g, q), (Some(0.08), None));
+    assert_eq!(poses(&d), poses(&arm(&base).2), "a height moves no object");
+    Scene::new(&d).unwrap();
+    for (p, param) in [
+        (GenParams { height: Some(0.12), ..base.clone() }, "height"),
+        (GenParams { size: 0.3, ..base.clone() }, "size"),
+    ] {
+        match generate_tx90(&p) {
+            Err(GenError::BadParam { param: got, problem }) => {
+                assert_eq!(got, param, "{p:?}");
+                assert!(problem.contains("below the arm's transit_z (0.12 m)"), "{problem}");
+            }
+            other => panic!("{p:?}: expected BadParam({param}), got {other:?}"),
+        }
     }
 }
