@@ -22,6 +22,8 @@ const BISECTION_TOL: Real = 1e-11;
 /// The model's evaluation of one candidate: the terms of its objective.
 pub(crate) struct Evaluation<'a> {
     pub terms: Vec<Term<'a>>,
+    /// Per term, the most its cost can drop along d (`Setup::gain`).
+    pub gain: Vec<Real>,
     pub d: Vector,
     pub max_travel: Real,
 }
@@ -33,6 +35,24 @@ impl Evaluation<'_> {
 
     fn slope(&self, s: Real, focused_only: bool) -> Real {
         self.terms.iter().filter(|t| !focused_only || t.focused).map(|t| t.slope(&self.d, s)).sum()
+    }
+
+    /// An upper bound of the reduction (of the focused terms with `focused_only`) at any
+    /// travel up to `r`: no term drops by more than it moves, nor by more than its gain.
+    fn bound(&self, r: Real, focused_only: bool) -> Real {
+        self.terms
+            .iter()
+            .zip(&self.gain)
+            .filter(|(t, _)| !focused_only || t.focused)
+            .map(|(t, &g)| g.min((r - t.dbar).max(0.0)))
+            .sum()
+    }
+
+    /// What a piece's computed reduction may exceed its [`Evaluation::bound`] by: the
+    /// rounding of two sums of at most a few hundred terms, each of them no more than
+    /// `f0`, is below 1e-13 of it, so this is a thousandfold margin.
+    fn rounding(f0: Real) -> Real {
+        1e-10 * (1.0 + f0)
     }
 
     /// Breakpoints: 0, every compression distance inside the travel, the travel's end.
@@ -86,10 +106,24 @@ fn boundary(l: Real, r: Real, upper: bool, pred: impl Fn(Real) -> bool) -> Real 
 }
 
 /// Best bar travel for the overall objective: `(s, reduction)`.
+#[cfg(test)]
 pub(crate) fn best_overall(ev: &Evaluation) -> (Real, Real) {
+    best_overall_above(ev, Real::NEG_INFINITY)
+}
+
+/// [`best_overall`] where only a reduction above `floor` matters: the same answer when
+/// the best reduction is above `floor` (else some reduction at most `floor`). A piece
+/// whose bound cannot exceed `floor` or the best piece so far is not minimised (a later
+/// piece only replaces an earlier one by a strictly larger reduction), which leaves out
+/// most of the pieces of a push through a pile.
+pub(crate) fn best_overall_above(ev: &Evaluation, floor: Real) -> (Real, Real) {
     let f0 = ev.total(0.0, None);
+    let slack = Evaluation::rounding(f0);
     let mut best = (0.0, 0.0);
     for (l, r) in ev.pieces() {
+        if ev.bound(r, false) + slack <= floor.max(best.1) {
+            continue;
+        }
         let s = argmin_convex(l, r, |s| ev.slope(s, false), |s| ev.total(s, None));
         let red = f0 - ev.total(s, None);
         if red > best.1 {
@@ -101,12 +135,23 @@ pub(crate) fn best_overall(ev: &Evaluation) -> (Real, Real) {
 
 /// Best bar travel for the focused objective with the affected objects' summed cost not
 /// rising (Eq. pushOpt): `(s, focused reduction, total reduction)`.
+#[cfg(test)]
 pub(crate) fn best_focused(ev: &Evaluation) -> (Real, Real, Real) {
+    best_focused_above(ev, Real::NEG_INFINITY)
+}
+
+/// [`best_focused`] where only a focused reduction above `floor` matters, pieces pruned
+/// by their bound as in [`best_overall_above`].
+pub(crate) fn best_focused_above(ev: &Evaluation, floor: Real) -> (Real, Real, Real) {
     let f0 = ev.total(0.0, None);
     let g0 = ev.total(0.0, Some(true));
     let tol = 1e-12 * (1.0 + f0);
+    let slack = Evaluation::rounding(f0);
     let mut best = (0.0, 0.0, 0.0);
     for (l, r) in ev.pieces() {
+        if ev.bound(r, true) + slack <= floor.max(best.1) {
+            continue;
+        }
         let f = |s: Real| ev.total(s, None);
         let sf = argmin_convex(l, r, |s| ev.slope(s, false), f);
         if f(sf) > f0 + tol {
@@ -143,7 +188,8 @@ impl Setup<'_> {
                 }
             })
             .collect();
-        Evaluation { terms, d: self.frames[c.dir].d, max_travel: c.max_travel }
+        let gain = c.affected.iter().map(|&i| self.gain[c.dir][i]).collect();
+        Evaluation { terms, gain, d: self.frames[c.dir].d, max_travel: c.max_travel }
     }
 }
 
@@ -209,7 +255,7 @@ pub(crate) fn choose(
         let c = cands.get(k);
         let worst_kept = kth(&top);
         if !prune || bnd > worst_kept {
-            let (s, red) = best_overall(&setup.evaluation(c, None));
+            let (s, red) = best_overall_above(&setup.evaluation(c, None), worst_kept);
             if red > worst_kept {
                 // After the equal ones: ties keep the earlier candidate first.
                 let at = top.iter().position(|b| red > b.0).unwrap_or(top.len());
@@ -225,7 +271,7 @@ pub(crate) fn choose(
             if prune && setup.bound(c, Some(j)) <= best_j {
                 continue;
             }
-            let (s, red, total) = best_focused(&setup.evaluation(c, Some(j)));
+            let (s, red, total) = best_focused_above(&setup.evaluation(c, Some(j)), best_j);
             if red > best_j {
                 per[j] = Some((red, k, s, total));
             }

@@ -27,6 +27,9 @@ use rustc_hash::FxHashMap;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
+/// Lateral separation (m) beyond which two objects count as never meeting along d.
+const LATERAL_MARGIN: Real = 1e-9;
+
 /// A candidate not yet compressed: what rebuilds it, and an upper bound of its bound.
 pub(crate) struct Pending {
     /// Direction (high 32 bits) and position in the direction's enumeration: the order of
@@ -53,6 +56,13 @@ type Later = Vec<(Real, Real, u32)>;
 pub(crate) struct Direction {
     heap: BinaryHeap<Pending>,
     later: Later,
+    /// Each object's forward reach along d, as far as computed (the sweep's, kept for the
+    /// compressions: a reach query walks the arm's map, and a push through a pile asks it
+    /// of every object in the pile).
+    ext: Vec<Option<Option<Real>>>,
+    /// Contact gaps along d of the pairs compressions have asked for: neighbouring bar
+    /// placements push through the same pile.
+    gaps: FxHashMap<(u32, u32), Real>,
 }
 
 impl Pending {
@@ -116,6 +126,12 @@ fn upper(gain: &[Real], affected: &[usize], line: Real) -> Real {
     affected.iter().map(|&i| gain[i].min(line)).sum()
 }
 
+/// Object `i`'s forward reach along direction `dir` (`None`: none), computed once into `ext`.
+fn forward_reach(setup: &Setup, dir: usize, ext: &mut [Option<Option<Real>>], i: usize) -> Option<Real> {
+    let d = &setup.frames[dir].d;
+    *ext[i].get_or_insert_with(|| setup.scene.reach().range(&setup.scene.pose(i).point(), d).map(|r| r.1))
+}
+
 /// The pending candidates of direction `dir`, in enumeration order; those whose upper
 /// bound is at most `floor` (no choice ever reaches them) left out.
 pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor: Real) -> Direction {
@@ -132,10 +148,7 @@ pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor
     sweep(setup, bar, dir, |p| {
         // No travel whatever the compression: an object with no reach ahead, or none left
         // on the line (the eager enumeration skips these after compressing).
-        let mut reach = |i: usize| {
-            *ext[i]
-                .get_or_insert_with(|| setup.scene.reach().range(&setup.scene.pose(i).point(), &frame.d).map(|r| r.1))
-        };
+        let mut reach = |i: usize| forward_reach(setup, dir, &mut ext, i);
         if p.affected.iter().any(|&i| reach(i).is_none()) {
             return;
         }
@@ -198,24 +211,34 @@ pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor
     out.retain(|p| p.upper > floor);
     out.shrink_to_fit();
     later.shrink_to_fit();
-    Direction { heap: BinaryHeap::from(out), later }
+    Direction { heap: BinaryHeap::from(out), later, ext, gaps: FxHashMap::default() }
 }
 
 /// Compresses a pending candidate: `None` if no placement of its group has a positive
 /// travel (the eager enumeration keeps none of them then).
-fn compress(setup: &Setup, bar: &Pusher, p: &Pending, later: &Later) -> Option<BarPlacement> {
+fn compress(setup: &Setup, bar: &Pusher, p: &Pending, d: &mut Direction) -> Option<BarPlacement> {
     let dir = (p.seq >> 32) as usize;
     let frame = &setup.frames[dir];
     let affected = affected(frame, bar, p.key, p.hi);
+    let gaps = &mut d.gaps;
     let dbar = compression(frame, &affected, p.alpha + bar.thickness / 2.0, |a, b| {
-        directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d)
+        let (sa, sb) = (&frame.sup[a], &frame.sup[b]);
+        // Objects apart across d never meet moving along it; the margin is far above
+        // the rounding of a ray cast along d.
+        if sa.nmax + LATERAL_MARGIN < sb.nmin || sb.nmax + LATERAL_MARGIN < sa.nmin {
+            return Real::INFINITY;
+        }
+        *gaps
+            .entry((a as u32, b as u32))
+            .or_insert_with(|| directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d))
     });
-    let ext = |i: usize| setup.scene.reach().range(&setup.scene.pose(i).point(), &frame.d).map(|r| r.1);
+    let (later, ext) = (&d.later, &mut d.ext);
+    let mut ext = |i: usize| forward_reach(setup, dir, ext, i);
     // The eager enumeration's choice within the group: the first with a positive travel,
     // replaced by each later one whose travel is longer.
     let mut best: Option<(Real, Real)> = None;
     for (beta, line_end) in p.placements(later) {
-        let travel = travel_limit(line_end - p.alpha, &affected, &dbar, ext)?;
+        let travel = travel_limit(line_end - p.alpha, &affected, &dbar, &mut ext)?;
         if travel > 0.0 && best.is_none_or(|b| travel > b.1) {
             best = Some((beta, travel));
         }
@@ -268,7 +291,7 @@ impl Ordered for Stream<'_, '_> {
             }
             let d = &mut self.pending[first.expect("peeked")];
             let p = d.heap.pop().expect("peeked");
-            if let Some(c) = compress(self.setup, self.bar, &p, &d.later) {
+            if let Some(c) = compress(self.setup, self.bar, &p, d) {
                 let bound = self.setup.bound(&c, None);
                 self.ready.push(Ready { bound, seq: p.seq, at: self.store.len() });
                 self.store.push(c);
