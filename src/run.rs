@@ -166,6 +166,14 @@ fn tell(scene: &Scene, s: &Summary) {
         let by = if *link { "an arm link" } else { "the travelling tool or the object it carried" };
         let _ = writeln!(err, "pushgrasp run: knocked: object {} (touched by {by} outside an action)", id(*i));
     }
+    if s.separations > 0 {
+        let _ = writeln!(
+            err,
+            "pushgrasp run: {} observed states had contact overlaps (at most {:.1} mm) separated before planning",
+            s.separations,
+            s.deepest_separated * 1e3
+        );
+    }
     if s.missed_grasps > 0 {
         let _ = writeln!(err, "pushgrasp run: {} grasps found no object under the cup", s.missed_grasps);
     }

@@ -86,6 +86,7 @@ pub mod polygon;
 pub mod push;
 pub mod reach;
 pub mod scene;
+pub mod separate;
 pub mod session;
 pub mod simulate;
 pub mod transport;

@@ -336,6 +336,17 @@ impl ConvexPolygon {
         }
     }
 
+    /// How deep two placed polygons interpenetrate and the unit direction in which `other`
+    /// moves out of `self` by that depth (the least translation that separates them);
+    /// `None` when apart or touching.
+    pub fn penetration(&self, other: &ConvexPolygon) -> Option<(Real, Vector)> {
+        let id = Isometry::identity();
+        match query::contact(&id, self.parry(), &id, other.parry(), 0.0) {
+            Ok(Some(c)) if c.dist < 0.0 => Some((-c.dist, c.normal1.into_inner())),
+            _ => None,
+        }
+    }
+
     /// Where the ray `o + s d` (s >= 0) first meets the closed polygon: 0 if `o` is inside,
     /// `None` if never (Cyrus-Beck clipping against each edge's half-plane).
     pub fn ray_hit(&self, o: &Point, d: &Vector) -> Option<Real> {

@@ -72,6 +72,10 @@ pub struct Summary {
     pub missed_grasps: usize,
     /// Simulated seconds the world ran: arm motion and the settling after each step.
     pub simulated: Real,
+    /// Closed loop: observed states whose contact overlaps were separated before planning
+    /// (`Scene::separated`), and the deepest overlap separated (m).
+    pub separations: usize,
+    pub deepest_separated: Real,
 }
 
 impl Summary {
@@ -93,6 +97,8 @@ impl Summary {
             planning_seconds: 0.0,
             missed_grasps: 0,
             simulated: 0.0,
+            separations: 0,
+            deepest_separated: 0.0,
         }
     }
 
@@ -183,7 +189,9 @@ pub fn open_loop(world: &mut World, scene: &Scene, plan: &Plan, opts: &MotionOpt
 /// ask for the next action, build its joint path from the arm's joints now, execute,
 /// repeat, until sorted, stuck, out of `max_actions`, or the observed state is no valid
 /// scene state (an object lost: off the table, tipped over, out of reach), which stops
-/// the loop. Objects knocked but upright and in reach are simply planned on.
+/// the loop. Objects knocked but upright and in reach are simply planned on; footprints
+/// pressed into each other by contact (up to `MAX_SEPARATED_OVERLAP`) are separated by
+/// `Scene::separated` before the session sees them.
 pub fn closed_loop<S: Simulator>(world: &mut World, session: &mut Session<S>, max_actions: usize) -> Summary {
     let scene = session.scene().clone();
     let motion = session.options().motion;
@@ -194,7 +202,14 @@ pub fn closed_loop<S: Simulator>(world: &mut World, session: &mut Session<S>, ma
             s.ending = Ending::Lost;
             break;
         }
-        if let Err(e) = session.update(&poses, Some(world.ee())) {
+        // Contact presses objects into each other by a few mm: separated (a rule of the
+        // core's, FORMATS.md `run`) rather than refused.
+        let separated = scene.separated(&poses);
+        if separated.moved > 0 {
+            s.separations += 1;
+            s.deepest_separated = s.deepest_separated.max(separated.deepest);
+        }
+        if let Err(e) = session.update(&separated.poses, Some(world.ee())) {
             s.ending = Ending::InvalidState(e.to_string());
             break;
         }

@@ -211,3 +211,26 @@ fn a_floating_track_starts_at_the_tool_and_ends_above_the_action() {
     let _ = home_joints;
     let _ = step_motion;
 }
+
+/// A state as the 3D world reports it after a push through a column: the cubes pressed
+/// into each other by 3.5-6 mm. The session refuses it as it is; separated, it is a valid
+/// state and the planner answers on it (the closed loop that stopped at 3.3 mm).
+#[test]
+fn a_state_pressed_together_by_contact_is_separated_and_planned_on() {
+    let s = scene(COLUMN);
+    let pressed = vec![Pose::new(0.0, 0.60, 0.0), Pose::new(0.001, 0.6465, 0.02), Pose::new(0.0, 0.6905, -0.01)];
+    let mut session =
+        Session::new(s.clone(), PlanOptions { record_time: false, ..PlanOptions::default() }, Rapier::default());
+    let refused = session.update(&pressed, None).expect_err("a 3.5 mm overlap is refused as it is");
+    assert!(refused.to_string().contains("overlap"), "{refused}");
+    let r = s.separated(&pressed);
+    assert_eq!(r.moved, 3, "the chain comes apart: {:?}", r.poses);
+    assert!(r.deepest > 0.0035 && r.deepest < 0.007, "deepest {}", r.deepest);
+    session.update(&r.poses, None).expect("separated, the state is valid");
+    assert!(session.next().is_some(), "and the planner answers on it");
+    // Far deeper than contact presses: left as given, and refused.
+    let crushed = vec![Pose::new(0.0, 0.60, 0.0), Pose::new(0.0, 0.63, 0.0), Pose::new(0.0, 0.70, 0.0)];
+    let r = s.separated(&crushed);
+    assert_eq!((r.moved, r.poses.clone()), (0, crushed.clone()));
+    assert!(session.update(&r.poses, None).is_err());
+}

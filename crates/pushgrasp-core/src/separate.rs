@@ -1,0 +1,160 @@
+//! Separating the small interpenetrations of a reported state (FORMATS.md, `run`): physics
+//! presses objects together under the bar by a few millimetres, which a closed loop must
+//! plan on rather than refuse.
+
+use crate::math::{Pose, Real};
+use crate::reach::Reachability;
+use crate::scene::Scene;
+
+/// A state with footprints overlapping by more than this (m) is left as it is (and refused
+/// by [`Scene::with_poses`]): no contact presses that deep, so the state is wrong.
+pub const MAX_SEPARATED_OVERLAP: Real = 0.01;
+/// A separated pair is moved this far (m) beyond touching, so that rounding leaves no overlap.
+pub const SEPARATION_CLEARANCE: Real = 1e-4;
+/// Rounds over all overlapping pairs (one move can press an object into a third).
+pub const SEPARATION_ROUNDS: usize = 64;
+
+/// What [`Scene::separated`] did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Separation {
+    /// The repaired poses (scene order).
+    pub poses: Vec<Pose>,
+    /// How many objects moved.
+    pub moved: usize,
+    /// The deepest overlap of the state as given that was separated (m); 0 when nothing moved.
+    pub deepest: Real,
+}
+
+impl Scene {
+    /// `poses` (scene order, as a simulator or camera reports them) with every pair of
+    /// overlapping footprints pushed apart by their least separating translation plus
+    /// [`SEPARATION_CLEARANCE`], half each, when no pair overlaps by more than
+    /// [`MAX_SEPARATED_OVERLAP`] (else the poses as given, which the check refuses). An object
+    /// whose half would carry its reference point into or out of a region (across a
+    /// region's border) or out of reach stays, and the other takes the whole translation;
+    /// if neither can move, the pair stays. Pairs are taken in ascending order, each move
+    /// applied at once, over at most [`SEPARATION_ROUNDS`] rounds until none overlaps:
+    /// deterministic. Only translations: no object turns. Poses that are not finite are
+    /// returned as given (the check that follows names them).
+    pub fn separated(&self, poses: &[Pose]) -> Separation {
+        let mut state = self.clone();
+        let mut poses = poses.to_vec();
+        if poses.len() != state.poses().len() || poses.iter().any(|p| !(p.x.is_finite() && p.y.is_finite())) {
+            return Separation { poses, moved: 0, deepest: 0.0 };
+        }
+        state.set_poses(&poses);
+        let mut moved = vec![false; poses.len()];
+        let depths = (state.near_pairs(0.0).iter())
+            .map(|&(a, b)| state.placed(a).penetration_depth(&state.placed(b)))
+            .collect::<Vec<Real>>();
+        let deepest = depths.iter().copied().fold(0.0, Real::max);
+        if deepest > MAX_SEPARATED_OVERLAP || deepest == 0.0 {
+            return Separation { poses, moved: 0, deepest: 0.0 };
+        }
+        for _ in 0..SEPARATION_ROUNDS {
+            let mut any = false;
+            for (a, b) in state.near_pairs(0.0) {
+                let Some((depth, n)) = state.placed(a).penetration(&state.placed(b)) else { continue };
+                let shift = n * (depth + SEPARATION_CLEARANCE);
+                let stays = |i: usize, p: Pose| {
+                    let (from, to) = (state.pose(i).point(), p.point());
+                    state.region_of(&from) == state.region_of(&to) && state.reach().reach(&to)
+                };
+                let (pa, pb) = (state.pose(a), state.pose(b));
+                let half_a = Pose::new(pa.x - shift.x / 2.0, pa.y - shift.y / 2.0, pa.theta);
+                let half_b = Pose::new(pb.x + shift.x / 2.0, pb.y + shift.y / 2.0, pb.theta);
+                let whole_a = Pose::new(pa.x - shift.x, pa.y - shift.y, pa.theta);
+                let whole_b = Pose::new(pb.x + shift.x, pb.y + shift.y, pb.theta);
+                let (new_a, new_b) = if stays(a, half_a) && stays(b, half_b) {
+                    (half_a, half_b)
+                } else if stays(b, whole_b) {
+                    (pa, whole_b)
+                } else if stays(a, whole_a) {
+                    (whole_a, pb)
+                } else {
+                    continue;
+                };
+                for (i, p) in [(a, new_a), (b, new_b)] {
+                    if p.bits() != state.pose(i).bits() {
+                        state.set_pose(i, p);
+                        moved[i] = true;
+                    }
+                }
+                any = true;
+            }
+            if !any {
+                break;
+            }
+        }
+        poses.copy_from_slice(state.poses());
+        let moved = moved.iter().filter(|&&m| m).count();
+        Separation { poses, moved, deepest: if moved > 0 { deepest } else { 0.0 } }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::boxes_scene;
+
+    const REGION: [[Real; 2]; 4] = [[0.3, -0.3], [0.9, -0.3], [0.9, 0.3], [0.3, 0.3]];
+
+    /// Five 5 cm cubes in a row along x, `gap` apart (negative: overlapping), at angle 0.
+    fn row(gap: Real) -> (Scene, Vec<Pose>) {
+        let apart: Vec<[Real; 3]> = (0..5).map(|k| [-0.2 + k as Real * 0.06, -0.6, 0.0]).collect();
+        let s = boxes_scene(0.05, &apart, REGION.to_vec(), [0.2, 1.2]);
+        let poses = (0..5).map(|k| Pose::new(-0.2 + k as Real * (0.05 + gap), -0.6, 0.0)).collect();
+        (s, poses)
+    }
+
+    fn worst_overlap(s: &Scene, poses: &[Pose]) -> Real {
+        let mut t = s.clone();
+        t.set_poses(poses);
+        t.near_pairs(0.0).iter().map(|&(a, b)| t.placed(a).penetration_depth(&t.placed(b))).fold(0.0, Real::max)
+    }
+
+    #[test]
+    fn a_row_pressed_together_by_3_to_6_mm_comes_apart_and_is_a_valid_state() {
+        for gap in [-0.0033, -0.0045, -0.006] {
+            let (s, poses) = row(gap);
+            assert!(s.with_poses(&poses).is_err(), "{gap}: refused before");
+            let r = s.separated(&poses);
+            assert_eq!(r.moved, 5, "{gap}: every cube of the chain moves");
+            assert!((r.deepest - (-gap)).abs() < 1e-9, "{gap}: the deepest was {}", r.deepest);
+            assert_eq!(worst_overlap(&s, &r.poses), 0.0, "{gap}: no overlap left");
+            assert!(s.with_poses(&r.poses).is_ok());
+            // Least translation: along the row, nothing turned, the row's middle kept.
+            for (p, q) in r.poses.iter().zip(&poses) {
+                assert!((p.y - q.y).abs() < 1e-12 && p.theta == q.theta);
+                assert!((p.x - q.x).abs() < 2.0 * -gap + 1e-3, "moved {} for a {gap} overlap", p.x - q.x);
+            }
+            assert_eq!(s.separated(&poses), r, "deterministic");
+        }
+    }
+
+    #[test]
+    fn an_overlap_deeper_than_the_limit_is_left_and_refused() {
+        let (s, poses) = row(-(MAX_SEPARATED_OVERLAP + 0.002));
+        let r = s.separated(&poses);
+        assert_eq!(r.moved, 0);
+        assert_eq!(r.poses, poses);
+        assert!(s.with_poses(&r.poses).is_err());
+    }
+
+    #[test]
+    fn no_object_is_moved_across_a_region_border() {
+        // Cube 0 1 mm inside the region's left edge (x = 0.3), cube 1 deeper inside,
+        // overlapping it by 5 mm: cube 0's half (2.55 mm towards -x) would take it out of
+        // the region, so it stays and cube 1 moves the whole way.
+        let s = boxes_scene(0.05, &[[0.301, 0.0, 0.0], [0.4, 0.0, 0.0]], REGION.to_vec(), [0.2, 1.2]);
+        let poses = vec![Pose::new(0.301, 0.0, 0.0), Pose::new(0.346, 0.0, 0.0)];
+        let r = s.separated(&poses);
+        assert_eq!(r.moved, 1);
+        assert_eq!(r.poses[0].bits(), poses[0].bits(), "{:?}", r.poses);
+        assert!((r.poses[1].x - (0.351 + SEPARATION_CLEARANCE)).abs() < 1e-9, "{:?}", r.poses);
+        for (p, q) in r.poses.iter().zip(&poses) {
+            assert_eq!(s.region_of(&p.point()), s.region_of(&q.point()));
+        }
+        assert_eq!(worst_overlap(&s, &r.poses), 0.0);
+    }
+}
