@@ -4,8 +4,9 @@
 //! - **Table**: a fixed slab, its top at z = 0, over the reach, the regions and the
 //!   objects with 25 cm to spare; an object beyond it falls and is lost.
 //! - **Objects**: dynamic prisms of their polygons (a cuboid for a rectangle, else the
-//!   prism's convex hull), as tall as an arm scene's `grasp_z` (the tip's height at an
-//!   object's top, FORMATS.md) or 5 cm (annulus scenes), density 1000 kg/m^3, gravity. The
+//!   prism's convex hull), each as tall as `world::object_height` says (today an arm
+//!   scene's `grasp_z`, the tip's height at an object's top, FORMATS.md, or 5 cm in an
+//!   annulus scene); the cup takes an object at its own top, density 1000 kg/m^3, gravity. The
 //!   table's Coulomb friction is the scene's `friction`; between objects, and between
 //!   objects and the arm, the 2D prediction's 0.3 (rapier's combine rules give both exactly:
 //!   see `World::new`).

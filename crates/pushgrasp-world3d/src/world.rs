@@ -114,7 +114,8 @@ pub struct World {
     params: IntegrationParameters,
     options: WorldOptions,
     objects: Vec<Body>,
-    height: Real,
+    /// Each object's height (scene order): [`object_height`].
+    height: Vec<Real>,
     links: Vec<Link>,
     tool: RigidBodyHandle,
     bar: ColliderHandle,
@@ -158,6 +159,14 @@ fn rectangle(v: &[Point]) -> Option<(Point, Real, Real, Real)> {
     Some((c, e[0].y.atan2(e[0].x), e[0].norm() / 2.0, e[1].norm() / 2.0))
 }
 
+/// Object `i`'s height in the world: `WorldOptions::height` if set, else an arm scene's
+/// `grasp_z` (the tip's height at an object's top, FORMATS.md), 5 cm in an annulus scene.
+/// The one place that reads it, for when objects carry their own heights.
+pub fn object_height(scene: &Scene, options: &WorldOptions, _i: usize) -> Real {
+    let arm = scene.reach().arm();
+    options.height.unwrap_or(arm.map_or(0.05, |a| a.heights.grasp))
+}
+
 /// Each link's pose for joints `q` (the frame after joint `k`'s rotation), in the table frame.
 fn link_frames(arm: &Arm, q: &[Real]) -> Vec<Isometry3r> {
     let mut t = arm.base;
@@ -189,7 +198,7 @@ impl World {
             }
             None => (None, Heights::default(), None),
         };
-        let height = options.height.unwrap_or(if arm.is_some() { heights.grasp } else { 0.05 });
+        let height = (0..scene.objects().len()).map(|i| object_height(scene, options, i)).collect();
         let tool_pose = match (&arm, &joints) {
             (Some(a), Some(q)) => {
                 let tip = a.tip(q);
@@ -268,8 +277,8 @@ impl World {
 
     /// The objects: prisms of their polygons, `height` tall, standing on the table.
     fn add_objects(&mut self, scene: &Scene) {
-        let h = self.height;
         for (i, (o, pose)) in scene.objects().iter().zip(scene.poses()).enumerate() {
+            let h = self.height[i];
             let polygon = scene.shapes()[o.shape].clone();
             let v = polygon.vertices();
             let col = match rectangle(v) {
@@ -421,9 +430,9 @@ impl World {
         self.heights
     }
 
-    /// The objects' height.
-    pub fn object_height(&self) -> Real {
-        self.height
+    /// Object `i`'s height.
+    pub fn object_height(&self, i: usize) -> Real {
+        self.height[i]
     }
 
     /// The arm, for an arm scene.
@@ -620,7 +629,7 @@ impl World {
             .filter_map(|i| {
                 let p = self.object_pose3(i);
                 let local = p.inverse() * tip;
-                let gap = (local.z - self.height).abs();
+                let gap = (local.z - self.height[i]).abs();
                 let inside = self.objects[i].polygon.contains(&Point::new(local.x, local.y), 1e-3);
                 (inside && gap <= self.options.suction_reach).then_some((i, gap))
             })

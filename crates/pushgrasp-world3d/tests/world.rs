@@ -234,3 +234,40 @@ fn a_state_pressed_together_by_contact_is_separated_and_planned_on() {
     assert_eq!((r.moved, r.poses.clone()), (0, crushed.clone()));
     assert!(session.update(&r.poses, None).is_err());
 }
+
+/// Three 2 cm cubes, 2 cm tall, touching in a column along y, before an annulus robot.
+const SMALL_COLUMN: &str = r#"{"format": "pushgrasp-scene/1", "categories": 1,
+  "objects": [{"id": "a", "category": 0, "shape": {"box": [0.02, 0.02]}, "pose": [0.0, 0.60, 0.0]},
+              {"id": "b", "category": 0, "shape": {"box": [0.02, 0.02]}, "pose": [0.0, 0.62, 0.0]},
+              {"id": "c", "category": 0, "shape": {"box": [0.02, 0.02]}, "pose": [0.0, 0.64, 0.0]}],
+  "regions": [{"id": "r0", "polygon": [[-0.2, 0.8], [0.2, 0.8], [0.2, 1.0], [-0.2, 1.0]], "capacity": [3]}],
+  "robot": {"base": [0.0, 0.0], "reach": {"annulus": [0.2, 1.2]}, "home": [0.0, 0.4]},
+  "pusher": {"width": 0.08, "thickness": 0.02}}"#;
+
+/// 2 cm cubes pushed by the bar at half their height (push_z 1 cm: the rule for small
+/// cubes, the bar pressing at mid-height) stay upright and move with the bar; at the
+/// default push_z of 2 cm the bar's lower edge is at their tops and leaves them behind.
+#[test]
+fn two_centimetre_cubes_stay_upright_through_a_push_at_half_their_height() {
+    let s = scene(SMALL_COLUMN);
+    let options = WorldOptions { height: Some(0.02), ..WorldOptions::default() };
+    let action = Action::Push { start: Point::new(0.0, 0.575), direction: Vector::new(0.0, 1.0), distance: 0.15 };
+    for (push_z, moves) in [(0.01, true), (0.02, false)] {
+        let mut world = World::new(&s, &options).expect("world");
+        assert!((0..3).all(|i| world.object_height(i) == 0.02));
+        let heights = pushgrasp_core::arm::Heights { push: push_z, ..world.heights() };
+        let track = Track::floating(&world.tool_pose(), &heights, &action, &MotionOptions::default());
+        let before = world.poses();
+        world.execute(&track);
+        for (i, (a, b)) in world.poses().iter().zip(&before).enumerate() {
+            let dy = a.y - b.y;
+            assert!(world.tilt(i) < 0.05, "push_z {push_z}: cube {i} leans {:.3} rad", world.tilt(i));
+            if moves {
+                assert!((0.13..=0.155).contains(&dy), "push_z {push_z}: cube {i} moved {dy:.4} m");
+            } else {
+                assert!(dy.abs() < 0.005, "push_z {push_z}: cube {i} moved {dy:.4} m under a bar at its top");
+            }
+        }
+        assert!(world.losses().is_empty());
+    }
+}
