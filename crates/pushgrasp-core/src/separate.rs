@@ -4,7 +4,7 @@
 
 use crate::math::{Pose, Real};
 use crate::reach::Reachability;
-use crate::scene::Scene;
+use crate::scene::{Scene, MAX_PENETRATION};
 
 /// A state with footprints overlapping by more than this (m) is left as it is (and refused
 /// by [`Scene::with_poses`]): no contact presses that deep, so the state is wrong.
@@ -28,8 +28,9 @@ pub struct Separation {
 impl Scene {
     /// `poses` (scene order, as a simulator or camera reports them) with every pair of
     /// overlapping footprints pushed apart by their least separating translation plus
-    /// [`SEPARATION_CLEARANCE`], half each, when no pair overlaps by more than
-    /// [`MAX_SEPARATED_OVERLAP`] (else the poses as given, which the check refuses). An object
+    /// [`SEPARATION_CLEARANCE`], half each, when some pair overlaps by more than a valid
+    /// state allows ([`MAX_PENETRATION`]) and none by more than [`MAX_SEPARATED_OVERLAP`]
+    /// (else the poses as given: valid already, or refused by the check). An object
     /// whose half would carry its reference point into or out of a region (across a
     /// region's border) or out of reach stays, and the other takes the whole translation;
     /// if neither can move, the pair stays. Pairs are taken in ascending order, each move
@@ -48,7 +49,9 @@ impl Scene {
             .map(|&(a, b)| state.placed(a).penetration_depth(&state.placed(b)))
             .collect::<Vec<Real>>();
         let deepest = depths.iter().copied().fold(0.0, Real::max);
-        if deepest > MAX_SEPARATED_OVERLAP || deepest == 0.0 {
+        // Within what a valid state allows, nothing moves: states that were planned on
+        // before are planned on as they were.
+        if deepest > MAX_SEPARATED_OVERLAP || deepest <= MAX_PENETRATION {
             return Separation { poses, moved: 0, deepest: 0.0 };
         }
         for _ in 0..SEPARATION_ROUNDS {
@@ -130,6 +133,15 @@ mod tests {
             }
             assert_eq!(s.separated(&poses), r, "deterministic");
         }
+    }
+
+    #[test]
+    fn a_valid_state_is_left_as_it_is() {
+        let (s, poses) = row(-0.0025);
+        assert!(s.with_poses(&poses).is_ok());
+        let r = s.separated(&poses);
+        assert_eq!((r.moved, r.deepest), (0, 0.0));
+        assert_eq!(r.poses, poses);
     }
 
     #[test]
