@@ -1,6 +1,7 @@
 //! The `pushgrasp` command (FORMATS.md "Commands"): reads scenes, plans, writes plans.
 //! A thin layer: the planning is pushgrasp-core's, the formats are pushgrasp-json's.
 
+mod args;
 mod bench;
 mod bench_arm;
 mod bench_execute;
@@ -9,7 +10,10 @@ mod bench_session;
 mod charts;
 mod cli;
 mod demo;
+mod export;
 mod fuzz;
+mod input;
+mod mjcf;
 mod render;
 mod replay;
 mod run;

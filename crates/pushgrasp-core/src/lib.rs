@@ -46,6 +46,7 @@
 //!         category: 0,
 //!         shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
 //!         pose: [0.3, 0.5, 0.0],
+//!         height: None,
 //!     }],
 //!     regions: vec![RegionDesc {
 //!         id: "bin".into(),
@@ -105,7 +106,7 @@ pub use scene::{
     ArmDesc, ArmModel, Object, ObjectDesc, Problem, ReachDesc, Region, RegionDesc, Scene, SceneDesc, SceneError,
     ShapeDesc,
 };
-pub use session::Session;
+pub use session::{Answer, Session};
 pub use simulate::{KinematicModel, Simulator};
 
 /// The README's examples, compiled and run by `cargo test --doc`.

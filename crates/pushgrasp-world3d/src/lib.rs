@@ -4,9 +4,9 @@
 //! - **Table**: a fixed slab, its top at z = 0, over the reach, the regions and the
 //!   objects with 25 cm to spare; an object beyond it falls and is lost.
 //! - **Objects**: dynamic prisms of their polygons (a cuboid for a rectangle, else the
-//!   prism's convex hull), each as tall as `world::object_height` says (today an arm
-//!   scene's `grasp_z`, the tip's height at an object's top, FORMATS.md, or 5 cm in an
-//!   annulus scene); the cup takes an object at its own top, density 1000 kg/m^3, gravity. The
+//!   prism's convex hull), each as tall as its own height (`objects[].height`,
+//!   `Scene::height`, through `world::object_height`); the cup takes an object at its
+//!   own top, density 1000 kg/m^3, gravity. The
 //!   table's Coulomb friction is the scene's `friction`; between objects, and between
 //!   objects and the arm, the 2D prediction's 0.3 (rapier's combine rules give both exactly:
 //!   see `World::new`).
@@ -51,7 +51,7 @@ pub mod options;
 pub mod track;
 pub mod world;
 
-pub use execution::{closed_loop, open_loop, Ending, PushRecord, Summary};
+pub use execution::{closed_loop, closed_loop_until, open_loop, open_loop_until, Ending, PushRecord, Summary};
 
 /// The planner's reach margin (`PlanOptions::reach_margin`, m) for a closed loop in this
 /// world, unless the caller sets one: a push's 3D outcome differs from its 2D prediction

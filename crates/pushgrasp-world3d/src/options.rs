@@ -11,8 +11,8 @@ pub struct WorldOptions {
     pub solver_iterations: usize,
     /// Gravity, m/s^2, along -z.
     pub gravity: Real,
-    /// Objects' height (m); `None`: an arm scene's `grasp_z` (FORMATS.md: the tool tip's
-    /// height at an object's top), 5 cm for an annulus scene.
+    /// Every object's height (m); `None`: each object's own (`objects[].height`,
+    /// `Scene::height`).
     pub height: Option<Real>,
     /// Objects' density, kg/m^3 (a 5 cm cube of 1000 weighs 125 g).
     pub density: Real,

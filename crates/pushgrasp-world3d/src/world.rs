@@ -159,12 +159,10 @@ fn rectangle(v: &[Point]) -> Option<(Point, Real, Real, Real)> {
     Some((c, e[0].y.atan2(e[0].x), e[0].norm() / 2.0, e[1].norm() / 2.0))
 }
 
-/// Object `i`'s height in the world: `WorldOptions::height` if set, else an arm scene's
-/// `grasp_z` (the tip's height at an object's top, FORMATS.md), 5 cm in an annulus scene.
-/// The one place that reads it, for when objects carry their own heights.
-pub fn object_height(scene: &Scene, options: &WorldOptions, _i: usize) -> Real {
-    let arm = scene.reach().arm();
-    options.height.unwrap_or(arm.map_or(0.05, |a| a.heights.grasp))
+/// Object `i`'s height in the world: `WorldOptions::height` if set, else the scene's
+/// (`objects[i].height`, `Scene::height`). The one place that reads it.
+pub fn object_height(scene: &Scene, options: &WorldOptions, i: usize) -> Real {
+    options.height.unwrap_or_else(|| scene.height(i))
 }
 
 /// Each link's pose for joints `q` (the frame after joint `k`'s rotation), in the table frame.
