@@ -194,8 +194,12 @@ struct NextArgs {
     /// `transit_z`): the answer's `joints` path starts there, and without `--ee` the end
     /// effector is the tool tip's position (with it, the two must agree within 1 cm).
     #[arg(long, value_name = "Q1,...,Q6", value_parser = angles, allow_hyphen_values = true)]
-    joints: Option<Vec<f64>>,
+    joints: Option<Angles>,
 }
+
+/// `--joints`' angles: one value to clap (a bare `Vec<f64>` would be many).
+#[derive(Clone, Debug)]
+struct Angles(Vec<f64>);
 
 /// Writes a seeded scene like the paper's experiments (the same parameters always give the
 /// same scene).
@@ -373,7 +377,7 @@ fn point(s: &str) -> Result<pushgrasp_core::math::Point, String> {
 }
 
 /// `Q1,...,Qn`: finite numbers (their count and limits are the scene's arm's).
-fn angles(s: &str) -> Result<Vec<f64>, String> {
+fn angles(s: &str) -> Result<Angles, String> {
     s.split(',')
         .enumerate()
         .map(|(k, v)| match v.trim().parse::<f64>() {
@@ -381,7 +385,8 @@ fn angles(s: &str) -> Result<Vec<f64>, String> {
             Ok(v) => Err(format!("joints[{k}]: {v} is not a finite number")),
             Err(e) => Err(format!("joints[{k}]: {v:?}: {e}")),
         })
-        .collect()
+        .collect::<Result<Vec<f64>, String>>()
+        .map(Angles)
 }
 
 pub(crate) fn non_negative(s: &str) -> Result<f64, String> {
@@ -642,7 +647,7 @@ fn next(a: NextArgs) -> Result<u8> {
     seed_note(&a.planner);
     // A fresh session's first answer: `serve`'s and the Python `Planner`'s, byte for byte.
     let mut session = pushgrasp_core::Session::new(scene, options(&a.planner), Rapier::default());
-    if let Err(e) = session.observe(None, a.ee, a.joints.as_deref()) {
+    if let Err(e) = session.observe(None, a.ee, a.joints.as_ref().map(|q| &q.0[..])) {
         // The flags' names: `--joints[2]: ...`, `--ee: ...`.
         return Err(anyhow!("--{e}"));
     }
