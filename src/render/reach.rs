@@ -9,18 +9,20 @@ use super::text::Area;
 use super::view::View;
 use plotters::prelude::*;
 use pushgrasp_core::math::{Point, Real, Vector};
-use pushgrasp_core::reach::{Annulus, Reach};
+use pushgrasp_core::reach::Annulus;
 use pushgrasp_core::scene::Scene;
 
 /// The edge of the reachable set as polylines in table metres, cut where they leave
 /// `inside` (the picture): the annulus's two circles, or for an arm the edges between the
 /// map's reachable cells and the others.
 pub(crate) fn reach_outline(scene: &Scene, inside: impl Fn(&Point) -> bool, pixels_per_metre: Real) -> Vec<Vec<Point>> {
-    match scene.reach() {
-        Reach::Annulus(reach) => annulus_outline(reach, inside, pixels_per_metre),
-        Reach::Arm(arm) => {
-            cell_outline(arm.grasp.cells_reached().map(|(lo, h, _)| (lo, h)), |p| arm.grasp.reach(p), inside)
-        }
+    if let Some(arm) = scene.reach().arm() {
+        cell_outline(arm.grasp.cells_reached().map(|(lo, h, _)| (lo, h)), |p| arm.grasp.reach(p), inside)
+    } else if let Some(reach) = scene.reach().annulus() {
+        annulus_outline(reach, inside, pixels_per_metre)
+    } else {
+        // A model of the reach this picture does not know: no outline.
+        Vec::new()
     }
 }
 
@@ -77,23 +79,20 @@ pub(super) fn draw_reach<DB: DrawingBackend>(
     scene: &Scene,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let style = REACH.mix(0.9).stroke_width(1);
-    match scene.reach() {
-        Reach::Annulus(_) => {
-            for run in reach_outline(scene, |p| view.inside(p), view.scale) {
-                let px: Vec<(i32, i32)> = run.iter().map(|p| view.px(p)).collect();
-                dashed(root, &px, style, 8, 5)?;
-            }
+    if let Some(arm) = scene.reach().arm() {
+        // Cell sides are short: solid lines read better than dashes.
+        for run in reach_outline(scene, |p| view.inside(p), view.scale) {
+            root.draw(&PathElement::new(run.iter().map(|p| view.px(p)).collect::<Vec<_>>(), style))?;
         }
-        Reach::Arm(arm) => {
-            // Cell sides are short: solid lines read better than dashes.
-            for run in reach_outline(scene, |p| view.inside(p), view.scale) {
-                root.draw(&PathElement::new(run.iter().map(|p| view.px(p)).collect::<Vec<_>>(), style))?;
-            }
-            let resolved = arm.push.cells_reached().filter(|c| c.2).map(|(lo, h, _)| (lo, h));
-            for run in cell_outline(resolved, |p| arm.push.resolved(p), |p| view.inside(p)) {
-                let px: Vec<(i32, i32)> = run.iter().map(|p| view.px(p)).collect();
-                root.draw(&PathElement::new(px, REACH.mix(0.4).stroke_width(1)))?;
-            }
+        let resolved = arm.push.cells_reached().filter(|c| c.2).map(|(lo, h, _)| (lo, h));
+        for run in cell_outline(resolved, |p| arm.push.resolved(p), |p| view.inside(p)) {
+            let px: Vec<(i32, i32)> = run.iter().map(|p| view.px(p)).collect();
+            root.draw(&PathElement::new(px, REACH.mix(0.4).stroke_width(1)))?;
+        }
+    } else {
+        for run in reach_outline(scene, |p| view.inside(p), view.scale) {
+            let px: Vec<(i32, i32)> = run.iter().map(|p| view.px(p)).collect();
+            dashed(root, &px, style, 8, 5)?;
         }
     }
     Ok(())
@@ -101,13 +100,14 @@ pub(super) fn draw_reach<DB: DrawingBackend>(
 
 /// The legend's words for the reach's edge.
 pub(super) fn reach_words(scene: &Scene) -> String {
-    match scene.reach() {
-        Reach::Annulus(reach) => format!(
+    if let Some(reach) = scene.reach().annulus() {
+        format!(
             "reach: the end effector acts from {:.2} to {:.2} m from the base (dashed arcs)",
             reach.r_min, reach.r_max
-        ),
-        Reach::Arm(_) => {
-            "reach: where the arm's tool reaches pointing down (outline); fainter: where it can push".into()
-        }
+        )
+    } else if scene.reach().arm().is_some() {
+        "reach: where the arm's tool reaches pointing down (outline); fainter: where it can push".into()
+    } else {
+        "reach: a model this picture does not draw".into()
     }
 }

@@ -66,6 +66,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod action;
 pub mod arm;
 pub mod cost;
 pub mod crowded;
@@ -90,13 +91,14 @@ pub mod session;
 pub mod simulate;
 pub mod transport;
 
+pub use action::Action;
 pub use cost::{cost, is_sorted, Cost};
 pub use generate::{generate, GenError, GenParams, Labels, Shapes};
 pub use grasp::{plan_grasps, Grasp, GraspChoice, GraspOptions};
 pub use math::{Point, Pose, Real, Vector};
 pub use options::{Branching, PlanOptions, RateBy};
 pub use outcome::{ActionSet, Outcome};
-pub use plan::{Action, Plan, Status, Step};
+pub use plan::{Plan, Status, Step};
 pub use planner::{decide, next_action, next_action_from, plan, plan_with, Control, NoAction};
 pub use push::{plan_pushes, Push, PushChoice, PushOptions, PushSearch};
 pub use reach::{Reach, Reachability};

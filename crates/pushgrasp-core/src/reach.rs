@@ -1,10 +1,12 @@
 //! Where the end effector can act on the table (paper §3.1: reach, traj, range).
 //!
-//! The contract's two models: an annulus about the robot base, and an arm's
-//! inverse-kinematics map ([`crate::arm::ArmReach`]); [`Reach`] is the one a scene has.
+//! The contract's two models: an annulus about the robot base ([`Annulus`], here), and an
+//! arm's inverse-kinematics map (`arm::ArmReach`, which implements the trait from above);
+//! [`Reach`] is the one a scene has, of any model.
 
-use crate::arm::ArmReach;
 use crate::math::{Point, Real, Vector};
+use std::any::Any;
+use std::fmt::Debug;
 use std::sync::Arc;
 
 /// The paper's three reachability queries.
@@ -51,94 +53,100 @@ pub trait Reachability {
         let (lo, hi) = self.bounds();
         (nalgebra::center(&lo, &hi), (hi - lo).norm() / 2.0)
     }
+
+    /// The robot's base on the table: by default the centre of [`Reachability::bounds`].
+    fn base(&self) -> Point {
+        let (lo, hi) = self.bounds();
+        nalgebra::center(&lo, &hi)
+    }
+
+    /// What the reachable set is, for a message saying a point is out of it.
+    fn describe(&self) -> String {
+        "outside the reachable set".into()
+    }
 }
 
-/// A scene's reach: the annulus, or an arm (shared: its maps are built once per scene).
+/// A scene's reach: any [`Reachability`] model (the contract's annulus or arm, or another
+/// one built with [`Reach::new`]), shared, so that an arm's maps are built once per scene
+/// and cloning a scene copies a pointer. The models live below it and it knows none of
+/// them: [`Reach::model`] gives the concrete one back (`arm()` is the arm's own accessor).
 #[derive(Clone, Debug)]
-pub enum Reach {
-    /// `robot.reach.annulus`: an annulus about the base.
-    Annulus(Annulus),
-    /// `robot.reach.arm`: an arm and its maps.
-    Arm(Arc<ArmReach>),
+pub struct Reach(Arc<dyn Model>);
+
+/// What [`Reach`] needs of a model beyond the queries: to be shared across threads, shown,
+/// and given back as its concrete type.
+trait Model: Reachability + Debug + Send + Sync {
+    fn as_any(&self) -> &dyn Any;
+}
+
+impl<T: Reachability + Debug + Send + Sync + 'static> Model for T {
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
 }
 
 impl Reach {
-    /// The arm, for an arm scene.
-    pub fn arm(&self) -> Option<&ArmReach> {
-        match self {
-            Reach::Arm(a) => Some(a),
-            Reach::Annulus(_) => None,
-        }
+    /// A scene's reach answered by `model`.
+    pub fn new<R: Reachability + Debug + Send + Sync + 'static>(model: R) -> Reach {
+        Reach(Arc::new(model))
+    }
+
+    /// The model as its concrete type `R`, if it is one.
+    pub fn model<R: 'static>(&self) -> Option<&R> {
+        self.0.as_any().downcast_ref()
+    }
+
+    /// The annulus, for an annulus scene.
+    pub fn annulus(&self) -> Option<&Annulus> {
+        self.model()
     }
 
     /// The robot's base on the table (`robot.base`).
     pub fn base(&self) -> Point {
-        match self {
-            Reach::Annulus(a) => a.base,
-            Reach::Arm(a) => {
-                let t = a.arm.base.translation.vector;
-                Point::new(t.x, t.y)
-            }
-        }
+        self.0.base()
     }
 
     /// What the reachable set is, for a message saying a point is out of it.
     pub(crate) fn describe(&self) -> String {
-        match self {
-            Reach::Annulus(a) => format!("reach annulus [{}, {}]", a.r_min, a.r_max),
-            Reach::Arm(_) => "no IK solution of the arm puts the tool tip there at grasp_z, pointing down".into(),
-        }
+        self.0.describe()
     }
 }
 
 impl Reachability for Reach {
     fn reach(&self, x: &Point) -> bool {
-        match self {
-            Reach::Annulus(a) => a.reach(x),
-            Reach::Arm(a) => a.reach(x),
-        }
+        self.0.reach(x)
     }
 
     fn reach_within(&self, x: &Point, margin: Real) -> bool {
-        match self {
-            Reach::Annulus(a) => a.reach_within(x, margin),
-            Reach::Arm(a) => a.reach_within(x, margin),
-        }
+        self.0.reach_within(x, margin)
     }
 
     fn traj(&self, x: &Point, y: &Point) -> Option<Vec<Point>> {
-        match self {
-            Reach::Annulus(a) => a.traj(x, y),
-            Reach::Arm(a) => a.traj(x, y),
-        }
+        self.0.traj(x, y)
     }
 
     fn intervals(&self, x: &Point, d: &Vector) -> Vec<(Real, Real)> {
-        match self {
-            Reach::Annulus(a) => a.intervals(x, d),
-            Reach::Arm(a) => a.intervals(x, d),
-        }
+        self.0.intervals(x, d)
     }
 
     fn range(&self, x: &Point, d: &Vector) -> Option<(Real, Real)> {
-        match self {
-            Reach::Annulus(a) => a.range(x, d),
-            Reach::Arm(a) => a.range(x, d),
-        }
+        self.0.range(x, d)
     }
 
     fn bounds(&self) -> (Point, Point) {
-        match self {
-            Reach::Annulus(a) => a.bounds(),
-            Reach::Arm(a) => a.bounds(),
-        }
+        self.0.bounds()
     }
 
     fn bounding_disc(&self) -> (Point, Real) {
-        match self {
-            Reach::Annulus(a) => a.bounding_disc(),
-            Reach::Arm(a) => a.bounding_disc(),
-        }
+        self.0.bounding_disc()
+    }
+
+    fn base(&self) -> Point {
+        self.0.base()
+    }
+
+    fn describe(&self) -> String {
+        self.0.describe()
     }
 }
 
@@ -200,6 +208,14 @@ impl Reachability for Annulus {
     }
     fn bounding_disc(&self) -> (Point, Real) {
         (self.base, self.r_max)
+    }
+
+    fn base(&self) -> Point {
+        self.base
+    }
+
+    fn describe(&self) -> String {
+        format!("reach annulus [{}, {}]", self.r_min, self.r_max)
     }
 }
 

@@ -449,9 +449,9 @@ impl Scene {
                         format!("inverted or empty annulus [{r_min}, {r_max}]"),
                     ));
                 }
-                Reach::Annulus(Annulus { base, r_min, r_max })
+                Reach::new(Annulus { base, r_min, r_max })
             }
-            ReachDesc::Arm(a) => Reach::Arm(Arc::new(arm_reach(a, d.base, home)?)),
+            ReachDesc::Arm(a) => Reach::new(arm_reach(a, d.base, home)?),
         };
         let pusher = Pusher {
             width: positive_length("pusher.width", d.pusher_width)?,

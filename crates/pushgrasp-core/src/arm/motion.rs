@@ -20,11 +20,11 @@
 //! profile over that time, ramping up and down in `ramp` seconds, so the arm starts and
 //! stops smoothly and never exceeds a limit.
 
+use crate::action::Action;
 use crate::arm::ik::Target;
 use crate::arm::map::Layer;
 use crate::arm::reachability::ArmReach;
 use crate::math::{Point, Point3r, Real};
-use crate::plan::Action;
 use std::f64::consts::PI;
 
 /// The most any joint moves between consecutive waypoints (FORMATS.md allows 0.1 rad).

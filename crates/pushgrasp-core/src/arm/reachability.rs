@@ -5,7 +5,7 @@
 use crate::arm::ik::{Arm, Target};
 use crate::arm::map::{Layer, MapOptions};
 use crate::math::{Point, Point3r, Real, Vector};
-use crate::reach::Reachability;
+use crate::reach::{Reach, Reachability};
 
 /// The tool tip's heights above the table (FORMATS.md: `grasp_z`, `push_z`, `transit_z`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -122,5 +122,22 @@ impl Reachability for ArmReach {
 
     fn bounds(&self) -> (Point, Point) {
         self.grasp.bounds()
+    }
+
+    fn base(&self) -> Point {
+        let t = self.arm.base.translation.vector;
+        Point::new(t.x, t.y)
+    }
+
+    fn describe(&self) -> String {
+        "no IK solution of the arm puts the tool tip there at grasp_z, pointing down".into()
+    }
+}
+
+impl Reach {
+    /// The arm, for an arm scene. (The arm's accessor lives here, above the reach, so that
+    /// the reach knows no model.)
+    pub fn arm(&self) -> Option<&ArmReach> {
+        self.model()
     }
 }
