@@ -407,8 +407,7 @@ pub fn speedup(out: &Path, quick: bool) -> Result<String> {
     Ok(md)
 }
 
-/// The scale suite lives in its own file.
-pub use crate::bench_scale::scale;
+// The scale suite lives in its own file, bench_scale.rs (cli.rs calls it there).
 
 /// The paper's second experiment: a random task (`50 <= N <= 200`, `2 <= T <= 4`, C = 2,
 /// about 80% of objects in category 0) with per-region capacities c0 = 0.8N/2 and

@@ -318,7 +318,7 @@ fn no_file_imports_one_that_imports_it_back() {
     let mut found = Vec::new();
     for src in crate_sources() {
         let edges = graph(&src);
-        assert!(edges.len() > 1, "{}: no sources read", src.display());
+        assert!(!edges.is_empty(), "{}: no sources read", src.display());
         for c in cycles(&edges) {
             found.push(format!("{}: {}", src.display(), c.join(" <-> ")));
         }

@@ -8,6 +8,10 @@ use super::view::LEGEND_WIDTH;
 use plotters::prelude::*;
 use pushgrasp_core::scene::Scene;
 
+/// A legend item for another medium: its glyph's name, the glyph's fill and edge colours if
+/// it has them, and the words.
+pub(crate) type LegendEntry = (&'static str, Option<(RGBColor, RGBColor)>, String);
+
 /// At most this many actions carry a number; more are thinned to every k-th.
 const MAX_NUMBERS: usize = 30;
 /// At most this many regions are listed one by one.
@@ -222,7 +226,7 @@ impl Legend {
 
     /// The items for another medium (the replay page): the glyph's name, its colours
     /// (fill and edge, where it has them) and the words.
-    pub fn entries(&self) -> Vec<super::LegendEntry> {
+    pub fn entries(&self) -> Vec<LegendEntry> {
         let entry = |g: &Glyph| match *g {
             Glyph::Heading => ("heading", None),
             Glyph::Swatch { fill, edge } => ("swatch", Some((fill, edge))),

@@ -18,6 +18,7 @@ mod view;
 use anyhow::{bail, Context, Result};
 pub(crate) use colours::{hex, Colours, PALETTE};
 use colours::{GRASP, HIGHLIGHT, INK, PUSH, TRANSIT};
+pub(crate) use legend::LegendEntry;
 use legend::{capacity_words, plural, Kind, Legend, Numbering};
 use plotters::prelude::*;
 use plotters::style::RGBColor;
@@ -512,10 +513,6 @@ pub fn render_steps(scene: &Scene, plan: &Plan, dir: &Path, ext: &str) -> Result
     }
     Ok(())
 }
-
-/// A legend item for another medium: its glyph's name, the glyph's fill and edge colours if
-/// it has them, and the words.
-pub(crate) type LegendEntry = (&'static str, Option<(RGBColor, RGBColor)>, String);
 
 /// What the replay page shows as the pictures do: the same colours, words and legend.
 pub(crate) struct Look {
