@@ -2,10 +2,12 @@
 //!
 //! The page must load from the file alone, honour `#step=K`, log nothing to the console
 //! (it logs nothing when well), report its state in its `<output id="status">`, and show
-//! a picture that is not blank. Skipped when chromium is not installed, unless
+//! a picture that is not blank. Skipped when chromium is not installed (saying so on the
+//! test run's stderr, past libtest's capture), unless
 //! `PUSHGRASP_REQUIRE_CHROMIUM` is set (CI sets it, and installs chromium where missing).
 //! `PUSHGRASP_CHROMIUM` names another browser binary.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -19,7 +21,13 @@ fn chromium() -> Option<PathBuf> {
         "PUSHGRASP_REQUIRE_CHROMIUM is set but {} does not exist",
         path.display()
     );
-    eprintln!("skipped: no browser at {} (set PUSHGRASP_CHROMIUM)", path.display());
+    // Straight to the process's stderr, not `eprintln!`, which libtest captures and drops
+    // for a passing test: a skip must show in a plain `cargo test`.
+    let _ = writeln!(
+        std::io::stderr().lock(),
+        "replay_browser: SKIPPED, the browser test did not run: no browser at {} (set PUSHGRASP_CHROMIUM, or PUSHGRASP_REQUIRE_CHROMIUM=1 to fail instead)",
+        path.display()
+    );
     None
 }
 

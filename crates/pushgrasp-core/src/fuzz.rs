@@ -377,6 +377,15 @@ pub fn check(scene: &Scene, opts: &PlanOptions, plan: &Plan, physical: bool) -> 
     }
 }
 
+/// The cases of the CI fuzzer (`tests/fuzz_planner.rs`: seeds below [`STUCK_SEEDS_BELOW`],
+/// at most 10 objects, the kinematic model) whose plans end stuck: the one list, and its
+/// length the one bound, to shorten as the fallback improves. The test fails on a stuck
+/// seed not listed here and on a listed seed that no longer ends stuck.
+pub const STUCK_SEEDS: &[u64] = &[666, 1069, 1696, 1889];
+
+/// The seeds [`STUCK_SEEDS`] covers: `0..STUCK_SEEDS_BELOW`.
+pub const STUCK_SEEDS_BELOW: u64 = 2000;
+
 /// Plans case `seed` (at most `max_n` objects) with `sim` and checks the plan; the plan's
 /// status when it passes. A panic inside the planner propagates.
 pub fn run(

@@ -16,15 +16,43 @@ fn grasp_only(scene: &Scene) -> Plan {
     plan(scene, &PlanOptions { grasp_only: true, record_time: false, ..PlanOptions::default() }, &KinematicModel)
 }
 
+/// J by the Hungarian method on capacity-expanded slots (pathfinding's `kuhn_munkres`,
+/// distances in whole nanometres): independent of the transportation solver behind `Cost`.
+fn hungarian_cost(state: &Scene) -> f64 {
+    use pathfinding::kuhn_munkres::kuhn_munkres_min;
+    use pathfinding::matrix::Matrix;
+    let mut total = 0i64;
+    for k in 0..state.categories() {
+        let idx: Vec<usize> = (0..state.objects().len()).filter(|&q| state.objects()[q].category == k).collect();
+        if idx.is_empty() {
+            continue;
+        }
+        let slots: Vec<usize> = (0..state.regions().len())
+            .flat_map(|r| std::iter::repeat_n(r, state.regions()[r].capacity[k].min(idx.len())))
+            .collect();
+        let m = Matrix::from_fn(idx.len(), slots.len(), |(a, s)| {
+            (state.regions()[slots[s]].polygon.distance(&state.pose(idx[a]).point()) * 1e9).round() as i64
+        });
+        total += kuhn_munkres_min(&m).0;
+    }
+    total as f64 * 1e-9
+}
+
 /// Replays the plan: every step's state is valid (objects within 3 mm of each other at most,
-/// reachable), its J is the true J, and the last state is sorted.
+/// reachable), its J is the true J (against the Hungarian method: every step up to 40
+/// objects, about ten steps and the last one beyond, where each costs O(N^3)), and the last
+/// state is sorted.
 fn check_plan(scene: &Scene, p: &Plan) -> Result<(), String> {
     let mut state = scene.clone();
+    let every = if scene.objects().len() <= 40 { 1 } else { p.steps.len().div_ceil(10).max(1) };
     for (k, s) in p.steps.iter().enumerate() {
         state.set_poses(&s.state);
-        let j = Cost::of(&state).ok_or("infeasible")?.total;
-        if j.to_bits() != s.cost_after.to_bits() {
-            return Err(format!("step {k}: J {j} but the plan says {}", s.cost_after));
+        if k % every == 0 || k + 1 == p.steps.len() {
+            let j = hungarian_cost(&state);
+            // Rounding to nanometres: at most half a nanometre per object.
+            if (j - s.cost_after).abs() > 1e-9 * scene.objects().len() as f64 {
+                return Err(format!("step {k}: J {j} (Hungarian) but the plan says {}", s.cost_after));
+            }
         }
         for (a, b) in state.near_pairs(0.0) {
             let depth = state.placed(a).penetration_depth(&state.placed(b));
@@ -112,8 +140,11 @@ proptest! {
         let cap = (fill * 0.5 / (size * size)).round();
         let n = ((t as f64 * cap * load) as usize).max(1);
         let desc = crowded(&CrowdedParams { n, regions: t, fill, inside, labels, size, seed, ..CrowdedParams::default() });
-        // Mixed labels may draw more objects of a category than its share holds.
-        let Ok(desc) = desc else { return Ok(()) };
+        // Mixed labels may draw more objects of a category than its share holds: such a
+        // draw is rejected, not passed, so the 24 cases are 24 feasible scenes (proptest
+        // fails the test if too many draws are rejected).
+        prop_assume!(desc.is_ok(), "infeasible draw");
+        let desc = desc.unwrap();
         let scene = Scene::new(&desc).unwrap();
         let p = grasp_only(&scene);
         prop_assert_eq!(&p.status, &Status::Solved, "after {} grasps", p.steps.len());

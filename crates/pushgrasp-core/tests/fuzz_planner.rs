@@ -1,9 +1,10 @@
 //! The planner fuzzer in CI (issue 15): random valid scenes and options through `plan`
 //! with the kinematic model, bounded actions; never a panic, and every plan passes
-//! `fuzz::check`. `PUSHGRASP_FUZZ_CASES` sets the number of cases (default 2000, split
+//! `fuzz::check`, and no case stuck but those `fuzz::STUCK_SEEDS` lists. `PUSHGRASP_FUZZ_CASES` sets the number of cases (default 2000, split
 //! over two tests), `PUSHGRASP_FUZZ_SEED` the first seed; `pushgrasp fuzz` runs it long.
 
-use pushgrasp_core::fuzz::run;
+use pushgrasp_core::fuzz::{run, STUCK_SEEDS, STUCK_SEEDS_BELOW};
+use pushgrasp_core::plan::Status;
 use pushgrasp_core::simulate::KinematicModel;
 
 fn env(name: &str, default: u64) -> u64 {
@@ -11,14 +12,41 @@ fn env(name: &str, default: u64) -> u64 {
 }
 
 /// Cases `first + half, first + half + 2, ...` (`half` 0 or 1), at most 10 objects each.
+/// Below `STUCK_SEEDS_BELOW` a case ends stuck exactly when `STUCK_SEEDS` lists it (so a
+/// new stuck case fails, and one that now solves asks to be struck off the list); above,
+/// stuck cases may be at most twice as frequent as the list's.
 fn fuzz(half: u64) {
     let (cases, first) = (env("PUSHGRASP_FUZZ_CASES", 2000), env("PUSHGRASP_FUZZ_SEED", 0));
-    let failures: Vec<String> = (0..cases)
-        .map(|k| first + k)
-        .filter(|s| s % 2 == half)
-        .filter_map(|seed| run(seed, 10, &KinematicModel, false).err().map(|e| e.to_string()))
-        .collect();
+    let (mut failures, mut stuck, mut beyond) = (Vec::new(), Vec::new(), (0u64, 0u64));
+    for seed in (0..cases).map(|k| first + k).filter(|s| s % 2 == half) {
+        match run(seed, 10, &KinematicModel, false) {
+            Err(e) => failures.push(e.to_string()),
+            Ok(status) if seed >= STUCK_SEEDS_BELOW => {
+                beyond.0 += 1;
+                beyond.1 += u64::from(matches!(status, Status::Stuck { .. }));
+            }
+            Ok(status) => {
+                let listed = STUCK_SEEDS.contains(&seed);
+                match status {
+                    Status::Stuck { reason } if !listed => {
+                        stuck.push(format!("seed {seed} stuck, not listed: {reason}"))
+                    }
+                    Status::Stuck { .. } => {}
+                    _ if listed => stuck.push(format!("seed {seed} listed as stuck but {status:?}: strike it off")),
+                    _ => {}
+                }
+            }
+        }
+    }
     assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+    assert!(stuck.is_empty(), "fuzz::STUCK_SEEDS is out of date:\n{}", stuck.join("\n"));
+    let rate = STUCK_SEEDS.len() as f64 / STUCK_SEEDS_BELOW as f64;
+    assert!(
+        beyond.1 as f64 <= 2.0 * rate * beyond.0 as f64,
+        "{} of {} cases from seed {STUCK_SEEDS_BELOW} on stuck, more than twice the rate of fuzz::STUCK_SEEDS",
+        beyond.1,
+        beyond.0
+    );
 }
 
 #[test]
