@@ -27,14 +27,16 @@ proptest! {
     }
 
     /// Dense sampling of bar position and distance never finds a larger model reduction,
-    /// overall or for any region, and what the exact planner claims is what the model
-    /// (recomputed independently) predicts.
+    /// overall or for any region, at 8 directions and the default 16, and what the exact
+    /// planner claims is what the model (recomputed independently) predicts. (That dense
+    /// sampling finds pushes at all is `dense_sampling_finds_most_of_the_exact_reduction`.)
     #[test]
-    fn exact_push_never_loses_to_dense_sampling(seed in 0u64..1_000_000) {
+    fn exact_push_never_loses_to_dense_sampling(seed in 0u64..1_000_000, default_directions in any::<bool>()) {
         let scene = common::random_scene(seed, 7);
         let cost = Cost::of(&scene).unwrap();
-        let exact = plan_pushes(&scene, &cost, &opts(PushSearch::Exact));
-        let dense = plan_pushes(&scene, &cost, &opts(PushSearch::Dense));
+        let o = |search| if default_directions { PushOptions { search, ..PushOptions::default() } } else { opts(search) };
+        let exact = plan_pushes(&scene, &cost, &o(PushSearch::Exact));
+        let dense = plan_pushes(&scene, &cost, &o(PushSearch::Dense));
         let red = |p: &Option<pushgrasp_core::push::Push>| p.as_ref().map_or(0.0, |p| p.focused_reduction);
         let tol = |x: f64| 1e-9 * (1.0 + x.abs());
         prop_assert!(red(&exact.overall) >= red(&dense.overall) - tol(red(&dense.overall)),
@@ -63,6 +65,40 @@ proptest! {
                 prop_assert!(scene.reach().reach(&(scene.pose(i).point() + p.direction * u)), "object {i} pushed out of reach");
             }
         }
+    }
+}
+
+/// The dense twin is a twin, not a sampler that finds nothing (which the one-sided test
+/// above would pass): at equal settings (the same directions, the default 16 and 8) over
+/// 60 random scenes, wherever the exact P reduces J by more than 1 mm dense sampling finds
+/// a push too, and its P's reductions add up to at least 80% of the exact ones (its
+/// sampling error).
+#[test]
+fn dense_sampling_finds_most_of_the_exact_reduction() {
+    for directions in [16, 8] {
+        let (mut exact_sum, mut dense_sum, mut cases) = (0.0, 0.0, 0);
+        for seed in 0..60 {
+            let scene = common::random_scene(seed, 7);
+            let cost = Cost::of(&scene).unwrap();
+            let o = |search| PushOptions { directions, search, ..PushOptions::default() };
+            let red = |p: &Option<pushgrasp_core::push::Push>| p.as_ref().map_or(0.0, |p| p.reduction);
+            let exact = red(&plan_pushes(&scene, &cost, &o(PushSearch::Exact)).overall);
+            let dense = red(&plan_pushes(&scene, &cost, &o(PushSearch::Dense)).overall);
+            if exact > 1e-3 {
+                assert!(
+                    dense > 0.0,
+                    "D = {directions}, seed {seed}: exact P reduces J by {exact}, dense finds nothing"
+                );
+                cases += 1;
+            }
+            exact_sum += exact;
+            dense_sum += dense;
+        }
+        assert!(cases >= 20, "D = {directions}: only {cases} scenes with a push");
+        assert!(dense_sum >= 0.8 * exact_sum, "D = {directions}: dense {dense_sum} of exact {exact_sum}");
+        eprintln!(
+            "D = {directions}: dense P's reductions {dense_sum:.4} of the exact {exact_sum:.4} over {cases} scenes"
+        );
     }
 }
 

@@ -6,6 +6,7 @@ use pushgrasp_core::math::{Point, Pose, Vector};
 use pushgrasp_core::plan::{Action, Plan, Status, Step};
 use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
 use serde_json::{json, Value};
+use std::collections::BTreeSet;
 
 /// A small valid scene in the style of the shared `odd_n24.json`: three categories, boxes,
 /// a triangle and a pentagon, a square and a triangular region, extra unknown fields.
@@ -483,10 +484,14 @@ fn interesting_f64() -> impl Strategy<Value = f64> {
 proptest! {
     #![proptest_config(ProptestConfig { cases: ProptestConfig::default().cases.max(512), ..ProptestConfig::default() })]
 
+    /// Random byte edits: never a panic, and an error names its field first, or is one
+    /// of the errors about the bytes themselves (empty, not UTF-8, not JSON).
     #[test]
     fn fuzz_bytes(edits in prop::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 1..8)) {
         let bytes = mutate_bytes(SCENE, &edits);
-        let _ = read_scene_bytes(&bytes);
+        if let Err(e) = read_scene_bytes(&bytes) {
+            names_its_field(&e).map_err(TestCaseError::fail)?;
+        }
     }
 
     #[test]
@@ -498,10 +503,23 @@ proptest! {
     #[test]
     fn fuzz_values(edits in prop::collection::vec((any::<usize>(), any::<u8>(), interesting_f64()), 1..5)) {
         let text = mutate_values(&edits);
-        match read_scene(&text) {
-            Ok(_) => {}
-            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        // Still JSON: every error is about a field, which the message names first.
+        if let Err(e) = read_scene(&text) {
+            prop_assert!(e.field().is_some(), "no field: {e}");
+            names_its_field(&e).map_err(TestCaseError::fail)?;
         }
+    }
+}
+
+/// `e` names its field at the start of its message (the contract's field-path errors), or
+/// is about the bytes as a whole (no field, and says so).
+fn names_its_field(e: &JsonError) -> Result<(), String> {
+    let msg = e.to_string();
+    match e.field() {
+        Some(field) if !field.is_empty() && msg.starts_with(field) => Ok(()),
+        Some(field) => Err(format!("field {field:?} not first in {msg:?}")),
+        None if matches!(e, JsonError::Empty | JsonError::NotUtf8 { .. } | JsonError::Syntax { .. }) => Ok(()),
+        None => Err(format!("no field: {msg:?}")),
     }
 }
 
@@ -509,9 +527,23 @@ proptest! {
 fn fuzz_every_single_deletion() {
     let mut all = Vec::new();
     paths(&base(), &mut Vec::new(), &mut all);
-    for which in 0..all.len() {
-        let _ = read_scene(&mutate_values(&[(which, 0, 0.0)]));
+    let (mut refused, mut required) = (0, BTreeSet::new());
+    for (which, path) in all.iter().enumerate() {
+        if let Err(e) = read_scene(&mutate_values(&[(which, 0, 0.0)])) {
+            refused += 1;
+            assert!(e.field().is_some(), "deleting {path:?}: no field in {e}");
+            names_its_field(&e).unwrap_or_else(|m| panic!("deleting {path:?}: {m}"));
+            if let ([Value::String(key)], JsonError::Missing { field }) = (&path[..], &e) {
+                assert_eq!(field, key, "deleting {key:?}");
+                required.insert(key.clone());
+            }
+        }
     }
+    // Deleting a required top-level field names that field; most deletions are refused.
+    for key in ["format", "categories", "objects", "regions", "robot"] {
+        assert!(required.contains(key), "deleting {key:?} not refused as missing: {required:?}");
+    }
+    assert!(refused * 2 > all.len(), "{refused} of {} deletions refused", all.len());
 }
 
 fn warned(text: &str) -> Vec<String> {

@@ -289,9 +289,10 @@ proptest! {
     fn mutated_urdfs_never_panic(edits in prop::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 1..6),
                                  tip in prop::sample::select(vec!["tool0", "wrist_3_link", "base_link", "flange", "x"])) {
         let text = mutate(&ur5_text(), &edits);
-        if let Ok(c) = chain_from_urdf(&text, tip, "ur5.urdf") {
+        match chain_from_urdf(&text, tip, "ur5.urdf") {
             // What is accepted is a chain Chain::new accepts.
-            prop_assert!(Chain::new(c.joints.clone(), c.flange).is_ok());
+            Ok(c) => prop_assert!(Chain::new(c.joints.clone(), c.flange).is_ok()),
+            Err(e) => prop_assert!(e.to_string().starts_with(&format!("{URDF_FIELD}: ur5.urdf: ")), "{}", e),
         }
     }
 
@@ -315,6 +316,14 @@ proptest! {
             }
             out.push_str(part);
         }
-        let _ = chain_from_urdf(&out, "tool0", "ur5.urdf");
+        match chain_from_urdf(&out, "tool0", "ur5.urdf") {
+            // What is accepted is a chain Chain::new accepts.
+            Ok(c) => prop_assert!(Chain::new(c.joints.clone(), c.flange).is_ok()),
+            // What is refused names the scene's field, then the file.
+            Err(e) => {
+                prop_assert_eq!(e.field(), Some(URDF_FIELD), "{}", e);
+                prop_assert!(e.to_string().starts_with(&format!("{URDF_FIELD}: ur5.urdf: ")), "{}", e);
+            }
+        }
     }
 }

@@ -1,6 +1,7 @@
-//! The exact push planner as it was before its candidates were compressed lazily
-//! (`pending.rs`): every candidate enumerated and compressed, then sorted by bound and
-//! chosen. The lazy stream's twin in the tests: both must give the same choice, bit for bit.
+//! The exact push planner's twin in the tests: every candidate enumerated by brute force
+//! (each lateral cell rebuilt from every object, not swept as `sweep.rs` does) and
+//! compressed, then sorted by bound and chosen. The lazy stream (`sweep.rs`, `pending.rs`)
+//! must give the same choice, bit for bit.
 
 use crate::math::Real;
 use crate::push::exact::{best_focused, best_overall, extend};
@@ -23,13 +24,13 @@ fn bound(setup: &Setup, c: &BarPlacement, region: Option<usize>) -> Real {
         .sum()
 }
 
-/// Every candidate of the exact enumeration, in a deterministic order.
+/// Every candidate of the exact enumeration, in a deterministic order (direction, cell,
+/// gap front to back).
 ///
-/// Per direction, a sweep over the lateral key values: an object is beside the bar for
-/// beta in (n_min - W/2, n_max + W/2) and wholly in its strip for beta in
-/// [n_max - W/2, n_min + W/2]; each open cell between keys is evaluated at its midpoint,
-/// with the objects beside the bar kept sorted along d, so a gap's affected set is a
-/// suffix of the in-strip objects.
+/// Per direction, every lateral cell: an object is beside the bar for beta in
+/// (n_min - W/2, n_max + W/2) and wholly in its strip for beta in [n_max - W/2,
+/// n_min + W/2], so these sets change only at those key values, and each open cell
+/// between keys is evaluated at its midpoint.
 pub(crate) fn enumerate(setup: &Setup, bar: &crate::scene::Pusher, parallel: bool) -> Vec<BarPlacement> {
     use rayon::prelude::*;
     let one = |dir: usize| enumerate_direction(setup, bar, dir);
@@ -41,142 +42,101 @@ pub(crate) fn enumerate(setup: &Setup, bar: &crate::scene::Pusher, parallel: boo
     per.into_iter().flatten().collect()
 }
 
-/// The candidates of direction `dir`, in sweep order.
+/// The candidates of direction `dir`, in sweep order, by brute force: every cell between
+/// consecutive distinct key values, with the objects beside the bar, in its strip and
+/// blocking it rebuilt from every object (no event sweep, no sets kept from cell to
+/// cell), and every free gap's affected objects filtered from the whole strip. Written
+/// apart from `sweep.rs`, so that the lazy choice equals this one only if both enumerate
+/// the same placements.
 fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) -> Vec<BarPlacement> {
-    use rustc_hash::FxHashMap;
-    let mut out: Vec<BarPlacement> = Vec::new();
     let (w, h) = (bar.width, bar.thickness);
-    let mut beside: Vec<usize> = Vec::new();
-    let mut strip: Vec<usize> = Vec::new();
-    let mut merged: Vec<(Real, Real)> = Vec::new();
     let frame = &setup.frames[dir];
     let sup = &frame.sup;
     let gain = &setup.gain[dir];
-    // (beta, object, +1 enter / -1 leave, beside or strip)
-    let mut events: Vec<(Real, usize, bool, bool)> = Vec::with_capacity(4 * sup.len());
+    let n = sup.len();
+    // An object's strip interval [n_max - W/2, n_min + W/2], if it fits the bar at all.
+    let strip_of = |i: usize| {
+        let (a, b) = (sup[i].nmax - w / 2.0, sup[i].nmin + w / 2.0);
+        (a <= b).then_some((a, b))
+    };
+    let mut keys: Vec<Real> = Vec::new();
     for (i, s) in sup.iter().enumerate() {
-        events.push((s.nmin - w / 2.0, i, true, true));
-        events.push((s.nmax + w / 2.0, i, false, true));
-        if s.nmax - w / 2.0 <= s.nmin + w / 2.0 {
-            events.push((s.nmax - w / 2.0, i, true, false));
-            events.push((s.nmin + w / 2.0, i, false, false));
+        keys.push(s.nmin - w / 2.0);
+        keys.push(s.nmax + w / 2.0);
+        if let Some((a, b)) = strip_of(i) {
+            keys.push(a);
+            keys.push(b);
         }
     }
-    events.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut in_strip = vec![false; sup.len()];
-    let mut hopeful = 0usize; // in-strip objects that could gain
-    beside.clear();
-    let by_d = |a: &usize, b: &usize| sup[*a].dmin.total_cmp(&sup[*b].dmin).then(a.cmp(b));
-    let mut gaps: FxHashMap<(usize, usize), Real> = FxHashMap::default();
-    // Each object's forward reach along d (no push may carry it beyond), computed once.
-    let mut ext: Vec<Option<Option<Real>>> = vec![None; sup.len()];
-    // Candidates with the same affected set and start share their compression; of
-    // those, the one with the longest travel is kept.
-    let mut seen: FxHashMap<(u64, u64), Vec<usize>> = FxHashMap::default();
-    let mut e = 0;
-    while e < events.len() {
-        let key = events[e].0;
-        while e < events.len() && events[e].0 <= key {
-            let (_, i, enter, side) = events[e];
-            if side {
-                match (enter, beside.binary_search_by(|x| by_d(x, &i))) {
-                    (true, Err(at)) => beside.insert(at, i),
-                    (false, Ok(at)) => {
-                        beside.remove(at);
-                    }
-                    _ => {}
-                }
-            } else if in_strip[i] != enter {
-                in_strip[i] = enter;
-                if gain[i] > 0.0 {
-                    if enter {
-                        hopeful += 1;
-                    } else {
-                        hopeful -= 1;
-                    }
-                }
-            }
-            e += 1;
-        }
-        let Some(&(next, ..)) = events.get(e) else { break };
-        if hopeful == 0 || next - key < 1e-9 {
+    keys.sort_by(|a, b| a.total_cmp(b));
+    keys.dedup();
+    let mut out: Vec<BarPlacement> = Vec::new();
+    for cell in keys.windows(2) {
+        let (key, next) = (cell[0], cell[1]);
+        // Beside the bar: its lateral extent overlaps the bar's; in the strip: wholly
+        // within it. Both as of the cell's lower key.
+        let beside_at = |i: usize| sup[i].nmin - w / 2.0 <= key && key < sup[i].nmax + w / 2.0;
+        let strip_at = |i: usize| strip_of(i).is_some_and(|(a, b)| a <= key && key < b);
+        if next - key < 1e-9 || !(0..n).any(|i| strip_at(i) && gain[i] > 0.0) {
             continue;
         }
         let beta = 0.5 * (key + next);
-        strip.clear();
-        strip.extend(beside.iter().copied().filter(|&i| in_strip[i]));
-        // Bar centres that would start on an object: open intervals, merged (beside is
-        // sorted by d_min, so by interval start).
-        merged.clear();
+        let mut beside: Vec<usize> = (0..n).filter(|&i| beside_at(i)).collect();
+        beside.sort_by(|&a, &b| sup[a].dmin.total_cmp(&sup[b].dmin).then(a.cmp(&b)));
+        // Where the bar's centre may not start: the union of the open stretches
+        // (d_min - H/2, d_max + H/2) of the objects beside it, ascending.
+        let mut blocked: Vec<(Real, Real)> = Vec::new();
         for &i in &beside {
             let (a, b) = (sup[i].dmin - h / 2.0, sup[i].dmax + h / 2.0);
-            match merged.last_mut() {
-                Some(m) if a < m.1 => m.1 = m.1.max(b),
-                _ => merged.push((a, b)),
+            if let Some(last) = blocked.last_mut().filter(|last| a < last.1) {
+                last.1 = last.1.max(b);
+            } else {
+                blocked.push((a, b));
             }
         }
         let line = setup.scene.reach().intervals(&frame.point(0.0, beta), &frame.d);
-        // Free gap k lies below merged[k].0 (and above merged[k-1].1). Going from the
-        // front gap backwards, the affected suffix of the strip only grows.
-        let mut from = strip.len();
-        let mut can_gain = false;
-        let mut suffix_hash = 0u64;
-        for k in (0..merged.len()).rev() {
-            // Touching the first object would make the affected set a matter of rounding.
-            let hi = merged[k].0 - START_BACKOFF;
-            let lo = if k == 0 { Real::NEG_INFINITY } else { merged[k - 1].1 };
-            while from > 0 && sup[strip[from - 1]].dmin >= hi + h / 2.0 {
-                from -= 1;
-                can_gain |= gain[strip[from]] > 0.0;
-                suffix_hash = (suffix_hash.rotate_left(5) ^ strip[from] as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-            }
-            let affected = &strip[from..];
-            // Nothing to gain whatever the distance: skip.
-            if !can_gain {
+        // Each free gap, front to back: it ends just behind blocked stretch k.
+        for k in (0..blocked.len()).rev() {
+            let hi = blocked[k].0 - START_BACKOFF;
+            let lo = if k == 0 { Real::NEG_INFINITY } else { blocked[k - 1].1 };
+            let affected: Vec<usize> =
+                beside.iter().copied().filter(|&i| strip_at(i) && sup[i].dmin >= hi + h / 2.0).collect();
+            if !affected.iter().any(|&i| gain[i] > 0.0) {
                 continue;
             }
-            // The forward-most reachable start in the gap; the travel the line allows.
-            let Some((alpha, line_end)) =
-                line.iter().rev().filter(|&&(a, b)| a <= hi && b >= lo && b >= a).map(|&(_, b)| (b.min(hi), b)).next()
-            else {
-                continue;
-            };
-            let start = frame.point(alpha, beta);
-            if !setup.scene.reach().reach(&start) {
+            // The forward-most start in the gap on a reachable stretch of the line.
+            let mut found = None;
+            for &(a, b) in line.iter().rev() {
+                if a <= hi && b >= lo && b >= a {
+                    found = Some((b.min(hi), b));
+                    break;
+                }
+            }
+            let Some((alpha, line_end)) = found else { continue };
+            if alpha < lo
+                || !setup.scene.reach().reach(&frame.point(alpha, beta))
+                || beside.iter().any(|&i| frame.blocks(i, alpha, beta, bar))
+            {
                 continue;
             }
-            // An empty gap (blocked intervals that touch, or closer than the backoff) puts
-            // alpha inside the interval behind it: the bar would start on an object.
-            if alpha < lo || beside.iter().any(|&i| frame.blocks(i, alpha, beta, bar)) {
-                continue;
-            }
-            let key = (alpha.to_bits(), suffix_hash);
-            let known = seen.get(&key).and_then(|v| v.iter().copied().find(|&c| out[c].affected == affected));
+            // One candidate per (start, affected set): the longest travel.
+            let known = out.iter().position(|c| c.alpha.to_bits() == alpha.to_bits() && c.affected == affected);
             let dbar = match known {
                 Some(c) => out[c].dbar.clone(),
-                None => compression(frame, affected, alpha + h / 2.0, |a, b| {
-                    *gaps
-                        .entry((a, b))
-                        .or_insert_with(|| directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d))
+                None => compression(frame, &affected, alpha + h / 2.0, |a, b| {
+                    directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d)
                 }),
             };
-            let Some(max_travel) = travel_limit(line_end - alpha, affected, &dbar, |i| {
-                *ext[i].get_or_insert_with(|| {
-                    setup.scene.reach().range(&setup.scene.pose(i).point(), &frame.d).map(|r| r.1)
-                })
-            }) else {
-                continue;
-            };
+            let reach_along = |i: usize| setup.scene.reach().range(&setup.scene.pose(i).point(), &frame.d).map(|r| r.1);
+            let Some(max_travel) = travel_limit(line_end - alpha, &affected, &dbar, reach_along) else { continue };
             if max_travel <= 0.0 {
                 continue;
             }
+            let placement = BarPlacement { dir, alpha, beta, max_travel, affected, dbar };
             match known {
                 Some(c) if out[c].max_travel >= max_travel => {}
-                Some(c) => out[c] = BarPlacement { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar },
-                None => {
-                    seen.entry(key).or_default().push(out.len());
-                    out.push(BarPlacement { dir, alpha, beta, max_travel, affected: affected.to_vec(), dbar });
-                }
+                Some(c) => out[c] = placement,
+                None => out.push(placement),
             }
         }
     }
