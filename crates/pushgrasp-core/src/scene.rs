@@ -463,13 +463,13 @@ impl Scene {
                         format!("inverted or empty annulus [{r_min}, {r_max}]"),
                     ));
                 }
-                Reach::Annulus(Annulus { base, r_min, r_max })
+                Reach::new(Annulus { base, r_min, r_max })
             }
-            ReachDesc::Arm(a) => Reach::Arm(Arc::new(arm_reach(a, d.base, home, &d.objects)?)),
+            ReachDesc::Arm(a) => Reach::new(arm_reach(a, d.base, home, &d.objects)?),
         };
-        let heights = match &reach {
-            Reach::Arm(a) => a.object_heights.clone(),
-            Reach::Annulus(_) => object_heights(&d.objects, None)?,
+        let heights = match reach.arm() {
+            Some(a) => a.object_heights.clone(),
+            None => object_heights(&d.objects, None)?,
         };
         let pusher = Pusher {
             width: positive_length("pusher.width", d.pusher_width)?,

@@ -6,7 +6,7 @@
 use crate::arm::ik::{Arm, Target};
 use crate::arm::map::{Layer, MapOptions};
 use crate::math::{Point, Point3r, Real, Vector};
-use crate::reach::Reachability;
+use crate::reach::{Reach, Reachability};
 use rayon::prelude::*;
 
 /// The tool tip's heights above the table (FORMATS.md: `grasp_z`, `push_z`, `transit_z`).
@@ -171,5 +171,27 @@ impl Reachability for ArmReach {
 
     fn bounds(&self) -> (Point, Point) {
         self.grasp.bounds()
+    }
+
+    fn base(&self) -> Point {
+        let t = self.arm.base.translation.vector;
+        Point::new(t.x, t.y)
+    }
+
+    fn describe(&self) -> String {
+        if self.tops.is_empty() {
+            "no IK solution of the arm puts the tool tip there at grasp_z, pointing down".into()
+        } else {
+            "no IK solution of the arm puts the tool tip there at grasp_z and at every object's height, pointing down"
+                .into()
+        }
+    }
+}
+
+impl Reach {
+    /// The arm, for an arm scene. (The arm's accessor lives here, above the reach, so that
+    /// the reach knows no model.)
+    pub fn arm(&self) -> Option<&ArmReach> {
+        self.model()
     }
 }
