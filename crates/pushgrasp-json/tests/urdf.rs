@@ -70,6 +70,75 @@ fn ur5_forward_kinematics_by_hand() {
     assert!(((f0.rotation * Vector3r::z()) - (f1.rotation * Vector3r::z())).norm() < 1e-12);
 }
 
+/// The UR10 of tests/data (ur10.urdf, the UR5's file with the UR10's numbers): its joints,
+/// and its forward kinematics against the textbook DH product of Universal Robots' published
+/// UR10 parameters, T = prod_i Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i), seen from base_link
+/// (the DH base turned by pi about z), at all zeros, at hand-computed poses and at random
+/// ones. A wrong length, sign or axis in the file moves the flange by centimetres.
+#[test]
+fn the_ur10_matches_its_published_dh_parameters() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/ur10.urdf");
+    let text = std::fs::read_to_string(path).expect("tests/data/ur10.urdf");
+    let c = chain_from_urdf(&text, "tool0", "ur10.urdf").expect("the UR10 reads");
+    assert_eq!(c.dof(), 6);
+    for (k, j) in c.joints.iter().enumerate() {
+        let range = if j.name == "elbow_joint" { PI } else { TAU };
+        assert!((j.lower + range).abs() < 1e-12 && (j.upper - range).abs() < 1e-12, "{j:?}");
+        let speed = if k < 2 { 2.0 * PI / 3.0 } else { PI };
+        assert!((j.max_speed - speed).abs() < 1e-12, "{j:?}");
+    }
+    // (d, a, alpha) per DH link.
+    const DH: [[Real; 3]; 6] = [
+        [0.1273, 0.0, FRAC_PI_2],
+        [0.0, -0.612, 0.0],
+        [0.0, -0.5723, 0.0],
+        [0.163941, 0.0, FRAC_PI_2],
+        [0.1157, 0.0, -FRAC_PI_2],
+        [0.0922, 0.0, 0.0],
+    ];
+    let dh = |q: &[Real]| {
+        let mut t = Isometry3r::rotation(Vector3r::z() * PI);
+        for (row, &theta) in DH.iter().zip(q) {
+            let [d, a, alpha] = *row;
+            t = t
+                * Isometry3r::rotation(Vector3r::z() * theta)
+                * Isometry3r::translation(0.0, 0.0, d)
+                * Isometry3r::translation(a, 0.0, 0.0)
+                * Isometry3r::rotation(Vector3r::x() * alpha);
+        }
+        t
+    };
+    let base = Isometry3r::identity();
+    // By hand, all zeros: the arm flat along DH -x, so the flange at DH
+    // (a2 + a3, -(d4 + d6), d1 - d5) = (-1.1843, -0.256141, 0.0116), base_link
+    // (1.1843, 0.256141, 0.0116), the tool along base_link +y.
+    let f = c.flange(&base, &[0.0; 6]);
+    assert!(close(&f.translation.vector, [1.1843, 0.256141, 0.0116], 1e-9), "{f}");
+    assert!(close(&(f.rotation * Vector3r::z()), [0.0, 1.0, 0.0], 1e-9));
+    // By hand, shoulder lift -pi/2: the arm straight up from the shoulder (height d1), so
+    // the flange at base_link (d5, d4 + d6, d1 - (a2 + a3)) = (0.1157, 0.256141, 1.3116).
+    let f = c.flange(&base, &[0.0, -FRAC_PI_2, 0.0, 0.0, 0.0, 0.0]);
+    assert!(close(&f.translation.vector, [0.1157, 0.256141, 1.3116], 1e-9), "{f}");
+    // By hand, the elbow at -pi/2 after it: the forearm points back along base_link -x
+    // from the elbow at height d1 - a2 = 0.7393: x = d5 - ... , checked through the product.
+    let poses: [[Real; 6]; 4] = [
+        [0.0; 6],
+        [0.0, -FRAC_PI_2, 0.0, 0.0, 0.0, 0.0],
+        [FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, 0.0],
+        [0.3, -1.0, 1.2, -0.4, 0.8, 2.0],
+    ];
+    for q in poses {
+        let (a, b) = (c.flange(&base, &q), dh(&q));
+        assert!((a.translation.vector - b.translation.vector).norm() < 1e-12, "{q:?}: {a} against DH {b}");
+        assert!(a.rotation.angle_to(&b.rotation) < 1e-9, "{q:?}");
+    }
+    proptest!(ProptestConfig::with_cases(64), |(q in prop::collection::vec(-3.0..3.0f64, 6))| {
+        let (a, b) = (c.flange(&base, &q), dh(&q));
+        prop_assert!((a.translation.vector - b.translation.vector).norm() < 1e-12);
+        prop_assert!(a.rotation.angle_to(&b.rotation) < 1e-9);
+    });
+}
+
 /// The TX90 of FORMATS.md's table as a URDF, with two fixed joints before every revolute
 /// one (each holding half of its translation, the first turned a quarter about z and the
 /// second turned back), reads to a chain whose forward kinematics is the built-in one's.
