@@ -27,23 +27,21 @@
 //!
 //! # Arm layout
 //!
-//! [`generate_tx90`] lays the same experiments out for the built-in TX90 at the same base,
-//! whose tool reaches the table from about 0.25 to 0.88 m from it: home (0, 0.35), work area
-//! [-0.42, 0.42] x [0.14, 0.41], regions [-0.3, 0.3] x [0.45, 0.68] (T = 1), or
-//! [-0.42, -0.04] x [0.45, 0.65] and its mirror (T = 2), plus [-0.78, -0.55] x [-0.15, 0.25]
-//! and its mirror (T = 3, 4). The paper's 1.0 x 0.5 m regions do not fit an arm of this
-//! class, so they shrink to these, and the loads rise to 55% of a region and 45% of the
-//! work area (from 35% and 25%); the layout never scales (the arm's reach does not), so
-//! larger N is an error: with 5 cm cubes the work area holds about 30 objects (32 for
-//! T >= 2).
-//!
-//! [`generate_arm`] does the same for any other arm (a chain read from a URDF) from its
-//! reachability maps, not from numbers written here (`fit_layout`): the TX90's layout for
-//! the T asked, scaled about the base and shifted along y to the largest scale at which the
-//! work area lies in the push height's resolved set (and the grasp height's reachable set),
-//! every region in the grasp height's reachable set, and home is reachable at `transit_z`.
-//! Only T's regions must fit, so fewer regions may allow a larger layout. The loads are the
-//! TX90's, and again the layout never scales with N.
+//! [`generate_tx90`] (the built-in TX90) and [`generate_arm`] (any chain read from a URDF)
+//! lay the experiments out on the arm's site (`arm_site`), found in its own maps at the
+//! scene's base (0, -0.1), default tool and heights, with no number of one arm written
+//! here: the largest annular sector about the first joint that is reachable at `grasp_z`
+//! and in `push_z`'s resolved set, beside and behind the base too (more than 300 degrees
+//! on the TX90 and the UR10; the joint-1 limit or the resolved set's seam bounds it), home
+//! at its middle. The work area is its inner band and the T regions lie beyond it, spread
+//! evenly in angle, each a convex polygon (a chord on the base's side, the outer arc), so
+//! that pushes carry objects away from the base, as in the paper's experiments. The split
+//! radius and the regions' spread are chosen for the objects asked for; they fit when
+//! their area, each counted with the 5 mm clearance around it, covers at most 45% of the
+//! work area and each region's share at most 55% of it, else the generator refuses `n`.
+//! The TX90 holds 200 cubes of 2-2.5 cm and 100 of 5 cm for every T, the UR10 200 of 5 cm.
+//! [`generate_on_site`] lays many scenes out on one site (its maps are built once; the
+//! TX90's are kept per heights).
 //!
 //! Labels: `Unlabelled` has C = 1 and capacity ceil(N / T) in every region; `Labelled` has
 //! C = N, object `oi` in category i with capacity 1 in one seeded region (the regions get
@@ -54,7 +52,8 @@
 //! 1, long side `size`), a triangle, a pentagon or a hexagon (regular or slightly irregular,
 //! about `size` across, the reference point at the centroid). Ids are `o0`.. and `r0`...
 
-use crate::arm::{Arm, ArmReach, Heights, MapOptions};
+use crate::arm::{Arm, Chain, Heights};
+use crate::arm_site::ArmSite;
 use crate::math::{Isometry, Point, Real, Vector};
 use crate::polygon::ConvexPolygon;
 use crate::scene::{ArmDesc, ArmModel, ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc, DEFAULT_TOOL};
@@ -62,6 +61,7 @@ use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::{PI, TAU};
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// How objects are labelled (paper §7).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -368,8 +368,6 @@ pub(crate) struct Layout {
     pub regions: [[Real; 4]; 4],
     pub region_load: Real,
     pub work_load: Real,
-    /// The annulus scales with the layout; an arm's reach does not, so neither may its layout.
-    pub arm: bool,
 }
 
 const ANNULUS_LAYOUT: Layout = Layout {
@@ -380,131 +378,87 @@ const ANNULUS_LAYOUT: Layout = Layout {
     regions: REGIONS,
     region_load: REGION_LOAD,
     work_load: WORK_LOAD,
-    arm: false,
-};
-
-/// The TX90's layout (module doc, "Arm layout"): everything inside its reach at table
-/// height (about 0.25 to 0.88 m from the base), so the regions are 0.38 x 0.2 m in front and
-/// 0.23 x 0.4 m at the sides instead of the paper's 1.0 x 0.5 m, and loaded more densely.
-const TX90_LAYOUT: Layout = Layout {
-    base: BASE,
-    home: [0.0, 0.35],
-    work: [-0.42, 0.42, 0.14, 0.41],
-    regions_t1: [[-0.3, 0.3, 0.45, 0.68]],
-    regions: [
-        [-0.42, -0.04, 0.45, 0.65],
-        [0.04, 0.42, 0.45, 0.65],
-        [-0.78, -0.55, -0.15, 0.25],
-        [0.55, 0.78, -0.15, 0.25],
-    ],
-    region_load: 0.55,
-    work_load: 0.45,
-    arm: true,
 };
 
 /// A seeded scene like [`generate`]'s for the built-in TX90 arm (FORMATS.md, "Arms"), laid
-/// out inside its reach; an error when the objects do not fit it.
+/// out on its site (module doc, "Arm layout"); an error when the objects do not fit it.
 pub fn generate_tx90(p: &GenParams) -> Result<SceneDesc, GenError> {
-    generate_in(p, &TX90_LAYOUT)
+    check(p)?;
+    let site = tx90_site(Heights::default())?;
+    generate_on_site(p, &site, ArmModel::Builtin("tx90".into()))
+}
+
+/// The TX90's site at `heights`, built once per heights (its maps take a while).
+fn tx90_site(heights: Heights) -> Result<Arc<ArmSite>, GenError> {
+    type Sites = Vec<([u64; 3], Arc<ArmSite>)>;
+    static SITES: OnceLock<Mutex<Sites>> = OnceLock::new();
+    let key = [heights.grasp.to_bits(), heights.push.to_bits(), heights.transit.to_bits()];
+    let sites = SITES.get_or_init(|| Mutex::new(Vec::new()));
+    if let Some((_, s)) = sites.lock().unwrap_or_else(|e| e.into_inner()).iter().find(|(k, _)| *k == key) {
+        return Ok(s.clone());
+    }
+    let arm = Arm::new(Chain::tx90(), BASE, 0.0, 0.0, DEFAULT_TOOL);
+    let site = Arc::new(ArmSite::new(&arm, heights).map_err(|e| bad("arm", e.0))?);
+    sites.lock().unwrap_or_else(|e| e.into_inner()).push((key, site.clone()));
+    Ok(site)
 }
 
 /// A seeded scene like [`generate_tx90`]'s for any arm (`model`, a chain read from a URDF),
-/// laid out by `fit_layout` inside its reach as the scene will build it (base (0, -0.1),
-/// the default tool and heights); an error when no layout fits or the objects do not.
+/// laid out on its site (`ArmSite`, from its maps as the scene will build them: base
+/// (0, -0.1), the default tool and heights); an error when the arm has no site or the
+/// objects do not fit it.
 pub fn generate_arm(p: &GenParams, model: ArmModel) -> Result<SceneDesc, GenError> {
     check(p)?;
     let ArmModel::Chain { chain, .. } = &model else {
         return Err(bad("arm-urdf", "needs the arm's chain read from its URDF"));
     };
     let arm = Arm::new(chain.clone(), BASE, 0.0, 0.0, DEFAULT_TOOL);
-    let l = fit_layout(&arm, p.regions)?;
-    let mut desc = generate_in(p, &l)?;
-    desc.reach = ReachDesc::Arm(Box::new(ArmDesc::new(model)));
-    Ok(desc)
+    let site = ArmSite::new(&arm, Heights::default()).map_err(|e| bad("arm-urdf", e.0))?;
+    generate_on_site(p, &site, model)
 }
 
-/// Least and most scale of the TX90's layout tried for another arm, and the steps of the
-/// search (scale, and shift away from the base).
-const FIT_SCALE: [Real; 2] = [0.3, 1.5];
-const FIT_STEP: Real = 0.01;
-const FIT_SHIFT: Real = 0.3;
-/// Spacing of the points a rectangle is checked at (the map's cells are 2 cm).
-const FIT_PROBE: Real = 0.01;
-
-/// The TX90's layout (T regions of it) scaled about the base and shifted along y to the
-/// largest scale at which, in the arm's maps, the work area lies in the push height's
-/// resolved set and the grasp height's reachable set, every region in the grasp height's
-/// reachable set, and home is reachable at transit_z; of the shifts that fit at that scale,
-/// the one nearest 0 (then the nearer the base). The maps are built from the fitted home, as
-/// the scene's will be; a fit that does not hold in them is passed over.
-pub(crate) fn fit_layout(arm: &Arm, t: usize) -> Result<Layout, GenError> {
-    let l = &TX90_LAYOUT;
-    let t = t.clamp(1, 4);
-    let rects: Vec<[Real; 4]> = if t == 1 { l.regions_t1.to_vec() } else { l.regions[..t].to_vec() };
-    let heights = Heights::default();
-    let opts = MapOptions::default();
-    let place = |s: Real, dy: Real, x: Real, y: Real| [BASE[0] + s * (x - BASE[0]), BASE[1] + s * (y - BASE[1]) + dy];
-    let rect = |s: Real, dy: Real, r: &[Real; 4]| {
-        let (a, b) = (place(s, dy, r[0], r[2]), place(s, dy, r[1], r[3]));
-        [a[0], b[0], a[1], b[1]]
-    };
-    let inside = |r: &[Real; 4], ok: &dyn Fn(&Point) -> bool| {
-        let (nx, ny) = (((r[1] - r[0]) / FIT_PROBE).ceil() as usize, ((r[3] - r[2]) / FIT_PROBE).ceil() as usize);
-        (0..=ny).all(|b| {
-            (0..=nx).all(|a| {
-                let x = r[0] + (r[1] - r[0]) * a as Real / nx.max(1) as Real;
-                let y = r[2] + (r[3] - r[2]) * b as Real / ny.max(1) as Real;
-                ok(&Point::new(x, y))
-            })
-        })
-    };
-    let fits = |reach: &ArmReach, s: Real, dy: Real| {
-        let work = rect(s, dy, &l.work);
-        inside(&work, &|x: &Point| reach.push.resolved(x) && reach.grasp.reach(x))
-            && rects.iter().all(|r| inside(&rect(s, dy, r), &|x: &Point| reach.grasp.reach(x)))
-    };
-    let first = ArmReach::new(arm.clone(), heights, Point::new(l.home[0], l.home[1]), &opts);
-    let steps = ((FIT_SCALE[1] - FIT_SCALE[0]) / FIT_STEP).round() as usize;
-    let shifts = (FIT_SHIFT / FIT_STEP).round() as i64;
-    // Shifts nearest 0 first, the nearer the base first on ties.
-    let mut order: Vec<i64> = (-shifts..=shifts).collect();
-    order.sort_by_key(|&k| (k.abs(), k));
-    for i in (0..=steps).rev() {
-        let s = FIT_SCALE[0] + FIT_STEP * i as Real;
-        for &k in &order {
-            let dy = FIT_STEP * k as Real;
-            if !fits(&first, s, dy) {
-                continue;
-            }
-            let h = place(s, dy, l.home[0], l.home[1]);
-            let home = Point::new(round6(h[0]), round6(h[1]));
-            let reach = ArmReach::new(arm.clone(), heights, home, &opts);
-            if fits(&reach, s, dy) && crate::arm::motion::home_joints(&reach, &home).is_ok() {
-                let fit = |r: &[Real; 4]| rect(s, dy, r).map(round6);
-                let mut regions = l.regions;
-                for (r, m) in regions.iter_mut().zip(&l.regions) {
-                    *r = fit(m);
-                }
-                return Ok(Layout {
-                    base: BASE,
-                    home: [home.x, home.y],
-                    work: fit(&l.work),
-                    regions_t1: [fit(&l.regions_t1[0])],
-                    regions,
-                    region_load: l.region_load,
-                    work_load: l.work_load,
-                    arm: true,
-                });
-            }
-        }
+/// A seeded scene on an arm's `site` (built for `model` at the scene's base, tool and
+/// heights), for callers that lay out many scenes on one arm (its maps are built once).
+pub fn generate_on_site(p: &GenParams, site: &ArmSite, model: ArmModel) -> Result<SceneDesc, GenError> {
+    check(p)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
+    let (n, t) = (p.n, p.regions);
+    let shapes: Vec<(ShapeDesc, ConvexPolygon)> = (0..n).map(|_| make_shape(p.shapes, p.size, &mut rng)).collect();
+    let (categories, cats, caps) = labelling(p, &mut rng);
+    let area: Real = shapes.iter().map(|s| s.1.area()).sum();
+    let mean_area = area / n as Real;
+    // Each object with the clearance random placement keeps around it.
+    let effective: Real = shapes.iter().map(|s| (s.1.area().sqrt() + GAP).powi(2)).sum();
+    let shares: Vec<Real> = caps.iter().map(|c| (c.iter().sum::<i64>() as usize).min(n) as Real * mean_area).collect();
+    let (layout, fit) = site.layout(t, effective, &shares);
+    if fit < 1.0 {
+        return Err(bad(
+            "n",
+            format!("{n} objects of this size do not fit the arm's layout (it would need {:.2}x the room)", 1.0 / fit),
+        ));
     }
-    Err(bad(
-        "arm-urdf",
-        format!(
-            "no layout fits the arm's reach: the TX90's, scaled {}x to {}x and shifted up to {} m, always leaves the reach",
-            FIT_SCALE[0], FIT_SCALE[1], FIT_SHIFT
-        ),
-    ))
+    let regions: Vec<RegionDesc> = layout
+        .points
+        .iter()
+        .zip(caps)
+        .enumerate()
+        .map(|(j, (v, capacity))| RegionDesc { id: format!("r{j}"), polygon: v.clone(), capacity })
+        .collect();
+    let b = layout.bounds();
+    let work = Rect { x0: b[0], x1: b[1], y0: b[2], y1: b[3] };
+    let inside = |q: &Point, r: Real| layout.holds(q, r);
+    let poses = place_objects(p, &shapes, area, &work, work.w() / work.h(), &mut rng, &inside)?;
+    Ok(SceneDesc {
+        categories,
+        objects: describe(shapes, cats, poses),
+        regions,
+        base: BASE,
+        reach: ReachDesc::Arm(Box::new(ArmDesc::new(model))),
+        home: Some([round6(site.home.x), round6(site.home.y)]),
+        pusher_width: PUSHER[0],
+        pusher_thickness: PUSHER[1],
+        friction: None,
+    })
 }
 
 fn generate_in(p: &GenParams, l: &Layout) -> Result<SceneDesc, GenError> {
@@ -530,12 +484,6 @@ fn generate_in(p: &GenParams, l: &Layout) -> Result<SceneDesc, GenError> {
     let (ww, wh) = (work_box[1] - work_box[0], work_box[3] - work_box[2]);
     s2 = s2.max(area / (l.work_load * ww * wh));
     let s = s2.sqrt().max((4.0 * radius + 0.05) / wh);
-    if l.arm && s > 1.0 {
-        return Err(bad(
-            "n",
-            format!("{n} objects of this size do not fit the arm's layout (it would need {s:.2}x the room)"),
-        ));
-    }
     let at = |x: Real, y: Real| [round6(base[0] + s * (x - base[0])), round6(base[1] + s * (y - base[1]))];
 
     let regions: Vec<RegionDesc> = rects
@@ -552,16 +500,51 @@ fn generate_in(p: &GenParams, l: &Layout) -> Result<SceneDesc, GenError> {
     // Reference points stay far enough inside the work area for whole bodies to stay in it.
     let (lo, hi) = (at(work_box[0], work_box[2]), at(work_box[1], work_box[3]));
     let work = Rect { x0: lo[0] + radius, x1: hi[0] - radius, y0: lo[1] + radius, y1: hi[1] - radius };
+    let poses = place_objects(p, &shapes, area, &work, ww / wh, &mut rng, &|_: &Point, _: Real| true)?;
+    let objects = describe(shapes, cats, poses);
+    Ok(SceneDesc {
+        categories,
+        objects,
+        regions,
+        base: l.base,
+        reach: ReachDesc::Annulus([round6(ANNULUS[0] * s), round6(ANNULUS[1] * s)]),
+        home: Some(at(l.home[0], l.home[1])),
+        pusher_width: PUSHER[0],
+        pusher_thickness: PUSHER[1],
+        friction: None,
+    })
+}
+
+/// Seeded poses for `shapes` (total `area`) in `work` (reference points), where `inside`
+/// also holds (a reference point and bounding radius): rejection sampling in a patch that
+/// grows (module doc).
+fn place_objects(
+    p: &GenParams,
+    shapes: &[(ShapeDesc, ConvexPolygon)],
+    area: Real,
+    work: &Rect,
+    aspect: Real,
+    rng: &mut ChaCha8Rng,
+    inside: &dyn Fn(&Point, Real) -> bool,
+) -> Result<Vec<[Real; 3]>, GenError> {
+    let n = shapes.len();
     // The tight patch: bodies at PATCH_LOAD, the work area's aspect, less one object width.
-    let aspect = ww / wh;
     let body_h = (area / PATCH_LOAD / aspect).sqrt();
     let (tight_w, tight_h) = ((body_h * aspect - p.size).max(0.0), (body_h - p.size).max(0.0));
     let c = p.cluster;
     let (mut pw, mut ph) = ((1.0 - c) * work.w() + c * tight_w, (1.0 - c) * work.h() + c * tight_h);
-    let patch_c = Point::new(rng.gen_range(work.x0..=work.x1), rng.gen_range(work.y0..=work.y1));
+    // A centre in the work area (the first draw when it is a rectangle).
+    let mut patch_c = Point::new(rng.gen_range(work.x0..=work.x1), rng.gen_range(work.y0..=work.y1));
+    for _ in 0..TRIES {
+        if inside(&patch_c, 0.0) {
+            break;
+        }
+        patch_c = Point::new(rng.gen_range(work.x0..=work.x1), rng.gen_range(work.y0..=work.y1));
+    }
     let mut patch = work.sub(pw, ph, patch_c);
 
-    let mut grid = Grid::new(&work, 2.0 * radius + GAP);
+    let radius = shapes.iter().map(|s| s.1.bounding_radius()).fold(0.0, Real::max);
+    let mut grid = Grid::new(work, 2.0 * radius + GAP);
     let mut placed: Vec<ConvexPolygon> = Vec::with_capacity(n);
     let mut poses: Vec<[Real; 3]> = Vec::with_capacity(n);
     let mut centres: Vec<Point> = Vec::with_capacity(n);
@@ -587,6 +570,9 @@ fn generate_in(p: &GenParams, l: &Layout) -> Result<SceneDesc, GenError> {
             let y = round6(patch.y0 + rng.gen::<Real>() * patch.h());
             let theta = round6(rng.gen_range(-PI..PI));
             let q = Point::new(x, y);
+            if !inside(&q, r_i) {
+                continue;
+            }
             let mut mine: Option<ConvexPolygon> = None;
             let mut clear = true;
             for k in grid.near(&q) {
@@ -610,26 +596,16 @@ fn generate_in(p: &GenParams, l: &Layout) -> Result<SceneDesc, GenError> {
         }
     }
 
-    let objects = shapes
+    Ok(poses)
+}
+
+/// The objects as written.
+fn describe(shapes: Vec<(ShapeDesc, ConvexPolygon)>, cats: Vec<i64>, poses: Vec<[Real; 3]>) -> Vec<ObjectDesc> {
+    shapes
         .into_iter()
         .zip(cats)
         .zip(poses)
         .enumerate()
         .map(|(i, (((shape, _), category), pose))| ObjectDesc { id: format!("o{i}"), category, shape, pose })
-        .collect();
-    Ok(SceneDesc {
-        categories,
-        objects,
-        regions,
-        base: l.base,
-        reach: if l.arm {
-            ReachDesc::Arm(Box::new(ArmDesc::new(ArmModel::Builtin("tx90".into()))))
-        } else {
-            ReachDesc::Annulus([round6(ANNULUS[0] * s), round6(ANNULUS[1] * s)])
-        },
-        home: Some(at(l.home[0], l.home[1])),
-        pusher_width: PUSHER[0],
-        pusher_thickness: PUSHER[1],
-        friction: None,
-    })
+        .collect()
 }

@@ -67,6 +67,7 @@
 #![deny(missing_docs)]
 
 pub mod arm;
+pub mod arm_site;
 pub mod cost;
 pub mod crowded;
 pub mod duration;

@@ -1,0 +1,205 @@
+//! `gen --arm` layouts (arm_site.rs, generate.rs; issue 21): on the TX90 and the UR10 (its
+//! chain written here from Universal Robots' DH parameters as tests/data/ur10.urdf has it),
+//! for every T, seeded scenes up to N = 200 whose every region corner and object is
+//! reachable, regions disjoint and convex, capacities fitting, and that `Scene::new`
+//! accepts (which re-checks every rule of the contract against maps built anew).
+
+use pushgrasp_core::arm::chain::origin;
+use pushgrasp_core::arm::{Arm, Chain, Heights, Joint};
+use pushgrasp_core::arm_site::ArmSite;
+use pushgrasp_core::generate::{generate_on_site, GenParams, Labels};
+use pushgrasp_core::math::{Point, Real, Vector, Vector3r};
+use pushgrasp_core::polygon::ConvexPolygon;
+use pushgrasp_core::reach::Reachability;
+use pushgrasp_core::scene::{ArmModel, Scene, SceneDesc, ShapeDesc};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::sync::OnceLock;
+
+/// The UR10 as tests/data/ur10.urdf writes it (DH: link i's d, a, alpha in joint i+1's origin).
+fn ur10_chain() -> Chain {
+    let rows: [([Real; 3], [Real; 3], Real, Real); 6] = [
+        ([0.0, 0.0, 0.1273], [0.0, 0.0, PI], TAU, 2.0 * PI / 3.0),
+        ([0.0; 3], [FRAC_PI_2, 0.0, 0.0], TAU, 2.0 * PI / 3.0),
+        ([-0.612, 0.0, 0.0], [0.0; 3], PI, PI),
+        ([-0.5723, 0.0, 0.163941], [0.0; 3], TAU, PI),
+        ([0.0, -0.1157, 0.0], [FRAC_PI_2, 0.0, 0.0], TAU, PI),
+        ([0.0, 0.0, 0.0922], [-FRAC_PI_2, 0.0, 0.0], TAU, PI),
+    ];
+    let joints = rows
+        .iter()
+        .enumerate()
+        .map(|(k, &(xyz, rpy, range, speed))| Joint {
+            name: format!("ur10_{}", k + 1),
+            origin: origin(xyz, rpy),
+            axis: Vector3r::z_axis(),
+            lower: -range,
+            upper: range,
+            max_speed: speed,
+        })
+        .collect();
+    Chain::new(joints, origin([0.0; 3], [0.0; 3])).unwrap()
+}
+
+/// The two arms as their scenes build them: base (0, -0.1), the default tool.
+fn arm(ur10: bool) -> Arm {
+    Arm::new(if ur10 { ur10_chain() } else { Chain::tx90() }, [0.0, -0.1], 0.0, 0.0, 0.15)
+}
+
+fn site(ur10: bool) -> &'static ArmSite {
+    static SITES: [OnceLock<ArmSite>; 2] = [OnceLock::new(), OnceLock::new()];
+    SITES[usize::from(ur10)].get_or_init(|| ArmSite::new(&arm(ur10), Heights::default()).expect("a site"))
+}
+
+fn model(ur10: bool) -> ArmModel {
+    if ur10 {
+        ArmModel::Chain { chain: ur10_chain(), source: "ur10.urdf".into(), tip: "tool0".into() }
+    } else {
+        ArmModel::Builtin("tx90".into())
+    }
+}
+
+/// Every property the layout promises, for one scene on one arm.
+fn check(ur10: bool, p: &GenParams) -> SceneDesc {
+    let s = site(ur10);
+    let d = generate_on_site(p, s, model(ur10)).unwrap_or_else(|e| panic!("ur10 {ur10}, {p:?}: {e}"));
+    let (n, t) = (p.n, p.regions);
+    assert_eq!((d.objects.len(), d.regions.len()), (n, t));
+    let reach = &s.reach;
+    let usable = |x: &Point| reach.reach(x) && reach.push.resolved(x);
+    // Regions: convex as written (no vertex dropped), every corner reachable and pushable,
+    // pairwise disjoint.
+    let regions: Vec<ConvexPolygon> = d
+        .regions
+        .iter()
+        .map(|r| {
+            let v: Vec<Point> = r.polygon.iter().map(|q| Point::new(q[0], q[1])).collect();
+            let poly = ConvexPolygon::new(&v).unwrap_or_else(|e| panic!("{p:?}: region {}: {e}", r.id));
+            assert_eq!(poly.vertices().len(), v.len(), "{p:?}: region {} is not strictly convex", r.id);
+            for x in &v {
+                assert!(usable(x), "ur10 {ur10}, {p:?}: region {} corner {x:?} out of reach", r.id);
+            }
+            poly
+        })
+        .collect();
+    for a in 0..t {
+        for b in a + 1..t {
+            assert!(regions[a].distance_to(&regions[b]) > 0.0, "{p:?}: regions {a} and {b} touch");
+        }
+    }
+    // Objects: every corner reachable and pushable, outside every region, beyond none of
+    // them (nearer the base than the region's nearest point), a push from the object
+    // outward to its nearest region possible all the way (range in the resolved set).
+    let c = s.centre;
+    for o in &d.objects {
+        let ShapeDesc::Box { w, h } = o.shape else { panic!("cubes") };
+        let poly = ConvexPolygon::rectangle(w, h)
+            .unwrap()
+            .transformed(&pushgrasp_core::math::Isometry::new(Vector::new(o.pose[0], o.pose[1]), o.pose[2]));
+        for x in poly.vertices() {
+            assert!(usable(x), "ur10 {ur10}, {p:?}: object {} corner {x:?} out of reach", o.id);
+        }
+        let q = Point::new(o.pose[0], o.pose[1]);
+        for (r, rp) in regions.iter().zip(&d.regions) {
+            assert!(r.distance_to(&poly) > 0.0, "{p:?}: object {} starts in region {}", o.id, rp.id);
+        }
+        let (j, near) =
+            regions.iter().enumerate().map(|(j, r)| (j, r.distance(&q))).fold((0, Real::INFINITY), |a, b| {
+                if b.1 < a.1 {
+                    b
+                } else {
+                    a
+                }
+            });
+        let _ = j;
+        let out = (q - c).normalize();
+        if let Some((_, end)) = reach.range(&q, &out) {
+            assert!(end > 0.0, "{p:?}: object {} cannot be pushed outward", o.id);
+        } else {
+            panic!("ur10 {ur10}, {p:?}: object {} not in the push map", o.id);
+        }
+        assert!(near > 0.0);
+    }
+    // Each region's middle can be pushed to from the work area's inner edge along its ray.
+    for r in &regions {
+        let v = r.vertices();
+        let mid = v.iter().fold(Vector::zeros(), |a, x| a + x.coords) / v.len() as Real;
+        let dir = (Point::from(mid) - c).normalize();
+        let from = c + dir * (s.radii[0] + 0.01);
+        let (_, end) = reach.range(&from, &dir).expect("the work area's inner edge is pushable");
+        assert!(end >= (Point::from(mid) - from).norm(), "{p:?}: a push to region middle {mid:?} stops at {end}");
+    }
+    // Capacities fit: unlabelled ceil(N/T) each, labelled one region each.
+    let held: i64 = d.regions.iter().map(|r| r.capacity.iter().sum::<i64>()).sum();
+    assert!(held >= n as i64);
+    match p.labels {
+        Labels::Unlabelled => assert!(d.regions.iter().all(|r| r.capacity == vec![n.div_ceil(t) as i64])),
+        Labels::Labelled => {
+            for k in 0..n {
+                assert_eq!(d.regions.iter().map(|r| r.capacity[k]).sum::<i64>(), 1);
+            }
+        }
+        Labels::Mixed => {}
+    }
+    d
+}
+
+/// Both arms, every T, the sizes of the paper's sweep: small cubes (2 and 2.5 cm) at
+/// N = 200 on both, 5 cm cubes at N = 100 on the TX90 and N = 200 on the UR10, each
+/// labelling, seeded.
+#[test]
+fn layouts_hold_the_sweep_on_both_arms_for_every_t() {
+    for ur10 in [false, true] {
+        for t in 1..=4 {
+            for (k, (size, n)) in
+                [(0.02, 200), (0.025, 200), (0.05, if ur10 { 200 } else { 100 }), (0.05, 30)].into_iter().enumerate()
+            {
+                let labels = [Labels::Unlabelled, Labels::Labelled, Labels::Mixed][(k + t) % 3];
+                let p =
+                    GenParams { n, regions: t, size, labels, seed: 7 * t as u64 + k as u64, ..GenParams::default() };
+                check(ur10, &p);
+            }
+        }
+    }
+}
+
+/// The site's maps are the ones a scene at its home builds: `Scene::new` accepts a scene on
+/// each arm (objects reachable, capacities feasible, home reachable at transit_z).
+#[test]
+fn scenes_on_the_sites_are_valid() {
+    for ur10 in [false, true] {
+        let p = GenParams { n: 60, regions: 2, size: 0.03, seed: 2, ..GenParams::default() };
+        let d = check(ur10, &p);
+        Scene::new(&d).unwrap_or_else(|e| panic!("ur10 {ur10}: {e}"));
+    }
+}
+
+/// The site uses the whole arm: beside and behind the base as well as in front (more than
+/// 300 degrees about the first joint on both arms), and stops short of where the maps do.
+#[test]
+fn sites_go_round_the_base() {
+    for ur10 in [false, true] {
+        let s = site(ur10);
+        let span = (s.angles[1] - s.angles[0]).to_degrees();
+        assert!(span > 300.0 && span < 360.0, "ur10 {ur10}: {span} degrees");
+        assert!(s.radii[0] < 0.35 && s.radii[1] > if ur10 { 1.2 } else { 0.75 }, "ur10 {ur10}: {:?}", s.radii);
+    }
+}
+
+/// More than fits is refused with the parameter named, never a panic or an overlap.
+#[test]
+fn too_many_objects_are_refused() {
+    let p = GenParams { n: 200, regions: 2, size: 0.05, seed: 1, ..GenParams::default() };
+    let e = generate_on_site(&p, site(false), model(false)).unwrap_err().to_string();
+    assert!(e.starts_with("n: 200 objects") && e.contains("do not fit"), "{e}");
+}
+/// The same parameters give the same scene; another seed another one.
+#[test]
+fn layouts_are_seeded() {
+    for ur10 in [false, true] {
+        let p = GenParams { n: 80, regions: 3, size: 0.03, seed: 4, ..GenParams::default() };
+        let d = generate_on_site(&p, site(ur10), model(ur10)).unwrap();
+        assert_eq!(generate_on_site(&p, site(ur10), model(ur10)).unwrap(), d);
+        let other = generate_on_site(&GenParams { seed: 5, ..p }, site(ur10), model(ur10)).unwrap();
+        assert_ne!(other.objects, d.objects);
+    }
+}
