@@ -12,6 +12,7 @@ use pushgrasp_core::math::{Point, Real, Vector, Vector3r};
 use pushgrasp_core::polygon::ConvexPolygon;
 use pushgrasp_core::reach::Reachability;
 use pushgrasp_core::scene::{ArmModel, Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::{Action, KinematicModel, PlanOptions};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::sync::OnceLock;
 
@@ -201,5 +202,55 @@ fn layouts_are_seeded() {
         assert_eq!(generate_on_site(&p, site(ur10), model(ur10)).unwrap(), d);
         let other = generate_on_site(&GenParams { seed: 5, ..p }, site(ur10), model(ur10)).unwrap();
         assert_ne!(other.objects, d.objects);
+    }
+}
+
+/// The joint-1 limit (TX90: +-180 degrees) and, on the UR10 (+-360), the seam where the
+/// resolved set meets itself: a push along a chord across it gets a range that stops
+/// there, from either side, the joints on the two sides a joint-1 turn apart (no branch
+/// follows the push across); the points beyond are still reachable, and a grasp of an
+/// object lying there is planned (with its joint path), not a push.
+#[test]
+fn pushes_stop_at_joint_1s_limit_and_grasps_go_beyond() {
+    for ur10 in [false, true] {
+        let s = site(ur10);
+        let (reach, c) = (&s.reach, s.centre);
+        let seam = s.angles[1] + (s.angles[0] + TAU - s.angles[1]) / 2.0;
+        let at = |a: Real, r: Real| c + Vector::new(a.cos(), a.sin()) * r;
+        let r = 0.5 * (s.radii[0] + s.radii[1]);
+        let (a, b) = (at(seam - 0.45, r), at(seam + 0.45, r));
+        let (d, len) = ((b - a).normalize(), (b - a).norm());
+        let q1 = |x: &Point| reach.push.interpolate(x).expect("resolved")[0];
+        let mut ends = Vec::new();
+        for (from, dir) in [(a, d), (b, -d)] {
+            let (_, end) = reach.range(&from, &dir).expect("the chord's ends are pushable");
+            assert!(end > 0.05 && end < len - 0.05, "ur10 {ur10}: a push from {from:?} runs {end} of {len} m");
+            // The last pushable point is near joint 1's limit on the TX90.
+            let last = from + dir * (end - 0.01);
+            if !ur10 {
+                assert!((PI - q1(&last).abs()).abs() < 0.35, "TX90: joint 1 at {} where the push stops", q1(&last));
+            }
+            ends.push((q1(&last), from + dir * end));
+        }
+        let (q_a, q_b) = (ends[0].0, ends[1].0);
+        assert!((q_a - q_b).abs() > PI, "ur10 {ur10}: joint 1 {q_a} and {q_b} either side");
+        // Between the stops: reachable by some branch, not pushable.
+        let mid = Point::from((ends[0].1.coords + ends[1].1.coords) / 2.0);
+        assert!(reach.reach(&mid) && !reach.push.resolved(&mid), "ur10 {ur10}: {mid:?}");
+
+        // An object there is grasped.
+        let p = GenParams { n: 1, regions: 1, size: 0.04, seed: 1, ..GenParams::default() };
+        let mut desc = generate_on_site(&p, s, model(ur10)).unwrap();
+        desc.objects[0].pose = [mid.x, mid.y, 0.0];
+        let scene = Scene::new(&desc).unwrap_or_else(|e| panic!("ur10 {ur10}: {e}"));
+        let opts = PlanOptions { record_time: false, max_actions: 3, ..PlanOptions::default() };
+        let plan = pushgrasp_core::plan(&scene, &opts, &KinematicModel);
+        let first = plan.steps.first().unwrap_or_else(|| panic!("ur10 {ur10}: no step: {:?}", plan.status));
+        match &first.action {
+            Action::Grasp { object: 0, from, .. } => assert!((from.point() - mid).norm() < 1e-9),
+            other => panic!("ur10 {ur10}: {other:?}"),
+        }
+        assert!(first.motion.is_some(), "ur10 {ur10}: the grasp has no joint path");
+        assert!(plan.solved(), "ur10 {ur10}: {:?}", plan.status);
     }
 }
