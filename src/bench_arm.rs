@@ -5,13 +5,15 @@
 //!    queries: `reach`, the bilinear interpolation, and interpolation refined by IK.
 //! 2. One H = 1 decision at N = 200, T = 4 (1.8 cm cubes, the most the TX90's layout takes)
 //!    with the arm's reach against the same scene with an annulus of the arm's extent.
-//! 3. Pushes and grasps against grasps alone (T = 2, unlabelled and labelled) and the
+//! 3. Pushes and grasps against grasps alone (the paper's sweep, sweep.rs: T = 2, N = 50 to
+//!    200, unlabelled and labelled, the TX90 with 2 cm cubes and the UR10 with 5 cm) and the
 //!    high-level planner (low level only, H = 1, 2, 3 on C = 2 tasks, T = 2 to 4): actions,
 //!    transit and the seconds of arm motion of the plans' joint paths.
 
 use crate::bench::{median, median_seconds};
 use crate::bench_scale::thread_cpu;
 use crate::charts::{Chart, Series};
+use crate::sweep::{SweepArm, SWEEP_N};
 use anyhow::{ensure, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use pushgrasp_core::arm::{Arm, ArmReach, Chain, Heights, MapOptions};
@@ -188,112 +190,124 @@ impl Figures {
     }
 }
 
-/// Section 3a: the paper's first experiment on the TX90's T = 2 layout.
+/// Section 3a: the paper's first experiment on both arms' T = 2 layouts (sweep.rs): N = 50
+/// to 200, C = 1 and C = N, three seeds, the TX90 with 2 cm cubes, the UR10 with 5 cm.
 fn speedup(out: &Path, quick: bool) -> Result<String> {
-    let sizes: &[usize] = if quick { &[12] } else { &[20, 25, 30] };
+    let sizes: Vec<usize> = if quick { vec![12] } else { SWEEP_N.to_vec() };
     let seeds: &[u64] = if quick { &[1] } else { &[1, 2, 3] };
     let labelling: &[(&str, Labels)] = if quick {
         &[("unlabelled", Labels::Unlabelled)]
     } else {
         &[("unlabelled", Labels::Unlabelled), ("labelled", Labels::Labelled)]
     };
-    let bar = bar(sizes.len() * seeds.len() * labelling.len());
-    let mut md = String::from("## Pushes and grasps against grasps alone, TX90, T = 2\n\n| labels | N | seed | actions (full) | actions (grasps) | ratio | arm time (full, s) | arm time (grasps, s) | ratio | transit (full, m) | transit (grasps, m) | ratio | solved |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
-    let mut csv = String::from("labels,n,seed,actions_full,actions_grasp,duration_full,duration_grasp,transit_full,transit_grasp,solved_full,solved_grasp\n");
-    let mut rows: Vec<(&str, usize, Figures, Figures)> = Vec::new();
-    for &(name, labels) in labelling {
-        for &n in sizes {
-            for &seed in seeds {
-                bar.set_message(format!("{name} N = {n} seed {seed}"));
-                let desc = generate_tx90(&GenParams {
-                    n,
-                    regions: 2,
-                    labels,
-                    shapes: Shapes::Cubes,
-                    seed,
-                    ..GenParams::default()
-                })?;
-                let scene = Scene::new(&desc)?;
-                let full = Figures::of(&plan(&scene, &PlanOptions::default(), &Rapier::default()));
-                let grasp = Figures::of(&plan(
-                    &scene,
-                    &PlanOptions { grasp_only: true, ..PlanOptions::default() },
-                    &Rapier::default(),
-                ));
-                ensure!(full.solved && grasp.solved, "{name} N = {n} seed {seed}: not solved");
-                let _ = writeln!(
-                    md,
-                    "| {name} | {n} | {seed} | {} | {} | {:.2}x | {:.1} | {:.1} | {:.2}x | {:.2} | {:.2} | {:.2}x | both |",
-                    full.actions,
-                    grasp.actions,
-                    grasp.actions / full.actions.max(1.0),
-                    full.duration,
-                    grasp.duration,
-                    grasp.duration / full.duration.max(1e-9),
-                    full.transit,
-                    grasp.transit,
-                    grasp.transit / full.transit.max(1e-9)
-                );
-                let _ = writeln!(
-                    csv,
-                    "{name},{n},{seed},{},{},{:.3},{:.3},{:.4},{:.4},{},{}",
-                    full.actions,
-                    grasp.actions,
-                    full.duration,
-                    grasp.duration,
-                    full.transit,
-                    grasp.transit,
-                    full.solved,
-                    grasp.solved
-                );
-                rows.push((name, n, full, grasp));
-                bar.inc(1);
+    let bar = bar(SweepArm::ALL.len() * sizes.len() * seeds.len() * labelling.len());
+    let mut md = String::from("## Pushes and grasps against grasps alone, T = 2: TX90 with 2 cm cubes, UR10 with 5 cm cubes\n\n| arm | labels | N | seed | actions (full) | actions (grasps) | ratio | arm time (full, s) | arm time (grasps, s) | ratio | transit (full, m) | transit (grasps, m) | ratio | solved |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+    let mut csv = String::from("arm,size,labels,n,seed,actions_full,actions_grasp,duration_full,duration_grasp,transit_full,transit_grasp,solved_full,solved_grasp\n");
+    let mut rows: Vec<(SweepArm, &str, usize, Figures, Figures)> = Vec::new();
+    for arm in SweepArm::ALL {
+        for &(name, labels) in labelling {
+            for &n in &sizes {
+                for &seed in seeds {
+                    bar.set_message(format!("{} {name} N = {n} seed {seed}", arm.name()));
+                    let scene = Scene::new(&arm.scene(n, labels, seed)?)?;
+                    let full = Figures::of(&plan(&scene, &PlanOptions::default(), &Rapier::default()));
+                    let grasp = Figures::of(&plan(
+                        &scene,
+                        &PlanOptions { grasp_only: true, ..PlanOptions::default() },
+                        &Rapier::default(),
+                    ));
+                    ensure!(full.solved && grasp.solved, "{} {name} N = {n} seed {seed}: not solved", arm.name());
+                    let _ = writeln!(
+                        md,
+                        "| {} | {name} | {n} | {seed} | {} | {} | {:.2}x | {:.1} | {:.1} | {:.2}x | {:.2} | {:.2} | {:.2}x | both |",
+                        arm.name(),
+                        full.actions,
+                        grasp.actions,
+                        grasp.actions / full.actions.max(1.0),
+                        full.duration,
+                        grasp.duration,
+                        grasp.duration / full.duration.max(1e-9),
+                        full.transit,
+                        grasp.transit,
+                        grasp.transit / full.transit.max(1e-9)
+                    );
+                    let _ = writeln!(
+                        csv,
+                        "{},{},{name},{n},{seed},{},{},{:.3},{:.3},{:.4},{:.4},{},{}",
+                        arm.name(),
+                        arm.size(),
+                        full.actions,
+                        grasp.actions,
+                        full.duration,
+                        grasp.duration,
+                        full.transit,
+                        grasp.transit,
+                        full.solved,
+                        grasp.solved
+                    );
+                    rows.push((arm, name, n, full, grasp));
+                    bar.inc(1);
+                }
             }
         }
     }
     bar.finish_and_clear();
-    let ratio = |f: fn(&Figures) -> f64, name: &str| {
-        median(rows.iter().filter(|r| r.0 == name).map(|r| f(&r.3) / f(&r.2).max(1e-9)).collect())
+    let ratio = |f: fn(&Figures) -> f64, arm: SweepArm, name: &str| {
+        median(rows.iter().filter(|r| r.0 == arm && r.1 == name).map(|r| f(&r.4) / f(&r.3).max(1e-9)).collect())
     };
     md.push_str(
-        "\n| labels | median ratio of actions, grasps / full | of arm time | of transit |\n|---|---:|---:|---:|\n",
+        "\n| arm | labels | median ratio of actions, grasps / full | of arm time | of transit |\n|---|---|---:|---:|---:|\n",
     );
-    for &(name, _) in labelling {
-        let _ = writeln!(
-            md,
-            "| {name} | {:.2}x | {:.2}x | {:.2}x |",
-            ratio(|f| f.actions, name),
-            ratio(|f| f.duration, name),
-            ratio(|f| f.transit, name)
-        );
+    for arm in SweepArm::ALL {
+        for &(name, _) in labelling {
+            let _ = writeln!(
+                md,
+                "| {} | {name} | {:.2}x | {:.2}x | {:.2}x |",
+                arm.name(),
+                ratio(|f| f.actions, arm, name),
+                ratio(|f| f.duration, arm, name),
+                ratio(|f| f.transit, arm, name)
+            );
+        }
     }
     md.push('\n');
     std::fs::write(out.join("arm-speedup.csv"), &csv)?;
-    let mut series = Vec::new();
-    for &(name, _) in labelling {
-        for (planner, full) in [("grasps and pushes", true), ("grasps only", false)] {
-            let points = sizes
-                .iter()
-                .map(|&n| {
-                    let v: Vec<f64> = rows
+    for arm in SweepArm::ALL {
+        for (what, file, y, f) in [
+            ("seconds of arm motion", "duration", "arm time (s)", (|f: &Figures| f.duration) as fn(&Figures) -> f64),
+            ("actions", "actions", "actions", |f: &Figures| f.actions),
+        ] {
+            let mut series = Vec::new();
+            for &(name, _) in labelling {
+                for (planner, full) in [("grasps and pushes", true), ("grasps only", false)] {
+                    let points = sizes
                         .iter()
-                        .filter(|r| r.0 == name && r.1 == n)
-                        .map(|r| if full { r.2.duration } else { r.3.duration })
+                        .map(|&n| {
+                            let v: Vec<f64> = rows
+                                .iter()
+                                .filter(|r| r.0 == arm && r.1 == name && r.2 == n)
+                                .map(|r| if full { f(&r.3) } else { f(&r.4) })
+                                .collect();
+                            (n as f64, v.iter().sum::<f64>() / v.len().max(1) as f64)
+                        })
                         .collect();
-                    (n as f64, v.iter().sum::<f64>() / v.len().max(1) as f64)
-                })
-                .collect();
-            series.push(Series { name: format!("{name}, {planner}"), points });
+                    series.push(Series { name: format!("{name}, {planner}"), points });
+                }
+            }
+            Chart {
+                title: format!(
+                    "{} ({} cm cubes, T = 2): {what} to sort (mean over seeds)",
+                    arm.name(),
+                    arm.size() * 100.0
+                ),
+                x_label: "objects N".into(),
+                y_label: y.into(),
+                series,
+                log_log: false,
+            }
+            .write(out, &format!("arm-speedup-{}-{file}", arm.name().to_lowercase()))?;
         }
     }
-    Chart {
-        title: "TX90: seconds of arm motion to sort (mean over seeds)".into(),
-        x_label: "objects N".into(),
-        y_label: "arm time (s)".into(),
-        series,
-        log_log: false,
-    }
-    .write(out, "arm-speedup-duration")?;
     Ok(md)
 }
 

@@ -1,13 +1,14 @@
 //! `pushgrasp bench execute`: the paper's first experiment executed in the 3D world
 //! (crates/pushgrasp-world3d), closed loop: pushes and grasps against grasps alone on the
-//! TX90 layouts (`gen --arm tx90`), C = 1 and C = N, N from 25 to the most the layout holds,
-//! three seeds. Reports actions, execution time (simulated seconds of arm motion), transit,
+//! paper's sweep (sweep.rs: T = 2, N = 50 to 200, the TX90 with 2 cm cubes and the UR10 with
+//! 5 cm cubes), C = 1 and C = N, three seeds. Reports actions, execution time (simulated seconds of arm motion), transit,
 //! lost and knocked objects; per push the 2D prediction (the planner's predicted state)
 //! against the 3D outcome; and the world's speed: simulated over wall seconds on an
-//! N = 100 arm scene (2.5 cm cubes: the layout holds about 30 of 5 cm), and a closed loop's
+//! N = 100 TX90 scene (2.5 cm cubes), and a closed loop's
 //! wall time in 3D against the same loop in the planner's own 2D physics.
 
 use crate::charts::{Chart, Series};
+use crate::sweep::{SweepArm, SWEEP_N};
 use anyhow::{anyhow, Result};
 use pushgrasp_core::generate::{generate_tx90, GenParams, Labels};
 use pushgrasp_core::plan::Action;
@@ -25,6 +26,7 @@ use std::time::Instant;
 const MOVED: f64 = 1e-3;
 
 struct Run {
+    arm: SweepArm,
     labels: &'static str,
     n: usize,
     seed: u64,
@@ -131,15 +133,6 @@ fn run2d(scene: &Scene, grasp_only: bool) -> Result<(usize, f64)> {
     Ok((actions, thread_cpu() - t0))
 }
 
-/// The largest N that `gen --arm tx90` lays out for these labels (from 25 up).
-fn largest(labels: Labels) -> usize {
-    let mut n = 25;
-    while generate_tx90(&GenParams { n: n + 1, labels, seed: 1, ..GenParams::default() }).is_ok() && n < 60 {
-        n += 1;
-    }
-    n
-}
-
 pub fn execute(out: &Path, quick: bool) -> Result<String> {
     let labellings: &[(&str, Labels)] = if quick {
         &[("C = 1", Labels::Unlabelled)]
@@ -149,53 +142,63 @@ pub fn execute(out: &Path, quick: bool) -> Result<String> {
     let seeds: &[u64] = if quick { &[1] } else { &[1, 2, 3] };
     let mut runs: Vec<Run> = Vec::new();
     let mut csv = String::from(
-        "labels,n,seed,planner,solved,actions,grasps,pushes,duration_s,transit_m,final_cost,lost,knocked,missed_grasps,world_wall_s,planning_wall_s\n",
+        "arm,size,labels,n,seed,planner,solved,actions,grasps,pushes,duration_s,transit_m,final_cost,lost,knocked,missed_grasps,world_wall_s,planning_wall_s\n",
     );
-    for &(lname, labels) in labellings {
-        let sizes = if quick { vec![6] } else { vec![25, largest(labels)] };
-        for &n in &sizes {
-            for &seed in seeds {
-                let desc = generate_tx90(&GenParams { n, labels, seed, ..GenParams::default() })?;
-                let scene = scene_of(&desc)?;
-                for grasp_only in [false, true] {
-                    eprintln!(
-                        "bench execute: {lname} N = {n} seed {seed} {}",
-                        if grasp_only { "grasps" } else { "full" }
-                    );
-                    let s = run3d(&scene, grasp_only)?;
-                    let _ = writeln!(
-                        csv,
-                        "{lname},{n},{seed},{},{},{},{},{},{:.3},{:.4},{:.5},{},{},{},{:.3},{:.3}",
-                        if grasp_only { "grasps" } else { "full" },
-                        s.solved,
-                        s.actions,
-                        s.grasps,
-                        s.pushes,
-                        s.duration,
-                        s.transit,
-                        s.final_cost,
-                        s.lost.len(),
-                        s.knocked.len(),
-                        s.missed_grasps,
-                        s.world_seconds,
-                        s.planning_seconds
-                    );
-                    runs.push(Run { labels: lname, n, seed, grasp_only, s });
+    // Quick: one small TX90 scene (CI runs it); else the paper's sweep on both arms.
+    let arms: &[SweepArm] = if quick { &[SweepArm::Tx90] } else { &SweepArm::ALL };
+    let sizes: Vec<usize> = if quick { vec![6] } else { SWEEP_N.to_vec() };
+    for &arm in arms {
+        for &(lname, labels) in labellings {
+            for &n in &sizes {
+                for &seed in seeds {
+                    let scene = scene_of(&arm.scene(n, labels, seed)?)?;
+                    for grasp_only in [false, true] {
+                        eprintln!(
+                            "bench execute: {} {lname} N = {n} seed {seed} {}",
+                            arm.name(),
+                            if grasp_only { "grasps" } else { "full" }
+                        );
+                        let s = run3d(&scene, grasp_only)?;
+                        let _ = writeln!(
+                            csv,
+                            "{},{},{lname},{n},{seed},{},{},{},{},{},{:.3},{:.4},{:.5},{},{},{},{:.3},{:.3}",
+                            arm.name(),
+                            arm.size(),
+                            if grasp_only { "grasps" } else { "full" },
+                            s.solved,
+                            s.actions,
+                            s.grasps,
+                            s.pushes,
+                            s.duration,
+                            s.transit,
+                            s.final_cost,
+                            s.lost.len(),
+                            s.knocked.len(),
+                            s.missed_grasps,
+                            s.world_seconds,
+                            s.planning_seconds
+                        );
+                        runs.push(Run { arm, labels: lname, n, seed, grasp_only, s });
+                    }
                 }
             }
         }
     }
     let mut md = String::from(
-        "Closed loop in the 3D world (rapier3d, TX90 links, suction and bar), `gen --arm tx90 --regions 2`, \
-         means over seeds. Execution time: simulated seconds of arm motion.\n\n\
-         | labels | N | seeds | actions (full) | actions (grasps) | time (full, s) | time (grasps, s) | time ratio | transit (full, m) | transit (grasps, m) | solved | lost | knocked |\n\
-         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|\n",
+        "Closed loop in the 3D world (rapier3d, the arm's links, suction and bar), T = 2, the TX90 with 2 cm \
+         cubes and the UR10 with 5 cm cubes (sweep.rs), means over seeds. Execution time: simulated seconds of \
+         arm motion.\n\n\
+         | arm | labels | N | seeds | actions (full) | actions (grasps) | time (full, s) | time (grasps, s) | time ratio | transit (full, m) | transit (grasps, m) | solved | lost | knocked |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|\n",
     );
-    for &(lname, _) in labellings {
-        let mut ns: Vec<usize> = runs.iter().filter(|r| r.labels == lname).map(|r| r.n).collect();
+    for (&arm, &(lname, _)) in arms.iter().flat_map(|a| labellings.iter().map(move |l| (a, l))) {
+        let mut ns: Vec<usize> = runs.iter().filter(|r| r.arm == arm && r.labels == lname).map(|r| r.n).collect();
         ns.dedup();
         for n in ns {
-            let pick = |g: bool| runs.iter().filter(move |r| r.labels == lname && r.n == n && r.grasp_only == g);
+            let all = &runs;
+            let pick = move |g: bool| {
+                all.iter().filter(move |r| r.arm == arm && r.labels == lname && r.n == n && r.grasp_only == g)
+            };
             let f = |g: bool, v: fn(&Summary) -> f64| mean(pick(g).map(|r| v(&r.s)));
             let solved = pick(false).chain(pick(true)).filter(|r| r.s.solved).count();
             let total = pick(false).chain(pick(true)).count();
@@ -204,7 +207,8 @@ pub fn execute(out: &Path, quick: bool) -> Result<String> {
             let (tf, tg) = (f(false, |s| s.duration), f(true, |s| s.duration));
             let _ = writeln!(
                 md,
-                "| {lname} | {n} | {} | {:.1} | {:.1} | {tf:.1} | {tg:.1} | {:.2}x | {:.2} | {:.2} | {solved}/{total} | {lost} | {knocked} |",
+                "| {} | {lname} | {n} | {} | {:.1} | {:.1} | {tf:.1} | {tg:.1} | {:.2}x | {:.2} | {:.2} | {solved}/{total} | {lost} | {knocked} |",
+                arm.name(),
                 pick(false).count(),
                 f(false, |s| s.actions as f64),
                 f(true, |s| s.actions as f64),
@@ -228,10 +232,12 @@ pub fn execute(out: &Path, quick: bool) -> Result<String> {
         quantile(&jerr, 0.5),
         quantile(&jerr, 0.9)
     );
-    let mut pcsv = String::from("labels,n,seed,push,moved_objects,median_error_m,max_error_m,predicted_cost,cost\n");
+    let mut pcsv =
+        String::from("arm,labels,n,seed,push,moved_objects,median_error_m,max_error_m,predicted_cost,cost\n");
     for r in &runs {
         for (k, p) in r.s.push_records.iter().enumerate() {
             let (e, _) = push_errors(std::iter::once(&Run {
+                arm: r.arm,
                 labels: r.labels,
                 n: r.n,
                 seed: r.seed,
@@ -240,7 +246,8 @@ pub fn execute(out: &Path, quick: bool) -> Result<String> {
             }));
             let _ = writeln!(
                 pcsv,
-                "{},{},{},{k},{},{:.5},{:.5},{:.5},{:.5}",
+                "{},{},{},{},{k},{},{:.5},{:.5},{:.5},{:.5}",
+                r.arm.name(),
                 r.labels,
                 r.n,
                 r.seed,
@@ -287,28 +294,41 @@ pub fn execute(out: &Path, quick: bool) -> Result<String> {
     std::fs::write(out.join("execute.csv"), &csv)?;
     std::fs::write(out.join("execute-pushes.csv"), &pcsv)?;
     std::fs::write(out.join("execute.md"), &md)?;
-    let mut series = Vec::new();
-    for &(lname, _) in labellings {
-        for (pname, g) in [("grasps and pushes", false), ("grasps only", true)] {
-            let mut ns: Vec<usize> = runs.iter().filter(|r| r.labels == lname).map(|r| r.n).collect();
-            ns.dedup();
-            let points = ns
-                .iter()
-                .map(|&n| {
-                    let v = runs.iter().filter(|r| r.labels == lname && r.n == n && r.grasp_only == g);
-                    (n as f64, mean(v.map(|r| r.s.duration)))
-                })
-                .collect();
-            series.push(Series { name: format!("{lname}, {pname}"), points });
+    for &arm in arms {
+        let mut series = Vec::new();
+        for &(lname, _) in labellings {
+            for (pname, g) in [("grasps and pushes", false), ("grasps only", true)] {
+                let mut ns: Vec<usize> =
+                    runs.iter().filter(|r| r.arm == arm && r.labels == lname).map(|r| r.n).collect();
+                ns.dedup();
+                let points = ns
+                    .iter()
+                    .map(|&n| {
+                        let v =
+                            runs.iter().filter(|r| r.arm == arm && r.labels == lname && r.n == n && r.grasp_only == g);
+                        (n as f64, mean(v.map(|r| r.s.duration)))
+                    })
+                    .collect();
+                series.push(Series { name: format!("{lname}, {pname}"), points });
+            }
         }
+        let file = if quick {
+            "execute-duration".to_string()
+        } else {
+            format!("execute-duration-{}", arm.name().to_lowercase())
+        };
+        Chart {
+            title: format!(
+                "{} ({} cm cubes): execution time in 3D, closed loop (mean over seeds)",
+                arm.name(),
+                arm.size() * 100.0
+            ),
+            x_label: "objects N".into(),
+            y_label: "arm motion (simulated s)".into(),
+            series,
+            log_log: false,
+        }
+        .write(out, &file)?;
     }
-    Chart {
-        title: "Execution time in 3D, closed loop (mean over seeds)".into(),
-        x_label: "objects N".into(),
-        y_label: "arm motion (simulated s)".into(),
-        series,
-        log_log: false,
-    }
-    .write(out, "execute-duration")?;
     Ok(md)
 }

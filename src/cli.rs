@@ -68,8 +68,9 @@ struct BenchArgs {
     /// decision time at N = 200, T = 4), `scale` (decision time against N, fitted growth
     /// exponent), `session` (a closed loop through a warm session against a fresh `next`
     /// per decision; the Python package's overhead), `arm` (the TX90's map and queries, the
-    /// arm's decision against an annulus's, both experiments on the TX90's layouts, in
-    /// seconds of arm motion), `execute` (closed loop in the 3D world on the TX90 layouts:
+    /// arm's decision against an annulus's, both experiments on the arms' layouts (the
+    /// paper's sweep, N = 50-200, on the TX90 and the UR10), in seconds of arm motion),
+    /// `execute` (closed loop in the 3D world on the same sweep:
     /// execution time, lost and knocked objects, 2D prediction against 3D outcome, the
     /// world's speed). `all` runs every suite.
     #[arg(value_name = "SUITE", default_value = "core")]
@@ -217,12 +218,12 @@ struct GenArgs {
     /// Seed.
     #[arg(long, value_name = "S", default_value_t = GenParams::default().seed, value_parser = whole::<u64>)]
     seed: u64,
-    /// Lay the scene out for a real arm instead of the 2 m annulus (its reach, regions and
-    /// work area shrunk to fit: see the README, "Generated scenes").
+    /// Lay the scene out for a real arm instead of the 2 m annulus (work area and regions on
+    /// the arm's site, found in its maps: see the README, "Generated scenes").
     #[arg(long, value_enum, conflicts_with = "arm_urdf")]
     arm: Option<ArmArg>,
-    /// Lay the scene out for the arm of this URDF (with --tip): the TX90's layout fitted to
-    /// its reach by its reachability map. The scene names the URDF relative to --out's
+    /// Lay the scene out for the arm of this URDF (with --tip) on its site, found in its
+    /// reachability maps, as with --arm. The scene names the URDF relative to --out's
     /// directory (to the working directory without --out), so that it reloads.
     #[arg(long, value_name = "URDF", requires = "tip")]
     arm_urdf: Option<PathBuf>,

@@ -14,6 +14,7 @@ mod render;
 mod replay;
 mod run;
 mod serve;
+mod sweep;
 mod talk;
 
 use std::process::ExitCode;

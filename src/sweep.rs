@@ -1,0 +1,99 @@
+//! The paper's sweep on arms (issue 21): N = 50 to 200, T = 2, on the TX90 with small cubes
+//! and on the UR10 (tests/data/ur10.urdf, built in) with the paper's 5 cm cubes; the scenes
+//! `bench arm` and `bench execute` plan and execute.
+
+use anyhow::{anyhow, Result};
+use pushgrasp_core::arm::{Arm, Chain, Heights};
+use pushgrasp_core::arm_site::ArmSite;
+use pushgrasp_core::generate::{generate_on_site, GenParams, Labels, Shapes};
+use pushgrasp_core::scene::{ArmModel, ReachDesc, SceneDesc, DEFAULT_TOOL};
+use std::sync::OnceLock;
+
+/// The sweep's N.
+pub const SWEEP_N: [usize; 4] = [50, 100, 150, 200];
+
+/// The UR10's URDF, shipped in tests/data.
+const UR10_URDF: &str = include_str!("../tests/data/ur10.urdf");
+
+/// One arm of the sweep and its cubes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SweepArm {
+    /// The built-in TX90 with 2 cm cubes.
+    Tx90,
+    /// The UR10 with 5 cm cubes.
+    Ur10,
+}
+
+impl SweepArm {
+    pub const ALL: [SweepArm; 2] = [SweepArm::Tx90, SweepArm::Ur10];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SweepArm::Tx90 => "TX90",
+            SweepArm::Ur10 => "UR10",
+        }
+    }
+
+    /// The cubes' edge (m).
+    pub fn size(self) -> f64 {
+        match self {
+            SweepArm::Tx90 => 0.02,
+            SweepArm::Ur10 => 0.05,
+        }
+    }
+
+    /// The tool's heights: a small cube is grasped at its top and pushed at half its
+    /// height (FORMATS.md: push_z below an object's top; the bar then presses at mid-height
+    /// and does not topple it), the 5 cm cubes at the defaults.
+    pub fn heights(self) -> Heights {
+        let d = Heights::default();
+        let s = self.size();
+        if s < d.grasp {
+            Heights { grasp: s, push: s / 2.0, transit: d.transit }
+        } else {
+            d
+        }
+    }
+
+    fn model(self) -> Result<ArmModel> {
+        Ok(match self {
+            SweepArm::Tx90 => ArmModel::Builtin("tx90".into()),
+            SweepArm::Ur10 => {
+                let chain = pushgrasp_json::chain_from_urdf(UR10_URDF, "tool0", "tests/data/ur10.urdf")
+                    .map_err(|e| anyhow!("the UR10's URDF: {e}"))?;
+                ArmModel::Chain { chain, source: "tests/data/ur10.urdf".into(), tip: "tool0".into() }
+            }
+        })
+    }
+
+    /// The arm's site at its heights, built once.
+    fn site(self) -> Result<&'static ArmSite> {
+        static SITES: [OnceLock<ArmSite>; 2] = [OnceLock::new(), OnceLock::new()];
+        let cell = &SITES[self as usize];
+        if let Some(s) = cell.get() {
+            return Ok(s);
+        }
+        let chain = match self.model()? {
+            ArmModel::Chain { chain, .. } => chain,
+            _ => Chain::tx90(),
+        };
+        let arm = Arm::new(chain, [0.0, -0.1], 0.0, 0.0, DEFAULT_TOOL);
+        let site = ArmSite::new(&arm, self.heights()).map_err(|e| anyhow!("{}: {e}", self.name()))?;
+        Ok(cell.get_or_init(|| site))
+    }
+
+    /// The sweep's scene: N cubes, T = 2, these labels and seed, the heights written.
+    pub fn scene(self, n: usize, labels: Labels, seed: u64) -> Result<SceneDesc> {
+        let p =
+            GenParams { n, regions: 2, labels, shapes: Shapes::Cubes, size: self.size(), seed, ..GenParams::default() };
+        let mut desc = generate_on_site(&p, self.site()?, self.model()?)?;
+        let (h, d) = (self.heights(), Heights::default());
+        if let ReachDesc::Arm(a) = &mut desc.reach {
+            if h != d {
+                a.grasp_z = Some(h.grasp);
+                a.push_z = Some(h.push);
+            }
+        }
+        Ok(desc)
+    }
+}
