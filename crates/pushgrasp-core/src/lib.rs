@@ -69,6 +69,7 @@
 
 pub mod action;
 pub mod arm;
+pub mod arm_site;
 pub mod cost;
 pub mod crowded;
 pub mod duration;
