@@ -69,7 +69,9 @@
 pub mod arm;
 pub mod cost;
 pub mod crowded;
+pub mod dependency;
 pub mod duration;
+pub mod feedback;
 pub mod fuzz;
 pub mod generate;
 pub mod grasp;
@@ -85,6 +87,8 @@ pub mod planner;
 pub mod polygon;
 pub mod push;
 pub mod reach;
+pub(crate) mod rearrange;
+pub mod rearrangement;
 pub mod scene;
 pub mod session;
 pub mod simulate;

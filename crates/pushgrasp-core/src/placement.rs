@@ -52,6 +52,9 @@ pub struct Placements {
     pub region: Vec<Option<usize>>,
     /// The one object in the way (free for it alone), or `None` when free for all.
     pub blocker: Vec<Option<usize>>,
+    /// The clearance a placement keeps when less than the options' (a region's own best
+    /// fit, where nothing else fits), `None` for the options' own.
+    pub clearance: Vec<Option<Real>>,
 }
 
 impl Placements {
@@ -89,6 +92,7 @@ impl Placements {
         self.poses.push(pose);
         self.region.push(region);
         self.blocker.push(blocker);
+        self.clearance.push(None);
     }
 }
 
@@ -364,6 +368,71 @@ pub(crate) fn region_candidates(
     if !(first..out.len()).any(|c| out.blocker[c].is_none()) {
         fine_search(scene, obstacles, shape, j, axis + base_turn, opts, out);
     }
+    if !(first..out.len()).any(|c| out.blocker[c].is_none()) {
+        best_fit(scene, obstacles, shape, j, axis + base_turn, opts, out);
+    }
+}
+
+/// Where the grids and the fine search found no room free for everyone (a region hardly
+/// larger than the object, as a rearrangement's goal): the region's own fit, the pose of
+/// most clearance from the border (per orientation of the fine search, the best kept),
+/// set down with that clearance to its neighbours too when it is below the options' (down
+/// to touching: the contract lets objects touch).
+fn best_fit(
+    scene: &Scene,
+    obstacles: &Obstacles,
+    shape: &ConvexPolygon,
+    j: usize,
+    theta0: Real,
+    opts: &PlacementOptions,
+    out: &mut Placements,
+) {
+    let region = &scene.regions()[j].polygon;
+    let best = (0..8)
+        .filter_map(|k| {
+            let theta = theta0 + k as Real * std::f64::consts::PI / 8.0;
+            let footprint = shape.transformed(&Pose::new(0.0, 0.0, theta).isometry());
+            deepest_centre(&Inset::new(region, &footprint, 0.0)).map(|(c, s)| (Pose::new(c.x, c.y, theta), s))
+        })
+        .fold(None, |b: Option<(Pose, Real)>, (p, s)| if b.is_none_or(|(_, bs)| s > bs) { Some((p, s)) } else { b });
+    let Some((pose, slack)) = best else { return };
+    if slack < 0.0 || !region.contains(&pose.point(), 0.0) {
+        return;
+    }
+    let gap = opts.clearance.min(slack);
+    if let Some(blocker) = fits(scene, obstacles, shape, &pose, gap) {
+        out.push(pose, Some(j), blocker);
+        *out.clearance.last_mut().expect("just pushed") = (gap < opts.clearance).then_some(gap);
+    }
+}
+
+/// The centre maximising the least margin `n . c - at + behind` over the inset's edges
+/// (a 3-variable linear programme, solved at the vertices its constraints meet in: a
+/// region has few edges), with that margin.
+fn deepest_centre(inset: &Inset) -> Option<(Vector, Real)> {
+    let e = &inset.edges;
+    let mut best: Option<(Vector, Real)> = None;
+    for a in 0..e.len() {
+        for b in a + 1..e.len() {
+            for c in b + 1..e.len() {
+                // n . x - s = at - behind for the three edges.
+                let m = nalgebra::Matrix3::new(
+                    e[a].0.x, e[a].0.y, -1.0, e[b].0.x, e[b].0.y, -1.0, e[c].0.x, e[c].0.y, -1.0,
+                );
+                let rhs = nalgebra::Vector3::new(e[a].1 - e[a].2, e[b].1 - e[b].2, e[c].1 - e[c].2);
+                let Some(sol) = m.lu().solve(&rhs) else { continue };
+                let (x, s) = (Vector::new(sol.x, sol.y), sol.z);
+                if !s.is_finite() || best.as_ref().is_some_and(|(_, bs)| s <= *bs) {
+                    continue;
+                }
+                let margin = e.iter().map(|(n, at, behind)| n.dot(&x) - at + behind).fold(Real::INFINITY, Real::min);
+                if margin >= s - 1e-12 {
+                    best = Some((x, margin));
+                }
+            }
+        }
+    }
+    best
 }
 
 /// When a region's grids have no room free for everyone (objects left askew by physics or
@@ -679,7 +748,8 @@ mod tests {
                 let cands = placements(&scene, &obstacles, shape, &opts);
                 for c in 0..cands.len() {
                     let placed = shape.transformed(&cands.poses[c].isometry());
-                    let touched: Vec<usize> = (0..n).filter(|&i| placed.closer_than(&scene.placed(i), opts.clearance)).collect();
+                    let gap = cands.clearance[c].unwrap_or(opts.clearance);
+                    let touched: Vec<usize> = (0..n).filter(|&i| placed.closer_than(&scene.placed(i), gap)).collect();
                     proptest::prop_assert_eq!(touched, cands.blocker[c].into_iter().collect::<Vec<_>>(), "candidate {}", c);
                     if let Some(j) = cands.region[c] {
                         proptest::prop_assert!(scene.regions()[j].polygon.contains_polygon(&placed, 1e-9));

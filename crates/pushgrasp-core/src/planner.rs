@@ -109,7 +109,12 @@ fn decide_inner(
         // (`Session::prepare`) serves H = 1 too; a hit changes nothing.
         memo.next_generation();
         let outcomes = memo.outcomes(scene, &cost, ee, opts, sim, ActionSet::WithRunnersUp);
-        best(crate::horizon::from(scene, ee, opts, &outcomes), cost.total, opts.rate_by).map(|o| (o, false))
+        let outcomes = crate::horizon::from(scene, ee, opts, &outcomes);
+        // Full regions: direct moves first, buffer moves for the dependency cycles
+        // (crate::rearrange); otherwise, or when it finds nothing, the paper's greedy.
+        crate::rearrange::choose(scene, &cost, ee, opts, &outcomes)
+            .or_else(|| best(outcomes, cost.total, opts.rate_by))
+            .map(|o| (o, false))
     };
     // No action lowers J: make room in the regions (crate::make_room), or say why not.
     chosen
