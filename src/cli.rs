@@ -71,7 +71,9 @@ struct BenchArgs {
     /// arm's decision against an annulus's, both experiments on the TX90's layouts, in
     /// seconds of arm motion), `execute` (closed loop in the 3D world on the TX90 layouts:
     /// execution time, lost and knocked objects, 2D prediction against 3D outcome, the
-    /// world's speed). `all` runs every suite.
+    /// world's speed), `rearrange` (TRLB-like labelled rearrangements: actions against the
+    /// n_misplaced + minimum feedback vertex set bound, grasps alone and full). `all` runs
+    /// every suite.
     #[arg(value_name = "SUITE", default_value = "core")]
     suite: String,
     /// A small version (for CI).
@@ -557,10 +559,11 @@ fn bench(a: BenchArgs) -> Result<u8> {
         "session" => crate::bench_session::session(&a.out, a.quick)?,
         "arm" => crate::bench_arm::arm(&a.out, a.quick)?,
         "execute" => crate::bench_execute::execute(&a.out, a.quick)?,
+        "rearrange" => crate::bench_rearrange::rearrange(&a.out, a.quick)?,
         "all" => {
             let mut md = String::new();
             type Suite = fn(&std::path::Path, bool) -> Result<String>;
-            let suites: [(&str, Suite); 8] = [
+            let suites: [(&str, Suite); 9] = [
                 ("core", crate::bench::core),
                 ("push", crate::bench::push),
                 ("push-speedup", crate::bench::speedup),
@@ -569,6 +572,7 @@ fn bench(a: BenchArgs) -> Result<u8> {
                 ("session", crate::bench_session::session),
                 ("arm", crate::bench_arm::arm),
                 ("execute", crate::bench_execute::execute),
+                ("rearrange", crate::bench_rearrange::rearrange),
             ];
             for (name, suite) in suites {
                 md.push_str(&format!("## {name}\n\n{}\n", suite(&a.out, a.quick)?));
@@ -577,7 +581,7 @@ fn bench(a: BenchArgs) -> Result<u8> {
         }
         other => {
             return Err(anyhow!(
-                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, arm, execute, all)"
+                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, arm, execute, rearrange, all)"
             ))
             .context("bench")
         }

@@ -4,6 +4,7 @@
 mod bench;
 mod bench_arm;
 mod bench_execute;
+mod bench_rearrange;
 mod bench_scale;
 mod bench_session;
 mod charts;

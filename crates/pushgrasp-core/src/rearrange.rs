@@ -5,11 +5,12 @@
 //!
 //! 1. a *direct* action first: a grasp setting a misplaced object down in its own region,
 //!    or a push that leaves more objects in place, the best of them by J_rate;
-//! 2. else a *buffer* move: one object of a minimum feedback vertex set of the dependency
-//!    graph (`feedback.rs`; every cycle needs one), or with no cycle any object in the way
-//!    (one in place reaching into another's goal), set down on a buffer location or in its
-//!    own region, clear of every region another misplaced object is assigned to;
-//! 3. else the greedy choice as before.
+//! 2. else a *tidy* move: an object at the end of a chain (in another's way, nobody in
+//!    its own; one in place reaching into another's goal) set down in its own region or on
+//!    a buffer location, clear of every region another misplaced object is assigned to;
+//! 3. else a *buffer* move: one object of a minimum feedback vertex set of the dependency
+//!    graph (`feedback.rs`; every cycle needs one) set down the same way;
+//! 4. else the greedy choice as before.
 //!
 //! Every direct action raises the number of objects in place; a buffer move keeps it (a
 //! misplaced object stays misplaced, one in place stays in its region) and lowers the
@@ -60,15 +61,29 @@ pub(crate) fn choose(
     buffer_move(scene, cost, ee, opts, &deps)
 }
 
-/// A feedback vertex (or, with no cycle, any object in another's way) set down on a buffer
+/// A chain's end or else a feedback vertex set down on a buffer
 /// location or in its own region where it blocks no misplaced object's region, least
 /// transit there plus distance on to its own region (the trip back) first.
 fn buffer_move(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, deps: &Dependencies) -> Option<Outcome> {
     let n = scene.objects().len();
-    let fvs = feedback_vertex_set(&deps.succ).vertices;
-    // With no cycle, what blocks is an object in place but reaching into another's goal,
-    // or a chain whose head cannot enter: any object in the way.
-    let movers: Vec<usize> = if fvs.is_empty() { (0..n).filter(|&k| deps.blocks(k)).collect() } else { fvs };
+    // First the ends of chains: objects in another's way with nobody in theirs (one in
+    // place reaching into another's goal, moved within its own region); a buffer move of
+    // anything else would only have to be undone. Then the cycles' feedback vertices.
+    let sinks: Vec<usize> = (0..n).filter(|&k| deps.blocks(k) && deps.succ[k].is_empty()).collect();
+    move_one_of(scene, cost, ee, opts, deps, &sinks)
+        .or_else(|| move_one_of(scene, cost, ee, opts, deps, &feedback_vertex_set(&deps.succ).vertices))
+}
+
+/// The best buffer or own-region spot for one of `movers` (see [`buffer_move`]).
+fn move_one_of(
+    scene: &Scene,
+    cost: &Cost,
+    ee: &Point,
+    opts: &PlanOptions,
+    deps: &Dependencies,
+    movers: &[usize],
+) -> Option<Outcome> {
+    let n = scene.objects().len();
     if movers.is_empty() {
         return None;
     }
@@ -81,7 +96,7 @@ fn buffer_move(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, deps:
     let obstacles = Obstacles::new(scene);
     let mut tables: Vec<Option<crate::placement::Placements>> = vec![None; scene.shapes().len()];
     let mut found: Option<(Real, usize, crate::math::Pose)> = None;
-    for &v in &movers {
+    for &v in movers {
         let s = scene.objects()[v].shape;
         let cands =
             tables[s].get_or_insert_with(|| placements(scene, &obstacles, &scene.shapes()[s], &opts.grasp.placement));

@@ -60,7 +60,7 @@ fn arrangement(n: usize, r: Real, rng: &mut ChaCha8Rng) -> Option<Vec<Point>> {
     let mut pts: Vec<Point> = (0..n).map(|_| clamp(Point::new(rng.gen::<Real>(), rng.gen::<Real>()))).collect();
     // A hair of separation beyond touching, so that rounding never reads as overlap.
     let want = 2.0 * r + 1e-7;
-    for _ in 0..20_000 {
+    for _ in 0..5_000 {
         let mut moved = false;
         for a in 0..n {
             for b in a + 1..n {
@@ -133,8 +133,10 @@ pub fn rearrangement(p: &RearrangeParams) -> Option<Rearrangement> {
     }
     let r = (p.density / (p.n as Real * PI)).sqrt();
     let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
-    let start = arrangement(p.n, r, &mut rng)?;
-    let goal = arrangement(p.n, r, &mut rng)?;
+    // A relaxation can jam (discs pressed into a wall): start it again from new points.
+    let mut draw = || (0..20).find_map(|_| arrangement(p.n, r, &mut rng));
+    let start = draw()?;
+    let goal = draw()?;
     let size = r - p.shrink;
     let polygon: Vec<[Real; 2]> = (0..p.sides)
         .map(|k| {

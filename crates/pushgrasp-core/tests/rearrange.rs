@@ -72,8 +72,8 @@ fn direct(scene: &Scene, a: &Action) -> bool {
 }
 
 /// A cycle of k objects, each on the next one's goal: one buffer move, then k direct
-/// moves, k + 1 in all (the paper's greedy, which moves objects nearer goals they cannot
-/// enter yet, took more, or stuck).
+/// moves, k + 1 in all (the make-room fallback's parking also finds this, by playing out
+/// its next decisions; the layer needs no play-out).
 #[test]
 fn a_cycle_of_k_takes_k_plus_one_actions() {
     for k in 2..=6 {
@@ -87,7 +87,7 @@ fn a_cycle_of_k_takes_k_plus_one_actions() {
 }
 
 /// A chain (object i on goal i + 1, the last off every goal, goal 0 free) needs no buffer:
-/// exactly k direct moves.
+/// exactly k direct moves (without the layer the greedy takes a detour at k = 2).
 #[test]
 fn chains_need_no_buffer() {
     for k in 2..=6 {
@@ -101,7 +101,8 @@ fn chains_need_no_buffer() {
 }
 
 /// Dense instances whose goal discs touch (separated to 0.1 um) with objects only 10 um
-/// smaller: no lattice cell fits, the region's own fit does, and every one sorts.
+/// smaller: no lattice cell fits, the region's own fit does, and every one sorts (without
+/// the layer seed 3 ends stuck).
 #[test]
 fn touching_goal_discs_sort() {
     for seed in 1..=3 {
@@ -113,5 +114,31 @@ fn touching_goal_discs_sort() {
         let mut end = scene.clone();
         end.set_poses(&p.steps.last().expect("steps").state);
         assert!(is_sorted(&end));
+    }
+}
+
+/// TRLB's bound of an instance: its misplaced objects plus a minimum feedback vertex set of
+/// its goal discs' dependency graph.
+fn bound(inst: &pushgrasp_core::rearrangement::Rearrangement) -> (usize, usize) {
+    use pushgrasp_core::rearrangement::{disc_dependencies, misplaced};
+    let fvs = pushgrasp_core::feedback::feedback_vertex_set(&disc_dependencies(inst, 0.002));
+    assert!(fvs.exact);
+    (misplaced(inst), fvs.vertices.len())
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(32))]
+    /// Random small instances (n <= 8, D = 0.2-0.6) all sort, in at most twice TRLB's
+    /// bound (not a brute-force optimum: a goal region is larger than its goal disc, so a
+    /// plan may even go below it; on 90 seeded instances the plans were at most 3 actions
+    /// over it and 64 on it).
+    #[test]
+    fn small_instances_sort_near_the_bound(n in 2usize..=8, d in 0.2..0.6f64, seed in 0u64..10_000) {
+        let inst = rearrangement(&RearrangeParams { n, density: d, seed, ..Default::default() }).expect("separable");
+        let scene = Scene::new(&inst.scene).expect("valid");
+        let p = grasp_only(&scene);
+        let (m, f) = bound(&inst);
+        proptest::prop_assert!(p.solved(), "{:?}", p.status);
+        proptest::prop_assert!(p.steps.len() <= 2 * (m + f), "{} actions, bound {} + {}", p.steps.len(), m, f);
     }
 }
