@@ -42,7 +42,9 @@ pub(crate) fn choose(
     opts: &PlanOptions,
     outcomes: &[Outcome],
 ) -> Option<Outcome> {
-    if !regions_full(scene, cost) {
+    // Only fully labelled scenes (C = N) for now: unlabelled scenes whose regions happen
+    // to be exactly full changed too (docs/results/rearrange.md), unweighed.
+    if scene.categories() != scene.objects().len() || !regions_full(scene, cost) {
         return None;
     }
     let deps = Dependencies::of(scene, cost);
