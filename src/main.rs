@@ -5,6 +5,7 @@ mod args;
 mod bench;
 mod bench_arm;
 mod bench_execute;
+mod bench_rearrange;
 mod bench_scale;
 mod bench_session;
 mod charts;
