@@ -1,6 +1,7 @@
 //! The `pushgrasp` command (FORMATS.md "Commands"): reads scenes, plans, writes plans.
 //! A thin layer: the planning is pushgrasp-core's, the formats are pushgrasp-json's.
 
+mod arm_figure;
 mod bench;
 mod bench_arm;
 mod bench_execute;
@@ -12,6 +13,7 @@ mod demo;
 mod fuzz;
 mod render;
 mod replay;
+mod replay_log;
 mod run;
 mod serve;
 mod talk;

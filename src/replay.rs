@@ -1,50 +1,72 @@
-//! `pushgrasp replay SCENE PLAN --out replay.html`: one self-contained HTML page (inline
-//! SVG and JavaScript, nothing fetched) that plays a plan.
+//! `pushgrasp replay SCENE PLAN|LOG --out replay.html`: one self-contained HTML page (inline
+//! SVG, WebGL through an inlined three.js, and JavaScript, nothing fetched) that plays a plan
+//! or a `run --world 3d` LOG, from above and in 3D.
 //!
-//! The page (`replay.html`) is a player of *frames of poses*: a table of object states,
-//! each after the first stored as the poses that changed, and a timeline of frames
-//! `{t, s, ee}` (seconds, a state index, the end effector's point). Between two frames
-//! every pose moves linearly from the first frame's state to the second's, so a push
-//! slides the objects it moves from before to after while the bar goes from start to end,
-//! and a grasp carries its object along the end effector's path. Steps (the plan's actions
-//! with their times) add the action glyphs and the J and transit curves. A logged
-//! execution (poses sampled over time) fits the same model: one state and one frame per
-//! sample.
+//! The page (`replay.html`, with `replay3d.js` for the 3D view) is a player of *frames of
+//! poses*: a table of object states, each after the first stored as the poses that changed,
+//! and a timeline of frames `{t, s, ee}` (seconds, a state index, the end effector's point).
+//! Between two frames every pose moves linearly from the first frame's state to the
+//! second's, so a push slides the objects it moves from before to after. Steps (the plan's
+//! actions with their times) add the action glyphs and the J and transit curves. The *rig*
+//! is the robot over time: samples `[t, yaw, x, y, z, ...]` of the points its links join
+//! (forward kinematics done here, so the page has no kinematics), linearly interpolated; a
+//! grasped object rides on the tool tip between its pick and place.
+//!
+//! The clock is the plan's execution time: in an arm plan each step takes its joint path's
+//! `duration`; without joints (an annulus scene) the end effector moves at a stated speed.
+//! A LOG (see `replay_log.rs`) fits the same model: one state and one frame per line, the
+//! objects' 3D poses with them.
 
-use crate::render::{self, hex};
+use crate::arm_figure::{action_window, object_height, Figure};
+use crate::render::{self, hex, Look};
 use anyhow::{anyhow, Context, Result};
-use pushgrasp_core::math::{Point, Pose, Real};
+use pushgrasp_core::arm::Heights;
+use pushgrasp_core::math::{Point, Point3r, Pose, Real};
 use pushgrasp_core::plan::{Action, Plan};
 use pushgrasp_core::scene::Scene;
+use pushgrasp_world3d::WorldOptions;
 use serde_json::{json, Value};
+use std::f64::consts::PI;
 use std::path::PathBuf;
 
-/// The page; `__REPLAY_DATA__` is replaced by the data.
+/// The page; `__REPLAY_DATA__` is replaced by the data, `__THREE__` by three.js and
+/// `__VIEW3D__` by the 3D view's script.
 const TEMPLATE: &str = include_str!("replay.html");
 const DATA_MARK: &str = "__REPLAY_DATA__";
+const THREE_MARK: &str = "/*__THREE__*/";
+const VIEW3D_MARK: &str = "/*__VIEW3D__*/";
+/// three.js (r187) and its OrbitControls, bundled and minified by `assets/three/build.sh`.
+const THREE: &str = include_str!("../assets/three/three-bundle.min.js");
+const VIEW3D: &str = include_str!("replay3d.js");
 
-/// The end effector's speed at 1x, m/s (the page's times are nominal, not the robot's).
+/// The end effector's speed at 1x without an arm, m/s (the page's times are then nominal).
 const SPEED: Real = 0.5;
-/// Shortest transit and action on the page, seconds (so that each can be seen).
+/// Shortest transit and action on the page without an arm, seconds (so that each can be seen).
 const MIN_TRANSIT: Real = 0.2;
 const MIN_ACTION: Real = 0.4;
-/// Pause after each action, seconds.
+/// Pause after each action without an arm, seconds.
 const DWELL: Real = 0.15;
+/// The rig's samples along an arm's joint path, seconds apart at most.
+const RIG_EVERY: Real = 0.1;
+/// A floating end effector's shaft above its tip, m (the 3D world's tool length).
+const FLOATING_SHAFT: Real = 0.3;
 /// Poses are written to 10 micrometres and 10 microradians; smaller changes are no change.
 const DIGITS: Real = 1e5;
 
 /// Writes a page that plays PLAN over SCENE in a web browser: play and pause, step, scrub,
-/// speed, the J and transit curves. It is one file that needs no network.
+/// speed, the J and transit curves, the table from above and in 3D (the arm too, for an arm
+/// scene). Given a `run --world 3d` LOG instead of a plan, it plays what the 3D world did.
+/// It is one file that needs no network.
 ///
 /// Open it in a browser. `#step=K` in its address shows the state after step K, paused
-/// (`#step=K&play` plays from there).
+/// (`#step=K&play` plays from there; `#t=S` shows time S).
 #[derive(Debug, clap::Args)]
 pub struct ReplayArgs {
     /// The scene (pushgrasp-scene/1); `-` reads standard input.
     #[arg(value_name = "SCENE")]
     scene: PathBuf,
-    /// The plan for the scene (pushgrasp-plan/1).
-    #[arg(value_name = "PLAN")]
+    /// The plan for the scene (pushgrasp-plan/1), or the LOG of `pushgrasp run` (JSON lines).
+    #[arg(value_name = "PLAN|LOG")]
     plan: PathBuf,
     /// The page to write (HTML).
     #[arg(long, value_name = "FILE.html")]
@@ -55,9 +77,15 @@ pub struct ReplayArgs {
 pub fn run(a: ReplayArgs) -> Result<u8> {
     let scene = crate::cli::read_scene(&a.scene, false)?;
     let bytes = crate::cli::read_input(&a.plan)?;
-    let plan = pushgrasp_json::parse_plan_bytes(&scene, &bytes).with_context(|| crate::cli::label(&a.plan))?;
-    let title = format!("pushgrasp replay: {}", crate::cli::label(&a.plan));
-    std::fs::write(&a.out, page(&scene, &plan, &title))
+    let name = crate::cli::label(&a.plan);
+    let html = if crate::replay_log::is_log(&bytes) {
+        let frames = crate::replay_log::parse(&scene, &bytes).with_context(|| name.clone())?;
+        crate::replay_log::page(&scene, &frames, &format!("pushgrasp replay: {name} (3D world)"))
+    } else {
+        let plan = pushgrasp_json::parse_plan_bytes(&scene, &bytes).with_context(|| name.clone())?;
+        page(&scene, &plan, &format!("pushgrasp replay: {name}"))
+    };
+    std::fs::write(&a.out, html)
         .map_err(|e| anyhow!("cannot write: {e}"))
         .with_context(|| crate::cli::label(&a.out))?;
     Ok(0)
@@ -65,18 +93,23 @@ pub fn run(a: ReplayArgs) -> Result<u8> {
 
 /// The page for `plan` over `scene`.
 pub fn page(scene: &Scene, plan: &Plan, title: &str) -> String {
-    // JSON is safe inside <script> once no "<" can close it: "<" occurs only in strings,
-    // where \u003c means the same.
-    let data = data(scene, plan, title).to_string().replace('<', "\\u003c");
-    TEMPLATE.replacen(DATA_MARK, &data, 1)
+    fill(&data(scene, plan, title))
 }
 
-fn round(v: Real) -> Real {
+/// The page with `data` in it.
+pub(crate) fn fill(data: &Value) -> String {
+    // JSON is safe inside <script> once no "<" can close it: "<" occurs only in strings,
+    // where \u003c means the same. The scripts are ours and three.js's, neither has "</script".
+    let data = data.to_string().replace('<', "\\u003c");
+    TEMPLATE.replacen(THREE_MARK, THREE, 1).replacen(VIEW3D_MARK, VIEW3D, 1).replacen(DATA_MARK, &data, 1)
+}
+
+pub(crate) fn round(v: Real) -> Real {
     // `+ 0.0` turns -0 into 0.
     (v * DIGITS).round() / DIGITS + 0.0
 }
 
-fn pose(p: &Pose) -> [Real; 3] {
+pub(crate) fn pose(p: &Pose) -> [Real; 3] {
     [round(p.x), round(p.y), round(p.theta)]
 }
 
@@ -84,7 +117,178 @@ fn point(p: &Point) -> [Real; 2] {
     [round(p.x), round(p.y)]
 }
 
-/// The page's data: the scene as drawn, the states, the frames and the steps.
+/// The robot's drawing: what its sampled points mean, without the samples.
+pub(crate) fn rig(scene: &Scene, figure: Option<&Figure>) -> Value {
+    let o = WorldOptions::default();
+    let (links, shaft) = match figure {
+        Some(f) => {
+            let n = f.arm.dof() + 3;
+            (f.links().iter().map(|&(a, b, r)| json!([a, b, r])).collect::<Vec<_>>(), [n - 2, n - 1])
+        }
+        None => (Vec::new(), [0, 1]),
+    };
+    json!({
+        "arm": figure.is_some(),
+        "links": links,
+        "shaft": shaft,
+        "shaft_radius": o.shaft_radius,
+        "bar": [scene.pusher().width, scene.pusher().thickness, o.bar_height],
+    })
+}
+
+/// One sample of the rig: time, the bar's yaw, then the points.
+pub(crate) fn rig_sample(t: Real, yaw: Real, points: &[Point3r]) -> Value {
+    let mut v = vec![round(t), round(yaw)];
+    for p in points {
+        v.extend([round(p.x), round(p.y), round(p.z)]);
+    }
+    json!(v)
+}
+
+/// A floating end effector's points: the top of its shaft and its tip.
+pub(crate) fn floating_points(tip: Point3r) -> [Point3r; 2] {
+    [Point3r::new(tip.x, tip.y, tip.z + FLOATING_SHAFT), tip]
+}
+
+/// The scene as drawn, in the page's data: bounds, shapes, objects (with their heights),
+/// regions, reach, base and home, the pusher.
+pub(crate) fn scene_data(scene: &Scene, look: &Look) -> Value {
+    let shapes: Vec<Value> =
+        scene.shapes().iter().map(|s| json!(s.vertices().iter().map(point).collect::<Vec<_>>())).collect();
+    let radii: Vec<Real> = scene.shapes().iter().map(|s| round(s.bounding_radius())).collect();
+    let objects: Vec<Value> = scene
+        .objects()
+        .iter()
+        .enumerate()
+        .map(|(i, o)| {
+            json!({
+                "id": o.id,
+                "category": o.category,
+                "shape": o.shape,
+                "colour": hex(look.object[i]),
+                "height": round(object_height(scene, i)),
+            })
+        })
+        .collect();
+    let regions: Vec<Value> = scene
+        .regions()
+        .iter()
+        .enumerate()
+        .map(|(j, r)| {
+            json!({
+                "id": r.id,
+                "polygon": r.polygon.vertices().iter().map(point).collect::<Vec<_>>(),
+                "fill": hex(look.region_fill[j]),
+                "edge": hex(look.region_edge[j]),
+                "words": look.region_words[j],
+                "anchor": point(&look.region_anchor[j].0),
+                "centred": look.region_anchor[j].1,
+                "strip": {
+                    "width": round(look.region_strip[j].0),
+                    "shares": look.region_strip[j].1.iter().map(|(c, share)| json!([hex(*c), round(*share)])).collect::<Vec<_>>(),
+                },
+            })
+        })
+        .collect();
+    json!({
+        "bounds": [round(look.lo.x), round(look.lo.y), round(look.hi.x), round(look.hi.y)],
+        "shapes": shapes,
+        "radii": radii,
+        "objects": objects,
+        "regions": regions,
+        "reach": look.reach.iter().map(|run| run.iter().map(point).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "base": point(&scene.reach().base()),
+        "home": point(&scene.home()),
+        "pusher": [scene.pusher().width, scene.pusher().thickness],
+    })
+}
+
+/// The legend's items, in the page's data.
+pub(crate) fn legend_data(look: &Look) -> Vec<Value> {
+    look.legend
+        .iter()
+        .map(|(glyph, colours, words)| {
+            let (fill, edge) = colours.map_or((Value::Null, Value::Null), |(f, e)| (json!(hex(f)), json!(hex(e))));
+            json!({"glyph": glyph, "fill": fill, "edge": edge, "words": words})
+        })
+        .collect()
+}
+
+/// A step's four instants on the page's clock: its transit begins, its action begins and
+/// ends, the step ends. And the rig's samples over the step (the first, at `t0`, only for
+/// the first step: each step starts where the last ended).
+struct Timed {
+    t: [Real; 4],
+    samples: Vec<Value>,
+}
+
+/// The steps timed by the arm's joint paths (every step has one), from `t0`.
+fn timed_by_arm(figure: &Figure, plan: &Plan) -> Option<Vec<Timed>> {
+    let tracks: Vec<_> = plan.steps.iter().map(|s| figure.track(s)).collect::<Option<_>>()?;
+    let mut out = Vec::with_capacity(tracks.len());
+    let mut off = 0.0;
+    for (k, (track, step)) in tracks.iter().zip(&plan.steps).enumerate() {
+        let d = track.duration();
+        let (a, b) = action_window(figure, track, step);
+        let n = (d / RIG_EVERY).ceil().max(1.0) as usize;
+        let mut at: Vec<Real> = (0..=n).map(|i| d * i as Real / n as Real).chain([a, b]).collect();
+        at.sort_by(Real::total_cmp);
+        at.dedup();
+        let samples = at
+            .iter()
+            .skip(usize::from(k > 0))
+            .map(|&t| {
+                let q = track.joints_at(t).expect("a joint path");
+                rig_sample(off + t, figure.yaw(&q), &figure.points(&q))
+            })
+            .collect();
+        out.push(Timed { t: [off, off + a, off + b, off + d], samples });
+        off += d;
+    }
+    Some(out)
+}
+
+/// The steps timed at the nominal speed [`SPEED`], with a floating tool that descends to
+/// the action's height and rises between a grasp's pick and place.
+fn timed_nominal(scene: &Scene, plan: &Plan, heights: &Heights) -> Vec<Timed> {
+    let mut out = Vec::with_capacity(plan.steps.len());
+    let (mut t, mut ee, mut yaw) = (0.0, scene.home(), 0.0);
+    let up = |p: &Point, z: Real| Point3r::new(p.x, p.y, z);
+    let sample = |t: Real, yaw: Real, p: Point3r| rig_sample(t, yaw, &floating_points(p));
+    for (k, step) in plan.steps.iter().enumerate() {
+        let a = &step.action;
+        let t0 = t;
+        let t1 = t0 + ((a.start() - ee).norm() / SPEED).max(MIN_TRANSIT);
+        let t2 = t1 + (a.motion() / SPEED).max(MIN_ACTION);
+        t = t2 + DWELL;
+        let mut samples = Vec::new();
+        if k == 0 {
+            samples.push(sample(t0, yaw, up(&ee, heights.transit)));
+        }
+        match a {
+            Action::Push { direction, .. } => {
+                yaw = direction.y.atan2(direction.x) + PI / 2.0;
+                samples.push(sample(t1, yaw, up(&a.start(), heights.push)));
+                samples.push(sample(t2, yaw, up(&a.end(), heights.push)));
+            }
+            Action::Grasp { from, to, .. } => {
+                // The tool turns the object from its pose to its place's on the way.
+                let mid = Point::from((a.start().coords + a.end().coords) / 2.0);
+                let turn = pushgrasp_core::arm::reachability::wrap_angle(to.theta - from.theta);
+                samples.push(sample(t1, yaw, up(&a.start(), heights.grasp)));
+                samples.push(sample((t1 + t2) / 2.0, yaw + turn / 2.0, up(&mid, heights.transit)));
+                yaw += turn;
+                samples.push(sample(t2, yaw, up(&a.end(), heights.grasp)));
+            }
+        }
+        samples.push(sample(t, yaw, up(&a.end(), heights.transit)));
+        out.push(Timed { t: [t0, t1, t2, t], samples });
+        ee = a.end();
+    }
+    out
+}
+
+/// The page's data: the scene as drawn, the states, the frames, the steps and the rig.
 fn data(scene: &Scene, plan: &Plan, title: &str) -> Value {
     let look = render::look(scene, plan);
     let initial = scene.poses();
@@ -105,23 +309,39 @@ fn data(scene: &Scene, plan: &Plan, title: &str) -> Value {
         states.push(Value::Array(changed));
     }
 
-    // Frames and steps: transit to the action's start, the action, a pause.
+    // The clock: the arm's joint paths where the plan has them, else the nominal speed.
+    let figure = Figure::of(scene);
+    let by_arm = figure.as_ref().and_then(|f| timed_by_arm(f, plan));
+    let heights = figure.as_ref().map_or_else(Heights::default, |f| f.heights);
+    let arm_clock = by_arm.is_some();
+    let timed = by_arm.unwrap_or_else(|| timed_nominal(scene, plan, &heights));
+    let mut samples: Vec<Value> = timed.iter().flat_map(|s| s.samples.iter().cloned()).collect();
+    if plan.steps.is_empty() {
+        // The robot at rest at home.
+        let home = Point3r::new(scene.home().x, scene.home().y, heights.transit);
+        let at_home = scene.reach().arm().and_then(|a| pushgrasp_core::arm::motion::home_joints(a, &scene.home()).ok());
+        samples.push(match (&figure, at_home) {
+            (Some(f), Some(q)) => rig_sample(0.0, f.yaw(&q), &f.points(&q)),
+            _ => rig_sample(0.0, 0.0, &floating_points(home)),
+        });
+    }
+    let mut rig = rig(scene, if arm_clock { figure.as_ref() } else { None });
+    rig["samples"] = Value::Array(samples);
+
+    // Frames and steps: transit to the action's start, the action, (a pause).
     let mut frames = vec![json!({"t": 0.0, "s": 0, "ee": point(&scene.home())})];
     let mut steps = Vec::with_capacity(plan.steps.len());
-    let (mut t, mut ee) = (0.0, scene.home());
+    let mut ee = scene.home();
     let mut transit_so_far = 0.0;
-    for (k, step) in plan.steps.iter().enumerate() {
+    for (k, (step, timed)) in plan.steps.iter().zip(&timed).enumerate() {
         let a = &step.action;
-        let t0 = t;
-        let t1 = t0 + ((a.start() - ee).norm() / SPEED).max(MIN_TRANSIT);
-        let t2 = t1 + (a.motion() / SPEED).max(MIN_ACTION);
-        t = t2 + DWELL;
-        frames.push(json!({"t": round(t1), "s": k, "ee": point(&a.start())}));
-        frames.push(json!({"t": round(t2), "s": k + 1, "ee": point(&a.end())}));
-        frames.push(json!({"t": round(t), "s": k + 1, "ee": point(&a.end())}));
+        let [t0, t1, t2, t3] = timed.t.map(round);
+        frames.push(json!({"t": t1, "s": k, "ee": point(&a.start())}));
+        frames.push(json!({"t": t2, "s": k + 1, "ee": point(&a.end())}));
+        frames.push(json!({"t": t3, "s": k + 1, "ee": point(&a.end())}));
         transit_so_far += step.transit;
         let mut s = json!({
-            "t": [round(t0), round(t1), round(t2), round(t)],
+            "t": [t0, t1, t2, t3],
             "from_ee": point(&ee),
             "start": point(&a.start()),
             "end": point(&a.end()),
@@ -149,43 +369,11 @@ fn data(scene: &Scene, plan: &Plan, title: &str) -> Value {
         ee = a.end();
     }
 
-    let shapes: Vec<Value> =
-        scene.shapes().iter().map(|s| json!(s.vertices().iter().map(point).collect::<Vec<_>>())).collect();
-    let radii: Vec<Real> = scene.shapes().iter().map(|s| round(s.bounding_radius())).collect();
-    let objects: Vec<Value> = scene
-        .objects()
-        .iter()
-        .enumerate()
-        .map(|(i, o)| json!({"id": o.id, "category": o.category, "shape": o.shape, "colour": hex(look.object[i])}))
-        .collect();
-    let regions: Vec<Value> = scene
-        .regions()
-        .iter()
-        .enumerate()
-        .map(|(j, r)| {
-            json!({
-                "id": r.id,
-                "polygon": r.polygon.vertices().iter().map(point).collect::<Vec<_>>(),
-                "fill": hex(look.region_fill[j]),
-                "edge": hex(look.region_edge[j]),
-                "words": look.region_words[j],
-                "anchor": point(&look.region_anchor[j].0),
-                "centred": look.region_anchor[j].1,
-                "strip": {
-                    "width": round(look.region_strip[j].0),
-                    "shares": look.region_strip[j].1.iter().map(|(c, share)| json!([hex(*c), round(*share)])).collect::<Vec<_>>(),
-                },
-            })
-        })
-        .collect();
-    let legend: Vec<Value> = look
-        .legend
-        .iter()
-        .map(|(glyph, colours, words)| {
-            let (fill, edge) = colours.map_or((Value::Null, Value::Null), |(f, e)| (json!(hex(f)), json!(hex(e))));
-            json!({"glyph": glyph, "fill": fill, "edge": edge, "words": words})
-        })
-        .collect();
+    let clock = if arm_clock {
+        format!("Times are the plan's: each step takes its joint path's duration ({:.1} s in all).", plan.duration())
+    } else {
+        format!("Times are nominal (no joint paths): the end effector at {SPEED} m/s at 1x.")
+    };
     json!({
         "format": "pushgrasp-replay/1",
         "title": title,
@@ -201,23 +389,14 @@ fn data(scene: &Scene, plan: &Plan, title: &str) -> Value {
             plan.transit(),
             if plan.solved() { "solved" } else { "not solved" }
         ),
-        "scene": {
-            "bounds": [round(look.lo.x), round(look.lo.y), round(look.hi.x), round(look.hi.y)],
-            "shapes": shapes,
-            "radii": radii,
-            "objects": objects,
-            "regions": regions,
-            "reach": look.reach.iter().map(|run| run.iter().map(point).collect::<Vec<_>>()).collect::<Vec<_>>(),
-            "base": point(&scene.reach().base()),
-            "home": point(&scene.home()),
-            "pusher": [scene.pusher().width, scene.pusher().thickness],
-        },
-        "legend": legend,
+        "scene": scene_data(scene, &look),
+        "legend": legend_data(&look),
         "initial_cost": plan.initial_cost,
-        "speed": SPEED,
+        "clock": clock,
         "states": states,
         "frames": frames,
         "steps": steps,
+        "rig": rig,
     })
 }
 
@@ -296,12 +475,15 @@ mod tests {
         let scene = scene("o0");
         let page = page(&scene, &plan(&scene), "t");
         assert!(!page.contains(DATA_MARK));
-        assert_eq!(page.matches("<script").count(), 2, "the data and the player, nothing else");
-        // Nothing is fetched: no sources, links, imports or URLs (the SVG namespace is a name).
-        for fetch in [" src=", " href=", "@import", "url(", "fetch(", "XMLHttpRequest", "https://"] {
+        assert_eq!(page.matches("<script").count(), 4, "the data, three.js, the 3D view and the player, nothing else");
+        assert!(page.contains(THREE) && page.contains(VIEW3D), "three.js and the 3D view are inlined");
+        // Nothing is fetched: no sources, links, imports or URLs (the SVG and XHTML
+        // namespaces, the latter in three.js, are names).
+        for fetch in [" src=", " href=", "@import", "url(", "fetch(", "XMLHttpRequest", "https://", "import("] {
             assert!(!page.contains(fetch), "the page contains {fetch:?}");
         }
-        assert_eq!(page.matches("http://").count(), page.matches("http://www.w3.org/2000/svg").count());
+        let names = ["http://www.w3.org/2000/svg", "http://www.w3.org/1999/xhtml"];
+        assert_eq!(page.matches("http://").count(), names.iter().map(|n| page.matches(n).count()).sum::<usize>());
         let data = embedded(&page);
         assert_eq!(data["format"], "pushgrasp-replay/1");
         assert_eq!(data["steps"].as_array().unwrap().len(), 2);
@@ -311,7 +493,7 @@ mod tests {
     fn a_script_closing_id_cannot_break_out_of_the_data() {
         let scene = scene("</script><script>alert(1)</script>");
         let page = page(&scene, &plan(&scene), "</script>");
-        assert_eq!(page.matches("</script>").count(), 2, "one end per script");
+        assert_eq!(page.matches("</script>").count(), 4, "one end per script");
         assert_eq!(embedded(&page)["scene"]["objects"][0]["id"], "</script><script>alert(1)</script>");
     }
 

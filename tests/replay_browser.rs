@@ -1,10 +1,13 @@
-//! The replay page (`pushgrasp replay`) in a real browser: Debian's chromium, headless.
+//! The replay page (`pushgrasp replay`) in a real browser: Debian's chromium, headless,
+//! WebGL through SwiftShader.
 //!
 //! The page must load from the file alone, honour `#step=K`, log nothing to the console
-//! (it logs nothing when well), report its state in its `<output id="status">`, and show
-//! a picture that is not blank. Skipped when chromium is not installed, unless
-//! `PUSHGRASP_REQUIRE_CHROMIUM` is set (CI sets it, and installs chromium where missing).
-//! `PUSHGRASP_CHROMIUM` names another browser binary.
+//! (it logs nothing when well; the GL driver's own performance notes are not the page's),
+//! report its state in its `<output id="status">`, show a picture that is not blank, draw
+//! its 3D view, and move the arm there between steps. Skipped when chromium is not
+//! installed, unless `PUSHGRASP_REQUIRE_CHROMIUM` is set (CI sets it, and installs chromium
+//! where missing). `PUSHGRASP_CHROMIUM` names another browser binary. The page's data for
+//! an arm plan and for a `run --world 3d` LOG is checked without a browser.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -43,6 +46,10 @@ fn browse(browser: &Path, profile: &Path, page: &Path, fragment: &str, what: &st
             "--disable-gpu",
             "--disable-background-networking",
             "--disable-component-update",
+            "--disable-quic",
+            // WebGL without a GPU.
+            "--use-angle=swiftshader",
+            "--enable-unsafe-swiftshader",
             "--disable-sync",
             "--no-first-run",
             "--enable-logging=stderr",
@@ -66,6 +73,11 @@ struct Report {
     state: String,
     errors: String,
     step: String,
+    view3d: String,
+    /// With `probe` in the address: the 3D picture's share of non-background pixels, and
+    /// the robot's pixel count and centre (`"n x y"`).
+    ink3d: String,
+    arm3d: String,
     text: String,
     console: Vec<String>,
 }
@@ -88,8 +100,17 @@ fn report(browser: &Path, profile: &Path, page: &Path, fragment: &str) -> Report
         state: attribute(tag, "data-state"),
         errors: attribute(tag, "data-errors"),
         step: attribute(tag, "data-step"),
+        view3d: attribute(tag, "data-view3d"),
+        ink3d: attribute(tag, "data-ink3d"),
+        arm3d: attribute(tag, "data-arm3d"),
         text: dom[tag_end + 1..text_end].to_string(),
-        console: log.lines().filter(|l| l.contains("CONSOLE")).map(str::to_string).collect(),
+        // SwiftShader's "GPU stall due to ReadPixels" notes come from the GL driver when a
+        // picture is read back, not from the page.
+        console: log
+            .lines()
+            .filter(|l| l.contains("CONSOLE") && !l.contains("GL Driver Message"))
+            .map(str::to_string)
+            .collect(),
     }
 }
 
@@ -160,8 +181,13 @@ fn the_replay_page_plays_in_a_headless_browser() {
     let at = report(&browser, &profile, &page, "step=4");
     assert_eq!((at.state.as_str(), at.errors.as_str()), ("ready", "0"), "{}; console: {:?}", at.text, at.console);
     assert_eq!(at.step, "4", "{}", at.text);
+    assert_eq!(at.view3d, "on", "the 3D view is drawn: {}", at.text);
     assert!(at.text.contains(&format!("of {steps}")), "{}", at.text);
     assert!(at.console.is_empty(), "console: {:?}", at.console);
+    // The 3D view is not blank: the table, the regions and the objects cover much of it.
+    let probed = report(&browser, &profile, &page, "step=4&probe");
+    let ink: f64 = probed.ink3d.parse().unwrap_or_else(|_| panic!("no 3D probe: {}", probed.text));
+    assert!(ink > 0.2, "{:.1}% of the 3D view is drawn", 100.0 * ink);
     let end = report(&browser, &profile, &page, &format!("step={steps}"));
     assert_eq!((end.state.as_str(), end.step.as_str()), ("ready", steps.to_string().as_str()), "{}", end.text);
 
@@ -244,4 +270,146 @@ fn the_replay_page_plays_in_a_headless_browser() {
     browse(&browser, &profile, &blank, "", &format!("--screenshot={}", blank_shot.display()));
     let (distinct, inked) = colours(&blank_shot);
     assert!(distinct < 200 && inked < 0.05, "a blank page: {distinct} colours, {inked} ink");
+}
+
+/// Numbers of a JSON array.
+fn numbers(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+}
+
+/// An arm plan plays on the plan's clock with the arm: each step takes its joint path's
+/// duration; the arm's tool tip (forward kinematics in the page's data) is at the action's
+/// start and end when the page says the action begins and ends. Its 3D log replays what
+/// the world did: every line's poses, the tool where the LOG says. In a browser, the arm
+/// moves in the 3D view between two steps.
+#[test]
+fn an_arm_plan_and_its_log_replay_with_the_arm() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/arm_tx90_n20.json");
+    let (plan, page) = (dir.path().join("plan.json"), dir.path().join("replay.html"));
+    pushgrasp(&["plan", s(&scene), "--no-timings", "--max-actions", "3", "--out", s(&plan)]);
+    pushgrasp(&["replay", s(&scene), s(&plan), "--out", s(&page)]);
+    let plan_json: serde_json::Value = serde_json::from_slice(&std::fs::read(&plan).unwrap()).unwrap();
+    let data = embedded(&std::fs::read_to_string(&page).unwrap());
+    let heights = pushgrasp_core::arm::Heights::default();
+
+    // The clock: the steps' durations, one after the other.
+    let (plan_steps, steps) = (plan_json["steps"].as_array().unwrap(), data["steps"].as_array().unwrap());
+    assert_eq!(steps.len(), plan_steps.len());
+    let mut total = 0.0;
+    for (k, (s, p)) in steps.iter().zip(plan_steps).enumerate() {
+        let t = numbers(&s["t"]);
+        let d = p["duration"].as_f64().unwrap();
+        assert!((t[0] - total).abs() < 1e-4 && (t[3] - t[0] - d).abs() < 1e-4, "step {k}: {t:?}, duration {d}");
+        assert!(t[0] < t[1] && t[1] < t[2] && t[2] <= t[3], "step {k}: {t:?}");
+        total += d;
+    }
+    let frames = data["frames"].as_array().unwrap();
+    assert!((frames.last().unwrap()["t"].as_f64().unwrap() - total).abs() < 1e-4, "the page's clock ends at {total} s");
+
+    // The rig: the pedestal and six links, nine points a sample; at an action's start and
+    // end the tip is where the action is, at its height.
+    let rig = &data["rig"];
+    assert_eq!(rig["arm"], true);
+    assert_eq!(rig["links"].as_array().unwrap().len(), 7);
+    let samples: Vec<Vec<f64>> = rig["samples"].as_array().unwrap().iter().map(numbers).collect();
+    assert!(samples.iter().all(|x| x.len() == 2 + 3 * 9));
+    assert!(samples.windows(2).all(|w| w[0][0] < w[1][0]), "the samples' times increase");
+    let tip_at = |t: f64| {
+        let x = samples.iter().find(|x| (x[0] - t).abs() < 1e-9).unwrap_or_else(|| panic!("no sample at {t}"));
+        [x[x.len() - 3], x[x.len() - 2], x[x.len() - 1]]
+    };
+    for (k, (s, p)) in steps.iter().zip(plan_steps).enumerate() {
+        let t = numbers(&s["t"]);
+        let a = &p["action"];
+        let (start, end, z, tol) = match a["type"].as_str().unwrap() {
+            "push" => {
+                let (p0, d, l) = (numbers(&a["start"]), numbers(&a["direction"]), a["distance"].as_f64().unwrap());
+                ([p0[0], p0[1]], [p0[0] + d[0] * l, p0[1] + d[1] * l], heights.push, 0.003)
+            }
+            _ => {
+                let (from, to) = (numbers(&a["from"]), numbers(&a["to"]));
+                ([from[0], from[1]], [to[0], to[1]], heights.grasp, 0.002)
+            }
+        };
+        for (when, want) in [(t[1], start), (t[2], end)] {
+            let tip = tip_at(when);
+            let off = (tip[0] - want[0]).hypot(tip[1] - want[1]);
+            assert!(
+                off <= tol && (tip[2] - z).abs() <= 0.003,
+                "step {k} at {when} s: tip {tip:?}, not at {want:?}, z {z}"
+            );
+        }
+    }
+
+    // Its LOG: one state and frame per line, the poses and the tool as the world logged them.
+    let log = dir.path().join("run.jsonl");
+    pushgrasp(&["run", s(&scene), "--world", "3d", "--plan", s(&plan), "--out", s(&log), "--quiet"]);
+    let log_page = dir.path().join("log.html");
+    pushgrasp(&["replay", s(&scene), s(&log), "--out", s(&log_page)]);
+    let lines: Vec<serde_json::Value> =
+        std::fs::read_to_string(&log).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let logged = embedded(&std::fs::read_to_string(&log_page).unwrap());
+    assert_eq!(logged["log"], true);
+    let (states, frames) = (logged["states"].as_array().unwrap(), logged["frames"].as_array().unwrap());
+    assert_eq!((states.len(), frames.len()), (lines.len(), lines.len()));
+    let samples: Vec<Vec<f64>> = logged["rig"]["samples"].as_array().unwrap().iter().map(numbers).collect();
+    let mut poses = vec![vec![f64::NAN; 8]; lines[0]["objects"].as_array().unwrap().len()];
+    for (k, line) in lines.iter().enumerate() {
+        assert!((frames[k]["t"].as_f64().unwrap() - line["t"].as_f64().unwrap()).abs() < 1e-5, "line {k}");
+        for e in states[k].as_array().unwrap() {
+            let e = numbers(e);
+            poses[e[0] as usize] = e[1..].to_vec();
+        }
+        for (i, o) in line["objects"].as_array().unwrap().iter().enumerate() {
+            let o = numbers(o);
+            // [x, y, theta, z, qx, qy, qz, qw] against [x, y, z, qx, qy, qz, qw].
+            let p = &poses[i];
+            let want = [o[0], o[1], o[2], o[3], o[4], o[5], o[6]];
+            let got = [p[0], p[1], p[3], p[4], p[5], p[6], p[7]];
+            assert!(
+                want.iter().zip(got).all(|(a, b)| (a - b).abs() <= 1e-5),
+                "line {k}, object {i}: {got:?} for {want:?}"
+            );
+        }
+        let tool = numbers(&line["tool"]);
+        let x = &samples[k];
+        let tip = [x[x.len() - 3], x[x.len() - 2], x[x.len() - 1]];
+        assert!(
+            (0..3).all(|c| (tip[c] - tool[c]).abs() < 1e-4),
+            "line {k}: the page's tip {tip:?} is not the LOG's tool {tool:?}"
+        );
+    }
+    // A broken LOG is refused, naming the line and the field.
+    let text = std::fs::read_to_string(&log).unwrap();
+    let mut bad_lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut second: serde_json::Value = serde_json::from_str(&bad_lines[1]).unwrap();
+    second["objects"][1] = serde_json::json!([0.0, 0.0, 0.0]);
+    bad_lines[1] = second.to_string();
+    let bad = dir.path().join("bad.jsonl");
+    std::fs::write(&bad, bad_lines.join("\n")).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_pushgrasp"))
+        .args(["replay", s(&scene), s(&bad), "--out", s(&dir.path().join("bad.html"))])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("line 2: objects[1]: expected 7 numbers"), "{err}");
+
+    // In a browser: the arm is drawn in 3D and moves between two steps.
+    let Some(browser) = chromium() else { return };
+    let profile = dir.path().join("profile");
+    let arm = |fragment: &str| {
+        let r = report(&browser, &profile, &page, fragment);
+        assert_eq!((r.state.as_str(), r.errors.as_str(), r.view3d.as_str()), ("ready", "0", "on"), "{}", r.text);
+        assert!(r.console.is_empty(), "console: {:?}", r.console);
+        let v: Vec<f64> = r.arm3d.split(' ').map(|w| w.parse().unwrap()).collect();
+        assert!(v[0] > 500.0, "{} of the robot's pixels at {fragment}", v[0]);
+        (v[1], v[2])
+    };
+    let (a, b) = (arm("step=1&probe"), arm(&format!("step={}&probe", steps.len())));
+    assert!((a.0 - b.0).hypot(a.1 - b.1) > 3.0, "the arm's pixels stay at {a:?} and {b:?}");
+    let r = report(&browser, &profile, &log_page, "t=1&probe");
+    assert_eq!((r.state.as_str(), r.errors.as_str(), r.view3d.as_str()), ("ready", "0", "on"), "{}", r.text);
+    assert!(r.console.is_empty(), "console: {:?}", r.console);
 }

@@ -28,6 +28,8 @@ pub(super) const TRANSIT: RGBColor = RGBColor(120, 120, 120);
 pub(super) const GRASP: RGBColor = RGBColor(20, 90, 200);
 pub(super) const PUSH: RGBColor = RGBColor(210, 50, 30);
 pub(super) const HIGHLIGHT: RGBColor = RGBColor(230, 0, 120);
+/// The arm's faint silhouette (the replay page's #5a6478).
+pub(super) const ARM: RGBColor = RGBColor(90, 100, 120);
 /// Objects whose category several regions accept, when objects are coloured by region.
 pub(super) const SHARED: RGBColor = RGBColor(60, 60, 70);
 /// A region that accepts nothing.

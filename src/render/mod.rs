@@ -17,7 +17,7 @@ mod view;
 
 use anyhow::{bail, Context, Result};
 pub(crate) use colours::{hex, Colours, PALETTE};
-use colours::{GRASP, HIGHLIGHT, INK, PUSH, TRANSIT};
+use colours::{ARM, GRASP, HIGHLIGHT, INK, PUSH, TRANSIT};
 use legend::{capacity_words, plural, Kind, Legend, Numbering};
 use plotters::prelude::*;
 use plotters::style::RGBColor;
@@ -61,6 +61,8 @@ struct Frame<'a> {
     faint: Option<&'a [Pose]>,
     /// The actions in order from the end effector's start, `home`.
     actions: Vec<(&'a Action, Emphasis)>,
+    /// The arm as each action begins (an arm plan's), drawn where the action is numbered.
+    arms: Vec<Option<Silhouette>>,
     title: String,
     subtitle: String,
 }
@@ -129,6 +131,40 @@ fn bounds<'a>(scene: &Scene, states: impl IntoIterator<Item = &'a [Pose]>, actio
         }
     }
     b
+}
+
+/// The arm seen from above: its links as `(from, to, radius)` on the table plane.
+type Silhouette = Vec<(Point, Point, Real)>;
+
+/// The arm of an arm plan's steps as each action begins (forward kinematics of the step's
+/// joints at its pick, or its push's first instant on the line); none without joints.
+fn silhouettes(scene: &Scene, steps: &[pushgrasp_core::plan::Step]) -> Vec<Option<Silhouette>> {
+    let figure = crate::arm_figure::Figure::of(scene);
+    steps
+        .iter()
+        .map(|step| {
+            let f = figure.as_ref()?;
+            let track = f.track(step)?;
+            let q = track.joints_at(crate::arm_figure::action_window(f, &track, step).0)?;
+            let p = f.points(&q);
+            let flat = |k: usize| Point::new(p[k].x, p[k].y);
+            Some(f.links().iter().map(|&(a, b, r)| (flat(a), flat(b), r)).collect())
+        })
+        .collect()
+}
+
+/// Draws the arm faintly: each link a stroke as wide as it is, with round ends.
+fn draw_silhouette<DB: DrawingBackend>(root: &Area<DB>, view: &View, arm: &Silhouette) -> DrawResult<DB> {
+    let colour = ARM.mix(0.16);
+    for (a, b, r) in arm {
+        let w = (2.0 * r * view.scale).round().max(1.0);
+        let (pa, pb) = (view.px(a), view.px(b));
+        root.draw(&PathElement::new(vec![pa, pb], colour.stroke_width(w as u32)))?;
+        for p in [pa, pb] {
+            root.draw(&Circle::new(p, (w / 2.0) as i32, colour.filled()))?;
+        }
+    }
+    Ok(())
 }
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
@@ -315,6 +351,20 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, layout: &Layout, f: &Frame, raster:
         ee = a.end();
     }
 
+    // The arm where an action is numbered (a step's picture: its own action only).
+    if let Some(numbering) = layout.numbering {
+        for (i, (&(_, emphasis), arm)) in f.actions.iter().zip(&f.arms).enumerate() {
+            let shown = match emphasis {
+                Emphasis::Faint => false,
+                Emphasis::Highlight => true,
+                Emphasis::Normal => numbering.shows(i),
+            };
+            if let (true, Some(arm)) = (shown, arm) {
+                draw_silhouette(root, view, arm).map_err(e)?;
+            }
+        }
+    }
+
     // Numbers at where the actions begin (thinned when crowded; this step's always).
     if let Some(numbering) = layout.numbering {
         for (i, &(a, emphasis)) in f.actions.iter().enumerate() {
@@ -411,6 +461,7 @@ pub fn render(scene: &Scene, plan: Option<&Plan>, out: &Path) -> Result<()> {
                 state: initial,
                 faint: None,
                 actions: Vec::new(),
+                arms: Vec::new(),
                 title: format!(
                     "{}, {}, J = {}",
                     scene_words(scene),
@@ -427,6 +478,7 @@ pub fn render(scene: &Scene, plan: Option<&Plan>, out: &Path) -> Result<()> {
                 state: last,
                 faint: (!plan.steps.is_empty()).then_some(initial),
                 actions: plan.steps.iter().map(|s| (&s.action, Emphasis::Normal)).collect(),
+                arms: silhouettes(scene, &plan.steps),
                 title: format!(
                     "{}, J = {:.3} -> {:.3}, {} ({}, {}), transit {:.2} m{}",
                     scene_words(scene),
@@ -492,7 +544,8 @@ fn step_frame<'a>(scene: &Scene, plan: &'a Plan, initial: &'a [Pose], k: usize) 
             ),
         )
     };
-    Frame { state, faint, actions, title, subtitle }
+    let arms = silhouettes(scene, &plan.steps[..k]);
+    Frame { state, faint, actions, arms, title, subtitle }
 }
 
 /// One picture per step into `dir` (`step-000.png` is the initial state, then one per step).
