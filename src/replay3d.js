@@ -19,7 +19,7 @@ window.replay3d = function (D, canvas) {
   const camera = new THREE.PerspectiveCamera(40, 1, size / 100, size * 20);
   // z up, looking from across the table (high y) at the robot and the table.
   camera.up.set(0, 0, 1);
-  camera.position.set(centre.x + 0.6 * size, y1 + 1.7 * size, 1.6 * size);
+  camera.position.set(centre.x + 0.5 * size, y1 + 1.3 * size, 1.25 * size);
   const controls = new PG3.OrbitControls(camera, canvas);
   controls.target.set(centre.x, centre.y, 0.12 * size);
   controls.update();
