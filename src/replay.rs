@@ -75,9 +75,9 @@ pub struct ReplayArgs {
 
 /// Runs `pushgrasp replay`.
 pub fn run(a: ReplayArgs) -> Result<u8> {
-    let scene = crate::cli::read_scene(&a.scene, false)?;
-    let bytes = crate::cli::read_input(&a.plan)?;
-    let name = crate::cli::label(&a.plan);
+    let scene = crate::input::read_scene(&a.scene, false)?;
+    let bytes = crate::input::read_input(&a.plan)?;
+    let name = crate::input::label(&a.plan);
     let html = if crate::replay_log::is_log(&bytes) {
         let frames = crate::replay_log::parse(&scene, &bytes).with_context(|| name.clone())?;
         crate::replay_log::page(&scene, &frames, &format!("pushgrasp replay: {name} (3D world)"))
@@ -87,7 +87,7 @@ pub fn run(a: ReplayArgs) -> Result<u8> {
     };
     std::fs::write(&a.out, html)
         .map_err(|e| anyhow!("cannot write: {e}"))
-        .with_context(|| crate::cli::label(&a.out))?;
+        .with_context(|| crate::input::label(&a.out))?;
     Ok(0)
 }
 
