@@ -1,6 +1,6 @@
 //! The legend: what the colours, dots, lines and numbers of a picture mean.
 
-use super::colours::{Colours, GRASP, HIGHLIGHT, INK, MUTED, PUSH, REACH, SHARED, TRANSIT};
+use super::colours::{Colours, ARM, GRASP, HIGHLIGHT, INK, MUTED, PUSH, REACH, SHARED, TRANSIT};
 use super::reach::reach_words;
 use super::strokes::{arrow, dashed};
 use super::text::{boxed_label, label, text_width, wrap, Area};
@@ -208,6 +208,12 @@ impl Legend {
         items.push((Glyph::Reach, reach_words(scene)));
         items.push((Glyph::Base, "the robot's base".to_string()));
         items.push((Glyph::Home, "home: where the end effector starts".to_string()));
+        if scene.reach().arm().is_some() && matches!(kind, Kind::Plan(_) | Kind::Steps(_)) {
+            items.push((
+                Glyph::Faint(ARM),
+                "faint bands: the arm's links from above as a numbered action begins".into(),
+            ));
+        }
 
         Legend { items }
     }

@@ -153,16 +153,16 @@ fn silhouettes(scene: &Scene, steps: &[pushgrasp_core::plan::Step]) -> Vec<Optio
         .collect()
 }
 
-/// Draws the arm faintly: each link a stroke as wide as it is, with round ends.
+/// Draws the arm faintly: each link seen from above a stroke as wide as it is (the
+/// pedestal, upright, is the base's mark already).
 fn draw_silhouette<DB: DrawingBackend>(root: &Area<DB>, view: &View, arm: &Silhouette) -> DrawResult<DB> {
-    let colour = ARM.mix(0.16);
+    let colour = ARM.mix(0.1);
     for (a, b, r) in arm {
-        let w = (2.0 * r * view.scale).round().max(1.0);
-        let (pa, pb) = (view.px(a), view.px(b));
-        root.draw(&PathElement::new(vec![pa, pb], colour.stroke_width(w as u32)))?;
-        for p in [pa, pb] {
-            root.draw(&Circle::new(p, (w / 2.0) as i32, colour.filled()))?;
+        if (b - a).norm() < 1e-3 {
+            continue;
         }
+        let w = (2.0 * r * view.scale).round().max(1.0);
+        root.draw(&PathElement::new(vec![view.px(a), view.px(b)], colour.stroke_width(w as u32)))?;
     }
     Ok(())
 }
@@ -264,6 +264,21 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, layout: &Layout, f: &Frame, raster:
     root.draw(&Cross::new(home, 5, INK.stroke_width(2))).map_err(e)?;
     label(root, raster, "home", (home.0 + 8, home.1 + 2), 12, &INK).map_err(e)?;
 
+    // Under the objects, the arm where an action is numbered (a step's picture: its own
+    // action only).
+    if let Some(numbering) = layout.numbering {
+        for (i, (&(_, emphasis), arm)) in f.actions.iter().zip(&f.arms).enumerate() {
+            let shown = match emphasis {
+                Emphasis::Faint => false,
+                Emphasis::Highlight => true,
+                Emphasis::Normal => numbering.shows(i),
+            };
+            if let (true, Some(arm)) = (shown, arm) {
+                draw_silhouette(root, view, arm).map_err(e)?;
+            }
+        }
+    }
+
     // Objects: the faint earlier state, then the current one with its reference points.
     let object = |pose: &Pose, i: usize, fill: f64, edge: f64| -> Result<()> {
         let pts: Vec<(i32, i32)> = placed(scene, i, pose).iter().map(|p| view.px(p)).collect();
@@ -349,20 +364,6 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, layout: &Layout, f: &Frame, raster:
             }
         }
         ee = a.end();
-    }
-
-    // The arm where an action is numbered (a step's picture: its own action only).
-    if let Some(numbering) = layout.numbering {
-        for (i, (&(_, emphasis), arm)) in f.actions.iter().zip(&f.arms).enumerate() {
-            let shown = match emphasis {
-                Emphasis::Faint => false,
-                Emphasis::Highlight => true,
-                Emphasis::Normal => numbering.shows(i),
-            };
-            if let (true, Some(arm)) = (shown, arm) {
-                draw_silhouette(root, view, arm).map_err(e)?;
-            }
-        }
     }
 
     // Numbers at where the actions begin (thinned when crowded; this step's always).
