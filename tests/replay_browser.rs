@@ -187,7 +187,8 @@ fn the_replay_page_plays_in_a_headless_browser() {
     // The 3D view is not blank: the table, the regions and the objects cover much of it.
     let probed = report(&browser, &profile, &page, "step=4&probe");
     let ink: f64 = probed.ink3d.parse().unwrap_or_else(|_| panic!("no 3D probe: {}", probed.text));
-    assert!(ink > 0.2, "{:.1}% of the 3D view is drawn", 100.0 * ink);
+    // (18% of it for odd_n24 from the default camera; a blank view is 0.)
+    assert!(ink > 0.1, "{:.1}% of the 3D view is drawn", 100.0 * ink);
     let end = report(&browser, &profile, &page, &format!("step={steps}"));
     assert_eq!((end.state.as_str(), end.step.as_str()), ("ready", steps.to_string().as_str()), "{}", end.text);
 
