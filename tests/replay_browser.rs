@@ -258,7 +258,8 @@ fn the_replay_page_plays_in_a_headless_browser() {
     // The checks can fail: a page whose player throws reports it, and the console shows it.
     let broken = dir.path().join("broken.html");
     let text = std::fs::read_to_string(&page).unwrap();
-    let planted = text.replacen("const sc = D.scene;", "const sc = D.scene; null.planted();", 1);
+    // The player's line (the 3D view, inlined before it, reads D.scene too, under a catch).
+    let planted = text.replacen("const N = sc.objects.length;", "const N = sc.objects.length; null.planted();", 1);
     assert_ne!(planted, text, "the player's first line moved; move the planted error with it");
     std::fs::write(&broken, planted).unwrap();
     let bad = report(&browser, &profile, &broken, "step=4");
