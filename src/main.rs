@@ -2,6 +2,7 @@
 //! A thin layer: the planning is pushgrasp-core's, the formats are pushgrasp-json's.
 
 mod args;
+mod arm_figure;
 mod bench;
 mod bench_arm;
 mod bench_execute;
@@ -17,6 +18,7 @@ mod input;
 mod mjcf;
 mod render;
 mod replay;
+mod replay_log;
 mod run;
 mod serve;
 mod sweep;

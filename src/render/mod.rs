@@ -17,7 +17,7 @@ mod view;
 
 use anyhow::{bail, Context, Result};
 pub(crate) use colours::{hex, Colours, PALETTE};
-use colours::{GRASP, HIGHLIGHT, INK, PUSH, TRANSIT};
+use colours::{ARM, GRASP, HIGHLIGHT, INK, PUSH, TRANSIT};
 pub(crate) use legend::LegendEntry;
 use legend::{capacity_words, plural, Kind, Legend, Numbering};
 use plotters::prelude::*;
@@ -62,6 +62,8 @@ struct Frame<'a> {
     faint: Option<&'a [Pose]>,
     /// The actions in order from the end effector's start, `home`.
     actions: Vec<(&'a Action, Emphasis)>,
+    /// The arm as each action begins (an arm plan's), drawn where the action is numbered.
+    arms: Vec<Option<Silhouette>>,
     title: String,
     subtitle: String,
 }
@@ -130,6 +132,40 @@ fn bounds<'a>(scene: &Scene, states: impl IntoIterator<Item = &'a [Pose]>, actio
         }
     }
     b
+}
+
+/// The arm seen from above: its links as `(from, to, radius)` on the table plane.
+type Silhouette = Vec<(Point, Point, Real)>;
+
+/// The arm of an arm plan's steps as each action begins (forward kinematics of the step's
+/// joints at its pick, or its push's first instant on the line); none without joints.
+fn silhouettes(scene: &Scene, steps: &[pushgrasp_core::plan::Step]) -> Vec<Option<Silhouette>> {
+    let figure = crate::arm_figure::Figure::of(scene);
+    steps
+        .iter()
+        .map(|step| {
+            let f = figure.as_ref()?;
+            let track = f.track(step)?;
+            let q = track.joints_at(crate::arm_figure::action_window(f, &track, step).0)?;
+            let p = f.points(&q);
+            let flat = |k: usize| Point::new(p[k].x, p[k].y);
+            Some(f.links().iter().map(|&(a, b, r)| (flat(a), flat(b), r)).collect())
+        })
+        .collect()
+}
+
+/// Draws the arm faintly: each link seen from above a stroke as wide as it is (the
+/// pedestal, upright, is the base's mark already).
+fn draw_silhouette<DB: DrawingBackend>(root: &Area<DB>, view: &View, arm: &Silhouette) -> DrawResult<DB> {
+    let colour = ARM.mix(0.1);
+    for (a, b, r) in arm {
+        if (b - a).norm() < 1e-3 {
+            continue;
+        }
+        let w = (2.0 * r * view.scale).round().max(1.0);
+        root.draw(&PathElement::new(vec![view.px(a), view.px(b)], colour.stroke_width(w as u32)))?;
+    }
+    Ok(())
 }
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
@@ -228,6 +264,21 @@ fn draw<DB: DrawingBackend>(root: &Area<DB>, layout: &Layout, f: &Frame, raster:
     let home = view.px(&scene.home());
     root.draw(&Cross::new(home, 5, INK.stroke_width(2))).map_err(e)?;
     label(root, raster, "home", (home.0 + 8, home.1 + 2), 12, &INK).map_err(e)?;
+
+    // Under the objects, the arm where an action is numbered (a step's picture: its own
+    // action only).
+    if let Some(numbering) = layout.numbering {
+        for (i, (&(_, emphasis), arm)) in f.actions.iter().zip(&f.arms).enumerate() {
+            let shown = match emphasis {
+                Emphasis::Faint => false,
+                Emphasis::Highlight => true,
+                Emphasis::Normal => numbering.shows(i),
+            };
+            if let (true, Some(arm)) = (shown, arm) {
+                draw_silhouette(root, view, arm).map_err(e)?;
+            }
+        }
+    }
 
     // Objects: the faint earlier state, then the current one with its reference points.
     let object = |pose: &Pose, i: usize, fill: f64, edge: f64| -> Result<()> {
@@ -412,6 +463,7 @@ pub fn render(scene: &Scene, plan: Option<&Plan>, out: &Path) -> Result<()> {
                 state: initial,
                 faint: None,
                 actions: Vec::new(),
+                arms: Vec::new(),
                 title: format!(
                     "{}, {}, J = {}",
                     scene_words(scene),
@@ -428,6 +480,7 @@ pub fn render(scene: &Scene, plan: Option<&Plan>, out: &Path) -> Result<()> {
                 state: last,
                 faint: (!plan.steps.is_empty()).then_some(initial),
                 actions: plan.steps.iter().map(|s| (&s.action, Emphasis::Normal)).collect(),
+                arms: silhouettes(scene, &plan.steps),
                 title: format!(
                     "{}, J = {:.3} -> {:.3}, {} ({}, {}), transit {:.2} m{}",
                     scene_words(scene),
@@ -493,7 +546,8 @@ fn step_frame<'a>(scene: &Scene, plan: &'a Plan, initial: &'a [Pose], k: usize) 
             ),
         )
     };
-    Frame { state, faint, actions, title, subtitle }
+    let arms = silhouettes(scene, &plan.steps[..k]);
+    Frame { state, faint, actions, arms, title, subtitle }
 }
 
 /// One picture per step into `dir` (`step-000.png` is the initial state, then one per step).

@@ -658,12 +658,23 @@ fn place_objects(
 }
 
 /// The objects as written.
-fn describe(shapes: Vec<(ShapeDesc, ConvexPolygon)>, cats: Vec<i64>, poses: Vec<[Real; 3]>, height: Real) -> Vec<ObjectDesc> {
+fn describe(
+    shapes: Vec<(ShapeDesc, ConvexPolygon)>,
+    cats: Vec<i64>,
+    poses: Vec<[Real; 3]>,
+    height: Real,
+) -> Vec<ObjectDesc> {
     shapes
         .into_iter()
         .zip(cats)
         .zip(poses)
         .enumerate()
-        .map(|(i, (((shape, _), category), pose))| ObjectDesc { id: format!("o{i}"), category, shape, pose, height: Some(height) })
+        .map(|(i, (((shape, _), category), pose))| ObjectDesc {
+            id: format!("o{i}"),
+            category,
+            shape,
+            pose,
+            height: Some(height),
+        })
         .collect()
 }

@@ -152,10 +152,19 @@ pub fn track_for(world: &World, scene: &Scene, action: &Action, opts: &MotionOpt
     match (scene.reach().arm(), world.arm(), world.joints()) {
         (Some(reach), Some(arm), Some(q)) => {
             let m = step_motion(reach, q, action, opts)?;
-            Ok(Track::joints(arm, &world.heights(), action, m))
+            Ok(Track::joints(arm, &acting_heights(world, scene, action), action, m))
         }
-        _ => Ok(Track::floating(&world.tool_pose(), &world.heights(), action, opts)),
+        _ => Ok(Track::floating(&world.tool_pose(), &acting_heights(world, scene, action), action, opts)),
     }
+}
+
+/// The world's heights for `action`: a grasp picks and places at its object's own top.
+fn acting_heights(world: &World, scene: &Scene, action: &Action) -> pushgrasp_core::arm::Heights {
+    let mut h = world.heights();
+    if let Action::Grasp { object, .. } = action {
+        h.grasp = scene.height(*object);
+    }
+    h
 }
 
 /// Open loop: the plan's steps as written, each along its `joints` (arm scenes) or the
@@ -182,8 +191,10 @@ pub fn open_loop_until(
             world.set_joints(&m.waypoints[0].1);
         }
         let track = match (&step.motion, world.arm()) {
-            (Some(m), Some(arm)) => Track::joints(arm, &world.heights(), &step.action, m.clone()),
-            _ => Track::floating(&world.tool_pose(), &world.heights(), &step.action, opts),
+            (Some(m), Some(arm)) => {
+                Track::joints(arm, &acting_heights(world, scene, &step.action), &step.action, m.clone())
+            }
+            _ => Track::floating(&world.tool_pose(), &acting_heights(world, scene, &step.action), &step.action, opts),
         };
         s.transit += step.action.transit_from(&world.ee());
         let before = world.poses();
