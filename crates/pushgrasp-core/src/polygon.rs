@@ -332,8 +332,36 @@ impl ConvexPolygon {
         let id = Isometry::identity();
         match query::contact(&id, self.parry(), &id, other.parry(), 0.0) {
             Ok(Some(c)) if c.dist < 0.0 => -c.dist,
-            _ => 0.0,
+            // Parry finds no contact normal for coincident shapes (two objects at one pose):
+            // the separating axes decide there.
+            _ => self.axes_overlap(other),
         }
+    }
+
+    /// The least overlap of the two polygons' projections over both's edge normals: their
+    /// penetration depth when they overlap, 0 when some axis separates them.
+    fn axes_overlap(&self, other: &ConvexPolygon) -> Real {
+        let mut depth = Real::INFINITY;
+        for poly in [self, other] {
+            let v = &poly.vertices;
+            for k in 0..v.len() {
+                let e = v[(k + 1) % v.len()] - v[k];
+                let n = Vector::new(e.y, -e.x) / e.norm();
+                let span = |q: &ConvexPolygon| {
+                    q.vertices
+                        .iter()
+                        .map(|p| p.coords.dot(&n))
+                        .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)))
+                };
+                let ((alo, ahi), (blo, bhi)) = (span(self), span(other));
+                let overlap = ahi.min(bhi) - alo.max(blo);
+                if overlap <= 0.0 {
+                    return 0.0;
+                }
+                depth = depth.min(overlap);
+            }
+        }
+        depth
     }
 
     /// How deep two placed polygons interpenetrate and the unit direction in which `other`
