@@ -43,7 +43,7 @@ enum Command {
     Render(RenderArgs),
     Demo(DemoArgs),
     Bench(BenchArgs),
-    Replay(crate::replay::ReplayArgs),
+    Replay(crate::replay_cmd::ReplayArgs),
     Serve(crate::serve::ServeArgs),
     /// Runs the planner fuzzer: random valid scenes through `plan`, every plan checked.
     Fuzz(crate::fuzz::FuzzArgs),
@@ -313,7 +313,7 @@ pub fn run(args: Args) -> ExitCode {
             EXIT_SOLVED
         }),
         Command::Bench(a) => bench(a),
-        Command::Replay(a) => crate::replay::run(a),
+        Command::Replay(a) => crate::replay_cmd::run(a),
         Command::Serve(a) => crate::serve::serve(a),
         Command::Fuzz(a) => crate::fuzz::fuzz(a),
         Command::Run(a) => crate::run::run(a),

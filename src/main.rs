@@ -18,6 +18,7 @@ mod input;
 mod mjcf;
 mod render;
 mod replay;
+mod replay_cmd;
 mod replay_log;
 mod run;
 mod serve;

@@ -2,7 +2,7 @@
 //! a URDF), forward kinematics to the tool tip, and reachability by its own inverse
 //! kinematics (damped least squares from seeded starts, numeric Jacobian).
 
-use crate::scene::num;
+use crate::values::num;
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use serde_json::Value;
 use std::cell::RefCell;

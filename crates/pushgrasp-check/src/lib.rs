@@ -12,6 +12,7 @@ mod cost;
 mod geometry;
 mod joints;
 mod scene;
+mod values;
 
 use geometry::penetration;
 pub use scene::Scene;
@@ -54,7 +55,7 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 fn poses(v: &Value, n: usize) -> Result<Vec<[f64; 3]>, String> {
     let a = v.as_array().filter(|a| a.len() == n).ok_or(format!("`state` is not {n} poses"))?;
-    a.iter().map(|p| scene::nums::<3>(p, "state")).collect()
+    a.iter().map(|p| values::nums::<3>(p, "state")).collect()
 }
 
 /// Checks `plan` against `scene` (both parsed JSON); `urdf` is the arm's URDF text when the
@@ -101,7 +102,7 @@ pub fn check(scene: &Value, plan: &Value, urdf: Option<&str>) -> Result<Report, 
                     bad(Some(s), format!("grasp of an unknown object {}", a["object"]));
                     break;
                 };
-                let (Ok(from), Ok(to)) = (scene::nums::<3>(&a["from"], "from"), scene::nums::<3>(&a["to"], "to"))
+                let (Ok(from), Ok(to)) = (values::nums::<3>(&a["from"], "from"), values::nums::<3>(&a["to"], "to"))
                 else {
                     bad(Some(s), "a grasp's `from` or `to` is not a pose".into());
                     break;
@@ -123,8 +124,8 @@ pub fn check(scene: &Value, plan: &Value, urdf: Option<&str>) -> Result<Report, 
             Some("push") => {
                 pushes += 1;
                 let (Ok(start), Ok(d), Some(len)) = (
-                    scene::nums::<2>(&a["start"], "start"),
-                    scene::nums::<2>(&a["direction"], "direction"),
+                    values::nums::<2>(&a["start"], "start"),
+                    values::nums::<2>(&a["direction"], "direction"),
                     a["distance"].as_f64(),
                 ) else {
                     bad(Some(s), "a push's `start`, `direction` or `distance` is not numbers".into());

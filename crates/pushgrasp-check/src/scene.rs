@@ -3,6 +3,7 @@
 //! only reports what it cannot read.
 
 use crate::geometry::Convex;
+use crate::values::{num, nums};
 use serde_json::Value;
 
 /// One object: its footprint in its own frame, category, height and starting pose.
@@ -34,19 +35,6 @@ pub struct Scene {
     pub regions: Vec<Region>,
     pub home: [f64; 2],
     pub reach: Reach,
-}
-
-pub(crate) fn num(v: &Value, what: &str) -> Result<f64, String> {
-    v.as_f64().ok_or_else(|| format!("{what}: not a number"))
-}
-
-pub(crate) fn nums<const K: usize>(v: &Value, what: &str) -> Result<[f64; K], String> {
-    let a = v.as_array().filter(|a| a.len() == K).ok_or_else(|| format!("{what}: not {K} numbers"))?;
-    let mut out = [0.0; K];
-    for (k, x) in a.iter().enumerate() {
-        out[k] = num(x, what)?;
-    }
-    Ok(out)
 }
 
 fn polygon(v: &Value, what: &str) -> Result<Convex, String> {
