@@ -2,7 +2,7 @@
 //!
 //! The site is the largest annular sector about the arm's first joint axis in which, in the
 //! arm's own maps, every point is reachable at `grasp_z` and in `push_z`'s resolved set
-//! (probed on rays every 0.5 degrees, every 5 mm along them), less margins: 2 cm inside,
+//! (probed on rays every 0.5 degrees, every 5 mm along them), less margins: 8 cm inside,
 //! 3 cm outside (the planner keeps pushed objects 2 cm from the reach's edge) and 3 cm
 //! from the sector's sides. Nothing in it is a number of one arm: the joint-1 limit or the
 //! seam where the resolved set meets itself (a joint vector cannot be continuous all the
@@ -36,7 +36,11 @@ pub const SITE_GAP: Real = 0.03;
 
 const RAYS: usize = 720;
 const RAY_STEP: Real = 0.005;
-const MARGIN_IN: Real = 0.02;
+/// Objects start this far outside the reach's inner edge: long pushes across the work area
+/// drag objects sideways in 3D, and with 2 cm the first 3D closed loops at N = 200 (TX90
+/// and UR10) and the quick start's lost an object inside the inner edge within 1-4 pushes;
+/// with 8 cm the TX90's N = 200 loop and the quick start's sort, nothing lost.
+const MARGIN_IN: Real = 0.08;
 const MARGIN_OUT: Real = 0.03;
 const MARGIN_SIDE: Real = 0.03;
 /// Spacing of the cells the work area's size is counted on.

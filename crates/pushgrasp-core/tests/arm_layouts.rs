@@ -182,7 +182,7 @@ fn sites_go_round_the_base() {
         let s = site(ur10);
         let span = (s.angles[1] - s.angles[0]).to_degrees();
         assert!(span > 300.0 && span < 360.0, "ur10 {ur10}: {span} degrees");
-        assert!(s.radii[0] < 0.35 && s.radii[1] > if ur10 { 1.2 } else { 0.75 }, "ur10 {ur10}: {:?}", s.radii);
+        assert!(s.radii[0] < 0.4 && s.radii[1] > if ur10 { 1.2 } else { 0.75 }, "ur10 {ur10}: {:?}", s.radii);
     }
 }
 
