@@ -239,13 +239,15 @@ fn serve_reads_a_urdf_arm_relative_to_the_scene() {
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     let lines: Vec<&str> = std::str::from_utf8(&out.stdout).unwrap().lines().collect();
     assert_eq!(lines.len(), 2, "{lines:?}");
-    assert_eq!(lines[1].trim(), expected.trim());
+    // The scene line is answered as `next` on the scene; the next line from where that
+    // answer's path ended (docs/FORMATS.md, serve), so only the first is `next`'s.
+    assert_eq!(lines[0].trim(), expected.trim());
     // Inline, relative to the working directory.
     let input = format!("{}\n{state}\n", json!({"scene": twin}));
     let out = output_with_stdin(bin().arg("serve").current_dir(dir.path()), &input);
     let lines: Vec<&str> = std::str::from_utf8(&out.stdout).unwrap().lines().collect();
     assert_eq!(lines.len(), 2, "{lines:?} {}", String::from_utf8_lossy(&out.stderr));
-    assert_eq!(lines[1].trim(), expected.trim());
+    assert_eq!(lines[0].trim(), expected.trim());
 }
 
 /// In an arm scene `next` and `serve` answer with the action's joint path, as the plan's

@@ -126,7 +126,12 @@ fn open_loop_matches_the_2d_prediction() {
         let mut world = World::new(&s, &WorldOptions::default()).expect("world");
         let sum = open_loop(&mut world, &s, &p, &MotionOptions::default());
         assert_eq!(sum.actions, p.steps.len());
-        assert_eq!(sum.missed_grasps, 0);
+        // Open loop carries each push's 3D difference into the later steps, so a grasp
+        // after pushes may find its object moved (README, "Execution in 3D"): only a
+        // grasp-only plan must pick every object where the plan says.
+        if grasp_only {
+            assert_eq!(sum.missed_grasps, 0);
+        }
         assert!(sum.lost.is_empty() && sum.knocked.is_empty(), "{:?} {:?}", sum.lost, sum.knocked);
         let last = &p.steps.last().expect("steps").state;
         let worst = world.poses().iter().zip(last).map(|(a, b)| dist(a, b)).fold(0.0, Real::max);
