@@ -97,8 +97,44 @@ fn horizon() -> String {
     out
 }
 
+/// docs/results/arm-large.csv (docs/results/arm-large.sh): the arms at N = 200, 2D plans and
+/// closed loops in the 3D world, grasps alone against pushes and grasps.
+fn arm_large() -> String {
+    let mut out = String::from(
+        "| arm, cubes | labels | N | actions, grasps only / full (2D) | arm time, grasps only / full (2D) | 3D closed loop, full | 3D closed loop, grasps only | execution time in 3D, grasps only / full |\n|---|---|---:|---:|---:|---|---|---:|\n",
+    );
+    for r in csv("arm-large.csv") {
+        let arm = if r["arm"] == "tx90" { "TX90, 2 cm" } else { "UR10, 5 cm" };
+        let loop3d = |m: &str| {
+            let solved = if r[&format!("solved3d_{m}")] == "true" { "sorted" } else { "stopped" };
+            format!(
+                "{solved} after {} actions, {} lost, {} knocked",
+                r[&format!("actions3d_{m}")],
+                r[&format!("lost_{m}")],
+                r[&format!("knocked_{m}")]
+            )
+        };
+        let exec = if r["solved3d_full"] == "true" && r["solved3d_grasp"] == "true" {
+            format!("{:.2}x", num(&r, "execution_grasp") / num(&r, "execution_full"))
+        } else {
+            "-".into()
+        };
+        out += &format!(
+            "| {arm} | {} | {} | {:.2}x | {:.2}x | {} | {} | {exec} |\n",
+            r["labels"],
+            r["n"],
+            num(&r, "actions_grasp") / num(&r, "actions_full"),
+            num(&r, "duration_grasp") / num(&r, "duration_full"),
+            loop3d("full"),
+            loop3d("grasp")
+        );
+    }
+    out
+}
+
 fn table(name: &str) -> String {
     match name {
+        "arm-large" => arm_large(),
         "speedup" => speedup(),
         "horizon" => horizon(),
         _ => panic!("README names an unknown generated table {name:?}"),
