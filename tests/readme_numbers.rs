@@ -166,7 +166,10 @@ fn readme_tables_are_the_csvs() {
     let (fresh, names) = regenerate(&readme);
     assert!(names.len() >= 2, "the README's headline tables are marked: {names:?}");
     if std::env::var_os("PUSHGRASP_UPDATE_README").is_some() {
-        std::fs::write(path, &fresh).unwrap();
+        // Through a rename, so that the other test never reads a half-written README.
+        let tmp = path.with_extension("md.new");
+        std::fs::write(&tmp, &fresh).unwrap();
+        std::fs::rename(&tmp, path).unwrap();
         return;
     }
     for (a, b) in readme.lines().zip(fresh.lines()) {
