@@ -16,6 +16,9 @@
 //! keeps 3 cm from every region. The split radius and the regions' spread are those at
 //! which the objects asked for fit best (their area with the generator's 5 mm clearance
 //! at [`WORK_LOAD`] of the work area, each region's share at [`REGION_LOAD`] of it).
+//!
+//! Internal: public only for `gen --arm` and the sweep's layouts in the binary, and the layout
+//! tests; not part of the API (lib.rs is the front door).
 
 use crate::arm::motion::home_joints;
 use crate::arm::{Arm, ArmReach, Heights, MapOptions};

@@ -14,6 +14,9 @@
 //! by one bounding radius and with reference points outside every region (their bodies
 //! may reach in). Objects keep [`crate::generate::GAP`] from each other; a generator that
 //! runs out of tries fails rather than overlap them.
+//!
+//! Internal: public only for the tests' crowded scenes and the `crowded` example; not part of
+//! the API (lib.rs is the front door).
 
 use crate::generate::{generate, make_shape, GenError, GenParams, Labels, Shapes, GAP};
 use crate::math::{Isometry, Point, Real};

@@ -16,6 +16,9 @@
 //! travel covers the rest of the height at the faster travel speed, which makes it shorter.
 //!
 //! Internal: public for the `RateBy::Time` tests and `examples/rate_by_timing.rs`.
+//!
+//! Internal: public only for `bench rearrange`, the `rate_by` tests and example; not part of
+//! the API (lib.rs is the front door).
 
 use crate::arm::{Heights, MotionOptions};
 use crate::math::{Point, Real};

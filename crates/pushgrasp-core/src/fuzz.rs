@@ -5,6 +5,9 @@
 //! ([`check`]). `tests/fuzz_planner.rs` runs it in CI; `pushgrasp fuzz` runs it long.
 //!
 //! Internal: public for `pushgrasp fuzz` and the fuzz tests.
+//!
+//! Internal: public only for the `pushgrasp fuzz` command and the fuzz tests; not part of the
+//! API (lib.rs is the front door).
 
 use crate::cost::{is_sorted, progress_eps, Cost};
 use crate::math::{Isometry, Point, Real, Vector};

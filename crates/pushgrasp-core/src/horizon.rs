@@ -15,6 +15,9 @@
 //!
 //! Internal: public for the search's brute-force twin (`tests/horizon.rs`); callers use
 //! [`crate::plan()`] and [`crate::decide`] with `PlanOptions::horizon`.
+//!
+//! Internal: public only for the high level's brute-force twin in the tests; not part of the
+//! API (lib.rs is the front door).
 
 use crate::cost::Cost;
 use crate::math::{Point, Pose, Real};

@@ -28,7 +28,7 @@
 //!   [`cost()`]), the exact greedy grasp planner G and G_j ([`plan_grasps`]) and the push
 //!   planner P and P_j ([`plan_pushes`]).
 //!
-//! The modules below hold the rest; those marked "internal" are public only so that the
+//! The modules below hold the rest; those whose docs say "Internal" are public only so that the
 //! workspace's other crates, benchmarks and brute-force twins in `tests/` can reach them.
 //!
 //! # Example
@@ -67,12 +67,12 @@
 //! ```
 #![deny(missing_docs)]
 
-pub mod action;
+pub(crate) mod action;
 pub mod arm;
 pub mod arm_site;
 pub mod cost;
 pub mod crowded;
-pub mod dependency;
+pub(crate) mod dependency;
 pub mod duration;
 pub mod feedback;
 pub mod fuzz;
@@ -93,7 +93,7 @@ pub mod reach;
 pub(crate) mod rearrange;
 pub mod rearrangement;
 pub mod scene;
-pub mod separate;
+pub(crate) mod separate;
 pub mod session;
 pub mod simulate;
 pub mod transport;

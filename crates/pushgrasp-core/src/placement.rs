@@ -12,6 +12,9 @@
 //!
 //! Public for [`PlacementOptions`] (part of `GraspOptions`) and the grasp planner's
 //! brute-force twin (`tests/grasp.rs`).
+//!
+//! Internal: public only for the grasp planner's twin in the tests; not part of the API (lib.rs
+//! is the front door).
 
 use crate::math::{perp, unit, Point, Pose, Real, Vector};
 use crate::obstacles::{compressed_rows, Obstacles};

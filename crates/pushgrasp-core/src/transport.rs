@@ -12,6 +12,9 @@
 //!
 //! Public as the type of [`crate::Cost::categories`]'s solutions and for the J benchmark's
 //! baseline (`pushgrasp bench core`).
+//!
+//! Internal: public only for `bench`'s cross-check of J against the Hungarian method; not part
+//! of the API (lib.rs is the front door).
 
 use crate::math::Real;
 use std::cmp::{Ordering, Reverse};
