@@ -7,11 +7,13 @@ use crate::args::{options, PlannerArgs};
 use crate::input::{label, read_input, read_scene};
 use anyhow::{anyhow, Context, Result};
 use clap::ValueEnum;
+use pushgrasp_core::math::Pose;
+use pushgrasp_core::plan::{Action, Plan};
 use pushgrasp_core::planner::PlanOptions;
 use pushgrasp_core::scene::Scene;
 use pushgrasp_core::session::Session;
 use pushgrasp_physics::Rapier;
-use pushgrasp_world3d::{closed_loop_until, open_loop_until, Ending, Frame, Summary, World, WorldOptions};
+use pushgrasp_world3d::{closed_loop_watched, open_loop_watched, Ending, Frame, Summary, World, WorldOptions};
 use serde_json::{json, Value};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -80,7 +82,7 @@ enum WorldArg {
 
 /// A plan's arm steps must join up: each starts where the last ended (FORMATS.md), else
 /// the arm would jump.
-fn check_joins(plan: &pushgrasp_core::plan::Plan) -> Result<()> {
+fn check_joins(plan: &Plan) -> Result<()> {
     let mut last: Option<&[f64]> = None;
     for (k, s) in plan.steps.iter().enumerate() {
         let Some(m) = &s.motion else { continue };
@@ -123,19 +125,24 @@ pub fn run(a: RunArgs) -> Result<u8> {
         World::new(&scene, &WorldOptions::default()).map_err(|e| anyhow!("{e}")).with_context(|| label(&a.scene))?;
     world.record_frames(log.is_some());
     let opts = PlanOptions { max_actions: a.max_actions, ..options(&a.planner) };
+    let mut progress = |action: &Action, s: &Summary| {
+        if !a.quiet {
+            progress_line(&scene, action, s);
+        }
+    };
     let summary = match &plan {
-        Some(plan) => open_loop_until(&mut world, &scene, plan, &opts.motion, &STOP),
+        Some(plan) => open_loop_watched(&mut world, &scene, plan, &opts.motion, &STOP, &mut progress),
         None => {
             let reach_margin = a.planner.reach_margin.unwrap_or(pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN);
             let mut session = Session::new(scene.clone(), PlanOptions { reach_margin, ..opts }, Rapier::default());
-            closed_loop_until(&mut world, &mut session, a.max_actions, &STOP)
+            closed_loop_watched(&mut world, &mut session, a.max_actions, &STOP, &mut progress)
         }
     };
     if let Some((path, file)) = log {
         write_log(&path, file, &scene, &world.take_frames())?;
     }
     if !a.quiet {
-        tell(&scene, &summary);
+        tell(&scene, &summary, plan.as_ref());
     }
     let line = summary_line(&summary);
     let mut stdout = std::io::stdout().lock();
@@ -163,8 +170,23 @@ pub(crate) fn summary_line(s: &Summary) -> Value {
     })
 }
 
+/// One line on stderr per executed action: a 3D run takes minutes, and a user (or a test
+/// waiting to send Ctrl-C) sees it is under way.
+fn progress_line(scene: &Scene, action: &Action, s: &Summary) {
+    let what = match action {
+        Action::Grasp { object, .. } => format!("grasp {}", scene.objects()[*object].id),
+        Action::Push { distance, .. } => format!("push {distance:.3} m"),
+    };
+    let _ = writeln!(
+        std::io::stderr().lock(),
+        "pushgrasp run: action {}: {what}, {:.1} s of arm motion",
+        s.actions,
+        s.duration
+    );
+}
+
 /// Says on stderr why the run stopped and names every lost and knocked object.
-fn tell(scene: &Scene, s: &Summary) {
+fn tell(scene: &Scene, s: &Summary, plan: Option<&Plan>) {
     let mut err = std::io::stderr().lock();
     let id = |i: usize| scene.objects()[i].id.as_str();
     let why = match &s.ending {
@@ -201,6 +223,44 @@ fn tell(scene: &Scene, s: &Summary) {
     if s.missed_grasps > 0 {
         let _ = writeln!(err, "pushgrasp run: {} grasps found no object under the cup", s.missed_grasps);
     }
+    let mut e = moved_errors(scene, s, plan);
+    if !e.is_empty() {
+        e.sort_by(f64::total_cmp);
+        let q = |f: f64| e[((e.len() - 1) as f64 * f).round() as usize] * 1e3;
+        let _ = writeln!(
+            err,
+            "pushgrasp run: {} pushes moved {} objects; their position error against the 2D prediction: median {:.1} mm, 90th percentile {:.1} mm, max {:.1} mm",
+            s.pushes,
+            e.len(),
+            q(0.5),
+            q(0.9),
+            q(1.0)
+        );
+    }
+}
+
+/// The position errors (m) of the objects each push moved (by more than 1 mm in the
+/// prediction or in the world), the world's outcome against the 2D prediction, as `bench
+/// execute` measures them. Open loop (`plan`) the prediction is the plan's state, so
+/// earlier steps' drift is included, and "moved in the prediction" is against the plan's
+/// state before the push.
+fn moved_errors(scene: &Scene, s: &Summary, plan: Option<&Plan>) -> Vec<f64> {
+    let planned_before: Vec<Vec<Pose>> = match plan {
+        Some(p) => (0..p.steps.len())
+            .filter(|&k| matches!(p.steps[k].action, Action::Push { .. }))
+            .map(|k| if k == 0 { scene.poses().to_vec() } else { p.steps[k - 1].state.clone() })
+            .collect(),
+        None => s.push_records.iter().map(|r| r.before.clone()).collect(),
+    };
+    let mut e = Vec::new();
+    for (r, pb) in s.push_records.iter().zip(&planned_before) {
+        for (((a, q), b), c) in r.after.iter().zip(&r.predicted).zip(&r.before).zip(pb) {
+            if (a.point() - b.point()).norm() > 1e-3 || (q.point() - c.point()).norm() > 1e-3 {
+                e.push((a.point() - q.point()).norm());
+            }
+        }
+    }
+    e
 }
 
 /// Opens LOG for writing, without emptying it yet: an unwritable path is found before the run.

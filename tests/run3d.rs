@@ -115,34 +115,46 @@ fn open_loop_runs_a_plan_and_refuses_plans_of_another_scene() {
 
 /// Issue 23: `run` interrupted by Ctrl-C exited 130 with no summary and a 0-byte LOG. Now
 /// the first SIGINT ends it at the next step boundary: the summary line, a LOG of the
-/// frames so far, "interrupted" on stderr, exit 1. (A 40-object closed loop in 3D runs far
-/// longer than the 2 s before the signal; had it ended first, it would have exited 0 with
-/// no "interrupted".)
-// Ignored: as written it is unreliable, the 40-object loop sorted (16 actions, exit 0)
-// within the 2 s before the signal (the handler itself is untested until it waits for the
-// run to have started and sends the signal while a long run is under way).
+/// frames so far, "interrupted" on stderr, exit 1. The signal is sent once stderr shows
+/// the first action done (so the handler is set and the loop under way), and the loop
+/// has many more: uninterrupted, this scene's closed loop takes 16 (had the handler done
+/// nothing, the run would go on to exit 0; without one, 130 with no summary).
+#[cfg(unix)]
 #[test]
-#[ignore = "races the run: the loop can end before the signal"]
 fn ctrl_c_writes_the_summary_and_the_log_so_far() {
+    use std::io::{BufRead, Read};
     let dir = tempfile::tempdir().unwrap();
     let scene = gen(dir.path(), "s.json", &["--n", "40", "--seed", "2"]);
     let log = dir.path().join("run.log");
-    let child = Command::new(env!("CARGO_BIN_EXE_pushgrasp"))
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pushgrasp"))
         .args(["run", &scene, "--world", "3d", "--out", log.to_str().unwrap()])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_secs(2));
+    let mut err = std::io::BufReader::new(child.stderr.take().unwrap());
+    let mut said = String::new();
+    while !said.contains("pushgrasp run: action 1:") {
+        let before = said.len();
+        err.read_line(&mut said).unwrap();
+        assert!(said.len() > before, "stderr ended before the first action: {said}");
+    }
     let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
     assert!(killed.success());
+    err.read_to_string(&mut said).unwrap();
     let out = child.wait_with_output().unwrap();
-    let said = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{said}");
-    assert!(said.contains("interrupted"), "{said}");
+    assert!(said.contains("interrupted (Ctrl-C)"), "{said}");
     let s = summary(&out);
     assert_eq!(s["solved"], false);
+    let actions = s["actions"].as_u64().unwrap();
+    // The first action, the one under way at the signal, and (if the signal came late) at
+    // most one more: far fewer than the loop's 16.
+    assert!((1..=3).contains(&actions), "stopped after the step under way: {actions} actions");
+    assert_eq!(said.matches("pushgrasp run: action ").count() as u64, actions, "{said}");
     let frames = std::fs::read_to_string(&log).unwrap();
-    assert!(frames.lines().count() >= 1, "the LOG holds the frames so far");
-    assert!(frames.lines().all(|l| serde_json::from_str::<Value>(l).is_ok()));
+    let lines: Vec<Value> = frames.lines().map(|l| serde_json::from_str(l).expect("a JSON line")).collect();
+    // One frame per 0.05 s of what the world ran: at least the actions' arm motion.
+    let motion = s["duration"].as_f64().unwrap();
+    assert!(lines.len() as f64 >= motion / 0.05, "{} frames for {motion} s", lines.len());
 }

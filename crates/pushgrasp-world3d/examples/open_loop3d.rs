@@ -34,8 +34,12 @@ fn main() {
             let p2 = sim.push(&s, start, direction, distance);
             let e = p2.iter().zip(&after).map(|(p, q)| (p.point() - q.point()).norm()).fold(0.0, f64::max);
             format!("push {distance:.3} m: own error {e:.4}")
+        } else if let Action::Grasp { object, from, .. } = step.action {
+            // How far the object lay from the plan's pick, when the cup came down.
+            let off = (before[object].point() - from.point()).norm();
+            format!("grasp {object}: {:.1} mm from the plan's pick, attached {:?}", off * 1e3, r.attached)
         } else {
-            format!("grasp: attached {:?}", r.attached)
+            unreachable!()
         };
         println!("{k:2} drift {drift:.4} tilt {tilt:.3} knocked {:?} lost {:?} {own}", r.knocked, world.losses());
     }

@@ -181,6 +181,19 @@ pub fn open_loop_until(
     opts: &MotionOptions,
     stop: &AtomicBool,
 ) -> Summary {
+    open_loop_watched(world, scene, plan, opts, stop, &mut |_, _| {})
+}
+
+/// [`open_loop_until`], calling `on_step` after each executed step with its action and the
+/// summary so far (`pushgrasp run`'s progress lines).
+pub fn open_loop_watched(
+    world: &mut World,
+    scene: &Scene,
+    plan: &Plan,
+    opts: &MotionOptions,
+    stop: &AtomicBool,
+    on_step: &mut dyn FnMut(&Action, &Summary),
+) -> Summary {
     let mut s = Summary::new();
     for (k, step) in plan.steps.iter().enumerate() {
         if stop.load(Ordering::SeqCst) {
@@ -209,6 +222,7 @@ pub fn open_loop_until(
                 predicted_cost: step.cost_after,
             });
         }
+        on_step(&step.action, &s);
     }
     s.finish(world, scene);
     s
@@ -231,6 +245,18 @@ pub fn closed_loop_until<S: Simulator>(
     session: &mut Session<S>,
     max_actions: usize,
     stop: &AtomicBool,
+) -> Summary {
+    closed_loop_watched(world, session, max_actions, stop, &mut |_, _| {})
+}
+
+/// [`closed_loop_until`], calling `on_step` after each executed action with it and the
+/// summary so far (`pushgrasp run`'s progress lines).
+pub fn closed_loop_watched<S: Simulator>(
+    world: &mut World,
+    session: &mut Session<S>,
+    max_actions: usize,
+    stop: &AtomicBool,
+    on_step: &mut dyn FnMut(&Action, &Summary),
 ) -> Summary {
     let scene = session.scene().clone();
     let motion = session.options().motion;
@@ -291,6 +317,7 @@ pub fn closed_loop_until<S: Simulator>(
                 predicted_cost: outcome.cost_after,
             });
         }
+        on_step(&outcome.action, &s);
     }
     s.finish(world, &scene);
     s

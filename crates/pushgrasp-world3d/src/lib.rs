@@ -51,7 +51,10 @@ pub mod options;
 pub mod track;
 pub mod world;
 
-pub use execution::{closed_loop, closed_loop_until, open_loop, open_loop_until, Ending, PushRecord, Summary};
+pub use execution::{
+    closed_loop, closed_loop_until, closed_loop_watched, open_loop, open_loop_until, open_loop_watched, Ending,
+    PushRecord, Summary,
+};
 
 /// The planner's reach margin (`PlanOptions::reach_margin`, m) for a closed loop in this
 /// world, unless the caller sets one: a push's 3D outcome differs from its 2D prediction
