@@ -42,6 +42,53 @@ SETTLE = 0.3  # s held at the end of each step
 TIP_OVER = 0.2  # rad from upright: lost
 CUP_REACH = 0.01  # m: the object's top within this of the tip at a pick
 FRAME_DT = 1.0 / 15.0  # s between video frames
+MOVED = 1e-3  # m: a push moved an object this far (predicted or seen), as bench execute counts
+
+
+def push_error(
+    before: List[List[float]], predicted: List[List[float]], seen: List[List[float]], predicted_before=None
+) -> List[float]:
+    """Position errors (m) of the objects a push moved (in the prediction, from predicted_before, or
+    as seen, from before), predicted against seen: bench execute's and pushgrasp run's measure."""
+    pb = predicted_before if predicted_before is not None else before
+    return [
+        math.dist(p[:2], q[:2])
+        for b, c, p, q in zip(before, pb, predicted, seen)
+        if math.dist(p[:2], c[:2]) > MOVED or math.dist(q[:2], b[:2]) > MOVED
+    ]
+
+
+def cost_of(scene: Dict[str, Any], poses: List[List[float]]) -> Optional[float]:
+    """J of poses by the planner's own solver (pushgrasp.plan with no action); None without the
+    package or where the state is no valid scene state (an object out of reach)."""
+    try:
+        import pushgrasp
+    except ImportError:
+        return None
+    s = json.loads(json.dumps(scene))
+    for o, p in zip(s["objects"], poses):
+        o["pose"] = p
+    try:
+        return float(pushgrasp.plan(s, max_actions=0, no_timings=True)["initial_cost"])
+    except Exception:
+        return None
+
+
+def predicted_push(scene: Dict[str, Any], poses: List[List[float]], action: Dict[str, Any], **options: Any):
+    """The 2D prediction of a push from poses: the state after the first step of a plan from
+    them, when that step is the same push (a closed-loop answer carries no predicted state)."""
+    import pushgrasp
+
+    s = json.loads(json.dumps(scene))
+    for o, p in zip(s["objects"], poses):
+        o["pose"] = p
+    try:
+        steps = pushgrasp.plan(s, max_actions=1, no_timings=True, **options)["steps"]
+    except Exception:
+        return None
+    if not steps or steps[0]["action"] != action:
+        return None
+    return steps[0]["state"]
 
 
 def pushgrasp_bin() -> str:
@@ -98,6 +145,8 @@ class Arm:
     def __init__(self, scene: Dict[str, Any], model: mujoco.MjModel):
         self.scene, self.m = scene, model
         self.d = mujoco.MjData(model)
+        # Poses are read from xpos/xmat, which only forward kinematics fills in.
+        mujoco.mj_forward(model, self.d)
         self.scratch = mujoco.MjData(model)
         self.ids = [o["id"] for o in scene["objects"]]
         self.body = [model.body(i).id for i in self.ids]
@@ -207,7 +256,7 @@ class Arm:
             tips = [self.tip_at(list(row[1:])) for row in w]
             pick = int(np.argmin([np.linalg.norm(p - fr) for p in tips]))
             place = pick + int(np.argmin([np.linalg.norm(p - to) for p in tips[pick:]]))
-        k = 0
+        k, tried = 0, False
         while self.d.time - t0 < w[-1, 0]:
             t = self.d.time - t0
             while k + 1 < len(w) - 1 and w[k + 1, 0] <= t:
@@ -215,7 +264,9 @@ class Arm:
             a, b = w[k], w[k + 1]
             s = min(1.0, max(0.0, (t - a[0]) / (b[0] - a[0])))
             self.d.ctrl[:] = a[1:] + s * (b[1:] - a[1:])
-            if pick is not None and self.held is None and t >= w[pick, 0] and k < place:
+            if pick is not None and not tried and t >= w[pick, 0] and k < place:
+                # One try per pick: a cup over nothing counts one missed grasp.
+                tried = True
                 self.grip(i)
             if place is not None and self.held is not None and t >= w[place, 0]:
                 self.release()
@@ -267,6 +318,12 @@ def main() -> int:
     ap.add_argument("--plan", help="run this plan open loop (default: closed loop through pushgrasp.Planner)")
     ap.add_argument("--max-actions", type=int, default=200)
     ap.add_argument("--horizon", type=int, default=1)
+    ap.add_argument(
+        "--reach-margin",
+        type=float,
+        default=0.06,
+        help="closed loop: the planner's reach margin (m; default 0.06, as pushgrasp run's closed loop)",
+    )
     ap.add_argument("--video", help="OUT.gif or OUT.mp4")
     ap.add_argument("--json", action="store_true", help="print the summary as one JSON line")
     a = ap.parse_args()
@@ -277,25 +334,31 @@ def main() -> int:
     if a.video:
         open_renderer(arm, a.video)
     actions = grasps = pushes = 0
-    duration, errors = 0.0, []
+    duration, errors, unpredicted = 0.0, [], 0
     if a.plan:
         plan = json.load(open(a.plan))
         arm.start(plan["steps"][0]["joints"][0][1:] if plan["steps"] else [0.0] * len(arm.arm_joints))
+        planned = [o["pose"] for o in scene["objects"]]
         for step in plan["steps"][: a.max_actions]:
+            before = arm.poses()
             arm.execute(step["action"], step["joints"])
             actions += 1
             grasps += step["action"]["type"] == "grasp"
             duration += step["duration"]
-            seen = arm.poses()
-            errors += [math.dist(p[:2], q[:2]) for p, q in zip(seen, step["state"]) if step["action"]["type"] == "push"]
+            if step["action"]["type"] == "push":
+                # Against the plan's state: open loop, the drift of earlier steps included.
+                errors += push_error(before, step["state"], arm.poses(), planned)
+            planned = step["state"]
             print(f"{actions:3d} {step['action']['type']:5s} lost {len(arm.lost())}", file=sys.stderr)
     else:
         import pushgrasp
 
-        planner = pushgrasp.Planner(os.path.abspath(a.scene), horizon=a.horizon)
+        options = {"horizon": a.horizon, "reach_margin": a.reach_margin}
+        planner = pushgrasp.Planner(os.path.abspath(a.scene), **options)
         started = False
         for _ in range(a.max_actions):
-            answer = planner.next(arm.poses(), joints=arm.joints() if started else None)
+            before = arm.poses()
+            answer = planner.next(before, joints=arm.joints() if started else None)
             if answer.get("action") is None:
                 break
             if "joints" not in answer:
@@ -303,16 +366,23 @@ def main() -> int:
             if not started:
                 arm.start(answer["joints"][0][1:])
                 started = True
+            predicted = None
+            if answer["action"]["type"] == "push":
+                predicted = predicted_push(scene, planner.poses, answer["action"], **options)
+                unpredicted += predicted is None
             arm.execute(answer["action"], answer["joints"])
             actions += 1
             grasps += answer["action"]["type"] == "grasp"
             duration += answer["duration"]
+            if predicted is not None:
+                errors += push_error(planner.poses, predicted, arm.poses())
             print(f"{actions:3d} {answer['action']['type']:5s} predicted J {answer['predicted_cost']:.3f}", file=sys.stderr)
             if arm.lost():
                 break
     pushes = actions - grasps
     lost = arm.lost()
     solved = sorted_state(scene, arm.poses()) and not lost
+    final = arm.poses()
     summary = {
         "solved": solved,
         "actions": actions,
@@ -322,7 +392,12 @@ def main() -> int:
         "lost": len(lost),
         "knocked": len(arm.knocked),
         "missed_grasps": arm.missed,
+        "final_cost": None if (j := cost_of(scene, final)) is None else round(j, 4),
+        "moved": len(errors),
         "push_error_median_mm": round(1000 * float(np.median(errors)), 2) if errors else None,
+        "push_error_p90_mm": round(1000 * float(np.quantile(errors, 0.9, method="nearest")), 2) if errors else None,
+        "push_error_max_mm": round(1000 * max(errors), 2) if errors else None,
+        "pushes_unpredicted": unpredicted,
     }
     for i in lost:
         print(f"mujoco_arm: lost {i}", file=sys.stderr)
