@@ -439,3 +439,18 @@ def test_mujoco_arm_executes_a_grasp_plan_with_the_arms_actuators(tmp_path):
     # scene ended sorted in MuJoCo's physics.
     assert (s["missed_grasps"], s["lost"], s["knocked"]) == (0, 0, 0), s
     assert s["solved"], s
+
+
+def test_mujoco_arm_closed_loop_through_the_planners_joint_answers(tmp_path):
+    # Issue 23: the closed loop had never run: before the first mj_forward MuJoCo showed every
+    # object at the origin, and Planner refused the state. Now each answer's joint path is
+    # executed from the joints the arm is at, and the scene sorts in MuJoCo.
+    scene = tmp_path / "scene.json"
+    subprocess.run([binary(), "gen", "--arm", "tx90", "--n", "6", "--regions", "2", "--seed", "5", "--out", str(scene)],
+                   check=True, capture_output=True)
+    s = mujoco_arm([str(scene), "--max-actions", "30"])
+    assert s["actions"] >= 1 and s["actions"] == s["grasps"] + s["pushes"], s
+    assert (s["lost"], s["knocked"]) == (0, 0), s
+    # One miss per failed pick at most (it was counted once per physics step).
+    assert s["missed_grasps"] <= s["grasps"], s
+    assert s["solved"] and s["final_cost"] == 0.0, s
