@@ -88,6 +88,7 @@ pub mod placement;
 pub mod plan;
 pub mod planner;
 pub mod polygon;
+mod problem_cache;
 pub mod push;
 pub mod reach;
 pub(crate) mod rearrange;

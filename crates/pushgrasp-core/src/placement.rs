@@ -388,13 +388,20 @@ fn best_fit(
     out: &mut Placements,
 ) {
     let region = &scene.regions()[j].polygon;
-    let best = (0..8)
-        .filter_map(|k| {
-            let theta = theta0 + k as Real * std::f64::consts::PI / 8.0;
-            let footprint = shape.transformed(&Pose::new(0.0, 0.0, theta).isometry());
-            deepest_centre(&Inset::new(region, &footprint, 0.0)).map(|(c, s)| (Pose::new(c.x, c.y, theta), s))
-        })
-        .fold(None, |b: Option<(Pose, Real)>, (p, s)| if b.is_none_or(|(_, bs)| s > bs) { Some((p, s)) } else { b });
+    // The region and the shape alone decide the fit: once per problem (`problem_cache.rs`).
+    let fit = || {
+        (0..8)
+            .filter_map(|k| {
+                let theta = theta0 + k as Real * std::f64::consts::PI / 8.0;
+                let footprint = shape.transformed(&Pose::new(0.0, 0.0, theta).isometry());
+                deepest_centre(&Inset::new(region, &footprint, 0.0)).map(|(c, s)| (Pose::new(c.x, c.y, theta), s))
+            })
+            .fold(None, |b: Option<(Pose, Real)>, (p, s)| if b.is_none_or(|(_, bs)| s > bs) { Some((p, s)) } else { b })
+    };
+    let best = match scene.shape_index(shape) {
+        Some(s) => scene.cache().fit(j, s, fit),
+        None => fit(),
+    };
     let Some((pose, slack)) = best else { return };
     if slack < 0.0 || !region.contains(&pose.point(), 0.0) {
         return;
@@ -457,27 +464,44 @@ fn fine_search(
             hi - lo
         })
         .fold(Real::INFINITY, Real::min);
-    let (lo, step, nx, ny) = fine_grid(scene, region, (width * opts.fine_step).max(1e-3));
-    let mut found = 0;
-    for a in 0..=nx {
-        for b in 0..=ny {
-            for k in 0..8 {
-                let theta = theta0 + k as Real * std::f64::consts::PI / 8.0;
-                let pose = Pose::new(lo.x + a as Real * step, lo.y + b as Real * step, theta);
-                let inside = v.iter().all(|q| region.contains(&pose.apply(q), -gap / 2.0));
-                if !inside || !region.contains(&pose.point(), 0.0) {
-                    continue;
-                }
-                if let Some(blocker) = fits(scene, obstacles, shape, &pose, gap) {
-                    out.push(pose, Some(j), blocker);
-                    if blocker.is_none() {
-                        found += 1;
-                        if found >= opts.max_fine {
-                            return;
-                        }
-                        break; // one orientation free for everyone per position is enough
+    // The poses inside the region depend on it and the shape alone: listed once per
+    // problem (`problem_cache.rs`), each with its position's number.
+    let inside = || {
+        let (lo, step, nx, ny) = fine_grid(scene, region, (width * opts.fine_step).max(1e-3));
+        let mut list = Vec::new();
+        for a in 0..=nx {
+            for b in 0..=ny {
+                for k in 0..8 {
+                    let theta = theta0 + k as Real * std::f64::consts::PI / 8.0;
+                    let pose = Pose::new(lo.x + a as Real * step, lo.y + b as Real * step, theta);
+                    let inside = v.iter().all(|q| region.contains(&pose.apply(q), -gap / 2.0));
+                    if inside && region.contains(&pose.point(), 0.0) {
+                        list.push(((a * (ny + 1) + b) as usize, pose));
                     }
                 }
+            }
+        }
+        list
+    };
+    let list = match scene.shape_index(shape) {
+        Some(s) => scene.cache().positions(j, s, gap, opts.fine_step, inside),
+        None => std::sync::Arc::new(inside()),
+    };
+    let mut found = 0;
+    // A position already given an orientation free for everyone.
+    let mut done = None;
+    for &(position, pose) in list.iter() {
+        if done == Some(position) {
+            continue;
+        }
+        if let Some(blocker) = fits(scene, obstacles, shape, &pose, gap) {
+            out.push(pose, Some(j), blocker);
+            if blocker.is_none() {
+                found += 1;
+                if found >= opts.max_fine {
+                    return;
+                }
+                done = Some(position); // one orientation free for everyone per position is enough
             }
         }
     }
@@ -486,14 +510,18 @@ fn fine_search(
 /// Per region, the distance to its nearest other region (+inf alone).
 pub(crate) fn region_separations(scene: &Scene) -> Vec<Real> {
     let t = scene.regions().len();
-    (0..t)
-        .map(|j| {
-            (0..t)
-                .filter(|&i| i != j)
-                .map(|i| scene.regions()[i].polygon.distance_to(&scene.regions()[j].polygon))
-                .fold(Real::INFINITY, Real::min)
-        })
-        .collect()
+    let compute = || {
+        (0..t)
+            .map(|j| {
+                (0..t)
+                    .filter(|&i| i != j)
+                    .map(|i| scene.regions()[i].polygon.distance_to(&scene.regions()[j].polygon))
+                    .fold(Real::INFINITY, Real::min)
+            })
+            .collect()
+    };
+    // The regions alone decide them: once per problem (`problem_cache.rs`).
+    scene.cache().separations(compute).to_vec()
 }
 
 /// The sample points of buffer locations for one shape: a fixed grid over the regions'
@@ -598,8 +626,29 @@ pub(crate) fn buffer_candidates(
     opts: &PlacementOptions,
     out: &mut Placements,
 ) {
+    // The sample points depend on the regions, the reach and the shape alone: ranked once
+    // per problem (`problem_cache.rs`); only which are free is the state's.
+    let pool = match scene.shape_index(shape) {
+        Some(s) => scene.cache().pool(s, opts.clearance, opts.buffer_samples, || buffer_pool(scene, shape, opts)),
+        None => std::sync::Arc::new(buffer_pool(scene, shape, opts)),
+    };
+    let mut kept = 0;
+    for pose in pool.iter() {
+        if kept >= opts.max_buffers {
+            break;
+        }
+        if let Some(blocker) = fits(scene, obstacles, shape, pose, opts.clearance) {
+            out.push(*pose, None, blocker);
+            kept += 1;
+        }
+    }
+}
+
+/// Buffer sample poses for `shape`, best first: the strict ones if any, else the others,
+/// by their largest distance to a region.
+fn buffer_pool(scene: &Scene, shape: &ConvexPolygon, opts: &PlacementOptions) -> Vec<Pose> {
     let Some(grid) = BufferGrid::new(scene, shape, opts) else {
-        return;
+        return Vec::new();
     };
     let mut strict = Vec::new();
     let mut loose = Vec::new();
@@ -618,16 +667,7 @@ pub(crate) fn buffer_candidates(
     }
     let mut pool = if strict.is_empty() { loose } else { strict };
     pool.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut kept = 0;
-    for (_, pose) in pool {
-        if kept >= opts.max_buffers {
-            break;
-        }
-        if let Some(blocker) = fits(scene, obstacles, shape, &pose, opts.clearance) {
-            out.push(pose, None, blocker);
-            kept += 1;
-        }
-    }
+    pool.into_iter().map(|(_, pose)| pose).collect()
 }
 
 /// Every candidate for `shape`: each region's, then buffer locations, which only matter

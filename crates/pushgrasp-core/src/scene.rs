@@ -197,6 +197,8 @@ pub struct Problem {
     home: Point,
     pusher: Pusher,
     friction: Real,
+    /// What placements compute from the problem alone (`problem_cache.rs`).
+    cache: crate::problem_cache::ProblemCache,
 }
 
 /// A state of a problem: the problem, shared, and the objects' poses. Cloning one (as
@@ -583,7 +585,8 @@ impl Scene {
         if !objects.is_empty() && regions.is_empty() {
             return Err(infeasible("regions", "there are objects but no target region"));
         }
-        let problem = Problem { categories, shapes, objects, regions, reach, home, pusher, friction };
+        let cache = crate::problem_cache::ProblemCache::default();
+        let problem = Problem { categories, shapes, objects, regions, reach, home, pusher, friction, cache };
         let scene = Scene { problem: Arc::new(problem), poses };
         scene.check_overlaps(|i| format!("objects[{i}].pose"))?;
         scene.problem.check_capacities()?;
@@ -609,6 +612,17 @@ impl Scene {
         let scene = Scene { problem: self.problem.clone(), poses };
         scene.check_overlaps(|i| format!("poses[{i}]"))?;
         Ok(scene)
+    }
+
+    /// What placements cache of the problem (`problem_cache.rs`).
+    pub(crate) fn cache(&self) -> &crate::problem_cache::ProblemCache {
+        &self.problem.cache
+    }
+
+    /// The index of `shape` in [`Scene::shapes`] when it is one of them (by address), so
+    /// that what depends on the shape alone can be cached.
+    pub(crate) fn shape_index(&self, shape: &ConvexPolygon) -> Option<usize> {
+        self.shapes().iter().position(|s| std::ptr::eq(s, shape))
     }
 
     /// The problem, shared by every state of it.

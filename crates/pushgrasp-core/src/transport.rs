@@ -110,6 +110,23 @@ impl Transport {
         }
         let cap: Vec<usize> = cap.iter().map(|&c| c.min(n)).collect();
         let mut s = Transport { t, d, cap, load: vec![0; t], assign: vec![usize::MAX; n], cost: 0.0 };
+        if n == 1 {
+            // One object (each category of a labelled scene): the nearest open region, what
+            // the insertion gives with no edges, without its T^2 heaps and tops.
+            let b = s.open_nearest(&s.d);
+            s.assign[0] = b;
+            s.load[b] = 1;
+            s.cost = s.d[b];
+            return Some(s);
+        }
+        s.insert_all();
+        Some(s)
+    }
+
+    /// Every object inserted in turn by shortest augmenting paths.
+    fn insert_all(&mut self) {
+        let (t, n) = (self.t, self.len());
+        let s = self;
         let mut heaps: Vec<BinaryHeap<Reverse<(Key, u32)>>> = vec![BinaryHeap::new(); t * t];
         let mut dist = vec![0.0; t];
         let mut pred = vec![usize::MAX; t];
@@ -117,7 +134,6 @@ impl Transport {
             s.insert(i, &mut heaps, &mut dist, &mut pred);
         }
         s.cost = (0..n).map(|i| s.d[i * t + s.assign[i]]).sum();
-        Some(s)
     }
 
     /// The region with spare capacity at the least `dist` (the first of equal ones).
@@ -234,6 +250,10 @@ impl Transport {
         // move replaces, all leave `a`, and no shortest path into `a` leaves it (there are
         // no negative cycles in an optimal solution's residual graph), so one solve per
         // region serves every object in it.
+        // Only regions holding an object (edges out) or with room (an edge to the sink)
+        // can be reached: the others keep d = inf, so the sweeps skip them, in the same
+        // order, with the same result (a labelled scene's category has at most two).
+        let active: Vec<usize> = (0..t).filter(|&x| self.load[x] > 0 || self.load[x] < self.cap[x]).collect();
         let to_region = |a: usize| -> Vec<Real> {
             #[cfg(test)]
             SOLVES.with(|c| c.set(c.get() + 1));
@@ -242,9 +262,9 @@ impl Transport {
             d[a] = 0.0;
             for _ in 0..=t {
                 let mut changed = false;
-                for x in 0..t {
+                for &x in &active {
                     let mut c = Real::INFINITY;
-                    for y in (0..t).filter(|&y| y != x) {
+                    for &y in active.iter().filter(|&&y| y != x) {
                         c = c.min(w(x, y) + d[y]);
                     }
                     if self.load[x] < self.cap[x] {
@@ -255,7 +275,7 @@ impl Transport {
                         changed = true;
                     }
                 }
-                let c = (0..t).filter(|&y| self.load[y] > 0).map(|y| d[y]).fold(Real::INFINITY, Real::min);
+                let c = active.iter().filter(|&&y| self.load[y] > 0).map(|&y| d[y]).fold(Real::INFINITY, Real::min);
                 if improves(c, d[s]) {
                     d[s] = c;
                     changed = true;
@@ -267,7 +287,8 @@ impl Transport {
             d
         };
         let mut delta = vec![Real::INFINITY; n * t];
-        for a in 0..t {
+        // Regions no object is in have nobody to give a delta to.
+        for a in (0..t).filter(|&a| self.load[a] > 0) {
             let sp = to_region(a);
             for o in (0..n).filter(|&o| self.assign[o] == a) {
                 for j in 0..t {
@@ -321,6 +342,19 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(400))]
+        /// Twin: one object's shortcut gives the insertion's assignment and cost, bit for bit
+        /// (ties, zero capacities and equal distances included).
+        #[test]
+        fn one_object_matches_insertion(t in 1usize..8, d in proptest::collection::vec(prop_oneof![Just(0.0), Just(1.0), 0.0..3.0f64], 8), mut cap in proptest::collection::vec(0usize..3, 8)) {
+            let (d, cap) = (d[..t].to_vec(), { if cap[..t].iter().all(|&c| c == 0) { cap[t - 1] = 1; } cap[..t].to_vec() });
+            let fast = Transport::solve(d.clone(), &cap).unwrap();
+            let mut slow = Transport { t, d, cap: cap.iter().map(|&c| c.min(1)).collect(), load: vec![0; t], assign: vec![usize::MAX; 1], cost: 0.0 };
+            slow.insert_all();
+            prop_assert_eq!(&fast.assign, &slow.assign);
+            prop_assert_eq!(&fast.load, &slow.load);
+            prop_assert_eq!(fast.cost.to_bits(), slow.cost.to_bits());
+        }
+
         /// Twin: the Hungarian method on expanded slots finds the same optimum.
         #[test]
         fn matches_hungarian((d, cap) in problem()) {
