@@ -3,8 +3,16 @@
 //! enter. Its cycles are what buffer moves break (`feedback.rs`).
 
 use crate::cost::Cost;
-use crate::math::Pose;
+use crate::math::{Point, Pose, Real};
+use crate::polygon::ConvexPolygon;
 use crate::scene::{Scene, MEMBERSHIP_TOL};
+
+/// A disc holding the polygon: its bounding box's centre and farthest vertex.
+fn disc(poly: &ConvexPolygon) -> (Point, Real) {
+    let (lo, hi) = poly.aabb();
+    let centre = nalgebra::center(&lo, &hi);
+    (centre, poly.vertices().iter().map(|v| (v - centre).norm()).fold(0.0, Real::max))
+}
 
 /// Whether every region holds exactly as many objects, by its capacities, as the optimal
 /// assignment sends it: no region has room to spare, so each misplaced object has one
@@ -39,14 +47,21 @@ impl Dependencies {
         let n = scene.objects().len();
         let misplaced: Vec<bool> = (0..n).map(|i| !in_place(scene, cost, i, &scene.pose(i))).collect();
         let placed: Vec<_> = (0..n).map(|k| scene.placed(k)).collect();
+        let discs: Vec<(Point, Real)> = placed.iter().map(disc).collect();
         let succ = (0..n)
             .map(|i| {
                 if !misplaced[i] {
                     return Vec::new();
                 }
                 let region = &scene.regions()[cost.region[i]].polygon;
+                let (centre, radius) = disc(region);
+                // Discs apart by a micrometre hold polygons apart by as much, which
+                // `closer_than` answers `false`: most pairs of a large scene, skipped.
+                let near = |k: usize| (discs[k].0 - centre).norm() <= discs[k].1 + radius + 1e-6;
                 (0..n)
-                    .filter(|&k| k != i && cost.region[k] != cost.region[i] && placed[k].closer_than(region, 0.0))
+                    .filter(|&k| {
+                        k != i && cost.region[k] != cost.region[i] && near(k) && placed[k].closer_than(region, 0.0)
+                    })
                     .collect()
             })
             .collect();

@@ -73,8 +73,16 @@ fn bounding_disc(poly: &ConvexPolygon) -> (Point, Real) {
     (centre, poly.vertices().iter().map(|v| (v - centre).norm()).fold(0.0, Real::max))
 }
 
-fn min_value(dist: &[Real], delta: &[Real]) -> Real {
-    dist.iter().zip(delta).map(|(a, b)| a + b).fold(Real::INFINITY, Real::min)
+/// `min_j (dist(c, j) + delta[j])` for candidate `c`, each distance computed only where
+/// `delta` is finite (an infinite term is never the minimum): a labelled scene's object
+/// has one such region of T.
+fn cand_value(scene: &Scene, cands: &Placements, c: usize, delta: &[Real]) -> Real {
+    delta
+        .iter()
+        .enumerate()
+        .filter(|(_, d)| d.is_finite())
+        .map(|(j, d)| cands.dist(scene, c, j) + d)
+        .fold(Real::INFINITY, Real::min)
 }
 
 /// `ShapeTable::min_dist` of these candidates; `discs` hold the regions.
@@ -138,13 +146,16 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
     for i in 0..n {
         let tab = tables[scene.objects()[i].shape].as_ref().expect("every shape has a table");
         let di = &delta[i * t..(i + 1) * t];
+        // Only regions i may be assigned to (finite deltas) can give a minimum.
+        let open: Vec<usize> = (0..t).filter(|&j| di[j].is_finite()).collect();
         let mut v = vec![Real::INFINITY; t + 1];
         for (row, vr) in v.iter_mut().enumerate() {
-            *vr = min_value(&tab.min_dist[row * t..(row + 1) * t], di);
+            let dist = &tab.min_dist[row * t..(row + 1) * t];
+            *vr = open.iter().map(|&j| dist[j] + di[j]).fold(Real::INFINITY, Real::min);
         }
         for &(_, c) in &own[i] {
             let row = tab.cands.region[c].unwrap_or(t);
-            v[row] = v[row].min(min_value(&tab.cands.dists(scene, c), di));
+            v[row] = v[row].min(cand_value(scene, &tab.cands, c, di));
         }
         for (row, &vr) in v.iter().enumerate() {
             if vr < -eps && best[row].is_none_or(|(b, _)| vr < b) {
@@ -167,7 +178,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
             if stay {
                 di[row]
             } else {
-                min_value(&tab.cands.dists(scene, c), di)
+                cand_value(scene, &tab.cands, c, di)
             }
         };
         let from = scene.pose(i);
@@ -183,7 +194,7 @@ pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoi
             })
             .expect("the value came from a candidate");
         // The true J may assign the object elsewhere than the region it was kept in.
-        let true_value = min_value(&tab.cands.dists(scene, c), di);
+        let true_value = cand_value(scene, &tab.cands, c, di);
         Grasp {
             object: i,
             from,

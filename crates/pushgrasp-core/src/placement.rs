@@ -83,11 +83,6 @@ impl Placements {
         }
     }
 
-    /// Candidate `c`'s distances to every region.
-    pub(crate) fn dists(&self, scene: &Scene, c: usize) -> Vec<Real> {
-        (0..scene.regions().len()).map(|j| self.dist(scene, c, j)).collect()
-    }
-
     fn push(&mut self, pose: Pose, region: Option<usize>, blocker: Option<usize>) {
         self.poses.push(pose);
         self.region.push(region);
