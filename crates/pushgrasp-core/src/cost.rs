@@ -12,7 +12,8 @@ pub struct Cost {
     pub total: Real,
     /// The region each object is assigned to.
     pub region: Vec<usize>,
-    /// Row-major N x T point-to-region distances.
+    /// Row-major N x T point-to-region distances; +inf to a region with no capacity for
+    /// the object's category (J never assigns it there).
     pub dist: Vec<Real>,
     /// Per category: its objects (scene indices) and its solved problem.
     pub categories: Vec<(Vec<usize>, Transport)>,
@@ -25,9 +26,18 @@ impl Cost {
         let t = scene.regions().len();
         let n = scene.objects().len();
         let mut dist = Vec::with_capacity(n * t);
-        for pose in scene.poses() {
+        for (o, pose) in scene.objects().iter().zip(scene.poses()) {
             let p = pose.point();
-            dist.extend(scene.regions().iter().map(|r| r.polygon.distance(&p)));
+            // A region with no room for the category is a dead end of every augmenting path
+            // (it never holds such an object), so its distance is never read: skipped, which
+            // in a labelled scene is all but one of T.
+            dist.extend(scene.regions().iter().map(|r| {
+                if r.capacity[o.category] > 0 {
+                    r.polygon.distance(&p)
+                } else {
+                    Real::INFINITY
+                }
+            }));
         }
         let mut members: Vec<Vec<usize>> = vec![Vec::new(); scene.categories()];
         for (i, o) in scene.objects().iter().enumerate() {

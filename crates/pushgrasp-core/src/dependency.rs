@@ -7,13 +7,6 @@ use crate::math::{Point, Pose, Real};
 use crate::polygon::ConvexPolygon;
 use crate::scene::{Scene, MEMBERSHIP_TOL};
 
-/// A disc holding the polygon: its bounding box's centre and farthest vertex.
-fn disc(poly: &ConvexPolygon) -> (Point, Real) {
-    let (lo, hi) = poly.aabb();
-    let centre = nalgebra::center(&lo, &hi);
-    (centre, poly.vertices().iter().map(|v| (v - centre).norm()).fold(0.0, Real::max))
-}
-
 /// Whether every region holds exactly as many objects, by its capacities, as the optimal
 /// assignment sends it: no region has room to spare, so each misplaced object has one
 /// place to go (a labelled rearrangement, C = N, is the extreme case).
@@ -47,14 +40,14 @@ impl Dependencies {
         let n = scene.objects().len();
         let misplaced: Vec<bool> = (0..n).map(|i| !in_place(scene, cost, i, &scene.pose(i))).collect();
         let placed: Vec<_> = (0..n).map(|k| scene.placed(k)).collect();
-        let discs: Vec<(Point, Real)> = placed.iter().map(disc).collect();
+        let discs: Vec<(Point, Real)> = placed.iter().map(ConvexPolygon::bounding_disc).collect();
         let succ = (0..n)
             .map(|i| {
                 if !misplaced[i] {
                     return Vec::new();
                 }
                 let region = &scene.regions()[cost.region[i]].polygon;
-                let (centre, radius) = disc(region);
+                let (centre, radius) = region.bounding_disc();
                 // Discs apart by a micrometre hold polygons apart by as much, which
                 // `closer_than` answers `false`: most pairs of a large scene, skipped.
                 let near = |k: usize| (discs[k].0 - centre).norm() <= discs[k].1 + radius + 1e-6;

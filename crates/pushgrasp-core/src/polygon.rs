@@ -185,6 +185,13 @@ impl ConvexPolygon {
         0.5 * (0..v.len()).map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords)).sum::<Real>()
     }
 
+    /// A disc holding the polygon: its bounding box's centre and the farthest vertex from it.
+    pub fn bounding_disc(&self) -> (Point, Real) {
+        let (lo, hi) = self.aabb();
+        let centre = nalgebra::center(&lo, &hi);
+        (centre, self.vertices.iter().map(|v| (v - centre).norm()).fold(0.0, Real::max))
+    }
+
     /// The radius of the smallest disc about the frame origin holding the polygon (paper §4: r_i).
     pub fn bounding_radius(&self) -> Real {
         self.vertices.iter().map(|p| p.coords.norm()).fold(0.0, Real::max)

@@ -3,7 +3,7 @@
 //! rearrangement has a region per object, and these were most of its decisions (issue 22).
 //! Entries are pure functions of their keys, so a hit changes no result.
 
-use crate::math::{Pose, Real};
+use crate::math::{Point, Pose, Real};
 use std::collections::HashMap;
 use std::hash::Hash;
 use std::sync::{Arc, Mutex, OnceLock};
@@ -21,6 +21,7 @@ type Positions = Mutex<HashMap<(usize, usize, u64, u64), Arc<Vec<(usize, Pose)>>
 #[derive(Default)]
 pub(crate) struct ProblemCache {
     separations: OnceLock<Vec<Real>>,
+    discs: OnceLock<Vec<(Point, Real)>>,
     pools: Pools,
     fits: Fits,
     positions: Positions,
@@ -52,6 +53,11 @@ impl ProblemCache {
     /// Per region, the distance to its nearest other region.
     pub(crate) fn separations(&self, make: impl FnOnce() -> Vec<Real>) -> &[Real] {
         self.separations.get_or_init(make)
+    }
+
+    /// Per region, a disc holding it.
+    pub(crate) fn region_discs(&self, make: impl FnOnce() -> Vec<(Point, Real)>) -> &[(Point, Real)] {
+        self.discs.get_or_init(make)
     }
 
     /// Buffer sample poses of shape `shape`, best first.

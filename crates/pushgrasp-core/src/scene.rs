@@ -324,7 +324,13 @@ impl Problem {
     /// The region whose closed set holds `p` (to [`MEMBERSHIP_TOL`]), if any: regions are
     /// more than twice that apart, so there is at most one.
     pub fn region_of(&self, p: &Point) -> Option<usize> {
-        self.regions.iter().position(|r| r.polygon.distance(p) <= MEMBERSHIP_TOL)
+        // A region whose bounding disc is a micrometre away cannot hold the point: skipped
+        // without a distance (a labelled scene has a region per object).
+        let discs = self.cache.region_discs(|| self.regions.iter().map(|r| r.polygon.bounding_disc()).collect());
+        self.regions
+            .iter()
+            .zip(discs)
+            .position(|(r, (c, radius))| (p - c).norm() <= radius + 1e-6 && r.polygon.distance(p) <= MEMBERSHIP_TOL)
     }
 
     /// Where the end effector can act: every reach question goes through it.
