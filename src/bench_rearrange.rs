@@ -38,6 +38,11 @@ fn figures(scene: &Scene, p: &Plan, opts: &PlanOptions) -> Figures {
     Figures { solved: p.solved(), actions: p.steps.len(), seconds: p.planning_seconds(), transit: p.transit(), motion }
 }
 
+/// The full planner (pushes too) only up to this many objects: its push planner and
+/// physics took 169-260 s for one n = 100 plan (grasps alone: 1.1 s; loaded machine), beyond
+/// a suite's budget.
+const FULL_UP_TO: usize = 50;
+
 pub fn rearrange(out: &Path, quick: bool) -> Result<String> {
     let sizes: &[usize] = if quick { &[10, 30, 50] } else { &[10, 50, 100, 200] };
     let densities: &[f64] = if quick { &[0.3, 0.4, 0.5, 0.6] } else { &[0.2, 0.3, 0.4, 0.5, 0.6] };
@@ -76,6 +81,10 @@ pub fn rearrange(out: &Path, quick: bool) -> Result<String> {
                 );
                 let _ = write!(md, "{row}");
                 for (pi, (name, grasp_only)) in [("grasps", true), ("full", false)].into_iter().enumerate() {
+                    if !grasp_only && n > FULL_UP_TO {
+                        md.push_str("| not run | | | | | ");
+                        continue;
+                    }
                     let opts = PlanOptions { grasp_only, ..PlanOptions::default() };
                     let p = plan(&scene, &opts, &sim);
                     let f = figures(&scene, &p, &opts);

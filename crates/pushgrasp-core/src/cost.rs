@@ -112,3 +112,49 @@ pub fn is_sorted(scene: &Scene) -> bool {
     }
     scene.regions().iter().zip(&count).all(|(r, c)| c.iter().zip(&r.capacity).all(|(n, cap)| n <= cap))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+        /// Twin: J, the assignment and the move deltas are those of every category solved
+        /// on all its distances (a region without room for it included), bit for bit, on
+        /// mixed labels and on labelled rearrangements.
+        #[test]
+        fn skipping_regions_without_room_changes_nothing(seed in 0u64..1000, n in 2usize..30, labelled in any::<bool>()) {
+            let scene = if labelled {
+                let p = crate::rearrangement::RearrangeParams { n, density: 0.4, seed, ..Default::default() };
+                Scene::new(&crate::rearrangement::rearrangement(&p).expect("separable").scene).expect("valid")
+            } else {
+                crate::scene::crowded_scene(seed, n, 1 + seed as usize % 4, 0.5)
+            };
+            let c = Cost::of(&scene).expect("feasible");
+            let t = scene.regions().len();
+            let deltas = c.move_deltas();
+            let mut total = 0.0;
+            for (idx, tr) in &c.categories {
+                let k = scene.objects()[idx[0]].category;
+                let d: Vec<Real> = idx
+                    .iter()
+                    .flat_map(|&i| scene.regions().iter().map(move |r| (i, r)))
+                    .map(|(i, r)| r.polygon.distance(&scene.pose(i).point()))
+                    .collect();
+                let cap: Vec<usize> = scene.regions().iter().map(|r| r.capacity[k]).collect();
+                let full = Transport::solve(d, &cap).expect("feasible");
+                prop_assert_eq!(&full.assign, &tr.assign);
+                prop_assert_eq!(full.cost.to_bits(), tr.cost.to_bits());
+                let fd = full.move_deltas();
+                for (q, &i) in idx.iter().enumerate() {
+                    for j in 0..t {
+                        prop_assert_eq!(fd[q * t + j].to_bits(), deltas[i * t + j].to_bits(), "object {} region {}", i, j);
+                    }
+                }
+                total += full.cost;
+            }
+            prop_assert_eq!(total.to_bits(), c.total.to_bits());
+        }
+    }
+}

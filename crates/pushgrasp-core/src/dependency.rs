@@ -66,3 +66,30 @@ impl Dependencies {
         self.succ.iter().any(|s| s.contains(&k))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+        /// Twin: the graph with far pairs skipped by bounding discs is the one testing every
+        /// object against every misplaced object's region.
+        #[test]
+        fn skipping_far_pairs_keeps_the_graph(seed in 0u64..1000, n in 2usize..40, d in 0.2..0.6f64) {
+            let p = crate::rearrangement::RearrangeParams { n, density: d, seed, ..Default::default() };
+            let scene = Scene::new(&crate::rearrangement::rearrangement(&p).expect("separable").scene).expect("valid");
+            let cost = Cost::of(&scene).expect("feasible");
+            let g = Dependencies::of(&scene, &cost);
+            for i in 0..n {
+                let want: Vec<usize> = if g.misplaced[i] {
+                    let region = &scene.regions()[cost.region[i]].polygon;
+                    (0..n).filter(|&k| k != i && cost.region[k] != cost.region[i] && scene.placed(k).closer_than(region, 0.0)).collect()
+                } else {
+                    Vec::new()
+                };
+                proptest::prop_assert_eq!(&g.succ[i], &want, "object {}", i);
+            }
+        }
+    }
+}

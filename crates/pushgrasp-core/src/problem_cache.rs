@@ -93,3 +93,63 @@ impl ProblemCache {
         entry(&self.positions, (region, shape, clearance.to_bits(), step.to_bits()), || Arc::new(make()))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::math::{Point, Real};
+    use crate::obstacles::Obstacles;
+    use crate::placement::{placements, PlacementOptions};
+    use crate::rearrangement::{rearrangement, RearrangeParams};
+    use crate::scene::{Scene, MEMBERSHIP_TOL};
+    use proptest::prelude::*;
+
+    /// A crowded mixed scene or a labelled rearrangement (a region per object).
+    fn scene(seed: u64, n: usize, labelled: bool) -> Scene {
+        if labelled {
+            let p = RearrangeParams { n, density: 0.2 + (seed % 5) as Real * 0.1, seed, ..RearrangeParams::default() };
+            Scene::new(&rearrangement(&p).expect("separable").scene).expect("valid")
+        } else {
+            crate::scene::crowded_scene(seed, n, 1 + seed as usize % 4, (seed % 7) as Real / 7.0)
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        /// Twin: placements through the cache (cold, then warm) are those computed without
+        /// it (a copy of the shape, which the cache does not know), bit for bit.
+        #[test]
+        fn cached_placements_are_uncached_ones(seed in 0u64..1000, n in 2usize..40, labelled in any::<bool>()) {
+            let scene = scene(seed, n, labelled);
+            let obstacles = Obstacles::new(&scene);
+            let opts = PlacementOptions::default();
+            for shape in scene.shapes().iter().take(3) {
+                let copy = shape.clone();
+                prop_assert!(scene.shape_index(&copy).is_none());
+                let fresh = placements(&scene, &obstacles, &copy, &opts);
+                for _ in 0..2 {
+                    let cached = placements(&scene, &obstacles, shape, &opts);
+                    prop_assert_eq!(&cached.poses, &fresh.poses);
+                    prop_assert_eq!(&cached.region, &fresh.region);
+                    prop_assert_eq!(&cached.blocker, &fresh.blocker);
+                    prop_assert_eq!(&cached.clearance, &fresh.clearance);
+                }
+            }
+        }
+
+        /// Twin: `region_of`, which skips regions by their bounding discs, is the first
+        /// region within the membership tolerance of every region's distance, at points on
+        /// and about the regions' borders.
+        #[test]
+        fn region_of_skips_only_far_regions(seed in 0u64..1000, n in 2usize..40, labelled in any::<bool>(), s in 0.0..1.0f64, off in -0.01..0.01f64) {
+            let scene = scene(seed, n, labelled);
+            for r in scene.regions() {
+                let v = r.polygon.vertices();
+                let p = v[0] + (v[1] - v[0]) * s;
+                for q in [p, p + crate::math::Vector::new(off, -off), Point::new(p.x + 1e-9, p.y)] {
+                    let want = scene.regions().iter().position(|r| r.polygon.distance(&q) <= MEMBERSHIP_TOL);
+                    prop_assert_eq!(scene.region_of(&q), want);
+                }
+            }
+        }
+    }
+}
