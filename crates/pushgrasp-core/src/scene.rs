@@ -197,6 +197,8 @@ pub struct Problem {
     home: Point,
     pusher: Pusher,
     friction: Real,
+    /// What placements compute from the problem alone (`problem_cache.rs`).
+    cache: crate::problem_cache::ProblemCache,
 }
 
 /// A state of a problem: the problem, shared, and the objects' poses. Cloning one (as
@@ -322,7 +324,13 @@ impl Problem {
     /// The region whose closed set holds `p` (to [`MEMBERSHIP_TOL`]), if any: regions are
     /// more than twice that apart, so there is at most one.
     pub fn region_of(&self, p: &Point) -> Option<usize> {
-        self.regions.iter().position(|r| r.polygon.distance(p) <= MEMBERSHIP_TOL)
+        // A region whose bounding disc is a micrometre away cannot hold the point: skipped
+        // without a distance (a labelled scene has a region per object).
+        let discs = self.cache.region_discs(|| self.regions.iter().map(|r| r.polygon.bounding_disc()).collect());
+        self.regions
+            .iter()
+            .zip(discs)
+            .position(|(r, (c, radius))| (p - c).norm() <= radius + 1e-6 && r.polygon.distance(p) <= MEMBERSHIP_TOL)
     }
 
     /// Where the end effector can act: every reach question goes through it.
@@ -583,7 +591,8 @@ impl Scene {
         if !objects.is_empty() && regions.is_empty() {
             return Err(infeasible("regions", "there are objects but no target region"));
         }
-        let problem = Problem { categories, shapes, objects, regions, reach, home, pusher, friction };
+        let cache = crate::problem_cache::ProblemCache::default();
+        let problem = Problem { categories, shapes, objects, regions, reach, home, pusher, friction, cache };
         let scene = Scene { problem: Arc::new(problem), poses };
         scene.check_overlaps(|i| format!("objects[{i}].pose"))?;
         scene.problem.check_capacities()?;
@@ -609,6 +618,17 @@ impl Scene {
         let scene = Scene { problem: self.problem.clone(), poses };
         scene.check_overlaps(|i| format!("poses[{i}]"))?;
         Ok(scene)
+    }
+
+    /// What placements cache of the problem (`problem_cache.rs`).
+    pub(crate) fn cache(&self) -> &crate::problem_cache::ProblemCache {
+        &self.problem.cache
+    }
+
+    /// The index of `shape` in [`Scene::shapes`] when it is one of them (by address), so
+    /// that what depends on the shape alone can be cached.
+    pub(crate) fn shape_index(&self, shape: &ConvexPolygon) -> Option<usize> {
+        self.shapes().iter().position(|s| std::ptr::eq(s, shape))
     }
 
     /// The problem, shared by every state of it.
