@@ -42,7 +42,7 @@ enum Command {
     Gen(GenArgs),
     Render(RenderArgs),
     Demo(DemoArgs),
-    Bench(BenchArgs),
+    Bench(crate::bench_cmd::BenchArgs),
     Replay(crate::replay_cmd::ReplayArgs),
     Serve(crate::serve::ServeArgs),
     /// Runs the planner fuzzer: random valid scenes through `plan`, every plan checked.
@@ -58,32 +58,6 @@ enum Command {
 struct DemoArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "demo-out")]
-    out: PathBuf,
-}
-
-/// Seeded, rerunnable benchmarks: medians, with baselines measured in the same run.
-#[derive(Debug, clap::Args)]
-struct BenchArgs {
-    /// Which suite: `core` (J against Hungarian, grasp decision), `push` (exact push
-    /// decision against dense sampling, physics), `push-speedup` (full planner against
-    /// grasps alone), `horizon` (H = 1, 2, 3 on random two-category tasks, and the
-    /// decision time at N = 200, T = 4), `scale` (decision time against N, fitted growth
-    /// exponent), `session` (a closed loop through a warm session against a fresh `next`
-    /// per decision; the Python package's overhead), `arm` (the TX90's map and queries, the
-    /// arm's decision against an annulus's, both experiments on the arms' layouts (the
-    /// paper's sweep, N = 50-200, on the TX90 and the UR10), in seconds of arm motion),
-    /// `execute` (closed loop in the 3D world on the same sweep:
-    /// execution time, lost and knocked objects, 2D prediction against 3D outcome, the
-    /// world's speed), `rearrange` (TRLB-like labelled rearrangements: actions against the
-    /// n_misplaced + minimum feedback vertex set bound, grasps alone and full). `all` runs
-    /// every suite.
-    #[arg(value_name = "SUITE", default_value = "core")]
-    suite: String,
-    /// A small version (for CI).
-    #[arg(long)]
-    quick: bool,
-    /// Output folder for CSV, Markdown, and PNG and SVG plots.
-    #[arg(long, value_name = "DIR", default_value = "bench-out")]
     out: PathBuf,
 }
 
@@ -312,7 +286,7 @@ pub fn run(args: Args) -> ExitCode {
             print!("{s}");
             EXIT_SOLVED
         }),
-        Command::Bench(a) => bench(a),
+        Command::Bench(a) => crate::bench_cmd::run(a),
         Command::Replay(a) => crate::replay_cmd::run(a),
         Command::Serve(a) => crate::serve::serve(a),
         Command::Fuzz(a) => crate::fuzz::fuzz(a),
@@ -380,47 +354,6 @@ impl Sink {
             }
         }
     }
-}
-
-fn bench(a: BenchArgs) -> Result<u8> {
-    let md = match a.suite.as_str() {
-        "core" => crate::bench::core(&a.out, a.quick)?,
-        "push" => crate::bench::push(&a.out, a.quick)?,
-        "push-speedup" => crate::bench::speedup(&a.out, a.quick)?,
-        "horizon" => crate::bench::horizon(&a.out, a.quick)?,
-        "scale" => crate::bench_scale::scale(&a.out, a.quick)?,
-        "session" => crate::bench_session::session(&a.out, a.quick)?,
-        "arm" => crate::bench_arm::arm(&a.out, a.quick)?,
-        "execute" => crate::bench_execute::execute(&a.out, a.quick)?,
-        "rearrange" => crate::bench_rearrange::rearrange(&a.out, a.quick)?,
-        "all" => {
-            let mut md = String::new();
-            type Suite = fn(&std::path::Path, bool) -> Result<String>;
-            let suites: [(&str, Suite); 9] = [
-                ("core", crate::bench::core),
-                ("push", crate::bench::push),
-                ("push-speedup", crate::bench::speedup),
-                ("horizon", crate::bench::horizon),
-                ("scale", crate::bench_scale::scale),
-                ("session", crate::bench_session::session),
-                ("arm", crate::bench_arm::arm),
-                ("execute", crate::bench_execute::execute),
-                ("rearrange", crate::bench_rearrange::rearrange),
-            ];
-            for (name, suite) in suites {
-                md.push_str(&format!("## {name}\n\n{}\n", suite(&a.out, a.quick)?));
-            }
-            md
-        }
-        other => {
-            return Err(anyhow!(
-                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, arm, execute, rearrange, all)"
-            ))
-            .context("bench")
-        }
-    };
-    print!("{md}");
-    Ok(EXIT_SOLVED)
 }
 
 /// A seed is accepted (FORMATS.md names `--seed`) but seeds nothing: say so, not silently.

@@ -3,13 +3,7 @@
 
 mod args;
 mod arm_figure;
-mod bench;
-mod bench_arm;
-mod bench_execute;
-mod bench_rearrange;
-mod bench_scale;
-mod bench_session;
-mod charts;
+mod bench_cmd;
 mod cli;
 mod demo;
 mod export;
@@ -22,7 +16,6 @@ mod replay_cmd;
 mod replay_log;
 mod run;
 mod serve;
-mod sweep;
 mod talk;
 
 use std::process::ExitCode;

@@ -751,3 +751,38 @@ fn the_readmes_shell_snippets_run() {
     }
     assert!(ran >= 5, "the Quick start's commands ran: {ran}");
 }
+
+/// `pushgrasp bench` is a thin entry to the `pushgrasp-bench` binary beside it: without
+/// one it fails (exit 2) saying how to build it; with one it passes every argument on and
+/// exits with its code. A copy of the binary in an empty folder, then beside a stand-in
+/// script, so that neither depends on what else the build left in target/.
+#[cfg(unix)]
+#[test]
+fn bench_runs_the_bench_binary_beside_it() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let exe = dir.path().join("pushgrasp");
+    std::fs::copy(env!("CARGO_BIN_EXE_pushgrasp"), &exe).unwrap();
+    // A file just written may be held open by a process another test thread forks at that
+    // moment (until it execs): "text file busy", here or in pushgrasp's own run, retried.
+    let output = |args: &[&str]| loop {
+        match Command::new(&exe).args(args).output() {
+            Err(e) if e.raw_os_error() == Some(26) => {}
+            Ok(o) if stderr(&o).contains("Text file busy") => {}
+            r => break r.unwrap(),
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let out = output(&["bench", "core", "--quick"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(out.stdout.is_empty());
+    let e = stderr(&out);
+    assert!(e.starts_with("pushgrasp: bench: ") && e.contains("cargo build --release -p pushgrasp-bench"), "{e}");
+    // The stand-in prints its arguments and exits 3: both must come through unchanged.
+    let stand_in = dir.path().join("pushgrasp-bench");
+    std::fs::write(&stand_in, "#!/bin/sh\nprintf '[%s]' \"$@\"\nexit 3\n").unwrap();
+    std::fs::set_permissions(&stand_in, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let out = output(&["bench", "all", "--quick", "--out", "x y", "--help"]);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert_eq!(String::from_utf8_lossy(&out.stdout), "[all][--quick][--out][x y][--help]");
+}

@@ -16,7 +16,7 @@ mod text;
 mod view;
 
 use anyhow::{bail, Context, Result};
-pub(crate) use colours::{hex, Colours, PALETTE};
+pub(crate) use colours::{hex, Colours};
 use colours::{ARM, GRASP, HIGHLIGHT, INK, PUSH, TRANSIT};
 pub(crate) use legend::LegendEntry;
 use legend::{capacity_words, plural, Kind, Legend, Numbering};
@@ -29,8 +29,8 @@ use pushgrasp_core::scene::{Region, Scene};
 use reach::{draw_reach, reach_outline};
 use std::path::Path;
 use strokes::{arrow, dashed};
+use text::register_font;
 use text::{boxed_label, label, text_width, wrap, Area};
-pub(crate) use text::{register_font, FONT};
 use view::{Bounds, Size, View, ANIMATION, MARGIN, PICTURE};
 
 /// The picture format of a path, by its extension.

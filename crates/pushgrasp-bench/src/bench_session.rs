@@ -87,7 +87,7 @@ fn closed_loop(scene: &Scene, opts: &PlanOptions, world: Option<&Rapier>, decisi
 /// `$PUSHGRASP_PYTHON` (default `python3`), which must import `pushgrasp`: its output
 /// line, or why there is none.
 fn python_overhead(scene_json: &str) -> String {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/pushgrasp-py/bench/overhead.py");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../crates/pushgrasp-py/bench/overhead.py");
     let scene_path = std::env::temp_dir().join(format!("pushgrasp-bench-session-{}.json", std::process::id()));
     if let Err(e) = std::fs::write(&scene_path, scene_json) {
         return format!("not measured (cannot write {}: {e})", scene_path.display());
@@ -111,7 +111,7 @@ fn python_overhead(scene_json: &str) -> String {
 /// ahead, planning ahead, and planning ahead with a 1 mm snap; a Markdown table of the
 /// decision times, or why there is none.
 fn mujoco_rows() -> String {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/mujoco_closed_loop.py");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/mujoco_closed_loop.py");
     let desc = match generate(&GenParams { n: 50, regions: 3, seed: 4, ..GenParams::default() }) {
         Ok(d) => d,
         Err(e) => return format!("not measured ({e})"),

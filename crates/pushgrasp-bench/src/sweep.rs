@@ -13,7 +13,7 @@ use std::sync::OnceLock;
 pub const SWEEP_N: [usize; 4] = [50, 100, 150, 200];
 
 /// The UR10's URDF, shipped in tests/data.
-const UR10_URDF: &str = include_str!("../tests/data/ur10.urdf");
+const UR10_URDF: &str = include_str!("../../../tests/data/ur10.urdf");
 
 /// One arm of the sweep and its cubes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

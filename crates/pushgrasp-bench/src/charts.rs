@@ -1,10 +1,37 @@
 //! Line charts of benchmark results, written as PNG and SVG (plotters, the embedded font).
 
-use crate::render::PALETTE;
 use anyhow::{anyhow, Context, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::FontStyle;
 use std::path::Path;
+use std::sync::Once;
+
+/// The pictures' tab10 palette (src/render/colours.rs), so that charts and scenes read alike.
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// The font family of every text: the embedded DejaVu Sans (no system fonts needed).
+const FONT: &str = "sans-serif";
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The bytes are a valid TrueType font; a failure would only lose the text.
+        let _ =
+            plotters::style::register_font(FONT, FontStyle::Normal, include_bytes!("../../../assets/DejaVuSans.ttf"));
+    });
+}
 
 /// One line of a chart: its legend name and its points.
 pub struct Series {
@@ -26,7 +53,7 @@ const SIZE: (u32, u32) = (900, 560);
 impl Chart {
     /// Writes `stem.png` and `stem.svg` into `dir`.
     pub fn write(&self, dir: &Path, stem: &str) -> Result<()> {
-        crate::render::register_font();
+        register_font();
         let png = dir.join(format!("{stem}.png"));
         let svg = dir.join(format!("{stem}.svg"));
         let area = BitMapBackend::new(&png, SIZE).into_drawing_area();
@@ -63,8 +90,8 @@ impl Chart {
         root.fill(&WHITE).map_err(err)?;
         let ((x0, x1), (y0, y1)) = self.ranges();
         let mut builder = ChartBuilder::on(root);
-        builder.caption(&self.title, (crate::render::FONT, 22)).margin(18).x_label_area_size(46).y_label_area_size(70);
-        let font = (crate::render::FONT, 15);
+        builder.caption(&self.title, (FONT, 22)).margin(18).x_label_area_size(46).y_label_area_size(70);
+        let font = (FONT, 15);
         if self.log_log {
             let mut chart = builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale()).map_err(err)?;
             chart
@@ -117,7 +144,7 @@ where
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperLeft)
-        .label_font((crate::render::FONT, 15))
+        .label_font((FONT, 15))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()
