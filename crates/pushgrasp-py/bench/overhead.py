@@ -1,4 +1,4 @@
-"""The Python call's overhead over the Rust session (`pushgrasp bench session` runs this).
+"""The Python call's overhead over the Rust session (`pushgrasp-bench session` runs this).
 
     python overhead.py SCENE.json
 
