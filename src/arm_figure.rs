@@ -9,11 +9,6 @@ use pushgrasp_core::scene::Scene;
 use pushgrasp_world3d::track::ACTING_TOL;
 use pushgrasp_world3d::{Track, WorldOptions};
 
-/// An object's height (m): the scene's own, else an arm scene's `grasp_z`, else 5 cm.
-pub fn object_height(scene: &Scene, i: usize) -> Real {
-    scene.height(i)
-}
-
 /// A scene's arm, drawable.
 #[derive(Clone, Debug)]
 pub struct Figure {

@@ -17,7 +17,7 @@
 //! A LOG (see `replay_log.rs`) fits the same model: one state and one frame per line, the
 //! objects' 3D poses with them.
 
-use crate::arm_figure::{action_window, object_height, Figure};
+use crate::arm_figure::{action_window, Figure};
 use crate::render::{self, hex, Look};
 use pushgrasp_core::arm::Heights;
 use pushgrasp_core::math::{Point, Point3r, Pose, Real};
@@ -126,7 +126,7 @@ pub(crate) fn scene_data(scene: &Scene, look: &Look) -> Value {
                 "category": o.category,
                 "shape": o.shape,
                 "colour": hex(look.object[i]),
-                "height": round(object_height(scene, i)),
+                "height": round(scene.height(i)),
             })
         })
         .collect();

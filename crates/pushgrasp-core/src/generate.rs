@@ -478,13 +478,8 @@ pub fn generate_arm(p: &GenParams, model: ArmModel) -> Result<SceneDesc, GenErro
 /// A seeded scene on an arm's `site` (built for `model` at the scene's base, tool and
 /// heights), for callers that lay out many scenes on one arm (its maps are built once).
 pub fn generate_on_site(p: &GenParams, site: &ArmSite, model: ArmModel) -> Result<SceneDesc, GenError> {
-    check(p)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
+    let Drawn { mut rng, shapes, categories, cats, caps, area, mean_area } = draw(p)?;
     let (n, t) = (p.n, p.regions);
-    let shapes: Vec<(ShapeDesc, ConvexPolygon)> = (0..n).map(|_| make_shape(p.shapes, p.size, &mut rng)).collect();
-    let (categories, cats, caps) = labelling(p, &mut rng);
-    let area: Real = shapes.iter().map(|s| s.1.area()).sum();
-    let mean_area = area / n as Real;
     // Each object with the clearance random placement keeps around it.
     let effective: Real = shapes.iter().map(|s| (s.1.area().sqrt() + GAP).powi(2)).sum();
     let shares: Vec<Real> = caps.iter().map(|c| (c.iter().sum::<i64>() as usize).min(n) as Real * mean_area).collect();
@@ -519,17 +514,33 @@ pub fn generate_on_site(p: &GenParams, site: &ArmSite, model: ArmModel) -> Resul
     })
 }
 
-fn generate_in(p: &GenParams, l: &Layout) -> Result<SceneDesc, GenError> {
+/// What every seeded scene draws first, in this order, since the RNG's order decides every
+/// seeded scene: the objects' shapes, then their labelling; with the shapes' total and mean
+/// area, and the RNG to go on with.
+struct Drawn {
+    rng: ChaCha8Rng,
+    shapes: Vec<(ShapeDesc, ConvexPolygon)>,
+    categories: i64,
+    cats: Vec<i64>,
+    caps: Vec<Vec<i64>>,
+    area: Real,
+    mean_area: Real,
+}
+
+/// The parameters checked, then [`Drawn`]'s draws from the seed.
+fn draw(p: &GenParams) -> Result<Drawn, GenError> {
     check(p)?;
     let mut rng = ChaCha8Rng::seed_from_u64(p.seed);
-    let (n, t) = (p.n, p.regions);
-
-    let shapes: Vec<(ShapeDesc, ConvexPolygon)> = (0..n).map(|_| make_shape(p.shapes, p.size, &mut rng)).collect();
+    let shapes: Vec<(ShapeDesc, ConvexPolygon)> = (0..p.n).map(|_| make_shape(p.shapes, p.size, &mut rng)).collect();
     let (categories, cats, caps) = labelling(p, &mut rng);
-
-    // Scale: regions hold their share, the work area holds the objects, the bodies fit in.
     let area: Real = shapes.iter().map(|s| s.1.area()).sum();
-    let mean_area = area / n as Real;
+    Ok(Drawn { rng, shapes, categories, cats, caps, area, mean_area: area / p.n as Real })
+}
+
+fn generate_in(p: &GenParams, l: &Layout) -> Result<SceneDesc, GenError> {
+    let Drawn { mut rng, shapes, categories, cats, caps, area, mean_area } = draw(p)?;
+    let (n, t) = (p.n, p.regions);
+    // Scale: regions hold their share, the work area holds the objects, the bodies fit in.
     let radius = shapes.iter().map(|s| s.1.bounding_radius()).fold(0.0, Real::max);
     let rects: &[[Real; 4]] = if t == 1 { &l.regions_t1 } else { &l.regions[..t] };
     let mut s2: Real = 1.0;
