@@ -79,7 +79,6 @@ pub mod fuzz;
 pub mod generate;
 pub mod grasp;
 pub mod horizon;
-pub(crate) mod make_room;
 pub mod math;
 pub mod obstacles;
 pub(crate) mod options;

@@ -127,7 +127,7 @@ pub fn candidate_outcomes(
     let results: Vec<Option<(Vec<Pose>, Real)>> =
         if opts.parallel { actions.par_iter().map(evaluate).collect() } else { actions.iter().map(evaluate).collect() };
 
-    let parked = crate::make_room::parked(scene, &opts.grasp.placement);
+    let parked = crate::placement::parked(scene, &opts.grasp.placement);
     let strands = |k: usize| strands_parked(scene, cost, &parked, &actions[k].0);
     tags.into_iter()
         .filter(|&(_, k)| !strands(k))
@@ -140,7 +140,7 @@ pub fn candidate_outcomes(
         .collect()
 }
 
-/// Whether `action` lifts a parked object (see `make_room::parked`) and sets it down
+/// Whether `action` lifts a parked object (see `placement::parked`) and sets it down
 /// anywhere but in its assigned region: the buffer fallback parked it so that a cyclic
 /// dependency could move on, and taking it back would undo that.
 pub(crate) fn strands_parked(scene: &Scene, cost: &Cost, parked: &[bool], action: &Action) -> bool {

@@ -7,7 +7,7 @@
 //! When no push helps, a grasp usually still lowers J (the appendix's argument, which
 //! assumes regions with 9 times more sample points than capacity). When no action lowers
 //! J at all (crowded regions whose free space is fragmented, or full regions holding each
-//! other's objects), the fallback makes room (`make_room.rs`): an object set down
+//! other's objects), the fallback makes room (`placement/make_room.rs`): an object set down
 //! on a region's cell lattice, where J does not rise, or parked on a buffer location when
 //! the planner's own next decisions then bring J below where it was. Every plan ends
 //! (solved, out of actions, or stuck with a reason); on the crowded scenes of the property
@@ -122,14 +122,14 @@ fn decide_inner(
             .or_else(|| best(outcomes, cost.total, opts.rate_by))
             .map(|o| (o, false))
     };
-    // No action lowers J: make room in the regions (crate::make_room), or say why not.
+    // No action lowers J: make room in the regions (crate::placement::make_room), or say why not.
     chosen
         .or_else(|| fallback(scene, &cost, ee, opts, sim, memo, park).map(|o| (o, false)))
         .ok_or_else(|| stuck_reason(scene, &cost))
 }
 
 /// A fallback move as an outcome.
-fn room_outcome(scene: &Scene, ee: &Point, opts: &PlanOptions, m: &crate::make_room::RoomMove) -> Outcome {
+fn room_outcome(scene: &Scene, ee: &Point, opts: &PlanOptions, m: &crate::placement::RoomMove) -> Outcome {
     let action = Action::Grasp { object: m.object, from: scene.pose(m.object), to: m.to };
     let mut state = scene.poses().to_vec();
     state[m.object] = m.to;
@@ -144,7 +144,7 @@ fn room_outcome(scene: &Scene, ee: &Point, opts: &PlanOptions, m: &crate::make_r
 /// `make_room`). Decisions are deterministic, so the plan then follows exactly that
 /// continuation: over the states outside such continuations (J, V) falls at every step,
 /// which is why the plan ends. Last, with `park`, a misplaced object set down overhanging
-/// its region (`make_room::overhang`, lowering J); last so that plans which the other moves
+/// its region (`placement::overhang`, lowering J); last so that plans which the other moves
 /// already solve are unchanged.
 fn fallback(
     scene: &Scene,
@@ -155,7 +155,7 @@ fn fallback(
     memo: &Memo,
     park: bool,
 ) -> Option<Outcome> {
-    use crate::make_room::{make_room, park_candidates, parked, potential, RoomMove};
+    use crate::placement::{make_room, park_candidates, parked, potential, RoomMove};
     let gap = opts.grasp.placement.clearance;
     let parked_now = parked(scene, &opts.grasp.placement);
     let spent = |a: &Action| crate::outcome::spent_by(scene, a, ee, opts);
@@ -183,7 +183,7 @@ fn fallback(
             here = o.action.end();
         }
     }
-    crate::make_room::overhang(scene, cost, &spent, gap).map(|m| room_outcome(scene, ee, opts, &m))
+    crate::placement::overhang(scene, cost, &spent, gap).map(|m| room_outcome(scene, ee, opts, &m))
 }
 
 /// The paper's planning by the low-level planners alone: the larger of G's exact and P's
@@ -196,7 +196,7 @@ fn low_level_choice(
     opts: &PlanOptions,
     sim: &dyn Simulator,
 ) -> Option<Outcome> {
-    let parked = crate::make_room::parked(scene, &opts.grasp.placement);
+    let parked = crate::placement::parked(scene, &opts.grasp.placement);
     let g = plan_grasps(scene, cost, &opts.grasp).overall;
     let g = g.filter(|g| {
         let action = Action::Grasp { object: g.object, from: g.from, to: g.to };

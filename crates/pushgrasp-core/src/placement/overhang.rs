@@ -1,0 +1,98 @@
+//! The fallback's last resort (issue 15): a misplaced object set down overhanging its
+//! assigned region.
+
+use super::cells::SLACK;
+use super::fine::{fine_grid, scan};
+use super::footprint::fits_for;
+use super::make_room::RoomMove;
+use crate::cost::Cost;
+use crate::math::{Point, Pose, Real, Vector};
+use crate::obstacles::Obstacles;
+use crate::plan::Action;
+use crate::scene::Scene;
+
+/// Free poses of the overhang search at most per object (the scan ends there), each
+/// re-solved for J, the best J_rate taken: a bound on the last resort's cost (16 solves per
+/// misplaced object), set when the move was written, not tuned.
+const OVERHANG_FREE: usize = 16;
+
+/// The last resort when neither a progress nor a tidy move nor parking helps (issue 15):
+/// a misplaced object set down with its reference point inside its assigned region (by
+/// [`SLACK`]) and its footprint clear of every other object by the clearance, but not
+/// wholly inside the region. J counts reference points, so a region narrower than an
+/// object, or too full for the lattice's uniform cells, can still take it; the grasp
+/// grids and the lattice never place it there. (A departure: the paper's sample points
+/// are footprints in the region.) Tried first, the object's own pose moved just inside;
+/// then a fine grid of positions over the region, 8 turns each; the best J_rate among the
+/// first free ones. J drops by the object's share (its assignment stays feasible), so the
+/// termination argument of the module's header holds: J falls.
+pub(crate) fn overhang(scene: &Scene, cost: &Cost, spent: &dyn Fn(&Action) -> Real, gap: Real) -> Option<RoomMove> {
+    let n = scene.objects().len();
+    if scene.regions().is_empty() || n == 0 || cost.total <= 0.0 {
+        return None;
+    }
+    let obstacles = Obstacles::new(scene);
+    let eps = crate::cost::progress_eps(cost.total);
+    let mut best: Option<(Real, RoomMove)> = None;
+    for i in (0..n).filter(|&i| cost.share(i) > 0.0) {
+        let j = cost.region[i];
+        let region = &scene.regions()[j].polygon;
+        let shape = &scene.shapes()[scene.objects()[i].shape];
+        let at = scene.pose(i);
+        let free = |p: &Pose| region.contains(&p.point(), -SLACK) && fits_for(scene, &obstacles, shape, p, gap, i);
+        let (closest, _, _) = region.closest_point(&at.point());
+        let centroid =
+            region.vertices().iter().fold(Vector::zeros(), |a, v| a + v.coords) / region.vertices().len() as Real;
+        let inward = (Point::from(centroid) - closest).try_normalize(0.0).unwrap_or_else(Vector::zeros);
+        let nudged = closest + inward * (2.0 * SLACK);
+        let nudge = Pose::new(nudged.x, nudged.y, at.theta);
+        let mut found: Vec<Pose> = Vec::new();
+        if free(&nudge) {
+            found.push(nudge);
+        } else {
+            let width = shape.support(&Vector::x()).1 - shape.support(&Vector::x()).0;
+            let height = shape.support(&Vector::y()).1 - shape.support(&Vector::y()).0;
+            let grid = fine_grid(scene, region, (width.min(height) / 4.0).max(1e-3));
+            scan(grid, at.theta, OVERHANG_FREE, |pose| {
+                let free = free(&pose);
+                if free {
+                    found.push(pose);
+                }
+                free
+            });
+        }
+        for to in found {
+            let mut s = scene.clone();
+            s.set_pose(i, to);
+            let j_post = crate::cost::cost(&s);
+            if j_post >= cost.total - eps {
+                continue;
+            }
+            let rate = (cost.total - j_post) / spent(&Action::Grasp { object: i, from: at, to }).max(1e-12);
+            if best.as_ref().is_none_or(|b| rate > b.0) {
+                best = Some((rate, RoomMove { object: i, to, region: Some(j), cost_after: j_post }));
+            }
+        }
+    }
+    best.map(|b| b.1)
+}
+
+#[cfg(test)]
+mod tests {
+    /// Regression (issue 15): an object wider than its region (J counts reference points)
+    /// is set down with its reference point inside and its footprint overhanging; no grasp
+    /// grid, lattice cell or buffer took it before, and grasp-only planning was stuck.
+    #[test]
+    fn an_object_wider_than_its_region_overhangs_it() {
+        let region = vec![[-0.25, 1.0], [0.25, 1.0], [0.25, 1.04], [-0.25, 1.04]];
+        let s = crate::scene::boxes_scene(0.05, &[[0.0, 1.3, 0.3]], region.clone(), [0.1, 2.0]);
+        let opts = crate::options::PlanOptions { grasp_only: true, record_time: false, ..Default::default() };
+        let plan = crate::planner::plan(&s, &opts, &crate::simulate::KinematicModel);
+        assert!(plan.solved(), "{:?}", plan.status);
+        crate::fuzz::check(&s, &opts, &plan, false).unwrap();
+        let mut end = s.clone();
+        end.set_poses(&plan.steps.last().unwrap().state);
+        let inside = end.regions()[0].polygon.contains_polygon(&end.placed(0), 0.0);
+        assert!(!inside && end.regions()[0].polygon.contains(&end.pose(0).point(), 0.0));
+    }
+}
