@@ -1,7 +1,7 @@
 //! The fallback's last resort (issue 15): a misplaced object set down overhanging its
 //! assigned region.
 
-use super::cells::SLACK;
+use super::cells::SETTLE;
 use super::fine::{fine_grid, scan};
 use super::footprint::fits_for;
 use super::make_room::RoomMove;
@@ -17,15 +17,18 @@ use crate::scene::Scene;
 const OVERHANG_FREE: usize = 16;
 
 /// The last resort when neither a progress nor a tidy move nor parking helps (issue 15):
-/// a misplaced object set down with its reference point inside its assigned region (by
-/// [`SLACK`]) and its footprint clear of every other object by the clearance, but not
+/// a misplaced object set down with its reference point at least [`SETTLE`] inside its
+/// assigned region (an arm sets objects down to about a millimetre: 1 um inside, as it
+/// was, came undone in execution) and its footprint clear of every other object by the clearance, but not
 /// wholly inside the region. J counts reference points, so a region narrower than an
 /// object, or too full for the lattice's uniform cells, can still take it; the grasp
 /// grids and the lattice never place it there. (A departure: the paper's sample points
-/// are footprints in the region.) Tried first, the object's own pose moved just inside;
+/// are footprints in the region.) Tried first, the object's own pose moved 2 [`SETTLE`]
+/// inside;
 /// then a fine grid of positions over the region, 8 turns each; the best J_rate among the
 /// first free ones. J drops by the object's share (its assignment stays feasible), so the
-/// termination argument of the module's header holds: J falls.
+/// termination argument of `make_room.rs`'s header holds: J falls. A region with no pose
+/// that far inside and free gets no overhang.
 pub(crate) fn overhang(scene: &Scene, cost: &Cost, spent: &dyn Fn(&Action) -> Real, gap: Real) -> Option<RoomMove> {
     let n = scene.objects().len();
     if scene.regions().is_empty() || n == 0 || cost.total <= 0.0 {
@@ -39,12 +42,12 @@ pub(crate) fn overhang(scene: &Scene, cost: &Cost, spent: &dyn Fn(&Action) -> Re
         let region = &scene.regions()[j].polygon;
         let shape = &scene.shapes()[scene.objects()[i].shape];
         let at = scene.pose(i);
-        let free = |p: &Pose| region.contains(&p.point(), -SLACK) && fits_for(scene, &obstacles, shape, p, gap, i);
+        let free = |p: &Pose| region.contains(&p.point(), -SETTLE) && fits_for(scene, &obstacles, shape, p, gap, i);
         let (closest, _, _) = region.closest_point(&at.point());
         let centroid =
             region.vertices().iter().fold(Vector::zeros(), |a, v| a + v.coords) / region.vertices().len() as Real;
         let inward = (Point::from(centroid) - closest).try_normalize(0.0).unwrap_or_else(Vector::zeros);
-        let nudged = closest + inward * (2.0 * SLACK);
+        let nudged = closest + inward * (2.0 * SETTLE);
         let nudge = Pose::new(nudged.x, nudged.y, at.theta);
         let mut found: Vec<Pose> = Vec::new();
         if free(&nudge) {
@@ -79,6 +82,8 @@ pub(crate) fn overhang(scene: &Scene, cost: &Cost, spent: &dyn Fn(&Action) -> Re
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
     /// Regression (issue 15): an object wider than its region (J counts reference points)
     /// is set down with its reference point inside and its footprint overhanging; no grasp
     /// grid, lattice cell or buffer took it before, and grasp-only planning was stuck.
@@ -93,6 +98,8 @@ mod tests {
         let mut end = s.clone();
         end.set_poses(&plan.steps.last().unwrap().state);
         let inside = end.regions()[0].polygon.contains_polygon(&end.placed(0), 0.0);
-        assert!(!inside && end.regions()[0].polygon.contains(&end.pose(0).point(), 0.0));
+        assert!(!inside, "{:?}", end.pose(0));
+        // Its reference point at least the arm's placement precision inside (it was 1 um).
+        assert!(end.regions()[0].polygon.contains(&end.pose(0).point(), -SETTLE), "{:?}", end.pose(0));
     }
 }
