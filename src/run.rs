@@ -126,8 +126,16 @@ pub fn run(a: RunArgs) -> Result<u8> {
     let summary = match &plan {
         Some(plan) => open_loop_until(&mut world, &scene, plan, &opts.motion, &STOP),
         None => {
-            let reach_margin = a.planner.reach_margin.unwrap_or(pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN);
-            let mut session = Session::new(scene.clone(), PlanOptions { reach_margin, ..opts }, Rapier::default());
+            // The 3D world's margins unless --reach-margin is given (then that alone).
+            let (reach_margin, reach_margin_radii_per_metre) = match a.planner.reach_margin {
+                Some(m) => (m, 0.0),
+                None => (
+                    pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN,
+                    pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE,
+                ),
+            };
+            let opts = PlanOptions { reach_margin, reach_margin_radii_per_metre, ..opts };
+            let mut session = Session::new(scene.clone(), opts, Rapier::default());
             closed_loop_until(&mut world, &mut session, a.max_actions, &STOP)
         }
     };

@@ -120,7 +120,7 @@ pub fn candidate_outcomes(
                 Some((state, known.expect("a grasp's J is known")))
             }
             Action::Push { start, direction, distance } => {
-                played(scene, sim, start, direction, distance, opts.reach_margin)
+                played(scene, sim, start, direction, distance, opts.reach_margin, opts.reach_margin_radii_per_metre)
             }
         }
     };
@@ -183,8 +183,9 @@ fn by_model_rate<'a>(pushes: &'a [Push], spent: &dyn Fn(&Action) -> Real, k: usi
 }
 
 /// A push played by the simulator: the poses after it and their true J, or `None` when
-/// it would leave an object out of reach, or move one into the `margin` band along the
-/// reach's edge (never lose an object, even where the real push differs a little).
+/// it would leave an object out of reach, or move one into the band along the reach's
+/// edge `margin` plus `radii_per_metre` of its bounding radii per metre of the push wide (never lose an object, even
+/// where the real push differs from the prediction).
 pub(crate) fn played(
     scene: &Scene,
     sim: &dyn Simulator,
@@ -192,17 +193,26 @@ pub(crate) fn played(
     direction: Vector,
     distance: Real,
     margin: Real,
+    radii_per_metre: Real,
 ) -> Option<(Vec<Pose>, Real)> {
     let state = sim.push(scene, start, direction, distance);
     let reach = scene.reach();
-    let lost = |(p, q): (&Pose, &Pose)| {
+    let lost = |i: usize, (p, q): (&Pose, &Pose)| {
         let (before, after) = (p.point(), q.point());
         !after.x.is_finite()
             || !after.y.is_finite()
             || !reach.reach(&after)
-            || (after != before && !reach.reach_within(&after, margin) && reach.reach_within(&before, margin))
+            || (after != before && reach.reach_within(&before, margin) && {
+                // Without a per-travel part, the one test as before (bit for bit the same plans).
+                let wide = if radii_per_metre > 0.0 {
+                    margin + radii_per_metre * distance * scene.shapes()[scene.objects()[i].shape].bounding_radius()
+                } else {
+                    margin
+                };
+                !reach.reach_within(&after, wide)
+            })
     };
-    if scene.poses().iter().zip(&state).any(lost) {
+    if scene.poses().iter().zip(&state).enumerate().any(|(i, pair)| lost(i, pair)) {
         return None;
     }
     let mut after = scene.clone();
@@ -337,7 +347,8 @@ mod tests {
     #[test]
     fn pushes_keep_objects_inside_the_reach_margin() {
         let play = |from: Real, to: Real, margin: Real| {
-            played(&one_box(from), &MovesTo(Point::new(to, 0.0)), Point::origin(), Vector::x(), 0.1, margin).is_some()
+            played(&one_box(from), &MovesTo(Point::new(to, 0.0)), Point::origin(), Vector::x(), 0.1, margin, 0.0)
+                .is_some()
         };
         assert!(play(1.0, 1.95, 0.02));
         assert!(!play(1.0, 1.99, 0.02), "into the margin");
@@ -346,5 +357,28 @@ mod tests {
         assert!(!play(1.0, 0.21, 0.02), "into the inner margin");
         assert!(play(1.99, 1.995, 0.02), "started in the margin, still reachable");
         assert!(!play(1.99, 2.001, 0.02), "started in the margin, out of reach");
+    }
+
+    /// With a part per metre, what a push of distance d moves must end margin + k R d
+    /// inside the reach's edges (outer at 2, inner at 0.2; R the box's bounding radius,
+    /// 0.0354 m); without one, the margin alone decides.
+    #[test]
+    fn a_long_push_needs_a_margin_that_grows_with_its_distance() {
+        let play = |from: Real, to: Real, d: Real, k: Real| {
+            played(&one_box(from), &MovesTo(Point::new(to, 0.0)), Point::origin(), Vector::x(), d, 0.02, k).is_some()
+        };
+        let r = 0.05 / Real::sqrt(2.0);
+        // Ends 0.3 inside the outer edge.
+        assert!(play(1.0, 1.7, 0.7, 0.0), "the margin alone");
+        assert!(!play(1.0, 1.7, 0.7, 0.5 / r), "0.3 < 0.02 + 0.5 * 0.7");
+        assert!(play(1.0, 1.7, 0.7, 0.35 / r), "0.3 >= 0.02 + 0.35 * 0.7");
+        assert!(play(1.0, 1.7, 0.2, 0.5 / r), "a short push: 0.3 >= 0.02 + 0.5 * 0.2");
+        // Towards the inner edge too: ends 0.15 inside it.
+        assert!(!play(0.6, 0.35, 0.4, 0.5 / r), "0.15 < 0.02 + 0.5 * 0.4");
+        assert!(play(0.6, 0.35, 0.4, 0.0));
+        // One that started in the margin band only has to stay reachable; one not moved
+        // is no concern of the push's.
+        assert!(play(1.99, 1.995, 1.0, 0.5 / r));
+        assert!(play(1.9, 1.9, 1.0, 0.5 / r));
     }
 }

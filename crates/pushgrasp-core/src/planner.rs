@@ -214,7 +214,9 @@ fn low_level_choice(
     let push = if opts.grasp_only { None } else { plan_pushes(scene, cost, &opts.push_options(0)).overall };
     if let Some(p) = push.filter(|p| p.reduction > grasp_reduction) {
         let action = Action::Push { start: p.start, direction: p.direction, distance: p.distance };
-        if let Some((state, cost_after)) = played(scene, sim, p.start, p.direction, p.distance, opts.reach_margin) {
+        if let Some((state, cost_after)) =
+            played(scene, sim, p.start, p.direction, p.distance, opts.reach_margin, opts.reach_margin_radii_per_metre)
+        {
             if cost_after < cost.total - eps {
                 let (transit, seconds) =
                     (action.transit_from(ee), crate::duration::seconds_in(scene, &action, ee, &opts.motion));

@@ -59,6 +59,13 @@ pub use execution::{closed_loop, closed_loop_until, open_loop, open_loop_until, 
 /// objects, docs/results/execute.md), and with the planner's 2 cm one push of the 24 loops
 /// of `bench execute` moved a cube out of reach; with 6 cm every loop sorted.
 pub const CLOSED_LOOP_REACH_MARGIN: f64 = 0.06;
+/// And the part that grows with a push (`PlanOptions::reach_margin_radii_per_metre`: the
+/// object's bounding radii per metre of the push) for a closed loop in this world: long
+/// pushes through piles carry objects further in 3D than predicted, the more the longer
+/// the push (5 cm cubes, bounding radius 3.5 cm: up to 0.18 m at 0.39 m, 0.34 m at
+/// 0.83 m); a UR10 loop lost two 5 cm cubes out of reach, 17-19 cm beyond their prediction,
+/// after a 0.61 m push through 20 cubes. 10 radii a metre is 0.35 m a metre for them.
+pub const CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE: f64 = 10.0;
 pub use options::WorldOptions;
 pub use track::Track;
 pub use world::{Frame, Loss, StepReport, World, WorldError};

@@ -276,3 +276,24 @@ fn two_centimetre_cubes_stay_upright_through_a_push_at_half_their_height() {
         assert!(world.losses().is_empty());
     }
 }
+
+/// The paper's regime on the TX90 in CI (issue 21): 60 cubes of 2 cm, T = 2, closed loop
+/// in 3D with the 3D world's margins (`run --world 3d`'s): sorted, nothing lost or knocked.
+#[test]
+fn a_sixty_cube_tx90_scene_sorts_closed_loop_in_3d() {
+    let p = GenParams { n: 60, size: 0.02, seed: 1, ..GenParams::default() };
+    let s = Scene::new(&generate_tx90(&p).expect("fits")).expect("valid");
+    let mut world = World::new(&s, &WorldOptions::default()).expect("world");
+    let opts = PlanOptions {
+        record_time: false,
+        reach_margin: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN,
+        reach_margin_radii_per_metre: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE,
+        ..PlanOptions::default()
+    };
+    let mut session = Session::new(s.clone(), opts, Rapier::default());
+    let sum = closed_loop(&mut world, &mut session, 200);
+    assert!(sum.solved, "not sorted: {:?}, J = {}", sum.ending, sum.final_cost);
+    assert!(sum.lost.is_empty() && sum.knocked.is_empty(), "lost {:?}, knocked {:?}", sum.lost, sum.knocked);
+    // Pushes and grasps: fewer actions than one grasp per object.
+    assert!(sum.pushes > 0 && sum.actions < 60, "{} actions, {} pushes", sum.actions, sum.pushes);
+}
