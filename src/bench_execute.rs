@@ -5,7 +5,9 @@
 //! lost and knocked objects; per push the 2D prediction (the planner's predicted state)
 //! against the 3D outcome; and the world's speed: simulated over wall seconds on an
 //! N = 100 TX90 scene (2.5 cm cubes), and a closed loop's
-//! wall time in 3D against the same loop in the planner's own 2D physics.
+//! wall time in 3D against the same loop in the planner's own 2D physics. The sweep's loops
+//! run side by side (the CSV in the sweep's order), so its wall-second columns are each
+//! loop's wall time under the others' load.
 
 use crate::charts::{Chart, Series};
 use crate::sweep::{SweepArm, SWEEP_N};
@@ -18,6 +20,7 @@ use pushgrasp_core::session::Session;
 use pushgrasp_core::simulate::Simulator;
 use pushgrasp_physics::Rapier;
 use pushgrasp_world3d::{closed_loop, Summary, World, WorldOptions};
+use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
@@ -98,6 +101,7 @@ fn run3d_with(scene: &Scene, grasp_only: bool, serial: bool) -> Result<Summary> 
         record_time: false,
         parallel: !serial,
         reach_margin: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN,
+        reach_margin_radii_per_metre: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE,
         ..PlanOptions::default()
     };
     let max = opts.max_actions;
@@ -114,6 +118,7 @@ fn run2d(scene: &Scene, grasp_only: bool) -> Result<(usize, f64)> {
         record_time: false,
         parallel: false,
         reach_margin: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN,
+        reach_margin_radii_per_metre: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE,
         ..PlanOptions::default()
     };
     let world = Rapier::default();
@@ -147,42 +152,56 @@ pub fn execute(out: &Path, quick: bool) -> Result<String> {
     // Quick: one small TX90 scene (CI runs it); else the paper's sweep on both arms.
     let arms: &[SweepArm] = if quick { &[SweepArm::Tx90] } else { &SweepArm::ALL };
     let sizes: Vec<usize> = if quick { vec![6] } else { SWEEP_N.to_vec() };
+    // Every loop is independent: scenes made in the sweep's order, the loops run side by
+    // side (rayon), their results collected in that order, so the output does not depend on
+    // which loop finishes first.
+    let mut jobs: Vec<(SweepArm, &'static str, usize, u64, bool, Scene)> = Vec::new();
     for &arm in arms {
         for &(lname, labels) in labellings {
             for &n in &sizes {
                 for &seed in seeds {
                     let scene = scene_of(&arm.scene(n, labels, seed)?)?;
                     for grasp_only in [false, true] {
-                        eprintln!(
-                            "bench execute: {} {lname} N = {n} seed {seed} {}",
-                            arm.name(),
-                            if grasp_only { "grasps" } else { "full" }
-                        );
-                        let s = run3d(&scene, grasp_only)?;
-                        let _ = writeln!(
-                            csv,
-                            "{},{},{lname},{n},{seed},{},{},{},{},{},{:.3},{:.4},{:.5},{},{},{},{:.3},{:.3}",
-                            arm.name(),
-                            arm.size(),
-                            if grasp_only { "grasps" } else { "full" },
-                            s.solved,
-                            s.actions,
-                            s.grasps,
-                            s.pushes,
-                            s.duration,
-                            s.transit,
-                            s.final_cost,
-                            s.lost.len(),
-                            s.knocked.len(),
-                            s.missed_grasps,
-                            s.world_seconds,
-                            s.planning_seconds
-                        );
-                        runs.push(Run { arm, labels: lname, n, seed, grasp_only, s });
+                        jobs.push((arm, lname, n, seed, grasp_only, scene.clone()));
                     }
                 }
             }
         }
+    }
+    let summaries: Vec<Result<Summary>> = jobs
+        .par_iter()
+        .map(|(arm, lname, n, seed, grasp_only, scene)| {
+            let s = run3d(scene, *grasp_only);
+            eprintln!(
+                "bench execute: {} {lname} N = {n} seed {seed} {} done",
+                arm.name(),
+                if *grasp_only { "grasps" } else { "full" }
+            );
+            s
+        })
+        .collect();
+    for ((arm, lname, n, seed, grasp_only, _), s) in jobs.into_iter().zip(summaries) {
+        let s = s?;
+        let _ = writeln!(
+            csv,
+            "{},{},{lname},{n},{seed},{},{},{},{},{},{:.3},{:.4},{:.5},{},{},{},{:.3},{:.3}",
+            arm.name(),
+            arm.size(),
+            if grasp_only { "grasps" } else { "full" },
+            s.solved,
+            s.actions,
+            s.grasps,
+            s.pushes,
+            s.duration,
+            s.transit,
+            s.final_cost,
+            s.lost.len(),
+            s.knocked.len(),
+            s.missed_grasps,
+            s.world_seconds,
+            s.planning_seconds
+        );
+        runs.push(Run { arm, labels: lname, n, seed, grasp_only, s });
     }
     let mut md = String::from(
         "Closed loop in the 3D world (rapier3d, the arm's links, suction and bar), T = 2, the TX90 with 2 cm \
