@@ -101,7 +101,7 @@ fn horizon() -> String {
 /// closed loops in the 3D world, grasps alone against pushes and grasps.
 fn arm_large() -> String {
     let mut out = String::from(
-        "| arm, cubes | labels | N | actions, grasps only / full (2D) | arm time, grasps only / full (2D) | 3D closed loop, full | 3D closed loop, grasps only | execution time in 3D, grasps only / full |\n|---|---|---:|---:|---:|---|---|---:|\n",
+        "| arm, cubes | labels | N | seed | actions, grasps only / full (2D) | arm time, grasps only / full (2D) | 3D closed loop, full | 3D closed loop, grasps only | execution time in 3D, grasps only / full |\n|---|---|---:|---:|---:|---:|---|---|---:|\n",
     );
     for r in csv("arm-large.csv") {
         let arm = if r["arm"] == "tx90" { "TX90, 2 cm" } else { "UR10, 5 cm" };
@@ -120,9 +120,10 @@ fn arm_large() -> String {
             "-".into()
         };
         out += &format!(
-            "| {arm} | {} | {} | {:.2}x | {:.2}x | {} | {} | {exec} |\n",
+            "| {arm} | {} | {} | {} | {:.2}x | {:.2}x | {} | {} | {exec} |\n",
             r["labels"],
             r["n"],
+            r["seed"],
             num(&r, "actions_grasp") / num(&r, "actions_full"),
             num(&r, "duration_grasp") / num(&r, "duration_full"),
             loop3d("full"),
