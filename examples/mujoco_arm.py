@@ -322,7 +322,8 @@ def main() -> int:
         "--reach-margin",
         type=float,
         default=0.06,
-        help="closed loop: the planner's reach margin (m; default 0.06, as pushgrasp run's closed loop)",
+        help="closed loop: the planner's reach margin (m; default 0.06, pushgrasp run's fixed part; "
+        "run also adds 10 bounding radii per metre of a push, which Planner does not expose)",
     )
     ap.add_argument("--video", help="OUT.gif or OUT.mp4")
     ap.add_argument("--json", action="store_true", help="print the summary as one JSON line")
