@@ -13,7 +13,9 @@ type Pools = Mutex<HashMap<(usize, u64, usize), Arc<Vec<Pose>>>>;
 /// A region's best-clearance fit per (region, shape): the pose and its slack.
 type Fits = Mutex<HashMap<(usize, usize), Option<(Pose, Real)>>>;
 /// The fine search's positions inside a region per (region, shape, clearance bits, step
-/// bits): (position number, pose) in scan order.
+/// bits): (position number, pose) in scan order. Neither key holds the turn `theta0` the
+/// fits and positions start from: their one caller (placement/grid.rs) derives it from the
+/// region and the shape alone; a caller with another turn needs it in the key.
 type Positions = Mutex<HashMap<(usize, usize, u64, u64), Arc<Vec<(usize, Pose)>>>>;
 
 /// A problem's cache. Cloning gives an empty one (it refills), so that a cloned problem
