@@ -199,18 +199,22 @@ pub(crate) fn played(
     let reach = scene.reach();
     let lost = |i: usize, (p, q): (&Pose, &Pose)| {
         let (before, after) = (p.point(), q.point());
-        !after.x.is_finite()
-            || !after.y.is_finite()
-            || !reach.reach(&after)
-            || (after != before && reach.reach_within(&before, margin) && {
-                // Without a per-travel part, the one test as before (bit for bit the same plans).
-                let wide = if radii_per_metre > 0.0 {
-                    margin + radii_per_metre * distance * scene.shapes()[scene.objects()[i].shape].bounding_radius()
-                } else {
-                    margin
-                };
-                !reach.reach_within(&after, wide)
-            })
+        if !after.x.is_finite() || !after.y.is_finite() || !reach.reach(&after) {
+            return true;
+        }
+        if after == before || !reach.reach_within(&before, margin) {
+            return false;
+        }
+        if radii_per_metre <= 0.0 {
+            // The one test as before (bit for bit the same plans).
+            return !reach.reach_within(&after, margin);
+        }
+        let wide = margin + radii_per_metre * distance * scene.shapes()[scene.objects()[i].shape].bounding_radius();
+        // Short of the wide band, an object may still end where it is no nearer the edge
+        // than it started (a push along or away from the edge): the band is there for a
+        // long push's overshoot towards the edge, and without this an object between the
+        // two bands could not be moved at all, not even inwards.
+        !reach.reach_within(&after, wide) && depth(reach, &after, wide) < depth(reach, &before, wide) - DEPTH_TOL
     };
     if scene.poses().iter().zip(&state).enumerate().any(|(i, pair)| lost(i, pair)) {
         return None;
@@ -218,6 +222,28 @@ pub(crate) fn played(
     let mut after = scene.clone();
     after.set_poses(&state);
     Some((state, Cost::of(&after).map_or(Real::INFINITY, |c| c.total)))
+}
+
+/// How much shallower than its start an object may end short of the wide band (m): the
+/// depth is found by bisection to about this.
+const DEPTH_TOL: Real = 1e-3;
+
+/// How far inside the reach's edges `x` lies, up to `most` (to about [`DEPTH_TOL`] / 4):
+/// the largest margin `reach_within` grants it.
+fn depth(reach: &dyn Reachability, x: &Point, most: Real) -> Real {
+    if reach.reach_within(x, most) {
+        return most;
+    }
+    let (mut lo, mut hi) = (0.0, most);
+    while hi - lo > DEPTH_TOL / 4.0 {
+        let mid = (lo + hi) / 2.0;
+        if reach.reach_within(x, mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
 }
 
 /// Which candidate actions of a state to evaluate.
@@ -361,7 +387,8 @@ mod tests {
 
     /// With a part per metre, what a push of distance d moves must end margin + k R d
     /// inside the reach's edges (outer at 2, inner at 0.2; R the box's bounding radius,
-    /// 0.0354 m); without one, the margin alone decides.
+    /// 0.0354 m), or no nearer an edge than it started; without one, the margin alone
+    /// decides.
     #[test]
     fn a_long_push_needs_a_margin_that_grows_with_its_distance() {
         let play = |from: Real, to: Real, d: Real, k: Real| {
@@ -380,5 +407,12 @@ mod tests {
         // is no concern of the push's.
         assert!(play(1.99, 1.995, 1.0, 0.5 / r));
         assert!(play(1.9, 1.9, 1.0, 0.5 / r));
+        // One that started between the bands (0.3 inside, the wide band 0.37) may end
+        // short of the wide band, but no nearer the edge than it started.
+        assert!(play(1.7, 1.65, 0.7, 0.5 / r), "inwards, 0.35 < 0.37 but deeper than 0.3");
+        assert!(play(1.7, 1.7005, 0.7, 0.5 / r), "within the depth's tolerance");
+        assert!(!play(1.7, 1.75, 0.7, 0.5 / r), "outwards: 0.25 < 0.3");
+        assert!(play(0.45, 0.5, 0.7, 0.5 / r), "away from the inner edge: 0.3 > 0.25");
+        assert!(!play(0.45, 0.4, 0.7, 0.5 / r), "towards the inner edge: 0.2 < 0.25");
     }
 }
