@@ -139,11 +139,20 @@ fn run2d(scene: &Scene, grasp_only: bool) -> Result<(usize, f64)> {
 }
 
 pub fn execute(out: &Path, quick: bool) -> Result<String> {
-    let labellings: &[(&str, Labels)] = if quick {
-        &[("C = 1", Labels::Unlabelled)]
-    } else {
-        &[("C = 1", Labels::Unlabelled), ("C = N", Labels::Labelled)]
+    execute_labels(out, quick, "both")
+}
+
+/// [`execute`] over the labellings `which` names: `unlabelled`, `labelled` or `both`.
+pub fn execute_labels(out: &Path, quick: bool, which: &str) -> Result<String> {
+    let all: &[(&str, Labels)] = &[("C = 1", Labels::Unlabelled), ("C = N", Labels::Labelled)];
+    let labellings: &[(&str, Labels)] = match which {
+        "both" => all,
+        "unlabelled" => &all[..1],
+        "labelled" => &all[1..],
+        other => return Err(anyhow!("--labels {other:?}: expected unlabelled, labelled or both")),
     };
+    // Quick: C = 1 alone.
+    let labellings = if quick { &all[..1] } else { labellings };
     let seeds: &[u64] = if quick { &[1] } else { &[1, 2, 3] };
     let mut runs: Vec<Run> = Vec::new();
     let mut csv = String::from(

@@ -39,6 +39,10 @@ struct BenchArgs {
     /// A small version (for CI).
     #[arg(long)]
     quick: bool,
+    /// `execute` only: which labellings to sweep, `unlabelled` (C = 1), `labelled` (C = N)
+    /// or `both`.
+    #[arg(long, value_name = "WHICH", default_value = "both")]
+    labels: String,
     /// Output folder for CSV, Markdown, and PNG and SVG plots.
     #[arg(long, value_name = "DIR", default_value = "bench-out")]
     out: PathBuf,
@@ -63,7 +67,7 @@ fn bench(a: BenchArgs) -> Result<()> {
         "scale" => crate::bench_scale::scale(&a.out, a.quick)?,
         "session" => crate::bench_session::session(&a.out, a.quick)?,
         "arm" => crate::bench_arm::arm(&a.out, a.quick)?,
-        "execute" => crate::bench_execute::execute(&a.out, a.quick)?,
+        "execute" => crate::bench_execute::execute_labels(&a.out, a.quick, &a.labels)?,
         "rearrange" => crate::bench_rearrange::rearrange(&a.out, a.quick)?,
         "all" => {
             let mut md = String::new();

@@ -11,11 +11,19 @@
 //! A layout for T regions (`SiteLayout`) splits the sector at a radius: the work area is
 //! the inner band, the T regions lie in the outer band, so that pushes carry objects away
 //! from the base, as in the paper's experiments. The regions are spread evenly in angle,
-//! each a convex polygon: a chord at the split radius on the base's side and the outer
-//! arc (a vertex every 10 degrees or less), at most [`MAX_SPREAD`] wide; the work area
-//! keeps 3 cm from every region. The split radius and the regions' spread are those at
-//! which the objects asked for fit best (their area with the generator's 5 mm clearance
-//! at [`WORK_LOAD`] of the work area, each region's share at [`REGION_LOAD`] of it).
+//! each a convex polygon: a chord at the split radius on the base's side and an outer arc
+//! (a vertex every 10 degrees or less), at most [`MAX_SPREAD`] wide; the work area keeps
+//! 3 cm from every region. The split radius and the regions' spread are those at which the
+//! objects asked for fit best (their area with the generator's 5 mm clearance at
+//! [`WORK_LOAD`] of the work area, each region's share at [`REGION_LOAD`] of it).
+//!
+//! Two more choices make the layout the paper's where the objects leave room for them
+//! (the generator tries them in order and keeps the first at which the objects fit and
+//! can be placed): the work area lies only in front of the regions, at their angles,
+//! widened by [`WIDEN`]'s steps as far as the objects need; and the regions' outer arc
+//! stops [`APRON`] short of the sector's, room for a push's overshoot in execution; last
+//! without the apron. This departs from the layouts of earlier versions (work area round
+//! the whole sector, regions to its edge), so `gen --arm` scenes changed.
 //!
 //! Internal: public only for `gen --arm` and the sweep's layouts in the binary, and the layout
 //! tests; not part of the API (lib.rs is the front door).
@@ -34,6 +42,15 @@ pub const WORK_LOAD: Real = 0.45;
 pub const REGION_LOAD: Real = 0.55;
 /// The widest angle a region spans (a wider chord would cut deep into the work area).
 pub const MAX_SPREAD: Real = 2.0 * PI / 3.0;
+/// How far (degrees) the work area may reach beyond the regions' angles, tried in this
+/// order until the objects fit: first only in front of the regions, the last step the
+/// whole sector (a region spans at most 120 degrees, so 360 beyond it covers any sector).
+pub const WIDEN: [Real; 7] = [0.0, 10.0, 20.0, 40.0, 60.0, 90.0, 360.0];
+/// Room left for a push's overshoot between the regions' outer arc and the site's outer
+/// radius (m), where the objects fit with it: in the 3D world a pile pushed 0.2-1 m runs
+/// 0.1-0.3 m beyond its 2D prediction (docs/results/large3d.md), and with regions against
+/// the reach's edge the closed loop's reach margin forbids most pushes into them.
+pub const APRON: Real = 0.15;
 /// Clearance between the work area and the regions, and between regions.
 pub const SITE_GAP: Real = 0.03;
 
@@ -165,39 +182,48 @@ impl ArmSite {
 
     /// The layout for `t` regions that fits best objects of total area `effective` (each
     /// counted with the generator's clearance) and regions' shares `shares` (the area each
-    /// must hold), with how well it fits: the least of the work area's and each region's
-    /// room over what it must hold (at least 1 when the objects fit).
-    pub fn layout(&self, t: usize, effective: Real, shares: &[Real]) -> (SiteLayout, Real) {
-        let [ra, rb] = self.radii;
+    /// must hold), with the work area `widen` (degrees, one of [`WIDEN`]) beyond the
+    /// regions' angles, and how well it fits: the least of the work area's and each
+    /// region's room over what it must hold (at least 1 when the objects fit). The
+    /// generator takes the first of [`WIDEN`] at which the objects fit and can be placed.
+    /// The regions end `apron` (m) inside the site's outer radius.
+    pub fn layout(&self, t: usize, effective: Real, shares: &[Real], widen: Real, apron: Real) -> (SiteLayout, Real) {
+        self.best_split(t, effective, shares, widen.to_radians(), apron)
+    }
+
+    /// The split radius and spread that fit best with the work area `widen` beyond each
+    /// region's angles, its fit counted on the cells the objects are placed by.
+    fn best_split(&self, t: usize, effective: Real, shares: &[Real], widen: Real, apron: Real) -> (SiteLayout, Real) {
+        let [ra, rb] = [self.radii[0], self.radii[1] - apron];
+        let fit_of = |l: &SiteLayout, cell: Real| {
+            let mut fit = WORK_LOAD * l.work_area(0.0, cell) / effective.max(1e-12);
+            for (p, share) in l.regions.iter().zip(shares) {
+                fit = fit.min(REGION_LOAD * p.area() / share.max(1e-12));
+            }
+            fit
+        };
         let mut best: Option<(SiteLayout, Real)> = None;
         let mut r_in = ra + 0.1;
         while r_in <= rb - 0.08 {
             for spread in [MAX_SPREAD / 2.0, MAX_SPREAD * 0.625, MAX_SPREAD * 0.75, MAX_SPREAD * 0.875, MAX_SPREAD] {
-                let Some(l) = self.split(t, r_in, spread) else { continue };
-                let work = l.work_area(0.0, 4.0 * AREA_CELL);
-                let mut fit = WORK_LOAD * work / effective.max(1e-12);
-                for (p, share) in l.regions.iter().zip(shares) {
-                    fit = fit.min(REGION_LOAD * p.area() / share.max(1e-12));
-                }
+                let Some(l) = self.split(t, r_in, spread, widen, rb) else { continue };
+                let fit = fit_of(&l, 4.0 * AREA_CELL);
                 if best.as_ref().is_none_or(|b| b.1 < fit) {
                     best = Some((l, fit));
                 }
             }
             r_in += 0.02;
         }
-        let (l, _) = best.unwrap_or_else(|| (self.split(t, (ra + rb) / 2.0, 0.0).expect("a thin layout"), 0.0));
-        // The chosen one's fit, counted on the finer cells the objects are placed by.
-        let work = l.work_area(0.0, AREA_CELL);
-        let mut fit = WORK_LOAD * work / effective.max(1e-12);
-        for (p, share) in l.regions.iter().zip(shares) {
-            fit = fit.min(REGION_LOAD * p.area() / share.max(1e-12));
-        }
+        let (l, _) =
+            best.unwrap_or_else(|| (self.split(t, (ra + rb) / 2.0, 0.0, widen, rb).expect("a thin layout"), 0.0));
+        let fit = fit_of(&l, AREA_CELL);
         (l, fit)
     }
 
-    /// T regions of `spread` (at most; less where their slots are narrower) beyond `r_in`.
-    fn split(&self, t: usize, r_in: Real, spread: Real) -> Option<SiteLayout> {
-        let [ra, rb] = self.radii;
+    /// T regions of `spread` (at most; less where their slots are narrower) beyond `r_in`,
+    /// the work area `widen` beyond their angles on either side, their outer arc at `rb`.
+    fn split(&self, t: usize, r_in: Real, spread: Real, widen: Real, rb: Real) -> Option<SiteLayout> {
+        let ra = self.radii[0];
         let [a0, a1] = self.angles;
         let slot = (a1 - a0) / t as Real;
         let width = spread.min(slot - 2.0 * (SITE_GAP / r_in).min(1.0)).max(1e-3);
@@ -216,9 +242,11 @@ impl ArmSite {
         let at = |r: Real, a: Real| [round(self.centre.x + r * a.cos()), round(self.centre.y + r * a.sin())];
         let mut points = Vec::with_capacity(t);
         let mut regions = Vec::with_capacity(t);
+        let mut spans = Vec::with_capacity(t);
         for j in 0..t {
             let c = a0 + (j as Real + 0.5) * slot;
             let (f0, f1) = (c - width / 2.0, c + width / 2.0);
+            spans.push([f0 - widen, f1 + widen]);
             let arcs = (width / 10f64.to_radians()).ceil().max(1.0) as usize;
             let mut v = vec![at(r_in, f1), at(r_in, f0)];
             for k in 0..=arcs {
@@ -231,7 +259,14 @@ impl ArmSite {
             points.push(v);
             regions.push(poly);
         }
-        Some(SiteLayout { centre: self.centre, radii: [ra, r_in - SITE_GAP], angles: self.angles, points, regions })
+        Some(SiteLayout {
+            centre: self.centre,
+            radii: [ra, r_in - SITE_GAP],
+            angles: self.angles,
+            spans,
+            points,
+            regions,
+        })
     }
 }
 
@@ -249,6 +284,9 @@ pub struct SiteLayout {
     pub points: Vec<Vec<[Real; 2]>>,
     /// The regions.
     pub regions: Vec<ConvexPolygon>,
+    /// The angles about the centre, `[from, to]`, the work area lies at: each region's
+    /// own, widened as far as the objects need (`ArmSite::layout`).
+    pub spans: Vec<[Real; 2]>,
 }
 
 impl SiteLayout {
@@ -259,8 +297,16 @@ impl SiteLayout {
         if r < self.radii[0] + radius || r > self.radii[1] - radius {
             return false;
         }
-        let off = (d.y.atan2(d.x) - self.angles[0]).rem_euclid(TAU);
+        let a = d.y.atan2(d.x);
+        let off = (a - self.angles[0]).rem_euclid(TAU);
         if off > self.angles[1] - self.angles[0] {
+            return false;
+        }
+        let inset = radius / r;
+        if !self.spans.iter().any(|[f0, f1]| {
+            let o = (a - f0).rem_euclid(TAU);
+            o >= inset && o <= f1 - f0 - inset
+        }) {
             return false;
         }
         // Clear of both sides' rays from the centre.

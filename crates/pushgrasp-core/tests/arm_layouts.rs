@@ -163,6 +163,49 @@ fn layouts_hold_the_sweep_on_both_arms_for_every_t() {
     }
 }
 
+/// Where they fit there, the objects lie in front of the regions, as in the paper: each
+/// object's direction from the first joint within some region's angles, so that a push
+/// straight outwards carries it towards a region. 2 cm cubes at N = 200, T = 2, fit so on
+/// both arms; 5 cm cubes at N = 100, T = 1 on the TX90 need the work area widened, and
+/// then some object lies beside the region.
+#[test]
+fn objects_lie_in_front_of_the_regions_where_they_fit() {
+    let angles = |d: &SceneDesc, c: Point| -> (Vec<Real>, Vec<[Real; 2]>) {
+        let at = |x: &[Real; 2]| (x[1] - c.y).atan2(x[0] - c.x);
+        let spans = d
+            .regions
+            .iter()
+            .map(|r| {
+                // Offsets from the first vertex's angle, unwrapped (a region spans at most 120 degrees).
+                let a0 = at(&r.polygon[0]);
+                let offs: Vec<Real> = r.polygon.iter().map(|x| (at(x) - a0 + PI).rem_euclid(TAU) - PI).collect();
+                let lo = offs.iter().cloned().fold(Real::INFINITY, Real::min);
+                let hi = offs.iter().cloned().fold(-Real::INFINITY, Real::max);
+                [a0 + lo, a0 + hi]
+            })
+            .collect();
+        (d.objects.iter().map(|o| at(&[o.pose[0], o.pose[1]])).collect(), spans)
+    };
+    let in_front = |a: Real, spans: &[[Real; 2]]| spans.iter().any(|[lo, hi]| (a - lo).rem_euclid(TAU) <= hi - lo);
+    for ur10 in [false, true] {
+        let p = GenParams { n: 200, regions: 2, size: 0.02, seed: 3, ..GenParams::default() };
+        let d = check(ur10, &p);
+        let (objects, spans) = angles(&d, site(ur10).centre);
+        for (o, a) in d.objects.iter().zip(objects) {
+            assert!(
+                in_front(a, &spans),
+                "ur10 {ur10}: object {} at {:.1} degrees, regions {spans:?}",
+                o.id,
+                a.to_degrees()
+            );
+        }
+    }
+    let p = GenParams { n: 100, regions: 1, size: 0.05, seed: 3, ..GenParams::default() };
+    let d = check(false, &p);
+    let (objects, spans) = angles(&d, site(false).centre);
+    assert!(objects.iter().any(|&a| !in_front(a, &spans)), "widened: some object beside the region");
+}
+
 /// The site's maps are the ones a scene at its home builds: `Scene::new` accepts a scene on
 /// each arm (objects reachable, capacities feasible, home reachable at transit_z).
 #[test]

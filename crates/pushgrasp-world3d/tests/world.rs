@@ -159,9 +159,12 @@ fn open_loop_matches_the_2d_prediction() {
         errs.sort_by(Real::total_cmp);
         let median = errs[errs.len() / 2];
         assert!(median < 0.025, "median displacement error {median:.4} m over {} object-pushes", errs.len());
+        // Without feedback the plan's pushes are not all where it meant them, so J need not
+        // reach the plan's 0 (README, "Execution in 3D"), but most of the way.
+        let start = pushgrasp_core::cost::Cost::of(&s).expect("J").total;
         assert!(
-            (sum.final_cost - p.final_cost()).abs() < 0.1,
-            "J {} against the plan's {}",
+            sum.final_cost < 0.25 * start,
+            "J {} after the open loop, from {start}, against the plan's {}",
             sum.final_cost,
             p.final_cost()
         );
