@@ -133,9 +133,51 @@ fn arm_large() -> String {
     out
 }
 
+/// docs/results/execute.csv (`bench execute`): per arm, labelling and N, the median over
+/// seeds of each seed's ratios, grasps alone over pushes and grasps, in 3D closed loops.
+fn execute() -> String {
+    let rows = csv("execute.csv");
+    let mut out = String::from(
+        "| arm, cubes | labels | N | seeds | execution time in 3D, grasps only / full (median) | actions, grasps only / full (median) | loops sorted | lost | knocked |\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    let mut keys: Vec<(String, String, u64)> = Vec::new();
+    for r in &rows {
+        let k = (r["arm"].clone(), r["labels"].clone(), num(r, "n") as u64);
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    for (arm, labels, n) in keys {
+        let sel: Vec<_> =
+            rows.iter().filter(|r| r["arm"] == arm && r["labels"] == labels && num(r, "n") as u64 == n).collect();
+        let of = |seed: &str, planner: &str| {
+            sel.iter()
+                .find(|r| r["seed"] == seed && r["planner"] == planner)
+                .unwrap_or_else(|| panic!("{arm} {n} {seed} {planner}"))
+        };
+        let mut seeds: Vec<&str> = sel.iter().map(|r| r["seed"].as_str()).collect();
+        seeds.dedup();
+        let ratio = |k: &str| median(seeds.iter().map(|s| num(of(s, "grasps"), k) / num(of(s, "full"), k)).collect());
+        let sorted = sel.iter().filter(|r| r["solved"] == "true").count();
+        let total = |k: &str| sel.iter().map(|r| num(r, k)).sum::<f64>();
+        let cubes = if arm == "TX90" { "TX90, 2 cm" } else { "UR10, 5 cm" };
+        out += &format!(
+            "| {cubes} | {labels} | {n} | {} | {:.2}x | {:.2}x | {sorted}/{} | {} | {} |\n",
+            seeds.len(),
+            ratio("duration_s"),
+            ratio("actions"),
+            sel.len(),
+            total("lost"),
+            total("knocked")
+        );
+    }
+    out
+}
+
 fn table(name: &str) -> String {
     match name {
         "arm-large" => arm_large(),
+        "execute" => execute(),
         "speedup" => speedup(),
         "horizon" => horizon(),
         _ => panic!("README names an unknown generated table {name:?}"),
