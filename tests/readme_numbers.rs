@@ -134,11 +134,12 @@ fn arm_large() -> String {
 }
 
 /// docs/results/execute.csv (`bench execute`): per arm, labelling and N, the median over
-/// seeds of each seed's ratios, grasps alone over pushes and grasps, in 3D closed loops.
+/// seeds of each seed's ratios, grasps alone over pushes and grasps, in 3D closed loops,
+/// over the seeds whose both loops sorted.
 fn execute() -> String {
     let rows = csv("execute.csv");
     let mut out = String::from(
-        "| arm, cubes | labels | N | seeds | execution time in 3D, grasps only / full (median) | actions, grasps only / full (median) | loops sorted | lost | knocked |\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| arm, cubes | labels | N | seeds (both loops sorted / run) | execution time in 3D, grasps only / full (median) | actions, grasps only / full (median) | loops sorted | lost | knocked |\n|---|---|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let mut keys: Vec<(String, String, u64)> = Vec::new();
     for r in &rows {
@@ -157,12 +158,15 @@ fn execute() -> String {
         };
         let mut seeds: Vec<&str> = sel.iter().map(|r| r["seed"].as_str()).collect();
         seeds.dedup();
+        // A ratio only where both loops of a seed sorted.
+        let all_seeds = seeds.len();
+        seeds.retain(|s| of(s, "full")["solved"] == "true" && of(s, "grasps")["solved"] == "true");
         let ratio = |k: &str| median(seeds.iter().map(|s| num(of(s, "grasps"), k) / num(of(s, "full"), k)).collect());
         let sorted = sel.iter().filter(|r| r["solved"] == "true").count();
         let total = |k: &str| sel.iter().map(|r| num(r, k)).sum::<f64>();
         let cubes = if arm == "TX90" { "TX90, 2 cm" } else { "UR10, 5 cm" };
         out += &format!(
-            "| {cubes} | {labels} | {n} | {} | {:.2}x | {:.2}x | {sorted}/{} | {} | {} |\n",
+            "| {cubes} | {labels} | {n} | {}/{all_seeds} | {:.2}x | {:.2}x | {sorted}/{} | {} | {} |\n",
             seeds.len(),
             ratio("duration_s"),
             ratio("actions"),
