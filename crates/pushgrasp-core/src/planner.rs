@@ -21,6 +21,7 @@ use crate::grasp::plan_grasps;
 use crate::horizon::Memo;
 use crate::math::{Point, Real};
 use crate::outcome::{best, played, strands_parked};
+use crate::placement::FallbackCaps;
 use crate::plan::{Action, Plan, Status, Step};
 use crate::push::plan_pushes;
 use crate::scene::Scene;
@@ -124,7 +125,9 @@ fn decide_inner(
     };
     // No action lowers J: make room in the regions (crate::placement::make_room), or say why not.
     chosen
-        .or_else(|| fallback(scene, &cost, ee, opts, sim, memo, park).map(|o| (o, false)))
+        .or_else(|| {
+            fallback(scene, &cost, ee, opts, sim, memo, park.then_some(&FallbackCaps::DEFAULT)).map(|o| (o, false))
+        })
         .ok_or_else(|| stuck_reason(scene, &cost))
 }
 
@@ -137,10 +140,11 @@ fn room_outcome(scene: &Scene, ee: &Point, opts: &PlanOptions, m: &crate::placem
     Outcome { transit: action.transit_from(ee), seconds, action, state, cost_after: m.cost_after, region: m.region }
 }
 
-/// When no action lowers J: a progress or tidy move (`make_room`), else, with `park`, the
-/// appendix's buffer fallback: an object parked on a buffer location, raising J, taken only
-/// if the planner's own next decisions (at most 2T + 4, played out here with the same
-/// options, parking not allowed) reach a state below this one in (J, V) (see
+/// When no action lowers J: a progress or tidy move (`make_room`), else, with `park` (the
+/// fallback's caps where parking is allowed; `None` within a play-out, whose make-room
+/// moves keep the default caps), the appendix's buffer fallback: an object parked on a
+/// buffer location, raising J, taken only if the planner's own next decisions (at most
+/// `play_out(T)`, 2T + 4, played out here with the same options, parking not allowed) reach a state below this one in (J, V) (see
 /// `make_room`). Decisions are deterministic, so the plan then follows exactly that
 /// continuation: over the states outside such continuations (J, V) falls at every step,
 /// which is why the plan ends. Last, with `park`, a misplaced object set down overhanging
@@ -153,22 +157,22 @@ fn fallback(
     opts: &PlanOptions,
     sim: &dyn Simulator,
     memo: &Memo,
-    park: bool,
+    park: Option<&FallbackCaps>,
 ) -> Option<Outcome> {
     use crate::placement::{make_room, park_candidates, parked, potential, RoomMove};
+    let caps = park.unwrap_or(&FallbackCaps::DEFAULT);
     let gap = opts.grasp.placement.clearance;
     let parked_now = parked(scene, &opts.grasp.placement);
     let spent = |a: &Action| crate::outcome::spent_by(scene, a, ee, opts);
-    if let Some(m) = make_room(scene, cost, &spent, gap, &parked_now) {
+    if let Some(m) = make_room(scene, cost, &spent, gap, &parked_now, caps) {
         return Some(room_outcome(scene, ee, opts, &m));
     }
-    if !park {
-        return None;
-    }
+    // No parking within a play-out.
+    park?;
     let (j0, v0) = (cost.total, potential(scene, gap));
     let eps = crate::cost::progress_eps(j0);
-    let steps = 2 * scene.regions().len() + 4;
-    for (object, to) in park_candidates(scene, cost, &opts.grasp.placement) {
+    let steps = caps.play_out(scene.regions().len());
+    for (object, to) in park_candidates(scene, cost, &opts.grasp.placement, caps) {
         let mut state = scene.clone();
         state.set_pose(object, to);
         let first = RoomMove { object, to, region: None, cost_after: crate::cost::cost(&state) };
@@ -183,7 +187,7 @@ fn fallback(
             here = o.action.end();
         }
     }
-    crate::placement::overhang(scene, cost, &spent, gap).map(|m| room_outcome(scene, ee, opts, &m))
+    crate::placement::overhang(scene, cost, &spent, gap, caps).map(|m| room_outcome(scene, ee, opts, &m))
 }
 
 /// The paper's planning by the low-level planners alone: the larger of G's exact and P's
@@ -313,6 +317,28 @@ pub fn plan_with(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator, control
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The play-out of a parking (`FallbackCaps::play_out`, 2T + 4): a 3-cycle of full
+    /// one-slot regions, free room only beyond the row, so that only parking helps (a
+    /// move to a buffer location, `region` None). The next decision, moving an object into
+    /// the freed region, takes J below where it was, so a play-out of 1 decision takes the parking and one of 0
+    /// finds nothing. (2T + 4 is far more than needed: see `FallbackCaps`.)
+    #[test]
+    fn a_parking_is_played_out_until_it_pays() {
+        let scene = crate::placement::cycle_row(3, 0.036);
+        let cost = Cost::of(&scene).unwrap();
+        let opts = PlanOptions { grasp_only: true, record_time: false, ..PlanOptions::default() };
+        let sim = crate::simulate::KinematicModel;
+        let caps = FallbackCaps::DEFAULT;
+        let parks = |caps: &FallbackCaps| {
+            let o = fallback(&scene, &cost, &scene.home(), &opts, &sim, &Memo::default(), Some(caps));
+            o.is_some_and(|o| o.region.is_none())
+        };
+        assert!(parks(&caps));
+        assert!(parks(&FallbackCaps { play_out_per_region: 0, play_out_extra: 1, ..caps }));
+        assert!(!parks(&FallbackCaps { play_out_per_region: 0, play_out_extra: 0, ..caps }));
+        assert_eq!(caps.play_out(3), 10);
+    }
 
     /// `Status::Stuck`'s reason, `next`'s and `serve`'s messages are these words (they
     /// were strings before `NoAction`).

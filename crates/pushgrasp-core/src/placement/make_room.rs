@@ -25,6 +25,7 @@
 //! often before it is at most 1e-9 (sorted), so the plan ends. (The buffer fallback, which
 //! raises J, is argued in `planner::fallback`.)
 
+use super::caps::FallbackCaps;
 use super::cells::{on_cell, Cells};
 use crate::cost::Cost;
 use crate::math::{Pose, Real};
@@ -32,11 +33,6 @@ use crate::obstacles::Obstacles;
 use crate::plan::Action;
 use crate::reach::Reachability;
 use crate::scene::Scene;
-
-/// Candidate tidy moves re-solved at most (best first) before giving up. Each try re-solves
-/// J, so this bounds a decision with no move to 64 solves. Set when the tidy move was
-/// written, not tuned: a larger cap only matters where the first 64 candidates all raise J.
-const MOST_TRIES: usize = 64;
 
 /// A move of the fallback: object `object` set down at `to`, leaving J = `cost_after`.
 #[derive(Clone, Debug)]
@@ -55,7 +51,7 @@ struct Move {
 }
 
 /// The fallback's move when no action lowers J (see the module's header): a progress
-/// move if one exists, else a tidy move; `None` when neither exists. `spent` is what a move
+/// move if one exists, else a tidy move (at most `caps.most_tries` tried); `None` when neither exists. `spent` is what a move
 /// costs from where the arm is (J_rate's denominator: transit or seconds).
 pub(crate) fn make_room(
     scene: &Scene,
@@ -63,6 +59,21 @@ pub(crate) fn make_room(
     spent: &dyn Fn(&Action) -> Real,
     gap: Real,
     parked: &[bool],
+    caps: &FallbackCaps,
+) -> Option<RoomMove> {
+    make_room_with(scene, cost, spent, gap, parked, caps, &crate::cost::cost)
+}
+
+/// [`make_room`], a tidy move's J re-solved by `resolve` (`cost::cost`; a test
+/// passes another to see where the tries stop).
+fn make_room_with(
+    scene: &Scene,
+    cost: &Cost,
+    spent: &dyn Fn(&Action) -> Real,
+    gap: Real,
+    parked: &[bool],
+    caps: &FallbackCaps,
+    resolve: &dyn Fn(&Scene) -> Real,
 ) -> Option<RoomMove> {
     let t = scene.regions().len();
     let n = scene.objects().len();
@@ -166,11 +177,11 @@ pub(crate) fn make_room(
     }
     // Enabling first, then the most cells freed, the most blocked, the least spent.
     tidy.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.total_cmp(&b.1)));
-    for (_, _, m, pose) in tidy.into_iter().take(MOST_TRIES) {
+    for (_, _, m, pose) in tidy.into_iter().take(caps.most_tries) {
         let mut s = scene.clone();
         s.set_pose(m.object, pose);
         // Re-solved, so that J not rising is exact, not a prediction.
-        let j_post = crate::cost::cost(&s);
+        let j_post = resolve(&s);
         if j_post <= cost.total {
             return Some(outcome(&m, pose, j_post));
         }
@@ -192,4 +203,77 @@ pub(crate) fn potential(scene: &Scene, gap: Real) -> usize {
             Some(1 + lat.regions[j].blockers.iter().filter(|b| b.contains(&k)).count())
         })
         .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
+
+    /// A 5 cm box of category 0 askew (turned 0.4) in a 50 cm region of its own with
+    /// room for hundreds of cells, and one of category 1 outside a region too narrow for
+    /// any cell: J > 0, no progress move, a tidy move to any of the big region's cells.
+    fn askew_and_stranded() -> Scene {
+        let b = |id: &str, category, pose| ObjectDesc {
+            id: id.into(),
+            category,
+            shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
+            pose,
+            height: None,
+        };
+        Scene::new(&SceneDesc {
+            categories: 2,
+            objects: vec![b("askew", 0, [0.02, 1.03, 0.4]), b("stranded", 1, [0.0, 1.5, 0.0])],
+            regions: vec![
+                RegionDesc {
+                    id: "big".into(),
+                    polygon: vec![[-0.25, 0.8], [0.25, 0.8], [0.25, 1.3], [-0.25, 1.3]],
+                    capacity: vec![1, 0],
+                },
+                RegionDesc {
+                    id: "narrow".into(),
+                    polygon: vec![[-0.25, 1.6], [0.25, 1.6], [0.25, 1.64], [-0.25, 1.64]],
+                    capacity: vec![0, 1],
+                },
+            ],
+            base: [0.0, 0.0],
+            reach: ReachDesc::Annulus([0.1, 2.0]),
+            home: None,
+            pusher_width: 0.08,
+            pusher_thickness: 0.02,
+            friction: None,
+        })
+        .unwrap()
+    }
+
+    /// `most_tries` (64): with every tidy try's re-solved J rising (as it could only by
+    /// rounding), the fallback stops after 64 solves with no move; at 65 it tries the 65th
+    /// candidate, which here does not rise, and takes it.
+    #[test]
+    fn tidy_moves_stop_after_64_tries() {
+        let scene = askew_and_stranded();
+        let cost = Cost::of(&scene).unwrap();
+        assert!(cost.total > 0.0);
+        let spent = |a: &Action| a.transit_from(&scene.home());
+        let gap = crate::placement::PlacementOptions::default().clearance;
+        let parked = [false, false];
+        let real = make_room(&scene, &cost, &spent, gap, &parked, &FallbackCaps::DEFAULT).expect("a tidy move");
+        assert_eq!((real.object, real.region), (0, Some(0)), "{real:?}");
+        let tries = std::cell::Cell::new(0usize);
+        let rising = |s: &Scene| {
+            tries.set(tries.get() + 1);
+            if tries.get() <= 64 {
+                Real::INFINITY
+            } else {
+                crate::cost::cost(s)
+            }
+        };
+        let caps = FallbackCaps::DEFAULT;
+        assert!(make_room_with(&scene, &cost, &spent, gap, &parked, &caps, &rising).is_none());
+        assert_eq!(tries.get(), 64);
+        tries.set(0);
+        let next = FallbackCaps { most_tries: 65, ..caps };
+        let m = make_room_with(&scene, &cost, &spent, gap, &parked, &next, &rising).expect("the 65th try");
+        assert_eq!((tries.get(), m.object), (65, 0));
+    }
 }

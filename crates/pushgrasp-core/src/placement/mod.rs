@@ -16,13 +16,14 @@
 //! `fine.rs` the fine search and best fit where the grids have no room; `buffer.rs` buffer
 //! locations; and the fallback when no action lowers J: `cells.rs` every region's cell
 //! lattice, `make_room.rs` its progress and tidy moves, `park.rs` the buffer fallback,
-//! `overhang.rs` the last resort.
+//! `overhang.rs` the last resort, `caps.rs` the caps on their searches.
 //!
 //! Public for [`PlacementOptions`] (part of `GraspOptions`) and the grasp planner's
 //! brute-force twin (`tests/grasp.rs`).
 
 mod buffer;
 mod candidates;
+mod caps;
 mod cells;
 mod fine;
 mod footprint;
@@ -39,6 +40,9 @@ use buffer::buffer_candidates;
 use grid::region_candidates;
 
 pub use candidates::{PlacementOptions, Placements};
+#[cfg(test)]
+pub(crate) use caps::cycle_row;
+pub(crate) use caps::FallbackCaps;
 pub(crate) use make_room::{make_room, potential, RoomMove};
 pub(crate) use overhang::overhang;
 pub(crate) use park::{park_candidates, parked};

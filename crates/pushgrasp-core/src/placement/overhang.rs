@@ -1,6 +1,7 @@
 //! The fallback's last resort (issue 15): a misplaced object set down overhanging its
 //! assigned region.
 
+use super::caps::FallbackCaps;
 use super::cells::SETTLE;
 use super::fine::{fine_grid, scan};
 use super::footprint::fits_for;
@@ -10,11 +11,6 @@ use crate::math::{Point, Pose, Real, Vector};
 use crate::obstacles::Obstacles;
 use crate::plan::Action;
 use crate::scene::Scene;
-
-/// Free poses of the overhang search at most per object (the scan ends there), each
-/// re-solved for J, the best J_rate taken: a bound on the last resort's cost (16 solves per
-/// misplaced object), set when the move was written, not tuned.
-const OVERHANG_FREE: usize = 16;
 
 /// The last resort when neither a progress nor a tidy move nor parking helps (issue 15):
 /// a misplaced object set down with its reference point at least [`SETTLE`] inside its
@@ -28,8 +24,15 @@ const OVERHANG_FREE: usize = 16;
 /// then a fine grid of positions over the region, 8 turns each; the best J_rate among the
 /// first free ones. J drops by the object's share (its assignment stays feasible), so the
 /// termination argument of `make_room.rs`'s header holds: J falls. A region with no pose
-/// that far inside and free gets no overhang.
-pub(crate) fn overhang(scene: &Scene, cost: &Cost, spent: &dyn Fn(&Action) -> Real, gap: Real) -> Option<RoomMove> {
+/// that far inside and free gets no overhang. The scan stops at `caps.overhang_free` free
+/// poses.
+pub(crate) fn overhang(
+    scene: &Scene,
+    cost: &Cost,
+    spent: &dyn Fn(&Action) -> Real,
+    gap: Real,
+    caps: &FallbackCaps,
+) -> Option<RoomMove> {
     let n = scene.objects().len();
     if scene.regions().is_empty() || n == 0 || cost.total <= 0.0 {
         return None;
@@ -56,7 +59,7 @@ pub(crate) fn overhang(scene: &Scene, cost: &Cost, spent: &dyn Fn(&Action) -> Re
             let width = shape.support(&Vector::x()).1 - shape.support(&Vector::x()).0;
             let height = shape.support(&Vector::y()).1 - shape.support(&Vector::y()).0;
             let grid = fine_grid(scene, region, (width.min(height) / 4.0).max(1e-3));
-            scan(grid, at.theta, OVERHANG_FREE, |pose| {
+            scan(grid, at.theta, caps.overhang_free, |pose| {
                 let free = free(&pose);
                 if free {
                     found.push(pose);
@@ -101,5 +104,34 @@ mod tests {
         assert!(!inside, "{:?}", end.pose(0));
         // Its reference point at least the arm's placement precision inside (it was 1 um).
         assert!(end.regions()[0].polygon.contains(&end.pose(0).point(), -SETTLE), "{:?}", end.pose(0));
+    }
+}
+
+#[cfg(test)]
+mod cap_tests {
+    use super::*;
+    use crate::placement::caps::FallbackCaps;
+
+    /// `overhang_free` (16): a neighbour where the object's nudged pose would be, so the
+    /// fine grid (1.25 cm) is scanned from the region's far corner, column by column, 4
+    /// free poses a column; the scan stops at 16 free poses, the 4th column's, and the
+    /// best of them is taken, while at 17 the 17th, the next column's nearest the object,
+    /// is.
+    #[test]
+    fn the_overhang_scan_stops_at_16_free_poses() {
+        let region = vec![[-0.25, 1.0], [0.25, 1.0], [0.25, 1.055], [-0.25, 1.055]];
+        let s = crate::scene::boxes_scene(0.05, &[[-0.05, 0.7, 0.3], [0.0, 1.0275, 0.0]], region, [0.1, 2.0]);
+        let cost = Cost::of(&s).unwrap();
+        assert!(cost.share(0) > 0.0 && cost.share(1) == 0.0);
+        let spent = |a: &Action| a.transit_from(&s.home());
+        let gap = crate::placement::PlacementOptions::default().clearance;
+        let caps = FallbackCaps::DEFAULT;
+        let at16 = overhang(&s, &cost, &spent, gap, &caps).expect("an overhang");
+        let at17 = overhang(&s, &cost, &spent, gap, &FallbackCaps { overhang_free: 17, ..caps }).expect("one");
+        assert_eq!((at16.object, at17.object), (0, 0));
+        let far = |m: &RoomMove| (m.to.point() - s.pose(0).point()).norm();
+        assert!(far(&at17) < far(&at16), "{:?} then {:?}", at16.to, at17.to);
+        let x = |m: &RoomMove| (m.to.x * 1e4).round() / 1e4;
+        assert_eq!((x(&at16), x(&at17)), (-0.2, -0.1875), "{:?} then {:?}", at16.to, at17.to);
     }
 }

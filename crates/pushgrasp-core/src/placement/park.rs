@@ -3,6 +3,7 @@
 
 use super::buffer::{region_separations, BufferGrid};
 use super::candidates::PlacementOptions;
+use super::caps::FallbackCaps;
 use super::cells::{on_cell, Cells};
 use super::footprint::fits_for;
 use crate::cost::Cost;
@@ -33,15 +34,6 @@ pub(crate) fn parked(scene: &Scene, opts: &PlacementOptions) -> Vec<bool> {
         .collect()
 }
 
-/// Buffers kept per object to park, by each of two orders (nearest to its assigned region,
-/// nearest to itself). Every candidate is played out for 2T + 4 of the planner's own
-/// decisions before one is taken, the fallback's costliest step, so candidates are few:
-/// at most `PARK_OBJECTS` x 2 x `PARK_SPOTS`. Set when parking was written, not tuned.
-const PARK_SPOTS: usize = 2;
-/// Objects tried for parking at most (the cycle's misplaced objects first, by the value of
-/// parking them, then those lying askew), for the same reason as [`PARK_SPOTS`].
-const PARK_OBJECTS: usize = 6;
-
 /// The buffer fallback (appendix): objects to lift out of a region onto a free buffer
 /// location, best first. Every buffer sample point counts as a buffer whether or not it
 /// meets the strict condition, with its distances treated as 0 (the appendix's
@@ -49,8 +41,14 @@ const PARK_OBJECTS: usize = 6;
 /// misplaced objects lying in a region (a cyclic dependency, case III-B) come first, by
 /// that value; then objects lying askew in a region, most cells blocked first (a region
 /// jammed so that no cell is free for any of them). The caller plays each out before it
-/// takes one, because parking raises the true J.
-pub(crate) fn park_candidates(scene: &Scene, cost: &Cost, opts: &PlacementOptions) -> Vec<(usize, Pose)> {
+/// takes one, because parking raises the true J. At most `caps.park_objects` objects,
+/// each with up to `caps.park_spots` spots by each of two orders.
+pub(crate) fn park_candidates(
+    scene: &Scene,
+    cost: &Cost,
+    opts: &PlacementOptions,
+    caps: &FallbackCaps,
+) -> Vec<(usize, Pose)> {
     let t = scene.regions().len();
     let n = scene.objects().len();
     if t == 0 || n == 0 {
@@ -71,7 +69,7 @@ pub(crate) fn park_candidates(scene: &Scene, cost: &Cost, opts: &PlacementOption
         .map(|&(i, j)| (lat.regions[j].blockers.iter().filter(|b| b.contains(&i)).count(), i))
         .collect();
     askew.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
-    let objects = cycle.into_iter().chain(askew.into_iter().map(|(_, i)| i)).take(PARK_OBJECTS);
+    let objects = cycle.into_iter().chain(askew.into_iter().map(|(_, i)| i)).take(caps.park_objects);
     let sep = region_separations(scene);
     let mut out = Vec::new();
     for i in objects {
@@ -89,7 +87,7 @@ pub(crate) fn park_candidates(scene: &Scene, cost: &Cost, opts: &PlacementOption
             order.sort_by(|a, b| key(a).total_cmp(&key(b)));
             let mut found = 0;
             for p in order {
-                if found >= PARK_SPOTS {
+                if found >= caps.park_spots {
                     break;
                 }
                 if fits_for(scene, &obstacles, shape, p, gap, i) {
@@ -103,4 +101,54 @@ pub(crate) fn park_candidates(scene: &Scene, cost: &Cost, opts: &PlacementOption
         out.extend(kept.into_iter().map(|p| (i, p)));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::placement::caps::cycle_row;
+
+    /// Objects per parked object in `cands`, in their order.
+    fn spots(cands: &[(usize, Pose)]) -> Vec<(usize, usize)> {
+        let mut out: Vec<(usize, usize)> = Vec::new();
+        for &(i, _) in cands {
+            match out.last_mut() {
+                Some((o, n)) if *o == i => *n += 1,
+                _ => out.push((i, 1)),
+            }
+        }
+        out
+    }
+
+    /// `park_objects` (6): an 8-cycle's misplaced objects all lie in regions, yet only the
+    /// first 6 by the value of parking them are tried; at 7 the seventh is too.
+    #[test]
+    fn parking_tries_six_objects() {
+        let scene = cycle_row(8, 0.1);
+        let cost = Cost::of(&scene).unwrap();
+        let opts = PlacementOptions::default();
+        let caps = FallbackCaps::DEFAULT;
+        let six = spots(&park_candidates(&scene, &cost, &opts, &caps));
+        assert_eq!(six.len(), 6, "{six:?}");
+        let seven = spots(&park_candidates(&scene, &cost, &opts, &FallbackCaps { park_objects: 7, ..caps }));
+        assert_eq!(seven.len(), 7, "{seven:?}");
+        assert_eq!(seven[..6], six[..], "the next value adds an object, the first six as they were");
+    }
+
+    /// `park_spots` (2): each object keeps the 2 nearest free spots by each of two orders
+    /// (its region, itself), 2 to 4 in all as the orders share some (here 3 or 4); at 3,
+    /// up to 6, more in all.
+    #[test]
+    fn parking_keeps_two_spots_by_each_order() {
+        let scene = cycle_row(4, 0.1);
+        let cost = Cost::of(&scene).unwrap();
+        let opts = PlacementOptions::default();
+        let caps = FallbackCaps::DEFAULT;
+        let two = spots(&park_candidates(&scene, &cost, &opts, &caps));
+        assert_eq!(two.len(), 4, "{two:?}");
+        assert!(two.iter().all(|&(_, n)| (2..=4).contains(&n)) && two.iter().any(|&(_, n)| n == 4), "{two:?}");
+        let three = spots(&park_candidates(&scene, &cost, &opts, &FallbackCaps { park_spots: 3, ..caps }));
+        assert!(two.iter().zip(&three).all(|(a, b)| a.0 == b.0 && b.1 >= a.1), "{two:?} then {three:?}");
+        assert!(three.iter().any(|&(_, n)| n > 4), "{three:?}");
+    }
 }
