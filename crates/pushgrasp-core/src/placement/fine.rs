@@ -1,6 +1,6 @@
 //! Where a region's grids hold no room free for everyone: the fine search (positions a
 //! fraction of the object's width apart, several orientations each), then the region's own
-//! best fit; and the fine grid and scan they share with the overhang move.
+//! best fit; and the fine grid, its poses and the scan they share with the overhang move.
 
 use super::candidates::{PlacementOptions, Placements};
 use super::footprint::{fits, Inset};
@@ -22,28 +22,38 @@ pub(crate) fn turns(theta0: Real) -> impl Iterator<Item = Real> {
     (0..TURNS).map(move |k| theta0 + k as Real * std::f64::consts::PI / TURNS as Real)
 }
 
-/// The scan of the fine searches (the fine search and the overhang): positions `lo + (a,
-/// b) step` of a [`fine_grid`] in order, at each its [`turns`] from `theta0` in order, each
-/// pose shown to `counts`; the first pose it counts ends its position's turns, and the
-/// scan ends once `most` were counted.
-pub(crate) fn scan(
+/// A [`fine_grid`]'s poses in the fine searches' order, each with its position's number:
+/// positions `lo + (a, b) step` (`a` outer), at each its [`turns`] from `theta0`.
+pub(crate) fn grid_poses(
     (lo, step, nx, ny): (Point, Real, i64, i64),
     theta0: Real,
-    most: usize,
-    mut counts: impl FnMut(Pose) -> bool,
-) {
+) -> impl Iterator<Item = (usize, Pose)> {
+    (0..=nx).flat_map(move |a| {
+        (0..=ny).flat_map(move |b| {
+            let position = (a * (ny + 1) + b) as usize;
+            turns(theta0)
+                .map(move |theta| (position, Pose::new(lo.x + a as Real * step, lo.y + b as Real * step, theta)))
+        })
+    })
+}
+
+/// The scan of the fine searches (the fine search over its cached list, the overhang over
+/// [`grid_poses`]): `poses` in order, grouped by position number, each pose shown to
+/// `counts`; the first pose it counts ends its position's poses, and the scan ends once
+/// `most` were counted.
+pub(crate) fn scan(poses: impl IntoIterator<Item = (usize, Pose)>, most: usize, mut counts: impl FnMut(Pose) -> bool) {
     let mut counted = 0;
-    for a in 0..=nx {
-        for b in 0..=ny {
-            for theta in turns(theta0) {
-                if counts(Pose::new(lo.x + a as Real * step, lo.y + b as Real * step, theta)) {
-                    counted += 1;
-                    if counted >= most {
-                        return;
-                    }
-                    break;
-                }
+    let mut done = None;
+    for (position, pose) in poses {
+        if done == Some(position) {
+            continue;
+        }
+        if counts(pose) {
+            counted += 1;
+            if counted >= most {
+                return;
             }
+            done = Some(position);
         }
     }
 }
@@ -168,43 +178,25 @@ pub(crate) fn fine_search(
         })
         .fold(Real::INFINITY, Real::min);
     // The poses inside the region depend on it and the shape alone: listed once per
-    // problem (`problem_cache.rs`), each with its position's number, in `scan`'s order.
+    // problem (`problem_cache.rs`), each with its position's number, in `grid_poses`' order.
     let inside = || {
         let grid = fine_grid(scene, region, (width * opts.fine_step).max(1e-3));
-        let mut list = Vec::new();
-        let mut k = 0usize;
-        scan(grid, theta0, usize::MAX, |pose| {
-            let inside = v.iter().all(|q| region.contains(&pose.apply(q), -gap / 2.0));
-            if inside && region.contains(&pose.point(), 0.0) {
-                list.push((k / TURNS, pose));
-            }
-            k += 1;
-            false
-        });
-        list
+        grid_poses(grid, theta0)
+            .filter(|(_, pose)| {
+                v.iter().all(|q| region.contains(&pose.apply(q), -gap / 2.0)) && region.contains(&pose.point(), 0.0)
+            })
+            .collect::<Vec<_>>()
     };
     let list = match scene.shape_index(shape) {
         Some(s) => scene.cache().positions(j, s, gap, opts.fine_step, inside),
         None => std::sync::Arc::new(inside()),
     };
     // One orientation free for everyone per position is enough; blocked ones are kept too.
-    let mut found = 0;
-    let mut done = None;
-    for &(position, pose) in list.iter() {
-        if done == Some(position) {
-            continue;
-        }
-        if let Some(blocker) = fits(scene, obstacles, shape, &pose, gap) {
-            out.push(pose, Some(j), blocker);
-            if blocker.is_none() {
-                found += 1;
-                if found >= opts.max_fine {
-                    return;
-                }
-                done = Some(position);
-            }
-        }
-    }
+    scan(list.iter().copied(), opts.max_fine, |pose| {
+        let Some(blocker) = fits(scene, obstacles, shape, &pose, gap) else { return false };
+        out.push(pose, Some(j), blocker);
+        blocker.is_none()
+    });
 }
 
 #[cfg(test)]
@@ -214,6 +206,34 @@ mod tests {
     /// One 5 mm object and one region; the reach is an annulus of radius 2 m about (0, 0).
     fn scene(polygon: Vec<[Real; 2]>) -> Scene {
         crate::scene::boxes_scene(0.005, &[[0.0, 0.5, 0.0]], polygon, [0.1, 2.0])
+    }
+
+    /// The scan's rule on a sequence: the first pose counted ends its position (the rest of
+    /// position 1 and 3 is not shown), and the scan ends at `most` counted (position 4 is
+    /// never shown). A pose is counted when its x is odd.
+    #[test]
+    fn scan_ends_a_position_at_its_first_count_and_stops_at_most() {
+        let poses = [(0, 0.0), (0, 2.0), (1, 4.0), (1, 5.0), (1, 7.0), (2, 8.0), (3, 9.0), (3, 11.0), (4, 13.0)];
+        let mut shown = Vec::new();
+        scan(poses.map(|(k, x)| (k, Pose::new(x, 0.0, 0.0))), 2, |p| {
+            shown.push(p.x);
+            p.x as i64 % 2 == 1
+        });
+        assert_eq!(shown, [0.0, 2.0, 4.0, 5.0, 8.0, 9.0]);
+    }
+
+    /// `grid_poses` numbers positions as the scan's grid order: `a` outer, `b` inner,
+    /// [`TURNS`] poses each from `theta0`.
+    #[test]
+    fn grid_poses_number_positions_in_order() {
+        let poses: Vec<(usize, Pose)> = grid_poses((Point::new(1.0, 2.0), 0.5, 1, 2), 0.25).collect();
+        assert_eq!(poses.len(), 2 * 3 * TURNS);
+        for (k, &(position, pose)) in poses.iter().enumerate() {
+            let (a, b) = (position / 3, position % 3);
+            assert_eq!(position, k / TURNS);
+            assert_eq!((pose.x, pose.y), (1.0 + 0.5 * a as Real, 2.0 + 0.5 * b as Real), "{k}");
+            assert_eq!(pose.theta, 0.25 + (k % TURNS) as Real * std::f64::consts::PI / TURNS as Real);
+        }
     }
 
     /// Regression (issue 15): the fine search's positions were a grid over the region's

@@ -3,7 +3,7 @@
 
 use super::caps::FallbackCaps;
 use super::cells::SETTLE;
-use super::fine::{fine_grid, scan};
+use super::fine::{fine_grid, grid_poses, scan};
 use super::footprint::fits_for;
 use super::make_room::RoomMove;
 use crate::cost::Cost;
@@ -59,7 +59,7 @@ pub(crate) fn overhang(
             let width = shape.support(&Vector::x()).1 - shape.support(&Vector::x()).0;
             let height = shape.support(&Vector::y()).1 - shape.support(&Vector::y()).0;
             let grid = fine_grid(scene, region, (width.min(height) / 4.0).max(1e-3));
-            scan(grid, at.theta, caps.overhang_free, |pose| {
+            scan(grid_poses(grid, at.theta), caps.overhang_free, |pose| {
                 let free = free(&pose);
                 if free {
                     found.push(pose);
