@@ -8,19 +8,20 @@
 use plotters::style::{Color, HSLColor, RGBColor};
 use pushgrasp_core::scene::Scene;
 
-/// The tab10 palette, for up to ten categories (or regions).
-pub(crate) const PALETTE: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
+/// The tab10 palette, for up to ten categories (or regions): the core's, which the bench
+/// crate's charts share.
+pub(crate) const PALETTE: [RGBColor; 10] = rgb(pushgrasp_core::TAB10);
+
+/// `colours` as plotters' colours.
+const fn rgb(colours: [[u8; 3]; 10]) -> [RGBColor; 10] {
+    let mut out = [RGBColor(0, 0, 0); 10];
+    let mut k = 0;
+    while k < out.len() {
+        out[k] = RGBColor(colours[k][0], colours[k][1], colours[k][2]);
+        k += 1;
+    }
+    out
+}
 pub(super) const INK: RGBColor = RGBColor(40, 40, 40);
 pub(super) const MUTED: RGBColor = RGBColor(110, 110, 110);
 pub(super) const REACH: RGBColor = RGBColor(150, 150, 150);

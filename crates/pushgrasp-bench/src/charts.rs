@@ -7,20 +7,6 @@ use plotters::style::FontStyle;
 use std::path::Path;
 use std::sync::Once;
 
-/// The pictures' tab10 palette (src/render/colours.rs), so that charts and scenes read alike.
-const PALETTE: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
-
 /// The font family of every text: the embedded DejaVu Sans (no system fonts needed).
 const FONT: &str = "sans-serif";
 
@@ -123,7 +109,9 @@ impl Chart {
         Y: Ranged<ValueType = f64>,
     {
         for (k, s) in self.series.iter().enumerate() {
-            let color = PALETTE[k % PALETTE.len()];
+            // The pictures' palette (the core's), so that charts and scenes read alike.
+            let [r, g, b] = pushgrasp_core::TAB10[k % pushgrasp_core::TAB10.len()];
+            let color = RGBColor(r, g, b);
             chart
                 .draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2)))?
                 .label(s.name.as_str())
