@@ -2,6 +2,7 @@
 //! baselines measured in the same run. Results are checked as well as timed.
 
 use crate::charts::{Chart, Series};
+use crate::table::{self, grouped_header};
 use anyhow::{ensure, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use pathfinding::kuhn_munkres::kuhn_munkres_min;
@@ -211,26 +212,22 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
             .zip(scene.poses())
             .filter(|(a, b)| *a != *b)
             .count();
-        let _ = writeln!(
-            md,
-            "| {n} | 4 | 16 | {:.2} | {:.2} | {:.0} | {:.0}x | {er:.4} | {dr:.4} | {:.2} | {:.2} | {moved} |",
-            exact_s * 1e3,
-            serial_s * 1e3,
-            dense_s * 1e3,
-            dense_s / serial_s,
-            with_s * 1e3,
-            physics_s * 1e3
-        );
-        let _ = writeln!(
-            csv,
-            "{n},4,16,{:.3},{:.3},{:.1},{:.1},{er:.6},{dr:.6},{:.3},{:.3},{moved}",
-            exact_s * 1e3,
-            serial_s * 1e3,
-            dense_s * 1e3,
-            dense_s / serial_s,
-            with_s * 1e3,
-            physics_s * 1e3
-        );
+        let speedup = dense_s / serial_s;
+        let row = table::Row::default()
+            .same(n)
+            .same(4)
+            .same(16)
+            .num(exact_s * 1e3, 2, 3)
+            .num(serial_s * 1e3, 2, 3)
+            .num(dense_s * 1e3, 0, 1)
+            .cell(format!("{speedup:.0}x"), format!("{speedup:.1}"))
+            .num(er, 4, 6)
+            .num(dr, 4, 6)
+            .num(with_s * 1e3, 2, 3)
+            .num(physics_s * 1e3, 2, 3)
+            .same(moved);
+        md.push_str(&row.md());
+        csv.push_str(&row.csv());
     }
     md.push_str(&model_against_physics(quick)?);
     std::fs::create_dir_all(out)?;
@@ -468,14 +465,9 @@ pub fn horizon(out: &Path, quick: bool) -> Result<String> {
     let bar = ProgressBar::new((tasks * configs.len()) as u64);
     bar.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]").expect("template"));
 
-    let mut md = String::from("| task | N | T |");
+    let names: Vec<&str> = configs.iter().map(|(name, _)| name.as_str()).collect();
+    let mut md = grouped_header(&["task", "N", "T"], &names, &["actions", "transit (m)", "ms/decision"]);
     let mut csv = String::from("task,n,t,planner,actions,transit,solved,median_decision_ms\n");
-    for (name, _) in &configs {
-        let _ = write!(md, " actions, {name} | transit (m), {name} | ms/decision, {name} |");
-    }
-    md.push_str("\n|---:|---:|---:|");
-    md.push_str(&"---:|".repeat(3 * configs.len()));
-    md.push('\n');
     // Per planner: (actions, transit, decision ms) of every task.
     let mut per: Vec<Vec<(f64, f64, f64)>> = vec![Vec::new(); configs.len()];
     for (k, &(n, t, seed)) in params.iter().enumerate() {

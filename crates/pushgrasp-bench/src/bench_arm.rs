@@ -14,6 +14,7 @@ use crate::bench::{median, median_seconds};
 use crate::bench_scale::thread_cpu;
 use crate::charts::{Chart, Series};
 use crate::sweep::{SweepArm, SWEEP_N};
+use crate::table::grouped_header;
 use anyhow::{ensure, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use pushgrasp_core::arm::{Arm, ArmReach, Chain, Heights, MapOptions};
@@ -329,13 +330,9 @@ fn horizon(out: &Path, quick: bool) -> Result<String> {
         .map(|k| if quick { (12, 2, 100) } else { (rng.gen_range(20..=30), rng.gen_range(2..=4usize), 100 + k as u64) })
         .collect();
     let bar = bar(tasks * configs.len());
-    let mut md = String::from("## The high-level planner on the TX90's layouts (C = 2, 80/20)\n\n| task | N | T |");
-    for (name, _) in &configs {
-        let _ = write!(md, " actions, {name} | arm s, {name} | transit m, {name} |");
-    }
-    md.push_str("\n|---:|---:|---:|");
-    md.push_str(&"---:|".repeat(3 * configs.len()));
-    md.push('\n');
+    let names: Vec<&str> = configs.iter().map(|(name, _)| name.as_str()).collect();
+    let mut md = String::from("## The high-level planner on the TX90's layouts (C = 2, 80/20)\n\n");
+    md.push_str(&grouped_header(&["task", "N", "T"], &names, &["actions", "arm s", "transit m"]));
     let mut csv = String::from("task,n,t,planner,actions,duration,transit,solved\n");
     let mut per: Vec<Vec<Figures>> = vec![Vec::new(); configs.len()];
     for (k, &(n, t, seed)) in params.iter().enumerate() {

@@ -10,6 +10,7 @@ mod bench_scale;
 mod bench_session;
 mod charts;
 mod sweep;
+mod table;
 
 use anyhow::{anyhow, Context, Result};
 use clap::Parser;
