@@ -11,6 +11,13 @@
 //!   decisions (once; 0 to 2 in the other 125);
 //! - the overhang: 113 objects searched, 62 moves taken; the scan stopped at the cap of 16
 //!   free poses for 5 objects.
+//!
+//! And at the neighbour values, each cap alone (the caps read from the environment in a
+//! build not committed), the CI fuzzer's 2000 cases (`tests/fuzz_planner.rs`) end stuck
+//! exactly as `fuzz::STUCK_SEEDS` lists, but with 5 parking objects: seed 768 then ends
+//! stuck. Unchanged: 1 tidy try; 15 or 17 overhang poses; 1 or 3 parking spots; 7 parking
+//! objects; a 2T + 3 play-out. (No play-out at all leaves seeds 22, 768 and 792 stuck.)
+//! Only stuck or not was compared, not the plans.
 
 /// The caps of the make-room fallback (`make_room.rs`, `park.rs`, `overhang.rs`, and the
 /// planner's play-out of a parking). Not user options: they bound work, and only tests
