@@ -1,9 +1,9 @@
-//! `pushgrasp fuzz`: the planner fuzzer (pushgrasp-core's `fuzz`) run long, every case's
+//! `pushgrasp fuzz`: the planner fuzzer (pushgrasp-testkit's `fuzz`) run long, every case's
 //! plan checked in process; a panic is caught, counted and reported with its seed.
 
 use anyhow::Result;
-use pushgrasp_core::fuzz::{run, FuzzFailure};
 use pushgrasp_core::plan::Status;
+use pushgrasp_testkit::fuzz::{run, FuzzFailure};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
 

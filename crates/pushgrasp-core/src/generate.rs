@@ -243,8 +243,10 @@ fn with_arm_heights(mut desc: SceneDesc, p: &GenParams) -> Result<SceneDesc, Gen
     Ok(desc)
 }
 
-/// A seeded object shape in its own frame, as written and as a polygon.
-pub(crate) fn make_shape(shapes: Shapes, size: Real, rng: &mut ChaCha8Rng) -> (ShapeDesc, ConvexPolygon) {
+/// A seeded object shape in its own frame, as written and as a polygon: `generate`'s own
+/// draw (a `size` cube, or with [`Shapes::Mixed`] a box or an irregular 3-, 5- or 6-gon
+/// about its centre of mass), for generators of other layouts that want its shapes.
+pub fn make_shape(shapes: Shapes, size: Real, rng: &mut ChaCha8Rng) -> (ShapeDesc, ConvexPolygon) {
     let boxed = |w: Real, h: Real| {
         let (w, h) = (round6(w), round6(h));
         (ShapeDesc::Box { w, h }, ConvexPolygon::rectangle(w, h).expect("positive box"))

@@ -71,11 +71,9 @@ pub(crate) mod action;
 pub mod arm;
 pub mod arm_site;
 pub mod cost;
-pub mod crowded;
 pub(crate) mod dependency;
 pub mod duration;
 pub mod feedback;
-pub mod fuzz;
 pub mod generate;
 pub mod grasp;
 pub mod horizon;
@@ -99,19 +97,20 @@ pub mod simulate;
 pub mod transport;
 
 pub use action::Action;
-pub use cost::{cost, is_sorted, Cost};
-pub use generate::{generate, GenError, GenParams, Labels, Shapes};
+pub use cost::{cost, is_sorted, progress_eps, Cost};
+pub use generate::{generate, make_shape, GenError, GenParams, Labels, Shapes, GAP};
 pub use grasp::{plan_grasps, Grasp, GraspChoice, GraspOptions};
-pub use math::{Point, Pose, Real, Vector};
+pub use math::{Isometry, Point, Pose, Real, Vector};
 pub use options::{Branching, PlanOptions, RateBy};
 pub use outcome::{ActionSet, Outcome};
 pub use plan::{Plan, Status, Step};
 pub use planner::{decide, next_action, next_action_from, plan, plan_with, Control, NoAction};
+pub use polygon::ConvexPolygon;
 pub use push::{plan_pushes, Push, PushChoice, PushOptions, PushSearch};
 pub use reach::{Reach, Reachability};
 pub use scene::{
     ArmDesc, ArmModel, Object, ObjectDesc, Problem, ReachDesc, Region, RegionDesc, Scene, SceneDesc, SceneError,
-    ShapeDesc,
+    ShapeDesc, MAX_PENETRATION,
 };
 pub use session::{Answer, Session};
 pub use simulate::{KinematicModel, Simulator};

@@ -5,12 +5,12 @@
 
 use proptest::prelude::*;
 use pushgrasp_core::cost::{is_sorted, Cost};
-use pushgrasp_core::crowded::{crowded, CrowdedParams};
 use pushgrasp_core::generate::Labels;
 use pushgrasp_core::plan::{Plan, Status};
 use pushgrasp_core::planner::{plan, PlanOptions};
 use pushgrasp_core::scene::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
 use pushgrasp_core::simulate::KinematicModel;
+use pushgrasp_testkit::crowded::{crowded, CrowdedParams};
 
 fn grasp_only(scene: &Scene) -> Plan {
     plan(scene, &PlanOptions { grasp_only: true, record_time: false, ..PlanOptions::default() }, &KinematicModel)
@@ -192,4 +192,46 @@ fn a_sorted_scene_with_a_tiny_j_gets_no_action() {
         let p = plan(&scene, &o, &KinematicModel);
         assert!(p.solved() && p.steps.is_empty());
     }
+}
+
+/// Regression (issue 15): an object wider than its region (J counts reference points)
+/// is set down with its reference point inside and its footprint overhanging; no grasp
+/// grid, lattice cell or buffer took it before, and grasp-only planning was stuck.
+/// (Moved here from `placement/overhang.rs` with the fuzzer's plan checks, which live in
+/// the test kit.)
+#[test]
+fn an_object_wider_than_its_region_overhangs_it() {
+    let s = Scene::new(&SceneDesc {
+        categories: 1,
+        objects: vec![ObjectDesc {
+            id: "o0".into(),
+            category: 0,
+            shape: ShapeDesc::Box { w: 0.05, h: 0.05 },
+            pose: [0.0, 1.3, 0.3],
+            height: None,
+        }],
+        regions: vec![RegionDesc {
+            id: "r".into(),
+            polygon: vec![[-0.25, 1.0], [0.25, 1.0], [0.25, 1.04], [-0.25, 1.04]],
+            capacity: vec![1],
+        }],
+        base: [0.0, 0.0],
+        reach: pushgrasp_core::ReachDesc::Annulus([0.1, 2.0]),
+        home: None,
+        pusher_width: 0.08,
+        pusher_thickness: 0.02,
+        friction: None,
+    })
+    .unwrap();
+    let opts = PlanOptions { grasp_only: true, record_time: false, ..Default::default() };
+    let plan = plan(&s, &opts, &KinematicModel);
+    assert!(plan.solved(), "{:?}", plan.status);
+    pushgrasp_testkit::fuzz::check(&s, &opts, &plan, false).unwrap();
+    let mut end = s.clone();
+    end.set_poses(&plan.steps.last().unwrap().state);
+    let inside = end.regions()[0].polygon.contains_polygon(&end.placed(0), 0.0);
+    assert!(!inside, "{:?}", end.pose(0));
+    // Its reference point at least the arm's placement precision (1 mm, the fallback's
+    // `SETTLE`) inside (it was 1 um).
+    assert!(end.regions()[0].polygon.contains(&end.pose(0).point(), -1e-3), "{:?}", end.pose(0));
 }

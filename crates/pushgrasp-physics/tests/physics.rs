@@ -279,7 +279,7 @@ fn fuzzed_plans_in_physics_pass_every_check() {
     let cases = std::env::var("PUSHGRASP_FUZZ_PHYSICS_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(100u64);
     let sim = Rapier::default();
     let failures: Vec<String> = (0..cases)
-        .filter_map(|seed| pushgrasp_core::fuzz::run(3_000_000 + seed, 8, &sim, true).err().map(|e| e.to_string()))
+        .filter_map(|seed| pushgrasp_testkit::fuzz::run(3_000_000 + seed, 8, &sim, true).err().map(|e| e.to_string()))
         .collect();
     assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
 }

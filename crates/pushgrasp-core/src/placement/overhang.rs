@@ -79,27 +79,3 @@ pub(crate) fn overhang(scene: &Scene, cost: &Cost, spent: &dyn Fn(&Action) -> Re
     }
     best.map(|b| b.1)
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Regression (issue 15): an object wider than its region (J counts reference points)
-    /// is set down with its reference point inside and its footprint overhanging; no grasp
-    /// grid, lattice cell or buffer took it before, and grasp-only planning was stuck.
-    #[test]
-    fn an_object_wider_than_its_region_overhangs_it() {
-        let region = vec![[-0.25, 1.0], [0.25, 1.0], [0.25, 1.04], [-0.25, 1.04]];
-        let s = crate::scene::boxes_scene(0.05, &[[0.0, 1.3, 0.3]], region.clone(), [0.1, 2.0]);
-        let opts = crate::options::PlanOptions { grasp_only: true, record_time: false, ..Default::default() };
-        let plan = crate::planner::plan(&s, &opts, &crate::simulate::KinematicModel);
-        assert!(plan.solved(), "{:?}", plan.status);
-        crate::fuzz::check(&s, &opts, &plan, false).unwrap();
-        let mut end = s.clone();
-        end.set_poses(&plan.steps.last().unwrap().state);
-        let inside = end.regions()[0].polygon.contains_polygon(&end.placed(0), 0.0);
-        assert!(!inside, "{:?}", end.pose(0));
-        // Its reference point at least the arm's placement precision inside (it was 1 um).
-        assert!(end.regions()[0].polygon.contains(&end.pose(0).point(), -SETTLE), "{:?}", end.pose(0));
-    }
-}

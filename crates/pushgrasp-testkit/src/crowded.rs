@@ -12,16 +12,13 @@
 //! uniformly in a random region, at a random angle (their bodies may stick out); the others
 //! anywhere on the table in front of the base (y above the base), inside the reach annulus
 //! by one bounding radius and with reference points outside every region (their bodies
-//! may reach in). Objects keep [`crate::generate::GAP`] from each other; a generator that
+//! may reach in). Objects keep [`pushgrasp_core::GAP`] from each other; a generator that
 //! runs out of tries fails rather than overlap them.
-//!
-//! Internal: public only for the tests' crowded scenes and the `crowded` example; not part of
-//! the API (lib.rs is the front door).
 
-use crate::generate::{generate, make_shape, GenError, GenParams, Labels, Shapes, GAP};
-use crate::math::{Isometry, Point, Real};
-use crate::polygon::ConvexPolygon;
-use crate::scene::{ObjectDesc, ReachDesc, SceneDesc};
+use pushgrasp_core::{
+    generate, make_shape, ConvexPolygon, GenError, GenParams, Isometry, Labels, ObjectDesc, Point, ReachDesc, Real,
+    SceneDesc, Shapes, GAP,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
@@ -183,7 +180,7 @@ pub fn crowded(p: &CrowdedParams) -> Result<SceneDesc, GenError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::Scene;
+    use pushgrasp_core::Scene;
 
     /// Valid scenes, the same for the same parameters, with the capacities and the share
     /// of objects inside the regions that the parameters ask for.

@@ -1,11 +1,9 @@
 //! Grasp-only planning on a seeded crowded scene (issue 15), the case that used to end
-//! `stuck`: `cargo run --release -p pushgrasp-core --example crowded -- N T FILL INSIDE SEED SIZE`
+//! `stuck`: `cargo run --release -p pushgrasp-testkit --example crowded -- N T FILL INSIDE SEED SIZE`
 //! (defaults 400 4 0.55 0.4 0 0.05: 400 cubes, four regions holding 110 each).
 
-use pushgrasp_core::crowded::{crowded, CrowdedParams};
-use pushgrasp_core::planner::{plan, PlanOptions};
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::simulate::KinematicModel;
+use pushgrasp_core::{plan, KinematicModel, PlanOptions, Scene};
+use pushgrasp_testkit::crowded::{crowded, CrowdedParams};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();

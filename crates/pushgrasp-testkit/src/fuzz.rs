@@ -3,20 +3,12 @@
 //! touching or nearly touching each other, straddling region borders, inside regions;
 //! regions 3 nm to 30 cm apart), random planner options, and in-process checks of the plan
 //! ([`check`]). `tests/fuzz_planner.rs` runs it in CI; `pushgrasp fuzz` runs it long.
-//!
-//! Internal: public for `pushgrasp fuzz` and the fuzz tests.
-//!
-//! Internal: public only for the `pushgrasp fuzz` command and the fuzz tests; not part of the
-//! API (lib.rs is the front door).
 
-use crate::cost::{is_sorted, progress_eps, Cost};
-use crate::math::{Isometry, Point, Real, Vector};
-use crate::options::{Branching, PlanOptions};
-use crate::plan::{Action, Plan, Status};
-use crate::polygon::ConvexPolygon;
-use crate::push::PushOptions;
-use crate::reach::Reachability;
-use crate::scene::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc, MAX_PENETRATION};
+use pushgrasp_core::{
+    is_sorted, plan, progress_eps, Action, Branching, ConvexPolygon, Cost, Isometry, ObjectDesc, Plan, PlanOptions,
+    Point, PushOptions, ReachDesc, Reachability, Real, RegionDesc, Scene, SceneDesc, ShapeDesc, Simulator, Status,
+    Vector, MAX_PENETRATION,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::{PI, TAU};
@@ -394,14 +386,9 @@ pub const STUCK_SEEDS_BELOW: u64 = 2000;
 
 /// Plans case `seed` (at most `max_n` objects) with `sim` and checks the plan; the plan's
 /// status when it passes. A panic inside the planner propagates.
-pub fn run(
-    seed: u64,
-    max_n: usize,
-    sim: &dyn crate::simulate::Simulator,
-    physical: bool,
-) -> Result<Status, FuzzFailure> {
+pub fn run(seed: u64, max_n: usize, sim: &dyn Simulator, physical: bool) -> Result<Status, FuzzFailure> {
     let c = case(seed, max_n);
-    let plan = crate::planner::plan(&c.scene, &c.opts, sim);
+    let plan = plan(&c.scene, &c.opts, sim);
     check(&c.scene, &c.opts, &plan, physical).map_err(|failure| FuzzFailure {
         seed,
         options: Box::new(c.opts),
@@ -412,7 +399,7 @@ pub fn run(
 
 /// The scene's poses with object `i` at `pose` (for tests of the checks).
 #[cfg(test)]
-fn moved(scene: &Scene, i: usize, pose: crate::math::Pose) -> Vec<crate::math::Pose> {
+fn moved(scene: &Scene, i: usize, pose: pushgrasp_core::Pose) -> Vec<pushgrasp_core::Pose> {
     let mut s = scene.poses().to_vec();
     s[i] = pose;
     s
@@ -421,8 +408,7 @@ fn moved(scene: &Scene, i: usize, pose: crate::math::Pose) -> Vec<crate::math::P
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plan::Step;
-    use crate::simulate::KinematicModel;
+    use pushgrasp_core::{KinematicModel, Step};
 
     /// The generator makes valid scenes of every kind it promises, the same for a seed.
     #[test]
@@ -458,7 +444,7 @@ mod tests {
             .find(|c| c.scene.objects().len() >= 2 && Cost::of(&c.scene).unwrap().total > 0.1)
             .unwrap();
         let opts = PlanOptions { grasp_only: true, ..c.opts.clone() };
-        let plan = crate::planner::plan(&c.scene, &opts, &KinematicModel);
+        let plan = plan(&c.scene, &opts, &KinematicModel);
         check(&c.scene, &opts, &plan, false).unwrap();
         let first = plan.steps[0].clone();
         let broken = |f: &dyn Fn(&mut Plan)| {
