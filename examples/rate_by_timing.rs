@@ -1,5 +1,5 @@
 //! The measurements behind docs/results/rate-by.md's choice of the Cartesian estimate
-//! (`pushgrasp_core::duration`) over the arm's real joint paths for J_rate by time:
+//! (`pushgrasp_core::seconds_in`) over the arm's real joint paths for J_rate by time:
 //! what building a joint path (`arm::motion::step_motion`) for every candidate of one
 //! H = 1 decision would add to the decision, and how far the estimate is from the real
 //! `duration` of a plan's steps.
@@ -9,9 +9,9 @@
 //! by time and its steps' real durations are set against the estimate.
 
 use pushgrasp_core::arm::motion::{home_joints, step_motion};
-use pushgrasp_core::cost::Cost;
-use pushgrasp_core::duration::seconds_in;
-use pushgrasp_core::planner::{candidate_outcomes, decide, plan, ActionSet, PlanOptions, RateBy};
+use pushgrasp_core::seconds_in;
+use pushgrasp_core::Cost;
+use pushgrasp_core::{candidate_outcomes, decide, plan, ActionSet, PlanOptions, RateBy};
 use pushgrasp_physics::Rapier;
 use std::time::Instant;
 
@@ -47,7 +47,7 @@ fn main() {
             decision.push(t.elapsed().as_secs_f64());
             // The candidates a real-duration J_rate would time: those that lower J.
             let all = candidate_outcomes(&scene, &cost, &home, &opts, &Rapier::default(), ActionSet::WithRunnersUp);
-            let eps = pushgrasp_core::cost::progress_eps(cost.total);
+            let eps = pushgrasp_core::progress_eps(cost.total);
             let lowering: Vec<_> = all.iter().filter(|o| o.cost_after < cost.total - eps).collect();
             count = lowering.len();
             let t = Instant::now();

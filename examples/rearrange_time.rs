@@ -4,9 +4,9 @@
 //!
 //! `cargo run --release --example rearrange_time -- N DENSITY SEED [grasps|full]`
 
-use pushgrasp_core::planner::{plan, PlanOptions};
-use pushgrasp_core::rearrangement::{rearrangement, RearrangeParams};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::Scene;
+use pushgrasp_core::{plan, PlanOptions};
+use pushgrasp_core::{rearrangement, RearrangeParams};
 use std::time::Instant;
 
 fn main() {

@@ -2,8 +2,8 @@
 //! value checks every command's flags use: a leaf that subcommands import (never cli.rs).
 
 use clap::ValueEnum;
-use pushgrasp_core::planner::{Branching, PlanOptions, RateBy};
-use pushgrasp_core::push::{PushOptions, PushSearch};
+use pushgrasp_core::{Branching, PlanOptions, RateBy};
+use pushgrasp_core::{PushOptions, PushSearch};
 
 /// Options shared by `plan`, `next` and `serve`.
 #[derive(Debug, clap::Args)]
@@ -118,7 +118,6 @@ pub(crate) fn options(p: &PlannerArgs) -> PlanOptions {
         grasp_only: p.grasp_only,
         low_level_only: p.low_level_only,
         horizon: p.horizon,
-        seed: p.seed.unwrap_or(PlanOptions::default().seed),
         branching: match p.branching {
             BranchingArg::All => Branching::All,
             BranchingArg::BestPerRegion => Branching::BestPerRegion,

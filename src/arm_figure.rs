@@ -4,8 +4,8 @@
 
 use pushgrasp_core::arm::{Arm, Heights};
 use pushgrasp_core::math::{Point, Point3r, Real, Vector3r};
-use pushgrasp_core::plan::{Action, Step};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::Scene;
+use pushgrasp_core::{Action, Step};
 use pushgrasp_world3d::track::ACTING_TOL;
 use pushgrasp_world3d::{Track, WorldOptions};
 

@@ -8,10 +8,10 @@ use crate::render;
 use crate::talk::{stop_on_ctrl_c, summary, Progress};
 use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use pushgrasp_core::generate::{self, GenError, GenParams, Labels, Shapes};
-use pushgrasp_core::plan::Step;
-use pushgrasp_core::planner::{self, Control, PlanOptions};
-use pushgrasp_core::scene::{ArmModel, Scene};
+use pushgrasp_core::Step;
+use pushgrasp_core::{ArmModel, Scene};
+use pushgrasp_core::{Control, PlanOptions};
+use pushgrasp_core::{GenError, GenParams, Labels, Shapes};
 use pushgrasp_physics::Rapier;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -250,7 +250,7 @@ fn point(s: &str) -> Result<pushgrasp_core::math::Point, String> {
     let xy: Vec<&str> = s.split(',').collect();
     let [x, y] = xy[..] else { return Err("needs two numbers X,Y".into()) };
     let num = |v: &str| match v.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v.abs() <= pushgrasp_core::scene::MAX_COORD => Ok(v),
+        Ok(v) if v.is_finite() && v.abs() <= pushgrasp_core::MAX_COORD => Ok(v),
         Ok(v) => Err(format!("{v} is not a finite number within 1e4 m")),
         Err(e) => Err(format!("{v:?}: {e}")),
     };
@@ -372,13 +372,13 @@ fn plan(a: PlanArgs) -> Result<u8> {
     }
     let opts = PlanOptions { max_actions: a.max_actions, record_time: !a.no_timings, ..options(&a.planner) };
     let t0 = std::time::Instant::now();
-    let progress = Progress::new(pushgrasp_core::cost::cost(&scene), a.quiet);
+    let progress = Progress::new(pushgrasp_core::cost(&scene), a.quiet);
     let stop = stop_on_ctrl_c(&progress);
     // An unwritable --out is found before the work, not after it.
     let sink = Sink::open(a.out.as_deref())?;
     let on_step = |step: &Step| progress.step(step);
     let control = Control { on_step: Some(&on_step), stop };
-    let plan = planner::plan_with(&scene, &opts, &Rapier::default(), control);
+    let plan = pushgrasp_core::plan_with(&scene, &opts, &Rapier::default(), control);
     progress.finish();
     let seconds = t0.elapsed().as_secs_f64();
     sink.write(&pushgrasp_json::plan_to_json(&scene, &plan))?;
@@ -415,7 +415,7 @@ fn gen(a: GenArgs) -> Result<u8> {
         seed: a.seed,
     };
     let desc = match (a.arm, &a.arm_urdf) {
-        (Some(ArmArg::Tx90), _) => generate::generate_tx90(&params),
+        (Some(ArmArg::Tx90), _) => pushgrasp_core::generate_tx90(&params),
         (None, Some(urdf)) => {
             let tip = a.tip.clone().unwrap_or_default();
             let source = urdf_from(a.out.as_deref(), urdf);
@@ -429,9 +429,9 @@ fn gen(a: GenArgs) -> Result<u8> {
                     anyhow!("--arm-urdf: {what}")
                 })
                 .context("gen")?;
-            generate::generate_arm(&params, ArmModel::Chain { chain, source, tip })
+            pushgrasp_core::generate_arm(&params, ArmModel::Chain { chain, source, tip })
         }
-        (None, None) => generate::generate(&params),
+        (None, None) => pushgrasp_core::generate(&params),
     };
     let desc = desc.map_err(|e| match e {
         GenError::BadParam { param, problem } => anyhow!("--{param}: {problem}"),

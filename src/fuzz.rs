@@ -2,7 +2,7 @@
 //! plan checked in process; a panic is caught, counted and reported with its seed.
 
 use anyhow::Result;
-use pushgrasp_core::plan::Status;
+use pushgrasp_core::Status;
 use pushgrasp_testkit::fuzz::{run, FuzzFailure};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Instant;
@@ -30,10 +30,10 @@ pub struct FuzzArgs {
 pub fn fuzz(a: FuzzArgs) -> Result<u8> {
     use rayon::prelude::*;
     let t0 = Instant::now();
-    let sim: Box<dyn pushgrasp_core::simulate::Simulator> = if a.physics {
+    let sim: Box<dyn pushgrasp_core::Simulator> = if a.physics {
         Box::new(pushgrasp_physics::Rapier::default())
     } else {
-        Box::new(pushgrasp_core::simulate::KinematicModel)
+        Box::new(pushgrasp_core::KinematicModel)
     };
     // Each case on one thread (its options say so); cases side by side.
     let results: Vec<(u64, std::thread::Result<Result<Status, FuzzFailure>>)> = (a.seed..a.seed + a.cases)

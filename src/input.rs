@@ -2,7 +2,7 @@
 //! that subcommands import (never cli.rs).
 
 use anyhow::{anyhow, Context, Result};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::Scene;
 use std::io::{Read, Write};
 use std::path::Path;
 

@@ -8,7 +8,7 @@
 //! place; an annulus scene gets the same tool on a mocap body.
 
 use pushgrasp_core::math::{Isometry3r, Real, Vector3r};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::Scene;
 use std::fmt::Write;
 
 /// The arm's link radii, base first, as the 3D world has them (crates/pushgrasp-world3d).

@@ -21,8 +21,8 @@ use crate::arm_figure::{action_window, Figure};
 use crate::render::{self, hex, Look};
 use pushgrasp_core::arm::Heights;
 use pushgrasp_core::math::{Point, Point3r, Pose, Real};
-use pushgrasp_core::plan::{Action, Plan};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::Scene;
+use pushgrasp_core::{Action, Plan};
 use pushgrasp_world3d::WorldOptions;
 use serde_json::{json, Value};
 use std::f64::consts::PI;
@@ -364,8 +364,8 @@ fn data(scene: &Scene, plan: &Plan, title: &str) -> Value {
 mod tests {
     use super::*;
     use pushgrasp_core::math::Vector;
-    use pushgrasp_core::plan::{Status, Step};
-    use pushgrasp_core::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
+    use pushgrasp_core::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
+    use pushgrasp_core::{Status, Step};
 
     fn scene(first_id: &str) -> Scene {
         let rect = |x0: f64, x1: f64| vec![[x0, 1.15], [x1, 1.15], [x1, 1.65], [x0, 1.65]];
@@ -388,7 +388,7 @@ mod tests {
                 RegionDesc { id: "r1".into(), polygon: rect(0.05, 1.05), capacity: vec![0, 1] },
             ],
             base: [0.0, -0.1],
-            reach: pushgrasp_core::scene::ReachDesc::Annulus([0.2, 2.0]),
+            reach: pushgrasp_core::ReachDesc::Annulus([0.2, 2.0]),
             home: Some([0.0, 0.5]),
             pusher_width: 0.08,
             pusher_thickness: 0.02,

@@ -6,10 +6,10 @@
 use crate::arm_figure::Figure;
 use crate::replay::{fill, floating_points, legend_data, rig, rig_sample, round, scene_data};
 use anyhow::{anyhow, bail, Result};
-use pushgrasp_core::cost::Cost;
 use pushgrasp_core::math::{Point3r, Pose, Real};
-use pushgrasp_core::plan::{Plan, Status};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::Cost;
+use pushgrasp_core::Scene;
+use pushgrasp_core::{Plan, Status};
 use pushgrasp_world3d::{Frame, WorldOptions};
 use serde_json::{json, Value};
 

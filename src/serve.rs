@@ -16,7 +16,7 @@
 
 use crate::args::{options, PlannerArgs};
 use anyhow::{anyhow, Context, Result};
-use pushgrasp_core::session::Session;
+use pushgrasp_core::Session;
 use pushgrasp_json::JsonError;
 use pushgrasp_physics::Rapier;
 use serde_json::{Map, Value};
@@ -86,7 +86,7 @@ pub fn serve(a: ServeArgs) -> Result<u8> {
 }
 
 struct Server {
-    options: pushgrasp_core::planner::PlanOptions,
+    options: pushgrasp_core::PlanOptions,
     session: Option<Session<Rapier>>,
     plan_ahead: bool,
     /// The observation deadband, metres (0: none).
@@ -204,7 +204,7 @@ impl Server {
 
 /// The scene of a line: the document, or a path to its file. An arm's URDF is read relative
 /// to the scene file, or to the working directory for a document given inline.
-fn read_scene(v: &Value) -> Result<pushgrasp_core::scene::Scene, JsonError> {
+fn read_scene(v: &Value) -> Result<pushgrasp_core::Scene, JsonError> {
     match v {
         Value::String(path) => {
             let bytes = std::fs::read(path).map_err(|e| JsonError::Invalid {

@@ -4,7 +4,7 @@
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pushgrasp_core::math::Real;
-use pushgrasp_core::plan::{Plan, Status, Step};
+use pushgrasp_core::{Plan, Status, Step};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::thread::JoinHandle;
@@ -50,7 +50,7 @@ impl Progress {
         Self { bar, initial_cost, steps: AtomicUsize::new(0), done, shower }
     }
 
-    /// Called after each executed step (`planner::Control::on_step`).
+    /// Called after each executed step (`pushgrasp_core::Control::on_step`).
     pub fn step(&self, step: &Step) {
         let k = self.steps.fetch_add(1, Ordering::Relaxed) + 1;
         let removed = if self.initial_cost > 0.0 { 1.0 - step.cost_after / self.initial_cost } else { 1.0 };
@@ -74,7 +74,7 @@ static STOP: AtomicBool = AtomicBool::new(false);
 
 /// Installs the Ctrl-C handler of `plan`: the first Ctrl-C asks the planner to stop after
 /// the step under way (the partial plan is then written); a second one quits at once.
-/// Returns the flag for `planner::Control::stop`, or `None` if no handler could be set.
+/// Returns the flag for `pushgrasp_core::Control::stop`, or `None` if no handler could be set.
 pub fn stop_on_ctrl_c(progress: &Progress) -> Option<&'static AtomicBool> {
     let bar = progress.bar.clone();
     let handler = move || {

@@ -25,7 +25,7 @@
 
 use pushgrasp_core::arm::{Arm, Chain, Heights, Target};
 use pushgrasp_core::math::{Point, Point3r, Real, Vector};
-use pushgrasp_core::scene::{ArmModel, ReachDesc, DEFAULT_TOOL};
+use pushgrasp_core::{ArmModel, ReachDesc, DEFAULT_TOOL};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;

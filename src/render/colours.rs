@@ -6,7 +6,7 @@
 //! that accepts its category, and each region its own colour.
 
 use plotters::style::{Color, HSLColor, RGBColor};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::Scene;
 
 /// The tab10 palette, for up to ten categories (or regions).
 pub(crate) const PALETTE: [RGBColor; 10] = [
@@ -132,7 +132,7 @@ fn mix(weights: &[usize], colour: impl Fn(usize) -> RGBColor) -> RGBColor {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pushgrasp_core::generate::{generate, GenParams, Labels, Shapes};
+    use pushgrasp_core::{generate, GenParams, Labels, Shapes};
 
     fn scene(labels: Labels, regions: usize) -> Scene {
         let params = GenParams { n: 30, regions, labels, shapes: Shapes::Cubes, ..GenParams::default() };

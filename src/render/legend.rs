@@ -6,7 +6,7 @@ use super::strokes::{arrow, dashed};
 use super::text::{boxed_label, label, text_width, wrap, Area};
 use super::view::LEGEND_WIDTH;
 use plotters::prelude::*;
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::Scene;
 
 /// A legend item for another medium: its glyph's name, the glyph's fill and edge colours if
 /// it has them, and the words.

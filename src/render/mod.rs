@@ -22,10 +22,10 @@ pub(crate) use legend::LegendEntry;
 use legend::{capacity_words, plural, Kind, Legend, Numbering};
 use plotters::prelude::*;
 use plotters::style::RGBColor;
-use pushgrasp_core::cost::Cost;
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
-use pushgrasp_core::plan::{Action, Plan, Status};
-use pushgrasp_core::scene::{Region, Scene};
+use pushgrasp_core::Cost;
+use pushgrasp_core::{Action, Plan, Status};
+use pushgrasp_core::{Region, Scene};
 use reach::{draw_reach, reach_outline};
 use std::path::Path;
 use strokes::{arrow, dashed};
@@ -139,7 +139,7 @@ type Silhouette = Vec<(Point, Point, Real)>;
 
 /// The arm of an arm plan's steps as each action begins (forward kinematics of the step's
 /// joints at its pick, or its push's first instant on the line); none without joints.
-fn silhouettes(scene: &Scene, steps: &[pushgrasp_core::plan::Step]) -> Vec<Option<Silhouette>> {
+fn silhouettes(scene: &Scene, steps: &[pushgrasp_core::Step]) -> Vec<Option<Silhouette>> {
     let figure = crate::arm_figure::Figure::of(scene);
     steps
         .iter()
@@ -669,8 +669,8 @@ pub fn render_gif(scene: &Scene, plan: &Plan, out: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pushgrasp_core::plan::Step;
-    use pushgrasp_core::scene::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
+    use pushgrasp_core::Step;
+    use pushgrasp_core::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
 
     fn scene() -> Scene {
         let rect = |x0: f64, x1: f64| vec![[x0, 1.15], [x1, 1.15], [x1, 1.65], [x0, 1.65]];
@@ -693,7 +693,7 @@ mod tests {
                 RegionDesc { id: "r1".into(), polygon: rect(0.05, 1.05), capacity: vec![0, 1] },
             ],
             base: [0.0, -0.1],
-            reach: pushgrasp_core::scene::ReachDesc::Annulus([0.2, 2.0]),
+            reach: pushgrasp_core::ReachDesc::Annulus([0.2, 2.0]),
             home: Some([0.0, 0.5]),
             pusher_width: 0.08,
             pusher_thickness: 0.02,
@@ -799,7 +799,7 @@ mod tests {
                 capacity: vec![3],
             }],
             base: [0.0, 0.0],
-            reach: pushgrasp_core::scene::ReachDesc::Annulus([0.2, 2.0]),
+            reach: pushgrasp_core::ReachDesc::Annulus([0.2, 2.0]),
             home: None,
             pusher_width: 0.08,
             pusher_thickness: 0.02,

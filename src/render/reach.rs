@@ -9,8 +9,8 @@ use super::text::Area;
 use super::view::View;
 use plotters::prelude::*;
 use pushgrasp_core::math::{Point, Real, Vector};
-use pushgrasp_core::reach::Annulus;
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::Annulus;
+use pushgrasp_core::Scene;
 
 /// The edge of the reachable set as polylines in table metres, cut where they leave
 /// `inside` (the picture): the annulus's two circles, or for an arm the edges between the

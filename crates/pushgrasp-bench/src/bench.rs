@@ -6,10 +6,10 @@ use anyhow::{ensure, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use pathfinding::kuhn_munkres::kuhn_munkres_min;
 use pathfinding::matrix::Matrix;
-use pushgrasp_core::cost::Cost;
-use pushgrasp_core::generate::{generate, GenParams, Labels, Shapes};
-use pushgrasp_core::grasp::{plan_grasps, GraspOptions};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::Cost;
+use pushgrasp_core::Scene;
+use pushgrasp_core::{generate, GenParams, Labels, Shapes};
+use pushgrasp_core::{plan_grasps, GraspOptions};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
@@ -68,7 +68,7 @@ impl Distances {
             .iter()
             .map(|(idx, cap)| {
                 let d: Vec<f64> = idx.iter().flat_map(|&i| self.dist[i * t..(i + 1) * t].iter().copied()).collect();
-                pushgrasp_core::transport::Transport::solve(d, cap).expect("feasible").cost
+                pushgrasp_core::Transport::solve(d, cap).expect("feasible").cost
             })
             .sum()
     }
@@ -173,11 +173,11 @@ fn scene_for(n: usize, t: usize, labels: Labels, seed: u64) -> Result<Scene> {
 /// The push benchmark: the exact push decision (P and every P_j) against dense sampling
 /// under the same model, and one push played in physics, N = 200, T = 4, D = 16.
 pub fn push(out: &Path, quick: bool) -> Result<String> {
-    use pushgrasp_core::push::{plan_pushes, PushOptions, PushSearch};
-    use pushgrasp_core::simulate::Simulator;
+    use pushgrasp_core::Simulator;
+    use pushgrasp_core::{plan_pushes, PushOptions, PushSearch};
     let n = if quick { 100 } else { 200 };
     // The planner's greedy step asks for a pool of runners-up (it plays some of them).
-    let k = pushgrasp_core::planner::RUNNER_UP_POOL * pushgrasp_core::planner::PlanOptions::default().runners_up;
+    let k = pushgrasp_core::RUNNER_UP_POOL * pushgrasp_core::PlanOptions::default().runners_up;
     let mut md = format!("| N | T | D | exact P + all P_j (ms) | the same on one thread (ms) | dense, one thread (ms) | speed-up, one thread each | exact reduction | dense reduction | with {k} runners-up, both cores (ms) | physics, P (ms) | objects P moved |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     let mut csv = String::from(
         "n,t,d,exact_ms,exact_serial_ms,dense_ms,speedup,exact_reduction,dense_reduction,with_runners_up_ms,physics_ms,moved\n",
@@ -242,10 +242,10 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
 /// For every push a full plan takes: the kinematic model's predicted J against the J of
 /// what physics did, and how far physics left each moved object from the model's place.
 fn model_against_physics(quick: bool) -> Result<String> {
-    use pushgrasp_core::plan::Action;
-    use pushgrasp_core::planner::{plan, PlanOptions};
-    use pushgrasp_core::push::predict;
-    use pushgrasp_core::simulate::Simulator;
+    use pushgrasp_core::predict;
+    use pushgrasp_core::Action;
+    use pushgrasp_core::Simulator;
+    use pushgrasp_core::{plan, PlanOptions};
     let mut md = String::from("\n| scene | pushes | mean J reduction, model | mean J reduction, physics | median J error, model against physics | median position error of moved objects (mm) | 90th percentile (mm) | physics per push, median (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
     let sim = pushgrasp_physics::Rapier::default();
     let cases: &[(usize, Labels, &str)] = if quick {
@@ -324,7 +324,7 @@ struct SpeedRow {
 /// Quality: the full planner against grasps alone on the paper's first experiment (T = 2,
 /// 5 cm cubes clustered in front of the regions), unlabelled and labelled.
 pub fn speedup(out: &Path, quick: bool) -> Result<String> {
-    use pushgrasp_core::planner::{plan, PlanOptions};
+    use pushgrasp_core::{plan, PlanOptions};
     let sizes: &[usize] = if quick { &[20, 40] } else { &[50, 100, 150, 200] };
     let seeds: &[u64] = if quick { &[1] } else { &[1, 2, 3] };
     let bar = ProgressBar::new((sizes.len() * seeds.len() * 2) as u64);
@@ -449,7 +449,7 @@ pub(crate) fn median(mut v: Vec<f64>) -> f64 {
 /// then H = 1, 2, 3 with the paper's cheaper branching (the better of G_j and P_j per
 /// region); then the decision time at N = 200, T = 4 for both branchings.
 pub fn horizon(out: &Path, quick: bool) -> Result<String> {
-    use pushgrasp_core::planner::{decide, plan, Branching, PlanOptions};
+    use pushgrasp_core::{decide, plan, Branching, PlanOptions};
     use rand::{Rng, SeedableRng};
     let tasks = if quick { 2 } else { 10 };
     let (n_lo, n_hi) = if quick { (20, 30) } else { (50, 200) };

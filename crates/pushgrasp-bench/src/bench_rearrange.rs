@@ -7,11 +7,11 @@ use crate::bench::median;
 use crate::charts::{Chart, Series};
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use pushgrasp_core::feedback::feedback_vertex_set;
-use pushgrasp_core::plan::Plan;
-use pushgrasp_core::planner::{plan, PlanOptions};
-use pushgrasp_core::rearrangement::{disc_dependencies, misplaced, rearrangement, RearrangeParams};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::feedback_vertex_set;
+use pushgrasp_core::Plan;
+use pushgrasp_core::Scene;
+use pushgrasp_core::{disc_dependencies, misplaced, rearrangement, RearrangeParams};
+use pushgrasp_core::{plan, PlanOptions};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -31,7 +31,7 @@ fn figures(scene: &Scene, p: &Plan, opts: &PlanOptions) -> Figures {
     let mut state = scene.clone();
     let mut motion = 0.0;
     for s in &p.steps {
-        motion += pushgrasp_core::duration::seconds_in(&state, &s.action, &ee, &opts.motion);
+        motion += pushgrasp_core::seconds_in(&state, &s.action, &ee, &opts.motion);
         ee = s.action.end();
         state.set_poses(&s.state);
     }

@@ -17,12 +17,12 @@
 //! ahead with the 1 mm observation deadband (`snap`).
 
 use anyhow::{ensure, Context, Result};
-use pushgrasp_core::generate::{generate, GenParams};
-use pushgrasp_core::plan::Action;
-use pushgrasp_core::planner::{next_action_from, Branching, PlanOptions};
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::session::Session;
-use pushgrasp_core::simulate::Simulator;
+use pushgrasp_core::Action;
+use pushgrasp_core::Scene;
+use pushgrasp_core::Session;
+use pushgrasp_core::Simulator;
+use pushgrasp_core::{decide, Branching, PlanOptions};
+use pushgrasp_core::{generate, GenParams};
 use pushgrasp_physics::{PhysicsOptions, Rapier};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -48,11 +48,11 @@ fn closed_loop(scene: &Scene, opts: &PlanOptions, world: Option<&Rapier>, decisi
         let decided = session.decide();
         out.warm.push(t0.elapsed().as_secs_f64());
         let t0 = Instant::now();
-        let decided_ahead = ahead.next();
+        let decided_ahead = ahead.decide().ok().map(|(o, _)| (o.action, o.cost_after));
         out.prepared.push(t0.elapsed().as_secs_f64());
         let (state, ee) = (session.scene().clone(), session.ee());
         let t0 = Instant::now();
-        let fresh = next_action_from(&state, &ee, opts, &Rapier::default());
+        let fresh = decide(&state, &ee, opts, &Rapier::default()).ok().map(|(o, _)| (o.action, o.cost_after));
         out.fresh.push(t0.elapsed().as_secs_f64());
         let Ok((outcome, _)) = decided else {
             ensure!(fresh.is_none(), "decision {k}: the session found no action, a fresh next did");

@@ -4,9 +4,9 @@
 
 use anyhow::{anyhow, Result};
 use pushgrasp_core::arm::{Arm, Chain, Heights};
-use pushgrasp_core::arm_site::ArmSite;
-use pushgrasp_core::generate::{generate_on_site, GenParams, Labels, Shapes};
-use pushgrasp_core::scene::{ArmModel, ReachDesc, SceneDesc, DEFAULT_TOOL};
+use pushgrasp_core::ArmSite;
+use pushgrasp_core::{generate_on_site, GenParams, Labels, Shapes};
+use pushgrasp_core::{ArmModel, ReachDesc, SceneDesc, DEFAULT_TOOL};
 use std::sync::OnceLock;
 
 /// The sweep's N.

@@ -16,9 +16,6 @@
 //! keeps 3 cm from every region. The split radius and the regions' spread are those at
 //! which the objects asked for fit best (their area with the generator's 5 mm clearance
 //! at [`WORK_LOAD`] of the work area, each region's share at [`REGION_LOAD`] of it).
-//!
-//! Internal: public only for `gen --arm` and the sweep's layouts in the binary, and the layout
-//! tests; not part of the API (lib.rs is the front door).
 
 use crate::arm::motion::home_joints;
 use crate::arm::{Arm, ArmReach, Heights, MapOptions};
@@ -49,7 +46,9 @@ const MARGIN_SIDE: Real = 0.03;
 /// Spacing of the cells the work area's size is counted on.
 const AREA_CELL: Real = 0.01;
 
-/// The usable annular sector of an arm's maps (module doc).
+/// The usable annular sector of an arm's maps: the largest annular sector about the arm's
+/// first joint axis reachable at `grasp_z` and in `push_z`'s resolved set, less margins (8 cm
+/// inside, 3 cm outside and from the sector's sides).
 #[derive(Clone, Debug)]
 pub struct ArmSite {
     /// The arm with its maps, resolved from `home` as a scene at `home` builds them.

@@ -14,11 +14,6 @@
 //! turning, travel interpolated in joint space) make the real step longer, and where the
 //! arm cannot rise straight up to `transit_z` (near its base) `motion.rs` rises less and
 //! travel covers the rest of the height at the faster travel speed, which makes it shorter.
-//!
-//! Internal: public for the `RateBy::Time` tests and `examples/rate_by_timing.rs`.
-//!
-//! Internal: public only for `bench rearrange`, the `rate_by` tests and example; not part of
-//! the API (lib.rs is the front door).
 
 use crate::arm::{Heights, MotionOptions};
 use crate::math::{Point, Real};
@@ -41,8 +36,9 @@ pub(crate) fn segment_seconds(length: Real, speed: Real, ramp: Real) -> Real {
     }
 }
 
-/// The estimated seconds of `action` with the end effector at `ee` (module doc); `heights`
-/// for an arm.
+/// The estimated seconds of `action` with the end effector at `ee`: the arm's
+/// trapezoidal timing applied to the end effector's Cartesian path, without building the
+/// joint path (docs/results/rate-by.md); `heights` for an arm.
 pub(crate) fn action_seconds(action: &Action, ee: &Point, heights: Option<&Heights>, opts: &MotionOptions) -> Real {
     let seg = |length: Real, speed: Real| segment_seconds(length, speed, opts.ramp);
     let travel = seg((action.start() - ee).norm(), opts.travel_speed);

@@ -8,9 +8,6 @@
 //! size bound is complete. Components above [`EXACT_VERTICES`], or searches past
 //! [`EXACT_NODES`] branch nodes, fall back to a greedy (remove the vertex of largest
 //! in-degree x out-degree, then drop every chosen vertex that is not needed).
-//!
-//! Internal: public only for `bench rearrange` and its brute-force twin in the tests; not part
-//! of the API (lib.rs is the front door).
 
 use pathfinding::directed::strongly_connected_components::strongly_connected_components;
 

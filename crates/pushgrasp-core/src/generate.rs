@@ -434,7 +434,7 @@ const ANNULUS_LAYOUT: Layout = Layout {
 };
 
 /// A seeded scene like [`generate`]'s for the built-in TX90 arm (FORMATS.md, "Arms"), laid
-/// out on its site (module doc, "Arm layout"); an error when the objects do not fit it.
+/// out on its site ([`crate::ArmSite`], [`crate::SiteLayout`]); an error when the objects do not fit it.
 pub fn generate_tx90(p: &GenParams) -> Result<SceneDesc, GenError> {
     check(p)?;
     let site = tx90_site(site_heights(p)?)?;

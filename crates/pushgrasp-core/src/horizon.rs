@@ -12,12 +12,6 @@
 //! The first level's subtrees are searched in parallel (rayon) and combined by index
 //! order, so the choice is the serial one. A time budget stops expansion: nodes reached
 //! after it count as leaves, and the decision reports that it happened.
-//!
-//! Internal: public for the search's brute-force twin (`tests/horizon.rs`); callers use
-//! [`crate::plan()`] and [`crate::decide`] with `PlanOptions::horizon`.
-//!
-//! Internal: public only for the high level's brute-force twin in the tests; not part of the
-//! API (lib.rs is the front door).
 
 use crate::cost::Cost;
 use crate::math::{Point, Pose, Real};

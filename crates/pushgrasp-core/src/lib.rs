@@ -17,8 +17,10 @@
 //!   scenes like the paper's experiments from [`GenParams`].
 //! - **Planning.** [`plan()`] plans and executes from the scene's state until sorted, stuck
 //!   or out of actions, and returns a [`Plan`] (its [`Step`]s, each an [`Action`] and the
-//!   state it left, and a [`Status`]). [`next_action`] answers one decision, as the `next`
-//!   command does; a [`Session`] answers a closed loop's decisions warm. [`PlanOptions`]
+//!   state it left, and a [`Status`]). [`decide`] answers one decision (its [`Outcome`], or
+//!   [`NoAction`] saying why none); a [`Session`] answers a closed loop's decisions warm
+//!   ([`Session::decide`], or [`Session::answer`] with an arm's joint path), as the `next`
+//!   and `serve` commands do. [`PlanOptions`]
 //!   holds every setting, its `Default` the command line's: the horizon H (1, the greedy
 //!   step), [`Branching`], J_rate by transit or time ([`RateBy`]), the grasp and push
 //!   planners' [`GraspOptions`] and [`PushOptions`].
@@ -28,10 +30,43 @@
 //!   [`cost()`]), the exact greedy grasp planner G and G_j ([`plan_grasps`]) and the push
 //!   planner P and P_j ([`plan_pushes`]).
 //!
-//! The modules below hold the rest; those whose docs say "Internal" are public only so that the
-//! workspace's other crates, benchmarks and brute-force twins in `tests/` can reach them.
+//! Two modules stay public as APIs of their own: [`math`] (the planar and 3D math types,
+//! nalgebra aliases) and [`arm`] (the arm: its chain, inverse kinematics, reachability
+//! maps and joint paths, which the 3D world, the plan writer and the pictures use). Every
+//! other module is private; what it offers callers is re-exported here (rustdoc lists
+//! the items by kind below).
 //!
-//! # Example
+//! # Five minutes
+//!
+//! The core reads no files (`pushgrasp-json` does): describe a scene, here one generated
+//! like the paper's experiments, validate it, plan, and read the actions:
+//!
+//! ```
+//! use pushgrasp_core::{generate, plan, Action, GenParams, KinematicModel, PlanOptions, Scene};
+//!
+//! let desc = generate(&GenParams { n: 8, seed: 1, ..GenParams::default() })?;
+//! let scene = Scene::new(&desc)?;
+//! let opts = PlanOptions { record_time: false, ..PlanOptions::default() };
+//! let plan = plan(&scene, &opts, &KinematicModel);
+//! for (k, step) in plan.steps.iter().enumerate() {
+//!     match &step.action {
+//!         Action::Grasp { object, to, .. } => {
+//!             println!("{k}: grasp {} to ({:.3}, {:.3})", scene.objects()[*object].id, to.x, to.y)
+//!         }
+//!         Action::Push { start, direction, distance } => {
+//!             println!("{k}: push from ({:.3}, {:.3}) along {direction:?} by {distance:.3} m", start.x, start.y)
+//!         }
+//!     }
+//!     println!("   J = {:.4} m", step.cost_after);
+//! }
+//! assert!(plan.solved());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! A closed loop, where a camera reports the poses after each action, keeps one
+//! [`Session`] and calls [`Session::update`] then [`Session::decide`] per decision.
+//!
+//! # A scene by hand
 //!
 //! One box to put into one region, reached by an annulus about the origin:
 //!
@@ -67,53 +102,75 @@
 //! ```
 #![deny(missing_docs)]
 
-pub(crate) mod action;
+mod action;
 pub mod arm;
-pub mod arm_site;
-pub mod cost;
-pub(crate) mod dependency;
-pub mod duration;
-pub mod feedback;
-pub mod generate;
-pub mod grasp;
-pub mod horizon;
+mod arm_site;
+mod cost;
+mod dependency;
+mod duration;
+mod feedback;
+mod generate;
+mod grasp;
+mod horizon;
 pub mod math;
-pub mod obstacles;
-pub(crate) mod options;
-pub(crate) mod outcome;
-pub mod placement;
-pub mod plan;
-pub mod planner;
-pub mod polygon;
+mod obstacles;
+mod options;
+mod outcome;
+mod placement;
+mod plan;
+mod planner;
+mod polygon;
 mod problem_cache;
-pub mod push;
-pub mod reach;
-pub(crate) mod rearrange;
-pub mod rearrangement;
-pub mod scene;
-pub(crate) mod separate;
-pub mod session;
-pub mod simulate;
-pub mod transport;
+mod push;
+mod reach;
+mod rearrange;
+mod rearrangement;
+mod scene;
+mod separate;
+mod session;
+mod simulate;
+mod transport;
 
-pub use action::Action;
-pub use cost::{cost, is_sorted, progress_eps, Cost};
-pub use generate::{generate, make_shape, GenError, GenParams, Labels, Shapes, GAP};
-pub use grasp::{plan_grasps, Grasp, GraspChoice, GraspOptions};
+// A scene: as written, validated, and its parts.
 pub use math::{Isometry, Point, Pose, Real, Vector};
-pub use options::{Branching, PlanOptions, RateBy};
-pub use outcome::{ActionSet, Outcome};
-pub use plan::{Plan, Status, Step};
-pub use planner::{decide, next_action, next_action_from, plan, plan_with, Control, NoAction};
-pub use polygon::ConvexPolygon;
-pub use push::{plan_pushes, Push, PushChoice, PushOptions, PushSearch};
-pub use reach::{Reach, Reachability};
+pub use polygon::{ConvexPolygon, PolygonError};
+pub use reach::{Annulus, Reach, Reachability};
 pub use scene::{
-    ArmDesc, ArmModel, Object, ObjectDesc, Problem, ReachDesc, Region, RegionDesc, Scene, SceneDesc, SceneError,
-    ShapeDesc, MAX_PENETRATION,
+    disc_pairs, ArmDesc, ArmModel, Object, ObjectDesc, Problem, Pusher, ReachDesc, Region, RegionDesc, Scene,
+    SceneDesc, SceneError, ShapeDesc, DEFAULT_FRICTION, DEFAULT_HEIGHT, DEFAULT_TOOL, MAX_COORD, MAX_PENETRATION,
+    MEMBERSHIP_TOL,
 };
+pub use separate::{MAX_SEPARATED_OVERLAP, SEPARATION_CLEARANCE, SEPARATION_ROUNDS};
+
+// Seeded scenes: the paper's experiments, an arm's site and layout, rearrangements.
+pub use arm_site::{ArmSite, NoSite, SiteLayout};
+pub use generate::{
+    generate, generate_arm, generate_on_site, generate_tx90, make_shape, GenError, GenParams, Labels, Shapes, GAP,
+    MAX_OBJECTS,
+};
+pub use rearrangement::{disc_dependencies, misplaced, rearrangement, RearrangeParams, Rearrangement};
+
+// Planning: the loop, one decision, a closed loop's session, their options and results.
+pub use action::Action;
+pub use options::{Branching, PlanOptions, RateBy};
+pub use plan::{Plan, Status, Step};
+pub use planner::{decide, plan, plan_with, Control, NoAction};
 pub use session::{Answer, Session};
+
+// Physics: what plays a push.
 pub use simulate::{KinematicModel, Simulator};
+
+// The paper's parts, for research use and the brute-force twins.
+pub use cost::{cost, is_sorted, progress_eps, Cost};
+pub use duration::seconds_in;
+pub use feedback::{feedback_vertex_set, is_acyclic, FeedbackSet};
+pub use grasp::{plan_grasps, Grasp, GraspChoice, GraspOptions};
+pub use horizon::{search, Memo};
+pub use obstacles::Obstacles;
+pub use outcome::{candidate_outcomes, ActionSet, Outcome, RUNNER_UP_POOL};
+pub use placement::{placements, PlacementOptions, Placements};
+pub use push::{plan_pushes, predict, Push, PushChoice, PushOptions, PushSearch};
+pub use transport::Transport;
 
 /// The README's examples, compiled and run by `cargo test --doc`.
 #[cfg(doctest)]

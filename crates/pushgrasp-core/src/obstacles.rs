@@ -1,10 +1,5 @@
 //! The objects of a state as obstacles: placed polygons in a uniform grid, for fast
 //! "what does this footprint touch" queries.
-//!
-//! Internal: public for the grasp planner's brute-force twin (`tests/grasp.rs`).
-//!
-//! Internal: public only for the grasp planner's twin in the tests; not part of the API (lib.rs
-//! is the front door).
 
 use crate::math::{Point, Pose, Real};
 use crate::polygon::ConvexPolygon;

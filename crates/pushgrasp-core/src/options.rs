@@ -19,9 +19,6 @@ pub struct PlanOptions {
     pub low_level_only: bool,
     /// High-level horizon H (1 = greedy).
     pub horizon: usize,
-    /// Not read by the planner, which makes no random choice: ties are broken in a
-    /// fixed order and buffer locations are a fixed lattice, so every seed gives the same plan.
-    pub seed: u64,
     /// Record planning time (off for bit-for-bit reproducible plans).
     pub record_time: bool,
     /// The grasp planner's options.
@@ -70,7 +67,7 @@ pub enum RateBy {
     /// Metres of end-effector transit from where the arm is (Eq. transit).
     #[default]
     Transit,
-    /// Seconds of motion from where the arm is, estimated ([`crate::duration`]).
+    /// Seconds of motion from where the arm is, estimated ([`crate::seconds_in`]).
     Time,
 }
 
@@ -95,7 +92,6 @@ impl Default for PlanOptions {
             grasp_only: false,
             low_level_only: false,
             horizon: 1,
-            seed: 0,
             record_time: true,
             grasp: GraspOptions::default(),
             push: PushOptions::default(),

@@ -25,7 +25,7 @@ pub struct Outcome {
     pub cost_after: Real,
     /// Transit from the end effector's position.
     pub transit: Real,
-    /// Estimated seconds of motion from the end effector's position ([`crate::duration`]).
+    /// Estimated seconds of motion from the end effector's position ([`crate::seconds_in`]).
     pub seconds: Real,
     /// The region a region-focused action (G_j, P_j) is for; `None` for G and P.
     pub region: Option<usize>,

@@ -28,10 +28,8 @@ use crate::simulate::Simulator;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-// Their paths before they had modules of their own (kept so that code written against
-// them builds).
-pub use crate::options::{Branching, PlanOptions, RateBy};
-pub use crate::outcome::{candidate_outcomes, ActionSet, Outcome, RUNNER_UP_POOL};
+use crate::options::{Branching, PlanOptions};
+use crate::outcome::{candidate_outcomes, ActionSet, Outcome};
 
 /// Why a decision found no action.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -67,9 +65,13 @@ fn stuck_reason(scene: &Scene, cost: &Cost) -> NoAction {
     NoAction::Stuck { cost: cost.total, misplaced }
 }
 
-/// Chooses the next action from end-effector position `ee`: greedy by J_rate for H = 1,
-/// else the first action of the best branch of the horizon search. The flag says whether
-/// the time budget ran out.
+/// One decision, the one call for it outside a closed loop: the next action for the
+/// scene's state from end-effector position `ee` (`scene.home()` for a fresh start), with
+/// its outcome (`action`, the J it is predicted to leave `cost_after`, the predicted
+/// state), greedy by J_rate for H = 1, else the first action of the best branch of the
+/// horizon search; the flag says whether the time budget ran out. `Err` says why there is
+/// no action (sorted, or stuck). A closed loop keeps a [`crate::Session`] instead, which
+/// answers the same, warm.
 pub fn decide(scene: &Scene, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Result<(Outcome, bool), NoAction> {
     decide_with(scene, ee, opts, sim, &Memo::default())
 }
@@ -225,17 +227,6 @@ fn low_level_choice(
         }
     }
     grasp.filter(|g| g.cost_after < cost.total - eps)
-}
-
-/// The next action for the scene's state (the end effector at `robot.home`) and the J it
-/// is predicted to leave, or `None` when no action lowers J (sorted, or stuck).
-pub fn next_action(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Option<(Action, Real)> {
-    next_action_from(scene, &scene.home(), opts, sim)
-}
-
-/// [`next_action`] with the end effector at `ee`.
-pub fn next_action_from(scene: &Scene, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Option<(Action, Real)> {
-    decide(scene, ee, opts, sim).ok().map(|(o, _)| (o.action, o.cost_after))
 }
 
 /// How the caller of [`plan_with`] watches a run. The core does no I/O: a progress display

@@ -3,9 +3,6 @@
 //! Vertices are stored counter-clockwise whatever the input winding. Point distance is
 //! written here because the push planner needs the feature (edge or vertex Voronoi region,
 //! paper §5.2) and J calls it N·T times per evaluation; polygon-polygon queries go to parry.
-//!
-//! Internal: public only for the physics and 3D-world crates (the shapes they build bodies
-//! from) and the layout tests; not part of the API (lib.rs is the front door).
 
 use crate::math::{cross, Isometry, Point, Real, Vector};
 use parry2d_f64::query;

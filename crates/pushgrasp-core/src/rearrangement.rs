@@ -4,9 +4,6 @@
 //! its goal disc's square of 1.15 r half-side clipped by the bisectors with the
 //! neighbouring goals (1 um short of them: regions may not touch). Objects are regular
 //! polygons `shrink` smaller in radius than the discs.
-//!
-//! Internal: public only for `bench rearrange` and the rearrangement tests; not part of the API
-//! (lib.rs is the front door).
 
 use crate::math::{Point, Real, Vector};
 use crate::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};

@@ -7,7 +7,7 @@
 //! (the next decision's tree starts inside this one's when the observed state is the
 //! predicted one) and the simulator, whose own cache (`pushgrasp_physics::Rapier`'s) keeps
 //! outcomes of pushes that recur among objects that have not moved. Both are pure functions
-//! of their keys, so a session's answer is the answer of a fresh [`next_action_from`](crate::planner::next_action_from) on
+//! of their keys, so a session's answer is the answer of a fresh [`crate::decide`] on
 //! the same state and end-effector position, bit for bit (tested), only sooner; the one
 //! exception is a time budget (`PlanOptions::time_budget`), under which saved time lets the
 //! search get further. A world that reports poses up to noise never gives the predicted
@@ -45,7 +45,7 @@ pub struct Answer {
 }
 
 /// One closed loop's planner: [`Session::update`] with what was observed, then
-/// [`Session::next`].
+/// [`Session::decide`] (or [`Session::answer`]).
 pub struct Session<S: Simulator> {
     /// The fixed problem with the last observed state.
     scene: Scene,
@@ -144,7 +144,7 @@ impl<S: Simulator> Session<S> {
     }
 
     /// The observed state: every object's pose (scene order), and where the end effector is
-    /// (`None`: where the last action [`Session::next`] answered ends, or, before any,
+    /// (`None`: where the last action [`Session::decide`] answered ends, or, before any,
     /// where it was). The state is checked as a scene's poses are (finite, reachable, no
     /// overlap beyond 3 mm); on an error, which names the field (`poses[3][1]`, `ee[0]`),
     /// the session keeps its previous state. With [`Session::snapping`], objects observed
@@ -295,16 +295,7 @@ impl<S: Simulator> Session<S> {
         observed.with_poses(&poses).ok().map(|s| (s, k))
     }
 
-    /// The next action for the current state from the end effector's position, and the J
-    /// it is predicted to leave; `None` when no action lowers J (sorted, or stuck). The
-    /// same as a fresh `next` on this state and position.
-    // Named for the command it answers as; not an iterator: it does not advance the state.
-    #[allow(clippy::should_implement_trait)]
-    pub fn next(&mut self) -> Option<(Action, Real)> {
-        self.decide().ok().map(|(o, _)| (o.action, o.cost_after))
-    }
-
-    /// [`Session::next`] with, in an arm scene, the action's joint path from
+    /// [`Session::decide`]'s action and predicted J with, in an arm scene, its joint path from
     /// [`Session::joints`] (`arm::motion::step_motion`, as `plan` builds a step's), whose
     /// end the next update without joints starts from. `Err` says why there is no action:
     /// sorted, stuck, or (`NoAction::Unexecutable`) the arm cannot follow the chosen one,
@@ -326,8 +317,10 @@ impl<S: Simulator> Session<S> {
         Ok(Answer { action: o.action, predicted_cost: o.cost_after, motion })
     }
 
-    /// [`Session::next`] with the whole outcome (predicted state, transit) and whether the
-    /// time budget ran out; `Err` says why there is no action (sorted, or stuck).
+    /// The decision for the current state from the end effector's position: its outcome
+    /// (the action, the J it is predicted to leave, the predicted state, transit) and whether
+    /// the time budget ran out; `Err` says why there is no action (sorted, or stuck). The
+    /// same as a fresh [`crate::decide`] on this state and position.
     pub fn decide(&mut self) -> Result<(Outcome, bool), NoAction> {
         // A planning ahead that was stopped is over; this decision runs to its end.
         self.memo.stop_flag().store(false, Ordering::Relaxed);

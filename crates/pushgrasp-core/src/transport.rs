@@ -9,10 +9,6 @@
 //! [`Transport::move_deltas`] gives the exact change of the optimum when one object's row of
 //! distances is replaced by "0 to region j'": the grasp planner's exact J after a move
 //! (note 6), from shortest paths in the optimal solution's residual graph.
-//!
-//! Internal: public only as the type of [`crate::Cost::categories`]'s solutions and for the
-//! J benchmark's cross-check against the Hungarian method (`bench core`); not part of the
-//! API (lib.rs is the front door).
 
 use crate::math::Real;
 use std::cmp::{Ordering, Reverse};

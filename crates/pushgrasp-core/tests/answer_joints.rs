@@ -4,13 +4,13 @@
 //! joints are checked field by field.
 
 use pushgrasp_core::arm::Motion;
-use pushgrasp_core::generate::{generate_tx90, GenParams};
 use pushgrasp_core::math::{Point, Real};
-use pushgrasp_core::plan::{Action, Plan, Step};
-use pushgrasp_core::planner::{plan, PlanOptions};
-use pushgrasp_core::scene::{Scene, SceneError};
-use pushgrasp_core::session::{Answer, Session};
-use pushgrasp_core::simulate::KinematicModel;
+use pushgrasp_core::KinematicModel;
+use pushgrasp_core::{generate_tx90, GenParams};
+use pushgrasp_core::{plan, PlanOptions};
+use pushgrasp_core::{Action, Plan, Step};
+use pushgrasp_core::{Answer, Session};
+use pushgrasp_core::{Scene, SceneError};
 
 fn opts() -> PlanOptions {
     PlanOptions { record_time: false, max_actions: 5, ..PlanOptions::default() }
@@ -136,8 +136,7 @@ fn bad_joints_are_refused_by_field_and_change_nothing() {
     let p = arm_plan(&scene, &opts());
     assert_is_step(&session.answer().unwrap(), &p.steps[0], "after the refusals");
 
-    let annulus =
-        Scene::new(&pushgrasp_core::generate::generate(&GenParams { n: 5, ..GenParams::default() }).unwrap()).unwrap();
+    let annulus = Scene::new(&pushgrasp_core::generate(&GenParams { n: 5, ..GenParams::default() }).unwrap()).unwrap();
     let mut plain = Session::new(annulus.clone(), opts(), KinematicModel);
     assert_eq!(plain.joints(), None);
     assert_eq!(field(plain.update_arm(annulus.poses(), None, Some(&[0.0; 6])).unwrap_err()), "joints");

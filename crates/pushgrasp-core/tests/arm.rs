@@ -11,7 +11,7 @@ use pushgrasp_core::arm::chain::origin;
 use pushgrasp_core::arm::map::{Layer, CONTINUITY};
 use pushgrasp_core::arm::{Arm, ArmReach, Chain, Heights, Joint, MapOptions, Target};
 use pushgrasp_core::math::{Point, Point3r, Real, Vector, Vector3r};
-use pushgrasp_core::reach::Reachability;
+use pushgrasp_core::Reachability;
 use rand::{Rng, SeedableRng};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
@@ -178,16 +178,16 @@ fn range_matches_dense_stepping() {
 /// joints, every duration, the poses): with pushes and with grasps alone.
 #[test]
 fn arm_plans_are_bit_for_bit_the_same() {
-    use pushgrasp_core::generate::{generate_tx90, GenParams};
-    use pushgrasp_core::planner::{plan, PlanOptions};
-    use pushgrasp_core::scene::Scene;
-    use pushgrasp_core::simulate::KinematicModel;
+    use pushgrasp_core::KinematicModel;
+    use pushgrasp_core::Scene;
+    use pushgrasp_core::{generate_tx90, GenParams};
+    use pushgrasp_core::{plan, PlanOptions};
     let desc = generate_tx90(&GenParams { n: 8, regions: 2, seed: 3, ..GenParams::default() }).unwrap();
     let scene = Scene::new(&desc).unwrap();
     for grasp_only in [false, true] {
         let mut opts = PlanOptions { record_time: false, ..PlanOptions::default() };
         opts.grasp_only = grasp_only;
-        let bits = |p: &pushgrasp_core::plan::Plan| -> Vec<u64> {
+        let bits = |p: &pushgrasp_core::Plan| -> Vec<u64> {
             let mut v = Vec::new();
             for s in &p.steps {
                 let m = s.motion.as_ref().expect("an arm step has a motion");
@@ -219,7 +219,7 @@ fn arm_plans_are_bit_for_bit_the_same() {
 fn travel_keeps_the_tool_above_the_objects() {
     use pushgrasp_core::arm::motion::{floor, home_joints, step_motion};
     use pushgrasp_core::math::Pose;
-    use pushgrasp_core::plan::Action;
+    use pushgrasp_core::Action;
     let mixed = vec![0.05, 0.03, 0.08];
     for (name, arm, tops) in [("tx90", tx90(), vec![]), ("ur5", ur5(), vec![]), ("tx90 mixed", tx90(), mixed)] {
         let home = Point::new(0.0, 0.35);

@@ -6,13 +6,13 @@
 
 use pushgrasp_core::arm::chain::origin;
 use pushgrasp_core::arm::{Arm, Chain, Heights, Joint};
-use pushgrasp_core::arm_site::ArmSite;
-use pushgrasp_core::generate::{generate_on_site, GenParams, Labels};
 use pushgrasp_core::math::{Point, Real, Vector, Vector3r};
-use pushgrasp_core::polygon::ConvexPolygon;
-use pushgrasp_core::reach::Reachability;
-use pushgrasp_core::scene::{ArmModel, Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::ArmSite;
+use pushgrasp_core::ConvexPolygon;
+use pushgrasp_core::Reachability;
+use pushgrasp_core::{generate_on_site, GenParams, Labels};
 use pushgrasp_core::{Action, KinematicModel, PlanOptions};
+use pushgrasp_core::{ArmModel, Scene, SceneDesc, ShapeDesc};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::sync::OnceLock;
 

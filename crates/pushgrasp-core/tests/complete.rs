@@ -4,12 +4,12 @@
 //! condition.
 
 use proptest::prelude::*;
-use pushgrasp_core::cost::{is_sorted, Cost};
-use pushgrasp_core::generate::Labels;
-use pushgrasp_core::plan::{Plan, Status};
-use pushgrasp_core::planner::{plan, PlanOptions};
-use pushgrasp_core::scene::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
-use pushgrasp_core::simulate::KinematicModel;
+use pushgrasp_core::KinematicModel;
+use pushgrasp_core::Labels;
+use pushgrasp_core::{is_sorted, Cost};
+use pushgrasp_core::{plan, PlanOptions};
+use pushgrasp_core::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::{Plan, Status};
 use pushgrasp_testkit::crowded::{crowded, CrowdedParams};
 
 fn grasp_only(scene: &Scene) -> Plan {
@@ -111,7 +111,7 @@ fn a_cycle_between_full_regions_goes_through_a_buffer() {
         objects,
         regions,
         base: [0.0, -10.0],
-        reach: pushgrasp_core::scene::ReachDesc::Annulus([9.964, 10.036]),
+        reach: pushgrasp_core::ReachDesc::Annulus([9.964, 10.036]),
         home: Some([0.0, 0.0]),
         pusher_width: 0.08,
         pusher_thickness: 0.02,
@@ -175,7 +175,7 @@ fn a_sorted_scene_with_a_tiny_j_gets_no_action() {
             capacity: vec![1],
         }],
         base: [0.0, 0.0],
-        reach: pushgrasp_core::scene::ReachDesc::Annulus([0.1, 2.0]),
+        reach: pushgrasp_core::ReachDesc::Annulus([0.1, 2.0]),
         home: Some([0.0, 0.5]),
         pusher_width: 0.08,
         pusher_thickness: 0.02,
@@ -188,7 +188,7 @@ fn a_sorted_scene_with_a_tiny_j_gets_no_action() {
         PlanOptions { grasp_only: true, ..PlanOptions::default() },
         PlanOptions { horizon: 2, ..PlanOptions::default() },
     ] {
-        assert_eq!(pushgrasp_core::planner::next_action(&scene, &o, &KinematicModel), None);
+        assert!(pushgrasp_core::decide(&scene, &scene.home(), &o, &KinematicModel).is_err());
         let p = plan(&scene, &o, &KinematicModel);
         assert!(p.solved() && p.steps.is_empty());
     }

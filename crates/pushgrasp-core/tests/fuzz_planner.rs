@@ -3,8 +3,8 @@
 //! `fuzz::check`, and no case stuck but those `fuzz::STUCK_SEEDS` lists. `PUSHGRASP_FUZZ_CASES` sets the number of cases (default 2000, split
 //! over two tests), `PUSHGRASP_FUZZ_SEED` the first seed; `pushgrasp fuzz` runs it long.
 
-use pushgrasp_core::plan::Status;
-use pushgrasp_core::simulate::KinematicModel;
+use pushgrasp_core::KinematicModel;
+use pushgrasp_core::Status;
 use pushgrasp_testkit::fuzz::{run, STUCK_SEEDS, STUCK_SEEDS_BELOW};
 
 fn env(name: &str, default: u64) -> u64 {
@@ -66,6 +66,6 @@ fn fuzz_odd_seeds() {
 fn grasp_only_cases_once_stuck_solve() {
     for seed in [12, 22, 142, 253, 400, 490, 492, 578, 591, 768, 981] {
         let status = run(seed, 10, &KinematicModel, false).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!(status, pushgrasp_core::plan::Status::Solved, "seed {seed}");
+        assert_eq!(status, pushgrasp_core::Status::Solved, "seed {seed}");
     }
 }

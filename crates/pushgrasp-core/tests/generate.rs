@@ -1,7 +1,7 @@
 //! The scene generator: every scene it makes is valid, seeded and laid out as documented.
 
-use pushgrasp_core::generate::{generate, GenError, GenParams, Labels, Shapes, GAP};
-use pushgrasp_core::scene::{Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::{generate, GenError, GenParams, Labels, Shapes, GAP};
+use pushgrasp_core::{Scene, SceneDesc, ShapeDesc};
 
 const LABELS: [Labels; 3] = [Labels::Unlabelled, Labels::Labelled, Labels::Mixed];
 const SHAPES: [Shapes; 2] = [Shapes::Cubes, Shapes::Mixed];
@@ -277,9 +277,9 @@ fn bad_parameters_are_refused() {
 }
 
 /// The annulus of a generated (annulus) scene.
-fn annulus(d: &pushgrasp_core::scene::SceneDesc) -> [f64; 2] {
+fn annulus(d: &pushgrasp_core::SceneDesc) -> [f64; 2] {
     match d.reach {
-        pushgrasp_core::scene::ReachDesc::Annulus(a) => a,
+        pushgrasp_core::ReachDesc::Annulus(a) => a,
         _ => panic!("an annulus scene"),
     }
 }
@@ -290,8 +290,8 @@ fn annulus(d: &pushgrasp_core::scene::SceneDesc) -> [f64; 2] {
 /// that reach `transit_z`.
 #[test]
 fn heights_are_written_and_change_no_pose() {
-    use pushgrasp_core::generate::generate_tx90;
-    use pushgrasp_core::scene::ReachDesc;
+    use pushgrasp_core::generate_tx90;
+    use pushgrasp_core::ReachDesc;
     let base = GenParams { n: 12, regions: 2, seed: 4, ..GenParams::default() };
     let cubes = generate(&base).unwrap();
     assert!(cubes.objects.iter().all(|o| o.height == Some(0.05)));

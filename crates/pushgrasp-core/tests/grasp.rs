@@ -3,17 +3,17 @@
 mod common;
 
 use proptest::prelude::*;
-use pushgrasp_core::cost::{cost, is_sorted, Cost};
-use pushgrasp_core::grasp::{plan_grasps, GraspOptions};
-use pushgrasp_core::obstacles::Obstacles;
-use pushgrasp_core::placement::placements;
-use pushgrasp_core::plan::Status;
-use pushgrasp_core::planner::{plan, PlanOptions};
-use pushgrasp_core::simulate::KinematicModel;
+use pushgrasp_core::placements;
+use pushgrasp_core::KinematicModel;
+use pushgrasp_core::Obstacles;
+use pushgrasp_core::Status;
+use pushgrasp_core::{cost, is_sorted, Cost};
+use pushgrasp_core::{plan, PlanOptions};
+use pushgrasp_core::{plan_grasps, GraspOptions};
 
 /// J with object `i` forced into region `j` at no cost, by the Hungarian method on
 /// capacity-expanded slots (independent of the transportation solver).
-fn forced_cost(scene: &pushgrasp_core::scene::Scene, i: usize, j: usize) -> f64 {
+fn forced_cost(scene: &pushgrasp_core::Scene, i: usize, j: usize) -> f64 {
     use pathfinding::kuhn_munkres::kuhn_munkres_min;
     use pathfinding::matrix::Matrix;
     let t = scene.regions().len();
@@ -47,9 +47,9 @@ fn forced_cost(scene: &pushgrasp_core::scene::Scene, i: usize, j: usize) -> f64 
 /// Brute force: every object at every candidate placement free for it, J re-solved from
 /// scratch (overall), or J with the object forced to stay in the placement's region (per
 /// region). Returns the best J overall and per region (`None` where nothing lowers J).
-fn brute_force(scene: &pushgrasp_core::scene::Scene, opts: &GraspOptions) -> (Option<f64>, Vec<Option<f64>>) {
+fn brute_force(scene: &pushgrasp_core::Scene, opts: &GraspOptions) -> (Option<f64>, Vec<Option<f64>>) {
     let j0 = cost(scene);
-    let eps = pushgrasp_core::cost::progress_eps(j0);
+    let eps = pushgrasp_core::progress_eps(j0);
     let obstacles = Obstacles::new(scene);
     let t = scene.regions().len();
     let mut overall: Option<f64> = None;
@@ -138,7 +138,7 @@ proptest! {
             last = s.cost_after;
             state.set_poses(&s.state);
             // A grasp that leaves its object out of place is an intermediate (buffer) move.
-            if let pushgrasp_core::plan::Action::Grasp { object, .. } = &s.action {
+            if let pushgrasp_core::Action::Grasp { object, .. } = &s.action {
                 if Cost::of(&state).unwrap().share(*object) > 0.0 { buffer_moves += 1; }
             }
         }
@@ -169,7 +169,7 @@ proptest! {
 /// (it straddles the border, reference point outside). Lifting it frees the slot.
 #[test]
 fn object_may_take_the_slot_it_blocks() {
-    use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+    use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
     let scene = Scene::new(&SceneDesc {
         categories: 1,
         objects: vec![ObjectDesc {

@@ -3,12 +3,12 @@
 mod common;
 
 use proptest::prelude::*;
-use pushgrasp_core::cost::Cost;
-use pushgrasp_core::horizon::{search, Memo};
 use pushgrasp_core::math::Point;
-use pushgrasp_core::planner::{candidate_outcomes, decide, plan, ActionSet, Branching, Outcome, PlanOptions};
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::simulate::KinematicModel;
+use pushgrasp_core::Cost;
+use pushgrasp_core::KinematicModel;
+use pushgrasp_core::Scene;
+use pushgrasp_core::{candidate_outcomes, decide, plan, ActionSet, Branching, Outcome, PlanOptions};
+use pushgrasp_core::{search, Memo};
 
 fn opts(h: usize, parallel: bool, branching: Branching) -> PlanOptions {
     PlanOptions { horizon: h, parallel, branching, record_time: false, ..PlanOptions::default() }
@@ -49,9 +49,9 @@ proptest! {
     /// takes a push only where the model says it beats G.
     #[test]
     fn low_level_only_planning_sorts(seed in 0u64..1_000_000) {
-        use pushgrasp_core::grasp::plan_grasps;
-        use pushgrasp_core::plan::Action;
-        use pushgrasp_core::push::{plan_pushes, PushOptions};
+        use pushgrasp_core::plan_grasps;
+        use pushgrasp_core::Action;
+        use pushgrasp_core::{plan_pushes, PushOptions};
         let scene = common::random_scene(seed, 6);
         let o = PlanOptions { low_level_only: true, ..opts(1, false, Branching::All) };
         let p = plan(&scene, &o, &KinematicModel);
@@ -157,7 +157,7 @@ fn brute_force(scene: &Scene, j_root: f64, transit: f64, ee: &Point, depth: usiz
 
 /// The actions a node of the tree branches on (those that lower J).
 fn node_actions(scene: &Scene, cost: &Cost, ee: &Point, o: &PlanOptions, root: bool) -> Vec<Outcome> {
-    let eps = pushgrasp_core::cost::progress_eps(cost.total);
+    let eps = pushgrasp_core::progress_eps(cost.total);
     let which = if o.branching == Branching::Paper { ActionSet::RegionFocused } else { ActionSet::WithOverall };
     let mut kids: Vec<Outcome> = candidate_outcomes(scene, cost, ee, o, &KinematicModel, which)
         .into_iter()

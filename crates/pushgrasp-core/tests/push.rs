@@ -3,10 +3,10 @@
 mod common;
 
 use proptest::prelude::*;
-use pushgrasp_core::cost::Cost;
-use pushgrasp_core::push::predict;
-use pushgrasp_core::push::{plan_pushes, PushOptions, PushSearch};
-use pushgrasp_core::reach::Reachability;
+use pushgrasp_core::predict;
+use pushgrasp_core::Cost;
+use pushgrasp_core::Reachability;
+use pushgrasp_core::{plan_pushes, PushOptions, PushSearch};
 
 fn opts(search: PushSearch) -> PushOptions {
     PushOptions { directions: 8, search, alternatives: 4, ..PushOptions::default() }
@@ -37,7 +37,7 @@ proptest! {
         let o = |search| if default_directions { PushOptions { search, ..PushOptions::default() } } else { opts(search) };
         let exact = plan_pushes(&scene, &cost, &o(PushSearch::Exact));
         let dense = plan_pushes(&scene, &cost, &o(PushSearch::Dense));
-        let red = |p: &Option<pushgrasp_core::push::Push>| p.as_ref().map_or(0.0, |p| p.focused_reduction);
+        let red = |p: &Option<pushgrasp_core::Push>| p.as_ref().map_or(0.0, |p| p.focused_reduction);
         let tol = |x: f64| 1e-9 * (1.0 + x.abs());
         prop_assert!(red(&exact.overall) >= red(&dense.overall) - tol(red(&dense.overall)),
             "exact {:?} loses to dense {:?}", exact.overall, dense.overall);
@@ -81,7 +81,7 @@ fn dense_sampling_finds_most_of_the_exact_reduction() {
             let scene = common::random_scene(seed, 7);
             let cost = Cost::of(&scene).unwrap();
             let o = |search| PushOptions { directions, search, ..PushOptions::default() };
-            let red = |p: &Option<pushgrasp_core::push::Push>| p.as_ref().map_or(0.0, |p| p.reduction);
+            let red = |p: &Option<pushgrasp_core::Push>| p.as_ref().map_or(0.0, |p| p.reduction);
             let exact = red(&plan_pushes(&scene, &cost, &o(PushSearch::Exact)).overall);
             let dense = red(&plan_pushes(&scene, &cost, &o(PushSearch::Dense)).overall);
             if exact > 1e-3 {

@@ -4,20 +4,20 @@
 //! arm the estimate is near the duration of the step's joint path, and exact where the
 //! arm follows the Cartesian path at the tip's limits.
 
-use pushgrasp_core::cost::Cost;
-use pushgrasp_core::duration::seconds_in;
-use pushgrasp_core::generate::{generate, generate_tx90, GenParams};
 use pushgrasp_core::math::Point;
-use pushgrasp_core::planner::{candidate_outcomes, ActionSet, Outcome};
-use pushgrasp_core::planner::{decide, plan, PlanOptions, RateBy};
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::simulate::KinematicModel;
+use pushgrasp_core::seconds_in;
+use pushgrasp_core::Cost;
+use pushgrasp_core::KinematicModel;
+use pushgrasp_core::Scene;
+use pushgrasp_core::{candidate_outcomes, ActionSet, Outcome};
+use pushgrasp_core::{decide, plan, PlanOptions, RateBy};
+use pushgrasp_core::{generate, generate_tx90, GenParams};
 
 /// The first outcome with the highest J_rate by `by` among those that lower J (the twin of
 /// the planner's choice, written from the definition: what an action spends is recomputed
 /// here from its transit or its estimated seconds, not read from the outcome).
 fn first_best<'a>(scene: &Scene, all: &'a [Outcome], j: f64, ee: &Point, opts: &PlanOptions) -> Option<&'a Outcome> {
-    let eps = pushgrasp_core::cost::progress_eps(j);
+    let eps = pushgrasp_core::progress_eps(j);
     let spent = |o: &Outcome| match opts.rate_by {
         RateBy::Transit => o.action.transit_from(ee),
         RateBy::Time => seconds_in(scene, &o.action, ee, &opts.motion),
@@ -73,7 +73,7 @@ fn plans_by_time_are_deterministic_and_sort() {
     let a = plan(&scene, &opts, &KinematicModel);
     let b = plan(&scene, &PlanOptions { parallel: false, ..opts.clone() }, &KinematicModel);
     assert!(a.solved(), "{:?}", a.status);
-    let bits = |p: &pushgrasp_core::plan::Plan| -> Vec<u64> {
+    let bits = |p: &pushgrasp_core::Plan| -> Vec<u64> {
         p.steps
             .iter()
             .flat_map(|s| s.state.iter().flat_map(|q| [q.x.to_bits(), q.y.to_bits(), q.theta.to_bits()]))

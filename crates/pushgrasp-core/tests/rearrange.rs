@@ -1,12 +1,12 @@
 //! Labelled rearrangement (issue 22): dependency cycles cost one buffer move each, chains
 //! none, and touching goals sort.
 
-use pushgrasp_core::cost::is_sorted;
-use pushgrasp_core::plan::{Action, Plan};
-use pushgrasp_core::planner::{plan, PlanOptions};
-use pushgrasp_core::rearrangement::{rearrangement, RearrangeParams};
-use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
-use pushgrasp_core::simulate::KinematicModel;
+use pushgrasp_core::is_sorted;
+use pushgrasp_core::KinematicModel;
+use pushgrasp_core::{plan, PlanOptions};
+use pushgrasp_core::{rearrangement, RearrangeParams};
+use pushgrasp_core::{Action, Plan};
+use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
 
 fn grasp_only(scene: &Scene) -> Plan {
     plan(scene, &PlanOptions { grasp_only: true, record_time: false, ..PlanOptions::default() }, &KinematicModel)
@@ -120,9 +120,9 @@ fn touching_goal_discs_sort() {
 
 /// TRLB's bound of an instance: its misplaced objects plus a minimum feedback vertex set of
 /// its goal discs' dependency graph.
-fn bound(inst: &pushgrasp_core::rearrangement::Rearrangement) -> (usize, usize) {
-    use pushgrasp_core::rearrangement::{disc_dependencies, misplaced};
-    let fvs = pushgrasp_core::feedback::feedback_vertex_set(&disc_dependencies(inst, 0.002));
+fn bound(inst: &pushgrasp_core::Rearrangement) -> (usize, usize) {
+    use pushgrasp_core::{disc_dependencies, misplaced};
+    let fvs = pushgrasp_core::feedback_vertex_set(&disc_dependencies(inst, 0.002));
     assert!(fvs.exact);
     (misplaced(inst), fvs.vertices.len())
 }

@@ -6,11 +6,17 @@ mod common;
 
 use proptest::prelude::*;
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
-use pushgrasp_core::plan::Action;
-use pushgrasp_core::planner::{next_action_from, Branching, PlanOptions};
-use pushgrasp_core::scene::{Scene, SceneDesc, SceneError};
-use pushgrasp_core::session::Session;
-use pushgrasp_core::simulate::{KinematicModel, Simulator};
+use pushgrasp_core::Action;
+use pushgrasp_core::Session;
+use pushgrasp_core::{decide, Branching, PlanOptions};
+use pushgrasp_core::{KinematicModel, Simulator};
+use pushgrasp_core::{Scene, SceneDesc, SceneError};
+
+/// A decision as the `next` command reports it: the action and the J it is predicted to
+/// leave, `None` when there is none.
+fn next(decision: Result<(pushgrasp_core::Outcome, bool), pushgrasp_core::NoAction>) -> Option<(Action, Real)> {
+    decision.ok().map(|(o, _)| (o.action, o.cost_after))
+}
 
 fn opts(h: usize, branching: Branching) -> PlanOptions {
     PlanOptions { horizon: h, branching, record_time: false, ..PlanOptions::default() }
@@ -68,8 +74,8 @@ fn closed_loop(
     let (mut state, mut ee) = (scene.clone(), scene.home());
     for step in 0..decisions {
         prop_assert_eq!(session.ee(), ee);
-        let warm = session.next();
-        let fresh = next_action_from(&state, &ee, o, &KinematicModel);
+        let warm = next(session.decide());
+        let fresh = next(decide(&state, &ee, o, &KinematicModel));
         prop_assert_eq!(bits(&warm), bits(&fresh), "decision {}", step);
         let Some((action, _)) = warm else { return Ok(step) };
         if prepare {
@@ -115,7 +121,7 @@ fn bad_updates_name_the_field_and_change_nothing() {
     let scene = (0..).map(|s| common::random_scene(s, 6)).find(|s| s.objects().len() >= 3).unwrap();
     let o = opts(2, Branching::All);
     let mut session = Session::new(scene.clone(), o.clone(), KinematicModel);
-    let first = bits(&session.next());
+    let first = bits(&next(session.decide()));
     let poses = scene.poses().to_vec();
     let with = |i: usize, p: Pose| {
         let mut v = poses.clone();
@@ -135,7 +141,7 @@ fn bad_updates_name_the_field_and_change_nothing() {
         assert_eq!(field(session.update(&p, ee).unwrap_err()), want);
         assert_eq!(session.scene().poses(), poses);
         assert_eq!(session.ee(), scene.home());
-        assert_eq!(bits(&session.next()), first);
+        assert_eq!(bits(&next(session.decide())), first);
     }
 }
 
@@ -143,7 +149,7 @@ fn bad_updates_name_the_field_and_change_nothing() {
 /// names the same object in its errors.
 #[test]
 fn with_poses_is_scene_new_with_those_poses() {
-    use pushgrasp_core::generate::{generate, GenParams, Shapes};
+    use pushgrasp_core::{generate, GenParams, Shapes};
     use rand::{Rng, SeedableRng};
     let desc = generate(&GenParams {
         n: 40,
@@ -241,7 +247,7 @@ fn snapping_takes_near_objects_at_their_predicted_pose() {
         assert_eq!(session.snapped(), snapped);
         assert!(snapped + 3 >= predicted.len(), "seed {seed}: {snapped} snapped");
         let state = session.scene().clone();
-        assert_eq!(bits(&session.next()), bits(&next_action_from(&state, &session.ee(), &o, &KinematicModel)));
+        assert_eq!(bits(&next(session.decide())), bits(&next(decide(&state, &session.ee(), &o, &KinematicModel))));
         // At tolerance 0 the observed state is the state.
         let mut plain = Session::new(scene.clone(), o.clone(), KinematicModel).snapping(0.0);
         let _ = plain.decide();

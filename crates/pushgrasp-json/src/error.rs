@@ -1,6 +1,6 @@
 //! The one error type of this crate: every kind names the JSON field it is about.
 
-use pushgrasp_core::scene::SceneError;
+use pushgrasp_core::SceneError;
 use serde_json::error::Category;
 
 /// Why a scene or plan document is rejected.
@@ -38,7 +38,7 @@ pub enum JsonError {
     #[error("{field}: {problem}")]
     Invalid { field: String, problem: String },
     /// The document is well formed but the scene breaks a rule of the contract
-    /// (from [`pushgrasp_core::scene::Scene::new`]).
+    /// (from [`pushgrasp_core::Scene::new`]).
     #[error(transparent)]
     Scene {
         #[from]

@@ -4,8 +4,8 @@
 
 use crate::error::JsonError;
 use crate::read_value::kind;
-use pushgrasp_core::planner::{Branching, PlanOptions, RateBy};
-use pushgrasp_core::push::PushSearch;
+use pushgrasp_core::PushSearch;
+use pushgrasp_core::{Branching, PlanOptions, RateBy};
 use serde_json::{Map, Value};
 
 /// Which command the options are for: `plan` also takes `max_actions` and `no_timings`.
@@ -109,8 +109,10 @@ pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Re
     if let Some(v) = get("directions") {
         o.push.directions = integer("directions", v, 1)?;
     }
+    // Accepted for the contract (`--seed`), checked, but it seeds nothing: the planner
+    // makes no random choice.
     if let Some(v) = get("seed") {
-        o.seed = integer::<u64>("seed", v, 0)?;
+        integer::<u64>("seed", v, 0)?;
     }
     if let Some(v) = get("max_actions") {
         o.max_actions = integer("max_actions", v, 0)?;
@@ -173,7 +175,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!((o.horizon, o.branching, o.parallel, o.push.parallel), (3, Branching::BestPerRegion, false, false));
-        assert_eq!((o.runners_up, o.reach_margin, o.push.directions, o.seed), (0, 0.01, 8, 7));
+        assert_eq!((o.runners_up, o.reach_margin, o.push.directions), (0, 0.01, 8));
         assert_eq!((o.time_budget, o.push.search), (Some(2.5), PushSearch::Dense));
         assert_eq!(o.rate_by, RateBy::Transit, "the default");
         assert_eq!(opts(json!({"rate_by": "time"}), OptionsFor::Next).unwrap().rate_by, RateBy::Time);

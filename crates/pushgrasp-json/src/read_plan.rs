@@ -6,8 +6,8 @@ use crate::values::{document, point2, pose3, required, text, Described, Num, Obj
 use crate::write_plan::PLAN_FORMAT;
 use pushgrasp_core::arm::{Chain, Motion};
 use pushgrasp_core::math::{Point, Pose, Vector};
-use pushgrasp_core::plan::{Action, Plan, Status, Step};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::Scene;
+use pushgrasp_core::{Action, Plan, Status, Step};
 use serde::Deserialize;
 
 #[derive(Deserialize)]

@@ -8,7 +8,7 @@
 use crate::error::JsonError;
 use crate::known_fields::{scene_warnings, Warning};
 use crate::values::{document, point2, points, pose3, required, text, Described, Int, Num, Obj};
-use pushgrasp_core::scene::{ArmDesc, ArmModel, ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::{ArmDesc, ArmModel, ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
 use serde::Deserialize;
 
 /// The value of the `format` field of a scene.

@@ -20,7 +20,7 @@ use crate::error::JsonError;
 use pushgrasp_core::arm::chain::origin;
 use pushgrasp_core::arm::{Chain, Joint};
 use pushgrasp_core::math::{Isometry3r, Unit, Vector3r};
-use pushgrasp_core::scene::{ArmModel, ReachDesc, SceneDesc};
+use pushgrasp_core::{ArmModel, ReachDesc, SceneDesc};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// The field every URDF problem is reported under.

@@ -4,7 +4,7 @@
 
 use crate::error::JsonError;
 use pushgrasp_core::math::{Point, Pose};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::Scene;
 use serde_json::Value;
 
 /// One JSON value from text (a line of `serve`): syntax errors with their position, and
@@ -123,8 +123,7 @@ mod tests {
     #[test]
     fn a_scene_value_is_read_as_its_text() {
         let text = crate::scene_desc_to_json(
-            &pushgrasp_core::generate::generate(&pushgrasp_core::generate::GenParams { n: 5, ..Default::default() })
-                .unwrap(),
+            &pushgrasp_core::generate(&pushgrasp_core::GenParams { n: 5, ..Default::default() }).unwrap(),
         );
         let v: Value = serde_json::from_str(&text).unwrap();
         let (a, b) = (scene_from_value(&v).unwrap(), crate::read_scene(&text).unwrap());

@@ -3,8 +3,8 @@
 use crate::*;
 use proptest::prelude::*;
 use pushgrasp_core::math::{Point, Pose, Vector};
-use pushgrasp_core::plan::{Action, Plan, Status, Step};
-use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
+use pushgrasp_core::{Action, Plan, Status, Step};
+use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc};
 use serde_json::{json, Value};
 use std::collections::BTreeSet;
 
@@ -312,7 +312,7 @@ fn bad_heights_name_their_field() {
     assert_err(&h(json!([0.05])), "objects[2].height", "expected a number");
 }
 
-fn sample_plan(scene: &pushgrasp_core::scene::Scene, status: Status) -> Plan {
+fn sample_plan(scene: &pushgrasp_core::Scene, status: Status) -> Plan {
     let state: Vec<Pose> = scene.poses().to_vec();
     Plan {
         initial_cost: 1.5,

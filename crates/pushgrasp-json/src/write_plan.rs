@@ -8,9 +8,9 @@
 use crate::values::{line, Layout};
 use pushgrasp_core::arm::Motion;
 use pushgrasp_core::math::Pose;
-use pushgrasp_core::plan::{Action, Plan, Status};
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::session::Answer;
+use pushgrasp_core::Answer;
+use pushgrasp_core::Scene;
+use pushgrasp_core::{Action, Plan, Status};
 use serde::Serialize;
 
 /// The value of the `format` field of a plan.

@@ -3,7 +3,7 @@
 
 use crate::read_scene::SCENE_FORMAT;
 use crate::values::Layout;
-use pushgrasp_core::scene::{ArmModel, ReachDesc, SceneDesc, ShapeDesc};
+use pushgrasp_core::{ArmModel, ReachDesc, SceneDesc, ShapeDesc};
 use serde::Serialize;
 
 #[derive(Serialize)]

@@ -9,13 +9,13 @@
 //!
 //! `cargo run --release -p pushgrasp-physics --example closed_loop -- [TABLE_FRICTION_SCALE]`
 
-use pushgrasp_core::cost::{cost, is_sorted};
-use pushgrasp_core::generate::{generate, GenParams, Labels};
-use pushgrasp_core::plan::Action;
-use pushgrasp_core::planner::{decide, plan, PlanOptions};
-use pushgrasp_core::reach::Reachability;
-use pushgrasp_core::scene::{Scene, MAX_PENETRATION};
-use pushgrasp_core::simulate::Simulator;
+use pushgrasp_core::Action;
+use pushgrasp_core::Reachability;
+use pushgrasp_core::Simulator;
+use pushgrasp_core::{cost, is_sorted};
+use pushgrasp_core::{decide, plan, PlanOptions};
+use pushgrasp_core::{generate, GenParams, Labels};
+use pushgrasp_core::{Scene, MAX_PENETRATION};
 use pushgrasp_physics::{PhysicsOptions, Rapier};
 
 /// Why a user's `next` would refuse the observed state, if it would.
@@ -49,9 +49,9 @@ fn main() {
             let desc = generate(&GenParams { n, labels, seed, ..GenParams::default() }).expect("scene");
             let mut scene = Scene::new(&desc).expect("valid");
             let open = plan(&scene, &opts, &model).steps.len();
-            let friction = desc.friction.unwrap_or(pushgrasp_core::scene::DEFAULT_FRICTION) * scale;
-            let mut real = Scene::new(&pushgrasp_core::scene::SceneDesc { friction: Some(friction), ..desc.clone() })
-                .expect("valid");
+            let friction = desc.friction.unwrap_or(pushgrasp_core::DEFAULT_FRICTION) * scale;
+            let mut real =
+                Scene::new(&pushgrasp_core::SceneDesc { friction: Some(friction), ..desc.clone() }).expect("valid");
             let (mut ee, mut actions, mut raised, mut refused) = (scene.home(), 0, 0, Vec::new());
             while !is_sorted(&scene) && actions < 3 * n {
                 let Ok((chosen, _)) = decide(&scene, &ee, &opts, &model) else { break };

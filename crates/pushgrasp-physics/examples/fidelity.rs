@@ -6,11 +6,11 @@
 //! `cargo run --release -p pushgrasp-physics --example fidelity -- SPEED HZ ITERATIONS [SCENES]`
 //! (SCENES: how many seeded scenes, 3 by default)
 
-use pushgrasp_core::cost::Cost;
-use pushgrasp_core::generate::{generate, GenParams};
-use pushgrasp_core::push::{plan_pushes, PushOptions};
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::simulate::Simulator;
+use pushgrasp_core::Cost;
+use pushgrasp_core::Scene;
+use pushgrasp_core::Simulator;
+use pushgrasp_core::{generate, GenParams};
+use pushgrasp_core::{plan_pushes, PushOptions};
 use pushgrasp_physics::{PhysicsOptions, Rapier};
 use std::time::Instant;
 

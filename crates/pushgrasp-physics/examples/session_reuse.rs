@@ -11,13 +11,13 @@
 //!
 //! `cargo run --release -p pushgrasp-physics --example session_reuse -- [DECISIONS]`
 
-use pushgrasp_core::generate::{generate, GenParams};
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
-use pushgrasp_core::plan::Action;
-use pushgrasp_core::planner::{Branching, PlanOptions};
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::session::Session;
-use pushgrasp_core::simulate::Simulator;
+use pushgrasp_core::Action;
+use pushgrasp_core::Scene;
+use pushgrasp_core::Session;
+use pushgrasp_core::Simulator;
+use pushgrasp_core::{generate, GenParams};
+use pushgrasp_core::{Branching, PlanOptions};
 use pushgrasp_physics::{PhysicsOptions, Rapier};
 use std::collections::HashMap;
 use std::sync::Mutex;

@@ -15,8 +15,8 @@
 
 use nalgebra::{Isometry2, Vector2};
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::simulate::Simulator;
+use pushgrasp_core::Scene;
+use pushgrasp_core::Simulator;
 use rapier2d_f64::prelude::*;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -190,7 +190,7 @@ impl World {
 }
 
 /// The polygon's smallest width (over its edge normals).
-fn width(shape: &pushgrasp_core::polygon::ConvexPolygon) -> Real {
+fn width(shape: &pushgrasp_core::ConvexPolygon) -> Real {
     let v = shape.vertices();
     (0..v.len())
         .map(|k| {
@@ -516,7 +516,7 @@ impl Simulator for Rapier {
 /// overlapping pairs apart along their contact normal, the moved object (or both, if both
 /// moved) taking the displacement, each pair from the poses already corrected.
 fn separate(scene: &Scene, poses: &mut [Pose]) {
-    use pushgrasp_core::scene::disc_pairs;
+    use pushgrasp_core::disc_pairs;
     let moved: Vec<bool> = poses.iter().zip(scene.poses()).map(|(p, o)| p != o).collect();
     if !moved.iter().any(|&m| m) {
         return;
@@ -618,8 +618,8 @@ fn separate(scene: &Scene, poses: &mut [Pose]) {
 /// the first to the second), the depth to remove (with 0.01 mm to spare) and each one's
 /// share of it (only moved objects give way, equally if both moved).
 fn overlap(
-    a: &pushgrasp_core::polygon::ConvexPolygon,
-    b: &pushgrasp_core::polygon::ConvexPolygon,
+    a: &pushgrasp_core::ConvexPolygon,
+    b: &pushgrasp_core::ConvexPolygon,
     pa: &Pose,
     pb: &Pose,
     moved_a: bool,
@@ -644,8 +644,8 @@ const ROUNDS: usize = 500;
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pushgrasp_core::polygon::ConvexPolygon;
-    use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, SceneError};
+    use pushgrasp_core::ConvexPolygon;
+    use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, SceneError};
 
     /// `objects` (one category) with one region, the band `y` of x in [-1, 1], in an
     /// annulus of 0.2-2 m about (0, -0.1).
@@ -706,7 +706,7 @@ mod tests {
 
     #[test]
     fn separation_skipping_pairs_left_apart_is_the_separation_of_every_pair() {
-        use pushgrasp_core::scene::ShapeDesc;
+        use pushgrasp_core::ShapeDesc;
         use rand::{Rng, SeedableRng};
         let hexagon = ShapeDesc::Polygon(
             (0..6)
@@ -793,7 +793,7 @@ mod tests {
 
     #[test]
     fn self_containment_with_the_box_filter_is_the_check_of_every_object() {
-        use pushgrasp_core::scene::ShapeDesc;
+        use pushgrasp_core::ShapeDesc;
         use rand::{Rng, SeedableRng};
         let (mut contained, mut not) = (0, 0);
         // Many seeds make overlapping objects, which Scene::new refuses: those are skipped.

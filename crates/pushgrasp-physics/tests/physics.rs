@@ -1,9 +1,9 @@
 //! Pushes played in rapier2d: determinism, what moves and what does not, no interpenetration.
 
-use pushgrasp_core::generate::{generate, GenParams};
 use pushgrasp_core::math::{Point, Vector};
-use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc, MAX_PENETRATION};
-use pushgrasp_core::simulate::Simulator;
+use pushgrasp_core::Simulator;
+use pushgrasp_core::{generate, GenParams};
+use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc, MAX_PENETRATION};
 use pushgrasp_physics::Rapier;
 
 fn boxes(at: &[[f64; 2]]) -> Scene {
@@ -104,10 +104,10 @@ fn assert_moved_and_apart(scene: &Scene, poses: &[pushgrasp_core::math::Pose], m
 
 #[test]
 fn joint_planning_sorts_and_never_loses_an_object() {
-    use pushgrasp_core::cost::{cost, is_sorted};
-    use pushgrasp_core::generate::{Labels, Shapes};
-    use pushgrasp_core::planner::{plan, PlanOptions};
-    use pushgrasp_core::reach::Reachability;
+    use pushgrasp_core::Reachability;
+    use pushgrasp_core::{cost, is_sorted};
+    use pushgrasp_core::{plan, PlanOptions};
+    use pushgrasp_core::{Labels, Shapes};
     let sim = Rapier::default();
     for (seed, labels, shapes, t) in [
         (1, Labels::Unlabelled, Shapes::Cubes, 2),
@@ -129,7 +129,7 @@ fn joint_planning_sorts_and_never_loses_an_object() {
             assert_eq!(s.cost_after.to_bits(), cost(&state).to_bits());
             match s.action {
                 // The executed state is the simulated one.
-                pushgrasp_core::plan::Action::Push { .. } => {
+                pushgrasp_core::Action::Push { .. } => {
                     assert_eq!(s.predicted_cost.to_bits(), s.cost_after.to_bits())
                 }
                 // A grasp's J comes from the exact move deltas: equal to rounding.
@@ -148,12 +148,12 @@ fn joint_planning_sorts_and_never_loses_an_object() {
 /// planner replans from what the world did. Completeness must survive the mismatch.
 #[test]
 fn closed_loop_against_a_mismatched_world_sorts() {
-    use pushgrasp_core::cost::Cost;
-    use pushgrasp_core::generate::{Labels, Shapes};
-    use pushgrasp_core::plan::Action;
-    use pushgrasp_core::planner::{decide, PlanOptions};
-    use pushgrasp_core::reach::Reachability;
-    use pushgrasp_core::scene::MAX_PENETRATION;
+    use pushgrasp_core::Action;
+    use pushgrasp_core::Cost;
+    use pushgrasp_core::Reachability;
+    use pushgrasp_core::MAX_PENETRATION;
+    use pushgrasp_core::{decide, PlanOptions};
+    use pushgrasp_core::{Labels, Shapes};
     use pushgrasp_physics::PhysicsOptions;
     let world = Rapier::new(PhysicsOptions { speed: 0.2, dt: 1.0 / 120.0, solver_iterations: 6, ..Default::default() });
     let planner = Rapier::default();

@@ -2,15 +2,21 @@
 //! decisions) answers as a fresh `next` with a fresh simulator, bit for bit, in a closed
 //! loop whose world is the planner's own physics or a differently set one.
 
-use pushgrasp_core::generate::{generate, GenParams};
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
-use pushgrasp_core::plan::Action;
-use pushgrasp_core::planner::{next_action_from, Branching, PlanOptions};
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::session::Session;
-use pushgrasp_core::simulate::Simulator;
+use pushgrasp_core::Action;
+use pushgrasp_core::Scene;
+use pushgrasp_core::Session;
+use pushgrasp_core::Simulator;
+use pushgrasp_core::{decide, Branching, PlanOptions};
+use pushgrasp_core::{generate, GenParams};
 use pushgrasp_physics::{PhysicsOptions, Rapier};
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// A decision as the `next` command reports it: the action and the J it is predicted to
+/// leave, `None` when there is none.
+fn next(decision: Result<(pushgrasp_core::Outcome, bool), pushgrasp_core::NoAction>) -> Option<(Action, Real)> {
+    decision.ok().map(|(o, _)| (o.action, o.cost_after))
+}
 
 fn bits(next: &Option<(Action, Real)>) -> Option<Vec<u64>> {
     next.as_ref().map(|(a, cost)| {
@@ -46,8 +52,8 @@ fn closed_loop(scene: &Scene, world: &Rapier, decisions: usize, prepare: bool) -
     let mut session = Session::new(scene.clone(), o.clone(), Rapier::default());
     let (mut state, mut ee) = (scene.clone(), scene.home());
     for step in 0..decisions {
-        let warm = session.next();
-        let fresh = next_action_from(&state, &ee, &o, &Rapier::default());
+        let warm = next(session.decide());
+        let fresh = next(decide(&state, &ee, &o, &Rapier::default()));
         assert_eq!(bits(&warm), bits(&fresh), "decision {step}");
         let Some((action, _)) = warm else { return step };
         if prepare {
@@ -106,7 +112,7 @@ fn a_warm_session_asks_for_fewer_pushes() {
     for _ in 0..3 {
         let before = session.simulator().1.load(Ordering::Relaxed);
         let sim = Counting::default();
-        let answer = next_action_from(session.scene(), &session.ee(), &o, &sim);
+        let answer = next(decide(session.scene(), &session.ee(), &o, &sim));
         let (outcome, _) = session.decide().expect("an action");
         assert_eq!(Some(&outcome.action), answer.as_ref().map(|a| &a.0));
         warm += session.simulator().1.load(Ordering::Relaxed) - before;
@@ -132,8 +138,8 @@ fn a_prepared_decision_asks_for_no_push() {
         assert_eq!(session.simulator().1.load(Ordering::Relaxed), played, "a repeated prepare replays nothing");
         session.update(&outcome.state, None).unwrap();
         let before = session.simulator().1.load(Ordering::Relaxed);
-        let fresh = next_action_from(session.scene(), &session.ee(), &o, &Rapier::default());
-        let warm = session.next();
+        let fresh = next(decide(session.scene(), &session.ee(), &o, &Rapier::default()));
+        let warm = next(session.decide());
         assert_eq!(bits(&warm), bits(&fresh), "decision {k}");
         assert_eq!(session.simulator().1.load(Ordering::Relaxed), before, "decision {k}");
     }

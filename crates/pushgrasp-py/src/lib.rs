@@ -5,9 +5,9 @@
 //! `RuntimeError`, never unwound into Python.
 
 use pushgrasp_core::math::Point;
-use pushgrasp_core::planner::{self, PlanOptions};
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::session::Session;
+use pushgrasp_core::PlanOptions;
+use pushgrasp_core::Scene;
+use pushgrasp_core::Session;
 use pushgrasp_json::{JsonError, OptionsFor};
 use pushgrasp_physics::Rapier;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -240,7 +240,7 @@ fn plan<'py>(
     let opts = read_options(py, options, OptionsFor::Plan)?;
     let scene = read_scene(scene)?;
     let text = run_detached(py, || {
-        let plan = planner::plan(&scene, &opts, &Rapier::default());
+        let plan = pushgrasp_core::plan(&scene, &opts, &Rapier::default());
         pushgrasp_json::plan_to_json(&scene, &plan)
     })?;
     document(py, &text)
@@ -374,7 +374,7 @@ impl Planner {
             let snapped = session.snapped();
             let text = pushgrasp_json::answer_to_json(session.scene(), next.as_ref(), snapping.then_some(snapped));
             *lock(&self.view) = View::of(&session, snapped, t0.elapsed().as_secs_f64());
-            Ok::<_, pushgrasp_core::scene::SceneError>(text)
+            Ok::<_, pushgrasp_core::SceneError>(text)
         });
         // Set again in case the session was busy with nothing to stop.
         self.stop.store(false, Ordering::Relaxed);

@@ -6,11 +6,11 @@
 //! with its distance from the base and from the reach's edge (-1: out of reach).
 //! `PER=k` sets `reach_margin_radii_per_metre`.
 use pushgrasp_core::math::{Point, Real};
-use pushgrasp_core::plan::Action;
-use pushgrasp_core::planner::PlanOptions;
-use pushgrasp_core::reach::Reachability;
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::session::Session;
+use pushgrasp_core::Action;
+use pushgrasp_core::PlanOptions;
+use pushgrasp_core::Reachability;
+use pushgrasp_core::Scene;
+use pushgrasp_core::Session;
 use pushgrasp_world3d::execution::track_for;
 use pushgrasp_world3d::*;
 
@@ -73,7 +73,7 @@ fn main() {
         let Ok((o, _)) = session.decide() else {
             println!(
                 "done/stuck at {k} sorted {} actions {acts} duration {dur:.1} knocked {}",
-                pushgrasp_core::cost::is_sorted(session.scene()),
+                pushgrasp_core::is_sorted(session.scene()),
                 world.knocked().len()
             );
             break;

@@ -4,9 +4,9 @@
 //! tilt, and for a push the worst error of the 2D physics replayed from the 3D state before
 //! it (the push's own error, without the drift carried from earlier steps).
 use pushgrasp_core::arm::MotionOptions;
-use pushgrasp_core::plan::Action;
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::simulate::Simulator;
+use pushgrasp_core::Action;
+use pushgrasp_core::Scene;
+use pushgrasp_core::Simulator;
 use pushgrasp_world3d::track::Track;
 use pushgrasp_world3d::*;
 fn main() {

@@ -5,12 +5,12 @@ use crate::track::Track;
 use crate::world::{Loss, World};
 use pushgrasp_core::arm::motion::step_motion;
 use pushgrasp_core::arm::{MotionError, MotionOptions};
-use pushgrasp_core::cost::{is_sorted, Cost};
 use pushgrasp_core::math::{Pose, Real};
-use pushgrasp_core::plan::{Action, Plan};
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::session::Session;
-use pushgrasp_core::simulate::Simulator;
+use pushgrasp_core::Scene;
+use pushgrasp_core::Session;
+use pushgrasp_core::Simulator;
+use pushgrasp_core::{is_sorted, Cost};
+use pushgrasp_core::{Action, Plan};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 

@@ -5,7 +5,7 @@
 use nalgebra::{Translation3, UnitQuaternion};
 use pushgrasp_core::arm::{Arm, Heights, Motion, MotionOptions};
 use pushgrasp_core::math::{Isometry3r, Point, Point3r, Real, Vector3r};
-use pushgrasp_core::plan::Action;
+use pushgrasp_core::Action;
 use std::f64::consts::PI;
 
 /// The tool's pose: the tip's position and the flange's orientation (its z axis along the

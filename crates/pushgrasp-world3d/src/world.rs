@@ -6,9 +6,9 @@ use crate::track::{tool_down, yaw_of, ToolPose, Track};
 use nalgebra::{Translation3, UnitQuaternion};
 use pushgrasp_core::arm::{Arm, Heights};
 use pushgrasp_core::math::{Isometry3r, Point, Point3r, Pose, Real, Vector3r};
-use pushgrasp_core::polygon::ConvexPolygon;
-use pushgrasp_core::reach::{Reach, Reachability};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::ConvexPolygon;
+use pushgrasp_core::Scene;
+use pushgrasp_core::{Reach, Reachability};
 use rapier3d_f64::prelude::*;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 

@@ -4,12 +4,12 @@
 
 use pushgrasp_core::arm::motion::{home_joints, step_motion};
 use pushgrasp_core::arm::MotionOptions;
-use pushgrasp_core::generate::{generate, generate_tx90, GenParams};
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
-use pushgrasp_core::plan::Action;
-use pushgrasp_core::planner::{plan, PlanOptions};
-use pushgrasp_core::scene::Scene;
-use pushgrasp_core::session::Session;
+use pushgrasp_core::Action;
+use pushgrasp_core::Scene;
+use pushgrasp_core::Session;
+use pushgrasp_core::{generate, generate_tx90, GenParams};
+use pushgrasp_core::{plan, PlanOptions};
 use pushgrasp_physics::Rapier;
 use pushgrasp_world3d::execution::track_for;
 use pushgrasp_world3d::{closed_loop, open_loop, Track, World, WorldOptions};
@@ -232,7 +232,7 @@ fn a_state_pressed_together_by_contact_is_separated_and_planned_on() {
     assert_eq!(r.moved, 3, "the chain comes apart: {:?}", r.poses);
     assert!(r.deepest > 0.0035 && r.deepest < 0.007, "deepest {}", r.deepest);
     session.update(&r.poses, None).expect("separated, the state is valid");
-    assert!(session.next().is_some(), "and the planner answers on it");
+    assert!(session.decide().is_ok(), "and the planner answers on it");
     // Far deeper than contact presses: left as given, and refused.
     let crushed = vec![Pose::new(0.0, 0.60, 0.0), Pose::new(0.0, 0.63, 0.0), Pose::new(0.0, 0.70, 0.0)];
     let r = s.separated(&crushed);

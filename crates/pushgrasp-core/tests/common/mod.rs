@@ -1,7 +1,7 @@
 //! Random feasible scenes for property tests, from a seed.
 #![allow(dead_code)]
 
-use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
