@@ -46,10 +46,12 @@ pub struct PhysicsOptions {
     /// in practice this is time at exactly zero velocity (below `rest_speed` on a table
     /// without friction).
     pub sleep_after: Real,
-    /// The first reach, in bounding radii of the largest object (see `Rapier`). A small
-    /// reach must often be doubled and played again (a pushed pile spreads), a large one
-    /// holds more objects (asleep, they cost little) whose moves elsewhere spoil cache hits.
-    pub reach: Real,
+    /// The radius of the first neighbourhood a push is played in: the objects within it of
+    /// the push's swept strip, in bounding radii of the largest object (see `Rapier`; not
+    /// the robot's reach). A small neighbourhood must often be doubled and played again (a
+    /// pushed pile spreads), a large one holds more objects (asleep, they cost little) whose
+    /// moves elsewhere spoil cache hits.
+    pub neighbourhood_radii: Real,
 }
 
 impl Default for PhysicsOptions {
@@ -75,9 +77,9 @@ impl Default for PhysicsOptions {
             // for bit the same at 0.07, 0.1 and 0.2 s as with rapier's 2 s.
             sleep_after: 0.1,
             // On the 145 pushes of three plans (N = 200 unlabelled and labelled, N = 100),
-            // 10 radii replayed half of them at twice the reach; 24 radii replay 3%, and a
+            // 10 radii replayed half of them at twice the radius; 24 radii replay 3%, and a
             // push took 2.9 ms (median) against 4.3 ms at 10 and 3.2 ms at 16.
-            reach: 24.0,
+            neighbourhood_radii: 24.0,
         }
     }
 }
@@ -105,9 +107,9 @@ impl PhysicsOptions {
 
 /// The rapier2d simulator.
 ///
-/// A push is played among the objects within a reach of its swept strip, the rest left
-/// out of the world; if anything near the reach's edge moved, or a moved object came
-/// near one left out, the reach doubles and the push is played again. The outcome is
+/// A push is played among the objects within a neighbourhood of its swept strip, the rest
+/// left out of the world; if anything near the neighbourhood's edge moved, or a moved
+/// object came near one left out, its radius doubles and the push is played again. The outcome is
 /// then a pure function of the push and of the poses of the objects it was played
 /// among, so it is cached by them: the same push from a state that differs only
 /// elsewhere (a sibling in the tree search, the next decision) is not played twice, and
@@ -423,10 +425,10 @@ impl Strip {
     }
 }
 
-/// Whether an outcome among `members` (the objects within `reach` of the strip) stands
-/// for the whole scene: every moved object ends too far inside the reach to touch one
+/// Whether an outcome among `members` (the objects within `within` of the strip) stands
+/// for the whole scene: every moved object ends too far inside the neighbourhood to touch one
 /// left out, and its path (start to end) passes no object left out.
-fn self_contained(scene: &Scene, strip: &Strip, members: &[(usize, bool)], poses: &[Pose], reach: Real) -> bool {
+fn self_contained(scene: &Scene, strip: &Strip, members: &[(usize, bool)], poses: &[Pose], within: Real) -> bool {
     const GAP: Real = 0.005;
     let rmax = scene.bounding_radius();
     let mut inside = vec![false; scene.objects().len()];
@@ -450,7 +452,7 @@ fn self_contained(scene: &Scene, strip: &Strip, members: &[(usize, bool)], poses
         if *p == o_pose {
             continue;
         }
-        if strip.gap(scene, i, &p.point()) > reach - 2.0 * rmax - GAP {
+        if strip.gap(scene, i, &p.point()) > within - 2.0 * rmax - GAP {
             return false;
         }
         let (a, b) = (o_pose.point(), p.point());
@@ -490,15 +492,15 @@ impl Simulator for Rapier {
         let thinnest = scene.shapes().iter().map(width).fold(Real::INFINITY, Real::min);
         let meeting = (thinnest.min(scene.pusher().thickness) + thinnest) / 2.0;
         let dt = self.options.dt.min(meeting / self.options.speed);
-        let mut reach = (self.options.reach * scene.bounding_radius()).max(self.options.margin);
+        let mut radius = (self.options.neighbourhood_radii * scene.bounding_radius()).max(self.options.margin);
         loop {
-            let all = dist.iter().all(|&x| x <= reach);
+            let all = dist.iter().all(|&x| x <= radius);
             let members: Vec<(usize, bool)> = (0..dist.len())
-                .filter(|&i| all || dist[i] <= reach)
+                .filter(|&i| all || dist[i] <= radius)
                 .map(|i| (i, dist[i] <= self.options.margin))
                 .collect();
             let played = self.outcome(scene, &members, &strip, dt);
-            if all || self_contained(scene, &strip, &members, &played, reach) {
+            if all || self_contained(scene, &strip, &members, &played, radius) {
                 let mut poses = scene.poses().to_vec();
                 for (&(i, _), p) in members.iter().zip(played.iter()) {
                     poses[i] = *p;
@@ -506,7 +508,7 @@ impl Simulator for Rapier {
                 separate(scene, &mut poses);
                 return poses;
             }
-            reach *= 2.0;
+            radius *= 2.0;
         }
     }
 }
@@ -759,7 +761,7 @@ mod tests {
         strip: &Strip,
         members: &[(usize, bool)],
         poses: &[Pose],
-        reach: Real,
+        within: Real,
     ) -> bool {
         const GAP: Real = 0.005;
         let rmax = scene.bounding_radius();
@@ -772,7 +774,7 @@ mod tests {
             if *p == o_pose {
                 continue;
             }
-            if strip.gap(scene, i, &p.point()) > reach - 2.0 * rmax - GAP {
+            if strip.gap(scene, i, &p.point()) > within - 2.0 * rmax - GAP {
                 return false;
             }
             let (a, b) = (o_pose.point(), p.point());
@@ -823,13 +825,13 @@ mod tests {
                 distance: rng.gen_range(0.0..0.5),
                 half: 0.05,
             };
-            // Members within the reach, as a push takes them; or, on odd seeds, any subset
-            // with a reach too wide for the first test to answer, so that the paths decide.
-            let reach = if seed % 2 == 0 { rng.gen_range(0.1..0.8) } else { 5.0 };
+            // Members within the radius, as a push takes them; or, on odd seeds, any subset
+            // with a radius too wide for the first test to answer, so that the paths decide.
+            let radius = if seed % 2 == 0 { rng.gen_range(0.1..0.8) } else { 5.0 };
             let members: Vec<(usize, bool)> = (0..n)
                 .filter(|&i| {
                     if seed % 2 == 0 {
-                        strip.gap(&scene, i, &scene.pose(i).point()) <= reach
+                        strip.gap(&scene, i, &scene.pose(i).point()) <= radius
                     } else {
                         rng.gen_bool(0.5)
                     }
@@ -850,8 +852,8 @@ mod tests {
                     p
                 })
                 .collect();
-            let fast = self_contained(&scene, &strip, &members, &poses, reach);
-            assert_eq!(fast, self_contained_every_object(&scene, &strip, &members, &poses, reach), "seed {seed}");
+            let fast = self_contained(&scene, &strip, &members, &poses, radius);
+            assert_eq!(fast, self_contained_every_object(&scene, &strip, &members, &poses, radius), "seed {seed}");
             if fast {
                 contained += 1;
             } else {

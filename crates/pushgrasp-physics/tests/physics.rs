@@ -229,7 +229,8 @@ fn cached_outcomes_are_what_playing_afresh_gives() {
     assert_ne!(bits(&shared.push(&slick, Point::new(0.0, 0.5), Vector::y(), 0.3)), bits(&first));
     // A long chain beyond the first reach (`PhysicsOptions::reach` bounding radii) moves
     // end to end: the reach must double.
-    let first_reach = pushgrasp_physics::PhysicsOptions::default().reach * 0.05 * std::f64::consts::FRAC_1_SQRT_2;
+    let first_reach =
+        pushgrasp_physics::PhysicsOptions::default().neighbourhood_radii * 0.05 * std::f64::consts::FRAC_1_SQRT_2;
     let n = ((first_reach + 0.2) / 0.051).ceil() as usize + 2;
     let chain: Vec<[f64; 2]> = (0..n).map(|k| [0.0, 0.6 + 0.051 * k as f64]).collect();
     let scene = boxes(&chain);
