@@ -4,9 +4,7 @@
 //!
 //! `cargo run --release --example rearrange_time -- N DENSITY SEED [grasps|full]`
 
-use pushgrasp_core::Scene;
-use pushgrasp_core::{plan, PlanOptions};
-use pushgrasp_core::{rearrangement, RearrangeParams};
+use pushgrasp_core::{plan, rearrangement, PlanOptions, RearrangeParams, Scene};
 use std::time::Instant;
 
 fn main() {

@@ -2,8 +2,7 @@
 //! value checks every command's flags use: a leaf that subcommands import (never cli.rs).
 
 use clap::ValueEnum;
-use pushgrasp_core::{Branching, PlanOptions, RateBy};
-use pushgrasp_core::{PushOptions, PushSearch};
+use pushgrasp_core::{Branching, PlanOptions, PushOptions, PushSearch, RateBy};
 
 /// Options shared by `plan`, `next` and `serve`.
 #[derive(Debug, clap::Args)]

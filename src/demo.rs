@@ -4,9 +4,7 @@
 use crate::render;
 use crate::talk::{arm_motion, count};
 use anyhow::{Context, Result};
-use pushgrasp_core::Scene;
-use pushgrasp_core::{generate_tx90, GenParams, Labels, Shapes};
-use pushgrasp_core::{plan, PlanOptions};
+use pushgrasp_core::{generate_tx90, plan, GenParams, Labels, PlanOptions, Scene, Shapes};
 use pushgrasp_physics::Rapier;
 use std::fmt::Write as _;
 use std::path::Path;

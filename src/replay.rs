@@ -363,9 +363,7 @@ fn data(scene: &Scene, plan: &Plan, title: &str) -> Value {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pushgrasp_core::math::Vector;
-    use pushgrasp_core::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
-    use pushgrasp_core::{Status, Step};
+    use pushgrasp_core::{math::Vector, ObjectDesc, RegionDesc, SceneDesc, ShapeDesc, Status, Step};
 
     fn scene(first_id: &str) -> Scene {
         let rect = |x0: f64, x1: f64| vec![[x0, 1.15], [x1, 1.15], [x1, 1.65], [x0, 1.65]];

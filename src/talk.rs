@@ -3,8 +3,7 @@
 //! stdout stays the plan's alone.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use pushgrasp_core::math::Real;
-use pushgrasp_core::{Plan, Status, Step};
+use pushgrasp_core::{math::Real, Plan, Status, Step};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::thread::JoinHandle;

@@ -669,8 +669,7 @@ pub fn render_gif(scene: &Scene, plan: &Plan, out: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pushgrasp_core::Step;
-    use pushgrasp_core::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc};
+    use pushgrasp_core::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc, Step};
 
     fn scene() -> Scene {
         let rect = |x0: f64, x1: f64| vec![[x0, 1.15], [x1, 1.15], [x1, 1.65], [x0, 1.65]];

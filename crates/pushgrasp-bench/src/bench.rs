@@ -6,10 +6,7 @@ use anyhow::{ensure, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use pathfinding::kuhn_munkres::kuhn_munkres_min;
 use pathfinding::matrix::Matrix;
-use pushgrasp_core::Cost;
-use pushgrasp_core::Scene;
-use pushgrasp_core::{generate, GenParams, Labels, Shapes};
-use pushgrasp_core::{plan_grasps, GraspOptions};
+use pushgrasp_core::{generate, plan_grasps, Cost, GenParams, GraspOptions, Labels, Scene, Shapes};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
@@ -173,8 +170,7 @@ fn scene_for(n: usize, t: usize, labels: Labels, seed: u64) -> Result<Scene> {
 /// The push benchmark: the exact push decision (P and every P_j) against dense sampling
 /// under the same model, and one push played in physics, N = 200, T = 4, D = 16.
 pub fn push(out: &Path, quick: bool) -> Result<String> {
-    use pushgrasp_core::Simulator;
-    use pushgrasp_core::{plan_pushes, PushOptions, PushSearch};
+    use pushgrasp_core::{plan_pushes, PushOptions, PushSearch, Simulator};
     let n = if quick { 100 } else { 200 };
     // The planner's greedy step asks for a pool of runners-up (it plays some of them).
     let k = pushgrasp_core::RUNNER_UP_POOL * pushgrasp_core::PlanOptions::default().runners_up;
@@ -242,10 +238,7 @@ pub fn push(out: &Path, quick: bool) -> Result<String> {
 /// For every push a full plan takes: the kinematic model's predicted J against the J of
 /// what physics did, and how far physics left each moved object from the model's place.
 fn model_against_physics(quick: bool) -> Result<String> {
-    use pushgrasp_core::predict;
-    use pushgrasp_core::Action;
-    use pushgrasp_core::Simulator;
-    use pushgrasp_core::{plan, PlanOptions};
+    use pushgrasp_core::{plan, predict, Action, PlanOptions, Simulator};
     let mut md = String::from("\n| scene | pushes | mean J reduction, model | mean J reduction, physics | median J error, model against physics | median position error of moved objects (mm) | 90th percentile (mm) | physics per push, median (ms) |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
     let sim = pushgrasp_physics::Rapier::default();
     let cases: &[(usize, Labels, &str)] = if quick {

@@ -12,12 +12,9 @@
 use crate::charts::{Chart, Series};
 use crate::sweep::{SweepArm, SWEEP_N};
 use anyhow::{anyhow, Result};
-use pushgrasp_core::Action;
-use pushgrasp_core::PlanOptions;
-use pushgrasp_core::Session;
-use pushgrasp_core::Simulator;
-use pushgrasp_core::{generate_tx90, GenParams, Labels};
-use pushgrasp_core::{ReachDesc, Scene, SceneDesc};
+use pushgrasp_core::{
+    generate_tx90, Action, GenParams, Labels, PlanOptions, ReachDesc, Scene, SceneDesc, Session, Simulator,
+};
 use pushgrasp_physics::Rapier;
 use pushgrasp_world3d::{closed_loop, Summary, World, WorldOptions};
 use rayon::prelude::*;

@@ -7,11 +7,9 @@ use crate::bench::median;
 use crate::charts::{Chart, Series};
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use pushgrasp_core::feedback_vertex_set;
-use pushgrasp_core::Plan;
-use pushgrasp_core::Scene;
-use pushgrasp_core::{disc_dependencies, misplaced, rearrangement, RearrangeParams};
-use pushgrasp_core::{plan, PlanOptions};
+use pushgrasp_core::{
+    disc_dependencies, feedback_vertex_set, misplaced, plan, rearrangement, Plan, PlanOptions, RearrangeParams, Scene,
+};
 use std::fmt::Write as _;
 use std::path::Path;
 

@@ -21,9 +21,7 @@
 use crate::bench::median;
 use crate::charts::{Chart, Series};
 use anyhow::{ensure, Result};
-use pushgrasp_core::Scene;
-use pushgrasp_core::{decide, PlanOptions};
-use pushgrasp_core::{generate, GenParams, Labels, Shapes};
+use pushgrasp_core::{decide, generate, GenParams, Labels, PlanOptions, Scene, Shapes};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;

@@ -17,12 +17,7 @@
 //! ahead with the 1 mm observation deadband (`snap`).
 
 use anyhow::{ensure, Context, Result};
-use pushgrasp_core::Action;
-use pushgrasp_core::Scene;
-use pushgrasp_core::Session;
-use pushgrasp_core::Simulator;
-use pushgrasp_core::{decide, Branching, PlanOptions};
-use pushgrasp_core::{generate, GenParams};
+use pushgrasp_core::{decide, generate, Action, Branching, GenParams, PlanOptions, Scene, Session, Simulator};
 use pushgrasp_physics::{PhysicsOptions, Rapier};
 use std::fmt::Write as _;
 use std::path::Path;

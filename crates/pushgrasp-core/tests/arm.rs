@@ -178,10 +178,7 @@ fn range_matches_dense_stepping() {
 /// joints, every duration, the poses): with pushes and with grasps alone.
 #[test]
 fn arm_plans_are_bit_for_bit_the_same() {
-    use pushgrasp_core::KinematicModel;
-    use pushgrasp_core::Scene;
-    use pushgrasp_core::{generate_tx90, GenParams};
-    use pushgrasp_core::{plan, PlanOptions};
+    use pushgrasp_core::{generate_tx90, plan, GenParams, KinematicModel, PlanOptions, Scene};
     let desc = generate_tx90(&GenParams { n: 8, regions: 2, seed: 3, ..GenParams::default() }).unwrap();
     let scene = Scene::new(&desc).unwrap();
     for grasp_only in [false, true] {

@@ -4,12 +4,10 @@
 //! condition.
 
 use proptest::prelude::*;
-use pushgrasp_core::KinematicModel;
-use pushgrasp_core::Labels;
-use pushgrasp_core::{is_sorted, Cost};
-use pushgrasp_core::{plan, PlanOptions};
-use pushgrasp_core::{ObjectDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
-use pushgrasp_core::{Plan, Status};
+use pushgrasp_core::{
+    is_sorted, plan, Cost, KinematicModel, Labels, ObjectDesc, Plan, PlanOptions, RegionDesc, Scene, SceneDesc,
+    ShapeDesc, Status,
+};
 use pushgrasp_testkit::crowded::{crowded, CrowdedParams};
 
 fn grasp_only(scene: &Scene) -> Plan {

@@ -3,8 +3,7 @@
 //! `fuzz::check`, and no case stuck but those `fuzz::STUCK_SEEDS` lists. `PUSHGRASP_FUZZ_CASES` sets the number of cases (default 2000, split
 //! over two tests), `PUSHGRASP_FUZZ_SEED` the first seed; `pushgrasp fuzz` runs it long.
 
-use pushgrasp_core::KinematicModel;
-use pushgrasp_core::Status;
+use pushgrasp_core::{KinematicModel, Status};
 use pushgrasp_testkit::fuzz::{run, STUCK_SEEDS, STUCK_SEEDS_BELOW};
 
 fn env(name: &str, default: u64) -> u64 {

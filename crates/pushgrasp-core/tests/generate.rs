@@ -1,7 +1,6 @@
 //! The scene generator: every scene it makes is valid, seeded and laid out as documented.
 
-use pushgrasp_core::{generate, GenError, GenParams, Labels, Shapes, GAP};
-use pushgrasp_core::{Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::{generate, GenError, GenParams, Labels, Scene, SceneDesc, ShapeDesc, Shapes, GAP};
 
 const LABELS: [Labels; 3] = [Labels::Unlabelled, Labels::Labelled, Labels::Mixed];
 const SHAPES: [Shapes; 2] = [Shapes::Cubes, Shapes::Mixed];
@@ -290,8 +289,7 @@ fn annulus(d: &pushgrasp_core::SceneDesc) -> [f64; 2] {
 /// that reach `transit_z`.
 #[test]
 fn heights_are_written_and_change_no_pose() {
-    use pushgrasp_core::generate_tx90;
-    use pushgrasp_core::ReachDesc;
+    use pushgrasp_core::{generate_tx90, ReachDesc};
     let base = GenParams { n: 12, regions: 2, seed: 4, ..GenParams::default() };
     let cubes = generate(&base).unwrap();
     assert!(cubes.objects.iter().all(|o| o.height == Some(0.05)));

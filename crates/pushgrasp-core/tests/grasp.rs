@@ -3,13 +3,9 @@
 mod common;
 
 use proptest::prelude::*;
-use pushgrasp_core::placements;
-use pushgrasp_core::KinematicModel;
-use pushgrasp_core::Obstacles;
-use pushgrasp_core::Status;
-use pushgrasp_core::{cost, is_sorted, Cost};
-use pushgrasp_core::{plan, PlanOptions};
-use pushgrasp_core::{plan_grasps, GraspOptions};
+use pushgrasp_core::{
+    cost, is_sorted, placements, plan, plan_grasps, Cost, GraspOptions, KinematicModel, Obstacles, PlanOptions, Status,
+};
 
 /// J with object `i` forced into region `j` at no cost, by the Hungarian method on
 /// capacity-expanded slots (independent of the transportation solver).

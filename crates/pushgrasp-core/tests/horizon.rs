@@ -3,12 +3,10 @@
 mod common;
 
 use proptest::prelude::*;
-use pushgrasp_core::math::Point;
-use pushgrasp_core::Cost;
-use pushgrasp_core::KinematicModel;
-use pushgrasp_core::Scene;
-use pushgrasp_core::{candidate_outcomes, decide, plan, ActionSet, Branching, Outcome, PlanOptions};
-use pushgrasp_core::{search, Memo};
+use pushgrasp_core::{
+    candidate_outcomes, decide, math::Point, plan, search, ActionSet, Branching, Cost, KinematicModel, Memo, Outcome,
+    PlanOptions, Scene,
+};
 
 fn opts(h: usize, parallel: bool, branching: Branching) -> PlanOptions {
     PlanOptions { horizon: h, parallel, branching, record_time: false, ..PlanOptions::default() }
@@ -49,9 +47,7 @@ proptest! {
     /// takes a push only where the model says it beats G.
     #[test]
     fn low_level_only_planning_sorts(seed in 0u64..1_000_000) {
-        use pushgrasp_core::plan_grasps;
-        use pushgrasp_core::Action;
-        use pushgrasp_core::{plan_pushes, PushOptions};
+        use pushgrasp_core::{plan_grasps, Action, plan_pushes, PushOptions};
         let scene = common::random_scene(seed, 6);
         let o = PlanOptions { low_level_only: true, ..opts(1, false, Branching::All) };
         let p = plan(&scene, &o, &KinematicModel);

@@ -3,10 +3,7 @@
 mod common;
 
 use proptest::prelude::*;
-use pushgrasp_core::predict;
-use pushgrasp_core::Cost;
-use pushgrasp_core::Reachability;
-use pushgrasp_core::{plan_pushes, PushOptions, PushSearch};
+use pushgrasp_core::{plan_pushes, predict, Cost, PushOptions, PushSearch, Reachability};
 
 fn opts(search: PushSearch) -> PushOptions {
     PushOptions { directions: 8, search, alternatives: 4, ..PushOptions::default() }

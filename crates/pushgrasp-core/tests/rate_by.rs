@@ -4,14 +4,10 @@
 //! arm the estimate is near the duration of the step's joint path, and exact where the
 //! arm follows the Cartesian path at the tip's limits.
 
-use pushgrasp_core::math::Point;
-use pushgrasp_core::seconds_in;
-use pushgrasp_core::Cost;
-use pushgrasp_core::KinematicModel;
-use pushgrasp_core::Scene;
-use pushgrasp_core::{candidate_outcomes, ActionSet, Outcome};
-use pushgrasp_core::{decide, plan, PlanOptions, RateBy};
-use pushgrasp_core::{generate, generate_tx90, GenParams};
+use pushgrasp_core::{
+    candidate_outcomes, decide, generate, generate_tx90, math::Point, plan, seconds_in, ActionSet, Cost, GenParams,
+    KinematicModel, Outcome, PlanOptions, RateBy, Scene,
+};
 
 /// The first outcome with the highest J_rate by `by` among those that lower J (the twin of
 /// the planner's choice, written from the definition: what an action spends is recomputed

@@ -1,12 +1,10 @@
 //! Labelled rearrangement (issue 22): dependency cycles cost one buffer move each, chains
 //! none, and touching goals sort.
 
-use pushgrasp_core::is_sorted;
-use pushgrasp_core::KinematicModel;
-use pushgrasp_core::{plan, PlanOptions};
-use pushgrasp_core::{rearrangement, RearrangeParams};
-use pushgrasp_core::{Action, Plan};
-use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::{
+    is_sorted, plan, rearrangement, Action, KinematicModel, ObjectDesc, Plan, PlanOptions, ReachDesc, RearrangeParams,
+    RegionDesc, Scene, SceneDesc, ShapeDesc,
+};
 
 fn grasp_only(scene: &Scene) -> Plan {
     plan(scene, &PlanOptions { grasp_only: true, record_time: false, ..PlanOptions::default() }, &KinematicModel)

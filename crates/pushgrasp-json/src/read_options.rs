@@ -4,8 +4,7 @@
 
 use crate::error::JsonError;
 use crate::read_value::kind;
-use pushgrasp_core::PushSearch;
-use pushgrasp_core::{Branching, PlanOptions, RateBy};
+use pushgrasp_core::{Branching, PlanOptions, PushSearch, RateBy};
 use serde_json::{Map, Value};
 
 /// Which command the options are for: `plan` also takes `max_actions` and `no_timings`.

@@ -6,11 +6,7 @@
 //! time budget ran out for that step, `out_of_time: true`. One step per line.
 
 use crate::values::{line, Layout};
-use pushgrasp_core::arm::Motion;
-use pushgrasp_core::math::Pose;
-use pushgrasp_core::Answer;
-use pushgrasp_core::Scene;
-use pushgrasp_core::{Action, Plan, Status};
+use pushgrasp_core::{arm::Motion, math::Pose, Action, Answer, Plan, Scene, Status};
 use serde::Serialize;
 
 /// The value of the `format` field of a plan.

@@ -9,13 +9,10 @@
 //!
 //! `cargo run --release -p pushgrasp-physics --example closed_loop -- [TABLE_FRICTION_SCALE]`
 
-use pushgrasp_core::Action;
-use pushgrasp_core::Reachability;
-use pushgrasp_core::Simulator;
-use pushgrasp_core::{cost, is_sorted};
-use pushgrasp_core::{decide, plan, PlanOptions};
-use pushgrasp_core::{generate, GenParams, Labels};
-use pushgrasp_core::{Scene, MAX_PENETRATION};
+use pushgrasp_core::{
+    cost, decide, generate, is_sorted, plan, Action, GenParams, Labels, PlanOptions, Reachability, Scene, Simulator,
+    MAX_PENETRATION,
+};
 use pushgrasp_physics::{PhysicsOptions, Rapier};
 
 /// Why a user's `next` would refuse the observed state, if it would.

@@ -6,11 +6,7 @@
 //! `cargo run --release -p pushgrasp-physics --example fidelity -- SPEED HZ ITERATIONS [SCENES]`
 //! (SCENES: how many seeded scenes, 3 by default)
 
-use pushgrasp_core::Cost;
-use pushgrasp_core::Scene;
-use pushgrasp_core::Simulator;
-use pushgrasp_core::{generate, GenParams};
-use pushgrasp_core::{plan_pushes, PushOptions};
+use pushgrasp_core::{generate, plan_pushes, Cost, GenParams, PushOptions, Scene, Simulator};
 use pushgrasp_physics::{PhysicsOptions, Rapier};
 use std::time::Instant;
 

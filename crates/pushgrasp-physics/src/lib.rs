@@ -646,8 +646,7 @@ const ROUNDS: usize = 500;
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pushgrasp_core::ConvexPolygon;
-    use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, SceneError};
+    use pushgrasp_core::{ConvexPolygon, ObjectDesc, ReachDesc, RegionDesc, SceneDesc, SceneError};
 
     /// `objects` (one category) with one region, the band `y` of x in [-1, 1], in an
     /// annulus of 0.2-2 m about (0, -0.1).

@@ -104,10 +104,7 @@ fn assert_moved_and_apart(scene: &Scene, poses: &[pushgrasp_core::math::Pose], m
 
 #[test]
 fn joint_planning_sorts_and_never_loses_an_object() {
-    use pushgrasp_core::Reachability;
-    use pushgrasp_core::{cost, is_sorted};
-    use pushgrasp_core::{plan, PlanOptions};
-    use pushgrasp_core::{Labels, Shapes};
+    use pushgrasp_core::{cost, is_sorted, plan, Labels, PlanOptions, Reachability, Shapes};
     let sim = Rapier::default();
     for (seed, labels, shapes, t) in [
         (1, Labels::Unlabelled, Shapes::Cubes, 2),
@@ -148,12 +145,7 @@ fn joint_planning_sorts_and_never_loses_an_object() {
 /// planner replans from what the world did. Completeness must survive the mismatch.
 #[test]
 fn closed_loop_against_a_mismatched_world_sorts() {
-    use pushgrasp_core::Action;
-    use pushgrasp_core::Cost;
-    use pushgrasp_core::Reachability;
-    use pushgrasp_core::MAX_PENETRATION;
-    use pushgrasp_core::{decide, PlanOptions};
-    use pushgrasp_core::{Labels, Shapes};
+    use pushgrasp_core::{decide, Action, Cost, Labels, PlanOptions, Reachability, Shapes, MAX_PENETRATION};
     use pushgrasp_physics::PhysicsOptions;
     let world = Rapier::new(PhysicsOptions { speed: 0.2, dt: 1.0 / 120.0, solver_iterations: 6, ..Default::default() });
     let planner = Rapier::default();

@@ -4,10 +4,7 @@
 //! Planning runs with the GIL released; a panic is caught here and raised as
 //! `RuntimeError`, never unwound into Python.
 
-use pushgrasp_core::math::Point;
-use pushgrasp_core::PlanOptions;
-use pushgrasp_core::Scene;
-use pushgrasp_core::Session;
+use pushgrasp_core::{math::Point, PlanOptions, Scene, Session};
 use pushgrasp_json::{JsonError, OptionsFor};
 use pushgrasp_physics::Rapier;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};

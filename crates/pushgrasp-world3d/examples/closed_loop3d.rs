@@ -2,9 +2,7 @@
 //! `cargo run --release -p pushgrasp-world3d --example closed_loop3d -- SCENE [grasps]`
 //! prints the summary and, per push, J predicted and got and the moved objects' position
 //! errors. `DT=60` sets the physics rate (Hz), `QUIET=1` leaves out the pushes.
-use pushgrasp_core::PlanOptions;
-use pushgrasp_core::Scene;
-use pushgrasp_core::Session;
+use pushgrasp_core::{PlanOptions, Scene, Session};
 use pushgrasp_world3d::*;
 fn main() {
     let path = std::env::args().nth(1).unwrap();

@@ -3,10 +3,7 @@
 //! per step, the worst distance of an object from the plan's state after it, the worst
 //! tilt, and for a push the worst error of the 2D physics replayed from the 3D state before
 //! it (the push's own error, without the drift carried from earlier steps).
-use pushgrasp_core::arm::MotionOptions;
-use pushgrasp_core::Action;
-use pushgrasp_core::Scene;
-use pushgrasp_core::Simulator;
+use pushgrasp_core::{arm::MotionOptions, Action, Scene, Simulator};
 use pushgrasp_world3d::track::Track;
 use pushgrasp_world3d::*;
 fn main() {

@@ -2,9 +2,7 @@
 //! pushgrasp-world3d --example speed3d -- SCENE [MAX_ACTIONS]` plans and steps on one
 //! thread and times the world by this thread's CPU time (the machine may be shared), and
 //! prints simulated seconds per CPU second of world stepping.
-use pushgrasp_core::PlanOptions;
-use pushgrasp_core::Scene;
-use pushgrasp_core::Session;
+use pushgrasp_core::{PlanOptions, Scene, Session};
 use pushgrasp_world3d::*;
 
 /// This thread's CPU seconds (utime + stime from /proc).
