@@ -207,7 +207,7 @@ impl Search<'_> {
 /// The first action of the best branch of depth `opts.horizon`, and whether the time
 /// budget ran out; `None` when no action lowers J. `memo` may carry over from the
 /// previous decision of the same run.
-pub fn search(
+pub fn horizon_search(
     scene: &Scene,
     cost: &Cost,
     ee: &Point,

@@ -165,7 +165,7 @@ pub use cost::{cost, is_sorted, progress_eps, Cost};
 pub use duration::seconds_in;
 pub use feedback::{feedback_vertex_set, is_acyclic, FeedbackSet};
 pub use grasp::{plan_grasps, Grasp, GraspChoice, GraspOptions};
-pub use horizon::{search, Memo};
+pub use horizon::{horizon_search, Memo};
 pub use obstacles::Obstacles;
 pub use outcome::{candidate_outcomes, ActionSet, Outcome, RUNNER_UP_POOL};
 pub use placement::{placements, PlacementOptions, Placements};

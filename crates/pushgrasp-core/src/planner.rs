@@ -105,7 +105,7 @@ fn decide_inner(
     let chosen = if opts.low_level_only {
         low_level_choice(scene, &cost, ee, opts, sim).map(|o| (o, false))
     } else if opts.horizon > 1 {
-        crate::horizon::search(scene, &cost, ee, opts, sim, memo).or_else(|| {
+        crate::horizon::horizon_search(scene, &cost, ee, opts, sim, memo).or_else(|| {
             // The paper's tree has no G or P: when no G_j or P_j helps, the greedy step.
             let greedy = || candidate_outcomes(scene, &cost, ee, opts, sim, ActionSet::WithRunnersUp);
             (opts.branching == Branching::Paper)

@@ -4,8 +4,8 @@ mod common;
 
 use proptest::prelude::*;
 use pushgrasp_core::{
-    candidate_outcomes, decide, math::Point, plan, search, ActionSet, Branching, Cost, KinematicModel, Memo, Outcome,
-    PlanOptions, Scene,
+    candidate_outcomes, decide, horizon_search, math::Point, plan, ActionSet, Branching, Cost, KinematicModel, Memo,
+    Outcome, PlanOptions, Scene,
 };
 
 fn opts(h: usize, parallel: bool, branching: Branching) -> PlanOptions {
@@ -21,8 +21,8 @@ proptest! {
         let scene = common::random_scene(seed, 6);
         let cost = Cost::of(&scene).unwrap();
         let b = if best { Branching::BestPerRegion } else { Branching::All };
-        let a = search(&scene, &cost, &scene.home(), &opts(h, true, b), &KinematicModel, &Memo::default());
-        let s = search(&scene, &cost, &scene.home(), &opts(h, false, b), &KinematicModel, &Memo::default());
+        let a = horizon_search(&scene, &cost, &scene.home(), &opts(h, true, b), &KinematicModel, &Memo::default());
+        let s = horizon_search(&scene, &cost, &scene.home(), &opts(h, false, b), &KinematicModel, &Memo::default());
         prop_assert_eq!(a.is_some(), s.is_some());
         if let (Some((a, _)), Some((s, _))) = (a, s) {
             prop_assert_eq!(&a.action, &s.action);
@@ -101,9 +101,10 @@ fn decisions_depend_on_the_end_effector_and_the_memo_keeps_them_apart() {
         for b in [Branching::All, Branching::BestPerRegion] {
             let o = PlanOptions { runners_up: 1, ..opts(2, false, b) };
             let memo = Memo::default();
-            let _ = search(&scene, &cost, &scene.home(), &o, &KinematicModel, &memo);
-            let warm = search(&scene, &cost, &away, &o, &KinematicModel, &memo).map(|(c, _)| c.action);
-            let fresh = search(&scene, &cost, &away, &o, &KinematicModel, &Memo::default()).map(|(c, _)| c.action);
+            let _ = horizon_search(&scene, &cost, &scene.home(), &o, &KinematicModel, &memo);
+            let warm = horizon_search(&scene, &cost, &away, &o, &KinematicModel, &memo).map(|(c, _)| c.action);
+            let fresh =
+                horizon_search(&scene, &cost, &away, &o, &KinematicModel, &Memo::default()).map(|(c, _)| c.action);
             assert_eq!(warm, fresh, "seed {seed}");
         }
         let o = PlanOptions { runners_up: 1, ..opts(1, false, Branching::All) };
@@ -122,12 +123,18 @@ fn search_edges() {
     let scene = (0..).map(|s| common::random_scene(s, 6)).find(|s| Cost::of(s).unwrap().total > 0.1).unwrap();
     let cost = Cost::of(&scene).unwrap();
     let o = PlanOptions { time_budget: Some(0.0), ..opts(3, true, Branching::All) };
-    let (_, out) =
-        search(&scene, &cost, &scene.home(), &o, &KinematicModel, &Memo::default()).expect("an action lowers J");
+    let (_, out) = horizon_search(&scene, &cost, &scene.home(), &o, &KinematicModel, &Memo::default())
+        .expect("an action lowers J");
     assert!(out);
-    let (_, out) =
-        search(&scene, &cost, &scene.home(), &opts(2, false, Branching::All), &KinematicModel, &Memo::default())
-            .unwrap();
+    let (_, out) = horizon_search(
+        &scene,
+        &cost,
+        &scene.home(),
+        &opts(2, false, Branching::All),
+        &KinematicModel,
+        &Memo::default(),
+    )
+    .unwrap();
     assert!(!out);
 }
 
@@ -192,7 +199,7 @@ proptest! {
         let cost = Cost::of(&scene).unwrap();
         let b = if paper { Branching::Paper } else { Branching::All };
         let o = opts(h, false, b);
-        let found = search(&scene, &cost, &scene.home(), &o, &KinematicModel, &Memo::default());
+        let found = horizon_search(&scene, &cost, &scene.home(), &o, &KinematicModel, &Memo::default());
         let roots = node_actions(&scene, &cost, &scene.home(), &o, true);
         prop_assert_eq!(found.is_some(), !roots.is_empty());
         let Some((chosen, _)) = found else { return Ok(()) };
