@@ -18,7 +18,11 @@ fn run_with_stdin(args: &[&str], input: &str) -> Output {
 /// `cmd`'s output with `input` on its standard input.
 fn output_with_stdin(cmd: &mut Command, input: &str) -> Output {
     let mut child = cmd.stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
-    child.stdin.take().unwrap().write_all(input.as_bytes()).unwrap();
+    // A child that refuses its flags exits before reading its input: the broken pipe is
+    // that refusal racing the write, not an error (the exit code and stderr tell).
+    if let Err(e) = child.stdin.take().unwrap().write_all(input.as_bytes()) {
+        assert_eq!(e.kind(), std::io::ErrorKind::BrokenPipe, "{e}");
+    }
     child.wait_with_output().unwrap()
 }
 
