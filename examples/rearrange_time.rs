@@ -4,9 +4,7 @@
 //!
 //! `cargo run --release --example rearrange_time -- N DENSITY SEED [grasps|full]`
 
-use pushgrasp_core::planner::{plan, PlanOptions};
-use pushgrasp_core::rearrangement::{rearrangement, RearrangeParams};
-use pushgrasp_core::scene::Scene;
+use pushgrasp_core::{plan, rearrangement, PlanOptions, RearrangeParams, Scene};
 use std::time::Instant;
 
 fn main() {

@@ -24,9 +24,6 @@
 //! stops [`APRON`] short of the sector's, room for a push's overshoot in execution; last
 //! without the apron. This departs from the layouts of earlier versions (work area round
 //! the whole sector, regions to its edge), so `gen --arm` scenes changed.
-//!
-//! Internal: public only for `gen --arm` and the sweep's layouts in the binary, and the layout
-//! tests; not part of the API (lib.rs is the front door).
 
 use crate::arm::motion::home_joints;
 use crate::arm::{Arm, ArmReach, Heights, MapOptions};
@@ -66,7 +63,9 @@ const MARGIN_SIDE: Real = 0.03;
 /// Spacing of the cells the work area's size is counted on.
 const AREA_CELL: Real = 0.01;
 
-/// The usable annular sector of an arm's maps (module doc).
+/// The usable annular sector of an arm's maps: the largest annular sector about the arm's
+/// first joint axis reachable at `grasp_z` and in `push_z`'s resolved set, less margins (8 cm
+/// inside, 3 cm outside and from the sector's sides).
 #[derive(Clone, Debug)]
 pub struct ArmSite {
     /// The arm with its maps, resolved from `home` as a scene at `home` builds them.

@@ -243,8 +243,10 @@ fn with_arm_heights(mut desc: SceneDesc, p: &GenParams) -> Result<SceneDesc, Gen
     Ok(desc)
 }
 
-/// A seeded object shape in its own frame, as written and as a polygon.
-pub(crate) fn make_shape(shapes: Shapes, size: Real, rng: &mut ChaCha8Rng) -> (ShapeDesc, ConvexPolygon) {
+/// A seeded object shape in its own frame, as written and as a polygon: `generate`'s own
+/// draw (a `size` cube, or with [`Shapes::Mixed`] a box or an irregular 3-, 5- or 6-gon
+/// about its centre of mass), for generators of other layouts that want its shapes.
+pub fn make_shape(shapes: Shapes, size: Real, rng: &mut ChaCha8Rng) -> (ShapeDesc, ConvexPolygon) {
     let boxed = |w: Real, h: Real| {
         let (w, h) = (round6(w), round6(h));
         (ShapeDesc::Box { w, h }, ConvexPolygon::rectangle(w, h).expect("positive box"))
@@ -432,7 +434,7 @@ const ANNULUS_LAYOUT: Layout = Layout {
 };
 
 /// A seeded scene like [`generate`]'s for the built-in TX90 arm (FORMATS.md, "Arms"), laid
-/// out on its site (module doc, "Arm layout"); an error when the objects do not fit it.
+/// out on its site ([`crate::ArmSite`], [`crate::SiteLayout`]); an error when the objects do not fit it.
 pub fn generate_tx90(p: &GenParams) -> Result<SceneDesc, GenError> {
     check(p)?;
     let site = tx90_site(site_heights(p)?)?;

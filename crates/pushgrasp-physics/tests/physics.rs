@@ -1,9 +1,9 @@
 //! Pushes played in rapier2d: determinism, what moves and what does not, no interpenetration.
 
-use pushgrasp_core::generate::{generate, GenParams};
 use pushgrasp_core::math::{Point, Vector};
-use pushgrasp_core::scene::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc, MAX_PENETRATION};
-use pushgrasp_core::simulate::Simulator;
+use pushgrasp_core::Simulator;
+use pushgrasp_core::{generate, GenParams};
+use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc, MAX_PENETRATION};
 use pushgrasp_physics::Rapier;
 
 fn boxes(at: &[[f64; 2]]) -> Scene {
@@ -104,10 +104,7 @@ fn assert_moved_and_apart(scene: &Scene, poses: &[pushgrasp_core::math::Pose], m
 
 #[test]
 fn joint_planning_sorts_and_never_loses_an_object() {
-    use pushgrasp_core::cost::{cost, is_sorted};
-    use pushgrasp_core::generate::{Labels, Shapes};
-    use pushgrasp_core::planner::{plan, PlanOptions};
-    use pushgrasp_core::reach::Reachability;
+    use pushgrasp_core::{cost, is_sorted, plan, Labels, PlanOptions, Reachability, Shapes};
     let sim = Rapier::default();
     for (seed, labels, shapes, t) in [
         (1, Labels::Unlabelled, Shapes::Cubes, 2),
@@ -129,7 +126,7 @@ fn joint_planning_sorts_and_never_loses_an_object() {
             assert_eq!(s.cost_after.to_bits(), cost(&state).to_bits());
             match s.action {
                 // The executed state is the simulated one.
-                pushgrasp_core::plan::Action::Push { .. } => {
+                pushgrasp_core::Action::Push { .. } => {
                     assert_eq!(s.predicted_cost.to_bits(), s.cost_after.to_bits())
                 }
                 // A grasp's J comes from the exact move deltas: equal to rounding.
@@ -148,12 +145,7 @@ fn joint_planning_sorts_and_never_loses_an_object() {
 /// planner replans from what the world did. Completeness must survive the mismatch.
 #[test]
 fn closed_loop_against_a_mismatched_world_sorts() {
-    use pushgrasp_core::cost::Cost;
-    use pushgrasp_core::generate::{Labels, Shapes};
-    use pushgrasp_core::plan::Action;
-    use pushgrasp_core::planner::{decide, PlanOptions};
-    use pushgrasp_core::reach::Reachability;
-    use pushgrasp_core::scene::MAX_PENETRATION;
+    use pushgrasp_core::{decide, Action, Cost, Labels, PlanOptions, Reachability, Shapes, MAX_PENETRATION};
     use pushgrasp_physics::PhysicsOptions;
     let world = Rapier::new(PhysicsOptions { speed: 0.2, dt: 1.0 / 120.0, solver_iterations: 6, ..Default::default() });
     let planner = Rapier::default();
@@ -229,7 +221,8 @@ fn cached_outcomes_are_what_playing_afresh_gives() {
     assert_ne!(bits(&shared.push(&slick, Point::new(0.0, 0.5), Vector::y(), 0.3)), bits(&first));
     // A long chain beyond the first reach (`PhysicsOptions::reach` bounding radii) moves
     // end to end: the reach must double.
-    let first_reach = pushgrasp_physics::PhysicsOptions::default().reach * 0.05 * std::f64::consts::FRAC_1_SQRT_2;
+    let first_reach =
+        pushgrasp_physics::PhysicsOptions::default().neighbourhood_radii * 0.05 * std::f64::consts::FRAC_1_SQRT_2;
     let n = ((first_reach + 0.2) / 0.051).ceil() as usize + 2;
     let chain: Vec<[f64; 2]> = (0..n).map(|k| [0.0, 0.6 + 0.051 * k as f64]).collect();
     let scene = boxes(&chain);
@@ -279,7 +272,7 @@ fn fuzzed_plans_in_physics_pass_every_check() {
     let cases = std::env::var("PUSHGRASP_FUZZ_PHYSICS_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(100u64);
     let sim = Rapier::default();
     let failures: Vec<String> = (0..cases)
-        .filter_map(|seed| pushgrasp_core::fuzz::run(3_000_000 + seed, 8, &sim, true).err().map(|e| e.to_string()))
+        .filter_map(|seed| pushgrasp_testkit::fuzz::run(3_000_000 + seed, 8, &sim, true).err().map(|e| e.to_string()))
         .collect();
     assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
 }
