@@ -10,7 +10,7 @@ use pushgrasp_core::math::{Point, Real, Vector, Vector3r};
 use pushgrasp_core::ArmSite;
 use pushgrasp_core::ConvexPolygon;
 use pushgrasp_core::Reachability;
-use pushgrasp_core::{generate_on_site, GenParams, Labels};
+use pushgrasp_core::{generate_arm, generate_on_site, generate_tx90, GenParams, Labels};
 use pushgrasp_core::{Action, KinematicModel, PlanOptions};
 use pushgrasp_core::{ArmModel, Scene, SceneDesc, ShapeDesc};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
@@ -163,47 +163,51 @@ fn layouts_hold_the_sweep_on_both_arms_for_every_t() {
     }
 }
 
-/// Where they fit there, the objects lie in front of the regions, as in the paper: each
-/// object's direction from the first joint within some region's angles, so that a push
-/// straight outwards carries it towards a region. 2 cm cubes at N = 200, T = 2, fit so on
-/// both arms; 5 cm cubes at N = 100, T = 1 on the TX90 need the work area widened, and
-/// then some object lies beside the region.
+/// The objects lie in front of the regions as far as they fit, as in the paper: each
+/// object's direction from the first joint within some region's angles widened by no more
+/// than the layout needed (arm_site.rs, `WIDEN`), so that a push outwards carries it
+/// towards a region. 2 cm cubes at N = 200, T = 2, as `gen` lays them out (the site at
+/// their own heights): within 20 degrees on the TX90 and 40 on the UR10 (measured: 18.3 and
+/// 29.8); 5 cm cubes at N = 100, T = 1 on the TX90 need more, and some object lies further
+/// beside the region.
 #[test]
-fn objects_lie_in_front_of_the_regions_where_they_fit() {
-    let angles = |d: &SceneDesc, c: Point| -> (Vec<Real>, Vec<[Real; 2]>) {
+fn objects_lie_in_front_of_the_regions_as_far_as_they_fit() {
+    let wrap = |a: Real| (a + PI).rem_euclid(TAU) - PI;
+    // The most any object's direction lies outside every region's angles (radians).
+    let beside = |d: &SceneDesc, c: Point| -> Real {
         let at = |x: &[Real; 2]| (x[1] - c.y).atan2(x[0] - c.x);
-        let spans = d
+        let spans: Vec<[Real; 2]> = d
             .regions
             .iter()
             .map(|r| {
-                // Offsets from the first vertex's angle, unwrapped (a region spans at most 120 degrees).
+                // Offsets from the first vertex's angle (a region spans at most 120 degrees).
                 let a0 = at(&r.polygon[0]);
-                let offs: Vec<Real> = r.polygon.iter().map(|x| (at(x) - a0 + PI).rem_euclid(TAU) - PI).collect();
+                let offs: Vec<Real> = r.polygon.iter().map(|x| wrap(at(x) - a0)).collect();
                 let lo = offs.iter().cloned().fold(Real::INFINITY, Real::min);
                 let hi = offs.iter().cloned().fold(-Real::INFINITY, Real::max);
                 [a0 + lo, a0 + hi]
             })
             .collect();
-        (d.objects.iter().map(|o| at(&[o.pose[0], o.pose[1]])).collect(), spans)
+        d.objects
+            .iter()
+            .map(|o| {
+                let a = at(&[o.pose[0], o.pose[1]]);
+                spans
+                    .iter()
+                    .map(|[lo, hi]| wrap(lo - a).max(0.0) + wrap(a - hi).max(0.0))
+                    .fold(Real::INFINITY, Real::min)
+            })
+            .fold(0.0, Real::max)
     };
-    let in_front = |a: Real, spans: &[[Real; 2]]| spans.iter().any(|[lo, hi]| (a - lo).rem_euclid(TAU) <= hi - lo);
-    for ur10 in [false, true] {
+    for (ur10, most) in [(false, 20.0), (true, 40.0)] {
         let p = GenParams { n: 200, regions: 2, size: 0.02, seed: 3, ..GenParams::default() };
-        let d = check(ur10, &p);
-        let (objects, spans) = angles(&d, site(ur10).centre);
-        for (o, a) in d.objects.iter().zip(objects) {
-            assert!(
-                in_front(a, &spans),
-                "ur10 {ur10}: object {} at {:.1} degrees, regions {spans:?}",
-                o.id,
-                a.to_degrees()
-            );
-        }
+        let d = if ur10 { generate_arm(&p, model(true)) } else { generate_tx90(&p) }.expect("fits");
+        let worst = beside(&d, site(ur10).centre).to_degrees();
+        assert!(worst <= most, "ur10 {ur10}: an object {worst:.1} degrees beside the regions");
     }
     let p = GenParams { n: 100, regions: 1, size: 0.05, seed: 3, ..GenParams::default() };
-    let d = check(false, &p);
-    let (objects, spans) = angles(&d, site(false).centre);
-    assert!(objects.iter().any(|&a| !in_front(a, &spans)), "widened: some object beside the region");
+    let worst = beside(&check(false, &p), site(false).centre).to_degrees();
+    assert!(worst > 40.0, "widened further: an object {worst:.1} degrees beside the region");
 }
 
 /// The site's maps are the ones a scene at its home builds: `Scene::new` accepts a scene on
