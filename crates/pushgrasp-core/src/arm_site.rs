@@ -179,20 +179,29 @@ impl ArmSite {
         r >= self.radii[0] && r <= self.radii[1] && off <= self.angles[1] - self.angles[0]
     }
 
-    /// The layout for `t` regions that fits best objects of total area `effective` (each
+    /// The layouts for `t` regions, in the order the generator tries them (module doc): for
+    /// the apron `APRON` (15 cm), then none, the work area each of `WIDEN` beyond the regions'
+    /// angles. Each is the one that fits best objects of total area `effective` (each
     /// counted with the generator's clearance) and regions' shares `shares` (the area each
-    /// must hold), with the work area `widen` (degrees, one of [`WIDEN`]) beyond the
-    /// regions' angles, and how well it fits: the least of the work area's and each
-    /// region's room over what it must hold (at least 1 when the objects fit). The
-    /// generator takes the first of [`WIDEN`] at which the objects fit and can be placed.
-    /// The regions end `apron` (m) inside the site's outer radius.
-    pub fn layout(&self, t: usize, effective: Real, shares: &[Real], widen: Real, apron: Real) -> (SiteLayout, Real) {
-        self.best_split(t, effective, shares, widen.to_radians(), apron)
+    /// must hold), with how well it fits: the least of the work area's and each region's
+    /// room over what it must hold (at least 1 when the objects fit). Made one at a time,
+    /// as the caller asks for them; the last is the old layout (whole sector, no apron).
+    pub fn layouts<'a>(
+        &'a self,
+        t: usize,
+        effective: Real,
+        shares: &'a [Real],
+    ) -> impl Iterator<Item = (SiteLayout, Real)> + 'a {
+        [APRON, 0.0]
+            .into_iter()
+            .flat_map(|apron| WIDEN.into_iter().map(move |widen| (widen.to_radians(), apron)))
+            .map(move |(widen, apron)| self.layout(t, effective, shares, widen, apron))
     }
 
-    /// The split radius and spread that fit best with the work area `widen` beyond each
-    /// region's angles, its fit counted on the cells the objects are placed by.
-    fn best_split(&self, t: usize, effective: Real, shares: &[Real], widen: Real, apron: Real) -> (SiteLayout, Real) {
+    /// The split radius and spread that fit best with the work area `widen` (radians)
+    /// beyond each region's angles and the regions' outer arc `apron` inside the site's,
+    /// with the fit counted on the cells the objects are placed by.
+    fn layout(&self, t: usize, effective: Real, shares: &[Real], widen: Real, apron: Real) -> (SiteLayout, Real) {
         let [ra, rb] = [self.radii[0], self.radii[1] - apron];
         let fit_of = |l: &SiteLayout, cell: Real| {
             let mut fit = WORK_LOAD * l.work_area(0.0, cell) / effective.max(1e-12);

@@ -60,7 +60,7 @@
 //! arm's `transit_z` (0.12) is an error.
 
 use crate::arm::{Arm, Chain, Heights};
-use crate::arm_site::{ArmSite, APRON, WIDEN};
+use crate::arm_site::ArmSite;
 use crate::math::{Isometry, Point, Real, Vector};
 use crate::polygon::ConvexPolygon;
 use crate::scene::{ArmDesc, ArmModel, ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc, DEFAULT_TOOL};
@@ -485,41 +485,35 @@ pub fn generate_on_site(p: &GenParams, site: &ArmSite, model: ArmModel) -> Resul
     // Each object with the clearance random placement keeps around it.
     let effective: Real = shapes.iter().map(|s| (s.1.area().sqrt() + GAP).powi(2)).sum();
     let shares: Vec<Real> = caps.iter().map(|c| (c.iter().sum::<i64>() as usize).min(n) as Real * mean_area).collect();
-    // The work area in front of the regions where the objects fit there and can be placed,
-    // else widened (arm_site.rs, `WIDEN`); each try places from the same RNG state.
-    // First with room for pushes' overshoot beyond the regions (`APRON`), then without.
-    let tries: Vec<(Real, Real)> =
-        [APRON, 0.0].into_iter().flat_map(|apron| WIDEN.into_iter().map(move |w| (w, apron))).collect();
+    // The first layout at which the objects fit and can be placed (`ArmSite::layouts`);
+    // each try places from the same RNG state. Where none can, the last one's reason.
     let mut placed = None;
-    for (k, &(widen, apron)) in tries.iter().enumerate() {
-        let last = k + 1 == tries.len();
-        let (layout, fit) = site.layout(t, effective, &shares, widen, apron);
+    let mut failed = None;
+    for (layout, fit) in site.layouts(t, effective, &shares) {
         if fit < 1.0 {
-            if last {
-                return Err(bad(
-                    "n",
-                    format!(
-                        "{n} objects of this size do not fit the arm's layout (it would need {:.2}x the room)",
-                        1.0 / fit
-                    ),
-                ));
-            }
+            failed = Some(bad(
+                "n",
+                format!(
+                    "{n} objects of this size do not fit the arm's layout (it would need {:.2}x the room)",
+                    1.0 / fit
+                ),
+            ));
             continue;
         }
         let b = layout.bounds();
         let work = Rect { x0: b[0], x1: b[1], y0: b[2], y1: b[3] };
         let inside = |q: &Point, r: Real| layout.holds(q, r);
-        let mut tried = rng.clone();
-        match place_objects(p, &shapes, area, &work, work.w() / work.h(), &mut tried, &inside) {
+        match place_objects(p, &shapes, area, &work, work.w() / work.h(), &mut rng.clone(), &inside) {
             Ok(poses) => {
                 placed = Some((layout, poses));
                 break;
             }
-            Err(e) if last => return Err(e),
-            Err(_) => {}
+            Err(e) => failed = Some(e),
         }
     }
-    let (layout, poses) = placed.expect("the last layout returns or places");
+    let Some((layout, poses)) = placed else {
+        return Err(failed.expect("ArmSite::layouts is not empty"));
+    };
     let regions: Vec<RegionDesc> = layout
         .points
         .iter()
