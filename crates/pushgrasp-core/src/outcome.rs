@@ -214,7 +214,8 @@ pub(crate) fn played(
         // than it started (a push along or away from the edge): the band is there for a
         // long push's overshoot towards the edge, and without this an object between the
         // two bands could not be moved at all, not even inwards.
-        !reach.reach_within(&after, wide) && depth(reach, &after, wide) < depth(reach, &before, wide) - DEPTH_TOL
+        // (An object ending in the wide band has its whole depth, `wide`, so passes.)
+        depth(reach, &after, wide) < depth(reach, &before, wide) - DEPTH_TOL
     };
     if scene.poses().iter().zip(&state).enumerate().any(|(i, pair)| lost(i, pair)) {
         return None;
