@@ -15,14 +15,15 @@
 //! (a vertex every 10 degrees or less), at most [`MAX_SPREAD`] wide; the work area keeps
 //! 3 cm from every region. The split radius and the regions' spread are those at which the
 //! objects asked for fit best (their area with the generator's 5 mm clearance at
-//! [`WORK_LOAD`] of the work area, each region's share at [`REGION_LOAD`] of it).
+//! [`WORK_LOAD`] of the work area, each region's share at a [`REGION_LOADS`] of it).
 //!
-//! Two more choices make the layout the paper's where the objects leave room for them
+//! Three more choices make the layout the paper's where the objects leave room for them
 //! (the generator tries them in order and keeps the first at which the objects fit and
-//! can be placed): the work area lies only in front of the regions, at their angles,
-//! widened by [`WIDEN`]'s steps as far as the objects need; and the regions' outer arc
-//! stops [`APRON`] short of the sector's, room for a push's overshoot in execution; last
-//! without the apron. This departs from the layouts of earlier versions (work area round
+//! can be placed): the regions' outer arc stops [`APRON`] short of the sector's, room for
+//! a push's overshoot in execution (last without the apron); the regions are as roomy as
+//! the first of [`REGION_LOADS`] at which the objects fit; and the work area lies only in
+//! front of the regions, at their angles, widened by [`WIDEN`]'s steps as far as the
+//! objects need. This departs from the layouts of earlier versions (work area round
 //! the whole sector, regions to its edge), so `gen --arm` scenes changed.
 
 use crate::arm::motion::home_joints;
@@ -35,8 +36,12 @@ use std::f64::consts::{PI, TAU};
 /// clearance around it (random placement jams at about 0.52 of it for squares at random
 /// angles).
 pub const WORK_LOAD: Real = 0.45;
-/// Most of a region's area its share of the objects may cover.
-pub const REGION_LOAD: Real = 0.55;
+/// Most of a region's area its share of the objects may cover, tried in this order: the
+/// first as roomy as the tabletop generator's regions (`gen` without `--arm`), the last
+/// the most the arm's reach can spare. Roomier regions take fewer actions to fill by
+/// pushing: in regions 9.5 cm deep at 0.55 (TX90, 2 cm cubes, N = 200), piles pushed in ran
+/// out of the far edge and came back one grasp at a time (docs/results/large3d.md).
+pub const REGION_LOADS: [Real; 2] = [0.35, 0.55];
 /// The widest angle a region spans (a wider chord would cut deep into the work area).
 pub const MAX_SPREAD: Real = 2.0 * PI / 3.0;
 /// How far (degrees) the work area may reach beyond the regions' angles, tried in this
@@ -180,8 +185,8 @@ impl ArmSite {
     }
 
     /// The layouts for `t` regions, in the order the generator tries them (module doc): for
-    /// the apron `APRON` (15 cm), then none, the work area each of `WIDEN` beyond the regions'
-    /// angles. Each is the one that fits best objects of total area `effective` (each
+    /// the apron `APRON` (15 cm), then none; in each, regions at each of `REGION_LOADS`; in
+    /// each, the work area each of `WIDEN` beyond the regions' angles. Each is the one that fits best objects of total area `effective` (each
     /// counted with the generator's clearance) and regions' shares `shares` (the area each
     /// must hold), with how well it fits: the least of the work area's and each region's
     /// room over what it must hold (at least 1 when the objects fit). Made one at a time,
@@ -194,19 +199,28 @@ impl ArmSite {
     ) -> impl Iterator<Item = (SiteLayout, Real)> + 'a {
         [APRON, 0.0]
             .into_iter()
-            .flat_map(|apron| WIDEN.into_iter().map(move |widen| (widen.to_radians(), apron)))
-            .map(move |(widen, apron)| self.layout(t, effective, shares, widen, apron))
+            .flat_map(|apron| REGION_LOADS.into_iter().map(move |load| (apron, load)))
+            .flat_map(|(apron, load)| WIDEN.into_iter().map(move |widen| (widen.to_radians(), apron, load)))
+            .map(move |(widen, apron, load)| self.layout(t, effective, shares, widen, apron, load))
     }
 
     /// The split radius and spread that fit best with the work area `widen` (radians)
     /// beyond each region's angles and the regions' outer arc `apron` inside the site's,
     /// with the fit counted on the cells the objects are placed by.
-    fn layout(&self, t: usize, effective: Real, shares: &[Real], widen: Real, apron: Real) -> (SiteLayout, Real) {
+    fn layout(
+        &self,
+        t: usize,
+        effective: Real,
+        shares: &[Real],
+        widen: Real,
+        apron: Real,
+        load: Real,
+    ) -> (SiteLayout, Real) {
         let [ra, rb] = [self.radii[0], self.radii[1] - apron];
         let fit_of = |l: &SiteLayout, cell: Real| {
             let mut fit = WORK_LOAD * l.work_area(0.0, cell) / effective.max(1e-12);
             for (p, share) in l.regions.iter().zip(shares) {
-                fit = fit.min(REGION_LOAD * p.area() / share.max(1e-12));
+                fit = fit.min(load * p.area() / share.max(1e-12));
             }
             fit
         };

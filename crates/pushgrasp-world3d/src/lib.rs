@@ -67,8 +67,12 @@ pub const CLOSED_LOOP_REACH_MARGIN: f64 = 0.06;
 /// pushes through piles carry objects further in 3D than predicted, the more the longer
 /// the push (5 cm cubes, bounding radius 3.5 cm: up to 0.18 m at 0.39 m, 0.34 m at
 /// 0.83 m); a UR10 loop lost two 5 cm cubes out of reach, 17-19 cm beyond their prediction,
-/// after a 0.61 m push through 20 cubes. 10 radii a metre is 0.35 m a metre for them.
-pub const CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE: f64 = 10.0;
+/// after a 0.61 m push through 20 cubes (regions then reached the reach's edge). 5 radii a
+/// metre is 0.175 m a metre for them. Since `gen --arm`'s layouts leave an apron beyond
+/// the regions, 10 (the value before) cost time: of 10 UR10 loops (5 cm cubes, N = 50-200)
+/// 5 sorted 8 faster, 1 as fast and 1 slower, nothing lost; 0 lost a cube on the first
+/// push of a labelled N = 100 loop (docs/results/execute.md).
+pub const CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE: f64 = 5.0;
 pub use options::WorldOptions;
 pub use track::Track;
 pub use world::{Frame, Loss, StepReport, World, WorldError};
