@@ -12,8 +12,10 @@
 //! - **A scene.** [`SceneDesc`] is a scene as written (objects with a category, a
 //!   [`ShapeDesc`] and a pose `[x, y, theta]`; target regions with a convex polygon and a
 //!   capacity per category; the robot's [`ReachDesc`], an annulus or an [`ArmDesc`]);
-//!   [`Scene::new`] validates it (a [`SceneError`] names the field) into a [`Scene`]: the
-//!   fixed [`Problem`] (shared) and the objects' [`Pose`]s. [`generate()`] makes seeded
+//!   [`State::new`] validates it (a [`SceneError`] names the field) into a [`State`]: the
+//!   validated [`Scene`], fixed and shared by every state of it (objects, regions, robot,
+//!   pusher), and the objects' [`Pose`]s. The planners take states; a variable named
+//!   `scene` in this crate usually holds one. [`generate()`] makes seeded
 //!   scenes like the paper's experiments from [`GenParams`].
 //! - **Planning.** [`plan()`] plans and executes from the scene's state until sorted, stuck
 //!   or out of actions, and returns a [`Plan`] (its [`Step`]s, each an [`Action`] and the
@@ -42,16 +44,16 @@
 //! like the paper's experiments, validate it, plan, and read the actions:
 //!
 //! ```
-//! use pushgrasp_core::{generate, plan, Action, GenParams, KinematicModel, PlanOptions, Scene};
+//! use pushgrasp_core::{generate, plan, Action, GenParams, KinematicModel, PlanOptions, State};
 //!
 //! let desc = generate(&GenParams { n: 8, seed: 1, ..GenParams::default() })?;
-//! let scene = Scene::new(&desc)?;
+//! let state = State::new(&desc)?;
 //! let opts = PlanOptions { record_time: false, ..PlanOptions::default() };
-//! let plan = plan(&scene, &opts, &KinematicModel);
+//! let plan = plan(&state, &opts, &KinematicModel);
 //! for (k, step) in plan.steps.iter().enumerate() {
 //!     match &step.action {
 //!         Action::Grasp { object, to, .. } => {
-//!             println!("{k}: grasp {} to ({:.3}, {:.3})", scene.objects()[*object].id, to.x, to.y)
+//!             println!("{k}: grasp {} to ({:.3}, {:.3})", state.objects()[*object].id, to.x, to.y)
 //!         }
 //!         Action::Push { start, direction, distance } => {
 //!             println!("{k}: push from ({:.3}, {:.3}) along {direction:?} by {distance:.3} m", start.x, start.y)
@@ -72,9 +74,9 @@
 //!
 //! ```
 //! use pushgrasp_core::{plan, KinematicModel, ObjectDesc, PlanOptions, ReachDesc, RegionDesc};
-//! use pushgrasp_core::{Scene, SceneDesc, ShapeDesc};
+//! use pushgrasp_core::{State, SceneDesc, ShapeDesc};
 //!
-//! let scene = Scene::new(&SceneDesc {
+//! let state = State::new(&SceneDesc {
 //!     categories: 1,
 //!     objects: vec![ObjectDesc {
 //!         id: "box".into(),
@@ -95,7 +97,7 @@
 //!     pusher_thickness: 0.02,
 //!     friction: None,
 //! })?;
-//! let plan = plan(&scene, &PlanOptions::default(), &KinematicModel);
+//! let plan = plan(&state, &PlanOptions::default(), &KinematicModel);
 //! assert!(plan.solved());
 //! assert_eq!(plan.final_cost(), 0.0);
 //! # Ok::<(), pushgrasp_core::SceneError>(())
@@ -121,12 +123,12 @@ mod placement;
 mod plan;
 mod planner;
 mod polygon;
-mod problem_cache;
 mod push;
 mod reach;
 mod rearrange;
 mod rearrangement;
 mod scene;
+mod scene_cache;
 mod separate;
 mod session;
 mod simulate;
@@ -139,8 +141,8 @@ pub use reach::{Annulus, Reach, Reachability};
 // The categories' colours of the pictures and charts.
 pub use palette::TAB10;
 pub use scene::{
-    disc_pairs, ArmDesc, ArmModel, Object, ObjectDesc, Problem, Pusher, ReachDesc, Region, RegionDesc, Scene,
-    SceneDesc, SceneError, ShapeDesc, DEFAULT_FRICTION, DEFAULT_HEIGHT, DEFAULT_TOOL, MAX_COORD, MAX_PENETRATION,
+    disc_pairs, ArmDesc, ArmModel, Object, ObjectDesc, Pusher, ReachDesc, Region, RegionDesc, Scene, SceneDesc,
+    SceneError, ShapeDesc, State, DEFAULT_FRICTION, DEFAULT_HEIGHT, DEFAULT_TOOL, MAX_COORD, MAX_PENETRATION,
     MEMBERSHIP_TOL,
 };
 pub use separate::{MAX_SEPARATED_OVERLAP, SEPARATION_CLEARANCE, SEPARATION_ROUNDS};

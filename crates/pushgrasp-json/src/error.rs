@@ -38,9 +38,9 @@ pub enum JsonError {
     #[error("{field}: {problem}")]
     Invalid { field: String, problem: String },
     /// The document is well formed but the scene breaks a rule of the contract
-    /// (from [`pushgrasp_core::Scene::new`]).
+    /// (from [`pushgrasp_core::State::new`]).
     #[error(transparent)]
-    Scene {
+    State {
         #[from]
         source: SceneError,
     },
@@ -55,7 +55,7 @@ impl JsonError {
             | JsonError::Invalid { field, .. }
             | JsonError::NotANumber { field, .. } => Some(field),
             JsonError::Format { .. } => Some("format"),
-            JsonError::Scene { source } => match source {
+            JsonError::State { source } => match source {
                 SceneError::Invalid { field, .. } | SceneError::Infeasible { field, .. } => Some(field),
                 _ => None,
             },
@@ -65,7 +65,7 @@ impl JsonError {
 
     /// Whether the document is valid but describes an infeasible problem.
     pub fn is_infeasible(&self) -> bool {
-        matches!(self, JsonError::Scene { source: SceneError::Infeasible { .. } })
+        matches!(self, JsonError::State { source: SceneError::Infeasible { .. } })
     }
 
     /// The same error about a document found at `prefix` of a larger one (`scene` of a
@@ -86,11 +86,11 @@ impl JsonError {
                 field: at("format".into()),
                 problem: format!("found {found:?}, expected {expected:?}"),
             },
-            JsonError::Scene { source: SceneError::Invalid { field, problem } } => {
-                JsonError::Scene { source: SceneError::Invalid { field: at(field), problem } }
+            JsonError::State { source: SceneError::Invalid { field, problem } } => {
+                JsonError::State { source: SceneError::Invalid { field: at(field), problem } }
             }
-            JsonError::Scene { source: SceneError::Infeasible { field, problem } } => {
-                JsonError::Scene { source: SceneError::Infeasible { field: at(field), problem } }
+            JsonError::State { source: SceneError::Infeasible { field, problem } } => {
+                JsonError::State { source: SceneError::Infeasible { field: at(field), problem } }
             }
             other => other,
         }
