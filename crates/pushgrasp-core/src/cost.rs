@@ -15,8 +15,9 @@ pub struct Cost {
     /// Row-major N x T point-to-region distances; +inf to a region with no capacity for
     /// the object's category (J never assigns it there).
     pub dist: Vec<Real>,
-    /// Per category: its objects (scene indices) and its solved problem.
-    pub categories: Vec<(Vec<usize>, Transport)>,
+    /// Per category: its objects (scene indices) and its solved problem (crate-private:
+    /// the solver's state is no part of J's API; `move_deltas` is what callers use of it).
+    pub(crate) categories: Vec<(Vec<usize>, Transport)>,
 }
 
 impl Cost {
