@@ -63,7 +63,7 @@ impl Numbering {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) enum Kind {
     /// A scene's state alone.
-    State,
+    Scene,
     /// A whole plan over its final state.
     Plan(Numbering),
     /// One step of a plan.
@@ -159,7 +159,7 @@ impl Legend {
                 .to_string(),
         ));
         match kind {
-            Kind::State | Kind::Replay => {}
+            Kind::Scene | Kind::Replay => {}
             Kind::Plan(_) => items.push((Glyph::Faint(colours.category[0]), "faint: where the objects started".into())),
             Kind::Steps(_) => items.push((Glyph::Faint(colours.category[0]), "faint: before this step".into())),
         }
@@ -183,7 +183,7 @@ impl Legend {
             items.push((Glyph::Heading, format!("and {} more regions", scene.regions().len() - MAX_REGIONS)));
         }
 
-        if kind != Kind::State {
+        if kind != Kind::Scene {
             items.push((Glyph::Heading, "Actions".to_string()));
             match kind {
                 Kind::Steps(_) => items.push((Glyph::Highlight, "this step's action; earlier ones faint".to_string())),

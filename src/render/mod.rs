@@ -90,7 +90,7 @@ impl<'a> Layout<'a> {
         let colours = Colours::of(scene);
         let legend = Legend::new(scene, &colours, kind);
         let numbering = match kind {
-            Kind::State | Kind::Replay => None,
+            Kind::Scene | Kind::Replay => None,
             Kind::Plan(n) | Kind::Steps(n) => Some(n),
         };
         let view = View::new(bounds(scene, states, actions), size, legend.height());
@@ -472,7 +472,7 @@ pub fn render(scene: &State, plan: Option<&Plan>, out: &Path) -> Result<()> {
                 ),
                 subtitle: "initial state".to_string(),
             },
-            Kind::State,
+            Kind::Scene,
         ),
         Some(plan) => {
             let last = plan.steps.last().map_or(initial, |s| &s.state[..]);

@@ -40,7 +40,7 @@ pub enum JsonError {
     /// The document is well formed but the scene breaks a rule of the contract
     /// (from [`pushgrasp_core::State::new`]).
     #[error(transparent)]
-    State {
+    Scene {
         #[from]
         source: SceneError,
     },
@@ -55,7 +55,7 @@ impl JsonError {
             | JsonError::Invalid { field, .. }
             | JsonError::NotANumber { field, .. } => Some(field),
             JsonError::Format { .. } => Some("format"),
-            JsonError::State { source } => match source {
+            JsonError::Scene { source } => match source {
                 SceneError::Invalid { field, .. } | SceneError::Infeasible { field, .. } => Some(field),
                 _ => None,
             },
@@ -65,7 +65,7 @@ impl JsonError {
 
     /// Whether the document is valid but describes an infeasible problem.
     pub fn is_infeasible(&self) -> bool {
-        matches!(self, JsonError::State { source: SceneError::Infeasible { .. } })
+        matches!(self, JsonError::Scene { source: SceneError::Infeasible { .. } })
     }
 
     /// The same error about a document found at `prefix` of a larger one (`scene` of a
@@ -86,11 +86,11 @@ impl JsonError {
                 field: at("format".into()),
                 problem: format!("found {found:?}, expected {expected:?}"),
             },
-            JsonError::State { source: SceneError::Invalid { field, problem } } => {
-                JsonError::State { source: SceneError::Invalid { field: at(field), problem } }
+            JsonError::Scene { source: SceneError::Invalid { field, problem } } => {
+                JsonError::Scene { source: SceneError::Invalid { field: at(field), problem } }
             }
-            JsonError::State { source: SceneError::Infeasible { field, problem } } => {
-                JsonError::State { source: SceneError::Infeasible { field: at(field), problem } }
+            JsonError::Scene { source: SceneError::Infeasible { field, problem } } => {
+                JsonError::Scene { source: SceneError::Infeasible { field: at(field), problem } }
             }
             other => other,
         }
