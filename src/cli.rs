@@ -419,12 +419,8 @@ fn gen(a: GenArgs) -> Result<u8> {
             let text = std::fs::read_to_string(urdf)
                 .map_err(|e| anyhow!("cannot read: {e}"))
                 .with_context(|| format!("gen: --arm-urdf {}", urdf.display()))?;
-            let chain = pushgrasp_json::chain_from_urdf(&text, &tip, &urdf.display().to_string())
-                .map_err(|e| {
-                    let e = e.to_string();
-                    let what = e.strip_prefix(&format!("{}: ", pushgrasp_json::URDF_FIELD)).unwrap_or(&e);
-                    anyhow!("--arm-urdf: {what}")
-                })
+            let chain = pushgrasp_urdf::chain_from_urdf(&text, &tip, &urdf.display().to_string())
+                .map_err(|e| anyhow!("--arm-urdf: {e}"))
                 .context("gen")?;
             pushgrasp_core::generate_arm(&params, ArmModel::Chain { chain, source, tip })
         }

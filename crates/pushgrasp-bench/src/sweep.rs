@@ -59,7 +59,7 @@ impl SweepArm {
         Ok(match self {
             SweepArm::Tx90 => ArmModel::Builtin("tx90".into()),
             SweepArm::Ur10 => {
-                let chain = pushgrasp_json::chain_from_urdf(UR10_URDF, "tool0", "tests/data/ur10.urdf")
+                let chain = pushgrasp_urdf::chain_from_urdf(UR10_URDF, "tool0", "tests/data/ur10.urdf")
                     .map_err(|e| anyhow!("the UR10's URDF: {e}"))?;
                 ArmModel::Chain { chain, source: "tests/data/ur10.urdf".into(), tip: "tool0".into() }
             }

@@ -30,7 +30,7 @@ pub use read_scene::{
     parse_scene, parse_scene_with_warnings, read_scene, read_scene_bytes, read_scene_bytes_with_urdf,
     read_scene_bytes_with_warnings, read_scene_with_warnings, SCENE_FORMAT,
 };
-pub use read_urdf::{chain_from_urdf, resolve_urdf, URDF_FIELD};
+pub use read_urdf::{resolve_urdf, URDF_FIELD};
 pub use read_value::{
     joints_from_value, parse_value, point_from_value, poses_from_value, scene_from_value, scene_from_value_with_urdf,
 };

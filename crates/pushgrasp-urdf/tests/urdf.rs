@@ -1,11 +1,11 @@
-//! URDF input (FORMATS.md, "Arms"; read_urdf.rs): the UR5 of tests/data against poses
+//! URDF input (FORMATS.md, "Arms"; pushgrasp-urdf): the UR5 of tests/data against poses
 //! computed by hand from its DH parameters, fixed joints folded in, and every malformed
 //! URDF refused with the joint or link named, never a panic (a stable fuzz of the reader).
 
 use proptest::prelude::*;
 use pushgrasp_core::arm::Chain;
 use pushgrasp_core::math::{Isometry3r, Real, Vector3r};
-use pushgrasp_json::{chain_from_urdf, URDF_FIELD};
+use pushgrasp_urdf::chain_from_urdf;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 fn ur5_text() -> String {
@@ -315,7 +315,7 @@ fn every_bad_urdf_is_named() {
             Ok(c) => panic!("accepted ({} joints): {text}", c.dof()),
             Err(e) => e.to_string(),
         };
-        assert!(e.starts_with(&format!("{URDF_FIELD}: arm.urdf: ")), "{e}");
+        assert!(e.starts_with("arm.urdf: "), "{e}");
         for w in words {
             assert!(e.to_lowercase().contains(&w.to_lowercase()), "{w:?} not in {e:?} for {text}");
         }
@@ -361,7 +361,7 @@ proptest! {
         match chain_from_urdf(&text, tip, "ur5.urdf") {
             // What is accepted is a chain Chain::new accepts.
             Ok(c) => prop_assert!(Chain::new(c.joints.clone(), c.flange).is_ok()),
-            Err(e) => prop_assert!(e.to_string().starts_with(&format!("{URDF_FIELD}: ur5.urdf: ")), "{}", e),
+            Err(e) => prop_assert!(e.to_string().starts_with("ur5.urdf: "), "{}", e),
         }
     }
 
@@ -388,11 +388,8 @@ proptest! {
         match chain_from_urdf(&out, "tool0", "ur5.urdf") {
             // What is accepted is a chain Chain::new accepts.
             Ok(c) => prop_assert!(Chain::new(c.joints.clone(), c.flange).is_ok()),
-            // What is refused names the scene's field, then the file.
-            Err(e) => {
-                prop_assert_eq!(e.field(), Some(URDF_FIELD), "{}", e);
-                prop_assert!(e.to_string().starts_with(&format!("{URDF_FIELD}: ur5.urdf: ")), "{}", e);
-            }
+            // What is refused names the file (pushgrasp-json puts the scene's field before it).
+            Err(e) => prop_assert!(e.to_string().starts_with("ur5.urdf: "), "{}", e),
         }
     }
 }
