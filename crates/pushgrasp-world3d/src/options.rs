@@ -45,9 +45,8 @@ impl Default for WorldOptions {
             height: None,
             density: 1000.0,
             contact_friction: 0.3,
-            // The TX90's pedestal and shoulder are about 16 cm across, its arm and forearm
-            // narrower, its wrist about 7 cm.
-            link_radii: vec![0.08, 0.07, 0.06, 0.05, 0.04, 0.035],
+            // The core's, which travel keeps off the objects (arm/links.rs).
+            link_radii: pushgrasp_core::arm::links::LINK_RADII.to_vec(),
             bar_height: 0.03,
             shaft_radius: 0.01,
             suction_reach: 0.005,

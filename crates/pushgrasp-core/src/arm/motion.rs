@@ -12,7 +12,9 @@
 //! Acting and vertical motions are Cartesian: IK at points a few millimetres apart, each
 //! seeded by the one before, so the tip follows the line. Travel at `transit_z` is
 //! Cartesian the same way where that continuation succeeds, else interpolated in joint
-//! space (the tip's height may then vary between the two ends). Waypoints are then
+//! space (the tip's height may then vary between the two ends); a way whose tip dips
+//! under the objects' tops, or whose links ([`links::lowest`]) swing lower than the tops
+//! or than they hang at its ends, gives way to the next ([`travel`]). Waypoints are then
 //! subdivided in joint space so that no joint moves more than [`MAX_JOINT_STEP`].
 //!
 //! Timing: every interval takes at least the time its fastest joint needs at its maximum
@@ -23,6 +25,7 @@
 
 use crate::action::Action;
 use crate::arm::ik::Target;
+use crate::arm::links;
 use crate::arm::map::Layer;
 use crate::arm::reachability::ArmReach;
 use crate::math::{Point, Point3r, Real};
@@ -331,8 +334,8 @@ fn lift(arm: &ArmReach, q: &[Real], z0: Real, z1: Real, free_above: Real) -> Vec
 }
 
 /// Travel from joints `a` to joints `b` (both lifted), keeping the tool tip at or above
-/// [`floor`] where the arm can: the first of these whose lowest tip clears it, else the
-/// one whose lowest tip is highest:
+/// [`floor`] and the links at or above [`link_floor`] where the arm can: the first of these
+/// that clears both, else the one that misses them by least:
 /// - Cartesian along the straight line at the ends' height, the yaw turning evenly;
 /// - a joint-space blend (the tip's height varies between the ends);
 /// - Cartesian along the arc about the base (the straight line may pass where the arm
@@ -340,12 +343,15 @@ fn lift(arm: &ArmReach, q: &[Real], z0: Real, z1: Real, free_above: Real) -> Vec
 /// - each again after lifting both ends straight up ([`LIFTS`]).
 ///
 /// The first two are what travel was before the floor was checked, so paths that cleared
-/// it are unchanged.
+/// it are unchanged; and the links were not checked before issue 21's sweep (a Cartesian
+/// line past the UR10's base flipped its shoulder and swung the upper arm through the
+/// table), so paths whose links clear are unchanged too.
 /// `carrying`: the height of the object the tool carries, if any.
 fn travel(arm: &ArmReach, a: &[Real], b: &[Real], speed: Real, approach: Real, carrying: Option<Real>) -> Vec<Segment> {
     let (za, zb) = (arm.arm.tip(a).point.z, arm.arm.tip(b).point.z);
     // Ends that could not rise to the floor: travel no lower than they are.
     let floor = floor(arm, carrying).min(za - 1e-4).min(zb - 1e-4);
+    let link_floor = link_floor(arm).min(links::lowest(&arm.arm, a) - 1e-4).min(links::lowest(&arm.arm, b) - 1e-4);
     let mut best: Option<(Real, Vec<Segment>)> = None;
     for lift in LIFTS {
         let (up_a, up_b) = if lift == 0.0 {
@@ -363,7 +369,10 @@ fn travel(arm: &ArmReach, a: &[Real], b: &[Real], speed: Real, approach: Real, c
             [&|| line(arm, ea, eb), &|| Some(vec![ea.clone(), eb.clone()]), &|| arc(arm, ea, eb)];
         for way in ways {
             let Some(q) = way() else { continue };
-            let low = lowest(arm, &q);
+            // By how much the tip and the links clear their floors (negative: miss them);
+            // the links along the lifts too, which may fold the arm.
+            let whole: Vec<Vec<Real>> = up_a.iter().chain(&q).chain(up_b.iter().rev()).cloned().collect();
+            let miss = (lowest(arm, &q) - floor).min(lowest_links(arm, &whole) - link_floor);
             let mut segments = Vec::new();
             if up_a.len() > 1 {
                 segments.push(Segment { q: up_a[1..].to_vec(), speed: approach });
@@ -373,11 +382,11 @@ fn travel(arm: &ArmReach, a: &[Real], b: &[Real], speed: Real, approach: Real, c
                 // Down to `b`, the last of the reversed lift.
                 segments.push(Segment { q: reversed(&up_b[..up_b.len() - 1]), speed: approach });
             }
-            if low >= floor {
+            if miss >= 0.0 {
                 return segments;
             }
-            if best.as_ref().is_none_or(|(l, _)| low > *l) {
-                best = Some((low, segments));
+            if best.as_ref().is_none_or(|(m, _)| miss > *m) {
+                best = Some((miss, segments));
             }
         }
     }
@@ -399,6 +408,25 @@ pub fn floor(arm: &ArmReach, carrying: Option<Real>) -> Real {
     let tops = arm.tallest() + carrying.unwrap_or(0.0);
     (tops + CLEARANCE).min(arm.heights.transit - 1e-3)
 }
+
+/// The lowest the travelling links may pass ([`links::lowest`]): [`CLEARANCE`] above the
+/// tallest object's top, as the tip (the arm has no poses, so every object counts as near
+/// the links); [`travel`] lowers it to where its ends' links are, since an arm whose
+/// shoulder stands low (a UR's) always has a link that low.
+pub fn link_floor(arm: &ArmReach) -> Real {
+    arm.tallest() + CLEARANCE
+}
+
+/// The lowest link along `q` ([`links::lowest`]), sampled where no joint moves more than
+/// [`LINK_STEP`] between samples: a link swings further between waypoints than the tip
+/// (an elbow 0.6 m out moves 6 cm in [`MAX_JOINT_STEP`]).
+fn lowest_links(arm: &ArmReach, q: &[Vec<Real>]) -> Real {
+    subdivide_by(q, LINK_STEP).iter().map(|x| links::lowest(&arm.arm, x)).fold(Real::INFINITY, Real::min)
+}
+
+/// The joint step between the samples of [`lowest_links`] (rad): 1.2 cm at an elbow 0.6 m
+/// out.
+const LINK_STEP: Real = 0.02;
 
 /// The lowest tool tip along `q` once subdivided as it will be executed.
 fn lowest(arm: &ArmReach, q: &[Vec<Real>]) -> Real {
@@ -495,10 +523,15 @@ fn raise(arm: &ArmReach, q: &[Real], z: Real) -> Vec<Vec<Real>> {
 /// Joint-space subdivision so that no joint moves more than [`MAX_JOINT_STEP`] between
 /// waypoints.
 fn subdivide(q: &[Vec<Real>]) -> Vec<Vec<Real>> {
+    subdivide_by(q, MAX_JOINT_STEP)
+}
+
+/// Joint-space subdivision so that no joint moves more than `step` between waypoints.
+fn subdivide_by(q: &[Vec<Real>], step: Real) -> Vec<Vec<Real>> {
     let mut out = vec![q[0].clone()];
     for w in q.windows(2) {
         let big = w[0].iter().zip(&w[1]).map(|(x, y)| (y - x).abs()).fold(0.0, Real::max);
-        let n = (big / MAX_JOINT_STEP).ceil().max(1.0) as usize;
+        let n = (big / step).ceil().max(1.0) as usize;
         for k in 1..=n {
             let f = k as Real / n as Real;
             out.push(w[0].iter().zip(&w[1]).map(|(x, y)| x + (y - x) * f).collect());
