@@ -135,6 +135,18 @@ pub fn step_motion(
     action: &Action,
     opts: &MotionOptions,
 ) -> Result<Motion, MotionError> {
+    step_motion_checking(arm, from, action, opts, true)
+}
+
+/// [`step_motion`], its travel checking the links or not (`check_links`; the twin test of
+/// paths whose links clear).
+fn step_motion_checking(
+    arm: &ArmReach,
+    from: &[Real],
+    action: &Action,
+    opts: &MotionOptions,
+    check_links: bool,
+) -> Result<Motion, MotionError> {
     let yaw_now = arm.arm.tip(from).yaw();
     let mut segments: Vec<Segment> = Vec::new();
     match action {
@@ -152,6 +164,7 @@ pub fn step_motion(
                 opts.travel_speed,
                 opts.approach_speed,
                 None,
+                check_links,
             ));
             segments.push(Segment { q: reversed(&down), speed: opts.approach_speed });
             segments.push(Segment { q: line, speed: opts.push_speed });
@@ -175,6 +188,7 @@ pub fn step_motion(
                 opts.travel_speed,
                 opts.approach_speed,
                 None,
+                check_links,
             ));
             segments.push(Segment { q: reversed(&up_pick), speed: opts.approach_speed });
             segments.push(Segment { q: up_pick.clone(), speed: opts.approach_speed });
@@ -185,6 +199,7 @@ pub fn step_motion(
                 opts.travel_speed,
                 opts.approach_speed,
                 Some(layer.z),
+                check_links,
             ));
             segments.push(Segment { q: reversed(&up_place), speed: opts.approach_speed });
             segments.push(Segment { q: up_place, speed: opts.approach_speed });
@@ -347,11 +362,24 @@ fn lift(arm: &ArmReach, q: &[Real], z0: Real, z1: Real, free_above: Real) -> Vec
 /// line past the UR10's base flipped its shoulder and swung the upper arm through the
 /// table), so paths whose links clear are unchanged too.
 /// `carrying`: the height of the object the tool carries, if any.
-fn travel(arm: &ArmReach, a: &[Real], b: &[Real], speed: Real, approach: Real, carrying: Option<Real>) -> Vec<Segment> {
+/// `check_links`: whether the links are checked (always, but in the twin test).
+fn travel(
+    arm: &ArmReach,
+    a: &[Real],
+    b: &[Real],
+    speed: Real,
+    approach: Real,
+    carrying: Option<Real>,
+    check_links: bool,
+) -> Vec<Segment> {
     let (za, zb) = (arm.arm.tip(a).point.z, arm.arm.tip(b).point.z);
     // Ends that could not rise to the floor: travel no lower than they are.
     let floor = floor(arm, carrying).min(za - 1e-4).min(zb - 1e-4);
-    let link_floor = link_floor(arm).min(links::lowest(&arm.arm, a) - 1e-4).min(links::lowest(&arm.arm, b) - 1e-4);
+    let link_floor = if check_links {
+        link_floor(arm).min(links::lowest(&arm.arm, a) - 1e-4).min(links::lowest(&arm.arm, b) - 1e-4)
+    } else {
+        Real::NEG_INFINITY
+    };
     let mut best: Option<(Real, Vec<Segment>)> = None;
     for lift in LIFTS {
         let (up_a, up_b) = if lift == 0.0 {
@@ -619,6 +647,98 @@ mod tests {
                 prev = t;
             }
             assert!((trapezoid(0.0, total, ramp)).abs() < 1e-12);
+        }
+    }
+
+    /// The UR10 as tests/data/ur10.urdf writes it (DH in each joint's origin), mounted as
+    /// `bench execute`'s scenes have it.
+    fn ur10() -> crate::arm::Arm {
+        use crate::arm::chain::{origin, Chain, Joint};
+        let rows: [([Real; 3], [Real; 3], Real, Real); 6] = [
+            ([0.0, 0.0, 0.1273], [0.0, 0.0, PI], 2.0 * PI, 2.0944),
+            ([0.0; 3], [PI / 2.0, 0.0, 0.0], 2.0 * PI, 2.0944),
+            ([-0.612, 0.0, 0.0], [0.0; 3], PI, PI),
+            ([-0.5723, 0.0, 0.163941], [0.0; 3], 2.0 * PI, PI),
+            ([0.0, -0.1157, 0.0], [PI / 2.0, 0.0, 0.0], 2.0 * PI, PI),
+            ([0.0, 0.0922, 0.0], [-PI / 2.0, 0.0, 0.0], 2.0 * PI, PI),
+        ];
+        let joints = rows
+            .iter()
+            .enumerate()
+            .map(|(k, &(xyz, rpy, range, v))| Joint {
+                name: format!("ur10_{}", k + 1),
+                origin: origin(xyz, rpy),
+                axis: crate::math::Vector3r::z_axis(),
+                lower: -range,
+                upper: range,
+                max_speed: v,
+            })
+            .collect();
+        let chain = Chain::new(joints, origin([0.0; 3], [0.0; 3])).expect("valid");
+        crate::arm::Arm::new(chain, [0.0, -0.1], 0.0, 0.0, 0.15)
+    }
+
+    /// The links' check changes only paths whose links miss their floor: over chains of
+    /// random grasps and pushes on the TX90 (shoulder 0.478 m up) and the UR10 (0.127 m:
+    /// its links often hang under the objects' tops at the travel's ends), a path built
+    /// without the check whose every travel keeps the links no lower than the tops' floor
+    /// or its ends is the checked path, waypoint for waypoint; and the checked path never
+    /// lets them lower than the unchecked one where that one misses. Catches a check that
+    /// rejects clear paths (the floor not lowered to the ends, wrong radii) and one that
+    /// picks a worse way.
+    #[test]
+    fn the_links_check_changes_only_paths_that_miss() {
+        use crate::arm::{ArmReach, Heights, MapOptions};
+        use crate::math::{Point, Pose, Vector};
+        use crate::reach::Reachability;
+        use rand::{Rng, SeedableRng};
+        for (name, arm) in
+            [("tx90", crate::arm::Arm::new(crate::arm::Chain::tx90(), [0.0, -0.1], 0.0, 0.0, 0.15)), ("ur10", ur10())]
+        {
+            let home = Point::new(0.0, 0.5);
+            let reach = ArmReach::new(arm, Heights::default(), home, &MapOptions::default());
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+            let mut from = home_joints(&reach, &home).expect("home");
+            let (mut done, mut same, mut changed) = (0, 0, 0);
+            while done < 40 {
+                let mut point = || Point::new(rng.gen_range(-1.2..1.2), rng.gen_range(-1.2..1.0));
+                let (p, q) = (point(), point());
+                if !reach.reach(&p) || !reach.reach(&q) {
+                    continue;
+                }
+                let action = if done % 3 == 2 {
+                    let d = q - p;
+                    let n = d.norm().max(1e-9);
+                    Action::Push { start: p, direction: Vector::new(d.x / n, d.y / n), distance: n.min(0.1) }
+                } else {
+                    Action::Grasp { object: 0, from: Pose::new(p.x, p.y, 0.0), to: Pose::new(q.x, q.y, 1.0) }
+                };
+                let opts = MotionOptions::default();
+                let (Ok(with), Ok(without)) = (
+                    step_motion_checking(&reach, &from, &action, &opts, true),
+                    step_motion_checking(&reach, &from, &action, &opts, false),
+                ) else {
+                    continue;
+                };
+                done += 1;
+                let low = |m: &Motion| {
+                    let q: Vec<Vec<Real>> = m.waypoints.iter().map(|w| w.1.clone()).collect();
+                    lowest_links(&reach, &q)
+                };
+                // The floor a travel may go to is at least as low as the links at the
+                // path's start, pick and place (its rests); a path clear of the tops' floor
+                // everywhere is clear of every travel's.
+                if low(&without) >= link_floor(&reach) {
+                    same += 1;
+                    assert!(with == without, "{name}: action {done}: a clear path changed ({action:?})");
+                } else {
+                    changed += usize::from(with != without);
+                    assert!(low(&with) >= low(&without), "{name}: action {done}: the check lowered the links");
+                }
+                from = with.end().to_vec();
+            }
+            eprintln!("{name}: {same} clear paths the same, {changed} others changed");
+            assert!(same > 0, "{name}: no path was clear");
         }
     }
 
