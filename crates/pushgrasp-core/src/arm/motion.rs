@@ -358,9 +358,9 @@ fn lift(arm: &ArmReach, q: &[Real], z0: Real, z1: Real, free_above: Real) -> Vec
 /// - each again after lifting both ends straight up ([`LIFTS`]).
 ///
 /// The first two are what travel was before the floor was checked, so paths that cleared
-/// it are unchanged; and the links were not checked before issue 21's sweep (a Cartesian
-/// line past the UR10's base flipped its shoulder and swung the upper arm through the
-/// table), so paths whose links clear are unchanged too.
+/// it are unchanged. The links were checked only after issue 21's sweep (a Cartesian line
+/// past the UR10's base flipped its shoulder and swung the upper arm through the table and
+/// a dozen cubes); a path whose links clear is the one chosen before.
 /// `carrying`: the height of the object the tool carries, if any.
 /// `check_links`: whether the links are checked (always, but in the twin test).
 fn travel(
