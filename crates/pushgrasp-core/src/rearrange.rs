@@ -26,17 +26,17 @@ use crate::options::PlanOptions;
 use crate::outcome::{best, Outcome};
 use crate::placement::placements;
 use crate::plan::Action;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// The objects of `poses` in their assigned regions.
-fn in_place_count(scene: &Scene, cost: &Cost, poses: &[crate::math::Pose]) -> usize {
+fn in_place_count(scene: &State, cost: &Cost, poses: &[crate::math::Pose]) -> usize {
     (0..poses.len()).filter(|&i| in_place(scene, cost, i, &poses[i])).count()
 }
 
 /// The layer's choice among the decision's `outcomes`, or a buffer move of its own;
 /// `None` when the regions are not full (the greedy decides) or neither applies.
 pub(crate) fn choose(
-    scene: &Scene,
+    scene: &State,
     cost: &Cost,
     ee: &Point,
     opts: &PlanOptions,
@@ -66,7 +66,7 @@ pub(crate) fn choose(
 /// A chain's end or else a feedback vertex set down on a buffer
 /// location or in its own region where it blocks no misplaced object's region, least
 /// transit there plus distance on to its own region (the trip back) first.
-fn buffer_move(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, deps: &Dependencies) -> Option<Outcome> {
+fn buffer_move(scene: &State, cost: &Cost, ee: &Point, opts: &PlanOptions, deps: &Dependencies) -> Option<Outcome> {
     let n = scene.objects().len();
     // First the ends of chains: objects in another's way with nobody in theirs (one in
     // place reaching into another's goal, moved within its own region); a buffer move of
@@ -78,7 +78,7 @@ fn buffer_move(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, deps:
 
 /// The best buffer or own-region spot for one of `movers` (see [`buffer_move`]).
 fn move_one_of(
-    scene: &Scene,
+    scene: &State,
     cost: &Cost,
     ee: &Point,
     opts: &PlanOptions,

@@ -3,17 +3,17 @@
 
 use pushgrasp_core::{
     is_sorted, plan, rearrangement, Action, KinematicModel, ObjectDesc, Plan, PlanOptions, ReachDesc, RearrangeParams,
-    RegionDesc, Scene, SceneDesc, ShapeDesc,
+    RegionDesc, SceneDesc, ShapeDesc, State,
 };
 
-fn grasp_only(scene: &Scene) -> Plan {
+fn grasp_only(scene: &State) -> Plan {
     plan(scene, &PlanOptions { grasp_only: true, record_time: false, ..PlanOptions::default() }, &KinematicModel)
 }
 
 /// k goal squares 0.2 m apart in a row, each just larger than its 5 cm disc-like object
 /// (so an occupied goal takes nobody else); object i starts at the centre of goal
 /// `start[i]` (`None`: 0.3 m in front of its own goal).
-fn goals(start: &[Option<usize>]) -> Scene {
+fn goals(start: &[Option<usize>]) -> State {
     let k = start.len();
     let centre = |j: usize| [0.2 * j as f64, 1.0];
     let r = 0.025;
@@ -48,7 +48,7 @@ fn goals(start: &[Option<usize>]) -> Scene {
             }
         })
         .collect();
-    Scene::new(&SceneDesc {
+    State::new(&SceneDesc {
         categories: k as i64,
         objects,
         regions,
@@ -63,7 +63,7 @@ fn goals(start: &[Option<usize>]) -> Scene {
 }
 
 /// Whether the step set its object down in the object's own goal.
-fn direct(scene: &Scene, a: &Action) -> bool {
+fn direct(scene: &State, a: &Action) -> bool {
     match a {
         Action::Grasp { object, to, .. } => scene.regions()[*object].polygon.distance(&to.point()) == 0.0,
         Action::Push { .. } => false,
@@ -107,7 +107,7 @@ fn touching_goal_discs_sort() {
     for seed in 1..=3 {
         let inst =
             rearrangement(&RearrangeParams { n: 12, density: 0.5, seed, shrink: 1e-5, sides: 16 }).expect("separable");
-        let scene = Scene::new(&inst.scene).expect("valid");
+        let scene = State::new(&inst.scene).expect("valid");
         let p = grasp_only(&scene);
         assert!(p.solved(), "seed {seed}: {:?} after {} steps", p.status, p.steps.len());
         let mut end = scene.clone();
@@ -134,7 +134,7 @@ proptest::proptest! {
     #[test]
     fn small_instances_sort_near_the_bound(n in 2usize..=8, d in 0.2..0.6f64, seed in 0u64..10_000) {
         let inst = rearrangement(&RearrangeParams { n, density: d, seed, ..Default::default() }).expect("separable");
-        let scene = Scene::new(&inst.scene).expect("valid");
+        let scene = State::new(&inst.scene).expect("valid");
         let p = grasp_only(&scene);
         let (m, f) = bound(&inst);
         proptest::prop_assert!(p.solved(), "{:?}", p.status);

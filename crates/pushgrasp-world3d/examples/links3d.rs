@@ -7,7 +7,7 @@
 //! tool's closest approach to the base axis at transit height; at the end the loop's
 //! summary. `DUMP=k` prints action k's joint waypoints with the tip and the lowest link.
 use pushgrasp_core::math::{Point, Real};
-use pushgrasp_core::{Action, PlanOptions, Scene, Session};
+use pushgrasp_core::{Action, PlanOptions, Session, State};
 use pushgrasp_world3d::execution::track_for;
 use pushgrasp_world3d::*;
 
@@ -21,7 +21,7 @@ fn main() {
     let dir = std::path::Path::new(&path).parent().unwrap().to_path_buf();
     pushgrasp_json::resolve_urdf(&mut desc, |u| std::fs::read_to_string(dir.join(u)).map_err(|e| e.to_string()))
         .unwrap();
-    let scene = Scene::new(&desc).unwrap();
+    let scene = State::new(&desc).unwrap();
     let mut world = World::new(&scene, &WorldOptions::default()).unwrap();
     let opts = PlanOptions {
         record_time: false,
