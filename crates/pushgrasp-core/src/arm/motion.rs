@@ -12,7 +12,9 @@
 //! Acting and vertical motions are Cartesian: IK at points a few millimetres apart, each
 //! seeded by the one before, so the tip follows the line. Travel at `transit_z` is
 //! Cartesian the same way where that continuation succeeds, else interpolated in joint
-//! space (the tip's height may then vary between the two ends). Waypoints are then
+//! space (the tip's height may then vary between the two ends); a way whose tip dips
+//! under the objects' tops, or whose links ([`links::lowest`]) swing lower than the tops
+//! or than they hang at its ends, gives way to the next ([`travel`]). Waypoints are then
 //! subdivided in joint space so that no joint moves more than [`MAX_JOINT_STEP`].
 //!
 //! Timing: every interval takes at least the time its fastest joint needs at its maximum
@@ -23,6 +25,7 @@
 
 use crate::action::Action;
 use crate::arm::ik::Target;
+use crate::arm::links;
 use crate::arm::map::Layer;
 use crate::arm::reachability::ArmReach;
 use crate::math::{Point, Point3r, Real};
@@ -132,6 +135,18 @@ pub fn step_motion(
     action: &Action,
     opts: &MotionOptions,
 ) -> Result<Motion, MotionError> {
+    step_motion_checking(arm, from, action, opts, true)
+}
+
+/// [`step_motion`], its travel checking the links or not (`check_links`; the twin test of
+/// paths whose links clear).
+fn step_motion_checking(
+    arm: &ArmReach,
+    from: &[Real],
+    action: &Action,
+    opts: &MotionOptions,
+    check_links: bool,
+) -> Result<Motion, MotionError> {
     let yaw_now = arm.arm.tip(from).yaw();
     let mut segments: Vec<Segment> = Vec::new();
     match action {
@@ -149,6 +164,7 @@ pub fn step_motion(
                 opts.travel_speed,
                 opts.approach_speed,
                 None,
+                check_links,
             ));
             segments.push(Segment { q: reversed(&down), speed: opts.approach_speed });
             segments.push(Segment { q: line, speed: opts.push_speed });
@@ -172,6 +188,7 @@ pub fn step_motion(
                 opts.travel_speed,
                 opts.approach_speed,
                 None,
+                check_links,
             ));
             segments.push(Segment { q: reversed(&up_pick), speed: opts.approach_speed });
             segments.push(Segment { q: up_pick.clone(), speed: opts.approach_speed });
@@ -182,6 +199,7 @@ pub fn step_motion(
                 opts.travel_speed,
                 opts.approach_speed,
                 Some(layer.z),
+                check_links,
             ));
             segments.push(Segment { q: reversed(&up_place), speed: opts.approach_speed });
             segments.push(Segment { q: up_place, speed: opts.approach_speed });
@@ -331,8 +349,8 @@ fn lift(arm: &ArmReach, q: &[Real], z0: Real, z1: Real, free_above: Real) -> Vec
 }
 
 /// Travel from joints `a` to joints `b` (both lifted), keeping the tool tip at or above
-/// [`floor`] where the arm can: the first of these whose lowest tip clears it, else the
-/// one whose lowest tip is highest:
+/// [`floor`] and the links at or above [`link_floor`] where the arm can: the first of these
+/// that clears both, else the one that misses them by least:
 /// - Cartesian along the straight line at the ends' height, the yaw turning evenly;
 /// - a joint-space blend (the tip's height varies between the ends);
 /// - Cartesian along the arc about the base (the straight line may pass where the arm
@@ -340,12 +358,28 @@ fn lift(arm: &ArmReach, q: &[Real], z0: Real, z1: Real, free_above: Real) -> Vec
 /// - each again after lifting both ends straight up ([`LIFTS`]).
 ///
 /// The first two are what travel was before the floor was checked, so paths that cleared
-/// it are unchanged.
+/// it are unchanged. The links were checked only after issue 21's sweep (a Cartesian line
+/// past the UR10's base flipped its shoulder and swung the upper arm through the table and
+/// a dozen cubes); a path whose links clear is the one chosen before.
 /// `carrying`: the height of the object the tool carries, if any.
-fn travel(arm: &ArmReach, a: &[Real], b: &[Real], speed: Real, approach: Real, carrying: Option<Real>) -> Vec<Segment> {
+/// `check_links`: whether the links are checked (always, but in the twin test).
+fn travel(
+    arm: &ArmReach,
+    a: &[Real],
+    b: &[Real],
+    speed: Real,
+    approach: Real,
+    carrying: Option<Real>,
+    check_links: bool,
+) -> Vec<Segment> {
     let (za, zb) = (arm.arm.tip(a).point.z, arm.arm.tip(b).point.z);
     // Ends that could not rise to the floor: travel no lower than they are.
     let floor = floor(arm, carrying).min(za - 1e-4).min(zb - 1e-4);
+    let link_floor = if check_links {
+        link_floor(arm).min(links::lowest(&arm.arm, a) - 1e-4).min(links::lowest(&arm.arm, b) - 1e-4)
+    } else {
+        Real::NEG_INFINITY
+    };
     let mut best: Option<(Real, Vec<Segment>)> = None;
     for lift in LIFTS {
         let (up_a, up_b) = if lift == 0.0 {
@@ -363,7 +397,10 @@ fn travel(arm: &ArmReach, a: &[Real], b: &[Real], speed: Real, approach: Real, c
             [&|| line(arm, ea, eb), &|| Some(vec![ea.clone(), eb.clone()]), &|| arc(arm, ea, eb)];
         for way in ways {
             let Some(q) = way() else { continue };
-            let low = lowest(arm, &q);
+            // By how much the tip and the links clear their floors (negative: miss them);
+            // the links along the lifts too, which may fold the arm.
+            let whole: Vec<Vec<Real>> = up_a.iter().chain(&q).chain(up_b.iter().rev()).cloned().collect();
+            let miss = (lowest(arm, &q) - floor).min(lowest_links(arm, &whole) - link_floor);
             let mut segments = Vec::new();
             if up_a.len() > 1 {
                 segments.push(Segment { q: up_a[1..].to_vec(), speed: approach });
@@ -373,11 +410,11 @@ fn travel(arm: &ArmReach, a: &[Real], b: &[Real], speed: Real, approach: Real, c
                 // Down to `b`, the last of the reversed lift.
                 segments.push(Segment { q: reversed(&up_b[..up_b.len() - 1]), speed: approach });
             }
-            if low >= floor {
+            if miss >= 0.0 {
                 return segments;
             }
-            if best.as_ref().is_none_or(|(l, _)| low > *l) {
-                best = Some((low, segments));
+            if best.as_ref().is_none_or(|(m, _)| miss > *m) {
+                best = Some((miss, segments));
             }
         }
     }
@@ -399,6 +436,25 @@ pub fn floor(arm: &ArmReach, carrying: Option<Real>) -> Real {
     let tops = arm.tallest() + carrying.unwrap_or(0.0);
     (tops + CLEARANCE).min(arm.heights.transit - 1e-3)
 }
+
+/// The lowest the travelling links may pass ([`links::lowest`]): [`CLEARANCE`] above the
+/// tallest object's top, as the tip (the arm has no poses, so every object counts as near
+/// the links); [`travel`] lowers it to where its ends' links are, since an arm whose
+/// shoulder stands low (a UR's) always has a link that low.
+pub fn link_floor(arm: &ArmReach) -> Real {
+    arm.tallest() + CLEARANCE
+}
+
+/// The lowest link along `q` ([`links::lowest`]), sampled where no joint moves more than
+/// [`LINK_STEP`] between samples: a link swings further between waypoints than the tip
+/// (an elbow 0.6 m out moves 6 cm in [`MAX_JOINT_STEP`]).
+fn lowest_links(arm: &ArmReach, q: &[Vec<Real>]) -> Real {
+    subdivide_by(q, LINK_STEP).iter().map(|x| links::lowest(&arm.arm, x)).fold(Real::INFINITY, Real::min)
+}
+
+/// The joint step between the samples of [`lowest_links`] (rad): 1.2 cm at an elbow 0.6 m
+/// out.
+const LINK_STEP: Real = 0.02;
 
 /// The lowest tool tip along `q` once subdivided as it will be executed.
 fn lowest(arm: &ArmReach, q: &[Vec<Real>]) -> Real {
@@ -495,10 +551,15 @@ fn raise(arm: &ArmReach, q: &[Real], z: Real) -> Vec<Vec<Real>> {
 /// Joint-space subdivision so that no joint moves more than [`MAX_JOINT_STEP`] between
 /// waypoints.
 fn subdivide(q: &[Vec<Real>]) -> Vec<Vec<Real>> {
+    subdivide_by(q, MAX_JOINT_STEP)
+}
+
+/// Joint-space subdivision so that no joint moves more than `step` between waypoints.
+fn subdivide_by(q: &[Vec<Real>], step: Real) -> Vec<Vec<Real>> {
     let mut out = vec![q[0].clone()];
     for w in q.windows(2) {
         let big = w[0].iter().zip(&w[1]).map(|(x, y)| (y - x).abs()).fold(0.0, Real::max);
-        let n = (big / MAX_JOINT_STEP).ceil().max(1.0) as usize;
+        let n = (big / step).ceil().max(1.0) as usize;
         for k in 1..=n {
             let f = k as Real / n as Real;
             out.push(w[0].iter().zip(&w[1]).map(|(x, y)| x + (y - x) * f).collect());
@@ -586,6 +647,98 @@ mod tests {
                 prev = t;
             }
             assert!((trapezoid(0.0, total, ramp)).abs() < 1e-12);
+        }
+    }
+
+    /// The UR10 as tests/data/ur10.urdf writes it (DH in each joint's origin), mounted as
+    /// `bench execute`'s scenes have it.
+    fn ur10() -> crate::arm::Arm {
+        use crate::arm::chain::{origin, Chain, Joint};
+        let rows: [([Real; 3], [Real; 3], Real, Real); 6] = [
+            ([0.0, 0.0, 0.1273], [0.0, 0.0, PI], 2.0 * PI, 2.0944),
+            ([0.0; 3], [PI / 2.0, 0.0, 0.0], 2.0 * PI, 2.0944),
+            ([-0.612, 0.0, 0.0], [0.0; 3], PI, PI),
+            ([-0.5723, 0.0, 0.163941], [0.0; 3], 2.0 * PI, PI),
+            ([0.0, -0.1157, 0.0], [PI / 2.0, 0.0, 0.0], 2.0 * PI, PI),
+            ([0.0, 0.0922, 0.0], [-PI / 2.0, 0.0, 0.0], 2.0 * PI, PI),
+        ];
+        let joints = rows
+            .iter()
+            .enumerate()
+            .map(|(k, &(xyz, rpy, range, v))| Joint {
+                name: format!("ur10_{}", k + 1),
+                origin: origin(xyz, rpy),
+                axis: crate::math::Vector3r::z_axis(),
+                lower: -range,
+                upper: range,
+                max_speed: v,
+            })
+            .collect();
+        let chain = Chain::new(joints, origin([0.0; 3], [0.0; 3])).expect("valid");
+        crate::arm::Arm::new(chain, [0.0, -0.1], 0.0, 0.0, 0.15)
+    }
+
+    /// The links' check changes only paths whose links miss their floor: over chains of
+    /// random grasps and pushes on the TX90 (shoulder 0.478 m up) and the UR10 (0.127 m:
+    /// its links often hang under the objects' tops at the travel's ends), a path built
+    /// without the check whose every travel keeps the links no lower than the tops' floor
+    /// or its ends is the checked path, waypoint for waypoint; and the checked path never
+    /// lets them lower than the unchecked one where that one misses. Catches a check that
+    /// rejects clear paths (the floor not lowered to the ends, wrong radii) and one that
+    /// picks a worse way.
+    #[test]
+    fn the_links_check_changes_only_paths_that_miss() {
+        use crate::arm::{ArmReach, Heights, MapOptions};
+        use crate::math::{Point, Pose, Vector};
+        use crate::reach::Reachability;
+        use rand::{Rng, SeedableRng};
+        for (name, arm) in
+            [("tx90", crate::arm::Arm::new(crate::arm::Chain::tx90(), [0.0, -0.1], 0.0, 0.0, 0.15)), ("ur10", ur10())]
+        {
+            let home = Point::new(0.0, 0.5);
+            let reach = ArmReach::new(arm, Heights::default(), home, &MapOptions::default());
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+            let mut from = home_joints(&reach, &home).expect("home");
+            let (mut done, mut same, mut changed) = (0, 0, 0);
+            while done < 40 {
+                let mut point = || Point::new(rng.gen_range(-1.2..1.2), rng.gen_range(-1.2..1.0));
+                let (p, q) = (point(), point());
+                if !reach.reach(&p) || !reach.reach(&q) {
+                    continue;
+                }
+                let action = if done % 3 == 2 {
+                    let d = q - p;
+                    let n = d.norm().max(1e-9);
+                    Action::Push { start: p, direction: Vector::new(d.x / n, d.y / n), distance: n.min(0.1) }
+                } else {
+                    Action::Grasp { object: 0, from: Pose::new(p.x, p.y, 0.0), to: Pose::new(q.x, q.y, 1.0) }
+                };
+                let opts = MotionOptions::default();
+                let (Ok(with), Ok(without)) = (
+                    step_motion_checking(&reach, &from, &action, &opts, true),
+                    step_motion_checking(&reach, &from, &action, &opts, false),
+                ) else {
+                    continue;
+                };
+                done += 1;
+                let low = |m: &Motion| {
+                    let q: Vec<Vec<Real>> = m.waypoints.iter().map(|w| w.1.clone()).collect();
+                    lowest_links(&reach, &q)
+                };
+                // The floor a travel may go to is at least as low as the links at the
+                // path's start, pick and place (its rests); a path clear of the tops' floor
+                // everywhere is clear of every travel's.
+                if low(&without) >= link_floor(&reach) {
+                    same += 1;
+                    assert!(with == without, "{name}: action {done}: a clear path changed ({action:?})");
+                } else {
+                    changed += usize::from(with != without);
+                    assert!(low(&with) >= low(&without), "{name}: action {done}: the check lowered the links");
+                }
+                from = with.end().to_vec();
+            }
+            eprintln!("{name}: {same} clear paths the same, {changed} others changed");
+            assert!(same > 0, "{name}: no path was clear");
         }
     }
 
