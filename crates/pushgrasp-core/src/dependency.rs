@@ -24,14 +24,19 @@ pub fn in_place(scene: &Scene, cost: &Cost, i: usize, pose: &Pose) -> bool {
 }
 
 /// The graph: `succ[i]` are the objects, other than i and not assigned to i's region,
-/// whose footprint overlaps the region of misplaced object i; `misplaced[i]` says which
-/// objects are out of place.
+/// whose footprint overlaps the region of object i, for every object that must move:
+/// the misplaced ones, and those in place but in the way of one that must move (one
+/// reaching into another's goal must be set down again, within its region, and whoever
+/// lies in that region is in its way; without these edges such a wait is a cycle the
+/// graph does not see). `misplaced[i]` says which objects are out of place.
 #[derive(Clone, Debug)]
 pub struct Dependencies {
-    /// Per object, the objects in its way, ascending.
+    /// Per object, the objects in its way, ascending (empty for one that need not move).
     pub succ: Vec<Vec<usize>>,
     /// Whether each object is out of its assigned region.
     pub misplaced: Vec<bool>,
+    /// Whether each object must move: misplaced, or in the way of one that must.
+    pub moving: Vec<bool>,
 }
 
 impl Dependencies {
@@ -41,27 +46,39 @@ impl Dependencies {
         let misplaced: Vec<bool> = (0..n).map(|i| !in_place(scene, cost, i, &scene.pose(i))).collect();
         let placed: Vec<_> = (0..n).map(|k| scene.placed(k)).collect();
         let discs: Vec<(Point, Real)> = placed.iter().map(ConvexPolygon::bounding_disc).collect();
-        let succ = (0..n)
-            .map(|i| {
-                if !misplaced[i] {
-                    return Vec::new();
-                }
-                let region = &scene.regions()[cost.region[i]].polygon;
-                let (centre, radius) = region.bounding_disc();
-                // Discs apart by a micrometre hold polygons apart by as much, which
-                // `closer_than` answers `false`: most pairs of a large scene, skipped.
-                let near = |k: usize| (discs[k].0 - centre).norm() <= discs[k].1 + radius + 1e-6;
-                (0..n)
-                    .filter(|&k| {
-                        k != i && cost.region[k] != cost.region[i] && near(k) && placed[k].closer_than(region, 0.0)
-                    })
-                    .collect()
-            })
-            .collect();
-        Dependencies { succ, misplaced }
+        let in_way = |i: usize| -> Vec<usize> {
+            let region = &scene.regions()[cost.region[i]].polygon;
+            let (centre, radius) = region.bounding_disc();
+            // Discs apart by a micrometre hold polygons apart by as much, which
+            // `closer_than` answers `false`: most pairs of a large scene, skipped.
+            let near = |k: usize| (discs[k].0 - centre).norm() <= discs[k].1 + radius + 1e-6;
+            (0..n)
+                .filter(|&k| {
+                    k != i && cost.region[k] != cost.region[i] && near(k) && placed[k].closer_than(region, 0.0)
+                })
+                .collect()
+        };
+        let mut moving = misplaced.clone();
+        let mut succ = vec![Vec::new(); n];
+        // The misplaced first, then whoever in place they find in their way, until none is new.
+        let mut next: Vec<usize> = (0..n).filter(|&i| misplaced[i]).collect();
+        while !next.is_empty() {
+            let mut found = Vec::new();
+            for i in next {
+                succ[i] = in_way(i);
+                found.extend(succ[i].iter().copied().filter(|&k| !moving[k]));
+            }
+            found.sort_unstable();
+            found.dedup();
+            for &k in &found {
+                moving[k] = true;
+            }
+            next = found;
+        }
+        Dependencies { succ, misplaced, moving }
     }
 
-    /// Whether object `k` is in some misplaced object's way.
+    /// Whether object `k` is in some moving object's way.
     pub fn blocks(&self, k: usize) -> bool {
         self.succ.iter().any(|s| s.contains(&k))
     }
@@ -73,21 +90,33 @@ mod tests {
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
-        /// Twin: the graph with far pairs skipped by bounding discs is the one testing every
-        /// object against every misplaced object's region.
+        /// Twin: the graph with far pairs skipped by bounding discs, grown from the misplaced,
+        /// is the one testing every object against every moving object's region, the moving
+        /// set found by closing the misplaced under "in the way of".
         #[test]
         fn skipping_far_pairs_keeps_the_graph(seed in 0u64..1000, n in 2usize..40, d in 0.2..0.6f64) {
             let p = crate::rearrangement::RearrangeParams { n, density: d, seed, ..Default::default() };
             let scene = Scene::new(&crate::rearrangement::rearrangement(&p).expect("separable").scene).expect("valid");
             let cost = Cost::of(&scene).expect("feasible");
             let g = Dependencies::of(&scene, &cost);
-            for i in 0..n {
-                let want: Vec<usize> = if g.misplaced[i] {
-                    let region = &scene.regions()[cost.region[i]].polygon;
-                    (0..n).filter(|&k| k != i && cost.region[k] != cost.region[i] && scene.placed(k).closer_than(region, 0.0)).collect()
-                } else {
-                    Vec::new()
-                };
+            let overlapping = |i: usize| -> Vec<usize> {
+                let region = &scene.regions()[cost.region[i]].polygon;
+                (0..n).filter(|&k| k != i && cost.region[k] != cost.region[i] && scene.placed(k).closer_than(region, 0.0)).collect()
+            };
+            // Moving: the least set holding the misplaced and closed under "in the way of".
+            let mut moving = g.misplaced.clone();
+            loop {
+                let more: Vec<usize> = (0..n).filter(|&i| moving[i]).flat_map(overlapping).filter(|&k| !moving[k]).collect();
+                if more.is_empty() {
+                    break;
+                }
+                for k in more {
+                    moving[k] = true;
+                }
+            }
+            proptest::prop_assert_eq!(&g.moving, &moving);
+            for (i, &m) in moving.iter().enumerate() {
+                let want: Vec<usize> = if m { overlapping(i) } else { Vec::new() };
                 proptest::prop_assert_eq!(&g.succ[i], &want, "object {}", i);
             }
         }

@@ -6,30 +6,34 @@
 //! 1. a *direct* action first: a grasp setting a misplaced object down in its own region,
 //!    or a push that leaves more objects in place, the best of them by J_rate;
 //! 2. else a *tidy* move: an object at the end of a chain (in another's way, nobody in
-//!    its own; one in place reaching into another's goal) set down in its own region or on
-//!    a buffer location, clear of every region another misplaced object is assigned to;
+//!    its own; one in place reaching into another's goal) set down in its own region or,
+//!    misplaced, on a buffer location, clear of every region of an object that must move;
 //! 3. else a *buffer* move: one object of a minimum feedback vertex set of the dependency
-//!    graph (`feedback.rs`; every cycle needs one) set down the same way;
+//!    graph (`feedback.rs`; every cycle needs one, in place or not) set down the same way;
 //! 4. else the greedy choice as before.
 //!
-//! Every direct action raises the number of objects in place; a buffer move keeps it (a
-//! misplaced object stays misplaced, one in place stays in its region) and lowers the
-//! number of objects in others' way, so that pair improves lexicographically at every
-//! step this layer takes.
+//! Buffer locations come from the whole ranked pool, not only the nearest few the grasp
+//! planner sees: in a dense arrangement those lie across goals still to be filled, and an
+//! object parked there is in another's way again (docs/results/rearrange.md).
+//!
+//! Every direct grasp raises the number of objects in place and sets its object wholly
+//! inside its own region, in nobody's way; a tidy or buffer move takes one object out of
+//! the way of those that must move and puts it in nobody's, so it lowers the number of
+//! objects in others' way.
 
 use crate::cost::Cost;
 use crate::dependency::{in_place, regions_full, Dependencies};
 use crate::feedback::feedback_vertex_set;
-use crate::math::{Point, Real};
+use crate::math::{Point, Pose, Real};
 use crate::obstacles::Obstacles;
 use crate::options::PlanOptions;
 use crate::outcome::{best, Outcome};
-use crate::placement::placements;
+use crate::placement::{free_buffers, placements, Placements};
 use crate::plan::Action;
 use crate::scene::Scene;
 
 /// The objects of `poses` in their assigned regions.
-fn in_place_count(scene: &Scene, cost: &Cost, poses: &[crate::math::Pose]) -> usize {
+fn in_place_count(scene: &Scene, cost: &Cost, poses: &[Pose]) -> usize {
     (0..poses.len()).filter(|&i| in_place(scene, cost, i, &poses[i])).count()
 }
 
@@ -63,20 +67,23 @@ pub(crate) fn choose(
     buffer_move(scene, cost, ee, opts, &deps)
 }
 
-/// A chain's end or else a feedback vertex set down on a buffer
-/// location or in its own region where it blocks no misplaced object's region, least
-/// transit there plus distance on to its own region (the trip back) first.
+/// A chain's end or else a feedback vertex set down on a buffer location or in its own
+/// region where it crosses the region of no object that must move, least transit there
+/// plus distance on to its own region (the trip back) first.
 fn buffer_move(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, deps: &Dependencies) -> Option<Outcome> {
     let n = scene.objects().len();
     // First the ends of chains: objects in another's way with nobody in theirs (one in
     // place reaching into another's goal, moved within its own region); a buffer move of
     // anything else would only have to be undone. Then the cycles' feedback vertices.
     let sinks: Vec<usize> = (0..n).filter(|&k| deps.blocks(k) && deps.succ[k].is_empty()).collect();
-    move_one_of(scene, cost, ee, opts, deps, &sinks)
-        .or_else(|| move_one_of(scene, cost, ee, opts, deps, &feedback_vertex_set(&deps.succ).vertices))
+    move_one_of(scene, cost, ee, opts, deps, &sinks, false)
+        .or_else(|| move_one_of(scene, cost, ee, opts, deps, &feedback_vertex_set(&deps.succ).vertices, true))
 }
 
-/// The best buffer or own-region spot for one of `movers` (see [`buffer_move`]).
+/// The best buffer or own-region spot for one of `movers` (see [`buffer_move`]): own-region
+/// candidates of the placements, and buffer locations from the whole ranked pool
+/// (`free_buffers`), since in a dense arrangement the nearest ones all lie across goals
+/// still to be filled.
 fn move_one_of(
     scene: &Scene,
     cost: &Cost,
@@ -84,39 +91,68 @@ fn move_one_of(
     opts: &PlanOptions,
     deps: &Dependencies,
     movers: &[usize],
+    park_in_place: bool,
 ) -> Option<Outcome> {
     let n = scene.objects().len();
     if movers.is_empty() {
         return None;
     }
-    let wanted: Vec<usize> = {
-        let mut w: Vec<usize> = (0..n).filter(|&i| deps.misplaced[i]).map(|i| cost.region[i]).collect();
+    // The goals still to be filled, with their bounding discs (most pairs are far apart).
+    let wanted: Vec<(usize, Point, Real)> = {
+        let mut w: Vec<usize> = (0..n).filter(|&i| deps.moving[i]).map(|i| cost.region[i]).collect();
         w.sort_unstable();
         w.dedup();
-        w
+        w.into_iter()
+            .map(|j| {
+                let (c, r) = scene.regions()[j].polygon.bounding_disc();
+                (j, c, r)
+            })
+            .collect()
+    };
+    // The wanted regions a footprint at `to` overlaps.
+    let crossed = |s: usize, to: &Pose| -> Vec<usize> {
+        let placed = scene.shapes()[s].transformed(&to.isometry());
+        let (pc, pr) = placed.bounding_disc();
+        wanted
+            .iter()
+            .filter(|(j, c, r)| {
+                (pc - c).norm() <= pr + r + 1e-6 && placed.closer_than(&scene.regions()[*j].polygon, 0.0)
+            })
+            .map(|&(j, _, _)| j)
+            .collect()
     };
     let obstacles = Obstacles::new(scene);
-    let mut tables: Vec<Option<crate::placement::Placements>> = vec![None; scene.shapes().len()];
-    let mut found: Option<(Real, usize, crate::math::Pose)> = None;
+    // Per shape: its placements, and every free buffer with the wanted regions it crosses.
+    type Spots = (Placements, Vec<(Pose, Option<usize>, Vec<usize>)>);
+    let mut tables: Vec<Option<Spots>> = vec![None; scene.shapes().len()];
+    let mut found: Option<(Real, usize, Pose)> = None;
     for &v in movers {
         let s = scene.objects()[v].shape;
-        let cands =
-            tables[s].get_or_insert_with(|| placements(scene, &obstacles, &scene.shapes()[s], &opts.grasp.placement));
+        let (cands, buffers) = tables[s].get_or_insert_with(|| {
+            let shape = &scene.shapes()[s];
+            let opts = &opts.grasp.placement;
+            let buffers = free_buffers(scene, &obstacles, shape, opts)
+                .into_iter()
+                .map(|(pose, blocker)| (pose, blocker, crossed(s, &pose)))
+                .collect();
+            (placements(scene, &obstacles, shape, opts), buffers)
+        });
         let from = scene.pose(v).point();
         let own = cost.region[v];
-        let spots = (0..cands.len())
-            .filter(|&c| cands.region[c].map_or(deps.misplaced[v], |j| j == own) && cands.free_for(c, v));
-        for c in spots {
-            let to = cands.poses[c];
-            let placed = scene.shapes()[s].transformed(&to.isometry());
-            let blocks =
-                wanted.iter().any(|&j| j != cost.region[v] && placed.closer_than(&scene.regions()[j].polygon, 0.0));
-            if blocks {
-                continue;
-            }
-            let score = (ee - from).norm()
-                + (to.point() - from).norm()
-                + scene.regions()[cost.region[v]].polygon.distance(&to.point());
+        let clear = |crossing: &[usize]| crossing.iter().all(|&j| j == own);
+        let in_own = (0..cands.len())
+            .filter(|&c| cands.region[c] == Some(own) && cands.free_for(c, v))
+            .map(|c| cands.poses[c])
+            .filter(|to| clear(&crossed(s, to)));
+        let parked = buffers
+            .iter()
+            .filter(|(_, b, crossing)| {
+                (park_in_place || deps.misplaced[v]) && b.is_none_or(|b| b == v) && clear(crossing)
+            })
+            .map(|(to, _, _)| *to);
+        for to in in_own.chain(parked) {
+            let score =
+                (ee - from).norm() + (to.point() - from).norm() + scene.regions()[own].polygon.distance(&to.point());
             if found.as_ref().is_none_or(|(b, _, _)| score < *b) {
                 found = Some((score, v, to));
             }

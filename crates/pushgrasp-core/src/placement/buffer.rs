@@ -100,12 +100,7 @@ pub(crate) fn buffer_candidates(
     opts: &PlacementOptions,
     out: &mut Placements,
 ) {
-    // The sample points depend on the regions, the reach and the shape alone: ranked once
-    // per problem (`problem_cache.rs`); only which are free is the state's.
-    let pool = match scene.shape_index(shape) {
-        Some(s) => scene.cache().pool(s, opts.clearance, opts.buffer_samples, || buffer_pool(scene, shape, opts)),
-        None => std::sync::Arc::new(buffer_pool(scene, shape, opts)),
-    };
+    let pool = ranked_pool(scene, shape, opts);
     let mut kept = 0;
     for pose in pool.iter() {
         if kept >= opts.max_buffers {
@@ -115,6 +110,32 @@ pub(crate) fn buffer_candidates(
             out.push(*pose, None, blocker);
             kept += 1;
         }
+    }
+}
+
+/// Every free sample pose of `shape`'s buffer pool, in the pool's order, with the one
+/// object in its way if any (as [`Placements::blocker`]): the dependency layer
+/// (`rearrange.rs`) looks past the `max_buffers` nearest for places that block no goal
+/// still to be filled, which in a dense arrangement lie beyond it.
+pub(crate) fn free_buffers(
+    scene: &Scene,
+    obstacles: &Obstacles,
+    shape: &ConvexPolygon,
+    opts: &PlacementOptions,
+) -> Vec<(Pose, Option<usize>)> {
+    ranked_pool(scene, shape, opts)
+        .iter()
+        .filter_map(|pose| fits(scene, obstacles, shape, pose, opts.clearance).map(|b| (*pose, b)))
+        .collect()
+}
+
+/// `shape`'s ranked buffer sample poses ([`buffer_pool`]). They depend on the regions, the
+/// reach and the shape alone: ranked once per problem (`problem_cache.rs`); only which are
+/// free is the state's.
+fn ranked_pool(scene: &Scene, shape: &ConvexPolygon, opts: &PlacementOptions) -> std::sync::Arc<Vec<Pose>> {
+    match scene.shape_index(shape) {
+        Some(s) => scene.cache().pool(s, opts.clearance, opts.buffer_samples, || buffer_pool(scene, shape, opts)),
+        None => std::sync::Arc::new(buffer_pool(scene, shape, opts)),
     }
 }
 

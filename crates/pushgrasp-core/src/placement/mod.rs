@@ -39,6 +39,7 @@ use crate::scene::Scene;
 use buffer::buffer_candidates;
 use grid::region_candidates;
 
+pub(crate) use buffer::free_buffers;
 pub use candidates::{PlacementOptions, Placements};
 #[cfg(test)]
 pub(crate) use caps::cycle_row;
