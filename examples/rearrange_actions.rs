@@ -79,6 +79,17 @@ fn main() {
         *classes.entry(key).or_default() += 1;
         state.set_poses(&st.state);
     }
+    // The start's graph over the regions themselves (as the planner's, misplaced objects only).
+    let region_succ: Vec<Vec<usize>> = (0..n)
+        .map(|i| {
+            if in_region(i, &scene.pose(i).point()) {
+                return Vec::new();
+            }
+            (0..n).filter(|&k| k != i && scene.placed(k).closer_than(&scene.regions()[i].polygon, 0.0)).collect()
+        })
+        .collect();
+    let region_fvs = feedback_vertex_set(&region_succ);
+    println!("  region graph FVS at start: {}{}", region_fvs.vertices.len(), if region_fvs.exact { "" } else { "~" });
     let moved = last.iter().filter(|&&l| l != usize::MAX).count();
     println!(
         "n={n} D={density} seed={seed} actions={} bound={bound} (misplaced {} + fvs {}{}) objects moved={moved} solved={}",

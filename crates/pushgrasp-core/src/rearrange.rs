@@ -5,6 +5,8 @@
 //!
 //! 1. a *direct* action first: a grasp setting a misplaced object down in its own region,
 //!    or a push that leaves more objects in place, the best of them by J_rate;
+//!    Failing those, a direct grasp the placements missed: a misplaced object set down in
+//!    its tight region beside whoever reaches into it (`placement::tight_fit`);
 //! 2. else a *tidy* move: an object at the end of a chain (in another's way, nobody in
 //!    its own; one in place reaching into another's goal) set down in its own region or,
 //!    misplaced, on a buffer location, clear of every region of an object that must move;
@@ -28,7 +30,7 @@ use crate::math::{Point, Pose, Real};
 use crate::obstacles::Obstacles;
 use crate::options::PlanOptions;
 use crate::outcome::{best, Outcome};
-use crate::placement::{free_buffers, placements, Placements};
+use crate::placement::{free_buffers, placements, tight_fit, Placements};
 use crate::plan::Action;
 use crate::scene::Scene;
 
@@ -64,7 +66,29 @@ pub(crate) fn choose(
     if let Some(o) = best(direct, cost.total, opts.rate_by) {
         return Some(o);
     }
-    buffer_move(scene, cost, ee, opts, &deps)
+    tight_move(scene, cost, ee, opts, &deps).or_else(|| buffer_move(scene, cost, ee, opts, &deps))
+}
+
+/// A direct grasp the grasp planner's placements missed: a misplaced object set down in
+/// its own tight region beside whoever reaches into it (`placement::tight_fit`), the
+/// least transit first.
+fn tight_move(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, deps: &Dependencies) -> Option<Outcome> {
+    let obstacles = Obstacles::new(scene);
+    let mut found: Option<(Real, usize, Pose)> = None;
+    for i in (0..scene.objects().len()).filter(|&i| deps.misplaced[i]) {
+        let shape = &scene.shapes()[scene.objects()[i].shape];
+        let Some(to) = tight_fit(scene, &obstacles, shape, cost.region[i], i, &deps.succ[i], &opts.grasp.placement)
+        else {
+            continue;
+        };
+        let from = scene.pose(i).point();
+        let score = (ee - from).norm() + (to.point() - from).norm();
+        if found.as_ref().is_none_or(|(b, _, _)| score < *b) {
+            found = Some((score, i, to));
+        }
+    }
+    let (_, object, to) = found?;
+    Some(grasp_outcome(scene, ee, opts, object, to))
 }
 
 /// A chain's end or else a feedback vertex set down on a buffer location or in its own
@@ -159,16 +183,21 @@ fn move_one_of(
         }
     }
     let (_, object, to) = found?;
+    Some(grasp_outcome(scene, ee, opts, object, to))
+}
+
+/// Object `object` set down at `to`, as an outcome.
+fn grasp_outcome(scene: &Scene, ee: &Point, opts: &PlanOptions, object: usize, to: Pose) -> Outcome {
     let action = Action::Grasp { object, from: scene.pose(object), to };
     let mut state = scene.clone();
     state.set_pose(object, to);
     let seconds = crate::duration::seconds_in(scene, &action, ee, &opts.motion);
-    Some(Outcome {
+    Outcome {
         transit: action.transit_from(ee),
         seconds,
         action,
         state: state.poses().to_vec(),
         cost_after: crate::cost::cost(&state),
         region: None,
-    })
+    }
 }

@@ -126,6 +126,73 @@ pub(crate) fn best_fit(
     }
 }
 
+/// Positions per axis of [`tight_fit`]'s grid.
+pub(crate) const TIGHT_STEPS: usize = 12;
+
+/// The dependency layer's last look for room in a tight region before it spends a buffer
+/// move (`rearrange.rs`): a region hardly larger than its object gives the fine search,
+/// a quarter of the object's width apart, one position or none, and an object reaching in
+/// from beside blocks it. Here, per orientation of the fine search, the centres that keep
+/// the footprint inside region `j` by half the clearance, on a `TIGHT_STEPS` square grid
+/// over their bounding box; of those free for `object`, the one nearest the box's middle
+/// (the turns in order, positions in grid order on ties). `in_way` are the objects
+/// reaching into the region: an orientation is skipped without a query when one of them
+/// comes nearer the box's middle than the footprint's inradius less the box's half
+/// diagonal (it then lies under the footprint wherever it is centred).
+pub(crate) fn tight_fit(
+    scene: &Scene,
+    obstacles: &Obstacles,
+    shape: &ConvexPolygon,
+    j: usize,
+    object: usize,
+    in_way: &[usize],
+    opts: &PlacementOptions,
+) -> Option<Pose> {
+    let region = &scene.regions()[j].polygon;
+    let gap = opts.clearance;
+    let (rlo, rhi) = region.aabb();
+    let v = shape.vertices();
+    // The largest disc about the reference point inside the shape (convex, holding it).
+    let inradius = (0..v.len())
+        .map(|k| {
+            let e = v[(k + 1) % v.len()] - v[k];
+            crate::math::cross(&e, &(-v[k].coords)) / e.norm()
+        })
+        .fold(Real::INFINITY, Real::min)
+        .max(0.0);
+    let blockers: Vec<ConvexPolygon> = in_way.iter().map(|&k| scene.placed(k)).collect();
+    let mut best: Option<(Real, Pose)> = None;
+    for theta in turns(0.0) {
+        let footprint = shape.transformed(&Pose::new(0.0, 0.0, theta).isometry());
+        let inset = Inset::new(region, &footprint, gap / 2.0);
+        let (flo, fhi) = footprint.aabb();
+        let (lo, hi) = (rlo - flo.coords, rhi - fhi.coords);
+        if lo.x > hi.x || lo.y > hi.y {
+            continue;
+        }
+        let mid = nalgebra::center(&lo, &hi);
+        let covered = inradius - (hi - lo).norm() / 2.0;
+        if blockers.iter().any(|b| b.distance(&mid) < covered) {
+            continue;
+        }
+        let steps = TIGHT_STEPS as Real - 1.0;
+        for a in 0..TIGHT_STEPS {
+            for b in 0..TIGHT_STEPS {
+                let c = Point::new(lo.x + (hi.x - lo.x) * a as Real / steps, lo.y + (hi.y - lo.y) * b as Real / steps);
+                let d = (c - mid).norm();
+                if best.as_ref().is_some_and(|(bd, _)| d >= *bd) || !inset.holds(&c.coords) {
+                    continue;
+                }
+                let pose = Pose::new(c.x, c.y, theta);
+                if super::footprint::fits_for(scene, obstacles, shape, &pose, gap, object) {
+                    best = Some((d, pose));
+                }
+            }
+        }
+    }
+    best.map(|(_, pose)| pose)
+}
+
 /// The centre maximising the least margin `n . c - at + behind` over the inset's edges
 /// (a 3-variable linear programme, solved at the vertices its constraints meet in: a
 /// region has few edges), with that margin.

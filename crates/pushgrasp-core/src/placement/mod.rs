@@ -44,6 +44,7 @@ pub use candidates::{PlacementOptions, Placements};
 #[cfg(test)]
 pub(crate) use caps::cycle_row;
 pub(crate) use caps::FallbackCaps;
+pub(crate) use fine::tight_fit;
 pub(crate) use make_room::{make_room, potential, RoomMove};
 pub(crate) use overhang::overhang;
 pub(crate) use park::{park_candidates, parked};
