@@ -10,13 +10,34 @@ fn grasp_only(scene: &Scene) -> Plan {
     plan(scene, &PlanOptions { grasp_only: true, record_time: false, ..PlanOptions::default() }, &KinematicModel)
 }
 
+/// Centre of goal j of [`goals`].
+fn centre(j: usize) -> [f64; 2] {
+    [0.2 * j as f64, 1.0]
+}
+
+/// Radius of [`goals`]' objects, and half the side of their goal squares.
+const R: f64 = 0.025;
+const HALF: f64 = 1.15 * (R + 0.002);
+
 /// k goal squares 0.2 m apart in a row, each just larger than its 5 cm disc-like object
 /// (so an occupied goal takes nobody else); object i starts at the centre of goal
 /// `start[i]` (`None`: 0.3 m in front of its own goal).
 fn goals(start: &[Option<usize>]) -> Scene {
-    let k = start.len();
-    let centre = |j: usize| [0.2 * j as f64, 1.0];
-    let r = 0.025;
+    let at: Vec<[f64; 2]> = start
+        .iter()
+        .enumerate()
+        .map(|(i, s)| match s {
+            Some(j) => centre(*j),
+            None => [centre(i)[0], 0.7],
+        })
+        .collect();
+    goals_at(&at)
+}
+
+/// [`goals`] with object i starting at `at[i]`.
+fn goals_at(at: &[[f64; 2]]) -> Scene {
+    let k = at.len();
+    let r = R;
     let polygon: Vec<[f64; 2]> = (0..16)
         .map(|q| {
             let a = std::f64::consts::TAU * q as f64 / 16.0;
@@ -28,14 +49,11 @@ fn goals(start: &[Option<usize>]) -> Scene {
             id: format!("o{i}"),
             category: i as i64,
             shape: ShapeDesc::Polygon(polygon.clone()),
-            pose: match start[i] {
-                Some(j) => [centre(j)[0], centre(j)[1], 0.0],
-                None => [centre(i)[0], 0.7, 0.0],
-            },
+            pose: [at[i][0], at[i][1], 0.0],
             height: None,
         })
         .collect();
-    let h = 1.15 * (r + 0.002);
+    let h = HALF;
     let regions = (0..k)
         .map(|j| {
             let [x, y] = centre(j);
@@ -99,6 +117,21 @@ fn chains_need_no_buffer() {
     }
 }
 
+/// A 2-cycle in which object 1, beside goal 0, reaches 8 mm into it: the grids, the fine
+/// search and the region's best fit (its middle) all lie across object 1, but there is
+/// room beside it, which `tight_fit` finds. So no buffer: object 0 home beside object 1,
+/// then object 1 home, 2 actions (a buffer move first would make 3).
+#[test]
+fn a_neighbour_reaching_into_a_tight_goal_costs_no_buffer() {
+    let beside = [centre(0)[0] - HALF + 0.008 - R, centre(0)[1]];
+    let scene = goals_at(&[centre(1), beside]);
+    let p = grasp_only(&scene);
+    assert!(p.solved(), "{:?}", p.status);
+    assert_eq!(p.steps.len(), 2);
+    assert!(p.steps.iter().all(|s| direct(&scene, &s.action)));
+    assert!(matches!(p.steps[0].action, Action::Grasp { object: 0, .. }));
+}
+
 /// Dense instances whose goal discs touch (separated to 0.1 um) with objects only 10 um
 /// smaller: no lattice cell fits, the region's own fit does, and every one sorts (without
 /// the layer seed 3 ends stuck).
@@ -125,12 +158,35 @@ fn bound(inst: &pushgrasp_core::Rearrangement) -> (usize, usize) {
     (misplaced(inst), fvs.vertices.len())
 }
 
+/// The first step of plan `p` (on `scene`) that sets an object down outside its own goal
+/// across the goal of another object out of place before the step, if any.
+fn parked_across_a_goal(scene: &Scene, p: &Plan) -> Option<usize> {
+    let mut state = scene.clone();
+    for (s, step) in p.steps.iter().enumerate() {
+        if let Action::Grasp { object, to, .. } = step.action {
+            let home = |k: usize, at: &pushgrasp_core::Point| scene.regions()[k].polygon.distance(at) == 0.0;
+            let foot = scene.shapes()[scene.objects()[object].shape].transformed(&to.isometry());
+            let across = (0..scene.objects().len()).any(|k| {
+                k != object && !home(k, &state.pose(k).point()) && foot.closer_than(&scene.regions()[k].polygon, 0.0)
+            });
+            if !home(object, &to.point()) && across {
+                return Some(s);
+            }
+        }
+        state.set_poses(&step.state);
+    }
+    None
+}
+
 proptest::proptest! {
-    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(32))]
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
     /// Random small instances (n <= 8, D = 0.2-0.6) all sort, in at most twice TRLB's
     /// bound (not a brute-force optimum: a goal region is larger than its goal disc, so a
-    /// plan may even go below it; on 90 seeded instances the plans were at most 3 actions
-    /// over it and 64 on it).
+    /// plan may even go below it; docs/results/rearrange.md has the seeded counts); no
+    /// object is set down across a goal still to be filled (the greedy's "closer" grasps
+    /// did that, and the nearest buffers lie there); and no object moves more than twice:
+    /// one parked crosses nobody's goal, so it is nobody's feedback vertex and only goes
+    /// home, and one home lies wholly in its goal, in nobody's way.
     #[test]
     fn small_instances_sort_near_the_bound(n in 2usize..=8, d in 0.2..0.6f64, seed in 0u64..10_000) {
         let inst = rearrangement(&RearrangeParams { n, density: d, seed, ..Default::default() }).expect("separable");
@@ -139,5 +195,31 @@ proptest::proptest! {
         let (m, f) = bound(&inst);
         proptest::prop_assert!(p.solved(), "{:?}", p.status);
         proptest::prop_assert!(p.steps.len() <= 2 * (m + f), "{} actions, bound {} + {}", p.steps.len(), m, f);
+        proptest::prop_assert_eq!(parked_across_a_goal(&scene, &p), None);
+        for i in 0..n {
+            let moves = p.steps.iter().filter(|s| matches!(s.action, Action::Grasp { object, .. } if object == i)).count();
+            proptest::prop_assert!(moves <= 2, "object {} moved {} times", i, moves);
+        }
+    }
+}
+
+/// Denser and larger than the property's (n = 50, D = 0.5-0.6, where the nearest buffer
+/// locations all lie across goals still to be filled; main's layer set 9-19 objects down
+/// across such goals in each of these): no object set down across such a goal, none moved
+/// more than twice.
+#[test]
+fn dense_instances_never_park_across_a_goal() {
+    for (d, seed) in [(0.5, 1), (0.5, 3), (0.6, 2)] {
+        let inst =
+            rearrangement(&RearrangeParams { n: 50, density: d, seed, ..Default::default() }).expect("separable");
+        let scene = Scene::new(&inst.scene).expect("valid");
+        let p = grasp_only(&scene);
+        assert!(p.solved(), "D = {d}, seed {seed}: {:?}", p.status);
+        assert_eq!(parked_across_a_goal(&scene, &p), None, "D = {d}, seed {seed}");
+        for i in 0..50 {
+            let moves =
+                p.steps.iter().filter(|s| matches!(s.action, Action::Grasp { object, .. } if object == i)).count();
+            assert!(moves <= 2, "D = {d}, seed {seed}: object {i} moved {moves} times");
+        }
     }
 }
