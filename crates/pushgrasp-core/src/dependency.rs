@@ -25,23 +25,27 @@ pub fn in_place(scene: &Scene, cost: &Cost, i: usize, pose: &Pose) -> bool {
 
 /// The graph: `succ[i]` are the objects, other than i and not assigned to i's region,
 /// whose footprint overlaps the region of object i, for every object that must move:
-/// the misplaced ones, and those in place but in the way of one that must move (one
-/// reaching into another's goal must be set down again, within its region, and whoever
-/// lies in that region is in its way; without these edges such a wait is a cycle the
-/// graph does not see). `misplaced[i]` says which objects are out of place.
+/// the misplaced ones, and, in the *closed* graph, those in place but in the way of one
+/// that must move (one reaching into another's goal must be set down again, within its
+/// region, and whoever lies in that region is in its way; without these edges such a wait
+/// is a cycle the graph does not see). `misplaced[i]` says which objects are out of place.
+///
+/// The closed graph has more edges that an object set down beside its neighbour proves
+/// needless (a region is larger than its object), so the layer asks for it only when the
+/// plain one gives no move.
 #[derive(Clone, Debug)]
 pub struct Dependencies {
     /// Per object, the objects in its way, ascending (empty for one that need not move).
     pub succ: Vec<Vec<usize>>,
     /// Whether each object is out of its assigned region.
     pub misplaced: Vec<bool>,
-    /// Whether each object must move: misplaced, or in the way of one that must.
+    /// Whether each object must move: misplaced, or (closed) in the way of one that must.
     pub moving: Vec<bool>,
 }
 
 impl Dependencies {
-    /// The graph of the scene's state.
-    pub fn of(scene: &Scene, cost: &Cost) -> Dependencies {
+    /// The graph of the scene's state, `closed` or not.
+    pub fn of(scene: &Scene, cost: &Cost, closed: bool) -> Dependencies {
         let n = scene.objects().len();
         let misplaced: Vec<bool> = (0..n).map(|i| !in_place(scene, cost, i, &scene.pose(i))).collect();
         let placed: Vec<_> = (0..n).map(|k| scene.placed(k)).collect();
@@ -70,6 +74,9 @@ impl Dependencies {
             }
             found.sort_unstable();
             found.dedup();
+            if !closed {
+                break;
+            }
             for &k in &found {
                 moving[k] = true;
             }
@@ -92,25 +99,26 @@ mod tests {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
         /// Twin: the graph with far pairs skipped by bounding discs, grown from the misplaced,
         /// is the one testing every object against every moving object's region, the moving
-        /// set found by closing the misplaced under "in the way of".
+        /// set the misplaced or (closed) the least set holding them closed under "in the
+        /// way of".
         #[test]
-        fn skipping_far_pairs_keeps_the_graph(seed in 0u64..1000, n in 2usize..40, d in 0.2..0.6f64) {
+        fn skipping_far_pairs_keeps_the_graph(seed in 0u64..1000, n in 2usize..40, d in 0.2..0.6f64, closed: bool) {
             let p = crate::rearrangement::RearrangeParams { n, density: d, seed, ..Default::default() };
             let scene = Scene::new(&crate::rearrangement::rearrangement(&p).expect("separable").scene).expect("valid");
             let cost = Cost::of(&scene).expect("feasible");
-            let g = Dependencies::of(&scene, &cost);
+            let g = Dependencies::of(&scene, &cost, closed);
             let overlapping = |i: usize| -> Vec<usize> {
                 let region = &scene.regions()[cost.region[i]].polygon;
                 (0..n).filter(|&k| k != i && cost.region[k] != cost.region[i] && scene.placed(k).closer_than(region, 0.0)).collect()
             };
-            // Moving: the least set holding the misplaced and closed under "in the way of".
+            // Moving: the misplaced, or (closed) the least set holding them and closed under
+            // "in the way of".
             let mut moving = g.misplaced.clone();
-            loop {
-                let more: Vec<usize> = (0..n).filter(|&i| moving[i]).flat_map(overlapping).filter(|&k| !moving[k]).collect();
-                if more.is_empty() {
-                    break;
-                }
-                for k in more {
+            let mut more = closed;
+            while more {
+                let found: Vec<usize> = (0..n).filter(|&i| moving[i]).flat_map(overlapping).filter(|&k| !moving[k]).collect();
+                more = !found.is_empty();
+                for k in found {
                     moving[k] = true;
                 }
             }

@@ -7,12 +7,18 @@
 //!    or a push that leaves more objects in place, the best of them by J_rate;
 //!    Failing those, a direct grasp the placements missed: a misplaced object set down in
 //!    its tight region beside whoever reaches into it (`placement::tight_fit`);
-//! 2. else a *tidy* move: an object at the end of a chain (in another's way, nobody in
-//!    its own; one in place reaching into another's goal) set down in its own region or,
-//!    misplaced, on a buffer location, clear of every region of an object that must move;
+//! 2. else a *tidy* move: an object at the end of a chain (in a misplaced object's way,
+//!    nobody in its own; one in place reaching into another's goal) set down in its own
+//!    region or, misplaced, on a buffer location, clear of every region of an object that
+//!    must move;
 //! 3. else a *buffer* move: one object of a minimum feedback vertex set of the dependency
 //!    graph (`feedback.rs`; every cycle needs one, in place or not) set down the same way;
-//! 4. else the greedy choice as before.
+//! 4. else a tidy move of an end in the way of objects in place only (such a way is often
+//!    needless, a region being larger than its object);
+//! 5. else the greedy choice as before.
+//!
+//! Steps 2-4 read the *closed* graph (`Dependencies::of`), in which objects in place that
+//! are in the way of one that must move have their own edges.
 //!
 //! Buffer locations come from the whole ranked pool, not only the nearest few the grasp
 //! planner sees: in a dense arrangement those lie across goals still to be filled, and an
@@ -53,7 +59,7 @@ pub(crate) fn choose(
     if scene.categories() != scene.objects().len() || !regions_full(scene, cost) {
         return None;
     }
-    let deps = Dependencies::of(scene, cost);
+    let deps = Dependencies::of(scene, cost, false);
     let before = in_place_count(scene, cost, scene.poses());
     let direct: Vec<Outcome> = outcomes
         .iter()
@@ -66,7 +72,8 @@ pub(crate) fn choose(
     if let Some(o) = best(direct, cost.total, opts.rate_by) {
         return Some(o);
     }
-    tight_move(scene, cost, ee, opts, &deps).or_else(|| buffer_move(scene, cost, ee, opts, &deps))
+    tight_move(scene, cost, ee, opts, &deps)
+        .or_else(|| buffer_move(scene, cost, ee, opts, &Dependencies::of(scene, cost, true)))
 }
 
 /// A direct grasp the grasp planner's placements missed: a misplaced object set down in
@@ -99,9 +106,14 @@ fn buffer_move(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, deps:
     // First the ends of chains: objects in another's way with nobody in theirs (one in
     // place reaching into another's goal, moved within its own region); a buffer move of
     // anything else would only have to be undone. Then the cycles' feedback vertices.
-    let sinks: Vec<usize> = (0..n).filter(|&k| deps.blocks(k) && deps.succ[k].is_empty()).collect();
-    move_one_of(scene, cost, ee, opts, deps, &sinks, false)
+    // Ends in the way of an object in place only come last: that way is often needless
+    // (a region is larger than its object), and a feedback vertex's move must be made anyway.
+    let for_misplaced = |k: usize| (0..n).any(|i| deps.misplaced[i] && deps.succ[i].contains(&k));
+    let (first, last): (Vec<usize>, Vec<usize>) =
+        (0..n).filter(|&k| deps.blocks(k) && deps.succ[k].is_empty()).partition(|&k| for_misplaced(k));
+    move_one_of(scene, cost, ee, opts, deps, &first, false)
         .or_else(|| move_one_of(scene, cost, ee, opts, deps, &feedback_vertex_set(&deps.succ).vertices, true))
+        .or_else(|| move_one_of(scene, cost, ee, opts, deps, &last, false))
 }
 
 /// The best buffer or own-region spot for one of `movers` (see [`buffer_move`]): own-region
