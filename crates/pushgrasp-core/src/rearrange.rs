@@ -27,7 +27,8 @@
 //! Every direct grasp raises the number of objects in place and sets its object wholly
 //! inside its own region, in nobody's way; a tidy or buffer move takes one object out of
 //! the way of those that must move and puts it in nobody's, so it lowers the number of
-//! objects in others' way.
+//! objects in others' way: by grasps, (in others' way, out of place) falls
+//! lexicographically at every step the layer takes.
 
 use crate::cost::Cost;
 use crate::dependency::{in_place, regions_full, Dependencies};
