@@ -14,7 +14,9 @@
 //! - `buffer`: outside its region, clear of every region of an object not yet home.
 //!
 //! Suffixes: `(was home)` the object was in its region before the step; `(goal free!)` it
-//! went elsewhere though nobody lay in its region.
+//! went elsewhere though nobody lay in its region. Also printed: the feedback vertex set of
+//! the start's graph over the regions (misplaced objects' edges to whoever overlaps their
+//! region), which has more edges than the bound's disc graph.
 
 use pushgrasp_core::{
     disc_dependencies, feedback_vertex_set, misplaced, plan, rearrangement, Action, PlanOptions, RearrangeParams, Scene,
