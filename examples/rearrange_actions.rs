@@ -19,7 +19,7 @@
 //! region), which has more edges than the bound's disc graph.
 
 use pushgrasp_core::{
-    disc_dependencies, feedback_vertex_set, misplaced, plan, rearrangement, Action, PlanOptions, RearrangeParams, Scene,
+    disc_dependencies, feedback_vertex_set, misplaced, plan, rearrangement, Action, PlanOptions, RearrangeParams, State,
 };
 use std::collections::BTreeMap;
 
@@ -31,7 +31,7 @@ fn main() {
     let verbose = args.iter().any(|a| a == "-v");
     let params = RearrangeParams { n, density, seed, ..RearrangeParams::default() };
     let inst = rearrangement(&params).expect("an instance");
-    let scene = Scene::new(&inst.scene).expect("a scene");
+    let scene = State::new(&inst.scene).expect("a scene");
     let fvs = feedback_vertex_set(&disc_dependencies(&inst, params.shrink));
     let bound = misplaced(&inst) + fvs.vertices.len();
     let opts = PlanOptions { grasp_only: true, record_time: false, ..PlanOptions::default() };

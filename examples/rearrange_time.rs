@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release --example rearrange_time -- N DENSITY SEED [grasps|full]`
 
-use pushgrasp_core::{plan, rearrangement, PlanOptions, RearrangeParams, Scene};
+use pushgrasp_core::{plan, rearrangement, PlanOptions, RearrangeParams, State};
 use std::time::Instant;
 
 fn main() {
@@ -14,7 +14,7 @@ fn main() {
     let seed: u64 = args.get(2).map_or(1, |a| a.parse().expect("SEED"));
     let grasp_only = args.get(3).is_none_or(|a| a == "grasps");
     let inst = rearrangement(&RearrangeParams { n, density, seed, ..RearrangeParams::default() }).expect("an instance");
-    let scene = Scene::new(&inst.scene).expect("a scene");
+    let scene = State::new(&inst.scene).expect("a scene");
     let opts = PlanOptions { grasp_only, record_time: false, ..PlanOptions::default() };
     let sim = pushgrasp_physics::Rapier::default();
     let t0 = Instant::now();

@@ -4,7 +4,7 @@
 
 use pushgrasp_core::arm::{Arm, Heights};
 use pushgrasp_core::math::{Point, Point3r, Real, Vector3r};
-use pushgrasp_core::Scene;
+use pushgrasp_core::State;
 use pushgrasp_core::{Action, Step};
 use pushgrasp_world3d::track::ACTING_TOL;
 use pushgrasp_world3d::{Track, WorldOptions};
@@ -21,7 +21,7 @@ pub struct Figure {
 
 impl Figure {
     /// The arm of an arm scene (none for an annulus scene).
-    pub fn of(scene: &Scene) -> Option<Figure> {
+    pub fn of(scene: &State) -> Option<Figure> {
         let a = scene.reach().arm()?;
         Some(Figure { arm: a.arm.clone(), heights: a.heights, radii: WorldOptions::default().link_radii })
     }

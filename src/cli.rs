@@ -8,7 +8,7 @@ use crate::render;
 use crate::talk::{stop_on_ctrl_c, summary, Progress};
 use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use pushgrasp_core::{ArmModel, Control, GenError, GenParams, Labels, PlanOptions, Scene, Shapes, Step};
+use pushgrasp_core::{ArmModel, Control, GenError, GenParams, Labels, PlanOptions, Shapes, State, Step};
 use pushgrasp_physics::Rapier;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -436,7 +436,7 @@ fn gen(a: GenArgs) -> Result<u8> {
     });
     let desc = desc.context("gen")?;
     // What gen writes, plan and next must accept.
-    Scene::new(&desc).map_err(|e| anyhow!("the generated scene is invalid (a generator bug): {e}")).context("gen")?;
+    State::new(&desc).map_err(|e| anyhow!("the generated scene is invalid (a generator bug): {e}")).context("gen")?;
     write_output(a.out.as_deref(), &pushgrasp_json::scene_desc_to_json(&desc))?;
     Ok(EXIT_SOLVED)
 }

@@ -4,7 +4,7 @@
 use crate::render;
 use crate::talk::{arm_motion, count};
 use anyhow::{Context, Result};
-use pushgrasp_core::{generate_tx90, plan, GenParams, Labels, PlanOptions, Scene, Shapes};
+use pushgrasp_core::{generate_tx90, plan, GenParams, Labels, PlanOptions, Shapes, State};
 use pushgrasp_physics::Rapier;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -27,7 +27,7 @@ pub fn default_scene() -> GenParams {
 /// Runs the demo into `out`; returns the summary to print.
 pub fn run(out: &Path) -> Result<String> {
     let desc = generate_tx90(&default_scene())?;
-    let scene = Scene::new(&desc)?;
+    let scene = State::new(&desc)?;
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the directory", out.display()))?;
     std::fs::write(out.join("scene.json"), pushgrasp_json::scene_desc_to_json(&desc))?;
     let sim = Rapier::default();

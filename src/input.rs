@@ -2,7 +2,7 @@
 //! that subcommands import (never cli.rs).
 
 use anyhow::{anyhow, Context, Result};
-use pushgrasp_core::Scene;
+use pushgrasp_core::State;
 use std::io::{Read, Write};
 use std::path::Path;
 
@@ -34,7 +34,7 @@ pub(crate) fn read_input(path: &Path) -> Result<Vec<u8>> {
 /// Reads and validates a scene; errors name the file and the field. Each unknown field is
 /// a warning on stderr, or with `strict` the error. An arm given as a URDF is read from its
 /// path relative to the scene file (to the working directory for stdin).
-pub(crate) fn read_scene(path: &Path, strict: bool) -> Result<Scene> {
+pub(crate) fn read_scene(path: &Path, strict: bool) -> Result<State> {
     let bytes = read_input(path)?;
     let text =
         std::str::from_utf8(&bytes).map_err(|e| anyhow!("not UTF-8 text (invalid byte at offset {})", e.valid_up_to()));
@@ -60,5 +60,5 @@ pub(crate) fn read_scene(path: &Path, strict: bool) -> Result<Scene> {
         std::fs::read_to_string(dir.join(urdf)).map_err(|e| format!("cannot read {}: {e}", dir.join(urdf).display()))
     })
     .with_context(|| label(path))?;
-    Scene::new(&desc).map_err(pushgrasp_json::JsonError::from).with_context(|| label(path))
+    State::new(&desc).map_err(pushgrasp_json::JsonError::from).with_context(|| label(path))
 }

@@ -8,7 +8,7 @@
 //! place; an annulus scene gets the same tool on a mocap body.
 
 use pushgrasp_core::math::{Isometry3r, Real, Vector3r};
-use pushgrasp_core::Scene;
+use pushgrasp_core::State;
 use std::fmt::Write;
 
 /// The arm's link radii, base first, as the 3D world has them (crates/pushgrasp-world3d).
@@ -41,7 +41,7 @@ fn frame(f: &Isometry3r) -> String {
 }
 
 /// The MJCF document for `scene` in its current state.
-pub fn mjcf(scene: &Scene) -> String {
+pub fn mjcf(scene: &State) -> String {
     let friction = scene.friction();
     let mut assets = String::new();
     let mut objects = String::new();

@@ -21,7 +21,7 @@ use crate::arm_figure::{action_window, Figure};
 use crate::render::{self, hex, Look};
 use pushgrasp_core::arm::Heights;
 use pushgrasp_core::math::{Point, Point3r, Pose, Real};
-use pushgrasp_core::Scene;
+use pushgrasp_core::State;
 use pushgrasp_core::{Action, Plan};
 use pushgrasp_world3d::WorldOptions;
 use serde_json::{json, Value};
@@ -52,7 +52,7 @@ const FLOATING_SHAFT: Real = 0.3;
 const DIGITS: Real = 1e5;
 
 /// The page for `plan` over `scene`.
-pub fn page(scene: &Scene, plan: &Plan, title: &str) -> String {
+pub fn page(scene: &State, plan: &Plan, title: &str) -> String {
     fill(&data(scene, plan, title))
 }
 
@@ -78,7 +78,7 @@ fn point(p: &Point) -> [Real; 2] {
 }
 
 /// The robot's drawing: what its sampled points mean, without the samples.
-pub(crate) fn rig(scene: &Scene, figure: Option<&Figure>) -> Value {
+pub(crate) fn rig(scene: &State, figure: Option<&Figure>) -> Value {
     let o = WorldOptions::default();
     let (links, shaft) = match figure {
         Some(f) => {
@@ -112,7 +112,7 @@ pub(crate) fn floating_points(tip: Point3r) -> [Point3r; 2] {
 
 /// The scene as drawn, in the page's data: bounds, shapes, objects (with their heights),
 /// regions, reach, base and home, the pusher.
-pub(crate) fn scene_data(scene: &Scene, look: &Look) -> Value {
+pub(crate) fn scene_data(scene: &State, look: &Look) -> Value {
     let shapes: Vec<Value> =
         scene.shapes().iter().map(|s| json!(s.vertices().iter().map(point).collect::<Vec<_>>())).collect();
     let radii: Vec<Real> = scene.shapes().iter().map(|s| round(s.bounding_radius())).collect();
@@ -210,7 +210,7 @@ fn timed_by_arm(figure: &Figure, plan: &Plan) -> Option<Vec<Timed>> {
 
 /// The steps timed at the nominal speed [`SPEED`], with a floating tool that descends to
 /// the action's height and rises between a grasp's pick and place.
-fn timed_nominal(scene: &Scene, plan: &Plan, heights: &Heights) -> Vec<Timed> {
+fn timed_nominal(scene: &State, plan: &Plan, heights: &Heights) -> Vec<Timed> {
     let mut out = Vec::with_capacity(plan.steps.len());
     let (mut t, mut ee, mut yaw) = (0.0, scene.home(), 0.0);
     let up = |p: &Point, z: Real| Point3r::new(p.x, p.y, z);
@@ -249,7 +249,7 @@ fn timed_nominal(scene: &Scene, plan: &Plan, heights: &Heights) -> Vec<Timed> {
 }
 
 /// The page's data: the scene as drawn, the states, the frames, the steps and the rig.
-fn data(scene: &Scene, plan: &Plan, title: &str) -> Value {
+fn data(scene: &State, plan: &Plan, title: &str) -> Value {
     let look = render::look(scene, plan);
     let initial = scene.poses();
 
@@ -365,7 +365,7 @@ mod tests {
     use super::*;
     use pushgrasp_core::{math::Vector, ObjectDesc, RegionDesc, SceneDesc, ShapeDesc, Status, Step};
 
-    fn scene(first_id: &str) -> Scene {
+    fn scene(first_id: &str) -> State {
         let rect = |x0: f64, x1: f64| vec![[x0, 1.15], [x1, 1.15], [x1, 1.65], [x0, 1.65]];
         let object = |id: &str, category: i64, pose: [f64; 3]| ObjectDesc {
             id: id.to_string(),
@@ -374,7 +374,7 @@ mod tests {
             pose,
             height: None,
         };
-        Scene::new(&SceneDesc {
+        State::new(&SceneDesc {
             categories: 2,
             objects: vec![
                 object(first_id, 0, [0.1, 0.7, 0.0]),
@@ -396,7 +396,7 @@ mod tests {
     }
 
     /// A grasp of o1, then a push that moves o0 a little and o2 across the angle ±pi.
-    fn plan(scene: &Scene) -> Plan {
+    fn plan(scene: &State) -> Plan {
         let mut state = scene.poses().to_vec();
         let grasp = Action::Grasp { object: 1, from: state[1], to: Pose::new(0.5, 1.3, 0.4) };
         state[1] = Pose::new(0.5, 1.3, 0.4);

@@ -8,7 +8,7 @@ use crate::replay::{fill, floating_points, legend_data, rig, rig_sample, round, 
 use anyhow::{anyhow, bail, Result};
 use pushgrasp_core::math::{Point3r, Pose, Real};
 use pushgrasp_core::Cost;
-use pushgrasp_core::Scene;
+use pushgrasp_core::State;
 use pushgrasp_core::{Plan, Status};
 use pushgrasp_world3d::{Frame, WorldOptions};
 use serde_json::{json, Value};
@@ -23,7 +23,7 @@ pub fn is_log(bytes: &[u8]) -> bool {
 }
 
 /// The LOG's frames, each checked against the scene; errors name the line and the field.
-pub fn parse(scene: &Scene, bytes: &[u8]) -> Result<Vec<Frame>> {
+pub fn parse(scene: &State, bytes: &[u8]) -> Result<Vec<Frame>> {
     let text = std::str::from_utf8(bytes).map_err(|e| anyhow!("not UTF-8: {e}"))?;
     let dof = scene.reach().arm().map(|a| a.arm.dof());
     let mut frames: Vec<Frame> = Vec::new();
@@ -96,7 +96,7 @@ fn tipped(q: &[Real]) -> bool {
 }
 
 /// J of the objects' planar poses in `f` (none where it is undefined).
-fn cost_at(scene: &Scene, f: &Frame) -> Option<Real> {
+fn cost_at(scene: &State, f: &Frame) -> Option<Real> {
     let mut s = scene.clone();
     let poses: Vec<Pose> = f.objects.iter().map(|o| Pose::new(o[0], o[1], yaw(&o[3..]))).collect();
     s.set_poses(&poses);
@@ -104,11 +104,11 @@ fn cost_at(scene: &Scene, f: &Frame) -> Option<Real> {
 }
 
 /// The page that plays `frames` over `scene`.
-pub fn page(scene: &Scene, frames: &[Frame], title: &str) -> String {
+pub fn page(scene: &State, frames: &[Frame], title: &str) -> String {
     fill(&data(scene, frames, title))
 }
 
-fn data(scene: &Scene, frames: &[Frame], title: &str) -> Value {
+fn data(scene: &State, frames: &[Frame], title: &str) -> Value {
     let first = &frames[0];
     let start = cost_at(scene, first).unwrap_or(0.0);
     // The look of the scene as the LOG starts (bounds, colours, legend): an empty plan.

@@ -7,7 +7,7 @@ use crate::args::{options, PlannerArgs};
 use crate::input::{label, read_input, read_scene};
 use anyhow::{anyhow, Context, Result};
 use clap::ValueEnum;
-use pushgrasp_core::{math::Pose, Action, Plan, PlanOptions, Scene, Session};
+use pushgrasp_core::{math::Pose, Action, Plan, PlanOptions, Session, State};
 use pushgrasp_physics::Rapier;
 use pushgrasp_world3d::{closed_loop_watched, open_loop_watched, Ending, Frame, Summary, World, WorldOptions};
 use serde_json::{json, Value};
@@ -176,7 +176,7 @@ pub(crate) fn summary_line(s: &Summary) -> Value {
 
 /// One line on stderr per executed action: a 3D run takes minutes, and a user (or a test
 /// waiting to send Ctrl-C) sees it is under way.
-fn progress_line(scene: &Scene, action: &Action, s: &Summary) {
+fn progress_line(scene: &State, action: &Action, s: &Summary) {
     let what = match action {
         Action::Grasp { object, .. } => format!("grasp {}", scene.objects()[*object].id),
         Action::Push { distance, .. } => format!("push {distance:.3} m"),
@@ -190,7 +190,7 @@ fn progress_line(scene: &Scene, action: &Action, s: &Summary) {
 }
 
 /// Says on stderr why the run stopped and names every lost and knocked object.
-fn tell(scene: &Scene, s: &Summary, plan: Option<&Plan>) {
+fn tell(scene: &State, s: &Summary, plan: Option<&Plan>) {
     let mut err = std::io::stderr().lock();
     let id = |i: usize| scene.objects()[i].id.as_str();
     let why = match &s.ending {
@@ -248,7 +248,7 @@ fn tell(scene: &Scene, s: &Summary, plan: Option<&Plan>) {
 /// execute` measures them. Open loop (`plan`) the prediction is the plan's state, so
 /// earlier steps' drift is included, and "moved in the prediction" is against the plan's
 /// state before the push.
-fn moved_errors(scene: &Scene, s: &Summary, plan: Option<&Plan>) -> Vec<f64> {
+fn moved_errors(scene: &State, s: &Summary, plan: Option<&Plan>) -> Vec<f64> {
     let planned_before: Vec<Vec<Pose>> = match plan {
         Some(p) => (0..p.steps.len())
             .filter(|&k| matches!(p.steps[k].action, Action::Push { .. }))
@@ -280,7 +280,7 @@ fn open_log(path: &Path) -> Result<(PathBuf, std::fs::File)> {
 }
 
 /// One frame as a JSON line (no number written `-0.0`, as in plans).
-fn frame_line(scene: &Scene, f: &Frame) -> String {
+fn frame_line(scene: &State, f: &Frame) -> String {
     let z = |v: f64| v + 0.0;
     let objects: Vec<Vec<f64>> = f.objects.iter().map(|o| o.iter().map(|&v| z(v)).collect()).collect();
     let v = json!({
@@ -293,7 +293,7 @@ fn frame_line(scene: &Scene, f: &Frame) -> String {
     v.to_string()
 }
 
-fn write_log(path: &Path, mut file: std::fs::File, scene: &Scene, frames: &[Frame]) -> Result<()> {
+fn write_log(path: &Path, mut file: std::fs::File, scene: &State, frames: &[Frame]) -> Result<()> {
     let mut text = String::with_capacity(frames.len() * 64 * (scene.objects().len() + 2));
     for f in frames {
         text.push_str(&frame_line(scene, f));

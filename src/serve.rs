@@ -204,7 +204,7 @@ impl Server {
 
 /// The scene of a line: the document, or a path to its file. An arm's URDF is read relative
 /// to the scene file, or to the working directory for a document given inline.
-fn read_scene(v: &Value) -> Result<pushgrasp_core::Scene, JsonError> {
+fn read_scene(v: &Value) -> Result<pushgrasp_core::State, JsonError> {
     match v {
         Value::String(path) => {
             let bytes = std::fs::read(path).map_err(|e| JsonError::Invalid {

@@ -2,7 +2,7 @@
 //! that names the file, the field and the problem, and never panics (FORMATS.md "Exit codes").
 //!
 //! `tests/data/invalid/` holds copies of the shared invalid scenes and one file per rule of
-//! `Scene::new` and of the JSON reader (the table below); `tests/data/invalid/urdf/` the
+//! `State::new` and of the JSON reader (the table below); `tests/data/invalid/urdf/` the
 //! broken URDFs the arm scenes name.
 
 use std::path::{Path, PathBuf};
@@ -52,7 +52,7 @@ fn every_invalid_scene_exits_2_and_names_the_file() {
 
 /// (file, field path, a word of the problem). The field is `""` for errors about the file as a whole.
 const EXPECTED: &[(&str, &str, &str)] = &[
-    // Scene::new's rules
+    // State::new's rules
     ("missing_pusher.json", "pusher", "missing"),
     ("missing_object_pose.json", "objects[1].pose", "missing"),
     ("mistyped_pose_string.json", "objects[2].pose[0]", "expected a number"),

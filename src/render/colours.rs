@@ -6,7 +6,7 @@
 //! that accepts its category, and each region its own colour.
 
 use plotters::style::{Color, HSLColor, RGBColor};
-use pushgrasp_core::Scene;
+use pushgrasp_core::State;
 
 /// The tab10 palette, for up to ten categories (or regions): the core's, which the bench
 /// crate's charts share.
@@ -81,7 +81,7 @@ pub(crate) struct Colours {
 }
 
 impl Colours {
-    pub fn of(scene: &Scene) -> Colours {
+    pub fn of(scene: &State) -> Colours {
         let c = scene.categories().max(1);
         let t = scene.regions().len();
         let by_region = c > PALETTE.len();
@@ -109,7 +109,7 @@ impl Colours {
     }
 
     /// The colour of object `i`.
-    pub fn object(&self, scene: &Scene, i: usize) -> RGBColor {
+    pub fn object(&self, scene: &State, i: usize) -> RGBColor {
         self.category.get(scene.objects()[i].category).copied().unwrap_or(SHARED)
     }
 }
@@ -135,9 +135,9 @@ mod tests {
     use super::*;
     use pushgrasp_core::{generate, GenParams, Labels, Shapes};
 
-    fn scene(labels: Labels, regions: usize) -> Scene {
+    fn scene(labels: Labels, regions: usize) -> State {
         let params = GenParams { n: 30, regions, labels, shapes: Shapes::Cubes, ..GenParams::default() };
-        Scene::new(&generate(&params).unwrap()).unwrap()
+        State::new(&generate(&params).unwrap()).unwrap()
     }
 
     /// With C = N no palette tells categories apart: each object has the colour of the one

@@ -6,7 +6,7 @@ use super::strokes::{arrow, dashed};
 use super::text::{boxed_label, label, text_width, wrap, Area};
 use super::view::LEGEND_WIDTH;
 use plotters::prelude::*;
-use pushgrasp_core::Scene;
+use pushgrasp_core::State;
 
 /// A legend item for another medium: its glyph's name, the glyph's fill and edge colours if
 /// it has them, and the words.
@@ -63,7 +63,7 @@ impl Numbering {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) enum Kind {
     /// A scene's state alone.
-    Scene,
+    State,
     /// A whole plan over its final state.
     Plan(Numbering),
     /// One step of a plan.
@@ -96,7 +96,7 @@ pub(super) struct Legend {
 
 /// What region `j` accepts, in words: "41 of category 0, 10 of category 1", or with many
 /// categories "30 objects of 30 categories".
-pub(super) fn capacity_words(scene: &Scene, j: usize) -> String {
+pub(super) fn capacity_words(scene: &State, j: usize) -> String {
     let cap = &scene.regions()[j].capacity;
     let taken: Vec<(usize, usize)> = cap.iter().copied().enumerate().filter(|&(_, n)| n > 0).collect();
     let total = taken.iter().fold(0usize, |a, &(_, n)| a.saturating_add(n));
@@ -113,7 +113,7 @@ pub(super) fn plural(n: usize, one: &str, many: &str) -> String {
 }
 
 impl Legend {
-    pub fn new(scene: &Scene, colours: &Colours, kind: Kind) -> Legend {
+    pub fn new(scene: &State, colours: &Colours, kind: Kind) -> Legend {
         let mut items: Vec<(Glyph, String)> = Vec::new();
         let mut count = vec![0usize; scene.categories().max(1)];
         for o in scene.objects() {

@@ -25,7 +25,7 @@ use plotters::style::RGBColor;
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
 use pushgrasp_core::Cost;
 use pushgrasp_core::{Action, Plan, Status};
-use pushgrasp_core::{Region, Scene};
+use pushgrasp_core::{Region, State};
 use reach::{draw_reach, reach_outline};
 use std::path::Path;
 use strokes::{arrow, dashed};
@@ -71,7 +71,7 @@ struct Frame<'a> {
 /// What every frame of a picture or an animation shares: the scene, its colours, the
 /// legend and where everything goes.
 struct Layout<'a> {
-    scene: &'a Scene,
+    scene: &'a State,
     colours: Colours,
     legend: Legend,
     numbering: Option<Numbering>,
@@ -81,7 +81,7 @@ struct Layout<'a> {
 impl<'a> Layout<'a> {
     /// Room for `states` and `actions` in a picture of `size`.
     fn new<'s>(
-        scene: &'a Scene,
+        scene: &'a State,
         kind: Kind,
         states: impl IntoIterator<Item = &'s [Pose]>,
         actions: &[&Action],
@@ -98,13 +98,13 @@ impl<'a> Layout<'a> {
     }
 }
 
-fn placed(scene: &Scene, i: usize, pose: &Pose) -> Vec<Point> {
+fn placed(scene: &State, i: usize, pose: &Pose) -> Vec<Point> {
     let shape = &scene.shapes()[scene.objects()[i].shape];
     shape.vertices().iter().map(|v| pose.apply(v)).collect()
 }
 
 /// The bar of a push at its start: `width` across the direction, `thickness` along it.
-fn bar(scene: &Scene, start: &Point, direction: &Vector) -> [Point; 4] {
+fn bar(scene: &State, start: &Point, direction: &Vector) -> [Point; 4] {
     let d = if direction.norm() > 1e-12 { direction.normalize() } else { Vector::new(0.0, 1.0) };
     let across = Vector::new(-d.y, d.x) * (scene.pusher().width / 2.0);
     let along = d * (scene.pusher().thickness / 2.0);
@@ -112,7 +112,7 @@ fn bar(scene: &Scene, start: &Point, direction: &Vector) -> [Point; 4] {
 }
 
 /// Bounds of everything a picture of the scene with these states and actions shows.
-fn bounds<'a>(scene: &Scene, states: impl IntoIterator<Item = &'a [Pose]>, actions: &[&Action]) -> Bounds {
+fn bounds<'a>(scene: &State, states: impl IntoIterator<Item = &'a [Pose]>, actions: &[&Action]) -> Bounds {
     let mut b = Bounds::empty();
     for r in scene.regions() {
         r.polygon.vertices().iter().for_each(|p| b.add(p));
@@ -139,7 +139,7 @@ type Silhouette = Vec<(Point, Point, Real)>;
 
 /// The arm of an arm plan's steps as each action begins (forward kinematics of the step's
 /// joints at its pick, or its push's first instant on the line); none without joints.
-fn silhouettes(scene: &Scene, steps: &[pushgrasp_core::Step]) -> Vec<Option<Silhouette>> {
+fn silhouettes(scene: &State, steps: &[pushgrasp_core::Step]) -> Vec<Option<Silhouette>> {
     let figure = crate::arm_figure::Figure::of(scene);
     steps
         .iter()
@@ -420,11 +420,11 @@ fn write(layout: &Layout, frame: &Frame, out: &Path) -> Result<()> {
     .with_context(|| format!("writing {}", out.display()))
 }
 
-fn cost_of(scene: &Scene) -> Option<Real> {
+fn cost_of(scene: &State) -> Option<Real> {
     Cost::of(scene).map(|c| c.total)
 }
 
-fn scene_words(scene: &Scene) -> String {
+fn scene_words(scene: &State) -> String {
     format!(
         "{}, {}",
         plural(scene.objects().len(), "object", "objects"),
@@ -443,7 +443,7 @@ fn status_words(plan: &Plan) -> String {
     }
 }
 
-fn action_words(scene: &Scene, a: &Action) -> String {
+fn action_words(scene: &State, a: &Action) -> String {
     match a {
         Action::Grasp { object, from, to } => {
             let id = scene.objects().get(*object).map_or("?", |o| o.id.as_str());
@@ -455,7 +455,7 @@ fn action_words(scene: &Scene, a: &Action) -> String {
 
 /// Draws the scene (at its current poses) and, with a plan, the end effector's path and
 /// the final state, to `out` (`.svg` or `.png`).
-pub fn render(scene: &Scene, plan: Option<&Plan>, out: &Path) -> Result<()> {
+pub fn render(scene: &State, plan: Option<&Plan>, out: &Path) -> Result<()> {
     let initial = scene.poses();
     let (frame, kind) = match plan {
         None => (
@@ -503,14 +503,14 @@ pub fn render(scene: &Scene, plan: Option<&Plan>, out: &Path) -> Result<()> {
 }
 
 /// The layout every step of `plan` is drawn in at `size`.
-fn steps_layout<'a>(scene: &'a Scene, plan: &Plan, initial: &[Pose], size: Size) -> Layout<'a> {
+fn steps_layout<'a>(scene: &'a State, plan: &Plan, initial: &[Pose], size: Size) -> Layout<'a> {
     let actions: Vec<&Action> = plan.steps.iter().map(|s| &s.action).collect();
     let states = std::iter::once(initial).chain(plan.steps.iter().map(|s| &s.state[..]));
     Layout::new(scene, Kind::Steps(Numbering::new(plan.steps.len())), states, &actions, size)
 }
 
 /// The picture after `k` steps of `plan` (0: the initial state).
-fn step_frame<'a>(scene: &Scene, plan: &'a Plan, initial: &'a [Pose], k: usize) -> Frame<'a> {
+fn step_frame<'a>(scene: &State, plan: &'a Plan, initial: &'a [Pose], k: usize) -> Frame<'a> {
     let total = plan.steps.len();
     let (state, faint) = match k {
         0 => (initial, None),
@@ -551,7 +551,7 @@ fn step_frame<'a>(scene: &Scene, plan: &'a Plan, initial: &'a [Pose], k: usize) 
 }
 
 /// One picture per step into `dir` (`step-000.png` is the initial state, then one per step).
-pub fn render_steps(scene: &Scene, plan: &Plan, dir: &Path, ext: &str) -> Result<()> {
+pub fn render_steps(scene: &State, plan: &Plan, dir: &Path, ext: &str) -> Result<()> {
     let ext = ext.trim_start_matches('.');
     if format_of(ext).is_none() {
         bail!("{}: unknown picture format {ext:?} (use svg or png)", dir.display());
@@ -593,7 +593,7 @@ pub(crate) struct Look {
 }
 
 /// The look of `plan` over `scene` for the replay page.
-pub(crate) fn look(scene: &Scene, plan: &Plan) -> Look {
+pub(crate) fn look(scene: &State, plan: &Plan) -> Look {
     let initial = scene.poses();
     let actions: Vec<&Action> = plan.steps.iter().map(|s| &s.action).collect();
     let states = std::iter::once(initial).chain(plan.steps.iter().map(|s| &s.state[..]));
@@ -638,7 +638,7 @@ pub(crate) fn look(scene: &Scene, plan: &Plan) -> Look {
 }
 
 /// An animated GIF of `plan` to `out`: the initial state, then one frame per step, looping.
-pub fn render_gif(scene: &Scene, plan: &Plan, out: &Path) -> Result<()> {
+pub fn render_gif(scene: &State, plan: &Plan, out: &Path) -> Result<()> {
     register_font();
     let initial = scene.poses();
     let layout = steps_layout(scene, plan, initial, ANIMATION);
@@ -671,7 +671,7 @@ mod tests {
     use super::*;
     use pushgrasp_core::{ObjectDesc, RegionDesc, SceneDesc, ShapeDesc, Step};
 
-    fn scene() -> Scene {
+    fn scene() -> State {
         let rect = |x0: f64, x1: f64| vec![[x0, 1.15], [x1, 1.15], [x1, 1.65], [x0, 1.65]];
         let object = |k: usize, category: i64, shape: ShapeDesc, pose: [f64; 3]| ObjectDesc {
             id: format!("o{k}"),
@@ -698,10 +698,10 @@ mod tests {
             pusher_thickness: 0.02,
             friction: None,
         };
-        Scene::new(&d).unwrap()
+        State::new(&d).unwrap()
     }
 
-    fn plan(scene: &Scene) -> Plan {
+    fn plan(scene: &State) -> Plan {
         let mut state = scene.poses().to_vec();
         let grasp = Action::Grasp { object: 1, from: state[1], to: Pose::new(0.5, 1.3, 0.4) };
         state[1] = Pose::new(0.5, 1.3, 0.4);
@@ -804,7 +804,7 @@ mod tests {
             pusher_thickness: 0.02,
             friction: None,
         };
-        let scene = Scene::new(&one_region).unwrap();
+        let scene = State::new(&one_region).unwrap();
         let empty = Plan { initial_cost: 0.0, steps: Vec::new(), status: Status::Solved };
         for ext in ["svg", "png"] {
             render(&scene, None, &dir.path().join(format!("a.{ext}"))).unwrap();
@@ -812,7 +812,7 @@ mod tests {
             render_steps(&scene, &empty, &dir.path().join("s"), ext).unwrap();
             assert!(dir.path().join(format!("s/step-000.{ext}")).is_file());
         }
-        let none = Scene::new(&SceneDesc { regions: Vec::new(), ..one_region }).unwrap();
+        let none = State::new(&SceneDesc { regions: Vec::new(), ..one_region }).unwrap();
         render(&none, None, &dir.path().join("c.png")).unwrap();
     }
 }

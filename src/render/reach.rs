@@ -10,12 +10,12 @@ use super::view::View;
 use plotters::prelude::*;
 use pushgrasp_core::math::{Point, Real, Vector};
 use pushgrasp_core::Annulus;
-use pushgrasp_core::Scene;
+use pushgrasp_core::State;
 
 /// The edge of the reachable set as polylines in table metres, cut where they leave
 /// `inside` (the picture): the annulus's two circles, or for an arm the edges between the
 /// map's reachable cells and the others.
-pub(crate) fn reach_outline(scene: &Scene, inside: impl Fn(&Point) -> bool, pixels_per_metre: Real) -> Vec<Vec<Point>> {
+pub(crate) fn reach_outline(scene: &State, inside: impl Fn(&Point) -> bool, pixels_per_metre: Real) -> Vec<Vec<Point>> {
     if let Some(arm) = scene.reach().arm() {
         cell_outline(arm.grasp.cells_reached().map(|(lo, h, _)| (lo, h)), |p| arm.grasp.reach(p), inside)
     } else if let Some(reach) = scene.reach().annulus() {
@@ -76,7 +76,7 @@ fn cell_outline(
 pub(super) fn draw_reach<DB: DrawingBackend>(
     root: &Area<DB>,
     view: &View,
-    scene: &Scene,
+    scene: &State,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let style = REACH.mix(0.9).stroke_width(1);
     if let Some(arm) = scene.reach().arm() {
@@ -99,7 +99,7 @@ pub(super) fn draw_reach<DB: DrawingBackend>(
 }
 
 /// The legend's words for the reach's edge.
-pub(super) fn reach_words(scene: &Scene) -> String {
+pub(super) fn reach_words(scene: &State) -> String {
     if let Some(reach) = scene.reach().annulus() {
         format!(
             "reach: the end effector acts from {:.2} to {:.2} m from the base (dashed arcs)",

@@ -7,7 +7,7 @@ use anyhow::{ensure, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use pathfinding::kuhn_munkres::kuhn_munkres_min;
 use pathfinding::matrix::Matrix;
-use pushgrasp_core::{generate, plan_grasps, Cost, GenParams, GraspOptions, Labels, Scene, Shapes};
+use pushgrasp_core::{generate, plan_grasps, Cost, GenParams, GraspOptions, Labels, Shapes, State};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
@@ -41,7 +41,7 @@ struct Distances {
 }
 
 impl Distances {
-    fn of(scene: &Scene) -> Distances {
+    fn of(scene: &State) -> Distances {
         let t = scene.regions().len();
         let dist = scene
             .poses()
@@ -118,7 +118,7 @@ pub fn core(out: &Path, quick: bool) -> Result<String> {
                 seed: 1,
                 ..GenParams::default()
             })?;
-            let scene = Scene::new(&desc)?;
+            let scene = State::new(&desc)?;
             let cost = Cost::of(&scene).expect("feasible");
             // Both solvers get the distances computed beforehand, outside the timing.
             let d = Distances::of(&scene);
@@ -163,9 +163,9 @@ pub fn core(out: &Path, quick: bool) -> Result<String> {
     Ok(md)
 }
 
-fn scene_for(n: usize, t: usize, labels: Labels, seed: u64) -> Result<Scene> {
+fn scene_for(n: usize, t: usize, labels: Labels, seed: u64) -> Result<State> {
     let desc = generate(&GenParams { n, regions: t, labels, shapes: Shapes::Cubes, seed, ..GenParams::default() })?;
-    Ok(Scene::new(&desc)?)
+    Ok(State::new(&desc)?)
 }
 
 /// The push benchmark: the exact push decision (P and every P_j) against dense sampling
@@ -402,7 +402,7 @@ pub fn speedup(out: &Path, quick: bool) -> Result<String> {
 /// The paper's second experiment: a random task (`50 <= N <= 200`, `2 <= T <= 4`, C = 2,
 /// about 80% of objects in category 0) with per-region capacities c0 = 0.8N/2 and
 /// c1 = 0.2N/2 (raised where a category would not fit).
-fn horizon_task(n: usize, t: usize, seed: u64) -> Result<Scene> {
+fn horizon_task(n: usize, t: usize, seed: u64) -> Result<State> {
     let mut desc = generate(&GenParams {
         n,
         regions: t,
@@ -419,7 +419,7 @@ fn horizon_task(n: usize, t: usize, seed: u64) -> Result<Scene> {
     for r in &mut desc.regions {
         r.capacity = cap.clone();
     }
-    Ok(Scene::new(&desc)?)
+    Ok(State::new(&desc)?)
 }
 
 /// Median of `v` (NaN when empty); the suites' one median.

@@ -23,7 +23,7 @@ use pushgrasp_core::Plan;
 use pushgrasp_core::Reachability;
 use pushgrasp_core::{decide, plan, Branching, PlanOptions};
 use pushgrasp_core::{generate_tx90, GenParams, Labels, Shapes};
-use pushgrasp_core::{ReachDesc, Scene, SceneDesc, DEFAULT_TOOL};
+use pushgrasp_core::{ReachDesc, SceneDesc, State, DEFAULT_TOOL};
 use pushgrasp_physics::Rapier;
 use rand::{Rng, SeedableRng};
 use std::fmt::Write as _;
@@ -126,7 +126,7 @@ fn map_speed(quick: bool) -> Result<String> {
 }
 
 /// The same scene with an annulus as wide as the arm's reach at `grasp_z`, from the base.
-fn annulus_twin(desc: &SceneDesc, scene: &Scene) -> Result<SceneDesc> {
+fn annulus_twin(desc: &SceneDesc, scene: &State) -> Result<SceneDesc> {
     let arm = scene.reach().arm().context("not an arm scene")?;
     let base = scene.reach().base();
     let (mut r_lo, mut r_hi) = (f64::INFINITY, 0.0f64);
@@ -159,8 +159,8 @@ fn decision_speed(quick: bool) -> Result<String> {
             cluster: 0.0,
             seed,
         })?;
-        let arm = Scene::new(&desc)?;
-        let annulus = Scene::new(&annulus_twin(&desc, &arm)?)?;
+        let arm = State::new(&desc)?;
+        let annulus = State::new(&annulus_twin(&desc, &arm)?)?;
         let opts = PlanOptions::default();
         ensure!(decide(&arm, &arm.home(), &opts, &Rapier::default()).is_ok(), "no decision (arm, seed {seed})");
         // Alternating, each a fresh simulator (no cache across repeats).
@@ -211,7 +211,7 @@ fn speedup(out: &Path, quick: bool) -> Result<String> {
             for &n in &sizes {
                 for &seed in seeds {
                     bar.set_message(format!("{} {name} N = {n} seed {seed}", arm.name()));
-                    let scene = Scene::new(&arm.scene(n, labels, seed)?)?;
+                    let scene = State::new(&arm.scene(n, labels, seed)?)?;
                     let full = Figures::of(&plan(&scene, &PlanOptions::default(), &Rapier::default()));
                     let grasp = Figures::of(&plan(
                         &scene,
@@ -344,7 +344,7 @@ fn horizon(out: &Path, quick: bool) -> Result<String> {
             seed,
             ..GenParams::default()
         })?;
-        let scene = Scene::new(&desc)?;
+        let scene = State::new(&desc)?;
         let _ = write!(md, "| {} | {n} | {t} |", k + 1);
         for (ci, (name, opts)) in configs.iter().enumerate() {
             bar.set_message(format!("task {} (N = {n}, T = {t}), {name}", k + 1));

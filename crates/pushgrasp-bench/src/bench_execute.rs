@@ -13,7 +13,7 @@ use crate::charts::{Chart, Series};
 use crate::sweep::{SweepArm, SWEEP_N};
 use anyhow::{anyhow, Result};
 use pushgrasp_core::{
-    generate_tx90, Action, GenParams, Labels, PlanOptions, ReachDesc, Scene, SceneDesc, Session, Simulator,
+    generate_tx90, Action, GenParams, Labels, PlanOptions, ReachDesc, SceneDesc, Session, Simulator, State,
 };
 use pushgrasp_physics::Rapier;
 use pushgrasp_world3d::{closed_loop, Summary, World, WorldOptions};
@@ -64,8 +64,8 @@ fn push_errors<'a>(runs: impl Iterator<Item = &'a Run>) -> (Vec<f64>, Vec<f64>) 
     (pos, j)
 }
 
-fn scene_of(desc: &SceneDesc) -> Result<Scene> {
-    Scene::new(desc).map_err(|e| anyhow!("generated scene invalid: {e}"))
+fn scene_of(desc: &SceneDesc) -> Result<State> {
+    State::new(desc).map_err(|e| anyhow!("generated scene invalid: {e}"))
 }
 
 /// This thread's CPU seconds (user and system, from /proc; 0 where there is none): on a
@@ -84,11 +84,11 @@ fn thread_cpu() -> f64 {
 
 /// The closed loop in 3D (`serial`: planning on this thread too, the world timed by this
 /// thread's CPU time).
-fn run3d(scene: &Scene, grasp_only: bool) -> Result<Summary> {
+fn run3d(scene: &State, grasp_only: bool) -> Result<Summary> {
     run3d_with(scene, grasp_only, false)
 }
 
-fn run3d_with(scene: &Scene, grasp_only: bool, serial: bool) -> Result<Summary> {
+fn run3d_with(scene: &State, grasp_only: bool, serial: bool) -> Result<Summary> {
     let mut world = World::new(scene, &WorldOptions::default()).map_err(|e| anyhow!("{e}"))?;
     if serial {
         world.set_clock(thread_cpu);
@@ -108,7 +108,7 @@ fn run3d_with(scene: &Scene, grasp_only: bool, serial: bool) -> Result<Summary> 
 
 /// The same closed loop in the planner's own 2D world (a grasp sets its object down as
 /// planned, a push is played by rapier2d as the planner plays it): (actions, wall seconds).
-fn run2d(scene: &Scene, grasp_only: bool) -> Result<(usize, f64)> {
+fn run2d(scene: &State, grasp_only: bool) -> Result<(usize, f64)> {
     let t0 = thread_cpu();
     let opts = PlanOptions {
         grasp_only,
@@ -161,7 +161,7 @@ pub fn execute_labels(out: &Path, quick: bool, which: &str) -> Result<String> {
     // Every loop is independent: scenes made in the sweep's order, the loops run side by
     // side (rayon), their results collected in that order, so the output does not depend on
     // which loop finishes first.
-    let mut jobs: Vec<(SweepArm, &'static str, usize, u64, bool, Scene)> = Vec::new();
+    let mut jobs: Vec<(SweepArm, &'static str, usize, u64, bool, State)> = Vec::new();
     for &arm in arms {
         for &(lname, labels) in labellings {
             for &n in &sizes {

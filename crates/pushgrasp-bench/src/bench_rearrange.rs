@@ -8,7 +8,7 @@ use crate::charts::{Chart, Series};
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use pushgrasp_core::{
-    disc_dependencies, feedback_vertex_set, misplaced, plan, rearrangement, Plan, PlanOptions, RearrangeParams, Scene,
+    disc_dependencies, feedback_vertex_set, misplaced, plan, rearrangement, Plan, PlanOptions, RearrangeParams, State,
 };
 use std::fmt::Write as _;
 use std::path::Path;
@@ -24,7 +24,7 @@ struct Figures {
 
 /// A plan's figures; `motion` is the estimated seconds of its actions' motion
 /// (`duration::seconds_in`, from where the last one ended).
-fn figures(scene: &Scene, p: &Plan, opts: &PlanOptions) -> Figures {
+fn figures(scene: &State, p: &Plan, opts: &PlanOptions) -> Figures {
     let mut ee = scene.home();
     let mut state = scene.clone();
     let mut motion = 0.0;
@@ -62,7 +62,7 @@ pub fn rearrange(out: &Path, quick: bool) -> Result<String> {
                 bar.set_message(format!("n = {n}, D = {density}, seed {seed}"));
                 let params = RearrangeParams { n, density, seed, ..RearrangeParams::default() };
                 let inst = rearrangement(&params).context("an instance that cannot be separated")?;
-                let scene = Scene::new(&inst.scene).context("a rearrangement scene")?;
+                let scene = State::new(&inst.scene).context("a rearrangement scene")?;
                 // The scenes themselves, for `pushgrasp plan` (or another planner) on the same instances.
                 let dir = out.join("rearrange-scenes");
                 std::fs::create_dir_all(&dir)?;

@@ -21,7 +21,7 @@
 use crate::bench::median;
 use crate::charts::{Chart, Series};
 use anyhow::{ensure, Result};
-use pushgrasp_core::{decide, generate, GenParams, Labels, PlanOptions, Scene, Shapes};
+use pushgrasp_core::{decide, generate, GenParams, Labels, PlanOptions, Shapes, State};
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
@@ -40,10 +40,10 @@ const KINDS: [Kind; 4] = [
     Kind { name: "dense labelled (C = N)", labels: Labels::Labelled, cluster: 1.0 },
 ];
 
-fn scene(n: usize, labels: Labels, cluster: f64, seed: u64) -> Result<Scene> {
+fn scene(n: usize, labels: Labels, cluster: f64, seed: u64) -> Result<State> {
     let desc =
         generate(&GenParams { n, regions: 2, labels, shapes: Shapes::Cubes, cluster, seed, ..GenParams::default() })?;
-    Ok(Scene::new(&desc)?)
+    Ok(State::new(&desc)?)
 }
 
 fn options() -> PlanOptions {
@@ -59,7 +59,7 @@ pub(crate) fn thread_cpu() -> Option<f64> {
 
 /// Seconds of one cold decision: this thread's CPU time where /proc gives it (the decision
 /// runs on this thread alone, and other processes' load does not count), else wall time.
-fn cold_decision(scene: &Scene) -> Result<f64> {
+fn cold_decision(scene: &State) -> Result<f64> {
     let sim = pushgrasp_physics::Rapier::default();
     let (c0, t0) = (thread_cpu(), Instant::now());
     let d = decide(scene, &scene.home(), &options(), &sim);
@@ -113,7 +113,7 @@ pub fn scale(out: &Path, quick: bool) -> Result<String> {
     let mut csv = String::from("part,kind,n,decision_ms,ratio,peak_mb\n");
 
     // Part 1: every kind and seed once per round, after one untimed warm-up each.
-    let scenes: Vec<Vec<Scene>> = KINDS
+    let scenes: Vec<Vec<State>> = KINDS
         .iter()
         .map(|k| seeds.clone().map(|s| scene(n, k.labels, k.cluster, s)).collect::<Result<Vec<_>>>())
         .collect::<Result<_>>()?;

@@ -17,7 +17,7 @@
 //! ahead with the 1 mm observation deadband (`snap`).
 
 use anyhow::{ensure, Context, Result};
-use pushgrasp_core::{decide, generate, Action, Branching, GenParams, PlanOptions, Scene, Session, Simulator};
+use pushgrasp_core::{decide, generate, Action, Branching, GenParams, PlanOptions, Session, Simulator, State};
 use pushgrasp_physics::{PhysicsOptions, Rapier};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -34,7 +34,7 @@ struct Loop {
 }
 
 /// `decisions` decisions of a closed loop in `world` (`None`: the planner's own physics).
-fn closed_loop(scene: &Scene, opts: &PlanOptions, world: Option<&Rapier>, decisions: usize) -> Result<Loop> {
+fn closed_loop(scene: &State, opts: &PlanOptions, world: Option<&Rapier>, decisions: usize) -> Result<Loop> {
     let mut session = Session::new(scene.clone(), opts.clone(), Rapier::default());
     let mut ahead = Session::new(scene.clone(), opts.clone(), Rapier::default());
     let mut out = Loop { warm: Vec::new(), fresh: Vec::new(), prepared: Vec::new(), preparing: Vec::new(), pushes: 0 };
@@ -178,7 +178,7 @@ fn median_ms(v: &[f64]) -> f64 {
 pub fn session(out: &Path, quick: bool) -> Result<String> {
     let (n, decisions) = if quick { (40, 4) } else { (200, 12) };
     let desc = generate(&GenParams { n, regions: 4, ..GenParams::default() })?;
-    let scene = Scene::new(&desc)?;
+    let scene = State::new(&desc)?;
     let other = Rapier::new(PhysicsOptions::another_engine());
     let mut md = format!(
         "Closed loop on `gen --n {n} --regions 4`, H = 3, {decisions} decisions: each decision warm (the session) \

@@ -2,7 +2,7 @@
 //! capacity-respecting assignment of objects to regions, summing point-to-region distances.
 
 use crate::math::Real;
-use crate::scene::Scene;
+use crate::scene::State;
 use crate::transport::Transport;
 
 /// J of a state with its optimal assignment, one transportation problem per category.
@@ -22,7 +22,7 @@ pub struct Cost {
 impl Cost {
     /// Evaluates J for the scene's current poses. `None` only when a category has more
     /// objects than the capacities hold (which a validated scene never has).
-    pub fn of(scene: &Scene) -> Option<Cost> {
+    pub fn of(scene: &State) -> Option<Cost> {
         let t = scene.regions().len();
         let n = scene.objects().len();
         let mut dist = Vec::with_capacity(n * t);
@@ -94,12 +94,12 @@ pub fn progress_eps(j: Real) -> Real {
 }
 
 /// J of the scene's current state.
-pub fn cost(scene: &Scene) -> Real {
+pub fn cost(scene: &State) -> Real {
     Cost::of(scene).map_or(Real::INFINITY, |c| c.total)
 }
 
 /// Whether the state is sorted: every reference point in exactly one region, capacities kept.
-pub fn is_sorted(scene: &Scene) -> bool {
+pub fn is_sorted(scene: &State) -> bool {
     let mut count = vec![vec![0usize; scene.categories()]; scene.regions().len()];
     for (o, pose) in scene.objects().iter().zip(scene.poses()) {
         let p = pose.point();
@@ -127,7 +127,7 @@ mod tests {
         fn skipping_regions_without_room_changes_nothing(seed in 0u64..1000, n in 2usize..30, labelled in any::<bool>()) {
             let scene = if labelled {
                 let p = crate::rearrangement::RearrangeParams { n, density: 0.4, seed, ..Default::default() };
-                Scene::new(&crate::rearrangement::rearrangement(&p).expect("separable").scene).expect("valid")
+                State::new(&crate::rearrangement::rearrangement(&p).expect("separable").scene).expect("valid")
             } else {
                 crate::scene::crowded_scene(seed, n, 1 + seed as usize % 4, 0.5)
             };

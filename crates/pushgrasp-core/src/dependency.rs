@@ -5,12 +5,12 @@
 use crate::cost::Cost;
 use crate::math::{Point, Pose, Real};
 use crate::polygon::ConvexPolygon;
-use crate::scene::{Scene, MEMBERSHIP_TOL};
+use crate::scene::{State, MEMBERSHIP_TOL};
 
 /// Whether every region holds exactly as many objects, by its capacities, as the optimal
 /// assignment sends it: no region has room to spare, so each misplaced object has one
 /// place to go (a labelled rearrangement, C = N, is the extreme case).
-pub fn regions_full(scene: &Scene, cost: &Cost) -> bool {
+pub fn regions_full(scene: &State, cost: &Cost) -> bool {
     let mut assigned = vec![0usize; scene.regions().len()];
     for &j in &cost.region {
         assigned[j] += 1;
@@ -19,7 +19,7 @@ pub fn regions_full(scene: &Scene, cost: &Cost) -> bool {
 }
 
 /// Whether object `i` at `pose` has its reference point in the region it is assigned to.
-pub fn in_place(scene: &Scene, cost: &Cost, i: usize, pose: &Pose) -> bool {
+pub fn in_place(scene: &State, cost: &Cost, i: usize, pose: &Pose) -> bool {
     scene.regions()[cost.region[i]].polygon.distance(&pose.point()) <= MEMBERSHIP_TOL
 }
 
@@ -45,7 +45,7 @@ pub struct Dependencies {
 
 impl Dependencies {
     /// The graph of the scene's state, `closed` or not.
-    pub fn of(scene: &Scene, cost: &Cost, closed: bool) -> Dependencies {
+    pub fn of(scene: &State, cost: &Cost, closed: bool) -> Dependencies {
         let n = scene.objects().len();
         let misplaced: Vec<bool> = (0..n).map(|i| !in_place(scene, cost, i, &scene.pose(i))).collect();
         let placed: Vec<_> = (0..n).map(|k| scene.placed(k)).collect();
@@ -104,7 +104,7 @@ mod tests {
         #[test]
         fn skipping_far_pairs_keeps_the_graph(seed in 0u64..1000, n in 2usize..40, d in 0.2..0.6f64, closed: bool) {
             let p = crate::rearrangement::RearrangeParams { n, density: d, seed, ..Default::default() };
-            let scene = Scene::new(&crate::rearrangement::rearrangement(&p).expect("separable").scene).expect("valid");
+            let scene = State::new(&crate::rearrangement::rearrangement(&p).expect("separable").scene).expect("valid");
             let cost = Cost::of(&scene).expect("feasible");
             let g = Dependencies::of(&scene, &cost, closed);
             let overlapping = |i: usize| -> Vec<usize> {

@@ -18,7 +18,7 @@
 use crate::arm::{Heights, MotionOptions};
 use crate::math::{Point, Real};
 use crate::plan::Action;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// Seconds of a segment of `length` at top speed `speed` under `motion.rs`'s trapezoidal
 /// profile (up to speed and back down in `ramp` seconds each way): `length / speed + ramp`
@@ -57,7 +57,7 @@ pub(crate) fn action_seconds(action: &Action, ee: &Point, heights: Option<&Heigh
 
 /// `action_seconds` in `scene` (its arm's heights, if it has an arm, a grasp's at the
 /// object's own height).
-pub fn seconds_in(scene: &Scene, action: &Action, ee: &Point, opts: &MotionOptions) -> Real {
+pub fn seconds_in(scene: &State, action: &Action, ee: &Point, opts: &MotionOptions) -> Real {
     let heights = scene.reach().arm().map(|a| match action {
         Action::Grasp { object, .. } => Heights { grasp: scene.height(*object), ..a.heights },
         Action::Push { .. } => a.heights,

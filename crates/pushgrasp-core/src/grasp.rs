@@ -19,7 +19,7 @@ use crate::math::{Point, Pose, Real};
 use crate::obstacles::Obstacles;
 use crate::placement::{placements, PlacementOptions, Placements};
 use crate::polygon::ConvexPolygon;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// One grasp action with the J it leaves (exact, not an estimate).
 #[derive(Clone, Debug, PartialEq)]
@@ -76,7 +76,7 @@ fn bounding_disc(poly: &ConvexPolygon) -> (Point, Real) {
 /// `min_j (dist(c, j) + delta[j])` for candidate `c`, each distance computed only where
 /// `delta` is finite (an infinite term is never the minimum): a labelled scene's object
 /// has one such region of T.
-fn cand_value(scene: &Scene, cands: &Placements, c: usize, delta: &[Real]) -> Real {
+fn cand_value(scene: &State, cands: &Placements, c: usize, delta: &[Real]) -> Real {
     delta
         .iter()
         .enumerate()
@@ -86,7 +86,7 @@ fn cand_value(scene: &Scene, cands: &Placements, c: usize, delta: &[Real]) -> Re
 }
 
 /// `ShapeTable::min_dist` of these candidates; `discs` hold the regions.
-fn min_dists(scene: &Scene, cands: &Placements, discs: &[(Point, Real)]) -> Vec<Real> {
+fn min_dists(scene: &State, cands: &Placements, discs: &[(Point, Real)]) -> Vec<Real> {
     let t = scene.regions().len();
     let mut min_dist = vec![Real::INFINITY; (t + 1) * t];
     for c in (0..cands.len()).filter(|&c| cands.blocker[c].is_none()) {
@@ -105,7 +105,7 @@ fn min_dists(scene: &Scene, cands: &Placements, discs: &[(Point, Real)]) -> Vec<
 }
 
 /// Computes G and every G_j for the scene's state, whose cost is `cost`.
-pub fn plan_grasps(scene: &Scene, cost: &Cost, opts: &GraspOptions) -> GraspChoice {
+pub fn plan_grasps(scene: &State, cost: &Cost, opts: &GraspOptions) -> GraspChoice {
     let t = scene.regions().len();
     let n = scene.objects().len();
     let mut choice = GraspChoice { overall: None, per_region: vec![None; t] };

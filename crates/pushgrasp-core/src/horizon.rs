@@ -17,7 +17,7 @@ use crate::cost::Cost;
 use crate::math::{Point, Pose, Real};
 use crate::options::{Branching, PlanOptions};
 use crate::outcome::{best, candidate_outcomes, ActionSet, Outcome};
-use crate::scene::Scene;
+use crate::scene::State;
 use crate::simulate::Simulator;
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -67,7 +67,7 @@ pub struct Memo {
 }
 
 impl Memo {
-    fn key(scene: &Scene) -> Vec<u64> {
+    fn key(scene: &State) -> Vec<u64> {
         scene.poses().iter().flat_map(Pose::bits).collect()
     }
 
@@ -76,7 +76,7 @@ impl Memo {
     /// computed as from home, and callers recompute transit from where the arm is.
     pub(crate) fn outcomes(
         &self,
-        scene: &Scene,
+        scene: &State,
         cost: &Cost,
         ee: &Point,
         opts: &PlanOptions,
@@ -120,7 +120,7 @@ impl Memo {
 }
 
 /// Memoised outcomes with their transit and seconds from `ee`, where the arm is at this node.
-pub(crate) fn from(scene: &Scene, ee: &Point, opts: &PlanOptions, outcomes: &[Outcome]) -> Vec<Outcome> {
+pub(crate) fn from(scene: &State, ee: &Point, opts: &PlanOptions, outcomes: &[Outcome]) -> Vec<Outcome> {
     let seconds = |o: &Outcome| crate::duration::seconds_in(scene, &o.action, ee, &opts.motion);
     outcomes.iter().map(|o| Outcome { transit: o.action.transit_from(ee), seconds: seconds(o), ..o.clone() }).collect()
 }
@@ -128,7 +128,7 @@ pub(crate) fn from(scene: &Scene, ee: &Point, opts: &PlanOptions, outcomes: &[Ou
 /// The actions a node branches on, each with its true outcome and its transit from `ee`;
 /// an action chosen under two tags (P_1 = P_2) is one branch.
 fn children(
-    scene: &Scene,
+    scene: &State,
     cost: &Cost,
     ee: &Point,
     opts: &PlanOptions,
@@ -165,7 +165,7 @@ fn children(
 }
 
 /// The state after an outcome.
-fn after(scene: &Scene, o: &Outcome) -> Scene {
+fn after(scene: &State, o: &Outcome) -> State {
     let mut s = scene.clone();
     s.set_poses(&o.state);
     s
@@ -182,7 +182,7 @@ struct Search<'a> {
 impl Search<'_> {
     /// The best J_rate of any branch below this node, given the branch so far (its
     /// reduction from the root and what it spent, transit or seconds) and `depth` more actions.
-    fn subtree(&self, scene: &Scene, reduced: Real, spent: Real, ee: &Point, depth: usize) -> Real {
+    fn subtree(&self, scene: &State, reduced: Real, spent: Real, ee: &Point, depth: usize) -> Real {
         let here = reduced / spent.max(1e-12);
         if depth == 0 || self.clock.out() || self.memo.stopped() {
             return here;
@@ -208,7 +208,7 @@ impl Search<'_> {
 /// budget ran out; `None` when no action lowers J. `memo` may carry over from the
 /// previous decision of the same run.
 pub fn horizon_search(
-    scene: &Scene,
+    scene: &State,
     cost: &Cost,
     ee: &Point,
     opts: &PlanOptions,

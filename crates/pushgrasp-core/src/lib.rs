@@ -12,8 +12,8 @@
 //! - **A scene.** [`SceneDesc`] is a scene as written (objects with a category, a
 //!   [`ShapeDesc`] and a pose `[x, y, theta]`; target regions with a convex polygon and a
 //!   capacity per category; the robot's [`ReachDesc`], an annulus or an [`ArmDesc`]);
-//!   [`Scene::new`] validates it (a [`SceneError`] names the field) into a [`Scene`]: the
-//!   fixed [`Problem`] (shared) and the objects' [`Pose`]s. [`generate()`] makes seeded
+//!   [`State::new`] validates it (a [`SceneError`] names the field) into a [`State`]: the
+//!   fixed [`Scene`] (shared) and the objects' [`Pose`]s. [`generate()`] makes seeded
 //!   scenes like the paper's experiments from [`GenParams`].
 //! - **Planning.** [`plan()`] plans and executes from the scene's state until sorted, stuck
 //!   or out of actions, and returns a [`Plan`] (its [`Step`]s, each an [`Action`] and the
@@ -42,10 +42,10 @@
 //! like the paper's experiments, validate it, plan, and read the actions:
 //!
 //! ```
-//! use pushgrasp_core::{generate, plan, Action, GenParams, KinematicModel, PlanOptions, Scene};
+//! use pushgrasp_core::{generate, plan, Action, GenParams, KinematicModel, PlanOptions, State};
 //!
 //! let desc = generate(&GenParams { n: 8, seed: 1, ..GenParams::default() })?;
-//! let scene = Scene::new(&desc)?;
+//! let scene = State::new(&desc)?;
 //! let opts = PlanOptions { record_time: false, ..PlanOptions::default() };
 //! let plan = plan(&scene, &opts, &KinematicModel);
 //! for (k, step) in plan.steps.iter().enumerate() {
@@ -72,9 +72,9 @@
 //!
 //! ```
 //! use pushgrasp_core::{plan, KinematicModel, ObjectDesc, PlanOptions, ReachDesc, RegionDesc};
-//! use pushgrasp_core::{Scene, SceneDesc, ShapeDesc};
+//! use pushgrasp_core::{State, SceneDesc, ShapeDesc};
 //!
-//! let scene = Scene::new(&SceneDesc {
+//! let scene = State::new(&SceneDesc {
 //!     categories: 1,
 //!     objects: vec![ObjectDesc {
 //!         id: "box".into(),
@@ -121,12 +121,12 @@ mod placement;
 mod plan;
 mod planner;
 mod polygon;
-mod problem_cache;
 mod push;
 mod reach;
 mod rearrange;
 mod rearrangement;
 mod scene;
+mod scene_cache;
 mod separate;
 mod session;
 mod simulate;
@@ -139,8 +139,8 @@ pub use reach::{Annulus, Reach, Reachability};
 // The categories' colours of the pictures and charts.
 pub use palette::TAB10;
 pub use scene::{
-    disc_pairs, ArmDesc, ArmModel, Object, ObjectDesc, Problem, Pusher, ReachDesc, Region, RegionDesc, Scene,
-    SceneDesc, SceneError, ShapeDesc, DEFAULT_FRICTION, DEFAULT_HEIGHT, DEFAULT_TOOL, MAX_COORD, MAX_PENETRATION,
+    disc_pairs, ArmDesc, ArmModel, Object, ObjectDesc, Pusher, ReachDesc, Region, RegionDesc, Scene, SceneDesc,
+    SceneError, ShapeDesc, State, DEFAULT_FRICTION, DEFAULT_HEIGHT, DEFAULT_TOOL, MAX_COORD, MAX_PENETRATION,
     MEMBERSHIP_TOL,
 };
 pub use separate::{MAX_SEPARATED_OVERLAP, SEPARATION_CLEARANCE, SEPARATION_ROUNDS};

@@ -3,7 +3,7 @@
 
 use crate::math::{Point, Pose, Real};
 use crate::polygon::ConvexPolygon;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// Grid cells per object at most: objects spread over a large table get coarser cells
 /// rather than a grid mostly empty.
@@ -46,7 +46,7 @@ pub(crate) fn compressed_rows(rows: usize, pairs: &[(usize, usize)]) -> (Vec<usi
 
 impl Obstacles {
     /// The objects of the scene's state, indexed.
-    pub fn new(scene: &Scene) -> Obstacles {
+    pub fn new(scene: &State) -> Obstacles {
         let n = scene.objects().len();
         let polygons: Vec<ConvexPolygon> = (0..n).map(|i| scene.placed(i)).collect();
         let centres: Vec<Point> = scene.poses().iter().map(|p| p.point()).collect();
@@ -185,7 +185,7 @@ mod tests {
             at_object in 0usize..1000, dx in -0.08..0.08f64, dy in -0.08..0.08f64, near in proptest::bool::ANY,
         ) {
             let p = GenParams { n, shapes: Shapes::Mixed, labels: Labels::Unlabelled, cluster, seed, ..GenParams::default() };
-            let scene = Scene::new(&generate(&p).unwrap()).unwrap();
+            let scene = State::new(&generate(&p).unwrap()).unwrap();
             let obstacles = Obstacles::new(&scene);
             let shape = &scene.shapes()[shape % scene.shapes().len()];
             // Half the footprints right beside an object, where every neighbouring cell counts.

@@ -10,7 +10,7 @@ use crate::options::{PlanOptions, RateBy};
 use crate::plan::Action;
 use crate::push::{plan_pushes, Push, PushChoice};
 use crate::reach::Reachability;
-use crate::scene::Scene;
+use crate::scene::State;
 use crate::simulate::Simulator;
 use rayon::prelude::*;
 
@@ -65,7 +65,7 @@ fn tagged<'a, T>(overall: &'a Option<T>, per: &'a [Option<T>]) -> Vec<(Option<us
 /// concurrently and the distinct pushes are simulated in parallel; the order of the
 /// result is the serial one.
 pub fn candidate_outcomes(
-    scene: &Scene,
+    scene: &State,
     cost: &Cost,
     ee: &Point,
     opts: &PlanOptions,
@@ -143,7 +143,7 @@ pub fn candidate_outcomes(
 /// Whether `action` lifts a parked object (see `placement::parked`) and sets it down
 /// anywhere but in its assigned region: the buffer fallback parked it so that a cyclic
 /// dependency could move on, and taking it back would undo that.
-pub(crate) fn strands_parked(scene: &Scene, cost: &Cost, parked: &[bool], action: &Action) -> bool {
+pub(crate) fn strands_parked(scene: &State, cost: &Cost, parked: &[bool], action: &Action) -> bool {
     match action {
         Action::Grasp { object, to, .. } => {
             parked[*object]
@@ -162,7 +162,7 @@ pub(crate) fn strands_parked(scene: &Scene, cost: &Cost, parked: &[bool], action
 pub const RUNNER_UP_POOL: usize = 4;
 
 /// What `action` spends from `ee` by `opts.rate_by`: its transit or its seconds.
-pub(crate) fn spent_by(scene: &Scene, action: &Action, ee: &Point, opts: &PlanOptions) -> Real {
+pub(crate) fn spent_by(scene: &State, action: &Action, ee: &Point, opts: &PlanOptions) -> Real {
     match opts.rate_by {
         RateBy::Transit => action.transit_from(ee),
         RateBy::Time => crate::duration::seconds_in(scene, action, ee, &opts.motion),
@@ -187,7 +187,7 @@ fn by_model_rate<'a>(pushes: &'a [Push], spent: &dyn Fn(&Action) -> Real, k: usi
 /// edge `margin` plus `radii_per_metre` of its bounding radii per metre of the push wide (never lose an object, even
 /// where the real push differs from the prediction).
 pub(crate) fn played(
-    scene: &Scene,
+    scene: &State,
     sim: &dyn Simulator,
     start: Point,
     direction: Vector,
@@ -288,7 +288,7 @@ mod tests {
     #[test]
     fn a_callers_runner_up_pool_is_kept() {
         use crate::generate::{generate, GenParams};
-        let scene = Scene::new(&generate(&GenParams { n: 40, seed: 2, ..GenParams::default() }).unwrap()).unwrap();
+        let scene = State::new(&generate(&GenParams { n: 40, seed: 2, ..GenParams::default() }).unwrap()).unwrap();
         let cost = Cost::of(&scene).unwrap();
         let count = |opts: &PlanOptions| {
             let all = candidate_outcomes(
@@ -352,7 +352,7 @@ mod tests {
     /// A "simulator" that moves object 0 to a fixed point, whatever the push.
     struct MovesTo(Point);
     impl Simulator for MovesTo {
-        fn push(&self, scene: &Scene, _: Point, _: Vector, _: Real) -> Vec<Pose> {
+        fn push(&self, scene: &State, _: Point, _: Vector, _: Real) -> Vec<Pose> {
             let mut poses = scene.poses().to_vec();
             (poses[0].x, poses[0].y) = (self.0.x, self.0.y);
             poses
@@ -360,7 +360,7 @@ mod tests {
     }
 
     /// One 5 cm box at `x` on the axis, reach 0.2-2 m about the origin.
-    fn one_box(x: Real) -> Scene {
+    fn one_box(x: Real) -> State {
         crate::scene::boxes_scene(
             0.05,
             &[[x, 0.0, 0.0]],

@@ -24,7 +24,7 @@ use crate::outcome::{best, played, strands_parked};
 use crate::placement::FallbackCaps;
 use crate::plan::{Action, Plan, Status, Step};
 use crate::push::plan_pushes;
-use crate::scene::Scene;
+use crate::scene::State;
 use crate::simulate::Simulator;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -61,7 +61,7 @@ pub enum NoAction {
     },
 }
 
-fn stuck_reason(scene: &Scene, cost: &Cost) -> NoAction {
+fn stuck_reason(scene: &State, cost: &Cost) -> NoAction {
     let misplaced = (0..scene.objects().len()).filter(|&i| cost.share(i) > 0.0).count();
     NoAction::Stuck { cost: cost.total, misplaced }
 }
@@ -73,14 +73,14 @@ fn stuck_reason(scene: &Scene, cost: &Cost) -> NoAction {
 /// horizon search; the flag says whether the time budget ran out. `Err` says why there is
 /// no action (sorted, or stuck). A closed loop keeps a [`crate::Session`] instead, which
 /// answers the same, warm.
-pub fn decide(scene: &Scene, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Result<(Outcome, bool), NoAction> {
+pub fn decide(scene: &State, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Result<(Outcome, bool), NoAction> {
     decide_with(scene, ee, opts, sim, &Memo::default())
 }
 
 /// [`decide`], with the search's memo of expanded states kept by the caller across the
 /// decisions of one run (a hit saves time and changes nothing).
 pub(crate) fn decide_with(
-    scene: &Scene,
+    scene: &State,
     ee: &Point,
     opts: &PlanOptions,
     sim: &dyn Simulator,
@@ -91,7 +91,7 @@ pub(crate) fn decide_with(
 
 /// [`decide_with`]; `park` allows the buffer fallback (not while it plays itself out).
 fn decide_inner(
-    scene: &Scene,
+    scene: &State,
     ee: &Point,
     opts: &PlanOptions,
     sim: &dyn Simulator,
@@ -134,7 +134,7 @@ fn decide_inner(
 }
 
 /// A fallback move as an outcome.
-fn room_outcome(scene: &Scene, ee: &Point, opts: &PlanOptions, m: &crate::placement::RoomMove) -> Outcome {
+fn room_outcome(scene: &State, ee: &Point, opts: &PlanOptions, m: &crate::placement::RoomMove) -> Outcome {
     let action = Action::Grasp { object: m.object, from: scene.pose(m.object), to: m.to };
     let mut state = scene.poses().to_vec();
     state[m.object] = m.to;
@@ -153,7 +153,7 @@ fn room_outcome(scene: &Scene, ee: &Point, opts: &PlanOptions, m: &crate::placem
 /// its region (`placement::overhang`, lowering J); last so that plans which the other moves
 /// already solve are unchanged.
 fn fallback(
-    scene: &Scene,
+    scene: &State,
     cost: &Cost,
     ee: &Point,
     opts: &PlanOptions,
@@ -196,7 +196,7 @@ fn fallback(
 /// model reduction of J. The push is then played in physics; if that loses an object or
 /// does not lower J, G is taken instead.
 fn low_level_choice(
-    scene: &Scene,
+    scene: &State,
     cost: &Cost,
     ee: &Point,
     opts: &PlanOptions,
@@ -246,12 +246,12 @@ pub struct Control<'a> {
 
 /// Plans and executes from the scene's state until sorted, stuck or out of actions. The
 /// executed state is the simulator's: the plan's states are what physics did.
-pub fn plan(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
+pub fn plan(scene: &State, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
     plan_with(scene, opts, sim, Control::default())
 }
 
 /// [`plan`], watched through `control` (the plan is the same).
-pub fn plan_with(scene: &Scene, opts: &PlanOptions, sim: &dyn Simulator, control: Control) -> Plan {
+pub fn plan_with(scene: &State, opts: &PlanOptions, sim: &dyn Simulator, control: Control) -> Plan {
     let mut state = scene.clone();
     let initial_cost = crate::cost::cost(&state);
     let mut steps = Vec::new();

@@ -39,17 +39,17 @@ use crate::options::PlanOptions;
 use crate::outcome::{best, Outcome};
 use crate::placement::{free_buffers, placements, tight_fit, Placements};
 use crate::plan::Action;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// The objects of `poses` in their assigned regions.
-fn in_place_count(scene: &Scene, cost: &Cost, poses: &[Pose]) -> usize {
+fn in_place_count(scene: &State, cost: &Cost, poses: &[Pose]) -> usize {
     (0..poses.len()).filter(|&i| in_place(scene, cost, i, &poses[i])).count()
 }
 
 /// The layer's choice among the decision's `outcomes`, or a buffer move of its own;
 /// `None` when the regions are not full (the greedy decides) or neither applies.
 pub(crate) fn choose(
-    scene: &Scene,
+    scene: &State,
     cost: &Cost,
     ee: &Point,
     opts: &PlanOptions,
@@ -80,7 +80,7 @@ pub(crate) fn choose(
 /// A direct grasp the grasp planner's placements missed: a misplaced object set down in
 /// its own tight region beside whoever reaches into it (`placement::tight_fit`), the
 /// least transit first.
-fn tight_move(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, deps: &Dependencies) -> Option<Outcome> {
+fn tight_move(scene: &State, cost: &Cost, ee: &Point, opts: &PlanOptions, deps: &Dependencies) -> Option<Outcome> {
     let obstacles = Obstacles::new(scene);
     let mut found: Option<(Real, usize, Pose)> = None;
     for i in (0..scene.objects().len()).filter(|&i| deps.misplaced[i]) {
@@ -102,7 +102,7 @@ fn tight_move(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, deps: 
 /// A chain's end or else a feedback vertex set down on a buffer location or in its own
 /// region where it crosses the region of no object that must move, least transit there
 /// plus distance on to its own region (the trip back) first.
-fn buffer_move(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, deps: &Dependencies) -> Option<Outcome> {
+fn buffer_move(scene: &State, cost: &Cost, ee: &Point, opts: &PlanOptions, deps: &Dependencies) -> Option<Outcome> {
     let n = scene.objects().len();
     // First the ends of chains: objects in another's way with nobody in theirs (one in
     // place reaching into another's goal, moved within its own region); a buffer move of
@@ -122,7 +122,7 @@ fn buffer_move(scene: &Scene, cost: &Cost, ee: &Point, opts: &PlanOptions, deps:
 /// (`free_buffers`), since in a dense arrangement the nearest ones all lie across goals
 /// still to be filled.
 fn move_one_of(
-    scene: &Scene,
+    scene: &State,
     cost: &Cost,
     ee: &Point,
     opts: &PlanOptions,
@@ -200,7 +200,7 @@ fn move_one_of(
 }
 
 /// Object `object` set down at `to`, as an outcome.
-fn grasp_outcome(scene: &Scene, ee: &Point, opts: &PlanOptions, object: usize, to: Pose) -> Outcome {
+fn grasp_outcome(scene: &State, ee: &Point, opts: &PlanOptions, object: usize, to: Pose) -> Outcome {
     let action = Action::Grasp { object, from: scene.pose(object), to };
     let mut state = scene.clone();
     state.set_pose(object, to);

@@ -203,7 +203,7 @@ pub fn misplaced(inst: &Rearrangement) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::Scene;
+    use crate::scene::State;
 
     /// Every density of the benchmark gives a valid scene (regions disjoint, objects apart)
     /// whose goal discs lie in their regions.
@@ -212,7 +212,7 @@ mod tests {
         for (n, d) in [(10, 0.2), (30, 0.4), (50, 0.6)] {
             let inst =
                 rearrangement(&RearrangeParams { n, density: d, seed: 3, ..Default::default() }).expect("separable");
-            let scene = Scene::new(&inst.scene).unwrap_or_else(|e| panic!("n = {n}, D = {d}: {e}"));
+            let scene = State::new(&inst.scene).unwrap_or_else(|e| panic!("n = {n}, D = {d}: {e}"));
             for (i, g) in inst.goal.iter().enumerate() {
                 assert!(scene.regions()[i].polygon.distance(g) == 0.0);
             }

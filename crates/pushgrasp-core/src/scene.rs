@@ -1,6 +1,6 @@
 //! The sorting problem (paper §3): objects, target regions with capacities, robot, pusher.
 //!
-//! A [`Scene`] is only built from a [`SceneDesc`] through [`Scene::new`], which enforces every
+//! A [`State`] is only built from a [`SceneDesc`] through [`State::new`], which enforces every
 //! rule of the contract (FORMATS.md); errors name the field the way the JSON spells it.
 
 use crate::arm::{Arm, ArmReach, Chain, Heights, MapOptions};
@@ -48,7 +48,7 @@ pub struct ObjectDesc {
     /// Its pose `[x, y, theta]` on the table (metres, radians).
     pub pose: [Real; 3],
     /// Its height (metres): a prism of `shape` that tall; [`DEFAULT_HEIGHT`] or the arm's
-    /// `grasp_z` when absent ([`Problem::height`] resolves it).
+    /// `grasp_z` when absent ([`Scene::height`] resolves it).
     pub height: Option<Real>,
 }
 
@@ -150,14 +150,14 @@ pub struct SceneDesc {
 }
 
 /// An object of the problem: what does not change while it is sorted (its pose is the
-/// state's, [`Scene::pose`]).
+/// state's, [`State::pose`]).
 #[derive(Clone, Debug)]
 pub struct Object {
     /// The object's name, as written.
     pub id: String,
     /// Its category k.
     pub category: usize,
-    /// Index into [`Problem::shapes`]; objects of one shape share it.
+    /// Index into [`Scene::shapes`]; objects of one shape share it.
     pub shape: usize,
     /// Its height (metres), resolved: `objects[i].height`, else the arm's `grasp_z`, else
     /// [`DEFAULT_HEIGHT`]. An arm grasps it with the tool tip at this height.
@@ -185,10 +185,10 @@ pub struct Pusher {
 }
 
 /// A validated sorting problem: everything but the objects' poses. Its fields are private
-/// and it is only built by [`Problem::new`] (or [`Scene::new`]), so a problem is always
+/// and it is only built by [`Scene::new`] (or [`State::new`]), so a problem is always
 /// valid (every rule of FORMATS.md that does not depend on poses).
 #[derive(Clone, Debug)]
-pub struct Problem {
+pub struct Scene {
     categories: usize,
     shapes: Vec<ConvexPolygon>,
     objects: Vec<Object>,
@@ -197,15 +197,15 @@ pub struct Problem {
     home: Point,
     pusher: Pusher,
     friction: Real,
-    /// What placements compute from the problem alone (`problem_cache.rs`).
-    cache: crate::problem_cache::ProblemCache,
+    /// What placements compute from the problem alone (`scene_cache.rs`).
+    cache: crate::scene_cache::SceneCache,
 }
 
 /// A state of a problem: the problem, shared, and the objects' poses. Cloning one (as
 /// every node of the horizon search does) copies the poses only.
 #[derive(Clone, Debug)]
-pub struct Scene {
-    problem: Arc<Problem>,
+pub struct State {
+    problem: Arc<Scene>,
     poses: Vec<Pose>,
 }
 
@@ -289,11 +289,11 @@ fn object_pose(f: &str, id: &str, p: [Real; 3], reach: &Reach) -> Result<Pose, S
     Ok(pose)
 }
 
-impl Problem {
+impl Scene {
     /// Validates a description against the contract (its poses included, as
-    /// [`Scene::new`]); the first problem found is returned.
-    pub fn new(d: &SceneDesc) -> Result<Problem, SceneError> {
-        Scene::new(d).map(|s| Arc::unwrap_or_clone(s.problem))
+    /// [`State::new`]); the first problem found is returned.
+    pub fn new(d: &SceneDesc) -> Result<Scene, SceneError> {
+        State::new(d).map(|s| Arc::unwrap_or_clone(s.problem))
     }
 
     /// The number of categories K.
@@ -446,9 +446,9 @@ impl Problem {
     }
 }
 
-impl Scene {
+impl State {
     /// Validates a description against the contract; the first problem found is returned.
-    pub fn new(d: &SceneDesc) -> Result<Scene, SceneError> {
+    pub fn new(d: &SceneDesc) -> Result<State, SceneError> {
         if d.categories < 1 || d.categories > 1_000_000 {
             return Err(invalid("categories", format!("{} must be between 1 and 1000000", d.categories)));
         }
@@ -591,20 +591,20 @@ impl Scene {
         if !objects.is_empty() && regions.is_empty() {
             return Err(infeasible("regions", "there are objects but no target region"));
         }
-        let cache = crate::problem_cache::ProblemCache::default();
-        let problem = Problem { categories, shapes, objects, regions, reach, home, pusher, friction, cache };
-        let scene = Scene { problem: Arc::new(problem), poses };
+        let cache = crate::scene_cache::SceneCache::default();
+        let problem = Scene { categories, shapes, objects, regions, reach, home, pusher, friction, cache };
+        let scene = State { problem: Arc::new(problem), poses };
         scene.check_overlaps(|i| format!("objects[{i}].pose"))?;
         scene.problem.check_capacities()?;
         Ok(scene)
     }
 
     /// The same problem with the objects at `poses` (scene order): a new state, checked by
-    /// the rules `Scene::new` applies to poses (finite, reachable, no overlap beyond
+    /// the rules `State::new` applies to poses (finite, reachable, no overlap beyond
     /// [`MAX_PENETRATION`]). Errors name the field `poses[i]` (`poses[i][k]` for one number).
-    /// The other rules do not depend on poses, so a scene built by `Scene::new` from the
+    /// The other rules do not depend on poses, so a scene built by `State::new` from the
     /// same description with these poses is accepted exactly when this is, and is equal.
-    pub fn with_poses(&self, poses: &[Pose]) -> Result<Scene, SceneError> {
+    pub fn with_poses(&self, poses: &[Pose]) -> Result<State, SceneError> {
         if poses.len() != self.poses.len() {
             return Err(invalid(
                 "poses",
@@ -615,24 +615,24 @@ impl Scene {
         let poses = objects
             .map(|(i, (o, p))| object_pose(&format!("poses[{i}]"), &o.id, [p.x, p.y, p.theta], &self.problem.reach))
             .collect::<Result<Vec<Pose>, SceneError>>()?;
-        let scene = Scene { problem: self.problem.clone(), poses };
+        let scene = State { problem: self.problem.clone(), poses };
         scene.check_overlaps(|i| format!("poses[{i}]"))?;
         Ok(scene)
     }
 
-    /// What placements cache of the problem (`problem_cache.rs`).
-    pub(crate) fn cache(&self) -> &crate::problem_cache::ProblemCache {
+    /// What placements cache of the problem (`scene_cache.rs`).
+    pub(crate) fn cache(&self) -> &crate::scene_cache::SceneCache {
         &self.problem.cache
     }
 
-    /// The index of `shape` in [`Scene::shapes`] when it is one of them (by address), so
+    /// The index of `shape` in [`State::shapes`] when it is one of them (by address), so
     /// that what depends on the shape alone can be cached.
     pub(crate) fn shape_index(&self, shape: &ConvexPolygon) -> Option<usize> {
         self.shapes().iter().position(|s| std::ptr::eq(s, shape))
     }
 
     /// The problem, shared by every state of it.
-    pub fn problem(&self) -> &Arc<Problem> {
+    pub fn scene(&self) -> &Arc<Scene> {
         &self.problem
     }
 
@@ -647,73 +647,73 @@ impl Scene {
     }
 
     /// Moves object i to `pose`, unchecked: a state the planner predicts or a simulator
-    /// reports ([`Scene::with_poses`] checks an observed one).
+    /// reports ([`State::with_poses`] checks an observed one).
     pub fn set_pose(&mut self, i: usize, pose: Pose) {
         self.poses[i] = pose;
     }
 
-    /// Moves every object (scene order), unchecked as [`Scene::set_pose`]; `poses` has one
+    /// Moves every object (scene order), unchecked as [`State::set_pose`]; `poses` has one
     /// pose per object.
     pub fn set_poses(&mut self, poses: &[Pose]) {
         self.poses.copy_from_slice(poses);
     }
 
-    /// [`Problem::categories`].
+    /// [`Scene::categories`].
     pub fn categories(&self) -> usize {
         self.problem.categories
     }
 
-    /// [`Problem::shapes`].
+    /// [`Scene::shapes`].
     pub fn shapes(&self) -> &[ConvexPolygon] {
         &self.problem.shapes
     }
 
-    /// [`Problem::objects`] (their poses are [`Scene::poses`]).
+    /// [`Scene::objects`] (their poses are [`State::poses`]).
     pub fn objects(&self) -> &[Object] {
         &self.problem.objects
     }
 
-    /// [`Problem::regions`].
+    /// [`Scene::regions`].
     pub fn regions(&self) -> &[Region] {
         &self.problem.regions
     }
 
-    /// [`Problem::height`].
+    /// [`Scene::height`].
     pub fn height(&self, i: usize) -> Real {
         self.problem.height(i)
     }
 
-    /// [`Problem::region_of`].
+    /// [`Scene::region_of`].
     pub fn region_of(&self, p: &Point) -> Option<usize> {
         self.problem.region_of(p)
     }
 
-    /// [`Problem::reach`].
+    /// [`Scene::reach`].
     pub fn reach(&self) -> &Reach {
         &self.problem.reach
     }
 
-    /// [`Problem::home`].
+    /// [`Scene::home`].
     pub fn home(&self) -> Point {
         self.problem.home
     }
 
-    /// [`Problem::pusher`].
+    /// [`Scene::pusher`].
     pub fn pusher(&self) -> &Pusher {
         &self.problem.pusher
     }
 
-    /// [`Problem::friction`].
+    /// [`Scene::friction`].
     pub fn friction(&self) -> Real {
         self.problem.friction
     }
 
-    /// [`Problem::bounding_radius`].
+    /// [`Scene::bounding_radius`].
     pub fn bounding_radius(&self) -> Real {
         self.problem.bounding_radius()
     }
 
-    /// [`Problem::reachable_area`].
+    /// [`Scene::reachable_area`].
     pub fn reachable_area(&self, j: usize) -> Real {
         self.problem.reachable_area(j)
     }
@@ -756,11 +756,11 @@ impl Scene {
 /// For unit tests: a seeded mixed-shape, mixed-label scene (`generate`) with every other
 /// object moved into a region, so that placements get blocked and some regions crowd.
 #[cfg(test)]
-pub(crate) fn crowded_scene(seed: u64, n: usize, regions: usize, cluster: Real) -> Scene {
+pub(crate) fn crowded_scene(seed: u64, n: usize, regions: usize, cluster: Real) -> State {
     use crate::generate::{generate, GenParams, Labels, Shapes};
     let p =
         GenParams { n, regions, shapes: Shapes::Mixed, labels: Labels::Mixed, cluster, seed, ..GenParams::default() };
-    let mut scene = Scene::new(&generate(&p).expect("a generated scene")).expect("valid");
+    let mut scene = State::new(&generate(&p).expect("a generated scene")).expect("valid");
     for i in (0..scene.objects().len()).step_by(2) {
         let (lo, hi) = scene.regions()[i % regions].polygon.aabb();
         let f = (i as Real * 0.618).fract();
@@ -774,7 +774,7 @@ pub(crate) fn crowded_scene(seed: u64, n: usize, regions: usize, cluster: Real) 
 /// For unit tests: square boxes of side `side` at `poses` (category 0), one region
 /// `polygon` that holds them all, reach `annulus` about the origin.
 #[cfg(test)]
-pub(crate) fn boxes_scene(side: Real, poses: &[[Real; 3]], polygon: Vec<[Real; 2]>, annulus: [Real; 2]) -> Scene {
+pub(crate) fn boxes_scene(side: Real, poses: &[[Real; 3]], polygon: Vec<[Real; 2]>, annulus: [Real; 2]) -> State {
     let objects = poses
         .iter()
         .enumerate()
@@ -786,7 +786,7 @@ pub(crate) fn boxes_scene(side: Real, poses: &[[Real; 3]], polygon: Vec<[Real; 2
             height: None,
         })
         .collect();
-    Scene::new(&SceneDesc {
+    State::new(&SceneDesc {
         categories: 1,
         objects,
         regions: vec![RegionDesc { id: "r".into(), polygon, capacity: vec![poses.len() as i64] }],
@@ -1002,12 +1002,12 @@ mod tests {
             pusher_thickness: 0.02,
             friction: None,
         };
-        let s = Scene::new(&d).unwrap();
+        let s = State::new(&d).unwrap();
         assert_eq!((0..3).map(|i| s.height(i)).collect::<Vec<_>>(), [DEFAULT_HEIGHT, 0.03, 0.2]);
         assert_eq!(s.objects()[2].height, 0.2);
         let mut bad = d.clone();
         bad.objects[1].height = Some(Real::NAN);
-        let e = Scene::new(&bad).unwrap_err();
+        let e = State::new(&bad).unwrap_err();
         assert!(matches!(e, SceneError::Invalid { ref field, .. } if field == "objects[1].height"), "{e}");
     }
 }

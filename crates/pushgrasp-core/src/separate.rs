@@ -4,17 +4,17 @@
 
 use crate::math::{Pose, Real};
 use crate::reach::Reachability;
-use crate::scene::{Scene, MAX_PENETRATION};
+use crate::scene::{State, MAX_PENETRATION};
 
 /// A state with footprints overlapping by more than this (m) is left as it is (and refused
-/// by [`Scene::with_poses`]): no contact presses that deep, so the state is wrong.
+/// by [`State::with_poses`]): no contact presses that deep, so the state is wrong.
 pub const MAX_SEPARATED_OVERLAP: Real = 0.01;
 /// A separated pair is moved this far (m) beyond touching, so that rounding leaves no overlap.
 pub const SEPARATION_CLEARANCE: Real = 1e-4;
 /// Rounds over all overlapping pairs (one move can press an object into a third).
 pub const SEPARATION_ROUNDS: usize = 64;
 
-/// What [`Scene::separated`] did.
+/// What [`State::separated`] did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Separation {
     /// The repaired poses (scene order).
@@ -25,7 +25,7 @@ pub struct Separation {
     pub deepest: Real,
 }
 
-impl Scene {
+impl State {
     /// `poses` (scene order, as a simulator or camera reports them) with every pair of
     /// overlapping footprints pushed apart by their least separating translation plus
     /// [`SEPARATION_CLEARANCE`], half each, when some pair overlaps by more than a valid
@@ -103,14 +103,14 @@ mod tests {
     const REGION: [[Real; 2]; 4] = [[0.3, -0.3], [0.9, -0.3], [0.9, 0.3], [0.3, 0.3]];
 
     /// Five 5 cm cubes in a row along x, `gap` apart (negative: overlapping), at angle 0.
-    fn row(gap: Real) -> (Scene, Vec<Pose>) {
+    fn row(gap: Real) -> (State, Vec<Pose>) {
         let apart: Vec<[Real; 3]> = (0..5).map(|k| [-0.2 + k as Real * 0.06, -0.6, 0.0]).collect();
         let s = boxes_scene(0.05, &apart, REGION.to_vec(), [0.2, 1.2]);
         let poses = (0..5).map(|k| Pose::new(-0.2 + k as Real * (0.05 + gap), -0.6, 0.0)).collect();
         (s, poses)
     }
 
-    fn worst_overlap(s: &Scene, poses: &[Pose]) -> Real {
+    fn worst_overlap(s: &State, poses: &[Pose]) -> Real {
         let mut t = s.clone();
         t.set_poses(poses);
         t.near_pairs(0.0).iter().map(|&(a, b)| t.placed(a).penetration_depth(&t.placed(b))).fold(0.0, Real::max)

@@ -25,7 +25,7 @@ use crate::options::PlanOptions;
 use crate::outcome::Outcome;
 use crate::plan::Action;
 use crate::planner::{decide_with, NoAction};
-use crate::scene::{Scene, SceneError, MAX_COORD};
+use crate::scene::{SceneError, State, MAX_COORD};
 use crate::simulate::Simulator;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -48,7 +48,7 @@ pub struct Answer {
 /// [`Session::decide`] (or [`Session::answer`]).
 pub struct Session<S: Simulator> {
     /// The fixed problem with the last observed state.
-    scene: Scene,
+    scene: State,
     options: PlanOptions,
     simulator: S,
     memo: crate::horizon::Memo,
@@ -76,9 +76,9 @@ pub struct Session<S: Simulator> {
 impl<S: Simulator> Session<S> {
     /// A session on `scene`'s problem, its state the scene's poses, the end effector at
     /// `robot.home`.
-    pub fn new(scene: Scene, options: PlanOptions, simulator: S) -> Session<S> {
+    pub fn new(scene: State, options: PlanOptions, simulator: S) -> Session<S> {
         let ee = scene.home();
-        // A valid arm scene reaches home (Scene::new checks it): where a plan starts.
+        // A valid arm scene reaches home (State::new checks it): where a plan starts.
         let joints = scene.reach().arm().and_then(|a| home_joints(a, &ee).ok());
         Session {
             joints,
@@ -117,7 +117,7 @@ impl<S: Simulator> Session<S> {
     }
 
     /// The problem and its current state.
-    pub fn scene(&self) -> &Scene {
+    pub fn scene(&self) -> &State {
         &self.scene
     }
 
@@ -272,9 +272,9 @@ impl<S: Simulator> Session<S> {
     /// The observed state with every object within the snap tolerance of its predicted
     /// pose at that pose, and how many moved; `None` when none did, or when the result is
     /// not a valid state (two objects snapped into each other).
-    fn snap_to_prediction(&self, observed: &Scene) -> Option<(Scene, usize)> {
+    fn snap_to_prediction(&self, observed: &State) -> Option<(State, usize)> {
         let predicted = self.last_predicted.as_ref().filter(|_| self.snap > 0.0)?;
-        let problem = observed.problem();
+        let problem = observed.scene();
         let mut poses = observed.poses().to_vec();
         let mut k = 0;
         for (i, (pose, target)) in poses.iter_mut().zip(predicted).enumerate() {

@@ -10,7 +10,7 @@ use pushgrasp_core::{generate_tx90, GenParams};
 use pushgrasp_core::{plan, PlanOptions};
 use pushgrasp_core::{Action, Plan, Step};
 use pushgrasp_core::{Answer, Session};
-use pushgrasp_core::{Scene, SceneError};
+use pushgrasp_core::{SceneError, State};
 
 fn opts() -> PlanOptions {
     PlanOptions { record_time: false, max_actions: 5, ..PlanOptions::default() }
@@ -20,8 +20,8 @@ fn grasp_only() -> PlanOptions {
     PlanOptions { grasp_only: true, ..opts() }
 }
 
-fn scene() -> Scene {
-    Scene::new(&generate_tx90(&GenParams { n: 8, regions: 2, seed: 3, ..GenParams::default() }).unwrap()).unwrap()
+fn scene() -> State {
+    State::new(&generate_tx90(&GenParams { n: 8, regions: 2, seed: 3, ..GenParams::default() }).unwrap()).unwrap()
 }
 
 fn motion_bits(m: &Motion) -> Vec<u64> {
@@ -47,7 +47,7 @@ fn assert_is_step(answer: &Answer, s: &Step, what: &str) {
     assert_eq!(motion_bits(a), motion_bits(b), "{what}: joints");
 }
 
-fn arm_plan(scene: &Scene, opts: &PlanOptions) -> Plan {
+fn arm_plan(scene: &State, opts: &PlanOptions) -> Plan {
     let p = plan(scene, opts, &KinematicModel);
     assert!(p.steps.len() >= 3, "{:?}", p.status);
     p
@@ -136,7 +136,7 @@ fn bad_joints_are_refused_by_field_and_change_nothing() {
     let p = arm_plan(&scene, &opts());
     assert_is_step(&session.answer().unwrap(), &p.steps[0], "after the refusals");
 
-    let annulus = Scene::new(&pushgrasp_core::generate(&GenParams { n: 5, ..GenParams::default() }).unwrap()).unwrap();
+    let annulus = State::new(&pushgrasp_core::generate(&GenParams { n: 5, ..GenParams::default() }).unwrap()).unwrap();
     let mut plain = Session::new(annulus.clone(), opts(), KinematicModel);
     assert_eq!(plain.joints(), None);
     assert_eq!(field(plain.update_arm(annulus.poses(), None, Some(&[0.0; 6])).unwrap_err()), "joints");

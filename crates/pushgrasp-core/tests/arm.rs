@@ -178,9 +178,9 @@ fn range_matches_dense_stepping() {
 /// joints, every duration, the poses): with pushes and with grasps alone.
 #[test]
 fn arm_plans_are_bit_for_bit_the_same() {
-    use pushgrasp_core::{generate_tx90, plan, GenParams, KinematicModel, PlanOptions, Scene};
+    use pushgrasp_core::{generate_tx90, plan, GenParams, KinematicModel, PlanOptions, State};
     let desc = generate_tx90(&GenParams { n: 8, regions: 2, seed: 3, ..GenParams::default() }).unwrap();
-    let scene = Scene::new(&desc).unwrap();
+    let scene = State::new(&desc).unwrap();
     for grasp_only in [false, true] {
         let mut opts = PlanOptions { record_time: false, ..PlanOptions::default() };
         opts.grasp_only = grasp_only;

@@ -1,7 +1,7 @@
 //! `gen --arm` layouts (arm_site.rs, generate.rs; issue 21): on the TX90 and the UR10 (its
 //! chain written here from Universal Robots' DH parameters as tests/data/ur10.urdf has it),
 //! for every T, seeded scenes up to N = 200 whose every region corner and object is
-//! reachable, regions disjoint and convex, capacities fitting, and that `Scene::new`
+//! reachable, regions disjoint and convex, capacities fitting, and that `State::new`
 //! accepts (which re-checks every rule of the contract against maps built anew).
 
 use pushgrasp_core::arm::chain::origin;
@@ -12,7 +12,7 @@ use pushgrasp_core::ConvexPolygon;
 use pushgrasp_core::Reachability;
 use pushgrasp_core::{generate_arm, generate_on_site, generate_tx90, GenParams, Labels};
 use pushgrasp_core::{Action, KinematicModel, PlanOptions};
-use pushgrasp_core::{ArmModel, Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::{ArmModel, SceneDesc, ShapeDesc, State};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::sync::OnceLock;
 
@@ -210,14 +210,14 @@ fn objects_lie_in_front_of_the_regions_as_far_as_they_fit() {
     assert!(worst > 40.0, "widened further: an object {worst:.1} degrees beside the region");
 }
 
-/// The site's maps are the ones a scene at its home builds: `Scene::new` accepts a scene on
+/// The site's maps are the ones a scene at its home builds: `State::new` accepts a scene on
 /// each arm (objects reachable, capacities feasible, home reachable at transit_z).
 #[test]
 fn scenes_on_the_sites_are_valid() {
     for ur10 in [false, true] {
         let p = GenParams { n: 60, regions: 2, size: 0.03, seed: 2, ..GenParams::default() };
         let d = check(ur10, &p);
-        Scene::new(&d).unwrap_or_else(|e| panic!("ur10 {ur10}: {e}"));
+        State::new(&d).unwrap_or_else(|e| panic!("ur10 {ur10}: {e}"));
     }
 }
 
@@ -289,7 +289,7 @@ fn pushes_stop_at_joint_1s_limit_and_grasps_go_beyond() {
         let p = GenParams { n: 1, regions: 1, size: 0.04, seed: 1, ..GenParams::default() };
         let mut desc = generate_on_site(&p, s, model(ur10)).unwrap();
         desc.objects[0].pose = [mid.x, mid.y, 0.0];
-        let scene = Scene::new(&desc).unwrap_or_else(|e| panic!("ur10 {ur10}: {e}"));
+        let scene = State::new(&desc).unwrap_or_else(|e| panic!("ur10 {ur10}: {e}"));
         let opts = PlanOptions { record_time: false, max_actions: 3, ..PlanOptions::default() };
         let plan = pushgrasp_core::plan(&scene, &opts, &KinematicModel);
         let first = plan.steps.first().unwrap_or_else(|| panic!("ur10 {ur10}: no step: {:?}", plan.status));

@@ -5,18 +5,18 @@
 
 use proptest::prelude::*;
 use pushgrasp_core::{
-    is_sorted, plan, Cost, KinematicModel, Labels, ObjectDesc, Plan, PlanOptions, RegionDesc, Scene, SceneDesc,
-    ShapeDesc, Status,
+    is_sorted, plan, Cost, KinematicModel, Labels, ObjectDesc, Plan, PlanOptions, RegionDesc, SceneDesc, ShapeDesc,
+    State, Status,
 };
 use pushgrasp_testkit::crowded::{crowded, CrowdedParams};
 
-fn grasp_only(scene: &Scene) -> Plan {
+fn grasp_only(scene: &State) -> Plan {
     plan(scene, &PlanOptions { grasp_only: true, record_time: false, ..PlanOptions::default() }, &KinematicModel)
 }
 
 /// J by the Hungarian method on capacity-expanded slots (pathfinding's `kuhn_munkres`,
 /// distances in whole nanometres): independent of the transportation solver behind `Cost`.
-fn hungarian_cost(state: &Scene) -> f64 {
+fn hungarian_cost(state: &State) -> f64 {
     use pathfinding::kuhn_munkres::kuhn_munkres_min;
     use pathfinding::matrix::Matrix;
     let mut total = 0i64;
@@ -40,7 +40,7 @@ fn hungarian_cost(state: &Scene) -> f64 {
 /// reachable), its J is the true J (against the Hungarian method: every step up to 40
 /// objects, about ten steps and the last one beyond, where each costs O(N^3)), and the last
 /// state is sorted.
-fn check_plan(scene: &Scene, p: &Plan) -> Result<(), String> {
+fn check_plan(scene: &State, p: &Plan) -> Result<(), String> {
     let mut state = scene.clone();
     let every = if scene.objects().len() <= 40 { 1 } else { p.steps.len().div_ceil(10).max(1) };
     for (k, s) in p.steps.iter().enumerate() {
@@ -71,7 +71,7 @@ fn check_plan(scene: &Scene, p: &Plan) -> Result<(), String> {
 /// placement ... takes any of them"); now it sorts the scene.
 #[test]
 fn crowded_400_cubes_sort_by_grasps_alone() {
-    let scene = Scene::new(&crowded(&CrowdedParams::default()).unwrap()).unwrap();
+    let scene = State::new(&crowded(&CrowdedParams::default()).unwrap()).unwrap();
     assert_eq!(scene.regions()[0].capacity, vec![110]);
     let p = grasp_only(&scene);
     assert_eq!(p.status, Status::Solved, "after {} grasps", p.steps.len());
@@ -104,7 +104,7 @@ fn a_cycle_between_full_regions_goes_through_a_buffer() {
             height: None,
         })
         .to_vec();
-    let scene = Scene::new(&SceneDesc {
+    let scene = State::new(&SceneDesc {
         categories: 4,
         objects,
         regions,
@@ -144,7 +144,7 @@ proptest! {
         // fails the test if too many draws are rejected).
         prop_assume!(desc.is_ok(), "infeasible draw");
         let desc = desc.unwrap();
-        let scene = Scene::new(&desc).unwrap();
+        let scene = State::new(&desc).unwrap();
         let p = grasp_only(&scene);
         prop_assert_eq!(&p.status, &Status::Solved, "after {} grasps", p.steps.len());
         prop_assert!(check_plan(&scene, &p).is_ok(), "{:?}", check_plan(&scene, &p));
@@ -158,7 +158,7 @@ proptest! {
 /// an action (a tidy move, which J "allowed"). Sorted now means sorted for every caller.
 #[test]
 fn a_sorted_scene_with_a_tiny_j_gets_no_action() {
-    let scene = Scene::new(&SceneDesc {
+    let scene = State::new(&SceneDesc {
         categories: 1,
         objects: vec![ObjectDesc {
             id: "o".into(),
@@ -199,7 +199,7 @@ fn a_sorted_scene_with_a_tiny_j_gets_no_action() {
 /// the test kit.)
 #[test]
 fn an_object_wider_than_its_region_overhangs_it() {
-    let s = Scene::new(&SceneDesc {
+    let s = State::new(&SceneDesc {
         categories: 1,
         objects: vec![ObjectDesc {
             id: "o0".into(),

@@ -1,6 +1,6 @@
 //! The scene generator: every scene it makes is valid, seeded and laid out as documented.
 
-use pushgrasp_core::{generate, GenError, GenParams, Labels, Scene, SceneDesc, ShapeDesc, Shapes, GAP};
+use pushgrasp_core::{generate, GenError, GenParams, Labels, SceneDesc, ShapeDesc, Shapes, State, GAP};
 
 const LABELS: [Labels; 3] = [Labels::Unlabelled, Labels::Labelled, Labels::Mixed];
 const SHAPES: [Shapes; 2] = [Shapes::Cubes, Shapes::Mixed];
@@ -9,7 +9,7 @@ const CLUSTERS: [f64; 3] = [0.0, 0.5, 1.0];
 /// Every property the generator promises, for one parameter set.
 fn check(p: &GenParams) -> SceneDesc {
     let d = generate(p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
-    let scene = Scene::new(&d).unwrap_or_else(|e| panic!("{p:?}: invalid scene: {e}"));
+    let scene = State::new(&d).unwrap_or_else(|e| panic!("{p:?}: invalid scene: {e}"));
     let (n, t) = (p.n, p.regions);
 
     // Determinism: the same parameters give the same scene, another seed another one.
@@ -299,7 +299,7 @@ fn heights_are_written_and_change_no_pose() {
     assert!(tall.objects.iter().all(|o| o.height == Some(0.2)));
     let poses = |d: &SceneDesc| d.objects.iter().map(|o| o.pose).collect::<Vec<_>>();
     assert_eq!(poses(&tall), poses(&cubes));
-    assert!(Scene::new(&tall).is_ok());
+    assert!(State::new(&tall).is_ok());
 
     let arm = |p: &GenParams| {
         let d = generate_tx90(p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
@@ -311,7 +311,7 @@ fn heights_are_written_and_change_no_pose() {
     assert!(d.objects.iter().all(|o| o.height == Some(0.05)));
     let (g, q, d) = arm(&GenParams { size: 0.02, ..base.clone() });
     assert_eq!((g, q), (Some(0.02), Some(0.01)), "2 cm cubes: grasped at 2 cm, pushed at 1 cm");
-    let s = Scene::new(&d).unwrap();
+    let s = State::new(&d).unwrap();
     assert!(s.reach().arm().unwrap().tops.is_empty(), "one height: no map beyond grasp_z's");
     assert_eq!(s.height(3), 0.02);
     let (g, q, d) = arm(&GenParams { height: Some(0.08), ..base.clone() });
@@ -319,7 +319,7 @@ fn heights_are_written_and_change_no_pose() {
     // The arm's site is found in maps at the heights its arm works at, so an arm layout may
     // move with the height (the annulus's above does not); it holds the same objects.
     assert_eq!(d.objects.len(), arm(&base).2.objects.len());
-    Scene::new(&d).unwrap();
+    State::new(&d).unwrap();
     for (p, param) in [
         (GenParams { height: Some(0.12), ..base.clone() }, "height"),
         (GenParams { size: 0.3, ..base.clone() }, "size"),

@@ -9,7 +9,7 @@ use pushgrasp_core::{
 
 /// J with object `i` forced into region `j` at no cost, by the Hungarian method on
 /// capacity-expanded slots (independent of the transportation solver).
-fn forced_cost(scene: &pushgrasp_core::Scene, i: usize, j: usize) -> f64 {
+fn forced_cost(scene: &pushgrasp_core::State, i: usize, j: usize) -> f64 {
     use pathfinding::kuhn_munkres::kuhn_munkres_min;
     use pathfinding::matrix::Matrix;
     let t = scene.regions().len();
@@ -43,7 +43,7 @@ fn forced_cost(scene: &pushgrasp_core::Scene, i: usize, j: usize) -> f64 {
 /// Brute force: every object at every candidate placement free for it, J re-solved from
 /// scratch (overall), or J with the object forced to stay in the placement's region (per
 /// region). Returns the best J overall and per region (`None` where nothing lowers J).
-fn brute_force(scene: &pushgrasp_core::Scene, opts: &GraspOptions) -> (Option<f64>, Vec<Option<f64>>) {
+fn brute_force(scene: &pushgrasp_core::State, opts: &GraspOptions) -> (Option<f64>, Vec<Option<f64>>) {
     let j0 = cost(scene);
     let eps = pushgrasp_core::progress_eps(j0);
     let obstacles = Obstacles::new(scene);
@@ -165,8 +165,8 @@ proptest! {
 /// (it straddles the border, reference point outside). Lifting it frees the slot.
 #[test]
 fn object_may_take_the_slot_it_blocks() {
-    use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
-    let scene = Scene::new(&SceneDesc {
+    use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc, State};
+    let scene = State::new(&SceneDesc {
         categories: 1,
         objects: vec![ObjectDesc {
             id: "o0".into(),

@@ -5,7 +5,7 @@ mod common;
 use proptest::prelude::*;
 use pushgrasp_core::{
     candidate_outcomes, decide, horizon_search, math::Point, plan, ActionSet, Branching, Cost, KinematicModel, Memo,
-    Outcome, PlanOptions, Scene,
+    Outcome, PlanOptions, State,
 };
 
 fn opts(h: usize, parallel: bool, branching: Branching) -> PlanOptions {
@@ -143,7 +143,7 @@ fn search_edges() {
 /// action lowers J), the actions of every node being the candidates the branching names:
 /// every G_j and P_j for the paper's tree; G, P, every G_j and P_j for `All`, at the
 /// root also the greedy step's choice. No memo, no parallelism, no merging of actions.
-fn brute_force(scene: &Scene, j_root: f64, transit: f64, ee: &Point, depth: usize, o: &PlanOptions) -> f64 {
+fn brute_force(scene: &State, j_root: f64, transit: f64, ee: &Point, depth: usize, o: &PlanOptions) -> f64 {
     let cost = Cost::of(scene).unwrap();
     let here = (j_root - cost.total) / transit.max(1e-12);
     if depth == 0 || cost.total <= 0.0 {
@@ -159,7 +159,7 @@ fn brute_force(scene: &Scene, j_root: f64, transit: f64, ee: &Point, depth: usiz
 }
 
 /// The actions a node of the tree branches on (those that lower J).
-fn node_actions(scene: &Scene, cost: &Cost, ee: &Point, o: &PlanOptions, root: bool) -> Vec<Outcome> {
+fn node_actions(scene: &State, cost: &Cost, ee: &Point, o: &PlanOptions, root: bool) -> Vec<Outcome> {
     let eps = pushgrasp_core::progress_eps(cost.total);
     let which = if o.branching == Branching::Paper { ActionSet::RegionFocused } else { ActionSet::WithOverall };
     let mut kids: Vec<Outcome> = candidate_outcomes(scene, cost, ee, o, &KinematicModel, which)
@@ -180,7 +180,7 @@ fn node_actions(scene: &Scene, cost: &Cost, ee: &Point, o: &PlanOptions, root: b
     kids
 }
 
-fn after(scene: &Scene, o: &Outcome) -> Scene {
+fn after(scene: &State, o: &Outcome) -> State {
     let mut s = scene.clone();
     s.set_poses(&o.state);
     s

@@ -6,13 +6,13 @@
 
 use pushgrasp_core::{
     candidate_outcomes, decide, generate, generate_tx90, math::Point, plan, seconds_in, ActionSet, Cost, GenParams,
-    KinematicModel, Outcome, PlanOptions, RateBy, Scene,
+    KinematicModel, Outcome, PlanOptions, RateBy, State,
 };
 
 /// The first outcome with the highest J_rate by `by` among those that lower J (the twin of
 /// the planner's choice, written from the definition: what an action spends is recomputed
 /// here from its transit or its estimated seconds, not read from the outcome).
-fn first_best<'a>(scene: &Scene, all: &'a [Outcome], j: f64, ee: &Point, opts: &PlanOptions) -> Option<&'a Outcome> {
+fn first_best<'a>(scene: &State, all: &'a [Outcome], j: f64, ee: &Point, opts: &PlanOptions) -> Option<&'a Outcome> {
     let eps = pushgrasp_core::progress_eps(j);
     let spent = |o: &Outcome| match opts.rate_by {
         RateBy::Transit => o.action.transit_from(ee),
@@ -35,7 +35,7 @@ fn time_and_transit_choices_are_each_the_best_by_their_rate_and_sometimes_differ
     let annulus = (0..8u64).map(|seed| generate(&GenParams { n: 30, regions: 2, seed, ..GenParams::default() }));
     let arm = (1..3u64).map(|seed| generate_tx90(&GenParams { n: 20, regions: 2, seed, ..GenParams::default() }));
     for (seed, desc) in annulus.chain(arm).enumerate() {
-        let scene = Scene::new(&desc.unwrap()).unwrap();
+        let scene = State::new(&desc.unwrap()).unwrap();
         let cost = Cost::of(&scene).unwrap();
         let ee = scene.home();
         let mut chosen = Vec::new();
@@ -64,7 +64,7 @@ fn time_and_transit_choices_are_each_the_best_by_their_rate_and_sometimes_differ
 #[test]
 fn plans_by_time_are_deterministic_and_sort() {
     let scene =
-        Scene::new(&generate(&GenParams { n: 20, regions: 2, seed: 3, ..GenParams::default() }).unwrap()).unwrap();
+        State::new(&generate(&GenParams { n: 20, regions: 2, seed: 3, ..GenParams::default() }).unwrap()).unwrap();
     let opts = PlanOptions { rate_by: RateBy::Time, record_time: false, ..PlanOptions::default() };
     let a = plan(&scene, &opts, &KinematicModel);
     let b = plan(&scene, &PlanOptions { parallel: false, ..opts.clone() }, &KinematicModel);
@@ -85,7 +85,7 @@ fn plans_by_time_are_deterministic_and_sort() {
 #[test]
 fn the_estimate_is_near_the_arm_steps_duration_and_exact_where_the_arm_follows_the_path() {
     let scene =
-        Scene::new(&generate_tx90(&GenParams { n: 8, regions: 2, seed: 1, ..GenParams::default() }).unwrap()).unwrap();
+        State::new(&generate_tx90(&GenParams { n: 8, regions: 2, seed: 1, ..GenParams::default() }).unwrap()).unwrap();
     let opts = PlanOptions { rate_by: RateBy::Time, record_time: false, max_actions: 12, ..PlanOptions::default() };
     let p = plan(&scene, &opts, &KinematicModel);
     assert!(p.steps.len() >= 2, "{:?}", p.status);

@@ -3,10 +3,10 @@
 
 use pushgrasp_core::{
     is_sorted, plan, rearrangement, Action, KinematicModel, ObjectDesc, Plan, PlanOptions, ReachDesc, RearrangeParams,
-    RegionDesc, Scene, SceneDesc, ShapeDesc,
+    RegionDesc, SceneDesc, ShapeDesc, State,
 };
 
-fn grasp_only(scene: &Scene) -> Plan {
+fn grasp_only(scene: &State) -> Plan {
     plan(scene, &PlanOptions { grasp_only: true, record_time: false, ..PlanOptions::default() }, &KinematicModel)
 }
 
@@ -22,7 +22,7 @@ const HALF: f64 = 1.15 * (R + 0.002);
 /// k goal squares 0.2 m apart in a row, each just larger than its 5 cm disc-like object
 /// (so an occupied goal takes nobody else); object i starts at the centre of goal
 /// `start[i]` (`None`: 0.3 m in front of its own goal).
-fn goals(start: &[Option<usize>]) -> Scene {
+fn goals(start: &[Option<usize>]) -> State {
     let at: Vec<[f64; 2]> = start
         .iter()
         .enumerate()
@@ -35,7 +35,7 @@ fn goals(start: &[Option<usize>]) -> Scene {
 }
 
 /// [`goals`] with object i starting at `at[i]`.
-fn goals_at(at: &[[f64; 2]]) -> Scene {
+fn goals_at(at: &[[f64; 2]]) -> State {
     let k = at.len();
     let r = R;
     let polygon: Vec<[f64; 2]> = (0..16)
@@ -66,7 +66,7 @@ fn goals_at(at: &[[f64; 2]]) -> Scene {
             }
         })
         .collect();
-    Scene::new(&SceneDesc {
+    State::new(&SceneDesc {
         categories: k as i64,
         objects,
         regions,
@@ -81,7 +81,7 @@ fn goals_at(at: &[[f64; 2]]) -> Scene {
 }
 
 /// Whether the step set its object down in the object's own goal.
-fn direct(scene: &Scene, a: &Action) -> bool {
+fn direct(scene: &State, a: &Action) -> bool {
     match a {
         Action::Grasp { object, to, .. } => scene.regions()[*object].polygon.distance(&to.point()) == 0.0,
         Action::Push { .. } => false,
@@ -140,7 +140,7 @@ fn touching_goal_discs_sort() {
     for seed in 1..=3 {
         let inst =
             rearrangement(&RearrangeParams { n: 12, density: 0.5, seed, shrink: 1e-5, sides: 16 }).expect("separable");
-        let scene = Scene::new(&inst.scene).expect("valid");
+        let scene = State::new(&inst.scene).expect("valid");
         let p = grasp_only(&scene);
         assert!(p.solved(), "seed {seed}: {:?} after {} steps", p.status, p.steps.len());
         let mut end = scene.clone();
@@ -160,7 +160,7 @@ fn bound(inst: &pushgrasp_core::Rearrangement) -> (usize, usize) {
 
 /// The first step of plan `p` (on `scene`) that sets an object down outside its own goal
 /// across the goal of another object out of place before the step, if any.
-fn parked_across_a_goal(scene: &Scene, p: &Plan) -> Option<usize> {
+fn parked_across_a_goal(scene: &State, p: &Plan) -> Option<usize> {
     let mut state = scene.clone();
     for (s, step) in p.steps.iter().enumerate() {
         if let Action::Grasp { object, to, .. } = step.action {
@@ -190,7 +190,7 @@ proptest::proptest! {
     #[test]
     fn small_instances_sort_near_the_bound(n in 2usize..=8, d in 0.2..0.6f64, seed in 0u64..10_000) {
         let inst = rearrangement(&RearrangeParams { n, density: d, seed, ..Default::default() }).expect("separable");
-        let scene = Scene::new(&inst.scene).expect("valid");
+        let scene = State::new(&inst.scene).expect("valid");
         let p = grasp_only(&scene);
         let (m, f) = bound(&inst);
         proptest::prop_assert!(p.solved(), "{:?}", p.status);
@@ -212,7 +212,7 @@ fn dense_instances_never_park_across_a_goal() {
     for (d, seed) in [(0.5, 1), (0.5, 3), (0.6, 2)] {
         let inst =
             rearrangement(&RearrangeParams { n: 50, density: d, seed, ..Default::default() }).expect("separable");
-        let scene = Scene::new(&inst.scene).expect("valid");
+        let scene = State::new(&inst.scene).expect("valid");
         let p = grasp_only(&scene);
         assert!(p.solved(), "D = {d}, seed {seed}: {:?}", p.status);
         assert_eq!(parked_across_a_goal(&scene, &p), None, "D = {d}, seed {seed}");

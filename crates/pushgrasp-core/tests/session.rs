@@ -10,7 +10,7 @@ use pushgrasp_core::Action;
 use pushgrasp_core::Session;
 use pushgrasp_core::{decide, Branching, PlanOptions};
 use pushgrasp_core::{KinematicModel, Simulator};
-use pushgrasp_core::{Scene, SceneDesc, SceneError};
+use pushgrasp_core::{SceneDesc, SceneError, State};
 
 /// A decision as the `next` command reports it: the action and the J it is predicted to
 /// leave, `None` when there is none.
@@ -41,7 +41,7 @@ fn bits(next: &Option<(Action, Real)>) -> Option<(Vec<u64>, Option<usize>)> {
 /// Executes `action` in a world that is not quite the model: a push's moved objects end
 /// up to `slip` metres off the prediction (as another engine would put them), a grasp
 /// goes exactly as predicted.
-fn execute(scene: &Scene, action: &Action, slip: Real, step: usize) -> Vec<Pose> {
+fn execute(scene: &State, action: &Action, slip: Real, step: usize) -> Vec<Pose> {
     let mut poses = scene.poses().to_vec();
     match action {
         Action::Grasp { object, to, .. } => poses[*object] = *to,
@@ -64,7 +64,7 @@ fn execute(scene: &Scene, action: &Action, slip: Real, step: usize) -> Vec<Pose>
 /// assume the last action's end.
 /// With `prepare`, the session plans ahead for the predicted state before each update.
 fn closed_loop(
-    scene: &Scene,
+    scene: &State,
     o: &PlanOptions,
     slip: Real,
     decisions: usize,
@@ -145,7 +145,7 @@ fn bad_updates_name_the_field_and_change_nothing() {
     }
 }
 
-/// `Scene::with_poses` accepts exactly what `Scene::new` accepts with those poses, and
+/// `State::with_poses` accepts exactly what `State::new` accepts with those poses, and
 /// names the same object in its errors.
 #[test]
 fn with_poses_is_scene_new_with_those_poses() {
@@ -160,7 +160,7 @@ fn with_poses_is_scene_new_with_those_poses() {
         ..GenParams::default()
     })
     .unwrap();
-    let scene = Scene::new(&desc).unwrap();
+    let scene = State::new(&desc).unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let (mut accepted, mut rejected) = (0, 0);
     for _ in 0..300 {
@@ -176,7 +176,7 @@ fn with_poses_is_scene_new_with_those_poses() {
         for (o, p) in d.objects.iter_mut().zip(&poses) {
             o.pose = [p.x, p.y, p.theta];
         }
-        match (Scene::new(&d), scene.with_poses(&poses)) {
+        match (State::new(&d), scene.with_poses(&poses)) {
             (Ok(a), Ok(b)) => {
                 accepted += 1;
                 assert_eq!(a.poses(), b.poses());
@@ -309,7 +309,7 @@ fn snapping_never_crosses_a_region_border() {
 struct Counting(std::sync::atomic::AtomicUsize);
 
 impl Simulator for Counting {
-    fn push(&self, scene: &Scene, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
+    fn push(&self, scene: &State, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
         self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         KinematicModel.push(scene, start, direction, distance)
     }

@@ -38,9 +38,9 @@ pub enum JsonError {
     #[error("{field}: {problem}")]
     Invalid { field: String, problem: String },
     /// The document is well formed but the scene breaks a rule of the contract
-    /// (from [`pushgrasp_core::Scene::new`]).
+    /// (from [`pushgrasp_core::State::new`]).
     #[error(transparent)]
-    Scene {
+    State {
         #[from]
         source: SceneError,
     },

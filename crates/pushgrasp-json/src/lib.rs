@@ -3,7 +3,7 @@
 //! The only crate that knows JSON. It reads and writes text, never files. Reading checks
 //! the document (syntax, `format`, types, required fields) and reports the path of the
 //! offending field (`objects[3].shape.polygon`); the contract's rules are
-//! [`pushgrasp_core::Scene::new`]'s, whose errors are passed through. Unknown fields
+//! [`pushgrasp_core::State::new`]'s, whose errors are passed through. Unknown fields
 //! are ignored, so documents may carry additions; the `_with_warnings` scene readers return
 //! each one's path beside the scene (a typo is otherwise silent). Writing is deterministic: the same value
 //! gives the same bytes, and numbers read back bit for bit.

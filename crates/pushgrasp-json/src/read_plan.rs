@@ -6,7 +6,7 @@ use crate::values::{document, point2, pose3, required, text, Described, Num, Obj
 use crate::write_plan::PLAN_FORMAT;
 use pushgrasp_core::arm::{Chain, Motion};
 use pushgrasp_core::math::{Point, Pose, Vector};
-use pushgrasp_core::Scene;
+use pushgrasp_core::State;
 use pushgrasp_core::{Action, Plan, Status, Step};
 use serde::Deserialize;
 
@@ -62,7 +62,7 @@ impl Described for ActionJson {
 
 /// Parses a plan written for `scene` (by [`crate::plan_to_json`] or anything following the
 /// contract). Without a `status` field the status is taken from `solved`.
-pub fn parse_plan(scene: &Scene, text: &str) -> Result<Plan, JsonError> {
+pub fn parse_plan(scene: &State, text: &str) -> Result<Plan, JsonError> {
     let p: PlanJson = document(text, PLAN_FORMAT)?;
     let solved = required(p.solved, || "solved".into())?;
     let initial_cost = required(p.initial_cost, || "initial_cost".into())?.0;
@@ -95,11 +95,11 @@ pub fn parse_plan(scene: &Scene, text: &str) -> Result<Plan, JsonError> {
 }
 
 /// [`parse_plan`] from bytes, which must be UTF-8.
-pub fn parse_plan_bytes(scene: &Scene, bytes: &[u8]) -> Result<Plan, JsonError> {
+pub fn parse_plan_bytes(scene: &State, bytes: &[u8]) -> Result<Plan, JsonError> {
     parse_plan(scene, text(bytes)?)
 }
 
-fn step(scene: &Scene, f: &str, s: StepJson) -> Result<Step, JsonError> {
+fn step(scene: &State, f: &str, s: StepJson) -> Result<Step, JsonError> {
     let a = required(s.action, || format!("{f}.action"))?.0;
     let af = format!("{f}.action");
     let kind = required(a.kind, || format!("{af}.type"))?;

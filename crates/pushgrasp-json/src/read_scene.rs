@@ -1,14 +1,14 @@
-//! Reading `pushgrasp-scene/1` (FORMATS.md "Scene") into a [`SceneDesc`] or a [`Scene`].
+//! Reading `pushgrasp-scene/1` (FORMATS.md "Scene") into a [`SceneDesc`] or a [`State`].
 //!
 //! Every field is deserialized as optional so that absence is reported here with its path;
 //! unknown fields are ignored (the contract may grow), and the `_with_warnings` readers
 //! name each of them (`known_fields.rs` lists the known ones). Only JSON-level structure
-//! is checked here; the rules of the contract are [`Scene::new`]'s.
+//! is checked here; the rules of the contract are [`State::new`]'s.
 
 use crate::error::JsonError;
 use crate::known_fields::{scene_warnings, Warning};
 use crate::values::{document, point2, points, pose3, required, text, Described, Int, Num, Obj};
-use pushgrasp_core::{ArmDesc, ArmModel, ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::{ArmDesc, ArmModel, ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc, State};
 use serde::Deserialize;
 
 /// The value of the `format` field of a scene.
@@ -157,13 +157,13 @@ pub fn parse_scene(text: &str) -> Result<SceneDesc, JsonError> {
     })
 }
 
-/// Parses and validates a scene: [`parse_scene`], then [`Scene::new`].
-pub fn read_scene(text: &str) -> Result<Scene, JsonError> {
-    Ok(Scene::new(&parse_scene(text)?)?)
+/// Parses and validates a scene: [`parse_scene`], then [`State::new`].
+pub fn read_scene(text: &str) -> Result<State, JsonError> {
+    Ok(State::new(&parse_scene(text)?)?)
 }
 
 /// [`read_scene`] from bytes, which must be UTF-8.
-pub fn read_scene_bytes(bytes: &[u8]) -> Result<Scene, JsonError> {
+pub fn read_scene_bytes(bytes: &[u8]) -> Result<State, JsonError> {
     read_scene(text(bytes)?)
 }
 
@@ -173,10 +173,10 @@ pub fn read_scene_bytes(bytes: &[u8]) -> Result<Scene, JsonError> {
 pub fn read_scene_bytes_with_urdf<E: std::fmt::Display>(
     bytes: &[u8],
     load: impl FnOnce(&str) -> Result<String, E>,
-) -> Result<Scene, JsonError> {
+) -> Result<State, JsonError> {
     let mut desc = parse_scene(text(bytes)?)?;
     crate::resolve_urdf(&mut desc, load)?;
-    Ok(Scene::new(&desc)?)
+    Ok(State::new(&desc)?)
 }
 
 /// [`parse_scene`], and beside the description the fields it ignored as unknown (each
@@ -190,13 +190,13 @@ pub fn parse_scene_with_warnings(text: &str) -> Result<(SceneDesc, Vec<Warning>)
 }
 
 /// [`read_scene`] with the warnings of [`parse_scene_with_warnings`].
-pub fn read_scene_with_warnings(text: &str) -> Result<(Scene, Vec<Warning>), JsonError> {
+pub fn read_scene_with_warnings(text: &str) -> Result<(State, Vec<Warning>), JsonError> {
     let (desc, warnings) = parse_scene_with_warnings(text)?;
-    Ok((Scene::new(&desc)?, warnings))
+    Ok((State::new(&desc)?, warnings))
 }
 
 /// [`read_scene_with_warnings`] from bytes, which must be UTF-8.
-pub fn read_scene_bytes_with_warnings(bytes: &[u8]) -> Result<(Scene, Vec<Warning>), JsonError> {
+pub fn read_scene_bytes_with_warnings(bytes: &[u8]) -> Result<(State, Vec<Warning>), JsonError> {
     read_scene_with_warnings(text(bytes)?)
 }
 

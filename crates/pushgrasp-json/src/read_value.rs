@@ -4,7 +4,7 @@
 
 use crate::error::JsonError;
 use pushgrasp_core::math::{Point, Pose};
-use pushgrasp_core::Scene;
+use pushgrasp_core::State;
 use serde_json::Value;
 
 /// One JSON value from text (a line of `serve`): syntax errors with their position, and
@@ -15,7 +15,7 @@ pub fn parse_value(text: &str) -> Result<Value, JsonError> {
 
 /// A scene from a `pushgrasp-scene/1` document given as a value: the same checks and
 /// fields as [`read_scene`] on its text.
-pub fn scene_from_value(v: &Value) -> Result<Scene, JsonError> {
+pub fn scene_from_value(v: &Value) -> Result<State, JsonError> {
     scene_from_value_with_urdf(v, |path| Err(format!("the URDF {path:?} was not read (the caller loads it)")))
 }
 
@@ -24,7 +24,7 @@ pub fn scene_from_value(v: &Value) -> Result<Scene, JsonError> {
 pub fn scene_from_value_with_urdf<E: std::fmt::Display>(
     v: &Value,
     load: impl FnOnce(&str) -> Result<String, E>,
-) -> Result<Scene, JsonError> {
+) -> Result<State, JsonError> {
     crate::read_scene_bytes_with_urdf(v.to_string().as_bytes(), load).map_err(|e| match e {
         // The position is in our re-serialized text, which the caller never saw.
         JsonError::Type { field, problem, .. } => JsonError::Invalid { field, problem },
@@ -34,7 +34,7 @@ pub fn scene_from_value_with_urdf<E: std::fmt::Display>(
 
 /// A list of `[x, y, theta]` (a state: one pose per object, scene order) at `field`.
 /// Numbers are checked to be numbers here; finiteness, count and reachability are the
-/// session's ([`Scene::with_poses`]).
+/// session's ([`State::with_poses`]).
 pub fn poses_from_value(field: &str, v: &Value) -> Result<Vec<Pose>, JsonError> {
     let list = v.as_array().ok_or_else(|| {
         JsonError::invalid(field, format!("expected a list of poses [x, y, theta], found {}", kind(v)))

@@ -312,7 +312,7 @@ fn bad_heights_name_their_field() {
     assert_err(&h(json!([0.05])), "objects[2].height", "expected a number");
 }
 
-fn sample_plan(scene: &pushgrasp_core::Scene, status: Status) -> Plan {
+fn sample_plan(scene: &pushgrasp_core::State, status: Status) -> Plan {
     let state: Vec<Pose> = scene.poses().to_vec();
     Plan {
         initial_cost: 1.5,

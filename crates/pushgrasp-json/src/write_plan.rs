@@ -6,7 +6,7 @@
 //! time budget ran out for that step, `out_of_time: true`. One step per line.
 
 use crate::values::{line, Layout};
-use pushgrasp_core::{arm::Motion, math::Pose, Action, Answer, Plan, Scene, Status};
+use pushgrasp_core::{arm::Motion, math::Pose, Action, Answer, Plan, State, Status};
 use serde::Serialize;
 
 /// The value of the `format` field of a plan.
@@ -96,7 +96,7 @@ fn angle(t: f64) -> f64 {
     num(if r <= -PI { PI } else { r })
 }
 
-fn action<'a>(scene: &'a Scene, a: &Action) -> ActionOut<'a> {
+fn action<'a>(scene: &'a State, a: &Action) -> ActionOut<'a> {
     match a {
         Action::Grasp { object, from, to } => ActionOut::Grasp {
             object: scene.objects().get(*object).map_or("?", |o| o.id.as_str()),
@@ -113,7 +113,7 @@ fn action<'a>(scene: &'a Scene, a: &Action) -> ActionOut<'a> {
 
 /// The plan as a `pushgrasp-plan/1` document (ends with a newline). Angles are written in
 /// (-pi, pi] and zeros without a sign; non-finite numbers, which JSON cannot hold, as `null`.
-pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
+pub fn plan_to_json(scene: &State, plan: &Plan) -> String {
     let steps: Vec<StepOut> = plan
         .steps
         .iter()
@@ -168,14 +168,14 @@ pub fn plan_to_json(scene: &Scene, plan: &Plan) -> String {
 
 /// The answer of `next`: `{"action": ..., "predicted_cost": ...}`, or `{"action": null}`
 /// when there is no action to take (one line, with a newline).
-pub fn next_to_json(scene: &Scene, next: Option<&(Action, f64)>) -> String {
+pub fn next_to_json(scene: &State, next: Option<&(Action, f64)>) -> String {
     next_snapped_to_json(scene, next, None)
 }
 
 /// The answer of a session that snaps observations to its predictions (`serve --snap`):
 /// `next`'s, with `"snapped": K`, the number of objects taken at their predicted pose,
 /// when `snapped` is given (one line, with a newline).
-pub fn next_snapped_to_json(scene: &Scene, next: Option<&(Action, f64)>, snapped: Option<usize>) -> String {
+pub fn next_snapped_to_json(scene: &State, next: Option<&(Action, f64)>, snapped: Option<usize>) -> String {
     let out = match next {
         Some((a, cost)) => NextOut {
             action: Some(action(scene, a)),
@@ -212,7 +212,7 @@ pub fn error_to_json(error: &str, field: Option<&str>) -> String {
 /// plan step has it (`"duration"`, `"joints"`) with the chain's `"joint_names"` (the URDF's,
 /// or the TX90's `joint_1`..`joint_6`) in between, so that it maps one to one onto a ROS
 /// `JointTrajectory` (one line, with a newline).
-pub fn answer_to_json(scene: &Scene, answer: Option<&Answer>, snapped: Option<usize>) -> String {
+pub fn answer_to_json(scene: &State, answer: Option<&Answer>, snapped: Option<usize>) -> String {
     let out = match answer {
         Some(a) => NextOut {
             action: Some(action(scene, &a.action)),

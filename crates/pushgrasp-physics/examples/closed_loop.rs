@@ -10,13 +10,13 @@
 //! `cargo run --release -p pushgrasp-physics --example closed_loop -- [TABLE_FRICTION_SCALE]`
 
 use pushgrasp_core::{
-    cost, decide, generate, is_sorted, plan, Action, GenParams, Labels, PlanOptions, Reachability, Scene, Simulator,
+    cost, decide, generate, is_sorted, plan, Action, GenParams, Labels, PlanOptions, Reachability, Simulator, State,
     MAX_PENETRATION,
 };
 use pushgrasp_physics::{PhysicsOptions, Rapier};
 
 /// Why a user's `next` would refuse the observed state, if it would.
-fn rejected(scene: &Scene) -> Option<String> {
+fn rejected(scene: &State) -> Option<String> {
     for (i, o) in scene.objects().iter().enumerate() {
         if !scene.reach().reach(&scene.pose(i).point()) {
             let r = (scene.pose(i).point() - scene.reach().base()).norm();
@@ -44,11 +44,11 @@ fn main() {
     for labels in [Labels::Unlabelled, Labels::Labelled] {
         for (n, seed) in [(50, 1), (100, 2), (200, 3)] {
             let desc = generate(&GenParams { n, labels, seed, ..GenParams::default() }).expect("scene");
-            let mut scene = Scene::new(&desc).expect("valid");
+            let mut scene = State::new(&desc).expect("valid");
             let open = plan(&scene, &opts, &model).steps.len();
             let friction = desc.friction.unwrap_or(pushgrasp_core::DEFAULT_FRICTION) * scale;
             let mut real =
-                Scene::new(&pushgrasp_core::SceneDesc { friction: Some(friction), ..desc.clone() }).expect("valid");
+                State::new(&pushgrasp_core::SceneDesc { friction: Some(friction), ..desc.clone() }).expect("valid");
             let (mut ee, mut actions, mut raised, mut refused) = (scene.home(), 0, 0, Vec::new());
             while !is_sorted(&scene) && actions < 3 * n {
                 let Ok((chosen, _)) = decide(&scene, &ee, &opts, &model) else { break };

@@ -6,11 +6,11 @@
 //! `cargo run --release -p pushgrasp-physics --example fidelity -- SPEED HZ ITERATIONS [SCENES]`
 //! (SCENES: how many seeded scenes, 3 by default)
 
-use pushgrasp_core::{generate, plan_pushes, Cost, GenParams, PushOptions, Scene, Simulator};
+use pushgrasp_core::{generate, plan_pushes, Cost, GenParams, PushOptions, Simulator, State};
 use pushgrasp_physics::{PhysicsOptions, Rapier};
 use std::time::Instant;
 
-fn j_after(scene: &Scene, poses: &[pushgrasp_core::math::Pose]) -> f64 {
+fn j_after(scene: &State, poses: &[pushgrasp_core::math::Pose]) -> f64 {
     let mut s = scene.clone();
     s.set_poses(poses);
     Cost::of(&s).expect("feasible").total
@@ -37,7 +37,7 @@ fn main() {
     let (mut ms, mut err, mut red, mut k) = (0.0, 0.0, 0.0, 0.0);
     for seed in 1..=seeds as u64 {
         let desc = generate(&GenParams { n: 200, regions: 4, seed, ..GenParams::default() }).expect("scene");
-        let scene = Scene::new(&desc).expect("valid");
+        let scene = State::new(&desc).expect("valid");
         let cost = Cost::of(&scene).expect("feasible");
         let choice = plan_pushes(&scene, &cost, &PushOptions { alternatives: 0, ..PushOptions::default() });
         for p in choice.overall.iter().chain(choice.per_region.iter().flatten()) {

@@ -13,9 +13,9 @@
 
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
 use pushgrasp_core::Action;
-use pushgrasp_core::Scene;
 use pushgrasp_core::Session;
 use pushgrasp_core::Simulator;
+use pushgrasp_core::State;
 use pushgrasp_core::{generate, GenParams};
 use pushgrasp_core::{Branching, PlanOptions};
 use pushgrasp_physics::{PhysicsOptions, Rapier};
@@ -53,7 +53,7 @@ struct Log {
 }
 
 impl Simulator for Recording {
-    fn push(&self, scene: &Scene, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
+    fn push(&self, scene: &State, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
         let t0 = Instant::now();
         let after = self.rapier.push(scene, start, direction, distance);
         let seconds = t0.elapsed().as_secs_f64();
@@ -92,7 +92,7 @@ impl Simulator for Recording {
 fn main() {
     let decisions: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(6);
     let desc = generate(&GenParams { n: 200, regions: 4, ..GenParams::default() }).expect("scene");
-    let scene = Scene::new(&desc).expect("valid");
+    let scene = State::new(&desc).expect("valid");
     let world = Rapier::new(PhysicsOptions::another_engine());
     let opts =
         PlanOptions { horizon: 3, branching: Branching::BestPerRegion, parallel: false, ..PlanOptions::default() };

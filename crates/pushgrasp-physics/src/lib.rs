@@ -15,8 +15,8 @@
 
 use nalgebra::{Isometry2, Vector2};
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
-use pushgrasp_core::Scene;
 use pushgrasp_core::Simulator;
+use pushgrasp_core::State;
 use rapier2d_f64::prelude::*;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -241,7 +241,7 @@ impl Rapier {
     /// Simulates the `members` (scene indices, ascending), those not `awake` starting
     /// asleep (rapier wakes a body when an awake one touches it); returns their final
     /// poses, in the same order.
-    fn run(&self, scene: &Scene, members: &[(usize, bool)], push: &Strip, dt: Real) -> Vec<Pose> {
+    fn run(&self, scene: &State, members: &[(usize, bool)], push: &Strip, dt: Real) -> Vec<Pose> {
         let (start, d, distance) = (push.start, push.d, push.distance);
         let o = &self.options;
         let mut world = World::new(dt, o.solver_iterations);
@@ -359,7 +359,7 @@ impl Rapier {
 
 impl Rapier {
     /// The members' outcome, from the cache or played (and then cached).
-    fn outcome(&self, scene: &Scene, members: &[(usize, bool)], push: &Strip, dt: Real) -> Arc<Vec<Pose>> {
+    fn outcome(&self, scene: &State, members: &[(usize, bool)], push: &Strip, dt: Real) -> Arc<Vec<Pose>> {
         let (start, d, distance) = (push.start, push.d, push.distance);
         // Everything `run` reads: the push, the settings, the table and bar, and each
         // member's index, wakefulness, pose and shape (one simulator may serve many scenes).
@@ -419,7 +419,7 @@ struct Strip {
 }
 
 impl Strip {
-    fn gap(&self, scene: &Scene, i: usize, at: &Point) -> Real {
+    fn gap(&self, scene: &State, i: usize, at: &Point) -> Real {
         let r = scene.shapes()[scene.objects()[i].shape].bounding_radius();
         (strip_distance(at, &self.start, &self.d, self.distance) - self.half - r).max(0.0)
     }
@@ -428,7 +428,7 @@ impl Strip {
 /// Whether an outcome among `members` (the objects within `within` of the strip) stands
 /// for the whole scene: every moved object ends too far inside the neighbourhood to touch one
 /// left out, and its path (start to end) passes no object left out.
-fn self_contained(scene: &Scene, strip: &Strip, members: &[(usize, bool)], poses: &[Pose], within: Real) -> bool {
+fn self_contained(scene: &State, strip: &Strip, members: &[(usize, bool)], poses: &[Pose], within: Real) -> bool {
     const GAP: Real = 0.005;
     let rmax = scene.bounding_radius();
     let mut inside = vec![false; scene.objects().len()];
@@ -479,7 +479,7 @@ fn self_contained(scene: &Scene, strip: &Strip, members: &[(usize, bool)], poses
 }
 
 impl Simulator for Rapier {
-    fn push(&self, scene: &Scene, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
+    fn push(&self, scene: &State, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
         let strip =
             Strip { start, d: direction, distance, half: scene.pusher().width.hypot(scene.pusher().thickness) / 2.0 };
         let dist: Vec<Real> = (0..scene.objects().len()).map(|i| strip.gap(scene, i, &scene.pose(i).point())).collect();
@@ -517,7 +517,7 @@ impl Simulator for Rapier {
 /// an unyielding bar a millimetre or two into each other. Rounds of projection push
 /// overlapping pairs apart along their contact normal, the moved object (or both, if both
 /// moved) taking the displacement, each pair from the poses already corrected.
-fn separate(scene: &Scene, poses: &mut [Pose]) {
+fn separate(scene: &State, poses: &mut [Pose]) {
     use pushgrasp_core::disc_pairs;
     let moved: Vec<bool> = poses.iter().zip(scene.poses()).map(|(p, o)| p != o).collect();
     if !moved.iter().any(|&m| m) {
@@ -650,8 +650,8 @@ mod tests {
 
     /// `objects` (one category) with one region, the band `y` of x in [-1, 1], in an
     /// annulus of 0.2-2 m about (0, -0.1).
-    fn one_region_scene(objects: Vec<ObjectDesc>, y: [Real; 2]) -> Result<Scene, SceneError> {
-        Scene::new(&SceneDesc {
+    fn one_region_scene(objects: Vec<ObjectDesc>, y: [Real; 2]) -> Result<State, SceneError> {
+        State::new(&SceneDesc {
             categories: 1,
             objects,
             regions: vec![RegionDesc {
@@ -670,7 +670,7 @@ mod tests {
 
     /// The separation before pairs were skipped: every pair of the list looked at every
     /// round, the list found again once something moved MARGIN / 2.
-    fn separate_every_pair(scene: &Scene, poses: &mut [Pose]) {
+    fn separate_every_pair(scene: &State, poses: &mut [Pose]) {
         let moved: Vec<bool> = poses.iter().zip(scene.poses()).map(|(p, o)| p != o).collect();
         if !moved.iter().any(|&m| m) {
             return;
@@ -756,7 +756,7 @@ mod tests {
     /// `self_contained` before the box filter: every object left out measured against
     /// every moved object's path.
     fn self_contained_every_object(
-        scene: &Scene,
+        scene: &State,
         strip: &Strip,
         members: &[(usize, bool)],
         poses: &[Pose],
@@ -797,7 +797,7 @@ mod tests {
         use pushgrasp_core::ShapeDesc;
         use rand::{Rng, SeedableRng};
         let (mut contained, mut not) = (0, 0);
-        // Many seeds make overlapping objects, which Scene::new refuses: those are skipped.
+        // Many seeds make overlapping objects, which State::new refuses: those are skipped.
         for seed in 0..800 {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
             let n = rng.gen_range(2..40);

@@ -3,11 +3,11 @@
 use pushgrasp_core::math::{Point, Vector};
 use pushgrasp_core::Simulator;
 use pushgrasp_core::{generate, GenParams};
-use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc, MAX_PENETRATION};
+use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc, State, MAX_PENETRATION};
 use pushgrasp_physics::Rapier;
 
-fn boxes(at: &[[f64; 2]]) -> Scene {
-    Scene::new(&boxes_desc(at)).unwrap()
+fn boxes(at: &[[f64; 2]]) -> State {
+    State::new(&boxes_desc(at)).unwrap()
 }
 
 /// The description of [`boxes`], for variants of its problem (a problem is fixed once built).
@@ -74,7 +74,7 @@ fn a_chain_wakes_objects_beyond_the_swept_strip() {
 #[test]
 fn pushes_are_deterministic_and_do_not_interpenetrate() {
     let scene =
-        Scene::new(&generate(&GenParams { n: 80, regions: 2, cluster: 0.9, seed: 4, ..GenParams::default() }).unwrap())
+        State::new(&generate(&GenParams { n: 80, regions: 2, cluster: 0.9, seed: 4, ..GenParams::default() }).unwrap())
             .unwrap();
     let sim = Rapier::default();
     let (start, d) = (Point::new(0.0, 0.2), Vector::new(0.1, 1.0).normalize());
@@ -91,7 +91,7 @@ fn pushes_are_deterministic_and_do_not_interpenetrate() {
 }
 
 /// At least `moved` objects moved more than 1 mm, and no two overlap deeper than `depth`.
-fn assert_moved_and_apart(scene: &Scene, poses: &[pushgrasp_core::math::Pose], moved: usize, depth: f64) {
+fn assert_moved_and_apart(scene: &State, poses: &[pushgrasp_core::math::Pose], moved: usize, depth: f64) {
     let n = poses.iter().zip(scene.poses()).filter(|(p, q)| (p.point() - q.point()).norm() > 1e-3).count();
     assert!(n >= moved, "only {n} objects moved");
     let mut after = scene.clone();
@@ -112,7 +112,7 @@ fn joint_planning_sorts_and_never_loses_an_object() {
         (3, Labels::Mixed, Shapes::Mixed, 3),
         (4, Labels::Mixed, Shapes::Cubes, 4),
     ] {
-        let scene = Scene::new(
+        let scene = State::new(
             &generate(&GenParams { n: 20, regions: t, labels, shapes, seed, ..GenParams::default() }).unwrap(),
         )
         .unwrap();
@@ -154,8 +154,8 @@ fn closed_loop_against_a_mismatched_world_sorts() {
         [(Labels::Unlabelled, Shapes::Cubes, 30, 2, 0.3), (Labels::Mixed, Shapes::Mixed, 24, 3, 0.8)]
     {
         let desc = generate(&GenParams { n, regions: t, labels, shapes, seed: 7, ..GenParams::default() }).unwrap();
-        let mut scene = Scene::new(&desc).unwrap();
-        let world_scene = Scene::new(&SceneDesc { friction: Some(friction), ..desc.clone() }).unwrap();
+        let mut scene = State::new(&desc).unwrap();
+        let world_scene = State::new(&SceneDesc { friction: Some(friction), ..desc.clone() }).unwrap();
         let mut ee = scene.home();
         let mut actions = 0;
         while Cost::of(&scene).unwrap().total > 0.0 {
@@ -211,8 +211,8 @@ fn cached_outcomes_are_what_playing_afresh_gives() {
     // The same push and poses on a table of other friction, or with a wider bar, is
     // another outcome: the cache must not answer it with this one.
     let line = [[0.0, 0.6], [0.0, 0.66], [0.01, 0.72], [1.5, 0.3]];
-    let slick = Scene::new(&SceneDesc { friction: Some(0.05), ..boxes_desc(&line) }).unwrap();
-    let wide = Scene::new(&SceneDesc { pusher_width: 0.3, ..boxes_desc(&line) }).unwrap();
+    let slick = State::new(&SceneDesc { friction: Some(0.05), ..boxes_desc(&line) }).unwrap();
+    let wide = State::new(&SceneDesc { pusher_width: 0.3, ..boxes_desc(&line) }).unwrap();
     for other in [&slick, &wide] {
         let cached = shared.push(other, Point::new(0.0, 0.5), Vector::y(), 0.3);
         let fresh = Rapier::default().push(other, Point::new(0.0, 0.5), Vector::y(), 0.3);
@@ -237,16 +237,16 @@ fn cached_outcomes_are_what_playing_afresh_gives() {
 #[test]
 fn thin_bars_and_plates_are_not_passed_through() {
     let at = [[0.0, 0.6], [0.3, 0.6]];
-    let scene = Scene::new(&SceneDesc { pusher_thickness: 0.002, ..boxes_desc(&at) }).unwrap();
+    let scene = State::new(&SceneDesc { pusher_thickness: 0.002, ..boxes_desc(&at) }).unwrap();
     let after = Rapier::default().push(&scene, Point::new(0.0, 0.55), Vector::y(), 0.3);
     assert!(after[0].y > 0.8, "the box was left behind at {:?}", after[0]);
-    let scene = Scene::new(&SceneDesc { pusher_thickness: 0.0005, ..boxes_desc(&at) }).unwrap();
+    let scene = State::new(&SceneDesc { pusher_thickness: 0.0005, ..boxes_desc(&at) }).unwrap();
     let after = Rapier::default().push(&scene, Point::new(0.0, 0.55), Vector::y(), 0.3);
     assert!(after[0].y > 0.8, "the box was left behind by a 0.5 mm bar at {:?}", after[0]);
     // A 3 mm thin plate, met edge on by a fast bar.
     let mut plate = boxes_desc(&[[0.0, 0.6]]);
     plate.objects[0].shape = ShapeDesc::Box { w: 0.05, h: 0.003 };
-    let plate = Scene::new(&plate).unwrap();
+    let plate = State::new(&plate).unwrap();
     let fast = Rapier::new(pushgrasp_physics::PhysicsOptions { speed: 2.0, ..Default::default() });
     let after = fast.push(&plate, Point::new(0.0, 0.55), Vector::y(), 0.3);
     assert!(after[0].y > 0.8, "the plate was left behind at {:?}", after[0]);

@@ -4,9 +4,9 @@
 
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
 use pushgrasp_core::Action;
-use pushgrasp_core::Scene;
 use pushgrasp_core::Session;
 use pushgrasp_core::Simulator;
+use pushgrasp_core::State;
 use pushgrasp_core::{decide, Branching, PlanOptions};
 use pushgrasp_core::{generate, GenParams};
 use pushgrasp_physics::{PhysicsOptions, Rapier};
@@ -35,8 +35,8 @@ fn bits(next: &Option<(Action, Real)>) -> Option<Vec<u64>> {
     })
 }
 
-fn scene(n: usize, seed: u64) -> Scene {
-    Scene::new(&generate(&GenParams { n, regions: 3, seed, ..GenParams::default() }).unwrap()).unwrap()
+fn scene(n: usize, seed: u64) -> State {
+    State::new(&generate(&GenParams { n, regions: 3, seed, ..GenParams::default() }).unwrap()).unwrap()
 }
 
 fn opts() -> PlanOptions {
@@ -47,7 +47,7 @@ fn opts() -> PlanOptions {
 /// comparing the session with a fresh `next` and a fresh `Rapier` at each; every third
 /// update tells the session where the end effector is. Returns the decisions taken.
 /// With `prepare`, the session plans ahead for the predicted state before each update.
-fn closed_loop(scene: &Scene, world: &Rapier, decisions: usize, prepare: bool) -> usize {
+fn closed_loop(scene: &State, world: &Rapier, decisions: usize, prepare: bool) -> usize {
     let o = opts();
     let mut session = Session::new(scene.clone(), o.clone(), Rapier::default());
     let (mut state, mut ee) = (scene.clone(), scene.home());
@@ -95,7 +95,7 @@ fn a_warm_session_answers_as_a_fresh_next_in_another_world() {
 struct Counting(Rapier, AtomicUsize);
 
 impl Simulator for Counting {
-    fn push(&self, scene: &Scene, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
+    fn push(&self, scene: &State, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
         self.1.fetch_add(1, Ordering::Relaxed);
         self.0.push(scene, start, direction, distance)
     }

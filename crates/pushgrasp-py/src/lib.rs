@@ -4,7 +4,7 @@
 //! Planning runs with the GIL released; a panic is caught here and raised as
 //! `RuntimeError`, never unwound into Python.
 
-use pushgrasp_core::{math::Point, PlanOptions, Scene, Session};
+use pushgrasp_core::{math::Point, PlanOptions, Session, State};
 use pushgrasp_json::{JsonError, OptionsFor};
 use pushgrasp_physics::Rapier;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -146,7 +146,7 @@ fn document<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
 /// relative to the scene file, or to the working directory for a dict. Each unknown field
 /// is a `UserWarning` (`warnings.warn`), raised before the scene is validated, as the
 /// command line warns first: a typo is most often why a scene is invalid.
-fn read_scene(scene: &Bound<'_, PyAny>) -> PyResult<Scene> {
+fn read_scene(scene: &Bound<'_, PyAny>) -> PyResult<State> {
     let py = scene.py();
     let (text, dir, context) = if scene.is_instance_of::<PyDict>() {
         (to_value(scene, "")?.to_string(), PathBuf::from("."), None)
@@ -182,7 +182,7 @@ fn read_scene(scene: &Bound<'_, PyAny>) -> PyResult<Scene> {
         PyErr::warn(py, &category, &message, 1)?;
     }
     pushgrasp_json::resolve_urdf(&mut desc, |urdf| load_urdf(&dir, urdf)).map_err(bad)?;
-    Scene::new(&desc).map_err(|e| bad(JsonError::from(e)))
+    State::new(&desc).map_err(|e| bad(JsonError::from(e)))
 }
 
 fn load_urdf(dir: &Path, urdf: &str) -> std::io::Result<String> {

@@ -2,7 +2,7 @@
 //! `stuck`: `cargo run --release -p pushgrasp-testkit --example crowded -- N T FILL INSIDE SEED SIZE`
 //! (defaults 400 4 0.55 0.4 0 0.05: 400 cubes, four regions holding 110 each).
 
-use pushgrasp_core::{plan, KinematicModel, PlanOptions, Scene};
+use pushgrasp_core::{plan, KinematicModel, PlanOptions, State};
 use pushgrasp_testkit::crowded::{crowded, CrowdedParams};
 
 fn main() {
@@ -17,7 +17,7 @@ fn main() {
         size: get(5, 0.05),
         ..CrowdedParams::default()
     };
-    let scene = Scene::new(&crowded(&p).expect("a crowded scene")).expect("valid");
+    let scene = State::new(&crowded(&p).expect("a crowded scene")).expect("valid");
     let t0 = std::time::Instant::now();
     let opts = PlanOptions { grasp_only: true, record_time: false, ..PlanOptions::default() };
     let plan = plan(&scene, &opts, &KinematicModel);

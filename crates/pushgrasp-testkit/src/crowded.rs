@@ -180,7 +180,7 @@ pub fn crowded(p: &CrowdedParams) -> Result<SceneDesc, GenError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pushgrasp_core::Scene;
+    use pushgrasp_core::State;
 
     /// Valid scenes, the same for the same parameters, with the capacities and the share
     /// of objects inside the regions that the parameters ask for.
@@ -203,7 +203,7 @@ mod tests {
             };
             let desc = crowded(&p).unwrap();
             assert_eq!(desc, crowded(&p).unwrap());
-            let scene = Scene::new(&desc).unwrap();
+            let scene = State::new(&desc).unwrap();
             let area = scene.objects().iter().map(|o| scene.shapes()[o.shape].area()).sum::<Real>() / 150.0;
             for r in scene.regions() {
                 let held: usize = r.capacity.iter().sum();

@@ -6,7 +6,7 @@
 
 use pushgrasp_core::{
     is_sorted, plan, progress_eps, Action, Branching, ConvexPolygon, Cost, Isometry, ObjectDesc, Plan, PlanOptions,
-    Point, PushOptions, ReachDesc, Reachability, Real, RegionDesc, Scene, SceneDesc, ShapeDesc, Simulator, Status,
+    Point, PushOptions, ReachDesc, Reachability, Real, RegionDesc, SceneDesc, ShapeDesc, Simulator, State, Status,
     Vector, MAX_PENETRATION,
 };
 use rand::{Rng, SeedableRng};
@@ -16,7 +16,7 @@ use std::f64::consts::{PI, TAU};
 /// One fuzz case: a valid scene and the options to plan it with.
 #[derive(Clone, Debug)]
 pub(crate) struct Case {
-    pub scene: Scene,
+    pub scene: State,
     pub opts: PlanOptions,
 }
 
@@ -113,7 +113,7 @@ fn desc(regions: Vec<RegionDesc>, objects: Vec<ObjectDesc>, c: usize, annulus: [
     }
 }
 
-fn scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
+fn scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<State> {
     let t = rng.gen_range(1..=4usize);
     let c = rng.gen_range(1..=3usize);
     let n = rng.gen_range(1..=max_n);
@@ -143,7 +143,7 @@ fn scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
         polys.push(ConvexPolygon::new(&pts).ok()?);
         regions.push(RegionDesc { id: format!("r{j}"), polygon: poly, capacity: vec![1000; c] });
     }
-    let loose = |objects: &[ObjectDesc]| Scene::new(&desc(regions.clone(), objects.to_vec(), c, annulus)).is_ok();
+    let loose = |objects: &[ObjectDesc]| State::new(&desc(regions.clone(), objects.to_vec(), c, annulus)).is_ok();
     let mut objects: Vec<ObjectDesc> = Vec::new();
     let mut placed: Vec<ConvexPolygon> = Vec::new();
     let mut tries = 0;
@@ -214,7 +214,7 @@ fn scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
             regions[rng.gen_range(0..t)].capacity[k] += 1;
         }
     }
-    Scene::new(&desc(regions, objects, c, annulus)).ok()
+    State::new(&desc(regions, objects, c, annulus)).ok()
 }
 
 /// A plan that failed one of [`check`]'s checks.
@@ -264,7 +264,7 @@ pub struct FuzzFailure {
 /// fallback's moves (a tidy grasp leaves it no higher; a parking grasp raises it, and
 /// within 2T + 4 steps it is back at most where it was); the status says what the last
 /// state is.
-pub fn check(scene: &Scene, opts: &PlanOptions, plan: &Plan, physical: bool) -> Result<(), CheckError> {
+pub fn check(scene: &State, opts: &PlanOptions, plan: &Plan, physical: bool) -> Result<(), CheckError> {
     let mut state = scene.clone();
     let mut ee = scene.home();
     let mut j = Cost::of(scene).ok_or_else(|| wrong("no cost"))?.total;
@@ -399,7 +399,7 @@ pub fn run(seed: u64, max_n: usize, sim: &dyn Simulator, physical: bool) -> Resu
 
 /// The scene's poses with object `i` at `pose` (for tests of the checks).
 #[cfg(test)]
-fn moved(scene: &Scene, i: usize, pose: pushgrasp_core::Pose) -> Vec<pushgrasp_core::Pose> {
+fn moved(scene: &State, i: usize, pose: pushgrasp_core::Pose) -> Vec<pushgrasp_core::Pose> {
     let mut s = scene.poses().to_vec();
     s[i] = pose;
     s

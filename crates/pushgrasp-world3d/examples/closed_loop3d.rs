@@ -2,13 +2,13 @@
 //! `cargo run --release -p pushgrasp-world3d --example closed_loop3d -- SCENE [grasps]`
 //! prints the summary and, per push, J predicted and got and the moved objects' position
 //! errors. `DT=60` sets the physics rate (Hz), `QUIET=1` leaves out the pushes.
-use pushgrasp_core::{PlanOptions, Scene, Session};
+use pushgrasp_core::{PlanOptions, Session, State};
 use pushgrasp_world3d::*;
 fn main() {
     let path = std::env::args().nth(1).unwrap();
     let grasp_only = std::env::args().nth(2).is_some();
     let text = std::fs::read_to_string(path).unwrap();
-    let scene = Scene::new(&pushgrasp_json::parse_scene(&text).unwrap()).unwrap();
+    let scene = State::new(&pushgrasp_json::parse_scene(&text).unwrap()).unwrap();
     let dt: f64 = std::env::var("DT").ok().map(|v| v.parse().unwrap()).unwrap_or(120.0);
     let mut world = World::new(&scene, &WorldOptions { dt: 1.0 / dt, ..WorldOptions::default() }).unwrap();
     let opts = PlanOptions { record_time: false, grasp_only, ..PlanOptions::default() };

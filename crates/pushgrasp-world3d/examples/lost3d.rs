@@ -9,13 +9,13 @@ use pushgrasp_core::math::{Point, Real};
 use pushgrasp_core::Action;
 use pushgrasp_core::PlanOptions;
 use pushgrasp_core::Reachability;
-use pushgrasp_core::Scene;
 use pushgrasp_core::Session;
+use pushgrasp_core::State;
 use pushgrasp_world3d::execution::track_for;
 use pushgrasp_world3d::*;
 
 /// The largest margin (m, to 0.3) `reach_within` grants at `x`; -1 out of reach.
-fn margin(scene: &Scene, x: &Point) -> Real {
+fn margin(scene: &State, x: &Point) -> Real {
     let r = scene.reach();
     if !r.reach(x) {
         return -1.0;
@@ -32,7 +32,7 @@ fn margin(scene: &Scene, x: &Point) -> Real {
     lo
 }
 
-fn motion_push_z(scene: &Scene) -> Real {
+fn motion_push_z(scene: &State) -> Real {
     scene.reach().arm().map_or(0.02, |a| a.heights.push)
 }
 
@@ -44,7 +44,7 @@ fn main() {
     let dir = std::path::Path::new(&path).parent().unwrap().to_path_buf();
     pushgrasp_json::resolve_urdf(&mut desc, |u| std::fs::read_to_string(dir.join(u)).map_err(|e| e.to_string()))
         .unwrap();
-    let scene = Scene::new(&desc).unwrap();
+    let scene = State::new(&desc).unwrap();
     let mut world = World::new(&scene, &WorldOptions::default()).unwrap();
     let opts = PlanOptions {
         record_time: false,

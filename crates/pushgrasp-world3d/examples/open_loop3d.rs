@@ -3,12 +3,12 @@
 //! per step, the worst distance of an object from the plan's state after it, the worst
 //! tilt, and for a push the worst error of the 2D physics replayed from the 3D state before
 //! it (the push's own error, without the drift carried from earlier steps).
-use pushgrasp_core::{arm::MotionOptions, Action, Scene, Simulator};
+use pushgrasp_core::{arm::MotionOptions, Action, Simulator, State};
 use pushgrasp_world3d::track::Track;
 use pushgrasp_world3d::*;
 fn main() {
     let a: Vec<String> = std::env::args().collect();
-    let scene = Scene::new(&pushgrasp_json::parse_scene(&std::fs::read_to_string(&a[1]).unwrap()).unwrap()).unwrap();
+    let scene = State::new(&pushgrasp_json::parse_scene(&std::fs::read_to_string(&a[1]).unwrap()).unwrap()).unwrap();
     let plan = pushgrasp_json::parse_plan_bytes(&scene, &std::fs::read(&a[2]).unwrap()).unwrap();
     let mut world = World::new(&scene, &WorldOptions::default()).unwrap();
     let sim = pushgrasp_physics::Rapier::default();

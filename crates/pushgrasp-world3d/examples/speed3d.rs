@@ -2,7 +2,7 @@
 //! pushgrasp-world3d --example speed3d -- SCENE [MAX_ACTIONS]` plans and steps on one
 //! thread and times the world by this thread's CPU time (the machine may be shared), and
 //! prints simulated seconds per CPU second of world stepping.
-use pushgrasp_core::{PlanOptions, Scene, Session};
+use pushgrasp_core::{PlanOptions, Session, State};
 use pushgrasp_world3d::*;
 
 /// This thread's CPU seconds (utime + stime from /proc).
@@ -15,7 +15,7 @@ fn thread_cpu() -> f64 {
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
-    let scene = Scene::new(&pushgrasp_json::parse_scene(&std::fs::read_to_string(&a[1]).unwrap()).unwrap()).unwrap();
+    let scene = State::new(&pushgrasp_json::parse_scene(&std::fs::read_to_string(&a[1]).unwrap()).unwrap()).unwrap();
     let max: usize = a.get(2).map_or(1000, |v| v.parse().unwrap());
     let mut world = World::new(&scene, &WorldOptions::default()).unwrap();
     world.set_clock(thread_cpu);

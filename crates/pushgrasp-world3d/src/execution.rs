@@ -6,9 +6,9 @@ use crate::world::{Loss, World};
 use pushgrasp_core::arm::motion::step_motion;
 use pushgrasp_core::arm::{MotionError, MotionOptions};
 use pushgrasp_core::math::{Pose, Real};
-use pushgrasp_core::Scene;
 use pushgrasp_core::Session;
 use pushgrasp_core::Simulator;
+use pushgrasp_core::State;
 use pushgrasp_core::{is_sorted, Cost};
 use pushgrasp_core::{Action, Plan};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -76,7 +76,7 @@ pub struct Summary {
     /// Simulated seconds the world ran: arm motion and the settling after each step.
     pub simulated: Real,
     /// Closed loop: observed states whose contact overlaps were separated before planning
-    /// (`Scene::separated`), and the deepest overlap separated (m).
+    /// (`State::separated`), and the deepest overlap separated (m).
     pub separations: usize,
     pub deepest_separated: Real,
 }
@@ -106,7 +106,7 @@ impl Summary {
     }
 
     /// J and sortedness of the world's state, and what was lost and knocked.
-    fn finish(&mut self, world: &World, scene: &Scene) {
+    fn finish(&mut self, world: &World, scene: &State) {
         let state = state_of(scene, &world.poses());
         self.final_cost = Cost::of(&state).map_or(Real::INFINITY, |c| c.total);
         self.lost = world.losses();
@@ -119,14 +119,14 @@ impl Summary {
 
 /// The scene's problem with `poses` as its state, unchecked (J is defined for any poses,
 /// also where objects were lost).
-fn state_of(scene: &Scene, poses: &[Pose]) -> Scene {
+fn state_of(scene: &State, poses: &[Pose]) -> State {
     let mut s = scene.clone();
     s.set_poses(poses);
     s
 }
 
 /// J of `poses` in `scene`'s problem.
-pub fn cost_of(scene: &Scene, poses: &[Pose]) -> Real {
+pub fn cost_of(scene: &State, poses: &[Pose]) -> Real {
     Cost::of(&state_of(scene, poses)).map_or(Real::INFINITY, |c| c.total)
 }
 
@@ -148,7 +148,7 @@ fn act(world: &mut World, s: &mut Summary, action: &Action, track: &Track) {
 
 /// The world's track for `action` from where the tool is now: the arm's joint path
 /// (`step_motion` from its current joints), or the floating end effector's.
-pub fn track_for(world: &World, scene: &Scene, action: &Action, opts: &MotionOptions) -> Result<Track, MotionError> {
+pub fn track_for(world: &World, scene: &State, action: &Action, opts: &MotionOptions) -> Result<Track, MotionError> {
     match (scene.reach().arm(), world.arm(), world.joints()) {
         (Some(reach), Some(arm), Some(q)) => {
             let m = step_motion(reach, q, action, opts)?;
@@ -159,7 +159,7 @@ pub fn track_for(world: &World, scene: &Scene, action: &Action, opts: &MotionOpt
 }
 
 /// The world's heights for `action`: a grasp picks and places at its object's own top.
-fn acting_heights(world: &World, scene: &Scene, action: &Action) -> pushgrasp_core::arm::Heights {
+fn acting_heights(world: &World, scene: &State, action: &Action) -> pushgrasp_core::arm::Heights {
     let mut h = world.heights();
     if let Action::Grasp { object, .. } = action {
         h.grasp = scene.height(*object);
@@ -169,14 +169,14 @@ fn acting_heights(world: &World, scene: &Scene, action: &Action) -> pushgrasp_co
 
 /// Open loop: the plan's steps as written, each along its `joints` (arm scenes) or the
 /// floating end effector's path. A plan from a file must have been read against `scene`.
-pub fn open_loop(world: &mut World, scene: &Scene, plan: &Plan, opts: &MotionOptions) -> Summary {
+pub fn open_loop(world: &mut World, scene: &State, plan: &Plan, opts: &MotionOptions) -> Summary {
     open_loop_until(world, scene, plan, opts, &AtomicBool::new(false))
 }
 
 /// [`open_loop`], ending before the next step once `stop` is set.
 pub fn open_loop_until(
     world: &mut World,
-    scene: &Scene,
+    scene: &State,
     plan: &Plan,
     opts: &MotionOptions,
     stop: &AtomicBool,
@@ -188,7 +188,7 @@ pub fn open_loop_until(
 /// summary so far (`pushgrasp run`'s progress lines).
 pub fn open_loop_watched(
     world: &mut World,
-    scene: &Scene,
+    scene: &State,
     plan: &Plan,
     opts: &MotionOptions,
     stop: &AtomicBool,
@@ -234,7 +234,7 @@ pub fn open_loop_watched(
 /// scene state (an object lost: off the table, tipped over, out of reach), which stops
 /// the loop. Objects knocked but upright and in reach are simply planned on; footprints
 /// pressed into each other by contact (up to `MAX_SEPARATED_OVERLAP`) are separated by
-/// `Scene::separated` before the session sees them.
+/// `State::separated` before the session sees them.
 pub fn closed_loop<S: Simulator>(world: &mut World, session: &mut Session<S>, max_actions: usize) -> Summary {
     closed_loop_until(world, session, max_actions, &AtomicBool::new(false))
 }

@@ -5,7 +5,7 @@
 //!   objects with 25 cm to spare; an object beyond it falls and is lost.
 //! - **Objects**: dynamic prisms of their polygons (a cuboid for a rectangle, else the
 //!   prism's convex hull), each as tall as its own height (`objects[].height`,
-//!   `Scene::height`, through `world::object_height`); the cup takes an object at its
+//!   `State::height`, through `world::object_height`); the cup takes an object at its
 //!   own top, density 1000 kg/m^3, gravity. The
 //!   table's Coulomb friction is the scene's `friction`; between objects, and between
 //!   objects and the arm, the 2D prediction's 0.3 (rapier's combine rules give both exactly:

@@ -12,7 +12,7 @@ pub struct WorldOptions {
     /// Gravity, m/s^2, along -z.
     pub gravity: Real,
     /// Every object's height (m); `None`: each object's own (`objects[].height`,
-    /// `Scene::height`).
+    /// `State::height`).
     pub height: Option<Real>,
     /// Objects' density, kg/m^3 (a 5 cm cube of 1000 weighs 125 g).
     pub density: Real,

@@ -7,7 +7,7 @@ use nalgebra::{Translation3, UnitQuaternion};
 use pushgrasp_core::arm::{Arm, Heights};
 use pushgrasp_core::math::{Isometry3r, Point, Point3r, Pose, Real, Vector3r};
 use pushgrasp_core::ConvexPolygon;
-use pushgrasp_core::Scene;
+use pushgrasp_core::State;
 use pushgrasp_core::{Reach, Reachability};
 use rapier3d_f64::prelude::*;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
@@ -160,8 +160,8 @@ fn rectangle(v: &[Point]) -> Option<(Point, Real, Real, Real)> {
 }
 
 /// Object `i`'s height in the world: `WorldOptions::height` if set, else the scene's
-/// (`objects[i].height`, `Scene::height`). The one place that reads it.
-pub fn object_height(scene: &Scene, options: &WorldOptions, i: usize) -> Real {
+/// (`objects[i].height`, `State::height`). The one place that reads it.
+pub fn object_height(scene: &State, options: &WorldOptions, i: usize) -> Real {
     options.height.unwrap_or_else(|| scene.height(i))
 }
 
@@ -182,7 +182,7 @@ fn link_frames(arm: &Arm, q: &[Real]) -> Vec<Isometry3r> {
 impl World {
     /// The world of `scene` as given: objects at rest on the table, the arm (or floating
     /// end effector) with its tool at `robot.home` at `transit_z`.
-    pub fn new(scene: &Scene, options: &WorldOptions) -> Result<World, WorldError> {
+    pub fn new(scene: &State, options: &WorldOptions) -> Result<World, WorldError> {
         let params = IntegrationParameters {
             dt: options.dt,
             num_solver_iterations: std::num::NonZeroUsize::new(options.solver_iterations.max(1)).expect("at least one"),
@@ -246,7 +246,7 @@ impl World {
 
     /// The table: a slab whose top is z = 0 over everything the scene has (reach, regions,
     /// objects) and 25 cm more; an object beyond its edge falls.
-    fn add_table(&mut self, scene: &Scene) {
+    fn add_table(&mut self, scene: &State) {
         let (mut lo, mut hi) = scene.reach().bounds();
         let mut grow = |p: &Point| {
             lo = Point::new(lo.x.min(p.x), lo.y.min(p.y));
@@ -274,7 +274,7 @@ impl World {
     }
 
     /// The objects: prisms of their polygons, `height` tall, standing on the table.
-    fn add_objects(&mut self, scene: &Scene) {
+    fn add_objects(&mut self, scene: &State) {
         for (i, (o, pose)) in scene.objects().iter().zip(scene.poses()).enumerate() {
             let h = self.height[i];
             let polygon = scene.shapes()[o.shape].clone();

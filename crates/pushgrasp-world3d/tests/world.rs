@@ -6,8 +6,8 @@ use pushgrasp_core::arm::motion::{home_joints, step_motion};
 use pushgrasp_core::arm::MotionOptions;
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
 use pushgrasp_core::Action;
-use pushgrasp_core::Scene;
 use pushgrasp_core::Session;
+use pushgrasp_core::State;
 use pushgrasp_core::{generate, generate_tx90, GenParams};
 use pushgrasp_core::{plan, PlanOptions};
 use pushgrasp_physics::Rapier;
@@ -29,8 +29,8 @@ const COLUMN: &str = r#"{"format": "pushgrasp-scene/1", "categories": 1,
   "robot": {"base": [0.0, 0.0], "reach": {"annulus": [0.2, 1.2]}, "home": [0.0, 0.4]},
   "pusher": {"width": 0.08, "thickness": 0.02}}"#;
 
-fn scene(text: &str) -> Scene {
-    Scene::new(&pushgrasp_json::parse_scene(text).expect("parses")).expect("valid")
+fn scene(text: &str) -> State {
+    State::new(&pushgrasp_json::parse_scene(text).expect("parses")).expect("valid")
 }
 
 fn dist(a: &Pose, b: &Pose) -> Real {
@@ -83,7 +83,7 @@ fn a_bar_push_moves_a_column_of_three_cubes() {
 #[test]
 fn no_link_passes_through_the_table() {
     let desc = generate_tx90(&GenParams { n: 12, seed: 3, ..GenParams::default() }).expect("fits");
-    let s = Scene::new(&desc).expect("valid");
+    let s = State::new(&desc).expect("valid");
     let p = plan(&s, &PlanOptions { record_time: false, ..PlanOptions::default() }, &Rapier::default());
     let world = World::new(&s, &WorldOptions::default()).expect("world");
     let mut lowest = Real::INFINITY;
@@ -118,7 +118,7 @@ fn no_link_passes_through_the_table() {
 #[test]
 fn open_loop_matches_the_2d_prediction() {
     let desc = generate_tx90(&GenParams { n: 8, seed: 1, ..GenParams::default() }).expect("fits");
-    let s = Scene::new(&desc).expect("valid");
+    let s = State::new(&desc).expect("valid");
     for grasp_only in [true, false] {
         let opts = PlanOptions { grasp_only, record_time: false, ..PlanOptions::default() };
         let p = plan(&s, &opts, &Rapier::default());
@@ -171,7 +171,7 @@ fn open_loop_matches_the_2d_prediction() {
     }
 }
 
-fn closed(s: &Scene, grasp_only: bool) -> (pushgrasp_world3d::Summary, Vec<pushgrasp_world3d::Frame>) {
+fn closed(s: &State, grasp_only: bool) -> (pushgrasp_world3d::Summary, Vec<pushgrasp_world3d::Frame>) {
     let mut world = World::new(s, &WorldOptions::default()).expect("world");
     world.record_frames(true);
     let opts = PlanOptions { grasp_only, record_time: false, ..PlanOptions::default() };
@@ -183,7 +183,7 @@ fn closed(s: &Scene, grasp_only: bool) -> (pushgrasp_world3d::Summary, Vec<pushg
 #[test]
 fn closed_loop_sorts_a_small_arm_scene() {
     let desc = generate_tx90(&GenParams { n: 10, seed: 2, ..GenParams::default() }).expect("fits");
-    let s = Scene::new(&desc).expect("valid");
+    let s = State::new(&desc).expect("valid");
     let (sum, frames) = closed(&s, false);
     assert!(sum.solved, "not sorted: {:?}, J = {}", sum.ending, sum.final_cost);
     assert!(sum.lost.is_empty(), "lost {:?}", sum.lost);
@@ -197,7 +197,7 @@ fn closed_loop_sorts_a_small_arm_scene() {
 #[test]
 fn closed_loop_sorts_a_small_annulus_scene_deterministically() {
     let desc = generate(&GenParams { n: 10, seed: 4, ..GenParams::default() }).expect("generates");
-    let s = Scene::new(&desc).expect("valid");
+    let s = State::new(&desc).expect("valid");
     let (a, fa) = closed(&s, false);
     assert!(a.solved, "not sorted: {:?}, J = {}", a.ending, a.final_cost);
     assert!(a.lost.is_empty());
@@ -285,7 +285,7 @@ fn two_centimetre_cubes_stay_upright_through_a_push_at_half_their_height() {
 #[test]
 fn a_sixty_cube_tx90_scene_sorts_closed_loop_in_3d() {
     let p = GenParams { n: 60, size: 0.02, seed: 1, ..GenParams::default() };
-    let s = Scene::new(&generate_tx90(&p).expect("fits")).expect("valid");
+    let s = State::new(&generate_tx90(&p).expect("fits")).expect("valid");
     let mut world = World::new(&s, &WorldOptions::default()).expect("world");
     let opts = PlanOptions {
         record_time: false,

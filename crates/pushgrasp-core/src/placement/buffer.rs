@@ -8,10 +8,10 @@ use crate::math::{Point, Pose, Real, Vector};
 use crate::obstacles::Obstacles;
 use crate::polygon::ConvexPolygon;
 use crate::reach::Reachability;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// Per region, the distance to its nearest other region (+inf alone).
-pub(crate) fn region_separations(scene: &Scene) -> Vec<Real> {
+pub(crate) fn region_separations(scene: &State) -> Vec<Real> {
     let t = scene.regions().len();
     let compute = || {
         (0..t)
@@ -23,7 +23,7 @@ pub(crate) fn region_separations(scene: &Scene) -> Vec<Real> {
             })
             .collect()
     };
-    // The regions alone decide them: once per problem (`problem_cache.rs`).
+    // The regions alone decide them: once per problem (`scene_cache.rs`).
     scene.cache().separations(compute).to_vec()
 }
 
@@ -42,13 +42,13 @@ pub(crate) struct BufferGrid {
 }
 
 impl BufferGrid {
-    pub(crate) fn new(scene: &Scene, shape: &ConvexPolygon, opts: &PlacementOptions) -> Option<BufferGrid> {
+    pub(crate) fn new(scene: &State, shape: &ConvexPolygon, opts: &PlacementOptions) -> Option<BufferGrid> {
         BufferGrid::with_sep(scene, shape, opts, region_separations(scene))
     }
 
     /// [`BufferGrid::new`], given [`region_separations`].
     pub(crate) fn with_sep(
-        scene: &Scene,
+        scene: &State,
         shape: &ConvexPolygon,
         opts: &PlacementOptions,
         sep: Vec<Real>,
@@ -94,7 +94,7 @@ impl BufferGrid {
 /// nearer to each region than any other region is (the strict condition) when such places
 /// exist, else simply the free places nearest to all regions. At most `max_buffers`.
 pub(crate) fn buffer_candidates(
-    scene: &Scene,
+    scene: &State,
     obstacles: &Obstacles,
     shape: &ConvexPolygon,
     opts: &PlacementOptions,
@@ -118,7 +118,7 @@ pub(crate) fn buffer_candidates(
 /// (`rearrange.rs`) looks past the `max_buffers` nearest for places that block no goal
 /// still to be filled, which in a dense arrangement lie beyond it.
 pub(crate) fn free_buffers(
-    scene: &Scene,
+    scene: &State,
     obstacles: &Obstacles,
     shape: &ConvexPolygon,
     opts: &PlacementOptions,
@@ -130,9 +130,9 @@ pub(crate) fn free_buffers(
 }
 
 /// `shape`'s ranked buffer sample poses ([`buffer_pool`]). They depend on the regions, the
-/// reach and the shape alone: ranked once per problem (`problem_cache.rs`); only which are
+/// reach and the shape alone: ranked once per problem (`scene_cache.rs`); only which are
 /// free is the state's.
-fn ranked_pool(scene: &Scene, shape: &ConvexPolygon, opts: &PlacementOptions) -> std::sync::Arc<Vec<Pose>> {
+fn ranked_pool(scene: &State, shape: &ConvexPolygon, opts: &PlacementOptions) -> std::sync::Arc<Vec<Pose>> {
     match scene.shape_index(shape) {
         Some(s) => scene.cache().pool(s, opts.clearance, opts.buffer_samples, || buffer_pool(scene, shape, opts)),
         None => std::sync::Arc::new(buffer_pool(scene, shape, opts)),
@@ -141,7 +141,7 @@ fn ranked_pool(scene: &Scene, shape: &ConvexPolygon, opts: &PlacementOptions) ->
 
 /// Buffer sample poses for `shape`, best first: the strict ones if any, else the others,
 /// by their largest distance to a region.
-fn buffer_pool(scene: &Scene, shape: &ConvexPolygon, opts: &PlacementOptions) -> Vec<Pose> {
+fn buffer_pool(scene: &State, shape: &ConvexPolygon, opts: &PlacementOptions) -> Vec<Pose> {
     let Some(grid) = BufferGrid::new(scene, shape, opts) else {
         return Vec::new();
     };

@@ -1,7 +1,7 @@
 //! The candidate set of placements for one shape, and the settings that shape it.
 
 use crate::math::{Pose, Real};
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// Placement settings.
 #[derive(Clone, Debug)]
@@ -56,7 +56,7 @@ impl Placements {
 
     /// The distance from candidate `c`'s reference point to region `j` (computed when
     /// asked: most candidates' distances to other regions never matter).
-    pub fn dist(&self, scene: &Scene, c: usize, j: usize) -> Real {
+    pub fn dist(&self, scene: &State, c: usize, j: usize) -> Real {
         if self.region[c] == Some(j) {
             0.0
         } else {

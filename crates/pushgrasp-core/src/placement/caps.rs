@@ -75,8 +75,8 @@ impl FallbackCaps {
 /// own category and holding the next one's 5 cm box (a k-cycle, case III-B of the
 /// appendix); the reach a ring about (0, -10) of half-width `ring`.
 #[cfg(test)]
-pub(crate) fn cycle_row(k: usize, ring: crate::math::Real) -> crate::scene::Scene {
-    use crate::scene::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+pub(crate) fn cycle_row(k: usize, ring: crate::math::Real) -> crate::scene::State {
+    use crate::scene::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc, State};
     let one = |c: usize| (0..k).map(|cc| i64::from(cc == c)).collect::<Vec<_>>();
     use crate::math::Real;
     let x0 = -0.07 * k as Real / 2.0;
@@ -100,7 +100,7 @@ pub(crate) fn cycle_row(k: usize, ring: crate::math::Real) -> crate::scene::Scen
             height: None,
         })
         .collect();
-    Scene::new(&SceneDesc {
+    State::new(&SceneDesc {
         categories: k as i64,
         objects,
         regions,

@@ -14,7 +14,7 @@ use crate::math::{perp, unit, Point, Pose, Real, Vector};
 use crate::obstacles::Obstacles;
 use crate::polygon::ConvexPolygon;
 use crate::reach::Reachability;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// Extra spacing of the cells beyond the clearance (m): neighbouring footprints are then
 /// clear by more than rounding.
@@ -56,7 +56,7 @@ pub(crate) struct Cells {
 }
 
 impl Cells {
-    pub(crate) fn new(scene: &Scene, obstacles: &Obstacles, gap: Real) -> Cells {
+    pub(crate) fn new(scene: &State, obstacles: &Obstacles, gap: Real) -> Cells {
         let fits: Vec<Fit> = scene
             .shapes()
             .iter()
@@ -122,13 +122,13 @@ impl Cells {
     }
 
     /// Object `k` set down at `(region, cell)`.
-    fn pose_of(&self, scene: &Scene, k: usize, (j, c): (usize, usize)) -> Pose {
+    fn pose_of(&self, scene: &State, k: usize, (j, c): (usize, usize)) -> Pose {
         self.pose(scene.objects()[k].shape, j, c)
     }
 
     /// The cell of the region holding object `k`'s reference point whose pose its footprint
     /// lies within [`SETTLE`] of, if any.
-    fn settled_on(&self, scene: &Scene, k: usize) -> Option<(usize, usize)> {
+    fn settled_on(&self, scene: &State, k: usize) -> Option<(usize, usize)> {
         let (o, at) = (&scene.objects()[k], scene.pose(k));
         let j = scene.region_of(&at.point())?;
         let shape = &scene.shapes()[o.shape];
@@ -163,7 +163,7 @@ impl Cells {
 
 /// The lattice of region `j` at `angle` for `w x h` boxes, centred in the region's extent,
 /// before its cells are tested.
-fn grid(scene: &Scene, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> Lattice {
+fn grid(scene: &State, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> Lattice {
     let region = &scene.regions()[j].polygon;
     let (u, v) = (unit(angle), perp(&unit(angle)));
     let (mut su, mut sv) = (w + gap + SLACK, h + gap + SLACK);
@@ -190,7 +190,7 @@ fn grid(scene: &Scene, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> La
 
 /// The cells of region `j` for a grid at `angle`: boxes wholly inside the region by half
 /// the clearance, with reachable centres.
-fn cells(scene: &Scene, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> RegionCells {
+fn cells(scene: &State, j: usize, angle: Real, w: Real, h: Real, gap: Real) -> RegionCells {
     let region = &scene.regions()[j].polygon;
     let (u, v) = (unit(angle), perp(&unit(angle)));
     let g = grid(scene, j, angle, w, h, gap);
@@ -252,7 +252,7 @@ mod tests {
         let mut s = crate::scene::boxes_scene(0.05, &[[0.0, 1.2, 0.0]], region, [0.1, 2.0]);
         let lat = Cells::new(&s, &Obstacles::new(&s), 0.002);
         let exact = lat.pose(0, 0, 3);
-        let at = |s: &mut Scene, dx: Real, turn: Real| {
+        let at = |s: &mut State, dx: Real, turn: Real| {
             s.set_pose(0, Pose::new(exact.x + dx, exact.y, exact.theta + turn));
             super::super::potential(s, 0.002)
         };

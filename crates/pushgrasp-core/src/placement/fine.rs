@@ -9,7 +9,7 @@ use crate::math::{perp, Point, Pose, Real, Vector};
 use crate::obstacles::Obstacles;
 use crate::polygon::ConvexPolygon;
 use crate::reach::Reachability;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// Orientations per position of the fine searches (the fine search, the best fit and the
 /// overhang): every eighth of a half turn, 22.5 degrees apart. A box, the commonest shape,
@@ -65,7 +65,7 @@ pub(crate) const FINE_CELLS: Real = 16.0;
 /// The fine search's positions `lo + (a, b) step`, `0 <= a <= nx`, `0 <= b <= ny`, over the
 /// region's bounding box; beyond `FINE_CELLS` grids' worth (a huge region, a tiny object)
 /// the box is first clipped to the reach's bounding square, then the step widened to fit.
-pub(crate) fn fine_grid(scene: &Scene, region: &ConvexPolygon, step: Real) -> (Point, Real, i64, i64) {
+pub(crate) fn fine_grid(scene: &State, region: &ConvexPolygon, step: Real) -> (Point, Real, i64, i64) {
     let most = FINE_CELLS * max_cells(scene);
     let (mut lo, mut hi) = region.aabb();
     let count = |lo: &Point, hi: &Point, step: Real| ((hi.x - lo.x) / step + 1.0) * ((hi.y - lo.y) / step + 1.0);
@@ -93,7 +93,7 @@ pub(crate) fn fine_grid(scene: &Scene, region: &ConvexPolygon, step: Real) -> (P
 /// set down with that clearance to its neighbours too when it is below the options' (down
 /// to touching: the contract lets objects touch).
 pub(crate) fn best_fit(
-    scene: &Scene,
+    scene: &State,
     obstacles: &Obstacles,
     shape: &ConvexPolygon,
     j: usize,
@@ -102,7 +102,7 @@ pub(crate) fn best_fit(
     out: &mut Placements,
 ) {
     let region = &scene.regions()[j].polygon;
-    // The region and the shape alone decide the fit: once per problem (`problem_cache.rs`).
+    // The region and the shape alone decide the fit: once per problem (`scene_cache.rs`).
     let fit = || {
         turns(theta0)
             .filter_map(|theta| {
@@ -140,7 +140,7 @@ pub(crate) const TIGHT_STEPS: usize = 12;
 /// comes nearer the box's middle than the footprint's inradius less the box's half
 /// diagonal (it then lies under the footprint wherever it is centred).
 pub(crate) fn tight_fit(
-    scene: &Scene,
+    scene: &State,
     obstacles: &Obstacles,
     shape: &ConvexPolygon,
     j: usize,
@@ -226,7 +226,7 @@ fn deepest_centre(inset: &Inset) -> Option<(Vector, Real)> {
 /// a cluttered start), a finer search: positions a quarter of the object's smallest width
 /// apart, eight orientations, until `max_fine` free placements are found.
 pub(crate) fn fine_search(
-    scene: &Scene,
+    scene: &State,
     obstacles: &Obstacles,
     shape: &ConvexPolygon,
     j: usize,
@@ -245,7 +245,7 @@ pub(crate) fn fine_search(
         })
         .fold(Real::INFINITY, Real::min);
     // The poses inside the region depend on it and the shape alone: listed once per
-    // problem (`problem_cache.rs`), each with its position's number, in `grid_poses`' order.
+    // problem (`scene_cache.rs`), each with its position's number, in `grid_poses`' order.
     let inside = || {
         let grid = fine_grid(scene, region, (width * opts.fine_step).max(1e-3));
         grid_poses(grid, theta0)
@@ -271,7 +271,7 @@ mod tests {
     use super::*;
 
     /// One 5 mm object and one region; the reach is an annulus of radius 2 m about (0, 0).
-    fn scene(polygon: Vec<[Real; 2]>) -> Scene {
+    fn scene(polygon: Vec<[Real; 2]>) -> State {
         crate::scene::boxes_scene(0.005, &[[0.0, 0.5, 0.0]], polygon, [0.1, 2.0])
     }
 

@@ -5,7 +5,7 @@ use crate::math::{Pose, Real, Vector};
 use crate::obstacles::Obstacles;
 use crate::polygon::ConvexPolygon;
 use crate::reach::Reachability;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// Where a turned footprint may be centred in a region: wholly inside it by `margin`, its
 /// centre inside too. For every edge, the centre's distance to the edge's line must cover
@@ -43,7 +43,7 @@ impl Inset {
 
 /// Tests one footprint of `shape` at `pose`; returns the blocker state if usable.
 pub(crate) fn fits(
-    scene: &Scene,
+    scene: &State,
     obstacles: &Obstacles,
     shape: &ConvexPolygon,
     pose: &Pose,
@@ -71,7 +71,7 @@ pub(crate) fn usable(hits: &[usize]) -> Option<Option<usize>> {
 /// Whether `shape` may be set down at `pose` for object `i`: reachable, and touching no
 /// object but `i` (the test of every move that puts one given object down).
 pub(crate) fn fits_for(
-    scene: &Scene,
+    scene: &State,
     obstacles: &Obstacles,
     shape: &ConvexPolygon,
     pose: &Pose,

@@ -11,11 +11,11 @@ use crate::math::{perp, unit, Pose, Real};
 use crate::obstacles::Obstacles;
 use crate::polygon::ConvexPolygon;
 use crate::reach::Reachability;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// Free placements of `shape` inside region `j`.
 pub(crate) fn region_candidates(
-    scene: &Scene,
+    scene: &State,
     obstacles: &Obstacles,
     shape: &ConvexPolygon,
     j: usize,
@@ -108,11 +108,11 @@ mod tests {
     use crate::placement::lattice::MIN_GRID_CELLS;
 
     /// One 5 mm object and one region; the reach is an annulus of radius 2 m about (0, 0).
-    fn scene(polygon: Vec<[Real; 2]>) -> Scene {
+    fn scene(polygon: Vec<[Real; 2]>) -> State {
         crate::scene::boxes_scene(0.005, &[[0.0, 0.5, 0.0]], polygon, [0.1, 2.0])
     }
 
-    fn grid(scene: &Scene) -> Placements {
+    fn grid(scene: &State) -> Placements {
         let mut out = Placements::default();
         region_candidates(scene, &Obstacles::new(scene), &scene.shapes()[0], 0, &PlacementOptions::default(), &mut out);
         out

@@ -6,7 +6,7 @@ use crate::math::{perp, unit, Point, Real, Vector};
 use crate::obstacles::{compressed_rows, Obstacles};
 use crate::polygon::ConvexPolygon;
 use crate::reach::Reachability;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// The most grid cells per region and orientation, at least (8 per object above this).
 pub(crate) const MIN_GRID_CELLS: usize = 4096;
@@ -102,7 +102,7 @@ pub(crate) fn tight_box_rotation(shape: &ConvexPolygon) -> Real {
 }
 
 /// The most cells a region's grid may have, per orientation.
-pub(crate) fn max_cells(scene: &Scene) -> Real {
+pub(crate) fn max_cells(scene: &State) -> Real {
     (8 * scene.objects().len()).max(MIN_GRID_CELLS) as Real
 }
 
@@ -110,7 +110,7 @@ pub(crate) fn max_cells(scene: &Scene) -> Real {
 /// grid of `cell_area` cells over it would exceed the cap (only then, so that ordinary
 /// grids stay centred on their region).
 pub(crate) fn bounded_extent(
-    scene: &Scene,
+    scene: &State,
     (u0, u1): (Real, Real),
     (v0, v1): (Real, Real),
     u: &Vector,
@@ -155,7 +155,7 @@ mod tests {
         ) {
             use crate::generate::{generate, GenParams, Shapes};
             let p = GenParams { n, shapes: Shapes::Mixed, seed, ..GenParams::default() };
-            let scene = Scene::new(&generate(&p).unwrap()).unwrap();
+            let scene = State::new(&generate(&p).unwrap()).unwrap();
             let obstacles = Obstacles::new(&scene);
             let (u, v) = (unit(angle), perp(&unit(angle)));
             // The lattice over one object, so that cells near objects are the common case.

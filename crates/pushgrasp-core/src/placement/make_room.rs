@@ -32,7 +32,7 @@ use crate::math::{Pose, Real};
 use crate::obstacles::Obstacles;
 use crate::plan::Action;
 use crate::reach::Reachability;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// A move of the fallback: object `object` set down at `to`, leaving J = `cost_after`.
 #[derive(Clone, Debug)]
@@ -54,7 +54,7 @@ struct Move {
 /// move if one exists, else a tidy move (at most `caps.most_tries` tried); `None` when neither exists. `spent` is what a move
 /// costs from where the arm is (J_rate's denominator: transit or seconds).
 pub(crate) fn make_room(
-    scene: &Scene,
+    scene: &State,
     cost: &Cost,
     spent: &dyn Fn(&Action) -> Real,
     gap: Real,
@@ -67,13 +67,13 @@ pub(crate) fn make_room(
 /// [`make_room`], a tidy move's J re-solved by `resolve` (`cost::cost`; a test
 /// passes another to see where the tries stop).
 fn make_room_with(
-    scene: &Scene,
+    scene: &State,
     cost: &Cost,
     spent: &dyn Fn(&Action) -> Real,
     gap: Real,
     parked: &[bool],
     caps: &FallbackCaps,
-    resolve: &dyn Fn(&Scene) -> Real,
+    resolve: &dyn Fn(&State) -> Real,
 ) -> Option<RoomMove> {
     let t = scene.regions().len();
     let n = scene.objects().len();
@@ -191,7 +191,7 @@ fn make_room_with(
 
 /// V of the module's header: over objects whose reference point lies in a region but not
 /// on one of its cells, 1 + the number of that region's cells they block.
-pub(crate) fn potential(scene: &Scene, gap: Real) -> usize {
+pub(crate) fn potential(scene: &State, gap: Real) -> usize {
     let obstacles = Obstacles::new(scene);
     let lat = Cells::new(scene, &obstacles, gap);
     (0..scene.objects().len())
@@ -213,7 +213,7 @@ mod tests {
     /// A 5 cm box of category 0 askew (turned 0.4) in a 50 cm region of its own with
     /// room for hundreds of cells, and one of category 1 outside a region too narrow for
     /// any cell: J > 0, no progress move, a tidy move to any of the big region's cells.
-    fn askew_and_stranded() -> Scene {
+    fn askew_and_stranded() -> State {
         let b = |id: &str, category, pose| ObjectDesc {
             id: id.into(),
             category,
@@ -221,7 +221,7 @@ mod tests {
             pose,
             height: None,
         };
-        Scene::new(&SceneDesc {
+        State::new(&SceneDesc {
             categories: 2,
             objects: vec![b("askew", 0, [0.02, 1.03, 0.4]), b("stranded", 1, [0.0, 1.5, 0.0])],
             regions: vec![
@@ -260,7 +260,7 @@ mod tests {
         let real = make_room(&scene, &cost, &spent, gap, &parked, &FallbackCaps::DEFAULT).expect("a tidy move");
         assert_eq!((real.object, real.region), (0, Some(0)), "{real:?}");
         let tries = std::cell::Cell::new(0usize);
-        let rising = |s: &Scene| {
+        let rising = |s: &State| {
             tries.set(tries.get() + 1);
             if tries.get() <= 64 {
                 Real::INFINITY

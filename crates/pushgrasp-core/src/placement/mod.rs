@@ -35,7 +35,7 @@ mod park;
 
 use crate::obstacles::Obstacles;
 use crate::polygon::ConvexPolygon;
-use crate::scene::Scene;
+use crate::scene::State;
 use buffer::buffer_candidates;
 use grid::region_candidates;
 
@@ -51,7 +51,7 @@ pub(crate) use park::{park_candidates, parked};
 
 /// Every candidate for `shape`: each region's, then buffer locations, which only matter
 /// when some region has no room that is free for every object (appendix, case III-B).
-pub fn placements(scene: &Scene, obstacles: &Obstacles, shape: &ConvexPolygon, opts: &PlacementOptions) -> Placements {
+pub fn placements(scene: &State, obstacles: &Obstacles, shape: &ConvexPolygon, opts: &PlacementOptions) -> Placements {
     let mut out = Placements::default();
     for j in 0..scene.regions().len() {
         region_candidates(scene, obstacles, shape, j, opts, &mut out);

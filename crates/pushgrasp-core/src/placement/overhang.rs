@@ -10,7 +10,7 @@ use crate::cost::Cost;
 use crate::math::{Point, Pose, Real, Vector};
 use crate::obstacles::Obstacles;
 use crate::plan::Action;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// The last resort when neither a progress nor a tidy move nor parking helps (issue 15):
 /// a misplaced object set down with its reference point at least [`SETTLE`] inside its
@@ -27,7 +27,7 @@ use crate::scene::Scene;
 /// that far inside and free gets no overhang. The scan stops at `caps.overhang_free` free
 /// poses.
 pub(crate) fn overhang(
-    scene: &Scene,
+    scene: &State,
     cost: &Cost,
     spent: &dyn Fn(&Action) -> Real,
     gap: Real,

@@ -10,12 +10,12 @@ use crate::cost::Cost;
 use crate::math::{Pose, Real};
 use crate::obstacles::Obstacles;
 use crate::reach::Reachability;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// Which objects are parked: set down by the buffer fallback at a buffer sample pose
 /// ([`BufferGrid`], which depends on the regions and the shape only, so the answer needs
 /// no memory of the plan).
-pub(crate) fn parked(scene: &Scene, opts: &PlacementOptions) -> Vec<bool> {
+pub(crate) fn parked(scene: &State, opts: &PlacementOptions) -> Vec<bool> {
     let sep = region_separations(scene);
     let mut grids: Vec<Option<Option<BufferGrid>>> = (0..scene.shapes().len()).map(|_| None).collect();
     scene
@@ -44,7 +44,7 @@ pub(crate) fn parked(scene: &Scene, opts: &PlacementOptions) -> Vec<bool> {
 /// takes one, because parking raises the true J. At most `caps.park_objects` objects,
 /// each with up to `caps.park_spots` spots by each of two orders.
 pub(crate) fn park_candidates(
-    scene: &Scene,
+    scene: &State,
     cost: &Cost,
     opts: &PlacementOptions,
     caps: &FallbackCaps,

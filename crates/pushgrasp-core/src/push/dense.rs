@@ -155,7 +155,7 @@ pub(crate) fn plan(setup: &Setup, step: Real) -> PushChoice {
 /// (shape-cast gaps): the objects it moves with their displacement along `direction`,
 /// and the reduction of J with the assignment fixed.
 pub fn predict(
-    scene: &crate::scene::Scene,
+    scene: &crate::scene::State,
     cost: &crate::cost::Cost,
     direction: Vector,
     start: crate::math::Point,
@@ -186,7 +186,7 @@ mod tests {
     use super::*;
     use crate::cost::Cost;
     use crate::generate::{generate, GenParams, Labels, Shapes};
-    use crate::scene::Scene;
+    use crate::scene::State;
 
     /// A visited placement, bit for bit.
     type Key = (usize, u64, u64, u64, Vec<usize>, Vec<u64>);
@@ -242,7 +242,7 @@ mod tests {
                 seed,
                 ..GenParams::default()
             };
-            let scene = Scene::new(&generate(&p).unwrap()).unwrap();
+            let scene = State::new(&generate(&p).unwrap()).unwrap();
             let cost = Cost::of(&scene).unwrap();
             let setup = Setup::new(&scene, &cost, 8);
             let mut visited = Vec::new();

@@ -238,7 +238,7 @@ mod tests {
     use crate::generate::{generate, GenParams, Labels, Shapes};
     use crate::push::exact::choose;
     use crate::push::Push;
-    use crate::scene::Scene;
+    use crate::scene::State;
 
     /// Pruning by bounds keeps exactly the pushes an exhaustive evaluation of every
     /// candidate ranks first: P, every P_j, and the runners-up (by model reduction).
@@ -247,7 +247,7 @@ mod tests {
         for seed in 0..12 {
             let desc = generate(&GenParams { n: 30, regions: 2 + (seed as usize % 3), seed, ..GenParams::default() })
                 .expect("scene");
-            let scene = Scene::new(&desc).expect("valid");
+            let scene = State::new(&desc).expect("valid");
             let cost = Cost::of(&scene).expect("feasible");
             let setup = Setup::new(&scene, &cost, 8);
             let cands = enumerate(&setup, scene.pusher(), false);
@@ -293,7 +293,7 @@ mod tests {
                 ..GenParams::default()
             };
             let Ok(desc) = generate(&params) else { continue };
-            let scene = Scene::new(&desc).expect("valid");
+            let scene = State::new(&desc).expect("valid");
             let cost = Cost::of(&scene).expect("feasible");
             if cost.total <= 0.0 {
                 continue;

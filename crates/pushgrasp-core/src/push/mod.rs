@@ -19,12 +19,12 @@ mod setup;
 mod sweep;
 
 use crate::cost::Cost;
-use crate::scene::Scene;
+use crate::scene::State;
 pub use dense::predict;
 pub use setup::{Push, PushChoice, PushOptions, PushSearch};
 
 /// Computes P and every P_j for the scene's state, whose cost is `cost`.
-pub fn plan_pushes(scene: &Scene, cost: &Cost, opts: &PushOptions) -> PushChoice {
+pub fn plan_pushes(scene: &State, cost: &Cost, opts: &PushOptions) -> PushChoice {
     let t = scene.regions().len();
     if scene.objects().is_empty() || cost.total <= 0.0 || opts.directions == 0 {
         return PushChoice { overall: None, per_region: vec![None; t], runners_up: Vec::new() };

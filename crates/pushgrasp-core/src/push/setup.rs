@@ -8,7 +8,7 @@ use crate::polygon::ConvexPolygon;
 use crate::push::model::Frame;
 #[cfg(test)]
 use crate::reach::Reachability;
-use crate::scene::Scene;
+use crate::scene::State;
 
 /// How pushes are searched.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -107,7 +107,7 @@ pub(crate) trait Ordered {
 
 /// The push planner's shared setup: placed polygons, the assignment, reach limits.
 pub(crate) struct Setup<'a> {
-    pub scene: &'a Scene,
+    pub scene: &'a State,
     pub cost: &'a Cost,
     pub polygons: Vec<ConvexPolygon>,
     pub frames: Vec<Frame>,
@@ -133,7 +133,7 @@ fn ray_distance(poly: &ConvexPolygon, o: &Point, d: &Vector) -> Real {
 }
 
 impl<'a> Setup<'a> {
-    pub fn new(scene: &'a Scene, cost: &'a Cost, directions: usize) -> Setup<'a> {
+    pub fn new(scene: &'a State, cost: &'a Cost, directions: usize) -> Setup<'a> {
         let polygons: Vec<ConvexPolygon> = (0..scene.objects().len()).map(|i| scene.placed(i)).collect();
         let frames: Vec<Frame> = (0..directions)
             .map(|k| Frame::new(&polygons, unit(std::f64::consts::TAU * k as Real / directions as Real)))

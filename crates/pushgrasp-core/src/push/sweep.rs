@@ -185,7 +185,7 @@ pub(crate) fn sweep(setup: &Setup, bar: &Pusher, dir: usize, mut visit: impl FnM
 mod tests {
     use super::*;
     use crate::cost::Cost;
-    use crate::scene::Scene;
+    use crate::scene::State;
 
     /// Regression (issue 15): where two objects' blocked intervals touch (their gap along
     /// d is exactly the bar's thickness), the free gap between them is empty, and its
@@ -227,7 +227,7 @@ mod tests {
                 ..Default::default()
             })
             .expect("scene");
-            let scene = Scene::new(&desc).expect("valid");
+            let scene = State::new(&desc).expect("valid");
             let cost = Cost::of(&scene).expect("feasible");
             let setup = Setup::new(&scene, &cost, 16);
             let mut placements = 0;

@@ -1,14 +1,14 @@
 //! Random feasible scenes for property tests, from a seed.
 #![allow(dead_code)]
 
-use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, Scene, SceneDesc, ShapeDesc};
+use pushgrasp_core::{ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc, State};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// A small random scene that passes validation: 1-3 rectangular regions in a row on the
 /// far side, up to `max_n` objects (boxes and triangles, some already inside regions),
 /// 1-3 categories with capacities that hold every category.
-pub fn random_scene(seed: u64, max_n: usize) -> Scene {
+pub fn random_scene(seed: u64, max_n: usize) -> State {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     loop {
         if let Some(s) = try_scene(&mut rng, max_n) {
@@ -17,7 +17,7 @@ pub fn random_scene(seed: u64, max_n: usize) -> Scene {
     }
 }
 
-fn try_scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
+fn try_scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<State> {
     let t = rng.gen_range(1..=3usize);
     let c = rng.gen_range(1..=3usize);
     let n = rng.gen_range(1..=max_n);
@@ -61,7 +61,7 @@ fn try_scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
         };
         let mut trial = objects.clone();
         trial.push(cand.clone());
-        if Scene::new(&desc(regions.clone(), trial, c, true)).is_ok() {
+        if State::new(&desc(regions.clone(), trial, c, true)).is_ok() {
             objects.push(cand);
             count[k] += 1;
         }
@@ -73,7 +73,7 @@ fn try_scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<Scene> {
             regions[j].capacity[k] += 1;
         }
     }
-    Scene::new(&desc(regions, objects, c, false)).ok()
+    State::new(&desc(regions, objects, c, false)).ok()
 }
 
 fn desc(mut regions: Vec<RegionDesc>, objects: Vec<ObjectDesc>, c: usize, loose: bool) -> SceneDesc {

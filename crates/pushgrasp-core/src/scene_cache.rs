@@ -21,7 +21,7 @@ type Positions = Mutex<HashMap<(usize, usize, u64, u64), Arc<Vec<(usize, Pose)>>
 /// A problem's cache. Cloning gives an empty one (it refills), so that a cloned problem
 /// never shares entries it did not compute.
 #[derive(Default)]
-pub(crate) struct ProblemCache {
+pub(crate) struct SceneCache {
     separations: OnceLock<Vec<Real>>,
     discs: OnceLock<Vec<(Point, Real)>>,
     pools: Pools,
@@ -29,15 +29,15 @@ pub(crate) struct ProblemCache {
     positions: Positions,
 }
 
-impl Clone for ProblemCache {
+impl Clone for SceneCache {
     fn clone(&self) -> Self {
-        ProblemCache::default()
+        SceneCache::default()
     }
 }
 
-impl std::fmt::Debug for ProblemCache {
+impl std::fmt::Debug for SceneCache {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("ProblemCache")
+        f.write_str("SceneCache")
     }
 }
 
@@ -51,7 +51,7 @@ fn entry<K: Hash + Eq, V: Clone>(map: &Mutex<HashMap<K, V>>, key: K, make: impl 
     map.lock().expect("cache").entry(key).or_insert(v).clone()
 }
 
-impl ProblemCache {
+impl SceneCache {
     /// Per region, the distance to its nearest other region.
     pub(crate) fn separations(&self, make: impl FnOnce() -> Vec<Real>) -> &[Real] {
         self.separations.get_or_init(make)
@@ -102,14 +102,14 @@ mod tests {
     use crate::obstacles::Obstacles;
     use crate::placement::{placements, PlacementOptions};
     use crate::rearrangement::{rearrangement, RearrangeParams};
-    use crate::scene::{Scene, MEMBERSHIP_TOL};
+    use crate::scene::{State, MEMBERSHIP_TOL};
     use proptest::prelude::*;
 
     /// A crowded mixed scene or a labelled rearrangement (a region per object).
-    fn scene(seed: u64, n: usize, labelled: bool) -> Scene {
+    fn scene(seed: u64, n: usize, labelled: bool) -> State {
         if labelled {
             let p = RearrangeParams { n, density: 0.2 + (seed % 5) as Real * 0.1, seed, ..RearrangeParams::default() };
-            Scene::new(&rearrangement(&p).expect("separable").scene).expect("valid")
+            State::new(&rearrangement(&p).expect("separable").scene).expect("valid")
         } else {
             crate::scene::crowded_scene(seed, n, 1 + seed as usize % 4, (seed % 7) as Real / 7.0)
         }
