@@ -130,14 +130,13 @@ pub fn run(a: RunArgs) -> Result<u8> {
         Some(plan) => open_loop_watched(&mut world, &scene, plan, &opts.motion, &STOP, &mut progress),
         None => {
             // The 3D world's margins unless --reach-margin is given (then that alone).
-            let (reach_margin, reach_margin_radii_per_metre) = match a.planner.reach_margin {
+            let (reach_margin, reach_margin_per_metre) = match a.planner.reach_margin {
                 Some(m) => (m, 0.0),
-                None => (
-                    pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN,
-                    pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE,
-                ),
+                None => {
+                    (pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN, pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_PER_METRE)
+                }
             };
-            let opts = PlanOptions { reach_margin, reach_margin_radii_per_metre, ..opts };
+            let opts = PlanOptions { reach_margin, reach_margin_per_metre, ..opts };
             let mut session = Session::new(scene.clone(), opts, Rapier::default());
             closed_loop_watched(&mut world, &mut session, a.max_actions, &STOP, &mut progress)
         }

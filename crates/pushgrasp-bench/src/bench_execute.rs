@@ -98,7 +98,7 @@ fn run3d_with(scene: &State, grasp_only: bool, serial: bool) -> Result<Summary> 
         record_time: false,
         parallel: !serial,
         reach_margin: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN,
-        reach_margin_radii_per_metre: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE,
+        reach_margin_per_metre: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_PER_METRE,
         ..PlanOptions::default()
     };
     let max = opts.max_actions;
@@ -115,7 +115,7 @@ fn run2d(scene: &State, grasp_only: bool) -> Result<(usize, f64)> {
         record_time: false,
         parallel: false,
         reach_margin: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN,
-        reach_margin_radii_per_metre: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE,
+        reach_margin_per_metre: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_PER_METRE,
         ..PlanOptions::default()
     };
     let world = Rapier::default();

@@ -43,12 +43,12 @@ pub struct PlanOptions {
     /// or another engine's, differs from the prediction, and an object it leaves out of
     /// reach is lost (and makes the observed state invalid for `next`).
     pub reach_margin: Real,
-    /// And, on top of `reach_margin`, this many of the object's bounding radii per metre of
-    /// the push's distance (0: the margin alone). A long push through a pile differs from
-    /// its prediction the more the longer it is and the larger the objects (in the 3D world
-    /// 5 cm cubes ended up to 0.34 m further along after a 0.83 m push,
-    /// docs/results/large3d.md), so what it moves must end that much further inside.
-    pub reach_margin_radii_per_metre: Real,
+    /// And, on top of `reach_margin`, this many metres per metre of the push's distance (0:
+    /// the margin alone). A long push through a pile differs from its prediction the more
+    /// the longer it is (in the 3D world 5 cm cubes ended up to 0.34 m further along after
+    /// a 0.83 m push, docs/results/large3d.md), so what it moves must end that much further
+    /// inside. Per metre of push, not per object size: the overshoot is the pile's.
+    pub reach_margin_per_metre: Real,
     /// Use both cores: the search's first-level branches, the grasp and push planners side
     /// by side, the push planner's directions (with `push.parallel`) and the candidate pushes'
     /// physics (same result as serial).
@@ -102,7 +102,7 @@ impl Default for PlanOptions {
             // against a differently set rapier (examples/closed_loop.rs), an object ended
             // 2.9 mm out of reach with no margin.
             reach_margin: 0.02,
-            reach_margin_radii_per_metre: 0.0,
+            reach_margin_per_metre: 0.0,
             parallel: true,
             motion: MotionOptions::default(),
             rate_by: RateBy::Transit,

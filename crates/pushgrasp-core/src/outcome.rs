@@ -120,7 +120,7 @@ pub fn candidate_outcomes(
                 Some((state, known.expect("a grasp's J is known")))
             }
             Action::Push { start, direction, distance } => {
-                played(scene, sim, start, direction, distance, opts.reach_margin, opts.reach_margin_radii_per_metre)
+                played(scene, sim, start, direction, distance, opts.reach_margin, opts.reach_margin_per_metre)
             }
         }
     };
@@ -184,7 +184,7 @@ fn by_model_rate<'a>(pushes: &'a [Push], spent: &dyn Fn(&Action) -> Real, k: usi
 
 /// A push played by the simulator: the poses after it and their true J, or `None` when
 /// it would leave an object out of reach, or move one into the band along the reach's
-/// edge `margin` plus `radii_per_metre` of its bounding radii per metre of the push wide (never lose an object, even
+/// edge `margin` plus `per_metre` metres per metre of the push wide (never lose an object, even
 /// where the real push differs from the prediction).
 pub(crate) fn played(
     scene: &State,
@@ -193,11 +193,11 @@ pub(crate) fn played(
     direction: Vector,
     distance: Real,
     margin: Real,
-    radii_per_metre: Real,
+    per_metre: Real,
 ) -> Option<(Vec<Pose>, Real)> {
     let state = sim.push(scene, start, direction, distance);
     let reach = scene.reach();
-    let lost = |i: usize, (p, q): (&Pose, &Pose)| {
+    let lost = |(p, q): (&Pose, &Pose)| {
         let (before, after) = (p.point(), q.point());
         if !after.x.is_finite() || !after.y.is_finite() || !reach.reach(&after) {
             return true;
@@ -205,11 +205,11 @@ pub(crate) fn played(
         if after == before || !reach.reach_within(&before, margin) {
             return false;
         }
-        if radii_per_metre <= 0.0 {
+        if per_metre <= 0.0 {
             // The one test as before (bit for bit the same plans).
             return !reach.reach_within(&after, margin);
         }
-        let wide = margin + radii_per_metre * distance * scene.shapes()[scene.objects()[i].shape].bounding_radius();
+        let wide = margin + per_metre * distance;
         // Short of the wide band, an object may still end where it is no nearer the edge
         // than it started (a push along or away from the edge): the band is there for a
         // long push's overshoot towards the edge, and without this an object between the
@@ -217,7 +217,7 @@ pub(crate) fn played(
         // (An object ending in the wide band has its whole depth, `wide`, so passes.)
         depth(reach, &after, wide) < depth(reach, &before, wide) - DEPTH_TOL
     };
-    if scene.poses().iter().zip(&state).enumerate().any(|(i, pair)| lost(i, pair)) {
+    if scene.poses().iter().zip(&state).any(lost) {
         return None;
     }
     let mut after = scene.clone();
@@ -386,34 +386,32 @@ mod tests {
         assert!(!play(1.99, 2.001, 0.02), "started in the margin, out of reach");
     }
 
-    /// With a part per metre, what a push of distance d moves must end margin + k R d
-    /// inside the reach's edges (outer at 2, inner at 0.2; R the box's bounding radius,
-    /// 0.0354 m), or no nearer an edge than it started; without one, the margin alone
-    /// decides.
+    /// With a part per metre, what a push of distance d moves must end margin + k d
+    /// inside the reach's edges (outer at 2, inner at 0.2), or no nearer an edge than it
+    /// started; without one, the margin alone decides.
     #[test]
     fn a_long_push_needs_a_margin_that_grows_with_its_distance() {
         let play = |from: Real, to: Real, d: Real, k: Real| {
             played(&one_box(from), &MovesTo(Point::new(to, 0.0)), Point::origin(), Vector::x(), d, 0.02, k).is_some()
         };
-        let r = 0.05 / Real::sqrt(2.0);
         // Ends 0.3 inside the outer edge.
         assert!(play(1.0, 1.7, 0.7, 0.0), "the margin alone");
-        assert!(!play(1.0, 1.7, 0.7, 0.5 / r), "0.3 < 0.02 + 0.5 * 0.7");
-        assert!(play(1.0, 1.7, 0.7, 0.35 / r), "0.3 >= 0.02 + 0.35 * 0.7");
-        assert!(play(1.0, 1.7, 0.2, 0.5 / r), "a short push: 0.3 >= 0.02 + 0.5 * 0.2");
+        assert!(!play(1.0, 1.7, 0.7, 0.5), "0.3 < 0.02 + 0.5 * 0.7");
+        assert!(play(1.0, 1.7, 0.7, 0.35), "0.3 >= 0.02 + 0.35 * 0.7");
+        assert!(play(1.0, 1.7, 0.2, 0.5), "a short push: 0.3 >= 0.02 + 0.5 * 0.2");
         // Towards the inner edge too: ends 0.15 inside it.
-        assert!(!play(0.6, 0.35, 0.4, 0.5 / r), "0.15 < 0.02 + 0.5 * 0.4");
+        assert!(!play(0.6, 0.35, 0.4, 0.5), "0.15 < 0.02 + 0.5 * 0.4");
         assert!(play(0.6, 0.35, 0.4, 0.0));
         // One that started in the margin band only has to stay reachable; one not moved
         // is no concern of the push's.
-        assert!(play(1.99, 1.995, 1.0, 0.5 / r));
-        assert!(play(1.9, 1.9, 1.0, 0.5 / r));
+        assert!(play(1.99, 1.995, 1.0, 0.5));
+        assert!(play(1.9, 1.9, 1.0, 0.5));
         // One that started between the bands (0.3 inside, the wide band 0.37) may end
         // short of the wide band, but no nearer the edge than it started.
-        assert!(play(1.7, 1.65, 0.7, 0.5 / r), "inwards, 0.35 < 0.37 but deeper than 0.3");
-        assert!(play(1.7, 1.7005, 0.7, 0.5 / r), "within the depth's tolerance");
-        assert!(!play(1.7, 1.75, 0.7, 0.5 / r), "outwards: 0.25 < 0.3");
-        assert!(play(0.45, 0.5, 0.7, 0.5 / r), "away from the inner edge: 0.3 > 0.25");
-        assert!(!play(0.45, 0.4, 0.7, 0.5 / r), "towards the inner edge: 0.2 < 0.25");
+        assert!(play(1.7, 1.65, 0.7, 0.5), "inwards, 0.35 < 0.37 but deeper than 0.3");
+        assert!(play(1.7, 1.7005, 0.7, 0.5), "within the depth's tolerance");
+        assert!(!play(1.7, 1.75, 0.7, 0.5), "outwards: 0.25 < 0.3");
+        assert!(play(0.45, 0.5, 0.7, 0.5), "away from the inner edge: 0.3 > 0.25");
+        assert!(!play(0.45, 0.4, 0.7, 0.5), "towards the inner edge: 0.2 < 0.25");
     }
 }

@@ -221,7 +221,7 @@ fn low_level_choice(
     if let Some(p) = push.filter(|p| p.reduction > grasp_reduction) {
         let action = Action::Push { start: p.start, direction: p.direction, distance: p.distance };
         if let Some((state, cost_after)) =
-            played(scene, sim, p.start, p.direction, p.distance, opts.reach_margin, opts.reach_margin_radii_per_metre)
+            played(scene, sim, p.start, p.direction, p.distance, opts.reach_margin, opts.reach_margin_per_metre)
         {
             if cost_after < cost.total - eps {
                 let (transit, seconds) =

@@ -27,7 +27,7 @@ fn main() {
         record_time: false,
         grasp_only,
         reach_margin: CLOSED_LOOP_REACH_MARGIN,
-        reach_margin_radii_per_metre: CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE,
+        reach_margin_per_metre: CLOSED_LOOP_REACH_MARGIN_PER_METRE,
         ..PlanOptions::default()
     };
     let motion = opts.motion;

@@ -4,7 +4,7 @@
 //! line while low, and each moved object that ends within 6 cm of the reach's edge or 3 cm
 //! from its prediction: before, predicted and after, in the push's frame (along, across),
 //! with its distance from the base and from the reach's edge (-1: out of reach).
-//! `PER=k` sets `reach_margin_radii_per_metre`.
+//! `PER=k` sets `reach_margin_per_metre`.
 use pushgrasp_core::math::{Point, Real};
 use pushgrasp_core::Action;
 use pushgrasp_core::PlanOptions;
@@ -50,8 +50,7 @@ fn main() {
         record_time: false,
         grasp_only,
         reach_margin: CLOSED_LOOP_REACH_MARGIN,
-        reach_margin_radii_per_metre: std::env::var("PER")
-            .map_or(CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE, |v| v.parse().unwrap()),
+        reach_margin_per_metre: std::env::var("PER").map_or(CLOSED_LOOP_REACH_MARGIN_PER_METRE, |v| v.parse().unwrap()),
         ..PlanOptions::default()
     };
     let motion = opts.motion;

@@ -62,17 +62,19 @@ pub use execution::{
 /// objects, docs/results/execute.md), and with the planner's 2 cm one push of the 24 loops
 /// of `bench execute` moved a cube out of reach; with 6 cm every loop sorted.
 pub const CLOSED_LOOP_REACH_MARGIN: f64 = 0.06;
-/// And the part that grows with a push (`PlanOptions::reach_margin_radii_per_metre`: the
-/// object's bounding radii per metre of the push) for a closed loop in this world: long
-/// pushes through piles carry objects further in 3D than predicted, the more the longer
-/// the push (5 cm cubes, bounding radius 3.5 cm: up to 0.18 m at 0.39 m, 0.34 m at
-/// 0.83 m); a UR10 loop lost two 5 cm cubes out of reach, 17-19 cm beyond their prediction,
-/// after a 0.61 m push through 20 cubes (regions then reached the reach's edge). 5 radii a
-/// metre is 0.175 m a metre for them. Since `gen --arm`'s layouts leave an apron beyond
-/// the regions, 10 (the value before) cost time: of 10 UR10 loops (5 cm cubes, N = 50-200)
-/// 5 sorted 8 faster, 1 as fast and 1 slower, nothing lost; 0 lost a cube on the first
-/// push of a labelled N = 100 loop (docs/results/execute.md).
-pub const CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE: f64 = 5.0;
+/// And the part that grows with a push (`PlanOptions::reach_margin_per_metre`: metres per
+/// metre of the push) for a closed loop in this world: long pushes through piles carry
+/// objects further in 3D than predicted, the more the longer the push (5 cm cubes: up to
+/// 0.18 m at 0.39 m, 0.34 m at 0.83 m); a UR10 loop lost two 5 cm cubes out of reach,
+/// 17-19 cm beyond their prediction, after a 0.61 m push through 20 cubes (regions then
+/// reached the reach's edge). It was 10 of the object's bounding radii a metre (0.35 m a
+/// metre for 5 cm cubes, 0.14 m for 2 cm ones); with the apron `gen --arm` now leaves beyond
+/// the regions, 0.175 m a metre for every size: UR10 5 cm loops (N = 50-200) sorted faster
+/// than at 0.35 on 8 of 10; TX90 2 cm N = 200 loops faster than at 0.07 on 4 of 5 (as fast
+/// on one), and against 0.14 faster on 2, as fast on 1, slower on 2; nothing lost. With no
+/// growth a labelled UR10 N = 100 loop lost a cube on its first push
+/// (docs/results/large3d.md).
+pub const CLOSED_LOOP_REACH_MARGIN_PER_METRE: f64 = 0.175;
 pub use options::WorldOptions;
 pub use track::Track;
 pub use world::{Frame, Loss, StepReport, World, WorldError};

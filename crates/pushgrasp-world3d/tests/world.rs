@@ -290,7 +290,7 @@ fn a_sixty_cube_tx90_scene_sorts_closed_loop_in_3d() {
     let opts = PlanOptions {
         record_time: false,
         reach_margin: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN,
-        reach_margin_radii_per_metre: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_RADII_PER_METRE,
+        reach_margin_per_metre: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_PER_METRE,
         ..PlanOptions::default()
     };
     let mut session = Session::new(s.clone(), opts, Rapier::default());
