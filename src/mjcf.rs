@@ -7,12 +7,11 @@
 //! inactive weld per object, the suction, that a driver turns on at a pick and off at a
 //! place; an annulus scene gets the same tool on a mocap body.
 
+use pushgrasp_core::arm::links::LINK_RADII;
 use pushgrasp_core::math::{Isometry3r, Real, Vector3r};
 use pushgrasp_core::State;
 use std::fmt::Write;
 
-/// The arm's link radii, base first, as the 3D world has them (crates/pushgrasp-world3d).
-const LINK_RADII: [Real; 6] = [0.08, 0.07, 0.06, 0.05, 0.04, 0.035];
 /// Colours of categories and regions (as the pictures' first ones).
 const PALETTE: [[f32; 3]; 6] = [
     [0.12, 0.47, 0.71],
