@@ -1,44 +1,19 @@
 //! The arm (issue 11's tests; the TX90's hand-computed poses, IK round trips, map
 //! continuity, interpolation and the cell walk's twin are in src/arm/*.rs): the same for
-//! the UR5 (its chain written here from Universal Robots' DH parameters, as
-//! tests/data/ur5.urdf has it; the URDF itself is read and checked by hand in
-//! crates/pushgrasp-json/tests/urdf.rs), a property test of the maps' continuity over
+//! the UR5 (its chain from Universal Robots' DH parameters, as tests/data/ur5.urdf
+//! has it, `pushgrasp_testkit::arms`; the URDF itself is read and checked by hand in
+//! crates/pushgrasp-urdf/tests/urdf.rs), a property test of the maps' continuity over
 //! arm placements, interpolation against exact IK, `range` against dense stepping, and
 //! arm plans bit for bit.
 
 use proptest::prelude::*;
-use pushgrasp_core::arm::chain::origin;
 use pushgrasp_core::arm::map::{Layer, CONTINUITY};
-use pushgrasp_core::arm::{Arm, ArmReach, Chain, Heights, Joint, MapOptions, Target};
+use pushgrasp_core::arm::{Arm, ArmReach, Chain, Heights, MapOptions, Target};
 use pushgrasp_core::math::{Point, Point3r, Real, Vector, Vector3r};
 use pushgrasp_core::Reachability;
+use pushgrasp_testkit::arms::ur5_chain;
 use rand::{Rng, SeedableRng};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
-
-/// The UR5 as tests/data/ur5.urdf writes it (DH: link i's d, a, alpha in joint i+1's origin).
-fn ur5_chain() -> Chain {
-    let rows: [([Real; 3], [Real; 3], Real); 6] = [
-        ([0.0, 0.0, 0.089159], [0.0, 0.0, PI], TAU),
-        ([0.0; 3], [FRAC_PI_2, 0.0, 0.0], TAU),
-        ([-0.425, 0.0, 0.0], [0.0; 3], PI),
-        ([-0.39225, 0.0, 0.10915], [0.0; 3], TAU),
-        ([0.0, -0.09465, 0.0], [FRAC_PI_2, 0.0, 0.0], TAU),
-        ([0.0, 0.0823, 0.0], [-FRAC_PI_2, 0.0, 0.0], TAU),
-    ];
-    let joints = rows
-        .iter()
-        .enumerate()
-        .map(|(k, &(xyz, rpy, range))| Joint {
-            name: format!("ur5_{}", k + 1),
-            origin: origin(xyz, rpy),
-            axis: Vector3r::z_axis(),
-            lower: -range,
-            upper: range,
-            max_speed: PI,
-        })
-        .collect();
-    Chain::new(joints, origin([0.0; 3], [0.0; 3])).unwrap()
-}
 
 fn ur5() -> Arm {
     Arm::new(ur5_chain(), [0.0, -0.1], 0.0, 0.0, 0.15)

@@ -4,42 +4,17 @@
 //! reachable, regions disjoint and convex, capacities fitting, and that `State::new`
 //! accepts (which re-checks every rule of the contract against maps built anew).
 
-use pushgrasp_core::arm::chain::origin;
-use pushgrasp_core::arm::{Arm, Chain, Heights, Joint};
-use pushgrasp_core::math::{Point, Real, Vector, Vector3r};
+use pushgrasp_core::arm::{Arm, Chain, Heights};
+use pushgrasp_core::math::{Point, Real, Vector};
 use pushgrasp_core::ArmSite;
 use pushgrasp_core::ConvexPolygon;
 use pushgrasp_core::Reachability;
 use pushgrasp_core::{generate_arm, generate_on_site, generate_tx90, GenParams, Labels};
 use pushgrasp_core::{Action, KinematicModel, PlanOptions};
 use pushgrasp_core::{ArmModel, SceneDesc, ShapeDesc, State};
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use pushgrasp_testkit::arms::ur10_chain;
+use std::f64::consts::{PI, TAU};
 use std::sync::OnceLock;
-
-/// The UR10 as tests/data/ur10.urdf writes it (DH: link i's d, a, alpha in joint i+1's origin).
-fn ur10_chain() -> Chain {
-    let rows: [([Real; 3], [Real; 3], Real, Real); 6] = [
-        ([0.0, 0.0, 0.1273], [0.0, 0.0, PI], TAU, 2.0 * PI / 3.0),
-        ([0.0; 3], [FRAC_PI_2, 0.0, 0.0], TAU, 2.0 * PI / 3.0),
-        ([-0.612, 0.0, 0.0], [0.0; 3], PI, PI),
-        ([-0.5723, 0.0, 0.163941], [0.0; 3], TAU, PI),
-        ([0.0, -0.1157, 0.0], [FRAC_PI_2, 0.0, 0.0], TAU, PI),
-        ([0.0, 0.0, 0.0922], [-FRAC_PI_2, 0.0, 0.0], TAU, PI),
-    ];
-    let joints = rows
-        .iter()
-        .enumerate()
-        .map(|(k, &(xyz, rpy, range, speed))| Joint {
-            name: format!("ur10_{}", k + 1),
-            origin: origin(xyz, rpy),
-            axis: Vector3r::z_axis(),
-            lower: -range,
-            upper: range,
-            max_speed: speed,
-        })
-        .collect();
-    Chain::new(joints, origin([0.0; 3], [0.0; 3])).unwrap()
-}
 
 /// The two arms as their scenes build them: base (0, -0.1), the default tool.
 fn arm(ur10: bool) -> Arm {

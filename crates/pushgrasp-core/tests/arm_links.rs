@@ -1,56 +1,21 @@
 //! The arm's links during travel (issue 21's one lossy 3D loop: a UR10 transfer whose
 //! Cartesian line passed 0.16 m from the base flipped the shoulder and swung the upper arm
 //! through the table and a dozen cubes). Over chains of grasps across the base on the UR10
-//! (written here from Universal Robots' DH parameters, as tests/data/ur10.urdf has it), the
+//! (from Universal Robots' DH parameters, as tests/data/ur10.urdf has it: `pushgrasp_testkit::arms`), the
 //! UR5 and the TX90, every link's capsule (the 3D world's radii, `links::LINK_RADII`),
 //! found here by the chain's forward kinematics between the joint path's waypoints, stays
 //! at or above the objects' tops plus the clearance, or where the arm hangs lower at the
 //! path's own rests (its start, the pick, the place: a UR's shoulder stands low), no lower
 //! than it does there.
 
-use pushgrasp_core::arm::chain::origin;
 use pushgrasp_core::arm::links::LINK_RADII;
 use pushgrasp_core::arm::motion::{home_joints, link_floor, step_motion};
-use pushgrasp_core::arm::{Arm, ArmReach, Chain, Heights, Joint, MapOptions};
+use pushgrasp_core::arm::{Arm, ArmReach, Chain, Heights, MapOptions};
 use pushgrasp_core::math::{Point, Pose, Real, Vector3r};
 use pushgrasp_core::{Action, Reachability};
+use pushgrasp_testkit::arms::{ur10_chain, ur5_chain};
 use rand::{Rng, SeedableRng};
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
-
-/// A UR arm as its URDF writes it (DH: link i's d, a, alpha in joint i+1's origin).
-fn ur(d1: Real, a2: Real, a3: Real, d4: Real, d5: Real, d6: Real, speeds: [Real; 6]) -> Chain {
-    let rows: [([Real; 3], [Real; 3], Real); 6] = [
-        ([0.0, 0.0, d1], [0.0, 0.0, PI], TAU),
-        ([0.0; 3], [FRAC_PI_2, 0.0, 0.0], TAU),
-        ([a2, 0.0, 0.0], [0.0; 3], PI),
-        ([a3, 0.0, d4], [0.0; 3], TAU),
-        ([0.0, -d5, 0.0], [FRAC_PI_2, 0.0, 0.0], TAU),
-        ([0.0, d6, 0.0], [-FRAC_PI_2, 0.0, 0.0], TAU),
-    ];
-    let joints = rows
-        .iter()
-        .zip(speeds)
-        .enumerate()
-        .map(|(k, (&(xyz, rpy, range), v))| Joint {
-            name: format!("ur_{}", k + 1),
-            origin: origin(xyz, rpy),
-            axis: Vector3r::z_axis(),
-            lower: -range,
-            upper: range,
-            max_speed: v,
-        })
-        .collect();
-    Chain::new(joints, origin([0.0; 3], [0.0; 3])).unwrap()
-}
-
-fn ur10() -> Chain {
-    let (s, f) = (2.0943951023931953, PI);
-    ur(0.1273, -0.612, -0.5723, 0.163941, 0.1157, 0.0922, [s, s, f, f, f, f])
-}
-
-fn ur5() -> Chain {
-    ur(0.089159, -0.425, -0.39225, 0.10915, 0.09465, 0.0823, [PI; 6])
-}
+use std::f64::consts::PI;
 
 /// The lowest point of the links' capsules at `q`, independently of `links::lowest`: the
 /// chain's joint origins (forward kinematics), each link from one to the next (the last to
@@ -119,7 +84,7 @@ fn links_clear(reach: &ArmReach, m: &pushgrasp_core::arm::Motion, p: &Point, q: 
 /// 44th ended): the Cartesian line past the base swung the upper arm 0.27 m below the table.
 #[test]
 fn the_sweeps_ur10_transfer_keeps_its_links_above_the_objects() {
-    let arm = Arm::new(ur10(), [0.0, -0.1], 0.0, 0.0, 0.15);
+    let arm = Arm::new(ur10_chain(), [0.0, -0.1], 0.0, 0.0, 0.15);
     let home = Point::new(-0.054655, 0.635472);
     let reach = ArmReach::new(arm, Heights::default(), home, &MapOptions::default());
     let from = [-2.260, -2.240, -1.344, -1.128, -4.712, 1.306];
@@ -133,7 +98,7 @@ fn the_sweeps_ur10_transfer_keeps_its_links_above_the_objects() {
 
 #[test]
 fn travel_keeps_the_links_above_the_objects() {
-    for (name, chain) in [("ur10", ur10()), ("ur5", ur5()), ("tx90", Chain::tx90())] {
+    for (name, chain) in [("ur10", ur10_chain()), ("ur5", ur5_chain()), ("tx90", Chain::tx90())] {
         let arm = Arm::new(chain, [0.0, -0.1], 0.0, 0.0, 0.15);
         let home = Point::new(0.0, 0.5);
         let reach = ArmReach::new(arm, Heights::default(), home, &MapOptions::default());

@@ -7,8 +7,11 @@
 //! - [`crowded`]: seeded crowded scenes (regions filled to a large share of their area,
 //!   objects partly inside at random angles), where grasp-only planning must make room.
 //!
+//! - [`arms`]: the UR5 and UR10 chains from their DH parameters, for arm tests.
+//!
 //! Everything here goes through `pushgrasp-core`'s front door only.
 #![deny(missing_docs)]
 
+pub mod arms;
 pub mod crowded;
 pub mod fuzz;
