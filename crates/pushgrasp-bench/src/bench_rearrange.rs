@@ -39,7 +39,7 @@ fn figures(scene: &State, p: &Plan, opts: &PlanOptions) -> Figures {
 /// The full planner (pushes too) only up to this many objects: its push planner and
 /// physics took 169-260 s for one n = 100 plan (grasps alone: 1.1 s; loaded machine), beyond
 /// a suite's budget.
-const FULL_UP_TO: usize = 50;
+pub(crate) const FULL_UP_TO: usize = 50;
 
 pub fn rearrange(out: &Path, quick: bool) -> Result<String> {
     let sizes: &[usize] = if quick { &[10, 30, 50] } else { &[10, 50, 100, 200] };

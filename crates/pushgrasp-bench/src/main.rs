@@ -8,6 +8,7 @@ mod bench_execute;
 mod bench_rearrange;
 mod bench_scale;
 mod bench_session;
+mod bench_trlb;
 mod charts;
 mod sweep;
 mod table;
@@ -33,8 +34,9 @@ struct BenchArgs {
     /// `execute` (closed loop in the 3D world on the same sweep:
     /// execution time, lost and knocked objects, 2D prediction against 3D outcome, the
     /// world's speed), `rearrange` (TRLB-like labelled rearrangements: actions against the
-    /// n_misplaced + minimum feedback vertex set bound, grasps alone and full). `all` runs
-    /// every suite.
+    /// n_misplaced + minimum feedback vertex set bound, grasps alone and full), `trlb`
+    /// (pushgrasp beside TRLB's own results on TRLB's published instances: needs `--trlb`
+    /// and `--trlb-results`, see docs/results/trlb.sh). `all` runs every suite but `trlb`.
     #[arg(value_name = "SUITE", default_value = "core")]
     suite: String,
     /// A small version (for CI).
@@ -44,6 +46,12 @@ struct BenchArgs {
     /// or `both`.
     #[arg(long, value_name = "WHICH", default_value = "both")]
     labels: String,
+    /// `trlb` only: TRLB's `disk_experiments/arrangements` folder.
+    #[arg(long, value_name = "DIR")]
+    trlb: Option<PathBuf>,
+    /// `trlb` only: the CSV of TRLB's results that docs/results/trlb.sh's driver wrote.
+    #[arg(long, value_name = "CSV")]
+    trlb_results: Option<PathBuf>,
     /// Output folder for CSV, Markdown, and PNG and SVG plots.
     #[arg(long, value_name = "DIR", default_value = "bench-out")]
     out: PathBuf,
@@ -70,6 +78,12 @@ fn bench(a: BenchArgs) -> Result<()> {
         "arm" => crate::bench_arm::arm(&a.out, a.quick)?,
         "execute" => crate::bench_execute::execute_labels(&a.out, a.quick, &a.labels)?,
         "rearrange" => crate::bench_rearrange::rearrange(&a.out, a.quick)?,
+        "trlb" => {
+            let (Some(dir), Some(results)) = (&a.trlb, &a.trlb_results) else {
+                return Err(anyhow!("the trlb suite needs --trlb DIR and --trlb-results CSV")).context("bench");
+            };
+            crate::bench_trlb::trlb(&a.out, dir, results, crate::bench_rearrange::FULL_UP_TO)?
+        }
         "all" => {
             let mut md = String::new();
             type Suite = fn(&std::path::Path, bool) -> Result<String>;
@@ -91,7 +105,7 @@ fn bench(a: BenchArgs) -> Result<()> {
         }
         other => {
             return Err(anyhow!(
-                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, arm, execute, rearrange, all)"
+                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, arm, execute, rearrange, trlb, all)"
             ))
             .context("bench")
         }

@@ -153,7 +153,9 @@ pub use generate::{
     generate, generate_arm, generate_on_site, generate_tx90, make_shape, GenError, GenParams, Labels, Shapes, GAP,
     MAX_OBJECTS,
 };
-pub use rearrangement::{disc_dependencies, misplaced, rearrangement, RearrangeParams, Rearrangement};
+pub use rearrangement::{
+    disc_dependencies, misplaced, rearrangement, rearrangement_from_centres, RearrangeParams, Rearrangement,
+};
 
 // Planning: the loop, one decision, a closed loop's session, their options and results.
 pub use action::Action;

@@ -137,14 +137,34 @@ pub fn rearrangement(p: &RearrangeParams) -> Option<Rearrangement> {
     let mut draw = || (0..20).find_map(|_| arrangement(p.n, r, &mut rng));
     let start = draw()?;
     let goal = draw()?;
-    let size = r - p.shrink;
-    let polygon: Vec<[Real; 2]> = (0..p.sides)
+    rearrangement_from_centres(start, goal, r, p.shrink, p.sides)
+}
+
+/// An instance from given arrangements of discs of `radius` in the 1 x 1 m square (metres),
+/// converted as [`rearrangement`] converts its own: how TRLB's published instances are
+/// planned on. `None` unless both hold the same number (at least one) of centres, the
+/// objects keep a positive radius and `sides >= 3`; overlapping discs are the caller's to
+/// avoid (the scene would refuse overlapping objects).
+pub fn rearrangement_from_centres(
+    start: Vec<Point>,
+    goal: Vec<Point>,
+    radius: Real,
+    shrink: Real,
+    sides: usize,
+) -> Option<Rearrangement> {
+    let n = start.len();
+    if n == 0 || goal.len() != n || sides < 3 || radius - shrink <= 0.0 || radius.is_nan() || shrink.is_nan() {
+        return None;
+    }
+    let r = radius;
+    let size = r - shrink;
+    let polygon: Vec<[Real; 2]> = (0..sides)
         .map(|k| {
-            let a = TAU * k as Real / p.sides as Real;
+            let a = TAU * k as Real / sides as Real;
             [round9(size * a.cos()), round9(size * a.sin())]
         })
         .collect();
-    let objects = (0..p.n)
+    let objects = (0..n)
         .map(|i| ObjectDesc {
             id: format!("o{i}"),
             category: i as i64,
@@ -153,9 +173,9 @@ pub fn rearrangement(p: &RearrangeParams) -> Option<Rearrangement> {
             height: None,
         })
         .collect();
-    let regions = (0..p.n)
+    let regions = (0..n)
         .map(|i| {
-            let mut capacity = vec![0; p.n];
+            let mut capacity = vec![0; n];
             capacity[i] = 1;
             RegionDesc {
                 id: format!("g{i}"),
@@ -165,7 +185,7 @@ pub fn rearrangement(p: &RearrangeParams) -> Option<Rearrangement> {
         })
         .collect();
     let scene = SceneDesc {
-        categories: p.n as i64,
+        categories: n as i64,
         objects,
         regions,
         base: [0.5, -0.3],

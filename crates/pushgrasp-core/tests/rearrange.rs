@@ -2,8 +2,8 @@
 //! none, and touching goals sort.
 
 use pushgrasp_core::{
-    is_sorted, plan, rearrangement, Action, KinematicModel, ObjectDesc, Plan, PlanOptions, ReachDesc, RearrangeParams,
-    RegionDesc, SceneDesc, ShapeDesc, State,
+    is_sorted, plan, rearrangement, rearrangement_from_centres, Action, KinematicModel, ObjectDesc, Plan, PlanOptions,
+    ReachDesc, RearrangeParams, RegionDesc, SceneDesc, ShapeDesc, State,
 };
 
 fn grasp_only(scene: &State) -> Plan {
@@ -147,6 +147,25 @@ fn touching_goal_discs_sort() {
         end.set_poses(&p.steps.last().expect("steps").state);
         assert!(is_sorted(&end));
     }
+}
+
+/// Given arrangements (TRLB's published instances, `bench trlb`) convert as the seeded ones:
+/// a seeded instance rebuilt from its own centres is the same scene, a start that is the goal
+/// is sorted, and arrangements of different lengths are refused.
+#[test]
+fn given_centres_convert_as_seeded_ones() {
+    let p = RearrangeParams { n: 20, density: 0.4, seed: 2, ..RearrangeParams::default() };
+    let inst = rearrangement(&p).expect("separable");
+    let again = rearrangement_from_centres(inst.start.clone(), inst.goal.clone(), inst.radius, p.shrink, p.sides)
+        .expect("the same centres");
+    assert_eq!(format!("{:?}", again.scene), format!("{:?}", inst.scene));
+    let home = rearrangement_from_centres(inst.goal.clone(), inst.goal.clone(), inst.radius, p.shrink, p.sides)
+        .expect("start at the goal");
+    assert!(is_sorted(&State::new(&home.scene).expect("valid")));
+    assert!(
+        rearrangement_from_centres(inst.start.clone(), inst.goal[1..].to_vec(), inst.radius, p.shrink, 16).is_none()
+    );
+    assert!(rearrangement_from_centres(inst.start, inst.goal, inst.radius, inst.radius, 16).is_none());
 }
 
 /// TRLB's bound of an instance: its misplaced objects plus a minimum feedback vertex set of
