@@ -30,6 +30,9 @@ def main():
         w.writerow(["n", "density", "start", "goal", "solved", "actions", "cpu_s"])
         for n in sizes:
             for d in densities:
+                folder = os.path.join(root, "disk_experiments", "arrangements", f"D={d}", f"n={n}")
+                if not os.path.isdir(folder):
+                    continue  # TRLB published no instances of this size at this density
                 for k in range(pairs):
                     ids = [2 * k, 2 * k + 1]
                     random.seed(k)
