@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # pushgrasp beside TRLB (arc-l/TRLB, Gao et al., ICRA 2022) on TRLB's own published
-# instances, in one run: TRLB's Python planner (RBM-SP-BST, as its demo) through
-# trlb_driver.py, then `pushgrasp-bench trlb` on the same arrangement pairs.
+# instances, in one run: TRLB's Python planner through trlb_driver.py, as its demo configures
+# it (RBM-SP-BST) and with its preprocessing (RBM-SP-BST-PP), then `pushgrasp-bench trlb`
+# on the same arrangement pairs.
 # Needs the network once (TRLB's code and its Python packages); TRLB is never vendored.
 #   docs/results/trlb.sh OUT [SIZES] [DENSITIES] [PAIRS] [CPU_LIMIT_S]
 set -euo pipefail
@@ -20,6 +21,9 @@ if [ ! -x "$venv/bin/python" ]; then
   # TRLB was written against numpy 1 and shapely 1 (it imports numpy.Inf).
   "$venv/bin/pip" install -q "numpy<2" "shapely<2" ujson matplotlib
 fi
-TRLB_ROOT=$trlb "$venv/bin/python" "$here/trlb_driver.py" "$out/trlb-results.csv" "$limit" "$sizes" "$densities" "$pairs"
+args=("$limit" "$sizes" "$densities" "$pairs")
+TRLB_ROOT=$trlb "$venv/bin/python" "$here/trlb_driver.py" "$out/trlb-bst.csv" "${args[@]}"
+TRLB_PP=1 TRLB_ROOT=$trlb "$venv/bin/python" "$here/trlb_driver.py" "$out/trlb-bst-pp.csv" "${args[@]}"
+(cat "$out/trlb-bst.csv"; tail -n +2 "$out/trlb-bst-pp.csv") > "$out/trlb-results.csv"
 cargo run --release -q -p pushgrasp-bench -- trlb --trlb "$trlb/disk_experiments/arrangements" \
   --trlb-results "$out/trlb-results.csv" --out "$out"

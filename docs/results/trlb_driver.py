@@ -1,7 +1,7 @@
 """Runs TRLB (arc-l/TRLB, a checkout given by TRLB_ROOT) on pairs of its own published
-arrangements and writes one CSV row per instance: n, D, start id, goal id, solved,
-actions, CPU seconds. Pairs are (2k, 2k + 1). TRLB is run as its demo configures it
-(RBM-SP-BST, no preprocessing); Python's random is seeded per instance, and each instance gets
+arrangements and writes one CSV row per instance: configuration, n, D, start id, goal id,
+solved, actions, CPU seconds. Pairs are (2k, 2k + 1). TRLB is run as its demo configures it
+(RBM-SP-BST, no preprocessing), or with its preprocessing where TRLB_PP=1 (RBM-SP-BST-PP); Python's random is seeded per instance, and each instance gets
 at most LIMIT seconds of CPU time (argv[2]) before it counts as not solved."""
 import csv, os, random, signal, sys, time, types
 root = os.environ["TRLB_ROOT"]
@@ -27,7 +27,8 @@ def main():
     signal.signal(signal.SIGVTALRM, alarm)
     with open(out, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["n", "density", "start", "goal", "solved", "actions", "cpu_s"])
+        config = "RBM-SP-BST-PP" if os.environ.get("TRLB_PP") == "1" else "RBM-SP-BST"
+        w.writerow(["config", "n", "density", "start", "goal", "solved", "actions", "cpu_s"])
         for n in sizes:
             for d in densities:
                 folder = os.path.join(root, "disk_experiments", "arrangements", f"D={d}", f"n={n}")
@@ -48,7 +49,7 @@ def main():
                         s, g = generate_instance(n, d, ids)
                         p = TRLB_components_selector(s, g, 1000, 1000, radius, high_level="BST",
                                                      primitive_plan="RBM", buffer_generation="SP",
-                                                     robust_sampling=False, PP=False)
+                                                     robust_sampling=False, PP=os.environ.get("TRLB_PP") == "1")
                         solved = len(p.action_list) > 0
                         actions = len(p.action_list) if solved else ""
                     except Timeout:
@@ -58,7 +59,7 @@ def main():
                         sys.stdout = old
                         devnull.close()
                     cpu = time.process_time() - t0
-                    w.writerow([n, d, ids[0], ids[1], solved, actions, f"{cpu:.3f}"])
+                    w.writerow([config, n, d, ids[0], ids[1], solved, actions, f"{cpu:.3f}"])
                     f.flush()
                     print(n, d, ids, solved, actions, f"{cpu:.2f}", flush=True)
 
