@@ -86,10 +86,11 @@ pub(crate) fn decide_with(
     sim: &dyn Simulator,
     memo: &Memo,
 ) -> Result<(Outcome, bool), NoAction> {
-    decide_inner(scene, ee, opts, sim, memo, true)
+    decide_inner(scene, ee, opts, sim, memo, true, true)
 }
 
-/// [`decide_with`]; `park` allows the buffer fallback (not while it plays itself out).
+/// [`decide_with`]; `park` allows the buffer fallback and what follows it (not while it
+/// plays itself out), `shift` the two-move (not while its next decision is looked at).
 fn decide_inner(
     scene: &State,
     ee: &Point,
@@ -97,6 +98,7 @@ fn decide_inner(
     sim: &dyn Simulator,
     memo: &Memo,
     park: bool,
+    shift: bool,
 ) -> Result<(Outcome, bool), NoAction> {
     let cost = Cost::of(scene).ok_or(NoAction::OverCapacity)?;
     // Sorted as `plan` and FORMATS.md say (within 1e-9 m), though J may be a hair above 0.
@@ -128,7 +130,8 @@ fn decide_inner(
     // No action lowers J: make room in the regions (crate::placement::make_room), or say why not.
     chosen
         .or_else(|| {
-            fallback(scene, &cost, ee, opts, sim, memo, park.then_some(&FallbackCaps::DEFAULT)).map(|o| (o, false))
+            fallback(scene, &cost, ee, opts, sim, memo, park.then_some(&FallbackCaps::DEFAULT), shift)
+                .map(|o| (o, false))
         })
         .ok_or_else(|| stuck_reason(scene, &cost))
 }
@@ -150,8 +153,14 @@ fn room_outcome(scene: &State, ee: &Point, opts: &PlanOptions, m: &crate::placem
 /// `make_room`). Decisions are deterministic, so the plan then follows exactly that
 /// continuation: over the states outside such continuations (J, V) falls at every step,
 /// which is why the plan ends. Last, with `park`, a misplaced object set down overhanging
-/// its region (`placement::overhang`, lowering J); last so that plans which the other moves
-/// already solve are unchanged.
+/// its region (`placement::overhang`, lowering J), then the same finer
+/// (`placement::overhang_fine`); last so that plans which the other moves already solve are
+/// unchanged. Then, with `shift`, the two-move (`placement::shift_candidates`): an object
+/// in place shifted within its region, J not rising, taken only if the planner's own next
+/// decision from there (with every fallback but the two-move; so the plan's next decision,
+/// which reaches the two-move only where that one found nothing) lowers J below this
+/// state's: the pair is one progress move.
+#[allow(clippy::too_many_arguments)]
 fn fallback(
     scene: &State,
     cost: &Cost,
@@ -160,6 +169,7 @@ fn fallback(
     sim: &dyn Simulator,
     memo: &Memo,
     park: Option<&FallbackCaps>,
+    shift: bool,
 ) -> Option<Outcome> {
     use crate::placement::{make_room, park_candidates, parked, potential, RoomMove};
     let caps = park.unwrap_or(&FallbackCaps::DEFAULT);
@@ -184,12 +194,30 @@ fn fallback(
             if j < j0 - eps || (j <= j0 && potential(&state, gap) < v0) {
                 return Some(room_outcome(scene, ee, opts, &first));
             }
-            let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, false) else { break };
+            let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, false, false) else { break };
             state.set_poses(&o.state);
             here = o.action.end();
         }
     }
-    crate::placement::overhang(scene, cost, &spent, gap, caps).map(|m| room_outcome(scene, ee, opts, &m))
+    let last = crate::placement::overhang(scene, cost, &spent, gap, caps)
+        .or_else(|| crate::placement::overhang_fine(scene, cost, &spent, gap, caps.overhang_free));
+    if let Some(m) = last {
+        return Some(room_outcome(scene, ee, opts, &m));
+    }
+    if !shift {
+        return None;
+    }
+    for m in crate::placement::shift_candidates(scene, cost, gap, caps.shift_moves) {
+        let mut state = scene.clone();
+        state.set_pose(m.object, m.to);
+        let here = Action::Grasp { object: m.object, from: scene.pose(m.object), to: m.to }.end();
+        let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, true, false) else { continue };
+        state.set_poses(&o.state);
+        if crate::cost::cost(&state) < j0 - eps {
+            return Some(room_outcome(scene, ee, opts, &m));
+        }
+    }
+    None
 }
 
 /// The paper's planning by the low-level planners alone: the larger of G's exact and P's

@@ -52,6 +52,9 @@ pub(crate) struct FallbackCaps {
     pub play_out_per_region: usize,
     /// See [`FallbackCaps::play_out_per_region`].
     pub play_out_extra: usize,
+    /// First moves of the two-move (`shift.rs`) looked at most, each by a whole decision
+    /// from the state it leaves: 8 bounds that to 8 decisions.
+    pub shift_moves: usize,
 }
 
 impl FallbackCaps {
@@ -63,6 +66,7 @@ impl FallbackCaps {
         park_objects: 6,
         play_out_per_region: 2,
         play_out_extra: 4,
+        shift_moves: 8,
     };
 
     /// Decisions a parking is played out for in a scene of `regions` regions.

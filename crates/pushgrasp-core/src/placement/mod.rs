@@ -16,7 +16,9 @@
 //! `fine.rs` the fine search and best fit where the grids have no room; `buffer.rs` buffer
 //! locations; and the fallback when no action lowers J: `cells.rs` every region's cell
 //! lattice, `make_room.rs` its progress and tidy moves, `park.rs` the buffer fallback,
-//! `overhang.rs` the last resort, `caps.rs` the caps on their searches.
+//! `overhang.rs` the last resort, `fine_overhang.rs` the same finer (border, full turn,
+//! clearance down to touching), `shift.rs` the two-move (an object in place shifted so
+//! that a misplaced one fits), `caps.rs` the caps on their searches.
 //!
 //! Public for [`PlacementOptions`] (part of `GraspOptions`) and the grasp planner's
 //! brute-force twin (`tests/grasp.rs`).
@@ -26,12 +28,14 @@ mod candidates;
 mod caps;
 mod cells;
 mod fine;
+mod fine_overhang;
 mod footprint;
 mod grid;
 mod lattice;
 mod make_room;
 mod overhang;
 mod park;
+mod shift;
 
 use crate::obstacles::Obstacles;
 use crate::polygon::ConvexPolygon;
@@ -45,9 +49,11 @@ pub use candidates::{PlacementOptions, Placements};
 pub(crate) use caps::cycle_row;
 pub(crate) use caps::FallbackCaps;
 pub(crate) use fine::tight_fit;
+pub(crate) use fine_overhang::overhang_fine;
 pub(crate) use make_room::{make_room, potential, RoomMove};
 pub(crate) use overhang::overhang;
 pub(crate) use park::{park_candidates, parked};
+pub(crate) use shift::shift_candidates;
 
 /// Every candidate for `shape`: each region's, then buffer locations, which only matter
 /// when some region has no room that is free for every object (appendix, case III-B).
