@@ -214,7 +214,47 @@ fn scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<State> {
             regions[rng.gen_range(0..t)].capacity[k] += 1;
         }
     }
-    State::new(&desc(regions, objects, c, annulus)).ok()
+    let state = State::new(&desc(regions, objects, c, annulus)).ok()?;
+    (0..t).all(|j| reachable_enough(&state, j, annulus)).then_some(state)
+}
+
+/// Whether region `j`, if it has a capacity, is reachable where it is at least half as deep
+/// as it is anywhere: its reachable part holds a disc of radius min(half its inradius, the
+/// largest bounding radius of the objects it may take) wholly inside (centres on a grid 64
+/// wide over its box). The scene's validation only asks for a reachable point; a region
+/// reachable only at a corner a few millimetres deep cannot hold the objects its drawn
+/// capacity sends it (seeds 1889 and 4233 could not: docs/results/fuzz.md), which made
+/// cases no planner can sort. Such a draw is redrawn.
+fn reachable_enough(s: &State, j: usize, [r_min, r_max]: [Real; 2]) -> bool {
+    let r = &s.regions()[j];
+    let radius = (0..s.objects().len())
+        .filter(|&i| r.capacity[s.objects()[i].category] > 0)
+        .map(|i| s.shapes()[s.objects()[i].shape].bounding_radius())
+        .fold(0.0, Real::max);
+    if radius == 0.0 {
+        return true;
+    }
+    let v = r.polygon.vertices();
+    // Depth inside the (counter-clockwise) region: the least signed distance to its edges.
+    let depth = |p: &Point| {
+        (0..v.len())
+            .map(|k| {
+                let e = v[(k + 1) % v.len()] - v[k];
+                (e.x * (p.y - v[k].y) - e.y * (p.x - v[k].x)) / e.norm()
+            })
+            .fold(Real::INFINITY, Real::min)
+    };
+    let (lo, hi) = r.polygon.aabb();
+    let centres: Vec<Point> = (0..=64)
+        .flat_map(|a| (0..=64).map(move |b| (a, b)))
+        .map(|(a, b)| Point::new(lo.x + (hi.x - lo.x) * a as Real / 64.0, lo.y + (hi.y - lo.y) * b as Real / 64.0))
+        .collect();
+    let inradius = centres.iter().map(depth).fold(Real::NEG_INFINITY, Real::max);
+    let need = radius.min(inradius / 2.0);
+    centres.iter().any(|c| {
+        let d = c.coords.norm();
+        depth(c) >= need && d + need <= r_max && d - need >= r_min
+    })
 }
 
 /// A plan that failed one of [`check`]'s checks.
@@ -374,12 +414,12 @@ pub fn check(scene: &State, opts: &PlanOptions, plan: &Plan, physical: bool) -> 
 }
 
 /// The cases of the CI fuzzer (`tests/fuzz_planner.rs`: seeds below [`STUCK_SEEDS_BELOW`],
-/// at most 10 objects, the kinematic model) whose plans end stuck: the one list, and its
-/// length the one bound, to shorten as the fallback improves. The test fails on a stuck
-/// seed not listed here and on a listed seed that no longer ends stuck.
-/// (1571 since the overhang move keeps its reference point 1 mm inside, no longer 1 um: its
-/// one misplaced object has no free pose that far inside its region.)
-pub const STUCK_SEEDS: &[u64] = &[666, 1069, 1571, 1696, 1889];
+/// at most 10 objects, the kinematic model) whose plans end stuck: the one list, to shorten
+/// as the fallback improves. The test fails on a stuck seed not listed here and on a
+/// listed seed that no longer ends stuck. Empty since issue 22: 666, 1069, 1571 and 1696
+/// solve with the finer overhang and the two-move, and 1889's draw, a region reachable
+/// only at a corner too shallow for its capacity, is redrawn (docs/results/fuzz.md).
+pub const STUCK_SEEDS: &[u64] = &[];
 
 /// The seeds [`STUCK_SEEDS`] covers: `0..STUCK_SEEDS_BELOW`.
 pub const STUCK_SEEDS_BELOW: u64 = 2000;
@@ -433,6 +473,42 @@ mod tests {
             touching > 20 && straddling > 20 && categories.iter().all(|&c| c),
             "{touching} {straddling} {categories:?}"
         );
+    }
+
+    /// Regression (issue 22): a region reachable only at a corner too shallow for its
+    /// objects is not enough (seed 1889's first draw had one 13 mm deep for 5-7 cm objects);
+    /// the same region wholly reachable, or reachable over most of it, is. The fuzzer's
+    /// cases never have one that is not (seed 1889's and 4233's included).
+    #[test]
+    fn regions_reachable_only_at_a_shallow_corner_are_redrawn() {
+        let square = |x0: Real, y0: Real, w: Real| vec![[x0, y0], [x0 + w, y0], [x0 + w, y0 + w], [x0, y0 + w]];
+        let at = |region: Vec<[Real; 2]>, annulus: [Real; 2]| {
+            let b = ObjectDesc {
+                id: "o".into(),
+                category: 0,
+                shape: ShapeDesc::Box { w: 0.01, h: 0.01 },
+                pose: [0.0, 0.5, 0.0],
+                height: None,
+            };
+            let s = State::new(&desc(
+                vec![RegionDesc { id: "r".into(), polygon: region, capacity: vec![1] }],
+                vec![b],
+                1,
+                annulus,
+            ))
+            .unwrap();
+            reachable_enough(&s, 0, annulus)
+        };
+        // The corner (0.69, 0.69) is 0.976 m from the base: 14 mm of it within 0.99 m, too
+        // little for a disc of the 1 cm box's bounding radius, 7.1 mm, wholly inside.
+        assert!(!at(square(0.69, 0.69, 0.2), [0.1, 0.99]));
+        assert!(at(square(0.69, 0.69, 0.2), [0.1, 1.4]));
+        assert!(at(square(0.69, 0.69, 0.2), [0.1, 1.1]), "most of it reachable");
+        for seed in [1889, 4233] {
+            let c = case(seed, 10);
+            let a = c.scene.reach().annulus().expect("an annulus");
+            assert!((0..c.scene.regions().len()).all(|j| reachable_enough(&c.scene, j, [a.r_min, a.r_max])));
+        }
     }
 
     /// The checks catch what they are for: a wrong J, a wrong transit, an object set down
