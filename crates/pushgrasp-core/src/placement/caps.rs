@@ -53,7 +53,8 @@ pub(crate) struct FallbackCaps {
     /// See [`FallbackCaps::play_out_per_region`].
     pub play_out_extra: usize,
     /// First moves of the two-move (`shift.rs`) looked at most, each by a whole decision
-    /// from the state it leaves: 8 bounds that to 8 decisions.
+    /// from the state it leaves: 8 bounds that to 8 decisions. Not yet measured how often
+    /// it binds, and no test at the next value yet.
     pub shift_moves: usize,
 }
 
