@@ -350,7 +350,7 @@ mod tests {
         let sim = crate::simulate::KinematicModel;
         let caps = FallbackCaps::DEFAULT;
         let parks = |caps: &FallbackCaps| {
-            let o = fallback(&scene, &cost, &scene.home(), &opts, &sim, &Memo::default(), Some(caps));
+            let o = fallback(&scene, &cost, &scene.home(), &opts, &sim, &Memo::default(), Some(caps), false);
             o.is_some_and(|o| o.region.is_none())
         };
         assert!(parks(&caps));

@@ -13,7 +13,10 @@
 //!    blocked. Tidy moves that free a cell that a misplaced object can take go first.
 //!
 //! When neither exists and parking does not help either, [`super::overhang`] sets a misplaced
-//! object down with only its reference point inside its region (J lowers).
+//! object down with only its reference point inside its region (J lowers), then
+//! [`super::fine_overhang`] searches the same finer, and last the two-move
+//! ([`super::shift`]) shifts an object in place so that a misplaced one fits (taken only when
+//! the next decision then lowers J: `planner::fallback`).
 //!
 //! Termination: let V be the sum, over objects whose reference point lies in a region but
 //! not on one of its cells (to [`SETTLE`]), of 1 + the number of that region's cells they block. A tidy
