@@ -84,7 +84,7 @@ impl Memo {
         which: ActionSet,
     ) -> Arc<Vec<Outcome>> {
         // Only the runners-up depend on where the arm is.
-        let at = (which == ActionSet::WithRunnersUp).then_some(*ee);
+        let at = which.runners_up().then_some(*ee);
         let key = (Memo::key(scene), which, at.map(|p| [p.x.to_bits(), p.y.to_bits()]));
         let generation = self.generation.load(Ordering::Relaxed);
         if let Some(e) = self.entries.lock().expect("memo").get_mut(&key) {

@@ -109,6 +109,7 @@ pub mod arm;
 mod arm_site;
 mod cost;
 mod dependency;
+mod direct_push;
 mod duration;
 mod feedback;
 mod generate;

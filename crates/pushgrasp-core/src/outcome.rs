@@ -74,7 +74,7 @@ pub fn candidate_outcomes(
 ) -> Vec<Outcome> {
     let grasps = || plan_grasps(scene, cost, &opts.grasp);
     // Runners-up cost search time (less pruning); only compute them when they are used.
-    let k = if which == ActionSet::WithRunnersUp { opts.runners_up } else { 0 };
+    let k = if which.runners_up() { opts.runners_up } else { 0 };
     let pool = match opts.push.alternatives {
         0 => RUNNER_UP_POOL.saturating_mul(k),
         _ if k == 0 => 0,
@@ -105,8 +105,13 @@ pub fn candidate_outcomes(
     }
     let spent = |a: &Action| spent_by(scene, a, ee, opts);
     let runners_up = by_model_rate(&p.runners_up, &spent, k);
-    for (region, push) in tagged(&p.overall, &p.per_region).into_iter().chain(runners_up.into_iter().map(|q| (None, q)))
-    {
+    let pushes: Vec<(Option<usize>, &Push)> =
+        tagged(&p.overall, &p.per_region).into_iter().chain(runners_up.into_iter().map(|q| (None, q))).collect();
+    let pushes = match which {
+        ActionSet::FullRegions => crate::direct_push::to_play(scene, cost, &g, pushes, &spent),
+        _ => pushes,
+    };
+    for (region, push) in pushes {
         tag(region, Action::Push { start: push.start, direction: push.direction, distance: push.distance }, None);
     }
 
@@ -258,6 +263,17 @@ pub enum ActionSet {
     /// a push the model ranks lower may do better in physics, or cost less transit); which
     /// ones depends on the end effector's position (`PlanOptions::runners_up`).
     WithRunnersUp,
+    /// As `WithRunnersUp`, but of the pushes only those the kinematic model predicts leave
+    /// more objects in their assigned regions (the full-region layer takes no other push;
+    /// `direct_push.rs`).
+    FullRegions,
+}
+
+impl ActionSet {
+    /// Whether the set has runner-up pushes, which depend on where the arm is.
+    pub fn runners_up(self) -> bool {
+        matches!(self, ActionSet::WithRunnersUp | ActionSet::FullRegions)
+    }
 }
 
 /// The best outcome by J_rate (`by`) among those that lower J, ties to the earlier candidate.

@@ -117,13 +117,15 @@ fn decide_inner(
         // Through the memo, as the search does, so that planning ahead
         // (`Session::prepare`) serves H = 1 too; a hit changes nothing.
         memo.next_generation();
-        let outcomes = memo.outcomes(scene, &cost, ee, opts, sim, ActionSet::WithRunnersUp);
-        let outcomes = crate::horizon::from(scene, ee, opts, &outcomes);
+        let outcomes =
+            |which| crate::horizon::from(scene, ee, opts, &memo.outcomes(scene, &cost, ee, opts, sim, which));
         // Full regions: direct moves first, buffer moves for the dependency cycles
-        // (crate::rearrange); otherwise, or when it finds nothing, the paper's greedy.
-        crate::rearrange::choose(scene, &cost, ee, opts, &outcomes)
-            .or_else(|| best(outcomes, cost.total, opts.rate_by))
-            .map(|o| (o, false))
+        // (crate::rearrange), which play only the pushes the model predicts direct
+        // (crate::direct_push); otherwise, or when it finds nothing, the paper's greedy.
+        let layer = crate::rearrange::applies(scene, &cost)
+            .then(|| crate::rearrange::choose(scene, &cost, ee, opts, &outcomes(ActionSet::FullRegions)))
+            .flatten();
+        layer.or_else(|| best(outcomes(ActionSet::WithRunnersUp), cost.total, opts.rate_by)).map(|o| (o, false))
     };
     // No action lowers J: make room in the regions (crate::placement::make_room), or say why not.
     chosen
@@ -329,6 +331,51 @@ mod tests {
         assert!(parks(&FallbackCaps { play_out_per_region: 0, play_out_extra: 1, ..caps }));
         assert!(!parks(&FallbackCaps { play_out_per_region: 0, play_out_extra: 0, ..caps }));
         assert_eq!(caps.play_out(3), 10);
+    }
+
+    /// Twin of the full-region layer's push filter (`direct_push::to_play`): with the
+    /// kinematic model as the simulator, which is what the filter predicts by, the layer
+    /// chooses the same action from the filtered candidates as from every candidate played,
+    /// at every state of small rearrangements' plans. Not vacuous: the filter drops pushes
+    /// somewhere, and the layer takes a push somewhere. Catches a filter that drops a push
+    /// the layer would take (a gain of one not played, the grasp floor read the wrong way).
+    #[test]
+    fn the_push_filter_keeps_the_layers_choice() {
+        use crate::rearrangement::{rearrangement, RearrangeParams};
+        let sim = crate::simulate::KinematicModel;
+        let opts = PlanOptions { record_time: false, parallel: false, ..PlanOptions::default() };
+        let (mut states, mut pruned, mut pushed) = (0, 0, 0);
+        for (n, density, seed) in [(10, 0.2, 3), (20, 0.2, 1), (30, 0.2, 2), (30, 0.3, 1), (40, 0.2, 3), (50, 0.2, 1)] {
+            let inst = rearrangement(&RearrangeParams { n, density, seed, ..RearrangeParams::default() }).unwrap();
+            let scene = State::new(&inst.scene).unwrap();
+            let p = plan(&scene, &opts, &sim);
+            let (mut state, mut ee) = (scene.clone(), scene.home());
+            // The first dozen states: where pushes are (later ones are grasps' to finish).
+            for k in 0..=p.steps.len().min(12) {
+                if k > 0 {
+                    state.set_poses(&p.steps[k - 1].state);
+                    ee = p.steps[k - 1].action.end();
+                }
+                let cost = Cost::of(&state).unwrap();
+                if cost.total <= 0.0 || !crate::rearrange::applies(&state, &cost) {
+                    continue;
+                }
+                let eps = crate::cost::progress_eps(cost.total);
+                let set = |which| -> Vec<Outcome> {
+                    let all = candidate_outcomes(&state, &cost, &ee, &opts, &sim, which);
+                    all.into_iter().filter(|o| o.cost_after < cost.total - eps).collect()
+                };
+                let (filtered, all) = (set(ActionSet::FullRegions), set(ActionSet::WithRunnersUp));
+                let pushes = |v: &[Outcome]| v.iter().filter(|o| matches!(o.action, Action::Push { .. })).count();
+                pruned += (pushes(&filtered) < pushes(&all)) as usize;
+                let a = crate::rearrange::choose(&state, &cost, &ee, &opts, &filtered).map(|o| o.action);
+                let b = crate::rearrange::choose(&state, &cost, &ee, &opts, &all).map(|o| o.action);
+                assert_eq!(a, b, "n = {n}, D = {density}, seed {seed}, step {k}");
+                pushed += matches!(a, Some(Action::Push { .. })) as usize;
+                states += 1;
+            }
+        }
+        assert!(pruned > 0 && pushed > 0, "{states} states, {pruned} pruned, {pushed} pushes taken");
     }
 
     /// `Status::Stuck`'s reason, `next`'s and `serve`'s messages are these words (they

@@ -4,7 +4,8 @@
 //! undone later. So, as TRLB does (Gao et al., ICRA 2022):
 //!
 //! 1. a *direct* action first: a grasp setting a misplaced object down in its own region,
-//!    or a push that leaves more objects in place, the best of them by J_rate;
+//!    or a push that leaves more objects in place and fewer actions to come
+//!    (`direct_push.rs`, which also says which pushes are played), the best by J_rate;
 //!    Failing those, a direct grasp the placements missed: a misplaced object set down in
 //!    its tight region beside whoever reaches into it (`placement::tight_fit`);
 //! 2. else a *tidy* move: an object at the end of a chain (in a misplaced object's way,
@@ -32,6 +33,7 @@
 
 use crate::cost::Cost;
 use crate::dependency::{in_place, regions_full, Dependencies};
+use crate::direct_push::Before;
 use crate::feedback::feedback_vertex_set;
 use crate::math::{Point, Pose, Real};
 use crate::obstacles::Obstacles;
@@ -46,8 +48,16 @@ fn in_place_count(scene: &State, cost: &Cost, poses: &[Pose]) -> usize {
     (0..poses.len()).filter(|&i| in_place(scene, cost, i, &poses[i])).count()
 }
 
-/// The layer's choice among the decision's `outcomes`, or a buffer move of its own;
-/// `None` when the regions are not full (the greedy decides) or neither applies.
+/// Whether the layer decides in this state: a fully labelled scene (C = N) whose regions
+/// are full. Only those for now: unlabelled scenes whose regions happen to be exactly full
+/// changed too (docs/results/rearrange.md), unweighed.
+pub(crate) fn applies(scene: &State, cost: &Cost) -> bool {
+    scene.categories() == scene.objects().len() && regions_full(scene, cost)
+}
+
+/// The layer's choice among the decision's `outcomes` (where it [`applies`]), or a buffer
+/// move of its own; `None` when neither a direct action nor a buffer move exists (the
+/// greedy decides).
 pub(crate) fn choose(
     scene: &State,
     cost: &Cost,
@@ -55,18 +65,15 @@ pub(crate) fn choose(
     opts: &PlanOptions,
     outcomes: &[Outcome],
 ) -> Option<Outcome> {
-    // Only fully labelled scenes (C = N) for now: unlabelled scenes whose regions happen
-    // to be exactly full changed too (docs/results/rearrange.md), unweighed.
-    if scene.categories() != scene.objects().len() || !regions_full(scene, cost) {
-        return None;
-    }
     let deps = Dependencies::of(scene, cost, false);
     let before = in_place_count(scene, cost, scene.poses());
+    // A push is direct only if it also leaves fewer actions to come (crate::direct_push).
+    let remaining = Before::new(scene, cost);
     let direct: Vec<Outcome> = outcomes
         .iter()
         .filter(|o| match o.action {
             Action::Grasp { object, to, .. } => deps.misplaced[object] && in_place(scene, cost, object, &to),
-            Action::Push { .. } => in_place_count(scene, cost, &o.state) > before,
+            Action::Push { .. } => in_place_count(scene, cost, &o.state) > before && remaining.pays(&o.state),
         })
         .cloned()
         .collect();
