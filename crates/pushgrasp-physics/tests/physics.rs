@@ -276,3 +276,23 @@ fn fuzzed_plans_in_physics_pass_every_check() {
         .collect();
     assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
 }
+
+/// The full-region layer's push rule (`core/src/direct_push.rs`) on a dense rearrangement
+/// (`bench rearrange` n = 100, D = 0.4, seed 1): a push counted as direct when it only
+/// raised the count of objects in place cost actions later (110 actions before the rule,
+/// 105 with the push filter alone, against 103 by grasps alone); with the rule, pushes
+/// take no more actions than grasps alone. Catches the rule reverted to the count alone.
+#[test]
+fn pushes_cost_no_actions_on_a_dense_rearrangement() {
+    use pushgrasp_core::{plan, rearrangement, PlanOptions, RearrangeParams};
+    let inst = rearrangement(&RearrangeParams { n: 100, density: 0.4, seed: 1, ..RearrangeParams::default() }).unwrap();
+    let scene = State::new(&inst.scene).unwrap();
+    let sim = Rapier::default();
+    let actions = |grasp_only: bool| {
+        let p = plan(&scene, &PlanOptions { grasp_only, record_time: false, ..PlanOptions::default() }, &sim);
+        assert!(p.solved(), "{:?}", p.status);
+        p.steps.len()
+    };
+    let (full, grasps) = (actions(false), actions(true));
+    assert!(full <= grasps, "full {full} actions, grasps alone {grasps}");
+}
