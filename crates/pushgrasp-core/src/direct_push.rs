@@ -2,23 +2,25 @@
 //! takes, and which it plays in physics at all.
 //!
 //! **Which it takes.** A push is *direct* when its simulated outcome leaves more objects in
-//! their assigned regions and lowers [`remaining`] (the objects that must still move plus a
+//! their assigned regions and, where every region holds one object (a rearrangement,
+//! [`unit_regions`]), also lowers [`remaining`] (the objects that must still move plus a
 //! minimum feedback vertex set of the closed dependency graph) by at least one, as every
 //! direct grasp does. A push that sets one object in place but shoves another across a goal
-//! still to be filled raises nothing in the count and costs a buffer move later; before
-//! this rule (a rise of the count alone) the full planner took 110 actions on a
-//! rearrangement grasps alone sort in 103 (docs/results/rearrange.md).
+//! still to be filled costs a buffer move later: with the count alone the full planner took
+//! 110 actions on a rearrangement grasps alone sort in 103 (docs/results/rearrange.md).
 //!
 //! **Which it plays.** In a dense rearrangement every push's neighbourhood
 //! (`PhysicsOptions::neighbourhood_radii`) covers the table, so each grasp changes every
 //! push's members and `Rapier`'s cache never hits: playing P, every P_j and the runners-up
 //! was 95% of a full n = 100 plan's time. So a push is played only if the kinematic model,
-//! each moved object translated along the push (`Push::moved`), predicts it direct: it puts
-//! at least two more objects in place, or one and lowers [`remaining`] with a model J_rate
-//! above the best direct grasp's exact one (such a push does what that grasp does; the
-//! layer takes the better rate, ties to the grasp). Under the kinematic model as simulator
-//! the layer's choice is the same as with every push played (`tests`); under physics the
-//! filter loses a push physics would have found direct where the model did not.
+//! each moved object translated along the push (`Push::moved`), predicts it direct: in a
+//! rearrangement, that it puts at least two more objects in place, or one and lowers
+//! [`remaining`] with a model J_rate above the best direct grasp's exact one (such a push
+//! does what that grasp does; the layer takes the better rate, ties to the grasp);
+//! elsewhere, that it puts more objects in place. Under the kinematic model as simulator
+//! the layer's choice is the same as with every push played (the twin in `planner.rs`);
+//! under physics the filter loses pushes physics would have found direct or faster where
+//! the model did not: a measured rule, not an exact one.
 
 use crate::cost::Cost;
 use crate::dependency::{in_place, Dependencies};
@@ -60,6 +62,14 @@ impl<'a> Before<'a> {
     }
 }
 
+/// Whether every region holds one object (a rearrangement), where a push must also lower
+/// [`remaining`] to be direct. Elsewhere (the paper's labelled scenes: a few regions of many
+/// slots) raising the count is enough: there [`remaining`]'s rule cost actions
+/// (`bench push-speedup --quick` labelled N = 20, 40: 17 and 29 actions against 15 and 28).
+pub(crate) fn unit_regions(scene: &State) -> bool {
+    scene.regions().iter().all(|r| r.capacity.iter().sum::<usize>() == 1)
+}
+
 /// The poses the kinematic model predicts after `push`, and its net gain of objects in place.
 fn predicted(scene: &State, cost: &Cost, push: &Push) -> (Vec<Pose>, isize) {
     let mut poses = scene.poses().to_vec();
@@ -95,6 +105,7 @@ pub(crate) fn to_play<'a>(
         })
         .fold(Real::NEG_INFINITY, Real::max);
     let before = Before::new(scene, cost);
+    let unit = unit_regions(scene);
     let mut verdicts: Vec<(Action, bool)> = Vec::new();
     pushes
         .into_iter()
@@ -104,7 +115,10 @@ pub(crate) fn to_play<'a>(
                 return *v;
             }
             let (poses, gained) = predicted(scene, cost, q);
-            let v = gained >= 2 || (gained == 1 && rate(q) > floor && before.pays(&poses));
+            let v = match unit {
+                true => gained >= 2 || (gained == 1 && rate(q) > floor && before.pays(&poses)),
+                false => gained >= 1,
+            };
             verdicts.push((a, v));
             v
         })

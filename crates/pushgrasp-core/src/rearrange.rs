@@ -67,13 +67,16 @@ pub(crate) fn choose(
 ) -> Option<Outcome> {
     let deps = Dependencies::of(scene, cost, false);
     let before = in_place_count(scene, cost, scene.poses());
-    // A push is direct only if it also leaves fewer actions to come (crate::direct_push).
-    let remaining = Before::new(scene, cost);
+    // In a rearrangement a push is direct only if it also leaves fewer actions to come
+    // (crate::direct_push).
+    let (remaining, unit) = (Before::new(scene, cost), crate::direct_push::unit_regions(scene));
     let direct: Vec<Outcome> = outcomes
         .iter()
         .filter(|o| match o.action {
             Action::Grasp { object, to, .. } => deps.misplaced[object] && in_place(scene, cost, object, &to),
-            Action::Push { .. } => in_place_count(scene, cost, &o.state) > before && remaining.pays(&o.state),
+            Action::Push { .. } => {
+                in_place_count(scene, cost, &o.state) > before && (!unit || remaining.pays(&o.state))
+            }
         })
         .cloned()
         .collect();
