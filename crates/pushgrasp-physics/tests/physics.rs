@@ -279,9 +279,10 @@ fn fuzzed_plans_in_physics_pass_every_check() {
 
 /// The full-region layer's push rule (`core/src/direct_push.rs`) on a dense rearrangement
 /// (`bench rearrange` n = 100, D = 0.4, seed 1): a push counted as direct when it only
-/// raised the count of objects in place cost actions later (110 actions before the rule,
-/// 105 with the push filter alone, against 103 by grasps alone); with the rule, pushes
-/// take no more actions than grasps alone. Catches the rule reverted to the count alone.
+/// raised the count of objects in place cost actions later (110 actions with every push
+/// played, 105 with the model filter, against 103 by grasps alone); with `remaining`'s
+/// rule (and its filter) pushes take no more actions than grasps alone (101). Fails if
+/// the rearrangement rule and its filter go back to the count alone.
 #[test]
 fn pushes_cost_no_actions_on_a_dense_rearrangement() {
     use pushgrasp_core::{plan, rearrangement, PlanOptions, RearrangeParams};
