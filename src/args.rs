@@ -15,7 +15,7 @@ pub(crate) struct PlannerArgs {
     grasp_only: bool,
     /// No high level (the baseline of the paper's second experiment): G or P by the low-level
     /// planners' larger reduction of J, without transit, region focus or physics in the choice.
-    #[arg(long, conflicts_with_all = ["horizon", "branching", "time_budget", "rate_by"])]
+    #[arg(long, conflicts_with_all = ["horizon", "branching", "time_budget", "rate_by", "per_misplaced"])]
     low_level_only: bool,
     /// How pushes are searched: the exact planner, or dense sampling (an ablation).
     #[arg(long, value_enum, default_value_t = SearchArg::Exact)]
@@ -31,6 +31,13 @@ pub(crate) struct PlannerArgs {
     /// effector's path).
     #[arg(long, value_enum, default_value_t = RateByArg::Transit)]
     rate_by: RateByArg,
+    /// Metres of J that each object outside its assigned region adds in the greedy
+    /// step's choice (H = 1): an action is rated by (ΔJ + M Δm) / transit (or seconds),
+    /// m the objects outside their regions, so that one which leaves objects just short of
+    /// a border (each then costs a further action) rates lower. 0, the default, is the
+    /// paper's J_rate. Not in the paper.
+    #[arg(long, value_name = "M", default_value_t = PlanOptions::default().per_misplaced, value_parser = non_negative)]
+    per_misplaced: f64,
     /// Seconds the high-level search may take per decision; when it runs out the best
     /// action found so far is taken and the plan's step records `out_of_time`.
     #[arg(long, value_name = "SECONDS", value_parser = non_negative)]
@@ -127,6 +134,7 @@ pub(crate) fn options(p: &PlannerArgs) -> PlanOptions {
             RateByArg::Transit => RateBy::Transit,
             RateByArg::Time => RateBy::Time,
         },
+        per_misplaced: p.per_misplaced,
         parallel: !p.serial,
         runners_up: p.runners_up,
         reach_margin: p.reach_margin.unwrap_or(PlanOptions::default().reach_margin),

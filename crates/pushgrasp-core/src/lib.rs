@@ -132,6 +132,7 @@ mod scene_cache;
 mod separate;
 mod session;
 mod simulate;
+mod stragglers;
 mod transport;
 
 // A scene: as written, validated, and its parts.

@@ -59,6 +59,10 @@ pub struct PlanOptions {
     /// What J_rate divides a cost reduction by: metres of transit (the paper's metric, the
     /// default) or seconds of motion.
     pub rate_by: RateBy,
+    /// Metres of J each object outside its assigned region adds in the greedy step's
+    /// choice (H = 1; 0, the default: the paper's J_rate): an object left a few
+    /// millimetres short of its region costs a whole further action ([`crate::stragglers`]).
+    pub per_misplaced: Real,
 }
 
 /// J_rate's denominator (§6 uses transit).
@@ -106,6 +110,7 @@ impl Default for PlanOptions {
             parallel: true,
             motion: MotionOptions::default(),
             rate_by: RateBy::Transit,
+            per_misplaced: 0.0,
         }
     }
 }

@@ -122,7 +122,13 @@ fn decide_inner(
         // Full regions: direct moves first, buffer moves for the dependency cycles
         // (crate::rearrange); otherwise, or when it finds nothing, the paper's greedy.
         crate::rearrange::choose(scene, &cost, ee, opts, &outcomes)
-            .or_else(|| best(outcomes, cost.total, opts.rate_by))
+            .or_else(|| {
+                if opts.per_misplaced > 0.0 {
+                    crate::stragglers::best_counting(scene, &cost, outcomes, opts)
+                } else {
+                    best(outcomes, cost.total, opts.rate_by)
+                }
+            })
             .map(|o| (o, false))
     };
     // No action lowers J: make room in the regions (crate::placement::make_room), or say why not.

@@ -15,7 +15,7 @@ pub enum OptionsFor {
 }
 
 /// The options of `next` (and of a session).
-pub const NEXT_OPTIONS: [&str; 12] = [
+pub const NEXT_OPTIONS: [&str; 13] = [
     "horizon",
     "grasp_only",
     "low_level_only",
@@ -26,6 +26,7 @@ pub const NEXT_OPTIONS: [&str; 12] = [
     "serial",
     "runners_up",
     "reach_margin",
+    "per_misplaced",
     "directions",
     "seed",
 ];
@@ -35,7 +36,7 @@ pub const PLAN_ONLY_OPTIONS: [&str; 2] = ["max_actions", "no_timings"];
 
 /// Planner options from `{name: value}`; absent names keep the command line's defaults.
 /// Unknown names, wrong types, values out of range and `low_level_only` with an option
-/// it excludes (`horizon`, `branching`, `time_budget`, `rate_by`) are errors naming the option.
+/// it excludes (`horizon`, `branching`, `time_budget`, `rate_by`, `per_misplaced`) are errors naming the option.
 pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Result<PlanOptions, JsonError> {
     for name in given.keys() {
         let known = NEXT_OPTIONS.contains(&name.as_str())
@@ -63,8 +64,9 @@ pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Re
     if let Some(v) = get("low_level_only") {
         o.low_level_only = boolean("low_level_only", v)?;
         if o.low_level_only {
-            if let Some(other) =
-                ["horizon", "branching", "time_budget", "rate_by"].into_iter().find(|n| get(n).is_some())
+            if let Some(other) = ["horizon", "branching", "time_budget", "rate_by", "per_misplaced"]
+                .into_iter()
+                .find(|n| get(n).is_some())
             {
                 return Err(JsonError::invalid(
                     "low_level_only",
@@ -104,6 +106,9 @@ pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Re
     }
     if let Some(v) = get("reach_margin") {
         o.reach_margin = non_negative("reach_margin", v)?;
+    }
+    if let Some(v) = get("per_misplaced") {
+        o.per_misplaced = non_negative("per_misplaced", v)?;
     }
     if let Some(v) = get("directions") {
         o.push.directions = integer("directions", v, 1)?;
@@ -178,6 +183,8 @@ mod tests {
         assert_eq!((o.time_budget, o.push.search), (Some(2.5), PushSearch::Dense));
         assert_eq!(o.rate_by, RateBy::Transit, "the default");
         assert_eq!(opts(json!({"rate_by": "time"}), OptionsFor::Next).unwrap().rate_by, RateBy::Time);
+        assert_eq!(o.per_misplaced, 0.0, "the default");
+        assert_eq!(opts(json!({"per_misplaced": 0.05}), OptionsFor::Next).unwrap().per_misplaced, 0.05);
         let o = opts(json!({"max_actions": 5, "no_timings": true, "grasp_only": true}), OptionsFor::Plan).unwrap();
         assert_eq!((o.max_actions, o.record_time, o.grasp_only), (5, false, true));
         let d = opts(json!({"time_budget": null}), OptionsFor::Next).unwrap();
@@ -187,6 +194,8 @@ mod tests {
     #[test]
     fn bad_options_are_named() {
         assert_eq!(field(json!({"horizn": 3}), OptionsFor::Next), "horizn");
+        assert_eq!(field(json!({"per_misplaced": -0.1}), OptionsFor::Next), "per_misplaced");
+        assert_eq!(field(json!({"low_level_only": true, "per_misplaced": 0.1}), OptionsFor::Next), "low_level_only");
         assert_eq!(field(json!({"max_actions": 3}), OptionsFor::Next), "max_actions");
         assert_eq!(field(json!({"horizon": 0}), OptionsFor::Next), "horizon");
         assert_eq!(field(json!({"horizon": 2.5}), OptionsFor::Next), "horizon");

@@ -1,0 +1,197 @@
+//! Where a plan's actions and time go (issue 21): `cargo run --release -p pushgrasp-world3d
+//! --example actions3d -- SCENE [2d|3d]` plans in the planner's own 2D physics (`2d`, the
+//! default) or runs the 3D closed loop as `run --world 3d` does (`3d`), both with the closed
+//! loop's reach margins, and prints per action: its kind, J before and after, transit and
+//! estimated seconds; for a push, its length, how many objects it moved and how many it
+//! took into their regions (or out); for a grasp, the object's share of J, how far it lies
+//! from its assigned region and inside the reach. Then the totals per kind.
+//! `RATE=time` rates by time, `H=k` sets the horizon, `MARGIN=plain` keeps `plan`'s margins,
+//! `KAPPA=m` sets `PlanOptions::per_misplaced`.
+use pushgrasp_core::math::{Point, Pose, Real};
+use pushgrasp_core::{Action, Cost, PlanOptions, RateBy, Reachability, Session, State};
+use pushgrasp_world3d::execution::track_for;
+use pushgrasp_world3d::*;
+
+/// The largest margin (m, to 0.3) `reach_within` grants at `x`; -1 out of reach.
+fn depth(scene: &State, x: &Point) -> Real {
+    let r = scene.reach();
+    if !r.reach(x) {
+        return -1.0;
+    }
+    let (mut lo, mut hi) = (0.0, 0.3);
+    for _ in 0..20 {
+        let m = (lo + hi) / 2.0;
+        if r.reach_within(x, m) {
+            lo = m
+        } else {
+            hi = m
+        }
+    }
+    lo
+}
+
+#[derive(Default)]
+struct Tally {
+    count: usize,
+    transit: Real,
+    seconds: Real,
+    drop: Real,
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let path = &args[1];
+    let three = args.get(2).is_some_and(|a| a == "3d");
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut desc = pushgrasp_json::parse_scene(&text).unwrap();
+    let dir = std::path::Path::new(path).parent().unwrap().to_path_buf();
+    pushgrasp_json::resolve_urdf(&mut desc, |u| std::fs::read_to_string(dir.join(u)).map_err(|e| e.to_string()))
+        .unwrap();
+    let scene = State::new(&desc).unwrap();
+    let plain = std::env::var("MARGIN").is_ok_and(|v| v == "plain");
+    let d = PlanOptions::default();
+    let opts = PlanOptions {
+        record_time: false,
+        reach_margin: if plain { d.reach_margin } else { CLOSED_LOOP_REACH_MARGIN },
+        reach_margin_per_metre: if plain { 0.0 } else { CLOSED_LOOP_REACH_MARGIN_PER_METRE },
+        rate_by: if std::env::var("RATE").is_ok_and(|v| v == "time") { RateBy::Time } else { RateBy::Transit },
+        horizon: std::env::var("H").map_or(1, |v| v.parse().unwrap()),
+        per_misplaced: std::env::var("KAPPA").map_or(0.0, |v| v.parse().unwrap()),
+        ..d
+    };
+    let motion = opts.motion;
+    let mut world = three.then(|| World::new(&scene, &WorldOptions::default()).unwrap());
+    let mut session = Session::new(scene.clone(), opts, pushgrasp_physics::Rapier::default());
+    let mut state = scene.clone();
+    let (mut grasps, mut pushes) = (Tally::default(), Tally::default());
+    let mut duration = 0.0;
+    // Per step, each object's share of J after it (HISTORY=1 prints the grasped ones').
+    let mut shares: Vec<Vec<Real>> = Vec::new();
+    let mut grasped: Vec<(usize, usize)> = Vec::new();
+    for k in 0..1000 {
+        let poses: Vec<Pose> = match &world {
+            Some(w) => {
+                if !w.losses().is_empty() {
+                    println!("LOST {:?}", w.losses());
+                    break;
+                }
+                scene.separated(&w.poses()).poses
+            }
+            None => state.poses().to_vec(),
+        };
+        let ee = world.as_ref().map(|w| w.ee());
+        session.update(&poses, ee).unwrap();
+        state.set_poses(&poses);
+        let cost = Cost::of(&state).unwrap();
+        let Ok((o, _)) = session.decide() else {
+            println!("end after {k} actions, sorted {}", pushgrasp_core::is_sorted(&state));
+            break;
+        };
+        if let (Some(w), Ok(d)) = (&world, std::env::var("DUMP")) {
+            if d.parse::<usize>().unwrap() == k {
+                let arm = scene.reach().arm().unwrap();
+                let m = pushgrasp_core::arm::motion::step_motion(arm, w.joints().unwrap(), &o.action, &motion).unwrap();
+                for (t, q) in &m.waypoints {
+                    let tip = arm.arm.tip(q).point;
+                    let qs: Vec<String> = q.iter().map(|v| format!("{v:.3}")).collect();
+                    println!("  t {t:.3} q [{}] tip ({:.3},{:.3},{:.3})", qs.join(","), tip.x, tip.y, tip.z);
+                }
+            }
+        }
+        let mut real = 0.0;
+        let after: Vec<Pose> = match &mut world {
+            Some(w) => {
+                let track = track_for(w, &scene, &o.action, &motion).unwrap();
+                real = w.execute(&track).duration;
+                duration += real;
+                w.poses()
+            }
+            None => o.state.clone(),
+        };
+        let mut next = state.clone();
+        next.set_poses(&after);
+        let j_after = pushgrasp_core::cost(&next);
+        let drop = cost.total - j_after;
+        let misplaced = |c: &Cost, i: usize| c.share(i) > 1e-9;
+        let cost_next = Cost::of(&next).unwrap();
+        if shares.is_empty() {
+            shares.push((0..after.len()).map(|i| cost.share(i)).collect());
+        }
+        shares.push((0..after.len()).map(|i| cost_next.share(i)).collect());
+        match o.action {
+            Action::Push { start, direction, distance } => {
+                let moved = (0..after.len()).filter(|&i| (after[i].point() - poses[i].point()).norm() > 1e-3).count();
+                let entered = (0..after.len()).filter(|&i| misplaced(&cost, i) && !misplaced(&cost_next, i)).count();
+                let left = (0..after.len()).filter(|&i| !misplaced(&cost, i) && misplaced(&cost_next, i)).count();
+                let base = scene.reach().base();
+                println!(
+                    "{k:3} P  J {:7.3} -> {:7.3} transit {:5.2} s {:5.2} real {real:5.2} | dist {:.3} r {:.2}->{:.2} dir {:+.2},{:+.2} moved {moved} in {entered} out {left} misplaced {}",
+                    cost.total,
+                    j_after,
+                    o.transit,
+                    o.seconds,
+                    distance,
+                    (start - base).norm(),
+                    (start + direction * distance - base).norm(),
+                    direction.x,
+                    direction.y,
+                    (0..after.len()).filter(|&i| misplaced(&cost_next, i)).count()
+                );
+                pushes.count += 1;
+                pushes.transit += o.transit;
+                pushes.seconds += o.seconds;
+                pushes.drop += drop;
+            }
+            Action::Grasp { object, from, .. } => {
+                let region = &scene.regions()[cost.region[object]].polygon;
+                println!(
+                    "{k:3} G  J {:7.3} -> {:7.3} transit {:5.2} s {:5.2} real {real:5.2} | o{object} share {:.3} to region {:.3} depth {:.3} r {:.2}",
+                    cost.total,
+                    j_after,
+                    o.transit,
+                    o.seconds,
+                    cost.share(object),
+                    region.distance(&from.point()),
+                    depth(&scene, &from.point()),
+                    (from.point() - scene.reach().base()).norm(),
+                );
+                grasps.count += 1;
+                grasped.push((k, object));
+                grasps.transit += o.transit;
+                grasps.seconds += o.seconds;
+                grasps.drop += drop;
+            }
+        }
+        state.set_poses(&after);
+    }
+    if std::env::var("HISTORY").is_ok() {
+        for &(k, i) in &grasped {
+            let mut line = format!("o{i} grasped at {k}:");
+            for s in 1..=k {
+                if (shares[s][i] - shares[s - 1][i]).abs() > 1e-4 {
+                    line += &format!(" {}:{:.3}", s - 1, shares[s][i]);
+                }
+            }
+            println!("{line} (start {:.3})", shares[0][i]);
+        }
+    }
+    for (name, t) in [("grasps", &grasps), ("pushes", &pushes)] {
+        println!(
+            "{name}: {} transit {:.2} m est {:.1} s J drop {:.3} ({:.3}/m)",
+            t.count,
+            t.transit,
+            t.seconds,
+            t.drop,
+            t.drop / t.transit.max(1e-9)
+        );
+    }
+    println!(
+        "SUMMARY actions {} grasps {} pushes {} transit {:.2} est {:.1} 3d {duration:.1} J {:.4}",
+        grasps.count + pushes.count,
+        grasps.count,
+        pushes.count,
+        grasps.transit + pushes.transit,
+        grasps.seconds + pushes.seconds,
+        pushgrasp_core::cost(&state)
+    );
+}
