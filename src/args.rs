@@ -15,7 +15,7 @@ pub(crate) struct PlannerArgs {
     grasp_only: bool,
     /// No high level (the baseline of the paper's second experiment): G or P by the low-level
     /// planners' larger reduction of J, without transit, region focus or physics in the choice.
-    #[arg(long, conflicts_with_all = ["horizon", "branching", "time_budget", "rate_by", "per_misplaced"])]
+    #[arg(long, conflicts_with_all = ["horizon", "branching", "time_budget", "rate_by", "per_misplaced", "motion_rerank"])]
     low_level_only: bool,
     /// How pushes are searched: the exact planner, or dense sampling (an ablation).
     #[arg(long, value_enum, default_value_t = SearchArg::Exact)]
@@ -38,6 +38,12 @@ pub(crate) struct PlannerArgs {
     /// paper's J_rate. Not in the paper.
     #[arg(long, value_name = "M", default_value_t = PlanOptions::default().per_misplaced, value_parser = non_negative)]
     per_misplaced: f64,
+    /// With `--rate-by time` on an arm: how many of the best candidates by estimated
+    /// seconds the greedy step (H = 1) rates again by the seconds of their real joint paths
+    /// from where the arm is (`plan`, `run`'s closed loop; `next` knows no joints, so the
+    /// estimate alone); 0, the default: the estimate alone. Not in the paper.
+    #[arg(long, value_name = "K", default_value_t = PlanOptions::default().motion_rerank, value_parser = whole::<usize>)]
+    motion_rerank: usize,
     /// Seconds the high-level search may take per decision; when it runs out the best
     /// action found so far is taken and the plan's step records `out_of_time`.
     #[arg(long, value_name = "SECONDS", value_parser = non_negative)]
@@ -135,6 +141,7 @@ pub(crate) fn options(p: &PlannerArgs) -> PlanOptions {
             RateByArg::Time => RateBy::Time,
         },
         per_misplaced: p.per_misplaced,
+        motion_rerank: p.motion_rerank,
         parallel: !p.serial,
         runners_up: p.runners_up,
         reach_margin: p.reach_margin.unwrap_or(PlanOptions::default().reach_margin),

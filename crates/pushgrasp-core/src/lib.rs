@@ -115,6 +115,7 @@ mod generate;
 mod grasp;
 mod horizon;
 pub mod math;
+mod motion_rank;
 mod obstacles;
 mod options;
 mod outcome;

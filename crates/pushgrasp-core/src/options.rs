@@ -63,6 +63,12 @@ pub struct PlanOptions {
     /// choice (H = 1; 0, the default: the paper's J_rate): an object left a few
     /// millimetres short of its region costs a whole further action ([`crate::stragglers`]).
     pub per_misplaced: Real,
+    /// With J_rate by time in an arm scene whose joints are known (`plan`, a `Session`):
+    /// how many of the best candidates by estimated seconds the greedy step (H = 1) rates
+    /// again by the seconds of their real joint paths ([`crate::motion_rank`]); 0, the
+    /// default: the estimate alone. A [`crate::decide`] knows no joints, so there (and in a
+    /// `Session` told no joints, before its first answer) the estimate alone decides.
+    pub motion_rerank: usize,
 }
 
 /// J_rate's denominator (§6 uses transit).
@@ -111,6 +117,7 @@ impl Default for PlanOptions {
             motion: MotionOptions::default(),
             rate_by: RateBy::Transit,
             per_misplaced: 0.0,
+            motion_rerank: 0,
         }
     }
 }

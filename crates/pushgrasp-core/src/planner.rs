@@ -29,7 +29,7 @@ use crate::simulate::Simulator;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use crate::options::{Branching, PlanOptions};
+use crate::options::{Branching, PlanOptions, RateBy};
 use crate::outcome::{candidate_outcomes, ActionSet, Outcome};
 
 /// Why a decision found no action.
@@ -74,19 +74,41 @@ fn stuck_reason(scene: &State, cost: &Cost) -> NoAction {
 /// no action (sorted, or stuck). A closed loop keeps a [`crate::Session`] instead, which
 /// answers the same, warm.
 pub fn decide(scene: &State, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Result<(Outcome, bool), NoAction> {
-    decide_with(scene, ee, opts, sim, &Memo::default())
+    decide_with(scene, ee, opts, sim, &Memo::default(), None)
 }
 
 /// [`decide`], with the search's memo of expanded states kept by the caller across the
-/// decisions of one run (a hit saves time and changes nothing).
+/// decisions of one run (a hit saves time and changes nothing), and in an arm scene the
+/// arm's joints if known (only `PlanOptions::motion_rerank` reads them).
 pub(crate) fn decide_with(
     scene: &State,
     ee: &Point,
     opts: &PlanOptions,
     sim: &dyn Simulator,
     memo: &Memo,
+    joints: Option<&[Real]>,
 ) -> Result<(Outcome, bool), NoAction> {
-    decide_inner(scene, ee, opts, sim, memo, true)
+    decide_inner(scene, ee, opts, sim, memo, true, joints)
+}
+
+/// The greedy step's choice among `outcomes` (none of `rearrange.rs`'s): by the paper's
+/// J_rate, or with each object outside its region counted (`per_misplaced`), or re-rated
+/// by real joint paths (`motion_rerank`, J_rate by time, the joints known).
+fn greedy_choice(
+    scene: &State,
+    cost: &Cost,
+    outcomes: Vec<Outcome>,
+    opts: &PlanOptions,
+    joints: Option<&[Real]>,
+) -> Option<Outcome> {
+    match joints {
+        Some(q) if opts.motion_rerank > 0 && opts.rate_by == RateBy::Time && scene.reach().arm().is_some() => {
+            crate::motion_rank::best_by_motion(scene, cost, outcomes.clone(), opts, q)
+                .or_else(|| crate::stragglers::best_counting(scene, cost, outcomes, opts))
+        }
+        _ if opts.per_misplaced > 0.0 => crate::stragglers::best_counting(scene, cost, outcomes, opts),
+        _ => best(outcomes, cost.total, opts.rate_by),
+    }
 }
 
 /// [`decide_with`]; `park` allows the buffer fallback (not while it plays itself out).
@@ -97,6 +119,7 @@ fn decide_inner(
     sim: &dyn Simulator,
     memo: &Memo,
     park: bool,
+    joints: Option<&[Real]>,
 ) -> Result<(Outcome, bool), NoAction> {
     let cost = Cost::of(scene).ok_or(NoAction::OverCapacity)?;
     // Sorted as `plan` and FORMATS.md say (within 1e-9 m), though J may be a hair above 0.
@@ -122,13 +145,7 @@ fn decide_inner(
         // Full regions: direct moves first, buffer moves for the dependency cycles
         // (crate::rearrange); otherwise, or when it finds nothing, the paper's greedy.
         crate::rearrange::choose(scene, &cost, ee, opts, &outcomes)
-            .or_else(|| {
-                if opts.per_misplaced > 0.0 {
-                    crate::stragglers::best_counting(scene, &cost, outcomes, opts)
-                } else {
-                    best(outcomes, cost.total, opts.rate_by)
-                }
-            })
+            .or_else(|| greedy_choice(scene, &cost, outcomes, opts, joints))
             .map(|o| (o, false))
     };
     // No action lowers J: make room in the regions (crate::placement::make_room), or say why not.
@@ -190,7 +207,7 @@ fn fallback(
             if j < j0 - eps || (j <= j0 && potential(&state, gap) < v0) {
                 return Some(room_outcome(scene, ee, opts, &first));
             }
-            let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, false) else { break };
+            let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, false, None) else { break };
             state.set_poses(&o.state);
             here = o.action.end();
         }
@@ -276,7 +293,7 @@ pub fn plan_with(scene: &State, opts: &PlanOptions, sim: &dyn Simulator, control
             break Status::OutOfActions { limit: opts.max_actions };
         }
         let t0 = Instant::now();
-        let (chosen, out_of_time) = match decide_with(&state, &ee, opts, sim, &memo) {
+        let (chosen, out_of_time) = match decide_with(&state, &ee, opts, sim, &memo, joints.as_deref()) {
             Ok(x) => x,
             Err(reason) => break Status::Stuck { reason: reason.to_string() },
         };

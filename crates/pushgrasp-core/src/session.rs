@@ -325,7 +325,8 @@ impl<S: Simulator> Session<S> {
         // A planning ahead that was stopped is over; this decision runs to its end.
         self.memo.stop_flag().store(false, Ordering::Relaxed);
         let t0 = Instant::now();
-        let decision = decide_with(&self.scene, &self.ee, &self.options, &self.simulator, &self.memo);
+        let decision =
+            decide_with(&self.scene, &self.ee, &self.options, &self.simulator, &self.memo, self.joints.as_deref());
         self.last_seconds = t0.elapsed().as_secs_f64();
         self.last_end = decision.as_ref().ok().map(|(o, _)| o.action.end());
         self.last_predicted = decision.as_ref().ok().map(|(o, _)| o.state.clone());
@@ -345,7 +346,7 @@ impl<S: Simulator> Session<S> {
     pub fn prepare(&self) -> bool {
         let (Some(poses), Some(end)) = (self.last_predicted.as_ref(), self.last_end) else { return false };
         let Ok(predicted) = self.scene.with_poses(poses) else { return false };
-        let _ = decide_with(&predicted, &end, &self.options, &self.simulator, &self.memo);
+        let _ = decide_with(&predicted, &end, &self.options, &self.simulator, &self.memo, None);
         true
     }
 

@@ -15,7 +15,7 @@ pub enum OptionsFor {
 }
 
 /// The options of `next` (and of a session).
-pub const NEXT_OPTIONS: [&str; 13] = [
+pub const NEXT_OPTIONS: [&str; 14] = [
     "horizon",
     "grasp_only",
     "low_level_only",
@@ -27,6 +27,7 @@ pub const NEXT_OPTIONS: [&str; 13] = [
     "runners_up",
     "reach_margin",
     "per_misplaced",
+    "motion_rerank",
     "directions",
     "seed",
 ];
@@ -36,7 +37,8 @@ pub const PLAN_ONLY_OPTIONS: [&str; 2] = ["max_actions", "no_timings"];
 
 /// Planner options from `{name: value}`; absent names keep the command line's defaults.
 /// Unknown names, wrong types, values out of range and `low_level_only` with an option
-/// it excludes (`horizon`, `branching`, `time_budget`, `rate_by`, `per_misplaced`) are errors naming the option.
+/// it excludes (`horizon`, `branching`, `time_budget`, `rate_by`, `per_misplaced`,
+/// `motion_rerank`) are errors naming the option.
 pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Result<PlanOptions, JsonError> {
     for name in given.keys() {
         let known = NEXT_OPTIONS.contains(&name.as_str())
@@ -64,7 +66,7 @@ pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Re
     if let Some(v) = get("low_level_only") {
         o.low_level_only = boolean("low_level_only", v)?;
         if o.low_level_only {
-            if let Some(other) = ["horizon", "branching", "time_budget", "rate_by", "per_misplaced"]
+            if let Some(other) = ["horizon", "branching", "time_budget", "rate_by", "per_misplaced", "motion_rerank"]
                 .into_iter()
                 .find(|n| get(n).is_some())
             {
@@ -109,6 +111,9 @@ pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Re
     }
     if let Some(v) = get("per_misplaced") {
         o.per_misplaced = non_negative("per_misplaced", v)?;
+    }
+    if let Some(v) = get("motion_rerank") {
+        o.motion_rerank = integer("motion_rerank", v, 0)?;
     }
     if let Some(v) = get("directions") {
         o.push.directions = integer("directions", v, 1)?;
@@ -185,6 +190,10 @@ mod tests {
         assert_eq!(opts(json!({"rate_by": "time"}), OptionsFor::Next).unwrap().rate_by, RateBy::Time);
         assert_eq!(o.per_misplaced, 0.0, "the default");
         assert_eq!(opts(json!({"per_misplaced": 0.05}), OptionsFor::Next).unwrap().per_misplaced, 0.05);
+        assert_eq!(
+            (o.motion_rerank, opts(json!({"motion_rerank": 8}), OptionsFor::Next).unwrap().motion_rerank),
+            (0, 8)
+        );
         let o = opts(json!({"max_actions": 5, "no_timings": true, "grasp_only": true}), OptionsFor::Plan).unwrap();
         assert_eq!((o.max_actions, o.record_time, o.grasp_only), (5, false, true));
         let d = opts(json!({"time_budget": null}), OptionsFor::Next).unwrap();
@@ -195,6 +204,7 @@ mod tests {
     fn bad_options_are_named() {
         assert_eq!(field(json!({"horizn": 3}), OptionsFor::Next), "horizn");
         assert_eq!(field(json!({"per_misplaced": -0.1}), OptionsFor::Next), "per_misplaced");
+        assert_eq!(field(json!({"motion_rerank": 1.5}), OptionsFor::Next), "motion_rerank");
         assert_eq!(field(json!({"low_level_only": true, "per_misplaced": 0.1}), OptionsFor::Next), "low_level_only");
         assert_eq!(field(json!({"max_actions": 3}), OptionsFor::Next), "max_actions");
         assert_eq!(field(json!({"horizon": 0}), OptionsFor::Next), "horizon");

@@ -6,7 +6,7 @@
 //! took into their regions (or out); for a grasp, the object's share of J, how far it lies
 //! from its assigned region and inside the reach. Then the totals per kind.
 //! `RATE=time` rates by time, `H=k` sets the horizon, `MARGIN=plain` keeps `plan`'s margins,
-//! `KAPPA=m` sets `PlanOptions::per_misplaced`.
+//! `KAPPA=m` sets `PlanOptions::per_misplaced`, `RERANK=k` `PlanOptions::motion_rerank`.
 use pushgrasp_core::math::{Point, Pose, Real};
 use pushgrasp_core::{Action, Cost, PlanOptions, RateBy, Reachability, Session, State};
 use pushgrasp_world3d::execution::track_for;
@@ -57,12 +57,16 @@ fn main() {
         rate_by: if std::env::var("RATE").is_ok_and(|v| v == "time") { RateBy::Time } else { RateBy::Transit },
         horizon: std::env::var("H").map_or(1, |v| v.parse().unwrap()),
         per_misplaced: std::env::var("KAPPA").map_or(0.0, |v| v.parse().unwrap()),
+        motion_rerank: std::env::var("RERANK").map_or(0, |v| v.parse().unwrap()),
         ..d
     };
     let motion = opts.motion;
     let mut world = three.then(|| World::new(&scene, &WorldOptions::default()).unwrap());
     let mut session = Session::new(scene.clone(), opts, pushgrasp_physics::Rapier::default());
     let mut state = scene.clone();
+    let arm = scene.reach().arm();
+    let mut joints: Option<Vec<Real>> =
+        arm.and_then(|a| pushgrasp_core::arm::motion::home_joints(a, &scene.home()).ok());
     let (mut grasps, mut pushes) = (Tally::default(), Tally::default());
     let mut duration = 0.0;
     // Per step, each object's share of J after it (HISTORY=1 prints the grasped ones').
@@ -79,8 +83,11 @@ fn main() {
             }
             None => state.poses().to_vec(),
         };
-        let ee = world.as_ref().map(|w| w.ee());
-        session.update(&poses, ee).unwrap();
+        // Where the arm is: the world's joints, or in 2D the end of the last step's path.
+        match &world {
+            Some(w) => session.update_arm(&poses, Some(w.ee()), w.joints()).unwrap(),
+            None => session.update_arm(&poses, None, joints.as_deref()).unwrap(),
+        }
         state.set_poses(&poses);
         let cost = Cost::of(&state).unwrap();
         let Ok((o, _)) = session.decide() else {
@@ -106,7 +113,15 @@ fn main() {
                 duration += real;
                 w.poses()
             }
-            None => o.state.clone(),
+            None => {
+                if let (Some(a), Some(q)) = (arm, &joints) {
+                    let m = pushgrasp_core::arm::motion::step_motion(a, q, &o.action, &motion).unwrap();
+                    real = m.duration();
+                    duration += real;
+                    joints = Some(m.end().to_vec());
+                }
+                o.state.clone()
+            }
         };
         let mut next = state.clone();
         next.set_poses(&after);

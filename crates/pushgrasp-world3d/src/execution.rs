@@ -278,7 +278,13 @@ pub fn closed_loop_watched<S: Simulator>(
             s.separations += 1;
             s.deepest_separated = s.deepest_separated.max(separated.deepest);
         }
-        if let Err(e) = session.update(&separated.poses, Some(world.ee())) {
+        // The arm's joints too where the choice reads them (`PlanOptions::motion_rerank`):
+        // the next path starts there.
+        let updated = match world.joints().filter(|_| session.options().motion_rerank > 0) {
+            Some(q) => session.update_arm(&separated.poses, Some(world.ee()), Some(q)),
+            None => session.update(&separated.poses, Some(world.ee())),
+        };
+        if let Err(e) = updated {
             s.ending = Ending::InvalidState(e.to_string());
             break;
         }
