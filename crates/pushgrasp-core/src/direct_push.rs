@@ -16,8 +16,10 @@
 //! each moved object translated along the push (`Push::moved`), predicts it direct: in a
 //! rearrangement, that it puts at least two more objects in place, or one and lowers
 //! [`remaining`] with a model J_rate above the best direct grasp's exact one (such a push
-//! does what that grasp does; the layer takes the better rate, ties to the grasp);
-//! elsewhere, that it puts more objects in place. Under the kinematic model as simulator
+//! does what that grasp does; the layer takes the better rate, ties to the grasp).
+//! Elsewhere every push is played, as before: there regions are few and rarely full, and
+//! the model's count dropped pushes physics found direct (TX90 labelled N = 50, 2 cm cubes,
+//! seed 1: 133.5 s of arm motion against 130.3 s). Under the kinematic model as simulator
 //! the layer's choice is the same as with every push played (the twin in `planner.rs`);
 //! under physics the filter loses pushes physics would have found direct or faster where
 //! the model did not: a measured rule, not an exact one.
@@ -104,8 +106,10 @@ pub(crate) fn to_play<'a>(
             (cost.total - g.cost_after) / spent(&Action::Grasp { object: g.object, from: g.from, to: g.to }).max(1e-12)
         })
         .fold(Real::NEG_INFINITY, Real::max);
+    if !unit_regions(scene) {
+        return pushes;
+    }
     let before = Before::new(scene, cost);
-    let unit = unit_regions(scene);
     let mut verdicts: Vec<(Action, bool)> = Vec::new();
     pushes
         .into_iter()
@@ -115,10 +119,7 @@ pub(crate) fn to_play<'a>(
                 return *v;
             }
             let (poses, gained) = predicted(scene, cost, q);
-            let v = match unit {
-                true => gained >= 2 || (gained == 1 && rate(q) > floor && before.pays(&poses)),
-                false => gained >= 1,
-            };
+            let v = gained >= 2 || (gained == 1 && rate(q) > floor && before.pays(&poses));
             verdicts.push((a, v));
             v
         })

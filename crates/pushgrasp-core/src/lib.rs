@@ -116,6 +116,7 @@ mod generate;
 mod grasp;
 mod horizon;
 pub mod math;
+mod motion_rank;
 mod obstacles;
 mod options;
 mod outcome;
@@ -133,6 +134,7 @@ mod scene_cache;
 mod separate;
 mod session;
 mod simulate;
+mod stragglers;
 mod transport;
 
 // A scene: as written, validated, and its parts.

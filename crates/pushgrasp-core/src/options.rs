@@ -59,6 +59,16 @@ pub struct PlanOptions {
     /// What J_rate divides a cost reduction by: metres of transit (the paper's metric, the
     /// default) or seconds of motion.
     pub rate_by: RateBy,
+    /// Metres of J each object outside its assigned region adds in the greedy step's
+    /// choice (H = 1; 0, the default: the paper's J_rate): an object left a few
+    /// millimetres short of its region costs a whole further action ([`crate::stragglers`]).
+    pub per_misplaced: Real,
+    /// With J_rate by time in an arm scene whose joints are known (`plan`, a `Session`):
+    /// how many of the best candidates by estimated seconds the greedy step (H = 1) rates
+    /// again by the seconds of their real joint paths ([`crate::motion_rank`]); 0, the
+    /// default: the estimate alone. A [`crate::decide`] knows no joints, so there (and in a
+    /// `Session` told no joints, before its first answer) the estimate alone decides.
+    pub motion_rerank: usize,
 }
 
 /// J_rate's denominator (§6 uses transit).
@@ -106,6 +116,8 @@ impl Default for PlanOptions {
             parallel: true,
             motion: MotionOptions::default(),
             rate_by: RateBy::Transit,
+            per_misplaced: 0.0,
+            motion_rerank: 0,
         }
     }
 }

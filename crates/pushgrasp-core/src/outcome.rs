@@ -263,9 +263,9 @@ pub enum ActionSet {
     /// a push the model ranks lower may do better in physics, or cost less transit); which
     /// ones depends on the end effector's position (`PlanOptions::runners_up`).
     WithRunnersUp,
-    /// As `WithRunnersUp`, but of the pushes only those the kinematic model predicts leave
-    /// more objects in their assigned regions (the full-region layer takes no other push;
-    /// `direct_push.rs`).
+    /// As `WithRunnersUp`, but in a rearrangement (every region one object's) of the pushes
+    /// only those the kinematic model predicts direct (the full-region layer takes no other
+    /// push; `direct_push.rs`).
     FullRegions,
 }
 
