@@ -88,7 +88,7 @@ pub(crate) fn decide_with(
     memo: &Memo,
     joints: Option<&[Real]>,
 ) -> Result<(Outcome, bool), NoAction> {
-    decide_inner(scene, ee, opts, sim, memo, true, true, joints)
+    decide_inner(scene, ee, opts, sim, memo, Allowed::ALL, joints)
 }
 
 /// The greedy step's choice among `outcomes` (none of `rearrange.rs`'s): by the paper's
@@ -111,16 +111,27 @@ fn greedy_choice(
     }
 }
 
-/// [`decide_with`]; `park` allows the buffer fallback and what follows it (not while it
-/// plays itself out), `shift` the two-move (not while its next decision is looked at).
+/// Which of the fallback's moves a decision may take: `park` the buffer fallback and what
+/// follows it (not while it plays itself out), `shift` the two-move (not while its next
+/// decision is looked at).
+#[derive(Clone, Copy)]
+struct Allowed {
+    park: bool,
+    shift: bool,
+}
+
+impl Allowed {
+    const ALL: Allowed = Allowed { park: true, shift: true };
+}
+
+/// [`decide_with`], with the fallback's moves `allowed`.
 fn decide_inner(
     scene: &State,
     ee: &Point,
     opts: &PlanOptions,
     sim: &dyn Simulator,
     memo: &Memo,
-    park: bool,
-    shift: bool,
+    allowed: Allowed,
     joints: Option<&[Real]>,
 ) -> Result<(Outcome, bool), NoAction> {
     let cost = Cost::of(scene).ok_or(NoAction::OverCapacity)?;
@@ -157,7 +168,7 @@ fn decide_inner(
     // No action lowers J: make room in the regions (crate::placement::make_room), or say why not.
     chosen
         .or_else(|| {
-            fallback(scene, &cost, ee, opts, sim, memo, park.then_some(&FallbackCaps::DEFAULT), shift)
+            fallback(scene, &cost, ee, opts, sim, memo, allowed.park.then_some(&FallbackCaps::DEFAULT), allowed.shift)
                 .map(|o| (o, false))
         })
         .ok_or_else(|| stuck_reason(scene, &cost))
@@ -221,7 +232,10 @@ fn fallback(
             if j < j0 - eps || (j <= j0 && potential(&state, gap) < v0) {
                 return Some(room_outcome(scene, ee, opts, &first));
             }
-            let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, false, false, None) else { break };
+            let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, Allowed { park: false, shift: false }, None)
+            else {
+                break;
+            };
             state.set_poses(&o.state);
             here = o.action.end();
         }
@@ -238,7 +252,10 @@ fn fallback(
         let mut state = scene.clone();
         state.set_pose(m.object, m.to);
         let here = Action::Grasp { object: m.object, from: scene.pose(m.object), to: m.to }.end();
-        let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, true, false, None) else { continue };
+        let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, Allowed { park: true, shift: false }, None)
+        else {
+            continue;
+        };
         state.set_poses(&o.state);
         if crate::cost::cost(&state) < j0 - eps {
             return Some(room_outcome(scene, ee, opts, &m));
