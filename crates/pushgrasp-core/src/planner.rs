@@ -158,12 +158,40 @@ fn decide_inner(
         // Full regions: direct moves first, buffer moves for the dependency cycles
         // (crate::rearrange), which play only the pushes the model predicts direct
         // (crate::direct_push); otherwise, or when it finds nothing, the paper's greedy.
-        let layer = crate::rearrange::applies(scene, &cost)
-            .then(|| crate::rearrange::choose(scene, &cost, ee, opts, &outcomes(ActionSet::FullRegions)))
-            .flatten();
-        layer
-            .or_else(|| greedy_choice(scene, &cost, outcomes(ActionSet::WithRunnersUp), opts, joints))
-            .map(|o| (o, false))
+        // With the arm's joints known, a choice whose joint path cannot be built (the map's
+        // resolved set and Cartesian IK along the line can disagree near a joint limit) is
+        // dropped and the choice made again without it, instead of ending the plan stuck;
+        // only then do plans differ from choosing once.
+        let applies = crate::rearrange::applies(scene, &cost);
+        let (mut layer_set, mut greedy_set): (Option<Vec<Outcome>>, Option<Vec<Outcome>>) = (None, None);
+        loop {
+            let layer = match applies {
+                true => crate::rearrange::choose(
+                    scene,
+                    &cost,
+                    ee,
+                    opts,
+                    layer_set.get_or_insert_with(|| outcomes(ActionSet::FullRegions)),
+                ),
+                false => None,
+            };
+            let pick = layer.or_else(|| {
+                let set = greedy_set.get_or_insert_with(|| outcomes(ActionSet::WithRunnersUp));
+                greedy_choice(scene, &cost, set.clone(), opts, joints)
+            });
+            let Some(o) = pick else { break None };
+            if executable(scene, &o.action, opts, joints) {
+                break Some((o, false));
+            }
+            let before = layer_set.as_ref().map_or(0, Vec::len) + greedy_set.as_ref().map_or(0, Vec::len);
+            for set in [&mut layer_set, &mut greedy_set].into_iter().flatten() {
+                set.retain(|x| x.action != o.action);
+            }
+            // A move of the layer's own (a buffer) is in neither set: plan_with says why.
+            if layer_set.as_ref().map_or(0, Vec::len) + greedy_set.as_ref().map_or(0, Vec::len) == before {
+                break Some((o, false));
+            }
+        }
     };
     // No action lowers J: make room in the regions (crate::placement::make_room), or say why not.
     chosen
@@ -172,6 +200,14 @@ fn decide_inner(
                 .map(|o| (o, false))
         })
         .ok_or_else(|| stuck_reason(scene, &cost))
+}
+
+/// Whether the arm, at `joints` (unknown: assumed so), has a joint path for `action`.
+fn executable(scene: &State, action: &Action, opts: &PlanOptions, joints: Option<&[Real]>) -> bool {
+    match (scene.reach().arm(), joints) {
+        (Some(arm), Some(q)) => step_motion(arm, q, action, &opts.motion).is_ok(),
+        _ => true,
+    }
 }
 
 /// A fallback move as an outcome.

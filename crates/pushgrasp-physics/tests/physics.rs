@@ -297,3 +297,18 @@ fn pushes_cost_no_actions_on_a_dense_rearrangement() {
     let (full, grasps) = (actions(false), actions(true));
     assert!(full <= grasps, "full {full} actions, grasps alone {grasps}");
 }
+
+/// A push the arm's map offers but Cartesian IK cannot follow to its end (TX90, 200 cubes of
+/// 2 cm, seed 4: the sixth decision's push was lost 0.134 m along its line, and the plan
+/// ended stuck there) is dropped and the decision made again without it.
+#[test]
+fn a_push_the_arm_cannot_follow_is_replaced_not_stuck() {
+    use pushgrasp_core::{generate_tx90, plan, PlanOptions, Status};
+    let params = GenParams { n: 200, size: 0.02, regions: 2, seed: 4, ..GenParams::default() };
+    let scene = State::new(&generate_tx90(&params).expect("fits the TX90")).expect("valid");
+    let opts = PlanOptions { max_actions: 8, record_time: false, ..PlanOptions::default() };
+    let p = plan(&scene, &opts, &Rapier::default());
+    assert!(matches!(p.status, Status::OutOfActions { .. }), "{:?} after {} steps", p.status, p.steps.len());
+    assert_eq!(p.steps.len(), 8);
+    assert!(p.steps.iter().all(|s| s.motion.is_some()), "every step has its joint path");
+}
