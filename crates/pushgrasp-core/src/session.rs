@@ -320,8 +320,9 @@ impl<S: Simulator> Session<S> {
     /// The decision for the current state from the end effector's position: its outcome
     /// (the action, the J it is predicted to leave, the predicted state, transit) and whether
     /// the time budget ran out; `Err` says why there is no action (sorted, or stuck). The
-    /// same as a fresh [`crate::decide`] on this state and position (unless
-    /// `PlanOptions::motion_rerank` reads the session's joints, which `decide` is not given).
+    /// same as a fresh [`crate::decide`] on this state and position, unless the session's
+    /// joints, which `decide` is not given, are read: by `PlanOptions::motion_rerank`, or
+    /// where the choice has no joint path from them (then the next choice is taken).
     pub fn decide(&mut self) -> Result<(Outcome, bool), NoAction> {
         // A planning ahead that was stopped is over; this decision runs to its end.
         self.memo.stop_flag().store(false, Ordering::Relaxed);
