@@ -7,28 +7,14 @@
 //! from its assigned region and inside the reach. Then the totals per kind.
 //! `RATE=time` rates by time, `H=k` sets the horizon, `MARGIN=plain` keeps `plan`'s margins,
 //! `KAPPA=m` sets `PlanOptions::per_misplaced`, `RERANK=k` `PlanOptions::motion_rerank`.
-use pushgrasp_core::math::{Point, Pose, Real};
-use pushgrasp_core::{Action, Cost, PlanOptions, RateBy, Reachability, Session, State};
+use pushgrasp_core::math::{Pose, Real};
+use pushgrasp_core::{Action, Cost, PlanOptions, RateBy, Session, State};
 use pushgrasp_world3d::execution::track_for;
 use pushgrasp_world3d::*;
 
-/// The largest margin (m, to 0.3) `reach_within` grants at `x`; -1 out of reach.
-fn depth(scene: &State, x: &Point) -> Real {
-    let r = scene.reach();
-    if !r.reach(x) {
-        return -1.0;
-    }
-    let (mut lo, mut hi) = (0.0, 0.3);
-    for _ in 0..20 {
-        let m = (lo + hi) / 2.0;
-        if r.reach_within(x, m) {
-            lo = m
-        } else {
-            hi = m
-        }
-    }
-    lo
-}
+#[path = "common/reach_depth.rs"]
+mod reach_depth;
+use reach_depth::reach_depth;
 
 #[derive(Default)]
 struct Tally {
@@ -167,7 +153,7 @@ fn main() {
                     o.seconds,
                     cost.share(object),
                     region.distance(&from.point()),
-                    depth(&scene, &from.point()),
+                    reach_depth(&scene, &from.point()),
                     (from.point() - scene.reach().base()).norm(),
                 );
                 grasps.count += 1;

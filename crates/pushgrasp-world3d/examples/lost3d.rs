@@ -8,29 +8,14 @@
 use pushgrasp_core::math::{Point, Real};
 use pushgrasp_core::Action;
 use pushgrasp_core::PlanOptions;
-use pushgrasp_core::Reachability;
 use pushgrasp_core::Session;
 use pushgrasp_core::State;
 use pushgrasp_world3d::execution::track_for;
 use pushgrasp_world3d::*;
 
-/// The largest margin (m, to 0.3) `reach_within` grants at `x`; -1 out of reach.
-fn margin(scene: &State, x: &Point) -> Real {
-    let r = scene.reach();
-    if !r.reach(x) {
-        return -1.0;
-    }
-    let (mut lo, mut hi) = (0.0, 0.3);
-    for _ in 0..20 {
-        let m = (lo + hi) / 2.0;
-        if r.reach_within(x, m) {
-            lo = m
-        } else {
-            hi = m
-        }
-    }
-    lo
-}
+#[path = "common/reach_depth.rs"]
+mod reach_depth;
+use reach_depth::reach_depth;
 
 fn motion_push_z(scene: &State) -> Real {
     scene.reach().arm().map_or(0.02, |a| a.heights.push)
@@ -124,8 +109,8 @@ fn main() {
             );
             for &i in &moved {
                 let (b, p, a) = (before[i].point(), o.state[i].point(), after[i].point());
-                let ma = margin(&scene, &a);
-                let mp = margin(&scene, &p);
+                let ma = reach_depth(&scene, &a);
+                let mp = reach_depth(&scene, &p);
                 let fr = |x: Point| {
                     let r = x - start;
                     (r.dot(&direction), direction.x * r.y - direction.y * r.x)
@@ -138,7 +123,7 @@ fn main() {
                     );
                     println!(
                         "   o{i}: before r {:.3} m {:.3} | pred r {:.3} m {:.3} | after r {:.3} m {:.3} | err {:.3} tilt {:.2}",
-                        (b - base).norm(), margin(&scene, &b), (p - base).norm(), mp, (a - base).norm(), ma, (a - p).norm(), world.tilt(i)
+                        (b - base).norm(), reach_depth(&scene, &b), (p - base).norm(), mp, (a - base).norm(), ma, (a - p).norm(), world.tilt(i)
                     );
                 }
             }
