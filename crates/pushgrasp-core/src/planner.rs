@@ -163,6 +163,12 @@ fn decide_inner(
         // dropped and the choice made again without it, instead of ending the plan stuck;
         // only then do plans differ from choosing once.
         let applies = crate::rearrange::applies(scene, &cost);
+        // Outside rearrangements the layer plays every push, as the greedy does: the same
+        // set under the greedy's memo key, so that it is played once.
+        let layer_which = match crate::direct_push::unit_regions(scene) {
+            true => ActionSet::FullRegions,
+            false => ActionSet::WithRunnersUp,
+        };
         let (mut layer_set, mut greedy_set): (Option<Vec<Outcome>>, Option<Vec<Outcome>>) = (None, None);
         loop {
             let layer = match applies {
@@ -171,7 +177,7 @@ fn decide_inner(
                     &cost,
                     ee,
                     opts,
-                    layer_set.get_or_insert_with(|| outcomes(ActionSet::FullRegions)),
+                    layer_set.get_or_insert_with(|| outcomes(layer_which)),
                 ),
                 false => None,
             };
