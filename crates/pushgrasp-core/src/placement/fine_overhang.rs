@@ -12,6 +12,7 @@
 use super::cells::{SETTLE, SLACK};
 use super::fine::fine_grid;
 use super::make_room::RoomMove;
+use super::overhang::BestOverhang;
 use crate::cost::Cost;
 use crate::math::{Point, Pose, Real, Vector};
 use crate::obstacles::Obstacles;
@@ -121,29 +122,19 @@ pub(crate) fn overhang_fine(
         return None;
     }
     let obstacles = Obstacles::new(scene);
-    let eps = crate::cost::progress_eps(cost.total);
     let misplaced: Vec<usize> = (0..n).filter(|&i| cost.share(i) > 0.0).collect();
     let places: Vec<Vec<Point>> =
         misplaced.iter().map(|&i| positions(scene, cost.region[i], &scene.pose(i).point())).collect();
     for g in clearances(gap) {
-        let mut best: Option<(Real, RoomMove)> = None;
+        let mut best = BestOverhang::new(scene, cost, spent);
         for (&i, at) in misplaced.iter().zip(&places) {
             let shape = &scene.shapes()[scene.objects()[i].shape];
             let from = scene.pose(i);
             for to in free_poses(&obstacles, shape, from.theta, at, g, &[i], None, most) {
-                let mut s = scene.clone();
-                s.set_pose(i, to);
-                let j_post = crate::cost::cost(&s);
-                if j_post >= cost.total - eps {
-                    continue;
-                }
-                let rate = (cost.total - j_post) / spent(&Action::Grasp { object: i, from, to }).max(1e-12);
-                if best.as_ref().is_none_or(|b| rate > b.0) {
-                    best = Some((rate, RoomMove { object: i, to, region: Some(cost.region[i]), cost_after: j_post }));
-                }
+                best.offer(i, from, to);
             }
         }
-        if let Some((_, m)) = best {
+        if let Some(m) = best.into_move() {
             return Some(m);
         }
     }

@@ -38,8 +38,7 @@ pub(crate) fn overhang(
         return None;
     }
     let obstacles = Obstacles::new(scene);
-    let eps = crate::cost::progress_eps(cost.total);
-    let mut best: Option<(Real, RoomMove)> = None;
+    let mut best = BestOverhang::new(scene, cost, spent);
     for i in (0..n).filter(|&i| cost.share(i) > 0.0) {
         let j = cost.region[i];
         let region = &scene.regions()[j].polygon;
@@ -68,19 +67,47 @@ pub(crate) fn overhang(
             });
         }
         for to in found {
-            let mut s = scene.clone();
-            s.set_pose(i, to);
-            let j_post = crate::cost::cost(&s);
-            if j_post >= cost.total - eps {
-                continue;
-            }
-            let rate = (cost.total - j_post) / spent(&Action::Grasp { object: i, from: at, to }).max(1e-12);
-            if best.as_ref().is_none_or(|b| rate > b.0) {
-                best = Some((rate, RoomMove { object: i, to, region: Some(j), cost_after: j_post }));
-            }
+            best.offer(i, at, to);
         }
     }
-    best.map(|b| b.1)
+    best.into_move()
+}
+
+/// The best overhang move offered so far: object i set down at `to` (in its assigned
+/// region), kept if J drops by more than the progress threshold and its J_rate beats every
+/// earlier one's (ties to the earlier). What [`overhang`] and the finer search share.
+pub(super) struct BestOverhang<'a> {
+    scene: &'a State,
+    cost: &'a Cost,
+    spent: &'a dyn Fn(&Action) -> Real,
+    eps: Real,
+    best: Option<(Real, RoomMove)>,
+}
+
+impl<'a> BestOverhang<'a> {
+    pub(super) fn new(scene: &'a State, cost: &'a Cost, spent: &'a dyn Fn(&Action) -> Real) -> Self {
+        BestOverhang { scene, cost, spent, eps: crate::cost::progress_eps(cost.total), best: None }
+    }
+
+    /// Offers object `i` moved from `from` to `to`.
+    pub(super) fn offer(&mut self, i: usize, from: Pose, to: Pose) {
+        let mut s = self.scene.clone();
+        s.set_pose(i, to);
+        let j_post = crate::cost::cost(&s);
+        if j_post >= self.cost.total - self.eps {
+            return;
+        }
+        let rate = (self.cost.total - j_post) / (self.spent)(&Action::Grasp { object: i, from, to }).max(1e-12);
+        if self.best.as_ref().is_none_or(|b| rate > b.0) {
+            let m = RoomMove { object: i, to, region: Some(self.cost.region[i]), cost_after: j_post };
+            self.best = Some((rate, m));
+        }
+    }
+
+    /// The best move offered, if any.
+    pub(super) fn into_move(self) -> Option<RoomMove> {
+        self.best.map(|b| b.1)
+    }
 }
 
 #[cfg(test)]
