@@ -11,7 +11,7 @@
 //!    transit and the seconds of arm motion of the plans' joint paths.
 
 use crate::bench::{median, median_seconds};
-use crate::bench_scale::thread_cpu;
+use crate::bench_scale::cpu_seconds;
 use crate::charts::{Chart, Series};
 use crate::sweep::{SweepArm, SWEEP_N};
 use crate::table::grouped_header;
@@ -28,7 +28,6 @@ use pushgrasp_physics::Rapier;
 use rand::{Rng, SeedableRng};
 use std::fmt::Write as _;
 use std::path::Path;
-use std::time::Instant;
 
 fn bar(len: usize) -> ProgressBar {
     let bar = ProgressBar::new(len as u64);
@@ -65,12 +64,10 @@ fn map_speed(quick: bool) -> Result<String> {
         median(
             (0..reps)
                 .map(|_| {
-                    let (c0, t0) = (thread_cpu(), Instant::now());
-                    built = Some(ArmReach::new(arm.clone(), Heights::default(), home, &MapOptions::default()));
-                    match (c0, thread_cpu()) {
-                        (Some(a), Some(b)) if b > a => b - a,
-                        _ => t0.elapsed().as_secs_f64(),
-                    }
+                    let (map, s) =
+                        cpu_seconds(|| ArmReach::new(arm.clone(), Heights::default(), home, &MapOptions::default()));
+                    built = Some(map);
+                    s
                 })
                 .collect(),
         )

@@ -57,16 +57,22 @@ pub(crate) fn thread_cpu() -> Option<f64> {
     Some(ns as f64 * 1e-9)
 }
 
-/// Seconds of one cold decision: this thread's CPU time where /proc gives it (the decision
-/// runs on this thread alone, and other processes' load does not count), else wall time.
-fn cold_decision(scene: &State) -> Result<f64> {
-    let sim = pushgrasp_physics::Rapier::default();
+/// `f`'s result and its seconds: this thread's CPU time where /proc gives it (work on this
+/// thread alone, other processes' load not counted), else wall time.
+pub(crate) fn cpu_seconds<T>(f: impl FnOnce() -> T) -> (T, f64) {
     let (c0, t0) = (thread_cpu(), Instant::now());
-    let d = decide(scene, &scene.home(), &options(), &sim);
+    let out = f();
     let s = match (c0, thread_cpu()) {
         (Some(a), Some(b)) if b > a => b - a,
         _ => t0.elapsed().as_secs_f64(),
     };
+    (out, s)
+}
+
+/// Seconds of one cold decision, by [`cpu_seconds`] (the decision runs on this thread).
+fn cold_decision(scene: &State) -> Result<f64> {
+    let sim = pushgrasp_physics::Rapier::default();
+    let (d, s) = cpu_seconds(|| decide(scene, &scene.home(), &options(), &sim));
     ensure!(d.is_ok(), "no decision at N = {}", scene.objects().len());
     Ok(s)
 }

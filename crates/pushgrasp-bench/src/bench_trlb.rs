@@ -8,7 +8,7 @@
 //! writes both side by side with TRLB's bound n_misplaced + minimum FVS.
 
 use crate::bench::median;
-use crate::bench_scale::thread_cpu;
+use crate::bench_scale::cpu_seconds;
 use anyhow::{anyhow, ensure, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use pushgrasp_core::{
@@ -16,7 +16,6 @@ use pushgrasp_core::{
 };
 use std::fmt::Write as _;
 use std::path::Path;
-use std::time::Instant;
 
 /// The objects' radius below the discs' (metres), as in the conversion.
 const SHRINK: f64 = 0.002;
@@ -82,12 +81,7 @@ fn read_arrangement(dir: &Path, n: usize, density: &str, id: usize) -> Result<(V
 fn run(scene: &State, grasp_only: bool) -> (bool, usize, f64) {
     let sim = pushgrasp_physics::Rapier::default();
     let opts = PlanOptions { grasp_only, parallel: false, ..PlanOptions::default() };
-    let (c0, t0) = (thread_cpu(), Instant::now());
-    let p = plan(scene, &opts, &sim);
-    let s = match (c0, thread_cpu()) {
-        (Some(a), Some(b)) if b > a => b - a,
-        _ => t0.elapsed().as_secs_f64(),
-    };
+    let (p, s) = cpu_seconds(|| plan(scene, &opts, &sim));
     (p.solved(), p.steps.len(), s)
 }
 
