@@ -36,11 +36,10 @@ fn figures(scene: &State, p: &Plan, opts: &PlanOptions) -> Figures {
     Figures { solved: p.solved(), actions: p.steps.len(), seconds: p.planning_seconds(), transit: p.transit(), motion }
 }
 
-/// The full planner (pushes too) only up to this many objects: since the full-region
-/// layer plays only the pushes the model predicts direct (`direct_push.rs`), an n = 100
-/// plan takes about 3 s CPU, but at n = 200 the push planner's P_j for 200 regions takes
-/// about 40 s CPU per plan (loaded machine), beyond a suite's budget.
-pub(crate) const FULL_UP_TO: usize = 100;
+/// The full planner (pushes too) up to this many objects: every size since the
+/// full-region layer in a rearrangement asks the push planner for P alone (`direct_push.rs`):
+/// an n = 200 plan takes about 4.5 s CPU (loaded machine), where every P_j took 36-39 s.
+pub(crate) const FULL_UP_TO: usize = 200;
 
 pub fn rearrange(out: &Path, quick: bool) -> Result<String> {
     let sizes: &[usize] = if quick { &[10, 30, 50] } else { &[10, 50, 100, 200] };

@@ -9,7 +9,17 @@
 //! still to be filled costs a buffer move later: with the count alone the full planner took
 //! 110 actions on a rearrangement grasps alone sort in 103 (docs/results/rearrange.md).
 //!
-//! **Which it plays.** In a dense rearrangement every push's neighbourhood
+//! **Which it plays.** In a rearrangement, of the push planner's pushes P alone
+//! (`ActionSet::FullRegions`; no P_j, no runners-up): finding every P_j draws the push
+//! planner's candidate stream down to the progress threshold (a region whose object no push
+//! helps holds the floor there), 87% of an n = 200 plan's time, and the 64 runners-up' pool
+//! most of the rest. Measured on `bench rearrange`'s n = 100 instances (session 19,
+//! docs/results/rearrange.md): with P, every P_j and the runners-up the layer took more
+//! actions than grasps alone on 4 of 15 (1589 in all against 1597), 3-4 s CPU a plan; with P
+//! and the runners-up, none more (1593), 1.1-2.6 s; with P alone, none more (the grasps'
+//! counts), 0.4-0.7 s, and 4.5 s at n = 200 against 36-39 s.
+//!
+//! In a dense rearrangement every push's neighbourhood
 //! (`PhysicsOptions::neighbourhood_radii`) covers the table, so each grasp changes every
 //! push's members and `Rapier`'s cache never hits: playing P, every P_j and the runners-up
 //! was 95% of a full n = 100 plan's time. So a push is played only if the kinematic model,

@@ -74,14 +74,23 @@ pub fn candidate_outcomes(
 ) -> Vec<Outcome> {
     let grasps = || plan_grasps(scene, cost, &opts.grasp);
     // Runners-up cost search time (less pruning); only compute them when they are used.
-    let k = if which.runners_up() { opts.runners_up } else { 0 };
+    let k = if which == ActionSet::WithRunnersUp { opts.runners_up } else { 0 };
     let pool = match opts.push.alternatives {
         0 => RUNNER_UP_POOL.saturating_mul(k),
         _ if k == 0 => 0,
         chosen => chosen,
     };
+    // The full-region layer in a rearrangement plays P alone (`direct_push.rs` says why).
+    let (pool, overall_only) = match which {
+        ActionSet::FullRegions => (0, true),
+        _ => (pool, false),
+    };
     let push_opts = opts.push_options(pool);
-    let pushes = || if opts.grasp_only { PushChoice::default() } else { plan_pushes(scene, cost, &push_opts) };
+    let pushes = || match (opts.grasp_only, overall_only) {
+        (true, _) => PushChoice::default(),
+        (false, true) => crate::push::plan_overall_pushes(scene, cost, &push_opts),
+        (false, false) => plan_pushes(scene, cost, &push_opts),
+    };
     let (g, p) = if opts.parallel { rayon::join(grasps, pushes) } else { (grasps(), pushes()) };
 
     // Distinct actions (a grasp with its exact J after), and each tag's action.
@@ -263,14 +272,16 @@ pub enum ActionSet {
     /// a push the model ranks lower may do better in physics, or cost less transit); which
     /// ones depends on the end effector's position (`PlanOptions::runners_up`).
     WithRunnersUp,
-    /// As `WithRunnersUp`, but in a rearrangement (every region one object's) of the pushes
-    /// only those the kinematic model predicts direct (the full-region layer takes no other
-    /// push; `direct_push.rs`).
+    /// The full-region layer's in a rearrangement (every region one object's): G, every
+    /// G_j, and of the pushes P alone (no P_j, no runners-up), played only if the kinematic
+    /// model predicts it direct (the layer takes no other push; `direct_push.rs`).
     FullRegions,
 }
 
 impl ActionSet {
-    /// Whether the set has runner-up pushes, which depend on where the arm is.
+    /// Whether the set depends on where the arm is: runner-up pushes, picked by their rate
+    /// from there, or the full-region layer's push, played only if its rate from there beats
+    /// the best direct grasp's.
     pub fn runners_up(self) -> bool {
         matches!(self, ActionSet::WithRunnersUp | ActionSet::FullRegions)
     }

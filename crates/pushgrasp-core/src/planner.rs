@@ -447,23 +447,38 @@ mod tests {
 
     /// Twin of the full-region layer's push filter (`direct_push::to_play`): with the
     /// kinematic model as the simulator, which is what the filter predicts by, the layer
-    /// chooses the same action from the filtered candidates as from every candidate played,
-    /// at every state of small rearrangements' plans. Not vacuous: the filter drops pushes
-    /// somewhere, and the layer takes a push somewhere. Catches a filter that drops a push
-    /// the layer would take (a gain of one not played, the grasp floor read the wrong way).
+    /// chooses the same action from the filtered candidates (`ActionSet::FullRegions`: P
+    /// alone, if predicted direct) as from every grasp and P played, at every state of
+    /// small rearrangements' plans. Not vacuous: the filter drops P somewhere, and the layer
+    /// takes a push somewhere. Catches a filter that drops a push the layer would take (a
+    /// gain of one not played, the grasp floor read the wrong way), and a FullRegions set
+    /// whose P is not the greedy's P.
     #[test]
     fn the_push_filter_keeps_the_layers_choice() {
         use crate::rearrangement::{rearrangement, RearrangeParams};
         let sim = crate::simulate::KinematicModel;
         let opts = PlanOptions { record_time: false, parallel: false, ..PlanOptions::default() };
         let (mut states, mut pruned, mut pushed) = (0, 0, 0);
-        for (n, density, seed) in [(10, 0.2, 3), (20, 0.2, 1), (30, 0.2, 2), (30, 0.3, 1), (40, 0.2, 3), (50, 0.2, 1)] {
+        for (n, density, seed) in [
+            (10, 0.2, 3),
+            (20, 0.2, 1),
+            (30, 0.2, 2),
+            (30, 0.3, 1),
+            (40, 0.2, 3),
+            (50, 0.2, 1),
+            (50, 0.2, 2),
+            (50, 0.2, 3),
+            (40, 0.2, 1),
+            (40, 0.2, 2),
+            (30, 0.2, 1),
+            (30, 0.2, 3),
+        ] {
             let inst = rearrangement(&RearrangeParams { n, density, seed, ..RearrangeParams::default() }).unwrap();
             let scene = State::new(&inst.scene).unwrap();
             let p = plan(&scene, &opts, &sim);
             let (mut state, mut ee) = (scene.clone(), scene.home());
             // The first dozen states: where pushes are (later ones are grasps' to finish).
-            for k in 0..=p.steps.len().min(12) {
+            for k in 0..=p.steps.len().min(20) {
                 if k > 0 {
                     state.set_poses(&p.steps[k - 1].state);
                     ee = p.steps[k - 1].action.end();
@@ -477,7 +492,17 @@ mod tests {
                     let all = candidate_outcomes(&state, &cost, &ee, &opts, &sim, which);
                     all.into_iter().filter(|o| o.cost_after < cost.total - eps).collect()
                 };
-                let (filtered, all) = (set(ActionSet::FullRegions), set(ActionSet::WithRunnersUp));
+                let p = crate::push::plan_pushes(&state, &cost, &opts.push_options(0)).overall;
+                let is_p = |a: &Action| {
+                    p.as_ref().is_some_and(|q| {
+                        *a == Action::Push { start: q.start, direction: q.direction, distance: q.distance }
+                    })
+                };
+                let filtered = set(ActionSet::FullRegions);
+                let all: Vec<Outcome> = set(ActionSet::WithRunnersUp)
+                    .into_iter()
+                    .filter(|o| matches!(o.action, Action::Grasp { .. }) || (o.region.is_none() && is_p(&o.action)))
+                    .collect();
                 let pushes = |v: &[Outcome]| v.iter().filter(|o| matches!(o.action, Action::Push { .. })).count();
                 pruned += (pushes(&filtered) < pushes(&all)) as usize;
                 let a = crate::rearrange::choose(&state, &cost, &ee, &opts, &filtered).map(|o| o.action);

@@ -228,12 +228,28 @@ pub(crate) fn extend(ev: &Evaluation, s: Real, focused: bool, margin: Real) -> R
 
 /// Picks the best of the candidates for P and every P_j, evaluating them in order of
 /// their bounds; with `prune`, only while a bound can still beat what it would have to.
+#[cfg(test)]
 pub(crate) fn choose(
     setup: &Setup,
     cands: &mut impl Ordered,
     prune: bool,
     overshoot: Real,
     alternatives: usize,
+) -> PushChoice {
+    choose_in(setup, cands, prune, overshoot, alternatives, true)
+}
+
+/// [`choose`], with every P_j left out unless `regions`: P and the runners-up are then the
+/// same (a region's best only ever lowers the floor, which adds candidates evaluated, and
+/// the overall choice reads the worst kept push alone), and the stream stops at the worst
+/// kept push's reduction instead of the lowest region's best, often the progress threshold.
+pub(crate) fn choose_in(
+    setup: &Setup,
+    cands: &mut impl Ordered,
+    prune: bool,
+    overshoot: Real,
+    alternatives: usize,
+    regions: bool,
 ) -> PushChoice {
     let t = setup.scene.regions().len();
     let eps = crate::cost::progress_eps(setup.cost.total);
@@ -245,7 +261,9 @@ pub(crate) fn choose(
     // region's best can change nothing (a region's bound is a part of the overall one),
     // nor can any after it: the candidates come with bounds descending.
     let floor = |top: &Vec<(Real, usize, Real)>, per: &[Option<(Real, usize, Real, Real)>]| {
-        if prune {
+        if prune && !regions {
+            kth(top)
+        } else if prune {
             per.iter().map(|p| p.map_or(eps, |p| p.0)).fold(kth(top), Real::min)
         } else {
             Real::NEG_INFINITY
@@ -263,10 +281,13 @@ pub(crate) fn choose(
                 top.truncate(alternatives + 1);
             }
         }
-        let mut regions: Vec<usize> = c.affected.iter().map(|&i| setup.cost.region[i]).collect();
-        regions.sort_unstable();
-        regions.dedup();
-        for j in regions {
+        if !regions {
+            continue;
+        }
+        let mut focused: Vec<usize> = c.affected.iter().map(|&i| setup.cost.region[i]).collect();
+        focused.sort_unstable();
+        focused.dedup();
+        for j in focused {
             let best_j = per[j].map_or(eps, |b| b.0);
             if prune && setup.bound(c, Some(j)) <= best_j {
                 continue;
