@@ -30,7 +30,8 @@
 //! Elsewhere every push is played, as before: there regions are few and rarely full, and
 //! the model's count dropped pushes physics found direct (TX90 labelled N = 50, 2 cm cubes,
 //! seed 1: 133.5 s of arm motion against 130.3 s). Under the kinematic model as simulator
-//! the layer's choice is the same as with every push played (the twin in `planner.rs`);
+//! the layer's choice is the same as with P played whatever the model says (the twin in
+//! `planner.rs`);
 //! under physics the filter loses pushes physics would have found direct or faster where
 //! the model did not: a measured rule, not an exact one.
 
