@@ -277,25 +277,28 @@ fn fuzzed_plans_in_physics_pass_every_check() {
     assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
 }
 
-/// The full-region layer's push rule (`core/src/direct_push.rs`) on a dense rearrangement
-/// (`bench rearrange` n = 100, D = 0.4, seed 1): a push counted as direct when it only
+/// The full-region layer's push rule (`core/src/direct_push.rs`) on rearrangements
+/// (`bench rearrange` n = 100): on D = 0.4, seed 1 a push counted as direct when it only
 /// raised the count of objects in place cost actions later (110 actions with every push
-/// played, 105 with the model filter, against 103 by grasps alone); with `remaining`'s
-/// rule (and its filter) pushes take no more actions than grasps alone (101). Fails if
-/// the rearrangement rule and its filter go back to the count alone.
+/// played, 105 with the model filter, against 103 by grasps alone); on D = 0.2, seed 2 the
+/// layer with every P_j and the runners-up took 101 against 100. With P alone (and
+/// `remaining`'s rule) neither takes more than grasps alone. Fails if the rule goes back to
+/// the count alone, or the layer back to every P_j and the runners-up.
 #[test]
 fn pushes_cost_no_actions_on_a_dense_rearrangement() {
     use pushgrasp_core::{plan, rearrangement, PlanOptions, RearrangeParams};
-    let inst = rearrangement(&RearrangeParams { n: 100, density: 0.4, seed: 1, ..RearrangeParams::default() }).unwrap();
-    let scene = State::new(&inst.scene).unwrap();
-    let sim = Rapier::default();
-    let actions = |grasp_only: bool| {
-        let p = plan(&scene, &PlanOptions { grasp_only, record_time: false, ..PlanOptions::default() }, &sim);
-        assert!(p.solved(), "{:?}", p.status);
-        p.steps.len()
-    };
-    let (full, grasps) = (actions(false), actions(true));
-    assert!(full <= grasps, "full {full} actions, grasps alone {grasps}");
+    for (density, seed) in [(0.4, 1), (0.2, 2)] {
+        let inst = rearrangement(&RearrangeParams { n: 100, density, seed, ..RearrangeParams::default() }).unwrap();
+        let scene = State::new(&inst.scene).unwrap();
+        let sim = Rapier::default();
+        let actions = |grasp_only: bool| {
+            let p = plan(&scene, &PlanOptions { grasp_only, record_time: false, ..PlanOptions::default() }, &sim);
+            assert!(p.solved(), "{:?}", p.status);
+            p.steps.len()
+        };
+        let (full, grasps) = (actions(false), actions(true));
+        assert!(full <= grasps, "D = {density}, seed {seed}: full {full} actions, grasps alone {grasps}");
+    }
 }
 
 /// A push the arm's map offers but Cartesian IK cannot follow to its end (TX90, 200 cubes of
