@@ -113,15 +113,29 @@ fn greedy_choice(
 
 /// Which of the fallback's moves a decision may take: `park` the buffer fallback and what
 /// follows it (not while it plays itself out), `shift` the two-move (not while its next
-/// decision is looked at).
+/// decision is looked at), `repack` the repack.
 #[derive(Clone, Copy)]
 struct Allowed {
     park: bool,
     shift: bool,
+    repack: Repack,
+}
+
+/// How a decision may take a repack move (`placement::repack_move`).
+#[derive(Clone, Copy, PartialEq)]
+enum Repack {
+    /// Not at all (the parking's play-out and the two-move's look).
+    Off,
+    /// Only if the decisions after it, played out, bring J below where it is (its J_0) and
+    /// take every repack move on the way at J_0 exactly.
+    Checked,
+    /// Without that check, where J is the given J_0's bits (else not at all): within the
+    /// play-out of a checked one, its continuation.
+    Continue(u64),
 }
 
 impl Allowed {
-    const ALL: Allowed = Allowed { park: true, shift: true };
+    const ALL: Allowed = Allowed { park: true, shift: true, repack: Repack::Checked };
 }
 
 /// [`decide_with`], with the fallback's moves `allowed`.
@@ -202,8 +216,8 @@ fn decide_inner(
     // No action lowers J: make room in the regions (crate::placement::make_room), or say why not.
     chosen
         .or_else(|| {
-            fallback(scene, &cost, ee, opts, sim, memo, allowed.park.then_some(&FallbackCaps::DEFAULT), allowed.shift)
-                .map(|o| (o, false))
+            let caps = allowed.park.then_some(&FallbackCaps::DEFAULT);
+            fallback(scene, &cost, ee, opts, sim, memo, caps, allowed.shift, allowed.repack).map(|o| (o, false))
         })
         .ok_or_else(|| stuck_reason(scene, &cost))
 }
@@ -239,7 +253,10 @@ fn room_outcome(scene: &State, ee: &Point, opts: &PlanOptions, m: &crate::placem
 /// in place shifted within its region, J not rising, taken only if the planner's own next
 /// decision from there (with every fallback but the two-move; so the plan's next decision,
 /// which reaches the two-move only where that one found nothing) lowers J below this
-/// state's: the pair is one progress move.
+/// state's: the pair is one progress move. Last, with `repack` (`placement::repack_move`):
+/// a tight region's object moved onto a packing or aside, J kept, taken (`Checked`) only if
+/// the planner's own next decisions bring J below this state's, their repack moves taken
+/// unchecked (`Continue`) and only at this J.
 #[allow(clippy::too_many_arguments)]
 fn fallback(
     scene: &State,
@@ -250,6 +267,7 @@ fn fallback(
     memo: &Memo,
     park: Option<&FallbackCaps>,
     shift: bool,
+    repack: Repack,
 ) -> Option<Outcome> {
     use crate::placement::{make_room, park_candidates, parked, potential, RoomMove};
     let caps = park.unwrap_or(&FallbackCaps::DEFAULT);
@@ -274,8 +292,8 @@ fn fallback(
             if j < j0 - eps || (j <= j0 && potential(&state, gap) < v0) {
                 return Some(room_outcome(scene, ee, opts, &first));
             }
-            let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, Allowed { park: false, shift: false }, None)
-            else {
+            let no = Allowed { park: false, shift: false, repack: Repack::Off };
+            let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, no, None) else {
                 break;
             };
             state.set_poses(&o.state);
@@ -294,14 +312,39 @@ fn fallback(
         let mut state = scene.clone();
         state.set_pose(m.object, m.to);
         let here = Action::Grasp { object: m.object, from: scene.pose(m.object), to: m.to }.end();
-        let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, Allowed { park: true, shift: false }, None)
-        else {
+        let look = Allowed { park: true, shift: false, repack: Repack::Off };
+        let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, look, None) else {
             continue;
         };
         state.set_poses(&o.state);
         if crate::cost::cost(&state) < j0 - eps {
             return Some(room_outcome(scene, ee, opts, &m));
         }
+    }
+    let m = match repack {
+        Repack::Off => return None,
+        Repack::Continue(bits) if bits != j0.to_bits() => return None,
+        Repack::Continue(_) => {
+            return crate::placement::repack_move(scene, cost, gap).map(|m| room_outcome(scene, ee, opts, &m))
+        }
+        Repack::Checked => crate::placement::repack_move(scene, cost, gap)?,
+    };
+    // Played out: the planner's own next decisions, their repack moves unchecked but only
+    // at this J. Each of those, checked, would take the same move: its play-out is this
+    // one's tail, from the same J (so the plan follows this continuation until J drops).
+    let mut state = scene.clone();
+    state.set_pose(m.object, m.to);
+    let mut here = Action::Grasp { object: m.object, from: scene.pose(m.object), to: m.to }.end();
+    let on = Allowed { park: true, shift: true, repack: Repack::Continue(j0.to_bits()) };
+    for _ in 0..caps.repack_play_out(scene.objects().len(), scene.regions().len()) {
+        if crate::cost::cost(&state) < j0 - eps {
+            return Some(room_outcome(scene, ee, opts, &m));
+        }
+        let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, on, None) else {
+            return None;
+        };
+        state.set_poses(&o.state);
+        here = o.action.end();
     }
     None
 }
@@ -436,7 +479,8 @@ mod tests {
         let sim = crate::simulate::KinematicModel;
         let caps = FallbackCaps::DEFAULT;
         let parks = |caps: &FallbackCaps| {
-            let o = fallback(&scene, &cost, &scene.home(), &opts, &sim, &Memo::default(), Some(caps), false);
+            let o =
+                fallback(&scene, &cost, &scene.home(), &opts, &sim, &Memo::default(), Some(caps), false, Repack::Off);
             o.is_some_and(|o| o.region.is_none())
         };
         assert!(parks(&caps));

@@ -95,3 +95,16 @@ fn two_move_cases_once_stuck_solve() {
         assert_eq!(status, Status::Solved, "seed {seed}");
     }
 }
+
+/// Regression (issue 22): cases that ended stuck with a large object outside a tiny region
+/// already holding 8 or 9 objects, every pose overlapping them and no single shift making
+/// room, though a packing of them all exists (a greedy one, docs/results/fuzz.md). Now
+/// solved by the repack (`placement/repack.rs`): the region's objects moved onto such a
+/// packing, or aside, one a decision, then the large one set down.
+#[test]
+fn repack_cases_once_stuck_solve() {
+    for seed in [3881, 6609, 7570] {
+        let status = run(seed, 10, &KinematicModel, false).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(status, Status::Solved, "seed {seed}");
+    }
+}

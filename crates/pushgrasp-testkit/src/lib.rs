@@ -7,6 +7,8 @@
 //! - [`crowded`]: seeded crowded scenes (regions filled to a large share of their area,
 //!   objects partly inside at random angles), where grasp-only planning must make room.
 //!
+//! - [`packing`]: a packing search that witnesses a sorted arrangement of a tight region.
+//!
 //! - [`arms`]: the UR5 and UR10 chains from their DH parameters, for arm tests.
 //!
 //! Everything here goes through `pushgrasp-core`'s front door only.
@@ -15,3 +17,4 @@
 pub mod arms;
 pub mod crowded;
 pub mod fuzz;
+pub mod packing;

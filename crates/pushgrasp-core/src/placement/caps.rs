@@ -56,6 +56,10 @@ pub(crate) struct FallbackCaps {
     /// from the state it leaves: 8 bounds that to 8 decisions. Not yet measured how often
     /// it binds, and no test at the next value yet.
     pub shift_moves: usize,
+    /// The play-out of a repack (`repack.rs`): the planner's own next 2N decisions (N
+    /// objects: each object of the region onto the packing or aside first, 2N - 2 at most,
+    /// then the misplaced one) and a parking's play-out (in 6250's, a parking on the way).
+    pub repack_extra: usize,
 }
 
 impl FallbackCaps {
@@ -68,11 +72,17 @@ impl FallbackCaps {
         play_out_per_region: 2,
         play_out_extra: 4,
         shift_moves: 8,
+        repack_extra: 0,
     };
 
     /// Decisions a parking is played out for in a scene of `regions` regions.
     pub(crate) fn play_out(&self, regions: usize) -> usize {
         self.play_out_per_region * regions + self.play_out_extra
+    }
+
+    /// Decisions a repack is played out for in a scene of `objects` objects, `regions` regions.
+    pub(crate) fn repack_play_out(&self, objects: usize, regions: usize) -> usize {
+        2 * objects + self.play_out(regions) + self.repack_extra
     }
 }
 

@@ -16,7 +16,9 @@
 //! object down with only its reference point inside its region (J lowers), then
 //! [`super::fine_overhang`] searches the same finer, and last the two-move
 //! ([`super::shift`]) shifts an object in place so that a misplaced one fits (taken only when
-//! the next decision then lowers J: `planner::fallback`).
+//! the next decision then lowers J: `planner::fallback`), then the repack ([`super::repack`]:
+//! a tight region's objects moved onto a packing with room for a misplaced one, taken only
+//! when the planner's own next decisions then lower J).
 //!
 //! Termination: let V be the sum, over objects whose reference point lies in a region but
 //! not on one of its cells (to [`SETTLE`]), of 1 + the number of that region's cells they block. A tidy

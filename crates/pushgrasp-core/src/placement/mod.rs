@@ -18,7 +18,8 @@
 //! lattice, `make_room.rs` its progress and tidy moves, `park.rs` the buffer fallback,
 //! `overhang.rs` the last resort, `fine_overhang.rs` the same finer (border, full turn,
 //! clearance down to touching), `shift.rs` the two-move (an object in place shifted so
-//! that a misplaced one fits), `caps.rs` the caps on their searches.
+//! that a misplaced one fits), `repack.rs` the repack (a tight region's objects moved onto
+//! a packing with room for a misplaced one), `caps.rs` the caps on their searches.
 //!
 //! Public for [`PlacementOptions`] (part of `GraspOptions`) and the grasp planner's
 //! brute-force twin (`tests/grasp.rs`).
@@ -35,6 +36,7 @@ mod lattice;
 mod make_room;
 mod overhang;
 mod park;
+mod repack;
 mod shift;
 
 use crate::obstacles::Obstacles;
@@ -53,6 +55,7 @@ pub(crate) use fine_overhang::overhang_fine;
 pub(crate) use make_room::{make_room, potential, RoomMove};
 pub(crate) use overhang::overhang;
 pub(crate) use park::{park_candidates, parked};
+pub(crate) use repack::repack_move;
 pub(crate) use shift::shift_candidates;
 
 /// Every candidate for `shape`: each region's, then buffer locations, which only matter

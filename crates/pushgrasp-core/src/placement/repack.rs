@@ -1,0 +1,178 @@
+//! The fallback's repack (issue 22): a tight region's objects moved, one a decision, onto a
+//! packing that leaves room for the misplaced object assigned to it.
+//!
+//! Diagnosed on the fuzzer's last stuck cases (docs/results/fuzz.md): a large object must
+//! go into a small region that already holds 8 or 9 objects, every pose overlaps them as
+//! they lie, and no single shift makes room; a packing of all of them, the large ones
+//! overhanging the border at the corners, exists (found greedily). The packing is a
+//! function of what the moves leave unchanged (the region, the objects assigned to it, the
+//! other objects' poses), so each decision along the way finds the same one and its next
+//! move; `planner::fallback` takes the first move only when its own next decisions then
+//! keep J exactly until it drops.
+
+use super::cells::{SETTLE, SLACK};
+use super::fine::fine_grid;
+use super::make_room::RoomMove;
+use crate::cost::Cost;
+use crate::math::{Point, Pose, Real};
+use crate::obstacles::Obstacles;
+use crate::polygon::ConvexPolygon;
+use crate::reach::Reachability;
+use crate::scene::State;
+
+/// Orientations tried per position: every 15 degrees of a full turn.
+const TURNS: usize = 24;
+/// Positions across a region's larger extent: 2 mm in a 10 cm region (the greedy packing
+/// of every stuck case was found at 2 mm and 24 turns).
+const ACROSS: Real = 48.0;
+
+/// The area of `a` inside `b` (both convex), parry's clipping.
+fn area_inside(a: &ConvexPolygon, b: &ConvexPolygon) -> Real {
+    let mut out = Vec::new();
+    parry2d_f64::transformation::convex_polygons_intersection_points(a.vertices(), b.vertices(), &mut out);
+    let n = out.len();
+    (0..n).map(|k| out[k].x * out[(k + 1) % n].y - out[(k + 1) % n].x * out[k].y).sum::<Real>().abs() / 2.0
+}
+
+/// The grid's positions in region `j`: [`ACROSS`] across its larger extent, each at least
+/// [`SETTLE`] inside and reachable.
+fn grid_positions(scene: &State, j: usize) -> Vec<Point> {
+    let region = &scene.regions()[j].polygon;
+    let (lo, hi) = region.aabb();
+    let (origin, step, nx, ny) = fine_grid(scene, region, ((hi.x - lo.x).max(hi.y - lo.y) / ACROSS).max(1e-3));
+    (0..=nx)
+        .flat_map(|a| (0..=ny).map(move |b| Point::new(origin.x + a as Real * step, origin.y + b as Real * step)))
+        .filter(|p| region.contains(p, -SETTLE) && scene.reach().reach(p))
+        .collect()
+}
+
+/// A packing of region `j`'s assigned objects `objects` (largest first, ties by index),
+/// clear of every other object as it lies by `gap` and of each other: each object in turn
+/// at the free pose of the grid ([`ACROSS`] positions at least [`SETTLE`] inside and
+/// reachable, [`TURNS`] orientations) with the least of its area inside the region (the
+/// first such), so that the large ones overhang the border and leave the inside to the
+/// rest. `None` if some object has no free pose.
+fn packing(scene: &State, obstacles: &Obstacles, j: usize, objects: &[usize], gap: Real) -> Option<Vec<Pose>> {
+    let region = &scene.regions()[j].polygon;
+    let positions = grid_positions(scene, j);
+    let mut placed: Vec<ConvexPolygon> = Vec::new();
+    let mut poses = Vec::new();
+    for &k in objects {
+        let shape = &scene.shapes()[scene.objects()[k].shape];
+        let mut best: Option<(Real, Pose, ConvexPolygon)> = None;
+        for p in &positions {
+            for t in 0..TURNS {
+                let pose = Pose::new(p.x, p.y, t as Real * std::f64::consts::TAU / TURNS as Real);
+                let hits = obstacles.touching(shape, &pose, gap, objects.len() + 1);
+                if hits.iter().any(|h| !objects.contains(h)) {
+                    continue;
+                }
+                let f = shape.transformed(&pose.isometry());
+                if placed.iter().any(|o| f.closer_than(o, gap)) {
+                    continue;
+                }
+                let inside = area_inside(&f, region);
+                if best.as_ref().is_none_or(|b| inside < b.0) {
+                    best = Some((inside, pose, f));
+                }
+            }
+        }
+        let (_, pose, f) = best?;
+        placed.push(f);
+        poses.push(pose);
+    }
+    Some(poses)
+}
+
+/// The repack's next move: for the first misplaced object i (by index) whose assigned
+/// region j has a [`packing`] of every object assigned to j (at the first of the options'
+/// clearance `gap`, a quarter of it, touching): the first of them (in the packing's order)
+/// not at its packed pose whose packed pose is free now (clear of every other object by
+/// that clearance); else, for the first packed pose not yet taken that only objects of j
+/// not at theirs block (not i), the first of them set down aside: a pose of the grid clear
+/// of every other object and of every packed pose not yet taken. Kept if it is i and J
+/// drops by more than the progress threshold, or another and J stays exactly as it is.
+/// `None` otherwise.
+pub(crate) fn repack_move(scene: &State, cost: &Cost, gap: Real) -> Option<RoomMove> {
+    let n = scene.objects().len();
+    if scene.regions().is_empty() || n < 2 || cost.total <= 0.0 {
+        return None;
+    }
+    let obstacles = Obstacles::new(scene);
+    let area = |k: usize| scene.shapes()[scene.objects()[k].shape].area();
+    let shape = |k: usize| &scene.shapes()[scene.objects()[k].shape];
+    for i in (0..n).filter(|&i| cost.share(i) > 0.0) {
+        let j = cost.region[i];
+        let mut objects: Vec<usize> = (0..n).filter(|&k| cost.region[k] == j).collect();
+        objects.sort_by(|&a, &b| area(b).total_cmp(&area(a)).then(a.cmp(&b)));
+        let Some((g, poses)) = [gap, gap / 4.0, SLACK]
+            .into_iter()
+            .find_map(|g| packing(scene, &obstacles, j, &objects, g).map(|p| (g, p)))
+        else {
+            continue;
+        };
+        let same = |a: Pose, b: Pose| a.x == b.x && a.y == b.y && a.theta == b.theta;
+        let open: Vec<(usize, Pose)> =
+            objects.iter().zip(&poses).filter(|&(&k, &to)| !same(scene.pose(k), to)).map(|(&k, &to)| (k, to)).collect();
+        let blockers = |k: usize, to: &Pose| -> Vec<usize> {
+            obstacles.touching(shape(k), to, g, n).into_iter().filter(|&h| h != k).collect()
+        };
+        let chosen = open.iter().find(|(k, to)| blockers(*k, to).is_empty()).copied().or_else(|| {
+            // Aside: a blocker of an open packed pose that only open objects block (not i)
+            // moved clear of that pose and of as few other open ones as can be.
+            open.iter().find_map(|(k, to)| {
+                let b = blockers(*k, to);
+                if !b.iter().all(|h| *h != i && open.iter().any(|o| o.0 == *h)) {
+                    return None;
+                }
+                let here = shape(*k).transformed(&to.isometry());
+                let others: Vec<ConvexPolygon> =
+                    open.iter().filter(|o| o.0 != *k).map(|(o, p)| shape(*o).transformed(&p.isometry())).collect();
+                b.iter().find_map(|&h| aside(scene, &obstacles, j, h, g, &here, &others).map(|p| (h, p)))
+            })
+        });
+        let (k, to) = chosen?;
+        let mut s = scene.clone();
+        s.set_pose(k, to);
+        let cost_after = crate::cost::cost(&s);
+        let keeps = match k == i {
+            true => cost_after < cost.total - crate::cost::progress_eps(cost.total),
+            false => cost_after.to_bits() == cost.total.to_bits(),
+        };
+        return keeps.then_some(RoomMove { object: k, to, region: Some(j), cost_after });
+    }
+    None
+}
+
+/// A pose for object `k` in region `j` out of the packing's way: of the grid's
+/// (positions, then orientations) clear of every other object and of `blocked` by `gap`,
+/// the first that comes within `gap` of the fewest of `targets`.
+fn aside(
+    scene: &State,
+    obstacles: &Obstacles,
+    j: usize,
+    k: usize,
+    gap: Real,
+    blocked: &ConvexPolygon,
+    targets: &[ConvexPolygon],
+) -> Option<Pose> {
+    let shape = &scene.shapes()[scene.objects()[k].shape];
+    let mut best: Option<(usize, Pose)> = None;
+    for p in grid_positions(scene, j) {
+        for t in 0..TURNS {
+            let pose = Pose::new(p.x, p.y, t as Real * std::f64::consts::TAU / TURNS as Real);
+            if obstacles.touching(shape, &pose, gap, 2).iter().any(|&h| h != k) {
+                continue;
+            }
+            let f = shape.transformed(&pose.isometry());
+            if f.closer_than(blocked, gap) {
+                continue;
+            }
+            let hit = targets.iter().filter(|o| f.closer_than(o, gap)).count();
+            if best.as_ref().is_none_or(|b| hit < b.0) {
+                best = Some((hit, pose));
+            }
+        }
+    }
+    best.map(|b| b.1)
+}
