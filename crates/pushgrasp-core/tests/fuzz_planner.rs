@@ -14,7 +14,7 @@ fn env(name: &str, default: u64) -> u64 {
 /// Below `STUCK_SEEDS_BELOW` a case ends stuck exactly when `STUCK_SEEDS` lists it (so a
 /// new stuck case fails, and one that now solves asks to be struck off the list); above,
 /// stuck cases may be at most twice as frequent as the list's (counted as one when empty,
-/// so that a rare stuck case beyond still passes: 2 of seeds 2000..5000 end stuck).
+/// so that a rare stuck case beyond still passes: 1 of seeds 2000..5000 ends stuck, 3081).
 fn fuzz(half: u64) {
     let (cases, first) = (env("PUSHGRASP_FUZZ_CASES", 2000), env("PUSHGRASP_FUZZ_SEED", 0));
     let (mut failures, mut stuck, mut beyond) = (Vec::new(), Vec::new(), (0u64, 0u64));
