@@ -53,12 +53,18 @@ pub(crate) struct FallbackCaps {
     /// See [`FallbackCaps::play_out_per_region`].
     pub play_out_extra: usize,
     /// First moves of the two-move (`shift.rs`) looked at most, each by a whole decision
-    /// from the state it leaves: 8 bounds that to 8 decisions. Not yet measured how often
-    /// it binds, and no test at the next value yet.
+    /// from the state it leaves: 8 bounds that to 8 decisions. Measured (issue 22, a build
+    /// not committed reading it from the environment): at 4, 8 and 16 `pushgrasp fuzz`
+    /// seeds 0..5000 and 5000..10000 end the same (4999 solved, 1 stuck; 4998 solved, 1
+    /// stuck, 1 out of actions), user CPU time within noise (96.1 and 96.0 s; 132.2 and
+    /// 132.6 s at 4 and 16); only stuck or not was compared. No test at the next value.
     pub shift_moves: usize,
     /// The play-out of a repack (`repack.rs`): the planner's own next 2N decisions (N
-    /// objects: each object of the region onto the packing or aside first, 2N - 2 at most,
-    /// then the misplaced one) and a parking's play-out (in 6250's, a parking on the way).
+    /// objects: room for each object of the region set aside once and onto the packing
+    /// once, then the misplaced one), a parking's play-out (a parking may come on the way)
+    /// and `repack_extra` more (0). Far more than needed where measured: the three repacks
+    /// of the fuzz runs (seeds 3881, 6609, 7570) took 4, 4 and 2 moves before J dropped,
+    /// against 26, 24 and 26 allowed. No test at the next value.
     pub repack_extra: usize,
 }
 
