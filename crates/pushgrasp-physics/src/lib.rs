@@ -13,6 +13,9 @@
 //! separates overlapping pairs. The result is deterministic: same scene, same push, same
 //! poses, bit for bit.
 
+mod apart;
+
+use apart::{apart, Turned};
 use nalgebra::{Isometry2, Vector2};
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
 use pushgrasp_core::Simulator;
@@ -541,6 +544,9 @@ fn separate(scene: &State, poses: &mut [Pose]) {
     let mut clock: u64 = 0;
     let mut displaced_at: Vec<u64> = vec![0; poses.len()];
     let mut checked_at: Vec<Option<u64>> = Vec::new();
+    // Each object's polygon turned once (the separation only translates), for the quick
+    // test that settles most pairs without parry (apart.rs) and the isometries parry needs.
+    let mut turns: Vec<Option<Turned>> = (0..poses.len()).map(|_| None).collect();
     // Each pair is separated from the poses as already corrected (Gauss-Seidel): a few
     // rounds for a loose pile, hundreds for a chain of a hundred objects pressed by the
     // bar; stops once nothing overlaps.
@@ -588,6 +594,9 @@ fn separate(scene: &State, poses: &mut [Pose]) {
                 .collect();
             pairs = fresh;
             since = poses.to_vec();
+            for &k in pairs.iter().flat_map(|(i, j)| [i, j]) {
+                turns[k].get_or_insert_with(|| Turned::new(shapes[k], poses[k].theta));
+            }
         }
         let mut worst: Real = 0.0;
         for (&(i, j), checked) in pairs.iter().zip(checked_at.iter_mut()) {
@@ -596,8 +605,12 @@ fn separate(scene: &State, poses: &mut [Pose]) {
             }
             clock += 1;
             *checked = Some(clock);
-            let Some((n, depth, wi, wj)) = overlap(shapes[i], shapes[j], &poses[i], &poses[j], moved[i], moved[j])
-            else {
+            let (Some(ti), Some(tj)) = (&turns[i], &turns[j]) else { unreachable!("turned when listed") };
+            if apart(ti, &poses[i], tj, &poses[j]) {
+                continue;
+            }
+            let (ii, ij) = (ti.isometry(&poses[i]), tj.isometry(&poses[j]));
+            let Some((n, depth, wi, wj)) = overlap(shapes[i], shapes[j], &ii, &ij, moved[i], moved[j]) else {
                 continue;
             };
             worst = worst.max(depth);
@@ -622,13 +635,13 @@ fn separate(scene: &State, poses: &mut [Pose]) {
 fn overlap(
     a: &pushgrasp_core::ConvexPolygon,
     b: &pushgrasp_core::ConvexPolygon,
-    pa: &Pose,
-    pb: &Pose,
+    pa: &Isometry2<Real>,
+    pb: &Isometry2<Real>,
     moved_a: bool,
     moved_b: bool,
 ) -> Option<(Vector, Real, Real, Real)> {
     use rapier2d_f64::parry::query;
-    let c = query::contact(&pa.isometry(), a.parry(), &pb.isometry(), b.parry(), 0.0).ok()??;
+    let c = query::contact(pa, a.parry(), pb, b.parry(), 0.0).ok()??;
     if c.dist >= 0.0 {
         return None;
     }
@@ -690,7 +703,8 @@ mod tests {
             let mut worst: Real = 0.0;
             for &(i, j) in &pairs {
                 let (sa, sb) = (&scene.shapes()[scene.objects()[i].shape], &scene.shapes()[scene.objects()[j].shape]);
-                let Some((n, depth, wi, wj)) = overlap(sa, sb, &poses[i], &poses[j], moved[i], moved[j]) else {
+                let (pi, pj) = (poses[i].isometry(), poses[j].isometry());
+                let Some((n, depth, wi, wj)) = overlap(sa, sb, &pi, &pj, moved[i], moved[j]) else {
                     continue;
                 };
                 worst = worst.max(depth);

@@ -1,0 +1,108 @@
+//! The final separation's quick test (`separate` in lib.rs): most pairs on its list (bounding
+//! discs within 5 mm) do not overlap, and parry's contact query (GJK, then EPA) was a
+//! quarter of a dense pile's decision. A pair that one polygon's edge normal separates by
+//! more than [`APART`] cannot overlap, so parry would answer "no contact" or a non-negative
+//! distance, which `overlap` maps to `None` alike: skipping the query changes nothing.
+
+use nalgebra::{Isometry2, Translation2, UnitComplex, Vector2};
+use pushgrasp_core::math::{Pose, Real};
+use pushgrasp_core::ConvexPolygon;
+
+/// The least gap along an edge normal that counts as apart (m): 1e-7 m, eight orders of
+/// magnitude above the rounding of these sums at table coordinates (metres), so that a
+/// pair parry might see as touching is always left to parry.
+pub(crate) const APART: Real = 1e-7;
+
+/// One object's polygon turned to its pose's angle, which the separation never changes
+/// (it only translates): the turned vertices, each edge's outward normal with its offset,
+/// and the pose's rotation (the same `UnitComplex::new(theta)` that `Pose::isometry`
+/// computes, so isometries built from it are bit for bit those).
+pub(crate) struct Turned {
+    rotation: UnitComplex<Real>,
+    vertices: Vec<Vector2<Real>>,
+    /// Each edge's unit outward normal and the largest `n . v` over the turned vertices.
+    edges: Vec<(Vector2<Real>, Real)>,
+}
+
+impl Turned {
+    /// `shape` turned by `theta`.
+    pub(crate) fn new(shape: &ConvexPolygon, theta: Real) -> Turned {
+        let rotation = UnitComplex::new(theta);
+        let vertices: Vec<Vector2<Real>> = shape.vertices().iter().map(|v| rotation * v.coords).collect();
+        let edges = (0..vertices.len())
+            .map(|k| {
+                let e = vertices[(k + 1) % vertices.len()] - vertices[k];
+                let n = Vector2::new(e.y, -e.x) / e.norm().max(1e-300);
+                (n, vertices.iter().map(|v| n.dot(v)).fold(Real::NEG_INFINITY, Real::max))
+            })
+            .collect();
+        Turned { rotation, vertices, edges }
+    }
+
+    /// The pose's isometry, as `Pose::isometry` computes it (`pose.theta` is this one's).
+    pub(crate) fn isometry(&self, pose: &Pose) -> Isometry2<Real> {
+        Isometry2::from_parts(Translation2::new(pose.x, pose.y), self.rotation)
+    }
+}
+
+/// Whether an edge normal of either polygon (`a` at `pa`'s position, `b` at `pb`'s)
+/// separates them by more than [`APART`]; `false` says nothing.
+pub(crate) fn apart(a: &Turned, pa: &Pose, b: &Turned, pb: &Pose) -> bool {
+    let ab = Vector2::new(pb.x - pa.x, pb.y - pa.y);
+    // Along a's normal n: b's nearest point lies at n . ab + min_b n . v, a's farthest at its offset.
+    let gap = |from: &Turned, to: &Turned, d: Vector2<Real>| {
+        from.edges.iter().any(|(n, h)| {
+            let near = to.vertices.iter().map(|v| n.dot(v)).fold(Real::INFINITY, Real::min);
+            n.dot(&d) + near - h > APART
+        })
+    };
+    gap(a, b, ab) || gap(b, a, -ab)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// A random convex polygon: `k` points on a circle of radius `r` at sorted angles.
+    fn polygon(rng: &mut impl Rng, k: usize, r: Real) -> ConvexPolygon {
+        let mut t: Vec<Real> = (0..k).map(|_| rng.gen_range(0.0..std::f64::consts::TAU)).collect();
+        t.sort_by(|a, b| a.total_cmp(b));
+        let v: Vec<_> = t.iter().map(|t| pushgrasp_core::math::Point::new(r * t.cos(), r * t.sin())).collect();
+        ConvexPolygon::new(&v).unwrap_or_else(|_| ConvexPolygon::rectangle(r, r / 2.0).expect("a rectangle"))
+    }
+
+    /// Sound: whenever `apart` says so, parry's contact query finds no penetration (what
+    /// `overlap` asks). Complete enough to matter: every pair parry puts more than 0.1 mm
+    /// apart is found apart (catches a test that looks along one polygon's normals only,
+    /// or compares with the wrong sign), and so are most of the pairs near one another.
+    /// The isometry from the turned rotation is `Pose::isometry`'s, bit for bit.
+    #[test]
+    fn apart_pairs_do_not_overlap_and_separated_ones_are_found() {
+        use rapier2d_f64::parry::query;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (mut found, mut far) = (0, 0);
+        for _ in 0..4000 {
+            let (ka, kb) = (rng.gen_range(3..7), rng.gen_range(3..7));
+            let (a, b) = (polygon(&mut rng, ka, 0.03), polygon(&mut rng, kb, 0.03));
+            let pa = Pose::new(rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0), rng.gen_range(-3.2..3.2));
+            let offset = rng.gen_range(0.0..0.07);
+            let turn = rng.gen_range(0.0..std::f64::consts::TAU);
+            let pb = Pose::new(pa.x + offset * turn.cos(), pa.y + offset * turn.sin(), rng.gen_range(-3.2..3.2));
+            let (ta, tb) = (Turned::new(&a, pa.theta), Turned::new(&b, pb.theta));
+            assert_eq!(ta.isometry(&pa), pa.isometry());
+            let contact = query::contact(&pa.isometry(), a.parry(), &pb.isometry(), b.parry(), 0.0).unwrap();
+            let distance = query::distance(&pa.isometry(), a.parry(), &pb.isometry(), b.parry()).unwrap();
+            let is_apart = apart(&ta, &pa, &tb, &pb);
+            if is_apart {
+                assert!(contact.is_none_or(|c| c.dist >= 0.0), "{contact:?}");
+                found += 1;
+            }
+            if distance > 1e-4 {
+                assert!(is_apart, "parry puts them {distance} apart");
+                far += 1;
+            }
+        }
+        assert!(far > 500 && found >= far, "{found} found apart, {far} far");
+    }
+}
