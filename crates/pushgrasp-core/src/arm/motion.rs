@@ -156,7 +156,7 @@ fn step_motion_checking(
             // with it (a wrist near its singularity can follow a line with one of them).
             let across = direction.y.atan2(direction.x) + PI / 2.0;
             let first = nearest_turn(across, yaw_now, PI);
-            let (line, down, up) = push_line(arm, start, direction, *distance, first)?;
+            let (line, down, up) = push_line(arm, from, start, direction, *distance, first)?;
             segments.extend(travel(
                 arm,
                 from,
@@ -210,12 +210,18 @@ fn step_motion_checking(
 
 /// The push's joints along its line, and the rises from its start and its end (the
 /// first reversed is the descent). The bar's yaw is `first` or, if the arm cannot follow
-/// the line with it, `first + pi`; where the arm cannot rise from the line's ends to
-/// `transit_z` (a joint at its limit, close to the base), the first of these that rises
-/// higher: the other yaw, then other IK branches at the start found from spread seeds.
+/// the line with it, `first + pi`, both on the map's branch. Where that branch cannot rise
+/// from the line's ends to `transit_z` (a joint at its limit, close to the base) but rises
+/// clear of the objects' tops ([`floor`]), it serves as it is, the higher of the two yaws:
+/// travel covers the rest of the height. Only where it rises less are other IK branches
+/// at the start tried, found from spread seeds: of those that rise to `transit_z` the one
+/// whose descent starts nearest `from` in joint time, else the one that rises highest.
+/// Another branch costs a joint-space swing there and back (the TX90 near its base: joint
+/// 1 turning 2.9 rad, 5 s each way; docs/results/large3d.md, "The near-base swings").
 #[allow(clippy::type_complexity)]
 fn push_line(
     arm: &ArmReach,
+    from: &[Real],
     start: &Point,
     direction: &crate::math::Vector,
     distance: Real,
@@ -224,51 +230,61 @@ fn push_line(
     type Found = (Vec<Vec<Real>>, Vec<Vec<Real>>, Vec<Vec<Real>>);
     let high = arm.heights.transit - 1e-6;
     let mut lost = None;
-    let mut best: Option<(Real, Found)> = None;
-    // Keeps `line` (with its rises) if it rises higher than the best so far; true once one
-    // rises to `transit_z` at both ends.
-    let mut consider = |line: Result<Vec<Vec<Real>>, MotionError>, best: &mut Option<(Real, Found)>| -> bool {
+    // The line with its rises and the lower of their tops.
+    let mut rises = |line: Result<Vec<Vec<Real>>, MotionError>| -> Option<(Real, Found)> {
         match line {
             Ok(line) => {
                 let top = |r: &[Vec<Real>]| arm.arm.tip(r.last().expect("non-empty")).point.z;
                 let down = rise(arm, &line[0], &arm.push);
                 let up = rise(arm, line.last().expect("non-empty"), &arm.push);
-                let h = top(&down).min(top(&up));
-                if best.as_ref().is_none_or(|(b, _)| h > *b + 1e-6) {
-                    *best = Some((h, (line, down, up)));
-                }
-                h >= high
+                Some((top(&down).min(top(&up)), (line, down, up)))
             }
             Err(e) => {
                 lost = lost.take().or(Some(e));
-                false
+                None
             }
         }
     };
     let yaws = [first, first + PI];
-    let mut found = false;
+    let mut best: Option<(Real, Found)> = None;
     for &yaw in &yaws {
         let q0 = arm.joints_at(&arm.push, start, Some(yaw), None).ok_or_else(|| unreachable(start, arm.push.z));
-        if consider(q0.and_then(|q0| follow(arm, start, direction, distance, yaw, q0)), &mut best) {
-            found = true;
-            break;
-        }
-    }
-    if !found && best.is_some() {
-        'branches: for &yaw in &yaws {
-            let t = Target { point: Point3r::new(start.x, start.y, arm.push.z), yaw: Some(yaw) };
-            for seed in arm.arm.seeds(BRANCH_SEEDS) {
-                let Some(q0) = arm.arm.solve(&t, &seed, 200) else { continue };
-                if consider(follow(arm, start, direction, distance, yaw, q0), &mut best) {
-                    break 'branches;
-                }
+        if let Some((h, found)) = rises(q0.and_then(|q0| follow(arm, start, direction, distance, yaw, q0))) {
+            if h >= high {
+                return Ok(found);
+            }
+            if best.as_ref().is_none_or(|(b, _)| h > *b + 1e-6) {
+                best = Some((h, found));
             }
         }
     }
     match best {
-        Some((_, found)) => Ok(found),
-        None => Err(lost.expect("two tries")),
+        None => return Err(lost.expect("two tries")),
+        Some((h, found)) if h >= floor(arm, None) => return Ok(found),
+        Some(_) => {}
     }
+    let mut nearest: Option<(Real, Found)> = None;
+    for &yaw in &yaws {
+        let t = Target { point: Point3r::new(start.x, start.y, arm.push.z), yaw: Some(yaw) };
+        for seed in arm.arm.seeds(BRANCH_SEEDS) {
+            let Some(q0) = arm.arm.solve(&t, &seed, 200) else { continue };
+            let Some((h, found)) = rises(follow(arm, start, direction, distance, yaw, q0)) else { continue };
+            if h >= high {
+                let d = joint_seconds(arm, from, found.1.last().expect("non-empty"));
+                if nearest.as_ref().is_none_or(|(n, _)| d < *n) {
+                    nearest = Some((d, found));
+                }
+            } else if best.as_ref().is_none_or(|(b, _)| h > *b + 1e-6) {
+                best = Some((h, found));
+            }
+        }
+    }
+    Ok(nearest.or(best).expect("the map's branch was found").1)
+}
+
+/// The seconds the slowest joint needs from `a` to `b` at full speed.
+fn joint_seconds(arm: &ArmReach, a: &[Real], b: &[Real]) -> Real {
+    a.iter().zip(b).zip(&arm.arm.chain.joints).map(|((x, y), j)| (y - x).abs() / j.max_speed).fold(0.0, Real::max)
 }
 
 /// Joints along the push line at `push_z` with the bar at `yaw`, a few millimetres apart,
@@ -505,17 +521,19 @@ fn arc(arm: &ArmReach, a: &[Real], b: &[Real]) -> Option<Vec<Vec<Real>>> {
     })
 }
 
-/// The rise from joints `q` grasping at `x`, or, where the arm cannot rise from them to
-/// `transit_z` (a joint at its limit, close to the base), from another IK branch with the
-/// tip at `x` and the same yaw, found from spread seeds: of those that rise to `transit_z`
-/// the one whose top is nearest `near` in joint space (the least reconfiguration), else the
-/// one that rises highest. The descent is this rise reversed, so the tool reaches the
-/// object on that branch.
+/// The rise from joints `q` grasping at `x`; where the arm cannot rise from them to
+/// `transit_z` (a joint at its limit, close to the base), the same if it rises clear of the
+/// objects' tops with the object carried ([`floor`]: travel covers the rest, as for a push),
+/// else from another IK branch with the tip at `x` and the same yaw, found from spread
+/// seeds: of those that rise to `transit_z` the one whose top is nearest `near` in joint
+/// space (the least reconfiguration), else the one that rises highest. The descent is this
+/// rise reversed, so the tool reaches the object on that branch.
 fn grasp_rise(arm: &ArmReach, q: &[Real], x: &Point, near: &[Real], layer: &Layer) -> Vec<Vec<Real>> {
     let top = |r: &[Vec<Real>]| arm.arm.tip(r.last().expect("non-empty")).point.z;
     let high = arm.heights.transit - 1e-6;
     let first = rise(arm, q, layer);
-    if top(&first) >= high {
+    // `floor` is below `transit_z`: a rise to it serves.
+    if top(&first) >= floor(arm, Some(layer.z)) {
         return first;
     }
     let apart = |r: &[Vec<Real>]| {
@@ -740,6 +758,76 @@ mod tests {
             eprintln!("{name}: {same} clear paths the same, {changed} others changed");
             assert!(same > 0, "{name}: no path was clear");
         }
+    }
+
+    /// Near the TX90's base (2 cm cubes, the sweep's heights), where the map's branch rises
+    /// clear of the tops but not to `transit_z` (its elbow at its limit), random pushes and
+    /// grasps act on the map's branch: at the push's start and at the pick the joints are
+    /// the map's there (joints 1-3 within 0.3 rad), and no tip passes higher than travel's
+    /// largest lift over `transit_z`. Catches a push or a grasp that takes another branch
+    /// there (joint 1 turned by pi, the arm swung over its base: 5 s each way, issue 21).
+    #[test]
+    fn near_base_actions_stay_on_the_maps_branch() {
+        use crate::arm::{ArmReach, Heights, MapOptions};
+        use crate::math::{Pose, Vector};
+        use crate::reach::Reachability;
+        use rand::{Rng, SeedableRng};
+        let arm = crate::arm::Arm::new(crate::arm::Chain::tx90(), [0.0, -0.1], 0.0, 0.0, 0.15);
+        let heights = Heights { grasp: 0.02, push: 0.01, transit: 0.12 };
+        let home = Point::new(0.53, 0.0);
+        let reach = ArmReach::new(arm, heights, home, &MapOptions::default());
+        let base = Point::new(0.0, -0.1);
+        let top = |r: &[Vec<Real>]| reach.arm.tip(r.last().expect("non-empty")).point.z;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut from = home_joints(&reach, &home).expect("home");
+        let (mut pushes, mut grasps, mut tries) = (0, 0, 0);
+        while (pushes < 8 || grasps < 8) && tries < 4000 {
+            tries += 1;
+            let (r, b) = (rng.gen_range(0.22..0.32), rng.gen_range(0.0..PI));
+            let p = base + Vector::new(r * b.cos(), r * b.sin());
+            let push = rng.gen_bool(0.5);
+            let layer = if push { &reach.push } else { &reach.grasp };
+            // Only points where the map's branch rises clear of the tops but short of
+            // `transit_z`, with a margin (the yaw the action asks for moves the wrist).
+            let Some(q_map) = reach.joints_at(layer, &p, None, None) else { continue };
+            let floor = floor(&reach, (!push).then_some(layer.z));
+            let h = top(&rise(&reach, &q_map, layer));
+            if h < floor + 0.01 || h > heights.transit - 0.01 {
+                continue;
+            }
+            let action = if push {
+                let a = b + rng.gen_range(-0.8..0.8);
+                let d = Vector::new(a.cos(), a.sin());
+                let Some((_, end)) = reach.range(&p, &d) else { continue };
+                if end < 0.06 {
+                    continue;
+                }
+                Action::Push { start: p, direction: d, distance: rng.gen_range(0.05..end.min(0.3)) }
+            } else {
+                let q = base + Vector::new(rng.gen_range(0.45..0.75), 0.0);
+                Action::Grasp { object: 0, from: Pose::new(p.x, p.y, 0.0), to: Pose::new(q.x, q.y, 0.5) }
+            };
+            let m = step_motion(&reach, &from, &action, &MotionOptions::default()).expect("a path");
+            let acting = m
+                .waypoints
+                .iter()
+                .find(|(_, q)| (reach.arm.tip(q).point - Point3r::new(p.x, p.y, layer.z)).norm() < 1e-3)
+                .expect("the action's start");
+            let apart = (0..3).map(|j| (acting.1[j] - q_map[j]).abs()).fold(0.0, Real::max);
+            assert!(apart < 0.3, "{action:?}: {apart} rad from the map's branch");
+            let highest = m.waypoints.iter().map(|(_, q)| reach.arm.tip(q).point.z).fold(0.0, Real::max);
+            assert!(
+                highest <= heights.transit + LIFTS[LIFTS.len() - 1] + 1e-3,
+                "{action:?}: the tip rose to {highest}"
+            );
+            if push {
+                pushes += 1;
+            } else {
+                grasps += 1;
+            }
+            from = m.end().to_vec();
+        }
+        assert!(pushes >= 8 && grasps >= 8, "{pushes} pushes and {grasps} grasps near the base");
     }
 
     #[test]
