@@ -6,7 +6,8 @@
 //! The estimate misses what the joints do: in 3D closed loops of TX90 N = 200 scenes, a
 //! travel to a push that starts near the base took 6-7 s where the estimate said 2-3 s
 //! (the arm changed IK branch on the way, its tip rising to 1.5 m), and choices by the
-//! estimate took such pushes.
+//! estimate took such pushes; `arm/motion.rs` no longer changes branch there where the
+//! arm's own branch rises clear of the tops.
 //! Building a path costs a few milliseconds, so only K of them are built.
 
 use crate::cost::{progress_eps, Cost};
