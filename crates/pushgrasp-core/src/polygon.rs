@@ -181,8 +181,15 @@ impl ConvexPolygon {
 
     /// The enclosed area (square metres).
     pub fn area(&self) -> Real {
-        let v = &self.vertices;
-        0.5 * (0..v.len()).map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords)).sum::<Real>()
+        shoelace(&self.vertices)
+    }
+
+    /// The area of this polygon inside `other` (square metres): their intersection, by
+    /// parry's convex clipping.
+    pub fn area_inside(&self, other: &ConvexPolygon) -> Real {
+        let mut out = Vec::new();
+        parry2d_f64::transformation::convex_polygons_intersection_points(&self.vertices, &other.vertices, &mut out);
+        shoelace(&out).abs()
     }
 
     /// A disc holding the polygon: its bounding box's centre and the farthest vertex from it.
@@ -418,6 +425,11 @@ impl ConvexPolygon {
     }
 }
 
+/// The signed area of the polygon with vertices `v` in order (positive counter-clockwise).
+fn shoelace(v: &[Point]) -> Real {
+    0.5 * (0..v.len()).map(|i| cross(&v[i].coords, &v[(i + 1) % v.len()].coords)).sum::<Real>()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -448,6 +460,29 @@ mod tests {
             .collect();
         assert!(matches!(p(&star), Err(PolygonError::SelfIntersecting { .. })));
         assert!(matches!(p(&[(0.0, 0.0), (f64::NAN, 0.0), (1.0, 1.0)]), Err(PolygonError::NotFinite { index: 1 })));
+    }
+
+    /// The intersection's area: by hand where two squares overlap, one holds the other or
+    /// they are apart, and against a count of grid points inside both (turned squares).
+    #[test]
+    fn area_inside_is_the_intersections() {
+        let s = square();
+        let at = |x: Real, y: Real, t: Real| s.transformed(&Isometry::new(Vector::new(x, y), t));
+        assert!((at(1.0, 0.5, 0.0).area_inside(&s) - 1.5).abs() < 1e-12);
+        assert!((at(3.0, 0.0, 0.0).area_inside(&s)).abs() < 1e-12);
+        let small = ConvexPolygon::rectangle(0.5, 0.5).unwrap();
+        assert!((small.area_inside(&s) - small.area()).abs() < 1e-12);
+        let h = 0.01;
+        for (x, y, t) in [(0.7, -0.4, 0.5), (-1.2, 0.3, 1.1), (0.2, 0.2, 2.0)] {
+            let b = at(x, y, t);
+            let count = (-300..300)
+                .flat_map(|i| (-300..300).map(move |j| Point::new((i as Real + 0.5) * h, (j as Real + 0.5) * h)))
+                .filter(|p| s.contains(p, 0.0) && b.contains(p, 0.0))
+                .count();
+            let sampled = count as Real * h * h;
+            assert!((b.area_inside(&s) - sampled).abs() < 0.03, "{} against {sampled}", b.area_inside(&s));
+            assert!((b.area_inside(&s) - s.area_inside(&b)).abs() < 1e-9);
+        }
     }
 
     #[test]

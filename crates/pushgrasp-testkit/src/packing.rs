@@ -34,14 +34,6 @@ pub struct Packing<'a> {
     pub wide: usize,
 }
 
-/// The area of convex `a` inside convex `b` (parry's clipping).
-pub fn area_inside(a: &ConvexPolygon, b: &ConvexPolygon) -> Real {
-    let mut out = Vec::new();
-    parry2d_f64::transformation::convex_polygons_intersection_points(a.vertices(), b.vertices(), &mut out);
-    let n = out.len();
-    (0..n).map(|k| out[k].x * out[(k + 1) % n].y - out[(k + 1) % n].x * out[k].y).sum::<Real>().abs() / 2.0
-}
-
 impl Packing<'_> {
     /// A witnessed arrangement (poses in `objects`' order), if the search finds one, and the
     /// number of nodes searched.
@@ -111,7 +103,7 @@ impl Packing<'_> {
                 if near.iter().any(|o| f.closer_than(o, self.gap)) {
                     continue;
                 }
-                free.push((area_inside(&f, region), pose, f));
+                free.push((f.area_inside(region), pose, f));
             }
         }
         free.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -26,14 +26,6 @@ const TURNS: usize = 24;
 /// of every stuck case was found at 2 mm and 24 turns).
 const ACROSS: Real = 48.0;
 
-/// The area of `a` inside `b` (both convex), parry's clipping.
-fn area_inside(a: &ConvexPolygon, b: &ConvexPolygon) -> Real {
-    let mut out = Vec::new();
-    parry2d_f64::transformation::convex_polygons_intersection_points(a.vertices(), b.vertices(), &mut out);
-    let n = out.len();
-    (0..n).map(|k| out[k].x * out[(k + 1) % n].y - out[(k + 1) % n].x * out[k].y).sum::<Real>().abs() / 2.0
-}
-
 /// The grid's positions in region `j`: [`ACROSS`] across its larger extent, each at least
 /// [`SETTLE`] inside and reachable.
 fn grid_positions(scene: &State, j: usize) -> Vec<Point> {
@@ -71,7 +63,7 @@ fn packing(scene: &State, obstacles: &Obstacles, j: usize, objects: &[usize], ga
                 if placed.iter().any(|o| f.closer_than(o, gap)) {
                     continue;
                 }
-                let inside = area_inside(&f, region);
+                let inside = f.area_inside(region);
                 if best.as_ref().is_none_or(|b| inside < b.0) {
                     best = Some((inside, pose, f));
                 }
@@ -111,9 +103,8 @@ pub(crate) fn repack_move(scene: &State, cost: &Cost, gap: Real) -> Option<RoomM
         else {
             continue;
         };
-        let same = |a: Pose, b: Pose| a.x == b.x && a.y == b.y && a.theta == b.theta;
         let open: Vec<(usize, Pose)> =
-            objects.iter().zip(&poses).filter(|&(&k, &to)| !same(scene.pose(k), to)).map(|(&k, &to)| (k, to)).collect();
+            objects.iter().zip(&poses).filter(|&(&k, &to)| scene.pose(k) != to).map(|(&k, &to)| (k, to)).collect();
         let blockers = |k: usize, to: &Pose| -> Vec<usize> {
             obstacles.touching(shape(k), to, g, n).into_iter().filter(|&h| h != k).collect()
         };
@@ -135,9 +126,10 @@ pub(crate) fn repack_move(scene: &State, cost: &Cost, gap: Real) -> Option<RoomM
         let mut s = scene.clone();
         s.set_pose(k, to);
         let cost_after = crate::cost::cost(&s);
-        let keeps = match k == i {
-            true => cost_after < cost.total - crate::cost::progress_eps(cost.total),
-            false => cost_after.to_bits() == cost.total.to_bits(),
+        let keeps = if k == i {
+            cost_after < cost.total - crate::cost::progress_eps(cost.total)
+        } else {
+            cost_after.to_bits() == cost.total.to_bits()
         };
         return keeps.then_some(RoomMove { object: k, to, region: Some(j), cost_after });
     }
