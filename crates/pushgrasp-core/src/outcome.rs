@@ -80,11 +80,9 @@ pub fn candidate_outcomes(
         _ if k == 0 => 0,
         chosen => chosen,
     };
-    // The full-region layer in a rearrangement plays P alone (`direct_push.rs` says why).
-    let (pool, overall_only) = match which {
-        ActionSet::FullRegions => (0, true),
-        _ => (pool, false),
-    };
+    // The full-region layer in a rearrangement plays P alone (`direct_push.rs` says why);
+    // its pool is already 0 (k = 0 outside `WithRunnersUp`).
+    let overall_only = which == ActionSet::FullRegions;
     let push_opts = opts.push_options(pool);
     let pushes = || match (opts.grasp_only, overall_only) {
         (true, _) => PushChoice::default(),

@@ -179,22 +179,16 @@ fn decide_inner(
         let applies = crate::rearrange::applies(scene, &cost);
         // Outside rearrangements the layer plays every push, as the greedy does: the same
         // set under the greedy's memo key, so that it is played once.
-        let layer_which = match crate::direct_push::unit_regions(scene) {
-            true => ActionSet::FullRegions,
-            false => ActionSet::WithRunnersUp,
-        };
+        let layer_which =
+            if crate::direct_push::unit_regions(scene) { ActionSet::FullRegions } else { ActionSet::WithRunnersUp };
         let (mut layer_set, mut greedy_set): (Option<Vec<Outcome>>, Option<Vec<Outcome>>) = (None, None);
         loop {
-            let layer = match applies {
-                true => crate::rearrange::choose(
-                    scene,
-                    &cost,
-                    ee,
-                    opts,
-                    layer_set.get_or_insert_with(|| outcomes(layer_which)),
-                ),
-                false => None,
-            };
+            let layer = applies
+                .then(|| {
+                    let set = layer_set.get_or_insert_with(|| outcomes(layer_which));
+                    crate::rearrange::choose(scene, &cost, ee, opts, set)
+                })
+                .flatten();
             let pick = layer.or_else(|| {
                 let set = greedy_set.get_or_insert_with(|| outcomes(ActionSet::WithRunnersUp));
                 greedy_choice(scene, &cost, set.clone(), opts, joints)
