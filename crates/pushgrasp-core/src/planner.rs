@@ -126,11 +126,11 @@ struct Allowed {
 enum Repack {
     /// Not at all (the parking's play-out and the two-move's look).
     Off,
-    /// Only if the decisions after it, played out, bring J below where it is (its J_0) and
-    /// take every repack move on the way at J_0 exactly.
+    /// Only if the decisions after it, played out, bring J below every J on the way, every
+    /// repack move on the way of the same repack (its key).
     Checked,
-    /// Without that check, where J is the given J_0's bits (else not at all): within the
-    /// play-out of a checked one, its continuation.
+    /// Without that check, where the repack's key is the given one (else not at all):
+    /// within the play-out of a checked one, its continuation.
     Continue(u64),
 }
 
@@ -315,25 +315,30 @@ fn fallback(
             return Some(room_outcome(scene, ee, opts, &m));
         }
     }
-    let m = match repack {
+    let (m, key) = match repack {
         Repack::Off => return None,
-        Repack::Continue(bits) if bits != j0.to_bits() => return None,
-        Repack::Continue(_) => {
-            return crate::placement::repack_move(scene, cost, gap).map(|m| room_outcome(scene, ee, opts, &m))
+        Repack::Continue(key) => {
+            return crate::placement::repack_move(scene, cost, gap)
+                .filter(|r| r.1 == key)
+                .map(|(m, _)| room_outcome(scene, ee, opts, &m))
         }
         Repack::Checked => crate::placement::repack_move(scene, cost, gap)?,
     };
     // Played out: the planner's own next decisions, their repack moves unchecked but only
-    // at this J. Each of those, checked, would take the same move: its play-out is this
-    // one's tail, from the same J (so the plan follows this continuation until J drops).
+    // of this repack (its key), until J is below every J on the way (by the progress
+    // threshold). Each of those, checked, would take the same move: its play-out is this
+    // one's tail, which ends below its own J (so the plan follows this continuation).
     let mut state = scene.clone();
     state.set_pose(m.object, m.to);
     let mut here = Action::Grasp { object: m.object, from: scene.pose(m.object), to: m.to }.end();
-    let on = Allowed { park: true, shift: true, repack: Repack::Continue(j0.to_bits()) };
+    let on = Allowed { park: true, shift: true, repack: Repack::Continue(key) };
+    let mut least = j0;
     for _ in 0..caps.repack_play_out(scene.objects().len(), scene.regions().len()) {
-        if crate::cost::cost(&state) < j0 - eps {
+        let j = crate::cost::cost(&state);
+        if j < least - crate::cost::progress_eps(least) {
             return Some(room_outcome(scene, ee, opts, &m));
         }
+        least = least.min(j);
         let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, on, None) else {
             return None;
         };

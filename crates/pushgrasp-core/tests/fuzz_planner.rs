@@ -14,7 +14,7 @@ fn env(name: &str, default: u64) -> u64 {
 /// Below `STUCK_SEEDS_BELOW` a case ends stuck exactly when `STUCK_SEEDS` lists it (so a
 /// new stuck case fails, and one that now solves asks to be struck off the list); above,
 /// stuck cases may be at most twice as frequent as the list's (counted as one when empty,
-/// so that a rare stuck case beyond still passes: 1 of seeds 2000..5000 ends stuck, 3081).
+/// so that a rare stuck case beyond still passes).
 fn fuzz(half: u64) {
     let (cases, first) = (env("PUSHGRASP_FUZZ_CASES", 2000), env("PUSHGRASP_FUZZ_SEED", 0));
     let (mut failures, mut stuck, mut beyond) = (Vec::new(), Vec::new(), (0u64, 0u64));
@@ -97,13 +97,15 @@ fn two_move_cases_once_stuck_solve() {
 }
 
 /// Regression (issue 22): cases that ended stuck with a large object outside a tiny region
-/// already holding 8 or 9 objects, every pose overlapping them and no single shift making
+/// already holding 5 to 9 objects, every pose overlapping them and no single shift making
 /// room, though a packing of them all exists (a greedy one, docs/results/fuzz.md). Now
 /// solved by the repack (`placement/repack.rs`): the region's objects moved onto such a
-/// packing, or aside, one a decision, then the large one set down.
+/// packing, or aside, one a decision, then the large one set down; 3081 also needs a
+/// blocker set down out of the region (the misplaced one, lying across a packed pose that
+/// overhangs the border), and ends stuck without that move.
 #[test]
 fn repack_cases_once_stuck_solve() {
-    for seed in [3881, 6609, 7570] {
+    for seed in [3081, 3881, 6609, 7570] {
         let status = run(seed, 10, &KinematicModel, false).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(status, Status::Solved, "seed {seed}");
     }

@@ -135,16 +135,16 @@ mod tests {
     use crate::fuzz::case;
     use pushgrasp_core::{is_sorted, plan, Cost, KinematicModel};
 
-    /// The two fuzz cases that still end stuck with a large object outside a tiny region
-    /// (seeds 3081 and 6250; docs/results/fuzz.md has the other three, solved by the
-    /// repack): in the state where the planner stops, a packing of every object assigned
-    /// to that region, the others where they lie, exists at the planner's 2 mm clearance
-    /// (each witness checked here: sorted, every pair at least 2 mm apart). Catches a
-    /// search that accepts overlapping or outside poses (the checks) or a case that stops
-    /// ending stuck (then the repack's test should list it).
+    /// The fuzz case that still ends stuck with a large object outside a tiny region
+    /// (seed 6250; docs/results/fuzz.md has the other four, solved by the repack): in the
+    /// state where the planner stops, a packing of every object assigned to that region,
+    /// the others where they lie, exists at the planner's 2 mm clearance (each witness
+    /// checked here: sorted, every pair at least 2 mm apart). Catches a search that accepts
+    /// overlapping or outside poses (the checks) or a case that stops ending stuck (then
+    /// the repack's test should list it).
     #[test]
     fn the_stuck_cases_have_a_witnessed_sorted_arrangement() {
-        for seed in [3081, 6250] {
+        for seed in [6250] {
             let c = case(seed, 10);
             let p = plan(&c.scene, &c.opts, &KinematicModel);
             assert!(matches!(p.status, pushgrasp_core::Status::Stuck { .. }), "seed {seed}: {:?}", p.status);

@@ -7,8 +7,11 @@
 //! overhanging the border at the corners, exists (found greedily). The packing is a
 //! function of what the moves leave unchanged (the region, the objects assigned to it, the
 //! other objects' poses), so each decision along the way finds the same one and its next
-//! move; `planner::fallback` takes the first move only when its own next decisions then
-//! keep J exactly until it drops.
+//! move. Where every packed pose is blocked and the region has no room aside (seed 3081:
+//! the misplaced object itself lies across a packed pose that overhangs the border), a
+//! blocker is set down out of the region beside it, J free to rise: a buffer outside.
+//! `planner::fallback` takes the first move only when its own next decisions (repack moves
+//! of the same packing, its key) then bring J below every J on the way.
 
 use super::cells::{SETTLE, SLACK};
 use super::fine::fine_grid;
@@ -76,16 +79,22 @@ fn packing(scene: &State, obstacles: &Obstacles, j: usize, objects: &[usize], ga
     Some(poses)
 }
 
-/// The repack's next move: for the first misplaced object i (by index) whose assigned
-/// region j has a [`packing`] of every object assigned to j (at the first of the options'
-/// clearance `gap`, a quarter of it, touching): the first of them (in the packing's order)
-/// not at its packed pose whose packed pose is free now (clear of every other object by
-/// that clearance); else, for the first packed pose not yet taken that only objects of j
-/// not at theirs block (not i), the first of them set down aside: a pose of the grid clear
-/// of every other object and of every packed pose not yet taken. Kept if it is i and J
-/// drops by more than the progress threshold, or another and J stays exactly as it is.
-/// `None` otherwise.
-pub(crate) fn repack_move(scene: &State, cost: &Cost, gap: Real) -> Option<RoomMove> {
+/// The repack's next move, with the repack's key: for the first misplaced object i (by
+/// index) whose assigned region j has a [`packing`] of every object assigned to j (at the
+/// first of the options' clearance `gap`, a quarter of it, touching): the first of them (in
+/// the packing's order) not at its packed pose whose packed pose is free now (clear of
+/// every other object by that clearance); else, for the first packed pose not yet taken
+/// that only objects of j not at theirs block (not i), the first of them set down aside: a
+/// pose of the grid clear of every other object and of every packed pose not yet taken.
+/// Kept if it is i and J drops by more than the progress threshold, or another and J stays
+/// exactly as it is. Else, where no such move exists, one of the first blocked packed
+/// pose's blockers (the misplaced ones first) set down *out*: outside every region, beside
+/// j ([`out`]), J free to change: a buffer outside the region, which the planner takes only
+/// when its play-out brings J down. `None` otherwise.
+///
+/// The key is a hash of what the packing depends on (j, the objects assigned to it, every
+/// other object's pose, bits): the same along a repack, whatever J does on the way.
+pub(crate) fn repack_move(scene: &State, cost: &Cost, gap: Real) -> Option<(RoomMove, u64)> {
     let n = scene.objects().len();
     if scene.regions().is_empty() || n < 2 || cost.total <= 0.0 {
         return None;
@@ -122,18 +131,78 @@ pub(crate) fn repack_move(scene: &State, cost: &Cost, gap: Real) -> Option<RoomM
                 b.iter().find_map(|&h| aside(scene, &obstacles, j, h, g, &here, &others).map(|p| (h, p)))
             })
         });
-        let (k, to) = chosen?;
+        let key = || {
+            use std::hash::{Hash, Hasher};
+            let mut h = std::hash::DefaultHasher::new();
+            (j, &objects).hash(&mut h);
+            for k in (0..n).filter(|k| !objects.contains(k)) {
+                let p = scene.pose(k);
+                (p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()).hash(&mut h);
+            }
+            h.finish()
+        };
+        if let Some((k, to)) = chosen {
+            let mut s = scene.clone();
+            s.set_pose(k, to);
+            let cost_after = crate::cost::cost(&s);
+            let keeps = if k == i {
+                cost_after < cost.total - crate::cost::progress_eps(cost.total)
+            } else {
+                cost_after.to_bits() == cost.total.to_bits()
+            };
+            return keeps.then(|| (RoomMove { object: k, to, region: Some(j), cost_after }, key()));
+        }
+        // Out: the first blocked packed pose's blockers, the misplaced first, set down
+        // beside the region clear of every packed pose not yet taken.
+        let (k0, to0) = open.first()?;
+        let mut b = blockers(*k0, to0);
+        b.sort_by_key(|&h| cost.share(h) <= 0.0);
+        let targets = |h: usize| -> Vec<ConvexPolygon> {
+            open.iter().filter(|o| o.0 != h).map(|(o, p)| shape(*o).transformed(&p.isometry())).collect()
+        };
+        let (k, to) = b.iter().find_map(|&h| out(scene, &obstacles, j, h, g, &targets(h)).map(|p| (h, p)))?;
         let mut s = scene.clone();
         s.set_pose(k, to);
         let cost_after = crate::cost::cost(&s);
-        let keeps = if k == i {
-            cost_after < cost.total - crate::cost::progress_eps(cost.total)
-        } else {
-            cost_after.to_bits() == cost.total.to_bits()
-        };
-        return keeps.then_some(RoomMove { object: k, to, region: Some(j), cost_after });
+        return Some((RoomMove { object: k, to, region: None, cost_after }, key()));
     }
     None
+}
+
+/// A pose for object `k` outside every region, beside region `j`: of a grid of [`grid_positions`]'
+/// step over j's box widened by k's bounding diameter and `gap`, the positions outside every
+/// region and reachable, [`TURNS`] orientations each, clear of every other object and of
+/// `targets` by `gap`, the nearest j (the least J rise; the first of equals).
+fn out(scene: &State, obstacles: &Obstacles, j: usize, k: usize, gap: Real, targets: &[ConvexPolygon]) -> Option<Pose> {
+    let region = &scene.regions()[j].polygon;
+    let shape = &scene.shapes()[scene.objects()[k].shape];
+    let (lo, hi) = region.aabb();
+    let step = ((hi.x - lo.x).max(hi.y - lo.y) / ACROSS).max(1e-3);
+    let margin = 2.0 * shape.bounding_radius() + gap;
+    let (nx, ny) = (((hi.x - lo.x + 2.0 * margin) / step) as i64, ((hi.y - lo.y + 2.0 * margin) / step) as i64);
+    let mut best: Option<(Real, Pose)> = None;
+    for a in 0..=nx {
+        for b in 0..=ny {
+            let p = Point::new(lo.x - margin + a as Real * step, lo.y - margin + b as Real * step);
+            let d = region.distance(&p);
+            if best.as_ref().is_some_and(|x| d >= x.0) || scene.region_of(&p).is_some() || !scene.reach().reach(&p) {
+                continue;
+            }
+            for t in 0..TURNS {
+                let pose = Pose::new(p.x, p.y, t as Real * std::f64::consts::TAU / TURNS as Real);
+                if obstacles.touching(shape, &pose, gap, 2).iter().any(|&h| h != k) {
+                    continue;
+                }
+                let f = shape.transformed(&pose.isometry());
+                if targets.iter().any(|o| f.closer_than(o, gap)) {
+                    continue;
+                }
+                best = Some((d, pose));
+                break;
+            }
+        }
+    }
+    best.map(|b| b.1)
 }
 
 /// A pose for object `k` in region `j` out of the packing's way: of the grid's
