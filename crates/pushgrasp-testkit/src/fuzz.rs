@@ -301,9 +301,10 @@ pub struct FuzzFailure {
 /// they already were) and, with `physical`, no two objects overlap by more than a scene
 /// allows; every step's J is the true J of its state, its prediction exact for a grasp,
 /// its transit the action's from where the arm was; J falls at every step but for the
-/// fallback's moves (a tidy grasp leaves it no higher; a parking grasp raises it, and
-/// within 2T + 4 steps it is back at most where it was); the status says what the last
-/// state is.
+/// fallback's moves (a tidy grasp leaves it no higher; a parking grasp, or a repack's
+/// blocker set down out of its region, raises it, more such grasps may follow within the
+/// repack's play-out, and within 2N + 2T + 4 steps J is back at most where it was before
+/// the first); the status says what the last state is.
 pub fn check(scene: &State, opts: &PlanOptions, plan: &Plan, physical: bool) -> Result<(), CheckError> {
     let mut state = scene.clone();
     let mut ee = scene.home();
@@ -311,7 +312,7 @@ pub fn check(scene: &State, opts: &PlanOptions, plan: &Plan, physical: bool) -> 
     if j.to_bits() != plan.initial_cost.to_bits() {
         return Err(wrong(format!("initial J {} but the plan says {}", j, plan.initial_cost)));
     }
-    let t = scene.regions().len();
+    let (n, t) = (scene.objects().len(), scene.regions().len());
     let mut parked: Option<(usize, Real)> = None;
     for (k, s) in plan.steps.iter().enumerate() {
         let at = |problem: String| CheckError::Step { step: k, problem };
@@ -387,8 +388,10 @@ pub fn check(scene: &State, opts: &PlanOptions, plan: &Plan, physical: bool) -> 
         let progress = truth < j - progress_eps(j);
         // A tidy move (or a progress move J barely noticed) leaves J no higher.
         if progress || (grasp && truth <= j) {
-        } else if grasp && parked.is_none() {
-            parked = Some((k + 2 * t + 4, j));
+        } else if grasp {
+            // The first rise opens the window (the repack's play-out, longer than a
+            // parking's); rises within it belong to the same play-out.
+            parked.get_or_insert((k + 2 * n + 2 * t + 4, j));
         } else {
             return Err(at(format!("J went from {j} to {truth}")));
         }
