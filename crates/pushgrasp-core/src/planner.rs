@@ -248,9 +248,10 @@ fn room_outcome(scene: &State, ee: &Point, opts: &PlanOptions, m: &crate::placem
 /// decision from there (with every fallback but the two-move; so the plan's next decision,
 /// which reaches the two-move only where that one found nothing) lowers J below this
 /// state's: the pair is one progress move. Last, with `repack` (`placement::repack_move`):
-/// a tight region's object moved onto a packing or aside, J kept, taken (`Checked`) only if
-/// the planner's own next decisions bring J below this state's, their repack moves taken
-/// unchecked (`Continue`) and only at this J.
+/// a tight region's object moved onto a packing or aside, J kept, or out of the region, J
+/// free to rise, taken (`Checked`) only if the planner's own next decisions bring J below
+/// every J on the way, their repack moves taken unchecked (`Continue`) and only of the same
+/// packing (its key).
 #[allow(clippy::too_many_arguments)]
 fn fallback(
     scene: &State,
