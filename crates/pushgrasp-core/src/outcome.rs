@@ -221,6 +221,13 @@ pub(crate) fn played(
             // The one test as before (bit for bit the same plans).
             return !reach.reach_within(&after, margin);
         }
+        // A carried object may stop anywhere short of its predicted end (it slips off the
+        // bar): its whole way there must lie in reach, not only its ends. A push past the
+        // UR10's base carried a cube through the unreachable disc about it in 2D; in 3D the
+        // cube stopped there (UR10 N = 50 seed 2, docs/results/large3d.md, "Long pushes").
+        if !carried_in_reach(reach, &before, &after, margin) {
+            return true;
+        }
         let wide = margin + per_metre * distance;
         // Short of the wide band, an object may still end where it is no nearer the edge
         // than it started (a push along or away from the edge): the band is there for a
@@ -236,6 +243,18 @@ pub(crate) fn played(
     after.set_poses(&state);
     Some((state, Cost::of(&after).map_or(Real::INFINITY, |c| c.total)))
 }
+
+/// Whether every point of the straight way from `before` to `after` (sampled every
+/// [`CARRY_STEP`], the ends excluded: the caller checks them) lies `margin` inside the
+/// reach: where a pushed object that slips off the bar may stop.
+fn carried_in_reach(reach: &dyn Reachability, before: &Point, after: &Point, margin: Real) -> bool {
+    let way = after - before;
+    let n = (way.norm() / CARRY_STEP).ceil() as usize;
+    (1..n).all(|k| reach.reach_within(&(before + way * (k as Real / n as Real)), margin))
+}
+
+/// The spacing of [`carried_in_reach`]'s samples (m): a fifth of a 5 cm cube.
+const CARRY_STEP: Real = 0.01;
 
 /// How much shallower than its start an object may end short of the wide band (m): the
 /// depth is found by bisection to about this.
@@ -438,5 +457,29 @@ mod tests {
         assert!(!play(1.7, 1.75, 0.7, 0.5), "outwards: 0.25 < 0.3");
         assert!(play(0.45, 0.5, 0.7, 0.5), "away from the inner edge: 0.3 > 0.25");
         assert!(!play(0.45, 0.4, 0.7, 0.5), "towards the inner edge: 0.2 < 0.25");
+    }
+
+    /// Regression (UR10 N = 50 seed 2 lost cube o39 in 3D after a 1.68 m push past the
+    /// base): both ends of the carry lie well inside the reach but its way crosses the
+    /// unreachable disc about the base, where a cube slipping off the bar stops. With a part
+    /// per metre (the 3D loop) that push is refused; one whose way keeps clear passes; the
+    /// 2D planner's rule (no part per metre) is unchanged.
+    #[test]
+    fn a_carry_through_the_unreachable_disc_is_refused() {
+        // Reach 0.2-2 m about the origin; a 1.2 m push at 0.1 m a metre (wide band 0.14).
+        let play = |from: [Real; 2], to: [Real; 2], k: Real| {
+            let scene = crate::scene::boxes_scene(
+                0.05,
+                &[[from[0], from[1], 0.0]],
+                vec![[0.5, 0.5], [1.0, 0.5], [1.0, 1.0], [0.5, 1.0]],
+                [0.2, 2.0],
+            );
+            let to = Point::new(to[0], to[1]);
+            played(&scene, &MovesTo(to), Point::origin(), Vector::x(), 1.2, 0.02, k).is_some()
+        };
+        assert!(!play([-0.6, 0.05], [0.6, 0.05], 0.1), "through the disc");
+        assert!(!play([-0.6, 0.21], [0.6, 0.21], 0.1), "within the margin of its edge");
+        assert!(play([-0.6, 0.4], [0.6, 0.4], 0.1), "0.4 m from the base all the way");
+        assert!(play([-0.6, 0.05], [0.6, 0.05], 0.0), "the 2D rule looks at the ends only");
     }
 }

@@ -4,10 +4,12 @@
 //! line while low, and each moved object that ends within 6 cm of the reach's edge or 3 cm
 //! from its prediction: before, predicted and after, in the push's frame (along, across),
 //! with its distance from the base and from the reach's edge (-1: out of reach).
-//! `PER=k` sets `reach_margin_per_metre`.
+//! `PER=k` sets `reach_margin_per_metre`; `RATE=time`, `KAPPA=m` and `RERANK=k` as in
+//! `actions3d` (the loop is told the world's joints, as `run`'s is).
 use pushgrasp_core::math::{Point, Real};
 use pushgrasp_core::Action;
 use pushgrasp_core::PlanOptions;
+use pushgrasp_core::RateBy;
 use pushgrasp_core::Session;
 use pushgrasp_core::State;
 use pushgrasp_world3d::execution::track_for;
@@ -36,6 +38,9 @@ fn main() {
         grasp_only,
         reach_margin: CLOSED_LOOP_REACH_MARGIN,
         reach_margin_per_metre: std::env::var("PER").map_or(CLOSED_LOOP_REACH_MARGIN_PER_METRE, |v| v.parse().unwrap()),
+        rate_by: if std::env::var("RATE").is_ok_and(|v| v == "time") { RateBy::Time } else { RateBy::Transit },
+        per_misplaced: std::env::var("KAPPA").map_or(0.0, |v| v.parse().unwrap()),
+        motion_rerank: std::env::var("RERANK").map_or(0, |v| v.parse().unwrap()),
         ..PlanOptions::default()
     };
     let motion = opts.motion;
@@ -50,7 +55,7 @@ fn main() {
             break;
         }
         let sep = scene.separated(&poses);
-        if let Err(e) = session.update(&sep.poses, Some(world.ee())) {
+        if let Err(e) = session.update_arm(&sep.poses, Some(world.ee()), world.joints()) {
             println!("invalid {e}");
             break;
         }
