@@ -9,9 +9,10 @@
 //! to place); for an arm, each descent to and rise from the table at the approach speed,
 //! between `transit_z` and `push_z` or the grasped object's height. An annulus has no heights, so its path is
 //! the planar one. Each segment takes its length at the tip's speed limit, ramped up and
-//! down as `motion.rs` ramps it. Where the arm's joint path is that path at those limits
-//! the estimate is its duration exactly. It is not always: joint speed limits (a wrist
-//! turning, travel interpolated in joint space) make the real step longer, and where the
+//! down as `motion.rs` ramps it, travel no faster than the arm's first joint turns it about
+//! the base. Where the arm's joint path is that path at those limits
+//! the estimate is its duration exactly. It is not always: other joints' speed limits (a
+//! wrist turning, travel interpolated in joint space) make the real step longer, and where the
 //! arm cannot rise straight up to `transit_z` (near its base) `motion.rs` rises less and
 //! travel covers the rest of the height at the faster travel speed, which makes it shorter.
 
@@ -36,12 +37,55 @@ pub(crate) fn segment_seconds(length: Real, speed: Real, ramp: Real) -> Real {
     }
 }
 
+/// The arm's first joint, which turns it about the vertical axis through `base`: travel
+/// past the base is as fast as it turns (`motion.rs` times every interval by its slowest
+/// joint).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Turn {
+    /// Where the axis meets the table.
+    pub base: Point,
+    /// The joint's top speed (rad/s).
+    pub speed: Real,
+}
+
+/// Seconds of travel along the straight line from `a` to `b` at top speed `speed`, each
+/// piece of it no faster than `turn` turns its bearing about the base (the UR10's first
+/// joint, 2.09 rad/s, limits 1 m/s travel within 0.48 m of its base), then ramped as one
+/// segment.
+fn travel_seconds(a: &Point, b: &Point, speed: Real, ramp: Real, turn: Option<&Turn>) -> Real {
+    let length = (b - a).norm();
+    let Some(turn) = turn else { return segment_seconds(length, speed, ramp) };
+    let n = (length / TURN_STEP).ceil().max(1.0) as usize;
+    let bearing = |f: Real| {
+        let p = a + (b - a) * f - turn.base;
+        p.y.atan2(p.x)
+    };
+    let full: Real = (0..n)
+        .map(|k| {
+            let (f0, f1) = (k as Real / n as Real, (k + 1) as Real / n as Real);
+            let swept = crate::arm::reachability::wrap_angle(bearing(f1) - bearing(f0)).abs();
+            (length / n as Real / speed).max(swept / turn.speed)
+        })
+        .sum();
+    // `segment_seconds` of the length the top speed covers in that time.
+    segment_seconds(full * speed, speed, ramp)
+}
+
+/// The pieces of [`travel_seconds`]'s line (m).
+const TURN_STEP: Real = 0.02;
+
 /// The estimated seconds of `action` with the end effector at `ee`: the arm's
 /// trapezoidal timing applied to the end effector's Cartesian path, without building the
-/// joint path (docs/results/rate-by.md); `heights` for an arm.
-pub(crate) fn action_seconds(action: &Action, ee: &Point, heights: Option<&Heights>, opts: &MotionOptions) -> Real {
+/// joint path (docs/results/rate-by.md); `heights` and the first joint's `turn` for an arm.
+pub(crate) fn action_seconds(
+    action: &Action,
+    ee: &Point,
+    heights: Option<&Heights>,
+    turn: Option<&Turn>,
+    opts: &MotionOptions,
+) -> Real {
     let seg = |length: Real, speed: Real| segment_seconds(length, speed, opts.ramp);
-    let travel = seg((action.start() - ee).norm(), opts.travel_speed);
+    let travel = travel_seconds(ee, &action.start(), opts.travel_speed, opts.ramp, turn);
     match action {
         Action::Push { distance, .. } => {
             let z = heights.map_or(0.0, |h| h.transit - h.push);
@@ -50,7 +94,8 @@ pub(crate) fn action_seconds(action: &Action, ee: &Point, heights: Option<&Heigh
         Action::Grasp { from, to, .. } => {
             // `heights.grasp` is the grasped object's height (`seconds_in`).
             let z = heights.map_or(0.0, |h| h.transit - h.grasp);
-            travel + 4.0 * seg(z, opts.approach_speed) + seg((to.point() - from.point()).norm(), opts.travel_speed)
+            let carry = travel_seconds(&from.point(), &to.point(), opts.travel_speed, opts.ramp, turn);
+            travel + 4.0 * seg(z, opts.approach_speed) + carry
         }
     }
 }
@@ -58,11 +103,13 @@ pub(crate) fn action_seconds(action: &Action, ee: &Point, heights: Option<&Heigh
 /// `action_seconds` in `scene` (its arm's heights, if it has an arm, a grasp's at the
 /// object's own height).
 pub fn seconds_in(scene: &State, action: &Action, ee: &Point, opts: &MotionOptions) -> Real {
-    let heights = scene.reach().arm().map(|a| match action {
+    let arm = scene.reach().arm();
+    let heights = arm.map(|a| match action {
         Action::Grasp { object, .. } => Heights { grasp: scene.height(*object), ..a.heights },
         Action::Push { .. } => a.heights,
     });
-    action_seconds(action, ee, heights.as_ref(), opts)
+    let turn = arm.map(|a| Turn { base: scene.reach().base(), speed: a.arm.chain.joints[0].max_speed });
+    action_seconds(action, ee, heights.as_ref(), turn.as_ref(), opts)
 }
 
 #[cfg(test)]
@@ -80,11 +127,22 @@ mod tests {
         let o = MotionOptions::default();
         let push = Action::Push { start: Point::new(3.0, 4.0), direction: Vector::x(), distance: 0.5 };
         // Travel 5 m at 1 m/s, the push 0.5 m at 0.5 m/s, each plus the 0.1 s ramp.
-        assert!((action_seconds(&push, &Point::origin(), None, &o) - (5.1 + 1.1)).abs() < 1e-12);
+        assert!((action_seconds(&push, &Point::origin(), None, None, &o) - (5.1 + 1.1)).abs() < 1e-12);
         let h = Heights { grasp: 0.05, push: 0.02, transit: 0.12 };
         // And four descents or rises of 0.07 m at 0.25 m/s (0.28 s each, plus the ramp).
         let grasp = Action::Grasp { object: 0, from: Pose::new(3.0, 4.0, 0.0), to: Pose::new(3.0, 5.0, 1.0) };
         let want = 5.1 + 1.1 + 4.0 * (0.28 + 0.1);
-        assert!((action_seconds(&grasp, &Point::origin(), Some(&h), &o) - want).abs() < 1e-12);
+        assert!((action_seconds(&grasp, &Point::origin(), Some(&h), None, &o) - want).abs() < 1e-12);
+        // With the first joint at 2 rad/s about the origin: travel from (-1, 0.1) to (1, 0.1)
+        // turns it by pi - 2 atan(0.1) = 2.94 rad, most of it near the base, so it takes
+        // longer than the 2 m line alone (2.1 s), yet no less than the turn (1.47 s) and the
+        // line's ends far from the base.
+        let turn = Turn { base: Point::origin(), speed: 2.0 };
+        let (a, b) = (Point::new(-1.0, 0.1), Point::new(1.0, 0.1));
+        let slow = travel_seconds(&a, &b, 1.0, 0.1, Some(&turn));
+        assert!(slow > 2.1 + 0.2 && slow < 2.1 + 1.47, "{slow}");
+        // A line far from the base turns slower than the joint: the line alone.
+        let (a, b) = (Point::new(-0.1, 3.0), Point::new(0.1, 3.0));
+        assert!((travel_seconds(&a, &b, 1.0, 0.1, Some(&turn)) - segment_seconds(0.2, 1.0, 0.1)).abs() < 1e-12);
     }
 }

@@ -6,7 +6,8 @@
 //! took into their regions (or out); for a grasp, the object's share of J, how far it lies
 //! from its assigned region and inside the reach. Then the totals per kind.
 //! `RATE=time` rates by time, `H=k` sets the horizon, `MARGIN=plain` keeps `plan`'s margins,
-//! `KAPPA=m` sets `PlanOptions::per_misplaced`, `RERANK=k` `PlanOptions::motion_rerank`.
+//! `KAPPA=m` sets `PlanOptions::per_misplaced`, `RERANK=k` `PlanOptions::motion_rerank`;
+//! `DUMP=k` prints step k's joint waypoints (in 2D from where the last path ended).
 use pushgrasp_core::math::{Pose, Real};
 use pushgrasp_core::{Action, Cost, PlanOptions, RateBy, Session, State};
 use pushgrasp_world3d::execution::track_for;
@@ -80,10 +81,11 @@ fn main() {
             println!("end after {k} actions, sorted {}", pushgrasp_core::is_sorted(&state));
             break;
         };
-        if let (Some(w), Ok(d)) = (&world, std::env::var("DUMP")) {
+        let now = world.as_ref().map_or(joints.clone(), |w| w.joints().map(|q| q.to_vec()));
+        if let (Some(q), Ok(d)) = (now, std::env::var("DUMP")) {
             if d.parse::<usize>().unwrap() == k {
                 let arm = scene.reach().arm().unwrap();
-                let m = pushgrasp_core::arm::motion::step_motion(arm, w.joints().unwrap(), &o.action, &motion).unwrap();
+                let m = pushgrasp_core::arm::motion::step_motion(arm, &q, &o.action, &motion).unwrap();
                 for (t, q) in &m.waypoints {
                     let tip = arm.arm.tip(q).point;
                     let qs: Vec<String> = q.iter().map(|v| format!("{v:.3}")).collect();

@@ -174,12 +174,19 @@ fn step_motion_checking(
             let (p, q) = (pick.point(), place.point());
             // The tip picks and places at the object's top.
             let layer = arm.grasp_layer(*object);
+            // The first joint on the turn nearest where the arm is, then the pick's: one that
+            // may turn more than once round (a UR's, +-2 pi) can reach the map's angle plus
+            // a whole turn, the same pose; the map's own turn made travel past the base end
+            // a full turn of joint 1 away, a 5 s swing (docs/results/large3d.md, "Long
+            // pushes and the UR10's lost seconds").
             let q_pick = arm.joints_at(layer, &p, None, None).ok_or_else(|| unreachable(&p, layer.z))?;
+            let q_pick = nearest_turns(arm, &q_pick, from);
             let up_pick = grasp_rise(arm, &q_pick, &p, from, layer);
             // The cup turns the object with the tool: the tool turns by the object's turn.
             let turn = wrap(place.theta - pick.theta);
             let yaw_place = arm.arm.tip(&up_pick[0]).yaw() + turn;
             let q_place = arm.joints_at(layer, &q, Some(yaw_place), None).ok_or_else(|| unreachable(&q, layer.z))?;
+            let q_place = nearest_turns(arm, &q_place, up_pick.last().expect("non-empty"));
             let up_place = grasp_rise(arm, &q_place, &q, up_pick.last().expect("non-empty"), layer);
             segments.extend(travel(
                 arm,
@@ -325,6 +332,22 @@ fn wrap(a: Real) -> Real {
 /// Of `a + k period`, the one nearest `near`.
 fn nearest_turn(a: Real, near: Real, period: Real) -> Real {
     a + ((near - a) / period).round() * period
+}
+
+/// `q` with its first joint turned by whole turns (2 pi, the same pose) to the angle
+/// nearest `near`'s within its limits: a straight line of travel turns the bearing about
+/// the base by less than pi, so the line from `near` ends there. (The wrist's last joint is
+/// left as the map has it: travel turns the tool's yaw too, so nearest is not its line's end.)
+fn nearest_turns(arm: &ArmReach, q: &[Real], near: &[Real]) -> Vec<Real> {
+    let tau = 2.0 * PI;
+    let j = &arm.arm.chain.joints[0];
+    let k = ((near[0] - q[0]) / tau).round();
+    let mut out = q.to_vec();
+    // The nearest turn, or failing the limits the next towards `q`'s own.
+    if let Some(y) = [k, k - k.signum()].into_iter().map(|k| q[0] + k * tau).find(|y| *y >= j.lower && *y <= j.upper) {
+        out[0] = y;
+    }
+    out
 }
 
 fn reversed(q: &[Vec<Real>]) -> Vec<Vec<Real>> {
@@ -828,6 +851,49 @@ mod tests {
             from = m.end().to_vec();
         }
         assert!(pushes >= 8 && grasps >= 8, "{pushes} pushes and {grasps} grasps near the base");
+    }
+
+    /// The UR10 (joint 1 within +-2 pi) carrying objects between random points 0.3-0.9 m
+    /// from its base, each grasp's travel passing the base on either side: joint 1 turns
+    /// in all no more than the bearings about the base turn (from where the arm is to the
+    /// pick, then to the place, each the short way) plus pi, less than a whole turn (descents
+    /// and travel's other ways turn it by up to 1.5 rad more). Catches a pick or place on the
+    /// map's own turn of joint 1 (a whole turn from where the line past the base ends: that
+    /// step took 10.3 s against an estimate of 4.3 s, issue 21).
+    #[test]
+    fn grasps_past_the_ur10s_base_turn_joint_1_the_short_way() {
+        use crate::arm::{ArmReach, Heights, MapOptions};
+        use crate::math::{Pose, Vector};
+        use crate::reach::Reachability;
+        use rand::{Rng, SeedableRng};
+        let heights = Heights { grasp: 0.05, push: 0.02, transit: 0.12 };
+        let home = Point::new(0.0, 0.6);
+        let reach = ArmReach::new(ur10(), heights, home, &MapOptions::default());
+        let base = Point::new(0.0, -0.1);
+        let bearing = |p: &Point| (p.y - base.y).atan2(p.x - base.x);
+        let opts = MotionOptions::default();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut from = home_joints(&reach, &home).expect("home");
+        let mut done = 0;
+        while done < 24 {
+            let mut point = || {
+                let (r, b) = (rng.gen_range(0.3..0.9), rng.gen_range(-PI..PI));
+                base + Vector::new(r * b.cos(), r * b.sin())
+            };
+            let (p, q) = (point(), point());
+            if !reach.reach(&p) || !reach.reach(&q) {
+                continue;
+            }
+            let action = Action::Grasp { object: 0, from: Pose::new(p.x, p.y, 0.0), to: Pose::new(q.x, q.y, 0.0) };
+            let Ok(m) = step_motion(&reach, &from, &action, &opts) else { continue };
+            let tip = reach.arm.tip(&from).point;
+            let at = Point::new(tip.x, tip.y);
+            let swept = wrap(bearing(&p) - bearing(&at)).abs() + wrap(bearing(&q) - bearing(&p)).abs();
+            let turned: Real = m.waypoints.windows(2).map(|w| (w[1].1[0] - w[0].1[0]).abs()).sum();
+            assert!(turned <= swept + PI, "{action:?}: joint 1 turned {turned:.2} rad for {swept:.2} of bearing");
+            done += 1;
+            from = m.end().to_vec();
+        }
     }
 
     #[test]
