@@ -22,6 +22,9 @@ pub(crate) struct Turned {
     vertices: Vec<Vector2<Real>>,
     /// Each edge's unit outward normal and the largest `n . v` over the turned vertices.
     edges: Vec<(Vector2<Real>, Real)>,
+    /// The radius of the largest disc about the reference point inside the polygon (its
+    /// least distance from an edge's line); `None` where the point is not inside.
+    inner: Option<Real>,
 }
 
 impl Turned {
@@ -35,8 +38,18 @@ impl Turned {
                 let n = Vector2::new(e.y, -e.x) / e.norm().max(1e-300);
                 (n, vertices.iter().map(|v| n.dot(v)).fold(Real::NEG_INFINITY, Real::max))
             })
+            .collect::<Vec<_>>();
+        // The reference point's distance from each edge's line, signed by the side it lies
+        // on (which side is inside depends on the winding, which the normals above ignore).
+        let sides: Vec<Real> = (0..vertices.len())
+            .map(|k| {
+                let (p, e) = (vertices[k], vertices[(k + 1) % vertices.len()] - vertices[k]);
+                (e.x * -p.y - e.y * -p.x) / e.norm().max(1e-300)
+            })
             .collect();
-        Turned { rotation, vertices, edges }
+        let inside = sides.iter().all(|&c| c > 0.0) || sides.iter().all(|&c| c < 0.0);
+        let inner = inside.then(|| sides.iter().map(|c| c.abs()).fold(Real::INFINITY, Real::min));
+        Turned { rotation, vertices, edges, inner }
     }
 
     /// The pose's isometry, as `Pose::isometry` computes it (`pose.theta` is this one's).
@@ -49,6 +62,19 @@ impl Turned {
 /// separates them by more than [`APART`]; `false` says nothing.
 pub(crate) fn apart(a: &Turned, pa: &Pose, b: &Turned, pb: &Pose) -> bool {
     let ab = Vector2::new(pb.x - pa.x, pb.y - pa.y);
+    // Inner discs that overlap put the polygons into each other, so no normal separates
+    // them: `by_normals`' answer, for the pairs pressed together (most of those the
+    // separation looks at) without its loops.
+    if let (Some(ra), Some(rb)) = (a.inner, b.inner) {
+        if ab.norm_squared() < (ra + rb) * (ra + rb) {
+            return false;
+        }
+    }
+    by_normals(a, b, ab)
+}
+
+/// [`apart`] without the inner discs: `a`'s and `b`'s edge normals, `ab` from `a` to `b`.
+fn by_normals(a: &Turned, b: &Turned, ab: Vector2<Real>) -> bool {
     // Along a's normal n: b's nearest point lies at n . ab + min_b n . v, a's farthest at its offset.
     let gap = |from: &Turned, to: &Turned, d: Vector2<Real>| {
         from.edges.iter().any(|(n, h)| {
@@ -104,5 +130,31 @@ mod tests {
             }
         }
         assert!(far > 500 && found >= far, "{found} found apart, {far} far");
+    }
+
+    /// The inner discs' shortcut gives the normals' answer: wherever it answers (discs
+    /// overlapping), no normal separates the pair. Catches an inner radius taken as the
+    /// largest distance from an edge, the winding taken for granted, a disc where the
+    /// reference point lies outside, or the disc test on the summed radii unsquared.
+    #[test]
+    fn the_inner_discs_answer_as_the_normals_do() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let mut shortcut = 0;
+        for _ in 0..4000 {
+            let (ka, kb) = (rng.gen_range(3..7), rng.gen_range(3..7));
+            let (a, b) = (polygon(&mut rng, ka, 0.03), polygon(&mut rng, kb, 0.03));
+            let pa = Pose::new(rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0), rng.gen_range(-3.2..3.2));
+            let (offset, turn) = (rng.gen_range(0.0..0.07), rng.gen_range(0.0..std::f64::consts::TAU));
+            let pb = Pose::new(pa.x + offset * turn.cos(), pa.y + offset * turn.sin(), rng.gen_range(-3.2..3.2));
+            let (ta, tb) = (Turned::new(&a, pa.theta), Turned::new(&b, pb.theta));
+            let ab = Vector2::new(pb.x - pa.x, pb.y - pa.y);
+            let inner = ta.inner.zip(tb.inner).map(|(ra, rb)| ra + rb);
+            if inner.is_some_and(|r| ab.norm_squared() < r * r) {
+                shortcut += 1;
+                assert!(!by_normals(&ta, &tb, ab), "inner discs overlap, yet a normal separates them");
+            }
+            assert_eq!(apart(&ta, &pa, &tb, &pb), by_normals(&ta, &tb, ab));
+        }
+        assert!(shortcut > 200, "the shortcut answered only {shortcut} pairs");
     }
 }

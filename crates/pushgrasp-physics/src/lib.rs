@@ -14,9 +14,11 @@
 //! poses, bit for bit.
 
 mod apart;
+mod penetration;
 
 use apart::{apart, Turned};
 use nalgebra::{Isometry2, Vector2};
+use penetration::Penetration;
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
 use pushgrasp_core::Simulator;
 use pushgrasp_core::State;
@@ -547,6 +549,7 @@ fn separate(scene: &State, poses: &mut [Pose]) {
     // Each object's polygon turned once (the separation only translates), for the quick
     // test that settles most pairs without parry (apart.rs) and the isometries parry needs.
     let mut turns: Vec<Option<Turned>> = (0..poses.len()).map(|_| None).collect();
+    let mut scratch = Penetration::default();
     // Each pair is separated from the poses as already corrected (Gauss-Seidel): a few
     // rounds for a loose pile, hundreds for a chain of a hundred objects pressed by the
     // bar; stops once nothing overlaps.
@@ -610,7 +613,8 @@ fn separate(scene: &State, poses: &mut [Pose]) {
                 continue;
             }
             let (ii, ij) = (ti.isometry(&poses[i]), tj.isometry(&poses[j]));
-            let Some((n, depth, wi, wj)) = overlap(shapes[i], shapes[j], &ii, &ij, moved[i], moved[j]) else {
+            let Some((n, depth, wi, wj)) = overlap(&mut scratch, shapes[i], shapes[j], &ii, &ij, moved[i], moved[j])
+            else {
                 continue;
             };
             worst = worst.max(depth);
@@ -633,6 +637,7 @@ fn separate(scene: &State, poses: &mut [Pose]) {
 /// the first to the second), the depth to remove (with 0.01 mm to spare) and each one's
 /// share of it (only moved objects give way, equally if both moved).
 fn overlap(
+    scratch: &mut Penetration,
     a: &pushgrasp_core::ConvexPolygon,
     b: &pushgrasp_core::ConvexPolygon,
     pa: &Isometry2<Real>,
@@ -640,9 +645,8 @@ fn overlap(
     moved_a: bool,
     moved_b: bool,
 ) -> Option<(Vector, Real, Real, Real)> {
-    use rapier2d_f64::parry::query;
-    let c = query::contact(pa, a.parry(), pb, b.parry(), 0.0).ok()??;
-    if c.dist >= 0.0 {
+    let (normal, dist) = scratch.contact(pa, a.parry(), pb, b.parry())?;
+    if dist >= 0.0 {
         return None;
     }
     let (wa, wb) = match (moved_a, moved_b) {
@@ -650,7 +654,7 @@ fn overlap(
         (true, false) => (1.0, 0.0),
         _ => (0.0, 1.0),
     };
-    Some((c.normal1.into_inner(), -c.dist + 1e-5, wa, wb))
+    Some((normal.into_inner(), -dist + 1e-5, wa, wb))
 }
 
 /// Most rounds of the final separation.
@@ -692,6 +696,7 @@ mod tests {
         const MARGIN: Real = 0.005;
         let mut pairs: Vec<(usize, usize)> = Vec::new();
         let mut since: Vec<Pose> = Vec::new();
+        let mut scratch = Penetration::default();
         for _ in 0..ROUNDS {
             let stale =
                 since.is_empty() || poses.iter().zip(&since).any(|(p, q)| (p.x - q.x).hypot(p.y - q.y) > MARGIN / 2.0);
@@ -704,7 +709,7 @@ mod tests {
             for &(i, j) in &pairs {
                 let (sa, sb) = (&scene.shapes()[scene.objects()[i].shape], &scene.shapes()[scene.objects()[j].shape]);
                 let (pi, pj) = (poses[i].isometry(), poses[j].isometry());
-                let Some((n, depth, wi, wj)) = overlap(sa, sb, &pi, &pj, moved[i], moved[j]) else {
+                let Some((n, depth, wi, wj)) = overlap(&mut scratch, sa, sb, &pi, &pj, moved[i], moved[j]) else {
                     continue;
                 };
                 worst = worst.max(depth);
