@@ -5,6 +5,7 @@
 mod bench;
 mod bench_arm;
 mod bench_execute;
+mod bench_plan_ratio;
 mod bench_rearrange;
 mod bench_scale;
 mod bench_session;
@@ -27,7 +28,8 @@ struct BenchArgs {
     /// decision against dense sampling, physics), `push-speedup` (full planner against
     /// grasps alone), `horizon` (H = 1, 2, 3 on random two-category tasks, and the
     /// decision time at N = 200, T = 4), `scale` (decision time against N, fitted growth
-    /// exponent), `session` (a closed loop through a warm session against a fresh `next`
+    /// exponent), `plan-ratio` (issue 22's target: whole N = 200 plans, a dense labelled
+    /// decision's CPU time against a scattered unlabelled one's), `session` (a closed loop through a warm session against a fresh `next`
     /// per decision; the Python package's overhead), `arm` (the TX90's map and queries, the
     /// arm's decision against an annulus's, both experiments on the arms' layouts (the
     /// paper's sweep, N = 50-200, on the TX90 and the UR10), in seconds of arm motion),
@@ -74,6 +76,7 @@ fn bench(a: BenchArgs) -> Result<()> {
         "push-speedup" => crate::bench::speedup(&a.out, a.quick)?,
         "horizon" => crate::bench::horizon(&a.out, a.quick)?,
         "scale" => crate::bench_scale::scale(&a.out, a.quick)?,
+        "plan-ratio" => crate::bench_plan_ratio::plan_ratio(&a.out, a.quick)?,
         "session" => crate::bench_session::session(&a.out, a.quick)?,
         "arm" => crate::bench_arm::arm(&a.out, a.quick)?,
         "execute" => crate::bench_execute::execute_labels(&a.out, a.quick, &a.labels)?,
@@ -87,12 +90,13 @@ fn bench(a: BenchArgs) -> Result<()> {
         "all" => {
             let mut md = String::new();
             type Suite = fn(&std::path::Path, bool) -> Result<String>;
-            let suites: [(&str, Suite); 9] = [
+            let suites: [(&str, Suite); 10] = [
                 ("core", crate::bench::core),
                 ("push", crate::bench::push),
                 ("push-speedup", crate::bench::speedup),
                 ("horizon", crate::bench::horizon),
                 ("scale", crate::bench_scale::scale),
+                ("plan-ratio", crate::bench_plan_ratio::plan_ratio),
                 ("session", crate::bench_session::session),
                 ("arm", crate::bench_arm::arm),
                 ("execute", crate::bench_execute::execute),
@@ -105,7 +109,7 @@ fn bench(a: BenchArgs) -> Result<()> {
         }
         other => {
             return Err(anyhow!(
-                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, session, arm, execute, rearrange, trlb, all)"
+                "unknown suite {other:?} (known: core, push, push-speedup, horizon, scale, plan-ratio, session, arm, execute, rearrange, trlb, all)"
             ))
             .context("bench")
         }

@@ -1,0 +1,158 @@
+//! `pushgrasp bench plan-ratio`: issue 22's decision-time target, "a dense labelled N = 200
+//! decision (annulus) at most 3x a scattered unlabelled one, as medians over whole plans in
+//! one bench run".
+//!
+//! Six whole plans, `plan --serial` as the CLI makes them: `gen --n 200 --regions 2
+//! --cluster 0.5` (scattered unlabelled) and `--labels labelled --cluster 1.0` (dense
+//! labelled), seeds 1-3, each on a fresh simulator. The two kinds alternate seed by seed,
+//! so that a change in the machine's load falls on both. Each decision is timed by this
+//! thread's CPU time (the plan runs on it alone, `parallel: false`) from one step to the
+//! next through `plan_with`'s step observer: the decision and the execution of its action
+//! (a cache hit in physics). Reported: each decision's seconds (CSV), each plan's median,
+//! the median of the plans' medians per kind and their ratio (the target), beside the
+//! ratios over every decision and of the mean decision. `--quick` plans N = 50, seed 1.
+
+use crate::bench::median;
+use crate::bench_scale::thread_cpu;
+use crate::table::Row;
+use anyhow::{ensure, Result};
+use pushgrasp_core::{generate, plan_with, Action, Control, GenParams, Labels, PlanOptions, Shapes, State, Step};
+use std::cell::RefCell;
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+/// A kind of scene: its name and `gen`'s labels and clustering.
+struct Kind {
+    name: &'static str,
+    labels: Labels,
+    cluster: f64,
+}
+
+const KINDS: [Kind; 2] = [
+    Kind { name: "scattered unlabelled", labels: Labels::Unlabelled, cluster: 0.5 },
+    Kind { name: "dense labelled (C = N)", labels: Labels::Labelled, cluster: 1.0 },
+];
+
+/// One whole plan's decisions: each one's seconds, the plan's actions and transit, solved.
+struct Planned {
+    seconds: Vec<f64>,
+    actions: Vec<&'static str>,
+    transit: f64,
+    solved: bool,
+}
+
+/// The scene `pushgrasp gen --n N --regions 2 [--labels labelled] --cluster C --seed S` writes.
+fn scene(n: usize, kind: &Kind, seed: u64) -> Result<State> {
+    let desc = generate(&GenParams {
+        n,
+        regions: 2,
+        labels: kind.labels,
+        shapes: Shapes::Cubes,
+        cluster: kind.cluster,
+        seed,
+        ..GenParams::default()
+    })?;
+    Ok(State::new(&desc)?)
+}
+
+/// This thread's CPU seconds where /proc tells, else wall seconds since `origin`.
+fn now(origin: &Instant) -> f64 {
+    thread_cpu().unwrap_or_else(|| origin.elapsed().as_secs_f64())
+}
+
+/// Plans `scene` whole on this thread, timing each decision from the last step's end (the
+/// plan's start for the first) to its own.
+fn whole_plan(scene: &State) -> Planned {
+    let sim = pushgrasp_physics::Rapier::default();
+    let opts = PlanOptions { parallel: false, ..PlanOptions::default() };
+    let origin = Instant::now();
+    let marks = RefCell::new(vec![now(&origin)]);
+    let on_step = |_: &Step| marks.borrow_mut().push(now(&origin));
+    let plan = plan_with(scene, &opts, &sim, Control { on_step: Some(&on_step), stop: None });
+    let marks = marks.into_inner();
+    Planned {
+        seconds: marks.windows(2).map(|w| w[1] - w[0]).collect(),
+        actions: plan
+            .steps
+            .iter()
+            .map(|s| if matches!(s.action, Action::Push { .. }) { "push" } else { "grasp" })
+            .collect(),
+        transit: plan.steps.iter().map(|s| s.transit).sum(),
+        solved: plan.solved(),
+    }
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+pub fn plan_ratio(out: &Path, quick: bool) -> Result<String> {
+    let (n, seeds) = if quick { (50, 1..=1u64) } else { (200, 1..=3u64) };
+    let mut planned: Vec<Vec<Planned>> = KINDS.iter().map(|_| Vec::new()).collect();
+    for seed in seeds.clone() {
+        for (k, kind) in KINDS.iter().enumerate() {
+            let p = whole_plan(&scene(n, kind, seed)?);
+            ensure!(p.solved, "{} seed {seed}: the plan is not solved", kind.name);
+            ensure!(p.seconds.len() == p.actions.len(), "{} seed {seed}: a decision not timed", kind.name);
+            planned[k].push(p);
+        }
+    }
+    let mut csv = String::from("kind,seed,step,action,cpu_seconds\n");
+    for (kind, plans) in KINDS.iter().zip(&planned) {
+        for (seed, p) in seeds.clone().zip(plans) {
+            for (step, (s, a)) in p.seconds.iter().zip(&p.actions).enumerate() {
+                let _ = writeln!(csv, "{},{seed},{step},{a},{s:.6}", kind.name);
+            }
+        }
+    }
+    let mut md = format!(
+        "Whole plans at N = {n}, T = 2, `plan --serial` (one thread), seeds {}..={}: each decision's CPU \
+         time on its thread, from one step to the next.\n\n",
+        seeds.start(),
+        seeds.end()
+    );
+    md.push_str(
+        "| scene | seed | actions (pushes) | transit (m) | median decision (s) | mean decision (s) | plan (s) |\n\
+         |---|---:|---:|---:|---:|---:|---:|\n",
+    );
+    let mut summary = String::from("kind,median_of_plan_medians_s,median_decision_s,mean_decision_s\n");
+    // Per kind: the median of the plans' medians, the median over every decision, the mean.
+    let mut figures: Vec<[f64; 3]> = Vec::new();
+    for (kind, plans) in KINDS.iter().zip(&planned) {
+        for (seed, p) in seeds.clone().zip(plans) {
+            let pushes = p.actions.iter().filter(|&&a| a == "push").count();
+            let row = Row::default()
+                .same(kind.name)
+                .same(seed)
+                .cell(format!("{} ({pushes})", p.actions.len()), p.actions.len())
+                .num(p.transit, 1, 3)
+                .num(median(p.seconds.clone()), 3, 6)
+                .num(mean(&p.seconds), 3, 6)
+                .num(p.seconds.iter().sum(), 1, 3);
+            md.push_str(&row.md());
+        }
+        let every: Vec<f64> = plans.iter().flat_map(|p| p.seconds.iter().copied()).collect();
+        let f =
+            [median(plans.iter().map(|p| median(p.seconds.clone())).collect()), median(every.clone()), mean(&every)];
+        let _ = writeln!(summary, "{},{:.6},{:.6},{:.6}", kind.name, f[0], f[1], f[2]);
+        figures.push(f);
+    }
+    let ratio = |i: usize| figures[1][i] / figures[0][i];
+    let _ = writeln!(
+        md,
+        "\nMedian of the plans' medians: {:.3} s dense labelled against {:.3} s scattered unlabelled, \
+         **{:.2}x** (issue 22's target: at most 3x). Over every decision {:.2}x; the mean decision {:.2}x.",
+        figures[1][0],
+        figures[0][0],
+        ratio(0),
+        ratio(1),
+        ratio(2)
+    );
+    let _ = writeln!(summary, "ratio,{:.4},{:.4},{:.4}", ratio(0), ratio(1), ratio(2));
+    std::fs::create_dir_all(out)?;
+    std::fs::write(out.join("plan-ratio.csv"), &csv)?;
+    std::fs::write(out.join("plan-ratio-summary.csv"), &summary)?;
+    std::fs::write(out.join("plan-ratio.md"), &md)?;
+    Ok(md)
+}
