@@ -22,9 +22,6 @@ pub(crate) struct Turned {
     vertices: Vec<Vector2<Real>>,
     /// Each edge's unit outward normal and the largest `n . v` over the turned vertices.
     edges: Vec<(Vector2<Real>, Real)>,
-    /// The radius of the largest disc about the reference point inside the polygon (its
-    /// least distance from an edge's line); `None` where the point is not inside.
-    inner: Option<Real>,
 }
 
 impl Turned {
@@ -38,18 +35,8 @@ impl Turned {
                 let n = Vector2::new(e.y, -e.x) / e.norm().max(1e-300);
                 (n, vertices.iter().map(|v| n.dot(v)).fold(Real::NEG_INFINITY, Real::max))
             })
-            .collect::<Vec<_>>();
-        // The reference point's distance from each edge's line, signed by the side it lies
-        // on (which side is inside depends on the winding, which the normals above ignore).
-        let sides: Vec<Real> = (0..vertices.len())
-            .map(|k| {
-                let (p, e) = (vertices[k], vertices[(k + 1) % vertices.len()] - vertices[k]);
-                (e.x * -p.y - e.y * -p.x) / e.norm().max(1e-300)
-            })
             .collect();
-        let inside = sides.iter().all(|&c| c > 0.0) || sides.iter().all(|&c| c < 0.0);
-        let inner = inside.then(|| sides.iter().map(|c| c.abs()).fold(Real::INFINITY, Real::min));
-        Turned { rotation, vertices, edges, inner }
+        Turned { rotation, vertices, edges }
     }
 
     /// The pose's isometry, as `Pose::isometry` computes it (`pose.theta` is this one's).
@@ -58,31 +45,31 @@ impl Turned {
     }
 }
 
-/// Whether an edge normal of either polygon (`a` at `pa`'s position, `b` at `pb`'s)
-/// separates them by more than [`APART`]; `false` says nothing.
-pub(crate) fn apart(a: &Turned, pa: &Pose, b: &Turned, pb: &Pose) -> bool {
-    let ab = Vector2::new(pb.x - pa.x, pb.y - pa.y);
-    // Inner discs that overlap put the polygons into each other, so no normal separates
-    // them: `by_normals`' answer, for the pairs pressed together (most of those the
-    // separation looks at) without its loops.
-    if let (Some(ra), Some(rb)) = (a.inner, b.inner) {
-        if ab.norm_squared() < (ra + rb) * (ra + rb) {
-            return false;
-        }
-    }
-    by_normals(a, b, ab)
-}
+/// One pair's separating axes at their turns: each edge normal n of either polygon,
+/// pointing from the first to the second, with the gap along n between them less
+/// `n . ab` (`ab` from the first's position to the second's). The separation only
+/// translates, so a pair's axes, found once, serve each of its looks: one dot product per
+/// axis instead of one per axis and vertex.
+pub(crate) struct Axes(Vec<(Vector2<Real>, Real)>);
 
-/// [`apart`] without the inner discs: `a`'s and `b`'s edge normals, `ab` from `a` to `b`.
-fn by_normals(a: &Turned, b: &Turned, ab: Vector2<Real>) -> bool {
-    // Along a's normal n: b's nearest point lies at n . ab + min_b n . v, a's farthest at its offset.
-    let gap = |from: &Turned, to: &Turned, d: Vector2<Real>| {
-        from.edges.iter().any(|(n, h)| {
-            let near = to.vertices.iter().map(|v| n.dot(v)).fold(Real::INFINITY, Real::min);
-            n.dot(&d) + near - h > APART
-        })
-    };
-    gap(a, b, ab) || gap(b, a, -ab)
+impl Axes {
+    /// The axes of `a` (first) and `b`.
+    pub(crate) fn new(a: &Turned, b: &Turned) -> Axes {
+        // Along a's normal n: b's nearest point lies at n . ab + min_b n . v, a's farthest
+        // at its offset; along b's, the same from b to a, its normal turned round.
+        let near =
+            |to: &Turned, n: &Vector2<Real>| to.vertices.iter().map(|v| n.dot(v)).fold(Real::INFINITY, Real::min);
+        let from_a = a.edges.iter().map(|(n, h)| (*n, near(b, n) - h));
+        let from_b = b.edges.iter().map(|(n, h)| (-n, near(a, n) - h));
+        Axes(from_a.chain(from_b).collect())
+    }
+
+    /// Whether one of the axes separates the pair (the first at `pa`'s position, the second
+    /// at `pb`'s) by more than [`APART`]; `false` says nothing.
+    pub(crate) fn apart(&self, pa: &Pose, pb: &Pose) -> bool {
+        let ab = Vector2::new(pb.x - pa.x, pb.y - pa.y);
+        self.0.iter().any(|(n, c)| n.dot(&ab) + c > APART)
+    }
 }
 
 #[cfg(test)]
@@ -119,7 +106,7 @@ mod tests {
             assert_eq!(ta.isometry(&pa), pa.isometry());
             let contact = query::contact(&pa.isometry(), a.parry(), &pb.isometry(), b.parry(), 0.0).unwrap();
             let distance = query::distance(&pa.isometry(), a.parry(), &pb.isometry(), b.parry()).unwrap();
-            let is_apart = apart(&ta, &pa, &tb, &pb);
+            let is_apart = Axes::new(&ta, &tb).apart(&pa, &pb);
             if is_apart {
                 assert!(contact.is_none_or(|c| c.dist >= 0.0), "{contact:?}");
                 found += 1;
@@ -132,29 +119,42 @@ mod tests {
         assert!(far > 500 && found >= far, "{found} found apart, {far} far");
     }
 
-    /// The inner discs' shortcut gives the normals' answer: wherever it answers (discs
-    /// overlapping), no normal separates the pair. Catches an inner radius taken as the
-    /// largest distance from an edge, the winding taken for granted, a disc where the
-    /// reference point lies outside, or the disc test on the summed radii unsquared.
+    /// Axes found once answer at other positions as the normals measured afresh there
+    /// (catches b's normals not turned round, or the gap's constant taken with the wrong
+    /// sign, which the soundness test above may miss where they fail towards "not apart").
     #[test]
-    fn the_inner_discs_answer_as_the_normals_do() {
+    fn axes_found_once_answer_as_normals_measured_afresh() {
+        let afresh = |a: &Turned, pa: &Pose, b: &Turned, pb: &Pose| {
+            let ab = Vector2::new(pb.x - pa.x, pb.y - pa.y);
+            let gap = |from: &Turned, to: &Turned, d: Vector2<Real>| {
+                from.edges.iter().any(|(n, h)| {
+                    let near = to.vertices.iter().map(|v| n.dot(v)).fold(Real::INFINITY, Real::min);
+                    n.dot(&d) + near - h > APART
+                })
+            };
+            gap(a, b, ab) || gap(b, a, -ab)
+        };
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
-        let mut shortcut = 0;
-        for _ in 0..4000 {
+        let (mut apart, mut not) = (0, 0);
+        for _ in 0..2000 {
             let (ka, kb) = (rng.gen_range(3..7), rng.gen_range(3..7));
             let (a, b) = (polygon(&mut rng, ka, 0.03), polygon(&mut rng, kb, 0.03));
-            let pa = Pose::new(rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0), rng.gen_range(-3.2..3.2));
-            let (offset, turn) = (rng.gen_range(0.0..0.07), rng.gen_range(0.0..std::f64::consts::TAU));
-            let pb = Pose::new(pa.x + offset * turn.cos(), pa.y + offset * turn.sin(), rng.gen_range(-3.2..3.2));
-            let (ta, tb) = (Turned::new(&a, pa.theta), Turned::new(&b, pb.theta));
-            let ab = Vector2::new(pb.x - pa.x, pb.y - pa.y);
-            let inner = ta.inner.zip(tb.inner).map(|(ra, rb)| ra + rb);
-            if inner.is_some_and(|r| ab.norm_squared() < r * r) {
-                shortcut += 1;
-                assert!(!by_normals(&ta, &tb, ab), "inner discs overlap, yet a normal separates them");
+            let (ta, tb) = (Turned::new(&a, rng.gen_range(-3.2..3.2)), Turned::new(&b, rng.gen_range(-3.2..3.2)));
+            let axes = Axes::new(&ta, &tb);
+            // The same turns at several positions, as the separation's rounds translate them.
+            for _ in 0..5 {
+                let pa = Pose::new(rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0), 0.0);
+                let (offset, turn) = (rng.gen_range(0.0..0.07), rng.gen_range(0.0..std::f64::consts::TAU));
+                let pb = Pose::new(pa.x + offset * turn.cos(), pa.y + offset * turn.sin(), 0.0);
+                let fresh = afresh(&ta, &pa, &tb, &pb);
+                assert_eq!(axes.apart(&pa, &pb), fresh);
+                if fresh {
+                    apart += 1;
+                } else {
+                    not += 1;
+                }
             }
-            assert_eq!(apart(&ta, &pa, &tb, &pb), by_normals(&ta, &tb, ab));
         }
-        assert!(shortcut > 200, "the shortcut answered only {shortcut} pairs");
+        assert!(apart > 1000 && not > 1000, "{apart} apart, {not} not");
     }
 }

@@ -16,7 +16,7 @@
 mod apart;
 mod penetration;
 
-use apart::{apart, Turned};
+use apart::{Axes, Turned};
 use nalgebra::{Isometry2, Vector2};
 use penetration::Penetration;
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
@@ -546,6 +546,9 @@ fn separate(scene: &State, poses: &mut [Pose]) {
     let mut clock: u64 = 0;
     let mut displaced_at: Vec<u64> = vec![0; poses.len()];
     let mut checked_at: Vec<Option<u64>> = Vec::new();
+    // Each listed pair's separating axes, found when it is first looked at: the turns never
+    // change here, so each later look is a dot product per axis (apart.rs).
+    let mut axes: Vec<Option<Axes>> = Vec::new();
     // Each object's polygon turned once (the separation only translates), for the quick
     // test that settles most pairs without parry (apart.rs) and the isometries parry needs.
     let mut turns: Vec<Option<Turned>> = (0..poses.len()).map(|_| None).collect();
@@ -580,21 +583,19 @@ fn separate(scene: &State, poses: &mut [Pose]) {
                 .map(|(a, b)| (near[a], near[b]))
                 .filter(|&(i, j)| moved[i] || moved[j])
                 .collect();
-            // A pair in both lists (both sorted) keeps when it was last looked at.
+            // A pair in both lists (both sorted) keeps when it was last looked at, and its axes.
             let mut k = 0;
-            checked_at = fresh
+            let kept: Vec<Option<usize>> = fresh
                 .iter()
                 .map(|pair| {
                     while k < pairs.len() && pairs[k] < *pair {
                         k += 1;
                     }
-                    if pairs.get(k) == Some(pair) {
-                        checked_at[k]
-                    } else {
-                        None
-                    }
+                    (pairs.get(k) == Some(pair)).then_some(k)
                 })
                 .collect();
+            checked_at = kept.iter().map(|k| k.and_then(|k| checked_at[k])).collect();
+            axes = kept.iter().map(|k| k.and_then(|k| axes[k].take())).collect();
             pairs = fresh;
             since = poses.to_vec();
             for &k in pairs.iter().flat_map(|(i, j)| [i, j]) {
@@ -602,14 +603,14 @@ fn separate(scene: &State, poses: &mut [Pose]) {
             }
         }
         let mut worst: Real = 0.0;
-        for (&(i, j), checked) in pairs.iter().zip(checked_at.iter_mut()) {
+        for ((&(i, j), checked), axes) in pairs.iter().zip(checked_at.iter_mut()).zip(axes.iter_mut()) {
             if checked.is_some_and(|t| t >= displaced_at[i].max(displaced_at[j])) {
                 continue;
             }
             clock += 1;
             *checked = Some(clock);
             let (Some(ti), Some(tj)) = (&turns[i], &turns[j]) else { unreachable!("turned when listed") };
-            if apart(ti, &poses[i], tj, &poses[j]) {
+            if axes.get_or_insert_with(|| Axes::new(ti, tj)).apart(&poses[i], &poses[j]) {
                 continue;
             }
             let (ii, ij) = (ti.isometry(&poses[i]), tj.isometry(&poses[j]));
