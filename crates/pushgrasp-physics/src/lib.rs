@@ -14,9 +14,11 @@
 //! poses, bit for bit.
 
 mod apart;
+mod penetration;
 
-use apart::{apart, Turned};
+use apart::{Axes, Turned};
 use nalgebra::{Isometry2, Vector2};
+use penetration::Penetration;
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
 use pushgrasp_core::Simulator;
 use pushgrasp_core::State;
@@ -544,9 +546,13 @@ fn separate(scene: &State, poses: &mut [Pose]) {
     let mut clock: u64 = 0;
     let mut displaced_at: Vec<u64> = vec![0; poses.len()];
     let mut checked_at: Vec<Option<u64>> = Vec::new();
+    // Each listed pair's separating axes, found when it is first looked at: the turns never
+    // change here, so each later look is a dot product per axis (apart.rs).
+    let mut axes: Vec<Option<Axes>> = Vec::new();
     // Each object's polygon turned once (the separation only translates), for the quick
     // test that settles most pairs without parry (apart.rs) and the isometries parry needs.
     let mut turns: Vec<Option<Turned>> = (0..poses.len()).map(|_| None).collect();
+    let mut scratch = Penetration::default();
     // Each pair is separated from the poses as already corrected (Gauss-Seidel): a few
     // rounds for a loose pile, hundreds for a chain of a hundred objects pressed by the
     // bar; stops once nothing overlaps.
@@ -577,21 +583,19 @@ fn separate(scene: &State, poses: &mut [Pose]) {
                 .map(|(a, b)| (near[a], near[b]))
                 .filter(|&(i, j)| moved[i] || moved[j])
                 .collect();
-            // A pair in both lists (both sorted) keeps when it was last looked at.
+            // A pair in both lists (both sorted) keeps when it was last looked at, and its axes.
             let mut k = 0;
-            checked_at = fresh
+            let kept: Vec<Option<usize>> = fresh
                 .iter()
                 .map(|pair| {
                     while k < pairs.len() && pairs[k] < *pair {
                         k += 1;
                     }
-                    if pairs.get(k) == Some(pair) {
-                        checked_at[k]
-                    } else {
-                        None
-                    }
+                    (pairs.get(k) == Some(pair)).then_some(k)
                 })
                 .collect();
+            checked_at = kept.iter().map(|k| k.and_then(|k| checked_at[k])).collect();
+            axes = kept.iter().map(|k| k.and_then(|k| axes[k].take())).collect();
             pairs = fresh;
             since = poses.to_vec();
             for &k in pairs.iter().flat_map(|(i, j)| [i, j]) {
@@ -599,18 +603,19 @@ fn separate(scene: &State, poses: &mut [Pose]) {
             }
         }
         let mut worst: Real = 0.0;
-        for (&(i, j), checked) in pairs.iter().zip(checked_at.iter_mut()) {
+        for ((&(i, j), checked), axes) in pairs.iter().zip(checked_at.iter_mut()).zip(axes.iter_mut()) {
             if checked.is_some_and(|t| t >= displaced_at[i].max(displaced_at[j])) {
                 continue;
             }
             clock += 1;
             *checked = Some(clock);
             let (Some(ti), Some(tj)) = (&turns[i], &turns[j]) else { unreachable!("turned when listed") };
-            if apart(ti, &poses[i], tj, &poses[j]) {
+            if axes.get_or_insert_with(|| Axes::new(ti, tj)).apart(&poses[i], &poses[j]) {
                 continue;
             }
             let (ii, ij) = (ti.isometry(&poses[i]), tj.isometry(&poses[j]));
-            let Some((n, depth, wi, wj)) = overlap(shapes[i], shapes[j], &ii, &ij, moved[i], moved[j]) else {
+            let Some((n, depth, wi, wj)) = overlap(&mut scratch, shapes[i], shapes[j], &ii, &ij, moved[i], moved[j])
+            else {
                 continue;
             };
             worst = worst.max(depth);
@@ -633,6 +638,7 @@ fn separate(scene: &State, poses: &mut [Pose]) {
 /// the first to the second), the depth to remove (with 0.01 mm to spare) and each one's
 /// share of it (only moved objects give way, equally if both moved).
 fn overlap(
+    scratch: &mut Penetration,
     a: &pushgrasp_core::ConvexPolygon,
     b: &pushgrasp_core::ConvexPolygon,
     pa: &Isometry2<Real>,
@@ -640,9 +646,8 @@ fn overlap(
     moved_a: bool,
     moved_b: bool,
 ) -> Option<(Vector, Real, Real, Real)> {
-    use rapier2d_f64::parry::query;
-    let c = query::contact(pa, a.parry(), pb, b.parry(), 0.0).ok()??;
-    if c.dist >= 0.0 {
+    let (normal, dist) = scratch.contact(pa, a.parry(), pb, b.parry())?;
+    if dist >= 0.0 {
         return None;
     }
     let (wa, wb) = match (moved_a, moved_b) {
@@ -650,7 +655,7 @@ fn overlap(
         (true, false) => (1.0, 0.0),
         _ => (0.0, 1.0),
     };
-    Some((c.normal1.into_inner(), -c.dist + 1e-5, wa, wb))
+    Some((normal.into_inner(), -dist + 1e-5, wa, wb))
 }
 
 /// Most rounds of the final separation.
@@ -692,6 +697,7 @@ mod tests {
         const MARGIN: Real = 0.005;
         let mut pairs: Vec<(usize, usize)> = Vec::new();
         let mut since: Vec<Pose> = Vec::new();
+        let mut scratch = Penetration::default();
         for _ in 0..ROUNDS {
             let stale =
                 since.is_empty() || poses.iter().zip(&since).any(|(p, q)| (p.x - q.x).hypot(p.y - q.y) > MARGIN / 2.0);
@@ -704,7 +710,7 @@ mod tests {
             for &(i, j) in &pairs {
                 let (sa, sb) = (&scene.shapes()[scene.objects()[i].shape], &scene.shapes()[scene.objects()[j].shape]);
                 let (pi, pj) = (poses[i].isometry(), poses[j].isometry());
-                let Some((n, depth, wi, wj)) = overlap(sa, sb, &pi, &pj, moved[i], moved[j]) else {
+                let Some((n, depth, wi, wj)) = overlap(&mut scratch, sa, sb, &pi, &pj, moved[i], moved[j]) else {
                     continue;
                 };
                 worst = worst.max(depth);
