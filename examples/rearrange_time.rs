@@ -2,7 +2,8 @@
 //! keeps plans byte-identical: prints the plan's actions, status, CPU seconds of planning
 //! and an FNV-1a hash of its plan JSON (written without planning times).
 //!
-//! `cargo run --release --example rearrange_time -- N DENSITY SEED [grasps|full]`
+//! `cargo run --release --example rearrange_time -- N DENSITY SEED [grasps|full]`; with
+//! `SCENE_OUT=path` it also writes the instance's scene there (for `pushgrasp plan`).
 
 use pushgrasp_core::{plan, rearrangement, PlanOptions, RearrangeParams, State};
 use std::time::Instant;
@@ -14,6 +15,9 @@ fn main() {
     let seed: u64 = args.get(2).map_or(1, |a| a.parse().expect("SEED"));
     let grasp_only = args.get(3).is_none_or(|a| a == "grasps");
     let inst = rearrangement(&RearrangeParams { n, density, seed, ..RearrangeParams::default() }).expect("an instance");
+    if let Ok(path) = std::env::var("SCENE_OUT") {
+        std::fs::write(&path, pushgrasp_json::scene_desc_to_json(&inst.scene)).expect("the scene written");
+    }
     let scene = State::new(&inst.scene).expect("a scene");
     let opts = PlanOptions { grasp_only, record_time: false, ..PlanOptions::default() };
     let sim = pushgrasp_physics::Rapier::default();

@@ -16,6 +16,9 @@ use crate::push::pending::{self, Direction, Stream};
 use crate::push::setup::{BarPlacement, Ordered, PushChoice, Setup};
 use crate::scene::Pusher;
 
+/// How many tangents beyond a piece's two ends [`Evaluation::piece_floor`] takes.
+const PIECE_REFINE: usize = 2;
+
 /// Bisection on push distances stops at this width (m): far below any physical meaning.
 const BISECTION_TOL: Real = 1e-11;
 
@@ -35,6 +38,45 @@ impl Evaluation<'_> {
 
     fn slope(&self, s: Real, focused_only: bool) -> Real {
         self.terms.iter().filter(|t| !focused_only || t.focused).map(|t| t.slope(&self.d, s)).sum()
+    }
+
+    /// A lower bound of the overall objective on the piece `[l, r]` (between consecutive
+    /// breakpoints, where it is convex): the lowest point of the tangents' envelope. A
+    /// tangent at `x` with any subgradient lies below a convex function everywhere; at `l`
+    /// the right derivative is one, at `r` the left one (terms whose compression distance is
+    /// `r` are still at rest on the piece, slope 0); `Term::slope` is the gradient of the
+    /// distance outside the region and 0 inside, a subgradient on its border too. Up to
+    /// `refine` more tangents are taken where the envelope is lowest, until that lowest
+    /// point is at least `stop` (all the caller needs) or the objective is found below it. The rounding of these sums is far below
+    /// [`Evaluation::rounding`].
+    fn piece_floor(&self, l: Real, r: Real, refine: usize, stop: Real) -> Real {
+        let left_slope =
+            |x: Real| -> Real { self.terms.iter().filter(|t| t.dbar < x).map(|t| t.slope(&self.d, x)).sum() };
+        // Tangents (x, value, slope) in ascending x.
+        let mut tangents: Vec<(Real, Real, Real)> =
+            vec![(l, self.total(l, None), self.slope(l, false)), (r, self.total(r, None), left_slope(r))];
+        let mut round = 0;
+        loop {
+            // The envelope's lowest point over [l, r]: between two adjacent tangents, where
+            // they cross (clamped to the span), or at a tangent point.
+            let (mut low, mut at, mut gap) = (Real::INFINITY, l, 0);
+            for (k, w) in tangents.windows(2).enumerate() {
+                let ((a, fa, ga), (b, fb, gb)) = (w[0], w[1]);
+                let x = if ga < gb { ((fb - fa + ga * a - gb * b) / (ga - gb)).clamp(a, b) } else { a };
+                let v = (fa + ga * (x - a)).max(fb + gb * (x - b)).min(fa).min(fb);
+                if v < low {
+                    (low, at, gap) = (v, x, k);
+                }
+            }
+            round += 1;
+            // Settled (at or above `stop`), or hopeless (the objective itself is below it
+            // somewhere), or out of tangents.
+            let hopeless = tangents.iter().any(|t| t.1 < stop);
+            if low >= stop || hopeless || round > refine || at <= tangents[gap].0 || at >= tangents[gap + 1].0 {
+                return low;
+            }
+            tangents.insert(gap + 1, (at, self.total(at, None), self.slope(at, false)));
+        }
     }
 
     /// An upper bound of the reduction (of the focused terms with `focused_only`) at any
@@ -108,7 +150,7 @@ fn boundary(l: Real, r: Real, upper: bool, pred: impl Fn(Real) -> bool) -> Real 
 /// Best bar travel for the overall objective: `(s, reduction)`.
 #[cfg(test)]
 pub(crate) fn best_overall(ev: &Evaluation) -> (Real, Real) {
-    best_overall_above(ev, Real::NEG_INFINITY)
+    best_overall_in(ev, Real::NEG_INFINITY, false)
 }
 
 /// [`best_overall`] where only a reduction above `floor` matters: the same answer when
@@ -117,11 +159,25 @@ pub(crate) fn best_overall(ev: &Evaluation) -> (Real, Real) {
 /// piece only replaces an earlier one by a strictly larger reduction), which leaves out
 /// most of the pieces of a push through a pile.
 pub(crate) fn best_overall_above(ev: &Evaluation, floor: Real) -> (Real, Real) {
+    best_overall_in(ev, floor, true)
+}
+
+/// [`best_overall_above`], with a piece also left out where its tangents' floor
+/// ([`Evaluation::piece_floor`]) shows it cannot beat what it would have to, if `tangents`
+/// (the same answer: the tests' twin).
+fn best_overall_in(ev: &Evaluation, floor: Real, tangents: bool) -> (Real, Real) {
     let f0 = ev.total(0.0, None);
     let slack = Evaluation::rounding(f0);
     let mut best = (0.0, 0.0);
     for (l, r) in ev.pieces() {
         if ev.bound(r, false) + slack <= floor.max(best.1) {
+            continue;
+        }
+        // The convex piece's own floor often settles it at a few evaluations, where its
+        // minimisation takes dozens (a push through a pile: most candidates reached lower J
+        // by less than their bound says).
+        let need = floor.max(best.1) - slack;
+        if tangents && f0 - ev.piece_floor(l, r, PIECE_REFINE, f0 - need) <= need {
             continue;
         }
         let s = argmin_convex(l, r, |s| ev.slope(s, false), |s| ev.total(s, None));
@@ -311,5 +367,98 @@ pub(crate) fn choose_in(
         overall: top.first().map(|&(_, k, s)| finish(k, s, None)),
         per_region: per.into_iter().enumerate().map(|(j, p)| p.map(|(_, k, s, _)| finish(k, s, Some(j)))).collect(),
         runners_up: top.iter().skip(1).map(|&(_, k, s)| finish(k, s, None)).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cost::Cost;
+    use crate::generate::{generate, GenParams};
+    use crate::rearrangement::{rearrangement, RearrangeParams};
+    use crate::scene::State;
+
+    /// Rearrangements sparse to dense and two of the paper's scenes, with J above 0.
+    fn scenes() -> Vec<State> {
+        let mut out: Vec<State> = [0.2, 0.4, 0.6]
+            .iter()
+            .map(|&density| {
+                let inst = rearrangement(&RearrangeParams { n: 40, density, seed: 3, ..RearrangeParams::default() });
+                State::new(&inst.unwrap().scene).unwrap()
+            })
+            .collect();
+        for seed in [1, 4] {
+            out.push(State::new(&generate(&GenParams { n: 40, seed, ..GenParams::default() }).unwrap()).unwrap());
+        }
+        out
+    }
+
+    /// Every candidate's evaluation of each scene, with its pieces.
+    fn each_piece(mut visit: impl FnMut(&Evaluation, Real, Real)) {
+        for scene in scenes() {
+            let cost = Cost::of(&scene).unwrap();
+            let setup = Setup::new(&scene, &cost, 16);
+            for c in crate::push::eager::enumerate(&setup, scene.pusher(), false) {
+                let ev = setup.evaluation(&c, None);
+                for (l, r) in ev.pieces() {
+                    visit(&ev, l, r);
+                }
+            }
+        }
+    }
+
+    /// The tangents' floor lies below the objective everywhere on its piece (sampled at
+    /// 200 points and at the bisection's minimiser), whatever `stop` asks; and it is
+    /// tighter than the gain bound often enough to matter. Catches the right derivative
+    /// taken at the piece's end for a term that only starts moving there, an unclamped
+    /// crossing, and a refinement that keeps a tangent's point rather than its line.
+    #[test]
+    fn the_piece_floor_is_below_the_objective() {
+        let (mut pieces, mut tighter) = (0, 0);
+        each_piece(|ev, l, r| {
+            let f = |s: Real| ev.total(s, None);
+            let sampled = (0..=200).map(|k| l + (r - l) * k as Real / 200.0);
+            let low = sampled
+                .chain(std::iter::once(argmin_convex(l, r, |s| ev.slope(s, false), f)))
+                .map(f)
+                .fold(Real::INFINITY, Real::min);
+            let f0 = f(0.0);
+            let tol = 1e-12 * (1.0 + f0);
+            for stop in [Real::NEG_INFINITY, low - 1e-3, low - tol, low, f0, Real::INFINITY] {
+                for refine in [0, 2, 8] {
+                    let floor = ev.piece_floor(l, r, refine, stop);
+                    assert!(floor <= low + tol, "floor {floor} above the objective's {low} on [{l}, {r}]");
+                }
+            }
+            pieces += 1;
+            tighter += usize::from(f0 - ev.piece_floor(l, r, PIECE_REFINE, low - tol) < ev.bound(r, false) - 1e-6);
+        });
+        assert!(pieces > 1000 && tighter * 8 > pieces, "{tighter} of {pieces} pieces tighter");
+    }
+
+    /// Twin: with the tangents' floor the best overall travel is the one without it, bit
+    /// for bit, wherever it beats the floor asked for (and neither beats it otherwise),
+    /// over floors around each candidate's own best. Not vacuous: the floor leaves pieces
+    /// out. Catches a piece left out that held the best, or a floor compared the wrong way.
+    #[test]
+    fn the_tangents_floor_keeps_the_best_travel() {
+        let (mut cases, mut above) = (0, 0);
+        for scene in scenes() {
+            let cost = Cost::of(&scene).unwrap();
+            let setup = Setup::new(&scene, &cost, 16);
+            for c in crate::push::eager::enumerate(&setup, scene.pusher(), false) {
+                let ev = setup.evaluation(&c, None);
+                let (_, best) = best_overall(&ev);
+                for floor in [Real::NEG_INFINITY, 0.0, best * 0.5, best * (1.0 - 1e-9), best, best * 1.5 + 1e-3] {
+                    let (a, b) = (best_overall_in(&ev, floor, false), best_overall_in(&ev, floor, true));
+                    if a.1 > floor || b.1 > floor {
+                        assert_eq!((a.0.to_bits(), a.1.to_bits()), (b.0.to_bits(), b.1.to_bits()), "floor {floor}");
+                        above += 1;
+                    }
+                    cases += 1;
+                }
+            }
+        }
+        assert!(above > 1000 && above < cases, "{above} of {cases}");
     }
 }

@@ -60,9 +60,11 @@ pub(crate) struct Direction {
     /// compressions: a reach query walks the arm's map, and a push through a pile asks it
     /// of every object in the pile).
     ext: Vec<Option<Option<Real>>>,
-    /// Contact gaps along d of the pairs compressions have asked for: neighbouring bar
-    /// placements push through the same pile.
-    gaps: FxHashMap<(u32, u32), Real>,
+    /// Contact gaps along d of the pairs compressions have asked for (N x N, row-major,
+    /// NaN where not yet asked; allocated at the first compression): neighbouring bar
+    /// placements push through the same pile, and a push through a long line asks for
+    /// hundreds of pairs, which a hash map's lookups made a fifth of a sparse plan's time.
+    gaps: Vec<Real>,
 }
 
 impl Pending {
@@ -211,7 +213,7 @@ pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor
     out.retain(|p| p.upper > floor);
     out.shrink_to_fit();
     later.shrink_to_fit();
-    Direction { heap: BinaryHeap::from(out), later, ext, gaps: FxHashMap::default() }
+    Direction { heap: BinaryHeap::from(out), later, ext, gaps: Vec::new() }
 }
 
 /// Compresses a pending candidate: `None` if no placement of its group has a positive
@@ -220,6 +222,10 @@ fn compress(setup: &Setup, bar: &Pusher, p: &Pending, d: &mut Direction) -> Opti
     let dir = (p.seq >> 32) as usize;
     let frame = &setup.frames[dir];
     let affected = affected(frame, bar, p.key, p.hi);
+    let n = frame.sup.len();
+    if d.gaps.is_empty() {
+        d.gaps = vec![Real::NAN; n * n];
+    }
     let gaps = &mut d.gaps;
     let dbar = compression(frame, &affected, p.alpha + bar.thickness / 2.0, |a, b| {
         let (sa, sb) = (&frame.sup[a], &frame.sup[b]);
@@ -228,9 +234,11 @@ fn compress(setup: &Setup, bar: &Pusher, p: &Pending, d: &mut Direction) -> Opti
         if sa.nmax + LATERAL_MARGIN < sb.nmin || sb.nmax + LATERAL_MARGIN < sa.nmin {
             return Real::INFINITY;
         }
-        *gaps
-            .entry((a as u32, b as u32))
-            .or_insert_with(|| directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d))
+        let g = &mut gaps[a * n + b];
+        if g.is_nan() {
+            *g = directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d);
+        }
+        *g
     });
     let (later, ext) = (&d.later, &mut d.ext);
     let mut ext = |i: usize| forward_reach(setup, dir, ext, i);
