@@ -47,14 +47,19 @@ impl Evaluation<'_> {
     /// `r` are still at rest on the piece, slope 0); `Term::slope` is the gradient of the
     /// distance outside the region and 0 inside, a subgradient on its border too. Up to
     /// `refine` more tangents are taken where the envelope is lowest, until that lowest
-    /// point is at least `stop` (all the caller needs) or the objective is found below it. The rounding of these sums is far below
+    /// point is at least `stop` (all the caller needs) or the objective is found below it
+    /// (then, if at an end, `-inf`). The rounding of these sums is far below
     /// [`Evaluation::rounding`].
     fn piece_floor(&self, l: Real, r: Real, refine: usize, stop: Real) -> Real {
         let left_slope =
             |x: Real| -> Real { self.terms.iter().filter(|t| t.dbar < x).map(|t| t.slope(&self.d, x)).sum() };
+        // Hopeless at an end already: no tangent needed (no floor is the trivial one).
+        let (fl, fr) = (self.total(l, None), self.total(r, None));
+        if fl < stop || fr < stop {
+            return Real::NEG_INFINITY;
+        }
         // Tangents (x, value, slope) in ascending x.
-        let mut tangents: Vec<(Real, Real, Real)> =
-            vec![(l, self.total(l, None), self.slope(l, false)), (r, self.total(r, None), left_slope(r))];
+        let mut tangents: Vec<(Real, Real, Real)> = vec![(l, fl, self.slope(l, false)), (r, fr, left_slope(r))];
         let mut round = 0;
         loop {
             // The envelope's lowest point over [l, r]: between two adjacent tangents, where

@@ -60,11 +60,13 @@ pub(crate) struct Direction {
     /// compressions: a reach query walks the arm's map, and a push through a pile asks it
     /// of every object in the pile).
     ext: Vec<Option<Option<Real>>>,
-    /// Contact gaps along d of the pairs compressions have asked for (N x N, row-major,
-    /// NaN where not yet asked; allocated at the first compression): neighbouring bar
-    /// placements push through the same pile, and a push through a long line asks for
-    /// hundreds of pairs, which a hash map's lookups made a fifth of a sparse plan's time.
-    gaps: Vec<Real>,
+    /// Contact gaps along d of the pairs compressions have asked for, by the pair's first
+    /// object (a row of N, NaN where not yet asked, allocated when first asked; the rows
+    /// empty until the first compression): neighbouring bar placements push through the
+    /// same pile, and a push through a long line asks for hundreds of pairs, whose hash
+    /// map lookups were a fifth of a sparse plan's time (a whole N x N matrix per
+    /// direction cost as much again in page faults).
+    gaps: Vec<Vec<Real>>,
 }
 
 impl Pending {
@@ -224,7 +226,7 @@ fn compress(setup: &Setup, bar: &Pusher, p: &Pending, d: &mut Direction) -> Opti
     let affected = affected(frame, bar, p.key, p.hi);
     let n = frame.sup.len();
     if d.gaps.is_empty() {
-        d.gaps = vec![Real::NAN; n * n];
+        d.gaps = vec![Vec::new(); n];
     }
     let gaps = &mut d.gaps;
     let dbar = compression(frame, &affected, p.alpha + bar.thickness / 2.0, |a, b| {
@@ -234,7 +236,11 @@ fn compress(setup: &Setup, bar: &Pusher, p: &Pending, d: &mut Direction) -> Opti
         if sa.nmax + LATERAL_MARGIN < sb.nmin || sb.nmax + LATERAL_MARGIN < sa.nmin {
             return Real::INFINITY;
         }
-        let g = &mut gaps[a * n + b];
+        let row = &mut gaps[a];
+        if row.is_empty() {
+            *row = vec![Real::NAN; n];
+        }
+        let g = &mut row[b];
         if g.is_nan() {
             *g = directional_gap(&setup.polygons[a], &setup.polygons[b], &frame.d);
         }
