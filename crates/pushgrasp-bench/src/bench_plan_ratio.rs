@@ -13,26 +13,17 @@
 //! ratios over every decision and of the mean decision. `--quick` plans N = 50, seed 1.
 
 use crate::bench::median;
-use crate::bench_scale::thread_cpu;
+use crate::bench_scale::{scene, thread_cpu, Kind, KINDS as SCALE_KINDS};
 use crate::table::Row;
 use anyhow::{ensure, Result};
-use pushgrasp_core::{generate, plan_with, Action, Control, GenParams, Labels, PlanOptions, Shapes, State, Step};
+use pushgrasp_core::{plan_with, Action, Control, PlanOptions, State, Step};
 use std::cell::RefCell;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-/// A kind of scene: its name and `gen`'s labels and clustering.
-struct Kind {
-    name: &'static str,
-    labels: Labels,
-    cluster: f64,
-}
-
-const KINDS: [Kind; 2] = [
-    Kind { name: "scattered unlabelled", labels: Labels::Unlabelled, cluster: 0.5 },
-    Kind { name: "dense labelled (C = N)", labels: Labels::Labelled, cluster: 1.0 },
-];
+/// The two kinds the target compares: bench scale's scattered unlabelled and dense labelled.
+const KINDS: [&Kind; 2] = [&SCALE_KINDS[0], &SCALE_KINDS[3]];
 
 /// One whole plan's decisions: each one's seconds, the plan's actions and transit, solved.
 struct Planned {
@@ -40,20 +31,6 @@ struct Planned {
     actions: Vec<&'static str>,
     transit: f64,
     solved: bool,
-}
-
-/// The scene `pushgrasp gen --n N --regions 2 [--labels labelled] --cluster C --seed S` writes.
-fn scene(n: usize, kind: &Kind, seed: u64) -> Result<State> {
-    let desc = generate(&GenParams {
-        n,
-        regions: 2,
-        labels: kind.labels,
-        shapes: Shapes::Cubes,
-        cluster: kind.cluster,
-        seed,
-        ..GenParams::default()
-    })?;
-    Ok(State::new(&desc)?)
 }
 
 /// This thread's CPU seconds where /proc tells, else wall seconds since `origin`.
@@ -92,7 +69,7 @@ pub fn plan_ratio(out: &Path, quick: bool) -> Result<String> {
     let mut planned: Vec<Vec<Planned>> = KINDS.iter().map(|_| Vec::new()).collect();
     for seed in seeds.clone() {
         for (k, kind) in KINDS.iter().enumerate() {
-            let p = whole_plan(&scene(n, kind, seed)?);
+            let p = whole_plan(&scene(n, kind.labels, kind.cluster, seed)?);
             ensure!(p.solved, "{} seed {seed}: the plan is not solved", kind.name);
             ensure!(p.seconds.len() == p.actions.len(), "{} seed {seed}: a decision not timed", kind.name);
             planned[k].push(p);

@@ -26,21 +26,22 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-/// One kind of scene of part 1.
-struct Kind {
-    name: &'static str,
-    labels: Labels,
-    cluster: f64,
+/// One kind of scene of part 1 (`bench plan-ratio` plans two of them whole).
+pub(crate) struct Kind {
+    pub(crate) name: &'static str,
+    pub(crate) labels: Labels,
+    pub(crate) cluster: f64,
 }
 
-const KINDS: [Kind; 4] = [
+pub(crate) const KINDS: [Kind; 4] = [
     Kind { name: "scattered unlabelled", labels: Labels::Unlabelled, cluster: 0.5 },
     Kind { name: "scattered labelled (C = N)", labels: Labels::Labelled, cluster: 0.5 },
     Kind { name: "dense unlabelled", labels: Labels::Unlabelled, cluster: 1.0 },
     Kind { name: "dense labelled (C = N)", labels: Labels::Labelled, cluster: 1.0 },
 ];
 
-fn scene(n: usize, labels: Labels, cluster: f64, seed: u64) -> Result<State> {
+/// The scene `pushgrasp gen --n N --regions 2 --labels L --cluster C --seed S` writes.
+pub(crate) fn scene(n: usize, labels: Labels, cluster: f64, seed: u64) -> Result<State> {
     let desc =
         generate(&GenParams { n, regions: 2, labels, shapes: Shapes::Cubes, cluster, seed, ..GenParams::default() })?;
     Ok(State::new(&desc)?)
