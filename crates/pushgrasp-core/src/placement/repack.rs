@@ -29,12 +29,22 @@ const TURNS: usize = 24;
 /// of every stuck case was found at 2 mm and 24 turns).
 const ACROSS: Real = 48.0;
 
-/// The grid's positions in region `j`: [`ACROSS`] across its larger extent, each at least
-/// [`SETTLE`] inside and reachable.
+/// The grid's step in `region`: [`ACROSS`] positions across its larger extent, at least 1 mm.
+fn grid_step(region: &ConvexPolygon) -> Real {
+    let (lo, hi) = region.aabb();
+    ((hi.x - lo.x).max(hi.y - lo.y) / ACROSS).max(1e-3)
+}
+
+/// Orientation `t` of [`TURNS`] at `p`.
+fn turned(p: &Point, t: usize) -> Pose {
+    Pose::new(p.x, p.y, t as Real * std::f64::consts::TAU / TURNS as Real)
+}
+
+/// The grid's positions in region `j`: [`grid_step`] apart, each at least [`SETTLE`]
+/// inside and reachable.
 fn grid_positions(scene: &State, j: usize) -> Vec<Point> {
     let region = &scene.regions()[j].polygon;
-    let (lo, hi) = region.aabb();
-    let (origin, step, nx, ny) = fine_grid(scene, region, ((hi.x - lo.x).max(hi.y - lo.y) / ACROSS).max(1e-3));
+    let (origin, step, nx, ny) = fine_grid(scene, region, grid_step(region));
     (0..=nx)
         .flat_map(|a| (0..=ny).map(move |b| Point::new(origin.x + a as Real * step, origin.y + b as Real * step)))
         .filter(|p| region.contains(p, -SETTLE) && scene.reach().reach(p))
@@ -57,7 +67,7 @@ fn packing(scene: &State, obstacles: &Obstacles, j: usize, objects: &[usize], ga
         let mut best: Option<(Real, Pose, ConvexPolygon)> = None;
         for p in &positions {
             for t in 0..TURNS {
-                let pose = Pose::new(p.x, p.y, t as Real * std::f64::consts::TAU / TURNS as Real);
+                let pose = turned(p, t);
                 let hits = obstacles.touching(shape, &pose, gap, objects.len() + 1);
                 if hits.iter().any(|h| !objects.contains(h)) {
                     continue;
@@ -117,6 +127,16 @@ pub(crate) fn repack_move(scene: &State, cost: &Cost, gap: Real) -> Option<(Room
         let blockers = |k: usize, to: &Pose| -> Vec<usize> {
             obstacles.touching(shape(k), to, g, n).into_iter().filter(|&h| h != k).collect()
         };
+        // The packed poses not yet taken, but object `except`'s, as polygons.
+        let open_but = |except: usize| -> Vec<ConvexPolygon> {
+            open.iter().filter(|o| o.0 != except).map(|(o, p)| shape(*o).transformed(&p.isometry())).collect()
+        };
+        // J with object `k` at `to`.
+        let cost_with = |k: usize, to: Pose| {
+            let mut s = scene.clone();
+            s.set_pose(k, to);
+            crate::cost::cost(&s)
+        };
         let chosen = open.iter().find(|(k, to)| blockers(*k, to).is_empty()).copied().or_else(|| {
             // Aside: a blocker of an open packed pose that only open objects block (not i)
             // moved clear of that pose and of as few other open ones as can be.
@@ -126,8 +146,7 @@ pub(crate) fn repack_move(scene: &State, cost: &Cost, gap: Real) -> Option<(Room
                     return None;
                 }
                 let here = shape(*k).transformed(&to.isometry());
-                let others: Vec<ConvexPolygon> =
-                    open.iter().filter(|o| o.0 != *k).map(|(o, p)| shape(*o).transformed(&p.isometry())).collect();
+                let others = open_but(*k);
                 b.iter().find_map(|&h| aside(scene, &obstacles, j, h, g, &here, &others).map(|p| (h, p)))
             })
         });
@@ -142,9 +161,7 @@ pub(crate) fn repack_move(scene: &State, cost: &Cost, gap: Real) -> Option<(Room
             h.finish()
         };
         if let Some((k, to)) = chosen {
-            let mut s = scene.clone();
-            s.set_pose(k, to);
-            let cost_after = crate::cost::cost(&s);
+            let cost_after = cost_with(k, to);
             let keeps = if k == i {
                 cost_after < cost.total - crate::cost::progress_eps(cost.total)
             } else {
@@ -157,27 +174,21 @@ pub(crate) fn repack_move(scene: &State, cost: &Cost, gap: Real) -> Option<(Room
         let (k0, to0) = open.first()?;
         let mut b = blockers(*k0, to0);
         b.sort_by_key(|&h| cost.share(h) <= 0.0);
-        let targets = |h: usize| -> Vec<ConvexPolygon> {
-            open.iter().filter(|o| o.0 != h).map(|(o, p)| shape(*o).transformed(&p.isometry())).collect()
-        };
-        let (k, to) = b.iter().find_map(|&h| out(scene, &obstacles, j, h, g, &targets(h)).map(|p| (h, p)))?;
-        let mut s = scene.clone();
-        s.set_pose(k, to);
-        let cost_after = crate::cost::cost(&s);
-        return Some((RoomMove { object: k, to, region: None, cost_after }, key()));
+        let (k, to) = b.iter().find_map(|&h| out(scene, &obstacles, j, h, g, &open_but(h)).map(|p| (h, p)))?;
+        return Some((RoomMove { object: k, to, region: None, cost_after: cost_with(k, to) }, key()));
     }
     None
 }
 
-/// A pose for object `k` outside every region, beside region `j`: of a grid of [`grid_positions`]'
-/// step over j's box widened by k's bounding diameter and `gap`, the positions outside every
+/// A pose for object `k` outside every region, beside region `j`: of a grid of [`grid_step`]
+/// over j's box widened by k's bounding diameter and `gap`, the positions outside every
 /// region and reachable, [`TURNS`] orientations each, clear of every other object and of
 /// `targets` by `gap`, the nearest j (the least J rise; the first of equals).
 fn out(scene: &State, obstacles: &Obstacles, j: usize, k: usize, gap: Real, targets: &[ConvexPolygon]) -> Option<Pose> {
     let region = &scene.regions()[j].polygon;
     let shape = &scene.shapes()[scene.objects()[k].shape];
     let (lo, hi) = region.aabb();
-    let step = ((hi.x - lo.x).max(hi.y - lo.y) / ACROSS).max(1e-3);
+    let step = grid_step(region);
     let margin = 2.0 * shape.bounding_radius() + gap;
     let (nx, ny) = (((hi.x - lo.x + 2.0 * margin) / step) as i64, ((hi.y - lo.y + 2.0 * margin) / step) as i64);
     let mut best: Option<(Real, Pose)> = None;
@@ -189,7 +200,7 @@ fn out(scene: &State, obstacles: &Obstacles, j: usize, k: usize, gap: Real, targ
                 continue;
             }
             for t in 0..TURNS {
-                let pose = Pose::new(p.x, p.y, t as Real * std::f64::consts::TAU / TURNS as Real);
+                let pose = turned(&p, t);
                 if obstacles.touching(shape, &pose, gap, 2).iter().any(|&h| h != k) {
                     continue;
                 }
@@ -221,7 +232,7 @@ fn aside(
     let mut best: Option<(usize, Pose)> = None;
     for p in grid_positions(scene, j) {
         for t in 0..TURNS {
-            let pose = Pose::new(p.x, p.y, t as Real * std::f64::consts::TAU / TURNS as Real);
+            let pose = turned(&p, t);
             if obstacles.touching(shape, &pose, gap, 2).iter().any(|&h| h != k) {
                 continue;
             }
