@@ -422,6 +422,12 @@ fn horizon_task(n: usize, t: usize, seed: u64) -> Result<State> {
     Ok(State::new(&desc)?)
 }
 
+/// Mean of `v` (0 when empty); the suites' one mean.
+pub(crate) fn mean(v: impl IntoIterator<Item = f64>) -> f64 {
+    let v: Vec<f64> = v.into_iter().collect();
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
 /// Median of `v` (NaN when empty); the suites' one median.
 pub(crate) fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);

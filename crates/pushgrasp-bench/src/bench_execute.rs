@@ -9,6 +9,7 @@
 //! run side by side (the CSV in the sweep's order), so its wall-second columns are each
 //! loop's wall time under the others' load.
 
+use crate::bench::mean;
 use crate::charts::{Chart, Series};
 use crate::sweep::{SweepArm, SWEEP_N};
 use anyhow::{anyhow, Result};
@@ -41,11 +42,6 @@ fn quantile(v: &[f64], q: f64) -> f64 {
     let mut v = v.to_vec();
     v.sort_by(f64::total_cmp);
     v[((v.len() - 1) as f64 * q).round() as usize]
-}
-
-fn mean(v: impl Iterator<Item = f64>) -> f64 {
-    let v: Vec<f64> = v.collect();
-    v.iter().sum::<f64>() / v.len().max(1) as f64
 }
 
 /// The position errors of the objects each push moved, and each push's |J error|.

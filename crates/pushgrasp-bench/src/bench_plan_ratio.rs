@@ -12,7 +12,7 @@
 //! the median of the plans' medians per kind and their ratio (the target), beside the
 //! ratios over every decision and of the mean decision. `--quick` plans N = 50, seed 1.
 
-use crate::bench::median;
+use crate::bench::{mean, median};
 use crate::bench_scale::{scene, thread_cpu, Kind, KINDS as SCALE_KINDS};
 use crate::table::Row;
 use anyhow::{ensure, Result};
@@ -60,10 +60,6 @@ fn whole_plan(scene: &State) -> Planned {
     }
 }
 
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len() as f64
-}
-
 pub fn plan_ratio(out: &Path, quick: bool) -> Result<String> {
     let (n, seeds) = if quick { (50, 1..=1u64) } else { (200, 1..=3u64) };
     let mut planned: Vec<Vec<Planned>> = KINDS.iter().map(|_| Vec::new()).collect();
@@ -105,13 +101,16 @@ pub fn plan_ratio(out: &Path, quick: bool) -> Result<String> {
                 .cell(format!("{} ({pushes})", p.actions.len()), p.actions.len())
                 .num(p.transit, 1, 3)
                 .num(median(p.seconds.clone()), 3, 6)
-                .num(mean(&p.seconds), 3, 6)
+                .num(mean(p.seconds.iter().copied()), 3, 6)
                 .num(p.seconds.iter().sum(), 1, 3);
             md.push_str(&row.md());
         }
         let every: Vec<f64> = plans.iter().flat_map(|p| p.seconds.iter().copied()).collect();
-        let f =
-            [median(plans.iter().map(|p| median(p.seconds.clone())).collect()), median(every.clone()), mean(&every)];
+        let f = [
+            median(plans.iter().map(|p| median(p.seconds.clone())).collect()),
+            median(every.clone()),
+            mean(every.iter().copied()),
+        ];
         let _ = writeln!(summary, "{},{:.6},{:.6},{:.6}", kind.name, f[0], f[1], f[2]);
         figures.push(f);
     }
