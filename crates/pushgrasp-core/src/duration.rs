@@ -60,10 +60,12 @@ fn travel_seconds(a: &Point, b: &Point, speed: Real, ramp: Real, turn: Option<&T
         let p = a + (b - a) * f - turn.base;
         p.y.atan2(p.x)
     };
-    let full: Real = (0..n)
-        .map(|k| {
-            let (f0, f1) = (k as Real / n as Real, (k + 1) as Real / n as Real);
-            let swept = crate::arm::reachability::wrap_angle(bearing(f1) - bearing(f0)).abs();
+    // Each piece's bearing at its ends: each inner point's once.
+    let bearings: Vec<Real> = (0..=n).map(|k| bearing(k as Real / n as Real)).collect();
+    let full: Real = bearings
+        .windows(2)
+        .map(|w| {
+            let swept = crate::arm::reachability::wrap_angle(w[1] - w[0]).abs();
             (length / n as Real / speed).max(swept / turn.speed)
         })
         .sum();
