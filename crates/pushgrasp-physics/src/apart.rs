@@ -73,12 +73,13 @@ impl Axes {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
-    /// A random convex polygon: `k` points on a circle of radius `r` at sorted angles.
-    fn polygon(rng: &mut impl Rng, k: usize, r: Real) -> ConvexPolygon {
+    /// A random convex polygon: `k` points on a circle of radius `r` at sorted angles (a
+    /// rectangle where they fall nearly in line); penetration.rs's tests draw theirs here too.
+    pub(crate) fn polygon(rng: &mut impl Rng, k: usize, r: Real) -> ConvexPolygon {
         let mut t: Vec<Real> = (0..k).map(|_| rng.gen_range(0.0..std::f64::consts::TAU)).collect();
         t.sort_by(|a, b| a.total_cmp(b));
         let v: Vec<_> = t.iter().map(|t| pushgrasp_core::math::Point::new(r * t.cos(), r * t.sin())).collect();

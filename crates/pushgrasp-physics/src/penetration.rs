@@ -52,7 +52,7 @@ impl Penetration {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pushgrasp_core::math::{Point, Pose};
+    use pushgrasp_core::math::Pose;
     use rand::{Rng, SeedableRng};
     use rapier2d_f64::parry::query;
 
@@ -67,13 +67,8 @@ mod tests {
         let (mut overlapping, mut apart) = (0, 0);
         for _ in 0..4000 {
             let polygon = |rng: &mut rand_chacha::ChaCha8Rng| {
-                let k = rng.gen_range(3..8);
-                let mut t: Vec<Real> = (0..k).map(|_| rng.gen_range(0.0..std::f64::consts::TAU)).collect();
-                t.sort_by(|a, b| a.total_cmp(b));
-                let r = rng.gen_range(0.01..0.05);
-                let v: Vec<Point> = t.iter().map(|t| Point::new(r * t.cos(), r * t.sin())).collect();
-                pushgrasp_core::ConvexPolygon::new(&v)
-                    .unwrap_or_else(|_| pushgrasp_core::ConvexPolygon::rectangle(r, r / 2.0).expect("a rectangle"))
+                let (k, r) = (rng.gen_range(3..8), rng.gen_range(0.01..0.05));
+                crate::apart::tests::polygon(rng, k, r)
             };
             let (a, b) = (polygon(&mut rng), polygon(&mut rng));
             let pa = Pose::new(rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0), rng.gen_range(-3.2..3.2));
