@@ -64,18 +64,10 @@ fn scene_of(desc: &SceneDesc) -> Result<State> {
     State::new(desc).map_err(|e| anyhow!("generated scene invalid: {e}"))
 }
 
-/// This thread's CPU seconds (user and system, from /proc; 0 where there is none): on a
-/// machine shared with other work, what one free core would take.
+/// This thread's CPU seconds (bench scale's clock, 0 where /proc has none): on a machine
+/// shared with other work, what one free core would take.
 fn thread_cpu() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/thread-self/stat") else { return 0.0 };
-    // Fields after the command's closing parenthesis; utime and stime are the 14th and 15th.
-    let rest = stat.rsplit_once(')').map_or("", |x| x.1);
-    let f: Vec<f64> = rest.split_whitespace().filter_map(|v| v.parse().ok()).collect();
-    // rest starts at field 3 (state, not a number, skipped by the parse): utime is f[10].
-    match (f.get(10), f.get(11)) {
-        (Some(u), Some(s)) => (u + s) / 100.0,
-        _ => 0.0,
-    }
+    crate::bench_scale::thread_cpu().unwrap_or(0.0)
 }
 
 /// The closed loop in 3D (`serial`: planning on this thread too, the world timed by this

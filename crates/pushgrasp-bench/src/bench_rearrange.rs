@@ -120,7 +120,7 @@ pub fn rearrange(out: &Path, quick: bool) -> Result<String> {
     bar.finish_and_clear();
     std::fs::create_dir_all(out)?;
     std::fs::write(out.join("rearrange.csv"), &csv)?;
-    std::fs::write(out.join("rearrange.md"), &md)?;
+    std::fs::write(out.join("rearrange-table.md"), &md)?;
     let mut series = Vec::new();
     for (si, &n) in sizes.iter().enumerate() {
         for (pi, name) in ["grasps only", "grasps and pushes"].into_iter().enumerate() {

@@ -181,7 +181,7 @@ pub fn scale(out: &Path, quick: bool) -> Result<String> {
     );
     std::fs::create_dir_all(out)?;
     std::fs::write(out.join("scale.csv"), &csv)?;
-    std::fs::write(out.join("scale.md"), &md)?;
+    std::fs::write(out.join("scale-table.md"), &md)?;
     let first = pts[0];
     Chart {
         title: format!("One H = 1 decision against N (fitted N^{k:.2})"),

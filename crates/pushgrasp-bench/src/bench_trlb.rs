@@ -194,6 +194,6 @@ pub fn trlb(out: &Path, arrangements: &Path, results: &Path, full_up_to: usize) 
     }
     std::fs::create_dir_all(out)?;
     std::fs::write(out.join("trlb.csv"), &csv)?;
-    std::fs::write(out.join("trlb.md"), &md)?;
+    std::fs::write(out.join("trlb-table.md"), &md)?;
     Ok(md)
 }
