@@ -58,6 +58,11 @@ pub(crate) struct PlannerArgs {
     /// dense push search (`--push-search dense`) has none.
     #[arg(long, value_name = "K", default_value_t = PlanOptions::default().runners_up, value_parser = whole::<usize>)]
     runners_up: usize,
+    /// Where physics or the reach margins refuse some of the runner-up pushes played, play
+    /// the pool's next ones (by model J_rate) in their place until `--runners-up` are taken
+    /// or the pool is spent. Off by default. Not in the paper.
+    #[arg(long)]
+    refill_runners_up: bool,
     /// Metres inside the reachable set where every object a push moves must end, as
     /// predicted, unless it started nearer the edge: a margin for the real push's
     /// difference from the prediction, so that no object leaves reach (0: reachable is enough).
@@ -144,6 +149,7 @@ pub(crate) fn options(p: &PlannerArgs) -> PlanOptions {
         motion_rerank: p.motion_rerank,
         parallel: !p.serial,
         runners_up: p.runners_up,
+        refill_runners_up: p.refill_runners_up,
         reach_margin: p.reach_margin.unwrap_or(PlanOptions::default().reach_margin),
         push: PushOptions {
             directions: p.directions,

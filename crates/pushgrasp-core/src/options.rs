@@ -69,6 +69,13 @@ pub struct PlanOptions {
     /// default: the estimate alone. A [`crate::decide`] knows no joints, so there (and in a
     /// `Session` told no joints, before its first answer) the estimate alone decides.
     pub motion_rerank: usize,
+    /// Where physics or the reach margins refuse some of the `runners_up` pushes played,
+    /// play the pool's next ones by model J_rate in their place until that many are taken
+    /// or the pool is spent (false, the default: the first `runners_up` of the pool alone).
+    /// In the 3D loop's margins most of a pool near the regions can be long pushes the
+    /// wide band refuses, and which of the rest are weighed then depends on how many
+    /// refused ones the rating ranks first (docs/results/large3d.md, "Refused runners-up").
+    pub refill_runners_up: bool,
 }
 
 /// J_rate's denominator (§6 uses transit).
@@ -118,6 +125,7 @@ impl Default for PlanOptions {
             rate_by: RateBy::Transit,
             per_misplaced: 0.0,
             motion_rerank: 0,
+            refill_runners_up: false,
         }
     }
 }

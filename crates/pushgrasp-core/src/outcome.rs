@@ -94,32 +94,32 @@ pub fn candidate_outcomes(
     // Distinct actions (a grasp with its exact J after), and each tag's action.
     let mut tags: Vec<(Option<usize>, usize)> = Vec::new();
     let mut actions: Vec<(Action, Option<Real>)> = Vec::new();
-    let mut tag = |region: Option<usize>, action: Action, known: Option<Real>| {
-        if region.is_none() && which == ActionSet::RegionFocused {
-            return;
-        }
-        match actions.iter().position(|a| a.0 == action) {
-            Some(k) => tags.push((region, k)),
-            None => {
-                tags.push((region, actions.len()));
-                actions.push((action, known));
-            }
-        }
+    let tag = |tags: &mut Vec<_>, actions: &mut Vec<_>, region, action, known| {
+        add_tag(tags, actions, which, region, action, known)
     };
     for (region, grasp) in tagged(&g.overall, &g.per_region) {
         let action = Action::Grasp { object: grasp.object, from: grasp.from, to: grasp.to };
-        tag(region, action, Some(grasp.cost_after));
+        tag(&mut tags, &mut actions, region, action, Some(grasp.cost_after));
     }
     let spent = |a: &Action| spent_by(scene, a, ee, opts);
-    let runners_up = by_model_rate(&p.runners_up, &spent, k);
+    // Every runner-up of the pool, best model J_rate first: the first `k` are played, and
+    // then as many more as the margins refused (see below).
+    let ranked = by_model_rate(&p.runners_up, &spent, p.runners_up.len());
+    let first = ranked.len().min(k);
     let pushes: Vec<(Option<usize>, &Push)> =
-        tagged(&p.overall, &p.per_region).into_iter().chain(runners_up.into_iter().map(|q| (None, q))).collect();
+        tagged(&p.overall, &p.per_region).into_iter().chain(ranked[..first].iter().map(|&q| (None, q))).collect();
     let pushes = match which {
         ActionSet::FullRegions => crate::direct_push::to_play(scene, cost, &g, pushes, &spent),
         _ => pushes,
     };
-    for (region, push) in pushes {
-        tag(region, Action::Push { start: push.start, direction: push.direction, distance: push.distance }, None);
+    let as_action = |q: &Push| Action::Push { start: q.start, direction: q.direction, distance: q.distance };
+    let overall_and_focused = pushes.len() - first.min(pushes.len());
+    let mut runner_ups: Vec<usize> = Vec::new();
+    for (n, (region, push)) in pushes.into_iter().enumerate() {
+        let k = tag(&mut tags, &mut actions, region, as_action(push), None);
+        if n >= overall_and_focused {
+            runner_ups.extend(k);
+        }
     }
 
     // Each distinct action's outcome: a grasp's is exact; a push's is what physics did, and
@@ -136,8 +136,31 @@ pub fn candidate_outcomes(
             }
         }
     };
-    let results: Vec<Option<(Vec<Pose>, Real)>> =
-        if opts.parallel { actions.par_iter().map(evaluate).collect() } else { actions.iter().map(evaluate).collect() };
+    let mut results: Vec<Option<(Vec<Pose>, Real)>> = Vec::new();
+    let mut next = first;
+    loop {
+        let fresh = &actions[results.len()..];
+        if opts.parallel {
+            results.par_extend(fresh.par_iter().map(evaluate));
+        } else {
+            results.extend(fresh.iter().map(evaluate));
+        }
+        // With `refill_runners_up`, a runner-up slot is for a push the decision may take:
+        // where the margins refuse some (long pushes into regions near the reach's edge,
+        // whose wide band grows with the push: 62 of a pool of 64 in a TX90 N = 50 state of
+        // the 3D loop), the next of the pool by model J_rate are played in their place, so
+        // that which pushes are weighed does not depend on how many refused ones a rating
+        // happens to rank first.
+        let taken = runner_ups.iter().filter(|&&i| results[i].is_some()).count();
+        if !opts.refill_runners_up || taken >= k || next == ranked.len() {
+            break;
+        }
+        let more = (k - taken).min(ranked.len() - next);
+        for &q in &ranked[next..next + more] {
+            runner_ups.extend(tag(&mut tags, &mut actions, None, as_action(q), None));
+        }
+        next += more;
+    }
 
     let parked = crate::placement::parked(scene, &opts.grasp.placement);
     let strands = |k: usize| strands_parked(scene, cost, &parked, &actions[k].0);
@@ -150,6 +173,27 @@ pub fn candidate_outcomes(
             Some(Outcome { transit: action.transit_from(ee), seconds, action, state, cost_after, region })
         })
         .collect()
+}
+
+/// Tags `action` for `region` (an action already tagged is not added again): the index of
+/// its action, or `None` where `which` leaves the tag out.
+fn add_tag(
+    tags: &mut Vec<(Option<usize>, usize)>,
+    actions: &mut Vec<(Action, Option<Real>)>,
+    which: ActionSet,
+    region: Option<usize>,
+    action: Action,
+    known: Option<Real>,
+) -> Option<usize> {
+    if region.is_none() && which == ActionSet::RegionFocused {
+        return None;
+    }
+    let k = actions.iter().position(|a| a.0 == action).unwrap_or_else(|| {
+        actions.push((action, known));
+        actions.len() - 1
+    });
+    tags.push((region, k));
+    Some(k)
 }
 
 /// Whether `action` lifts a parked object (see `placement::parked`) and sets it down
@@ -349,6 +393,66 @@ mod tests {
         assert!(count(&default) > 2, "the default plays several runners-up");
         let pool = PlanOptions { push: PushOptions { alternatives: 1, ..PushOptions::default() }, ..default };
         assert!(count(&pool) <= 2, "P and at most one runner-up");
+    }
+
+    /// The kinematic model, but a push among `refused` throws object 0 off the table (so
+    /// `played` refuses it, as the margins refuse a long push into a region by the edge).
+    struct Refusing(Vec<Action>);
+    impl Simulator for Refusing {
+        fn push(&self, scene: &State, start: Point, direction: Vector, distance: Real) -> Vec<Pose> {
+            let mut poses = crate::simulate::KinematicModel.push(scene, start, direction, distance);
+            if self.0.contains(&Action::Push { start, direction, distance }) {
+                (poses[0].x, poses[0].y) = (100.0, 100.0);
+            }
+            poses
+        }
+    }
+
+    /// With `refill_runners_up`, where the simulator refuses the k runners-up the pool ranks
+    /// first, the next k of the pool that it takes are weighed in their place, in the pool's
+    /// order by model J_rate, by transit and by time; without it, none of those.
+    #[test]
+    fn refused_runners_up_are_replaced_from_the_pool() {
+        use crate::generate::{generate, GenParams};
+        let scene = State::new(&generate(&GenParams { n: 40, seed: 2, ..GenParams::default() }).unwrap()).unwrap();
+        let cost = Cost::of(&scene).unwrap();
+        let ee = scene.home();
+        for rate_by in [RateBy::Transit, RateBy::Time] {
+            let opts = PlanOptions {
+                parallel: false,
+                runners_up: 3,
+                rate_by,
+                refill_runners_up: true,
+                ..PlanOptions::default()
+            };
+            let k = opts.runners_up;
+            let p = plan_pushes(&scene, &cost, &opts.push_options(RUNNER_UP_POOL * k));
+            let spent = |a: &Action| spent_by(&scene, a, &ee, &opts);
+            let as_action = |q: &Push| Action::Push { start: q.start, direction: q.direction, distance: q.distance };
+            let ranked: Vec<Action> =
+                by_model_rate(&p.runners_up, &spent, p.runners_up.len()).into_iter().map(as_action).collect();
+            let sim = Refusing(ranked[..k].to_vec());
+            let takes = |a: &Action| match *a {
+                Action::Push { start, direction, distance } => {
+                    played(&scene, &sim, start, direction, distance, opts.reach_margin, 0.0).is_some()
+                }
+                Action::Grasp { .. } => true,
+            };
+            let want: Vec<&Action> = ranked[k..].iter().filter(|a| takes(a)).take(k).collect();
+            assert_eq!(want.len(), k, "the pool has k more that the simulator takes");
+            let overall = p.overall.as_ref().map(as_action);
+            let got: Vec<Action> = candidate_outcomes(&scene, &cost, &ee, &opts, &sim, ActionSet::WithRunnersUp)
+                .into_iter()
+                .filter(|o| o.region.is_none() && matches!(o.action, Action::Push { .. }))
+                .map(|o| o.action)
+                .filter(|a| Some(a) != overall.as_ref())
+                .collect();
+            assert_eq!(got.iter().collect::<Vec<_>>(), want, "{rate_by:?}");
+            // Off (the default), the refused ones are all there is of the runners-up.
+            let off = PlanOptions { refill_runners_up: false, ..opts.clone() };
+            let outcomes = candidate_outcomes(&scene, &cost, &ee, &off, &sim, ActionSet::WithRunnersUp);
+            assert!(outcomes.iter().all(|o| !want.contains(&&o.action)), "{rate_by:?}");
+        }
     }
 
     /// Runners-up are ranked by model reduction per transit from the end effector, not by

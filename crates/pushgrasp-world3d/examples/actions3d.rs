@@ -6,8 +6,10 @@
 //! took into their regions (or out); for a grasp, the object's share of J, how far it lies
 //! from its assigned region and inside the reach. Then the totals per kind.
 //! `RATE=time` rates by time, `H=k` sets the horizon, `MARGIN=plain` keeps `plan`'s margins,
-//! `KAPPA=m` sets `PlanOptions::per_misplaced`, `RERANK=k` `PlanOptions::motion_rerank`;
-//! `DUMP=k` prints step k's joint waypoints (in 2D from where the last path ended).
+//! `KAPPA=m` sets `PlanOptions::per_misplaced`, `RERANK=k` `PlanOptions::motion_rerank`,
+//! `REFILL=1` `PlanOptions::refill_runners_up`; `DUMP=k` prints step k's joint waypoints (in
+//! 2D from where the last path ended); `CANDS=k,l,..` every candidate of steps k, l, ..
+//! and the whole runner-up pool, which the margins refused.
 use pushgrasp_core::math::{Pose, Real};
 use pushgrasp_core::{Action, Cost, PlanOptions, RateBy, Session, State};
 use pushgrasp_world3d::execution::track_for;
@@ -45,6 +47,7 @@ fn main() {
         horizon: std::env::var("H").map_or(1, |v| v.parse().unwrap()),
         per_misplaced: std::env::var("KAPPA").map_or(0.0, |v| v.parse().unwrap()),
         motion_rerank: std::env::var("RERANK").map_or(0, |v| v.parse().unwrap()),
+        refill_runners_up: std::env::var("REFILL").is_ok(),
         ..d
     };
     let motion = opts.motion;
@@ -77,6 +80,10 @@ fn main() {
         }
         state.set_poses(&poses);
         let cost = Cost::of(&state).unwrap();
+        if std::env::var("CANDS").is_ok_and(|v| v.split(',').any(|c| c.parse() == Ok(k))) {
+            let ee = world.as_ref().map_or(session_ee(&session, &scene), |w| w.ee());
+            print_candidates(&state, &cost, &ee, session.options());
+        }
         let Ok((o, _)) = session.decide() else {
             println!("end after {k} actions, sorted {}", pushgrasp_core::is_sorted(&state));
             break;
@@ -197,4 +204,77 @@ fn main() {
         grasps.seconds + pushes.seconds,
         pushgrasp_core::cost(&state)
     );
+}
+
+/// Where the session's arm is (2D: the end of its last answer).
+fn session_ee(session: &Session<pushgrasp_physics::Rapier>, scene: &State) -> pushgrasp_core::Point {
+    let _ = scene;
+    session.ee()
+}
+
+/// `CANDS=k`: every candidate of the greedy step at step k, as played (runners-up picked by
+/// transit and, separately, by time), with its drop of J, objects taken in, transit,
+/// estimated seconds and both rates.
+fn print_candidates(state: &State, cost: &Cost, ee: &pushgrasp_core::Point, opts: &PlanOptions) {
+    let sim = pushgrasp_physics::Rapier::default();
+    let inside = |poses: &[Pose]| {
+        let mut s = state.clone();
+        s.set_poses(poses);
+        let c = Cost::of(&s).unwrap();
+        (0..poses.len()).filter(|&i| c.share(i) <= 1e-9).count() as i64
+    };
+    let before = inside(state.poses());
+    // The whole runner-up pool, each played: which the margins refuse.
+    let all = PlanOptions {
+        runners_up: 64,
+        push: pushgrasp_core::PushOptions { alternatives: 64, ..opts.push.clone() },
+        ..opts.clone()
+    };
+    let played =
+        pushgrasp_core::candidate_outcomes(state, cost, ee, &all, &sim, pushgrasp_core::ActionSet::WithRunnersUp);
+    let pool = pushgrasp_core::plan_pushes(state, cost, &all.push);
+    println!("  pool: {}", pool.runners_up.len());
+    for q in &pool.runners_up {
+        let a = Action::Push { start: q.start, direction: q.direction, distance: q.distance };
+        let secs = pushgrasp_core::seconds_in(state, &a, ee, &opts.motion);
+        let t = a.transit_from(ee);
+        let o = played.iter().find(|o| o.action == a);
+        println!(
+            "    P {:.3} model {:.3} moved {:2} transit {t:5.2} s {secs:5.2} | m/m {:6.3} m/s {:6.3} | {}",
+            q.distance,
+            q.reduction,
+            q.moved.len(),
+            q.reduction / t,
+            q.reduction / secs,
+            o.map_or("refused".to_string(), |o| format!(
+                "dJ {:.3} in {:+}",
+                cost.total - o.cost_after,
+                inside(&o.state) - before
+            ))
+        );
+    }
+    for by in [RateBy::Transit, RateBy::Time] {
+        let o2 = PlanOptions { rate_by: by, ..opts.clone() };
+        let mut outs =
+            pushgrasp_core::candidate_outcomes(state, cost, ee, &o2, &sim, pushgrasp_core::ActionSet::WithRunnersUp);
+        outs.sort_by(|a, b| a.cost_after.total_cmp(&b.cost_after));
+        println!("  candidates, runners-up by {by:?}: {}", outs.len());
+        for o in &outs {
+            let drop = cost.total - o.cost_after;
+            let gained = inside(&o.state) - before;
+            let what = match o.action {
+                Action::Push { distance, .. } => format!("P {distance:.3}"),
+                Action::Grasp { object, .. } => format!("G o{object}"),
+            };
+            println!(
+                "    {what:10} {:?} dJ {drop:7.3} in {gained:+3} transit {:5.2} s {:5.2} | dJ/m {:6.3} dJ/s {:6.3} (dJ+.05dm)/s {:6.3}",
+                o.region,
+                o.transit,
+                o.seconds,
+                drop / o.transit,
+                drop / o.seconds,
+                (drop + 0.05 * gained as Real) / o.seconds
+            );
+        }
+    }
 }
