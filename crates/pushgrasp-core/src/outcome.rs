@@ -277,7 +277,17 @@ pub(crate) fn played(
         // than it started (a push along or away from the edge): the band is there for a
         // long push's overshoot towards the edge, and without this an object between the
         // two bands could not be moved at all, not even inwards.
-        // (An object ending in the wide band has its whole depth, `wide`, so passes.)
+        if reach.reach_within(&after, wide) {
+            return false;
+        }
+        // Nor may the overshoot the band is for take it out: carried on along its own way
+        // by `per_metre` of the way it came, it must still lie `margin` inside. Without
+        // this an object carried along a curved edge at one depth (a chord of the outer
+        // circle) passed, though its overshoot runs out of reach.
+        let ahead = after + (after - before) * per_metre;
+        if !reach.reach_within(&ahead, margin) || !carried_in_reach(reach, &after, &ahead, margin) {
+            return true;
+        }
         depth(reach, &after, wide) < depth(reach, &before, wide) - DEPTH_TOL
     };
     if scene.poses().iter().zip(&state).any(lost) {
@@ -561,6 +571,30 @@ mod tests {
         assert!(!play(1.7, 1.75, 0.7, 0.5), "outwards: 0.25 < 0.3");
         assert!(play(0.45, 0.5, 0.7, 0.5), "away from the inner edge: 0.3 > 0.25");
         assert!(!play(0.45, 0.4, 0.7, 0.5), "towards the inner edge: 0.2 < 0.25");
+    }
+
+    /// The wide band's exemption (an object between the bands may end no shallower than it
+    /// started) is sound under the overshoot the band is for: an object carried along the
+    /// outer edge at one depth is refused where its overshoot, along its own way, leaves the
+    /// margin; the 2D planner's rule (no part per metre) is unchanged.
+    #[test]
+    fn an_overshoot_along_the_edge_is_refused() {
+        // Reach 0.2-2 m about the origin, margins 0.06 m and 0.175 m a metre of a 1.3 m push
+        // (wide band 0.2875 m). A box 0.1 m inside the outer edge carried along a chord to
+        // the same depth, 40 degrees round: its end is as deep as its start, but carried on
+        // 0.175 m a metre of its 1.30 m way it ends 0.011 m inside the edge.
+        let play = |to: [Real; 2], k: Real| {
+            let to = Point::new(to[0], to[1]);
+            played(&one_box(1.9), &MovesTo(to), Point::origin(), Vector::x(), 1.3, 0.06, k).is_some()
+        };
+        let (c, s) = (40.0_f64.to_radians().cos(), 40.0_f64.to_radians().sin());
+        assert!(!play([1.9 * c, 1.9 * s], 0.175), "the chord's overshoot leaves the margin");
+        assert!(play([1.9 * c, 1.9 * s], 0.0), "no part per metre: the margin alone");
+        assert!(play([1.5, 0.5], 0.175), "inwards, into the wide band");
+        // Half as far round (20 degrees, a 0.66 m way): carried on 0.115 m it stays 0.077 m
+        // inside.
+        let (c, s) = (20.0_f64.to_radians().cos(), 20.0_f64.to_radians().sin());
+        assert!(play([1.9 * c, 1.9 * s], 0.175), "a shorter chord");
     }
 
     /// Regression (UR10 N = 50 seed 2 lost cube o39 in 3D after a 1.68 m push past the
