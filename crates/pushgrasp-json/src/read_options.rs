@@ -15,7 +15,7 @@ pub enum OptionsFor {
 }
 
 /// The options of `next` (and of a session).
-pub const NEXT_OPTIONS: [&str; 14] = [
+pub const NEXT_OPTIONS: [&str; 15] = [
     "horizon",
     "grasp_only",
     "low_level_only",
@@ -25,6 +25,7 @@ pub const NEXT_OPTIONS: [&str; 14] = [
     "time_budget",
     "serial",
     "runners_up",
+    "refill_runners_up",
     "reach_margin",
     "per_misplaced",
     "motion_rerank",
@@ -105,6 +106,9 @@ pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Re
     }
     if let Some(v) = get("runners_up") {
         o.runners_up = integer("runners_up", v, 0)?;
+    }
+    if let Some(v) = get("refill_runners_up") {
+        o.refill_runners_up = boolean("refill_runners_up", v)?;
     }
     if let Some(v) = get("reach_margin") {
         o.reach_margin = non_negative("reach_margin", v)?;
@@ -194,6 +198,8 @@ mod tests {
             (o.motion_rerank, opts(json!({"motion_rerank": 8}), OptionsFor::Next).unwrap().motion_rerank),
             (0, 8)
         );
+        assert!(!o.refill_runners_up, "the default");
+        assert!(opts(json!({"refill_runners_up": true}), OptionsFor::Next).unwrap().refill_runners_up);
         let o = opts(json!({"max_actions": 5, "no_timings": true, "grasp_only": true}), OptionsFor::Plan).unwrap();
         assert_eq!((o.max_actions, o.record_time, o.grasp_only), (5, false, true));
         let d = opts(json!({"time_budget": null}), OptionsFor::Next).unwrap();
@@ -213,6 +219,7 @@ mod tests {
         assert_eq!(field(json!({"horizon": true}), OptionsFor::Next), "horizon");
         assert_eq!(field(json!({"seed": -1}), OptionsFor::Next), "seed");
         assert_eq!(field(json!({"grasp_only": 1}), OptionsFor::Next), "grasp_only");
+        assert_eq!(field(json!({"refill_runners_up": "yes"}), OptionsFor::Next), "refill_runners_up");
         assert_eq!(field(json!({"reach_margin": -0.1}), OptionsFor::Next), "reach_margin");
         assert_eq!(field(json!({"time_budget": "soon"}), OptionsFor::Next), "time_budget");
         assert_eq!(field(json!({"branching": "some"}), OptionsFor::Next), "branching");

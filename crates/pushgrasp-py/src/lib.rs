@@ -224,8 +224,8 @@ fn run_detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResu
 /// `scene` is a dict (the pushgrasp-scene/1 JSON) or a path to a scene file. Options are
 /// `plan`'s flags with `_` for `-`: horizon=3, grasp_only=True, low_level_only=True,
 /// branching="best-per-region", rate_by="time", push_search="dense", time_budget=2.0, serial=True,
-/// runners_up=16, reach_margin=0.02, directions=16, seed=0, max_actions=1000,
-/// no_timings=True. Invalid input raises InvalidInput (a ValueError) naming the field.
+/// runners_up=16, refill_runners_up=True, reach_margin=0.02, per_misplaced=0.05,
+/// motion_rerank=8, directions=16, seed=0, max_actions=1000, no_timings=True. Invalid input raises InvalidInput (a ValueError) naming the field.
 /// The GIL is released while planning.
 #[pyfunction]
 #[pyo3(signature = (scene, **options))]

@@ -21,7 +21,8 @@ def plan(scene: Scene, **options: Any) -> Dict[str, Any]:
 
     Options are ``pushgrasp plan``'s flags with ``_`` for ``-``: horizon, grasp_only,
     low_level_only, branching ("all" or "best-per-region"), rate_by ("transit" or
-    "time"), push_search ("exact" or "dense"), time_budget, serial, runners_up, reach_margin, directions, seed,
+    "time"), push_search ("exact" or "dense"), time_budget, serial, runners_up,
+    refill_runners_up, reach_margin, per_misplaced, motion_rerank, directions, seed,
     max_actions, no_timings.
     """
 
