@@ -94,6 +94,23 @@ pub fn progress_eps(j: Real) -> Real {
     1e-9 * j + 1e-15
 }
 
+/// The least drop of J (m) a push must make to count as progress, unless it leaves J at
+/// most 1e-9 (sorted): 0.1 mm, a tenth of the arm's 1 mm on a push's path (FORMATS.md)
+/// and the simulator's own precision (its final separation leaves overlaps up to 0.1 mm).
+/// A push is a bar swept through objects, and a fixed relative drop let two pushes
+/// alternate, each lowering J by 29%, J halving every two actions to micrometres and never
+/// reaching sorted (fuzz seed 7494, docs/results/fuzz.md): counted this way, a plan takes
+/// at most J / 0.1 mm + 1 pushes. Grasps set objects down exactly and count by
+/// [`progress_eps`] alone.
+pub const PUSH_PROGRESS: Real = 1e-4;
+
+/// Whether an action taking J from `before` to `after` is progress: J drops by more than
+/// [`progress_eps`], and for a push (`push`) by at least [`PUSH_PROGRESS`] too unless it
+/// leaves J at most 1e-9.
+pub fn is_progress(before: Real, after: Real, push: bool) -> bool {
+    after < before - progress_eps(before) && (!push || before - after >= PUSH_PROGRESS || after <= 1e-9)
+}
+
 /// J of the scene's current state.
 pub fn cost(scene: &State) -> Real {
     Cost::of(scene).map_or(Real::INFINITY, |c| c.total)
@@ -118,6 +135,28 @@ pub fn is_sorted(scene: &State) -> bool {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    /// A push counts only if it lowers J by 0.1 mm or leaves it sorted (seed 7494's pushes
+    /// lowered J by 29% each, down to micrometres); a grasp by the relative threshold
+    /// alone. Catches a push rule read by the relative threshold only, one without the
+    /// sorted exception, and one that holds grasps to it too.
+    #[test]
+    fn a_push_must_lower_j_by_a_tenth_of_a_millimetre() {
+        for (before, after, push, counts) in [
+            (1e-3, 0.8e-3, true, true),
+            (1e-3, 0.95e-3, true, false),
+            (1e-3, 0.95e-3, false, true),
+            (5e-5, 1e-10, true, true),
+            (5e-5, 2e-5, true, false),
+            (5e-5, 2e-5, false, true),
+            (1.0, 1.0 - 0.99e-4, true, false),
+            (1.0, 1.0 - 1.01e-4, true, true),
+            (1e-3, 1e-3, false, false),
+            (2e-4, 1e-9, true, true),
+        ] {
+            assert_eq!(is_progress(before, after, push), counts, "{before} -> {after}, push {push}");
+        }
+    }
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(32))]

@@ -17,6 +17,7 @@ use crate::cost::Cost;
 use crate::math::{Point, Pose, Real};
 use crate::options::{Branching, PlanOptions};
 use crate::outcome::{best, candidate_outcomes, ActionSet, Outcome};
+use crate::plan::Action;
 use crate::scene::State;
 use crate::simulate::Simulator;
 use rayon::prelude::*;
@@ -91,10 +92,9 @@ impl Memo {
             e.generation = generation;
             return e.outcomes.clone();
         }
-        let eps = crate::cost::progress_eps(cost.total);
         let all: Vec<Outcome> = candidate_outcomes(scene, cost, &at.unwrap_or(scene.home()), opts, sim, which)
             .into_iter()
-            .filter(|o| o.cost_after < cost.total - eps)
+            .filter(|o| crate::cost::is_progress(cost.total, o.cost_after, matches!(o.action, Action::Push { .. })))
             .collect();
         let all = Arc::new(all);
         self.entries.lock().expect("memo").insert(key, Entry { outcomes: all.clone(), generation });

@@ -171,7 +171,7 @@ pub use session::{Answer, Session};
 pub use simulate::{KinematicModel, Simulator};
 
 // The paper's parts, for research use and the brute-force twins.
-pub use cost::{cost, is_sorted, progress_eps, Cost};
+pub use cost::{cost, is_progress, is_sorted, progress_eps, Cost, PUSH_PROGRESS};
 pub use duration::seconds_in;
 pub use feedback::{feedback_vertex_set, is_acyclic, FeedbackSet};
 pub use grasp::{plan_grasps, Grasp, GraspChoice, GraspOptions};

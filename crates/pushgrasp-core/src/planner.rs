@@ -158,7 +158,11 @@ fn decide_inner(
     } else if opts.horizon > 1 {
         crate::horizon::horizon_search(scene, &cost, ee, opts, sim, memo).or_else(|| {
             // The paper's tree has no G or P: when no G_j or P_j helps, the greedy step.
-            let greedy = || candidate_outcomes(scene, &cost, ee, opts, sim, ActionSet::WithRunnersUp);
+            let greedy = || {
+                let all = candidate_outcomes(scene, &cost, ee, opts, sim, ActionSet::WithRunnersUp);
+                let push = |o: &Outcome| matches!(o.action, Action::Push { .. });
+                all.into_iter().filter(|o| crate::cost::is_progress(cost.total, o.cost_after, push(o))).collect()
+            };
             (opts.branching == Branching::Paper)
                 .then(|| best(greedy(), cost.total, opts.rate_by).map(|o| (o, false)))
                 .flatten()
@@ -380,7 +384,7 @@ fn low_level_choice(
         if let Some((state, cost_after)) =
             played(scene, sim, p.start, p.direction, p.distance, opts.reach_margin, opts.reach_margin_per_metre)
         {
-            if cost_after < cost.total - eps {
+            if crate::cost::is_progress(cost.total, cost_after, true) {
                 let (transit, seconds) =
                     (action.transit_from(ee), crate::duration::seconds_in(scene, &action, ee, &opts.motion));
                 return Some(Outcome { transit, seconds, action, state, cost_after, region: None });

@@ -102,11 +102,24 @@ fn two_move_cases_once_stuck_solve() {
 /// solved by the repack (`placement/repack.rs`): the region's objects moved onto such a
 /// packing, or aside, one a decision, then the large one set down; 3081 also needs a
 /// blocker set down out of the region (the misplaced one, lying across a packed pose that
-/// overhangs the border), and ends stuck without that move.
+/// overhangs the border), and ends stuck without that move. 6250 ended stuck because its
+/// play-out looped: its first move set an object aside, raising V, and the next decision
+/// parked it and put it back, V lower; now an object on the repack's grid counts as
+/// settled, as on a cell (`placement/repack_grid.rs`: V and tidy moves leave it out).
 #[test]
 fn repack_cases_once_stuck_solve() {
-    for seed in [3081, 3881, 6609, 7570] {
+    for seed in [3081, 3881, 6250, 6609, 7570] {
         let status = run(seed, 10, &KinematicModel, false).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(status, Status::Solved, "seed {seed}");
     }
+}
+
+/// Regression (issue 22): a case that ran out of actions with one object micrometres from
+/// its region, two pushes alternating from step 6 on, each lowering J by 29%, so that J
+/// halved every two actions; now a push counts only if it lowers J by
+/// `pushgrasp_core::PUSH_PROGRESS` (0.1 mm) or sorts, and the object is set down.
+#[test]
+fn alternating_push_case_solves() {
+    let status = run(7494, 10, &KinematicModel, false).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(status, Status::Solved);
 }

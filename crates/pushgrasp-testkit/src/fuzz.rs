@@ -5,9 +5,9 @@
 //! ([`check`]). `tests/fuzz_planner.rs` runs it in CI; `pushgrasp fuzz` runs it long.
 
 use pushgrasp_core::{
-    is_sorted, plan, progress_eps, Action, Branching, ConvexPolygon, Cost, Isometry, ObjectDesc, Plan, PlanOptions,
+    is_progress, is_sorted, plan, Action, Branching, ConvexPolygon, Cost, Isometry, ObjectDesc, Plan, PlanOptions,
     Point, PushOptions, ReachDesc, Reachability, Real, RegionDesc, SceneDesc, ShapeDesc, Simulator, State, Status,
-    Vector, MAX_PENETRATION,
+    Vector, MAX_PENETRATION, PUSH_PROGRESS,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -300,7 +300,8 @@ pub struct FuzzFailure {
 /// reachable and finite, a grasp sets its object down clear of the others (no deeper than
 /// they already were) and, with `physical`, no two objects overlap by more than a scene
 /// allows; every step's J is the true J of its state, its prediction exact for a grasp,
-/// its transit the action's from where the arm was; J falls at every step but for the
+/// its transit the action's from where the arm was; J falls at every step (a push's by
+/// `PUSH_PROGRESS`, 0.1 mm, unless it sorts) but for the
 /// fallback's moves (a tidy grasp leaves it no higher; a parking grasp, or a repack's
 /// blocker set down out of its region, raises it, more such grasps may follow within the
 /// repack's play-out, and within 2N + 2T + 4 steps J is back at most where it was before
@@ -385,7 +386,8 @@ pub fn check(scene: &State, opts: &PlanOptions, plan: &Plan, physical: bool) -> 
             return Err(at(format!("transit {} but the action's is {transit}", s.transit)));
         }
         ee = s.action.end();
-        let progress = truth < j - progress_eps(j);
+        // A push counts by the planner's own rule (`is_progress`: 0.1 mm or sorted).
+        let progress = is_progress(j, truth, !grasp);
         // A tidy move (or a progress move J barely noticed) leaves J no higher.
         if progress || (grasp && truth <= j) {
         } else if grasp {
@@ -393,7 +395,7 @@ pub fn check(scene: &State, opts: &PlanOptions, plan: &Plan, physical: bool) -> 
             // parking's); rises within it belong to the same play-out.
             parked.get_or_insert((k + 2 * n + 2 * t + 4, j));
         } else {
-            return Err(at(format!("J went from {j} to {truth}")));
+            return Err(at(format!("J went from {j} to {truth} (a push must lower it by {PUSH_PROGRESS} m or sort)")));
         }
         if let Some((deadline, was)) = parked {
             if truth <= was {

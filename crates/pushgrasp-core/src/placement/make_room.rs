@@ -7,7 +7,8 @@
 //! 1. **progress**: an object set down at a free cell of a region, if J drops (the cells
 //!    are not all among the grasp planner's candidates: mixed shapes, and cells between
 //!    its grids);
-//! 2. **tidy**: an object that lies in a region but not on a cell of it, set down at a cell
+//! 2. **tidy**: an object that lies in a region but not on a cell of it (nor where a repack
+//!    set it, [`super::repack_grid`]), set down at a cell
 //!    free for it (of its region or another one) where J does not rise (checked by
 //!    re-solving J): J does not penalise it, and it frees the cells its old footprint
 //!    blocked. Tidy moves that free a cell that a misplaced object can take go first.
@@ -21,7 +22,8 @@
 //! when the planner's own next decisions then lower J).
 //!
 //! Termination: let V be the sum, over objects whose reference point lies in a region but
-//! not on one of its cells (to [`SETTLE`]), of 1 + the number of that region's cells they block. A tidy
+//! not on one of its cells (to [`SETTLE`]) nor on the repack's grid
+//! ([`super::repack_grid`]), of 1 + the number of that region's cells they block. A tidy
 //! move lowers V by at least 1 and does not raise J; a progress move lowers J and does
 //! not raise V (the object moved ends on a cell, and what other objects block depends
 //! only on their own poses). Every other move of the planner lowers J by more than
@@ -32,6 +34,7 @@
 
 use super::caps::FallbackCaps;
 use super::cells::{on_cell, Cells};
+use super::repack_grid::on_repack_grid;
 use crate::cost::Cost;
 use crate::math::{Pose, Real};
 use crate::obstacles::Obstacles;
@@ -160,7 +163,8 @@ fn make_room_with(
     for k in 0..n {
         let (o, o_pose) = (&scene.objects()[k], scene.pose(k));
         let Some(home) = scene.region_of(&o_pose.point()) else { continue };
-        if on_cell(&lat, k) {
+        // Settled: on a cell, or on the repack's grid (`repack_grid.rs`).
+        if on_cell(&lat, k) || on_repack_grid(scene, k) {
             continue;
         }
         let blocked: Vec<usize> =
@@ -195,14 +199,15 @@ fn make_room_with(
 }
 
 /// V of the module's header: over objects whose reference point lies in a region but not
-/// on one of its cells, 1 + the number of that region's cells they block.
+/// on one of its cells nor on the repack's grid, 1 + the number of that region's cells they
+/// block.
 pub(crate) fn potential(scene: &State, gap: Real) -> usize {
     let obstacles = Obstacles::new(scene);
     let lat = Cells::new(scene, &obstacles, gap);
     (0..scene.objects().len())
         .filter_map(|k| {
             let j = scene.region_of(&scene.pose(k).point())?;
-            if on_cell(&lat, k) {
+            if on_cell(&lat, k) || on_repack_grid(scene, k) {
                 return None;
             }
             Some(1 + lat.regions[j].blockers.iter().filter(|b| b.contains(&k)).count())

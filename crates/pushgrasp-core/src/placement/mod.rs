@@ -37,6 +37,7 @@ mod make_room;
 mod overhang;
 mod park;
 mod repack;
+mod repack_grid;
 mod shift;
 
 use crate::obstacles::Obstacles;

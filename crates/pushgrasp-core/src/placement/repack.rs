@@ -13,9 +13,9 @@
 //! `planner::fallback` takes the first move only when its own next decisions (repack moves
 //! of the same packing, its key) then bring J below every J on the way.
 
-use super::cells::{SETTLE, SLACK};
-use super::fine::fine_grid;
+use super::cells::SLACK;
 use super::make_room::RoomMove;
+use super::repack_grid::{grid_positions, grid_step, turned, TURNS};
 use crate::cost::Cost;
 use crate::math::{Point, Pose, Real};
 use crate::obstacles::Obstacles;
@@ -23,38 +23,9 @@ use crate::polygon::ConvexPolygon;
 use crate::reach::Reachability;
 use crate::scene::State;
 
-/// Orientations tried per position: every 15 degrees of a full turn.
-const TURNS: usize = 24;
-/// Positions across a region's larger extent: 2 mm in a 10 cm region (the greedy packing
-/// of every stuck case was found at 2 mm and 24 turns).
-const ACROSS: Real = 48.0;
-
-/// The grid's step in `region`: [`ACROSS`] positions across its larger extent, at least 1 mm.
-fn grid_step(region: &ConvexPolygon) -> Real {
-    let (lo, hi) = region.aabb();
-    ((hi.x - lo.x).max(hi.y - lo.y) / ACROSS).max(1e-3)
-}
-
-/// Orientation `t` of [`TURNS`] at `p`.
-fn turned(p: &Point, t: usize) -> Pose {
-    Pose::new(p.x, p.y, t as Real * std::f64::consts::TAU / TURNS as Real)
-}
-
-/// The grid's positions in region `j`: [`grid_step`] apart, each at least [`SETTLE`]
-/// inside and reachable.
-fn grid_positions(scene: &State, j: usize) -> Vec<Point> {
-    let region = &scene.regions()[j].polygon;
-    let (origin, step, nx, ny) = fine_grid(scene, region, grid_step(region));
-    (0..=nx)
-        .flat_map(|a| (0..=ny).map(move |b| Point::new(origin.x + a as Real * step, origin.y + b as Real * step)))
-        .filter(|p| region.contains(p, -SETTLE) && scene.reach().reach(p))
-        .collect()
-}
-
 /// A packing of region `j`'s assigned objects `objects` (largest first, ties by index),
 /// clear of every other object as it lies by `gap` and of each other: each object in turn
-/// at the free pose of the grid ([`ACROSS`] positions at least [`SETTLE`] inside and
-/// reachable, [`TURNS`] orientations) with the least of its area inside the region (the
+/// at the free pose of the grid ([`grid_positions`], [`TURNS`] orientations) with the least of its area inside the region (the
 /// first such), so that the large ones overhang the border and leave the inside to the
 /// rest. `None` if some object has no free pose.
 fn packing(scene: &State, obstacles: &Obstacles, j: usize, objects: &[usize], gap: Real) -> Option<Vec<Pose>> {
