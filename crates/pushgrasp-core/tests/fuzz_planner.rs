@@ -105,10 +105,11 @@ fn two_move_cases_once_stuck_solve() {
 /// overhangs the border), and ends stuck without that move. 6250 ended stuck because its
 /// play-out looped: its first move set an object aside, raising V, and the next decision
 /// parked it and put it back, V lower; now an object on the repack's grid counts as
-/// settled, as on a cell (`placement/repack_grid.rs`: V and tidy moves leave it out).
+/// settled, as on a cell (`placement/repack_grid.rs`: V and tidy moves leave it out);
+/// 14502, unseen until then, was stuck on main too and solves by the same change.
 #[test]
 fn repack_cases_once_stuck_solve() {
-    for seed in [3081, 3881, 6250, 6609, 7570] {
+    for seed in [3081, 3881, 6250, 6609, 7570, 14502] {
         let status = run(seed, 10, &KinematicModel, false).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(status, Status::Solved, "seed {seed}");
     }

@@ -133,23 +133,21 @@ impl Packing<'_> {
 mod tests {
     use super::*;
     use crate::fuzz::case;
-    use pushgrasp_core::{is_sorted, plan, Cost, KinematicModel};
+    use pushgrasp_core::{is_sorted, Cost};
 
-    /// The fuzz case that still ends stuck with a large object outside a tiny region
-    /// (seed 6250; docs/results/fuzz.md has the other four, solved by the repack): in the
-    /// state where the planner stops, a packing of every object assigned to that region,
-    /// the others where they lie, exists at the planner's 2 mm clearance (each witness
-    /// checked here: sorted, every pair at least 2 mm apart). Catches a search that accepts
-    /// overlapping or outside poses (the checks) or a case that stops ending stuck (then
-    /// the repack's test should list it).
+    /// The fuzz case that ended stuck with a large object outside a tiny region until
+    /// issue 22's session 4 (seed 6250; docs/results/fuzz.md has the others, solved by the
+    /// repack): a packing of every object assigned to that region exists at the planner's
+    /// 2 mm clearance (each witness checked here: sorted, every pair at least 2 mm apart).
+    /// Its scene has one region, so the packing depends on the region and the objects
+    /// alone: the case's first state serves as well as the one where the planner stopped.
+    /// Catches a search that accepts overlapping or outside poses (the checks).
     #[test]
     fn the_stuck_cases_have_a_witnessed_sorted_arrangement() {
         for seed in [6250] {
             let c = case(seed, 10);
-            let p = plan(&c.scene, &c.opts, &KinematicModel);
-            assert!(matches!(p.status, pushgrasp_core::Status::Stuck { .. }), "seed {seed}: {:?}", p.status);
+            assert_eq!(c.scene.regions().len(), 1, "seed {seed}");
             let mut s = c.scene.clone();
-            s.set_poses(&p.steps.last().expect("steps").state);
             let cost = Cost::of(&s).unwrap();
             let n = s.objects().len();
             let j = cost.region[(0..n).find(|&i| cost.share(i) > 0.0).unwrap()];
