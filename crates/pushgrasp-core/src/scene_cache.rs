@@ -1,7 +1,9 @@
 //! What a decision's placements need that depends on the problem alone (its regions, reach
 //! and shapes, never the poses), computed once per problem instead of once per decision: a
 //! rearrangement has a region per object, and these were most of its decisions (issue 22).
-//! Entries are pure functions of their keys, so a hit changes no result.
+//! Entries are pure functions of their keys, so a hit changes no result. Beside them, the
+//! push planner's memory of its last decision (`push/memory.rs`), keyed by that decision's
+//! poses, which it checks itself.
 
 use crate::math::{Point, Pose, Real};
 use std::collections::HashMap;
@@ -27,6 +29,9 @@ pub(crate) struct SceneCache {
     pools: Pools,
     fits: Fits,
     positions: Positions,
+    /// The push planner's last decision's memory: taken by a decision, put back after it
+    /// (a decision on another thread meanwhile starts without one).
+    pushes: Mutex<Option<Box<crate::push::memory::Memory>>>,
 }
 
 impl Clone for SceneCache {
@@ -52,6 +57,16 @@ fn entry<K: Hash + Eq, V: Clone>(map: &Mutex<HashMap<K, V>>, key: K, make: impl 
 }
 
 impl SceneCache {
+    /// The push planner's memory, if another decision is not using it.
+    pub(crate) fn take_push_memory(&self) -> Option<Box<crate::push::memory::Memory>> {
+        self.pushes.lock().expect("cache").take()
+    }
+
+    /// Keeps the push planner's memory for the next decision.
+    pub(crate) fn put_push_memory(&self, memory: Box<crate::push::memory::Memory>) {
+        *self.pushes.lock().expect("cache") = Some(memory);
+    }
+
     /// Per region, the distance to its nearest other region.
     pub(crate) fn separations(&self, make: impl FnOnce() -> Vec<Real>) -> &[Real] {
         self.separations.get_or_init(make)

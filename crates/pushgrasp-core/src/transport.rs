@@ -234,35 +234,41 @@ impl Transport {
     pub fn move_deltas(&self) -> Vec<Real> {
         let (t, n) = (self.t, self.len());
         let s = t; // the sink node
-                   // The cheapest reassignment cost per region pair.
-        let mut best = vec![Real::INFINITY; t * t];
+                   // Only regions holding an object (edges out) or with room (an edge to the sink)
+                   // can be reached: the others keep d = inf, so the sweeps skip them, in the same
+                   // order, with the same result (a labelled scene's category has at most two).
+        let active: Vec<usize> = (0..t).filter(|&x| self.load[x] > 0 || self.load[x] < self.cap[x]).collect();
+        // The cheapest reassignment cost per pair of active regions, by their place in
+        // `active` (a T x T table per category was most of a labelled N = 200 decision's
+        // grasp planning: 200 categories of 200 regions each, two of them active).
+        let m = active.len();
+        let mut at = vec![usize::MAX; t];
+        for (k, &x) in active.iter().enumerate() {
+            at[x] = k;
+        }
+        let mut best = vec![Real::INFINITY; m * m];
         for o in 0..n {
-            let x = self.assign[o];
-            for y in (0..t).filter(|&y| y != x) {
-                let e = &mut best[x * t + y];
-                *e = e.min(self.dist(o, y) - self.dist(o, x));
+            let x = at[self.assign[o]];
+            for (k, &y) in active.iter().enumerate().filter(|&(k, _)| k != x) {
+                let e = &mut best[x * m + k];
+                *e = e.min(self.dist(o, y) - self.dist(o, active[x]));
             }
         }
         // Shortest path lengths into `a` from every node. Object i's own edges, which its
         // move replaces, all leave `a`, and no shortest path into `a` leaves it (there are
         // no negative cycles in an optimal solution's residual graph), so one solve per
         // region serves every object in it.
-        // Only regions holding an object (edges out) or with room (an edge to the sink)
-        // can be reached: the others keep d = inf, so the sweeps skip them, in the same
-        // order, with the same result (a labelled scene's category has at most two).
-        let active: Vec<usize> = (0..t).filter(|&x| self.load[x] > 0 || self.load[x] < self.cap[x]).collect();
         let to_region = |a: usize| -> Vec<Real> {
             #[cfg(test)]
             SOLVES.with(|c| c.set(c.get() + 1));
-            let w = |x: usize, y: usize| -> Real { best[x * t + y] };
             let mut d = vec![Real::INFINITY; t + 1];
             d[a] = 0.0;
             for _ in 0..=t {
                 let mut changed = false;
-                for &x in &active {
+                for (kx, &x) in active.iter().enumerate() {
                     let mut c = Real::INFINITY;
-                    for &y in active.iter().filter(|&&y| y != x) {
-                        c = c.min(w(x, y) + d[y]);
+                    for (ky, &y) in active.iter().enumerate().filter(|&(ky, _)| ky != kx) {
+                        c = c.min(best[kx * m + ky] + d[y]);
                     }
                     if self.load[x] < self.cap[x] {
                         c = c.min(d[s]);

@@ -11,6 +11,7 @@
 //! region's best.
 
 use crate::math::{Real, Vector};
+use crate::push::memory::Kept;
 use crate::push::model::Term;
 use crate::push::pending::{self, Direction, Stream};
 use crate::push::setup::{BarPlacement, Ordered, PushChoice, Setup};
@@ -255,15 +256,28 @@ impl Setup<'_> {
 }
 
 /// The exact enumeration's candidates, in the choice's order (see `pending.rs`).
+#[cfg(test)]
 pub(crate) fn enumerate<'s, 'a>(setup: &'s Setup<'a>, bar: &'s Pusher, parallel: bool) -> Stream<'s, 'a> {
+    let n = setup.scene.objects().len();
+    let fresh = (0..setup.frames.len()).map(|_| Kept { gaps: Vec::new(), ext: vec![None; n] }).collect();
+    enumerate_kept(setup, bar, parallel, fresh)
+}
+
+/// [`enumerate`], each direction starting from its `kept` gaps and reaches (`memory.rs`).
+pub(crate) fn enumerate_kept<'s, 'a>(
+    setup: &'s Setup<'a>,
+    bar: &'s Pusher,
+    parallel: bool,
+    kept: Vec<Kept>,
+) -> Stream<'s, 'a> {
     use rayon::prelude::*;
     // No choice evaluates a candidate whose bound is at most the progress threshold.
     let floor = crate::cost::progress_eps(setup.cost.total);
-    let one = |dir: usize| pending::enumerate_direction(setup, bar, dir, floor);
+    let one = |(dir, kept): (usize, Kept)| pending::enumerate_direction(setup, bar, dir, floor, kept);
     let per: Vec<Direction> = if parallel {
-        (0..setup.frames.len()).into_par_iter().map(one).collect()
+        kept.into_par_iter().enumerate().map(one).collect()
     } else {
-        (0..setup.frames.len()).map(one).collect()
+        kept.into_iter().enumerate().map(one).collect()
     };
     Stream::new(setup, bar, per)
 }

@@ -18,6 +18,7 @@
 //! the choice among them is made when it is compressed.
 
 use crate::math::Real;
+use crate::push::memory::Kept;
 use crate::push::model::{compression, directional_gap};
 use crate::push::setup::{travel_limit, BarPlacement, Ordered, Setup};
 use crate::push::sweep::{affected, sweep};
@@ -137,9 +138,9 @@ fn forward_reach(setup: &Setup, dir: usize, ext: &mut [Option<Option<Real>>], i:
 }
 
 /// The pending candidates of direction `dir`, in enumeration order; those whose upper
-/// bound is at most `floor` (no choice ever reaches them) left out.
-pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor: Real) -> Direction {
-    let frame = &setup.frames[dir];
+/// bound is at most `floor` (no choice ever reaches them) left out. `kept` holds the
+/// direction's gaps and reaches still true from earlier decisions (`memory.rs`).
+pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor: Real, kept: Kept) -> Direction {
     let gain = &setup.gain[dir];
     let mut out: Vec<Pending> = Vec::new();
     let mut later: Later = Vec::new();
@@ -148,7 +149,7 @@ pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor
     let mut span: Vec<(u32, u32, u32)> = Vec::new();
     let mut seen: FxHashMap<(u64, u64), u32> = FxHashMap::default();
     // Each object's forward reach along d (no push may carry it beyond), computed once.
-    let mut ext: Vec<Option<Option<Real>>> = vec![None; frame.sup.len()];
+    let Kept { gaps, mut ext } = kept;
     sweep(setup, bar, dir, |p| {
         // No travel whatever the compression: an object with no reach ahead, or none left
         // on the line (the eager enumeration skips these after compressing).
@@ -215,7 +216,7 @@ pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor
     out.retain(|p| p.upper > floor);
     out.shrink_to_fit();
     later.shrink_to_fit();
-    Direction { heap: BinaryHeap::from(out), later, ext, gaps: Vec::new() }
+    Direction { heap: BinaryHeap::from(out), later, ext, gaps }
 }
 
 /// Compresses a pending candidate: `None` if no placement of its group has a positive
@@ -274,6 +275,11 @@ pub(crate) struct Stream<'s, 'a> {
 impl<'s, 'a> Stream<'s, 'a> {
     pub fn new(setup: &'s Setup<'a>, bar: &'s Pusher, pending: Vec<Direction>) -> Self {
         Stream { setup, bar, pending, ready: BinaryHeap::new(), store: Vec::new() }
+    }
+
+    /// Every direction's gaps and reaches, to keep for the next decision (`memory.rs`).
+    pub fn into_kept(self) -> Vec<Kept> {
+        self.pending.into_iter().map(|d| Kept { gaps: d.gaps, ext: d.ext }).collect()
     }
 
     /// The direction whose next pending candidate comes first.

@@ -1,0 +1,105 @@
+//! What the exact push planner keeps between decisions of one problem, keyed by poses: a
+//! grasp moves one object, yet every decision asked again for the contact gaps and forward
+//! reaches of the same unmoved objects (a fifth of a sparse n = 200 rearrangement's time).
+//!
+//! Each direction's [`Kept`] holds answers that depend on the scene (shapes, reach), the
+//! direction (of `directions` evenly spaced) and the poses of the objects they name only.
+//! [`Memory::resume`] hands them to the next decision with every answer naming an object
+//! whose pose bits changed forgotten, so a kept answer is the one computing it again would
+//! give, bit for bit (the twin in `push/mod.rs`). A leaf: plain data, no planner types, so
+//! that the scene's cache can hold it.
+
+use crate::math::Real;
+
+/// Entries of gap rows kept at most (8 bytes each), so that large scenes stay bounded.
+const GAP_BUDGET: usize = 1 << 22;
+
+/// One direction's answers: the planner's own storage for them (`pending.rs`).
+#[derive(Default)]
+pub(crate) struct Kept {
+    /// Contact gaps along d by the pair's first object: a row of N (NaN where not asked),
+    /// empty where none was asked.
+    pub gaps: Vec<Vec<Real>>,
+    /// Each object's forward reach along d, as far as asked (`None`: not asked).
+    pub ext: Vec<Option<Option<Real>>>,
+}
+
+/// The kept answers of every direction and the poses they hold for.
+pub(crate) struct Memory {
+    directions: usize,
+    poses: Vec<[u64; 3]>,
+    kept: Vec<Kept>,
+}
+
+impl Memory {
+    /// Per direction, the answers of `memory` still true at `poses` (bits), or empty ones
+    /// where it holds none for these `directions` and this many objects.
+    pub(crate) fn resume(memory: Option<Box<Memory>>, poses: &[[u64; 3]], directions: usize) -> Vec<Kept> {
+        let n = poses.len();
+        let fresh = || (0..directions).map(|_| Kept { gaps: Vec::new(), ext: vec![None; n] }).collect();
+        let Some(m) = memory.filter(|m| m.directions == directions && m.poses.len() == n) else {
+            return fresh();
+        };
+        let moved: Vec<usize> = (0..n).filter(|&i| m.poses[i] != poses[i]).collect();
+        let mut kept = m.kept;
+        let held: usize = kept.iter().flat_map(|k| &k.gaps).map(Vec::len).sum();
+        if held > GAP_BUDGET {
+            kept.iter_mut().for_each(|k| k.gaps.clear());
+        }
+        for k in &mut kept {
+            for &i in &moved {
+                k.ext[i] = None;
+                if let Some(row) = k.gaps.get_mut(i) {
+                    row.clear();
+                }
+            }
+            for row in k.gaps.iter_mut().filter(|r| !r.is_empty()) {
+                for &i in &moved {
+                    row[i] = Real::NAN;
+                }
+            }
+        }
+        kept
+    }
+
+    /// How many contact gaps it holds.
+    #[cfg(test)]
+    pub(crate) fn gaps_held(&self) -> usize {
+        self.kept.iter().flat_map(|k| &k.gaps).flatten().filter(|g| !g.is_nan()).count()
+    }
+
+    /// The answers of a decision at `poses` (bits), to resume from.
+    pub(crate) fn keep(poses: Vec<[u64; 3]>, kept: Vec<Kept>) -> Box<Memory> {
+        Box::new(Memory { directions: kept.len(), poses, kept })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Moved objects' answers are forgotten, both ways round for gaps; the rest kept; a
+    /// different count of directions or objects keeps nothing. Catches a column left
+    /// stale (only the moved object's own row cleared) and a reach left stale.
+    #[test]
+    fn resuming_forgets_what_names_a_moved_object() {
+        let poses = vec![[1, 2, 3], [4, 5, 6], [7, 8, 9]];
+        let full = |v: Real| Kept { gaps: vec![vec![v; 3]; 3], ext: vec![Some(Some(v)); 3] };
+        let memory = Memory::keep(poses.clone(), vec![full(0.5), full(0.25)]);
+        let mut now = poses.clone();
+        now[1][2] ^= 1;
+        let kept = Memory::resume(Some(memory), &now, 2);
+        for k in &kept {
+            assert!(k.gaps[1].is_empty() && k.ext[1].is_none());
+            assert!(k.gaps[0][1].is_nan() && k.gaps[2][1].is_nan());
+            assert!(k.gaps[0][2] > 0.0 && k.gaps[2][0] > 0.0 && k.ext[0].is_some() && k.ext[2].is_some());
+        }
+        for (directions, n) in [(3, 3), (2, 2)] {
+            let memory = Memory::keep(poses.clone(), vec![full(0.5), full(0.25)]);
+            let kept = Memory::resume(Some(memory), &poses[..n], directions);
+            assert!(
+                kept.len() == directions && kept.iter().all(|k| k.gaps.is_empty() && k.ext.iter().all(Option::is_none))
+            );
+        }
+    }
+}
