@@ -259,7 +259,7 @@ impl Setup<'_> {
 #[cfg(test)]
 pub(crate) fn enumerate<'s, 'a>(setup: &'s Setup<'a>, bar: &'s Pusher, parallel: bool) -> Stream<'s, 'a> {
     let n = setup.scene.objects().len();
-    let fresh = (0..setup.frames.len()).map(|_| Kept { gaps: Vec::new(), ext: vec![None; n] }).collect();
+    let fresh = (0..setup.frames.len()).map(|_| Kept { ext: vec![None; n], ..Kept::default() }).collect();
     enumerate_kept(setup, bar, parallel, fresh)
 }
 

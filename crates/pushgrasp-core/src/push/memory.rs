@@ -6,13 +6,41 @@
 //! direction (of `directions` evenly spaced) and the poses of the objects they name only.
 //! [`Memory::resume`] hands them to the next decision with every answer naming an object
 //! whose pose bits changed forgotten, so a kept answer is the one computing it again would
-//! give, bit for bit (the twin in `push/mod.rs`). A leaf: plain data, no planner types, so
+//! give, bit for bit (the twin in `push/mod.rs`). The sweep's cells are checked by the
+//! sweep itself against the supports they were found with ([`Cells`]). A leaf: plain data, no planner types, so
 //! that the scene's cache can hold it.
 
 use crate::math::Real;
 
 /// Entries of gap rows kept at most (8 bytes each), so that large scenes stay bounded.
 const GAP_BUDGET: usize = 1 << 22;
+
+/// One lateral cell of a direction's sweep (`sweep.rs`) as the last decision found it.
+pub(crate) struct Cell {
+    /// The cell's lower and upper keys.
+    pub key: Real,
+    pub next: Real,
+    /// Its placements in `Cells::placements` and its in-strip objects in `Cells::strips`.
+    pub placements: (usize, usize),
+    pub strip: (usize, usize),
+}
+
+/// One bar placement of a kept cell: beta, alpha, the gap's end, the line's end, where its
+/// affected set starts in the cell's strip, the set's hash.
+pub(crate) type CellPlacement = (Real, Real, Real, Real, usize, u64);
+
+/// A direction's sweep as the last decision found it: every object's supports (bits) and
+/// whether it could gain, and the cells it looked at in key order. A cell's placements
+/// depend on its keys and on the objects beside it alone, so `sweep.rs` takes a cell again
+/// where no object whose supports or gain changed was beside it, before or now.
+#[derive(Default)]
+pub(crate) struct Cells {
+    pub sup: Vec<[u64; 4]>,
+    pub hopeful: Vec<bool>,
+    pub cells: Vec<Cell>,
+    pub placements: Vec<CellPlacement>,
+    pub strips: Vec<usize>,
+}
 
 /// One direction's answers: the planner's own storage for them (`pending.rs`).
 #[derive(Default)]
@@ -22,6 +50,8 @@ pub(crate) struct Kept {
     pub gaps: Vec<Vec<Real>>,
     /// Each object's forward reach along d, as far as asked (`None`: not asked).
     pub ext: Vec<Option<Option<Real>>>,
+    /// The sweep's cells.
+    pub cells: Cells,
 }
 
 /// The kept answers of every direction and the poses they hold for.
@@ -36,7 +66,7 @@ impl Memory {
     /// where it holds none for these `directions` and this many objects.
     pub(crate) fn resume(memory: Option<Box<Memory>>, poses: &[[u64; 3]], directions: usize) -> Vec<Kept> {
         let n = poses.len();
-        let fresh = || (0..directions).map(|_| Kept { gaps: Vec::new(), ext: vec![None; n] }).collect();
+        let fresh = || (0..directions).map(|_| Kept { ext: vec![None; n], ..Kept::default() }).collect();
         let Some(m) = memory.filter(|m| m.directions == directions && m.poses.len() == n) else {
             return fresh();
         };
@@ -84,7 +114,7 @@ mod tests {
     #[test]
     fn resuming_forgets_what_names_a_moved_object() {
         let poses = vec![[1, 2, 3], [4, 5, 6], [7, 8, 9]];
-        let full = |v: Real| Kept { gaps: vec![vec![v; 3]; 3], ext: vec![Some(Some(v)); 3] };
+        let full = |v: Real| Kept { gaps: vec![vec![v; 3]; 3], ext: vec![Some(Some(v)); 3], cells: Cells::default() };
         let memory = Memory::keep(poses.clone(), vec![full(0.5), full(0.25)]);
         let mut now = poses.clone();
         now[1][2] ^= 1;

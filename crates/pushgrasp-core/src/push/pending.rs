@@ -18,10 +18,10 @@
 //! the choice among them is made when it is compressed.
 
 use crate::math::Real;
-use crate::push::memory::Kept;
+use crate::push::memory::{Cells, Kept};
 use crate::push::model::{compression, directional_gap};
 use crate::push::setup::{travel_limit, BarPlacement, Ordered, Setup};
-use crate::push::sweep::{affected, sweep};
+use crate::push::sweep::{affected, sweep_kept};
 use crate::reach::Reachability;
 use crate::scene::Pusher;
 use rustc_hash::FxHashMap;
@@ -68,6 +68,8 @@ pub(crate) struct Direction {
     /// map lookups were a fifth of a sparse plan's time (a whole N x N matrix per
     /// direction cost as much again in page faults).
     gaps: Vec<Vec<Real>>,
+    /// The sweep's cells, to keep.
+    cells: Cells,
 }
 
 impl Pending {
@@ -149,8 +151,8 @@ pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor
     let mut span: Vec<(u32, u32, u32)> = Vec::new();
     let mut seen: FxHashMap<(u64, u64), u32> = FxHashMap::default();
     // Each object's forward reach along d (no push may carry it beyond), computed once.
-    let Kept { gaps, mut ext } = kept;
-    sweep(setup, bar, dir, |p| {
+    let Kept { gaps, mut ext, mut cells } = kept;
+    sweep_kept(setup, bar, dir, &mut cells, |p| {
         // No travel whatever the compression: an object with no reach ahead, or none left
         // on the line (the eager enumeration skips these after compressing).
         let mut reach = |i: usize| forward_reach(setup, dir, &mut ext, i);
@@ -216,7 +218,7 @@ pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor
     out.retain(|p| p.upper > floor);
     out.shrink_to_fit();
     later.shrink_to_fit();
-    Direction { heap: BinaryHeap::from(out), later, ext, gaps }
+    Direction { heap: BinaryHeap::from(out), later, ext, gaps, cells }
 }
 
 /// Compresses a pending candidate: `None` if no placement of its group has a positive
@@ -279,7 +281,7 @@ impl<'s, 'a> Stream<'s, 'a> {
 
     /// Every direction's gaps and reaches, to keep for the next decision (`memory.rs`).
     pub fn into_kept(self) -> Vec<Kept> {
-        self.pending.into_iter().map(|d| Kept { gaps: d.gaps, ext: d.ext }).collect()
+        self.pending.into_iter().map(|d| Kept { gaps: d.gaps, ext: d.ext, cells: d.cells }).collect()
     }
 
     /// The direction whose next pending candidate comes first.

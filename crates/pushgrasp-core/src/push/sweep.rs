@@ -11,7 +11,8 @@
 //! in-strip objects.
 
 use crate::math::Real;
-use crate::push::model::Frame;
+use crate::push::memory::{Cell, Cells};
+use crate::push::model::{Frame, Supports};
 use crate::push::setup::Setup;
 use crate::reach::Reachability;
 use crate::scene::Pusher;
@@ -67,8 +68,25 @@ pub(crate) fn affected(frame: &Frame, bar: &Pusher, key: Real, hi: Real) -> Vec<
 
 /// Visits every bar placement of direction `dir` whose affected objects include one that
 /// can gain, and that starts reachable and on no object, in sweep order.
-pub(crate) fn sweep(setup: &Setup, bar: &Pusher, dir: usize, mut visit: impl FnMut(&Placement)) {
+#[cfg(test)]
+pub(crate) fn sweep(setup: &Setup, bar: &Pusher, dir: usize, visit: impl FnMut(&Placement)) {
+    sweep_kept(setup, bar, dir, &mut Cells::default(), visit)
+}
+
+/// A support's bits, what a kept cell is checked against.
+fn bits(s: &Supports) -> [u64; 4] {
+    [s.dmin.to_bits(), s.dmax.to_bits(), s.nmin.to_bits(), s.nmax.to_bits()]
+}
+
+/// [`sweep`], taking again each cell of `kept` (the last decision's, `memory.rs`) whose
+/// placements cannot have changed: same keys, and no object whose supports or gain changed
+/// beside it before or now (a cell's placements are a function of its keys and of the
+/// objects beside it: their supports, and which are in the strip and can gain). `kept`
+/// then holds this sweep's cells.
+pub(crate) fn sweep_kept(setup: &Setup, bar: &Pusher, dir: usize, kept: &mut Cells, mut visit: impl FnMut(&Placement)) {
     let (w, h) = (bar.width, bar.thickness);
+    let old = std::mem::take(kept);
+    let new = kept;
     let mut beside: Vec<usize> = Vec::new();
     let mut strip: Vec<usize> = Vec::new();
     let mut merged: Vec<(Real, Real)> = Vec::new();
@@ -89,6 +107,21 @@ pub(crate) fn sweep(setup: &Setup, bar: &Pusher, dir: usize, mut visit: impl FnM
     // The longest extent along d: only objects starting less than this behind the bar
     // can reach it.
     let extent = sup.iter().map(|s| s.dmax - s.dmin).fold(0.0, Real::max);
+    // The beside intervals, before and now, of the objects that changed (closed, so a
+    // superset): a cell whose lower key lies in none is taken again.
+    let n = sup.len();
+    let mut stale: Vec<(Real, Real)> = Vec::new();
+    let usable = old.sup.len() == n;
+    for i in (0..n).filter(|&i| usable && (old.sup[i] != bits(&sup[i]) || old.hopeful[i] != (gain[i] > 0.0))) {
+        let (nmin, nmax) = (Real::from_bits(old.sup[i][2]), Real::from_bits(old.sup[i][3]));
+        stale.push((nmin - w / 2.0, nmax + w / 2.0));
+        stale.push((sup[i].nmin - w / 2.0, sup[i].nmax + w / 2.0));
+    }
+    // Where many changed (another state altogether), nothing is taken again.
+    let reuse = usable && stale.len() <= n / 2;
+    new.sup = sup.iter().map(bits).collect();
+    new.hopeful = gain.iter().map(|&g| g > 0.0).collect();
+    let mut cursor = 0;
     let mut in_strip = vec![false; sup.len()];
     let mut hopeful = 0usize; // in-strip objects that could gain
     let mut e = 0;
@@ -121,6 +154,27 @@ pub(crate) fn sweep(setup: &Setup, bar: &Pusher, dir: usize, mut visit: impl FnM
             continue;
         }
         let beta = 0.5 * (key + next);
+        if reuse {
+            while old.cells.get(cursor).is_some_and(|c| c.key < key) {
+                cursor += 1;
+            }
+            let same = |c: &&Cell| c.key.to_bits() == key.to_bits() && c.next.to_bits() == next.to_bits();
+            if let Some(c) = old.cells.get(cursor).filter(same) {
+                if !stale.iter().any(|&(a, b)| a <= key && key <= b) {
+                    let at = new.strips.len();
+                    let cell_strip = &old.strips[c.strip.0..c.strip.1];
+                    new.strips.extend_from_slice(cell_strip);
+                    let first = new.placements.len();
+                    for &(beta, alpha, hi, line_end, from, hash) in &old.placements[c.placements.0..c.placements.1] {
+                        new.placements.push((beta, alpha, hi, line_end, from, hash));
+                        visit(&Placement { key, beta, alpha, hi, line_end, affected: &cell_strip[from..], hash });
+                    }
+                    let placements = (first, new.placements.len());
+                    new.cells.push(Cell { key, next, placements, strip: (at, new.strips.len()) });
+                    continue;
+                }
+            }
+        }
         strip.clear();
         strip.extend(beside.iter().copied().filter(|&i| in_strip[i]));
         // Bar centres that would start on an object: open intervals, merged (beside is
@@ -134,6 +188,7 @@ pub(crate) fn sweep(setup: &Setup, bar: &Pusher, dir: usize, mut visit: impl FnM
             }
         }
         let line = setup.scene.reach().intervals(&frame.point(0.0, beta), &frame.d);
+        let first = new.placements.len();
         // Free gap k lies below merged[k].0 (and above merged[k-1].1). Going from the
         // front gap backwards, the affected suffix of the strip only grows.
         let mut from = strip.len();
@@ -176,8 +231,12 @@ pub(crate) fn sweep(setup: &Setup, bar: &Pusher, dir: usize, mut visit: impl FnM
             if beside[first..last.max(first)].iter().any(|&i| frame.blocks(i, alpha, beta, bar)) {
                 continue;
             }
+            new.placements.push((beta, alpha, hi, line_end, from, hash));
             visit(&Placement { key, beta, alpha, hi, line_end, affected: &strip[from..], hash });
         }
+        let at = new.strips.len();
+        new.strips.extend_from_slice(&strip);
+        new.cells.push(Cell { key, next, placements: (first, new.placements.len()), strip: (at, new.strips.len()) });
     }
 }
 
