@@ -15,6 +15,9 @@ use crate::math::Real;
 /// Entries of gap rows kept at most (8 bytes each), so that large scenes stay bounded.
 const GAP_BUDGET: usize = 1 << 22;
 
+/// Sweep placements kept at most (48 bytes each), beyond which the cells are not kept.
+const CELL_BUDGET: usize = 1 << 20;
+
 /// One lateral cell of a direction's sweep (`sweep.rs`) as the last decision found it.
 pub(crate) struct Cell {
     /// The cell's lower and upper keys.
@@ -72,10 +75,6 @@ impl Memory {
         };
         let moved: Vec<usize> = (0..n).filter(|&i| m.poses[i] != poses[i]).collect();
         let mut kept = m.kept;
-        let held: usize = kept.iter().flat_map(|k| &k.gaps).map(Vec::len).sum();
-        if held > GAP_BUDGET {
-            kept.iter_mut().for_each(|k| k.gaps.clear());
-        }
         for k in &mut kept {
             for &i in &moved {
                 k.ext[i] = None;
@@ -99,7 +98,16 @@ impl Memory {
     }
 
     /// The answers of a decision at `poses` (bits), to resume from.
-    pub(crate) fn keep(poses: Vec<[u64; 3]>, kept: Vec<Kept>) -> Box<Memory> {
+    /// Gaps or cells beyond their budget are not kept.
+    pub(crate) fn keep(poses: Vec<[u64; 3]>, mut kept: Vec<Kept>) -> Box<Memory> {
+        let gaps: usize = kept.iter().flat_map(|k| &k.gaps).map(Vec::len).sum();
+        if gaps > GAP_BUDGET {
+            kept.iter_mut().for_each(|k| k.gaps.clear());
+        }
+        let cells: usize = kept.iter().map(|k| k.cells.placements.len()).sum();
+        if cells > CELL_BUDGET {
+            kept.iter_mut().for_each(|k| k.cells = Cells::default());
+        }
         Box::new(Memory { directions: kept.len(), poses, kept })
     }
 }
