@@ -70,6 +70,27 @@ impl Axes {
         let ab = Vector2::new(pb.x - pa.x, pb.y - pa.y);
         self.0.iter().any(|(n, c)| n.dot(&ab) + c > APART)
     }
+
+    /// Where the pair (the first at `pa`'s position, the second at `pb`'s) overlaps, the
+    /// least translation of the second that parts them: its axis (unit, from the first to
+    /// the second) and its length; `None` where an axis puts them apart or touching. Exact
+    /// for convex polygons: their Minkowski difference's edges are both polygons' edges, so
+    /// the penetration is least along one of these normals (the answer parry's EPA
+    /// converges to, up to its tolerance). The first of equal axes wins.
+    pub(crate) fn penetration(&self, pa: &Pose, pb: &Pose) -> Option<(Vector2<Real>, Real)> {
+        let ab = Vector2::new(pb.x - pa.x, pb.y - pa.y);
+        let mut least: Option<(Vector2<Real>, Real)> = None;
+        for (n, c) in &self.0 {
+            let gap = n.dot(&ab) + c;
+            if gap >= 0.0 {
+                return None;
+            }
+            if least.is_none_or(|(_, g)| gap > g) {
+                least = Some((*n, gap));
+            }
+        }
+        least.map(|(n, gap)| (n, -gap))
+    }
 }
 
 #[cfg(test)]
@@ -118,6 +139,45 @@ pub(crate) mod tests {
             }
         }
         assert!(far > 500 && found >= far, "{found} found apart, {far} far");
+    }
+
+    /// The least translation is parry's answer: on random convex pairs, overlapping where
+    /// parry says so (and only there, beyond its tolerance), with parry's depth (within
+    /// 1e-9 m) and, where no second axis comes within 1e-6 m of the least, parry's normal.
+    /// Catches the deepest axis taken for the least, one polygon's normals left out, a
+    /// normal pointing from the second to the first, or touching pairs called overlapping.
+    #[test]
+    fn penetration_is_parrys_contact() {
+        use rapier2d_f64::parry::query;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let (mut overlapping, mut compared) = (0, 0);
+        for _ in 0..4000 {
+            let (ka, kb) = (rng.gen_range(3..7), rng.gen_range(3..7));
+            let (a, b) = (polygon(&mut rng, ka, 0.03), polygon(&mut rng, kb, 0.03));
+            let pa = Pose::new(rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0), rng.gen_range(-3.2..3.2));
+            let (offset, turn) = (rng.gen_range(0.0..0.06), rng.gen_range(0.0..std::f64::consts::TAU));
+            let pb = Pose::new(pa.x + offset * turn.cos(), pa.y + offset * turn.sin(), rng.gen_range(-3.2..3.2));
+            let axes = Axes::new(&Turned::new(&a, pa.theta), &Turned::new(&b, pb.theta));
+            let contact = query::contact(&pa.isometry(), a.parry(), &pb.isometry(), b.parry(), 0.0).unwrap();
+            let parry = contact.filter(|c| c.dist < 0.0);
+            match (axes.penetration(&pa, &pb), parry) {
+                (Some((n, depth)), Some(c)) => {
+                    overlapping += 1;
+                    assert!((depth + c.dist).abs() < 1e-9, "depth {depth} against parry's {}", -c.dist);
+                    let ab = Vector2::new(pb.x - pa.x, pb.y - pa.y);
+                    let mut gaps: Vec<Real> = axes.0.iter().map(|(m, k)| m.dot(&ab) + k).collect();
+                    gaps.sort_by(|x, y| y.total_cmp(x));
+                    if gaps[0] - gaps[1] > 1e-6 {
+                        compared += 1;
+                        assert!((n - c.normal1.into_inner()).norm() < 1e-6, "{n:?} against {:?}", c.normal1);
+                    }
+                }
+                (None, None) => {}
+                (ours, Some(c)) => assert!(c.dist > -1e-9, "parry overlaps by {}, ours {ours:?}", -c.dist),
+                (Some((_, depth)), None) => assert!(depth < 1e-9, "parry finds no overlap, ours {depth}"),
+            }
+        }
+        assert!(overlapping > 1000 && compared > 1000, "{overlapping} overlapping, {compared} compared");
     }
 
     /// Axes found once answer at other positions as the normals measured afresh there

@@ -57,6 +57,22 @@ pub struct PhysicsOptions {
     /// pushed pile spreads), a large one holds more objects (asleep, they cost little) whose
     /// moves elsewhere spoil cache hits.
     pub neighbourhood_radii: Real,
+    /// How the final separation finds an overlapping pair's contact normal and depth.
+    pub separation: Separation,
+}
+
+/// How the final separation (`separate`) measures an overlapping pair.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Separation {
+    /// The least overlap over both polygons' edge normals (the separating axes): exact for
+    /// convex polygons, and a dot product per axis once a pair's axes are found. On a dense
+    /// labelled N = 200 decision parry's queries were 14% of the instructions; plans differ
+    /// from `Parry`'s in the last bits of the normals, hence in the chaos of later pushes
+    /// (docs/results/scale.md, session 21).
+    Axes,
+    /// parry's contact query (GJK, then EPA), which converges to the same axis up to its
+    /// tolerance: the separation of the plans before session 21.
+    Parry,
 }
 
 impl Default for PhysicsOptions {
@@ -85,6 +101,7 @@ impl Default for PhysicsOptions {
             // 10 radii replayed half of them at twice the radius; 24 radii replay 3%, and a
             // push took 2.9 ms (median) against 4.3 ms at 10 and 3.2 ms at 16.
             neighbourhood_radii: 24.0,
+            separation: Separation::Axes,
         }
     }
 }
@@ -510,7 +527,7 @@ impl Simulator for Rapier {
                 for (&(i, _), p) in members.iter().zip(played.iter()) {
                     poses[i] = *p;
                 }
-                separate(scene, &mut poses);
+                separate(scene, &mut poses, self.options.separation);
                 return poses;
             }
             radius *= 2.0;
@@ -522,7 +539,7 @@ impl Simulator for Rapier {
 /// an unyielding bar a millimetre or two into each other. Rounds of projection push
 /// overlapping pairs apart along their contact normal, the moved object (or both, if both
 /// moved) taking the displacement, each pair from the poses already corrected.
-fn separate(scene: &State, poses: &mut [Pose]) {
+fn separate(scene: &State, poses: &mut [Pose], by: Separation) {
     use pushgrasp_core::disc_pairs;
     let moved: Vec<bool> = poses.iter().zip(scene.poses()).map(|(p, o)| p != o).collect();
     if !moved.iter().any(|&m| m) {
@@ -610,14 +627,19 @@ fn separate(scene: &State, poses: &mut [Pose]) {
             clock += 1;
             *checked = Some(clock);
             let (Some(ti), Some(tj)) = (&turns[i], &turns[j]) else { unreachable!("turned when listed") };
-            if axes.get_or_insert_with(|| Axes::new(ti, tj)).apart(&poses[i], &poses[j]) {
-                continue;
-            }
-            let (ii, ij) = (ti.isometry(&poses[i]), tj.isometry(&poses[j]));
-            let Some((n, depth, wi, wj)) = overlap(&mut scratch, shapes[i], shapes[j], &ii, &ij, moved[i], moved[j])
-            else {
+            let axes = axes.get_or_insert_with(|| Axes::new(ti, tj));
+            let found = match by {
+                Separation::Axes => axes.penetration(&poses[i], &poses[j]).map(|(n, depth)| (n, depth + SPARE)),
+                Separation::Parry if axes.apart(&poses[i], &poses[j]) => None,
+                Separation::Parry => {
+                    let (ii, ij) = (ti.isometry(&poses[i]), tj.isometry(&poses[j]));
+                    overlap(&mut scratch, shapes[i], shapes[j], &ii, &ij)
+                }
+            };
+            let Some((n, depth)) = found else {
                 continue;
             };
+            let (wi, wj) = shares(moved[i], moved[j]);
             worst = worst.max(depth);
             clock += 1;
             for (k, w, sign) in [(i, wi, -1.0), (j, wj, 1.0)] {
@@ -634,28 +656,34 @@ fn separate(scene: &State, poses: &mut [Pose]) {
     }
 }
 
-/// How to push apart two objects at these poses if they overlap: the contact normal (from
-/// the first to the second), the depth to remove (with 0.01 mm to spare) and each one's
-/// share of it (only moved objects give way, equally if both moved).
+/// How to push apart two objects at these poses if they overlap, by parry's contact query:
+/// the contact normal (from the first to the second) and the depth to remove (with
+/// [`SPARE`]).
 fn overlap(
     scratch: &mut Penetration,
     a: &pushgrasp_core::ConvexPolygon,
     b: &pushgrasp_core::ConvexPolygon,
     pa: &Isometry2<Real>,
     pb: &Isometry2<Real>,
-    moved_a: bool,
-    moved_b: bool,
-) -> Option<(Vector, Real, Real, Real)> {
+) -> Option<(Vector, Real)> {
     let (normal, dist) = scratch.contact(pa, a.parry(), pb, b.parry())?;
     if dist >= 0.0 {
         return None;
     }
-    let (wa, wb) = match (moved_a, moved_b) {
+    Some((normal.into_inner(), -dist + SPARE))
+}
+
+/// What the separation removes beyond an overlap's depth (m), so that the pair ends apart.
+const SPARE: Real = 1e-5;
+
+/// Each object's share of a pair's displacement: only moved objects give way, equally if
+/// both moved.
+fn shares(moved_a: bool, moved_b: bool) -> (Real, Real) {
+    match (moved_a, moved_b) {
         (true, true) => (0.5, 0.5),
         (true, false) => (1.0, 0.0),
         _ => (0.0, 1.0),
-    };
-    Some((normal.into_inner(), -dist + 1e-5, wa, wb))
+    }
 }
 
 /// Most rounds of the final separation.
@@ -687,8 +715,9 @@ mod tests {
     }
 
     /// The separation before pairs were skipped: every pair of the list looked at every
-    /// round, the list found again once something moved MARGIN / 2.
-    fn separate_every_pair(scene: &State, poses: &mut [Pose]) {
+    /// round (`by` parry's query, or the axes found afresh at each look), the list found
+    /// again once something moved MARGIN / 2.
+    fn separate_every_pair(scene: &State, poses: &mut [Pose], by: Separation) {
         let moved: Vec<bool> = poses.iter().zip(scene.poses()).map(|(p, o)| p != o).collect();
         if !moved.iter().any(|&m| m) {
             return;
@@ -710,9 +739,17 @@ mod tests {
             for &(i, j) in &pairs {
                 let (sa, sb) = (&scene.shapes()[scene.objects()[i].shape], &scene.shapes()[scene.objects()[j].shape]);
                 let (pi, pj) = (poses[i].isometry(), poses[j].isometry());
-                let Some((n, depth, wi, wj)) = overlap(&mut scratch, sa, sb, &pi, &pj, moved[i], moved[j]) else {
+                let found = match by {
+                    Separation::Parry => overlap(&mut scratch, sa, sb, &pi, &pj),
+                    Separation::Axes => {
+                        let (ti, tj) = (Turned::new(sa, poses[i].theta), Turned::new(sb, poses[j].theta));
+                        Axes::new(&ti, &tj).penetration(&poses[i], &poses[j]).map(|(n, d)| (n, d + SPARE))
+                    }
+                };
+                let Some((n, depth)) = found else {
                     continue;
                 };
+                let (wi, wj) = shares(moved[i], moved[j]);
                 worst = worst.max(depth);
                 poses[i].x -= n.x * depth * wi;
                 poses[i].y -= n.y * depth * wi;
@@ -761,16 +798,24 @@ mod tests {
                     p.theta += rng.gen_range(-0.1..0.1);
                 }
             }
-            let (mut fast, mut every) = (poses.clone(), poses.clone());
-            separate(&scene, &mut fast);
-            separate_every_pair(&scene, &mut every);
-            separated += usize::from(fast != poses);
             let bits = |v: &[Pose]| {
                 v.iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.theta.to_bits()]).collect::<Vec<_>>()
             };
-            assert_eq!(bits(&fast), bits(&every), "seed {seed}");
+            let mut answers = Vec::new();
+            for by in [Separation::Parry, Separation::Axes] {
+                let (mut fast, mut every) = (poses.clone(), poses.clone());
+                separate(&scene, &mut fast, by);
+                separate_every_pair(&scene, &mut every, by);
+                separated += usize::from(fast != poses);
+                assert_eq!(bits(&fast), bits(&every), "seed {seed}, {by:?}");
+                answers.push(fast);
+            }
+            // The two measures part the pairs alike, to far below the 0.1 mm they stop at.
+            for (p, q) in answers[0].iter().zip(&answers[1]) {
+                assert!((p.x - q.x).hypot(p.y - q.y) < 2e-4, "seed {seed}: {p:?} against {q:?}");
+            }
         }
-        assert!(separated >= 30, "only {separated} of 40 cases had overlaps to separate");
+        assert!(separated >= 60, "only {separated} of 80 cases had overlaps to separate");
     }
 
     /// `self_contained` before the box filter: every object left out measured against
