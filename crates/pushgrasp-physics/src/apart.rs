@@ -1,8 +1,11 @@
-//! The final separation's quick test (`separate` in lib.rs): most pairs on its list (bounding
-//! discs within 5 mm) do not overlap, and parry's contact query (GJK, then EPA) was a
-//! quarter of a dense pile's decision. A pair that one polygon's edge normal separates by
-//! more than [`APART`] cannot overlap, so parry would answer "no contact" or a non-negative
-//! distance, which `overlap` maps to `None` alike: skipping the query changes nothing.
+//! The final separation's separating axes (`separate` in lib.rs). By default they measure
+//! a pair outright ([`Axes::penetration`], `Separation::Axes`): the least overlap over
+//! both polygons' edge normals, where parry's contact query (GJK, then EPA) converges to
+//! the same axis and was 14% of a dense labelled decision. With `Separation::Parry` they
+//! are its quick test: most pairs on the list (bounding discs within 5 mm) do not overlap,
+//! and a pair that one polygon's edge normal separates by more than [`APART`] cannot, so
+//! parry would answer "no contact" or a non-negative distance, which `overlap` maps to
+//! `None` alike: skipping the query changes nothing.
 
 use nalgebra::{Isometry2, Translation2, UnitComplex, Vector2};
 use pushgrasp_core::math::{Pose, Real};
