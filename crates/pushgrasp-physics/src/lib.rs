@@ -44,6 +44,9 @@ pub struct PhysicsOptions {
     pub margin: Real,
     /// rapier's solver iterations per step (its default is 4).
     pub solver_iterations: usize,
+    /// rapier's stabilization passes (contacts solved without bias) after each solver
+    /// iteration (its default, 2).
+    pub stabilization_iterations: usize,
     /// The slowest the braking bar moves before it stops, m/s.
     pub min_speed: Real,
     /// A body left still this long, s, falls asleep until touched. Table friction sets a
@@ -93,6 +96,7 @@ impl Default for PhysicsOptions {
             settle_time: 1.0,
             margin: 0.02,
             solver_iterations: 3,
+            stabilization_iterations: 2,
             min_speed: 0.02,
             // Plans of three scenes (N = 100, 200; unlabelled and labelled) came out bit
             // for bit the same at 0.07, 0.1 and 0.2 s as with rapier's 2 s.
@@ -174,10 +178,11 @@ struct World {
 }
 
 impl World {
-    fn new(dt: Real, iterations: usize) -> World {
+    fn new(dt: Real, iterations: usize, stabilization: usize) -> World {
         let params = IntegrationParameters {
             dt,
             num_solver_iterations: std::num::NonZeroUsize::new(iterations.max(1)).expect("at least one"),
+            num_internal_stabilization_iterations: stabilization,
             ..IntegrationParameters::default()
         };
         World {
@@ -266,7 +271,7 @@ impl Rapier {
     fn run(&self, scene: &State, members: &[(usize, bool)], push: &Strip, dt: Real) -> Vec<Pose> {
         let (start, d, distance) = (push.start, push.d, push.distance);
         let o = &self.options;
-        let mut world = World::new(dt, o.solver_iterations);
+        let mut world = World::new(dt, o.solver_iterations, o.stabilization_iterations);
         let mu_g = scene.friction() * o.gravity;
         let mut handles = Vec::with_capacity(members.len());
         let mut spin_decel = Vec::with_capacity(members.len());
@@ -394,7 +399,7 @@ impl Rapier {
             .chain(&[scene.pusher().width, scene.pusher().thickness])
             .map(|v| v.to_bits())
             .collect();
-        key.extend([o.solver_iterations as u64, members.len() as u64]);
+        key.extend([o.solver_iterations as u64, o.stabilization_iterations as u64, members.len() as u64]);
         let mut shapes: Vec<usize> = Vec::new();
         for &(i, awake) in members {
             let (obj, p) = (&scene.objects()[i], scene.pose(i));
