@@ -95,10 +95,7 @@ impl Default for PhysicsOptions {
             rest_speed: 1e-3,
             settle_time: 1.0,
             margin: 0.02,
-            // Session 21, the same fidelity run over eight scenes (40 pushes; the
-            // separation by axes): 0.76 at 2 iterations against 0.73 at 3, chaos's level,
-            // for 13% fewer instructions in a dense labelled decision (rapier's solver).
-            solver_iterations: 2,
+            solver_iterations: 3,
             stabilization_iterations: 2,
             min_speed: 0.02,
             // Plans of three scenes (N = 100, 200; unlabelled and labelled) came out bit
