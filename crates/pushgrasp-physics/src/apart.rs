@@ -110,6 +110,17 @@ pub(crate) mod tests {
         ConvexPolygon::new(&v).unwrap_or_else(|_| ConvexPolygon::rectangle(r, r / 2.0).expect("a rectangle"))
     }
 
+    /// A random pair of convex polygons (3-6 vertices, 3 cm radius), the second's centre
+    /// within `max_offset` of the first's, both turned at random.
+    fn random_pair(rng: &mut impl Rng, max_offset: Real) -> (ConvexPolygon, ConvexPolygon, Pose, Pose) {
+        let (ka, kb) = (rng.gen_range(3..7), rng.gen_range(3..7));
+        let (a, b) = (polygon(rng, ka, 0.03), polygon(rng, kb, 0.03));
+        let pa = Pose::new(rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0), rng.gen_range(-3.2..3.2));
+        let (offset, turn) = (rng.gen_range(0.0..max_offset), rng.gen_range(0.0..std::f64::consts::TAU));
+        let pb = Pose::new(pa.x + offset * turn.cos(), pa.y + offset * turn.sin(), rng.gen_range(-3.2..3.2));
+        (a, b, pa, pb)
+    }
+
     /// Sound: whenever `apart` says so, parry's contact query finds no penetration (what
     /// `overlap` asks). Complete enough to matter: every pair parry puts more than 0.1 mm
     /// apart is found apart (catches a test that looks along one polygon's normals only,
@@ -121,12 +132,7 @@ pub(crate) mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         let (mut found, mut far) = (0, 0);
         for _ in 0..4000 {
-            let (ka, kb) = (rng.gen_range(3..7), rng.gen_range(3..7));
-            let (a, b) = (polygon(&mut rng, ka, 0.03), polygon(&mut rng, kb, 0.03));
-            let pa = Pose::new(rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0), rng.gen_range(-3.2..3.2));
-            let offset = rng.gen_range(0.0..0.07);
-            let turn = rng.gen_range(0.0..std::f64::consts::TAU);
-            let pb = Pose::new(pa.x + offset * turn.cos(), pa.y + offset * turn.sin(), rng.gen_range(-3.2..3.2));
+            let (a, b, pa, pb) = random_pair(&mut rng, 0.07);
             let (ta, tb) = (Turned::new(&a, pa.theta), Turned::new(&b, pb.theta));
             assert_eq!(ta.isometry(&pa), pa.isometry());
             let contact = query::contact(&pa.isometry(), a.parry(), &pb.isometry(), b.parry(), 0.0).unwrap();
@@ -155,11 +161,7 @@ pub(crate) mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
         let (mut overlapping, mut compared) = (0, 0);
         for _ in 0..4000 {
-            let (ka, kb) = (rng.gen_range(3..7), rng.gen_range(3..7));
-            let (a, b) = (polygon(&mut rng, ka, 0.03), polygon(&mut rng, kb, 0.03));
-            let pa = Pose::new(rng.gen_range(-2.0..2.0), rng.gen_range(-2.0..2.0), rng.gen_range(-3.2..3.2));
-            let (offset, turn) = (rng.gen_range(0.0..0.06), rng.gen_range(0.0..std::f64::consts::TAU));
-            let pb = Pose::new(pa.x + offset * turn.cos(), pa.y + offset * turn.sin(), rng.gen_range(-3.2..3.2));
+            let (a, b, pa, pb) = random_pair(&mut rng, 0.06);
             let axes = Axes::new(&Turned::new(&a, pa.theta), &Turned::new(&b, pb.theta));
             let contact = query::contact(&pa.isometry(), a.parry(), &pb.isometry(), b.parry(), 0.0).unwrap();
             let parry = contact.filter(|c| c.dist < 0.0);
