@@ -128,7 +128,7 @@ pub(crate) mod tests {
     /// The isometry from the turned rotation is `Pose::isometry`'s, bit for bit.
     #[test]
     fn apart_pairs_do_not_overlap_and_separated_ones_are_found() {
-        use parry2d_f64::query;
+        use rapier2d_f64::parry::query;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         let (mut found, mut far) = (0, 0);
         for _ in 0..4000 {
@@ -157,7 +157,7 @@ pub(crate) mod tests {
     /// normal pointing from the second to the first, or touching pairs called overlapping.
     #[test]
     fn penetration_is_parrys_contact() {
-        use parry2d_f64::query;
+        use rapier2d_f64::parry::query;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
         let (mut overlapping, mut compared) = (0, 0);
         for _ in 0..4000 {

@@ -16,13 +16,12 @@
 mod apart;
 mod penetration;
 
-use ::nalgebra::Isometry2;
 use apart::{Axes, Turned};
+use nalgebra::{Isometry2, Vector2};
 use penetration::Penetration;
 use pushgrasp_core::math::{Point, Pose, Real, Vector};
 use pushgrasp_core::Simulator;
 use pushgrasp_core::State;
-use rapier2d_f64::math::{Pose as BodyPose, Vector as BodyVector};
 use rapier2d_f64::prelude::*;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -170,11 +169,10 @@ struct World {
     colliders: ColliderSet,
     pipeline: PhysicsPipeline,
     islands: IslandManager,
-    broad: BroadPhaseBvh,
+    broad: DefaultBroadPhase,
     narrow: NarrowPhase,
     impulse: ImpulseJointSet,
     multibody: MultibodyJointSet,
-    soft: SoftBodySet,
     ccd: CCDSolver,
     params: IntegrationParameters,
 }
@@ -183,19 +181,8 @@ impl World {
     fn new(dt: Real, iterations: usize, stabilization: usize) -> World {
         let params = IntegrationParameters {
             dt,
-            num_solver_iterations: iterations.max(1),
+            num_solver_iterations: std::num::NonZeroUsize::new(iterations.max(1)).expect("at least one"),
             num_internal_stabilization_iterations: stabilization,
-            // rapier 0.22's contact model, which the settings above were measured with
-            // (fidelity, the 3D world's open-loop test): 0.35 made contacts stiffer-damped
-            // and allowed 5 mm of penetration, which a pressed chain of 5 cm cubes would
-            // take up.
-            contact_softness: SpringCoefficients { natural_frequency: 30.0, damping_ratio: 5.0 },
-            normalized_allowed_linear_error: 0.001,
-            normalized_max_corrective_velocity: 10.0,
-            normalized_prediction_distance: 0.002,
-            // No body here is fast enough to tunnel, and there is nothing fixed to sweep
-            // against: 0.22 ran no CCD either.
-            max_ccd_substeps: 0,
             ..IntegrationParameters::default()
         };
         World {
@@ -203,11 +190,10 @@ impl World {
             colliders: ColliderSet::new(),
             pipeline: PhysicsPipeline::new(),
             islands: IslandManager::new(),
-            broad: BroadPhaseBvh::new(),
+            broad: DefaultBroadPhase::new(),
             narrow: NarrowPhase::new(),
             impulse: ImpulseJointSet::new(),
             multibody: MultibodyJointSet::new(),
-            soft: SoftBodySet::new(),
             ccd: CCDSolver::new(),
             params,
         }
@@ -215,7 +201,7 @@ impl World {
 
     fn step(&mut self) {
         self.pipeline.step(
-            BodyVector::ZERO,
+            &Vector2::zeros(),
             &self.params,
             &mut self.islands,
             &mut self.broad,
@@ -224,8 +210,8 @@ impl World {
             &mut self.colliders,
             &mut self.impulse,
             &mut self.multibody,
-            &mut self.soft,
             &mut self.ccd,
+            None,
             &(),
             &(),
         );
@@ -249,14 +235,9 @@ fn width(shape: &pushgrasp_core::ConvexPolygon) -> Real {
 /// other convex polygon a convex polyline.
 fn collider_for(vertices: &[Point]) -> Option<ColliderBuilder> {
     if let Some((centre, angle, hw, hh)) = rectangle(vertices) {
-        return Some(ColliderBuilder::cuboid(hw, hh).position(BodyPose::new(body_vector(&centre.coords), angle)));
+        return Some(ColliderBuilder::cuboid(hw, hh).position(Isometry2::new(centre.coords, angle)));
     }
-    ColliderBuilder::convex_polyline(vertices.iter().map(|p| body_vector(&p.coords)).collect())
-}
-
-/// The planner's vector as rapier's (glam since rapier 0.32).
-fn body_vector(v: &Vector) -> BodyVector {
-    BodyVector::new(v.x, v.y)
+    ColliderBuilder::convex_polyline(vertices.to_vec())
 }
 
 /// A four-sided polygon with right angles: its centre, the angle of its first edge and
@@ -298,7 +279,7 @@ impl Rapier {
             let (obj, pose) = (&scene.objects()[i], scene.pose(i));
             let shape = &scene.shapes()[obj.shape];
             let body = RigidBodyBuilder::dynamic()
-                .pose(BodyPose::new(BodyVector::new(pose.x, pose.y), pose.theta))
+                .position(Isometry2::new(Vector2::new(pose.x, pose.y), pose.theta))
                 .sleeping(!awake)
                 .build();
             let h = world.bodies.insert(body);
@@ -326,8 +307,8 @@ impl Rapier {
         let angle = d.y.atan2(d.x);
         let bar = world.bodies.insert(
             RigidBodyBuilder::kinematic_velocity_based()
-                .pose(BodyPose::new(body_vector(&start.coords), angle))
-                .linvel(body_vector(&(d * o.speed)))
+                .position(Isometry2::new(start.coords, angle))
+                .linvel(d * o.speed)
                 .build(),
         );
         let bar_shape = ColliderBuilder::cuboid(scene.pusher().thickness / 2.0, scene.pusher().width / 2.0)
@@ -353,14 +334,14 @@ impl Rapier {
                     v = left / dt;
                     pushing = false;
                 }
-                world.bodies[bar].set_linvel(body_vector(&(d * v)), true);
+                world.bodies[bar].set_linvel(d * v, true);
                 travelled += v * dt;
             } else {
                 settled += 1;
-                world.bodies[bar].set_linvel(BodyVector::ZERO, true);
+                world.bodies[bar].set_linvel(Vector2::zeros(), true);
                 let moving = handles.iter().any(|&h| {
                     let b = &world.bodies[h];
-                    !b.is_sleeping() && (b.linvel().length() > o.rest_speed || b.angvel().abs() > o.rest_spin())
+                    !b.is_sleeping() && (b.linvel().norm() > o.rest_speed || b.angvel().abs() > o.rest_spin())
                 });
                 if !moving {
                     break;
@@ -373,10 +354,10 @@ impl Rapier {
                     continue;
                 }
                 let b = &mut world.bodies[h];
-                let v = b.linvel();
-                let speed = v.length();
+                let v = *b.linvel();
+                let speed = v.norm();
                 let dv = mu_g * dt;
-                let nv = if speed <= dv { BodyVector::ZERO } else { v * (1.0 - dv / speed) };
+                let nv = if speed <= dv { Vector2::zeros() } else { v * (1.0 - dv / speed) };
                 let w = b.angvel();
                 let dw = spin_decel[k] * dt;
                 let nw = if w.abs() <= dw { 0.0 } else { w - dw * w.signum() };
@@ -390,7 +371,7 @@ impl Rapier {
             .map(|(&h, o)| {
                 let p = world.bodies[h].position();
                 let (dx, dy) = (p.translation.x - o.x, p.translation.y - o.y);
-                let turn = (p.rotation * rapier2d_f64::math::Rotation::new(-o.theta)).angle();
+                let turn = (p.rotation * nalgebra::UnitComplex::new(-o.theta)).angle();
                 // A body the push never moved keeps the scene's own pose: reading the angle
                 // back from rapier would wrap it and change it in the last bit.
                 if dx.abs() < 1e-12 && dy.abs() < 1e-12 && turn.abs() < 1e-12 {

@@ -6,11 +6,11 @@
 //! same contact, bit for bit (the twin test below).
 
 use nalgebra::{Isometry2, Unit, Vector2};
-use parry2d_f64::math::DEFAULT_EPSILON;
-use parry2d_f64::query::epa::EPA;
-use parry2d_f64::query::gjk::{self, CSOPoint, GJKResult, VoronoiSimplex};
-use parry2d_f64::shape::ConvexPolygon;
 use pushgrasp_core::math::Real;
+use rapier2d_f64::parry::math::DEFAULT_EPSILON;
+use rapier2d_f64::parry::query::epa::EPA;
+use rapier2d_f64::parry::query::gjk::{self, CSOPoint, GJKResult, VoronoiSimplex};
+use rapier2d_f64::parry::shape::ConvexPolygon;
 
 /// A contact query's scratch: reuse one for every query of a separation.
 #[derive(Default)]
@@ -52,9 +52,9 @@ impl Penetration {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use parry2d_f64::query;
     use pushgrasp_core::math::Pose;
     use rand::{Rng, SeedableRng};
+    use rapier2d_f64::parry::query;
 
     /// Bit for bit parry's `query::contact` (normal and distance), on random convex pairs
     /// overlapping, touching and apart, with one scratch reused throughout: catches a
