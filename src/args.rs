@@ -40,8 +40,8 @@ pub(crate) struct PlannerArgs {
     per_misplaced: f64,
     /// With `--rate-by time` on an arm: how many of the best candidates by estimated
     /// seconds the greedy step (H = 1) rates again by the seconds of their real joint paths
-    /// from where the arm is (`plan`, `run`'s closed loop; `next` knows no joints, so the
-    /// estimate alone); 0, the default: the estimate alone. Not in the paper.
+    /// from where the arm is (in `next` and `serve` the joints given, else where the
+    /// answer's path starts); 0, the default: the estimate alone. Not in the paper.
     #[arg(long, value_name = "K", default_value_t = PlanOptions::default().motion_rerank, value_parser = whole::<usize>)]
     motion_rerank: usize,
     /// Seconds the high-level search may take per decision; when it runs out the best

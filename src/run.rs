@@ -33,7 +33,7 @@ fn stop_on_ctrl_c(quiet: bool) {
     let _ = ctrlc::set_handler(handler);
 }
 
-/// Executes a scene in the project's 3D world (rapier3d: the table, 5 cm prisms, the
+/// Executes a scene in the project's 3D world (rapier3d: the table, prisms of the objects' heights, the
 /// arm's links, the suction cup and the bar) and prints one JSON summary line:
 /// `{"solved", "actions", "grasps", "pushes", "duration", "transit", "final_cost", "lost",
 /// "knocked"}`.

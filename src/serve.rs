@@ -248,6 +248,8 @@ mod tests {
                 json!({"horizon": 3, "branching": "best-per-region"}),
             ),
             (vec!["--grasp-only", "--serial", "--seed", "4"], json!({"grasp_only": true, "serial": true, "seed": 4})),
+            (vec!["--branching", "paper"], json!({"branching": "paper"})),
+            (vec!["--branching", "all"], json!({"branching": "all"})),
             (vec!["--rate-by", "time"], json!({"rate_by": "time"})),
             (vec!["--rate-by", "transit", "--horizon", "2"], json!({"rate_by": "transit", "horizon": 2})),
             (vec!["--low-level-only", "--runners-up", "0"], json!({"low_level_only": true, "runners_up": 0})),

@@ -21,7 +21,7 @@
 //!
 //! Forward kinematics and the reach check use the core's chain and IK (from spread seeds,
 //! not the map); the chain's kinematics are tested by hand elsewhere (arm/chain.rs,
-//! crates/pushgrasp-json/tests/urdf.rs), and verify_plan.py is the independent check.
+//! crates/pushgrasp-urdf/tests/urdf.rs), and verify_plan.py is the independent check.
 
 use pushgrasp_core::arm::{Arm, Chain, Heights, Target};
 use pushgrasp_core::math::{Point, Point3r, Real, Vector};

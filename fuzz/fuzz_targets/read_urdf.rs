@@ -1,7 +1,7 @@
 //! Any text given to `chain_from_urdf` gives a chain or an error, never a panic (issue 11,
 //! "Bad input"). Run: `cargo +nightly fuzz run read_urdf` (add `../tests/data` and
 //! `../tests/data/invalid/urdf` as seed corpus directories). The stable twin is the
-//! proptest fuzz in crates/pushgrasp-json/tests/urdf.rs.
+//! proptest fuzz in crates/pushgrasp-urdf/tests/urdf.rs.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;

@@ -85,9 +85,10 @@ pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Re
         };
     }
     if let Some(v) = get("branching") {
-        o.branching = match choice("branching", v, &["all", "best-per-region"])? {
+        o.branching = match choice("branching", v, &["all", "best-per-region", "paper"])? {
             "all" => Branching::All,
-            _ => Branching::BestPerRegion,
+            "best-per-region" => Branching::BestPerRegion,
+            _ => Branching::Paper,
         };
     }
     if let Some(v) = get("rate_by") {

@@ -20,7 +20,7 @@ def plan(scene: Scene, **options: Any) -> Dict[str, Any]:
     """Plans and simulates until sorted, stuck or out of actions; the plan as a dict.
 
     Options are ``pushgrasp plan``'s flags with ``_`` for ``-``: horizon, grasp_only,
-    low_level_only, branching ("all" or "best-per-region"), rate_by ("transit" or
+    low_level_only, branching ("all", "best-per-region" or "paper"), rate_by ("transit" or
     "time"), push_search ("exact" or "dense"), time_budget, serial, runners_up,
     refill_runners_up, reach_margin, per_misplaced, motion_rerank, directions, seed,
     max_actions, no_timings.
