@@ -9,7 +9,9 @@
 //! `KAPPA=m` sets `PlanOptions::per_misplaced`, `RERANK=k` `PlanOptions::motion_rerank`,
 //! `REFILL=1` `PlanOptions::refill_runners_up`; `DUMP=k` prints step k's joint waypoints (in
 //! 2D from where the last path ended); `CANDS=k,l,..` every candidate of steps k, l, ..
-//! and the whole runner-up pool, which the margins refused.
+//! and the whole runner-up pool, which the margins refused; `WHY=1` per step where its
+//! joint path spends its seconds against the estimate (per kind of motion, the slowest
+//! joint's excess over the tip's Cartesian time, each joint's total turn).
 use pushgrasp_core::math::{Pose, Real};
 use pushgrasp_core::{Action, Cost, PlanOptions, RateBy, Session, State};
 use pushgrasp_world3d::execution::track_for;
@@ -97,6 +99,14 @@ fn main() {
                     let tip = arm.arm.tip(q).point;
                     let qs: Vec<String> = q.iter().map(|v| format!("{v:.3}")).collect();
                     println!("  t {t:.3} q [{}] tip ({:.3},{:.3},{:.3})", qs.join(","), tip.x, tip.y, tip.z);
+                }
+            }
+        }
+        if std::env::var("WHY").is_ok() {
+            if let (Some(a), Some(q)) = (arm, world.as_ref().map_or(joints.clone(), |w| w.joints().map(|q| q.to_vec())))
+            {
+                if let Ok(m) = pushgrasp_core::arm::motion::step_motion(a, &q, &o.action, &motion) {
+                    why(k, a, &m, &motion, o.seconds);
                 }
             }
         }
@@ -277,4 +287,62 @@ fn print_candidates(state: &State, cost: &Cost, ee: &pushgrasp_core::Point, opts
             );
         }
     }
+}
+
+/// `WHY=1`: where a step's joint path spends its time: per kind of motion (travel at
+/// height, vertical, acting low), its seconds, the Cartesian time at the kind's speed, and
+/// the excess of the slowest joint over it, per joint.
+fn why(
+    k: usize,
+    arm: &pushgrasp_core::arm::ArmReach,
+    m: &pushgrasp_core::arm::motion::Motion,
+    o: &pushgrasp_core::arm::MotionOptions,
+    est: Real,
+) {
+    let dof = arm.arm.dof();
+    // kinds: 0 travel, 1 vertical, 2 act
+    let mut secs = [0.0; 3];
+    let mut cart = [0.0; 3];
+    let mut excess = vec![[0.0; 3]; dof];
+    let mut turned = vec![0.0; dof];
+    let low = arm.heights.push + 0.004;
+    for w in m.waypoints.windows(2) {
+        let (a, b) = (arm.arm.tip(&w[0].1).point, arm.arm.tip(&w[1].1).point);
+        let d = b - a;
+        let (dxy, dz) = (d.x.hypot(d.y), d.z.abs());
+        let kind = if dz > 0.5 * dxy {
+            1
+        } else if a.z.max(b.z) < low {
+            2
+        } else {
+            0
+        };
+        let speed = [o.travel_speed, o.approach_speed, o.push_speed][kind];
+        let c = d.norm() / speed;
+        let (mut jt, mut jj) = (0.0, 0);
+        for (j, turn) in turned.iter_mut().enumerate() {
+            let t = (w[1].1[j] - w[0].1[j]).abs() / arm.arm.chain.joints[j].max_speed;
+            *turn += (w[1].1[j] - w[0].1[j]).abs();
+            if t > jt {
+                jt = t;
+                jj = j;
+            }
+        }
+        secs[kind] += w[1].0 - w[0].0;
+        cart[kind] += c;
+        if jt > c {
+            excess[jj][kind] += jt - c;
+        }
+    }
+    let real = m.duration();
+    let ex: Vec<String> =
+        (0..dof).map(|j| format!("j{} {:.1}/{:.1}/{:.1}", j + 1, excess[j][0], excess[j][1], excess[j][2])).collect();
+    let tu: Vec<String> = turned.iter().map(|t| format!("{t:.2}")).collect();
+    println!(
+        "WHY {k:3} real {real:5.2} est {est:5.2} over {:+5.2} | travel {:.2} (cart {:.2}) vert {:.2} (cart {:.2}) act {:.2} (cart {:.2}) | excess {} | turned [{}]",
+        real - est,
+        secs[0], cart[0], secs[1], cart[1], secs[2], cart[2],
+        ex.join(" "),
+        tu.join(",")
+    );
 }

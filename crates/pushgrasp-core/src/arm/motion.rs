@@ -157,18 +157,12 @@ fn step_motion_checking(
             let across = direction.y.atan2(direction.x) + PI / 2.0;
             let first = nearest_turn(across, yaw_now, PI);
             let (line, down, up) = push_line(arm, from, start, direction, *distance, first)?;
-            segments.extend(travel(
-                arm,
-                from,
-                down.last().expect("non-empty"),
-                opts.travel_speed,
-                opts.approach_speed,
-                None,
-                check_links,
-            ));
-            segments.push(Segment { q: reversed(&down), speed: opts.approach_speed });
-            segments.push(Segment { q: line, speed: opts.push_speed });
-            segments.push(Segment { q: up, speed: opts.approach_speed });
+            let after = [&down[..], &line[..], &up[..]];
+            let (way, turns) = travel(arm, from, &after, opts.travel_speed, opts.approach_speed, None, check_links);
+            segments.extend(way);
+            segments.push(Segment { q: reversed(&turned(&down, &turns)), speed: opts.approach_speed });
+            segments.push(Segment { q: turned(&line, &turns), speed: opts.push_speed });
+            segments.push(Segment { q: turned(&up, &turns), speed: opts.approach_speed });
         }
         Action::Grasp { object, from: pick, to: place } => {
             let (p, q) = (pick.point(), place.point());
@@ -188,26 +182,23 @@ fn step_motion_checking(
             let q_place = arm.joints_at(layer, &q, Some(yaw_place), None).ok_or_else(|| unreachable(&q, layer.z))?;
             let q_place = nearest_turns(arm, &q_place, up_pick.last().expect("non-empty"));
             let up_place = grasp_rise(arm, &q_place, &q, up_pick.last().expect("non-empty"), layer);
-            segments.extend(travel(
-                arm,
-                from,
-                up_pick.last().expect("non-empty"),
-                opts.travel_speed,
-                opts.approach_speed,
-                None,
-                check_links,
-            ));
+            let (way, turns) =
+                travel(arm, from, &[&up_pick[..]], opts.travel_speed, opts.approach_speed, None, check_links);
+            let up_pick = turned(&up_pick, &turns);
+            segments.extend(way);
             segments.push(Segment { q: reversed(&up_pick), speed: opts.approach_speed });
             segments.push(Segment { q: up_pick.clone(), speed: opts.approach_speed });
-            segments.extend(travel(
+            let (way, turns) = travel(
                 arm,
                 up_pick.last().expect("non-empty"),
-                up_place.last().expect("non-empty"),
+                &[&up_place[..]],
                 opts.travel_speed,
                 opts.approach_speed,
                 Some(layer.z),
                 check_links,
-            ));
+            );
+            segments.extend(way);
+            let up_place = turned(&up_place, &turns);
             segments.push(Segment { q: reversed(&up_place), speed: opts.approach_speed });
             segments.push(Segment { q: up_place, speed: opts.approach_speed });
         }
@@ -400,12 +391,79 @@ fn lift(arm: &ArmReach, q: &[Real], z0: Real, z1: Real, free_above: Real) -> Vec
 /// it are unchanged. The links were checked only after issue 21's sweep (a Cartesian line
 /// past the UR10's base flipped its shoulder and swung the upper arm through the table and
 /// a dozen cubes); a path whose links clear is the one chosen before.
+/// `b` is the last joints of `after[0]`, the motion that follows (an action's descent, act
+/// and rise, each starting where the last ends). Where a joint may turn whole turns (a UR's
+/// joints within +-2 pi, the TX90's wrist), `b` is taken on the turn nearest where the
+/// straight line from `a` arrives ([`whole_turns`]), so that travel does not end with a
+/// full revolution (the UR10's wrist, 2 s, and its first joint, a 6 m sweep of the tip,
+/// 5-7 s: docs/results/large3d.md, session 22); the turns are returned, for the caller to
+/// turn `after` by them.
 /// `carrying`: the height of the object the tool carries, if any.
 /// `check_links`: whether the links are checked (always, but in the twin test).
 fn travel(
     arm: &ArmReach,
     a: &[Real],
+    after: &[&[Vec<Real>]],
+    speed: Real,
+    approach: Real,
+    carrying: Option<Real>,
+    check_links: bool,
+) -> (Vec<Segment>, Vec<Real>) {
+    let b = after[0].last().expect("non-empty");
+    // The straight line to `b`'s pose: where it arrives decides `b`'s turns, and it is the
+    // first way tried (a pose's line does not depend on the turns of its joints).
+    let straight = line(arm, a, b);
+    let arrival = straight.as_ref().map_or(a, |q| &q[q.len().saturating_sub(2)]);
+    let turns = whole_turns(arm, arrival, after);
+    let b = &turned(std::slice::from_ref(b), &turns)[0];
+    let straight = straight.map(|mut q| {
+        *q.last_mut().expect("non-empty") = b.clone();
+        q
+    });
+    (travel_to(arm, a, b, straight, speed, approach, carrying, check_links), turns)
+}
+
+/// Of each joint's whole turns (multiples of 2 pi), the one that takes the last joints of
+/// `after[0]` nearest `near` while every joint vector of `after` stays within the joint's
+/// limits (else the next nearer its own turn; 0 where none fits).
+fn whole_turns(arm: &ArmReach, near: &[Real], after: &[&[Vec<Real>]]) -> Vec<Real> {
+    let tau = 2.0 * PI;
+    let b = after[0].last().expect("non-empty");
+    arm.arm
+        .chain
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(j, joint)| {
+            let (lo, hi) = after
+                .iter()
+                .flat_map(|q| q.iter())
+                .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), q| (lo.min(q[j]), hi.max(q[j])));
+            let mut k = ((near[j] - b[j]) / tau).round();
+            while k != 0.0 {
+                let s = k * tau;
+                if lo + s >= joint.lower && hi + s <= joint.upper {
+                    return s;
+                }
+                k -= k.signum();
+            }
+            0.0
+        })
+        .collect()
+}
+
+/// `q` with each joint turned by `turns`.
+fn turned(q: &[Vec<Real>], turns: &[Real]) -> Vec<Vec<Real>> {
+    q.iter().map(|x| x.iter().zip(turns).map(|(v, t)| v + t).collect()).collect()
+}
+
+/// [`travel`] to `b`, its straight line `straight` already found.
+#[allow(clippy::too_many_arguments)]
+fn travel_to(
+    arm: &ArmReach,
+    a: &[Real],
     b: &[Real],
+    straight: Option<Vec<Vec<Real>>>,
     speed: Real,
     approach: Real,
     carrying: Option<Real>,
@@ -432,8 +490,9 @@ fn travel(
             (ua, ub)
         };
         let (ea, eb) = (up_a.last().expect("non-empty"), up_b.last().expect("non-empty"));
+        let first = || if lift == 0.0 { straight.clone() } else { line(arm, ea, eb) };
         let ways: [&dyn Fn() -> Option<Vec<Vec<Real>>>; 3] =
-            [&|| line(arm, ea, eb), &|| Some(vec![ea.clone(), eb.clone()]), &|| arc(arm, ea, eb)];
+            [&first, &|| Some(vec![ea.clone(), eb.clone()]), &|| arc(arm, ea, eb)];
         for way in ways {
             let Some(q) = way() else { continue };
             // By how much the tip and the links clear their floors (negative: miss them);
@@ -893,6 +952,80 @@ mod tests {
             assert!(turned <= swept + PI, "{action:?}: joint 1 turned {turned:.2} rad for {swept:.2} of bearing");
             done += 1;
             from = m.end().to_vec();
+        }
+    }
+
+    /// The estimate (`duration.rs`: the tip's Cartesian path, travel no faster than joint 1
+    /// turns the bearing) against the joint path's seconds, on chains of random pushes and
+    /// grasps 0.35-0.95 m from the base of the UR10 (joints within +-2 pi), each from where
+    /// the last ended: every step whose first joint starts within pi of the middle of its
+    /// range (its short way round cannot meet a limit) takes at most 1.3x its estimate plus
+    /// 0.6 s (the worst measured: 1.3x plus 0.57 s). Catches travel that ends a whole turn of
+    /// a joint from where its line arrives: the UR10's wrist (2 s) or first joint (the tip
+    /// swept round the base, 5-7 s) of issue 21's loops (without `whole_turns`: 5.53 s
+    /// against an estimate of 3.21 s). Not the TX90: its first joint spans exactly one turn,
+    /// so some short ways meet its limit and travel goes the long way, which the estimate
+    /// does not see (docs/results/large3d.md, session 22).
+    #[test]
+    fn the_estimate_bounds_the_joint_paths() {
+        use crate::arm::{ArmReach, Heights, MapOptions};
+        use crate::duration::{action_seconds, Turn};
+        use crate::math::{Pose, Vector};
+        use crate::reach::Reachability;
+        use rand::{Rng, SeedableRng};
+        for (name, arm, heights) in [("ur10", ur10(), Heights { grasp: 0.05, push: 0.02, transit: 0.12 })] {
+            let home = Point::new(0.0, 0.6);
+            let reach = ArmReach::new(arm, heights, home, &MapOptions::default());
+            let base = Point::new(0.0, -0.1);
+            let turn = Turn { base, speed: reach.arm.chain.joints[0].max_speed };
+            let j1 = &reach.arm.chain.joints[0];
+            let mid = (j1.lower + j1.upper) / 2.0;
+            let opts = MotionOptions::default();
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+            let mut from = home_joints(&reach, &home).expect("home");
+            let (mut judged, mut worst) = (0, 0.0 as Real);
+            for _ in 0..400 {
+                if judged >= 30 {
+                    break;
+                }
+                let mut point = || {
+                    let (r, b) = (rng.gen_range(0.35..0.95), rng.gen_range(-PI..PI));
+                    base + Vector::new(r * b.cos(), r * b.sin())
+                };
+                let (p, q) = (point(), point());
+                if !reach.reach(&p) || !reach.reach(&q) {
+                    continue;
+                }
+                let action = if rng.gen_bool(0.5) {
+                    let d = Vector::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)).normalize();
+                    let Some((_, end)) = reach.range(&p, &d) else { continue };
+                    if end < 0.05 {
+                        continue;
+                    }
+                    Action::Push { start: p, direction: d, distance: end.min(0.4) }
+                } else {
+                    Action::Grasp {
+                        object: 0,
+                        from: Pose::new(p.x, p.y, 0.0),
+                        to: Pose::new(q.x, q.y, rng.gen_range(-PI..PI)),
+                    }
+                };
+                let Ok(m) = step_motion(&reach, &from, &action, &opts) else { continue };
+                let tip = reach.arm.tip(&from).point;
+                let est = action_seconds(&action, &Point::new(tip.x, tip.y), Some(&reach.heights), Some(&turn), &opts);
+                if (from[0] - mid).abs() <= PI {
+                    judged += 1;
+                    worst = worst.max(m.duration() - 1.3 * est);
+                    assert!(
+                        m.duration() <= 1.3 * est + 0.6,
+                        "{name}: {action:?}: {:.2} s against an estimate of {est:.2} s",
+                        m.duration()
+                    );
+                }
+                from = m.end().to_vec();
+            }
+            eprintln!("{name}: {judged} steps judged, worst excess over 1.3x {worst:.2} s");
+            assert!(judged >= 30, "{name}: only {judged} steps judged");
         }
     }
 
