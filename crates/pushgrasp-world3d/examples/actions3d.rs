@@ -7,7 +7,7 @@
 //! from its assigned region and inside the reach. Then the totals per kind.
 //! `RATE=time` rates by time, `H=k` sets the horizon, `MARGIN=plain` keeps `plan`'s margins,
 //! `KAPPA=m` sets `PlanOptions::per_misplaced`, `RERANK=k` `PlanOptions::motion_rerank`,
-//! `REFILL=1` `PlanOptions::refill_runners_up`; `DUMP=k` prints step k's joint waypoints (in
+//! `REFILL=1` `PlanOptions::refill_runners_up`, `GRASPS=1` grasps alone; `DUMP=k` prints step k's joint waypoints (in
 //! 2D from where the last path ended); `CANDS=k,l,..` every candidate of steps k, l, ..
 //! and the whole runner-up pool, which the margins refused; `WHY=1` per step where its
 //! joint path spends its seconds against the estimate (per kind of motion, the slowest
@@ -50,6 +50,7 @@ fn main() {
         per_misplaced: std::env::var("KAPPA").map_or(0.0, |v| v.parse().unwrap()),
         motion_rerank: std::env::var("RERANK").map_or(0, |v| v.parse().unwrap()),
         refill_runners_up: std::env::var("REFILL").is_ok(),
+        grasp_only: std::env::var("GRASPS").is_ok(),
         ..d
     };
     let motion = opts.motion;

@@ -261,23 +261,43 @@ fn push_line(
         Some((h, found)) if h >= floor(arm, None) => return Ok(found),
         Some(_) => {}
     }
-    let mut nearest: Option<(Real, Found)> = None;
+    let mut branches = Branches { high, nearest: None, highest: best };
     for &yaw in &yaws {
         let t = Target { point: Point3r::new(start.x, start.y, arm.push.z), yaw: Some(yaw) };
         for seed in arm.arm.seeds(BRANCH_SEEDS) {
             let Some(q0) = arm.arm.solve(&t, &seed, 200) else { continue };
             let Some((h, found)) = rises(follow(arm, start, direction, distance, yaw, q0)) else { continue };
-            if h >= high {
-                let d = joint_seconds(arm, from, found.1.last().expect("non-empty"));
-                if nearest.as_ref().is_none_or(|(n, _)| d < *n) {
-                    nearest = Some((d, found));
-                }
-            } else if best.as_ref().is_none_or(|(b, _)| h > *b + 1e-6) {
-                best = Some((h, found));
-            }
+            branches.offer(h, |f: &Found| joint_seconds(arm, from, f.1.last().expect("non-empty")), found);
         }
     }
-    Ok(nearest.or(best).expect("the map's branch was found").1)
+    Ok(branches.pick().expect("the map's branch was found"))
+}
+
+/// Another IK branch's way up, chosen among those found: the nearest (least `apart`) of
+/// those that rise to `high`, else the highest (by more than 1e-6 over the last).
+struct Branches<T> {
+    high: Real,
+    nearest: Option<(Real, T)>,
+    highest: Option<(Real, T)>,
+}
+
+impl<T> Branches<T> {
+    /// One branch rising to `h`.
+    fn offer(&mut self, h: Real, apart: impl Fn(&T) -> Real, found: T) {
+        if h >= self.high {
+            let d = apart(&found);
+            if self.nearest.as_ref().is_none_or(|(n, _)| d < *n) {
+                self.nearest = Some((d, found));
+            }
+        } else if self.highest.as_ref().is_none_or(|(b, _)| h > *b + 1e-6) {
+            self.highest = Some((h, found));
+        }
+    }
+
+    /// The nearest that rises to `high`, else the highest.
+    fn pick(self) -> Option<T> {
+        self.nearest.or(self.highest).map(|f| f.1)
+    }
 }
 
 /// The seconds the slowest joint needs from `a` to `b` at full speed.
@@ -322,7 +342,12 @@ fn wrap(a: Real) -> Real {
 
 /// Of `a + k period`, the one nearest `near`.
 fn nearest_turn(a: Real, near: Real, period: Real) -> Real {
-    a + ((near - a) / period).round() * period
+    a + periods(a, near, period) * period
+}
+
+/// The `k` of [`nearest_turn`].
+fn periods(a: Real, near: Real, period: Real) -> Real {
+    ((near - a) / period).round()
 }
 
 /// `q` with its first joint turned by whole turns (2 pi, the same pose) to the angle
@@ -332,7 +357,7 @@ fn nearest_turn(a: Real, near: Real, period: Real) -> Real {
 fn nearest_turns(arm: &ArmReach, q: &[Real], near: &[Real]) -> Vec<Real> {
     let tau = 2.0 * PI;
     let j = &arm.arm.chain.joints[0];
-    let k = ((near[0] - q[0]) / tau).round();
+    let k = periods(q[0], near[0], tau);
     let mut out = q.to_vec();
     // The nearest turn, or failing the limits the next towards `q`'s own.
     if let Some(y) = [k, k - k.signum()].into_iter().map(|k| q[0] + k * tau).find(|y| *y >= j.lower && *y <= j.upper) {
@@ -622,21 +647,13 @@ fn grasp_rise(arm: &ArmReach, q: &[Real], x: &Point, near: &[Real], layer: &Laye
         r.last().expect("non-empty").iter().zip(near).map(|(a, b)| (a - b).abs()).fold(0.0, Real::max)
     };
     let t = Target { point: Point3r::new(x.x, x.y, layer.z), yaw: Some(arm.arm.tip(q).yaw()) };
-    let mut highest = first;
-    let mut nearest: Option<(Real, Vec<Vec<Real>>)> = None;
+    let mut branches = Branches { high, nearest: None, highest: Some((top(&first), first)) };
     for seed in arm.arm.seeds(BRANCH_SEEDS) {
         let Some(b) = arm.arm.solve(&t, &seed, 200) else { continue };
         let r = rise(arm, &b, layer);
-        if top(&r) >= high {
-            let d = apart(&r);
-            if nearest.as_ref().is_none_or(|(n, _)| d < *n) {
-                nearest = Some((d, r));
-            }
-        } else if top(&r) > top(&highest) + 1e-6 {
-            highest = r;
-        }
+        branches.offer(top(&r), |r: &Vec<Vec<Real>>| apart(r), r);
     }
-    nearest.map_or(highest, |(_, r)| r)
+    branches.pick().expect("the first rise is a branch")
 }
 
 /// Spread seeds tried for another IK branch at a grasp the arm cannot rise from.
