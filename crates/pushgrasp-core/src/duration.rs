@@ -10,7 +10,8 @@
 //! between `transit_z` and `push_z` or the grasped object's height. An annulus has no heights, so its path is
 //! the planar one. Each segment takes its length at the tip's speed limit, ramped up and
 //! down as `motion.rs` ramps it, travel no faster than the arm's first joint turns it about
-//! the base. Where the arm's joint path is that path at those limits
+//! the base, and along the arc about the base where the straight line passes where the arm
+//! does not reach (as `motion.rs` travels there). Where the arm's joint path is that path at those limits
 //! the estimate is its duration exactly. It is not always: other joints' speed limits (a
 //! wrist turning, travel interpolated in joint space) make the real step longer, and where the
 //! arm cannot rise straight up to `transit_z` (near its base) `motion.rs` rises less and
@@ -40,33 +41,59 @@ pub(crate) fn segment_seconds(length: Real, speed: Real, ramp: Real) -> Real {
 /// The arm's first joint, which turns it about the vertical axis through `base`: travel
 /// past the base is as fast as it turns (`motion.rs` times every interval by its slowest
 /// joint).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Turn {
+#[derive(Clone, Copy)]
+pub(crate) struct Turn<'a> {
     /// Where the axis meets the table.
     pub base: Point,
     /// The joint's top speed (rad/s).
     pub speed: Real,
+    /// Where the arm reaches (its map at the grasp height): a straight line of travel whose
+    /// point nearest the base it does not reach cannot be followed, and `motion.rs` travels
+    /// along the arc about the base instead (a TX90 grasp across its base: the tip 3.2 m
+    /// for 1.9 m of transit, 1 s over the line's estimate; docs/results/large3d.md,
+    /// session 22).
+    pub reached: Option<&'a crate::arm::Layer>,
 }
 
-/// Seconds of travel along the straight line from `a` to `b` at top speed `speed`, each
-/// piece of it no faster than `turn` turns its bearing about the base (the UR10's first
-/// joint, 2.09 rad/s, limits 1 m/s travel within 0.48 m of its base), then ramped as one
-/// segment.
+/// Seconds of travel along the straight line from `a` to `b` (or the arc about the base,
+/// where the line's point nearest it is not reached: [`Turn::reached`]) at top speed
+/// `speed`, each piece of it no faster than `turn` turns its bearing about the base (the
+/// UR10's first joint, 2.09 rad/s, limits 1 m/s travel within 0.48 m of its base), then
+/// ramped as one segment.
 fn travel_seconds(a: &Point, b: &Point, speed: Real, ramp: Real, turn: Option<&Turn>) -> Real {
     let length = (b - a).norm();
     let Some(turn) = turn else { return segment_seconds(length, speed, ramp) };
-    let n = (length / TURN_STEP).ceil().max(1.0) as usize;
-    let bearing = |f: Real| {
-        let p = a + (b - a) * f - turn.base;
+    let (ra, rb) = (a - turn.base, b - turn.base);
+    let (ba, bb) = (ra.y.atan2(ra.x), rb.y.atan2(rb.x));
+    let sweep = crate::arm::reachability::wrap_angle(bb - ba);
+    // The line's point nearest the base, unreached: the arc (radius and bearing evenly,
+    // the bearing the short way), as `motion.rs`'s `arc`.
+    let t = if length > 0.0 { ((turn.base - a).dot(&(b - a)) / (length * length)).clamp(0.0, 1.0) } else { 0.0 };
+    let around = turn.reached.is_some_and(|l| !l.reach(&(a + (b - a) * t)));
+    let at = |f: Real| -> Point {
+        if around {
+            let (r, bearing) = (ra.norm() + (rb.norm() - ra.norm()) * f, ba + sweep * f);
+            turn.base + crate::math::Vector::new(r * bearing.cos(), r * bearing.sin())
+        } else {
+            a + (b - a) * f
+        }
+    };
+    let path = if around { (rb.norm() - ra.norm()).abs().max(ra.norm().max(rb.norm()) * sweep.abs()) } else { length };
+    let n = (path / TURN_STEP).ceil().max(1.0) as usize;
+    let points: Vec<Point> = (0..=n).map(|k| at(k as Real / n as Real)).collect();
+    let bearing = |p: &Point| {
+        let p = p - turn.base;
         p.y.atan2(p.x)
     };
-    // Each piece's bearing at its ends: each inner point's once.
-    let bearings: Vec<Real> = (0..=n).map(|k| bearing(k as Real / n as Real)).collect();
+    // Each piece's length and bearing at its ends: each inner point's once.
+    let bearings: Vec<Real> = points.iter().map(bearing).collect();
     let full: Real = bearings
         .windows(2)
-        .map(|w| {
+        .zip(points.windows(2))
+        .map(|(w, p)| {
             let swept = crate::arm::reachability::wrap_angle(w[1] - w[0]).abs();
-            (length / n as Real / speed).max(swept / turn.speed)
+            let piece = if around { (p[1] - p[0]).norm() } else { length / n as Real };
+            (piece / speed).max(swept / turn.speed)
         })
         .sum();
     // `segment_seconds` of the length the top speed covers in that time.
@@ -110,7 +137,11 @@ pub fn seconds_in(scene: &State, action: &Action, ee: &Point, opts: &MotionOptio
         Action::Grasp { object, .. } => Heights { grasp: scene.height(*object), ..a.heights },
         Action::Push { .. } => a.heights,
     });
-    let turn = arm.map(|a| Turn { base: scene.reach().base(), speed: a.arm.chain.joints[0].max_speed });
+    let turn = arm.map(|a| Turn {
+        base: scene.reach().base(),
+        speed: a.arm.chain.joints[0].max_speed,
+        reached: Some(&a.grasp),
+    });
     action_seconds(action, ee, heights.as_ref(), turn.as_ref(), opts)
 }
 
@@ -139,7 +170,7 @@ mod tests {
         // turns it by pi - 2 atan(0.1) = 2.94 rad, most of it near the base, so it takes
         // longer than the 2 m line alone (2.1 s), yet no less than the turn (1.47 s) and the
         // line's ends far from the base.
-        let turn = Turn { base: Point::origin(), speed: 2.0 };
+        let turn = Turn { base: Point::origin(), speed: 2.0, reached: None };
         let (a, b) = (Point::new(-1.0, 0.1), Point::new(1.0, 0.1));
         let slow = travel_seconds(&a, &b, 1.0, 0.1, Some(&turn));
         assert!(slow > 2.1 + 0.2 && slow < 2.1 + 1.47, "{slow}");

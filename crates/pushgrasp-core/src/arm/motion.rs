@@ -994,7 +994,7 @@ mod tests {
             let home = Point::new(0.0, 0.6);
             let reach = ArmReach::new(arm, heights, home, &MapOptions::default());
             let base = Point::new(0.0, -0.1);
-            let turn = Turn { base, speed: reach.arm.chain.joints[0].max_speed };
+            let turn = Turn { base, speed: reach.arm.chain.joints[0].max_speed, reached: Some(&reach.grasp) };
             let j1 = &reach.arm.chain.joints[0];
             let mid = (j1.lower + j1.upper) / 2.0;
             let opts = MotionOptions::default();
@@ -1044,6 +1044,65 @@ mod tests {
             eprintln!("{name}: {judged} steps judged, worst excess over 1.3x {worst:.2} s");
             assert!(judged >= 30, "{name}: only {judged} steps judged");
         }
+    }
+
+    /// The estimate of grasps whose travel passes the TX90's base (the straight line within
+    /// 0.1 m of its axis, where the arm does not reach): `motion.rs` travels along the arc
+    /// about the base, and so does the estimate. Judged where joint 1 goes the short way
+    /// round (its one turn's limits can force the long way, which the estimate does not
+    /// see): each step's joint path within 0.3 s + 10% of its estimate. Catches an estimate
+    /// that times such travel along the straight line (up to 1 s short a grasp).
+    #[test]
+    fn the_estimate_follows_travel_round_the_base() {
+        use crate::arm::{ArmReach, Heights, MapOptions};
+        use crate::duration::{action_seconds, Turn};
+        use crate::math::{Pose, Vector};
+        use crate::reach::Reachability;
+        use rand::{Rng, SeedableRng};
+        let arm = crate::arm::Arm::new(crate::arm::Chain::tx90(), [0.0, -0.1], 0.0, 0.0, 0.15);
+        let heights = Heights { grasp: 0.02, push: 0.01, transit: 0.12 };
+        let home = Point::new(0.0, 0.5);
+        let reach = ArmReach::new(arm, heights, home, &MapOptions::default());
+        let base = Point::new(0.0, -0.1);
+        let turn = Turn { base, speed: reach.arm.chain.joints[0].max_speed, reached: Some(&reach.grasp) };
+        let bearing = |p: &Point| (p.y - base.y).atan2(p.x - base.x);
+        let opts = MotionOptions::default();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let (mut judged, mut worst, mut worst_line) = (0, 0.0 as Real, 0.0 as Real);
+        for _ in 0..2000 {
+            if judged >= 12 {
+                break;
+            }
+            let (r, b) = (rng.gen_range(0.4..0.8), rng.gen_range(-PI..PI));
+            let p = base + Vector::new(r * b.cos(), r * b.sin());
+            let (r, b) = (rng.gen_range(0.4..0.8), b + PI + rng.gen_range(-0.15..0.15));
+            let q = base + Vector::new(r * b.cos(), r * b.sin());
+            if !reach.reach(&p) || !reach.reach(&q) {
+                continue;
+            }
+            // From above home, the step's travel to the pick and its carry.
+            let from = home_joints(&reach, &home).expect("home");
+            let action = Action::Grasp { object: 0, from: Pose::new(p.x, p.y, 0.0), to: Pose::new(q.x, q.y, 0.0) };
+            let Ok(m) = step_motion(&reach, &from, &action, &opts) else { continue };
+            let swept = wrap(bearing(&p) - bearing(&home)).abs() + wrap(bearing(&q) - bearing(&p)).abs();
+            let turned: Real = m.waypoints.windows(2).map(|w| (w[1].1[0] - w[0].1[0]).abs()).sum();
+            if turned > swept + 0.5 {
+                continue;
+            }
+            let est = action_seconds(&action, &home, Some(&reach.heights), Some(&turn), &opts);
+            let line =
+                action_seconds(&action, &home, Some(&reach.heights), Some(&Turn { reached: None, ..turn }), &opts);
+            judged += 1;
+            worst = worst.max((m.duration() - est).abs() / (0.3 + 0.1 * est));
+            worst_line = worst_line.max((m.duration() - line).abs() / (0.3 + 0.1 * line));
+            assert!(
+                (m.duration() - est).abs() <= 0.3 + 0.1 * est,
+                "{action:?}: {:.2} s against an estimate of {est:.2} s (the line's {line:.2} s)",
+                m.duration()
+            );
+        }
+        eprintln!("{judged} judged, worst {worst:.2} of the bound, the line's {worst_line:.2}");
+        assert!(judged >= 12, "only {judged} grasps across the base judged");
     }
 
     #[test]
