@@ -65,6 +65,8 @@ pub struct Memo {
     generation: AtomicUsize,
     /// Set from another thread to stop a search under way (see [`Memo::stop_flag`]).
     stop: Arc<AtomicBool>,
+    /// The decisions of a repack's play-out (`planner::fallback`), kept by state.
+    repack: crate::repack_memo::RepackMemo,
 }
 
 impl Memo {
@@ -108,8 +110,13 @@ impl Memo {
         self.stop.clone()
     }
 
-    fn stopped(&self) -> bool {
+    pub(crate) fn stopped(&self) -> bool {
         self.stop.load(Ordering::Relaxed)
+    }
+
+    /// The decisions of repack play-outs already played in this run.
+    pub(crate) fn repack(&self) -> &crate::repack_memo::RepackMemo {
+        &self.repack
     }
 
     /// Starts a new search: forgets what the previous search did not touch.

@@ -129,6 +129,7 @@ mod push;
 mod reach;
 mod rearrange;
 mod rearrangement;
+mod repack_memo;
 mod scene;
 mod scene_cache;
 mod separate;

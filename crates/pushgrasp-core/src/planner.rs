@@ -19,7 +19,7 @@ use crate::arm::motion::{home_joints, step_motion};
 use crate::cost::{is_sorted, Cost};
 use crate::grasp::plan_grasps;
 use crate::horizon::Memo;
-use crate::math::{Point, Real};
+use crate::math::{Point, Pose, Real};
 use crate::outcome::{best, played, strands_parked};
 use crate::placement::FallbackCaps;
 use crate::plan::{Action, Plan, Status, Step};
@@ -88,6 +88,13 @@ pub(crate) fn decide_with(
     memo: &Memo,
     joints: Option<&[Real]>,
 ) -> Result<(Outcome, bool), NoAction> {
+    // On an accepted repack's way the plan's decision is its play-out's (`repack_memo.rs`);
+    // with the arm's joints known it may differ (a choice without a joint path is dropped).
+    if joints.is_none() {
+        if let Some(o) = memo.repack().accepted(&crate::repack_memo::state_key(scene, ee)) {
+            return Ok((o, false));
+        }
+    }
     decide_inner(scene, ee, opts, sim, memo, Allowed::ALL, joints)
 }
 
@@ -228,6 +235,13 @@ fn executable(scene: &State, action: &Action, opts: &PlanOptions, joints: Option
     }
 }
 
+/// The state a fallback move leaves (`object` set down at `to`) and where the arm is then.
+fn after_move(scene: &State, object: usize, to: Pose) -> (State, Point) {
+    let mut state = scene.clone();
+    state.set_pose(object, to);
+    (state, Action::Grasp { object, from: scene.pose(object), to }.end())
+}
+
 /// A fallback move as an outcome.
 fn room_outcome(scene: &State, ee: &Point, opts: &PlanOptions, m: &crate::placement::RoomMove) -> Outcome {
     let action = Action::Grasp { object: m.object, from: scene.pose(m.object), to: m.to };
@@ -282,10 +296,8 @@ fn fallback(
     let eps = crate::cost::progress_eps(j0);
     let steps = caps.play_out(scene.regions().len());
     for (object, to) in park_candidates(scene, cost, &opts.grasp.placement, caps) {
-        let mut state = scene.clone();
-        state.set_pose(object, to);
+        let (mut state, mut here) = after_move(scene, object, to);
         let first = RoomMove { object, to, region: None, cost_after: crate::cost::cost(&state) };
-        let mut here = to.point();
         for _ in 0..steps {
             let j = crate::cost::cost(&state);
             if j < j0 - eps || (j <= j0 && potential(&state, gap) < v0) {
@@ -308,9 +320,7 @@ fn fallback(
         return None;
     }
     for m in crate::placement::shift_candidates(scene, cost, gap, caps.shift_moves) {
-        let mut state = scene.clone();
-        state.set_pose(m.object, m.to);
-        let here = Action::Grasp { object: m.object, from: scene.pose(m.object), to: m.to }.end();
+        let (mut state, here) = after_move(scene, m.object, m.to);
         let look = Allowed { park: true, shift: false, repack: Repack::Off };
         let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, look, None) else {
             continue;
@@ -333,20 +343,25 @@ fn fallback(
     // of this repack (its key), until J is below every J on the way (by the progress
     // threshold). Each of those, checked, would take the same move: its play-out is this
     // one's tail, which ends below its own J (so the plan follows this continuation).
-    let mut state = scene.clone();
-    state.set_pose(m.object, m.to);
-    let mut here = Action::Grasp { object: m.object, from: scene.pose(m.object), to: m.to }.end();
+    // Each decision of it is kept in the memo (`repack_memo.rs`), and once it is accepted
+    // those on its way answer the plan's decisions there, instead of playing them again.
+    let (mut state, mut here) = after_move(scene, m.object, m.to);
     let on = Allowed { park: true, shift: true, repack: Repack::Continue(key) };
+    // A time budget or a stop flag cuts a search short: such a decision is not kept.
+    let pure = || opts.horizon <= 1 || (opts.time_budget.is_none() && !memo.stopped());
+    let mut way = Vec::new();
     let mut least = j0;
     for _ in 0..caps.repack_play_out(scene.objects().len(), scene.regions().len()) {
         let j = crate::cost::cost(&state);
         if j < least - crate::cost::progress_eps(least) {
+            memo.repack().accept(key, &way);
             return Some(room_outcome(scene, ee, opts, &m));
         }
         least = least.min(j);
-        let Ok((o, _)) = decide_inner(&state, &here, opts, sim, memo, on, None) else {
-            return None;
-        };
+        let at = crate::repack_memo::state_key(&state, &here);
+        let decide = || decide_inner(&state, &here, opts, sim, memo, on, None).ok().map(|(o, _)| o);
+        let o = memo.repack().decision(key, &at, decide, pure)?;
+        way.push(at);
         state.set_poses(&o.state);
         here = o.action.end();
     }

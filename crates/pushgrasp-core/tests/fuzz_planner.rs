@@ -4,7 +4,7 @@
 //! over two tests), `PUSHGRASP_FUZZ_SEED` the first seed; `pushgrasp fuzz` runs it long.
 
 use pushgrasp_core::{KinematicModel, Status};
-use pushgrasp_testkit::fuzz::{run, STUCK_SEEDS, STUCK_SEEDS_BELOW};
+use pushgrasp_testkit::fuzz::{case, run, STUCK_SEEDS, STUCK_SEEDS_BELOW};
 
 fn env(name: &str, default: u64) -> u64 {
     std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
@@ -112,6 +112,28 @@ fn repack_cases_once_stuck_solve() {
     for seed in [3081, 3881, 6250, 6609, 7570, 14502] {
         let status = run(seed, 10, &KinematicModel, false).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(status, Status::Solved, "seed {seed}");
+    }
+}
+
+/// The repack's memo (`repack_memo.rs`: a play-out's decisions kept by state, and an
+/// accepted play-out's answering the plan's own decisions on its way) changes no decision:
+/// through seed 7570's repack, a fresh `decide` (an empty memo) at every step's state, from
+/// where the last step ended, gives the step's action and poses bit for bit. Catches a memo
+/// keyed without the end effector or the repack's key, and decisions answered from a
+/// play-out that was not accepted or from states beyond its way.
+#[test]
+fn the_repack_memo_changes_no_decision() {
+    let c = case(7570, 10);
+    let plan = pushgrasp_core::plan(&c.scene, &c.opts, &KinematicModel);
+    assert_eq!(plan.status, Status::Solved);
+    let (mut state, mut ee) = (c.scene.clone(), c.scene.home());
+    for (k, step) in plan.steps.iter().enumerate() {
+        let (fresh, _) = pushgrasp_core::decide(&state, &ee, &c.opts, &KinematicModel).expect("an action");
+        assert_eq!(fresh.action, step.action, "step {k}");
+        let bits = |poses: &[pushgrasp_core::Pose]| poses.iter().flat_map(|p| p.bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&fresh.state), bits(&step.state), "step {k}");
+        state.set_poses(&step.state);
+        ee = step.action.end();
     }
 }
 

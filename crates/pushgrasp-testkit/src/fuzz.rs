@@ -15,13 +15,15 @@ use std::f64::consts::{PI, TAU};
 
 /// One fuzz case: a valid scene and the options to plan it with.
 #[derive(Clone, Debug)]
-pub(crate) struct Case {
+pub struct Case {
+    /// The scene, in its first state.
     pub scene: State,
+    /// The options [`run`] plans it with.
     pub opts: PlanOptions,
 }
 
 /// The case of `seed`, with at most `max_n` objects.
-pub(crate) fn case(seed: u64, max_n: usize) -> Case {
+pub fn case(seed: u64, max_n: usize) -> Case {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let scene = loop {
         if let Some(s) = scene(&mut rng, max_n.max(1)) {

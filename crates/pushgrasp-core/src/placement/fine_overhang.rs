@@ -85,19 +85,30 @@ pub(crate) fn free_poses(
     also: Option<&ConvexPolygon>,
     most: usize,
 ) -> Vec<Pose> {
+    scan_turns(positions, theta0, most, |_, pose| {
+        let hits = obstacles.touching(shape, pose, gap, ignore.len() + 1);
+        !hits.iter().any(|h| !ignore.contains(h))
+            && !also.is_some_and(|o| shape.transformed(&pose.isometry()).closer_than(o, gap))
+    })
+}
+
+/// Up to `most` poses at `positions` (in order) that `free` takes, each position's first of
+/// [`FULL_TURNS`] orientations from `theta0`; `free` is told the pose's index in the scan
+/// (position by position, then orientation), so that a caller can keep what it learns.
+pub(crate) fn scan_turns(
+    positions: &[Point],
+    theta0: Real,
+    most: usize,
+    mut free: impl FnMut(usize, &Pose) -> bool,
+) -> Vec<Pose> {
     let mut out = Vec::new();
-    for p in positions {
+    for (n, p) in positions.iter().enumerate() {
         for k in 0..FULL_TURNS {
             let pose = Pose::new(p.x, p.y, theta0 + k as Real * std::f64::consts::TAU / FULL_TURNS as Real);
-            let hits = obstacles.touching(shape, &pose, gap, ignore.len() + 1);
-            if hits.iter().any(|h| !ignore.contains(h)) {
-                continue;
+            if free(n * FULL_TURNS + k, &pose) {
+                out.push(pose);
+                break;
             }
-            if also.is_some_and(|o| shape.transformed(&pose.isometry()).closer_than(o, gap)) {
-                continue;
-            }
-            out.push(pose);
-            break;
         }
         if out.len() >= most {
             break;

@@ -5,11 +5,12 @@
 //! small objects scattered so that the one large object still to come fits nowhere, at
 //! any pose, beside them as they lie; moved once, one of them leaves room.
 
-use super::fine_overhang::{clearances, free_poses, positions};
+use super::fine_overhang::{clearances, free_poses, positions, scan_turns, FULL_TURNS};
 use super::make_room::RoomMove;
 use crate::cost::Cost;
 use crate::math::{Pose, Real};
 use crate::obstacles::Obstacles;
+use crate::polygon::ConvexPolygon;
 use crate::scene::State;
 
 /// Candidate first moves of a two-move, at most `most`: object m, in place (share 0) and
@@ -36,10 +37,13 @@ pub(crate) fn shift_candidates(scene: &State, cost: &Cost, gap: Real, most: usiz
             let reach = 2.0 * shape.bounding_radius();
             let movable =
                 (0..n).filter(|&m| m != i && cost.share(m) <= 0.0 && region.distance_to(&scene.placed(m)) < reach + g);
+            let mut blockers = Blockers::new(&obstacles, shape, g, i, at.len());
             for m in movable {
                 let m_shape = &scene.shapes()[scene.objects()[m].shape];
                 let m_at: Vec<_> = positions(scene, cost.region[m], &scene.pose(m).point());
-                for to_i in free_poses(&obstacles, shape, scene.pose(i).theta, &at, g, &[i, m], None, 2) {
+                // i's poses clear of every object but i and m (`free_poses` ignoring both).
+                let free_i = scan_turns(&at, scene.pose(i).theta, 2, |k, pose| blockers.only(k, pose, m));
+                for to_i in free_i {
                     let placed_i = shape.transformed(&to_i.isometry());
                     let theta = scene.pose(m).theta;
                     let Some(to) = free_poses(&obstacles, m_shape, theta, &m_at, g, &[m], Some(&placed_i), 1).pop()
@@ -64,6 +68,34 @@ pub(crate) fn shift_candidates(scene: &State, cost: &Cost, gap: Real, most: usiz
         }
     }
     out
+}
+
+/// What blocks each pose of a misplaced object i's scan (by its index in [`scan_turns`]),
+/// found when first asked and kept for every object m the two-move tries beside i: a pose
+/// is free of all but i and m when the objects `touching` finds there, i left out, are
+/// none or m alone (three hits at most, as `free_poses` ignoring i and m asks for, so the
+/// same ones).
+struct Blockers<'a> {
+    obstacles: &'a Obstacles,
+    shape: &'a ConvexPolygon,
+    gap: Real,
+    i: usize,
+    /// Per pose: `None` not yet looked at, else the blockers but i (up to two).
+    seen: Vec<Option<Vec<usize>>>,
+}
+
+impl<'a> Blockers<'a> {
+    fn new(obstacles: &'a Obstacles, shape: &'a ConvexPolygon, gap: Real, i: usize, positions: usize) -> Self {
+        Blockers { obstacles, shape, gap, i, seen: vec![None; positions * FULL_TURNS] }
+    }
+
+    /// Whether pose `k` of the scan (`pose`) is blocked by nothing but i and m.
+    fn only(&mut self, k: usize, pose: &Pose, m: usize) -> bool {
+        let (obstacles, shape, gap, i) = (self.obstacles, self.shape, self.gap, self.i);
+        let others = self.seen[k]
+            .get_or_insert_with(|| obstacles.touching(shape, pose, gap, 3).into_iter().filter(|&h| h != i).collect());
+        others.iter().all(|&h| h == m)
+    }
 }
 
 fn same(a: &Pose, b: &Pose) -> bool {
