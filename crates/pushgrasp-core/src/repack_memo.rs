@@ -94,3 +94,58 @@ impl RepackMemo {
         entries.1.get(at).filter(|e| e.accepted).and_then(|e| e.decided.clone())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::Action;
+
+    /// One box in a square, and a decision that sets it down at `x`.
+    fn scene() -> State {
+        crate::scene::boxes_scene(
+            0.05,
+            &[[0.6, 0.0, 0.0]],
+            vec![[0.5, -0.25], [1.0, -0.25], [1.0, 0.25], [0.5, 0.25]],
+            [0.1, 2.0],
+        )
+    }
+
+    fn set_down(scene: &State, x: f64) -> Outcome {
+        let to = Pose::new(x, 0.0, 0.0);
+        let action = Action::Grasp { object: 0, from: scene.pose(0), to };
+        Outcome { action, state: vec![to], cost_after: 0.0, transit: 0.0, seconds: 0.0, region: None }
+    }
+
+    fn x(o: &Option<Outcome>) -> Option<f64> {
+        o.as_ref().map(|o| o.state[0].x)
+    }
+
+    /// A kept decision is returned without deciding again, by its repack's key, the state
+    /// and where the arm is, bit for bit; one that is not pure is not kept; only an accepted
+    /// way's decisions answer the plan, and another repack's key forgets the last one's.
+    /// Catches a key without the end effector or the repack, `pure` not read, `accepted`
+    /// answering what no accepted play-out passed through, and two repacks' entries mixed.
+    #[test]
+    fn decisions_are_kept_by_state_and_repack_and_answer_only_on_an_accepted_way() {
+        let (s, memo) = (scene(), RepackMemo::default());
+        let (a, b) = (state_key(&s, &Point::new(0.0, 0.0)), state_key(&s, &Point::new(0.0, 1e-12)));
+        let never = || -> Option<Outcome> { panic!("decided again") };
+        assert_eq!(x(&memo.decision(7, &a, || Some(set_down(&s, 0.7)), || true)), Some(0.7));
+        assert_eq!(x(&memo.decision(7, &a, never, || true)), Some(0.7));
+        // Another end effector position is another state; a decision a stop cut short is not kept.
+        assert_eq!(x(&memo.decision(7, &b, || Some(set_down(&s, 0.8)), || false)), Some(0.8));
+        assert_eq!(x(&memo.decision(7, &b, || Some(set_down(&s, 0.9)), || true)), Some(0.9));
+        // Kept but not on an accepted way: not the plan's answer.
+        assert!(memo.accepted(&a).is_none() && memo.accepted(&b).is_none());
+        memo.accept(7, std::slice::from_ref(&a));
+        assert_eq!(x(&memo.accepted(&a)), Some(0.7));
+        assert!(memo.accepted(&b).is_none(), "b is off the accepted way");
+        // Accepting under another key marks nothing; a decision of another repack forgets
+        // the last one's, accepted or not.
+        memo.accept(8, std::slice::from_ref(&b));
+        assert!(memo.accepted(&b).is_none());
+        assert_eq!(x(&memo.decision(8, &a, || Some(set_down(&s, 0.6)), || true)), Some(0.6));
+        assert!(memo.accepted(&a).is_none());
+        assert_eq!(x(&memo.decision(8, &b, || Some(set_down(&s, 0.5)), || true)), Some(0.5), "7's entries forgotten");
+    }
+}
