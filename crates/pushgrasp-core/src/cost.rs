@@ -1,7 +1,7 @@
 //! The sorting cost J (paper Eq. cost, notes 1-4): per category, an optimal
 //! capacity-respecting assignment of objects to regions, summing point-to-region distances.
 
-use crate::math::Real;
+use crate::math::{Pose, Real};
 use crate::scene::State;
 use crate::transport::Transport;
 
@@ -94,8 +94,8 @@ pub fn progress_eps(j: Real) -> Real {
     1e-9 * j + 1e-15
 }
 
-/// The least drop of J (m) a push must make to count as progress, unless it leaves J at
-/// most 1e-9 (sorted): 0.1 mm, a tenth of the arm's 1 mm on a push's path (FORMATS.md)
+/// The least drop of J (m) a push must make to count as progress, unless it leaves the
+/// state sorted ([`is_sorted`]): 0.1 mm, a tenth of the arm's 1 mm on a push's path (FORMATS.md)
 /// and the simulator's own precision (its final separation leaves overlaps up to 0.1 mm).
 /// A push is a bar swept through objects, and a fixed relative drop let two pushes
 /// alternate, each lowering J by 29%, J halving every two actions to micrometres and never
@@ -105,10 +105,19 @@ pub fn progress_eps(j: Real) -> Real {
 pub const PUSH_PROGRESS: Real = 1e-4;
 
 /// Whether an action taking J from `before` to `after` is progress: J drops by more than
-/// [`progress_eps`], and for a push (`push`) by at least [`PUSH_PROGRESS`] too unless it
-/// leaves J at most 1e-9.
-pub fn is_progress(before: Real, after: Real, push: bool) -> bool {
-    after < before - progress_eps(before) && (!push || before - after >= PUSH_PROGRESS || after <= 1e-9)
+/// [`progress_eps`], and for a push (`push`) by at least [`PUSH_PROGRESS`] too unless the
+/// state it leaves is sorted (`sorted`, asked only then: [`is_sorted`] of that state, the
+/// rule by which a plan ends solved; J <= 1e-9 implies it, but N objects each within the
+/// 1e-9 m tolerance may sum to more).
+pub fn is_progress(before: Real, after: Real, push: bool, sorted: impl FnOnce() -> bool) -> bool {
+    after < before - progress_eps(before) && (!push || before - after >= PUSH_PROGRESS || sorted())
+}
+
+/// [`is_sorted`] of `scene` with the objects at `poses`.
+pub(crate) fn sorted_at(scene: &State, poses: &[Pose]) -> bool {
+    let mut after = scene.clone();
+    after.set_poses(poses);
+    is_sorted(&after)
 }
 
 /// J of the scene's current state.
@@ -142,6 +151,7 @@ mod tests {
     /// sorted exception, and one that holds grasps to it too.
     #[test]
     fn a_push_must_lower_j_by_a_tenth_of_a_millimetre() {
+        let is_progress = |before, after, push| is_progress(before, after, push, || after <= 1e-9);
         for (before, after, push, counts) in [
             (1e-3, 0.8e-3, true, true),
             (1e-3, 0.95e-3, true, false),
@@ -155,6 +165,33 @@ mod tests {
             (2e-4, 1e-9, true, true),
         ] {
             assert_eq!(is_progress(before, after, push), counts, "{before} -> {after}, push {push}");
+        }
+    }
+
+    /// The push rule's sorted exception is the plan's own rule (`is_sorted`), not J <= 1e-9:
+    /// three boxes each 0.9 nm outside the region's border are sorted (within the 1e-9 m
+    /// tolerance) though J is 2.7e-9, so a push that leaves them so, from one 50 um
+    /// outside, counts though it lowers J by less than 0.1 mm; the same push leaving one
+    /// 2 nm out does not. Fails with the exception read as J <= 1e-9 (as it was).
+    #[test]
+    fn a_push_that_sorts_counts_by_the_plans_own_rule() {
+        let square = vec![[0.5, -0.25], [1.0, -0.25], [1.0, 0.25], [0.5, 0.25]];
+        let row = |first: Real| -> State {
+            let x = |out: Real| 0.5 - out;
+            crate::scene::boxes_scene(
+                0.05,
+                &[[x(first), -0.1, 0.0], [x(0.9e-9), 0.0, 0.0], [x(0.9e-9), 0.1, 0.0]],
+                square.clone(),
+                [0.1, 2.0],
+            )
+        };
+        let before = cost(&row(5e-5));
+        for (first, counts) in [(0.9e-9, true), (2e-9, false)] {
+            let after = row(first);
+            assert!(cost(&after) > 1e-9 && is_sorted(&after) == counts);
+            let j = cost(&after);
+            assert!(before - j < PUSH_PROGRESS);
+            assert_eq!(is_progress(before, j, true, || sorted_at(&after, after.poses())), counts, "{first}");
         }
     }
 

@@ -96,7 +96,10 @@ impl Memo {
         }
         let all: Vec<Outcome> = candidate_outcomes(scene, cost, &at.unwrap_or(scene.home()), opts, sim, which)
             .into_iter()
-            .filter(|o| crate::cost::is_progress(cost.total, o.cost_after, matches!(o.action, Action::Push { .. })))
+            .filter(|o| {
+                let push = matches!(o.action, Action::Push { .. });
+                crate::cost::is_progress(cost.total, o.cost_after, push, || crate::cost::sorted_at(scene, &o.state))
+            })
             .collect();
         let all = Arc::new(all);
         self.entries.lock().expect("memo").insert(key, Entry { outcomes: all.clone(), generation });

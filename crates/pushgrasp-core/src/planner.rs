@@ -168,7 +168,10 @@ fn decide_inner(
             let greedy = || {
                 let all = candidate_outcomes(scene, &cost, ee, opts, sim, ActionSet::WithRunnersUp);
                 let push = |o: &Outcome| matches!(o.action, Action::Push { .. });
-                all.into_iter().filter(|o| crate::cost::is_progress(cost.total, o.cost_after, push(o))).collect()
+                let sorted = |o: &Outcome| crate::cost::sorted_at(scene, &o.state);
+                all.into_iter()
+                    .filter(|o| crate::cost::is_progress(cost.total, o.cost_after, push(o), || sorted(o)))
+                    .collect()
             };
             (opts.branching == Branching::Paper)
                 .then(|| best(greedy(), cost.total, opts.rate_by).map(|o| (o, false)))
@@ -399,7 +402,7 @@ fn low_level_choice(
         if let Some((state, cost_after)) =
             played(scene, sim, p.start, p.direction, p.distance, opts.reach_margin, opts.reach_margin_per_metre)
         {
-            if crate::cost::is_progress(cost.total, cost_after, true) {
+            if crate::cost::is_progress(cost.total, cost_after, true, || crate::cost::sorted_at(scene, &state)) {
                 let (transit, seconds) =
                     (action.transit_from(ee), crate::duration::seconds_in(scene, &action, ee, &opts.motion));
                 return Some(Outcome { transit, seconds, action, state, cost_after, region: None });

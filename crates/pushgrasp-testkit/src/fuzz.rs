@@ -389,7 +389,7 @@ pub fn check(scene: &State, opts: &PlanOptions, plan: &Plan, physical: bool) -> 
         }
         ee = s.action.end();
         // A push counts by the planner's own rule (`is_progress`: 0.1 mm or sorted).
-        let progress = is_progress(j, truth, !grasp);
+        let progress = is_progress(j, truth, !grasp, || is_sorted(&state));
         // A tidy move (or a progress move J barely noticed) leaves J no higher.
         if progress || (grasp && truth <= j) {
         } else if grasp {
