@@ -106,20 +106,20 @@ pub fn candidate_outcomes(
     // then as many more as the margins refused (see below).
     let ranked = by_model_rate(&p.runners_up, &spent, p.runners_up.len());
     let first = ranked.len().min(k);
-    let pushes: Vec<(Option<usize>, &Push)> =
-        tagged(&p.overall, &p.per_region).into_iter().chain(ranked[..first].iter().map(|&q| (None, q))).collect();
-    let pushes = match which {
-        ActionSet::FullRegions => crate::direct_push::to_play(scene, cost, &g, pushes, &spent),
+    // The full-region layer's filter, on P and the focused ones and on every runner-up
+    // (refilled ones too) apart, so that which are runners-up does not rest on the
+    // filter's keeping them last.
+    let play = |pushes: Vec<_>| match which {
+        ActionSet::FullRegions if !pushes.is_empty() => crate::direct_push::to_play(scene, cost, &g, pushes, &spent),
         _ => pushes,
     };
     let as_action = |q: &Push| Action::Push { start: q.start, direction: q.direction, distance: q.distance };
-    let overall_and_focused = pushes.len() - first.min(pushes.len());
+    for (region, push) in play(tagged(&p.overall, &p.per_region)) {
+        tag(&mut tags, &mut actions, region, as_action(push), None);
+    }
     let mut runner_ups: Vec<usize> = Vec::new();
-    for (n, (region, push)) in pushes.into_iter().enumerate() {
-        let k = tag(&mut tags, &mut actions, region, as_action(push), None);
-        if n >= overall_and_focused {
-            runner_ups.extend(k);
-        }
+    for (_, push) in play(ranked[..first].iter().map(|&q| (None, q)).collect()) {
+        runner_ups.extend(tag(&mut tags, &mut actions, None, as_action(push), None));
     }
 
     // Each distinct action's outcome: a grasp's is exact; a push's is what physics did, and
@@ -156,7 +156,7 @@ pub fn candidate_outcomes(
             break;
         }
         let more = (k - taken).min(ranked.len() - next);
-        for &q in &ranked[next..next + more] {
+        for (_, q) in play(ranked[next..next + more].iter().map(|&q| (None, q)).collect()) {
             runner_ups.extend(tag(&mut tags, &mut actions, None, as_action(q), None));
         }
         next += more;
@@ -463,6 +463,32 @@ mod tests {
             let outcomes = candidate_outcomes(&scene, &cost, &ee, &off, &sim, ActionSet::WithRunnersUp);
             assert!(outcomes.iter().all(|o| !want.contains(&&o.action)), "{rate_by:?}");
         }
+    }
+
+    /// The full-region layer's set in a rearrangement has no runners-up, so
+    /// `refill_runners_up` adds nothing there: the same actions with it as without, and its
+    /// pushes only P as `direct_push::to_play` passes it. Pins what the filter's separate
+    /// runs over the runners-up and the refills rely on (a refilled push in that set would
+    /// have to pass the filter too).
+    #[test]
+    fn the_full_region_set_has_nothing_to_refill() {
+        use crate::rearrangement::{rearrangement, RearrangeParams};
+        let inst = rearrangement(&RearrangeParams { n: 20, density: 0.2, seed: 1, ..RearrangeParams::default() });
+        let scene = State::new(&inst.unwrap().scene).unwrap();
+        let (cost, sim) = (Cost::of(&scene).unwrap(), crate::simulate::KinematicModel);
+        let opts = PlanOptions { parallel: false, runners_up: 3, refill_runners_up: true, ..PlanOptions::default() };
+        let actions = |o: &PlanOptions| -> Vec<Action> {
+            let all = candidate_outcomes(&scene, &cost, &scene.home(), o, &sim, ActionSet::FullRegions);
+            all.into_iter().map(|o| o.action).collect()
+        };
+        let on = actions(&opts);
+        assert_eq!(on, actions(&PlanOptions { refill_runners_up: false, ..opts.clone() }));
+        let p = plan_pushes(&scene, &cost, &opts.push_options(0)).overall;
+        let as_action = |q: &Push| Action::Push { start: q.start, direction: q.direction, distance: q.distance };
+        assert!(on
+            .iter()
+            .filter(|a| matches!(a, Action::Push { .. }))
+            .all(|a| Some(a) == p.as_ref().map(as_action).as_ref()));
     }
 
     /// Runners-up are ranked by model reduction per transit from the end effector, not by
