@@ -65,6 +65,8 @@ pub struct Memo {
     generation: AtomicUsize,
     /// Set from another thread to stop a search under way (see [`Memo::stop_flag`]).
     stop: Arc<AtomicBool>,
+    /// The decisions of a repack's play-out (`planner::fallback`), kept by state.
+    repack: crate::repack_memo::RepackMemo,
 }
 
 impl Memo {
@@ -94,7 +96,10 @@ impl Memo {
         }
         let all: Vec<Outcome> = candidate_outcomes(scene, cost, &at.unwrap_or(scene.home()), opts, sim, which)
             .into_iter()
-            .filter(|o| crate::cost::is_progress(cost.total, o.cost_after, matches!(o.action, Action::Push { .. })))
+            .filter(|o| {
+                let push = matches!(o.action, Action::Push { .. });
+                crate::cost::is_progress(cost.total, o.cost_after, push, || crate::cost::sorted_at(scene, &o.state))
+            })
             .collect();
         let all = Arc::new(all);
         self.entries.lock().expect("memo").insert(key, Entry { outcomes: all.clone(), generation });
@@ -108,8 +113,13 @@ impl Memo {
         self.stop.clone()
     }
 
-    fn stopped(&self) -> bool {
+    pub(crate) fn stopped(&self) -> bool {
         self.stop.load(Ordering::Relaxed)
+    }
+
+    /// The decisions of repack play-outs already played in this run.
+    pub(crate) fn repack(&self) -> &crate::repack_memo::RepackMemo {
+        &self.repack
     }
 
     /// Starts a new search: forgets what the previous search did not touch.
