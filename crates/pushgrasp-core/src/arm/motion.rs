@@ -859,6 +859,15 @@ mod tests {
         }
     }
 
+    /// The TX90 at (0, -0.1) with the sweep's heights for 2 cm cubes: its reach from `home`,
+    /// its base point and the heights.
+    fn small_cube_tx90(home: Point) -> (crate::arm::ArmReach, Point, crate::arm::Heights) {
+        use crate::arm::{ArmReach, Heights, MapOptions};
+        let arm = crate::arm::Arm::new(crate::arm::Chain::tx90(), [0.0, -0.1], 0.0, 0.0, 0.15);
+        let heights = Heights { grasp: 0.02, push: 0.01, transit: 0.12 };
+        (ArmReach::new(arm, heights, home, &MapOptions::default()), Point::new(0.0, -0.1), heights)
+    }
+
     /// Near the TX90's base (2 cm cubes, the sweep's heights), where the map's branch rises
     /// clear of the tops but not to `transit_z` (its elbow at its limit), random pushes and
     /// grasps act on the map's branch: at the push's start and at the pick the joints are
@@ -867,15 +876,11 @@ mod tests {
     /// there (joint 1 turned by pi, the arm swung over its base: 5 s each way, issue 21).
     #[test]
     fn near_base_actions_stay_on_the_maps_branch() {
-        use crate::arm::{ArmReach, Heights, MapOptions};
         use crate::math::{Pose, Vector};
         use crate::reach::Reachability;
         use rand::{Rng, SeedableRng};
-        let arm = crate::arm::Arm::new(crate::arm::Chain::tx90(), [0.0, -0.1], 0.0, 0.0, 0.15);
-        let heights = Heights { grasp: 0.02, push: 0.01, transit: 0.12 };
         let home = Point::new(0.53, 0.0);
-        let reach = ArmReach::new(arm, heights, home, &MapOptions::default());
-        let base = Point::new(0.0, -0.1);
+        let (reach, base, heights) = small_cube_tx90(home);
         let top = |r: &[Vec<Real>]| reach.arm.tip(r.last().expect("non-empty")).point.z;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let mut from = home_joints(&reach, &home).expect("home");
@@ -1054,16 +1059,12 @@ mod tests {
     /// that times such travel along the straight line (up to 1 s short a grasp).
     #[test]
     fn the_estimate_follows_travel_round_the_base() {
-        use crate::arm::{ArmReach, Heights, MapOptions};
         use crate::duration::{action_seconds, Turn};
         use crate::math::{Pose, Vector};
         use crate::reach::Reachability;
         use rand::{Rng, SeedableRng};
-        let arm = crate::arm::Arm::new(crate::arm::Chain::tx90(), [0.0, -0.1], 0.0, 0.0, 0.15);
-        let heights = Heights { grasp: 0.02, push: 0.01, transit: 0.12 };
         let home = Point::new(0.0, 0.5);
-        let reach = ArmReach::new(arm, heights, home, &MapOptions::default());
-        let base = Point::new(0.0, -0.1);
+        let (reach, base, _) = small_cube_tx90(home);
         let turn = Turn { base, speed: reach.arm.chain.joints[0].max_speed, reached: Some(&reach.grasp) };
         let bearing = |p: &Point| (p.y - base.y).atan2(p.x - base.x);
         let opts = MotionOptions::default();
