@@ -14,10 +14,9 @@
 //! after it count as leaves, and the decision reports that it happened.
 
 use crate::cost::Cost;
-use crate::math::{Point, Pose, Real};
+use crate::math::{Point, Real};
 use crate::options::{Branching, PlanOptions};
 use crate::outcome::{best, candidate_outcomes, ActionSet, Outcome};
-use crate::plan::Action;
 use crate::scene::State;
 use crate::simulate::Simulator;
 use rayon::prelude::*;
@@ -71,7 +70,7 @@ pub struct Memo {
 
 impl Memo {
     fn key(scene: &State) -> Vec<u64> {
-        scene.poses().iter().flat_map(Pose::bits).collect()
+        scene.pose_bits()
     }
 
     /// The outcomes of `which` candidates that lower J from `scene`. Only which runner-up
@@ -96,10 +95,7 @@ impl Memo {
         }
         let all: Vec<Outcome> = candidate_outcomes(scene, cost, &at.unwrap_or(scene.home()), opts, sim, which)
             .into_iter()
-            .filter(|o| {
-                let push = matches!(o.action, Action::Push { .. });
-                crate::cost::is_progress(cost.total, o.cost_after, push, || crate::cost::sorted_at(scene, &o.state))
-            })
+            .filter(|o| o.progresses(scene, cost.total))
             .collect();
         let all = Arc::new(all);
         self.entries.lock().expect("memo").insert(key, Entry { outcomes: all.clone(), generation });

@@ -49,6 +49,13 @@ impl Outcome {
     pub fn rate_by(&self, cost_before: Real, by: RateBy) -> Real {
         (cost_before - self.cost_after) / self.spent(by).max(1e-12)
     }
+
+    /// Whether the action is progress from `scene`, whose J is `cost_before`
+    /// ([`crate::cost::is_progress`]: a push by 0.1 mm unless it sorts).
+    pub(crate) fn progresses(&self, scene: &State, cost_before: Real) -> bool {
+        let push = matches!(self.action, Action::Push { .. });
+        crate::cost::is_progress(cost_before, self.cost_after, push, || crate::cost::sorted_at(scene, &self.state))
+    }
 }
 
 /// The overall action then each region's, tagged with the region.

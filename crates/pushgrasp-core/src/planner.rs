@@ -167,11 +167,7 @@ fn decide_inner(
             // The paper's tree has no G or P: when no G_j or P_j helps, the greedy step.
             let greedy = || {
                 let all = candidate_outcomes(scene, &cost, ee, opts, sim, ActionSet::WithRunnersUp);
-                let push = |o: &Outcome| matches!(o.action, Action::Push { .. });
-                let sorted = |o: &Outcome| crate::cost::sorted_at(scene, &o.state);
-                all.into_iter()
-                    .filter(|o| crate::cost::is_progress(cost.total, o.cost_after, push(o), || sorted(o)))
-                    .collect()
+                all.into_iter().filter(|o| o.progresses(scene, cost.total)).collect()
             };
             (opts.branching == Branching::Paper)
                 .then(|| best(greedy(), cost.total, opts.rate_by).map(|o| (o, false)))

@@ -13,7 +13,7 @@
 //! did), so those are answered from here. Both are what deciding would give: a plan, a
 //! warm session and a fresh `decide` answer the same (tested).
 
-use crate::math::{Point, Pose};
+use crate::math::Point;
 use crate::outcome::Outcome;
 use crate::scene::State;
 use std::collections::HashMap;
@@ -24,7 +24,7 @@ pub(crate) type StateKey = (Vec<u64>, [u64; 2]);
 
 /// The key of `scene`'s state with the end effector at `ee`.
 pub(crate) fn state_key(scene: &State, ee: &Point) -> StateKey {
-    (scene.poses().iter().flat_map(Pose::bits).collect(), [ee.x.to_bits(), ee.y.to_bits()])
+    (scene.pose_bits(), [ee.x.to_bits(), ee.y.to_bits()])
 }
 
 /// A play-out's decision at a state (`None`: no action), and whether it lies on an
@@ -98,6 +98,7 @@ impl RepackMemo {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Pose;
     use crate::plan::Action;
 
     /// One box in a square, and a decision that sets it down at `x`.

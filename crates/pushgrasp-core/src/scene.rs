@@ -641,6 +641,11 @@ impl State {
         &self.poses
     }
 
+    /// The poses' bits, in object order: a state's key in the planner's memos.
+    pub(crate) fn pose_bits(&self) -> Vec<u64> {
+        self.poses.iter().flat_map(Pose::bits).collect()
+    }
+
     /// Object i's pose.
     pub fn pose(&self, i: usize) -> Pose {
         self.poses[i]

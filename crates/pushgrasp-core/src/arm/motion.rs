@@ -464,7 +464,7 @@ fn whole_turns(arm: &ArmReach, near: &[Real], after: &[&[Vec<Real>]]) -> Vec<Rea
                 .iter()
                 .flat_map(|q| q.iter())
                 .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), q| (lo.min(q[j]), hi.max(q[j])));
-            let mut k = ((near[j] - b[j]) / tau).round();
+            let mut k = periods(b[j], near[j], tau);
             while k != 0.0 {
                 let s = k * tau;
                 if lo + s >= joint.lower && hi + s <= joint.upper {
