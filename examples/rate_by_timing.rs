@@ -37,7 +37,7 @@ fn main() {
     let from = home_joints(arm, &home).expect("home is reachable");
     let cost = Cost::of(&scene).expect("a cost");
     for parallel in [true, false] {
-        let opts = PlanOptions { rate_by: RateBy::Time, record_time: false, parallel, ..PlanOptions::default() };
+        let opts = PlanOptions { rate_by: Some(RateBy::Time), record_time: false, parallel, ..PlanOptions::default() };
         let mut decision = Vec::new();
         let mut paths_s = Vec::new();
         let mut count = 0;
@@ -68,7 +68,14 @@ fn main() {
     for p in &paths {
         let scene = read(p);
         for by in [RateBy::Transit, RateBy::Time] {
-            let opts = PlanOptions { rate_by: by, record_time: false, ..PlanOptions::default() };
+            // The rating alone (no κ, no refill, which an arm's defaults add).
+            let opts = PlanOptions {
+                rate_by: Some(by),
+                per_misplaced: Some(0.0),
+                refill_runners_up: Some(false),
+                record_time: false,
+                ..PlanOptions::default()
+            };
             let plan = plan(&scene, &opts, &Rapier::default());
             let mut ee = scene.home();
             let mut r = Vec::new();

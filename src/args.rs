@@ -28,17 +28,18 @@ pub(crate) struct PlannerArgs {
     branching: BranchingArg,
     /// What J_rate divides a cost reduction by: metres of end-effector transit (the
     /// paper's metric) or seconds of motion (the arm's timing applied to the end
-    /// effector's path).
-    #[arg(long, value_enum, default_value_t = RateByArg::Transit)]
-    rate_by: RateByArg,
+    /// effector's path). Default: time on a scene with an arm, not fully labelled, when the
+    /// plan pushes; else transit.
+    #[arg(long, value_enum)]
+    rate_by: Option<RateByArg>,
     /// Metres of J that each object outside its assigned region adds in the greedy
     /// step's choice (H = 1): an action is rated by (ΔJ + M Δm) / transit (or seconds),
     /// m the objects outside their regions, so that one which leaves objects just short of
-    /// a border (each then costs a further action) rates lower. 0, the default, is the
-    /// paper's J_rate. Not in the paper.
-    #[arg(long, value_name = "M", default_value_t = PlanOptions::default().per_misplaced, value_parser = non_negative)]
-    per_misplaced: f64,
-    /// With `--rate-by time` on an arm: how many of the best candidates by estimated
+    /// a border (each then costs a further action) rates lower. 0 is the paper's J_rate.
+    /// Default: 0.05 where `--rate-by` defaults to time, else 0. Not in the paper.
+    #[arg(long, value_name = "M", value_parser = non_negative)]
+    per_misplaced: Option<f64>,
+    /// With J_rate by time on an arm (the default there unless C = N): how many of the best candidates by estimated
     /// seconds the greedy step (H = 1) rates again by the seconds of their real joint paths
     /// from where the arm is (in `next` and `serve` the joints given, else where the
     /// answer's path starts); 0, the default: the estimate alone. Not in the paper.
@@ -60,9 +61,10 @@ pub(crate) struct PlannerArgs {
     runners_up: usize,
     /// Where physics or the reach margins refuse some of the runner-up pushes played, play
     /// the pool's next ones (by model J_rate) in their place until `--runners-up` are taken
-    /// or the pool is spent. Off by default. Not in the paper.
-    #[arg(long)]
-    refill_runners_up: bool,
+    /// or the pool is spent (`--refill-runners-up=false`: never). Default: on where
+    /// `--rate-by` defaults to time, else off. Not in the paper.
+    #[arg(long, value_name = "BOOL", num_args = 0..=1, require_equals = true, default_missing_value = "true")]
+    refill_runners_up: Option<bool>,
     /// Metres inside the reachable set where every object a push moves must end, as
     /// predicted, unless it started nearer the edge: a margin for the real push's
     /// difference from the prediction, so that no object leaves reach (0: reachable is enough).
@@ -141,10 +143,10 @@ pub(crate) fn options(p: &PlannerArgs) -> PlanOptions {
             BranchingArg::Paper => Branching::Paper,
         },
         time_budget: p.time_budget,
-        rate_by: match p.rate_by {
+        rate_by: p.rate_by.map(|r| match r {
             RateByArg::Transit => RateBy::Transit,
             RateByArg::Time => RateBy::Time,
-        },
+        }),
         per_misplaced: p.per_misplaced,
         motion_rerank: p.motion_rerank,
         parallel: !p.serial,

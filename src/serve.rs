@@ -238,6 +238,27 @@ mod tests {
         planner: PlannerArgs,
     }
 
+    #[derive(Parser)]
+    struct WithScene {
+        scene: String,
+        #[command(flatten)]
+        planner: PlannerArgs,
+    }
+
+    /// `--refill-runners-up` takes its value only after `=`, so the bare flag before a
+    /// scene (as `plan --refill-runners-up SCENE` was written before it took one) still
+    /// leaves the scene positional.
+    #[test]
+    fn a_bare_refill_flag_leaves_the_scene_alone() {
+        for args in [["x", "--refill-runners-up", "scene.json"], ["x", "scene.json", "--refill-runners-up"]] {
+            let a = WithScene::try_parse_from(args).unwrap();
+            assert_eq!((a.scene.as_str(), options(&a.planner).refill_runners_up), ("scene.json", Some(true)));
+        }
+        let a = WithScene::try_parse_from(["x", "--refill-runners-up=false", "scene.json"]).unwrap();
+        assert_eq!(options(&a.planner).refill_runners_up, Some(false));
+        assert_eq!(options(&WithScene::try_parse_from(["x", "s"]).unwrap().planner).refill_runners_up, None);
+    }
+
     /// The Python package's options by name set what the command line's flags set.
     #[test]
     fn options_by_name_are_the_flags() {
@@ -253,6 +274,10 @@ mod tests {
             (vec!["--rate-by", "time"], json!({"rate_by": "time"})),
             (vec!["--rate-by", "transit", "--horizon", "2"], json!({"rate_by": "transit", "horizon": 2})),
             (vec!["--low-level-only", "--runners-up", "0"], json!({"low_level_only": true, "runners_up": 0})),
+            (vec!["--refill-runners-up"], json!({"refill_runners_up": true})),
+            (vec!["--refill-runners-up=false"], json!({"refill_runners_up": false})),
+            (vec!["--refill-runners-up", "--horizon", "2"], json!({"refill_runners_up": true, "horizon": 2})),
+            (vec!["--per-misplaced", "0"], json!({"per_misplaced": 0.0})),
             (
                 vec!["--push-search", "dense", "--directions", "8", "--reach-margin", "0.01", "--time-budget", "1.5"],
                 json!({"push_search": "dense", "directions": 8, "reach_margin": 0.01, "time_budget": 1.5}),

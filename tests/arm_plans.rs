@@ -220,7 +220,9 @@ fn plans() -> &'static Vec<(String, PathBuf, Value)> {
     PLANS.get_or_init(|| {
         let mut v = Vec::new();
         for name in ["arm_tx90_n20.json", "arm_ur5_n20.json", "arm_tx90_mixed_heights_n20.json"] {
-            for extra in [&[][..], &["--grasp-only"][..]] {
+            // The defaults (on an arm: by time, κ and refill), the paper's rating, grasps alone.
+            let paper = ["--rate-by", "transit", "--per-misplaced", "0", "--refill-runners-up=false"];
+            for extra in [&[][..], &paper[..], &["--grasp-only"][..]] {
                 let p = data(name);
                 v.push((format!("{name} {extra:?}"), p.clone(), plan_of(&p, extra)));
             }
@@ -394,12 +396,18 @@ const MUTATIONS: &[Mutation] = &[
 
 #[test]
 fn every_corruption_is_caught() {
-    // The plan with pushes and a grasp of each arm.
-    for (what, path, plan) in plans().iter().filter(|p| !p.0.contains("grasp-only")) {
+    // The plans with pushes and a grasp (each arm has one: the default's may push alone).
+    let kinds =
+        |plan: &Value, kind: &str| plan["steps"].as_array().unwrap().iter().any(|s| s["action"]["type"] == kind);
+    let mixed: Vec<_> = plans().iter().filter(|(_, _, p)| kinds(p, "grasp") && kinds(p, "push")).collect();
+    for name in ["arm_tx90_n20.json", "arm_ur5_n20.json", "arm_tx90_mixed_heights_n20.json"] {
+        assert!(mixed.iter().any(|p| p.0.starts_with(name)), "{name}: no plan with both a push and a grasp");
+    }
+    for (what, path, plan) in mixed {
         let s = arm_scene(path);
         assert!(check(&s, plan).is_empty());
         let steps = plan["steps"].as_array().unwrap();
-        assert!(steps.len() >= 3 && steps.iter().any(|s| s["action"]["type"] == "grasp"), "{what}");
+        assert!(steps.len() >= 3, "{what}");
         for (name, rule, corrupt) in MUTATIONS {
             let mut bad = plan.clone();
             corrupt(&mut bad, &s);

@@ -11,7 +11,7 @@
 
 use crate::bench::mean;
 use crate::charts::{Chart, Series};
-use crate::sweep::{SweepArm, SWEEP_N};
+use crate::sweep::{Rating, SweepArm, SWEEP_N};
 use anyhow::{anyhow, Result};
 use pushgrasp_core::{
     generate_tx90, Action, GenParams, Labels, PlanOptions, ReachDesc, SceneDesc, Session, Simulator, State,
@@ -72,23 +72,23 @@ fn thread_cpu() -> f64 {
 
 /// The closed loop in 3D (`serial`: planning on this thread too, the world timed by this
 /// thread's CPU time).
-fn run3d(scene: &State, grasp_only: bool) -> Result<Summary> {
-    run3d_with(scene, grasp_only, false)
+fn run3d(scene: &State, grasp_only: bool, rating: Rating) -> Result<Summary> {
+    run3d_with(scene, grasp_only, false, rating)
 }
 
-fn run3d_with(scene: &State, grasp_only: bool, serial: bool) -> Result<Summary> {
+fn run3d_with(scene: &State, grasp_only: bool, serial: bool, rating: Rating) -> Result<Summary> {
     let mut world = World::new(scene, &WorldOptions::default()).map_err(|e| anyhow!("{e}"))?;
     if serial {
         world.set_clock(thread_cpu);
     }
-    let opts = PlanOptions {
+    let opts = rating.apply(PlanOptions {
         grasp_only,
         record_time: false,
         parallel: !serial,
         reach_margin: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN,
         reach_margin_per_metre: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_PER_METRE,
         ..PlanOptions::default()
-    };
+    });
     let max = opts.max_actions;
     let mut session = Session::new(scene.clone(), opts, Rapier::default());
     Ok(closed_loop(&mut world, &mut session, max))
@@ -96,16 +96,16 @@ fn run3d_with(scene: &State, grasp_only: bool, serial: bool) -> Result<Summary> 
 
 /// The same closed loop in the planner's own 2D world (a grasp sets its object down as
 /// planned, a push is played by rapier2d as the planner plays it): (actions, wall seconds).
-fn run2d(scene: &State, grasp_only: bool) -> Result<(usize, f64)> {
+fn run2d(scene: &State, grasp_only: bool, rating: Rating) -> Result<(usize, f64)> {
     let t0 = thread_cpu();
-    let opts = PlanOptions {
+    let opts = rating.apply(PlanOptions {
         grasp_only,
         record_time: false,
         parallel: false,
         reach_margin: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN,
         reach_margin_per_metre: pushgrasp_world3d::CLOSED_LOOP_REACH_MARGIN_PER_METRE,
         ..PlanOptions::default()
-    };
+    });
     let world = Rapier::default();
     let mut session = Session::new(scene.clone(), opts, Rapier::default());
     let mut actions = 0;
@@ -124,11 +124,12 @@ fn run2d(scene: &State, grasp_only: bool) -> Result<(usize, f64)> {
 }
 
 pub fn execute(out: &Path, quick: bool) -> Result<String> {
-    execute_labels(out, quick, "both")
+    execute_labels(out, quick, "both", Rating::Scene)
 }
 
-/// [`execute`] over the labellings `which` names: `unlabelled`, `labelled` or `both`.
-pub fn execute_labels(out: &Path, quick: bool, which: &str) -> Result<String> {
+/// [`execute`] over the labellings `which` names (`unlabelled`, `labelled` or `both`), the
+/// plans rated by `rating`.
+pub fn execute_labels(out: &Path, quick: bool, which: &str, rating: Rating) -> Result<String> {
     let all: &[(&str, Labels)] = &[("C = 1", Labels::Unlabelled), ("C = N", Labels::Labelled)];
     let labellings: &[(&str, Labels)] = match which {
         "both" => all,
@@ -165,7 +166,7 @@ pub fn execute_labels(out: &Path, quick: bool, which: &str) -> Result<String> {
     let summaries: Vec<Result<Summary>> = jobs
         .par_iter()
         .map(|(arm, lname, n, seed, grasp_only, scene)| {
-            let s = run3d(scene, *grasp_only);
+            let s = run3d(scene, *grasp_only, rating);
             eprintln!(
                 "bench execute: {} {lname} N = {n} seed {seed} {} done",
                 arm.name(),
@@ -283,9 +284,9 @@ pub fn execute_labels(out: &Path, quick: bool, which: &str) -> Result<String> {
     eprintln!("bench execute: speed, N = {sn}");
     let t0 = Instant::now();
     let c0 = thread_cpu();
-    let s3 = run3d_with(&scene, false, true)?;
+    let s3 = run3d_with(&scene, false, true, rating)?;
     let (wall3, cpu3) = (t0.elapsed().as_secs_f64(), thread_cpu() - c0);
-    let (a2, cpu2) = run2d(&scene, false)?;
+    let (a2, cpu2) = run2d(&scene, false, rating)?;
     let _ = writeln!(
         md,
         "\nSpeed, closed loop of `gen --arm tx90 --n {sn} --size {size}` (grasp_z {size}), grasps and pushes, \

@@ -19,6 +19,7 @@ use clap::Parser;
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use sweep::Rating;
 
 /// Seeded, rerunnable benchmarks: medians, with baselines measured in the same run.
 #[derive(Debug, Parser)]
@@ -48,6 +49,11 @@ struct BenchArgs {
     /// or `both`.
     #[arg(long, value_name = "WHICH", default_value = "both")]
     labels: String,
+    /// `execute` and `arm` only: the planner's J_rate, `scene` (each scene's defaults: on an
+    /// arm with C ≠ N, by time, κ 0.05 and refilled runners-up), `paper` (by transit, no κ, no
+    /// refill, everywhere) or `arm` (the arm's for every plan with pushes, labelled too).
+    #[arg(long, value_name = "RATING", default_value = "scene")]
+    rating: String,
     /// `trlb` only: TRLB's `disk_experiments/arrangements` folder.
     #[arg(long, value_name = "DIR")]
     trlb: Option<PathBuf>,
@@ -78,8 +84,8 @@ fn bench(a: BenchArgs) -> Result<()> {
         "scale" => crate::bench_scale::scale(&a.out, a.quick)?,
         "plan-ratio" => crate::bench_plan_ratio::plan_ratio(&a.out, a.quick)?,
         "session" => crate::bench_session::session(&a.out, a.quick)?,
-        "arm" => crate::bench_arm::arm(&a.out, a.quick)?,
-        "execute" => crate::bench_execute::execute_labels(&a.out, a.quick, &a.labels)?,
+        "arm" => crate::bench_arm::arm_rated(&a.out, a.quick, Rating::parse(&a.rating)?)?,
+        "execute" => crate::bench_execute::execute_labels(&a.out, a.quick, &a.labels, Rating::parse(&a.rating)?)?,
         "rearrange" => crate::bench_rearrange::rearrange(&a.out, a.quick)?,
         "trlb" => {
             let (Some(dir), Some(results)) = (&a.trlb, &a.trlb_results) else {

@@ -149,7 +149,7 @@ fn children(
             let focused = outcomes(ActionSet::RegionFocused);
             let per: Vec<Outcome> = (0..scene.regions().len())
                 .filter_map(|j| {
-                    best(focused.iter().filter(|o| o.region == Some(j)).cloned().collect(), cost.total, opts.rate_by)
+                    best(focused.iter().filter(|o| o.region == Some(j)).cloned().collect(), cost.total, opts.rate_by())
                 })
                 .collect();
             // Completeness: when no region-focused action helps (a buffer move is due),
@@ -204,7 +204,7 @@ impl Search<'_> {
         kids.iter()
             .map(|o| {
                 let red = reduced + (cost.total - o.cost_after);
-                self.subtree(&after(scene, o), red, spent + o.spent(self.opts.rate_by), &o.action.end(), depth - 1)
+                self.subtree(&after(scene, o), red, spent + o.spent(self.opts.rate_by()), &o.action.end(), depth - 1)
             })
             .fold(Real::NEG_INFINITY, Real::max)
     }
@@ -212,7 +212,9 @@ impl Search<'_> {
 
 /// The first action of the best branch of depth `opts.horizon`, and whether the time
 /// budget ran out; `None` when no action lowers J. `memo` may carry over from the
-/// previous decision of the same run.
+/// previous decision of the same run. `opts` are read as given: what they leave unset is
+/// the paper's (call [`PlanOptions::for_scene`] first for the scene's defaults, as `plan`,
+/// `decide` and a `Session` do).
 pub fn horizon_search(
     scene: &State,
     cost: &Cost,
@@ -234,14 +236,20 @@ pub fn horizon_search(
     // (Not in the paper's own tree.)
     if opts.branching != Branching::Paper {
         let greedy = from(scene, ee, opts, &memo.outcomes(scene, cost, ee, opts, sim, ActionSet::WithRunnersUp));
-        if let Some(g) = best(greedy, cost.total, opts.rate_by) {
+        if let Some(g) = best(greedy, cost.total, opts.rate_by()) {
             if !kids.iter().any(|k| k.action == g.action) {
                 kids.push(g);
             }
         }
     }
     let score = |o: &Outcome| {
-        s.subtree(&after(scene, o), cost.total - o.cost_after, o.spent(opts.rate_by), &o.action.end(), opts.horizon - 1)
+        s.subtree(
+            &after(scene, o),
+            cost.total - o.cost_after,
+            o.spent(opts.rate_by()),
+            &o.action.end(),
+            opts.horizon - 1,
+        )
     };
     let scores: Vec<Real> =
         if opts.parallel { kids.par_iter().map(score).collect() } else { kids.iter().map(score).collect() };

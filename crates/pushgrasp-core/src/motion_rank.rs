@@ -19,8 +19,8 @@ use crate::scene::{State, MEMBERSHIP_TOL};
 /// What an outcome gains: its drop of J, plus `per_misplaced` per object it takes into its
 /// region ([`crate::stragglers`]).
 fn gain(scene: &State, cost: &Cost, o: &Outcome, opts: &PlanOptions, before: usize) -> Real {
-    let counted = if opts.per_misplaced > 0.0 {
-        opts.per_misplaced * (before as Real - crate::stragglers::misplaced(scene, &o.state) as Real)
+    let counted = if opts.per_misplaced() > 0.0 {
+        opts.per_misplaced() * (before as Real - crate::stragglers::misplaced(scene, &o.state) as Real)
     } else {
         0.0
     };
@@ -84,8 +84,15 @@ mod tests {
             let p = GenParams { n: 12, regions: 2, seed, ..GenParams::default() };
             let scene = State::new(&generate_tx90(&p).unwrap()).unwrap();
             let arm = scene.reach().arm().unwrap();
-            let opts =
-                PlanOptions { rate_by: RateBy::Time, record_time: false, parallel: false, ..PlanOptions::default() };
+            // Time alone, as the twin rates (no κ, no refill, which the arm's defaults add).
+            let opts = PlanOptions {
+                rate_by: Some(RateBy::Time),
+                per_misplaced: Some(0.0),
+                refill_runners_up: Some(false),
+                record_time: false,
+                parallel: false,
+                ..PlanOptions::default()
+            };
             let plan = crate::planner::plan(&scene, &opts, &KinematicModel);
             let mut state = scene.clone();
             let (mut ee, mut q) = (scene.home(), home_joints(arm, &scene.home()).unwrap());

@@ -5,6 +5,7 @@ use crate::arm::MotionOptions;
 use crate::grasp::GraspOptions;
 use crate::math::Real;
 use crate::push::PushOptions;
+use crate::scene::State;
 
 /// Options of a planning run.
 #[derive(Clone, Debug)]
@@ -56,13 +57,14 @@ pub struct PlanOptions {
     /// Speed limits of an arm's joint paths (arm scenes), and of the end effector's
     /// Cartesian path when J_rate is by time.
     pub motion: MotionOptions,
-    /// What J_rate divides a cost reduction by: metres of transit (the paper's metric, the
-    /// default) or seconds of motion.
-    pub rate_by: RateBy,
+    /// What J_rate divides a cost reduction by: metres of transit (the paper's metric) or
+    /// seconds of motion; `None` leaves it to the scene ([`PlanOptions::for_scene`]).
+    pub rate_by: Option<RateBy>,
     /// Metres of J each object outside its assigned region adds in the greedy step's
-    /// choice (H = 1; 0, the default: the paper's J_rate): an object left a few
-    /// millimetres short of its region costs a whole further action ([`crate::stragglers`]).
-    pub per_misplaced: Real,
+    /// choice (H = 1; 0: the paper's J_rate): an object left a few millimetres short of its
+    /// region costs a whole further action ([`crate::stragglers`]); `None` leaves it to the
+    /// scene ([`PlanOptions::for_scene`]).
+    pub per_misplaced: Option<Real>,
     /// With J_rate by time in an arm scene whose joints are known (`plan`, a `Session`):
     /// how many of the best candidates by estimated seconds the greedy step (H = 1) rates
     /// again by the seconds of their real joint paths ([`crate::motion_rank`]); 0, the
@@ -75,8 +77,13 @@ pub struct PlanOptions {
     /// In the 3D loop's margins most of a pool near the regions can be long pushes the
     /// wide band refuses, and which of the rest are weighed then depends on how many
     /// refused ones the rating ranks first (docs/results/large3d.md, "Refused runners-up").
-    pub refill_runners_up: bool,
+    /// `None` leaves it to the scene ([`PlanOptions::for_scene`]).
+    pub refill_runners_up: Option<bool>,
 }
+
+/// `per_misplaced` where an arm scene's plan with pushes leaves it unset
+/// ([`PlanOptions::for_scene`]).
+pub const ARM_PER_MISPLACED: Real = 0.05;
 
 /// J_rate's denominator (§6 uses transit).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -122,15 +129,52 @@ impl Default for PlanOptions {
             reach_margin_per_metre: 0.0,
             parallel: true,
             motion: MotionOptions::default(),
-            rate_by: RateBy::Transit,
-            per_misplaced: 0.0,
+            rate_by: None,
+            per_misplaced: None,
             motion_rerank: 0,
-            refill_runners_up: false,
+            refill_runners_up: None,
         }
     }
 }
 
 impl PlanOptions {
+    /// These options with what they leave unset (`None`) chosen for `scene`. Where the scene
+    /// has an arm, is not fully labelled (C ≠ N) and the plan pushes (neither `grasp_only`
+    /// nor `low_level_only`): J_rate by time, [`ARM_PER_MISPLACED`] per misplaced object and
+    /// refilled runners-up, a departure from the paper's J_rate. On an arm, seconds are what
+    /// a plan costs: over `bench execute`'s 24 unlabelled closed loops in 3D these three cut
+    /// the full planner's seconds by 21% (TX90) and 11% (UR10) against the paper's rule
+    /// (docs/results/large3d.md, session 23). Elsewhere the paper's: transit, 0, no refill.
+    /// Grasps alone by time were 0.2-0.6% slower in the same loops; in fully labelled scenes,
+    /// where the full-region layer decides, the three changed the arm's seconds by -1.2% to
+    /// +1.1% (2D and 3D), no gain, and issue 22 asks those plans no worse than before.
+    pub fn for_scene(&self, scene: &State) -> PlanOptions {
+        let labelled = scene.categories() == scene.objects().len();
+        let arm = scene.reach().arm().is_some() && !labelled && !self.grasp_only && !self.low_level_only;
+        PlanOptions {
+            rate_by: Some(self.rate_by.unwrap_or(if arm { RateBy::Time } else { RateBy::Transit })),
+            per_misplaced: Some(self.per_misplaced.unwrap_or(if arm { ARM_PER_MISPLACED } else { 0.0 })),
+            refill_runners_up: Some(self.refill_runners_up.unwrap_or(arm)),
+            ..self.clone()
+        }
+    }
+
+    /// What J_rate divides by (unset: transit, the paper's; [`PlanOptions::for_scene`]
+    /// sets it before a plan reads it).
+    pub fn rate_by(&self) -> RateBy {
+        self.rate_by.unwrap_or_default()
+    }
+
+    /// Metres of J per misplaced object in the greedy step's rating (unset: 0).
+    pub fn per_misplaced(&self) -> Real {
+        self.per_misplaced.unwrap_or(0.0)
+    }
+
+    /// Whether refused runners-up are refilled (unset: no).
+    pub fn refill_runners_up(&self) -> bool {
+        self.refill_runners_up.unwrap_or(false)
+    }
+
     /// The push planner's options for a decision: `alternatives` runners-up by model
     /// reduction, and parallel only where the plan is.
     pub(crate) fn push_options(&self, alternatives: usize) -> PushOptions {

@@ -71,6 +71,8 @@ fn tagged<'a, T>(overall: &'a Option<T>, per: &'a [Option<T>]) -> Vec<(Option<us
 /// are also an action asked for). With `opts.parallel`, the grasp and push planners run
 /// concurrently and the distinct pushes are simulated in parallel; the order of the
 /// result is the serial one.
+/// `opts` are read as given: what they leave unset is the paper's (call
+/// [`PlanOptions::for_scene`] first for the scene's defaults, as `plan` and `decide` do).
 pub fn candidate_outcomes(
     scene: &State,
     cost: &Cost,
@@ -159,7 +161,7 @@ pub fn candidate_outcomes(
         // that which pushes are weighed does not depend on how many refused ones a rating
         // happens to rank first.
         let taken = runner_ups.iter().filter(|&&i| results[i].is_some()).count();
-        if !opts.refill_runners_up || taken >= k || next == ranked.len() {
+        if !opts.refill_runners_up() || taken >= k || next == ranked.len() {
             break;
         }
         let more = (k - taken).min(ranked.len() - next);
@@ -224,9 +226,9 @@ pub(crate) fn strands_parked(scene: &State, cost: &Cost, parked: &[bool], action
 /// as many pushes.
 pub const RUNNER_UP_POOL: usize = 4;
 
-/// What `action` spends from `ee` by `opts.rate_by`: its transit or its seconds.
+/// What `action` spends from `ee` by `opts.rate_by()`: its transit or its seconds.
 pub(crate) fn spent_by(scene: &State, action: &Action, ee: &Point, opts: &PlanOptions) -> Real {
-    match opts.rate_by {
+    match opts.rate_by() {
         RateBy::Transit => action.transit_from(ee),
         RateBy::Time => crate::duration::seconds_in(scene, action, ee, &opts.motion),
     }
@@ -438,8 +440,8 @@ mod tests {
             let opts = PlanOptions {
                 parallel: false,
                 runners_up: 3,
-                rate_by,
-                refill_runners_up: true,
+                rate_by: Some(rate_by),
+                refill_runners_up: Some(true),
                 ..PlanOptions::default()
             };
             let k = opts.runners_up;
@@ -466,7 +468,7 @@ mod tests {
                 .collect();
             assert_eq!(got.iter().collect::<Vec<_>>(), want, "{rate_by:?}");
             // Off (the default), the refused ones are all there is of the runners-up.
-            let off = PlanOptions { refill_runners_up: false, ..opts.clone() };
+            let off = PlanOptions { refill_runners_up: Some(false), ..opts.clone() };
             let outcomes = candidate_outcomes(&scene, &cost, &ee, &off, &sim, ActionSet::WithRunnersUp);
             assert!(outcomes.iter().all(|o| !want.contains(&&o.action)), "{rate_by:?}");
         }
@@ -483,13 +485,14 @@ mod tests {
         let inst = rearrangement(&RearrangeParams { n: 20, density: 0.2, seed: 1, ..RearrangeParams::default() });
         let scene = State::new(&inst.unwrap().scene).unwrap();
         let (cost, sim) = (Cost::of(&scene).unwrap(), crate::simulate::KinematicModel);
-        let opts = PlanOptions { parallel: false, runners_up: 3, refill_runners_up: true, ..PlanOptions::default() };
+        let opts =
+            PlanOptions { parallel: false, runners_up: 3, refill_runners_up: Some(true), ..PlanOptions::default() };
         let actions = |o: &PlanOptions| -> Vec<Action> {
             let all = candidate_outcomes(&scene, &cost, &scene.home(), o, &sim, ActionSet::FullRegions);
             all.into_iter().map(|o| o.action).collect()
         };
         let on = actions(&opts);
-        assert_eq!(on, actions(&PlanOptions { refill_runners_up: false, ..opts.clone() }));
+        assert_eq!(on, actions(&PlanOptions { refill_runners_up: Some(false), ..opts.clone() }));
         let p = plan_pushes(&scene, &cost, &opts.push_options(0)).overall;
         let as_action = |q: &Push| Action::Push { start: q.start, direction: q.direction, distance: q.distance };
         assert!(on

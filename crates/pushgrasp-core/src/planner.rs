@@ -72,9 +72,10 @@ fn stuck_reason(scene: &State, cost: &Cost) -> NoAction {
 /// state), greedy by J_rate for H = 1, else the first action of the best branch of the
 /// horizon search; the flag says whether the time budget ran out. `Err` says why there is
 /// no action (sorted, or stuck). A closed loop keeps a [`crate::Session`] instead, which
-/// answers the same, warm.
+/// answers the same, warm. What `opts` leave unset is chosen for the scene
+/// ([`PlanOptions::for_scene`]).
 pub fn decide(scene: &State, ee: &Point, opts: &PlanOptions, sim: &dyn Simulator) -> Result<(Outcome, bool), NoAction> {
-    decide_with(scene, ee, opts, sim, &Memo::default(), None)
+    decide_with(scene, ee, &opts.for_scene(scene), sim, &Memo::default(), None)
 }
 
 /// [`decide`], with the search's memo of expanded states kept by the caller across the
@@ -109,12 +110,12 @@ fn greedy_choice(
     joints: Option<&[Real]>,
 ) -> Option<Outcome> {
     match joints {
-        Some(q) if opts.motion_rerank > 0 && opts.rate_by == RateBy::Time && scene.reach().arm().is_some() => {
+        Some(q) if opts.motion_rerank > 0 && opts.rate_by() == RateBy::Time && scene.reach().arm().is_some() => {
             crate::motion_rank::best_by_motion(scene, cost, outcomes.clone(), opts, q)
                 .or_else(|| crate::stragglers::best_counting(scene, cost, outcomes, opts))
         }
-        _ if opts.per_misplaced > 0.0 => crate::stragglers::best_counting(scene, cost, outcomes, opts),
-        _ => best(outcomes, cost.total, opts.rate_by),
+        _ if opts.per_misplaced() > 0.0 => crate::stragglers::best_counting(scene, cost, outcomes, opts),
+        _ => best(outcomes, cost.total, opts.rate_by()),
     }
 }
 
@@ -170,7 +171,7 @@ fn decide_inner(
                 all.into_iter().filter(|o| o.progresses(scene, cost.total)).collect()
             };
             (opts.branching == Branching::Paper)
-                .then(|| best(greedy(), cost.total, opts.rate_by).map(|o| (o, false)))
+                .then(|| best(greedy(), cost.total, opts.rate_by()).map(|o| (o, false)))
                 .flatten()
         })
     } else {
@@ -420,13 +421,15 @@ pub struct Control<'a> {
 }
 
 /// Plans and executes from the scene's state until sorted, stuck or out of actions. The
-/// executed state is the simulator's: the plan's states are what physics did.
+/// executed state is the simulator's: the plan's states are what physics did. What `opts`
+/// leave unset is chosen for the scene ([`PlanOptions::for_scene`]).
 pub fn plan(scene: &State, opts: &PlanOptions, sim: &dyn Simulator) -> Plan {
     plan_with(scene, opts, sim, Control::default())
 }
 
 /// [`plan`], watched through `control` (the plan is the same).
 pub fn plan_with(scene: &State, opts: &PlanOptions, sim: &dyn Simulator, control: Control) -> Plan {
+    let opts = &opts.for_scene(scene);
     let mut state = scene.clone();
     let initial_cost = crate::cost::cost(&state);
     let mut steps = Vec::new();

@@ -80,7 +80,7 @@ pub(crate) fn choose(
         })
         .cloned()
         .collect();
-    if let Some(o) = best(direct, cost.total, opts.rate_by) {
+    if let Some(o) = best(direct, cost.total, opts.rate_by()) {
         return Some(o);
     }
     tight_move(scene, cost, ee, opts, &deps)

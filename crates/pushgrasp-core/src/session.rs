@@ -75,8 +75,10 @@ pub struct Session<S: Simulator> {
 
 impl<S: Simulator> Session<S> {
     /// A session on `scene`'s problem, its state the scene's poses, the end effector at
-    /// `robot.home`.
+    /// `robot.home`; what `options` leave unset is chosen for the scene
+    /// ([`PlanOptions::for_scene`]).
     pub fn new(scene: State, options: PlanOptions, simulator: S) -> Session<S> {
+        let options = options.for_scene(&scene);
         let ee = scene.home();
         // A valid arm scene reaches home (State::new checks it): where a plan starts.
         let joints = scene.reach().arm().and_then(|a| home_joints(a, &ee).ok());
@@ -121,7 +123,7 @@ impl<S: Simulator> Session<S> {
         &self.scene
     }
 
-    /// The planner options every decision uses.
+    /// The planner options every decision uses, chosen for the scene where they were unset.
     pub fn options(&self) -> &PlanOptions {
         &self.options
     }

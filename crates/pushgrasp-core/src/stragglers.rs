@@ -22,12 +22,12 @@ pub(crate) fn misplaced(scene: &State, poses: &[crate::math::Pose]) -> usize {
 /// The best outcome by `(ΔJ + κ Δm) / spent` among those that lower J, ties to the earlier
 /// candidate; with κ = 0 it is `outcome::best`'s choice.
 pub(crate) fn best_counting(scene: &State, cost: &Cost, outcomes: Vec<Outcome>, opts: &PlanOptions) -> Option<Outcome> {
-    let kappa = opts.per_misplaced;
+    let kappa = opts.per_misplaced();
     let eps = progress_eps(cost.total);
     let before = (0..scene.objects().len()).filter(|&i| cost.share(i) > MEMBERSHIP_TOL).count() as Real;
     let rate = |o: &Outcome| {
         let after = misplaced(scene, &o.state) as Real;
-        (cost.total - o.cost_after + kappa * (before - after)) / o.spent(opts.rate_by).max(1e-12)
+        (cost.total - o.cost_after + kappa * (before - after)) / o.spent(opts.rate_by()).max(1e-12)
     };
     let mut pick: Option<(Real, Outcome)> = None;
     for o in outcomes.into_iter().filter(|o| o.cost_after < cost.total - eps) {
@@ -72,7 +72,7 @@ mod tests {
         let (a, b) = (moving(&scene, 0, 0.7, 0.499), moving(&scene, 1, 0.9, 0.6));
         assert!((cost.total - a.cost_after - 0.299).abs() < 1e-9 && (cost.total - b.cost_after - 0.25).abs() < 1e-9);
         let pick = |kappa: Real| {
-            let opts = PlanOptions { per_misplaced: kappa, ..PlanOptions::default() };
+            let opts = PlanOptions { per_misplaced: Some(kappa), ..PlanOptions::default() };
             best_counting(&scene, &cost, vec![a.clone(), b.clone()], &opts).unwrap().action
         };
         assert_eq!(pick(0.0), a.action);
@@ -95,7 +95,7 @@ mod tests {
         s.set_poses(&rise.state);
         rise.cost_after = crate::cost::cost(&s);
         assert!(rise.cost_after > cost.total);
-        let opts = PlanOptions { per_misplaced: 10.0, ..PlanOptions::default() };
+        let opts = PlanOptions { per_misplaced: Some(10.0), ..PlanOptions::default() };
         assert!(best_counting(&scene, &cost, vec![rise.clone()], &opts).is_none());
         let small = moving(&scene, 0, 0.7, 0.21);
         assert_eq!(best_counting(&scene, &cost, vec![rise, small.clone()], &opts).unwrap().action, small.action);

@@ -36,7 +36,9 @@ pub const NEXT_OPTIONS: [&str; 15] = [
 /// The options `plan` takes besides [`NEXT_OPTIONS`].
 pub const PLAN_ONLY_OPTIONS: [&str; 2] = ["max_actions", "no_timings"];
 
-/// Planner options from `{name: value}`; absent names keep the command line's defaults.
+/// Planner options from `{name: value}`; absent names keep the command line's defaults
+/// (`rate_by`, `per_misplaced` and `refill_runners_up` unset: chosen for the scene,
+/// `PlanOptions::for_scene`).
 /// Unknown names, wrong types, values out of range and `low_level_only` with an option
 /// it excludes (`horizon`, `branching`, `time_budget`, `rate_by`, `per_misplaced`,
 /// `motion_rerank`) are errors naming the option.
@@ -92,10 +94,10 @@ pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Re
         };
     }
     if let Some(v) = get("rate_by") {
-        o.rate_by = match choice("rate_by", v, &["transit", "time"])? {
+        o.rate_by = Some(match choice("rate_by", v, &["transit", "time"])? {
             "transit" => RateBy::Transit,
             _ => RateBy::Time,
-        };
+        });
     }
     if let Some(v) = get("time_budget") {
         o.time_budget = Some(non_negative("time_budget", v)?);
@@ -109,13 +111,13 @@ pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Re
         o.runners_up = integer("runners_up", v, 0)?;
     }
     if let Some(v) = get("refill_runners_up") {
-        o.refill_runners_up = boolean("refill_runners_up", v)?;
+        o.refill_runners_up = Some(boolean("refill_runners_up", v)?);
     }
     if let Some(v) = get("reach_margin") {
         o.reach_margin = non_negative("reach_margin", v)?;
     }
     if let Some(v) = get("per_misplaced") {
-        o.per_misplaced = non_negative("per_misplaced", v)?;
+        o.per_misplaced = Some(non_negative("per_misplaced", v)?);
     }
     if let Some(v) = get("motion_rerank") {
         o.motion_rerank = integer("motion_rerank", v, 0)?;
@@ -191,16 +193,18 @@ mod tests {
         assert_eq!((o.horizon, o.branching, o.parallel, o.push.parallel), (3, Branching::BestPerRegion, false, false));
         assert_eq!((o.runners_up, o.reach_margin, o.push.directions), (0, 0.01, 8));
         assert_eq!((o.time_budget, o.push.search), (Some(2.5), PushSearch::Dense));
-        assert_eq!(o.rate_by, RateBy::Transit, "the default");
-        assert_eq!(opts(json!({"rate_by": "time"}), OptionsFor::Next).unwrap().rate_by, RateBy::Time);
-        assert_eq!(o.per_misplaced, 0.0, "the default");
-        assert_eq!(opts(json!({"per_misplaced": 0.05}), OptionsFor::Next).unwrap().per_misplaced, 0.05);
+        assert_eq!(o.rate_by, None, "the default: the scene's");
+        assert_eq!(opts(json!({"rate_by": "time"}), OptionsFor::Next).unwrap().rate_by, Some(RateBy::Time));
+        assert_eq!(opts(json!({"rate_by": "transit"}), OptionsFor::Next).unwrap().rate_by, Some(RateBy::Transit));
+        assert_eq!(o.per_misplaced, None, "the default: the scene's");
+        assert_eq!(opts(json!({"per_misplaced": 0.05}), OptionsFor::Next).unwrap().per_misplaced, Some(0.05));
         assert_eq!(
             (o.motion_rerank, opts(json!({"motion_rerank": 8}), OptionsFor::Next).unwrap().motion_rerank),
             (0, 8)
         );
-        assert!(!o.refill_runners_up, "the default");
-        assert!(opts(json!({"refill_runners_up": true}), OptionsFor::Next).unwrap().refill_runners_up);
+        assert_eq!(o.refill_runners_up, None, "the default: the scene's");
+        assert_eq!(opts(json!({"refill_runners_up": true}), OptionsFor::Next).unwrap().refill_runners_up, Some(true));
+        assert_eq!(opts(json!({"refill_runners_up": false}), OptionsFor::Next).unwrap().refill_runners_up, Some(false));
         let o = opts(json!({"max_actions": 5, "no_timings": true, "grasp_only": true}), OptionsFor::Plan).unwrap();
         assert_eq!((o.max_actions, o.record_time, o.grasp_only), (5, false, true));
         let d = opts(json!({"time_budget": null}), OptionsFor::Next).unwrap();

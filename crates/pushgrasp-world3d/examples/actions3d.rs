@@ -5,9 +5,9 @@
 //! estimated seconds; for a push, its length, how many objects it moved and how many it
 //! took into their regions (or out); for a grasp, the object's share of J, how far it lies
 //! from its assigned region and inside the reach. Then the totals per kind.
-//! `RATE=time` rates by time, `H=k` sets the horizon, `MARGIN=plain` keeps `plan`'s margins,
+//! `RATE=time|transit` sets the rating, `H=k` the horizon, `MARGIN=plain` keeps `plan`'s margins,
 //! `KAPPA=m` sets `PlanOptions::per_misplaced`, `RERANK=k` `PlanOptions::motion_rerank`,
-//! `REFILL=1` `PlanOptions::refill_runners_up`, `GRASPS=1` grasps alone; `DUMP=k` prints step k's joint waypoints (in
+//! `REFILL=1|0` `PlanOptions::refill_runners_up` (each unset: the scene's default), `GRASPS=1` grasps alone; `DUMP=k` prints step k's joint waypoints (in
 //! 2D from where the last path ended); `CANDS=k,l,..` every candidate of steps k, l, ..
 //! and the whole runner-up pool, which the margins refused; `WHY=1` per step where its
 //! joint path spends its seconds against the estimate (per kind of motion, the slowest
@@ -45,11 +45,11 @@ fn main() {
         record_time: false,
         reach_margin: if plain { d.reach_margin } else { CLOSED_LOOP_REACH_MARGIN },
         reach_margin_per_metre: if plain { 0.0 } else { CLOSED_LOOP_REACH_MARGIN_PER_METRE },
-        rate_by: if std::env::var("RATE").is_ok_and(|v| v == "time") { RateBy::Time } else { RateBy::Transit },
+        rate_by: std::env::var("RATE").ok().map(|v| if v == "time" { RateBy::Time } else { RateBy::Transit }),
         horizon: std::env::var("H").map_or(1, |v| v.parse().unwrap()),
-        per_misplaced: std::env::var("KAPPA").map_or(0.0, |v| v.parse().unwrap()),
+        per_misplaced: std::env::var("KAPPA").ok().map(|v| v.parse().unwrap()),
         motion_rerank: std::env::var("RERANK").map_or(0, |v| v.parse().unwrap()),
-        refill_runners_up: std::env::var("REFILL").is_ok(),
+        refill_runners_up: std::env::var("REFILL").ok().map(|v| v != "0"),
         grasp_only: std::env::var("GRASPS").is_ok(),
         ..d
     };
@@ -265,7 +265,7 @@ fn print_candidates(state: &State, cost: &Cost, ee: &pushgrasp_core::Point, opts
         );
     }
     for by in [RateBy::Transit, RateBy::Time] {
-        let o2 = PlanOptions { rate_by: by, ..opts.clone() };
+        let o2 = PlanOptions { rate_by: Some(by), ..opts.clone() };
         let mut outs =
             pushgrasp_core::candidate_outcomes(state, cost, ee, &o2, &sim, pushgrasp_core::ActionSet::WithRunnersUp);
         outs.sort_by(|a, b| a.cost_after.total_cmp(&b.cost_after));

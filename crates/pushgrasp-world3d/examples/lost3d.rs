@@ -38,8 +38,8 @@ fn main() {
         grasp_only,
         reach_margin: CLOSED_LOOP_REACH_MARGIN,
         reach_margin_per_metre: std::env::var("PER").map_or(CLOSED_LOOP_REACH_MARGIN_PER_METRE, |v| v.parse().unwrap()),
-        rate_by: if std::env::var("RATE").is_ok_and(|v| v == "time") { RateBy::Time } else { RateBy::Transit },
-        per_misplaced: std::env::var("KAPPA").map_or(0.0, |v| v.parse().unwrap()),
+        rate_by: std::env::var("RATE").ok().map(|v| if v == "time" { RateBy::Time } else { RateBy::Transit }),
+        per_misplaced: std::env::var("KAPPA").ok().map(|v| v.parse().unwrap()),
         motion_rerank: std::env::var("RERANK").map_or(0, |v| v.parse().unwrap()),
         ..PlanOptions::default()
     };

@@ -23,7 +23,10 @@ def plan(scene: Scene, **options: Any) -> Dict[str, Any]:
     low_level_only, branching ("all", "best-per-region" or "paper"), rate_by ("transit" or
     "time"), push_search ("exact" or "dense"), time_budget, serial, runners_up,
     refill_runners_up, reach_margin, per_misplaced, motion_rerank, directions, seed,
-    max_actions, no_timings.
+    max_actions, no_timings. Left out, rate_by, per_misplaced and refill_runners_up are
+    chosen for the scene as the flags' defaults are: on a scene with an arm that is not
+    fully labelled (categories != objects), a plan with pushes rates by "time", with per_misplaced 0.05 and refill_runners_up True; else
+    "transit", 0 and False.
     """
 
 class Planner:
