@@ -418,6 +418,7 @@ mod tests {
             initial_cost: 1.2,
             steps: vec![step(grasp, after_grasp, 0.9), step(push, state, 0.4)],
             status: Status::OutOfActions { limit: 2 },
+            rating: None,
         }
     }
 
@@ -513,7 +514,7 @@ mod tests {
     #[test]
     fn an_empty_plan_is_one_frame() {
         let scene = scene("o0");
-        let plan = Plan { initial_cost: 0.5, steps: Vec::new(), status: Status::Solved };
+        let plan = Plan { initial_cost: 0.5, steps: Vec::new(), status: Status::Solved, rating: None };
         let data = embedded(&page(&scene, &plan, "t"));
         assert_eq!(data["frames"].as_array().unwrap().len(), 1);
         assert_eq!(data["states"].as_array().unwrap().len(), 1);

@@ -112,7 +112,10 @@ fn data(scene: &State, frames: &[Frame], title: &str) -> Value {
     let first = &frames[0];
     let start = cost_at(scene, first).unwrap_or(0.0);
     // The look of the scene as the LOG starts (bounds, colours, legend): an empty plan.
-    let look = crate::render::look(scene, &Plan { initial_cost: start, steps: Vec::new(), status: Status::Solved });
+    let look = crate::render::look(
+        scene,
+        &Plan { initial_cost: start, steps: Vec::new(), status: Status::Solved, rating: None },
+    );
     let entry = |i: usize, o: &[Real; 7]| {
         let mut e = vec![i as Real, round(o[0]), round(o[1]), round(yaw(&o[3..])), round(o[2])];
         e.extend(o[3..].iter().map(|&v| round(v)));

@@ -149,6 +149,29 @@ fn plan_writes_the_contract_fields() {
     }
 }
 
+/// A plan says how it rated its actions: on an arm (C < N) with pushes by time, with κ and
+/// refill; grasps alone and an annulus scene by transit; the low level alone has no rating.
+#[test]
+fn plans_say_how_they_were_rated() {
+    let arm = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/arm_tx90_n20.json");
+    let annulus = &scenes()[0];
+    let rating = |file: &Path, extra: &[&str]| {
+        let mut args = vec!["plan", s(file), "--max-actions", "1", "--no-timings"];
+        args.extend(extra);
+        json(&run(&args).stdout)["rating"].clone()
+    };
+    let arms = serde_json::json!({"rate_by": "time", "per_misplaced": 0.05, "refill_runners_up": true});
+    let paper = serde_json::json!({"rate_by": "transit", "per_misplaced": 0.0, "refill_runners_up": false});
+    assert_eq!(rating(&arm, &[]), arms);
+    assert_eq!(rating(&arm, &["--grasp-only"]), paper);
+    assert_eq!(rating(annulus, &[]), paper);
+    assert_eq!(
+        rating(&arm, &["--rate-by", "transit"]),
+        serde_json::json!({"rate_by": "transit", "per_misplaced": 0.05, "refill_runners_up": true})
+    );
+    assert_eq!(rating(annulus, &["--low-level-only"]), Value::Null);
+}
+
 #[test]
 fn plan_out_writes_the_file_not_stdout() {
     let dir = tempfile::tempdir().unwrap();

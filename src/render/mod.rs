@@ -723,6 +723,7 @@ mod tests {
             initial_cost: 1.2,
             steps: vec![step(grasp, s1, 0.9), step(push, state, 0.4)],
             status: Status::OutOfActions { limit: 2 },
+            rating: None,
         }
     }
 
@@ -805,7 +806,7 @@ mod tests {
             friction: None,
         };
         let scene = State::new(&one_region).unwrap();
-        let empty = Plan { initial_cost: 0.0, steps: Vec::new(), status: Status::Solved };
+        let empty = Plan { initial_cost: 0.0, steps: Vec::new(), status: Status::Solved, rating: None };
         for ext in ["svg", "png"] {
             render(&scene, None, &dir.path().join(format!("a.{ext}"))).unwrap();
             render(&scene, Some(&empty), &dir.path().join(format!("b.{ext}"))).unwrap();

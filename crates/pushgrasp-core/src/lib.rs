@@ -164,7 +164,7 @@ pub use rearrangement::{
 // Planning: the loop, one decision, a closed loop's session, their options and results.
 pub use action::Action;
 pub use options::{Branching, PlanOptions, RateBy, ARM_PER_MISPLACED};
-pub use plan::{Plan, Status, Step};
+pub use plan::{Plan, Rating, Status, Step};
 pub use planner::{decide, plan, plan_with, Control, NoAction};
 pub use session::{Answer, Session};
 

@@ -7,7 +7,7 @@ use crate::write_plan::PLAN_FORMAT;
 use pushgrasp_core::arm::{Chain, Motion};
 use pushgrasp_core::math::{Point, Pose, Vector};
 use pushgrasp_core::State;
-use pushgrasp_core::{Action, Plan, Status, Step};
+use pushgrasp_core::{Action, Plan, RateBy, Rating, Status, Step};
 use serde::Deserialize;
 
 #[derive(Deserialize)]
@@ -18,6 +18,32 @@ struct PlanJson {
     action_limit: Option<usize>,
     initial_cost: Option<Num>,
     steps: Option<Vec<Obj<StepJson>>>,
+    rating: Option<Obj<RatingJson>>,
+}
+
+#[derive(Deserialize)]
+struct RatingJson {
+    rate_by: Option<String>,
+    per_misplaced: Option<Num>,
+    refill_runners_up: Option<bool>,
+}
+
+impl Described for RatingJson {
+    const WHAT: &'static str = "a rating {\"rate_by\", \"per_misplaced\", \"refill_runners_up\"}";
+}
+
+/// A plan's optional `rating`, each of its fields required.
+fn rating(r: RatingJson) -> Result<Rating, JsonError> {
+    let rate_by = match required(r.rate_by, || "rating.rate_by".into())?.as_str() {
+        "transit" => RateBy::Transit,
+        "time" => RateBy::Time,
+        other => {
+            return Err(JsonError::invalid("rating.rate_by", format!("{other:?}: expected \"transit\" or \"time\"")))
+        }
+    };
+    let per_misplaced = required(r.per_misplaced, || "rating.per_misplaced".into())?.0;
+    let refill_runners_up = required(r.refill_runners_up, || "rating.refill_runners_up".into())?;
+    Ok(Rating { rate_by, per_misplaced, refill_runners_up })
 }
 
 #[derive(Deserialize)]
@@ -91,7 +117,8 @@ pub fn parse_plan(scene: &State, text: &str) -> Result<Plan, JsonError> {
             format!("is {solved} but status is {:?}", p.status.unwrap_or_default()),
         ));
     }
-    Ok(Plan { initial_cost, steps, status })
+    let rating = p.rating.map(|r| rating(r.0)).transpose()?;
+    Ok(Plan { initial_cost, steps, status, rating })
 }
 
 /// [`parse_plan`] from bytes, which must be UTF-8.

@@ -339,7 +339,34 @@ fn sample_plan(scene: &pushgrasp_core::State, status: Status) -> Plan {
             },
         ],
         status,
+        rating: Some(pushgrasp_core::Rating {
+            rate_by: pushgrasp_core::RateBy::Time,
+            per_misplaced: 0.05,
+            refill_runners_up: true,
+        }),
     }
+}
+
+/// A plan says how its actions were rated, when it knows; readers may ignore the field.
+#[test]
+fn a_plan_writes_its_rating() {
+    let scene = read_scene(SCENE).unwrap();
+    let plan = sample_plan(&scene, Status::Solved);
+    let v: Value = serde_json::from_str(&plan_to_json(&scene, &plan)).unwrap();
+    assert_eq!(v["rating"], serde_json::json!({"rate_by": "time", "per_misplaced": 0.05, "refill_runners_up": true}));
+    let unrated = Plan { rating: None, ..plan.clone() };
+    let v: Value = serde_json::from_str(&plan_to_json(&scene, &unrated)).unwrap();
+    assert!(v.get("rating").is_none(), "{v}");
+    // Read back, with it and without it.
+    assert_eq!(parse_plan(&scene, &plan_to_json(&scene, &plan)).unwrap().rating, plan.rating);
+    assert_eq!(parse_plan(&scene, &plan_to_json(&scene, &unrated)).unwrap().rating, None);
+    let text = plan_to_json(&scene, &plan);
+    let e = parse_plan(&scene, &text.replace("\"time\"", "\"speed\"")).unwrap_err();
+    assert_eq!(e.field(), Some("rating.rate_by"), "{e}");
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    v["rating"].as_object_mut().unwrap().remove("refill_runners_up");
+    let e = parse_plan(&scene, &v.to_string()).unwrap_err();
+    assert_eq!(e.field(), Some("rating.refill_runners_up"), "{e}");
 }
 
 #[test]
@@ -690,7 +717,7 @@ fn plan_angles_are_in_range_and_zeros_unsigned() {
     let text = plan_to_json(&scene, &plan);
     assert!(!text.contains("-0.0,") && !text.contains("-0.0]") && !text.contains("-0.0}"), "{text}");
     // An empty plan's sums are -0.0 in Rust.
-    let empty = Plan { initial_cost: 0.0, steps: Vec::new(), status: Status::Solved };
+    let empty = Plan { initial_cost: 0.0, steps: Vec::new(), status: Status::Solved, rating: None };
     let text = plan_to_json(&scene, &empty);
     assert!(!text.contains("-0"), "{text}");
 }

@@ -37,6 +37,14 @@ struct StepOut<'a> {
     joints: Option<Vec<Vec<f64>>>,
 }
 
+/// A plan's `rating`.
+#[derive(Serialize)]
+struct RatingOut {
+    rate_by: &'static str,
+    per_misplaced: f64,
+    refill_runners_up: bool,
+}
+
 #[derive(Serialize)]
 struct Totals {
     actions: usize,
@@ -148,6 +156,16 @@ pub fn plan_to_json(scene: &State, plan: &Plan) -> String {
     }
     if let Status::OutOfActions { limit } = plan.status {
         out.field("action_limit", &limit);
+    }
+    if let Some(r) = &plan.rating {
+        let rate_by = match r.rate_by {
+            pushgrasp_core::RateBy::Transit => "transit",
+            pushgrasp_core::RateBy::Time => "time",
+        };
+        out.field(
+            "rating",
+            &RatingOut { rate_by, per_misplaced: num(r.per_misplaced), refill_runners_up: r.refill_runners_up },
+        );
     }
     out.field("initial_cost", &num(plan.initial_cost));
     out.field("final_cost", &num(plan.final_cost()));

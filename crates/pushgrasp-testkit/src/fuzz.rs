@@ -555,7 +555,12 @@ mod tests {
             out_of_time: false,
             motion: None,
         };
-        let p = Plan { initial_cost: plan.initial_cost, steps: vec![step], status: Status::OutOfActions { limit: 1 } };
+        let p = Plan {
+            initial_cost: plan.initial_cost,
+            steps: vec![step],
+            status: Status::OutOfActions { limit: 1 },
+            rating: None,
+        };
         let o = PlanOptions { max_actions: 1, ..opts };
         assert!(check(&c.scene, &o, &p, false).unwrap_err().to_string().contains("set down"));
     }
