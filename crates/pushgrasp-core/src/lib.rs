@@ -126,6 +126,7 @@ mod plan;
 mod planner;
 mod polygon;
 mod push;
+mod rating;
 mod reach;
 mod rearrange;
 mod rearrangement;
@@ -163,9 +164,10 @@ pub use rearrangement::{
 
 // Planning: the loop, one decision, a closed loop's session, their options and results.
 pub use action::Action;
-pub use options::{Branching, PlanOptions, RateBy, ARM_PER_MISPLACED};
-pub use plan::{Plan, Rating, Status, Step};
+pub use options::{Branching, PlanOptions, ARM_PER_MISPLACED};
+pub use plan::{Plan, Status, Step};
 pub use planner::{decide, plan, plan_with, Control, NoAction};
+pub use rating::{RateBy, Rating};
 pub use session::{Answer, Session};
 
 // Physics: what plays a push.

@@ -5,6 +5,7 @@ use crate::arm::MotionOptions;
 use crate::grasp::GraspOptions;
 use crate::math::Real;
 use crate::push::PushOptions;
+pub use crate::rating::RateBy;
 use crate::scene::State;
 
 /// Options of a planning run.
@@ -84,16 +85,6 @@ pub struct PlanOptions {
 /// `per_misplaced` where an arm scene's plan with pushes leaves it unset
 /// ([`PlanOptions::for_scene`]).
 pub const ARM_PER_MISPLACED: Real = 0.05;
-
-/// J_rate's denominator (§6 uses transit).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum RateBy {
-    /// Metres of end-effector transit from where the arm is (Eq. transit).
-    #[default]
-    Transit,
-    /// Seconds of motion from where the arm is, estimated ([`crate::seconds_in`]).
-    Time,
-}
 
 /// The high-level search's branching (paper §6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

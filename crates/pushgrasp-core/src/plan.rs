@@ -59,19 +59,7 @@ pub struct Plan {
     pub status: Status,
     /// How the plan's actions were rated, as the options were chosen for its scene; `None`
     /// for the low level alone (no J_rate) and for a plan not made by `plan`.
-    pub rating: Option<Rating>,
-}
-
-/// The J_rate a plan's choices were made by (`PlanOptions::for_scene`'s choice or the
-/// caller's): what FORMATS.md's plan field `rating` writes.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Rating {
-    /// Metres of transit or seconds of motion.
-    pub rate_by: crate::options::RateBy,
-    /// Metres of J per object outside its region, in the greedy step's rating.
-    pub per_misplaced: Real,
-    /// Whether refused runner-up pushes were refilled.
-    pub refill_runners_up: bool,
+    pub rating: Option<crate::rating::Rating>,
 }
 
 impl Plan {
