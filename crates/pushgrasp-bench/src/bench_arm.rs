@@ -13,7 +13,7 @@
 use crate::bench::{median, median_seconds};
 use crate::bench_scale::cpu_seconds;
 use crate::charts::{Chart, Series};
-use crate::sweep::{Rating, SweepArm, SWEEP_N};
+use crate::sweep::{RatingRule, SweepArm, SWEEP_N};
 use crate::table::grouped_header;
 use anyhow::{ensure, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -36,12 +36,12 @@ fn bar(len: usize) -> ProgressBar {
 }
 
 pub fn arm(out: &Path, quick: bool) -> Result<String> {
-    arm_rated(out, quick, Rating::Scene)
+    arm_rated(out, quick, RatingRule::Scene)
 }
 
 /// [`arm`] with the experiments' plans rated by `rating` (the decision-time comparison keeps
 /// the paper's on both sides, so that it measures the reach alone).
-pub fn arm_rated(out: &Path, quick: bool, rating: Rating) -> Result<String> {
+pub fn arm_rated(out: &Path, quick: bool, rating: RatingRule) -> Result<String> {
     std::fs::create_dir_all(out)?;
     let mut md = String::new();
     md.push_str(&map_speed(quick)?);
@@ -165,7 +165,7 @@ fn decision_speed(quick: bool) -> Result<String> {
         let arm = State::new(&desc)?;
         let annulus = State::new(&annulus_twin(&desc, &arm)?)?;
         // One rating on both sides (the arm's default would rate by time, the annulus's not).
-        let opts = Rating::Paper.apply(PlanOptions::default());
+        let opts = RatingRule::Paper.apply(PlanOptions::default());
         ensure!(decide(&arm, &arm.home(), &opts, &Rapier::default()).is_ok(), "no decision (arm, seed {seed})");
         // Alternating, each a fresh simulator (no cache across repeats).
         let (mut ta, mut tn) = (Vec::new(), Vec::new());
@@ -198,7 +198,7 @@ impl Figures {
 
 /// Section 3a: the paper's first experiment on both arms' T = 2 layouts (sweep.rs): N = 50
 /// to 200, C = 1 and C = N, three seeds, the TX90 with 2 cm cubes, the UR10 with 5 cm.
-fn speedup(out: &Path, quick: bool, rating: Rating) -> Result<String> {
+fn speedup(out: &Path, quick: bool, rating: RatingRule) -> Result<String> {
     let sizes: Vec<usize> = if quick { vec![12] } else { SWEEP_N.to_vec() };
     let seeds: &[u64] = if quick { &[1] } else { &[1, 2, 3] };
     let labelling: &[(&str, Labels)] = if quick {
@@ -318,7 +318,7 @@ fn speedup(out: &Path, quick: bool, rating: Rating) -> Result<String> {
 }
 
 /// Section 3b: the paper's second experiment (C = 2, 80/20) on the TX90's layouts.
-fn horizon(out: &Path, quick: bool, rating: Rating) -> Result<String> {
+fn horizon(out: &Path, quick: bool, rating: RatingRule) -> Result<String> {
     let tasks = if quick { 1 } else { 6 };
     let configs: Vec<(String, PlanOptions)> =
         std::iter::once(("low level only".to_string(), PlanOptions { low_level_only: true, ..PlanOptions::default() }))

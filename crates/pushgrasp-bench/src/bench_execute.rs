@@ -11,7 +11,7 @@
 
 use crate::bench::mean;
 use crate::charts::{Chart, Series};
-use crate::sweep::{Rating, SweepArm, SWEEP_N};
+use crate::sweep::{RatingRule, SweepArm, SWEEP_N};
 use anyhow::{anyhow, Result};
 use pushgrasp_core::{
     generate_tx90, Action, GenParams, Labels, PlanOptions, ReachDesc, SceneDesc, Session, Simulator, State,
@@ -72,11 +72,11 @@ fn thread_cpu() -> f64 {
 
 /// The closed loop in 3D (`serial`: planning on this thread too, the world timed by this
 /// thread's CPU time).
-fn run3d(scene: &State, grasp_only: bool, rating: Rating) -> Result<Summary> {
+fn run3d(scene: &State, grasp_only: bool, rating: RatingRule) -> Result<Summary> {
     run3d_with(scene, grasp_only, false, rating)
 }
 
-fn run3d_with(scene: &State, grasp_only: bool, serial: bool, rating: Rating) -> Result<Summary> {
+fn run3d_with(scene: &State, grasp_only: bool, serial: bool, rating: RatingRule) -> Result<Summary> {
     let mut world = World::new(scene, &WorldOptions::default()).map_err(|e| anyhow!("{e}"))?;
     if serial {
         world.set_clock(thread_cpu);
@@ -96,7 +96,7 @@ fn run3d_with(scene: &State, grasp_only: bool, serial: bool, rating: Rating) -> 
 
 /// The same closed loop in the planner's own 2D world (a grasp sets its object down as
 /// planned, a push is played by rapier2d as the planner plays it): (actions, wall seconds).
-fn run2d(scene: &State, grasp_only: bool, rating: Rating) -> Result<(usize, f64)> {
+fn run2d(scene: &State, grasp_only: bool, rating: RatingRule) -> Result<(usize, f64)> {
     let t0 = thread_cpu();
     let opts = rating.apply(PlanOptions {
         grasp_only,
@@ -124,12 +124,12 @@ fn run2d(scene: &State, grasp_only: bool, rating: Rating) -> Result<(usize, f64)
 }
 
 pub fn execute(out: &Path, quick: bool) -> Result<String> {
-    execute_labels(out, quick, "both", Rating::Scene)
+    execute_labels(out, quick, "both", RatingRule::Scene)
 }
 
 /// [`execute`] over the labellings `which` names (`unlabelled`, `labelled` or `both`), the
 /// plans rated by `rating`.
-pub fn execute_labels(out: &Path, quick: bool, which: &str, rating: Rating) -> Result<String> {
+pub fn execute_labels(out: &Path, quick: bool, which: &str, rating: RatingRule) -> Result<String> {
     let all: &[(&str, Labels)] = &[("C = 1", Labels::Unlabelled), ("C = N", Labels::Labelled)];
     let labellings: &[(&str, Labels)] = match which {
         "both" => all,

@@ -19,7 +19,7 @@ use clap::Parser;
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use sweep::Rating;
+use sweep::RatingRule;
 
 /// Seeded, rerunnable benchmarks: medians, with baselines measured in the same run.
 #[derive(Debug, Parser)]
@@ -84,8 +84,8 @@ fn bench(a: BenchArgs) -> Result<()> {
         "scale" => crate::bench_scale::scale(&a.out, a.quick)?,
         "plan-ratio" => crate::bench_plan_ratio::plan_ratio(&a.out, a.quick)?,
         "session" => crate::bench_session::session(&a.out, a.quick)?,
-        "arm" => crate::bench_arm::arm_rated(&a.out, a.quick, Rating::parse(&a.rating)?)?,
-        "execute" => crate::bench_execute::execute_labels(&a.out, a.quick, &a.labels, Rating::parse(&a.rating)?)?,
+        "arm" => crate::bench_arm::arm_rated(&a.out, a.quick, RatingRule::parse(&a.rating)?)?,
+        "execute" => crate::bench_execute::execute_labels(&a.out, a.quick, &a.labels, RatingRule::parse(&a.rating)?)?,
         "rearrange" => crate::bench_rearrange::rearrange(&a.out, a.quick)?,
         "trlb" => {
             let (Some(dir), Some(results)) = (&a.trlb, &a.trlb_results) else {

@@ -5,7 +5,7 @@
 use anyhow::{anyhow, Result};
 use pushgrasp_core::arm::{Arm, Chain, Heights};
 use pushgrasp_core::ArmSite;
-use pushgrasp_core::{generate_on_site, GenParams, Labels, PlanOptions, RateBy, Shapes, ARM_PER_MISPLACED};
+use pushgrasp_core::{generate_on_site, GenParams, Labels, PlanOptions, Rating, Shapes};
 use pushgrasp_core::{ArmModel, ReachDesc, SceneDesc, DEFAULT_TOOL};
 use std::sync::OnceLock;
 
@@ -15,48 +15,36 @@ pub const SWEEP_N: [usize; 4] = [50, 100, 150, 200];
 /// The UR10's URDF, shipped in tests/data.
 const UR10_URDF: &str = include_str!("../../../tests/data/ur10.urdf");
 
-/// The J_rate the sweep's plans use (`--rating`), so that the arm's defaults can be measured
-/// against the paper's in one build.
+/// Which J_rate the sweep's plans use (`--rating`), so that the arm's defaults can be
+/// measured against the paper's in one build.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Rating {
+pub enum RatingRule {
     /// The scene's defaults (`PlanOptions::for_scene`).
     Scene,
-    /// The paper's J_rate by transit (no κ, no refill) for every plan.
+    /// `Rating::PAPER` (by transit, no κ, no refill) for every plan.
     Paper,
-    /// The arm's (by time, κ, refill) for every plan with pushes, labelled or not; grasps
+    /// `Rating::ARM` (by time, κ, refill) for every plan with pushes, labelled or not; grasps
     /// alone keep the scene's.
     Arm,
 }
 
-impl Rating {
+impl RatingRule {
     /// `scene`, `paper` or `arm`.
-    pub fn parse(s: &str) -> Result<Rating> {
+    pub fn parse(s: &str) -> Result<RatingRule> {
         match s {
-            "scene" => Ok(Rating::Scene),
-            "paper" => Ok(Rating::Paper),
-            "arm" => Ok(Rating::Arm),
+            "scene" => Ok(RatingRule::Scene),
+            "paper" => Ok(RatingRule::Paper),
+            "arm" => Ok(RatingRule::Arm),
             other => Err(anyhow!("--rating {other:?}: expected scene, paper or arm")),
         }
     }
 
-    /// `opts` with this rating set.
+    /// `opts` with this rule's rating set.
     pub fn apply(self, opts: PlanOptions) -> PlanOptions {
-        let pushes = !opts.grasp_only && !opts.low_level_only;
         match self {
-            Rating::Scene => opts,
-            Rating::Paper => PlanOptions {
-                rate_by: Some(RateBy::Transit),
-                per_misplaced: Some(0.0),
-                refill_runners_up: Some(false),
-                ..opts
-            },
-            Rating::Arm if pushes => PlanOptions {
-                rate_by: Some(RateBy::Time),
-                per_misplaced: Some(ARM_PER_MISPLACED),
-                refill_runners_up: Some(true),
-                ..opts
-            },
-            Rating::Arm => opts,
+            RatingRule::Paper => opts.rated(Rating::PAPER),
+            RatingRule::Arm if !opts.grasp_only && !opts.low_level_only => opts.rated(Rating::ARM),
+            RatingRule::Scene | RatingRule::Arm => opts,
         }
     }
 }

@@ -164,10 +164,10 @@ pub use rearrangement::{
 
 // Planning: the loop, one decision, a closed loop's session, their options and results.
 pub use action::Action;
-pub use options::{Branching, PlanOptions, ARM_PER_MISPLACED};
+pub use options::{Branching, PlanOptions};
 pub use plan::{Plan, Status, Step};
 pub use planner::{decide, plan, plan_with, Control, NoAction};
-pub use rating::{RateBy, Rating};
+pub use rating::{RateBy, Rating, ARM_PER_MISPLACED};
 pub use session::{Answer, Session};
 
 // Physics: what plays a push.

@@ -5,7 +5,7 @@ use crate::arm::MotionOptions;
 use crate::grasp::GraspOptions;
 use crate::math::Real;
 use crate::push::PushOptions;
-pub use crate::rating::RateBy;
+pub use crate::rating::{RateBy, Rating};
 use crate::scene::State;
 
 /// Options of a planning run.
@@ -82,10 +82,6 @@ pub struct PlanOptions {
     pub refill_runners_up: Option<bool>,
 }
 
-/// `per_misplaced` where an arm scene's plan with pushes leaves it unset
-/// ([`PlanOptions::for_scene`]).
-pub const ARM_PER_MISPLACED: Real = 0.05;
-
 /// The high-level search's branching (paper §6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Branching {
@@ -131,39 +127,59 @@ impl Default for PlanOptions {
 impl PlanOptions {
     /// These options with what they leave unset (`None`) chosen for `scene`. Where the scene
     /// has an arm, is not fully labelled (C ≠ N) and the plan pushes (neither `grasp_only`
-    /// nor `low_level_only`): J_rate by time, [`ARM_PER_MISPLACED`] per misplaced object and
+    /// nor `low_level_only`): [`Rating::ARM`], J_rate by time, 0.05 m per misplaced object and
     /// refilled runners-up, a departure from the paper's J_rate. On an arm, seconds are what
     /// a plan costs: over `bench execute`'s 24 unlabelled closed loops in 3D these three cut
     /// the full planner's seconds by 21% (TX90) and 11% (UR10) against the paper's rule
-    /// (docs/results/large3d.md, session 23). Elsewhere the paper's: transit, 0, no refill.
+    /// (docs/results/large3d.md, session 23). Elsewhere [`Rating::PAPER`]: transit, 0, no refill.
     /// Grasps alone by time were 0.2-0.6% slower in the same loops; in fully labelled scenes,
     /// where the full-region layer decides, the three changed the arm's seconds by -1.2% to
     /// +1.1% (2D and 3D), no gain, and issue 22 asks those plans no worse than before.
     pub fn for_scene(&self, scene: &State) -> PlanOptions {
         let labelled = scene.categories() == scene.objects().len();
         let arm = scene.reach().arm().is_some() && !labelled && !self.grasp_only && !self.low_level_only;
+        let unset = if arm { Rating::ARM } else { Rating::PAPER };
         PlanOptions {
-            rate_by: Some(self.rate_by.unwrap_or(if arm { RateBy::Time } else { RateBy::Transit })),
-            per_misplaced: Some(self.per_misplaced.unwrap_or(if arm { ARM_PER_MISPLACED } else { 0.0 })),
-            refill_runners_up: Some(self.refill_runners_up.unwrap_or(arm)),
+            rate_by: Some(self.rate_by.unwrap_or(unset.rate_by)),
+            per_misplaced: Some(self.per_misplaced.unwrap_or(unset.per_misplaced)),
+            refill_runners_up: Some(self.refill_runners_up.unwrap_or(unset.refill_runners_up)),
             ..self.clone()
+        }
+    }
+
+    /// These options with all three of `rating` set.
+    pub fn rated(self, rating: Rating) -> PlanOptions {
+        PlanOptions {
+            rate_by: Some(rating.rate_by),
+            per_misplaced: Some(rating.per_misplaced),
+            refill_runners_up: Some(rating.refill_runners_up),
+            ..self
+        }
+    }
+
+    /// The rating these options decide by (what they leave unset: the paper's).
+    pub fn rating(&self) -> Rating {
+        Rating {
+            rate_by: self.rate_by(),
+            per_misplaced: self.per_misplaced(),
+            refill_runners_up: self.refill_runners_up(),
         }
     }
 
     /// What J_rate divides by (unset: transit, the paper's; [`PlanOptions::for_scene`]
     /// sets it before a plan reads it).
     pub fn rate_by(&self) -> RateBy {
-        self.rate_by.unwrap_or_default()
+        self.rate_by.unwrap_or(Rating::PAPER.rate_by)
     }
 
     /// Metres of J per misplaced object in the greedy step's rating (unset: 0).
     pub fn per_misplaced(&self) -> Real {
-        self.per_misplaced.unwrap_or(0.0)
+        self.per_misplaced.unwrap_or(Rating::PAPER.per_misplaced)
     }
 
     /// Whether refused runners-up are refilled (unset: no).
     pub fn refill_runners_up(&self) -> bool {
-        self.refill_runners_up.unwrap_or(false)
+        self.refill_runners_up.unwrap_or(Rating::PAPER.refill_runners_up)
     }
 
     /// The push planner's options for a decision: `alternatives` runners-up by model

@@ -480,11 +480,7 @@ pub fn plan_with(scene: &State, opts: &PlanOptions, sim: &dyn Simulator, control
             on_step(step);
         }
     };
-    let rating = (!opts.low_level_only).then(|| crate::rating::Rating {
-        rate_by: opts.rate_by(),
-        per_misplaced: opts.per_misplaced(),
-        refill_runners_up: opts.refill_runners_up(),
-    });
+    let rating = (!opts.low_level_only).then(|| opts.rating());
     Plan { initial_cost, steps, status, rating }
 }
 

@@ -3,6 +3,10 @@
 
 use crate::math::Real;
 
+/// `per_misplaced` where an arm scene's plan with pushes leaves it unset
+/// ([`crate::PlanOptions::for_scene`]).
+pub const ARM_PER_MISPLACED: Real = 0.05;
+
 /// J_rate's denominator (§6 uses transit).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum RateBy {
@@ -23,4 +27,12 @@ pub struct Rating {
     pub per_misplaced: Real,
     /// Whether refused runner-up pushes were refilled.
     pub refill_runners_up: bool,
+}
+
+impl Rating {
+    /// The paper's: J_rate by transit, no κ, no refill.
+    pub const PAPER: Rating = Rating { rate_by: RateBy::Transit, per_misplaced: 0.0, refill_runners_up: false };
+    /// The arm's default for a plan with pushes ([`crate::PlanOptions::for_scene`]): by
+    /// time, [`ARM_PER_MISPLACED`], refilled runners-up.
+    pub const ARM: Rating = Rating { rate_by: RateBy::Time, per_misplaced: ARM_PER_MISPLACED, refill_runners_up: true };
 }
