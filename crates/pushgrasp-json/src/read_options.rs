@@ -33,6 +33,22 @@ pub const NEXT_OPTIONS: [&str; 15] = [
     "seed",
 ];
 
+/// Every `RateBy`, in the order its names are listed.
+const RATE_BYS: [RateBy; 2] = [RateBy::Transit, RateBy::Time];
+
+/// `rate_by`'s name, in the options and in a plan's `rating`.
+pub(crate) fn rate_by_name(rate_by: RateBy) -> &'static str {
+    match rate_by {
+        RateBy::Transit => "transit",
+        RateBy::Time => "time",
+    }
+}
+
+/// The `RateBy` named `name`.
+pub(crate) fn rate_by_named(name: &str) -> Option<RateBy> {
+    RATE_BYS.into_iter().find(|&r| rate_by_name(r) == name)
+}
+
 /// The options `plan` takes besides [`NEXT_OPTIONS`].
 pub const PLAN_ONLY_OPTIONS: [&str; 2] = ["max_actions", "no_timings"];
 
@@ -94,10 +110,7 @@ pub fn options_from_value(given: &Map<String, Value>, command: OptionsFor) -> Re
         };
     }
     if let Some(v) = get("rate_by") {
-        o.rate_by = Some(match choice("rate_by", v, &["transit", "time"])? {
-            "transit" => RateBy::Transit,
-            _ => RateBy::Time,
-        });
+        o.rate_by = rate_by_named(choice("rate_by", v, &RATE_BYS.map(rate_by_name))?);
     }
     if let Some(v) = get("time_budget") {
         o.time_budget = Some(non_negative("time_budget", v)?);

@@ -2,12 +2,13 @@
 //! and checking): object ids become scene indices, the state's length is checked.
 
 use crate::error::JsonError;
+use crate::read_options::rate_by_named;
 use crate::values::{document, point2, pose3, required, text, Described, Num, Obj};
 use crate::write_plan::PLAN_FORMAT;
 use pushgrasp_core::arm::{Chain, Motion};
 use pushgrasp_core::math::{Point, Pose, Vector};
 use pushgrasp_core::State;
-use pushgrasp_core::{Action, Plan, RateBy, Rating, Status, Step};
+use pushgrasp_core::{Action, Plan, Rating, Status, Step};
 use serde::Deserialize;
 
 #[derive(Deserialize)]
@@ -34,13 +35,9 @@ impl Described for RatingJson {
 
 /// A plan's optional `rating`, each of its fields required.
 fn rating(r: RatingJson) -> Result<Rating, JsonError> {
-    let rate_by = match required(r.rate_by, || "rating.rate_by".into())?.as_str() {
-        "transit" => RateBy::Transit,
-        "time" => RateBy::Time,
-        other => {
-            return Err(JsonError::invalid("rating.rate_by", format!("{other:?}: expected \"transit\" or \"time\"")))
-        }
-    };
+    let name = required(r.rate_by, || "rating.rate_by".into())?;
+    let rate_by = rate_by_named(&name)
+        .ok_or_else(|| JsonError::invalid("rating.rate_by", format!("{name:?}: expected \"transit\" or \"time\"")))?;
     let per_misplaced = required(r.per_misplaced, || "rating.per_misplaced".into())?.0;
     let refill_runners_up = required(r.refill_runners_up, || "rating.refill_runners_up".into())?;
     Ok(Rating { rate_by, per_misplaced, refill_runners_up })

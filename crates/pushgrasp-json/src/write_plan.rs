@@ -158,10 +158,7 @@ pub fn plan_to_json(scene: &State, plan: &Plan) -> String {
         out.field("action_limit", &limit);
     }
     if let Some(r) = &plan.rating {
-        let rate_by = match r.rate_by {
-            pushgrasp_core::RateBy::Transit => "transit",
-            pushgrasp_core::RateBy::Time => "time",
-        };
+        let rate_by = crate::read_options::rate_by_name(r.rate_by);
         out.field(
             "rating",
             &RatingOut { rate_by, per_misplaced: num(r.per_misplaced), refill_runners_up: r.refill_runners_up },
