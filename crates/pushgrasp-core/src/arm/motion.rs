@@ -859,6 +859,13 @@ mod tests {
         }
     }
 
+    /// A point at a uniform bearing about `base`, its distance uniform in `radii`: the random
+    /// grasps and pushes of the UR10 tests below.
+    fn about_base(rng: &mut impl rand::Rng, base: Point, radii: std::ops::Range<Real>) -> Point {
+        let (r, b) = (rng.gen_range(radii), rng.gen_range(-PI..PI));
+        base + crate::math::Vector::new(r * b.cos(), r * b.sin())
+    }
+
     /// The TX90 at (0, -0.1) with the sweep's heights for 2 cm cubes: its reach from `home`,
     /// its base point and the heights.
     fn small_cube_tx90(home: Point) -> (crate::arm::ArmReach, Point, crate::arm::Heights) {
@@ -944,9 +951,9 @@ mod tests {
     #[test]
     fn grasps_past_the_ur10s_base_turn_joint_1_the_short_way() {
         use crate::arm::{ArmReach, Heights, MapOptions};
-        use crate::math::{Pose, Vector};
+        use crate::math::Pose;
         use crate::reach::Reachability;
-        use rand::{Rng, SeedableRng};
+        use rand::SeedableRng;
         let heights = Heights { grasp: 0.05, push: 0.02, transit: 0.12 };
         let home = Point::new(0.0, 0.6);
         let reach = ArmReach::new(ur10(), heights, home, &MapOptions::default());
@@ -957,11 +964,7 @@ mod tests {
         let mut from = home_joints(&reach, &home).expect("home");
         let mut done = 0;
         while done < 24 {
-            let mut point = || {
-                let (r, b) = (rng.gen_range(0.3..0.9), rng.gen_range(-PI..PI));
-                base + Vector::new(r * b.cos(), r * b.sin())
-            };
-            let (p, q) = (point(), point());
+            let (p, q) = (about_base(&mut rng, base, 0.3..0.9), about_base(&mut rng, base, 0.3..0.9));
             if !reach.reach(&p) || !reach.reach(&q) {
                 continue;
             }
@@ -1010,11 +1013,7 @@ mod tests {
                 if judged >= 30 {
                     break;
                 }
-                let mut point = || {
-                    let (r, b) = (rng.gen_range(0.35..0.95), rng.gen_range(-PI..PI));
-                    base + Vector::new(r * b.cos(), r * b.sin())
-                };
-                let (p, q) = (point(), point());
+                let (p, q) = (about_base(&mut rng, base, 0.35..0.95), about_base(&mut rng, base, 0.35..0.95));
                 if !reach.reach(&p) || !reach.reach(&q) {
                     continue;
                 }
