@@ -8,7 +8,7 @@ use crate::render;
 use crate::talk::{stop_on_ctrl_c, summary, Progress};
 use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use pushgrasp_core::{ArmModel, Control, GenError, GenParams, Labels, PlanOptions, Shapes, State, Step};
+use pushgrasp_core::{ArmModel, ArmRegions, Control, GenError, GenParams, Labels, PlanOptions, Shapes, State, Step};
 use pushgrasp_physics::Rapier;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -156,6 +156,12 @@ struct GenArgs {
     /// The URDF's link at the end of the arm (the flange; the tool extends along its z axis).
     #[arg(long, value_name = "LINK", requires = "arm_urdf")]
     tip: Option<String>,
+    /// On an arm, where the regions stand: spread round the base (the most room), or side
+    /// by side beyond one work area, as on the paper's table (every object starts in front
+    /// of the regions; fewer objects fit).
+    /// [default: spread]
+    #[arg(long, value_enum)]
+    arm_regions: Option<ArmRegionsArg>,
     /// Write the scene here instead of standard output.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
@@ -165,6 +171,14 @@ struct GenArgs {
 enum ArmArg {
     /// The built-in Staubli TX90.
     Tx90,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum ArmRegionsArg {
+    /// Spread evenly round the base (T = 2: on either side of it).
+    Spread,
+    /// Side by side about the site's middle, together at most 120 degrees wide.
+    SideBySide,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -410,7 +424,14 @@ fn gen(a: GenArgs) -> Result<u8> {
         height: a.height,
         cluster: a.cluster,
         seed: a.seed,
+        arm_regions: match a.arm_regions {
+            None | Some(ArmRegionsArg::Spread) => ArmRegions::Spread,
+            Some(ArmRegionsArg::SideBySide) => ArmRegions::SideBySide,
+        },
     };
+    if a.arm_regions.is_some() && a.arm.is_none() && a.arm_urdf.is_none() {
+        return Err(anyhow!("--arm-regions: places an arm's regions; give --arm or --arm-urdf")).context("gen");
+    }
     let desc = match (a.arm, &a.arm_urdf) {
         (Some(ArmArg::Tx90), _) => pushgrasp_core::generate_tx90(&params),
         (None, Some(urdf)) => {

@@ -21,6 +21,7 @@ pub fn default_scene() -> GenParams {
         height: None,
         cluster: 0.5,
         seed: 7,
+        ..GenParams::default()
     }
 }
 

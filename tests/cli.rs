@@ -316,6 +316,37 @@ fn gen_height_is_written() {
     );
 }
 
+/// `--arm-regions side-by-side` moves an arm's regions next to each other (the objects
+/// and the arm as before); without an arm it is an error naming the flag.
+#[test]
+fn gen_arm_regions_place_the_regions() {
+    let base = ["gen", "--arm", "tx90", "--n", "20", "--size", "0.03", "--labels", "labelled", "--seed", "2"];
+    let spread = json(&run(&base).stdout);
+    let mut args = base.to_vec();
+    args.extend(["--arm-regions", "spread"]);
+    assert_eq!(json(&run(&args).stdout), spread, "spread is the default");
+    args.pop();
+    args.push("side-by-side");
+    let out = run(&args);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let side = json(&out.stdout);
+    // The regions' middles: far apart across the base spread, near each other side by side.
+    let apart = |scene: &serde_json::Value| {
+        let mid = |r: &serde_json::Value| {
+            let v = r["polygon"].as_array().unwrap();
+            let sum = v.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0].as_f64().unwrap(), a[1] + p[1].as_f64().unwrap()]);
+            [sum[0] / v.len() as f64, sum[1] / v.len() as f64]
+        };
+        let (a, b) = (mid(&scene["regions"][0]), mid(&scene["regions"][1]));
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+    };
+    assert!(apart(&side) < 0.8 * apart(&spread), "side by side {} against spread {}", apart(&side), apart(&spread));
+    assert_eq!(side["robot"], spread["robot"]);
+    let out = run(&["gen", "--n", "6", "--arm-regions", "side-by-side"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--arm-regions"), "{}", stderr(&out));
+}
+
 #[test]
 fn gen_rejects_bad_parameters() {
     for args in [

@@ -151,25 +151,13 @@ fn execute() -> String {
     for (arm, labels, n) in keys {
         let sel: Vec<_> =
             rows.iter().filter(|r| r["arm"] == arm && r["labels"] == labels && num(r, "n") as u64 == n).collect();
-        let of = |seed: &str, planner: &str| {
-            sel.iter()
-                .find(|r| r["seed"] == seed && r["planner"] == planner)
-                .unwrap_or_else(|| panic!("{arm} {n} {seed} {planner}"))
-        };
-        let mut seeds: Vec<&str> = sel.iter().map(|r| r["seed"].as_str()).collect();
-        seeds.dedup();
-        // A ratio only where both loops of a seed sorted.
-        let all_seeds = seeds.len();
-        seeds.retain(|s| of(s, "full")["solved"] == "true" && of(s, "grasps")["solved"] == "true");
-        let ratio = |k: &str| median(seeds.iter().map(|s| num(of(s, "grasps"), k) / num(of(s, "full"), k)).collect());
+        let (time, seeds, all_seeds) = execute_ratio(&rows, &arm, &labels, n, "duration_s");
+        let (actions, _, _) = execute_ratio(&rows, &arm, &labels, n, "actions");
         let sorted = sel.iter().filter(|r| r["solved"] == "true").count();
         let total = |k: &str| sel.iter().map(|r| num(r, k)).sum::<f64>();
         let cubes = if arm == "TX90" { "TX90, 2 cm" } else { "UR10, 5 cm" };
         out += &format!(
-            "| {cubes} | {labels} | {n} | {}/{all_seeds} | {:.2}x | {:.2}x | {sorted}/{} | {} | {} |\n",
-            seeds.len(),
-            ratio("duration_s"),
-            ratio("actions"),
+            "| {cubes} | {labels} | {n} | {seeds}/{all_seeds} | {time:.2}x | {actions:.2}x | {sorted}/{} | {} | {} |\n",
             sel.len(),
             total("lost"),
             total("knocked")
@@ -178,10 +166,49 @@ fn execute() -> String {
     out
 }
 
+/// Each seed's ratio, grasps alone over pushes and grasps, of column `k` in a `bench
+/// execute` CSV's rows for `arm`, `labels` and `n`: the median over the seeds whose both
+/// loops sorted, and how many sorted of how many seeds.
+fn execute_ratio(rows: &[BTreeMap<String, String>], arm: &str, labels: &str, n: u64, k: &str) -> (f64, usize, usize) {
+    let sel: Vec<_> =
+        rows.iter().filter(|r| r["arm"] == arm && r["labels"] == labels && num(r, "n") as u64 == n).collect();
+    let of = |seed: &str, planner: &str| {
+        sel.iter()
+            .find(|r| r["seed"] == seed && r["planner"] == planner)
+            .unwrap_or_else(|| panic!("{arm} {n} {seed} {planner}"))
+    };
+    let mut seeds: Vec<&str> = sel.iter().map(|r| r["seed"].as_str()).collect();
+    seeds.dedup();
+    let all = seeds.len();
+    seeds.retain(|s| of(s, "full")["solved"] == "true" && of(s, "grasps")["solved"] == "true");
+    (median(seeds.iter().map(|s| num(of(s, "grasps"), k) / num(of(s, "full"), k)).collect()), seeds.len(), all)
+}
+
+/// Labelled (C = N) closed loops with the regions spread (execute.csv) and side by side
+/// (execute-side-by-side.csv): the medians of the seeds' ratios, and what the loops lost.
+fn labelled_layouts() -> String {
+    let (spread, side) = (csv("execute.csv"), csv("execute-side-by-side.csv"));
+    let mut out = String::from(
+        "| arm, cubes | N | execution time in 3D, grasps only / full: spread | side by side | actions, side by side | seeds sorted | lost, knocked (side by side) |\n|---|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for (arm, cubes) in [("TX90", "TX90, 2 cm"), ("UR10", "UR10, 5 cm")] {
+        for n in [50, 100, 150, 200] {
+            let (a, _, _) = execute_ratio(&spread, arm, "C = N", n, "duration_s");
+            let (b, sorted, all) = execute_ratio(&side, arm, "C = N", n, "duration_s");
+            let (c, _, _) = execute_ratio(&side, arm, "C = N", n, "actions");
+            let sel = side.iter().filter(|r| r["arm"] == arm && r["labels"] == "C = N" && num(r, "n") as u64 == n);
+            let (lost, knocked) = sel.fold((0.0, 0.0), |t, r| (t.0 + num(r, "lost"), t.1 + num(r, "knocked")));
+            out += &format!("| {cubes} | {n} | {a:.2}x | {b:.2}x | {c:.2}x | {sorted}/{all} | {lost}, {knocked} |\n");
+        }
+    }
+    out
+}
+
 fn table(name: &str) -> String {
     match name {
         "arm-large" => arm_large(),
         "execute" => execute(),
+        "labelled-layouts" => labelled_layouts(),
         "speedup" => speedup(),
         "horizon" => horizon(),
         _ => panic!("README names an unknown generated table {name:?}"),

@@ -13,16 +13,16 @@
 use crate::bench::{median, median_seconds};
 use crate::bench_scale::cpu_seconds;
 use crate::charts::{Chart, Series};
-use crate::sweep::{RatingRule, SweepArm, SWEEP_N};
+use crate::sweep::{regions_note, RatingRule, SweepArm, SWEEP_N};
 use crate::table::grouped_header;
 use anyhow::{ensure, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use pushgrasp_core::arm::{Arm, ArmReach, Chain, Heights, MapOptions};
 use pushgrasp_core::math::{Point, Real};
-use pushgrasp_core::Plan;
 use pushgrasp_core::Reachability;
 use pushgrasp_core::{decide, plan, Branching, PlanOptions};
 use pushgrasp_core::{generate_tx90, GenParams, Labels, Shapes};
+use pushgrasp_core::{ArmRegions, Plan};
 use pushgrasp_core::{ReachDesc, SceneDesc, State, DEFAULT_TOOL};
 use pushgrasp_physics::Rapier;
 use rand::{Rng, SeedableRng};
@@ -36,17 +36,18 @@ fn bar(len: usize) -> ProgressBar {
 }
 
 pub fn arm(out: &Path, quick: bool) -> Result<String> {
-    arm_rated(out, quick, RatingRule::Scene)
+    arm_rated(out, quick, RatingRule::Scene, ArmRegions::Spread)
 }
 
 /// [`arm`] with the experiments' plans rated by `rating` (the decision-time comparison keeps
-/// the paper's on both sides, so that it measures the reach alone).
-pub fn arm_rated(out: &Path, quick: bool, rating: RatingRule) -> Result<String> {
+/// the paper's on both sides, so that it measures the reach alone), the sweep's regions
+/// placed as `regions` says.
+pub fn arm_rated(out: &Path, quick: bool, rating: RatingRule, regions: ArmRegions) -> Result<String> {
     std::fs::create_dir_all(out)?;
     let mut md = String::new();
     md.push_str(&map_speed(quick)?);
     md.push_str(&decision_speed(quick)?);
-    md.push_str(&speedup(out, quick, rating)?);
+    md.push_str(&speedup(out, quick, rating, regions)?);
     md.push_str(&horizon(out, quick, rating)?);
     std::fs::write(out.join("arm.md"), &md)?;
     Ok(md)
@@ -161,6 +162,7 @@ fn decision_speed(quick: bool) -> Result<String> {
             height: None,
             cluster: 0.0,
             seed,
+            ..GenParams::default()
         })?;
         let arm = State::new(&desc)?;
         let annulus = State::new(&annulus_twin(&desc, &arm)?)?;
@@ -198,7 +200,7 @@ impl Figures {
 
 /// Section 3a: the paper's first experiment on both arms' T = 2 layouts (sweep.rs): N = 50
 /// to 200, C = 1 and C = N, three seeds, the TX90 with 2 cm cubes, the UR10 with 5 cm.
-fn speedup(out: &Path, quick: bool, rating: RatingRule) -> Result<String> {
+fn speedup(out: &Path, quick: bool, rating: RatingRule, regions: ArmRegions) -> Result<String> {
     let sizes: Vec<usize> = if quick { vec![12] } else { SWEEP_N.to_vec() };
     let seeds: &[u64] = if quick { &[1] } else { &[1, 2, 3] };
     let labelling: &[(&str, Labels)] = if quick {
@@ -207,7 +209,7 @@ fn speedup(out: &Path, quick: bool, rating: RatingRule) -> Result<String> {
         &[("unlabelled", Labels::Unlabelled), ("labelled", Labels::Labelled)]
     };
     let bar = bar(SweepArm::ALL.len() * sizes.len() * seeds.len() * labelling.len());
-    let mut md = String::from("## Pushes and grasps against grasps alone, T = 2: TX90 with 2 cm cubes, UR10 with 5 cm cubes\n\n| arm | labels | N | seed | actions (full) | actions (grasps) | ratio | arm time (full, s) | arm time (grasps, s) | ratio | transit (full, m) | transit (grasps, m) | ratio | solved |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+    let mut md = format!("## Pushes and grasps against grasps alone, T = 2{}: TX90 with 2 cm cubes, UR10 with 5 cm cubes\n\n| arm | labels | N | seed | actions (full) | actions (grasps) | ratio | arm time (full, s) | arm time (grasps, s) | ratio | transit (full, m) | transit (grasps, m) | ratio | solved |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n", regions_note(regions));
     let mut csv = String::from("arm,size,labels,n,seed,actions_full,actions_grasp,duration_full,duration_grasp,transit_full,transit_grasp,solved_full,solved_grasp\n");
     let mut rows: Vec<(SweepArm, &str, usize, Figures, Figures)> = Vec::new();
     for arm in SweepArm::ALL {
@@ -215,7 +217,7 @@ fn speedup(out: &Path, quick: bool, rating: RatingRule) -> Result<String> {
             for &n in &sizes {
                 for &seed in seeds {
                     bar.set_message(format!("{} {name} N = {n} seed {seed}", arm.name()));
-                    let scene = State::new(&arm.scene(n, labels, seed)?)?;
+                    let scene = State::new(&arm.scene(n, labels, seed, regions)?)?;
                     let full = Figures::of(&plan(&scene, &rating.apply(PlanOptions::default()), &Rapier::default()));
                     let grasp = Figures::of(&plan(
                         &scene,
@@ -302,9 +304,10 @@ fn speedup(out: &Path, quick: bool, rating: RatingRule) -> Result<String> {
             }
             Chart {
                 title: format!(
-                    "{} ({} cm cubes, T = 2): {what} to sort (mean over seeds)",
+                    "{} ({} cm cubes, T = 2{}): {what} to sort (mean over seeds)",
                     arm.name(),
-                    arm.size() * 100.0
+                    arm.size() * 100.0,
+                    regions_note(regions)
                 ),
                 x_label: "objects N".into(),
                 y_label: y.into(),

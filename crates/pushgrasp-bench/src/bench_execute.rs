@@ -11,10 +11,10 @@
 
 use crate::bench::mean;
 use crate::charts::{Chart, Series};
-use crate::sweep::{RatingRule, SweepArm, SWEEP_N};
+use crate::sweep::{regions_note, RatingRule, SweepArm, SWEEP_N};
 use anyhow::{anyhow, Result};
 use pushgrasp_core::{
-    generate_tx90, Action, GenParams, Labels, PlanOptions, ReachDesc, SceneDesc, Session, Simulator, State,
+    generate_tx90, Action, ArmRegions, GenParams, Labels, PlanOptions, ReachDesc, SceneDesc, Session, Simulator, State,
 };
 use pushgrasp_physics::Rapier;
 use pushgrasp_world3d::{closed_loop, Summary, World, WorldOptions};
@@ -124,12 +124,12 @@ fn run2d(scene: &State, grasp_only: bool, rating: RatingRule) -> Result<(usize, 
 }
 
 pub fn execute(out: &Path, quick: bool) -> Result<String> {
-    execute_labels(out, quick, "both", RatingRule::Scene)
+    execute_labels(out, quick, "both", RatingRule::Scene, ArmRegions::Spread)
 }
 
 /// [`execute`] over the labellings `which` names (`unlabelled`, `labelled` or `both`), the
-/// plans rated by `rating`.
-pub fn execute_labels(out: &Path, quick: bool, which: &str, rating: RatingRule) -> Result<String> {
+/// plans rated by `rating`, the regions placed as `regions` says.
+pub fn execute_labels(out: &Path, quick: bool, which: &str, rating: RatingRule, regions: ArmRegions) -> Result<String> {
     let all: &[(&str, Labels)] = &[("C = 1", Labels::Unlabelled), ("C = N", Labels::Labelled)];
     let labellings: &[(&str, Labels)] = match which {
         "both" => all,
@@ -155,7 +155,7 @@ pub fn execute_labels(out: &Path, quick: bool, which: &str, rating: RatingRule) 
         for &(lname, labels) in labellings {
             for &n in &sizes {
                 for &seed in seeds {
-                    let scene = scene_of(&arm.scene(n, labels, seed)?)?;
+                    let scene = scene_of(&arm.scene(n, labels, seed, regions)?)?;
                     for grasp_only in [false, true] {
                         jobs.push((arm, lname, n, seed, grasp_only, scene.clone()));
                     }
@@ -198,12 +198,13 @@ pub fn execute_labels(out: &Path, quick: bool, which: &str, rating: RatingRule) 
         );
         runs.push(Run { arm, labels: lname, n, seed, grasp_only, s });
     }
-    let mut md = String::from(
-        "Closed loop in the 3D world (rapier3d, the arm's links, suction and bar), T = 2, the TX90 with 2 cm \
+    let mut md = format!(
+        "Closed loop in the 3D world (rapier3d, the arm's links, suction and bar), T = 2{}, the TX90 with 2 cm \
          cubes and the UR10 with 5 cm cubes (sweep.rs), means over seeds. Execution time: simulated seconds of \
          arm motion.\n\n\
          | arm | labels | N | seeds | actions (full) | actions (grasps) | time (full, s) | time (grasps, s) | time ratio | transit (full, m) | transit (grasps, m) | solved | lost | knocked |\n\
          |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|\n",
+        regions_note(regions)
     );
     for (&arm, &(lname, _)) in arms.iter().flat_map(|a| labellings.iter().map(move |l| (a, l))) {
         let mut ns: Vec<usize> = runs.iter().filter(|r| r.arm == arm && r.labels == lname).map(|r| r.n).collect();
@@ -333,9 +334,10 @@ pub fn execute_labels(out: &Path, quick: bool, which: &str, rating: RatingRule) 
         };
         Chart {
             title: format!(
-                "{} ({} cm cubes): execution time in 3D, closed loop (mean over seeds)",
+                "{} ({} cm cubes{}): execution time in 3D, closed loop (mean over seeds)",
                 arm.name(),
-                arm.size() * 100.0
+                arm.size() * 100.0,
+                regions_note(regions)
             ),
             x_label: "objects N".into(),
             y_label: "arm motion (simulated s)".into(),

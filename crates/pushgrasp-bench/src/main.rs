@@ -54,6 +54,11 @@ struct BenchArgs {
     /// refill, everywhere) or `arm` (the arm's for every plan with pushes, labelled too).
     #[arg(long, value_name = "RATING", default_value = "scene")]
     rating: String,
+    /// `execute` and `arm` only: where the sweep's two regions stand, `spread` (either side
+    /// of the base, `gen --arm`'s default) or `side-by-side` (next to each other beyond one
+    /// work area, as on the paper's table).
+    #[arg(long, value_name = "PLACE", default_value = "spread")]
+    arm_regions: String,
     /// `trlb` only: TRLB's `disk_experiments/arrangements` folder.
     #[arg(long, value_name = "DIR")]
     trlb: Option<PathBuf>,
@@ -84,8 +89,19 @@ fn bench(a: BenchArgs) -> Result<()> {
         "scale" => crate::bench_scale::scale(&a.out, a.quick)?,
         "plan-ratio" => crate::bench_plan_ratio::plan_ratio(&a.out, a.quick)?,
         "session" => crate::bench_session::session(&a.out, a.quick)?,
-        "arm" => crate::bench_arm::arm_rated(&a.out, a.quick, RatingRule::parse(&a.rating)?)?,
-        "execute" => crate::bench_execute::execute_labels(&a.out, a.quick, &a.labels, RatingRule::parse(&a.rating)?)?,
+        "arm" => crate::bench_arm::arm_rated(
+            &a.out,
+            a.quick,
+            RatingRule::parse(&a.rating)?,
+            sweep::parse_regions(&a.arm_regions)?,
+        )?,
+        "execute" => crate::bench_execute::execute_labels(
+            &a.out,
+            a.quick,
+            &a.labels,
+            RatingRule::parse(&a.rating)?,
+            sweep::parse_regions(&a.arm_regions)?,
+        )?,
         "rearrange" => crate::bench_rearrange::rearrange(&a.out, a.quick)?,
         "trlb" => {
             let (Some(dir), Some(results)) = (&a.trlb, &a.trlb_results) else {

@@ -4,13 +4,30 @@
 
 use anyhow::{anyhow, Result};
 use pushgrasp_core::arm::{Arm, Chain, Heights};
-use pushgrasp_core::ArmSite;
 use pushgrasp_core::{generate_on_site, GenParams, Labels, PlanOptions, Rating, Shapes};
 use pushgrasp_core::{ArmModel, ReachDesc, SceneDesc, DEFAULT_TOOL};
+use pushgrasp_core::{ArmRegions, ArmSite};
 use std::sync::OnceLock;
 
 /// The sweep's N.
 pub const SWEEP_N: [usize; 4] = [50, 100, 150, 200];
+
+/// `--arm-regions`: `spread` or `side-by-side`.
+pub fn parse_regions(s: &str) -> Result<ArmRegions> {
+    match s {
+        "spread" => Ok(ArmRegions::Spread),
+        "side-by-side" => Ok(ArmRegions::SideBySide),
+        other => Err(anyhow!("--arm-regions {other:?}: expected spread or side-by-side")),
+    }
+}
+
+/// How the sweep's tables and charts name a layout: nothing for the default.
+pub fn regions_note(regions: ArmRegions) -> &'static str {
+    match regions {
+        ArmRegions::Spread => "",
+        ArmRegions::SideBySide => ", regions side by side",
+    }
+}
 
 /// The UR10's URDF, shipped in tests/data.
 const UR10_URDF: &str = include_str!("../../../tests/data/ur10.urdf");
@@ -116,10 +133,19 @@ impl SweepArm {
         Ok(cell.get_or_init(|| site))
     }
 
-    /// The sweep's scene: N cubes, T = 2, these labels and seed, the heights written.
-    pub fn scene(self, n: usize, labels: Labels, seed: u64) -> Result<SceneDesc> {
-        let p =
-            GenParams { n, regions: 2, labels, shapes: Shapes::Cubes, size: self.size(), seed, ..GenParams::default() };
+    /// The sweep's scene: N cubes, T = 2 placed as `regions` says, these labels and seed,
+    /// the heights written.
+    pub fn scene(self, n: usize, labels: Labels, seed: u64, regions: ArmRegions) -> Result<SceneDesc> {
+        let p = GenParams {
+            n,
+            regions: 2,
+            labels,
+            shapes: Shapes::Cubes,
+            size: self.size(),
+            seed,
+            arm_regions: regions,
+            ..GenParams::default()
+        };
         let mut desc = generate_on_site(&p, self.site()?, self.model()?)?;
         let (h, d) = (self.heights(), Heights::default());
         if let ReachDesc::Arm(a) = &mut desc.reach {

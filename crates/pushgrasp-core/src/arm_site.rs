@@ -10,8 +10,10 @@
 //!
 //! A layout for T regions (`SiteLayout`) splits the sector at a radius: the work area is
 //! the inner band, the T regions lie in the outer band, so that pushes carry objects away
-//! from the base, as in the paper's experiments. The regions are spread evenly in angle,
-//! each a convex polygon: a chord at the split radius on the base's side and an outer arc
+//! from the base, as in the paper's experiments. The regions are spread evenly in angle
+//! ([`ArmRegions::Spread`], T = 2 on either side of the base) or stand side by side about
+//! the sector's middle ([`ArmRegions::SideBySide`], as on the paper's table), each a convex
+//! polygon: a chord at the split radius on the base's side and an outer arc
 //! (a vertex every 10 degrees or less), at most [`MAX_SPREAD`] wide; the work area keeps
 //! 3 cm from every region. The split radius and the regions' spread are those at which the
 //! objects asked for fit best (their area with the generator's 5 mm clearance at
@@ -25,6 +27,11 @@
 //! front of the regions, at their angles, widened by [`WIDEN`]'s steps as far as the
 //! objects need. This departs from the layouts of earlier versions (work area round
 //! the whole sector, regions to its edge), so `gen --arm` scenes changed.
+//!
+//! Spread is the default: it leaves the work area the most room in front of the regions.
+//! Side by side, no object starts across the base's unreachable disc from its region, so
+//! that labelled (C = N) sorting can push more of them home (docs/results/large3d.md,
+//! session 24).
 
 use crate::arm::motion::home_joints;
 use crate::arm::{Arm, ArmReach, Heights, MapOptions};
@@ -55,6 +62,21 @@ pub const WIDEN: [Real; 7] = [0.0, 10.0, 20.0, 40.0, 60.0, 90.0, 360.0];
 pub const APRON: Real = 0.15;
 /// Clearance between the work area and the regions, and between regions.
 pub const SITE_GAP: Real = 0.03;
+
+/// Where on the site the T regions stand.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ArmRegions {
+    /// Evenly spread in angle round the sector (T = 2: on either side of the base), each
+    /// up to 120 degrees wide (`MAX_SPREAD`): the most room, but an object may start across the base
+    /// from its region, where no push carries it.
+    #[default]
+    Spread,
+    /// Side by side about the sector's middle, each up to 120 degrees wide, as the
+    /// paper's table puts its regions next to each other beyond one work area (`gen`
+    /// without `--arm`): an object's region is beside the one it starts in front of or
+    /// further along, never across the base's unreachable seam from it.
+    SideBySide,
+}
 
 const RAYS: usize = 720;
 const RAY_STEP: Real = 0.005;
@@ -196,12 +218,13 @@ impl ArmSite {
         t: usize,
         effective: Real,
         shares: &'a [Real],
+        place: ArmRegions,
     ) -> impl Iterator<Item = (SiteLayout, Real)> + 'a {
         [APRON, 0.0]
             .into_iter()
             .flat_map(|apron| REGION_LOADS.into_iter().map(move |load| (apron, load)))
             .flat_map(|(apron, load)| WIDEN.into_iter().map(move |widen| (widen.to_radians(), apron, load)))
-            .map(move |(widen, apron, load)| self.layout(t, effective, shares, widen, apron, load))
+            .map(move |(widen, apron, load)| self.layout(t, effective, shares, place, [widen, apron, load]))
     }
 
     /// The split radius and spread that fit best with the work area `widen` (radians)
@@ -212,9 +235,8 @@ impl ArmSite {
         t: usize,
         effective: Real,
         shares: &[Real],
-        widen: Real,
-        apron: Real,
-        load: Real,
+        place: ArmRegions,
+        [widen, apron, load]: [Real; 3],
     ) -> (SiteLayout, Real) {
         let [ra, rb] = [self.radii[0], self.radii[1] - apron];
         let fit_of = |l: &SiteLayout, cell: Real| {
@@ -228,7 +250,7 @@ impl ArmSite {
         let mut r_in = ra + 0.1;
         while r_in <= rb - 0.08 {
             for spread in [MAX_SPREAD / 2.0, MAX_SPREAD * 0.625, MAX_SPREAD * 0.75, MAX_SPREAD * 0.875, MAX_SPREAD] {
-                let Some(l) = self.split(t, r_in, spread, widen, rb) else { continue };
+                let Some(l) = self.split(t, place, r_in, spread, widen, rb) else { continue };
                 let fit = fit_of(&l, 4.0 * AREA_CELL);
                 if best.as_ref().is_none_or(|b| b.1 < fit) {
                     best = Some((l, fit));
@@ -236,19 +258,45 @@ impl ArmSite {
             }
             r_in += 0.02;
         }
-        let (l, _) =
-            best.unwrap_or_else(|| (self.split(t, (ra + rb) / 2.0, 0.0, widen, rb).expect("a thin layout"), 0.0));
+        let (l, _) = best
+            .unwrap_or_else(|| (self.split(t, place, (ra + rb) / 2.0, 0.0, widen, rb).expect("a thin layout"), 0.0));
         let fit = fit_of(&l, AREA_CELL);
         (l, fit)
     }
 
-    /// T regions of `spread` (at most; less where their slots are narrower) beyond `r_in`,
-    /// the work area `widen` beyond their angles on either side, their outer arc at `rb`.
-    fn split(&self, t: usize, r_in: Real, spread: Real, widen: Real, rb: Real) -> Option<SiteLayout> {
+    /// T regions beyond `r_in`, the work area `widen` beyond their angles on either side,
+    /// their outer arc at `rb`, each region `spread` wide (at most; less where its share
+    /// of the sector is narrower). Spread: each in its slot of the sector; side by side:
+    /// one after another about the sector's middle.
+    fn split(
+        &self,
+        t: usize,
+        place: ArmRegions,
+        r_in: Real,
+        spread: Real,
+        widen: Real,
+        rb: Real,
+    ) -> Option<SiteLayout> {
         let ra = self.radii[0];
         let [a0, a1] = self.angles;
-        let slot = (a1 - a0) / t as Real;
-        let width = spread.min(slot - 2.0 * (SITE_GAP / r_in).min(1.0)).max(1e-3);
+        let gap = 2.0 * (SITE_GAP / r_in).min(1.0);
+        let (slot, width) = match place {
+            ArmRegions::Spread => {
+                let slot = (a1 - a0) / t as Real;
+                (slot, spread.min(slot - gap))
+            }
+            ArmRegions::SideBySide => {
+                let width = spread.min((a1 - a0 - t as Real * gap) / t as Real);
+                (width + gap, width)
+            }
+        };
+        let width = width.max(1e-3);
+        // Region j's middle: its slot's from the sector's start, or in the group about the
+        // sector's middle.
+        let middle = |j: usize| match place {
+            ArmRegions::Spread => a0 + (j as Real + 0.5) * slot,
+            ArmRegions::SideBySide => (a0 + a1) / 2.0 + (j as Real - (t - 1) as Real / 2.0) * slot,
+        };
         // The chord must stay in the sector.
         if r_in * (width / 2.0).cos() < ra + 0.02 || r_in - SITE_GAP <= ra + 0.05 {
             return None;
@@ -266,7 +314,7 @@ impl ArmSite {
         let mut regions = Vec::with_capacity(t);
         let mut spans = Vec::with_capacity(t);
         for j in 0..t {
-            let c = a0 + (j as Real + 0.5) * slot;
+            let c = middle(j);
             let (f0, f1) = (c - width / 2.0, c + width / 2.0);
             spans.push([f0 - widen, f1 + widen]);
             let arcs = (width / 10f64.to_radians()).ceil().max(1.0) as usize;

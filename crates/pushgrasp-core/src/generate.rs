@@ -34,7 +34,8 @@
 //! and in `push_z`'s resolved set, beside and behind the base too (more than 300 degrees
 //! on the TX90 and the UR10; the joint-1 limit or the resolved set's seam bounds it), home
 //! at its middle. The work area is its inner band and the T regions lie beyond it, spread
-//! evenly in angle, each a convex polygon (a chord on the base's side, the outer arc), so
+//! evenly in angle or, with `arm_regions` [`ArmRegions::SideBySide`], next to each other
+//! about the sector's middle, each a convex polygon (a chord on the base's side, the outer arc), so
 //! that pushes carry objects away from the base, as in the paper's experiments. The split
 //! radius and the regions' spread are chosen for the objects asked for; they fit when
 //! their area, each counted with the 5 mm clearance around it, covers at most 45% of the
@@ -60,7 +61,7 @@
 //! arm's `transit_z` (0.12) is an error.
 
 use crate::arm::{Arm, Chain, Heights};
-use crate::arm_site::ArmSite;
+use crate::arm_site::{ArmRegions, ArmSite};
 use crate::math::{Isometry, Point, Real, Vector};
 use crate::polygon::ConvexPolygon;
 use crate::scene::{ArmDesc, ArmModel, ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc, DEFAULT_TOOL};
@@ -109,6 +110,8 @@ pub struct GenParams {
     pub cluster: Real,
     /// The random generator's seed: the same seed, the same scene.
     pub seed: u64,
+    /// Where an arm's layout puts the regions (unused without an arm).
+    pub arm_regions: ArmRegions,
 }
 
 impl Default for GenParams {
@@ -122,6 +125,7 @@ impl Default for GenParams {
             height: None,
             cluster: 0.5,
             seed: 0,
+            arm_regions: ArmRegions::Spread,
         }
     }
 }
@@ -489,7 +493,7 @@ pub fn generate_on_site(p: &GenParams, site: &ArmSite, model: ArmModel) -> Resul
     // each try places from the same RNG state. Where none can, the last one's reason.
     let mut placed = None;
     let mut failed = None;
-    for (layout, fit) in site.layouts(t, effective, &shares) {
+    for (layout, fit) in site.layouts(t, effective, &shares, p.arm_regions) {
         if fit < 1.0 {
             failed = Some(bad(
                 "n",

@@ -153,7 +153,7 @@ pub use scene::{
 pub use separate::{MAX_SEPARATED_OVERLAP, SEPARATION_CLEARANCE, SEPARATION_ROUNDS};
 
 // Seeded scenes: the paper's experiments, an arm's site and layout, rearrangements.
-pub use arm_site::{ArmSite, NoSite, SiteLayout};
+pub use arm_site::{ArmRegions, ArmSite, NoSite, SiteLayout};
 pub use generate::{
     generate, generate_arm, generate_on_site, generate_tx90, make_shape, GenError, GenParams, Labels, Shapes, GAP,
     MAX_OBJECTS,

@@ -6,12 +6,12 @@
 
 use pushgrasp_core::arm::{Arm, Chain, Heights};
 use pushgrasp_core::math::{Point, Real, Vector};
-use pushgrasp_core::ArmSite;
 use pushgrasp_core::ConvexPolygon;
 use pushgrasp_core::Reachability;
 use pushgrasp_core::{generate_arm, generate_on_site, generate_tx90, GenParams, Labels};
 use pushgrasp_core::{Action, KinematicModel, PlanOptions};
 use pushgrasp_core::{ArmModel, SceneDesc, ShapeDesc, State};
+use pushgrasp_core::{ArmRegions, ArmSite};
 use pushgrasp_testkit::arms::ur10_chain;
 use std::f64::consts::{PI, TAU};
 use std::sync::OnceLock;
@@ -135,6 +135,82 @@ fn layouts_hold_the_sweep_on_both_arms_for_every_t() {
                 check(ur10, &p);
             }
         }
+    }
+}
+
+/// Side by side (`--arm-regions side-by-side`): the same promises as spread layouts, on
+/// both arms, for every T, at the sweep's sizes.
+#[test]
+fn side_by_side_layouts_hold_the_sweep_on_both_arms_for_every_t() {
+    for ur10 in [false, true] {
+        for t in 1..=4 {
+            for (k, (size, n)) in [(0.02, 200), (0.05, if ur10 { 200 } else { 100 })].into_iter().enumerate() {
+                let labels = [Labels::Unlabelled, Labels::Labelled, Labels::Mixed][(k + t) % 3];
+                let p = GenParams {
+                    n,
+                    regions: t,
+                    size,
+                    labels,
+                    seed: 5 * t as u64 + k as u64,
+                    arm_regions: ArmRegions::SideBySide,
+                    ..GenParams::default()
+                };
+                check(ur10, &p);
+            }
+        }
+    }
+}
+
+/// The angular gaps (degrees) between the regions about the first joint, from each
+/// region's last edge to the next one's first, going round (T gaps, summing with the
+/// regions' spans to 360).
+fn region_gaps(d: &SceneDesc, c: Point) -> Vec<Real> {
+    let at = |x: &[Real; 2]| (x[1] - c.y).atan2(x[0] - c.x);
+    let wrap = |a: Real| (a + PI).rem_euclid(TAU) - PI;
+    let mut spans: Vec<[Real; 2]> = d
+        .regions
+        .iter()
+        .map(|r| {
+            let a0 = at(&r.polygon[0]);
+            let offs: Vec<Real> = r.polygon.iter().map(|x| wrap(at(x) - a0)).collect();
+            let lo = offs.iter().cloned().fold(Real::INFINITY, Real::min);
+            let hi = offs.iter().cloned().fold(-Real::INFINITY, Real::max);
+            [(a0 + lo).rem_euclid(TAU), (a0 + lo).rem_euclid(TAU) + (hi - lo)]
+        })
+        .collect();
+    spans.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    (0..spans.len())
+        .map(|j| {
+            let next = spans[(j + 1) % spans.len()][0];
+            (next - spans[j][1]).rem_euclid(TAU).to_degrees()
+        })
+        .collect()
+}
+
+/// Side by side, neighbouring regions are a few degrees apart and the one wide gap is the
+/// rest of the circle, across the base's seam; spread, two regions face each other across
+/// wide gaps on both sides.
+#[test]
+fn side_by_side_regions_stand_next_to_each_other() {
+    for ur10 in [false, true] {
+        for t in 2..=4 {
+            let p = GenParams {
+                n: 100,
+                regions: t,
+                size: 0.02,
+                seed: 1,
+                arm_regions: ArmRegions::SideBySide,
+                ..GenParams::default()
+            };
+            let mut gaps = region_gaps(&check(ur10, &p), site(ur10).centre);
+            gaps.sort_by(Real::total_cmp);
+            let wide = gaps.pop().expect("T gaps");
+            assert!(gaps.iter().all(|g| *g < 10.0), "ur10 {ur10}, T = {t}: gaps {gaps:?} beside {wide}");
+            assert!(wide > 30.0, "ur10 {ur10}, T = {t}: the seam's gap {wide}");
+        }
+        let p = GenParams { n: 100, regions: 2, size: 0.02, seed: 1, ..GenParams::default() };
+        let gaps = region_gaps(&check(ur10, &p), site(ur10).centre);
+        assert!(gaps.iter().all(|g| *g > 30.0), "ur10 {ur10}, spread: gaps {gaps:?}");
     }
 }
 

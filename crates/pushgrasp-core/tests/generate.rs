@@ -121,7 +121,16 @@ fn grid_of_small_and_medium_scenes_is_valid_and_as_specified() {
                 for shapes in SHAPES {
                     for cluster in CLUSTERS {
                         seed += 1;
-                        check(&GenParams { n, regions, labels, shapes, size: 0.05, height: None, cluster, seed });
+                        check(&GenParams {
+                            n,
+                            regions,
+                            labels,
+                            shapes,
+                            size: 0.05,
+                            cluster,
+                            seed,
+                            ..GenParams::default()
+                        });
                     }
                 }
             }
@@ -143,9 +152,9 @@ fn a_thousand_objects_fit_for_every_region_count() {
                     labels,
                     shapes,
                     size: 0.05,
-                    height: None,
                     cluster,
                     seed: k as u64,
+                    ..GenParams::default()
                 });
             }
         }
@@ -164,9 +173,9 @@ fn other_sizes_and_seeds() {
                 labels: Labels::Mixed,
                 shapes: Shapes::Mixed,
                 size,
-                height: None,
                 cluster: 0.7,
                 seed,
+                ..GenParams::default()
             });
         }
     }
