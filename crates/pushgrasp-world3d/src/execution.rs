@@ -130,8 +130,9 @@ pub fn cost_of(scene: &State, poses: &[Pose]) -> Real {
     Cost::of(&state_of(scene, poses)).map_or(Real::INFINITY, |c| c.total)
 }
 
-/// Executes one action in the world along `track`, counting it into `s`.
-fn act(world: &mut World, s: &mut Summary, action: &Action, track: &Track) {
+/// Executes one action in the world along `track`, counting it into `s`; whether it was a
+/// grasp whose cup found no object.
+fn act(world: &mut World, s: &mut Summary, action: &Action, track: &Track) -> bool {
     let t0 = world.clock();
     let r = world.execute(track);
     s.world_seconds += world.clock() - t0;
@@ -141,8 +142,12 @@ fn act(world: &mut World, s: &mut Summary, action: &Action, track: &Track) {
         Action::Grasp { .. } => {
             s.grasps += 1;
             s.missed_grasps += usize::from(r.attached.is_none());
+            r.attached.is_none()
         }
-        Action::Push { .. } => s.pushes += 1,
+        Action::Push { .. } => {
+            s.pushes += 1;
+            false
+        }
     }
 }
 
@@ -211,7 +216,7 @@ pub fn open_loop_watched(
         };
         s.transit += step.action.transit_from(&world.ee());
         let before = world.poses();
-        act(world, &mut s, &step.action, &track);
+        let _ = act(world, &mut s, &step.action, &track);
         if matches!(step.action, Action::Push { .. }) {
             let after = world.poses();
             s.push_records.push(PushRecord {
@@ -261,6 +266,8 @@ pub fn closed_loop_watched<S: Simulator>(
     let scene = session.scene().clone();
     let motion = session.options().motion;
     let mut s = Summary::new();
+    // The grasps (object, pick pose) that found nothing since the objects last moved.
+    let mut missed: Vec<(usize, [u64; 3])> = Vec::new();
     loop {
         if stop.load(Ordering::SeqCst) {
             s.ending = Ending::Interrupted;
@@ -311,8 +318,28 @@ pub fn closed_loop_watched<S: Simulator>(
                 break;
             }
         };
+        // A grasp that found no object left the objects as they were, so the planner sees
+        // the same state (from wherever the arm now is): picking there again would miss
+        // for ever.
+        if let Action::Grasp { object, from, .. } = &outcome.action {
+            if missed.contains(&(*object, from.bits())) {
+                s.ending = Ending::Stuck(format!(
+                    "the grasp of {} found no object under the cup at ({:.4}, {:.4}), and the planner chose it again",
+                    scene.objects()[*object].id,
+                    from.x,
+                    from.y
+                ));
+                break;
+            }
+        }
         s.transit += outcome.transit;
-        act(world, &mut s, &outcome.action, &track);
+        if act(world, &mut s, &outcome.action, &track) {
+            if let Action::Grasp { object, from, .. } = &outcome.action {
+                missed.push((*object, from.bits()));
+            }
+        } else {
+            missed.clear();
+        }
         if matches!(outcome.action, Action::Push { .. }) {
             let after = world.poses();
             s.push_records.push(PushRecord {

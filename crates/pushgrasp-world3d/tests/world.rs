@@ -12,7 +12,7 @@ use pushgrasp_core::{generate, generate_tx90, GenParams};
 use pushgrasp_core::{plan, PlanOptions};
 use pushgrasp_physics::Rapier;
 use pushgrasp_world3d::execution::track_for;
-use pushgrasp_world3d::{closed_loop, open_loop, Track, World, WorldOptions};
+use pushgrasp_world3d::{closed_loop, open_loop, Ending, Track, World, WorldOptions};
 
 const ARM_ONE_CUBE: &str = r#"{"format": "pushgrasp-scene/1", "categories": 1,
   "objects": [{"id": "o0", "category": 0, "shape": {"box": [0.05, 0.05]}, "pose": [0.25, 0.25, 0.3]}],
@@ -178,6 +178,32 @@ fn closed(s: &State, grasp_only: bool) -> (pushgrasp_world3d::Summary, Vec<pushg
     let mut session = Session::new(s.clone(), opts, Rapier::default());
     let sum = closed_loop(&mut world, &mut session, 60);
     (sum, world.take_frames())
+}
+
+/// A grasp whose cup finds nothing leaves the objects as they were, so the planner may
+/// choose it again: the loop then stops, stuck, rather than miss until its action limit
+/// (40 here). A cup that reaches no top (`suction_reach` below zero) misses every grasp.
+#[test]
+fn a_grasp_that_misses_twice_ends_the_loop() {
+    let desc = generate_tx90(&GenParams { n: 6, seed: 2, ..GenParams::default() }).expect("fits");
+    let s = State::new(&desc).expect("valid");
+    let mut world = World::new(&s, &WorldOptions { suction_reach: -1.0, ..WorldOptions::default() }).expect("world");
+    let opts = PlanOptions { grasp_only: true, record_time: false, ..PlanOptions::default() };
+    let mut session = Session::new(s.clone(), opts, Rapier::default());
+    let sum = closed_loop(&mut world, &mut session, 40);
+    assert!(!sum.solved);
+    // Each grasp missed; the first repeated one ended the loop (a grasp may go to another
+    // object first, the arm having moved).
+    assert!(
+        sum.actions <= 6 && sum.missed_grasps == sum.actions,
+        "{} actions, {} missed",
+        sum.actions,
+        sum.missed_grasps
+    );
+    match &sum.ending {
+        Ending::Stuck(why) => assert!(why.contains("found no object under the cup"), "{why}"),
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]
