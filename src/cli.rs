@@ -157,9 +157,8 @@ struct GenArgs {
     #[arg(long, value_name = "LINK", requires = "arm_urdf")]
     tip: Option<String>,
     /// On an arm, where the regions stand: spread round the base (the most room), or side
-    /// by side beyond one work area, as on the paper's table (every object starts in front
-    /// of the regions; fewer objects fit).
-    /// [default: spread]
+    /// by side beyond one work area, as on the paper's table (an object in front of the
+    /// wrong region has its own beside it, not across the base) [default: spread]
     #[arg(long, value_enum)]
     arm_regions: Option<ArmRegionsArg>,
     /// Write the scene here instead of standard output.
@@ -177,7 +176,7 @@ enum ArmArg {
 enum ArmRegionsArg {
     /// Spread evenly round the base (T = 2: on either side of it).
     Spread,
-    /// Side by side about the site's middle, together at most 120 degrees wide.
+    /// Side by side about the site's middle, each at most 120 degrees wide.
     SideBySide,
 }
 

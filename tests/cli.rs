@@ -316,8 +316,8 @@ fn gen_height_is_written() {
     );
 }
 
-/// `--arm-regions side-by-side` moves an arm's regions next to each other (the objects
-/// and the arm as before); without an arm it is an error naming the flag.
+/// `--arm-regions side-by-side` moves an arm's regions next to each other (the arm and its
+/// home as before); without an arm it is an error naming the flag.
 #[test]
 fn gen_arm_regions_place_the_regions() {
     let base = ["gen", "--arm", "tx90", "--n", "20", "--size", "0.03", "--labels", "labelled", "--seed", "2"];

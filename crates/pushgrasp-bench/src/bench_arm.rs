@@ -13,7 +13,7 @@
 use crate::bench::{median, median_seconds};
 use crate::bench_scale::cpu_seconds;
 use crate::charts::{Chart, Series};
-use crate::sweep::{regions_note, RatingRule, SweepArm, SWEEP_N};
+use crate::sweep::{regions_file, regions_note, RatingRule, SweepArm, SWEEP_N};
 use crate::table::grouped_header;
 use anyhow::{ensure, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -40,16 +40,21 @@ pub fn arm(out: &Path, quick: bool) -> Result<String> {
 }
 
 /// [`arm`] with the experiments' plans rated by `rating` (the decision-time comparison keeps
-/// the paper's on both sides, so that it measures the reach alone), the sweep's regions
-/// placed as `regions` says.
+/// the paper's on both sides, so that it measures the reach alone). With the sweep's regions
+/// side by side, only the sweep (the one section that depends on where they stand), into
+/// `arm-side-by-side.md`.
 pub fn arm_rated(out: &Path, quick: bool, rating: RatingRule, regions: ArmRegions) -> Result<String> {
     std::fs::create_dir_all(out)?;
     let mut md = String::new();
-    md.push_str(&map_speed(quick)?);
-    md.push_str(&decision_speed(quick)?);
+    if regions == ArmRegions::Spread {
+        md.push_str(&map_speed(quick)?);
+        md.push_str(&decision_speed(quick)?);
+    }
     md.push_str(&speedup(out, quick, rating, regions)?);
-    md.push_str(&horizon(out, quick, rating)?);
-    std::fs::write(out.join("arm.md"), &md)?;
+    if regions == ArmRegions::Spread {
+        md.push_str(&horizon(out, quick, rating)?);
+    }
+    std::fs::write(out.join(format!("arm{}.md", regions_file(regions))), &md)?;
     Ok(md)
 }
 
@@ -279,7 +284,7 @@ fn speedup(out: &Path, quick: bool, rating: RatingRule, regions: ArmRegions) -> 
         }
     }
     md.push('\n');
-    std::fs::write(out.join("arm-speedup.csv"), &csv)?;
+    std::fs::write(out.join(format!("arm-speedup{}.csv", regions_file(regions))), &csv)?;
     for arm in SweepArm::ALL {
         for (what, file, y, f) in [
             ("seconds of arm motion", "duration", "arm time (s)", (|f: &Figures| f.duration) as fn(&Figures) -> f64),
@@ -314,7 +319,7 @@ fn speedup(out: &Path, quick: bool, rating: RatingRule, regions: ArmRegions) -> 
                 series,
                 log_log: false,
             }
-            .write(out, &format!("arm-speedup-{}-{file}", arm.name().to_lowercase()))?;
+            .write(out, &format!("arm-speedup{}-{}-{file}", regions_file(regions), arm.name().to_lowercase()))?;
         }
     }
     Ok(md)

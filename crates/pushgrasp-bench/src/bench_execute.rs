@@ -11,7 +11,7 @@
 
 use crate::bench::mean;
 use crate::charts::{Chart, Series};
-use crate::sweep::{regions_note, RatingRule, SweepArm, SWEEP_N};
+use crate::sweep::{regions_file, regions_note, RatingRule, SweepArm, SWEEP_N};
 use anyhow::{anyhow, Result};
 use pushgrasp_core::{
     generate_tx90, Action, ArmRegions, GenParams, Labels, PlanOptions, ReachDesc, SceneDesc, Session, Simulator, State,
@@ -306,9 +306,10 @@ pub fn execute_labels(out: &Path, quick: bool, which: &str, rating: RatingRule, 
     );
 
     std::fs::create_dir_all(out)?;
-    std::fs::write(out.join("execute.csv"), &csv)?;
-    std::fs::write(out.join("execute-pushes.csv"), &pcsv)?;
-    std::fs::write(out.join("execute.md"), &md)?;
+    let sfx = regions_file(regions);
+    std::fs::write(out.join(format!("execute{sfx}.csv")), &csv)?;
+    std::fs::write(out.join(format!("execute{sfx}-pushes.csv")), &pcsv)?;
+    std::fs::write(out.join(format!("execute{sfx}.md")), &md)?;
     for &arm in arms {
         let mut series = Vec::new();
         for &(lname, _) in labellings {
@@ -328,9 +329,9 @@ pub fn execute_labels(out: &Path, quick: bool, which: &str, rating: RatingRule, 
             }
         }
         let file = if quick {
-            "execute-duration".to_string()
+            format!("execute{sfx}-duration")
         } else {
-            format!("execute-duration-{}", arm.name().to_lowercase())
+            format!("execute{sfx}-duration-{}", arm.name().to_lowercase())
         };
         Chart {
             title: format!(

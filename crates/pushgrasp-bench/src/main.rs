@@ -81,6 +81,8 @@ fn main() -> ExitCode {
 }
 
 fn bench(a: BenchArgs) -> Result<()> {
+    // Parsed whatever the suite, so that a bad value is never silently ignored.
+    let (rating, regions) = (RatingRule::parse(&a.rating)?, sweep::parse_regions(&a.arm_regions)?);
     let md = match a.suite.as_str() {
         "core" => crate::bench::core(&a.out, a.quick)?,
         "push" => crate::bench::push(&a.out, a.quick)?,
@@ -89,19 +91,8 @@ fn bench(a: BenchArgs) -> Result<()> {
         "scale" => crate::bench_scale::scale(&a.out, a.quick)?,
         "plan-ratio" => crate::bench_plan_ratio::plan_ratio(&a.out, a.quick)?,
         "session" => crate::bench_session::session(&a.out, a.quick)?,
-        "arm" => crate::bench_arm::arm_rated(
-            &a.out,
-            a.quick,
-            RatingRule::parse(&a.rating)?,
-            sweep::parse_regions(&a.arm_regions)?,
-        )?,
-        "execute" => crate::bench_execute::execute_labels(
-            &a.out,
-            a.quick,
-            &a.labels,
-            RatingRule::parse(&a.rating)?,
-            sweep::parse_regions(&a.arm_regions)?,
-        )?,
+        "arm" => crate::bench_arm::arm_rated(&a.out, a.quick, rating, regions)?,
+        "execute" => crate::bench_execute::execute_labels(&a.out, a.quick, &a.labels, rating, regions)?,
         "rearrange" => crate::bench_rearrange::rearrange(&a.out, a.quick)?,
         "trlb" => {
             let (Some(dir), Some(results)) = (&a.trlb, &a.trlb_results) else {

@@ -29,6 +29,14 @@ pub fn regions_note(regions: ArmRegions) -> &'static str {
     }
 }
 
+/// What the sweep's file names add for a layout, so that one `--out` holds both.
+pub fn regions_file(regions: ArmRegions) -> &'static str {
+    match regions {
+        ArmRegions::Spread => "",
+        ArmRegions::SideBySide => "-side-by-side",
+    }
+}
+
 /// The UR10's URDF, shipped in tests/data.
 const UR10_URDF: &str = include_str!("../../../tests/data/ur10.urdf");
 

@@ -29,8 +29,8 @@
 //! the whole sector, regions to its edge), so `gen --arm` scenes changed.
 //!
 //! Spread is the default: it leaves the work area the most room in front of the regions.
-//! Side by side, no object starts across the base's unreachable disc from its region, so
-//! that labelled (C = N) sorting can push more of them home (docs/results/large3d.md,
+//! Side by side, an object in front of the wrong region has its own beside it, not across
+//! the base's unreachable disc, so that labelled (C = N) sorting can push more of them home (docs/results/large3d.md,
 //! session 24).
 
 use crate::arm::motion::home_joints;
@@ -73,8 +73,8 @@ pub enum ArmRegions {
     Spread,
     /// Side by side about the sector's middle, each up to 120 degrees wide, as the
     /// paper's table puts its regions next to each other beyond one work area (`gen`
-    /// without `--arm`): an object's region is beside the one it starts in front of or
-    /// further along, never across the base's unreachable seam from it.
+    /// without `--arm`): an object in front of the wrong region has its own beside it or
+    /// further along the same side, not across the base; the work area has less room.
     SideBySide,
 }
 

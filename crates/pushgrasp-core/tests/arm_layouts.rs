@@ -187,9 +187,10 @@ fn region_gaps(d: &SceneDesc, c: Point) -> Vec<Real> {
         .collect()
 }
 
-/// Side by side, neighbouring regions are a few degrees apart and the one wide gap is the
-/// rest of the circle, across the base's seam; spread, two regions face each other across
-/// wide gaps on both sides.
+/// Side by side, neighbouring regions are an angle of 2 SITE_GAP / r apart (SITE_GAP 3 cm,
+/// r their inner chord's radius, at least 10 cm beyond the site's inner radius), the group
+/// centred on the site's middle, and the one wide gap is the rest of the circle, across the
+/// base's seam; spread, two regions face each other across wide gaps on both sides.
 #[test]
 fn side_by_side_regions_stand_next_to_each_other() {
     for ur10 in [false, true] {
@@ -202,10 +203,27 @@ fn side_by_side_regions_stand_next_to_each_other() {
                 arm_regions: ArmRegions::SideBySide,
                 ..GenParams::default()
             };
-            let mut gaps = region_gaps(&check(ur10, &p), site(ur10).centre);
+            let s = site(ur10);
+            let d = check(ur10, &p);
+            let mut gaps = region_gaps(&d, s.centre);
             gaps.sort_by(Real::total_cmp);
             let wide = gaps.pop().expect("T gaps");
-            assert!(gaps.iter().all(|g| *g < 10.0), "ur10 {ur10}, T = {t}: gaps {gaps:?} beside {wide}");
+            let most = (2.0 * 0.03 / (s.radii[0] + 0.1)).to_degrees() + 0.1;
+            assert!(gaps.iter().all(|g| *g <= most), "ur10 {ur10}, T = {t}: gaps {gaps:?} beside {wide}");
+            // The regions' middles (their vertices' mean directions) about the site's middle.
+            let middle = (s.angles[0] + s.angles[1]) / 2.0;
+            let off = |x: &[Real; 2]| ((x[1] - s.centre.y).atan2(x[0] - s.centre.x) - middle + PI).rem_euclid(TAU) - PI;
+            let mean: Real = d
+                .regions
+                .iter()
+                .map(|r| r.polygon.iter().map(off).sum::<Real>() / r.polygon.len() as Real)
+                .sum::<Real>()
+                / t as Real;
+            assert!(
+                mean.abs().to_degrees() < 3.0,
+                "ur10 {ur10}, T = {t}: the group is {} degrees off",
+                mean.to_degrees()
+            );
             assert!(wide > 30.0, "ur10 {ur10}, T = {t}: the seam's gap {wide}");
         }
         let p = GenParams { n: 100, regions: 2, size: 0.02, seed: 1, ..GenParams::default() };
