@@ -161,23 +161,30 @@ fn side_by_side_layouts_hold_the_sweep_on_both_arms_for_every_t() {
     }
 }
 
-/// The angular gaps (degrees) between the regions about the first joint, from each
-/// region's last edge to the next one's first, going round (T gaps, summing with the
-/// regions' spans to 360).
-fn region_gaps(d: &SceneDesc, c: Point) -> Vec<Real> {
+/// Each region's angles about `c`, `[from, to]` (radians, `from` as atan2 gives it, `to`
+/// beyond it by the region's span: a region spans at most 120 degrees).
+fn region_spans(d: &SceneDesc, c: Point) -> Vec<[Real; 2]> {
     let at = |x: &[Real; 2]| (x[1] - c.y).atan2(x[0] - c.x);
     let wrap = |a: Real| (a + PI).rem_euclid(TAU) - PI;
-    let mut spans: Vec<[Real; 2]> = d
-        .regions
+    d.regions
         .iter()
         .map(|r| {
+            // Offsets from the first vertex's angle.
             let a0 = at(&r.polygon[0]);
             let offs: Vec<Real> = r.polygon.iter().map(|x| wrap(at(x) - a0)).collect();
             let lo = offs.iter().cloned().fold(Real::INFINITY, Real::min);
             let hi = offs.iter().cloned().fold(-Real::INFINITY, Real::max);
-            [(a0 + lo).rem_euclid(TAU), (a0 + lo).rem_euclid(TAU) + (hi - lo)]
+            [a0 + lo, a0 + hi]
         })
-        .collect();
+        .collect()
+}
+
+/// The angular gaps (degrees) between the regions about the first joint, from each
+/// region's last edge to the next one's first, going round (T gaps, summing with the
+/// regions' spans to 360).
+fn region_gaps(d: &SceneDesc, c: Point) -> Vec<Real> {
+    let mut spans: Vec<[Real; 2]> =
+        region_spans(d, c).into_iter().map(|[lo, hi]| [lo.rem_euclid(TAU), lo.rem_euclid(TAU) + (hi - lo)]).collect();
     spans.sort_by(|a, b| a[0].total_cmp(&b[0]));
     (0..spans.len())
         .map(|j| {
@@ -245,18 +252,7 @@ fn objects_lie_in_front_of_the_regions_as_far_as_they_fit() {
     // The most any object's direction lies outside every region's angles (radians).
     let beside = |d: &SceneDesc, c: Point| -> Real {
         let at = |x: &[Real; 2]| (x[1] - c.y).atan2(x[0] - c.x);
-        let spans: Vec<[Real; 2]> = d
-            .regions
-            .iter()
-            .map(|r| {
-                // Offsets from the first vertex's angle (a region spans at most 120 degrees).
-                let a0 = at(&r.polygon[0]);
-                let offs: Vec<Real> = r.polygon.iter().map(|x| wrap(at(x) - a0)).collect();
-                let lo = offs.iter().cloned().fold(Real::INFINITY, Real::min);
-                let hi = offs.iter().cloned().fold(-Real::INFINITY, Real::max);
-                [a0 + lo, a0 + hi]
-            })
-            .collect();
+        let spans = region_spans(d, c);
         d.objects
             .iter()
             .map(|o| {
