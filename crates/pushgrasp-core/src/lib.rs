@@ -150,7 +150,7 @@ pub use scene::{
     SceneError, ShapeDesc, State, DEFAULT_FRICTION, DEFAULT_HEIGHT, DEFAULT_TOOL, MAX_COORD, MAX_PENETRATION,
     MEMBERSHIP_TOL,
 };
-pub use separate::{MAX_SEPARATED_OVERLAP, SEPARATION_CLEARANCE, SEPARATION_ROUNDS};
+pub use separate::{GENTLE_OVERLAP, MAX_SEPARATED_OVERLAP, SEPARATION_CLEARANCE, SEPARATION_ROUNDS};
 
 // Seeded scenes: the paper's experiments, an arm's site and layout, rearrangements.
 pub use arm_site::{ArmRegions, ArmSite, NoSite, SiteLayout};

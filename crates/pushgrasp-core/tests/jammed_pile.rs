@@ -8,7 +8,7 @@
 //! again and again); it now separates only the excess over 2 mm.
 
 use pushgrasp_core::math::{Pose, Real};
-use pushgrasp_core::{generate_tx90, ArmRegions, GenParams, Labels, State};
+use pushgrasp_core::{generate_tx90, ArmRegions, GenParams, Labels, State, GENTLE_OVERLAP};
 
 /// The scene of `n` cubes and `seed`, and the poses of `text`.
 fn pressed(n: usize, seed: u64, text: &str) -> (State, Vec<Pose>) {
@@ -59,6 +59,14 @@ fn a_repaired_pose_stays_near_the_observed_one() {
     assert!(scene.with_poses(&poses).is_err());
     let r = scene.separated(&poses);
     scene.with_poses(&r.poses).expect("valid after");
+    // The first, gentle try's: every pair down to `GENTLE_OVERLAP`, none further apart than
+    // that needs (pairs still touching).
+    let mut after = scene.clone();
+    after.set_poses(&r.poses);
+    let depths: Vec<Real> =
+        after.near_pairs(0.0).iter().map(|&(a, b)| after.placed(a).penetration_depth(&after.placed(b))).collect();
+    assert!(depths.iter().all(|d| *d <= GENTLE_OVERLAP + 1e-9), "{:?}", depths.iter().cloned().fold(0.0, Real::max));
+    assert!(depths.iter().any(|d| *d > GENTLE_OVERLAP - 0.0005), "pairs left pressed to about 2 mm");
     let furthest = r.poses.iter().zip(&poses).map(|(p, q)| (p.point() - q.point()).norm()).fold(0.0, Real::max);
     assert!(furthest < 0.005, "a cube moved {furthest} m");
 }
