@@ -180,6 +180,15 @@ enum ArmRegionsArg {
     SideBySide,
 }
 
+impl From<ArmRegionsArg> for ArmRegions {
+    fn from(r: ArmRegionsArg) -> Self {
+        match r {
+            ArmRegionsArg::Spread => ArmRegions::Spread,
+            ArmRegionsArg::SideBySide => ArmRegions::SideBySide,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum LabelsArg {
     Unlabelled,
@@ -414,6 +423,9 @@ fn next(a: NextArgs) -> Result<u8> {
 }
 
 fn gen(a: GenArgs) -> Result<u8> {
+    if a.arm_regions.is_some() && a.arm.is_none() && a.arm_urdf.is_none() {
+        return Err(anyhow!("--arm-regions: places an arm's regions; give --arm or --arm-urdf")).context("gen");
+    }
     let params = GenParams {
         n: a.n,
         regions: a.regions,
@@ -423,14 +435,8 @@ fn gen(a: GenArgs) -> Result<u8> {
         height: a.height,
         cluster: a.cluster,
         seed: a.seed,
-        arm_regions: match a.arm_regions {
-            None | Some(ArmRegionsArg::Spread) => ArmRegions::Spread,
-            Some(ArmRegionsArg::SideBySide) => ArmRegions::SideBySide,
-        },
+        arm_regions: a.arm_regions.map_or(ArmRegions::Spread, ArmRegions::from),
     };
-    if a.arm_regions.is_some() && a.arm.is_none() && a.arm_urdf.is_none() {
-        return Err(anyhow!("--arm-regions: places an arm's regions; give --arm or --arm-urdf")).context("gen");
-    }
     let desc = match (a.arm, &a.arm_urdf) {
         (Some(ArmArg::Tx90), _) => pushgrasp_core::generate_tx90(&params),
         (None, Some(urdf)) => {

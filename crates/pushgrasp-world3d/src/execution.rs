@@ -321,24 +321,24 @@ pub fn closed_loop_watched<S: Simulator>(
         // A grasp that found no object left the objects as they were, so the planner sees
         // the same state (from wherever the arm now is): picking there again would miss
         // for ever.
-        if let Action::Grasp { object, from, .. } = &outcome.action {
-            if missed.contains(&(*object, from.bits())) {
-                s.ending = Ending::Stuck(format!(
-                    "the grasp of {} found no object under the cup at ({:.4}, {:.4}), and the planner chose it again",
-                    scene.objects()[*object].id,
-                    from.x,
-                    from.y
-                ));
-                break;
-            }
+        let pick = match &outcome.action {
+            Action::Grasp { object, from, .. } => Some((*object, from.bits())),
+            Action::Push { .. } => None,
+        };
+        if let Some(k) = pick.filter(|k| missed.contains(k)) {
+            let from = outcome.action.start();
+            s.ending = Ending::Stuck(format!(
+                "the grasp of {} found no object under the cup at ({:.4}, {:.4}), and the planner chose it again",
+                scene.objects()[k.0].id,
+                from.x,
+                from.y
+            ));
+            break;
         }
         s.transit += outcome.transit;
-        if act(world, &mut s, &outcome.action, &track) {
-            if let Action::Grasp { object, from, .. } = &outcome.action {
-                missed.push((*object, from.bits()));
-            }
-        } else {
-            missed.clear();
+        match (act(world, &mut s, &outcome.action, &track), pick) {
+            (true, Some(k)) => missed.push(k),
+            _ => missed.clear(),
         }
         if matches!(outcome.action, Action::Push { .. }) {
             let after = world.poses();
