@@ -137,6 +137,7 @@ mod separate;
 mod session;
 mod simulate;
 mod stragglers;
+mod tipping;
 mod transport;
 
 // A scene: as written, validated, and its parts.
@@ -151,6 +152,7 @@ pub use scene::{
     MEMBERSHIP_TOL,
 };
 pub use separate::{GENTLE_OVERLAP, MAX_SEPARATED_OVERLAP, SEPARATION_CLEARANCE, SEPARATION_ROUNDS};
+pub use tipping::{support_depth, tips};
 
 // Seeded scenes: the paper's experiments, an arm's site and layout, rearrangements.
 pub use arm_site::{ArmRegions, ArmSite, NoSite, SiteLayout};

@@ -250,7 +250,8 @@ fn by_model_rate<'a>(pushes: &'a [Push], spent: &dyn Fn(&Action) -> Real, k: usi
 /// A push played by the simulator: the poses after it and their true J, or `None` when
 /// it would leave an object out of reach, or move one into the band along the reach's
 /// edge `margin` plus `per_metre` metres per metre of the push wide (never lose an object, even
-/// where the real push differs from the prediction).
+/// where the real push differs from the prediction), or move one the bar may tip over
+/// ([`State::tips`]: only grasps move those).
 pub(crate) fn played(
     scene: &State,
     sim: &dyn Simulator,
@@ -299,13 +300,26 @@ pub(crate) fn played(
         }
         depth(reach, &after, wide) < depth(reach, &before, wide) - DEPTH_TOL
     };
-    if scene.poses().iter().zip(&state).any(lost) {
+    let tipped = |(i, (p, q)): (usize, (&Pose, &Pose))| scene.tips(i) && moved(p, q);
+    if scene.poses().iter().zip(&state).any(lost) || scene.poses().iter().zip(&state).enumerate().any(tipped) {
         return None;
     }
     let mut after = scene.clone();
     after.set_poses(&state);
     Some((state, Cost::of(&after).map_or(Real::INFINITY, |c| c.total)))
 }
+
+/// Whether a push moved an object from `p` to `q`: by more than [`TIP_MOVED`] or turned by
+/// more than [`TIP_TURNED`]. Physics settles an untouched neighbour by less.
+fn moved(p: &Pose, q: &Pose) -> bool {
+    (q.point() - p.point()).norm() > TIP_MOVED
+        || crate::arm::reachability::wrap_angle(q.theta - p.theta).abs() > TIP_TURNED
+}
+
+/// See [`moved`] (m).
+const TIP_MOVED: Real = 1e-4;
+/// See [`moved`] (rad).
+const TIP_TURNED: Real = 1e-3;
 
 /// Whether every point of the straight way from `before` to `after` (sampled every
 /// [`CARRY_STEP`], the ends excluded: the caller checks them) lies `margin` inside the

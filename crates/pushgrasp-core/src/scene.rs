@@ -197,6 +197,8 @@ pub struct Scene {
     home: Point,
     pusher: Pusher,
     friction: Real,
+    /// Per object, whether the bar may tip it over (`tipping.rs`): no push may move it.
+    tips: Vec<bool>,
     /// What placements compute from the scene alone (`scene_cache.rs`).
     cache: crate::scene_cache::SceneCache,
 }
@@ -319,6 +321,12 @@ impl Scene {
     /// Object i's height (metres): [`Object::height`].
     pub fn height(&self, i: usize) -> Real {
         self.objects[i].height
+    }
+
+    /// Whether the bar, at the scene's push height (the arm's `push_z`, else 0.02), may tip
+    /// object i over ([`crate::tipping::tips`]): then no push may move it, and only grasps do.
+    pub fn tips(&self, i: usize) -> bool {
+        self.tips[i]
     }
 
     /// The region whose closed set holds `p` (to [`MEMBERSHIP_TOL`]), if any: regions are
@@ -591,8 +599,11 @@ impl State {
         if !objects.is_empty() && regions.is_empty() {
             return Err(infeasible("regions", "there are objects but no target region"));
         }
+        let push_z = reach.arm().map_or(Heights::default().push, |a| a.heights.push);
+        let tips =
+            (objects.iter()).map(|o| crate::tipping::tips(&shapes[o.shape], o.height, push_z, friction)).collect();
         let cache = crate::scene_cache::SceneCache::default();
-        let validated = Scene { categories, shapes, objects, regions, reach, home, pusher, friction, cache };
+        let validated = Scene { categories, shapes, objects, regions, reach, home, pusher, friction, tips, cache };
         let state = State { scene: Arc::new(validated), poses };
         state.check_overlaps(|i| format!("objects[{i}].pose"))?;
         state.scene.check_capacities()?;
@@ -686,6 +697,11 @@ impl State {
     /// [`Scene::height`].
     pub fn height(&self, i: usize) -> Real {
         self.scene.height(i)
+    }
+
+    /// [`Scene::tips`].
+    pub fn tips(&self, i: usize) -> bool {
+        self.scene.tips(i)
     }
 
     /// [`Scene::region_of`].

@@ -326,3 +326,49 @@ fn a_sixty_cube_tx90_scene_sorts_closed_loop_in_3d() {
     // Pushes and grasps: fewer actions than one grasp per object.
     assert!(sum.pushes > 0 && sum.actions < 60, "{} actions, {} pushes", sum.actions, sum.pushes);
 }
+
+/// A box `depth` deep, 2 cm wider (at least 4 cm, so that its depth is what holds it up),
+/// `height` tall, on a table of friction `mu`, before an annulus robot (the floating tool).
+fn one_box(depth: Real, height: Real, mu: Real) -> State {
+    let width = (depth + 0.02).max(0.04);
+    scene(&format!(
+        r#"{{"format": "pushgrasp-scene/1", "categories": 1, "friction": {mu},
+  "objects": [{{"id": "o0", "category": 0, "shape": {{"box": [{width}, {depth}]}}, "pose": [0.0, 0.6, 0.0], "height": {height}}}],
+  "regions": [{{"id": "r0", "polygon": [[-0.2, 0.9], [0.2, 0.9], [0.2, 1.0], [-0.2, 1.0]], "capacity": [1]}}],
+  "robot": {{"base": [0.0, 0.0], "reach": {{"annulus": [0.2, 1.2]}}, "home": [0.0, 0.4]}},
+  "pusher": {{"width": 0.08, "thickness": 0.02}}}}"#
+    ))
+}
+
+/// The planner's tipping rule (`pushgrasp_core::tips`) against this world: the shallowest
+/// box the rule lets be pushed stays upright through a 15 cm push along its depth, and a
+/// box half as deep, which the rule keeps from pushes, tips over (so the world can tip and
+/// the rule is needed). Heights, push heights and frictions span examples/tip3d.rs's.
+#[test]
+fn the_tipping_rule_lets_only_boxes_the_world_keeps_upright_be_pushed() {
+    for (height, push_z, mu) in [(0.02, 0.01, 0.5), (0.03, 0.015, 0.3), (0.05, 0.02, 0.8), (0.08, 0.02, 0.5)] {
+        let tips = |d: Real| pushgrasp_core::tips(&one_box(d, height, mu).shapes()[0], height, push_z, mu);
+        // The shallowest box the rule passes, to 0.1 mm.
+        let allowed = (1..1000).map(|k| k as Real * 1e-4).find(|&d| !tips(d)).expect("some depth passes");
+        assert!(tips(allowed / 2.0));
+        for (depth, tipped) in [(allowed, false), (allowed / 2.0, true)] {
+            let s = one_box(depth, height, mu);
+            let mut world = World::new(&s, &WorldOptions::default()).expect("world");
+            let start = Point::new(0.0, 0.6 - depth / 2.0 - 0.005);
+            let action = Action::Push { start, direction: Vector::new(0.0, 1.0), distance: 0.15 };
+            let heights = pushgrasp_core::arm::Heights { push: push_z, ..world.heights() };
+            let track = Track::floating(&world.tool_pose(), &heights, &action, &MotionOptions::default());
+            world.execute(&track);
+            let tilt = world.tilt(0);
+            assert_eq!(
+                tilt > WorldOptions::default().tip_over,
+                tipped,
+                "height {height}, push_z {push_z}, mu {mu}: a box {:.1} mm deep leans {tilt:.3} rad",
+                depth * 1e3
+            );
+            if !tipped {
+                assert!(world.poses()[0].y - 0.6 > 0.1, "the box the rule passes moved with the bar");
+            }
+        }
+    }
+}
