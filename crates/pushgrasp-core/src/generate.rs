@@ -62,7 +62,7 @@
 
 use crate::arm::{Arm, Chain, Heights};
 use crate::arm_site::{ArmRegions, ArmSite};
-use crate::math::{Isometry, Point, Real, Vector};
+use crate::math::{Isometry, Point, Real};
 use crate::polygon::ConvexPolygon;
 use crate::scene::{ArmDesc, ArmModel, ObjectDesc, ReachDesc, RegionDesc, SceneDesc, ShapeDesc, DEFAULT_TOOL};
 use rand::seq::SliceRandom;
@@ -281,17 +281,8 @@ pub fn make_shape(shapes: Shapes, size: Real, rng: &mut ChaCha8Rng) -> (ShapeDes
         .collect();
     // The reference point is the centre of mass: move the centroid to the origin.
     if let Ok(poly) = ConvexPolygon::new(&pts) {
-        let v = poly.vertices();
-        let (mut cx, mut cy, mut a2) = (0.0, 0.0, 0.0);
-        for i in 0..v.len() {
-            let (p, q) = (v[i], v[(i + 1) % v.len()]);
-            let c = p.x * q.y - q.x * p.y;
-            a2 += c;
-            cx += (p.x + q.x) * c;
-            cy += (p.y + q.y) * c;
-        }
-        let centroid = Vector::new(cx / (3.0 * a2), cy / (3.0 * a2));
-        pts = v.iter().map(|p| p - centroid).collect();
+        let centroid = poly.centroid().coords;
+        pts = poly.vertices().iter().map(|p| p - centroid).collect();
     }
     let raw: Vec<[Real; 2]> = pts.iter().map(|p| [round6(p.x), round6(p.y)]).collect();
     let rounded: Vec<Point> = raw.iter().map(|p| Point::new(p[0], p[1])).collect();

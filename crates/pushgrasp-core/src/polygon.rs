@@ -184,6 +184,20 @@ impl ConvexPolygon {
         shoelace(&self.vertices)
     }
 
+    /// The area centroid: a uniform prism's centre of mass, seen from above.
+    pub fn centroid(&self) -> Point {
+        let v = &self.vertices;
+        let (mut cx, mut cy, mut a2) = (0.0, 0.0, 0.0);
+        for i in 0..v.len() {
+            let (p, q) = (v[i], v[(i + 1) % v.len()]);
+            let c = p.x * q.y - q.x * p.y;
+            a2 += c;
+            cx += (p.x + q.x) * c;
+            cy += (p.y + q.y) * c;
+        }
+        Point::new(cx / (3.0 * a2), cy / (3.0 * a2))
+    }
+
     /// The area of this polygon inside `other` (square metres): their intersection, by
     /// parry's convex clipping.
     pub fn area_inside(&self, other: &ConvexPolygon) -> Real {

@@ -14,14 +14,14 @@
 //! up to the object's top, `(push_z + height) / 2`: a real bar may stand taller than the
 //! world's 3 cm.
 
-use crate::math::{Point, Real};
+use crate::math::Real;
 use crate::polygon::ConvexPolygon;
 
 /// The smallest distance (m) from the footprint's centre of mass (its area centroid) to the
 /// line of one of its edges: the shortest lever gravity has against tipping, over every push
 /// direction (the support function about the centroid is least at an edge's normal).
 pub fn support_depth(shape: &ConvexPolygon) -> Real {
-    let c = centroid(shape);
+    let c = shape.centroid();
     let v = shape.vertices();
     (0..v.len())
         .map(|k| {
@@ -42,23 +42,10 @@ pub fn tips(shape: &ConvexPolygon, height: Real, push_z: Real, friction: Real) -
     support_depth(shape) < (push_z + height) / 2.0 * (0.3 + friction / 2.0)
 }
 
-/// The area centroid of a convex polygon.
-fn centroid(shape: &ConvexPolygon) -> Point {
-    let v = shape.vertices();
-    let (mut cx, mut cy, mut a2) = (0.0, 0.0, 0.0);
-    for k in 0..v.len() {
-        let (p, q) = (v[k], v[(k + 1) % v.len()]);
-        let c = p.x * q.y - q.x * p.y;
-        a2 += c;
-        cx += (p.x + q.x) * c;
-        cy += (p.y + q.y) * c;
-    }
-    Point::new(cx / (3.0 * a2), cy / (3.0 * a2))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Point;
 
     fn poly(pts: &[[Real; 2]]) -> ConvexPolygon {
         ConvexPolygon::new(&pts.iter().map(|p| Point::new(p[0], p[1])).collect::<Vec<_>>()).expect("convex")
