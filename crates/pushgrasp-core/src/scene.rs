@@ -199,6 +199,8 @@ pub struct Scene {
     friction: Real,
     /// Per object, whether the bar may tip it over (`tipping.rs`): no push may move it.
     tips: Vec<bool>,
+    /// The bar's height when pushing ([`Scene::push_z`]).
+    push_z: Real,
     /// What placements compute from the scene alone (`scene_cache.rs`).
     cache: crate::scene_cache::SceneCache,
 }
@@ -323,10 +325,18 @@ impl Scene {
         self.objects[i].height
     }
 
-    /// Whether the bar, at the scene's push height (the arm's `push_z`, else 0.02), may tip
-    /// object i over ([`crate::tipping::tips`]): then no push may move it, and only grasps do.
+    /// Whether the bar, at [`Scene::push_z`], may tip object i over
+    /// ([`crate::tipping::tips`]): then no push may move it, and only grasps do.
     pub fn tips(&self, i: usize) -> bool {
         self.tips[i]
+    }
+
+    /// The bar's lower edge when pushing (m): the arm's `push_z`; without an arm 0.02, or
+    /// half the lowest object's height where that is lower, so that the bar touches every
+    /// object (FORMATS.md asks an arm's objects to stand above `push_z`; an annulus scene's
+    /// may be lower).
+    pub fn push_z(&self) -> Real {
+        self.push_z
     }
 
     /// The region whose closed set holds `p` (to [`MEMBERSHIP_TOL`]), if any: regions are
@@ -599,11 +609,12 @@ impl State {
         if !objects.is_empty() && regions.is_empty() {
             return Err(infeasible("regions", "there are objects but no target region"));
         }
-        let push_z = reach.arm().map_or(Heights::default().push, |a| a.heights.push);
+        let push_z = push_height(&reach, &objects);
         let tips =
             (objects.iter()).map(|o| crate::tipping::tips(&shapes[o.shape], o.height, push_z, friction)).collect();
         let cache = crate::scene_cache::SceneCache::default();
-        let validated = Scene { categories, shapes, objects, regions, reach, home, pusher, friction, tips, cache };
+        let validated =
+            Scene { categories, shapes, objects, regions, reach, home, pusher, friction, tips, push_z, cache };
         let state = State { scene: Arc::new(validated), poses };
         state.check_overlaps(|i| format!("objects[{i}].pose"))?;
         state.scene.check_capacities()?;
@@ -702,6 +713,11 @@ impl State {
     /// [`Scene::tips`].
     pub fn tips(&self, i: usize) -> bool {
         self.scene.tips(i)
+    }
+
+    /// [`Scene::push_z`].
+    pub fn push_z(&self) -> Real {
+        self.scene.push_z()
     }
 
     /// [`Scene::region_of`].
@@ -819,6 +835,14 @@ pub(crate) fn boxes_scene(side: Real, poses: &[[Real; 3]], polygon: Vec<[Real; 2
         friction: None,
     })
     .expect("a valid test scene")
+}
+
+/// [`Scene::push_z`] of a scene with `reach` and `objects`.
+fn push_height(reach: &Reach, objects: &[Object]) -> Real {
+    match reach.arm() {
+        Some(a) => a.heights.push,
+        None => objects.iter().map(|o| o.height / 2.0).fold(Heights::default().push, Real::min),
+    }
 }
 
 /// Each object's height (`objects[i].height`), checked: positive and finite, and in an arm

@@ -6,7 +6,7 @@
 //! against the distance from its centre of mass to that edge. The bar touches an object
 //! from `push_z` (its lower edge) up to the object's top; pushed at 0.5 m/s, the 3D world
 //! (rapier3d) tips boxes up to 2.4 times deeper than that quasi-static bound at the bar's
-//! lower edge (`world3d/examples/tip3d.rs`, docs/results/tipping.md: boxes alone and in
+//! lower edge (`world3d/examples/tip3d.rs`, docs/results/robustness.md: boxes alone and in
 //! columns of three, heights 2-8 cm, push_z 1-2.5 cm, mu 0.3-0.8; the deepest box tipped
 //! reached 0.22-0.62 times the contact's middle height from its centre). The rule below
 //! asks 1.12 to 2.09 times the depth of each of those, so every box it lets through stays

@@ -1,7 +1,7 @@
 //! The planner's tipping rule (`State::tips`, core/src/tipping.rs) against this world: boxes
 //! 3-80 mm deep (and 2 cm wider, at least 4 cm), alone or in a column of three, pushed 15 cm
 //! along their depth by the floating bar at several heights, push heights and table
-//! frictions (docs/results/tipping.md). Per
+//! frictions (docs/results/robustness.md). Per
 //! setting: the deepest box the world tipped over, the shallowest the rule lets be pushed,
 //! and their ratio (above 1: the rule is on the safe side).
 //!

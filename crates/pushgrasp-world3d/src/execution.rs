@@ -132,7 +132,54 @@ pub fn cost_of(scene: &State, poses: &[Pose]) -> Real {
 
 /// Executes one action in the world along `track`, counting it into `s`; whether it was a
 /// grasp whose cup found no object.
-fn act(world: &mut World, s: &mut Summary, action: &Action, track: &Track) -> bool {
+/// An action bit for bit: a grasp's object and pick pose, or a push's start, direction and
+/// distance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum ActionKey {
+    Grasp(usize, [u64; 3]),
+    Push([u64; 5]),
+}
+
+impl ActionKey {
+    fn of(action: &Action) -> ActionKey {
+        match action {
+            Action::Grasp { object, from, .. } => ActionKey::Grasp(*object, from.bits()),
+            Action::Push { start, direction, distance } => {
+                ActionKey::Push([start.x, start.y, direction.x, direction.y, *distance].map(|v| v.to_bits()))
+            }
+        }
+    }
+}
+
+/// Whether no object moved between `before` and `after` by more than [`IDLE_MOVE`]: resting
+/// bodies settle by less.
+fn moved_nothing(before: &[Pose], after: &[Pose]) -> bool {
+    before
+        .iter()
+        .zip(after)
+        .all(|(a, b)| (a.point() - b.point()).norm() <= IDLE_MOVE && (a.theta - b.theta).abs() <= IDLE_MOVE)
+}
+
+/// See [`moved_nothing`] (m, and rad).
+const IDLE_MOVE: Real = 1e-4;
+
+/// Why the loop stops when the planner repeats `action`, which moved nothing.
+fn repeated(scene: &State, action: &Action) -> String {
+    let from = action.start();
+    match action {
+        Action::Grasp { object, .. } => format!(
+            "the grasp of {} found no object under the cup at ({:.4}, {:.4}), and the planner chose it again",
+            scene.objects()[*object].id,
+            from.x,
+            from.y
+        ),
+        Action::Push { .. } => {
+            format!("the push from ({:.4}, {:.4}) moved no object, and the planner chose it again", from.x, from.y)
+        }
+    }
+}
+
+fn act(world: &mut World, s: &mut Summary, action: &Action, track: &Track) {
     let t0 = world.clock();
     let r = world.execute(track);
     s.world_seconds += world.clock() - t0;
@@ -142,12 +189,8 @@ fn act(world: &mut World, s: &mut Summary, action: &Action, track: &Track) -> bo
         Action::Grasp { .. } => {
             s.grasps += 1;
             s.missed_grasps += usize::from(r.attached.is_none());
-            r.attached.is_none()
         }
-        Action::Push { .. } => {
-            s.pushes += 1;
-            false
-        }
+        Action::Push { .. } => s.pushes += 1,
     }
 }
 
@@ -159,8 +202,19 @@ pub fn track_for(world: &World, scene: &State, action: &Action, opts: &MotionOpt
             let m = step_motion(reach, q, action, opts)?;
             Ok(Track::joints(arm, &acting_heights(world, scene, action), action, m))
         }
-        _ => Ok(Track::floating(&world.tool_pose(), &acting_heights(world, scene, action), action, opts)),
+        _ => Ok(Track::floating(&world.tool_pose(), &floating_heights(world, scene, action), action, opts)),
     }
+}
+
+/// [`acting_heights`] for the floating end effector, travelling high enough that an object
+/// it carries clears every top by 1 cm (an arm's travel keeps `arm::motion::floor`).
+fn floating_heights(world: &World, scene: &State, action: &Action) -> pushgrasp_core::arm::Heights {
+    let mut h = acting_heights(world, scene, action);
+    if let Action::Grasp { object, .. } = action {
+        let tallest = (0..scene.objects().len()).map(|i| scene.height(i)).fold(0.0, Real::max);
+        h.transit = h.transit.max(tallest + scene.height(*object) + pushgrasp_core::arm::motion::CLEARANCE);
+    }
+    h
 }
 
 /// The world's heights for `action`: a grasp picks and places at its object's own top.
@@ -212,11 +266,11 @@ pub fn open_loop_watched(
             (Some(m), Some(arm)) => {
                 Track::joints(arm, &acting_heights(world, scene, &step.action), &step.action, m.clone())
             }
-            _ => Track::floating(&world.tool_pose(), &acting_heights(world, scene, &step.action), &step.action, opts),
+            _ => Track::floating(&world.tool_pose(), &floating_heights(world, scene, &step.action), &step.action, opts),
         };
         s.transit += step.action.transit_from(&world.ee());
         let before = world.poses();
-        let _ = act(world, &mut s, &step.action, &track);
+        act(world, &mut s, &step.action, &track);
         if matches!(step.action, Action::Push { .. }) {
             let after = world.poses();
             s.push_records.push(PushRecord {
@@ -266,8 +320,8 @@ pub fn closed_loop_watched<S: Simulator>(
     let scene = session.scene().clone();
     let motion = session.options().motion;
     let mut s = Summary::new();
-    // The grasps (object, pick pose) that found nothing since the objects last moved.
-    let mut missed: Vec<(usize, [u64; 3])> = Vec::new();
+    // The actions that moved no object since the objects last moved.
+    let mut idle: Vec<ActionKey> = Vec::new();
     loop {
         if stop.load(Ordering::SeqCst) {
             s.ending = Ending::Interrupted;
@@ -318,27 +372,20 @@ pub fn closed_loop_watched<S: Simulator>(
                 break;
             }
         };
-        // A grasp that found no object left the objects as they were, so the planner sees
-        // the same state (from wherever the arm now is): picking there again would miss
-        // for ever.
-        let pick = match &outcome.action {
-            Action::Grasp { object, from, .. } => Some((*object, from.bits())),
-            Action::Push { .. } => None,
-        };
-        if let Some(k) = pick.filter(|k| missed.contains(k)) {
-            let from = outcome.action.start();
-            s.ending = Ending::Stuck(format!(
-                "the grasp of {} found no object under the cup at ({:.4}, {:.4}), and the planner chose it again",
-                scene.objects()[k.0].id,
-                from.x,
-                from.y
-            ));
+        // An action that moved no object (a grasp whose cup found nothing, a push whose bar
+        // passed over or beside every object) left the state as it was, so the planner sees
+        // it again (from wherever the arm now is): taking it again would repeat for ever.
+        let key = ActionKey::of(&outcome.action);
+        if idle.contains(&key) {
+            s.ending = Ending::Stuck(repeated(&scene, &outcome.action));
             break;
         }
         s.transit += outcome.transit;
-        match (act(world, &mut s, &outcome.action, &track), pick) {
-            (true, Some(k)) => missed.push(k),
-            _ => missed.clear(),
+        act(world, &mut s, &outcome.action, &track);
+        if moved_nothing(&poses, &world.poses()) {
+            idle.push(key);
+        } else {
+            idle.clear();
         }
         if matches!(outcome.action, Action::Push { .. }) {
             let after = world.poses();

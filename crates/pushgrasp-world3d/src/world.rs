@@ -194,7 +194,14 @@ impl World {
                     .map_err(|e| WorldError::Home(e.to_string()))?;
                 (Some(a.arm.clone()), a.heights, Some(q))
             }
-            None => (None, Heights::default(), None),
+            // The floating tool pushes at the scene's push height (below every object's
+            // top) and travels 1 cm above the tallest.
+            None => {
+                let tallest = (0..scene.objects().len()).map(|i| scene.height(i)).fold(0.0, Real::max);
+                let d = Heights::default();
+                let transit = d.transit.max(tallest + pushgrasp_core::arm::motion::CLEARANCE);
+                (None, Heights { push: scene.push_z(), transit, ..d }, None)
+            }
         };
         let height = (0..scene.objects().len()).map(|i| object_height(scene, options, i)).collect();
         let tool_pose = match (&arm, &joints) {
@@ -423,7 +430,8 @@ impl World {
         Point::new(t.x, t.y)
     }
 
-    /// The tool tip's heights (an arm's, or the defaults for the floating end effector).
+    /// The tool tip's heights: an arm's, or the floating end effector's (pushing at
+    /// `Scene::push_z`, travelling at 0.12 m or 1 cm above the tallest top).
     pub fn heights(&self) -> Heights {
         self.heights
     }

@@ -372,3 +372,62 @@ fn the_tipping_rule_lets_only_boxes_the_world_keeps_upright_be_pushed() {
         }
     }
 }
+
+/// COLUMN with every cube `height` tall.
+fn column_of(height: Real) -> State {
+    scene(&COLUMN.replace(r#""pose":"#, &format!(r#""height": {height}, "pose":"#)))
+}
+
+/// An annulus scene's floating tool pushes below the lowest top: 1.5 cm cubes, under the
+/// default 2 cm push height, move with the bar (at 2 cm it passed over them, and closed
+/// loops pushed 600 times without moving anything).
+#[test]
+fn the_floating_tool_pushes_objects_lower_than_the_default_push_height() {
+    let s = column_of(0.015);
+    assert!((0..3).all(|i| s.height(i) == 0.015));
+    assert_eq!(s.push_z(), 0.0075);
+    let mut world = World::new(&s, &WorldOptions::default()).expect("world");
+    assert_eq!(world.heights().push, 0.0075);
+    let action = Action::Push { start: Point::new(0.0, 0.56), direction: Vector::new(0.0, 1.0), distance: 0.15 };
+    let track = track_for(&world, &s, &action, &MotionOptions::default()).expect("a path");
+    let before = world.poses();
+    world.execute(&track);
+    for (i, (a, b)) in world.poses().iter().zip(&before).enumerate() {
+        assert!(a.y - b.y > 0.13, "cube {i} moved {:.4} m", a.y - b.y);
+        assert!(world.tilt(i) < 0.05, "cube {i} upright");
+    }
+}
+
+/// The floating tool carries an object clear of the others' tops: an 8 cm cube lifted over
+/// two more of them (at the default 12 cm travel its bottom swept through them at 4 cm).
+#[test]
+fn the_floating_tool_carries_a_tall_object_over_the_others() {
+    let s = column_of(0.08);
+    let mut world = World::new(&s, &WorldOptions::default()).expect("world");
+    let to = Pose::new(0.0, 0.9, 0.0);
+    let action = Action::Grasp { object: 0, from: s.pose(0), to };
+    let track = track_for(&world, &s, &action, &MotionOptions::default()).expect("a path");
+    let r = world.execute(&track);
+    assert_eq!(r.attached, Some(0), "the cup takes the cube");
+    assert!(world.knocked().is_empty() && world.losses().is_empty(), "knocked {:?}", world.knocked());
+    assert!(dist(&world.poses()[0], &to) < 0.002, "set down at its target");
+    assert!((1..3).all(|i| dist(&world.poses()[i], &s.pose(i)) < 1e-3), "the others stay");
+}
+
+/// A push whose bar meets nothing (the world's cubes 1.5 cm tall, the scene's 5 cm, the bar
+/// at 2 cm) leaves the state as it was; the planner chooses it again, and the loop stops
+/// stuck instead of pushing for ever.
+#[test]
+fn a_push_that_moves_nothing_twice_ends_the_loop() {
+    let s = scene(COLUMN);
+    let mut world = World::new(&s, &WorldOptions { height: Some(0.015), ..WorldOptions::default() }).expect("world");
+    let opts = PlanOptions { record_time: false, ..PlanOptions::default() };
+    let mut session = Session::new(s.clone(), opts, Rapier::default());
+    let sum = closed_loop(&mut world, &mut session, 40);
+    assert!(!sum.solved);
+    assert!(sum.pushes >= 1 && sum.actions <= 4, "{} actions, {} pushes", sum.actions, sum.pushes);
+    match &sum.ending {
+        Ending::Stuck(why) => assert!(why.contains("moved no object"), "{why}"),
+        other => panic!("{other:?}"),
+    }
+}
