@@ -10,7 +10,7 @@
 //! columns of three, heights 2-8 cm, push_z 1-2.5 cm, mu 0.3-0.8; the deepest box tipped
 //! reached 0.22-0.62 times the contact's middle height from its centre). The rule below
 //! asks 1.12 to 2.09 times the depth of each of those, so every box it lets through stays
-//! upright there (`world3d/tests/world.rs`). The contact's height is taken at its middle
+//! upright there (checked at four of the settings by `world3d/tests/world.rs`). The contact's height is taken at its middle
 //! up to the object's top, `(push_z + height) / 2`: a real bar may stand taller than the
 //! world's 3 cm.
 
@@ -35,9 +35,11 @@ pub fn support_depth(shape: &ConvexPolygon) -> Real {
 
 /// Whether the bar, pushing at `push_z`, may tip over a prism of `shape` that is `height`
 /// tall on a table of friction `friction`: its [`support_depth`] is less than
-/// `(push_z + height) / 2 * (0.3 + friction / 2)`. A 2 cm cube pushed at 1 cm (depth 10 mm
-/// against 8.3 mm) and a 5 cm cube pushed at 2 cm (25 against 19.3 mm) do not tip; a
-/// triangle of 3.3 cm across and 3 cm tall, pushed at 1.5 cm (5.8 against 12.4 mm), does.
+/// `(push_z + height) / 2 * (0.3 + friction / 2)`. At the default friction 0.5, a 2 cm cube
+/// pushed at 1 cm (depth 10 mm against 8.3 mm) and a 5 cm cube pushed at 2 cm (25 against
+/// 19.3 mm) do not tip; a triangle of 3.3 cm across and 3 cm tall, pushed at 1.5 cm (5.8
+/// against 12.4 mm), does. On a table of friction above 0.73 (the 2 cm cube) or 0.83 (the
+/// 5 cm one) the rule keeps cubes from pushes too.
 pub fn tips(shape: &ConvexPolygon, height: Real, push_z: Real, friction: Real) -> bool {
     support_depth(shape) < (push_z + height) / 2.0 * (0.3 + friction / 2.0)
 }

@@ -64,8 +64,9 @@ fn pushes_moving_the_box(scene: &State) -> (usize, usize, bool) {
 
 #[test]
 fn a_box_the_bar_would_tip_is_never_pushed() {
-    // 5 cm tall and 12 mm from its centre to its long sides: pushed at 2 cm it tips
-    // (the rule's depth there is 19.3 mm); 2.1 cm tall it stands (11.3 mm).
+    // 12 mm from its centre to its long sides. 5 cm tall, pushed at 2 cm, it tips (the
+    // rule's depth there is 19.3 mm); 2.1 cm tall it stands (pushed at half its height,
+    // this scene's push_z then, 8.7 mm).
     let (tall, low) = (row(0.05), row(0.021));
     assert!(tall.tips(5) && !low.tips(5));
     assert!((0..5).all(|i| !tall.tips(i)), "5 cm cubes stand");

@@ -54,8 +54,8 @@ fn main() {
                 let depths = (0..155).map(|k| 0.003 + 0.0005 * k as Real);
                 let (mut tipped, mut allowed) = (0.0, Real::NAN);
                 for d in depths {
-                    // The scene's push height is the floating tool's 2 cm: the rule is asked
-                    // at this one directly.
+                    // The rule is asked at this setting's push height, which the track
+                    // pushes at, not at the scene's own (`Scene::push_z`).
                     let scene = column(d, height, count, mu);
                     let rule_tips = tips(&scene.shapes()[0], height, push_z, mu);
                     if !rule_tips && allowed.is_nan() {

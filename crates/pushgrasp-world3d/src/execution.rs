@@ -4,6 +4,7 @@
 use crate::track::Track;
 use crate::world::{Loss, World};
 use pushgrasp_core::arm::motion::step_motion;
+use pushgrasp_core::arm::reachability::wrap_angle;
 use pushgrasp_core::arm::{MotionError, MotionOptions};
 use pushgrasp_core::math::{Pose, Real};
 use pushgrasp_core::Session;
@@ -130,8 +131,6 @@ pub fn cost_of(scene: &State, poses: &[Pose]) -> Real {
     Cost::of(&state_of(scene, poses)).map_or(Real::INFINITY, |c| c.total)
 }
 
-/// Executes one action in the world along `track`, counting it into `s`; whether it was a
-/// grasp whose cup found no object.
 /// An action bit for bit: a grasp's object and pick pose, or a push's start, direction and
 /// distance.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -151,17 +150,20 @@ impl ActionKey {
     }
 }
 
-/// Whether no object moved between `before` and `after` by more than [`IDLE_MOVE`]: resting
-/// bodies settle by less.
+/// Whether no object moved between `before` and `after` by more than [`IDLE_MOVE`] or
+/// turned by more than [`IDLE_TURN`] (the core's thresholds for a push's moved objects):
+/// resting bodies settle by less.
 fn moved_nothing(before: &[Pose], after: &[Pose]) -> bool {
     before
         .iter()
         .zip(after)
-        .all(|(a, b)| (a.point() - b.point()).norm() <= IDLE_MOVE && (a.theta - b.theta).abs() <= IDLE_MOVE)
+        .all(|(a, b)| (a.point() - b.point()).norm() <= IDLE_MOVE && wrap_angle(b.theta - a.theta).abs() <= IDLE_TURN)
 }
 
-/// See [`moved_nothing`] (m, and rad).
+/// See [`moved_nothing`] (m).
 const IDLE_MOVE: Real = 1e-4;
+/// See [`moved_nothing`] (rad): a pose at the turn's seam (+-pi) is compared wrapped.
+const IDLE_TURN: Real = 1e-3;
 
 /// Why the loop stops when the planner repeats `action`, which moved nothing.
 fn repeated(scene: &State, action: &Action) -> String {
@@ -179,6 +181,7 @@ fn repeated(scene: &State, action: &Action) -> String {
     }
 }
 
+/// Executes one action in the world along `track`, counting it into `s`.
 fn act(world: &mut World, s: &mut Summary, action: &Action, track: &Track) {
     let t0 = world.clock();
     let r = world.execute(track);
@@ -211,8 +214,9 @@ pub fn track_for(world: &World, scene: &State, action: &Action, opts: &MotionOpt
 fn floating_heights(world: &World, scene: &State, action: &Action) -> pushgrasp_core::arm::Heights {
     let mut h = acting_heights(world, scene, action);
     if let Action::Grasp { object, .. } = action {
-        let tallest = (0..scene.objects().len()).map(|i| scene.height(i)).fold(0.0, Real::max);
-        h.transit = h.transit.max(tallest + scene.height(*object) + pushgrasp_core::arm::motion::CLEARANCE);
+        // The world's own heights (`WorldOptions::height` may set them), which its bodies have.
+        let tallest = (0..scene.objects().len()).map(|i| world.object_height(i)).fold(0.0, Real::max);
+        h.transit = h.transit.max(tallest + world.object_height(*object) + pushgrasp_core::arm::motion::CLEARANCE);
     }
     h
 }

@@ -197,7 +197,7 @@ impl World {
             // The floating tool pushes at the scene's push height (below every object's
             // top) and travels 1 cm above the tallest.
             None => {
-                let tallest = (0..scene.objects().len()).map(|i| scene.height(i)).fold(0.0, Real::max);
+                let tallest = (0..scene.objects().len()).map(|i| object_height(scene, options, i)).fold(0.0, Real::max);
                 let d = Heights::default();
                 let transit = d.transit.max(tallest + pushgrasp_core::arm::motion::CLEARANCE);
                 (None, Heights { push: scene.push_z(), transit, ..d }, None)
