@@ -57,8 +57,9 @@
 //! written into each object. An arm scene grasps at that height (`grasp_z`, written when
 //! it is not the default 0.05, so that the arm's maps are built at two heights only) and
 //! pushes at `push_z` = min(0.02, height / 2), at or below the objects' mid-height so that
-//! the bar does not topple small ones (written when below 0.02); a height not below the
-//! arm's `transit_z` (0.12) is an error.
+//! the bar does not topple small ones (written when below 0.02), and travels at `transit_z`
+//! = max(0.12, 2 height + 0.02), so that an object it carries clears the others (written
+//! when above 0.12); a height not below the default `transit_z` (0.12) is an error.
 
 use crate::arm::{Arm, Chain, Heights};
 use crate::arm_site::{ArmRegions, ArmSite};
@@ -224,9 +225,10 @@ fn object_height(p: &GenParams) -> Real {
     p.height.unwrap_or(p.size)
 }
 
-/// The arm's `grasp_z` and `push_z` for objects of `p`'s height (module doc, "Heights"),
-/// each `None` where it is the default; an error if the objects reach `transit_z`.
-fn arm_heights(p: &GenParams) -> Result<(Option<Real>, Option<Real>), GenError> {
+/// The arm's `grasp_z`, `push_z` and `transit_z` for objects of `p`'s height (module doc,
+/// "Heights"), each `None` where it is the default; an error if the objects reach the
+/// default `transit_z`.
+fn arm_heights(p: &GenParams) -> Result<[Option<Real>; 3], GenError> {
     let (h, d) = (object_height(p), Heights::default());
     if h >= d.transit {
         return Err(bad(
@@ -235,14 +237,22 @@ fn arm_heights(p: &GenParams) -> Result<(Option<Real>, Option<Real>), GenError> 
         ));
     }
     let push = d.push.min(h / 2.0);
-    Ok(((h != d.grasp).then_some(h), (push != d.push).then_some(push)))
+    // Travel never rises above transit_z (arm::motion::floor), so a carried object clears
+    // the others' tops only if transit_z stands two heights and a margin up: 8 cm objects
+    // carried at 12 cm swept through each other in the 3D world.
+    let transit = d.transit.max(round6(2.0 * h + TRAVEL_SPARE));
+    Ok([(h != d.grasp).then_some(h), (push != d.push).then_some(push), (transit != d.transit).then_some(transit)])
 }
+
+/// How far above two objects' heights a generated arm's `transit_z` stands at least (m):
+/// travel's 1 cm clearance over the tops (`arm::motion::CLEARANCE`) and 1 cm to spare.
+const TRAVEL_SPARE: Real = 0.02;
 
 /// `desc`, an arm scene of `p`, with the arm's heights for `p`'s objects.
 fn with_arm_heights(mut desc: SceneDesc, p: &GenParams) -> Result<SceneDesc, GenError> {
-    let (grasp_z, push_z) = arm_heights(p)?;
+    let [grasp_z, push_z, transit_z] = arm_heights(p)?;
     if let ReachDesc::Arm(a) = &mut desc.reach {
-        (a.grasp_z, a.push_z) = (grasp_z, push_z);
+        (a.grasp_z, a.push_z, a.transit_z) = (grasp_z, push_z, transit_z);
     }
     Ok(desc)
 }
@@ -438,9 +448,9 @@ pub fn generate_tx90(p: &GenParams) -> Result<SceneDesc, GenError> {
 
 /// The heights the arm of a scene of `p` works at, which its site's maps are built for.
 fn site_heights(p: &GenParams) -> Result<Heights, GenError> {
-    let (grasp, push) = arm_heights(p)?;
+    let [grasp, push, transit] = arm_heights(p)?;
     let d = Heights::default();
-    Ok(Heights { grasp: grasp.unwrap_or(d.grasp), push: push.unwrap_or(d.push), ..d })
+    Ok(Heights { grasp: grasp.unwrap_or(d.grasp), push: push.unwrap_or(d.push), transit: transit.unwrap_or(d.transit) })
 }
 
 /// The TX90's site at `heights`, built once per heights (its maps take a while).

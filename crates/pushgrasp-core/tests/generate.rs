@@ -325,6 +325,14 @@ fn heights_are_written_and_change_no_pose() {
     assert_eq!(s.height(3), 0.02);
     let (g, q, d) = arm(&GenParams { height: Some(0.08), ..base.clone() });
     assert_eq!((g, q), (Some(0.08), None));
+    // Travel stands two heights and 2 cm up, so that a carried object clears the others.
+    let ReachDesc::Arm(a) = &d.reach else { panic!("an arm scene") };
+    assert_eq!(a.transit_z, Some(0.18));
+    for (h, transit) in [(0.02, None), (0.05, None), (0.06, Some(0.14))] {
+        let (_, _, d) = arm(&GenParams { height: Some(h), ..base.clone() });
+        let ReachDesc::Arm(a) = &d.reach else { panic!("an arm scene") };
+        assert_eq!(a.transit_z, transit, "height {h}");
+    }
     // The arm's site is found in maps at the heights its arm works at, so an arm layout may
     // move with the height (the annulus's above does not); it holds the same objects.
     assert_eq!(d.objects.len(), arm(&base).2.objects.len());

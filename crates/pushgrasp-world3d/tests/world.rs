@@ -431,3 +431,19 @@ fn a_push_that_moves_nothing_twice_ends_the_loop() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Objects 8 cm tall on an arm: `gen` raises `transit_z` to 18 cm, so that a carried one
+/// clears the others' tops (at the default 12 cm it swept through them: this scene's closed
+/// loop knocked 10 objects).
+#[test]
+fn an_arm_carries_tall_objects_clear_of_each_other() {
+    let p = GenParams { n: 20, height: Some(0.08), seed: 3, ..GenParams::default() };
+    let s = State::new(&generate_tx90(&p).expect("fits")).expect("valid");
+    assert_eq!(s.reach().arm().expect("an arm").heights.transit, 0.18);
+    let mut world = World::new(&s, &WorldOptions::default()).expect("world");
+    let opts = PlanOptions { record_time: false, ..PlanOptions::default() };
+    let mut session = Session::new(s.clone(), opts, Rapier::default());
+    let sum = closed_loop(&mut world, &mut session, 60);
+    assert!(sum.solved, "not sorted: {:?}", sum.ending);
+    assert!(sum.lost.is_empty() && sum.knocked.is_empty(), "lost {:?}, knocked {:?}", sum.lost, sum.knocked);
+}
