@@ -60,5 +60,26 @@ pub(crate) fn read_scene(path: &Path, strict: bool) -> Result<State> {
         std::fs::read_to_string(dir.join(urdf)).map_err(|e| format!("cannot read {}: {e}", dir.join(urdf).display()))
     })
     .with_context(|| label(path))?;
-    State::new(&desc).map_err(pushgrasp_json::JsonError::from).with_context(|| label(path))
+    let state = State::new(&desc).map_err(pushgrasp_json::JsonError::from).with_context(|| label(path))?;
+    if let Some(w) = low_travel(&state) {
+        let _ = writeln!(std::io::stderr().lock(), "pushgrasp: {}: warning: {w}", label(path));
+    }
+    Ok(state)
+}
+
+/// A warning where an arm's travel is too low for its objects: travel stays under
+/// `transit_z` (`arm::motion::floor`), so a carried object clears the tallest top by
+/// `CLEARANCE` only if `transit_z` stands two tallest heights and that much up (1 mm spare).
+/// The contract asks only that `transit_z` exceed every height, so this is no error.
+fn low_travel(state: &State) -> Option<String> {
+    let arm = state.reach().arm()?;
+    let tallest = (0..state.objects().len()).map(|i| state.height(i)).fold(0.0, f64::max);
+    let need = 2.0 * tallest + pushgrasp_core::arm::motion::CLEARANCE + 1e-3;
+    (arm.heights.transit < need).then(|| {
+        format!(
+            "robot.reach.arm.transit_z: {} m is under {need:.3} m, two of the tallest object's {tallest} m and \
+             1.1 cm: an object the tool carries may sweep through the others' tops",
+            arm.heights.transit
+        )
+    })
 }

@@ -840,3 +840,25 @@ fn bench_runs_the_bench_binary_beside_it() {
     assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
     assert_eq!(String::from_utf8_lossy(&out.stdout), "[all][--quick][--out][x y][--help]");
 }
+
+/// An arm scene whose `transit_z` is too low for its objects to be carried over each other
+/// is planned, with a warning naming the field; `gen`'s own scenes give none.
+#[test]
+fn a_low_transit_for_tall_objects_is_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run(&["gen", "--arm", "tx90", "--n", "6", "--height", "0.08", "--seed", "3"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let mut scene = json(&out.stdout);
+    let written = dir.path().join("gen.json");
+    std::fs::write(&written, serde_json::to_string(&scene).unwrap()).unwrap();
+    let quiet = run(&["next", s(&written)]);
+    assert_eq!(quiet.status.code(), Some(0), "{}", stderr(&quiet));
+    assert!(!stderr(&quiet).contains("warning"), "{}", stderr(&quiet));
+    scene["robot"]["reach"]["arm"].as_object_mut().unwrap().remove("transit_z");
+    let low = dir.path().join("low.json");
+    std::fs::write(&low, serde_json::to_string(&scene).unwrap()).unwrap();
+    let out = run(&["next", s(&low)]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let e = stderr(&out);
+    assert!(e.contains("warning: robot.reach.arm.transit_z: 0.12 m is under 0.171 m"), "{e}");
+}
