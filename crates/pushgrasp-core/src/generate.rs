@@ -237,9 +237,9 @@ fn arm_heights(p: &GenParams) -> Result<[Option<Real>; 3], GenError> {
         ));
     }
     let push = d.push.min(h / 2.0);
-    // Travel never rises above transit_z (arm::motion::floor), so a carried object clears
-    // the others' tops only if transit_z stands two heights and a margin up: 8 cm objects
-    // carried at 12 cm swept through each other in the 3D world.
+    // The floor travel keeps above stops 1 mm under transit_z (arm::motion::floor), so a
+    // carried object is kept clear of the others' tops only if transit_z stands two heights
+    // and a margin up: 8 cm objects carried at 12 cm swept through each other in 3D.
     let transit = d.transit.max(round6(2.0 * h + TRAVEL_SPARE));
     Ok([(h != d.grasp).then_some(h), (push != d.push).then_some(push), (transit != d.transit).then_some(transit)])
 }
