@@ -71,7 +71,7 @@ pub(crate) fn read_scene(path: &Path, strict: bool) -> Result<State> {
 /// `transit_z` (`arm::motion::floor`), so a carried object clears the tallest top by
 /// `CLEARANCE` only if `transit_z` stands two tallest heights and that much up (1 mm spare).
 /// The contract asks only that `transit_z` exceed every height, so this is no error.
-fn low_travel(state: &State) -> Option<String> {
+pub(crate) fn low_travel(state: &State) -> Option<String> {
     let arm = state.reach().arm()?;
     let tallest = (0..state.objects().len()).map(|i| state.height(i)).fold(0.0, f64::max);
     let need = 2.0 * tallest + pushgrasp_core::arm::motion::CLEARANCE + 1e-3;

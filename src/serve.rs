@@ -150,6 +150,10 @@ impl Server {
             Ok(s) => s,
             Err(e) => return json_error(&e),
         };
+        // As the commands that read a scene file warn (stdout is the answers' alone).
+        if let Some(w) = scene.as_ref().and_then(crate::input::low_travel) {
+            let _ = writeln!(std::io::stderr().lock(), "pushgrasp serve: warning: scene: {w}");
+        }
         let poses = match line.get("poses").map(|v| pushgrasp_json::poses_from_value("poses", v)).transpose() {
             Ok(p) => p,
             Err(e) => return json_error(&e),

@@ -317,3 +317,20 @@ fn arm_answers_carry_the_plans_joint_paths() {
         assert!(err.contains(want) && out.stdout.is_empty(), "{bad}: {err}");
     }
 }
+
+/// A scene whose arm travels too low to carry its tallest objects over each other is
+/// served, with the warning the other commands give on stderr (stdout keeps to answers).
+#[test]
+fn serve_warns_of_a_low_transit_as_the_commands_do() {
+    let out = Command::new(env!("CARGO_BIN_EXE_pushgrasp"))
+        .args(["gen", "--arm", "tx90", "--n", "6", "--height", "0.08", "--seed", "3"])
+        .output()
+        .expect("gen");
+    let mut scene: Value = serde_json::from_slice(&out.stdout).expect("a scene");
+    scene["robot"]["reach"]["arm"].as_object_mut().unwrap().remove("transit_z");
+    let out = run_with_stdin(&["serve"], &format!("{}\n", json!({ "scene": scene })));
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("pushgrasp serve: warning: scene: robot.reach.arm.transit_z: 0.12 m is under 0.171 m"), "{e}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("\"action\""), "answered as ever");
+}
