@@ -67,10 +67,10 @@ pub(crate) fn read_scene(path: &Path, strict: bool) -> Result<State> {
     Ok(state)
 }
 
-/// A warning where an arm's travel is too low for its objects: travel stays under
-/// `transit_z` (`arm::motion::floor`), so a carried object clears the tallest top by
-/// `CLEARANCE` only if `transit_z` stands two tallest heights and that much up (1 mm spare).
-/// The contract asks only that `transit_z` exceed every height, so this is no error.
+/// A warning where an arm's travel is too low for its objects: the floor travel keeps above
+/// stops 1 mm under `transit_z` (`arm::motion::floor`), so a carried object clears the
+/// tallest top by `CLEARANCE` only if `transit_z` stands two tallest heights, that and the
+/// 1 mm up. The contract asks only that `transit_z` exceed every height, so this is no error.
 pub(crate) fn low_travel(state: &State) -> Option<String> {
     let arm = state.reach().arm()?;
     let tallest = (0..state.objects().len()).map(|i| state.height(i)).fold(0.0, f64::max);

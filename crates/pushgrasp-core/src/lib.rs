@@ -182,7 +182,7 @@ pub use feedback::{feedback_vertex_set, is_acyclic, FeedbackSet};
 pub use grasp::{plan_grasps, Grasp, GraspChoice, GraspOptions};
 pub use horizon::{horizon_search, Memo};
 pub use obstacles::Obstacles;
-pub use outcome::{candidate_outcomes, ActionSet, Outcome, RUNNER_UP_POOL};
+pub use outcome::{candidate_outcomes, pose_moved, ActionSet, Outcome, RUNNER_UP_POOL};
 pub use placement::{placements, PlacementOptions, Placements};
 pub use push::{plan_pushes, predict, Push, PushChoice, PushOptions, PushSearch};
 pub use transport::Transport;

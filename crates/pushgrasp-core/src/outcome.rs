@@ -300,8 +300,8 @@ pub(crate) fn played(
         }
         depth(reach, &after, wide) < depth(reach, &before, wide) - DEPTH_TOL
     };
-    let tipped = |(i, (p, q)): (usize, (&Pose, &Pose))| scene.tips(i) && moved(p, q);
-    if scene.poses().iter().zip(&state).any(lost) || scene.poses().iter().zip(&state).enumerate().any(tipped) {
+    let refused = |(i, pq): (usize, (&Pose, &Pose))| lost(pq) || (scene.tips(i) && pose_moved(pq.0, pq.1));
+    if scene.poses().iter().zip(&state).enumerate().any(refused) {
         return None;
     }
     let mut after = scene.clone();
@@ -309,17 +309,19 @@ pub(crate) fn played(
     Some((state, Cost::of(&after).map_or(Real::INFINITY, |c| c.total)))
 }
 
-/// Whether a push moved an object from `p` to `q`: by more than [`TIP_MOVED`] or turned by
-/// more than [`TIP_TURNED`]. Physics settles an untouched neighbour by less.
-fn moved(p: &Pose, q: &Pose) -> bool {
-    (q.point() - p.point()).norm() > TIP_MOVED
-        || crate::arm::reachability::wrap_angle(q.theta - p.theta).abs() > TIP_TURNED
+/// Whether an action moved an object from `before` to `after`: by more than [`MOVED_BY`]
+/// or turned by more than [`TURNED_BY`] (wrapped, so a pose at the seam at +-pi counts as
+/// still). Physics settles an untouched neighbour by less. A push may move no object that
+/// tips by this measure, and the 3D closed loop calls an action that moved none idle.
+pub fn pose_moved(before: &Pose, after: &Pose) -> bool {
+    (after.point() - before.point()).norm() > MOVED_BY
+        || crate::arm::reachability::wrap_angle(after.theta - before.theta).abs() > TURNED_BY
 }
 
-/// See [`moved`] (m).
-const TIP_MOVED: Real = 1e-4;
-/// See [`moved`] (rad).
-const TIP_TURNED: Real = 1e-3;
+/// See [`pose_moved`] (m).
+const MOVED_BY: Real = 1e-4;
+/// See [`pose_moved`] (rad).
+const TURNED_BY: Real = 1e-3;
 
 /// Whether every point of the straight way from `before` to `after` (sampled every
 /// [`CARRY_STEP`], the ends excluded: the caller checks them) lies `margin` inside the

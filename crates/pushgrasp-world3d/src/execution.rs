@@ -4,13 +4,12 @@
 use crate::track::Track;
 use crate::world::{Loss, World};
 use pushgrasp_core::arm::motion::step_motion;
-use pushgrasp_core::arm::reachability::wrap_angle;
 use pushgrasp_core::arm::{MotionError, MotionOptions};
 use pushgrasp_core::math::{Pose, Real};
 use pushgrasp_core::Session;
 use pushgrasp_core::Simulator;
 use pushgrasp_core::State;
-use pushgrasp_core::{is_sorted, Cost};
+use pushgrasp_core::{is_sorted, pose_moved, Cost};
 use pushgrasp_core::{Action, Plan};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -150,20 +149,11 @@ impl ActionKey {
     }
 }
 
-/// Whether no object moved between `before` and `after` by more than [`IDLE_MOVE`] or
-/// turned by more than [`IDLE_TURN`] (the core's thresholds for a push's moved objects):
-/// resting bodies settle by less.
+/// Whether no object moved between `before` and `after` ([`pose_moved`], the core's test
+/// for a push's moved objects): resting bodies settle by less.
 fn moved_nothing(before: &[Pose], after: &[Pose]) -> bool {
-    before
-        .iter()
-        .zip(after)
-        .all(|(a, b)| (a.point() - b.point()).norm() <= IDLE_MOVE && wrap_angle(b.theta - a.theta).abs() <= IDLE_TURN)
+    !before.iter().zip(after).any(|(a, b)| pose_moved(a, b))
 }
-
-/// See [`moved_nothing`] (m).
-const IDLE_MOVE: Real = 1e-4;
-/// See [`moved_nothing`] (rad): a pose at the turn's seam (+-pi) is compared wrapped.
-const IDLE_TURN: Real = 1e-3;
 
 /// Why the loop stops when the planner repeats `action`, which moved nothing.
 fn repeated(scene: &State, action: &Action) -> String {
@@ -215,8 +205,8 @@ fn floating_heights(world: &World, scene: &State, action: &Action) -> pushgrasp_
     let mut h = acting_heights(world, scene, action);
     if let Action::Grasp { object, .. } = action {
         // The world's own heights (`WorldOptions::height` may set them), which its bodies have.
-        let tallest = (0..scene.objects().len()).map(|i| world.object_height(i)).fold(0.0, Real::max);
-        h.transit = h.transit.max(tallest + world.object_height(*object) + pushgrasp_core::arm::motion::CLEARANCE);
+        let carried = world.object_height(*object);
+        h.transit = h.transit.max(world.tallest() + carried + pushgrasp_core::arm::motion::CLEARANCE);
     }
     h
 }

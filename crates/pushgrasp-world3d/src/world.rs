@@ -165,6 +165,11 @@ pub fn object_height(scene: &State, options: &WorldOptions, i: usize) -> Real {
     options.height.unwrap_or_else(|| scene.height(i))
 }
 
+/// The largest of `heights` (0 when there are none).
+fn tallest_of(heights: &[Real]) -> Real {
+    heights.iter().copied().fold(0.0, Real::max)
+}
+
 /// Each link's pose for joints `q` (the frame after joint `k`'s rotation), in the table frame.
 fn link_frames(arm: &Arm, q: &[Real]) -> Vec<Isometry3r> {
     let mut t = arm.base;
@@ -188,6 +193,7 @@ impl World {
             num_solver_iterations: std::num::NonZeroUsize::new(options.solver_iterations.max(1)).expect("at least one"),
             ..IntegrationParameters::default()
         };
+        let height: Vec<Real> = (0..scene.objects().len()).map(|i| object_height(scene, options, i)).collect();
         let (arm, heights, joints) = match scene.reach().arm() {
             Some(a) => {
                 let q = pushgrasp_core::arm::motion::home_joints(a, &scene.home())
@@ -197,13 +203,11 @@ impl World {
             // The floating tool pushes at the scene's push height (below every object's
             // top) and travels 1 cm above the tallest.
             None => {
-                let tallest = (0..scene.objects().len()).map(|i| object_height(scene, options, i)).fold(0.0, Real::max);
                 let d = Heights::default();
-                let transit = d.transit.max(tallest + pushgrasp_core::arm::motion::CLEARANCE);
+                let transit = d.transit.max(tallest_of(&height) + pushgrasp_core::arm::motion::CLEARANCE);
                 (None, Heights { push: scene.push_z(), transit, ..d }, None)
             }
         };
-        let height = (0..scene.objects().len()).map(|i| object_height(scene, options, i)).collect();
         let tool_pose = match (&arm, &joints) {
             (Some(a), Some(q)) => {
                 let tip = a.tip(q);
@@ -439,6 +443,11 @@ impl World {
     /// Object `i`'s height.
     pub fn object_height(&self, i: usize) -> Real {
         self.height[i]
+    }
+
+    /// The tallest object's height (0 without objects).
+    pub fn tallest(&self) -> Real {
+        tallest_of(&self.height)
     }
 
     /// The arm, for an arm scene.
