@@ -8,9 +8,11 @@
 //! so that a change in the machine's load falls on both. Each decision is timed by this
 //! thread's CPU time (the plan runs on it alone, `parallel: false`) from one step to the
 //! next through `plan_with`'s step observer: the decision and the execution of its action
-//! (a cache hit in physics). Reported: each decision's seconds (CSV), each plan's median,
-//! the median of the plans' medians per kind and their ratio (the target), beside the
-//! ratios over every decision and of the mean decision. `--quick` plans N = 50, seed 1.
+//! (a cache hit in physics). The six plans are made [`ROUNDS`] times over (each the same
+//! plan every round, checked), and each decision's seconds are its median over the rounds.
+//! Reported: each decision's seconds (CSV), each plan's median, the median of the plans'
+//! medians per kind and their ratio (the target), beside the ratios over every decision and
+//! of the mean decision, and each round's own ratio. `--quick` plans N = 50, seed 1, once.
 
 use crate::bench::{mean, median};
 use crate::bench_scale::{scene, thread_cpu, Kind, KINDS as SCALE_KINDS};
@@ -26,6 +28,7 @@ use std::time::Instant;
 const KINDS: [&Kind; 2] = [&SCALE_KINDS[0], &SCALE_KINDS[3]];
 
 /// One whole plan's decisions: each one's seconds, the plan's actions and transit, solved.
+#[derive(Clone)]
 struct Planned {
     seconds: Vec<f64>,
     actions: Vec<&'static str>,
@@ -60,17 +63,63 @@ fn whole_plan(scene: &State) -> Planned {
     }
 }
 
-pub fn plan_ratio(out: &Path, quick: bool) -> Result<String> {
-    let (n, seeds) = if quick { (50, 1..=1u64) } else { (200, 1..=3u64) };
-    let mut planned: Vec<Vec<Planned>> = KINDS.iter().map(|_| Vec::new()).collect();
-    for seed in seeds.clone() {
-        for (k, kind) in KINDS.iter().enumerate() {
-            let p = whole_plan(&scene(n, kind.labels, kind.cluster, seed)?);
-            ensure!(p.solved, "{} seed {seed}: the plan is not solved", kind.name);
-            ensure!(p.seconds.len() == p.actions.len(), "{} seed {seed}: a decision not timed", kind.name);
-            planned[k].push(p);
+/// Rounds of the full run. One plan's decisions varied by half in CPU time from one
+/// run to the next on an otherwise idle machine (scattered seed 1's median 0.040 and 0.062
+/// s, session 26), more than the target's margin; the plans are deterministic, so each
+/// decision is timed in every round and its median taken.
+const ROUNDS: usize = 5;
+
+/// Each plan of `rounds` (the same plan in every round: checked) with each decision's
+/// seconds the median over the rounds.
+fn median_over_rounds(rounds: Vec<Planned>) -> Planned {
+    let mut rounds = rounds.into_iter();
+    let first = rounds.next().expect("at least one round");
+    let mut per_step: Vec<Vec<f64>> = first.seconds.iter().map(|&s| vec![s]).collect();
+    for r in rounds {
+        for (v, s) in per_step.iter_mut().zip(r.seconds) {
+            v.push(s);
         }
     }
+    Planned { seconds: per_step.into_iter().map(median).collect(), ..first }
+}
+
+/// Per kind: the median of the plans' medians, the median over every decision, the mean.
+fn figures(plans: &[Planned]) -> [f64; 3] {
+    let every: Vec<f64> = plans.iter().flat_map(|p| p.seconds.iter().copied()).collect();
+    [median(plans.iter().map(|p| median(p.seconds.clone())).collect()), median(every.clone()), mean(every)]
+}
+
+pub fn plan_ratio(out: &Path, quick: bool) -> Result<String> {
+    let (n, seeds, rounds) = if quick { (50, 1..=1u64, 1) } else { (200, 1..=3u64, ROUNDS) };
+    // planned[k][s][r]: kind k, seed s, round r.
+    let mut planned: Vec<Vec<Vec<Planned>>> =
+        KINDS.iter().map(|_| seeds.clone().map(|_| Vec::new()).collect()).collect();
+    for _ in 0..rounds {
+        for (s, seed) in seeds.clone().enumerate() {
+            for (k, kind) in KINDS.iter().enumerate() {
+                let p = whole_plan(&scene(n, kind.labels, kind.cluster, seed)?);
+                ensure!(p.solved, "{} seed {seed}: the plan is not solved", kind.name);
+                ensure!(p.seconds.len() == p.actions.len(), "{} seed {seed}: a decision not timed", kind.name);
+                if let Some(first) = planned[k][s].first() {
+                    ensure!(
+                        first.actions == p.actions && first.transit.to_bits() == p.transit.to_bits(),
+                        "{} seed {seed}: the plan differs from one round to the next",
+                        kind.name
+                    );
+                }
+                planned[k][s].push(p);
+            }
+        }
+    }
+    // Each round's own ratio, to show how far one run's would stray.
+    let round_ratios: Vec<f64> = (0..rounds)
+        .map(|r| {
+            let kind = |k: usize| figures(&planned[k].iter().map(|v| v[r].clone()).collect::<Vec<_>>())[0];
+            kind(1) / kind(0)
+        })
+        .collect();
+    let planned: Vec<Vec<Planned>> =
+        planned.into_iter().map(|kind| kind.into_iter().map(median_over_rounds).collect()).collect();
     let mut csv = String::from("kind,seed,step,action,cpu_seconds\n");
     for (kind, plans) in KINDS.iter().zip(&planned) {
         for (seed, p) in seeds.clone().zip(plans) {
@@ -80,8 +129,8 @@ pub fn plan_ratio(out: &Path, quick: bool) -> Result<String> {
         }
     }
     let mut md = format!(
-        "Whole plans at N = {n}, T = 2, `plan --serial` (one thread), seeds {}..={}: each decision's CPU \
-         time on its thread, from one step to the next.\n\n",
+        "Whole plans at N = {n}, T = 2, `plan --serial` (one thread), seeds {}..={}, {rounds} round(s): each \
+         decision's CPU time on its thread, from one step to the next, its median over the rounds.\n\n",
         seeds.start(),
         seeds.end()
     );
@@ -90,8 +139,7 @@ pub fn plan_ratio(out: &Path, quick: bool) -> Result<String> {
          |---|---:|---:|---:|---:|---:|---:|\n",
     );
     let mut summary = String::from("kind,median_of_plan_medians_s,median_decision_s,mean_decision_s\n");
-    // Per kind: the median of the plans' medians, the median over every decision, the mean.
-    let mut figures: Vec<[f64; 3]> = Vec::new();
+    let mut by_kind: Vec<[f64; 3]> = Vec::new();
     for (kind, plans) in KINDS.iter().zip(&planned) {
         for (seed, p) in seeds.clone().zip(plans) {
             let pushes = p.actions.iter().filter(|&&a| a == "push").count();
@@ -105,30 +153,33 @@ pub fn plan_ratio(out: &Path, quick: bool) -> Result<String> {
                 .num(p.seconds.iter().sum(), 1, 3);
             md.push_str(&row.md());
         }
-        let every: Vec<f64> = plans.iter().flat_map(|p| p.seconds.iter().copied()).collect();
-        let f = [
-            median(plans.iter().map(|p| median(p.seconds.clone())).collect()),
-            median(every.clone()),
-            mean(every.iter().copied()),
-        ];
+        let f = figures(plans);
         let _ = writeln!(summary, "{},{:.6},{:.6},{:.6}", kind.name, f[0], f[1], f[2]);
-        figures.push(f);
+        by_kind.push(f);
     }
-    let ratio = |i: usize| figures[1][i] / figures[0][i];
+    let ratio = |i: usize| by_kind[1][i] / by_kind[0][i];
     let _ = writeln!(
         md,
         "\nMedian of the plans' medians: {:.3} s dense labelled against {:.3} s scattered unlabelled, \
          **{:.2}x** (issue 22's target: at most 3x). Over every decision {:.2}x; the mean decision {:.2}x.",
-        figures[1][0],
-        figures[0][0],
+        by_kind[1][0],
+        by_kind[0][0],
         ratio(0),
         ratio(1),
         ratio(2)
     );
+    if rounds > 1 {
+        let each: Vec<String> = round_ratios.iter().map(|r| format!("{r:.2}x")).collect();
+        let _ = writeln!(md, "\nEach round's own ratio (median of its plans' medians): {}.", each.join(", "));
+    }
     let _ = writeln!(summary, "ratio,{:.4},{:.4},{:.4}", ratio(0), ratio(1), ratio(2));
     std::fs::create_dir_all(out)?;
     std::fs::write(out.join("plan-ratio.csv"), &csv)?;
     std::fs::write(out.join("plan-ratio-summary.csv"), &summary)?;
+    let rounds_csv: String = std::iter::once("round,ratio\n".to_string())
+        .chain(round_ratios.iter().enumerate().map(|(r, x)| format!("{},{x:.4}\n", r + 1)))
+        .collect();
+    std::fs::write(out.join("plan-ratio-rounds.csv"), rounds_csv)?;
     std::fs::write(out.join("plan-ratio.md"), &md)?;
     Ok(md)
 }
