@@ -355,19 +355,20 @@ impl ConvexPolygon {
         query::distance(&id, self.parry(), &id, other.parry()).map_or(true, |d| d < gap)
     }
 
-    /// How deep two placed polygons interpenetrate (0 when apart or touching).
+    /// How deep two placed polygons interpenetrate (0 when apart or touching): the least
+    /// overlap over both's edge normals, exact for convex polygons. Not parry's contact
+    /// query: for a polygon nested in another with nearly the same edge, it answered the
+    /// gap between those edges (a 4 cm triangle inside a 4.4 cm one, 0.8 mm against 3.6 cm),
+    /// and two objects one inside the other passed as a valid state.
     pub fn penetration_depth(&self, other: &ConvexPolygon) -> Real {
-        let id = Isometry::identity();
-        match query::contact(&id, self.parry(), &id, other.parry(), 0.0) {
-            Ok(Some(c)) if c.dist < 0.0 => -c.dist,
-            // Parry finds no contact normal for coincident shapes (two objects at one pose):
-            // the separating axes decide there.
-            _ => self.axes_overlap(other),
-        }
+        self.axes_overlap(other)
     }
 
-    /// The least overlap of the two polygons' projections over both's edge normals: their
-    /// penetration depth when they overlap, 0 when some axis separates them.
+    /// The shortest translation along one of both's edge normals that parts the polygons
+    /// (the separating axis theorem: one of those normals is the best direction): their
+    /// penetration depth when they overlap, 0 when some axis separates them. Along an
+    /// axis, `other` leaves by either end of `self`'s projection, whichever is nearer; the
+    /// projections' overlap alone is that only when neither holds the other.
     fn axes_overlap(&self, other: &ConvexPolygon) -> Real {
         let mut depth = Real::INFINITY;
         for poly in [self, other] {
@@ -382,7 +383,7 @@ impl ConvexPolygon {
                         .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)))
                 };
                 let ((alo, ahi), (blo, bhi)) = (span(self), span(other));
-                let overlap = ahi.min(bhi) - alo.max(blo);
+                let overlap = (ahi - blo).min(bhi - alo);
                 if overlap <= 0.0 {
                     return 0.0;
                 }
@@ -509,6 +510,66 @@ mod tests {
         let (d, f) = s.distance_with_feature(&Point::new(4.0, 5.0));
         assert!((d - 5.0).abs() < 1e-12);
         assert!(matches!(f, Feature::Vertex(_)));
+    }
+
+    /// A triangle nested in a slightly larger one with nearly the same bottom edge (two
+    /// objects of a random test scene, one set down on the other): they part only when one
+    /// moves 3.6 cm, where parry's contact query answered the 0.8 mm between the two edges.
+    #[test]
+    fn a_polygon_nested_in_another_is_as_deep_as_it_is_tall() {
+        let tri = |v: [[Real; 2]; 3]| ConvexPolygon::new(&v.map(|[x, y]| Point::new(x, y))).unwrap();
+        let outer = tri([[0.060500, 1.263447], [0.104918, 1.263447], [0.082941, 1.301780]]);
+        let inner = tri([[0.061901, 1.264251], [0.103527, 1.264251], [0.082931, 1.300173]]);
+        let depth = outer.penetration_depth(&inner);
+        // Straight down the inner one parts after 1.300173 - 1.263447 m; no direction
+        // parts it in less than 3 cm (the brute-force twin below checks the minimum).
+        assert!(depth > 0.03 && depth <= 1.300173 - 1.263447 + 1e-9, "depth {depth}");
+        assert!((inner.penetration_depth(&outer) - depth).abs() < 1e-12);
+    }
+
+    proptest::proptest! {
+        // 3600 bisections a case.
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+        /// Twin: the penetration depth is the shortest translation that parts the two
+        /// polygons, found by brute force: along each of 3600 directions, bisection on how
+        /// far `b` must move until parry's intersection test says apart. Shapes that overlap
+        /// partly and shapes nested in each other (small offsets, one of them shrunk). The
+        /// sampled directions miss the best one by at most 0.05 degrees, so the brute force
+        /// may exceed the depth by a hair, never fall below it.
+        #[test]
+        fn penetration_depth_is_the_shortest_parting_translation(
+            n in 3usize..7, m in 3usize..7, ra in 0.01..0.05f64, shrink in 0.3..1.3f64, sa in 0.3..1.0f64,
+            sb in 0.3..1.0f64, ta in 0.0..6.3f64, tb in 0.0..6.3f64, x in -0.03..0.03f64, y in -0.03..0.03f64,
+        ) {
+            let ngon = |k: usize, r: Real, s: Real, t: Real, cx: Real, cy: Real| {
+                let pts: Vec<Point> = (0..k).map(|i| {
+                    let a = std::f64::consts::TAU * i as Real / k as Real;
+                    Point::new(r * a.cos(), s * r * a.sin())
+                }).collect();
+                ConvexPolygon::new(&pts).unwrap().transformed(&Isometry::new(Vector::new(cx, cy), t))
+            };
+            let (a, b) = (ngon(n, ra, sa, ta, 0.0, 0.0), ngon(m, ra * shrink, sb, tb, x, y));
+            let id = Isometry::identity();
+            let meets = |v: &Vector| {
+                let moved = b.transformed(&Isometry::translation(v.x, v.y));
+                query::intersection_test(&id, a.parry(), &id, moved.parry()).unwrap()
+            };
+            proptest::prop_assume!(meets(&Vector::zeros()));
+            let brute = (0..3600).map(|k| {
+                let u = Vector::new((k as Real * 0.1).to_radians().cos(), (k as Real * 0.1).to_radians().sin());
+                let (mut lo, mut hi) = (0.0, 0.2);
+                for _ in 0..44 {
+                    let mid = 0.5 * (lo + hi);
+                    if meets(&(u * mid)) { lo = mid } else { hi = mid }
+                }
+                hi
+            }).fold(Real::INFINITY, Real::min);
+            let depth = a.penetration_depth(&b);
+            proptest::prop_assert!(depth <= brute + 1e-9, "depth {} above the brute force {}", depth, brute);
+            proptest::prop_assert!(brute <= depth * (1.0 + 1e-5) + 1e-5, "depth {} below the brute force {}", depth, brute);
+            proptest::prop_assert!((b.penetration_depth(&a) - depth).abs() < 1e-12);
+        }
     }
 
     proptest::proptest! {
