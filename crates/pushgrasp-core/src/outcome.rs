@@ -430,6 +430,39 @@ mod tests {
         assert!(count(&pool) <= 2, "P and at most one runner-up");
     }
 
+    /// Every push moves object `.0` by `.1` metres along x, and nothing else.
+    struct Nudging(usize, Real);
+    impl Simulator for Nudging {
+        fn push(&self, scene: &State, _: Point, _: Vector, _: Real) -> Vec<Pose> {
+            let mut poses = scene.poses().to_vec();
+            poses[self.0].x += self.1;
+            poses
+        }
+    }
+
+    /// A push whose simulated outcome moves an object that tips (by over 0.1 mm) is refused
+    /// whatever the model planned: the planners' travel limit keeps their pushes clear of
+    /// such objects, but physics may still carry one along. One that moves an object that
+    /// stands, or a tipping one by less, is played.
+    #[test]
+    fn a_push_that_physics_makes_move_an_object_that_tips_is_refused() {
+        use crate::generate::{generate, GenParams, Shapes};
+        let desc = generate(&GenParams { n: 30, shapes: Shapes::Mixed, seed: 3, ..GenParams::default() }).unwrap();
+        let scene = State::new(&desc).unwrap();
+        let n = scene.objects().len();
+        let tips = (0..n).find(|&i| scene.tips(i)).expect("a mixed scene has objects that tip");
+        let stands = (0..n).find(|&i| !scene.tips(i)).expect("and objects that stand");
+        let play = |i: usize, by: Real| {
+            let p = scene.pose(i).point();
+            played(&scene, &Nudging(i, by), p, Vector::new(1.0, 0.0), 0.1, 0.0, 0.0).is_some()
+        };
+        let nudged = |i: usize| scene.pose(i).point() + Vector::new(1e-3, 0.0);
+        assert!(scene.reach().reach_within(&nudged(tips), 0.01) && scene.reach().reach_within(&nudged(stands), 0.01));
+        assert!(!play(tips, 1e-3), "moved 1 mm, an object that tips is refused");
+        assert!(play(tips, 5e-5), "moved 0.05 mm, it counts as still");
+        assert!(play(stands, 1e-3), "an object that stands may be moved");
+    }
+
     /// The kinematic model, but a push among `refused` throws object 0 off the table (so
     /// `played` refuses it, as the margins refuse a long push into a region by the edge).
     struct Refusing(Vec<Action>);

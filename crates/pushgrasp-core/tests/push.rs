@@ -128,3 +128,39 @@ proptest! {
         prop_assert_eq!(fewer.runners_up.len(), with.runners_up.len().min(2));
     }
 }
+
+/// No push the planners choose (P, every P_j, the runners-up; exact and dense) moves an
+/// object the bar may tip over (`State::tips`) under the model, recomputed independently
+/// by `predict`: the bar stops where it would start to carry one. Not vacuous: scenes with
+/// such objects still get pushes, and some of those pushes stop short of one, which the
+/// same push 1 cm longer would move. Catches the cap left out of either planner.
+#[test]
+fn no_planned_push_moves_an_object_the_bar_may_tip() {
+    let (mut scenes, mut pushes, mut stopped_short) = (0, 0, 0);
+    for seed in 0..120 {
+        let scene = common::random_scene(seed, 9);
+        if !(0..scene.objects().len()).any(|i| scene.tips(i)) {
+            continue;
+        }
+        scenes += 1;
+        let cost = Cost::of(&scene).unwrap();
+        for search in [PushSearch::Exact, PushSearch::Dense] {
+            let choice = plan_pushes(&scene, &cost, &opts(search));
+            for p in choice.overall.iter().chain(choice.per_region.iter().flatten()).chain(&choice.runners_up) {
+                let moves_a_tipping = |distance: f64| {
+                    let (moved, _) = predict(&scene, &cost, p.direction, p.start, distance);
+                    moved.iter().any(|&(i, u)| scene.tips(i) && u > 1e-6)
+                };
+                assert!(!moves_a_tipping(p.distance), "seed {seed}, {search:?}: {p:?} moves an object that tips");
+                assert!(p.moved.iter().all(|&(i, u)| !scene.tips(i) || u <= 1e-9), "seed {seed}: {p:?} claims one");
+                pushes += 1;
+                stopped_short += usize::from(moves_a_tipping(p.distance + 0.01));
+            }
+        }
+    }
+    assert!(
+        scenes >= 30 && pushes >= 100 && stopped_short >= 3,
+        "{scenes} scenes, {pushes} pushes, {stopped_short} short"
+    );
+    eprintln!("{scenes} scenes with objects that tip: {pushes} pushes, {stopped_short} stopped short of one");
+}

@@ -87,7 +87,7 @@ fn sweep<'a>(setup: &Setup<'a>, step: Real, mut visit: impl FnMut(&Sample<'_, 'a
                 let range = |i: usize| {
                     *ext[i].get_or_insert_with(|| scene.reach().range(&scene.pose(i).point(), &frame.d).map(|r| r.1))
                 };
-                let Some(max_travel) = travel_limit(line, &affected, &dbar, range) else { continue };
+                let Some(max_travel) = travel_limit(scene, line, &affected, &dbar, range) else { continue };
                 terms.clear();
                 terms.extend(affected.iter().zip(&dbar).map(|(&i, &db)| {
                     let j = setup.cost.region[i];

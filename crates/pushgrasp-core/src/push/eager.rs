@@ -128,7 +128,9 @@ fn enumerate_direction(setup: &Setup, bar: &crate::scene::Pusher, dir: usize) ->
                 }),
             };
             let reach_along = |i: usize| setup.scene.reach().range(&setup.scene.pose(i).point(), &frame.d).map(|r| r.1);
-            let Some(max_travel) = travel_limit(line_end - alpha, &affected, &dbar, reach_along) else { continue };
+            let Some(max_travel) = travel_limit(setup.scene, line_end - alpha, &affected, &dbar, reach_along) else {
+                continue;
+            };
             if max_travel <= 0.0 {
                 continue;
             }

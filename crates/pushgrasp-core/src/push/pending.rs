@@ -255,7 +255,7 @@ fn compress(setup: &Setup, bar: &Pusher, p: &Pending, d: &mut Direction) -> Opti
     // replaced by each later one whose travel is longer.
     let mut best: Option<(Real, Real)> = None;
     for (beta, line_end) in p.placements(later) {
-        let travel = travel_limit(line_end - p.alpha, &affected, &dbar, &mut ext)?;
+        let travel = travel_limit(setup.scene, line_end - p.alpha, &affected, &dbar, &mut ext)?;
         if travel > 0.0 && best.is_none_or(|b| travel > b.1) {
             best = Some((beta, travel));
         }

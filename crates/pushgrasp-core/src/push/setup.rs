@@ -162,7 +162,8 @@ impl<'a> Setup<'a> {
     pub fn max_travel(&self, dir: usize, start: &Point, affected: &[usize], dbar: &[Real]) -> Option<Real> {
         let d = self.frames[dir].d;
         let (_, line) = self.scene.reach().range(start, &d)?;
-        travel_limit(line, affected, dbar, |i| self.scene.reach().range(&self.scene.pose(i).point(), &d).map(|r| r.1))
+        let ext = |i: usize| self.scene.reach().range(&self.scene.pose(i).point(), &d).map(|r| r.1);
+        travel_limit(self.scene, line, affected, dbar, ext)
     }
 
     /// Upper bound of a candidate's reduction (of the objects assigned to `region`, or of
@@ -188,8 +189,12 @@ impl<'a> Setup<'a> {
 
 /// The longest bar travel: `line`, the reach along the line beyond the start, cut so that
 /// no affected object (compression distances `dbar`) is carried beyond its own forward
-/// reach `ext(i)`; `None` if some object has none.
+/// reach `ext(i)` (`None` if some object has none), and so that none the bar may tip over
+/// (`scene.tips`) moves at all: the bar stops where it would start to carry one (beyond
+/// the paper, whose cubes never tip; physics refuses what the model misses, see
+/// `outcome::played`).
 pub(crate) fn travel_limit(
+    scene: &State,
     line: Real,
     affected: &[usize],
     dbar: &[Real],
@@ -197,7 +202,7 @@ pub(crate) fn travel_limit(
 ) -> Option<Real> {
     let mut b = line;
     for (&i, &db) in affected.iter().zip(dbar) {
-        b = b.min(db + ext(i)?);
+        b = b.min(if scene.tips(i) { db } else { db + ext(i)? });
     }
     Some(b.max(0.0))
 }

@@ -6,8 +6,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// A small random scene that passes validation: 1-3 rectangular regions in a row on the
-/// far side, up to `max_n` objects (boxes and triangles, some already inside regions),
-/// 1-3 categories with capacities that hold every category.
+/// far side, up to `max_n` objects (boxes and triangles, some already inside regions, most
+/// of them low, some the bar may tip over), 1-3 categories with capacities that hold every
+/// category.
 pub fn random_scene(seed: u64, max_n: usize) -> State {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     loop {
@@ -52,12 +53,15 @@ fn try_scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<State> {
             (rng.gen_range(-0.9..0.9), rng.gen_range(0.3..0.95))
         };
         let k = rng.gen_range(0..c);
+        // Mostly low objects, which the bar never tips; a quarter at the default height,
+        // of which the thin boxes and the triangles do tip (`State::tips`).
+        let height = rng.gen_bool(0.75).then(|| rng.gen_range(0.01..0.02));
         let cand = ObjectDesc {
             id: format!("o{}", objects.len()),
             category: k as i64,
             shape,
             pose: [px, py, rng.gen_range(-3.1..3.1)],
-            height: None,
+            height,
         };
         let mut trial = objects.clone();
         trial.push(cand.clone());
