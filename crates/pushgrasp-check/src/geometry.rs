@@ -68,7 +68,8 @@ impl Convex {
 
 /// How deep two convex polygons overlap: the least distance one must move to separate them
 /// (0 when they are apart or touch). By separating axes: the minimum, over both polygons'
-/// edge normals, of the projections' overlap.
+/// edge normals, of how far `b` must move along the normal, either way, to leave `a`'s
+/// projection (the projections' overlap only when neither holds the other).
 pub fn penetration(a: &Convex, b: &Convex) -> f64 {
     let mut depth = f64::INFINITY;
     for poly in [a, b] {
@@ -86,7 +87,7 @@ pub fn penetration(a: &Convex, b: &Convex) -> f64 {
                     .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)))
             };
             let ((alo, ahi), (blo, bhi)) = (span(a), span(b));
-            let overlap = ahi.min(bhi) - alo.max(blo);
+            let overlap = (ahi - blo).min(bhi - alo);
             if overlap <= 0.0 {
                 return 0.0;
             }
@@ -124,5 +125,10 @@ mod tests {
         // A square turned 45 degrees, corner 1 mm into the other's side.
         let d = 0.025 + 0.025 * 2f64.sqrt() - 0.001;
         assert!((penetration(&a, &a.at([d, 0.0, std::f64::consts::FRAC_PI_4])) - 0.001).abs() < 1e-9);
+        // A 1 cm square inside the 5 cm one, 5 mm from its right side: it leaves after
+        // 1.5 cm to the right (its projections' overlap, 1 cm, would say less).
+        let inner = square(0.005).at([0.015, 0.0, 0.0]);
+        assert!((penetration(&a, &inner) - 0.015).abs() < 1e-12);
+        assert!((penetration(&inner, &a) - 0.015).abs() < 1e-12);
     }
 }

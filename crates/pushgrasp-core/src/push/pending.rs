@@ -153,8 +153,9 @@ pub(crate) fn enumerate_direction(setup: &Setup, bar: &Pusher, dir: usize, floor
     // Each object's forward reach along d (no push may carry it beyond), computed once.
     let Kept { gaps, mut ext, mut cells } = kept;
     sweep_kept(setup, bar, dir, &mut cells, |p| {
-        // No travel whatever the compression: an object with no reach ahead, or none left
-        // on the line (the eager enumeration skips these after compressing).
+        // No travel whatever the compression: an object with no reach ahead (one that tips
+        // too), or none left on the line (the eager enumeration skips these after
+        // compressing, `travel_limit`).
         let mut reach = |i: usize| forward_reach(setup, dir, &mut ext, i);
         if p.affected.iter().any(|&i| reach(i).is_none()) {
             return;

@@ -90,7 +90,8 @@ pub(crate) struct BarPlacement {
     pub dir: usize,
     pub alpha: Real,
     pub beta: Real,
-    /// Longest bar travel: reach along the line, and no moved object leaves reach.
+    /// Longest bar travel ([`travel_limit`]): reach along the line, no moved object leaves
+    /// reach, and none that tips is moved.
     pub max_travel: Real,
     pub affected: Vec<usize>,
     pub dbar: Vec<Real>,
@@ -156,8 +157,9 @@ impl<'a> Setup<'a> {
         Setup { scene, cost, polygons, frames, gain }
     }
 
-    /// The largest bar travel from `start` along the frame's d: reach along the line, and
-    /// no affected object pushed out of reach (the paper's third limitation).
+    /// The largest bar travel from `start` along the frame's d ([`travel_limit`]): reach
+    /// along the line, no affected object pushed out of reach (the paper's third
+    /// limitation), and none that tips moved.
     #[cfg(test)]
     pub fn max_travel(&self, dir: usize, start: &Point, affected: &[usize], dbar: &[Real]) -> Option<Real> {
         let d = self.frames[dir].d;
@@ -189,9 +191,10 @@ impl<'a> Setup<'a> {
 
 /// The longest bar travel: `line`, the reach along the line beyond the start, cut so that
 /// no affected object (compression distances `dbar`) is carried beyond its own forward
-/// reach `ext(i)` (`None` if some object has none), and so that none the bar may tip over
-/// (`scene.tips`) moves at all: the bar stops where it would start to carry one (beyond
-/// the paper, whose cubes never tip; physics refuses what the model misses, see
+/// reach `ext(i)` (`None` if some object has none, one that tips too: the exact planner's
+/// sweep drops those candidates before compressing), and so that none the bar may tip over
+/// (`scene.tips`) moves at all: the bar stops where the model says it would start to carry
+/// one (beyond the paper, whose cubes never tip; physics refuses what the model misses, see
 /// `outcome::played`).
 pub(crate) fn travel_limit(
     scene: &State,
@@ -202,7 +205,8 @@ pub(crate) fn travel_limit(
 ) -> Option<Real> {
     let mut b = line;
     for (&i, &db) in affected.iter().zip(dbar) {
-        b = b.min(if scene.tips(i) { db } else { db + ext(i)? });
+        let ahead = ext(i)?;
+        b = b.min(if scene.tips(i) { db } else { db + ahead });
     }
     Some(b.max(0.0))
 }

@@ -53,7 +53,7 @@ fn try_scene(rng: &mut ChaCha8Rng, max_n: usize) -> Option<State> {
             (rng.gen_range(-0.9..0.9), rng.gen_range(0.3..0.95))
         };
         let k = rng.gen_range(0..c);
-        // Mostly low objects, which the bar never tips; a quarter at the default height,
+        // Mostly low objects, which the bar seldom tips; a quarter at the default height,
         // of which the thin boxes and the triangles do tip (`State::tips`).
         let height = rng.gen_bool(0.75).then(|| rng.gen_range(0.01..0.02));
         let cand = ObjectDesc {
