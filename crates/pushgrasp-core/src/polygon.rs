@@ -515,6 +515,18 @@ mod tests {
         assert!(matches!(f, Feature::Vertex(_)));
     }
 
+    /// A regular `k`-gon of radius `r`, squashed to `s` across, turned by `t` about its centre
+    /// at (`cx`, `cy`).
+    fn ngon(k: usize, r: Real, s: Real, t: Real, cx: Real, cy: Real) -> ConvexPolygon {
+        let pts: Vec<Point> = (0..k)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as Real / k as Real;
+                Point::new(r * a.cos(), s * r * a.sin())
+            })
+            .collect();
+        ConvexPolygon::new(&pts).unwrap().transformed(&Isometry::new(Vector::new(cx, cy), t))
+    }
+
     /// A triangle nested in a slightly larger one with nearly the same bottom edge (two
     /// objects of a random test scene, one set down on the other): they part only when one
     /// moves 3.6 cm, where parry's contact query answered the 0.8 mm between the two edges.
@@ -544,13 +556,6 @@ mod tests {
             n in 3usize..7, m in 3usize..7, ra in 0.01..0.05f64, shrink in 0.3..1.3f64, sa in 0.3..1.0f64,
             sb in 0.3..1.0f64, ta in 0.0..6.3f64, tb in 0.0..6.3f64, x in -0.03..0.03f64, y in -0.03..0.03f64,
         ) {
-            let ngon = |k: usize, r: Real, s: Real, t: Real, cx: Real, cy: Real| {
-                let pts: Vec<Point> = (0..k).map(|i| {
-                    let a = std::f64::consts::TAU * i as Real / k as Real;
-                    Point::new(r * a.cos(), s * r * a.sin())
-                }).collect();
-                ConvexPolygon::new(&pts).unwrap().transformed(&Isometry::new(Vector::new(cx, cy), t))
-            };
             let (a, b) = (ngon(n, ra, sa, ta, 0.0, 0.0), ngon(m, ra * shrink, sb, tb, x, y));
             let id = Isometry::identity();
             let meets = |v: &Vector| {
@@ -602,13 +607,6 @@ mod tests {
             sb in 0.1..1.0f64, ta in 0.0..6.3f64, tb in 0.0..6.3f64, x in -0.12..0.12f64, y in -0.12..0.12f64,
             gap in -0.01..0.03f64,
         ) {
-            let ngon = |k: usize, r: Real, s: Real, t: Real, cx: Real, cy: Real| {
-                let pts: Vec<Point> = (0..k).map(|i| {
-                    let a = std::f64::consts::TAU * i as Real / k as Real;
-                    Point::new(r * a.cos(), s * r * a.sin())
-                }).collect();
-                ConvexPolygon::new(&pts).unwrap().transformed(&Isometry::new(Vector::new(cx, cy), t))
-            };
             let (a, b) = (ngon(n, ra, sa, ta, 0.0, 0.0), ngon(m, rb, sb, tb, x, y));
             let id = Isometry::identity();
             let d = query::distance(&id, a.parry(), &id, b.parry()).unwrap();
