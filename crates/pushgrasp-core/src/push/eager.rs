@@ -283,6 +283,21 @@ mod tests {
     #[test]
     fn the_lazy_choice_is_the_eager_one() {
         let mut cases = 0;
+        // TX90 scenes too (mixed shapes, many of which tip): the arm's push map bounds each
+        // line and each object's forward reach, where the annulus's are circles. (`gen`
+        // puts every object inside that map, so no object here lacks a forward reach.)
+        for seed in 0..4u64 {
+            let shapes = if seed % 2 == 0 { Shapes::Mixed } else { Shapes::Cubes };
+            let params = GenParams { n: 30, size: 0.03, shapes, regions: 2, seed, ..GenParams::default() };
+            let scene = State::new(&crate::generate::generate_tx90(&params).expect("a scene")).expect("valid");
+            let cost = Cost::of(&scene).expect("feasible");
+            let setup = Setup::new(&scene, &cost, 16);
+            let cands = enumerate(&setup, scene.pusher(), false);
+            let eager = choose_eager(&setup, &cands, true, 0.05, 8);
+            let lazy = choose(&setup, &mut crate::push::exact::enumerate(&setup, scene.pusher(), false), true, 0.05, 8);
+            assert_eq!(format!("{eager:?}"), format!("{lazy:?}"), "TX90 seed {seed}");
+            cases += usize::from(eager.overall.is_some());
+        }
         for seed in 0..40u64 {
             let n = [12, 30, 60, 150][seed as usize % 4];
             let params = GenParams {
