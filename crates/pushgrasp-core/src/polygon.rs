@@ -355,21 +355,15 @@ impl ConvexPolygon {
         query::distance(&id, self.parry(), &id, other.parry()).map_or(true, |d| d < gap)
     }
 
-    /// How deep two placed polygons interpenetrate (0 when apart or touching): the least
-    /// overlap over both's edge normals, exact for convex polygons. Not parry's contact
-    /// query: for a polygon nested in another with nearly the same edge, it answered the
-    /// gap between those edges (a 4 cm triangle inside a 4.4 cm one, 0.8 mm against 3.6 cm),
-    /// and two objects one inside the other passed as a valid state.
+    /// How deep two placed polygons interpenetrate (0 when apart or touching): the shortest
+    /// translation along one of both's edge normals that parts them, exact for convex
+    /// polygons (the separating axis theorem: one of those normals is the best direction).
+    /// Along an axis, `other` leaves by either end of `self`'s projection, whichever is
+    /// nearer; the projections' overlap alone is that only when neither holds the other.
+    /// Not parry's contact query: for a polygon nested in another with nearly the same edge,
+    /// it answered the gap between those edges (a 4 cm triangle inside a 4.4 cm one, 0.8 mm
+    /// against 3.6 cm), and two objects one inside the other passed as a valid state.
     pub fn penetration_depth(&self, other: &ConvexPolygon) -> Real {
-        self.axes_overlap(other)
-    }
-
-    /// The shortest translation along one of both's edge normals that parts the polygons
-    /// (the separating axis theorem: one of those normals is the best direction): their
-    /// penetration depth when they overlap, 0 when some axis separates them. Along an
-    /// axis, `other` leaves by either end of `self`'s projection, whichever is nearer; the
-    /// projections' overlap alone is that only when neither holds the other.
-    fn axes_overlap(&self, other: &ConvexPolygon) -> Real {
         let mut depth = Real::INFINITY;
         for poly in [self, other] {
             let v = &poly.vertices;
